@@ -1,0 +1,1 @@
+"""fem_check: scikit-fem continuum references (to come, see issue 3)."""
