@@ -225,6 +225,7 @@ def _network_from_ridges(centre, t1, t2, aperture, domain, extra, min_length) ->
             bottom=np.flatnonzero(y == ymin),
             top=np.flatnonzero(y == ymax),
         ),
+        domain=domain,
         **{k: np.full(m, v) for k, v in extra.items()},
     )
 

@@ -55,6 +55,9 @@ class Network:
     node_sets : mapping of str to int arrays, optional
         Named groups of nodes (``left``, ``right``, ``bottom``, ``top``, wells ...)
         used to prescribe boundary conditions.
+    domain : (xmin, xmax, ymin, ymax), optional
+        The sample's box in m, when it is more than the nodes' extent (a parallel set
+        has no node on its top and bottom sides).  Used for permeability upscaling.
 
     All arrays are validated on construction; a bad value raises ``ValueError`` naming
     the argument.  The object is immutable: use :meth:`with_aperture` or
@@ -71,6 +74,7 @@ class Network:
     max_aperture: np.ndarray | None = None
     set_id: np.ndarray | None = None
     node_sets: Mapping[str, np.ndarray] = field(default_factory=dict)
+    domain: tuple[float, float, float, float] | None = None
 
     def __post_init__(self) -> None:
         nodes = np.ascontiguousarray(self.nodes, dtype=float)
@@ -141,6 +145,12 @@ class Network:
                 raise ValueError(f"node set {key!r} refers to nodes outside 0..{n - 1}")
             node_sets[str(key)] = members
 
+        if self.domain is not None:
+            domain = tuple(float(v) for v in self.domain)
+            if len(domain) != 4 or not (domain[1] > domain[0] and domain[3] > domain[2]):
+                raise ValueError(f"domain must be (xmin, xmax, ymin, ymax) with positive size, got {self.domain!r}")
+            object.__setattr__(self, "domain", domain)
+
         set_ = object.__setattr__
         set_(self, "nodes", nodes)
         set_(self, "edges", edges)
@@ -163,7 +173,10 @@ class Network:
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
-        """``(xmin, xmax, ymin, ymax)`` of the node coordinates, m."""
+        """``(xmin, xmax, ymin, ymax)`` of the sample, m: ``domain`` if given, else the
+        extent of the nodes."""
+        if self.domain is not None:
+            return self.domain
         lo = self.nodes.min(axis=0)
         hi = self.nodes.max(axis=0)
         return float(lo[0]), float(hi[0]), float(lo[1]), float(hi[1])
@@ -210,6 +223,7 @@ class Network:
             max_aperture=pick(self.max_aperture),
             set_id=self.set_id[keep_edges],
             node_sets={k: new_index[v[used[v]]] for k, v in self.node_sets.items()},
+            domain=self.domain,
         )
 
     def boundary_sets(self, tol: float = 1e-9) -> "Network":

@@ -244,5 +244,5 @@ def segments_to_network(
         top=np.flatnonzero(y == ymax),
     )
     data = {name: v[edge_seg] for name, v in per_segment.items()}
-    network = Network(nodes=nodes, edges=edge_nodes, node_sets=sides, **data)
+    network = Network(nodes=nodes, edges=edge_nodes, node_sets=sides, domain=(xmin, xmax, ymin, ymax), **data)
     return remove_dead_ends(network) if backbone else network

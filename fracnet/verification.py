@@ -1,0 +1,190 @@
+"""Verification cases: each model against an analytic solution, and the runner.
+
+A *case* is a function returning a list of :class:`Check` rows.  Packages register
+their cases under the entry-point group ``fracrock.verification`` (see setup.cfg):
+the group's entry points are callables returning a list of cases, so ``dem`` and
+``fem_check`` add theirs without touching this module.  ``fracrock-verify`` runs them all;
+``python -m fracnet verify`` runs fracnet's own.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from dataclasses import asdict, dataclass
+from importlib import metadata
+from typing import Callable
+
+import numpy as np
+from scipy.special import erfc
+
+from . import gallery
+from .laws import Fluid
+from .solve import solve
+from .transient import TransientFlow, fracture_volume
+from .upscale import directional_permeability, permeability_tensor
+
+__all__ = ["Check", "cases", "run_cases", "main"]
+
+
+@dataclass(frozen=True)
+class Check:
+    """One verified quantity: ``|computed - expected| <= tolerance * |expected|``."""
+
+    case: str
+    quantity: str
+    expected: float
+    computed: float
+    tolerance: float
+
+    @property
+    def relative_error(self) -> float:
+        return abs(self.computed - self.expected) / max(abs(self.expected), 1e-300)
+
+    @property
+    def passed(self) -> bool:
+        return bool(self.relative_error <= self.tolerance)
+
+
+# ------------------------------------------------------------------------- the cases
+def case_single_fracture() -> list[Check]:
+    """Cubic law on one fracture cut into 50 edges: ``Q = w a^3 dP / (12 mu L)``."""
+    a, length, dp, mu = 1e-4, 2.0, 1e5, 1e-3
+    net = gallery.single_fracture(length=length, aperture=a, segments=50)
+    r = solve(net, {"left": dp, "right": 0.0}, fluid=Fluid(viscosity=mu))
+    expected = a**3 * dp / (12 * mu * length)
+    return [
+        Check("single fracture", "Q (m^2/s)", expected, r.boundary_inflow["left"], 1e-10),
+        Check("single fracture", "p at mid-length (Pa)", dp / 2, float(r.pressure[25]), 1e-10),
+    ]
+
+
+def case_series() -> list[Check]:
+    """Fractures in series: the conductances add as resistors, ``1/C = sum 1/C_i``."""
+    lengths, apertures = np.array([0.3, 0.5, 0.2]), np.array([1e-4, 5e-5, 2e-4])
+    net = gallery.series_fractures(lengths, apertures)
+    r = solve(net, {"left": 1e5, "right": 0.0})
+    resistance = np.sum(12 * 1e-3 * lengths / apertures**3)
+    return [Check("fractures in series", "Q (m^2/s)", 1e5 / resistance, r.boundary_inflow["left"], 1e-10)]
+
+
+def case_snow() -> list[Check]:
+    """A parallel set of spacing s: Snow's ``k = a^3 / (12 s)``."""
+    a, s = 1e-4, 0.05
+    k, _ = directional_permeability(gallery.parallel_set(size=1.0, spacing=s, aperture=a))
+    return [Check("parallel set (Snow)", "k_x (m^2)", a**3 / (12 * s), k, 1e-10)]
+
+
+def case_tensor() -> list[Check]:
+    """A parallel set at 30 degrees: ``K = a^3/12 * P21 * t t^T``, principal axis 30 deg."""
+    a, angle = 1e-4, 30.0
+    net = gallery.rotated_parallel_set(angle, aperture=a)
+    tensor = permeability_tensor(net)
+    t = np.array([np.cos(np.radians(angle)), np.sin(np.radians(angle))])
+    exact = a**3 / 12 * net.length.sum() * np.outer(t, t)
+    return [
+        Check("rotated parallel set", "k_xx (m^2)", exact[0, 0], tensor.k[0, 0], 1e-9),
+        Check("rotated parallel set", "k_xy (m^2)", exact[0, 1], tensor.k[0, 1], 1e-9),
+        Check("rotated parallel set", "principal angle (deg)", angle, np.degrees(tensor.angle_max), 1e-9),
+    ]
+
+
+def case_lattice_amg() -> list[Check]:
+    """Square lattice, AMG against the direct solver, and the mass balance it must hold."""
+    net = gallery.lattice(60, 60)
+    direct = solve(net, {"left": 1e5, "right": 0.0}, solver="direct")
+    amg = solve(net, {"left": 1e5, "right": 0.0}, solver="amg")
+    # A uniform lattice between two sides carries Q = ny * C * dP / (nx - 1) exactly.
+    c = (1e-4) ** 3 / (12 * 1e-3 * 0.01)
+    expected = 60 * c * 1e5 / 59
+    return [
+        Check("lattice 60x60", "Q direct (m^2/s)", expected, direct.boundary_inflow["left"], 1e-10),
+        Check("lattice 60x60", "Q amg (m^2/s)", expected, amg.boundary_inflow["left"], 1e-8),
+        Check("lattice 60x60", "amg mass balance + 1", 1.0, 1.0 + amg.balance, 1e-8),
+    ]
+
+
+def case_transient_erfc() -> list[Check]:
+    """Pressure diffusing into a long fracture: ``p = p0 erfc(x / (2 sqrt(D t)))``.
+
+    ``D = a^2 K_f / (12 mu)`` (cubic-law conductance over the storage ``a w / K_f``).
+    The fracture is long enough that the far end does not feel the front.
+    """
+    a, mu, kf, p0 = 1e-4, 1e-3, 2.2e9, 1e6
+    length, n = 10.0, 2000
+    net = gallery.single_fracture(length=length, aperture=a, segments=n)
+    fluid = Fluid(viscosity=mu, bulk_modulus=kf)
+    diffusivity = a**2 * kf / (12 * mu)
+    t_end = (1.0 / 4.0) ** 2 / diffusivity  # front (x = 2 sqrt(Dt)) at 0.5 m
+    dx = length / n
+    volume = fracture_volume(net)
+    volume[0] = a * dx  # the boundary node is fixed anyway
+    stepper = TransientFlow(net, {"left": p0}, dt=t_end / 400, volume=volume, fluid=fluid)
+    p = stepper.run_until(t_end)
+    x = net.nodes[:, 0]
+    exact = p0 * erfc(x / (2 * np.sqrt(diffusivity * t_end)))
+    probe = int(round(0.25 / dx))
+    error = np.abs(p - exact).max() / p0
+    return [
+        Check("transient 1D diffusion", "p(0.25 m) / p0", exact[probe] / p0, p[probe] / p0, 5e-3),
+        Check("transient 1D diffusion", "1 + max |p - exact| / p0", 1.0, 1.0 + error, 5e-3),
+    ]
+
+
+def cases() -> list[Callable[[], list[Check]]]:
+    """fracnet's verification cases (the entry point registered in setup.cfg)."""
+    return [case_single_fracture, case_series, case_snow, case_tensor, case_lattice_amg, case_transient_erfc]
+
+
+# ------------------------------------------------------------------------- the runner
+def registered_cases() -> list[Callable[[], list[Check]]]:
+    """Cases of every installed package in the ``fracrock.verification`` group."""
+    found = []
+    for entry in sorted(metadata.entry_points(group="fracrock.verification"), key=lambda e: e.name):
+        found.extend(entry.load()())
+    return found or cases()  # not installed (source checkout): fracnet's own
+
+
+def run_cases(case_list) -> list[Check]:
+    checks = []
+    for case in case_list:
+        checks.extend(case())
+    return checks
+
+
+def format_table(checks: list[Check]) -> str:
+    header = ("case", "quantity", "expected", "computed", "rel. error", "tolerance", "result")
+    rows = [
+        (c.case, c.quantity, f"{c.expected:.6e}", f"{c.computed:.6e}", f"{c.relative_error:.2e}",
+         f"{c.tolerance:.0e}", "pass" if c.passed else "FAIL")
+        for c in checks
+    ]
+    widths = [max(len(r[i]) for r in rows + [header]) for i in range(len(header))]
+    line = lambda r: "  ".join(v.ljust(w) for v, w in zip(r, widths))  # noqa: E731
+    return "\n".join([line(header), line(["-" * w for w in widths])] + [line(r) for r in rows])
+
+
+def report(case_list, as_json: bool = False) -> int:
+    """Run cases, print the table (or JSON), return the exit code (1 if any failed)."""
+    t0 = time.perf_counter()
+    checks = run_cases(case_list)
+    failed = sum(not c.passed for c in checks)
+    if as_json:
+        print(json.dumps([dict(asdict(c), relative_error=c.relative_error, passed=c.passed) for c in checks], indent=1))
+    else:
+        print(format_table(checks))
+        print(f"\n{len(checks) - failed} passed, {failed} failed  ({time.perf_counter() - t0:.1f} s)")
+    return 1 if failed else 0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="fracrock-verify", description="Run every registered verification case.")
+    parser.add_argument("--json", action="store_true", help="print the checks as JSON")
+    args = parser.parse_args(argv)
+    return report(registered_cases(), args.json)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
