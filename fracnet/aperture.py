@@ -161,7 +161,8 @@ def fit_aperture_law(
         a_top = np.cbrt(k.max() / permeability_of_aperture(np.array(1.0)))
         a_bottom = np.cbrt(k.min() / permeability_of_aperture(np.array(1.0)))
         span = max(np.ptp(sigma), 1.0)
-        guess = (1.2 * a_top, 1.2 * a_top / span, 0.9 * a_bottom)
+        # a0 a little above the widest aperture; k_n from the aperture drop over the stress span.
+        guess = (1.05 * a_top, span / max(a_top - a_bottom, 1e-3 * a_top), 0.9 * a_bottom)
     scale = np.array(guess, dtype=float)
 
     def model(params, s):
@@ -176,8 +177,8 @@ def fit_aperture_law(
     params = fit.x * scale
     dof = max(len(k) - 3, 1)
     s2 = 2.0 * fit.cost / dof
-    jac = fit.jac / scale  # derivatives with respect to the physical parameters
-    cov = np.linalg.pinv(jac.T @ jac) * s2
+    # Covariance in the scaled parameters (well conditioned), then back to SI units.
+    cov = np.linalg.pinv(fit.jac.T @ fit.jac) * s2 * np.outer(scale, scale)
     stderr = np.sqrt(np.clip(np.diag(cov), 0, None))
     log_k = np.log(k)
     r2 = 1.0 - 2.0 * fit.cost / max(np.sum((log_k - log_k.mean()) ** 2), 1e-300)

@@ -75,8 +75,11 @@ def _candidate_pairs(p0: np.ndarray, p1: np.ndarray) -> tuple[np.ndarray, np.nda
     return np.divmod(pair, k)
 
 
-def segment_intersections(p0: np.ndarray, p1: np.ndarray, eps: float = 1e-12):
-    """All proper intersections between segments ``p0[i] -> p1[i]``.
+def segment_intersections(p0: np.ndarray, p1: np.ndarray, tolerance: float = 0.0):
+    """All intersections between segments ``p0[i] -> p1[i]``.
+
+    A segment ending within ``tolerance`` (m) of another one counts as meeting it (a
+    T-junction that falls short by round-off).
 
     Returns
     -------
@@ -102,7 +105,9 @@ def segment_intersections(p0: np.ndarray, p1: np.ndarray, eps: float = 1e-12):
     with np.errstate(divide="ignore", invalid="ignore"):
         t = _cross(qp[:, 0], qp[:, 1], s[:, 0], s[:, 1]) / denom
         u = _cross(qp[:, 0], qp[:, 1], r[:, 0], r[:, 1]) / denom
-    hit = (denom != 0) & (t >= -eps) & (t <= 1 + eps) & (u >= -eps) & (u <= 1 + eps)
+    eps_t = tolerance / np.hypot(r[:, 0], r[:, 1]) + 1e-12
+    eps_u = tolerance / np.hypot(s[:, 0], s[:, 1]) + 1e-12
+    hit = (denom != 0) & (t >= -eps_t) & (t <= 1 + eps_t) & (u >= -eps_u) & (u <= 1 + eps_u)
     i, j, t, u = i[hit], j[hit], np.clip(t[hit], 0, 1), np.clip(u[hit], 0, 1)
     point = p0[i] + t[:, None] * r[hit]
     return i, j, t, u, point
@@ -209,7 +214,7 @@ def segments_to_network(
     per_segment = {name: v[keep] for name, v in per_segment.items()}
     k = len(p0)
 
-    i, j, t, u, point = segment_intersections(p0, p1)
+    i, j, t, u, point = segment_intersections(p0, p1, tol)
     c = len(i)
     # Nodes: both end points of every segment, then one per crossing.
     nodes = np.vstack([p0, p1, point])

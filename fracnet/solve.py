@@ -29,7 +29,11 @@ import scipy.sparse.linalg as spla
 from .laws import WATER, Fluid, cubic_law_conductance
 from .network import Network
 
-__all__ = ["FlowResult", "solve", "BALANCE_TOLERANCE"]
+__all__ = ["FlowResult", "NoFlowError", "solve", "BALANCE_TOLERANCE"]
+
+
+class NoFlowError(ValueError):
+    """No flow can occur: no path joins pressure boundaries of different pressure."""
 
 #: Relative mass-balance error every result must meet (checked, not assumed).
 BALANCE_TOLERANCE = 1e-8
@@ -40,9 +44,10 @@ AUTO_DIRECT_MAX = 20_000
 #: Smoothed-aggregation settings found by measurement on 2D fracture graphs
 #: (benchmarks/solver_settings.py; figures in README).  Against pyamg's defaults, on a
 #: 2e5-unknown Voronoi joint network (setup + solve to 1e-10): 4.1 s -> 1.0 s.
-#:  * ``strength=None``: every connection is strong.  Conductances are all of one sign
-#:    and the near-null space is the constant vector, so dropping "weak" links only
-#:    slows coarsening (theta 0.2 needed 100+ iterations against 20).
+#:  * a low symmetric strength threshold, theta = 0.05: very short edges (two
+#:    crossings close together on a trace) are aggregated together, while larger
+#:    thresholds drop too many links and slow coarsening (theta 0.25: 250 iterations
+#:    on a DFN against 32; theta 0: 84).
 #:  * ``improve_candidates=None``: pyamg's default ``B`` is already the constant
 #:    vector, the exact null space of a graph Laplacian; improving it is wasted work.
 #:  * ``weighting="local"``: the Jacobi prolongation smoother takes a Gershgorin weight
@@ -51,7 +56,7 @@ AUTO_DIRECT_MAX = 20_000
 #:  * forward Gauss-Seidel before and backward after: the V-cycle stays symmetric (as
 #:    CG needs) at half the price of two symmetric sweeps.
 AMG_SETTINGS = dict(
-    strength=None,
+    strength=("symmetric", {"theta": 0.05}),
     aggregate="standard",
     smooth=("jacobi", {"omega": 4.0 / 3.0, "weighting": "local"}),
     presmoother=("gauss_seidel", {"sweep": "forward"}),
@@ -202,11 +207,38 @@ def _connected_to_pressure(network: Network, fixed, value, source):
         np.minimum.at(pmin, label[fixed], value[fixed])
         np.maximum.at(pmax, label[fixed], value[fixed])
         if not np.any(pmax > pmin):
-            raise ValueError(
+            raise NoFlowError(
                 "the network has no path between pressure boundaries of different pressure "
                 "(and no sources): no flow can occur"
             )
     return connected
+
+
+def _dangling_trees(network: Network, keep: np.ndarray, active: np.ndarray, max_rounds: int = 50):
+    """Dead-end trees, peeled leaf by leaf: ``[(nodes, parents), ...]`` per round.
+
+    A tree hanging from the network by one node carries no flow in steady state, so its
+    nodes share the pressure of the node it hangs from.  Leaving them out of the linear
+    system is exact and, in a DFN where a third of the nodes are fracture tips, it
+    shrinks the system and improves its conditioning.  ``keep`` marks nodes that must
+    stay (prescribed pressure or rate).  Peeling stops after ``max_rounds`` rounds
+    (long dangling chains): what is left is solved as usual.
+    """
+    e0, e1 = network.edges[:, 0], network.edges[:, 1]
+    alive = active[e0].copy()
+    deg = np.bincount(network.edges[alive].ravel(), minlength=network.n_nodes)
+    rounds = []
+    for _ in range(max_rounds):
+        leaf = (deg == 1) & ~keep
+        drop = alive & (leaf[e0] ^ leaf[e1])  # edges with exactly one leaf end
+        if not drop.any():
+            break
+        child = np.where(leaf[e0[drop]], e0[drop], e1[drop])
+        parent = np.where(leaf[e0[drop]], e1[drop], e0[drop])
+        rounds.append((child, parent))
+        alive[drop] = False
+        deg -= np.bincount(network.edges[drop].ravel(), minlength=network.n_nodes)
+    return rounds
 
 
 def assemble(network: Network, fixed, value, source, conductance, active):
@@ -221,6 +253,10 @@ def assemble(network: Network, fixed, value, source, conductance, active):
     index[free_nodes] = np.arange(len(free_nodes))
     nf = len(free_nodes)
     i0, i1 = index[e0], index[e1]
+    # Edges to nodes outside the system (dead ends, other components) play no part.
+    outside = ~(active[e0] & active[e1])
+    i0 = np.where(outside, -1, i0)
+    i1 = np.where(outside, -1, i1)
     # Diagonal: the sum of the conductances meeting at each free node.
     diag = np.bincount(i0[i0 >= 0], conductance[i0 >= 0], minlength=nf)
     diag += np.bincount(i1[i1 >= 0], conductance[i1 >= 0], minlength=nf)
@@ -310,7 +346,11 @@ def solve(
     conductance = cubic_law_conductance(
         network.aperture, network.length, fluid.viscosity, network.width
     )
-    A, b, free_nodes = assemble(network, fixed, value, source, conductance, active)
+    trees = _dangling_trees(network, fixed | (source != 0), active)
+    in_system = active.copy()
+    for child, _ in trees:
+        in_system[child] = False
+    A, b, free_nodes = assemble(network, fixed, value, source, conductance, in_system)
     if len(free_nodes):
         # Conductances are ~1e-12 m^3/(Pa s): scale the system to order one so that no
         # absolute threshold inside the solvers bites.  The solution is unchanged.
@@ -334,6 +374,8 @@ def solve(
         x, ml, iterations, setup_s, solve_s = _amg(A, b, tol)
         p[free_nodes] = x
 
+    for child, parent in reversed(trees):
+        p[child] = p[parent]  # no flow in a dead end: one pressure along it
     t_check = time.perf_counter()
     while True:
         flux, inflow = _fluxes(network, conductance, p, active_edges)
@@ -352,6 +394,8 @@ def solve(
         iterations += len(residuals) - 1
         solve_s += time.perf_counter() - t0
         p[free_nodes] = x
+        for child, parent in reversed(trees):
+            p[child] = p[parent]
     if not np.all(np.isfinite(p[active])):
         raise ValueError("the solve produced non-finite pressures; check apertures and lengths")
 

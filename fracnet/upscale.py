@@ -19,7 +19,7 @@ import numpy as np
 
 from .laws import WATER, Fluid
 from .network import Network
-from .solve import solve
+from .solve import NoFlowError, solve
 
 __all__ = [
     "MILLIDARCY",
@@ -111,7 +111,10 @@ def permeability_tensor(
     k = np.zeros((2, 2))
     for column, g in enumerate(np.eye(2) * gradient):
         p = -(network.nodes[sides] - centre) @ g  # pressure falls along g
-        result = solve(network, [(sides, p)], fluid=fluid, solver=solver)
+        try:
+            result = solve(network, [(sides, p)], fluid=fluid, solver=solver)
+        except NoFlowError:
+            continue  # e.g. a set parallel to x under a gradient along y: that column is 0
         mean_velocity = (result.flux * network.length) @ network.tangent / volume
         # u = -(K / mu) grad p with grad p = -g
         k[:, column] = fluid.viscosity * mean_velocity / gradient

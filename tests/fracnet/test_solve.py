@@ -1,0 +1,105 @@
+"""Steady solver against hand-solvable networks and the cubic law."""
+
+import numpy as np
+import pytest
+
+from fracnet import Fluid, Network, solve
+from fracnet import gallery
+from fracnet.solve import BALANCE_TOLERANCE
+
+
+def test_cubic_law_exact():
+    a, L, dp, mu, w = 3e-4, 0.7, 2e5, 1.1e-5, 0.5
+    net = gallery.single_fracture(length=L, aperture=a, segments=7, width=w)
+    r = solve(net, {"left": dp, "right": 0.0}, fluid=Fluid(viscosity=mu))
+    assert r.boundary_inflow["left"] == pytest.approx(w * a**3 * dp / (12 * mu * L), rel=1e-12)
+    assert r.boundary_inflow["right"] == pytest.approx(-r.boundary_inflow["left"], rel=1e-12)
+    np.testing.assert_allclose(r.pressure, dp * (1 - net.nodes[:, 0] / L), atol=1e-9 * dp)
+
+
+def test_star_junction_by_hand():
+    # Centre node 0 joined to three boundary nodes: p0 = sum(C_i p_i) / sum(C_i).
+    nodes = [[0, 0], [1, 0], [0, 2], [-0.5, 0]]
+    apertures = np.array([1e-4, 2e-4, 1.5e-4])
+    net = Network(nodes=nodes, edges=[[0, 1], [0, 2], [0, 3]], aperture=apertures)
+    lengths = np.array([1.0, 2.0, 0.5])
+    c = apertures**3 / (12e-3 * lengths)
+    p = np.array([3e5, 1e5, 0.0])
+    r = solve(net, [([1], p[0]), ([2], p[1]), ([3], p[2])])
+    p0 = (c * p).sum() / c.sum()
+    assert r.pressure[0] == pytest.approx(p0, rel=1e-12)
+    np.testing.assert_allclose(r.flux, c * (p0 - p), rtol=1e-10)
+
+
+def test_injection_rate_into_a_well():
+    # A well at the centre of a line, both ends at 0: half the rate goes each way.
+    net = gallery.single_fracture(length=2.0, aperture=1e-4, segments=2)
+    r = solve(net, {"left": 0.0, "right": 0.0}, rate=[([1], 1e-6)])
+    c = (1e-4) ** 3 / (12e-3 * 1.0)
+    assert r.pressure[1] == pytest.approx(1e-6 / (2 * c), rel=1e-12)
+    assert r.boundary_inflow["left"] == pytest.approx(-0.5e-6, rel=1e-12)
+
+
+def test_isolated_nodes_are_reported_not_solved():
+    # A fracture from left to right plus a detached pair of nodes.
+    net = Network(
+        nodes=[[0, 0], [1, 0], [0.3, 0.5], [0.6, 0.5]],
+        edges=[[0, 1], [2, 3]],
+        aperture=1e-4,
+        node_sets={"left": [0], "right": [1]},
+    )
+    r = solve(net, {"left": 1.0, "right": 0.0})
+    assert r.n_isolated == 2 and r.n_isolated_edges == 1
+    assert r.isolated.tolist() == [False, False, True, True]
+    assert np.isnan(r.pressure[2:]).all() and np.isfinite(r.pressure[:2]).all()
+    assert r.flux[1] == 0.0
+
+
+def test_rate_on_isolated_node_is_an_error():
+    net = Network(nodes=[[0, 0], [1, 0], [3, 0], [4, 0]], edges=[[0, 1], [2, 3]], aperture=1e-4)
+    with pytest.raises(ValueError, match="no path to any pressure boundary"):
+        solve(net, [([0], 1.0)], rate=[([2], 1e-6)])
+
+
+def test_no_path_between_boundaries():
+    net = Network(
+        nodes=[[0, 0], [0.4, 0], [0.6, 0], [1, 0]], edges=[[0, 1], [2, 3]], aperture=1e-4,
+        node_sets={"left": [0], "right": [3]},
+    )
+    with pytest.raises(ValueError, match="no path between pressure boundaries"):
+        solve(net, {"left": 1.0, "right": 0.0})
+
+
+def test_bad_boundary_input():
+    net = gallery.single_fracture()
+    with pytest.raises(ValueError, match="node set 'inlet'"):
+        solve(net, {"inlet": 1.0, "right": 0.0})
+    with pytest.raises(ValueError, match="two different pressures"):
+        solve(net, [([0], 1.0), ([0], 2.0)])
+    with pytest.raises(ValueError, match="solver"):
+        solve(net, {"left": 1.0, "right": 0.0}, solver="cholesky")
+    with pytest.raises(ValueError, match="finite"):
+        solve(net, {"left": np.nan, "right": 0.0})
+
+
+@pytest.mark.parametrize("solver", ["direct", "amg"])
+def test_solvers_agree_and_balance(solver):
+    net = gallery.lattice(40, 30, aperture=1e-4)
+    rng = np.random.default_rng(3)
+    net = net.with_aperture(rng.lognormal(np.log(1e-4), 0.8, net.n_edges))
+    ref = solve(net, {"left": 1e5, "right": 0.0}, solver="direct")
+    r = solve(net, {"left": 1e5, "right": 0.0}, solver=solver)
+    assert r.solver == solver
+    assert r.balance <= BALANCE_TOLERANCE and r.local_balance <= BALANCE_TOLERANCE
+    np.testing.assert_allclose(r.pressure, ref.pressure, rtol=1e-7, atol=1e-7 * 1e5)
+    assert r.boundary_inflow["left"] == pytest.approx(ref.boundary_inflow["left"], rel=1e-8)
+
+
+def test_lattice_flow_is_exact():
+    # Uniform lattice between left and right: each of ny rows carries C dP / (nx - 1).
+    nx, ny = 25, 17
+    net = gallery.lattice(nx, ny, spacing=0.01, aperture=1e-4)
+    r = solve(net, {"left": 1e5, "right": 0.0}, solver="amg")
+    c = (1e-4) ** 3 / (12e-3 * 0.01)
+    assert r.boundary_inflow["left"] == pytest.approx(ny * c * 1e5 / (nx - 1), rel=1e-8)
+    assert "FlowResult" in str(r)
