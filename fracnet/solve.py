@@ -26,6 +26,7 @@ import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
+from .amg import laplacian_sa_solver
 from .laws import WATER, Fluid, cubic_law_conductance
 from .network import Network
 
@@ -41,30 +42,18 @@ BALANCE_TOLERANCE = 1e-8
 #: Up to this many free unknowns "auto" uses the direct solver (measured, see README).
 AUTO_DIRECT_MAX = 20_000
 
-#: Smoothed-aggregation settings found by measurement on 2D fracture graphs
-#: (benchmarks/solver_settings.py; figures in README).  Against pyamg's defaults, on a
-#: 2e5-unknown Voronoi joint network (setup + solve to 1e-10): 4.1 s -> 1.0 s.
-#:  * a low symmetric strength threshold, theta = 0.05: very short edges (two
+#: Smoothed-aggregation settings, found by measurement on 2D fracture graphs
+#: (benchmarks/solver_settings.py; figures in README).  The hierarchy itself is built
+#: by :func:`fracnet.amg.laplacian_sa_solver` (all-CSR, no eigenvalue estimate).
+#:  * theta = 0.05, a low symmetric strength threshold: very short edges (two
 #:    crossings close together on a trace) are aggregated together, while larger
 #:    thresholds drop too many links and slow coarsening (theta 0.25: 250 iterations
-#:    on a DFN against 32; theta 0: 84).
-#:  * ``improve_candidates=None``: pyamg's default ``B`` is already the constant
-#:    vector, the exact null space of a graph Laplacian; improving it is wasted work.
-#:  * ``weighting="local"``: the Jacobi prolongation smoother takes a Gershgorin weight
-#:    per row instead of a power-iteration estimate of the spectral radius, which cost
-#:    half of the setup.
+#:    on a DFN against 32; theta 0: 84 to 108).
+#:  * the constant vector as the only near-null candidate (exact for a Laplacian).
 #:  * forward Gauss-Seidel before and backward after: the V-cycle stays symmetric (as
 #:    CG needs) at half the price of two symmetric sweeps.
-AMG_SETTINGS = dict(
-    strength=("symmetric", {"theta": 0.05}),
-    aggregate="standard",
-    smooth=("jacobi", {"omega": 4.0 / 3.0, "weighting": "local"}),
-    presmoother=("gauss_seidel", {"sweep": "forward"}),
-    postsmoother=("gauss_seidel", {"sweep": "backward"}),
-    improve_candidates=None,
-    max_coarse=1000,
-    coarse_solver="splu",
-)
+#:  * coarsening down to 3000 unknowns, which are factorised.
+AMG_SETTINGS = dict(theta=0.05, omega=4.0 / 3.0, max_coarse=3000)
 
 
 
@@ -283,10 +272,8 @@ def _direct(A, b):
 
 
 def _amg(A, b, tol):
-    import pyamg
-
     t0 = time.perf_counter()
-    ml = pyamg.smoothed_aggregation_solver(A, **AMG_SETTINGS)
+    ml = laplacian_sa_solver(A, **AMG_SETTINGS)
     t1 = time.perf_counter()
     residuals: list = []
     x = ml.solve(b, tol=tol, accel="cg", maxiter=500, residuals=residuals)
@@ -311,7 +298,7 @@ def solve(
     rate: Mapping | None = None,
     fluid: Fluid = WATER,
     solver: str = "auto",
-    tol: float = 1e-9,
+    tol: float = 1e-11,
 ) -> FlowResult:
     """Steady flow with prescribed pressures and injection rates.
 

@@ -21,6 +21,7 @@ import scipy.sparse.linalg as spla
 
 from .laws import WATER, Fluid, cubic_law_conductance
 from .network import Network
+from .amg import laplacian_sa_solver
 from .solve import AMG_SETTINGS, _boundary_arrays, assemble
 
 __all__ = ["TransientFlow", "fracture_volume"]
@@ -102,9 +103,7 @@ class TransientFlow:
                 self._matrix.tocsc(), permc_spec="MMD_AT_PLUS_A", options=dict(SymmetricMode=True)
             )
         else:
-            import pyamg
-
-            self._amg = pyamg.smoothed_aggregation_solver(self._matrix, **AMG_SETTINGS)
+            self._amg = laplacian_sa_solver(self._matrix, **AMG_SETTINGS)
         self.setup_seconds = time.perf_counter() - t0
 
     def step(self, n: int = 1) -> np.ndarray:
