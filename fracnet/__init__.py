@@ -1,10 +1,33 @@
-"""fracnet: steady and transient flow on fracture networks (graphs with cubic-law edges)."""
+"""fracnet: steady and transient flow on fracture networks (graphs with cubic-law edges).
+
+SI units throughout.  The public API is what ``__all__`` lists; the submodules
+``aperture``, ``upscale``, ``transient``, ``io``, ``gallery`` and ``amg`` hold the rest.
+"""
+
+from . import aperture, gallery, io, transient, upscale
+from .generators import FractureSet, add_persistent_fracture, random_dfn, voronoi_joints
 from .laws import WATER, Fluid, cubic_law_conductance
 from .network import Network
-from .solve import FlowResult, solve
-from .segments import segments_to_network, remove_dead_ends
-from .generators import FractureSet, add_persistent_fracture, random_dfn, voronoi_joints
+from .segments import remove_dead_ends, segments_to_network
+from .solve import FlowResult, NoFlowError, solve
+from .transient import TransientFlow
+from .upscale import directional_permeability, permeability_tensor
 
-__all__ = ["Network", "Fluid", "WATER", "cubic_law_conductance", "FlowResult", "solve",
-           "segments_to_network", "remove_dead_ends", "voronoi_joints",
-           "FractureSet", "random_dfn", "add_persistent_fracture"]
+__all__ = [
+    "Network",
+    "Fluid",
+    "WATER",
+    "cubic_law_conductance",
+    "solve",
+    "FlowResult",
+    "NoFlowError",
+    "TransientFlow",
+    "voronoi_joints",
+    "random_dfn",
+    "FractureSet",
+    "add_persistent_fracture",
+    "segments_to_network",
+    "remove_dead_ends",
+    "directional_permeability",
+    "permeability_tensor",
+]

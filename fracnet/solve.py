@@ -76,9 +76,11 @@ class FlowResult:
         Net rate entering through each named node set, m^3/s: positive at an inlet,
         negative at an outlet.
     balance : float
-        Global mass-balance error: |sum of all inflows| / total inflow.
+        Global mass-balance error: |inflow through the pressure boundaries + sources| /
+        total inflow, i.e. |Q_in - Q_out| / Q_in.  At most ``BALANCE_TOLERANCE``
+        (checked after every solve; AMG iterates further if needed).
     local_balance : float
-        Largest nodal mass-balance residual / total inflow.
+        Largest nodal mass-balance residual / total inflow (reported, not enforced).
     isolated : (n,) bool array
         Nodes with no path to a pressure boundary (left out of the solve).
     n_isolated, n_isolated_edges : int
@@ -265,7 +267,9 @@ def assemble(network: Network, fixed, value, source, conductance, active):
 
 def _direct(A, b):
     t0 = time.perf_counter()
-    lu = spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A", options=dict(SymmetricMode=True))
+    # COLAMD (SuperLU's default) measured faster than minimum degree on A^T + A in
+    # symmetric mode on both Voronoi and DFN graphs (benchmarks/solver_settings.py).
+    lu = spla.splu(A.tocsc(), permc_spec="COLAMD")
     t1 = time.perf_counter()
     x = lu.solve(b)
     return x, 0, t1 - t0, time.perf_counter() - t1
@@ -366,11 +370,16 @@ def solve(
     t_check = time.perf_counter()
     while True:
         flux, inflow = _fluxes(network, conductance, p, active_edges)
-        scale = max(inflow[inflow > 0].sum(), np.abs(source).sum(), 1e-300)
+        # What enters through the pressure boundaries and sources against what leaves.
+        # (Summing the nodal inflows over *all* nodes would give 0 whatever p is: every
+        # edge flux leaves one node and enters another.)
+        through_boundary = inflow[fixed & active]
+        total_in = through_boundary[through_boundary > 0].sum() + source[source > 0].sum()
+        scale = max(total_in, 1e-300)
+        balance = abs(through_boundary.sum() + source.sum()) / scale
         residual = inflow[free_nodes] - source[free_nodes]
-        balance = abs(inflow[active].sum()) / scale
         local = float(np.abs(residual).max()) / scale if len(free_nodes) else 0.0
-        if max(balance, local) <= BALANCE_TOLERANCE or chosen != "amg" or tol < 1e-15:
+        if balance <= BALANCE_TOLERANCE or chosen != "amg" or tol < 1e-15:
             break
         # A small residual norm does not bound the sum of the residuals tightly enough:
         # keep iterating from the current solution with a tighter tolerance.

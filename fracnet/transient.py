@@ -99,9 +99,7 @@ class TransientFlow:
         self.iterations = 0
         self.solver = ("direct" if len(free) <= 200_000 else "amg") if solver == "auto" else solver
         if self.solver == "direct":
-            self._lu = spla.splu(
-                self._matrix.tocsc(), permc_spec="MMD_AT_PLUS_A", options=dict(SymmetricMode=True)
-            )
+            self._lu = spla.splu(self._matrix.tocsc(), permc_spec="COLAMD")
         else:
             self._amg = laplacian_sa_solver(self._matrix, **AMG_SETTINGS)
         self.setup_seconds = time.perf_counter() - t0

@@ -1,0 +1,111 @@
+"""Which linear solver, with which settings, for fracture-network Laplacians.
+
+Run:  python benchmarks/solver_settings.py [--blocks 100000] [--segments 30000]
+
+Builds one Voronoi joint network and one random DFN, assembles the reduced system
+exactly as ``fracnet.solve`` does (Dirichlet nodes and dead-end trees eliminated), and
+times setup + solve to a relative residual of 1e-11 for: SuperLU with COLAMD (what
+``scipy.sparse.linalg.spsolve`` and OpenPNM's default ``ScipySpsolve`` use), SuperLU with
+minimum degree on A^T + A, pyamg's SA with default settings, pyamg's SA with the tuned
+settings, and fracnet's all-CSR SA hierarchy.  One thread.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+import numpy as np  # noqa: E402
+import pyamg  # noqa: E402
+import scipy.sparse.linalg as spla  # noqa: E402
+
+import fracnet as fn  # noqa: E402
+from fracnet.amg import laplacian_sa_solver  # noqa: E402
+from fracnet.generators import _clip_to_box  # noqa: E402
+from fracnet.laws import cubic_law_conductance  # noqa: E402
+
+solve_module = sys.modules["fracnet.solve"]
+
+
+def reduced_system(net):
+    fixed, value, source = solve_module._boundary_arrays(net, {"left": 1.0, "right": 0.0}, None)
+    active = solve_module._connected_to_pressure(net, fixed, value, source)
+    for child, _ in solve_module._dangling_trees(net, fixed, active):
+        active[child] = False
+    c = cubic_law_conductance(net.aperture, net.length, 1e-3, net.width)
+    A, b, _ = solve_module.assemble(net, fixed, value, source, c, active)
+    s = A.diagonal().mean()
+    return (A / s).tocsr(), b / s
+
+
+def random_segments(n, seed=0):
+    rng = np.random.default_rng(seed)
+    length = np.sqrt(8.0 * np.pi / (2.0 * n))  # each trace crosses ~8 others
+    centre = rng.random((n, 2))
+    angle = rng.random(n) * np.pi
+    half = 0.5 * length * np.column_stack([np.cos(angle), np.sin(angle)])
+    a, b, keep = _clip_to_box(centre - half, centre + half, (0, 1, 0, 1))
+    return fn.segments_to_network(a[keep], b[keep], 1e-4, domain=(0, 1, 0, 1))
+
+
+def time_amg(make, A, b):
+    t0 = time.perf_counter()
+    ml = make(A)
+    t1 = time.perf_counter()
+    residuals = []
+    ml.solve(b, tol=1e-11, accel="cg", maxiter=2000, residuals=residuals)
+    return t1 - t0, time.perf_counter() - t1, len(residuals) - 1
+
+
+def time_direct(A, b, permc):
+    t0 = time.perf_counter()
+    options = dict(SymmetricMode=True) if permc == "MMD_AT_PLUS_A" else {}
+    lu = spla.splu(A.tocsc(), permc_spec=permc, options=options)
+    t1 = time.perf_counter()
+    lu.solve(b)
+    return t1 - t0, time.perf_counter() - t1, lu.L.nnz + lu.U.nnz
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("--blocks", type=int, default=100_000)
+    parser.add_argument("--segments", type=int, default=30_000)
+    args = parser.parse_args()
+    tuned = dict(
+        strength=("symmetric", {"theta": 0.05}),
+        smooth=("jacobi", {"omega": 4.0 / 3.0, "weighting": "local"}),
+        presmoother=("gauss_seidel", {"sweep": "forward"}),
+        postsmoother=("gauss_seidel", {"sweep": "backward"}),
+        improve_candidates=None,
+        max_coarse=3000,
+        coarse_solver="splu",
+    )
+    graphs = {
+        f"Voronoi {args.blocks} blocks": fn.voronoi_joints(1.0, 1.0, blocks=args.blocks, seed=1),
+        f"DFN {args.segments} traces": random_segments(args.segments),
+    }
+    for name, net in graphs.items():
+        A, b = reduced_system(net)
+        n = A.shape[0]
+        print(f"\n{name}: {n} unknowns, {A.nnz} non-zeros")
+        print(f"  {'solver':34s} {'setup s':>8s} {'solve s':>8s} {'it/fill':>9s} {'us/unknown':>11s}")
+        rows = [
+            ("pyamg SA, defaults", lambda M: pyamg.smoothed_aggregation_solver(M)),
+            ("pyamg SA, tuned settings", lambda M: pyamg.smoothed_aggregation_solver(M, **tuned)),
+            ("fracnet all-CSR SA (used)", lambda M: laplacian_sa_solver(M, **solve_module.AMG_SETTINGS)),
+        ]
+        for label, make in rows:
+            setup, solve, its = time_amg(make, A, b)
+            print(f"  {label:34s} {setup:8.2f} {solve:8.2f} {its:9d} {(setup + solve) / n * 1e6:11.2f}", flush=True)
+        for label, permc in (("SuperLU COLAMD (spsolve, OpenPNM)", "COLAMD"), ("SuperLU MMD(A^T+A), symmetric", "MMD_AT_PLUS_A")):
+            setup, solve, fill = time_direct(A, b, permc)
+            print(f"  {label:34s} {setup:8.2f} {solve:8.2f} {fill:9.2e} {(setup + solve) / n * 1e6:11.2f}", flush=True)
+
+
+if __name__ == "__main__":
+    main()
