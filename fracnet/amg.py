@@ -82,3 +82,37 @@ def laplacian_sa_solver(
         ("gauss_seidel", {"sweep": "backward"}),
     )
     return ml
+
+
+def balance_cg(A, b, preconditioner, boundary_conductance, x0=None, rtol=1e-8,
+               balance_tol=1e-9, maxiter=1000):
+    """Preconditioned CG that stops when the mass balance holds, not only the residual.
+
+    For the reduced Laplacian system the sum of the residuals is exactly the global
+    mass-balance error, ``sum(r) = (Q_in - Q_out) + sources``, so it is watched each
+    iteration against ``balance_tol`` times the flow through the boundaries, which is
+    ``0.5 * sum |b_i - d_i x_i|`` with ``d_i`` the conductance from node ``i`` to the
+    pressure boundaries.  Both that and ``||r|| <= rtol ||b||`` must hold, so a sum
+    that vanishes by cancellation alone does not stop the iteration.
+
+    Returns ``(x, iterations)``.
+    """
+    x = np.zeros_like(b) if x0 is None else np.array(x0, dtype=float)
+    r = b - A @ x if x0 is not None else b.copy()
+    z = preconditioner(r)
+    p = z.copy()
+    rz = r @ z
+    b_norm = max(np.linalg.norm(b), 1e-300)
+    for iteration in range(1, maxiter + 1):
+        q = A @ p
+        alpha = rz / (p @ q)
+        x += alpha * p
+        r -= alpha * q
+        boundary_flow = 0.5 * np.abs(b - boundary_conductance * x).sum()
+        if np.linalg.norm(r) <= rtol * b_norm and abs(r.sum()) <= balance_tol * max(boundary_flow, 1e-300):
+            return x, iteration
+        z = preconditioner(r)
+        rz_new = r @ z
+        p = z + (rz_new / rz) * p
+        rz = rz_new
+    return x, maxiter

@@ -26,7 +26,7 @@ import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
-from .amg import laplacian_sa_solver
+from .amg import balance_cg, laplacian_sa_solver
 from .laws import WATER, Fluid, cubic_law_conductance
 from .network import Network
 
@@ -275,13 +275,21 @@ def _direct(A, b):
     return x, 0, t1 - t0, time.perf_counter() - t1
 
 
-def _amg(A, b, tol):
+def _amg(A, b, tol, x0=None, ml=None):
+    """AMG-preconditioned CG, stopped on the residual and on the mass balance."""
     t0 = time.perf_counter()
-    ml = laplacian_sa_solver(A, **AMG_SETTINGS)
+    if ml is None:
+        ml = laplacian_sa_solver(A, **AMG_SETTINGS)
     t1 = time.perf_counter()
-    residuals: list = []
-    x = ml.solve(b, tol=tol, accel="cg", maxiter=500, residuals=residuals)
-    return x, ml, len(residuals) - 1, t1 - t0, time.perf_counter() - t1
+    # Conductance from each free node to the pressure boundaries: the row sums of A
+    # (the Laplacian's rows sum to zero before the Dirichlet nodes are removed).
+    boundary_conductance = np.asarray(A.sum(axis=1)).ravel()
+    boundary_conductance[np.abs(boundary_conductance) < 1e-12 * A.diagonal()] = 0.0
+    cycle = ml.aspreconditioner(cycle="V")
+    x, iterations = balance_cg(
+        A, b, cycle.matvec, boundary_conductance, x0=x0, rtol=tol, balance_tol=0.1 * BALANCE_TOLERANCE
+    )
+    return x, ml, iterations, t1 - t0, time.perf_counter() - t1
 
 
 def _fluxes(network, conductance, pressure, active_edges):
@@ -302,7 +310,7 @@ def solve(
     rate: Mapping | None = None,
     fluid: Fluid = WATER,
     solver: str = "auto",
-    tol: float = 1e-11,
+    tol: float = 1e-8,
 ) -> FlowResult:
     """Steady flow with prescribed pressures and injection rates.
 
@@ -322,8 +330,10 @@ def solve(
     solver : {"auto", "direct", "amg"}
         "auto" picks the direct solver up to ``AUTO_DIRECT_MAX`` unknowns and AMG above.
     tol : float
-        Relative residual for AMG-CG.  Whatever the residual, iterations continue until
-        the mass balance holds to ``BALANCE_TOLERANCE``.
+        Relative residual ``||r|| / ||b||`` for AMG-CG.  Whatever the residual,
+        iterations continue until the global mass balance holds to a tenth of
+        ``BALANCE_TOLERANCE`` (see :func:`fracnet.amg.balance_cg`); the balance is
+        computed again from the edge fluxes afterwards.
 
     Returns
     -------
@@ -384,11 +394,9 @@ def solve(
         # A small residual norm does not bound the sum of the residuals tightly enough:
         # keep iterating from the current solution with a tighter tolerance.
         tol *= 1e-2
-        t0 = time.perf_counter()
-        residuals: list = []
-        x = ml.solve(b, x0=p[free_nodes], tol=tol, accel="cg", maxiter=500, residuals=residuals)
-        iterations += len(residuals) - 1
-        solve_s += time.perf_counter() - t0
+        x, ml, more, _, seconds = _amg(A, b, tol, x0=p[free_nodes], ml=ml)
+        iterations += more
+        solve_s += seconds
         p[free_nodes] = x
         for child, parent in reversed(trees):
             p[child] = p[parent]
