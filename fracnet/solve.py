@@ -372,7 +372,22 @@ def solve(
         x, iterations, setup_s, solve_s = _direct(A, b)
         p[free_nodes] = x
     else:
+        t0 = time.perf_counter()
+        # Reverse Cuthill-McKee: neighbours get nearby indices.  A DFN comes numbered
+        # trace by trace, and in that order Gauss-Seidel jumps through memory.
+        # Measured on a 4.4e5-unknown DFN: AMG-CG 3.0 s -> 1.6 s for 0.1 s of
+        # reordering (no gain for the direct solver, whose COLAMD ordering does its
+        # own).
+        # Only when the numbering is not local already: the median index distance
+        # between neighbours is ~1e-5 n for a Voronoi network, ~1e-2 n for a DFN,
+        # ~1e-3 n after RCM.
+        rows = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))
+        if np.median(np.abs(A.indices - rows)) > 2e-3 * A.shape[0]:
+            order = csgraph.reverse_cuthill_mckee(A, symmetric_mode=True)
+            A, b, free_nodes = A[order][:, order], b[order], free_nodes[order]
+        reorder_s = time.perf_counter() - t0
         x, ml, iterations, setup_s, solve_s = _amg(A, b, tol)
+        setup_s += reorder_s
         p[free_nodes] = x
 
     for child, parent in reversed(trees):

@@ -56,8 +56,8 @@ class TransientFlow:
     initial_pressure : float or (n,) array
         Pressure at ``t = 0``, Pa.
     solver : {"auto", "direct", "amg"}
-        "auto": a sparse LU factorisation, reused by every step, up to 2e5 unknowns
-        (its memory grows faster than the unknowns); AMG-CG above.
+        "auto": a sparse LU factorisation, reused by every step, up to 5e5 unknowns
+        (its memory grows faster than the unknowns: ~0.7 GB there); AMG-CG above.
 
     Nodes with no path to a pressure boundary still store fluid, so they take part
     (their matrix rows hold the storage term and are never singular).
@@ -97,7 +97,8 @@ class TransientFlow:
         self.time = 0.0
         self.steps = 0
         self.iterations = 0
-        self.solver = ("direct" if len(free) <= 200_000 else "amg") if solver == "auto" else solver
+        self._previous = None
+        self.solver = ("direct" if len(free) <= 500_000 else "amg") if solver == "auto" else solver
         if self.solver == "direct":
             self._lu = spla.splu(self._matrix.tocsc(), permc_spec="COLAMD")
         else:
@@ -111,11 +112,15 @@ class TransientFlow:
         for _ in range(int(n)):
             rhs = self._b + self._storage * x
             if self.solver == "direct":
-                x = self._lu.solve(rhs)
+                x_new = self._lu.solve(rhs)
             else:
+                # Start from the linear extrapolation of the last two steps: on a
+                # smooth history it is already close, and CG needs fewer iterations.
+                guess = x if self._previous is None else 2.0 * x - self._previous
                 residuals: list = []
-                x = self._amg.solve(rhs, x0=x, tol=1e-10, accel="cg", residuals=residuals)
+                x_new = self._amg.solve(rhs, x0=guess, tol=1e-9, accel="cg", residuals=residuals)
                 self.iterations += len(residuals) - 1
+            self._previous, x = x, x_new
             self.steps += 1
             self.time += self.dt
         self.pressure[free] = x
