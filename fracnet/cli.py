@@ -42,7 +42,7 @@ def cmd_voronoi(args) -> dict:
         k.append(r.boundary_inflow[inlet] * args.viscosity * length / (section * args.dp))
         n_nodes.append(net.n_nodes)
         n_edges.append(net.n_edges)
-        balance.append(max(r.balance, r.local_balance))
+        balance.append(r.balance)
     return dict(
         Q=q,
         Q_mean=float(np.mean(q)),
@@ -65,7 +65,8 @@ def cmd_solve(args) -> dict:
     return dict(
         Q_in=r.boundary_inflow[inlet],
         Q_out=-r.boundary_inflow[outlet],
-        balance=max(r.balance, r.local_balance),
+        balance=r.balance,
+        local_balance=r.local_balance,
         n_nodes=net.n_nodes,
         n_edges=net.n_edges,
         n_isolated=r.n_isolated,

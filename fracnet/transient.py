@@ -126,6 +126,31 @@ class TransientFlow:
         self.pressure[free] = x
         return self.pressure
 
+    def save(self, path) -> None:
+        """Write the time-stepping state (time, step count, pressures) to ``path`` (.npz).
+
+        Together with :meth:`resume` a long run can be interrupted and continued:
+        ``N`` steps, save, a new ``TransientFlow`` on the same network and boundary
+        conditions, resume, ``N`` steps give the same pressures as ``2 N`` steps.
+        """
+        previous = np.full(0, np.nan) if self._previous is None else self._previous
+        np.savez(path, pressure=self.pressure, previous=previous, time=self.time, steps=self.steps,
+                 dt=self.dt, n_nodes=self.network.n_nodes)
+
+    def resume(self, path) -> "TransientFlow":
+        """Load a state written by :meth:`save`; returns ``self``."""
+        with np.load(path) as state:
+            if int(state["n_nodes"]) != self.network.n_nodes or float(state["dt"]) != self.dt:
+                raise ValueError(
+                    f"checkpoint {str(path)!r} is for {int(state['n_nodes'])} nodes and dt = "
+                    f"{float(state['dt'])} s, not {self.network.n_nodes} nodes and dt = {self.dt} s"
+                )
+            self.pressure = state["pressure"].copy()
+            self._previous = state["previous"].copy() if state["previous"].size else None
+            self.time = float(state["time"])
+            self.steps = int(state["steps"])
+        return self
+
     def run_until(self, t_end: float) -> np.ndarray:
         """Step until ``time >= t_end`` (s); returns the pressures, Pa."""
         n = int(np.ceil((t_end - self.time) / self.dt - 1e-9))

@@ -58,7 +58,6 @@ def test_transient_conserves_mass_and_reaches_steady_state(solver):
     # Stored mass change over one step = inflow from the boundaries during it.
     free = ~np.isin(np.arange(net.n_nodes), np.r_[net.node_sets["left"], net.node_sets["right"]])
     stored = np.sum(volume[free] / fluid.bulk_modulus * (stepper.pressure[free] - p_before[free]))
-    r = solve(net, [(np.flatnonzero(~free), stepper.pressure[~free])] + [(np.flatnonzero(free), stepper.pressure[free])], ) if False else None
     c = (1e-4) ** 3 / (12e-3 * 0.01)
     e = net.edges
     q = c * (stepper.pressure[e[:, 0]] - stepper.pressure[e[:, 1]])
@@ -75,3 +74,19 @@ def test_transient_bad_input():
         TransientFlow(net, {"left": 1.0}, dt=-1.0)
     with pytest.raises(ValueError, match="volume"):
         TransientFlow(net, {"left": 1.0}, dt=1.0, volume=np.zeros(2))
+
+
+def test_checkpoint_resume_is_bit_identical(tmp_path):
+    net = gallery.lattice(12, 9, spacing=0.01)
+    make = lambda: TransientFlow(net, {"left": 1e5, "right": 0.0}, dt=2e-4, solver="amg")  # noqa: E731
+    straight = make()
+    straight.step(20)
+    first = make()
+    first.step(10)
+    first.save(tmp_path / "state.npz")
+    second = make().resume(tmp_path / "state.npz")
+    second.step(10)
+    np.testing.assert_array_equal(second.pressure, straight.pressure)
+    assert second.time == straight.time and second.steps == 20
+    with pytest.raises(ValueError, match="checkpoint"):
+        TransientFlow(net, {"left": 1e5, "right": 0.0}, dt=1e-3).resume(tmp_path / "state.npz")
