@@ -34,11 +34,12 @@ solve_module = sys.modules["fracnet.solve"]
 
 def reduced_system(net):
     fixed, value, source = solve_module._boundary_arrays(net, {"left": 1.0, "right": 0.0}, None)
-    active = solve_module._connected_to_pressure(net, fixed, value, source)
+    active = np.ones(net.n_nodes, dtype=bool)
     for child, _ in solve_module._dangling_trees(net, fixed, active):
         active[child] = False
     c = cubic_law_conductance(net.aperture, net.length, 1e-3, net.width)
-    A, b, _ = solve_module.assemble(net, fixed, value, source, c, active)
+    A, b, free = solve_module.assemble(net, fixed, value, source, c, active)
+    A, b, _ = solve_module._without_isolated(net, fixed, value, source, A, b, free)
     s = A.diagonal().mean()
     return (A / s).tocsr(), b / s
 

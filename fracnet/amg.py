@@ -99,6 +99,9 @@ def balance_cg(A, b, preconditioner, boundary_conductance, x0=None, rtol=1e-8,
     """
     x = np.zeros_like(b) if x0 is None else np.array(x0, dtype=float)
     r = b - A @ x if x0 is not None else b.copy()
+    # Only rows next to a pressure boundary carry boundary flow.
+    rows = np.flatnonzero(boundary_conductance)
+    b_rows, d_rows = b[rows], boundary_conductance[rows]
     z = preconditioner(r)
     p = z.copy()
     rz = r @ z
@@ -108,11 +111,39 @@ def balance_cg(A, b, preconditioner, boundary_conductance, x0=None, rtol=1e-8,
         alpha = rz / (p @ q)
         x += alpha * p
         r -= alpha * q
-        boundary_flow = 0.5 * np.abs(b - boundary_conductance * x).sum()
-        if np.linalg.norm(r) <= rtol * b_norm and abs(r.sum()) <= balance_tol * max(boundary_flow, 1e-300):
-            return x, iteration
+        if abs(r.sum()) <= balance_tol * 0.5 * np.abs(b_rows - d_rows * x[rows]).sum():
+            if np.linalg.norm(r) <= rtol * b_norm:
+                return x, iteration
         z = preconditioner(r)
         rz_new = r @ z
-        p = z + (rz_new / rz) * p
+        p *= rz_new / rz
+        p += z
         rz = rz_new
     return x, maxiter
+
+
+def v_cycle(ml):
+    """The V-cycle of ``ml`` as a preconditioner ``r -> z``, without pyamg's wrapper.
+
+    ``MultilevelSolver.aspreconditioner`` runs ``solve(r, maxiter=1)``, which also forms
+    the fine-level residual before and after the cycle to test convergence: two extra
+    mat-vecs on the largest matrix at every CG iteration.  This calls the same kernels
+    (forward Gauss-Seidel down, backward up, LU on the coarsest level) and nothing else.
+    """
+    from pyamg.relaxation.relaxation import gauss_seidel
+
+    levels = ml.levels
+    coarse_A = levels[-1].A
+    coarse_solve = ml.coarse_solver
+
+    def cycle(level, b):
+        if level == len(levels) - 1:
+            return np.asarray(coarse_solve(coarse_A, b)).ravel()
+        lvl = levels[level]
+        x = np.zeros_like(b)
+        gauss_seidel(lvl.A, x, b, iterations=1, sweep="forward")
+        x += lvl.P @ cycle(level + 1, lvl.R @ (b - lvl.A @ x))
+        gauss_seidel(lvl.A, x, b, iterations=1, sweep="backward")
+        return x
+
+    return lambda r: cycle(0, np.asarray(r, dtype=float))

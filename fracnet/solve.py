@@ -26,7 +26,7 @@ import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
-from .amg import balance_cg, laplacian_sa_solver
+from .amg import balance_cg, laplacian_sa_solver, v_cycle
 from .laws import WATER, Fluid, cubic_law_conductance
 from .network import Network
 
@@ -177,32 +177,38 @@ def _boundary_arrays(network: Network, pressure: Mapping, rate: Mapping | None):
     return fixed, value, source
 
 
-def _connected_to_pressure(network: Network, fixed, value, source):
-    """Mask of nodes that share a graph component with a pressure boundary."""
-    n, e = network.n_nodes, network.edges
-    graph = sp.csr_matrix((np.ones(len(e), dtype=np.int8), (e[:, 0], e[:, 1])), shape=(n, n))
-    n_comp, label = csgraph.connected_components(graph, directed=False)
-    has_fixed = np.zeros(n_comp, dtype=bool)
-    has_fixed[label[fixed]] = True
-    connected = has_fixed[label]
-    stray = (~connected) & (source != 0)
-    if stray.any():
-        raise ValueError(
-            f"a rate is prescribed at node {np.flatnonzero(stray)[0]}, which has no path to "
-            "any pressure boundary: no steady state exists"
-        )
-    # Something must drive the flow: a source, or two different pressures in one component.
-    if not np.any(source != 0):
-        pmin = np.full(n_comp, np.inf)
-        pmax = np.full(n_comp, -np.inf)
-        np.minimum.at(pmin, label[fixed], value[fixed])
-        np.maximum.at(pmax, label[fixed], value[fixed])
-        if not np.any(pmax > pmin):
-            raise NoFlowError(
-                "the network has no path between pressure boundaries of different pressure "
-                "(and no sources): no flow can occur"
-            )
-    return connected
+def _check_that_flow_occurs(network, fixed, value, source, label, free_nodes):
+    """Raise :class:`NoFlowError` unless a source or two different boundary pressures
+    share a connected piece of the network (otherwise every flux is exactly zero)."""
+    if np.any(source != 0):
+        return
+    e0, e1 = network.edges[:, 0], network.edges[:, 1]
+    # Edges joining two pressure nodes directly.
+    direct = fixed[e0] & fixed[e1]
+    if np.any(value[e0[direct]] != value[e1[direct]]):
+        return
+    message = (
+        "the network has no path between pressure boundaries of different pressure "
+        "(and no sources): no flow can occur"
+    )
+    if len(free_nodes) == 0:
+        raise NoFlowError(message)
+    index = np.full(network.n_nodes, -1, dtype=np.int64)
+    index[free_nodes] = np.arange(len(free_nodes))
+    # Pressure neighbours of every free component: one boundary edge at a time.
+    comp, pressure = [], []
+    for a, b in ((e0, e1), (e1, e0)):
+        edge = (index[a] >= 0) & fixed[b]
+        comp.append(label[index[a[edge]]])
+        pressure.append(value[b[edge]])
+    comp, pressure = np.concatenate(comp), np.concatenate(pressure)
+    n_comp = label.max() + 1 if len(label) else 0
+    low = np.full(n_comp, np.inf)
+    high = np.full(n_comp, -np.inf)
+    np.minimum.at(low, comp, pressure)
+    np.maximum.at(high, comp, pressure)
+    if not np.any(high > low):
+        raise NoFlowError(message)
 
 
 def _dangling_trees(network: Network, keep: np.ndarray, active: np.ndarray, max_rounds: int = 50):
@@ -235,34 +241,62 @@ def _dangling_trees(network: Network, keep: np.ndarray, active: np.ndarray, max_
 def assemble(network: Network, fixed, value, source, conductance, active):
     """Reduced system ``A p_free = b`` for the active, non-Dirichlet nodes.
 
-    Returns ``A`` (CSR, symmetric positive definite), ``b`` and the free-node indices.
+    Returns ``A`` (CSR, symmetric positive semi-definite; definite once components with
+    no pressure boundary are removed), ``b`` and the free-node indices.  Edges with an
+    end outside ``active`` play no part.
     """
     e0, e1 = network.edges[:, 0], network.edges[:, 1]
     free = active & ~fixed
     free_nodes = np.flatnonzero(free)
-    index = np.full(network.n_nodes, -1, dtype=np.int64)
-    index[free_nodes] = np.arange(len(free_nodes))
     nf = len(free_nodes)
+    itype = np.int32 if network.n_nodes < 2**31 - 1 else np.int64
+    index = np.full(network.n_nodes, -1, dtype=itype)
+    index[free_nodes] = np.arange(nf, dtype=itype)
+    if not active.all():
+        inside = active[e0] & active[e1]
+        e0, e1, conductance = e0[inside], e1[inside], conductance[inside]
     i0, i1 = index[e0], index[e1]
-    # Edges to nodes outside the system (dead ends, other components) play no part.
-    outside = ~(active[e0] & active[e1])
-    i0 = np.where(outside, -1, i0)
-    i1 = np.where(outside, -1, i1)
+    f0, f1 = i0 >= 0, i1 >= 0
     # Diagonal: the sum of the conductances meeting at each free node.
-    diag = np.bincount(i0[i0 >= 0], conductance[i0 >= 0], minlength=nf)
-    diag += np.bincount(i1[i1 >= 0], conductance[i1 >= 0], minlength=nf)
-    both = (i0 >= 0) & (i1 >= 0)
-    rows = np.concatenate([i0[both], i1[both], np.arange(nf)])
-    cols = np.concatenate([i1[both], i0[both], np.arange(nf)])
-    vals = np.concatenate([-conductance[both], -conductance[both], diag])
-    A = sp.csr_matrix((vals, (rows, cols)), shape=(nf, nf))
+    diag = np.bincount(i0[f0], conductance[f0], minlength=nf) + np.bincount(i1[f1], conductance[f1], minlength=nf)
+    both = f0 & f1
+    j0, j1, c = i0[both], i1[both], -conductance[both]
+    diagonal_index = np.arange(nf, dtype=itype)
+    A = sp.csr_matrix(
+        (np.concatenate([c, c, diag]), (np.concatenate([j0, j1, diagonal_index]), np.concatenate([j1, j0, diagonal_index]))),
+        shape=(nf, nf),
+    )
     # Known pressures move to the right-hand side.
     b = source[free_nodes].copy()
-    to_fixed = (i0 >= 0) & fixed[e1]
+    to_fixed = f0 & fixed[e1]
     b += np.bincount(i0[to_fixed], conductance[to_fixed] * value[e1[to_fixed]], minlength=nf)
-    from_fixed = (i1 >= 0) & fixed[e0]
+    from_fixed = f1 & fixed[e0]
     b += np.bincount(i1[from_fixed], conductance[from_fixed] * value[e0[from_fixed]], minlength=nf)
     return A, b, free_nodes
+
+
+def _without_isolated(network, fixed, value, source, A, b, free_nodes):
+    """Drop the free components that touch no pressure boundary (singular blocks), and
+    make sure that some flow occurs at all (else :class:`NoFlowError`).
+
+    A component of the free-node graph reaches a pressure boundary exactly when one of
+    its rows has a positive row sum (the conductance to Dirichlet neighbours).
+    """
+    n_comp, label = csgraph.connected_components(A, directed=False)
+    _check_that_flow_occurs(network, fixed, value, source, label, free_nodes)
+    row_sum = np.asarray(A.sum(axis=1)).ravel()
+    touches = np.zeros(n_comp, dtype=bool)
+    touches[label[row_sum > 1e-12 * np.abs(A.diagonal()).max(initial=0.0)]] = True
+    keep = touches[label]
+    if keep.all():
+        return A, b, free_nodes
+    stray = free_nodes[~keep & (source[free_nodes] != 0)]
+    if stray.size:
+        raise ValueError(
+            f"a rate is prescribed at node {stray[0]}, which has no path to any pressure "
+            "boundary: no steady state exists"
+        )
+    return A[keep][:, keep], b[keep], free_nodes[keep]
 
 
 def _direct(A, b):
@@ -285,9 +319,8 @@ def _amg(A, b, tol, x0=None, ml=None):
     # (the Laplacian's rows sum to zero before the Dirichlet nodes are removed).
     boundary_conductance = np.asarray(A.sum(axis=1)).ravel()
     boundary_conductance[np.abs(boundary_conductance) < 1e-12 * A.diagonal()] = 0.0
-    cycle = ml.aspreconditioner(cycle="V")
     x, iterations = balance_cg(
-        A, b, cycle.matvec, boundary_conductance, x0=x0, rtol=tol, balance_tol=0.1 * BALANCE_TOLERANCE
+        A, b, v_cycle(ml), boundary_conductance, x0=x0, rtol=tol, balance_tol=0.1 * BALANCE_TOLERANCE
     )
     return x, ml, iterations, t1 - t0, time.perf_counter() - t1
 
@@ -343,15 +376,16 @@ def solve(
         raise ValueError(f"solver must be 'auto', 'direct' or 'amg', got {solver!r}")
     t_start = time.perf_counter()
     fixed, value, source = _boundary_arrays(network, pressure, rate)
-    active = _connected_to_pressure(network, fixed, value, source)
     conductance = cubic_law_conductance(
         network.aperture, network.length, fluid.viscosity, network.width
     )
-    trees = _dangling_trees(network, fixed | (source != 0), active)
-    in_system = active.copy()
+    everything = np.ones(network.n_nodes, dtype=bool)
+    trees = _dangling_trees(network, fixed | (source != 0), everything)
+    in_system = everything.copy()
     for child, _ in trees:
         in_system[child] = False
     A, b, free_nodes = assemble(network, fixed, value, source, conductance, in_system)
+    A, b, free_nodes = _without_isolated(network, fixed, value, source, A, b, free_nodes)
     if len(free_nodes):
         # Conductances are ~1e-12 m^3/(Pa s): scale the system to order one so that no
         # absolute threshold inside the solvers bites.  The solution is unchanged.
@@ -363,8 +397,7 @@ def solve(
     chosen = solver
     if solver == "auto":
         chosen = "direct" if len(free_nodes) <= AUTO_DIRECT_MAX else "amg"
-    p = np.where(active, value, np.nan)
-    active_edges = active[network.edges[:, 0]]
+    p = np.where(fixed, value, np.nan)
     iterations, setup_s, solve_s = 0, 0.0, 0.0
     if len(free_nodes) == 0:
         chosen = "none"
@@ -392,6 +425,9 @@ def solve(
 
     for child, parent in reversed(trees):
         p[child] = p[parent]  # no flow in a dead end: one pressure along it
+    # Nodes still without a pressure have no path to a pressure boundary.
+    active = np.isfinite(p)
+    active_edges = active[network.edges[:, 0]] & active[network.edges[:, 1]]
     t_check = time.perf_counter()
     while True:
         flux, inflow = _fluxes(network, conductance, p, active_edges)
