@@ -4,10 +4,12 @@ Run:  python benchmarks/solver_settings.py [--blocks 100000] [--segments 30000]
 
 Builds one Voronoi joint network and one random DFN, assembles the reduced system
 exactly as ``fracnet.solve`` does (Dirichlet nodes and dead-end trees eliminated), and
-times setup + solve to a relative residual of 1e-11 for: SuperLU with COLAMD (what
+times setup + solve to a relative residual of 1e-11 (what plain CG needs for a 1e-8
+mass balance) for: SuperLU with COLAMD (what
 ``scipy.sparse.linalg.spsolve`` and OpenPNM's default ``ScipySpsolve`` use), SuperLU with
 minimum degree on A^T + A, pyamg's SA with default settings, pyamg's SA with the tuned
-settings, and fracnet's all-CSR SA hierarchy.  One thread.
+settings, fracnet's all-CSR SA hierarchy, and what ``fracnet.solve`` runs (that hierarchy
+with a lean V-cycle in a CG that stops when the mass balance holds).  One thread.
 """
 
 from __future__ import annotations
@@ -98,11 +100,15 @@ def main():
         rows = [
             ("pyamg SA, defaults", lambda M: pyamg.smoothed_aggregation_solver(M)),
             ("pyamg SA, tuned settings", lambda M: pyamg.smoothed_aggregation_solver(M, **tuned)),
-            ("fracnet all-CSR SA (used)", lambda M: laplacian_sa_solver(M, **solve_module.AMG_SETTINGS)),
+            ("all-CSR SA, pyamg's CG", lambda M: laplacian_sa_solver(M, **solve_module.AMG_SETTINGS)),
         ]
         for label, make in rows:
             setup, solve, its = time_amg(make, A, b)
             print(f"  {label:34s} {setup:8.2f} {solve:8.2f} {its:9d} {(setup + solve) / n * 1e6:11.2f}", flush=True)
+        # What fracnet.solve runs: all-CSR SA, lean V-cycle, CG stopped on the mass balance.
+        _, _, its, setup, solve = solve_module._amg(A, b, 1e-8)
+        label = "fracnet: + lean V-cycle, balance CG"
+        print(f"  {label:34s} {setup:8.2f} {solve:8.2f} {its:9d} {(setup + solve) / n * 1e6:11.2f}", flush=True)
         for label, permc in (("SuperLU COLAMD (spsolve, OpenPNM)", "COLAMD"), ("SuperLU MMD(A^T+A), symmetric", "MMD_AT_PLUS_A")):
             setup, solve, fill = time_direct(A, b, permc)
             print(f"  {label:34s} {setup:8.2f} {solve:8.2f} {fill:9.2e} {(setup + solve) / n * 1e6:11.2f}", flush=True)

@@ -16,7 +16,15 @@ from skfem import (Basis, BilinearForm, ElementTriP1, ElementTriP2, ElementVecto
 from skfem.helpers import dot, sym_grad
 from skfem.models.elasticity import lame_parameters, linear_elasticity, linear_stress
 
-__all__ = ["PlaneStrainSolution", "solve_plane_strain", "element_from_name"]
+__all__ = ["PlaneStrainSolution", "solve_plane_strain", "element_from_name", "polar_stresses"]
+
+
+def polar_stresses(x, y, sxx, syy, sxy):
+    """Radial and hoop stress ``(sigma_r, sigma_theta)`` from Cartesian components at
+    points ``(x, y)`` (polar axes centred on the origin)."""
+    r = np.sqrt(x**2 + y**2)
+    c, s = x / r, y / r
+    return sxx * c * c + 2 * sxy * c * s + syy * s * s, sxx * s * s - 2 * sxy * c * s + syy * c * c
 
 
 def element_from_name(name: str):

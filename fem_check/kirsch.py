@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .elasticity import element_from_name, solve_plane_strain
+from .elasticity import element_from_name, polar_stresses, solve_plane_strain
 from .meshes import quarter_plate_with_hole
 
 __all__ = ["kirsch_hoop_stress", "hubbert_willis", "KirschResult", "kirsch_breakdown"]
@@ -63,12 +63,10 @@ def _hole_hoop_stress(mapped, sigma_H, sigma_h, borehole_pressure, youngs, poiss
     solution = solve_plane_strain(
         mapped, element, youngs, poisson, [(hole, borehole_pressure), (right, sigma_H), (top, sigma_h)]
     )
-    # Just inside the wall: hoop = sigma_tt with t = (-sin, cos).
+    # Just inside the wall.
     r = hole_radius * (1 + 1e-9)
     points = np.vstack([r * np.cos(angles), r * np.sin(angles)])
-    sxx, syy, sxy = solution.stress_at(points)
-    c, s = np.cos(angles), np.sin(angles)
-    return -(sxx * s * s - 2 * sxy * c * s + syy * c * c)  # compression positive
+    return -polar_stresses(*points, *solution.stress_at(points))[1]  # compression positive
 
 
 def kirsch_breakdown(

@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .elasticity import element_from_name, solve_plane_strain
+from .elasticity import element_from_name, polar_stresses, solve_plane_strain
 from .meshes import quarter_annulus
 
 __all__ = ["lame_stresses", "lame_displacement", "LameStudy", "lame_study"]
@@ -86,7 +86,6 @@ def lame_study(
         raise ValueError(f"refinements must be >= 1, got {refinements!r}")
     scalar = element_from_name(element)
     args = (inner_radius, outer_radius, inner_pressure, outer_pressure)
-    mid = 0.5 * (inner_radius + outer_radius)
     h, dofs, err_r, err_t, err_u = [], [], [], [], []
     solution = None
     for level in range(refinements):
@@ -96,23 +95,17 @@ def lame_study(
         outer = mapped.facets_where(lambda r, t: np.abs(r - outer_radius) < tol)
         solution = solve_plane_strain(mapped, scalar, youngs, poisson, [(inner, inner_pressure), (outer, outer_pressure)])
 
-        def polar(x, y, sxx, syy, sxy):
-            r = np.sqrt(x**2 + y**2)
-            c, s = x / r, y / r
-            return r, sxx * c * c + 2 * sxy * c * s + syy * s * s, sxx * s * s - 2 * sxy * c * s + syy * c * c
-
-        def sq_err(which):
+        def squared(which, error):
+            """Integrand of the squared error (or of the squared exact value) of
+            sigma_r (which = 0) or sigma_theta (which = 1)."""
             def integrand(x, y, sxx, syy, sxy):
-                r, sr, st = polar(x, y, sxx, syy, sxy)
-                exact = lame_stresses(r, *args)[which]
-                return ((sr if which == 0 else st) - exact) ** 2
+                exact = lame_stresses(np.sqrt(x**2 + y**2), *args)[which]
+                return (polar_stresses(x, y, sxx, syy, sxy)[which] - exact) ** 2 if error else exact**2
             return integrand
 
-        def sq_ref(which):
-            return lambda x, y, sxx, syy, sxy: lame_stresses(np.sqrt(x**2 + y**2), *args)[which] ** 2
-
-        err_r.append(float(np.sqrt(solution.stress_functional(sq_err(0)) / solution.stress_functional(sq_ref(0)))))
-        err_t.append(float(np.sqrt(solution.stress_functional(sq_err(1)) / solution.stress_functional(sq_ref(1)))))
+        for which, errors in ((0, err_r), (1, err_t)):
+            ratio = solution.stress_functional(squared(which, True)) / solution.stress_functional(squared(which, False))
+            errors.append(float(np.sqrt(ratio)))
         # Radial displacement error at the nodes on the x axis.
         x_dofs = solution.basis.get_dofs(lambda x: np.abs(x[1]) < 1e-12).all("u^1")
         r_nodes = solution.basis.doflocs[0, x_dofs]
@@ -127,8 +120,7 @@ def lame_study(
     points = np.vstack([radii * np.cos(angle), radii * np.sin(angle)])
     points[:, 0] *= 1 + 1e-9
     points[:, -1] *= 1 - 1e-9  # stay inside the curved elements
-    sxx, syy, sxy = solution.stress_at(points)
-    c, s = np.cos(angle), np.sin(angle)
+    sigma_r, sigma_theta = polar_stresses(*points, *solution.stress_at(points))
     return LameStudy(
         element=element,
         h=h,
@@ -140,7 +132,7 @@ def lame_study(
         order_sigma_theta=order(err_t),
         samples=dict(
             r=radii.tolist(),
-            sigma_r=(sxx * c * c + 2 * sxy * c * s + syy * s * s).tolist(),
-            sigma_theta=(sxx * s * s - 2 * sxy * c * s + syy * c * c).tolist(),
+            sigma_r=sigma_r.tolist(),
+            sigma_theta=sigma_theta.tolist(),
         ),
     )

@@ -414,8 +414,8 @@ def solve(
         # Only when the numbering is not local already: the median index distance
         # between neighbours is ~1e-5 n for a Voronoi network, ~1e-2 n for a DFN,
         # ~1e-3 n after RCM.
-        rows = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))
-        if np.median(np.abs(A.indices - rows)) > 2e-3 * A.shape[0]:
+        rows = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))[::16]  # a sample is enough
+        if np.median(np.abs(A.indices[::16] - rows)) > 2e-3 * A.shape[0]:
             order = csgraph.reverse_cuthill_mckee(A, symmetric_mode=True)
             A, b, free_nodes = A[order][:, order], b[order], free_nodes[order]
         reorder_s = time.perf_counter() - t0
