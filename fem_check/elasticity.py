@@ -16,7 +16,7 @@ from skfem import (Basis, BilinearForm, ElementTriP1, ElementTriP2, ElementVecto
 from skfem.helpers import dot, sym_grad
 from skfem.models.elasticity import lame_parameters, linear_elasticity, linear_stress
 
-__all__ = ["PlaneStrainSolution", "solve_plane_strain", "element_from_name", "polar_stresses"]
+__all__ = ["PlaneStrainSolution", "solve_plane_strain", "element_from_name", "polar_stresses", "displacement_at"]
 
 
 def polar_stresses(x, y, sxx, syy, sxy):
@@ -79,6 +79,13 @@ class PlaneStrainSolution:
             values = spla.spsolve(mass.tocsc(), asm(component, scalar, u=u))
             out.append(probes @ values)
         return np.array(out)
+
+
+def displacement_at(solution: "PlaneStrainSolution", points: np.ndarray) -> np.ndarray:
+    """Displacement ``(u_x, u_y)`` (m) at ``points`` (2, k), evaluated in parameter space."""
+    flat = Basis(solution.mapped.parameters, solution.basis.elem)
+    probes = flat.probes(np.vstack(solution.mapped.to_parameters(*np.asarray(points, dtype=float))))
+    return (probes @ solution.displacement).reshape(2, -1)  # the probes give all u_x, then all u_y
 
 
 def solve_plane_strain(mapped, element, youngs: float, poisson: float, pressures, symmetric_x0=True, symmetric_y0=True):

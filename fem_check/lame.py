@@ -15,7 +15,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .elasticity import element_from_name, polar_stresses, solve_plane_strain
+from .elasticity import displacement_at, element_from_name, polar_stresses, solve_plane_strain
 from .meshes import quarter_annulus
 
 __all__ = ["lame_stresses", "lame_displacement", "LameStudy", "lame_study"]
@@ -54,7 +54,7 @@ class LameStudy:
     error_displacement: list
     order_sigma_r: list
     order_sigma_theta: list
-    samples: dict = field(default_factory=dict)
+    samples: dict = field(default_factory=dict)  # r, sigma_r, sigma_theta, sigma_z (Pa), u_r (m) on a ray
 
     def __str__(self) -> str:
         lines = [f"Lame refinement study ({self.element})", "  h (m)       dofs    err s_r    err s_t    order s_r  order s_t"]
@@ -120,7 +120,9 @@ def lame_study(
     points = np.vstack([radii * np.cos(angle), radii * np.sin(angle)])
     points[:, 0] *= 1 + 1e-9
     points[:, -1] *= 1 - 1e-9  # stay inside the curved elements
-    sigma_r, sigma_theta = polar_stresses(*points, *solution.stress_at(points))
+    sxx, syy, sxy = solution.stress_at(points)
+    sigma_r, sigma_theta = polar_stresses(*points, sxx, syy, sxy)
+    ux, uy = displacement_at(solution, points)
     return LameStudy(
         element=element,
         h=h,
@@ -134,5 +136,7 @@ def lame_study(
             r=radii.tolist(),
             sigma_r=sigma_r.tolist(),
             sigma_theta=sigma_theta.tolist(),
+            sigma_z=(poisson * (sxx + syy)).tolist(),  # plane strain
+            u_r=(ux * np.cos(angle) + uy * np.sin(angle)).tolist(),
         ),
     )

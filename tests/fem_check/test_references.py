@@ -41,6 +41,10 @@ def test_lame_samples_along_a_ray():
     np.testing.assert_allclose(study.samples["sigma_theta"], st, atol=5e-3 * 35e6)
     np.testing.assert_allclose(study.samples["sigma_r"], sr, atol=5e-3 * 35e6)
     np.testing.assert_allclose(study.samples["sigma_theta"][1:-1], st[1:-1], atol=1e-3 * 35e6)
+    _, _, sz = lame_stresses(r, 0.01065, 0.0189, 0.0, 35e6, poisson=0.21)
+    np.testing.assert_allclose(study.samples["sigma_z"], sz, atol=5e-3 * 35e6)
+    u = lame_displacement(r, 0.01065, 0.0189, 0.0, 35e6, 34e9, 0.21)
+    np.testing.assert_allclose(study.samples["u_r"], u, rtol=1e-5)
 
 
 def test_lame_displacement_matches_strain():
