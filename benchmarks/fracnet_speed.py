@@ -86,6 +86,7 @@ def openpnm(python, path, label):
 
 def transient(label, net, solver, dt, steps=10):
     stepper = TransientFlow(net, {"left": 1e6}, dt=dt, solver=solver)
+    solver = f"{solver}->{stepper.solver}" if solver == "auto" else solver
     stepper.step(2)
     iterations = stepper.iterations
     t = time.perf_counter()
@@ -147,6 +148,7 @@ def main():
     transient("Voronoi 1e5", small, "direct", 1e-5)
     transient("Voronoi 1e5", small, "amg", 1e-5)
     transient(f"Voronoi {args.blocks:.0e}", vor, "amg", 1e-5)
+    transient(f"Voronoi {args.blocks:.0e}", vor, "auto", 1e-5)
 
 
 def solve_unknowns(net):

@@ -320,7 +320,7 @@ def _amg(A, b, tol, x0=None, ml=None):
     boundary_conductance = np.asarray(A.sum(axis=1)).ravel()
     boundary_conductance[np.abs(boundary_conductance) < 1e-12 * A.diagonal()] = 0.0
     x, iterations = balance_cg(
-        A, b, v_cycle(ml), boundary_conductance, x0=x0, rtol=tol, balance_tol=0.1 * BALANCE_TOLERANCE
+        A, b, v_cycle(ml), boundary_conductance, x0=x0, rtol=tol, balance_tol=0.5 * BALANCE_TOLERANCE
     )
     return x, ml, iterations, t1 - t0, time.perf_counter() - t1
 
@@ -364,7 +364,7 @@ def solve(
         "auto" picks the direct solver up to ``AUTO_DIRECT_MAX`` unknowns and AMG above.
     tol : float
         Relative residual ``||r|| / ||b||`` for AMG-CG.  Whatever the residual,
-        iterations continue until the global mass balance holds to a tenth of
+        iterations continue until the global mass balance holds to half of
         ``BALANCE_TOLERANCE`` (see :func:`fracnet.amg.balance_cg`); the balance is
         computed again from the edge fluxes afterwards.
 

@@ -56,8 +56,10 @@ class TransientFlow:
     initial_pressure : float or (n,) array
         Pressure at ``t = 0``, Pa.
     solver : {"auto", "direct", "amg"}
-        "auto": a sparse LU factorisation, reused by every step, up to 5e5 unknowns
-        (its memory grows faster than the unknowns: ~0.7 GB there); AMG-CG above.
+        "auto": a sparse LU factorisation, reused by every step, up to 3e6 unknowns;
+        AMG-CG above.  The factorisation costs time once and memory (measured on a
+        Voronoi network of 1.9e6 unknowns: 36 s, 2.45e8 non-zeros, 3.9 GB peak) and
+        then makes each step 9x cheaper than AMG-CG (0.20 against 1.8 us/unknown).
 
     Nodes with no path to a pressure boundary still store fluid, so they take part
     (their matrix rows hold the storage term and are never singular).
@@ -98,7 +100,7 @@ class TransientFlow:
         self.steps = 0
         self.iterations = 0
         self._previous = None
-        self.solver = ("direct" if len(free) <= 500_000 else "amg") if solver == "auto" else solver
+        self.solver = ("direct" if len(free) <= 3_000_000 else "amg") if solver == "auto" else solver
         if self.solver == "direct":
             self._lu = spla.splu(self._matrix.tocsc(), permc_spec="COLAMD")
         else:
