@@ -1,0 +1,48 @@
+"""Command line: ``python -m dem bench granular ...`` and ``python -m dem impact ...``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from dataclasses import asdict
+
+
+def build_parser():
+    p = argparse.ArgumentParser(prog="dem", description="2D disc DEM (SI units).")
+    sub = p.add_subparsers(dest="command", required=True)
+    bench = sub.add_parser("bench", help="standard benchmarks")
+    bench_sub = bench.add_subparsers(dest="case", required=True)
+    g = bench_sub.add_parser("granular", help="settled bed under gravity (see shared/bench/README.md)")
+    g.add_argument("--packing", required=True, help="file: '# W H' then 'x y r' per disc, m")
+    g.add_argument("--steps", type=int, default=1000)
+    g.add_argument("--tile", type=int, default=1, help="copies side by side (10: 1e5 discs, 100: 1e6)")
+    g.add_argument("--json", action="store_true")
+    i = sub.add_parser("impact", help="two equal discs in head-on collision")
+    i.add_argument("--damping-ratio", type=float, default=0.3)
+    i.add_argument("--json", action="store_true")
+    return p
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        if args.command == "bench":
+            from .bench import granular_benchmark
+
+            if args.steps < 1 or args.tile < 1:
+                raise ValueError("--steps and --tile must be at least 1")
+            result = granular_benchmark(args.packing, args.steps, args.tile)
+        else:
+            from .impact import two_disc_impact
+
+            result = asdict(two_disc_impact(args.damping_ratio))
+    except ValueError as error:
+        print(f"dem {args.command}: error: {error}", file=sys.stderr)
+        return 2
+    if args.json:
+        print(json.dumps(result, indent=1))
+    else:
+        for key, value in result.items():
+            print(f"{key:26s} {value}")
+    return 0

@@ -1,0 +1,141 @@
+"""Linear contact: normal and shear springs, viscous dashpots, Coulomb friction.
+
+Sign conventions (2D, unit thickness).  For a pair ``(i, j)``, ``n`` is the unit vector
+from the centre of ``i`` towards ``j`` and ``t = (-n_y, n_x)``.  The overlap
+``delta = r_i + r_j - |x_j - x_i|`` is positive in contact.  The normal force
+``F_n = k_n delta - c_n v_n`` (``v_n`` the normal relative velocity of ``j`` with respect
+to ``i``, negative while approaching) pushes the discs apart; the shear force ``F_s``
+(along ``t``, acting on ``i``) is updated incrementally, ``F_s += k_s v_t dt``, and capped
+by ``mu max(F_n, 0)``; while it slides its dashpot is off.  The dashpots
+``c = 2 beta sqrt(m_eff k)`` give a restitution coefficient
+``exp(-pi beta / sqrt(1 - beta^2))`` for a head-on collision (PFC's "full" dashpot mode:
+the normal force may turn slightly attractive just before separation).
+
+The kernel is compiled with numba; :func:`pair_forces_reference` is the same law in
+plain numpy, used by the tests to check the kernel.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+__all__ = ["LinearContact", "pair_forces_reference"]
+
+
+@dataclass(frozen=True)
+class LinearContact:
+    """Parameters of the linear contact model.
+
+    Parameters
+    ----------
+    normal_stiffness, shear_stiffness : float
+        ``k_n``, ``k_s`` in N/m (per unit thickness: the discs are 1 m thick unless the
+        simulation's ``thickness`` says otherwise).
+    friction : float
+        Coulomb coefficient ``mu``.
+    damping_ratio : float
+        Critical damping ratio ``beta`` of the normal and shear dashpots (0 <= beta < 1).
+    """
+
+    normal_stiffness: float
+    shear_stiffness: float
+    friction: float = 0.5
+    damping_ratio: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not (self.normal_stiffness > 0 and self.shear_stiffness > 0):
+            raise ValueError(
+                f"normal_stiffness and shear_stiffness must be positive (N/m), got "
+                f"{self.normal_stiffness!r}, {self.shear_stiffness!r}"
+            )
+        if not self.friction >= 0:
+            raise ValueError(f"friction must be >= 0, got {self.friction!r}")
+        if not 0 <= self.damping_ratio < 1:
+            raise ValueError(f"damping_ratio must be in [0, 1), got {self.damping_ratio!r}")
+
+    @classmethod
+    def from_modulus(cls, modulus: float, stiffness_ratio: float, radius_i, radius_j, thickness=1.0, **kw):
+        """PFC's deformability form: ``k_n = A E_c / L`` with ``A = 2 r_mean t``,
+        ``L = r_i + r_j``; ``k_s = k_n / (k_n/k_s)``.  (For equal discs ``k_n = E_c t``.)"""
+        r_mean = 0.5 * (radius_i + radius_j)
+        kn = modulus * 2.0 * r_mean * thickness / (radius_i + radius_j)
+        return cls(normal_stiffness=kn, shear_stiffness=kn / stiffness_ratio, **kw)
+
+
+@njit(cache=True)
+def _pair(dx, dy, vx, vy, wi, wj, ri, rj, m_eff, shear, kn, ks, mu, beta, dt, out):
+    """Force on ``i`` from ``j`` (and the torques) for one contact.
+
+    ``(dx, dy)`` is ``x_j - x_i``, ``(vx, vy)`` is ``v_j - v_i``; ``wi, wj`` the spins.
+    Returns the updated shear force; fills ``out = [fx_i, fy_i, torque_i, torque_j,
+    slip_work, damping_work]``.  ``ri`` or ``rj`` may be 0 (a wall).
+    """
+    dist = np.sqrt(dx * dx + dy * dy)
+    nx, ny = dx / dist, dy / dist
+    tx, ty = -ny, nx
+    overlap = ri + rj - dist
+    # Relative velocity of the contact points (j's surface minus i's surface).
+    vrx = vx - (wj * rj + wi * ri) * tx
+    vry = vy - (wj * rj + wi * ri) * ty
+    vn = vrx * nx + vry * ny
+    vt = vrx * tx + vry * ty
+    cn = 2.0 * beta * np.sqrt(m_eff * kn)
+    cs = 2.0 * beta * np.sqrt(m_eff * ks)
+    fn = kn * overlap - cn * vn
+    shear = shear + ks * vt * dt
+    limit = mu * max(fn, 0.0)
+    slip = 0.0
+    if abs(shear) > limit:
+        new = limit if shear > 0 else -limit
+        slip = abs(shear - new) * abs(shear + new) / (2.0 * ks)  # energy lost in the slip
+        shear = new
+        fs = shear
+        damp_s = 0.0
+    else:
+        fs = shear + cs * vt
+        damp_s = cs * vt * vt * dt
+    out[0] = -fn * nx + fs * tx
+    out[1] = -fn * ny + fs * ty
+    out[2] = ri * fs
+    out[3] = rj * fs
+    out[4] = slip
+    out[5] = cn * vn * vn * dt + damp_s
+    return shear
+
+
+def pair_forces_reference(x, v, spin, radius, mass, pairs, shear, contact: LinearContact, dt):
+    """Numpy version of the contact law for a list of ``pairs`` (k, 2), for testing.
+
+    Returns per-disc forces (n, 2), torques (n,) and the updated shear forces (k,).
+    """
+    i, j = pairs[:, 0], pairs[:, 1]
+    d = x[j] - x[i]
+    dist = np.hypot(d[:, 0], d[:, 1])
+    n = d / dist[:, None]
+    t = np.column_stack([-n[:, 1], n[:, 0]])
+    overlap = radius[i] + radius[j] - dist
+    touching = overlap > 0
+    vrel = v[j] - v[i] - ((spin[j] * radius[j] + spin[i] * radius[i])[:, None] * t)
+    vn = np.einsum("kd,kd->k", vrel, n)
+    vt = np.einsum("kd,kd->k", vrel, t)
+    m_eff = mass[i] * mass[j] / (mass[i] + mass[j])
+    cn = 2 * contact.damping_ratio * np.sqrt(m_eff * contact.normal_stiffness)
+    cs = 2 * contact.damping_ratio * np.sqrt(m_eff * contact.shear_stiffness)
+    fn = contact.normal_stiffness * overlap - cn * vn
+    new_shear = shear + contact.shear_stiffness * vt * dt
+    limit = contact.friction * np.maximum(fn, 0)
+    sliding = np.abs(new_shear) > limit
+    new_shear = np.where(sliding, np.sign(new_shear) * limit, new_shear)
+    fs = np.where(sliding, new_shear, new_shear + cs * vt)
+    new_shear = np.where(touching, new_shear, 0.0)
+    force_i = (-fn[:, None] * n + fs[:, None] * t) * touching[:, None]
+    force = np.zeros_like(x)
+    np.add.at(force, i, force_i)
+    np.add.at(force, j, -force_i)
+    torque = np.zeros(len(x))
+    np.add.at(torque, i, radius[i] * fs * touching)
+    np.add.at(torque, j, radius[j] * fs * touching)
+    return force, torque, new_shear

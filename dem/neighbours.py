@@ -1,0 +1,88 @@
+"""Neighbour search: a cell list builds a Verlet list with a skin.
+
+Pairs closer than ``r_i + r_j + skin`` are listed (``j > i``, rows stored CSR-like:
+``start[i]:start[i+1]`` indexes ``neighbour``).  The list stays valid until some disc has
+moved more than half the skin since it was built, so it is rebuilt only then.  When it
+is rebuilt, the shear-force history of every pair that is still listed is carried over.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+__all__ = ["build_verlet_list", "verlet_pairs"]
+
+
+@njit(cache=True)
+def build_verlet_list(x, radius, skin, old_start, old_neighbour, old_shear):
+    """Verlet list of discs ``x`` (n, 2) and the shear history carried from the old one.
+
+    Returns ``(start, neighbour, shear)``.
+    """
+    n = x.shape[0]
+    rmax = 0.0
+    xmin, ymin, xmax, ymax = np.inf, np.inf, -np.inf, -np.inf
+    for i in range(n):
+        rmax = max(rmax, radius[i])
+        xmin, xmax = min(xmin, x[i, 0]), max(xmax, x[i, 0])
+        ymin, ymax = min(ymin, x[i, 1]), max(ymax, x[i, 1])
+    cell = 2.0 * rmax + skin
+    nx = int((xmax - xmin) / cell) + 1
+    ny = int((ymax - ymin) / cell) + 1
+    # Linked cell lists: head of each cell, next disc in the same cell.
+    head = -np.ones(nx * ny, dtype=np.int64)
+    nxt = -np.ones(n, dtype=np.int64)
+    cx = np.empty(n, dtype=np.int64)
+    cy = np.empty(n, dtype=np.int64)
+    for i in range(n):
+        cx[i] = int((x[i, 0] - xmin) / cell)
+        cy[i] = int((x[i, 1] - ymin) / cell)
+        c = cy[i] * nx + cx[i]
+        nxt[i] = head[c]
+        head[c] = i
+    # Two passes: count, then fill.
+    count = np.zeros(n + 1, dtype=np.int64)
+    for sweep in range(2):
+        if sweep == 1:
+            start = np.zeros(n + 1, dtype=np.int64)
+            for i in range(n):
+                start[i + 1] = start[i] + count[i]
+            neighbour = np.empty(start[n], dtype=np.int64)
+            fill = start[:n].copy()
+        for i in range(n):
+            for gy in range(max(cy[i] - 1, 0), min(cy[i] + 2, ny)):
+                for gx in range(max(cx[i] - 1, 0), min(cx[i] + 2, nx)):
+                    j = head[gy * nx + gx]
+                    while j >= 0:
+                        if j > i:
+                            dx = x[j, 0] - x[i, 0]
+                            dy = x[j, 1] - x[i, 1]
+                            reach = radius[i] + radius[j] + skin
+                            if dx * dx + dy * dy < reach * reach:
+                                if sweep == 0:
+                                    count[i] += 1
+                                else:
+                                    neighbour[fill[i]] = j
+                                    fill[i] += 1
+                        j = nxt[j]
+    # Sort each row (makes the carry-over a merge and the order reproducible).
+    for i in range(n):
+        neighbour[start[i]:start[i + 1]] = np.sort(neighbour[start[i]:start[i + 1]])
+    shear = np.zeros(start[n])
+    if old_start.shape[0] == n + 1:
+        for i in range(n):
+            a, a_end = old_start[i], old_start[i + 1]
+            for k in range(start[i], start[i + 1]):
+                j = neighbour[k]
+                while a < a_end and old_neighbour[a] < j:
+                    a += 1
+                if a < a_end and old_neighbour[a] == j:
+                    shear[k] = old_shear[a]
+    return start, neighbour, shear
+
+
+def verlet_pairs(start: np.ndarray, neighbour: np.ndarray) -> np.ndarray:
+    """The listed pairs as an (k, 2) array ``(i, j)``."""
+    i = np.repeat(np.arange(len(start) - 1), np.diff(start))
+    return np.column_stack([i, neighbour])

@@ -1,0 +1,346 @@
+"""A 2D disc DEM: state as arrays, one compiled loop for many steps.
+
+One step (forces at ``x_n``, then leapfrog to ``x_{n+1}``)::
+
+    contact forces (Verlet list, linear law)  ->  wall forces  ->
+    v += (F + m g - local damping) / m dt,  x += v dt  (spin likewise)  ->
+    rebuild the Verlet list if a disc moved more than half the skin
+
+Velocities are stored at half steps (leapfrog, symplectic: no energy drift without
+damping).  Cundall's local damping subtracts ``alpha |F| sign(v)`` from each force
+component.  Walls are straight lines ``(x - p) . n = 0`` with ``n`` pointing into the
+domain, moving with a prescribed velocity; they are frictional, rigid and infinitely
+heavy.
+
+Units SI; discs have the out-of-plane thickness ``thickness`` (1 m by default).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+from numba import njit
+
+from .contact import LinearContact, _pair
+from .neighbours import build_verlet_list
+
+__all__ = ["Walls", "Simulation", "critical_time_step"]
+
+
+@dataclass(frozen=True, eq=False)
+class Walls:
+    """Straight rigid walls: ``point`` (w, 2), inward unit ``normal`` (w, 2), m."""
+
+    point: np.ndarray
+    normal: np.ndarray
+
+    @classmethod
+    def box(cls, width: float, height: float) -> "Walls":
+        """The four sides of ``[0, width] x [0, height]``: left, right, bottom, top."""
+        return cls(
+            point=np.array([[0.0, 0.0], [width, 0.0], [0.0, 0.0], [0.0, height]]),
+            normal=np.array([[1.0, 0.0], [-1.0, 0.0], [0.0, 1.0], [0.0, -1.0]]),
+        )
+
+    @classmethod
+    def none(cls) -> "Walls":
+        return cls(point=np.zeros((0, 2)), normal=np.zeros((0, 2)))
+
+
+def critical_time_step(mass, radius, contact: LinearContact, inertia=None) -> float:
+    """Largest stable leapfrog step, s: ``min(sqrt(m / k_n), sqrt(m_t / k_s))``.
+
+    A disc on one spring oscillates at ``sqrt(k/m)`` and leapfrog is stable for
+    ``dt < 2 sqrt(m/k)``; the bound keeps that margin for up to four contacts acting
+    together.  Tangentially, translation and spin share the spring: ``1/m_t = 1/m +
+    r^2/I`` (``m/3`` for a solid disc).
+    """
+    mass = np.asarray(mass, dtype=float)
+    radius = np.asarray(radius, dtype=float)
+    inertia = 0.5 * mass * radius**2 if inertia is None else np.asarray(inertia, dtype=float)
+    m_t = 1.0 / (1.0 / mass + radius**2 / inertia)
+    return float(min(np.sqrt(mass / contact.normal_stiffness).min(), np.sqrt(m_t / contact.shear_stiffness).min()))
+
+
+@njit(cache=True)
+def _advance(i, x, v, spin, force, torque, external, gravity, m, inv_m, inv_i, local_damping, dt, energy):
+    """Leapfrog for disc ``i`` with Cundall's local damping ``alpha |F| sign(v)``."""
+    for d in range(2):
+        f = force[i, d] + external[i, d] + m * gravity[d]
+        if local_damping > 0.0 and v[i, d] != 0.0:
+            damp = local_damping * abs(f) * (1.0 if v[i, d] > 0 else -1.0)
+            energy[2] += abs(damp * v[i, d]) * dt
+            f -= damp
+        v[i, d] += f * inv_m * dt
+        x[i, d] += v[i, d] * dt
+    t = torque[i]
+    if local_damping > 0.0 and spin[i] != 0.0:
+        damp = local_damping * abs(t) * (1.0 if spin[i] > 0 else -1.0)
+        energy[2] += abs(damp * spin[i]) * dt
+        t -= damp
+    spin[i] += t * inv_i * dt
+
+
+@njit(cache=True)
+def _run(steps, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity, local_damping,
+         start, neighbour, shear, x_ref, skin, wall_point, wall_normal, wall_velocity, wall_shear,
+         wall_force, kn, ks, mu, beta, dt, energy):
+    """Advance ``steps`` steps in place; returns the (possibly rebuilt) Verlet list and
+    the number of rebuilds.  ``energy`` accumulates [slip, damping, local damping] work."""
+    n = x.shape[0]
+    nw = wall_point.shape[0]
+    force = np.zeros((n, 2))
+    torque = np.zeros(n)
+    out = np.zeros(6)
+    rebuilds = 0
+    for _ in range(steps):
+        force[:, :] = 0.0
+        torque[:] = 0.0
+        for w in range(nw):
+            wall_force[w, 0] = 0.0
+            wall_force[w, 1] = 0.0
+        # Disc-disc contacts.
+        for i in range(n):
+            for k in range(start[i], start[i + 1]):
+                j = neighbour[k]
+                dx = x[j, 0] - x[i, 0]
+                dy = x[j, 1] - x[i, 1]
+                reach = radius[i] + radius[j]
+                if dx * dx + dy * dy >= reach * reach:
+                    shear[k] = 0.0
+                    continue
+                inv = inv_mass[i] + inv_mass[j]
+                if inv == 0.0:
+                    continue
+                shear[k] = _pair(dx, dy, v[j, 0] - v[i, 0], v[j, 1] - v[i, 1], spin[i], spin[j],
+                                 radius[i], radius[j], 1.0 / inv, shear[k], kn, ks, mu, beta, dt, out)
+                force[i, 0] += out[0]
+                force[i, 1] += out[1]
+                force[j, 0] -= out[0]
+                force[j, 1] -= out[1]
+                torque[i] += out[2]
+                torque[j] += out[3]
+                energy[0] += out[4]
+                energy[1] += out[5]
+        # Disc-wall contacts: the wall is the partner "j" with no radius and no spin.
+        for i in range(n):
+            if inv_mass[i] == 0.0:
+                continue
+            for w in range(nw):
+                gap = (x[i, 0] - wall_point[w, 0]) * wall_normal[w, 0] + (x[i, 1] - wall_point[w, 1]) * wall_normal[w, 1]
+                if gap >= radius[i]:
+                    wall_shear[i, w] = 0.0
+                    continue
+                dx = -wall_normal[w, 0] * gap
+                dy = -wall_normal[w, 1] * gap
+                wall_shear[i, w] = _pair(dx, dy, wall_velocity[w, 0] - v[i, 0], wall_velocity[w, 1] - v[i, 1],
+                                         spin[i], 0.0, radius[i], 0.0, mass[i], wall_shear[i, w],
+                                         kn, ks, mu, beta, dt, out)
+                force[i, 0] += out[0]
+                force[i, 1] += out[1]
+                torque[i] += out[2]
+                wall_force[w, 0] -= out[0]
+                wall_force[w, 1] -= out[1]
+                energy[0] += out[4]
+                energy[1] += out[5]
+        # Leapfrog with local damping.
+        moved = 0.0
+        for i in range(n):
+            if inv_mass[i] == 0.0:
+                x[i, 0] += v[i, 0] * dt  # prescribed motion
+                x[i, 1] += v[i, 1] * dt
+            else:
+                _advance(i, x, v, spin, force, torque, external, gravity, mass[i], inv_mass[i],
+                         inv_inertia[i], local_damping, dt, energy)
+            ddx = x[i, 0] - x_ref[i, 0]
+            ddy = x[i, 1] - x_ref[i, 1]
+            moved = max(moved, ddx * ddx + ddy * ddy)
+        for w in range(nw):
+            wall_point[w, 0] += wall_velocity[w, 0] * dt
+            wall_point[w, 1] += wall_velocity[w, 1] * dt
+        if 4.0 * moved > skin * skin:  # some disc moved more than half the skin
+            start, neighbour, shear = build_verlet_list(x, radius, skin, start, neighbour, shear)
+            x_ref[:, :] = x
+            rebuilds += 1
+    return start, neighbour, shear, rebuilds
+
+
+class Simulation:
+    """Discs, walls and the linear contact law, advanced with :meth:`run`.
+
+    Parameters
+    ----------
+    position : (n, 2) array
+        Disc centres, m.
+    radius : (n,) array
+        Disc radii, m (positive).
+    contact : LinearContact
+    dt : float, optional
+        Time step, s; default a fifth of :func:`critical_time_step`.  A larger step than
+        the critical one is refused.
+    density : float
+        kg/m^3; mass ``rho pi r^2 t``, moment of inertia ``m r^2 / 2``.
+    walls : Walls, optional
+    gravity : (2,) array
+        m/s^2.
+    local_damping : float
+        Cundall's local damping coefficient ``alpha`` (0.7 in PFC's quasi-static tests).
+    skin : float, optional
+        Verlet skin, m (default half the smallest radius).
+    thickness : float
+        Out-of-plane thickness, m.
+    fixed : (n,) bool array, optional
+        Discs that move only with their prescribed velocity.
+    overlap_tolerance : float
+        Largest initial overlap accepted, as a fraction of the smaller radius.
+    """
+
+    def __init__(self, position, radius, contact: LinearContact, dt: float | None = None, density: float = 2650.0,
+                 walls: Walls | None = None, gravity=(0.0, 0.0), local_damping: float = 0.0,
+                 skin: float | None = None, thickness: float = 1.0, fixed=None, overlap_tolerance: float = 0.05,
+                 velocity=None, model: str = "linear"):
+        if model != "linear":
+            raise ValueError(f"unknown contact model {model!r}; available: 'linear'")
+        x = np.array(position, dtype=float)
+        r = np.array(radius, dtype=float)
+        if x.ndim != 2 or x.shape[1] != 2 or r.shape != (len(x),):
+            raise ValueError(f"position must be (n, 2) and radius (n,), got {x.shape} and {r.shape}")
+        if not np.all(np.isfinite(x)):
+            raise ValueError("position contains NaN or infinite values")
+        if np.any(~(r > 0)) or not np.all(np.isfinite(r)):
+            raise ValueError(f"radius must be positive and finite, got {r[~(r > 0)][:3] if np.any(~(r > 0)) else r}")
+        if not (density > 0 and thickness > 0):
+            raise ValueError(f"density and thickness must be positive, got {density!r}, {thickness!r}")
+        if not 0 <= local_damping < 1:
+            raise ValueError(f"local_damping must be in [0, 1), got {local_damping!r}")
+        n = len(x)
+        self.contact = contact
+        self.x, self.radius = x, r
+        self.v = np.zeros((n, 2)) if velocity is None else np.array(velocity, dtype=float).reshape(n, 2)
+        self.spin = np.zeros(n)
+        self.mass = density * np.pi * r**2 * thickness
+        self.inertia = 0.5 * self.mass * r**2
+        self.fixed = np.zeros(n, dtype=bool) if fixed is None else np.asarray(fixed, dtype=bool)
+        self.external = np.zeros((n, 2))  # per-disc external force, N (fluid coupling later)
+        self.gravity = np.asarray(gravity, dtype=float)
+        self.local_damping = float(local_damping)
+        self.skin = 0.5 * r.min() if skin is None else float(skin)
+        self.walls = walls or Walls.none()
+        self.wall_point = np.array(self.walls.point, dtype=float)
+        self.wall_normal = np.array(self.walls.normal, dtype=float)
+        self.wall_velocity = np.zeros_like(self.wall_point)
+        self.wall_force = np.zeros_like(self.wall_point)
+        self.wall_shear = np.zeros((n, len(self.wall_point)))
+        self.critical_dt = critical_time_step(self.mass, r, contact)
+        self.dt = 0.2 * self.critical_dt if dt is None else float(dt)
+        if not (self.dt > 0):
+            raise ValueError(f"dt must be positive, got {dt!r}")
+        if self.dt > self.critical_dt:
+            raise ValueError(f"dt = {self.dt:.3e} s exceeds the critical time step {self.critical_dt:.3e} s")
+        self.energy = np.zeros(3)  # slip, dashpots, local damping (J)
+        self.time = 0.0
+        self.steps = 0
+        self.rebuilds = 0
+        self._start = np.zeros(0, dtype=np.int64)
+        self._neighbour = np.zeros(0, dtype=np.int64)
+        self._shear = np.zeros(0)
+        self._rebuild()
+        self._check_overlaps(overlap_tolerance)
+
+    # ------------------------------------------------------------------ helpers
+    def _rebuild(self):
+        self._start, self._neighbour, self._shear = build_verlet_list(
+            self.x, self.radius, self.skin, self._start, self._neighbour, self._shear)
+        self._x_ref = self.x.copy()
+
+    def _check_overlaps(self, tolerance):
+        i = np.repeat(np.arange(len(self.x)), np.diff(self._start))
+        j = self._neighbour
+        dist = np.hypot(*(self.x[j] - self.x[i]).T)
+        overlap = (self.radius[i] + self.radius[j] - dist) / np.minimum(self.radius[i], self.radius[j])
+        if overlap.size and overlap.max() > tolerance:
+            k = int(np.argmax(overlap))
+            raise ValueError(
+                f"discs {i[k]} and {j[k]} overlap by {overlap[k]:.2f} of the smaller radius at the start "
+                f"(tolerance {tolerance})"
+            )
+
+    @property
+    def inv_mass(self):
+        return np.where(self.fixed, 0.0, 1.0 / self.mass)
+
+    # ---------------------------------------------------------------- stepping
+    def run(self, steps: int) -> "Simulation":
+        """Advance ``steps`` time steps."""
+        c = self.contact
+        start, neighbour, shear, rebuilds = _run(
+            int(steps), self.x, self.v, self.spin, self.radius, self.inv_mass,
+            np.where(self.fixed, 0.0, 1.0 / self.inertia), self.mass, self.external, self.gravity,
+            self.local_damping, self._start, self._neighbour, self._shear, self._x_ref, self.skin,
+            self.wall_point, self.wall_normal, self.wall_velocity, self.wall_shear, self.wall_force,
+            c.normal_stiffness, c.shear_stiffness, c.friction, c.damping_ratio, self.dt, self.energy)
+        self._start, self._neighbour, self._shear = start, neighbour, shear
+        self.rebuilds += rebuilds
+        self.steps += int(steps)
+        self.time += int(steps) * self.dt
+        return self
+
+    # ------------------------------------------------------------- measurement
+    def contacts(self) -> int:
+        """Number of touching disc-disc pairs."""
+        i = np.repeat(np.arange(len(self.x)), np.diff(self._start))
+        j = self._neighbour
+        dist = np.hypot(*(self.x[j] - self.x[i]).T)
+        return int(np.sum(dist < self.radius[i] + self.radius[j]))
+
+    def kinetic_energy(self) -> float:
+        """Translational plus rotational kinetic energy, J (half-step velocities)."""
+        return float(0.5 * np.sum(self.mass * np.sum(self.v**2, axis=1)) + 0.5 * np.sum(self.inertia * self.spin**2))
+
+    def strain_energy(self) -> float:
+        """Energy stored in the contact springs, J."""
+        c = self.contact
+        i = np.repeat(np.arange(len(self.x)), np.diff(self._start))
+        j = self._neighbour
+        overlap = np.maximum(self.radius[i] + self.radius[j] - np.hypot(*(self.x[j] - self.x[i]).T), 0.0)
+        walls = 0.0
+        for w in range(len(self.wall_point)):
+            g = (self.x - self.wall_point[w]) @ self.wall_normal[w]
+            walls += 0.5 * c.normal_stiffness * np.sum(np.maximum(self.radius - g, 0.0) ** 2)
+            walls += 0.5 * np.sum(self.wall_shear[:, w] ** 2) / c.shear_stiffness
+        return float(0.5 * c.normal_stiffness * np.sum(overlap**2) + 0.5 * np.sum(self._shear**2) / c.shear_stiffness + walls)
+
+    def potential_energy(self) -> float:
+        """Gravitational potential energy, J (zero at the origin)."""
+        return float(-np.sum(self.mass * (self.x @ self.gravity)))
+
+    # ------------------------------------------------------------- checkpoints
+    _STATE = ("x", "v", "spin", "wall_point", "wall_velocity", "wall_shear", "wall_force", "energy",
+              "_start", "_neighbour", "_shear", "_x_ref", "external", "fixed")
+
+    def save(self, path) -> None:
+        """Write the whole dynamic state to ``path`` (.npz); :meth:`resume` continues
+        bit-identically (``2N`` steps = ``N`` + save + resume + ``N``)."""
+        np.savez(path, time=self.time, steps=self.steps, rebuilds=self.rebuilds, dt=self.dt,
+                 radius=self.radius, **{name: getattr(self, name) for name in self._STATE})
+
+    def resume(self, path) -> "Simulation":
+        """Load a state saved by :meth:`save` into this simulation (same discs)."""
+        with np.load(path) as data:
+            if data["radius"].shape != self.radius.shape or not np.array_equal(data["radius"], self.radius):
+                raise ValueError(f"checkpoint {str(path)!r} holds other discs than this simulation")
+            if float(data["dt"]) != self.dt:
+                raise ValueError(f"checkpoint {str(path)!r} was run with dt = {float(data['dt'])} s, not {self.dt} s")
+            for name in self._STATE:
+                setattr(self, name, data[name].copy())
+            self.time, self.steps, self.rebuilds = float(data["time"]), int(data["steps"]), int(data["rebuilds"])
+        return self
+
+
+def timed_run(simulation: Simulation, steps: int) -> dict:
+    """Run and time ``steps`` steps: wall and CPU seconds."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    simulation.run(steps)
+    return dict(wall=time.perf_counter() - wall, cpu=time.process_time() - cpu)
