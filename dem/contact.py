@@ -90,7 +90,7 @@ def _pair(dx, dy, vx, vy, wi, wj, ri, rj, m_eff, shear, kn, ks, mu, beta, dt, ou
     slip = 0.0
     if abs(shear) > limit:
         new = limit if shear > 0 else -limit
-        slip = abs(shear - new) * abs(shear + new) / (2.0 * ks)  # energy lost in the slip
+        slip = limit * (abs(shear) - limit) / ks  # friction force times the slip distance
         shear = new
         fs = shear
         damp_s = 0.0

@@ -30,7 +30,7 @@ def two_disc_impact(damping_ratio: float = 0.3, radius: float = 1e-3, speed: flo
                     stiffness: float = 1e6, density: float = 2650.0, steps_per_contact: int = 400) -> ImpactResult:
     """Collide two discs at ``+-speed`` (m/s); measure restitution and contact time."""
     contact = LinearContact(stiffness, stiffness, friction=0.0, damping_ratio=damping_ratio)
-    gap = 0.1 * radius
+    gap = 0.0  # touching at t = 0: the contact starts on a step boundary
     x = np.array([[0.0, 0.0], [2 * radius + gap, 0.0]])
     mass = density * np.pi * radius**2
     m_eff = mass / 2

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from .bonds import ParallelBond, bond_forces
 from .contact import LinearContact, _pair
 from .neighbours import build_verlet_list
 
@@ -65,6 +66,61 @@ def critical_time_step(mass, radius, contact: LinearContact, inertia=None) -> fl
 
 
 @njit(cache=True)
+def _disc_forces(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, mu, beta, dt,
+                 force, torque, energy, out):
+    """Add the forces and torques of all disc-disc contacts of the Verlet list."""
+    n = x.shape[0]
+    for i in range(n):
+        for k in range(start[i], start[i + 1]):
+            j = neighbour[k]
+            dx = x[j, 0] - x[i, 0]
+            dy = x[j, 1] - x[i, 1]
+            reach = radius[i] + radius[j]
+            if dx * dx + dy * dy >= reach * reach:
+                shear[k] = 0.0
+                continue
+            inv = inv_mass[i] + inv_mass[j]
+            if inv == 0.0:
+                continue
+            shear[k] = _pair(dx, dy, v[j, 0] - v[i, 0], v[j, 1] - v[i, 1], spin[i], spin[j],
+                             radius[i], radius[j], 1.0 / inv, shear[k], kn, ks, mu, beta, dt, out)
+            force[i, 0] += out[0]
+            force[i, 1] += out[1]
+            force[j, 0] -= out[0]
+            force[j, 1] -= out[1]
+            torque[i] += out[2]
+            torque[j] += out[3]
+            energy[0] += out[4]
+            energy[1] += out[5]
+
+
+@njit(cache=True)
+def _wall_forces(x, v, spin, radius, inv_mass, mass, wall_point, wall_normal, wall_velocity, wall_shear,
+                 kn, ks, mu, beta, dt, force, torque, wall_force, energy, out):
+    """Add disc-wall contact forces; the wall is the partner with no radius and no spin."""
+    for i in range(x.shape[0]):
+        if inv_mass[i] == 0.0:
+            continue
+        for w in range(wall_point.shape[0]):
+            gap = (x[i, 0] - wall_point[w, 0]) * wall_normal[w, 0] + (x[i, 1] - wall_point[w, 1]) * wall_normal[w, 1]
+            if gap >= radius[i]:
+                wall_shear[i, w] = 0.0
+                continue
+            dx = -wall_normal[w, 0] * gap
+            dy = -wall_normal[w, 1] * gap
+            wall_shear[i, w] = _pair(dx, dy, wall_velocity[w, 0] - v[i, 0], wall_velocity[w, 1] - v[i, 1],
+                                     spin[i], 0.0, radius[i], 0.0, mass[i], wall_shear[i, w],
+                                     kn, ks, mu, beta, dt, out)
+            force[i, 0] += out[0]
+            force[i, 1] += out[1]
+            torque[i] += out[2]
+            wall_force[w, 0] -= out[0]
+            wall_force[w, 1] -= out[1]
+            energy[0] += out[4]
+            energy[1] += out[5]
+
+
+@njit(cache=True)
 def _advance(i, x, v, spin, force, torque, external, gravity, m, inv_m, inv_i, local_damping, dt, energy):
     """Leapfrog for disc ``i`` with Cundall's local damping ``alpha |F| sign(v)``."""
     for d in range(2):
@@ -86,9 +142,12 @@ def _advance(i, x, v, spin, force, torque, external, gravity, m, inv_m, inv_i, l
 @njit(cache=True)
 def _run(steps, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity, local_damping,
          start, neighbour, shear, x_ref, skin, wall_point, wall_normal, wall_velocity, wall_shear,
-         wall_force, kn, ks, mu, beta, dt, energy):
-    """Advance ``steps`` steps in place; returns the (possibly rebuilt) Verlet list and
-    the number of rebuilds.  ``energy`` accumulates [slip, damping, local damping] work."""
+         wall_force, kn, ks, mu, beta, dt, energy,
+         bond_i, bond_j, intact, bond_fn, bond_fs, bond_m, bond_params, thickness, time,
+         crack_time, crack_xy, crack_type, crack_pair, n_cracks):
+    """Advance ``steps`` steps in place; returns the (possibly rebuilt) Verlet list, the
+    number of rebuilds and of cracks.  ``energy`` accumulates [slip, damping, local
+    damping] work; ``bond_params`` = [E, kn/ks, sigma_c, c, tan(phi), lambda]."""
     n = x.shape[0]
     nw = wall_point.shape[0]
     force = np.zeros((n, 2))
@@ -101,50 +160,16 @@ def _run(steps, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravi
         for w in range(nw):
             wall_force[w, 0] = 0.0
             wall_force[w, 1] = 0.0
-        # Disc-disc contacts.
-        for i in range(n):
-            for k in range(start[i], start[i + 1]):
-                j = neighbour[k]
-                dx = x[j, 0] - x[i, 0]
-                dy = x[j, 1] - x[i, 1]
-                reach = radius[i] + radius[j]
-                if dx * dx + dy * dy >= reach * reach:
-                    shear[k] = 0.0
-                    continue
-                inv = inv_mass[i] + inv_mass[j]
-                if inv == 0.0:
-                    continue
-                shear[k] = _pair(dx, dy, v[j, 0] - v[i, 0], v[j, 1] - v[i, 1], spin[i], spin[j],
-                                 radius[i], radius[j], 1.0 / inv, shear[k], kn, ks, mu, beta, dt, out)
-                force[i, 0] += out[0]
-                force[i, 1] += out[1]
-                force[j, 0] -= out[0]
-                force[j, 1] -= out[1]
-                torque[i] += out[2]
-                torque[j] += out[3]
-                energy[0] += out[4]
-                energy[1] += out[5]
-        # Disc-wall contacts: the wall is the partner "j" with no radius and no spin.
-        for i in range(n):
-            if inv_mass[i] == 0.0:
-                continue
-            for w in range(nw):
-                gap = (x[i, 0] - wall_point[w, 0]) * wall_normal[w, 0] + (x[i, 1] - wall_point[w, 1]) * wall_normal[w, 1]
-                if gap >= radius[i]:
-                    wall_shear[i, w] = 0.0
-                    continue
-                dx = -wall_normal[w, 0] * gap
-                dy = -wall_normal[w, 1] * gap
-                wall_shear[i, w] = _pair(dx, dy, wall_velocity[w, 0] - v[i, 0], wall_velocity[w, 1] - v[i, 1],
-                                         spin[i], 0.0, radius[i], 0.0, mass[i], wall_shear[i, w],
-                                         kn, ks, mu, beta, dt, out)
-                force[i, 0] += out[0]
-                force[i, 1] += out[1]
-                torque[i] += out[2]
-                wall_force[w, 0] -= out[0]
-                wall_force[w, 1] -= out[1]
-                energy[0] += out[4]
-                energy[1] += out[5]
+        _disc_forces(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, mu, beta, dt,
+                     force, torque, energy, out)
+        _wall_forces(x, v, spin, radius, inv_mass, mass, wall_point, wall_normal, wall_velocity, wall_shear,
+                     kn, ks, mu, beta, dt, force, torque, wall_force, energy, out)
+        if bond_i.shape[0] > 0:
+            n_cracks = bond_forces(x, v, spin, radius, bond_i, bond_j, intact, bond_fn, bond_fs, bond_m,
+                                   bond_params[0], bond_params[1], bond_params[2], bond_params[3],
+                                   bond_params[4], bond_params[5], thickness, dt, time, force, torque,
+                                   crack_time, crack_xy, crack_type, crack_pair, n_cracks)
+        time += dt
         # Leapfrog with local damping.
         moved = 0.0
         for i in range(n):
@@ -164,7 +189,7 @@ def _run(steps, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravi
             start, neighbour, shear = build_verlet_list(x, radius, skin, start, neighbour, shear)
             x_ref[:, :] = x
             rebuilds += 1
-    return start, neighbour, shear, rebuilds
+    return start, neighbour, shear, rebuilds, n_cracks
 
 
 class Simulation:
@@ -200,7 +225,7 @@ class Simulation:
     def __init__(self, position, radius, contact: LinearContact, dt: float | None = None, density: float = 2650.0,
                  walls: Walls | None = None, gravity=(0.0, 0.0), local_damping: float = 0.0,
                  skin: float | None = None, thickness: float = 1.0, fixed=None, overlap_tolerance: float = 0.05,
-                 velocity=None, model: str = "linear"):
+                 velocity=None, model: str = "linear", bond: ParallelBond | None = None):
         if model != "linear":
             raise ValueError(f"unknown contact model {model!r}; available: 'linear'")
         x = np.array(position, dtype=float)
@@ -240,6 +265,10 @@ class Simulation:
         if self.dt > self.critical_dt:
             raise ValueError(f"dt = {self.dt:.3e} s exceeds the critical time step {self.critical_dt:.3e} s")
         self.energy = np.zeros(3)  # slip, dashpots, local damping (J)
+        self.thickness = float(thickness)
+        self.bond = bond
+        self.bond_pairs = np.zeros((0, 2), dtype=np.int64)
+        self._allocate_bonds()
         self.time = 0.0
         self.steps = 0
         self.rebuilds = 0
@@ -248,6 +277,36 @@ class Simulation:
         self._shear = np.zeros(0)
         self._rebuild()
         self._check_overlaps(overlap_tolerance)
+
+    # ------------------------------------------------------------------ bonds
+    def _allocate_bonds(self):
+        k = len(self.bond_pairs)
+        self.intact = np.ones(k, dtype=bool)
+        self.bond_fn, self.bond_fs, self.bond_moment = np.zeros(k), np.zeros(k), np.zeros(k)
+        self.crack_time, self.crack_xy = np.zeros(k), np.zeros((k, 2))
+        self.crack_type, self.crack_pair = np.zeros(k, dtype=np.int64), np.zeros((k, 2), dtype=np.int64)
+        self.n_cracks = 0
+
+    def bond_contacts(self, gap: float = 0.0) -> int:
+        """Bond every pair closer than ``r_i + r_j + gap`` (m); returns the bond count.
+
+        Needs the ``bond`` parameters given at construction.  Replaces existing bonds.
+        """
+        if self.bond is None:
+            raise ValueError("this simulation has no ParallelBond parameters: pass bond=ParallelBond(...)")
+        i = np.repeat(np.arange(len(self.x)), np.diff(self._start))
+        j = self._neighbour
+        close = np.hypot(*(self.x[j] - self.x[i]).T) < self.radius[i] + self.radius[j] + gap
+        self.bond_pairs = np.column_stack([i[close], j[close]])
+        self._allocate_bonds()
+        return len(self.bond_pairs)
+
+    def cracks(self) -> dict:
+        """The crack log: ``time`` (s), ``position`` (k, 2) m, ``type`` (0 tensile,
+        1 shear) and ``pair`` (k, 2) of every broken bond, in order of breaking."""
+        k = self.n_cracks
+        return dict(time=self.crack_time[:k].copy(), position=self.crack_xy[:k].copy(),
+                    type=self.crack_type[:k].copy(), pair=self.crack_pair[:k].copy())
 
     # ------------------------------------------------------------------ helpers
     def _rebuild(self):
@@ -275,12 +334,18 @@ class Simulation:
     def run(self, steps: int) -> "Simulation":
         """Advance ``steps`` time steps."""
         c = self.contact
-        start, neighbour, shear, rebuilds = _run(
+        b = self.bond or ParallelBond(1.0, 1.0, 1.0, 1.0)
+        bond_params = np.array([b.modulus, b.stiffness_ratio, b.tensile_strength, b.cohesion,
+                                np.tan(np.radians(b.friction_angle)), b.radius_multiplier])
+        start, neighbour, shear, rebuilds, self.n_cracks = _run(
             int(steps), self.x, self.v, self.spin, self.radius, self.inv_mass,
             np.where(self.fixed, 0.0, 1.0 / self.inertia), self.mass, self.external, self.gravity,
             self.local_damping, self._start, self._neighbour, self._shear, self._x_ref, self.skin,
             self.wall_point, self.wall_normal, self.wall_velocity, self.wall_shear, self.wall_force,
-            c.normal_stiffness, c.shear_stiffness, c.friction, c.damping_ratio, self.dt, self.energy)
+            c.normal_stiffness, c.shear_stiffness, c.friction, c.damping_ratio, self.dt, self.energy,
+            self.bond_pairs[:, 0].copy(), self.bond_pairs[:, 1].copy(), self.intact, self.bond_fn,
+            self.bond_fs, self.bond_moment, bond_params, self.thickness, self.time,
+            self.crack_time, self.crack_xy, self.crack_type, self.crack_pair, self.n_cracks)
         self._start, self._neighbour, self._shear = start, neighbour, shear
         self.rebuilds += rebuilds
         self.steps += int(steps)
@@ -318,12 +383,13 @@ class Simulation:
 
     # ------------------------------------------------------------- checkpoints
     _STATE = ("x", "v", "spin", "wall_point", "wall_velocity", "wall_shear", "wall_force", "energy",
-              "_start", "_neighbour", "_shear", "_x_ref", "external", "fixed")
+              "_start", "_neighbour", "_shear", "_x_ref", "external", "fixed", "bond_pairs", "intact",
+              "bond_fn", "bond_fs", "bond_moment", "crack_time", "crack_xy", "crack_type", "crack_pair")
 
     def save(self, path) -> None:
         """Write the whole dynamic state to ``path`` (.npz); :meth:`resume` continues
         bit-identically (``2N`` steps = ``N`` + save + resume + ``N``)."""
-        np.savez(path, time=self.time, steps=self.steps, rebuilds=self.rebuilds, dt=self.dt,
+        np.savez(path, time=self.time, steps=self.steps, rebuilds=self.rebuilds, dt=self.dt, n_cracks=self.n_cracks,
                  radius=self.radius, **{name: getattr(self, name) for name in self._STATE})
 
     def resume(self, path) -> "Simulation":
@@ -336,6 +402,7 @@ class Simulation:
             for name in self._STATE:
                 setattr(self, name, data[name].copy())
             self.time, self.steps, self.rebuilds = float(data["time"]), int(data["steps"]), int(data["rebuilds"])
+            self.n_cracks = int(data["n_cracks"])
         return self
 
 

@@ -1,0 +1,82 @@
+"""Parallel bonds: elastic response, breakage at the strength, the crack log."""
+
+import numpy as np
+import pytest
+
+from dem import LinearContact, Simulation
+from dem.bonds import SHEAR, TENSILE, ParallelBond
+
+R = 1e-3
+BOND = ParallelBond(modulus=2.4e9, stiffness_ratio=2.5, tensile_strength=7e6, cohesion=7e6)
+CONTACT = LinearContact(2.4e9, 2.4e9 / 2.5, friction=0.71)
+
+
+def bonded_pair(velocity, bond=BOND, steps_per_mm=None):
+    # Two touching discs, both moved rigidly (no rotation): a pure kinematic test.
+    sim = Simulation([[0.0, 0.0], [2 * R, 0.0]], [R, R], CONTACT, bond=bond, fixed=[True, True],
+                     velocity=[[0.0, 0.0], velocity], dt=1e-9)
+    assert sim.bond_contacts(gap=1e-9) == 1
+    return sim
+
+
+def test_bond_in_tension_breaks_at_its_strength():
+    sim = bonded_pair([1e-3, 0.0])  # 1 mm/s apart
+    kn = BOND.modulus / (2 * R)
+    area = 2 * R
+    breaking_opening = BOND.tensile_strength / kn  # sigma = kn * opening
+    steps = int(1.2 * breaking_opening / (1e-3 * sim.dt))
+    history = []
+    for _ in range(20):
+        sim.run(steps // 20)
+        history.append((sim.x[1, 0] - 2 * R, sim.bond_fn[0], sim.intact[0]))
+    opening, force, intact = map(np.array, zip(*history))
+    # Elastic while intact: F_n = k_n A opening.
+    np.testing.assert_allclose(force[intact], kn * area * opening[intact], rtol=1e-6)
+    cracks = sim.cracks()
+    assert len(cracks["time"]) == 1 and cracks["type"][0] == TENSILE
+    # It broke within one step of the opening at which sigma = sigma_c.
+    t_break = cracks["time"][0]
+    assert 1e-3 * t_break == pytest.approx(breaking_opening, abs=2e-3 * sim.dt + 1e-12)
+    np.testing.assert_allclose(cracks["position"][0], [R + 0.5e-3 * t_break, 0.0], atol=1e-9)
+    assert cracks["pair"][0].tolist() == [0, 1]
+
+
+def test_bond_in_shear_breaks_at_its_shear_strength():
+    sim = bonded_pair([0.0, 1e-3])  # sliding past each other
+    ks = BOND.modulus / (2 * R) / BOND.stiffness_ratio
+    breaking_slip = BOND.cohesion / ks
+    sim.run(int(1.2 * breaking_slip / (1e-3 * sim.dt)))
+    cracks = sim.cracks()
+    assert len(cracks["time"]) == 1 and cracks["type"][0] == SHEAR
+    assert 1e-3 * cracks["time"][0] == pytest.approx(breaking_slip, rel=2e-3)
+
+
+def test_friction_angle_raises_the_shear_strength_under_compression():
+    bond = ParallelBond(2.4e9, 2.5, tensile_strength=7e6, cohesion=7e6, friction_angle=30.0)
+    # Compress by about 2 MPa first (no break), then shear: tau_c = c + sigma tan(phi).
+    sim = bonded_pair([-1e-3, 0.0], bond=bond)
+    kn = bond.modulus / (2 * R)
+    sim.run(int(2e6 / kn / (1e-3 * sim.dt)))
+    compression = -sim.bond_fn[0] / (2 * R)
+    assert compression == pytest.approx(2e6, rel=1e-2) and sim.intact[0]
+    sim.v[1] = [0.0, 1e-3]
+    t0 = sim.time
+    strength = 7e6 + compression * np.tan(np.radians(30.0))
+    ks = kn / bond.stiffness_ratio
+    sim.run(int(1.5 * strength / ks / (1e-3 * sim.dt)))
+    cracks = sim.cracks()
+    assert cracks["type"].tolist() == [SHEAR]
+    # Shear stress when it broke: k_s times the slip.  Sliding by ~17 um also opens the
+    # gap by s^2 / (2 d) ~ 0.07 um, which relieves ~4 % of the compression and so ~0.6 %
+    # of the strength: agreement within 1 %.
+    tau = ks * 1e-3 * (cracks["time"][0] - t0)
+    assert tau == pytest.approx(strength, rel=1e-2)
+    assert tau > 7e6 * 1.1  # clearly above the cohesion alone
+
+
+def test_bonds_need_parameters_and_validate():
+    sim = Simulation([[0.0, 0.0], [2 * R, 0.0]], [R, R], CONTACT)
+    with pytest.raises(ValueError, match="ParallelBond"):
+        sim.bond_contacts()
+    with pytest.raises(ValueError, match="tensile_strength"):
+        ParallelBond(1e9, 2.0, tensile_strength=0.0, cohesion=1e6)

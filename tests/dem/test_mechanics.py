@@ -1,0 +1,151 @@
+"""The disc DEM against theory: collisions, energy, free fall, rolling, kernels."""
+
+import numpy as np
+import pytest
+
+from dem import LinearContact, Simulation, Walls, critical_time_step
+from dem.contact import pair_forces_reference
+from dem.impact import two_disc_impact
+from dem.neighbours import build_verlet_list, verlet_pairs
+from dem.simulation import _disc_forces
+
+
+@pytest.mark.parametrize("beta", [0.0, 0.3, 0.6])
+def test_two_disc_impact_restitution_and_contact_time(beta):
+    r = two_disc_impact(beta, steps_per_contact=400)
+    # The dashpot sees half-step velocities: first order in dt, ~2 beta / steps.
+    assert r.restitution == pytest.approx(r.restitution_theory, rel=1e-2)
+    assert r.contact_time == pytest.approx(r.contact_time_theory, rel=1e-2)
+
+
+def test_impact_error_is_first_order_in_dt():
+    coarse, fine = (two_disc_impact(0.3, steps_per_contact=s) for s in (200, 400))
+    ratio = (coarse.restitution - coarse.restitution_theory) / (fine.restitution - fine.restitution_theory)
+    assert ratio == pytest.approx(2.0, rel=0.05)
+
+
+def random_gas(n=60, seed=0, speed=0.2):
+    rng = np.random.default_rng(seed)
+    side = int(np.ceil(np.sqrt(n)))
+    grid = np.stack(np.meshgrid(np.arange(side), np.arange(side)), -1).reshape(-1, 2)[:n]
+    x = (grid + 0.5) * 3e-3 + rng.uniform(-3e-4, 3e-4, (n, 2))
+    r = rng.uniform(0.8e-3, 1.2e-3, n)
+    v = rng.normal(0, speed, (n, 2))
+    return x, r, v, side * 3e-3
+
+
+def test_energy_is_conserved_without_damping_or_friction():
+    x, r, v, size = random_gas()
+    contact = LinearContact(1e5, 1e5, friction=0.0, damping_ratio=0.0)
+    sim = Simulation(x, r, contact, walls=Walls.box(size, size), velocity=v)
+    energy = lambda: sim.kinetic_energy() + sim.strain_energy()  # noqa: E731
+    e0 = energy()
+    history = []
+    for _ in range(100):
+        sim.run(100)
+        history.append(energy())
+    # Leapfrog is symplectic: the energy oscillates (half-step velocities) but does not
+    # drift.  Bound over 1e4 steps, with many collisions: 1 %.
+    assert sim.rebuilds > 0 and sim.contacts() >= 0
+    assert np.max(np.abs(np.array(history) / e0 - 1)) < 1e-2
+    assert abs(np.mean(history[-20:]) / e0 - 1) < 5e-3
+    assert sim.energy[0] == 0.0 and sim.energy[1] == 0.0  # nothing was dissipated
+
+
+def test_free_fall():
+    contact = LinearContact(1e6, 1e6)
+    sim = Simulation([[0.0, 1.0]], [1e-3], contact, gravity=(0.0, -9.81), dt=1e-5)
+    sim.run(20000)
+    t = sim.time
+    # Leapfrog starting from v(0) as v(-dt/2): position error g dt t / 2 at most.
+    assert sim.x[0, 1] == pytest.approx(1.0 - 0.5 * 9.81 * t**2, abs=9.81 * sim.dt * t)
+    assert sim.v[0, 1] == pytest.approx(-9.81 * t, rel=1e-9)
+
+
+def test_sliding_disc_ends_rolling_at_two_thirds_of_its_speed():
+    radius, k, g = 1e-3, 1e6, 9.81
+    mass = 2650 * np.pi * radius**2
+    y0 = radius - mass * g / k  # resting on the floor
+    contact = LinearContact(k, k, friction=0.3, damping_ratio=0.3)
+    sim = Simulation([[0.01, y0]], [radius], contact, walls=Walls(np.array([[0.0, 0.0]]), np.array([[0.0, 1.0]])),
+                     gravity=(0.0, -g), velocity=[[0.1, 0.0]])
+    sim.run(int(0.05 / sim.dt))
+    # Friction brakes the slide and spins the disc up until v = omega r: for a solid
+    # disc (I = m r^2 / 2) that happens at 2/3 of the initial speed.
+    assert sim.v[0, 0] == pytest.approx(0.1 * 2 / 3, rel=1e-2)
+    assert -sim.spin[0] * radius == pytest.approx(sim.v[0, 0], rel=1e-2)
+
+
+def test_kernel_matches_numpy_reference():
+    rng = np.random.default_rng(4)
+    n = 40
+    x = rng.random((n, 2)) * 0.02
+    r = rng.uniform(1e-3, 2e-3, n)
+    v = rng.normal(0, 0.1, (n, 2))
+    spin = rng.normal(0, 50, n)
+    mass = 2650 * np.pi * r**2
+    start, neighbour, _ = build_verlet_list(x, r, 1e-3, np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0))
+    shear = rng.normal(0, 1e-2, len(neighbour))
+    contact = LinearContact(1e5, 4e4, friction=0.4, damping_ratio=0.2)
+    dt = 1e-6
+    force, torque, energy, out = np.zeros((n, 2)), np.zeros(n), np.zeros(3), np.zeros(6)
+    kernel_shear = shear.copy()
+    _disc_forces(x, v, spin, r, 1 / mass, start, neighbour, kernel_shear, 1e5, 4e4, 0.4, 0.2, dt, force, torque, energy, out)
+    pairs = verlet_pairs(start, neighbour)
+    ref_force, ref_torque, ref_shear = pair_forces_reference(x, v, spin, r, mass, pairs, shear, contact, dt)
+    assert np.abs(ref_force).max() > 0  # the case has contacts
+    np.testing.assert_allclose(force, ref_force, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(torque, ref_torque, rtol=1e-12, atol=1e-18)
+    np.testing.assert_allclose(kernel_shear, ref_shear, rtol=1e-12, atol=1e-18)
+
+
+def test_verlet_list_holds_every_close_pair_and_keeps_history():
+    rng = np.random.default_rng(2)
+    x = rng.random((300, 2)) * 0.05
+    r = rng.uniform(5e-4, 1e-3, 300)
+    skin = 3e-4
+    empty = np.zeros(0, np.int64)
+    start, neighbour, shear = build_verlet_list(x, r, skin, empty, empty, np.zeros(0))
+    listed = {tuple(p) for p in verlet_pairs(start, neighbour)}
+    d = np.hypot(*(x[:, None] - x[None]).transpose(2, 0, 1))
+    close = {(i, j) for i in range(300) for j in range(i + 1, 300) if d[i, j] < r[i] + r[j] + skin}
+    assert listed == close
+    # Rebuilding with the same positions carries every shear force over.
+    history = rng.random(len(neighbour))
+    _, neighbour2, shear2 = build_verlet_list(x, r, skin, start, neighbour, history)
+    np.testing.assert_array_equal(neighbour2, neighbour)
+    np.testing.assert_array_equal(shear2, history)
+
+
+def test_checkpoint_resume_is_bit_identical(tmp_path):
+    x, r, v, size = random_gas(40, seed=3)
+    contact = LinearContact(1e5, 5e4, friction=0.5, damping_ratio=0.2)
+    make = lambda: Simulation(x, r, contact, walls=Walls.box(size, size), velocity=v, gravity=(0, -9.81))  # noqa: E731
+    straight = make().run(3000)
+    first = make().run(1500)
+    first.save(tmp_path / "state.npz")
+    second = make().resume(tmp_path / "state.npz").run(1500)
+    np.testing.assert_array_equal(second.x, straight.x)
+    np.testing.assert_array_equal(second.v, straight.v)
+    np.testing.assert_array_equal(second.spin, straight.spin)
+    assert second.steps == 3000 and second.rebuilds == straight.rebuilds
+
+
+def test_critical_time_step_and_bad_input():
+    contact = LinearContact(1e6, 1e6)
+    m = 2650 * np.pi * 1e-6
+    assert critical_time_step([m], [1e-3], contact) == pytest.approx(np.sqrt(m / 3 / 1e6))
+    with pytest.raises(ValueError, match="critical time step"):
+        Simulation([[0, 0]], [1e-3], contact, dt=1.0)
+    with pytest.raises(ValueError, match="radius"):
+        Simulation([[0, 0], [1, 1]], [1e-3, np.nan], contact)
+    with pytest.raises(ValueError, match="radius"):
+        Simulation([[0, 0], [1, 1]], [1e-3, -1e-3], contact)
+    with pytest.raises(ValueError, match="overlap"):
+        Simulation([[0, 0], [1e-3, 0]], [1e-3, 1e-3], contact)
+    with pytest.raises(ValueError, match="unknown contact model"):
+        Simulation([[0, 0]], [1e-3], contact, model="hertz")
+    with pytest.raises(ValueError, match="density"):
+        Simulation([[0, 0]], [1e-3], contact, density=0.0)
+    with pytest.raises(ValueError, match="damping_ratio"):
+        LinearContact(1e6, 1e6, damping_ratio=1.0)
