@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import json
-import sys
 from dataclasses import asdict
+
+from fracnet.cli import run_command
 
 
 def build_parser():
@@ -26,23 +26,16 @@ def build_parser():
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
-    try:
+
+    def compute():
         if args.command == "bench":
             from .bench import granular_benchmark
 
             if args.steps < 1 or args.tile < 1:
                 raise ValueError("--steps and --tile must be at least 1")
-            result = granular_benchmark(args.packing, args.steps, args.tile)
-        else:
-            from .impact import two_disc_impact
+            return granular_benchmark(args.packing, args.steps, args.tile)
+        from .impact import two_disc_impact
 
-            result = asdict(two_disc_impact(args.damping_ratio))
-    except ValueError as error:
-        print(f"dem {args.command}: error: {error}", file=sys.stderr)
-        return 2
-    if args.json:
-        print(json.dumps(result, indent=1))
-    else:
-        for key, value in result.items():
-            print(f"{key:26s} {value}")
-    return 0
+        return asdict(two_disc_impact(args.damping_ratio))
+
+    return run_command("dem", args.command, compute, args.json)

@@ -7,9 +7,9 @@ rock-mechanics quantities of ``kirsch``, compression positive, as named.
 from __future__ import annotations
 
 import argparse
-import json
-import sys
 from dataclasses import asdict
+
+from fracnet.cli import run_command
 
 
 def cmd_lame(a) -> dict:
@@ -98,7 +98,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
-    try:
+
+    def compute():
         if args.command == "verify":
             from fracnet.verification import report
 
@@ -106,13 +107,6 @@ def main(argv=None) -> int:
 
             return report(cases(), args.json)
         command = {"lame": cmd_lame, "kirsch": cmd_kirsch, "cubic-law": cmd_cubic_law, "radial-darcy": cmd_radial_darcy}
-        result = command[args.command](args)
-    except ValueError as error:
-        print(f"fem_check {args.command}: error: {error}", file=sys.stderr)
-        return 2
-    if args.json:
-        print(json.dumps(result, indent=1))
-    else:
-        for key, value in result.items():
-            print(f"{key:28s} {value}")
-    return 0
+        return command[args.command](args)
+
+    return run_command("fem_check", args.command, compute, args.json)

@@ -146,25 +146,34 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _print(result: dict, as_json: bool) -> None:
+def run_command(prog: str, command: str, compute, as_json: bool) -> int:
+    """Run ``compute()`` for a command line: print its dict as JSON or as aligned
+    ``key value`` lines and return 0, or print a bad-input ``ValueError`` as one line on
+    stderr and return 2 (never a traceback).  Shared by fracnet, dem and fem_check."""
+    try:
+        result = compute()
+    except ValueError as error:
+        print(f"{prog} {command}: error: {error}", file=sys.stderr)
+        return 2
+    if isinstance(result, int):  # a command that printed its own report (verify)
+        return result
     if as_json:
         print(json.dumps(result, indent=1))
     else:
+        width = max((len(k) for k in result), default=0) + 2
         for key, value in result.items():
-            print(f"{key:14s} {value}")
+            print(f"{key:{width}s}{value}")
+    return 0
 
 
 def main(argv=None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    try:
+    args = build_parser().parse_args(argv)
+
+    def compute():
         if args.command == "verify":
             return cmd_verify(args)
         if args.command == "voronoi" and args.realizations < 1:
             raise ValueError(f"--realizations must be at least 1, got {args.realizations}")
-        command = {"voronoi": cmd_voronoi, "solve": cmd_solve, "dfn": cmd_dfn}[args.command]
-        _print(command(args), args.json)
-    except ValueError as error:
-        print(f"fracnet {args.command}: error: {error}", file=sys.stderr)
-        return 2
-    return 0
+        return {"voronoi": cmd_voronoi, "solve": cmd_solve, "dfn": cmd_dfn}[args.command](args)
+
+    return run_command("fracnet", args.command, compute, args.json)
