@@ -1,0 +1,115 @@
+"""Measurements on a disc assembly: stress tensor, porosity, coordination number.
+
+Stress (tension positive, Pa), from the contact forces (Love-Weber)::
+
+    sigma = -(1 / V) sum_c f_c (x) l_c
+
+with ``f_c`` the force that disc ``i`` exerts on disc ``j`` through contact ``c`` (linear
+spring and parallel bond), ``l_c = x_j - x_i`` the branch vector and ``V`` the volume
+(area times thickness) of the region.  Contacts count when their contact point lies in
+the region.  Normal contact forces are the elastic part ``k_n delta`` (the dashpots
+vanish at rest).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["contact_forces", "stress_tensor", "Circle", "porosity", "coordination_number"]
+
+
+@dataclass(frozen=True)
+class Circle:
+    """Measurement circle: centre ``(x, y)`` and radius, m."""
+
+    centre: tuple
+    radius: float
+
+    def contains(self, points: np.ndarray) -> np.ndarray:
+        return np.hypot(*(np.asarray(points) - np.asarray(self.centre)).T) <= self.radius
+
+    @property
+    def area(self) -> float:
+        return float(np.pi * self.radius**2)
+
+
+def contact_forces(sim):
+    """Touching pairs ``(k, 2)``, force on ``j`` from ``i`` ``(k, 2)`` N, contact points
+    ``(k, 2)`` m.  Bonded pairs add their bond's normal and shear force."""
+    i = np.repeat(np.arange(len(sim.x)), np.diff(sim._start))
+    j = sim._neighbour
+    d = sim.x[j] - sim.x[i]
+    dist = np.hypot(d[:, 0], d[:, 1])
+    n = d / dist[:, None]
+    t = np.column_stack([-n[:, 1], n[:, 0]])
+    overlap = sim.radius[i] + sim.radius[j] - dist
+    touching = overlap > 0
+    # Force on i: -k_n delta n + F_s t; on j the opposite.
+    on_j = (sim.contact.normal_stiffness * overlap)[:, None] * n - sim._shear[:, None] * t
+    pairs, forces = [np.column_stack([i, j])[touching]], [on_j[touching]]
+    if len(sim.bond_pairs) and sim.intact.any():
+        bi, bj = sim.bond_pairs[sim.intact, 0], sim.bond_pairs[sim.intact, 1]
+        bd = sim.x[bj] - sim.x[bi]
+        bn = bd / np.hypot(bd[:, 0], bd[:, 1])[:, None]
+        bt = np.column_stack([-bn[:, 1], bn[:, 0]])
+        # The bond pulls i towards j with F_n n + F_s t (tension positive).
+        pairs.append(np.column_stack([bi, bj]))
+        forces.append(-(sim.bond_fn[sim.intact, None] * bn + sim.bond_fs[sim.intact, None] * bt))
+    pairs = np.vstack(pairs)
+    forces = np.vstack(forces)
+    branch = sim.x[pairs[:, 1]] - sim.x[pairs[:, 0]]
+    unit = branch / np.hypot(branch[:, 0], branch[:, 1])[:, None]
+    points = sim.x[pairs[:, 0]] + sim.radius[pairs[:, 0], None] * unit
+    return pairs, forces, points
+
+
+def stress_tensor(sim, region: Circle | None = None) -> np.ndarray:
+    """Average stress (2 x 2, Pa, tension positive) in ``region`` (default: the box
+    spanned by the walls, or by the discs when there are none)."""
+    pairs, forces, points = contact_forces(sim)
+    branch = sim.x[pairs[:, 1]] - sim.x[pairs[:, 0]]
+    if region is None:
+        inside = np.ones(len(pairs), dtype=bool)
+        if len(sim.wall_point):
+            extent = np.ptp(sim.wall_point, axis=0)
+        else:
+            extent = np.ptp(np.vstack([sim.x - sim.radius[:, None], sim.x + sim.radius[:, None]]), axis=0)
+        area = float(extent[0] * extent[1])
+    else:
+        inside = region.contains(points)
+        area = region.area
+    return -np.einsum("ka,kb->ab", forces[inside], branch[inside]) / (area * sim.thickness)
+
+
+def _lens_area(d, r1, r2):
+    """Area of the intersection of circles of radii ``r1``, ``r2`` whose centres are ``d``
+    apart (arrays broadcast together)."""
+    d, r1, r2 = np.broadcast_arrays(np.asarray(d, float), np.asarray(r1, float), np.asarray(r2, float))
+    out = np.zeros(d.shape)
+    nested = d <= np.abs(r1 - r2)
+    out[nested] = np.pi * np.minimum(r1, r2)[nested] ** 2
+    cut = (d < r1 + r2) & ~nested
+    dc, a, b = d[cut], r1[cut], r2[cut]
+    alpha = np.arccos(np.clip((dc**2 + a**2 - b**2) / (2 * dc * a), -1, 1))  # half-angles of the lens
+    beta = np.arccos(np.clip((dc**2 + b**2 - a**2) / (2 * dc * b), -1, 1))
+    out[cut] = a**2 * (alpha - np.sin(2 * alpha) / 2) + b**2 * (beta - np.sin(2 * beta) / 2)
+    return out
+
+
+def porosity(sim, region: Circle) -> float:
+    """Void fraction of ``region``: 1 - (area of the discs inside it) / its area (exact
+    circle-circle intersections, overlaps of touching discs neglected)."""
+    d = np.hypot(*(sim.x - np.asarray(region.centre)).T)
+    solid = _lens_area(d, sim.radius, region.radius).sum()
+    return float(1.0 - solid / region.area)
+
+
+def coordination_number(sim, region: Circle | None = None) -> float:
+    """Mean number of contacts per disc (bonded or touching) for discs centred in ``region``."""
+    pairs, _, _ = contact_forces(sim)
+    pairs = np.unique(np.sort(pairs, axis=1), axis=0)  # a bonded contact counts once
+    count = np.bincount(pairs.ravel(), minlength=len(sim.x))
+    members = np.ones(len(sim.x), dtype=bool) if region is None else region.contains(sim.x)
+    return float(count[members].mean())
