@@ -6,8 +6,8 @@ Stress (tension positive, Pa), from the contact forces (Love-Weber)::
 
 with ``f_c`` the force that disc ``i`` exerts on disc ``j`` through contact ``c`` (linear
 spring and parallel bond), ``l_c = x_j - x_i`` the branch vector and ``V`` the volume
-(area times thickness) of the region.  Contacts count when their contact point lies in
-the region.  Normal contact forces are the elastic part ``k_n delta`` (the dashpots
+(area times thickness) of the region.  In a measurement circle each contact counts half
+for each of its discs centred inside, and ``V`` is their volume over ``1 - porosity``.  Normal contact forces are the elastic part ``k_n delta`` (the dashpots
 vanish at rest).
 """
 
@@ -77,10 +77,13 @@ def stress_tensor(sim, region: Circle | None = None) -> np.ndarray:
         else:
             extent = np.ptp(np.vstack([sim.x - sim.radius[:, None], sim.x + sim.radius[:, None]]), axis=0)
         area = float(extent[0] * extent[1])
-    else:
-        inside = region.contains(points)
-        area = region.area
-    return -np.einsum("ka,kb->ab", forces[inside], branch[inside]) / (area * sim.thickness)
+        return -np.einsum("ka,kb->ab", forces[inside], branch[inside]) / (area * sim.thickness)
+    # Measurement circle, as PFC: each contact counts half for each of its discs centred
+    # inside, and the volume is those discs' own, divided by (1 - porosity).
+    members = region.contains(sim.x)
+    weight = 0.5 * (members[pairs[:, 0]].astype(float) + members[pairs[:, 1]])
+    volume = np.pi * np.sum(sim.radius[members] ** 2) * sim.thickness / (1.0 - porosity(sim, region))
+    return -np.einsum("k,ka,kb->ab", weight, forces, branch) / volume
 
 
 def _lens_area(d, r1, r2):

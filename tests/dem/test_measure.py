@@ -42,6 +42,7 @@ def test_stress_of_an_isotropically_compressed_hexagonal_packing():
     # Three contacts per disc, each F = k delta along the 3 lattice directions
     # (sum of n n^T = 3/2 I), cell area sqrt(3)/2 s^2: sigma = -sqrt(3) k delta / s I.
     expected = -np.sqrt(3) * k * delta / s
-    assert sigma[0, 0] == pytest.approx(expected, rel=0.05)
-    assert sigma[1, 1] == pytest.approx(expected, rel=0.05)
+    # Only the porosity of the circle (0.07 % off the lattice's) limits the agreement.
+    assert sigma[0, 0] == pytest.approx(expected, rel=5e-3)
+    assert sigma[1, 1] == pytest.approx(expected, rel=5e-3)
     assert abs(sigma[0, 1]) < 0.02 * abs(expected)
