@@ -40,10 +40,12 @@ class ServoWall:
         overlap = np.maximum(sim.radius - gap, 0.0)
         return float(sim.contact.normal_stiffness * overlap.sum() / (self.length * sim.thickness))
 
-    def update(self, sim) -> None:
+    def update(self, sim, interval: int = 1) -> None:
+        """Set the wall's speed for the next ``interval`` steps (the gain divides by the
+        time the wall will move, ``interval * dt``, so that alpha keeps its meaning)."""
         gap = (sim.x - sim.wall_point[self.wall]) @ sim.wall_normal[self.wall]
         touching = max(int(np.sum(gap < sim.radius)), 1)
-        gain = self.alpha * self.length * sim.thickness / (sim.contact.normal_stiffness * touching * sim.dt)
+        gain = self.alpha * self.length * sim.thickness / (sim.contact.normal_stiffness * touching * sim.dt * interval)
         cap = 1e-3 * sim.radius.min() / sim.dt if self.max_speed is None else self.max_speed
         speed = np.clip(gain * (self.target_stress - self.stress(sim)), -cap, cap)
         sim.wall_velocity[self.wall] = speed * sim.wall_normal[self.wall]
@@ -56,6 +58,6 @@ def run_with_servos(sim, steps: int, servos, every: int = 1):
         chunk = min(every, steps - done)
         sim.run(chunk)
         for servo in servos:
-            servo.update(sim)
+            servo.update(sim, every)
         done += chunk
     return sim

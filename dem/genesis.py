@@ -1,0 +1,98 @@
+"""Sample genesis in a rectangle, as PFC does it: radius expansion, then servo walls.
+
+1. Radii uniform between ``r_min`` and ``ratio * r_min`` are drawn until the discs would
+   fill ``(1 - porosity)`` of the box.
+2. They are placed at random with their radii shrunk (a dilute gas, few overlaps) and
+   grown back in stages; frictionless, heavily damped cycling between stages pushes the
+   overlaps apart.
+3. With friction on, the four walls are servo-controlled to a small isotropic stress.
+4. Discs with fewer than two contacts ("floaters") are counted and reported.
+
+Seeded: the same seed gives the same sample.  Units SI.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .contact import LinearContact
+from .measure import coordination_number
+from .servo import ServoWall, run_with_servos
+from .simulation import Simulation, Walls
+
+__all__ = ["Sample", "rectangular_sample"]
+
+
+@dataclass(frozen=True, eq=False)
+class Sample:
+    """A packed sample: disc centres (n, 2) and radii (n,), m; the box; its state."""
+
+    position: np.ndarray
+    radius: np.ndarray
+    width: float
+    height: float
+    porosity: float       # of the box, discs' area over the box's
+    wall_stress: float    # mean servo stress on the four walls at the end, Pa
+    floating: int         # discs with fewer than 2 contacts
+    coordination: float   # mean contacts per disc
+
+
+def _radii(rng, width, height, porosity, r_min, ratio):
+    target = (1.0 - porosity) * width * height
+    mean_area = np.pi * r_min**2 * (1 + ratio + ratio**2) / 3  # E[r^2] of a uniform law
+    r = rng.uniform(r_min, ratio * r_min, int(1.2 * target / mean_area) + 10)
+    area = np.cumsum(np.pi * r**2)
+    return r[: int(np.searchsorted(area, target)) + 1]
+
+
+def rectangular_sample(width: float, height: float, r_min: float, ratio: float = 1.66, porosity: float = 0.15,
+                       contact: LinearContact | None = None, density: float = 2650.0,
+                       confining_stress: float = 1e5, seed=None, stages: int = 6, steps_per_stage: int = 1500) -> Sample:
+    """Pack a ``width x height`` box to ``porosity`` and bring it to ``confining_stress``.
+
+    ``contact`` sets the stiffness used while packing (default ``k_n = k_s = 1e8`` N/m,
+    friction 0.5 for the servo stage).
+    """
+    if not (width > 0 and height > 0 and r_min > 0 and ratio >= 1 and 0 < porosity < 1):
+        raise ValueError("need width, height, r_min > 0, ratio >= 1 and 0 < porosity < 1")
+    contact = contact or LinearContact(1e8, 1e8, friction=0.5, damping_ratio=0.3)
+    rng = np.random.default_rng(seed)
+    radius = _radii(rng, width, height, porosity, r_min, ratio)
+    n = len(radius)
+    position = rng.random((n, 2)) * [width, height]
+    frictionless = LinearContact(contact.normal_stiffness, contact.shear_stiffness, 0.0, contact.damping_ratio)
+    # Grow the radii from half size in equal factors; relax overlaps at every stage.
+    for stage in range(stages + 1):
+        scale = 0.5 ** (1.0 - stage / stages)
+        r = radius * scale
+        position = np.clip(position, r[:, None], [width, height] - r[:, None])
+        sim = Simulation(position, r, frictionless, density=density, walls=Walls.box(width, height),
+                         local_damping=0.7, overlap_tolerance=np.inf)
+        sim.run(steps_per_stage)
+        position = sim.x.copy()
+    # Servo all four walls to the confining stress, with friction.
+    sim = Simulation(position, radius, contact, density=density, walls=Walls.box(width, height),
+                     local_damping=0.7, overlap_tolerance=np.inf)
+    servos = [ServoWall(0, confining_stress, height), ServoWall(1, confining_stress, height),
+              ServoWall(2, confining_stress, width), ServoWall(3, confining_stress, width)]
+    run_with_servos(sim, 6 * steps_per_stage, servos, every=5)
+    counts = np.zeros(n, dtype=int)
+    i = np.repeat(np.arange(n), np.diff(sim._start))
+    j = sim._neighbour
+    touching = np.hypot(*(sim.x[j] - sim.x[i]).T) < sim.radius[i] + sim.radius[j]
+    np.add.at(counts, i[touching], 1)
+    np.add.at(counts, j[touching], 1)
+    w = sim.wall_point[1, 0] - sim.wall_point[0, 0]
+    h = sim.wall_point[3, 1] - sim.wall_point[2, 1]
+    return Sample(
+        position=sim.x.copy() - sim.wall_point[[0, 2], [0, 1]],
+        radius=radius,
+        width=float(w),
+        height=float(h),
+        porosity=float(1.0 - np.pi * np.sum(radius**2) / (w * h)),
+        wall_stress=float(np.mean([s.stress(sim) for s in servos])),
+        floating=int(np.sum(counts < 2)),
+        coordination=coordination_number(sim),
+    )
