@@ -12,9 +12,10 @@ def test_genesis_is_seeded_and_reaches_the_confining_stress():
     np.testing.assert_array_equal(a.position, b.position)
     assert a.wall_stress == pytest.approx(1e5, rel=1e-2)
     # Radii stay in [r_min, 1.66 r_min]; every disc inside the final box, up to its
-    # elastic overlap with the walls (sigma 2r / k_n ~ 0.2 % of r here).
+    # elastic overlap with the walls: sigma 2r / k_n ~ 0.2 % of r on average, several
+    # times that on the discs that end a force chain (measured: 1.1 % of r).
     assert a.radius.min() >= 2.5e-4 and a.radius.max() <= 1.66 * 2.5e-4
-    tol = 0.01 * 2.5e-4
+    tol = 0.03 * 2.5e-4
     assert np.all(a.position - a.radius[:, None] > -tol)
     assert np.all(a.position + a.radius[:, None] < np.array([a.width, a.height]) + tol)
     # At a low confining stress the packing relaxes towards the 2D jamming porosity of
