@@ -78,3 +78,52 @@ def granular_benchmark(packing, steps: int = 1000, copies: int = 1) -> dict:
         kinetic_energy=sim.kinetic_energy(),
         dt=dt,
     )
+
+
+def bonded_benchmark(n: int = 10_000, steps: int = 1000, seed: int = 0, platen_speed: float = 0.05) -> dict:
+    """A bonded sample of about ``n`` discs under uniaxial compression, timed.
+
+    Material: the coal of paper 2 (Table 2): density 1635, radii 0.5-0.83 mm, contact
+    and bond modulus 2.4 GPa (``k_n = E t``), ``k_n / k_s = 2.5``, friction 0.71, bond
+    strengths 7 MPa.  The sample (height twice its width) is packed by
+    :func:`dem.genesis.rectangular_sample` at 0.1 MPa, every contact is bonded, and the
+    top and bottom platens close at ``platen_speed`` (m/s, together).  Genesis is not
+    timed.
+    """
+    from .bonds import ParallelBond
+    from .genesis import rectangular_sample
+
+    if n < 10:
+        raise ValueError(f"n must be at least 10 discs, got {n!r}")
+    r_min, ratio, porosity = 0.5e-3, 1.66, 0.15
+    mean_area = np.pi * r_min**2 * (1 + ratio + ratio**2) / 3
+    width = np.sqrt(n * mean_area / (1 - porosity) / 2.0)
+    contact = LinearContact(2.4e9, 2.4e9 / 2.5, friction=0.71, damping_ratio=0.0)
+    sample = rectangular_sample(width, 2 * width, r_min, ratio, porosity, contact=contact, density=1635.0,
+                                confining_stress=1e5, seed=seed, steps_per_stage=500)
+    bond = ParallelBond(modulus=2.4e9, stiffness_ratio=2.5, tensile_strength=7e6, cohesion=7e6)
+    sim = Simulation(sample.position, sample.radius, contact, density=1635.0, local_damping=0.7,
+                     walls=Walls.box(sample.width, sample.height), bond=bond, overlap_tolerance=np.inf)
+    bonds = sim.bond_contacts(gap=1e-3 * r_min)
+    sim.wall_velocity[2] = [0.0, 0.5 * platen_speed]
+    sim.wall_velocity[3] = [0.0, -0.5 * platen_speed]
+    t0 = time.perf_counter()
+    sim.run(2)  # compiled already by genesis; this call warms the bond kernel
+    compile_s = time.perf_counter() - t0
+    wall, cpu = time.perf_counter(), time.process_time()
+    sim.run(steps)
+    wall, cpu = time.perf_counter() - wall, time.process_time() - cpu
+    count = len(sim.radius)
+    return dict(
+        n=count, steps=steps,
+        particle_steps_per_s=count * steps / wall,
+        particle_steps_per_cpu_s=count * steps / cpu,
+        contacts_per_particle=2.0 * sim.contacts() / count,
+        neighbour_rebuilds=sim.rebuilds,
+        compile_s=compile_s,
+        kinetic_energy=sim.kinetic_energy(),
+        bonds=bonds,
+        cracks=sim.n_cracks,
+        porosity=sample.porosity,
+        dt=sim.dt,
+    )

@@ -18,6 +18,11 @@ def build_parser():
     g.add_argument("--steps", type=int, default=1000)
     g.add_argument("--tile", type=int, default=1, help="copies side by side (10: 1e5 discs, 100: 1e6)")
     g.add_argument("--json", action="store_true")
+    b = bench_sub.add_parser("bonded", help="bonded coal sample (paper 2) under uniaxial compression")
+    b.add_argument("--n", type=int, default=10_000, help="about this many discs")
+    b.add_argument("--steps", type=int, default=1000)
+    b.add_argument("--seed", type=int, default=0)
+    b.add_argument("--json", action="store_true")
     i = sub.add_parser("impact", help="two equal discs in head-on collision")
     i.add_argument("--damping-ratio", type=float, default=0.3)
     i.add_argument("--json", action="store_true")
@@ -28,6 +33,12 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
 
     def compute():
+        if args.command == "bench" and args.case == "bonded":
+            from .bench import bonded_benchmark
+
+            if args.steps < 1:
+                raise ValueError("--steps must be at least 1")
+            return bonded_benchmark(args.n, args.steps, args.seed)
         if args.command == "bench":
             from .bench import granular_benchmark
 

@@ -55,3 +55,11 @@ def test_impact_and_errors(tmp_path, capsys):
     bad.write_text("0.1 0.2\n1 2 3\n")
     assert main(["bench", "granular", "--packing", str(bad)]) == 2
     assert "error" in capsys.readouterr().err
+
+
+def test_bench_bonded_json(capsys):
+    assert main(["bench", "bonded", "--n", "300", "--steps", "100", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out) >= {"n", "steps", "particle_steps_per_s", "particle_steps_per_cpu_s", "bonds", "cracks",
+                        "contacts_per_particle", "neighbour_rebuilds", "compile_s", "kinetic_energy"}
+    assert 250 < out["n"] < 350 and out["bonds"] > out["n"] // 2 and out["cracks"] <= out["bonds"]
