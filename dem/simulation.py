@@ -377,6 +377,13 @@ class Simulation:
             walls += 0.5 * np.sum(self.wall_shear[:, w] ** 2) / c.shear_stiffness
         return float(0.5 * c.normal_stiffness * np.sum(overlap**2) + 0.5 * np.sum(self._shear**2) / c.shear_stiffness + walls)
 
+    def energy_ledger(self) -> dict:
+        """Energies in J: stored (kinetic, strain, gravitational potential) and
+        dissipated so far (friction slip, dashpots, local damping)."""
+        return dict(kinetic=self.kinetic_energy(), strain=self.strain_energy(),
+                    potential=self.potential_energy(), friction=float(self.energy[0]),
+                    dashpots=float(self.energy[1]), local_damping=float(self.energy[2]))
+
     def potential_energy(self) -> float:
         """Gravitational potential energy, J (zero at the origin)."""
         return float(-np.sum(self.mass * (self.x @ self.gravity)))

@@ -149,3 +149,34 @@ def test_critical_time_step_and_bad_input():
         Simulation([[0, 0]], [1e-3], contact, density=0.0)
     with pytest.raises(ValueError, match="damping_ratio"):
         LinearContact(1e6, 1e6, damping_ratio=1.0)
+
+
+def test_energy_ledger_balances_with_friction_and_damping():
+    # A dissipative gas under gravity: what is stored plus what was dissipated stays
+    # equal to the initial energy.  The dissipated work is summed with half-step
+    # velocities (first order in dt): measured 1-3 % after 80 % of the energy is gone.
+    x, r, v, size = random_gas(40, seed=5, speed=0.3)
+    sim = Simulation(x, r, LinearContact(1e5, 5e4, friction=0.4, damping_ratio=0.2), walls=Walls.box(size, size),
+                     velocity=v, gravity=(0.0, -9.81), local_damping=0.1)
+    total = lambda e: e["kinetic"] + e["strain"] + e["potential"] + e["friction"] + e["dashpots"] + e["local_damping"]  # noqa: E731
+    e0 = total(sim.energy_ledger())
+    sim.run(20000)
+    ledger = sim.energy_ledger()
+    assert ledger["friction"] > 0 and ledger["dashpots"] > 0 and ledger["local_damping"] > 0
+    assert total(ledger) == pytest.approx(e0, rel=5e-2)
+    assert ledger["kinetic"] + ledger["strain"] + ledger["potential"] < 0.5 * e0  # it did dissipate
+
+
+def test_export_and_picture(tmp_path):
+    import meshio
+
+    from dem.export import plot_discs, write_cracks_vtu, write_discs_vtu
+
+    x, r, v, size = random_gas(30, seed=6)
+    sim = Simulation(x, r, LinearContact(1e5, 1e5), walls=Walls.box(size, size), velocity=v).run(10)
+    write_discs_vtu(sim, tmp_path / "discs.vtu")
+    mesh = meshio.read(tmp_path / "discs.vtu")
+    np.testing.assert_allclose(mesh.point_data["radius"], sim.radius)
+    write_cracks_vtu(sim, tmp_path / "cracks.vtu")
+    image = plot_discs(sim, filename=tmp_path / "discs.png", window_size=(300, 300))
+    assert image.shape[:2] == (300, 300) and image.std() > 0
