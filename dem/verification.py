@@ -36,5 +36,32 @@ def case_free_fall() -> list[Check]:
     return [Check("free fall", "velocity after 0.2 s (m/s)", -9.81 * sim.time, sim.v[0, 1], 1e-9)]
 
 
+def case_hexagonal_lattice() -> list[Check]:
+    """Bonded triangular lattice, affine uniaxial strain: sigma_xx = (lambda + 2 mu) eps,
+    lambda = sqrt(3)/4 (K_n - K_t), mu = sqrt(3)/4 (K_n + K_t); and its porosity."""
+    from .bonds import ParallelBond
+    from .measure import Circle, porosity, stress_tensor
+
+    r, rows = 1e-3, 24
+    gx, gy = np.meshgrid(np.arange(rows, dtype=float), np.arange(rows, dtype=float))
+    x = np.column_stack([((gx + 0.5 * (gy % 2)) * 2 * r).ravel(), (gy * np.sqrt(3) * r).ravel()])
+    radius = np.full(len(x), r)
+    ratio = 2.5
+    sim = Simulation(x, radius, LinearContact(1e6, 1e6), bond=ParallelBond(1e9, ratio, 1e12, 1e12),
+                     fixed=np.ones(len(x), bool), velocity=np.column_stack([10.0 * x[:, 0], np.zeros(len(x))]), dt=1e-8)
+    sim.bond_contacts(gap=1e-9)
+    sim.run(1000)
+    eps = 10.0 * 1000 * sim.dt
+    kn, kt = 1e9, 1e9 / ratio
+    lam, mu = np.sqrt(3) / 4 * (kn - kt), np.sqrt(3) / 4 * (kn + kt)
+    circle = Circle(tuple(x[len(x) // 2 + 12]), 7e-3)
+    sigma = stress_tensor(sim, circle)
+    return [
+        Check("bonded hexagonal lattice", "sigma_xx / eps (Pa)", lam + 2 * mu, sigma[0, 0] / eps, 5e-3),
+        Check("bonded hexagonal lattice", "sigma_yy / eps (Pa)", lam, sigma[1, 1] / eps, 1e-2),
+        Check("hexagonal packing", "porosity", 1 - np.pi / (2 * np.sqrt(3)), porosity(sim, circle), 2e-2),
+    ]
+
+
 def cases():
-    return [case_impact, case_rolling, case_free_fall]
+    return [case_impact, case_rolling, case_free_fall, case_hexagonal_lattice]

@@ -46,3 +46,32 @@ def test_stress_of_an_isotropically_compressed_hexagonal_packing():
     assert sigma[0, 0] == pytest.approx(expected, rel=5e-3)
     assert sigma[1, 1] == pytest.approx(expected, rel=5e-3)
     assert abs(sigma[0, 1]) < 0.02 * abs(expected)
+
+
+@pytest.mark.parametrize("ratio", [1.0, 2.5, 1e6])
+def test_bonded_hexagonal_lattice_has_the_lattice_elastic_constants(ratio):
+    # Affine uniaxial strain of a bonded triangular lattice (discs moved kinematically).
+    # Lattice theory, bonds of normal stiffness K_n and shear K_t = K_n / ratio:
+    # lambda = sqrt(3)/4 (K_n - K_t), mu = sqrt(3)/4 (K_n + K_t) per unit thickness, so
+    # sigma_xx = (lambda + 2 mu) eps and sigma_yy = lambda eps (nu = 1/3 for K_t = 0).
+    from dem.bonds import ParallelBond
+
+    x, r, s = hexagonal_packing(rows=24, cols=24)
+    modulus = 1e9
+    bond = ParallelBond(modulus, ratio, tensile_strength=1e12, cohesion=1e12)
+    strain_rate = 10.0
+    sim = Simulation(x, r, LinearContact(1e6, 1e6), bond=bond, fixed=np.ones(len(x), bool),
+                     velocity=np.column_stack([strain_rate * x[:, 0], np.zeros(len(x))]), dt=1e-8)
+    sim.bond_contacts(gap=1e-9)
+    steps = 1000
+    sim.run(steps)
+    eps = strain_rate * steps * sim.dt
+    kn = modulus * 2 * r[0] / (2 * r[0])  # bond stiffness k_n A = E 2R t / (r_i + r_j) = E t
+    kt = kn / ratio
+    lam, mu = np.sqrt(3) / 4 * (kn - kt), np.sqrt(3) / 4 * (kn + kt)
+    sigma = stress_tensor(sim, Circle(tuple(x[len(x) // 2 + 12]), 7e-3))
+    # The lattice stretches by 1e-4 (geometric non-linearity ~eps) and the circle's
+    # porosity is the lattice's to 0.1 %: agreement within 0.5 %.
+    assert sigma[0, 0] == pytest.approx((lam + 2 * mu) * eps, rel=5e-3)
+    assert sigma[1, 1] == pytest.approx(lam * eps, rel=5e-3, abs=5e-3 * mu * eps)
+    assert abs(sigma[0, 1]) < 1e-3 * mu * eps
