@@ -40,12 +40,10 @@ def case_hexagonal_lattice() -> list[Check]:
     """Bonded triangular lattice, affine uniaxial strain: sigma_xx = (lambda + 2 mu) eps,
     lambda = sqrt(3)/4 (K_n - K_t), mu = sqrt(3)/4 (K_n + K_t); and its porosity."""
     from .bonds import ParallelBond
+    from .gallery import hexagonal_packing
     from .measure import Circle, porosity, stress_tensor
 
-    r, rows = 1e-3, 24
-    gx, gy = np.meshgrid(np.arange(rows, dtype=float), np.arange(rows, dtype=float))
-    x = np.column_stack([((gx + 0.5 * (gy % 2)) * 2 * r).ravel(), (gy * np.sqrt(3) * r).ravel()])
-    radius = np.full(len(x), r)
+    x, radius, _ = hexagonal_packing(rows=24, cols=24)
     ratio = 2.5
     sim = Simulation(x, radius, LinearContact(1e6, 1e6), bond=ParallelBond(1e9, ratio, 1e12, 1e12),
                      fixed=np.ones(len(x), bool), velocity=np.column_stack([10.0 * x[:, 0], np.zeros(len(x))]), dt=1e-8)

@@ -4,15 +4,8 @@ import numpy as np
 import pytest
 
 from dem import LinearContact, Simulation
+from dem.gallery import hexagonal_packing
 from dem.measure import Circle, _lens_area, coordination_number, porosity, stress_tensor
-
-
-def hexagonal_packing(rows=30, cols=30, radius=1e-3, overlap=0.0):
-    s = 2 * radius - overlap
-    x, y = np.meshgrid(np.arange(cols, dtype=float), np.arange(rows, dtype=float))
-    x = (x + 0.5 * (y % 2)) * s
-    y = y * s * np.sqrt(3) / 2
-    return np.column_stack([x.ravel(), y.ravel()]), np.full(rows * cols, radius), s
 
 
 def test_lens_area_limits():
