@@ -18,7 +18,7 @@ Units SI; discs have the out-of-plane thickness ``thickness`` (1 m by default).
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numba import njit
@@ -32,10 +32,33 @@ __all__ = ["Walls", "Simulation", "critical_time_step"]
 
 @dataclass(frozen=True, eq=False)
 class Walls:
-    """Straight rigid walls: ``point`` (w, 2), inward unit ``normal`` (w, 2), m."""
+    """Rigid walls (m): straight lines through ``point`` (w, 2) with inward unit
+    ``normal`` (w, 2), and circles with ``circle_centre`` (c, 2), ``circle_radius`` (c,)
+    holding the discs inside (a container, ``circle_inside`` true) or outside (a
+    cavity, false)."""
 
     point: np.ndarray
     normal: np.ndarray
+    circle_centre: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    circle_radius: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    circle_inside: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=bool))
+
+    @classmethod
+    def circles(cls, centre, radius, inside) -> "Walls":
+        """Only circular walls, e.g. ``Walls.circles([[0, 0]], [0.01], [False])`` for a
+        cavity of radius 1 cm."""
+        centre = np.atleast_2d(np.asarray(centre, dtype=float))
+        radius = np.atleast_1d(np.asarray(radius, dtype=float))
+        inside = np.atleast_1d(np.asarray(inside, dtype=bool))
+        if not (len(centre) == len(radius) == len(inside)) or np.any(~(radius > 0)):
+            raise ValueError("circle walls need one centre, one positive radius and one inside flag each")
+        return cls(np.zeros((0, 2)), np.zeros((0, 2)), centre, radius, inside)
+
+    def __add__(self, other: "Walls") -> "Walls":
+        return Walls(np.vstack([self.point, other.point]), np.vstack([self.normal, other.normal]),
+                     np.vstack([self.circle_centre, other.circle_centre]),
+                     np.concatenate([self.circle_radius, other.circle_radius]),
+                     np.concatenate([self.circle_inside, other.circle_inside]))
 
     @classmethod
     def box(cls, width: float, height: float) -> "Walls":
@@ -121,6 +144,36 @@ def _wall_forces(x, v, spin, radius, inv_mass, mass, wall_point, wall_normal, wa
 
 
 @njit(cache=True)
+def _circle_forces(x, v, spin, radius, inv_mass, mass, centre, circle_radius, inside, circle_shear,
+                   kn, ks, mu, beta, dt, force, torque, circle_force, energy, out):
+    """Add disc-circle contacts (fixed circles: a container or a cavity)."""
+    for i in range(x.shape[0]):
+        if inv_mass[i] == 0.0:
+            continue
+        for c in range(centre.shape[0]):
+            ex = x[i, 0] - centre[c, 0]
+            ey = x[i, 1] - centre[c, 1]
+            d = np.sqrt(ex * ex + ey * ey)
+            gap = circle_radius[c] - d if inside[c] else d - circle_radius[c]
+            if gap >= radius[i] or d == 0.0:
+                circle_shear[i, c] = 0.0
+                continue
+            # Direction from the disc to its contact point on the circle.
+            sign = 1.0 if inside[c] else -1.0
+            dx = sign * ex / d * gap
+            dy = sign * ey / d * gap
+            circle_shear[i, c] = _pair(dx, dy, -v[i, 0], -v[i, 1], spin[i], 0.0, radius[i], 0.0, mass[i],
+                                       circle_shear[i, c], kn, ks, mu, beta, dt, out)
+            force[i, 0] += out[0]
+            force[i, 1] += out[1]
+            torque[i] += out[2]
+            circle_force[c, 0] -= out[0]
+            circle_force[c, 1] -= out[1]
+            energy[0] += out[4]
+            energy[1] += out[5]
+
+
+@njit(cache=True)
 def _advance(i, x, v, spin, force, torque, external, gravity, m, inv_m, inv_i, local_damping, dt, energy):
     """Leapfrog for disc ``i`` with Cundall's local damping ``alpha |F| sign(v)``."""
     for d in range(2):
@@ -144,7 +197,8 @@ def _run(steps, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravi
          start, neighbour, shear, x_ref, skin, wall_point, wall_normal, wall_velocity, wall_shear,
          wall_force, kn, ks, mu, beta, dt, energy,
          bond_i, bond_j, intact, bond_fn, bond_fs, bond_m, bond_params, thickness, time,
-         crack_time, crack_xy, crack_type, crack_pair, n_cracks):
+         crack_time, crack_xy, crack_type, crack_pair, n_cracks,
+         circle_centre, circle_radius, circle_inside, circle_shear, circle_force):
     """Advance ``steps`` steps in place; returns the (possibly rebuilt) Verlet list, the
     number of rebuilds and of cracks.  ``energy`` accumulates [slip, damping, local
     damping] work; ``bond_params`` = [E, kn/ks, sigma_c, c, tan(phi), lambda]."""
@@ -157,13 +211,15 @@ def _run(steps, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravi
     for _ in range(steps):
         force[:, :] = 0.0
         torque[:] = 0.0
-        for w in range(nw):
-            wall_force[w, 0] = 0.0
-            wall_force[w, 1] = 0.0
+        wall_force[:, :] = 0.0
+        circle_force[:, :] = 0.0
         _disc_forces(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, mu, beta, dt,
                      force, torque, energy, out)
         _wall_forces(x, v, spin, radius, inv_mass, mass, wall_point, wall_normal, wall_velocity, wall_shear,
                      kn, ks, mu, beta, dt, force, torque, wall_force, energy, out)
+        if circle_centre.shape[0] > 0:
+            _circle_forces(x, v, spin, radius, inv_mass, mass, circle_centre, circle_radius, circle_inside,
+                           circle_shear, kn, ks, mu, beta, dt, force, torque, circle_force, energy, out)
         if bond_i.shape[0] > 0:
             n_cracks = bond_forces(x, v, spin, radius, bond_i, bond_j, intact, bond_fn, bond_fs, bond_m,
                                    bond_params[0], bond_params[1], bond_params[2], bond_params[3],
@@ -258,6 +314,11 @@ class Simulation:
         self.wall_velocity = np.zeros_like(self.wall_point)
         self.wall_force = np.zeros_like(self.wall_point)
         self.wall_shear = np.zeros((n, len(self.wall_point)))
+        self.circle_centre = np.array(self.walls.circle_centre, dtype=float).reshape(-1, 2)
+        self.circle_radius = np.array(self.walls.circle_radius, dtype=float)
+        self.circle_inside = np.array(self.walls.circle_inside, dtype=bool)
+        self.circle_shear = np.zeros((n, len(self.circle_radius)))
+        self.circle_force = np.zeros((len(self.circle_radius), 2))
         self.critical_dt = critical_time_step(self.mass, r, contact)
         self.dt = 0.2 * self.critical_dt if dt is None else float(dt)
         if not (self.dt > 0):
@@ -331,8 +392,39 @@ class Simulation:
         return np.where(self.fixed, 0.0, 1.0 / self.mass)
 
     # ---------------------------------------------------------------- stepping
-    def run(self, steps: int) -> "Simulation":
-        """Advance ``steps`` time steps."""
+    def run(self, steps: int, progress: bool = False, chunk: int | None = None) -> "Simulation":
+        """Advance ``steps`` time steps.
+
+        With ``progress=True`` (or a ``chunk`` size) the steps run in chunks, with a tqdm
+        progress bar when stderr is a terminal.  Ctrl-C between chunks leaves a
+        consistent state at the last finished chunk: :meth:`save` it and
+        :meth:`resume` later.
+        """
+        steps = int(steps)
+        if not progress and chunk is None:
+            return self._run_chunk(steps)
+        import sys
+
+        chunk = chunk or max(steps // 100, 1)
+        bar = None
+        if progress and sys.stderr.isatty():
+            from tqdm import tqdm
+
+            bar = tqdm(total=steps, unit="step", desc="dem")
+        done = 0
+        try:
+            while done < steps:
+                n = min(chunk, steps - done)
+                self._run_chunk(n)
+                done += n
+                if bar is not None:
+                    bar.update(n)
+        finally:
+            if bar is not None:
+                bar.close()
+        return self
+
+    def _run_chunk(self, steps: int) -> "Simulation":
         c = self.contact
         b = self.bond or ParallelBond(1.0, 1.0, 1.0, 1.0)
         bond_params = np.array([b.modulus, b.stiffness_ratio, b.tensile_strength, b.cohesion,
@@ -345,7 +437,8 @@ class Simulation:
             c.normal_stiffness, c.shear_stiffness, c.friction, c.damping_ratio, self.dt, self.energy,
             self.bond_pairs[:, 0].copy(), self.bond_pairs[:, 1].copy(), self.intact, self.bond_fn,
             self.bond_fs, self.bond_moment, bond_params, self.thickness, self.time,
-            self.crack_time, self.crack_xy, self.crack_type, self.crack_pair, self.n_cracks)
+            self.crack_time, self.crack_xy, self.crack_type, self.crack_pair, self.n_cracks,
+            self.circle_centre, self.circle_radius, self.circle_inside, self.circle_shear, self.circle_force)
         self._start, self._neighbour, self._shear = start, neighbour, shear
         self.rebuilds += rebuilds
         self.steps += int(steps)
@@ -375,6 +468,11 @@ class Simulation:
             g = (self.x - self.wall_point[w]) @ self.wall_normal[w]
             walls += 0.5 * c.normal_stiffness * np.sum(np.maximum(self.radius - g, 0.0) ** 2)
             walls += 0.5 * np.sum(self.wall_shear[:, w] ** 2) / c.shear_stiffness
+        for k in range(len(self.circle_radius)):
+            d = np.hypot(*(self.x - self.circle_centre[k]).T)
+            g = self.circle_radius[k] - d if self.circle_inside[k] else d - self.circle_radius[k]
+            walls += 0.5 * c.normal_stiffness * np.sum(np.maximum(self.radius - g, 0.0) ** 2)
+            walls += 0.5 * np.sum(self.circle_shear[:, k] ** 2) / c.shear_stiffness
         return float(0.5 * c.normal_stiffness * np.sum(overlap**2) + 0.5 * np.sum(self._shear**2) / c.shear_stiffness + walls)
 
     def energy_ledger(self) -> dict:
@@ -391,7 +489,8 @@ class Simulation:
     # ------------------------------------------------------------- checkpoints
     _STATE = ("x", "v", "spin", "wall_point", "wall_velocity", "wall_shear", "wall_force", "energy",
               "_start", "_neighbour", "_shear", "_x_ref", "external", "fixed", "bond_pairs", "intact",
-              "bond_fn", "bond_fs", "bond_moment", "crack_time", "crack_xy", "crack_type", "crack_pair")
+              "bond_fn", "bond_fs", "bond_moment", "crack_time", "crack_xy", "crack_type", "crack_pair",
+              "circle_shear", "circle_force")
 
     def save(self, path) -> None:
         """Write the whole dynamic state to ``path`` (.npz); :meth:`resume` continues

@@ -180,3 +180,27 @@ def test_export_and_picture(tmp_path):
     write_cracks_vtu(sim, tmp_path / "cracks.vtu")
     image = plot_discs(sim, filename=tmp_path / "discs.png", window_size=(300, 300))
     assert image.shape[:2] == (300, 300) and image.std() > 0
+
+
+@pytest.mark.parametrize("inside", [True, False])
+def test_disc_rests_on_a_circular_wall(inside):
+    # A disc under gravity settles on the bottom of a circular container, or on top of
+    # a circular cavity, at the elastic overlap m g / k_n.
+    radius, big, k, g = 1e-3, 0.01, 1e6, 9.81
+    mass = 2650 * np.pi * radius**2
+    y0 = -big + radius + 1e-4 if inside else big + radius + 1e-4
+    sim = Simulation([[0.0, y0]], [radius], LinearContact(k, k, friction=0.5, damping_ratio=0.5),
+                     walls=Walls.circles([[0.0, 0.0]], [big], [inside]), gravity=(0.0, -g), local_damping=0.3)
+    sim.run(20000)
+    rest = -big + radius - mass * g / k if inside else big + radius - mass * g / k
+    assert sim.x[0, 1] == pytest.approx(rest, abs=1e-3 * mass * g / k + 1e-12)
+    assert sim.circle_force[0, 1] == pytest.approx(-mass * g, rel=1e-3)  # the wall carries the weight
+
+
+def test_chunked_run_equals_one_run():
+    x, r, v, size = random_gas(30, seed=8)
+    contact = LinearContact(1e5, 5e4, friction=0.5, damping_ratio=0.1)
+    a = Simulation(x, r, contact, walls=Walls.box(size, size), velocity=v).run(1000)
+    b = Simulation(x, r, contact, walls=Walls.box(size, size), velocity=v).run(1000, progress=True, chunk=37)
+    np.testing.assert_array_equal(a.x, b.x)
+    assert b.steps == 1000 and b.time == pytest.approx(a.time)
