@@ -325,6 +325,17 @@ def _amg(A, b, tol, x0=None, ml=None):
     return x, ml, iterations, t1 - t0, time.perf_counter() - t1
 
 
+def _plane_guess(network, fixed, value, free_nodes):
+    """Initial guess: the least-squares plane ``p = a + b x + c y`` through the
+    prescribed pressures.  Between two opposite sides of a sample it is the solution of
+    a homogeneous medium, so CG only has to find the network's deviation from it."""
+    xy = network.nodes[fixed]
+    basis = np.column_stack([np.ones(len(xy)), xy - xy.mean(axis=0)])
+    coefficients, *_ = np.linalg.lstsq(basis, value[fixed], rcond=None)
+    free_xy = network.nodes[free_nodes] - xy.mean(axis=0)
+    return coefficients[0] + free_xy @ coefficients[1:]
+
+
 def _fluxes(network, conductance, pressure, active_edges):
     flux = np.zeros(network.n_edges)
     e = network.edges[active_edges]
@@ -419,7 +430,7 @@ def solve(
             order = csgraph.reverse_cuthill_mckee(A, symmetric_mode=True)
             A, b, free_nodes = A[order][:, order], b[order], free_nodes[order]
         reorder_s = time.perf_counter() - t0
-        x, ml, iterations, setup_s, solve_s = _amg(A, b, tol)
+        x, ml, iterations, setup_s, solve_s = _amg(A, b, tol, x0=_plane_guess(network, fixed, value, free_nodes))
         setup_s += reorder_s
         p[free_nodes] = x
 
