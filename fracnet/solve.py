@@ -10,9 +10,11 @@ a prescribed pressure (Dirichlet) are eliminated, leaving a symmetric positive d
 system for the free nodes that is solved by a sparse direct factorisation or by
 smoothed-aggregation AMG as a CG preconditioner.
 
-Nodes that have no path to any pressure boundary would make the matrix singular: they
-are found first (``scipy.sparse.csgraph.connected_components``), left out of the solve,
-and reported on the result.
+Before the solve, dead-end trees (no flow in steady state) are peeled off exactly, and
+free components that touch no pressure boundary, which would make the matrix singular,
+are found (``scipy.sparse.csgraph.connected_components`` on the assembled matrix), left
+out and reported on the result.  After it, the mass balance is computed from the edge
+fluxes and enforced.
 """
 
 from __future__ import annotations
@@ -36,6 +38,7 @@ __all__ = ["FlowResult", "NoFlowError", "solve", "BALANCE_TOLERANCE"]
 class NoFlowError(ValueError):
     """No flow can occur: no path joins pressure boundaries of different pressure."""
 
+
 #: Relative mass-balance error every result must meet (checked, not assumed).
 BALANCE_TOLERANCE = 1e-8
 
@@ -54,7 +57,6 @@ AUTO_DIRECT_MAX = 20_000
 #:    CG needs) at half the price of two symmetric sweeps.
 #:  * coarsening down to 3000 unknowns, which are factorised.
 AMG_SETTINGS = dict(theta=0.05, omega=4.0 / 3.0, max_coarse=3000)
-
 
 
 @dataclass(frozen=True, eq=False)
