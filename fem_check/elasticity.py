@@ -116,7 +116,7 @@ def solve_plane_strain(mapped, element, youngs: float, poisson: float, pressures
         fb = FacetBasis(mesh, e, facets=facets, intorder=order)
 
         @LinearForm
-        def load(v, w):
+        def load(v, w, pressure=pressure):  # bind this boundary's pressure
             p = pressure(*w.x) if callable(pressure) else pressure
             return -p * dot(w.n, v)
 

@@ -91,8 +91,8 @@ def lame_study(
     for level in range(refinements):
         mapped = quarter_annulus(inner_radius, outer_radius, level)
         tol = 1e-9 * outer_radius
-        inner = mapped.facets_where(lambda r, t: np.abs(r - inner_radius) < tol)
-        outer = mapped.facets_where(lambda r, t: np.abs(r - outer_radius) < tol)
+        inner = mapped.facets_where(lambda r, t, tol=tol: np.abs(r - inner_radius) < tol)
+        outer = mapped.facets_where(lambda r, t, tol=tol: np.abs(r - outer_radius) < tol)
         solution = solve_plane_strain(mapped, scalar, youngs, poisson, [(inner, inner_pressure), (outer, outer_pressure)])
 
         def squared(which, error):

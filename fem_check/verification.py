@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from fracnet.verification import Check
 
 from .darcy import radial_darcy

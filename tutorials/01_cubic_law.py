@@ -109,6 +109,6 @@ assert abs(exponent - 3.0) < 1e-9
 assert np.allclose(flows, exact, rtol=1e-10)
 assert abs(k_fracture / (a**2 / 12) - 1) < 1e-10
 assert abs(to_millidarcy(k_sample, 1e-15) / a**3 / 1.6663e15 - 1) < 1e-3
-for s, k, theory, balance in snow_rows:
+for _, k, theory, balance in snow_rows:
     assert abs(k / theory - 1) < 1e-10 and balance < 1e-8
 print("all checks passed")

@@ -72,8 +72,8 @@ ax.set_ylabel("relative L2 error of sigma_theta")
 ax.legend()
 fig.tight_layout()
 fig.savefig(figure_path("04_convergence.png"), dpi=120)
-for e, s in studies.items():
-    print(s)
+for study in studies.values():
+    print(study)
 
 # %% [markdown]
 # ## Breakdown pressure: Kirsch and Hubbert-Willis for paper 2's field case
@@ -172,7 +172,7 @@ print(comparison_table(rows))
 #   amount, and paper 2's Eq. 10 reproducing 46.3 MPa from its constants.
 
 # %%
-for p0, (r, st_fe, st_exact) in profiles.items():
+for p0, (_, st_fe, st_exact) in profiles.items():
     assert np.max(np.abs(st_fe - st_exact)) < 5e-3 * p0 * 3.2
 assert abs(peak_factor / (2 * r_0**2 / (r_0**2 - r_i**2)) - 1) < 5e-3
 assert abs(studies["p1"].order_sigma_theta[-1] - 1) < 0.1 and abs(studies["p2"].order_sigma_theta[-1] - 2) < 0.1
