@@ -73,19 +73,26 @@ class Walls:
         return cls(point=np.zeros((0, 2)), normal=np.zeros((0, 2)))
 
 
-def critical_time_step(mass, radius, contact: LinearContact, inertia=None) -> float:
+def critical_time_step(mass, radius, contact: LinearContact, inertia=None, bond: ParallelBond | None = None,
+                       thickness: float = 1.0) -> float:
     """Largest stable leapfrog step, s: ``min(sqrt(m / k_n), sqrt(m_t / k_s))``.
 
     A disc on one spring oscillates at ``sqrt(k/m)`` and leapfrog is stable for
     ``dt < 2 sqrt(m/k)``; the bound keeps that margin for up to four contacts acting
     together.  Tangentially, translation and spin share the spring: ``1/m_t = 1/m +
-    r^2/I`` (``m/3`` for a solid disc).
+    r^2/I`` (``m/3`` for a solid disc).  A parallel bond adds its springs in parallel
+    with the contact's: ``E lambda t`` normal (at most, for equal discs) and that over
+    its stiffness ratio in shear.
     """
     mass = np.asarray(mass, dtype=float)
     radius = np.asarray(radius, dtype=float)
     inertia = 0.5 * mass * radius**2 if inertia is None else np.asarray(inertia, dtype=float)
+    kn, ks = contact.normal_stiffness, contact.shear_stiffness
+    if bond is not None:
+        bond_kn = bond.modulus * bond.radius_multiplier * thickness
+        kn, ks = kn + bond_kn, ks + bond_kn / bond.stiffness_ratio
     m_t = 1.0 / (1.0 / mass + radius**2 / inertia)
-    return float(min(np.sqrt(mass / contact.normal_stiffness).min(), np.sqrt(m_t / contact.shear_stiffness).min()))
+    return float(min(np.sqrt(mass / kn).min(), np.sqrt(m_t / ks).min()))
 
 
 @njit(cache=True)
@@ -319,7 +326,7 @@ class Simulation:
         self.circle_inside = np.array(self.walls.circle_inside, dtype=bool)
         self.circle_shear = np.zeros((n, len(self.circle_radius)))
         self.circle_force = np.zeros((len(self.circle_radius), 2))
-        self.critical_dt = critical_time_step(self.mass, r, contact)
+        self.critical_dt = critical_time_step(self.mass, r, contact, bond=bond, thickness=thickness)
         self.dt = 0.2 * self.critical_dt if dt is None else float(dt)
         if not (self.dt > 0):
             raise ValueError(f"dt must be positive, got {dt!r}")
