@@ -9,8 +9,9 @@ One step (forces at ``x_n``, then leapfrog to ``x_{n+1}``)::
 Velocities are stored at half steps (leapfrog, symplectic: no energy drift without
 damping).  Cundall's local damping subtracts ``alpha |F| sign(v)`` from each force
 component.  Walls are straight lines ``(x - p) . n = 0`` with ``n`` pointing into the
-domain, moving with a prescribed velocity; they are frictional, rigid and infinitely
-heavy.
+domain, moving with a prescribed velocity, and fixed circles (a container or a
+cavity); they are frictional, rigid and infinitely heavy.  Parallel bonds act in
+parallel with the contacts (:mod:`dem.bonds`).
 
 Units SI; discs have the out-of-plane thickness ``thickness`` (1 m by default).
 """
