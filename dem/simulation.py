@@ -126,6 +126,18 @@ def _disc_forces(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, 
 
 
 @njit(cache=True)
+def _add_wall_contact(i, w, out, force, torque, wall_force, energy):
+    """Apply one disc-wall contact result ``out`` (see ``_pair``) to disc ``i`` and wall ``w``."""
+    force[i, 0] += out[0]
+    force[i, 1] += out[1]
+    torque[i] += out[2]
+    wall_force[w, 0] -= out[0]
+    wall_force[w, 1] -= out[1]
+    energy[0] += out[4]
+    energy[1] += out[5]
+
+
+@njit(cache=True)
 def _wall_forces(x, v, spin, radius, inv_mass, mass, wall_point, wall_normal, wall_velocity, wall_shear,
                  kn, ks, mu, beta, dt, force, torque, wall_force, energy, out):
     """Add disc-wall contact forces; the wall is the partner with no radius and no spin."""
@@ -142,13 +154,7 @@ def _wall_forces(x, v, spin, radius, inv_mass, mass, wall_point, wall_normal, wa
             wall_shear[i, w] = _pair(dx, dy, wall_velocity[w, 0] - v[i, 0], wall_velocity[w, 1] - v[i, 1],
                                      spin[i], 0.0, radius[i], 0.0, mass[i], wall_shear[i, w],
                                      kn, ks, mu, beta, dt, out)
-            force[i, 0] += out[0]
-            force[i, 1] += out[1]
-            torque[i] += out[2]
-            wall_force[w, 0] -= out[0]
-            wall_force[w, 1] -= out[1]
-            energy[0] += out[4]
-            energy[1] += out[5]
+            _add_wall_contact(i, w, out, force, torque, wall_force, energy)
 
 
 @njit(cache=True)
@@ -172,13 +178,7 @@ def _circle_forces(x, v, spin, radius, inv_mass, mass, centre, circle_radius, in
             dy = sign * ey / d * gap
             circle_shear[i, c] = _pair(dx, dy, -v[i, 0], -v[i, 1], spin[i], 0.0, radius[i], 0.0, mass[i],
                                        circle_shear[i, c], kn, ks, mu, beta, dt, out)
-            force[i, 0] += out[0]
-            force[i, 1] += out[1]
-            torque[i] += out[2]
-            circle_force[c, 0] -= out[0]
-            circle_force[c, 1] -= out[1]
-            energy[0] += out[4]
-            energy[1] += out[5]
+            _add_wall_contact(i, c, out, force, torque, circle_force, energy)
 
 
 @njit(cache=True)
