@@ -78,12 +78,9 @@ def rectangular_sample(width: float, height: float, r_min: float, ratio: float =
     servos = [ServoWall(0, confining_stress, height), ServoWall(1, confining_stress, height),
               ServoWall(2, confining_stress, width), ServoWall(3, confining_stress, width)]
     run_with_servos(sim, 6 * steps_per_stage, servos, every=5)
-    counts = np.zeros(n, dtype=int)
-    i = np.repeat(np.arange(n), np.diff(sim._start))
-    j = sim._neighbour
-    touching = np.hypot(*(sim.x[j] - sim.x[i]).T) < sim.radius[i] + sim.radius[j]
-    np.add.at(counts, i[touching], 1)
-    np.add.at(counts, j[touching], 1)
+    i, j, overlap = sim.listed_pairs()
+    touching = overlap > 0
+    counts = np.bincount(np.concatenate([i[touching], j[touching]]), minlength=n)
     w = sim.wall_point[1, 0] - sim.wall_point[0, 0]
     h = sim.wall_point[3, 1] - sim.wall_point[2, 1]
     return Sample(

@@ -38,13 +38,10 @@ class Circle:
 def contact_forces(sim):
     """Touching pairs ``(k, 2)``, force on ``j`` from ``i`` ``(k, 2)`` N, contact points
     ``(k, 2)`` m.  Bonded pairs add their bond's normal and shear force."""
-    i = np.repeat(np.arange(len(sim.x)), np.diff(sim._start))
-    j = sim._neighbour
+    i, j, overlap = sim.listed_pairs()
     d = sim.x[j] - sim.x[i]
-    dist = np.hypot(d[:, 0], d[:, 1])
-    n = d / dist[:, None]
+    n = d / np.hypot(d[:, 0], d[:, 1])[:, None]
     t = np.column_stack([-n[:, 1], n[:, 0]])
-    overlap = sim.radius[i] + sim.radius[j] - dist
     touching = overlap > 0
     # Force on i: -k_n delta n + F_s t; on j the opposite.
     on_j = (sim.contact.normal_stiffness * overlap)[:, None] * n - sim._shear[:, None] * t

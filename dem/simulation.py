@@ -26,7 +26,7 @@ from numba import njit
 
 from .bonds import ParallelBond, bond_forces
 from .contact import LinearContact, _pair
-from .neighbours import build_verlet_list
+from .neighbours import build_verlet_list, verlet_pairs
 
 __all__ = ["Walls", "Simulation", "critical_time_step"]
 
@@ -363,9 +363,8 @@ class Simulation:
         """
         if self.bond is None:
             raise ValueError("this simulation has no ParallelBond parameters: pass bond=ParallelBond(...)")
-        i = np.repeat(np.arange(len(self.x)), np.diff(self._start))
-        j = self._neighbour
-        close = np.hypot(*(self.x[j] - self.x[i]).T) < self.radius[i] + self.radius[j] + gap
+        i, j, overlap = self.listed_pairs()
+        close = overlap > -gap
         self.bond_pairs = np.column_stack([i[close], j[close]])
         self._allocate_bonds()
         return len(self.bond_pairs)
@@ -384,10 +383,8 @@ class Simulation:
         self._x_ref = self.x.copy()
 
     def _check_overlaps(self, tolerance):
-        i = np.repeat(np.arange(len(self.x)), np.diff(self._start))
-        j = self._neighbour
-        dist = np.hypot(*(self.x[j] - self.x[i]).T)
-        overlap = (self.radius[i] + self.radius[j] - dist) / np.minimum(self.radius[i], self.radius[j])
+        i, j, overlap = self.listed_pairs()
+        overlap = overlap / np.minimum(self.radius[i], self.radius[j])
         if overlap.size and overlap.max() > tolerance:
             k = int(np.argmax(overlap))
             raise ValueError(
@@ -454,12 +451,15 @@ class Simulation:
         return self
 
     # ------------------------------------------------------------- measurement
+    def listed_pairs(self):
+        """The Verlet list's pairs ``i, j`` (in the order of its shear history) and
+        their overlaps ``r_i + r_j - |x_j - x_i|`` (m, positive when touching)."""
+        i, j = verlet_pairs(self._start, self._neighbour).T
+        return i, j, self.radius[i] + self.radius[j] - np.hypot(*(self.x[j] - self.x[i]).T)
+
     def contacts(self) -> int:
         """Number of touching disc-disc pairs."""
-        i = np.repeat(np.arange(len(self.x)), np.diff(self._start))
-        j = self._neighbour
-        dist = np.hypot(*(self.x[j] - self.x[i]).T)
-        return int(np.sum(dist < self.radius[i] + self.radius[j]))
+        return int(np.sum(self.listed_pairs()[2] > 0))
 
     def kinetic_energy(self) -> float:
         """Translational plus rotational kinetic energy, J (half-step velocities)."""
@@ -468,9 +468,7 @@ class Simulation:
     def strain_energy(self) -> float:
         """Energy stored in the contact springs, J."""
         c = self.contact
-        i = np.repeat(np.arange(len(self.x)), np.diff(self._start))
-        j = self._neighbour
-        overlap = np.maximum(self.radius[i] + self.radius[j] - np.hypot(*(self.x[j] - self.x[i]).T), 0.0)
+        overlap = np.maximum(self.listed_pairs()[2], 0.0)
         walls = 0.0
         for w in range(len(self.wall_point)):
             g = (self.x - self.wall_point[w]) @ self.wall_normal[w]
