@@ -37,7 +37,7 @@ solve_module = sys.modules["fracnet.solve"]
 def reduced_system(net):
     fixed, value, source = solve_module._boundary_arrays(net, {"left": 1.0, "right": 0.0}, None)
     active = np.ones(net.n_nodes, dtype=bool)
-    for child, _ in solve_module._dangling_trees(net, fixed, active):
+    for child, _ in solve_module._dangling_trees(net, fixed):
         active[child] = False
     c = cubic_law_conductance(net.aperture, net.length, 1e-3, net.width)
     A, b, free = solve_module.assemble(net, fixed, value, source, c, active)

@@ -14,7 +14,7 @@ import scipy.sparse.csgraph as csgraph
 from scipy.spatial import Delaunay
 
 from .network import Network
-from .segments import segments_to_network
+from .segments import segments_to_network, snap_to_sides
 
 __all__ = [
     "voronoi_joints",
@@ -211,20 +211,12 @@ def _network_from_ridges(centre, t1, t2, aperture, domain, extra, min_length) ->
     used[edges.ravel()] = True
     nodes = centre[first[used]].copy()
     edges = (np.cumsum(used) - 1)[edges]
-    x, y = nodes[:, 0], nodes[:, 1]
-    for arr, value in ((x, xmin), (x, xmax), (y, ymin), (y, ymax)):
-        arr[np.abs(arr - value) <= tol] = value
     m = len(edges)
     return Network(
         nodes=nodes,
         edges=edges,
         aperture=np.broadcast_to(np.asarray(aperture, dtype=float), (m,)),
-        node_sets=dict(
-            left=np.flatnonzero(x == xmin),
-            right=np.flatnonzero(x == xmax),
-            bottom=np.flatnonzero(y == ymin),
-            top=np.flatnonzero(y == ymax),
-        ),
+        node_sets=snap_to_sides(nodes, domain, tol),
         domain=domain,
         **{k: np.full(m, v) for k, v in extra.items()},
     )

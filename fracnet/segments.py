@@ -127,6 +127,22 @@ def _merge_close_nodes(nodes: np.ndarray, tol: float) -> np.ndarray:
     return rep[label]
 
 
+def snap_to_sides(nodes: np.ndarray, domain, tol: float) -> dict:
+    """Move nodes within ``tol`` (m) of a side of ``domain`` exactly onto it (in place)
+    and return the node sets ``left``, ``right``, ``bottom``, ``top``, so that boundary
+    sets are exact whatever the round-off of the geometry."""
+    xmin, xmax, ymin, ymax = domain
+    x, y = nodes[:, 0], nodes[:, 1]
+    for arr, value in ((x, xmin), (x, xmax), (y, ymin), (y, ymax)):
+        arr[np.abs(arr - value) <= tol] = value
+    return dict(
+        left=np.flatnonzero(x == xmin),
+        right=np.flatnonzero(x == xmax),
+        bottom=np.flatnonzero(y == ymin),
+        top=np.flatnonzero(y == ymax),
+    )
+
+
 def remove_dead_ends(network: Network, keep_sets: tuple[str, ...] | None = None) -> Network:
     """The flowing backbone: drop dead-end branches and pieces touching no boundary.
 
@@ -238,16 +254,7 @@ def segments_to_network(
     nodes = nodes[used]
     edge_nodes = new_index[edge_nodes]
 
-    # Snap nodes that lie on a side exactly onto it, so boundary sets are exact.
-    x, y = nodes[:, 0], nodes[:, 1]
-    for arr, value in ((x, xmin), (x, xmax), (y, ymin), (y, ymax)):
-        arr[np.abs(arr - value) <= tol] = value
-    sides = dict(
-        left=np.flatnonzero(x == xmin),
-        right=np.flatnonzero(x == xmax),
-        bottom=np.flatnonzero(y == ymin),
-        top=np.flatnonzero(y == ymax),
-    )
+    sides = snap_to_sides(nodes, (xmin, xmax, ymin, ymax), tol)
     data = {name: v[edge_seg] for name, v in per_segment.items()}
     network = Network(nodes=nodes, edges=edge_nodes, node_sets=sides, domain=(xmin, xmax, ymin, ymax), **data)
     return remove_dead_ends(network) if backbone else network

@@ -213,7 +213,7 @@ def _check_that_flow_occurs(network, fixed, value, source, label, free_nodes):
         raise NoFlowError(message)
 
 
-def _dangling_trees(network: Network, keep: np.ndarray, active: np.ndarray, max_rounds: int = 50):
+def _dangling_trees(network: Network, keep: np.ndarray, max_rounds: int = 50):
     """Dead-end trees, peeled leaf by leaf: ``[(nodes, parents), ...]`` per round.
 
     A tree hanging from the network by one node carries no flow in steady state, so its
@@ -224,8 +224,8 @@ def _dangling_trees(network: Network, keep: np.ndarray, active: np.ndarray, max_
     (long dangling chains): what is left is solved as usual.
     """
     e0, e1 = network.edges[:, 0], network.edges[:, 1]
-    alive = active[e0].copy()
-    deg = np.bincount(network.edges[alive].ravel(), minlength=network.n_nodes)
+    alive = np.ones(network.n_edges, dtype=bool)
+    deg = np.bincount(network.edges.ravel(), minlength=network.n_nodes)
     rounds = []
     for _ in range(max_rounds):
         leaf = (deg == 1) & ~keep
@@ -238,6 +238,12 @@ def _dangling_trees(network: Network, keep: np.ndarray, active: np.ndarray, max_
         alive[drop] = False
         deg -= np.bincount(network.edges[drop].ravel(), minlength=network.n_nodes)
     return rounds
+
+
+def _fill_dead_ends(p: np.ndarray, trees) -> None:
+    """No flow in a dead end: every peeled node takes the pressure it hangs from."""
+    for child, parent in reversed(trees):
+        p[child] = p[parent]
 
 
 def assemble(network: Network, fixed, value, source, conductance, active):
@@ -392,9 +398,8 @@ def solve(
     conductance = cubic_law_conductance(
         network.aperture, network.length, fluid.viscosity, network.width
     )
-    everything = np.ones(network.n_nodes, dtype=bool)
-    trees = _dangling_trees(network, fixed | (source != 0), everything)
-    in_system = everything.copy()
+    trees = _dangling_trees(network, fixed | (source != 0))
+    in_system = np.ones(network.n_nodes, dtype=bool)
     for child, _ in trees:
         in_system[child] = False
     A, b, free_nodes = assemble(network, fixed, value, source, conductance, in_system)
@@ -436,8 +441,7 @@ def solve(
         setup_s += reorder_s
         p[free_nodes] = x
 
-    for child, parent in reversed(trees):
-        p[child] = p[parent]  # no flow in a dead end: one pressure along it
+    _fill_dead_ends(p, trees)
     # Nodes still without a pressure have no path to a pressure boundary.
     active = np.isfinite(p)
     active_edges = active[network.edges[:, 0]] & active[network.edges[:, 1]]
@@ -462,8 +466,7 @@ def solve(
         iterations += more
         solve_s += seconds
         p[free_nodes] = x
-        for child, parent in reversed(trees):
-            p[child] = p[parent]
+        _fill_dead_ends(p, trees)
     if not np.all(np.isfinite(p[active])):
         raise ValueError("the solve produced non-finite pressures; check apertures and lengths")
 
