@@ -1,6 +1,12 @@
 """Which linear solver, with which settings, for fracture-network Laplacians.
 
 Run:  python benchmarks/solver_settings.py [--blocks 100000] [--segments 30000]
+      python benchmarks/solver_settings.py --auto [--unknowns 400000]
+
+``--auto`` measures what ``solver="auto"`` decides on: direct against AMG, end to end
+through ``fracnet.solve``, on random DFNs from sparse (each trace crossing ~4 others,
+near percolation) to dense (48), a lattice and a Voronoi network of about ``--unknowns``
+solved unknowns, with each network's chain fraction (``fracnet.solve.chain_fraction``).
 
 Builds one Voronoi joint network and one random DFN, assembles the reduced system
 exactly as ``fracnet.solve`` does (Dirichlet nodes and dead-end trees eliminated), and
@@ -46,9 +52,9 @@ def reduced_system(net):
     return (A / s).tocsr(), b / s
 
 
-def random_segments(n, seed=0):
+def random_segments(n, seed=0, crossings=8.0):
     rng = np.random.default_rng(seed)
-    length = np.sqrt(8.0 * np.pi / (2.0 * n))  # each trace crosses ~8 others
+    length = np.sqrt(crossings * np.pi / (2.0 * n))  # each trace crosses ~8 others
     centre = rng.random((n, 2))
     angle = rng.random(n) * np.pi
     half = 0.5 * length * np.column_stack([np.cos(angle), np.sin(angle)])
@@ -74,11 +80,55 @@ def time_direct(A, b, permc):
     return t1 - t0, time.perf_counter() - t1, lu.L.nnz + lu.U.nnz
 
 
+def _sides(net):
+    x = net.nodes[:, 0]
+    return [(np.flatnonzero(x <= x.min() + 1e-9), 1e5), (np.flatnonzero(x >= x.max() - 1e-9), 0.0)]
+
+
+def auto_sweep(unknowns):
+    """Direct against AMG, best of 2 each, on networks of ~``unknowns`` solved unknowns."""
+    graphs = []
+    # Solved unknowns per trace, measured: ~2 at 4 crossings per trace ... ~22 at 48.
+    for crossings, per_trace in ((4, 1.85), (6, 3.0), (8, 4.0), (10, 5.0), (16, 7.8), (48, 22.0)):
+        graphs.append((f"DFN, {crossings} crossings/trace", random_segments(int(unknowns / per_trace), 1, crossings)))
+    side = int(np.sqrt(unknowns))
+    graphs.append(("lattice", fn.gallery.lattice(side, side)))
+    graphs.append(("Voronoi", fn.voronoi_joints(1.0, 1.0, blocks=unknowns // 2, seed=1)))
+    print(f"{'network':26s} {'unknowns':>9s} {'chain fr.':>9s} {'direct s':>9s} {'amg s':>7s} {'it':>4s}  auto")
+    for name, net in graphs:
+        sides = _sides(net)
+        best = {}
+        for solver in ("direct", "amg", "auto"):
+            for _ in range(2 if solver != "auto" else 1):
+                r = fn.solve(net, sides, solver=solver)
+                if solver not in best or r.seconds["total"] < best[solver].seconds["total"]:
+                    best[solver] = r
+        fixed = np.zeros(net.n_nodes, dtype=bool)
+        for nodes, _ in sides:
+            fixed[nodes] = True
+        in_system = np.ones(net.n_nodes, dtype=bool)
+        for child, _ in solve_module._dangling_trees(net, fixed):
+            in_system[child] = False
+        free = np.flatnonzero(in_system & ~fixed)
+        fraction = solve_module.chain_fraction(net, in_system, free)
+        d, a = best["direct"], best["amg"]
+        print(
+            f"{name:26s} {a.n_unknowns:9d} {fraction:9.3f} {d.seconds['total']:9.2f} {a.seconds['total']:7.2f} "
+            f"{a.iterations:4d}  {best['auto'].solver}",
+            flush=True,
+        )
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--blocks", type=int, default=100_000)
     parser.add_argument("--segments", type=int, default=30_000)
+    parser.add_argument("--auto", action="store_true", help="measure the direct/AMG choice of solver='auto'")
+    parser.add_argument("--unknowns", type=int, default=400_000)
     args = parser.parse_args()
+    if args.auto:
+        auto_sweep(args.unknowns)
+        return
     tuned = dict(
         strength=("symmetric", {"theta": 0.05}),
         smooth=("jacobi", {"omega": 4.0 / 3.0, "weighting": "local"}),

@@ -45,6 +45,20 @@ BALANCE_TOLERANCE = 1e-8
 #: Up to this many free unknowns "auto" uses the direct solver (measured, see README).
 AUTO_DIRECT_MAX = 20_000
 
+#: Above ``AUTO_DIRECT_MAX``, "auto" still uses the direct solver on a *chain-rich*
+#: network: one where at least this fraction of the solved nodes have exactly two
+#: neighbours, up to ``AUTO_CHAIN_DIRECT_MAX`` unknowns.  Why: a sparse factorisation
+#: eliminates a node on a chain at no fill, while AMG coarsens long chains slowly.  A
+#: sparse DFN near its percolation threshold is such a network (once its dead ends are
+#: peeled, its through-going traces keep a node wherever a dead branch left), a Voronoi
+#: mesh or a lattice is not.  Measured end to end on networks of 4e5 solved unknowns
+#: (benchmarks/solver_settings.py --auto), direct / AMG seconds by chain fraction:
+#: DFN 0.257: 1.16 / 3.22;  0.135: 1.31 / 2.01;  0.079: 1.59 / 1.92;  0.051: 2.08 / 1.72;
+#: 0.020: 2.34 / 1.53;  0.003: 3.77 / 1.50;  lattice 0: 3.48 / 0.35;  Voronoi 0.002:
+#: 3.14 / 0.77.  The cap keeps the factorisation's memory below ~1 GB.
+AUTO_CHAIN_FRACTION = 0.07
+AUTO_CHAIN_DIRECT_MAX = 800_000
+
 #: Smoothed-aggregation settings, found by measurement on 2D fracture graphs
 #: (benchmarks/solver_settings.py; figures in README).  The hierarchy itself is built
 #: by :func:`fracnet.amg.laplacian_sa_solver` (all-CSR, no eigenvalue estimate).
@@ -307,6 +321,26 @@ def _without_isolated(network, fixed, value, source, A, b, free_nodes):
     return A[keep][:, keep], b[keep], free_nodes[keep]
 
 
+def chain_fraction(network: Network, in_system: np.ndarray, free_nodes: np.ndarray) -> float:
+    """Fraction of the solved nodes that have exactly two neighbours in the system
+    (links of a chain, as left on a DFN's traces once its dead ends are peeled)."""
+    e = network.edges
+    alive = in_system[e[:, 0]] & in_system[e[:, 1]]
+    degree = np.bincount(e[alive].ravel(), minlength=network.n_nodes)
+    return float(np.mean(degree[free_nodes] == 2)) if len(free_nodes) else 0.0
+
+
+def _auto_choice(network, in_system, free_nodes) -> str:
+    """"direct" or "amg", whichever was measured faster on such a network (see
+    ``AUTO_DIRECT_MAX`` and ``AUTO_CHAIN_FRACTION``)."""
+    n = len(free_nodes)
+    if n <= AUTO_DIRECT_MAX:
+        return "direct"
+    if n <= AUTO_CHAIN_DIRECT_MAX and chain_fraction(network, in_system, free_nodes) >= AUTO_CHAIN_FRACTION:
+        return "direct"
+    return "amg"
+
+
 def _direct(A, b):
     t0 = time.perf_counter()
     # COLAMD (SuperLU's default) measured faster than minimum degree on A^T + A in
@@ -380,7 +414,9 @@ def solve(
     fluid : Fluid
         Supplies the viscosity (Pa s).
     solver : {"auto", "direct", "amg"}
-        "auto" picks the direct solver up to ``AUTO_DIRECT_MAX`` unknowns and AMG above.
+        "auto" picks the direct solver up to ``AUTO_DIRECT_MAX`` unknowns, and up to
+        ``AUTO_CHAIN_DIRECT_MAX`` on chain-rich networks (sparse DFNs, see
+        ``AUTO_CHAIN_FRACTION``), AMG otherwise.
     tol : float
         Relative residual ``||r|| / ||b||`` for AMG-CG.  Whatever the residual,
         iterations continue until the global mass balance holds to half of
@@ -414,7 +450,7 @@ def solve(
 
     chosen = solver
     if solver == "auto":
-        chosen = "direct" if len(free_nodes) <= AUTO_DIRECT_MAX else "amg"
+        chosen = _auto_choice(network, in_system, free_nodes)
     p = np.where(fixed, value, np.nan)
     iterations, setup_s, solve_s = 0, 0.0, 0.0
     if len(free_nodes) == 0:

@@ -103,3 +103,43 @@ def test_lattice_flow_is_exact():
     c = (1e-4) ** 3 / (12e-3 * 0.01)
     assert r.boundary_inflow["left"] == pytest.approx(ny * c * 1e5 / (nx - 1), rel=1e-8)
     assert "FlowResult" in str(r)
+
+
+def test_chain_fraction_counts_nodes_with_two_neighbours():
+    from fracnet.solve import chain_fraction
+
+    path = gallery.series_fractures([1.0] * 5, [1e-4] * 5)  # 6 nodes in a row
+    everything = np.ones(path.n_nodes, dtype=bool)
+    interior = np.arange(1, path.n_nodes - 1)
+    assert chain_fraction(path, everything, interior) == 1.0
+    grid = gallery.lattice(6, 6)
+    inner = np.flatnonzero((grid.nodes[:, 0] > 0) & (grid.nodes[:, 0] < grid.nodes[:, 0].max()))
+    # Away from the left and right sides a lattice node has 4 neighbours (3 on the
+    # top and bottom rows): no chains.
+    assert chain_fraction(grid, np.ones(grid.n_nodes, dtype=bool), inner) == 0.0
+
+
+def test_auto_takes_direct_on_a_sparse_dfn_and_amg_on_voronoi(monkeypatch):
+    """The choice of solver="auto" above the size threshold (lowered here so that
+    small networks stand for large ones): a sparse DFN is chain-rich, Voronoi is not."""
+    import sys
+
+    import fracnet as fn
+
+    solve_module = sys.modules["fracnet.solve"]
+    monkeypatch.setattr(solve_module, "AUTO_DIRECT_MAX", 50)
+    rng = np.random.default_rng(2)
+    n = 1500
+    length = np.sqrt(4.0 * np.pi / (2.0 * n))  # each trace crosses ~4 others
+    centre, angle = rng.random((n, 2)), rng.random(n) * np.pi
+    half = 0.5 * length * np.column_stack([np.cos(angle), np.sin(angle)])
+    a, b = np.clip(centre - half, 0, 1), np.clip(centre + half, 0, 1)
+    dfn = fn.segments_to_network(a, b, 1e-4, domain=(0, 1, 0, 1))
+    voronoi = fn.voronoi_joints(1.0, 1.0, blocks=300, seed=1)
+    chosen = {}
+    for name, net in (("dfn", dfn), ("voronoi", voronoi)):
+        result = solve(net, {"left": 1.0, "right": 0.0})
+        assert result.n_unknowns > 50
+        assert result.balance <= BALANCE_TOLERANCE
+        chosen[name] = result.solver
+    assert chosen == {"dfn": "direct", "voronoi": "amg"}
