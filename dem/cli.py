@@ -1,4 +1,4 @@
-"""Command line: ``python -m dem bench granular ...`` and ``python -m dem impact ...``."""
+"""Command line: ``python -m dem bench granular|bonded``, ``impact`` and ``lab uniaxial|brazilian|biaxial``."""
 
 from __future__ import annotations
 
@@ -26,6 +26,14 @@ def build_parser():
     i = sub.add_parser("impact", help="two equal discs in head-on collision")
     i.add_argument("--damping-ratio", type=float, default=0.3)
     i.add_argument("--json", action="store_true")
+    lab = sub.add_parser("lab", help="virtual lab test of a bonded specimen of a preset material")
+    lab.add_argument("test", choices=("uniaxial", "brazilian", "biaxial"))
+    lab.add_argument("--preset", default="coal", help="coal (paper 2), granite (paper 3), limestone (paper 4)")
+    lab.add_argument("--n", type=int, help="about this many discs in the specimen (default: the paper's)")
+    lab.add_argument("--fast", action="store_true", help="600 discs and 3x faster platens (see dem.materials)")
+    lab.add_argument("--seed", type=int, default=0)
+    lab.add_argument("--confining-stress", type=float, help="biaxial confinement, Pa")
+    lab.add_argument("--json", action="store_true")
     return p
 
 
@@ -33,6 +41,11 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
 
     def compute():
+        if args.command == "lab":
+            from .lab import run_lab_test
+
+            return run_lab_test(args.test, args.preset, n=args.n, fast=args.fast, seed=args.seed,
+                                confining_stress=args.confining_stress)
         if args.command == "bench" and args.case == "bonded":
             from .bench import bonded_benchmark
 

@@ -77,7 +77,15 @@ def rectangular_sample(width: float, height: float, r_min: float, ratio: float =
                      local_damping=0.7, overlap_tolerance=np.inf)
     servos = [ServoWall(0, confining_stress, height), ServoWall(1, confining_stress, height),
               ServoWall(2, confining_stress, width), ServoWall(3, confining_stress, width)]
+    # Cycle until every wall holds the target within 5 % (PFC's "cycle until the stress
+    # is installed"), at least 6 and at most 40 stages' worth of steps.  A stiff material
+    # at a small stress needs the most: the servo approaches a loose packing at a speed
+    # ~ alpha (sigma / E) r per step (limestone, sigma / E = 1.3e-5: 3x coal's steps).
     run_with_servos(sim, 6 * steps_per_stage, servos, every=5)
+    for _ in range(34):
+        if all(abs(s.stress(sim) - confining_stress) <= 0.05 * confining_stress for s in servos):
+            break
+        run_with_servos(sim, steps_per_stage, servos, every=5)
     i, j, overlap = sim.listed_pairs()
     touching = overlap > 0
     counts = np.bincount(np.concatenate([i[touching], j[touching]]), minlength=n)

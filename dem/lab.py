@@ -1,0 +1,100 @@
+"""One call per virtual lab test of a preset material: specimen, test, derived figures.
+
+Used by ``python -m dem lab uniaxial|brazilian|biaxial --preset coal ...`` and the
+calibration tutorial.  Every figure is in SI units in the returned dict.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from .labtests import biaxial_compression, brazilian_test, uniaxial_compression
+from .materials import Material, preset
+from .specimens import brazilian_specimen, rectangular_specimen
+
+__all__ = ["run_lab_test", "FAST_DISCS", "FAST_RATE", "TESTS"]
+
+TESTS = ("uniaxial", "brazilian", "biaxial")
+
+#: ``fast``: specimens of about this many discs, platens this many times faster
+#: (see :mod:`dem.materials` for why 3x and no more).
+FAST_DISCS = 600
+FAST_RATE = 3.0
+
+
+def _for_test(material: Material, test: str, n: int | None, fast: bool) -> Material:
+    """The material scaled so that the test's specimen holds about ``n`` discs."""
+    rate = FAST_RATE if fast else 1.0
+    if n is None and fast:
+        n = FAST_DISCS
+    if n is not None and test == "brazilian":
+        # scaled() counts discs in the uniaxial sample: convert.
+        w, h = material.uniaxial_size
+        n = int(round(n * w * h / (np.pi * material.brazilian_diameter**2 / 4)))
+    return material.scaled(n=n, rate=rate)
+
+
+def _crack_counts(sim) -> dict:
+    kinds = sim.cracks()["type"]
+    return dict(cracks=int(len(kinds)), tensile_cracks=int(np.sum(kinds == 0)), shear_cracks=int(np.sum(kinds == 1)))
+
+
+def run_lab_test(test: str, material: str | Material = "coal", n: int | None = None, fast: bool = False,
+                 seed: int = 0, confining_stress: float | None = None, thickness: float = 1.0,
+                 keep: bool = False) -> dict:
+    """Make a bonded specimen of ``material`` and run ``test`` on it.
+
+    Parameters
+    ----------
+    test : {"uniaxial", "brazilian", "biaxial"}
+    material : a preset name or a :class:`~dem.materials.Material`
+    n : int, optional
+        About this many discs in the specimen (default: the paper's sample).
+    fast : bool
+        ``FAST_DISCS`` discs (unless ``n`` is given) and platens ``FAST_RATE`` x faster.
+    confining_stress : float, optional
+        Biaxial confinement, Pa (default 10 x the material's genesis stress).
+    keep : bool
+        Also return the ``result`` object and the ``specimen`` (for plots).
+
+    Returns
+    -------
+    dict with ``test``, ``material``, ``particles``, ``bonds``, ``porosity``,
+    ``floating``, crack counts, ``seconds`` and, by test, ``E`` (Pa), ``nu``, ``ucs``
+    (Pa; the peak deviator in a biaxial test), or ``peak_force`` (N) and
+    ``tensile_strength`` (Pa); ``lab`` and ``paper_model`` hold the paper's figures.
+    """
+    if test not in TESTS:
+        raise ValueError(f"unknown lab test {test!r}; available: {list(TESTS)}")
+    base = preset(material) if isinstance(material, str) else material
+    m = _for_test(base, test, n, fast)
+    t0 = time.perf_counter()
+    if test == "brazilian":
+        specimen = brazilian_specimen(m, seed=seed, thickness=thickness)
+    else:
+        specimen = rectangular_specimen(m, seed=seed, thickness=thickness, confined=(test == "biaxial"))
+    t1 = time.perf_counter()
+    sim = specimen.sim
+    out = dict(test=test, material=base.name, particles=int(len(sim.radius)), bonds=specimen.bonds,
+               broken_at_release=specimen.broken_at_release, porosity=specimen.porosity,
+               floating=specimen.floating, r_min=m.r_min, platen_speed=m.platen_speed)
+    if test == "brazilian":
+        result = brazilian_test(sim, specimen.width, m.brazilian_speed)
+        out.update(peak_force=result.peak_force, tensile_strength=result.tensile_strength,
+                   cracks_near_loaded_diameter=result.central_fraction)
+    else:
+        if test == "uniaxial":
+            result = uniaxial_compression(sim, m.platen_speed, max_strain=0.03)
+        else:
+            sigma3 = 10 * m.genesis_stress if confining_stress is None else float(confining_stress)
+            result = biaxial_compression(sim, sigma3, m.platen_speed, max_strain=0.05)
+            out.update(confining_stress=sigma3)
+        out.update(E=result.youngs_modulus, nu=result.poisson_ratio, ucs=result.ucs, peak_strain=result.peak_strain)
+    out.update(_crack_counts(sim), steps=int(sim.steps), dt=sim.dt,
+               seconds=dict(specimen=t1 - t0, test=time.perf_counter() - t1, total=time.perf_counter() - t0),
+               lab=dict(base.lab), paper_model=dict(base.model))
+    if keep:
+        out.update(result=result, specimen=specimen)
+    return out

@@ -1,0 +1,101 @@
+"""Bonded specimens of a :class:`~dem.materials.Material` for the virtual lab tests.
+
+Every specimen is made the way PFC users make one:
+
+1. pack the discs in a box to the material's porosity and bring the box walls to the
+   small isotropic ``genesis_stress`` (:func:`dem.genesis.rectangular_sample`), with
+   the material's own contact stiffness so that the packing overlaps are the ones the
+   bonded sample will carry;
+2. carve the shape out of the packing (a rectangle is the packing itself; a Brazilian
+   disc keeps the discs that lie wholly inside the circle);
+3. bond every pair in contact (parallel bonds, zero force at creation: the bonds carry
+   only what changes afterwards);
+4. take the box away and put the test's walls in place just touching the specimen,
+   then cycle with local damping until the locked-in contact forces have relaxed
+   against the bonds ("stress release"); bonds that break here are reported.
+
+Seeded: the same material and seed give the same specimen.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from .genesis import rectangular_sample
+from .materials import Material
+from .simulation import Simulation, Walls
+
+__all__ = ["Specimen", "rectangular_specimen", "brazilian_specimen"]
+
+#: Pairs closer than this fraction of r_min are bonded too (PFC bonds only touching
+#: pairs; a tiny gap catches pairs that touch to round-off).
+BOND_GAP = 1e-6
+
+#: Cycles of stress release after bonding.
+RELEASE_STEPS = 2000
+
+
+@dataclass(eq=False)
+class Specimen:
+    """A bonded specimen ready for a test: its simulation and what genesis measured."""
+
+    sim: Simulation
+    material: Material
+    bonds: int
+    broken_at_release: int
+    porosity: float
+    floating: int
+    width: float     # m (the diameter for a Brazilian disc)
+    height: float    # m
+
+
+def _packing(material: Material, width: float, height: float, seed, thickness: float):
+    # Frictionless packing: the discs slide into the densest arrangement the servo
+    # walls allow (with friction the assembly locks up loose and a third of the discs
+    # float); friction comes on with the bonds.
+    frictionless = replace(material.contact(thickness), friction=0.0, damping_ratio=0.3)
+    return rectangular_sample(width, height, material.r_min, material.radius_ratio, material.porosity,
+                              contact=frictionless, density=material.density,
+                              confining_stress=material.genesis_stress, seed=seed, steps_per_stage=800)
+
+
+def _bond_and_release(position, radius, material, walls, thickness):
+    sim = Simulation(position, radius, material.contact(thickness), density=material.density,
+                     walls=walls, bond=material.bond(), local_damping=0.7, thickness=thickness,
+                     overlap_tolerance=np.inf)
+    bonds = sim.bond_contacts(gap=BOND_GAP * material.r_min)
+    sim.run(RELEASE_STEPS)
+    sim.v[:] = 0.0
+    sim.spin[:] = 0.0
+    return sim, bonds
+
+
+def _platens(position, radius):
+    from .labtests import platens
+
+    return platens(float(np.min(position[:, 1] - radius)), float(np.max(position[:, 1] + radius)))
+
+
+def rectangular_specimen(material: Material, seed=0, thickness: float = 1.0, confined: bool = False) -> Specimen:
+    """The uniaxial sample (``material.uniaxial_size``) between two platens, or, with
+    ``confined=True``, inside four walls (left, right, bottom, top) for a biaxial test."""
+    width, height = material.uniaxial_size
+    packed = _packing(material, width, height, seed, thickness)
+    walls = Walls.box(packed.width, packed.height) if confined else _platens(packed.position, packed.radius)
+    sim, bonds = _bond_and_release(packed.position, packed.radius, material, walls, thickness)
+    return Specimen(sim, material, bonds, sim.n_cracks, packed.porosity, packed.floating, packed.width, packed.height)
+
+
+def brazilian_specimen(material: Material, seed=0, thickness: float = 1.0) -> Specimen:
+    """A disc of ``material.brazilian_diameter`` carved from a square packing, between
+    a bottom and a top platen."""
+    diameter = material.brazilian_diameter
+    packed = _packing(material, diameter, diameter, seed, thickness)
+    centre = np.array([packed.width, packed.height]) / 2
+    inside = np.hypot(*(packed.position - centre).T) + packed.radius <= diameter / 2
+    position, radius = packed.position[inside] - centre, packed.radius[inside]
+    sim, bonds = _bond_and_release(position, radius, material, _platens(position, radius), thickness)
+    # The porosity is the packing's: the carved rim is ragged on the scale of a disc.
+    return Specimen(sim, material, bonds, sim.n_cracks, packed.porosity, packed.floating, diameter, diameter)
