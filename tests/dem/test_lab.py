@@ -1,0 +1,69 @@
+"""Material presets, bonded specimens and the Brazilian and biaxial tests."""
+
+import json
+
+import numpy as np
+import pytest
+
+from dem.cli import main
+from dem.lab import run_lab_test
+from dem.labtests import biaxial_compression
+from dem.materials import COAL, PRESETS, preset
+from dem.servo import ServoWall
+from dem.specimens import rectangular_specimen
+
+
+def test_presets_carry_the_papers_parameters():
+    assert set(PRESETS) == {"coal", "granite", "limestone"}
+    coal = preset("coal")
+    # Paper 2, Table 2, and the ~3311 discs of its 0.05 x 0.1 m sample (ours: the same
+    # count within the porosity difference, 0.15 of the box).
+    assert coal.contact().normal_stiffness == 2.4e9 and coal.bond().tensile_strength == 7e6
+    assert 2800 < coal.uniaxial_discs < 3400
+    small = coal.scaled(n=500, rate=3)
+    assert small.uniaxial_discs == pytest.approx(500, rel=0.01)
+    assert small.platen_speed == pytest.approx(3 * coal.platen_speed)
+    with pytest.raises(ValueError, match="unknown material preset 'marble'"):
+        preset("marble")
+    with pytest.raises(ValueError, match="rate"):
+        coal.scaled(rate=0)
+
+
+def test_brazilian_disc_splits_along_the_loaded_diameter():
+    out = run_lab_test("brazilian", "coal", n=250, fast=True, seed=1, keep=True)
+    result = out["result"]
+    assert result.tensile_strength == pytest.approx(2 * result.peak_force / (np.pi * 0.05 * 1.0))
+    assert out["cracks"] >= 0.01 * out["bonds"]  # it failed, not merely a platen contact
+    # Cracks scattered uniformly over a disc would put 42 % of them within D/6 of the
+    # loaded diameter ((2/pi)(asin(1/3) + sqrt(8)/9)); a split puts most there.
+    assert result.central_fraction > 0.7
+    # The force fell from its peak: the test stopped on failure, not on displacement.
+    assert result.force[-1] < 0.5 * result.peak_force
+    assert "BrazilianResult" in str(result)
+
+
+def test_biaxial_confinement_strengthens_and_the_servo_holds_it():
+    material = COAL.scaled(n=250, rate=3)
+    peaks = []
+    for sigma3 in (0.5e6, 3e6):
+        specimen = rectangular_specimen(material, seed=2, confined=True)
+        sim = specimen.sim
+        result = biaxial_compression(sim, sigma3, material.platen_speed, max_strain=0.03, records=100)
+        side = ServoWall(0, sigma3, float(sim.wall_point[3, 1] - sim.wall_point[2, 1]))
+        assert side.stress(sim) == pytest.approx(sigma3, rel=0.05)  # still confined at the end
+        peaks.append(result.ucs)
+        assert result.confining_stress == sigma3 and "confinement" in str(result)
+    # Mohr-Coulomb: the peak deviator grows by N_phi - 1 = 2 sin(phi) / (1 - sin(phi))
+    # per unit of sigma_3; at least 1 (phi >= 19.5 deg) for a bonded rock.  Measured
+    # 2.6 (phi = 34 deg).
+    assert peaks[1] > peaks[0] + 1.0 * (3e6 - 0.5e6)
+
+
+def test_lab_cli_json_and_errors(capsys):
+    assert main(["lab", "uniaxial", "--preset", "coal", "--n", "200", "--fast", "--seed", "3", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert {"E", "nu", "ucs", "cracks", "particles", "seconds"} <= set(out)
+    assert out["particles"] == pytest.approx(200, rel=0.1)
+    assert out["E"] > 0 and 0 < out["nu"] < 0.5 and out["ucs"] > 0 and out["cracks"] > 0
+    assert main(["lab", "uniaxial", "--preset", "marble"]) == 2
+    assert "unknown material preset" in capsys.readouterr().err
