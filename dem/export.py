@@ -73,3 +73,21 @@ def plot_discs(sim, field: str = "speed", filename=None, window_size=(800, 800))
     image = plotter.screenshot(filename, return_img=True)
     plotter.close()
     return image
+
+
+def draw_discs(sim, ax, cracks: bool = True, colour="0.8"):
+    """Draw the discs on a matplotlib ``ax`` (grey circles, true size) and, with
+    ``cracks``, the crack log as dots: red tensile, blue shear.  For notebooks; see
+    :func:`plot_discs` for the off-screen pyvista picture."""
+    from matplotlib.collections import EllipseCollection
+
+    d = 2 * sim.radius
+    ax.add_collection(EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=sim.x,
+                                        offset_transform=ax.transData, facecolors=colour, edgecolors="0.5",
+                                        linewidths=0.2))
+    if cracks and sim.n_cracks:
+        log = sim.cracks()
+        ax.scatter(*log["position"].T, s=6, c=np.where(log["type"] == 0, "C3", "C0"), zorder=3)
+    ax.set_aspect("equal")
+    ax.autoscale_view()
+    return ax

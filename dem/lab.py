@@ -6,7 +6,10 @@ calibration tutorial.  Every figure is in SI units in the returned dict.
 
 from __future__ import annotations
 
+import json
+import os
 import time
+from pathlib import Path
 
 import numpy as np
 
@@ -14,7 +17,7 @@ from .labtests import biaxial_compression, brazilian_test, uniaxial_compression
 from .materials import Material, preset
 from .specimens import brazilian_specimen, rectangular_specimen
 
-__all__ = ["run_lab_test", "FAST_DISCS", "FAST_RATE", "TESTS"]
+__all__ = ["run_lab_test", "LabRecord", "FAST_DISCS", "FAST_RATE", "TESTS"]
 
 TESTS = ("uniaxial", "brazilian", "biaxial")
 
@@ -83,7 +86,7 @@ def run_lab_test(test: str, material: str | Material = "coal", n: int | None = N
     if test == "brazilian":
         result = brazilian_test(sim, specimen.width, m.brazilian_speed)
         out.update(peak_force=result.peak_force, tensile_strength=result.tensile_strength,
-                   cracks_near_loaded_diameter=result.central_fraction)
+                   cracks_near_loaded_diameter=result.central_fraction, crack_spread_ratio=result.spread_ratio)
     else:
         if test == "uniaxial":
             result = uniaxial_compression(sim, m.platen_speed, max_strain=0.03)
@@ -98,3 +101,33 @@ def run_lab_test(test: str, material: str | Material = "coal", n: int | None = N
     if keep:
         out.update(result=result, specimen=specimen)
     return out
+
+
+class LabRecord:
+    """A file of finished lab tests, so that a long series (a calibration sweep) can be
+    interrupted and resumed without running anything twice.
+
+    ``record.run(test, material, **options)`` returns the stored figures when that test,
+    on that exact material (every field) with those options, was run before; otherwise
+    it runs :func:`run_lab_test` and appends the figures to the JSON file (written to a
+    temporary file and renamed, so an interruption never leaves it half written).
+    """
+
+    def __init__(self, path):
+        self.path = Path(path)
+        self.runs = json.loads(self.path.read_text()) if self.path.exists() else {}
+        self.computed = 0  # runs done by this object (not found in the file)
+
+    @staticmethod
+    def key(test: str, material: Material, **options) -> str:
+        return json.dumps([test, repr(material), sorted(options.items())])
+
+    def run(self, test: str, material: Material, **options) -> dict:
+        key = self.key(test, material, **options)
+        if key not in self.runs:
+            self.runs[key] = run_lab_test(test, material, **options)
+            self.computed += 1
+            temporary = self.path.with_suffix(".tmp")
+            temporary.write_text(json.dumps(self.runs))
+            os.replace(temporary, self.path)
+        return self.runs[key]

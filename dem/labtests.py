@@ -45,6 +45,7 @@ class UniaxialResult:
     ucs: float                # peak (deviatoric, in a biaxial test) stress, Pa
     peak_strain: float
     confining_stress: float = 0.0  # Pa; > 0 for a biaxial test
+    side_stress: np.ndarray | None = None  # biaxial: the servo walls' stress per record, Pa
 
     def __str__(self) -> str:
         peak = "UCS" if self.confining_stress == 0 else f"peak deviator at {self.confining_stress / 1e6:.3g} MPa confinement"
@@ -59,16 +60,16 @@ def _width(sim, side):
     return float(right.mean() - left.mean())
 
 
-def _load_to_failure(sim, total_steps, records, measure, stop_fraction, servos=()):
+def _load_to_failure(sim, total_steps, records, measure, stop_fraction, servos=(), failed=None):
     """Advance in ``records`` chunks, calling ``measure()`` (returns a tuple whose first
     entry is the load) after each, until the load falls below ``stop_fraction`` of its
     peak or the steps run out.  Servo walls are updated every 5 steps.  Returns the
     records as arrays, one per entry of the tuple, with the cumulative crack count last.
 
-    A drop counts as failure only once at least 1 % of the bonds have broken: a drop
-    with fewer cracks is a disc at a platen crushed or squeezed out (measured on a
-    granite Brazilian disc: the force fell by 60 % after 2 cracks, then rose to 8x
-    that peak before the disc split with 30 more).
+    A drop counts as failure only once at least 1 % of the bonds have broken, and
+    ``failed(new_cracks)`` (if given) agrees: a drop with fewer cracks is a disc at a
+    platen crushed or squeezed out (measured on a granite Brazilian disc: the force
+    fell by 60 % after 2 cracks, then rose to 8x that peak before the disc split).
     """
     from .servo import run_with_servos
 
@@ -86,7 +87,8 @@ def _load_to_failure(sim, total_steps, records, measure, stop_fraction, servos=(
         load = rows[-1][0]
         peak = max(peak, load)
         if peak > 0 and load < stop_fraction * peak and sim.n_cracks - cracks0 >= min_cracks:
-            break
+            if failed is None or failed(sim.cracks()["position"][cracks0:]):
+                break
     return [np.array(column) for column in zip(*rows)]
 
 
@@ -174,14 +176,15 @@ def biaxial_compression(sim: Simulation, confining_stress: float, platen_speed: 
         # Wall forces are what the discs push on the walls with (outwards: compression).
         axial = 0.5 * (-sim.wall_force[2, 1] + sim.wall_force[3, 1]) / (box_width() * sim.thickness)
         lateral = 0.5 * (-sim.wall_force[0, 0] + sim.wall_force[1, 0]) / (box_height() * sim.thickness)
-        return axial - lateral, (height0 - box_height()) / height0, (box_width() - width0) / width0
+        return axial - lateral, (height0 - box_height()) / height0, (box_width() - width0) / width0, lateral
 
     total_steps = int(np.ceil(max_strain * height0 / (platen_speed * sim.dt)))
-    deviator, strain, lateral, cracks = _load_to_failure(sim, total_steps, records, measure, stop_fraction, sides)
+    deviator, strain, lateral, side_stress, cracks = _load_to_failure(sim, total_steps, records, measure,
+                                                                      stop_fraction, sides)
     deviator = deviator - deviator[0]
     youngs, poisson, k_peak = _linear_fit(strain, deviator, lateral, fit_range)
     return UniaxialResult(strain, lateral, deviator, cracks, youngs, poisson, float(deviator[k_peak]),
-                          float(strain[k_peak]), float(confining_stress))
+                          float(strain[k_peak]), float(confining_stress), side_stress)
 
 
 @dataclass(frozen=True, eq=False)
@@ -194,11 +197,13 @@ class BrazilianResult:
     peak_force: float
     tensile_strength: float    # 2 F / (pi D t), Pa
     crack_position: np.ndarray  # (k, 2), m, disc centre at the origin
-    central_fraction: float    # of the cracks within D/6 of the loaded diameter
+    central_fraction: float    # of the cracks within D/6 of the loaded diameter (0.42 if uniform)
+    spread_ratio: float        # std(x) / std(y) of the crack positions (1 if uniform, 0 on the diameter)
 
     def __str__(self) -> str:
         return (f"BrazilianResult: peak force {self.peak_force:.4g} N, sigma_t {self.tensile_strength / 1e6:.3f} MPa, "
-                f"{int(self.cracks[-1])} cracks, {100 * self.central_fraction:.0f} % within D/6 of the loaded diameter")
+                f"{int(self.cracks[-1])} cracks, {100 * self.central_fraction:.0f} % within D/6 of the loaded diameter, "
+                f"spread x/y {self.spread_ratio:.2f}")
 
 
 def brazilian_test(sim: Simulation, diameter: float, platen_speed: float, max_displacement: float | None = None,
@@ -220,12 +225,20 @@ def brazilian_test(sim: Simulation, diameter: float, platen_speed: float, max_di
         gap = float(sim.wall_point[1, 1] - sim.wall_point[0, 1])
         return 0.5 * (-sim.wall_force[0, 1] + sim.wall_force[1, 1]), gap0 - gap
 
+    def split(new_cracks):
+        # The disc has split when cracks have reached its centre, where the tension
+        # across the loaded diameter is largest (not only the crushed zones at the
+        # platens).
+        return bool(np.any(np.hypot(*new_cracks.T) < diameter / 6))
+
     total_steps = int(np.ceil(max_displacement / (platen_speed * sim.dt)))
-    force, displacement, cracks = _load_to_failure(sim, total_steps, records, measure, stop_fraction)
+    force, displacement, cracks = _load_to_failure(sim, total_steps, records, measure, stop_fraction, failed=split)
     peak = float(force.max())
     where = sim.cracks()["position"]
     central = float(np.mean(np.abs(where[:, 0]) < diameter / 6)) if len(where) else 0.0
-    return BrazilianResult(displacement, force, cracks, peak, 2 * peak / (np.pi * diameter * sim.thickness), where, central)
+    spread = float(where[:, 0].std() / where[:, 1].std()) if len(where) > 1 and where[:, 1].std() > 0 else np.nan
+    return BrazilianResult(displacement, force, cracks, peak, 2 * peak / (np.pi * diameter * sim.thickness), where,
+                           central, spread)
 
 
 def platens(bottom: float, top: float) -> Walls:

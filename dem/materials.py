@@ -70,12 +70,19 @@ class Material:
     platen_speed: float        # uniaxial and biaxial, m/s (both platens together)
     brazilian_speed: float     # m/s
     genesis_stress: float      # isotropic stress the sample is packed to before bonding
+    packing_modulus: float | None = None  # genesis contact modulus; None: contact_modulus
     lab: dict = field(default_factory=dict)    # measured on the rock: E, nu, ucs, tensile
     model: dict = field(default_factory=dict)  # the paper's own DEM result, same keys
 
     def contact(self, thickness: float = 1.0) -> LinearContact:
         kn = self.contact_modulus * thickness
         return LinearContact(kn, kn / self.contact_stiffness_ratio, friction=self.friction)
+
+    def packing_key(self) -> tuple:
+        """What the packing depends on: two materials with the same key get the same
+        packing for a seed, whatever their bonds (as a calibration sweep needs)."""
+        modulus = self.contact_modulus if self.packing_modulus is None else self.packing_modulus
+        return (self.density, self.r_min, self.radius_ratio, self.porosity, modulus, self.genesis_stress)
 
     def bond(self) -> ParallelBond:
         return ParallelBond(self.bond_modulus, self.bond_stiffness_ratio, self.tensile_strength,

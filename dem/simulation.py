@@ -203,13 +203,14 @@ def _advance(i, x, v, spin, force, torque, external, gravity, m, inv_m, inv_i, l
 @njit(cache=True)
 def _run(steps, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity, local_damping,
          start, neighbour, shear, x_ref, skin, wall_point, wall_normal, wall_velocity, wall_shear,
-         wall_force, kn, ks, mu, beta, dt, energy,
+         wall_force, kn, ks, mu, wall_mu, beta, dt, energy,
          bond_i, bond_j, intact, bond_fn, bond_fs, bond_m, bond_params, thickness, time,
          crack_time, crack_xy, crack_type, crack_pair, n_cracks,
          circle_centre, circle_radius, circle_inside, circle_shear, circle_force):
     """Advance ``steps`` steps in place; returns the (possibly rebuilt) Verlet list, the
     number of rebuilds and of cracks.  ``energy`` accumulates [slip, damping, local
-    damping] work; ``bond_params`` = [E, kn/ks, sigma_c, c, tan(phi), lambda]."""
+    damping] work; ``bond_params`` = [E, kn/ks, sigma_c, c, tan(phi), lambda]; ``wall_mu``
+    is the friction of the walls and circles."""
     n = x.shape[0]
     nw = wall_point.shape[0]
     force = np.zeros((n, 2))
@@ -224,10 +225,10 @@ def _run(steps, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravi
         _disc_forces(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, mu, beta, dt,
                      force, torque, energy, out)
         _wall_forces(x, v, spin, radius, inv_mass, mass, wall_point, wall_normal, wall_velocity, wall_shear,
-                     kn, ks, mu, beta, dt, force, torque, wall_force, energy, out)
+                     kn, ks, wall_mu, beta, dt, force, torque, wall_force, energy, out)
         if circle_centre.shape[0] > 0:
             _circle_forces(x, v, spin, radius, inv_mass, mass, circle_centre, circle_radius, circle_inside,
-                           circle_shear, kn, ks, mu, beta, dt, force, torque, circle_force, energy, out)
+                           circle_shear, kn, ks, wall_mu, beta, dt, force, torque, circle_force, energy, out)
         if bond_i.shape[0] > 0:
             n_cracks = bond_forces(x, v, spin, radius, bond_i, bond_j, intact, bond_fn, bond_fs, bond_m,
                                    bond_params[0], bond_params[1], bond_params[2], bond_params[3],
@@ -284,12 +285,16 @@ class Simulation:
         Discs that move only with their prescribed velocity.
     overlap_tolerance : float
         Largest initial overlap accepted, as a fraction of the smaller radius.
+    wall_friction : float, optional
+        Coulomb coefficient of disc-wall contacts (default: the contact's).  0 for
+        lubricated platens.
     """
 
     def __init__(self, position, radius, contact: LinearContact, dt: float | None = None, density: float = 2650.0,
                  walls: Walls | None = None, gravity=(0.0, 0.0), local_damping: float = 0.0,
                  skin: float | None = None, thickness: float = 1.0, fixed=None, overlap_tolerance: float = 0.05,
-                 velocity=None, model: str = "linear", bond: ParallelBond | None = None):
+                 velocity=None, model: str = "linear", bond: ParallelBond | None = None,
+                 wall_friction: float | None = None):
         if model != "linear":
             raise ValueError(f"unknown contact model {model!r}; available: 'linear'")
         x = np.array(position, dtype=float)
@@ -306,6 +311,9 @@ class Simulation:
             raise ValueError(f"local_damping must be in [0, 1), got {local_damping!r}")
         n = len(x)
         self.contact = contact
+        self.wall_friction = float(contact.friction if wall_friction is None else wall_friction)
+        if not self.wall_friction >= 0:
+            raise ValueError(f"wall_friction must be >= 0, got {wall_friction!r}")
         self.x, self.radius = x, r
         self.v = np.zeros((n, 2)) if velocity is None else np.array(velocity, dtype=float).reshape(n, 2)
         self.spin = np.zeros(n)
@@ -439,7 +447,8 @@ class Simulation:
             np.where(self.fixed, 0.0, 1.0 / self.inertia), self.mass, self.external, self.gravity,
             self.local_damping, self._start, self._neighbour, self._shear, self._x_ref, self.skin,
             self.wall_point, self.wall_normal, self.wall_velocity, self.wall_shear, self.wall_force,
-            c.normal_stiffness, c.shear_stiffness, c.friction, c.damping_ratio, self.dt, self.energy,
+            c.normal_stiffness, c.shear_stiffness, c.friction, self.wall_friction, c.damping_ratio, self.dt,
+            self.energy,
             self.bond_pairs[:, 0].copy(), self.bond_pairs[:, 1].copy(), self.intact, self.bond_fn,
             self.bond_fs, self.bond_moment, bond_params, self.thickness, self.time,
             self.crack_time, self.crack_xy, self.crack_type, self.crack_pair, self.n_cracks,

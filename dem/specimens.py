@@ -4,8 +4,8 @@ Every specimen is made the way PFC users make one:
 
 1. pack the discs in a box to the material's porosity and bring the box walls to the
    small isotropic ``genesis_stress`` (:func:`dem.genesis.rectangular_sample`), with
-   the material's own contact stiffness so that the packing overlaps are the ones the
-   bonded sample will carry;
+   the material's contact stiffness (or its ``packing_modulus``, so that a sweep over
+   moduli can keep one packing), frictionless;
 2. carve the shape out of the packing (a rectangle is the packing itself; a Brazilian
    disc keeps the discs that lie wholly inside the circle);
 3. bond every pair in contact (parallel bonds, zero force at creation: the bonds carry
@@ -19,10 +19,11 @@ Seeded: the same material and seed give the same specimen.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 
 import numpy as np
 
+from .contact import LinearContact
 from .genesis import rectangular_sample
 from .materials import Material
 from .simulation import Simulation, Walls
@@ -52,13 +53,24 @@ class Specimen:
 
 
 def _packing(material: Material, width: float, height: float, seed, thickness: float):
-    # Frictionless packing: the discs slide into the densest arrangement the servo
-    # walls allow (with friction the assembly locks up loose and a third of the discs
-    # float); friction comes on with the bonds.
-    frictionless = replace(material.contact(thickness), friction=0.0, damping_ratio=0.3)
-    return rectangular_sample(width, height, material.r_min, material.radius_ratio, material.porosity,
-                              contact=frictionless, density=material.density,
-                              confining_stress=material.genesis_stress, seed=seed, steps_per_stage=800)
+    """The packing for ``material`` (kept in memory: a sweep over bond parameters
+    reuses it, and its results then differ by the parameters only, not by packing)."""
+    key = material.packing_key() + (width, height, seed, thickness)
+    if key not in _PACKINGS:
+        density, r_min, ratio, porosity, modulus, stress = material.packing_key()
+        # Frictionless packing: the discs slide into the densest arrangement the servo
+        # walls allow (with friction the assembly locks up loose and a third of the
+        # discs float); friction comes on with the bonds.
+        frictionless = LinearContact(modulus * thickness, modulus * thickness, friction=0.0, damping_ratio=0.3)
+        if len(_PACKINGS) >= 64:
+            _PACKINGS.pop(next(iter(_PACKINGS)))
+        _PACKINGS[key] = rectangular_sample(width, height, r_min, ratio, porosity, contact=frictionless,
+                                            density=density, confining_stress=stress, seed=seed,
+                                            steps_per_stage=800)
+    return _PACKINGS[key]
+
+
+_PACKINGS: dict = {}
 
 
 def _bond_and_release(position, radius, material, walls, thickness):
