@@ -84,7 +84,7 @@ def run_lab_test(test: str, material: str | Material = "coal", n: int | None = N
                broken_at_release=specimen.broken_at_release, porosity=specimen.porosity,
                floating=specimen.floating, r_min=m.r_min, platen_speed=m.platen_speed)
     if test == "brazilian":
-        result = brazilian_test(sim, specimen.width, m.brazilian_speed)
+        result = brazilian_test(sim, specimen.width, m.brazilian_speed, loading_angle=specimen.loading_angle)
         out.update(peak_force=result.peak_force, tensile_strength=result.tensile_strength,
                    cracks_near_loaded_diameter=result.central_fraction, crack_spread_ratio=result.spread_ratio)
     else:

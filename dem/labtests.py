@@ -15,9 +15,15 @@ walls (:class:`dem.servo.ServoWall`); the deviatoric stress ``sigma_1 - sigma_3`
 against axial strain gives E, nu and the peak strength at that confinement.
 
 Brazilian: a disc squeezed across a diameter between two platens; the peak force ``F``
-gives the tensile strength ``sigma_t = 2 F / (pi D t)`` (the stress across the loaded
-diameter of an elastic disc under two line loads, Hondros), and the cracks should
-gather along the loaded diameter.
+gives the tensile strength, the tension at the centre of an elastic disc loaded over
+two opposite arcs of angle ``2 alpha`` (Hondros 1959)::
+
+    sigma_t = 2 F / (pi D t) * (sin 2 alpha - alpha) / sin alpha
+
+which is ``2 F / (pi D t)`` for line loads (alpha -> 0) and 0.964 of it at
+2 alpha = 20 degrees.  (Sum, over the loaded arcs, of the centre stresses of diametral
+point-load pairs: ``2 dF / (pi D t)`` across each pair's diameter, ``-6 dF / (pi D t)``
+along it.)  The cracks should gather along the loaded diameter.
 """
 
 from __future__ import annotations
@@ -197,21 +203,24 @@ class BrazilianResult:
     peak_force: float
     tensile_strength: float    # 2 F / (pi D t), Pa
     crack_position: np.ndarray  # (k, 2), m, disc centre at the origin
+    loading_angle: float       # 2 alpha, degrees
     central_fraction: float    # of the cracks within D/6 of the loaded diameter (0.42 if uniform)
     spread_ratio: float        # std(x) / std(y) of the crack positions (1 if uniform, 0 on the diameter)
 
     def __str__(self) -> str:
-        return (f"BrazilianResult: peak force {self.peak_force:.4g} N, sigma_t {self.tensile_strength / 1e6:.3f} MPa, "
+        return (f"BrazilianResult: peak force {self.peak_force:.4g} N at 2 alpha = {self.loading_angle:g} deg, sigma_t {self.tensile_strength / 1e6:.3f} MPa, "
                 f"{int(self.cracks[-1])} cracks, {100 * self.central_fraction:.0f} % within D/6 of the loaded diameter, "
                 f"spread x/y {self.spread_ratio:.2f}")
 
 
 def brazilian_test(sim: Simulation, diameter: float, platen_speed: float, max_displacement: float | None = None,
-                   records: int = 200, stop_fraction: float = 0.5) -> BrazilianResult:
+                   records: int = 200, stop_fraction: float = 0.5, loading_angle: float = 0.0) -> BrazilianResult:
     """Squeeze a disc of ``diameter`` (m), centred at x = 0, between its bottom and top
     platens (:func:`platens`) closing at ``platen_speed`` (m/s, together), until the
     force falls below ``stop_fraction`` of its peak (or the platens have approached by
-    ``max_displacement``, default 5 % of the diameter)."""
+    ``max_displacement``, default 5 % of the diameter).  ``loading_angle`` (2 alpha,
+    degrees) is the arc the platens bear on (the flats of
+    :func:`dem.specimens.brazilian_specimen`; 0 for line loads)."""
     if len(sim.wall_point) != 2 or not np.allclose(sim.wall_normal, [[0, 1], [0, -1]]):
         raise ValueError("the simulation needs exactly two platens: bottom (normal +y) then top (normal -y)")
     if not (diameter > 0 and platen_speed > 0):
@@ -237,8 +246,10 @@ def brazilian_test(sim: Simulation, diameter: float, platen_speed: float, max_di
     where = sim.cracks()["position"]
     central = float(np.mean(np.abs(where[:, 0]) < diameter / 6)) if len(where) else 0.0
     spread = float(where[:, 0].std() / where[:, 1].std()) if len(where) > 1 and where[:, 1].std() > 0 else np.nan
-    return BrazilianResult(displacement, force, cracks, peak, 2 * peak / (np.pi * diameter * sim.thickness), where,
-                           central, spread)
+    alpha = np.radians(loading_angle / 2)
+    arc_factor = (np.sin(2 * alpha) - alpha) / np.sin(alpha) if alpha > 0 else 1.0
+    sigma_t = 2 * peak / (np.pi * diameter * sim.thickness) * arc_factor
+    return BrazilianResult(displacement, force, cracks, peak, float(sigma_t), where, loading_angle, central, spread)
 
 
 def platens(bottom: float, top: float) -> Walls:

@@ -50,6 +50,7 @@ class Specimen:
     floating: int
     width: float     # m (the diameter for a Brazilian disc)
     height: float    # m
+    loading_angle: float = 0.0  # Brazilian: the arc of the flats, 2 alpha, degrees
 
 
 def _packing(material: Material, width: float, height: float, seed, thickness: float):
@@ -100,14 +101,28 @@ def rectangular_specimen(material: Material, seed=0, thickness: float = 1.0, con
     return Specimen(sim, material, bonds, sim.n_cracks, packed.porosity, packed.floating, packed.width, packed.height)
 
 
-def brazilian_specimen(material: Material, seed=0, thickness: float = 1.0) -> Specimen:
-    """A disc of ``material.brazilian_diameter`` carved from a square packing, between
-    a bottom and a top platen."""
+def brazilian_specimen(material: Material, seed=0, thickness: float = 1.0, loading_angle: float = 20.0) -> Specimen:
+    """A disc of ``material.brazilian_diameter`` carved from a square packing, with two
+    flats where the platens bear on it, between a bottom and a top platen.
+
+    The flats span the angle ``loading_angle`` (2 alpha, degrees) seen from the centre.
+    Why: a flat platen on a round disc of discs bears on one disc, whose bonds carry
+    the whole load and crush long before the disc splits; the split then starts at
+    the platen (measured on the coal at 1079 discs: a wedge crack from the bottom
+    platen at a quarter of the splitting force of coarser discs).  Spreading the load
+    over an arc, as the ISRM's curved jaws do, moves the start to the centre; see
+    :func:`dem.labtests.brazilian_test` for the tensile strength with alpha.
+    """
+    if not 0 <= loading_angle < 90:
+        raise ValueError(f"loading_angle must be in [0, 90) degrees, got {loading_angle!r}")
     diameter = material.brazilian_diameter
     packed = _packing(material, diameter, diameter, seed, thickness)
     centre = np.array([packed.width, packed.height]) / 2
-    inside = np.hypot(*(packed.position - centre).T) + packed.radius <= diameter / 2
+    half_chord = 0.5 * diameter * np.cos(np.radians(loading_angle / 2))
+    inside = ((np.hypot(*(packed.position - centre).T) + packed.radius <= diameter / 2)
+              & (np.abs(packed.position[:, 1] - centre[1]) + packed.radius <= half_chord))
     position, radius = packed.position[inside] - centre, packed.radius[inside]
     sim, bonds = _bond_and_release(position, radius, material, _platens(position, radius), thickness)
     # The porosity is the packing's: the carved rim is ragged on the scale of a disc.
-    return Specimen(sim, material, bonds, sim.n_cracks, packed.porosity, packed.floating, diameter, diameter)
+    return Specimen(sim, material, bonds, sim.n_cracks, packed.porosity, packed.floating, diameter, diameter,
+                    float(loading_angle))

@@ -37,6 +37,7 @@ record = LabRecord(figure_path("05_lab_runs.json"))
 # sweeps then show what the parameters do, not how packings differ.
 coal = COAL.scaled(packing_modulus=COAL.contact_modulus)
 n_small = 250 if FAST else 600        # discs in the sweep samples
+n_disc = 400 if FAST else 600         # discs in the sweep's Brazilian discs (fewer scatter 2x)
 seeds = (0,) if FAST else (0, 1)      # packings averaged per point
 lab = COAL.lab                        # E, nu, ucs, tensile of Table 2
 
@@ -45,7 +46,8 @@ def tests(material, which=("uniaxial", "brazilian")):
     """Mean figures over the seeds of the small samples (fast platens, see dem.materials)."""
     out = {}
     for test in which:
-        runs = [record.run(test, material, n=n_small, fast=True, seed=s) for s in seeds]
+        n = n_small if test == "uniaxial" else n_disc
+        runs = [record.run(test, material, n=n, fast=True, seed=s) for s in seeds]
         keys = ("E", "nu", "ucs") if test == "uniaxial" else ("tensile_strength",)
         out.update({k: float(np.mean([r[k] for r in runs])) for k in keys})
     return out
@@ -55,12 +57,14 @@ def tests(material, which=("uniaxial", "brazilian")):
 # ## The coal of Table 2: uniaxial and Brazilian tests
 # The paper's samples: 0.05 x 0.1 m (3311 discs in the paper, 3014 here at the same
 # radii: our 2D packing reaches porosity 0.17, not 0.15) between platens closing at
-# 0.05 m/s, and a Brazilian disc of 0.05 m (1306 discs) squeezed at 0.025 m/s.
+# 0.05 m/s, and a Brazilian disc of 0.05 m (1306 discs; here ~1080, with two flats of
+# 20 degrees where the platens bear, see `dem.specimens.brazilian_specimen`) squeezed
+# at 0.025 m/s.
 
 # %%
 n_full = 300 if FAST else None        # None: the paper's sample
 uniaxial = run_lab_test("uniaxial", COAL, n=n_full, seed=0, keep=True)
-brazilian = run_lab_test("brazilian", COAL, n=n_full and n_full // 2, seed=0, keep=True)
+brazilian = run_lab_test("brazilian", COAL, n=n_full and n_disc, seed=0, keep=True)
 u, b = uniaxial["result"], brazilian["result"]
 print(f"uniaxial: {uniaxial['particles']} discs, {uniaxial['bonds']} bonds, E {u.youngs_modulus / 1e9:.3f} GPa, "
       f"nu {u.poisson_ratio:.3f}, UCS {u.ucs / 1e6:.2f} MPa, {uniaxial['cracks']} cracks "
@@ -207,7 +211,7 @@ kk, e_c, r_cal, sigma_b, got = calibrated
 final = coal.scaled(contact_stiffness_ratio=kk, bond_stiffness_ratio=kk, contact_modulus=e_c, bond_modulus=e_c,
                     tensile_strength=sigma_b, cohesion=r_cal * sigma_b)
 final_uniaxial = record.run("uniaxial", final, n=n_full, seed=0)
-final_brazilian = record.run("brazilian", final, n=n_full and n_full // 2, seed=0)
+final_brazilian = record.run("brazilian", final, n=n_full and n_disc, seed=0)
 
 # %% [markdown]
 # ## Paper / theory / this code

@@ -29,15 +29,19 @@ def test_presets_carry_the_papers_parameters():
 
 
 def test_brazilian_disc_splits_along_the_loaded_diameter():
-    out = run_lab_test("brazilian", "coal", n=250, fast=True, seed=1, keep=True)
+    out = run_lab_test("brazilian", "coal", n=400, fast=True, seed=1, keep=True)
     result = out["result"]
-    assert result.tensile_strength == pytest.approx(2 * result.peak_force / (np.pi * 0.05 * 1.0))
+    # Loaded over flats of 2 alpha = 20 degrees: Hondros' factor (sin 2a - a) / sin a.
+    alpha = np.radians(10.0)
+    factor = (np.sin(2 * alpha) - alpha) / np.sin(alpha)
+    assert factor == pytest.approx(0.9645, abs=1e-4)
+    assert result.tensile_strength == pytest.approx(2 * result.peak_force / (np.pi * 0.05 * 1.0) * factor)
     assert out["cracks"] >= 0.01 * out["bonds"]  # it failed, not merely a platen contact
     # Cracks scattered uniformly over a disc would put 42 % of them within D/6 of the
     # loaded diameter ((2/pi)(asin(1/3) + sqrt(8)/9)) and spread as much across it as
-    # along it; a split gathers them on it (measured on 4 seeds: 59-100 %, spread
-    # 0.19-0.34; the rest are crushed zones at the platens).
-    assert result.central_fraction > 0.5 and result.spread_ratio < 0.5
+    # along it; a split gathers them on it (measured on 4 seeds of ~350 discs: 94-100 %,
+    # spread 0.17-0.37).
+    assert result.central_fraction > 0.7 and result.spread_ratio < 0.5
     # The force fell from its peak: the test stopped on failure, not on displacement.
     assert result.force[-1] < 0.5 * result.peak_force
     assert "BrazilianResult" in str(result)
