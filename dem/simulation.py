@@ -98,9 +98,10 @@ def critical_time_step(mass, radius, contact: LinearContact, inertia=None, bond:
 
 @njit(cache=True)
 def _disc_forces(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, mu, beta, dt,
-                 force, torque, energy, out):
+                 force, torque, energy):
     """Add the forces and torques of all disc-disc contacts of the Verlet list."""
     n = x.shape[0]
+    slip_work, damping_work = 0.0, 0.0  # summed here, not in ``energy``, so they stay in registers
     for i in range(n):
         for k in range(start[i], start[i + 1]):
             j = neighbour[k]
@@ -113,33 +114,39 @@ def _disc_forces(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, 
             inv = inv_mass[i] + inv_mass[j]
             if inv == 0.0:
                 continue
-            shear[k] = _pair(dx, dy, v[j, 0] - v[i, 0], v[j, 1] - v[i, 1], spin[i], spin[j],
-                             radius[i], radius[j], 1.0 / inv, shear[k], kn, ks, mu, beta, dt, out)
-            force[i, 0] += out[0]
-            force[i, 1] += out[1]
-            force[j, 0] -= out[0]
-            force[j, 1] -= out[1]
-            torque[i] += out[2]
-            torque[j] += out[3]
-            energy[0] += out[4]
-            energy[1] += out[5]
+            shear[k], fx, fy, ti, tj, slip, damp = _pair(
+                dx, dy, v[j, 0] - v[i, 0], v[j, 1] - v[i, 1], spin[i], spin[j],
+                radius[i], radius[j], 1.0 / inv, shear[k], kn, ks, mu, beta, dt)
+            force[i, 0] += fx
+            force[i, 1] += fy
+            force[j, 0] -= fx
+            force[j, 1] -= fy
+            torque[i] += ti
+            torque[j] += tj
+            slip_work += slip
+            damping_work += damp
+    energy[0] += slip_work
+    energy[1] += damping_work
 
 
-@njit(cache=True)
-def _add_wall_contact(i, w, out, force, torque, wall_force, energy):
-    """Apply one disc-wall contact result ``out`` (see ``_pair``) to disc ``i`` and wall ``w``."""
-    force[i, 0] += out[0]
-    force[i, 1] += out[1]
-    torque[i] += out[2]
-    wall_force[w, 0] -= out[0]
-    wall_force[w, 1] -= out[1]
-    energy[0] += out[4]
-    energy[1] += out[5]
+@njit(cache=True, inline="always")
+def _add_wall_contact(i, w, result, force, torque, wall_force, energy):
+    """Apply one disc-wall contact ``result`` of ``_pair`` to disc ``i`` and wall ``w``;
+    returns the new shear force."""
+    shear, fx, fy, ti, _, slip, damp = result
+    force[i, 0] += fx
+    force[i, 1] += fy
+    torque[i] += ti
+    wall_force[w, 0] -= fx
+    wall_force[w, 1] -= fy
+    energy[0] += slip
+    energy[1] += damp
+    return shear
 
 
 @njit(cache=True)
 def _wall_forces(x, v, spin, radius, inv_mass, mass, wall_point, wall_normal, wall_velocity, wall_shear,
-                 kn, ks, mu, beta, dt, force, torque, wall_force, energy, out):
+                 kn, ks, mu, beta, dt, force, torque, wall_force, energy):
     """Add disc-wall contact forces; the wall is the partner with no radius and no spin."""
     for i in range(x.shape[0]):
         if inv_mass[i] == 0.0:
@@ -151,15 +158,14 @@ def _wall_forces(x, v, spin, radius, inv_mass, mass, wall_point, wall_normal, wa
                 continue
             dx = -wall_normal[w, 0] * gap
             dy = -wall_normal[w, 1] * gap
-            wall_shear[i, w] = _pair(dx, dy, wall_velocity[w, 0] - v[i, 0], wall_velocity[w, 1] - v[i, 1],
-                                     spin[i], 0.0, radius[i], 0.0, mass[i], wall_shear[i, w],
-                                     kn, ks, mu, beta, dt, out)
-            _add_wall_contact(i, w, out, force, torque, wall_force, energy)
+            result = _pair(dx, dy, wall_velocity[w, 0] - v[i, 0], wall_velocity[w, 1] - v[i, 1],
+                           spin[i], 0.0, radius[i], 0.0, mass[i], wall_shear[i, w], kn, ks, mu, beta, dt)
+            wall_shear[i, w] = _add_wall_contact(i, w, result, force, torque, wall_force, energy)
 
 
 @njit(cache=True)
 def _circle_forces(x, v, spin, radius, inv_mass, mass, centre, circle_radius, inside, circle_shear,
-                   kn, ks, mu, beta, dt, force, torque, circle_force, energy, out):
+                   kn, ks, mu, beta, dt, force, torque, circle_force, energy):
     """Add disc-circle contacts (fixed circles: a container or a cavity)."""
     for i in range(x.shape[0]):
         if inv_mass[i] == 0.0:
@@ -176,12 +182,12 @@ def _circle_forces(x, v, spin, radius, inv_mass, mass, centre, circle_radius, in
             sign = 1.0 if inside[c] else -1.0
             dx = sign * ex / d * gap
             dy = sign * ey / d * gap
-            circle_shear[i, c] = _pair(dx, dy, -v[i, 0], -v[i, 1], spin[i], 0.0, radius[i], 0.0, mass[i],
-                                       circle_shear[i, c], kn, ks, mu, beta, dt, out)
-            _add_wall_contact(i, c, out, force, torque, circle_force, energy)
+            result = _pair(dx, dy, -v[i, 0], -v[i, 1], spin[i], 0.0, radius[i], 0.0, mass[i],
+                           circle_shear[i, c], kn, ks, mu, beta, dt)
+            circle_shear[i, c] = _add_wall_contact(i, c, result, force, torque, circle_force, energy)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _advance(i, x, v, spin, force, torque, external, gravity, m, inv_m, inv_i, local_damping, dt, energy):
     """Leapfrog for disc ``i`` with Cundall's local damping ``alpha |F| sign(v)``."""
     for d in range(2):
@@ -215,20 +221,19 @@ def _run(steps, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravi
     nw = wall_point.shape[0]
     force = np.zeros((n, 2))
     torque = np.zeros(n)
-    out = np.zeros(6)
     rebuilds = 0
     for _ in range(steps):
-        force[:, :] = 0.0
-        torque[:] = 0.0
+        # force and torque are zeroed disc by disc in the leapfrog loop below, once
+        # used: one pass over memory fewer per step.
         wall_force[:, :] = 0.0
         circle_force[:, :] = 0.0
         _disc_forces(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, mu, beta, dt,
-                     force, torque, energy, out)
+                     force, torque, energy)
         _wall_forces(x, v, spin, radius, inv_mass, mass, wall_point, wall_normal, wall_velocity, wall_shear,
-                     kn, ks, wall_mu, beta, dt, force, torque, wall_force, energy, out)
+                     kn, ks, wall_mu, beta, dt, force, torque, wall_force, energy)
         if circle_centre.shape[0] > 0:
             _circle_forces(x, v, spin, radius, inv_mass, mass, circle_centre, circle_radius, circle_inside,
-                           circle_shear, kn, ks, wall_mu, beta, dt, force, torque, circle_force, energy, out)
+                           circle_shear, kn, ks, wall_mu, beta, dt, force, torque, circle_force, energy)
         if bond_i.shape[0] > 0:
             n_cracks = bond_forces(x, v, spin, radius, bond_i, bond_j, intact, bond_fn, bond_fs, bond_m,
                                    bond_params[0], bond_params[1], bond_params[2], bond_params[3],
@@ -244,6 +249,9 @@ def _run(steps, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravi
             else:
                 _advance(i, x, v, spin, force, torque, external, gravity, mass[i], inv_mass[i],
                          inv_inertia[i], local_damping, dt, energy)
+            force[i, 0] = 0.0
+            force[i, 1] = 0.0
+            torque[i] = 0.0
             ddx = x[i, 0] - x_ref[i, 0]
             ddy = x[i, 1] - x_ref[i, 1]
             moved = max(moved, ddx * ddx + ddy * ddy)

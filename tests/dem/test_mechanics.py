@@ -88,9 +88,9 @@ def test_kernel_matches_numpy_reference():
     shear = rng.normal(0, 1e-2, len(neighbour))
     contact = LinearContact(1e5, 4e4, friction=0.4, damping_ratio=0.2)
     dt = 1e-6
-    force, torque, energy, out = np.zeros((n, 2)), np.zeros(n), np.zeros(3), np.zeros(6)
+    force, torque, energy = np.zeros((n, 2)), np.zeros(n), np.zeros(3)
     kernel_shear = shear.copy()
-    _disc_forces(x, v, spin, r, 1 / mass, start, neighbour, kernel_shear, 1e5, 4e4, 0.4, 0.2, dt, force, torque, energy, out)
+    _disc_forces(x, v, spin, r, 1 / mass, start, neighbour, kernel_shear, 1e5, 4e4, 0.4, 0.2, dt, force, torque, energy)
     pairs = verlet_pairs(start, neighbour)
     ref_force, ref_torque, ref_shear = pair_forces_reference(x, v, spin, r, mass, pairs, shear, contact, dt)
     assert np.abs(ref_force).max() > 0  # the case has contacts
