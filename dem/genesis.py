@@ -5,8 +5,14 @@
 2. They are placed at random with their radii shrunk (a dilute gas, few overlaps) and
    grown back in stages; frictionless, heavily damped cycling between stages pushes the
    overlaps apart.
-3. With friction on, the four walls are servo-controlled to a small isotropic stress.
+3. The four walls are servo-controlled to a small isotropic stress.  Frictionless by
+   default: the discs then slide into the densest arrangement the walls allow (with
+   friction 0.5 the assembly locks up loose: measured on 800 coal discs, porosity 0.19
+   and a third of the discs floating, against 0.18 and a tenth).
 4. Discs with fewer than two contacts ("floaters") are counted and reported.
+
+A disc or an annulus (a Brazilian disc, a hollow cylinder) is carved out of a packed
+rectangle with :func:`carve`.
 
 Seeded: the same seed gives the same sample.  Units SI.
 """
@@ -22,7 +28,7 @@ from .measure import coordination_number
 from .servo import ServoWall, run_with_servos
 from .simulation import Simulation, Walls
 
-__all__ = ["Sample", "rectangular_sample"]
+__all__ = ["Sample", "rectangular_sample", "carve"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -52,12 +58,12 @@ def rectangular_sample(width: float, height: float, r_min: float, ratio: float =
                        confining_stress: float = 1e5, seed=None, stages: int = 6, steps_per_stage: int = 1500) -> Sample:
     """Pack a ``width x height`` box to ``porosity`` and bring it to ``confining_stress``.
 
-    ``contact`` sets the stiffness used while packing (default ``k_n = k_s = 1e8`` N/m,
-    friction 0.5 for the servo stage).
+    ``contact`` sets the stiffness and friction used while packing (default
+    ``k_n = k_s = 1e8`` N/m, frictionless, damping ratio 0.3).
     """
     if not (width > 0 and height > 0 and r_min > 0 and ratio >= 1 and 0 < porosity < 1):
         raise ValueError("need width, height, r_min > 0, ratio >= 1 and 0 < porosity < 1")
-    contact = contact or LinearContact(1e8, 1e8, friction=0.5, damping_ratio=0.3)
+    contact = contact or LinearContact(1e8, 1e8, friction=0.0, damping_ratio=0.3)
     rng = np.random.default_rng(seed)
     radius = _radii(rng, width, height, porosity, r_min, ratio)
     n = len(radius)
@@ -101,3 +107,20 @@ def rectangular_sample(width: float, height: float, r_min: float, ratio: float =
         floating=int(np.sum(counts < 2)),
         coordination=coordination_number(sim),
     )
+
+
+def carve(sample: Sample, centre, outer_radius: float, inner_radius: float = 0.0, half_height: float | None = None):
+    """The discs of ``sample`` lying wholly inside the ring ``inner_radius <= |x - centre|
+    <= outer_radius`` (m; ``inner_radius = 0``: a full disc), and, if ``half_height``
+    is given, within ``|y - centre_y| <= half_height`` (flats, as for a Brazilian disc).
+
+    Returns ``(position (k, 2), radius (k,))`` with positions relative to ``centre``.
+    """
+    if not (outer_radius > inner_radius >= 0):
+        raise ValueError(f"need outer_radius > inner_radius >= 0, got {outer_radius!r}, {inner_radius!r}")
+    relative = sample.position - np.asarray(centre, dtype=float)
+    distance = np.hypot(relative[:, 0], relative[:, 1])
+    keep = (distance + sample.radius <= outer_radius) & (distance - sample.radius >= inner_radius)
+    if half_height is not None:
+        keep &= np.abs(relative[:, 1]) + sample.radius <= half_height
+    return relative[keep], sample.radius[keep]

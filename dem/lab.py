@@ -26,6 +26,10 @@ TESTS = ("uniaxial", "brazilian", "biaxial")
 FAST_DISCS = 600
 FAST_RATE = 3.0
 
+#: Bumped whenever specimens or tests change what they measure, so that a
+#: :class:`LabRecord` never hands back figures of an older procedure.
+PROCEDURE_VERSION = 2
+
 
 def _for_test(material: Material, test: str, n: int | None, fast: bool) -> Material:
     """The material scaled so that the test's specimen holds about ``n`` discs."""
@@ -108,7 +112,8 @@ class LabRecord:
     interrupted and resumed without running anything twice.
 
     ``record.run(test, material, **options)`` returns the stored figures when that test,
-    on that exact material (every field) with those options, was run before; otherwise
+    on that exact material (every field) with those options, was run before by the same
+    ``PROCEDURE_VERSION``; otherwise
     it runs :func:`run_lab_test` and appends the figures to the JSON file (written to a
     temporary file and renamed, so an interruption never leaves it half written).
     """
@@ -120,7 +125,7 @@ class LabRecord:
 
     @staticmethod
     def key(test: str, material: Material, **options) -> str:
-        return json.dumps([test, repr(material), sorted(options.items())])
+        return json.dumps([PROCEDURE_VERSION, test, repr(material), sorted(options.items())])
 
     def run(self, test: str, material: Material, **options) -> dict:
         key = self.key(test, material, **options)

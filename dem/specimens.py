@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .contact import LinearContact
-from .genesis import rectangular_sample
+from .genesis import carve, rectangular_sample
 from .materials import Material
 from .simulation import Simulation, Walls
 
@@ -117,11 +117,8 @@ def brazilian_specimen(material: Material, seed=0, thickness: float = 1.0, loadi
         raise ValueError(f"loading_angle must be in [0, 90) degrees, got {loading_angle!r}")
     diameter = material.brazilian_diameter
     packed = _packing(material, diameter, diameter, seed, thickness)
-    centre = np.array([packed.width, packed.height]) / 2
     half_chord = 0.5 * diameter * np.cos(np.radians(loading_angle / 2))
-    inside = ((np.hypot(*(packed.position - centre).T) + packed.radius <= diameter / 2)
-              & (np.abs(packed.position[:, 1] - centre[1]) + packed.radius <= half_chord))
-    position, radius = packed.position[inside] - centre, packed.radius[inside]
+    position, radius = carve(packed, (packed.width / 2, packed.height / 2), diameter / 2, half_height=half_chord)
     sim, bonds = _bond_and_release(position, radius, material, _platens(position, radius), thickness)
     # The porosity is the packing's: the carved rim is ragged on the scale of a disc.
     return Specimen(sim, material, bonds, sim.n_cracks, packed.porosity, packed.floating, diameter, diameter,

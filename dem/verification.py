@@ -61,5 +61,32 @@ def case_hexagonal_lattice() -> list[Check]:
     ]
 
 
+def case_square_lattice() -> list[Check]:
+    """Bonded square lattice in uniaxial compression between platens: E = K_n / t,
+    nu = 0 along its axes; E = 2 K_n K_s / (t (K_n + K_s)), nu = (K_n - K_s) / (K_n + K_s)
+    at 45 degrees (K per bond: the bond's springs plus the touching contact's)."""
+    from .bonds import ParallelBond
+    from .gallery import square_packing
+    from .labtests import platens, uniaxial_compression
+
+    checks = []
+    bond_modulus, ratio, k_contact = 1e10, 2.5, 1e8
+    kn, ks = bond_modulus + k_contact, bond_modulus / ratio + k_contact
+    for angle, size, tol in ((0.0, 20, 1e-2), (45.0, 50, 2.5e-2)):
+        x, r, _ = square_packing(size, size, angle=angle)
+        sim = Simulation(x, r, LinearContact(k_contact, k_contact, friction=0.0), local_damping=0.7,
+                         bond=ParallelBond(bond_modulus, ratio, 1e12, 1e12),
+                         walls=platens(x[:, 1].min() - r[0], x[:, 1].max() + r[0]))
+        sim.bond_contacts(gap=1e-9)
+        result = uniaxial_compression(sim, platen_speed=0.01, max_strain=2e-4, records=20, fit_range=(0.3, 0.95))
+        youngs = kn if angle == 0 else 2 * kn * ks / (kn + ks)
+        nu = 0.0 if angle == 0 else (kn - ks) / (kn + ks)
+        label = f"bonded square lattice, {angle:g} deg"
+        checks.append(Check(label, "E (Pa)", youngs, result.youngs_modulus, tol))
+        # nu = 0 has no relative error: compare 1 + nu.
+        checks.append(Check(label, "1 + nu", 1 + nu, 1 + result.poisson_ratio, 1e-2))
+    return checks
+
+
 def cases():
-    return [case_impact, case_rolling, case_free_fall, case_hexagonal_lattice]
+    return [case_impact, case_rolling, case_free_fall, case_hexagonal_lattice, case_square_lattice]
