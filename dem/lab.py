@@ -28,7 +28,7 @@ FAST_RATE = 3.0
 
 #: Bumped whenever specimens or tests change what they measure, so that a
 #: :class:`LabRecord` never hands back figures of an older procedure.
-PROCEDURE_VERSION = 2
+PROCEDURE_VERSION = 3
 
 
 def _for_test(material: Material, test: str, n: int | None, fast: bool) -> Material:

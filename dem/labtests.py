@@ -20,8 +20,8 @@ two opposite arcs of angle ``2 alpha`` (Hondros 1959)::
 
     sigma_t = 2 F / (pi D t) * (sin 2 alpha - alpha) / sin alpha
 
-which is ``2 F / (pi D t)`` for line loads (alpha -> 0) and 0.964 of it at
-2 alpha = 20 degrees.  (Sum, over the loaded arcs, of the centre stresses of diametral
+which is ``2 F / (pi D t)`` for line loads (alpha -> 0), 0.964 of it at
+2 alpha = 20 degrees and 0.920 at 30.  (Sum, over the loaded arcs, of the centre stresses of diametral
 point-load pairs: ``2 dF / (pi D t)`` across each pair's diameter, ``-6 dF / (pi D t)``
 along it.)  The cracks should gather along the loaded diameter.
 """

@@ -101,9 +101,9 @@ def rectangular_specimen(material: Material, seed=0, thickness: float = 1.0, con
     return Specimen(sim, material, bonds, sim.n_cracks, packed.porosity, packed.floating, packed.width, packed.height)
 
 
-def brazilian_specimen(material: Material, seed=0, thickness: float = 1.0, loading_angle: float = 20.0) -> Specimen:
-    """A disc of ``material.brazilian_diameter`` carved from a square packing, with two
-    flats where the platens bear on it, between a bottom and a top platen.
+def brazilian_specimen(material: Material, seed=0, thickness: float = 1.0, loading_angle: float = 30.0) -> Specimen:
+    """A disc of ``material.brazilian_diameter`` with two flats where the platens bear
+    on it, between a bottom and a top platen.
 
     The flats span the angle ``loading_angle`` (2 alpha, degrees) seen from the centre.
     Why: a flat platen on a round disc of discs bears on one disc, whose bonds carry
@@ -111,14 +111,24 @@ def brazilian_specimen(material: Material, seed=0, thickness: float = 1.0, loadi
     the platen (measured on the coal at 1079 discs: a wedge crack from the bottom
     platen at a quarter of the splitting force of coarser discs).  Spreading the load
     over an arc, as the ISRM's curved jaws do, moves the start to the centre; see
-    :func:`dem.labtests.brazilian_test` for the tensile strength with alpha.
+    :func:`dem.labtests.brazilian_test` for the tensile strength with alpha.  Measured
+    on the coal, 3 seeds each: with 20-degree flats sigma_t 0.81-1.25 MPa at ~1090
+    discs, 0.53-0.85 at ~540, cracks starting under the platens (the crushed zone
+    there carries ~9 sigma_t, about this model's UCS); with 30 degrees 1.20-1.53 MPa at
+    ~1090 discs and 1.18-1.46 at ~350, the first cracks nearer the centre.
+
+    The discs are packed in a box as wide as the disc and as high as the distance
+    between the flats, and the disc is carved from it: the flats are then the box's
+    top and bottom, along which the discs were packed flat against a wall, and every
+    disc on them touches the platen from the start (flats cut from a bigger packing
+    are as ragged as a disc radius, and the platen then bears on one or two discs).
     """
-    if not 0 <= loading_angle < 90:
-        raise ValueError(f"loading_angle must be in [0, 90) degrees, got {loading_angle!r}")
+    if not 0 < loading_angle < 90:
+        raise ValueError(f"loading_angle must be in (0, 90) degrees, got {loading_angle!r}")
     diameter = material.brazilian_diameter
-    packed = _packing(material, diameter, diameter, seed, thickness)
     half_chord = 0.5 * diameter * np.cos(np.radians(loading_angle / 2))
-    position, radius = carve(packed, (packed.width / 2, packed.height / 2), diameter / 2, half_height=half_chord)
+    packed = _packing(material, diameter, 2 * half_chord, seed, thickness)
+    position, radius = carve(packed, (packed.width / 2, packed.height / 2), diameter / 2)
     sim, bonds = _bond_and_release(position, radius, material, _platens(position, radius), thickness)
     # The porosity is the packing's: the carved rim is ragged on the scale of a disc.
     return Specimen(sim, material, bonds, sim.n_cracks, packed.porosity, packed.floating, diameter, diameter,

@@ -57,8 +57,8 @@ def tests(material, which=("uniaxial", "brazilian")):
 # ## The coal of Table 2: uniaxial and Brazilian tests
 # The paper's samples: 0.05 x 0.1 m (3311 discs in the paper, 3014 here at the same
 # radii: our 2D packing reaches porosity 0.17, not 0.15) between platens closing at
-# 0.05 m/s, and a Brazilian disc of 0.05 m (1306 discs; here ~1080, with two flats of
-# 20 degrees where the platens bear, see `dem.specimens.brazilian_specimen`) squeezed
+# 0.05 m/s, and a Brazilian disc of 0.05 m (1306 discs; here ~1090, with two flats of
+# 30 degrees where the platens bear, see `dem.specimens.brazilian_specimen`) squeezed
 # at 0.025 m/s.
 
 # %%
@@ -167,11 +167,11 @@ fig.savefig(figure_path("05_regressions.png"), dpi=110)
 # parameters: `nu` on `k_n/k_s` only; then `E` on `E_c`; `sigma_t / sigma_c` on `r`
 # only; then the level of both strengths on `sigma_b`.
 #
-# The sweep above shows the catch: in this code `sigma_t / sigma_c` hardly moves with
-# `r` (about 0.12-0.13, a UCS 8 times the tensile strength; in PFC2D, by the paper's
-# regressions, 0.20-0.22), so the lab's 2.00 / 10.30 = 0.194 is out of reach of `r`.
-# The calibration takes the `r` whose ratio comes closest, matches E, nu and UCS, and
-# reports how far the tensile strength stays.
+# The sweep above shows the catch: `sigma_t / sigma_c` moves little with `r` (printed
+# below; in PFC2D, by the paper's regressions, it stays between 0.20 and 0.22), so
+# the lab's 2.00 / 10.30 = 0.194 may be out of reach of `r` alone.  The calibration
+# takes the `r` whose ratio comes closest, matches E, nu and UCS, and reports how far
+# the tensile strength stays.
 #
 # A first guess from fitted curves misses by the scatter, so the tests are then run
 # and each parameter corrected by the measured miss (E is proportional to `E_c`, the
@@ -180,6 +180,8 @@ fig.savefig(figure_path("05_regressions.png"), dpi=110)
 
 # %%
 target_ratio = lab["tensile"] / lab["ucs"]
+print("sigma_t/sigma_c against r:", ", ".join(f"{r:g}: {q:.3f}" for r, q in zip(rs, st / sc)),
+      f"(lab {target_ratio:.3f})")
 r_cal = float(rs[np.argmin(np.abs(st / sc - target_ratio))])
 ln_kk = np.clip((lab["nu"] - nu_fit[1]) / nu_fit[0], 0.0, np.log(8.0))
 kk = float(np.exp(ln_kk))

@@ -31,16 +31,16 @@ def test_presets_carry_the_papers_parameters():
 def test_brazilian_disc_splits_along_the_loaded_diameter():
     out = run_lab_test("brazilian", "coal", n=400, fast=True, seed=1, keep=True)
     result = out["result"]
-    # Loaded over flats of 2 alpha = 20 degrees: Hondros' factor (sin 2a - a) / sin a.
-    alpha = np.radians(10.0)
+    # Loaded over flats of 2 alpha = 30 degrees: Hondros' factor (sin 2a - a) / sin a.
+    alpha = np.radians(15.0)
     factor = (np.sin(2 * alpha) - alpha) / np.sin(alpha)
-    assert factor == pytest.approx(0.9645, abs=1e-4)
+    assert factor == pytest.approx(0.9204, abs=1e-4)
     assert result.tensile_strength == pytest.approx(2 * result.peak_force / (np.pi * 0.05 * 1.0) * factor)
     assert out["cracks"] >= 0.01 * out["bonds"]  # it failed, not merely a platen contact
     # Cracks scattered uniformly over a disc would put 42 % of them within D/6 of the
     # loaded diameter ((2/pi)(asin(1/3) + sqrt(8)/9)) and spread as much across it as
-    # along it; a split gathers them on it (measured on 4 seeds of ~350 discs: 94-100 %,
-    # spread 0.17-0.37).
+    # along it; a split gathers them on it (measured on 3 seeds of ~350 discs: 98-100 %,
+    # spread 0.24-0.32).
     assert result.central_fraction > 0.7 and result.spread_ratio < 0.5
     # The force fell from its peak: the test stopped on failure, not on displacement.
     assert result.force[-1] < 0.5 * result.peak_force
@@ -76,3 +76,18 @@ def test_lab_cli_json_and_errors(capsys):
     assert out["E"] > 0 and 0 < out["nu"] < 0.5 and out["ucs"] > 0 and out["cracks"] > 0
     assert main(["lab", "uniaxial", "--preset", "marble"]) == 2
     assert "unknown material preset" in capsys.readouterr().err
+
+
+def test_lab_record_resumes_without_rerunning(tmp_path):
+    from dem.lab import LabRecord
+
+    path = tmp_path / "runs.json"
+    first = LabRecord(path)
+    a = first.run("uniaxial", COAL, n=120, fast=True, seed=5)
+    assert first.computed == 1 and path.exists()
+    # A new session (after an interruption) reads the file and runs nothing again...
+    again = LabRecord(path)
+    assert again.run("uniaxial", COAL, n=120, fast=True, seed=5) == a and again.computed == 0
+    # ...but a changed material is a new test.
+    again.run("uniaxial", COAL.scaled(friction=0.5), n=120, fast=True, seed=5)
+    assert again.computed == 1 and len(LabRecord(path).runs) == 2
