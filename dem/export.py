@@ -1,7 +1,9 @@
 """Export for ParaView (meshio VTU) and quick pictures (pyvista, off-screen).
 
 Discs are written as points with point data ``radius`` (m), ``velocity`` (m/s, 3
-components for ParaView), ``spin`` (rad/s) and ``fixed``; use ParaView's glyph filter
+components for ParaView), ``spin`` (rad/s), ``fixed`` and the disc stress
+``stress_xx``, ``stress_yy``, ``stress_xy`` (Pa, tension positive,
+:func:`dem.measure.disc_stress`); use ParaView's glyph filter
 (scale by radius) to draw them.  Cracks are short line segments across the broken
 bonds' centres, normal to the bond, with cell data ``type`` (0 tensile, 1 shear) and
 ``time`` (s).  meshio and pyvista are imported inside the functions.
@@ -19,9 +21,13 @@ def write_discs_vtu(sim, path) -> None:
 
     points = np.column_stack([sim.x, np.zeros(len(sim.x))])
     cells = [("vertex", np.arange(len(sim.x)).reshape(-1, 1))]
+    from .measure import disc_stress
+
     velocity = np.column_stack([sim.v, np.zeros(len(sim.x))])
+    stress = disc_stress(sim)
     meshio.write(str(path), meshio.Mesh(points, cells, point_data=dict(
-        radius=sim.radius, velocity=velocity, spin=sim.spin, fixed=sim.fixed.astype(np.int8))))
+        radius=sim.radius, velocity=velocity, spin=sim.spin, fixed=sim.fixed.astype(np.int8),
+        stress_xx=stress[:, 0, 0], stress_yy=stress[:, 1, 1], stress_xy=stress[:, 0, 1])))
 
 
 def _crack_segments(sim):

@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["contact_forces", "stress_tensor", "Circle", "porosity", "coordination_number"]
+__all__ = ["contact_forces", "stress_tensor", "disc_stress", "Circle", "porosity", "coordination_number"]
 
 
 @dataclass(frozen=True)
@@ -81,6 +81,20 @@ def stress_tensor(sim, region: Circle | None = None) -> np.ndarray:
     weight = 0.5 * (members[pairs[:, 0]].astype(float) + members[pairs[:, 1]])
     volume = np.pi * np.sum(sim.radius[members] ** 2) * sim.thickness / (1.0 - porosity(sim, region))
     return -np.einsum("k,ka,kb->ab", weight, forces, branch) / volume
+
+
+def disc_stress(sim) -> np.ndarray:
+    """Stress in every disc (n, 2, 2), Pa, tension positive: the Love-Weber sum over its
+    own contacts, each counting half, over the disc's volume ``pi r^2 t``.  Summed with
+    the volumes as weights it gives the same total as :func:`stress_tensor` (whose
+    region volume then includes the pores)."""
+    pairs, forces, _ = contact_forces(sim)
+    branch = sim.x[pairs[:, 1]] - sim.x[pairs[:, 0]]
+    moment = -0.5 * np.einsum("ka,kb->kab", forces, branch)
+    total = np.zeros((len(sim.x), 2, 2))
+    np.add.at(total, pairs[:, 0], moment)
+    np.add.at(total, pairs[:, 1], moment)
+    return total / (np.pi * sim.radius**2 * sim.thickness)[:, None, None]
 
 
 def _lens_area(d, r1, r2):

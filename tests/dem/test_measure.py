@@ -39,6 +39,20 @@ def test_stress_of_an_isotropically_compressed_hexagonal_packing():
     assert sigma[0, 0] == pytest.approx(expected, rel=5e-3)
     assert sigma[1, 1] == pytest.approx(expected, rel=5e-3)
     assert abs(sigma[0, 1]) < 0.02 * abs(expected)
+    # Disc by disc: an inner disc of the compressed lattice carries the lattice's stress
+    # over its own area, i.e. sigma / (1 - porosity) (6 contacts, each half its own).
+    from dem.measure import contact_forces, disc_stress
+
+    per_disc = disc_stress(sim)
+    inner = len(x) // 2 + 15
+    solid = np.pi * r[0] ** 2 / (np.sqrt(3) / 2 * s**2)
+    assert per_disc[inner, 0, 0] == pytest.approx(expected / solid, rel=1e-9)
+    assert per_disc[inner, 0, 1] == pytest.approx(0.0, abs=1e-9 * abs(expected))
+    # Summed with the disc volumes it is the whole assembly's Love-Weber sum.
+    volume = np.pi * r**2 * sim.thickness
+    pairs, forces, _ = contact_forces(sim)
+    love = -np.einsum("ka,kb->ab", forces, sim.x[pairs[:, 1]] - sim.x[pairs[:, 0]])
+    np.testing.assert_allclose(np.einsum("k,kab->ab", volume, per_disc), love, rtol=1e-12)
 
 
 @pytest.mark.parametrize("ratio", [1.0, 2.5, 1e6])

@@ -177,6 +177,7 @@ def test_export_and_picture(tmp_path):
     write_discs_vtu(sim, tmp_path / "discs.vtu")
     mesh = meshio.read(tmp_path / "discs.vtu")
     np.testing.assert_allclose(mesh.point_data["radius"], sim.radius)
+    assert {"stress_xx", "stress_yy", "stress_xy", "velocity"} <= set(mesh.point_data)
     write_cracks_vtu(sim, tmp_path / "cracks.vtu")
     image = plot_discs(sim, filename=tmp_path / "discs.png", window_size=(300, 300))
     assert image.shape[:2] == (300, 300) and image.std() > 0
