@@ -258,6 +258,12 @@ print(comparison_table(rows))
 # * The calibration lands within 5 % of E and UCS and 0.02 of nu of the lab values on
 #   the calibration samples (fast mode: 15 %, 0.05, 15 % on 250-disc samples, which
 #   scatter that much); the paper's own model is within 3 % of the lab.
+# * Measured in full mode: on the 600-disc samples one round gave E 2.976 GPa, nu 0.310,
+#   UCS 10.18 MPa and sigma_t 1.96 MPa against the lab's 2.97, 0.32, 10.30, 2.00 (with
+#   r = 0.25, the closest to the lab's sigma_t/sigma_c).  The same parameters on the
+#   paper-size sample (3006 discs) give E 3.36, nu 0.29, UCS 10.5, sigma_t 1.6 (a
+#   1090-disc Brazilian disc): finer samples are stiffer (Table 2's parameters: E 2.43
+#   GPa at 600 discs, 2.77 at 3006), so calibrate on the sample size you will use.
 # * The tensile strength it then predicts keeps this code's sigma_t / sigma_c (within
 #   30 % of the sweep's value at that `r`): it is what the model can do, not a target it
 #   was fitted to.
