@@ -6,14 +6,14 @@ components for ParaView), ``spin`` (rad/s), ``fixed`` and the disc stress
 :func:`dem.measure.disc_stress`); use ParaView's glyph filter
 (scale by radius) to draw them.  Cracks are short line segments across the broken
 bonds' centres, normal to the bond, with cell data ``type`` (0 tensile, 1 shear) and
-``time`` (s).  meshio and pyvista are imported inside the functions.
+``time`` (s); intact bonds are segments between disc centres with their forces.  meshio and pyvista are imported inside the functions.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["write_discs_vtu", "write_cracks_vtu", "plot_discs"]
+__all__ = ["write_discs_vtu", "write_bonds_vtu", "write_cracks_vtu", "plot_discs", "draw_discs"]
 
 
 def write_discs_vtu(sim, path) -> None:
@@ -28,6 +28,18 @@ def write_discs_vtu(sim, path) -> None:
     meshio.write(str(path), meshio.Mesh(points, cells, point_data=dict(
         radius=sim.radius, velocity=velocity, spin=sim.spin, fixed=sim.fixed.astype(np.int8),
         stress_xx=stress[:, 0, 0], stress_yy=stress[:, 1, 1], stress_xy=stress[:, 0, 1])))
+
+
+def write_bonds_vtu(sim, path) -> None:
+    """Intact parallel bonds as line segments between disc centres, with cell data
+    ``normal_force``, ``shear_force`` (N, tension positive) and ``moment`` (N m)."""
+    import meshio
+
+    intact = sim.intact
+    pairs = sim.bond_pairs[intact]
+    points = np.column_stack([sim.x, np.zeros(len(sim.x))])
+    meshio.write(str(path), meshio.Mesh(points, [("line", pairs.astype(np.int64))], cell_data=dict(
+        normal_force=[sim.bond_fn[intact]], shear_force=[sim.bond_fs[intact]], moment=[sim.bond_moment[intact]])))
 
 
 def _crack_segments(sim):

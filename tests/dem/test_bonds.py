@@ -80,3 +80,21 @@ def test_bonds_need_parameters_and_validate():
         sim.bond_contacts()
     with pytest.raises(ValueError, match="tensile_strength"):
         ParallelBond(1e9, 2.0, tensile_strength=0.0, cohesion=1e6)
+
+
+def test_bonds_and_cracks_export(tmp_path):
+    import meshio
+
+    from dem.export import write_bonds_vtu, write_cracks_vtu
+
+    sim = bonded_pair([1.0, 0.0])  # 1 m/s apart: breaks after ~5800 steps of 1 ns
+    sim.run(100)
+    write_bonds_vtu(sim, tmp_path / "bonds.vtu")
+    mesh = meshio.read(tmp_path / "bonds.vtu")
+    assert mesh.cells[0].data.tolist() == [[0, 1]]
+    np.testing.assert_allclose(mesh.cell_data["normal_force"][0], sim.bond_fn[:1])
+    sim.run(20000)  # pulled apart: the bond breaks
+    write_bonds_vtu(sim, tmp_path / "bonds.vtu")
+    write_cracks_vtu(sim, tmp_path / "cracks.vtu")
+    assert len(meshio.read(tmp_path / "bonds.vtu").cells[0].data) == 0
+    assert meshio.read(tmp_path / "cracks.vtu").cell_data["type"][0].tolist() == [TENSILE]
