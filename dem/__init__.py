@@ -1,9 +1,18 @@
-"""dem: a 2D disc DEM (PFC2D-like), state as arrays, hot loops compiled with numba.
+"""dem: a 2D bonded-disc DEM (PFC2D-like), state as arrays, hot loops compiled with numba.
 
-So far: linear contacts with friction and dashpots, rigid walls, Verlet lists with a
-skin, leapfrog with local damping, critical time step, checkpoints, the granular
-benchmark and the two-disc impact (issue 4 continues with bonds, servos, genesis and
-the virtual lab tests).
+Modules, from the core outwards:
+
+* ``contact`` — the linear contact law (springs, Coulomb friction, dashpots);
+* ``bonds`` — parallel bonds that break in tension and shear, with a crack log;
+* ``neighbours`` — cell list and Verlet list with a skin;
+* ``simulation`` — :class:`Simulation`: discs, walls (lines and circles), leapfrog with
+  local damping, critical time step, checkpoints;
+* ``servo``, ``genesis``, ``measure`` — servo walls, sample packing and carving, stress /
+  porosity / coordination;
+* ``materials``, ``specimens``, ``labtests``, ``lab`` — the papers' rocks, bonded
+  specimens, uniaxial / biaxial / Brazilian tests;
+* ``bench``, ``impact``, ``verification``, ``export``, ``cli`` — benchmarks, checks
+  against theory, VTU and pictures, ``python -m dem``.
 """
 
 from .contact import LinearContact
