@@ -265,6 +265,34 @@ def _run(steps, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravi
     return start, neighbour, shear, rebuilds, n_cracks
 
 
+@njit(cache=True)
+def _touching_pairs(x, radius, start, neighbour):
+    """How many listed pairs touch (counted in a loop, without arrays of every pair)."""
+    count = 0
+    for i in range(x.shape[0]):
+        for k in range(start[i], start[i + 1]):
+            j = neighbour[k]
+            reach = radius[i] + radius[j]
+            if (x[j, 0] - x[i, 0]) ** 2 + (x[j, 1] - x[i, 1]) ** 2 < reach * reach:
+                count += 1
+    return count
+
+
+@njit(cache=True)
+def _largest_overlap(x, radius, start, neighbour):
+    """The listed pair with the largest overlap over the smaller radius: ``(i, j, value)``
+    (a loop, not arrays of every pair: at 1e6 discs those would be the peak memory)."""
+    best, bi, bj = -np.inf, -1, -1
+    for i in range(x.shape[0]):
+        for k in range(start[i], start[i + 1]):
+            j = neighbour[k]
+            d = np.sqrt((x[j, 0] - x[i, 0]) ** 2 + (x[j, 1] - x[i, 1]) ** 2)
+            value = (radius[i] + radius[j] - d) / min(radius[i], radius[j])
+            if value > best:
+                best, bi, bj = value, i, j
+    return bi, bj, best
+
+
 class Simulation:
     """Discs, walls and the linear contact law, advanced with :meth:`run`.
 
@@ -399,12 +427,12 @@ class Simulation:
         self._x_ref = self.x.copy()
 
     def _check_overlaps(self, tolerance):
-        i, j, overlap = self.listed_pairs()
-        overlap = overlap / np.minimum(self.radius[i], self.radius[j])
-        if overlap.size and overlap.max() > tolerance:
-            k = int(np.argmax(overlap))
+        if not np.isfinite(tolerance):
+            return
+        i, j, overlap = _largest_overlap(self.x, self.radius, self._start, self._neighbour)
+        if overlap > tolerance:
             raise ValueError(
-                f"discs {i[k]} and {j[k]} overlap by {overlap[k]:.2f} of the smaller radius at the start "
+                f"discs {i} and {j} overlap by {overlap:.2f} of the smaller radius at the start "
                 f"(tolerance {tolerance})"
             )
 
@@ -476,7 +504,7 @@ class Simulation:
 
     def contacts(self) -> int:
         """Number of touching disc-disc pairs."""
-        return int(np.sum(self.listed_pairs()[2] > 0))
+        return int(_touching_pairs(self.x, self.radius, self._start, self._neighbour))
 
     def kinetic_energy(self) -> float:
         """Translational plus rotational kinetic energy, J (half-step velocities)."""
