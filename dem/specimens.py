@@ -7,7 +7,8 @@ Every specimen is made the way PFC users make one:
    the material's contact stiffness (or its ``packing_modulus``, so that a sweep over
    moduli can keep one packing), frictionless;
 2. carve the shape out of the packing (a rectangle is the packing itself; a Brazilian
-   disc keeps the discs that lie wholly inside the circle);
+   disc keeps the discs lying wholly inside the circle, from a packing as high as the
+   distance between the disc's two flats);
 3. bond every pair in contact (parallel bonds, zero force at creation: the bonds carry
    only what changes afterwards);
 4. take the box away and put the test's walls in place just touching the specimen,
