@@ -502,6 +502,18 @@ class Simulation:
         i, j = verlet_pairs(self._start, self._neighbour).T
         return i, j, self.radius[i] + self.radius[j] - np.hypot(*(self.x[j] - self.x[i]).T)
 
+    def bond_openings(self) -> dict:
+        """Every bond, intact or broken, and the normal opening of its contact: the hook
+        a fluid model reads its pipe apertures from (paper 2's aperture grows with the
+        opening, more once the bond is broken).
+
+        Returns ``pairs`` (k, 2), ``opening`` (k,) m (``|x_j - x_i| - r_i - r_j``:
+        positive when the discs stand apart, negative when they overlap) and ``intact``.
+        """
+        i, j = self.bond_pairs[:, 0], self.bond_pairs[:, 1]
+        opening = np.hypot(*(self.x[j] - self.x[i]).T) - self.radius[i] - self.radius[j]
+        return dict(pairs=self.bond_pairs.copy(), opening=opening, intact=self.intact.copy())
+
     def contacts(self) -> int:
         """Number of touching disc-disc pairs."""
         return int(_touching_pairs(self.x, self.radius, self._start, self._neighbour))

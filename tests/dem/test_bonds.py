@@ -98,3 +98,14 @@ def test_bonds_and_cracks_export(tmp_path):
     write_cracks_vtu(sim, tmp_path / "cracks.vtu")
     assert not sim.intact.any()  # (meshio cannot read back a VTU without cells)
     assert meshio.read(tmp_path / "cracks.vtu").cell_data["type"][0].tolist() == [TENSILE]
+
+
+def test_bond_openings_follow_the_discs():
+    sim = bonded_pair([1.0, 0.0])  # 1 m/s apart
+    sim.run(1000)
+    out = sim.bond_openings()
+    assert out["pairs"].tolist() == [[0, 1]] and out["intact"].tolist() == [True]
+    assert out["opening"][0] == pytest.approx(1.0 * sim.time, rel=1e-9)
+    sim.run(10000)  # past the breaking opening: the opening is still reported
+    out = sim.bond_openings()
+    assert out["intact"].tolist() == [False] and out["opening"][0] == pytest.approx(sim.time, rel=1e-9)
