@@ -341,13 +341,64 @@ def _auto_choice(network, in_system, free_nodes) -> str:
     return "amg"
 
 
+def _eliminate_sparse_nodes(A, b, max_degree: int = 3):
+    """One exact step of block Gaussian elimination before the factorisation.
+
+    An independent set ``S`` of nodes with at most ``max_degree`` neighbours (no two
+    of them adjacent, so ``A_SS`` is diagonal) is eliminated::
+
+        (A_FF - A_FS D_S^-1 A_SF) x_F = b_F - A_FS D_S^-1 b_S,   x_S = D_S^-1 (b_S - A_SF x_F)
+
+    which is the star-mesh transform of each such node: its conductances to its
+    neighbours become direct links among them (a degree-2 node: two resistors in
+    series).  The Schur complement is again a graph Laplacian, smaller.  Why: SuperLU's
+    time here goes per column more than per fill-in entry, and on a sparse DFN a
+    quarter of the unknowns go at almost no cost (measured on the 1e6-edge DFN:
+    4.4e5 -> 3.3e5 unknowns, direct solve 1.64-1.90 s -> 1.48-1.77 s in 4 A/B runs).
+    The pressures differ from a plain LU's by 4e-10 relative, as much as two
+    orderings of the plain LU differ on such a system: its conductances span many
+    decades.  The mass balance is checked afterwards either way.
+
+    Returns ``(A_F, b_F, back)`` with ``back(x_F) -> x``.
+    """
+    n = A.shape[0]
+    degree = np.diff(A.indptr) - 1
+    # Luby-style selection with a fixed pseudo-random priority per node (reproducible):
+    # a candidate is taken when its priority beats every candidate neighbour's.
+    priority = ((np.arange(n, dtype=np.uint64) * np.uint64(2654435761)) % np.uint64(2**32)).astype(np.int64)
+    priority[degree > max_degree] = -1
+    rows = np.repeat(np.arange(n), np.diff(A.indptr))
+    neighbour_priority = np.where(A.indices != rows, priority[A.indices], -1)
+    best_neighbour = np.maximum.reduceat(neighbour_priority, A.indptr[:-1])
+    eliminated = (priority >= 0) & (priority > best_neighbour)
+    S, F = np.flatnonzero(eliminated), np.flatnonzero(~eliminated)
+    d_S = A.diagonal()[S]
+    rows_F = A[F]
+    A_FS, A_FF = rows_F[:, S], rows_F[:, F]
+    A_F = (A_FF - A_FS @ sp.diags(1.0 / d_S) @ A_FS.T).tocsr()
+    b_F = b[F] - A_FS @ (b[S] / d_S)
+    A_SF = A_FS.T.tocsr()
+
+    def back(x_F):
+        x = np.empty(n)
+        x[F] = x_F
+        x[S] = (b[S] - A_SF @ x_F) / d_S
+        return x
+
+    return A_F, b_F, back
+
+
 def _direct(A, b):
     t0 = time.perf_counter()
+    A_F, b_F, back = _eliminate_sparse_nodes(A, b)
+    # A_F is symmetric: its CSR arrays are its CSC arrays, no conversion needed.
+    A_F.sort_indices()
+    csc = sp.csc_matrix((A_F.data, A_F.indices, A_F.indptr), shape=A_F.shape)
     # COLAMD (SuperLU's default) measured faster than minimum degree on A^T + A in
     # symmetric mode on both Voronoi and DFN graphs (benchmarks/solver_settings.py).
-    lu = spla.splu(A.tocsc(), permc_spec="COLAMD")
+    lu = spla.splu(csc, permc_spec="COLAMD")
     t1 = time.perf_counter()
-    x = lu.solve(b)
+    x = back(lu.solve(b_F))
     return x, 0, t1 - t0, time.perf_counter() - t1
 
 
