@@ -74,6 +74,11 @@ def test_sliding_disc_ends_rolling_at_two_thirds_of_its_speed():
     # disc (I = m r^2 / 2) that happens at 2/3 of the initial speed.
     assert sim.v[0, 0] == pytest.approx(0.1 * 2 / 3, rel=1e-2)
     assert -sim.spin[0] * radius == pytest.approx(sim.v[0, 0], rel=1e-2)
+    # On a frictionless (lubricated) wall the same disc slides on at its speed, unspun.
+    slick = Simulation([[0.01, y0]], [radius], contact, walls=Walls(np.array([[0.0, 0.0]]), np.array([[0.0, 1.0]])),
+                       gravity=(0.0, -g), velocity=[[0.1, 0.0]], wall_friction=0.0)
+    slick.run(int(0.05 / slick.dt))
+    assert slick.v[0, 0] == pytest.approx(0.1, rel=1e-12) and slick.spin[0] == 0.0
 
 
 def test_kernel_matches_numpy_reference():
@@ -149,6 +154,8 @@ def test_critical_time_step_and_bad_input():
         Simulation([[0, 0]], [1e-3], contact, density=0.0)
     with pytest.raises(ValueError, match="damping_ratio"):
         LinearContact(1e6, 1e6, damping_ratio=1.0)
+    with pytest.raises(ValueError, match="wall_friction"):
+        Simulation([[0, 0]], [1e-3], contact, wall_friction=-0.1)
 
 
 def test_energy_ledger_balances_with_friction_and_damping():
