@@ -42,9 +42,7 @@ solve_module = sys.modules["fracnet.solve"]
 
 def reduced_system(net):
     fixed, value, source = solve_module._boundary_arrays(net, {"left": 1.0, "right": 0.0}, None)
-    active = np.ones(net.n_nodes, dtype=bool)
-    for child, _ in solve_module._dangling_trees(net, fixed):
-        active[child] = False
+    _, active = solve_module._system_nodes(net, fixed)
     c = cubic_law_conductance(net.aperture, net.length, 1e-3, net.width)
     A, b, free = solve_module.assemble(net, fixed, value, source, c, active)
     A, b, _ = solve_module._without_isolated(net, fixed, value, source, A, b, free)
@@ -106,9 +104,7 @@ def auto_sweep(unknowns):
         fixed = np.zeros(net.n_nodes, dtype=bool)
         for nodes, _ in sides:
             fixed[nodes] = True
-        in_system = np.ones(net.n_nodes, dtype=bool)
-        for child, _ in solve_module._dangling_trees(net, fixed):
-            in_system[child] = False
+        _, in_system = solve_module._system_nodes(net, fixed)
         free = np.flatnonzero(in_system & ~fixed)
         fraction = solve_module.chain_fraction(net, in_system, free)
         d, a = best["direct"], best["amg"]

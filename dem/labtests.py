@@ -66,6 +66,11 @@ def _width(sim, side):
     return float(right.mean() - left.mean())
 
 
+def _require_platens(sim):
+    if len(sim.wall_point) != 2 or not np.allclose(sim.wall_normal, [[0, 1], [0, -1]]):
+        raise ValueError("the simulation needs exactly two platens: bottom (normal +y) then top (normal -y)")
+
+
 def _load_to_failure(sim, total_steps, records, measure, stop_fraction, servos=(), failed=None):
     """Advance in ``records`` chunks, calling ``measure()`` (returns a tuple whose first
     entry is the load) after each, until the load falls below ``stop_fraction`` of its
@@ -129,8 +134,7 @@ def uniaxial_compression(sim: Simulation, platen_speed: float, max_strain: float
     closing speed of the two together; the test runs to ``max_strain`` or until the
     stress falls below ``stop_fraction`` of its peak.
     """
-    if len(sim.wall_point) != 2 or not np.allclose(sim.wall_normal, [[0, 1], [0, -1]]):
-        raise ValueError("the simulation needs exactly two platens: bottom (normal +y) then top (normal -y)")
+    _require_platens(sim)
     if not (platen_speed > 0 and max_strain > 0):
         raise ValueError("platen_speed and max_strain must be positive")
     height0 = float(sim.wall_point[1, 1] - sim.wall_point[0, 1])
@@ -221,8 +225,7 @@ def brazilian_test(sim: Simulation, diameter: float, platen_speed: float, max_di
     ``max_displacement``, default 5 % of the diameter).  ``loading_angle`` (2 alpha,
     degrees) is the arc the platens bear on (the flats of
     :func:`dem.specimens.brazilian_specimen`; 0 for line loads)."""
-    if len(sim.wall_point) != 2 or not np.allclose(sim.wall_normal, [[0, 1], [0, -1]]):
-        raise ValueError("the simulation needs exactly two platens: bottom (normal +y) then top (normal -y)")
+    _require_platens(sim)
     if not (diameter > 0 and platen_speed > 0):
         raise ValueError("diameter and platen_speed must be positive")
     max_displacement = 0.05 * diameter if max_displacement is None else max_displacement

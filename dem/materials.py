@@ -97,11 +97,6 @@ class Material:
     def uniaxial_discs(self) -> int:
         return int(round(self.discs_in(self.uniaxial_size[0] * self.uniaxial_size[1])))
 
-    @property
-    def wave_speed(self) -> float:
-        """``sqrt(E_c / rho)``, m/s: the scale against which loading is slow or fast."""
-        return float(np.sqrt(self.contact_modulus / self.density))
-
     def scaled(self, n: int | None = None, rate: float = 1.0, **changes) -> "Material":
         """The same material with about ``n`` discs in the uniaxial sample (radii scaled)
         and platens ``rate`` times faster; ``changes`` replace other fields (e.g. a

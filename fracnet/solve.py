@@ -254,6 +254,16 @@ def _dangling_trees(network: Network, keep: np.ndarray, max_rounds: int = 50):
     return rounds
 
 
+def _system_nodes(network: Network, keep: np.ndarray):
+    """The dead-end trees (see :func:`_dangling_trees`) and the mask of the nodes left
+    in the linear system once they are peeled."""
+    trees = _dangling_trees(network, keep)
+    in_system = np.ones(network.n_nodes, dtype=bool)
+    for child, _ in trees:
+        in_system[child] = False
+    return trees, in_system
+
+
 def _fill_dead_ends(p: np.ndarray, trees) -> None:
     """No flow in a dead end: every peeled node takes the pressure it hangs from."""
     for child, parent in reversed(trees):
@@ -485,10 +495,7 @@ def solve(
     conductance = cubic_law_conductance(
         network.aperture, network.length, fluid.viscosity, network.width
     )
-    trees = _dangling_trees(network, fixed | (source != 0))
-    in_system = np.ones(network.n_nodes, dtype=bool)
-    for child, _ in trees:
-        in_system[child] = False
+    trees, in_system = _system_nodes(network, fixed | (source != 0))
     A, b, free_nodes = assemble(network, fixed, value, source, conductance, in_system)
     A, b, free_nodes = _without_isolated(network, fixed, value, source, A, b, free_nodes)
     if len(free_nodes):
