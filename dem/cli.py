@@ -1,4 +1,5 @@
-"""Command line: ``python -m dem bench granular|bonded``, ``impact`` and ``lab uniaxial|brazilian|biaxial``."""
+"""Command line: ``python -m dem bench granular|bonded``, ``impact``, ``lab uniaxial|brazilian|biaxial`` and
+``injection`` (hydraulic fracturing, :mod:`dem.fluid.injection`)."""
 
 from __future__ import annotations
 
@@ -36,6 +37,22 @@ def build_parser():
     lab.add_argument("--seed", type=seed, default=0)
     lab.add_argument("--confining-stress", type=float, help="biaxial confinement, Pa")
     lab.add_argument("--json", action="store_true")
+    inj = sub.add_parser("injection", help="hydraulic fracturing: injection into a borehole (paper 2, dem.fluid)")
+    inj.add_argument("--preset", default="coal", help="material preset (coal: paper 2)")
+    inj.add_argument("--size", type=float, default=50.0, help="side of the square sample, m (paper: 50)")
+    inj.add_argument("--discs", type=int, help="about this many discs (default: the paper's radii, ~2100 at 50 m)")
+    inj.add_argument("--s1", type=float, required=True, help="in-situ stress along x, Pa, compression positive")
+    inj.add_argument("--s2", type=float, required=True, help="in-situ stress along y, Pa, compression positive")
+    inj.add_argument("--pore-pressure", type=float, required=True, help="initial pore pressure P0, Pa")
+    inj.add_argument("--tensile-strength", type=float, help="macroscopic tensile strength, Pa (scales the bonds)")
+    inj.add_argument("--rate", type=float, required=True, help="injection rate, m^3/h per m of thickness (paper: 8.676)")
+    inj.add_argument("--time", type=float, required=True, help="injection time, s (paper: 400)")
+    inj.add_argument("--time-scale", type=float, default=100.0,
+                     help="run S times faster with rate x S and viscosity / S (default 100, see dem.fluid.injection)")
+    inj.add_argument("--seed", type=seed, default=0)
+    inj.add_argument("--fast", action="store_true", help="a small model (300 discs), under 30 s")
+    inj.add_argument("--save", help="write the domain network at breakdown (.npz) and VTU files beside it")
+    inj.add_argument("--json", action="store_true")
     return p
 
 
@@ -43,6 +60,22 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
 
     def compute():
+        if args.command == "injection":
+            from .fluid.injection import FAST_DISCS, injection_summary, injection_test, save_injection
+
+            if args.rate <= 0:
+                raise ValueError(f"--rate must be a positive injection rate (m^3/h), got {args.rate!r}")
+            if args.discs is not None and args.fast:
+                raise ValueError("--fast sets the disc count: give --fast or --discs, not both")
+            result = injection_test(args.preset, size=args.size, n=FAST_DISCS if args.fast else args.discs,
+                                    s1=args.s1, s2=args.s2, pore_pressure=args.pore_pressure,
+                                    tensile_strength=args.tensile_strength, rate=args.rate / 3600.0,
+                                    injection_time=args.time, seed=args.seed, time_scale=args.time_scale,
+                                    keep=args.save is not None)
+            summary = injection_summary(result)
+            if args.save:
+                summary["saved"] = save_injection(result, args.save)
+            return summary
         if args.command == "lab":
             from .lab import run_lab_test
 

@@ -12,7 +12,9 @@ its AMG hierarchy built) once and reused for every step.
 
 from __future__ import annotations
 
+import math
 import time
+from dataclasses import dataclass
 from typing import Mapping
 
 import numpy as np
@@ -22,9 +24,10 @@ import scipy.sparse.linalg as spla
 from .laws import WATER, Fluid, cubic_law_conductance
 from .network import Network
 from .amg import laplacian_sa_solver
-from .solve import AMG_SETTINGS, _boundary_arrays, assemble
+from .solve import AMG_SETTINGS, _boundary_arrays, _items, _resolve_nodes, assemble
 
-__all__ = ["TransientFlow", "fracture_volume"]
+__all__ = ["TransientFlow", "fracture_volume", "fluid_content", "StorageStep", "compressible_step",
+           "explicit_compressible_step", "explicit_time_step"]
 
 
 def fracture_volume(network: Network) -> np.ndarray:
@@ -157,3 +160,180 @@ class TransientFlow:
         """Step until ``time >= t_end`` (s); returns the pressures, Pa."""
         n = int(np.ceil((t_end - self.time) / self.dt - 1e-9))
         return self.step(max(n, 0))
+
+
+# --------------------------------------------------------------------------------------
+# One step of compressible flow on a network whose geometry changes between steps
+# (the pore network of a deforming disc assembly, dem.fluid).
+# --------------------------------------------------------------------------------------
+
+
+def fluid_content(volume, pressure, fluid: Fluid = WATER) -> np.ndarray:
+    """Fluid held by domains of ``volume`` (m^3) at ``pressure`` (Pa), m^3 at zero pressure.
+
+    ``m = V (1 + p / K_f)``: the mass over the density at zero pressure, with the density
+    linear in pressure (``rho = rho_0 (1 + p / K_f)``), which is what ``dp = K_f dV / V``
+    integrates to at first order.  Its change over a step is what flowed in.
+    """
+    return np.asarray(volume, dtype=float) * (1.0 + np.asarray(pressure, dtype=float) / fluid.bulk_modulus)
+
+
+@dataclass(frozen=True, eq=False)
+class StorageStep:
+    """Result of one compressible-flow step (:func:`compressible_step`,
+    :func:`explicit_compressible_step`).
+
+    ``pressure`` (n,) Pa at the end of the step; ``content`` (n,) m^3, the fluid held
+    (:func:`fluid_content`) by each node at the end; ``boundary_inflow`` m^3/s, the volume
+    rate entering the network through its prescribed-pressure nodes (negative: outflow),
+    mean over the step; ``injected`` m^3/s, the sum of the sources; ``substeps`` the
+    number of explicit steps taken (1 for the implicit one).
+    """
+
+    pressure: np.ndarray
+    content: np.ndarray
+    boundary_inflow: float
+    injected: float
+    substeps: int = 1
+
+
+def _storage_boundary(network: Network, pressure: Mapping | None, rate: Mapping | None):
+    """Dirichlet mask, values and sources; unlike a steady solve, no prescribed
+    pressure is needed (storage keeps a closed network's system definite)."""
+    if pressure:
+        return _boundary_arrays(network, pressure, rate)
+    n = network.n_nodes
+    source = np.zeros(n)
+    for key, q in _items(rate or {}):
+        nodes = _resolve_nodes(network, key, "rate")
+        q = np.broadcast_to(np.asarray(q, dtype=float), nodes.shape)
+        if not np.all(np.isfinite(q)):
+            raise ValueError(f"rate on {key!r} must be finite")
+        np.add.at(source, nodes, q)
+    return np.zeros(n, dtype=bool), np.zeros(n), source
+
+
+def _boundary_flux(network, conductance, pressure, fixed) -> float:
+    """Volume rate entering the network from its prescribed-pressure nodes, m^3/s."""
+    e0, e1 = network.edges[:, 0], network.edges[:, 1]
+    into_1 = fixed[e0] & ~fixed[e1]   # fixed node 0 feeds node 1
+    into_0 = fixed[e1] & ~fixed[e0]
+    q = conductance * (pressure[e0] - pressure[e1])  # along the edge, 0 -> 1
+    return math.fsum(q[into_1]) - math.fsum(q[into_0])
+
+
+def compressible_step(network: Network, content, volume, dt: float, fluid: Fluid = WATER,
+                      pressure: Mapping | None = None, rate: Mapping | None = None) -> StorageStep:
+    """One implicit-Euler step of compressible flow that conserves fluid exactly.
+
+    Each node ``i`` holds ``content[i]`` m^3 of fluid (:func:`fluid_content`) at the start
+    of the step and has the volume ``volume[i]`` at its end (the domains of a deforming
+    rock change size).  The step solves, for the pressures ``p`` at its end::
+
+        V_i (1 + p_i / K_f) - m_i = dt (s_i - sum_j C_ij (p_i - p_j))
+
+    i.e. what a node holds at the end minus what it held is what flowed in.  Written as
+    ``(V / (K_f dt) + L) p = s + (m - V) / dt`` it is the transient matrix of
+    :class:`TransientFlow` with a source ``(m - V) / dt``: a node squeezed smaller than its
+    fluid (``V < m``) pushes fluid out and its pressure rises.  Implicit Euler is stable
+    for any ``dt``.
+
+    Parameters
+    ----------
+    network : Network
+        Pipes (cubic-law conductance from their apertures, lengths and widths).
+    content, volume : (n,) arrays
+        Fluid held at the start (m^3) and node volumes at the end of the step (m^3, > 0).
+    dt : float
+        Step, s.
+    pressure, rate : mappings, optional
+        Prescribed pressures (Pa) and sources (m^3/s), as for :func:`fracnet.solve`.
+        Without a prescribed pressure the network is closed: storage alone keeps the
+        system definite.
+
+    The ledger closes to the solver's round-off: ``sum(content_end) - sum(content) =
+    dt (injected + boundary_inflow)`` over the free nodes.
+    """
+    content, volume = _check_storage(network, content, volume, dt)
+    fixed, value, source = _storage_boundary(network, pressure, rate)
+    conductance = cubic_law_conductance(network.aperture, network.length, fluid.viscosity, network.width)
+    everything = np.ones(network.n_nodes, dtype=bool)
+    A, b, free = assemble(network, fixed, value, source, conductance, everything)
+    storage = volume[free] / (fluid.bulk_modulus * dt)
+    b = b + (content[free] - volume[free]) / dt
+    p = value.copy()
+    if len(free):
+        from .direct import factorize
+
+        p[free] = factorize((A + sp.diags(storage)).tocsr()).solve(b)
+    end = fluid_content(volume, p, fluid)
+    end[fixed] = fluid_content(volume[fixed], value[fixed], fluid)
+    return StorageStep(p, end, _boundary_flux(network, conductance, p, fixed), math.fsum(source[~fixed]))
+
+
+def explicit_time_step(network: Network, volume, fluid: Fluid = WATER) -> float:
+    """Largest stable step of :func:`explicit_compressible_step`, s.
+
+    Forward Euler on ``(V / K_f) dp/dt = -L p`` is stable while ``dt < 2 / lambda_max``
+    of ``K_f V^-1 L``; Gershgorin bounds ``lambda_max`` by ``max_i 2 K_f sum_j C_ij / V_i``,
+    so ``dt <= min_i V_i / (K_f sum_j C_ij)`` is always safe.  For a domain with ``N`` pipes
+    of aperture ``a`` and length ``R`` this is PFC2D's ``V_d 12 mu R / (N K_f a^3)`` (per
+    unit thickness; PFC's own estimate, from a perturbation of one domain, allows twice it).
+    """
+    volume = np.asarray(volume, dtype=float)
+    conductance = cubic_law_conductance(network.aperture, network.length, fluid.viscosity, network.width)
+    total = np.bincount(network.edges[:, 0], conductance, minlength=network.n_nodes) + np.bincount(
+        network.edges[:, 1], conductance, minlength=network.n_nodes)
+    connected = total > 0
+    if not connected.any():
+        return np.inf
+    return float(np.min(volume[connected] / (fluid.bulk_modulus * total[connected])))
+
+
+def explicit_compressible_step(network: Network, content, volume, dt: float, fluid: Fluid = WATER,
+                               pressure: Mapping | None = None, rate: Mapping | None = None,
+                               safety: float = 0.8) -> StorageStep:
+    """The explicit (PFC2D) scheme over ``dt``, sub-cycled at ``safety`` times
+    :func:`explicit_time_step`.
+
+    Each sub-step sums the pipe flows at the current pressures and updates every domain
+    from what it holds: ``m += dt_f (s + sum q)``, ``p = K_f (m / V - 1)`` (PFC writes the
+    same as ``dp = K_f / V (sum q dt_f - dV)``).  The volume goes from its start value
+    (``content`` at zero pressure excess is not needed: the first sub-step takes the new
+    volume, the same as the implicit step) — cheap per sub-step, but the sub-step shrinks
+    with the smallest, best-connected pore: see :func:`explicit_time_step`.
+    """
+    content, volume = _check_storage(network, content, volume, dt)
+    if not 0 < safety <= 1:
+        raise ValueError(f"safety must be in (0, 1], got {safety!r}")
+    fixed, value, source = _storage_boundary(network, pressure, rate)
+    conductance = cubic_law_conductance(network.aperture, network.length, fluid.viscosity, network.width)
+    limit = safety * explicit_time_step(network, volume, fluid)
+    substeps = max(1, int(np.ceil(dt / limit)))
+    h = dt / substeps
+    e0, e1 = network.edges[:, 0], network.edges[:, 1]
+    m = content.copy()
+    free = ~fixed
+    p = np.where(fixed, value, fluid.bulk_modulus * (m / volume - 1.0))
+    inflow = 0.0
+    for _ in range(substeps):
+        q = conductance * (p[e0] - p[e1])
+        net = source - np.bincount(e0, q, minlength=network.n_nodes) + np.bincount(e1, q, minlength=network.n_nodes)
+        inflow += _boundary_flux(network, conductance, p, fixed) * h
+        m[free] += h * net[free]
+        p[free] = fluid.bulk_modulus * (m[free] / volume[free] - 1.0)
+    m[fixed] = fluid_content(volume[fixed], value[fixed], fluid)
+    return StorageStep(p, m, inflow / dt, math.fsum(source[free]), substeps)
+
+
+def _check_storage(network, content, volume, dt):
+    if not (dt > 0 and np.isfinite(dt)):
+        raise ValueError(f"dt must be a positive time step in s, got {dt!r}")
+    content = np.asarray(content, dtype=float)
+    volume = np.asarray(volume, dtype=float)
+    n = network.n_nodes
+    if content.shape != (n,) or not np.all(np.isfinite(content)):
+        raise ValueError(f"content must give a finite fluid content (m^3) for each of the {n} nodes")
+    if volume.shape != (n,) or np.any(~(volume > 0)):
+        raise ValueError(f"volume must give a positive volume (m^3) for each of the {n} nodes")
+    return content, volume

@@ -1,0 +1,416 @@
+"""Pore pressure in time on a deforming disc assembly, and its forces on the discs.
+
+Every coupling step (``n`` mechanical steps, ``dt_c = n dt``):
+
+1. the pore network is rebuilt from the discs as they are now
+   (:func:`dem.fluid.domains.pore_network`): apertures from the contact forces and
+   gaps, domain volumes from the geometry;
+2. the fluid each old domain held is handed to the new domains (:func:`_carry_over`):
+   by the volume of the old domain's triangles that each new domain inherits.  When
+   domains merge their fluid adds up, when one splits it is shared by volume; nothing is
+   created or lost, so the ledger stays closed across rebuilds;
+3. one step of compressible flow on the new network, on ``fracnet``:
+   ``V (1 + p / K_f) - m = dt_c (s - L p)`` (:func:`fracnet.transient.compressible_step`),
+   with ``m`` the fluid carried over.  The volume change ``dV/dt`` enters through ``m``:
+   a pore squeezed to less than its fluid raises its pressure and drives fluid out;
+4. each domain's pressure pushes the discs round it (:meth:`PoreFluid.pressure_forces`)
+   through ``Simulation.external``.
+
+Which time scheme.  The default, ``"implicit"``, is unconditionally stable: one
+factorisation of a matrix with a row per domain each coupling step.  ``"explicit"`` is
+PFC2D's scheme, sub-cycled at its stability limit
+(:func:`fracnet.transient.explicit_time_step`): a few flops per pipe per sub-step, but the
+sub-step shrinks with the smallest, best-connected pore, ``~ V mu / (K_f a^3)``.  With
+water in coal pores (a0 ~ 10 um, domains ~0.1 m^3) the limit is far above a mechanical
+step and the two cost the same; with wide broken-bond apertures it falls by orders of
+magnitude (``a^3``) and the explicit scheme then needs thousands of sub-steps per
+coupling step.  The implicit scheme is the default for that reason.
+
+The fluid ledger (:meth:`PoreFluid.ledger`), all volumes in m^3 of fluid at zero
+pressure: ``stored - stored_0 = injected + boundary + exchange``, with ``boundary`` the
+net inflow through prescribed-pressure domains and ``exchange`` the fluid handed between
+free and prescribed domains at rebuilds (a pore that opens onto the outside gives its
+fluid to the far field).  Each term is summed as it happens; the relative error is
+reported and stays at round-off.
+
+Units SI; pressures in Pa, compression... the pore pressure is positive in compression
+of the fluid (as everywhere for pressure); forces in N.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from fracnet import WATER, Fluid
+from fracnet.transient import (compressible_step, explicit_compressible_step, explicit_time_step,
+                               fluid_content)
+
+from .domains import PipeAperture, PoreNetwork, _sector_area, pore_network
+
+__all__ = ["Well", "PoreFluid", "SCHEMES"]
+
+SCHEMES = ("implicit", "explicit")
+
+
+@dataclass(frozen=True)
+class Well:
+    """A borehole at ``centre`` (m) of ``radius`` (m): the triangles whose centroid lies
+    inside form one domain.  Either a constant ``rate`` (m^3/s, > 0 injects) or a
+    constant ``pressure`` (Pa)."""
+
+    centre: tuple
+    radius: float
+    rate: float | None = None
+    pressure: float | None = None
+
+    def __post_init__(self) -> None:
+        if not (self.radius > 0 and np.isfinite(self.radius)):
+            raise ValueError(f"Well.radius must be positive (m), got {self.radius!r}")
+        if (self.rate is None) == (self.pressure is None):
+            raise ValueError("a Well takes either a rate (m^3/s) or a pressure (Pa), not both or neither")
+        if self.rate is not None and not (self.rate >= 0 and np.isfinite(self.rate)):
+            raise ValueError(f"Well.rate must be a non-negative injection rate (m^3/s), got {self.rate!r}")
+        if self.pressure is not None and not (self.pressure >= 0 and np.isfinite(self.pressure)):
+            raise ValueError(f"Well.pressure must be non-negative (Pa), got {self.pressure!r}")
+
+
+class PoreFluid:
+    """The pore fluid of a disc assembly, coupled to its :class:`~dem.Simulation`.
+
+    Parameters
+    ----------
+    sim : dem.Simulation
+    aperture : PipeAperture
+    fluid : fracnet.Fluid
+        Viscosity and bulk modulus (water by default).
+    far_field_pressure : float
+        Pa: the pressure of the unbounded face round the sample and of the boundary
+        domains (held).
+    initial_pressure : float, optional
+        Pa, in every domain at the start (default: the far-field pressure).
+    well : Well, optional
+    scheme : {"implicit", "explicit"}
+    """
+
+    def __init__(self, sim, aperture: PipeAperture, fluid: Fluid = WATER, far_field_pressure: float = 0.0,
+                 initial_pressure: float | None = None, well: Well | None = None, scheme: str = "implicit"):
+        if scheme not in SCHEMES:
+            raise ValueError(f"scheme must be one of {SCHEMES}, got {scheme!r}")
+        if not np.isfinite(far_field_pressure) or far_field_pressure < 0:
+            raise ValueError(f"far_field_pressure must be a non-negative pressure (Pa), got {far_field_pressure!r}")
+        self.sim, self.aperture, self.fluid, self.scheme, self.well = sim, aperture, fluid, scheme, well
+        self.far_field_pressure = float(far_field_pressure)
+        p0 = self.far_field_pressure if initial_pressure is None else float(initial_pressure)
+        if not np.isfinite(p0) or p0 < 0:
+            raise ValueError(f"initial_pressure must be a non-negative pressure (Pa), got {initial_pressure!r}")
+        self.pores = self._build()
+        self.pressure = np.full(self.pores.n_domains, p0)
+        self.pressure[self._fixed_mask()] = self._fixed_values()[self._fixed_mask()]
+        self.content = fluid_content(self.pores.volume, self.pressure, fluid)
+        self.time = 0.0
+        self.steps = 0
+        self.rebuild_seconds = 0.0
+        self.substeps = 0
+        self.injected = 0.0   # m^3, through the well's rate
+        self.boundary = 0.0   # m^3, net in through prescribed-pressure domains
+        self.exchange = 0.0   # m^3, handed from prescribed to free domains at rebuilds
+        self._stored0 = self._stored()
+        self._force = np.zeros_like(sim.external)
+        self._since_flow = 0.0
+        self._mechanical_steps = 0
+        self._last_flow_step = 0
+        self.apply_forces()
+
+    # --- the network ---------------------------------------------------------------
+    def _build(self) -> PoreNetwork:
+        well = self.well
+        pores = pore_network(self.sim, self.aperture,
+                             merge_circle=None if well is None else (well.centre, well.radius))
+        pores.extra["well"] = -1
+        if well is not None:
+            domain = pores.domain_at(well.centre, self.sim.x)
+            if domain < 0:
+                raise ValueError(f"the well at {tuple(well.centre)} m is not inside the sample (no domain there)")
+            pores.extra["well"] = domain
+        return pores
+
+    @property
+    def well_domain(self) -> int:
+        return int(self.pores.extra["well"])
+
+    def _fixed_mask(self) -> np.ndarray:
+        fixed = np.zeros(self.pores.n_domains, dtype=bool)
+        fixed[self.pores.boundary] = True
+        if self.well is not None and self.well.pressure is not None:
+            fixed[self.well_domain] = True
+        return fixed
+
+    def _fixed_values(self) -> np.ndarray:
+        value = np.full(self.pores.n_domains, self.far_field_pressure)
+        if self.well is not None and self.well.pressure is not None:
+            value[self.well_domain] = self.well.pressure
+        return value
+
+    def _stored(self) -> float:
+        return float(np.sum(self.content[~self._fixed_mask()]))
+
+    # --- coupling steps ---------------------------------------------------------------
+    def _inject(self, dt: float) -> None:
+        """Put the well's rate over ``dt`` into the well domain's fluid."""
+        if self.well is not None and self.well.rate is not None and not self._fixed_mask()[self.well_domain]:
+            self.content[self.well_domain] += self.well.rate * dt
+            self.injected += self.well.rate * dt
+
+    def current_volume(self) -> np.ndarray:
+        """Domain volumes (m^3) at the discs' present positions, on the triangles of the
+        last rebuild (with the same floor as :func:`~dem.fluid.domains.pore_network`)."""
+        pores, x, radius = self.pores, self.sim.x, self.sim.radius
+        inside = pores.triangle_domain >= 0
+        tri = pores.triangles[inside]
+        a, b, c = x[tri[:, 0]], x[tri[:, 1]], x[tri[:, 2]]
+        area = 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+        pore = np.maximum(area - _sector_area(x, radius, tri), 0.0) * pores.thickness
+        volume = np.bincount(pores.triangle_domain[inside], pore, minlength=pores.n_domains)
+        return np.maximum(volume, pores.extra["min_volume"])
+
+    def relax(self, dt: float) -> None:
+        """The short coupling step (between flow steps, ``dt`` s): inject, then give
+        every free domain the pressure its fluid has in its present volume (no time to
+        flow: the undrained response), and put the pressure forces on the discs."""
+        self._inject(dt)
+        self._since_flow += dt
+        free = ~self._fixed_mask()
+        volume = self.current_volume()
+        self.pressure[free] = self.fluid.bulk_modulus * (self.content[free] / volume[free] - 1.0)
+        self.apply_forces()
+
+    def update(self, dt: float) -> None:
+        """The flow step: advance the fluid by ``dt`` (s) to the discs' present
+        positions — rebuild the pore network, carry the fluid over, one step of flow on
+        fracnet — and put the new pressure forces on the discs.  Fluid injected by
+        :meth:`relax` since the last flow step is not injected again."""
+        import time as _time
+
+        t0 = _time.perf_counter()
+        self._inject(max(dt - self._since_flow, 0.0))
+        self._since_flow = 0.0
+        old = self.pores
+        old_fixed, old_value = self._fixed_mask(), self._fixed_values()
+        self.pores = self._build()
+        self.content = self._carry_over(old, old_fixed, old_value)
+        self.rebuild_seconds += _time.perf_counter() - t0
+        fixed = self._fixed_mask()
+        pressure = {"fixed": self._fixed_values()[fixed]} if fixed.any() else None
+        network = self.pores.network
+        if fixed.any():
+            network = _with_node_set(network, "fixed", np.flatnonzero(fixed))
+        step = (compressible_step if self.scheme == "implicit" else explicit_compressible_step)(
+            network, self.content, self.pores.volume, dt, self.fluid, pressure=pressure)
+        self.pressure, self.content = step.pressure, step.content
+        self.boundary += dt * step.boundary_inflow
+        self.substeps += step.substeps
+        self.time += dt
+        self.steps += 1
+        self.apply_forces()
+
+    def advance(self, steps: int, servos=(), couple_every: int = 5, flow_every: int = 50, servo_every: int = 5):
+        """Run the discs ``steps`` mechanical steps with the fluid coupled: the undrained
+        update (:meth:`relax`) every ``couple_every`` steps and a flow step
+        (:meth:`update`) every ``flow_every``; servo walls updated every
+        ``servo_every``."""
+        from ..servo import run_with_servos
+
+        sim = self.sim
+        done = 0
+        while done < steps:
+            n = min(couple_every, steps - done)
+            run_with_servos(sim, n, servos, every=min(servo_every, n)) if servos else sim.run(n)
+            done += n
+            self._mechanical_steps += n
+            if self._mechanical_steps % flow_every < n or done == steps:
+                self.update(self._mechanical_steps_since_flow(n) * sim.dt)
+            else:
+                self.relax(n * sim.dt)
+        return self
+
+    def _mechanical_steps_since_flow(self, n):
+        steps = self._mechanical_steps - self._last_flow_step
+        self._last_flow_step = self._mechanical_steps
+        return steps
+
+    def _carry_over(self, old: PoreNetwork, old_fixed, old_value) -> np.ndarray:
+        """Fluid content of the new domains from what the old ones held (see the module
+        docstring); books the fluid that crosses between free and prescribed domains."""
+        new = self.pores
+        x = self.sim.x
+        n = len(x)
+        old_content = self.content.copy()
+        # Prescribed domains are reservoirs: what they hand over is at their pressure.
+        old_content[old_fixed] = fluid_content(old.volume[old_fixed], old_value[old_fixed], self.fluid)
+        # Which old domain each new triangle was in: the same three discs, or else the
+        # old triangle (at today's positions) round its centroid.
+        def key(tri):
+            s = np.sort(tri, axis=1)
+            return (s[:, 0] * n + s[:, 1]) * n + s[:, 2]
+
+        old_keys, new_keys = key(old.triangles), key(new.triangles)
+        order = np.argsort(old_keys)
+        where = np.searchsorted(old_keys[order], new_keys)
+        where = np.minimum(where, len(order) - 1)
+        found = old_keys[order][where] == new_keys
+        origin = np.full(len(new_keys), -1)
+        origin[found] = old.triangle_domain[order[where[found]]]
+        lost = np.flatnonzero(~found)
+        if len(lost):
+            origin[lost] = _locate(old.triangles, old.triangle_domain, x, x[new.triangles[lost]].mean(axis=1))
+        # Old domain D (or the far field, -1) -> new domain N (or -1), by volume.
+        weight = new.triangle_volume + 1e-30  # zero-volume triangles still carry a share
+        n_old, n_new = old.n_domains, new.n_domains
+        src = np.where(origin >= 0, origin, n_old)          # n_old: the far field
+        dst = np.where(new.triangle_domain >= 0, new.triangle_domain, n_new)
+        share = np.bincount(src, weight, minlength=n_old + 1)
+        content = np.zeros(n_new + 1)
+        far_content = fluid_content(1.0, self.far_field_pressure, self.fluid)  # per m^3 of far field
+        per_volume = np.append(old_content / np.maximum(share[:n_old], 1e-300), far_content)
+        # Old domains no new triangle came from hand their fluid to the new domain
+        # nearest their centroid.
+        orphan = np.flatnonzero(share[:n_old] == 0)
+        np.add.at(content, dst, weight * per_volume[src])
+        if len(orphan):
+            centroid = x[new.triangles].mean(axis=1)
+            _, nearest = cKDTree(centroid).query(old.network.nodes[orphan])
+            np.add.at(content, dst[nearest], old_content[orphan])
+        content[n_new] = 0.0
+        content_new = content[:n_new]
+        # Ledger: fluid moved from prescribed (or far-field) origins into free domains,
+        # minus fluid moved from free origins into prescribed (or far-field) domains.
+        fixed = self._fixed_mask()
+        src_fixed = np.append(old_fixed, True)[src]
+        dst_fixed = np.append(fixed, True)[dst]
+        moved = weight * per_volume[src]
+        self.exchange += float(np.sum(moved[src_fixed & ~dst_fixed]) - np.sum(moved[~src_fixed & dst_fixed]))
+        if len(orphan):
+            to = np.append(fixed, True)[dst[nearest]]
+            self.exchange -= float(np.sum(old_content[orphan][~old_fixed[orphan] & to]))
+            self.exchange += float(np.sum(old_content[orphan][old_fixed[orphan] & ~to]))
+        content_new[fixed] = fluid_content(new.volume[fixed], self._fixed_values()[fixed], self.fluid)
+        return content_new
+
+    # --- forces ----------------------------------------------------------------------
+    def pressure_forces(self) -> np.ndarray:
+        """Force of the pore pressure on every disc (n, 2), N.
+
+        The fluid of a domain pushes on the two half-edges of its boundary at each disc,
+        along their outward normals: each triangle ``(a, b, c)`` (counter-clockwise) of a
+        domain at pressure ``p`` gives disc ``a`` the force ``p t / 2 (b_y - c_y, c_x - b_x)``
+        (its two half-edges; inside a domain the shared half-edges cancel).  The fluid
+        round the sample, at the far-field pressure, pushes likewise on the half-edges of
+        the sample's outline, into the sample.  Round every disc the half-edges of all
+        its faces close a polygon, so a uniform pressure, inside and out, gives no net
+        force on any disc; pressure ``p`` in the domains and none outside gives ``p``
+        per unit length of outline (times the thickness), outwards.
+        """
+        pores, x = self.pores, self.sim.x
+        tri = pores.triangles
+        inside = pores.triangle_domain >= 0
+        tri = tri[inside]
+        scale = 0.5 * self.pressure[pores.triangle_domain[inside]] * pores.thickness
+        force = np.zeros((len(x), 2))
+        for k in range(3):
+            a, b, c = tri[:, k], tri[:, (k + 1) % 3], tri[:, (k + 2) % 3]
+            force[:, 0] += np.bincount(a, scale * (x[b, 1] - x[c, 1]), minlength=len(x))
+            force[:, 1] += np.bincount(a, scale * (x[c, 0] - x[b, 0]), minlength=len(x))
+        if self.far_field_pressure and len(pores.outline):
+            u, v = pores.outline[:, 0], pores.outline[:, 1]
+            half = 0.5 * self.far_field_pressure * pores.thickness
+            # Inward normal of an edge u -> v that runs counter-clockwise round the
+            # sample's triangle: (v - u) turned a quarter left, times its length.
+            fx, fy = -half * (x[v, 1] - x[u, 1]), half * (x[v, 0] - x[u, 0])
+            for end in (u, v):
+                force[:, 0] += np.bincount(end, fx, minlength=len(x))
+                force[:, 1] += np.bincount(end, fy, minlength=len(x))
+        return force
+
+    def apply_forces(self) -> None:
+        """Replace this fluid's previous forces in ``sim.external`` with today's."""
+        force = self.pressure_forces()
+        self.sim.external += force - self._force
+        self._force = force
+
+    def fluid_stiffness(self) -> np.ndarray:
+        """Undrained stiffness of the pore fluid at every disc (n,), N/m.
+
+        Moving disc ``i`` by ``dx`` changes the volume of each domain ``D`` round it by
+        ``g_iD . dx``, with ``g_iD`` the same half-edge vector that carries the domain's
+        pressure force onto the disc (:meth:`pressure_forces`); with no time to flow the
+        pressure changes by ``K_f g_iD . dx / V_D`` and the force on the disc by that times
+        ``g_iD``: a spring of stiffness ``sum_D K_f |g_iD|^2 / V_D``.  Held pressures
+        (boundary, well at constant pressure) add none.
+        """
+        pores, x = self.pores, self.sim.x
+        n = len(x)
+        free = ~self._fixed_mask()
+        inside = pores.triangle_domain >= 0
+        tri, dom = pores.triangles[inside], pores.triangle_domain[inside]
+        keys, gx, gy = [], [], []
+        half = 0.5 * pores.thickness
+        for k in range(3):
+            a, b, c = tri[:, k], tri[:, (k + 1) % 3], tri[:, (k + 2) % 3]
+            keys.append(a.astype(np.int64) * pores.n_domains + dom)
+            gx.append(half * (x[b, 1] - x[c, 1]))
+            gy.append(half * (x[c, 0] - x[b, 0]))
+        keys, gx, gy = np.concatenate(keys), np.concatenate(gx), np.concatenate(gy)
+        unique, inverse = np.unique(keys, return_inverse=True)
+        sx = np.bincount(inverse, gx, minlength=len(unique))
+        sy = np.bincount(inverse, gy, minlength=len(unique))
+        disc, domain = unique // pores.n_domains, unique % pores.n_domains
+        k_f = np.where(free[domain], self.fluid.bulk_modulus * (sx**2 + sy**2) / pores.volume[domain], 0.0)
+        return np.bincount(disc, k_f, minlength=n)
+
+    # --- ledger --------------------------------------------------------------------
+    def ledger(self) -> dict:
+        """Fluid volumes (m^3 at zero pressure) since the start and the relative error
+        of ``stored change = injected + boundary + exchange``."""
+        stored = self._stored() - self._stored0
+        balance = stored - (self.injected + self.boundary + self.exchange)
+        scale = max(abs(self.injected), abs(self.boundary), abs(self.exchange), abs(stored), 1e-300)
+        return dict(stored_change=stored, injected=self.injected, boundary=self.boundary, exchange=self.exchange,
+                    error=balance, relative_error=abs(balance) / scale)
+
+    def explicit_time_step(self) -> float:
+        """The explicit scheme's stable fluid step on today's network, s."""
+        return explicit_time_step(self.pores.network, self.pores.volume, self.fluid)
+
+    @property
+    def well_pressure(self) -> float:
+        return float(self.pressure[self.well_domain]) if self.well is not None else float("nan")
+
+
+def _with_node_set(network, name, nodes):
+    from dataclasses import replace
+
+    return replace(network, node_sets={**network.node_sets, name: nodes})
+
+
+def _locate(triangles, triangle_domain, x, points) -> np.ndarray:
+    """Domain (or -1) of the old triangle, at today's positions, that holds each point;
+    the nearest old triangle's when none holds it (a triangle turned inside out)."""
+    centroid = x[triangles].mean(axis=1)
+    tree = cKDTree(centroid)
+    k = min(12, len(centroid))
+    _, near = tree.query(points, k=k)
+    near = np.atleast_2d(near)
+    out = triangle_domain[near[:, 0]].copy()
+    for row, p in enumerate(points):
+        for t in near[row]:
+            a, b, c = x[triangles[t, 0]], x[triangles[t, 1]], x[triangles[t, 2]]
+            d1 = (b[0] - a[0]) * (p[1] - a[1]) - (b[1] - a[1]) * (p[0] - a[0])
+            d2 = (c[0] - b[0]) * (p[1] - b[1]) - (c[1] - b[1]) * (p[0] - b[0])
+            d3 = (a[0] - c[0]) * (p[1] - c[1]) - (a[1] - c[1]) * (p[0] - c[0])
+            if min(d1, d2, d3) >= 0:
+                out[row] = triangle_domain[t]
+                break
+    return out

@@ -1,0 +1,322 @@
+"""The pore network of a disc assembly: domains (pores) and pipes (contacts), as PFC2D.
+
+A *domain* is a face of the planar contact graph: the discs are its vertices, every
+contact or bond its edges, and a domain is a region closed by a loop of them.  To find
+the faces, the disc centres are triangulated and triangles are merged across every
+triangle edge that is *not* a contact; the contact edges keep the faces apart.
+
+Which triangulation: the *regular* (weighted Delaunay) one, with weights ``r^2``, the dual
+of the discs' power diagram.  Two discs that touch without overlapping a third always
+share an edge of it (the contact point is in both their power cells), which the plain
+Delaunay triangulation does not promise for unequal discs.  It is computed with
+``scipy.spatial.ConvexHull`` as the lower hull of the lifted points
+``(x, y, x^2 + y^2 - r^2)``.
+
+Counting: for a planar graph with ``V`` vertices (discs), ``E`` edges (contacts) and
+``C`` components (an isolated disc is one) Euler's formula gives ``V - E + F = 1 + C``
+faces including the unbounded one, so ``domains = contacts - discs + components``.
+Triangles that reach a hull edge that is not a contact belong to the unbounded face: the
+space round the sample, at the far-field pressure.  Domains next to it across a contact
+are the *boundary domains*; walls are not modelled as closing domains, so there are no
+wall domains (their count is reported as 0).
+
+Volume of a domain: the area of its triangles minus the sectors of the discs at their
+corners (``theta r^2 / 2`` each), times the thickness; a domain never gets less than
+:data:`MIN_VOLUME_FRACTION` of the mean, so that a pore squeezed shut keeps a finite
+storage (PFC2D keeps a minimum too).
+
+Pipes: one per contact or bond with a different domain on each side, with cubic-law
+conductance; the aperture follows the contact state (:class:`PipeAperture`).  Its length
+is the mean radius of the two discs.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import ConvexHull
+
+from fracnet import Network
+
+__all__ = ["PipeAperture", "PoreNetwork", "pore_network", "contact_graph", "MIN_VOLUME_FRACTION"]
+
+#: Smallest domain volume, as a fraction of the mean domain volume.
+MIN_VOLUME_FRACTION = 0.05
+
+
+@dataclass(frozen=True)
+class PipeAperture:
+    """Hydraulic aperture of the pipe at a contact (m), from the contact's state.
+
+    * bonded or touching and compressed by a normal force ``F > 0`` (N):
+      ``a = a0 F0 / (F + F0)`` — ``a0`` at zero force, half of it at ``F = F0``;
+    * in tension, or a broken bond whose discs stand apart by ``gap``: ``a = a0 + gap``;
+
+    capped at ``a_max``.  A broken bond stays a pipe while ``a0 + gap < a_max``; beyond,
+    the contact is gone and the two domains merge (the pipe would no longer throttle).
+
+    ``source`` says where the values come from.
+    """
+
+    a0: float
+    half_force: float  # F0, N
+    a_max: float
+    source: str = ""
+
+    def __post_init__(self) -> None:
+        for name in ("a0", "half_force", "a_max"):
+            value = getattr(self, name)
+            if not (value > 0 and np.isfinite(value)):
+                raise ValueError(f"PipeAperture.{name} must be positive and finite, got {value!r}")
+        if not self.a_max > self.a0:
+            raise ValueError(f"PipeAperture.a_max ({self.a_max!r} m) must exceed a0 ({self.a0!r} m)")
+
+    def aperture(self, normal_force, gap) -> np.ndarray:
+        """Aperture (m) for compressive ``normal_force`` (N, compression positive) and
+        ``gap`` (m, >= 0 where the discs stand apart)."""
+        normal_force = np.asarray(normal_force, dtype=float)
+        gap = np.maximum(np.asarray(gap, dtype=float), 0.0)
+        squeezed = self.a0 * self.half_force / (np.maximum(normal_force, 0.0) + self.half_force)
+        return np.minimum(np.where(normal_force > 0, squeezed, self.a0 + gap), self.a_max)
+
+
+def contact_graph(sim, aperture: PipeAperture):
+    """The edges of the contact graph and their state.
+
+    Returns ``pairs`` (k, 2) with ``i < j``: touching pairs, intact bonds, and broken
+    bonds still within ``a_max - a0`` of touching; ``normal_force`` (k,) N, the
+    compressive normal force the pair carries (contact spring plus bond, compression
+    positive); ``gap`` (k,) m, ``|x_j - x_i| - r_i - r_j`` (negative when overlapping);
+    ``bonded`` (k,) whether an intact bond joins them.
+    """
+    from ..measure import contact_forces
+
+    n = len(sim.x)
+    pairs, force_on_j, _ = contact_forces(sim)
+    pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
+    # The compressive normal force pushes j away from i, along the branch i -> j.
+    branch = sim.x[pairs[:, 1]] - sim.x[pairs[:, 0]]
+    unit = branch / np.hypot(branch[:, 0], branch[:, 1])[:, None]
+    compressive = np.einsum("ka,ka->k", np.asarray(force_on_j).reshape(-1, 2), unit)
+    pairs = np.sort(pairs, axis=1)
+    keys = [pairs[:, 0].astype(np.int64) * n + pairs[:, 1]]
+    forces = [compressive]
+    bonded_keys = np.zeros(0, dtype=np.int64)
+    if len(sim.bond_pairs):
+        bp = np.sort(np.asarray(sim.bond_pairs), axis=1)
+        gap = np.hypot(*(sim.x[bp[:, 1]] - sim.x[bp[:, 0]]).T) - sim.radius[bp[:, 0]] - sim.radius[bp[:, 1]]
+        broken_close = ~sim.intact & (aperture.a0 + gap < aperture.a_max)
+        keys.append(bp[broken_close, 0] * n + bp[broken_close, 1])
+        forces.append(np.zeros(int(broken_close.sum())))
+        bonded_keys = bp[sim.intact, 0] * n + bp[sim.intact, 1]
+    keys = np.concatenate(keys)
+    forces = np.concatenate(forces)
+    unique, inverse = np.unique(keys, return_inverse=True)
+    normal_force = np.bincount(inverse, forces, minlength=len(unique))
+    pairs = np.column_stack([unique // n, unique % n]).astype(np.int64)
+    gap = np.hypot(*(sim.x[pairs[:, 1]] - sim.x[pairs[:, 0]]).T) - sim.radius[pairs[:, 0]] - sim.radius[pairs[:, 1]]
+    bonded = np.isin(unique, bonded_keys)
+    return pairs, normal_force, gap, bonded
+
+
+def regular_triangulation(x, radius) -> np.ndarray:
+    """Triangles (m, 3) of the regular triangulation of discs ``x`` (n, 2), ``radius``
+    (n,), counter-clockwise, from the lower convex hull of the lifted points."""
+    x = np.asarray(x, dtype=float)
+    if len(x) < 3:
+        return np.zeros((0, 3), dtype=np.int64)
+    centre = x.mean(axis=0)
+    scale = np.ptp(x, axis=0).max()
+    local = (x - centre) / scale  # well-conditioned lift
+    lifted = np.column_stack([local, np.sum(local**2, axis=1) - (radius / scale) ** 2])
+    hull = ConvexHull(lifted, qhull_options="Qt")
+    lower = hull.equations[:, 2] < -1e-12
+    tri = hull.simplices[lower].astype(np.int64)
+    a, b, c = x[tri[:, 0]], x[tri[:, 1]], x[tri[:, 2]]
+    cross = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    tri[cross < 0] = tri[cross < 0][:, [0, 2, 1]]
+    return tri[np.abs(cross) > 1e-14 * scale**2]
+
+
+@dataclass(eq=False)
+class PoreNetwork:
+    """Domains and pipes of a disc assembly (SI units).
+
+    Attributes
+    ----------
+    network : fracnet.Network
+        One node per domain (at its centroid), one edge per pipe; node set
+        ``"boundary"`` holds the boundary domains.
+    volume : (d,) m^3
+    triangles : (m, 3) disc indices; ``triangle_domain`` (m,) the domain of each,
+        -1 for the unbounded face round the sample.
+    pipe_pair : (p, 2) the discs of each pipe's contact.
+    contact_pairs : (k, 2) the contact graph's edges (:func:`contact_graph`).
+    outline : (b, 2) the contacts between the sample and the unbounded face round it,
+        each ordered counter-clockwise as seen from the sample's side.
+    n_discs, n_contacts, n_components : the contact graph (Euler's count:
+        ``n_domains = n_contacts - n_discs + n_components`` when it is planar).
+    missing_contacts : contacts that are not edges of the triangulation (0 for discs
+        that do not overlap; counted, as they would break Euler's count).
+    """
+
+    network: Network
+    volume: np.ndarray
+    triangles: np.ndarray
+    triangle_domain: np.ndarray
+    triangle_volume: np.ndarray
+    pipe_pair: np.ndarray
+    contact_pairs: np.ndarray
+    outline: np.ndarray
+    n_discs: int
+    n_contacts: int
+    n_components: int
+    missing_contacts: int
+    thickness: float
+    n_wall_domains: int = 0
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def n_domains(self) -> int:
+        return len(self.volume)
+
+    @property
+    def n_pipes(self) -> int:
+        return self.network.n_edges
+
+    @property
+    def boundary(self) -> np.ndarray:
+        return self.network.node_sets["boundary"]
+
+    def domain_at(self, point, x) -> int:
+        """The domain containing ``point`` (m), -1 if it lies in the unbounded face,
+        for disc centres ``x``."""
+        p = np.asarray(point, dtype=float)
+        a, b, c = (x[self.triangles[:, k]] for k in range(3))
+
+        def side(u, v):
+            return (v[:, 0] - u[:, 0]) * (p[1] - u[:, 1]) - (v[:, 1] - u[:, 1]) * (p[0] - u[:, 0])
+
+        inside = (side(a, b) >= 0) & (side(b, c) >= 0) & (side(c, a) >= 0)
+        hit = np.flatnonzero(inside)
+        return int(self.triangle_domain[hit[0]]) if len(hit) else -1
+
+
+def _edge_keys(tri, n):
+    """The three edges of every triangle as ``i * n + j`` with ``i < j``: (m, 3), edge
+    ``k`` opposite corner ``k``."""
+    keys = np.empty(tri.shape, dtype=np.int64)
+    for k in range(3):
+        u, v = tri[:, (k + 1) % 3], tri[:, (k + 2) % 3]
+        keys[:, k] = np.minimum(u, v) * n + np.maximum(u, v)
+    return keys
+
+
+def _sector_area(x, radius, tri):
+    """Area of the three disc sectors inside each triangle, m^2."""
+    total = np.zeros(len(tri))
+    for k in range(3):
+        o, u, v = tri[:, k], tri[:, (k + 1) % 3], tri[:, (k + 2) % 3]
+        du, dv = x[u] - x[o], x[v] - x[o]
+        angle = np.arctan2(np.abs(du[:, 0] * dv[:, 1] - du[:, 1] * dv[:, 0]), np.einsum("ka,ka->k", du, dv))
+        total += 0.5 * angle * radius[o] ** 2
+    return total
+
+
+def pore_network(sim, aperture: PipeAperture, merge_circle=None) -> PoreNetwork:
+    """Build the domains and pipes of ``sim``'s current contact graph.
+
+    Parameters
+    ----------
+    sim : dem.Simulation
+    aperture : PipeAperture
+        The pipe aperture law and its parameters.
+    merge_circle : ((x, y), radius), optional
+        Triangles whose centroid lies in this circle join one domain whatever contacts
+        cross it (a borehole whose wall is the ring of discs round it).
+    """
+    x, radius = sim.x, sim.radius
+    n = len(x)
+    pairs, normal_force, gap, bonded = contact_graph(sim, aperture)
+    tri = regular_triangulation(x, radius)
+    m = len(tri)
+    keys = _edge_keys(tri, n)
+    contact_keys = pairs[:, 0] * n + pairs[:, 1]
+    flat = keys.ravel()
+    order = np.argsort(flat, kind="stable")
+    sorted_keys = flat[order]
+    # Each interior edge appears twice (its two triangles), a hull edge once.
+    first = np.r_[True, sorted_keys[1:] != sorted_keys[:-1]]
+    edge_key = sorted_keys[first]
+    group = np.cumsum(first) - 1
+    counts = np.bincount(group)
+    owner_tri = order // 3
+    t_first = np.full(len(edge_key), -1)
+    t_second = np.full(len(edge_key), -1)
+    start = np.flatnonzero(first)
+    t_first[:] = owner_tri[start]
+    two = counts == 2
+    t_second[two] = owner_tri[start[two] + 1]
+    is_contact = np.isin(edge_key, contact_keys)
+    missing = int(len(contact_keys) - np.isin(contact_keys, edge_key).sum())
+    # Merge across open edges; the unbounded face is node m.
+    OUTER = m
+    open_edge = ~is_contact
+    u = np.where(two, t_first, t_first)[open_edge]
+    v = np.where(two, t_second, OUTER)[open_edge]
+    if merge_circle is not None:
+        centre, r_well = merge_circle
+        centroid = x[tri].mean(axis=1)
+        in_well = np.flatnonzero(np.hypot(*(centroid - np.asarray(centre, float)).T) <= r_well)
+        if len(in_well) > 1:
+            u = np.concatenate([u, in_well[:-1]])
+            v = np.concatenate([v, in_well[1:]])
+    graph = sp.coo_matrix((np.ones(len(u)), (u, v)), shape=(m + 1, m + 1))
+    _, label = connected_components(graph, directed=False)
+    outer_label = label[OUTER]
+    keep = np.unique(label[label != outer_label])
+    domain_of_label = np.full(label.max() + 1, -1)
+    domain_of_label[keep] = np.arange(len(keep))
+    triangle_domain = domain_of_label[label[:m]]
+    nd = len(keep)
+    # Volumes.
+    a, b, c = x[tri[:, 0]], x[tri[:, 1]], x[tri[:, 2]]
+    area = 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    triangle_volume = np.maximum(area - _sector_area(x, radius, tri), 0.0) * sim.thickness
+    inside = triangle_domain >= 0
+    volume = np.bincount(triangle_domain[inside], triangle_volume[inside], minlength=nd)
+    min_volume = MIN_VOLUME_FRACTION * volume.mean() if nd else 0.0
+    volume = np.maximum(volume, min_volume)
+    centroid = np.zeros((nd, 2))
+    weight = np.bincount(triangle_domain[inside], area[inside], minlength=nd)
+    for k in range(2):
+        centroid[:, k] = np.bincount(triangle_domain[inside], (area * (a[:, k] + b[:, k] + c[:, k]) / 3)[inside],
+                                     minlength=nd) / np.where(weight > 0, weight, 1.0)
+    # Pipes: contact edges with two different domains on their sides.
+    d1 = np.where(t_first >= 0, triangle_domain[t_first], -1)
+    d2 = np.where(two, triangle_domain[np.maximum(t_second, 0)], -1)
+    pipe = is_contact & (d1 != d2) & (d1 >= 0) & (d2 >= 0)
+    boundary_side = is_contact & (d1 != d2) & ((d1 < 0) | (d2 < 0))
+    boundary = np.unique(np.concatenate([d1[boundary_side], d2[boundary_side]]))
+    boundary = boundary[boundary >= 0]
+    # The sample's outline: contact edges with the unbounded face on one side, each
+    # oriented counter-clockwise in its triangle on the sample's side.
+    outline = np.flatnonzero(boundary_side)
+    side_tri = np.where(d1[outline] >= 0, t_first[outline], t_second[outline])
+    corner = np.where(d1[outline] >= 0, order[start[outline]] % 3, order[np.minimum(start[outline] + 1, len(order) - 1)] % 3)
+    outline_edges = np.column_stack([tri[side_tri, (corner + 1) % 3], tri[side_tri, (corner + 2) % 3]])
+    pipe_key = edge_key[pipe]
+    pipe_pair = np.column_stack([pipe_key // n, pipe_key % n])
+    where = np.searchsorted(contact_keys, pipe_key)
+    pipe_aperture = aperture.aperture(normal_force[where], gap[where])
+    length = 0.5 * (radius[pipe_pair[:, 0]] + radius[pipe_pair[:, 1]])
+    network = Network(centroid, np.column_stack([d1[pipe], d2[pipe]]), pipe_aperture, width=sim.thickness,
+                      length=length, node_sets={"boundary": boundary})
+    _, component = connected_components(sp.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])),
+                                                       shape=(n, n)), directed=False)
+    n_components = int(component.max() + 1) if n else 0
+    return PoreNetwork(network, volume, tri, triangle_domain, triangle_volume, pipe_pair, pairs, outline_edges, n,
+                       len(pairs), n_components, missing, sim.thickness, extra=dict(min_volume=min_volume))

@@ -1,0 +1,384 @@
+"""Injection into a borehole and hydraulic fracturing of a bonded-disc rock (paper 2).
+
+The test, as PFC2D users run it (Wang et al., "Simulation of hydraulic fracturing using
+particle flow method and application in a coal mine", Int. J. Coal Geology, 2014):
+
+1. a square bonded sample (side ``size``) inside four walls;
+2. the initial pore pressure ``P0`` in every domain and round the sample;
+3. the in-situ stresses ``s1`` (x) and ``s2`` (y), compression positive, held by servo
+   walls.  They are total stresses: the fluid round the sample carries ``P0`` of them
+   (it presses on the sample's outline, :meth:`~dem.fluid.coupling.PoreFluid.pressure_forces`),
+   so the walls are servoed to the effective stresses ``s - P0`` (not below zero: a wall
+   cannot pull);
+4. injection at a constant rate into the borehole at the centre (the domains within
+   ``well_radius``) for the injection time.
+
+Records: well pressure, injected volume and cracks against time; the breakdown pressure
+is the peak before the first drop of the well pressure (by more than
+:data:`BREAKDOWN_DROP`) that comes with new cracks at the well (within
+:data:`NEAR_WELL` well radii).
+
+Time scaling.  A 50 m sample of coal discs has a mechanical step of ~8e-5 s: the paper's
+400 s of injection would be 5e6 steps.  Two exact rescalings of the fluid equations
+(``(V / K_f) dp/dt = sum C dp + s``, ``C ~ 1 / mu``) make it affordable:
+
+* ``time_scale`` S: run ``S`` times faster — rate ``S q``, viscosity ``mu / S``, time
+  ``t / S``.  The pressures at each scaled time are those of the field at ``S`` times
+  it; the discs, quasi-static, only see their loads change ``S`` times faster
+  (checked: the breakdown pressure changes less than 5 % over a factor 3 in ``S``,
+  ``benchmarks/injection_scaling.py``).
+* ``fluid_stiffness_scale`` beta: the pore fluid is an undrained spring on the discs of
+  stiffness ``K_f |g|^2 / V`` (:meth:`~dem.fluid.coupling.PoreFluid.fluid_stiffness`),
+  30x a coal contact's; coupled every few steps it must stay below ``m / (n dt)^2`` or
+  the coupling goes unstable.  ``K_f / beta`` with rate ``beta q`` and viscosity
+  ``mu / beta`` keeps injection and flow exactly; what it scales down is the pressure
+  change from the rock's own volume change, by ``beta`` (PFC users scale ``K_f`` for the
+  same reason).  By default ``beta`` is the smallest that keeps the coupling stable.
+
+Units SI (pressures and stresses Pa, rates m^3/s per model thickness, times s); the
+command line takes the paper's m^3/h.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from fracnet import WATER, Fluid
+
+from ..materials import COAL, Material, preset
+from ..servo import ServoWall
+from ..specimens import rectangular_specimen
+from .coupling import PoreFluid, Well
+from .domains import PipeAperture
+
+__all__ = ["InjectionResult", "injection_test", "COAL_PIPES", "coal_injection_material", "BREAKDOWN_DROP",
+           "NEAR_WELL", "MEASURED_TENSILE_STRENGTH", "bond_strength_scale", "fracture_geometry"]
+
+#: A drop of the well pressure by this fraction of its peak marks breakdown.
+BREAKDOWN_DROP = 0.03
+
+#: Cracks within this many well radii of the well are "at the well".
+NEAR_WELL = 3.0
+
+#: Pipe apertures of coal.  Assumed (paper 2 does not give them): a0 = 20 um at zero force,
+#: halved at F0 = 1e7 N (10 MPa over a 1 m contact of a 0.5 m disc and unit thickness), at
+#: most 2 mm.  With these a 2D network of 0.5 m discs has a permeability of ~1e-15 m^2
+#: (1 mD, typical of coal seams) at a few MPa.
+COAL_PIPES = PipeAperture(a0=2e-5, half_force=1e7, a_max=2e-3,
+                          source="assumed: a0 20 um, F0 1e7 N, a_max 2 mm (network permeability ~1 mD)")
+
+#: Tensile (Brazilian) strength the COAL preset's bonds give in this code, Pa:
+#: ``python -m dem lab brazilian --preset coal --seed S`` for S = 0, 1, 2.
+MEASURED_TENSILE_STRENGTH = 1.37e6
+
+
+def bond_strength_scale(tensile_strength: float) -> float:
+    """Factor on both bond strengths that gives the coal the macroscopic tensile
+    strength ``tensile_strength`` (Pa): the strengths of a bonded-disc rock scale with its
+    bond strengths at a fixed ratio ``tau_b / sigma_b`` (paper 2's regressions, and this
+    code's in tutorial 05), so the factor is the target over
+    :data:`MEASURED_TENSILE_STRENGTH`."""
+    if not (tensile_strength > 0 and np.isfinite(tensile_strength)):
+        raise ValueError(f"tensile_strength must be positive (Pa), got {tensile_strength!r}")
+    return float(tensile_strength / MEASURED_TENSILE_STRENGTH)
+
+
+def coal_injection_material(size: float = 50.0, n: int | None = None, tensile_strength: float | None = None,
+                            base: Material = COAL) -> Material:
+    """Paper 2's injection model: ``size`` x ``size`` m of coal discs with r_min 0.42 m
+    (2346 discs at 50 m in the paper), or radii scaled to about ``n`` discs."""
+    if not (size > 0 and np.isfinite(size)):
+        raise ValueError(f"size must be positive (m), got {size!r}")
+    r_min = 0.42 * size / 50.0
+    material = replace(base, r_min=r_min, uniaxial_size=(size, size), genesis_stress=1e6)
+    if n is not None:
+        if not n >= 50:
+            raise ValueError(f"discs must be at least 50, got {n!r}")
+        material = replace(material, r_min=float(r_min * np.sqrt(material.uniaxial_discs / n)))
+    if tensile_strength is not None:
+        k = bond_strength_scale(tensile_strength)
+        material = replace(material, tensile_strength=material.tensile_strength * k, cohesion=material.cohesion * k)
+    return material
+
+
+@dataclass(eq=False)
+class InjectionResult:
+    """Histories (one entry per record; times are field times, s) and derived figures."""
+
+    time: np.ndarray
+    well_pressure: np.ndarray     # Pa
+    injected: np.ndarray          # m^3 (field volume, per model thickness)
+    cracks: np.ndarray            # cumulative count
+    breakdown_pressure: float     # Pa
+    breakdown_time: float         # s; nan if the well never broke down
+    broke_down: bool
+    fracture_half_length: float   # m
+    fracture_angle: float         # degrees from the s1 (x) axis, in (-90, 90]
+    n_cracks: int
+    n_tensile: int
+    n_shear: int
+    crack_xy: np.ndarray
+    crack_type: np.ndarray
+    crack_time: np.ndarray        # field time, s
+    counts: dict                  # discs, contacts, components, domains, pipes at breakdown
+    fluid_mass_error: float
+    time_scale: float
+    fluid_stiffness_scale: float
+    seconds: dict
+    fluid: PoreFluid | None = field(default=None, repr=False)
+    network_at_breakdown: dict | None = field(default=None, repr=False)
+
+
+def _breakdown(pressure, cracks_near):
+    """Index of the breakdown peak: the running maximum before the first drop by more
+    than BREAKDOWN_DROP of it that comes with new cracks at the well; None if none."""
+    peak = 0
+    for k in range(1, len(pressure)):
+        if pressure[k] > pressure[peak]:
+            peak = k
+        elif pressure[peak] > 0 and pressure[k] < (1 - BREAKDOWN_DROP) * pressure[peak] \
+                and cracks_near[k] > cracks_near[peak]:
+            return peak
+    return None
+
+
+def fracture_geometry(crack_xy, well_centre, link: float, start_radius: float):
+    """Half-length (m) and angle (degrees from x, in (-90, 90]) of the crack cluster
+    connected to the well: cracks closer than ``link`` are connected, and the cluster is
+    the one holding the cracks within ``start_radius`` of the well.  The tips are the
+    cluster's extremes along its principal axis, one on each side of the well; the
+    half-length is their mean distance from the well."""
+    crack_xy = np.asarray(crack_xy, dtype=float).reshape(-1, 2)
+    centre = np.asarray(well_centre, dtype=float)
+    if len(crack_xy) == 0:
+        return 0.0, float("nan")
+    pairs = cKDTree(crack_xy).query_pairs(link, output_type="ndarray")
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import connected_components
+
+    graph = sp.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(crack_xy),) * 2)
+    _, label = connected_components(graph, directed=False)
+    seeds = np.flatnonzero(np.hypot(*(crack_xy - centre).T) <= start_radius)
+    if len(seeds) == 0:
+        return 0.0, float("nan")
+    cluster = crack_xy[np.isin(label, np.unique(label[seeds]))] - centre
+    if len(cluster) < 2:
+        return float(np.hypot(*cluster[0])), float("nan")
+    # Principal axis of the cluster about the well.
+    _, _, vt = np.linalg.svd(cluster, full_matrices=False)
+    axis = vt[0]
+    along = cluster @ axis
+    tips = [along.max(), -along.min()]
+    half_length = float(np.mean([t for t in tips if t > 0] or [0.0]))
+    angle = float(np.degrees(np.arctan2(axis[1], axis[0])))
+    angle = (angle + 90.0) % 180.0 - 90.0
+    if angle == -90.0:
+        angle = 90.0
+    return half_length, angle
+
+
+def stable_fluid_stiffness_scale(fluid: PoreFluid, couple_every: int, safety: float = 0.25) -> float:
+    """Smallest ``beta`` with ``(K_f / beta) |g|^2 / V (n dt)^2 / m <= safety`` at every
+    disc (see the module docstring); 1 when the real fluid is already stable."""
+    sim = fluid.sim
+    k_f = fluid.fluid_stiffness()
+    ratio = k_f * (couple_every * sim.dt) ** 2 / sim.mass
+    return float(max(1.0, ratio.max() / safety))
+
+
+def injection_test(material: Material | str = "coal", size: float = 50.0, n: int | None = None,
+                   s1: float = 9.36e6, s2: float = 7.2e6, pore_pressure: float = 4e6,
+                   tensile_strength: float | None = None, rate: float = 8.676 / 3600, injection_time: float = 400.0,
+                   seed: int = 0, well_radius: float | None = None, pipes: PipeAperture = COAL_PIPES,
+                   fluid: Fluid = WATER, time_scale: float = 100.0, fluid_stiffness_scale: float | None = None,
+                   scheme: str = "implicit", records: int = 200, couple_every: int = 5, flow_every: int = 50,
+                   keep: bool = False, progress: bool = False) -> InjectionResult:
+    """Hydraulic fracturing by injection at a constant rate (see the module docstring).
+
+    Parameters
+    ----------
+    material : Material or preset name
+        The rock (paper 2's coal by default), laid out by :func:`coal_injection_material`.
+    size : float
+        Side of the square sample, m.
+    n : int, optional
+        About this many discs (radii scaled); default the paper's radii.
+    s1, s2 : float
+        In-situ total stresses along x and y, Pa, compression positive.
+    pore_pressure : float
+        Initial pore pressure P0, Pa (also held round the sample).
+    tensile_strength : float, optional
+        Macroscopic tensile strength, Pa (bond strengths scaled, :func:`bond_strength_scale`).
+    rate : float
+        Injection rate, m^3/s per model thickness (paper 2: 8.676 m^3/h = 2.41e-3 m^3/s).
+    injection_time : float
+        Field time of injection, s.
+    well_radius : float, optional
+        m; default two mean disc radii.
+    time_scale, fluid_stiffness_scale : float
+        S and beta of the module docstring; beta None picks the smallest stable one.
+    couple_every, flow_every : int
+        Mechanical steps per undrained coupling step and per flow step.
+    """
+    t_start = _time.perf_counter()
+    for name, value in (("s1", s1), ("s2", s2), ("pore_pressure", pore_pressure)):
+        if not (value >= 0 and np.isfinite(value)):
+            raise ValueError(f"{name} must be a non-negative stress (Pa, compression positive), got {value!r}")
+    for name, value in (("rate", rate), ("injection_time", injection_time), ("time_scale", time_scale)):
+        if not (value > 0 and np.isfinite(value)):
+            raise ValueError(f"{name} must be positive, got {value!r}")
+    if fluid_stiffness_scale is not None and not fluid_stiffness_scale >= 1:
+        raise ValueError(f"fluid_stiffness_scale must be >= 1, got {fluid_stiffness_scale!r}")
+    if not (couple_every >= 1 and flow_every >= couple_every and records >= 2):
+        raise ValueError("need couple_every >= 1, flow_every >= couple_every and records >= 2")
+    if isinstance(material, str):
+        material = preset(material)
+    material = coal_injection_material(size, n, tensile_strength, base=material)
+    specimen = rectangular_specimen(material, seed=seed, confined=True)
+    sim = specimen.sim
+    t_specimen = _time.perf_counter()
+    width = sim.wall_point[1, 0] - sim.wall_point[0, 0]
+    height = sim.wall_point[3, 1] - sim.wall_point[2, 1]
+    centre = (float(sim.wall_point[0, 0] + width / 2), float(sim.wall_point[2, 1] + height / 2))
+    r_mean = float(sim.radius.mean())
+    well_radius = 2.0 * r_mean if well_radius is None else float(well_radius)
+    if not well_radius > 0:
+        raise ValueError(f"well_radius must be positive (m), got {well_radius!r}")
+    # In-situ stresses: walls 0, 1 (left, right) carry s1, walls 2, 3 (bottom, top) s2,
+    # as effective stresses (the fluid round the sample carries P0).
+    e1, e2 = max(s1 - pore_pressure, 0.0), max(s2 - pore_pressure, 0.0)
+    servos = [ServoWall(0, e1, height), ServoWall(1, e1, height), ServoWall(2, e2, width), ServoWall(3, e2, width)]
+    for servo in servos:
+        servo.length = height if servo.wall < 2 else width
+    # The fluid: a well at the centre; first at rest at P0 while the walls load the
+    # sample, then injecting.
+    at_rest = PoreFluid(sim, pipes, fluid, far_field_pressure=pore_pressure,
+                        well=Well(centre, well_radius, rate=0.0), scheme=scheme)
+    beta = stable_fluid_stiffness_scale(at_rest, couple_every) if fluid_stiffness_scale is None \
+        else float(fluid_stiffness_scale)
+    scaled = Fluid(viscosity=fluid.viscosity / (time_scale * beta), bulk_modulus=fluid.bulk_modulus / beta)
+    pore = PoreFluid(sim, pipes, scaled, far_field_pressure=pore_pressure,
+                     well=Well(centre, well_radius, rate=rate * time_scale * beta), scheme=scheme)
+    # Install the in-situ stresses (with the well shut), until every wall is within 5 %.
+    pore.well = Well(centre, well_radius, rate=0.0)
+    for _ in range(40):
+        pore.advance(1000, servos, couple_every, flow_every)
+        if all(abs(s.stress(sim) - s.target_stress) <= 0.05 * max(s.target_stress, 1e5) for s in servos):
+            break
+    pore.well = Well(centre, well_radius, rate=rate * time_scale * beta)
+    cracks_before = sim.n_cracks
+    t_install = _time.perf_counter()
+    # Inject.
+    scaled_time = injection_time / time_scale
+    total = int(np.ceil(scaled_time / sim.dt))
+    per_record = max(flow_every, int(np.ceil(total / records / flow_every)) * flow_every)
+    t0, injected0 = sim.time, pore.injected
+    history = dict(time=[0.0], pressure=[pore.well_pressure], injected=[0.0], cracks=[0], near=[0])
+    snapshot = None
+    done = 0
+    while done < total:
+        steps = min(per_record, total - done)
+        pore.advance(steps, servos, couple_every, flow_every)
+        done += steps
+        cracks = sim.cracks()
+        new = slice(cracks_before, sim.n_cracks)
+        near = int(np.sum(np.hypot(*(cracks["position"][new] - np.asarray(centre)).T) <= NEAR_WELL * well_radius)) \
+            if sim.n_cracks > cracks_before else 0
+        history["time"].append((sim.time - t0) * time_scale)
+        history["pressure"].append(pore.well_pressure)
+        history["injected"].append((pore.injected - injected0) / beta)  # the field's volume
+        history["cracks"].append(sim.n_cracks - cracks_before)
+        history["near"].append(near)
+        # The network at breakdown: kept at every new peak until the well breaks down.
+        if history["pressure"][-1] >= max(history["pressure"]) and \
+                _breakdown(np.array(history["pressure"]), np.array(history["near"])) is None:
+            snapshot = _network_state(pore)
+    pressure = np.array(history["pressure"])
+    peak = _breakdown(pressure, np.array(history["near"]))
+    broke = peak is not None
+    if peak is None:
+        peak = int(np.argmax(pressure))
+    cracks = sim.cracks()
+    new = slice(cracks_before, sim.n_cracks)
+    xy, kind = cracks["position"][new], cracks["type"][new]
+    half_length, angle = fracture_geometry(xy, centre, link=2.5 * r_mean, start_radius=NEAR_WELL * well_radius)
+    ledger = pore.ledger()
+    counts = dict(n_discs=pore.pores.n_discs, n_contacts=pore.pores.n_contacts, n_components=pore.pores.n_components,
+                  n_domains=pore.pores.n_domains, n_boundary_domains=pore.pores.n_wall_domains,
+                  n_pipes=pore.pores.n_pipes)
+    if snapshot is not None:
+        counts = snapshot["counts"]
+    t_end = _time.perf_counter()
+    return InjectionResult(
+        time=np.array(history["time"]), well_pressure=pressure, injected=np.array(history["injected"]),
+        cracks=np.array(history["cracks"]), breakdown_pressure=float(pressure[peak]),
+        breakdown_time=float(history["time"][peak]) if broke else float("nan"), broke_down=broke,
+        fracture_half_length=half_length, fracture_angle=angle, n_cracks=int(len(kind)),
+        n_tensile=int(np.sum(kind == 0)), n_shear=int(np.sum(kind == 1)), crack_xy=xy, crack_type=kind,
+        crack_time=(cracks["time"][new] - t0) * time_scale, counts=counts,
+        fluid_mass_error=float(ledger["relative_error"]), time_scale=float(time_scale),
+        fluid_stiffness_scale=beta,
+        seconds=dict(specimen=t_specimen - t_start, install=t_install - t_specimen, injection=t_end - t_install,
+                     fluid=pore.rebuild_seconds, total=t_end - t_start),
+        fluid=pore if keep else None, network_at_breakdown=snapshot)
+
+
+def _network_state(pore: PoreFluid) -> dict:
+    """The domain network as it is (for --save): nodes, edges, apertures, volumes,
+    pressures, and the counts."""
+    pores = pore.pores
+    net = pores.network
+    return dict(nodes=net.nodes.copy(), edges=net.edges.copy(), aperture=net.aperture.copy(),
+                volume=pores.volume.copy(), pressure=pore.pressure.copy(), pipe_pair=pores.pipe_pair.copy(),
+                counts=dict(n_discs=pores.n_discs, n_contacts=pores.n_contacts, n_components=pores.n_components,
+                            n_domains=pores.n_domains, n_boundary_domains=pores.n_wall_domains,
+                            n_pipes=pores.n_pipes))
+
+
+#: ``--fast``: about this many discs, well under 30 s on one core.
+FAST_DISCS = 300
+
+
+def save_injection(result: InjectionResult, path) -> list:
+    """Write the domain network at breakdown to ``path`` (.npz: ``nodes``, ``edges``,
+    ``aperture``, ``volume``, ``pressure``) and, beside it, VTU files of the discs, the
+    cracks and the pipes (for ParaView).  Needs a result run with ``keep=True``.
+    Returns the paths written."""
+    import meshio
+
+    from ..export import write_cracks_vtu, write_discs_vtu
+
+    if result.fluid is None or result.network_at_breakdown is None:
+        raise ValueError("save_injection needs a result of injection_test(..., keep=True)")
+    path = str(path)
+    if not path.endswith(".npz"):
+        raise ValueError(f"the network is saved as .npz, got {path!r}")
+    import os
+
+    os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+    state = result.network_at_breakdown
+    np.savez(path, **{k: state[k] for k in ("nodes", "edges", "aperture", "volume", "pressure")})
+    stem = path[:-4]
+    sim = result.fluid.sim
+    written = [path, stem + "_discs.vtu", stem + "_cracks.vtu", stem + "_pipes.vtu"]
+    write_discs_vtu(sim, written[1])
+    write_cracks_vtu(sim, written[2])
+    points = np.column_stack([state["nodes"], np.zeros(len(state["nodes"]))])
+    meshio.write(written[3], meshio.Mesh(points, [("line", state["edges"].astype(np.int64))],
+                                         point_data=dict(pressure=state["pressure"], volume=state["volume"]),
+                                         cell_data=dict(aperture=[state["aperture"]])))
+    return written
+
+
+def injection_summary(result: InjectionResult) -> dict:
+    """The command line's JSON (see ``python -m dem injection --help``)."""
+    return dict(breakdown_pressure=result.breakdown_pressure, broke_down=result.broke_down,
+                breakdown_time=result.breakdown_time, fracture_half_length=result.fracture_half_length,
+                fracture_angle=result.fracture_angle, n_cracks=result.n_cracks, n_tensile=result.n_tensile,
+                n_shear=result.n_shear, **result.counts, fluid_mass_error=result.fluid_mass_error,
+                simulated_time=float(result.time[-1]), time_scale=result.time_scale,
+                fluid_stiffness_scale=result.fluid_stiffness_scale, seconds=result.seconds["total"])
