@@ -246,3 +246,22 @@ def test_union_length_counts_overlaps_once():
     assert union_length([], []) == 0.0
     with pytest.raises(ValueError, match="interval 0 ends"):
         union_length([1.0], [0.5])
+
+
+# ------------------------------------------------- the gap as a fracnet permeability
+def test_gap_of_sheared_rough_faces_on_fracnet():
+    from fracnet.trace import trace_permeability
+
+    x, y = rough_profile(0.07, 13, seed=2)
+    # Mated faces opened by v: the aperture is v everywhere, k = v^2 / 12 exactly.
+    opened = fracture_gap((x, y), (x, y), normal_offset=30e-6)
+    assert trace_permeability(opened.x, opened.aperture).permeability == pytest.approx(30e-6**2 / 12, rel=1e-9)
+    # Sheared and resting on each other, plus a small opening: in series the cubic law
+    # gives a_h^3 the harmonic mean of a^3, which lies between the cube of the smallest
+    # aperture and that of the mean aperture (power means).
+    for u in (0.3e-3, 1e-3, 3e-3):
+        v = touching_offset((x, y), (x, y), u) + 2e-6
+        gap = fracture_gap((x, y), (x, y), u, v)
+        r = trace_permeability(gap.x, gap.aperture)
+        assert gap.aperture.min() <= r.hydraulic_aperture <= gap.mean_aperture
+        assert r.flow.converged

@@ -1,0 +1,214 @@
+"""Flow along one rough fracture: its aperture along the trace as a chain of pipes.
+
+The fracture is sampled at points ``x_0 < x_1 < ... < x_n`` along its trace (the shear
+direction).  Each segment ``[x_i, x_{i+1}]`` becomes one pipe of a
+:class:`~fracnet.network.Network` with the local hydraulic aperture (the local cubic
+law), and the pressures ``dp`` and 0 at the two ends drive the flow, solved by
+:func:`fracnet.solve` with its mass-balance check.
+
+Residual aperture
+-----------------
+Where the faces touch, the local aperture is 0 and a 2D chain would be cut.  In the
+rock, fluid passes around the contact spots through the third dimension, so every
+aperture below ``residual_aperture`` (1 um by default) is raised to it: the chain never
+disconnects.  Where contact dominates, the result depends on this value (a chain mostly
+in contact has ``a_h`` of the order of ``a_res``): state it with any figure.
+
+What is returned
+----------------
+The flow rate through a fracture of width ``w`` (out of plane) over a length ``L``
+(end to end along x) under ``dp`` defines its *hydraulic aperture* ``a_h``::
+
+    Q = w a_h^3 dp / (12 mu L)
+
+and from it the fracture's
+
+* transmissivity per unit width ``T = a_h^3 / 12`` (m^3): ``Q / w = T dp / (mu L)``;
+* permeability ``k = a_h^2 / 12`` (m^2): Darcy's law through the opening,
+  ``Q = k (w a_h) dp / (mu L)``.
+
+This ``k`` is the permeability of the fracture itself (of its void), not of a rock
+sample that contains it (that would be ``T / D`` for a sample of height ``D``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .laws import WATER, Fluid
+from .network import Network
+from .solve import FlowResult, solve
+
+__all__ = ["DEFAULT_RESIDUAL_APERTURE", "trace_network", "TracePermeability", "trace_permeability"]
+
+#: Aperture (m) given to closed parts of the trace, so that flow passes around contacts
+#: (1 um: small beside the tens of um of a sheared trace of discs of 0.1-0.2 mm radius).
+DEFAULT_RESIDUAL_APERTURE = 1.0e-6
+
+
+def _segment_apertures(aperture: np.ndarray, n_points: int) -> np.ndarray:
+    """One hydraulic aperture per segment (m).
+
+    Given one value per segment, they are used as they are.  Given one value per point,
+    the aperture is taken linear along each segment and the local cubic law integrated
+    exactly: a segment of length ``L`` from ``a_0`` to ``a_1`` has the resistance
+    ``int ds / a^3 = L (a_0 + a_1) / (2 a_0^2 a_1^2)``, i.e. the aperture
+    ``a^3 = 2 a_0^2 a_1^2 / (a_0 + a_1)``.
+    """
+    if len(aperture) == n_points - 1:
+        return aperture
+    a0, a1 = aperture[:-1], aperture[1:]
+    return np.cbrt(2.0 * a0**2 * a1**2 / (a0 + a1))
+
+
+def trace_network(x, aperture, y=None, residual_aperture: float = DEFAULT_RESIDUAL_APERTURE,
+                  width: float = 1.0) -> Network:
+    """A :class:`Network` chain along a fracture trace, one pipe per segment.
+
+    Parameters
+    ----------
+    x : (n,) array
+        Positions along the trace (the flow and shear direction), m, strictly increasing.
+    aperture : (n,) or (n - 1,) array
+        Mechanical aperture (gap between the faces, >= 0), m: at the points (then linear
+        along each segment, integrated exactly by the cubic law) or one per segment.
+    y : (n,) array, optional
+        Height of the fracture's mid-line at the points, m.  Given, the pipes follow the
+        trace and have its arc length (a tortuous trace conducts less); omitted, the
+        chain is straight along x.
+    residual_aperture : float
+        ``a_res`` (m, > 0): apertures below it are raised to it, so the chain never
+        disconnects where the faces touch (see the module docstring).
+    width : float
+        Out-of-plane width ``w``, m (1 m: flow per unit width).
+
+    Returns
+    -------
+    Network
+        Nodes at the points, edge ``i`` from point ``i`` to ``i + 1``, node sets
+        ``inlet`` (point 0) and ``outlet`` (point n - 1); ``residual_aperture`` stored
+        per edge.
+    """
+    x = np.asarray(x, dtype=float)
+    aperture = np.asarray(aperture, dtype=float)
+    if x.ndim != 1 or len(x) < 2:
+        raise ValueError(f"x must be a 1D array of at least 2 points (m), got shape {x.shape}")
+    if not np.all(np.isfinite(x)):
+        raise ValueError("x must be finite (no NaN or inf)")
+    if np.any(np.diff(x) <= 0):
+        i = int(np.flatnonzero(np.diff(x) <= 0)[0])
+        raise ValueError(f"x must increase strictly along the trace, but x[{i + 1}] = {x[i + 1]!r} m follows {x[i]!r} m")
+    n = len(x)
+    if aperture.ndim != 1 or len(aperture) not in (n, n - 1):
+        raise ValueError(
+            f"aperture must have one value per point ({n}) or per segment ({n - 1}), got shape {aperture.shape}"
+        )
+    bad = ~np.isfinite(aperture) | (aperture < 0)
+    if bad.any():
+        i = int(np.flatnonzero(bad)[0])
+        raise ValueError(f"aperture must be finite and >= 0 (m; 0 where the faces touch), aperture[{i}] = {aperture[i]!r}")
+    a_res = float(residual_aperture)
+    if not (a_res > 0 and np.isfinite(a_res)):
+        raise ValueError(f"residual_aperture must be positive (m), got {residual_aperture!r}")
+    if y is None:
+        y = np.zeros(n)
+    else:
+        y = np.asarray(y, dtype=float)
+        if y.shape != x.shape or not np.all(np.isfinite(y)):
+            raise ValueError(f"y must be finite with one value per point ({n}), got shape {y.shape}")
+    hydraulic = _segment_apertures(np.maximum(aperture, a_res), n)
+    return Network(
+        nodes=np.column_stack([x, y]),
+        edges=np.column_stack([np.arange(n - 1), np.arange(1, n)]),
+        aperture=hydraulic,
+        width=width,
+        residual_aperture=np.full(n - 1, a_res),
+        node_sets={"inlet": [0], "outlet": [n - 1]},
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class TracePermeability:
+    """Flow along a fracture trace (see the module docstring for the definitions).
+
+    Attributes
+    ----------
+    hydraulic_aperture : float
+        ``a_h``, m.
+    transmissivity : float
+        ``a_h^3 / 12``, m^3 (per unit width).
+    permeability : float
+        ``a_h^2 / 12``, m^2.
+    flow_rate : float
+        ``Q`` through the width ``w``, m^3/s, under ``dp`` over ``length``.
+    length : float
+        ``L``, end to end along x, m.
+    dp : float
+        Pressure difference between the ends, Pa.
+    residual_fraction : float
+        Fraction of the apertures given (points or segments) that were raised to the
+        residual aperture (closed or nearly so).
+    network, flow :
+        The chain and its :class:`~fracnet.solve.FlowResult` (mass balance in
+        ``flow.balance``).
+    """
+
+    hydraulic_aperture: float
+    transmissivity: float
+    permeability: float
+    flow_rate: float
+    length: float
+    dp: float
+    residual_fraction: float
+    network: Network = field(repr=False)
+    flow: FlowResult = field(repr=False)
+
+    def __str__(self) -> str:
+        rows = [
+            ("hydraulic aperture", f"{self.hydraulic_aperture:.6e} m"),
+            ("transmissivity a_h^3/12", f"{self.transmissivity:.6e} m^3"),
+            ("permeability a_h^2/12", f"{self.permeability:.6e} m^2"),
+            ("flow rate", f"{self.flow_rate:.6e} m^3/s over {self.length:.6g} m, dp {self.dp:.6g} Pa"),
+            ("at residual aperture", f"{100 * self.residual_fraction:.1f} %"),
+            ("mass balance", f"{self.flow.balance:.2e}"),
+        ]
+        width = max(len(r[0]) for r in rows)
+        return "TracePermeability\n" + "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)
+
+
+def trace_permeability(x, aperture, y=None, residual_aperture: float = DEFAULT_RESIDUAL_APERTURE,
+                       width: float = 1.0, dp: float = 1.0e5, fluid: Fluid = WATER) -> TracePermeability:
+    """Hydraulic aperture, transmissivity and permeability along a fracture trace.
+
+    Builds the chain of :func:`trace_network` (same arguments), prescribes ``dp`` (Pa,
+    > 0) at the first point and 0 at the last, solves with :func:`fracnet.solve` and
+    reads ``a_h`` from the flow rate: ``a_h = (12 mu L Q / (w dp))^(1/3)``.  The result
+    does not depend on ``dp`` or ``fluid`` (linear flow); they are there to give
+    ``flow_rate`` a meaning.
+
+    Checks (tests/fracnet/test_trace.py): a constant aperture ``a`` gives ``a_h = a``
+    and ``T = a^3/12``; pieces in series give ``a_h^3 = L / sum(L_i / a_i^3)``.
+    """
+    dp = float(dp)
+    if not (dp > 0 and np.isfinite(dp)):
+        raise ValueError(f"dp must be a positive pressure difference (Pa), got {dp!r}")
+    network = trace_network(x, aperture, y=y, residual_aperture=residual_aperture, width=width)
+    flow = solve(network, {"inlet": dp, "outlet": 0.0}, fluid=fluid, solver="direct")
+    q = flow.boundary_inflow["inlet"]
+    length = float(network.nodes[-1, 0] - network.nodes[0, 0])
+    transmissivity = fluid.viscosity * length * q / (network.width[0] * dp)  # Q / w = T dp / (mu L)
+    a_h = float(np.cbrt(12.0 * transmissivity))
+    raised = np.asarray(aperture, dtype=float) < float(residual_aperture)
+    return TracePermeability(
+        hydraulic_aperture=a_h,
+        transmissivity=float(transmissivity),
+        permeability=a_h**2 / 12.0,
+        flow_rate=q,
+        length=length,
+        dp=dp,
+        residual_fraction=float(np.mean(raised)),
+        network=network,
+        flow=flow,
+    )

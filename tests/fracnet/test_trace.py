@@ -1,0 +1,125 @@
+"""Flow along a fracture trace (a chain of cubic-law pipes) against the analytic
+series law ``a_h^3 = L / sum(L_i / a_i^3)`` and its special cases."""
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from fracnet import Fluid
+from fracnet.trace import DEFAULT_RESIDUAL_APERTURE, trace_network, trace_permeability
+
+
+def check_balance(result):
+    flow = result.flow
+    assert flow.converged and flow.balance <= 1e-8
+    assert flow.boundary_inflow["inlet"] == pytest.approx(-flow.boundary_inflow["outlet"], rel=1e-8)
+
+
+@pytest.mark.parametrize("a", [1e-6, 3.7e-5, 2e-4])
+@pytest.mark.parametrize("per", ["point", "segment"])
+def test_constant_aperture_is_its_own_hydraulic_aperture(a, per):
+    x = np.sort(np.random.default_rng(1).uniform(0, 0.07, 60))  # uneven spacing
+    n = len(x) if per == "point" else len(x) - 1
+    r = trace_permeability(x, np.full(n, a), residual_aperture=1e-7)
+    assert r.hydraulic_aperture == pytest.approx(a, rel=1e-12)
+    assert r.transmissivity == pytest.approx(a**3 / 12, rel=1e-12)
+    assert r.permeability == pytest.approx(a**2 / 12, rel=1e-12)
+    assert r.length == pytest.approx(x[-1] - x[0])
+    check_balance(r)
+
+
+def test_two_pieces_in_series_give_the_length_weighted_harmonic_mean_of_a_cubed():
+    l1, a1, l2, a2 = 0.03, 1e-4, 0.04, 3e-5
+    x = np.r_[np.linspace(0, l1, 31), np.linspace(l1, l1 + l2, 41)[1:]]
+    segment = np.where(0.5 * (x[1:] + x[:-1]) < l1, a1, a2)
+    r = trace_permeability(x, segment)
+    expected = ((l1 + l2) / (l1 / a1**3 + l2 / a2**3)) ** (1 / 3)
+    assert r.hydraulic_aperture == pytest.approx(expected, rel=1e-12)
+    # The narrow piece decides: a_h lies within 20 % of a2, far below the mean aperture.
+    assert r.hydraulic_aperture == pytest.approx(a2, rel=0.2)
+    assert r.hydraulic_aperture < 0.7 * (l1 * a1 + l2 * a2) / (l1 + l2)
+    check_balance(r)
+
+
+def test_linear_aperture_along_a_segment_is_integrated_exactly():
+    # a(s) from a0 to a1 over L: int ds / a^3 = L (a0 + a1) / (2 a0^2 a1^2).
+    a0, a1, length = 2e-5, 1e-4, 0.01
+    exact = (2 * a0**2 * a1**2 / (a0 + a1)) ** (1 / 3)
+    r = trace_permeability([0.0, length], [a0, a1])
+    assert r.hydraulic_aperture == pytest.approx(exact, rel=1e-12)
+    # ... which fine pieces of midpoint aperture approach (second order in the spacing).
+    x = np.linspace(0.0, length, 2001)
+    mid = a0 + (a1 - a0) * 0.5 * (x[1:] + x[:-1]) / length
+    assert trace_permeability(x, mid).hydraulic_aperture == pytest.approx(exact, rel=1e-6)
+
+
+def test_closed_parts_take_the_residual_aperture():
+    x = np.linspace(0.0, 0.07, 71)
+    closed = trace_permeability(x, np.zeros(71))
+    assert closed.hydraulic_aperture == pytest.approx(DEFAULT_RESIDUAL_APERTURE, rel=1e-12)
+    assert closed.residual_fraction == 1.0
+    # A closed fifth in series with an open rest: the residual aperture dominates.
+    a, a_res = 1e-4, 2e-6
+    segment = np.where(np.arange(70) < 14, 0.0, a)
+    r = trace_permeability(x, segment, residual_aperture=a_res)
+    expected = (0.07 / (0.014 / a_res**3 + 0.056 / a**3)) ** (1 / 3)
+    assert r.hydraulic_aperture == pytest.approx(expected, rel=1e-12)
+    assert r.residual_fraction == pytest.approx(0.2)
+    assert np.all(r.network.aperture >= a_res)
+    check_balance(r)
+
+
+def test_result_does_not_depend_on_pressure_fluid_or_direction():
+    x = np.linspace(0.0, 0.07, 141)
+    a = 1e-5 * (2 + np.sin(x * 300)) ** 2
+    r = trace_permeability(x, a)
+    other = trace_permeability(x, a, dp=3e6, fluid=Fluid(viscosity=0.05))
+    reverse = trace_permeability(x[-1] - x[::-1], a[::-1])
+    assert other.hydraulic_aperture == pytest.approx(r.hydraulic_aperture, rel=1e-12)
+    assert reverse.hydraulic_aperture == pytest.approx(r.hydraulic_aperture, rel=1e-12)
+    assert other.flow_rate == pytest.approx(r.flow_rate * 30 / 50, rel=1e-12)
+
+
+def test_an_inclined_trace_conducts_over_its_arc_length():
+    # A straight trace at angle t: each pipe is longer by 1 / cos t than its x extent,
+    # and a_h (defined over the x extent) has a_h^3 = a^3 cos t.
+    x = np.linspace(0.0, 0.07, 36)
+    angle = np.radians(25.0)
+    r = trace_permeability(x, np.full(36, 5e-5), y=np.tan(angle) * x)
+    assert r.hydraulic_aperture**3 == pytest.approx((5e-5) ** 3 * np.cos(angle), rel=1e-12)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.lists(st.floats(0.0, 2e-4), min_size=2, max_size=30), st.integers(0, 29), st.floats(1e-6, 1e-4))
+def test_opening_any_segment_never_lowers_the_flow(apertures, where, extra):
+    a = np.array(apertures)
+    x = np.linspace(0.0, 0.01, len(a) + 1)
+    before = trace_permeability(x, a)
+    a[where % len(a)] += extra
+    after = trace_permeability(x, a)
+    assert after.transmissivity >= before.transmissivity * (1 - 1e-12)
+    check_balance(after)
+
+
+def test_network_layout():
+    net = trace_network([0.0, 1e-3, 3e-3], [1e-4, 0.0, 2e-4], residual_aperture=1e-6)
+    np.testing.assert_array_equal(net.edges, [[0, 1], [1, 2]])
+    np.testing.assert_allclose(net.length, [1e-3, 2e-3])
+    assert net.node_sets["inlet"].tolist() == [0] and net.node_sets["outlet"].tolist() == [2]
+    np.testing.assert_allclose(net.residual_aperture, 1e-6)
+
+
+@pytest.mark.parametrize("args, kwargs, name", [
+    (([0.0, 1.0, 0.5], [1e-4] * 3), {}, "increase strictly"),
+    (([0.0, 1.0], [1e-4, -1e-6]), {}, "aperture"),
+    (([0.0, 1.0], [1e-4, np.nan]), {}, "aperture"),
+    (([0.0, 1.0], [1e-4] * 3), {}, "one value per point"),
+    (([0.0], [1e-4]), {}, "at least 2"),
+    (([0.0, 1.0], [1e-4, 1e-4]), dict(residual_aperture=0.0), "residual_aperture"),
+    (([0.0, 1.0], [1e-4, 1e-4]), dict(dp=-1.0), "dp"),
+    (([0.0, 1.0], [1e-4, 1e-4]), dict(y=[0.0]), "y"),
+])
+def test_bad_input(args, kwargs, name):
+    with pytest.raises(ValueError, match=name):
+        trace_permeability(*args, **kwargs)
