@@ -90,5 +90,37 @@ def case_square_lattice() -> list[Check]:
     return checks
 
 
+def case_patton_sawtooth() -> list[Check]:
+    """Rigid mated sawtooth faces (asperity angle i = 20 deg, wavelength 10 mm, 7 periods)
+    sheared by u = 2 mm ride up the rising flanks: dilation u tan(i) (Patton), contact on
+    (wavelength / 2 - u) of each period."""
+    from .profiles import fracture_gap, touching_offset
+
+    wavelength, angle, u, periods = 10e-3, 20.0, 2e-3, 7
+    x = np.linspace(0.0, periods * wavelength, 40 * periods + 1)
+    phase = (x / wavelength) % 1.0
+    face = (x, np.tan(np.radians(angle)) * wavelength * np.minimum(phase, 1 - phase))
+    v = touching_offset(face, face, u)
+    gap = fracture_gap(face, face, u, v)
+    return [
+        Check("Patton sawtooth, rigid faces", "dilation (m)", u * np.tan(np.radians(angle)), v, 1e-9),
+        Check("Patton sawtooth, rigid faces", "contact length (m)", periods * (wavelength / 2 - u),
+              gap.contact_length, 1e-9),
+    ]
+
+
+def case_rough_profile_jrc() -> list[Check]:
+    """A synthetic self-affine trace (H = 0.8, 70 mm) has the JRC asked for, measured by
+    paper 3's Z2 at 0.5 mm from a trace sampled every 0.1 mm."""
+    from .profiles import jrc_from_z2, profile_z2, rough_profile
+
+    checks = []
+    for jrc in (5.0, 14.62):
+        x, y = rough_profile(0.07, jrc, hurst=0.8, dx=0.1e-3, seed=1)
+        checks.append(Check("rough profile, 70 mm", f"JRC (asked {jrc:g})", jrc, jrc_from_z2(profile_z2(x, y)), 0.05))
+    return checks
+
+
 def cases():
-    return [case_impact, case_rolling, case_free_fall, case_hexagonal_lattice, case_square_lattice]
+    return [case_impact, case_rolling, case_free_fall, case_hexagonal_lattice, case_square_lattice,
+            case_patton_sawtooth, case_rough_profile_jrc]

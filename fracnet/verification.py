@@ -108,9 +108,29 @@ def case_transient_erfc() -> list[Check]:
     ]
 
 
+def case_rough_trace() -> list[Check]:
+    """Flow along a fracture trace (:mod:`fracnet.trace`): a 70 mm chain, 20 mm closed
+    (residual aperture 2 um) in series with 50 mm open at 80 um, has
+    ``a_h^3 = L / (L_1 / a_res^3 + L_2 / a^3)``; a constant aperture is its own ``a_h``."""
+    from .trace import trace_permeability
+
+    x = np.linspace(0.0, 0.07, 141)
+    a, a_res = 80e-6, 2e-6
+    segment = np.where(0.5 * (x[1:] + x[:-1]) < 0.02, 0.0, a)
+    r = trace_permeability(x, segment, residual_aperture=a_res)
+    a_h = (0.07 / (0.02 / a_res**3 + 0.05 / a**3)) ** (1 / 3)
+    constant = trace_permeability(x, np.full(141, a))
+    return [
+        Check("rough trace, closed + open in series", "a_h (m)", a_h, r.hydraulic_aperture, 1e-10),
+        Check("rough trace, closed + open in series", "mass balance", 0.0, r.flow.balance, 0.0, absolute=1e-8),
+        Check("rough trace, constant aperture", "k = a^2/12 (m^2)", a**2 / 12, constant.permeability, 1e-10),
+    ]
+
+
 def cases() -> list[Callable[[], list[Check]]]:
     """fracnet's verification cases (the entry point registered in setup.cfg)."""
-    return [case_single_fracture, case_series, case_snow, case_tensor, case_lattice_amg, case_transient_erfc]
+    return [case_single_fracture, case_series, case_snow, case_tensor, case_lattice_amg, case_transient_erfc,
+            case_rough_trace]
 
 
 def main(argv=None) -> int:
