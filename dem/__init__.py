@@ -11,6 +11,9 @@ Modules, from the core outwards:
   porosity / coordination;
 * ``materials``, ``specimens``, ``labtests``, ``lab`` — the papers' rocks, bonded
   specimens, uniaxial / biaxial / Brazilian tests;
+* ``profiles``, ``shear_theory`` — rough fracture traces (Z2, JRC, self-affine
+  synthesis, profile files), the gap and contact of two faces; Barton's peak shear
+  strength;
 * ``bench``, ``impact``, ``verification``, ``export``, ``cli`` — benchmarks, checks
   against theory, VTU and pictures, ``python -m dem``.
 """

@@ -253,16 +253,18 @@ def rough_profile(
     if dx > length:
         raise ValueError(f"dx = {dx!r} m is longer than the trace (length {length!r} m)")
     target = z2_from_jrc(jrc, form)  # validates form
-    if jrc > 0 and length < Z2_SPACING:
-        raise ValueError(
-            f"length = {length!r} m is shorter than the 0.5 mm spacing at which Z2 (and so the "
-            "JRC) is measured"
-        )
-    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     n = max(int(round(length / dx)), 1) + 1
     x = np.linspace(0.0, length, n)
     if jrc == 0:
         return x, np.zeros(n)
+    if length < 2 * Z2_SPACING:
+        raise ValueError(
+            f"length = {length!r} m is shorter than two steps of 0.5 mm, the spacing at which Z2 "
+            "(and so the JRC) is measured"
+        )
+    if n < 3:
+        raise ValueError(f"dx = {dx!r} m leaves only 2 points on the trace; a rough trace needs at least 3")
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
     y = _self_affine_heights(n, hurst, rng)
     # Z2 of a linear interpolant is linear in the heights: one scaling hits the target.
     return x, y * (target / profile_z2(x, y))
@@ -285,7 +287,7 @@ def read_profile(path, scale: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
     scale = _positive("scale", scale, "m per file unit")
     name = os.fspath(path)
     rows, lines = [], []
-    with open(path, encoding="utf-8") as handle:
+    with open(path, encoding="utf-8-sig") as handle:  # -sig: a byte-order mark is skipped
         for number, raw in enumerate(handle, start=1):
             text = raw.split("#", 1)[0].replace(",", " ").split()
             if not text:
