@@ -12,7 +12,9 @@ Where the faces touch, the local aperture is 0 and a 2D chain would be cut.  In 
 rock, fluid passes around the contact spots through the third dimension, so every
 aperture below ``residual_aperture`` (1 um by default) is raised to it: the chain never
 disconnects.  Where contact dominates, the result depends on this value (a chain mostly
-in contact has ``a_h`` of the order of ``a_res``): state it with any figure.
+in contact has ``a_h`` of the order of ``a_res``, and in series even one contact point
+costs a resistance of about ``1.5 L / (a a_res^2)`` for a gap opening linearly to ``a``
+over ``L`` beside it): state ``a_res`` with any figure.
 
 What is returned
 ----------------
@@ -28,7 +30,9 @@ and from it the fracture's
   ``Q = k (w a_h) dp / (mu L)``.
 
 This ``k`` is the permeability of the fracture itself (of its void), not of a rock
-sample that contains it (that would be ``T / D`` for a sample of height ``D``).
+sample that contains it: a sample of height ``D`` (normal to the fracture) crossed by it
+has the equivalent permeability ``T / D`` (:meth:`TracePermeability.sample_permeability`;
+the rock matrix, some 1e-18 m^2 for granite, neglected).
 """
 
 from __future__ import annotations
@@ -48,19 +52,33 @@ __all__ = ["DEFAULT_RESIDUAL_APERTURE", "trace_network", "TracePermeability", "t
 DEFAULT_RESIDUAL_APERTURE = 1.0e-6
 
 
-def _segment_apertures(aperture: np.ndarray, n_points: int) -> np.ndarray:
-    """One hydraulic aperture per segment (m).
+def _linear_resistance(a0: np.ndarray, a1: np.ndarray) -> np.ndarray:
+    """``(1/L) int_0^L ds / a(s)^3`` for ``a`` linear from ``a0`` to ``a1`` (both > 0),
+    1/m^3: ``(a0 + a1) / (2 a0^2 a1^2)``."""
+    return (a0 + a1) / (2.0 * a0**2 * a1**2)
 
-    Given one value per segment, they are used as they are.  Given one value per point,
-    the aperture is taken linear along each segment and the local cubic law integrated
-    exactly: a segment of length ``L`` from ``a_0`` to ``a_1`` has the resistance
-    ``int ds / a^3 = L (a_0 + a_1) / (2 a_0^2 a_1^2)``, i.e. the aperture
-    ``a^3 = 2 a_0^2 a_1^2 / (a_0 + a_1)``.
+
+def _segment_apertures(aperture: np.ndarray, n_points: int, a_res: float) -> np.ndarray:
+    """One hydraulic aperture per segment (m), at least ``a_res``.
+
+    Given one value per segment, each is raised to ``a_res`` if below it.  Given one
+    value per point, the gap is taken linear along each segment, raised to ``a_res``
+    wherever it is below, and the local cubic law integrated exactly over the segment:
+    its resistance per length ``r = (1/L) int ds / max(a, a_res)^3`` gives the aperture
+    ``r^(-1/3)``.  A segment from ``a_0`` to ``a_1``, both above ``a_res``, has
+    ``r = (a_0 + a_1) / (2 a_0^2 a_1^2)``; one that dips below ``a_res`` over a fraction
+    ``f`` of its length adds ``f / a_res^3`` for that part.
     """
     if len(aperture) == n_points - 1:
-        return aperture
+        return np.maximum(aperture, a_res)
     a0, a1 = aperture[:-1], aperture[1:]
-    return np.cbrt(2.0 * a0**2 * a1**2 / (a0 + a1))
+    low, high = np.minimum(a0, a1), np.maximum(a0, a1)
+    # Fraction of the segment where the linear gap is below a_res (0 if nowhere).
+    with np.errstate(divide="ignore", invalid="ignore"):
+        below = np.where(high > low, (a_res - low) / (high - low), 0.0)
+    below = np.where(high <= a_res, 1.0, np.clip(below, 0.0, 1.0))
+    resistance = below / a_res**3 + (1.0 - below) * _linear_resistance(np.maximum(low, a_res), np.maximum(high, a_res))
+    return np.cbrt(1.0 / resistance)
 
 
 def trace_network(x, aperture, y=None, residual_aperture: float = DEFAULT_RESIDUAL_APERTURE,
@@ -73,7 +91,8 @@ def trace_network(x, aperture, y=None, residual_aperture: float = DEFAULT_RESIDU
         Positions along the trace (the flow and shear direction), m, strictly increasing.
     aperture : (n,) or (n - 1,) array
         Mechanical aperture (gap between the faces, >= 0), m: at the points (then linear
-        along each segment, integrated exactly by the cubic law) or one per segment.
+        along each segment, raised to ``residual_aperture`` where below it, and the
+        cubic law integrated exactly along it) or one per segment.
     y : (n,) array, optional
         Height of the fracture's mid-line at the points, m.  Given, the pipes follow the
         trace and have its arc length (a tortuous trace conducts less); omitted, the
@@ -118,7 +137,7 @@ def trace_network(x, aperture, y=None, residual_aperture: float = DEFAULT_RESIDU
         y = np.asarray(y, dtype=float)
         if y.shape != x.shape or not np.all(np.isfinite(y)):
             raise ValueError(f"y must be finite with one value per point ({n}), got shape {y.shape}")
-    hydraulic = _segment_apertures(np.maximum(aperture, a_res), n)
+    hydraulic = _segment_apertures(aperture, n, a_res)
     return Network(
         nodes=np.column_stack([x, y]),
         edges=np.column_stack([np.arange(n - 1), np.arange(1, n)]),
@@ -164,6 +183,15 @@ class TracePermeability:
     residual_fraction: float
     network: Network = field(repr=False)
     flow: FlowResult = field(repr=False)
+
+    def sample_permeability(self, height: float) -> float:
+        """Equivalent permeability (m^2) of a sample of ``height`` D (m, normal to the
+        fracture) that the fracture crosses: ``T / D``, so that ``Q = k_s (w D) dp /
+        (mu L)``; the matrix is taken as impermeable."""
+        height = float(height)
+        if not (height > 0 and np.isfinite(height)):
+            raise ValueError(f"height must be positive (m), got {height!r}")
+        return self.transmissivity / height
 
     def __str__(self) -> str:
         rows = [

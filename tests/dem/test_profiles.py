@@ -125,7 +125,8 @@ def test_resample_returns_the_points_at_a_multiple_of_the_spacing():
     (dict(hurst=0.0), "hurst"), (dict(hurst=1.0), "hurst"), (dict(hurst=1.3), "hurst"),
     (dict(length=0.0), "length"), (dict(length=-0.07), "length"),
     (dict(dx=0.0), "dx"), (dict(dx=-1e-3), "dx"), (dict(dx=1.0), "dx"),
-    (dict(form="barton"), "form"), (dict(length=0.2e-3, dx=0.1e-3), "length"),
+    (dict(form="barton"), "form"), (dict(length=0.8e-3, dx=0.1e-3), "length"),
+    (dict(length=2e-3, dx=1.5e-3), "only 2 points"),
 ])
 def test_rough_profile_rejects_bad_input(kwargs, name):
     args = dict(length=0.07, jrc=10.0) | kwargs

@@ -26,6 +26,8 @@ def test_constant_aperture_is_its_own_hydraulic_aperture(a, per):
     assert r.transmissivity == pytest.approx(a**3 / 12, rel=1e-12)
     assert r.permeability == pytest.approx(a**2 / 12, rel=1e-12)
     assert r.length == pytest.approx(x[-1] - x[0])
+    # The sample of height D around it passes the same flow: k_s w D = k a_h w.
+    assert r.sample_permeability(0.038) * 0.038 == pytest.approx(r.permeability * a, rel=1e-12)
     check_balance(r)
 
 
@@ -52,6 +54,19 @@ def test_linear_aperture_along_a_segment_is_integrated_exactly():
     x = np.linspace(0.0, length, 2001)
     mid = a0 + (a1 - a0) * 0.5 * (x[1:] + x[:-1]) / length
     assert trace_permeability(x, mid).hydraulic_aperture == pytest.approx(exact, rel=1e-6)
+
+
+@pytest.mark.parametrize("a0, a1", [(0.0, 5e-5), (5e-5, 0.0), (1e-6, 4e-6), (2e-6, 3e-6)])
+def test_a_segment_closing_below_the_residual_aperture(a0, a1):
+    # The gap, linear from a0 to a1, is raised to a_res where below it.  Fine pieces of
+    # midpoint aperture max(a, a_res) converge to the exact integral, at second order
+    # in the spacing (measured: 3e-6 with 2000 pieces, 3e-8 with 20000).
+    a_res, length = 2.5e-6, 1e-3
+    exact = trace_permeability([0.0, length], [a0, a1], residual_aperture=a_res).hydraulic_aperture
+    x = np.linspace(0.0, length, 20001)
+    mid = np.maximum(a0 + (a1 - a0) * 0.5 * (x[1:] + x[:-1]) / length, a_res)
+    assert trace_permeability(x, mid, residual_aperture=a_res).hydraulic_aperture == pytest.approx(exact, rel=1e-6)
+    assert a_res <= exact <= max(a0, a1, a_res)
 
 
 def test_closed_parts_take_the_residual_aperture():
@@ -119,7 +134,13 @@ def test_network_layout():
     (([0.0, 1.0], [1e-4, 1e-4]), dict(residual_aperture=0.0), "residual_aperture"),
     (([0.0, 1.0], [1e-4, 1e-4]), dict(dp=-1.0), "dp"),
     (([0.0, 1.0], [1e-4, 1e-4]), dict(y=[0.0]), "y"),
+    (([0.0, 1.0], [1e-4, 1e-4]), dict(width=0.0), "width"),
 ])
 def test_bad_input(args, kwargs, name):
     with pytest.raises(ValueError, match=name):
         trace_permeability(*args, **kwargs)
+
+
+def test_bad_sample_height():
+    with pytest.raises(ValueError, match="height"):
+        trace_permeability([0.0, 1.0], [1e-4, 1e-4]).sample_permeability(-0.038)
