@@ -19,7 +19,28 @@ import numpy as np
 from .lab import lab_sweep
 from .materials import COAL
 
-__all__ = ["paper2_table2", "tables"]
+__all__ = ["paper2_table2", "paper2_table4", "TABLE4", "FAST_RUNS", "orthogonal_design", "regression", "tables"]
+
+#: Paper 2, Table 4 (the orthogonal design): run, s1/s2, s2 (MPa), tensile strength st
+#: (MPa), initial pore pressure P0 (MPa), breakdown pressure Pb (MPa) of the paper's PFC2D.
+TABLE4 = (
+    (1, 1.3, 7.2, 2.3, 4, 48.36), (2, 1.9, 14.2, 1.8, 4, 68.34), (3, 1.5, 11.2, 2.3, 5, 58.33),
+    (4, 1.9, 7.2, 2.2, 6, 39.95), (5, 1.0, 14.2, 2.3, 8, 64.51), (6, 1.9, 9.2, 2.3, 7, 43.61),
+    (7, 1.3, 6.2, 2.2, 8, 30.81), (8, 1.5, 7.2, 2.0, 8, 30.93), (9, 1.5, 6.2, 1.8, 7, 28.22),
+    (10, 1.0, 6.2, 1.7, 4, 39.01), (11, 1.7, 6.2, 2.3, 6, 36.39), (12, 1.7, 7.2, 1.7, 7, 30.62),
+    (13, 1.3, 14.2, 2.0, 7, 69.67), (14, 1.0, 11.2, 2.2, 7, 56.78), (15, 1.9, 6.2, 2.0, 5, 38.90),
+    (16, 1.5, 9.2, 2.2, 4, 53.13), (17, 1.7, 11.2, 2.0, 4, 64.65), (18, 1.0, 9.2, 2.0, 6, 48.14),
+    (19, 1.5, 14.2, 1.7, 6, 67.61), (20, 1.0, 7.2, 1.8, 5, 41.44), (21, 1.3, 11.2, 1.8, 6, 57.33),
+    (22, 1.7, 9.2, 1.8, 8, 36.92), (23, 1.3, 9.2, 1.7, 5, 50.76), (24, 1.9, 11.2, 1.7, 8, 42.93),
+    (25, 1.7, 14.2, 2.2, 5, 68.57),
+)
+
+#: The five runs of the fast design: the corners of (st, s2) and a middle one.
+FAST_RUNS = (1, 5, 10, 18, 19)
+
+#: Paper 2's Eq. 10 fit ``Pb = a st - s1 + c s2 - P0`` and Hubbert-Willis' (Eq. 11).
+PAPER_FIT = dict(a=6.985, c=5.713)
+HUBBERT_WILLIS = dict(a=1.0, c=3.0)
 
 
 def paper2_table2(fast: bool = False, workers=None, scheduler=None, out=None):
@@ -61,6 +82,88 @@ def paper2_table2(fast: bool = False, workers=None, scheduler=None, out=None):
                        + (" (fast: coarser discs, platens 3x faster)." if fast else "."))
 
 
+def orthogonal_design(fast: bool = False, n: int | None = None, workers=None, scheduler=None, record=None,
+                      time_scale: float = 100.0):
+    """Paper 2's Table 4 run through :func:`dem.fluid.injection.injection_sweep`: all 25
+    runs (fast: :data:`FAST_RUNS`, on 300 discs).  Returns (rows of TABLE4, results, sweep)."""
+    from .fluid.injection import FAST_DISCS, injection_sweep
+
+    rows = [row for row in TABLE4 if not fast or row[0] in FAST_RUNS]
+    jobs = [dict(s1=ratio * s2 * 1e6, s2=s2 * 1e6, pore_pressure=p0 * 1e6, tensile_strength=st * 1e6,
+                 n=FAST_DISCS if fast else n, time_scale=time_scale)
+            for _, ratio, s2, st, p0, _ in rows]
+    run = injection_sweep(jobs, record=record, workers=workers, scheduler=scheduler)
+    return rows, run.results, run
+
+
+def regression(st, s1, s2, p0, pb):
+    """Least-squares ``a``, ``c`` of ``Pb = a st - s1 + c s2 - P0`` (paper 2's Eq. 10 form)
+    and the correlation coefficient R of the fitted against the measured Pb."""
+    st, s1, s2, p0, pb = (np.asarray(v, dtype=float) for v in (st, s1, s2, p0, pb))
+    design = np.column_stack([st, s2])
+    (a, c), *_ = np.linalg.lstsq(design, pb + s1 + p0, rcond=None)
+    fitted = a * st - s1 + c * s2 - p0
+    r = float(np.corrcoef(fitted, pb)[0, 1]) if len(pb) > 2 else float("nan")
+    return float(a), float(c), r
+
+
+def paper2_table4(fast: bool = False, workers=None, scheduler=None, out=None):
+    """Table 4 and Eq. 10: breakdown pressures of the orthogonal design and their
+    regression, this code beside the paper's PFC2D and Hubbert-Willis."""
+    from fracrock.reproduce import Row, Table
+
+    rows, results, run = orthogonal_design(fast, workers=workers, scheduler=scheduler)
+    pb = [r["breakdown_pressure"] / 1e6 for r in results]
+    st = [row[3] for row in rows]
+    s2 = [row[2] for row in rows]
+    s1 = [row[1] * row[2] for row in rows]
+    p0 = [row[4] for row in rows]
+    a, c, r = regression(st, s1, s2, p0, pb)
+    hw = [HUBBERT_WILLIS["a"] * t - x + HUBBERT_WILLIS["c"] * y - p for t, x, y, p in zip(st, s1, s2, p0)]
+    table_rows = [Row(f"run {row[0]}: Pb (MPa)", row[5], h, v,
+                      note=f"s1 {row[1] * row[2]:.2f}, s2 {row[2]}, st {row[3]}, P0 {row[4]} MPa")
+                  for row, v, h in zip(rows, pb, hw)]
+    table_rows += [
+        Row("Eq. 10: a (on st)", PAPER_FIT["a"], HUBBERT_WILLIS["a"], a, note="theory: Hubbert-Willis"),
+        Row("Eq. 10: c (on s2)", PAPER_FIT["c"], HUBBERT_WILLIS["c"], c, note="theory: Hubbert-Willis"),
+        Row("sign of a", 1.0, None, float(np.sign(a)), 0.0, note="the paper: Pb rises with st"),
+        Row("sign of c", 1.0, None, float(np.sign(c)), 0.0, note="the paper: Pb rises with s2"),
+        Row("R of the fit", 0.945, None, r),
+        Row("runs that broke down", float(len(rows)), None, float(sum(x["broke_down"] for x in results)),
+            0.0),
+        Row("largest fluid ledger error", None, 0.0, max(x["fluid_mass_error"] for x in results), 0.0,
+            absolute=1e-6),
+    ]
+    notes = (f"{len(rows)} runs on {results[0]['n_discs']} discs, time scale {results[0]['time_scale']:g}. "
+             "Pb and Hubbert-Willis in MPa; Hubbert-Willis is Pb = st - s1 + 3 s2 - P0.")
+    figures = [_plot_design(rows, pb, hw, a, c, out)] if out is not None else []
+    return Table("paper2-table4", "Paper 2, Table 4 and Eq. 10: the orthogonal design of injections",
+                 table_rows, engine=run.engine, workers=run.workers, notes=notes, figures=figures)
+
+
+def _plot_design(rows, pb, hw, a, c, out):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from pathlib import Path
+
+    paper = [row[5] for row in rows]
+    fig, ax = plt.subplots(figsize=(5, 4.5))
+    ax.plot(paper, pb, "o", label=f"this code (a {a:.2f}, c {c:.2f})")
+    ax.plot(paper, hw, "s", mfc="none", label="Hubbert-Willis")
+    top = max(max(paper), max(pb)) * 1.1
+    ax.plot([0, top], [0, top], "k:", lw=1)
+    ax.set_xlabel("paper 2's PFC2D Pb (MPa)")
+    ax.set_ylabel("Pb (MPa)")
+    ax.legend()
+    fig.tight_layout()
+    path = Path(out) / "paper2-table4.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
 def tables() -> dict:
     """dem's reproducible tables (the entry point registered in setup.cfg)."""
-    return {"paper2-table2": paper2_table2}
+    return {"paper2-table2": paper2_table2, "paper2-table4": paper2_table4}

@@ -48,7 +48,8 @@ from fracnet import WATER, Fluid
 from fracnet.transient import (compressible_step, explicit_compressible_step, explicit_time_step,
                                fluid_content)
 
-from .domains import PipeAperture, PoreNetwork, _sector_area, pore_network
+from .domains import PipeAperture, PoreNetwork, pore_network
+from .kernels import triangle_pore_volumes, undrained_step
 
 __all__ = ["Well", "PoreFluid", "SCHEMES"]
 
@@ -125,10 +126,12 @@ class PoreFluid:
         self.apply_forces()
 
     # --- the network ---------------------------------------------------------------
-    def _build(self) -> PoreNetwork:
+    def _build(self, previous: PoreNetwork | None = None) -> PoreNetwork:
         well = self.well
         pores = pore_network(self.sim, self.aperture,
-                             merge_circle=None if well is None else (well.centre, well.radius))
+                             merge_circle=None if well is None else (well.centre, well.radius), previous=previous)
+        if pores.extra["reused"]:
+            return pores
         pores.extra["well"] = -1
         if well is not None:
             domain = pores.domain_at(well.centre, self.sim.x)
@@ -167,13 +170,11 @@ class PoreFluid:
     def current_volume(self) -> np.ndarray:
         """Domain volumes (m^3) at the discs' present positions, on the triangles of the
         last rebuild (with the same floor as :func:`~dem.fluid.domains.pore_network`)."""
-        pores, x, radius = self.pores, self.sim.x, self.sim.radius
+        pores = self.pores
+        triangle_volume = np.empty(len(pores.triangles))
+        triangle_pore_volumes(self.sim.x, self.sim.radius, pores.triangles, pores.thickness, triangle_volume)
         inside = pores.triangle_domain >= 0
-        tri = pores.triangles[inside]
-        a, b, c = x[tri[:, 0]], x[tri[:, 1]], x[tri[:, 2]]
-        area = 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
-        pore = np.maximum(area - _sector_area(x, radius, tri), 0.0) * pores.thickness
-        volume = np.bincount(pores.triangle_domain[inside], pore, minlength=pores.n_domains)
+        volume = np.bincount(pores.triangle_domain[inside], triangle_volume[inside], minlength=pores.n_domains)
         return np.maximum(volume, pores.extra["min_volume"])
 
     def relax(self, dt: float) -> None:
@@ -182,10 +183,16 @@ class PoreFluid:
         flow: the undrained response), and put the pressure forces on the discs."""
         self._inject(dt)
         self._since_flow += dt
-        free = ~self._fixed_mask()
-        volume = self.current_volume()
-        self.pressure[free] = self.fluid.bulk_modulus * (self.content[free] / volume[free] - 1.0)
-        self.apply_forces()
+        pores = self.pores
+        fixed = self._fixed_mask()
+        force = np.empty_like(self._force)
+        volume = np.empty(pores.n_domains)
+        undrained_step(self.sim.x, self.sim.radius, pores.triangles, pores.triangle_domain, self.content, fixed,
+                       self._fixed_values(), self.fluid.bulk_modulus, pores.extra["min_volume"], pores.thickness,
+                       self.far_field_pressure, pores.outline, volume, self.pressure, force,
+                       np.empty(len(pores.triangles)))
+        self.sim.external += force - self._force
+        self._force = force
 
     def update(self, dt: float) -> None:
         """The flow step: advance the fluid by ``dt`` (s) to the discs' present
@@ -199,8 +206,9 @@ class PoreFluid:
         self._since_flow = 0.0
         old = self.pores
         old_fixed, old_value = self._fixed_mask(), self._fixed_values()
-        self.pores = self._build()
-        self.content = self._carry_over(old, old_fixed, old_value)
+        self.pores = self._build(previous=old)
+        if not self.pores.extra["reused"]:  # same faces: every domain keeps its fluid
+            self.content = self._carry_over(old, old_fixed, old_value)
         self.rebuild_seconds += _time.perf_counter() - t0
         fixed = self._fixed_mask()
         pressure = {"fixed": self._fixed_values()[fixed]} if fixed.any() else None
@@ -216,20 +224,21 @@ class PoreFluid:
         self.steps += 1
         self.apply_forces()
 
-    def advance(self, steps: int, servos=(), couple_every: int = 5, flow_every: int = 50, servo_every: int = 5):
+    def advance(self, steps: int, servos=(), couple_every: int = 5, flow_every: int = 50, servo_every: int = 25):
         """Run the discs ``steps`` mechanical steps with the fluid coupled: the undrained
         update (:meth:`relax`) every ``couple_every`` steps and a flow step
-        (:meth:`update`) every ``flow_every``; servo walls updated every
-        ``servo_every``."""
-        from ..servo import run_with_servos
-
+        (:meth:`update`) every ``flow_every``, the last step always a flow step; servo
+        walls (:class:`dem.servo.ServoWall`) updated every ``servo_every`` steps."""
         sim = self.sim
         done = 0
         while done < steps:
             n = min(couple_every, steps - done)
-            run_with_servos(sim, n, servos, every=min(servo_every, n)) if servos else sim.run(n)
+            sim.run(n)
             done += n
             self._mechanical_steps += n
+            if servos and self._mechanical_steps % servo_every < n:
+                for servo in servos:
+                    servo.update(sim, servo_every)
             if self._mechanical_steps % flow_every < n or done == steps:
                 self.update(self._mechanical_steps_since_flow(n) * sim.dt)
             else:

@@ -32,7 +32,7 @@ is the mean radius of the two discs.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -40,6 +40,8 @@ from scipy.sparse.csgraph import connected_components
 from scipy.spatial import ConvexHull
 
 from fracnet import Network
+
+from .kernels import triangle_pore_volumes
 
 __all__ = ["PipeAperture", "PoreNetwork", "pore_network", "contact_graph", "MIN_VOLUME_FRACTION"]
 
@@ -215,18 +217,7 @@ def _edge_keys(tri, n):
     return keys
 
 
-def _sector_area(x, radius, tri):
-    """Area of the three disc sectors inside each triangle, m^2."""
-    total = np.zeros(len(tri))
-    for k in range(3):
-        o, u, v = tri[:, k], tri[:, (k + 1) % 3], tri[:, (k + 2) % 3]
-        du, dv = x[u] - x[o], x[v] - x[o]
-        angle = np.arctan2(np.abs(du[:, 0] * dv[:, 1] - du[:, 1] * dv[:, 0]), np.einsum("ka,ka->k", du, dv))
-        total += 0.5 * angle * radius[o] ** 2
-    return total
-
-
-def pore_network(sim, aperture: PipeAperture, merge_circle=None) -> PoreNetwork:
+def pore_network(sim, aperture: PipeAperture, merge_circle=None, previous: PoreNetwork | None = None) -> PoreNetwork:
     """Build the domains and pipes of ``sim``'s current contact graph.
 
     Parameters
@@ -237,10 +228,19 @@ def pore_network(sim, aperture: PipeAperture, merge_circle=None) -> PoreNetwork:
     merge_circle : ((x, y), radius), optional
         Triangles whose centroid lies in this circle join one domain whatever contacts
         cross it (a borehole whose wall is the ring of discs round it).
+    previous : PoreNetwork, optional
+        The network of the last call.  When the contact graph has not changed and none
+        of its triangles has turned inside out, the faces are the same: its triangles
+        and domains are kept and only volumes and apertures are updated
+        (``extra["reused"]`` is then True).  Cheaper, and the same answer.
     """
     x, radius = sim.x, sim.radius
     n = len(x)
     pairs, normal_force, gap, bonded = contact_graph(sim, aperture)
+    if previous is not None and previous.n_discs == n and np.array_equal(previous.contact_pairs, pairs):
+        reused = _same_faces(previous, sim, aperture, normal_force, gap)
+        if reused is not None:
+            return reused
     tri = regular_triangulation(x, radius)
     m = len(tri)
     keys = _edge_keys(tri, n)
@@ -285,7 +285,8 @@ def pore_network(sim, aperture: PipeAperture, merge_circle=None) -> PoreNetwork:
     # Volumes.
     a, b, c = x[tri[:, 0]], x[tri[:, 1]], x[tri[:, 2]]
     area = 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
-    triangle_volume = np.maximum(area - _sector_area(x, radius, tri), 0.0) * sim.thickness
+    triangle_volume = np.empty(m)
+    triangle_pore_volumes(x, radius, tri, sim.thickness, triangle_volume)
     inside = triangle_domain >= 0
     volume = np.bincount(triangle_domain[inside], triangle_volume[inside], minlength=nd)
     min_volume = MIN_VOLUME_FRACTION * volume.mean() if nd else 0.0
@@ -319,4 +320,26 @@ def pore_network(sim, aperture: PipeAperture, merge_circle=None) -> PoreNetwork:
                                                        shape=(n, n)), directed=False)
     n_components = int(component.max() + 1) if n else 0
     return PoreNetwork(network, volume, tri, triangle_domain, triangle_volume, pipe_pair, pairs, outline_edges, n,
-                       len(pairs), n_components, missing, sim.thickness, extra=dict(min_volume=min_volume))
+                       len(pairs), n_components, missing, sim.thickness, extra=dict(min_volume=min_volume, reused=False))
+
+
+def _same_faces(previous: PoreNetwork, sim, aperture: PipeAperture, normal_force, gap):
+    """``previous`` with today's volumes and apertures, or None if one of its triangles
+    has turned inside out (the faces must then be found again)."""
+    x = sim.x
+    tri = previous.triangles
+    a, b, c = x[tri[:, 0]], x[tri[:, 1]], x[tri[:, 2]]
+    area = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    if np.any(area <= 0):
+        return None
+    triangle_volume = np.empty(len(tri))
+    triangle_pore_volumes(x, sim.radius, tri, sim.thickness, triangle_volume)
+    inside = previous.triangle_domain >= 0
+    volume = np.bincount(previous.triangle_domain[inside], triangle_volume[inside], minlength=previous.n_domains)
+    volume = np.maximum(volume, previous.extra["min_volume"])
+    n = len(x)
+    keys = previous.contact_pairs[:, 0] * n + previous.contact_pairs[:, 1]
+    where = np.searchsorted(keys, previous.pipe_pair[:, 0] * n + previous.pipe_pair[:, 1])
+    network = replace(previous.network, aperture=aperture.aperture(normal_force[where], gap[where]))
+    return replace(previous, network=network, volume=volume, triangle_volume=triangle_volume,
+                   extra=dict(previous.extra, reused=True))

@@ -223,6 +223,8 @@ def injection_test(material: Material | str = "coal", size: float = 50.0, n: int
         S and beta of the module docstring; beta None picks the smallest stable one.
     couple_every, flow_every : int
         Mechanical steps per undrained coupling step and per flow step.
+    progress : bool
+        Print one line per record on stderr (time, well pressure, cracks, seconds).
     """
     t_start = _time.perf_counter()
     for name, value in (("s1", s1), ("s2", s2), ("pore_pressure", pore_pressure)):
@@ -260,6 +262,7 @@ def injection_test(material: Material | str = "coal", size: float = 50.0, n: int
                         well=Well(centre, well_radius, rate=0.0), scheme=scheme)
     beta = stable_fluid_stiffness_scale(at_rest, couple_every) if fluid_stiffness_scale is None \
         else float(fluid_stiffness_scale)
+    sim.external -= at_rest._force  # it only measured: its forces go again with the scaled fluid
     scaled = Fluid(viscosity=fluid.viscosity / (time_scale * beta), bulk_modulus=fluid.bulk_modulus / beta)
     pore = PoreFluid(sim, pipes, scaled, far_field_pressure=pore_pressure,
                      well=Well(centre, well_radius, rate=rate * time_scale * beta), scheme=scheme)
@@ -293,6 +296,11 @@ def injection_test(material: Material | str = "coal", size: float = 50.0, n: int
         history["injected"].append((pore.injected - injected0) / beta)  # the field's volume
         history["cracks"].append(sim.n_cracks - cracks_before)
         history["near"].append(near)
+        if progress:
+            import sys
+
+            print(f"t {history['time'][-1]:7.1f} s  well {pore.well_pressure / 1e6:7.3f} MPa  cracks "
+                  f"{history['cracks'][-1]:4d}  ({_time.perf_counter() - t_install:.0f} s)", file=sys.stderr, flush=True)
         # The network at breakdown: kept at every new peak until the well breaks down.
         if history["pressure"][-1] >= max(history["pressure"]) and \
                 _breakdown(np.array(history["pressure"]), np.array(history["near"])) is None:
@@ -382,3 +390,39 @@ def injection_summary(result: InjectionResult) -> dict:
                 n_shear=result.n_shear, **result.counts, fluid_mass_error=result.fluid_mass_error,
                 simulated_time=float(result.time[-1]), time_scale=result.time_scale,
                 fluid_stiffness_scale=result.fluid_stiffness_scale, seconds=result.seconds["total"])
+
+
+#: Version of the injection procedure; part of every sweep run's parameters, so that a
+#: record file never hands back figures of an older procedure.
+PROCEDURE_VERSION = 1
+
+
+def injection_run(s1: float, s2: float, pore_pressure: float, tensile_strength: float | None = None,
+                  rate_m3_per_h: float = 8.676, time: float = 400.0, n: int | None = None, size: float = 50.0,
+                  seed: int = 0, time_scale: float = 100.0, procedure: int = PROCEDURE_VERSION) -> dict:
+    """:func:`injection_test` of the coal with JSON-like inputs and result (the run
+    function of :func:`injection_sweep`); rate in m^3/h as the paper."""
+    if procedure != PROCEDURE_VERSION:
+        raise ValueError(f"procedure version {procedure} asked for, this code runs {PROCEDURE_VERSION}")
+    result = injection_test("coal", size=size, n=n, s1=s1, s2=s2, pore_pressure=pore_pressure,
+                            tensile_strength=tensile_strength, rate=rate_m3_per_h / 3600.0, injection_time=time,
+                            seed=seed, time_scale=time_scale)
+    out = injection_summary(result)
+    out.update(time_history=result.time.tolist(), pressure_history=result.well_pressure.tolist(),
+               crack_history=result.cracks.tolist())
+    return out
+
+
+def injection_sweep(jobs, record=None, workers: int | None = None, scheduler: str | None = None,
+                    progress: bool | None = None):
+    """Many injection tests (dicts of :func:`injection_run`'s arguments) as one sweep on
+    dask (:func:`fracrock.sweep.sweep`); resumes from ``record``.  Returns the
+    :class:`~fracrock.sweep.SweepResult`; a failed run raises ``RuntimeError`` naming it
+    after the others have finished."""
+    from fracrock.sweep import sweep
+
+    from ..lab import warm_kernels
+
+    params = [dict(job, procedure=PROCEDURE_VERSION) for job in jobs]
+    return sweep(injection_run, params, record=record, workers=workers, scheduler=scheduler, progress=progress,
+                 warm=warm_kernels).raise_failures()

@@ -1,0 +1,191 @@
+# %% [markdown]
+# # 06 — Hydraulic fracturing of coal with bonded discs and a pore network (paper 2)
+#
+# Paper 2: "Simulation of hydraulic fracturing using particle flow method and application
+# in a coal mine" (Wang et al., International Journal of Coal Geology, 2014) couples a
+# PFC2D bonded-disc coal to a fluid in its pores: *domains* (pores closed by a loop of
+# contacts) joined by *pipes* (one per contact, cubic law).  Fluid injected into a borehole
+# raises the pressure there until the bonds at the wall break — the breakdown pressure —
+# and a fracture runs out along the largest in-situ stress.
+#
+# Here the same model is built from this project's two halves: the discs of `dem`, and
+# their pore network as a `fracnet.Network` (`dem.fluid`).  The steps:
+#
+# 1. the pore network of a disc assembly, and the checks it passes;
+# 2. paper 2's base run: 50 m x 50 m of coal, 8.676 m^3/h for 400 s;
+# 3. the orthogonal design of Table 4 and its regression (the paper's Eq. 10) beside
+#    Hubbert-Willis;
+# 4. the fracture's half-length against injection rate and time;
+# 5. the field case of Table 5.
+#
+# Fast mode (`FAST=1`) runs every step on 300-disc models.
+
+# %%
+import os
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from dem.export import draw_discs
+from dem.fluid import PipeAperture, pore_network
+from dem.fluid.injection import (COAL_PIPES, FAST_DISCS, MEASURED_TENSILE_STRENGTH, injection_sweep,
+                                 injection_test)
+from dem.papers import FAST_RUNS, HUBBERT_WILLIS, PAPER_FIT, TABLE4, orthogonal_design, regression
+from tutorial_tools import FAST, comparison_table, figure_path
+
+WORKERS = int(os.environ.get("WORKERS", "1"))
+n_discs = FAST_DISCS if FAST else None          # None: the paper's radii (~2100 discs at 50 m)
+record = figure_path("06_injections.jsonl")     # finished runs, resumed from here
+checks = []                                     # (what, passed) for the last cell
+
+
+def hubbert_willis(st, s1, s2, p0):
+    """Breakdown pressure of a borehole wall without fluid in the rock (Eq. 11), Pa."""
+    return st - s1 + 3 * s2 - p0
+
+
+# %% [markdown]
+# ## 1. The pore network of a disc assembly
+#
+# Triangulate the disc centres (the regular triangulation, whose edges include every
+# contact), merge triangles across every edge that is not a contact: what remains are the
+# faces of the contact graph, the domains.  Euler's formula for a planar graph counts them,
+# `domains = contacts - discs + components`.  Each contact between two different domains
+# is a pipe, with the aperture `a = a0 F0 / (F + F0)` when compressed by the force `F`
+# and `a0 + gap` once open.
+
+# %%
+from dem.fluid.injection import coal_injection_material
+from dem.specimens import rectangular_specimen
+
+small = rectangular_specimen(coal_injection_material(10.0, n=150), seed=1, confined=True)
+pores = pore_network(small.sim, COAL_PIPES)
+print(f"{pores.n_discs} discs, {pores.n_contacts} contacts, {pores.n_components} components -> "
+      f"{pores.n_domains} domains (Euler: {pores.n_contacts - pores.n_discs + pores.n_components}), "
+      f"{pores.n_pipes} pipes, {len(pores.boundary)} boundary domains")
+checks.append(("Euler's count of the domains", pores.n_domains == pores.n_contacts - pores.n_discs + pores.n_components))
+
+fig, ax = plt.subplots(figsize=(6, 6))
+draw_discs(small.sim, ax, cracks=False)
+net = pores.network
+for (u, v) in net.edges:
+    ax.plot(*net.nodes[[u, v]].T, color="C0", lw=0.8)
+ax.plot(*net.nodes.T, ".", color="C3", ms=3)
+ax.set_title("domains (red) and pipes (blue) over the discs")
+fig.savefig(figure_path("06_pipe_network.png"), dpi=110)
+
+# %% [markdown]
+# ## 2. Paper 2's base run
+#
+# 50 m x 50 m of the coal of Table 2, in-situ stresses `s1` 9.36 MPa (x) and `s2` 7.2 MPa
+# (y) held by servo walls, initial pore pressure 4 MPa, then water injected at the centre
+# at 8.676 m^3/h (per metre of seam) for 400 s.  The run is time-scaled (100x faster
+# with the viscosity 100x lower: exactly the same flow, see `dem.fluid.injection`), and
+# the fluid's stiffness is scaled down by the least factor that keeps the coupling
+# stable (printed).
+
+# %%
+s1, s2, p0 = 9.36e6, 7.2e6, 4e6
+base = injection_test(n=n_discs, s1=s1, s2=s2, pore_pressure=p0, keep=True)
+hw_base = hubbert_willis(MEASURED_TENSILE_STRENGTH, s1, s2, p0)
+print(f"{base.counts['n_discs']} discs, {base.counts['n_domains']} domains, {base.counts['n_pipes']} pipes; "
+      f"fluid stiffness scale {base.fluid_stiffness_scale:.1f}")
+print(f"breakdown pressure {base.breakdown_pressure / 1e6:.2f} MPa at {base.breakdown_time:.0f} s "
+      f"(Hubbert-Willis {hw_base / 1e6:.2f} MPa with this coal's sigma_t {MEASURED_TENSILE_STRENGTH / 1e6:.2f} MPa); "
+      f"{base.n_cracks} cracks ({base.n_tensile} tensile), half-length {base.fracture_half_length:.1f} m at "
+      f"{base.fracture_angle:.0f} degrees from s1; fluid ledger {base.fluid_mass_error:.1e}; "
+      f"{base.seconds['total']:.0f} s")
+checks.append(("base run breaks down", base.broke_down))
+checks.append(("fluid ledger closes to 1e-6", base.fluid_mass_error < 1e-6))
+checks.append(("fracture within 30 degrees of s1", abs(base.fracture_angle) < 30))
+
+fig, axes = plt.subplots(1, 2, figsize=(12, 5))
+ax = axes[0]
+ax.plot(base.time, base.well_pressure / 1e6, label="well pressure")
+ax.axhline(base.breakdown_pressure / 1e6, color="C3", ls=":", label="breakdown")
+ax.axhline(hw_base / 1e6, color="k", ls="--", lw=1, label="Hubbert-Willis")
+ax.set_xlabel("time (s)")
+ax.set_ylabel("pressure (MPa)")
+twin = ax.twinx()
+twin.plot(base.time, base.cracks, "C2-", label="cracks")
+twin.set_ylabel("cracks")
+ax.legend(loc="lower right")
+draw_discs(base.fluid.sim, axes[1])
+axes[1].set_title("cracks at the end (red tensile, blue shear)")
+fig.tight_layout()
+fig.savefig(figure_path("06_base_run.png"), dpi=110)
+
+# %% [markdown]
+# ## 3. The orthogonal design (Table 4) and Eq. 10
+#
+# Five factors of the paper's design: stress ratio `s1/s2`, `s2`, tensile strength `st`
+# (bond strengths scaled, `dem.fluid.injection.bond_strength_scale`), pore pressure `P0`.
+# All 25 runs (fast: 5) as one sweep (`WORKERS=2` runs two at a time), then the paper's
+# regression form `Pb = a st - s1 + c s2 - P0`.
+
+# %%
+rows, results, _ = orthogonal_design(FAST, n=n_discs, workers=WORKERS, record=record)
+pb = np.array([r["breakdown_pressure"] for r in results]) / 1e6
+st, s2s, s1s, p0s = (np.array(v, dtype=float) for v in zip(*[(r[3], r[2], r[1] * r[2], r[4]) for r in rows]))
+a, c, R = regression(st, s1s, s2s, p0s, pb)
+print(comparison_table([(f"run {row[0]}", row[5], hubbert_willis(row[3], row[1] * row[2], row[2], row[4]), v)
+                        for row, v in zip(rows, pb)], headers=("Pb (MPa)", "paper", "Hubbert-Willis", "this code")))
+print(f"Eq. 10 fit: a {a:.3f} (paper {PAPER_FIT['a']}, Hubbert-Willis 1), c {c:.3f} (paper {PAPER_FIT['c']}, "
+      f"Hubbert-Willis 3), R {R:.3f}")
+checks.append(("a > 0 (Pb rises with st)", a > 0))
+checks.append(("c > 0 (Pb rises with s2)", c > 0))
+
+# %% [markdown]
+# ## 4. Fracture half-length against injection rate and time
+#
+# The paper fits `L = 0.98 q + 0.013 t` (q in m^3/h, t in s) over 5.1-17.7 m^3/h and
+# 400-700 s.
+
+# %%
+rates = (5.076, 17.676) if FAST else (5.076, 8.676, 12.676, 17.676)
+times = (400.0,) if FAST else (400.0, 550.0, 700.0)
+jobs = [dict(s1=s1, s2=s2, pore_pressure=p0, rate_m3_per_h=q, time=t, n=n_discs) for q in rates for t in times]
+lengths = injection_sweep(jobs, record=record, workers=WORKERS).results
+radius_rows = [(f"q {j['rate_m3_per_h']:.1f} m3/h, t {j['time']:.0f} s", 0.98 * j["rate_m3_per_h"] + 0.013 * j["time"],
+                r["fracture_half_length"]) for j, r in zip(jobs, lengths)]
+print(comparison_table(radius_rows, headers=("run", "paper's fit L (m)", "this code L (m)")))
+
+# %% [markdown]
+# ## 5. The field case (Table 5)
+#
+# Face N3704 of the Yuyang coal mine: `s1` 13.88, `s2` 9.25, `P0` 6.64 MPa, tensile
+# strength 2.0 MPa, 10.48 m^3/h.  The paper's field model is 150 m x 75 m; here a square
+# of 50 m (fast: 300 discs) for 400 s, long enough to reach breakdown.
+
+# %%
+field = injection_test(n=n_discs, s1=13.88e6, s2=9.25e6, pore_pressure=6.64e6, tensile_strength=2.0e6,
+                       rate=10.48 / 3600, injection_time=400.0)
+hw_field = hubbert_willis(2.0e6, 13.88e6, 9.25e6, 6.64e6)
+print(f"field case: breakdown {field.breakdown_pressure / 1e6:.2f} MPa (field 45.10, PFC2D 46.43, Eq. 10 46.3, "
+      f"Hubbert-Willis {hw_field / 1e6:.2f}); half-length {field.fracture_half_length:.1f} m (field 60-70 m)")
+checks.append(("field case breaks down", field.broke_down))
+
+# %% [markdown]
+# ## Paper / theory / this code
+#
+# What the 2D model does not share with the paper's: this code's pipes and apertures are
+# assumed (the paper gives none), and its fluid reaches the pores round the borehole before
+# the wall breaks.  Where the paper's breakdown pressures stand 4-5 times above
+# Hubbert-Willis, this model's sit near it: the tensile strength enters with the weight the
+# regression finds here, not the paper's 7.
+
+# %%
+print(comparison_table([
+    ("base run Pb (MPa)", None, hw_base / 1e6, base.breakdown_pressure / 1e6),
+    ("Eq. 10 a", PAPER_FIT["a"], HUBBERT_WILLIS["a"], a),
+    ("Eq. 10 c", PAPER_FIT["c"], HUBBERT_WILLIS["c"], c),
+    ("field Pb (MPa)", 45.10, hw_field / 1e6, field.breakdown_pressure / 1e6),
+    ("field half-length (m)", 65.0, None, field.fracture_half_length),
+    ("fluid ledger, base run", None, 0.0, base.fluid_mass_error),
+]))
+
+# %%
+for what, passed in checks:
+    print(("ok    " if passed else "FAIL  ") + what)
+assert all(passed for _, passed in checks), [what for what, passed in checks if not passed]
+print("all checks passed")
