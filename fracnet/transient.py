@@ -19,6 +19,7 @@ from typing import Mapping
 
 import numpy as np
 import scipy.sparse as sp
+from numba import njit
 import scipy.sparse.linalg as spla
 
 from .laws import WATER, Fluid, cubic_law_conductance
@@ -298,10 +299,11 @@ def explicit_compressible_step(network: Network, content, volume, dt: float, flu
 
     Each sub-step sums the pipe flows at the current pressures and updates every domain
     from what it holds: ``m += dt_f (s + sum q)``, ``p = K_f (m / V - 1)`` (PFC writes the
-    same as ``dp = K_f / V (sum q dt_f - dV)``).  The volume goes from its start value
-    (``content`` at zero pressure excess is not needed: the first sub-step takes the new
-    volume, the same as the implicit step) — cheap per sub-step, but the sub-step shrinks
-    with the smallest, best-connected pore: see :func:`explicit_time_step`.
+    same as ``dp = K_f / V (sum q dt_f - dV)``).  Every sub-step takes the volume at the
+    end of the step, as the implicit step does: the volume change enters once, through
+    the first pressure.  Cheap per sub-step (a compiled loop over the pipes), but the
+    sub-step shrinks with the smallest, best-connected pore: see
+    :func:`explicit_time_step`.
     """
     content, volume = _check_storage(network, content, volume, dt)
     if not 0 < safety <= 1:
@@ -311,19 +313,12 @@ def explicit_compressible_step(network: Network, content, volume, dt: float, flu
     limit = safety * explicit_time_step(network, volume, fluid)
     substeps = max(1, int(np.ceil(dt / limit)))
     h = dt / substeps
-    e0, e1 = network.edges[:, 0], network.edges[:, 1]
     m = content.copy()
-    free = ~fixed
     p = np.where(fixed, value, fluid.bulk_modulus * (m / volume - 1.0))
-    inflow = 0.0
-    for _ in range(substeps):
-        q = conductance * (p[e0] - p[e1])
-        net = source - np.bincount(e0, q, minlength=network.n_nodes) + np.bincount(e1, q, minlength=network.n_nodes)
-        inflow += _boundary_flux(network, conductance, p, fixed) * h
-        m[free] += h * net[free]
-        p[free] = fluid.bulk_modulus * (m[free] / volume[free] - 1.0)
+    inflow = _explicit_substeps(network.edges[:, 0], network.edges[:, 1], conductance, source, fixed, m, p, volume,
+                                fluid.bulk_modulus, h, substeps)
     m[fixed] = fluid_content(volume[fixed], value[fixed], fluid)
-    return StorageStep(p, m, inflow / dt, math.fsum(source[free]), substeps)
+    return StorageStep(p, m, inflow / dt, math.fsum(source[~fixed]), substeps)
 
 
 def _check_storage(network, content, volume, dt):
@@ -337,3 +332,32 @@ def _check_storage(network, content, volume, dt):
     if volume.shape != (n,) or np.any(~(volume > 0)):
         raise ValueError(f"volume must give a positive volume (m^3) for each of the {n} nodes")
     return content, volume
+
+
+@njit(cache=True)
+def _explicit_substeps(e0, e1, conductance, source, fixed, m, p, volume, bulk_modulus, h, substeps):
+    """The sub-steps of :func:`explicit_compressible_step` in place on ``m`` and ``p``;
+    returns the volume that entered through the prescribed nodes, m^3.  The changes of
+    ``m`` are summed apart and added at the end: a pore holds ~1e6 times what one
+    sub-step brings, and adding each to it would round away the ledger's digits."""
+    n = m.shape[0]
+    net = np.empty(n)
+    change = np.zeros(n)
+    inflow = 0.0
+    for _ in range(substeps):
+        net[:] = source
+        for e in range(e0.shape[0]):
+            q = conductance[e] * (p[e0[e]] - p[e1[e]])
+            net[e0[e]] -= q
+            net[e1[e]] += q
+            if fixed[e0[e]] and not fixed[e1[e]]:
+                inflow += q * h
+            elif fixed[e1[e]] and not fixed[e0[e]]:
+                inflow -= q * h
+        for i in range(n):
+            if not fixed[i]:
+                change[i] += h * net[i]
+                p[i] = bulk_modulus * ((m[i] + change[i]) / volume[i] - 1.0)
+    for i in range(n):
+        m[i] += change[i]
+    return inflow

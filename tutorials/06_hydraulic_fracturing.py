@@ -95,6 +95,13 @@ print(f"breakdown pressure {base.breakdown_pressure / 1e6:.2f} MPa at {base.brea
       f"{base.n_cracks} cracks ({base.n_tensile} tensile), half-length {base.fracture_half_length:.1f} m at "
       f"{base.fracture_angle:.0f} degrees from s1; fluid ledger {base.fluid_mass_error:.1e}; "
       f"{base.seconds['total']:.0f} s")
+print(f"fluid step: the explicit scheme's limit {base.fluid.explicit_time_step():.2e} s against the mechanical "
+      f"step {base.fluid.sim.dt:.2e} s (scaled time)")
+explicit = injection_test(n=n_discs, s1=s1, s2=s2, pore_pressure=p0, scheme="explicit")
+print(f"explicit (PFC2D) scheme: breakdown {explicit.breakdown_pressure / 1e6:.2f} MPa, "
+      f"{explicit.n_cracks} cracks, ledger {explicit.fluid_mass_error:.1e}")
+checks.append(("implicit and explicit schemes agree on Pb within 5 %",
+               abs(explicit.breakdown_pressure / base.breakdown_pressure - 1) < 0.05))
 checks.append(("base run breaks down", base.broke_down))
 checks.append(("fluid ledger closes to 1e-6", base.fluid_mass_error < 1e-6))
 checks.append(("fracture within 30 degrees of s1", abs(base.fracture_angle) < 30))
