@@ -160,7 +160,8 @@ class PoreNetwork:
     outline : (b, 2) the contacts between the sample and the unbounded face round it,
         each ordered counter-clockwise as seen from the sample's side.
     n_discs, n_contacts, n_components : the contact graph (Euler's count:
-        ``n_domains = n_contacts - n_discs + n_components`` when it is planar).
+        ``n_faces = n_contacts - n_discs + n_components`` when it is planar; ``n_faces``
+        is ``n_domains`` unless a well merged some faces into one domain).
     missing_contacts : contacts that are not edges of the triangulation (0 for discs
         that do not overlap; counted, as they would break Euler's count).
     """
@@ -184,6 +185,11 @@ class PoreNetwork:
     @property
     def n_domains(self) -> int:
         return len(self.volume)
+
+    @property
+    def n_faces(self) -> int:
+        """Faces of the contact graph (bounded): the domains before a well merged any."""
+        return int(self.extra["n_faces"])
 
     @property
     def n_pipes(self) -> int:
@@ -265,8 +271,11 @@ def pore_network(sim, aperture: PipeAperture, merge_circle=None, previous: PoreN
     # Merge across open edges; the unbounded face is node m.
     OUTER = m
     open_edge = ~is_contact
-    u = np.where(two, t_first, t_first)[open_edge]
+    u = t_first[open_edge]
     v = np.where(two, t_second, OUTER)[open_edge]
+    # The faces of the contact graph, before a well merges some (Euler's count).
+    faces_graph = sp.coo_matrix((np.ones(len(u)), (u, v)), shape=(m + 1, m + 1))
+    n_faces_and_outer, _ = connected_components(faces_graph, directed=False)
     if merge_circle is not None:
         centre, r_well = merge_circle
         centroid = x[tri].mean(axis=1)
@@ -320,7 +329,7 @@ def pore_network(sim, aperture: PipeAperture, merge_circle=None, previous: PoreN
                                                        shape=(n, n)), directed=False)
     n_components = int(component.max() + 1) if n else 0
     return PoreNetwork(network, volume, tri, triangle_domain, triangle_volume, pipe_pair, pairs, outline_edges, n,
-                       len(pairs), n_components, missing, sim.thickness, extra=dict(min_volume=min_volume, reused=False))
+                       len(pairs), n_components, missing, sim.thickness, extra=dict(min_volume=min_volume, reused=False, n_faces=int(n_faces_and_outer - 1)))
 
 
 def _same_faces(previous: PoreNetwork, sim, aperture: PipeAperture, normal_force, gap):

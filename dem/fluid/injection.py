@@ -15,8 +15,8 @@ particle flow method and application in a coal mine", Int. J. Coal Geology, 2014
 
 Records: well pressure, injected volume and cracks against time; the breakdown pressure
 is the peak before the first drop of the well pressure (by more than
-:data:`BREAKDOWN_DROP`) that comes with new cracks at the well (within
-:data:`NEAR_WELL` well radii).
+:data:`BREAKDOWN_DROP`) once cracks have appeared at the well (within :data:`NEAR_WELL`
+well radii).
 
 Time scaling.  A 50 m sample of coal discs has a mechanical step of ~8e-5 s: the paper's
 400 s of injection would be 5e6 steps.  Two exact rescalings of the fluid equations
@@ -51,7 +51,6 @@ from fracnet import WATER, Fluid
 
 from ..materials import COAL, Material, preset
 from ..servo import ServoWall
-from ..specimens import rectangular_specimen
 from .coupling import PoreFluid, Well
 from .domains import PipeAperture
 
@@ -59,7 +58,7 @@ __all__ = ["InjectionResult", "injection_test", "COAL_PIPES", "coal_injection_ma
            "NEAR_WELL", "MEASURED_TENSILE_STRENGTH", "bond_strength_scale", "fracture_geometry"]
 
 #: A drop of the well pressure by this fraction of its peak marks breakdown.
-BREAKDOWN_DROP = 0.03
+BREAKDOWN_DROP = 0.01
 
 #: Cracks within this many well radii of the well are "at the well".
 NEAR_WELL = 3.0
@@ -71,8 +70,10 @@ NEAR_WELL = 3.0
 COAL_PIPES = PipeAperture(a0=2e-5, half_force=1e7, a_max=2e-3,
                           source="assumed: a0 20 um, F0 1e7 N, a_max 2 mm (network permeability ~1 mD)")
 
-#: Tensile (Brazilian) strength the COAL preset's bonds give in this code, Pa:
-#: ``python -m dem lab brazilian --preset coal --seed S`` for S = 0, 1, 2.
+#: Tensile (Brazilian) strength the COAL preset's bonds give in this code, Pa: the middle
+#: of the 1.20-1.53 MPa measured over three seeds on ~1090-disc Brazilian discs with
+#: 30-degree flats (``python -m dem lab brazilian --preset coal --seed S``, see
+#: :func:`dem.specimens.brazilian_specimen`).
 MEASURED_TENSILE_STRENGTH = 1.37e6
 
 
@@ -134,14 +135,21 @@ class InjectionResult:
 
 
 def _breakdown(pressure, cracks_near):
-    """Index of the breakdown peak: the running maximum before the first drop by more
-    than BREAKDOWN_DROP of it that comes with new cracks at the well; None if none."""
-    peak = 0
-    for k in range(1, len(pressure)):
+    """Index of the breakdown peak, or None: from the first record with cracks at the
+    well, the running maximum of the well pressure until it first drops by more than
+    BREAKDOWN_DROP of it.  (The fluid that reaches the pores round the well can break
+    bonds there while the pressure still rises; the peak comes when the opening cracks
+    take in the fluid faster than it is injected.)"""
+    pressure = np.asarray(pressure, dtype=float)
+    cracked = np.flatnonzero(np.asarray(cracks_near) > 0)
+    if len(cracked) == 0:
+        return None
+    first = int(cracked[0])
+    peak = int(np.argmax(pressure[:first + 1]))
+    for k in range(first, len(pressure)):
         if pressure[k] > pressure[peak]:
             peak = k
-        elif pressure[peak] > 0 and pressure[k] < (1 - BREAKDOWN_DROP) * pressure[peak] \
-                and cracks_near[k] > cracks_near[peak]:
+        elif pressure[k] < (1 - BREAKDOWN_DROP) * pressure[peak]:
             return peak
     return None
 
@@ -179,6 +187,26 @@ def fracture_geometry(crack_xy, well_centre, link: float, start_radius: float):
     if angle == -90.0:
         angle = 90.0
     return half_length, angle
+
+
+def _drilled_specimen(material: Material, seed, well_radius):
+    """The bonded square in its box walls with a borehole at the centre: the discs whose
+    centres lie within ``well_radius`` (default two mean radii) are taken out of the
+    packing before bonding, as if drilled.  Returns (sim, centre, well_radius)."""
+    from ..specimens import _bond_and_release, _packing
+    from ..simulation import Walls
+
+    width, height = material.uniaxial_size
+    packed = _packing(material, width, height, seed, 1.0)
+    centre = (packed.width / 2, packed.height / 2)
+    r_mean = float(packed.radius.mean())
+    well_radius = 2.0 * r_mean if well_radius is None else float(well_radius)
+    if not (well_radius > 0 and 4 * well_radius < min(packed.width, packed.height)):
+        raise ValueError(f"well_radius must be positive and under a quarter of the sample (m), got {well_radius!r}")
+    keep = np.hypot(*(packed.position - np.asarray(centre)).T) > well_radius
+    sim, _ = _bond_and_release(packed.position[keep], packed.radius[keep], material,
+                               Walls.box(packed.width, packed.height), 1.0)
+    return sim, centre, well_radius
 
 
 def stable_fluid_stiffness_scale(fluid: PoreFluid, couple_every: int, safety: float = 0.25) -> float:
@@ -240,16 +268,11 @@ def injection_test(material: Material | str = "coal", size: float = 50.0, n: int
     if isinstance(material, str):
         material = preset(material)
     material = coal_injection_material(size, n, tensile_strength, base=material)
-    specimen = rectangular_specimen(material, seed=seed, confined=True)
-    sim = specimen.sim
+    sim, centre, well_radius = _drilled_specimen(material, seed, well_radius)
     t_specimen = _time.perf_counter()
     width = sim.wall_point[1, 0] - sim.wall_point[0, 0]
     height = sim.wall_point[3, 1] - sim.wall_point[2, 1]
-    centre = (float(sim.wall_point[0, 0] + width / 2), float(sim.wall_point[2, 1] + height / 2))
     r_mean = float(sim.radius.mean())
-    well_radius = 2.0 * r_mean if well_radius is None else float(well_radius)
-    if not well_radius > 0:
-        raise ValueError(f"well_radius must be positive (m), got {well_radius!r}")
     # In-situ stresses: walls 0, 1 (left, right) carry s1, walls 2, 3 (bottom, top) s2,
     # as effective stresses (the fluid round the sample carries P0).
     e1, e2 = max(s1 - pore_pressure, 0.0), max(s2 - pore_pressure, 0.0)
@@ -258,21 +281,24 @@ def injection_test(material: Material | str = "coal", size: float = 50.0, n: int
         servo.length = height if servo.wall < 2 else width
     # The fluid: a well at the centre; first at rest at P0 while the walls load the
     # sample, then injecting.
+    # The well: the face round the borehole (the merge radius, half the hole's, joins
+    # only faces that reach into the hole).
+    merge = 0.5 * well_radius
     at_rest = PoreFluid(sim, pipes, fluid, far_field_pressure=pore_pressure,
-                        well=Well(centre, well_radius, rate=0.0), scheme=scheme)
+                        well=Well(centre, merge, rate=0.0), scheme=scheme)
     beta = stable_fluid_stiffness_scale(at_rest, couple_every) if fluid_stiffness_scale is None \
         else float(fluid_stiffness_scale)
     sim.external -= at_rest._force  # it only measured: its forces go again with the scaled fluid
     scaled = Fluid(viscosity=fluid.viscosity / (time_scale * beta), bulk_modulus=fluid.bulk_modulus / beta)
     pore = PoreFluid(sim, pipes, scaled, far_field_pressure=pore_pressure,
-                     well=Well(centre, well_radius, rate=rate * time_scale * beta), scheme=scheme)
+                     well=Well(centre, merge, rate=rate * time_scale * beta), scheme=scheme)
     # Install the in-situ stresses (with the well shut), until every wall is within 5 %.
-    pore.well = Well(centre, well_radius, rate=0.0)
+    pore.well = Well(centre, merge, rate=0.0)
     for _ in range(40):
         pore.advance(1000, servos, couple_every, flow_every)
         if all(abs(s.stress(sim) - s.target_stress) <= 0.05 * max(s.target_stress, 1e5) for s in servos):
             break
-    pore.well = Well(centre, well_radius, rate=rate * time_scale * beta)
+    pore.well = Well(centre, merge, rate=rate * time_scale * beta)
     cracks_before = sim.n_cracks
     t_install = _time.perf_counter()
     # Inject.
@@ -315,11 +341,7 @@ def injection_test(material: Material | str = "coal", size: float = 50.0, n: int
     xy, kind = cracks["position"][new], cracks["type"][new]
     half_length, angle = fracture_geometry(xy, centre, link=2.5 * r_mean, start_radius=NEAR_WELL * well_radius)
     ledger = pore.ledger()
-    counts = dict(n_discs=pore.pores.n_discs, n_contacts=pore.pores.n_contacts, n_components=pore.pores.n_components,
-                  n_domains=pore.pores.n_domains, n_boundary_domains=pore.pores.n_wall_domains,
-                  n_pipes=pore.pores.n_pipes)
-    if snapshot is not None:
-        counts = snapshot["counts"]
+    counts = snapshot["counts"] if snapshot is not None else _network_state(pore)["counts"]
     t_end = _time.perf_counter()
     return InjectionResult(
         time=np.array(history["time"]), well_pressure=pressure, injected=np.array(history["injected"]),
@@ -343,8 +365,8 @@ def _network_state(pore: PoreFluid) -> dict:
     return dict(nodes=net.nodes.copy(), edges=net.edges.copy(), aperture=net.aperture.copy(),
                 volume=pores.volume.copy(), pressure=pore.pressure.copy(), pipe_pair=pores.pipe_pair.copy(),
                 counts=dict(n_discs=pores.n_discs, n_contacts=pores.n_contacts, n_components=pores.n_components,
-                            n_domains=pores.n_domains, n_boundary_domains=pores.n_wall_domains,
-                            n_pipes=pores.n_pipes))
+                            n_domains=pores.n_faces, n_boundary_domains=pores.n_wall_domains,
+                            n_pipes=pores.n_pipes, n_well_domains=pores.n_faces - pores.n_domains + 1))
 
 
 #: ``--fast``: about this many discs, well under 30 s on one core.

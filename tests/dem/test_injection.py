@@ -1,0 +1,101 @@
+"""The injection test (dem.fluid.injection): its command line, breakdown detection,
+fracture geometry and the regression of the orthogonal design."""
+
+import json
+
+import numpy as np
+import pytest
+
+from dem.cli import main
+from dem.fluid.injection import (BREAKDOWN_DROP, _breakdown, bond_strength_scale, coal_injection_material,
+                                 fracture_geometry)
+from dem.papers import TABLE4, regression
+
+
+def test_fast_injection_command(tmp_path, capsys):
+    """--fast runs paper 2's base case on ~300 discs: the well breaks down, cracks run
+    along s1 (x), the domains obey Euler's count and the fluid ledger closes."""
+    save = tmp_path / "run.npz"
+    assert main(["injection", "--fast", "--s1", "9.36e6", "--s2", "7.2e6", "--pore-pressure", "4e6",
+                 "--rate", "8.676", "--time", "400", "--save", str(save), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    for key in ("breakdown_pressure", "fracture_half_length", "fracture_angle", "n_cracks", "n_tensile", "n_shear",
+                "n_discs", "n_contacts", "n_components", "n_domains", "n_boundary_domains", "n_pipes",
+                "fluid_mass_error", "simulated_time", "seconds"):
+        assert key in out, key
+    assert out["broke_down"]
+    assert out["n_domains"] == out["n_contacts"] - out["n_discs"] + out["n_components"]
+    assert out["fluid_mass_error"] < 1e-6
+    # Breakdown above the initial pore pressure and below the far larger paper values.
+    assert 4e6 < out["breakdown_pressure"] < 40e6
+    assert out["n_cracks"] == out["n_tensile"] + out["n_shear"] > 0
+    assert abs(out["fracture_angle"]) < 45
+    assert abs(out["simulated_time"] - 400) < 1
+    with np.load(save) as network:
+        assert set(network.files) == {"nodes", "edges", "aperture", "volume", "pressure"}
+        assert len(network["volume"]) == out["n_domains"]
+    assert all((tmp_path / f"run_{what}.vtu").exists() for what in ("discs", "cracks", "pipes"))
+
+
+@pytest.mark.parametrize("args, message", [
+    (["--rate", "-1"], "--rate"),
+    (["--s1", "-1e6"], "s1"),
+    (["--pore-pressure", "-5"], "pore_pressure"),
+    (["--time", "0"], "injection_time"),
+    (["--size", "-50"], "size"),
+])
+def test_injection_bad_input(args, message, capsys):
+    base = {"--s1": "9e6", "--s2": "7e6", "--pore-pressure": "4e6", "--rate": "8.676", "--time": "400"}
+    for k in range(0, len(args), 2):
+        base[args[k]] = args[k + 1]
+    argv = ["injection", "--fast"] + [x for kv in base.items() for x in kv]
+    assert main(argv) == 2
+    assert message in capsys.readouterr().err
+
+
+def test_breakdown_is_the_peak_before_a_drop_once_cracks_are_at_the_well():
+    p = np.array([1.0, 2.0, 3.0, 2.9, 3.5, 3.6, 2.0, 2.1])
+    # The drop 3.0 -> 2.9 comes before any crack at the well: not breakdown; cracks at
+    # record 4, the pressure still rises to 3.6, then drops.
+    assert _breakdown(p, np.array([0, 0, 0, 0, 1, 1, 3, 3])) == 5
+    # Cracks from the start: the first drop after them, from the running maximum.
+    assert _breakdown(p, np.ones(8)) == 2
+    # No cracks at the well at all, or no drop after them: no breakdown.
+    assert _breakdown(p, np.zeros(8)) is None
+    assert _breakdown(np.arange(5.0), np.ones(5)) is None
+    # A drop smaller than BREAKDOWN_DROP does not count.
+    small = np.array([1.0, 2.0, 2.0 * (1 - BREAKDOWN_DROP / 2)])
+    assert _breakdown(small, np.array([0, 1, 1])) is None
+
+
+def test_fracture_geometry_of_a_straight_crack():
+    """Cracks every 0.5 m along a line at 30 degrees through the well, from -4 to +6 m:
+    half-length (4 + 6) / 2, angle 30; stray cracks far away are not in the cluster."""
+    s = np.arange(-4.0, 6.01, 0.5)
+    direction = np.array([np.cos(np.radians(30)), np.sin(np.radians(30))])
+    cracks = np.vstack([10.0 + s[:, None] * direction, [[40.0, 40.0], [41.0, 40.0]]])
+    half, angle = fracture_geometry(cracks, (10.0, 10.0), link=0.75, start_radius=1.0)
+    assert half == pytest.approx(5.0, rel=1e-9)
+    assert angle == pytest.approx(30.0, abs=1e-9)
+    assert fracture_geometry(np.zeros((0, 2)), (0, 0), 1.0, 1.0)[0] == 0.0
+
+
+def test_hubbert_willis_data_give_its_coefficients():
+    """The regression of Eq. 10's form recovers a = 1, c = 3 from Hubbert-Willis values
+    on Table 4's design, and the paper's own fit approximately from its own Pb."""
+    st, s2 = np.array([r[3] for r in TABLE4]), np.array([r[2] for r in TABLE4])
+    s1, p0 = np.array([r[1] * r[2] for r in TABLE4]), np.array([r[4] for r in TABLE4])
+    a, c, r = regression(st, s1, s2, p0, st - s1 + 3 * s2 - p0)
+    assert (a, c, r) == pytest.approx((1.0, 3.0, 1.0), abs=1e-9)
+    a, c, r = regression(st, s1, s2, p0, np.array([row[5] for row in TABLE4]))
+    assert a == pytest.approx(6.985, rel=0.15) and c == pytest.approx(5.713, rel=0.1) and r > 0.9
+
+
+def test_tensile_strength_scales_the_bonds():
+    base = coal_injection_material(50.0)
+    stronger = coal_injection_material(50.0, tensile_strength=2.74e6)
+    assert stronger.tensile_strength / base.tensile_strength == pytest.approx(2.0, rel=1e-2)
+    assert stronger.cohesion / base.cohesion == pytest.approx(bond_strength_scale(2.74e6))
+    with pytest.raises(ValueError, match="tensile_strength"):
+        bond_strength_scale(-1.0)
+    assert coal_injection_material(50.0).r_min == pytest.approx(0.42)
