@@ -122,5 +122,7 @@ def case_rough_profile_jrc() -> list[Check]:
 
 
 def cases():
+    from .fluid import verification as fluid
+
     return [case_impact, case_rolling, case_free_fall, case_hexagonal_lattice, case_square_lattice,
-            case_patton_sawtooth, case_rough_profile_jrc]
+            case_patton_sawtooth, case_rough_profile_jrc] + fluid.cases()
