@@ -1,0 +1,305 @@
+"""dem.fluid: the pore network of a disc assembly (Euler's count, volumes), the pipe
+aperture law, pressure forces, the undrained fluid stiffness, the injection records, bad
+input.  The verification cases of dem.fluid (steady flow, a well's transient, the
+ledger, the pressurised hole) run in tests/test_verification.py."""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from dem.bench import STANDARD_PACKING, read_packing
+from dem.contact import LinearContact
+from dem.fluid import PipeAperture, pore_network
+from dem.fluid.coupling import PoreFluid, Well
+from dem.fluid.injection import BREAKDOWN_DROP, _breakdown, fracture_geometry, injection_test
+from dem.fluid.verification import LEDGER_PIPES, VERIFICATION_PIPES, bed_window, outline_forces, stretched_window
+from dem.gallery import hexagonal_packing
+from dem.genesis import carve
+from dem.simulation import Simulation
+
+PIPES = VERIFICATION_PIPES
+
+
+def granular(x, r):
+    """Discs with the bed's contacts, nothing moving."""
+    return Simulation(x, r, LinearContact(1e6, 1e6), fixed=np.ones(len(r), bool), overlap_tolerance=np.inf)
+
+
+@pytest.fixture(scope="module")
+def bed():
+    width, height, x, r = read_packing(STANDARD_PACKING)
+    return SimpleNamespace(width=width, height=height, position=x, radius=r)
+
+
+def assert_euler(pores):
+    """domains = contacts - discs + components, every contact an edge of the
+    triangulation."""
+    assert pores.missing_contacts == 0
+    assert pores.n_domains == pores.n_contacts - pores.n_discs + pores.n_components
+    assert pores.n_domains > 0
+
+
+def bounded_pore_area(pores, x):
+    """Area (m^2) inside the sample's outline (the triangles of bounded domains) and
+    that area less the disc sectors inside them (the pore area)."""
+    inside = pores.triangle_domain >= 0
+    tri = pores.triangles[inside]
+    a, b, c = x[tri[:, 0]], x[tri[:, 1]], x[tri[:, 2]]
+    area = 0.5 * ((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    return float(area.sum()), float(pores.triangle_volume[inside].sum() / pores.thickness)
+
+
+# --- Euler's count ----------------------------------------------------------------------
+
+
+def test_euler_count_on_the_bundled_bed(bed):
+    """The 10,000 settled discs of the standard benchmark: its loose top and its
+    few floating discs included (5 components)."""
+    sim = granular(bed.position, bed.radius)
+    pores = pore_network(sim, PIPES)
+    assert_euler(pores)
+    assert pores.n_discs == 10_000 and pores.n_components > 1  # a few discs touch nothing
+    # Domain volumes: the pore area inside the outline, times the thickness; never more
+    # than the box less the discs.
+    outline_area, pore_area = bounded_pore_area(pores, sim.x)
+    floor = pores.extra["min_volume"]
+    raw = np.bincount(pores.triangle_domain[pores.triangle_domain >= 0],
+                      pores.triangle_volume[pores.triangle_domain >= 0], minlength=pores.n_domains)
+    np.testing.assert_allclose(pores.volume, np.maximum(raw, floor), rtol=1e-12)
+    assert raw.sum() == pytest.approx(pore_area * sim.thickness, rel=1e-12)
+    assert pore_area < bed.width * bed.height - np.pi * np.sum(bed.radius**2)
+    assert 0.1 < pore_area / outline_area < 0.3  # a settled bed: porosity ~0.2
+    # The floor lifts only a few squeezed pores.
+    assert np.sum(raw < floor) < 0.1 * pores.n_domains
+
+
+def test_euler_count_and_pore_area_of_a_carved_disc(bed):
+    """A disc of radius 8 mm carved from the bed (~370 discs).  Its pore area, from
+    the triangles less the disc sectors, against a count of grid points (spacing
+    r_min / 10) inside the outline and outside every disc: to 1 %, the grid's own
+    error (~0.3 %) and the overlap lenses counted twice by the sectors."""
+    import matplotlib.tri as mtri
+
+    centre = (bed.width / 2, 0.04)
+    x, r = carve(bed, centre, 8e-3)
+    sim = granular(x, r)
+    pores = pore_network(sim, PIPES)
+    assert_euler(pores)
+    outline_area, pore_area = bounded_pore_area(pores, sim.x)
+    h = r.min() / 10
+    gx, gy = np.meshgrid(np.arange(-8e-3, 8e-3, h) + h / 2, np.arange(-8e-3, 8e-3, h) + h / 2)
+    points = np.column_stack([gx.ravel(), gy.ravel()])
+    finder = mtri.Triangulation(sim.x[:, 0], sim.x[:, 1], pores.triangles).get_trifinder()
+    triangle = finder(points[:, 0], points[:, 1])
+    in_sample = (triangle >= 0) & (pores.triangle_domain[np.maximum(triangle, 0)] >= 0)
+    distance, nearest = cKDTree(sim.x).query(points, k=4)
+    in_disc = np.any(distance < r[nearest], axis=1)
+    assert np.sum(in_sample) * h**2 == pytest.approx(outline_area, rel=5e-3)
+    assert np.sum(in_sample & ~in_disc) * h**2 == pytest.approx(pore_area, rel=1e-2)
+
+
+def test_euler_count_of_a_bonded_window_while_its_bonds_break():
+    """A bonded window of the bed stretched along x and squeezed along y (prescribed
+    velocities): bonds break and their discs part (domains merge), new contacts form
+    (domains split); the count holds at every stage."""
+    sim = stretched_window(tensile_strength=1e6)
+    seen = set()
+    for _ in range(4):
+        sim.run(240)
+        pores = pore_network(sim, LEDGER_PIPES)
+        assert_euler(pores)
+        seen.add(pores.n_domains)
+    assert sim.n_cracks > 100 and len(seen) == 4
+
+
+def patch_with_strays():
+    """A hexagonal patch of touching discs (r 1 mm, 10 x 10) with three discs taken
+    out of its middle (one pore), a small disc floating in that pore, a chain of three
+    discs dangling from its right side, and a disc far off: 4 components."""
+    x, r, s = hexagonal_packing(rows=10, cols=10, radius=1e-3, overlap=1e-6)
+    middle = np.argsort(np.hypot(*(x - x.mean(axis=0)).T))[:3]
+    keep = np.ones(len(x), bool)
+    keep[middle] = False
+    hole = x[middle].mean(axis=0)
+    x, r = x[keep], r[keep]
+    right = np.argmax(x[:, 0] + 1e-9 * x[:, 1])
+    chain = x[right] + np.outer([1, 2, 3], [s, 0.0])
+    x = np.vstack([x, chain, hole, x.mean(axis=0) + [0.1, 0.1]])
+    r = np.concatenate([r, np.full(3, 1e-3), [0.3e-3, 1e-3]])
+    return x, r
+
+
+def test_euler_count_with_floating_discs_and_a_dangling_chain():
+    x, r = patch_with_strays()
+    sim = granular(x, r)
+    pores = pore_network(sim, PIPES)
+    assert_euler(pores)
+    assert pores.n_components == 3  # the patch with its chain, the floating disc, the far one
+    # Without the strays: the same domains (a tree adds none, a floating disc is in one).
+    core = pore_network(granular(x[:-5], r[:-5]), PIPES)
+    assert core.n_domains == pores.n_domains
+    assert core.n_components == 1
+    # The floating disc's pore holds the fluid of the hole (three disc-sized triangles
+    # and more) and the floating disc is a corner of its triangles only.
+    floating = len(x) - 2
+    domains = np.unique(pores.triangle_domain[np.any(pores.triangles == floating, axis=1)])
+    assert len(domains) == 1 and domains[0] >= 0
+
+
+# --- pressure forces ----------------------------------------------------------------------
+
+
+def test_pressure_forces_with_floating_discs_and_a_dangling_chain():
+    """Uniform pressure in and out: no force anywhere (the floating disc in its pore,
+    the chain in the open); p inside only: exactly the outline's share, p t per unit
+    length along the outward normals, the sample as a whole none."""
+    x, r = patch_with_strays()
+    sim = granular(x, r)
+    p = 2e5
+    uniform = PoreFluid(sim, PIPES, far_field_pressure=p)
+    assert np.abs(uniform.pressure_forces()).max() <= 1e-12 * p * 1e-3
+    inside = PoreFluid(sim, PIPES, far_field_pressure=0.0)
+    inside.pressure[:] = p
+    force = inside.pressure_forces()
+    expected = outline_forces(sim.x, inside.pores.outline, p, sim.thickness)
+    np.testing.assert_allclose(force, expected, rtol=0, atol=1e-12 * p * 1e-3)
+    assert np.abs(force[-5:]).max() <= 1e-12 * p * 1e-3  # chain, floating, far disc
+    assert np.abs(force.sum(axis=0)).max() <= 1e-12 * p * 1e-3
+    # The outward push on the left edge is p t times its height: exactly, as the
+    # edges at its two corner discs that leave it run along x.
+    left = sim.x[:, 0] < sim.x[:, 0].min() + 1.5e-3  # both rows of the zigzag edge
+    assert -force[left, 0].sum() == pytest.approx(p * sim.thickness * np.ptp(sim.x[left, 1]), rel=1e-9)
+
+
+def _finite_difference_stiffness(sim, disc, dx):
+    """-dF/dx + -dF_y/dy at ``disc`` (N/m) of the undrained pressure forces, for a move
+    by ``dx`` (m) along x and then along y, from rest at zero pressure."""
+    stiffness = 0.0
+    for axis in range(2):
+        probe = PoreFluid(sim, PIPES, far_field_pressure=0.0)
+        before = probe.pressure_forces()[disc, axis]
+        sim.x[disc, axis] += dx
+        probe.relax(1e-12)  # no time to flow: p = K_f (m / V - 1) in the new volumes
+        stiffness -= (probe.pressure_forces()[disc, axis] - before) / dx
+        sim.x[disc, axis] -= dx
+    return stiffness
+
+
+@pytest.mark.parametrize("assembly, tolerance", [("hexagonal", 1e-6), ("bed", 2e-2)])
+def test_undrained_fluid_stiffness_is_the_finite_difference_of_the_pressure_force(assembly, tolerance):
+    """Move a disc deep inside a rigid assembly by dx (no time to flow): its pores
+    change volume, their pressures by K_f dV / V (PoreFluid.relax), and the force on it
+    falls by k dx; fluid_stiffness is the trace of that 2 x 2 stiffness.
+
+    Exact (1e-6) for equal discs.  On the bed's unequal discs (r 0.50-0.83 mm) the
+    finite difference is 0.8 % stiffer: moving a disc also turns the corners of its
+    neighbours in each triangle, and with unequal radii their sectors, which the pore
+    volume subtracts, change; the half-edge pressure force (and so fluid_stiffness)
+    sees the polygon through the centres only."""
+    if assembly == "hexagonal":
+        x, r, _ = hexagonal_packing(rows=10, cols=10, radius=1e-3, overlap=1e-6)
+        sim = granular(x - x.mean(axis=0), r)
+    else:
+        sim = bed_window(0.02)
+    k = PoreFluid(sim, PIPES, far_field_pressure=0.0).fluid_stiffness()
+    disc = int(np.argmin(np.hypot(*sim.x.T)))
+    assert k[disc] > 0
+    stiffness = _finite_difference_stiffness(sim, disc, 1e-7 * sim.radius[disc])
+    assert stiffness == pytest.approx(k[disc], rel=tolerance)
+
+
+# --- the pipe aperture ----------------------------------------------------------------------
+
+
+def test_pipe_aperture_law():
+    law = PipeAperture(a0=2e-5, half_force=1e3, a_max=1e-4)
+    np.testing.assert_allclose(law.aperture([0.0, 1e3, 3e3], 0.0), [2e-5, 1e-5, 5e-6])
+    # In tension (no compressive force) the discs' gap opens the pipe, up to a_max.
+    np.testing.assert_allclose(law.aperture([0.0, -5.0, 0.0], [1e-5, 3e-5, 1.0]), [3e-5, 5e-5, 1e-4])
+    # A negative gap (overlap) with no force leaves a0.
+    assert law.aperture(0.0, -1e-6) == pytest.approx(2e-5)
+    forces = np.linspace(0, 1e5, 50)
+    assert np.all(np.diff(law.aperture(forces, 0.0)) < 0)
+
+
+# --- injection records -------------------------------------------------------------------
+
+
+def test_breakdown_is_the_peak_before_a_drop_with_cracks_at_the_well():
+    pressure = np.array([0.0, 1.0, 2.0, 3.0, 2.99, 3.2, 2.0, 2.5])
+    near = np.array([0, 0, 0, 0, 0, 0, 4, 5])
+    assert _breakdown(pressure, near) == 5
+    # A drop with no new cracks at the well is not breakdown (a leak-off wobble).
+    assert _breakdown(pressure, np.zeros(8, int)) is None
+    # A drop smaller than BREAKDOWN_DROP is not either.
+    small = np.array([0.0, 1.0, 1.0 - 0.5 * BREAKDOWN_DROP, 1.1])
+    assert _breakdown(small, np.array([0, 0, 3, 3])) is None
+
+
+def test_fracture_geometry_of_a_straight_crack_through_the_well():
+    """Cracks every 0.5 m along a line at 30 degrees, 4 m one way and 6 m the other:
+    half-length 5 m, angle 30; a far cluster not connected to the well is left out."""
+    t = np.array([np.cos(np.radians(30)), np.sin(np.radians(30))])
+    s = np.arange(-6.0, 4.0 + 1e-9, 0.5)
+    cracks = np.vstack([np.outer(s, t) + [10.0, 20.0], [[30.0, 0.0], [30.5, 0.0]]])
+    half, angle = fracture_geometry(cracks, (10.0, 20.0), link=1.0, start_radius=1.0)
+    assert half == pytest.approx(5.0, rel=1e-12)
+    assert angle == pytest.approx(30.0, abs=1e-9)
+    assert fracture_geometry(np.zeros((0, 2)), (0, 0), 1.0, 1.0)[0] == 0.0
+
+
+# --- bad input ---------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(a0=0.0, half_force=1.0, a_max=1e-3), "a0 must be positive"),
+    (dict(a0=-1e-5, half_force=1.0, a_max=1e-3), "a0 must be positive"),
+    (dict(a0=1e-5, half_force=0.0, a_max=1e-3), "half_force must be positive"),
+    (dict(a0=1e-5, half_force=1.0, a_max=1e-5), r"a_max .* must exceed a0"),
+    (dict(a0=1e-5, half_force=1.0, a_max=5e-6), r"a_max .* must exceed a0"),
+    (dict(a0=np.nan, half_force=1.0, a_max=1e-3), "a0 must be positive and finite"),
+])
+def test_pipe_aperture_bad_input(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        PipeAperture(**kwargs)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(radius=0.0, rate=1e-6), "Well.radius must be positive"),
+    (dict(radius=1e-3, rate=-1e-6), "Well.rate must be a non-negative injection rate"),
+    (dict(radius=1e-3, rate=np.inf), "Well.rate must be a non-negative injection rate"),
+    (dict(radius=1e-3, pressure=-1.0), "Well.pressure must be non-negative"),
+    (dict(radius=1e-3), "either a rate .* or a pressure"),
+    (dict(radius=1e-3, rate=1e-6, pressure=1e5), "either a rate .* or a pressure"),
+])
+def test_well_bad_input(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        Well((0.0, 0.0), **kwargs)
+
+
+def test_pore_fluid_bad_input():
+    sim = bed_window(0.01)
+    with pytest.raises(ValueError, match=r"the well at \(1.0, 0.0\) m is not inside the sample"):
+        PoreFluid(sim, PIPES, well=Well((1.0, 0.0), 1e-3, rate=1e-6))
+    with pytest.raises(ValueError, match="far_field_pressure must be a non-negative pressure"):
+        PoreFluid(sim, PIPES, far_field_pressure=-1.0)
+    with pytest.raises(ValueError, match="initial_pressure must be a non-negative pressure"):
+        PoreFluid(sim, PIPES, initial_pressure=-5.0)
+    with pytest.raises(ValueError, match="scheme must be one of"):
+        PoreFluid(sim, PIPES, scheme="crank-nicolson")
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    (dict(s1=-1e6), "s1 must be a non-negative stress"),
+    (dict(s2=-1.0), "s2 must be a non-negative stress"),
+    (dict(pore_pressure=-1.0), "pore_pressure must be a non-negative stress"),
+    (dict(rate=-1e-3), "rate must be positive"),
+    (dict(rate=0.0), "rate must be positive"),
+    (dict(injection_time=0.0), "injection_time must be positive"),
+    (dict(fluid_stiffness_scale=0.5), "fluid_stiffness_scale must be >= 1"),
+])
+def test_injection_test_bad_input(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        injection_test(**kwargs)
