@@ -303,3 +303,88 @@ def test_pore_fluid_bad_input():
 def test_injection_test_bad_input(kwargs, match):
     with pytest.raises(ValueError, match=match):
         injection_test(**kwargs)
+
+
+# --- carrying the fluid over when the network is rebuilt ----------------------------------
+
+
+def test_square_lattice_has_one_domain_per_cell():
+    """n x n touching discs on a square lattice (four centres on every cell's circle:
+    the triangulation's diagonal is arbitrary, and not a contact): (n - 1)^2 domains,
+    each a square cell of area (4 - pi) r^2."""
+    from dem.gallery import square_packing
+
+    x, r, _ = square_packing(12, 12, radius=1e-3)
+    pores = pore_network(granular(x, r * (1 + 1e-6)), PIPES)  # overlapping by 1 nm: contacts
+    assert_euler(pores)
+    assert pores.n_domains == 11**2
+    np.testing.assert_allclose(pores.volume, (4 - np.pi) * 1e-6, rtol=1e-5)
+
+
+def _merge_and_split_window():
+    """A rigid bonded window whose bonds join pairs up to 5 % of r_min apart; with
+    LEDGER_PIPES a broken bond between discs more than 3 um apart is no contact."""
+    sim = bed_window(0.02)
+    sim.bond_contacts(gap=0.05 * sim.radius.min())
+    gap = np.hypot(*(sim.x[sim.bond_pairs[:, 1]] - sim.x[sim.bond_pairs[:, 0]]).T) \
+        - sim.radius[sim.bond_pairs].sum(axis=1)
+    apart = gap > (LEDGER_PIPES.a_max - LEDGER_PIPES.a0)
+    assert apart.sum() > 10
+    return sim, apart
+
+
+def test_fluid_is_carried_over_when_domains_merge_and_split():
+    """Rebuilds on a rigid window (a flow step of 1e-30 s: no time to flow).  Nothing
+    changed: every domain keeps its fluid.  Bonds between parted discs broken: the
+    domains they kept apart merge, and the merged domain holds the sum of their fluid.
+    The bonds restored: the domains split again, sharing the fluid by volume, all at
+    the merged pressure."""
+    sim, apart = _merge_and_split_window()
+    fluid = PoreFluid(sim, LEDGER_PIPES, far_field_pressure=0.0)
+    free = ~fluid._fixed_mask()
+    rng = np.random.default_rng(0)
+    fluid.pressure[free] = rng.uniform(1e5, 1e6, free.sum())
+    fluid.content = fluid.pressure / fluid.fluid.bulk_modulus * fluid.pores.volume + fluid.pores.volume
+    fluid._stored0 = fluid._stored()
+    before = fluid.pressure.copy()
+    fluid.update(1e-30)
+    # p = K_f (m / V - 1) with m / V - 1 ~ 1e-4: the last 12 digits of p are round-off.
+    np.testing.assert_allclose(fluid.pressure, before, rtol=1e-9)
+    # Merge.
+    old_pores, old_content, old_free = fluid.pores, fluid.content.copy(), free
+    sim.intact[apart] = False
+    fluid.update(1e-30)
+    new = fluid.pores
+    assert new.n_domains < old_pores.n_domains
+    assert np.array_equal(new.triangles, old_pores.triangles)  # the same discs, the same triangles
+    inside = old_pores.triangle_domain >= 0
+    old_of_new = {}
+    for d_old, d_new in zip(old_pores.triangle_domain[inside], new.triangle_domain[inside]):
+        old_of_new.setdefault(d_new, set()).add(d_old)
+    new_free = ~fluid._fixed_mask()
+    merged = [d for d, olds in old_of_new.items() if len(olds) > 1 and new_free[d] and old_free[list(olds)].all()]
+    assert len(merged) > 5
+    for d in merged:
+        held = sum(old_content[o] for o in old_of_new[d])
+        assert fluid.content[d] == pytest.approx(held, rel=1e-12)
+        assert fluid.pressure[d] == pytest.approx(fluid.fluid.bulk_modulus * (held / new.volume[d] - 1), rel=1e-9)
+    assert fluid.ledger()["relative_error"] <= 1e-9
+    # Split.
+    merged_pressure = fluid.pressure.copy()
+    merged_domain = new.triangle_domain.copy()
+    sim.intact[apart] = True
+    fluid.update(1e-30)
+    split = fluid.pores
+    assert split.n_domains == old_pores.n_domains
+    checked = 0
+    for d in merged:
+        pieces = np.unique(split.triangle_domain[merged_domain == d])
+        # Shared by the pieces' triangle volumes: the same pressure in each (to first
+        # order in p / K_f, and exactly where no volume floor lifts a piece).
+        raw = np.bincount(split.triangle_domain[inside], split.triangle_volume[inside],
+                          minlength=split.n_domains)
+        unfloored = pieces[raw[pieces] > split.extra["min_volume"]]
+        np.testing.assert_allclose(fluid.pressure[unfloored], merged_pressure[d], rtol=1e-9)
+        checked += len(unfloored) if len(pieces) > 1 else 0
+    assert checked > 10
+    assert fluid.ledger()["relative_error"] <= 1e-9
