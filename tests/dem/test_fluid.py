@@ -388,3 +388,19 @@ def test_fluid_is_carried_over_when_domains_merge_and_split():
         checked += len(unfloored) if len(pieces) > 1 else 0
     assert checked > 10
     assert fluid.ledger()["relative_error"] <= 1e-9
+
+
+@pytest.mark.parametrize("well_radius", [0.5e-3, 1.5e-3, 3e-3])
+def test_a_well_merges_the_faces_inside_it(well_radius):
+    """``merge_circle`` (a borehole) joins the k faces whose triangles have their
+    centroids inside it: Euler's count less k - 1, and the pipes between them gone."""
+    sim = bed_window(0.03)
+    plain = pore_network(sim, PIPES)
+    merged = pore_network(sim, PIPES, merge_circle=((0.0, 0.0), well_radius))
+    centroid = sim.x[plain.triangles].mean(axis=1)
+    faces = np.unique(plain.triangle_domain[np.hypot(*centroid.T) <= well_radius])
+    assert np.all(faces >= 0) and len(faces) >= 1
+    assert merged.n_domains == plain.n_contacts - plain.n_discs + plain.n_components - (len(faces) - 1)
+    inner = np.isin(plain.network.edges, faces).all(axis=1)
+    assert merged.n_pipes == plain.n_pipes - inner.sum()
+    np.testing.assert_allclose(merged.volume.sum(), plain.volume.sum(), rtol=1e-12)
