@@ -374,7 +374,7 @@ def case_pressurised_hole() -> list[Check]:
     of ~6 discs (the 16 circles at one radius scatter by ~20 %, a standard error of
     ~5 % on their mean).  Measured: hoop 0.97, 0.78, 0.86 of Lame at r/a 1.5, 1.75, 2
     (mean 0.87), radial 0.82, 0.86, 0.93 (mean 0.87): the granular ring is below the
-    continuum, never above it; the exact equilibrium checks hold to 1e-4.
+    continuum, never above it; the equilibrium checks hold to 1e-4.
     """
     from ..measure import Circle, contact_forces, stress_tensor
 
@@ -408,8 +408,11 @@ def case_pressurised_hole() -> list[Check]:
     sim.external -= fluid._force
     before = polar_stress()
     sim.external += fluid._force
-    for _ in range(3):
-        sim.run(1000)
+    # At rest after ~2000 steps (the measured stresses then change by < 0.5 %); 3000
+    # bring the whole ring's equilibrium (Love-Weber against the loads) to ~1e-4 (the
+    # damped ring-down leaves 6e-4 at 2000 and 2500).
+    for _ in range(6):
+        sim.run(500)
         fluid.apply_forces()  # the same pressures on the moved discs
     change = polar_stress() - before
     k = p_cavity * a**2 / (b**2 - a**2)
