@@ -374,7 +374,10 @@ def case_pressurised_hole() -> list[Check]:
     of ~6 discs (the 16 circles at one radius scatter by ~20 %, a standard error of
     ~5 % on their mean).  Measured: hoop 0.97, 0.78, 0.86 of Lame at r/a 1.5, 1.75, 2
     (mean 0.87), radial 0.82, 0.86, 0.93 (mean 0.87): the granular ring is below the
-    continuum, never above it; the equilibrium checks hold to 1e-4.
+    continuum there.  Granular scatter, not a bias: 24 circles at each of r/a = 1.25,
+    1.5, ..., 3.25 give hoop/Lame 1.00, 0.95, 0.77, 0.89, 0.99, 1.02, 0.91, 0.86, 0.91
+    (mean 0.92), and the whole ring's mean stress (Love-Weber over pi (b^2 - a^2) t) is
+    Lame's mean to 0.5 %.  The equilibrium checks hold to 1e-4.
     """
     from ..measure import Circle, contact_forces, stress_tensor
 
