@@ -159,10 +159,20 @@ class PoreFluid:
 
     # --- coupling steps ---------------------------------------------------------------
     def _inject(self, dt: float) -> None:
-        """Put the well's rate over ``dt`` into the well domain's fluid."""
-        if self.well is not None and self.well.rate is not None and not self._fixed_mask()[self.well_domain]:
-            self.content[self.well_domain] += self.well.rate * dt
-            self.injected += self.well.rate * dt
+        """Put the well's rate over ``dt`` into the well domain's fluid.
+
+        A well whose domain is held at the far-field pressure (a boundary domain: the
+        well near the outline, or a fracture from it that has reached the outside)
+        still injects: what it gives leaves at once through that domain, booked as
+        injected and as outflow, so that the injected volume stays ``rate x time``."""
+        if self.well is None or self.well.rate is None:
+            return
+        volume = self.well.rate * dt
+        self.injected += volume
+        if self._fixed_mask()[self.well_domain]:
+            self.boundary -= volume
+        else:
+            self.content[self.well_domain] += volume
 
     def current_volume(self) -> np.ndarray:
         """Domain volumes (m^3) at the discs' present positions, on the triangles of the

@@ -404,3 +404,22 @@ def test_a_well_merges_the_faces_inside_it(well_radius):
     inner = np.isin(plain.network.edges, faces).all(axis=1)
     assert merged.n_pipes == plain.n_pipes - inner.sum()
     np.testing.assert_allclose(merged.volume.sum(), plain.volume.sum(), rtol=1e-12)
+
+
+def test_a_well_in_a_boundary_domain_still_injects():
+    """A rate well whose domain is held at the far-field pressure (a boundary domain)
+    injects ``rate x time``, all of it straight out through that domain; the ledger
+    closes.  (It used to inject nothing.)"""
+    sim = bed_window(0.03)
+    pores = PoreFluid(sim, PIPES).pores
+    boundary = pores.boundary[0]
+    corner = sim.x[pores.triangles[pores.triangle_domain == boundary][0]].mean(axis=0)
+    fluid = PoreFluid(sim, PIPES, far_field_pressure=1e5, well=Well(tuple(corner), 1e-5, rate=1e-6))
+    assert fluid.well_domain == boundary
+    for _ in range(3):
+        fluid.update(1e-3)
+    ledger = fluid.ledger()
+    assert ledger["injected"] == pytest.approx(3e-9, rel=1e-12)
+    assert ledger["boundary"] == pytest.approx(-3e-9, rel=1e-9)
+    assert ledger["relative_error"] <= 1e-9
+    assert fluid.well_pressure == 1e5
