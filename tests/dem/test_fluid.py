@@ -423,3 +423,23 @@ def test_a_well_in_a_boundary_domain_still_injects():
     assert ledger["boundary"] == pytest.approx(-3e-9, rel=1e-9)
     assert ledger["relative_error"] <= 1e-9
     assert fluid.well_pressure == 1e5
+
+
+def test_euler_count_of_a_bonded_coal_specimen_with_broken_bonds():
+    """A genesis specimen (dem.specimens, paper 2's coal, ~150 discs in four walls; the
+    walls close no domains): the count holds as made, and after a third of its bonds
+    are broken and the discs have moved 500 steps under the locked-in forces (broken
+    pairs that part by more than a_max - a0 leave the contact graph)."""
+    from dem.fluid.injection import COAL_PIPES, coal_injection_material
+    from dem.specimens import rectangular_specimen
+
+    sim = rectangular_specimen(coal_injection_material(size=10.0, n=150), seed=0, confined=True).sim
+    pores = pore_network(sim, COAL_PIPES)
+    assert_euler(pores)
+    assert pores.n_wall_domains == 0
+    rng = np.random.default_rng(3)
+    sim.intact[rng.random(len(sim.intact)) < 1 / 3] = False
+    sim.run(500)
+    broken = pore_network(sim, COAL_PIPES)
+    assert_euler(broken)
+    assert np.sum(~sim.intact) > 50
