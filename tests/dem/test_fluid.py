@@ -7,6 +7,7 @@ from types import SimpleNamespace
 
 import numpy as np
 import pytest
+from hypothesis import given, settings, strategies as st
 from scipy.spatial import cKDTree
 
 from dem.bench import STANDARD_PACKING, read_packing
@@ -443,3 +444,28 @@ def test_euler_count_of_a_bonded_coal_specimen_with_broken_bonds():
     broken = pore_network(sim, COAL_PIPES)
     assert_euler(broken)
     assert np.sum(~sim.intact) > 50
+
+
+
+@settings(max_examples=15, deadline=None)
+@given(left=st.floats(0.0, 0.1), bottom=st.floats(0.0, 0.17), size=st.floats(0.005, 0.03),
+       removed=st.floats(0.0, 0.4), angle=st.floats(0.0, 2 * np.pi), seed=st.integers(0, 2**16))
+def test_euler_count_holds_on_any_window_thinned_and_turned(bed, left, bottom, size, removed, angle, seed):
+    """Any window of the bed (its loose top included), with a random part of its discs
+    taken out and the rest turned by any angle: Euler's count holds, every contact is
+    an edge of the triangulation, and the pore volume does not depend on the angle."""
+    x, r = bed.position, bed.radius
+    keep = (x[:, 0] > left) & (x[:, 0] < left + size) & (x[:, 1] > bottom) & (x[:, 1] < bottom + size)
+    keep &= np.random.default_rng(seed).random(len(r)) >= removed
+    if keep.sum() < 4:
+        return
+    x, r = x[keep] - x[keep].mean(axis=0), r[keep]
+    turn = np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]])
+    straight = pore_network(granular(x, r), PIPES)
+    turned = pore_network(granular(x @ turn.T, r), PIPES)
+    for pores in (straight, turned):
+        assert pores.missing_contacts == 0
+        assert pores.n_domains == pores.n_contacts - pores.n_discs + pores.n_components
+    assert turned.n_domains == straight.n_domains
+    if straight.n_domains:
+        np.testing.assert_allclose(np.sort(turned.volume), np.sort(straight.volume), rtol=1e-6)
