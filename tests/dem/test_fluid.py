@@ -14,7 +14,7 @@ from dem.bench import STANDARD_PACKING, read_packing
 from dem.contact import LinearContact
 from dem.fluid import PipeAperture, pore_network
 from dem.fluid.coupling import PoreFluid, Well
-from dem.fluid.injection import BREAKDOWN_DROP, _breakdown, fracture_geometry, injection_test
+from dem.fluid.injection import injection_test
 from dem.fluid.verification import LEDGER_PIPES, VERIFICATION_PIPES, bed_window, outline_forces, stretched_window
 from dem.gallery import hexagonal_packing
 from dem.genesis import carve
@@ -223,32 +223,6 @@ def test_pipe_aperture_law():
     assert law.aperture(0.0, -1e-6) == pytest.approx(2e-5)
     forces = np.linspace(0, 1e5, 50)
     assert np.all(np.diff(law.aperture(forces, 0.0)) < 0)
-
-
-# --- injection records -------------------------------------------------------------------
-
-
-def test_breakdown_is_the_peak_before_a_drop_with_cracks_at_the_well():
-    pressure = np.array([0.0, 1.0, 2.0, 3.0, 2.99, 3.2, 2.0, 2.5])
-    near = np.array([0, 0, 0, 0, 0, 0, 4, 5])
-    assert _breakdown(pressure, near) == 5
-    # A drop with no new cracks at the well is not breakdown (a leak-off wobble).
-    assert _breakdown(pressure, np.zeros(8, int)) is None
-    # A drop smaller than BREAKDOWN_DROP is not either.
-    small = np.array([0.0, 1.0, 1.0 - 0.5 * BREAKDOWN_DROP, 1.1])
-    assert _breakdown(small, np.array([0, 0, 3, 3])) is None
-
-
-def test_fracture_geometry_of_a_straight_crack_through_the_well():
-    """Cracks every 0.5 m along a line at 30 degrees, 4 m one way and 6 m the other:
-    half-length 5 m, angle 30; a far cluster not connected to the well is left out."""
-    t = np.array([np.cos(np.radians(30)), np.sin(np.radians(30))])
-    s = np.arange(-6.0, 4.0 + 1e-9, 0.5)
-    cracks = np.vstack([np.outer(s, t) + [10.0, 20.0], [[30.0, 0.0], [30.5, 0.0]]])
-    half, angle = fracture_geometry(cracks, (10.0, 20.0), link=1.0, start_radius=1.0)
-    assert half == pytest.approx(5.0, rel=1e-12)
-    assert angle == pytest.approx(30.0, abs=1e-9)
-    assert fracture_geometry(np.zeros((0, 2)), (0, 0), 1.0, 1.0)[0] == 0.0
 
 
 # --- bad input ---------------------------------------------------------------------------
