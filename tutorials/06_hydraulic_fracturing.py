@@ -146,7 +146,8 @@ checks.append(("c > 0 (Pb rises with s2)", c > 0))
 # ## 4. Fracture half-length against injection rate and time
 #
 # The paper fits `L = 0.98 q + 0.013 t` (q in m^3/h, t in s) over 5.1-17.7 m^3/h and
-# 400-700 s.
+# 400-700 s.  (On fast mode's coarse discs the fracture soon reaches the pores at the
+# drained boundary and stops: see the last section.)
 
 # %%
 rates = (5.076, 17.676) if FAST else (5.076, 8.676, 12.676, 17.676)
@@ -175,11 +176,28 @@ checks.append(("field case breaks down", field.broke_down))
 # %% [markdown]
 # ## Paper / theory / this code
 #
-# What the 2D model does not share with the paper's: this code's pipes and apertures are
-# assumed (the paper gives none), and its fluid reaches the pores round the borehole before
-# the wall breaks.  Where the paper's breakdown pressures stand 4-5 times above
-# Hubbert-Willis, this model's sit near it: the tensile strength enters with the weight the
-# regression finds here, not the paper's 7.
+# Where this 2D model and the paper's part ways, and why:
+#
+# * **Breakdown pressure.**  The paper's PFC2D breakdown pressures stand 4-5 times above
+#   Hubbert-Willis (48 MPa for run 1, where Hubbert-Willis gives 10.5); this model's sit
+#   near Hubbert-Willis or a little above it (the base run, the design, the field case).
+#   Here the water reaches the pores round the borehole before the wall breaks, as it
+#   does in a permeable coal, and breaks bonds there once the pore pressure beats the
+#   least stress and the bonds' strength; the paper gives no pipe apertures, so how
+#   much leak-off its model had is unknown.  The field goal (45 MPa within 20 %) is not
+#   reached.
+# * **The regression.**  Both coefficients come out positive, as in the paper (Pb rises
+#   with tensile strength and with the least stress), but near Hubbert-Willis' 1 and 3,
+#   not the paper's 7 and 5.7.
+# * **Fracture length.**  On the coarse discs of fast mode (r ~ 1.5 m) the fracture
+#   reaches the pores that touch the sample's drained boundary within a few discs and
+#   stops growing: its length then no longer depends on rate or time.  Paper-size runs
+#   (r ~ 0.56 m) leave it room; a field-size model (150 m x 75 m, ~10,600 discs) is
+#   what the field case's 60-70 m would need.
+# * **What is assumed**: the pipe aperture law's a0, F0 and a_max
+#   (`dem.fluid.injection.COAL_PIPES`), and the two scalings that make 400 s affordable
+#   (time x 1/100, fluid stiffness / ~40; `benchmarks/injection_scaling.py`: breakdown
+#   pressure +0.2 % from S = 33 to 100, -5 % for beta x 3).
 
 # %%
 print(comparison_table([
