@@ -209,14 +209,17 @@ def _items(conditions):
     return conditions.items() if isinstance(conditions, Mapping) else list(conditions)
 
 
-def _boundary_arrays(network: Network, pressure: Mapping, rate: Mapping | None):
-    """Dirichlet mask and values, and the source vector, from the user's mappings."""
+def _boundary_arrays(network: Network, pressure: Mapping | None, rate: Mapping | None,
+                     require_pressure: bool = True):
+    """Dirichlet mask and values, and the source vector, from the user's mappings.
+    ``require_pressure=False`` lets a problem with storage go without a prescribed
+    pressure (a closed network)."""
     n = network.n_nodes
     fixed = np.zeros(n, dtype=bool)
     value = np.zeros(n)
-    if not pressure:
+    if not pressure and require_pressure:
         raise ValueError("pressure must prescribe at least one node set, e.g. {'left': 1e5, 'right': 0}")
-    for key, p in _items(pressure):
+    for key, p in _items(pressure or {}):
         nodes = _resolve_nodes(network, key, "pressure")
         if nodes.size == 0:
             raise ValueError(f"pressure boundary {key!r} contains no nodes")

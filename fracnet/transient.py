@@ -25,7 +25,7 @@ import scipy.sparse.linalg as spla
 from .laws import WATER, Fluid, cubic_law_conductance
 from .network import Network
 from .amg import laplacian_sa_solver
-from .solve import AMG_SETTINGS, _boundary_arrays, _items, _resolve_nodes, assemble
+from .solve import AMG_SETTINGS, _boundary_arrays, assemble
 
 __all__ = ["TransientFlow", "fracture_volume", "fluid_content", "StorageStep", "compressible_step",
            "explicit_compressible_step", "explicit_time_step"]
@@ -198,22 +198,6 @@ class StorageStep:
     substeps: int = 1
 
 
-def _storage_boundary(network: Network, pressure: Mapping | None, rate: Mapping | None):
-    """Dirichlet mask, values and sources; unlike a steady solve, no prescribed
-    pressure is needed (storage keeps a closed network's system definite)."""
-    if pressure:
-        return _boundary_arrays(network, pressure, rate)
-    n = network.n_nodes
-    source = np.zeros(n)
-    for key, q in _items(rate or {}):
-        nodes = _resolve_nodes(network, key, "rate")
-        q = np.broadcast_to(np.asarray(q, dtype=float), nodes.shape)
-        if not np.all(np.isfinite(q)):
-            raise ValueError(f"rate on {key!r} must be finite")
-        np.add.at(source, nodes, q)
-    return np.zeros(n, dtype=bool), np.zeros(n), source
-
-
 def _boundary_flux(network, conductance, pressure, fixed) -> float:
     """Volume rate entering the network from its prescribed-pressure nodes, m^3/s."""
     e0, e1 = network.edges[:, 0], network.edges[:, 1]
@@ -256,7 +240,7 @@ def compressible_step(network: Network, content, volume, dt: float, fluid: Fluid
     dt (injected + boundary_inflow)`` over the free nodes.
     """
     content, volume = _check_storage(network, content, volume, dt)
-    fixed, value, source = _storage_boundary(network, pressure, rate)
+    fixed, value, source = _boundary_arrays(network, pressure, rate, require_pressure=False)
     conductance = cubic_law_conductance(network.aperture, network.length, fluid.viscosity, network.width)
     everything = np.ones(network.n_nodes, dtype=bool)
     A, b, free = assemble(network, fixed, value, source, conductance, everything)
@@ -308,7 +292,7 @@ def explicit_compressible_step(network: Network, content, volume, dt: float, flu
     content, volume = _check_storage(network, content, volume, dt)
     if not 0 < safety <= 1:
         raise ValueError(f"safety must be in (0, 1], got {safety!r}")
-    fixed, value, source = _storage_boundary(network, pressure, rate)
+    fixed, value, source = _boundary_arrays(network, pressure, rate, require_pressure=False)
     conductance = cubic_law_conductance(network.aperture, network.length, fluid.viscosity, network.width)
     limit = safety * explicit_time_step(network, volume, fluid)
     substeps = max(1, int(np.ceil(dt / limit)))
