@@ -1,30 +1,41 @@
 """Pore pressure in time on a deforming disc assembly, and its forces on the discs.
 
-Every coupling step (``n`` mechanical steps, ``dt_c = n dt``):
+Two coupling steps (:meth:`PoreFluid.advance` interleaves them with the discs' steps):
 
-1. the pore network is rebuilt from the discs as they are now
-   (:func:`dem.fluid.domains.pore_network`): apertures from the contact forces and
-   gaps, domain volumes from the geometry;
-2. the fluid each old domain held is handed to the new domains (:func:`_carry_over`):
-   by the volume of the old domain's triangles that each new domain inherits.  When
-   domains merge their fluid adds up, when one splits it is shared by volume; nothing is
-   created or lost, so the ledger stays closed across rebuilds;
-3. one step of compressible flow on the new network, on ``fracnet``:
-   ``V (1 + p / K_f) - m = dt_c (s - L p)`` (:func:`fracnet.transient.compressible_step`),
-   with ``m`` the fluid carried over.  The volume change ``dV/dt`` enters through ``m``:
-   a pore squeezed to less than its fluid raises its pressure and drives fluid out;
-4. each domain's pressure pushes the discs round it (:meth:`PoreFluid.pressure_forces`)
-   through ``Simulation.external``.
+* the **flow step** (:meth:`PoreFluid.update`, every ``flow_every`` = 50 mechanical steps):
 
-Which time scheme.  The default, ``"implicit"``, is unconditionally stable: one
-factorisation of a matrix with a row per domain each coupling step.  ``"explicit"`` is
+  1. the pore network is rebuilt from the discs as they are now
+     (:func:`dem.fluid.domains.pore_network`): apertures from the contact forces and
+     gaps, volumes from the geometry (while the contact graph is unchanged the faces are
+     kept and only these are updated);
+  2. the fluid each old domain held is handed to the new domains (:meth:`_carry_over`)
+     by the volume of the old domain's triangles that each new domain inherits: when
+     domains merge their fluid adds up, when one splits it is shared by volume; nothing
+     is created or lost;
+  3. one step of compressible flow on the new network, on ``fracnet``:
+     ``V (1 + p / K_f) - m = dt_c (s - L p)`` (:func:`fracnet.transient.compressible_step`),
+     with ``m`` the fluid carried over.  The volume change enters through ``m``: a pore
+     squeezed to less than its fluid raises its pressure and drives fluid out;
+
+* the **undrained step** (:meth:`PoreFluid.relax`, every ``couple_every`` = 5 steps in
+  between): no time to flow, each pore's pressure follows its volume,
+  ``p = K_f (m / V - 1)`` (a compiled kernel).  Without it the pore fluid, an undrained
+  spring on the discs stiffer than their contacts (:meth:`PoreFluid.fluid_stiffness`),
+  would act with a lag of 50 steps and the coupling would go unstable.
+
+After each, every domain's pressure pushes the discs round it
+(:meth:`PoreFluid.pressure_forces`) through ``Simulation.external``.
+
+Which flow scheme.  The default, ``"implicit"``, is unconditionally stable: one
+factorisation of a matrix with a row per domain each flow step.  ``"explicit"`` is
 PFC2D's scheme, sub-cycled at its stability limit
-(:func:`fracnet.transient.explicit_time_step`): a few flops per pipe per sub-step, but the
-sub-step shrinks with the smallest, best-connected pore, ``~ V mu / (K_f a^3)``.  With
-water in coal pores (a0 ~ 10 um, domains ~0.1 m^3) the limit is far above a mechanical
-step and the two cost the same; with wide broken-bond apertures it falls by orders of
-magnitude (``a^3``) and the explicit scheme then needs thousands of sub-steps per
-coupling step.  The implicit scheme is the default for that reason.
+(:func:`fracnet.transient.explicit_time_step`, ``~ V mu R / (K_f a^3)``): a few flops per
+pipe per sub-step, but the sub-step shrinks with the smallest, best-connected pore and
+with ``a^3``.  In paper 2's injection (time-scaled water in coal) it is 2.4e-6 s against
+a mechanical step of 2.1e-4 s: ~90 sub-steps per mechanical step, ~4500 per flow step,
+and more once bonds break and pipes open to millimetres.  The two give the same
+breakdown pressure there (tutorial 06); the implicit one is the default because its cost
+does not depend on the apertures.
 
 The fluid ledger (:meth:`PoreFluid.ledger`), all volumes in m^3 of fluid at zero
 pressure: ``stored - stored_0 = injected + boundary + exchange``, with ``boundary`` the
@@ -33,8 +44,8 @@ free and prescribed domains at rebuilds (a pore that opens onto the outside give
 fluid to the far field).  Each term is summed as it happens; the relative error is
 reported and stays at round-off.
 
-Units SI; pressures in Pa, compression... the pore pressure is positive in compression
-of the fluid (as everywhere for pressure); forces in N.
+Units SI: pressures in Pa (positive: the fluid is compressed), forces in N, volumes
+in m^3, times in s.
 """
 
 from __future__ import annotations
