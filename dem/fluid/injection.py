@@ -10,8 +10,10 @@ particle flow method and application in a coal mine", Int. J. Coal Geology, 2014
    (it presses on the sample's outline, :meth:`~dem.fluid.coupling.PoreFluid.pressure_forces`),
    so the walls are servoed to the effective stresses ``s - P0`` (not below zero: a wall
    cannot pull);
-4. injection at a constant rate into the borehole at the centre (the domains within
-   ``well_radius``) for the injection time.
+4. injection at a constant rate into the borehole at the centre for the injection
+   time.  The borehole is drilled: the discs whose centres lie within ``well_radius``
+   (default two mean radii) are taken out before bonding, and the well is the face of
+   the contact graph round the hole.
 
 Records: well pressure, injected volume and cracks against time; the breakdown pressure
 is the peak before the first drop of the well pressure (by more than
@@ -25,15 +27,16 @@ Time scaling.  A 50 m sample of coal discs has a mechanical step of ~8e-5 s: the
 * ``time_scale`` S: run ``S`` times faster — rate ``S q``, viscosity ``mu / S``, time
   ``t / S``.  The pressures at each scaled time are those of the field at ``S`` times
   it; the discs, quasi-static, only see their loads change ``S`` times faster
-  (checked: the breakdown pressure changes less than 5 % over a factor 3 in ``S``,
-  ``benchmarks/injection_scaling.py``).
+  (``benchmarks/injection_scaling.py``, 284 discs: the breakdown pressure +0.2 % from
+  S = 33 to the default 100, +8.2 % at 300).
 * ``fluid_stiffness_scale`` beta: the pore fluid is an undrained spring on the discs of
   stiffness ``K_f |g|^2 / V`` (:meth:`~dem.fluid.coupling.PoreFluid.fluid_stiffness`),
   30x a coal contact's; coupled every few steps it must stay below ``m / (n dt)^2`` or
   the coupling goes unstable.  ``K_f / beta`` with rate ``beta q`` and viscosity
   ``mu / beta`` keeps injection and flow exactly; what it scales down is the pressure
   change from the rock's own volume change, by ``beta`` (PFC users scale ``K_f`` for the
-  same reason).  By default ``beta`` is the smallest that keeps the coupling stable.
+  same reason).  By default ``beta`` is the smallest that keeps the coupling stable
+  (37-42 on paper 2's coal; the breakdown pressure moves -5 % for beta x 3).
 
 Units SI (pressures and stresses Pa, rates m^3/s per model thickness, times s); the
 command line takes the paper's m^3/h.
