@@ -20,7 +20,6 @@ from typing import Mapping
 import numpy as np
 import scipy.sparse as sp
 from numba import njit
-import scipy.sparse.linalg as spla
 
 from .laws import WATER, Fluid, cubic_law_conductance
 from .network import Network
@@ -60,10 +59,13 @@ class TransientFlow:
     initial_pressure : float or (n,) array
         Pressure at ``t = 0``, Pa.
     solver : {"auto", "direct", "amg"}
-        "auto": a sparse LU factorisation, reused by every step, up to 3e6 unknowns;
-        AMG-CG above.  The factorisation costs time once and memory (measured on a
-        Voronoi network of 1.9e6 unknowns: 36 s, 2.45e8 non-zeros, 3.9 GB peak) and
-        then makes each step 9x cheaper than AMG-CG (0.20 against 1.8 us/unknown).
+        "auto": a sparse factorisation (:func:`fracnet.direct.factorize`: LDL^T with AMD,
+        SuperLU without qdldl), reused by every step, up to 3e6 unknowns; AMG-CG above.
+        The factorisation costs time once and memory (measured with SuperLU on a
+        Voronoi network of 1.9e6 unknowns: 36 s, 2.45e8 non-zeros, 3.9 GB peak) and then
+        makes each step 9x cheaper than AMG-CG (0.20 against 1.8 us/unknown).  On a
+        Voronoi network of 9.6e4 nodes the LDL^T factorises in 0.23-0.27 s against
+        SuperLU's 0.60-0.63 and solves a step in 8.4 ms against 19 ms (CPU, one run each).
 
     Nodes with no path to a pressure boundary still store fluid, so they take part
     (their matrix rows hold the storage term and are never singular).
@@ -106,7 +108,9 @@ class TransientFlow:
         self._previous = None
         self.solver = ("direct" if len(free) <= 3_000_000 else "amg") if solver == "auto" else solver
         if self.solver == "direct":
-            self._lu = spla.splu(self._matrix.tocsc(), permc_spec="COLAMD")
+            from .direct import factorize
+
+            self._lu = factorize(self._matrix)
         else:
             self._amg = laplacian_sa_solver(self._matrix, **AMG_SETTINGS)
         self.setup_seconds = time.perf_counter() - t0
