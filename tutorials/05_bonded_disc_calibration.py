@@ -39,6 +39,7 @@ import matplotlib.pyplot as plt
 
 import os
 
+from dem.calibration import calibrate
 from dem.lab import lab_sweep, run_lab_test
 from dem.materials import COAL
 from dem.export import draw_discs
@@ -204,42 +205,39 @@ fig.savefig(figure_path("05_regressions.png"), dpi=110)
 # A first guess from fitted curves misses by the scatter, so the tests are then run
 # and each parameter corrected by the measured miss (E is proportional to `E_c`, the
 # strengths to `sigma_b` at fixed `r`, nu moves along the fitted slope) until E, nu and
-# UCS are within tolerance or the rounds run out.
+# UCS are within tolerance or the rounds run out.  That loop is
+# `dem.calibration.calibrate`: here it starts from the regressions just measured
+# (`fits`, `strength_ratio`); without them it starts from the material's own parameters
+# and steers by paper 2's slopes, which is how the granite and limestone presets were
+# calibrated (`benchmarks/calibrate_presets.py`).
 
 # %%
 target_ratio = lab["tensile"] / lab["ucs"]
 print("sigma_t/sigma_c against r:", ", ".join(f"{r:g}: {q:.3f}" for r, q in zip(rs, st / sc)),
       f"(lab {target_ratio:.3f})")
 r_cal = float(rs[np.argmin(np.abs(st / sc - target_ratio))])
-ln_kk = np.clip((lab["nu"] - nu_fit[1]) / nu_fit[0], 0.0, np.log(8.0))
-kk = float(np.exp(ln_kk))
-e_c = lab["E"] / np.polyval(e_fit, ln_kk)
-sigma_b = lab["ucs"] / float(sc[rs == r_cal][0])
 tolerance = dict(E=0.15, nu=0.05, ucs=0.15) if FAST else dict(E=0.05, nu=0.02, ucs=0.05)
-history = []
-for round_ in range(3 if FAST else 5):
-    trial = coal.scaled(contact_stiffness_ratio=kk, bond_stiffness_ratio=kk, contact_modulus=e_c, bond_modulus=e_c,
-                        tensile_strength=sigma_b, cohesion=r_cal * sigma_b)
-    got = tests_many([trial])[0]
-    history.append((kk, e_c, r_cal, sigma_b, got))
-    print(f"round {round_}: kn/ks {kk:.2f}, E_c {e_c / 1e9:.3f} GPa, tau_b/sigma_b {r_cal:.2f}, sigma_b "
-          f"{sigma_b / 1e6:.2f} MPa -> E {got['E'] / 1e9:.3f} GPa, nu {got['nu']:.3f}, UCS {got['ucs'] / 1e6:.2f} MPa, "
-          f"sigma_t {got['tensile_strength'] / 1e6:.2f} MPa")
-    if (abs(got["E"] / lab["E"] - 1) < tolerance["E"] and abs(got["nu"] - lab["nu"]) < tolerance["nu"]
-            and abs(got["ucs"] / lab["ucs"] - 1) < tolerance["ucs"]):
-        break
-    kk = float(np.clip(kk * np.exp((lab["nu"] - got["nu"]) / nu_fit[0]), 1.0, 8.0))
-    e_c *= lab["E"] / got["E"]
-    sigma_b *= lab["ucs"] / got["ucs"]
-calibrated = history[-1]
+# The regressions above start it (inverted at the lab values); the tensile target is
+# measured and reported, but has no tolerance: it does not stop the rounds.
+calibration = calibrate(coal, dict(E=lab["E"], nu=lab["nu"], ucs=lab["ucs"], tensile=lab["tensile"]),
+                        n=n_small, n_brazilian=n_disc, seeds=seeds, tolerance=tolerance, rounds=3 if FAST else 5,
+                        strength_ratio=r_cal, fits=dict(E=e_fit, nu=nu_fit, ucs=float(sc[rs == r_cal][0])),
+                        record=record, workers=WORKERS)
+for i, round_ in enumerate(calibration.rounds):
+    p, m = round_.parameters, round_.measured
+    print(f"round {i}: kn/ks {p['stiffness_ratio']:.2f}, E_c {p['contact_modulus'] / 1e9:.3f} GPa, tau_b/sigma_b "
+          f"{p['strength_ratio']:.2f}, sigma_b {p['bond_strength'] / 1e6:.2f} MPa -> E {m['E'] / 1e9:.3f} GPa, "
+          f"nu {m['nu']:.3f}, UCS {m['ucs'] / 1e6:.2f} MPa, sigma_t {m['tensile'] / 1e6:.2f} MPa")
+print(calibration)
+best = calibration.rounds[calibration.best].parameters
+kk, e_c, sigma_b = best["stiffness_ratio"], best["contact_modulus"], best["bond_strength"]
+got = calibration.measured
 
 # %% [markdown]
 # The calibrated parameters on a sample of the paper's size (in fast mode, a small one).
 
 # %%
-kk, e_c, r_cal, sigma_b, got = calibrated
-final = coal.scaled(contact_stiffness_ratio=kk, bond_stiffness_ratio=kk, contact_modulus=e_c, bond_modulus=e_c,
-                    tensile_strength=sigma_b, cohesion=r_cal * sigma_b)
+final = calibration.material
 final_uniaxial, final_brazilian = run_tests([dict(test="uniaxial", material=final, n=n_full, seed=0),
                                             dict(test="brazilian", material=final, n=n_full and n_disc, seed=0)])
 
@@ -266,7 +264,7 @@ rows = [
     ("calibrated: E (GPa), lab 2.97", 3.06, None, got["E"] / 1e9),
     ("calibrated: nu, lab 0.32", 0.31, None, got["nu"]),
     ("calibrated: UCS (MPa), lab 10.30", 10.46, None, got["ucs"] / 1e6),
-    ("calibrated: sigma_t (MPa), lab 2.00", 1.98, None, got["tensile_strength"] / 1e6),
+    ("calibrated: sigma_t (MPa), lab 2.00", 1.98, None, got["tensile"] / 1e6),
     ("full size: E (GPa)", None, None, final_uniaxial["E"] / 1e9),
     ("full size: nu", None, None, final_uniaxial["nu"]),
     ("full size: UCS (MPa)", None, None, final_uniaxial["ucs"] / 1e6),
@@ -305,6 +303,6 @@ assert b.central_fraction > 0.5 and b.spread_ratio < 0.5
 assert abs(got["E"] / lab["E"] - 1) < tolerance["E"] and abs(got["nu"] - lab["nu"]) < tolerance["nu"]
 assert abs(got["ucs"] / lab["ucs"] - 1) < tolerance["ucs"]
 sweep_ratio = float((st / sc)[rs == r_cal][0])
-assert abs(got["tensile_strength"] / got["ucs"] / sweep_ratio - 1) < 0.3
+assert abs(got["tensile"] / got["ucs"] / sweep_ratio - 1) < 0.3
 print(f"({counts['run']} tests run now, {counts['resumed']} taken from {record.name}; {WORKERS} worker(s))")
 print("all checks passed")
