@@ -92,8 +92,9 @@ class CalibrationResult:
 
     ``material`` is the calibrated material (the best round's parameters, the starting
     material's platen speeds); ``rounds`` every round in order; ``converged`` whether
-    every target with a tolerance was met; ``misses`` the best round's misses (relative,
-    absolute for nu); ``best`` that round's index.
+    every target with a tolerance was met; ``best`` the index of the round that met them
+    or, if none did, of the one with the smallest sum of squared misses in units of the
+    tolerances; ``misses`` and ``measured`` that round's (relative misses, absolute for nu).
     """
 
     material: Material
@@ -333,13 +334,14 @@ def calibrate(material: Material, targets: dict, n: int = 600, n_brazilian: int 
             break
         kk, e_c, sigma_b = _correct(kk, e_c, sigma_b, targets, measured, fits)
 
-    # The best round: the smallest largest miss in units of its tolerance.
+    # The best round: the one that met every tolerance (the rounds stop there), else the
+    # one with the smallest sum of squared misses in units of their tolerances.
     def badness(entry):
         m = entry[1].misses
-        return max((abs(m[k]) / tolerance[k] for k in tolerance), default=0.0)
+        return sum((m[k] / tolerance[k]) ** 2 for k in tolerance)
 
-    best = min(range(len(history)), key=lambda i: badness(history[i]))
-    converged = badness(history[best]) <= 1.0
+    converged = all(abs(history[-1][1].misses[k]) <= tolerance[k] for k in tolerance)
+    best = len(history) - 1 if converged else min(range(len(history)), key=lambda i: badness(history[i]))
     return CalibrationResult(material=history[best][0], targets=targets, tolerance=tolerance,
                              rounds=tuple(entry[1] for entry in history), converged=converged, best=best,
                              n=int(n), seeds=seeds, rate=float(rate))
