@@ -9,8 +9,9 @@ Modules, from the core outwards:
   local damping, critical time step, checkpoints;
 * ``servo``, ``genesis``, ``measure`` — servo walls, sample packing and carving, stress /
   porosity / coordination;
-* ``materials``, ``specimens``, ``labtests``, ``lab`` — the papers' rocks, bonded
-  specimens, uniaxial / biaxial / Brazilian tests;
+* ``materials``, ``specimens``, ``labtests``, ``lab``, ``calibration`` — the papers'
+  rocks, bonded specimens, uniaxial / biaxial / Brazilian tests, calibration of the
+  micro-parameters to lab figures;
 * ``bench``, ``impact``, ``verification``, ``export``, ``cli`` — benchmarks, checks
   against theory, VTU and pictures, ``python -m dem``.
 """

@@ -30,7 +30,10 @@ def build_parser():
     i.add_argument("--json", action="store_true")
     lab = sub.add_parser("lab", help="virtual lab test of a bonded specimen of a preset material")
     lab.add_argument("test", choices=("uniaxial", "brazilian", "biaxial"))
-    lab.add_argument("--preset", default="coal", help="coal (paper 2), granite (paper 3), limestone (paper 4)")
+    lab.add_argument("--preset", default="coal",
+                     help="coal (paper 2), granite (paper 3), limestone (paper 4): granite and limestone calibrated "
+                          "by this code to their papers' lab figures; granite-paper, limestone-paper: the "
+                          "papers' own parameters (see dem.materials)")
     lab.add_argument("--n", type=int, help="about this many discs in the specimen (default: the paper's)")
     lab.add_argument("--fast", action="store_true", help="600 discs and 3x faster platens (see dem.materials)")
     lab.add_argument("--seed", type=seed, default=0)

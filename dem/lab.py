@@ -2,6 +2,10 @@
 
 Used by ``python -m dem lab uniaxial|brazilian|biaxial --preset coal ...`` and the
 calibration tutorial.  Every figure is in SI units in the returned dict.
+
+Presets (:data:`dem.materials.PRESETS`): ``coal`` (paper 2, Table 2), ``granite`` and
+``limestone`` (calibrated by :func:`dem.calibration.calibrate` to papers 3 and 4),
+``granite-paper`` and ``limestone-paper`` (the papers' own parameters).
 """
 
 from __future__ import annotations

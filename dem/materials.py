@@ -5,8 +5,16 @@ density, linear contact, parallel bond) together with the sample sizes, platen s
 and the laboratory (and published model) properties the tests compare against.
 
 * ``COAL`` — paper 2, Table 2 (PFC2D, calibrated against the coal of a coal mine).
-* ``GRANITE`` — paper 3, Table 4 (PFC2D, granite of the shear tests).
-* ``LIMESTONE`` — paper 4, Table 2 (PFC3D; used here in 2D with the same parameters).
+* ``GRANITE`` — paper 3's granite of the shear tests, calibrated with this code
+  (:func:`dem.calibration.calibrate`) to Table 5's lab figures; ``GRANITE_PAPER``
+  holds paper 3's own Table 4 parameters (PFC2D).
+* ``LIMESTONE`` — paper 4's limestone, calibrated with this code to the paper's
+  uniaxial and Brazilian figures; ``LIMESTONE_PAPER`` holds paper 4's Table 2
+  parameters (PFC3D, which in 2D give a UCS of about 30 MPa instead of 46).
+
+The papers' parameters do not give the papers' figures here (another code, and paper
+4's are 3D), hence the calibrated presets; ``benchmarks/calibrate_presets.py`` reruns
+their calibration and prints what it reached.
 
 What a paper does not give is filled in and marked ``assumed`` in the field's comment.
 
@@ -38,7 +46,7 @@ import numpy as np
 from .bonds import ParallelBond
 from .contact import LinearContact
 
-__all__ = ["Material", "COAL", "GRANITE", "LIMESTONE", "PRESETS", "preset"]
+__all__ = ["Material", "COAL", "GRANITE", "LIMESTONE", "GRANITE_PAPER", "LIMESTONE_PAPER", "PRESETS", "preset"]
 
 
 @dataclass(frozen=True)
@@ -123,8 +131,8 @@ COAL = Material(
     model=dict(E=3.06e9, nu=0.31, ucs=10.46e6, tensile=1.98e6),
 )
 
-GRANITE = Material(
-    name="granite", source="paper 3, Tables 4-5 (PFC2D)",
+GRANITE_PAPER = Material(
+    name="granite-paper", source="paper 3, Tables 4-5 (PFC2D)",
     density=2205.0, r_min=0.12e-3, radius_ratio=1.66, porosity=0.15,  # porosity assumed
     contact_modulus=17.4e9, contact_stiffness_ratio=1.9, friction=0.5,  # friction assumed
     bond_modulus=17.4e9, bond_stiffness_ratio=1.9, tensile_strength=56e6, cohesion=56e6,
@@ -136,8 +144,8 @@ GRANITE = Material(
     model=dict(E=36.85e9, nu=0.225, ucs=184.29e6),
 )
 
-LIMESTONE = Material(
-    name="limestone", source="paper 4, Table 2 (PFC3D parameters, used in 2D)",
+LIMESTONE_PAPER = Material(
+    name="limestone-paper", source="paper 4, Table 2 (PFC3D parameters, used in 2D)",
     density=2600.0, r_min=0.85e-3 / 1.33, radius_ratio=1.66, porosity=0.15,  # mean radius 0.85 mm
     contact_modulus=30e9, contact_stiffness_ratio=1.0, friction=0.5,  # friction assumed
     bond_modulus=20e9, bond_stiffness_ratio=1.4, tensile_strength=30e6, cohesion=30e6,
@@ -148,11 +156,44 @@ LIMESTONE = Material(
     model=dict(E=34e9, nu=0.21, ucs=46e6, tensile=6e6),
 )
 
-PRESETS = {m.name: m for m in (COAL, GRANITE, LIMESTONE)}
+# Calibrated by this code (dem.calibration.calibrate, no fits: from the paper's
+# parameters, steered by paper 2's slopes); `python benchmarks/calibrate_presets.py`
+# reruns both and prints these figures.  The packing stays the paper parameters' one
+# (packing_modulus), as in the calibration.
+GRANITE = replace(
+    GRANITE_PAPER, name="granite",
+    source="calibrated by this code (dem.calibration.calibrate; python benchmarks/calibrate_presets.py "
+           "--material granite) from paper 3's Table 4 parameters to its Table 5 lab figures (E 36.72 GPa, "
+           "nu 0.226, UCS 184.91 MPa; no tensile target), on a scaled uniaxial sample of 1000 discs (983; the "
+           "paper's radii put ~30,000 in it), seed 0, platens 5x: reached E 37.32 GPa, nu 0.240, UCS 191.9 MPa "
+           "in 2 rounds (misses +1.6 %, +0.014, +3.8 %).  Finer samples are stiffer: use about that count "
+           "(Material.scaled(n=1000), or --n 1000)",
+    contact_modulus=2.9094e10, contact_stiffness_ratio=1.59408,
+    bond_modulus=2.9094e10, bond_stiffness_ratio=1.59408,
+    tensile_strength=1.64429e8, cohesion=1.64429e8, packing_modulus=1.74e10,
+)
+LIMESTONE = replace(
+    LIMESTONE_PAPER, name="limestone",
+    source="calibrated by this code (dem.calibration.calibrate; python benchmarks/calibrate_presets.py "
+           "--material limestone) from paper 4's Table 2 parameters, with disc friction 1.0 (the paper gives "
+           "none) and the bonds' kn/ks at the contacts' 1.0 (paper 1.4), to paper 4's uniaxial and Brazilian "
+           "figures (E 34 GPa, nu 0.21, UCS 46 MPa, sigma_t 6 MPa), on a scaled sample of 700 discs (689; the "
+           "paper's radii put ~1390 in it) and a 360-disc Brazilian disc, seed 0, platens 10x: reached E "
+           "33.69 GPa, nu 0.251, UCS 45.65 MPa, sigma_t 8.80 MPa in 4 rounds (misses -0.9 %, +0.041, -0.8 %, "
+           "+47 %): not converged, nu and sigma_t are out of reach (kn/ks at its floor of 1; sigma_t/UCS is "
+           "this model's own, 0.19, against the paper's 0.13)",
+    friction=1.0,
+    contact_modulus=3.14537e10, contact_stiffness_ratio=1.0,
+    bond_modulus=2.09691e10, bond_stiffness_ratio=1.0,
+    tensile_strength=4.66378e7, cohesion=4.66378e7, packing_modulus=3e10,
+)
+
+PRESETS = {m.name: m for m in (COAL, GRANITE, LIMESTONE, GRANITE_PAPER, LIMESTONE_PAPER)}
 
 
 def preset(name: str) -> Material:
-    """A material by name: ``"coal"``, ``"granite"`` or ``"limestone"``."""
+    """A material by name: ``"coal"``, ``"granite"``, ``"limestone"`` (calibrated by this
+    code), ``"granite-paper"`` or ``"limestone-paper"`` (the papers' parameters)."""
     if name not in PRESETS:
         raise ValueError(f"unknown material preset {name!r}; available: {sorted(PRESETS)}")
     return PRESETS[name]

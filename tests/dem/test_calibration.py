@@ -4,7 +4,7 @@ import pytest
 
 from dem.calibration import calibrate, trial_material
 from dem.lab import FAST_RATE, run_lab_test
-from dem.materials import COAL
+from dem.materials import COAL, preset
 
 N = 150  # discs: a uniaxial test in about a second
 
@@ -77,3 +77,20 @@ def test_bad_input_is_refused_before_any_test_runs(changes, match):
     args.update(changes)
     with pytest.raises(ValueError, match=match):
         calibrate(args.pop("material"), args.pop("targets"), **args)
+
+
+@pytest.mark.parametrize("name", ["limestone", "granite"])
+def test_the_calibrated_presets_land_near_their_papers_figures(name):
+    """The presets were calibrated on 700 (limestone) and 1000 (granite) discs; a fast
+    300-disc test (platens 3x) scatters about their figures with the packing.  Measured
+    on seeds 0-2: limestone E 36.8-40.9 GPa (target 34), nu 0.19-0.25, UCS 45-60 MPa
+    (46); granite E 31.6-34.1 GPa (36.72), nu 0.24-0.29 (0.226), UCS 140-202 MPa
+    (184.91).  Hence 20 % on E, 0.08 on nu and 35 % on the UCS.  The papers' own
+    parameters fail it: granite-paper E 20.9 GPa and UCS 63 MPa, limestone-paper UCS
+    27 MPa (-41 %), on the calibration samples."""
+    material = preset(name)
+    targets = material.model if name == "limestone" else material.lab
+    out = run_lab_test("uniaxial", material, n=300, fast=True, seed=0)
+    assert out["E"] == pytest.approx(targets["E"], rel=0.20)
+    assert out["nu"] == pytest.approx(targets["nu"], abs=0.08)
+    assert out["ucs"] == pytest.approx(targets["ucs"], rel=0.35)

@@ -13,7 +13,17 @@ from dem.specimens import rectangular_specimen
 
 
 def test_presets_carry_the_papers_parameters():
-    assert set(PRESETS) == {"coal", "granite", "limestone"}
+    assert set(PRESETS) == {"coal", "granite", "limestone", "granite-paper", "limestone-paper"}
+    # The papers' own parameters stay available beside the calibrated presets.
+    limestone, granite = preset("limestone-paper"), preset("granite-paper")
+    assert limestone.contact_modulus == 30e9 and limestone.bond_modulus == 20e9 and limestone.tensile_strength == 30e6
+    assert granite.contact_modulus == 17.4e9 and granite.tensile_strength == 56e6 and granite.cohesion == 56e6
+    for name in ("granite", "limestone"):
+        calibrated, paper = preset(name), preset(name + "-paper")
+        assert "calibrate" in calibrated.source and calibrated.lab == paper.lab and calibrated.model == paper.model
+        # Calibrated: the micro-parameters, not the discs, the sample or the platens.
+        assert (calibrated.r_min, calibrated.uniaxial_size, calibrated.platen_speed) == \
+            (paper.r_min, paper.uniaxial_size, paper.platen_speed)
     coal = preset("coal")
     # Paper 2, Table 2, and the ~3311 discs of its 0.05 x 0.1 m sample (ours: the same
     # count within the porosity difference, 0.15 of the box).
@@ -74,6 +84,9 @@ def test_lab_cli_json_and_errors(capsys):
     assert {"E", "nu", "ucs", "cracks", "particles", "seconds"} <= set(out)
     assert out["particles"] == pytest.approx(200, rel=0.1)
     assert out["E"] > 0 and 0 < out["nu"] < 0.5 and out["ucs"] > 0 and out["cracks"] > 0
+    assert main(["lab", "brazilian", "--preset", "limestone-paper", "--n", "150", "--fast", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["material"] == "limestone-paper" and out["tensile_strength"] > 0
     assert main(["lab", "uniaxial", "--preset", "marble"]) == 2
     assert "unknown material preset" in capsys.readouterr().err
 
