@@ -7,16 +7,17 @@ Each material starts from its paper's parameters (``dem.materials.LIMESTONE_PAPE
 material's own parameters first, paper 2's slopes to steer) to its paper's figures:
 
 * limestone: paper 4's uniaxial and Brazilian figures (E 34 GPa, nu 0.21, UCS 46 MPa,
-  sigma_t 6 MPa), on the paper's sample size (about 1390 discs here; the Brazilian disc
-  about 720);
+  sigma_t 6 MPa), on a scaled sample of 700 discs and a 360-disc Brazilian disc (the
+  paper's radii put about 1390 and 720 in them; the packing of the 1390-disc sample did
+  not finish in 10 minutes on this shared machine);
 * granite: paper 3 Table 5 (E 36.72 GPa, nu 0.226, UCS 184.91 MPa; no tensile target),
-  on a scaled sample of 1500 discs: the paper's radii would put about 30,000 discs in
-  the 38 x 76 mm sample.  Finer samples are stiffer, so the granite preset holds for
-  samples of about this size.
+  on a scaled sample of 1000 discs: the paper's radii would put about 30,000 discs in
+  the 38 x 76 mm sample.  Finer samples are stiffer, so the presets hold for samples of
+  about these sizes.
 
-Platens run ``rate`` times faster than the papers' (limestone 10x, granite 3x): both then
-reach the peak in about 90 wave transit times, well above the ~30 that keep a test
-quasi-static (see ``dem.materials``).
+Platens run ``rate`` times faster than the papers' (limestone 10x, granite 5x): the
+samples then reach the peak in about 90 (limestone) and 80 (granite) wave transit times,
+above the ~30 that keep a test quasi-static (see ``dem.materials``).
 
 It prints, per material, the rounds, the table target / reached / miss, the calibrated
 parameters as they stand in ``dem/materials.py`` and the seconds.  ``--record FILE``
@@ -38,7 +39,8 @@ SETTINGS = {
     # are PFC3D's: with them nu stays at 0.33 however low the contacts' k_n/k_s goes
     # (1, the floor).  Friction 1.0 and the bonds' k_n/k_s at the contacts' bring it to
     # 0.25 (measured on the 700-disc sample, seed 0, with round 1's moduli and strengths).
-    "limestone": dict(start=LIMESTONE_PAPER.scaled(friction=1.0, bond_stiffness_ratio=1.0), targets=dict(LIMESTONE_PAPER.model), n=700, n_brazilian=360,
+    "limestone": dict(start=LIMESTONE_PAPER.scaled(friction=1.0, bond_stiffness_ratio=1.0),
+                      targets=dict(LIMESTONE_PAPER.model), n=700, n_brazilian=360,
                       seeds=(0,), rate=10.0, rounds=4),
     "granite": dict(start=GRANITE_PAPER, targets=dict(GRANITE_PAPER.lab), n=1000, n_brazilian=None,
                     seeds=(0,), rate=5.0, rounds=4),
@@ -56,12 +58,12 @@ def calibrate_preset(name: str, workers: int = 1, record=None):
 
 
 def preset_fields(result) -> str:
-    """The calibrated fields as they are written in dem/materials.py."""
+    """The calibrated fields as they are written in dem/materials.py (every digit: a
+    bonded sample's failure is chaotic, and rounded parameters give other figures)."""
     m = result.material
-    return (f"contact_modulus={m.contact_modulus:.6g}, contact_stiffness_ratio={m.contact_stiffness_ratio:.6g},\n"
-            f"bond_modulus={m.bond_modulus:.6g}, bond_stiffness_ratio={m.bond_stiffness_ratio:.6g},\n"
-            f"tensile_strength={m.tensile_strength:.6g}, cohesion={m.cohesion:.6g}, "
-            f"packing_modulus={m.packing_modulus:.6g}")
+    names = ("friction", "contact_modulus", "contact_stiffness_ratio", "bond_modulus", "bond_stiffness_ratio",
+             "tensile_strength", "cohesion", "packing_modulus")
+    return ",\n".join(f"{name}={getattr(m, name)!r}" for name in names)
 
 
 def main(argv=None) -> int:

@@ -43,8 +43,8 @@ import numpy as np
 from .lab import FAST_RATE, lab_sweep
 from .materials import Material
 
-__all__ = ["calibrate", "CalibrationResult", "CalibrationRound", "trial_material", "miss", "PAPER2_FITS", "DEFAULT_TOLERANCE",
-           "TARGET_KEYS"]
+__all__ = ["calibrate", "CalibrationResult", "CalibrationRound", "trial_material", "miss", "PAPER2_FITS",
+           "DEFAULT_TOLERANCE", "TARGET_KEYS"]
 
 #: The properties a calibration can aim at: Young's modulus (Pa), Poisson's ratio,
 #: uniaxial compressive strength (Pa), Brazilian tensile strength (Pa).

@@ -168,9 +168,11 @@ GRANITE = replace(
            "paper's radii put ~30,000 in it), seed 0, platens 5x: reached E 37.32 GPa, nu 0.240, UCS 191.9 MPa "
            "in 2 rounds (misses +1.6 %, +0.014, +3.8 %).  Finer samples are stiffer: use about that count "
            "(Material.scaled(n=1000), or --n 1000)",
-    contact_modulus=2.9094e10, contact_stiffness_ratio=1.59408,
-    bond_modulus=2.9094e10, bond_stiffness_ratio=1.59408,
-    tensile_strength=1.64429e8, cohesion=1.64429e8, packing_modulus=1.74e10,
+    # As printed (repr): the rounds' figures depend on the last digits (a bonded
+    # sample's failure is chaotic: rounded to 6 digits, the UCS moves by 2 %).
+    contact_modulus=29093968067.606613, contact_stiffness_ratio=1.5940758800636838,
+    bond_modulus=29093968067.606613, bond_stiffness_ratio=1.5940758800636838,
+    tensile_strength=164428970.2050955, cohesion=164428970.2050955, packing_modulus=17400000000.0,
 )
 LIMESTONE = replace(
     LIMESTONE_PAPER, name="limestone",
@@ -183,9 +185,9 @@ LIMESTONE = replace(
            "+47 %): not converged, nu and sigma_t are out of reach (kn/ks at its floor of 1; sigma_t/UCS is "
            "this model's own, 0.19, against the paper's 0.13)",
     friction=1.0,
-    contact_modulus=3.14537e10, contact_stiffness_ratio=1.0,
-    bond_modulus=2.09691e10, bond_stiffness_ratio=1.0,
-    tensile_strength=4.66378e7, cohesion=4.66378e7, packing_modulus=3e10,
+    contact_modulus=31453704851.27925, contact_stiffness_ratio=1.0,
+    bond_modulus=20969136567.5195, bond_stiffness_ratio=1.0,
+    tensile_strength=46637830.58417683, cohesion=46637830.58417683, packing_modulus=30000000000.0,
 )
 
 PRESETS = {m.name: m for m in (COAL, GRANITE, LIMESTONE, GRANITE_PAPER, LIMESTONE_PAPER)}

@@ -79,18 +79,20 @@ def test_bad_input_is_refused_before_any_test_runs(changes, match):
         calibrate(args.pop("material"), args.pop("targets"), **args)
 
 
-@pytest.mark.parametrize("name", ["limestone", "granite"])
-def test_the_calibrated_presets_land_near_their_papers_figures(name):
-    """The presets were calibrated on 700 (limestone) and 1000 (granite) discs; a fast
-    300-disc test (platens 3x) scatters about their figures with the packing.  Measured
-    on seeds 0-2: limestone E 36.8-40.9 GPa (target 34), nu 0.19-0.25, UCS 45-60 MPa
-    (46); granite E 31.6-34.1 GPa (36.72), nu 0.24-0.29 (0.226), UCS 140-202 MPa
-    (184.91).  Hence 20 % on E, 0.08 on nu and 35 % on the UCS.  The papers' own
-    parameters fail it: granite-paper E 20.9 GPa and UCS 63 MPa, limestone-paper UCS
-    27 MPa (-41 %), on the calibration samples."""
+@pytest.mark.parametrize("name, n, rate", [("limestone", 700, 10.0), ("granite", 1000, 5.0)])
+def test_the_calibrated_presets_reach_their_papers_figures(name, n, rate):
+    """On the sample and at the platen rate they were calibrated on (700 and 1000
+    discs, seed 0, see benchmarks/calibrate_presets.py) the presets give the
+    calibration's figures again to the last digit, so they meet its tolerances: 5 % on
+    E and UCS, 0.02 on nu.  Except the limestone's nu, which stays 0.041 above paper
+    4's 0.21 (the contacts' kn/ks at its floor of 1): 0.05.  The papers' own parameters
+    fail it: granite-paper E 20.9 GPa, UCS 63 MPa; limestone-paper UCS 27 MPa, nu 0.34.
+    (On 300 discs the figures scatter by the packing: seeds 0-2 gave limestone E
+    36.8-40.9 GPa, UCS 45-63 MPa; granite E 31.6-34.1 GPa, UCS 140-202 MPa: finer
+    samples are stiffer, calibrate on the size you will use.)"""
     material = preset(name)
     targets = material.model if name == "limestone" else material.lab
-    out = run_lab_test("uniaxial", material, n=300, fast=True, seed=0)
-    assert out["E"] == pytest.approx(targets["E"], rel=0.20)
-    assert out["nu"] == pytest.approx(targets["nu"], abs=0.08)
-    assert out["ucs"] == pytest.approx(targets["ucs"], rel=0.35)
+    out = run_lab_test("uniaxial", material.scaled(rate=rate), n=n, seed=0)
+    assert out["E"] == pytest.approx(targets["E"], rel=0.05)
+    assert out["ucs"] == pytest.approx(targets["ucs"], rel=0.05)
+    assert out["nu"] == pytest.approx(targets["nu"], abs=0.05 if name == "limestone" else 0.02)
