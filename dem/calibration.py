@@ -28,9 +28,20 @@ material's ratios of their moduli and of their stiffness ratios, and the packing
 the one of the starting material (``packing_modulus``), so that the rounds differ by the
 parameters, not by the packings.
 
+``k_n/k_s`` stays within :data:`STIFFNESS_RATIO_RANGE` (1 to 8); a ``nu`` that needs
+more is out of reach, and reported as a miss, as is anything else the rounds do not
+reach (``converged=False``).
+
 All tests of a round run as one :func:`dem.lab.lab_sweep`: with ``record`` they are kept
 in a file (an interrupted calibration resumes), with ``workers`` > 1 they run on dask.
-Units SI; stresses compression positive (Pa).
+Units SI; stresses compression positive (Pa).  Example (the granite preset, ~20 s)::
+
+    from dem.calibration import calibrate
+    from dem.materials import GRANITE_PAPER
+
+    result = calibrate(GRANITE_PAPER, dict(E=36.72e9, nu=0.226, ucs=184.91e6), n=1000, rate=5)
+    print(result)          # the best round's parameters; target / reached / miss
+    result.material        # the calibrated Material; result.rounds: every round
 """
 
 from __future__ import annotations
