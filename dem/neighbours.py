@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-__all__ = ["build_verlet_list", "incoming_pairs", "verlet_pairs"]
+__all__ = ["build_verlet_list", "drop_pairs", "pair_rows", "incoming_pairs", "verlet_pairs"]
 
 
 @njit(cache=True)
@@ -85,6 +85,39 @@ def build_verlet_list(x, radius, skin, old_start, old_neighbour, old_shear):
                 if a < a_end and old_neighbour[a] == j:
                     shear[k] = old_shear[a]
     return start, neighbour, shear
+
+
+@njit(cache=True)
+def drop_pairs(start, neighbour, shear, drop_start, drop_neighbour):
+    """The Verlet list without the pairs of ``drop`` (CSR, rows sorted, ``j > i``: the
+    pairs whose model replaces the default contact, e.g. smooth joints).  A merge of
+    two sorted rows per disc, done only at rebuilds.  Returns ``(start, neighbour,
+    shear)``."""
+    n = start.shape[0] - 1
+    keep = np.ones(neighbour.shape[0], dtype=np.bool_)
+    for i in range(n):
+        a, a_end = drop_start[i], drop_start[i + 1]
+        for k in range(start[i], start[i + 1]):
+            while a < a_end and drop_neighbour[a] < neighbour[k]:
+                a += 1
+            if a < a_end and drop_neighbour[a] == neighbour[k]:
+                keep[k] = False
+    new_start = np.zeros(n + 1, dtype=np.int64)
+    for i in range(n):
+        count = 0
+        for k in range(start[i], start[i + 1]):
+            if keep[k]:
+                count += 1
+        new_start[i + 1] = new_start[i] + count
+    return new_start, neighbour[keep], shear[keep]
+
+
+def pair_rows(n: int, i: np.ndarray, j: np.ndarray):
+    """Pairs ``(i, j)`` (``i < j``) as a CSR of sorted rows: ``(start, neighbour)``."""
+    order = np.lexsort((j, i))
+    start = np.zeros(n + 1, dtype=np.int64)
+    np.add.at(start, np.asarray(i, dtype=np.int64) + 1, 1)
+    return np.cumsum(start), np.asarray(j, dtype=np.int64)[order]
 
 
 @njit(cache=True)

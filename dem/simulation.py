@@ -31,15 +31,19 @@ from __future__ import annotations
 
 import time
 import types
+from collections import namedtuple
 from dataclasses import dataclass, field
 
 import numba
 import numpy as np
 from numba import njit, prange
 
-from .bonds import ParallelBond, bond_forces, bond_strain_energy
+from . import assigned as _assigned
+from .assigned import BOND, JOINT, N_PARAM, N_STATE, CrackLog, Table, assigned_forces
+from .bonds import ParallelBond
 from .contact import LinearContact, _pair
-from .neighbours import build_verlet_list, incoming_pairs, verlet_pairs
+from .joints import SmoothJoint, joint_strain_energy
+from .neighbours import build_verlet_list, drop_pairs, incoming_pairs, pair_rows, verlet_pairs
 
 __all__ = ["Walls", "Simulation", "critical_time_step", "ENERGY_TERMS", "set_threads"]
 
@@ -119,12 +123,41 @@ BLOCK = 256
 #: The entries of ``Simulation.energy``, J: work dissipated by friction (sliding),
 #: dashpots and local damping; work done on the discs by walls and fixed discs (their
 #: prescribed motion) and by ``Simulation.external``; strain energy released by
-#: bonds that broke.
-ENERGY_TERMS = ("friction", "dashpots", "local_damping", "boundary_work", "external_work", "bond_breakage")
+#: bonds that broke (and by smooth joints that lost their bonded strength); the work
+#: dissipated by slip on smooth joints, and the strain energy their dilation put into
+#: their normal springs (taken from the slip: it counts with a minus sign in
+#: :meth:`Simulation.energy_balance`).
+ENERGY_TERMS = ("friction", "dashpots", "local_damping", "boundary_work", "external_work", "bond_breakage",
+                "joint_slip", "joint_dilation")
+
+# The kernels' state, grouped (numba compiles named tuples of arrays as structs; their
+# fields are unpacked at the top of each kernel, so the loops see plain arrays).
+#: The discs: positions, half-step velocities and spins, radii, inverse mass and
+#: inertia (0 for fixed discs), mass, and the external force (n, 2) N.
+Discs = namedtuple("Discs", "x v spin radius inv_mass inv_inertia mass external")
+#: The Verlet list (CSR rows ``start``/``neighbour``, the default contact's shear
+#: history per slot), positions at its last build, its skin, and the pairs it must
+#: leave out (CSR ``drop_start``/``drop_neighbour``: pairs whose model replaces the
+#: default contact).
+Verlet = namedtuple("Verlet", "start neighbour shear x_ref skin drop_start drop_neighbour")
+#: Walls (lines: point, inward normal, velocity now and in the last step, shear history
+#: per disc, force on the wall) and circles (centre, radius, inside flag, shear
+#: history, force).
+Boundary = namedtuple("Boundary", "point normal velocity velocity_before shear force "
+                      "circle_centre circle_radius circle_inside circle_shear circle_force")
+#: The default linear law (disc-disc and disc-wall), and the step's settings.
+Law = namedtuple("Law", "kn ks mu wall_mu beta")
+Setting = namedtuple("Setting", "dt gravity local_damping thickness time threads")
+#: The energy ledger (see ENERGY_TERMS) and what the time-centred balance needs.
+Ledger = namedtuple("Ledger", "energy v_before spin_before last_work")
+
+#: Entries of ENERGY_TERMS summed per block in the parallel passes; the others are
+#: summed by the serial pass over the assigned contacts.
+N_BLOCK_TERMS = 5
 
 
-def _pair_pass(x, v, spin, radius, inv_mass, start, neighbour, shear, slot, kn, ks, mu, beta, dt, block_energy):
-    """Contact forces of every pair of the half Verlet list into its own slot.
+def _pair_pass(discs, verlet, law, dt, slot, block_energy):
+    """Default-law contact forces of every pair of the half Verlet list into its own slot.
 
     ``slot[k]`` receives, for pair ``k = (i, j)``: the force on ``i`` (x, y), its shear
     component ``fs`` (torques ``r fs`` on both discs) and the dashpots' part of these
@@ -132,6 +165,9 @@ def _pair_pass(x, v, spin, radius, inv_mass, start, neighbour, shear, slot, kn, 
     races; the discs then gather their slots (:func:`_gather`).  Sliding work is summed
     per block of rows into ``block_energy[:, 0]``.
     """
+    x, v, spin, radius, inv_mass = discs.x, discs.v, discs.spin, discs.radius, discs.inv_mass
+    start, neighbour, shear = verlet.start, verlet.neighbour, verlet.shear
+    kn, ks, mu, beta = law.kn, law.ks, law.mu, law.beta
     n = x.shape[0]
     for b in prange((n + BLOCK - 1) // BLOCK):
         slip_work = 0.0
@@ -189,12 +225,13 @@ def _gather(i, ri, start, in_start, in_pair, slot):
 
 
 @njit(cache=True, inline="always")
-def _wall_contact(i, item, x, v, spin, radius, mass, wall_point, wall_normal, wall_velocity, wall_shear,
-                  circle_centre, circle_radius, circle_inside, circle_shear, kn, ks, mu, beta, dt):
+def _wall_contact(i, item, x, v, spin, radius, mass, walls, kn, ks, mu, beta, dt):
     """Contact of disc ``i`` with wall ``item`` (lines first, then circles; the wall is
     the partner with no radius and no spin).  Updates the shear history; returns
     ``(touching, fx, fy, fs, dfx, dfy, dfs, slip_work, lost)`` as :func:`_pair`, plus
     the shear energy ``lost`` by a contact that just opened."""
+    wall_point, wall_normal = walls.point, walls.normal
+    circle_centre, circle_radius, circle_inside = walls.circle_centre, walls.circle_radius, walls.circle_inside
     nw = wall_point.shape[0]
     ri = radius[i]
     if item < nw:
@@ -202,8 +239,8 @@ def _wall_contact(i, item, x, v, spin, radius, mass, wall_point, wall_normal, wa
         gap = (x[i, 0] - wall_point[w, 0]) * wall_normal[w, 0] + (x[i, 1] - wall_point[w, 1]) * wall_normal[w, 1]
         dx = -wall_normal[w, 0] * gap
         dy = -wall_normal[w, 1] * gap
-        ux, uy = wall_velocity[w, 0], wall_velocity[w, 1]
-        old = wall_shear[i, w]
+        ux, uy = walls.velocity[w, 0], walls.velocity[w, 1]
+        old = walls.shear[i, w]
     else:
         c = item - nw
         ex = x[i, 0] - circle_centre[c, 0]
@@ -217,7 +254,7 @@ def _wall_contact(i, item, x, v, spin, radius, mass, wall_point, wall_normal, wa
         dx = sign * ex / d * gap if d > 0.0 else 0.0
         dy = sign * ey / d * gap if d > 0.0 else 0.0
         ux, uy = 0.0, 0.0
-        old = circle_shear[i, c]
+        old = walls.circle_shear[i, c]
     if gap >= ri:
         new, touching, lost = 0.0, False, old * old / (2.0 * ks)
         fx, fy, fs, dfx, dfy, dfs, slip = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
@@ -226,45 +263,51 @@ def _wall_contact(i, item, x, v, spin, radius, mass, wall_point, wall_normal, wa
                                                     mass[i], old, kn, ks, mu, beta, dt)
         touching, lost = True, 0.0
     if item < nw:
-        wall_shear[i, item] = new
+        walls.shear[i, item] = new
     else:
-        circle_shear[i, item - nw] = new
+        walls.circle_shear[i, item - nw] = new
     return touching, fx, fy, fs, dfx, dfy, dfs, slip, lost
 
 
-def _disc_pass(x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity, local_damping,
-               start, in_start, in_pair, slot, bonded, bond_force, bond_torque,
-               wall_start, wall_item, wall_slot, wall_point, wall_normal, wall_velocity, wall_velocity_before,
-               wall_shear, circle_centre, circle_radius, circle_inside, circle_shear,
-               kn, ks, wall_mu, beta, dt, x_ref, block_energy, block_moved):
-    """Per disc (in parallel): gather its contact forces, add its wall contacts, bonds,
-    gravity and external force, and leapfrog it (Cundall's local damping
-    ``alpha |F| sign(v)``); sum the ledger's work per block.
+def _disc_pass(discs, gather, assigned_force, assigned_torque, candidates, walls, law, setting,
+               x_ref, block_energy, block_moved):
+    """Per disc (in parallel): gather its contact forces (``gather`` = Verlet rows,
+    their transpose and the slots), add its wall contacts (``candidates`` =
+    ``(wall_start, wall_item, wall_slot)``), its assigned contacts' forces (bonds,
+    joints; zeroed here for the next step), gravity and external force, and leapfrog it
+    (Cundall's local damping ``alpha |F| sign(v)``); sum the ledger's work per block.
 
     Work is time-centred: the force of step ``n`` acts while the velocity goes from
     ``v(n - 1/2)`` to ``v(n + 1/2)``, so its work is ``F . (v(n-1/2) + v(n+1/2)) / 2 dt``
     (second order in ``dt``, and exactly the change of the half-step kinetic energy
     when summed over all forces).  Moving walls' velocities are centred likewise.
     """
+    x, v, spin, radius = discs.x, discs.v, discs.spin, discs.radius
+    inv_mass, inv_inertia, mass, external = discs.inv_mass, discs.inv_inertia, discs.mass, discs.external
+    start, in_start, in_pair, slot = gather
+    wall_start, wall_item, wall_slot = candidates
+    wall_velocity, wall_velocity_before = walls.velocity, walls.velocity_before
+    kn, ks, wall_mu, beta = law.kn, law.ks, law.wall_mu, law.beta
+    dt, gravity, local_damping = setting.dt, setting.gravity, setting.local_damping
+    assigned = assigned_force.shape[0] > 0
     n = x.shape[0]
-    nw = wall_point.shape[0]
+    nw = walls.point.shape[0]
     for b in prange((n + BLOCK - 1) // BLOCK):
         friction, dashpots, local, boundary, external_work, moved = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         for i in range(b * BLOCK, min(b * BLOCK + BLOCK, n)):
             ri = radius[i]
             fx, fy, t, dfx, dfy, dt_ = _gather(i, ri, start, in_start, in_pair, slot)
-            if bonded:
-                fx += bond_force[i, 0]
-                fy += bond_force[i, 1]
-                t += bond_torque[i]
-                bond_force[i, 0] = 0.0
-                bond_force[i, 1] = 0.0
-                bond_torque[i] = 0.0
+            if assigned:
+                fx += assigned_force[i, 0]
+                fy += assigned_force[i, 1]
+                t += assigned_torque[i]
+                assigned_force[i, 0] = 0.0
+                assigned_force[i, 1] = 0.0
+                assigned_torque[i] = 0.0
             for q in range(wall_start[i], wall_start[i + 1]):
                 item = wall_item[q]
                 touching, cfx, cfy, cfs, cdx, cdy, cds, slip, lost = _wall_contact(
-                    i, item, x, v, spin, radius, mass, wall_point, wall_normal, wall_velocity, wall_shear,
-                    circle_centre, circle_radius, circle_inside, circle_shear, kn, ks, wall_mu, beta, dt)
+                    i, item, x, v, spin, radius, mass, walls, kn, ks, wall_mu, beta, dt)
                 wall_slot[q, 0] = cfx
                 wall_slot[q, 1] = cfy
                 friction += slip + lost
@@ -371,8 +414,11 @@ def _disc_forces(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, 
     n = x.shape[0]
     in_start, in_pair = incoming_pairs(start, neighbour)
     slot = np.zeros((neighbour.shape[0], 6))
-    block_energy = np.zeros(((n + BLOCK - 1) // BLOCK, 5))
-    _pair_pass_serial(x, v, spin, radius, inv_mass, start, neighbour, shear, slot, kn, ks, mu, beta, dt, block_energy)
+    block_energy = np.zeros(((n + BLOCK - 1) // BLOCK, N_BLOCK_TERMS))
+    discs = Discs(x, v, spin, radius, inv_mass, inv_mass, inv_mass, force)
+    none = np.zeros(0, dtype=np.int64)
+    verlet = Verlet(start, neighbour, shear, x, 0.0, none, none)
+    _pair_pass_serial(discs, verlet, Law(kn, ks, mu, mu, beta), dt, slot, block_energy)
     for i in range(n):
         fx, fy, t, _, _, _ = _gather(i, radius[i], start, in_start, in_pair, slot)
         force[i, 0] += fx
@@ -382,13 +428,14 @@ def _disc_forces(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, 
 
 
 @njit(cache=True)
-def _wall_candidates(x, radius, inv_mass, skin, wall_point, wall_normal, wall_shear,
-                     circle_centre, circle_radius, circle_inside, circle_shear):
+def _wall_candidates(x, radius, inv_mass, skin, walls):
     """The walls each free disc may touch before the next rebuild (CSR: ``wall_item``
     ``[wall_start[i]:wall_start[i+1]]``, lines ``0..nw-1`` then circles ``nw + c``): those
     closer than the radius plus the skin.  A rebuild comes before a disc or a wall
     has moved half the skin, so no other wall can be reached in between.  Clears the
     shear history of the pairs left out (they are apart)."""
+    wall_point, wall_normal = walls.point, walls.normal
+    circle_centre, circle_radius, circle_inside = walls.circle_centre, walls.circle_radius, walls.circle_inside
     n, nw, nc = x.shape[0], wall_point.shape[0], circle_centre.shape[0]
     wall_start = np.zeros(n + 1, dtype=np.int64)
     items = np.empty(n * (nw + nc), dtype=np.int64)
@@ -408,117 +455,118 @@ def _wall_candidates(x, radius, inv_mass, skin, wall_point, wall_normal, wall_sh
                 items[count] = item
                 count += 1
             elif item < nw:
-                wall_shear[i, item] = 0.0
+                walls.shear[i, item] = 0.0
             else:
-                circle_shear[i, item - nw] = 0.0
+                walls.circle_shear[i, item - nw] = 0.0
         wall_start[i + 1] = count
     return wall_start, items[:count].copy()
 
 
 @njit(cache=True)
-def _run(steps, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity, local_damping,
-         start, neighbour, shear, x_ref, skin, wall_point, wall_normal, wall_velocity, wall_velocity_before,
-         wall_shear, wall_force, kn, ks, mu, wall_mu, beta, dt, energy,
-         bond_i, bond_j, intact, bond_fn, bond_fs, bond_m, bond_params, thickness, time,
-         crack_time, crack_xy, crack_type, crack_pair, n_cracks,
-         circle_centre, circle_radius, circle_inside, circle_shear, circle_force, threads,
-         v_before, spin_before, last_work):
-    """Advance ``steps`` steps in place; returns the (possibly rebuilt) Verlet list, the
-    number of rebuilds and of cracks; ``threads`` is numba's thread count.  The
-    velocities before the last step go to ``v_before``, ``spin_before`` and the
-    ledger's increments of the last step to ``last_work`` (for the time-centred
-    balance of :meth:`Simulation.energy_balance`).  ``energy`` accumulates the work of
-    :data:`ENERGY_TERMS`; ``bond_params`` = [E, kn/ks, sigma_c, c, tan(phi), lambda];
-    ``wall_mu`` is the friction of the walls and circles.
+def _rebuild_verlet(x, radius, verlet):
+    """The Verlet list built anew at ``x`` (shear history carried over), without the
+    pairs it must leave out; ``x_ref`` set to ``x``."""
+    start, neighbour, shear = build_verlet_list(x, radius, verlet.skin, verlet.start, verlet.neighbour,
+                                                verlet.shear)
+    if verlet.drop_neighbour.shape[0] > 0:
+        start, neighbour, shear = drop_pairs(start, neighbour, shear, verlet.drop_start, verlet.drop_neighbour)
+    verlet.x_ref[:, :] = x
+    return Verlet(start, neighbour, shear, verlet.x_ref, verlet.skin, verlet.drop_start, verlet.drop_neighbour)
 
-    One step: bonds (serial: they log cracks in order) -> pair slots (parallel over
-    rows) -> per disc: gather, walls, leapfrog (parallel over discs) -> wall forces
-    summed (serial) -> walls move -> rebuild when a disc or a wall moved half the skin.
+
+@njit(cache=True)
+def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger):
+    """Advance ``steps`` steps in place; returns the (possibly rebuilt) Verlet list and
+    the number of rebuilds.  The velocities before the last step go to
+    ``ledger.v_before``, ``ledger.spin_before`` and the ledger's increments of the last
+    step to ``ledger.last_work`` (for the time-centred balance of
+    :meth:`Simulation.energy_balance`); ``ledger.energy`` accumulates the work of
+    :data:`ENERGY_TERMS`.
+
+    One step: assigned contacts (serial: they log cracks in order) -> default-law pair
+    slots (parallel over rows) -> per disc: gather, walls, leapfrog (parallel over
+    discs) -> wall forces summed (serial) -> walls move -> rebuild when a disc or a
+    wall moved half the skin.
     """
+    x, radius, inv_mass = discs.x, discs.radius, discs.inv_mass
+    energy, last_work = ledger.energy, ledger.last_work
+    dt = setting.dt
+    time = setting.time
     n = x.shape[0]
-    nw = wall_point.shape[0]
+    nw = walls.point.shape[0]
     blocks = (n + BLOCK - 1) // BLOCK
-    block_energy = np.zeros((blocks, 5))
+    block_energy = np.zeros((blocks, N_BLOCK_TERMS))
     block_moved = np.zeros(blocks)
-    threaded = threads > 1 and n >= THREADED_MIN_DISCS
-    bonded = bond_i.shape[0] > 0
-    bond_force = np.zeros((n if bonded else 0, 2))
-    bond_torque = np.zeros(n if bonded else 0)
+    threaded = setting.threads > 1 and n >= THREADED_MIN_DISCS
+    assigned = table.i.shape[0] > 0
+    assigned_force = np.zeros((n if assigned else 0, 2))
+    assigned_torque = np.zeros(n if assigned else 0)
     # Derived lists, rebuilt from the state at every call (the caller may have moved
     # discs or walls since): the transpose of the Verlet list and the wall candidates.
-    in_start, in_pair = incoming_pairs(start, neighbour)
-    slot = np.zeros((neighbour.shape[0], 6))
-    wall_start, wall_item = _wall_candidates(x, radius, inv_mass, skin, wall_point, wall_normal, wall_shear,
-                                             circle_centre, circle_radius, circle_inside, circle_shear)
+    in_start, in_pair = incoming_pairs(verlet.start, verlet.neighbour)
+    slot = np.zeros((verlet.neighbour.shape[0], 6))
+    wall_start, wall_item = _wall_candidates(x, radius, inv_mass, verlet.skin, walls)
     wall_slot = np.zeros((wall_item.shape[0], 2))
-    wall_ref = wall_point.copy()
+    wall_ref = walls.point.copy()
     rebuilds = 0
     for step in range(steps):
         if step == steps - 1:
-            v_before[:, :] = v
-            spin_before[:] = spin
-            for term in range(5):
+            ledger.v_before[:, :] = discs.v
+            ledger.spin_before[:] = discs.spin
+            for term in range(N_BLOCK_TERMS):
                 last_work[term] = -block_energy[:, term].sum()
-            last_work[5] = -energy[5]
-        if bonded:
-            n_cracks, released = bond_forces(x, v, spin, radius, bond_i, bond_j, intact, bond_fn, bond_fs, bond_m,
-                                             bond_params[0], bond_params[1], bond_params[2], bond_params[3],
-                                             bond_params[4], bond_params[5], thickness, dt, time, bond_force,
-                                             bond_torque, crack_time, crack_xy, crack_type, crack_pair, n_cracks)
-            energy[5] += released
+            for term in range(N_BLOCK_TERMS, energy.shape[0]):
+                last_work[term] = -energy[term]
+        if assigned:
+            assigned_forces(x, discs.v, discs.spin, radius, table, setting.thickness, dt, time,
+                            assigned_force, assigned_torque, cracks, energy)
+        gather = (verlet.start, in_start, in_pair, slot)
+        candidates = (wall_start, wall_item, wall_slot)
         if threaded:
-            _pair_pass_threads(x, v, spin, radius, inv_mass, start, neighbour, shear, slot, kn, ks, mu, beta, dt,
-                               block_energy)
-            _disc_pass_threads(x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity, local_damping,
-                               start, in_start, in_pair, slot, bonded, bond_force, bond_torque,
-                               wall_start, wall_item, wall_slot, wall_point, wall_normal, wall_velocity,
-                               wall_velocity_before, wall_shear, circle_centre, circle_radius, circle_inside,
-                               circle_shear, kn, ks, wall_mu, beta, dt, x_ref, block_energy, block_moved)
+            _pair_pass_threads(discs, verlet, law, dt, slot, block_energy)
+            _disc_pass_threads(discs, gather, assigned_force, assigned_torque, candidates, walls, law, setting,
+                               verlet.x_ref, block_energy, block_moved)
         else:
-            _pair_pass_serial(x, v, spin, radius, inv_mass, start, neighbour, shear, slot, kn, ks, mu, beta, dt,
-                              block_energy)
-            _disc_pass_serial(x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity, local_damping,
-                              start, in_start, in_pair, slot, bonded, bond_force, bond_torque,
-                              wall_start, wall_item, wall_slot, wall_point, wall_normal, wall_velocity,
-                              wall_velocity_before, wall_shear, circle_centre, circle_radius, circle_inside,
-                              circle_shear, kn, ks, wall_mu, beta, dt, x_ref, block_energy, block_moved)
+            _pair_pass_serial(discs, verlet, law, dt, slot, block_energy)
+            _disc_pass_serial(discs, gather, assigned_force, assigned_torque, candidates, walls, law, setting,
+                              verlet.x_ref, block_energy, block_moved)
         time += dt
         # Forces on the walls, summed in candidate order (serial: the same bits for
         # any thread count).
-        wall_force[:, :] = 0.0
-        circle_force[:, :] = 0.0
+        walls.force[:, :] = 0.0
+        walls.circle_force[:, :] = 0.0
         for q in range(wall_item.shape[0]):
             item = wall_item[q]
             if item < nw:
-                wall_force[item, 0] -= wall_slot[q, 0]
-                wall_force[item, 1] -= wall_slot[q, 1]
+                walls.force[item, 0] -= wall_slot[q, 0]
+                walls.force[item, 1] -= wall_slot[q, 1]
             else:
-                circle_force[item - nw, 0] -= wall_slot[q, 0]
-                circle_force[item - nw, 1] -= wall_slot[q, 1]
+                walls.circle_force[item - nw, 0] -= wall_slot[q, 0]
+                walls.circle_force[item - nw, 1] -= wall_slot[q, 1]
         wall_moved = 0.0
+        wall_point, wall_velocity = walls.point, walls.velocity
         for w in range(nw):
             wall_point[w, 0] += wall_velocity[w, 0] * dt
             wall_point[w, 1] += wall_velocity[w, 1] * dt
-            wall_velocity_before[w, 0] = wall_velocity[w, 0]
-            wall_velocity_before[w, 1] = wall_velocity[w, 1]
+            walls.velocity_before[w, 0] = wall_velocity[w, 0]
+            walls.velocity_before[w, 1] = wall_velocity[w, 1]
             wall_moved = max(wall_moved, (wall_point[w, 0] - wall_ref[w, 0]) ** 2 + (wall_point[w, 1] - wall_ref[w, 1]) ** 2)
-        if 4.0 * max(block_moved.max(), wall_moved) > skin * skin:  # a disc or a wall moved half the skin
-            start, neighbour, shear = build_verlet_list(x, radius, skin, start, neighbour, shear)
-            in_start, in_pair = incoming_pairs(start, neighbour)
-            slot = np.zeros((neighbour.shape[0], 6))
-            wall_start, wall_item = _wall_candidates(x, radius, inv_mass, skin, wall_point, wall_normal, wall_shear,
-                                                     circle_centre, circle_radius, circle_inside, circle_shear)
+        if 4.0 * max(block_moved.max(), wall_moved) > verlet.skin * verlet.skin:  # a disc or a wall moved half the skin
+            verlet = _rebuild_verlet(x, radius, verlet)
+            in_start, in_pair = incoming_pairs(verlet.start, verlet.neighbour)
+            slot = np.zeros((verlet.neighbour.shape[0], 6))
+            wall_start, wall_item = _wall_candidates(x, radius, inv_mass, verlet.skin, walls)
             wall_slot = np.zeros((wall_item.shape[0], 2))
-            x_ref[:, :] = x
             wall_ref[:, :] = wall_point
             rebuilds += 1
     if steps > 0:
-        for term in range(5):
+        for term in range(N_BLOCK_TERMS):
             last_work[term] += block_energy[:, term].sum()
-        last_work[5] += energy[5]
-    for term in range(5):
+        for term in range(N_BLOCK_TERMS, energy.shape[0]):
+            last_work[term] += energy[term]
+    for term in range(N_BLOCK_TERMS):
         energy[term] += block_energy[:, term].sum()
-    return start, neighbour, shear, rebuilds, n_cracks
+    return verlet.start, verlet.neighbour, verlet.shear, rebuilds
 
 
 @njit(cache=True)
@@ -632,6 +680,7 @@ class Simulation:
         self.circle_shear = np.zeros((n, len(self.circle_radius)))
         self.circle_force = np.zeros((len(self.circle_radius), 2))
         self.critical_dt = critical_time_step(self.mass, r, contact, bond=bond, thickness=thickness)
+        self._critical_dt_base = self.critical_dt
         self.dt = 0.2 * self.critical_dt if dt is None else float(dt)
         if not (self.dt > 0):
             raise ValueError(f"dt must be positive, got {self.dt!r} s")
@@ -644,8 +693,11 @@ class Simulation:
         self.last_work = np.zeros(len(ENERGY_TERMS))
         self.thickness = float(thickness)
         self.bond = bond
-        self.bond_pairs = np.zeros((0, 2), dtype=np.int64)
-        self._allocate_bonds()
+        # The assigned contacts (bonds, then joints) and the crack log: see dem.assigned.
+        self._table = _assigned.empty_table()
+        self._n_bonds = 0
+        self._allocate_cracks(0)
+        self._dt_given = dt is not None
         self.time = 0.0
         self.steps = 0
         self.rebuilds = 0
@@ -655,39 +707,206 @@ class Simulation:
         self._rebuild()
         self._check_overlaps(overlap_tolerance)
 
-    # ------------------------------------------------------------------ bonds
-    def _allocate_bonds(self):
-        k = len(self.bond_pairs)
-        self.intact = np.ones(k, dtype=bool)
-        self.bond_fn, self.bond_fs, self.bond_moment = np.zeros(k), np.zeros(k), np.zeros(k)
-        self.crack_time, self.crack_xy = np.zeros(k), np.zeros((k, 2))
-        self.crack_type, self.crack_pair = np.zeros(k, dtype=np.int64), np.zeros((k, 2), dtype=np.int64)
-        self.n_cracks = 0
+    # ------------------------------------------------- assigned contacts (table)
+    # Public views of the table's bond rows (the first _n_bonds): these keep the names
+    # and meaning they had when bonds were the only assigned model.
+    @property
+    def bond_pairs(self) -> np.ndarray:
+        """(k, 2) discs ``i < j`` of every parallel bond, intact or broken."""
+        k = self._n_bonds
+        return np.column_stack([self._table.i[:k], self._table.j[:k]])
 
-    def bond_contacts(self, gap: float = 0.0) -> int:
+    @property
+    def intact(self) -> np.ndarray:
+        """(k,) bool: the bond holds (a view: bonds are the table's first rows)."""
+        return self._table.intact[:self._n_bonds]
+
+    @property
+    def bond_fn(self) -> np.ndarray:
+        """(k,) bond normal force, N, tension positive (a view of the table)."""
+        return self._table.state[:self._n_bonds, 0]
+
+    @property
+    def bond_fs(self) -> np.ndarray:
+        """(k,) bond shear force, N (along ``t`` on disc ``i``)."""
+        return self._table.state[:self._n_bonds, 1]
+
+    @property
+    def bond_moment(self) -> np.ndarray:
+        """(k,) bond moment, N m."""
+        return self._table.state[:self._n_bonds, 2]
+
+    @property
+    def n_cracks(self) -> int:
+        return int(self._cracks.count[0])
+
+    @n_cracks.setter
+    def n_cracks(self, value) -> None:
+        self._cracks.count[0] = int(value)
+
+    def _allocate_cracks(self, capacity: int, keep: CrackLog | None = None):
+        """A crack log for ``capacity`` more cracks (each row breaks at most once),
+        keeping the entries of ``keep``."""
+        k = 0 if keep is None else int(keep.count[0])
+        log = CrackLog(np.zeros(k + capacity), np.zeros((k + capacity, 2)), np.zeros(k + capacity, dtype=np.int64),
+                       np.zeros((k + capacity, 2), dtype=np.int64), np.zeros(k + capacity, dtype=np.int64),
+                       np.array([k], dtype=np.int64))
+        if keep is not None:
+            for new, old in zip(log[:-1], keep[:-1]):
+                new[:k] = old[:k]
+        self._cracks = log
+
+    def _set_table(self, bonds: Table, joints: Table, keep_cracks: bool) -> None:
+        """Make the table bonds-then-joints, drop the joints' pairs from the Verlet list
+        and check the time step against the new springs."""
+        self._table = Table(*(np.concatenate([b, j]) for b, j in zip(bonds, joints)))
+        self._n_bonds = len(bonds.i)
+        self._allocate_cracks(len(self._table.i), self._cracks if keep_cracks else None)
+        self._update_critical_dt()
+        self._rebuild()
+
+    def _rows(self, model: int) -> Table:
+        """The table's rows of ``model`` (a copy)."""
+        keep = self._table.model == model
+        return Table(*(a[keep].copy() for a in self._table))
+
+    def _normalised_pairs(self, pairs, name: str) -> np.ndarray:
+        pairs = np.asarray(pairs)
+        if pairs.size == 0:
+            return np.zeros((0, 2), dtype=np.int64)
+        if pairs.ndim != 2 or pairs.shape[1] != 2 or not np.issubdtype(pairs.dtype, np.integer):
+            raise ValueError(f"{name}: pairs must be a (k, 2) array of disc indices, got shape {pairs.shape} "
+                             f"of {pairs.dtype}")
+        n = len(self.x)
+        if pairs.min() < 0 or pairs.max() >= n:
+            raise ValueError(f"{name}: disc indices must be in 0..{n - 1}, got {pairs.min()}..{pairs.max()}")
+        if np.any(pairs[:, 0] == pairs[:, 1]):
+            raise ValueError(f"{name}: a pair joins a disc to itself ({pairs[pairs[:, 0] == pairs[:, 1]][0]})")
+        pairs = np.sort(pairs.astype(np.int64), axis=1)
+        if len(np.unique(pairs, axis=0)) != len(pairs):
+            raise ValueError(f"{name}: a pair is listed twice")
+        return pairs
+
+    @staticmethod
+    def _without(rows: Table, pairs: np.ndarray) -> Table:
+        """``rows`` less those on ``pairs`` (k, 2), sorted ``i < j``."""
+        if not len(rows.i) or not len(pairs):
+            return rows
+        n = max(rows.j.max(), pairs.max()) + 1
+        gone = np.isin(rows.i * n + rows.j, pairs[:, 0] * n + pairs[:, 1])
+        return Table(*(a[~gone] for a in rows))
+
+    def bond_contacts(self, gap: float = 0.0, bond: ParallelBond | None = None) -> int:
         """Bond every pair closer than ``r_i + r_j + gap`` (m); returns the bond count.
 
-        Needs the ``bond`` parameters given at construction.  Replaces existing bonds.
+        Uses ``bond`` (default: the ``bond`` parameters given at construction).
+        Replaces existing bonds; pairs that carry a smooth joint keep it.
         """
-        if self.bond is None:
+        bond = bond or self.bond
+        if bond is None:
             raise ValueError("this simulation has no ParallelBond parameters: pass bond=ParallelBond(...)")
         i, j, overlap = self.listed_pairs()
         close = overlap > -gap
-        self.bond_pairs = np.column_stack([i[close], j[close]])
-        self._allocate_bonds()
-        return len(self.bond_pairs)
+        return self.parallel_bonds(np.column_stack([i[close], j[close]]), bond, _replace=True)
+
+    def parallel_bonds(self, pairs, bond: ParallelBond, _replace: bool = False) -> int:
+        """Assign parallel bonds with parameters ``bond`` to ``pairs`` (k, 2); returns the
+        number of bonds in the simulation.  Added to the existing bonds (a pair bonded
+        already gets the new parameters and an unloaded bond)."""
+        if not isinstance(bond, ParallelBond):
+            raise ValueError(f"bond must be a ParallelBond, got {type(bond).__name__}")
+        pairs = self._normalised_pairs(pairs, "parallel_bonds")
+        joints = self._rows(JOINT)
+        if len(joints.i):
+            n = len(self.x)
+            pairs = pairs[~np.isin(pairs[:, 0] * n + pairs[:, 1], joints.i * n + joints.j)]
+        old = _assigned.empty_table() if _replace else self._without(self._rows(BOND), pairs)
+        k = len(pairs)
+        param = np.zeros((k, N_PARAM))
+        param[:, :6] = [bond.modulus, bond.stiffness_ratio, bond.tensile_strength, bond.cohesion,
+                        np.tan(np.radians(bond.friction_angle)), bond.radius_multiplier]
+        new = Table(pairs[:, 0].copy(), pairs[:, 1].copy(), np.full(k, BOND, dtype=np.int64), np.ones(k, bool),
+                    param, np.zeros((k, N_STATE)))
+        bonds = Table(*(np.concatenate([a, b]) for a, b in zip(old, new)))
+        self._set_table(bonds, joints, keep_cracks=not _replace)
+        return self._n_bonds
+
+    def smooth_joints(self, pairs, normal, normal_stiffness: float, shear_stiffness: float, friction: float = 0.5,
+                      dilation_angle: float = 0.0, tensile_strength: float = 0.0, cohesion: float = 0.0,
+                      radius_multiplier: float = 1.0) -> int:
+        """Put smooth joints (:mod:`dem.joints`) on ``pairs`` (k, 2), replacing their
+        bonds and their default contact; returns the number of joints.
+
+        ``normal``: the joint plane's unit normal, (2,) for all pairs or (k, 2), either
+        orientation (each pair's is set from ``i``'s side to ``j``'s).  Stiffness per
+        area ``normal_stiffness``, ``shear_stiffness`` (Pa/m); ``friction`` mu;
+        ``dilation_angle`` psi (degrees); a bonded joint if ``tensile_strength`` or
+        ``cohesion`` (Pa) is positive; ``radius_multiplier`` lambda.  Pairs that carry
+        a joint already get the new one.
+        """
+        joint = SmoothJoint(normal_stiffness, shear_stiffness, friction, dilation_angle, tensile_strength,
+                            cohesion, radius_multiplier)
+        pairs = self._normalised_pairs(pairs, "smooth_joints")
+        k = len(pairs)
+        normal = np.array(normal, dtype=float)
+        if normal.shape == (2,):
+            normal = np.tile(normal, (k, 1))
+        if normal.shape != (k, 2) or not np.all(np.isfinite(normal)):
+            raise ValueError(f"smooth_joints: normal must be (2,) or ({k}, 2) finite, got shape {normal.shape}")
+        length = np.hypot(normal[:, 0], normal[:, 1])
+        if np.any(length == 0):
+            raise ValueError("smooth_joints: normal must not be the zero vector")
+        normal /= length[:, None]
+        i, j = pairs[:, 0], pairs[:, 1]
+        d = self.x[j] - self.x[i]
+        dist = np.hypot(d[:, 0], d[:, 1])
+        cos = np.einsum("kd,kd->k", d, normal) / dist
+        normal *= np.where(cos < 0, -1.0, 1.0)[:, None]  # side by n_c . n_j: from i towards j
+        param = np.zeros((k, N_PARAM))
+        param[:, :6] = [joint.normal_stiffness, joint.shear_stiffness, joint.friction,
+                        np.tan(np.radians(joint.dilation_angle)), joint.tensile_strength, joint.cohesion]
+        param[:, 6:8] = normal
+        param[:, 8] = joint.radius_multiplier
+        state = np.zeros((k, N_STATE))
+        # Closure along the joint normal: the overlap projected on it; the joint starts
+        # at the normal load that closure implies.
+        state[:, 2] = (self.radius[i] + self.radius[j] - dist) * np.abs(cos)
+        area = 2.0 * joint.radius_multiplier * np.minimum(self.radius[i], self.radius[j]) * self.thickness
+        state[:, 0] = joint.normal_stiffness * area * state[:, 2]
+        new = Table(i.copy(), j.copy(), np.full(k, JOINT, dtype=np.int64), np.full(k, joint.bonded),
+                    param, state)
+        joints = self._without(self._rows(JOINT), pairs)
+        joints = Table(*(np.concatenate([a, b]) for a, b in zip(joints, new)))
+        self._set_table(self._without(self._rows(BOND), pairs), joints, keep_cracks=True)
+        return len(joints.i)
+
+    def joints(self) -> dict:
+        """The smooth joints: ``pairs`` (k, 2), ``normal`` (k, 2) (from ``i``'s side to
+        ``j``'s), ``normal_force`` (N, compression positive), ``shear_force`` (N),
+        ``closure`` (m, the gap is minus it), ``slip`` (accumulated slip distance, m),
+        ``area`` (m^2), ``bonded`` (bool) and ``active`` (bool: closed or bonded)."""
+        t = self._rows(JOINT)
+        area = 2.0 * t.param[:, 8] * np.minimum(self.radius[t.i], self.radius[t.j]) * self.thickness
+        return dict(pairs=np.column_stack([t.i, t.j]), normal=t.param[:, 6:8], normal_force=t.state[:, 0],
+                    shear_force=t.state[:, 1], closure=t.state[:, 2], slip=t.state[:, 3], area=area,
+                    bonded=t.intact, active=t.intact | (t.state[:, 2] >= 0))
 
     def cracks(self) -> dict:
         """The crack log: ``time`` (s), ``position`` (k, 2) m, ``type`` (0 tensile,
-        1 shear) and ``pair`` (k, 2) of every broken bond, in order of breaking."""
-        k = self.n_cracks
-        return dict(time=self.crack_time[:k].copy(), position=self.crack_xy[:k].copy(),
-                    type=self.crack_type[:k].copy(), pair=self.crack_pair[:k].copy())
+        1 shear), ``pair`` (k, 2) and ``model`` (1 parallel bond, 2 bonded smooth
+        joint) of every broken bond, in order of breaking."""
+        k, c = self.n_cracks, self._cracks
+        return dict(time=c.time[:k].copy(), position=c.xy[:k].copy(), type=c.type[:k].copy(),
+                    pair=c.pair[:k].copy(), model=c.model[:k].copy())
 
     # ------------------------------------------------------------------ helpers
     def _rebuild(self):
         self._start, self._neighbour, self._shear = build_verlet_list(
             self.x, self.radius, self.skin, self._start, self._neighbour, self._shear)
+        drop_start, drop_neighbour = self._dropped_pairs()
+        if len(drop_neighbour):
+            self._start, self._neighbour, self._shear = drop_pairs(self._start, self._neighbour, self._shear,
+                                                                   drop_start, drop_neighbour)
         self._x_ref = self.x.copy()
 
     def _check_overlaps(self, tolerance):
@@ -699,6 +918,45 @@ class Simulation:
                 f"discs {i} and {j} overlap by {overlap:.2f} of the smaller radius at the start "
                 f"(tolerance {tolerance})"
             )
+
+    def _dropped_pairs(self):
+        """Pairs whose model replaces the default contact (the smooth joints), as CSR."""
+        joint = self._table.model == JOINT
+        return pair_rows(len(self.x), self._table.i[joint], self._table.j[joint])
+
+    def _update_critical_dt(self) -> None:
+        """Lower the critical step for the assigned springs (each pair's stiffness over
+        the lighter disc's mass, as :func:`critical_time_step`); a default step follows
+        it, a step given that is now too large is refused."""
+        t = self._table
+        critical = self._critical_dt_base
+        if len(t.i):
+            i, j = t.i, t.j
+            rmin = np.minimum(self.radius[i], self.radius[j])
+            bond, joint = t.model == BOND, t.model == JOINT
+            kn, ks = np.zeros(len(i)), np.zeros(len(i))
+            # A bond acts with the default contact (springs in parallel), a joint instead of it.
+            bond_kn = t.param[bond, 0] / (self.radius[i] + self.radius[j])[bond] * 2 * t.param[bond, 5] * rmin[bond] \
+                * self.thickness
+            kn[bond] = self.contact.normal_stiffness + bond_kn
+            ks[bond] = self.contact.shear_stiffness + bond_kn / t.param[bond, 1]
+            area = 2 * t.param[joint, 8] * rmin[joint] * self.thickness
+            kn[joint] = t.param[joint, 0] * area
+            ks[joint] = t.param[joint, 1] * area
+            m = np.minimum(self.mass[i], self.mass[j])
+            inertia = np.minimum(self.inertia[i], self.inertia[j])
+            m_t = 1.0 / (1.0 / m + rmin**2 / inertia)
+            pairs = min(float(np.sqrt(m / kn).min()), float(np.sqrt(m_t / ks).min()))
+            # Only a clearly smaller bound counts: bonds with the construction's
+            # parameters are within it up to round-off, and must not move dt by an ulp.
+            if pairs < critical * (1.0 - 1e-9):
+                critical = pairs
+        self.critical_dt = critical
+        if not self._dt_given:
+            self.dt = 0.2 * critical
+        elif self.dt > critical:
+            raise ValueError(f"dt = {self.dt:.3e} s exceeds the critical time step {critical:.3e} s "
+                             f"of the assigned contacts")
 
     @property
     def inv_mass(self):
@@ -747,24 +1005,27 @@ class Simulation:
                 bar.close()
         return self
 
-    def _run_chunk(self, steps: int) -> "Simulation":
+    def _kernel_state(self):
+        """The state as the kernels take it (named tuples of the arrays, no copies of
+        the dynamic ones: the kernels update them in place)."""
         c = self.contact
-        b = self.bond or ParallelBond(1.0, 1.0, 1.0, 1.0)
-        bond_params = np.array([b.modulus, b.stiffness_ratio, b.tensile_strength, b.cohesion,
-                                np.tan(np.radians(b.friction_angle)), b.radius_multiplier])
-        start, neighbour, shear, rebuilds, self.n_cracks = _run(
-            int(steps), self.x, self.v, self.spin, self.radius, self.inv_mass,
-            np.where(self.fixed, 0.0, 1.0 / self.inertia), self.mass, self.external, self.gravity,
-            self.local_damping, self._start, self._neighbour, self._shear, self._x_ref, self.skin,
-            self.wall_point, self.wall_normal, self.wall_velocity, self.wall_velocity_before, self.wall_shear,
-            self.wall_force,
-            c.normal_stiffness, c.shear_stiffness, c.friction, self.wall_friction, c.damping_ratio, self.dt,
-            self.energy,
-            self.bond_pairs[:, 0].copy(), self.bond_pairs[:, 1].copy(), self.intact, self.bond_fn,
-            self.bond_fs, self.bond_moment, bond_params, self.thickness, self.time,
-            self.crack_time, self.crack_xy, self.crack_type, self.crack_pair, self.n_cracks,
-            self.circle_centre, self.circle_radius, self.circle_inside, self.circle_shear, self.circle_force,
-            numba.get_num_threads(), self.v_before, self.spin_before, self.last_work)
+        discs = Discs(self.x, self.v, self.spin, self.radius, self.inv_mass, np.where(self.fixed, 0.0, 1.0 / self.inertia),
+                      self.mass, self.external)
+        drop_start, drop_neighbour = self._dropped_pairs()
+        verlet = Verlet(self._start, self._neighbour, self._shear, self._x_ref, float(self.skin), drop_start,
+                        drop_neighbour)
+        walls = Boundary(self.wall_point, self.wall_normal, self.wall_velocity, self.wall_velocity_before,
+                         self.wall_shear, self.wall_force, self.circle_centre, self.circle_radius, self.circle_inside,
+                         self.circle_shear, self.circle_force)
+        law = Law(float(c.normal_stiffness), float(c.shear_stiffness), float(c.friction), self.wall_friction,
+                  float(c.damping_ratio))
+        setting = Setting(self.dt, self.gravity, self.local_damping, self.thickness, self.time,
+                          numba.get_num_threads())
+        ledger = Ledger(self.energy, self.v_before, self.spin_before, self.last_work)
+        return discs, verlet, walls, law, setting, self._table, self._cracks, ledger
+
+    def _run_chunk(self, steps: int) -> "Simulation":
+        start, neighbour, shear, rebuilds = _run(int(steps), *self._kernel_state())
         self._start, self._neighbour, self._shear = start, neighbour, shear
         self.rebuilds += rebuilds
         self.steps += int(steps)
@@ -791,16 +1052,19 @@ class Simulation:
         return dict(pairs=self.bond_pairs.copy(), opening=opening, intact=self.intact.copy())
 
     def contacts(self) -> int:
-        """Number of touching disc-disc pairs."""
-        return int(_touching_pairs(self.x, self.radius, self._start, self._neighbour))
+        """Number of touching disc-disc pairs (default contacts, with or without a
+        bond) plus the active smooth joints."""
+        joints = self._table.model == JOINT
+        active = int(np.sum(self._table.intact[joints] | (self._table.state[joints, 2] >= 0)))
+        return int(_touching_pairs(self.x, self.radius, self._start, self._neighbour)) + active
 
     def kinetic_energy(self) -> float:
         """Translational plus rotational kinetic energy, J (half-step velocities)."""
         return float(0.5 * np.sum(self.mass * np.sum(self.v**2, axis=1)) + 0.5 * np.sum(self.inertia * self.spin**2))
 
     def strain_energy(self) -> float:
-        """Energy stored in the contact springs (discs and walls) and in the intact
-        parallel bonds, J."""
+        """Energy stored in the contact springs (discs and walls), in the intact
+        parallel bonds and in the smooth joints, J."""
         return self._strain_energy_at(self.x, self.wall_point)
 
     def _strain_energy_at(self, x, wall_point) -> float:
@@ -820,24 +1084,40 @@ class Simulation:
             walls += 0.5 * c.normal_stiffness * np.sum(np.maximum(self.radius - g, 0.0) ** 2)
             walls += 0.5 * np.sum(self.circle_shear[:, k] ** 2) / c.shear_stiffness
         contacts = 0.5 * c.normal_stiffness * np.sum(overlap**2) + 0.5 * np.sum(self._shear**2) / c.shear_stiffness
-        return float(contacts + walls + self.bond_energy())
+        return float(contacts + walls + self.bond_energy() + self.joint_energy())
 
     def bond_energy(self) -> float:
         """Strain energy of the intact parallel bonds, J:
         ``F_n^2 / (2 k_n A) + F_s^2 / (2 k_s A) + M^2 / (2 k_n I)`` each."""
-        if self.bond is None or not len(self.bond_pairs):
+        t = self._rows(BOND)
+        k = t.intact
+        if not k.any():
             return 0.0
-        i, j = self.bond_pairs[self.intact].T
-        k = self.intact
-        return float(np.sum(bond_strain_energy(self.bond_fn[k], self.bond_fs[k], self.bond_moment[k],
-                                               self.radius[i], self.radius[j], self.bond, self.thickness)))
+        p = t.param[k]
+        rb = p[:, 5] * np.minimum(self.radius[t.i[k]], self.radius[t.j[k]])
+        area, inertia = 2.0 * rb * self.thickness, 2.0 * rb**3 * self.thickness / 3.0
+        kn = p[:, 0] / (self.radius[t.i[k]] + self.radius[t.j[k]])
+        ks = kn / p[:, 1]
+        fn, fs, moment = t.state[k, 0], t.state[k, 1], t.state[k, 2]
+        return float(np.sum(fn**2 / (2.0 * kn * area) + fs**2 / (2.0 * ks * area) + moment**2 / (2.0 * kn * inertia)))
+
+    def joint_energy(self) -> float:
+        """Strain energy of the smooth joints, J: ``F_n^2 / (2 k_n A) + F_s^2 / (2 k_s A)``
+        each (zero for open ones, whose forces are zero)."""
+        t = self._rows(JOINT)
+        if not len(t.i):
+            return 0.0
+        area = 2.0 * t.param[:, 8] * np.minimum(self.radius[t.i], self.radius[t.j]) * self.thickness
+        return float(np.sum(joint_strain_energy(t.state[:, 0], t.state[:, 1], t.param[:, 0], t.param[:, 1], area)))
 
     def energy_ledger(self) -> dict:
         """Energies in J: stored (kinetic, strain, gravitational potential), dissipated
         so far (friction slip, dashpots, local damping), the work done on the discs
         so far by walls and fixed discs (``boundary_work``) and by
-        :attr:`external` forces (``external_work``), and the strain energy released by
-        broken bonds (``bond_breakage``).  See :meth:`energy_balance`."""
+        :attr:`external` forces (``external_work``), the strain energy released by
+        broken bonds (``bond_breakage``), the slip work on smooth joints
+        (``joint_slip``) and the strain energy their dilation put into their normal
+        springs (``joint_dilation``, part of the slip work).  See :meth:`energy_balance`."""
         ledger = dict(kinetic=self.kinetic_energy(), strain=self.strain_energy(), potential=self.potential_energy())
         ledger.update({name: float(value) for name, value in zip(ENERGY_TERMS, self.energy)})
         return ledger
@@ -867,7 +1147,8 @@ class Simulation:
         potential = float(-np.sum(self.mass * (x @ self.gravity)))
         work = dict(zip(ENERGY_TERMS, self.energy - 0.5 * self.last_work))
         return float(kinetic + strain + potential + work["friction"] + work["dashpots"] + work["local_damping"]
-                     + work["bond_breakage"] - work["boundary_work"] - work["external_work"])
+                     + work["bond_breakage"] + work["joint_slip"] - work["joint_dilation"]
+                     - work["boundary_work"] - work["external_work"])
 
     def potential_energy(self) -> float:
         """Gravitational potential energy, J (zero at the origin)."""
@@ -876,15 +1157,19 @@ class Simulation:
     # ------------------------------------------------------------- checkpoints
     _STATE = ("x", "v", "spin", "wall_point", "wall_velocity", "wall_velocity_before", "wall_shear", "wall_force",
               "energy", "v_before", "spin_before", "last_work",
-              "_start", "_neighbour", "_shear", "_x_ref", "external", "fixed", "bond_pairs", "intact",
-              "bond_fn", "bond_fs", "bond_moment", "crack_time", "crack_xy", "crack_type", "crack_pair",
+              "_start", "_neighbour", "_shear", "_x_ref", "external", "fixed",
               "circle_shear", "circle_force")
 
     def save(self, path) -> None:
-        """Write the whole dynamic state to ``path`` (.npz); :meth:`resume` continues
+        """Write the whole dynamic state to ``path`` (.npz): discs, walls, the Verlet
+        list and its history, the table of assigned contacts (every model's parameters
+        and history), the crack log and the ledger; :meth:`resume` continues
         bit-identically (``2N`` steps = ``N`` + save + resume + ``N``)."""
-        np.savez(path, time=self.time, steps=self.steps, rebuilds=self.rebuilds, dt=self.dt, n_cracks=self.n_cracks,
-                 radius=self.radius, **{name: getattr(self, name) for name in self._STATE})
+        table = {f"table_{name}": value for name, value in zip(Table._fields, self._table)}
+        cracks = {f"cracks_{name}": value for name, value in zip(CrackLog._fields, self._cracks)}
+        np.savez(path, time=self.time, steps=self.steps, rebuilds=self.rebuilds, dt=self.dt, n_bonds=self._n_bonds,
+                 critical_dt=self.critical_dt, radius=self.radius, **{name: getattr(self, name) for name in self._STATE},
+                 **table, **cracks)
 
     def resume(self, path) -> "Simulation":
         """Load a state saved by :meth:`save` into this simulation (same discs)."""
@@ -897,10 +1182,39 @@ class Simulation:
                 if name in data:  # checkpoints of older versions lack some entries
                     setattr(self, name, data[name].copy())
             if len(self.energy) < len(ENERGY_TERMS):
-                self.energy = np.concatenate([self.energy, np.zeros(len(ENERGY_TERMS) - len(self.energy))])
+                grow = len(ENERGY_TERMS) - len(self.energy)
+                self.energy = np.concatenate([self.energy, np.zeros(grow)])
+                self.last_work = np.concatenate([self.last_work, np.zeros(grow)])
+            if "table_i" in data:
+                self._table = Table(*(data[f"table_{name}"].copy() for name in Table._fields))
+                self._n_bonds = int(data["n_bonds"])
+                self._cracks = CrackLog(*(data[f"cracks_{name}"].copy() for name in CrackLog._fields))
+                self.critical_dt = float(data["critical_dt"])
+            else:
+                self._resume_bonds_only(data)
             self.time, self.steps, self.rebuilds = float(data["time"]), int(data["steps"]), int(data["rebuilds"])
-            self.n_cracks = int(data["n_cracks"])
         return self
+
+    def _resume_bonds_only(self, data) -> None:
+        """A checkpoint written before the table (bonds only, the construction's
+        parameters): rebuild the table from it."""
+        pairs = data["bond_pairs"].astype(np.int64).reshape(-1, 2)
+        k = len(pairs)
+        b = self.bond or ParallelBond(1.0, 1.0, 1.0, 1.0)
+        param = np.zeros((k, N_PARAM))
+        param[:, :6] = [b.modulus, b.stiffness_ratio, b.tensile_strength, b.cohesion,
+                        np.tan(np.radians(b.friction_angle)), b.radius_multiplier]
+        state = np.zeros((k, N_STATE))
+        state[:, 0], state[:, 1], state[:, 2] = data["bond_fn"], data["bond_fs"], data["bond_moment"]
+        self._table = Table(pairs[:, 0].copy(), pairs[:, 1].copy(), np.full(k, BOND, dtype=np.int64),
+                            data["intact"].astype(bool), param, state)
+        self._n_bonds = k
+        self._allocate_cracks(k)
+        count = int(data["n_cracks"])
+        c = self._cracks
+        c.time[:count], c.xy[:count], c.type[:count] = data["crack_time"][:count], data["crack_xy"][:count], \
+            data["crack_type"][:count]
+        c.pair[:count], c.model[:count], c.count[0] = data["crack_pair"][:count], BOND, count
 
 
 def timed_run(simulation: Simulation, steps: int) -> dict:
