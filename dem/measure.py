@@ -37,28 +37,10 @@ class Circle:
 
 def contact_forces(sim):
     """Touching pairs ``(k, 2)``, force on ``j`` from ``i`` ``(k, 2)`` N, contact points
-    ``(k, 2)`` m.  Bonded pairs add their bond's normal and shear force."""
-    i, j, overlap = sim.listed_pairs()
-    d = sim.x[j] - sim.x[i]
-    n = d / np.hypot(d[:, 0], d[:, 1])[:, None]
-    t = np.column_stack([-n[:, 1], n[:, 0]])
-    touching = overlap > 0
-    # Force on i: -k_n delta n + F_s t; on j the opposite.
-    on_j = (sim.contact.normal_stiffness * overlap)[:, None] * n - sim._shear[:, None] * t
-    pairs, forces = [np.column_stack([i, j])[touching]], [on_j[touching]]
-    if len(sim.bond_pairs) and sim.intact.any():
-        bi, bj = sim.bond_pairs[sim.intact, 0], sim.bond_pairs[sim.intact, 1]
-        bd = sim.x[bj] - sim.x[bi]
-        bn = bd / np.hypot(bd[:, 0], bd[:, 1])[:, None]
-        bt = np.column_stack([-bn[:, 1], bn[:, 0]])
-        # The bond pulls i towards j with F_n n + F_s t (tension positive).
-        pairs.append(np.column_stack([bi, bj]))
-        forces.append(-(sim.bond_fn[sim.intact, None] * bn + sim.bond_fs[sim.intact, None] * bt))
-    pairs = np.vstack(pairs)
-    forces = np.vstack(forces)
-    branch = sim.x[pairs[:, 1]] - sim.x[pairs[:, 0]]
-    unit = branch / np.hypot(branch[:, 0], branch[:, 1])[:, None]
-    points = sim.x[pairs[:, 0]] + sim.radius[pairs[:, 0], None] * unit
+    ``(k, 2)`` m: every model's (:meth:`Simulation.pair_forces`): default contacts,
+    parallel bonds (a bonded pair adds its bond's normal and shear force) and smooth
+    joints (their force on the joint plane)."""
+    pairs, forces, points, _ = sim.pair_forces()
     return pairs, forces, points
 
 

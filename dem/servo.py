@@ -32,20 +32,21 @@ class ServoWall:
     def stress(self, sim) -> float:
         """Normal stress the discs' springs put on the wall, Pa, compression positive.
 
-        The elastic part only: the dashpot force grows with the wall's own speed, and
+        The elastic part only (disc-wall contacts follow the default linear law,
+        :attr:`Simulation.wall_law`, whatever models the disc-disc pairs carry): the dashpot force grows with the wall's own speed, and
         feeding it back drives the servo into a limit cycle (measured: +-15 % of the
         target at 10 kPa).
         """
         gap = (sim.x - sim.wall_point[self.wall]) @ sim.wall_normal[self.wall]
         overlap = np.maximum(sim.radius - gap, 0.0)
-        return float(sim.contact.normal_stiffness * overlap.sum() / (self.length * sim.thickness))
+        return float(sim.wall_law.normal_stiffness * overlap.sum() / (self.length * sim.thickness))
 
     def update(self, sim, interval: int = 1) -> None:
         """Set the wall's speed for the next ``interval`` steps (the gain divides by the
         time the wall will move, ``interval * dt``, so that alpha keeps its meaning)."""
         gap = (sim.x - sim.wall_point[self.wall]) @ sim.wall_normal[self.wall]
         touching = max(int(np.sum(gap < sim.radius)), 1)
-        gain = self.alpha * self.length * sim.thickness / (sim.contact.normal_stiffness * touching * sim.dt * interval)
+        gain = self.alpha * self.length * sim.thickness / (sim.wall_law.normal_stiffness * touching * sim.dt * interval)
         cap = 1e-3 * sim.radius.min() / sim.dt if self.max_speed is None else self.max_speed
         speed = np.clip(gain * (self.target_stress - self.stress(sim)), -cap, cap)
         sim.wall_velocity[self.wall] = speed * sim.wall_normal[self.wall]

@@ -225,9 +225,10 @@ def _gather(i, ri, start, in_start, in_pair, slot):
 
 
 @njit(cache=True, inline="always")
-def _wall_contact(i, item, x, v, spin, radius, mass, walls, kn, ks, mu, beta, dt):
+def _wall_contact(i, item, x, v, spin, radius, mass, walls, wall_shear, circle_shear, kn, ks, mu, beta, dt):
     """Contact of disc ``i`` with wall ``item`` (lines first, then circles; the wall is
-    the partner with no radius and no spin).  Updates the shear history; returns
+    the partner with no radius and no spin).  Updates the shear history
+    ``wall_shear`` (n, lines) or ``circle_shear`` (n, circles); returns
     ``(touching, fx, fy, fs, dfx, dfy, dfs, slip_work, lost)`` as :func:`_pair`, plus
     the shear energy ``lost`` by a contact that just opened."""
     wall_point, wall_normal = walls.point, walls.normal
@@ -240,7 +241,7 @@ def _wall_contact(i, item, x, v, spin, radius, mass, walls, kn, ks, mu, beta, dt
         dx = -wall_normal[w, 0] * gap
         dy = -wall_normal[w, 1] * gap
         ux, uy = walls.velocity[w, 0], walls.velocity[w, 1]
-        old = walls.shear[i, w]
+        old = wall_shear[i, w]
     else:
         c = item - nw
         ex = x[i, 0] - circle_centre[c, 0]
@@ -254,7 +255,7 @@ def _wall_contact(i, item, x, v, spin, radius, mass, walls, kn, ks, mu, beta, dt
         dx = sign * ex / d * gap if d > 0.0 else 0.0
         dy = sign * ey / d * gap if d > 0.0 else 0.0
         ux, uy = 0.0, 0.0
-        old = walls.circle_shear[i, c]
+        old = circle_shear[i, c]
     if gap >= ri:
         new, touching, lost = 0.0, False, old * old / (2.0 * ks)
         fx, fy, fs, dfx, dfy, dfs, slip = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
@@ -263,9 +264,9 @@ def _wall_contact(i, item, x, v, spin, radius, mass, walls, kn, ks, mu, beta, dt
                                                     mass[i], old, kn, ks, mu, beta, dt)
         touching, lost = True, 0.0
     if item < nw:
-        walls.shear[i, item] = new
+        wall_shear[i, item] = new
     else:
-        walls.circle_shear[i, item - nw] = new
+        circle_shear[i, item - nw] = new
     return touching, fx, fy, fs, dfx, dfy, dfs, slip, lost
 
 
@@ -287,6 +288,10 @@ def _disc_pass(discs, gather, assigned_force, assigned_torque, candidates, walls
     start, in_start, in_pair, slot = gather
     wall_start, wall_item, wall_slot = candidates
     wall_velocity, wall_velocity_before = walls.velocity, walls.velocity_before
+    # Arrays written inside the parallel loop are taken out of their tuple first: numba
+    # hands a tuple to the threads by value, and writes into its arrays were lost
+    # (measured: the threaded run drifted from the serial one within 5 steps).
+    wall_shear, circle_shear = walls.shear, walls.circle_shear
     kn, ks, wall_mu, beta = law.kn, law.ks, law.wall_mu, law.beta
     dt, gravity, local_damping = setting.dt, setting.gravity, setting.local_damping
     assigned = assigned_force.shape[0] > 0
@@ -307,7 +312,7 @@ def _disc_pass(discs, gather, assigned_force, assigned_torque, candidates, walls
             for q in range(wall_start[i], wall_start[i + 1]):
                 item = wall_item[q]
                 touching, cfx, cfy, cfs, cdx, cdy, cds, slip, lost = _wall_contact(
-                    i, item, x, v, spin, radius, mass, walls, kn, ks, wall_mu, beta, dt)
+                    i, item, x, v, spin, radius, mass, walls, wall_shear, circle_shear, kn, ks, wall_mu, beta, dt)
                 wall_slot[q, 0] = cfx
                 wall_slot[q, 1] = cfy
                 friction += slip + lost
@@ -1038,6 +1043,57 @@ class Simulation:
         their overlaps ``r_i + r_j - |x_j - x_i|`` (m, positive when touching)."""
         i, j = verlet_pairs(self._start, self._neighbour).T
         return i, j, self.radius[i] + self.radius[j] - np.hypot(*(self.x[j] - self.x[i]).T)
+
+    @property
+    def wall_law(self) -> LinearContact:
+        """The law of disc-wall contacts (walls and circles): the default linear contact
+        with the walls' friction.  Servos read their stiffness from it."""
+        c = self.contact
+        return LinearContact(c.normal_stiffness, c.shear_stiffness, self.wall_friction, c.damping_ratio)
+
+    def pair_forces(self):
+        """Every disc-disc force, model by model: ``(pairs (k, 2), force on j from i
+        (k, 2) N, contact points (k, 2) m, model (k,))`` with model 0 for the default
+        linear contacts that touch (their elastic part ``k_n delta n - F_s t``: the
+        dashpots vanish at rest), :data:`~dem.assigned.BOND` for intact parallel bonds
+        (``-(F_n n + F_s t)``, tension positive) and :data:`~dem.assigned.JOINT` for
+        smooth joints that carry a force (``F_n n_j - F_s t_j``, on the joint plane).
+        A bonded pair appears twice: its contact and its bond act in parallel."""
+        i, j, overlap = self.listed_pairs()
+        touching = overlap > 0
+        i, j, overlap = i[touching], j[touching], overlap[touching]
+        d = self.x[j] - self.x[i]
+        n = d / np.hypot(d[:, 0], d[:, 1])[:, None]
+        t = np.column_stack([-n[:, 1], n[:, 0]])
+        groups = [(i, j, (self.contact.normal_stiffness * overlap)[:, None] * n - self._shear[touching, None] * t,
+                   0, self.radius[i])]
+        table = self._table
+        for model in (BOND, JOINT):
+            rows = (table.model == model) & (table.intact if model == BOND else
+                                             (table.state[:, 0] != 0) | (table.state[:, 1] != 0))
+            bi, bj = table.i[rows], table.j[rows]
+            fn, fs = table.state[rows, 0], table.state[rows, 1]
+            bd = self.x[bj] - self.x[bi]
+            dist = np.hypot(bd[:, 0], bd[:, 1])
+            if model == BOND:
+                bn = bd / dist[:, None]
+                sign = -1.0  # the bond pulls i towards j with F_n n + F_s t (tension positive)
+            else:
+                bn = table.param[rows, 6:8]
+                sign = 1.0  # the joint pushes j away from i along its normal (compression positive)
+            bt = np.column_stack([-bn[:, 1], bn[:, 0]])
+            on_j = sign * fn[:, None] * bn - fs[:, None] * bt
+            lever = self.radius[bi] + 0.5 * (dist - self.radius[bi] - self.radius[bj]) if model == JOINT \
+                else self.radius[bi]
+            groups.append((bi, bj, on_j, model, lever))
+        pairs = np.vstack([np.column_stack([g[0], g[1]]) for g in groups])
+        forces = np.vstack([g[2] for g in groups])
+        models = np.concatenate([np.full(len(g[0]), g[3], dtype=np.int64) for g in groups])
+        branch = self.x[pairs[:, 1]] - self.x[pairs[:, 0]]
+        unit = branch / np.hypot(branch[:, 0], branch[:, 1])[:, None]
+        lever = np.concatenate([g[4] for g in groups])
+        points = self.x[pairs[:, 0]] + lever[:, None] * unit
+        return pairs, forces, points, models
 
     def bond_openings(self) -> dict:
         """Every bond, intact or broken, and the normal opening of its contact: the hook

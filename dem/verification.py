@@ -91,4 +91,126 @@ def case_square_lattice() -> list[Check]:
 
 
 def cases():
-    return [case_impact, case_rolling, case_free_fall, case_hexagonal_lattice, case_square_lattice]
+    return [case_impact, case_rolling, case_free_fall, case_hexagonal_lattice, case_square_lattice,
+            case_smooth_joint_stiffness, case_smooth_joint_direct_shear]
+
+
+# ----------------------------------------------------------------- smooth joints
+def _jointed_square_block(radius, rows, cols, joint_row, joint, fixed_rows, wall_left=False, bond_modulus=1e10,
+                          local_damping=0.7):
+    """A bonded square lattice of ``rows`` x ``cols`` equal discs (spacing ``2 r``) cut
+    by a horizontal smooth joint between rows ``joint_row - 1`` and ``joint_row``
+    (``joint``: keyword arguments of :meth:`Simulation.smooth_joints`).  Rows in
+    ``fixed_rows`` are fixed (moved by prescribed velocities).  Returns ``(sim, row)``
+    with ``row`` (n,) the row of every disc."""
+    from .bonds import ParallelBond
+    from .gallery import square_packing
+
+    x, r, _ = square_packing(rows, cols, radius=radius)
+    row = np.rint(x[:, 1] / (2 * radius)).astype(int)
+    walls = Walls(np.array([[-radius, 0.0]]), np.array([[1.0, 0.0]])) if wall_left else None
+    contact = LinearContact(1e9, 1e9 / 2.5, friction=0.5)
+    sim = Simulation(x, r, contact, bond=ParallelBond(bond_modulus, 2.5, 1e12, 1e12), fixed=np.isin(row, fixed_rows),
+                     local_damping=local_damping, walls=walls, wall_friction=0.0)
+    sim.bond_contacts(gap=1e-9 * radius)
+    pairs = sim.bond_pairs
+    across = (row[pairs[:, 0]] == joint_row - 1) & (row[pairs[:, 1]] == joint_row)
+    sim.smooth_joints(pairs[across], (0.0, 1.0), **joint)
+    return sim, row
+
+
+def _section_force(sim, row, joint_row):
+    """Total force (2,) N on the discs of row ``joint_row`` from those of the row below
+    (every model), and the section length ``L`` (m)."""
+    pairs, forces, _, _ = sim.pair_forces()
+    across = (row[pairs[:, 0]] == joint_row - 1) & (row[pairs[:, 1]] == joint_row)
+    length = 2 * sim.radius[0] * np.sum(row == joint_row)
+    return forces[across].sum(axis=0), length
+
+
+def joint_block_compliance(radius, kn, ks, direction, displacement=1e-4, rows=6, cols=8):
+    """Compliance ``delta / sigma`` (m/Pa) of a bonded square block of ``rows`` x ``cols``
+    discs of radius ``radius`` with a bonded horizontal smooth joint at mid-height
+    (``kn``, ``ks`` Pa/m), its top row moved by ``displacement * radius`` along
+    ``direction`` ("normal": down, "shear": along x) and its bottom row held."""
+    joint_row = rows // 2
+    sim, row = _jointed_square_block(radius, rows, cols, joint_row,
+                                     dict(normal_stiffness=kn, shear_stiffness=ks, tensile_strength=1e12,
+                                          cohesion=1e12), fixed_rows=[0, rows - 1])
+    top = row == rows - 1
+    move = 200
+    delta = displacement * radius
+    velocity = np.array([0.0, -1.0] if direction == "normal" else [1.0, 0.0]) * delta / (move * sim.dt)
+    sim.v[top] = velocity
+    sim.run(move)
+    sim.v[top] = 0.0
+    sim.run(4000)  # relax (local damping): the force changes by < 1e-6 in the last 1000 steps
+    force, length = _section_force(sim, row, joint_row)
+    stress = force[1] if direction == "normal" else -force[0]
+    return delta / (stress / (length * sim.thickness))
+
+
+def case_smooth_joint_stiffness() -> list[Check]:
+    """A planar joint through a bonded block: the block's extra compliance over the same
+    block with a joint 1000x stiffer is the joint's ``1 / k_n`` (``1 / k_s``), whatever
+    the disc size (radius 1 and 2 mm; the reference joint adds 0.1 %)."""
+    kn, ks = 2.8e11, 1.2e11  # Pa/m, paper 3's Table 6
+    checks = []
+    for radius in (1e-3, 2e-3):
+        for direction, k in (("normal", kn), ("shear", ks)):
+            soft = joint_block_compliance(radius, kn, ks, direction)
+            stiff = joint_block_compliance(radius, 1e3 * kn, 1e3 * ks, direction)
+            checks.append(Check(f"smooth joint in a bonded block, r = {radius * 1e3:g} mm",
+                                f"k_{direction[0]} (Pa/m)", k, 1.0 / (soft - stiff), 5e-2))
+    return checks
+
+
+def joint_direct_shear(friction=0.6, dilation_angle=0.0, normal_stress=1e6, radius=1e-3, cols=10,
+                       shear=0.3, records=30, steps=30000):
+    """Direct shear of a planar smooth joint: a fixed two-row block slides at constant
+    speed under a free bonded three-row block pressed on it by ``normal_stress`` (Pa,
+    an external force spread over its discs) and held sideways by a frictionless wall.
+
+    Returns ``(slip displacement (records,) m, shear stress (records,) Pa, normal
+    stress on the joint (records,) Pa, upper block's mean height (records,) m)``;
+    ``shear`` is the total displacement over the radius.
+    """
+    sim, row = _jointed_square_block(radius, 5, cols, 2, dict(normal_stiffness=2.8e11, shear_stiffness=1.2e11,
+                                                               friction=friction, dilation_angle=dilation_angle),
+                                     fixed_rows=[0, 1], wall_left=True)
+    upper = row >= 2
+    length = 2 * radius * cols
+    sim.external[upper] = [0.0, -normal_stress * length * sim.thickness / upper.sum()]
+    sim.run(3000)  # the load settles
+    speed = shear * radius / (steps * sim.dt)
+    sim.v[~upper] = [-speed, 0.0]
+    x0 = sim.x[~upper, 0].mean()
+    u, tau, sigma, height = [], [], [], []
+    for _ in range(records):
+        sim.run(steps // records)
+        force, _ = _section_force(sim, row, 2)
+        u.append(x0 - sim.x[~upper, 0].mean())
+        tau.append(-force[0] / (length * sim.thickness))
+        sigma.append(force[1] / (length * sim.thickness))
+        height.append(sim.x[upper, 1].mean())
+    return np.array(u), np.array(tau), np.array(sigma), np.array(height)
+
+
+def case_smooth_joint_direct_shear() -> list[Check]:
+    """Direct shear of a planar smooth joint (mu 0.6, 1 MPa): peak = residual =
+    ``sigma_n mu`` for psi = 0; with psi = 10 degrees the upper block rises at
+    ``tan(psi)`` per unit of slip (over the last half of the run)."""
+    mu, sigma_n = 0.6, 1e6
+    u, tau, _, _ = joint_direct_shear(mu, 0.0, sigma_n)
+    last = u >= 0.8 * u[-1]
+    label = "smooth joint direct shear (psi 0)"
+    checks = [Check(label, "peak shear stress (Pa)", mu * sigma_n, tau.max(), 3e-2),
+              Check(label, "residual shear stress (Pa)", mu * sigma_n, tau[last].mean(), 3e-2)]
+    psi = 10.0
+    u, tau, _, height = joint_direct_shear(mu, psi, sigma_n)
+    half = u >= 0.5 * u[-1]
+    rate = np.polyfit(u[half], height[half], 1)[0]
+    label = f"smooth joint direct shear (psi {psi:g})"
+    checks += [Check(label, "dilation rate dU_n / dU_s", np.tan(np.radians(psi)), rate, 2e-2),
+               Check(label, "residual shear stress (Pa)", mu * sigma_n, tau[u >= 0.8 * u[-1]].mean(), 3e-2)]
+    return checks
