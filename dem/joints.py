@@ -22,7 +22,10 @@ close) and the shear ``dU_s = (v_rel . t) dt``.  Forces are compression positive
     |F_s*| > mu F_n:  F_s = sign(F_s*) mu F_n,  slip  dU_s^p = (|F_s*| - mu F_n) / (k_s A)
                       F_n += k_n A tan(psi) dU_s^p      (dilation)
 
-The joint is active while its gap is <= 0 (``U_n >= 0``) or while it is bonded; when
+The dilation also adds ``tan(psi) dU_s^p`` to ``U_n``: the surfaces ride up on each
+other's asperities, so the gap they see is that of the plane less the dilation, and
+``F_n = k_n A U_n`` holds throughout for an unbonded joint.  The joint is active while
+its gap is <= 0 (``U_n >= 0``) or while it is bonded; when
 it opens, its forces drop to zero (the springs' energy is logged as slip work, as for a
 contact that parts).  It has no moment: the force acts at the contact point, so the
 discs feel only the torques of its lever arms.  The force on ``i`` is
@@ -184,6 +187,9 @@ def _joint_update(b, i, j, x, v, spin, radius, param, state, bonded, thickness, 
                 dfn = kn_a * tan_psi * abs(slip)
                 dilation = (fn + 0.5 * dfn) * tan_psi * abs(slip)
                 fn += dfn
+                # The surfaces ride up on each other: the gap they see closes by the
+                # dilation too, so the joint stays active while it carries load.
+                state[b, 2] += tan_psi * abs(slip)
             fs = new
         else:
             fs = trial

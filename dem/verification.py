@@ -171,9 +171,9 @@ def joint_direct_shear(friction=0.6, dilation_angle=0.0, normal_stress=1e6, radi
     speed under a free bonded three-row block pressed on it by ``normal_stress`` (Pa,
     an external force spread over its discs) and held sideways by a frictionless wall.
 
-    Returns ``(slip displacement (records,) m, shear stress (records,) Pa, normal
-    stress on the joint (records,) Pa, upper block's mean height (records,) m)``;
-    ``shear`` is the total displacement over the radius.
+    Returns ``(shear displacement (records,) m, shear stress (records,) Pa, normal
+    stress on the joint (records,) Pa, upper block's mean height (records,) m, the
+    simulation)``; ``shear`` is the total displacement over the radius.
     """
     sim, row = _jointed_square_block(radius, 5, cols, 2, dict(normal_stiffness=2.8e11, shear_stiffness=1.2e11,
                                                                friction=friction, dilation_angle=dilation_angle),
@@ -193,7 +193,7 @@ def joint_direct_shear(friction=0.6, dilation_angle=0.0, normal_stress=1e6, radi
         tau.append(-force[0] / (length * sim.thickness))
         sigma.append(force[1] / (length * sim.thickness))
         height.append(sim.x[upper, 1].mean())
-    return np.array(u), np.array(tau), np.array(sigma), np.array(height)
+    return np.array(u), np.array(tau), np.array(sigma), np.array(height), sim
 
 
 def case_smooth_joint_direct_shear() -> list[Check]:
@@ -201,13 +201,13 @@ def case_smooth_joint_direct_shear() -> list[Check]:
     ``sigma_n mu`` for psi = 0; with psi = 10 degrees the upper block rises at
     ``tan(psi)`` per unit of slip (over the last half of the run)."""
     mu, sigma_n = 0.6, 1e6
-    u, tau, _, _ = joint_direct_shear(mu, 0.0, sigma_n)
+    u, tau, _, _, _ = joint_direct_shear(mu, 0.0, sigma_n)
     last = u >= 0.8 * u[-1]
     label = "smooth joint direct shear (psi 0)"
     checks = [Check(label, "peak shear stress (Pa)", mu * sigma_n, tau.max(), 3e-2),
               Check(label, "residual shear stress (Pa)", mu * sigma_n, tau[last].mean(), 3e-2)]
     psi = 10.0
-    u, tau, _, height = joint_direct_shear(mu, psi, sigma_n)
+    u, tau, _, height, _ = joint_direct_shear(mu, psi, sigma_n)
     half = u >= 0.5 * u[-1]
     rate = np.polyfit(u[half], height[half], 1)[0]
     label = f"smooth joint direct shear (psi {psi:g})"
