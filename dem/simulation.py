@@ -1125,19 +1125,22 @@ class Simulation:
 
     def _strain_energy_at(self, x, wall_point) -> float:
         """:meth:`strain_energy` with the normal overlaps taken at positions ``x`` and
-        walls ``wall_point`` (shear springs and bonds as stored)."""
+        walls ``wall_point`` (shear springs and bonds as stored).  As in the kernels,
+        two fixed discs have no contact, and fixed discs none with walls."""
         c = self.contact
         i, j = verlet_pairs(self._start, self._neighbour).T
         overlap = np.maximum(self.radius[i] + self.radius[j] - np.hypot(*(x[j] - x[i]).T), 0.0)
+        overlap[self.fixed[i] & self.fixed[j]] = 0.0
+        reach = np.where(self.fixed, -np.inf, self.radius)  # fixed discs never touch a wall
         walls = 0.0
         for w in range(len(wall_point)):
             g = (x - wall_point[w]) @ self.wall_normal[w]
-            walls += 0.5 * c.normal_stiffness * np.sum(np.maximum(self.radius - g, 0.0) ** 2)
+            walls += 0.5 * c.normal_stiffness * np.sum(np.maximum(reach - g, 0.0) ** 2)
             walls += 0.5 * np.sum(self.wall_shear[:, w] ** 2) / c.shear_stiffness
         for k in range(len(self.circle_radius)):
             d = np.hypot(*(x - self.circle_centre[k]).T)
             g = self.circle_radius[k] - d if self.circle_inside[k] else d - self.circle_radius[k]
-            walls += 0.5 * c.normal_stiffness * np.sum(np.maximum(self.radius - g, 0.0) ** 2)
+            walls += 0.5 * c.normal_stiffness * np.sum(np.maximum(reach - g, 0.0) ** 2)
             walls += 0.5 * np.sum(self.circle_shear[:, k] ** 2) / c.shear_stiffness
         contacts = 0.5 * c.normal_stiffness * np.sum(overlap**2) + 0.5 * np.sum(self._shear**2) / c.shear_stiffness
         return float(contacts + walls + self.bond_energy() + self.joint_energy())
