@@ -4,6 +4,9 @@ Modules, from the core outwards:
 
 * ``contact`` — the linear contact law (springs, Coulomb friction, dashpots);
 * ``bonds`` — parallel bonds that break in tension and shear, with a crack log;
+* ``joints`` — the smooth joint (PFC2D smoothjoint): forces on a joint plane, Coulomb
+  slip with dilation, optional bonded strength;
+* ``assigned`` — the table of assigned contacts (model code, parameters, history);
 * ``neighbours`` — cell list and Verlet list with a skin;
 * ``simulation`` — :class:`Simulation`: discs, walls (lines and circles), leapfrog with
   local damping, critical time step, checkpoints;
@@ -16,6 +19,7 @@ Modules, from the core outwards:
 """
 
 from .contact import LinearContact
+from .joints import SmoothJoint
 from .simulation import Simulation, Walls, critical_time_step
 
-__all__ = ["LinearContact", "Simulation", "Walls", "critical_time_step"]
+__all__ = ["LinearContact", "SmoothJoint", "Simulation", "Walls", "critical_time_step"]

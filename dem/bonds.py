@@ -21,6 +21,10 @@ pair of discs.
 The bond's strain energy is ``F_n^2 / (2 k_n A) + F_s^2 / (2 k_s A) + M^2 / (2 k_n I)``
 (:func:`bond_strain_energy`); when a bond breaks, that energy is released (to the
 discs' motion and, through it, to the dampers) and the energy ledger logs it.
+
+Bonds are rows of the table of assigned contacts (:mod:`dem.assigned`, model
+``BOND``), which holds each bond's own parameters and its history ``F_n, F_s, M``; its
+kernel updates them.
 """
 
 from __future__ import annotations

@@ -2,8 +2,9 @@
 
 One step (forces at ``x_n``, then leapfrog to ``x_{n+1}``)::
 
-    bond forces  ->  contact forces of every listed pair into its own slot (parallel)
-    ->  per disc (parallel): gather its slots, wall contacts,
+    assigned contacts (bonds, joints; serial)  ->  default-law forces of every listed
+    pair into its own slot (parallel)
+    ->  per disc (parallel): gather its slots, assigned forces, wall contacts,
         v += (F + m g + external - local damping) / m dt,  x += v dt  (spin likewise)
     ->  rebuild the Verlet list if a disc or a wall moved more than half the skin
 
@@ -16,8 +17,18 @@ Velocities are stored at half steps (leapfrog, symplectic: no energy drift witho
 damping).  Cundall's local damping subtracts ``alpha |F| sign(v)`` from each force
 component.  Walls are straight lines ``(x - p) . n = 0`` with ``n`` pointing into the
 domain, moving with a prescribed velocity, and fixed circles (a container or a
-cavity); they are frictional, rigid and infinitely heavy.  Parallel bonds act in
-parallel with the contacts (:mod:`dem.bonds`).
+cavity); they are frictional, rigid and infinitely heavy.
+
+Contact models.  Every touching pair that nobody assigned a model to follows the
+default linear law (:class:`~dem.contact.LinearContact`, on the Verlet list; its
+shear history is carried over at every rebuild).  Assigned contacts live in one
+table with a model code per row, per-row parameters and a history of several
+columns (:mod:`dem.assigned`): parallel bonds (:mod:`dem.bonds`), which act in
+parallel with the pair's default contact, and smooth joints (:mod:`dem.joints`),
+which replace it (their pairs are left out of the Verlet list).  The kernels take
+their state grouped in named tuples (:data:`Discs`, :data:`Verlet`, :data:`Boundary`,
+:data:`Law`, :data:`Setting`, :data:`~dem.assigned.Table`,
+:data:`~dem.assigned.CrackLog`, :data:`Ledger`).
 
 The energy ledger (:meth:`Simulation.energy_ledger`) sums every dissipated or input
 work from its own force with time-centred velocities, ``(v(n-1/2) + v(n+1/2)) / 2``
@@ -603,7 +614,10 @@ def _largest_overlap(x, radius, start, neighbour):
 
 
 class Simulation:
-    """Discs, walls and the linear contact law, advanced with :meth:`run`.
+    """Discs, walls and their contact models, advanced with :meth:`run`.
+
+    Unassigned pairs follow ``contact``; :meth:`bond_contacts` / :meth:`parallel_bonds`
+    and :meth:`smooth_joints` assign models to pairs (:mod:`dem.assigned`).
 
     Parameters
     ----------
@@ -925,9 +939,13 @@ class Simulation:
             )
 
     def _dropped_pairs(self):
-        """Pairs whose model replaces the default contact (the smooth joints), as CSR."""
-        joint = self._table.model == JOINT
-        return pair_rows(len(self.x), self._table.i[joint], self._table.j[joint])
+        """Pairs whose model replaces the default contact (the smooth joints), as CSR
+        (kept until the table changes: runs of a few steps call for it often)."""
+        if getattr(self, "_dropped_for", None) is not self._table:
+            joint = self._table.model == JOINT
+            self._dropped = pair_rows(len(self.x), self._table.i[joint], self._table.j[joint])
+            self._dropped_for = self._table
+        return self._dropped
 
     def _update_critical_dt(self) -> None:
         """Lower the critical step for the assigned springs (each pair's stiffness over
@@ -1039,7 +1057,8 @@ class Simulation:
 
     # ------------------------------------------------------------- measurement
     def listed_pairs(self):
-        """The Verlet list's pairs ``i, j`` (in the order of its shear history) and
+        """The Verlet list's pairs ``i, j`` (in the order of its shear history; the
+        pairs of smooth joints, which replace the default contact, are not listed) and
         their overlaps ``r_i + r_j - |x_j - x_i|`` (m, positive when touching)."""
         i, j = verlet_pairs(self._start, self._neighbour).T
         return i, j, self.radius[i] + self.radius[j] - np.hypot(*(self.x[j] - self.x[i]).T)
