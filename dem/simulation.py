@@ -167,7 +167,7 @@ Ledger = namedtuple("Ledger", "energy v_before spin_before last_work")
 N_BLOCK_TERMS = 5
 
 
-def _pair_pass(discs, verlet, law, dt, slot, block_energy):
+def _pair_pass(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, mu, beta, dt, slot, block_energy):
     """Default-law contact forces of every pair of the half Verlet list into its own slot.
 
     ``slot[k]`` receives, for pair ``k = (i, j)``: the force on ``i`` (x, y), its shear
@@ -175,10 +175,11 @@ def _pair_pass(discs, verlet, law, dt, slot, block_energy):
     three.  Each pair writes only its own slot, so the rows run in parallel without
     races; the discs then gather their slots (:func:`_gather`).  Sliding work is summed
     per block of rows into ``block_energy[:, 0]``.
+
+    The hottest loop takes plain arrays and numbers, unpacked from the named tuples by
+    :func:`_pair_pass_of`: given the tuples, numba's code was a third longer and the
+    granular benchmark 4-6 % slower (measured).
     """
-    x, v, spin, radius, inv_mass = discs.x, discs.v, discs.spin, discs.radius, discs.inv_mass
-    start, neighbour, shear = verlet.start, verlet.neighbour, verlet.shear
-    kn, ks, mu, beta = law.kn, law.ks, law.mu, law.beta
     n = x.shape[0]
     for b in prange((n + BLOCK - 1) // BLOCK):
         slip_work = 0.0
@@ -213,6 +214,38 @@ def _pair_pass(discs, verlet, law, dt, slot, block_energy):
 
 
 @njit(cache=True, inline="always")
+def _pair_pass_of(threaded, discs, verlet, law, dt, slot, block_energy):
+    """:func:`_pair_pass` (on threads or not) on the grouped state."""
+    if threaded:
+        _pair_pass_threads(discs.x, discs.v, discs.spin, discs.radius, discs.inv_mass, verlet.start,
+                           verlet.neighbour, verlet.shear, law.kn, law.ks, law.mu, law.beta, dt, slot, block_energy)
+    else:
+        _pair_pass_serial(discs.x, discs.v, discs.spin, discs.radius, discs.inv_mass, verlet.start,
+                          verlet.neighbour, verlet.shear, law.kn, law.ks, law.mu, law.beta, dt, slot, block_energy)
+
+
+@njit(cache=True, inline="always")
+def _disc_pass_of(threaded, discs, gather, assigned_force, assigned_torque, candidates, walls, law, setting,
+                  x_ref, block_energy, block_moved):
+    """:func:`_disc_pass` (on threads or not) on the grouped state."""
+    d, s, w = discs, setting, walls
+    start, in_start, in_pair, slot = gather
+    wall_start, wall_item, wall_slot = candidates
+    if threaded:
+        _disc_pass_threads(d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity,
+                           s.local_damping, start, in_start, in_pair, slot, assigned_force, assigned_torque,
+                           wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before,
+                           w.shear, w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear,
+                           law.kn, law.ks, law.wall_mu, law.beta, s.dt, x_ref, block_energy, block_moved)
+    else:
+        _disc_pass_serial(d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity,
+                          s.local_damping, start, in_start, in_pair, slot, assigned_force, assigned_torque,
+                          wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before,
+                          w.shear, w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear,
+                          law.kn, law.ks, law.wall_mu, law.beta, s.dt, x_ref, block_energy, block_moved)
+
+
+@njit(cache=True, inline="always")
 def _gather(i, ri, start, in_start, in_pair, slot):
     """Sum the slots of disc ``i``'s pairs, in a fixed order (its own row, then the
     pairs where it is the second disc): force, torque and their dashpot parts."""
@@ -236,14 +269,13 @@ def _gather(i, ri, start, in_start, in_pair, slot):
 
 
 @njit(cache=True, inline="always")
-def _wall_contact(i, item, x, v, spin, radius, mass, walls, wall_shear, circle_shear, kn, ks, mu, beta, dt):
+def _wall_contact(i, item, x, v, spin, radius, mass, wall_point, wall_normal, wall_velocity, wall_shear,
+                  circle_centre, circle_radius, circle_inside, circle_shear, kn, ks, mu, beta, dt):
     """Contact of disc ``i`` with wall ``item`` (lines first, then circles; the wall is
     the partner with no radius and no spin).  Updates the shear history
     ``wall_shear`` (n, lines) or ``circle_shear`` (n, circles); returns
     ``(touching, fx, fy, fs, dfx, dfy, dfs, slip_work, lost)`` as :func:`_pair`, plus
     the shear energy ``lost`` by a contact that just opened."""
-    wall_point, wall_normal = walls.point, walls.normal
-    circle_centre, circle_radius, circle_inside = walls.circle_centre, walls.circle_radius, walls.circle_inside
     nw = wall_point.shape[0]
     ri = radius[i]
     if item < nw:
@@ -251,7 +283,7 @@ def _wall_contact(i, item, x, v, spin, radius, mass, walls, wall_shear, circle_s
         gap = (x[i, 0] - wall_point[w, 0]) * wall_normal[w, 0] + (x[i, 1] - wall_point[w, 1]) * wall_normal[w, 1]
         dx = -wall_normal[w, 0] * gap
         dy = -wall_normal[w, 1] * gap
-        ux, uy = walls.velocity[w, 0], walls.velocity[w, 1]
+        ux, uy = wall_velocity[w, 0], wall_velocity[w, 1]
         old = wall_shear[i, w]
     else:
         c = item - nw
@@ -281,33 +313,32 @@ def _wall_contact(i, item, x, v, spin, radius, mass, walls, wall_shear, circle_s
     return touching, fx, fy, fs, dfx, dfy, dfs, slip, lost
 
 
-def _disc_pass(discs, gather, assigned_force, assigned_torque, candidates, walls, law, setting,
-               x_ref, block_energy, block_moved):
-    """Per disc (in parallel): gather its contact forces (``gather`` = Verlet rows,
-    their transpose and the slots), add its wall contacts (``candidates`` =
-    ``(wall_start, wall_item, wall_slot)``), its assigned contacts' forces (bonds,
-    joints; zeroed here for the next step), gravity and external force, and leapfrog it
-    (Cundall's local damping ``alpha |F| sign(v)``); sum the ledger's work per block.
+def _disc_pass(x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity, local_damping,
+               start, in_start, in_pair, slot, assigned_force, assigned_torque,
+               wall_start, wall_item, wall_slot, wall_point, wall_normal, wall_velocity, wall_velocity_before,
+               wall_shear, circle_centre, circle_radius, circle_inside, circle_shear,
+               kn, ks, wall_mu, beta, dt, x_ref, block_energy, block_moved):
+    """Per disc (in parallel): gather its contact forces (Verlet rows ``start``, their
+    transpose ``in_start``/``in_pair`` and the ``slot`` of every pair), add its wall
+    contacts (candidates ``wall_start``/``wall_item``, forces to ``wall_slot``), its
+    assigned contacts' forces (bonds, joints; zeroed here for the next step), gravity
+    and external force, and leapfrog it (Cundall's local damping ``alpha |F| sign(v)``);
+    sum the ledger's work per block.
 
     Work is time-centred: the force of step ``n`` acts while the velocity goes from
     ``v(n - 1/2)`` to ``v(n + 1/2)``, so its work is ``F . (v(n-1/2) + v(n+1/2)) / 2 dt``
     (second order in ``dt``, and exactly the change of the half-step kinetic energy
     when summed over all forces).  Moving walls' velocities are centred likewise.
+
+    Like :func:`_pair_pass`, it takes plain arrays, unpacked from the named tuples by
+    :func:`_disc_pass_of` (given the tuples, numba's code was 15 % longer and the
+    step slower); the arrays it writes must be plain arguments in any case: written
+    through a tuple from the threads, the wall shear history was lost (measured: the
+    threaded run drifted from the serial one within 5 steps).
     """
-    x, v, spin, radius = discs.x, discs.v, discs.spin, discs.radius
-    inv_mass, inv_inertia, mass, external = discs.inv_mass, discs.inv_inertia, discs.mass, discs.external
-    start, in_start, in_pair, slot = gather
-    wall_start, wall_item, wall_slot = candidates
-    wall_velocity, wall_velocity_before = walls.velocity, walls.velocity_before
-    # Arrays written inside the parallel loop are taken out of their tuple first: numba
-    # hands a tuple to the threads by value, and writes into its arrays were lost
-    # (measured: the threaded run drifted from the serial one within 5 steps).
-    wall_shear, circle_shear = walls.shear, walls.circle_shear
-    kn, ks, wall_mu, beta = law.kn, law.ks, law.wall_mu, law.beta
-    dt, gravity, local_damping = setting.dt, setting.gravity, setting.local_damping
     assigned = assigned_force.shape[0] > 0
     n = x.shape[0]
-    nw = walls.point.shape[0]
+    nw = wall_point.shape[0]
     for b in prange((n + BLOCK - 1) // BLOCK):
         friction, dashpots, local, boundary, external_work, moved = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         for i in range(b * BLOCK, min(b * BLOCK + BLOCK, n)):
@@ -323,7 +354,8 @@ def _disc_pass(discs, gather, assigned_force, assigned_torque, candidates, walls
             for q in range(wall_start[i], wall_start[i + 1]):
                 item = wall_item[q]
                 touching, cfx, cfy, cfs, cdx, cdy, cds, slip, lost = _wall_contact(
-                    i, item, x, v, spin, radius, mass, walls, wall_shear, circle_shear, kn, ks, wall_mu, beta, dt)
+                    i, item, x, v, spin, radius, mass, wall_point, wall_normal, wall_velocity, wall_shear,
+                    circle_centre, circle_radius, circle_inside, circle_shear, kn, ks, wall_mu, beta, dt)
                 wall_slot[q, 0] = cfx
                 wall_slot[q, 1] = cfy
                 friction += slip + lost
@@ -431,10 +463,7 @@ def _disc_forces(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, 
     in_start, in_pair = incoming_pairs(start, neighbour)
     slot = np.zeros((neighbour.shape[0], 6))
     block_energy = np.zeros(((n + BLOCK - 1) // BLOCK, N_BLOCK_TERMS))
-    discs = Discs(x, v, spin, radius, inv_mass, inv_mass, inv_mass, force)
-    none = np.zeros(0, dtype=np.int64)
-    verlet = Verlet(start, neighbour, shear, x, 0.0, none, none)
-    _pair_pass_serial(discs, verlet, Law(kn, ks, mu, mu, beta), dt, slot, block_energy)
+    _pair_pass_serial(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, mu, beta, dt, slot, block_energy)
     for i in range(n):
         fx, fy, t, _, _, _ = _gather(i, radius[i], start, in_start, in_pair, slot)
         force[i, 0] += fx
@@ -538,14 +567,9 @@ def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger):
                             assigned_force, assigned_torque, cracks, energy)
         gather = (verlet.start, in_start, in_pair, slot)
         candidates = (wall_start, wall_item, wall_slot)
-        if threaded:
-            _pair_pass_threads(discs, verlet, law, dt, slot, block_energy)
-            _disc_pass_threads(discs, gather, assigned_force, assigned_torque, candidates, walls, law, setting,
-                               verlet.x_ref, block_energy, block_moved)
-        else:
-            _pair_pass_serial(discs, verlet, law, dt, slot, block_energy)
-            _disc_pass_serial(discs, gather, assigned_force, assigned_torque, candidates, walls, law, setting,
-                              verlet.x_ref, block_energy, block_moved)
+        _pair_pass_of(threaded, discs, verlet, law, dt, slot, block_energy)
+        _disc_pass_of(threaded, discs, gather, assigned_force, assigned_torque, candidates, walls, law, setting,
+                      verlet.x_ref, block_energy, block_moved)
         time += dt
         # Forces on the walls, summed in candidate order (serial: the same bits for
         # any thread count).
@@ -1254,8 +1278,14 @@ class Simulation:
         with np.load(path) as data:
             if data["radius"].shape != self.radius.shape or not np.array_equal(data["radius"], self.radius):
                 raise ValueError(f"checkpoint {str(path)!r} holds other discs than this simulation")
-            if float(data["dt"]) != self.dt:
-                raise ValueError(f"checkpoint {str(path)!r} was run with dt = {float(data['dt'])} s, not {self.dt} s")
+            saved_dt = float(data["dt"])
+            if saved_dt != self.dt:
+                # A default step that assigned contacts lowered (a stiff joint) is taken
+                # over; a step given at construction must match.
+                lowered = "critical_dt" in data and saved_dt == 0.2 * float(data["critical_dt"])
+                if self._dt_given or not lowered:
+                    raise ValueError(f"checkpoint {str(path)!r} was run with dt = {saved_dt} s, not {self.dt} s")
+                self.dt = saved_dt
             for name in self._STATE:
                 if name in data:  # checkpoints of older versions lack some entries
                     setattr(self, name, data[name].copy())

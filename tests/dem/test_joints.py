@@ -108,6 +108,24 @@ def test_save_resume_is_bit_identical_with_bonds_and_joints(tmp_path, dilating_s
         assert a.tobytes() == b.tobytes()
 
 
+def test_a_fresh_simulation_resumes_a_checkpoint_with_joints(tmp_path):
+    # The joints (and the lower default step their stiffness asked for) come back from
+    # the file into a simulation built without them.
+    def build():
+        return Simulation([[0.0, 0.0], [2 * R, 0.0]], [R, R], LinearContact(1e6, 1e6), velocity=[[0, 0], [-0.1, 0.05]])
+
+    sim = build()
+    sim.smooth_joints([[0, 1]], (1.0, 0.2), normal_stiffness=1e13, shear_stiffness=1e13, friction=0.3,
+                      dilation_angle=5.0)
+    assert sim.dt < build().dt
+    sim.run(30)
+    sim.save(tmp_path / "joints.npz")
+    sim.run(30)
+    fresh = build().resume(tmp_path / "joints.npz").run(30)
+    assert fresh.x.tobytes() == sim.x.tobytes() and fresh.joints()["slip"][0] > 0
+    assert fresh.energy.tobytes() == sim.energy.tobytes()
+
+
 def test_bonds_and_joints_share_the_table():
     x = np.array([[0.0, 0.0], [2 * R, 0.0], [4 * R, 0.0]])
     sim = Simulation(x, [R] * 3, LinearContact(1e6, 1e6), bond=ParallelBond(1e9, 2.0, 1e9, 1e9))
