@@ -802,11 +802,15 @@ class Simulation:
     def _set_table(self, bonds: Table, joints: Table, keep_cracks: bool) -> None:
         """Make the table bonds-then-joints, drop the joints' pairs from the Verlet list
         and check the time step against the new springs."""
+        had_joints = bool(np.any(self._table.model == JOINT))
         self._table = Table(*(np.concatenate([b, j]) for b, j in zip(bonds, joints)))
         self._n_bonds = len(bonds.i)
         self._allocate_cracks(len(self._table.i), self._cracks if keep_cracks else None)
         self._update_critical_dt()
-        self._rebuild()
+        if had_joints or len(joints.i):
+            # The joints' pairs leave (or rejoin) the Verlet list.  Without joints the
+            # list stays as it is, so that bonding keeps the run the same bits as before.
+            self._rebuild()
 
     def _rows(self, model: int) -> Table:
         """The table's rows of ``model`` (a copy)."""
