@@ -21,6 +21,10 @@ pair of discs.
 The bond's strain energy is ``F_n^2 / (2 k_n A) + F_s^2 / (2 k_s A) + M^2 / (2 k_n I)``
 (:func:`bond_strain_energy`); when a bond breaks, that energy is released (to the
 discs' motion and, through it, to the dampers) and the energy ledger logs it.
+
+Bonds are rows of the table of assigned contacts (:mod:`dem.assigned`, model
+``BOND``), which holds each bond's own parameters and its history ``F_n, F_s, M``; its
+kernel updates them.
 """
 
 from __future__ import annotations
@@ -85,73 +89,3 @@ def bond_strain_energy(fn, fs, moment, radius_i, radius_j, bond: ParallelBond, t
 @njit(cache=True, inline="always")
 def _bond_energy(fn, fs, moment, kn, ks, area, inertia):
     return fn * fn / (2.0 * kn * area) + fs * fs / (2.0 * ks * area) + moment * moment / (2.0 * kn * inertia)
-
-
-@njit(cache=True)
-def bond_forces(x, v, spin, radius, bond_i, bond_j, intact, fn, fs, moment, modulus, stiffness_ratio,
-                tensile_strength, cohesion, tan_phi, multiplier, thickness, dt, time, force, torque,
-                crack_time, crack_xy, crack_type, crack_pair, n_cracks):
-    """Update every intact bond, add its forces and torques, break and log.
-
-    Returns the new number of cracks and the strain energy released by the bonds that
-    broke in this step, J.  A bond breaking at step ``n`` last acted on the discs at
-    step ``n - 1``, and the ledger's work is time-centred: the energy it releases is
-    taken at ``n - 1/2``, the mean of its strain energy before and after the step's
-    increment (second order in ``dt``, as the rest of the ledger).
-    """
-    released = 0.0
-    for b in range(bond_i.shape[0]):
-        if not intact[b]:
-            continue
-        i, j = bond_i[b], bond_j[b]
-        dx = x[j, 0] - x[i, 0]
-        dy = x[j, 1] - x[i, 1]
-        dist = np.sqrt(dx * dx + dy * dy)
-        nx, ny = dx / dist, dy / dist
-        tx, ty = -ny, nx
-        rot = spin[j] * radius[j] + spin[i] * radius[i]
-        vrx = v[j, 0] - v[i, 0] - rot * tx
-        vry = v[j, 1] - v[i, 1] - rot * ty
-        vn = vrx * nx + vry * ny
-        vt = vrx * tx + vry * ty
-        rb = multiplier * min(radius[i], radius[j])
-        area = 2.0 * rb * thickness
-        inertia = 2.0 * rb * rb * rb * thickness / 3.0
-        kn = modulus / (radius[i] + radius[j])
-        ks = kn / stiffness_ratio
-        before = _bond_energy(fn[b], fs[b], moment[b], kn, ks, area, inertia)
-        fn[b] += kn * area * vn * dt
-        fs[b] += ks * area * vt * dt
-        moment[b] += kn * inertia * (spin[j] - spin[i]) * dt
-        sigma = fn[b] / area + abs(moment[b]) * rb / inertia
-        tau = abs(fs[b]) / area
-        kind = -1
-        if sigma >= tensile_strength:
-            kind = 0
-        elif tau >= cohesion - (fn[b] / area) * tan_phi:
-            kind = 1
-        if kind >= 0:
-            intact[b] = False
-            released += 0.5 * (before + _bond_energy(fn[b], fs[b], moment[b], kn, ks, area, inertia))
-            if n_cracks < crack_time.shape[0]:
-                crack_time[n_cracks] = time
-                crack_xy[n_cracks, 0] = x[i, 0] + nx * (radius[i] + 0.5 * (dist - radius[i] - radius[j]))
-                crack_xy[n_cracks, 1] = x[i, 1] + ny * (radius[i] + 0.5 * (dist - radius[i] - radius[j]))
-                crack_type[n_cracks] = kind
-                crack_pair[n_cracks, 0] = i
-                crack_pair[n_cracks, 1] = j
-                n_cracks += 1
-            fn[b] = 0.0
-            fs[b] = 0.0
-            moment[b] = 0.0
-            continue
-        # Tension (fn > 0) pulls i towards j; the shear force acts along t on i.
-        fx = fn[b] * nx + fs[b] * tx
-        fy = fn[b] * ny + fs[b] * ty
-        force[i, 0] += fx
-        force[i, 1] += fy
-        force[j, 0] -= fx
-        force[j, 1] -= fy
-        torque[i] += radius[i] * fs[b] + moment[b]
-        torque[j] += radius[j] * fs[b] - moment[b]
-    return n_cracks, released
