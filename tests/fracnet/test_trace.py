@@ -113,7 +113,10 @@ def test_opening_any_segment_never_lowers_the_flow(apertures, where, extra):
     before = trace_permeability(x, a)
     a[where % len(a)] += extra
     after = trace_permeability(x, a)
-    assert after.transmissivity >= before.transmissivity * (1 - 1e-12)
+    # Up to the solve's accuracy (its mass balance, 1e-8): opening a wide segment in
+    # series with closed ones raises the flow by ~1e-9 of itself, below round-off at a
+    # conductance contrast of 1e7 (hypothesis found [2e-4, 0, 0] + 1e-6: -2.5e-9).
+    assert after.transmissivity >= before.transmissivity * (1 - 1e-8)
     check_balance(after)
 
 
