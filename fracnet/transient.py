@@ -12,19 +12,22 @@ its AMG hierarchy built) once and reused for every step.
 
 from __future__ import annotations
 
+import math
 import time
+from dataclasses import dataclass
 from typing import Mapping
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
+from numba import njit
 
 from .laws import WATER, Fluid, cubic_law_conductance
 from .network import Network
 from .amg import laplacian_sa_solver
 from .solve import AMG_SETTINGS, _boundary_arrays, assemble
 
-__all__ = ["TransientFlow", "fracture_volume"]
+__all__ = ["TransientFlow", "fracture_volume", "fluid_content", "StorageStep", "compressible_step",
+           "explicit_compressible_step", "explicit_time_step"]
 
 
 def fracture_volume(network: Network) -> np.ndarray:
@@ -56,10 +59,13 @@ class TransientFlow:
     initial_pressure : float or (n,) array
         Pressure at ``t = 0``, Pa.
     solver : {"auto", "direct", "amg"}
-        "auto": a sparse LU factorisation, reused by every step, up to 3e6 unknowns;
-        AMG-CG above.  The factorisation costs time once and memory (measured on a
-        Voronoi network of 1.9e6 unknowns: 36 s, 2.45e8 non-zeros, 3.9 GB peak) and
-        then makes each step 9x cheaper than AMG-CG (0.20 against 1.8 us/unknown).
+        "auto": a sparse factorisation (:func:`fracnet.direct.factorize`: LDL^T with AMD,
+        SuperLU without qdldl), reused by every step, up to 3e6 unknowns; AMG-CG above.
+        The factorisation costs time once and memory (measured with SuperLU on a
+        Voronoi network of 1.9e6 unknowns: 36 s, 2.45e8 non-zeros, 3.9 GB peak) and then
+        makes each step 9x cheaper than AMG-CG (0.20 against 1.8 us/unknown).  On a
+        Voronoi network of 9.6e4 nodes the LDL^T factorises in 0.23-0.27 s against
+        SuperLU's 0.60-0.63 and solves a step in 8.4 ms against 19 ms (CPU, one run each).
 
     Nodes with no path to a pressure boundary still store fluid, so they take part
     (their matrix rows hold the storage term and are never singular).
@@ -102,7 +108,9 @@ class TransientFlow:
         self._previous = None
         self.solver = ("direct" if len(free) <= 3_000_000 else "amg") if solver == "auto" else solver
         if self.solver == "direct":
-            self._lu = spla.splu(self._matrix.tocsc(), permc_spec="COLAMD")
+            from .direct import factorize
+
+            self._lu = factorize(self._matrix)
         else:
             self._amg = laplacian_sa_solver(self._matrix, **AMG_SETTINGS)
         self.setup_seconds = time.perf_counter() - t0
@@ -157,3 +165,187 @@ class TransientFlow:
         """Step until ``time >= t_end`` (s); returns the pressures, Pa."""
         n = int(np.ceil((t_end - self.time) / self.dt - 1e-9))
         return self.step(max(n, 0))
+
+
+# --------------------------------------------------------------------------------------
+# One step of compressible flow on a network whose geometry changes between steps
+# (the pore network of a deforming disc assembly, dem.fluid).
+# --------------------------------------------------------------------------------------
+
+
+def fluid_content(volume, pressure, fluid: Fluid = WATER) -> np.ndarray:
+    """Fluid held by domains of ``volume`` (m^3) at ``pressure`` (Pa), m^3 at zero pressure.
+
+    ``m = V (1 + p / K_f)``: the mass over the density at zero pressure, with the density
+    linear in pressure (``rho = rho_0 (1 + p / K_f)``), which is what ``dp = K_f dV / V``
+    integrates to at first order.  Its change over a step is what flowed in.
+    """
+    return np.asarray(volume, dtype=float) * (1.0 + np.asarray(pressure, dtype=float) / fluid.bulk_modulus)
+
+
+@dataclass(frozen=True, eq=False)
+class StorageStep:
+    """Result of one compressible-flow step (:func:`compressible_step`,
+    :func:`explicit_compressible_step`).
+
+    ``pressure`` (n,) Pa at the end of the step; ``content`` (n,) m^3, the fluid held
+    (:func:`fluid_content`) by each node at the end; ``boundary_inflow`` m^3/s, the volume
+    rate entering the network through its prescribed-pressure nodes (negative: outflow),
+    mean over the step; ``injected`` m^3/s, the sum of the sources; ``substeps`` the
+    number of explicit steps taken (1 for the implicit one).
+    """
+
+    pressure: np.ndarray
+    content: np.ndarray
+    boundary_inflow: float
+    injected: float
+    substeps: int = 1
+
+
+def _boundary_flux(network, conductance, pressure, fixed) -> float:
+    """Volume rate entering the network from its prescribed-pressure nodes, m^3/s."""
+    e0, e1 = network.edges[:, 0], network.edges[:, 1]
+    into_1 = fixed[e0] & ~fixed[e1]   # fixed node 0 feeds node 1
+    into_0 = fixed[e1] & ~fixed[e0]
+    q = conductance * (pressure[e0] - pressure[e1])  # along the edge, 0 -> 1
+    return math.fsum(q[into_1]) - math.fsum(q[into_0])
+
+
+def compressible_step(network: Network, content, volume, dt: float, fluid: Fluid = WATER,
+                      pressure: Mapping | None = None, rate: Mapping | None = None) -> StorageStep:
+    """One implicit-Euler step of compressible flow that conserves fluid exactly.
+
+    Each node ``i`` holds ``content[i]`` m^3 of fluid (:func:`fluid_content`) at the start
+    of the step and has the volume ``volume[i]`` at its end (the domains of a deforming
+    rock change size).  The step solves, for the pressures ``p`` at its end::
+
+        V_i (1 + p_i / K_f) - m_i = dt (s_i - sum_j C_ij (p_i - p_j))
+
+    i.e. what a node holds at the end minus what it held is what flowed in.  Written as
+    ``(V / (K_f dt) + L) p = s + (m - V) / dt`` it is the transient matrix of
+    :class:`TransientFlow` with a source ``(m - V) / dt``: a node squeezed smaller than its
+    fluid (``V < m``) pushes fluid out and its pressure rises.  Implicit Euler is stable
+    for any ``dt``.
+
+    Parameters
+    ----------
+    network : Network
+        Pipes (cubic-law conductance from their apertures, lengths and widths).
+    content, volume : (n,) arrays
+        Fluid held at the start (m^3) and node volumes at the end of the step (m^3, > 0).
+    dt : float
+        Step, s.
+    pressure, rate : mappings, optional
+        Prescribed pressures (Pa) and sources (m^3/s), as for :func:`fracnet.solve`.
+        Without a prescribed pressure the network is closed: storage alone keeps the
+        system definite.
+
+    The ledger closes to the solver's round-off: ``sum(content_end) - sum(content) =
+    dt (injected + boundary_inflow)`` over the free nodes.
+    """
+    content, volume = _check_storage(network, content, volume, dt)
+    fixed, value, source = _boundary_arrays(network, pressure, rate, require_pressure=False)
+    conductance = cubic_law_conductance(network.aperture, network.length, fluid.viscosity, network.width)
+    everything = np.ones(network.n_nodes, dtype=bool)
+    A, b, free = assemble(network, fixed, value, source, conductance, everything)
+    storage = volume[free] / (fluid.bulk_modulus * dt)
+    b = b + (content[free] - volume[free]) / dt
+    p = value.copy()
+    if len(free):
+        from .direct import factorize
+
+        p[free] = factorize((A + sp.diags(storage)).tocsr()).solve(b)
+    end = fluid_content(volume, p, fluid)
+    end[fixed] = fluid_content(volume[fixed], value[fixed], fluid)
+    return StorageStep(p, end, _boundary_flux(network, conductance, p, fixed), math.fsum(source[~fixed]))
+
+
+def explicit_time_step(network: Network, volume, fluid: Fluid = WATER) -> float:
+    """Largest stable step of :func:`explicit_compressible_step`, s.
+
+    Forward Euler on ``(V / K_f) dp/dt = -L p`` is stable while ``dt < 2 / lambda_max``
+    of ``K_f V^-1 L``; Gershgorin bounds ``lambda_max`` by ``max_i 2 K_f sum_j C_ij / V_i``,
+    so ``dt <= min_i V_i / (K_f sum_j C_ij)`` is always safe.  For a domain with ``N`` pipes
+    of aperture ``a`` and length ``R`` this is PFC2D's ``V_d 12 mu R / (N K_f a^3)`` (per
+    unit thickness; PFC's own estimate, from a perturbation of one domain, allows twice it).
+    """
+    volume = np.asarray(volume, dtype=float)
+    conductance = cubic_law_conductance(network.aperture, network.length, fluid.viscosity, network.width)
+    total = np.bincount(network.edges[:, 0], conductance, minlength=network.n_nodes) + np.bincount(
+        network.edges[:, 1], conductance, minlength=network.n_nodes)
+    connected = total > 0
+    if not connected.any():
+        return np.inf
+    return float(np.min(volume[connected] / (fluid.bulk_modulus * total[connected])))
+
+
+def explicit_compressible_step(network: Network, content, volume, dt: float, fluid: Fluid = WATER,
+                               pressure: Mapping | None = None, rate: Mapping | None = None,
+                               safety: float = 0.8) -> StorageStep:
+    """The explicit (PFC2D) scheme over ``dt``, sub-cycled at ``safety`` times
+    :func:`explicit_time_step`.
+
+    Each sub-step sums the pipe flows at the current pressures and updates every domain
+    from what it holds: ``m += dt_f (s + sum q)``, ``p = K_f (m / V - 1)`` (PFC writes the
+    same as ``dp = K_f / V (sum q dt_f - dV)``).  Every sub-step takes the volume at the
+    end of the step, as the implicit step does: the volume change enters once, through
+    the first pressure.  Cheap per sub-step (a compiled loop over the pipes), but the
+    sub-step shrinks with the smallest, best-connected pore: see
+    :func:`explicit_time_step`.
+    """
+    content, volume = _check_storage(network, content, volume, dt)
+    if not 0 < safety <= 1:
+        raise ValueError(f"safety must be in (0, 1], got {safety!r}")
+    fixed, value, source = _boundary_arrays(network, pressure, rate, require_pressure=False)
+    conductance = cubic_law_conductance(network.aperture, network.length, fluid.viscosity, network.width)
+    limit = safety * explicit_time_step(network, volume, fluid)
+    substeps = max(1, int(np.ceil(dt / limit)))
+    h = dt / substeps
+    m = content.copy()
+    p = np.where(fixed, value, fluid.bulk_modulus * (m / volume - 1.0))
+    inflow = _explicit_substeps(network.edges[:, 0], network.edges[:, 1], conductance, source, fixed, m, p, volume,
+                                fluid.bulk_modulus, h, substeps)
+    m[fixed] = fluid_content(volume[fixed], value[fixed], fluid)
+    return StorageStep(p, m, inflow / dt, math.fsum(source[~fixed]), substeps)
+
+
+def _check_storage(network, content, volume, dt):
+    if not (dt > 0 and np.isfinite(dt)):
+        raise ValueError(f"dt must be a positive time step in s, got {dt!r}")
+    content = np.asarray(content, dtype=float)
+    volume = np.asarray(volume, dtype=float)
+    n = network.n_nodes
+    if content.shape != (n,) or not np.all(np.isfinite(content)):
+        raise ValueError(f"content must give a finite fluid content (m^3) for each of the {n} nodes")
+    if volume.shape != (n,) or np.any(~(volume > 0)):
+        raise ValueError(f"volume must give a positive volume (m^3) for each of the {n} nodes")
+    return content, volume
+
+
+@njit(cache=True)
+def _explicit_substeps(e0, e1, conductance, source, fixed, m, p, volume, bulk_modulus, h, substeps):
+    """The sub-steps of :func:`explicit_compressible_step` in place on ``m`` and ``p``;
+    returns the volume that entered through the prescribed nodes, m^3.  The changes of
+    ``m`` are summed apart and added at the end: a pore holds ~1e6 times what one
+    sub-step brings, and adding each to it would round away the ledger's digits."""
+    n = m.shape[0]
+    net = np.empty(n)
+    change = np.zeros(n)
+    inflow = 0.0
+    for _ in range(substeps):
+        net[:] = source
+        for e in range(e0.shape[0]):
+            q = conductance[e] * (p[e0[e]] - p[e1[e]])
+            net[e0[e]] -= q
+            net[e1[e]] += q
+            if fixed[e0[e]] and not fixed[e1[e]]:
+                inflow += q * h
+            elif fixed[e1[e]] and not fixed[e0[e]]:
+                inflow -= q * h
+        for i in range(n):
+            if not fixed[i]:
+                change[i] += h * net[i]
+                p[i] = bulk_modulus * ((m[i] + change[i]) / volume[i] - 1.0)
+    for i in range(n):
+        m[i] += change[i]
+    return inflow
