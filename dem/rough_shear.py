@@ -1,0 +1,536 @@
+"""Direct shear of a rough rock fracture (paper 3): two bonded blocks on a rough trace.
+
+The specimen
+------------
+One packing of the ``length x height`` box (70 mm x 38 mm, paper 3) is bonded
+throughout; a rough trace (:func:`dem.profiles.rough_profile`, or a measured one) runs
+through it at mid-height.  Every disc lies on one side of the trace: the *upper* or the
+*lower* block.  The bonded pairs whose line of centres crosses the trace lose their bond
+and become smooth joints (:mod:`dem.joints`) whose normal is the trace's local normal at
+the crossing point: the two blocks meet on a fracture that follows the profile.
+
+Loading (a shear box, as paper 3's PFC model)
+----------------------------------------------
+Each block sits in a rigid U-shaped *grip*: a band of discs along its outer face and
+its two ends, moved as one body (fixed discs with prescribed velocities), the rest of
+the block free.  The lower grip is held still.  The upper grip moves along +x at the
+shear speed, and its vertical speed is servo-controlled so that the normal force the
+upper block puts on it stays ``sigma_n L t`` (``L`` the nominal length of the fracture,
+``t`` the thickness): a servo wall, as in paper 3, but one that holds the block from the
+sides too.  Why a grip and not a distributed external force (as
+:func:`dem.verification.joint_direct_shear` uses for its planar joint): on a rough
+fracture the upper block must be pushed from the side to ride over the asperities, and
+a force spread over every disc would load the asperities from inside.
+
+Contact across the fracture (the joint set)
+-------------------------------------------
+When the blocks slide by more than a disc, discs that were never neighbours meet and
+pairs that were part.  As PFC's joint sets do, the code keeps the contacts across the
+fracture smooth joints: every ``servo_interval`` steps, pairs of an upper and a lower
+disc that touch get a smooth joint (normal: the lower face's trace at the contact
+point; the lower block does not move), and joints whose discs have moved apart by more
+than ``0.2 r_min`` are taken away (their forces are already zero unless the discs slid
+past each other along the joint plane, where a smooth joint, which has no notion of
+where its discs are, would otherwise keep pushing).
+
+What is recorded (against the shear displacement ``u`` of the upper grip)
+-------------------------------------------------------------------------
+* shear stress ``tau = -F_x / (L t)`` and normal stress ``F_y / (L t)`` from the forces
+  the lower block's discs put on the upper block's (every model), compression positive;
+* normal displacement: the upper grip's rise since the start of shear (dilation > 0);
+* cracks (broken parallel bonds) by type, tensile and shear;
+* contact area (paper 3): *effective* = the sum of the sections ``2 R t`` of the active
+  smooth joints over ``L t``; *relative* = their sections projected on the shear
+  direction (x), overlapping projections counted once (:func:`dem.profiles.union_length`),
+  over ``L``;
+* the fracture's permeability along the trace: each joint's mechanical aperture is
+  ``max(a_0 - U_n, 0)`` (``U_n`` its closure, ``a_0`` the aperture of the mated faces
+  at zero normal load, ``zero_stress_aperture``), averaged in bins of ``2 r_mean``
+  along x (bins without a joint interpolated from their neighbours), and
+  :func:`fracnet.trace.trace_permeability` turns it into a permeability ``a_h^2 / 12``
+  (cubic law; closed parts at the residual aperture, 1 um), with its mass balance.
+
+Units SI; stresses compression positive, Pa.
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .assigned import BOND, JOINT
+from .materials import GRANITE, Material
+from .profiles import jrc_from_z2, profile_z2, rough_profile, union_length
+from .simulation import Simulation
+from .specimens import BOND_GAP, RELEASE_STEPS, _packing
+
+__all__ = ["RoughJointSpecimen", "ShearResult", "rough_joint_specimen", "direct_shear_test", "PAPER3_JOINT"]
+
+#: Paper 3's Table 6: smooth-joint stiffness per area (Pa/m); friction and dilation are
+#: options (the paper's "3.0" friction is taken as a typo; 0.6 is a granite joint's).
+PAPER3_JOINT = dict(normal_stiffness=280e9, shear_stiffness=120e9, friction=0.6, dilation_angle=0.0)
+
+#: Disc count of the specimen by default (the granite preset was calibrated on about
+#: 1000 discs in a sample of about the same area: finer samples are stiffer) and in
+#: fast mode.
+DEFAULT_DISCS, FAST_DISCS = 1000, 400
+
+#: Aperture of the mated faces at zero normal load (m, assumed): 10 um puts the
+#: fracture at 1.9 MPa near paper 3's initial 1e-12 m^2 (a_h ~ 3 um after the joints'
+#: closure of sigma_n / k_n = 6.8 um).
+ZERO_STRESS_APERTURE = 10e-6
+
+
+@dataclass(eq=False)
+class RoughJointSpecimen:
+    """Two bonded blocks meeting on a rough fracture, ready for :func:`direct_shear_test`.
+
+    Attributes
+    ----------
+    sim : Simulation
+    material : Material
+        The material as used (radii scaled to the disc count).
+    profile : (x, y) arrays, m
+        The fracture's trace, ``x`` from 0 to ``length``, heights about y = 0.
+    trace_height : float
+        Height of the trace's mean line in the specimen (``y = trace_height + y(x)``), m.
+    upper : (n,) bool
+        Discs of the upper block.
+    upper_grip, lower_grip : (n,) bool
+        Discs moved as one body (fixed discs) with each block.
+    joint : dict
+        The smooth joints' parameters (keyword arguments of :meth:`Simulation.smooth_joints`).
+    length, height : float
+        The box, m.
+    z2, jrc : float
+        Of the trace (Z2 at 0.5 mm, paper 3's correlation).
+    bonds, joints : int
+        Parallel bonds inside the blocks and smooth joints on the fracture at creation.
+    """
+
+    sim: Simulation
+    material: Material
+    profile: tuple
+    trace_height: float
+    upper: np.ndarray
+    upper_grip: np.ndarray
+    lower_grip: np.ndarray
+    joint: dict
+    length: float
+    height: float
+    z2: float
+    jrc: float
+    bonds: int
+    joints: int
+
+    def trace_y(self, x) -> np.ndarray:
+        """Height of the fracture trace at ``x`` (m), in the specimen's frame (the lower
+        block's, which does not move)."""
+        return self.trace_height + np.interp(x, *self.profile)
+
+    def trace_normal(self, x) -> np.ndarray:
+        """Unit normal (k, 2) of the trace at ``x`` (m), pointing up (into the upper block)."""
+        px, py = self.profile
+        seg = np.clip(np.searchsorted(px, x) - 1, 0, len(px) - 2)
+        slope = (py[seg + 1] - py[seg]) / (px[seg + 1] - px[seg])
+        normal = np.column_stack([-slope, np.ones_like(slope)])
+        return normal / np.hypot(normal[:, 0], normal[:, 1])[:, None]
+
+
+def _check_profile(profile, length):
+    x, y = (np.asarray(a, dtype=float) for a in profile)
+    if x.ndim != 1 or x.shape != y.shape or len(x) < 2:
+        raise ValueError(f"profile must be two 1D arrays (x, y) of the same length, at least 2 points; "
+                         f"got shapes {x.shape} and {y.shape}")
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))) or np.any(np.diff(x) <= 0):
+        raise ValueError("profile: x and y must be finite and x must increase strictly")
+    span = float(x[-1] - x[0])
+    if length is not None and abs(span - length) > 1e-6 * length:
+        raise ValueError(f"profile spans {span!r} m but length = {length!r} m; give one or the other "
+                         "(the specimen is as long as the profile)")
+    # The mean plane y = 0 (a least-squares line taken out: a tilted scan is not rough).
+    fit = np.polyfit(x, y, 1)
+    return x - x[0], y - np.polyval(fit, x)
+
+
+def _crossing_normals(specimen_like, xi, xj, iterations=40):
+    """Point where the segment ``xi -> xj`` (k, 2) crosses the trace (bisection on the
+    height above it: the two ends lie on opposite sides) and the trace's normal there."""
+    trace_y, trace_normal = specimen_like
+    below_i = xi[:, 1] < trace_y(xi[:, 0])
+    lo, hi = np.zeros(len(xi)), np.ones(len(xi))
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        p = xi + mid[:, None] * (xj - xi)
+        below = p[:, 1] < trace_y(p[:, 0])
+        same = below == below_i
+        lo = np.where(same, mid, lo)
+        hi = np.where(same, hi, mid)
+    p = xi + (0.5 * (lo + hi))[:, None] * (xj - xi)
+    return p, trace_normal(p[:, 0])
+
+
+def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0, profile=None,
+                         length: float | None = None, height: float = 0.038, n: int | None = None,
+                         fast: bool = False, seed=0, joint: dict | None = None, hurst: float = 0.8,
+                         grip: float | None = None, thickness: float = 1.0) -> RoughJointSpecimen:
+    """Two bonded blocks of ``material`` meeting on a rough fracture (see the module).
+
+    Parameters
+    ----------
+    material : Material
+        Bonded-disc material of both blocks (default the calibrated granite).
+    jrc : float
+        JRC (0 to 20) of the synthetic trace (:func:`dem.profiles.rough_profile`, Hurst
+        exponent ``hurst``, seeded by ``seed``); 0 is a planar fracture.  Ignored when
+        ``profile`` is given.
+    profile : (x, y) arrays, optional
+        A measured trace, m (e.g. :func:`dem.profiles.read_profile`); its mean line is
+        taken out and the specimen is as long as it is.
+    length, height : float
+        The box, m (paper 3: 0.070 x 0.038; ``length`` defaults to 0.070 or the
+        profile's span).
+    n : int, optional
+        About this many discs (radii scaled, :meth:`Material.scaled`); default 1000 (the
+        count the granite preset was calibrated on), 400 with ``fast``.  Paper 3 had
+        34,222 discs of 0.11-0.18 mm.
+    seed : int
+        Packing (and synthetic trace) seed.
+    joint : dict, optional
+        Smooth-joint parameters (keyword arguments of :meth:`Simulation.smooth_joints`),
+        by default :data:`PAPER3_JOINT` (k_n 280e9, k_s 120e9 Pa/m, friction 0.6,
+        dilation 0 degrees); given keys replace the defaults.
+    grip : float, optional
+        Thickness of the grips' bands, m (default the larger of 3 r_max and
+        ``height / 6``).
+    """
+    if not isinstance(material, Material):
+        raise ValueError(f"material must be a dem.materials.Material, got {type(material).__name__}")
+    if not (height > 0 and np.isfinite(height)):
+        raise ValueError(f"height must be positive (m), got {height!r}")
+    if length is not None and not (length > 0 and np.isfinite(length)):
+        raise ValueError(f"length must be positive (m), got {length!r}")
+    if profile is None:
+        if jrc is None:
+            raise ValueError("give jrc (0 to 20) or a profile")
+        length = 0.070 if length is None else float(length)
+        px, py = rough_profile(length, jrc, hurst=hurst, seed=seed)  # validates jrc (0-20)
+    else:
+        px, py = _check_profile(profile, length)
+        length = float(px[-1])
+    count = (FAST_DISCS if fast else DEFAULT_DISCS) if n is None else n
+    if isinstance(count, bool) or not (int(count) == count and count >= 50):
+        raise ValueError(f"n must be a whole number of at least 50 discs, got {n!r}")
+    # Radii scaled so the box holds about `count` discs (Material.scaled counts discs in
+    # the uniaxial sample: scale by the ratio of the areas).
+    uniaxial_area = material.uniaxial_size[0] * material.uniaxial_size[1]
+    mat = material.scaled(n=max(10, int(round(count * uniaxial_area / (length * height)))))
+    r_max = mat.r_min * mat.radius_ratio
+    grip = max(3 * r_max, height / 6) if grip is None else float(grip)
+    amplitude = float(np.max(np.abs(py)))
+    if amplitude + grip + 2 * r_max > height / 2:
+        raise ValueError(f"the trace's heights (up to {amplitude:.3g} m about its mean line) leave no room for "
+                         f"the grips ({grip:.3g} m) in a specimen {height!r} m high")
+    joint = {**PAPER3_JOINT, **(joint or {})}
+
+    packed = _packing(mat, length, height, seed, thickness)
+    # The packing's box shrank a little under the genesis stress: stretch the trace to it.
+    px = px * (packed.width / length)
+    length = float(packed.width)
+    trace_height = packed.height / 2
+    sim = Simulation(packed.position, packed.radius, mat.contact(thickness), density=mat.density, bond=mat.bond(),
+                     local_damping=0.7, thickness=thickness, overlap_tolerance=np.inf)
+    bonds = sim.bond_contacts(gap=BOND_GAP * mat.r_min)
+
+    x = sim.x
+    trace_y = lambda q: trace_height + np.interp(q, px, py)  # noqa: E731
+    upper = x[:, 1] > trace_y(x[:, 0])
+    pairs = sim.bond_pairs
+    across = upper[pairs[:, 0]] != upper[pairs[:, 1]]
+    spec = RoughJointSpecimen(sim, mat, (px, py), trace_height, upper, None, None, joint, length,
+                              float(packed.height), profile_z2(px, py) if len(px) > 2 else 0.0, 0.0, 0, 0)
+    spec.jrc = float(jrc_from_z2(spec.z2)) if spec.z2 > 0 else 0.0
+    _, normal = _crossing_normals((spec.trace_y, spec.trace_normal), x[pairs[across, 0]], x[pairs[across, 1]])
+    joints = sim.smooth_joints(pairs[across], normal, **joint)
+
+    # The grips: a band along each block's outer face and its two ends, kept clear of
+    # the trace by a band's width.
+    above = x[:, 1] - trace_y(x[:, 0])
+    ends = (x[:, 0] < grip) | (x[:, 0] > length - grip)
+    spec.upper_grip = upper & ((x[:, 1] > packed.height - grip) | ends) & (above > grip)
+    spec.lower_grip = ~upper & ((x[:, 1] < grip) | ends) & (-above > grip)
+    sim.fixed = spec.upper_grip | spec.lower_grip
+    sim.run(RELEASE_STEPS)  # stress release against the bonds, grips holding
+    sim.v[:] = 0.0
+    sim.spin[:] = 0.0
+    spec.bonds, spec.joints = int(bonds - joints), int(joints)
+    return spec
+
+
+@dataclass(eq=False)
+class ShearResult:
+    """Records of a direct shear test (arrays against the shear displacement).
+
+    ``displacement`` (m), ``shear_stress``, ``normal_stress`` (Pa, on the fracture's
+    nominal area, compression positive), ``dilation`` (m, the upper grip's rise since
+    shear started), ``n_tensile``, ``n_shear`` (cracks so far, since the specimen was
+    made), ``effective_contact``, ``relative_contact`` (fractions of the length, see the
+    module), ``hydraulic_aperture`` (m), ``permeability`` (m^2, ``a_h^2/12``),
+    ``balance`` (mass balance of each trace solve, relative), and the run's ``seconds``
+    and ``steps``.
+    """
+
+    displacement: np.ndarray
+    shear_stress: np.ndarray
+    normal_stress: np.ndarray
+    dilation: np.ndarray
+    n_tensile: np.ndarray
+    n_shear: np.ndarray
+    effective_contact: np.ndarray
+    relative_contact: np.ndarray
+    hydraulic_aperture: np.ndarray
+    permeability: np.ndarray
+    balance: np.ndarray
+    normal_stress_target: float
+    speed: float
+    seconds: float = 0.0
+    steps: int = 0
+    specimen: RoughJointSpecimen | None = field(default=None, repr=False)
+
+    @property
+    def peak_index(self) -> int:
+        return int(np.argmax(self.shear_stress))
+
+    @property
+    def peak_shear_stress(self) -> float:
+        return float(self.shear_stress.max())
+
+    @property
+    def residual_shear_stress(self) -> float:
+        """Mean shear stress over the last 20 % of the displacement, Pa."""
+        last = self.displacement >= 0.8 * self.displacement[-1]
+        return float(self.shear_stress[last].mean())
+
+    def summary(self) -> dict:
+        """The figures of ``python -m dem shear --json``."""
+        spec = self.specimen
+        i = self.peak_index
+        return dict(
+            z2=spec.z2 if spec else None, jrc=spec.jrc if spec else None,
+            normal_stress=self.normal_stress_target, discs=len(spec.sim.x) if spec else None,
+            peak_shear_stress=self.peak_shear_stress, residual_shear_stress=self.residual_shear_stress,
+            peak_displacement=float(self.displacement[i]), max_dilation=float(self.dilation.max()),
+            contact_area_initial=float(self.relative_contact[0]), contact_area_final=float(self.relative_contact[-1]),
+            effective_contact_initial=float(self.effective_contact[0]),
+            effective_contact_final=float(self.effective_contact[-1]),
+            permeability_initial=float(self.permeability[0]), permeability_peak=float(self.permeability[i]),
+            permeability_final=float(self.permeability[-1]), permeability_max=float(self.permeability.max()),
+            n_cracks=int(self.n_tensile[-1] + self.n_shear[-1]), n_tensile=int(self.n_tensile[-1]),
+            n_shear=int(self.n_shear[-1]), mass_balance=float(np.max(np.abs(self.balance))),
+            steps=self.steps, seconds=self.seconds,
+        )
+
+
+# ----------------------------------------------------------------- measurements
+def fracture_forces(spec: RoughJointSpecimen) -> np.ndarray:
+    """Total force (2,) N that the lower block's discs put on the upper block's (every
+    contact model)."""
+    pairs, forces, _, _ = spec.sim.pair_forces()  # force on j from i
+    up_i, up_j = spec.upper[pairs[:, 0]], spec.upper[pairs[:, 1]]
+    return forces[~up_i & up_j].sum(axis=0) - forces[up_i & ~up_j].sum(axis=0)
+
+
+def _grip_force(spec: RoughJointSpecimen) -> np.ndarray:
+    """Force (2,) N on the upper grip from the discs outside it (what its servo reads)."""
+    pairs, forces, _, _ = spec.sim.pair_forces()
+    g_i, g_j = spec.upper_grip[pairs[:, 0]], spec.upper_grip[pairs[:, 1]]
+    return forces[~g_i & g_j].sum(axis=0) - forces[g_i & ~g_j].sum(axis=0)
+
+
+def contact_areas(spec: RoughJointSpecimen) -> tuple[float, float]:
+    """Paper 3's effective and relative contact area of the fracture, as fractions of
+    its length: the active smooth joints' sections ``2 R`` summed, and projected on x
+    with overlaps counted once."""
+    j = spec.sim.joints()
+    active = j["active"]
+    half = 0.5 * j["area"][active] / spec.sim.thickness  # R
+    i_, k_ = j["pairs"][active, 0], j["pairs"][active, 1]
+    x = spec.sim.x
+    r = spec.sim.radius
+    d = x[k_] - x[i_]
+    dist = np.hypot(d[:, 0], d[:, 1])
+    centre = x[i_, 0] + d[:, 0] / dist * (r[i_] + 0.5 * (dist - r[i_] - r[k_]))
+    tangent_x = np.abs(j["normal"][active, 1])  # |t_x| = |n_y|
+    effective = float(2 * half.sum() / spec.length)
+    relative = union_length(centre - half * tangent_x, centre + half * tangent_x) / spec.length
+    return effective, float(relative)
+
+
+def joint_apertures(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO_STRESS_APERTURE):
+    """Mechanical aperture along the fracture, m: ``(x (m,), aperture (m,))`` at the
+    centres of bins ``2 r_mean`` wide, each the mean of ``max(a_0 - U_n, 0)`` over the
+    joints whose contact point lies in it (empty bins interpolated)."""
+    j = spec.sim.joints()
+    x = spec.sim.x
+    mid = 0.5 * (x[j["pairs"][:, 0], 0] + x[j["pairs"][:, 1], 0])
+    gap = np.maximum(zero_stress_aperture - j["closure"], 0.0)
+    width = 2 * np.mean(spec.sim.radius)
+    bins = max(int(spec.length / width), 2)
+    edges = np.linspace(0.0, spec.length, bins + 1)
+    which = np.clip(np.searchsorted(edges, mid) - 1, 0, bins - 1)
+    count = np.bincount(which, minlength=bins)
+    total = np.bincount(which, weights=gap, minlength=bins)
+    centres = 0.5 * (edges[1:] + edges[:-1])
+    full = count > 0
+    aperture = np.interp(centres, centres[full], total[full] / count[full]) if full.any() else np.zeros(bins)
+    return centres, aperture
+
+
+def fracture_permeability(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO_STRESS_APERTURE):
+    """:class:`fracnet.trace.TracePermeability` of the fracture's aperture now
+    (:func:`joint_apertures`, the pipes following the trace)."""
+    from fracnet.trace import trace_permeability
+
+    xc, aperture = joint_apertures(spec, zero_stress_aperture)
+    return trace_permeability(xc, aperture, y=spec.trace_y(xc), width=spec.sim.thickness)
+
+
+def update_joint_set(spec: RoughJointSpecimen, keep_gap: float | None = None) -> tuple[int, int]:
+    """Keep the contacts across the fracture smooth joints (see the module): joints on
+    new touching upper-lower pairs, none on pairs further apart than ``keep_gap``
+    (default 0.2 r_min).  Returns ``(added, removed)``."""
+    sim = spec.sim
+    keep_gap = 0.2 * spec.material.r_min if keep_gap is None else keep_gap
+    rows = sim._rows(JOINT)  # the table's joint rows (dem.assigned), a copy
+    d = sim.x[rows.j] - sim.x[rows.i]
+    apart = np.hypot(d[:, 0], d[:, 1]) > sim.radius[rows.i] + sim.radius[rows.j] + keep_gap
+    gone = apart & ~rows.intact
+    if gone.any():
+        kept = type(rows)(*(a[~gone] for a in rows))
+        sim._set_table(sim._rows(BOND), kept, keep_cracks=True)
+    i, j, overlap = sim.listed_pairs()
+    new = (overlap > 0) & (spec.upper[i] != spec.upper[j])
+    if new.any():
+        pairs = np.column_stack([i[new], j[new]])
+        point = sim.x[pairs[:, 0]] + 0.5 * (sim.x[pairs[:, 1]] - sim.x[pairs[:, 0]])
+        sim.smooth_joints(pairs, spec.trace_normal(point[:, 0]), **spec.joint)
+    return int(new.sum()), int(gone.sum())
+
+
+# ------------------------------------------------------------------ the test
+def _servo_speed(spec, target, interval, cap):
+    """Vertical speed of the upper grip (m/s) for the next ``interval`` steps.
+
+    The servo reads the normal force across the fracture (:func:`fracture_forces`), not
+    the force on the grip: the grip is bonded to its block, and the first steps after
+    it moves load only its own bonds (some 1e12 N/m, against 1e10 N/m for the specimen
+    as a whole), so the force on it jumps with every change of speed and a servo on it
+    chatters.  The fracture feels the grip a few wave transits later; the speed closes
+    ``alpha`` = 0.3 of the force's error over the longer of the interval and four
+    transit times ``H / c`` (``c = sqrt(E / rho)``), with the stiffness of the joint
+    plane (``k_n L t``) in series with the block's (``E L t / H``)."""
+    sim = spec.sim
+    force = fracture_forces(spec)[1]  # > 0: the blocks press on each other
+    kn_joint = spec.joint["normal_stiffness"] * spec.length * sim.thickness
+    youngs = spec.material.lab.get("E", spec.material.contact_modulus)
+    k_block = youngs * spec.length * sim.thickness / spec.height
+    stiffness = 1.0 / (1.0 / kn_joint + 1.0 / k_block)
+    response = max(interval * sim.dt, 4 * spec.height / np.sqrt(youngs / spec.material.density))
+    speed = -0.3 * (target - force) / (stiffness * response)
+    return float(np.clip(speed, -cap, cap)), force
+
+
+def _load(spec, target, interval, cap, max_steps):
+    """Bring the fracture's normal force to ``target`` (N) and let it settle: until it
+    has stayed within 1 % of it for ten servo updates."""
+    sim = spec.sim
+    done, settled = 0, 0
+    while done < max_steps:
+        vy, force = _servo_speed(spec, target, interval, cap)
+        sim.v[spec.upper_grip] = [0.0, vy]
+        sim.run(interval)
+        done += interval
+        settled = settled + 1 if abs(force - target) < 0.01 * target else 0
+        if settled >= 10:
+            break
+    return done
+
+
+def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displacement: float, speed: float = 0.2,
+                      records: int = 40, servo_interval: int = 50,
+                      zero_stress_aperture: float = ZERO_STRESS_APERTURE) -> ShearResult:
+    """Shear ``spec`` at constant speed under a constant normal stress (see the module).
+
+    Parameters
+    ----------
+    normal_stress : float
+        ``sigma_n``, Pa (> 0, compression), held on the upper block by its grip's servo.
+    displacement : float
+        Total shear displacement of the upper grip, m (> 0).
+    speed : float
+        Shear speed, m/s (> 0; paper 3: 0.2).  ``benchmarks/shear_speed_check.py``
+        measures how much the results move when it halves.
+    records : int
+        Number of records (>= 2), equally spaced in displacement; the first is taken
+        after the normal load, before shear.
+    servo_interval : int
+        Steps between servo updates (and joint-set updates).
+    zero_stress_aperture : float
+        ``a_0`` of :func:`joint_apertures`, m.
+    """
+    if not (normal_stress > 0 and np.isfinite(normal_stress)):
+        raise ValueError(f"normal_stress must be a positive compressive stress (Pa), got {normal_stress!r}")
+    if not (displacement > 0 and np.isfinite(displacement)):
+        raise ValueError(f"displacement must be positive (m), got {displacement!r}")
+    if not (speed > 0 and np.isfinite(speed)):
+        raise ValueError(f"speed must be positive (m/s), got {speed!r}")
+    if isinstance(records, bool) or not (int(records) == records and records >= 2):
+        raise ValueError(f"records must be a whole number >= 2, got {records!r}")
+    if not (zero_stress_aperture >= 0 and np.isfinite(zero_stress_aperture)):
+        raise ValueError(f"zero_stress_aperture must be >= 0 (m), got {zero_stress_aperture!r}")
+    sim = spec.sim
+    start = _time.process_time()
+    steps0 = sim.steps
+    area = spec.length * sim.thickness
+    target = normal_stress * area
+    interval = int(servo_interval)
+    # Normal loading: the grip closes at most at 0.5 m/s (60 transit times of the block
+    # for its ~10 um of closure per MPa).
+    _load(spec, target, interval, cap=0.5, max_steps=200 * interval)
+    y0 = sim.x[spec.upper_grip, 1].mean()
+    total_steps = int(np.ceil(displacement / (speed * sim.dt)))
+    per_record = max(total_steps // (records - 1), interval)
+    rec = {k: [] for k in ("u", "tau", "sigma", "dil", "nt", "ns", "eff", "rel", "ah", "k", "bal")}
+
+    def record(u):
+        force = fracture_forces(spec)
+        cracks = sim.cracks()["type"]
+        eff, rel = contact_areas(spec)
+        flow = fracture_permeability(spec, zero_stress_aperture)
+        for key, value in zip(rec, (u, -force[0] / area, force[1] / area, sim.x[spec.upper_grip, 1].mean() - y0,
+                                    np.sum(cracks == 0), np.sum(cracks == 1), eff, rel, flow.hydraulic_aperture,
+                                    flow.permeability, flow.flow.balance)):
+            rec[key].append(value)
+
+    record(0.0)
+    u = 0.0
+    cap = 2.0 * speed  # dilation rates up to tan(63 deg) of the shear speed
+    for _ in range(records - 1):
+        done = 0
+        while done < per_record:
+            chunk = min(interval, per_record - done)
+            update_joint_set(spec)
+            vy, _ = _servo_speed(spec, target, chunk, cap)
+            sim.v[spec.upper_grip] = [speed, vy]
+            sim.run(chunk)
+            u += speed * chunk * sim.dt
+            done += chunk
+        record(u)
+    sim.v[spec.upper_grip] = 0.0
+    arrays = {k: np.array(v) for k, v in rec.items()}
+    return ShearResult(arrays["u"], arrays["tau"], arrays["sigma"], arrays["dil"], arrays["nt"], arrays["ns"],
+                       arrays["eff"], arrays["rel"], arrays["ah"], arrays["k"], arrays["bal"],
+                       float(normal_stress), float(speed), seconds=_time.process_time() - start,
+                       steps=sim.steps - steps0, specimen=spec)
