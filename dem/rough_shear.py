@@ -236,8 +236,10 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
     joint = {**PAPER3_JOINT, **(joint or {})}
 
     packed = _packing(mat, length, height, seed, thickness)
-    # The packing's box shrank a little under the genesis stress: stretch the trace to it.
-    px = px * (packed.width / length)
+    # The packed box differs from the asked one by a percent or so (its walls were
+    # servo-controlled): the specimen is the packing, and the trace keeps its own
+    # length (stretching it would change its Z2 measured at 0.5 mm), its end heights
+    # held beyond its ends.
     length = float(packed.width)
     trace_height = packed.height / 2
     sim = Simulation(packed.position, packed.radius, mat.contact(thickness), density=mat.density, bond=mat.bond(),
@@ -342,13 +344,6 @@ def fracture_forces(spec: RoughJointSpecimen) -> np.ndarray:
     return forces[~up_i & up_j].sum(axis=0) - forces[up_i & ~up_j].sum(axis=0)
 
 
-def _grip_force(spec: RoughJointSpecimen) -> np.ndarray:
-    """Force (2,) N on the upper grip from the discs outside it (what its servo reads)."""
-    pairs, forces, _, _ = spec.sim.pair_forces()
-    g_i, g_j = spec.upper_grip[pairs[:, 0]], spec.upper_grip[pairs[:, 1]]
-    return forces[~g_i & g_j].sum(axis=0) - forces[g_i & ~g_j].sum(axis=0)
-
-
 def contact_areas(spec: RoughJointSpecimen) -> tuple[float, float]:
     """Paper 3's effective and relative contact area of the fracture, as fractions of
     its length: the active smooth joints' sections ``2 R`` summed, and projected on x
@@ -370,22 +365,35 @@ def contact_areas(spec: RoughJointSpecimen) -> tuple[float, float]:
 
 def joint_apertures(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO_STRESS_APERTURE):
     """Mechanical aperture along the fracture, m: ``(x (m,), aperture (m,))`` at the
-    centres of bins ``2 r_mean`` wide, each the mean of ``max(a_0 - U_n, 0)`` over the
-    joints whose contact point lies in it (empty bins interpolated)."""
-    j = spec.sim.joints()
-    x = spec.sim.x
-    mid = 0.5 * (x[j["pairs"][:, 0], 0] + x[j["pairs"][:, 1], 0])
-    gap = np.maximum(zero_stress_aperture - j["closure"], 0.0)
-    width = 2 * np.mean(spec.sim.radius)
+    centres of bins ``2 r_mean`` wide along x.
+
+    Every lower-block disc is paired with its three nearest upper-block discs; a pair's
+    gap is ``|x_j - x_i| - r_i - r_j`` (negative where they press on each other: for a
+    smooth joint along its line of centres, about its closure ``U_n``), placed at the
+    pair's mid-point.  A bin's aperture is ``max(a_0 + g_min, 0)`` with ``g_min`` its
+    smallest gap (the narrowest constriction governs the flow past it); bins with no
+    pair are interpolated from their neighbours.
+    """
+    from scipy.spatial import cKDTree
+
+    x, r = spec.sim.x, spec.sim.radius
+    upper = np.flatnonzero(spec.upper)
+    lower = np.flatnonzero(~spec.upper)
+    k = min(3, len(upper))
+    dist, near = cKDTree(x[upper]).query(x[lower], k=k)
+    dist, near = dist.reshape(len(lower), k), upper[near.reshape(len(lower), k)]
+    gap = (dist - r[lower, None] - r[near]).ravel()
+    mid = (0.5 * (x[lower, None, 0] + x[near, 0])).ravel()
+    width = 2 * np.mean(r)
     bins = max(int(spec.length / width), 2)
     edges = np.linspace(0.0, spec.length, bins + 1)
     which = np.clip(np.searchsorted(edges, mid) - 1, 0, bins - 1)
-    count = np.bincount(which, minlength=bins)
-    total = np.bincount(which, weights=gap, minlength=bins)
+    smallest = np.full(bins, np.inf)
+    np.minimum.at(smallest, which, gap)
     centres = 0.5 * (edges[1:] + edges[:-1])
-    full = count > 0
-    aperture = np.interp(centres, centres[full], total[full] / count[full]) if full.any() else np.zeros(bins)
-    return centres, aperture
+    full = np.isfinite(smallest)
+    g = np.interp(centres, centres[full], smallest[full])
+    return centres, np.maximum(zero_stress_aperture + g, 0.0)
 
 
 def fracture_permeability(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO_STRESS_APERTURE):
@@ -420,39 +428,54 @@ def update_joint_set(spec: RoughJointSpecimen, keep_gap: float | None = None) ->
 
 
 # ------------------------------------------------------------------ the test
-def _servo_speed(spec, target, interval, cap):
-    """Vertical speed of the upper grip (m/s) for the next ``interval`` steps.
+class _NormalServo:
+    """Vertical speed of the upper grip (m/s), set every ``interval`` steps so that the
+    normal force across the fracture stays ``target`` (N).
 
-    The servo reads the normal force across the fracture (:func:`fracture_forces`), not
-    the force on the grip: the grip is bonded to its block, and the first steps after
-    it moves load only its own bonds (some 1e12 N/m, against 1e10 N/m for the specimen
-    as a whole), so the force on it jumps with every change of speed and a servo on it
-    chatters.  The fracture feels the grip a few wave transits later; the speed closes
-    ``alpha`` = 0.3 of the force's error over the longer of the interval and four
-    transit times ``H / c`` (``c = sqrt(E / rho)``), with the stiffness of the joint
-    plane (``k_n L t``) in series with the block's (``E L t / H``)."""
-    sim = spec.sim
-    force = fracture_forces(spec)[1]  # > 0: the blocks press on each other
-    kn_joint = spec.joint["normal_stiffness"] * spec.length * sim.thickness
-    youngs = spec.material.lab.get("E", spec.material.contact_modulus)
-    k_block = youngs * spec.length * sim.thickness / spec.height
-    stiffness = 1.0 / (1.0 / kn_joint + 1.0 / k_block)
-    response = max(interval * sim.dt, 4 * spec.height / np.sqrt(youngs / spec.material.density))
-    speed = -0.3 * (target - force) / (stiffness * response)
-    return float(np.clip(speed, -cap, cap)), force
+    It reads the force across the fracture (:func:`fracture_forces`), not the force on
+    the grip: the grip is bonded to its block, and the first steps after it moves load
+    only its own bonds (some 1e12 N/m, against 1e10 N/m for the specimen as a whole), so
+    the force on it jumps with every change of speed and a servo on it chatters.  The
+    fracture feels the grip a few wave transits later: the proportional term closes
+    ``alpha = 0.3`` of the error over ``T``, the longer of the interval and four
+    transit times ``H / c`` (``c = sqrt(E / rho)``), with the specimen's stiffness ``K``
+    (the joint plane's ``k_n L t`` in series with the block's ``E L t / H``); an
+    integral term (time constant ``10 T``) follows the dilation, which a proportional
+    servo alone would trail by ``v K T / alpha`` (measured: 1.6 MPa too much at 2 MPa
+    on a JRC-10 joint).
+    """
+
+    def __init__(self, spec, target, interval, cap, alpha=0.3):
+        sim = spec.sim
+        self.spec, self.target, self.interval, self.cap, self.alpha = spec, target, interval, cap, alpha
+        kn_joint = spec.joint["normal_stiffness"] * spec.length * sim.thickness
+        youngs = spec.material.lab.get("E", spec.material.contact_modulus)
+        k_block = youngs * spec.length * sim.thickness / spec.height
+        self.stiffness = 1.0 / (1.0 / kn_joint + 1.0 / k_block)
+        self.response = max(interval * sim.dt, 4 * spec.height / np.sqrt(youngs / spec.material.density))
+        self.integral = 0.0  # m/s
+
+    def speed(self):
+        """The speed for the next interval, m/s (> 0 up), and the force read, N."""
+        force = fracture_forces(self.spec)[1]  # > 0: the blocks press on each other
+        error = self.target - force
+        proportional = -self.alpha * error / (self.stiffness * self.response)
+        self.integral += proportional * self.interval * self.spec.sim.dt / (10 * self.response)
+        self.integral = float(np.clip(self.integral, -self.cap, self.cap))
+        return float(np.clip(proportional + self.integral, -self.cap, self.cap)), force
 
 
-def _load(spec, target, interval, cap, max_steps):
-    """Bring the fracture's normal force to ``target`` (N) and let it settle: until it
-    has stayed within 1 % of it for ten servo updates."""
+def _load(spec, servo, max_steps):
+    """Bring the fracture's normal force to the servo's target and let it settle: until
+    it has stayed within 1 % of it for ten servo updates."""
     sim = spec.sim
     done, settled = 0, 0
     while done < max_steps:
-        vy, force = _servo_speed(spec, target, interval, cap)
+        vy, force = servo.speed()
         sim.v[spec.upper_grip] = [0.0, vy]
-        sim.run(interval)
-        done += interval
-        settled = settled + 1 if abs(force - target) < 0.01 * target else 0
+        sim.run(servo.interval)
+        done += servo.interval
+        settled = settled + 1 if abs(force - servo.target) < 0.01 * servo.target else 0
         if settled >= 10:
             break
     return done
@@ -498,10 +521,10 @@ def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displaceme
     interval = int(servo_interval)
     # Normal loading: the grip closes at most at 0.5 m/s (60 transit times of the block
     # for its ~10 um of closure per MPa).
-    _load(spec, target, interval, cap=0.5, max_steps=200 * interval)
+    _load(spec, _NormalServo(spec, target, interval, cap=0.5), max_steps=400 * interval)
     y0 = sim.x[spec.upper_grip, 1].mean()
     total_steps = int(np.ceil(displacement / (speed * sim.dt)))
-    per_record = max(total_steps // (records - 1), interval)
+    per_record = interval * max(int(round(total_steps / (records - 1) / interval)), 1)  # whole servo intervals
     rec = {k: [] for k in ("u", "tau", "sigma", "dil", "nt", "ns", "eff", "rel", "ah", "k", "bal")}
 
     def record(u):
@@ -516,13 +539,13 @@ def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displaceme
 
     record(0.0)
     u = 0.0
-    cap = 2.0 * speed  # dilation rates up to tan(63 deg) of the shear speed
+    servo = _NormalServo(spec, target, interval, cap=2.0 * speed)  # dilation up to tan(63 deg) of the speed
     for _ in range(records - 1):
         done = 0
         while done < per_record:
-            chunk = min(interval, per_record - done)
+            chunk = interval
             update_joint_set(spec)
-            vy, _ = _servo_speed(spec, target, chunk, cap)
+            vy, _ = servo.speed()
             sim.v[spec.upper_grip] = [speed, vy]
             sim.run(chunk)
             u += speed * chunk * sim.dt
