@@ -1,5 +1,6 @@
 """Command line: ``python -m dem bench granular|bonded``, ``impact``, ``lab uniaxial|brazilian|biaxial`` and
-``injection`` (hydraulic fracturing, :mod:`dem.fluid.injection`)."""
+``injection`` (hydraulic fracturing, :mod:`dem.fluid.injection`) and ``shear`` (direct shear of a rough
+fracture, :mod:`dem.rough_shear`)."""
 
 from __future__ import annotations
 
@@ -56,6 +57,22 @@ def build_parser():
     inj.add_argument("--fast", action="store_true", help="a small model (300 discs), under 30 s")
     inj.add_argument("--save", help="write the domain network at breakdown (.npz) and VTU files beside it")
     inj.add_argument("--json", action="store_true")
+    sh = sub.add_parser("shear", help="direct shear of a rough granite fracture (paper 3, dem.rough_shear)")
+    trace = sh.add_mutually_exclusive_group()
+    trace.add_argument("--jrc", type=float, help="JRC of a synthetic self-affine trace, 0-20 (0: planar; default 10)")
+    trace.add_argument("--profile", help="measured trace, a two-column text file 'x y' (m, see --profile-scale)")
+    sh.add_argument("--profile-scale", type=float, default=1.0, help="metres per file unit (1e-3 for mm)")
+    sh.add_argument("--normal-stress", type=float, required=True, help="normal stress held on the fracture, Pa")
+    sh.add_argument("--displacement", type=float, required=True, help="shear displacement, m")
+    sh.add_argument("--discs", type=int, help="about this many discs (default 1000, the granite's calibration)")
+    sh.add_argument("--joint-friction", type=float, default=0.6, help="smooth-joint friction coefficient")
+    sh.add_argument("--dilation", type=float, default=0.0, help="smooth-joint dilation angle, degrees")
+    sh.add_argument("--speed", type=float, default=0.2, help="shear speed, m/s (paper 3: 0.2)")
+    sh.add_argument("--records", type=int, default=40, help="records along the displacement")
+    sh.add_argument("--preset", default="granite", help="material preset of the blocks")
+    sh.add_argument("--fast", action="store_true", help="400 discs (under 60 s of CPU for a few mm)")
+    sh.add_argument("--seed", type=seed, default=0)
+    sh.add_argument("--json", action="store_true")
     return p
 
 
@@ -63,6 +80,12 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
 
     def compute():
+        if args.command == "shear":
+            from .rough_shear import shear_command
+
+            return shear_command(args.jrc, args.profile, args.normal_stress, args.displacement, args.discs,
+                                 args.joint_friction, args.dilation, args.speed, args.fast, args.seed,
+                                 args.records, args.preset, args.profile_scale)
         if args.command == "injection":
             from .fluid.injection import FAST_DISCS, injection_summary, injection_test, save_injection
 

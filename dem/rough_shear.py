@@ -557,3 +557,28 @@ def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displaceme
                        arrays["eff"], arrays["rel"], arrays["ah"], arrays["k"], arrays["bal"],
                        float(normal_stress), float(speed), seconds=_time.process_time() - start,
                        steps=sim.steps - steps0, specimen=spec)
+
+
+def shear_command(jrc=None, profile=None, normal_stress=None, displacement=None, discs=None, joint_friction=0.6,
+                  dilation=0.0, speed=0.2, fast=False, seed=0, records=40, preset="granite",
+                  profile_scale=1.0) -> dict:
+    """What ``python -m dem shear`` runs: a specimen (:func:`rough_joint_specimen`) and
+    its direct shear test; returns :meth:`ShearResult.summary` with ``seconds`` the CPU
+    time of both.  ``profile`` is a two-column file (:func:`dem.profiles.read_profile`,
+    units of ``profile_scale`` m); without it a synthetic trace of ``jrc`` (default 10)."""
+    from .materials import preset as material_preset
+    from .profiles import read_profile
+
+    start = _time.process_time()
+    if profile is not None and jrc is not None:
+        raise ValueError("give --jrc or --profile, not both")
+    if discs is not None and fast:
+        raise ValueError("--fast sets the disc count: give --fast or --discs, not both")
+    trace = read_profile(profile, profile_scale) if profile is not None else None
+    joint = dict(friction=joint_friction, dilation_angle=dilation)
+    spec = rough_joint_specimen(material_preset(preset), jrc=10.0 if jrc is None else jrc, profile=trace, n=discs,
+                                fast=fast, seed=seed, joint=joint)
+    result = direct_shear_test(spec, normal_stress, displacement, speed=speed, records=records)
+    summary = result.summary()
+    summary["seconds"] = _time.process_time() - start
+    return summary
