@@ -428,6 +428,17 @@ def update_joint_set(spec: RoughJointSpecimen, keep_gap: float | None = None) ->
 
 
 # ------------------------------------------------------------------ the test
+def _check_loading(normal_stress, displacement, speed, records):
+    if normal_stress is None or not (normal_stress > 0 and np.isfinite(normal_stress)):
+        raise ValueError(f"normal_stress must be a positive compressive stress (Pa), got {normal_stress!r}")
+    if displacement is None or not (displacement > 0 and np.isfinite(displacement)):
+        raise ValueError(f"displacement must be positive (m), got {displacement!r}")
+    if not (speed > 0 and np.isfinite(speed)):
+        raise ValueError(f"speed must be positive (m/s), got {speed!r}")
+    if isinstance(records, bool) or not (int(records) == records and records >= 2):
+        raise ValueError(f"records must be a whole number >= 2, got {records!r}")
+
+
 class _NormalServo:
     """Vertical speed of the upper grip (m/s), set every ``interval`` steps so that the
     normal force across the fracture stays ``target`` (N).
@@ -503,14 +514,7 @@ def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displaceme
     zero_stress_aperture : float
         ``a_0`` of :func:`joint_apertures`, m.
     """
-    if not (normal_stress > 0 and np.isfinite(normal_stress)):
-        raise ValueError(f"normal_stress must be a positive compressive stress (Pa), got {normal_stress!r}")
-    if not (displacement > 0 and np.isfinite(displacement)):
-        raise ValueError(f"displacement must be positive (m), got {displacement!r}")
-    if not (speed > 0 and np.isfinite(speed)):
-        raise ValueError(f"speed must be positive (m/s), got {speed!r}")
-    if isinstance(records, bool) or not (int(records) == records and records >= 2):
-        raise ValueError(f"records must be a whole number >= 2, got {records!r}")
+    _check_loading(normal_stress, displacement, speed, records)
     if not (zero_stress_aperture >= 0 and np.isfinite(zero_stress_aperture)):
         raise ValueError(f"zero_stress_aperture must be >= 0 (m), got {zero_stress_aperture!r}")
     sim = spec.sim
@@ -574,6 +578,7 @@ def shear_command(jrc=None, profile=None, normal_stress=None, displacement=None,
         raise ValueError("give --jrc or --profile, not both")
     if discs is not None and fast:
         raise ValueError("--fast sets the disc count: give --fast or --discs, not both")
+    _check_loading(normal_stress, displacement, speed, records)  # before the specimen is built
     trace = read_profile(profile, profile_scale) if profile is not None else None
     joint = dict(friction=joint_friction, dilation_angle=dilation)
     spec = rough_joint_specimen(material_preset(preset), jrc=10.0 if jrc is None else jrc, profile=trace, n=discs,

@@ -1,0 +1,135 @@
+"""Direct shear of a rough fracture between two bonded blocks (dem.rough_shear, paper 3).
+
+Small specimens (about 400 discs, the fast mode's, 1 mm of shear): the figures below are the physics of
+the model at a coarse scale, not paper 3's numbers (benchmarks and the tutorial run
+those).
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from dem.cli import main
+from dem.rough_shear import (contact_areas, direct_shear_test, fracture_permeability, rough_joint_specimen,
+                             update_joint_set)
+
+SIGMA_N, MU = 2e6, 0.6
+DISCS = 400  # the fast mode's count (at 250 a joint or two carry half the load and roll)
+
+
+@pytest.fixture(scope="module")
+def planar():
+    spec = rough_joint_specimen(jrc=0.0, n=DISCS, seed=1)
+    return direct_shear_test(spec, SIGMA_N, 1e-3, records=11)
+
+
+@pytest.fixture(scope="module")
+def rough():
+    spec = rough_joint_specimen(jrc=12.0, n=DISCS, seed=1)
+    return direct_shear_test(spec, SIGMA_N, 1e-3, records=11)
+
+
+def test_specimen_has_two_blocks_on_the_trace():
+    spec = rough_joint_specimen(jrc=12.0, n=DISCS, seed=1)
+    joints = spec.sim.joints()
+    i, j = joints["pairs"].T
+    # Every joint joins the two blocks, and every bond stays inside one.
+    assert spec.joints > 0 and np.all(spec.upper[i] != spec.upper[j])
+    bonds = spec.sim.bond_pairs
+    assert np.all(spec.upper[bonds[:, 0]] == spec.upper[bonds[:, 1]])
+    # The joints' normals are the trace's: they point up and lean by the local slope
+    # (a rough trace of JRC 12 has slopes of tens of degrees somewhere).
+    n = joints["normal"] * np.sign(joints["normal"][:, 1:2])
+    assert np.all(n[:, 1] > 0) and np.max(np.abs(n[:, 0])) > 0.2
+    assert spec.jrc == pytest.approx(12.0, abs=1e-9)
+    # Nothing to add or remove before shear.
+    assert update_joint_set(spec) == (0, 0)
+
+
+def test_planar_joint_slides_at_sigma_mu(planar):
+    # Planar joint, psi 0: every joint slides at mu F_n once the peak is reached, so
+    # tau = mu sigma where sigma is the normal stress on the fracture at that record
+    # (2 %: contacts across the fracture that have not yet become joints carry the
+    # default law for up to one servo interval); the servo holds sigma_n within 4 %
+    # at the records, so against the target mu sigma_n the tolerance is 5 %.
+    slid = planar.displacement > 0.2 * planar.displacement[-1]
+    np.testing.assert_allclose(planar.shear_stress[slid] / planar.normal_stress[slid], MU, rtol=0.02)
+    np.testing.assert_allclose(planar.normal_stress[1:], SIGMA_N, rtol=0.04)
+    assert planar.peak_shear_stress == pytest.approx(MU * SIGMA_N, rel=0.05)
+    assert planar.residual_shear_stress == pytest.approx(MU * SIGMA_N, rel=0.05)
+    assert abs(planar.dilation).max() < 1e-5  # no asperities to ride over: < 10 um
+
+
+def test_rough_joint_is_stronger_and_dilates(planar, rough):
+    assert rough.peak_shear_stress > 1.3 * planar.peak_shear_stress
+    # Riding up the asperities: the upper block rises, and its rise grows with shear.
+    assert rough.dilation[-1] > 1e-5 and rough.dilation[-1] > rough.dilation[len(rough.dilation) // 2] > 0
+    # The faces part: less of the trace in contact after shear than before.
+    assert rough.relative_contact[-1] < rough.relative_contact[0]
+
+
+def test_permeability_is_positive_and_the_trace_solve_balances(rough):
+    assert np.all(rough.permeability > 0) and np.all(rough.hydraulic_aperture > 0)
+    assert np.all(np.abs(rough.balance) < 1e-8)
+    # The permeability is the cubic law's of the hydraulic aperture.
+    np.testing.assert_allclose(rough.permeability, rough.hydraulic_aperture**2 / 12, rtol=1e-12)
+
+
+def test_contact_area_definitions():
+    spec = rough_joint_specimen(jrc=0.0, n=DISCS, seed=1)
+    effective, relative = contact_areas(spec)
+    # The projection on x of sections counts overlaps once: never more than their sum
+    # nor the length; on a planar trace projections are the sections themselves.
+    assert 0 < relative <= min(effective, 1.0)
+    flow = fracture_permeability(spec, zero_stress_aperture=50e-6)
+    flow_closed = fracture_permeability(spec, zero_stress_aperture=0.0)
+    assert flow.permeability > flow_closed.permeability > 0
+
+
+def test_bad_input(tmp_path):
+    with pytest.raises(ValueError, match="jrc"):
+        rough_joint_specimen(jrc=21.0, n=DISCS)
+    with pytest.raises(ValueError, match="jrc"):
+        rough_joint_specimen(jrc=-1.0, n=DISCS)
+    spec = rough_joint_specimen(jrc=0.0, n=DISCS, seed=1)
+    with pytest.raises(ValueError, match="normal_stress"):
+        direct_shear_test(spec, -1e6, 1e-3)
+    with pytest.raises(ValueError, match="speed"):
+        direct_shear_test(spec, 1e6, 1e-3, speed=-0.1)
+    with pytest.raises(ValueError, match="displacement"):
+        direct_shear_test(spec, 1e6, 0.0)
+    one = tmp_path / "one.txt"
+    one.write_text("0.0 0.0\n")
+    with pytest.raises(ValueError, match="at least 2"):
+        from dem.profiles import read_profile
+
+        read_profile(one)
+    with pytest.raises(ValueError, match="at least 2"):
+        rough_joint_specimen(profile=(np.array([0.0]), np.array([0.0])), n=DISCS)
+
+
+def test_command_line(tmp_path, capsys):
+    from dem.profiles import rough_profile, write_profile
+
+    x, y = rough_profile(0.07, 8.0, seed=3)
+    path = tmp_path / "trace.txt"
+    write_profile(path, x, y)
+    assert main(["shear", "--profile", str(path), "--normal-stress", "2e6", "--displacement", "2e-4",
+                 "--discs", "200", "--records", "3", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out) >= {"z2", "jrc", "peak_shear_stress", "residual_shear_stress", "peak_displacement",
+                        "max_dilation", "contact_area_initial", "contact_area_final", "permeability_initial",
+                        "permeability_peak", "permeability_final", "n_cracks", "n_tensile", "n_shear", "seconds"}
+    assert out["jrc"] == pytest.approx(8.0, abs=0.05) and out["peak_shear_stress"] > 0
+    assert out["n_cracks"] == out["n_tensile"] + out["n_shear"]
+    # Bad input: one line on stderr, exit 2.
+    one = tmp_path / "one.txt"
+    one.write_text("0.0 0.0\n")
+    assert main(["shear", "--profile", str(one), "--normal-stress", "2e6", "--displacement", "1e-3"]) == 2
+    assert main(["shear", "--jrc", "25", "--normal-stress", "2e6", "--displacement", "1e-3"]) == 2
+    assert main(["shear", "--jrc", "5", "--normal-stress", "-2e6", "--displacement", "1e-3", "--discs", "200"]) == 2
+    assert main(["shear", "--jrc", "5", "--normal-stress", "2e6", "--displacement", "1e-3", "--discs", "200",
+                 "--speed", "-1"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("dem shear: error:") == 4
