@@ -251,9 +251,9 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
     upper = x[:, 1] > trace_y(x[:, 0])
     pairs = sim.bond_pairs
     across = upper[pairs[:, 0]] != upper[pairs[:, 1]]
+    z2 = profile_z2(px, py)
     spec = RoughJointSpecimen(sim, mat, (px, py), trace_height, upper, None, None, joint, length,
-                              float(packed.height), profile_z2(px, py) if len(px) > 2 else 0.0, 0.0, 0, 0)
-    spec.jrc = float(jrc_from_z2(spec.z2)) if spec.z2 > 0 else 0.0
+                              float(packed.height), z2, float(jrc_from_z2(z2)), 0, 0)
     _, normal = _crossing_normals((spec.trace_y, spec.trace_normal), x[pairs[across, 0]], x[pairs[across, 1]])
     joints = sim.smooth_joints(pairs[across], normal, **joint)
 
