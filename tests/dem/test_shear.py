@@ -133,3 +133,17 @@ def test_command_line(tmp_path, capsys):
                  "--speed", "-1"]) == 2
     err = capsys.readouterr().err
     assert err.count("dem shear: error:") == 4
+
+
+def test_planar_joint_with_dilation_rises_at_tan_psi():
+    # psi = 10 degrees on a planar trace: the upper block rises at tan(psi) per unit of
+    # slip (the joints' dilation) while the servo holds sigma_n.  Measured 0.95 tan(psi) (second half)
+    # over 1 mm: pairs that meet during shear get fresh joints, which start from their
+    # geometric overlap without the dilation their predecessors had accumulated, so
+    # the rate falls a little short; 10 % covers it.
+    spec = rough_joint_specimen(jrc=0.0, n=DISCS, seed=1, joint=dict(dilation_angle=10.0))
+    r = direct_shear_test(spec, SIGMA_N, 1e-3, records=11)
+    half = r.displacement >= 0.5 * r.displacement[-1]
+    rate = np.polyfit(r.displacement[half], r.dilation[half], 1)[0]
+    assert rate == pytest.approx(np.tan(np.radians(10.0)), rel=0.10)
+    assert r.residual_shear_stress == pytest.approx(MU * SIGMA_N, rel=0.05)
