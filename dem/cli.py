@@ -64,7 +64,7 @@ def build_parser():
     sh.add_argument("--profile-scale", type=float, default=1.0, help="metres per file unit (1e-3 for mm)")
     sh.add_argument("--normal-stress", type=float, required=True, help="normal stress held on the fracture, Pa")
     sh.add_argument("--displacement", type=float, required=True, help="shear displacement, m")
-    sh.add_argument("--discs", type=int, help="about this many discs (default 1000, the granite's calibration)")
+    sh.add_argument("--discs", type=int, help="about this many discs (default 1000: the granite preset's calibration)")
     sh.add_argument("--joint-friction", type=float, default=0.6, help="smooth-joint friction coefficient")
     sh.add_argument("--dilation", type=float, default=0.0, help="smooth-joint dilation angle, degrees")
     sh.add_argument("--speed", type=float, default=0.2, help="shear speed, m/s (paper 3: 0.2)")
