@@ -44,7 +44,8 @@ def main(argv=None) -> int:
         peak, residual = s["peak_shear_stress"], s["residual_shear_stress"]
         print(f"sigma_n {sigma / 1e6:g} MPa, JRC {spec.jrc:.2f}, {s['discs']} discs: peak {peak / 1e6:.3f} MPa "
               f"at {s['peak_displacement'] * 1e3:.2f} mm (Barton {barton / 1e6:.3f} MPa, "
-              f"{100 * (peak / barton - 1):+.0f} %), residual {residual / 1e6:.3f} MPa (sigma_n mu {sigma * PAPER3_JOINT['friction'] / 1e6:.3f}), "
+              f"{100 * (peak / barton - 1):+.0f} %), residual {residual / 1e6:.3f} MPa "
+              f"(sigma_n mu {sigma * PAPER3_JOINT['friction'] / 1e6:.3f}), "
               f"max dilation {s['max_dilation'] * 1e3:.3f} mm; "
               f"relative contact {100 * s['contact_area_initial']:.1f} % -> {100 * s['contact_area_final']:.1f} %; "
               f"permeability {s['permeability_initial']:.2e} -> max {s['permeability_max']:.2e} -> "
