@@ -14,10 +14,10 @@ Loading (a shear box, as paper 3's PFC model)
 Each block sits in a rigid U-shaped *grip*: a band of discs along its outer face and
 its two ends, moved as one body (fixed discs with prescribed velocities), the rest of
 the block free.  The lower grip is held still.  The upper grip moves along +x at the
-shear speed, and its vertical speed is servo-controlled so that the normal force the
-upper block puts on it stays ``sigma_n L t`` (``L`` the nominal length of the fracture,
-``t`` the thickness): a servo wall, as in paper 3, but one that holds the block from the
-sides too.  Why a grip and not a distributed external force (as
+shear speed, and its vertical speed is servo-controlled so that the normal force across
+the fracture stays ``sigma_n L t`` (``L`` the nominal length of the fracture, the
+packing's width; ``t`` the thickness; a PI servo, see :class:`_NormalServo`): a servo
+wall, as in paper 3, but one that holds the block from the sides too.  Why a grip and not a distributed external force (as
 :func:`dem.verification.joint_direct_shear` uses for its planar joint): on a rough
 fracture the upper block must be pushed from the side to ride over the asperities, and
 a force spread over every disc would load the asperities from inside.
@@ -43,12 +43,17 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   smooth joints over ``L t``; *relative* = their sections projected on the shear
   direction (x), overlapping projections counted once (:func:`dem.profiles.union_length`),
   over ``L``;
-* the fracture's permeability along the trace: each joint's mechanical aperture is
-  ``max(a_0 - U_n, 0)`` (``U_n`` its closure, ``a_0`` the aperture of the mated faces
-  at zero normal load, ``zero_stress_aperture``), averaged in bins of ``2 r_mean``
-  along x (bins without a joint interpolated from their neighbours), and
+* the fracture's permeability along the trace: the mechanical aperture in bins of
+  ``2 r_mean`` along x is ``max(a_0 + g, 0)``, ``g`` the smallest gap between an upper
+  and a lower disc in the bin (negative where they press on each other: about minus a
+  joint's closure) and ``a_0`` the aperture of the mated faces at zero normal load
+  (``zero_stress_aperture``, 10 um, assumed: :func:`joint_apertures`), and
   :func:`fracnet.trace.trace_permeability` turns it into a permeability ``a_h^2 / 12``
-  (cubic law; closed parts at the residual aperture, 1 um), with its mass balance.
+  (cubic law along the trace; closed parts at the residual aperture, 1 um), with its
+  mass balance.  A 2D chain is in series: one closed spot throttles it to about the
+  residual aperture, so once the faces touch on a few asperities only, the
+  permeability is the residual aperture's whatever the opening elsewhere (in the rock
+  the fluid goes around the spots).
 
 Units SI; stresses compression positive, Pa.
 """
