@@ -47,6 +47,8 @@ PAPER_TITLES = {
     "1": "Discrete Element Numerical Simulation Method for Permeability Stress Sensitivity of "
          "Persistent Fractured Coal Samples",
     "2": "Simulation of hydraulic fracturing using particle flow method and application in a coal mine",
+    "3": "Experimental and Numerical Investigations of the Dynamic Permeability Evolution of a Fracture in "
+         "Granite During Shearing Under Different Normal Stress Conditions",
     "4": "Modelling of hydraulic fracturing process by coupled discrete element and fluid dynamic methods",
 }
 

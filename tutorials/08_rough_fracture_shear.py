@@ -1,0 +1,175 @@
+# %% [markdown]
+# # 08 — Direct shear of a rough granite fracture and its permeability (paper 3)
+#
+# Paper 3: "Experimental and Numerical Investigations of the Dynamic Permeability
+# Evolution of a Fracture in Granite During Shearing Under Different Normal Stress
+# Conditions" (Rock Mechanics and Rock Engineering) shears split granite cores along
+# their rough fracture and models the test in PFC2D: two bonded blocks whose common
+# boundary follows the measured trace, with *smooth joints* across it, sheared at a
+# constant normal stress.  The fracture's permeability is followed as it shears.
+#
+# The steps here:
+#
+# 1. rough traces of a given JRC (the scans are not public: generated, self-affine), and
+#    their Z2 and JRC by the paper's correlation;
+# 2. the smooth joint against theory (the verification cases);
+# 3. the two-block specimen;
+# 4. shear curves at the paper's normal stresses (1.9, 5, 10, 15, 20 MPa; fast mode two
+#    of them) with dilation, cracks, contact area and the permeability along the trace
+#    (`fracnet.trace`, the cubic law);
+# 5. the peak strength beside Barton's JRC-JCS criterion.
+
+# %%
+import matplotlib.pyplot as plt
+import numpy as np
+
+from dem.materials import GRANITE
+from dem.profiles import jrc_from_z2, profile_z2, rough_profile
+from dem.rough_shear import PAPER3_JOINT, direct_shear_test, rough_joint_specimen
+from dem.shear_theory import barton_peak_shear
+from dem.verification import case_smooth_joint_direct_shear, case_smooth_joint_stiffness
+from tutorial_tools import FAST, comparison_table, figure_path
+
+checks = []   # (what, passed) for the last cell
+
+# %% [markdown]
+# ## 1. Rough traces, Z2 and JRC
+#
+# `Z2` is the root mean square of the trace's slope at 0.5 mm spacing, and paper 3
+# correlates `JRC = 32.69 + 32.98 log10(Z2)`.  A self-affine trace (power spectrum
+# `~ k^-(1 + 2H)`, Hurst exponent H) is scaled to the Z2 of the JRC asked for.  Paper 3's
+# six samples had JRC 12.5-14.6.
+
+# %%
+fig, ax = plt.subplots(figsize=(9, 3))
+rows = []
+for k, jrc in enumerate((5.0, 10.0, 14.62)):
+    x, y = rough_profile(0.070, jrc, seed=k)
+    z = profile_z2(x, y)
+    rows.append((f"JRC {jrc:g}", jrc, None, jrc_from_z2(z)))
+    ax.plot(x * 1e3, y * 1e3 + 2 * k, label=f"JRC {jrc:g} (Z2 {z:.3f})")
+    checks.append((f"trace of JRC {jrc:g} within 5 %", abs(jrc_from_z2(z) / jrc - 1) < 0.05))
+ax.set_xlabel("x (mm)")
+ax.set_ylabel("height (mm, offset)")
+ax.legend(fontsize=8)
+fig.tight_layout()
+fig.savefig(figure_path("08_profiles.png"), dpi=110)
+print(comparison_table(rows, headers=("trace", "asked", "-", "measured JRC")))
+
+# %% [markdown]
+# ## 2. The smooth joint against theory
+#
+# A smooth joint acts on its own plane, not on the line between the disc centres: its
+# normal and shear springs (Pa/m) take the relative displacement along and across the
+# joint's normal, slip at `mu F_n` and dilate at `tan(psi)` while slipping.  Two checks
+# (they are registered verification cases, `fracrock verify --package dem`): a joint
+# through a bonded block adds exactly its own compliance, whatever the disc size; direct
+# shear of a planar joint gives peak = residual = `sigma_n mu`.
+
+# %%
+joint_checks = case_smooth_joint_stiffness() + case_smooth_joint_direct_shear()
+print(comparison_table([(f"{c.case}: {c.quantity}", None, c.expected, c.computed) for c in joint_checks]))
+checks.append(("smooth-joint verification cases", all(c.passed for c in joint_checks)))
+
+# %% [markdown]
+# ## 3. The two-block specimen
+#
+# One packing of granite discs (the calibrated `GRANITE`, E 37 GPa and UCS 192 MPa on 1000
+# discs against paper 3's 36.7 and 184.9), bonded; the bonded pairs whose line of centres
+# crosses the trace become smooth joints with the trace's local normal and Table 6's
+# stiffnesses (k_n 280 GPa/m, k_s 120 GPa/m).  The paper's 70 mm x 38 mm; 1000 discs
+# here (400 in fast mode) against the paper's 34,222.
+
+# %%
+n_discs = 400 if FAST else 1000
+spec = rough_joint_specimen(GRANITE, jrc=14.62, n=n_discs, seed=0)
+print(f"{len(spec.sim.x)} discs, {spec.bonds} bonds, {spec.joints} smooth joints on a trace of Z2 {spec.z2:.3f} "
+      f"(JRC {spec.jrc:.2f})")
+from dem.export import draw_discs
+
+fig, ax = plt.subplots(figsize=(9, 5))
+draw_discs(spec.sim, ax, cracks=False)
+xs = np.linspace(0, spec.length, 400)
+ax.plot(xs, spec.trace_y(xs), "C3-", lw=1.5, label="fracture trace")
+ax.set_aspect("equal")
+ax.legend()
+fig.savefig(figure_path("08_specimen.png"), dpi=110)
+
+# %% [markdown]
+# ## 4. Shear at the paper's normal stresses
+#
+# The lower block is held, the upper block sheared at 0.2 m/s (paper 3's speed; halving
+# it moves peak, residual and dilation by less than 2.2 %, `benchmarks/shear_speed_check.py`)
+# with the normal stress held by a servo.  Each record also turns the gaps along the
+# trace into a chain of cubic-law pipes on fracnet (`fracnet.trace.trace_permeability`).
+
+# %%
+stresses = (1.9e6, 10e6) if FAST else (1.9e6, 5e6, 10e6, 15e6, 20e6)
+displacement = 2e-3 if FAST else 4e-3
+jcs, phi_r = GRANITE.lab["ucs"], np.degrees(np.arctan(PAPER3_JOINT["friction"]))
+runs = {}
+for sigma in stresses:
+    specimen = rough_joint_specimen(GRANITE, jrc=14.62, n=n_discs, seed=0)
+    runs[sigma] = direct_shear_test(specimen, sigma, displacement, records=30 if FAST else 40)
+
+fig, axes = plt.subplots(2, 2, figsize=(12, 8))
+for sigma, r in runs.items():
+    u = r.displacement * 1e3
+    label = f"{sigma / 1e6:g} MPa"
+    axes[0, 0].plot(u, r.shear_stress / 1e6, label=label)
+    axes[0, 1].plot(u, r.dilation * 1e3, label=label)
+    axes[1, 0].plot(u, 100 * r.relative_contact, label=label)
+    axes[1, 1].semilogy(u, r.permeability, label=label)
+for ax, what in zip(axes.ravel(), ("shear stress (MPa)", "dilation (mm)", "relative contact (%)",
+                                   "fracture permeability (m^2)")):
+    ax.set_xlabel("shear displacement (mm)")
+    ax.set_ylabel(what)
+    ax.legend(fontsize=8)
+fig.tight_layout()
+fig.savefig(figure_path("08_shear_curves.png"), dpi=110)
+
+rows = []
+for sigma, r in runs.items():
+    barton = barton_peak_shear(sigma, 14.62, jcs, phi_r)
+    rows.append((f"peak shear at {sigma / 1e6:g} MPa (MPa)", None, barton / 1e6, r.peak_shear_stress / 1e6))
+    print(f"{sigma / 1e6:5.1f} MPa: peak {r.peak_shear_stress / 1e6:.2f} MPa (Barton {barton / 1e6:.2f}), residual "
+          f"{r.residual_shear_stress / 1e6:.2f}, dilation {r.dilation.max() * 1e3:.2f} mm, cracks "
+          f"{int(r.n_tensile[-1])} tensile / {int(r.n_shear[-1])} shear, contact {100 * r.relative_contact[0]:.0f} -> "
+          f"{100 * r.relative_contact[-1]:.0f} %, k {r.permeability[0]:.2e} -> max {r.permeability.max():.2e} -> "
+          f"{r.permeability[-1]:.2e} m^2, trace balance {r.balance.max():.1e}")
+    checks.append((f"peak at {sigma / 1e6:g} MPa within 35 % of Barton", abs(r.peak_shear_stress / barton - 1) < 0.35))
+    checks.append((f"trace solves balance to 1e-8 at {sigma / 1e6:g} MPa", r.balance.max() < 1e-8))
+    checks.append((f"dilation while sheared at {sigma / 1e6:g} MPa", r.dilation.max() > 0))
+low, high = runs[stresses[0]], runs[stresses[-1]]
+checks.append(("higher normal stress, higher peak", high.peak_shear_stress > low.peak_shear_stress))
+checks.append(("higher normal stress, less dilation", high.dilation.max() < low.dilation.max()))
+
+# %% [markdown]
+# ## Paper / theory / this code
+#
+# Where this model and paper 3 part ways, and why:
+#
+# * **Peak strength** follows Barton within ~10 % at 1.9 MPa and lies 19-28 % above it at
+#   10 MPa (JCS = the granite's UCS, `phi_r = atan(mu)`: the joints' friction).
+# * **Contact area.**  Every crossing pair of a bonded packing touches when the joint is
+#   made, so the relative contact starts at 84-88 % at any stress; the paper's 42.9 % at
+#   1.9 MPa (rising with stress) comes from mating two *separate* scanned faces.
+# * **Permeability.**  The paper's tenfold rise at low stress is not reproduced: a 2D
+#   chain along the trace is throttled by any closed spot, so once the faces touch on a few
+#   asperities it stays near the residual aperture's, whatever the opening elsewhere (in
+#   the rock the fluid goes round those spots).  The mated-face aperture (10 um) is
+#   assumed, set so that the fracture starts near the paper's 1e-12 m^2 at 1.9 MPa.
+# * **Cracks.**  The calibrated granite's bonds (164 MPa) and discs of 0.6-1 mm, coarse
+#   beside the 0.5 mm roughness, ride over the asperities: few cracks, where the paper's
+#   34,222 discs shear them off into gouge.
+
+# %%
+rows.append(("contact area before shear at 1.9 MPa (%)", 42.9, None, 100 * low.relative_contact[0]))
+rows.append(("permeability before shear at 1.9 MPa (m^2)", 1e-12, None, low.permeability[0]))
+print(comparison_table(rows))
+
+# %%
+for what, passed in checks:
+    print(("ok    " if passed else "FAIL  ") + what)
+assert all(passed for _, passed in checks), [what for what, passed in checks if not passed]
+print("all checks passed")
