@@ -1,0 +1,544 @@
+"""A bonded-disc hollow cylinder failed by external fluid pressure (paper 4).
+
+The test of Sousani, Eshiet, Ingham et al. (2014), "Modelling of hydraulic fracturing
+process by coupled discrete element and fluid dynamic methods", in plane section:
+
+1. an annulus of bonded discs (``inner_radius`` 10.65 mm, ``outer_radius`` 18.9 mm as the
+   paper's cylinder) carved from a packing of the material, bonded and released, with no
+   walls;
+2. the fluid round it (the far field and the boundary domains,
+   :class:`~dem.fluid.coupling.PoreFluid`) at the applied pressure ``P``, the cavity held
+   at 0 (a :class:`~dem.fluid.coupling.Well` of radius ``0.9 r_i`` at constant
+   pressure): the fluid flows through the pore network into the cavity;
+3. ``P`` raised in the paper's schedule (:func:`paper_schedule`: 8 MPa held for 25 s,
+   then +1.2 MPa every 10 s), each change ramped over the first :data:`RAMP_FRACTION` of
+   its stage (a jump would ring the annulus);
+4. at the end of every stage: the stresses in measurement circles at three radii, the
+   cracks, the flow into the cavity and the network's permeability; the test stops at
+   failure (:func:`_collapsed`).
+
+Stresses.  The contact forces give the *effective* stress ``sigma'``
+(:func:`dem.measure.stress_tensor`); the *total* stress that Lamé's thick-walled
+cylinder speaks of is ``sigma = sigma' - p I`` (tension positive, ``p`` the pore
+pressure of the domains in the circle; Biot's coefficient 1, as a disc assembly whose
+pore pressure pushes on the discs' polygons).  With steady radial flow the total stress
+is not exactly Lamé's (the pore pressure ``P ln(r / r_i) / ln(r_o / r_i)`` acts like a
+steady temperature field, which stresses an annulus), but close: for nu 0.1-0.3 the
+poroelastic total stress at the middle radius is within 7 % of Lamé's (radial -0.655 P
+against -0.704 P, hoop -2.26 P against -2.23 P at nu 0.21).  Stresses are recorded as the
+change from the state before loading (the genesis stress locked in at bonding is not the
+test's).
+
+Time scaling, as paper 2's injection (:mod:`dem.fluid.injection`): the schedule is in
+the paper's seconds; the model runs ``S`` (``time_scale``) times faster with viscosity
+``mu / (S beta)``, ``K_f / beta`` (``beta``: the smallest stable fluid stiffness scale,
+:func:`~dem.fluid.injection.stable_fluid_stiffness_scale`).  Water through a limestone
+wall 8 mm thick reaches steady flow within ~1e-3 s (diffusivity ``k K_f / (mu phi)``),
+short against every stage, so the flow is steady at each record whatever ``S``; what
+``S`` changes is how quasi-static the discs' loading is.  By default ``S`` makes a 10 s
+stage :data:`STAGE_STEPS` mechanical steps (~10 wave transits of the cylinder);
+``benchmarks/hollow_scaling.py`` checks that the failure pressure changes < 5 % when
+``S`` is divided by 3.  Flow rates are reported in the field's units (the flow of the
+real water through the network's pipes at the recorded pressures).
+
+Units SI: m, Pa, s, m^3/s per model thickness (1 m).
+"""
+
+from __future__ import annotations
+
+import time as _time
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from fracnet import WATER, Fluid, Network, cubic_law_conductance, solve
+
+from ..materials import Material, preset
+from ..measure import Circle, stress_tensor
+from .coupling import PoreFluid, Well
+from .domains import PipeAperture
+from .injection import stable_fluid_stiffness_scale
+
+__all__ = ["HollowCylinderResult", "hollow_cylinder_test", "paper_schedule", "LIMESTONE_PIPES", "hollow_summary",
+           "lame_onset_pressure", "radial_darcy_rate", "network_permeability", "FAST_DISCS", "PAPER_FAILURE",
+           "STAGE_STEPS"]
+
+#: Pipe apertures of the limestone.  Assumed (paper 4 gives a rock permeability, not
+#: apertures): a0 = 6 um at zero force, halved at F0 = 1e4 N (6 MPa over a contact of a
+#: 0.85 mm disc and 1 m thickness), at most 0.5 mm.  A 2D network of such pipes ~1.7 mm
+#: apart has ``k ~ a^3 / (12 d) ~ 1e-14 m^2``, inside the 2e-15 - 4.5e-14 m^2 of the
+#: paper's literature range for limestone.
+LIMESTONE_PIPES = PipeAperture(a0=6e-6, half_force=1e4, a_max=5e-4,
+                               source="assumed: a0 6 um, F0 1e4 N, a_max 0.5 mm (network permeability ~1e-14 m^2)")
+
+#: The paper's failure pressure of its PFC3D model, Pa (lab: about 35 MPa).
+PAPER_FAILURE = (32.3e6, 32.5e6)
+PAPER_LAB_FAILURE = 35e6
+
+#: Mechanical steps of a 10 s stage at the default time scale.
+STAGE_STEPS = 3000
+
+#: Each pressure change is ramped linearly over this fraction of its stage.
+RAMP_FRACTION = 0.2
+
+#: ``fast``: about this many discs in the annulus and half the steps per stage.
+FAST_DISCS = 150
+
+#: Failure: :data:`COLLAPSE_FRACTION` of the inner-wall discs moved more than
+#: :data:`COLLAPSE_DISPLACEMENT` mean radii towards the axis (the wall caves into the
+#: cavity; one disc spalling off is not yet collapse), or :data:`BURST_FRACTION` of the
+#: bonds broke in one stage (a burst), or the cavity joined the fluid outside (a crack
+#: through the wall: no annulus left to hold the pressure).
+COLLAPSE_DISPLACEMENT = 1.0
+COLLAPSE_FRACTION = 0.1
+BURST_FRACTION = 0.1
+
+#: Measurement circles: at these fractions of the wall across it, radius this fraction
+#: of the wall, this many round each radius.
+SAMPLE_FRACTIONS = (0.25, 0.5, 0.75)
+CIRCLE_FRACTION = 0.2
+CIRCLES_PER_RADIUS = 16
+
+
+def paper_schedule(hold_pressure: float = 8e6, hold_time: float = 25.0, step: float = 1.2e6,
+                   step_time: float = 10.0, max_pressure: float = 60e6) -> list:
+    """Paper 4's schedule as ``[(pressure Pa, duration s), ...]``: ``hold_pressure`` for
+    ``hold_time``, then up by ``step`` every ``step_time`` up to ``max_pressure``."""
+    stages = [(float(hold_pressure), float(hold_time))]
+    p = hold_pressure + step
+    while p <= max_pressure * (1 + 1e-12):
+        stages.append((float(p), float(step_time)))
+        p += step
+    return stages
+
+
+def lame_onset_pressure(ucs: float, inner_radius: float, outer_radius: float) -> float:
+    """External pressure (Pa) at which Lamé's hoop stress at the inner wall,
+    ``2 P r_o^2 / (r_o^2 - r_i^2)``, reaches the UCS: ``UCS (1 - (r_i / r_o)^2) / 2``."""
+    return float(ucs * (1 - (inner_radius / outer_radius) ** 2) / 2)
+
+
+def radial_darcy_rate(permeability: float, pressure_drop: float, inner_radius: float, outer_radius: float,
+                      thickness: float = 1.0, viscosity: float = WATER.viscosity) -> float:
+    """Steady radial Darcy flow (m^3/s) through an annulus:
+    ``Q = 2 pi k t dP / (mu ln(r_o / r_i))``."""
+    return float(2 * np.pi * permeability * thickness * pressure_drop / (viscosity * np.log(outer_radius / inner_radius)))
+
+
+@dataclass(eq=False)
+class HollowCylinderResult:
+    """One hollow-cylinder test (SI units).  Per-stage arrays have one entry per stage
+    run (the stage's applied pressure at its end); ``stress`` samples are in
+    ``stress_samples`` (a list of dicts)."""
+
+    inner_radius: float               # m (nominal, the carve's)
+    outer_radius: float
+    pressure: np.ndarray              # Pa, applied, per stage
+    time: np.ndarray                  # s, field time at the end of each stage
+    n_cracks_history: np.ndarray      # cumulative
+    n_tensile_history: np.ndarray
+    n_shear_history: np.ndarray
+    flow_rate: np.ndarray             # m^3/s into the cavity, per stage
+    permeability: np.ndarray          # m^2, the network's, per stage
+    darcy_rate: np.ndarray            # m^3/s, radial Darcy with that permeability
+    stress_samples: list              # {pressure, r, sigma_r, sigma_theta, sigma_r_eff, sigma_theta_eff, pore_pressure}
+    lame_samples: list                # {pressure, r, sigma_r, sigma_theta}
+    first_crack_pressure: float       # Pa; nan if none
+    first_crack_radius: float         # m
+    failed: bool
+    failure_pressure: float           # Pa; nan if the schedule never failed the sample
+    failure_reason: str
+    crack_radius: np.ndarray          # m, of every crack
+    crack_type: np.ndarray            # 0 tensile, 1 shear
+    crack_pressure: np.ndarray        # Pa, the applied pressure when it formed
+    ucs: float                        # Pa, uniaxial test of the same material (nan if not run)
+    lame_onset: float                 # Pa, lame_onset_pressure(ucs)
+    effective_radii: tuple            # m: the cavity domain's and the outer boundary domains'
+    n_discs: int
+    n_bonds: int
+    time_scale: float
+    fluid_stiffness_scale: float
+    seconds: dict
+    sim: object = field(default=None, repr=False)
+
+    @property
+    def n_cracks(self) -> int:
+        return int(len(self.crack_type))
+
+    @property
+    def n_tensile(self) -> int:
+        return int(np.sum(self.crack_type == 0))
+
+    @property
+    def n_shear(self) -> int:
+        return int(np.sum(self.crack_type == 1))
+
+
+def _annulus_material(material: Material, inner_radius, outer_radius, n):
+    """The material with radii scaled to about ``n`` discs in the annulus (None: its own)."""
+    if n is None:
+        return material
+    if not (int(n) == n and n >= 50):
+        raise ValueError(f"n must be a whole number of at least 50 discs, got {n!r}")
+    own = material.discs_in(np.pi * (outer_radius**2 - inner_radius**2))
+    return replace(material, r_min=float(material.r_min * np.sqrt(own / n)))
+
+
+def _bonded_core(position, radius, gap):
+    """Which discs to keep (bool mask): every disc with at least two bonding neighbours
+    (closer than ``gap``), pruned until none is left with fewer, and of those the largest
+    connected piece.  A disc held by one bond (or none) is not part of the rock: under the
+    pore pressure it is shot out of the sample, or swings on its bond."""
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    pairs = cKDTree(position).query_pairs(2 * radius.max() + gap, output_type="ndarray")
+    d = np.hypot(*(position[pairs[:, 1]] - position[pairs[:, 0]]).T)
+    pairs = pairs[d - radius[pairs[:, 0]] - radius[pairs[:, 1]] <= gap]
+    keep = np.ones(len(radius), dtype=bool)
+    while True:
+        live = keep[pairs[:, 0]] & keep[pairs[:, 1]]
+        count = np.bincount(pairs[live].ravel(), minlength=len(radius))
+        weak = keep & (count < 2)
+        if not weak.any():
+            break
+        keep &= ~weak
+    live = pairs[keep[pairs[:, 0]] & keep[pairs[:, 1]]]
+    graph = sp.coo_matrix((np.ones(len(live)), (live[:, 0], live[:, 1])), shape=(len(radius),) * 2)
+    _, label = connected_components(graph, directed=False)
+    sizes = np.bincount(label[keep], minlength=label.max() + 1)
+    return keep & (label == np.argmax(sizes))
+
+
+def _annulus(material: Material, inner_radius, outer_radius, seed):
+    """Pack a square round the annulus, carve it (centred at the origin), keep its bonded
+    core (:func:`_bonded_core`), bond, release with no walls."""
+    from ..genesis import carve
+    from ..simulation import Walls
+    from ..specimens import BOND_GAP, _bond_and_release, _packing
+
+    side = 2 * outer_radius + 4 * material.r_min * material.radius_ratio
+    packed = _packing(material, side, side, seed, 1.0)
+    position, radius = carve(packed, (packed.width / 2, packed.height / 2), outer_radius, inner_radius)
+    keep = _bonded_core(position, radius, BOND_GAP * material.r_min)
+    if keep.sum() < 20:
+        raise ValueError(f"only {int(keep.sum())} bonded discs fit the annulus: use more discs (n)")
+    sim, bonds = _bond_and_release(position[keep], radius[keep], material, Walls.none(), 1.0)
+    return sim, bonds
+
+
+def _polar(s, theta):
+    """Radial and hoop components of a 2x2 stress at polar angle ``theta``."""
+    n = np.array([np.cos(theta), np.sin(theta)])
+    t = np.array([-np.sin(theta), np.cos(theta)])
+    return float(n @ s @ n), float(t @ s @ t)
+
+
+class _Circles:
+    """The measurement circles (:data:`SAMPLE_FRACTIONS` across the wall)."""
+
+    def __init__(self, inner_radius, outer_radius):
+        wall = outer_radius - inner_radius
+        self.radii = np.array([inner_radius + f * wall for f in SAMPLE_FRACTIONS])
+        self.size = CIRCLE_FRACTION * wall
+        self.angles = np.linspace(0.0, 2 * np.pi, CIRCLES_PER_RADIUS, endpoint=False)
+
+    def effective(self, sim):
+        """Effective (contact) radial and hoop stress, (2, radii, angles), Pa."""
+        out = np.zeros((2, len(self.radii), len(self.angles)))
+        for i, r in enumerate(self.radii):
+            for j, th in enumerate(self.angles):
+                circle = Circle((r * np.cos(th), r * np.sin(th)), self.size)
+                if not circle.contains(sim.x).any():
+                    out[:, i, j] = np.nan
+                    continue
+                out[:, i, j] = _polar(stress_tensor(sim, circle), th)
+        return out
+
+    def pore_pressure(self, pore: PoreFluid):
+        """Volume-weighted pore pressure of the free domains centred in each circle
+        (radii, angles), Pa; where a circle holds no domain centre, the nearest one's."""
+        pores = pore.pores
+        nodes = pores.network.nodes
+        free = np.ones(pores.n_domains, dtype=bool)
+        free[pore.well_domain] = False
+        out = np.zeros((len(self.radii), len(self.angles)))
+        for i, r in enumerate(self.radii):
+            for j, th in enumerate(self.angles):
+                d = np.hypot(nodes[:, 0] - r * np.cos(th), nodes[:, 1] - r * np.sin(th))
+                inside = (d <= self.size) & free
+                if inside.any():
+                    out[i, j] = np.average(pore.pressure[inside], weights=pores.volume[inside])
+                else:
+                    out[i, j] = pore.pressure[np.flatnonzero(free)[np.argmin(d[free])]]
+        return out
+
+
+def _cavity_inflow(pore: PoreFluid, fluid: Fluid) -> float:
+    """Flow into the cavity domain (m^3/s) of ``fluid`` at today's pressures: the sum over
+    the pipes at the cavity of ``C (p_other - p_cavity)``, cubic-law conductance."""
+    net = pore.pores.network
+    well = pore.well_domain
+    c = cubic_law_conductance(net.aperture, net.length, fluid.viscosity, net.width)
+    e0, e1 = net.edges[:, 0], net.edges[:, 1]
+    p = pore.pressure
+    into = np.where(e1 == well, c * (p[e0] - p[e1]), 0.0) + np.where(e0 == well, c * (p[e1] - p[e0]), 0.0)
+    return float(into.sum())
+
+
+def _effective_radii(pore: PoreFluid):
+    """Radii (m) where the network holds its pressures: the cavity domain's (a circle of
+    its triangles' area: the pressure acts on the polygon through its wall discs'
+    centres) and the mean radius of the outer boundary domains' centroids."""
+    pores, x = pore.pores, pore.sim.x
+    tri = pores.triangles[pores.triangle_domain == pore.well_domain]
+    a, b, c = x[tri[:, 0]], x[tri[:, 1]], x[tri[:, 2]]
+    area = 0.5 * np.sum((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    r_in = float(np.sqrt(area / np.pi))
+    r_out = float(np.mean(np.hypot(*pores.network.nodes[pores.boundary].T)))
+    return r_in, r_out
+
+
+def network_permeability(pore: PoreFluid, fluid: Fluid = WATER) -> float:
+    """Permeability (m^2) of the annulus's pore network, measured apart from the radial
+    test: the cavity node taken out, a linear pressure ``p = -g . x`` held on every
+    domain at the outer outline or at the cavity wall, for ``g`` along x and along y;
+    the mean Darcy velocity ``sum_e Q_e (x_head - x_tail) / V`` (exact for a discrete
+    divergence-free flow, :mod:`fracnet.upscale`) over the area ``V`` between the two
+    rings of held domains gives ``k = mu |u| / |g|``; the mean of the two directions."""
+    pores = pore.pores
+    net = pores.network
+    well = pore.well_domain
+    at_cavity = (net.edges == well).any(axis=1)
+    wall = np.unique(net.edges[at_cavity].ravel())
+    wall = wall[wall != well]
+    keep = ~at_cavity
+    # Renumber without the cavity node.
+    index = np.full(net.n_nodes, -1)
+    others = np.flatnonzero(np.arange(net.n_nodes) != well)
+    index[others] = np.arange(len(others))
+    width = net.width[keep] if np.ndim(net.width) else net.width
+    sub = Network(net.nodes[others], index[net.edges[keep]], net.aperture[keep], width=width,
+                  length=net.length[keep])
+    held = np.unique(np.concatenate([index[pores.boundary], index[wall]]))
+    held = held[held >= 0]
+    r_in = float(np.mean(np.hypot(*net.nodes[wall].T)))
+    r_out = float(np.mean(np.hypot(*net.nodes[pores.boundary].T)))
+    volume = np.pi * (r_out**2 - r_in**2) * pores.thickness
+    gradient = 1e5 / (r_out - r_in)
+    k = []
+    for g in np.eye(2) * gradient:
+        p = -(sub.nodes[held] @ g)
+        result = solve(sub, [(held, p)], fluid=fluid)
+        branch = sub.nodes[sub.edges[:, 1]] - sub.nodes[sub.edges[:, 0]]
+        u = (result.flux @ branch) / volume
+        k.append(fluid.viscosity * float(u @ g) / gradient**2)
+    return float(np.mean(k))
+
+
+def _collapsed(sim, inner, start, r_mean, broken_in_stage, bonds):
+    """Why the sample failed in this stage, or "": an inner-wall disc moved more than
+    :data:`COLLAPSE_DISPLACEMENT` mean radii towards the axis, or more than
+    :data:`BURST_FRACTION` of the bonds broke in the stage."""
+    r0 = np.hypot(*start[inner].T)
+    r1 = np.hypot(*sim.x[inner].T)
+    moved = np.mean(r0 - r1 > COLLAPSE_DISPLACEMENT * r_mean)
+    if moved > COLLAPSE_FRACTION:
+        return f"inner wall collapsed into the cavity ({moved:.0%} of its discs moved in)"
+    if broken_in_stage > BURST_FRACTION * bonds:
+        return f"crack burst ({broken_in_stage} bonds in one stage)"
+    if not np.all(np.isfinite(sim.x)):
+        return "no equilibrium (positions not finite)"
+    return ""
+
+
+def _check_inputs(inner_radius, outer_radius, schedule, time_scale):
+    for name, value in (("inner_radius", inner_radius), ("outer_radius", outer_radius)):
+        if not (value > 0 and np.isfinite(value)):
+            raise ValueError(f"{name} must be positive (m), got {value!r}")
+    if not inner_radius < outer_radius:
+        raise ValueError(f"inner_radius ({inner_radius!r} m) must be smaller than outer_radius ({outer_radius!r} m)")
+    stages = [(float(p), float(t)) for p, t in schedule]
+    if not stages:
+        raise ValueError("schedule must hold at least one (pressure, duration) stage")
+    for p, t in stages:
+        if not (p >= 0 and np.isfinite(p)):
+            raise ValueError(f"schedule pressures must be non-negative (Pa, compression positive), got {p!r}")
+        if not (t > 0 and np.isfinite(t)):
+            raise ValueError(f"schedule durations must be positive (s), got {t!r}")
+    if time_scale is not None and not (time_scale > 0 and np.isfinite(time_scale)):
+        raise ValueError(f"time_scale must be positive, got {time_scale!r}")
+    return stages
+
+
+def hollow_cylinder_test(material: Material | str = "limestone", n: int | None = None, fast: bool = False,
+                         seed: int = 0, schedule=None, inner_radius: float = 10.65e-3,
+                         outer_radius: float = 18.9e-3, pipes: PipeAperture = LIMESTONE_PIPES,
+                         fluid: Fluid = WATER, time_scale: float | None = None,
+                         fluid_stiffness_scale: float | None = None, measure_ucs: bool = True,
+                         couple_every: int = 5, flow_every: int = 50, keep: bool = False,
+                         progress: bool = False) -> HollowCylinderResult:
+    """The hollow cylinder under external fluid pressure (see the module docstring).
+
+    Parameters
+    ----------
+    material : Material or preset name
+        The rock (paper 4's limestone by default).
+    n : int, optional
+        About this many discs in the annulus (radii scaled); default the material's radii
+        (~220 discs for the limestone), ``fast``: :data:`FAST_DISCS`.
+    fast : bool
+        Fewer discs, half the steps per stage, and a fast uniaxial test for the UCS.
+    schedule : list of (pressure Pa, duration s), optional
+        Applied pressure stages in the paper's (field) seconds; default
+        :func:`paper_schedule`.  The test stops at failure.
+    inner_radius, outer_radius : float
+        m, the annulus (paper 4: 10.65 and 18.9 mm).
+    time_scale : float, optional
+        S; default: a 10 s stage is :data:`STAGE_STEPS` mechanical steps.
+    fluid_stiffness_scale : float, optional
+        beta (>= 1); default the smallest stable one.
+    measure_ucs : bool
+        Run the uniaxial test of the same material for the UCS (else NaN).
+    """
+    t_start = _time.perf_counter()
+    stages = _check_inputs(inner_radius, outer_radius, paper_schedule() if schedule is None else schedule,
+                           time_scale)
+    if fluid_stiffness_scale is not None and not fluid_stiffness_scale >= 1:
+        raise ValueError(f"fluid_stiffness_scale must be >= 1, got {fluid_stiffness_scale!r}")
+    if not (couple_every >= 1 and flow_every >= couple_every):
+        raise ValueError("need couple_every >= 1 and flow_every >= couple_every")
+    base = preset(material) if isinstance(material, str) else material
+    if n is None and fast:
+        n = FAST_DISCS
+    m = _annulus_material(base, inner_radius, outer_radius, n)
+    sim, bonds = _annulus(m, inner_radius, outer_radius, seed)
+    t_specimen = _time.perf_counter()
+    r_mean = float(sim.radius.mean())
+    stage_steps = STAGE_STEPS // 2 if fast else STAGE_STEPS
+    S = 10.0 / (stage_steps * sim.dt) if time_scale is None else float(time_scale)
+    # The fluid, first only to measure the stable beta (as paper 2's injection).
+    cavity = Well((0.0, 0.0), 0.9 * inner_radius, pressure=0.0)
+    probe = PoreFluid(sim, pipes, fluid, far_field_pressure=0.0, well=cavity)
+    beta = stable_fluid_stiffness_scale(probe, couple_every) if fluid_stiffness_scale is None \
+        else float(fluid_stiffness_scale)
+    sim.external -= probe._force
+    scaled = Fluid(viscosity=fluid.viscosity / (S * beta), bulk_modulus=fluid.bulk_modulus / beta)
+    pore = PoreFluid(sim, pipes, scaled, far_field_pressure=0.0, well=cavity)
+    circles = _Circles(inner_radius, outer_radius)
+    before = circles.effective(sim)
+    start = sim.x.copy()
+    inner = np.flatnonzero(np.hypot(*start.T) - sim.radius < inner_radius + 2 * r_mean)
+    cracks0 = sim.n_cracks
+    history = dict(pressure=[], time=[], cracks=[], tensile=[], shear=[], flow=[], k=[], darcy=[])
+    samples, lame = [], []
+    crack_pressure = np.zeros(0)
+    failed, reason, failure_pressure = False, "", float("nan")
+    field_time, applied = 0.0, 0.0
+    r_in, r_out = _effective_radii(pore)
+    from fem_check.lame import lame_stresses
+
+    for p_target, duration in stages:
+        steps = max(flow_every, int(round(duration / S / sim.dt / flow_every)) * flow_every)
+        ramp = max(1, int(round(RAMP_FRACTION * steps / flow_every)))
+        p_start, cracks_stage, breakthrough = applied, sim.n_cracks, False
+        for chunk in range(steps // flow_every):
+            applied = p_start + (p_target - p_start) * min(1.0, (chunk + 1) / ramp)
+            pore.far_field_pressure = applied
+            before_chunk = sim.n_cracks
+            try:
+                pore.advance(flow_every, (), couple_every, flow_every)
+            except ValueError as error:  # the cavity's domain is gone: it joined the outside
+                if "not inside the sample" not in str(error):
+                    raise
+                breakthrough = True
+            crack_pressure = np.append(crack_pressure, np.full(sim.n_cracks - before_chunk, applied))
+            if breakthrough:
+                break
+        if breakthrough:
+            failed, failure_pressure, reason = True, applied, "the cavity joined the fluid outside (a crack through the wall)"
+            break
+        field_time += steps * sim.dt * S
+        kinds = sim.cracks()["type"][cracks0:]
+        k = network_permeability(pore, fluid)
+        r_in, r_out = _effective_radii(pore)
+        history["pressure"].append(applied)
+        history["time"].append(field_time)
+        history["cracks"].append(len(kinds))
+        history["tensile"].append(int(np.sum(kinds == 0)))
+        history["shear"].append(int(np.sum(kinds == 1)))
+        history["flow"].append(_cavity_inflow(pore, fluid))
+        history["k"].append(k)
+        history["darcy"].append(radial_darcy_rate(k, applied, r_in, r_out, pores_thickness(pore), fluid.viscosity))
+        effective = circles.effective(sim) - before
+        p_pore = circles.pore_pressure(pore)
+        lame_r, lame_t, _ = lame_stresses(circles.radii, inner_radius, outer_radius, 0.0, applied)
+        for i, r in enumerate(circles.radii):
+            s_r, s_t = np.nanmean(effective[0, i]), np.nanmean(effective[1, i])  # nan: an empty circle
+            pp = float(p_pore[i].mean())
+            samples.append(dict(pressure=applied, r=float(r), sigma_r=float(s_r - pp), sigma_theta=float(s_t - pp),
+                                sigma_r_eff=float(s_r), sigma_theta_eff=float(s_t), pore_pressure=pp))
+            lame.append(dict(pressure=applied, r=float(r), sigma_r=float(lame_r[i]), sigma_theta=float(lame_t[i])))
+        if progress:
+            import sys
+
+            print(f"P {applied / 1e6:6.2f} MPa  cracks {len(kinds):4d}  Q {history['flow'][-1]:.3e} m^3/s  "
+                  f"k {k:.3e} m^2  ({_time.perf_counter() - t_specimen:.0f} s)", file=sys.stderr, flush=True)
+        reason = _collapsed(sim, inner, start, r_mean, sim.n_cracks - cracks_stage, bonds)
+        if reason:
+            failed, failure_pressure = True, applied
+            break
+    t_test = _time.perf_counter()
+    cracks = sim.cracks()
+    xy, kind = cracks["position"][cracks0:], cracks["type"][cracks0:]
+    radius_of_crack = np.hypot(*xy.T) if len(xy) else np.zeros(0)
+    first_p = float(crack_pressure[0]) if len(crack_pressure) else float("nan")
+    first_r = float(radius_of_crack[0]) if len(radius_of_crack) else float("nan")
+    ucs = float("nan")
+    if measure_ucs:
+        from ..lab import run_lab_test
+
+        ucs = float(run_lab_test("uniaxial", base, fast=fast, seed=seed)["ucs"])
+    t_end = _time.perf_counter()
+    return HollowCylinderResult(
+        inner_radius=float(inner_radius), outer_radius=float(outer_radius),
+        pressure=np.array(history["pressure"]), time=np.array(history["time"]),
+        n_cracks_history=np.array(history["cracks"]), n_tensile_history=np.array(history["tensile"]),
+        n_shear_history=np.array(history["shear"]), flow_rate=np.array(history["flow"]),
+        permeability=np.array(history["k"]), darcy_rate=np.array(history["darcy"]), stress_samples=samples,
+        lame_samples=lame, first_crack_pressure=first_p, first_crack_radius=first_r, failed=failed,
+        failure_pressure=failure_pressure, failure_reason=reason or "the schedule ended before failure",
+        crack_radius=radius_of_crack, crack_type=kind, crack_pressure=crack_pressure, ucs=ucs,
+        lame_onset=lame_onset_pressure(ucs, inner_radius, outer_radius), effective_radii=(r_in, r_out),
+        n_discs=int(len(sim.radius)), n_bonds=int(bonds), time_scale=S, fluid_stiffness_scale=beta,
+        seconds=dict(specimen=t_specimen - t_start, test=t_test - t_specimen, ucs=t_end - t_test,
+                     total=t_end - t_start),
+        sim=sim if keep else None)
+
+
+def pores_thickness(pore: PoreFluid) -> float:
+    return float(pore.pores.thickness)
+
+
+def hollow_summary(result: HollowCylinderResult) -> dict:
+    """The command line's JSON (``python -m dem hollow-cylinder --json``)."""
+    last = -1 if len(result.flow_rate) else None
+
+    def nan_to_none(v):
+        return None if v is None or not np.isfinite(v) else float(v)
+
+    return dict(
+        inner_radius=result.inner_radius, outer_radius=result.outer_radius,
+        failure_pressure=nan_to_none(result.failure_pressure), failed=result.failed,
+        failure_reason=result.failure_reason, first_crack_pressure=nan_to_none(result.first_crack_pressure),
+        first_crack_radius=nan_to_none(result.first_crack_radius), ucs=nan_to_none(result.ucs),
+        lame_onset_pressure=nan_to_none(result.lame_onset), paper_failure_pressure=list(PAPER_FAILURE),
+        n_cracks=result.n_cracks, n_tensile=result.n_tensile, n_shear=result.n_shear,
+        stress_samples=[{k: s[k] for k in ("pressure", "r", "sigma_r", "sigma_theta")} for s in result.stress_samples],
+        lame_samples=result.lame_samples,
+        flow_rate_network=None if last is None else float(result.flow_rate[last]),
+        flow_rate_darcy=None if last is None else float(result.darcy_rate[last]),
+        permeability=None if last is None else float(result.permeability[last]),
+        n_discs=result.n_discs, n_bonds=result.n_bonds, time_scale=result.time_scale,
+        fluid_stiffness_scale=result.fluid_stiffness_scale, seconds=result.seconds["total"])
