@@ -1,5 +1,6 @@
-"""Command line: ``python -m dem bench granular|bonded``, ``impact``, ``lab uniaxial|brazilian|biaxial`` and
-``injection`` (hydraulic fracturing, :mod:`dem.fluid.injection`)."""
+"""Command line: ``python -m dem bench granular|bonded``, ``impact``, ``lab uniaxial|brazilian|biaxial``,
+``injection`` (hydraulic fracturing, :mod:`dem.fluid.injection`) and ``hollow-cylinder``
+(paper 4, :mod:`dem.fluid.hollow`)."""
 
 from __future__ import annotations
 
@@ -53,6 +54,12 @@ def build_parser():
     inj.add_argument("--fast", action="store_true", help="a small model (300 discs), under 30 s")
     inj.add_argument("--save", help="write the domain network at breakdown (.npz) and VTU files beside it")
     inj.add_argument("--json", action="store_true")
+    hol = sub.add_parser("hollow-cylinder", help="hollow cylinder failed by external fluid pressure (paper 4, dem.fluid)")
+    hol.add_argument("--preset", default="limestone", help="material preset (limestone: paper 4)")
+    hol.add_argument("--discs", type=int, help="about this many discs in the annulus (default: the material's radii)")
+    hol.add_argument("--fast", action="store_true", help="fewer steps per stage and a fast uniaxial test for the UCS")
+    hol.add_argument("--seed", type=seed, default=0)
+    hol.add_argument("--json", action="store_true")
     return p
 
 
@@ -76,6 +83,10 @@ def main(argv=None) -> int:
             if args.save:
                 summary["saved"] = save_injection(result, args.save)
             return summary
+        if args.command == "hollow-cylinder":
+            from .fluid.hollow import hollow_cylinder_test, hollow_summary
+
+            return hollow_summary(hollow_cylinder_test(args.preset, n=args.discs, fast=args.fast, seed=args.seed))
         if args.command == "lab":
             from .lab import run_lab_test
 

@@ -64,12 +64,15 @@ __all__ = ["HollowCylinderResult", "hollow_cylinder_test", "paper_schedule", "LI
            "STAGE_STEPS"]
 
 #: Pipe apertures of the limestone.  Assumed (paper 4 gives a rock permeability, not
-#: apertures): a0 = 6 um at zero force, halved at F0 = 1e4 N (6 MPa over a contact of a
-#: 0.85 mm disc and 1 m thickness), at most 0.5 mm.  A 2D network of such pipes ~1.7 mm
+#: apertures): a0 = 6 um at zero force, halved at F0 = 1e5 N (~60 MPa over a contact of
+#: a 0.85 mm disc and 1 m thickness: the pipes close little below failure, as a stiff
+#: limestone's permeability changes little with stress; with F0 = 1e4 N the contacts
+#: that carry the hoop stress near the cavity closed so much that the flow at 2 MPa was
+#: only 6 % above that at 1 MPa), at most 0.5 mm.  A 2D network of such pipes ~1.7 mm
 #: apart has ``k ~ a^3 / (12 d) ~ 1e-14 m^2``, inside the 2e-15 - 4.5e-14 m^2 of the
 #: paper's literature range for limestone.
-LIMESTONE_PIPES = PipeAperture(a0=6e-6, half_force=1e4, a_max=5e-4,
-                               source="assumed: a0 6 um, F0 1e4 N, a_max 0.5 mm (network permeability ~1e-14 m^2)")
+LIMESTONE_PIPES = PipeAperture(a0=6e-6, half_force=1e5, a_max=5e-4,
+                               source="assumed: a0 6 um, F0 1e5 N, a_max 0.5 mm (network permeability ~1e-14 m^2)")
 
 #: The paper's failure pressure of its PFC3D model, Pa (lab: about 35 MPa).
 PAPER_FAILURE = (32.3e6, 32.5e6)
@@ -81,8 +84,11 @@ STAGE_STEPS = 3000
 #: Each pressure change is ramped linearly over this fraction of its stage.
 RAMP_FRACTION = 0.2
 
-#: ``fast``: about this many discs in the annulus and half the steps per stage.
-FAST_DISCS = 150
+#: ``fast``: the same discs (None: the material's radii) and half the steps per stage.
+#: Not fewer discs: the limestone's radii give ~190 bonded discs in the annulus (a wall
+#: ~5 discs thick); at 150 asked for, carving and pruning left 84, a wall 3 discs thick
+#: that shed discs into the cavity at 8 MPa.
+FAST_DISCS = None
 
 #: Failure: :data:`COLLAPSE_FRACTION` of the inner-wall discs moved more than
 #: :data:`COLLAPSE_DISPLACEMENT` mean radii towards the axis (the wall caves into the
@@ -139,7 +145,8 @@ class HollowCylinderResult:
     n_tensile_history: np.ndarray
     n_shear_history: np.ndarray
     flow_rate: np.ndarray             # m^3/s into the cavity, per stage
-    permeability: np.ndarray          # m^2, the network's, per stage
+    permeability: np.ndarray          # m^2, the network's radial permeability, per stage
+    permeability_mean: np.ndarray     # m^2, its mean (isotropic part), per stage
     darcy_rate: np.ndarray            # m^3/s, radial Darcy with that permeability
     stress_samples: list              # {pressure, r, sigma_r, sigma_theta, sigma_r_eff, sigma_theta_eff, pore_pressure}
     lame_samples: list                # {pressure, r, sigma_r, sigma_theta}
@@ -300,15 +307,29 @@ def _effective_radii(pore: PoreFluid):
     return r_in, r_out
 
 
-def network_permeability(pore: PoreFluid, fluid: Fluid = WATER) -> float:
+def network_permeability(pore: PoreFluid, fluid: Fluid = WATER) -> dict:
     """Permeability (m^2) of the annulus's pore network, measured apart from the radial
-    test: the cavity node taken out, a linear pressure ``p = -g . x`` held on every
-    domain at the outer outline or at the cavity wall, for ``g`` along x and along y;
-    the mean Darcy velocity ``sum_e Q_e (x_head - x_tail) / V`` (exact for a discrete
-    divergence-free flow, :mod:`fracnet.upscale`) over the area ``V`` between the two
-    rings of held domains gives ``k = mu |u| / |g|``; the mean of the two directions."""
+    test on the same pipes.
+
+    The cavity node is taken out and a linear pressure ``p = -g . x`` held on every
+    domain at the outer outline or at the cavity wall, for ``g`` along x and along y.
+    The mean Darcy velocity ``sum_e Q_e (x_head - x_tail) / V`` (exact for a discrete
+    divergence-free flow, :mod:`fracnet.upscale`; ``V`` the area between the two rings
+    of held domains times the thickness) gives the mean permeability
+    ``k_mean = mu (u_x g_x + u_y g_y) / (2 |g|^2)`` summed over the two tests.
+
+    The annulus under external pressure is not isotropic: the hoop stress squeezes the
+    contacts whose branch runs round the ring, and it is the pipes *across* those
+    contacts that carry the radial flow.  The radial permeability ``k_rr`` weighs every
+    pipe's share by its radial part: ``sum_g sum_e Q_e (dx_e . e_r)(g . e_r) / V`` is
+    ``k_rr |g|^2 / mu`` for a medium of cylindrical orthotropy (``e_r`` at the pipe's
+    middle; the two tests together average ``cos^2 + sin^2``).  Radial Darcy flow wants
+    ``k_rr``.
+
+    Returns ``dict(radial=k_rr, mean=k_mean)``.
+    """
     pores = pore.pores
-    net = pores.network
+    net = pore.pores.network
     well = pore.well_domain
     at_cavity = (net.edges == well).any(axis=1)
     wall = np.unique(net.edges[at_cavity].ravel())
@@ -327,14 +348,16 @@ def network_permeability(pore: PoreFluid, fluid: Fluid = WATER) -> float:
     r_out = float(np.mean(np.hypot(*net.nodes[pores.boundary].T)))
     volume = np.pi * (r_out**2 - r_in**2) * pores.thickness
     gradient = 1e5 / (r_out - r_in)
-    k = []
+    branch = sub.nodes[sub.edges[:, 1]] - sub.nodes[sub.edges[:, 0]]
+    middle = 0.5 * (sub.nodes[sub.edges[:, 1]] + sub.nodes[sub.edges[:, 0]])
+    e_r = middle / np.hypot(*middle.T)[:, None]
+    mean, radial = 0.0, 0.0
     for g in np.eye(2) * gradient:
-        p = -(sub.nodes[held] @ g)
-        result = solve(sub, [(held, p)], fluid=fluid)
-        branch = sub.nodes[sub.edges[:, 1]] - sub.nodes[sub.edges[:, 0]]
-        u = (result.flux @ branch) / volume
-        k.append(fluid.viscosity * float(u @ g) / gradient**2)
-    return float(np.mean(k))
+        result = solve(sub, [(held, -(sub.nodes[held] @ g))], fluid=fluid)
+        mean += fluid.viscosity * float((result.flux @ branch) @ g) / volume / (2 * gradient**2)
+        radial += fluid.viscosity * float(np.sum(result.flux * np.einsum("ka,ka->k", branch, e_r) * (e_r @ g))) \
+            / volume / gradient**2
+    return dict(radial=float(radial), mean=float(mean))
 
 
 def _collapsed(sim, inner, start, r_mean, broken_in_stage, bonds):
@@ -431,7 +454,7 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
     start = sim.x.copy()
     inner = np.flatnonzero(np.hypot(*start.T) - sim.radius < inner_radius + 2 * r_mean)
     cracks0 = sim.n_cracks
-    history = dict(pressure=[], time=[], cracks=[], tensile=[], shear=[], flow=[], k=[], darcy=[])
+    history = dict(pressure=[], time=[], cracks=[], tensile=[], shear=[], flow=[], k=[], k_mean=[], darcy=[])
     samples, lame = [], []
     crack_pressure = np.zeros(0)
     failed, reason, failure_pressure = False, "", float("nan")
@@ -461,7 +484,8 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
             break
         field_time += steps * sim.dt * S
         kinds = sim.cracks()["type"][cracks0:]
-        k = network_permeability(pore, fluid)
+        permeability = network_permeability(pore, fluid)
+        k = permeability["radial"]
         r_in, r_out = _effective_radii(pore)
         history["pressure"].append(applied)
         history["time"].append(field_time)
@@ -470,6 +494,7 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
         history["shear"].append(int(np.sum(kinds == 1)))
         history["flow"].append(_cavity_inflow(pore, fluid))
         history["k"].append(k)
+        history["k_mean"].append(permeability["mean"])
         history["darcy"].append(radial_darcy_rate(k, applied, r_in, r_out, pores_thickness(pore), fluid.viscosity))
         effective = circles.effective(sim) - before
         p_pore = circles.pore_pressure(pore)
@@ -506,7 +531,8 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
         pressure=np.array(history["pressure"]), time=np.array(history["time"]),
         n_cracks_history=np.array(history["cracks"]), n_tensile_history=np.array(history["tensile"]),
         n_shear_history=np.array(history["shear"]), flow_rate=np.array(history["flow"]),
-        permeability=np.array(history["k"]), darcy_rate=np.array(history["darcy"]), stress_samples=samples,
+        permeability=np.array(history["k"]),
+        permeability_mean=np.array(history["k_mean"]), darcy_rate=np.array(history["darcy"]), stress_samples=samples,
         lame_samples=lame, first_crack_pressure=first_p, first_crack_radius=first_r, failed=failed,
         failure_pressure=failure_pressure, failure_reason=reason or "the schedule ended before failure",
         crack_radius=radius_of_crack, crack_type=kind, crack_pressure=crack_pressure, ucs=ucs,
@@ -523,7 +549,11 @@ def pores_thickness(pore: PoreFluid) -> float:
 
 def hollow_summary(result: HollowCylinderResult) -> dict:
     """The command line's JSON (``python -m dem hollow-cylinder --json``)."""
-    last = -1 if len(result.flow_rate) else None
+    # Flow and permeability at the last stage before the first crack (cracks open pipes
+    # and the network is then no longer the one its permeability was measured on), or
+    # at the first stage if it cracked already.
+    intact = np.flatnonzero(result.n_cracks_history == 0)
+    last = (int(intact[-1]) if len(intact) else 0) if len(result.flow_rate) else None
 
     def nan_to_none(v):
         return None if v is None or not np.isfinite(v) else float(v)
@@ -540,5 +570,6 @@ def hollow_summary(result: HollowCylinderResult) -> dict:
         flow_rate_network=None if last is None else float(result.flow_rate[last]),
         flow_rate_darcy=None if last is None else float(result.darcy_rate[last]),
         permeability=None if last is None else float(result.permeability[last]),
+        flow_pressure=None if last is None else float(result.pressure[last]),
         n_discs=result.n_discs, n_bonds=result.n_bonds, time_scale=result.time_scale,
         fluid_stiffness_scale=result.fluid_stiffness_scale, seconds=result.seconds["total"])

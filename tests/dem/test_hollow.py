@@ -1,0 +1,116 @@
+"""Paper 4's hollow cylinder under external fluid pressure (dem.fluid.hollow): stresses
+linear in the pressure and beside Lamé before cracking, radial Darcy flow with the
+network's own permeability, a schedule that never fails the sample, bad input.
+
+One annulus (n = 400 asked: ~260 bonded discs, a wall ~7 discs thick, ~20 s) is run
+through two small pressures, 1 and 2 MPa, far below the first crack (~5 MPa measured).
+"""
+
+import json
+
+import numpy as np
+import pytest
+
+from dem.cli import main
+from dem.fluid.hollow import hollow_cylinder_test, hollow_summary, lame_onset_pressure, paper_schedule, radial_darcy_rate
+from fem_check.lame import lame_stresses
+
+PRESSURES = (1e6, 2e6)
+
+
+@pytest.fixture(scope="module")
+def small_pressures():
+    return hollow_cylinder_test("limestone", n=400, schedule=[(p, 10.0) for p in PRESSURES], measure_ucs=False)
+
+
+def _samples(result, pressure):
+    rows = [s for s in result.stress_samples if s["pressure"] == pressure]
+    return np.array([[s["r"], s["sigma_r"], s["sigma_theta"]] for s in rows])
+
+
+def test_no_cracks_and_no_failure_at_small_pressures(small_pressures):
+    """A schedule that never fails the sample is reported as such."""
+    r = small_pressures
+    assert r.n_cracks == 0 and np.isnan(r.first_crack_pressure)
+    assert not r.failed and np.isnan(r.failure_pressure)
+    assert "before failure" in r.failure_reason
+    summary = json.loads(json.dumps(hollow_summary(r)))
+    assert summary["failure_pressure"] is None and summary["failed"] is False
+    assert np.allclose(r.pressure, PRESSURES)
+
+
+def test_stress_linear_in_pressure(small_pressures):
+    """Before cracking the bonded annulus is linear elastic (linear contacts and bonds,
+    no slip at these loads), and the pore pressure of steady flow scales with P (the
+    pipes close by < 2 % over 1 MPa: F0 1e5 N against contact forces of ~5e3 N), so
+    every stress doubles from 1 to 2 MPa.  Tolerance 5 %: the apertures' closure and the
+    ring-down left at the end of a stage (measured ratios 1.95-2.00)."""
+    one, two = _samples(small_pressures, PRESSURES[0]), _samples(small_pressures, PRESSURES[1])
+    ratio = two[:, 1:] / one[:, 1:]
+    assert np.all(np.abs(ratio - 2.0) < 0.05 * 2.0), ratio
+
+
+def test_stresses_at_the_middle_radius_beside_lame(small_pressures):
+    """Total stress (contact stress minus the pore pressure) at the middle of the wall
+    beside Lamé's thick-walled cylinder (P outside, 0 in the cavity).
+
+    Radial stress within 20 %: the poroelastic solution with steady radial flow differs
+    from Lamé by 7 % there (the pore pressure acts like a steady temperature field), and
+    16 circles of ~6 discs round the radius scatter by ~10 % on their mean (measured
+    0.90-0.93 of Lamé on 260-610 discs).  The hoop stress is the granular wall's, not
+    the continuum's: the loosely bonded discs at the ragged inner surface carry little
+    hoop load (the band next to the cavity measures ~0 against Lamé's peak there), so
+    the rows behind carry more: measured 1.3-1.5 x Lamé at the middle on 260-610 discs
+    (1.5-1.7 on ~190).  Checked within 60 % (its sign and size), the largest compressive
+    stress as Lamé's."""
+    r = small_pressures
+    for pressure in PRESSURES:
+        rows = _samples(r, pressure)
+        middle = rows[1]
+        lame_r, lame_t, _ = lame_stresses(middle[0], r.inner_radius, r.outer_radius, 0.0, pressure)
+        assert abs(middle[1] / lame_r - 1) < 0.2, (middle[1], lame_r)
+        assert abs(middle[2] / lame_t - 1) < 0.6, (middle[2], lame_t)
+        # Compressive everywhere, hoop the larger, radial growing outwards to -P.
+        assert np.all(rows[:, 1:] < 0) and np.all(rows[:, 2] < rows[:, 1])
+        assert np.all(np.diff(rows[:, 1]) < 0) and rows[-1, 1] > -pressure
+
+
+def test_flow_into_the_cavity_is_radial_darcy(small_pressures):
+    """The flow into the cavity beside ``Q = 2 pi k t dP / (mu ln(r_o / r_i))`` with the
+    network's own radial permeability (measured apart, by linear pressures on the same
+    pipes) and the radii where the network holds its pressures (cavity polygon, outer
+    boundary domains).  Within 20 %: k_rr from two linear-pressure tests on a ring ~7
+    domains across is an estimate (the local weighting of the exact mean-velocity sum);
+    measured 0.83-1.06 on 190-260 discs."""
+    r = small_pressures
+    assert np.all(r.flow_rate > 0)
+    assert np.all(np.abs(r.flow_rate / r.darcy_rate - 1) < 0.2), (r.flow_rate, r.darcy_rate)
+    # The permeability is the limestone's order (assumed pipes: ~1e-14 m^2).
+    assert np.all((1e-15 < r.permeability) & (r.permeability < 1e-13))
+
+
+def test_formulas():
+    assert lame_onset_pressure(46e6, 10.65e-3, 18.9e-3) == pytest.approx(46e6 * (1 - (10.65 / 18.9) ** 2) / 2)
+    q = radial_darcy_rate(1e-14, 1e6, 0.01, 0.02, viscosity=1e-3)
+    assert q == pytest.approx(2 * np.pi * 1e-14 * 1e6 / (1e-3 * np.log(2)))
+    stages = paper_schedule(max_pressure=12e6)
+    assert stages[0] == (8e6, 25.0) and stages[1] == (9.2e6, 10.0) and stages[-1][0] <= 12e6
+
+
+@pytest.mark.parametrize("kwargs, message", [
+    (dict(inner_radius=0.02, outer_radius=0.01), "inner_radius"),
+    (dict(inner_radius=0.01, outer_radius=0.01), "inner_radius"),
+    (dict(schedule=[(8e6, 25.0), (-1e6, 10.0)]), "non-negative"),
+    (dict(schedule=[(8e6, 0.0)]), "durations"),
+    (dict(schedule=[]), "at least one"),
+    (dict(material="sandstone"), "unknown material preset"),
+    (dict(n=10), "at least 50"),
+])
+def test_bad_input(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        hollow_cylinder_test(**kwargs)
+
+
+def test_command_bad_preset(capsys):
+    assert main(["hollow-cylinder", "--preset", "sandstone", "--json"]) == 2
+    assert "sandstone" in capsys.readouterr().err
