@@ -11,11 +11,13 @@ process by coupled discrete element and fluid dynamic methods", in plane section
    at 0 (a :class:`~dem.fluid.coupling.Well` of radius ``0.9 r_i`` at constant
    pressure): the fluid flows through the pore network into the cavity;
 3. ``P`` raised in the paper's schedule (:func:`paper_schedule`: 8 MPa held for 25 s,
-   then +1.2 MPa every 10 s), each change ramped over the first :data:`RAMP_FRACTION` of
-   its stage (a jump would ring the annulus);
+   then +1.2 MPa every 10 s): first up to the hold pressure at :data:`RISE_RATE`, each
+   step then ramped over the first :data:`RAMP_FRACTION` of its stage (a jump would ring
+   the annulus);
 4. at the end of every stage: the stresses in measurement circles at three radii, the
-   cracks, the flow into the cavity and the network's permeability; the test stops at
-   failure (:func:`_collapsed`).
+   cracks, the flow into the cavity and the network's permeability; every flow step
+   (``flow_every`` mechanical steps) the test looks for failure (:func:`_collapsed`)
+   and stops there, recording the stage as it stands.
 
 Stresses.  The contact forces give the *effective* stress ``sigma'``
 (:func:`dem.measure.stress_tensor`); the *total* stress that Lamé's thick-walled
@@ -81,8 +83,11 @@ PAPER_LAB_FAILURE = 35e6
 #: Mechanical steps of a 10 s stage at the default time scale.
 STAGE_STEPS = 3000
 
-#: Each pressure change is ramped linearly over this fraction of its stage.
+#: Each pressure step is ramped linearly over this fraction of its stage (a jump would
+#: ring the annulus); the first rise, from 0 to the hold pressure, at RISE_RATE (Pa per
+#: field second: the mean rate of the paper's steps, 1.2 MPa per 10 s), before the hold.
 RAMP_FRACTION = 0.2
+RISE_RATE = 0.12e6
 
 #: ``fast``: the same discs (None: the material's radii) and half the steps per stage.
 #: Not fewer discs: the limestone's radii give ~190 bonded discs in the annulus (a wall
@@ -462,9 +467,17 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
     r_in, r_out = _effective_radii(pore)
     from fem_check.lame import lame_stresses
 
-    for p_target, duration in stages:
-        steps = max(flow_every, int(round(duration / S / sim.dt / flow_every)) * flow_every)
+    def to_steps(seconds):
+        """Mechanical steps of ``seconds`` of field time, in whole flow steps."""
+        return int(round(seconds / S / sim.dt / flow_every)) * flow_every
+
+    for number, (p_target, duration) in enumerate(stages):
+        steps = max(flow_every, to_steps(duration))
         ramp = max(1, int(round(RAMP_FRACTION * steps / flow_every)))
+        if number == 0:  # the first rise, at the steps' mean rate, before the hold
+            rise = to_steps(abs(p_target - applied) / RISE_RATE) // flow_every
+            steps += rise * flow_every
+            ramp = max(1, rise)
         p_start, cracks_stage, breakthrough = applied, sim.n_cracks, False
         for chunk in range(steps // flow_every):
             applied = p_start + (p_target - p_start) * min(1.0, (chunk + 1) / ramp)
@@ -477,12 +490,16 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
                     raise
                 breakthrough = True
             crack_pressure = np.append(crack_pressure, np.full(sim.n_cracks - before_chunk, applied))
+            field_time += flow_every * sim.dt * S
             if breakthrough:
+                reason = "the cavity joined the fluid outside (a crack through the wall)"
+            else:
+                reason = _collapsed(sim, inner, start, r_mean, sim.n_cracks - cracks_stage, bonds)
+            if reason:
+                failed, failure_pressure = True, applied
                 break
         if breakthrough:
-            failed, failure_pressure, reason = True, applied, "the cavity joined the fluid outside (a crack through the wall)"
             break
-        field_time += steps * sim.dt * S
         kinds = sim.cracks()["type"][cracks0:]
         permeability = network_permeability(pore, fluid)
         k = permeability["radial"]
@@ -510,9 +527,7 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
 
             print(f"P {applied / 1e6:6.2f} MPa  cracks {len(kinds):4d}  Q {history['flow'][-1]:.3e} m^3/s  "
                   f"k {k:.3e} m^2  ({_time.perf_counter() - t_specimen:.0f} s)", file=sys.stderr, flush=True)
-        reason = _collapsed(sim, inner, start, r_mean, sim.n_cracks - cracks_stage, bonds)
-        if reason:
-            failed, failure_pressure = True, applied
+        if failed:
             break
     t_test = _time.perf_counter()
     cracks = sim.cracks()
