@@ -11,8 +11,8 @@ process by coupled discrete element and fluid dynamic methods", in plane section
    at 0 (a :class:`~dem.fluid.coupling.Well` of radius ``0.9 r_i`` at constant
    pressure): the fluid flows through the pore network into the cavity;
 3. ``P`` raised in the paper's schedule (:func:`paper_schedule`: 8 MPa held for 25 s,
-   then +1.2 MPa every 10 s): first up to the hold pressure at :data:`RISE_RATE`, each
-   step then ramped over the first :data:`RAMP_FRACTION` of its stage (a jump would ring
+   then +1.2 MPa every 10 s), reached from 0 in steps of :data:`RISE_STEP` held
+   :data:`RISE_STEP_TIME` each (:func:`with_rise`); each step ramped over the first :data:`RAMP_FRACTION` of its stage (a jump would ring
    the annulus);
 4. at the end of every stage: the stresses in measurement circles at three radii, the
    cracks, the flow into the cavity and the network's permeability; every flow step
@@ -63,7 +63,7 @@ from .injection import stable_fluid_stiffness_scale
 
 __all__ = ["HollowCylinderResult", "hollow_cylinder_test", "paper_schedule", "LIMESTONE_PIPES", "hollow_summary",
            "lame_onset_pressure", "radial_darcy_rate", "network_permeability", "FAST_DISCS", "PAPER_FAILURE",
-           "STAGE_STEPS"]
+           "STAGE_STEPS", "with_rise"]
 
 #: Pipe apertures of the limestone.  Assumed (paper 4 gives a rock permeability, not
 #: apertures): a0 = 6 um at zero force, halved at F0 = 1e5 N (~60 MPa over a contact of
@@ -84,10 +84,25 @@ PAPER_LAB_FAILURE = 35e6
 STAGE_STEPS = 3000
 
 #: Each pressure step is ramped linearly over this fraction of its stage (a jump would
-#: ring the annulus); the first rise, from 0 to the hold pressure, at RISE_RATE (Pa per
-#: field second: the mean rate of the paper's steps, 1.2 MPa per 10 s), before the hold.
+#: ring the annulus).
 RAMP_FRACTION = 0.2
-RISE_RATE = 0.12e6
+
+#: The first stage's pressure is reached from 0 in steps of RISE_STEP (Pa), each held
+#: RISE_STEP_TIME (field s), as the paper's steps: a staircase, so that every pressure is
+#: held long enough for the discs to settle (with a continuous rise at 0.12 MPa/s the
+#: failure pressure changed by 26-31 % when S was divided by 3: the cracks lagged the
+#: rising pressure; the first crack by 3-4 %).  Paper 4 does not say how its 8 MPa was
+#: reached.
+RISE_STEP = 0.4e6
+RISE_STEP_TIME = 10.0
+
+
+def with_rise(stages) -> list:
+    """``stages`` with the rise to the first stage's pressure put in front: steps of
+    :data:`RISE_STEP` held :data:`RISE_STEP_TIME` each, below the first pressure."""
+    first = stages[0][0]
+    rise = [(k * RISE_STEP, RISE_STEP_TIME) for k in range(1, int(np.ceil(first / RISE_STEP - 1e-9)))]
+    return rise + list(stages)
 
 #: ``fast``: the same discs (None: the material's radii) and half the steps per stage.
 #: Not fewer discs: the limestone's radii give ~190 bonded discs in the annulus (a wall
@@ -420,7 +435,8 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
         Fewer discs, half the steps per stage, and a fast uniaxial test for the UCS.
     schedule : list of (pressure Pa, duration s), optional
         Applied pressure stages in the paper's (field) seconds; default
-        :func:`paper_schedule`.  The test stops at failure.
+        :func:`paper_schedule`.  The first pressure is reached in steps
+        (:func:`with_rise`); the test stops at failure.
     inner_radius, outer_radius : float
         m, the annulus (paper 4: 10.65 and 18.9 mm).
     time_scale : float, optional
@@ -431,8 +447,8 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
         Run the uniaxial test of the same material for the UCS (else NaN).
     """
     t_start = _time.perf_counter()
-    stages = _check_inputs(inner_radius, outer_radius, paper_schedule() if schedule is None else schedule,
-                           time_scale)
+    stages = with_rise(_check_inputs(inner_radius, outer_radius, paper_schedule() if schedule is None else schedule,
+                                     time_scale))
     if fluid_stiffness_scale is not None and not fluid_stiffness_scale >= 1:
         raise ValueError(f"fluid_stiffness_scale must be >= 1, got {fluid_stiffness_scale!r}")
     if not (couple_every >= 1 and flow_every >= couple_every):
@@ -474,10 +490,6 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
     for number, (p_target, duration) in enumerate(stages):
         steps = max(flow_every, to_steps(duration))
         ramp = max(1, int(round(RAMP_FRACTION * steps / flow_every)))
-        if number == 0:  # the first rise, at the steps' mean rate, before the hold
-            rise = to_steps(abs(p_target - applied) / RISE_RATE) // flow_every
-            steps += rise * flow_every
-            ramp = max(1, rise)
         p_start, cracks_stage, breakthrough = applied, sim.n_cracks, False
         for chunk in range(steps // flow_every):
             applied = p_start + (p_target - p_start) * min(1.0, (chunk + 1) / ramp)

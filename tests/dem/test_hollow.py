@@ -36,7 +36,7 @@ def test_no_cracks_and_no_failure_at_small_pressures(small_pressures):
     assert "before failure" in r.failure_reason
     summary = json.loads(json.dumps(hollow_summary(r)))
     assert summary["failure_pressure"] is None and summary["failed"] is False
-    assert np.allclose(r.pressure, PRESSURES)
+    assert np.allclose(r.pressure[-2:], PRESSURES) and np.allclose(r.pressure[:-2], [4e5, 8e5])
 
 
 def test_stress_linear_in_pressure(small_pressures):
