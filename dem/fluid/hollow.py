@@ -38,7 +38,7 @@ the paper's seconds; the model runs ``S`` (``time_scale``) times faster with vis
 wall 8 mm thick reaches steady flow within ~1e-3 s (diffusivity ``k K_f / (mu phi)``),
 short against every stage, so the flow is steady at each record whatever ``S``; what
 ``S`` changes is how quasi-static the discs' loading is.  By default ``S`` makes a 10 s
-stage :data:`STAGE_STEPS` mechanical steps (~10 wave transits of the cylinder);
+stage :data:`STAGE_STEPS` mechanical steps (~80 wave transits of the cylinder);
 ``benchmarks/hollow_scaling.py`` checks that the failure pressure changes < 5 % when
 ``S`` is divided by 3.  Flow rates are reported in the field's units (the flow of the
 real water through the network's pipes at the recorded pressures).
@@ -80,8 +80,16 @@ LIMESTONE_PIPES = PipeAperture(a0=6e-6, half_force=1e5, a_max=5e-4,
 PAPER_FAILURE = (32.3e6, 32.5e6)
 PAPER_LAB_FAILURE = 35e6
 
-#: Mechanical steps of a 10 s stage at the default time scale.
-STAGE_STEPS = 3000
+#: Mechanical steps of a 10 s stage at the default time scale (``fast``: a third).
+#: Measured on the limestone annulus (~190 discs, seeds 0 and 1), failure pressure with
+#: 3000, 9000, 27000 and 81000 steps per stage: 5.23, 4.00, 3.20, 3.20 MPa and 5.60, 4.40,
+#: 4.00, 3.91 MPa: the collapse needs time to develop at a held pressure (a disc pushed
+#: into the cavity moves its radius in ~2000 steps under the damping), and a short stage
+#: lets the pressure rise past the quasi-static failure.  27000 steps is within 0 and 2 %
+#: of three times as many (``benchmarks/hollow_scaling.py``); ``fast`` overestimates the
+#: failure pressure by 10-25 % (the first crack by < 5 %).
+STAGE_STEPS = 27000
+FAST_STAGE_STEPS = 9000
 
 #: Each pressure step is ramped linearly over this fraction of its stage (a jump would
 #: ring the annulus).
@@ -104,7 +112,8 @@ def with_rise(stages) -> list:
     rise = [(k * RISE_STEP, RISE_STEP_TIME) for k in range(1, int(np.ceil(first / RISE_STEP - 1e-9)))]
     return rise + list(stages)
 
-#: ``fast``: the same discs (None: the material's radii) and half the steps per stage.
+#: ``fast``: the same discs (None: the material's radii) and a third of the steps per
+#: stage (:data:`FAST_STAGE_STEPS`).
 #: Not fewer discs: the limestone's radii give ~190 bonded discs in the annulus (a wall
 #: ~5 discs thick); at 150 asked for, carving and pruning left 84, a wall 3 discs thick
 #: that shed discs into the cavity at 8 MPa.
@@ -430,9 +439,10 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
         The rock (paper 4's limestone by default).
     n : int, optional
         About this many discs in the annulus (radii scaled); default the material's radii
-        (~220 discs for the limestone), ``fast``: :data:`FAST_DISCS`.
+        (~190 bonded discs for the limestone), also with ``fast`` (:data:`FAST_DISCS`).
     fast : bool
-        Fewer discs, half the steps per stage, and a fast uniaxial test for the UCS.
+        A third of the steps per stage (:data:`FAST_STAGE_STEPS`) and a fast uniaxial
+        test for the UCS.
     schedule : list of (pressure Pa, duration s), optional
         Applied pressure stages in the paper's (field) seconds; default
         :func:`paper_schedule`.  The first pressure is reached in steps
@@ -460,7 +470,7 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
     sim, bonds = _annulus(m, inner_radius, outer_radius, seed)
     t_specimen = _time.perf_counter()
     r_mean = float(sim.radius.mean())
-    stage_steps = STAGE_STEPS // 2 if fast else STAGE_STEPS
+    stage_steps = FAST_STAGE_STEPS if fast else STAGE_STEPS
     S = 10.0 / (stage_steps * sim.dt) if time_scale is None else float(time_scale)
     # The fluid, first only to measure the stable beta (as paper 2's injection).
     cavity = Well((0.0, 0.0), 0.9 * inner_radius, pressure=0.0)

@@ -20,7 +20,8 @@ PRESSURES = (1e6, 2e6)
 
 @pytest.fixture(scope="module")
 def small_pressures():
-    return hollow_cylinder_test("limestone", n=400, schedule=[(p, 10.0) for p in PRESSURES], measure_ucs=False)
+    return hollow_cylinder_test("limestone", n=400, fast=True, schedule=[(p, 10.0) for p in PRESSURES],
+                                measure_ucs=False)
 
 
 def _samples(result, pressure):
@@ -34,8 +35,14 @@ def test_no_cracks_and_no_failure_at_small_pressures(small_pressures):
     assert r.n_cracks == 0 and np.isnan(r.first_crack_pressure)
     assert not r.failed and np.isnan(r.failure_pressure)
     assert "before failure" in r.failure_reason
-    summary = json.loads(json.dumps(hollow_summary(r)))
+    summary = json.loads(json.dumps(hollow_summary(r)))  # what --json prints
+    for key in ("inner_radius", "outer_radius", "failure_pressure", "first_crack_pressure", "first_crack_radius",
+                "ucs", "n_cracks", "n_tensile", "n_shear", "stress_samples", "flow_rate_network", "flow_rate_darcy",
+                "seconds"):
+        assert key in summary, key
+    assert set(summary["stress_samples"][0]) == {"pressure", "r", "sigma_r", "sigma_theta"}
     assert summary["failure_pressure"] is None and summary["failed"] is False
+    assert summary["ucs"] is None  # not measured here
     assert np.allclose(r.pressure[-2:], PRESSURES) and np.allclose(r.pressure[:-2], [4e5, 8e5])
 
 
