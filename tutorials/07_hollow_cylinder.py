@@ -19,7 +19,8 @@
 # 4. the flow into the cavity beside radial Darcy flow with the network's permeability,
 #    and what the paper's Kozeny-Carman/Ergun calibration factors mean for a 2D network.
 #
-# Fast mode (`FAST=1`) uses half the steps per pressure stage and a fast uniaxial test.
+# Fast mode (`FAST=1`) uses a third of the steps per pressure stage (its failure pressure
+# comes out 10-25 % high) and a fast uniaxial test.
 
 # %%
 import matplotlib.pyplot as plt
@@ -131,7 +132,9 @@ checks.append(("failure below the UCS (a stress concentration fails the wall)", 
 # below the paper's 32 MPa: in plane section the wall is only ~5 discs thick, and the 3D
 # model's confinement along the axis is missing.  The Lamé onset estimate (hoop stress at
 # the cavity reaching the UCS) is the continuum's figure for the start of failure; the
-# granular wall cracks from a lower pressure and fails near that estimate.
+# granular wall cracks from a lower pressure and fails soon after its first cracks, at
+# about half of that estimate: a wall a few discs thick has no reserve once a bond at the
+# cavity has gone.
 #
 # ## Flow into the cavity and the network's permeability
 # Radial Darcy flow: `Q = 2 pi k t dP / (mu ln(r_o / r_i))`, with the radii where the
@@ -141,8 +144,9 @@ checks.append(("failure below the UCS (a stress concentration fails the wall)", 
 
 # %%
 ratio = small.flow_rate / small.darcy_rate
-print("flow into the cavity (m^3/s per m):", np.array2string(small.flow_rate, precision=3))
-print("radial Darcy with k_rr (m^3/s per m):", np.array2string(small.darcy_rate, precision=3))
+print("pressure (MPa):                      ", np.array2string(small.pressure / 1e6, precision=2))
+print("flow into the cavity (m^3/s per m):  ", " ".join(f"{q:.3e}" for q in small.flow_rate))
+print("radial Darcy with k_rr (m^3/s per m):", " ".join(f"{q:.3e}" for q in small.darcy_rate))
 print("network / Darcy:", np.round(ratio, 3), " k_rr", np.array2string(small.permeability, precision=3), "m^2")
 porosity, d = 0.15, 2 * 0.85e-3  # the paper's porosity and mean grain diameter
 k_kc = porosity**3 * d**2 / (180 * (1 - porosity) ** 2)
