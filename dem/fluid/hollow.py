@@ -12,8 +12,8 @@ process by coupled discrete element and fluid dynamic methods", in plane section
    pressure): the fluid flows through the pore network into the cavity;
 3. ``P`` raised in the paper's schedule (:func:`paper_schedule`: 8 MPa held for 25 s,
    then +1.2 MPa every 10 s), reached from 0 in steps of :data:`RISE_STEP` held
-   :data:`RISE_STEP_TIME` each (:func:`with_rise`); each step ramped over the first :data:`RAMP_FRACTION` of its stage (a jump would ring
-   the annulus);
+   :data:`RISE_STEP_TIME` each (:func:`with_rise`); each step ramped over the first
+   :data:`RAMP_FRACTION` of its stage (a jump would ring the annulus);
 4. at the end of every stage: the stresses in measurement circles at three radii, the
    cracks, the flow into the cavity and the network's permeability; every flow step
    (``flow_every`` mechanical steps) the test looks for failure (:func:`_collapsed`)
@@ -157,7 +157,8 @@ def radial_darcy_rate(permeability: float, pressure_drop: float, inner_radius: f
                       thickness: float = 1.0, viscosity: float = WATER.viscosity) -> float:
     """Steady radial Darcy flow (m^3/s) through an annulus:
     ``Q = 2 pi k t dP / (mu ln(r_o / r_i))``."""
-    return float(2 * np.pi * permeability * thickness * pressure_drop / (viscosity * np.log(outer_radius / inner_radius)))
+    log_ratio = np.log(outer_radius / inner_radius)
+    return float(2 * np.pi * permeability * thickness * pressure_drop / (viscosity * log_ratio))
 
 
 @dataclass(eq=False)
@@ -497,7 +498,7 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
         """Mechanical steps of ``seconds`` of field time, in whole flow steps."""
         return int(round(seconds / S / sim.dt / flow_every)) * flow_every
 
-    for number, (p_target, duration) in enumerate(stages):
+    for p_target, duration in stages:
         steps = max(flow_every, to_steps(duration))
         ramp = max(1, int(round(RAMP_FRACTION * steps / flow_every)))
         p_start, cracks_stage, breakthrough = applied, sim.n_cracks, False
@@ -534,7 +535,7 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
         history["flow"].append(_cavity_inflow(pore, fluid))
         history["k"].append(k)
         history["k_mean"].append(permeability["mean"])
-        history["darcy"].append(radial_darcy_rate(k, applied, r_in, r_out, pores_thickness(pore), fluid.viscosity))
+        history["darcy"].append(radial_darcy_rate(k, applied, r_in, r_out, pore.pores.thickness, fluid.viscosity))
         effective = circles.effective(sim) - before
         p_pore = circles.pore_pressure(pore)
         lame_r, lame_t, _ = lame_stresses(circles.radii, inner_radius, outer_radius, 0.0, applied)
@@ -578,10 +579,6 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
         seconds=dict(specimen=t_specimen - t_start, test=t_test - t_specimen, ucs=t_end - t_test,
                      total=t_end - t_start),
         sim=sim if keep else None)
-
-
-def pores_thickness(pore: PoreFluid) -> float:
-    return float(pore.pores.thickness)
 
 
 def hollow_summary(result: HollowCylinderResult) -> dict:

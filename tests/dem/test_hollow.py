@@ -12,7 +12,8 @@ import numpy as np
 import pytest
 
 from dem.cli import main
-from dem.fluid.hollow import hollow_cylinder_test, hollow_summary, lame_onset_pressure, paper_schedule, radial_darcy_rate
+from dem.fluid.hollow import (hollow_cylinder_test, hollow_summary, lame_onset_pressure, paper_schedule,
+                              radial_darcy_rate)
 from fem_check.lame import lame_stresses
 
 PRESSURES = (1e6, 2e6)
