@@ -29,7 +29,7 @@ import numpy as np
 from dem.fluid.hollow import (PAPER_FAILURE, PAPER_LAB_FAILURE, hollow_cylinder_test, lame_onset_pressure,
                               paper_schedule)
 from dem.lab import run_lab_test
-from fem_check import lame_stresses, lame_study
+from fem_check import lame_stresses, lame_study, radial_darcy
 from tutorial_tools import FAST, comparison_table, figure_path
 
 r_i, r_o = 10.65e-3, 18.9e-3
@@ -148,6 +148,11 @@ print("pressure (MPa):                      ", np.array2string(small.pressure / 
 print("flow into the cavity (m^3/s per m):  ", " ".join(f"{q:.3e}" for q in small.flow_rate))
 print("radial Darcy with k_rr (m^3/s per m):", " ".join(f"{q:.3e}" for q in small.darcy_rate))
 print("network / Darcy:", np.round(ratio, 3), " k_rr", np.array2string(small.permeability, precision=3), "m^2")
+# The same annulus as a continuum, by finite elements (fem_check), at the last pressure.
+a_in, a_out = small.effective_radii
+fe = radial_darcy(a_in, a_out, small.permeability[-1], small.pressure[-1], 1e-3)
+print(f"FE radial Darcy {fe.Q_fe:.4e}, formula {fe.Q_formula:.4e}, network {small.flow_rate[-1]:.4e} m^3/s per m")
+checks.append(("FE radial Darcy within 1 % of the formula", fe.rel_diff < 0.01))
 porosity, d = 0.15, 2 * 0.85e-3  # the paper's porosity and mean grain diameter
 k_kc = porosity**3 * d**2 / (180 * (1 - porosity) ** 2)
 print(f"Kozeny-Carman for the packing (e {porosity}, d {d * 1e3:.2f} mm): {k_kc:.3g} m^2")

@@ -3,7 +3,8 @@ linear in the pressure and beside Lamé before cracking, radial Darcy flow with 
 network's own permeability, a schedule that never fails the sample, bad input.
 
 One annulus (n = 400 asked: ~260 bonded discs, a wall ~7 discs thick, ~20 s) is run
-through two small pressures, 1 and 2 MPa, far below the first crack (~5 MPa measured).
+through two small pressures, 1 and 2 MPa, below the first crack (3.1-3.8 MPa measured on
+~190 discs, seeds 0 and 1).
 """
 
 import json
