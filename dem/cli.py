@@ -1,6 +1,6 @@
-"""Command line: ``python -m dem bench granular|bonded``, ``impact``, ``lab uniaxial|brazilian|biaxial`` and
-``injection`` (hydraulic fracturing, :mod:`dem.fluid.injection`) and ``shear`` (direct shear of a rough
-fracture, :mod:`dem.rough_shear`)."""
+"""Command line: ``python -m dem bench granular|bonded``, ``impact``, ``lab uniaxial|brazilian|biaxial``,
+``injection`` (hydraulic fracturing, :mod:`dem.fluid.injection`), ``hollow-cylinder`` (paper 4,
+:mod:`dem.fluid.hollow`) and ``shear`` (direct shear of a rough fracture, :mod:`dem.rough_shear`)."""
 
 from __future__ import annotations
 
@@ -73,6 +73,12 @@ def build_parser():
     sh.add_argument("--fast", action="store_true", help="400 discs (under 60 s of CPU for a few mm)")
     sh.add_argument("--seed", type=seed, default=0)
     sh.add_argument("--json", action="store_true")
+    hol = sub.add_parser("hollow-cylinder", help="hollow cylinder failed by external fluid pressure (paper 4, dem.fluid)")
+    hol.add_argument("--preset", default="limestone", help="material preset (limestone: paper 4)")
+    hol.add_argument("--discs", type=int, help="about this many discs in the annulus (default: the material's radii)")
+    hol.add_argument("--fast", action="store_true", help="fewer steps per stage and a fast uniaxial test for the UCS")
+    hol.add_argument("--seed", type=seed, default=0)
+    hol.add_argument("--json", action="store_true")
     return p
 
 
@@ -102,6 +108,10 @@ def main(argv=None) -> int:
             if args.save:
                 summary["saved"] = save_injection(result, args.save)
             return summary
+        if args.command == "hollow-cylinder":
+            from .fluid.hollow import hollow_cylinder_test, hollow_summary
+
+            return hollow_summary(hollow_cylinder_test(args.preset, n=args.discs, fast=args.fast, seed=args.seed))
         if args.command == "lab":
             from .lab import run_lab_test
 
