@@ -157,21 +157,38 @@ def _breakdown(pressure, cracks_near):
     return None
 
 
-def fracture_geometry(crack_xy, well_centre, link: float, start_radius: float):
+def fracture_geometry(crack_xy, well_centre, link: float, start_radius: float, crack_pairs=None):
     """Half-length (m) and angle (degrees from x, in (-90, 90]) of the crack cluster
-    connected to the well: cracks closer than ``link`` are connected, and the cluster is
-    the one holding the cracks within ``start_radius`` of the well.  The tips are the
-    cluster's extremes along its principal axis, one on each side of the well; the
-    half-length is their mean distance from the well."""
-    crack_xy = np.asarray(crack_xy, dtype=float).reshape(-1, 2)
-    centre = np.asarray(well_centre, dtype=float)
-    if len(crack_xy) == 0:
-        return 0.0, float("nan")
-    pairs = cKDTree(crack_xy).query_pairs(link, output_type="ndarray")
+    connected to the well.
+
+    Two cracks are connected when they are closer than ``link`` or, given
+    ``crack_pairs`` (the two discs of each broken bond), when their bonds share a disc:
+    consecutive broken bonds along a fracture that winds between the discs are up to a
+    disc diameter and more apart, yet always meet at a disc.  The cluster is the one
+    holding the cracks within ``start_radius`` of the well.  The tips are the cluster's
+    extremes along its principal axis, one on each side of the well; the half-length is
+    their mean distance from the well."""
     import scipy.sparse as sp
     from scipy.sparse.csgraph import connected_components
 
-    graph = sp.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(crack_xy),) * 2)
+    crack_xy = np.asarray(crack_xy, dtype=float).reshape(-1, 2)
+    centre = np.asarray(well_centre, dtype=float)
+    k = len(crack_xy)
+    if k == 0:
+        return 0.0, float("nan")
+    pairs = cKDTree(crack_xy).query_pairs(link, output_type="ndarray").reshape(-1, 2)
+    if crack_pairs is not None:
+        discs = np.asarray(crack_pairs, dtype=np.int64).reshape(-1, 2)
+        if len(discs) != k:
+            raise ValueError(f"crack_pairs must give two discs for each of the {k} cracks")
+        # Cracks meeting at a disc: group the (disc, crack) incidences by disc.
+        disc = discs.ravel()
+        crack = np.repeat(np.arange(k), 2)
+        order = np.argsort(disc, kind="stable")
+        disc, crack = disc[order], crack[order]
+        same = disc[1:] == disc[:-1]
+        pairs = np.vstack([pairs, np.column_stack([crack[:-1][same], crack[1:][same]])])
+    graph = sp.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(k, k))
     _, label = connected_components(graph, directed=False)
     seeds = np.flatnonzero(np.hypot(*(crack_xy - centre).T) <= start_radius)
     if len(seeds) == 0:
@@ -342,7 +359,8 @@ def injection_test(material: Material | str = "coal", size: float = 50.0, n: int
     cracks = sim.cracks()
     new = slice(cracks_before, sim.n_cracks)
     xy, kind = cracks["position"][new], cracks["type"][new]
-    half_length, angle = fracture_geometry(xy, centre, link=2.5 * r_mean, start_radius=NEAR_WELL * well_radius)
+    half_length, angle = fracture_geometry(xy, centre, link=2.5 * r_mean, start_radius=NEAR_WELL * well_radius,
+                                           crack_pairs=cracks["pair"][new])
     ledger = pore.ledger()
     counts = snapshot["counts"] if snapshot is not None else _network_state(pore)["counts"]
     t_end = _time.perf_counter()

@@ -80,6 +80,19 @@ def test_fracture_geometry_of_a_straight_crack():
     assert fracture_geometry(np.zeros((0, 2)), (0, 0), 1.0, 1.0)[0] == 0.0
 
 
+def test_cracks_whose_bonds_share_a_disc_are_one_fracture():
+    """Broken bonds 2 m apart along x, beyond the 1 m link, are one fracture when each
+    shares a disc with the next (a fracture winding between discs); without the pairs
+    only the crack at the well counts."""
+    cracks = np.column_stack([np.arange(0.0, 10.1, 2.0), np.zeros(6)])
+    pairs = np.column_stack([np.arange(6), np.arange(1, 7)])  # bond k joins discs k, k + 1
+    assert fracture_geometry(cracks, (0.0, 0.0), link=1.0, start_radius=0.5)[0] == 0.0
+    half, angle = fracture_geometry(cracks, (0.0, 0.0), link=1.0, start_radius=0.5, crack_pairs=pairs)
+    assert half == pytest.approx(10.0) and angle == pytest.approx(0.0, abs=1e-9)
+    with pytest.raises(ValueError, match="crack_pairs"):
+        fracture_geometry(cracks, (0.0, 0.0), 1.0, 0.5, crack_pairs=pairs[:3])
+
+
 def test_hubbert_willis_data_give_its_coefficients():
     """The regression of Eq. 10's form recovers a = 1, c = 3 from Hubbert-Willis values
     on Table 4's design, and the paper's own fit approximately from its own Pb."""
