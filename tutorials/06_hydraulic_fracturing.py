@@ -191,9 +191,11 @@ checks.append(("field case breaks down", field.broke_down))
 #   not the paper's 7 and 5.7.
 # * **Fracture length.**  On the coarse discs of fast mode (r ~ 1.5 m) the fracture
 #   reaches the pores that touch the sample's drained boundary within a few discs and
-#   stops growing: its length then no longer depends on rate or time.  Paper-size runs
-#   (r ~ 0.56 m) leave it room; a field-size model (150 m x 75 m, ~10,600 discs) is
-#   what the field case's 60-70 m would need.
+#   stops growing: its length then no longer depends on rate or time.  At the paper's
+#   radii (r ~ 0.56 m) the base run's fracture has a half-length of 19 m along s1 (the
+#   paper: 18-21 m whatever the strengths) and its tips come within 3 m of the 50 m
+#   sample's edge, so there too the boundary soon caps it; a field-size model
+#   (150 m x 75 m, ~10,600 discs) is what the field case's 60-70 m would need.
 # * **What is assumed**: the pipe aperture law's a0, F0 and a_max
 #   (`dem.fluid.injection.COAL_PIPES`), and the two scalings that make 400 s affordable
 #   (time x 1/100, fluid stiffness / ~40; `benchmarks/injection_scaling.py`: breakdown
