@@ -162,9 +162,10 @@ def fracture_geometry(crack_xy, well_centre, link: float, start_radius: float, c
     connected to the well.
 
     Two cracks are connected when they are closer than ``link`` or, given
-    ``crack_pairs`` (the two discs of each broken bond), when their bonds share a disc:
-    consecutive broken bonds along a fracture that winds between the discs are up to a
-    disc diameter and more apart, yet always meet at a disc.  The cluster is the one
+    ``crack_pairs`` (the two discs of each broken bond), when their bonds share a disc.
+    Consecutive broken bonds along a fracture stand 1-3 mean radii apart (measured on
+    paper 2's base run: the fracture crosses the pores it opens), so
+    :func:`injection_test` links within 4 mean radii.  The cluster is the one
     holding the cracks within ``start_radius`` of the well.  The tips are the cluster's
     extremes along its principal axis, one on each side of the well; the half-length is
     their mean distance from the well."""
@@ -359,7 +360,7 @@ def injection_test(material: Material | str = "coal", size: float = 50.0, n: int
     cracks = sim.cracks()
     new = slice(cracks_before, sim.n_cracks)
     xy, kind = cracks["position"][new], cracks["type"][new]
-    half_length, angle = fracture_geometry(xy, centre, link=2.5 * r_mean, start_radius=NEAR_WELL * well_radius,
+    half_length, angle = fracture_geometry(xy, centre, link=4.0 * r_mean, start_radius=NEAR_WELL * well_radius,
                                            crack_pairs=cracks["pair"][new])
     ledger = pore.ledger()
     counts = snapshot["counts"] if snapshot is not None else _network_state(pore)["counts"]
@@ -437,7 +438,7 @@ def injection_summary(result: InjectionResult) -> dict:
 
 #: Version of the injection procedure; part of every sweep run's parameters, so that a
 #: record file never hands back figures of an older procedure.
-PROCEDURE_VERSION = 2  # 2: cracks whose bonds share a disc are one fracture
+PROCEDURE_VERSION = 2  # 2: cracks within 4 mean radii, or sharing a disc, are one fracture
 
 
 def injection_run(s1: float, s2: float, pore_pressure: float, tensile_strength: float | None = None,
