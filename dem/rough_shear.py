@@ -65,7 +65,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .assigned import BOND, JOINT
 from .materials import GRANITE, Material
 from .profiles import jrc_from_z2, profile_z2, rough_profile, union_length
 from .simulation import Simulation
@@ -416,13 +415,13 @@ def update_joint_set(spec: RoughJointSpecimen, keep_gap: float | None = None) ->
     (default 0.2 r_min).  Returns ``(added, removed)``."""
     sim = spec.sim
     keep_gap = 0.2 * spec.material.r_min if keep_gap is None else keep_gap
-    rows = sim._rows(JOINT)  # the table's joint rows (dem.assigned), a copy
-    d = sim.x[rows.j] - sim.x[rows.i]
-    apart = np.hypot(d[:, 0], d[:, 1]) > sim.radius[rows.i] + sim.radius[rows.j] + keep_gap
-    gone = apart & ~rows.intact
+    joints = sim.joints()
+    i, j = joints["pairs"].T
+    d = sim.x[j] - sim.x[i]
+    apart = np.hypot(d[:, 0], d[:, 1]) > sim.radius[i] + sim.radius[j] + keep_gap
+    gone = apart & ~joints["bonded"]
     if gone.any():
-        kept = type(rows)(*(a[~gone] for a in rows))
-        sim._set_table(sim._rows(BOND), kept, keep_cracks=True)
+        sim.remove_joints(joints["pairs"][gone])
     i, j, overlap = sim.listed_pairs()
     new = (overlap > 0) & (spec.upper[i] != spec.upper[j])
     if new.any():

@@ -927,6 +927,18 @@ class Simulation:
         self._set_table(self._without(self._rows(BOND), pairs), joints, keep_cracks=True)
         return len(joints.i)
 
+    def remove_joints(self, pairs) -> int:
+        """Take the smooth joints off ``pairs`` (k, 2): those pairs go back to the default
+        contact law (a joint whose discs have slid apart should not push any more, as
+        PFC's joint sets drop them).  Pairs without a joint are ignored.  Returns the
+        number of joints left."""
+        pairs = self._normalised_pairs(pairs, "remove_joints")
+        joints = self._rows(JOINT)
+        kept = self._without(joints, pairs)
+        if len(kept.i) != len(joints.i):
+            self._set_table(self._rows(BOND), kept, keep_cracks=True)
+        return len(kept.i)
+
     def joints(self) -> dict:
         """The smooth joints: ``pairs`` (k, 2), ``normal`` (k, 2) (from ``i``'s side to
         ``j``'s), ``normal_force`` (N, compression positive), ``shear_force`` (N),

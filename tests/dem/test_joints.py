@@ -138,6 +138,24 @@ def test_bonds_and_joints_share_the_table():
     assert [tuple(p) for p in zip(*sim.listed_pairs()[:2])] == [(0, 1)]
 
 
+def test_removed_joints_go_back_to_the_default_contact():
+    """remove_joints takes the joints off the pairs named (in either order), keeps the
+    bonds and the other joints, and the pair is a default contact again: pushed apart by
+    the linear spring k_n delta, not by the joint's."""
+    x = np.array([[0.0, 0.0], [2 * R, 0.0], [4 * R, 0.0], [6 * R - 1e-6, 0.0]])
+    sim = Simulation(x, [R] * 4, LinearContact(1e6, 1e6), bond=ParallelBond(1e9, 2.0, 1e9, 1e9), dt=1e-8)
+    assert sim.bond_contacts(gap=1e-9) == 3
+    sim.smooth_joints([[1, 2], [2, 3]], (1.0, 0.0), normal_stiffness=1e11, shear_stiffness=1e11)
+    assert sim.remove_joints([[3, 2], [0, 3]]) == 1  # (0, 3) has no joint: ignored
+    assert sim.joints()["pairs"].tolist() == [[1, 2]] and sim.bond_pairs.tolist() == [[0, 1]]
+    pairs, forces, _, _ = sim.pair_forces()
+    default = [k for k, p in enumerate(pairs.tolist()) if sorted(p) == [2, 3]]
+    assert len(default) == 1
+    np.testing.assert_allclose(np.abs(forces[default[0], 0]), 1e6 * 1e-6, rtol=1e-6)
+    with pytest.raises(ValueError, match="remove_joints"):
+        sim.remove_joints([[0, 9]])
+
+
 def test_a_stiff_joint_lowers_the_default_time_step_and_refuses_a_given_one():
     sim = two_discs()
     x = sim.x.copy()
