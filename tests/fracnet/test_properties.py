@@ -62,4 +62,6 @@ def test_invariance_under_rotation(seed, angle, shift):
     moved = replace(net, nodes=net.nodes @ rot.T + shift, length=None, domain=None)
     a = solve(net, {"left": 1e5, "right": 0.0})
     b = solve(moved, {"left": 1e5, "right": 0.0})
-    np.testing.assert_allclose(b.boundary_inflow["left"], a.boundary_inflow["left"], rtol=1e-9)
+    # To the solve's accuracy, its mass balance 1e-8: round-off in the recomputed lengths
+    # reaches the flow at ~1e-9 (hypothesis found 2.8e-9 for seed 3680 shifted by 2 m).
+    np.testing.assert_allclose(b.boundary_inflow["left"], a.boundary_inflow["left"], rtol=1e-8)
