@@ -60,7 +60,8 @@ from fracnet.transient import (compressible_step, explicit_compressible_step, ex
                                fluid_content)
 
 from .domains import PipeAperture, PoreNetwork, pore_network
-from .kernels import triangle_pore_volumes, undrained_step
+from .kernels import pressure_forces as kernel_pressure_forces
+from .kernels import undrained_step
 
 __all__ = ["Well", "PoreFluid", "SCHEMES"]
 
@@ -187,16 +188,6 @@ class PoreFluid:
             self.boundary -= volume
         else:
             self.content[self.well_domain] += volume
-
-    def current_volume(self) -> np.ndarray:
-        """Domain volumes (m^3) at the discs' present positions, on the triangles of the
-        last rebuild (with the same floor as :func:`~dem.fluid.domains.pore_network`)."""
-        pores = self.pores
-        triangle_volume = np.empty(len(pores.triangles))
-        triangle_pore_volumes(self.sim.x, self.sim.radius, pores.triangles, pores.thickness, triangle_volume)
-        inside = pores.triangle_domain >= 0
-        volume = np.bincount(pores.triangle_domain[inside], triangle_volume[inside], minlength=pores.n_domains)
-        return np.maximum(volume, pores.extra["min_volume"])
 
     def relax(self, dt: float) -> None:
         """The short coupling step (between flow steps, ``dt`` s): inject, then give
@@ -343,25 +334,10 @@ class PoreFluid:
         force on any disc; pressure ``p`` in the domains and none outside gives ``p``
         per unit length of outline (times the thickness), outwards.
         """
-        pores, x = self.pores, self.sim.x
-        tri = pores.triangles
-        inside = pores.triangle_domain >= 0
-        tri = tri[inside]
-        scale = 0.5 * self.pressure[pores.triangle_domain[inside]] * pores.thickness
-        force = np.zeros((len(x), 2))
-        for k in range(3):
-            a, b, c = tri[:, k], tri[:, (k + 1) % 3], tri[:, (k + 2) % 3]
-            force[:, 0] += np.bincount(a, scale * (x[b, 1] - x[c, 1]), minlength=len(x))
-            force[:, 1] += np.bincount(a, scale * (x[c, 0] - x[b, 0]), minlength=len(x))
-        if self.far_field_pressure and len(pores.outline):
-            u, v = pores.outline[:, 0], pores.outline[:, 1]
-            half = 0.5 * self.far_field_pressure * pores.thickness
-            # Inward normal of an edge u -> v that runs counter-clockwise round the
-            # sample's triangle: (v - u) turned a quarter left, times its length.
-            fx, fy = -half * (x[v, 1] - x[u, 1]), half * (x[v, 0] - x[u, 0])
-            for end in (u, v):
-                force[:, 0] += np.bincount(end, fx, minlength=len(x))
-                force[:, 1] += np.bincount(end, fy, minlength=len(x))
+        pores = self.pores
+        force = np.empty((len(self.sim.x), 2))
+        kernel_pressure_forces(self.sim.x, pores.triangles, pores.triangle_domain, self.pressure, pores.thickness,
+                               self.far_field_pressure, pores.outline, force)
         return force
 
     def apply_forces(self) -> None:

@@ -40,6 +40,14 @@ def undrained_step(x, radius, tri, tri_domain, content, fixed, fixed_value, bulk
     for d in range(volume.shape[0]):
         volume[d] = max(volume[d], min_volume)
         pressure[d] = fixed_value[d] if fixed[d] else bulk_modulus * (content[d] / volume[d] - 1.0)
+    pressure_forces(x, tri, tri_domain, pressure, thickness, far_field, outline, force)
+
+
+@njit(cache=True)
+def pressure_forces(x, tri, tri_domain, pressure, thickness, far_field, outline, force):
+    """Pressure forces on the discs (written into ``force``, N): each triangle of a
+    domain pushes its corner discs on their two half-edges, the far field pushes on the
+    half-edges of the outline (see :meth:`dem.fluid.coupling.PoreFluid.pressure_forces`)."""
     force[:, :] = 0.0
     for t in range(tri.shape[0]):
         d = tri_domain[t]
