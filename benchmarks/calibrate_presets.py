@@ -3,7 +3,7 @@
     python benchmarks/calibrate_presets.py [--material limestone|granite] [--workers N] [--record FILE]
 
 Each material starts from its paper's parameters (``dem.materials.LIMESTONE_PAPER``,
-``GRANITE_PAPER``) and is calibrated by :func:`dem.calibration.calibrate` (no fits: the
+``GRANITE_PAPER``) and is calibrated by :func:`dem.lab.calibration.calibrate` (no fits: the
 material's own parameters first, paper 2's slopes to steer) to its paper's figures:
 
 * limestone: paper 4's uniaxial and Brazilian figures (E 34 GPa, nu 0.21, UCS 46 MPa,
@@ -30,7 +30,7 @@ import argparse
 import os
 import time
 
-from dem.calibration import calibrate
+from dem.lab.calibration import calibrate
 from dem.materials import GRANITE_PAPER, LIMESTONE_PAPER
 
 #: What each preset was calibrated with (start, targets, sample, seeds, platen rate).

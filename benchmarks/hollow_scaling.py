@@ -1,5 +1,5 @@
 """Is the hollow-cylinder test's time scaling harmless?  Failure and first-crack
-pressure against the time scale S (dem.fluid.hollow's docstring).
+pressure against the time scale S (dem.lab.hollow's docstring).
 
     python benchmarks/hollow_scaling.py [--discs N] [--seeds 0 1] [--json]
 
@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from dem.fluid.hollow import hollow_cylinder_test
+from dem.lab.hollow import hollow_cylinder_test
 
 
 def main(argv=None) -> int:

@@ -1,5 +1,5 @@
 """Is the injection test's time scaling harmless?  Breakdown pressure against the time
-scale S and the fluid-stiffness scale beta (dem.fluid.injection's docstring).
+scale S and the fluid-stiffness scale beta (dem.lab.injection's docstring).
 
     python benchmarks/injection_scaling.py [--discs N] [--time-scale S] [--seeds 0 1]
 
@@ -17,7 +17,7 @@ import time
 
 import numpy as np
 
-from dem.fluid.injection import injection_test
+from dem.lab.injection import injection_test
 
 
 def main(argv=None) -> int:

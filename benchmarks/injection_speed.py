@@ -18,7 +18,7 @@ import argparse
 import copy
 import time
 
-from dem.fluid.injection import injection_test
+from dem.lab.injection import injection_test
 from dem.simulation import set_threads
 
 

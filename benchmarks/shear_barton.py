@@ -1,4 +1,4 @@
-"""Rough-fracture direct shear (dem.rough_shear) against Barton's criterion and paper 3.
+"""Rough-fracture direct shear (dem.lab.rough_shear) against Barton's criterion and paper 3.
 
     python benchmarks/shear_barton.py [--jrc 14.62] [--stresses 1.9e6 10e6]
         [--displacement 2e-3] [--discs 400] [--seed 0] [--speed 0.2]
@@ -18,7 +18,7 @@ import time
 import numpy as np
 
 from dem.materials import GRANITE
-from dem.rough_shear import PAPER3_JOINT, direct_shear_test, rough_joint_specimen
+from dem.lab.rough_shear import PAPER3_JOINT, direct_shear_test, rough_joint_specimen
 from dem.shear_theory import barton_peak_shear
 from dem.simulation import set_threads
 

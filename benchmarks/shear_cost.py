@@ -1,4 +1,4 @@
-"""CPU cost of the rough-fracture direct shear (dem.rough_shear) on one core, and its
+"""CPU cost of the rough-fracture direct shear (dem.lab.rough_shear) on one core, and its
 extrapolation to paper 3's 34,222 discs.
 
     python benchmarks/shear_cost.py [--discs 400 1000] [--displacement 0.5e-3]
@@ -16,7 +16,7 @@ from __future__ import annotations
 import argparse
 import time
 
-from dem.rough_shear import direct_shear_test, rough_joint_specimen
+from dem.lab.rough_shear import direct_shear_test, rough_joint_specimen
 from dem.simulation import set_threads
 
 PAPER_DISCS = 34_222

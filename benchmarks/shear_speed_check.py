@@ -1,4 +1,4 @@
-"""Quasi-static check of the rough-fracture direct shear (dem.rough_shear): the same
+"""Quasi-static check of the rough-fracture direct shear (dem.lab.rough_shear): the same
 specimen sheared at a speed and at half of it; the figures should move by < 5 %.
 
     python benchmarks/shear_speed_check.py [--jrc 14.62] [--normal-stress 1.9e6]
@@ -18,7 +18,7 @@ import time
 
 import numpy as np
 
-from dem.rough_shear import direct_shear_test, rough_joint_specimen
+from dem.lab.rough_shear import direct_shear_test, rough_joint_specimen
 from dem.simulation import set_threads
 
 KEYS = ("peak_shear_stress", "residual_shear_stress", "peak_displacement", "max_dilation", "contact_area_final",

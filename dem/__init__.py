@@ -12,11 +12,12 @@ Modules, from the core outwards:
   local damping, critical time step, checkpoints;
 * ``servo``, ``genesis``, ``measure`` — servo walls, sample packing and carving, stress /
   porosity / coordination;
-* ``materials``, ``specimens``, ``labtests``, ``lab``, ``calibration`` — the papers'
-  rocks, bonded specimens, uniaxial / biaxial / Brazilian tests, calibration of the
-  micro-parameters to lab figures;
+* ``materials`` — the papers' rocks (contact and bond parameters, presets);
 * ``fluid`` — the pore network of a disc assembly on fracnet (domains and pipes),
-  pore pressure in time, its forces on the discs, injection and hydraulic fracturing;
+  pore pressure in time, its forces on the discs;
+* ``lab`` — the virtual laboratory: specimens, uniaxial / biaxial / Brazilian tests,
+  calibration, injection and hydraulic fracturing, the hollow cylinder, direct shear
+  of a rough fracture;
 * ``profiles``, ``shear_theory`` — rough fracture traces (Z2, JRC, self-affine
   synthesis, profile files), the gap and contact of two faces; Barton's peak shear
   strength;

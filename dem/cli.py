@@ -1,6 +1,6 @@
 """Command line: ``python -m dem bench granular|bonded``, ``impact``, ``lab uniaxial|brazilian|biaxial``,
-``injection`` (hydraulic fracturing, :mod:`dem.fluid.injection`), ``hollow-cylinder`` (paper 4,
-:mod:`dem.fluid.hollow`) and ``shear`` (direct shear of a rough fracture, :mod:`dem.rough_shear`)."""
+``injection`` (hydraulic fracturing, :mod:`dem.lab.injection`), ``hollow-cylinder`` (paper 4,
+:mod:`dem.lab.hollow`) and ``shear`` (direct shear of a rough fracture, :mod:`dem.lab.rough_shear`)."""
 
 from __future__ import annotations
 
@@ -52,12 +52,12 @@ def build_parser():
     inj.add_argument("--rate", type=float, required=True, help="injection rate, m^3/h per m of thickness (paper: 8.676)")
     inj.add_argument("--time", type=float, required=True, help="injection time, s (paper: 400)")
     inj.add_argument("--time-scale", type=float, default=100.0,
-                     help="run S times faster with rate x S and viscosity / S (default 100, see dem.fluid.injection)")
+                     help="run S times faster with rate x S and viscosity / S (default 100, see dem.lab.injection)")
     inj.add_argument("--seed", type=seed, default=0)
     inj.add_argument("--fast", action="store_true", help="a small model (300 discs), under 30 s")
     inj.add_argument("--save", help="write the domain network at breakdown (.npz) and VTU files beside it")
     inj.add_argument("--json", action="store_true")
-    sh = sub.add_parser("shear", help="direct shear of a rough granite fracture (paper 3, dem.rough_shear)")
+    sh = sub.add_parser("shear", help="direct shear of a rough granite fracture (paper 3, dem.lab.rough_shear)")
     trace = sh.add_mutually_exclusive_group()
     trace.add_argument("--jrc", type=float, help="JRC of a synthetic self-affine trace, 0-20 (0: planar; default 10)")
     trace.add_argument("--profile", help="measured trace, a two-column text file 'x y' (m, see --profile-scale)")
@@ -87,13 +87,13 @@ def main(argv=None) -> int:
 
     def compute():
         if args.command == "shear":
-            from .rough_shear import shear_command
+            from .lab.rough_shear import shear_command
 
             return shear_command(args.jrc, args.profile, args.normal_stress, args.displacement, args.discs,
                                  args.joint_friction, args.dilation, args.speed, args.fast, args.seed,
                                  args.records, args.preset, args.profile_scale)
         if args.command == "injection":
-            from .fluid.injection import FAST_DISCS, injection_summary, injection_test, save_injection
+            from .lab.injection import FAST_DISCS, injection_summary, injection_test, save_injection
 
             if args.rate <= 0:
                 raise ValueError(f"--rate must be a positive injection rate (m^3/h), got {args.rate!r}")
@@ -109,7 +109,7 @@ def main(argv=None) -> int:
                 summary["saved"] = save_injection(result, args.save)
             return summary
         if args.command == "hollow-cylinder":
-            from .fluid.hollow import hollow_cylinder_test, hollow_summary
+            from .lab.hollow import hollow_cylinder_test, hollow_summary
 
             return hollow_summary(hollow_cylinder_test(args.preset, n=args.discs, fast=args.fast, seed=args.seed))
         if args.command == "lab":

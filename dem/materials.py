@@ -6,7 +6,7 @@ and the laboratory (and published model) properties the tests compare against.
 
 * ``COAL`` — paper 2, Table 2 (PFC2D, calibrated against the coal of a coal mine).
 * ``GRANITE`` — paper 3's granite of the shear tests, calibrated with this code
-  (:func:`dem.calibration.calibrate`) to Table 5's lab figures; ``GRANITE_PAPER``
+  (:func:`dem.lab.calibration.calibrate`) to Table 5's lab figures; ``GRANITE_PAPER``
   holds paper 3's own Table 4 parameters (PFC2D).
 * ``LIMESTONE`` — paper 4's limestone, calibrated with this code to the paper's
   uniaxial and Brazilian figures; ``LIMESTONE_PAPER`` holds paper 4's Table 2
@@ -156,13 +156,13 @@ LIMESTONE_PAPER = Material(
     model=dict(E=34e9, nu=0.21, ucs=46e6, tensile=6e6),
 )
 
-# Calibrated by this code (dem.calibration.calibrate, no fits: from the paper's
+# Calibrated by this code (dem.lab.calibration.calibrate, no fits: from the paper's
 # parameters, steered by paper 2's slopes); `python benchmarks/calibrate_presets.py`
 # reruns both and prints these figures.  The packing stays the paper parameters' one
 # (packing_modulus), as in the calibration.
 GRANITE = replace(
     GRANITE_PAPER, name="granite",
-    source="calibrated by this code (dem.calibration.calibrate; python benchmarks/calibrate_presets.py "
+    source="calibrated by this code (dem.lab.calibration.calibrate; python benchmarks/calibrate_presets.py "
            "--material granite) from paper 3's Table 4 parameters to its Table 5 lab figures (E 36.72 GPa, "
            "nu 0.226, UCS 184.91 MPa; no tensile target), on a scaled uniaxial sample of 1000 discs (983; the "
            "paper's radii put ~30,000 in it), seed 0, platens 5x: reached E 37.32 GPa, nu 0.240, UCS 191.9 MPa "
@@ -176,7 +176,7 @@ GRANITE = replace(
 )
 LIMESTONE = replace(
     LIMESTONE_PAPER, name="limestone",
-    source="calibrated by this code (dem.calibration.calibrate; python benchmarks/calibrate_presets.py "
+    source="calibrated by this code (dem.lab.calibration.calibrate; python benchmarks/calibrate_presets.py "
            "--material limestone) from paper 4's Table 2 parameters, with disc friction 1.0 (the paper gives "
            "none) and the bonds' kn/ks at the contacts' 1.0 (paper 1.4), to paper 4's uniaxial and Brazilian "
            "figures (E 34 GPa, nu 0.21, UCS 46 MPa, sigma_t 6 MPa), on a scaled sample of 700 discs (689; the "

@@ -84,9 +84,9 @@ def paper2_table2(fast: bool = False, workers=None, scheduler=None, out=None):
 
 def orthogonal_design(fast: bool = False, n: int | None = None, workers=None, scheduler=None, record=None,
                       time_scale: float = 100.0):
-    """Paper 2's Table 4 run through :func:`dem.fluid.injection.injection_sweep`: all 25
+    """Paper 2's Table 4 run through :func:`dem.lab.injection.injection_sweep`: all 25
     runs (fast: :data:`FAST_RUNS`, on 300 discs).  Returns (rows of TABLE4, results, sweep)."""
-    from .fluid.injection import FAST_DISCS, injection_sweep
+    from .lab.injection import FAST_DISCS, injection_sweep
 
     rows = [row for row in TABLE4 if not fast or row[0] in FAST_RUNS]
     jobs = [dict(s1=ratio * s2 * 1e6, s2=s2 * 1e6, pore_pressure=p0 * 1e6, tensile_strength=st * 1e6,

@@ -68,7 +68,7 @@ def case_square_lattice() -> list[Check]:
     at 45 degrees (K per bond: the bond's springs plus the touching contact's)."""
     from .bonds import ParallelBond
     from .gallery import square_packing
-    from .labtests import platens, uniaxial_compression
+    from .lab.procedures import platens, uniaxial_compression
 
     checks = []
     bond_modulus, ratio, k_contact = 1e10, 2.5, 1e8

@@ -39,7 +39,7 @@ import matplotlib.pyplot as plt
 
 import os
 
-from dem.calibration import calibrate
+from dem.lab.calibration import calibrate
 from dem.lab import lab_sweep, run_lab_test
 from dem.materials import COAL
 from dem.export import draw_discs
@@ -87,7 +87,7 @@ def tests_many(materials, which=("uniaxial", "brazilian")):
 # The paper's samples: 0.05 x 0.1 m (3311 discs in the paper, 3006 here at the same
 # radii: our 2D packing reaches porosity 0.17, not 0.15) between platens closing at
 # 0.05 m/s, and a Brazilian disc of 0.05 m (1306 discs; here ~1090, with two flats of
-# 30 degrees where the platens bear, see `dem.specimens.brazilian_specimen`) squeezed
+# 30 degrees where the platens bear, see `dem.lab.specimens.brazilian_specimen`) squeezed
 # at 0.025 m/s.
 
 # %%
@@ -206,7 +206,7 @@ fig.savefig(figure_path("05_regressions.png"), dpi=110)
 # and each parameter corrected by the measured miss (E is proportional to `E_c`, the
 # strengths to `sigma_b` at fixed `r`, nu moves along the fitted slope) until E, nu and
 # UCS are within tolerance or the rounds run out.  That loop is
-# `dem.calibration.calibrate`: here it starts from the regressions just measured
+# `dem.lab.calibration.calibrate`: here it starts from the regressions just measured
 # (`fits`, `strength_ratio`); without them it starts from the material's own parameters
 # and steers by paper 2's slopes, which is how the granite and limestone presets were
 # calibrated (`benchmarks/calibrate_presets.py`).

@@ -28,7 +28,7 @@ import numpy as np
 
 from dem.export import draw_discs
 from dem.fluid import PipeAperture, pore_network
-from dem.fluid.injection import (COAL_PIPES, FAST_DISCS, MEASURED_TENSILE_STRENGTH, injection_sweep,
+from dem.lab.injection import (COAL_PIPES, FAST_DISCS, MEASURED_TENSILE_STRENGTH, injection_sweep,
                                  injection_test)
 from dem.papers import FAST_RUNS, HUBBERT_WILLIS, PAPER_FIT, TABLE4, orthogonal_design, regression
 from tutorial_tools import FAST, comparison_table, figure_path
@@ -55,8 +55,8 @@ def hubbert_willis(st, s1, s2, p0):
 # and `a0 + gap` once open.
 
 # %%
-from dem.fluid.injection import coal_injection_material
-from dem.specimens import rectangular_specimen
+from dem.lab.injection import coal_injection_material
+from dem.lab.specimens import rectangular_specimen
 
 small = rectangular_specimen(coal_injection_material(10.0, n=150), seed=1, confined=True)
 pores = pore_network(small.sim, COAL_PIPES)
@@ -80,7 +80,7 @@ fig.savefig(figure_path("06_pipe_network.png"), dpi=110)
 # 50 m x 50 m of the coal of Table 2, in-situ stresses `s1` 9.36 MPa (x) and `s2` 7.2 MPa
 # (y) held by servo walls, initial pore pressure 4 MPa, then water injected at the centre
 # at 8.676 m^3/h (per metre of seam) for 400 s.  The run is time-scaled (100x faster
-# with the viscosity 100x lower: exactly the same flow, see `dem.fluid.injection`), and
+# with the viscosity 100x lower: exactly the same flow, see `dem.lab.injection`), and
 # the fluid's stiffness is scaled down by the least factor that keeps the coupling
 # stable (printed).
 
@@ -126,7 +126,7 @@ fig.savefig(figure_path("06_base_run.png"), dpi=110)
 # ## 3. The orthogonal design (Table 4) and Eq. 10
 #
 # Five factors of the paper's design: stress ratio `s1/s2`, `s2`, tensile strength `st`
-# (bond strengths scaled, `dem.fluid.injection.bond_strength_scale`), pore pressure `P0`.
+# (bond strengths scaled, `dem.lab.injection.bond_strength_scale`), pore pressure `P0`.
 # All 25 runs (fast: 5) as one sweep (`WORKERS=2` runs two at a time), then the paper's
 # regression form `Pb = a st - s1 + c s2 - P0`.
 
@@ -197,7 +197,7 @@ checks.append(("field case breaks down", field.broke_down))
 #   sample's edge, so there too the boundary soon caps it; a field-size model
 #   (150 m x 75 m, ~10,600 discs) is what the field case's 60-70 m would need.
 # * **What is assumed**: the pipe aperture law's a0, F0 and a_max
-#   (`dem.fluid.injection.COAL_PIPES`), and the two scalings that make 400 s affordable
+#   (`dem.lab.injection.COAL_PIPES`), and the two scalings that make 400 s affordable
 #   (time x 1/100, fluid stiffness / ~40; `benchmarks/injection_scaling.py`: breakdown
 #   pressure +0.2 % from S = 33 to 100, -5 % for beta x 3).
 

@@ -26,7 +26,7 @@
 import matplotlib.pyplot as plt
 import numpy as np
 
-from dem.fluid.hollow import (PAPER_FAILURE, PAPER_LAB_FAILURE, hollow_cylinder_test, lame_onset_pressure,
+from dem.lab.hollow import (PAPER_FAILURE, PAPER_LAB_FAILURE, hollow_cylinder_test, lame_onset_pressure,
                               paper_schedule)
 from dem.lab import run_lab_test
 from fem_check import lame_stresses, lame_study, radial_darcy
@@ -140,7 +140,7 @@ checks.append(("failure below the UCS (a stress concentration fails the wall)", 
 # Radial Darcy flow: `Q = 2 pi k t dP / (mu ln(r_o / r_i))`, with the radii where the
 # network holds its pressures (the cavity polygon, the outer boundary domains), and `k`
 # the network's radial permeability measured apart (linear pressures on the same pipes,
-# `dem.fluid.hollow.network_permeability`).
+# `dem.lab.hollow.network_permeability`).
 
 # %%
 ratio = small.flow_rate / small.darcy_rate

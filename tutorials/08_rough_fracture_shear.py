@@ -25,7 +25,7 @@ import numpy as np
 
 from dem.materials import GRANITE
 from dem.profiles import jrc_from_z2, profile_z2, rough_profile
-from dem.rough_shear import PAPER3_JOINT, direct_shear_test, rough_joint_specimen
+from dem.lab.rough_shear import PAPER3_JOINT, direct_shear_test, rough_joint_specimen
 from dem.shear_theory import barton_peak_shear
 from dem.verification import case_smooth_joint_direct_shear, case_smooth_joint_stiffness
 from tutorial_tools import FAST, comparison_table, figure_path

@@ -1,8 +1,8 @@
-"""dem.calibration: the tutorial-05 procedure as a function."""
+"""dem.lab.calibration: the tutorial-05 procedure as a function."""
 
 import pytest
 
-from dem.calibration import calibrate, trial_material
+from dem.lab.calibration import calibrate, trial_material
 from dem.lab import FAST_RATE, run_lab_test
 from dem.materials import COAL, preset
 

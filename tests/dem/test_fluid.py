@@ -14,7 +14,7 @@ from dem.bench import STANDARD_PACKING, read_packing
 from dem.contact import LinearContact
 from dem.fluid import PipeAperture, pore_network
 from dem.fluid.coupling import PoreFluid, Well
-from dem.fluid.injection import injection_test
+from dem.lab.injection import injection_test
 from dem.fluid.verification import LEDGER_PIPES, VERIFICATION_PIPES, bed_window, outline_forces, stretched_window
 from dem.gallery import hexagonal_packing
 from dem.genesis import carve
@@ -401,12 +401,12 @@ def test_a_well_in_a_boundary_domain_still_injects():
 
 
 def test_euler_count_of_a_bonded_coal_specimen_with_broken_bonds():
-    """A genesis specimen (dem.specimens, paper 2's coal, ~150 discs in four walls; the
+    """A genesis specimen (dem.lab.specimens, paper 2's coal, ~150 discs in four walls; the
     walls close no domains): the count holds as made, and after a third of its bonds
     are broken and the discs have moved 500 steps under the locked-in forces (broken
     pairs that part by more than a_max - a0 leave the contact graph)."""
-    from dem.fluid.injection import COAL_PIPES, coal_injection_material
-    from dem.specimens import rectangular_specimen
+    from dem.lab.injection import COAL_PIPES, coal_injection_material
+    from dem.lab.specimens import rectangular_specimen
 
     sim = rectangular_specimen(coal_injection_material(size=10.0, n=150), seed=0, confined=True).sim
     pores = pore_network(sim, COAL_PIPES)

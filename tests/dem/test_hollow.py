@@ -1,4 +1,4 @@
-"""Paper 4's hollow cylinder under external fluid pressure (dem.fluid.hollow): stresses
+"""Paper 4's hollow cylinder under external fluid pressure (dem.lab.hollow): stresses
 linear in the pressure and beside Lamé before cracking, radial Darcy flow with the
 network's own permeability, a schedule that never fails the sample, bad input.
 
@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from dem.cli import main
-from dem.fluid.hollow import (hollow_cylinder_test, hollow_summary, lame_onset_pressure, paper_schedule,
+from dem.lab.hollow import (hollow_cylinder_test, hollow_summary, lame_onset_pressure, paper_schedule,
                               radial_darcy_rate)
 from fem_check.lame import lame_stresses
 

@@ -1,4 +1,4 @@
-"""The injection test (dem.fluid.injection): its command line, breakdown detection,
+"""The injection test (dem.lab.injection): its command line, breakdown detection,
 fracture geometry and the regression of the orthogonal design."""
 
 import json
@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from dem.cli import main
-from dem.fluid.injection import (BREAKDOWN_DROP, _breakdown, bond_strength_scale, coal_injection_material,
+from dem.lab.injection import (BREAKDOWN_DROP, _breakdown, bond_strength_scale, coal_injection_material,
                                  fracture_geometry)
 from dem.papers import TABLE4, regression
 

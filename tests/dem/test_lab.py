@@ -7,9 +7,9 @@ import pytest
 
 from dem.cli import main
 from dem.lab import run_lab_test
-from dem.labtests import biaxial_compression
+from dem.lab.procedures import biaxial_compression
 from dem.materials import COAL, PRESETS, preset
-from dem.specimens import rectangular_specimen
+from dem.lab.specimens import rectangular_specimen
 
 
 def test_presets_carry_the_papers_parameters():

@@ -6,7 +6,7 @@ import pytest
 from dem import LinearContact, Simulation
 from dem.bonds import ParallelBond
 from dem.gallery import hexagonal_packing
-from dem.labtests import platens, uniaxial_compression
+from dem.lab.procedures import platens, uniaxial_compression
 
 
 def test_uniaxial_lattice_modulus_and_poisson_ratio():

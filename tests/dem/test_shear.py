@@ -1,4 +1,4 @@
-"""Direct shear of a rough fracture between two bonded blocks (dem.rough_shear, paper 3).
+"""Direct shear of a rough fracture between two bonded blocks (dem.lab.rough_shear, paper 3).
 
 Small specimens (about 400 discs, the fast mode's, 1 mm of shear): the figures below are the physics of
 the model at a coarse scale, not paper 3's numbers (benchmarks and the tutorial run
@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 
 from dem.cli import main
-from dem.rough_shear import (contact_areas, direct_shear_test, fracture_permeability, rough_joint_specimen,
+from dem.lab.rough_shear import (contact_areas, direct_shear_test, fracture_permeability, rough_joint_specimen,
                              update_joint_set)
 
 SIGMA_N, MU = 2e6, 0.6

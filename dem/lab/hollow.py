@@ -31,10 +31,10 @@ against -0.704 P, hoop -2.26 P against -2.23 P at nu 0.21).  Stresses are record
 change from the state before loading (the genesis stress locked in at bonding is not the
 test's).
 
-Time scaling, as paper 2's injection (:mod:`dem.fluid.injection`): the schedule is in
+Time scaling, as paper 2's injection (:mod:`dem.lab.injection`): the schedule is in
 the paper's seconds; the model runs ``S`` (``time_scale``) times faster with viscosity
 ``mu / (S beta)``, ``K_f / beta`` (``beta``: the smallest stable fluid stiffness scale,
-:func:`~dem.fluid.injection.stable_fluid_stiffness_scale`).  Water through a limestone
+:func:`~dem.lab.injection.stable_fluid_stiffness_scale`).  Water through a limestone
 wall 8 mm thick reaches steady flow within ~1e-3 s (diffusivity ``k K_f / (mu phi)``),
 short against every stage, so the flow is steady at each record whatever ``S``; what
 ``S`` changes is how quasi-static the discs' loading is.  By default ``S`` makes a 10 s
@@ -55,10 +55,10 @@ import numpy as np
 
 from fracnet import WATER, Fluid, Network, cubic_law_conductance, solve
 
+from ..fluid.coupling import PoreFluid, Well
+from ..fluid.domains import PipeAperture
 from ..materials import Material, preset
 from ..measure import Circle, stress_tensor
-from .coupling import PoreFluid, Well
-from .domains import PipeAperture
 from .injection import stable_fluid_stiffness_scale
 
 __all__ = ["HollowCylinderResult", "hollow_cylinder_test", "paper_schedule", "LIMESTONE_PIPES", "hollow_summary",
@@ -253,7 +253,7 @@ def _annulus(material: Material, inner_radius, outer_radius, seed):
     core (:func:`_bonded_core`), bond, release with no walls."""
     from ..genesis import carve
     from ..simulation import Walls
-    from ..specimens import BOND_GAP, _bond_and_release, _packing
+    from .specimens import BOND_GAP, _bond_and_release, _packing
 
     side = 2 * outer_radius + 4 * material.r_min * material.radius_ratio
     packed = _packing(material, side, side, seed, 1.0)
@@ -560,7 +560,7 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
     first_r = float(radius_of_crack[0]) if len(radius_of_crack) else float("nan")
     ucs = float("nan")
     if measure_ucs:
-        from ..lab import run_lab_test
+        from .run import run_lab_test
 
         ucs = float(run_lab_test("uniaxial", base, fast=fast, seed=seed)["ucs"])
     t_end = _time.perf_counter()

@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .simulation import Simulation, Walls
+from ..simulation import Simulation, Walls
 
 __all__ = ["UniaxialResult", "uniaxial_compression", "BrazilianResult", "brazilian_test", "biaxial_compression",
            "platens"]
@@ -82,7 +82,7 @@ def _load_to_failure(sim, total_steps, records, measure, stop_fraction, servos=(
     platen crushed or squeezed out (measured on a granite Brazilian disc: the force
     fell by 60 % after 2 cracks, then rose to 8x that peak before the disc split).
     """
-    from .servo import run_with_servos
+    from ..servo import run_with_servos
 
     per_record = max(total_steps // records, 1)
     cracks0 = sim.n_cracks
@@ -164,7 +164,7 @@ def biaxial_compression(sim: Simulation, confining_stress: float, platen_speed: 
     The result's ``axial_stress`` is the deviatoric stress ``sigma_1 - sigma_3`` (Pa),
     its ``ucs`` the peak deviatoric stress; E and nu come from its linear part.
     """
-    from .servo import ServoWall, run_with_servos
+    from ..servo import ServoWall, run_with_servos
 
     expected = np.array([[1, 0], [-1, 0], [0, 1], [0, -1]])
     if len(sim.wall_point) != 4 or not np.allclose(sim.wall_normal, expected):
@@ -224,7 +224,7 @@ def brazilian_test(sim: Simulation, diameter: float, platen_speed: float, max_di
     force falls below ``stop_fraction`` of its peak (or the platens have approached by
     ``max_displacement``, default 5 % of the diameter).  ``loading_angle`` (2 alpha,
     degrees) is the arc the platens bear on (the flats of
-    :func:`dem.specimens.brazilian_specimen`; 0 for line loads)."""
+    :func:`dem.lab.specimens.brazilian_specimen`; 0 for line loads)."""
     _require_platens(sim)
     if not (diameter > 0 and platen_speed > 0):
         raise ValueError("diameter and platen_speed must be positive")

@@ -4,7 +4,7 @@ Used by ``python -m dem lab uniaxial|brazilian|biaxial --preset coal ...`` and t
 calibration tutorial.  Every figure is in SI units in the returned dict.
 
 Presets (:data:`dem.materials.PRESETS`): ``coal`` (paper 2, Table 2), ``granite`` and
-``limestone`` (calibrated by :func:`dem.calibration.calibrate` to papers 3 and 4),
+``limestone`` (calibrated by :func:`dem.lab.calibration.calibrate` to papers 3 and 4),
 ``granite-paper`` and ``limestone-paper`` (the papers' own parameters).
 """
 
@@ -14,8 +14,8 @@ import time
 
 import numpy as np
 
-from .labtests import biaxial_compression, brazilian_test, uniaxial_compression
-from .materials import Material, preset
+from ..materials import Material, preset
+from .procedures import biaxial_compression, brazilian_test, uniaxial_compression
 from .specimens import brazilian_specimen, rectangular_specimen
 
 __all__ = ["run_lab_test", "lab_sweep", "FAST_DISCS", "FAST_RATE", "TESTS"]
@@ -63,7 +63,7 @@ def _check_options(test, n, confining_stress, thickness) -> None:
 
 def _check_memory(material: Material, test: str) -> None:
     """Refuse a specimen that cannot fit in memory, before making it."""
-    from .bench import BONDED_BYTES_PER_DISC, _require_memory
+    from ..bench import BONDED_BYTES_PER_DISC, _require_memory
 
     w, h = material.uniaxial_size
     area = np.pi * material.brazilian_diameter**2 / 4 if test == "brazilian" else w * h
@@ -165,10 +165,10 @@ def lab_run(test: str, material: dict, n: int | None = None, fast: bool = False,
 def warm_kernels() -> None:
     """Load the numba kernels of a bonded simulation from their cache (or compile them)
     with a tiny run: called once per worker process before a sweep."""
-    from .bonds import ParallelBond
-    from .contact import LinearContact
-    from .gallery import square_packing
-    from .simulation import Simulation, Walls
+    from ..bonds import ParallelBond
+    from ..contact import LinearContact
+    from ..gallery import square_packing
+    from ..simulation import Simulation, Walls
 
     x, r, _ = square_packing(3, 3)
     # A wall well clear of the discs: its kernel is loaded too.

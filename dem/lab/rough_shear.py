@@ -65,9 +65,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .materials import GRANITE, Material
-from .profiles import jrc_from_z2, profile_z2, rough_profile, union_length
-from .simulation import Simulation
+from ..materials import GRANITE, Material
+from ..profiles import jrc_from_z2, profile_z2, rough_profile, union_length
+from ..simulation import Simulation
 from .specimens import BOND_GAP, RELEASE_STEPS, _packing
 
 __all__ = ["RoughJointSpecimen", "ShearResult", "rough_joint_specimen", "direct_shear_test", "PAPER3_JOINT"]
@@ -574,8 +574,8 @@ def shear_command(jrc=None, profile=None, normal_stress=None, displacement=None,
     its direct shear test; returns :meth:`ShearResult.summary` with ``seconds`` the CPU
     time of both.  ``profile`` is a two-column file (:func:`dem.profiles.read_profile`,
     units of ``profile_scale`` m); without it a synthetic trace of ``jrc`` (default 10)."""
-    from .materials import preset as material_preset
-    from .profiles import read_profile
+    from ..materials import preset as material_preset
+    from ..profiles import read_profile
 
     start = _time.process_time()
     if profile is not None and jrc is not None:

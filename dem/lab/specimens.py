@@ -24,10 +24,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .contact import LinearContact
-from .genesis import carve, rectangular_sample
-from .materials import Material
-from .simulation import Simulation, Walls
+from ..contact import LinearContact
+from ..genesis import carve, rectangular_sample
+from ..materials import Material
+from ..simulation import Simulation, Walls
 
 __all__ = ["Specimen", "rectangular_specimen", "brazilian_specimen"]
 
@@ -87,7 +87,7 @@ def _bond_and_release(position, radius, material, walls, thickness):
 
 
 def _platens(position, radius):
-    from .labtests import platens
+    from .procedures import platens
 
     return platens(float(np.min(position[:, 1] - radius)), float(np.max(position[:, 1] + radius)))
 
@@ -112,7 +112,7 @@ def brazilian_specimen(material: Material, seed=0, thickness: float = 1.0, loadi
     the platen (measured on the coal at 1079 discs: a wedge crack from the bottom
     platen at a quarter of the splitting force of coarser discs).  Spreading the load
     over an arc, as the ISRM's curved jaws do, moves the start to the centre; see
-    :func:`dem.labtests.brazilian_test` for the tensile strength with alpha.  Measured
+    :func:`dem.lab.procedures.brazilian_test` for the tensile strength with alpha.  Measured
     on the coal, 3 seeds each: with 20-degree flats sigma_t 0.81-1.25 MPa at ~1090
     discs, 0.53-0.85 at ~540, cracks starting under the platens (the crushed zone
     there carries ~9 sigma_t, about this model's UCS); with 30 degrees 1.20-1.53 MPa at

@@ -52,10 +52,10 @@ from scipy.spatial import cKDTree
 
 from fracnet import WATER, Fluid
 
+from ..fluid.coupling import PoreFluid, Well
+from ..fluid.domains import PipeAperture
 from ..materials import COAL, Material, preset
 from ..servo import ServoWall
-from .coupling import PoreFluid, Well
-from .domains import PipeAperture
 
 __all__ = ["InjectionResult", "injection_test", "COAL_PIPES", "coal_injection_material", "BREAKDOWN_DROP",
            "NEAR_WELL", "MEASURED_TENSILE_STRENGTH", "bond_strength_scale", "fracture_geometry"]
@@ -76,7 +76,7 @@ COAL_PIPES = PipeAperture(a0=2e-5, half_force=1e7, a_max=2e-3,
 #: Tensile (Brazilian) strength the COAL preset's bonds give in this code, Pa: the middle
 #: of the 1.20-1.53 MPa measured over three seeds on ~1090-disc Brazilian discs with
 #: 30-degree flats (``python -m dem lab brazilian --preset coal --seed S``, see
-#: :func:`dem.specimens.brazilian_specimen`).
+#: :func:`dem.lab.specimens.brazilian_specimen`).
 MEASURED_TENSILE_STRENGTH = 1.37e6
 
 
@@ -214,7 +214,7 @@ def _drilled_specimen(material: Material, seed, well_radius):
     """The bonded square in its box walls with a borehole at the centre: the discs whose
     centres lie within ``well_radius`` (default two mean radii) are taken out of the
     packing before bonding, as if drilled.  Returns (sim, centre, well_radius)."""
-    from ..specimens import _bond_and_release, _packing
+    from .specimens import _bond_and_release, _packing
     from ..simulation import Walls
 
     width, height = material.uniaxial_size
@@ -465,7 +465,7 @@ def injection_sweep(jobs, record=None, workers: int | None = None, scheduler: st
     after the others have finished."""
     from fracrock.sweep import sweep
 
-    from ..lab import warm_kernels
+    from .run import warm_kernels
 
     params = [dict(job, procedure=PROCEDURE_VERSION) for job in jobs]
     return sweep(injection_run, params, record=record, workers=workers, scheduler=scheduler, progress=progress,

@@ -36,7 +36,7 @@ All tests of a round run as one :func:`dem.lab.lab_sweep`: with ``record`` they 
 in a file (an interrupted calibration resumes), with ``workers`` > 1 they run on dask.
 Units SI; stresses compression positive (Pa).  Example (the granite preset, ~20 s)::
 
-    from dem.calibration import calibrate
+    from dem.lab.calibration import calibrate
     from dem.materials import GRANITE_PAPER
 
     result = calibrate(GRANITE_PAPER, dict(E=36.72e9, nu=0.226, ucs=184.91e6), n=1000, rate=5)
@@ -51,8 +51,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .lab import FAST_RATE, lab_sweep
-from .materials import Material
+from ..materials import Material
+from .run import FAST_RATE, lab_sweep
 
 __all__ = ["calibrate", "CalibrationResult", "CalibrationRound", "trial_material", "miss", "PAPER2_FITS",
            "DEFAULT_TOLERANCE", "TARGET_KEYS"]
