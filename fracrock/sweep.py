@@ -20,6 +20,10 @@ JSON-like (dicts, lists, numbers, strings; numpy scalars and arrays are converte
 that they can be recorded exactly: Python writes floats to JSON with the shortest
 representation that reads back to the same double.
 
+On a cluster, short runs travel several to a task once the first ones have shown how
+long a run takes (:data:`BATCH_SECONDS`): a task's own cost, a few milliseconds, would
+otherwise eat the gain of a second worker on runs of tens of milliseconds.
+
 With a ``record`` file every finished run is appended as it arrives (one JSON line);
 a sweep started again with the same file skips the runs it holds, so an interrupted
 sweep (Ctrl-C, a lost job) resumes where it stopped.  A run that raises is reported
@@ -41,7 +45,7 @@ from typing import Callable, Iterable, Mapping
 
 import numpy as np
 
-__all__ = ["Run", "SweepResult", "Record", "sweep", "seed_for", "run_key", "close_local_clusters"]
+__all__ = ["Run", "SweepResult", "Record", "sweep", "seed_for", "run_key", "close_local_clusters", "BATCH_SECONDS"]
 
 
 def _jsonable(value):
@@ -177,6 +181,30 @@ def _call(function: Callable, params: dict) -> Run:
         last = traceback.extract_tb(error.__traceback__)[-1]
         where = f" ({os.path.basename(last.filename)}:{last.lineno})"
         return Run(params, None, f"{type(error).__name__}: {error}{where}", time.perf_counter() - t0)
+
+
+def _call_batch(function: Callable, batch: list) -> list[Run]:
+    """Run several parameter sets in one task (see :data:`BATCH_SECONDS`)."""
+    return [_call(function, params) for params in batch]
+
+
+#: Short runs travel in batches: a dask task costs a few milliseconds of scheduling and
+#: transfer, which halves the speed-up of runs of ~20 ms (paper 1's Voronoi solves).
+#: Once runs have finished, each new task takes as many runs as fill about this many
+#: seconds by their median time, but never more than a share of the runs left that
+#: keeps every worker busy to the end.  Batching changes when runs finish, never what
+#: they return.
+BATCH_SECONDS = 0.25
+
+
+def _batch_size(seconds: list[float], left: int, n_workers: int) -> int:
+    """Runs in the next task: ``BATCH_SECONDS`` over the median run time so far, at most
+    the runs left shared over twice the workers, at least 1."""
+    if not seconds:
+        return 1
+    median = float(np.median(seconds))
+    by_time = int(BATCH_SECONDS / median) if median > 0 else left
+    return max(1, min(by_time, left // (2 * n_workers)))
 
 
 def _progress_bar(total: int, enabled: bool | None, description: str):
@@ -344,11 +372,27 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
             entry["warmed"].add(_name(warm))
         if not todo:
             return n_workers
-        futures = {client.submit(_call, function, params, key=f"run-{hashlib.sha1(key.encode()).hexdigest()}",
-                                 pure=False): key for key, params in todo}
-        bar = _progress_bar(len(futures), progress, name.rsplit(".", 1)[-1])
-        for future in as_completed(futures):
-            finished(futures[future], future.result(), bar)
+        bar = _progress_bar(len(todo), progress, name.rsplit(".", 1)[-1])
+        waiting = list(todo)
+        seconds: list[float] = []  # of the runs finished so far
+        futures = {}
+
+        def submit(size):
+            batch, waiting[:size] = waiting[:size], []
+            keys = [key for key, _ in batch]
+            task = f"runs-{hashlib.sha1(''.join(keys).encode()).hexdigest()}"
+            future = client.submit(_call_batch, function, [params for _, params in batch], key=task, pure=False)
+            futures[future] = keys
+            return future
+
+        # Two tasks per worker in flight: one running, one ready to go.
+        queue = as_completed([submit(1) for _ in range(min(len(waiting), 2 * n_workers))])
+        for future in queue:
+            for key, run in zip(futures.pop(future), future.result()):
+                seconds.append(run.seconds)
+                finished(key, run, bar)
+            if waiting:
+                queue.add(submit(_batch_size(seconds, len(waiting), n_workers)))
     finally:
         if bar is not None:
             bar.close()

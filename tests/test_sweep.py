@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from fracrock.sweep import Record, seed_for, sweep
+from fracrock.sweep import BATCH_SECONDS, Record, _batch_size, seed_for, sweep
 from tests.sweep_functions import fails_for_negative, noisy_mean, slow_square
 
 PARAMS = [dict(n=n, scale=s) for n in (10, 200, 3000) for s in (0.5, 2.0)]
@@ -31,6 +31,27 @@ def test_serial_and_two_process_cluster_agree_bit_for_bit():
     # The statistics are those of the distribution (the runs really ran).
     big = serial.results[-1]
     assert abs(big["std"] / 2.0 - 1) < 0.05 and abs(big["mean"]) < 0.2
+
+
+def test_short_runs_travel_in_batches_with_the_same_results():
+    # 120 runs of well under a millisecond: after the first few, tasks carry several runs
+    # (each run's seconds are its own, so the batch size follows them); a failing run in
+    # a batch fails alone.
+    params = [dict(n=n, scale=1.0 + k) for k in range(40) for n in (5, 7, 9)]
+    params.append(dict(n=5, scale=-1.0))
+    serial = sweep(fails_for_negative, params, workers=1)
+    cluster = sweep(fails_for_negative, params, workers=2)
+    assert cluster.results == serial.results
+    assert [run.ok for run in cluster.runs] == [run.ok for run in serial.runs]
+    assert sum(not run.ok for run in cluster.runs) == 1
+
+
+def test_batch_size_fills_the_target_time_and_keeps_every_worker_busy():
+    assert _batch_size([], left=100, n_workers=2) == 1               # nothing measured yet
+    assert _batch_size([0.01] * 5, left=1000, n_workers=2) == int(BATCH_SECONDS / 0.01)
+    assert _batch_size([0.01] * 5, left=20, n_workers=2) == 5        # 20 left over 2 x 2 workers
+    assert _batch_size([10.0] * 5, left=1000, n_workers=2) == 1      # long runs go one by one
+    assert _batch_size([0.01] * 5, left=3, n_workers=2) == 1
 
 
 def test_a_failed_run_is_reported_and_the_others_go_on():
