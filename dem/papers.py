@@ -19,7 +19,8 @@ import numpy as np
 from .lab import lab_sweep
 from .materials import COAL
 
-__all__ = ["paper2_table2", "paper2_table4", "TABLE4", "FAST_RUNS", "orthogonal_design", "regression", "tables"]
+__all__ = ["paper2_table2", "paper2_table4", "TABLE4", "FAST_RUNS", "orthogonal_design", "regression", "tables",
+           "PAPER3_STRESSES", "shear_series", "paper3_shear"]
 
 #: Paper 2, Table 4 (the orthogonal design): run, s1/s2, s2 (MPa), tensile strength st
 #: (MPa), initial pore pressure P0 (MPa), breakdown pressure Pb (MPa) of the paper's PFC2D.
@@ -164,6 +165,128 @@ def _plot_design(rows, pb, hw, a, c, out):
     return path
 
 
+# ------------------------------------------------------------------ paper 3
+#: Paper 3's effective normal stresses, Pa (the direct shear series), and the two of
+#: the fast series (the lowest, and the lowest of the "high" ones where the paper's
+#: permeability only falls).
+PAPER3_STRESSES = (1.9e6, 5e6, 10e6, 15e6, 20e6)
+PAPER3_FAST_STRESSES = (1.9e6, 10e6)
+
+#: Peak shear stress against Barton's criterion: how far this code may lie from it.
+#: Barton's ``tau = sigma_n tan(phi_r + JRC log10(JCS / sigma_n))`` is an empirical
+#: envelope fitted to lab shear tests, not a solution of this model, and the model's
+#: discs (0.6-1.0 mm radii on 1000 discs, 1.0-1.7 mm on the fast 400) are coarse beside the trace's
+#: 0.5 mm sampling: they ride over the short asperities that the paper's 0.11-0.18 mm
+#: discs shear off, which makes the peak too high at high stress.  Measured (JRC 14.62,
+#: seed 0): +4..+10 % at 1.9 MPa, +19..+28 % at 10 MPa; 35 % holds all of them with a
+#: margin for other seeds, and still fails a peak that is a Coulomb slide
+#: ``mu sigma_n`` (a planar joint: -65 % at 1.9 MPa, -40 % at 20 MPa) or that forgot
+#: the roughness altogether.
+BARTON_TOLERANCE = 0.35
+
+
+def shear_series(fast: bool = False, stresses=None, jrc: float | None = None, n: int | None = None,
+                 displacement: float | None = None, records: int | None = None, seed: int = 0, workers=None,
+                 scheduler=None, record=None, **options):
+    """Paper 3's normal-stress series: one direct shear test per normal stress on the
+    same trace and packing (``seed``), as one sweep (:func:`dem.lab.rough_shear.shear_sweep`).
+
+    Defaults: the paper's five stresses, 1000 discs, 4 mm of shear, 40 records; with
+    ``fast`` 1.9 and 10 MPa on the fast specimen (400 discs), 2 mm, 21 records.
+    ``options`` go to every run (:func:`~dem.lab.rough_shear.shear_run`).  Returns
+    ``(stresses, results, sweep)``: the results are :func:`shear_run` dicts, in the
+    order of ``stresses``.
+    """
+    from .lab.rough_shear import PAPER3_JRC, shear_sweep
+
+    stresses = tuple(PAPER3_FAST_STRESSES if fast else PAPER3_STRESSES) if stresses is None else tuple(stresses)
+    if not stresses:
+        raise ValueError("stresses must name at least one normal stress (Pa)")
+    base = dict(jrc=PAPER3_JRC if jrc is None else jrc, fast=bool(fast and n is None), n=n, seed=seed,
+                displacement=(2e-3 if fast else 4e-3) if displacement is None else displacement,
+                records=(21 if fast else 40) if records is None else records, **options)
+    jobs = [dict(base, normal_stress=float(sigma)) for sigma in stresses]
+    run = shear_sweep(jobs, record=record, workers=workers, scheduler=scheduler)
+    return stresses, run.results, run
+
+
+def _rising(values) -> float:
+    """Fraction of the successive pairs of ``values`` that rise (1.0: strictly increasing)."""
+    values = np.asarray(values, dtype=float)
+    return float(np.mean(np.diff(values) > 0)) if len(values) > 1 else 1.0
+
+
+def paper3_shear(fast: bool = False, workers=None, scheduler=None, out=None):
+    """Paper 3's direct shear series: peak shear stress against Barton at each normal
+    stress, and the trends the paper reports across the series (peak and contact area
+    rising, initial permeability falling with normal stress), every trace solve's mass
+    balance."""
+    from fracrock.reproduce import Row, Table
+
+    from fracnet.solve import BALANCE_TOLERANCE
+
+    from .lab.rough_shear import PAPER3_JOINT
+    from .materials import GRANITE
+    from .shear_theory import barton_peak_shear
+
+    stresses, results, run = shear_series(fast, workers=workers, scheduler=scheduler)
+    jcs, phi_r = GRANITE.lab["ucs"], float(np.degrees(np.arctan(PAPER3_JOINT["friction"])))
+    barton = [barton_peak_shear(s, r["jrc"], jcs, phi_r) for s, r in zip(stresses, results)]
+    peaks = [r["peak_shear_stress"] for r in results]
+    rows = [Row(f"peak shear stress at {s / 1e6:g} MPa (MPa)", None, b / 1e6, p / 1e6, BARTON_TOLERANCE,
+                note=f"theory: Barton, JRC {r['jrc']:.2f}, JCS {jcs / 1e6:.1f} MPa, phi_r {phi_r:.1f} deg")
+            for s, r, b, p in zip(stresses, results, barton, peaks)]
+    k0 = [r["permeability_initial"] for r in results]
+    contact = [r["contact_area_initial"] for r in results]
+    rows += [
+        Row("peak rises with normal stress (rising steps / steps)", 1.0, None, _rising(peaks), 0.0),
+        Row("initial permeability falls with normal stress (falling steps / steps)", 1.0, None,
+            _rising([-k for k in k0]), 0.0, note="paper: 1e-12 to 1e-16 m^2, falling as normal stress rises"),
+        Row("initial contact area rises with normal stress (rising steps / steps)", 1.0, None, _rising(contact), 0.0,
+            note="paper: 42.9 % at 1.9 MPa, over 80 % at 20 MPa"),
+        Row(f"initial relative contact area at {stresses[0] / 1e6:g} MPa (%)",
+            42.9 if stresses[0] == 1.9e6 else None, None, 100 * contact[0],
+            note="shown, not checked: see the tutorial 08 and the module dem.lab.rough_shear"),
+        Row(f"initial permeability at {stresses[0] / 1e6:g} MPa (m^2)", 1e-12 if stresses[0] == 1.9e6 else None,
+            None, k0[0], note="shown: the zero-stress aperture (10 um) is assumed, set near this figure"),
+        Row("largest mass balance of the trace solves", None, 0.0, max(r["mass_balance"] for r in results), 0.0,
+            absolute=BALANCE_TOLERANCE, note="every record of every run: |Q_in - Q_out| / Q_in"),
+    ]
+    first = results[0]
+    notes = (f"{len(stresses)} normal stresses on {first['discs']} discs, JRC {first['jrc']:.2f} "
+             f"(Z2 {first['z2']:.3f}), {first['displacement'][-1] * 1e3:.1f} mm of shear at 0.2 m/s; "
+             f"peak shear stresses in MPa.")
+    figures = _plot_series(stresses, results, barton, out) if out is not None else []
+    return Table("paper3-shear", f"Paper 3: direct shear of a rough granite fracture at {len(stresses)} normal stresses",
+                 rows, engine=run.engine, workers=run.workers, notes=notes, figures=figures)
+
+
+def _plot_series(stresses, results, barton, out):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from pathlib import Path
+
+    sigma = np.array(stresses) / 1e6
+    fig, (left, right) = plt.subplots(1, 2, figsize=(11, 4.5))
+    left.plot(sigma, [r["peak_shear_stress"] / 1e6 for r in results], "o-", label="this code")
+    left.plot(sigma, np.array(barton) / 1e6, "s--", mfc="none", label="Barton (JRC-JCS)")
+    left.set_xlabel("normal stress (MPa)")
+    left.set_ylabel("peak shear stress (MPa)")
+    left.legend()
+    for s, r in zip(sigma, results):
+        right.semilogy(np.array(r["displacement"]) * 1e3, r["permeability"], label=f"{s:g} MPa")
+    right.set_xlabel("shear displacement (mm)")
+    right.set_ylabel("fracture permeability (m^2)")
+    right.legend(fontsize=8)
+    fig.tight_layout()
+    path = Path(out) / "paper3-shear.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return [path]
+
+
 def tables() -> dict:
     """dem's reproducible tables (the entry point registered in setup.cfg)."""
-    return {"paper2-table2": paper2_table2, "paper2-table4": paper2_table4}
+    return {"paper2-table2": paper2_table2, "paper2-table4": paper2_table4, "paper3-shear": paper3_shear}

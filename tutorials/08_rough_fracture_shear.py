@@ -20,12 +20,16 @@
 # 5. the peak strength beside Barton's JRC-JCS criterion.
 
 # %%
+import os
+from types import SimpleNamespace
+
 import matplotlib.pyplot as plt
 import numpy as np
 
 from dem.materials import GRANITE
 from dem.profiles import jrc_from_z2, profile_z2, rough_profile
-from dem.lab.rough_shear import PAPER3_JOINT, direct_shear_test, rough_joint_specimen
+from dem.lab.rough_shear import PAPER3_JOINT, rough_joint_specimen
+from dem.papers import BARTON_TOLERANCE, shear_series
 from dem.shear_theory import barton_peak_shear
 from dem.verification import case_smooth_joint_direct_shear, case_smooth_joint_stiffness
 from tutorial_tools import FAST, comparison_table, figure_path
@@ -104,13 +108,16 @@ fig.savefig(figure_path("08_specimen.png"), dpi=110)
 # trace into a chain of cubic-law pipes on fracnet (`fracnet.trace.trace_permeability`).
 
 # %%
-stresses = (1.9e6, 10e6) if FAST else (1.9e6, 5e6, 10e6, 15e6, 20e6)
-displacement = 2e-3 if FAST else 4e-3
+# The series is one sweep (`dem.papers.shear_series`, the function `fracrock reproduce
+# paper3-shear` runs): WORKERS=2 runs two normal stresses at a time, and the finished
+# runs are kept in a record file, so a second run of the tutorial reads them back.
+WORKERS = int(os.environ.get("WORKERS", "1"))
+stresses, results, series = shear_series(FAST, workers=WORKERS, record=figure_path("08_series.jsonl"))
+runs = {sigma: SimpleNamespace(**{k: np.asarray(v) if isinstance(v, list) else v for k, v in r.items()})
+        for sigma, r in zip(stresses, results)}
+print(f"{len(stresses)} runs ({series.engine}, {series.workers} worker(s), {series.resumed} from the record): "
+      f"{series.seconds:.0f} s")
 jcs, phi_r = GRANITE.lab["ucs"], np.degrees(np.arctan(PAPER3_JOINT["friction"]))
-runs = {}
-for sigma in stresses:
-    specimen = rough_joint_specimen(GRANITE, jrc=14.62, n=n_discs, seed=0)
-    runs[sigma] = direct_shear_test(specimen, sigma, displacement, records=30 if FAST else 40)
 
 fig, axes = plt.subplots(2, 2, figsize=(12, 8))
 for sigma, r in runs.items():
@@ -130,19 +137,21 @@ fig.savefig(figure_path("08_shear_curves.png"), dpi=110)
 
 rows = []
 for sigma, r in runs.items():
-    barton = barton_peak_shear(sigma, 14.62, jcs, phi_r)
+    barton = barton_peak_shear(sigma, r.jrc, jcs, phi_r)
     rows.append((f"peak shear at {sigma / 1e6:g} MPa (MPa)", None, barton / 1e6, r.peak_shear_stress / 1e6))
     print(f"{sigma / 1e6:5.1f} MPa: peak {r.peak_shear_stress / 1e6:.2f} MPa (Barton {barton / 1e6:.2f}), residual "
-          f"{r.residual_shear_stress / 1e6:.2f}, dilation {r.dilation.max() * 1e3:.2f} mm, cracks "
-          f"{int(r.n_tensile[-1])} tensile / {int(r.n_shear[-1])} shear, contact {100 * r.relative_contact[0]:.0f} -> "
+          f"{r.residual_shear_stress / 1e6:.2f}, dilation {r.max_dilation * 1e3:.2f} mm, cracks "
+          f"{r.n_tensile} tensile / {r.n_shear} shear, contact {100 * r.relative_contact[0]:.0f} -> "
           f"{100 * r.relative_contact[-1]:.0f} %, k {r.permeability[0]:.2e} -> max {r.permeability.max():.2e} -> "
           f"{r.permeability[-1]:.2e} m^2, trace balance {r.balance.max():.1e}")
-    checks.append((f"peak at {sigma / 1e6:g} MPa within 35 % of Barton", abs(r.peak_shear_stress / barton - 1) < 0.35))
-    checks.append((f"trace solves balance to 1e-8 at {sigma / 1e6:g} MPa", r.balance.max() < 1e-8))
+    checks.append((f"peak at {sigma / 1e6:g} MPa within {BARTON_TOLERANCE:.0%} of Barton",
+                   abs(r.peak_shear_stress / barton - 1) < BARTON_TOLERANCE))
+    checks.append((f"trace solves balance to 1e-8 at {sigma / 1e6:g} MPa", r.balance.max() <= 1e-8))
     checks.append((f"dilation while sheared at {sigma / 1e6:g} MPa", r.dilation.max() > 0))
 low, high = runs[stresses[0]], runs[stresses[-1]]
 checks.append(("higher normal stress, higher peak", high.peak_shear_stress > low.peak_shear_stress))
-checks.append(("higher normal stress, less dilation", high.dilation.max() < low.dilation.max()))
+checks.append(("higher normal stress, less dilation", high.max_dilation < low.max_dilation))
+checks.append(("higher normal stress, lower initial permeability", high.permeability[0] < low.permeability[0]))
 
 # %% [markdown]
 # ## Paper / theory / this code

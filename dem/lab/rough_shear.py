@@ -70,11 +70,15 @@ from ..profiles import jrc_from_z2, profile_z2, rough_profile, union_length
 from ..simulation import Simulation
 from .specimens import BOND_GAP, RELEASE_STEPS, _packing
 
-__all__ = ["RoughJointSpecimen", "ShearResult", "rough_joint_specimen", "direct_shear_test", "PAPER3_JOINT"]
+__all__ = ["RoughJointSpecimen", "ShearResult", "rough_joint_specimen", "direct_shear_test", "PAPER3_JOINT",
+           "shear_run", "shear_sweep", "PROCEDURE_VERSION", "PAPER3_JRC"]
 
 #: Paper 3's Table 6: smooth-joint stiffness per area (Pa/m); friction and dilation are
 #: options (the paper's "3.0" friction is taken as a typo; 0.6 is a granite joint's).
 PAPER3_JOINT = dict(normal_stiffness=280e9, shear_stiffness=120e9, friction=0.6, dilation_angle=0.0)
+
+#: JRC of paper 3's sample 1 (Z2 0.283), the trace the series is sheared on.
+PAPER3_JRC = 14.62
 
 #: Disc count of the specimen by default (the granite preset was calibrated on about
 #: 1000 discs in a sample of about the same area: finer samples are stiffer) and in
@@ -591,3 +595,65 @@ def shear_command(jrc=None, profile=None, normal_stress=None, displacement=None,
     summary = result.summary()
     summary["seconds"] = _time.process_time() - start
     return summary
+
+
+# ------------------------------------------------------------ the series as a sweep
+#: Version of the specimen and shear procedure; part of every sweep run's parameters,
+#: so that a record file never hands back figures of an older procedure.
+PROCEDURE_VERSION = 1
+
+#: The histories a sweep run returns beside the summary (ShearResult attributes).
+HISTORIES = ("displacement", "shear_stress", "normal_stress", "dilation", "n_tensile", "n_shear",
+             "effective_contact", "relative_contact", "hydraulic_aperture", "permeability", "balance")
+
+
+def shear_run(normal_stress: float, displacement: float, jrc: float = PAPER3_JRC, n: int | None = None,
+              fast: bool = False, seed: int = 0, speed: float = 0.2, records: int = 40, joint_friction: float = 0.6,
+              dilation: float = 0.0, hurst: float = 0.8, preset: str = "granite",
+              procedure: int = PROCEDURE_VERSION) -> dict:
+    """One direct shear test from JSON-like parameters (the run function of
+    :func:`shear_sweep`): the specimen (:func:`rough_joint_specimen`, trace and packing
+    from ``seed``), the test (:func:`direct_shear_test`), and the result as a dict:
+    :meth:`ShearResult.summary` plus its histories (lists, see :data:`HISTORIES`).
+
+    Everything random (trace, packing) comes from ``seed``, a parameter, so a run gives
+    the same numbers on any worker and in any order.  ``seconds`` in the result is the
+    run's CPU time (the one field that differs between two runs of the same parameters).
+    """
+    from ..materials import preset as material_preset
+
+    if procedure != PROCEDURE_VERSION:
+        raise ValueError(f"procedure version {procedure} asked for, this code runs {PROCEDURE_VERSION}")
+    start = _time.process_time()
+    _check_loading(normal_stress, displacement, speed, records)  # before the specimen is built
+    spec = rough_joint_specimen(material_preset(preset), jrc=jrc, n=n, fast=fast, seed=seed, hurst=hurst,
+                                joint=dict(friction=joint_friction, dilation_angle=dilation))
+    result = direct_shear_test(spec, normal_stress, displacement, speed=speed, records=records)
+    out = result.summary()
+    out.update({name: getattr(result, name).tolist() for name in HISTORIES})
+    out["seconds"] = _time.process_time() - start
+    return out
+
+
+def shear_sweep(jobs, record=None, workers: int | None = None, scheduler: str | None = None,
+                progress: bool | None = None):
+    """Many direct shear tests (dicts of :func:`shear_run`'s arguments, e.g. paper 3's
+    normal stresses) as one sweep (:func:`fracrock.sweep.sweep`): one after another with
+    ``workers=1``, on a local dask cluster of ``workers`` processes, or on the cluster
+    at ``scheduler``; resumes from the JSON-lines ``record``.  The procedure version
+    joins every run's parameters.  Returns the :class:`~fracrock.sweep.SweepResult`
+    (``.results`` in the order of ``jobs``); a failed run raises ``RuntimeError`` naming
+    it after the others have finished."""
+    from fracrock.sweep import sweep
+
+    from .run import warm_kernels
+
+    jobs = list(jobs)
+    for k, job in enumerate(jobs):
+        if not isinstance(job, dict):
+            raise ValueError(f"jobs[{k}] must be a dict of shear_run's arguments, got {type(job).__name__}")
+        if "normal_stress" not in job or "displacement" not in job:
+            raise ValueError(f"jobs[{k}] must give normal_stress (Pa) and displacement (m), got keys {sorted(job)}")
+    params = [dict(job, procedure=PROCEDURE_VERSION) for job in jobs]
+    return sweep(shear_run, params, record=record, workers=workers, scheduler=scheduler, progress=progress,
+                 warm=warm_kernels).raise_failures()

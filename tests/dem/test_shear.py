@@ -147,3 +147,48 @@ def test_planar_joint_with_dilation_rises_at_tan_psi():
     rate = np.polyfit(r.displacement[half], r.dilation[half], 1)[0]
     assert rate == pytest.approx(np.tan(np.radians(10.0)), rel=0.10)
     assert r.residual_shear_stress == pytest.approx(MU * SIGMA_N, rel=0.05)
+
+
+# ----------------------------------------------------------------- the series as a sweep
+SERIES = [dict(normal_stress=s, displacement=2e-4, jrc=10.0, n=150, seed=2, records=3) for s in (2e6, 8e6)]
+
+
+def test_shear_series_is_the_same_serial_and_on_two_workers(tmp_path):
+    from dem.lab.rough_shear import PROCEDURE_VERSION, shear_run, shear_sweep
+
+    serial = shear_sweep(SERIES, workers=1, record=tmp_path / "series.jsonl")
+    cluster = shear_sweep(list(reversed(SERIES)), workers=2)
+    assert serial.engine == "serial" and cluster.engine == "dask.distributed"
+
+    def physics(result):  # everything but the CPU time
+        return {k: v for k, v in result.items() if k != "seconds"}
+
+    assert [physics(r) for r in serial.results] == [physics(r) for r in reversed(cluster.results)]
+    # The sweep's run is the direct call, and the parameters carry the procedure version.
+    assert physics(shear_run(**SERIES[0])) == physics(serial.results[0])
+    assert all(run.params["procedure"] == PROCEDURE_VERSION for run in serial.runs)
+    low, high = serial.results
+    assert high["peak_shear_stress"] > low["peak_shear_stress"] > 0
+    assert len(low["displacement"]) == 3 and low["mass_balance"] <= 1e-8
+    # Run again with the record: nothing is run, the same figures come back.
+    again = shear_sweep(SERIES, workers=1, record=tmp_path / "series.jsonl")
+    assert again.resumed == 2 and again.results == serial.results
+
+
+def test_shear_sweep_bad_input():
+    from dem.lab.rough_shear import shear_run, shear_sweep
+
+    with pytest.raises(ValueError, match="normal_stress"):
+        shear_sweep([dict(displacement=1e-3)], workers=1)
+    with pytest.raises(ValueError, match=r"jobs\[0\]"):
+        shear_sweep([(2e6, 1e-3)], workers=1)
+    with pytest.raises(ValueError, match="procedure"):
+        shear_run(2e6, 1e-3, procedure=0)
+    with pytest.raises(RuntimeError, match="normal_stress"):  # a failed run is named after the others
+        shear_sweep([dict(normal_stress=-1.0, displacement=1e-3)], workers=1)
+
+
+def test_series_trends_on_the_summary():
+    from dem.papers import _rising
+
+    assert _rising([1.0, 2.0, 3.0]) == 1.0 and _rising([1.0, 1.0, 3.0]) == 0.5 and _rising([3.0, 2.0]) == 0.0
