@@ -880,7 +880,7 @@ class Simulation:
 
     def smooth_joints(self, pairs, normal, normal_stiffness: float, shear_stiffness: float, friction: float = 0.5,
                       dilation_angle: float = 0.0, tensile_strength: float = 0.0, cohesion: float = 0.0,
-                      radius_multiplier: float = 1.0) -> int:
+                      radius_multiplier: float = 1.0, slip=None) -> int:
         """Put smooth joints (:mod:`dem.joints`) on ``pairs`` (k, 2), replacing their
         bonds and their default contact; returns the number of joints.
 
@@ -890,6 +890,15 @@ class Simulation:
         ``dilation_angle`` psi (degrees); a bonded joint if ``tensile_strength`` or
         ``cohesion`` (Pa) is positive; ``radius_multiplier`` lambda.  Pairs that carry
         a joint already get the new one.
+
+        ``slip`` (m, >= 0; scalar or (k,), default 0) is the history a joint starts
+        with: the slip its plane has already seen.  A joint that forms on a pair of a
+        joint set that has been sliding (two discs that meet during shear) starts as if
+        it had slid that far, its surfaces already ``tan(psi) slip`` up on each other:
+        closure ``U_n = overlap (n_c . n) + tan(psi) slip`` and the accumulated slip
+        ``slip``.  Without it a planar dilatant joint set that renews its contacts
+        dilates more slowly than ``tan(psi)``: every new contact starts from its bare
+        geometric overlap, below the dilation its neighbours have accumulated.
         """
         joint = SmoothJoint(normal_stiffness, shear_stiffness, friction, dilation_angle, tensile_strength,
                             cohesion, radius_multiplier)
@@ -914,10 +923,15 @@ class Simulation:
                         np.tan(np.radians(joint.dilation_angle)), joint.tensile_strength, joint.cohesion]
         param[:, 6:8] = normal
         param[:, 8] = joint.radius_multiplier
+        history = np.zeros(k) if slip is None else np.broadcast_to(np.asarray(slip, dtype=float), (k,)).copy()
+        if not np.all(np.isfinite(history) & (history >= 0)):
+            raise ValueError(f"smooth_joints: slip must be >= 0 and finite (m), got {slip!r}")
         state = np.zeros((k, N_STATE))
-        # Closure along the joint normal: the overlap projected on it; the joint starts
-        # at the normal load that closure implies.
-        state[:, 2] = (self.radius[i] + self.radius[j] - dist) * np.abs(cos)
+        # Closure along the joint normal: the overlap projected on it, plus the dilation
+        # of the slip the joint starts with; the joint starts at the normal load that
+        # closure implies.
+        state[:, 2] = (self.radius[i] + self.radius[j] - dist) * np.abs(cos) + param[:, 3] * history
+        state[:, 3] = history
         area = 2.0 * joint.radius_multiplier * np.minimum(self.radius[i], self.radius[j]) * self.thickness
         state[:, 0] = joint.normal_stiffness * area * state[:, 2]
         new = Table(i.copy(), j.copy(), np.full(k, JOINT, dtype=np.int64), np.full(k, joint.bonded),

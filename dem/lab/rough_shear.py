@@ -288,8 +288,9 @@ class ShearResult:
     shear started), ``n_tensile``, ``n_shear`` (cracks so far, since the specimen was
     made), ``effective_contact``, ``relative_contact`` (fractions of the length, see the
     module), ``hydraulic_aperture`` (m), ``permeability`` (m^2, ``a_h^2/12``),
-    ``balance`` (mass balance of each trace solve, relative), and the run's ``seconds``
-    and ``steps``.
+    ``balance`` (mass balance of each trace solve, relative), ``joint_closure`` (m,
+    the mean closure ``U_n`` of the active smooth joints, :func:`mean_closure`), and
+    the run's ``seconds`` and ``steps``.
     """
 
     displacement: np.ndarray
@@ -308,6 +309,7 @@ class ShearResult:
     seconds: float = 0.0
     steps: int = 0
     specimen: RoughJointSpecimen | None = field(default=None, repr=False)
+    joint_closure: np.ndarray | None = None
 
     @property
     def peak_index(self) -> int:
@@ -371,6 +373,17 @@ def contact_areas(spec: RoughJointSpecimen) -> tuple[float, float]:
     return effective, float(relative)
 
 
+def mean_closure(spec: RoughJointSpecimen) -> float:
+    """Mean closure ``U_n`` (m) of the fracture's active smooth joints (0 if none).
+
+    On a planar joint the upper block's rise is ``tan(psi) s - Delta U_n`` (``s`` the
+    slip): when the joints carrying the load change, the closure of those that carry
+    it changes, and the block with it."""
+    j = spec.sim.joints()
+    active = j["active"]
+    return float(j["closure"][active].mean()) if active.any() else 0.0
+
+
 def joint_apertures(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO_STRESS_APERTURE):
     """Mechanical aperture along the fracture, m: ``(x (m,), aperture (m,))`` at the
     centres of bins ``2 r_mean`` wide along x.
@@ -413,25 +426,57 @@ def fracture_permeability(spec: RoughJointSpecimen, zero_stress_aperture: float 
     return trace_permeability(xc, aperture, y=spec.trace_y(xc), width=spec.sim.thickness)
 
 
+def inherited_slip(spec: RoughJointSpecimen, points: np.ndarray, neighbours: int = 2) -> np.ndarray:
+    """Slip (m) that the fracture has seen at ``points`` (k, 2): the mean accumulated
+    slip of the ``neighbours`` nearest active joints (by contact point), 0 where there
+    are none.  A joint formed there during shear starts with it (its history)."""
+    sim = spec.sim
+    joints = sim.joints()
+    active = joints["active"]
+    if len(points) == 0 or not active.any():
+        return np.zeros(len(points))
+    from scipy.spatial import cKDTree
+
+    i, j = joints["pairs"][active].T
+    where = 0.5 * (sim.x[i] + sim.x[j])
+    k = min(neighbours, len(where))
+    _, near = cKDTree(where).query(points, k=k)
+    return joints["slip"][active][np.reshape(near, (len(points), k))].mean(axis=1)
+
+
 def update_joint_set(spec: RoughJointSpecimen, keep_gap: float | None = None) -> tuple[int, int]:
-    """Keep the contacts across the fracture smooth joints (see the module): joints on
-    new touching upper-lower pairs, none on pairs further apart than ``keep_gap``
-    (default 0.2 r_min).  Returns ``(added, removed)``."""
+    """Keep the contacts across the fracture smooth joints (see the module).
+
+    A pair of an upper and a lower disc becomes a joint when its surfaces touch *on the
+    joint plane*: its overlap along the trace's normal plus the dilation ``tan(psi) s``
+    of the slip ``s`` the fracture has seen there (:func:`inherited_slip`) is positive,
+    and the joint starts with that slip as its history (:meth:`Simulation.smooth_joints`):
+    on a dilatant fracture the blocks have ridden apart by the dilation, and a new
+    contact must see the same gap as its neighbours, or the joint set dilates at less
+    than ``tan(psi)``.  A joint goes when its discs are further apart than
+    ``keep_gap`` (default 0.2 r_min) beyond its own dilation.  Returns ``(added,
+    removed)``."""
     sim = spec.sim
     keep_gap = 0.2 * spec.material.r_min if keep_gap is None else keep_gap
+    tan_psi = float(np.tan(np.radians(spec.joint.get("dilation_angle", 0.0))))
     joints = sim.joints()
     i, j = joints["pairs"].T
     d = sim.x[j] - sim.x[i]
-    apart = np.hypot(d[:, 0], d[:, 1]) > sim.radius[i] + sim.radius[j] + keep_gap
+    apart = np.hypot(d[:, 0], d[:, 1]) > sim.radius[i] + sim.radius[j] + keep_gap + tan_psi * joints["slip"]
     gone = apart & ~joints["bonded"]
     if gone.any():
         sim.remove_joints(joints["pairs"][gone])
     i, j, overlap = sim.listed_pairs()
-    new = (overlap > 0) & (spec.upper[i] != spec.upper[j])
+    across = spec.upper[i] != spec.upper[j]
+    i, j, overlap = i[across], j[across], overlap[across]
+    point = sim.x[i] + 0.5 * (sim.x[j] - sim.x[i])
+    normal = spec.trace_normal(point[:, 0])
+    d = sim.x[j] - sim.x[i]
+    cos = np.abs(np.einsum("kd,kd->k", d, normal)) / np.hypot(d[:, 0], d[:, 1])
+    slip = inherited_slip(spec, point) if tan_psi > 0 else np.zeros(len(i))
+    new = overlap * cos + tan_psi * slip > 0
     if new.any():
-        pairs = np.column_stack([i[new], j[new]])
-        point = sim.x[pairs[:, 0]] + 0.5 * (sim.x[pairs[:, 1]] - sim.x[pairs[:, 0]])
-        sim.smooth_joints(pairs, spec.trace_normal(point[:, 0]), **spec.joint)
+        sim.smooth_joints(np.column_stack([i[new], j[new]]), normal[new], slip=slip[new], **spec.joint)
     return int(new.sum()), int(gone.sum())
 
 
@@ -537,7 +582,7 @@ def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displaceme
     y0 = sim.x[spec.upper_grip, 1].mean()
     total_steps = int(np.ceil(displacement / (speed * sim.dt)))
     per_record = interval * max(int(round(total_steps / (records - 1) / interval)), 1)  # whole servo intervals
-    rec = {k: [] for k in ("u", "tau", "sigma", "dil", "nt", "ns", "eff", "rel", "ah", "k", "bal")}
+    rec = {k: [] for k in ("u", "tau", "sigma", "dil", "nt", "ns", "eff", "rel", "ah", "k", "bal", "cl")}
 
     def record(u):
         force = fracture_forces(spec)
@@ -546,7 +591,7 @@ def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displaceme
         flow = fracture_permeability(spec, zero_stress_aperture)
         for key, value in zip(rec, (u, -force[0] / area, force[1] / area, sim.x[spec.upper_grip, 1].mean() - y0,
                                     np.sum(cracks == 0), np.sum(cracks == 1), eff, rel, flow.hydraulic_aperture,
-                                    flow.permeability, flow.flow.balance)):
+                                    flow.permeability, flow.flow.balance, mean_closure(spec))):
             rec[key].append(value)
 
     record(0.0)
@@ -568,7 +613,7 @@ def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displaceme
     return ShearResult(arrays["u"], arrays["tau"], arrays["sigma"], arrays["dil"], arrays["nt"], arrays["ns"],
                        arrays["eff"], arrays["rel"], arrays["ah"], arrays["k"], arrays["bal"],
                        float(normal_stress), float(speed), seconds=_time.process_time() - start,
-                       steps=sim.steps - steps0, specimen=spec)
+                       steps=sim.steps - steps0, specimen=spec, joint_closure=arrays["cl"])
 
 
 def shear_command(jrc=None, profile=None, normal_stress=None, displacement=None, discs=None, joint_friction=0.6,
@@ -604,7 +649,8 @@ PROCEDURE_VERSION = 1
 
 #: The histories a sweep run returns beside the summary (ShearResult attributes).
 HISTORIES = ("displacement", "shear_stress", "normal_stress", "dilation", "n_tensile", "n_shear",
-             "effective_contact", "relative_contact", "hydraulic_aperture", "permeability", "balance")
+             "effective_contact", "relative_contact", "hydraulic_aperture", "permeability", "balance",
+             "joint_closure")
 
 
 def shear_run(normal_stress: float, displacement: float, jrc: float = PAPER3_JRC, n: int | None = None,

@@ -137,16 +137,43 @@ def test_command_line(tmp_path, capsys):
 
 def test_planar_joint_with_dilation_rises_at_tan_psi():
     # psi = 10 degrees on a planar trace: the upper block rises at tan(psi) per unit of
-    # slip (the joints' dilation) while the servo holds sigma_n.  Measured 0.95 tan(psi) (second half)
-    # over 1 mm: pairs that meet during shear get fresh joints, which start from their
-    # geometric overlap without the dilation their predecessors had accumulated, so
-    # the rate falls a little short; 10 % covers it.
+    # slip while the servo holds sigma_n, also with the joints that form during shear
+    # (they start with the slip their neighbours have seen, update_joint_set).  The
+    # block's rise is tan(psi) s - Delta U_n: two packed faces sliding past each other
+    # touch on fewer pairs than the mated faces did (32 joints -> 21 over 1 mm), and the
+    # fewer carry the load with more closure (5.4 -> 9.7 um), which the block's rise
+    # loses (2.6 % of tan(psi) over the second half).  With the closure counted, the
+    # rate is tan(psi) within 2 %; the block's own rise within 5 %.
     spec = rough_joint_specimen(jrc=0.0, n=DISCS, seed=1, joint=dict(dilation_angle=10.0))
     r = direct_shear_test(spec, SIGMA_N, 1e-3, records=11)
     half = r.displacement >= 0.5 * r.displacement[-1]
+    tan_psi = np.tan(np.radians(10.0))
     rate = np.polyfit(r.displacement[half], r.dilation[half], 1)[0]
-    assert rate == pytest.approx(np.tan(np.radians(10.0)), rel=0.10)
+    kinematic = np.polyfit(r.displacement[half], r.dilation[half] + r.joint_closure[half], 1)[0]
+    assert kinematic == pytest.approx(tan_psi, rel=0.02)
+    assert rate == pytest.approx(tan_psi, rel=0.05)
     assert r.residual_shear_stress == pytest.approx(MU * SIGMA_N, rel=0.05)
+
+
+def test_a_joint_formed_during_shear_starts_with_its_planes_history():
+    # Two discs across a planar psi-10 joint set: a joint assigned with slip s starts at
+    # the closure its overlap gives plus tan(psi) s, its load k_n A U_n, its slip s.
+    from dem.contact import LinearContact
+    from dem.simulation import Simulation
+
+    r = 1e-3
+    x = np.array([[0.0, 0.0], [0.0, 2 * r - 2e-6]])  # 2 um overlap along the normal
+    sim = Simulation(x, np.array([r, r]), LinearContact(1e9, 1e9), density=2600.0)
+    kn, tan_psi, s = 280e9, np.tan(np.radians(10.0)), 1e-4
+    sim.smooth_joints([[0, 1]], [0.0, 1.0], kn, 120e9, friction=0.6, dilation_angle=10.0, slip=s)
+    j = sim.joints()
+    assert j["closure"][0] == pytest.approx(2e-6 + tan_psi * s, rel=1e-12)
+    assert j["slip"][0] == s and j["normal_force"][0] == pytest.approx(kn * j["area"][0] * j["closure"][0])
+    # With no slip: the bare overlap, as a joint made on a mated face.
+    sim.smooth_joints([[0, 1]], [0.0, 1.0], kn, 120e9, dilation_angle=10.0, slip=0.0)
+    assert sim.joints()["closure"][0] == pytest.approx(2e-6, rel=1e-12)
+    with pytest.raises(ValueError, match="slip"):
+        sim.smooth_joints([[0, 1]], [0.0, 1.0], kn, 120e9, slip=-1e-6)
 
 
 # ----------------------------------------------------------------- the series as a sweep
