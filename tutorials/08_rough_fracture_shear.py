@@ -160,9 +160,16 @@ checks.append(("higher normal stress, lower initial permeability", high.permeabi
 #
 # * **Peak strength** follows Barton within ~10 % at 1.9 MPa and lies 19-28 % above it at
 #   10 MPa (JCS = the granite's UCS, `phi_r = atan(mu)`: the joints' friction).
-# * **Contact area.**  Every crossing pair of a bonded packing touches when the joint is
-#   made, so the relative contact starts at 84-88 % at any stress; the paper's 42.9 % at
-#   1.9 MPa (rising with stress) comes from mating two *separate* scanned faces.
+# * **Contact area.**  Both blocks are cut from one packing, so their faces mate to the
+#   disc: every pair across the trace touches when the joints are made (it overlaps by
+#   the packing's locked-in 0.5-1.5 um), and only 4-7 more pairs lie within the 7-70 um
+#   that 1.9-20 MPa close (k_n 280 GPa/m).  The relative contact starts at the mated
+#   faces' 84-89 % at any stress; the paper's 42.9 % at 1.9 MPa, rising with stress,
+#   needs faces that do not mate.  Offsetting the upper block by a quarter of a
+#   millimetre before seating it (a split core set back a little askew) was tried: on
+#   discs of 1-1.7 mm it exposes the discs' own bumps (the next pair 0.2 mm away from the
+#   first contact), not the trace's roughness, so it stays out until the discs are well
+#   below the trace's 0.5 mm sampling (the paper's 0.11-0.18 mm).
 # * **Permeability.**  The paper's tenfold rise at low stress is not reproduced: a 2D
 #   chain along the trace is throttled by any closed spot, so once the faces touch on a few
 #   asperities it stays near the residual aperture's, whatever the opening elsewhere (in

@@ -29,9 +29,13 @@ pairs that were part.  As PFC's joint sets do, the code keeps the contacts acros
 fracture smooth joints: every ``servo_interval`` steps, pairs of an upper and a lower
 disc that touch get a smooth joint (normal: the lower face's trace at the contact
 point; the lower block does not move), and joints whose discs have moved apart by more
-than ``0.2 r_min`` are taken away (their forces are already zero unless the discs slid
-past each other along the joint plane, where a smooth joint, which has no notion of
-where its discs are, would otherwise keep pushing).
+than ``0.2 r_min`` (beyond their own dilation) are taken away (their forces are already
+zero unless the discs slid past each other along the joint plane, where a smooth
+joint, which has no notion of where its discs are, would otherwise keep pushing).  A joint made during shear starts
+with the history of the fracture where it forms (:func:`inherited_slip`: the slip its
+two nearest joints have seen, and on a dilatant fracture the dilation ``tan(psi)`` of
+it): the blocks have ridden apart by that dilation, and a new contact must see the gap
+its neighbours see.
 
 What is recorded (against the shear displacement ``u`` of the upper grip)
 -------------------------------------------------------------------------
