@@ -165,11 +165,14 @@ checks.append(("higher normal stress, lower initial permeability", high.permeabi
 #   the packing's locked-in 0.5-1.5 um), and only 4-7 more pairs lie within the 7-70 um
 #   that 1.9-20 MPa close (k_n 280 GPa/m).  The relative contact starts at the mated
 #   faces' 84-89 % at any stress; the paper's 42.9 % at 1.9 MPa, rising with stress,
-#   needs faces that do not mate.  Offsetting the upper block by a quarter of a
-#   millimetre before seating it (a split core set back a little askew) was tried: on
-#   discs of 1-1.7 mm it exposes the discs' own bumps (the next pair 0.2 mm away from the
-#   first contact), not the trace's roughness, so it stays out until the discs are well
-#   below the trace's 0.5 mm sampling (the paper's 0.11-0.18 mm).
+#   needs faces that do not mate.  Offsetting the upper block along the trace by
+#   0.05-0.25 mm before seating it (a split core set back a little askew) was tried: on
+#   discs of 1-1.7 mm the offset faces hold apart on the discs' own flanks, not on the
+#   trace's asperities (a 0.1 mm offset needs 0.49 mm of lift to clear them, and the next
+#   pair lies 0.2 mm from the first contact), and those first contacts, side by side
+#   across the trace's normal, slide through each other along their joint planes.  It
+#   stays out until the discs are well below the trace's 0.5 mm sampling (the paper's
+#   0.11-0.18 mm).
 # * **Permeability.**  The paper's tenfold rise at low stress is not reproduced: a 2D
 #   chain along the trace is throttled by any closed spot, so once the faces touch on a few
 #   asperities it stays near the residual aperture's, whatever the opening elsewhere (in
