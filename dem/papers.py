@@ -260,7 +260,8 @@ def paper3_shear(fast: bool = False, workers=None, scheduler=None, out=None):
              f"(Z2 {first['z2']:.3f}), {first['displacement'][-1] * 1e3:.1f} mm of shear at 0.2 m/s; "
              f"peak shear stresses in MPa.")
     figures = _plot_series(stresses, results, barton, out) if out is not None else []
-    return Table("paper3-shear", f"Paper 3: direct shear of a rough granite fracture at {len(stresses)} normal stresses",
+    title = f"Paper 3: direct shear of a rough granite fracture at {len(stresses)} normal stresses"
+    return Table("paper3-shear", title,
                  rows, engine=run.engine, workers=run.workers, notes=notes, figures=figures)
 
 
