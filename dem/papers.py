@@ -257,7 +257,7 @@ def paper3_shear(fast: bool = False, workers=None, scheduler=None, out=None):
     ]
     first = results[0]
     notes = (f"{len(stresses)} normal stresses on {first['discs']} discs, JRC {first['jrc']:.2f} "
-             f"(Z2 {first['z2']:.3f}), {first['displacement'][-1] * 1e3:.1f} mm of shear at 0.2 m/s; "
+             f"(Z2 {first['z2']:.3f}), {first['history']['displacement'][-1] * 1e3:.1f} mm of shear at 0.2 m/s; "
              f"peak shear stresses in MPa.")
     figures = _plot_series(stresses, results, barton, out) if out is not None else []
     title = f"Paper 3: direct shear of a rough granite fracture at {len(stresses)} normal stresses"
@@ -280,7 +280,7 @@ def _plot_series(stresses, results, barton, out):
     left.set_ylabel("peak shear stress (MPa)")
     left.legend()
     for s, r in zip(sigma, results):
-        right.semilogy(np.array(r["displacement"]) * 1e3, r["permeability"], label=f"{s:g} MPa")
+        right.semilogy(np.array(r["history"]["displacement"]) * 1e3, r["history"]["permeability"], label=f"{s:g} MPa")
     right.set_xlabel("shear displacement (mm)")
     right.set_ylabel("fracture permeability (m^2)")
     right.legend(fontsize=8)

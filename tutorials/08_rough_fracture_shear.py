@@ -113,7 +113,9 @@ fig.savefig(figure_path("08_specimen.png"), dpi=110)
 # runs are kept in a record file, so a second run of the tutorial reads them back.
 WORKERS = int(os.environ.get("WORKERS", "1"))
 stresses, results, series = shear_series(FAST, workers=WORKERS, record=figure_path("08_series.jsonl"))
-runs = {sigma: SimpleNamespace(**{k: np.asarray(v) if isinstance(v, list) else v for k, v in r.items()})
+# Each result: the summary (peak, residual, crack counts, ...) and its records against
+# the displacement under "history" (arrays here, as attributes: r.shear_stress).
+runs = {sigma: SimpleNamespace(**{k: np.asarray(v) for k, v in r["history"].items()}, summary=r)
         for sigma, r in zip(stresses, results)}
 print(f"{len(stresses)} runs ({series.engine}, {series.workers} worker(s), {series.resumed} from the record): "
       f"{series.seconds:.0f} s")
@@ -137,20 +139,23 @@ fig.savefig(figure_path("08_shear_curves.png"), dpi=110)
 
 rows = []
 for sigma, r in runs.items():
-    barton = barton_peak_shear(sigma, r.jrc, jcs, phi_r)
-    rows.append((f"peak shear at {sigma / 1e6:g} MPa (MPa)", None, barton / 1e6, r.peak_shear_stress / 1e6))
-    print(f"{sigma / 1e6:5.1f} MPa: peak {r.peak_shear_stress / 1e6:.2f} MPa (Barton {barton / 1e6:.2f}), residual "
-          f"{r.residual_shear_stress / 1e6:.2f}, dilation {r.max_dilation * 1e3:.2f} mm, cracks "
-          f"{r.n_tensile} tensile / {r.n_shear} shear, contact {100 * r.relative_contact[0]:.0f} -> "
-          f"{100 * r.relative_contact[-1]:.0f} %, k {r.permeability[0]:.2e} -> max {r.permeability.max():.2e} -> "
-          f"{r.permeability[-1]:.2e} m^2, trace balance {r.balance.max():.1e}")
+    summary = r.summary
+    barton = barton_peak_shear(sigma, summary["jrc"], jcs, phi_r)
+    rows.append((f"peak shear at {sigma / 1e6:g} MPa (MPa)", None, barton / 1e6, summary["peak_shear_stress"] / 1e6))
+    print(f"{sigma / 1e6:5.1f} MPa: peak {summary['peak_shear_stress'] / 1e6:.2f} MPa (Barton {barton / 1e6:.2f}), "
+          f"residual {summary['residual_shear_stress'] / 1e6:.2f}, dilation {summary['max_dilation'] * 1e3:.2f} mm, "
+          f"cracks {summary['n_tensile']} tensile / {summary['n_shear']} shear, "
+          f"contact {100 * r.relative_contact[0]:.0f} -> {100 * r.relative_contact[-1]:.0f} %, "
+          f"k {r.permeability[0]:.2e} -> max {r.permeability.max():.2e} -> {r.permeability[-1]:.2e} m^2, "
+          f"trace balance {r.balance.max():.1e}")
     checks.append((f"peak at {sigma / 1e6:g} MPa within {BARTON_TOLERANCE:.0%} of Barton",
-                   abs(r.peak_shear_stress / barton - 1) < BARTON_TOLERANCE))
+                   abs(summary["peak_shear_stress"] / barton - 1) < BARTON_TOLERANCE))
     checks.append((f"trace solves balance to 1e-8 at {sigma / 1e6:g} MPa", r.balance.max() <= 1e-8))
     checks.append((f"dilation while sheared at {sigma / 1e6:g} MPa", r.dilation.max() > 0))
 low, high = runs[stresses[0]], runs[stresses[-1]]
-checks.append(("higher normal stress, higher peak", high.peak_shear_stress > low.peak_shear_stress))
-checks.append(("higher normal stress, less dilation", high.max_dilation < low.max_dilation))
+checks.append(("higher normal stress, higher peak",
+               high.summary["peak_shear_stress"] > low.summary["peak_shear_stress"]))
+checks.append(("higher normal stress, less dilation", high.summary["max_dilation"] < low.summary["max_dilation"]))
 checks.append(("higher normal stress, lower initial permeability", high.permeability[0] < low.permeability[0]))
 
 # %% [markdown]
@@ -158,8 +163,9 @@ checks.append(("higher normal stress, lower initial permeability", high.permeabi
 #
 # Where this model and paper 3 part ways, and why:
 #
-# * **Peak strength** follows Barton within ~10 % at 1.9 MPa and lies 19-28 % above it at
-#   10 MPa (JCS = the granite's UCS, `phi_r = atan(mu)`: the joints' friction).
+# * **Peak strength** lies above Barton's by 10 % at 1.9 MPa, 22-28 % at 5-15 MPa and
+#   11 % at 20 MPa on 983 discs (fast mode, 389 discs: +4 % at 1.9 MPa, +18 % at 10 MPa;
+#   JCS = the granite's UCS, `phi_r = atan(mu)`: the joints' friction).
 # * **Contact area.**  Both blocks are cut from one packing, so their faces mate to the
 #   disc: every pair across the trace touches when the joints are made (it overlaps by
 #   the packing's locked-in 0.5-1.5 um), and only 4-7 more pairs lie within the 7-70 um

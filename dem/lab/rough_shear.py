@@ -649,7 +649,7 @@ def shear_command(jrc=None, profile=None, normal_stress=None, displacement=None,
 # ------------------------------------------------------------ the series as a sweep
 #: Version of the specimen and shear procedure; part of every sweep run's parameters,
 #: so that a record file never hands back figures of an older procedure.
-PROCEDURE_VERSION = 1
+PROCEDURE_VERSION = 2  # 2: the records under "history" (1 wrote them over the summary's crack counts)
 
 #: The histories a sweep run returns beside the summary (ShearResult attributes).
 HISTORIES = ("displacement", "shear_stress", "normal_stress", "dilation", "n_tensile", "n_shear",
@@ -664,7 +664,8 @@ def shear_run(normal_stress: float, displacement: float, jrc: float = PAPER3_JRC
     """One direct shear test from JSON-like parameters (the run function of
     :func:`shear_sweep`): the specimen (:func:`rough_joint_specimen`, trace and packing
     from ``seed``), the test (:func:`direct_shear_test`), and the result as a dict:
-    :meth:`ShearResult.summary` plus its histories (lists, see :data:`HISTORIES`).
+    :meth:`ShearResult.summary` and, under ``history``, the records against the
+    displacement (lists, see :data:`HISTORIES`).
 
     Everything random (trace, packing) comes from ``seed``, a parameter, so a run gives
     the same numbers on any worker and in any order.  ``seconds`` in the result is the
@@ -680,7 +681,7 @@ def shear_run(normal_stress: float, displacement: float, jrc: float = PAPER3_JRC
                                 joint=dict(friction=joint_friction, dilation_angle=dilation))
     result = direct_shear_test(spec, normal_stress, displacement, speed=speed, records=records)
     out = result.summary()
-    out.update({name: getattr(result, name).tolist() for name in HISTORIES})
+    out["history"] = {name: getattr(result, name).tolist() for name in HISTORIES}
     out["seconds"] = _time.process_time() - start
     return out
 

@@ -217,7 +217,9 @@ def test_shear_series_is_the_same_serial_and_on_two_workers(tmp_path):
     assert all(run.params["procedure"] == PROCEDURE_VERSION for run in serial.runs)
     low, high = serial.results
     assert high["peak_shear_stress"] > low["peak_shear_stress"] > 0
-    assert len(low["displacement"]) == 3 and low["mass_balance"] <= 1e-8
+    assert len(low["history"]["displacement"]) == 3 and low["mass_balance"] <= 1e-8
+    # The summary's crack counts are the last records of the histories.
+    assert low["n_tensile"] == low["history"]["n_tensile"][-1] and isinstance(low["n_shear"], int)
     # Run again with the record: nothing is run, the same figures come back.
     again = shear_sweep(SERIES, workers=1, record=tmp_path / "series.jsonl")
     assert again.resumed == 2 and again.results == serial.results
