@@ -20,12 +20,16 @@
 # 5. the peak strength beside Barton's JRC-JCS criterion.
 
 # %%
+import os
+from types import SimpleNamespace
+
 import matplotlib.pyplot as plt
 import numpy as np
 
 from dem.materials import GRANITE
 from dem.profiles import jrc_from_z2, profile_z2, rough_profile
-from dem.lab.rough_shear import PAPER3_JOINT, direct_shear_test, rough_joint_specimen
+from dem.lab.rough_shear import PAPER3_JOINT, rough_joint_specimen
+from dem.papers import BARTON_TOLERANCE, shear_series
 from dem.shear_theory import barton_peak_shear
 from dem.verification import case_smooth_joint_direct_shear, case_smooth_joint_stiffness
 from tutorial_tools import FAST, comparison_table, figure_path
@@ -104,13 +108,18 @@ fig.savefig(figure_path("08_specimen.png"), dpi=110)
 # trace into a chain of cubic-law pipes on fracnet (`fracnet.trace.trace_permeability`).
 
 # %%
-stresses = (1.9e6, 10e6) if FAST else (1.9e6, 5e6, 10e6, 15e6, 20e6)
-displacement = 2e-3 if FAST else 4e-3
+# The series is one sweep (`dem.papers.shear_series`, the function `fracrock reproduce
+# paper3-shear` runs): WORKERS=2 runs two normal stresses at a time, and the finished
+# runs are kept in a record file, so a second run of the tutorial reads them back.
+WORKERS = int(os.environ.get("WORKERS", "1"))
+stresses, results, series = shear_series(FAST, workers=WORKERS, record=figure_path("08_series.jsonl"))
+# Each result: the summary (peak, residual, crack counts, ...) and its records against
+# the displacement under "history" (arrays here, as attributes: r.shear_stress).
+runs = {sigma: SimpleNamespace(**{k: np.asarray(v) for k, v in r["history"].items()}, summary=r)
+        for sigma, r in zip(stresses, results)}
+print(f"{len(stresses)} runs ({series.engine}, {series.workers} worker(s), {series.resumed} from the record): "
+      f"{series.seconds:.0f} s")
 jcs, phi_r = GRANITE.lab["ucs"], np.degrees(np.arctan(PAPER3_JOINT["friction"]))
-runs = {}
-for sigma in stresses:
-    specimen = rough_joint_specimen(GRANITE, jrc=14.62, n=n_discs, seed=0)
-    runs[sigma] = direct_shear_test(specimen, sigma, displacement, records=30 if FAST else 40)
 
 fig, axes = plt.subplots(2, 2, figsize=(12, 8))
 for sigma, r in runs.items():
@@ -130,30 +139,46 @@ fig.savefig(figure_path("08_shear_curves.png"), dpi=110)
 
 rows = []
 for sigma, r in runs.items():
-    barton = barton_peak_shear(sigma, 14.62, jcs, phi_r)
-    rows.append((f"peak shear at {sigma / 1e6:g} MPa (MPa)", None, barton / 1e6, r.peak_shear_stress / 1e6))
-    print(f"{sigma / 1e6:5.1f} MPa: peak {r.peak_shear_stress / 1e6:.2f} MPa (Barton {barton / 1e6:.2f}), residual "
-          f"{r.residual_shear_stress / 1e6:.2f}, dilation {r.dilation.max() * 1e3:.2f} mm, cracks "
-          f"{int(r.n_tensile[-1])} tensile / {int(r.n_shear[-1])} shear, contact {100 * r.relative_contact[0]:.0f} -> "
-          f"{100 * r.relative_contact[-1]:.0f} %, k {r.permeability[0]:.2e} -> max {r.permeability.max():.2e} -> "
-          f"{r.permeability[-1]:.2e} m^2, trace balance {r.balance.max():.1e}")
-    checks.append((f"peak at {sigma / 1e6:g} MPa within 35 % of Barton", abs(r.peak_shear_stress / barton - 1) < 0.35))
-    checks.append((f"trace solves balance to 1e-8 at {sigma / 1e6:g} MPa", r.balance.max() < 1e-8))
+    summary = r.summary
+    barton = barton_peak_shear(sigma, summary["jrc"], jcs, phi_r)
+    rows.append((f"peak shear at {sigma / 1e6:g} MPa (MPa)", None, barton / 1e6, summary["peak_shear_stress"] / 1e6))
+    print(f"{sigma / 1e6:5.1f} MPa: peak {summary['peak_shear_stress'] / 1e6:.2f} MPa (Barton {barton / 1e6:.2f}), "
+          f"residual {summary['residual_shear_stress'] / 1e6:.2f}, dilation {summary['max_dilation'] * 1e3:.2f} mm, "
+          f"cracks {summary['n_tensile']} tensile / {summary['n_shear']} shear, "
+          f"contact {100 * r.relative_contact[0]:.0f} -> {100 * r.relative_contact[-1]:.0f} %, "
+          f"k {r.permeability[0]:.2e} -> max {r.permeability.max():.2e} -> {r.permeability[-1]:.2e} m^2, "
+          f"trace balance {r.balance.max():.1e}")
+    checks.append((f"peak at {sigma / 1e6:g} MPa within {BARTON_TOLERANCE:.0%} of Barton",
+                   abs(summary["peak_shear_stress"] / barton - 1) < BARTON_TOLERANCE))
+    checks.append((f"trace solves balance to 1e-8 at {sigma / 1e6:g} MPa", r.balance.max() <= 1e-8))
     checks.append((f"dilation while sheared at {sigma / 1e6:g} MPa", r.dilation.max() > 0))
 low, high = runs[stresses[0]], runs[stresses[-1]]
-checks.append(("higher normal stress, higher peak", high.peak_shear_stress > low.peak_shear_stress))
-checks.append(("higher normal stress, less dilation", high.dilation.max() < low.dilation.max()))
+checks.append(("higher normal stress, higher peak",
+               high.summary["peak_shear_stress"] > low.summary["peak_shear_stress"]))
+checks.append(("higher normal stress, less dilation", high.summary["max_dilation"] < low.summary["max_dilation"]))
+checks.append(("higher normal stress, lower initial permeability", high.permeability[0] < low.permeability[0]))
 
 # %% [markdown]
 # ## Paper / theory / this code
 #
 # Where this model and paper 3 part ways, and why:
 #
-# * **Peak strength** follows Barton within ~10 % at 1.9 MPa and lies 19-28 % above it at
-#   10 MPa (JCS = the granite's UCS, `phi_r = atan(mu)`: the joints' friction).
-# * **Contact area.**  Every crossing pair of a bonded packing touches when the joint is
-#   made, so the relative contact starts at 84-88 % at any stress; the paper's 42.9 % at
-#   1.9 MPa (rising with stress) comes from mating two *separate* scanned faces.
+# * **Peak strength** lies above Barton's by 10 % at 1.9 MPa, 22-28 % at 5-15 MPa and
+#   11 % at 20 MPa on 983 discs (fast mode, 389 discs: +4 % at 1.9 MPa, +18 % at 10 MPa;
+#   JCS = the granite's UCS, `phi_r = atan(mu)`: the joints' friction).
+# * **Contact area.**  Both blocks are cut from one packing, so their faces mate to the
+#   disc: every pair across the trace touches when the joints are made (it overlaps by
+#   the packing's locked-in 0.5-1.5 um), and only 4-7 more pairs lie within the 7-70 um
+#   that 1.9-20 MPa close (k_n 280 GPa/m).  The relative contact starts at the mated
+#   faces' 84-89 % at any stress; the paper's 42.9 % at 1.9 MPa, rising with stress,
+#   needs faces that do not mate.  Offsetting the upper block along the trace by
+#   0.05-0.25 mm before seating it (a split core set back a little askew) was tried: on
+#   discs of 1-1.7 mm the offset faces hold apart on the discs' own flanks, not on the
+#   trace's asperities (a 0.1 mm offset needs 0.49 mm of lift to clear them, and the next
+#   pair lies 0.2 mm from the first contact), and those first contacts, side by side
+#   across the trace's normal, slide through each other along their joint planes.  It
+#   stays out until the discs are well below the trace's 0.5 mm sampling (the paper's
+#   0.11-0.18 mm).
 # * **Permeability.**  The paper's tenfold rise at low stress is not reproduced: a 2D
 #   chain along the trace is throttled by any closed spot, so once the faces touch on a few
 #   asperities it stays near the residual aperture's, whatever the opening elsewhere (in

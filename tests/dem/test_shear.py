@@ -137,13 +137,108 @@ def test_command_line(tmp_path, capsys):
 
 def test_planar_joint_with_dilation_rises_at_tan_psi():
     # psi = 10 degrees on a planar trace: the upper block rises at tan(psi) per unit of
-    # slip (the joints' dilation) while the servo holds sigma_n.  Measured 0.95 tan(psi) (second half)
-    # over 1 mm: pairs that meet during shear get fresh joints, which start from their
-    # geometric overlap without the dilation their predecessors had accumulated, so
-    # the rate falls a little short; 10 % covers it.
-    spec = rough_joint_specimen(jrc=0.0, n=DISCS, seed=1, joint=dict(dilation_angle=10.0))
-    r = direct_shear_test(spec, SIGMA_N, 1e-3, records=11)
-    half = r.displacement >= 0.5 * r.displacement[-1]
-    rate = np.polyfit(r.displacement[half], r.dilation[half], 1)[0]
-    assert rate == pytest.approx(np.tan(np.radians(10.0)), rel=0.10)
-    assert r.residual_shear_stress == pytest.approx(MU * SIGMA_N, rel=0.05)
+    # slip while the servo holds sigma_n, also with the joints that form during shear
+    # (they start with the slip their neighbours have seen, update_joint_set; without
+    # it a new contact starts below the dilation of its neighbours and the rate was
+    # 0.95 tan(psi)).  On one packing of 400 discs the fracture has only 25-35 joints,
+    # and as they renew the closure of those carrying the load wanders (block rise =
+    # tan(psi) s - Delta U_n): measured 0.974 and 1.024 tan(psi) on seeds 1 and 2 over
+    # the second half; their mean is tan(psi) within 2 %, each within 5 %.
+    tan_psi = np.tan(np.radians(10.0))
+    rates = []
+    for seed in (1, 2):
+        spec = rough_joint_specimen(jrc=0.0, n=DISCS, seed=seed, joint=dict(dilation_angle=10.0))
+        r = direct_shear_test(spec, SIGMA_N, 1e-3, records=11)
+        half = r.displacement >= 0.5 * r.displacement[-1]
+        rates.append(np.polyfit(r.displacement[half], r.dilation[half], 1)[0])
+        assert rates[-1] == pytest.approx(tan_psi, rel=0.05)
+        assert np.all(r.joint_closure[1:] > 0)  # the joints carrying the load are closed
+        if seed == 1:  # seed 2's few joints let discs roll: tau / sigma falls to 0.4 (also at psi 0)
+            assert r.residual_shear_stress == pytest.approx(MU * SIGMA_N, rel=0.05)
+    assert np.mean(rates) == pytest.approx(tan_psi, rel=0.02)
+
+
+def test_a_joint_formed_during_shear_starts_with_its_planes_history():
+    # Two discs across a planar psi-10 joint: the upper one slides along it at a fixed
+    # height, so the joint slips and dilates (its closure and load grow by tan(psi) per
+    # unit of slip).  A joint assigned afresh at that moment with the slip so far
+    # (slip=, what update_joint_set gives a new contact) has the same closure, load and
+    # slip; without it, the closure of the bare overlap, tan(psi) s short.
+    from dem.contact import LinearContact
+    from dem.simulation import Simulation
+
+    r, kn, ks, mu, psi = 1e-3, 280e9, 120e9, 0.6, 10.0
+    x = np.array([[0.0, 0.0], [0.0, 2 * r - 2e-6]])  # 2 um overlap along the normal
+    sim = Simulation(x, np.array([r, r]), LinearContact(1e9, 1e9), density=2600.0)
+    sim.fixed[:] = True
+    sim.smooth_joints([[0, 1]], [0.0, 1.0], kn, ks, friction=mu, dilation_angle=psi)
+    sim.v[1] = [0.01, 0.0]  # 1 cm/s along the joint
+    sim.run(2000)
+    slid = sim.joints()
+    s = slid["slip"][0]
+    tan_psi = np.tan(np.radians(psi))
+    assert s > 0 and slid["closure"][0] == pytest.approx(2e-6 + tan_psi * s, rel=1e-6)
+    closure, force = slid["closure"][0], slid["normal_force"][0]
+    # The fresh joint reads its overlap from the geometry: the line of centres now leans
+    # by dx / 2r, which shortens the overlap along the normal by dx^2 / 4r (1e-8 m
+    # here, 0.4 % of the closure).
+    d = sim.x[1] - sim.x[0]
+    dist = np.hypot(*d)
+    bare = (2 * r - dist) * d[1] / dist
+    sim.smooth_joints([[0, 1]], [0.0, 1.0], kn, ks, friction=mu, dilation_angle=psi, slip=s)
+    fresh = sim.joints()
+    assert fresh["closure"][0] == pytest.approx(bare + tan_psi * s, rel=1e-12)
+    assert fresh["closure"][0] == pytest.approx(closure, rel=0.01)
+    assert fresh["normal_force"][0] == pytest.approx(force, rel=0.01)
+    assert fresh["slip"][0] == s
+    sim.smooth_joints([[0, 1]], [0.0, 1.0], kn, ks, friction=mu, dilation_angle=psi)
+    assert sim.joints()["closure"][0] == pytest.approx(bare, rel=1e-12)  # tan(psi) s (a fifth) short
+    with pytest.raises(ValueError, match="slip"):
+        sim.smooth_joints([[0, 1]], [0.0, 1.0], kn, ks, slip=-1e-6)
+
+
+# ----------------------------------------------------------------- the series as a sweep
+SERIES = [dict(normal_stress=s, displacement=2e-4, jrc=10.0, n=150, seed=2, records=3) for s in (2e6, 8e6)]
+
+
+def test_shear_series_is_the_same_serial_and_on_two_workers(tmp_path):
+    from dem.lab.rough_shear import PROCEDURE_VERSION, shear_run, shear_sweep
+
+    serial = shear_sweep(SERIES, workers=1, record=tmp_path / "series.jsonl")
+    cluster = shear_sweep(list(reversed(SERIES)), workers=2)
+    assert serial.engine == "serial" and cluster.engine == "dask.distributed"
+
+    def physics(result):  # everything but the CPU time
+        return {k: v for k, v in result.items() if k != "seconds"}
+
+    assert [physics(r) for r in serial.results] == [physics(r) for r in reversed(cluster.results)]
+    # The sweep's run is the direct call, and the parameters carry the procedure version.
+    assert physics(shear_run(**SERIES[0])) == physics(serial.results[0])
+    assert all(run.params["procedure"] == PROCEDURE_VERSION for run in serial.runs)
+    low, high = serial.results
+    assert high["peak_shear_stress"] > low["peak_shear_stress"] > 0
+    assert len(low["history"]["displacement"]) == 3 and low["mass_balance"] <= 1e-8
+    # The summary's crack counts are the last records of the histories.
+    assert low["n_tensile"] == low["history"]["n_tensile"][-1] and isinstance(low["n_shear"], int)
+    # Run again with the record: nothing is run, the same figures come back.
+    again = shear_sweep(SERIES, workers=1, record=tmp_path / "series.jsonl")
+    assert again.resumed == 2 and again.results == serial.results
+
+
+def test_shear_sweep_bad_input():
+    from dem.lab.rough_shear import shear_run, shear_sweep
+
+    with pytest.raises(ValueError, match="normal_stress"):
+        shear_sweep([dict(displacement=1e-3)], workers=1)
+    with pytest.raises(ValueError, match=r"jobs\[0\]"):
+        shear_sweep([(2e6, 1e-3)], workers=1)
+    with pytest.raises(ValueError, match="procedure"):
+        shear_run(2e6, 1e-3, procedure=0)
+    with pytest.raises(RuntimeError, match="normal_stress"):  # a failed run is named after the others
+        shear_sweep([dict(normal_stress=-1.0, displacement=1e-3)], workers=1)
+
+
+def test_series_trends_on_the_summary():
+    from dem.papers import _rising
+
+    assert _rising([1.0, 2.0, 3.0]) == 1.0 and _rising([1.0, 1.0, 3.0]) == 0.5 and _rising([3.0, 2.0]) == 0.0
