@@ -52,7 +52,7 @@ from numba import njit, prange
 from . import assigned as _assigned
 from .assigned import BOND, JOINT, N_PARAM, N_STATE, CrackLog, Table, assigned_forces
 from .bonds import ParallelBond
-from .contact import LinearContact, _pair
+from .contact import LinearContact, _pair, damping_root
 from .joints import SmoothJoint, joint_strain_energy
 from .neighbours import build_verlet_list, drop_pairs, incoming_pairs, pair_rows, verlet_pairs
 
@@ -167,42 +167,67 @@ Ledger = namedtuple("Ledger", "energy v_before spin_before last_work")
 N_BLOCK_TERMS = 5
 
 
-def _pair_pass(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, mu, beta, dt, slot, block_energy):
-    """Default-law contact forces of every pair of the half Verlet list into its own slot.
+@njit(cache=True, inline="always")
+def _parted(shear, k, ks):
+    """Pair ``k`` parted: the energy left in its shear spring, J, is lost with it (as a
+    last slip); its history is cleared."""
+    lost = shear[k] * shear[k] / (2.0 * ks)
+    shear[k] = 0.0
+    return lost
+
+
+@njit(cache=True)
+def _damping_roots(start, neighbour, inv_mass, beta):
+    """Per listed pair, :func:`~dem.contact.damping_root` of its effective mass
+    ``1 / (1/m_i + 1/m_j)``, or -1 for two fixed discs (no contact between them).
+    Taken at every rebuild and run call (masses and fixed discs may change between
+    calls), not in every step."""
+    root = np.empty(neighbour.shape[0])
+    for i in range(start.shape[0] - 1):
+        for k in range(start[i], start[i + 1]):
+            inv = inv_mass[i] + inv_mass[neighbour[k]]
+            root[k] = damping_root(beta, 1.0 / inv) if inv != 0.0 else -1.0
+    return root
+
+
+def _pair_pass(x, v, spin, radius, start, neighbour, shear, root, kn, ks, mu, dt, slot, block_energy):
+    """Default-law contact forces of every pair of the half Verlet list into its own slot
+    (the threaded step).
 
     ``slot[k]`` receives, for pair ``k = (i, j)``: the force on ``i`` (x, y), its shear
     component ``fs`` (torques ``r fs`` on both discs) and the dashpots' part of these
     three.  Each pair writes only its own slot, so the rows run in parallel without
     races; the discs then gather their slots (:func:`_gather`).  Sliding work is summed
-    per block of rows into ``block_energy[:, 0]``.
+    per block of rows into ``block_energy[:, 0]``.  ``root[k]`` is the pair's
+    :func:`~dem.contact.damping_root`, negative for two fixed discs (which never touch:
+    :func:`_damping_roots`).
 
     The hottest loop takes plain arrays and numbers, unpacked from the named tuples by
     :func:`_pair_pass_of`: given the tuples, numba's code was a third longer and the
     granular benchmark 4-6 % slower (measured).
     """
     n = x.shape[0]
+    sqrt_kn, sqrt_ks = np.sqrt(kn), np.sqrt(ks)
     for b in prange((n + BLOCK - 1) // BLOCK):
         slip_work = 0.0
         for i in range(b * BLOCK, min(b * BLOCK + BLOCK, n)):
             xi, yi, ri = x[i, 0], x[i, 1], radius[i]
+            vxi, vyi, wi = v[i, 0], v[i, 1], spin[i]
             for k in range(start[i], start[i + 1]):
                 j = neighbour[k]
                 dx = x[j, 0] - xi
                 dy = x[j, 1] - yi
-                reach = ri + radius[j]
-                inv = inv_mass[i] + inv_mass[j]
-                if dx * dx + dy * dy >= reach * reach or inv == 0.0:
+                rj = radius[j]
+                reach = ri + rj
+                if dx * dx + dy * dy >= reach * reach or root[k] < 0.0:
                     if shear[k] != 0.0:
-                        # The discs parted: the energy left in the shear spring is lost
-                        # with it, as a last slip.
-                        slip_work += shear[k] * shear[k] / (2.0 * ks)
-                        shear[k] = 0.0
+                        slip_work += _parted(shear, k, ks)
                     for c in range(6):
                         slot[k, c] = 0.0
                     continue
                 shear[k], fx, fy, fs, dfx, dfy, dfs, slip = _pair(
-                    dx, dy, v[j, 0] - v[i, 0], v[j, 1] - v[i, 1], spin[i], spin[j],
-                    ri, radius[j], 1.0 / inv, shear[k], kn, ks, mu, beta, dt)
+                    dx, dy, v[j, 0] - vxi, v[j, 1] - vyi, wi, spin[j], ri, rj, root[k], shear[k], kn, ks,
+                    sqrt_kn, sqrt_ks, mu, dt)
                 slot[k, 0] = fx
                 slot[k, 1] = fy
                 slot[k, 2] = fs
@@ -213,15 +238,72 @@ def _pair_pass(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, mu
         block_energy[b, 0] += slip_work
 
 
+@njit(cache=True, error_model="numpy")
+def _pair_scatter(x, v, spin, radius, start, neighbour, shear, root, kn, ks, mu, dt, acc, block_energy):
+    """The one-thread form of :func:`_pair_pass` and :func:`_gather` in one loop: each
+    pair adds its force, torques and dashpot parts straight to both discs' rows of
+    ``acc`` (n, 6), which the disc pass reads and clears.
+
+    The additions come in the order of the list positions ``k``; for disc ``m`` that is
+    first the pairs where it is the second disc (their rows come before ``m``'s), then
+    its own row, which is the order :func:`_gather` sums in: the same bits as the
+    threaded step.  No slots are written and read back (48 bytes a pair, twice), and
+    the transpose of the list is not needed.
+
+    The per-pair code is written out in both loops, not shared through an inlined
+    function: numba's inlining of a function with two returns (touching or not) made
+    this loop 1.8x slower (measured).
+    """
+    n = x.shape[0]
+    sqrt_kn, sqrt_ks = np.sqrt(kn), np.sqrt(ks)
+    for b in range((n + BLOCK - 1) // BLOCK):
+        slip_work = 0.0
+        for i in range(b * BLOCK, min(b * BLOCK + BLOCK, n)):
+            xi, yi, ri = x[i, 0], x[i, 1], radius[i]
+            # Disc i's sums so far (its pairs as second disc), continued in registers.
+            vxi, vyi, wi = v[i, 0], v[i, 1], spin[i]
+            fxi, fyi, ti, dfxi, dfyi, dti = acc[i, 0], acc[i, 1], acc[i, 2], acc[i, 3], acc[i, 4], acc[i, 5]
+            for k in range(start[i], start[i + 1]):
+                j = neighbour[k]
+                dx = x[j, 0] - xi
+                dy = x[j, 1] - yi
+                rj = radius[j]
+                reach = ri + rj
+                if dx * dx + dy * dy >= reach * reach or root[k] < 0.0:
+                    # Adding its zeros would change no bit (the sums are never -0.0).
+                    if shear[k] != 0.0:
+                        slip_work += _parted(shear, k, ks)
+                    continue
+                shear[k], fx, fy, fs, dfx, dfy, dfs, slip = _pair(
+                    dx, dy, v[j, 0] - vxi, v[j, 1] - vyi, wi, spin[j], ri, rj, root[k], shear[k], kn, ks,
+                    sqrt_kn, sqrt_ks, mu, dt)
+                slip_work += slip
+                fxi += fx
+                fyi += fy
+                ti += ri * fs
+                dfxi += dfx
+                dfyi += dfy
+                dti += ri * dfs
+                acc[j, 0] -= fx
+                acc[j, 1] -= fy
+                acc[j, 2] += rj * fs
+                acc[j, 3] -= dfx
+                acc[j, 4] -= dfy
+                acc[j, 5] += rj * dfs
+            acc[i, 0], acc[i, 1], acc[i, 2], acc[i, 3], acc[i, 4], acc[i, 5] = fxi, fyi, ti, dfxi, dfyi, dti
+        block_energy[b, 0] += slip_work
+
+
 @njit(cache=True, inline="always")
-def _pair_pass_of(threaded, discs, verlet, law, dt, slot, block_energy):
-    """:func:`_pair_pass` (on threads or not) on the grouped state."""
+def _pair_pass_of(threaded, discs, verlet, root, law, dt, slot, acc, block_energy):
+    """The pair loop on the grouped state: :func:`_pair_pass` into slots on threads, or
+    :func:`_pair_scatter` into ``acc`` on one."""
     if threaded:
-        _pair_pass_threads(discs.x, discs.v, discs.spin, discs.radius, discs.inv_mass, verlet.start,
-                           verlet.neighbour, verlet.shear, law.kn, law.ks, law.mu, law.beta, dt, slot, block_energy)
+        _pair_pass_threads(discs.x, discs.v, discs.spin, discs.radius, verlet.start, verlet.neighbour,
+                           verlet.shear, root, law.kn, law.ks, law.mu, dt, slot, block_energy)
     else:
-        _pair_pass_serial(discs.x, discs.v, discs.spin, discs.radius, discs.inv_mass, verlet.start,
-                          verlet.neighbour, verlet.shear, law.kn, law.ks, law.mu, law.beta, dt, slot, block_energy)
+        _pair_scatter(discs.x, discs.v, discs.spin, discs.radius, verlet.start, verlet.neighbour,
+                      verlet.shear, root, law.kn, law.ks, law.mu, dt, acc, block_energy)
 
 
 @njit(cache=True, inline="always")
@@ -229,17 +311,17 @@ def _disc_pass_of(threaded, discs, gather, assigned_force, assigned_torque, cand
                   x_ref, block_energy, block_moved):
     """:func:`_disc_pass` (on threads or not) on the grouped state."""
     d, s, w = discs, setting, walls
-    start, in_start, in_pair, slot = gather
+    start, in_start, in_pair, slot, acc = gather
     wall_start, wall_item, wall_slot = candidates
     if threaded:
         _disc_pass_threads(d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity,
-                           s.local_damping, start, in_start, in_pair, slot, assigned_force, assigned_torque,
+                           s.local_damping, start, in_start, in_pair, slot, acc, assigned_force, assigned_torque,
                            wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before,
                            w.shear, w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear,
                            law.kn, law.ks, law.wall_mu, law.beta, s.dt, x_ref, block_energy, block_moved)
     else:
         _disc_pass_serial(d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity,
-                          s.local_damping, start, in_start, in_pair, slot, assigned_force, assigned_torque,
+                          s.local_damping, start, in_start, in_pair, slot, acc, assigned_force, assigned_torque,
                           wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before,
                           w.shear, w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear,
                           law.kn, law.ks, law.wall_mu, law.beta, s.dt, x_ref, block_energy, block_moved)
@@ -247,16 +329,10 @@ def _disc_pass_of(threaded, discs, gather, assigned_force, assigned_torque, cand
 
 @njit(cache=True, inline="always")
 def _gather(i, ri, start, in_start, in_pair, slot):
-    """Sum the slots of disc ``i``'s pairs, in a fixed order (its own row, then the
-    pairs where it is the second disc): force, torque and their dashpot parts."""
+    """Sum the slots of disc ``i``'s pairs, in a fixed order (the pairs where it is the
+    second disc, then its own row: the order of the list positions, in which
+    :func:`_pair_scatter` adds them): force, torque and their dashpot parts."""
     fx, fy, t, dfx, dfy, dt_ = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    for k in range(start[i], start[i + 1]):
-        fx += slot[k, 0]
-        fy += slot[k, 1]
-        t += ri * slot[k, 2]
-        dfx += slot[k, 3]
-        dfy += slot[k, 4]
-        dt_ += ri * slot[k, 5]
     for q in range(in_start[i], in_start[i + 1]):  # i is the pair's j: opposite force, same-sign torque
         k = in_pair[q]
         fx -= slot[k, 0]
@@ -264,6 +340,13 @@ def _gather(i, ri, start, in_start, in_pair, slot):
         t += ri * slot[k, 2]
         dfx -= slot[k, 3]
         dfy -= slot[k, 4]
+        dt_ += ri * slot[k, 5]
+    for k in range(start[i], start[i + 1]):
+        fx += slot[k, 0]
+        fy += slot[k, 1]
+        t += ri * slot[k, 2]
+        dfx += slot[k, 3]
+        dfy += slot[k, 4]
         dt_ += ri * slot[k, 5]
     return fx, fy, t, dfx, dfy, dt_
 
@@ -304,7 +387,8 @@ def _wall_contact(i, item, x, v, spin, radius, mass, wall_point, wall_normal, wa
         fx, fy, fs, dfx, dfy, dfs, slip = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     else:
         new, fx, fy, fs, dfx, dfy, dfs, slip = _pair(dx, dy, ux - v[i, 0], uy - v[i, 1], spin[i], 0.0, ri, 0.0,
-                                                    mass[i], old, kn, ks, mu, beta, dt)
+                                                    damping_root(beta, mass[i]), old, kn, ks, np.sqrt(kn),
+                                                    np.sqrt(ks), mu, dt)
         touching, lost = True, 0.0
     if item < nw:
         wall_shear[i, item] = new
@@ -314,12 +398,13 @@ def _wall_contact(i, item, x, v, spin, radius, mass, wall_point, wall_normal, wa
 
 
 def _disc_pass(x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity, local_damping,
-               start, in_start, in_pair, slot, assigned_force, assigned_torque,
+               start, in_start, in_pair, slot, acc, assigned_force, assigned_torque,
                wall_start, wall_item, wall_slot, wall_point, wall_normal, wall_velocity, wall_velocity_before,
                wall_shear, circle_centre, circle_radius, circle_inside, circle_shear,
                kn, ks, wall_mu, beta, dt, x_ref, block_energy, block_moved):
     """Per disc (in parallel): gather its contact forces (Verlet rows ``start``, their
-    transpose ``in_start``/``in_pair`` and the ``slot`` of every pair), add its wall
+    transpose ``in_start``/``in_pair`` and the ``slot`` of every pair; or, when ``acc``
+    (n, 6) is not empty, its row there, summed by :func:`_pair_scatter`), add its wall
     contacts (candidates ``wall_start``/``wall_item``, forces to ``wall_slot``), its
     assigned contacts' forces (bonds, joints; zeroed here for the next step), gravity
     and external force, and leapfrog it (Cundall's local damping ``alpha |F| sign(v)``);
@@ -337,13 +422,19 @@ def _disc_pass(x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravit
     threaded run drifted from the serial one within 5 steps).
     """
     assigned = assigned_force.shape[0] > 0
+    summed = acc.shape[0] > 0
     n = x.shape[0]
     nw = wall_point.shape[0]
     for b in prange((n + BLOCK - 1) // BLOCK):
         friction, dashpots, local, boundary, external_work, moved = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         for i in range(b * BLOCK, min(b * BLOCK + BLOCK, n)):
             ri = radius[i]
-            fx, fy, t, dfx, dfy, dt_ = _gather(i, ri, start, in_start, in_pair, slot)
+            if summed:  # one thread: the pair loop added them up already
+                fx, fy, t, dfx, dfy, dt_ = acc[i, 0], acc[i, 1], acc[i, 2], acc[i, 3], acc[i, 4], acc[i, 5]
+                for c in range(6):
+                    acc[i, c] = 0.0
+            else:
+                fx, fy, t, dfx, dfy, dt_ = _gather(i, ri, start, in_start, in_pair, slot)
             if assigned:
                 fx += assigned_force[i, 0]
                 fy += assigned_force[i, 1]
@@ -463,7 +554,8 @@ def _disc_forces(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, 
     in_start, in_pair = incoming_pairs(start, neighbour)
     slot = np.zeros((neighbour.shape[0], 6))
     block_energy = np.zeros(((n + BLOCK - 1) // BLOCK, N_BLOCK_TERMS))
-    _pair_pass_serial(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, mu, beta, dt, slot, block_energy)
+    root = _damping_roots(start, neighbour, inv_mass, beta)
+    _pair_pass_serial(x, v, spin, radius, start, neighbour, shear, root, kn, ks, mu, dt, slot, block_energy)
     for i in range(n):
         fx, fy, t, _, _, _ = _gather(i, radius[i], start, in_start, in_pair, slot)
         force[i, 0] += fx
@@ -520,6 +612,21 @@ def _rebuild_verlet(x, radius, verlet):
 
 
 @njit(cache=True)
+def _pair_buffers(threaded, verlet, inv_mass, beta):
+    """What the pair loop reads and writes besides the state, for the current Verlet
+    list: every pair's :func:`_damping_roots`; on threads the transpose of the list
+    and a slot per pair (``acc`` empty), on one thread the per-disc sums ``acc``
+    (n, 6) (the others empty)."""
+    n = verlet.start.shape[0] - 1
+    root = _damping_roots(verlet.start, verlet.neighbour, inv_mass, beta)
+    if threaded:
+        in_start, in_pair = incoming_pairs(verlet.start, verlet.neighbour)
+        return root, in_start, in_pair, np.zeros((verlet.neighbour.shape[0], 6)), np.zeros((0, 6))
+    empty = np.zeros(0, dtype=np.int64)
+    return root, empty, empty, np.zeros((0, 6)), np.zeros((n, 6))
+
+
+@njit(cache=True)
 def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger):
     """Advance ``steps`` steps in place; returns the (possibly rebuilt) Verlet list and
     the number of rebuilds.  The velocities before the last step go to
@@ -547,9 +654,9 @@ def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger):
     assigned_force = np.zeros((n if assigned else 0, 2))
     assigned_torque = np.zeros(n if assigned else 0)
     # Derived lists, rebuilt from the state at every call (the caller may have moved
-    # discs or walls since): the transpose of the Verlet list and the wall candidates.
-    in_start, in_pair = incoming_pairs(verlet.start, verlet.neighbour)
-    slot = np.zeros((verlet.neighbour.shape[0], 6))
+    # discs or walls since): on threads the transpose of the Verlet list and a slot
+    # per pair, on one thread the per-disc sums; and the wall candidates.
+    root, in_start, in_pair, slot, acc = _pair_buffers(threaded, verlet, inv_mass, law.beta)
     wall_start, wall_item = _wall_candidates(x, radius, inv_mass, verlet.skin, walls)
     wall_slot = np.zeros((wall_item.shape[0], 2))
     wall_ref = walls.point.copy()
@@ -565,9 +672,9 @@ def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger):
         if assigned:
             assigned_forces(x, discs.v, discs.spin, radius, table, setting.thickness, dt, time,
                             assigned_force, assigned_torque, cracks, energy)
-        gather = (verlet.start, in_start, in_pair, slot)
+        gather = (verlet.start, in_start, in_pair, slot, acc)
         candidates = (wall_start, wall_item, wall_slot)
-        _pair_pass_of(threaded, discs, verlet, law, dt, slot, block_energy)
+        _pair_pass_of(threaded, discs, verlet, root, law, dt, slot, acc, block_energy)
         _disc_pass_of(threaded, discs, gather, assigned_force, assigned_torque, candidates, walls, law, setting,
                       verlet.x_ref, block_energy, block_moved)
         time += dt
@@ -593,8 +700,7 @@ def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger):
             wall_moved = max(wall_moved, (wall_point[w, 0] - wall_ref[w, 0]) ** 2 + (wall_point[w, 1] - wall_ref[w, 1]) ** 2)
         if 4.0 * max(block_moved.max(), wall_moved) > verlet.skin * verlet.skin:  # a disc or a wall moved half the skin
             verlet = _rebuild_verlet(x, radius, verlet)
-            in_start, in_pair = incoming_pairs(verlet.start, verlet.neighbour)
-            slot = np.zeros((verlet.neighbour.shape[0], 6))
+            root, in_start, in_pair, slot, acc = _pair_buffers(threaded, verlet, inv_mass, law.beta)
             wall_start, wall_item = _wall_candidates(x, radius, inv_mass, verlet.skin, walls)
             wall_slot = np.zeros((wall_item.shape[0], 2))
             wall_ref[:, :] = wall_point
