@@ -71,9 +71,17 @@ def build_verlet_list(x, radius, skin, old_start, old_neighbour, old_shear):
                                     neighbour[fill[i]] = j
                                     fill[i] += 1
                         j = nxt[j]
-    # Sort each row (makes the carry-over a merge and the order reproducible).
+    # Sort each row (makes the carry-over a merge and the order reproducible): an
+    # insertion sort in place, as the rows are short (a few pairs); np.sort made a new
+    # array per row, a third of the rebuild's time (measured).
     for i in range(n):
-        neighbour[start[i]:start[i + 1]] = np.sort(neighbour[start[i]:start[i + 1]])
+        for a in range(start[i] + 1, start[i + 1]):
+            j = neighbour[a]
+            b = a - 1
+            while b >= start[i] and neighbour[b] > j:
+                neighbour[b + 1] = neighbour[b]
+                b -= 1
+            neighbour[b + 1] = j
     shear = np.zeros(start[n])
     if old_start.shape[0] == n + 1:
         for i in range(n):
