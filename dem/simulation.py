@@ -213,8 +213,8 @@ def _pair_pass(x, v, spin, radius, start, neighbour, shear, root, kn, ks, mu, dt
         for i in range(b * BLOCK, min(b * BLOCK + BLOCK, n)):
             xi, yi, ri = x[i, 0], x[i, 1], radius[i]
             vxi, vyi, wi = v[i, 0], v[i, 1], spin[i]
-            for k in range(start[i], start[i + 1]):
-                j = neighbour[k]
+            for k in range(np.uint64(start[i]), np.uint64(start[i + 1])):
+                j = np.uint64(neighbour[k])  # unsigned: no test for negative indices (12 % faster)
                 dx = x[j, 0] - xi
                 dy = x[j, 1] - yi
                 rj = radius[j]
@@ -263,8 +263,8 @@ def _pair_scatter(x, v, spin, radius, start, neighbour, shear, root, kn, ks, mu,
             # Disc i's sums so far (its pairs as second disc), continued in registers.
             vxi, vyi, wi = v[i, 0], v[i, 1], spin[i]
             fxi, fyi, ti, dfxi, dfyi, dti = acc[i, 0], acc[i, 1], acc[i, 2], acc[i, 3], acc[i, 4], acc[i, 5]
-            for k in range(start[i], start[i + 1]):
-                j = neighbour[k]
+            for k in range(np.uint64(start[i]), np.uint64(start[i + 1])):
+                j = np.uint64(neighbour[k])  # unsigned: no test for negative indices (12 % faster)
                 dx = x[j, 0] - xi
                 dy = x[j, 1] - yi
                 rj = radius[j]
@@ -333,15 +333,15 @@ def _gather(i, ri, start, in_start, in_pair, slot):
     second disc, then its own row: the order of the list positions, in which
     :func:`_pair_scatter` adds them): force, torque and their dashpot parts."""
     fx, fy, t, dfx, dfy, dt_ = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    for q in range(in_start[i], in_start[i + 1]):  # i is the pair's j: opposite force, same-sign torque
-        k = in_pair[q]
+    for q in range(np.uint64(in_start[i]), np.uint64(in_start[i + 1])):  # i is the pair's j: opposite force,
+        k = np.uint64(in_pair[q])  # same-sign torque (unsigned indices: no test for negative ones)
         fx -= slot[k, 0]
         fy -= slot[k, 1]
         t += ri * slot[k, 2]
         dfx -= slot[k, 3]
         dfy -= slot[k, 4]
         dt_ += ri * slot[k, 5]
-    for k in range(start[i], start[i + 1]):
+    for k in range(np.uint64(start[i]), np.uint64(start[i + 1])):
         fx += slot[k, 0]
         fy += slot[k, 1]
         t += ri * slot[k, 2]
