@@ -239,20 +239,26 @@ def _pair_pass(x, v, spin, radius, start, neighbour, shear, root, kn, ks, mu, dt
 
 
 @njit(cache=True, error_model="numpy")
-def _pair_scatter(x, v, spin, radius, start, neighbour, shear, root, kn, ks, mu, dt, acc, block_energy):
-    """The one-thread form of :func:`_pair_pass` and :func:`_gather` in one loop: each
-    pair adds its force, torques and dashpot parts straight to both discs' rows of
-    ``acc`` (n, 6), which the disc pass reads and clears.
+def _pair_scatter(x, v, spin, radius, start, neighbour, shear, root, in_start, inbox_of, inbox, acc, kn, ks, mu, dt,
+                  block_energy):
+    """The one-thread form of :func:`_pair_pass` and :func:`_gather`, in one sweep:
+    disc ``i``'s sums (force, torque, dashpot parts) go to ``acc[i]`` (n, 6), which the
+    disc pass reads.
 
-    The additions come in the order of the list positions ``k``; for disc ``m`` that is
-    first the pairs where it is the second disc (their rows come before ``m``'s), then
-    its own row, which is the order :func:`_gather` sums in: the same bits as the
-    threaded step.  No slots are written and read back (48 bytes a pair, twice), and
-    the transpose of the list is not needed.
+    Row ``i``'s pairs are summed in registers as they are computed, and each pair's
+    force on ``i`` is also posted to ``inbox[inbox_of[k]]``: the inbox of its second
+    disc ``j``, whose pairs as second disc lie together (the transposed list's order,
+    ``in_start``).  When the sweep reaches disc ``i``, all of its inbox is filled
+    (those pairs' rows come before ``i``'s), and it is added after the own row: the
+    same additions in the same order as :func:`_gather` on threads, so the same bits
+    (and those of the slot-and-gather step before it).  Against writing every pair's
+    slot and gathering them, the own row is never stored and read back, and the inbox
+    is read in order instead of through the transposed list (measured: the pair loop
+    and gather 25-35 % faster together).
 
-    The per-pair code is written out in both loops, not shared through an inlined
-    function: numba's inlining of a function with two returns (touching or not) made
-    this loop 1.8x slower (measured).
+    The per-pair code is written out here and in :func:`_pair_pass`, not shared
+    through an inlined function: numba's inlining of a function with two returns
+    (touching or not) made this loop 1.8x slower (measured).
     """
     n = x.shape[0]
     sqrt_kn, sqrt_ks = np.sqrt(kn), np.sqrt(ks)
@@ -260,19 +266,22 @@ def _pair_scatter(x, v, spin, radius, start, neighbour, shear, root, kn, ks, mu,
         slip_work = 0.0
         for i in range(b * BLOCK, min(b * BLOCK + BLOCK, n)):
             xi, yi, ri = x[i, 0], x[i, 1], radius[i]
-            # Disc i's sums so far (its pairs as second disc), continued in registers.
             vxi, vyi, wi = v[i, 0], v[i, 1], spin[i]
-            fxi, fyi, ti, dfxi, dfyi, dti = acc[i, 0], acc[i, 1], acc[i, 2], acc[i, 3], acc[i, 4], acc[i, 5]
+            fxi, fyi, ti, dfxi, dfyi, dti = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
             for k in range(np.uint64(start[i]), np.uint64(start[i + 1])):
                 j = np.uint64(neighbour[k])  # unsigned: no test for negative indices (12 % faster)
+                q = np.uint64(inbox_of[k])
                 dx = x[j, 0] - xi
                 dy = x[j, 1] - yi
                 rj = radius[j]
                 reach = ri + rj
                 if dx * dx + dy * dy >= reach * reach or root[k] < 0.0:
-                    # Adding its zeros would change no bit (the sums are never -0.0).
                     if shear[k] != 0.0:
                         slip_work += _parted(shear, k, ks)
+                    # Its zeros: adding them changes no bit (the sums are never -0.0),
+                    # so the own row skips them.
+                    for c in range(6):
+                        inbox[q, c] = 0.0
                     continue
                 shear[k], fx, fy, fs, dfx, dfy, dfs, slip = _pair(
                     dx, dy, v[j, 0] - vxi, v[j, 1] - vyi, wi, spin[j], ri, rj, root[k], shear[k], kn, ks,
@@ -284,26 +293,34 @@ def _pair_scatter(x, v, spin, radius, start, neighbour, shear, root, kn, ks, mu,
                 dfxi += dfx
                 dfyi += dfy
                 dti += ri * dfs
-                acc[j, 0] -= fx
-                acc[j, 1] -= fy
-                acc[j, 2] += rj * fs
-                acc[j, 3] -= dfx
-                acc[j, 4] -= dfy
-                acc[j, 5] += rj * dfs
+                inbox[q, 0] = fx
+                inbox[q, 1] = fy
+                inbox[q, 2] = fs
+                inbox[q, 3] = dfx
+                inbox[q, 4] = dfy
+                inbox[q, 5] = dfs
+            for q in range(np.uint64(in_start[i]), np.uint64(in_start[i + 1])):
+                fxi -= inbox[q, 0]
+                fyi -= inbox[q, 1]
+                ti += ri * inbox[q, 2]
+                dfxi -= inbox[q, 3]
+                dfyi -= inbox[q, 4]
+                dti += ri * inbox[q, 5]
             acc[i, 0], acc[i, 1], acc[i, 2], acc[i, 3], acc[i, 4], acc[i, 5] = fxi, fyi, ti, dfxi, dfyi, dti
         block_energy[b, 0] += slip_work
 
 
 @njit(cache=True, inline="always")
-def _pair_pass_of(threaded, discs, verlet, root, law, dt, slot, acc, block_energy):
+def _pair_pass_of(threaded, discs, verlet, root, law, dt, in_start, in_pair, slot, acc, block_energy):
     """The pair loop on the grouped state: :func:`_pair_pass` into slots on threads, or
     :func:`_pair_scatter` into ``acc`` on one."""
     if threaded:
         _pair_pass_threads(discs.x, discs.v, discs.spin, discs.radius, verlet.start, verlet.neighbour,
                            verlet.shear, root, law.kn, law.ks, law.mu, dt, slot, block_energy)
     else:
+        # One thread: in_pair holds each pair's inbox position, slot is the inbox.
         _pair_scatter(discs.x, discs.v, discs.spin, discs.radius, verlet.start, verlet.neighbour,
-                      verlet.shear, root, law.kn, law.ks, law.mu, dt, acc, block_energy)
+                      verlet.shear, root, in_start, in_pair, slot, acc, law.kn, law.ks, law.mu, dt, block_energy)
 
 
 @njit(cache=True, inline="always")
@@ -329,10 +346,16 @@ def _disc_pass_of(threaded, discs, gather, assigned_force, assigned_torque, cand
 
 @njit(cache=True, inline="always")
 def _gather(i, ri, start, in_start, in_pair, slot):
-    """Sum the slots of disc ``i``'s pairs, in a fixed order (the pairs where it is the
-    second disc, then its own row: the order of the list positions, in which
-    :func:`_pair_scatter` adds them): force, torque and their dashpot parts."""
+    """Sum the slots of disc ``i``'s pairs, in a fixed order (its own row, then the
+    pairs where it is the second disc): force, torque and their dashpot parts."""
     fx, fy, t, dfx, dfy, dt_ = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    for k in range(np.uint64(start[i]), np.uint64(start[i + 1])):
+        fx += slot[k, 0]
+        fy += slot[k, 1]
+        t += ri * slot[k, 2]
+        dfx += slot[k, 3]
+        dfy += slot[k, 4]
+        dt_ += ri * slot[k, 5]
     for q in range(np.uint64(in_start[i]), np.uint64(in_start[i + 1])):  # i is the pair's j: opposite force,
         k = np.uint64(in_pair[q])  # same-sign torque (unsigned indices: no test for negative ones)
         fx -= slot[k, 0]
@@ -340,13 +363,6 @@ def _gather(i, ri, start, in_start, in_pair, slot):
         t += ri * slot[k, 2]
         dfx -= slot[k, 3]
         dfy -= slot[k, 4]
-        dt_ += ri * slot[k, 5]
-    for k in range(np.uint64(start[i]), np.uint64(start[i + 1])):
-        fx += slot[k, 0]
-        fy += slot[k, 1]
-        t += ri * slot[k, 2]
-        dfx += slot[k, 3]
-        dfy += slot[k, 4]
         dt_ += ri * slot[k, 5]
     return fx, fy, t, dfx, dfy, dt_
 
@@ -430,10 +446,8 @@ def _disc_pass(x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravit
         friction, dashpots, local, boundary, external_work, moved = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         for i in range(b * BLOCK, min(b * BLOCK + BLOCK, n)):
             ri = radius[i]
-            if summed:  # one thread: the pair loop added them up already
+            if summed:  # one thread: the pair loop added them up already (and overwrites them)
                 fx, fy, t, dfx, dfy, dt_ = acc[i, 0], acc[i, 1], acc[i, 2], acc[i, 3], acc[i, 4], acc[i, 5]
-                for c in range(6):
-                    acc[i, c] = 0.0
             else:
                 fx, fy, t, dfx, dfy, dt_ = _gather(i, ri, start, in_start, in_pair, slot)
             if assigned:
@@ -637,16 +651,22 @@ def _rebuild_verlet(x, radius, verlet):
 @njit(cache=True)
 def _pair_buffers(threaded, verlet, inv_mass, beta):
     """What the pair loop reads and writes besides the state, for the current Verlet
-    list: every pair's :func:`_damping_roots`; on threads the transpose of the list
-    and a slot per pair (``acc`` empty), on one thread the per-disc sums ``acc``
-    (n, 6) (the others empty)."""
+    list: ``(root, in_start, in_pair, slot, acc)`` with every pair's
+    :func:`_damping_roots` and the transpose of the list (``in_start``).  On threads
+    ``in_pair`` lists the pairs of each disc as second disc and ``slot`` (pairs, 6) is
+    written by each pair (``acc`` empty); on one thread ``in_pair`` is each pair's
+    position in that transposed order, ``slot`` the inboxes so ordered and ``acc``
+    (n, 6) the per-disc sums (:func:`_pair_scatter`)."""
     n = verlet.start.shape[0] - 1
     root = _damping_roots(verlet.start, verlet.neighbour, inv_mass, beta)
+    in_start, in_pair = incoming_pairs(verlet.start, verlet.neighbour)
+    slot = np.zeros((verlet.neighbour.shape[0], 6))
     if threaded:
-        in_start, in_pair = incoming_pairs(verlet.start, verlet.neighbour)
-        return root, in_start, in_pair, np.zeros((verlet.neighbour.shape[0], 6)), np.zeros((0, 6))
-    empty = np.zeros(0, dtype=np.int64)
-    return root, empty, empty, np.zeros((0, 6)), np.zeros((n, 6))
+        return root, in_start, in_pair, slot, np.zeros((0, 6))
+    inbox_of = np.empty_like(in_pair)
+    for q in range(in_pair.shape[0]):
+        inbox_of[in_pair[q]] = q
+    return root, in_start, inbox_of, slot, np.zeros((n, 6))
 
 
 @njit(cache=True)
@@ -697,7 +717,7 @@ def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger):
                             assigned_force, assigned_torque, cracks, energy)
         gather = (verlet.start, in_start, in_pair, slot, acc)
         candidates = (wall_start, wall_item, wall_slot)
-        _pair_pass_of(threaded, discs, verlet, root, law, dt, slot, acc, block_energy)
+        _pair_pass_of(threaded, discs, verlet, root, law, dt, in_start, in_pair, slot, acc, block_energy)
         _disc_pass_of(threaded, discs, gather, assigned_force, assigned_torque, candidates, walls, law, setting,
                       verlet.x_ref, block_energy, block_moved)
         time += dt
