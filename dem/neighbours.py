@@ -5,10 +5,11 @@ Pairs closer than ``r_i + r_j + skin`` are listed (``j > i``, rows stored CSR-li
 moved more than half the skin since it was built, so it is rebuilt only then.  When it
 is rebuilt, the shear-force history of every pair that is still listed is carried over.
 
-For threads, the list is also read the other way round: :func:`incoming_pairs` gives,
-for each disc ``j``, the list positions ``k`` of the pairs ``(i, j)`` with ``i < j``
-(CSR again), so that a disc can gather the forces of all its pairs without two
-threads ever adding to the same disc.
+The list is also read the other way round: :func:`incoming_pairs` gives, for each
+disc ``j``, the list positions ``k`` of the pairs ``(i, j)`` with ``i < j`` (CSR
+again), so that a disc can gather the forces of all its pairs without two threads
+ever adding to the same disc (and, on one thread, each pair knows where in that
+order its second disc reads it).
 """
 
 from __future__ import annotations

@@ -11,7 +11,10 @@ One step (forces at ``x_n``, then leapfrog to ``x_{n+1}``)::
 Threads never add to the same disc: each pair writes its own slot, each disc sums
 the slots of its pairs in a fixed order, and the energy ledger is summed in blocks
 of :data:`BLOCK` discs, so the result is the same bits for any thread count
-(:func:`set_threads`).
+(:func:`set_threads`).  On one thread (:func:`_pair_scatter`) the same sums are
+made in the same order in one sweep over the rows, without slots for a disc's own
+row: the same bits again.  Per-pair constants (the dashpots' ``2 beta sqrt(m_eff)``)
+are taken once per list, not once per step.
 
 Velocities are stored at half steps (leapfrog, symplectic: no energy drift without
 damping).  Cundall's local damping subtracts ``alpha |F| sign(v)`` from each force
