@@ -5,10 +5,11 @@ Pairs closer than ``r_i + r_j + skin`` are listed (``j > i``, rows stored CSR-li
 moved more than half the skin since it was built, so it is rebuilt only then.  When it
 is rebuilt, the shear-force history of every pair that is still listed is carried over.
 
-For threads, the list is also read the other way round: :func:`incoming_pairs` gives,
-for each disc ``j``, the list positions ``k`` of the pairs ``(i, j)`` with ``i < j``
-(CSR again), so that a disc can gather the forces of all its pairs without two
-threads ever adding to the same disc.
+The list is also read the other way round: :func:`incoming_pairs` gives, for each
+disc ``j``, the list positions ``k`` of the pairs ``(i, j)`` with ``i < j`` (CSR
+again), so that a disc can gather the forces of all its pairs without two threads
+ever adding to the same disc (and, on one thread, each pair knows where in that
+order its second disc reads it).
 """
 
 from __future__ import annotations
@@ -71,9 +72,17 @@ def build_verlet_list(x, radius, skin, old_start, old_neighbour, old_shear):
                                     neighbour[fill[i]] = j
                                     fill[i] += 1
                         j = nxt[j]
-    # Sort each row (makes the carry-over a merge and the order reproducible).
+    # Sort each row (makes the carry-over a merge and the order reproducible): an
+    # insertion sort in place, as the rows are short (a few pairs); np.sort made a new
+    # array per row, a third of the rebuild's time (measured).
     for i in range(n):
-        neighbour[start[i]:start[i + 1]] = np.sort(neighbour[start[i]:start[i + 1]])
+        for a in range(start[i] + 1, start[i + 1]):
+            j = neighbour[a]
+            b = a - 1
+            while b >= start[i] and neighbour[b] > j:
+                neighbour[b + 1] = neighbour[b]
+                b -= 1
+            neighbour[b + 1] = j
     shear = np.zeros(start[n])
     if old_start.shape[0] == n + 1:
         for i in range(n):

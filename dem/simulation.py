@@ -11,7 +11,10 @@ One step (forces at ``x_n``, then leapfrog to ``x_{n+1}``)::
 Threads never add to the same disc: each pair writes its own slot, each disc sums
 the slots of its pairs in a fixed order, and the energy ledger is summed in blocks
 of :data:`BLOCK` discs, so the result is the same bits for any thread count
-(:func:`set_threads`).
+(:func:`set_threads`).  On one thread (:func:`_pair_scatter`) the same sums are
+made in the same order in one sweep over the rows, without slots for a disc's own
+row: the same bits again.  Per-pair constants (the dashpots' ``2 beta sqrt(m_eff)``)
+are taken once per list, not once per step.
 
 Velocities are stored at half steps (leapfrog, symplectic: no energy drift without
 damping).  Cundall's local damping subtracts ``alpha |F| sign(v)`` from each force
@@ -52,7 +55,7 @@ from numba import njit, prange
 from . import assigned as _assigned
 from .assigned import BOND, JOINT, N_PARAM, N_STATE, CrackLog, Table, assigned_forces
 from .bonds import ParallelBond
-from .contact import LinearContact, _pair
+from .contact import LinearContact, _pair, damping_root
 from .joints import SmoothJoint, joint_strain_energy
 from .neighbours import build_verlet_list, drop_pairs, incoming_pairs, pair_rows, verlet_pairs
 
@@ -167,42 +170,67 @@ Ledger = namedtuple("Ledger", "energy v_before spin_before last_work")
 N_BLOCK_TERMS = 5
 
 
-def _pair_pass(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, mu, beta, dt, slot, block_energy):
-    """Default-law contact forces of every pair of the half Verlet list into its own slot.
+@njit(cache=True, inline="always")
+def _parted(shear, k, ks):
+    """Pair ``k`` parted: the energy left in its shear spring, J, is lost with it (as a
+    last slip); its history is cleared."""
+    lost = shear[k] * shear[k] / (2.0 * ks)
+    shear[k] = 0.0
+    return lost
+
+
+@njit(cache=True)
+def _damping_roots(start, neighbour, inv_mass, beta):
+    """Per listed pair, :func:`~dem.contact.damping_root` of its effective mass
+    ``1 / (1/m_i + 1/m_j)``, or -1 for two fixed discs (no contact between them).
+    Taken at every rebuild and run call (masses and fixed discs may change between
+    calls), not in every step."""
+    root = np.empty(neighbour.shape[0])
+    for i in range(start.shape[0] - 1):
+        for k in range(start[i], start[i + 1]):
+            inv = inv_mass[i] + inv_mass[neighbour[k]]
+            root[k] = damping_root(beta, 1.0 / inv) if inv != 0.0 else -1.0
+    return root
+
+
+def _pair_pass(x, v, spin, radius, start, neighbour, shear, root, kn, ks, mu, dt, slot, block_energy):
+    """Default-law contact forces of every pair of the half Verlet list into its own slot
+    (the threaded step).
 
     ``slot[k]`` receives, for pair ``k = (i, j)``: the force on ``i`` (x, y), its shear
     component ``fs`` (torques ``r fs`` on both discs) and the dashpots' part of these
     three.  Each pair writes only its own slot, so the rows run in parallel without
     races; the discs then gather their slots (:func:`_gather`).  Sliding work is summed
-    per block of rows into ``block_energy[:, 0]``.
+    per block of rows into ``block_energy[:, 0]``.  ``root[k]`` is the pair's
+    :func:`~dem.contact.damping_root`, negative for two fixed discs (which never touch:
+    :func:`_damping_roots`).
 
     The hottest loop takes plain arrays and numbers, unpacked from the named tuples by
     :func:`_pair_pass_of`: given the tuples, numba's code was a third longer and the
     granular benchmark 4-6 % slower (measured).
     """
     n = x.shape[0]
+    sqrt_kn, sqrt_ks = np.sqrt(kn), np.sqrt(ks)
     for b in prange((n + BLOCK - 1) // BLOCK):
         slip_work = 0.0
         for i in range(b * BLOCK, min(b * BLOCK + BLOCK, n)):
             xi, yi, ri = x[i, 0], x[i, 1], radius[i]
-            for k in range(start[i], start[i + 1]):
-                j = neighbour[k]
+            vxi, vyi, wi = v[i, 0], v[i, 1], spin[i]
+            for k in range(np.uint64(start[i]), np.uint64(start[i + 1])):
+                j = np.uint64(neighbour[k])  # unsigned: no test for negative indices (12 % faster)
                 dx = x[j, 0] - xi
                 dy = x[j, 1] - yi
-                reach = ri + radius[j]
-                inv = inv_mass[i] + inv_mass[j]
-                if dx * dx + dy * dy >= reach * reach or inv == 0.0:
+                rj = radius[j]
+                reach = ri + rj
+                if dx * dx + dy * dy >= reach * reach or root[k] < 0.0:
                     if shear[k] != 0.0:
-                        # The discs parted: the energy left in the shear spring is lost
-                        # with it, as a last slip.
-                        slip_work += shear[k] * shear[k] / (2.0 * ks)
-                        shear[k] = 0.0
+                        slip_work += _parted(shear, k, ks)
                     for c in range(6):
                         slot[k, c] = 0.0
                     continue
                 shear[k], fx, fy, fs, dfx, dfy, dfs, slip = _pair(
-                    dx, dy, v[j, 0] - v[i, 0], v[j, 1] - v[i, 1], spin[i], spin[j],
-                    ri, radius[j], 1.0 / inv, shear[k], kn, ks, mu, beta, dt)
+                    dx, dy, v[j, 0] - vxi, v[j, 1] - vyi, wi, spin[j], ri, rj, root[k], shear[k], kn, ks,
+                    sqrt_kn, sqrt_ks, mu, dt)
                 slot[k, 0] = fx
                 slot[k, 1] = fy
                 slot[k, 2] = fs
@@ -213,15 +241,89 @@ def _pair_pass(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, mu
         block_energy[b, 0] += slip_work
 
 
+@njit(cache=True, error_model="numpy")
+def _pair_scatter(x, v, spin, radius, start, neighbour, shear, root, in_start, inbox_of, inbox, acc, kn, ks, mu, dt,
+                  block_energy):
+    """The one-thread form of :func:`_pair_pass` and :func:`_gather`, in one sweep:
+    disc ``i``'s sums (force, torque, dashpot parts) go to ``acc[i]`` (n, 6), which the
+    disc pass reads.
+
+    Row ``i``'s pairs are summed in registers as they are computed, and each pair's
+    force on ``i`` is also posted to ``inbox[inbox_of[k]]``: the inbox of its second
+    disc ``j``, whose pairs as second disc lie together (the transposed list's order,
+    ``in_start``).  When the sweep reaches disc ``i``, all of its inbox is filled
+    (those pairs' rows come before ``i``'s), and it is added after the own row: the
+    same additions in the same order as :func:`_gather` on threads, so the same bits
+    (and those of the slot-and-gather step before it).  Against writing every pair's
+    slot and gathering them, the own row is never stored and read back, and the inbox
+    is read in order instead of through the transposed list (measured: the pair loop
+    and gather 25-35 % faster together).
+
+    The per-pair code is written out here and in :func:`_pair_pass`, not shared
+    through an inlined function: numba's inlining of a function with two returns
+    (touching or not) made this loop 1.8x slower (measured).
+    """
+    n = x.shape[0]
+    sqrt_kn, sqrt_ks = np.sqrt(kn), np.sqrt(ks)
+    for b in range((n + BLOCK - 1) // BLOCK):
+        slip_work = 0.0
+        for i in range(b * BLOCK, min(b * BLOCK + BLOCK, n)):
+            xi, yi, ri = x[i, 0], x[i, 1], radius[i]
+            vxi, vyi, wi = v[i, 0], v[i, 1], spin[i]
+            fxi, fyi, ti, dfxi, dfyi, dti = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+            for k in range(np.uint64(start[i]), np.uint64(start[i + 1])):
+                j = np.uint64(neighbour[k])  # unsigned: no test for negative indices (12 % faster)
+                q = np.uint64(inbox_of[k])
+                dx = x[j, 0] - xi
+                dy = x[j, 1] - yi
+                rj = radius[j]
+                reach = ri + rj
+                if dx * dx + dy * dy >= reach * reach or root[k] < 0.0:
+                    if shear[k] != 0.0:
+                        slip_work += _parted(shear, k, ks)
+                    # Its zeros: adding them changes no bit (the sums are never -0.0),
+                    # so the own row skips them.
+                    for c in range(6):
+                        inbox[q, c] = 0.0
+                    continue
+                shear[k], fx, fy, fs, dfx, dfy, dfs, slip = _pair(
+                    dx, dy, v[j, 0] - vxi, v[j, 1] - vyi, wi, spin[j], ri, rj, root[k], shear[k], kn, ks,
+                    sqrt_kn, sqrt_ks, mu, dt)
+                slip_work += slip
+                fxi += fx
+                fyi += fy
+                ti += ri * fs
+                dfxi += dfx
+                dfyi += dfy
+                dti += ri * dfs
+                inbox[q, 0] = fx
+                inbox[q, 1] = fy
+                inbox[q, 2] = fs
+                inbox[q, 3] = dfx
+                inbox[q, 4] = dfy
+                inbox[q, 5] = dfs
+            for q in range(np.uint64(in_start[i]), np.uint64(in_start[i + 1])):
+                fxi -= inbox[q, 0]
+                fyi -= inbox[q, 1]
+                ti += ri * inbox[q, 2]
+                dfxi -= inbox[q, 3]
+                dfyi -= inbox[q, 4]
+                dti += ri * inbox[q, 5]
+            acc[i, 0], acc[i, 1], acc[i, 2], acc[i, 3], acc[i, 4], acc[i, 5] = fxi, fyi, ti, dfxi, dfyi, dti
+        block_energy[b, 0] += slip_work
+
+
 @njit(cache=True, inline="always")
-def _pair_pass_of(threaded, discs, verlet, law, dt, slot, block_energy):
-    """:func:`_pair_pass` (on threads or not) on the grouped state."""
+def _pair_pass_of(threaded, discs, verlet, root, law, dt, in_start, in_pair, slot, acc, block_energy):
+    """The pair loop on the grouped state: :func:`_pair_pass` into slots on threads, or
+    :func:`_pair_scatter` into ``acc`` on one."""
     if threaded:
-        _pair_pass_threads(discs.x, discs.v, discs.spin, discs.radius, discs.inv_mass, verlet.start,
-                           verlet.neighbour, verlet.shear, law.kn, law.ks, law.mu, law.beta, dt, slot, block_energy)
+        _pair_pass_threads(discs.x, discs.v, discs.spin, discs.radius, verlet.start, verlet.neighbour,
+                           verlet.shear, root, law.kn, law.ks, law.mu, dt, slot, block_energy)
     else:
-        _pair_pass_serial(discs.x, discs.v, discs.spin, discs.radius, discs.inv_mass, verlet.start,
-                          verlet.neighbour, verlet.shear, law.kn, law.ks, law.mu, law.beta, dt, slot, block_energy)
+        # One thread: in_pair holds each pair's inbox position, slot is the inbox.
+        _pair_scatter(discs.x, discs.v, discs.spin, discs.radius, verlet.start, verlet.neighbour,
+                      verlet.shear, root, in_start, in_pair, slot, acc, law.kn, law.ks, law.mu, dt, block_energy)
 
 
 @njit(cache=True, inline="always")
@@ -229,17 +331,17 @@ def _disc_pass_of(threaded, discs, gather, assigned_force, assigned_torque, cand
                   x_ref, block_energy, block_moved):
     """:func:`_disc_pass` (on threads or not) on the grouped state."""
     d, s, w = discs, setting, walls
-    start, in_start, in_pair, slot = gather
+    start, in_start, in_pair, slot, acc = gather
     wall_start, wall_item, wall_slot = candidates
     if threaded:
         _disc_pass_threads(d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity,
-                           s.local_damping, start, in_start, in_pair, slot, assigned_force, assigned_torque,
+                           s.local_damping, start, in_start, in_pair, slot, acc, assigned_force, assigned_torque,
                            wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before,
                            w.shear, w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear,
                            law.kn, law.ks, law.wall_mu, law.beta, s.dt, x_ref, block_energy, block_moved)
     else:
         _disc_pass_serial(d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity,
-                          s.local_damping, start, in_start, in_pair, slot, assigned_force, assigned_torque,
+                          s.local_damping, start, in_start, in_pair, slot, acc, assigned_force, assigned_torque,
                           wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before,
                           w.shear, w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear,
                           law.kn, law.ks, law.wall_mu, law.beta, s.dt, x_ref, block_energy, block_moved)
@@ -250,15 +352,15 @@ def _gather(i, ri, start, in_start, in_pair, slot):
     """Sum the slots of disc ``i``'s pairs, in a fixed order (its own row, then the
     pairs where it is the second disc): force, torque and their dashpot parts."""
     fx, fy, t, dfx, dfy, dt_ = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    for k in range(start[i], start[i + 1]):
+    for k in range(np.uint64(start[i]), np.uint64(start[i + 1])):
         fx += slot[k, 0]
         fy += slot[k, 1]
         t += ri * slot[k, 2]
         dfx += slot[k, 3]
         dfy += slot[k, 4]
         dt_ += ri * slot[k, 5]
-    for q in range(in_start[i], in_start[i + 1]):  # i is the pair's j: opposite force, same-sign torque
-        k = in_pair[q]
+    for q in range(np.uint64(in_start[i]), np.uint64(in_start[i + 1])):  # i is the pair's j: opposite force,
+        k = np.uint64(in_pair[q])  # same-sign torque (unsigned indices: no test for negative ones)
         fx -= slot[k, 0]
         fy -= slot[k, 1]
         t += ri * slot[k, 2]
@@ -304,7 +406,8 @@ def _wall_contact(i, item, x, v, spin, radius, mass, wall_point, wall_normal, wa
         fx, fy, fs, dfx, dfy, dfs, slip = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     else:
         new, fx, fy, fs, dfx, dfy, dfs, slip = _pair(dx, dy, ux - v[i, 0], uy - v[i, 1], spin[i], 0.0, ri, 0.0,
-                                                    mass[i], old, kn, ks, mu, beta, dt)
+                                                    damping_root(beta, mass[i]), old, kn, ks, np.sqrt(kn),
+                                                    np.sqrt(ks), mu, dt)
         touching, lost = True, 0.0
     if item < nw:
         wall_shear[i, item] = new
@@ -314,12 +417,13 @@ def _wall_contact(i, item, x, v, spin, radius, mass, wall_point, wall_normal, wa
 
 
 def _disc_pass(x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity, local_damping,
-               start, in_start, in_pair, slot, assigned_force, assigned_torque,
+               start, in_start, in_pair, slot, acc, assigned_force, assigned_torque,
                wall_start, wall_item, wall_slot, wall_point, wall_normal, wall_velocity, wall_velocity_before,
                wall_shear, circle_centre, circle_radius, circle_inside, circle_shear,
                kn, ks, wall_mu, beta, dt, x_ref, block_energy, block_moved):
     """Per disc (in parallel): gather its contact forces (Verlet rows ``start``, their
-    transpose ``in_start``/``in_pair`` and the ``slot`` of every pair), add its wall
+    transpose ``in_start``/``in_pair`` and the ``slot`` of every pair; or, when ``acc``
+    (n, 6) is not empty, its row there, summed by :func:`_pair_scatter`), add its wall
     contacts (candidates ``wall_start``/``wall_item``, forces to ``wall_slot``), its
     assigned contacts' forces (bonds, joints; zeroed here for the next step), gravity
     and external force, and leapfrog it (Cundall's local damping ``alpha |F| sign(v)``);
@@ -337,13 +441,18 @@ def _disc_pass(x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravit
     threaded run drifted from the serial one within 5 steps).
     """
     assigned = assigned_force.shape[0] > 0
+    summed = acc.shape[0] > 0
+    damped = local_damping > 0.0
     n = x.shape[0]
     nw = wall_point.shape[0]
     for b in prange((n + BLOCK - 1) // BLOCK):
         friction, dashpots, local, boundary, external_work, moved = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         for i in range(b * BLOCK, min(b * BLOCK + BLOCK, n)):
             ri = radius[i]
-            fx, fy, t, dfx, dfy, dt_ = _gather(i, ri, start, in_start, in_pair, slot)
+            if summed:  # one thread: the pair loop added them up already (and overwrites them)
+                fx, fy, t, dfx, dfy, dt_ = acc[i, 0], acc[i, 1], acc[i, 2], acc[i, 3], acc[i, 4], acc[i, 5]
+            else:
+                fx, fy, t, dfx, dfy, dt_ = _gather(i, ri, start, in_start, in_pair, slot)
             if assigned:
                 fx += assigned_force[i, 0]
                 fy += assigned_force[i, 1]
@@ -379,12 +488,12 @@ def _disc_pass(x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravit
                 dashpots -= (dfx * v[i, 0] + dfy * v[i, 1] + dt_ * spin[i]) * dt
                 x[i, 0] += v[i, 0] * dt
                 x[i, 1] += v[i, 1] * dt
-            else:
+            elif damped:
                 m, inv_m = mass[i], inv_mass[i]
                 for d in range(2):
                     f = (fx if d == 0 else fy) + external[i, d] + m * gravity[d]
                     damp = 0.0
-                    if local_damping > 0.0 and v[i, d] != 0.0:
+                    if v[i, d] != 0.0:
                         damp = local_damping * abs(f) * (1.0 if v[i, d] > 0 else -1.0)
                         f -= damp
                     accel = f * inv_m
@@ -395,7 +504,7 @@ def _disc_pass(x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravit
                     v[i, d] += accel * dt
                     x[i, d] += v[i, d] * dt
                 damp = 0.0
-                if local_damping > 0.0 and spin[i] != 0.0:
+                if spin[i] != 0.0:
                     damp = local_damping * abs(t) * (1.0 if spin[i] > 0 else -1.0)
                     t -= damp
                 alpha = t * inv_inertia[i]
@@ -403,6 +512,28 @@ def _disc_pass(x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravit
                 local += damp * centred * dt
                 dashpots -= dt_ * centred * dt
                 spin[i] += alpha * dt
+            else:
+                # The same leapfrog without local damping, written out: its terms
+                # would add exact zeros (measured: the disc pass a third faster).
+                m, inv_m = mass[i], inv_mass[i]
+                ex, ey = external[i, 0], external[i, 1]
+                vx, vy, w = v[i, 0], v[i, 1], spin[i]
+                ax = (fx + ex + m * gravity[0]) * inv_m
+                ay = (fy + ey + m * gravity[1]) * inv_m
+                alpha = t * inv_inertia[i]
+                cx = vx + 0.5 * ax * dt
+                cy = vy + 0.5 * ay * dt
+                cw = w + 0.5 * alpha * dt
+                dashpots -= dfx * cx * dt
+                external_work += ex * cx * dt
+                dashpots -= dfy * cy * dt
+                external_work += ey * cy * dt
+                dashpots -= dt_ * cw * dt
+                vx += ax * dt
+                vy += ay * dt
+                v[i, 0], v[i, 1], spin[i] = vx, vy, w + alpha * dt
+                x[i, 0] += vx * dt
+                x[i, 1] += vy * dt
             ddx = x[i, 0] - x_ref[i, 0]
             ddy = x[i, 1] - x_ref[i, 1]
             moved = max(moved, ddx * ddx + ddy * ddy)
@@ -463,7 +594,8 @@ def _disc_forces(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, 
     in_start, in_pair = incoming_pairs(start, neighbour)
     slot = np.zeros((neighbour.shape[0], 6))
     block_energy = np.zeros(((n + BLOCK - 1) // BLOCK, N_BLOCK_TERMS))
-    _pair_pass_serial(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, mu, beta, dt, slot, block_energy)
+    root = _damping_roots(start, neighbour, inv_mass, beta)
+    _pair_pass_serial(x, v, spin, radius, start, neighbour, shear, root, kn, ks, mu, dt, slot, block_energy)
     for i in range(n):
         fx, fy, t, _, _, _ = _gather(i, radius[i], start, in_start, in_pair, slot)
         force[i, 0] += fx
@@ -520,6 +652,27 @@ def _rebuild_verlet(x, radius, verlet):
 
 
 @njit(cache=True)
+def _pair_buffers(threaded, verlet, inv_mass, beta):
+    """What the pair loop reads and writes besides the state, for the current Verlet
+    list: ``(root, in_start, in_pair, slot, acc)`` with every pair's
+    :func:`_damping_roots` and the transpose of the list (``in_start``).  On threads
+    ``in_pair`` lists the pairs of each disc as second disc and ``slot`` (pairs, 6) is
+    written by each pair (``acc`` empty); on one thread ``in_pair`` is each pair's
+    position in that transposed order, ``slot`` the inboxes so ordered and ``acc``
+    (n, 6) the per-disc sums (:func:`_pair_scatter`)."""
+    n = verlet.start.shape[0] - 1
+    root = _damping_roots(verlet.start, verlet.neighbour, inv_mass, beta)
+    in_start, in_pair = incoming_pairs(verlet.start, verlet.neighbour)
+    slot = np.zeros((verlet.neighbour.shape[0], 6))
+    if threaded:
+        return root, in_start, in_pair, slot, np.zeros((0, 6))
+    inbox_of = np.empty_like(in_pair)
+    for q in range(in_pair.shape[0]):
+        inbox_of[in_pair[q]] = q
+    return root, in_start, inbox_of, slot, np.zeros((n, 6))
+
+
+@njit(cache=True)
 def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger):
     """Advance ``steps`` steps in place; returns the (possibly rebuilt) Verlet list and
     the number of rebuilds.  The velocities before the last step go to
@@ -547,9 +700,9 @@ def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger):
     assigned_force = np.zeros((n if assigned else 0, 2))
     assigned_torque = np.zeros(n if assigned else 0)
     # Derived lists, rebuilt from the state at every call (the caller may have moved
-    # discs or walls since): the transpose of the Verlet list and the wall candidates.
-    in_start, in_pair = incoming_pairs(verlet.start, verlet.neighbour)
-    slot = np.zeros((verlet.neighbour.shape[0], 6))
+    # discs or walls since): on threads the transpose of the Verlet list and a slot
+    # per pair, on one thread the per-disc sums; and the wall candidates.
+    root, in_start, in_pair, slot, acc = _pair_buffers(threaded, verlet, inv_mass, law.beta)
     wall_start, wall_item = _wall_candidates(x, radius, inv_mass, verlet.skin, walls)
     wall_slot = np.zeros((wall_item.shape[0], 2))
     wall_ref = walls.point.copy()
@@ -565,9 +718,9 @@ def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger):
         if assigned:
             assigned_forces(x, discs.v, discs.spin, radius, table, setting.thickness, dt, time,
                             assigned_force, assigned_torque, cracks, energy)
-        gather = (verlet.start, in_start, in_pair, slot)
+        gather = (verlet.start, in_start, in_pair, slot, acc)
         candidates = (wall_start, wall_item, wall_slot)
-        _pair_pass_of(threaded, discs, verlet, law, dt, slot, block_energy)
+        _pair_pass_of(threaded, discs, verlet, root, law, dt, in_start, in_pair, slot, acc, block_energy)
         _disc_pass_of(threaded, discs, gather, assigned_force, assigned_torque, candidates, walls, law, setting,
                       verlet.x_ref, block_energy, block_moved)
         time += dt
@@ -593,8 +746,7 @@ def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger):
             wall_moved = max(wall_moved, (wall_point[w, 0] - wall_ref[w, 0]) ** 2 + (wall_point[w, 1] - wall_ref[w, 1]) ** 2)
         if 4.0 * max(block_moved.max(), wall_moved) > verlet.skin * verlet.skin:  # a disc or a wall moved half the skin
             verlet = _rebuild_verlet(x, radius, verlet)
-            in_start, in_pair = incoming_pairs(verlet.start, verlet.neighbour)
-            slot = np.zeros((verlet.neighbour.shape[0], 6))
+            root, in_start, in_pair, slot, acc = _pair_buffers(threaded, verlet, inv_mass, law.beta)
             wall_start, wall_item = _wall_candidates(x, radius, inv_mass, verlet.skin, walls)
             wall_slot = np.zeros((wall_item.shape[0], 2))
             wall_ref[:, :] = wall_point
