@@ -43,7 +43,8 @@ def build_parser():
     lab.add_argument("--json", action="store_true")
     inj = sub.add_parser("injection", help="hydraulic fracturing: injection into a borehole (paper 2, dem.fluid)")
     inj.add_argument("--preset", default="coal", help="material preset (coal: paper 2)")
-    inj.add_argument("--size", type=float, default=50.0, help="side of the square sample, m (paper: 50)")
+    inj.add_argument("--size", type=float, nargs="+", default=[50.0], metavar="L",
+                     help="side of the square sample, or its width and height, m (paper: 50; field model: 150 75)")
     inj.add_argument("--discs", type=int, help="about this many discs (default: the paper's radii, ~2100 at 50 m)")
     inj.add_argument("--s1", type=float, required=True, help="in-situ stress along x, Pa, compression positive")
     inj.add_argument("--s2", type=float, required=True, help="in-situ stress along y, Pa, compression positive")
@@ -99,7 +100,9 @@ def main(argv=None) -> int:
                 raise ValueError(f"--rate must be a positive injection rate (m^3/h), got {args.rate!r}")
             if args.discs is not None and args.fast:
                 raise ValueError("--fast sets the disc count: give --fast or --discs, not both")
-            result = injection_test(args.preset, size=args.size, n=FAST_DISCS if args.fast else args.discs,
+            if len(args.size) > 2:
+                raise ValueError(f"--size takes one side or a width and a height (m), got {args.size!r}")
+            result = injection_test(args.preset, size=tuple(args.size), n=FAST_DISCS if args.fast else args.discs,
                                     s1=args.s1, s2=args.s2, pore_pressure=args.pore_pressure,
                                     tensile_strength=args.tensile_strength, rate=args.rate / 3600.0,
                                     injection_time=args.time, seed=args.seed, time_scale=args.time_scale,

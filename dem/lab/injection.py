@@ -3,7 +3,8 @@
 The test, as PFC2D users run it (Wang et al., "Simulation of hydraulic fracturing using
 particle flow method and application in a coal mine", Int. J. Coal Geology, 2014):
 
-1. a square bonded sample (side ``size``) inside four walls;
+1. a bonded sample (a square of side ``size``, or ``size = (width, height)``) inside four
+   walls;
 2. the initial pore pressure ``P0`` in every domain and round the sample;
 3. the in-situ stresses ``s1`` (x) and ``s2`` (y), compression positive, held by servo
    walls.  They are total stresses: the fluid round the sample carries ``P0`` of them
@@ -58,7 +59,7 @@ from ..materials import COAL, Material, preset
 from ..servo import ServoWall
 
 __all__ = ["InjectionResult", "injection_test", "COAL_PIPES", "coal_injection_material", "BREAKDOWN_DROP",
-           "NEAR_WELL", "MEASURED_TENSILE_STRENGTH", "bond_strength_scale", "fracture_geometry"]
+           "NEAR_WELL", "MEASURED_TENSILE_STRENGTH", "PAPER_R_MIN", "sample_size", "bond_strength_scale", "fracture_geometry"]
 
 #: A drop of the well pressure by this fraction of its peak marks breakdown.
 BREAKDOWN_DROP = 0.01
@@ -91,18 +92,35 @@ def bond_strength_scale(tensile_strength: float) -> float:
     return float(tensile_strength / MEASURED_TENSILE_STRENGTH)
 
 
-def coal_injection_material(size: float = 50.0, n: int | None = None, tensile_strength: float | None = None,
+#: Paper 2's disc size: r_min 0.42 m (ratio 1.66) in both its models, 2346 discs on the
+#: 50 m x 50 m base model and 10,588 on the 150 m x 75 m field model.
+PAPER_R_MIN = 0.42
+
+
+def sample_size(size) -> tuple[float, float]:
+    """``(width, height)`` in m of a sample given as one side (a square) or as
+    ``(width, height)`` (x along s1, y along s2); ``ValueError`` unless both are positive
+    and finite."""
+    sides = np.atleast_1d(np.asarray(size, dtype=float)) if not isinstance(size, str) else np.array([np.nan])
+    if sides.shape == (1,):
+        sides = np.repeat(sides, 2)
+    if sides.shape != (2,) or not np.all((sides > 0) & np.isfinite(sides)):
+        raise ValueError(f"size must be a positive side or a (width, height) pair (m), got {size!r}")
+    return float(sides[0]), float(sides[1])
+
+
+def coal_injection_material(size: float | tuple = 50.0, n: int | None = None, tensile_strength: float | None = None,
                             base: Material = COAL) -> Material:
-    """Paper 2's injection model: ``size`` x ``size`` m of coal discs with r_min 0.42 m
-    (2346 discs at 50 m in the paper), or radii scaled to about ``n`` discs."""
-    if not (size > 0 and np.isfinite(size)):
-        raise ValueError(f"size must be positive (m), got {size!r}")
-    r_min = 0.42 * size / 50.0
-    material = replace(base, r_min=r_min, uniaxial_size=(size, size), genesis_stress=1e6)
+    """Paper 2's injection model: a sample of ``size`` (one side of a square, or
+    ``(width, height)``, m) of coal discs at the paper's radii (r_min
+    :data:`PAPER_R_MIN`: ~2100 discs on 50 m x 50 m here, 2346 in the paper), or radii
+    scaled to about ``n`` discs."""
+    width, height = sample_size(size)
+    material = replace(base, r_min=PAPER_R_MIN, uniaxial_size=(width, height), genesis_stress=1e6)
     if n is not None:
         if not n >= 50:
             raise ValueError(f"discs must be at least 50, got {n!r}")
-        material = replace(material, r_min=float(r_min * np.sqrt(material.uniaxial_discs / n)))
+        material = replace(material, r_min=float(material.r_min * np.sqrt(material.uniaxial_discs / n)))
     if tensile_strength is not None:
         k = bond_strength_scale(tensile_strength)
         material = replace(material, tensile_strength=material.tensile_strength * k, cohesion=material.cohesion * k)
@@ -239,7 +257,7 @@ def stable_fluid_stiffness_scale(fluid: PoreFluid, couple_every: int, safety: fl
     return float(max(1.0, ratio.max() / safety))
 
 
-def injection_test(material: Material | str = "coal", size: float = 50.0, n: int | None = None,
+def injection_test(material: Material | str = "coal", size: float | tuple = 50.0, n: int | None = None,
                    s1: float = 9.36e6, s2: float = 7.2e6, pore_pressure: float = 4e6,
                    tensile_strength: float | None = None, rate: float = 8.676 / 3600, injection_time: float = 400.0,
                    seed: int = 0, well_radius: float | None = None, pipes: PipeAperture = COAL_PIPES,
@@ -252,8 +270,9 @@ def injection_test(material: Material | str = "coal", size: float = 50.0, n: int
     ----------
     material : Material or preset name
         The rock (paper 2's coal by default), laid out by :func:`coal_injection_material`.
-    size : float
-        Side of the square sample, m.
+    size : float or (float, float)
+        Side of a square sample, or its ``(width, height)`` (x, y), m: paper 2's base
+        model is 50 (m), its field model ``(150.0, 75.0)``.
     n : int, optional
         About this many discs (radii scaled); default the paper's radii.
     s1, s2 : float
@@ -442,7 +461,7 @@ PROCEDURE_VERSION = 2  # 2: cracks within 4 mean radii, or sharing a disc, are o
 
 
 def injection_run(s1: float, s2: float, pore_pressure: float, tensile_strength: float | None = None,
-                  rate_m3_per_h: float = 8.676, time: float = 400.0, n: int | None = None, size: float = 50.0,
+                  rate_m3_per_h: float = 8.676, time: float = 400.0, n: int | None = None, size: float | list = 50.0,
                   seed: int = 0, time_scale: float = 100.0, procedure: int = PROCEDURE_VERSION) -> dict:
     """:func:`injection_test` of the coal with JSON-like inputs and result (the run
     function of :func:`injection_sweep`); rate in m^3/h as the paper."""

@@ -112,3 +112,36 @@ def test_tensile_strength_scales_the_bonds():
     with pytest.raises(ValueError, match="tensile_strength"):
         bond_strength_scale(-1.0)
     assert coal_injection_material(50.0).r_min == pytest.approx(0.42)
+
+
+def test_rectangular_sample():
+    """``size=(width, height)`` lays out a rectangle at the paper's radii (the disc count
+    grows with the area: 4.5x the 50 m square's on the field's 150 m x 75 m); one side is
+    a square, as before; bad sizes name the argument."""
+    from dem.lab.injection import PAPER_R_MIN, _drilled_specimen, sample_size
+
+    square, field = coal_injection_material(50.0), coal_injection_material((150.0, 75.0))
+    assert square.uniaxial_size == (50.0, 50.0) and field.uniaxial_size == (150.0, 75.0)
+    assert square.r_min == field.r_min == PAPER_R_MIN
+    assert field.uniaxial_discs / square.uniaxial_discs == pytest.approx(4.5, rel=0.01)
+    # About n discs on the rectangle: the radii scale, the shape stays.
+    small = coal_injection_material((20.0, 10.0), n=150)
+    assert small.uniaxial_size == (20.0, 10.0) and small.uniaxial_discs == pytest.approx(150, rel=0.05)
+    sim, centre, well_radius = _drilled_specimen(small, 0, None)
+    width = sim.wall_point[1, 0] - sim.wall_point[0, 0]
+    height = sim.wall_point[3, 1] - sim.wall_point[2, 1]
+    assert width / height == pytest.approx(2.0, rel=0.05)
+    assert centre == pytest.approx((width / 2, height / 2), rel=0.05)
+    # The hole: no disc centre within the well radius of the centre.
+    assert np.hypot(*(sim.x - np.asarray(centre)).T).min() > well_radius
+    for bad in ((150.0, -75.0), (150.0, 75.0, 1.0), 0.0, (np.nan, 75.0), "50"):
+        with pytest.raises(ValueError, match="size must be"):
+            sample_size(bad)
+
+
+@pytest.mark.parametrize("size, message", [(["150", "75", "1"], "--size"), (["150", "0"], "size")])
+def test_injection_bad_rectangle(size, message, capsys):
+    argv = ["injection", "--fast", "--s1", "9e6", "--s2", "7e6", "--pore-pressure", "4e6", "--rate", "8.676",
+            "--time", "400", "--size", *size]
+    assert main(argv) == 2
+    assert message in capsys.readouterr().err

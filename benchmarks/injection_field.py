@@ -1,0 +1,69 @@
+"""Paper 2's field case (Table 5) at the paper's size: 150 m x 75 m of coal discs at the
+paper's radii (~9,600 discs here, 10,588 in the paper), s1 13.88, s2 9.25, P0 6.64 MPa,
+tensile strength 2.0 MPa, 10.48 m^3/h for 4580 s.
+
+    NUMBA_NUM_THREADS=1 python benchmarks/injection_field.py [--time 4580] [--out DIR]
+
+About 50 minutes of one core (measured: 20 s of field time in 13 s of injection, after
+~2.5 min of specimen and in-situ stresses).  It records as it goes: one progress line per
+record (field time, well pressure, cracks, seconds) on stderr, so that a run cut short still
+shows its pressure history; at the end it prints, and writes to ``DIR/field.json``, the
+breakdown pressure, half-length, angle, cracks, fluid ledger and CPU seconds beside the
+field's 45.10 MPa (PFC2D 46.43, Eq. 10 46.3) and 60-70 m.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+
+import numpy as np
+
+from dem.lab.injection import injection_summary, injection_test
+from fem_check.kirsch import hubbert_willis
+
+FIELD = dict(s1=13.88e6, s2=9.25e6, pore_pressure=6.64e6, tensile_strength=2.0e6)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--width", type=float, default=150.0, help="m (paper: 150)")
+    parser.add_argument("--height", type=float, default=75.0, help="m (paper: 75)")
+    parser.add_argument("--discs", type=int, default=None, help="about this many discs (default: the paper's radii)")
+    parser.add_argument("--time", type=float, default=4580.0, help="field injection time, s (paper: 4580)")
+    parser.add_argument("--rate", type=float, default=10.48, help="m^3/h (paper: 10.48)")
+    parser.add_argument("--time-scale", type=float, default=100.0)
+    parser.add_argument("--records", type=int, default=200)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--out", default="benchmarks/out")
+    args = parser.parse_args(argv)
+    cpu, wall = time.process_time(), time.perf_counter()
+    result = injection_test("coal", size=(args.width, args.height), n=args.discs, rate=args.rate / 3600.0,
+                            injection_time=args.time, seed=args.seed, time_scale=args.time_scale,
+                            records=args.records, progress=True, **FIELD)
+    summary = injection_summary(result)
+    summary.update(cpu_seconds=time.process_time() - cpu, wall_seconds=time.perf_counter() - wall,
+                   seconds_by_stage=result.seconds, size=[args.width, args.height],
+                   hubbert_willis=hubbert_willis(FIELD["s1"], FIELD["s2"], FIELD["tensile_strength"],
+                                                 FIELD["pore_pressure"]),
+                   time_history=result.time.tolist(), pressure_history=result.well_pressure.tolist(),
+                   crack_history=result.cracks.tolist(), load=os.getloadavg())
+    os.makedirs(args.out, exist_ok=True)
+    with open(os.path.join(args.out, "field.json"), "w") as f:
+        json.dump(summary, f, indent=1)
+    print(f"field case {args.width:g} m x {args.height:g} m, {summary['n_discs']} discs, "
+          f"{args.time:g} s at {args.rate:g} m^3/h (time scale {args.time_scale:g})")
+    print(f"  breakdown pressure {summary['breakdown_pressure'] / 1e6:.2f} MPa (field 45.10, PFC2D 46.43, "
+          f"Eq. 10 46.3, Hubbert-Willis {summary['hubbert_willis'] / 1e6:.2f}) at {summary['breakdown_time']:.0f} s")
+    print(f"  half-length {summary['fracture_half_length']:.1f} m (field 60-70 m), angle "
+          f"{summary['fracture_angle']:.1f} deg from s1")
+    print(f"  cracks {summary['n_cracks']} ({summary['n_tensile']} tensile, {summary['n_shear']} shear); "
+          f"fluid ledger {summary['fluid_mass_error']:.1e}")
+    print(f"  CPU {summary['cpu_seconds']:.0f} s, wall {summary['wall_seconds']:.0f} s, load {os.getloadavg()}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
