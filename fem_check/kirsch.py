@@ -24,13 +24,37 @@ import numpy as np
 from .elasticity import element_from_name, polar_stresses, solve_plane_strain
 from .meshes import quarter_plate_with_hole
 
-__all__ = ["kirsch_hoop_stress", "hubbert_willis", "KirschResult", "kirsch_breakdown"]
+__all__ = ["kirsch_hoop_stress", "kirsch_stresses", "hubbert_willis", "KirschResult", "kirsch_breakdown"]
 
 
 def kirsch_hoop_stress(theta, sigma_H, sigma_h, borehole_pressure=0.0):
     """Hoop stress at the hole wall (Pa, compression positive); theta from sigma_H."""
     theta = np.asarray(theta, dtype=float)
     return sigma_H + sigma_h - 2 * (sigma_H - sigma_h) * np.cos(2 * theta) - borehole_pressure
+
+
+def kirsch_stresses(r, theta, sigma_H, sigma_h, borehole_pressure=0.0, hole_radius=1.0):
+    """Kirsch's full field round the hole: radial, hoop and shear stress (Pa, compression
+    positive) at radius ``r`` (m, ``>= hole_radius``) and angle ``theta`` from sigma_H::
+
+        sigma_r  = S (1 - a^2/r^2) + D (1 - 4 a^2/r^2 + 3 a^4/r^4) cos 2 theta + p a^2/r^2
+        sigma_t  = S (1 + a^2/r^2) - D (1 + 3 a^4/r^4) cos 2 theta - p a^2/r^2
+        tau_rt   = -D (1 + 2 a^2/r^2 - 3 a^4/r^4) sin 2 theta
+
+    with ``S = (sigma_H + sigma_h) / 2``, ``D = (sigma_H - sigma_h) / 2``, ``p`` the
+    borehole pressure (Jaeger, Cook & Zimmerman, Fundamentals of Rock Mechanics, 2007,
+    Sect. 8.4 and 8.5).  At ``r = a`` the hoop stress is :func:`kirsch_hoop_stress`."""
+    r = np.asarray(r, dtype=float)
+    theta = np.asarray(theta, dtype=float)
+    if np.any(r < hole_radius * (1 - 1e-12)):
+        raise ValueError(f"r must be at least the hole radius {hole_radius!r} m, got min {float(np.min(r))!r}")
+    mean, half = 0.5 * (sigma_H + sigma_h), 0.5 * (sigma_H - sigma_h)
+    q2, q4 = (hole_radius / r) ** 2, (hole_radius / r) ** 4
+    c, s = np.cos(2 * theta), np.sin(2 * theta)
+    radial = mean * (1 - q2) + half * (1 - 4 * q2 + 3 * q4) * c + borehole_pressure * q2
+    hoop = mean * (1 + q2) - half * (1 + 3 * q4) * c - borehole_pressure * q2
+    shear = -half * (1 + 2 * q2 - 3 * q4) * s
+    return radial, hoop, shear
 
 
 def hubbert_willis(sigma_H, sigma_h, tensile_strength, pore_pressure=0.0):

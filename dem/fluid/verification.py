@@ -22,7 +22,11 @@ genesis run to wait for.
 * :func:`case_pore_fluid_ledger` — the fluid ledger over a run whose discs move and
   whose bonds break (domains merging), with both time schemes;
 * :func:`case_pressurised_hole` — a ring of bonded discs whose cavity is held at a
-  pressure: the hoop stress near the wall against Lame (Kirsch with no in-situ stress).
+  pressure: the hoop stress near the wall against Lame (Kirsch with no in-situ stress);
+* :func:`case_hole_in_situ` — a drilled bonded block of paper 2's coal under unequal
+  in-situ stresses (servo walls) and a pore pressure: the hoop stress round the hole
+  against Kirsch, and the well pressure that breaks the first bond at the hole, with no
+  leak-off, against Hubbert-Willis ``3 s2 - s1 + sigma_t - P0``.
 
 SI units; stresses tension positive (as :func:`dem.measure.stress_tensor`), pore
 pressures positive in compression of the fluid.
@@ -47,7 +51,7 @@ from .domains import PipeAperture
 
 __all__ = ["bed_window", "bed_ring", "VERIFICATION_PIPES", "side_node_sets", "equivalent_permeability",
            "case_pore_uniform_pressure", "case_pore_steady_flow", "case_pore_well_diffusion",
-           "case_pore_fluid_ledger", "case_pressurised_hole", "cases"]
+           "case_pore_fluid_ledger", "case_pressurised_hole", "hole_in_situ", "case_hole_in_situ", "cases"]
 
 #: Pipes of the verification cases: a0 10 um at zero force, halved at 1 N (the bed's
 #: contacts carry ~0.01-1 N: k_n 1e6 N/m, gravity overlaps of ~1e-8-1e-6 m), at most
@@ -443,6 +447,217 @@ def case_pressurised_hole() -> list[Check]:
     ]
 
 
+#: The in-situ case: total stresses and pore pressure (Pa), compression positive; the
+#: second state raises s2 by 1 MPa, Hubbert-Willis by 3 MPa.
+IN_SITU = dict(s1=6e6, s2=4e6, pore_pressure=2e6)
+IN_SITU_RAISED_S2 = 5e6
+IN_SITU_SEEDS = (0, 1, 2)
+
+
+def _area(triangles, x) -> float:
+    a, b, c = x[triangles[:, 0]], x[triangles[:, 1]], x[triangles[:, 2]]
+    return float(0.5 * np.sum((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])))
+
+
+def kirsch_circle_hoop(centre_radius, theta, circle_radius, s_x, s_y, hole_radius, points: int = 12):
+    """Kirsch's hoop stress (Pa, compression positive, far field ``s_x``, ``s_y``, no
+    borehole pressure) averaged as a measurement circle averages it: the Cartesian
+    tensor's mean over the circle (a polar Gauss grid of ``points`` x 2 ``points``),
+    projected on the hoop direction at the circle's centre.  (Near the hole the field
+    is curved enough over a circle of a/2 that its centre value is off by several %.)"""
+    from fem_check.kirsch import kirsch_stresses
+
+    nodes, weights = np.polynomial.legendre.leggauss(points)
+    rho = 0.5 * (nodes + 1) * circle_radius          # radial Gauss points in (0, R)
+    w_rho = 0.5 * weights * circle_radius * rho      # times the Jacobian rho
+    phi = np.linspace(0, 2 * np.pi, 2 * points, endpoint=False)
+    centre = centre_radius * np.array([np.cos(theta), np.sin(theta)])
+    px = centre[0] + rho[:, None] * np.cos(phi)[None, :]
+    py = centre[1] + rho[:, None] * np.sin(phi)[None, :]
+    r, t = np.hypot(px, py), np.arctan2(py, px)
+    radial, hoop, shear = kirsch_stresses(r, t, s_x, s_y, 0.0, hole_radius)
+    c, s = np.cos(t), np.sin(t)
+    # Polar to Cartesian (compression positive).
+    sxx = radial * c**2 + hoop * s**2 - 2 * shear * s * c
+    syy = radial * s**2 + hoop * c**2 + 2 * shear * s * c
+    sxy = (radial - hoop) * s * c + shear * (c**2 - s**2)
+    weight = w_rho[:, None] * np.full_like(phi, 2 * np.pi / len(phi))[None, :]
+    mean = [float(np.sum(weight * v) / np.sum(weight)) for v in (sxx, syy, sxy)]
+    tangent = np.array([-np.sin(theta), np.cos(theta)])
+    tensor = np.array([[mean[0], mean[2]], [mean[2], mean[1]]])
+    return float(tangent @ tensor @ tangent)
+
+
+def hole_in_situ(seed: int = 0, s1: float = 6e6, s2: float = 4e6, pore_pressure: float = 2e6, n: int = 900,
+                 well_radius: float = 6.0, ramp: float = 5e4, steps_per_increment: int = 100,
+                 measure_stress: bool = True, pipes: PipeAperture | None = None,
+                 runaway: float | None = None) -> dict:
+    """A square of about ``n`` of paper 2's coal discs with a hole drilled at its centre
+    (the discs within ``well_radius`` mean radii taken out before bonding, as
+    :func:`dem.lab.injection.injection_test` drills it), the pore pressure ``P0`` in every
+    domain and round the sample, the in-situ total stresses ``s1`` (x), ``s2`` (y) held by
+    servo walls at ``s - P0``.  No flow (no leak-off: the pipes are closed, only the
+    pressure forces act).
+
+    1. The stress change from loading, in measurement circles of radius a/2 at 16 angles
+       on r = 1.6 a and 2 a (a: the radius of a circle of the hole domain's area), fitted
+       by ``A + C cos 2 theta`` at each radius: the hoop stress at 0 (``A + C``) and at 90
+       degrees (``A - C``) from the s1 axis, beside Kirsch's for the walls' stress change.
+    2. The hole's domain then pressurised from P0 by ``ramp`` Pa every
+       ``steps_per_increment`` steps (5e4 per 100: quasi-static, the first-crack
+       pressure moves < 1 % at 2.5x slower) until the first bond breaks: that pressure,
+       the crack's radius (in a) and angle from the s1 axis, and Hubbert-Willis with the
+       measured wall stresses.
+
+    Returns a dict of these (Pa, m, degrees).
+    """
+    from fem_check.kirsch import hubbert_willis
+
+    from ..lab.injection import COAL_PIPES, MEASURED_TENSILE_STRENGTH, _drilled_specimen, coal_injection_material
+    from ..measure import Circle, stress_tensor
+    from ..servo import ServoWall
+
+    material = coal_injection_material(50.0, n=n)
+    mean_radius = material.r_min * (1 + material.radius_ratio) / 2
+    sim, centre, drilled = _drilled_specimen(material, seed, well_radius * mean_radius)
+    centre = np.asarray(centre)
+    width = sim.wall_point[1, 0] - sim.wall_point[0, 0]
+    height = sim.wall_point[3, 1] - sim.wall_point[2, 1]
+    well = Well(tuple(centre), 0.5 * drilled, pressure=pore_pressure)
+    fluid = PoreFluid(sim, COAL_PIPES if pipes is None else pipes, far_field_pressure=pore_pressure, well=well)
+    pores = fluid.pores
+    a = float(np.sqrt(_area(pores.triangles[pores.triangle_domain == fluid.well_domain], sim.x) / np.pi))
+    servos = [ServoWall(0, s1 - pore_pressure, height), ServoWall(1, s1 - pore_pressure, height),
+              ServoWall(2, s2 - pore_pressure, width), ServoWall(3, s2 - pore_pressure, width)]
+    radii, angles = np.array([1.6, 2.0]) * a, np.linspace(0, 2 * np.pi, 16, endpoint=False)
+
+    def hoop_stress():
+        """(radii, angles) hoop stress, Pa, compression positive."""
+        out = np.zeros((len(radii), len(angles)))
+        for i, r in enumerate(radii):
+            for j, theta in enumerate(angles):
+                direction = np.array([np.cos(theta), np.sin(theta)])
+                stress = stress_tensor(sim, Circle(tuple(centre + r * direction), 0.5 * a))
+                tangent = np.array([-direction[1], direction[0]])
+                out[i, j] = -(tangent @ stress @ tangent)
+        return out
+
+    def run(steps):
+        for _ in range(steps // 25):
+            for servo in servos:
+                servo.update(sim, 25)
+            sim.run(25)
+
+    def wall_stresses():
+        return (0.5 * (servos[0].stress(sim) + servos[1].stress(sim)),
+                0.5 * (servos[2].stress(sim) + servos[3].stress(sim)))
+
+    before = hoop_stress() if measure_stress else None
+    walls_before = wall_stresses()
+    for _ in range(40):
+        run(200)
+        fluid.apply_forces()  # the same pressures on the moved discs
+        if all(abs(s.stress(sim) - s.target_stress) <= 0.02 * s.target_stress for s in servos):
+            break
+    run(500)
+    out = dict(a=a, drilled=drilled, mean_radius=float(sim.radius.mean()), n_discs=len(sim.x),
+               width=width, height=height, cracks_loading=int(sim.n_cracks))
+    sx, sy = wall_stresses()
+    out.update(wall_s1=sx + pore_pressure, wall_s2=sy + pore_pressure)
+    if measure_stress:
+        change = hoop_stress() - before
+        design = np.column_stack([np.ones_like(angles), np.cos(2 * angles)])
+        coef = np.linalg.lstsq(design, change.T, rcond=None)[0]  # (2, radii)
+        ds_x, ds_y = sx - walls_before[0], sy - walls_before[1]
+        out.update(radii=radii / a, hoop_0=coef[0] + coef[1], hoop_90=coef[0] - coef[1],
+                   kirsch_0=np.array([kirsch_circle_hoop(r, 0.0, 0.5 * a, ds_x, ds_y, a) for r in radii]),
+                   kirsch_90=np.array([kirsch_circle_hoop(r, np.pi / 2, 0.5 * a, ds_x, ds_y, a) for r in radii]))
+    # Pressurise until the first bond breaks.
+    first = sim.n_cracks
+    pressure = pore_pressure
+    limit = pore_pressure + 10 * (abs(s1) + abs(s2) + MEASURED_TENSILE_STRENGTH)
+    while sim.n_cracks == first and pressure < limit:
+        pressure += ramp
+        fluid.well = Well(tuple(centre), 0.5 * drilled, pressure=pressure)
+        fluid.pressure[fluid.well_domain] = pressure
+        fluid.apply_forces()
+        run(steps_per_increment)
+    crack = sim.cracks()["position"][first] - centre if sim.n_cracks > first else np.full(2, np.nan)
+    angle = float(np.degrees(np.arctan2(crack[1], crack[0])))
+    sx, sy = wall_stresses()
+    out.update(first_crack_pressure=pressure, crack_radius=float(np.hypot(*crack)) / a,
+               crack_angle=(angle + 90.0) % 180.0 - 90.0,  # from the s1 axis, either side
+               crack_type=int(sim.cracks()["type"][first]) if sim.n_cracks > first else -1,
+               hubbert_willis=hubbert_willis(sx + pore_pressure, sy + pore_pressure, MEASURED_TENSILE_STRENGTH,
+                                             pore_pressure))
+    # Optionally on: the pressure at which the cracks reach ``runaway`` hole radii.  The
+    # fluid does not follow them (the network is not rebuilt): a dry crack from a
+    # pressurised hole, which grows stably.
+    if runaway is not None:
+        while pressure < limit:
+            cracks = sim.cracks()["position"][first:] - centre
+            if len(cracks) and np.hypot(*cracks.T).max() > runaway * a:
+                break
+            pressure += ramp
+            fluid.well = Well(tuple(centre), 0.5 * drilled, pressure=pressure)
+            fluid.pressure[fluid.well_domain] = pressure
+            fluid.apply_forces()
+            run(steps_per_increment)
+        out.update(runaway_pressure=pressure, runaway_cracks=int(sim.n_cracks - first))
+    return out
+
+
+def case_hole_in_situ() -> list[Check]:
+    """Kirsch and Hubbert-Willis in a bonded block of paper 2's coal (see
+    :func:`hole_in_situ`: ~860 discs, a hole of ~7 mean radii, the sample ~8 hole radii
+    wide; s1 6, s2 4, P0 2 MPa; three seeds; no leak-off).
+
+    * Hoop stress at 0 and 90 degrees from s1, mean over the seeds and the two radii,
+      against Kirsch averaged over the same circles.  Measured 0.72 (0 deg) and 0.79
+      (90 deg) of Kirsch: the granular wall concentrates less than the continuum (the
+      Lame ring of :func:`case_pressurised_hole` reads 0.87 of Lame), and a circle of a/2
+      holds ~12 discs (the seeds' fits scatter by ~15 %).  Tolerance 35 %: it fails for a
+      missing or doubled concentration (Kirsch's 1 + a^2/r^2, 3 a^4/r^4 terms) or stresses
+      of the wrong sign.
+    * The well pressure at the first broken bond against Hubbert-Willis
+      ``3 s2 - s1 + sigma_t - P0`` with this coal's Brazilian strength (1.37 MPa).
+      Measured 1.30-1.68x Hubbert-Willis (mean 1.46).  Tolerance 60 %, and the reason
+      it is not tighter: the first bond is not broken by Kirsch's hoop tension at the
+      wall.  Raising s2 by 1 MPa raises Hubbert-Willis by 3 MPa but the first-bond
+      pressure by only ~0.3 MPa (printed in the case's name): the hole's domain reaches
+      through the gaps of its one-disc wall into the pores behind, and the fluid there
+      pries a bond open, against the bond's strength (7 MPa) more than against the
+      in-situ stress.  Hubbert-Willis, a continuum with a smooth, sealed wall, is the
+      wrong model of that first bond; what the check still catches: pressure forces of
+      the wrong size, or the pore pressure entering as a total instead of an effective
+      stress (P0 alone is 2 MPa, 37 % of Hubbert-Willis here).
+    * The first crack lies at the hole (within 1.6 a).
+    """
+    runs = [hole_in_situ(seed, **IN_SITU) for seed in IN_SITU_SEEDS]
+    raised = [hole_in_situ(seed, **dict(IN_SITU, s2=IN_SITU_RAISED_S2), measure_stress=False)
+              for seed in IN_SITU_SEEDS]
+    hoop_0 = np.mean([r["hoop_0"] for r in runs])
+    hoop_90 = np.mean([r["hoop_90"] for r in runs])
+    kirsch_0 = np.mean([r["kirsch_0"] for r in runs])
+    kirsch_90 = np.mean([r["kirsch_90"] for r in runs])
+    pb = np.array([r["first_crack_pressure"] for r in runs])
+    hw = np.array([r["hubbert_willis"] for r in runs])
+    pb_raised = np.array([r["first_crack_pressure"] for r in raised])
+    hw_raised = np.array([r["hubbert_willis"] for r in raised])
+    first = runs[0]
+    ratios = ", ".join(f"{v:.2f}" for v in pb / hw)
+    angles = ", ".join(f"{r['crack_angle']:.0f}" for r in runs)
+    name = (f"hole under in-situ stresses, coal ({first['n_discs']} discs, a {first['a'] / first['mean_radius']:.1f} "
+            f"mean radii, {len(runs)} seeds; first bond at P/HW {ratios}, {angles} deg from s1; s2 + 1 MPa: "
+            f"HW + {np.mean(hw_raised - hw) / 1e6:.2f}, first bond + {np.mean(pb_raised - pb) / 1e6:.2f} MPa)")
+    return [
+        Check(name, "hoop stress at 0 deg, r 1.6-2 a (Pa)", kirsch_0, hoop_0, 0.35),
+        Check(name, "hoop stress at 90 deg, r 1.6-2 a (Pa)", kirsch_90, hoop_90, 0.35),
+        Check(name, "first-bond pressure, mean over seeds (Pa)", float(np.mean(hw)), float(np.mean(pb)), 0.6),
+        Check(name, "first crack radius / a, largest", 1.0, max(r["crack_radius"] for r in runs + raised), 0.6),
+    ]
+
+
 def cases():
     return [case_pore_uniform_pressure, case_pore_steady_flow, case_pore_well_diffusion, case_pore_fluid_ledger,
-            case_pressurised_hole]
+            case_pressurised_hole, case_hole_in_situ]
