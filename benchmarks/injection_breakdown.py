@@ -1,0 +1,110 @@
+"""What sets the breakdown pressure of paper 2's injection in this model?  One table of Pb
+against the parameters the paper does not give, or gives without their effect.
+
+    NUMBA_NUM_THREADS=1 python benchmarks/injection_breakdown.py [--discs N] [--only NAME ...] [--out FILE]
+
+Paper 2's base case (s1 9.36, s2 7.2, P0 4 MPa, 8.676 m^3/h; Hubbert-Willis 9.61 MPa with
+this coal's 1.37 MPa) at the paper's radii (~2100 discs; ``--discs 300`` for the fast
+model), injected for ``--time`` s (breakdown comes in the first tens of seconds; the time
+is stretched by 1 / rate factor so that each run injects the same volume), one change
+at a time:
+
+* the well's radius, in mean disc radii (default 2);
+* the pipes: a0 5, 80, 200 um (default 20 um), F0 (default 1e7 N), and closed pipes (a0 1 nm: no leak-off
+  into the intact rock, non-penetrating; a broken bond still opens a + gap);
+* the pressurisation: the injection rate x 1/3 and x 3, and the time scale S 33 and 300
+  (default 100);
+* the bonds: the macroscopic tensile strength 0.7, 2.74 and 5.48 MPa (bond strengths
+  scaled, default 1.37).
+
+Each finished run is appended to ``--out`` (JSON lines) as it ends, so a run cut short
+keeps its rows; the table prints at the end: Pb, Pb / Hubbert-Willis (with that run's
+tensile strength), breakdown time, cracks, CPU seconds.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+
+from dem.fluid.domains import PipeAperture
+from dem.lab.injection import COAL_PIPES, MEASURED_TENSILE_STRENGTH, coal_injection_material, injection_test
+from fem_check.kirsch import hubbert_willis
+
+BASE = dict(s1=9.36e6, s2=7.2e6, pore_pressure=4e6)
+
+
+def pipes(**change):
+    values = dict(a0=COAL_PIPES.a0, half_force=COAL_PIPES.half_force, a_max=COAL_PIPES.a_max)
+    values.update(change)
+    return PipeAperture(**values, source=f"benchmark: {change}")
+
+
+#: name: (what it changes, injection_test keyword changes, rate factor)
+VARIANTS = {
+    "base": ("defaults", {}, 1.0),
+    "closed pipes": ("a0 1 nm (no leak-off)", dict(pipes=pipes(a0=1e-9)), 1.0),
+    "well 4": ("well radius 4 mean radii", dict(well_radius=4.0), 1.0),
+    "a0 5um": ("a0 5 um", dict(pipes=pipes(a0=5e-6)), 1.0),
+    "a0 80um": ("a0 80 um", dict(pipes=pipes(a0=8e-5)), 1.0),
+    "a0 200um": ("a0 200 um", dict(pipes=pipes(a0=2e-4)), 1.0),
+    "st x2": ("sigma_t 2.74 MPa", dict(tensile_strength=2.74e6), 1.0),
+    "rate x3": ("rate x 3", {}, 3.0),
+    "rate /3": ("rate / 3", {}, 1.0 / 3.0),
+    "F0 1e6": ("F0 1e6 N", dict(pipes=pipes(half_force=1e6)), 1.0),
+    "F0 1e8": ("F0 1e8 N", dict(pipes=pipes(half_force=1e8)), 1.0),
+    "well 6": ("well radius 6 mean radii", dict(well_radius=6.0), 1.0),
+    "st x4": ("sigma_t 5.48 MPa", dict(tensile_strength=5.48e6), 1.0),
+    "st /2": ("sigma_t 0.69 MPa", dict(tensile_strength=0.685e6), 1.0),
+    "S 33": ("time scale 33", dict(time_scale=33.0), 1.0),
+    "S 300": ("time scale 300", dict(time_scale=300.0), 1.0),
+    "closed, well 4": ("a0 1 nm and well 4 mean radii", dict(pipes=pipes(a0=1e-9), well_radius=4.0), 1.0),
+    "well 1.5": ("well radius 1.5 mean radii", dict(well_radius=1.5), 1.0),
+}
+
+
+def run(name, discs, seconds, seed):
+    what, change, rate_factor = VARIANTS[name]
+    change = dict(change)
+    material = coal_injection_material(50.0, discs)
+    mean_radius = material.r_min * (1 + material.radius_ratio) / 2
+    if "well_radius" in change:
+        change["well_radius"] = change["well_radius"] * mean_radius
+    st = change.get("tensile_strength", MEASURED_TENSILE_STRENGTH)
+    cpu = time.process_time()
+    result = injection_test("coal", n=discs, rate=rate_factor * 8.676 / 3600, injection_time=seconds / rate_factor,
+                            seed=seed, records=400, **BASE, **change)
+    hw = hubbert_willis(BASE["s1"], BASE["s2"], st, BASE["pore_pressure"])
+    return dict(name=name, what=what, discs=int(result.counts["n_discs"]), seed=seed,
+                breakdown_pressure=result.breakdown_pressure, broke_down=result.broke_down,
+                breakdown_time=result.breakdown_time, hubbert_willis=hw, n_cracks=result.n_cracks,
+                fracture_half_length=result.fracture_half_length, fluid_mass_error=result.fluid_mass_error,
+                cpu_seconds=time.process_time() - cpu, load=os.getloadavg()[0])
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--discs", type=int, default=None, help="about this many discs (default: the paper's radii)")
+    parser.add_argument("--time", type=float, default=120.0, help="field injection time at the base rate, s")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--only", nargs="+", choices=list(VARIANTS), help="these variants (default: all)")
+    parser.add_argument("--out", default="benchmarks/out/breakdown.jsonl")
+    args = parser.parse_args(argv)
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    rows = []
+    for name in args.only or VARIANTS:
+        row = run(name, args.discs, args.time, args.seed)
+        rows.append(row)
+        with open(args.out, "a") as f:
+            f.write(json.dumps(row) + "\n")
+        print(f"{name:16s} {row['what']:32s} Pb {row['breakdown_pressure'] / 1e6:6.2f} MPa  "
+              f"Pb/HW {row['breakdown_pressure'] / row['hubbert_willis']:5.2f}  broke {row['broke_down']!s:5s} "
+              f"at {row['breakdown_time']:6.1f} s  cracks {row['n_cracks']:4d}  CPU {row['cpu_seconds']:5.0f} s  "
+              f"load {row['load']:.1f}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
