@@ -19,7 +19,7 @@ import numpy as np
 from .lab import lab_sweep
 from .materials import COAL
 
-__all__ = ["paper2_table2", "paper2_table4", "TABLE4", "FAST_RUNS", "orthogonal_design", "regression", "tables"]
+__all__ = ["paper2_table2", "paper2_table4", "paper2_field", "FIELD", "FIELD_SIZE", "TABLE4", "FAST_RUNS", "orthogonal_design", "regression", "tables"]
 
 #: Paper 2, Table 4 (the orthogonal design): run, s1/s2, s2 (MPa), tensile strength st
 #: (MPa), initial pore pressure P0 (MPa), breakdown pressure Pb (MPa) of the paper's PFC2D.
@@ -141,6 +141,49 @@ def paper2_table4(fast: bool = False, workers=None, scheduler=None, out=None):
                  table_rows, engine=run.engine, workers=run.workers, notes=notes, figures=figures)
 
 
+#: Paper 2, Table 5: the field case (total stresses, pore pressure and tensile strength
+#: in Pa, rate in m^3/h, time in s) and its model's size (m, x along s1).
+FIELD = dict(s1=13.88e6, s2=9.25e6, pore_pressure=6.64e6, tensile_strength=2.0e6, rate=10.48, time=4580.0)
+FIELD_SIZE = (150.0, 75.0)
+
+#: ``paper2-field --fast``: about this many discs on the field's 150 m x 75 m.
+FIELD_FAST_DISCS = 400
+
+
+def paper2_field(fast: bool = False, workers=None, scheduler=None, out=None):
+    """Table 5's field case on the paper's 150 m x 75 m model: breakdown pressure,
+    fracture half-length and angle beside the field's and the paper's PFC2D.  Full: the
+    paper's radii (~9,600 discs, ~50 min of one core; ``benchmarks/injection_field.py``
+    runs the same with progress lines); fast: ~400 discs."""
+    from fracrock.reproduce import Row, Table
+    from fem_check.kirsch import hubbert_willis
+
+    from .lab.injection import injection_sweep
+
+    job = dict(s1=FIELD["s1"], s2=FIELD["s2"], pore_pressure=FIELD["pore_pressure"],
+               tensile_strength=FIELD["tensile_strength"], rate_m3_per_h=FIELD["rate"], time=FIELD["time"],
+               size=list(FIELD_SIZE), n=FIELD_FAST_DISCS if fast else None)
+    run = injection_sweep([job], workers=workers, scheduler=scheduler)
+    result = run.results[0]
+    hw = hubbert_willis(FIELD["s1"], FIELD["s2"], FIELD["tensile_strength"], FIELD["pore_pressure"])
+    rows = [
+        Row("breakdown pressure (MPa)", 45.10, None, result["breakdown_pressure"] / 1e6,
+            note=f"not checked: PFC2D 46.43, Eq. 10 46.3, Hubbert-Willis {hw / 1e6:.2f} MPa; this model breaks "
+                 "down near Hubbert-Willis (benchmarks/injection_breakdown.py says why)"),
+        Row("fracture half-length (m)", 65.0, None, result["fracture_half_length"],
+            note="not checked: the field's 60-70 m"),
+        Row("fracture angle from s1 (degrees)", 0.0, None, result["fracture_angle"], 0.0, absolute=30.0,
+            note="the paper: the fracture runs along s1"),
+        Row("the well broke down", 1.0, None, float(result["broke_down"]), 0.0),
+        Row("fluid ledger error", None, 0.0, result["fluid_mass_error"], 0.0, absolute=1e-6),
+    ]
+    notes = (f"{result['n_discs']} discs on {FIELD_SIZE[0]:g} m x {FIELD_SIZE[1]:g} m, {FIELD['rate']} m^3/h for "
+             f"{FIELD['time']:g} s (time scale {result['time_scale']:g}); {result['n_cracks']} cracks "
+             f"({result['n_tensile']} tensile).")
+    return Table("paper2-field", "Paper 2, Table 5: the field case at the paper's size", rows,
+                 engine=run.engine, workers=run.workers, notes=notes)
+
+
 def _plot_design(rows, pb, hw, a, c, out):
     import matplotlib
 
@@ -166,4 +209,4 @@ def _plot_design(rows, pb, hw, a, c, out):
 
 def tables() -> dict:
     """dem's reproducible tables (the entry point registered in setup.cfg)."""
-    return {"paper2-table2": paper2_table2, "paper2-table4": paper2_table4}
+    return {"paper2-table2": paper2_table2, "paper2-table4": paper2_table4, "paper2-field": paper2_field}

@@ -12,7 +12,7 @@ from fracrock.reproduce import Row, Table
 def test_list_names_the_paper_tables(capsys):
     assert main(["reproduce", "--list"]) == 0
     out = capsys.readouterr().out
-    for name in ("paper1-table3", "paper1-table4", "paper2-table2", "paper2-table4", "paper2-breakdown", "paper4-lame"):
+    for name in ("paper1-table3", "paper1-table4", "paper2-table2", "paper2-table4", "paper2-field", "paper2-breakdown", "paper4-lame"):
         assert name in out
 
 
