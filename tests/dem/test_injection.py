@@ -145,3 +145,16 @@ def test_injection_bad_rectangle(size, message, capsys):
             "--time", "400", "--size", *size]
     assert main(argv) == 2
     assert message in capsys.readouterr().err
+
+
+def test_fast_injection_on_a_rectangle(capsys):
+    """--size W H: the fast model on a 2:1 rectangle runs, keeps Euler's count and the
+    ledger, and its well (at the centre) breaks down."""
+    assert main(["injection", "--fast", "--size", "100", "50", "--s1", "13.88e6", "--s2", "9.25e6",
+                 "--pore-pressure", "6.64e6", "--tensile-strength", "2e6", "--rate", "10.48", "--time", "200",
+                 "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["broke_down"] and 6.64e6 < out["breakdown_pressure"] < 45e6
+    assert out["n_domains"] == out["n_contacts"] - out["n_discs"] + out["n_components"]
+    assert out["fluid_mass_error"] < 1e-6
+    assert 250 < out["n_discs"] < 350
