@@ -1,7 +1,8 @@
 """What sets the breakdown pressure of paper 2's injection in this model?  One table of Pb
 against the parameters the paper does not give, or gives without their effect.
 
-    NUMBA_NUM_THREADS=1 python benchmarks/injection_breakdown.py [--discs N] [--only NAME ...] [--out FILE]
+    NUMBA_NUM_THREADS=1 python benchmarks/injection_breakdown.py [--discs N] [--only NAME ...] [--seeds 0 1]
+        [--out FILE]
 
 Paper 2's base case (s1 9.36, s2 7.2, P0 4 MPa, 8.676 m^3/h; Hubbert-Willis 9.61 MPa with
 this coal's 1.37 MPa) at the paper's radii (~2100 discs; ``--discs 300`` for the fast
@@ -15,7 +16,10 @@ at a time:
 * the pressurisation: the injection rate x 1/3 and x 3, and the time scale S 33 and 300
   (default 100);
 * the bonds: the macroscopic tensile strength 0.7, 2.74 and 5.48 MPa (bond strengths
-  scaled, default 1.37).
+  scaled, default 1.37);
+* the fluid's viscosity x 1e3 and x 1e5 (the fluid lags behind the opening crack);
+* the loads, for the slopes Hubbert-Willis predicts: s2 + 2 MPa (HW + 6), s1 + 2 MPa
+  (HW - 2), P0 + 2 MPa (HW - 2).
 
 Each finished run is appended to ``--out`` (JSON lines) as it ends, so a run cut short
 keeps its rows; the table prints at the end: Pb, Pb / Hubbert-Willis (with that run's
@@ -30,6 +34,7 @@ import os
 import time
 
 from dem.fluid.domains import PipeAperture
+from fracnet import WATER, Fluid
 from dem.lab.injection import COAL_PIPES, MEASURED_TENSILE_STRENGTH, coal_injection_material, injection_test
 from fem_check.kirsch import hubbert_willis
 
@@ -62,6 +67,13 @@ VARIANTS = {
     "S 300": ("time scale 300", dict(time_scale=300.0), 1.0),
     "closed, well 4": ("a0 1 nm and well 4 mean radii", dict(pipes=pipes(a0=1e-9), well_radius=4.0), 1.0),
     "well 1.5": ("well radius 1.5 mean radii", dict(well_radius=1.5), 1.0),
+    "viscous x1e3": ("fluid viscosity x 1000 (lag into the crack)",
+                     dict(fluid=Fluid(viscosity=1e3 * WATER.viscosity, bulk_modulus=WATER.bulk_modulus)), 1.0),
+    "viscous x1e5": ("fluid viscosity x 1e5",
+                     dict(fluid=Fluid(viscosity=1e5 * WATER.viscosity, bulk_modulus=WATER.bulk_modulus)), 1.0),
+    "s2 +2": ("s2 9.2 MPa (HW + 6 MPa)", dict(s2=9.2e6), 1.0),
+    "s1 +2": ("s1 11.36 MPa (HW - 2 MPa)", dict(s1=11.36e6), 1.0),
+    "P0 +2": ("P0 6 MPa (HW - 2 MPa)", dict(pore_pressure=6e6), 1.0),
 }
 
 
@@ -73,10 +85,11 @@ def run(name, discs, seconds, seed):
     if "well_radius" in change:
         change["well_radius"] = change["well_radius"] * mean_radius
     st = change.get("tensile_strength", MEASURED_TENSILE_STRENGTH)
+    loads = {**BASE, **{k: change.pop(k) for k in list(change) if k in BASE}}
     cpu = time.process_time()
     result = injection_test("coal", n=discs, rate=rate_factor * 8.676 / 3600, injection_time=seconds / rate_factor,
-                            seed=seed, records=400, **BASE, **change)
-    hw = hubbert_willis(BASE["s1"], BASE["s2"], st, BASE["pore_pressure"])
+                            seed=seed, records=400, **loads, **change)
+    hw = hubbert_willis(loads["s1"], loads["s2"], st, loads["pore_pressure"])
     return dict(name=name, what=what, discs=int(result.counts["n_discs"]), seed=seed,
                 breakdown_pressure=result.breakdown_pressure, broke_down=result.broke_down,
                 breakdown_time=result.breakdown_time, hubbert_willis=hw, n_cracks=result.n_cracks,
@@ -88,18 +101,18 @@ def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--discs", type=int, default=None, help="about this many discs (default: the paper's radii)")
     parser.add_argument("--time", type=float, default=120.0, help="field injection time at the base rate, s")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     parser.add_argument("--only", nargs="+", choices=list(VARIANTS), help="these variants (default: all)")
     parser.add_argument("--out", default="benchmarks/out/breakdown.jsonl")
     args = parser.parse_args(argv)
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     rows = []
-    for name in args.only or VARIANTS:
-        row = run(name, args.discs, args.time, args.seed)
+    for name, seed in [(name, seed) for seed in args.seeds for name in args.only or VARIANTS]:
+        row = run(name, args.discs, args.time, seed)
         rows.append(row)
         with open(args.out, "a") as f:
             f.write(json.dumps(row) + "\n")
-        print(f"{name:16s} {row['what']:32s} Pb {row['breakdown_pressure'] / 1e6:6.2f} MPa  "
+        print(f"{name:16s} {row['what']:32s} seed {seed} Pb {row['breakdown_pressure'] / 1e6:6.2f} MPa  "
               f"Pb/HW {row['breakdown_pressure'] / row['hubbert_willis']:5.2f}  broke {row['broke_down']!s:5s} "
               f"at {row['breakdown_time']:6.1f} s  cracks {row['n_cracks']:4d}  CPU {row['cpu_seconds']:5.0f} s  "
               f"load {row['load']:.1f}", flush=True)
