@@ -21,6 +21,37 @@ at a time:
 * the loads, for the slopes Hubbert-Willis predicts: s2 + 2 MPa (HW + 6), s1 + 2 MPa
   (HW - 2), P0 + 2 MPa (HW - 2).
 
+Measured (paper's radii, 2124 discs, seed 0 unless said; 120 s of injection, 14-38 CPU s a
+run on one thread; load 9-13 on two cores), Pb in MPa, Hubbert-Willis 9.61:
+
+=============================  =====  =====  ==================================
+run                            Pb     /HW    note
+=============================  =====  =====  ==================================
+base, seeds 0, 1, 2            10.67  1.11   11.44, 9.91: seeds scatter +-7 %
+closed pipes (a0 1 nm)         10.21  1.06   seed 1 11.31: no leak-off, same Pb
+a0 5 / 80 / 200 um             10.19  10.03  200 um: no breakdown (peak 6.08)
+F0 1e6 / 1e8 N                 10.05  10.65
+well 1.5 / 4 / 6 mean radii    10.92  11.32  9.60; closed and well 4: 9.88
+rate x 3 / x 1/3               11.33  10.39
+time scale S 33 / 300          10.25  11.59  +4 % from 33 to 100, +9 % to 300
+viscosity x 1e3 / x 1e5        11.05  12.31
+sigma_t 0.69 / 2.74 / 5.48     8.89   12.44  5.48: no breakdown, leak-off caps 13.8
+s2 + 2 (HW + 6)                12.35         dPb/ds2 0.84 (HW 3, paper's Eq. 10 5.7)
+s1 + 2 (HW - 2)                9.35          dPb/ds1 -0.66 (HW -1)
+P0 + 2 (HW - 2)                10.72         dPb/dP0 0.03 (HW -1)
+dry, well 2 / 6 (no flow)      11.05  10.25  first bond; cracks at 3 a: 20.8, 22.2
+=============================  =====  =====  ==================================
+
+Every choice the paper leaves open (a0, F0, the well's size) and the pressurisation
+moves Pb by at most ~15 %, about the seeds' scatter; none comes near the paper's 4-5x
+Hubbert-Willis.  Leak-off does not set it (closed pipes give the same Pb: the well's
+pressure rises on the fluid's storage alone; only a0 >= 80 um drains it).  What the
+measurements say sets it: the first bond at the well, broken by the fluid in the wall's
+pores (its pressure follows the in-situ stresses at a quarter to two thirds of Kirsch's
+factors, :func:`dem.fluid.verification.case_hole_in_situ`), and the fluid following the
+crack at once: kept out of the cracks (dry), the cracks need ~2.2x Hubbert-Willis to
+reach 3 well radii.
+
 Each finished run is appended to ``--out`` (JSON lines) as it ends, so a run cut short
 keeps its rows; the table prints at the end: Pb, Pb / Hubbert-Willis (with that run's
 tensile strength), breakdown time, cracks, CPU seconds.
@@ -97,15 +128,42 @@ def run(name, discs, seconds, seed):
                 cpu_seconds=time.process_time() - cpu, load=os.getloadavg()[0])
 
 
+def dry_run(discs, seed, well_radius=2.0):
+    """The same loads with no flow at all (:func:`dem.fluid.verification.hole_in_situ`):
+    the well's domain pressurised 0.05 MPa per 100 steps, the network never rebuilt, so
+    the fluid does not follow the cracks: the first-bond pressure, and the pressure at
+    which the (dry) cracks reach 3 hole radii."""
+    from dem.fluid.verification import hole_in_situ
+
+    cpu = time.process_time()
+    n = discs if discs is not None else coal_injection_material(50.0).uniaxial_discs
+    out = hole_in_situ(seed, n=n, well_radius=well_radius, measure_stress=False, runaway=3.0, **BASE)
+    return dict(name=f"dry, well {well_radius:g}", what="no flow: fluid never enters the cracks", seed=seed,
+                discs=out["n_discs"], first_bond=out["first_crack_pressure"], runaway=out["runaway_pressure"],
+                hubbert_willis=out["hubbert_willis"], cpu_seconds=time.process_time() - cpu,
+                load=os.getloadavg()[0])
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--discs", type=int, default=None, help="about this many discs (default: the paper's radii)")
     parser.add_argument("--time", type=float, default=120.0, help="field injection time at the base rate, s")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
-    parser.add_argument("--only", nargs="+", choices=list(VARIANTS), help="these variants (default: all)")
+    parser.add_argument("--only", nargs="+", choices=list(VARIANTS) + ["none"], help="these variants (default: all)")
+    parser.add_argument("--dry", type=float, nargs="*", metavar="WELL",
+                        help="also (or, with --only none, only) the no-flow pressurisation at these well radii")
     parser.add_argument("--out", default="benchmarks/out/breakdown.jsonl")
     args = parser.parse_args(argv)
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    for well, seed in [(w, seed) for seed in args.seeds for w in args.dry or ()]:
+        row = dry_run(args.discs, seed, well)
+        with open(args.out, "a") as f:
+            f.write(json.dumps(row) + "\n")
+        print(f"{row['name']:16s} {row['what']:32s} seed {seed} first bond {row['first_bond'] / 1e6:6.2f} MPa "
+              f"(/HW {row['first_bond'] / row['hubbert_willis']:4.2f}), cracks at 3 a {row['runaway'] / 1e6:6.2f} MPa "
+              f"(/HW {row['runaway'] / row['hubbert_willis']:4.2f})  CPU {row['cpu_seconds']:5.0f} s", flush=True)
+    if args.only == ["none"]:
+        return 0
     rows = []
     for name, seed in [(name, seed) for seed in args.seeds for name in args.only or VARIANTS]:
         row = run(name, args.discs, args.time, seed)
