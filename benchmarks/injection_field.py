@@ -21,7 +21,9 @@ import time
 
 import numpy as np
 
-from dem.lab.injection import injection_summary, injection_test
+from dataclasses import replace
+
+from dem.lab.injection import COAL_PIPES, injection_summary, injection_test
 from fem_check.kirsch import hubbert_willis
 
 FIELD = dict(s1=13.88e6, s2=9.25e6, pore_pressure=6.64e6, tensile_strength=2.0e6)
@@ -37,10 +39,12 @@ def main(argv=None) -> int:
     parser.add_argument("--time-scale", type=float, default=100.0)
     parser.add_argument("--records", type=int, default=200)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--a0", type=float, default=None, help="pipe aperture at zero force, m (default COAL_PIPES')")
     parser.add_argument("--out", default="benchmarks/out")
     args = parser.parse_args(argv)
+    pipes = COAL_PIPES if args.a0 is None else replace(COAL_PIPES, a0=args.a0, source=f"a0 {args.a0} m")
     cpu, wall = time.process_time(), time.perf_counter()
-    result = injection_test("coal", size=(args.width, args.height), n=args.discs, rate=args.rate / 3600.0,
+    result = injection_test("coal", pipes=pipes, size=(args.width, args.height), n=args.discs, rate=args.rate / 3600.0,
                             injection_time=args.time, seed=args.seed, time_scale=args.time_scale,
                             records=args.records, progress=True, **FIELD)
     summary = injection_summary(result)
