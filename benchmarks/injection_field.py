@@ -4,12 +4,24 @@ tensile strength 2.0 MPa, 10.48 m^3/h for 4580 s.
 
     NUMBA_NUM_THREADS=1 python benchmarks/injection_field.py [--time 4580] [--out DIR]
 
-About 50 minutes of one core (measured: 20 s of field time in 13 s of injection, after
-~2.5 min of specimen and in-situ stresses).  It records as it goes: one progress line per
-record (field time, well pressure, cracks, seconds) on stderr, so that a run cut short still
-shows its pressure history; at the end it prints, and writes to ``DIR/field.json``, the
-breakdown pressure, half-length, angle, cracks, fluid ledger and CPU seconds beside the
-field's 45.10 MPa (PFC2D 46.43, Eq. 10 46.3) and 60-70 m.
+Cost: 355 CPU s for the specimen, the in-situ stresses and 600 s of injection (one
+thread); the whole 4580 s about 40 CPU min (the injection ~0.5 CPU s per field second).
+It records as it goes: one progress line per record (field time, well pressure, cracks,
+seconds) on stderr, so that a run cut short still shows its pressure history; at the end
+it prints, and writes to ``DIR/field.json``, the breakdown pressure, half-length, angle,
+cracks, fluid ledger and CPU seconds beside the field's 45.10 MPa (PFC2D 46.43, Eq. 10
+46.3) and 60-70 m.  Give ``--records`` so that a record is ~1 s: breakdown comes at ~10 s.
+
+Measured (9560 discs, seed 0, load ~10 on two cores):
+
+* ``--time 600 --records 600``: Pb 14.94 MPa at 9.5 s (1.62x Hubbert-Willis 9.23; 0.33 of
+  the field's 45.10), half-length 10.1 m at 8.7 degrees from s1, 155 cracks (all
+  tensile), ledger 2.4e-12; 355 CPU s (1925 s wall).  The cracks stop at 155 by 184 s
+  and the well holds 10.48 MPa from then on (above s2: the fracture stays open, what is
+  injected leaks off through its walls);
+* the whole 4580 s with 200 records (23 s apart, too coarse for the peak) cut at 575 s,
+  and at time scale 300 cut at 443 s: the same plateau (10.48 and 10.42 MPa), no crack
+  after 184 s (290 s at S 300); at S 300 Pb is 16.83 MPa (+13 %).
 """
 
 from __future__ import annotations
