@@ -21,7 +21,12 @@ Measured (9560 discs, seed 0, load ~10 on two cores):
   injected leaks off through its walls);
 * the whole 4580 s with 200 records (23 s apart, too coarse for the peak) cut at 575 s,
   and at time scale 300 cut at 443 s: the same plateau (10.48 and 10.42 MPa), no crack
-  after 184 s (290 s at S 300); at S 300 Pb is 16.83 MPa (+13 %).
+  after 184 s (290 s at S 300); at S 300 Pb is 16.83 MPa (+13 %);
+* ``--time 300 --records 300 --a0 1e-9`` (closed pipes, no leak-off into the intact
+  coal): Pb 14.95 MPa at 8 s (the same), but one straight fracture: half-length 40.2 m
+  at -1.8 degrees, 104 cracks (none after 144 s; the well holds 11.11 MPa); 209 CPU s.
+  Leak-off does not set Pb here, it sets the fracture's length: with the default
+  a0 = 20 um the cracks spread round the well instead.
 """
 
 from __future__ import annotations
