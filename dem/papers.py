@@ -153,7 +153,7 @@ FIELD_FAST_DISCS = 400
 def paper2_field(fast: bool = False, workers=None, scheduler=None, out=None):
     """Table 5's field case on the paper's 150 m x 75 m model: breakdown pressure,
     fracture half-length and angle beside the field's and the paper's PFC2D.  Full: the
-    paper's radii (~9,600 discs, ~50 min of one core; ``benchmarks/injection_field.py``
+    paper's radii (~9,600 discs, ~40 CPU min; ``benchmarks/injection_field.py``
     runs the same with progress lines); fast: ~400 discs."""
     from fracrock.reproduce import Row, Table
     from fem_check.kirsch import hubbert_willis
@@ -169,7 +169,7 @@ def paper2_field(fast: bool = False, workers=None, scheduler=None, out=None):
     rows = [
         Row("breakdown pressure (MPa)", 45.10, None, result["breakdown_pressure"] / 1e6,
             note=f"not checked: PFC2D 46.43, Eq. 10 46.3, Hubbert-Willis {hw / 1e6:.2f} MPa; this model breaks "
-                 "down near Hubbert-Willis (benchmarks/injection_breakdown.py says why)"),
+                 "down at 1-1.6x Hubbert-Willis (benchmarks/injection_breakdown.py measures what sets it)"),
         Row("fracture half-length (m)", 65.0, None, result["fracture_half_length"],
             note="not checked: the field's 60-70 m"),
         Row("fracture angle from s1 (degrees)", 0.0, None, result["fracture_angle"], 0.0, absolute=30.0,
