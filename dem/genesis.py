@@ -5,11 +5,21 @@
 2. They are placed at random with their radii shrunk (a dilute gas, few overlaps) and
    grown back in stages; frictionless, heavily damped cycling between stages pushes the
    overlaps apart.
-3. The four walls are servo-controlled to a small isotropic stress.  Frictionless by
-   default: the discs then slide into the densest arrangement the walls allow (with
-   friction 0.5 the assembly locks up loose: measured on 800 coal discs, porosity 0.19
-   and a third of the discs floating, against 0.18 and a tenth).
-4. Discs with fewer than two contacts ("floaters") are counted and reported.
+3. The stress is *installed* by scaling (:func:`install_stress`): the disc centres and
+   the box are scaled together about the box's corner, along x and y by the strains
+   that the contacts' own stiffness says bring both normal stresses to the target, and the
+   assembly is cycled for one wave transit between scalings.  Why not walls alone: a
+   stiff material at a small stress (limestone, sigma / E_c = 1.3e-5) needs the box to
+   move by a disc radius or more after growth, and a servo wall moves a stiff, loose
+   packing only as fast as the stress it feels lets it (measured on 1382 limestone
+   discs: 40 stages of 800 steps with the walls at 0.07-0.98 of the target, one wall
+   moving 1e-5 radii per step).  Scaling moves every disc at once: no wall has to push
+   the packing across the box.
+4. The sample is installed when every wall holds the target within 5 %
+   (:data:`INSTALL_TOLERANCE`; :attr:`Sample.installed`).  Frictionless by default: the discs slide into the densest arrangement the walls
+   allow (with friction 0.5 the assembly locks up loose: measured on 800 coal discs,
+   porosity 0.19 and a third of the discs floating, against 0.18 and a tenth).
+5. Discs with fewer than two contacts ("floaters") are counted and reported.
 
 A disc or an annulus (a Brazilian disc, a hollow cylinder) is carved out of a packed
 rectangle with :func:`carve`.
@@ -25,10 +35,13 @@ import numpy as np
 
 from .contact import LinearContact
 from .measure import coordination_number
-from .servo import ServoWall, run_with_servos
+from .servo import ServoWall
 from .simulation import Simulation, Walls
 
-__all__ = ["Sample", "rectangular_sample", "carve"]
+__all__ = ["Sample", "rectangular_sample", "carve", "install_stress", "INSTALL_TOLERANCE"]
+
+#: The walls hold the target stress within this fraction when a sample is installed.
+INSTALL_TOLERANCE = 0.05
 
 
 @dataclass(frozen=True, eq=False)
@@ -43,6 +56,8 @@ class Sample:
     wall_stress: float    # mean servo stress on the four walls at the end, Pa
     floating: int         # discs with fewer than 2 contacts
     coordination: float   # mean contacts per disc
+    installed: bool = True  # every wall within INSTALL_TOLERANCE of the target at the end
+    steps: int = 0          # steps of stress installation and servo (after growth)
 
 
 def _radii(rng, width, height, porosity, r_min, ratio):
@@ -51,6 +66,121 @@ def _radii(rng, width, height, porosity, r_min, ratio):
     r = rng.uniform(r_min, ratio * r_min, int(1.2 * target / mean_area) + 10)
     area = np.cumsum(np.pi * r**2)
     return r[: int(np.searchsorted(area, target)) + 1]
+
+
+
+
+def transit_steps(sim, width: float, height: float) -> int:
+    """Steps a compression wave takes to cross the longer side of a ``width x height``
+    box of ``sim``'s discs: ``max(w, h) / (c dt)`` with ``c = sqrt(E_c / rho)``,
+    ``E_c = k_n / t`` (the 2D modulus of a dense assembly is about the contacts')."""
+    density = sim.mass[0] / (np.pi * sim.radius[0] ** 2 * sim.thickness)
+    c = np.sqrt(sim.contact.normal_stiffness / (sim.thickness * density))
+    return int(np.ceil(max(width, height) / (c * sim.dt)))
+
+
+def _box_stress(sim, width: float, height: float):
+    """Normal stresses in the box and their affine stiffness (Pa, compression positive).
+
+    Love-Weber over the box's area ``A`` (linear frictionless contacts, normal force
+    ``k_n delta`` along the unit normal ``n``): ``sigma_aa = sum k_n delta l n_a^2 /
+    (A t)`` over the disc-disc pairs (``l`` the branch length) and the disc-wall
+    contacts (``l`` the distance from the disc's centre to the wall, ``n`` the wall's
+    normal).  With the wall contacts the sum is exact in equilibrium: ``sigma_xx`` is
+    then the side walls' stress and ``sigma_yy`` the bottom and top walls' (without
+    them a 10 x 10 square lattice reads 10 % low).  The stiffness ``K_ab = d sigma_aa /
+    d eps_b = sum k_n l^2 n_a^2 n_b^2 / (A t)`` is the change per unit contraction
+    ``eps_b`` along axis ``b`` if every branch shortened affinely with the same contacts.
+
+    Returns ``(sigma (2,), K (2, 2))``.
+    """
+    i, j, overlap = sim.listed_pairs()
+    touching = overlap > 0
+    i, j, overlap = i[touching], j[touching], overlap[touching]
+    d = sim.x[j] - sim.x[i]
+    branch = np.hypot(d[:, 0], d[:, 1])
+    normal = d / branch[:, None]
+    gap = np.einsum("wk,nk->nw", sim.wall_normal, sim.x) - np.einsum("wk,wk->w", sim.wall_normal, sim.wall_point)
+    disc, wall = np.nonzero(gap < sim.radius[:, None])
+    overlap = np.concatenate([overlap, sim.radius[disc] - gap[disc, wall]])
+    branch = np.concatenate([branch, gap[disc, wall]])
+    normal = np.vstack([normal, sim.wall_normal[wall]])
+    squared = normal**2
+    scale = sim.contact.normal_stiffness / (width * height * sim.thickness)
+    sigma = scale * (overlap * branch) @ squared
+    stiffness = scale * np.einsum("k,ka,kb->ab", branch**2, squared, squared)
+    return sigma, stiffness
+
+
+def install_stress(position, radius, width: float, height: float, contact: LinearContact, stress: float,
+                   density: float = 2650.0, tolerance: float = 0.04, max_strain: float = 1e-3,
+                   relaxation: float = 0.7, max_rounds: int = 100):
+    """Bring discs in a ``width x height`` box to the isotropic stress ``stress`` (Pa,
+    compression positive) by scaling, as PFC's radius-multiplier step.
+
+    Each round cycles the discs (local damping 0.7) for one wave transit of the box
+    (:func:`transit_steps`: the steps scale with the box's size in discs, so that every
+    disc has felt the last scaling), measures the normal stresses ``sigma_xx``,
+    ``sigma_yy`` and their affine stiffness ``K`` (:func:`_box_stress`), and scales the
+    centres and the box about the box's corner by the contractions
+    ``eps = relaxation K^-1 (stress - sigma)`` along x and y, each capped at
+    ``max_strain`` (a loose packing has ``K ~ 0``: it is compressed by the cap per
+    round until its contacts close).  Two axes, not one factor: a frictionless packing
+    near jamming has almost no shear stiffness, and an isotropic scaling leaves the
+    difference ``sigma_xx - sigma_yy`` it started with (measured on 983 coal discs: the
+    side walls at 1.01, the top and bottom at 0.92, for 20 servo stages).  The
+    non-affine relaxation of each round takes back part of the step, so the error falls
+    by ~0.5 per round near the target; where it does not (near jamming the discs
+    rearrange and take back most of a step), the axis's gain doubles, and halves where
+    the error changed sign.  Stops when both stresses and each of the four walls'
+    (:meth:`dem.servo.ServoWall.stress`) are within ``tolerance * stress``, or after
+    ``max_rounds``.
+
+    Returns ``(position, width, height, steps)``: the scaled centres (m), the box's new
+    sides (m) and the steps cycled.
+    """
+    if not (stress > 0 and np.isfinite(stress)):
+        raise ValueError(f"stress must be positive (Pa, compression positive), got {stress!r}")
+    position = np.array(position, dtype=float)
+    steps = 0
+    gain = np.ones(2)     # per axis: follows the packing's measured response (see below)
+    error_before, capped = None, True
+    for _ in range(max_rounds):
+        sim = Simulation(position, radius, contact, density=density, walls=Walls.box(width, height),
+                         local_damping=0.7, overlap_tolerance=np.inf)
+        cycle = transit_steps(sim, width, height)
+        sim.run(cycle)
+        steps += cycle
+        position = sim.x.copy()
+        sigma, stiffness = _box_stress(sim, width, height)
+        error = (stress - sigma) / stress
+        # Done when each wall holds the target: the box average can be right while a
+        # wave still runs between the bottom and the top (measured on 288 limestone
+        # discs: sigma_yy 0.99 of the target, the bottom wall 0.92 and the top 1.09).
+        walls = [ServoWall(k, stress, (height, height, width, width)[k]).stress(sim) for k in range(4)]
+        if np.all(np.abs(error) <= tolerance) and np.all(np.abs(np.array(walls) / stress - 1) <= tolerance):
+            break
+        if error_before is not None and not capped:
+            # The affine stiffness is an upper bound: near jamming the discs rearrange
+            # and take back most of a step (measured on 983 coal discs: the stresses
+            # stuck at 0.98 and 0.92 of the target for 50 rounds at gain 1).  Where an
+            # axis's error did not fall by a quarter, double its gain; where it changed
+            # sign, halve it: the steps follow the packing's measured stiffness.
+            slow = np.abs(error) > 0.75 * np.abs(error_before)
+            overshot = np.sign(error) != np.sign(error_before)
+            gain = np.clip(np.where(overshot, 0.5 * gain, np.where(slow, 2.0 * gain, gain)), 1.0, 64.0)
+        error_before = error
+        if np.linalg.det(stiffness) > 1e-12 * np.trace(stiffness) ** 2:
+            strain = relaxation * gain * np.linalg.solve(stiffness, stress - sigma)
+        else:  # no contacts yet (or along one axis only): close the box
+            strain = np.full(2, max_strain)
+        # Capped as a vector, keeping the ratio of the two strains.
+        capped = np.max(np.abs(strain)) > max_strain
+        strain *= min(1.0, max_strain / np.max(np.abs(strain)))
+        scale = 1.0 - strain
+        position *= scale
+        width, height = width * scale[0], height * scale[1]
+    return position, float(width), float(height), steps
 
 
 def rectangular_sample(width: float, height: float, r_min: float, ratio: float = 1.66, porosity: float = 0.15,
@@ -78,20 +208,16 @@ def rectangular_sample(width: float, height: float, r_min: float, ratio: float =
                          local_damping=0.7, overlap_tolerance=np.inf)
         sim.run(steps_per_stage)
         position = sim.x.copy()
-    # Servo all four walls to the confining stress, with friction.
+    position, width, height, install_steps = install_stress(position, radius, width, height, frictionless,
+                                                            confining_stress, density=density)
+    # No servo walls after it: near jamming the frictionless packing creeps, and a servo
+    # chasing the creep walked the walls of 983 coal discs from 0.95-0.99 of the target
+    # to 0.77-0.98 in 14 stages.  The box's walls hold the installed state as it is.
     sim = Simulation(position, radius, contact, density=density, walls=Walls.box(width, height),
                      local_damping=0.7, overlap_tolerance=np.inf)
     servos = [ServoWall(0, confining_stress, height), ServoWall(1, confining_stress, height),
               ServoWall(2, confining_stress, width), ServoWall(3, confining_stress, width)]
-    # Cycle until every wall holds the target within 5 % (PFC's "cycle until the stress
-    # is installed"), at least 6 and at most 40 stages' worth of steps.  A stiff material
-    # at a small stress needs the most: the servo approaches a loose packing at a speed
-    # ~ alpha (sigma / E) r per step (limestone, sigma / E = 1.3e-5: 3x coal's steps).
-    run_with_servos(sim, 6 * steps_per_stage, servos, every=5)
-    for _ in range(34):
-        if all(abs(s.stress(sim) - confining_stress) <= 0.05 * confining_stress for s in servos):
-            break
-        run_with_servos(sim, steps_per_stage, servos, every=5)
+    installed = all(abs(s.stress(sim) - confining_stress) <= INSTALL_TOLERANCE * confining_stress for s in servos)
     i, j, overlap = sim.listed_pairs()
     touching = overlap > 0
     counts = np.bincount(np.concatenate([i[touching], j[touching]]), minlength=n)
@@ -106,6 +232,8 @@ def rectangular_sample(width: float, height: float, r_min: float, ratio: float =
         wall_stress=float(np.mean([s.stress(sim) for s in servos])),
         floating=int(np.sum(counts < 2)),
         coordination=coordination_number(sim),
+        installed=bool(installed),
+        steps=int(install_steps),
     )
 
 
