@@ -8,8 +8,8 @@ material's own parameters first, paper 2's slopes to steer) to its paper's figur
 
 * limestone: paper 4's uniaxial and Brazilian figures (E 34 GPa, nu 0.21, UCS 46 MPa,
   sigma_t 6 MPa), on a scaled sample of 700 discs and a 360-disc Brazilian disc (the
-  paper's radii put about 1390 and 720 in them; the packing of the 1390-disc sample did
-  not finish in 10 minutes on this shared machine);
+  paper's radii put about 1390 and 720 in them; since genesis installs its stress at
+  any size the preset gives about the same figures there: benchmarks/preset_sizes.py);
 * granite: paper 3 Table 5 (E 36.72 GPa, nu 0.226, UCS 184.91 MPa; no tensile target),
   on a scaled sample of 1000 discs: the paper's radii would put about 30,000 discs in
   the 38 x 76 mm sample.  Finer samples are stiffer, so the presets hold for samples of
@@ -38,7 +38,9 @@ SETTINGS = {
     # Paper 4 gives no disc friction (0.5 assumed in LIMESTONE_PAPER) and its k_n/k_s
     # are PFC3D's: with them nu stays at 0.33 however low the contacts' k_n/k_s goes
     # (1, the floor).  Friction 1.0 and the bonds' k_n/k_s at the contacts' bring it to
-    # 0.25 (measured on the 700-disc sample, seed 0, with round 1's moduli and strengths).
+    # 0.25 (measured on the 700-disc sample, seed 0, with round 1's moduli and strengths,
+    # on packings whose walls had not reached the genesis stress; with the stress
+    # installed, procedure 4, the calibration reaches nu 0.208 at kn/ks 1.42).
     "limestone": dict(start=LIMESTONE_PAPER.scaled(friction=1.0, bond_stiffness_ratio=1.0),
                       targets=dict(LIMESTONE_PAPER.model), n=700, n_brazilian=360,
                       seeds=(0,), rate=10.0, rounds=4),

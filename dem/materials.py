@@ -178,16 +178,17 @@ LIMESTONE = replace(
     LIMESTONE_PAPER, name="limestone",
     source="calibrated by this code (dem.lab.calibration.calibrate; python benchmarks/calibrate_presets.py "
            "--material limestone) from paper 4's Table 2 parameters, with disc friction 1.0 (the paper gives "
-           "none) and the bonds' kn/ks at the contacts' 1.0 (paper 1.4), to paper 4's uniaxial and Brazilian "
+           "none) and the bonds' kn/ks at the contacts' (paper 1.4), to paper 4's uniaxial and Brazilian "
            "figures (E 34 GPa, nu 0.21, UCS 46 MPa, sigma_t 6 MPa), on a scaled sample of 700 discs (689; the "
-           "paper's radii put ~1390 in it) and a 360-disc Brazilian disc, seed 0, platens 10x: reached E "
-           "33.69 GPa, nu 0.251, UCS 45.65 MPa, sigma_t 8.80 MPa in 4 rounds (misses -0.9 %, +0.041, -0.8 %, "
-           "+47 %): not converged, nu and sigma_t are out of reach (kn/ks at its floor of 1; sigma_t/UCS is "
-           "this model's own, 0.19, against the paper's 0.13)",
+           "paper's radii put ~1390 in it) and a 360-disc Brazilian disc, seed 0, platens 10x, packed with "
+           "the stress installed by scaling (procedure 4): reached E 34.05 GPa, nu 0.208, UCS 45.38 MPa, "
+           "sigma_t 7.90 MPa in 4 rounds (misses +0.1 %, -0.002, -1.4 %, +32 %): not converged, sigma_t is out "
+           "of reach (sigma_t/UCS is this model's own, 0.17, against the paper's 0.13).  At the paper's radii "
+           "(1382 discs) the same parameters give about the same figures (benchmarks/preset_sizes.py)",
     friction=1.0,
-    contact_modulus=31453704851.27925, contact_stiffness_ratio=1.0,
-    bond_modulus=20969136567.5195, bond_stiffness_ratio=1.0,
-    tensile_strength=46637830.58417683, cohesion=46637830.58417683, packing_modulus=30000000000.0,
+    contact_modulus=33865694968.43549, contact_stiffness_ratio=1.423196987617364,
+    bond_modulus=22577129978.956993, bond_stiffness_ratio=1.423196987617364,
+    tensile_strength=42665982.823550016, cohesion=42665982.823550016, packing_modulus=30000000000.0,
 )
 
 PRESETS = {m.name: m for m in (COAL, GRANITE, LIMESTONE, GRANITE_PAPER, LIMESTONE_PAPER)}

@@ -29,7 +29,7 @@ FAST_RATE = 3.0
 
 #: Bumped whenever specimens or tests change what they measure, so that a record file
 #: of :func:`lab_sweep` never hands back figures of an older procedure.
-PROCEDURE_VERSION = 3
+PROCEDURE_VERSION = 4
 
 
 def _for_test(material: Material, test: str, n: int | None, fast: bool) -> Material:

@@ -2,10 +2,11 @@
 
 Every specimen is made the way PFC users make one:
 
-1. pack the discs in a box to the material's porosity and bring the box walls to the
-   small isotropic ``genesis_stress`` (:func:`dem.genesis.rectangular_sample`), with
-   the material's contact stiffness (or its ``packing_modulus``, so that a sweep over
-   moduli can keep one packing), frictionless;
+1. pack the discs in a box to the material's porosity and install the small
+   isotropic ``genesis_stress`` (:func:`dem.genesis.rectangular_sample`: scaling the
+   packing until every box wall holds it within 5 %), with the material's contact
+   stiffness (or its ``packing_modulus``, so that a sweep over moduli can keep one
+   packing), frictionless;
 2. carve the shape out of the packing (a rectangle is the packing itself; a Brazilian
    disc keeps the discs lying wholly inside the circle, from a packing as high as the
    distance between the disc's two flats);
