@@ -165,14 +165,14 @@ GRANITE = replace(
     source="calibrated by this code (dem.lab.calibration.calibrate; python benchmarks/calibrate_presets.py "
            "--material granite) from paper 3's Table 4 parameters to its Table 5 lab figures (E 36.72 GPa, "
            "nu 0.226, UCS 184.91 MPa; no tensile target), on a scaled uniaxial sample of 1000 discs (983; the "
-           "paper's radii put ~30,000 in it), seed 0, platens 5x: reached E 37.32 GPa, nu 0.240, UCS 191.9 MPa "
-           "in 2 rounds (misses +1.6 %, +0.014, +3.8 %).  Finer samples are stiffer: use about that count "
-           "(Material.scaled(n=1000), or --n 1000)",
+           "paper's radii put ~30,000 in it), seed 0, platens 5x, packed with the stress installed by scaling "
+           "(procedure 4): reached E 36.62 GPa, nu 0.230, UCS 184.93 MPa in 2 rounds (misses -0.3 %, +0.004, "
+           "+0.0 %).  Calibrated at that count: use about it (Material.scaled(n=1000), or --n 1000)",
     # As printed (repr): the rounds' figures depend on the last digits (a bonded
     # sample's failure is chaotic: rounded to 6 digits, the UCS moves by 2 %).
-    contact_modulus=29093968067.606613, contact_stiffness_ratio=1.5940758800636838,
-    bond_modulus=29093968067.606613, bond_stiffness_ratio=1.5940758800636838,
-    tensile_strength=164428970.2050955, cohesion=164428970.2050955, packing_modulus=17400000000.0,
+    contact_modulus=28675628640.924034, contact_stiffness_ratio=1.7580076177863155,
+    bond_modulus=28675628640.924034, bond_stiffness_ratio=1.7580076177863155,
+    tensile_strength=138136414.30079877, cohesion=138136414.30079877, packing_modulus=17400000000.0,
 )
 LIMESTONE = replace(
     LIMESTONE_PAPER, name="limestone",

@@ -84,10 +84,11 @@ def test_the_calibrated_presets_reach_their_papers_figures(name, n, rate):
     """On the sample and at the platen rate they were calibrated on (700 and 1000
     discs, seed 0, see benchmarks/calibrate_presets.py) the presets give the
     calibration's figures again to the last digit, so they meet its tolerances: 5 % on
-    E and UCS, 0.02 on nu.  Except the limestone's nu, which stays 0.041 above paper
-    4's 0.21 (the contacts' kn/ks at its floor of 1): 0.05.  The papers' own parameters
-    fail it: granite-paper E 20.9 GPa, UCS 63 MPa; limestone-paper UCS 27 MPa, nu 0.34.
-    (On 300 discs the figures scatter by the packing: seeds 0-2 gave limestone E
+    E and UCS, 0.02 on nu (limestone reached 0.208 against 0.21 since genesis installs
+    its stress; before, on packings below it, nu stayed 0.041 high).  The papers' own
+    parameters fail it (procedure 4: granite-paper E 21.8 GPa, UCS 75 MPa; limestone-paper
+    E 32.3 GPa, UCS 31.8 MPa).  (Procedure 3, on 300 discs: the figures scattered by the
+    packing: seeds 0-2 gave limestone E
     36.8-40.9 GPa, UCS 45-63 MPa; granite E 31.6-34.1 GPa, UCS 140-202 MPa: finer
     samples are stiffer, calibrate on the size you will use.)"""
     material = preset(name)
@@ -95,4 +96,4 @@ def test_the_calibrated_presets_reach_their_papers_figures(name, n, rate):
     out = run_lab_test("uniaxial", material.scaled(rate=rate), n=n, seed=0)
     assert out["E"] == pytest.approx(targets["E"], rel=0.05)
     assert out["ucs"] == pytest.approx(targets["ucs"], rel=0.05)
-    assert out["nu"] == pytest.approx(targets["nu"], abs=0.05 if name == "limestone" else 0.02)
+    assert out["nu"] == pytest.approx(targets["nu"], abs=0.02)
