@@ -86,8 +86,8 @@ def test_the_calibrated_presets_reach_their_papers_figures(name, n, rate):
     calibration's figures again to the last digit, so they meet its tolerances: 5 % on
     E and UCS, 0.02 on nu (limestone reached 0.208 against 0.21 since genesis installs
     its stress; before, on packings below it, nu stayed 0.041 high).  The papers' own
-    parameters fail it (procedure 4: granite-paper E 21.8 GPa, UCS 75 MPa; limestone-paper
-    E 32.3 GPa, UCS 31.8 MPa).  (Procedure 3, on 300 discs: the figures scattered by the
+    parameters fail it (procedure 4, the calibrations' round 0: granite-paper E 21.8 GPa,
+    UCS 75 MPa; limestone-paper with friction 1.0, E 32.3 GPa, UCS 31.8 MPa).  (Procedure 3, on 300 discs: the figures scattered by the
     packing: seeds 0-2 gave limestone E
     36.8-40.9 GPa, UCS 45-63 MPa; granite E 31.6-34.1 GPa, UCS 140-202 MPa: finer
     samples are stiffer, calibrate on the size you will use.)"""
