@@ -53,6 +53,10 @@ def main() -> None:
                 lr, lt, _ = lame_stresses(s["r"], r.inner_radius, r.outer_radius, 0.0, p)
                 print(f"   P {p / 1e6:5.2f} MPa r {s['r'] * 1e3:6.2f} mm: sigma_r/Lame {s['sigma_r'] / lr:5.2f}  "
                       f"sigma_theta/Lame {s['sigma_theta'] / lt:5.2f}")
+            k = len(intact) // 3 - 1  # the last stage before the first crack
+            if k >= 0:
+                print(f"   hoop force across a radial cut / equilibrium's: {r.hoop_force[k] / r.hoop_force_equilibrium[k]:.3f}"
+                      f" at {r.pressure[k] / 1e6:.2f} MPa")
             if args.full:
                 i = np.flatnonzero(r.n_cracks_history == 0)
                 k = int(i[-1]) if len(i) else 0

@@ -61,7 +61,7 @@ from ..materials import Material, preset
 from ..measure import Circle, stress_tensor
 from .injection import stable_fluid_stiffness_scale
 
-__all__ = ["HollowCylinderResult", "hollow_cylinder_test", "paper_schedule", "LIMESTONE_PIPES", "hollow_summary",
+__all__ = ["HollowCylinderResult", "hollow_cylinder_test", "hoop_force", "paper_schedule", "LIMESTONE_PIPES", "hollow_summary",
            "lame_onset_pressure", "radial_darcy_rate", "network_permeability", "FAST_DISCS", "PAPER_FAILURE",
            "STAGE_STEPS", "with_rise"]
 
@@ -177,6 +177,8 @@ class HollowCylinderResult:
     flow_rate: np.ndarray             # m^3/s into the cavity, per stage
     permeability: np.ndarray          # m^2, the network's radial permeability, per stage
     permeability_mean: np.ndarray     # m^2, its mean (isotropic part), per stage
+    hoop_force: np.ndarray            # N, change of the contact hoop force across a radial cut (mean of 8), per stage
+    hoop_force_equilibrium: np.ndarray  # N, what equilibrium wants: t (-P r_o + integral of p dr), per stage
     darcy_rate: np.ndarray            # m^3/s, radial Darcy with that permeability
     stress_samples: list              # {pressure, r, sigma_r, sigma_theta, sigma_r_eff, sigma_theta_eff, pore_pressure}
     lame_samples: list                # {pressure, r, sigma_r, sigma_theta}
@@ -310,6 +312,44 @@ class _Circles:
                 else:
                     out[i, j] = pore.pressure[np.flatnonzero(free)[np.argmin(d[free])]]
         return out
+
+
+def hoop_force(sim, cuts: int = 8) -> np.ndarray:
+    """Hoop force (N, compression negative) the contacts and bonds carry across each of
+    ``cuts`` radial cuts from the axis: the sum over the pairs whose two discs lie on
+    either side of the cut, contact point on the cut's ray, of the force on the disc
+    behind the cut (clockwise) along the cut's normal.  By equilibrium of a half
+    annulus this is ``t (integral of sigma'_theta dr)`` (the effective stress): with
+    the pore pressure ``p``, ``t (-P r_o + integral of p dr)`` under an external ``P``."""
+    pairs, force, points, _ = sim.pair_forces()
+    xi, xj = sim.x[pairs[:, 0]], sim.x[pairs[:, 1]]
+    out = np.zeros(cuts)
+    for k, angle in enumerate(np.linspace(0.0, 2 * np.pi, cuts, endpoint=False)):
+        ray = np.array([np.cos(angle), np.sin(angle)])
+        normal = np.array([-np.sin(angle), np.cos(angle)])
+        side_i, side_j = xi @ normal, xj @ normal
+        across = (np.sign(side_i) != np.sign(side_j)) & (points @ ray > 0)
+        on_j = force[across] @ normal  # the force on j from i, along the cut's normal
+        out[k] = np.sum(np.where(side_j[across] < 0, on_j, -on_j))
+    return out
+
+
+def _pore_pressure_integral(pore: PoreFluid, inner_radius, outer_radius, bins: int = 16) -> float:
+    """``integral of p dr`` (Pa m) across the wall, from the free domains' pressures
+    averaged in radial bins (empty bins interpolated)."""
+    pores = pore.pores
+    r = np.hypot(*pores.network.nodes.T)
+    free = np.ones(pores.n_domains, dtype=bool)
+    free[pore.well_domain] = False
+    edges = np.linspace(inner_radius, outer_radius, bins + 1)
+    index = np.digitize(r[free], edges) - 1
+    inside = (index >= 0) & (index < bins)
+    total = np.bincount(index[inside], weights=pore.pressure[free][inside], minlength=bins)
+    count = np.bincount(index[inside], minlength=bins)
+    middle = 0.5 * (edges[1:] + edges[:-1])
+    have = count > 0
+    mean = np.interp(middle, middle[have], total[have] / count[have]) if have.any() else np.zeros(bins)
+    return float(np.sum(mean) * (edges[1] - edges[0]))
 
 
 def _cavity_inflow(pore: PoreFluid, fluid: Fluid) -> float:
@@ -483,10 +523,12 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
     pore = PoreFluid(sim, pipes, scaled, far_field_pressure=0.0, well=cavity)
     circles = _Circles(inner_radius, outer_radius)
     before = circles.effective(sim)
+    hoop_before = hoop_force(sim)
     start = sim.x.copy()
     inner = np.flatnonzero(np.hypot(*start.T) - sim.radius < inner_radius + 2 * r_mean)
     cracks0 = sim.n_cracks
-    history = dict(pressure=[], time=[], cracks=[], tensile=[], shear=[], flow=[], k=[], k_mean=[], darcy=[])
+    history = dict(pressure=[], time=[], cracks=[], tensile=[], shear=[], flow=[], k=[], k_mean=[], darcy=[],
+                   hoop=[], hoop_eq=[])
     samples, lame = [], []
     crack_pressure = np.zeros(0)
     failed, reason, failure_pressure = False, "", float("nan")
@@ -536,6 +578,9 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
         history["k"].append(k)
         history["k_mean"].append(permeability["mean"])
         history["darcy"].append(radial_darcy_rate(k, applied, r_in, r_out, pore.pores.thickness, fluid.viscosity))
+        history["hoop"].append(float(np.mean(hoop_force(sim) - hoop_before)))
+        history["hoop_eq"].append(pore.pores.thickness * (-applied * outer_radius
+                                                          + _pore_pressure_integral(pore, inner_radius, outer_radius)))
         effective = circles.effective(sim) - before
         p_pore = circles.pore_pressure(pore)
         lame_r, lame_t, _ = lame_stresses(circles.radii, inner_radius, outer_radius, 0.0, applied)
@@ -570,7 +615,8 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
         n_cracks_history=np.array(history["cracks"]), n_tensile_history=np.array(history["tensile"]),
         n_shear_history=np.array(history["shear"]), flow_rate=np.array(history["flow"]),
         permeability=np.array(history["k"]),
-        permeability_mean=np.array(history["k_mean"]), darcy_rate=np.array(history["darcy"]), stress_samples=samples,
+        permeability_mean=np.array(history["k_mean"]), darcy_rate=np.array(history["darcy"]),
+        hoop_force=np.array(history["hoop"]), hoop_force_equilibrium=np.array(history["hoop_eq"]), stress_samples=samples,
         lame_samples=lame, first_crack_pressure=first_p, first_crack_radius=first_r, failed=failed,
         failure_pressure=failure_pressure, failure_reason=reason or "the schedule ended before failure",
         crack_radius=radius_of_crack, crack_type=kind, crack_pressure=crack_pressure, ucs=ucs,

@@ -84,6 +84,20 @@ def test_stresses_at_the_middle_radius_beside_lame(small_pressures):
         assert np.all(np.diff(rows[:, 1]) < 0) and rows[-1, 1] > -pressure
 
 
+def test_hoop_force_across_the_wall_is_equilibrium(small_pressures):
+    """The hoop stress is redistributed across the granular wall (above), but the hoop
+    force across a radial cut is fixed by equilibrium of a half annulus: the contacts'
+    and bonds' force is ``t (-P r_o + integral of p dr)`` (the effective stress; ``p``
+    the network's own pore pressures).  Mean of 8 cuts within 5 %: the ring-down left
+    at the end of a stage and the binning of the pore pressure (measured 1.007 at 2 MPa
+    on 279 discs; 0.95 with the log profile of ideal radial flow instead of the
+    network's pressures)."""
+    r = small_pressures
+    ratio = r.hoop_force / r.hoop_force_equilibrium
+    assert np.all(r.hoop_force < 0)
+    assert np.all(np.abs(ratio[-2:] - 1) < 0.05), ratio
+
+
 def test_flow_into_the_cavity_is_radial_darcy(small_pressures):
     """The flow into the cavity beside ``Q = 2 pi k t dP / (mu ln(r_o / r_i))`` with the
     network's own radial permeability (measured apart, by linear pressures on the same
