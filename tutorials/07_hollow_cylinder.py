@@ -86,13 +86,18 @@ linear = rows[rows[:, 0] == 2e6][:, 2:] / rows[rows[:, 0] == 1e6][:, 2:]
 print("middle radius, measured / Lamé: radial", np.round(radial_ratio, 3), " hoop", np.round(hoop_ratio, 3))
 print("stress at 2 MPa / stress at 1 MPa (2 if linear):", np.round(linear.ravel(), 3))
 print(f"cracks at 2 MPa: {small.n_cracks}")
+hoop_balance = (small.hoop_force / small.hoop_force_equilibrium)[small.pressure >= 1e6]
+print("from 1 MPa, hoop force across a radial cut / equilibrium's t (-P r_o + integral of p dr):",
+      np.round(hoop_balance, 3))
 
 # %% [markdown]
 # The radial stress follows Lamé; the hoop stress at the middle of the wall stands
-# 15-50 % above it.  The wall is 5-7 discs thick and its inner surface is ragged: the
-# loosely bonded discs there carry little hoop load (Lamé's peak at the cavity is missing),
-# so the rows behind carry more — the total hoop force across the wall, `P r_o` by
-# equilibrium, is the same.  Paper 4 says the same of its model: the stresses grow
+# 15-55 % above it.  The wall is 5-7 discs thick and its surfaces are ragged: the
+# loosely bonded discs there carry less hoop load, so the rows between carry more — the
+# hoop force across the wall is the one equilibrium of a half annulus asks for (the
+# contacts carry `t (-P r_o + integral of p dr)`, the pore pressure `p` taking the rest;
+# measured within 1 %).  Finer discs bring the middle closer (1.21-1.23 of Lamé with walls
+# 11-13 discs thick, `benchmarks/hollow_resolution.py`), not within 15 %.  Paper 4 says the same of its model: the stresses grow
 # linearly with the pressure, "magnitudes differ since the medium is not continuous".
 #
 # ## The paper's schedule: cracks and failure
@@ -183,13 +188,16 @@ print(comparison_table([
 # Tolerances: stresses linear in the pressure within 5 %; the radial stress at the middle
 # radius within 20 % of Lamé (7 % is the poroelastic difference, ~10 % the scatter of the
 # circles); the hoop stress there within 60 % (the granular wall, see above: the issue's
-# 15 % is not met); flow within 20 % of radial Darcy with the network's own permeability.
+# 15 % is not met); the hoop force across the wall within 5 % of equilibrium (ring-down at
+# the end of a stage, the pore pressure's binning); flow within 20 % of radial Darcy with
+# the network's own permeability.
 
 # %%
 checks.append(("stress linear in pressure within 5 %", bool(np.all(np.abs(linear / 2 - 1) < 0.05))))
 checks.append(("radial stress at the middle radius within 20 % of Lamé", bool(np.all(np.abs(radial_ratio - 1) < 0.2))))
 checks.append(("hoop stress at the middle radius within 60 % of Lamé", bool(np.all(np.abs(hoop_ratio - 1) < 0.6))))
 checks.append(("flow within 20 % of radial Darcy", bool(np.all(np.abs(ratio - 1) < 0.2))))
+checks.append(("hoop force across the wall within 5 % of equilibrium", bool(np.all(np.abs(hoop_balance - 1) < 0.05))))
 for what, passed in checks:
     print(("ok    " if passed else "FAIL  ") + what)
 assert all(passed for _, passed in checks), [what for what, passed in checks if not passed]

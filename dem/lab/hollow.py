@@ -81,7 +81,8 @@ PAPER_FAILURE = (32.3e6, 32.5e6)
 PAPER_LAB_FAILURE = 35e6
 
 #: Mechanical steps of a 10 s stage at the default time scale (``fast``: a third).
-#: Measured on the limestone annulus (~190 discs, seeds 0 and 1), failure pressure with
+#: Measured on the limestone annulus (~190 discs, seeds 0 and 1; packings of procedure 3,
+#: whose walls had not reached the genesis stress), failure pressure with
 #: 3000, 9000, 27000 and 81000 steps per stage: 5.23, 4.00, 3.20, 3.20 MPa and 5.60, 4.40,
 #: 4.00, 3.91 MPa: the collapse needs time to develop at a held pressure (a disc pushed
 #: into the cavity moves its radius in ~2000 steps under the damping), and a short stage
