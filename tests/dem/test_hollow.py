@@ -70,8 +70,10 @@ def test_stresses_at_the_middle_radius_beside_lame(small_pressures):
     the continuum's: the loosely bonded discs at the ragged inner surface carry little
     hoop load (the band next to the cavity measures ~0 against Lamé's peak there), so
     the rows behind carry more: measured 1.3-1.5 x Lamé at the middle on 260-610 discs
-    (1.5-1.7 on ~190).  Checked within 60 % (its sign and size), the largest compressive
-    stress as Lamé's."""
+    (1.5-1.7 on ~190; with the stress installed at genesis 1.54 on 279, and 1.21-1.23 on
+    1160-1700 discs, walls 11-13 discs thick: benchmarks/hollow_resolution.py).  Checked
+    within 60 % (its sign and size), the largest compressive stress as Lamé's; the force
+    it adds up to across the wall is checked tightly below."""
     r = small_pressures
     for pressure in PRESSURES:
         rows = _samples(r, pressure)
