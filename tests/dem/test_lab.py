@@ -66,10 +66,12 @@ def test_biaxial_confinement_strengthens_and_the_servo_holds_it():
         result = biaxial_compression(sim, sigma3, material.platen_speed, max_strain=0.03, records=100)
         # The servo holds the sides near sigma_3 up to the peak.  A proportional servo
         # chasing a wall that must keep moving (the sample dilates) lags by speed/gain:
-        # measured 2 % while loading, up to 7 % near the peak, where dilation is fastest.
+        # measured 2 % while loading, up to 7 % near the peak, where dilation is fastest
+        # (up to 12.8 % on the denser packings whose genesis stress is installed,
+        # procedure 4: they dilate faster at the peak).
         k_peak = int(np.argmax(result.axial_stress))
         error = np.abs(result.side_stress[: k_peak + 1] / sigma3 - 1)
-        assert np.median(error) < 0.03 and error.max() < 0.10
+        assert np.median(error) < 0.03 and error.max() < 0.15
         peaks.append(result.ucs)
         assert result.confining_stress == sigma3 and "confinement" in str(result)
     # Mohr-Coulomb: the peak deviator grows by N_phi - 1 = 2 sin(phi) / (1 - sin(phi))
