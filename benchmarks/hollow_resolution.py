@@ -49,10 +49,18 @@ def main() -> None:
                                                                          if np.isfinite(r.first_crack_pressure)
                                                                          else np.inf)]
             p = max(s["pressure"] for s in intact) if intact else None
+            # Lame also with the radii where the network holds its pressures (the cavity
+            # polygon through the inner discs' centres, the outer boundary domains): the
+            # ring the fluid loads.  Thin against the nominal wall at coarse resolution.
+            r_in, r_out = r.effective_radii
+            print(f"   the network holds its pressures at r {r_in * 1e3:.2f} and {r_out * 1e3:.2f} mm "
+                  f"(nominal {r.inner_radius * 1e3:.2f}, {r.outer_radius * 1e3:.2f})")
             for s in (x for x in intact if x["pressure"] == p):
                 lr, lt, _ = lame_stresses(s["r"], r.inner_radius, r.outer_radius, 0.0, p)
+                er, et, _ = lame_stresses(s["r"], r_in, r_out, 0.0, p)
                 print(f"   P {p / 1e6:5.2f} MPa r {s['r'] * 1e3:6.2f} mm: sigma_r/Lame {s['sigma_r'] / lr:5.2f}  "
-                      f"sigma_theta/Lame {s['sigma_theta'] / lt:5.2f}")
+                      f"sigma_theta/Lame {s['sigma_theta'] / lt:5.2f}   with the network's radii: "
+                      f"{s['sigma_r'] / er:5.2f} {s['sigma_theta'] / et:5.2f}")
             k = len(intact) // 3 - 1  # the last stage before the first crack
             if k >= 0:
                 print(f"   hoop force across a radial cut / equilibrium's: {r.hoop_force[k] / r.hoop_force_equilibrium[k]:.3f}"
