@@ -138,8 +138,13 @@ checks.append(("failure below the UCS (a stress concentration fails the wall)", 
 # model's confinement along the axis is missing.  The Lamé onset estimate (hoop stress at
 # the cavity reaching the UCS) is the continuum's figure for the start of failure; the
 # granular wall cracks from a lower pressure and fails soon after its first cracks, at
-# about half of that estimate: a wall a few discs thick has no reserve once a bond at the
-# cavity has gone.
+# about 0.6 of that estimate: a wall a few discs thick has no reserve once a bond has
+# gone, and the ring the fluid loads (between the cavity polygon through the inner discs'
+# centres and the outer boundary domains, 13.2-15.9 mm here) is a third of the nominal
+# wall.  With finer discs that ring approaches the wall: at `n=2000` (1698 discs, 13
+# across the wall, ~9 CPU minutes, `benchmarks/hollow_resolution.py --discs 2000 --full`)
+# the first crack comes at the cavity (r 11.8 mm) at 14.5 MPa, 0.93 of the Lamé onset,
+# and the wall fails at 20.0 MPa, 1.28 of it.
 #
 # ## Flow into the cavity and the network's permeability
 # Radial Darcy flow: `Q = 2 pi k t dP / (mu ln(r_o / r_i))`, with the radii where the
