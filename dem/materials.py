@@ -165,29 +165,30 @@ GRANITE = replace(
     source="calibrated by this code (dem.lab.calibration.calibrate; python benchmarks/calibrate_presets.py "
            "--material granite) from paper 3's Table 4 parameters to its Table 5 lab figures (E 36.72 GPa, "
            "nu 0.226, UCS 184.91 MPa; no tensile target), on a scaled uniaxial sample of 1000 discs (983; the "
-           "paper's radii put ~30,000 in it), seed 0, platens 5x: reached E 37.32 GPa, nu 0.240, UCS 191.9 MPa "
-           "in 2 rounds (misses +1.6 %, +0.014, +3.8 %).  Finer samples are stiffer: use about that count "
-           "(Material.scaled(n=1000), or --n 1000)",
+           "paper's radii put ~30,000 in it), seed 0, platens 5x, packed with the stress installed by scaling "
+           "(procedure 4): reached E 36.62 GPa, nu 0.230, UCS 184.93 MPa in 2 rounds (misses -0.3 %, +0.004, "
+           "+0.0 %).  Calibrated at that count: use about it (Material.scaled(n=1000), or --n 1000)",
     # As printed (repr): the rounds' figures depend on the last digits (a bonded
     # sample's failure is chaotic: rounded to 6 digits, the UCS moves by 2 %).
-    contact_modulus=29093968067.606613, contact_stiffness_ratio=1.5940758800636838,
-    bond_modulus=29093968067.606613, bond_stiffness_ratio=1.5940758800636838,
-    tensile_strength=164428970.2050955, cohesion=164428970.2050955, packing_modulus=17400000000.0,
+    contact_modulus=28675628640.924034, contact_stiffness_ratio=1.7580076177863155,
+    bond_modulus=28675628640.924034, bond_stiffness_ratio=1.7580076177863155,
+    tensile_strength=138136414.30079877, cohesion=138136414.30079877, packing_modulus=17400000000.0,
 )
 LIMESTONE = replace(
     LIMESTONE_PAPER, name="limestone",
     source="calibrated by this code (dem.lab.calibration.calibrate; python benchmarks/calibrate_presets.py "
            "--material limestone) from paper 4's Table 2 parameters, with disc friction 1.0 (the paper gives "
-           "none) and the bonds' kn/ks at the contacts' 1.0 (paper 1.4), to paper 4's uniaxial and Brazilian "
+           "none) and the bonds' kn/ks at the contacts' (paper 1.4), to paper 4's uniaxial and Brazilian "
            "figures (E 34 GPa, nu 0.21, UCS 46 MPa, sigma_t 6 MPa), on a scaled sample of 700 discs (689; the "
-           "paper's radii put ~1390 in it) and a 360-disc Brazilian disc, seed 0, platens 10x: reached E "
-           "33.69 GPa, nu 0.251, UCS 45.65 MPa, sigma_t 8.80 MPa in 4 rounds (misses -0.9 %, +0.041, -0.8 %, "
-           "+47 %): not converged, nu and sigma_t are out of reach (kn/ks at its floor of 1; sigma_t/UCS is "
-           "this model's own, 0.19, against the paper's 0.13)",
+           "paper's radii put ~1390 in it) and a 360-disc Brazilian disc, seed 0, platens 10x, packed with "
+           "the stress installed by scaling (procedure 4): reached E 34.05 GPa, nu 0.208, UCS 45.38 MPa, "
+           "sigma_t 7.90 MPa in 4 rounds (misses +0.1 %, -0.002, -1.4 %, +32 %): not converged, sigma_t is out "
+           "of reach (sigma_t/UCS is this model's own, 0.17, against the paper's 0.13).  At the paper's radii "
+           "(1382 discs) the same parameters give about the same figures (benchmarks/preset_sizes.py)",
     friction=1.0,
-    contact_modulus=31453704851.27925, contact_stiffness_ratio=1.0,
-    bond_modulus=20969136567.5195, bond_stiffness_ratio=1.0,
-    tensile_strength=46637830.58417683, cohesion=46637830.58417683, packing_modulus=30000000000.0,
+    contact_modulus=33865694968.43549, contact_stiffness_ratio=1.423196987617364,
+    bond_modulus=22577129978.956993, bond_stiffness_ratio=1.423196987617364,
+    tensile_strength=42665982.823550016, cohesion=42665982.823550016, packing_modulus=30000000000.0,
 )
 
 PRESETS = {m.name: m for m in (COAL, GRANITE, LIMESTONE, GRANITE_PAPER, LIMESTONE_PAPER)}

@@ -70,8 +70,10 @@ def test_stresses_at_the_middle_radius_beside_lame(small_pressures):
     the continuum's: the loosely bonded discs at the ragged inner surface carry little
     hoop load (the band next to the cavity measures ~0 against Lamé's peak there), so
     the rows behind carry more: measured 1.3-1.5 x Lamé at the middle on 260-610 discs
-    (1.5-1.7 on ~190).  Checked within 60 % (its sign and size), the largest compressive
-    stress as Lamé's."""
+    (1.5-1.7 on ~190; with the stress installed at genesis 1.54 on 279, and 1.21-1.23 on
+    1160-1700 discs, walls 11-13 discs thick: benchmarks/hollow_resolution.py).  Checked
+    within 60 % (its sign and size), the largest compressive stress as Lamé's; the force
+    it adds up to across the wall is checked tightly below."""
     r = small_pressures
     for pressure in PRESSURES:
         rows = _samples(r, pressure)
@@ -82,6 +84,20 @@ def test_stresses_at_the_middle_radius_beside_lame(small_pressures):
         # Compressive everywhere, hoop the larger, radial growing outwards to -P.
         assert np.all(rows[:, 1:] < 0) and np.all(rows[:, 2] < rows[:, 1])
         assert np.all(np.diff(rows[:, 1]) < 0) and rows[-1, 1] > -pressure
+
+
+def test_hoop_force_across_the_wall_is_equilibrium(small_pressures):
+    """The hoop stress is redistributed across the granular wall (above), but the hoop
+    force across a radial cut is fixed by equilibrium of a half annulus: the contacts'
+    and bonds' force is ``t (-P r_o + integral of p dr)`` (the effective stress; ``p``
+    the network's own pore pressures).  Mean of 8 cuts within 5 %: the ring-down left
+    at the end of a stage and the binning of the pore pressure (measured 1.007 at 2 MPa
+    on 279 discs; 0.95 with the log profile of ideal radial flow instead of the
+    network's pressures)."""
+    r = small_pressures
+    ratio = r.hoop_force / r.hoop_force_equilibrium
+    assert np.all(r.hoop_force < 0)
+    assert np.all(np.abs(ratio[-2:] - 1) < 0.05), ratio
 
 
 def test_flow_into_the_cavity_is_radial_darcy(small_pressures):
