@@ -114,7 +114,7 @@ def _box_stress(sim, width: float, height: float):
 
 def install_stress(position, radius, width: float, height: float, contact: LinearContact, stress: float,
                    density: float = 2650.0, tolerance: float = 0.04, max_strain: float = 1e-3,
-                   relaxation: float = 0.7, max_rounds: int = 100):
+                   relaxation: float = 0.7, max_rounds: int = 300):
     """Bring discs in a ``width x height`` box to the isotropic stress ``stress`` (Pa,
     compression positive) by scaling, as PFC's radius-multiplier step.
 
@@ -134,7 +134,10 @@ def install_stress(position, radius, width: float, height: float, contact: Linea
     rearrange and take back most of a step), the axis's gain doubles, and halves where
     the error changed sign.  Stops when both stresses and each of the four walls'
     (:meth:`dem.servo.ServoWall.stress`) are within ``tolerance * stress``, or after
-    ``max_rounds``.
+    ``max_rounds`` (300: measured on 400-disc granite and limestone boxes of 70 x 38 mm,
+    seeds 0-3, 100 rounds left 4 of 8 packings at 0.74-1.12 of the target, oscillating
+    near jamming; 300 installs 7 of 8, the eighth ends at 0.97 and reports
+    ``Sample.installed = False``).
 
     Returns ``(position, width, height, steps)``: the scaled centres (m), the box's new
     sides (m) and the steps cycled.
