@@ -181,11 +181,15 @@ checks.append(("field case breaks down", field.broke_down))
 # * **Breakdown pressure.**  The paper's PFC2D breakdown pressures stand 4-5 times above
 #   Hubbert-Willis (48 MPa for run 1, where Hubbert-Willis gives 10.5); this model's sit
 #   near Hubbert-Willis or a little above it (the base run, the design, the field case).
-#   Here the water reaches the pores round the borehole before the wall breaks, as it
-#   does in a permeable coal, and breaks bonds there once the pore pressure beats the
-#   least stress and the bonds' strength; the paper gives no pipe apertures, so how
-#   much leak-off its model had is unknown.  The field goal (45 MPa within 20 %) is not
-#   reached.
+#   Leak-off is not what holds it there: `benchmarks/injection_breakdown.py` changes
+#   one parameter the paper leaves open at a time (pipe apertures a0 5-80 um, F0, closed
+#   pipes, the well's radius 1.5-6 mean radii, rate, time scale, viscosity x1e5) and
+#   every Pb stays within 1.0-1.3x Hubbert-Willis.  The verification case of a drilled
+#   block under in-situ stresses shows why: the first bond breaks at 1.3-1.7x
+#   Hubbert-Willis and hardly moves with s2 (+0.25 MPa per MPa against Kirsch's 3),
+#   because the fluid in the one-disc wall's pores pries the bonds behind it open.  The
+#   field goal (45 MPa within 20 %) is not reached; on the paper's 150 m x 75 m
+#   (`fracrock reproduce paper2-field`) Pb is 14.9 MPa.
 # * **The regression.**  Both coefficients come out positive, as in the paper (Pb rises
 #   with tensile strength and with the least stress), but near Hubbert-Willis' 1 and 3,
 #   not the paper's 7 and 5.7.
