@@ -15,28 +15,13 @@ import argparse
 import os
 import time
 
-import numpy as np
-
-from dem.bonds import ParallelBond
-from dem.contact import LinearContact
-from dem.genesis import rectangular_sample
-from dem.simulation import Simulation, Walls, set_threads
+from dem.bench import bonded_sample as _bench_sample
+from dem.simulation import Simulation, set_threads
 
 
 def bonded_sample(n: int, seed: int = 0) -> Simulation:
-    r_min, ratio, porosity = 0.5e-3, 1.66, 0.15
-    mean_area = np.pi * r_min**2 * (1 + ratio + ratio**2) / 3
-    width = np.sqrt(n * mean_area / (1 - porosity) / 2.0)
-    contact = LinearContact(2.4e9, 2.4e9 / 2.5, friction=0.71, damping_ratio=0.0)
-    sample = rectangular_sample(width, 2 * width, r_min, ratio, porosity, contact=contact, density=1635.0,
-                                confining_stress=1e5, seed=seed, steps_per_stage=500)
-    bond = ParallelBond(modulus=2.4e9, stiffness_ratio=2.5, tensile_strength=7e6, cohesion=7e6)
-    sim = Simulation(sample.position, sample.radius, contact, density=1635.0, local_damping=0.7,
-                     walls=Walls.box(sample.width, sample.height), bond=bond, overlap_tolerance=np.inf)
-    sim.bond_contacts(gap=1e-3 * r_min)
-    sim.wall_velocity[2] = [0.0, 0.025]
-    sim.wall_velocity[3] = [0.0, -0.025]
-    return sim
+    """The bonded benchmark's sample (:func:`dem.bench.bonded_sample`), platens closing."""
+    return _bench_sample(n, seed)[0]
 
 
 def main():

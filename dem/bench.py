@@ -145,26 +145,18 @@ def granular_benchmark(packing=STANDARD_PACKING, steps: int = 1000, copies: int 
     )
 
 
-def bonded_benchmark(n: int = 10_000, steps: int = 1000, seed: int = 0, platen_speed: float = 0.05) -> dict:
-    """A bonded sample of about ``n`` discs under uniaxial compression, timed.
+def bonded_sample(n: int, seed: int = 0, platen_speed: float = 0.05):
+    """The bonded benchmark's sample: about ``n`` discs of paper 2's coal (Table 2:
+    density 1635, radii 0.5-0.83 mm, contact and bond modulus 2.4 GPa, ``k_n = E t``,
+    ``k_n / k_s = 2.5``, friction 0.71, bond strengths 7 MPa), height twice its width,
+    packed by :func:`dem.genesis.rectangular_sample` at 0.1 MPa, every contact bonded,
+    the top and bottom platens closing at ``platen_speed`` (m/s, together).
 
-    Material: the coal of paper 2 (Table 2): density 1635, radii 0.5-0.83 mm, contact
-    and bond modulus 2.4 GPa (``k_n = E t``), ``k_n / k_s = 2.5``, friction 0.71, bond
-    strengths 7 MPa.  The sample (height twice its width) is packed by
-    :func:`dem.genesis.rectangular_sample` at 0.1 MPa, every contact is bonded, and the
-    top and bottom platens close at ``platen_speed`` (m/s, together).  Genesis is not
-    timed.
+    Returns ``(sim, bonds, sample)``.
     """
     from .bonds import ParallelBond
     from .genesis import rectangular_sample
 
-    if not (int(n) == n and n >= 10):
-        raise ValueError(f"n must be a whole number of at least 10 discs, got {n}")
-    if not (int(steps) == steps and steps >= 1):
-        raise ValueError(f"steps must be a whole number >= 1, got {steps}")
-    if not (platen_speed > 0 and np.isfinite(platen_speed)):
-        raise ValueError(f"platen_speed must be positive, got {float(platen_speed)!r} m/s")
-    _require_memory(n, BONDED_BYTES_PER_DISC, "a bonded sample", "use a smaller --n")
     r_min, ratio, porosity = 0.5e-3, 1.66, 0.15
     mean_area = np.pi * r_min**2 * (1 + ratio + ratio**2) / 3
     width = np.sqrt(n * mean_area / (1 - porosity) / 2.0)
@@ -177,6 +169,21 @@ def bonded_benchmark(n: int = 10_000, steps: int = 1000, seed: int = 0, platen_s
     bonds = sim.bond_contacts(gap=1e-3 * r_min)
     sim.wall_velocity[2] = [0.0, 0.5 * platen_speed]
     sim.wall_velocity[3] = [0.0, -0.5 * platen_speed]
+    return sim, bonds, sample
+
+
+def bonded_benchmark(n: int = 10_000, steps: int = 1000, seed: int = 0, platen_speed: float = 0.05) -> dict:
+    """A bonded sample of about ``n`` discs under uniaxial compression, timed
+    (:func:`bonded_sample`).  Genesis is not timed.
+    """
+    if not (int(n) == n and n >= 10):
+        raise ValueError(f"n must be a whole number of at least 10 discs, got {n}")
+    if not (int(steps) == steps and steps >= 1):
+        raise ValueError(f"steps must be a whole number >= 1, got {steps}")
+    if not (platen_speed > 0 and np.isfinite(platen_speed)):
+        raise ValueError(f"platen_speed must be positive, got {float(platen_speed)!r} m/s")
+    _require_memory(n, BONDED_BYTES_PER_DISC, "a bonded sample", "use a smaller --n")
+    sim, bonds, sample = bonded_sample(n, seed, platen_speed)
     t0 = time.perf_counter()
     sim.run(2)  # compiled already by genesis; this call warms the bond kernel
     compile_s = time.perf_counter() - t0
