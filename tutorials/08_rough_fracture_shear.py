@@ -78,8 +78,9 @@ checks.append(("smooth-joint verification cases", all(c.passed for c in joint_ch
 # %% [markdown]
 # ## 3. The two-block specimen
 #
-# One packing of granite discs (the calibrated `GRANITE`, E 37 GPa and UCS 192 MPa on 1000
-# discs against paper 3's 36.7 and 184.9), bonded; the bonded pairs whose line of centres
+# One packing of granite discs (the calibrated `GRANITE`, E 36.6 GPa and UCS 184.9 MPa on
+# 1000 discs against paper 3's 36.7 and 184.9), bonded, the discs with no bond inside
+# their own block left out (loose grains between the faces roll as bearings); the bonded pairs whose line of centres
 # crosses the trace become smooth joints with the trace's local normal and Table 6's
 # stiffnesses (k_n 280 GPa/m, k_s 120 GPa/m).  The paper's 70 mm x 38 mm; 1000 discs
 # here (400 in fast mode) against the paper's 34,222.
@@ -164,13 +165,14 @@ checks.append(("higher normal stress, lower initial permeability", high.permeabi
 # Where this model and paper 3 part ways, and why:
 #
 # * **Peak strength** lies above Barton's by 10 % at 1.9 MPa, 22-28 % at 5-15 MPa and
-#   11 % at 20 MPa on 983 discs (fast mode, 389 discs: +4 % at 1.9 MPa, +18 % at 10 MPa;
-#   JCS = the granite's UCS, `phi_r = atan(mu)`: the joints' friction).
+#   11 % at 20 MPa on 983 discs (measured before the granite was recalibrated on packings
+#   with their stress installed; fast mode today, 389 discs: -3 % at 1.9 MPa, +12 % at
+#   10 MPa; JCS = the granite's UCS, `phi_r = atan(mu)`: the joints' friction).
 # * **Contact area.**  Both blocks are cut from one packing, so their faces mate to the
 #   disc: every pair across the trace touches when the joints are made (it overlaps by
 #   the packing's locked-in 0.5-1.5 um), and only 4-7 more pairs lie within the 7-70 um
 #   that 1.9-20 MPa close (k_n 280 GPa/m).  The relative contact starts at the mated
-#   faces' 84-89 % at any stress; the paper's 42.9 % at 1.9 MPa, rising with stress,
+#   faces' 81-89 % at any stress; the paper's 42.9 % at 1.9 MPa, rising with stress,
 #   needs faces that do not mate.  Offsetting the upper block along the trace by
 #   0.05-0.25 mm before seating it (a split core set back a little askew) was tried: on
 #   discs of 1-1.7 mm the offset faces hold apart on the discs' own flanks, not on the
@@ -184,7 +186,7 @@ checks.append(("higher normal stress, lower initial permeability", high.permeabi
 #   asperities it stays near the residual aperture's, whatever the opening elsewhere (in
 #   the rock the fluid goes round those spots).  The mated-face aperture (10 um) is
 #   assumed, set so that the fracture starts near the paper's 1e-12 m^2 at 1.9 MPa.
-# * **Cracks.**  The calibrated granite's bonds (164 MPa) and discs of 0.6-1 mm, coarse
+# * **Cracks.**  The calibrated granite's bonds (138 MPa) and discs of 0.6-1 mm, coarse
 #   beside the 0.5 mm roughness, ride over the asperities: few cracks, where the paper's
 #   34,222 discs shear them off into gouge.
 
