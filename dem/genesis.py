@@ -57,7 +57,7 @@ class Sample:
     floating: int         # discs with fewer than 2 contacts
     coordination: float   # mean contacts per disc
     installed: bool = True  # every wall within INSTALL_TOLERANCE of the target at the end
-    steps: int = 0          # steps of stress installation and servo (after growth)
+    steps: int = 0          # steps of the stress installation (after the radii's growth)
 
 
 def _radii(rng, width, height, porosity, r_min, ratio):
@@ -66,8 +66,6 @@ def _radii(rng, width, height, porosity, r_min, ratio):
     r = rng.uniform(r_min, ratio * r_min, int(1.2 * target / mean_area) + 10)
     area = np.cumsum(np.pi * r**2)
     return r[: int(np.searchsorted(area, target)) + 1]
-
-
 
 
 def transit_steps(sim, width: float, height: float) -> int:
