@@ -16,8 +16,8 @@
    moving 1e-5 radii per step).  Scaling moves every disc at once: no wall has to push
    the packing across the box.
 4. The sample is installed when every wall holds the target within 5 %
-   (:data:`INSTALL_TOLERANCE`; :attr:`Sample.installed`).  Frictionless by default: the discs slide into the densest arrangement the walls
-   allow (with friction 0.5 the assembly locks up loose: measured on 800 coal discs,
+   (:data:`INSTALL_TOLERANCE`; :attr:`Sample.installed`).  Frictionless by default:
+   the discs slide into the densest arrangement the walls allow (with friction 0.5 the assembly locks up loose: measured on 800 coal discs,
    porosity 0.19 and a third of the discs floating, against 0.18 and a tenth).
 5. Discs with fewer than two contacts ("floaters") are counted and reported.
 

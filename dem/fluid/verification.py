@@ -623,8 +623,8 @@ def case_hole_in_situ() -> list[Check]:
       ``3 s2 - s1 + sigma_t - P0`` with this coal's Brazilian strength (1.37 MPa).
       Measured 1.30-1.68x Hubbert-Willis (mean 1.46) on servo-packed blocks, 1.57-1.63x
       (mean 1.60) on blocks with their stress installed (:func:`dem.genesis.install_stress`).
-      Tolerance 75 %, a loose bound, and the reason it is not tighter: the first bond is not broken by Kirsch's hoop tension at the
-      wall.  Raising s2 by 1 MPa raises Hubbert-Willis by 3 MPa but the first-bond
+      Tolerance 75 %, a loose bound, and the reason it is not tighter: the first bond
+      is not broken by Kirsch's hoop tension at the wall.  Raising s2 by 1 MPa raises Hubbert-Willis by 3 MPa but the first-bond
       pressure by only ~0.3 MPa (printed in the case's name): the hole's domain reaches
       through the gaps of its one-disc wall into the pores behind, and the fluid there
       pries a bond open, against the bond's strength (7 MPa) more than against the
