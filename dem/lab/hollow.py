@@ -224,44 +224,18 @@ def _annulus_material(material: Material, inner_radius, outer_radius, n):
     return replace(material, r_min=float(material.r_min * np.sqrt(own / n)))
 
 
-def _bonded_core(position, radius, gap):
-    """Which discs to keep (bool mask): every disc with at least two bonding neighbours
-    (closer than ``gap``), pruned until none is left with fewer, and of those the largest
-    connected piece.  A disc held by one bond (or none) is not part of the rock: under the
-    pore pressure it is shot out of the sample, or swings on its bond."""
-    import scipy.sparse as sp
-    from scipy.sparse.csgraph import connected_components
-    from scipy.spatial import cKDTree
-
-    pairs = cKDTree(position).query_pairs(2 * radius.max() + gap, output_type="ndarray")
-    d = np.hypot(*(position[pairs[:, 1]] - position[pairs[:, 0]]).T)
-    pairs = pairs[d - radius[pairs[:, 0]] - radius[pairs[:, 1]] <= gap]
-    keep = np.ones(len(radius), dtype=bool)
-    while True:
-        live = keep[pairs[:, 0]] & keep[pairs[:, 1]]
-        count = np.bincount(pairs[live].ravel(), minlength=len(radius))
-        weak = keep & (count < 2)
-        if not weak.any():
-            break
-        keep &= ~weak
-    live = pairs[keep[pairs[:, 0]] & keep[pairs[:, 1]]]
-    graph = sp.coo_matrix((np.ones(len(live)), (live[:, 0], live[:, 1])), shape=(len(radius),) * 2)
-    _, label = connected_components(graph, directed=False)
-    sizes = np.bincount(label[keep], minlength=label.max() + 1)
-    return keep & (label == np.argmax(sizes))
-
-
 def _annulus(material: Material, inner_radius, outer_radius, seed):
     """Pack a square round the annulus, carve it (centred at the origin), keep its bonded
-    core (:func:`_bonded_core`), bond, release with no walls."""
+    core (:func:`~dem.lab.specimens.bonded_core`: two bonds or more, the largest piece),
+    bond, release with no walls."""
     from ..genesis import carve
     from ..simulation import Walls
-    from .specimens import BOND_GAP, _bond_and_release, _packing
+    from .specimens import BOND_GAP, _bond_and_release, _packing, bonded_core
 
     side = 2 * outer_radius + 4 * material.r_min * material.radius_ratio
     packed = _packing(material, side, side, seed, 1.0)
     position, radius = carve(packed, (packed.width / 2, packed.height / 2), outer_radius, inner_radius)
-    keep = _bonded_core(position, radius, BOND_GAP * material.r_min)
+    keep = bonded_core(position, radius, BOND_GAP * material.r_min)
     if keep.sum() < 20:
         raise ValueError(f"only {int(keep.sum())} bonded discs fit the annulus: use more discs (n)")
     sim, bonds = _bond_and_release(position[keep], radius[keep], material, Walls.none(), 1.0)

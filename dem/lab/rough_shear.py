@@ -72,7 +72,7 @@ import numpy as np
 from ..materials import GRANITE, Material
 from ..profiles import jrc_from_z2, profile_z2, rough_profile, union_length
 from ..simulation import Simulation
-from .specimens import BOND_GAP, RELEASE_STEPS, _packing
+from .specimens import BOND_GAP, RELEASE_STEPS, _packing, bonded_core
 
 __all__ = ["RoughJointSpecimen", "ShearResult", "rough_joint_specimen", "direct_shear_test", "PAPER3_JOINT",
            "shear_run", "shear_sweep", "PROCEDURE_VERSION", "PAPER3_JRC"]
@@ -184,27 +184,6 @@ def _crossing_normals(specimen_like, xi, xj, iterations=40):
     return p, trace_normal(p[:, 0])
 
 
-def _bonded_discs(packed, material: Material, thickness: float, trace_y):
-    """The packing's discs less those with no bond inside their own block.
-
-    A disc of a packing that touches nothing of its own block within the bonding gap
-    (a floater, or a disc whose only bonds cross the trace and become joints) is a loose
-    grain: between the faces it rolls as a bearing does, and smooth joints, which carry
-    no moment, cannot stop it.  Measured on the planar 400-disc specimen with the stress
-    installed (26 such discs of 405): tau / sigma fell from 0.60 to 0.27 over 1 mm of
-    slip, loose discs spinning at up to 580 rad/s.  Intact rock has no loose grains, so
-    they are left out.
-    """
-    probe = Simulation(packed.position, packed.radius, material.contact(thickness), density=material.density,
-                       bond=material.bond(), thickness=thickness, overlap_tolerance=np.inf)
-    probe.bond_contacts(gap=BOND_GAP * material.r_min)
-    pairs = probe.bond_pairs
-    upper = packed.position[:, 1] > trace_y(packed.position[:, 0])
-    inside = upper[pairs[:, 0]] == upper[pairs[:, 1]]
-    keep = np.bincount(pairs[inside].ravel(), minlength=len(packed.radius)) > 0
-    return packed.position[keep], packed.radius[keep]
-
-
 def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0, profile=None,
                          length: float | None = None, height: float = 0.038, n: int | None = None,
                          fast: bool = False, seed=0, joint: dict | None = None, hurst: float = 0.8,
@@ -276,7 +255,14 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
     length = float(packed.width)
     trace_height = packed.height / 2
     trace_y = lambda q: trace_height + np.interp(q, px, py)  # noqa: E731
-    position, radius = _bonded_discs(packed, mat, thickness, trace_y)
+    # Discs with no bond inside their own block are loose grains: between the faces
+    # they rolled as bearings, which smooth joints (no moment) cannot stop (measured on
+    # the planar 400-disc specimen with the stress installed: 26 of 405, up to 580
+    # rad/s, and tau / sigma fell from 0.60 to 0.27 over 1 mm).  Intact rock has none.
+    upper = packed.position[:, 1] > trace_y(packed.position[:, 0])
+    keep = bonded_core(packed.position, packed.radius, BOND_GAP * mat.r_min, min_bonds=1, block=upper,
+                       largest=False)
+    position, radius = packed.position[keep], packed.radius[keep]
     sim = Simulation(position, radius, mat.contact(thickness), density=mat.density, bond=mat.bond(),
                      local_damping=0.7, thickness=thickness, overlap_tolerance=np.inf)
     bonds = sim.bond_contacts(gap=BOND_GAP * mat.r_min)

@@ -30,7 +30,7 @@ from ..genesis import carve, rectangular_sample
 from ..materials import Material
 from ..simulation import Simulation, Walls
 
-__all__ = ["Specimen", "rectangular_specimen", "brazilian_specimen"]
+__all__ = ["Specimen", "rectangular_specimen", "brazilian_specimen", "bonded_core"]
 
 #: Pairs closer than this fraction of r_min are bonded too (PFC bonds only touching
 #: pairs; a tiny gap catches pairs that touch to round-off).
@@ -38,6 +38,46 @@ BOND_GAP = 1e-6
 
 #: Cycles of stress release after bonding.
 RELEASE_STEPS = 2000
+
+
+def bonded_core(position, radius, gap: float, min_bonds: int = 2, block=None, largest: bool = True):
+    """Which discs of a packing belong to the rock (bool mask): those with at least
+    ``min_bonds`` bonding neighbours (surfaces closer than ``gap``, m), pruned until none
+    is left with fewer; with ``largest``, of those only the largest connected piece
+    (per block).  ``block`` (labels per disc) counts only bonds within a block: pairs
+    across the blocks' common face become joints, not bonds.
+
+    A disc held by too few bonds is not part of the rock: a loose one rolls between two
+    faces as a bearing does, and under pore pressure a disc on one bond is shot out of
+    the sample or swings on it.
+    """
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import connected_components
+    from scipy.spatial import cKDTree
+
+    pairs = cKDTree(position).query_pairs(2 * radius.max() + gap, output_type="ndarray")
+    d = np.hypot(*(position[pairs[:, 1]] - position[pairs[:, 0]]).T)
+    pairs = pairs[d - radius[pairs[:, 0]] - radius[pairs[:, 1]] <= gap]
+    block = np.zeros(len(radius), dtype=int) if block is None else np.asarray(block).astype(int)
+    pairs = pairs[block[pairs[:, 0]] == block[pairs[:, 1]]]
+    keep = np.ones(len(radius), dtype=bool)
+    while True:
+        live = keep[pairs[:, 0]] & keep[pairs[:, 1]]
+        count = np.bincount(pairs[live].ravel(), minlength=len(radius))
+        weak = keep & (count < min_bonds)
+        if not weak.any():
+            break
+        keep &= ~weak
+    if not largest:
+        return keep
+    live = pairs[keep[pairs[:, 0]] & keep[pairs[:, 1]]]
+    graph = sp.coo_matrix((np.ones(len(live)), (live[:, 0], live[:, 1])), shape=(len(radius),) * 2)
+    _, label = connected_components(graph, directed=False)
+    for b in np.unique(block[keep]):
+        inside = keep & (block == b)
+        sizes = np.bincount(label[inside], minlength=label.max() + 1)
+        keep &= (block != b) | (label == np.argmax(sizes))
+    return keep
 
 
 @dataclass(eq=False)
