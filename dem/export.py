@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["write_discs_vtu", "write_bonds_vtu", "write_cracks_vtu", "plot_discs", "draw_discs"]
+__all__ = ["write_discs_vtu", "write_bonds_vtu", "write_cracks_vtu", "plot_discs", "draw_discs", "disc_snapshot"]
 
 
 def write_discs_vtu(sim, path) -> None:
@@ -93,19 +93,34 @@ def plot_discs(sim, field: str = "speed", filename=None, window_size=(800, 800))
     return image
 
 
+def disc_snapshot(sim) -> dict:
+    """The discs and the crack log of ``sim`` as plain lists (JSON-like): what
+    :func:`draw_discs` needs, small enough to keep in a sweep's record file.
+
+    Keys: ``x`` (n x 2, m), ``radius`` (m), ``crack_position`` (k x 2, m),
+    ``crack_type`` (0 tensile, 1 shear).
+    """
+    log = sim.cracks() if sim.n_cracks else dict(position=np.zeros((0, 2)), type=np.zeros(0, int))
+    return dict(x=sim.x.tolist(), radius=sim.radius.tolist(), crack_position=np.asarray(log["position"]).tolist(),
+                crack_type=np.asarray(log["type"]).astype(int).tolist())
+
+
 def draw_discs(sim, ax, cracks: bool = True, colour="0.8"):
     """Draw the discs on a matplotlib ``ax`` (grey circles, true size) and, with
-    ``cracks``, the crack log as dots: red tensile, blue shear.  For notebooks; see
-    :func:`plot_discs` for the off-screen pyvista picture."""
+    ``cracks``, the crack log as dots: red tensile, blue shear.  ``sim`` is a
+    :class:`~dem.simulation.Simulation` or its :func:`disc_snapshot` (e.g. from a lab
+    test run in a sweep).  For notebooks; see :func:`plot_discs` for the off-screen
+    pyvista picture."""
     from matplotlib.collections import EllipseCollection
 
-    d = 2 * sim.radius
-    ax.add_collection(EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=sim.x,
+    snapshot = sim if isinstance(sim, dict) else disc_snapshot(sim)
+    x, d = np.asarray(snapshot["x"]), 2 * np.asarray(snapshot["radius"])
+    ax.add_collection(EllipseCollection(d, d, np.zeros_like(d), units="xy", offsets=x,
                                         offset_transform=ax.transData, facecolors=colour, edgecolors="0.5",
                                         linewidths=0.2))
-    if cracks and sim.n_cracks:
-        log = sim.cracks()
-        ax.scatter(*log["position"].T, s=6, c=np.where(log["type"] == 0, "C3", "C0"), zorder=3)
+    if cracks and len(snapshot["crack_type"]):
+        kind = np.asarray(snapshot["crack_type"])
+        ax.scatter(*np.asarray(snapshot["crack_position"]).T, s=6, c=np.where(kind == 0, "C3", "C0"), zorder=3)
     ax.set_aspect("equal")
     ax.autoscale_view()
     return ax

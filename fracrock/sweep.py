@@ -191,20 +191,55 @@ def _call_batch(function: Callable, batch: list) -> list[Run]:
 #: Short runs travel in batches: a dask task costs a few milliseconds of scheduling and
 #: transfer, which halves the speed-up of runs of ~20 ms (paper 1's Voronoi solves).
 #: Once runs have finished, each new task takes as many runs as fill about this many
-#: seconds by their median time, but never more than a share of the runs left that
-#: keeps every worker busy to the end.  Batching changes when runs finish, never what
-#: they return.
+#: seconds by the time they are expected to take, but never more than a share of the
+#: work left that keeps every worker busy to the end.  Batching changes when runs
+#: finish, never what they return.
 BATCH_SECONDS = 0.25
 
 
-def _batch_size(seconds: list[float], left: int, n_workers: int) -> int:
-    """Runs in the next task: ``BATCH_SECONDS`` over the median run time so far, at most
-    the runs left shared over twice the workers, at least 1."""
-    if not seconds:
+def _batch_size(rates: list[float], costs: list[float], n_workers: int) -> int:
+    """Runs in the next task, taken from the front of the waiting runs.
+
+    ``rates`` are the seconds per unit of cost of the runs finished so far, ``costs``
+    the costs of the runs still waiting, in the order they will be sent (all 1 when the
+    sweep was given no ``cost``: the rates are then the runs' seconds).  A run is
+    expected to take its cost times the median rate; the task takes runs while their
+    expected seconds add up to at most :data:`BATCH_SECONDS` and their cost to at most
+    the cost left shared over twice the workers, and at least one run.
+    """
+    if not rates or not costs:
         return 1
-    median = float(np.median(seconds))
-    by_time = int(BATCH_SECONDS / median) if median > 0 else left
-    return max(1, min(by_time, left // (2 * n_workers)))
+    rate = float(np.median(rates))
+    share = sum(costs) / (2 * n_workers)
+    size, seconds, cost = 0, 0.0, 0.0
+    slack = 1 + 1e-9  # round-off in the sums: 25 runs of 0.01 s fill 0.25 s
+    for c in costs:
+        seconds += c * rate
+        cost += c
+        if seconds > BATCH_SECONDS * slack or cost > share * slack:
+            break
+        size += 1
+    return max(1, size)
+
+
+def _longest_first(todo: list, costs: list[float]) -> tuple[list, list[float]]:
+    """The runs and their costs, costliest first; equal costs keep their order."""
+    order = sorted(range(len(todo)), key=lambda i: -costs[i])
+    return [todo[i] for i in order], [costs[i] for i in order]
+
+
+def _costs(cost: Callable | None, todo: list) -> list[float]:
+    """The relative cost of every waiting run (1 each without a ``cost`` function)."""
+    if cost is None:
+        return [1.0] * len(todo)
+    values = []
+    for _, params in todo:
+        c = cost(params)
+        if not (isinstance(c, (int, float, np.integer, np.floating)) and np.isfinite(c) and c > 0):
+            raise ValueError(f"cost must return a positive number for every run, got {c!r} for "
+                             f"{json.dumps(params, sort_keys=True)[:200]}")
+        values.append(float(c))
+    return values
 
 
 def _progress_bar(total: int, enabled: bool | None, description: str):
@@ -218,7 +253,8 @@ def _progress_bar(total: int, enabled: bool | None, description: str):
 
 
 def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, workers: int | None = None,
-          scheduler: str | None = None, progress: bool | None = None, warm: Callable | None = None) -> SweepResult:
+          scheduler: str | None = None, progress: bool | None = None, warm: Callable | None = None,
+          cost: Callable | None = None) -> SweepResult:
     """Run ``function(**params)`` for every parameter set.
 
     Parameters
@@ -240,6 +276,13 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
     warm : callable, optional
         Run once in every worker process before the sweep (e.g. a tiny simulation that
         loads the numba kernels from their cache), so no run pays for it.
+    cost : callable, optional
+        ``cost(params)``: a run's expected cost in any unit (a disc count, a block
+        count), positive.  On a cluster the runs then start longest first, so that no
+        worker is left with a long run while the others are idle at the end (longest
+        processing time first, which keeps the finish within 4/3 of the best possible
+        share-out), and batches are filled by the seconds per unit of cost measured so
+        far.  The results do not depend on it.
 
     Returns
     -------
@@ -261,6 +304,7 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
     todo = [(k, p) for k, p in zip(keys, params_list) if k not in runs]
     todo = list({k: (k, p) for k, p in todo}.values())  # a parameter set listed twice runs once
     n_workers = int(workers) if workers is not None else (os.cpu_count() or 1)
+    costs = _costs(cost, todo)
 
     def finished(key, run, bar):
         runs[key] = run
@@ -282,7 +326,8 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
                 bar.close()
     else:
         engine = "dask.distributed"
-        n_workers = _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm, name)
+        n_workers = _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm, name,
+                                 costs)
     ordered = [runs[k] for k in keys]
     return SweepResult(ordered, engine, n_workers, time.perf_counter() - t0, resumed)
 
@@ -354,9 +399,9 @@ def close_local_clusters() -> None:
         entry["cluster"].close()
 
 
-def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm, name) -> int:
-    """Submit every run to a dask cluster and record each as it completes; returns the
-    number of workers used."""
+def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm, name, costs) -> int:
+    """Submit every run to a dask cluster, the costliest first, and record each as it
+    completes; returns the number of workers used."""
     from distributed import Client, as_completed
 
     if scheduler is None:
@@ -373,12 +418,13 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
         if not todo:
             return n_workers
         bar = _progress_bar(len(todo), progress, name.rsplit(".", 1)[-1])
-        waiting = list(todo)
-        seconds: list[float] = []  # of the runs finished so far
+        waiting, waiting_costs = _longest_first(todo, costs)
+        cost_of = dict(zip((key for key, _ in todo), costs))
+        rates: list[float] = []  # seconds per unit of cost of the runs finished so far
         futures = {}
 
         def submit(size):
-            batch, waiting[:size] = waiting[:size], []
+            batch, waiting[:size], waiting_costs[:size] = waiting[:size], [], []
             keys = [key for key, _ in batch]
             task = f"runs-{hashlib.sha1(''.join(keys).encode()).hexdigest()}"
             future = client.submit(_call_batch, function, [params for _, params in batch], key=task, pure=False)
@@ -389,10 +435,10 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
         queue = as_completed([submit(1) for _ in range(min(len(waiting), 2 * n_workers))])
         for future in queue:
             for key, run in zip(futures.pop(future), future.result()):
-                seconds.append(run.seconds)
+                rates.append(run.seconds / cost_of[key])
                 finished(key, run, bar)
             if waiting:
-                queue.add(submit(_batch_size(seconds, len(waiting), n_workers)))
+                queue.add(submit(_batch_size(rates, waiting_costs, n_workers)))
     finally:
         if bar is not None:
             bar.close()

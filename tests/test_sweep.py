@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from fracrock.sweep import BATCH_SECONDS, Record, _batch_size, seed_for, sweep
+from fracrock.sweep import BATCH_SECONDS, Record, _batch_size, _longest_first, seed_for, sweep
 from tests.sweep_functions import fails_for_negative, noisy_mean, slow_square
 
 PARAMS = [dict(n=n, scale=s) for n in (10, 200, 3000) for s in (0.5, 2.0)]
@@ -47,11 +47,29 @@ def test_short_runs_travel_in_batches_with_the_same_results():
 
 
 def test_batch_size_fills_the_target_time_and_keeps_every_worker_busy():
-    assert _batch_size([], left=100, n_workers=2) == 1               # nothing measured yet
-    assert _batch_size([0.01] * 5, left=1000, n_workers=2) == int(BATCH_SECONDS / 0.01)
-    assert _batch_size([0.01] * 5, left=20, n_workers=2) == 5        # 20 left over 2 x 2 workers
-    assert _batch_size([10.0] * 5, left=1000, n_workers=2) == 1      # long runs go one by one
-    assert _batch_size([0.01] * 5, left=3, n_workers=2) == 1
+    ones = lambda n: [1.0] * n  # noqa: E731 - runs of equal cost (no cost function)
+    assert _batch_size([], ones(100), n_workers=2) == 1               # nothing measured yet
+    assert _batch_size([0.01] * 5, ones(1000), n_workers=2) == round(BATCH_SECONDS / 0.01)
+    assert _batch_size([0.01] * 5, ones(20), n_workers=2) == 5        # 20 left over 2 x 2 workers
+    assert _batch_size([10.0] * 5, ones(1000), n_workers=2) == 1      # long runs go one by one
+    assert _batch_size([0.01] * 5, ones(3), n_workers=2) == 1
+    # With costs: 1e-3 s per unit; the first two runs (0.1 s each) fill 0.2 of the 0.25 s,
+    # the third would overflow it.
+    assert _batch_size([1e-3] * 3, [100.0, 100.0, 100.0] + [1.0] * 1000, n_workers=2) == 2
+    # Cheap runs after the costly ones: 250 of them fill BATCH_SECONDS ...
+    assert _batch_size([1e-3] * 3, [1.0] * 4000, n_workers=2) == round(BATCH_SECONDS / 1e-3)
+    # ... but never more than the cost left over twice the workers.
+    assert _batch_size([1e-3] * 3, [1.0] * 400, n_workers=2) == 100
+
+
+def test_costly_runs_start_first_and_cost_never_changes_results():
+    todo = [("a", {}), ("b", {}), ("c", {}), ("d", {})]
+    runs, costs = _longest_first(todo, [1.0, 5.0, 1.0, 3.0])
+    assert [key for key, _ in runs] == ["b", "d", "a", "c"] and costs == [5.0, 3.0, 1.0, 1.0]
+    serial = sweep(noisy_mean, PARAMS, workers=1).results
+    assert sweep(noisy_mean, PARAMS, workers=2, cost=lambda p: p["n"]).results == serial
+    with pytest.raises(ValueError, match="cost must return a positive number"):
+        sweep(noisy_mean, PARAMS, workers=2, cost=lambda p: p["n"] - 10)
 
 
 def test_a_failed_run_is_reported_and_the_others_go_on():

@@ -18,12 +18,13 @@
 #
 # Those constants belong to PFC2D; ours will differ (packing, contact details), the
 # *forms* should not.  You will learn:
-# * how to run uniaxial and Brazilian tests with `dem.lab.run_lab_test`;
+# * how to run uniaxial and Brazilian tests (`dem.lab.run_lab_test`, many at once with
+#   `dem.lab.lab_sweep`);
 # * what each micro-parameter does to the macro-properties;
 # * how to invert this code's own regressions to reach the lab's values.
 #
-# The tests of each step run as one sweep (`dem.lab.lab_sweep`, on dask.distributed
-# with `WORKERS=2` or more in the environment, one after another by default), and every
+# The tests run as sweeps (`dem.lab.lab_sweep`, on dask.distributed with `WORKERS=2`
+# or more in the environment, one after another by default), and every
 # finished test is kept in a record file, so interrupting the notebook and running it
 # again picks up where it stopped.  Units SI; stresses compression positive.
 #
@@ -40,7 +41,7 @@ import matplotlib.pyplot as plt
 import os
 
 from dem.lab.calibration import calibrate
-from dem.lab import lab_sweep, run_lab_test
+from dem.lab import lab_sweep
 from dem.materials import COAL
 from dem.export import draw_discs
 from tutorial_tools import FAST, comparison_table, figure_path
@@ -65,12 +66,15 @@ def run_tests(jobs):
     return sweep.results
 
 
-def tests_many(materials, which=("uniaxial", "brazilian")):
-    """Mean figures over the seeds of the small samples (fast platens, see dem.materials),
-    for every material, all tests in one sweep."""
-    jobs = [dict(test=test, material=m, n=n_small if test == "uniaxial" else n_disc, fast=True, seed=s)
+def series_jobs(materials, which=("uniaxial", "brazilian")):
+    """The small-sample tests of a series: every material, test and seed."""
+    return [dict(test=test, material=m, n=n_small if test == "uniaxial" else n_disc, fast=True, seed=s)
             for m in materials for test in which for s in seeds]
-    results = iter(run_tests(jobs))
+
+
+def series_means(results, materials, which=("uniaxial", "brazilian")):
+    """Mean figures over the seeds, per material, from the results of
+    :func:`series_jobs` (taken from the front of the iterator ``results``)."""
     out = []
     for _ in materials:
         figures = {}
@@ -90,29 +94,52 @@ def tests_many(materials, which=("uniaxial", "brazilian")):
 # 30 degrees where the platens bear, see `dem.lab.specimens.brazilian_specimen`) squeezed
 # at 0.025 m/s.
 
+# All the tests up to the calibration are independent of each other, so they run as
+# one sweep: these two at the paper's size, and the small samples of the three series
+# in the sections below (stiffness ratio, moduli, strength ratio).  On two or more
+# workers the long paper-size tests start first and the small ones fill the other
+# workers around them.  `curves=True` brings each test's records and final discs back
+# as plain lists, so the figures can be drawn from the record file too.
+
 # %%
 n_full = 300 if FAST else None        # None: the paper's sample
-uniaxial = run_lab_test("uniaxial", COAL, n=n_full, seed=0, keep=True)
-brazilian = run_lab_test("brazilian", COAL, n=n_full and n_disc, seed=0, keep=True)
-u, b = uniaxial["result"], brazilian["result"]
-print(f"uniaxial: {uniaxial['particles']} discs, {uniaxial['bonds']} bonds, E {u.youngs_modulus / 1e9:.3f} GPa, "
-      f"nu {u.poisson_ratio:.3f}, UCS {u.ucs / 1e6:.2f} MPa, {uniaxial['cracks']} cracks "
+ratios = (1.0, 2.5, 6.0) if FAST else (1.0, 1.5, 2.5, 4.0, 6.0)
+moduli = (2.4e9, 4.8e9)
+strength_ratios = (0.5, 1.0, 2.0) if FAST else (0.25, 0.5, 0.75, 1.0, 1.5, 2.0)
+by_ratio_materials = [coal.scaled(contact_stiffness_ratio=k, bond_stiffness_ratio=k) for k in ratios]
+by_modulus_materials = [coal.scaled(contact_modulus=e, bond_modulus=e) for e in moduli]
+by_strength_materials = [coal.scaled(cohesion=r * COAL.tensile_strength) for r in strength_ratios]
+results = iter(run_tests(
+    [dict(test="uniaxial", material=COAL, n=n_full, seed=0, curves=True),
+     dict(test="brazilian", material=COAL, n=n_full and n_disc, seed=0, curves=True)]
+    + series_jobs(by_ratio_materials, ("uniaxial",)) + series_jobs(by_modulus_materials, ("uniaxial",))
+    + series_jobs(by_strength_materials)))
+uniaxial, brazilian = next(results), next(results)
+by_ratio = series_means(results, by_ratio_materials, ("uniaxial",))
+by_modulus = series_means(results, by_modulus_materials, ("uniaxial",))
+by_strength = series_means(results, by_strength_materials)
+
+# %%
+u, b = uniaxial["curves"], brazilian  # the uniaxial records; the Brazilian figures
+print(f"uniaxial: {uniaxial['particles']} discs, {uniaxial['bonds']} bonds, E {uniaxial['E'] / 1e9:.3f} GPa, "
+      f"nu {uniaxial['nu']:.3f}, UCS {uniaxial['ucs'] / 1e6:.2f} MPa, {uniaxial['cracks']} cracks "
       f"({uniaxial['tensile_cracks']} tensile), {uniaxial['seconds']['total']:.0f} s")
-print(f"Brazilian: {brazilian['particles']} discs, peak {b.peak_force / 1e3:.1f} kN, sigma_t "
-      f"{b.tensile_strength / 1e6:.2f} MPa, {100 * b.central_fraction:.0f} % of the cracks within D/6 of "
-      f"the loaded diameter, {brazilian['seconds']['total']:.0f} s")
+print(f"Brazilian: {b['particles']} discs, peak {b['peak_force'] / 1e3:.1f} kN, sigma_t "
+      f"{b['tensile_strength'] / 1e6:.2f} MPa, {100 * b['cracks_near_loaded_diameter']:.0f} % of the cracks within "
+      f"D/6 of the loaded diameter, {b['seconds']['total']:.0f} s")
 
 fig, axes = plt.subplots(1, 3, figsize=(13, 4))
 ax = axes[0]
-ax.plot(u.axial_strain * 1e3, u.axial_stress / 1e6, label="axial stress")
+strain = np.array(u["axial_strain"])
+ax.plot(strain * 1e3, np.array(u["axial_stress"]) / 1e6, label="axial stress")
 ax.set_xlabel("axial strain (1e-3)")
 ax.set_ylabel("stress (MPa)")
 twin = ax.twinx()
-twin.plot(u.axial_strain * 1e3, u.cracks, "C3--", label="cracks")
+twin.plot(strain * 1e3, u["cracks"], "C3--", label="cracks")
 twin.set_ylabel("cracks")
 ax.set_title("uniaxial compression")
 for ax, out, title in ((axes[1], uniaxial, "uniaxial: cracks"), (axes[2], brazilian, "Brazilian: cracks")):
-    draw_discs(out["specimen"].sim, ax)
+    draw_discs(out["discs"], ax)
     ax.set_title(title + " (red tensile, blue shear)")
 fig.tight_layout()
 fig.savefig(figure_path("05_coal_tests.png"), dpi=110)
@@ -124,8 +151,6 @@ fig.savefig(figure_path("05_coal_tests.png"), dpi=110)
 # let the discs slide sideways, which lowers `E` and raises `nu`.
 
 # %%
-ratios = (1.0, 2.5, 6.0) if FAST else (1.0, 1.5, 2.5, 4.0, 6.0)
-by_ratio = tests_many([coal.scaled(contact_stiffness_ratio=k, bond_stiffness_ratio=k) for k in ratios], ("uniaxial",))
 ln_k = np.log(ratios)
 e_ratio = np.array([t["E"] for t in by_ratio]) / COAL.contact_modulus
 nus = np.array([t["nu"] for t in by_ratio])
@@ -140,8 +165,6 @@ print(f"nu    = {nu_fit[0]:.3f} ln(kn/ks) {nu_fit[1]:+.3f}  (R = {abs(r_nu):.3f}
 # and `nu` does not move, which is why the paper's regression is for `E / E_c`.
 
 # %%
-moduli = (2.4e9, 4.8e9)
-by_modulus = tests_many([coal.scaled(contact_modulus=e, bond_modulus=e) for e in moduli], ("uniaxial",))
 stiffening = by_modulus[1]["E"] / by_modulus[0]["E"]
 nu_shift = by_modulus[1]["nu"] - by_modulus[0]["nu"]
 print(f"E(4.8 GPa) / E(2.4 GPa) = {stiffening:.3f} (theory 2), nu changes by {nu_shift:+.4f}")
@@ -152,8 +175,6 @@ print(f"E(4.8 GPa) / E(2.4 GPa) = {stiffening:.3f} (theory 2), nu changes by {nu
 # strength changes nothing (the paper's plateau).
 
 # %%
-strength_ratios = (0.5, 1.0, 2.0) if FAST else (0.25, 0.5, 0.75, 1.0, 1.5, 2.0)
-by_strength = tests_many([coal.scaled(cohesion=r * COAL.tensile_strength) for r in strength_ratios])
 rs = np.array(strength_ratios)
 sc = np.array([t["ucs"] for t in by_strength]) / COAL.tensile_strength
 st = np.array([t["tensile_strength"] for t in by_strength]) / COAL.tensile_strength
@@ -253,10 +274,10 @@ rows = [
     ("E(2 E_c) / E(E_c)", None, 2.0, stiffening),
     ("sigma_c/sigma_b plateau (r >= 1)", 1.327, None, sc_plateau),
     ("sigma_t/sigma_b plateau (r >= 1)", 0.289, None, st_plateau),
-    ("Table 2 params: E (GPa)", 3.06, None, u.youngs_modulus / 1e9),
-    ("Table 2 params: nu", 0.31, None, u.poisson_ratio),
-    ("Table 2 params: UCS (MPa)", 10.46, None, u.ucs / 1e6),
-    ("Table 2 params: sigma_t (MPa)", 1.98, None, b.tensile_strength / 1e6),
+    ("Table 2 params: E (GPa)", 3.06, None, uniaxial["E"] / 1e9),
+    ("Table 2 params: nu", 0.31, None, uniaxial["nu"]),
+    ("Table 2 params: UCS (MPa)", 10.46, None, uniaxial["ucs"] / 1e6),
+    ("Table 2 params: sigma_t (MPa)", 1.98, None, b["tensile_strength"] / 1e6),
     ("calibrated kn/ks", 2.5, None, kk),
     ("calibrated E_c (GPa)", 2.4, None, e_c / 1e9),
     ("calibrated tau_b/sigma_b", 1.0, None, r_cal),
@@ -299,7 +320,7 @@ assert e_fit[0] < 0 and nu_fit[0] > 0
 assert abs(stiffening - 2) < 0.1 and abs(nu_shift) < 0.02
 assert np.all(np.diff(sc[rising]) > 0) and np.all(np.diff(st[rising]) > 0)
 assert abs(sc[-1] / sc[rs == 1.0][0] - 1) < 0.25
-assert b.central_fraction > 0.5 and b.spread_ratio < 0.5
+assert b["cracks_near_loaded_diameter"] > 0.5 and b["crack_spread_ratio"] < 0.5
 assert abs(got["E"] / lab["E"] - 1) < tolerance["E"] and abs(got["nu"] - lab["nu"]) < tolerance["nu"]
 assert abs(got["ucs"] / lab["ucs"] - 1) < tolerance["ucs"]
 sweep_ratio = float((st / sc)[rs == r_cal][0])

@@ -77,7 +77,7 @@ def _crack_counts(sim) -> dict:
 
 def run_lab_test(test: str, material: str | Material = "coal", n: int | None = None, fast: bool = False,
                  seed: int = 0, confining_stress: float | None = None, thickness: float = 1.0,
-                 keep: bool = False) -> dict:
+                 keep: bool = False, curves: bool = False) -> dict:
     """Make a bonded specimen of ``material`` and run ``test`` on it.
 
     Parameters
@@ -92,6 +92,13 @@ def run_lab_test(test: str, material: str | Material = "coal", n: int | None = N
         Biaxial confinement, Pa (default 10 x the material's genesis stress).
     keep : bool
         Also return the ``result`` object and the ``specimen`` (for plots).
+    curves : bool
+        Also return, as plain lists (a sweep can record them), ``curves``: the test's
+        records (uniaxial and biaxial: ``axial_strain``, ``lateral_strain``,
+        ``axial_stress`` in Pa and the cumulative ``cracks``; Brazilian:
+        ``displacement`` in m, ``force`` in N, ``cracks``), and ``discs``: the specimen
+        at the end with its cracks (:func:`dem.export.disc_snapshot`, for
+        :func:`dem.export.draw_discs`).
 
     Returns
     -------
@@ -129,6 +136,12 @@ def run_lab_test(test: str, material: str | Material = "coal", n: int | None = N
     out.update(_crack_counts(sim), steps=int(sim.steps), dt=sim.dt,
                seconds=dict(specimen=t1 - t0, test=time.perf_counter() - t1, total=time.perf_counter() - t0),
                lab=dict(base.lab), paper_model=dict(base.model))
+    if curves:
+        from ..export import disc_snapshot
+
+        names = ("displacement", "force", "cracks") if test == "brazilian" else (
+            "axial_strain", "lateral_strain", "axial_stress", "cracks")
+        out.update(curves={k: np.asarray(getattr(result, k)).tolist() for k in names}, discs=disc_snapshot(sim))
     if keep:
         out.update(result=result, specimen=specimen)
     return out
@@ -152,14 +165,30 @@ def material_from_fields(fields: dict) -> Material:
 
 
 def lab_run(test: str, material: dict, n: int | None = None, fast: bool = False, seed: int = 0,
-            confining_stress: float | None = None, procedure: int = PROCEDURE_VERSION) -> dict:
+            confining_stress: float | None = None, curves: bool = False,
+            procedure: int = PROCEDURE_VERSION) -> dict:
     """:func:`run_lab_test` with the material as a dict of its fields and a JSON-like
     result: the run function of :func:`lab_sweep`.  ``procedure`` is part of a run's
     parameters so that a record file never hands back figures of an older procedure."""
     if procedure != PROCEDURE_VERSION:
         raise ValueError(f"procedure version {procedure} asked for, this code runs {PROCEDURE_VERSION}")
     return run_lab_test(test, material_from_fields(material), n=n, fast=fast, seed=seed,
-                        confining_stress=confining_stress)
+                        confining_stress=confining_stress, curves=curves)
+
+
+def lab_cost(params: dict) -> float:
+    """A lab test's expected cost (arbitrary units), for a sweep to start the longest
+    tests first: discs times steps, the steps being the platens' travel (the specimen's
+    size) over their speed times the time step, which scales with the smallest radius."""
+    test, fast = params["test"], params.get("fast", False)
+    m = _for_test(material_from_fields(params["material"]), test, params.get("n"), fast)
+    if test == "brazilian":
+        size, speed = m.brazilian_diameter, m.brazilian_speed
+        area = np.pi * size**2 / 4
+    else:
+        (width, size), speed = m.uniaxial_size, m.platen_speed
+        area = width * size
+    return float(m.discs_in(area) * size / (speed * m.r_min))
 
 
 def warm_kernels() -> None:
@@ -184,7 +213,9 @@ def lab_sweep(jobs, record=None, workers: int | None = None, scheduler: str | No
     given (see :func:`fracrock.sweep.sweep`).
 
     ``jobs`` is a list of dicts with ``test``, ``material`` (a :class:`Material` or
-    a preset name) and optionally ``n``, ``fast``, ``seed``, ``confining_stress``.
+    a preset name) and optionally ``n``, ``fast``, ``seed``, ``confining_stress``,
+    ``curves`` (see :func:`run_lab_test`).  On a cluster the costliest tests start
+    first (:func:`lab_cost`).
     Returns the :class:`fracrock.sweep.SweepResult` (``.results``: the result dicts in
     the order of ``jobs``); a test that fails raises ``RuntimeError`` naming it, after
     the others have finished (and are recorded).
@@ -198,5 +229,5 @@ def lab_sweep(jobs, record=None, workers: int | None = None, scheduler: str | No
         material = preset(material) if isinstance(material, str) else material
         params.append(dict(job, material=material_fields(material)))
     result = sweep(lab_run, params, record=record, workers=workers, scheduler=scheduler, progress=progress,
-                   warm=warm_kernels)
+                   warm=warm_kernels, cost=lab_cost)
     return result.raise_failures()

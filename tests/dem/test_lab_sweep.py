@@ -29,3 +29,34 @@ def test_an_older_procedure_is_refused():
 
     with pytest.raises(ValueError, match="procedure version"):
         lab_run("uniaxial", material_fields(COAL), procedure=PROCEDURE_VERSION - 1)
+
+
+def test_curves_come_back_as_lists_equal_to_the_result_arrays(tmp_path):
+    import json
+
+    import numpy as np
+
+    from dem.export import disc_snapshot
+
+    small = COAL.scaled(n=120)
+    kept = run_lab_test("uniaxial", small, n=120, fast=True, seed=2, keep=True, curves=True)
+    result, curves = kept["result"], kept["curves"]
+    for name in ("axial_strain", "lateral_strain", "axial_stress", "cracks"):
+        assert np.array_equal(np.array(curves[name]), getattr(result, name))
+    assert kept["discs"] == disc_snapshot(kept["specimen"].sim)
+    assert len(kept["discs"]["crack_type"]) == kept["cracks"] and len(kept["discs"]["radius"]) == kept["particles"]
+    # A sweep records them: read back from the file, they are the same lists.
+    job = dict(test="uniaxial", material=small, n=120, fast=True, seed=2, curves=True)
+    lab_sweep([job], record=tmp_path / "runs.jsonl", workers=1)
+    again = lab_sweep([job], record=tmp_path / "runs.jsonl", workers=1)
+    assert again.resumed == 1 and again.results[0]["curves"] == json.loads(json.dumps(curves))
+
+
+def test_lab_cost_ranks_tests_by_discs_times_steps():
+    from dem.lab.run import lab_cost
+
+    cost = lambda **job: lab_cost(dict(job, material=material_fields(COAL)))  # noqa: E731
+    # The paper's 3006-disc sample at the paper's platen speed against a 600-disc fast one:
+    # 5x the discs, 3x slower platens, radii 2.2x smaller (time step): ~34x the work.
+    assert 25 < cost(test="uniaxial") / cost(test="uniaxial", fast=True) < 45
+    assert cost(test="uniaxial") > cost(test="brazilian") > 0
