@@ -7,8 +7,12 @@ Run:  python benchmarks/sweep_speed.py [--workers 1 2] [--skip-lab] [--tutorial0
 * a calibration-sized series of lab tests: uniaxial and Brazilian tests of the coal
   (600-disc fast specimens) over 4 bond-strength ratios and 2 seeds = 16 tests, as
   tutorial 05's strength series runs them (``dem.lab.lab_sweep``);
-* with ``--tutorial05``, tutorial 05 in full (its calibration), run as a script with
-  ``WORKERS=1`` and ``WORKERS=2`` and an empty record file each;
+* with ``--tutorial05``, tutorial 05 run as a script with ``WORKERS=1`` and
+  ``WORKERS=2``: first in full, from an empty record file each; then its calibration
+  alone (the regression series and the calibration rounds, 38 + 4 per round small
+  tests), from a record file that already holds the four paper-size tests (a 3006-disc
+  uniaxial and a 1089-disc Brazilian test, before and after calibration: single long
+  runs that no sweep can share out, see below); the printed tables must be identical;
 * the engine's own cost: sweeps of 200 and 800 runs of a function that returns at once
   give the cost per run.
 
@@ -117,15 +121,54 @@ def main():
         per_run = (times[f"{4 * n} empty runs", workers] - times[f"{n} empty runs", workers]) / (3 * n)
         print(f"  engine cost, {workers} worker(s): {per_run * 1e3:.2f} ms per run")
     if args.tutorial05:
-        tutorials = os.path.join(REPO, "tutorials")
-        for workers in args.workers:
-            with tempfile.TemporaryDirectory() as figures:
-                env = dict(os.environ, WORKERS=str(workers), FIGURES_DIR=figures, MPLBACKEND="Agg", FAST="0")
-                t0 = time.perf_counter()
-                subprocess.run([sys.executable, "05_bonded_disc_calibration.py"], cwd=tutorials, env=env, check=True,
-                               capture_output=True)
-                print(f"{'tutorial 05 in full':28s} workers {workers}: {time.perf_counter() - t0:7.2f} s", flush=True)
+        tutorial05(args.workers)
 
+
+def _run_tutorial05(workers: int, figures: str) -> tuple[float, str]:
+    """Wall seconds of tutorial 05 on ``workers`` and its printed output from the
+    comparison table on (the lines that say how many tests ran differ)."""
+    env = dict(os.environ, WORKERS=str(workers), FIGURES_DIR=figures, MPLBACKEND="Agg", FAST="0",
+               PYTHONPATH=REPO + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    t0 = time.perf_counter()
+    out = subprocess.run([sys.executable, "05_bonded_disc_calibration.py"], cwd=os.path.join(REPO, "tutorials"),
+                         env=env, check=True, capture_output=True, text=True).stdout
+    # Leave out the lines that carry timings or say how many tests were run now.
+    lines = [line for line in out.splitlines() if "tests run now" not in line and not line.endswith(" s")]
+    return time.perf_counter() - t0, "\n".join(lines)
+
+
+def tutorial05(worker_counts) -> None:
+    """Tutorial 05 in full, then its calibration alone (the paper-size tests taken from
+    the record file of the first full run)."""
+    paper_size = []
+    full = {}
+    for workers in worker_counts:
+        with tempfile.TemporaryDirectory() as figures:
+            seconds, table = _run_tutorial05(workers, figures)
+            full[workers] = seconds
+            record = os.path.join(figures, "05_lab_runs.jsonl")
+            with open(record) as f:
+                runs = [json.loads(line) for line in f]
+            if not paper_size:
+                reference = table
+                paper_size = [run for run in runs if run["params"].get("n") is None]
+                cost = {run["params"]["test"] + (" after" if i > 1 else ""): run["seconds"]
+                        for i, run in enumerate(paper_size)}
+        same = "same output" if table == reference else "OUTPUT DIFFERS"
+        speedup = f"  speed-up {full[worker_counts[0]] / seconds:.2f}x" if workers != worker_counts[0] else ""
+        print(f"{'tutorial 05 in full':28s} workers {workers}: {seconds:7.2f} s{speedup}  {same}", flush=True)
+    print("  its paper-size tests (seconds, serial run): "
+          + ", ".join(f"{k} {v:.1f}" for k, v in cost.items()))
+    alone = {}
+    for workers in worker_counts:
+        with tempfile.TemporaryDirectory() as figures:
+            with open(os.path.join(figures, "05_lab_runs.jsonl"), "w") as f:
+                f.writelines(json.dumps(run, sort_keys=True) + "\n" for run in paper_size)
+            seconds, table = _run_tutorial05(workers, figures)
+        alone[workers] = seconds
+        same = "same output" if table == reference else "OUTPUT DIFFERS"
+        speedup = f"  speed-up {alone[worker_counts[0]] / seconds:.2f}x" if workers != worker_counts[0] else ""
+        print(f"{'tutorial 05, calibration':28s} workers {workers}: {seconds:7.2f} s{speedup}  {same}", flush=True)
 
 if __name__ == "__main__":
     main()
