@@ -97,6 +97,7 @@ def main():
     parser.add_argument("--skip-lab", action="store_true")
     parser.add_argument("--overhead-runs", type=int, default=200)
     parser.add_argument("--tutorial05", action="store_true", help="also time tutorial 05 in full (minutes)")
+    parser.add_argument("--fast", action="store_true", help="tutorial 05 in its fast mode (a quick check of this script)")
     args = parser.parse_args()
     print(f"{os.cpu_count()} cores; load average {os.getloadavg()[0]:.2f}")
     n = args.overhead_runs
@@ -121,13 +122,13 @@ def main():
         per_run = (times[f"{4 * n} empty runs", workers] - times[f"{n} empty runs", workers]) / (3 * n)
         print(f"  engine cost, {workers} worker(s): {per_run * 1e3:.2f} ms per run")
     if args.tutorial05:
-        tutorial05(args.workers)
+        tutorial05(args.workers, args.fast)
 
 
-def _run_tutorial05(workers: int, figures: str) -> tuple[float, str]:
+def _run_tutorial05(workers: int, figures: str, fast: bool) -> tuple[float, str]:
     """Wall seconds of tutorial 05 on ``workers`` and its printed output from the
     comparison table on (the lines that say how many tests ran differ)."""
-    env = dict(os.environ, WORKERS=str(workers), FIGURES_DIR=figures, MPLBACKEND="Agg", FAST="0",
+    env = dict(os.environ, WORKERS=str(workers), FIGURES_DIR=figures, MPLBACKEND="Agg", FAST=str(int(fast)),
                PYTHONPATH=REPO + os.pathsep + os.environ.get("PYTHONPATH", ""))
     t0 = time.perf_counter()
     out = subprocess.run([sys.executable, "05_bonded_disc_calibration.py"], cwd=os.path.join(REPO, "tutorials"),
@@ -137,34 +138,35 @@ def _run_tutorial05(workers: int, figures: str) -> tuple[float, str]:
     return time.perf_counter() - t0, "\n".join(lines)
 
 
-def tutorial05(worker_counts) -> None:
+def tutorial05(worker_counts, fast: bool = False) -> None:
     """Tutorial 05 in full, then its calibration alone (the paper-size tests taken from
     the record file of the first full run)."""
     paper_size = []
     full = {}
     for workers in worker_counts:
         with tempfile.TemporaryDirectory() as figures:
-            seconds, table = _run_tutorial05(workers, figures)
+            seconds, table = _run_tutorial05(workers, figures, fast)
             full[workers] = seconds
             record = os.path.join(figures, "05_lab_runs.jsonl")
             with open(record) as f:
                 runs = [json.loads(line) for line in f]
             if not paper_size:
                 reference = table
-                paper_size = [run for run in runs if run["params"].get("n") is None]
-                cost = {run["params"]["test"] + (" after" if i > 1 else ""): run["seconds"]
-                        for i, run in enumerate(paper_size)}
+                # The paper-size tests are the tutorial's only jobs that do not set `fast`.
+                paper_size = [run for run in runs if "fast" not in run["params"]]
+                if len(paper_size) != 4:
+                    raise RuntimeError(f"expected tutorial 05's 4 paper-size tests in its record, found {len(paper_size)}")
+                cost = [(run["params"]["test"], run["seconds"]) for run in paper_size]
         same = "same output" if table == reference else "OUTPUT DIFFERS"
         speedup = f"  speed-up {full[worker_counts[0]] / seconds:.2f}x" if workers != worker_counts[0] else ""
         print(f"{'tutorial 05 in full':28s} workers {workers}: {seconds:7.2f} s{speedup}  {same}", flush=True)
-    print("  its paper-size tests (seconds, serial run): "
-          + ", ".join(f"{k} {v:.1f}" for k, v in cost.items()))
+    print("  its paper-size tests (seconds, serial run): " + ", ".join(f"{k} {v:.1f}" for k, v in cost))
     alone = {}
     for workers in worker_counts:
         with tempfile.TemporaryDirectory() as figures:
             with open(os.path.join(figures, "05_lab_runs.jsonl"), "w") as f:
                 f.writelines(json.dumps(run, sort_keys=True) + "\n" for run in paper_size)
-            seconds, table = _run_tutorial05(workers, figures)
+            seconds, table = _run_tutorial05(workers, figures, fast)
         alone[workers] = seconds
         same = "same output" if table == reference else "OUTPUT DIFFERS"
         speedup = f"  speed-up {alone[worker_counts[0]] / seconds:.2f}x" if workers != worker_counts[0] else ""
