@@ -1,7 +1,7 @@
 """Rough-fracture direct shear (dem.lab.rough_shear) against Barton's criterion and paper 3.
 
     python benchmarks/shear_barton.py [--jrc 14.62] [--stresses 1.9e6 10e6]
-        [--displacement 2e-3] [--discs 400] [--seed 0] [--speed 0.2]
+        [--displacement 2e-3] [--discs 400] [--seed 0] [--speed 0.2] [--faces mated mismatched]
 
 For each normal stress: the peak shear stress beside Barton's
 ``sigma_n tan(phi_r + JRC log10(JCS / sigma_n))`` with JCS the preset's UCS (the
@@ -31,18 +31,19 @@ def main(argv=None) -> int:
     parser.add_argument("--discs", type=int, default=400)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--speed", type=float, default=0.2)
+    parser.add_argument("--faces", nargs="+", default=["mated"], choices=["mated", "mismatched"])
     args = parser.parse_args(argv)
     set_threads(1)
     jcs = GRANITE.lab["ucs"]
     phi_r = np.degrees(np.arctan(PAPER3_JOINT["friction"]))
-    for sigma in args.stresses:
+    for faces, sigma in ((f, s) for f in args.faces for s in args.stresses):
         cpu = time.process_time()
-        spec = rough_joint_specimen(jrc=args.jrc, n=args.discs, seed=args.seed)
+        spec = rough_joint_specimen(jrc=args.jrc, n=args.discs, seed=args.seed, faces=faces)
         r = direct_shear_test(spec, sigma, args.displacement, speed=args.speed, records=41)
         s = r.summary()
         barton = barton_peak_shear(sigma, spec.jrc, jcs, phi_r)
         peak, residual = s["peak_shear_stress"], s["residual_shear_stress"]
-        print(f"sigma_n {sigma / 1e6:g} MPa, JRC {spec.jrc:.2f}, {s['discs']} discs: peak {peak / 1e6:.3f} MPa "
+        print(f"{faces}: sigma_n {sigma / 1e6:g} MPa, JRC {spec.jrc:.2f}, {s['discs']} discs: peak {peak / 1e6:.3f} MPa "
               f"at {s['peak_displacement'] * 1e3:.2f} mm (Barton {barton / 1e6:.3f} MPa, "
               f"{100 * (peak / barton - 1):+.0f} %), residual {residual / 1e6:.3f} MPa "
               f"(sigma_n mu {sigma * PAPER3_JOINT['friction'] / 1e6:.3f}), "
@@ -57,6 +58,7 @@ def main(argv=None) -> int:
         print("  dil (mm)    " + " ".join(f"{v:8.3f}" for v in r.dilation[::4] * 1e3))
         print("  contact %   " + " ".join(f"{v:8.1f}" for v in 100 * r.relative_contact[::4]))
         print("  k (m^2)     " + " ".join(f"{v:8.1e}" for v in r.permeability[::4]))
+        print("  cracks      " + " ".join(f"{v:8d}" for v in (r.n_tensile + r.n_shear)[::4]))
     return 0
 
 

@@ -155,7 +155,9 @@ def _joint_update(b, i, j, x, v, spin, radius, param, state, bonded, thickness, 
         state[b, 0] = 0.0
         state[b, 1] = 0.0
         return 0.0, 0.0, 0.0, 0.0, slip_work, 0.0, -1, 0.0
-    fn += kn_a * dun
+    # A joint that was open at the start of the step is loaded only by the part of the
+    # step's closure beyond contact (its gap took the rest): min(dU_n, U_n) = U_n then.
+    fn += kn_a * (dun if bonded else min(dun, un))
     trial = fs + ks_a * dus
     if bonded:
         if -fn / area >= param[b, 4]:

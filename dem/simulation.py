@@ -1032,7 +1032,7 @@ class Simulation:
 
     def smooth_joints(self, pairs, normal, normal_stiffness: float, shear_stiffness: float, friction: float = 0.5,
                       dilation_angle: float = 0.0, tensile_strength: float = 0.0, cohesion: float = 0.0,
-                      radius_multiplier: float = 1.0, slip=None) -> int:
+                      radius_multiplier: float = 1.0, slip=None, gap=None) -> int:
         """Put smooth joints (:mod:`dem.joints`) on ``pairs`` (k, 2), replacing their
         bonds and their default contact; returns the number of joints.
 
@@ -1051,6 +1051,12 @@ class Simulation:
         ``slip``.  Without it a planar dilatant joint set that renews its contacts
         dilates more slowly than ``tan(psi)``: every new contact starts from its bare
         geometric overlap, below the dilation its neighbours have accumulated.
+
+        ``gap`` (m, >= 0; scalar or (k,), default 0) opens each joint by that much at
+        assignment: its closure is ``U_n`` above less ``gap``, and it stays inactive (no
+        force) until its discs have closed it.  It stands for roughness finer than the
+        discs, which keeps two mated faces apart where their grains do not fit
+        (:func:`dem.lab.rough_shear.subgrid_gaps`).
         """
         joint = SmoothJoint(normal_stiffness, shear_stiffness, friction, dilation_angle, tensile_strength,
                             cohesion, radius_multiplier)
@@ -1078,14 +1084,17 @@ class Simulation:
         history = np.zeros(k) if slip is None else np.broadcast_to(np.asarray(slip, dtype=float), (k,)).copy()
         if not np.all(np.isfinite(history) & (history >= 0)):
             raise ValueError(f"smooth_joints: slip must be >= 0 and finite (m), got {slip!r}")
+        opening = np.zeros(k) if gap is None else np.broadcast_to(np.asarray(gap, dtype=float), (k,)).copy()
+        if not np.all(np.isfinite(opening) & (opening >= 0)):
+            raise ValueError(f"smooth_joints: gap must be >= 0 and finite (m), got {gap!r}")
         state = np.zeros((k, N_STATE))
         # Closure along the joint normal: the overlap projected on it, plus the dilation
-        # of the slip the joint starts with; the joint starts at the normal load that
-        # closure implies.
-        state[:, 2] = (self.radius[i] + self.radius[j] - dist) * np.abs(cos) + param[:, 3] * history
+        # of the slip the joint starts with, less the opening it is given; the joint
+        # starts at the normal load that closure implies (none while it is open).
+        state[:, 2] = (self.radius[i] + self.radius[j] - dist) * np.abs(cos) + param[:, 3] * history - opening
         state[:, 3] = history
         area = 2.0 * joint.radius_multiplier * np.minimum(self.radius[i], self.radius[j]) * self.thickness
-        state[:, 0] = joint.normal_stiffness * area * state[:, 2]
+        state[:, 0] = joint.normal_stiffness * area * np.maximum(state[:, 2], 0.0)
         new = Table(i.copy(), j.copy(), np.full(k, JOINT, dtype=np.int64), np.full(k, joint.bonded),
                     param, state)
         joints = self._without(self._rows(JOINT), pairs)

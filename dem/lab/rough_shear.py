@@ -75,7 +75,8 @@ from ..simulation import Simulation
 from .specimens import BOND_GAP, RELEASE_STEPS, _packing, bonded_core
 
 __all__ = ["RoughJointSpecimen", "ShearResult", "rough_joint_specimen", "direct_shear_test", "PAPER3_JOINT",
-           "shear_run", "shear_sweep", "PROCEDURE_VERSION", "PAPER3_JRC"]
+           "shear_run", "shear_sweep", "PROCEDURE_VERSION", "PAPER3_JRC", "FACES", "SubgridFaces",
+           "subgrid_faces", "normal_load"]
 
 #: Paper 3's Table 6: smooth-joint stiffness per area (Pa/m); friction and dilation are
 #: options (the paper's "3.0" friction is taken as a typo; 0.6 is a granite joint's).
@@ -93,6 +94,108 @@ DEFAULT_DISCS, FAST_DISCS = 1000, 400
 #: fracture at 1.9 MPa near paper 3's initial 1e-12 m^2 (a_h ~ 3 um after the joints'
 #: closure of sigma_n / k_n = 6.8 um).
 ZERO_STRESS_APERTURE = 10e-6
+
+
+#: How the two faces meet: "mated" (congruent down to the discs: every pair across the
+#: trace touches before any load) or "mismatched" (congruent above the disc size, each
+#: face with its own roughness below it: :class:`SubgridFaces`).
+FACES = ("mated", "mismatched")
+
+
+@dataclass(eq=False)
+class SubgridFaces:
+    """The two faces' roughness finer than the discs, which the discs cannot follow.
+
+    A fracture that opened in one piece is *mated*: its faces are the same surface
+    where its wavelengths are long, but below some mismatch length (the grains that
+    crushed or came loose as it split) each face has roughness of its own (Brown 1995's
+    model of a fracture's aperture; measured mismatch lengths of granite fractures are
+    of the order of its grains, millimetres).  Here the mismatch length is the disc
+    diameter ``cutoff = 2 r_mean``, the scale the discs resolve: the lower face's
+    sub-grid heights ``lower`` are the trace's own roughness of wavelengths shorter
+    than ``cutoff`` (a Fourier high-pass of the trace as sampled), and the upper face's
+    ``upper`` the same roughness from another stretch of the trace (a circular shift by
+    ``shift``, seeded: of the trace's own amplitudes and spectrum, but uncorrelated
+    with the lower face's at the disc scale).  Nothing is fitted: the amplitudes are
+    the trace's.
+
+    A smooth joint of section ``[x_c - R, x_c + R]`` is a flat chord through both faces'
+    sub-grid heights; the faces touch where ``lower - upper`` is largest, so with its
+    discs at their geometric overlap its sub-grid surfaces interpenetrate by
+    ``p = max (lower(x) - upper(x - u))`` over its section (``u`` the upper block's
+    shear offset).  The specimen's discs keep their mated packing; the joint with the
+    largest ``p`` is the first to touch at zero load (``datum``), and every joint is
+    set back by its gap ``datum - p`` (:meth:`Simulation.smooth_joints`' ``gap``):
+    closing the fracture closes them one after the other, and its contact area grows
+    with the normal stress.
+
+    Attributes: ``x`` (m,) m, the fine grid (periodic, spacing ``dx``), ``lower``,
+    ``upper`` (m,) m, ``cutoff``, ``shift``, ``datum`` m.
+    """
+
+    x: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    cutoff: float
+    shift: float
+    datum: float = 0.0
+
+    @property
+    def dx(self) -> float:
+        return float(self.x[1] - self.x[0])
+
+    @property
+    def period(self) -> float:
+        return float(len(self.x) * self.dx)
+
+    def interpenetration(self, centre, half_width, offset: float = 0.0) -> np.ndarray:
+        """``p`` (k,) m of sections ``centre +- half_width`` (k,) m with the upper face
+        shifted by ``offset`` m along +x."""
+        centre = np.atleast_1d(np.asarray(centre, dtype=float))
+        half_width = np.broadcast_to(np.asarray(half_width, dtype=float), centre.shape)
+        if len(centre) == 0:
+            return np.zeros(0)
+        h = self.dx
+        first = np.ceil((centre - half_width) / h).astype(int)
+        count = np.floor((centre + half_width) / h).astype(int) - first + 1
+        width = int(max(count.max(), 1))
+        index = first[:, None] + np.arange(width)[None, :]
+        inside = np.arange(width)[None, :] < np.maximum(count, 1)[:, None]
+        at = index * h
+        lower = np.interp(at, self.x, self.lower, period=self.period)
+        upper = np.interp(at - offset, self.x, self.upper, period=self.period)
+        return np.where(inside, lower - upper, -np.inf).max(axis=1)
+
+    def gaps(self, centre, half_width, offset: float = 0.0) -> np.ndarray:
+        """Sub-grid gap (k,) m of the sections, ``datum - p`` (negative where they
+        interpenetrate more than the first joint did at zero load)."""
+        return self.datum - self.interpenetration(centre, half_width, offset)
+
+
+def subgrid_faces(profile, cutoff: float, seed=0, refine: int = 4) -> SubgridFaces:
+    """:class:`SubgridFaces` of the trace ``profile`` ((x, y) m, uniform or not) below
+    the wavelength ``cutoff`` (m, > 0), on a grid ``refine`` times finer than the
+    trace's mean spacing (the heights are the trace's, linearly interpolated: the
+    discs' faces see the trace as a polyline)."""
+    if not (cutoff > 0 and np.isfinite(cutoff)):
+        raise ValueError(f"cutoff must be a positive wavelength (m), got {cutoff!r}")
+    px, py = (np.asarray(a, dtype=float) for a in profile)
+    span = float(px[-1] - px[0])
+    m = len(px) - 1
+    x = px[0] + np.arange(m) * (span / m)  # periodic: the last point is the first
+    y = np.interp(x, px, py)
+    y = y - (py[0] + (py[-1] - py[0]) * (x - px[0]) / span)  # ends level: no jump at the wrap
+    spectrum = np.fft.rfft(y)
+    wavelength = np.full(len(spectrum), np.inf)
+    wavelength[1:] = span / np.arange(1, len(spectrum))
+    spectrum[wavelength >= cutoff] = 0.0
+    rough = np.fft.irfft(spectrum, n=m)
+    fine = x[0] + np.arange(m * refine) * (span / (m * refine))
+    lower = np.interp(fine, x, rough, period=span)
+    rng = np.random.default_rng([int(seed), 3])  # its own stream: the trace's stays as it was
+    shift = float(rng.uniform(0.25, 0.75) * span)
+    upper = np.interp(fine + shift, x, rough, period=span)
+    return SubgridFaces(fine - x[0], lower, upper, float(cutoff), shift)
 
 
 @dataclass(eq=False)
@@ -120,6 +223,12 @@ class RoughJointSpecimen:
         Of the trace (Z2 at 0.5 mm, paper 3's correlation).
     bonds, joints : int
         Parallel bonds inside the blocks and smooth joints on the fracture at creation.
+    faces : str
+        ``"mated"`` or ``"mismatched"`` (see :data:`FACES`).
+    subgrid : SubgridFaces or None
+        The faces' roughness below the disc size (``"mismatched"``).
+    upper_x0 : float
+        Mean x of the upper grip at creation, m (its shear offset is measured from it).
     """
 
     sim: Simulation
@@ -136,6 +245,13 @@ class RoughJointSpecimen:
     jrc: float
     bonds: int
     joints: int
+    faces: str = "mated"
+    subgrid: SubgridFaces | None = None
+    upper_x0: float = 0.0
+
+    def shear_offset(self) -> float:
+        """How far the upper block has moved along +x since creation (its grip's mean), m."""
+        return float(self.sim.x[self.upper_grip, 0].mean() - self.upper_x0)
 
     def trace_y(self, x) -> np.ndarray:
         """Height of the fracture trace at ``x`` (m), in the specimen's frame (the lower
@@ -167,6 +283,12 @@ def _check_profile(profile, length):
     return x - x[0], y - np.polyval(fit, x)
 
 
+def _section_half_width(spec, pairs) -> np.ndarray:
+    """Half-width ``R = lambda min(r_i, r_j)`` (m) of the smooth-joint sections of ``pairs``."""
+    r = spec.sim.radius
+    return spec.joint.get("radius_multiplier", 1.0) * np.minimum(r[pairs[:, 0]], r[pairs[:, 1]])
+
+
 def _crossing_normals(specimen_like, xi, xj, iterations=40):
     """Point where the segment ``xi -> xj`` (k, 2) crosses the trace (bisection on the
     height above it: the two ends lie on opposite sides) and the trace's normal there."""
@@ -187,7 +309,8 @@ def _crossing_normals(specimen_like, xi, xj, iterations=40):
 def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0, profile=None,
                          length: float | None = None, height: float = 0.038, n: int | None = None,
                          fast: bool = False, seed=0, joint: dict | None = None, hurst: float = 0.8,
-                         grip: float | None = None, thickness: float = 1.0) -> RoughJointSpecimen:
+                         grip: float | None = None, thickness: float = 1.0,
+                         faces: str = "mated") -> RoughJointSpecimen:
     """Two bonded blocks of ``material`` meeting on a rough fracture (see the module).
 
     Parameters
@@ -217,9 +340,18 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
     grip : float, optional
         Thickness of the grips' bands, m (default the larger of 3 r_max and
         ``height / 6``).
+    faces : {"mated", "mismatched"}
+        ``"mated"``: the blocks are cut from one packing and every pair across the
+        trace touches at zero load (the faces congruent down to the discs).
+        ``"mismatched"``: the same discs, but each joint set back by the gap the
+        faces' roughness below the disc size leaves there (:class:`SubgridFaces`,
+        seeded by ``seed``), so that the joints close one after another under normal
+        load.
     """
     if not isinstance(material, Material):
         raise ValueError(f"material must be a dem.materials.Material, got {type(material).__name__}")
+    if faces not in FACES:
+        raise ValueError(f"faces must be one of {FACES}, got {faces!r}")
     if not (height > 0 and np.isfinite(height)):
         raise ValueError(f"height must be positive (m), got {height!r}")
     if length is not None and not (length > 0 and np.isfinite(length)):
@@ -273,9 +405,20 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
     across = upper[pairs[:, 0]] != upper[pairs[:, 1]]
     z2 = profile_z2(px, py)
     spec = RoughJointSpecimen(sim, mat, (px, py), trace_height, upper, None, None, joint, length,
-                              float(packed.height), z2, float(jrc_from_z2(z2)), 0, 0)
-    _, normal = _crossing_normals((spec.trace_y, spec.trace_normal), x[pairs[across, 0]], x[pairs[across, 1]])
-    joints = sim.smooth_joints(pairs[across], normal, **joint)
+                              float(packed.height), z2, float(jrc_from_z2(z2)), 0, 0, faces=faces)
+    crossing, normal = _crossing_normals((spec.trace_y, spec.trace_normal), x[pairs[across, 0]],
+                                         x[pairs[across, 1]])
+    gap = None
+    if faces == "mismatched":
+        sub = subgrid_faces((px, py), cutoff=2 * float(np.mean(sim.radius)), seed=seed)
+        half = _section_half_width(spec, pairs[across])
+        reach = sub.interpenetration(crossing[:, 0], half)
+        # At zero load the upper block rests on the joint whose sub-grid faces reach
+        # furthest into each other; every other joint is that much short of touching.
+        sub.datum = float(reach.max())
+        spec.subgrid = sub
+        gap = sub.datum - reach
+    joints = sim.smooth_joints(pairs[across], normal, gap=gap, **joint)
 
     # The grips: a band along each block's outer face and its two ends, kept clear of
     # the trace by a band's width.
@@ -284,6 +427,7 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
     spec.upper_grip = upper & ((x[:, 1] > packed.height - grip) | ends) & (above > grip)
     spec.lower_grip = ~upper & ((x[:, 1] < grip) | ends) & (-above > grip)
     sim.fixed = spec.upper_grip | spec.lower_grip
+    spec.upper_x0 = float(x[spec.upper_grip, 0].mean())
     sim.run(RELEASE_STEPS)  # stress release against the bonds, grips holding
     sim.v[:] = 0.0
     sim.spin[:] = 0.0
@@ -353,7 +497,7 @@ class ShearResult:
             permeability_final=float(self.permeability[-1]), permeability_max=float(self.permeability.max()),
             n_cracks=int(self.n_tensile[-1] + self.n_shear[-1]), n_tensile=int(self.n_tensile[-1]),
             n_shear=int(self.n_shear[-1]), mass_balance=float(np.max(np.abs(self.balance))),
-            steps=self.steps, seconds=self.seconds,
+            steps=self.steps, seconds=self.seconds, faces=spec.faces if spec else None,
         )
 
 
@@ -417,6 +561,10 @@ def joint_apertures(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO
     dist, near = dist.reshape(len(lower), k), upper[near.reshape(len(lower), k)]
     gap = (dist - r[lower, None] - r[near]).ravel()
     mid = (0.5 * (x[lower, None, 0] + x[near, 0])).ravel()
+    if spec.subgrid is not None:
+        # Mismatched faces: the sub-grid gap of each pair's section comes on top.
+        half = np.minimum(r[lower, None], r[near]).ravel()
+        gap = gap + spec.subgrid.gaps(mid, half, spec.shear_offset())
     width = 2 * np.mean(r)
     bins = max(int(spec.length / width), 2)
     edges = np.linspace(0.0, spec.length, bins + 1)
@@ -486,9 +634,25 @@ def update_joint_set(spec: RoughJointSpecimen, keep_gap: float | None = None) ->
     d = sim.x[j] - sim.x[i]
     cos = np.abs(np.einsum("kd,kd->k", d, normal)) / np.hypot(d[:, 0], d[:, 1])
     slip = inherited_slip(spec, point) if tan_psi > 0 else np.zeros(len(i))
-    new = overlap * cos + tan_psi * slip > 0
+    gap = np.zeros(len(i))
+    if spec.subgrid is not None and len(i):
+        # Mismatched faces: the sub-grid gap where the pair meets, with the upper
+        # face's fine roughness carried along by the shear (a pair whose sub-grid
+        # faces reach further into each other than the first joint did is taken as
+        # touching at its discs' overlap: a joint cannot start closed beyond it).
+        half = _section_half_width(spec, np.column_stack([i, j]))
+        gap = np.maximum(spec.subgrid.gaps(point[:, 0], half, spec.shear_offset()), 0.0)
+    if spec.subgrid is None:
+        new = overlap * cos + tan_psi * slip > 0
+    else:
+        # Every pair across that touches joins the joint set (PFC's joint sets take
+        # every contact across the plane), open by its gap if its sub-grid faces do not
+        # reach each other yet: otherwise it would press with the default linear law,
+        # some 30 times stiffer than a joint.
+        new = overlap > 0
     if new.any():
-        sim.smooth_joints(np.column_stack([i[new], j[new]]), normal[new], slip=slip[new], **spec.joint)
+        sim.smooth_joints(np.column_stack([i[new], j[new]]), normal[new], slip=slip[new], gap=gap[new],
+                          **spec.joint)
     return int(new.sum()), int(gone.sum())
 
 
@@ -543,10 +707,14 @@ class _NormalServo:
 
 def _load(spec, servo, max_steps):
     """Bring the fracture's normal force to the servo's target and let it settle: until
-    it has stayed within 1 % of it for ten servo updates."""
+    it has stayed within 1 % of it for ten servo updates.  With mismatched faces the
+    joint set is kept up as the faces close (:func:`update_joint_set`): closing by tens
+    of um, discs side by side across the trace that were not neighbours come to touch."""
     sim = spec.sim
     done, settled = 0, 0
     while done < max_steps:
+        if spec.subgrid is not None:
+            update_joint_set(spec)
         vy, force = servo.speed()
         sim.v[spec.upper_grip] = [0.0, vy]
         sim.run(servo.interval)
@@ -555,6 +723,26 @@ def _load(spec, servo, max_steps):
         if settled >= 10:
             break
     return done
+
+
+def normal_load(spec: RoughJointSpecimen, normal_stress: float, servo_interval: int = 50,
+                max_updates: int | None = None) -> int:
+    """Close the fracture under ``normal_stress`` (Pa, > 0): the upper grip's servo
+    brings the normal force across it to ``sigma_n L t`` and lets it settle (within 1 %
+    for ten servo updates, at most ``max_updates`` of them), the first stage of
+    :func:`direct_shear_test`.  The grip closes at most at 0.5 m/s (60 transit times of
+    the block for its ~10 um of closure per MPa).  ``max_updates`` defaults to 400 on
+    mated faces (about 10 um of closure per MPa) and 2000 on mismatched ones (they
+    close by 90-180 um at 1.9-20 MPa, and the servo, tuned to the closed fracture's
+    stiffness, approaches slowly while few joints touch: measured 31,000-43,000 steps
+    on the fast specimen).  Returns the steps run."""
+    if normal_stress is None or not (normal_stress > 0 and np.isfinite(normal_stress)):
+        raise ValueError(f"normal_stress must be a positive compressive stress (Pa), got {normal_stress!r}")
+    target = normal_stress * spec.length * spec.sim.thickness
+    interval = int(servo_interval)
+    if max_updates is None:
+        max_updates = 400 if spec.subgrid is None else 2000
+    return _load(spec, _NormalServo(spec, target, interval, cap=0.5), max_steps=int(max_updates) * interval)
 
 
 def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displacement: float, speed: float = 0.2,
@@ -588,9 +776,7 @@ def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displaceme
     area = spec.length * sim.thickness
     target = normal_stress * area
     interval = int(servo_interval)
-    # Normal loading: the grip closes at most at 0.5 m/s (60 transit times of the block
-    # for its ~10 um of closure per MPa).
-    _load(spec, _NormalServo(spec, target, interval, cap=0.5), max_steps=400 * interval)
+    normal_load(spec, normal_stress, interval)
     y0 = sim.x[spec.upper_grip, 1].mean()
     total_steps = int(np.ceil(displacement / (speed * sim.dt)))
     per_record = interval * max(int(round(total_steps / (records - 1) / interval)), 1)  # whole servo intervals
@@ -630,7 +816,7 @@ def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displaceme
 
 def shear_command(jrc=None, profile=None, normal_stress=None, displacement=None, discs=None, joint_friction=0.6,
                   dilation=0.0, speed=0.2, fast=False, seed=0, records=40, preset="granite",
-                  profile_scale=1.0) -> dict:
+                  profile_scale=1.0, faces="mated") -> dict:
     """What ``python -m dem shear`` runs: a specimen (:func:`rough_joint_specimen`) and
     its direct shear test; returns :meth:`ShearResult.summary` with ``seconds`` the CPU
     time of both.  ``profile`` is a two-column file (:func:`dem.profiles.read_profile`,
@@ -647,7 +833,7 @@ def shear_command(jrc=None, profile=None, normal_stress=None, displacement=None,
     trace = read_profile(profile, profile_scale) if profile is not None else None
     joint = dict(friction=joint_friction, dilation_angle=dilation)
     spec = rough_joint_specimen(material_preset(preset), jrc=10.0 if jrc is None else jrc, profile=trace, n=discs,
-                                fast=fast, seed=seed, joint=joint)
+                                fast=fast, seed=seed, joint=joint, faces=faces)
     result = direct_shear_test(spec, normal_stress, displacement, speed=speed, records=records)
     summary = result.summary()
     summary["seconds"] = _time.process_time() - start
@@ -667,7 +853,7 @@ HISTORIES = ("displacement", "shear_stress", "normal_stress", "dilation", "n_ten
 
 def shear_run(normal_stress: float, displacement: float, jrc: float = PAPER3_JRC, n: int | None = None,
               fast: bool = False, seed: int = 0, speed: float = 0.2, records: int = 40, joint_friction: float = 0.6,
-              dilation: float = 0.0, hurst: float = 0.8, preset: str = "granite",
+              dilation: float = 0.0, hurst: float = 0.8, preset: str = "granite", faces: str = "mated",
               procedure: int = PROCEDURE_VERSION) -> dict:
     """One direct shear test from JSON-like parameters (the run function of
     :func:`shear_sweep`): the specimen (:func:`rough_joint_specimen`, trace and packing
@@ -686,7 +872,7 @@ def shear_run(normal_stress: float, displacement: float, jrc: float = PAPER3_JRC
     start = _time.process_time()
     _check_loading(normal_stress, displacement, speed, records)  # before the specimen is built
     spec = rough_joint_specimen(material_preset(preset), jrc=jrc, n=n, fast=fast, seed=seed, hurst=hurst,
-                                joint=dict(friction=joint_friction, dilation_angle=dilation))
+                                joint=dict(friction=joint_friction, dilation_angle=dilation), faces=faces)
     result = direct_shear_test(spec, normal_stress, displacement, speed=speed, records=records)
     out = result.summary()
     out["history"] = {name: getattr(result, name).tolist() for name in HISTORIES}

@@ -246,3 +246,98 @@ def test_series_trends_on_the_summary():
     from dem.papers import _rising
 
     assert _rising([1.0, 2.0, 3.0]) == 1.0 and _rising([1.0, 1.0, 3.0]) == 0.5 and _rising([3.0, 2.0]) == 0.0
+
+
+# ------------------------------------------------------- faces mismatched below the discs
+def test_a_joint_given_a_gap_carries_load_only_once_closed_by_it():
+    # Two discs across a horizontal joint, overlapping by 2 um, the joint opened by a
+    # 5 um gap: no force; pressed 4 um further it is closed by 1 um and carries
+    # k_n A (1 um), A = 2 r t.
+    from dem.contact import LinearContact
+    from dem.simulation import Simulation
+
+    r, kn, ks = 1e-3, 280e9, 120e9
+    sim = Simulation(np.array([[0.0, 0.0], [0.0, 2 * r - 2e-6]]), np.array([r, r]), LinearContact(1e9, 1e9),
+                     density=2600.0)
+    sim.fixed[:] = True
+    sim.smooth_joints([[0, 1]], [0.0, 1.0], kn, ks, gap=5e-6)
+    j = sim.joints()
+    assert j["closure"][0] == pytest.approx(-3e-6, rel=1e-9) and not j["active"][0] and j["normal_force"][0] == 0
+    speed = 1e-3
+    sim.v[1] = [0.0, -speed]
+    steps = int(round(4e-6 / (speed * sim.dt)))
+    sim.run(steps)
+    closed = steps * speed * sim.dt - 3e-6
+    j = sim.joints()
+    # (the closure read before or after the last step's motion: one step's travel)
+    assert j["active"][0] and j["closure"][0] == pytest.approx(closed, abs=1.01 * speed * sim.dt)
+    assert j["normal_force"][0] == pytest.approx(kn * 2 * r * sim.thickness * j["closure"][0], rel=1e-9)
+    with pytest.raises(ValueError, match="gap"):
+        sim.smooth_joints([[0, 1]], [0.0, 1.0], kn, ks, gap=-1e-6)
+
+
+def test_subgrid_faces_keep_the_short_wavelengths_and_mismatch_them():
+    from dem.lab.rough_shear import subgrid_faces
+
+    # A trace of two sinusoids, 20 mm (longer than the 3 mm cutoff: the faces share it)
+    # and 1.75 mm (shorter: each face has its own), amplitudes 200 and 30 um.
+    # Sampled every 0.125 mm: 14 samples a short wave, a polyline within 2.5 % of it.
+    x = np.linspace(0.0, 0.07, 561)
+    short = 0.07 / 40
+    y = 200e-6 * np.sin(2 * np.pi * x / 0.0175) + 30e-6 * np.sin(2 * np.pi * x / short)
+    faces = subgrid_faces((x, y), cutoff=3e-3, seed=4)
+    # Only the short wave is left, exact at the trace's samples.
+    lower_at_samples = np.interp(x[:-1], faces.x, faces.lower)
+    np.testing.assert_allclose(lower_at_samples, 30e-6 * np.sin(2 * np.pi * x[:-1] / short), atol=1e-12)
+    # The upper face is the same wave shifted: over a whole wavelength the two faces
+    # reach into each other by 2 a |sin(pi shift / lambda)| (sampled on the grid: 3 %).
+    reach = faces.interpenetration(np.array([0.035]), short / 2)
+    assert reach[0] == pytest.approx(2 * 30e-6 * abs(np.sin(np.pi * faces.shift / short)), rel=0.03)
+    # A shift of the upper face by a whole wavelength changes nothing.
+    assert faces.interpenetration(np.array([0.035]), short / 2, offset=short)[0] == pytest.approx(reach[0], rel=1e-6)
+    with pytest.raises(ValueError, match="cutoff"):
+        subgrid_faces((x, y), cutoff=0.0)
+
+
+def _loaded(sigma, faces, seed=1):
+    from dem.lab.rough_shear import normal_load
+
+    spec = rough_joint_specimen(jrc=12.0, n=DISCS, seed=seed, faces=faces)
+    normal_load(spec, sigma)
+    return spec
+
+
+def test_mismatched_faces_touch_more_as_the_normal_stress_rises():
+    from dem.lab.rough_shear import fracture_forces
+
+    mated = rough_joint_specimen(jrc=12.0, n=DISCS, seed=1)
+    zero = rough_joint_specimen(jrc=12.0, n=DISCS, seed=1, faces="mismatched")
+    # Same discs, same joints; before any load only the joint whose sub-grid faces
+    # reach furthest into each other touches (and pairs that touch to round-off).
+    assert len(zero.sim.joints()["pairs"]) == len(mated.sim.joints()["pairs"])
+    assert zero.sim.joints()["active"].sum() <= 3
+    low, high = _loaded(2e6, "mismatched"), _loaded(10e6, "mismatched")
+    area = {name: contact_areas(s)[1] for name, s in (("mated", mated), ("low", low), ("high", high))}
+    # Contact grows with the normal stress, from well below the mated faces' (measured
+    # on this specimen: 29 % and 77 % against the mated 85 %).
+    assert area["low"] < 0.6 * area["mated"] and area["high"] > 1.5 * area["low"]
+    for spec, sigma in ((low, 2e6), (high, 10e6)):
+        # The normal load is carried by the smooth joints alone, each at k_n A U_n:
+        # every pair across that touches has joined the joint set (a pair left on the
+        # default law, 30 times stiffer, carried 85 % of it before that rule).
+        j = spec.sim.joints()
+        active = j["active"]
+        np.testing.assert_allclose(j["normal_force"][active],
+                                   280e9 * j["area"][active] * j["closure"][active], rtol=1e-6)
+        on_joints = np.sum(j["normal_force"][active] * np.abs(j["normal"][active, 1]))
+        assert fracture_forces(spec)[1] == pytest.approx(sigma * spec.length * spec.sim.thickness, rel=0.02)
+        assert on_joints == pytest.approx(fracture_forces(spec)[1], rel=0.05)
+
+
+def test_planar_mismatched_faces_are_mated():
+    # A planar trace has no roughness below the discs: no gaps, the mated specimen.
+    flat = rough_joint_specimen(jrc=0.0, n=DISCS, seed=1, faces="mismatched")
+    mated = rough_joint_specimen(jrc=0.0, n=DISCS, seed=1)
+    np.testing.assert_allclose(flat.sim.joints()["closure"], mated.sim.joints()["closure"], atol=1e-12)
+    with pytest.raises(ValueError, match="faces"):
+        rough_joint_specimen(jrc=5.0, n=DISCS, faces="matched")
