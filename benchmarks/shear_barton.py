@@ -31,7 +31,7 @@ def main(argv=None) -> int:
     parser.add_argument("--discs", type=int, default=400)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--speed", type=float, default=0.2)
-    parser.add_argument("--faces", nargs="+", default=["mated"], choices=["mated", "mismatched"])
+    parser.add_argument("--faces", nargs="+", default=["mismatched"], choices=["mated", "mismatched"])
     args = parser.parse_args(argv)
     set_threads(1)
     jcs = GRANITE.lab["ucs"]

@@ -72,9 +72,9 @@ def build_parser():
     sh.add_argument("--records", type=int, default=40, help="records along the displacement")
     sh.add_argument("--preset", default="granite", help="material preset of the blocks")
     sh.add_argument("--fast", action="store_true", help="400 discs (under 60 s of CPU for a few mm)")
-    sh.add_argument("--faces", choices=("mated", "mismatched"), default="mated",
-                    help="mated: every pair across the trace touches at zero load; mismatched: each face with its "
-                         "own roughness below the disc size, so contact grows with the normal stress")
+    sh.add_argument("--faces", choices=("mismatched", "mated"), default="mismatched",
+                    help="mismatched (default): each face with its own roughness below the disc size, so contact "
+                         "grows with the normal stress; mated: every pair across the trace touches at zero load")
     sh.add_argument("--seed", type=seed, default=0)
     sh.add_argument("--json", action="store_true")
     hol = sub.add_parser("hollow-cylinder", help="hollow cylinder failed by external fluid pressure (paper 4, dem.fluid)")

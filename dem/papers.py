@@ -286,10 +286,8 @@ def paper3_shear(fast: bool = False, workers=None, scheduler=None, out=None):
         Row("initial permeability falls with normal stress (falling steps / steps)", 1.0, None,
             _rising([-k for k in k0]), 0.0, note="paper: 1e-12 to 1e-16 m^2, falling as normal stress rises"),
         Row("initial contact area rises with normal stress (rising steps / steps)", 1.0, None, _rising(contact),
-            note="paper: 42.9 % at 1.9 MPa, over 80 % at 20 MPa. Not checked: both blocks are cut from one "
-                 "packing, so every pair across the trace touches already (by the packing's locked-in 0.5-1.5 um) "
-                 "and only 4-7 more pairs lie within the 7-70 um that 1.9-20 MPa close; the contact area "
-                 "stays at the mated faces' 84-89 %"),
+            0.0, note="paper: 42.9 % at 1.9 MPa, over 80 % at 20 MPa; the faces mismatched below the discs "
+                      "(dem.lab.rough_shear.SubgridFaces): the joints close one after another"),
         Row(f"initial relative contact area at {stresses[0] / 1e6:g} MPa (%)",
             42.9 if stresses[0] == 1.9e6 else None, None, 100 * contact[0],
             note="shown, not checked: see the tutorial 08 and the module dem.lab.rough_shear"),

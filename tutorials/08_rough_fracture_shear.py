@@ -13,7 +13,8 @@
 # 1. rough traces of a given JRC (the scans are not public: generated, self-affine), and
 #    their Z2 and JRC by the paper's correlation;
 # 2. the smooth joint against theory (the verification cases);
-# 3. the two-block specimen;
+# 3. the two-block specimen, its faces mismatched below the disc size, and its contact
+#    area as the normal stress closes it;
 # 4. shear curves at the paper's normal stresses (1.9, 5, 10, 15, 20 MPa; fast mode two
 #    of them) with dilation, cracks, contact area and the permeability along the trace
 #    (`fracnet.trace`, the cubic law);
@@ -28,7 +29,7 @@ import numpy as np
 
 from dem.materials import GRANITE
 from dem.profiles import jrc_from_z2, profile_z2, rough_profile
-from dem.lab.rough_shear import PAPER3_JOINT, rough_joint_specimen
+from dem.lab.rough_shear import PAPER3_JOINT, contact_areas, normal_load, rough_joint_specimen
 from dem.papers import BARTON_TOLERANCE, shear_series
 from dem.shear_theory import barton_peak_shear
 from dem.verification import case_smooth_joint_direct_shear, case_smooth_joint_stiffness
@@ -84,6 +85,16 @@ checks.append(("smooth-joint verification cases", all(c.passed for c in joint_ch
 # crosses the trace become smooth joints with the trace's local normal and Table 6's
 # stiffnesses (k_n 280 GPa/m, k_s 120 GPa/m).  The paper's 70 mm x 38 mm; 1000 discs
 # here (400 in fast mode) against the paper's 34,222.
+#
+# Cut from one packing, the two faces would fit each other down to the last disc: every
+# pair across the trace would touch before any load, and the contact area would be the
+# same ~80 % at any normal stress.  A split core's faces fit at long wavelengths only;
+# below the grain scale each face has roughness of its own.  So each face gets the
+# trace's own roughness of wavelengths shorter than a disc (the part the discs cannot
+# follow; the upper face's from another stretch of the trace), and every joint starts
+# open by the gap those sub-grid faces leave in its section (`faces="mismatched"`, the
+# default; `dem.lab.rough_shear.SubgridFaces`).  Nothing is fitted: the gaps are the
+# trace's own heights.
 
 # %%
 n_discs = 400 if FAST else 1000
@@ -99,6 +110,32 @@ ax.plot(xs, spec.trace_y(xs), "C3-", lw=1.5, label="fracture trace")
 ax.set_aspect("equal")
 ax.legend()
 fig.savefig(figure_path("08_specimen.png"), dpi=110)
+gaps = -spec.sim.joints()["closure"]
+print(f"sub-grid gaps of the joints before load: median {np.median(gaps) * 1e6:.0f} um, largest "
+      f"{gaps.max() * 1e6:.0f} um (faces below {spec.subgrid.cutoff * 1e3:.2f} mm)")
+
+# %% [markdown]
+# ### Contact area under normal load
+#
+# Each normal stress closes a fresh specimen (the servo of the shear test, before any
+# shear): more stress, more joints closed.  Paper 3: 42.9 % of the length at 1.9 MPa,
+# over 80 % at 20 MPa.  The mated faces (`faces="mated"`) beside them.
+
+# %%
+area_rows, areas = [], {}
+for faces in ("mismatched", "mated"):
+    for sigma in (1.9e6, 5e6, 10e6, 20e6):
+        loaded = rough_joint_specimen(GRANITE, jrc=14.62, n=n_discs, seed=0, faces=faces)
+        normal_load(loaded, sigma)
+        areas[faces, sigma] = contact_areas(loaded)[1]
+        paper = {1.9e6: 42.9}.get(sigma) if faces == "mismatched" else None
+        area_rows.append((f"{faces}: relative contact at {sigma / 1e6:g} MPa (%)", paper, None,
+                          100 * areas[faces, sigma]))
+print(comparison_table(area_rows))
+rising = [areas["mismatched", s] for s in (1.9e6, 5e6, 10e6, 20e6)]
+checks.append(("mismatched faces: contact area rises with the normal stress", bool(np.all(np.diff(rising) > 0))))
+checks.append(("mismatched faces: less contact at 1.9 MPa than mated ones",
+               areas["mismatched", 1.9e6] < 0.6 * areas["mated", 1.9e6]))
 
 # %% [markdown]
 # ## 4. Shear at the paper's normal stresses
@@ -158,6 +195,7 @@ checks.append(("higher normal stress, higher peak",
                high.summary["peak_shear_stress"] > low.summary["peak_shear_stress"]))
 checks.append(("higher normal stress, less dilation", high.summary["max_dilation"] < low.summary["max_dilation"]))
 checks.append(("higher normal stress, lower initial permeability", high.permeability[0] < low.permeability[0]))
+checks.append(("higher normal stress, more initial contact", high.relative_contact[0] > low.relative_contact[0]))
 
 # %% [markdown]
 # ## Paper / theory / this code

@@ -9,6 +9,26 @@ through it at mid-height.  Every disc lies on one side of the trace: the *upper*
 and become smooth joints (:mod:`dem.joints`) whose normal is the trace's local normal at
 the crossing point: the two blocks meet on a fracture that follows the profile.
 
+Faces mismatched below the discs (the default)
+----------------------------------------------
+Cut from one packing, the two faces would be congruent down to the discs: every pair
+across the trace touches before any load (its locked-in 0.5-1.5 um of overlap), and the
+contact area is the same 78-81 % at any normal stress.  A split core's faces mate at
+long wavelengths only; below the grain scale each has roughness of its own.  So each
+face gets the trace's own roughness of wavelengths shorter than a disc (the part the
+discs cannot follow), the upper face from another stretch of the trace
+(:class:`SubgridFaces`), and each joint is opened by the gap those sub-grid faces leave
+in its section (``faces="mismatched"``): under normal load the joints close one after
+another, and every pair across the trace that comes to touch joins the joint set,
+open or closed.  Measured on JRC 14.62 (``benchmarks/shear_contact_area.py``), relative
+contact at 1.9 / 5 / 10 / 20 MPa: 36 / 53 / 78 / 82 % on 1000 discs, 22 / 53 / 76 /
+92 % on the fast 400 (paper 3: 42.9 % at 1.9 MPa, over 80 % at 20 MPa); mated faces:
+78 % and 81 % at every stress.  Nothing is fitted: the gaps are the trace's own
+heights; but the closure that comes with them, 40-124 um on 1000 discs, is 3-10 times
+Barton-Bandis's for this JRC and JCS (11-13 um, ``V_m`` 13.5 um): the trace's sampling
+(0.5 mm) is close to the discs, and the sub-grid band it leaves is of one or two
+samples' wavelengths, whose heights are the trace's largest per wavelength.
+
 Loading (a shear box, as paper 3's PFC model)
 ----------------------------------------------
 Each block sits in a rigid U-shaped *grip*: a band of discs along its outer face and
@@ -310,7 +330,7 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
                          length: float | None = None, height: float = 0.038, n: int | None = None,
                          fast: bool = False, seed=0, joint: dict | None = None, hurst: float = 0.8,
                          grip: float | None = None, thickness: float = 1.0,
-                         faces: str = "mated") -> RoughJointSpecimen:
+                         faces: str = "mismatched") -> RoughJointSpecimen:
     """Two bonded blocks of ``material`` meeting on a rough fracture (see the module).
 
     Parameters
@@ -340,13 +360,15 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
     grip : float, optional
         Thickness of the grips' bands, m (default the larger of 3 r_max and
         ``height / 6``).
-    faces : {"mated", "mismatched"}
-        ``"mated"``: the blocks are cut from one packing and every pair across the
-        trace touches at zero load (the faces congruent down to the discs).
-        ``"mismatched"``: the same discs, but each joint set back by the gap the
-        faces' roughness below the disc size leaves there (:class:`SubgridFaces`,
-        seeded by ``seed``), so that the joints close one after another under normal
-        load.
+    faces : {"mismatched", "mated"}
+        ``"mismatched"`` (default): each joint set back by the gap that the faces'
+        roughness below the disc size leaves there (:class:`SubgridFaces`, seeded by
+        ``seed``), so that the joints close one after another under normal load and
+        the contact area grows with the normal stress, as on a split core.
+        ``"mated"``: every pair across the trace touches at zero load (both blocks are
+        cut from one packing: faces congruent down to the discs), and the contact area
+        is the same 78-81 % at any normal stress.  A planar trace has no sub-grid
+        roughness: both give the same specimen.
     """
     if not isinstance(material, Material):
         raise ValueError(f"material must be a dem.materials.Material, got {type(material).__name__}")
@@ -816,7 +838,7 @@ def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displaceme
 
 def shear_command(jrc=None, profile=None, normal_stress=None, displacement=None, discs=None, joint_friction=0.6,
                   dilation=0.0, speed=0.2, fast=False, seed=0, records=40, preset="granite",
-                  profile_scale=1.0, faces="mated") -> dict:
+                  profile_scale=1.0, faces="mismatched") -> dict:
     """What ``python -m dem shear`` runs: a specimen (:func:`rough_joint_specimen`) and
     its direct shear test; returns :meth:`ShearResult.summary` with ``seconds`` the CPU
     time of both.  ``profile`` is a two-column file (:func:`dem.profiles.read_profile`,
@@ -843,7 +865,7 @@ def shear_command(jrc=None, profile=None, normal_stress=None, displacement=None,
 # ------------------------------------------------------------ the series as a sweep
 #: Version of the specimen and shear procedure; part of every sweep run's parameters,
 #: so that a record file never hands back figures of an older procedure.
-PROCEDURE_VERSION = 2  # 2: the records under "history" (1 wrote them over the summary's crack counts)
+PROCEDURE_VERSION = 3  # 3: faces mismatched below the discs by default; 2: the records under "history"
 
 #: The histories a sweep run returns beside the summary (ShearResult attributes).
 HISTORIES = ("displacement", "shear_stress", "normal_stress", "dilation", "n_tensile", "n_shear",
@@ -853,7 +875,7 @@ HISTORIES = ("displacement", "shear_stress", "normal_stress", "dilation", "n_ten
 
 def shear_run(normal_stress: float, displacement: float, jrc: float = PAPER3_JRC, n: int | None = None,
               fast: bool = False, seed: int = 0, speed: float = 0.2, records: int = 40, joint_friction: float = 0.6,
-              dilation: float = 0.0, hurst: float = 0.8, preset: str = "granite", faces: str = "mated",
+              dilation: float = 0.0, hurst: float = 0.8, preset: str = "granite", faces: str = "mismatched",
               procedure: int = PROCEDURE_VERSION) -> dict:
     """One direct shear test from JSON-like parameters (the run function of
     :func:`shear_sweep`): the specimen (:func:`rough_joint_specimen`, trace and packing

@@ -2,7 +2,8 @@
 
 Small specimens (about 400 discs, the fast mode's, 1 mm of shear): the figures below are the physics of
 the model at a coarse scale, not paper 3's numbers (benchmarks and the tutorial run
-those).
+those).  The specimens have the default faces, mismatched below the discs (on a planar
+trace the same as mated ones).
 """
 
 import json
@@ -310,8 +311,8 @@ def _loaded(sigma, faces, seed=1):
 def test_mismatched_faces_touch_more_as_the_normal_stress_rises():
     from dem.lab.rough_shear import fracture_forces
 
-    mated = rough_joint_specimen(jrc=12.0, n=DISCS, seed=1)
-    zero = rough_joint_specimen(jrc=12.0, n=DISCS, seed=1, faces="mismatched")
+    mated = rough_joint_specimen(jrc=12.0, n=DISCS, seed=1, faces="mated")
+    zero = rough_joint_specimen(jrc=12.0, n=DISCS, seed=1)  # faces="mismatched", the default
     # Same discs, same joints; before any load only the joint whose sub-grid faces
     # reach furthest into each other touches (and pairs that touch to round-off).
     assert len(zero.sim.joints()["pairs"]) == len(mated.sim.joints()["pairs"])
@@ -337,7 +338,7 @@ def test_mismatched_faces_touch_more_as_the_normal_stress_rises():
 def test_planar_mismatched_faces_are_mated():
     # A planar trace has no roughness below the discs: no gaps, the mated specimen.
     flat = rough_joint_specimen(jrc=0.0, n=DISCS, seed=1, faces="mismatched")
-    mated = rough_joint_specimen(jrc=0.0, n=DISCS, seed=1)
+    mated = rough_joint_specimen(jrc=0.0, n=DISCS, seed=1, faces="mated")
     np.testing.assert_allclose(flat.sim.joints()["closure"], mated.sim.joints()["closure"], atol=1e-12)
     with pytest.raises(ValueError, match="faces"):
         rough_joint_specimen(jrc=5.0, n=DISCS, faces="matched")
