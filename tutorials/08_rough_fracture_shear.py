@@ -140,9 +140,10 @@ checks.append(("mismatched faces: less contact at 1.9 MPa than mated ones",
 # %% [markdown]
 # ## 4. Shear at the paper's normal stresses
 #
-# The lower block is held, the upper block sheared at 0.2 m/s (paper 3's speed; halving
-# it moves peak, residual and dilation by less than 2.2 %, `benchmarks/shear_speed_check.py`)
-# with the normal stress held by a servo.  Each record also turns the gaps along the
+# The lower block is held, the upper block sheared at 0.2 m/s (paper 3's speed) with the
+# normal stress held by a servo.  Halving the speed (`benchmarks/shear_speed_check.py`,
+# mismatched faces, fast mode, 1.9 MPa) moves the peak by +4 %, the dilation by -1 % and
+# the residual by +9 % (mated faces: all under 2.2 %).  Each record also turns the gaps along the
 # trace into a chain of cubic-law pipes on fracnet (`fracnet.trace.trace_permeability`).
 
 # %%
@@ -202,31 +203,36 @@ checks.append(("higher normal stress, more initial contact", high.relative_conta
 #
 # Where this model and paper 3 part ways, and why:
 #
-# * **Peak strength** lies above Barton's by 10 % at 1.9 MPa, 22-28 % at 5-15 MPa and
-#   11 % at 20 MPa on 983 discs (measured before the granite was recalibrated on packings
-#   with their stress installed; fast mode today, 389 discs: -3 % at 1.9 MPa, +12 % at
-#   10 MPa; JCS = the granite's UCS, `phi_r = atan(mu)`: the joints' friction).
-# * **Contact area.**  Both blocks are cut from one packing, so their faces mate to the
-#   disc: every pair across the trace touches when the joints are made (it overlaps by
-#   the packing's locked-in 0.5-1.5 um), and only 4-7 more pairs lie within the 7-70 um
-#   that 1.9-20 MPa close (k_n 280 GPa/m).  The relative contact starts at the mated
-#   faces' 81-89 % at any stress; the paper's 42.9 % at 1.9 MPa, rising with stress,
-#   needs faces that do not mate.  Offsetting the upper block along the trace by
-#   0.05-0.25 mm before seating it (a split core set back a little askew) was tried: on
-#   discs of 1-1.7 mm the offset faces hold apart on the discs' own flanks, not on the
-#   trace's asperities (a 0.1 mm offset needs 0.49 mm of lift to clear them, and the next
-#   pair lies 0.2 mm from the first contact), and those first contacts, side by side
-#   across the trace's normal, slide through each other along their joint planes.  It
-#   stays out until the discs are well below the trace's 0.5 mm sampling (the paper's
-#   0.11-0.18 mm).
-# * **Permeability.**  The paper's tenfold rise at low stress is not reproduced: a 2D
-#   chain along the trace is throttled by any closed spot, so once the faces touch on a few
-#   asperities it stays near the residual aperture's, whatever the opening elsewhere (in
-#   the rock the fluid goes round those spots).  The mated-face aperture (10 um) is
-#   assumed, set so that the fracture starts near the paper's 1e-12 m^2 at 1.9 MPa.
-# * **Cracks.**  The calibrated granite's bonds (138 MPa) and discs of 0.6-1 mm, coarse
-#   beside the 0.5 mm roughness, ride over the asperities: few cracks, where the paper's
-#   34,222 discs shear them off into gouge.
+# * **Peak strength** (JCS = the granite's UCS, `phi_r = atan(mu)`: the joints'
+#   friction), faces mismatched below the discs: fast mode (382 discs) -8 / +9 / +16 /
+#   +20 % against Barton at 1.9 / 5 / 10 / 20 MPa (mated faces: -2 / +5 / +13 / +19 %);
+#   930 discs +32 % at 1.9 MPa (a second peak at 1.6 mm, after the stress had fallen to
+#   0.8 MPa: with a third of the trace in contact the coarse faces stick and slip) and
+#   +16 % at 5 MPa (`benchmarks/shear_barton.py`).
+# * **Contact area.**  With the faces mismatched below the disc size the joints close
+#   one after another: relative contact before shear 36 / 53 / 78 / 82 % at 1.9 / 5 /
+#   10 / 20 MPa on 930 discs, 22 / 53 / 76 / 92 % in fast mode, against the paper's
+#   42.9 % at 1.9 MPa and over 80 % at 20 MPa (`benchmarks/shear_contact_area.py`).
+#   Mated faces (both blocks cut from one packing, `faces="mated"`) stay at 78-81 % at
+#   every stress.  The closure that goes with it, 40-124 um on 930 discs, is 3-10 times
+#   Barton-Bandis's for this JRC and JCS (11-13 um): the sub-grid band of a trace
+#   sampled at 0.5 mm, under discs of 1.6-2.7 mm, is one or two samples' wavelengths,
+#   the trace's roughest.  During shear the contact falls to 4-30 %, as in the paper
+#   (14.3 % at 0.6 mm at 1.9 MPa), and rises again on some records as the faces
+#   re-seat.
+# * **Permeability.**  Paper 3's stages show at low stress: a small dip, a rise by about
+#   an order of magnitude, a fall; at high stress only a fall.  Here, mismatched
+#   faces: at 1.9 MPa on 930 discs 4.2e-13, a dip to 3.0e-13, a rise to 1.3e-11 (30
+#   times) and back to 9.5e-13 m^2; in fast mode the largest rise over the start is 5.8
+#   and 8.9 times at 1.9 and 5 MPa, 2.8 and 2.6 times at 10 and 20 MPa: the rise shrinks
+#   with the normal stress, but does not vanish (a 2D chain along the trace is
+#   throttled by any closed spot, and on coarse discs the faces ride up rather than
+#   grind).  The initial permeability falls with the normal stress (6.5e-13 to 9.4e-14
+#   m^2 in fast mode).  The aperture of a touching section (10 um) is assumed.
+# * **Cracks.**  Still few (fast mode 0 / 1 / 1 / 15 at 1.9 / 5 / 10 / 20 MPa, all
+#   tensile), rising with the normal stress: the calibrated granite's bonds (138 MPa)
+#   and discs of 0.6-1.7 mm, coarse beside the 0.5 mm roughness, ride over the
+#   asperities that the paper's 34,222 discs shear off into gouge.
 
 # %%
 rows.append(("contact area before shear at 1.9 MPa (%)", 42.9, None, 100 * low.relative_contact[0]))
