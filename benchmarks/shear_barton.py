@@ -43,7 +43,8 @@ def main(argv=None) -> int:
         s = r.summary()
         barton = barton_peak_shear(sigma, spec.jrc, jcs, phi_r)
         peak, residual = s["peak_shear_stress"], s["residual_shear_stress"]
-        print(f"{faces}: sigma_n {sigma / 1e6:g} MPa, JRC {spec.jrc:.2f}, {s['discs']} discs: peak {peak / 1e6:.3f} MPa "
+        print(f"{faces}: sigma_n {sigma / 1e6:g} MPa, JRC {spec.jrc:.2f}, {s['discs']} discs: "
+              f"peak {peak / 1e6:.3f} MPa "
               f"at {s['peak_displacement'] * 1e3:.2f} mm (Barton {barton / 1e6:.3f} MPa, "
               f"{100 * (peak / barton - 1):+.0f} %), residual {residual / 1e6:.3f} MPa "
               f"(sigma_n mu {sigma * PAPER3_JOINT['friction'] / 1e6:.3f}), "

@@ -56,7 +56,8 @@ def main():
                 bb, _, _ = barton_bandis_closure(sigma, PAPER3_JRC, GRANITE.lab["ucs"])
                 print(f"{n:5d} {faces:10s} {sigma / 1e6:5.1f} MPa: relative {100 * rel:5.1f} %  effective "
                       f"{100 * eff:5.1f} %  active {j['active'].sum():3d}/{len(j['active']):3d}  closure "
-                      f"{closure * 1e6:6.1f} um (Barton-Bandis {bb * 1e6:5.1f})  {steps} steps ({sigma_now / 1e6:.2f} MPa)  "
+                      f"{closure * 1e6:6.1f} um (Barton-Bandis {bb * 1e6:5.1f})  {steps} steps "
+                      f"({sigma_now / 1e6:.2f} MPa)  "
                       f"cpu {time.process_time() - cpu:5.1f} s  wall {time.perf_counter() - wall:5.1f} s",
                       flush=True)
 
