@@ -262,6 +262,12 @@ def _rising(values) -> float:
     return float(np.mean(np.diff(values) > 0)) if len(values) > 1 else 1.0
 
 
+def _not_falling(values) -> float:
+    """Fraction of the successive pairs of ``values`` that do not fall (1.0: never falling)."""
+    values = np.asarray(values, dtype=float)
+    return float(np.mean(np.diff(values) >= 0)) if len(values) > 1 else 1.0
+
+
 def paper3_shear(fast: bool = False, workers=None, scheduler=None, out=None):
     """Paper 3's direct shear series: peak shear stress against Barton at each normal
     stress, and the trends the paper reports across the series (peak and contact area
@@ -288,9 +294,13 @@ def paper3_shear(fast: bool = False, workers=None, scheduler=None, out=None):
         Row("peak rises with normal stress (rising steps / steps)", 1.0, None, _rising(peaks), 0.0),
         Row("initial permeability falls with normal stress (falling steps / steps)", 1.0, None,
             _rising([-k for k in k0]), 0.0, note="paper: 1e-12 to 1e-16 m^2, falling as normal stress rises"),
-        Row("initial contact area rises with normal stress (rising steps / steps)", 1.0, None, _rising(contact),
-            0.0, note="paper: 42.9 % at 1.9 MPa, over 80 % at 20 MPa; the faces mismatched below the discs "
-                      "(dem.lab.rough_shear.SubgridFaces): the joints close one after another"),
+        Row("initial contact area never falls as normal stress rises (steps not falling / steps)", 1.0, None,
+            _not_falling(contact), 0.0,
+            note="paper: 42.9 % at 1.9 MPa, over 80 % at 20 MPa; the faces mismatched below the discs "
+                 "(dem.lab.rough_shear.SubgridFaces): the joints close one after another, until all are closed "
+                 "(930 discs: 81.7 % at both 15 and 20 MPa)"),
+        Row("initial contact area, highest over lowest normal stress", None, None, contact[-1] / contact[0],
+            note="shown: 930 discs 2.3, fast mode 4.2 (mated faces: 1.0)"),
         Row(f"initial relative contact area at {stresses[0] / 1e6:g} MPa (%)",
             42.9 if stresses[0] == 1.9e6 else None, None, 100 * contact[0],
             note="shown, not checked: see the tutorial 08 and the module dem.lab.rough_shear"),

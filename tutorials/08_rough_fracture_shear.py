@@ -204,11 +204,12 @@ checks.append(("higher normal stress, more initial contact", high.relative_conta
 # Where this model and paper 3 part ways, and why:
 #
 # * **Peak strength** (JCS = the granite's UCS, `phi_r = atan(mu)`: the joints'
-#   friction), faces mismatched below the discs: fast mode (382 discs) -8 / +9 / +16 /
-#   +20 % against Barton at 1.9 / 5 / 10 / 20 MPa (mated faces: -2 / +5 / +13 / +19 %);
-#   930 discs +32 % at 1.9 MPa (a second peak at 1.6 mm, after the stress had fallen to
-#   0.8 MPa: with a third of the trace in contact the coarse faces stick and slip) and
-#   +16 % at 5 MPa (`benchmarks/shear_barton.py`).
+#   friction), faces mismatched below the discs: on 930 discs +32 / +16 / +18 / +17 /
+#   +16 % against Barton at 1.9 / 5 / 10 / 15 / 20 MPa (at 1.9 MPa a second peak at
+#   1.6 mm, after the stress had fallen to 0.8 MPa: with a third of the trace in
+#   contact the coarse faces stick and slip); fast mode (382 discs) -8 / +9 / +16 / +20 %
+#   at 1.9 / 5 / 10 / 20 MPa (mated faces, same run: -2 / +5 / +13 / +19 %;
+#   `benchmarks/shear_barton.py`).
 # * **Contact area.**  With the faces mismatched below the disc size the joints close
 #   one after another: relative contact before shear 36 / 53 / 78 / 82 % at 1.9 / 5 /
 #   10 / 20 MPa on 930 discs, 22 / 53 / 76 / 92 % in fast mode, against the paper's
@@ -216,21 +217,22 @@ checks.append(("higher normal stress, more initial contact", high.relative_conta
 #   Mated faces (both blocks cut from one packing, `faces="mated"`) stay at 78-81 % at
 #   every stress.  The closure that goes with it, 40-124 um on 930 discs, is 3-10 times
 #   Barton-Bandis's for this JRC and JCS (11-13 um): the sub-grid band of a trace
-#   sampled at 0.5 mm, under discs of 1.6-2.7 mm, is one or two samples' wavelengths,
+#   sampled at 0.5 mm, under discs 1.6-2.7 mm across, is one or two samples' wavelengths,
 #   the trace's roughest.  During shear the contact falls to 4-30 %, as in the paper
 #   (14.3 % at 0.6 mm at 1.9 MPa), and rises again on some records as the faces
 #   re-seat.
 # * **Permeability.**  Paper 3's stages show at low stress: a small dip, a rise by about
-#   an order of magnitude, a fall; at high stress only a fall.  Here, mismatched
-#   faces: at 1.9 MPa on 930 discs 4.2e-13, a dip to 3.0e-13, a rise to 1.3e-11 (30
-#   times) and back to 9.5e-13 m^2; in fast mode the largest rise over the start is 5.8
-#   and 8.9 times at 1.9 and 5 MPa, 2.8 and 2.6 times at 10 and 20 MPa: the rise shrinks
-#   with the normal stress, but does not vanish (a 2D chain along the trace is
-#   throttled by any closed spot, and on coarse discs the faces ride up rather than
-#   grind).  The initial permeability falls with the normal stress (6.5e-13 to 9.4e-14
-#   m^2 in fast mode).  The aperture of a touching section (10 um) is assumed.
-# * **Cracks.**  Still few (fast mode 0 / 1 / 1 / 15 at 1.9 / 5 / 10 / 20 MPa, all
-#   tensile), rising with the normal stress: the calibrated granite's bonds (138 MPa)
+#   an order of magnitude, a fall; at high stress only a fall.  Here, mismatched faces on
+#   930 discs: at 1.9 MPa 4.2e-13, a dip to 3.0e-13, a rise to 1.3e-11 (30 times) and
+#   back to 9.5e-13 m^2; at 5 / 10 / 15 / 20 MPa the largest rise over the start is 3.4 /
+#   6.3 / 3.5 / 2.9 times (fast mode: 5.8 / 8.9 / 2.8 / 2.6 at 1.9 / 5 / 10 / 20 MPa).
+#   The paper's tenfold rise at low stress appears, but the high stresses still rise a
+#   little instead of only falling (a 2D chain along the trace is throttled by any
+#   closed spot, and on coarse discs the faces ride up rather than grind).  The initial
+#   permeability falls with the normal stress (4.2e-13 to 1.1e-13 m^2 on 930 discs).
+#   The aperture of a touching section (10 um) is assumed.
+# * **Cracks.**  More with the normal stress, but few: 6 / 9 / 15 / 22 / 43 on 930
+#   discs over 4 mm at 1.9-20 MPa, all tensile; the calibrated granite's bonds (138 MPa)
 #   and discs of 0.6-1.7 mm, coarse beside the 0.5 mm roughness, ride over the
 #   asperities that the paper's 34,222 discs shear off into gouge.
 

@@ -247,6 +247,9 @@ def test_series_trends_on_the_summary():
     from dem.papers import _rising
 
     assert _rising([1.0, 2.0, 3.0]) == 1.0 and _rising([1.0, 1.0, 3.0]) == 0.5 and _rising([3.0, 2.0]) == 0.0
+    from dem.papers import _not_falling
+
+    assert _not_falling([1.0, 1.0, 3.0]) == 1.0 and _not_falling([1.0, 2.0, 1.5]) == 0.5
 
 
 # ------------------------------------------------------- faces mismatched below the discs
