@@ -300,7 +300,7 @@ def paper3_shear(fast: bool = False, workers=None, scheduler=None, out=None):
                  "(dem.lab.rough_shear.SubgridFaces): the joints close one after another, until all are closed "
                  "(930 discs: 81.7 % at both 15 and 20 MPa)"),
         Row("initial contact area, highest over lowest normal stress", None, None, contact[-1] / contact[0],
-            note="shown: 930 discs 2.3, fast mode 4.2 (mated faces: 1.0)"),
+            note="shown: 2.3 on 930 discs (1.9 and 20 MPa), 3.5 in fast mode (1.9 and 10 MPa); mated faces 1.0"),
         Row(f"initial relative contact area at {stresses[0] / 1e6:g} MPa (%)",
             42.9 if stresses[0] == 1.9e6 else None, None, 100 * contact[0],
             note="shown, not checked: see the tutorial 08 and the module dem.lab.rough_shear"),
