@@ -221,8 +221,11 @@ PAPER3_FAST_STRESSES = (1.9e6, 10e6)
 #: discs (0.6-1.0 mm radii on 1000 discs, 1.0-1.7 mm on the fast 400) are coarse beside the trace's
 #: 0.5 mm sampling: they ride over the short asperities that the paper's 0.11-0.18 mm
 #: discs shear off, which makes the peak too high at high stress.  Measured (JRC 14.62,
-#: seed 0): +4..+10 % at 1.9 MPa, +19..+28 % at 10 MPa; 35 % holds all of them with a
-#: margin for other seeds, and still fails a peak that is a Coulomb slide
+#: seed 0), mated faces: +4..+10 % at 1.9 MPa, +19..+28 % at 10 MPa; faces mismatched
+#: below the discs (the default since procedure 3): fast mode -8 / +9 / +16 / +20 % at
+#: 1.9 / 5 / 10 / 20 MPa, 930 discs +32 % at 1.9 MPa (a second, stick-slip peak) and
+#: +16 % at 5 MPa.  35 % holds all of them, with little margin at 1.9 MPa on 930 discs,
+#: and still fails a peak that is a Coulomb slide
 #: ``mu sigma_n`` (a planar joint: -65 % at 1.9 MPa, -40 % at 20 MPa) or that forgot
 #: the roughness altogether.
 BARTON_TOLERANCE = 0.35
@@ -259,6 +262,12 @@ def _rising(values) -> float:
     return float(np.mean(np.diff(values) > 0)) if len(values) > 1 else 1.0
 
 
+def _not_falling(values) -> float:
+    """Fraction of the successive pairs of ``values`` that do not fall (1.0: never falling)."""
+    values = np.asarray(values, dtype=float)
+    return float(np.mean(np.diff(values) >= 0)) if len(values) > 1 else 1.0
+
+
 def paper3_shear(fast: bool = False, workers=None, scheduler=None, out=None):
     """Paper 3's direct shear series: peak shear stress against Barton at each normal
     stress, and the trends the paper reports across the series (peak and contact area
@@ -285,11 +294,13 @@ def paper3_shear(fast: bool = False, workers=None, scheduler=None, out=None):
         Row("peak rises with normal stress (rising steps / steps)", 1.0, None, _rising(peaks), 0.0),
         Row("initial permeability falls with normal stress (falling steps / steps)", 1.0, None,
             _rising([-k for k in k0]), 0.0, note="paper: 1e-12 to 1e-16 m^2, falling as normal stress rises"),
-        Row("initial contact area rises with normal stress (rising steps / steps)", 1.0, None, _rising(contact),
-            note="paper: 42.9 % at 1.9 MPa, over 80 % at 20 MPa. Not checked: both blocks are cut from one "
-                 "packing, so every pair across the trace touches already (by the packing's locked-in 0.5-1.5 um) "
-                 "and only 4-7 more pairs lie within the 7-70 um that 1.9-20 MPa close; the contact area "
-                 "stays at the mated faces' 84-89 %"),
+        Row("initial contact area never falls as normal stress rises (steps not falling / steps)", 1.0, None,
+            _not_falling(contact), 0.0,
+            note="paper: 42.9 % at 1.9 MPa, over 80 % at 20 MPa; the faces mismatched below the discs "
+                 "(dem.lab.rough_shear.SubgridFaces): the joints close one after another, until all are closed "
+                 "(930 discs: 81.7 % at both 15 and 20 MPa)"),
+        Row("initial contact area, highest over lowest normal stress", None, None, contact[-1] / contact[0],
+            note="shown: 2.3 on 930 discs (1.9 and 20 MPa), 3.5 in fast mode (1.9 and 10 MPa); mated faces 1.0"),
         Row(f"initial relative contact area at {stresses[0] / 1e6:g} MPa (%)",
             42.9 if stresses[0] == 1.9e6 else None, None, 100 * contact[0],
             note="shown, not checked: see the tutorial 08 and the module dem.lab.rough_shear"),

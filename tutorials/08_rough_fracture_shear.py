@@ -13,7 +13,8 @@
 # 1. rough traces of a given JRC (the scans are not public: generated, self-affine), and
 #    their Z2 and JRC by the paper's correlation;
 # 2. the smooth joint against theory (the verification cases);
-# 3. the two-block specimen;
+# 3. the two-block specimen, its faces mismatched below the disc size, and its contact
+#    area as the normal stress closes it;
 # 4. shear curves at the paper's normal stresses (1.9, 5, 10, 15, 20 MPa; fast mode two
 #    of them) with dilation, cracks, contact area and the permeability along the trace
 #    (`fracnet.trace`, the cubic law);
@@ -28,7 +29,7 @@ import numpy as np
 
 from dem.materials import GRANITE
 from dem.profiles import jrc_from_z2, profile_z2, rough_profile
-from dem.lab.rough_shear import PAPER3_JOINT, rough_joint_specimen
+from dem.lab.rough_shear import PAPER3_JOINT, contact_areas, normal_load, rough_joint_specimen
 from dem.papers import BARTON_TOLERANCE, shear_series
 from dem.shear_theory import barton_peak_shear
 from dem.verification import case_smooth_joint_direct_shear, case_smooth_joint_stiffness
@@ -84,6 +85,16 @@ checks.append(("smooth-joint verification cases", all(c.passed for c in joint_ch
 # crosses the trace become smooth joints with the trace's local normal and Table 6's
 # stiffnesses (k_n 280 GPa/m, k_s 120 GPa/m).  The paper's 70 mm x 38 mm; 1000 discs
 # here (400 in fast mode) against the paper's 34,222.
+#
+# Cut from one packing, the two faces would fit each other down to the last disc: every
+# pair across the trace would touch before any load, and the contact area would be the
+# same ~80 % at any normal stress.  A split core's faces fit at long wavelengths only;
+# below the grain scale each face has roughness of its own.  So each face gets the
+# trace's own roughness of wavelengths shorter than a disc (the part the discs cannot
+# follow; the upper face's from another stretch of the trace), and every joint starts
+# open by the gap those sub-grid faces leave in its section (`faces="mismatched"`, the
+# default; `dem.lab.rough_shear.SubgridFaces`).  Nothing is fitted: the gaps are the
+# trace's own heights.
 
 # %%
 n_discs = 400 if FAST else 1000
@@ -99,13 +110,40 @@ ax.plot(xs, spec.trace_y(xs), "C3-", lw=1.5, label="fracture trace")
 ax.set_aspect("equal")
 ax.legend()
 fig.savefig(figure_path("08_specimen.png"), dpi=110)
+gaps = -spec.sim.joints()["closure"]
+print(f"sub-grid gaps of the joints before load: median {np.median(gaps) * 1e6:.0f} um, largest "
+      f"{gaps.max() * 1e6:.0f} um (faces below {spec.subgrid.cutoff * 1e3:.2f} mm)")
+
+# %% [markdown]
+# ### Contact area under normal load
+#
+# Each normal stress closes a fresh specimen (the servo of the shear test, before any
+# shear): more stress, more joints closed.  Paper 3: 42.9 % of the length at 1.9 MPa,
+# over 80 % at 20 MPa.  The mated faces (`faces="mated"`) beside them.
+
+# %%
+area_rows, areas = [], {}
+for faces in ("mismatched", "mated"):
+    for sigma in (1.9e6, 5e6, 10e6, 20e6):
+        loaded = rough_joint_specimen(GRANITE, jrc=14.62, n=n_discs, seed=0, faces=faces)
+        normal_load(loaded, sigma)
+        areas[faces, sigma] = contact_areas(loaded)[1]
+        paper = {1.9e6: 42.9}.get(sigma) if faces == "mismatched" else None
+        area_rows.append((f"{faces}: relative contact at {sigma / 1e6:g} MPa (%)", paper, None,
+                          100 * areas[faces, sigma]))
+print(comparison_table(area_rows))
+rising = [areas["mismatched", s] for s in (1.9e6, 5e6, 10e6, 20e6)]
+checks.append(("mismatched faces: contact area rises with the normal stress", bool(np.all(np.diff(rising) > 0))))
+checks.append(("mismatched faces: less contact at 1.9 MPa than mated ones",
+               areas["mismatched", 1.9e6] < 0.6 * areas["mated", 1.9e6]))
 
 # %% [markdown]
 # ## 4. Shear at the paper's normal stresses
 #
-# The lower block is held, the upper block sheared at 0.2 m/s (paper 3's speed; halving
-# it moves peak, residual and dilation by less than 2.2 %, `benchmarks/shear_speed_check.py`)
-# with the normal stress held by a servo.  Each record also turns the gaps along the
+# The lower block is held, the upper block sheared at 0.2 m/s (paper 3's speed) with the
+# normal stress held by a servo.  Halving the speed (`benchmarks/shear_speed_check.py`,
+# mismatched faces, fast mode, 1.9 MPa) moves the peak by +4 %, the dilation by -1 % and
+# the residual by +9 % (mated faces: all under 2.2 %).  Each record also turns the gaps along the
 # trace into a chain of cubic-law pipes on fracnet (`fracnet.trace.trace_permeability`).
 
 # %%
@@ -158,37 +196,45 @@ checks.append(("higher normal stress, higher peak",
                high.summary["peak_shear_stress"] > low.summary["peak_shear_stress"]))
 checks.append(("higher normal stress, less dilation", high.summary["max_dilation"] < low.summary["max_dilation"]))
 checks.append(("higher normal stress, lower initial permeability", high.permeability[0] < low.permeability[0]))
+checks.append(("higher normal stress, more initial contact", high.relative_contact[0] > low.relative_contact[0]))
 
 # %% [markdown]
 # ## Paper / theory / this code
 #
 # Where this model and paper 3 part ways, and why:
 #
-# * **Peak strength** lies above Barton's by 10 % at 1.9 MPa, 22-28 % at 5-15 MPa and
-#   11 % at 20 MPa on 983 discs (measured before the granite was recalibrated on packings
-#   with their stress installed; fast mode today, 389 discs: -3 % at 1.9 MPa, +12 % at
-#   10 MPa; JCS = the granite's UCS, `phi_r = atan(mu)`: the joints' friction).
-# * **Contact area.**  Both blocks are cut from one packing, so their faces mate to the
-#   disc: every pair across the trace touches when the joints are made (it overlaps by
-#   the packing's locked-in 0.5-1.5 um), and only 4-7 more pairs lie within the 7-70 um
-#   that 1.9-20 MPa close (k_n 280 GPa/m).  The relative contact starts at the mated
-#   faces' 81-89 % at any stress; the paper's 42.9 % at 1.9 MPa, rising with stress,
-#   needs faces that do not mate.  Offsetting the upper block along the trace by
-#   0.05-0.25 mm before seating it (a split core set back a little askew) was tried: on
-#   discs of 1-1.7 mm the offset faces hold apart on the discs' own flanks, not on the
-#   trace's asperities (a 0.1 mm offset needs 0.49 mm of lift to clear them, and the next
-#   pair lies 0.2 mm from the first contact), and those first contacts, side by side
-#   across the trace's normal, slide through each other along their joint planes.  It
-#   stays out until the discs are well below the trace's 0.5 mm sampling (the paper's
-#   0.11-0.18 mm).
-# * **Permeability.**  The paper's tenfold rise at low stress is not reproduced: a 2D
-#   chain along the trace is throttled by any closed spot, so once the faces touch on a few
-#   asperities it stays near the residual aperture's, whatever the opening elsewhere (in
-#   the rock the fluid goes round those spots).  The mated-face aperture (10 um) is
-#   assumed, set so that the fracture starts near the paper's 1e-12 m^2 at 1.9 MPa.
-# * **Cracks.**  The calibrated granite's bonds (138 MPa) and discs of 0.6-1 mm, coarse
-#   beside the 0.5 mm roughness, ride over the asperities: few cracks, where the paper's
-#   34,222 discs shear them off into gouge.
+# * **Peak strength** (JCS = the granite's UCS, `phi_r = atan(mu)`: the joints'
+#   friction), faces mismatched below the discs: on 930 discs +32 / +16 / +18 / +17 /
+#   +16 % against Barton at 1.9 / 5 / 10 / 15 / 20 MPa (at 1.9 MPa a second peak at
+#   1.6 mm, after the stress had fallen to 0.8 MPa: with a third of the trace in
+#   contact the coarse faces stick and slip); fast mode (382 discs) -8 / +9 / +16 / +20 %
+#   at 1.9 / 5 / 10 / 20 MPa (mated faces, same run: -2 / +5 / +13 / +19 %;
+#   `benchmarks/shear_barton.py`).
+# * **Contact area.**  With the faces mismatched below the disc size the joints close
+#   one after another: relative contact before shear 36 / 53 / 78 / 82 % at 1.9 / 5 /
+#   10 / 20 MPa on 930 discs, 22 / 53 / 76 / 92 % in fast mode, against the paper's
+#   42.9 % at 1.9 MPa and over 80 % at 20 MPa (`benchmarks/shear_contact_area.py`).
+#   Mated faces (both blocks cut from one packing, `faces="mated"`) stay at 78-81 % at
+#   every stress.  The closure that goes with it, 40-124 um on 930 discs, is 3-10 times
+#   Barton-Bandis's for this JRC and JCS (11-13 um): the sub-grid band of a trace
+#   sampled at 0.5 mm, under discs 1.6-2.7 mm across, is one or two samples' wavelengths,
+#   the trace's roughest.  During shear the contact falls to 4-30 %, as in the paper
+#   (14.3 % at 0.6 mm at 1.9 MPa), and rises again on some records as the faces
+#   re-seat.
+# * **Permeability.**  Paper 3's stages show at low stress: a small dip, a rise by about
+#   an order of magnitude, a fall; at high stress only a fall.  Here, mismatched faces on
+#   930 discs: at 1.9 MPa 4.2e-13, a dip to 3.0e-13, a rise to 1.3e-11 (30 times) and
+#   back to 9.5e-13 m^2; at 5 / 10 / 15 / 20 MPa the largest rise over the start is 3.4 /
+#   6.3 / 3.5 / 2.9 times (fast mode: 5.8 / 8.9 / 2.8 / 2.6 at 1.9 / 5 / 10 / 20 MPa).
+#   The paper's tenfold rise at low stress appears, but the high stresses still rise a
+#   little instead of only falling (a 2D chain along the trace is throttled by any
+#   closed spot, and on coarse discs the faces ride up rather than grind).  The initial
+#   permeability falls with the normal stress (4.2e-13 to 1.1e-13 m^2 on 930 discs).
+#   The aperture of a touching section (10 um) is assumed.
+# * **Cracks.**  More with the normal stress, but few: 6 / 9 / 15 / 22 / 43 on 930
+#   discs over 4 mm at 1.9-20 MPa, all tensile; the calibrated granite's bonds (138 MPa)
+#   and discs of 0.6-1.7 mm, coarse beside the 0.5 mm roughness, ride over the
+#   asperities that the paper's 34,222 discs shear off into gouge.
 
 # %%
 rows.append(("contact area before shear at 1.9 MPa (%)", 42.9, None, 100 * low.relative_contact[0]))
