@@ -59,7 +59,8 @@ from ..materials import COAL, Material, preset
 from ..servo import ServoWall
 
 __all__ = ["InjectionResult", "injection_test", "COAL_PIPES", "coal_injection_material", "BREAKDOWN_DROP",
-           "NEAR_WELL", "MEASURED_TENSILE_STRENGTH", "PAPER_R_MIN", "sample_size", "bond_strength_scale", "fracture_geometry"]
+           "NEAR_WELL", "MEASURED_TENSILE_STRENGTH", "PAPER_R_MIN", "sample_size", "bond_strength_scale", "fracture_geometry",
+           "fracture_cluster", "fracture_tips"]
 
 #: A drop of the well pressure by this fraction of its peak marks breakdown.
 BREAKDOWN_DROP = 0.01
@@ -175,18 +176,12 @@ def _breakdown(pressure, cracks_near):
     return None
 
 
-def fracture_geometry(crack_xy, well_centre, link: float, start_radius: float, crack_pairs=None):
-    """Half-length (m) and angle (degrees from x, in (-90, 90]) of the crack cluster
-    connected to the well.
+def fracture_cluster(crack_xy, well_centre, link: float, start_radius: float, crack_pairs=None) -> np.ndarray:
+    """Which cracks (bool mask) form the cluster connected to the well.
 
     Two cracks are connected when they are closer than ``link`` or, given
     ``crack_pairs`` (the two discs of each broken bond), when their bonds share a disc.
-    Consecutive broken bonds along a fracture stand 1-3 mean radii apart (measured on
-    paper 2's base run: the fracture crosses the pores it opens), so
-    :func:`injection_test` links within 4 mean radii.  The cluster is the one
-    holding the cracks within ``start_radius`` of the well.  The tips are the cluster's
-    extremes along its principal axis, one on each side of the well; the half-length is
-    their mean distance from the well."""
+    The cluster is the one holding the cracks within ``start_radius`` of the well."""
     import scipy.sparse as sp
     from scipy.sparse.csgraph import connected_components
 
@@ -194,7 +189,7 @@ def fracture_geometry(crack_xy, well_centre, link: float, start_radius: float, c
     centre = np.asarray(well_centre, dtype=float)
     k = len(crack_xy)
     if k == 0:
-        return 0.0, float("nan")
+        return np.zeros(0, dtype=bool)
     pairs = cKDTree(crack_xy).query_pairs(link, output_type="ndarray").reshape(-1, 2)
     if crack_pairs is not None:
         discs = np.asarray(crack_pairs, dtype=np.int64).reshape(-1, 2)
@@ -210,17 +205,44 @@ def fracture_geometry(crack_xy, well_centre, link: float, start_radius: float, c
     graph = sp.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(k, k))
     _, label = connected_components(graph, directed=False)
     seeds = np.flatnonzero(np.hypot(*(crack_xy - centre).T) <= start_radius)
-    if len(seeds) == 0:
-        return 0.0, float("nan")
-    cluster = crack_xy[np.isin(label, np.unique(label[seeds]))] - centre
-    if len(cluster) < 2:
-        return float(np.hypot(*cluster[0])), float("nan")
-    # Principal axis of the cluster about the well.
-    _, _, vt = np.linalg.svd(cluster, full_matrices=False)
+    return np.isin(label, np.unique(label[seeds])) if len(seeds) else np.zeros(k, dtype=bool)
+
+
+def fracture_tips(crack_xy, well_centre, cluster) -> tuple[np.ndarray, np.ndarray]:
+    """The two tips of a crack cluster (mask ``cluster``): its extremes along its
+    principal axis about the well.  Returns ``(tips (2, 2) m, axis (2,))``; a tip on the
+    side where the cluster does not reach past the well is the well's centre."""
+    centre = np.asarray(well_centre, dtype=float)
+    rel = np.asarray(crack_xy, dtype=float).reshape(-1, 2)[cluster] - centre
+    _, _, vt = np.linalg.svd(rel, full_matrices=False)
     axis = vt[0]
-    along = cluster @ axis
-    tips = [along.max(), -along.min()]
-    half_length = float(np.mean([t for t in tips if t > 0] or [0.0]))
+    along = rel @ axis
+    tips = np.array([centre + rel[np.argmax(along)] if along.max() > 0 else centre,
+                     centre + rel[np.argmin(along)] if along.min() < 0 else centre])
+    return tips, axis
+
+
+def fracture_geometry(crack_xy, well_centre, link: float, start_radius: float, crack_pairs=None):
+    """Half-length (m) and angle (degrees from x, in (-90, 90]) of the crack cluster
+    connected to the well (:func:`fracture_cluster`).
+
+    Consecutive broken bonds along a fracture stand 1-3 mean radii apart (measured on
+    paper 2's base run: the fracture crosses the pores it opens), so
+    :func:`injection_test` links within 4 mean radii.  The tips are the cluster's
+    extremes along its principal axis, one on each side of the well; the half-length is
+    their mean distance from the well."""
+    crack_xy = np.asarray(crack_xy, dtype=float).reshape(-1, 2)
+    centre = np.asarray(well_centre, dtype=float)
+    if len(crack_xy) == 0:
+        return 0.0, float("nan")
+    cluster = fracture_cluster(crack_xy, centre, link, start_radius, crack_pairs)
+    if not cluster.any():
+        return 0.0, float("nan")
+    if cluster.sum() < 2:
+        return float(np.hypot(*(crack_xy[cluster][0] - centre))), float("nan")
+    tips, axis = fracture_tips(crack_xy, centre, cluster)
+    along = (tips - centre) @ axis
+    half_length = float(np.mean([t for t in np.abs(along) if t > 0] or [0.0]))
     angle = float(np.degrees(np.arctan2(axis[1], axis[0])))
     angle = (angle + 90.0) % 180.0 - 90.0
     if angle == -90.0:
@@ -263,7 +285,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
                    seed: int = 0, well_radius: float | None = None, pipes: PipeAperture = COAL_PIPES,
                    fluid: Fluid = WATER, time_scale: float = 100.0, fluid_stiffness_scale: float | None = None,
                    scheme: str = "implicit", records: int = 200, couple_every: int = 5, flow_every: int = 50,
-                   keep: bool = False, progress: bool = False) -> InjectionResult:
+                   keep: bool = False, progress: bool = False, monitor=None) -> InjectionResult:
     """Hydraulic fracturing by injection at a constant rate (see the module docstring).
 
     Parameters
@@ -293,6 +315,13 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         Mechanical steps per undrained coupling step and per flow step.
     progress : bool
         Print one line per record on stderr (time, well pressure, cracks, seconds).
+    monitor : callable, optional
+        Called as ``monitor(state)`` at the start of injection and after every record,
+        with ``state`` a dict: ``time`` (field time, s), ``fluid`` (the
+        :class:`~dem.fluid.coupling.PoreFluid`), ``servos``, ``centre``, ``well_radius``,
+        ``cracks_before`` (cracks made while the stresses were installed),
+        ``fluid_stiffness_scale`` and ``time_scale``.  For measurements beyond the
+        records (``benchmarks/injection_arrest.py``); it must not change the run.
     """
     t_start = _time.perf_counter()
     for name, value in (("s1", s1), ("s2", s2), ("pore_pressure", pore_pressure)):
@@ -349,6 +378,13 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
     history = dict(time=[0.0], pressure=[pore.well_pressure], injected=[0.0], cracks=[0], near=[0])
     snapshot = None
     done = 0
+
+    def report():
+        if monitor is not None:
+            monitor(dict(time=history["time"][-1], fluid=pore, servos=servos, centre=centre, well_radius=well_radius,
+                         cracks_before=cracks_before, fluid_stiffness_scale=beta, time_scale=time_scale))
+
+    report()
     while done < total:
         steps = min(per_record, total - done)
         pore.advance(steps, servos, couple_every, flow_every)
@@ -362,6 +398,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         history["injected"].append((pore.injected - injected0) / beta)  # the field's volume
         history["cracks"].append(sim.n_cracks - cracks_before)
         history["near"].append(near)
+        report()
         if progress:
             import sys
 
