@@ -1,7 +1,9 @@
 """The pore network of a disc assembly: domains (pores) and pipes (contacts), as PFC2D.
 
 A *domain* is a face of the planar contact graph: the discs are its vertices, every
-contact or bond its edges, and a domain is a region closed by a loop of them.  To find
+contact or bond its edges (a contact that parts stays one while its gap is within the
+pipe law's reach, :func:`contact_graph`), and a domain is a region closed by a loop of
+them.  To find
 the faces, the disc centres are triangulated and triangles are merged across every
 triangle edge that is *not* a contact; the contact edges keep the faces apart.
 
@@ -37,7 +39,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
-from scipy.spatial import ConvexHull
+from scipy.spatial import ConvexHull, cKDTree
 
 from fracnet import Network
 
@@ -57,8 +59,9 @@ class PipeAperture:
       ``a = a0 F0 / (F + F0)`` — ``a0`` at zero force, half of it at ``F = F0``;
     * in tension, or a broken bond whose discs stand apart by ``gap``: ``a = a0 + gap``;
 
-    capped at ``a_max``.  A broken bond stays a pipe while ``a0 + gap < a_max``; beyond,
-    the contact is gone and the two domains merge (the pipe would no longer throttle).
+    capped at ``a_max``.  Two discs that touched or were bonded and have parted stay a
+    pipe while ``a0 + gap < a_max`` (:attr:`reach`); beyond, the pipe would no longer
+    throttle: the contact is gone and the two domains merge.
 
     ``source`` says where the values come from.
     """
@@ -76,6 +79,11 @@ class PipeAperture:
         if not self.a_max > self.a0:
             raise ValueError(f"PipeAperture.a_max ({self.a_max!r} m) must exceed a0 ({self.a0!r} m)")
 
+    @property
+    def reach(self) -> float:
+        """Gap (m) up to which two discs apart are still a pipe: ``a_max - a0``."""
+        return self.a_max - self.a0
+
     def aperture(self, normal_force, gap) -> np.ndarray:
         """Aperture (m) for compressive ``normal_force`` (N, compression positive) and
         ``gap`` (m, >= 0 where the discs stand apart)."""
@@ -85,22 +93,38 @@ class PipeAperture:
         return np.minimum(np.where(normal_force > 0, squeezed, self.a0 + gap), self.a_max)
 
 
-def contact_graph(sim, aperture: PipeAperture):
+def contact_graph(sim, aperture: PipeAperture, triangles=None, previous_pairs=None):
     """The edges of the contact graph and their state.
 
-    Returns ``pairs`` (k, 2) with ``i < j``: touching pairs, intact bonds, and broken
-    bonds still within ``a_max - a0`` of touching; ``normal_force`` (k,) N, the
-    compressive normal force the pair carries (contact spring plus bond, compression
-    positive); ``gap`` (k,) m, ``|x_j - x_i| - r_i - r_j`` (negative when overlapping);
-    ``bonded`` (k,) whether an intact bond joins them.
+    Returns ``pairs`` (k, 2) with ``i < j``: touching pairs, intact bonds, broken bonds
+    whose discs stand apart by less than ``a_max - a0`` (:attr:`PipeAperture.reach`),
+    and the ``previous_pairs`` (the last network's edges) that have parted by less than
+    that and are still edges of ``triangles`` (default: the regular triangulation of
+    the discs as they are); ``normal_force`` (k,) N, the compressive normal force the
+    pair carries (contact spring plus bond, compression positive; 0 for a pair apart);
+    ``gap`` (k,) m, ``|x_j - x_i| - r_i - r_j`` (negative when overlapping); ``bonded``
+    (k,) whether an intact bond joins them.
+
+    Why a contact that parts stays an edge: the aperture law is continuous, ``a0`` when
+    two discs just touch and ``a0 + gap`` once they part, so two discs a micrometre
+    apart still throttle the flow between their pores as much as two touching; they
+    stop being a pipe only once ``a0 + gap`` reaches ``a_max``, as a broken bond does.
+    Dropping a contact the moment its discs parted made the domains jump at every
+    contact that opened and closed by a hair: the two pores on its sides merged and
+    split again, and where the contact was on the sample's outline the pore behind it
+    flickered between the far field and the interior, handing its fluid to the far
+    field and taking the far field's back each time.  Pairs that never touched are
+    not edges: a pore stays a pore until a contact closes it.
     """
     from ..measure import contact_forces
 
-    n = len(sim.x)
+    x, radius = sim.x, sim.radius
+    n = len(x)
+    reach = aperture.reach
     pairs, force_on_j, _ = contact_forces(sim)
     pairs = np.asarray(pairs, dtype=np.int64).reshape(-1, 2)
     # The compressive normal force pushes j away from i, along the branch i -> j.
-    branch = sim.x[pairs[:, 1]] - sim.x[pairs[:, 0]]
+    branch = x[pairs[:, 1]] - x[pairs[:, 0]]
     unit = branch / np.hypot(branch[:, 0], branch[:, 1])[:, None]
     compressive = np.einsum("ka,ka->k", np.asarray(force_on_j).reshape(-1, 2), unit)
     pairs = np.sort(pairs, axis=1)
@@ -108,18 +132,27 @@ def contact_graph(sim, aperture: PipeAperture):
     forces = [compressive]
     bonded_keys = np.zeros(0, dtype=np.int64)
     if len(sim.bond_pairs):
-        bp = np.sort(np.asarray(sim.bond_pairs), axis=1)
-        gap = np.hypot(*(sim.x[bp[:, 1]] - sim.x[bp[:, 0]]).T) - sim.radius[bp[:, 0]] - sim.radius[bp[:, 1]]
-        broken_close = ~sim.intact & (aperture.a0 + gap < aperture.a_max)
+        bp = np.sort(np.asarray(sim.bond_pairs, dtype=np.int64), axis=1)
+        gap = np.hypot(*(x[bp[:, 1]] - x[bp[:, 0]]).T) - radius[bp[:, 0]] - radius[bp[:, 1]]
+        broken_close = ~sim.intact & (gap < reach)
         keys.append(bp[broken_close, 0] * n + bp[broken_close, 1])
         forces.append(np.zeros(int(broken_close.sum())))
         bonded_keys = bp[sim.intact, 0] * n + bp[sim.intact, 1]
+    if previous_pairs is not None and len(previous_pairs):
+        # Contacts of the last network that have parted by less than the reach.
+        held = np.asarray(previous_pairs, dtype=np.int64).reshape(-1, 2)
+        apart = np.hypot(*(x[held[:, 1]] - x[held[:, 0]]).T) - radius[held[:, 0]] - radius[held[:, 1]]
+        held = held[apart < reach]
+        tri = regular_triangulation(x, radius) if triangles is None else triangles
+        held = held[np.isin(held[:, 0] * n + held[:, 1], _edge_keys(tri, n).ravel())]
+        keys.append(held[:, 0] * n + held[:, 1])
+        forces.append(np.zeros(len(held)))
     keys = np.concatenate(keys)
     forces = np.concatenate(forces)
     unique, inverse = np.unique(keys, return_inverse=True)
     normal_force = np.bincount(inverse, forces, minlength=len(unique))
     pairs = np.column_stack([unique // n, unique % n]).astype(np.int64)
-    gap = np.hypot(*(sim.x[pairs[:, 1]] - sim.x[pairs[:, 0]]).T) - sim.radius[pairs[:, 0]] - sim.radius[pairs[:, 1]]
+    gap = np.hypot(*(x[pairs[:, 1]] - x[pairs[:, 0]]).T) - radius[pairs[:, 0]] - radius[pairs[:, 1]]
     bonded = np.isin(unique, bonded_keys)
     return pairs, normal_force, gap, bonded
 
@@ -235,19 +268,23 @@ def pore_network(sim, aperture: PipeAperture, merge_circle=None, previous: PoreN
         Triangles whose centroid lies in this circle join one domain whatever contacts
         cross it (a borehole whose wall is the ring of discs round it).
     previous : PoreNetwork, optional
-        The network of the last call.  When the contact graph has not changed and none
+        The network of the last call.  Its contacts stay edges while their discs are
+        apart by less than the reach (:func:`contact_graph`).  When the contact graph has not changed and none
         of its triangles has turned inside out, the faces are the same: its triangles
         and domains are kept and only volumes and apertures are updated
         (``extra["reused"]`` is then True).  Cheaper, and the same answer.
     """
     x, radius = sim.x, sim.radius
     n = len(x)
-    pairs, normal_force, gap, bonded = contact_graph(sim, aperture)
-    if previous is not None and previous.n_discs == n and np.array_equal(previous.contact_pairs, pairs):
-        reused = _same_faces(previous, sim, aperture, normal_force, gap)
-        if reused is not None:
-            return reused
+    held = previous.contact_pairs if previous is not None and previous.n_discs == n else None
+    if held is not None:
+        pairs, normal_force, gap, bonded = contact_graph(sim, aperture, previous.triangles, held)
+        if np.array_equal(previous.contact_pairs, pairs):
+            reused = _same_faces(previous, sim, aperture, normal_force, gap)
+            if reused is not None:
+                return reused
     tri = regular_triangulation(x, radius)
+    pairs, normal_force, gap, bonded = contact_graph(sim, aperture, tri, held)
     m = len(tri)
     keys = _edge_keys(tri, n)
     contact_keys = pairs[:, 0] * n + pairs[:, 1]

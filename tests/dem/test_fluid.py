@@ -443,3 +443,66 @@ def test_euler_count_holds_on_any_window_thinned_and_turned(bed, left, bottom, s
     assert turned.n_domains == straight.n_domains
     if straight.n_domains:
         np.testing.assert_allclose(np.sort(turned.volume), np.sort(straight.volume), rtol=1e-6)
+
+
+def _lattice_with_outline_pair():
+    """6 x 6 touching discs on a square lattice (fixed), and the two discs in the
+    middle of its bottom row: their contact lies on the sample's outline."""
+    from dem.gallery import square_packing
+
+    x, r, _ = square_packing(6, 6, radius=1e-3)
+    sim = granular(x, r * (1 + 1e-6))  # overlapping by 2 nm: contacts
+    bottom = np.flatnonzero(np.isclose(x[:, 1], x[:, 1].min()))
+    left, right = bottom[np.argsort(x[bottom, 0])][[2, 3]]
+    return sim, left, right
+
+
+def _part(sim, left, right, gap):
+    """Move the row's discs right of ``left`` along x so that ``left`` and ``right``
+    stand ``gap`` (m) apart (negative: overlap)."""
+    row = np.isclose(sim.x[:, 1], sim.x[right, 1]) & (sim.x[:, 0] > sim.x[left, 0])
+    now = np.hypot(*(sim.x[right] - sim.x[left])) - sim.radius[left] - sim.radius[right]
+    sim.x[row, 0] += gap - now
+
+
+def test_a_contact_parted_by_a_hair_keeps_the_boundary_domains():
+    """An outline contact that opens and closes by 0.1 um (within the pipe law's reach,
+    here 1 um): the pore behind it stays one boundary domain, the boundary
+    set stays the same, no fluid is exchanged with the far field, and the pipe's
+    aperture follows a0 + gap.  (Counting only touching pairs, the pore merged with the
+    far field at every opening and came back at the far-field pressure at every
+    closing: the boundary domains flickered.)  Parted beyond the reach, the pore does
+    join the far field, the free pore behind it becomes a boundary domain, and the
+    ledger books that pore's fluid as handed to the far field."""
+    sim, left, right = _lattice_with_outline_pair()
+    pipes = PipeAperture(a0=1e-5, half_force=1.0, a_max=1.1e-5, source="test: reach 1 um")
+    fluid = PoreFluid(sim, pipes, far_field_pressure=0.0, initial_pressure=1e5)
+    boundary = fluid.pores.boundary.copy()
+    domains = fluid.pores.n_domains
+    assert domains == 25
+    for gap in (1e-7, -2e-9, 1e-7, 5e-8, -2e-9):
+        _part(sim, left, right, gap)
+        fluid.update(1e-30)  # no time to flow: only the rebuilds
+        assert fluid.pores.n_domains == domains
+        np.testing.assert_array_equal(fluid.pores.boundary, boundary)
+        assert fluid.ledger()["exchange"] == 0.0
+        pipe = np.flatnonzero((np.sort(fluid.pores.pipe_pair, axis=1) == sorted((left, right))).all(axis=1))
+        # On the outline: not a pipe between two domains, but still a contact edge.
+        assert len(pipe) == 0
+        assert any((fluid.pores.contact_pairs == sorted((left, right))).all(axis=1))
+    # Beyond the reach: the boundary pore behind the contact joins the far field.
+    held = fluid.ledger()
+    middle, r = 0.5 * (sim.x[left] + sim.x[right]), sim.radius[left]
+    behind = fluid.pores.domain_at(middle + [0.0, r], sim.x)       # a boundary domain
+    above = fluid.pores.domain_at(middle + [0.0, 3 * r], sim.x)    # free, at 1e5 Pa
+    assert behind in fluid.pores.boundary and above not in fluid.pores.boundary
+    lost = fluid.content[above]
+    _part(sim, left, right, 2 * pipes.reach)
+    fluid.update(1e-30)
+    assert fluid.pores.n_domains == domains - 1
+    assert fluid.pores.domain_at(middle + [0.0, 3 * r], sim.x) in fluid.pores.boundary
+    # Held at the far field's pressure now, the pore above hands all it held to the
+    # far field (the pore behind went from one prescribed pressure to another: no
+    # exchange); the ledger closes.
+    assert fluid.ledger()["exchange"] - held["exchange"] == pytest.approx(-lost, rel=1e-9)
+    assert fluid.ledger()["relative_error"] <= 1e-9
