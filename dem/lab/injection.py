@@ -285,7 +285,8 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
                    seed: int = 0, well_radius: float | None = None, pipes: PipeAperture = COAL_PIPES,
                    fluid: Fluid = WATER, time_scale: float = 100.0, fluid_stiffness_scale: float | None = None,
                    scheme: str = "implicit", records: int = 200, couple_every: int = 5, flow_every: int = 50,
-                   keep: bool = False, progress: bool = False, monitor=None) -> InjectionResult:
+                   keep: bool = False, progress: bool = False, monitor=None, checkpoint=None,
+                   checkpoint_every: int = 10) -> InjectionResult:
     """Hydraulic fracturing by injection at a constant rate (see the module docstring).
 
     Parameters
@@ -322,6 +323,12 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         ``cracks_before`` (cracks made while the stresses were installed),
         ``fluid_stiffness_scale`` and ``time_scale``.  For measurements beyond the
         records (``benchmarks/injection_arrest.py``); it must not change the run.
+    checkpoint : path, optional
+        A file (pickle) the injection's whole state is written to every
+        ``checkpoint_every`` records; if it exists when the run starts and was written
+        by a run of the same arguments, the run continues from it (bit-identically:
+        a run cut short loses at most ``checkpoint_every`` records).  A checkpoint of
+        other arguments is refused.  Only load checkpoints you wrote: unpickling runs code.
     """
     t_start = _time.perf_counter()
     for name, value in (("s1", s1), ("s2", s2), ("pore_pressure", pore_pressure)):
@@ -336,55 +343,69 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         raise ValueError("need couple_every >= 1, flow_every >= couple_every and records >= 2")
     if isinstance(material, str):
         material = preset(material)
-    material = coal_injection_material(size, n, tensile_strength, base=material)
-    sim, centre, well_radius = _drilled_specimen(material, seed, well_radius)
-    t_specimen = _time.perf_counter()
-    width = sim.wall_point[1, 0] - sim.wall_point[0, 0]
-    height = sim.wall_point[3, 1] - sim.wall_point[2, 1]
-    r_mean = float(sim.radius.mean())
-    # In-situ stresses: walls 0, 1 (left, right) carry s1, walls 2, 3 (bottom, top) s2,
-    # as effective stresses (the fluid round the sample carries P0).
-    e1, e2 = max(s1 - pore_pressure, 0.0), max(s2 - pore_pressure, 0.0)
-    servos = [ServoWall(0, e1, height), ServoWall(1, e1, height), ServoWall(2, e2, width), ServoWall(3, e2, width)]
-    for servo in servos:
-        servo.length = height if servo.wall < 2 else width
-    # The fluid: a well at the centre; first at rest at P0 while the walls load the
-    # sample, then injecting.
-    # The well: the face round the borehole (the merge radius, half the hole's, joins
-    # only faces that reach into the hole).
-    merge = 0.5 * well_radius
-    at_rest = PoreFluid(sim, pipes, fluid, far_field_pressure=pore_pressure,
-                        well=Well(centre, merge, rate=0.0), scheme=scheme)
-    beta = stable_fluid_stiffness_scale(at_rest, couple_every) if fluid_stiffness_scale is None \
-        else float(fluid_stiffness_scale)
-    sim.external -= at_rest._force  # it only measured: its forces go again with the scaled fluid
-    scaled = Fluid(viscosity=fluid.viscosity / (time_scale * beta), bulk_modulus=fluid.bulk_modulus / beta)
-    pore = PoreFluid(sim, pipes, scaled, far_field_pressure=pore_pressure,
-                     well=Well(centre, merge, rate=rate * time_scale * beta), scheme=scheme)
-    # Install the in-situ stresses (with the well shut), until every wall is within 5 %.
-    pore.well = Well(centre, merge, rate=0.0)
-    for _ in range(40):
-        pore.advance(1000, servos, couple_every, flow_every)
-        if all(abs(s.stress(sim) - s.target_stress) <= 0.05 * max(s.target_stress, 1e5) for s in servos):
-            break
-    pore.well = Well(centre, merge, rate=rate * time_scale * beta)
-    cracks_before = sim.n_cracks
-    t_install = _time.perf_counter()
-    # Inject.
-    scaled_time = injection_time / time_scale
-    total = int(np.ceil(scaled_time / sim.dt))
-    per_record = max(flow_every, int(np.ceil(total / records / flow_every)) * flow_every)
-    t0, injected0 = sim.time, pore.injected
-    history = dict(time=[0.0], pressure=[pore.well_pressure], injected=[0.0], cracks=[0], near=[0])
-    snapshot = None
-    done = 0
+    key = repr((material, size, n, s1, s2, pore_pressure, tensile_strength, rate, injection_time, seed, well_radius,
+                pipes, fluid, time_scale, fluid_stiffness_scale, scheme, records, couple_every, flow_every))
+    resumed = _load_checkpoint(checkpoint, key) if checkpoint is not None else None
+    if resumed is None:
+        material = coal_injection_material(size, n, tensile_strength, base=material)
+        sim, centre, well_radius = _drilled_specimen(material, seed, well_radius)
+        t_specimen = _time.perf_counter()
+        width = sim.wall_point[1, 0] - sim.wall_point[0, 0]
+        height = sim.wall_point[3, 1] - sim.wall_point[2, 1]
+        r_mean = float(sim.radius.mean())
+        # In-situ stresses: walls 0, 1 (left, right) carry s1, walls 2, 3 (bottom, top) s2,
+        # as effective stresses (the fluid round the sample carries P0).
+        e1, e2 = max(s1 - pore_pressure, 0.0), max(s2 - pore_pressure, 0.0)
+        servos = [ServoWall(0, e1, height), ServoWall(1, e1, height), ServoWall(2, e2, width), ServoWall(3, e2, width)]
+        for servo in servos:
+            servo.length = height if servo.wall < 2 else width
+        # The fluid: a well at the centre; first at rest at P0 while the walls load the
+        # sample, then injecting.
+        # The well: the face round the borehole (the merge radius, half the hole's, joins
+        # only faces that reach into the hole).
+        merge = 0.5 * well_radius
+        at_rest = PoreFluid(sim, pipes, fluid, far_field_pressure=pore_pressure,
+                            well=Well(centre, merge, rate=0.0), scheme=scheme)
+        beta = stable_fluid_stiffness_scale(at_rest, couple_every) if fluid_stiffness_scale is None \
+            else float(fluid_stiffness_scale)
+        sim.external -= at_rest._force  # it only measured: its forces go again with the scaled fluid
+        scaled = Fluid(viscosity=fluid.viscosity / (time_scale * beta), bulk_modulus=fluid.bulk_modulus / beta)
+        pore = PoreFluid(sim, pipes, scaled, far_field_pressure=pore_pressure,
+                         well=Well(centre, merge, rate=rate * time_scale * beta), scheme=scheme)
+        # Install the in-situ stresses (with the well shut), until every wall is within 5 %.
+        pore.well = Well(centre, merge, rate=0.0)
+        for _ in range(40):
+            pore.advance(1000, servos, couple_every, flow_every)
+            if all(abs(s.stress(sim) - s.target_stress) <= 0.05 * max(s.target_stress, 1e5) for s in servos):
+                break
+        pore.well = Well(centre, merge, rate=rate * time_scale * beta)
+        cracks_before = sim.n_cracks
+        t_install = _time.perf_counter()
+        # Inject.
+        scaled_time = injection_time / time_scale
+        total = int(np.ceil(scaled_time / sim.dt))
+        per_record = max(flow_every, int(np.ceil(total / records / flow_every)) * flow_every)
+        t0, injected0 = sim.time, pore.injected
+        history = dict(time=[0.0], pressure=[pore.well_pressure], injected=[0.0], cracks=[0], near=[0])
+        snapshot = None
+        done = 0
+        t_before = 0.0
+    else:
+        (sim, pore, servos, centre, well_radius, r_mean, beta, cracks_before, total, per_record, t0, injected0,
+         history, snapshot, done, t_before) = resumed
+        t_specimen = t_install = t_start
+        if progress:
+            import sys
+
+            print(f"resumed from {checkpoint} at t {history['time'][-1]:.1f} s", file=sys.stderr, flush=True)
 
     def report():
         if monitor is not None:
             monitor(dict(time=history["time"][-1], fluid=pore, servos=servos, centre=centre, well_radius=well_radius,
                          cracks_before=cracks_before, fluid_stiffness_scale=beta, time_scale=time_scale))
 
-    report()
+    if resumed is None:
+        report()
     while done < total:
         steps = min(per_record, total - done)
         pore.advance(steps, servos, couple_every, flow_every)
@@ -399,6 +420,10 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         history["cracks"].append(sim.n_cracks - cracks_before)
         history["near"].append(near)
         report()
+        if checkpoint is not None and (len(history["time"]) % checkpoint_every == 0 or done >= total):
+            state = (sim, pore, servos, centre, well_radius, r_mean, beta, cracks_before, total, per_record, t0,
+                     injected0, history, snapshot, done)
+            _save_checkpoint(checkpoint, key, state, t_before + _time.perf_counter() - t_install)
         if progress:
             import sys
 
@@ -430,9 +455,36 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         crack_time=(cracks["time"][new] - t0) * time_scale, counts=counts,
         fluid_mass_error=float(ledger["relative_error"]), time_scale=float(time_scale),
         fluid_stiffness_scale=beta,
-        seconds=dict(specimen=t_specimen - t_start, install=t_install - t_specimen, injection=t_end - t_install,
+        seconds=dict(specimen=t_specimen - t_start, install=t_install - t_specimen, injection=t_before + t_end - t_install,
                      fluid=pore.rebuild_seconds, total=t_end - t_start),
         fluid=pore if keep else None, network_at_breakdown=snapshot)
+
+
+def _save_checkpoint(path, key, state, seconds) -> None:
+    """Write the injection's state (see :func:`injection_test`'s ``checkpoint``)
+    atomically: a run killed while writing keeps the previous checkpoint."""
+    import os
+    import pickle
+
+    path = str(path)
+    with open(path + ".tmp", "wb") as f:
+        pickle.dump(dict(key=key, state=state, seconds=seconds), f, protocol=pickle.HIGHEST_PROTOCOL)
+    os.replace(path + ".tmp", path)
+
+
+def _load_checkpoint(path, key):
+    """``(state..., seconds)`` from the checkpoint at ``path``, or None when there is
+    none; ``ValueError`` when it was written by a run of other arguments."""
+    import os
+    import pickle
+
+    if not os.path.exists(str(path)):
+        return None
+    with open(str(path), "rb") as f:
+        saved = pickle.load(f)
+    if saved.get("key") != key:
+        raise ValueError(f"checkpoint {str(path)!r} was written by a run of other arguments; remove it to start afresh")
+    return (*saved["state"], saved["seconds"])
 
 
 def _network_state(pore: PoreFluid) -> dict:

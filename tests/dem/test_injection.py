@@ -158,3 +158,35 @@ def test_fast_injection_on_a_rectangle(capsys):
     assert out["n_domains"] == out["n_contacts"] - out["n_discs"] + out["n_components"]
     assert out["fluid_mass_error"] < 1e-6
     assert 250 < out["n_discs"] < 350
+
+
+def test_an_interrupted_injection_resumes_from_its_checkpoint(tmp_path):
+    """A run stopped at its third record (checkpoints every two records: the last one
+    written at the first) and started again with the same arguments continues from
+    the checkpoint (no specimen made, no stresses installed) and ends with the pressure
+    and crack histories of a run never stopped, to the last bit; a checkpoint of other
+    arguments is refused."""
+    from dem.lab.injection import injection_test
+
+    args = dict(n=80, injection_time=40.0, records=4, s1=9.36e6, s2=7.2e6, pore_pressure=4e6)
+    whole = injection_test(**args)
+    path = tmp_path / "run.pickle"
+
+    class Stop(Exception):
+        pass
+
+    def stop_after_third(state):
+        if state["time"] > 0.7 * args["injection_time"]:
+            raise Stop
+
+    with pytest.raises(Stop):
+        injection_test(**args, checkpoint=path, checkpoint_every=2, monitor=stop_after_third)
+    assert path.exists()
+    resumed = injection_test(**args, checkpoint=path, checkpoint_every=2)
+    assert resumed.seconds["specimen"] == 0.0 and resumed.seconds["install"] == 0.0
+    np.testing.assert_array_equal(resumed.time, whole.time)
+    np.testing.assert_array_equal(resumed.well_pressure, whole.well_pressure)
+    np.testing.assert_array_equal(resumed.cracks, whole.cracks)
+    assert resumed.fluid_mass_error == whole.fluid_mass_error
+    with pytest.raises(ValueError, match="other arguments"):
+        injection_test(**dict(args, s2=7.3e6), checkpoint=path)
