@@ -38,7 +38,8 @@ Every record prints one row (and ``--out`` gets the JSON):
   (width and height of the box, mm), and ``dA t``: the box's growth in volume, m^3
   (beside ``Vopen``: does the sample inflate with the fracture?);
 * ``nbd``: boundary domains; ``dout``: outline edges changed since the last record;
-  ``tips``: the two tips' distances from the well, m, and whether the fracture's
+  ``tips``: the two tips' distances from the well, m, how close the fracture's cracks
+  come to the walls, m, and whether the fracture's
   domains include a boundary domain (the fracture has reached the drained outside).
 
 At the end it says which of (a) leak-off into the matrix, (b) outflow through the
@@ -139,11 +140,16 @@ class Recorder:
         outline_changed = len(outline ^ self.start["outline"]) if self.rows else 0
         self.start["outline"] = outline
         # Pressure at the tips: the domains there; the normal stress on the fracture's plane.
-        p_tip, s_n, tip_distance = float("nan"), float("nan"), [0.0, 0.0]
+        p_tip, s_n, tip_distance, clearance, tip_xy = float("nan"), float("nan"), [0.0, 0.0], float("nan"), []
         cluster = fracture_cluster(xy, centre, link, start_radius, pair)
         if cluster.sum() >= 2:
             tips, axis = fracture_tips(xy, centre, cluster)
             tip_distance = sorted(float(np.hypot(*(t - centre))) for t in tips)
+            tip_xy = tips.tolist()
+            # How close the fracture comes to the box (the drained outside), m.
+            c = xy[cluster]
+            clearance = float(np.min(np.minimum.reduce([c[:, 0] - sim.wall_point[0, 0], sim.wall_point[1, 0] - c[:, 0],
+                                                         c[:, 1] - sim.wall_point[2, 1], sim.wall_point[3, 1] - c[:, 1]])))
             at = [pores.domain_at(t, sim.x) for t in tips if np.hypot(*(t - centre)) > 0]
             at = [d for d in at if d >= 0]
             if at:
@@ -156,6 +162,7 @@ class Recorder:
                    injected=injected, fracture=frac, matrix=matrix, out=out, exchange=exchange,
                    handed=handed, residual=injected - out - frac - matrix - handed, stored=stored,
                    outline_changed=outline_changed, tip_distance=tip_distance, reaches_boundary=reaches_boundary,
+                   tip_xy=tip_xy, clearance=clearance, mean_diameter=2 * r_mean,
                    box=[width, height], well_pressure=pore.well_pressure,
                    tip_pressure=p_tip, tip_normal_stress=s_n, d_width=width - w0, d_height=height - h0,
                    d_box_volume=(width * height - w0 * h0) * sim.thickness,
@@ -167,7 +174,8 @@ class Recorder:
               f"{frac:8.2f} {matrix:8.2f} {out:8.2f} {exchange:8.2f} {handed:7.2f} {row['residual']:8.1e} | "
               f"{row['well_pressure'] / 1e6:6.2f} {p_tip / 1e6:6.2f} {(p_tip - s_n) / 1e6:6.2f} | "
               f"{1e3 * row['d_width']:6.1f} {1e3 * row['d_height']:6.1f} {row['d_box_volume']:7.3f} "
-              f"{row['n_boundary_domains']:4d} {outline_changed:4d} | tips {tip_distance[0]:5.1f} {tip_distance[1]:5.1f} m"
+              f"{row['n_boundary_domains']:4d} {outline_changed:4d} | tips {tip_distance[0]:5.1f} {tip_distance[1]:5.1f} m, "
+              f"{clearance:5.1f} m from the box"
               f"{' reaches boundary' if reaches_boundary else ''}", flush=True)
 
 
@@ -187,7 +195,8 @@ def verdict(rows, s2) -> list[str]:
     at = rows[last]
     lines = [f"last crack by t = {at['time']:.0f} s ({cracks[-1]} cracks), run to {end['time']:.0f} s; tips "
              f"{end['tip_distance'][0]:.1f} and {end['tip_distance'][1]:.1f} m from the well in a "
-             f"{end['box'][0]:.0f} m x {end['box'][1]:.0f} m box; the fracture "
+             f"{end['box'][0]:.0f} m x {end['box'][1]:.0f} m box, its nearest crack {end['clearance']:.1f} m "
+             f"({end['clearance'] / end['mean_diameter']:.1f} mean disc diameters) from the walls; the fracture "
              f"{'reaches' if end['reaches_boundary'] else 'does not reach'} a boundary domain"]
     for label, r in (("at the last crack", at), ("at the end", end)):
         inj = max(r["injected"], 1e-300)

@@ -7,7 +7,10 @@ tensile strength 2.0 MPa, 10.48 m^3/h for 4580 s.
 Cost: 355 CPU s for the specimen, the in-situ stresses and 600 s of injection (one
 thread); the whole 4580 s about 40 CPU min (the injection ~0.5 CPU s per field second).
 It records as it goes: one progress line per record (field time, well pressure, cracks,
-seconds) on stderr, so that a run cut short still shows its pressure history; at the end
+seconds) on stderr, so that a run cut short still shows its pressure history, and every
+10 records it writes its whole state to ``--checkpoint``: started again with the same
+arguments, an interrupted run resumes there (CPU seconds then count this session only).
+At the end
 it prints, and writes to ``DIR/field.json``, the breakdown pressure, half-length, angle,
 cracks, fluid ledger and CPU seconds beside the field's 45.10 MPa (PFC2D 46.43, Eq. 10
 46.3) and 60-70 m.  Give ``--records`` so that a record is ~1 s: breakdown comes at ~10 s.
@@ -58,11 +61,17 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--a0", type=float, default=None, help="pipe aperture at zero force, m (default COAL_PIPES')")
     parser.add_argument("--out", default="benchmarks/out")
+    parser.add_argument("--checkpoint", default=None,
+                        help="state file, written every 10 records; a run with the same arguments resumes from it "
+                             "(default DIR/field_checkpoint.pickle; 'none' for no checkpoint)")
     args = parser.parse_args(argv)
     pipes = COAL_PIPES if args.a0 is None else replace(COAL_PIPES, a0=args.a0, source=f"a0 {args.a0} m")
+    os.makedirs(args.out, exist_ok=True)
+    checkpoint = os.path.join(args.out, "field_checkpoint.pickle") if args.checkpoint is None else \
+        (None if args.checkpoint == "none" else args.checkpoint)
     cpu, wall = time.process_time(), time.perf_counter()
-    result = injection_test("coal", pipes=pipes, size=(args.width, args.height), n=args.discs, rate=args.rate / 3600.0,
-                            injection_time=args.time, seed=args.seed, time_scale=args.time_scale,
+    result = injection_test("coal", checkpoint=checkpoint, pipes=pipes, size=(args.width, args.height), n=args.discs,
+                            rate=args.rate / 3600.0, injection_time=args.time, seed=args.seed, time_scale=args.time_scale,
                             records=args.records, progress=True, **FIELD)
     summary = injection_summary(result)
     summary.update(cpu_seconds=time.process_time() - cpu, wall_seconds=time.perf_counter() - wall,
