@@ -159,6 +159,52 @@ radius_rows = [(f"q {j['rate_m3_per_h']:.1f} m3/h, t {j['time']:.0f} s", 0.98 * 
 print(comparison_table(radius_rows, headers=("run", "paper's fit L (m)", "this code L (m)")))
 
 # %% [markdown]
+# ## Why the fracture stops growing
+#
+# In every run the cracks stop soon after breakdown while the injection goes on
+# (base run at the paper's radii: no crack after 183 s of 400).  Four candidates: (a) the
+# fluid leaks off into the intact coal, (b) it leaves through the drained boundary,
+# (c) the servo walls give way and the sample inflates, (d) the pressure at the tips
+# falls below what opens them.  `benchmarks/injection_arrest.py` splits the fluid
+# ledger by where the fluid is, against time, beside the walls' movement and the
+# pressure at the tips.  Measured (seed 0; fluid in m^3 of the scaled model fluid):
+#
+# | run | last crack | tips from the well | of the fluid injected after the last crack | well, tip net pressure | walls |
+# |---|---|---|---|---|---|
+# | base, 50 m x 50 m, 2127 discs, 400 s | 183 s, 46 cracks | 10.3 and 22.2 m (box half-width 25 m) | out 98 %, matrix 2 %, fracture 0 % | s2 + 1.2 MPa, +0.2 MPa | box +0.50 m^3, open cracks 0.63 m^3 |
+# | field, 150 m x 75 m, 2400 discs, 600 s | ~205 s, 70 cracks | 23.6 and 57.2 m | out 111 % (the fracture gives some back), matrix 0 % | s2 + 0.9 MPa, +0.9 MPa | box +6.2 m^3, open cracks 7.9 m^3 |
+#
+# It is (b).  At the end of each run one pipe carries 99 % of what leaves the sample
+# (base run at 200 s: 98.7 %; the field case on 1200 discs at 300 s: 99.9 %): the last
+# bonded contact between the fracture's pores and a pore on the drained outline,
+# stretched in tension, its aperture `a0 + gap` grown to 165-235 um (a0 is 20 um).  In
+# the base run one tip stops 2.8 m (two disc diameters) from the wall, and that pipe
+# joins it to the outline; in the field case the pores at the fracture's pressure
+# reach ~12 m past the last crack, through bonded contacts that the stretched rock
+# ahead of the tip holds open, to the outline.  From then on the injected rate
+# passes through the fracture and out there, the well holds a plateau just above `s2`
+# (the net pressure at the tips stays positive, 0.2-0.9 MPa: the fracture stays open),
+# and the pressure never climbs back towards the breakdown pressure that broke the
+# bonds: (d) is how (b) acts.  Leak-off into the matrix (a) takes 2-4 % of the fluid.
+# The walls (c) do move out, by 75-80 % of the open-crack volume while the fracture
+# opens and not after: a sample held at constant stresses makes room for a crack that
+# opens inside it mostly by moving its boundary out (all of it for an incompressible
+# rock), so this is not a servo artefact, and it does not stop the fracture.  What
+# caps the length is the distance from the well to the drained outline; the field
+# case's 60-70 m need a model well beyond 150 m x 75 m.  (The stretch of an intact
+# bond in tension, and so its aperture, grows with the disc size: on metre-sized discs
+# the rock ahead of a tip is a drain that finer discs would not make.)
+
+# %%
+ledger = base.fluid.ledger()
+outflow = -(ledger["boundary"] + ledger["exchange"])
+print(f"base run's fluid (m^3 of model fluid): injected {ledger['injected']:.2f}, out through the drained "
+      f"boundary {outflow:.2f} ({outflow / ledger['injected']:.0%}), stored in the pores "
+      f"{ledger['stored_change']:.2f}")
+checks.append(("most of the fluid leaves through the drained boundary (the fracture has stopped)",
+               outflow > 0.5 * ledger["injected"]))
+
+# %% [markdown]
 # ## 5. The field case (Table 5)
 #
 # Face N3704 of the Yuyang coal mine: `s1` 13.88, `s2` 9.25, `P0` 6.64 MPa, tensile
