@@ -42,7 +42,7 @@ Every record prints one row (and ``--out`` gets the JSON):
   come to the walls, m, and whether the fracture's
   domains include a boundary domain (the fracture has reached the drained outside).
 
-At the end it says which of (a) leak-off into the matrix, (b) outflow through the
+At the end it names the pipes the fluid leaves by (:func:`outflow_pipes`) and says which of (a) leak-off into the matrix, (b) outflow through the
 boundary, (c) the walls giving way, (d) the pressure at the tip falling below the
 stress that opens it, is at work when the last crack forms and after.
 """
@@ -185,6 +185,49 @@ HEADER = ("   time      L cracks    Vopen |       in     frac   matrix      out 
           "   MPa    MPa    MPa |     mm     mm    m3")
 
 
+def outflow_pipes(pore) -> list[str]:
+    """Where the fluid leaves at the end: the pipes from free domains into the boundary
+    domains, by their share of the outflow (cubic law on today's pressures); the
+    largest's aperture, place and contact; and how far the pores at more than half the
+    well's overpressure reach beside the cracks."""
+    sim, pores = pore.sim, pore.pores
+    net = pores.network
+    p, p0 = pore.pressure, pore.far_field_pressure
+    conductance = net.aperture**3 * sim.thickness / (12 * pore.fluid.viscosity * net.length)
+    u, v = net.edges.T
+    held = np.zeros(pores.n_domains, dtype=bool)
+    held[pores.boundary] = True
+    into = np.where(~held[u] & held[v], conductance * (p[u] - p[v]), 0.0) + \
+        np.where(held[u] & ~held[v], conductance * (p[v] - p[u]), 0.0)
+    total = into.sum()
+    if not total > 0:
+        return ["no outflow at the end"]
+    order = np.argsort(-into)
+    n = len(sim.x)
+    top = order[0]
+    i, j = sorted(pores.pipe_pair[top].tolist())
+    bonds = np.sort(np.asarray(sim.bond_pairs), axis=1) if len(sim.bond_pairs) else np.zeros((0, 2), int)
+    hit = np.flatnonzero((bonds[:, 0] == i) & (bonds[:, 1] == j))
+    state = "no bond" if len(hit) == 0 else ("an intact bond" if sim.intact[hit[0]] else "a broken bond")
+    gap = np.hypot(*(sim.x[j] - sim.x[i])) - sim.radius[i] - sim.radius[j]
+    share = np.cumsum(into[order]) / total
+    lines = [f"outflow at the end {total:.3g} m3/s (injection {pore.well.rate:.3g}): the largest pipe carries "
+             f"{into[top] / total:.1%} ({int(np.searchsorted(share, 0.9)) + 1} pipe(s) carry 90 %), aperture "
+             f"{1e6 * net.aperture[top]:.0f} um (gap {1e6 * gap:.0f} um), {state}, at "
+             f"({sim.x[[i, j]].mean(axis=0)[0]:.1f}, {sim.x[[i, j]].mean(axis=0)[1]:.1f}) m, "
+             f"from {max(p[u[top]], p[v[top]]) / 1e6:.2f} to {p0 / 1e6:.2f} MPa"]
+    high = p > p0 + 0.5 * (pore.well_pressure - p0)
+    xy = net.nodes[high]
+    cracks = sim.cracks()["position"]
+    if len(cracks) and len(xy):
+        lines.append(f"pores above half the well's overpressure span x {xy[:, 0].min():.1f}-{xy[:, 0].max():.1f}, "
+                     f"y {xy[:, 1].min():.1f}-{xy[:, 1].max():.1f} m; the cracks x {cracks[:, 0].min():.1f}-"
+                     f"{cracks[:, 0].max():.1f}, y {cracks[:, 1].min():.1f}-{cracks[:, 1].max():.1f} m; walls at "
+                     f"x {sim.wall_point[0, 0]:.1f}, {sim.wall_point[1, 0]:.1f}, y {sim.wall_point[2, 1]:.1f}, "
+                     f"{sim.wall_point[3, 1]:.1f} m")
+    return lines
+
+
 def verdict(rows, s2) -> list[str]:
     """What the records say stops the fracture (see the module docstring)."""
     cracks = np.array([r["cracks"] for r in rows])
@@ -239,8 +282,8 @@ def main(argv=None) -> int:
     result = injection_test("coal", size=case["size"], n=case["n"], s1=case["s1"], s2=case["s2"],
                             pore_pressure=case["pore_pressure"], tensile_strength=case["tensile_strength"],
                             rate=case["rate"] / 3600.0, injection_time=case["time"], seed=args.seed,
-                            records=args.records, monitor=recorder)
-    lines = verdict(recorder.rows, case["s2"])
+                            records=args.records, monitor=recorder, keep=True)
+    lines = verdict(recorder.rows, case["s2"]) + outflow_pipes(result.fluid)
     print(f"{args.case}: {result.counts['n_discs']} discs, Pb {result.breakdown_pressure / 1e6:.2f} MPa at "
           f"{result.breakdown_time:.1f} s, half-length {result.fracture_half_length:.1f} m, {result.n_cracks} cracks, "
           f"ledger {result.fluid_mass_error:.1e}, beta {result.fluid_stiffness_scale:.1f}")
