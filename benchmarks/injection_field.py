@@ -79,7 +79,8 @@ def main(argv=None) -> int:
                    hubbert_willis=hubbert_willis(FIELD["s1"], FIELD["s2"], FIELD["tensile_strength"],
                                                  FIELD["pore_pressure"]),
                    time_history=result.time.tolist(), pressure_history=result.well_pressure.tolist(),
-                   crack_history=result.cracks.tolist(), load=os.getloadavg())
+                   crack_history=result.cracks.tolist(), half_length_history=result.half_length.tolist(),
+                   load=os.getloadavg())
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, "field.json"), "w") as f:
         json.dump(summary, f, indent=1)
@@ -91,6 +92,12 @@ def main(argv=None) -> int:
           f"{summary['fracture_angle']:.1f} deg from s1")
     print(f"  cracks {summary['n_cracks']} ({summary['n_tensile']} tensile, {summary['n_shear']} shear); "
           f"fluid ledger {summary['fluid_mass_error']:.1e}")
+    print("  against time (s: well pressure MPa, cracks, half-length m):")
+    for t in (5, 10, 20, 50, 100, 150, 200, 300, 400, 500, 600, 1000, 2000, 3000, 4580):
+        if t <= result.time[-1]:
+            k = int(np.searchsorted(result.time, t))
+            print(f"    {result.time[k]:7.1f}: {result.well_pressure[k] / 1e6:6.2f}, {result.cracks[k]:4d}, "
+                  f"{result.half_length[k]:5.1f}")
     print(f"  CPU {summary['cpu_seconds']:.0f} s, wall {summary['wall_seconds']:.0f} s, load {os.getloadavg()}")
     return 0
 

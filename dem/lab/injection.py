@@ -154,6 +154,7 @@ class InjectionResult:
     seconds: dict
     fluid: PoreFluid | None = field(default=None, repr=False)
     network_at_breakdown: dict | None = field(default=None, repr=False)
+    half_length: np.ndarray | None = None  # m, the fracture's half-length at every record
 
 
 def _breakdown(pressure, cracks_near):
@@ -443,6 +444,12 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
     xy, kind = cracks["position"][new], cracks["type"][new]
     half_length, angle = fracture_geometry(xy, centre, link=4.0 * r_mean, start_radius=NEAR_WELL * well_radius,
                                            crack_pairs=cracks["pair"][new])
+    # The half-length at every record, from the cracks made by then.
+    crack_time = (cracks["time"][new] - t0) * time_scale
+    half_lengths = np.array([fracture_geometry(xy[made], centre, link=4.0 * r_mean,
+                                               start_radius=NEAR_WELL * well_radius,
+                                               crack_pairs=cracks["pair"][new][made])[0]
+                             for made in (crack_time <= t * (1 + 1e-12) + 1e-9 for t in history["time"])])
     ledger = pore.ledger()
     counts = snapshot["counts"] if snapshot is not None else _network_state(pore)["counts"]
     t_end = _time.perf_counter()
@@ -452,7 +459,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         breakdown_time=float(history["time"][peak]) if broke else float("nan"), broke_down=broke,
         fracture_half_length=half_length, fracture_angle=angle, n_cracks=int(len(kind)),
         n_tensile=int(np.sum(kind == 0)), n_shear=int(np.sum(kind == 1)), crack_xy=xy, crack_type=kind,
-        crack_time=(cracks["time"][new] - t0) * time_scale, counts=counts,
+        crack_time=crack_time, counts=counts, half_length=half_lengths,
         fluid_mass_error=float(ledger["relative_error"]), time_scale=float(time_scale),
         fluid_stiffness_scale=beta,
         seconds=dict(specimen=t_specimen - t_start, install=t_install - t_specimen, injection=t_before + t_end - t_install,

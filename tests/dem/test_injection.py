@@ -187,6 +187,9 @@ def test_an_interrupted_injection_resumes_from_its_checkpoint(tmp_path):
     np.testing.assert_array_equal(resumed.time, whole.time)
     np.testing.assert_array_equal(resumed.well_pressure, whole.well_pressure)
     np.testing.assert_array_equal(resumed.cracks, whole.cracks)
+    np.testing.assert_array_equal(resumed.half_length, whole.half_length)
+    # The half-length history, one per record, ends at the run's half-length.
+    assert len(whole.half_length) == len(whole.time) and whole.half_length[-1] == whole.fracture_half_length
     assert resumed.fluid_mass_error == whole.fluid_mass_error
     with pytest.raises(ValueError, match="other arguments"):
         injection_test(**dict(args, s2=7.3e6), checkpoint=path)
