@@ -175,11 +175,11 @@ print(comparison_table(radius_rows, headers=("run", "paper's fit L (m)", "this c
 # | field, 150 m x 75 m, 2400 discs, 600 s | ~205 s, 70 cracks | 23.6 and 57.2 m | out 111 % (the fracture gives some back), matrix 0 % | s2 + 0.9 MPa, +0.9 MPa | box +6.2 m^3, open cracks 7.9 m^3 |
 #
 # It is (b).  At the end of each run one pipe carries 99 % of what leaves the sample
-# (base run at 200 s: 98.7 %; the field case on 1200 discs at 300 s: 99.9 %): the last
+# (base run at 400 s: 99.0 %; the field case on 1200 discs at 300 s: 99.9 %): the last
 # bonded contact between the fracture's pores and a pore on the drained outline,
-# stretched in tension, its aperture `a0 + gap` grown to 165-235 um (a0 is 20 um).  In
-# the base run one tip stops 2.8 m (two disc diameters) from the wall, and that pipe
-# joins it to the outline; in the field case the pores at the fracture's pressure
+# stretched in tension, its aperture `a0 + gap` grown to 169-235 um (a0 is 20 um).  In
+# the base run the cracks stop 3.4 m (three disc diameters) from the wall, and the pores
+# at the fracture's pressure reach on to that pipe at the outline (x = 1.5 m); in the field case the pores at the fracture's pressure
 # reach ~12 m past the last crack, through bonded contacts that the stretched rock
 # ahead of the tip holds open, to the outline.  From then on the injected rate
 # passes through the fracture and out there, the well holds a plateau just above `s2`
