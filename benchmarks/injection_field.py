@@ -15,21 +15,29 @@ it prints, and writes to ``DIR/field.json``, the breakdown pressure, half-length
 cracks, fluid ledger and CPU seconds beside the field's 45.10 MPa (PFC2D 46.43, Eq. 10
 46.3) and 60-70 m.  Give ``--records`` so that a record is ~1 s: breakdown comes at ~10 s.
 
-Measured (9560 discs, seed 0, load ~10 on two cores):
+Measured (9560 discs, seed 0), since contacts that part stay pipes while within the
+pipe law's reach (``dem.fluid.domains.contact_graph``):
 
-* ``--time 600 --records 600``: Pb 14.94 MPa at 9.5 s (1.62x Hubbert-Willis 9.23; 0.33 of
-  the field's 45.10), half-length 10.1 m at 8.7 degrees from s1, 155 cracks (all
-  tensile), ledger 2.4e-12; 355 CPU s (1925 s wall).  The cracks stop at 155 by 184 s
-  and the well holds 10.48 MPa from then on (above s2: the fracture stays open, what is
-  injected leaks off through its walls);
+* ``--time 600 --records 600`` (load 12-13 on two cores, 373 CPU s, 1999 s wall): Pb
+  14.69 MPa at 8 s (1.59x Hubbert-Willis 9.23; 0.33 of the field's 45.10), half-length
+  42.6 m at 1.7 degrees from s1 (8.9 m at 11 s, 18.7 at 20 s, 29.6 at 51 s, 34.4 at
+  101 s, 39.1 at 201 s), 153 cracks (all tensile), the last at 207 s; the well then holds
+  10.45 MPa (s2 + 1.2), ledger 1.3e-12.  At 600 s the fluid leaves as fast as it is
+  injected (98 %), 86 % of it through one bonded contact at the right wall stretched to
+  163 um (a0 + 143 um); the pores at the fracture's pressure span x 6-150 m of the 151
+  m (``benchmarks/injection_arrest.py`` explains the arrest on smaller models);
+* before that change (contacts dropped the moment their discs parted): Pb 14.94 MPa at
+  9.5 s, half-length 10.1 m at 8.7 degrees, 155 cracks, none after 184 s, the well at
+  10.48 MPa; 355 CPU s (1925 s wall, load ~10): the fluid spread through pores that
+  every hairline opening merged, and the cracks round the well;
 * the whole 4580 s with 200 records (23 s apart, too coarse for the peak) cut at 575 s,
-  and at time scale 300 cut at 443 s: the same plateau (10.48 and 10.42 MPa), no crack
-  after 184 s (290 s at S 300); at S 300 Pb is 16.83 MPa (+13 %);
+  and at time scale 300 cut at 443 s (both before that change): the same plateau
+  (10.48 and 10.42 MPa), no crack after 184 s (290 s at S 300); at S 300 Pb is 16.83 MPa
+  (+13 %);
 * ``--time 300 --records 300 --a0 1e-9`` (closed pipes, no leak-off into the intact
-  coal): Pb 14.95 MPa at 8 s (the same), but one straight fracture: half-length 40.2 m
-  at -1.8 degrees, 104 cracks (none after 144 s; the well holds 11.11 MPa); 209 CPU s.
-  Leak-off does not set Pb here, it sets the fracture's length: with the default
-  a0 = 20 um the cracks spread round the well instead.
+  coal; before that change): Pb 14.95 MPa at 8 s (the same), one straight fracture:
+  half-length 40.2 m at -1.8 degrees, 104 cracks (none after 144 s; the well holds
+  11.11 MPa); 209 CPU s.
 """
 
 from __future__ import annotations

@@ -235,7 +235,8 @@ checks.append(("field case breaks down", field.broke_down))
 #   Hubbert-Willis and hardly moves with s2 (+0.25 MPa per MPa against Kirsch's 3),
 #   because the fluid in the one-disc wall's pores pries the bonds behind it open.  The
 #   field goal (45 MPa within 20 %) is not reached; on the paper's 150 m x 75 m
-#   (`fracrock reproduce paper2-field`) Pb is 14.9 MPa.
+#   (`benchmarks/injection_field.py`, 9560 discs, first 600 s) Pb is 14.7 MPa and the
+#   half-length 42.6 m, no crack after 207 s.
 # * **The regression.**  Both coefficients come out positive, as in the paper (Pb rises
 #   with tensile strength and with the least stress), but near Hubbert-Willis' 1 and 3,
 #   not the paper's 7 and 5.7.
