@@ -181,7 +181,11 @@ print(comparison_table(radius_rows, headers=("run", "paper's fit L (m)", "this c
 # the base run the cracks stop 3.4 m (three disc diameters) from the wall, and the pores
 # at the fracture's pressure reach on to that pipe at the outline (x = 1.5 m); in the field case the pores at the fracture's pressure
 # reach ~12 m past the last crack, through bonded contacts that the stretched rock
-# ahead of the tip holds open, to the outline.  From then on the injected rate
+# ahead of the tip holds open, to the outline; on the field model at its size (9560
+# discs, `benchmarks/injection_field.py`, first 600 s: half-length 42.6 m, no crack
+# after 207 s) 98 % of the rate leaves at 600 s, 86 % through one bonded contact at the
+# wall stretched to 163 um, and the pores at the fracture's pressure span x = 6-150 m of
+# the 151 m.  From then on the injected rate
 # passes through the fracture and out there, the well holds a plateau just above `s2`
 # (the net pressure at the tips stays positive, 0.2-0.9 MPa: the fracture stays open),
 # and the pressure never climbs back towards the breakdown pressure that broke the
