@@ -7,26 +7,37 @@ tensile strength 2.0 MPa, 10.48 m^3/h for 4580 s.
 Cost: 355 CPU s for the specimen, the in-situ stresses and 600 s of injection (one
 thread); the whole 4580 s about 40 CPU min (the injection ~0.5 CPU s per field second).
 It records as it goes: one progress line per record (field time, well pressure, cracks,
-seconds) on stderr, so that a run cut short still shows its pressure history; at the end
+seconds) on stderr, so that a run cut short still shows its pressure history, and every
+10 records it writes its whole state to ``--checkpoint``: started again with the same
+arguments, an interrupted run resumes there (CPU seconds then count this session only).
+At the end
 it prints, and writes to ``DIR/field.json``, the breakdown pressure, half-length, angle,
 cracks, fluid ledger and CPU seconds beside the field's 45.10 MPa (PFC2D 46.43, Eq. 10
 46.3) and 60-70 m.  Give ``--records`` so that a record is ~1 s: breakdown comes at ~10 s.
 
-Measured (9560 discs, seed 0, load ~10 on two cores):
+Measured (9560 discs, seed 0), since contacts that part stay pipes while within the
+pipe law's reach (``dem.fluid.domains.contact_graph``):
 
-* ``--time 600 --records 600``: Pb 14.94 MPa at 9.5 s (1.62x Hubbert-Willis 9.23; 0.33 of
-  the field's 45.10), half-length 10.1 m at 8.7 degrees from s1, 155 cracks (all
-  tensile), ledger 2.4e-12; 355 CPU s (1925 s wall).  The cracks stop at 155 by 184 s
-  and the well holds 10.48 MPa from then on (above s2: the fracture stays open, what is
-  injected leaks off through its walls);
+* ``--time 600 --records 600`` (load 12-13 on two cores, 373 CPU s, 1999 s wall): Pb
+  14.69 MPa at 8 s (1.59x Hubbert-Willis 9.23; 0.33 of the field's 45.10), half-length
+  42.6 m at 1.7 degrees from s1 (8.9 m at 11 s, 18.7 at 20 s, 29.6 at 51 s, 34.4 at
+  101 s, 39.1 at 201 s), 153 cracks (all tensile), the last at 207 s; the well then holds
+  10.45 MPa (s2 + 1.2), ledger 1.3e-12.  At 600 s the fluid leaves as fast as it is
+  injected (98 %), 86 % of it through one bonded contact at the right wall stretched to
+  163 um (a0 + 143 um); the pores at the fracture's pressure span x 6-150 m of the 151
+  m (``benchmarks/injection_arrest.py`` explains the arrest on smaller models);
+* before that change (contacts dropped the moment their discs parted): Pb 14.94 MPa at
+  9.5 s, half-length 10.1 m at 8.7 degrees, 155 cracks, none after 184 s, the well at
+  10.48 MPa; 355 CPU s (1925 s wall, load ~10): the fluid spread through pores that
+  every hairline opening merged, and the cracks round the well;
 * the whole 4580 s with 200 records (23 s apart, too coarse for the peak) cut at 575 s,
-  and at time scale 300 cut at 443 s: the same plateau (10.48 and 10.42 MPa), no crack
-  after 184 s (290 s at S 300); at S 300 Pb is 16.83 MPa (+13 %);
+  and at time scale 300 cut at 443 s (both before that change): the same plateau
+  (10.48 and 10.42 MPa), no crack after 184 s (290 s at S 300); at S 300 Pb is 16.83 MPa
+  (+13 %);
 * ``--time 300 --records 300 --a0 1e-9`` (closed pipes, no leak-off into the intact
-  coal): Pb 14.95 MPa at 8 s (the same), but one straight fracture: half-length 40.2 m
-  at -1.8 degrees, 104 cracks (none after 144 s; the well holds 11.11 MPa); 209 CPU s.
-  Leak-off does not set Pb here, it sets the fracture's length: with the default
-  a0 = 20 um the cracks spread round the well instead.
+  coal; before that change): Pb 14.95 MPa at 8 s (the same), one straight fracture:
+  half-length 40.2 m at -1.8 degrees, 104 cracks (none after 144 s; the well holds
+  11.11 MPa); 209 CPU s.
 """
 
 from __future__ import annotations
@@ -58,11 +69,17 @@ def main(argv=None) -> int:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--a0", type=float, default=None, help="pipe aperture at zero force, m (default COAL_PIPES')")
     parser.add_argument("--out", default="benchmarks/out")
+    parser.add_argument("--checkpoint", default=None,
+                        help="state file, written every 10 records; a run with the same arguments resumes from it "
+                             "(default DIR/field_checkpoint.pickle; 'none' for no checkpoint)")
     args = parser.parse_args(argv)
     pipes = COAL_PIPES if args.a0 is None else replace(COAL_PIPES, a0=args.a0, source=f"a0 {args.a0} m")
+    os.makedirs(args.out, exist_ok=True)
+    checkpoint = os.path.join(args.out, "field_checkpoint.pickle") if args.checkpoint is None else \
+        (None if args.checkpoint == "none" else args.checkpoint)
     cpu, wall = time.process_time(), time.perf_counter()
-    result = injection_test("coal", pipes=pipes, size=(args.width, args.height), n=args.discs, rate=args.rate / 3600.0,
-                            injection_time=args.time, seed=args.seed, time_scale=args.time_scale,
+    result = injection_test("coal", checkpoint=checkpoint, pipes=pipes, size=(args.width, args.height), n=args.discs,
+                            rate=args.rate / 3600.0, injection_time=args.time, seed=args.seed, time_scale=args.time_scale,
                             records=args.records, progress=True, **FIELD)
     summary = injection_summary(result)
     summary.update(cpu_seconds=time.process_time() - cpu, wall_seconds=time.perf_counter() - wall,
@@ -70,7 +87,8 @@ def main(argv=None) -> int:
                    hubbert_willis=hubbert_willis(FIELD["s1"], FIELD["s2"], FIELD["tensile_strength"],
                                                  FIELD["pore_pressure"]),
                    time_history=result.time.tolist(), pressure_history=result.well_pressure.tolist(),
-                   crack_history=result.cracks.tolist(), load=os.getloadavg())
+                   crack_history=result.cracks.tolist(), half_length_history=result.half_length.tolist(),
+                   load=os.getloadavg())
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, "field.json"), "w") as f:
         json.dump(summary, f, indent=1)
@@ -82,6 +100,12 @@ def main(argv=None) -> int:
           f"{summary['fracture_angle']:.1f} deg from s1")
     print(f"  cracks {summary['n_cracks']} ({summary['n_tensile']} tensile, {summary['n_shear']} shear); "
           f"fluid ledger {summary['fluid_mass_error']:.1e}")
+    print("  against time (s: well pressure MPa, cracks, half-length m):")
+    for t in (5, 10, 20, 50, 100, 150, 200, 300, 400, 500, 600, 1000, 2000, 3000, 4580):
+        if t <= result.time[-1]:
+            k = int(np.searchsorted(result.time, t))
+            print(f"    {result.time[k]:7.1f}: {result.well_pressure[k] / 1e6:6.2f}, {result.cracks[k]:4d}, "
+                  f"{result.half_length[k]:5.1f}")
     print(f"  CPU {summary['cpu_seconds']:.0f} s, wall {summary['wall_seconds']:.0f} s, load {os.getloadavg()}")
     return 0
 

@@ -59,7 +59,8 @@ from ..materials import COAL, Material, preset
 from ..servo import ServoWall
 
 __all__ = ["InjectionResult", "injection_test", "COAL_PIPES", "coal_injection_material", "BREAKDOWN_DROP",
-           "NEAR_WELL", "MEASURED_TENSILE_STRENGTH", "PAPER_R_MIN", "sample_size", "bond_strength_scale", "fracture_geometry"]
+           "NEAR_WELL", "MEASURED_TENSILE_STRENGTH", "PAPER_R_MIN", "sample_size", "bond_strength_scale", "fracture_geometry",
+           "fracture_cluster", "fracture_tips"]
 
 #: A drop of the well pressure by this fraction of its peak marks breakdown.
 BREAKDOWN_DROP = 0.01
@@ -153,6 +154,7 @@ class InjectionResult:
     seconds: dict
     fluid: PoreFluid | None = field(default=None, repr=False)
     network_at_breakdown: dict | None = field(default=None, repr=False)
+    half_length: np.ndarray | None = None  # m, the fracture's half-length at every record
 
 
 def _breakdown(pressure, cracks_near):
@@ -175,18 +177,12 @@ def _breakdown(pressure, cracks_near):
     return None
 
 
-def fracture_geometry(crack_xy, well_centre, link: float, start_radius: float, crack_pairs=None):
-    """Half-length (m) and angle (degrees from x, in (-90, 90]) of the crack cluster
-    connected to the well.
+def fracture_cluster(crack_xy, well_centre, link: float, start_radius: float, crack_pairs=None) -> np.ndarray:
+    """Which cracks (bool mask) form the cluster connected to the well.
 
     Two cracks are connected when they are closer than ``link`` or, given
     ``crack_pairs`` (the two discs of each broken bond), when their bonds share a disc.
-    Consecutive broken bonds along a fracture stand 1-3 mean radii apart (measured on
-    paper 2's base run: the fracture crosses the pores it opens), so
-    :func:`injection_test` links within 4 mean radii.  The cluster is the one
-    holding the cracks within ``start_radius`` of the well.  The tips are the cluster's
-    extremes along its principal axis, one on each side of the well; the half-length is
-    their mean distance from the well."""
+    The cluster is the one holding the cracks within ``start_radius`` of the well."""
     import scipy.sparse as sp
     from scipy.sparse.csgraph import connected_components
 
@@ -194,7 +190,7 @@ def fracture_geometry(crack_xy, well_centre, link: float, start_radius: float, c
     centre = np.asarray(well_centre, dtype=float)
     k = len(crack_xy)
     if k == 0:
-        return 0.0, float("nan")
+        return np.zeros(0, dtype=bool)
     pairs = cKDTree(crack_xy).query_pairs(link, output_type="ndarray").reshape(-1, 2)
     if crack_pairs is not None:
         discs = np.asarray(crack_pairs, dtype=np.int64).reshape(-1, 2)
@@ -210,17 +206,44 @@ def fracture_geometry(crack_xy, well_centre, link: float, start_radius: float, c
     graph = sp.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(k, k))
     _, label = connected_components(graph, directed=False)
     seeds = np.flatnonzero(np.hypot(*(crack_xy - centre).T) <= start_radius)
-    if len(seeds) == 0:
-        return 0.0, float("nan")
-    cluster = crack_xy[np.isin(label, np.unique(label[seeds]))] - centre
-    if len(cluster) < 2:
-        return float(np.hypot(*cluster[0])), float("nan")
-    # Principal axis of the cluster about the well.
-    _, _, vt = np.linalg.svd(cluster, full_matrices=False)
+    return np.isin(label, np.unique(label[seeds])) if len(seeds) else np.zeros(k, dtype=bool)
+
+
+def fracture_tips(crack_xy, well_centre, cluster) -> tuple[np.ndarray, np.ndarray]:
+    """The two tips of a crack cluster (mask ``cluster``): its extremes along its
+    principal axis about the well.  Returns ``(tips (2, 2) m, axis (2,))``; a tip on the
+    side where the cluster does not reach past the well is the well's centre."""
+    centre = np.asarray(well_centre, dtype=float)
+    rel = np.asarray(crack_xy, dtype=float).reshape(-1, 2)[cluster] - centre
+    _, _, vt = np.linalg.svd(rel, full_matrices=False)
     axis = vt[0]
-    along = cluster @ axis
-    tips = [along.max(), -along.min()]
-    half_length = float(np.mean([t for t in tips if t > 0] or [0.0]))
+    along = rel @ axis
+    tips = np.array([centre + rel[np.argmax(along)] if along.max() > 0 else centre,
+                     centre + rel[np.argmin(along)] if along.min() < 0 else centre])
+    return tips, axis
+
+
+def fracture_geometry(crack_xy, well_centre, link: float, start_radius: float, crack_pairs=None):
+    """Half-length (m) and angle (degrees from x, in (-90, 90]) of the crack cluster
+    connected to the well (:func:`fracture_cluster`).
+
+    Consecutive broken bonds along a fracture stand 1-3 mean radii apart (measured on
+    paper 2's base run: the fracture crosses the pores it opens), so
+    :func:`injection_test` links within 4 mean radii.  The tips are the cluster's
+    extremes along its principal axis, one on each side of the well; the half-length is
+    their mean distance from the well."""
+    crack_xy = np.asarray(crack_xy, dtype=float).reshape(-1, 2)
+    centre = np.asarray(well_centre, dtype=float)
+    if len(crack_xy) == 0:
+        return 0.0, float("nan")
+    cluster = fracture_cluster(crack_xy, centre, link, start_radius, crack_pairs)
+    if not cluster.any():
+        return 0.0, float("nan")
+    if cluster.sum() < 2:
+        return float(np.hypot(*(crack_xy[cluster][0] - centre))), float("nan")
+    tips, axis = fracture_tips(crack_xy, centre, cluster)
+    along = (tips - centre) @ axis
+    half_length = float(np.mean([t for t in np.abs(along) if t > 0] or [0.0]))
     angle = float(np.degrees(np.arctan2(axis[1], axis[0])))
     angle = (angle + 90.0) % 180.0 - 90.0
     if angle == -90.0:
@@ -263,7 +286,8 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
                    seed: int = 0, well_radius: float | None = None, pipes: PipeAperture = COAL_PIPES,
                    fluid: Fluid = WATER, time_scale: float = 100.0, fluid_stiffness_scale: float | None = None,
                    scheme: str = "implicit", records: int = 200, couple_every: int = 5, flow_every: int = 50,
-                   keep: bool = False, progress: bool = False) -> InjectionResult:
+                   keep: bool = False, progress: bool = False, monitor=None, checkpoint=None,
+                   checkpoint_every: int = 10) -> InjectionResult:
     """Hydraulic fracturing by injection at a constant rate (see the module docstring).
 
     Parameters
@@ -293,6 +317,19 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         Mechanical steps per undrained coupling step and per flow step.
     progress : bool
         Print one line per record on stderr (time, well pressure, cracks, seconds).
+    monitor : callable, optional
+        Called as ``monitor(state)`` at the start of injection and after every record,
+        with ``state`` a dict: ``time`` (field time, s), ``fluid`` (the
+        :class:`~dem.fluid.coupling.PoreFluid`), ``servos``, ``centre``, ``well_radius``,
+        ``cracks_before`` (cracks made while the stresses were installed),
+        ``fluid_stiffness_scale`` and ``time_scale``.  For measurements beyond the
+        records (``benchmarks/injection_arrest.py``); it must not change the run.
+    checkpoint : path, optional
+        A file (pickle) the injection's whole state is written to every
+        ``checkpoint_every`` records; if it exists when the run starts and was written
+        by a run of the same arguments, the run continues from it (bit-identically:
+        a run cut short loses at most ``checkpoint_every`` records).  A checkpoint of
+        other arguments is refused.  Only load checkpoints you wrote: unpickling runs code.
     """
     t_start = _time.perf_counter()
     for name, value in (("s1", s1), ("s2", s2), ("pore_pressure", pore_pressure)):
@@ -307,48 +344,69 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         raise ValueError("need couple_every >= 1, flow_every >= couple_every and records >= 2")
     if isinstance(material, str):
         material = preset(material)
-    material = coal_injection_material(size, n, tensile_strength, base=material)
-    sim, centre, well_radius = _drilled_specimen(material, seed, well_radius)
-    t_specimen = _time.perf_counter()
-    width = sim.wall_point[1, 0] - sim.wall_point[0, 0]
-    height = sim.wall_point[3, 1] - sim.wall_point[2, 1]
-    r_mean = float(sim.radius.mean())
-    # In-situ stresses: walls 0, 1 (left, right) carry s1, walls 2, 3 (bottom, top) s2,
-    # as effective stresses (the fluid round the sample carries P0).
-    e1, e2 = max(s1 - pore_pressure, 0.0), max(s2 - pore_pressure, 0.0)
-    servos = [ServoWall(0, e1, height), ServoWall(1, e1, height), ServoWall(2, e2, width), ServoWall(3, e2, width)]
-    for servo in servos:
-        servo.length = height if servo.wall < 2 else width
-    # The fluid: a well at the centre; first at rest at P0 while the walls load the
-    # sample, then injecting.
-    # The well: the face round the borehole (the merge radius, half the hole's, joins
-    # only faces that reach into the hole).
-    merge = 0.5 * well_radius
-    at_rest = PoreFluid(sim, pipes, fluid, far_field_pressure=pore_pressure,
-                        well=Well(centre, merge, rate=0.0), scheme=scheme)
-    beta = stable_fluid_stiffness_scale(at_rest, couple_every) if fluid_stiffness_scale is None \
-        else float(fluid_stiffness_scale)
-    sim.external -= at_rest._force  # it only measured: its forces go again with the scaled fluid
-    scaled = Fluid(viscosity=fluid.viscosity / (time_scale * beta), bulk_modulus=fluid.bulk_modulus / beta)
-    pore = PoreFluid(sim, pipes, scaled, far_field_pressure=pore_pressure,
-                     well=Well(centre, merge, rate=rate * time_scale * beta), scheme=scheme)
-    # Install the in-situ stresses (with the well shut), until every wall is within 5 %.
-    pore.well = Well(centre, merge, rate=0.0)
-    for _ in range(40):
-        pore.advance(1000, servos, couple_every, flow_every)
-        if all(abs(s.stress(sim) - s.target_stress) <= 0.05 * max(s.target_stress, 1e5) for s in servos):
-            break
-    pore.well = Well(centre, merge, rate=rate * time_scale * beta)
-    cracks_before = sim.n_cracks
-    t_install = _time.perf_counter()
-    # Inject.
-    scaled_time = injection_time / time_scale
-    total = int(np.ceil(scaled_time / sim.dt))
-    per_record = max(flow_every, int(np.ceil(total / records / flow_every)) * flow_every)
-    t0, injected0 = sim.time, pore.injected
-    history = dict(time=[0.0], pressure=[pore.well_pressure], injected=[0.0], cracks=[0], near=[0])
-    snapshot = None
-    done = 0
+    key = repr((material, size, n, s1, s2, pore_pressure, tensile_strength, rate, injection_time, seed, well_radius,
+                pipes, fluid, time_scale, fluid_stiffness_scale, scheme, records, couple_every, flow_every))
+    resumed = _load_checkpoint(checkpoint, key) if checkpoint is not None else None
+    if resumed is None:
+        material = coal_injection_material(size, n, tensile_strength, base=material)
+        sim, centre, well_radius = _drilled_specimen(material, seed, well_radius)
+        t_specimen = _time.perf_counter()
+        width = sim.wall_point[1, 0] - sim.wall_point[0, 0]
+        height = sim.wall_point[3, 1] - sim.wall_point[2, 1]
+        r_mean = float(sim.radius.mean())
+        # In-situ stresses: walls 0, 1 (left, right) carry s1, walls 2, 3 (bottom, top) s2,
+        # as effective stresses (the fluid round the sample carries P0).
+        e1, e2 = max(s1 - pore_pressure, 0.0), max(s2 - pore_pressure, 0.0)
+        servos = [ServoWall(0, e1, height), ServoWall(1, e1, height), ServoWall(2, e2, width), ServoWall(3, e2, width)]
+        for servo in servos:
+            servo.length = height if servo.wall < 2 else width
+        # The fluid: a well at the centre; first at rest at P0 while the walls load the
+        # sample, then injecting.
+        # The well: the face round the borehole (the merge radius, half the hole's, joins
+        # only faces that reach into the hole).
+        merge = 0.5 * well_radius
+        at_rest = PoreFluid(sim, pipes, fluid, far_field_pressure=pore_pressure,
+                            well=Well(centre, merge, rate=0.0), scheme=scheme)
+        beta = stable_fluid_stiffness_scale(at_rest, couple_every) if fluid_stiffness_scale is None \
+            else float(fluid_stiffness_scale)
+        sim.external -= at_rest._force  # it only measured: its forces go again with the scaled fluid
+        scaled = Fluid(viscosity=fluid.viscosity / (time_scale * beta), bulk_modulus=fluid.bulk_modulus / beta)
+        pore = PoreFluid(sim, pipes, scaled, far_field_pressure=pore_pressure,
+                         well=Well(centre, merge, rate=rate * time_scale * beta), scheme=scheme)
+        # Install the in-situ stresses (with the well shut), until every wall is within 5 %.
+        pore.well = Well(centre, merge, rate=0.0)
+        for _ in range(40):
+            pore.advance(1000, servos, couple_every, flow_every)
+            if all(abs(s.stress(sim) - s.target_stress) <= 0.05 * max(s.target_stress, 1e5) for s in servos):
+                break
+        pore.well = Well(centre, merge, rate=rate * time_scale * beta)
+        cracks_before = sim.n_cracks
+        t_install = _time.perf_counter()
+        # Inject.
+        scaled_time = injection_time / time_scale
+        total = int(np.ceil(scaled_time / sim.dt))
+        per_record = max(flow_every, int(np.ceil(total / records / flow_every)) * flow_every)
+        t0, injected0 = sim.time, pore.injected
+        history = dict(time=[0.0], pressure=[pore.well_pressure], injected=[0.0], cracks=[0], near=[0])
+        snapshot = None
+        done = 0
+        t_before = 0.0
+    else:
+        (sim, pore, servos, centre, well_radius, r_mean, beta, cracks_before, total, per_record, t0, injected0,
+         history, snapshot, done, t_before) = resumed
+        t_specimen = t_install = t_start
+        if progress:
+            import sys
+
+            print(f"resumed from {checkpoint} at t {history['time'][-1]:.1f} s", file=sys.stderr, flush=True)
+
+    def report():
+        if monitor is not None:
+            monitor(dict(time=history["time"][-1], fluid=pore, servos=servos, centre=centre, well_radius=well_radius,
+                         cracks_before=cracks_before, fluid_stiffness_scale=beta, time_scale=time_scale))
+
+    if resumed is None:
+        report()
     while done < total:
         steps = min(per_record, total - done)
         pore.advance(steps, servos, couple_every, flow_every)
@@ -362,6 +420,11 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         history["injected"].append((pore.injected - injected0) / beta)  # the field's volume
         history["cracks"].append(sim.n_cracks - cracks_before)
         history["near"].append(near)
+        report()
+        if checkpoint is not None and (len(history["time"]) % checkpoint_every == 0 or done >= total):
+            state = (sim, pore, servos, centre, well_radius, r_mean, beta, cracks_before, total, per_record, t0,
+                     injected0, history, snapshot, done)
+            _save_checkpoint(checkpoint, key, state, t_before + _time.perf_counter() - t_install)
         if progress:
             import sys
 
@@ -381,6 +444,12 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
     xy, kind = cracks["position"][new], cracks["type"][new]
     half_length, angle = fracture_geometry(xy, centre, link=4.0 * r_mean, start_radius=NEAR_WELL * well_radius,
                                            crack_pairs=cracks["pair"][new])
+    # The half-length at every record, from the cracks made by then.
+    crack_time = (cracks["time"][new] - t0) * time_scale
+    half_lengths = np.array([fracture_geometry(xy[made], centre, link=4.0 * r_mean,
+                                               start_radius=NEAR_WELL * well_radius,
+                                               crack_pairs=cracks["pair"][new][made])[0]
+                             for made in (crack_time <= t * (1 + 1e-12) + 1e-9 for t in history["time"])])
     ledger = pore.ledger()
     counts = snapshot["counts"] if snapshot is not None else _network_state(pore)["counts"]
     t_end = _time.perf_counter()
@@ -390,12 +459,39 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         breakdown_time=float(history["time"][peak]) if broke else float("nan"), broke_down=broke,
         fracture_half_length=half_length, fracture_angle=angle, n_cracks=int(len(kind)),
         n_tensile=int(np.sum(kind == 0)), n_shear=int(np.sum(kind == 1)), crack_xy=xy, crack_type=kind,
-        crack_time=(cracks["time"][new] - t0) * time_scale, counts=counts,
+        crack_time=crack_time, counts=counts, half_length=half_lengths,
         fluid_mass_error=float(ledger["relative_error"]), time_scale=float(time_scale),
         fluid_stiffness_scale=beta,
-        seconds=dict(specimen=t_specimen - t_start, install=t_install - t_specimen, injection=t_end - t_install,
+        seconds=dict(specimen=t_specimen - t_start, install=t_install - t_specimen, injection=t_before + t_end - t_install,
                      fluid=pore.rebuild_seconds, total=t_end - t_start),
         fluid=pore if keep else None, network_at_breakdown=snapshot)
+
+
+def _save_checkpoint(path, key, state, seconds) -> None:
+    """Write the injection's state (see :func:`injection_test`'s ``checkpoint``)
+    atomically: a run killed while writing keeps the previous checkpoint."""
+    import os
+    import pickle
+
+    path = str(path)
+    with open(path + ".tmp", "wb") as f:
+        pickle.dump(dict(key=key, state=state, seconds=seconds), f, protocol=pickle.HIGHEST_PROTOCOL)
+    os.replace(path + ".tmp", path)
+
+
+def _load_checkpoint(path, key):
+    """``(state..., seconds)`` from the checkpoint at ``path``, or None when there is
+    none; ``ValueError`` when it was written by a run of other arguments."""
+    import os
+    import pickle
+
+    if not os.path.exists(str(path)):
+        return None
+    with open(str(path), "rb") as f:
+        saved = pickle.load(f)
+    if saved.get("key") != key:
+        raise ValueError(f"checkpoint {str(path)!r} was written by a run of other arguments; remove it to start afresh")
+    return (*saved["state"], saved["seconds"])
 
 
 def _network_state(pore: PoreFluid) -> dict:
