@@ -37,9 +37,9 @@ def main() -> None:
         for seed in args.seeds:
             c0, w0 = time.process_time(), time.perf_counter()
             if args.full:
-                r = hollow_cylinder_test("limestone", n=n or None, seed=seed, keep=True)
+                r = hollow_cylinder_test("limestone", n=n, seed=seed, keep=True)
             else:
-                r = hollow_cylinder_test("limestone", n=n or None, fast=True, seed=seed, measure_ucs=False,
+                r = hollow_cylinder_test("limestone", n=n, fast=True, seed=seed, measure_ucs=False,
                                          schedule=[(p, 10.0) for p in args.pressures], keep=True)
             cpu, wall = time.process_time() - c0, time.perf_counter() - w0
             thick = (r.outer_radius - r.inner_radius) / (2 * r.sim.radius.mean())

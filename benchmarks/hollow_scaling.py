@@ -22,7 +22,7 @@ from dem.lab.hollow import hollow_cylinder_test
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--discs", type=int, default=None, help="about this many discs (default: the material's radii)")
+    parser.add_argument("--discs", type=int, default=None, help="about this many discs (default: the test's, DEFAULT_DISCS; 0: the material's radii)")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)

@@ -19,15 +19,19 @@
 # 4. the flow into the cavity beside radial Darcy flow with the network's permeability,
 #    and what the paper's Kozeny-Carman/Ergun calibration factors mean for a 2D network.
 #
-# Fast mode (`FAST=1`) uses a third of the steps per pressure stage (its failure pressure
-# comes out 10-25 % high) and a fast uniaxial test.
+# The annulus has about `DEFAULT_DISCS` (2000) discs asked for, ~1700 kept: a wall ~13
+# discs thick (coarser walls carry the load on a thinner ring, see below).  Fast mode
+# (`FAST=1`) keeps that resolution for the stresses at small pressures, but runs the
+# paper's schedule on the material's own radii (~280 discs) with a third of the steps
+# per pressure stage (its failure pressure comes out 10-25 % high) and a fast uniaxial
+# test.
 
 # %%
 import matplotlib.pyplot as plt
 import numpy as np
 
-from dem.lab.hollow import (PAPER_FAILURE, PAPER_LAB_FAILURE, hollow_cylinder_test, lame_onset_pressure,
-                              paper_schedule)
+from dem.lab.hollow import (DEFAULT_DISCS, PAPER_FAILURE, PAPER_LAB_FAILURE, hollow_cylinder_test,
+                            lame_onset_pressure, paper_schedule)
 from dem.lab import run_lab_test
 from fem_check import lame_stresses, lame_study, radial_darcy
 from tutorial_tools import FAST, comparison_table, figure_path
@@ -59,7 +63,7 @@ checks.append(("FE annulus within 1 % of Lamé", fe_error < 0.01))
 # bond breaks: the stresses must grow in proportion.
 
 # %%
-small = hollow_cylinder_test("limestone", n=400, fast=FAST, schedule=[(p, 10.0) for p in (1e6, 1.5e6, 2e6)],
+small = hollow_cylinder_test("limestone", n=DEFAULT_DISCS, fast=FAST, schedule=[(p, 10.0) for p in (1e6, 1.5e6, 2e6)],
                              measure_ucs=False)
 rows = np.array([[s["pressure"], s["r"], s["sigma_r"], s["sigma_theta"]] for s in small.stress_samples])
 fig, ax = plt.subplots(figsize=(6, 4))
@@ -92,13 +96,16 @@ print("from 1 MPa, hoop force across a radial cut / equilibrium's t (-P r_o + in
 
 # %% [markdown]
 # The radial stress follows Lamé; the hoop stress at the middle of the wall stands
-# 15-55 % above it.  The wall is 5-7 discs thick and its surfaces are ragged: the
+# about a fifth above it.  The wall is ~13 discs thick and its surfaces are ragged: the
 # loosely bonded discs there carry less hoop load, so the rows between carry more — the
 # hoop force across the wall is the one equilibrium of a half annulus asks for (the
 # contacts carry `t (-P r_o + integral of p dr)`, the pore pressure `p` taking the rest;
-# measured within 1 %).  Finer discs bring the middle closer (1.21-1.23 of Lamé with walls
-# 11-13 discs thick, `benchmarks/hollow_resolution.py`), not within 15 %.  Paper 4 says the same of its model: the stresses grow
-# linearly with the pressure, "magnitudes differ since the medium is not continuous".
+# measured within 2 %).  The excess falls as the wall gets thicker in discs
+# (`benchmarks/hollow_resolution.py`, hoop / Lamé at mid-wall): 1.5-2.1 with walls 5-6
+# discs thick (the material's own radii), 1.3-1.5 at 7-8, HOOP_RANGE at 13 (this
+# annulus, seeds 0-2); the issue's 15 % is not met.  Paper 4 says the same of its
+# model: the stresses grow linearly with the pressure, "magnitudes differ since the
+# medium is not continuous".
 #
 # ## The paper's schedule: cracks and failure
 # 8 MPa held for 25 s (reached at the steps' mean rate), then +1.2 MPa every 10 s, until
@@ -192,15 +199,15 @@ print(comparison_table([
 # %% [markdown]
 # Tolerances: stresses linear in the pressure within 5 %; the radial stress at the middle
 # radius within 20 % of Lamé (7 % is the poroelastic difference, ~10 % the scatter of the
-# circles); the hoop stress there within 60 % (the granular wall, see above: the issue's
-# 15 % is not met); the hoop force across the wall within 5 % of equilibrium (ring-down at
+# circles); the hoop stress there within 30 % (the granular wall, see above: HOOP_RANGE
+# measured at this resolution; the issue's 15 % is not met); the hoop force across the wall within 5 % of equilibrium (ring-down at
 # the end of a stage, the pore pressure's binning); flow within 20 % of radial Darcy with
 # the network's own permeability.
 
 # %%
 checks.append(("stress linear in pressure within 5 %", bool(np.all(np.abs(linear / 2 - 1) < 0.05))))
 checks.append(("radial stress at the middle radius within 20 % of Lamé", bool(np.all(np.abs(radial_ratio - 1) < 0.2))))
-checks.append(("hoop stress at the middle radius within 60 % of Lamé", bool(np.all(np.abs(hoop_ratio - 1) < 0.6))))
+checks.append(("hoop stress at the middle radius within 30 % of Lamé", bool(np.all(np.abs(hoop_ratio - 1) < 0.3))))
 checks.append(("flow within 20 % of radial Darcy", bool(np.all(np.abs(ratio - 1) < 0.2))))
 checks.append(("hoop force across the wall within 5 % of equilibrium", bool(np.all(np.abs(hoop_balance - 1) < 0.05))))
 for what, passed in checks:

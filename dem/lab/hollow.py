@@ -12,7 +12,8 @@ process by coupled discrete element and fluid dynamic methods", in plane section
    pressure): the fluid flows through the pore network into the cavity;
 3. ``P`` raised in the paper's schedule (:func:`paper_schedule`: 8 MPa held for 25 s,
    then +1.2 MPa every 10 s), reached from 0 in steps of :data:`RISE_STEP` held
-   :data:`RISE_STEP_TIME` each (:func:`with_rise`); each step ramped over the first
+   :data:`RISE_STEP_TIME` each, or until the discs are at rest if no bond broke
+   (:func:`rise_to`, :data:`RISE_QUIET`); each step ramped over the first
    :data:`RAMP_FRACTION` of its stage (a jump would ring the annulus);
 4. at the end of every stage: the stresses in measurement circles at three radii, the
    cracks, the flow into the cavity and the network's permeability; every flow step
@@ -62,8 +63,8 @@ from ..measure import Circle, stress_tensor
 from .injection import stable_fluid_stiffness_scale
 
 __all__ = ["HollowCylinderResult", "hollow_cylinder_test", "hoop_force", "paper_schedule", "LIMESTONE_PIPES", "hollow_summary",
-           "lame_onset_pressure", "radial_darcy_rate", "network_permeability", "FAST_DISCS", "PAPER_FAILURE",
-           "STAGE_STEPS", "with_rise"]
+           "lame_onset_pressure", "radial_darcy_rate", "network_permeability", "FAST_DISCS", "DEFAULT_DISCS",
+           "PAPER_FAILURE", "STAGE_STEPS", "with_rise", "rise_to", "annulus_material"]
 
 #: Pipe apertures of the limestone.  Assumed (paper 4 gives a rock permeability, not
 #: apertures): a0 = 6 um at zero force, halved at F0 = 1e5 N (~60 MPa over a contact of
@@ -97,27 +98,54 @@ FAST_STAGE_STEPS = 9000
 RAMP_FRACTION = 0.2
 
 #: The first stage's pressure is reached from 0 in steps of RISE_STEP (Pa), each held
-#: RISE_STEP_TIME (field s), as the paper's steps: a staircase, so that every pressure is
-#: held long enough for the discs to settle (with a continuous rise at 0.12 MPa/s the
-#: failure pressure changed by 26-31 % when S was divided by 3: the cracks lagged the
-#: rising pressure; the first crack by 3-4 %).  Paper 4 does not say how its 8 MPa was
-#: reached.
+#: at most RISE_STEP_TIME (field s), as the paper's steps: a staircase, so that every
+#: pressure is held long enough for the discs to settle (with a continuous rise at
+#: 0.12 MPa/s the failure pressure changed by 26-31 % when S was divided by 3: the cracks
+#: lagged the rising pressure; the first crack by 3-4 %).  Paper 4 does not say how its
+#: 8 MPa was reached.
 RISE_STEP = 0.4e6
 RISE_STEP_TIME = 10.0
 
+#: A rise step ends before RISE_STEP_TIME once its ramp is done, no bond broke in it
+#: and the discs are at rest: kinetic energy below RISE_QUIET of the largest it had in
+#: the step.  Measured on the default annulus (1698 discs, seed 0), step 0 -> 0.4 MPa
+#: of 27000 mechanical steps, ramp 5400: the hoop stress at mid-wall 1350 steps after
+#: the ramp within 0.2 % of its value at the stage's end (kinetic energy 9e-3 of the
+#: ramp's peak), 2700 steps after within 0.02 % (5e-4): the elastic annulus is settled
+#: a third of the way into the stage, and the rest of the hold is cost, not physics.
+#: A step in which a bond breaks is held its full time, as the paper's steps are
+#: (cracks need time to grow: see STAGE_STEPS).  On the default annulus the rise to
+#: 8 MPa cracks nothing and costs a third of its former 19 x 27000 steps.
+RISE_QUIET = 1e-3
+
+
+def rise_to(pressure: float) -> list:
+    """The rise from 0 to ``pressure`` (Pa): steps of :data:`RISE_STEP` held at most
+    :data:`RISE_STEP_TIME` each, below ``pressure``, as ``[(pressure, duration), ...]``."""
+    return [(k * RISE_STEP, RISE_STEP_TIME) for k in range(1, int(np.ceil(pressure / RISE_STEP - 1e-9)))]
+
 
 def with_rise(stages) -> list:
-    """``stages`` with the rise to the first stage's pressure put in front: steps of
-    :data:`RISE_STEP` held :data:`RISE_STEP_TIME` each, below the first pressure."""
-    first = stages[0][0]
-    rise = [(k * RISE_STEP, RISE_STEP_TIME) for k in range(1, int(np.ceil(first / RISE_STEP - 1e-9)))]
-    return rise + list(stages)
+    """``stages`` with the rise to the first stage's pressure (:func:`rise_to`) put in
+    front."""
+    return rise_to(stages[0][0]) + list(stages)
 
-#: ``fast``: the same discs (None: the material's radii) and a third of the steps per
-#: stage (:data:`FAST_STAGE_STEPS`).
-#: Not fewer discs: the limestone's radii give ~190 bonded discs in the annulus (a wall
-#: ~5 discs thick); at 150 asked for, carving and pruning left 84, a wall 3 discs thick
-#: that shed discs into the cavity at 8 MPa.
+#: The default resolution: about this many discs asked for in the annulus (1698 bonded
+#: discs kept for seed 0, a wall 12.9 mean diameters thick).  At the material's own radii
+#: (~280 bonded discs, a wall 5.7 diameters thick) the ring the fluid loads (from the
+#: cavity polygon through the inner discs' centres to the outer boundary domains) is a
+#: third of the nominal wall, the hoop stress at mid-wall 1.5-2.1 x Lamé's and the wall
+#: fails at 5.6-9.2 MPa; with walls 11-13 diameters thick the hoop stress is 1.21-1.23 x
+#: Lamé's and the first crack comes at the cavity near Lamé's onset
+#: (``benchmarks/hollow_resolution.py``).  A full run with the UCS test stays under 10
+#: minutes on one core (``benchmarks/hollow_cost.py``).
+DEFAULT_DISCS = 2000
+
+#: ``fast``: the material's own radii (None) and a third of the steps per stage
+#: (:data:`FAST_STAGE_STEPS`).
+#: Not fewer discs: the limestone's radii give ~190-280 bonded discs in the annulus (a
+#: wall ~5 discs thick); at 150 asked for, carving and pruning left 84, a wall 3 discs
+#: thick that shed discs into the cavity at 8 MPa.
 FAST_DISCS = None
 
 #: Failure: :data:`COLLAPSE_FRACTION` of the inner-wall discs moved more than
@@ -198,6 +226,7 @@ class HollowCylinderResult:
     n_bonds: int
     time_scale: float
     fluid_stiffness_scale: float
+    mechanical_steps: dict            # steps run in the rise to the first stage and in the schedule
     seconds: dict
     sim: object = field(default=None, repr=False)
 
@@ -214,12 +243,18 @@ class HollowCylinderResult:
         return int(np.sum(self.crack_type == 1))
 
 
-def _annulus_material(material: Material, inner_radius, outer_radius, n):
-    """The material with radii scaled to about ``n`` discs in the annulus (None: its own)."""
-    if n is None:
+def annulus_material(material: Material, n: int | None = DEFAULT_DISCS, inner_radius: float = 10.65e-3,
+                     outer_radius: float = 18.9e-3) -> Material:
+    """The material with its radii scaled so that about ``n`` discs fill the annulus
+    (``None`` or 0: its own radii).  Bond and contact moduli and strengths are per unit
+    area and the contact stiffness ``k_n = E_c t`` does not depend on the radius, so the
+    scaled material is the same rock with finer grains: its lab tests at the annulus's
+    radii (``run_lab_test(test, annulus_material(...))``) are the UCS of the same
+    material at the disc size the annulus has."""
+    if n is None or n == 0:
         return material
     if not (int(n) == n and n >= 50):
-        raise ValueError(f"n must be a whole number of at least 50 discs, got {n!r}")
+        raise ValueError(f"n must be a whole number of at least 50 discs (0: the material's radii), got {n!r}")
     own = material.discs_in(np.pi * (outer_radius**2 - inner_radius**2))
     return replace(material, r_min=float(material.r_min * np.sqrt(own / n)))
 
@@ -454,15 +489,18 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
     material : Material or preset name
         The rock (paper 4's limestone by default).
     n : int, optional
-        About this many discs in the annulus (radii scaled); default the material's radii
-        (~190 bonded discs for the limestone), also with ``fast`` (:data:`FAST_DISCS`).
+        About this many discs in the annulus (radii scaled, :func:`annulus_material`);
+        0: the material's own radii (~190-280 bonded discs for the limestone).  Default
+        :data:`DEFAULT_DISCS` (1698 bonded discs, a wall ~13 diameters thick), with
+        ``fast`` :data:`FAST_DISCS` (the material's radii).
     fast : bool
-        A third of the steps per stage (:data:`FAST_STAGE_STEPS`) and a fast uniaxial
-        test for the UCS.
+        The material's radii unless ``n`` is given, a third of the steps per stage
+        (:data:`FAST_STAGE_STEPS`) and a fast uniaxial test for the UCS.
     schedule : list of (pressure Pa, duration s), optional
         Applied pressure stages in the paper's (field) seconds; default
         :func:`paper_schedule`.  The first pressure is reached in steps
-        (:func:`with_rise`); the test stops at failure.
+        (:func:`rise_to`: each ends early once the discs are at rest, if no bond broke
+        in it); the test stops at failure.
     inner_radius, outer_radius : float
         m, the annulus (paper 4: 10.65 and 18.9 mm).
     time_scale : float, optional
@@ -473,16 +511,17 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
         Run the uniaxial test of the same material for the UCS (else NaN).
     """
     t_start = _time.perf_counter()
-    stages = with_rise(_check_inputs(inner_radius, outer_radius, paper_schedule() if schedule is None else schedule,
-                                     time_scale))
+    stages = _check_inputs(inner_radius, outer_radius, paper_schedule() if schedule is None else schedule, time_scale)
+    n_rise = len(rise_to(stages[0][0]))
+    stages = rise_to(stages[0][0]) + stages
     if fluid_stiffness_scale is not None and not fluid_stiffness_scale >= 1:
         raise ValueError(f"fluid_stiffness_scale must be >= 1, got {fluid_stiffness_scale!r}")
     if not (couple_every >= 1 and flow_every >= couple_every):
         raise ValueError("need couple_every >= 1 and flow_every >= couple_every")
     base = preset(material) if isinstance(material, str) else material
-    if n is None and fast:
-        n = FAST_DISCS
-    m = _annulus_material(base, inner_radius, outer_radius, n)
+    if n is None:
+        n = FAST_DISCS if fast else DEFAULT_DISCS
+    m = annulus_material(base, n, inner_radius, outer_radius)
     sim, bonds = _annulus(m, inner_radius, outer_radius, seed)
     t_specimen = _time.perf_counter()
     r_mean = float(sim.radius.mean())
@@ -515,10 +554,13 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
         """Mechanical steps of ``seconds`` of field time, in whole flow steps."""
         return int(round(seconds / S / sim.dt / flow_every)) * flow_every
 
-    for p_target, duration in stages:
+    mechanical_steps = dict(rise=0, schedule=0)
+    for index, (p_target, duration) in enumerate(stages):
+        rising = index < n_rise
         steps = max(flow_every, to_steps(duration))
         ramp = max(1, int(round(RAMP_FRACTION * steps / flow_every)))
         p_start, cracks_stage, breakthrough = applied, sim.n_cracks, False
+        peak_kinetic = 0.0
         for chunk in range(steps // flow_every):
             applied = p_start + (p_target - p_start) * min(1.0, (chunk + 1) / ramp)
             pore.far_field_pressure = applied
@@ -531,6 +573,7 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
                 breakthrough = True
             crack_pressure = np.append(crack_pressure, np.full(sim.n_cracks - before_chunk, applied))
             field_time += flow_every * sim.dt * S
+            mechanical_steps["rise" if rising else "schedule"] += flow_every
             if breakthrough:
                 reason = "the cavity joined the fluid outside (a crack through the wall)"
             else:
@@ -538,6 +581,11 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
             if reason:
                 failed, failure_pressure = True, applied
                 break
+            if rising:  # a rise step ends once the discs are at rest (RISE_QUIET)
+                kinetic = sim.kinetic_energy()
+                peak_kinetic = max(peak_kinetic, kinetic)
+                if chunk + 1 > ramp and sim.n_cracks == cracks_stage and kinetic <= RISE_QUIET * peak_kinetic:
+                    break
         if breakthrough:
             break
         kinds = sim.cracks()["type"][cracks0:]
@@ -597,6 +645,7 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
         crack_radius=radius_of_crack, crack_type=kind, crack_pressure=crack_pressure, ucs=ucs,
         lame_onset=lame_onset_pressure(ucs, inner_radius, outer_radius), effective_radii=(r_in, r_out),
         n_discs=int(len(sim.radius)), n_bonds=int(bonds), time_scale=S, fluid_stiffness_scale=beta,
+        mechanical_steps=mechanical_steps,
         seconds=dict(specimen=t_specimen - t_start, test=t_test - t_specimen, ucs=t_end - t_test,
                      total=t_end - t_start),
         sim=sim if keep else None)

@@ -2,9 +2,9 @@
 linear in the pressure and beside Lamé before cracking, radial Darcy flow with the
 network's own permeability, a schedule that never fails the sample, bad input.
 
-One annulus (n = 400 asked: ~260 bonded discs, a wall ~7 discs thick, ~20 s) is run
-through two small pressures, 1 and 2 MPa, below the first crack (3.1-3.8 MPa measured on
-~190 discs, seeds 0 and 1).
+One annulus at the default resolution (DEFAULT_DISCS asked: 1698 bonded discs, a wall
+~13 discs thick; fast stage length, ~25 s) is run through two small pressures, 1 and 2
+MPa, far below the first crack (14.5 MPa measured at that resolution, seed 0).
 """
 
 import json
@@ -13,17 +13,21 @@ import numpy as np
 import pytest
 
 from dem.cli import main
-from dem.lab.hollow import (hollow_cylinder_test, hollow_summary, lame_onset_pressure, paper_schedule,
-                              radial_darcy_rate)
+from dem.lab.hollow import (DEFAULT_DISCS, annulus_material, hollow_cylinder_test, hollow_summary,
+                            lame_onset_pressure, paper_schedule, radial_darcy_rate)
+from dem.materials import LIMESTONE
 from fem_check.lame import lame_stresses
 
 PRESSURES = (1e6, 2e6)
 
+#: The hoop stress at mid-wall may differ from Lamé's by this fraction (see below).
+HOOP_TOLERANCE = 0.3
+
 
 @pytest.fixture(scope="module")
 def small_pressures():
-    return hollow_cylinder_test("limestone", n=400, fast=True, schedule=[(p, 10.0) for p in PRESSURES],
-                                measure_ucs=False)
+    return hollow_cylinder_test("limestone", n=DEFAULT_DISCS, fast=True, schedule=[(p, 10.0) for p in PRESSURES],
+                                measure_ucs=False, keep=True)
 
 
 def _samples(result, pressure):
@@ -65,25 +69,45 @@ def test_stresses_at_the_middle_radius_beside_lame(small_pressures):
 
     Radial stress within 20 %: the poroelastic solution with steady radial flow differs
     from Lamé by 7 % there (the pore pressure acts like a steady temperature field), and
-    16 circles of ~6 discs round the radius scatter by ~10 % on their mean (measured
-    0.90-0.93 of Lamé on 260-610 discs).  The hoop stress is the granular wall's, not
-    the continuum's: the loosely bonded discs at the ragged inner surface carry little
-    hoop load (the band next to the cavity measures ~0 against Lamé's peak there), so
-    the rows behind carry more: measured 1.3-1.5 x Lamé at the middle on 260-610 discs
-    (1.5-1.7 on ~190; with the stress installed at genesis 1.54 on 279, and 1.21-1.23 on
-    1160-1700 discs, walls 11-13 discs thick: benchmarks/hollow_resolution.py).  Checked
-    within 60 % (its sign and size), the largest compressive stress as Lamé's; the force
-    it adds up to across the wall is checked tightly below."""
+    16 circles round the radius scatter by ~10 % on their mean (measured 0.86-0.93 of
+    Lamé on 260-1700 discs).  The hoop stress is the granular wall's, not the
+    continuum's: the loosely bonded discs at the ragged inner surface carry little hoop
+    load (the band next to the cavity measures ~1.0 of Lamé's peak there, 1.2 x below
+    the middle's ratio), so the rows behind carry more.  The excess falls with the
+    wall's thickness in discs (benchmarks/hollow_resolution.py, 2 MPa): 1.5-2.1 x Lamé
+    on ~190-280 discs (walls 5-6 thick), 1.3-1.5 on 260-610, 1.21-1.23 on 1160-1700
+    (walls 11-13 thick), and at this default resolution 1.23 (seed 0).
+    Checked within HOOP_TOLERANCE: the measured excess and a margin for the packing's
+    scatter; the force it adds up to across the wall is checked tightly below."""
     r = small_pressures
     for pressure in PRESSURES:
         rows = _samples(r, pressure)
         middle = rows[1]
         lame_r, lame_t, _ = lame_stresses(middle[0], r.inner_radius, r.outer_radius, 0.0, pressure)
         assert abs(middle[1] / lame_r - 1) < 0.2, (middle[1], lame_r)
-        assert abs(middle[2] / lame_t - 1) < 0.6, (middle[2], lame_t)
+        assert abs(middle[2] / lame_t - 1) < HOOP_TOLERANCE, (middle[2], lame_t)
         # Compressive everywhere, hoop the larger, radial growing outwards to -P.
         assert np.all(rows[:, 1:] < 0) and np.all(rows[:, 2] < rows[:, 1])
         assert np.all(np.diff(rows[:, 1]) < 0) and rows[-1, 1] > -pressure
+
+
+def test_default_resolution(small_pressures):
+    """Without ``n`` a full run uses DEFAULT_DISCS (the same radii and discs as the
+    fixture's, which asks for it), with ``fast`` the material's own radii; the default
+    annulus has a wall about 13 mean diameters thick.  The rise to the first stage ended
+    each of its steps once the discs were at rest (RISE_QUIET), well before the step's
+    full hold, and cracked nothing."""
+    r = small_pressures
+    wall = (r.outer_radius - r.inner_radius) / (2 * r.sim.radius.mean())
+    assert r.n_discs >= 1650 and 12 < wall < 14, (r.n_discs, wall)
+    full_hold = 9000  # FAST_STAGE_STEPS per 10 s
+    assert 0 < r.mechanical_steps["rise"] < 0.7 * 2 * full_hold, r.mechanical_steps
+    default = hollow_cylinder_test("limestone", schedule=[(0.4e6, 0.5)], measure_ucs=False, keep=True)
+    assert default.n_discs == r.n_discs and np.allclose(default.sim.radius, r.sim.radius)
+    assert annulus_material(LIMESTONE, 0) is LIMESTONE and annulus_material(LIMESTONE, None) is LIMESTONE
+    fine = annulus_material(LIMESTONE, DEFAULT_DISCS)
+    area = np.pi * (18.9e-3**2 - 10.65e-3**2)
+    assert fine.discs_in(area) == pytest.approx(DEFAULT_DISCS, rel=1e-9)
 
 
 def test_hoop_force_across_the_wall_is_equilibrium(small_pressures):

@@ -1,0 +1,61 @@
+"""The UCS of the hollow cylinder's material at the preset's radii and at the annulus's.
+
+    NUMBA_NUM_THREADS=1 python benchmarks/hollow_ucs.py [--discs 2000] [--seeds 0] [--rate 1]
+                                                        [--skip-preset]
+
+The hollow-cylinder test (``dem.lab.hollow``) compares its failure pressure with the UCS
+of the same material; by default it runs the uniaxial test at the preset's radii (~1390
+discs in paper 4's 37.8 x 100 mm sample), while its annulus of ``--discs`` discs has
+finer ones (``dem.lab.hollow.annulus_material``: 2000 asked, radii x 0.375).  This runs
+the same uniaxial test (``dem.lab.run_lab_test``, platens ``--rate`` x the preset's
+speed: 1 is the hollow test's own, 10 the calibration's) on the sample made of the
+annulus's discs (~9900 of them) beside the preset's, and prints E, nu, UCS, the ratio
+and CPU seconds (``time.process_time``) with the load.
+
+Why it can differ: bond and contact parameters are per unit area, so a finer disc is
+the same rock with finer grains, and a sample of the same size in finer discs is, by
+the model's scale invariance, a larger sample in disc diameters (59 across instead of
+22): what the comparison measures is the UCS's size effect in grains.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+from dem.lab import run_lab_test
+from dem.lab.hollow import DEFAULT_DISCS, annulus_material
+from dem.materials import preset
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--discs", type=int, default=DEFAULT_DISCS, help="the annulus's disc count asked for")
+    parser.add_argument("--seeds", nargs="+", type=int, default=[0])
+    parser.add_argument("--rate", type=float, default=1.0)
+    parser.add_argument("--skip-preset", action="store_true", help="only the annulus's radii")
+    args = parser.parse_args()
+    base = preset("limestone")
+    fine = annulus_material(base, args.discs)
+    print(f"load {os.getloadavg()[0]:.2f}; NUMBA_NUM_THREADS={os.environ.get('NUMBA_NUM_THREADS', 'default')}; "
+          f"r_min {base.r_min * 1e3:.4f} mm (preset), {fine.r_min * 1e3:.4f} mm (annulus of {args.discs})",
+          flush=True)
+    cases = ([] if args.skip_preset else [("preset radii", base)]) + [("annulus radii", fine)]
+    ucs = {}
+    for label, material in cases:
+        for seed in args.seeds:
+            c0, w0 = time.process_time(), time.perf_counter()
+            r = run_lab_test("uniaxial", material.scaled(rate=args.rate), seed=seed)
+            ucs.setdefault(label, []).append(r["ucs"])
+            print(f"{label:>13} seed {seed}: {r['particles']:5d} discs  E {r['E'] / 1e9:6.2f} GPa  nu {r['nu']:.3f}  "
+                  f"UCS {r['ucs'] / 1e6:6.2f} MPa  peak strain {r['peak_strain']:.2e}  cpu "
+                  f"{time.process_time() - c0:.0f} s  wall {time.perf_counter() - w0:.0f} s  "
+                  f"load {os.getloadavg()[0]:.2f}", flush=True)
+    if len(ucs) == 2:
+        mean = {k: sum(v) / len(v) for k, v in ucs.items()}
+        print(f"UCS at the annulus's radii / at the preset's: {mean['annulus radii'] / mean['preset radii']:.3f}")
+
+
+if __name__ == "__main__":
+    main()
