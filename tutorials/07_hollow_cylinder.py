@@ -102,7 +102,7 @@ print("from 1 MPa, hoop force across a radial cut / equilibrium's t (-P r_o + in
 # contacts carry `t (-P r_o + integral of p dr)`, the pore pressure `p` taking the rest;
 # measured within 2 %).  The excess falls as the wall gets thicker in discs
 # (`benchmarks/hollow_resolution.py`, hoop / Lamé at mid-wall): 1.5-2.1 with walls 5-6
-# discs thick (the material's own radii), 1.3-1.5 at 7-8, HOOP_RANGE at 13 (this
+# discs thick (the material's own radii), 1.3-1.5 at 7-8, 1.21-1.24 at 13 (this
 # annulus, seeds 0-2); the issue's 15 % is not met.  Paper 4 says the same of its
 # model: the stresses grow linearly with the pressure, "magnitudes differ since the
 # medium is not continuous".
@@ -199,7 +199,7 @@ print(comparison_table([
 # %% [markdown]
 # Tolerances: stresses linear in the pressure within 5 %; the radial stress at the middle
 # radius within 20 % of Lamé (7 % is the poroelastic difference, ~10 % the scatter of the
-# circles); the hoop stress there within 30 % (the granular wall, see above: HOOP_RANGE
+# circles); the hoop stress there within 30 % (the granular wall, see above: 1.21-1.24
 # measured at this resolution; the issue's 15 % is not met); the hoop force across the wall within 5 % of equilibrium (ring-down at
 # the end of a stage, the pore pressure's binning); flow within 20 % of radial Darcy with
 # the network's own permeability.

@@ -70,15 +70,16 @@ def test_stresses_at_the_middle_radius_beside_lame(small_pressures):
     Radial stress within 20 %: the poroelastic solution with steady radial flow differs
     from Lamé by 7 % there (the pore pressure acts like a steady temperature field), and
     16 circles round the radius scatter by ~10 % on their mean (measured 0.86-0.93 of
-    Lamé on 260-1700 discs).  The hoop stress is the granular wall's, not the
+    Lamé on 260-610 discs, 0.86-0.95 on 1700 discs, seeds 0-2).  The hoop stress is the granular wall's, not the
     continuum's: the loosely bonded discs at the ragged inner surface carry little hoop
     load (the band next to the cavity measures ~1.0 of Lamé's peak there, 1.2 x below
     the middle's ratio), so the rows behind carry more.  The excess falls with the
     wall's thickness in discs (benchmarks/hollow_resolution.py, 2 MPa): 1.5-2.1 x Lamé
     on ~190-280 discs (walls 5-6 thick), 1.3-1.5 on 260-610, 1.21-1.23 on 1160-1700
-    (walls 11-13 thick), and at this default resolution 1.23 (seed 0).
-    Checked within HOOP_TOLERANCE: the measured excess and a margin for the packing's
-    scatter; the force it adds up to across the wall is checked tightly below."""
+    (walls 11-13 thick), and at this default resolution 1.23, 1.21, 1.24 (seeds 0, 1, 2; 0.99, 0.98, 1.00 of
+    Lamé with the radii where the network applies its pressures).  Checked within
+    HOOP_TOLERANCE, 30 %: the measured excess and twice the seeds' spread for another
+    packing; the force it adds up to across the wall is checked tightly below."""
     r = small_pressures
     for pressure in PRESSURES:
         rows = _samples(r, pressure)
