@@ -76,10 +76,12 @@ def build_parser():
     sh.add_argument("--json", action="store_true")
     hol = sub.add_parser("hollow-cylinder", help="hollow cylinder failed by external fluid pressure (paper 4, dem.fluid)")
     hol.add_argument("--preset", default="limestone", help="material preset (limestone: paper 4)")
-    hol.add_argument("--discs", type=int, help="about this many discs in the annulus (default 2000: a wall ~13 discs thick; "
-                     "0: the material's radii)")
-    hol.add_argument("--fast", action="store_true", help="the material's radii (~280 discs), a third of the steps per stage and a fast "
-                     "uniaxial test for the UCS")
+    hol.add_argument("--discs", type=int,
+                     help="about this many discs in the annulus (default 2000: a wall ~13 discs thick; "
+                          "0: the material's radii)")
+    hol.add_argument("--fast", action="store_true",
+                     help="the material's radii (~280 discs), a third of the steps per stage and a fast "
+                          "uniaxial test for the UCS")
     hol.add_argument("--seed", type=seed, default=0)
     hol.add_argument("--json", action="store_true")
     return p

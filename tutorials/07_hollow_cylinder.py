@@ -200,9 +200,9 @@ print(comparison_table([
 # Tolerances: stresses linear in the pressure within 5 %; the radial stress at the middle
 # radius within 20 % of Lamé (7 % is the poroelastic difference, ~10 % the scatter of the
 # circles); the hoop stress there within 30 % (the granular wall, see above: 1.21-1.24
-# measured at this resolution; the 15 % is not met); the hoop force across the wall within 5 % of equilibrium (ring-down at
-# the end of a stage, the pore pressure's binning); flow within 20 % of radial Darcy with
-# the network's own permeability.
+# measured at this resolution; the 15 % is not met); the hoop force across the
+# wall within 5 % of equilibrium (ring-down at the end of a stage, the pore pressure's
+# binning); flow within 20 % of radial Darcy with the network's own permeability.
 
 # %%
 checks.append(("stress linear in pressure within 5 %", bool(np.all(np.abs(linear / 2 - 1) < 0.05))))
