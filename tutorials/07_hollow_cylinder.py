@@ -137,21 +137,33 @@ checks.append(("the first crack inside the wall", r_i < run.first_crack_radius <
 checks.append(("failure below the UCS (a stress concentration fails the wall)", run.failure_pressure < ucs))
 
 # %% [markdown]
-# In the paper cracks start near the cavity, where Lamé's hoop stress is largest.  In this
-# granular wall the largest hoop stress sits in the rows behind the loose inner surface
-# (see above), and the first crack comes where the packing concentrates it: in the inner
-# half for some seeds, further out for others.  The 2D bonded-disc limestone fails far
-# below the paper's 32 MPa: in plane section the wall is only ~5 discs thick, and the 3D
-# model's confinement along the axis is missing.  The Lamé onset estimate (hoop stress at
-# the cavity reaching the UCS) is the continuum's figure for the start of failure; the
-# granular wall cracks from a lower pressure and fails soon after its first cracks, at
-# about 0.6 of that estimate: a wall a few discs thick has no reserve once a bond has
-# gone, and the ring the fluid loads (between the cavity polygon through the inner discs'
-# centres and the outer boundary domains, 13.2-15.9 mm here) is a third of the nominal
-# wall.  With finer discs that ring approaches the wall: at `n=2000` (1698 discs, 13
-# across the wall, ~9 CPU minutes, `benchmarks/hollow_resolution.py --discs 2000 --full`)
-# the first crack comes at the cavity (r 11.8 mm) at 14.5 MPa, 0.93 of the Lamé onset,
-# and the wall fails at 20.0 MPa, 1.28 of it.
+# In the paper cracks start near the cavity, where Lamé's hoop stress is largest, and grow
+# outwards.  How the bonded-disc wall does depends on how many discs it is thick.
+#
+# * At the default resolution (about 1700 discs, a wall 13 discs thick; the full mode of
+#   this notebook, 6 CPU minutes with the UCS test, `benchmarks/hollow_cost.py`; seed
+#   0) the first crack comes at the cavity (r 11.8 mm) at 14.5 MPa, 0.93 of the Lamé
+#   onset (15.7 MPa from the UCS of 45.9 MPa), and the wall fails at 20.0 MPa, 1.28 x
+#   the onset, in a burst of 312 bonds.
+# * At the material's own radii (fast mode: ~190 discs, a wall ~5 discs thick) the ring
+#   the fluid loads (between the cavity polygon through the inner discs' centres and the
+#   outer boundary domains, 13.2-15.9 mm) is a third of the nominal wall, and the wall
+#   cracks and fails below the Lamé onset (seed 0: first crack 8.4 MPa, failure 9.2 MPa,
+#   0.58 of the onset): a wall a few discs thick has no reserve once a bond has gone.
+#
+# Both fail below the paper's 32 MPa.  A hollow cylinder in a continuum fails well above
+# the pressure at which the elastic hoop stress at its cavity first reaches the UCS: the
+# stress falls steeply away from the wall, so a crack that starts there runs into rock
+# that carries less, and the radial stress confines the wall behind (a Mohr-Coulomb or
+# Hoek-Brown strength rises with it), so failure needs a zone of damage, not a point.
+# Ewy & Cook observed it on hollow rock cylinders ("Deformation and fracture around
+# cylindrical openings in rock", parts I and II, Int. J. Rock Mech. Min. Sci. 27(5),
+# 1990); paper 4's own
+# figures say the same (failure 32.3-32.5 MPa against an onset of 15.7 MPa from its UCS
+# of 46 MPa: 2.1 x).  The finer 2D wall moves that way (0.58 x the onset at 5 discs
+# across, 1.28 x at 13) but is not there: the plane section lacks the 3D model's
+# confinement along the axis, and the wall, 13 discs thick, is still thin against the
+# paper's 12,840-ball cylinder.
 #
 # ## Flow into the cavity and the network's permeability
 # Radial Darcy flow: `Q = 2 pi k t dP / (mu ln(r_o / r_i))`, with the radii where the

@@ -114,8 +114,9 @@ RISE_STEP_TIME = 10.0
 #: ramp's peak), 2700 steps after within 0.02 % (5e-4): the elastic annulus is settled
 #: a third of the way into the stage, and the rest of the hold is cost, not physics.
 #: A step in which a bond breaks is held its full time, as the paper's steps are
-#: (cracks need time to grow: see STAGE_STEPS).  On the default annulus the rise to
-#: 8 MPa cracks nothing and costs a third of its former 19 x 27000 steps.
+#: (cracks need time to grow: see STAGE_STEPS).  On the default annulus (seed 0) the
+#: rise to 8 MPa cracks nothing and takes 139,150 steps instead of 19 x 27000 = 513,000,
+#: and first crack and failure are what they were with full holds (14.54 and 20.00 MPa).
 RISE_QUIET = 1e-3
 
 
@@ -137,8 +138,9 @@ def with_rise(stages) -> list:
 #: third of the nominal wall, the hoop stress at mid-wall 1.5-2.1 x Lamé's and the wall
 #: fails at 5.6-9.2 MPa; with walls 11-13 diameters thick the hoop stress is 1.21-1.23 x
 #: Lamé's and the first crack comes at the cavity near Lamé's onset
-#: (``benchmarks/hollow_resolution.py``).  A full run with the UCS test stays under 10
-#: minutes on one core (``benchmarks/hollow_cost.py``).
+#: (``benchmarks/hollow_resolution.py``).  A full run with the UCS test: 359 CPU s on one
+#: core (seed 0, failure at 20.0 MPa: the test 213 s, of which the discs' steps 101, the
+#: flow steps 73, the undrained steps 28; the UCS test 138; ``benchmarks/hollow_cost.py``).
 DEFAULT_DISCS = 2000
 
 #: ``fast``: the material's own radii (None) and a third of the steps per stage
