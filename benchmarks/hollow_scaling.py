@@ -6,7 +6,9 @@ pressure against the time scale S (dem.lab.hollow's docstring).
 Runs paper 4's schedule on the limestone annulus at the default S (a 10 s stage is
 STAGE_STEPS mechanical steps) and at S / 3 (three times the steps: the more nearly
 quasi-static reference), and prints both pressures of each run and the relative change of
-the failure pressure.  The issue's check: less than 5 %.
+the failure pressure.  The issue's check: less than 5 %.  At the default resolution
+(DEFAULT_DISCS) the pair costs ~4 x a full run's test (~15 CPU minutes); ``--discs 0``
+runs the material's radii (~190 discs) in about a minute.
 """
 
 from __future__ import annotations

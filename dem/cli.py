@@ -80,7 +80,7 @@ def build_parser():
                      help="about this many discs in the annulus (default 2000: a wall ~13 discs thick; "
                           "0: the material's radii)")
     hol.add_argument("--fast", action="store_true",
-                     help="the material's radii (~280 discs), a third of the steps per stage and a fast "
+                     help="the material's radii (~190 discs), a third of the steps per stage and a fast "
                           "uniaxial test for the UCS")
     hol.add_argument("--seed", type=seed, default=0)
     hol.add_argument("--json", action="store_true")

@@ -22,7 +22,7 @@
 # The annulus has about `DEFAULT_DISCS` (2000) discs asked for, ~1700 kept: a wall ~13
 # discs thick (coarser walls carry the load on a thinner ring, see below).  Fast mode
 # (`FAST=1`) keeps that resolution for the stresses at small pressures, but runs the
-# paper's schedule on the material's own radii (~280 discs) with a third of the steps
+# paper's schedule on the material's own radii (~190 discs) with a third of the steps
 # per pressure stage (its failure pressure comes out 10-25 % high) and a fast uniaxial
 # test.
 
