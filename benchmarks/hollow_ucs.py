@@ -16,6 +16,10 @@ Why it can differ: bond and contact parameters are per unit area, so a finer dis
 the same rock with finer grains, and a sample of the same size in finer discs is, by
 the model's scale invariance, a larger sample in disc diameters (59 across instead of
 22): what the comparison measures is the UCS's size effect in grains.
+
+Measured (seed 0, ``--rate 10``, load 9-14, 459 CPU s): preset radii, 1382 discs: E 36.66
+GPa, nu 0.208, UCS 50.76 MPa; the annulus's radii (2000 asked), 9878 discs: E 41.05 GPa,
+nu 0.205, UCS 58.54 MPa, 1.153 x.  One seed each: the preset is not recalibrated on it.
 """
 
 from __future__ import annotations

@@ -144,7 +144,11 @@ checks.append(("failure below the UCS (a stress concentration fails the wall)", 
 #   this notebook, 6 CPU minutes with the UCS test, `benchmarks/hollow_cost.py`; seed
 #   0) the first crack comes at the cavity (r 11.8 mm) at 14.5 MPa, 0.93 of the Lamé
 #   onset (15.7 MPa from the UCS of 45.9 MPa), and the wall fails at 20.0 MPa, 1.28 x
-#   the onset, in a burst of 312 bonds.
+#   the onset, in a burst of 312 bonds.  That UCS is measured at the material's own
+#   radii; the same uniaxial sample made of the annulus's finer discs (9878 of them,
+#   `benchmarks/hollow_ucs.py`, platens 10x, seed 0) is 15 % stronger (58.5 against
+#   50.8 MPa) and 12 % stiffer: with it the onset is ~18 MPa, the first crack ~0.8 and
+#   the failure ~1.1 of it.
 # * At the material's own radii (fast mode: ~190 discs, a wall ~5 discs thick) the ring
 #   the fluid loads (between the cavity polygon through the inner discs' centres and the
 #   outer boundary domains, 13.2-15.9 mm) is a third of the nominal wall, and the wall
