@@ -19,15 +19,19 @@
 # 4. the flow into the cavity beside radial Darcy flow with the network's permeability,
 #    and what the paper's Kozeny-Carman/Ergun calibration factors mean for a 2D network.
 #
-# Fast mode (`FAST=1`) uses a third of the steps per pressure stage (its failure pressure
-# comes out 10-25 % high) and a fast uniaxial test.
+# The annulus has about `DEFAULT_DISCS` (2000) discs asked for, ~1700 kept: a wall ~13
+# discs thick (coarser walls carry the load on a thinner ring, see below).  Fast mode
+# (`FAST=1`) keeps that resolution for the stresses at small pressures, but runs the
+# paper's schedule on the material's own radii (~190 discs) with a third of the steps
+# per pressure stage (its failure pressure comes out 10-25 % high) and a fast uniaxial
+# test.
 
 # %%
 import matplotlib.pyplot as plt
 import numpy as np
 
-from dem.lab.hollow import (PAPER_FAILURE, PAPER_LAB_FAILURE, hollow_cylinder_test, lame_onset_pressure,
-                              paper_schedule)
+from dem.lab.hollow import (DEFAULT_DISCS, PAPER_FAILURE, PAPER_LAB_FAILURE, hollow_cylinder_test,
+                            lame_onset_pressure, paper_schedule)
 from dem.lab import run_lab_test
 from fem_check import lame_stresses, lame_study, radial_darcy
 from tutorial_tools import FAST, comparison_table, figure_path
@@ -59,7 +63,7 @@ checks.append(("FE annulus within 1 % of Lamé", fe_error < 0.01))
 # bond breaks: the stresses must grow in proportion.
 
 # %%
-small = hollow_cylinder_test("limestone", n=400, fast=FAST, schedule=[(p, 10.0) for p in (1e6, 1.5e6, 2e6)],
+small = hollow_cylinder_test("limestone", n=DEFAULT_DISCS, fast=FAST, schedule=[(p, 10.0) for p in (1e6, 1.5e6, 2e6)],
                              measure_ucs=False)
 rows = np.array([[s["pressure"], s["r"], s["sigma_r"], s["sigma_theta"]] for s in small.stress_samples])
 fig, ax = plt.subplots(figsize=(6, 4))
@@ -92,13 +96,16 @@ print("from 1 MPa, hoop force across a radial cut / equilibrium's t (-P r_o + in
 
 # %% [markdown]
 # The radial stress follows Lamé; the hoop stress at the middle of the wall stands
-# 15-55 % above it.  The wall is 5-7 discs thick and its surfaces are ragged: the
+# about a fifth above it.  The wall is ~13 discs thick and its surfaces are ragged: the
 # loosely bonded discs there carry less hoop load, so the rows between carry more — the
 # hoop force across the wall is the one equilibrium of a half annulus asks for (the
 # contacts carry `t (-P r_o + integral of p dr)`, the pore pressure `p` taking the rest;
-# measured within 1 %).  Finer discs bring the middle closer (1.21-1.23 of Lamé with walls
-# 11-13 discs thick, `benchmarks/hollow_resolution.py`), not within 15 %.  Paper 4 says the same of its model: the stresses grow
-# linearly with the pressure, "magnitudes differ since the medium is not continuous".
+# measured within 2 %).  The excess falls as the wall gets thicker in discs
+# (`benchmarks/hollow_resolution.py`, hoop / Lamé at mid-wall): 1.5-2.1 with walls 5-6
+# discs thick (the material's own radii), 1.3-1.5 at 7-8, 1.21-1.24 at 13 (this
+# annulus, seeds 0-2); the issue's 15 % is not met.  Paper 4 says the same of its
+# model: the stresses grow linearly with the pressure, "magnitudes differ since the
+# medium is not continuous".
 #
 # ## The paper's schedule: cracks and failure
 # 8 MPa held for 25 s (reached at the steps' mean rate), then +1.2 MPa every 10 s, until
@@ -130,21 +137,37 @@ checks.append(("the first crack inside the wall", r_i < run.first_crack_radius <
 checks.append(("failure below the UCS (a stress concentration fails the wall)", run.failure_pressure < ucs))
 
 # %% [markdown]
-# In the paper cracks start near the cavity, where Lamé's hoop stress is largest.  In this
-# granular wall the largest hoop stress sits in the rows behind the loose inner surface
-# (see above), and the first crack comes where the packing concentrates it: in the inner
-# half for some seeds, further out for others.  The 2D bonded-disc limestone fails far
-# below the paper's 32 MPa: in plane section the wall is only ~5 discs thick, and the 3D
-# model's confinement along the axis is missing.  The Lamé onset estimate (hoop stress at
-# the cavity reaching the UCS) is the continuum's figure for the start of failure; the
-# granular wall cracks from a lower pressure and fails soon after its first cracks, at
-# about 0.6 of that estimate: a wall a few discs thick has no reserve once a bond has
-# gone, and the ring the fluid loads (between the cavity polygon through the inner discs'
-# centres and the outer boundary domains, 13.2-15.9 mm here) is a third of the nominal
-# wall.  With finer discs that ring approaches the wall: at `n=2000` (1698 discs, 13
-# across the wall, ~9 CPU minutes, `benchmarks/hollow_resolution.py --discs 2000 --full`)
-# the first crack comes at the cavity (r 11.8 mm) at 14.5 MPa, 0.93 of the Lamé onset,
-# and the wall fails at 20.0 MPa, 1.28 of it.
+# In the paper cracks start near the cavity, where Lamé's hoop stress is largest, and grow
+# outwards.  How the bonded-disc wall does depends on how many discs it is thick.
+#
+# * At the default resolution (about 1700 discs, a wall 13 discs thick; the full mode of
+#   this notebook, 6 CPU minutes with the UCS test, `benchmarks/hollow_cost.py`; seed
+#   0) the first crack comes at the cavity (r 11.8 mm) at 14.5 MPa, 0.93 of the Lamé
+#   onset (15.7 MPa from the UCS of 45.9 MPa), and the wall fails at 20.0 MPa, 1.28 x
+#   the onset, in a burst of 312 bonds.  That UCS is measured at the material's own
+#   radii; the same uniaxial sample made of the annulus's finer discs (9878 of them,
+#   `benchmarks/hollow_ucs.py`, platens 10x, seed 0) is 15 % stronger (58.5 against
+#   50.8 MPa) and 12 % stiffer: with it the onset is ~18 MPa, the first crack ~0.8 and
+#   the failure ~1.1 of it.
+# * At the material's own radii (fast mode: ~190 discs, a wall ~5 discs thick) the ring
+#   the fluid loads (between the cavity polygon through the inner discs' centres and the
+#   outer boundary domains, 13.2-15.9 mm) is a third of the nominal wall, and the wall
+#   cracks and fails below the Lamé onset (seed 0: first crack 8.4 MPa, failure 9.2 MPa,
+#   0.58 of the onset): a wall a few discs thick has no reserve once a bond has gone.
+#
+# Both fail below the paper's 32 MPa.  A hollow cylinder in a continuum fails well above
+# the pressure at which the elastic hoop stress at its cavity first reaches the UCS: the
+# stress falls steeply away from the wall, so a crack that starts there runs into rock
+# that carries less, and the radial stress confines the wall behind (a Mohr-Coulomb or
+# Hoek-Brown strength rises with it), so failure needs a zone of damage, not a point.
+# Ewy & Cook observed it on hollow rock cylinders ("Deformation and fracture around
+# cylindrical openings in rock", parts I and II, Int. J. Rock Mech. Min. Sci. 27(5),
+# 1990); paper 4's own
+# figures say the same (failure 32.3-32.5 MPa against an onset of 15.7 MPa from its UCS
+# of 46 MPa: 2.1 x).  The finer 2D wall moves that way (0.58 x the onset at 5 discs
+# across, 1.28 x at 13) but is not there: the plane section lacks the 3D model's
+# confinement along the axis, and the wall, 13 discs thick, is still thin against the
+# paper's 12,840-ball cylinder.
 #
 # ## Flow into the cavity and the network's permeability
 # Radial Darcy flow: `Q = 2 pi k t dP / (mu ln(r_o / r_i))`, with the radii where the
@@ -192,15 +215,15 @@ print(comparison_table([
 # %% [markdown]
 # Tolerances: stresses linear in the pressure within 5 %; the radial stress at the middle
 # radius within 20 % of Lamé (7 % is the poroelastic difference, ~10 % the scatter of the
-# circles); the hoop stress there within 60 % (the granular wall, see above: the issue's
-# 15 % is not met); the hoop force across the wall within 5 % of equilibrium (ring-down at
-# the end of a stage, the pore pressure's binning); flow within 20 % of radial Darcy with
-# the network's own permeability.
+# circles); the hoop stress there within 30 % (the granular wall, see above: 1.21-1.24
+# measured at this resolution; the issue's 15 % is not met); the hoop force across the
+# wall within 5 % of equilibrium (ring-down at the end of a stage, the pore pressure's
+# binning); flow within 20 % of radial Darcy with the network's own permeability.
 
 # %%
 checks.append(("stress linear in pressure within 5 %", bool(np.all(np.abs(linear / 2 - 1) < 0.05))))
 checks.append(("radial stress at the middle radius within 20 % of Lamé", bool(np.all(np.abs(radial_ratio - 1) < 0.2))))
-checks.append(("hoop stress at the middle radius within 60 % of Lamé", bool(np.all(np.abs(hoop_ratio - 1) < 0.6))))
+checks.append(("hoop stress at the middle radius within 30 % of Lamé", bool(np.all(np.abs(hoop_ratio - 1) < 0.3))))
 checks.append(("flow within 20 % of radial Darcy", bool(np.all(np.abs(ratio - 1) < 0.2))))
 checks.append(("hoop force across the wall within 5 % of equilibrium", bool(np.all(np.abs(hoop_balance - 1) < 0.05))))
 for what, passed in checks:
