@@ -11,7 +11,9 @@ power iteration.  For a graph Laplacian both are unnecessary:
   ``omega / rho`` needs no eigenvalue estimate;
 * everything stays CSR.
 
-The hierarchy is the textbook one (Vanek, Mandel, Brezina 1996): strength of
+Strength of connection and the smoothed prolongator come from the numba kernels of
+:mod:`fracnet.laplacian_kernels` (one pass over ``A`` each); aggregation is pyamg's
+kernel, the Galerkin product scipy's.  The hierarchy is the textbook one (Vanek, Mandel, Brezina 1996): strength of
 connection, standard aggregation, tentative prolongator from the constant vector,
 one Jacobi smoothing step, Galerkin coarse operator ``R A P``.  pyamg's
 ``MultilevelSolver`` runs the cycles and its CG.
@@ -23,6 +25,21 @@ import numpy as np
 import scipy.sparse as sp
 
 __all__ = ["laplacian_sa_solver"]
+
+
+def _canonical(M) -> sp.csr_matrix:
+    """``M`` as CSR with sorted column indices and no duplicates."""
+    M = sp.csr_matrix(M)
+    M.sum_duplicates()  # also sorts the indices; a no-op on a canonical matrix
+    return M
+
+
+def _canonical_arrays(indptr, indices, data, shape) -> sp.csr_matrix:
+    """A CSR matrix from arrays that are canonical already (sorted, no duplicates),
+    told so, so that scipy and pyamg do not sort them again."""
+    M = sp.csr_matrix((data, indices, indptr), shape=shape)
+    M.has_canonical_format = True
+    return M
 
 
 def laplacian_sa_solver(
@@ -45,13 +62,13 @@ def laplacian_sa_solver(
     max_coarse : int
         Stop coarsening at this many unknowns; the coarsest level is factorised (LU).
     """
-    from pyamg.aggregation import fit_candidates, standard_aggregation
+    from pyamg import amg_core
     from pyamg.multilevel import MultilevelSolver
     from pyamg.relaxation.smoothing import change_smoothers
-    from pyamg.strength import symmetric_strength_of_connection
 
-    A = sp.csr_matrix(A)
-    A.sort_indices()
+    from .laplacian_kernels import smoothed_prolongator, strong_pattern
+
+    A = _canonical(A)
     levels = []
     B = np.ones((A.shape[0], 1))
     while True:
@@ -61,20 +78,25 @@ def laplacian_sa_solver(
         n = A.shape[0]
         if n <= max_coarse or len(levels) >= max_levels:
             break
-        strength = symmetric_strength_of_connection(A, theta)
-        aggregates = standard_aggregation(strength)[0]
-        if aggregates.shape[1] == 0 or aggregates.shape[1] > 0.9 * n:
+        # Strong connections, then standard aggregation of their graph (pyamg's
+        # kernel, which reads the pattern only).
+        s_ptr, s_idx = strong_pattern(A.indptr, A.indices, A.data, theta)
+        aggregate = np.empty(n, dtype=A.indices.dtype)
+        roots = np.empty(n, dtype=A.indices.dtype)
+        n_aggregates = amg_core.standard_aggregation(n, s_ptr, s_idx, aggregate, roots)
+        if n_aggregates == 0 or n_aggregates > 0.9 * n:
             break  # coarsening stalled
-        tentative, B = fit_candidates(sp.csr_matrix(aggregates), B)
-        tentative = sp.csr_matrix(tentative)
-        d_inv = 1.0 / A.diagonal()
-        # P = (I - omega/rho D^-1 A) T, rho <= 2 by Gershgorin.
-        P = tentative - sp.diags(0.5 * omega * d_inv) @ (A @ tentative)
-        P = sp.csr_matrix(P)
-        R = sp.csr_matrix(P.T)
+        # P = (I - omega/rho D^-1 A) T, rho <= 2 by Gershgorin; T from the constant.
+        p_ptr, p_idx, p_data, coarse_B = smoothed_prolongator(
+            A.indptr, A.indices, A.data, aggregate, n_aggregates, B[:, 0], 0.5 * omega
+        )
+        P = _canonical_arrays(p_ptr, p_idx, p_data, (n, n_aggregates))
+        R = _canonical(P.T)
         level.P, level.R = P, R
-        A = sp.csr_matrix(R @ (A @ P))
-        A.sort_indices()
+        # Galerkin coarse operator; scipy's product (measured faster than a one-pass
+        # numba product here) leaves the columns unsorted.
+        A = _canonical(R @ (A @ P))
+        B = coarse_B[:, None]
     ml = MultilevelSolver(levels, coarse_solver="splu")
     change_smoothers(
         ml,
@@ -129,7 +151,7 @@ def balance_cg(A, b, preconditioner, boundary_conductance, x0=None, rtol=1e-8,
     return x, maxiter
 
 
-def v_cycle(ml):
+def v_cycle(ml, sweeps: int = 1):
     """The V-cycle of ``ml`` as a preconditioner ``r -> z``, without pyamg's wrapper.
 
     ``MultilevelSolver.aspreconditioner`` runs ``solve(r, maxiter=1)``, which also forms
@@ -148,9 +170,9 @@ def v_cycle(ml):
             return np.asarray(coarse_solve(coarse_A, b)).ravel()
         lvl = levels[level]
         x = np.zeros_like(b)
-        gauss_seidel(lvl.A, x, b, iterations=1, sweep="forward")
+        gauss_seidel(lvl.A, x, b, iterations=sweeps, sweep="forward")
         x += lvl.P @ cycle(level + 1, lvl.R @ (b - lvl.A @ x))
-        gauss_seidel(lvl.A, x, b, iterations=1, sweep="backward")
+        gauss_seidel(lvl.A, x, b, iterations=sweeps, sweep="backward")
         return x
 
     return lambda r: cycle(0, np.asarray(r, dtype=float))
