@@ -104,10 +104,19 @@ AUTO_CHAIN_DIRECT_MAX = 800_000
 #:    on a DFN against 32; theta 0: 84 to 108).
 #:  * the constant vector as the only near-null candidate (exact for a Laplacian).
 #:  * forward Gauss-Seidel before and backward after: the V-cycle stays symmetric (as
-#:    CG needs) at half the price of two symmetric sweeps.
+#:    CG needs).
 #:  * coarsening down to 3000 unknowns, which are factorised.
 AMG_SETTINGS = dict(theta=0.05, omega=4.0 / 3.0, max_coarse=3000)
-AMG_SWEEPS = 1
+
+#: Gauss-Seidel sweeps before and after the coarse correction (``AMG_SWEEPS``
+#: forward, then as many backward).  Two sweeps cost ~40 % more per V-cycle than one
+#: and save more in iterations, because what stops CG is the global mass balance,
+#: which converges slower than the residual norm (measured, CPU seconds of the whole
+#: solve, one thread, 4 interleaved runs at load 13-16, benchmarks/fracnet_speed.py's
+#: files): dense 1e6-edge DFN 31 -> 17 iterations, 3.60-4.01 s -> 2.66-3.12 s;
+#: Voronoi 1e6 blocks 17 -> 11 iterations.  (theta 0.03 with two sweeps: 21
+#: iterations, 3.01-3.34 s.)
+AMG_SWEEPS = 2
 
 
 @dataclass(frozen=True, eq=False)
