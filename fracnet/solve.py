@@ -334,18 +334,16 @@ def _fill_dead_ends(p: np.ndarray, trees) -> None:
         p[child] = p[parent]
 
 
-def assemble(network: Network, fixed, value, source, conductance, active, free_nodes=None):
+def assemble(network: Network, fixed, value, source, conductance, active):
     """Reduced system ``A p_free = b`` for the active, non-Dirichlet nodes.
 
     Returns ``A`` (CSR, symmetric positive semi-definite; definite once components with
     no pressure boundary are removed), ``b`` and the free-node indices.  Edges with an
-    end outside ``active`` play no part.  ``free_nodes``, optional: the unknowns, in the
-    order wanted (active, not prescribed; default all of them in index order); edges
-    to active nodes left out of it play no part either.
+    end outside ``active`` play no part.
     """
     e0, e1 = network.edges[:, 0], network.edges[:, 1]
-    if free_nodes is None:
-        free_nodes = np.flatnonzero(active & ~fixed)
+    free = active & ~fixed
+    free_nodes = np.flatnonzero(free)
     nf = len(free_nodes)
     itype = np.int32 if network.n_nodes < 2**31 - 1 else np.int64
     index = np.full(network.n_nodes, -1, dtype=itype)
@@ -753,12 +751,7 @@ def solve(
         rows = np.repeat(np.arange(A.shape[0]), np.diff(A.indptr))[::16]  # a sample is enough
         if np.median(np.abs(A.indices[::16] - rows)) > 2e-3 * A.shape[0]:
             order = csgraph.reverse_cuthill_mckee(A, symmetric_mode=True)
-            # Assembled again in that order: cheaper than permuting A's rows and
-            # columns (two copies of the matrix; 0.16 s -> 0.07 s on the dense DFN).
-            free_nodes = free_nodes[order]
-            A, b, _ = assemble(network, fixed, value, source, conductance, in_system, free_nodes)
-            A.data /= scale
-            b /= scale
+            A, b, free_nodes = A[order][:, order], b[order], free_nodes[order]
         reorder_s = time.perf_counter() - t0
         to_boundary = _boundary_conductance(network, fixed, conductance, free_nodes, boundary_edges) / scale
         x, ml, iterations, setup_s, solve_s = _amg(
