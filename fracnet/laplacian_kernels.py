@@ -7,8 +7,9 @@ conductances meeting at node ``i`` on the diagonal and ``-C_ij`` for every neigh
 CSR, sort the columns of every row, add duplicates), each over the whole matrix; a
 graph knows its row lengths beforehand (the node degrees), so one counting pass and
 one filling pass suffice, and every row then has only a handful of entries to put in
-order (measured on the dense 1e6-edge DFN of ``benchmarks/fracnet_speed.py``, one
-thread: 0.18 s -> 0.06 s).  The smoothed prolongator is built the same way, row by
+order (measured, the whole of :func:`fracnet.solve.assemble`, one thread, best of 3
+at load 15: dense 1e6-edge DFN of ``benchmarks/fracnet_speed.py`` 0.15 s -> 0.12 s,
+Voronoi 1e6 blocks 0.41 s -> 0.37 s; the kernel alone takes 0.06 s on the DFN).  The smoothed prolongator is built the same way, row by
 row from the aggregates of a node's neighbours (0.20 s -> 0.13 s on the finest level
 of that DFN, strength of connection included).
 

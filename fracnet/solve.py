@@ -358,7 +358,8 @@ def assemble(network: Network, fixed, value, source, conductance, active):
     both = f0 & f1
     # The CSR arrays straight from the edges (one counting pass, one filling pass,
     # rows sorted in place): scipy's COO -> CSR -> sorted -> summed takes three
-    # passes over the matrix (measured on the 1e6-edge dense DFN: 0.18 s -> 0.06 s).
+    # passes over the matrix (measured, this whole function on the 1e6-edge dense
+    # DFN: 0.15 s -> 0.12 s; on the 1e6-block Voronoi network 0.41 s -> 0.37 s).
     indptr, indices, data = laplacian_csr(nf, i0[both], i1[both], conductance[both], diag)
     A = sp.csr_matrix((data, indices, indptr), shape=(nf, nf))
     A.has_canonical_format = True
