@@ -11,9 +11,12 @@ power iteration.  For a graph Laplacian both are unnecessary:
   ``omega / rho`` needs no eigenvalue estimate;
 * everything stays CSR.
 
-Strength of connection and the smoothed prolongator come from the numba kernels of
-:mod:`fracnet.laplacian_kernels` (one pass over ``A`` each); aggregation is pyamg's
-kernel, the Galerkin product scipy's.  The hierarchy is the textbook one (Vanek, Mandel, Brezina 1996): strength of
+Strength of connection and aggregation are pyamg's C++ kernels, called directly
+(its Python wrapper of the strength also rescales every row, which aggregation does
+not read); the smoothed prolongator is formed from ``A``'s own arrays (see
+:func:`smoothed_prolongator`).  No numba here: a fresh process pays ~0.3-1 s to load
+even a cached numba kernel, which is more than the kernels saved on a 1e6-edge
+network.  The hierarchy is the textbook one (Vanek, Mandel, Brezina 1996): strength of
 connection, standard aggregation, tentative prolongator from the constant vector,
 one Jacobi smoothing step, Galerkin coarse operator ``R A P``.  pyamg's
 ``MultilevelSolver`` runs the cycles and its CG.
@@ -42,6 +45,37 @@ def _canonical_arrays(indptr, indices, data, shape) -> sp.csr_matrix:
     return M
 
 
+def smoothed_prolongator(A, aggregate, n_aggregates, B, weight):
+    """The smoothed-aggregation prolongator ``P = T - weight D^-1 A T``.
+
+    ``T`` is the tentative prolongator of the near-null vector ``B`` (the constant on
+    the finest level): ``T[i, J] = B_i / ||B_J||`` for node ``i`` in aggregate ``J =
+    aggregate[i]``, ``B_J`` the part of ``B`` on ``J`` (what pyamg's
+    ``fit_candidates`` computes for one candidate); a node with ``aggregate = -1``
+    has an empty row.  ``T`` has one entry per row, so ``A T`` is ``A`` with every
+    column ``j`` moved to column ``aggregate[j]`` and scaled by ``T[j]``: formed from
+    ``A``'s arrays, with no sparse product.
+
+    Returns ``(P, B_coarse)``, ``B_coarse = ||B_J||`` (``T B_coarse = B``).
+    """
+    n = A.shape[0]
+    inside = aggregate >= 0
+    norm = np.sqrt(np.bincount(aggregate[inside], B[inside] ** 2, minlength=n_aggregates))
+    t = np.zeros(n)
+    t[inside] = B[inside] / norm[aggregate[inside]]
+    column = np.where(inside, aggregate, 0)  # an empty row of T adds explicit zeros
+    T = sp.csr_matrix((t, column, np.arange(n + 1, dtype=A.indptr.dtype)), shape=(n, n_aggregates))
+    row_scale = weight / A.diagonal()
+    rows = np.repeat(np.arange(n, dtype=A.indices.dtype), np.diff(A.indptr))
+    AT = sp.csr_matrix(
+        (A.data * t[A.indices] * row_scale[rows], column[A.indices], A.indptr.copy()), shape=(n, n_aggregates)
+    )
+    AT.sum_duplicates()  # in place, row pointers included: hence A's copied above
+    P = T - AT
+    P.eliminate_zeros()
+    return P, norm
+
+
 def laplacian_sa_solver(
     A: sp.csr_matrix,
     theta: float = 0.05,
@@ -66,37 +100,31 @@ def laplacian_sa_solver(
     from pyamg.multilevel import MultilevelSolver
     from pyamg.relaxation.smoothing import change_smoothers
 
-    from .laplacian_kernels import smoothed_prolongator, strong_pattern
-
     A = _canonical(A)
     levels = []
-    B = np.ones((A.shape[0], 1))
+    B = np.ones(A.shape[0])
     while True:
         level = MultilevelSolver.Level()
-        level.A, level.B = A, B
+        level.A, level.B = A, B[:, None]
         levels.append(level)
         n = A.shape[0]
         if n <= max_coarse or len(levels) >= max_levels:
             break
-        # Strong connections, then standard aggregation of their graph (pyamg's
-        # kernel, which reads the pattern only).
-        s_ptr, s_idx = strong_pattern(A.indptr, A.indices, A.data, theta)
+        # Strong connections, then standard aggregation of their graph.
+        s_ptr, s_idx, s_data = np.empty_like(A.indptr), np.empty_like(A.indices), np.empty_like(A.data)
+        amg_core.symmetric_strength_of_connection(n, theta, A.indptr, A.indices, A.data, s_ptr, s_idx, s_data)
         aggregate = np.empty(n, dtype=A.indices.dtype)
         roots = np.empty(n, dtype=A.indices.dtype)
-        n_aggregates = amg_core.standard_aggregation(n, s_ptr, s_idx, aggregate, roots)
+        n_aggregates = amg_core.standard_aggregation(n, s_ptr, s_idx[: s_ptr[-1]], aggregate, roots)
         if n_aggregates == 0 or n_aggregates > 0.9 * n:
             break  # coarsening stalled
-        # P = (I - omega/rho D^-1 A) T, rho <= 2 by Gershgorin; T from the constant.
-        p_ptr, p_idx, p_data, coarse_B = smoothed_prolongator(
-            A.indptr, A.indices, A.data, aggregate, n_aggregates, B[:, 0], 0.5 * omega
-        )
-        P = _canonical_arrays(p_ptr, p_idx, p_data, (n, n_aggregates))
+        # P = (I - omega/rho D^-1 A) T, rho <= 2 by Gershgorin; T from the candidate B.
+        P, B = smoothed_prolongator(A, aggregate, n_aggregates, B, 0.5 * omega)
         R = _canonical(P.T)
         level.P, level.R = P, R
         # Galerkin coarse operator; scipy's product (measured faster than a one-pass
         # numba product here) leaves the columns unsorted.
         A = _canonical(R @ (A @ P))
-        B = coarse_B[:, None]
     ml = MultilevelSolver(levels, coarse_solver="splu")
     change_smoothers(
         ml,

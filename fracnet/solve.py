@@ -41,7 +41,6 @@ import scipy.sparse.csgraph as csgraph
 
 from .amg import balance_cg, laplacian_sa_solver, v_cycle
 from .direct import factorize
-from .laplacian_kernels import laplacian_csr
 from .laws import WATER, Fluid, cubic_law_conductance
 from .network import Network
 
@@ -356,13 +355,12 @@ def assemble(network: Network, fixed, value, source, conductance, active):
     # Diagonal: the sum of the conductances meeting at each free node.
     diag = np.bincount(i0[f0], conductance[f0], minlength=nf) + np.bincount(i1[f1], conductance[f1], minlength=nf)
     both = f0 & f1
-    # The CSR arrays straight from the edges (one counting pass, one filling pass,
-    # rows sorted in place): scipy's COO -> CSR -> sorted -> summed takes three
-    # passes over the matrix (measured, this whole function on the 1e6-edge dense
-    # DFN: 0.15 s -> 0.12 s; on the 1e6-block Voronoi network 0.41 s -> 0.37 s).
-    indptr, indices, data = laplacian_csr(nf, i0[both], i1[both], conductance[both], diag)
-    A = sp.csr_matrix((data, indices, indptr), shape=(nf, nf))
-    A.has_canonical_format = True
+    j0, j1, c = i0[both], i1[both], -conductance[both]
+    diagonal_index = np.arange(nf, dtype=itype)
+    A = sp.csr_matrix(
+        (np.concatenate([c, c, diag]), (np.concatenate([j0, j1, diagonal_index]), np.concatenate([j1, j0, diagonal_index]))),
+        shape=(nf, nf),
+    )
     # Known pressures move to the right-hand side.
     b = source[free_nodes].copy()
     to_fixed = f0 & fixed[e1]

@@ -42,9 +42,10 @@ def test_solves_like_a_direct_solver():
 
 
 def test_hierarchy_equals_pyamgs_parts():
-    """The numba strength / prolongator kernels build the hierarchy that pyamg's own
-    parts (symmetric strength, standard aggregation, fit_candidates, Jacobi-smoothed
-    P) build: same aggregates, P and coarse operators to rounding."""
+    """The hierarchy, with its prolongator formed from A's arrays, is the one that
+    pyamg's own parts (symmetric strength, standard aggregation, fit_candidates,
+    Jacobi-smoothed P by sparse products) build: same P and coarse operators to
+    rounding."""
     from pyamg.aggregation import fit_candidates, standard_aggregation
     from pyamg.strength import symmetric_strength_of_connection
 
@@ -66,27 +67,3 @@ def test_hierarchy_equals_pyamgs_parts():
         assert abs(coarse.A - RAP).max() <= 1e-12 * abs(RAP).max()
         assert coarse.A.has_sorted_indices
 
-
-def test_laplacian_csr_adds_parallel_edges_and_sorts_rows():
-    """Two edges joining the same nodes are parallel conductances: one entry, their
-    sum; every row comes out sorted, the same matrix as scipy's COO assembly."""
-    from fracnet.laplacian_kernels import laplacian_csr
-
-    rng = np.random.default_rng(0)
-    n, m = 50, 300
-    j0 = rng.integers(0, n, m).astype(np.int32)
-    j1 = (j0 + rng.integers(1, n, m).astype(np.int32)) % n  # no self-loops
-    j1 = j1.astype(np.int32)
-    c = rng.random(m) + 0.1
-    diag = np.bincount(j0, c, minlength=n) + np.bincount(j1, c, minlength=n)
-    indptr, indices, data = laplacian_csr(n, j0, j1, c, diag)
-    A = sp.csr_matrix((data, indices, indptr), shape=(n, n))
-    ref = sp.coo_matrix(
-        (np.concatenate([-c, -c, diag]),
-         (np.concatenate([j0, j1, np.arange(n)]), np.concatenate([j1, j0, np.arange(n)]))),
-        shape=(n, n),
-    ).tocsr()
-    assert len(indices) == ref.nnz < 2 * m + n  # duplicates were merged
-    assert all(np.all(np.diff(indices[indptr[i]:indptr[i + 1]]) > 0) for i in range(n))
-    assert abs(A - ref).max() <= 1e-15 * abs(ref).max()
-    np.testing.assert_allclose(np.asarray(A.sum(axis=1)).ravel(), 0.0, atol=1e-12)
