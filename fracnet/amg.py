@@ -14,7 +14,7 @@ power iteration.  For a graph Laplacian both are unnecessary:
 Strength of connection and aggregation are pyamg's C++ kernels, called directly
 (its Python wrapper of the strength also rescales every row, which aggregation does
 not read); the smoothed prolongator is formed from ``A``'s own arrays (see
-:func:`smoothed_prolongator`).  No numba here: a fresh process pays ~0.3-1 s to load
+:func:`smoothed_prolongator`).  No numba here: a fresh process paid 1.2 s (load 15) to load
 even a cached numba kernel, which is more than the kernels saved on a 1e6-edge
 network.  The hierarchy is the textbook one (Vanek, Mandel, Brezina 1996): strength of
 connection, standard aggregation, tentative prolongator from the constant vector,

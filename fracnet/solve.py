@@ -113,8 +113,8 @@ AMG_SETTINGS = dict(theta=0.05, omega=4.0 / 3.0, max_coarse=3000)
 #: which converges slower than the residual norm (measured, CPU seconds of the whole
 #: solve, one thread, 4 interleaved runs at load 13-16, benchmarks/fracnet_speed.py's
 #: files): dense 1e6-edge DFN 31 -> 17 iterations, 3.60-4.01 s -> 2.66-3.12 s;
-#: Voronoi 1e6 blocks 17 -> 11 iterations.  (theta 0.03 with two sweeps: 21
-#: iterations, 3.01-3.34 s.)
+#: Voronoi 1e6 blocks 17 -> 11 iterations, 7.87-8.04 s -> 7.16-7.58 s (2 runs, load
+#: 15-20).  (theta 0.03 with two sweeps on the DFN: 21 iterations, 3.01-3.34 s.)
 AMG_SWEEPS = 2
 
 
