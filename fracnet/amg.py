@@ -11,7 +11,12 @@ power iteration.  For a graph Laplacian both are unnecessary:
   ``omega / rho`` needs no eigenvalue estimate;
 * everything stays CSR.
 
-The hierarchy is the textbook one (Vanek, Mandel, Brezina 1996): strength of
+Strength of connection and aggregation are pyamg's C++ kernels, called directly
+(its Python wrapper of the strength also rescales every row, which aggregation does
+not read); the smoothed prolongator is formed from ``A``'s own arrays (see
+:func:`smoothed_prolongator`).  No numba here: a fresh process paid 1.2 s (load 15) to load
+even a cached numba kernel, which is more than the kernels saved on a 1e6-edge
+network.  The hierarchy is the textbook one (Vanek, Mandel, Brezina 1996): strength of
 connection, standard aggregation, tentative prolongator from the constant vector,
 one Jacobi smoothing step, Galerkin coarse operator ``R A P``.  pyamg's
 ``MultilevelSolver`` runs the cycles and its CG.
@@ -23,6 +28,52 @@ import numpy as np
 import scipy.sparse as sp
 
 __all__ = ["laplacian_sa_solver"]
+
+
+def _canonical(M) -> sp.csr_matrix:
+    """``M`` as CSR with sorted column indices and no duplicates."""
+    M = sp.csr_matrix(M)
+    M.sum_duplicates()  # also sorts the indices; a no-op on a canonical matrix
+    return M
+
+
+def _canonical_arrays(indptr, indices, data, shape) -> sp.csr_matrix:
+    """A CSR matrix from arrays that are canonical already (sorted, no duplicates),
+    told so, so that scipy and pyamg do not sort them again."""
+    M = sp.csr_matrix((data, indices, indptr), shape=shape)
+    M.has_canonical_format = True
+    return M
+
+
+def smoothed_prolongator(A, aggregate, n_aggregates, B, weight):
+    """The smoothed-aggregation prolongator ``P = T - weight D^-1 A T``.
+
+    ``T`` is the tentative prolongator of the near-null vector ``B`` (the constant on
+    the finest level): ``T[i, J] = B_i / ||B_J||`` for node ``i`` in aggregate ``J =
+    aggregate[i]``, ``B_J`` the part of ``B`` on ``J`` (what pyamg's
+    ``fit_candidates`` computes for one candidate); a node with ``aggregate = -1``
+    has an empty row.  ``T`` has one entry per row, so ``A T`` is ``A`` with every
+    column ``j`` moved to column ``aggregate[j]`` and scaled by ``T[j]``: formed from
+    ``A``'s arrays, with no sparse product.
+
+    Returns ``(P, B_coarse)``, ``B_coarse = ||B_J||`` (``T B_coarse = B``).
+    """
+    n = A.shape[0]
+    inside = aggregate >= 0
+    norm = np.sqrt(np.bincount(aggregate[inside], B[inside] ** 2, minlength=n_aggregates))
+    t = np.zeros(n)
+    t[inside] = B[inside] / norm[aggregate[inside]]
+    column = np.where(inside, aggregate, 0)  # an empty row of T adds explicit zeros
+    T = sp.csr_matrix((t, column, np.arange(n + 1, dtype=A.indptr.dtype)), shape=(n, n_aggregates))
+    row_scale = weight / A.diagonal()
+    rows = np.repeat(np.arange(n, dtype=A.indices.dtype), np.diff(A.indptr))
+    AT = sp.csr_matrix(
+        (A.data * t[A.indices] * row_scale[rows], column[A.indices], A.indptr.copy()), shape=(n, n_aggregates)
+    )
+    AT.sum_duplicates()  # in place, row pointers included: hence A's copied above
+    P = T - AT
+    P.eliminate_zeros()
+    return P, norm
 
 
 def laplacian_sa_solver(
@@ -45,36 +96,35 @@ def laplacian_sa_solver(
     max_coarse : int
         Stop coarsening at this many unknowns; the coarsest level is factorised (LU).
     """
-    from pyamg.aggregation import fit_candidates, standard_aggregation
+    from pyamg import amg_core
     from pyamg.multilevel import MultilevelSolver
     from pyamg.relaxation.smoothing import change_smoothers
-    from pyamg.strength import symmetric_strength_of_connection
 
-    A = sp.csr_matrix(A)
-    A.sort_indices()
+    A = _canonical(A)
     levels = []
-    B = np.ones((A.shape[0], 1))
+    B = np.ones(A.shape[0])
     while True:
         level = MultilevelSolver.Level()
-        level.A, level.B = A, B
+        level.A, level.B = A, B[:, None]
         levels.append(level)
         n = A.shape[0]
         if n <= max_coarse or len(levels) >= max_levels:
             break
-        strength = symmetric_strength_of_connection(A, theta)
-        aggregates = standard_aggregation(strength)[0]
-        if aggregates.shape[1] == 0 or aggregates.shape[1] > 0.9 * n:
+        # Strong connections, then standard aggregation of their graph.
+        s_ptr, s_idx, s_data = np.empty_like(A.indptr), np.empty_like(A.indices), np.empty_like(A.data)
+        amg_core.symmetric_strength_of_connection(n, theta, A.indptr, A.indices, A.data, s_ptr, s_idx, s_data)
+        aggregate = np.empty(n, dtype=A.indices.dtype)
+        roots = np.empty(n, dtype=A.indices.dtype)
+        n_aggregates = amg_core.standard_aggregation(n, s_ptr, s_idx[: s_ptr[-1]], aggregate, roots)
+        if n_aggregates == 0 or n_aggregates > 0.9 * n:
             break  # coarsening stalled
-        tentative, B = fit_candidates(sp.csr_matrix(aggregates), B)
-        tentative = sp.csr_matrix(tentative)
-        d_inv = 1.0 / A.diagonal()
-        # P = (I - omega/rho D^-1 A) T, rho <= 2 by Gershgorin.
-        P = tentative - sp.diags(0.5 * omega * d_inv) @ (A @ tentative)
-        P = sp.csr_matrix(P)
-        R = sp.csr_matrix(P.T)
+        # P = (I - omega/rho D^-1 A) T, rho <= 2 by Gershgorin; T from the candidate B.
+        P, B = smoothed_prolongator(A, aggregate, n_aggregates, B, 0.5 * omega)
+        R = _canonical(P.T)
         level.P, level.R = P, R
-        A = sp.csr_matrix(R @ (A @ P))
-        A.sort_indices()
+        # Galerkin coarse operator; scipy's product (measured faster than a one-pass
+        # numba product here) leaves the columns unsorted.
+        A = _canonical(R @ (A @ P))
     ml = MultilevelSolver(levels, coarse_solver="splu")
     change_smoothers(
         ml,
@@ -129,7 +179,7 @@ def balance_cg(A, b, preconditioner, boundary_conductance, x0=None, rtol=1e-8,
     return x, maxiter
 
 
-def v_cycle(ml):
+def v_cycle(ml, sweeps: int = 1):
     """The V-cycle of ``ml`` as a preconditioner ``r -> z``, without pyamg's wrapper.
 
     ``MultilevelSolver.aspreconditioner`` runs ``solve(r, maxiter=1)``, which also forms
@@ -148,9 +198,9 @@ def v_cycle(ml):
             return np.asarray(coarse_solve(coarse_A, b)).ravel()
         lvl = levels[level]
         x = np.zeros_like(b)
-        gauss_seidel(lvl.A, x, b, iterations=1, sweep="forward")
+        gauss_seidel(lvl.A, x, b, iterations=sweeps, sweep="forward")
         x += lvl.P @ cycle(level + 1, lvl.R @ (b - lvl.A @ x))
-        gauss_seidel(lvl.A, x, b, iterations=1, sweep="backward")
+        gauss_seidel(lvl.A, x, b, iterations=sweeps, sweep="backward")
         return x
 
     return lambda r: cycle(0, np.asarray(r, dtype=float))

@@ -103,9 +103,19 @@ AUTO_CHAIN_DIRECT_MAX = 800_000
 #:    on a DFN against 32; theta 0: 84 to 108).
 #:  * the constant vector as the only near-null candidate (exact for a Laplacian).
 #:  * forward Gauss-Seidel before and backward after: the V-cycle stays symmetric (as
-#:    CG needs) at half the price of two symmetric sweeps.
+#:    CG needs).
 #:  * coarsening down to 3000 unknowns, which are factorised.
 AMG_SETTINGS = dict(theta=0.05, omega=4.0 / 3.0, max_coarse=3000)
+
+#: Gauss-Seidel sweeps before and after the coarse correction (``AMG_SWEEPS``
+#: forward, then as many backward).  Two sweeps cost ~40 % more per V-cycle than one
+#: and save more in iterations, because what stops CG is the global mass balance,
+#: which converges slower than the residual norm (measured, CPU seconds of the whole
+#: solve, one thread, 4 interleaved runs at load 13-16, benchmarks/fracnet_speed.py's
+#: files): dense 1e6-edge DFN 31 -> 17 iterations, 3.60-4.01 s -> 2.66-3.12 s;
+#: Voronoi 1e6 blocks 17 -> 11 iterations, 7.87-8.04 s -> 7.16-7.58 s (2 runs, load
+#: 15-20).  (theta 0.03 with two sweeps on the DFN: 21 iterations, 3.01-3.34 s.)
+AMG_SWEEPS = 2
 
 
 @dataclass(frozen=True, eq=False)
@@ -533,7 +543,7 @@ def _amg(A, b, tol, x0=None, ml=None, boundary_conductance=None, flow=None, maxi
         boundary_conductance = np.asarray(A.sum(axis=1)).ravel()
         boundary_conductance[np.abs(boundary_conductance) < 1e-12 * A.diagonal()] = 0.0
     x, iterations = balance_cg(
-        A, b, v_cycle(ml), boundary_conductance, x0=x0, rtol=tol,
+        A, b, v_cycle(ml, AMG_SWEEPS), boundary_conductance, x0=x0, rtol=tol,
         balance_tol=0.5 * BALANCE_TOLERANCE, maxiter=maxiter, flow=flow,
     )
     return x, ml, iterations, t1 - t0, time.perf_counter() - t1

@@ -39,3 +39,31 @@ def test_solves_like_a_direct_solver():
     np.testing.assert_allclose(x, x_ref, rtol=1e-9, atol=1e-9)
     # A uniform lattice is the easy case: converging to 1e-12 takes few iterations.
     assert len(residuals) - 1 < 30
+
+
+def test_hierarchy_equals_pyamgs_parts():
+    """The hierarchy, with its prolongator formed from A's arrays, is the one that
+    pyamg's own parts (symmetric strength, standard aggregation, fit_candidates,
+    Jacobi-smoothed P by sparse products) build: same P and coarse operators to
+    rounding."""
+    from pyamg.aggregation import fit_candidates, standard_aggregation
+    from pyamg.strength import symmetric_strength_of_connection
+
+    A, _ = reduced_system(voronoi_joints(1.0, 1.0, blocks=4000, seed=3))
+    ml = laplacian_sa_solver(A, theta=0.05, max_coarse=100)
+    assert len(ml.levels) >= 3
+    B = np.ones((A.shape[0], 1))
+    for fine, coarse in zip(ml.levels[:-1], ml.levels[1:]):
+        # From our own fine matrix, so that rounding does not carry over levels.
+        A_l = fine.A
+        aggregates = standard_aggregation(symmetric_strength_of_connection(A_l, 0.05))[0]
+        T, B_c = fit_candidates(sp.csr_matrix(aggregates), fine.B)
+        T = sp.csr_matrix(T)
+        P = T - sp.diags(0.5 * (4.0 / 3.0) / A_l.diagonal()) @ (A_l @ T)
+        assert fine.P.shape == P.shape
+        assert abs(fine.P - P).max() <= 1e-13 * abs(P).max()
+        np.testing.assert_allclose(coarse.B, B_c, rtol=1e-13)
+        RAP = P.T @ A_l @ P
+        assert abs(coarse.A - RAP).max() <= 1e-12 * abs(RAP).max()
+        assert coarse.A.has_sorted_indices
+
