@@ -11,9 +11,10 @@ One step (forces at ``x_n``, then leapfrog to ``x_{n+1}``)::
 Threads never add to the same disc: each pair writes its own slot, each disc sums
 the slots of its pairs in a fixed order, and the energy ledger is summed in blocks
 of :data:`BLOCK` discs, so the result is the same bits for any thread count
-(:func:`set_threads`).  On one thread (:func:`_pair_scatter`) the same sums are
-made in the same order in one sweep over the rows, without slots for a disc's own
-row: the same bits again.  Per-pair constants (the dashpots' ``2 beta sqrt(m_eff)``)
+(:func:`set_threads`).  On one thread (:func:`_disc_pass`) the same sums are
+made in the same order in one sweep over the discs, which computes each disc's own
+row, reads its inbox from the rows before it and advances it at once: the same bits
+again.  Per-pair constants (the dashpots' ``2 beta sqrt(m_eff)``)
 are taken once per list, not once per step.
 
 Velocities are stored at half steps (leapfrog, symplectic: no energy drift without
@@ -241,110 +242,31 @@ def _pair_pass(x, v, spin, radius, start, neighbour, shear, root, kn, ks, mu, dt
         block_energy[b, 0] += slip_work
 
 
-@njit(cache=True, error_model="numpy")
-def _pair_scatter(x, v, spin, radius, start, neighbour, shear, root, in_start, inbox_of, inbox, acc, kn, ks, mu, dt,
-                  block_energy):
-    """The one-thread form of :func:`_pair_pass` and :func:`_gather`, in one sweep:
-    disc ``i``'s sums (force, torque, dashpot parts) go to ``acc[i]`` (n, 6), which the
-    disc pass reads.
-
-    Row ``i``'s pairs are summed in registers as they are computed, and each pair's
-    force on ``i`` is also posted to ``inbox[inbox_of[k]]``: the inbox of its second
-    disc ``j``, whose pairs as second disc lie together (the transposed list's order,
-    ``in_start``).  When the sweep reaches disc ``i``, all of its inbox is filled
-    (those pairs' rows come before ``i``'s), and it is added after the own row: the
-    same additions in the same order as :func:`_gather` on threads, so the same bits
-    (and those of the slot-and-gather step before it).  Against writing every pair's
-    slot and gathering them, the own row is never stored and read back, and the inbox
-    is read in order instead of through the transposed list (measured: the pair loop
-    and gather 25-35 % faster together).
-
-    The per-pair code is written out here and in :func:`_pair_pass`, not shared
-    through an inlined function: numba's inlining of a function with two returns
-    (touching or not) made this loop 1.8x slower (measured).
-    """
-    n = x.shape[0]
-    sqrt_kn, sqrt_ks = np.sqrt(kn), np.sqrt(ks)
-    for b in range((n + BLOCK - 1) // BLOCK):
-        slip_work = 0.0
-        for i in range(b * BLOCK, min(b * BLOCK + BLOCK, n)):
-            xi, yi, ri = x[i, 0], x[i, 1], radius[i]
-            vxi, vyi, wi = v[i, 0], v[i, 1], spin[i]
-            fxi, fyi, ti, dfxi, dfyi, dti = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-            for k in range(np.uint64(start[i]), np.uint64(start[i + 1])):
-                j = np.uint64(neighbour[k])  # unsigned: no test for negative indices (12 % faster)
-                q = np.uint64(inbox_of[k])
-                dx = x[j, 0] - xi
-                dy = x[j, 1] - yi
-                rj = radius[j]
-                reach = ri + rj
-                if dx * dx + dy * dy >= reach * reach or root[k] < 0.0:
-                    if shear[k] != 0.0:
-                        slip_work += _parted(shear, k, ks)
-                    # Its zeros: adding them changes no bit (the sums are never -0.0),
-                    # so the own row skips them.
-                    for c in range(6):
-                        inbox[q, c] = 0.0
-                    continue
-                shear[k], fx, fy, fs, dfx, dfy, dfs, slip = _pair(
-                    dx, dy, v[j, 0] - vxi, v[j, 1] - vyi, wi, spin[j], ri, rj, root[k], shear[k], kn, ks,
-                    sqrt_kn, sqrt_ks, mu, dt)
-                slip_work += slip
-                fxi += fx
-                fyi += fy
-                ti += ri * fs
-                dfxi += dfx
-                dfyi += dfy
-                dti += ri * dfs
-                inbox[q, 0] = fx
-                inbox[q, 1] = fy
-                inbox[q, 2] = fs
-                inbox[q, 3] = dfx
-                inbox[q, 4] = dfy
-                inbox[q, 5] = dfs
-            for q in range(np.uint64(in_start[i]), np.uint64(in_start[i + 1])):
-                fxi -= inbox[q, 0]
-                fyi -= inbox[q, 1]
-                ti += ri * inbox[q, 2]
-                dfxi -= inbox[q, 3]
-                dfyi -= inbox[q, 4]
-                dti += ri * inbox[q, 5]
-            acc[i, 0], acc[i, 1], acc[i, 2], acc[i, 3], acc[i, 4], acc[i, 5] = fxi, fyi, ti, dfxi, dfyi, dti
-        block_energy[b, 0] += slip_work
-
-
 @njit(cache=True, inline="always")
-def _pair_pass_of(threaded, discs, verlet, root, law, dt, in_start, in_pair, slot, acc, block_energy):
-    """The pair loop on the grouped state: :func:`_pair_pass` into slots on threads, or
-    :func:`_pair_scatter` into ``acc`` on one."""
-    if threaded:
-        _pair_pass_threads(discs.x, discs.v, discs.spin, discs.radius, verlet.start, verlet.neighbour,
-                           verlet.shear, root, law.kn, law.ks, law.mu, dt, slot, block_energy)
-    else:
-        # One thread: in_pair holds each pair's inbox position, slot is the inbox.
-        _pair_scatter(discs.x, discs.v, discs.spin, discs.radius, verlet.start, verlet.neighbour,
-                      verlet.shear, root, in_start, in_pair, slot, acc, law.kn, law.ks, law.mu, dt, block_energy)
-
-
-@njit(cache=True, inline="always")
-def _disc_pass_of(threaded, discs, gather, assigned_force, assigned_torque, candidates, walls, law, setting,
-                  x_ref, block_energy, block_moved):
-    """:func:`_disc_pass` (on threads or not) on the grouped state."""
+def _step_of(threaded, discs, verlet, law, setting, buffers, assigned_force, assigned_torque, candidates, walls,
+             block_energy, block_moved):
+    """One step of the default-law pairs, walls and leapfrog on the grouped state: on
+    threads :func:`_pair_pass` into slots, then :func:`_disc_pass`; on one thread the
+    fused one-sweep :func:`_disc_pass` (``buffers`` from :func:`_pair_buffers`)."""
     d, s, w = discs, setting, walls
-    start, in_start, in_pair, slot, acc = gather
+    root, in_start, in_pair, slot = buffers
     wall_start, wall_item, wall_slot = candidates
-    if threaded:
-        _disc_pass_threads(d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity,
-                           s.local_damping, start, in_start, in_pair, slot, acc, assigned_force, assigned_torque,
-                           wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before,
-                           w.shear, w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear,
-                           law.kn, law.ks, law.wall_mu, law.beta, s.dt, x_ref, block_energy, block_moved)
-    else:
-        _disc_pass_serial(d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity,
-                          s.local_damping, start, in_start, in_pair, slot, acc, assigned_force, assigned_torque,
-                          wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before,
-                          w.shear, w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear,
-                          law.kn, law.ks, law.wall_mu, law.beta, s.dt, x_ref, block_energy, block_moved)
+    if threaded:  # pairs into slots (parallel over rows), then the discs (parallel)
+        _pair_pass_threads(d.x, d.v, d.spin, d.radius, verlet.start, verlet.neighbour, verlet.shear, root,
+                           law.kn, law.ks, law.mu, s.dt, slot, block_energy)
+        _disc_pass_threads(False, d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external,
+                           s.gravity, s.local_damping, verlet.start, verlet.neighbour, verlet.shear, root,
+                           in_start, in_pair, slot, assigned_force, assigned_torque, wall_start, wall_item,
+                           wall_slot, w.point, w.normal, w.velocity, w.velocity_before, w.shear, w.circle_centre,
+                           w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu, law.wall_mu,
+                           law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
+    else:  # one sweep; in_pair holds each pair's inbox position, slot is the inbox
+        _disc_pass_serial(True, d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external,
+                          s.gravity, s.local_damping, verlet.start, verlet.neighbour, verlet.shear, root,
+                          in_start, in_pair, slot, assigned_force, assigned_torque, wall_start, wall_item,
+                          wall_slot, w.point, w.normal, w.velocity, w.velocity_before, w.shear, w.circle_centre,
+                          w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu, law.wall_mu,
+                          law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
 
 
 @njit(cache=True, inline="always")
@@ -416,43 +338,102 @@ def _wall_contact(i, item, x, v, spin, radius, mass, wall_point, wall_normal, wa
     return touching, fx, fy, fs, dfx, dfy, dfs, slip, lost
 
 
-def _disc_pass(x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity, local_damping,
-               start, in_start, in_pair, slot, acc, assigned_force, assigned_torque,
+def _disc_pass(fused, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity, local_damping,
+               start, neighbour, shear, root, in_start, in_pair, slot, assigned_force, assigned_torque,
                wall_start, wall_item, wall_slot, wall_point, wall_normal, wall_velocity, wall_velocity_before,
                wall_shear, circle_centre, circle_radius, circle_inside, circle_shear,
-               kn, ks, wall_mu, beta, dt, x_ref, block_energy, block_moved):
-    """Per disc (in parallel): gather its contact forces (Verlet rows ``start``, their
-    transpose ``in_start``/``in_pair`` and the ``slot`` of every pair; or, when ``acc``
-    (n, 6) is not empty, its row there, summed by :func:`_pair_scatter`), add its wall
-    contacts (candidates ``wall_start``/``wall_item``, forces to ``wall_slot``), its
-    assigned contacts' forces (bonds, joints; zeroed here for the next step), gravity
-    and external force, and leapfrog it (Cundall's local damping ``alpha |F| sign(v)``);
-    sum the ledger's work per block.
+               kn, ks, mu, wall_mu, beta, dt, x_ref, block_energy, block_moved):
+    """Per disc: the sums of its default-law contacts, then its assigned contacts' forces
+    (bonds, joints; zeroed here for the next step), its wall contacts (candidates
+    ``wall_start``/``wall_item``, forces to ``wall_slot``), gravity and external force,
+    and the leapfrog (Cundall's local damping ``alpha |F| sign(v)``); the ledger's work
+    summed per block.
+
+    On threads (``fused`` false) the discs run in parallel and gather the slots that
+    :func:`_pair_pass` wrote (:func:`_gather`).  On one thread (``fused`` true) this is
+    the whole step in one sweep: disc ``i``'s own row of pairs is computed here and
+    summed in registers, and each pair's force on ``i`` is also posted to
+    ``slot[in_pair[k]]``, the inbox of its second disc ``j``, whose pairs as second
+    disc lie together (the transposed list's order, ``in_start``).  When the sweep
+    reaches disc ``i``, all of its inbox is filled (those pairs' rows come before
+    ``i``'s) and is added after the own row: the same additions in the same order as
+    :func:`_gather`, so the same bits.  Disc ``i`` can then move at once: the rows
+    after it list only discs after them (``j > i``), so nothing later in the sweep
+    reads its position, velocity or spin.  One pass over the discs per step, the own
+    row never stored and read back, the inbox read in order (measured: the pair loop
+    and gather 25-35 % faster than slot-and-gather; fusing the disc pass into the
+    sweep, the granular step 3 % faster more, 0.90-1.08 over 10 interleaved runs).
 
     Work is time-centred: the force of step ``n`` acts while the velocity goes from
     ``v(n - 1/2)`` to ``v(n + 1/2)``, so its work is ``F . (v(n-1/2) + v(n+1/2)) / 2 dt``
     (second order in ``dt``, and exactly the change of the half-step kinetic energy
     when summed over all forces).  Moving walls' velocities are centred likewise.
 
-    Like :func:`_pair_pass`, it takes plain arrays, unpacked from the named tuples by
-    :func:`_disc_pass_of` (given the tuples, numba's code was 15 % longer and the
-    step slower); the arrays it writes must be plain arguments in any case: written
+    The per-pair code is written out here and in :func:`_pair_pass`, not shared
+    through an inlined function: numba's inlining of a function with two returns
+    (touching or not) made this loop 1.8x slower (measured); nor is the disc's part
+    an inlined function: the arrays passed in tuples (more than 30 arguments cannot
+    be inlined) were reference-counted per disc, 5x slower (measured).  Like
+    :func:`_pair_pass`, it takes plain arrays, unpacked from the named tuples by
+    :func:`_step_of` (given the tuples, numba's code was 15 % longer and the step
+    slower); the arrays it writes must be plain arguments in any case: written
     through a tuple from the threads, the wall shear history was lost (measured: the
     threaded run drifted from the serial one within 5 steps).
     """
     assigned = assigned_force.shape[0] > 0
-    summed = acc.shape[0] > 0
     damped = local_damping > 0.0
     n = x.shape[0]
     nw = wall_point.shape[0]
+    sqrt_kn, sqrt_ks = np.sqrt(kn), np.sqrt(ks)
     for b in prange((n + BLOCK - 1) // BLOCK):
+        slip_work = 0.0
         friction, dashpots, local, boundary, external_work, moved = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         for i in range(b * BLOCK, min(b * BLOCK + BLOCK, n)):
-            ri = radius[i]
-            if summed:  # one thread: the pair loop added them up already (and overwrites them)
-                fx, fy, t, dfx, dfy, dt_ = acc[i, 0], acc[i, 1], acc[i, 2], acc[i, 3], acc[i, 4], acc[i, 5]
+            if fused:
+                xi, yi, ri = x[i, 0], x[i, 1], radius[i]
+                vxi, vyi, wi = v[i, 0], v[i, 1], spin[i]
+                fx, fy, t, dfx, dfy, dt_ = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+                for k in range(np.uint64(start[i]), np.uint64(start[i + 1])):
+                    j = np.uint64(neighbour[k])  # unsigned: no test for negative indices (12 % faster)
+                    q = np.uint64(in_pair[k])
+                    dx = x[j, 0] - xi
+                    dy = x[j, 1] - yi
+                    rj = radius[j]
+                    reach = ri + rj
+                    if dx * dx + dy * dy >= reach * reach or root[k] < 0.0:
+                        if shear[k] != 0.0:
+                            slip_work += _parted(shear, k, ks)
+                        # Its zeros: adding them changes no bit (the sums are never -0.0),
+                        # so the own row skips them.
+                        for c in range(6):
+                            slot[q, c] = 0.0
+                        continue
+                    shear[k], px, py, ps, pdx, pdy, pds, slip = _pair(
+                        dx, dy, v[j, 0] - vxi, v[j, 1] - vyi, wi, spin[j], ri, rj, root[k], shear[k], kn, ks,
+                        sqrt_kn, sqrt_ks, mu, dt)
+                    slip_work += slip
+                    fx += px
+                    fy += py
+                    t += ri * ps
+                    dfx += pdx
+                    dfy += pdy
+                    dt_ += ri * pds
+                    slot[q, 0] = px
+                    slot[q, 1] = py
+                    slot[q, 2] = ps
+                    slot[q, 3] = pdx
+                    slot[q, 4] = pdy
+                    slot[q, 5] = pds
+                for q in range(np.uint64(in_start[i]), np.uint64(in_start[i + 1])):
+                    fx -= slot[q, 0]
+                    fy -= slot[q, 1]
+                    t += ri * slot[q, 2]
+                    dfx -= slot[q, 3]
+                    dfy -= slot[q, 4]
+                    dt_ += ri * slot[q, 5]
             else:
-                fx, fy, t, dfx, dfy, dt_ = _gather(i, ri, start, in_start, in_pair, slot)
+                fx, fy, t, dfx, dfy, dt_ = _gather(i, radius[i], start, in_start, in_pair, slot)
+            ri = radius[i]
             if assigned:
                 fx += assigned_force[i, 0]
                 fy += assigned_force[i, 1]
@@ -460,13 +441,13 @@ def _disc_pass(x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravit
                 assigned_force[i, 0] = 0.0
                 assigned_force[i, 1] = 0.0
                 assigned_torque[i] = 0.0
-            for q in range(wall_start[i], wall_start[i + 1]):
-                item = wall_item[q]
+            for wq in range(wall_start[i], wall_start[i + 1]):
+                item = wall_item[wq]
                 touching, cfx, cfy, cfs, cdx, cdy, cds, slip, lost = _wall_contact(
                     i, item, x, v, spin, radius, mass, wall_point, wall_normal, wall_velocity, wall_shear,
                     circle_centre, circle_radius, circle_inside, circle_shear, kn, ks, wall_mu, beta, dt)
-                wall_slot[q, 0] = cfx
-                wall_slot[q, 1] = cfy
+                wall_slot[wq, 0] = cfx
+                wall_slot[wq, 1] = cfy
                 friction += slip + lost
                 if not touching:
                     continue
@@ -537,6 +518,8 @@ def _disc_pass(x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravit
             ddx = x[i, 0] - x_ref[i, 0]
             ddy = x[i, 1] - x_ref[i, 1]
             moved = max(moved, ddx * ddx + ddy * ddy)
+        if fused:
+            block_energy[b, 0] += slip_work  # the pairs' sliding first, as in _pair_pass
         block_energy[b, 0] += friction
         block_energy[b, 1] += dashpots
         block_energy[b, 2] += local
@@ -654,22 +637,20 @@ def _rebuild_verlet(x, radius, verlet):
 @njit(cache=True)
 def _pair_buffers(threaded, verlet, inv_mass, beta):
     """What the pair loop reads and writes besides the state, for the current Verlet
-    list: ``(root, in_start, in_pair, slot, acc)`` with every pair's
+    list: ``(root, in_start, in_pair, slot)`` with every pair's
     :func:`_damping_roots` and the transpose of the list (``in_start``).  On threads
     ``in_pair`` lists the pairs of each disc as second disc and ``slot`` (pairs, 6) is
-    written by each pair (``acc`` empty); on one thread ``in_pair`` is each pair's
-    position in that transposed order, ``slot`` the inboxes so ordered and ``acc``
-    (n, 6) the per-disc sums (:func:`_pair_scatter`)."""
-    n = verlet.start.shape[0] - 1
+    written by each pair; on one thread ``in_pair`` is each pair's position in that
+    transposed order and ``slot`` the inboxes so ordered (:func:`_disc_pass`)."""
     root = _damping_roots(verlet.start, verlet.neighbour, inv_mass, beta)
     in_start, in_pair = incoming_pairs(verlet.start, verlet.neighbour)
     slot = np.zeros((verlet.neighbour.shape[0], 6))
     if threaded:
-        return root, in_start, in_pair, slot, np.zeros((0, 6))
+        return root, in_start, in_pair, slot
     inbox_of = np.empty_like(in_pair)
     for q in range(in_pair.shape[0]):
         inbox_of[in_pair[q]] = q
-    return root, in_start, inbox_of, slot, np.zeros((n, 6))
+    return root, in_start, inbox_of, slot
 
 
 @njit(cache=True)
@@ -702,7 +683,7 @@ def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger):
     # Derived lists, rebuilt from the state at every call (the caller may have moved
     # discs or walls since): on threads the transpose of the Verlet list and a slot
     # per pair, on one thread the per-disc sums; and the wall candidates.
-    root, in_start, in_pair, slot, acc = _pair_buffers(threaded, verlet, inv_mass, law.beta)
+    buffers = _pair_buffers(threaded, verlet, inv_mass, law.beta)
     wall_start, wall_item = _wall_candidates(x, radius, inv_mass, verlet.skin, walls)
     wall_slot = np.zeros((wall_item.shape[0], 2))
     wall_ref = walls.point.copy()
@@ -718,11 +699,9 @@ def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger):
         if assigned:
             assigned_forces(x, discs.v, discs.spin, radius, table, setting.thickness, dt, time,
                             assigned_force, assigned_torque, cracks, energy)
-        gather = (verlet.start, in_start, in_pair, slot, acc)
         candidates = (wall_start, wall_item, wall_slot)
-        _pair_pass_of(threaded, discs, verlet, root, law, dt, in_start, in_pair, slot, acc, block_energy)
-        _disc_pass_of(threaded, discs, gather, assigned_force, assigned_torque, candidates, walls, law, setting,
-                      verlet.x_ref, block_energy, block_moved)
+        _step_of(threaded, discs, verlet, law, setting, buffers, assigned_force, assigned_torque, candidates, walls,
+                 block_energy, block_moved)
         time += dt
         # Forces on the walls, summed in candidate order (serial: the same bits for
         # any thread count).
@@ -746,7 +725,7 @@ def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger):
             wall_moved = max(wall_moved, (wall_point[w, 0] - wall_ref[w, 0]) ** 2 + (wall_point[w, 1] - wall_ref[w, 1]) ** 2)
         if 4.0 * max(block_moved.max(), wall_moved) > verlet.skin * verlet.skin:  # a disc or a wall moved half the skin
             verlet = _rebuild_verlet(x, radius, verlet)
-            root, in_start, in_pair, slot, acc = _pair_buffers(threaded, verlet, inv_mass, law.beta)
+            buffers = _pair_buffers(threaded, verlet, inv_mass, law.beta)
             wall_start, wall_item = _wall_candidates(x, radius, inv_mass, verlet.skin, walls)
             wall_slot = np.zeros((wall_item.shape[0], 2))
             wall_ref[:, :] = wall_point
