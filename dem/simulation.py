@@ -207,7 +207,7 @@ def _pair_pass(x, v, spin, radius, start, neighbour, shear, root, kn, ks, mu, dt
     :func:`_damping_roots`).
 
     The hottest loop takes plain arrays and numbers, unpacked from the named tuples by
-    :func:`_pair_pass_of`: given the tuples, numba's code was a third longer and the
+    :func:`_step_of`: given the tuples, numba's code was a third longer and the
     granular benchmark 4-6 % slower (measured).
     """
     n = x.shape[0]

@@ -4,8 +4,8 @@ import numpy as np
 
 from dem.bench import STANDARD_PACKING, read_packing
 from dem.neighbours import build_verlet_list, incoming_pairs
-from dem.simulation import (BLOCK, Boundary, N_BLOCK_TERMS, Verlet, Walls, _disc_pass_serial, _pair_buffers, _pair_pass_serial,
-                            _wall_candidates)
+from dem.simulation import (BLOCK, N_BLOCK_TERMS, Boundary, Verlet, Walls, _disc_pass_serial, _pair_buffers,
+                            _pair_pass_serial, _wall_candidates)
 
 
 def _step(fused, state, verlet, inv_mass, law, walls, dt):
