@@ -128,7 +128,9 @@ def main():
 def _run_tutorial05(workers: int, figures: str, fast: bool) -> tuple[float, str]:
     """Wall seconds of tutorial 05 on ``workers`` and its printed output from the
     comparison table on (the lines that say how many tests ran differ)."""
+    # One numba thread in the serial run too, as in every worker: a fair 1-against-2.
     env = dict(os.environ, WORKERS=str(workers), FIGURES_DIR=figures, MPLBACKEND="Agg", FAST=str(int(fast)),
+               NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1",
                PYTHONPATH=REPO + os.pathsep + os.environ.get("PYTHONPATH", ""))
     t0 = time.perf_counter()
     out = subprocess.run([sys.executable, "05_bonded_disc_calibration.py"], cwd=os.path.join(REPO, "tutorials"),

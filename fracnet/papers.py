@@ -68,10 +68,10 @@ def table3_flows(block_counts, realizations: int, workers=None, scheduler=None, 
 
     params = [dict(width=SIDE, height=SIDE, blocks=int(n), direction=d, seed=s, **common)
               for n in block_counts for d in ("x", "y") for s in range(realizations)]
-    # A run's cost grows with its block count (10212 blocks take ~30x as long as 122):
-    # on a cluster the big networks start first, so none is left running alone at the end.
-    result = sweep(voronoi_flow, params, workers=workers, scheduler=scheduler, warm=warm_kernels,
-                   cost=lambda p: p["blocks"]).raise_failures()
+    # No cost hint (sweep's cost=): measured on 2 workers, starting the 10212-block
+    # networks first made the sweep slower (0.81-0.85 s against 0.71-0.78 s), as two big
+    # solves side by side slow each other down more (memory traffic) than small ones do.
+    result = sweep(voronoi_flow, params, workers=workers, scheduler=scheduler, warm=warm_kernels).raise_failures()
     values: dict = {}
     for p, r in zip(params, result.results):
         values.setdefault((p["blocks"], p["direction"]), []).append(r["q_over_t"])
