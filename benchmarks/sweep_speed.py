@@ -97,7 +97,8 @@ def main():
     parser.add_argument("--skip-lab", action="store_true")
     parser.add_argument("--overhead-runs", type=int, default=200)
     parser.add_argument("--tutorial05", action="store_true", help="also time tutorial 05 in full (minutes)")
-    parser.add_argument("--fast", action="store_true", help="tutorial 05 in its fast mode (a quick check of this script)")
+    parser.add_argument("--fast", action="store_true",
+                        help="tutorial 05 in its fast mode (a quick check of this script)")
     args = parser.parse_args()
     print(f"{os.cpu_count()} cores; load average {os.getloadavg()[0]:.2f}")
     n = args.overhead_runs
