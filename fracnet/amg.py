@@ -37,14 +37,6 @@ def _canonical(M) -> sp.csr_matrix:
     return M
 
 
-def _canonical_arrays(indptr, indices, data, shape) -> sp.csr_matrix:
-    """A CSR matrix from arrays that are canonical already (sorted, no duplicates),
-    told so, so that scipy and pyamg do not sort them again."""
-    M = sp.csr_matrix((data, indices, indptr), shape=shape)
-    M.has_canonical_format = True
-    return M
-
-
 def smoothed_prolongator(A, aggregate, n_aggregates, B, weight):
     """The smoothed-aggregation prolongator ``P = T - weight D^-1 A T``.
 
