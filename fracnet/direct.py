@@ -6,15 +6,24 @@ symmetric positive definite, so it has a Cholesky-type factorisation
 stable without pivoting.  The permutation ``P`` is a fill-reducing ordering; the work
 goes into the entries of ``L`` that it creates ("fill-in").
 
-Two backends:
+Three backends, the first one installed being the default:
 
-* ``"qdldl"`` (the default): the QDLDL up-looking LDL^T factorisation of the OSQP
+* ``"cholmod"`` (optional): CHOLMOD's *supernodal* Cholesky ``P A P^T = L L^T``, with
+  AMD ordering, through scikit-sparse.  A supernodal factorisation gathers columns of
+  ``L`` with the same sparsity into dense blocks and works on them with BLAS-3, which
+  the column-by-column codes below cannot.  scikit-sparse has no self-contained wheel:
+  it builds against the system's SuiteSparse (Debian/Ubuntu: ``apt-get install
+  libsuitesparse-dev``, then ``pip install "scikit-sparse>=0.4.12,<0.5"``; 0.5 needs
+  SuiteSparse 7).  Where it reports the matrix not positive definite (a pivot lost to
+  rounding on a network of extreme conductance contrast) the factorisation falls back
+  to qdldl, which needs no square roots.
+* ``"qdldl"``: the QDLDL up-looking LDL^T factorisation of the OSQP
   project, with SuiteSparse's approximate minimum degree (AMD) ordering of ``A``
   itself, both inside the ``qdldl`` wheel.  It uses the symmetry: half the matrix,
   one triangle of the factor, no pivot search.
 * ``"superlu"``: ``scipy.sparse.linalg.splu`` with its column ordering COLAMD, an LU
   factorisation that ignores the symmetry (what ``scipy.sparse.linalg.spsolve`` and
-  OpenPNM's default solver run).  Used when ``qdldl`` is not installed.
+  OpenPNM's default solver run).  Used when neither of the others is installed.
 
 Measured on the reduced systems of ``fracnet.solve`` after its star-mesh elimination
 (CPU seconds of factor + solve, one thread, two runs each on a loaded machine; the
@@ -35,18 +44,29 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-__all__ = ["BACKENDS", "default_backend", "factorize"]
+__all__ = ["BACKENDS", "available_backends", "default_backend", "factorize"]
 
-BACKENDS = ("qdldl", "superlu")
+BACKENDS = ("cholmod", "qdldl", "superlu")
+
+
+def _imports(module: str) -> bool:
+    try:
+        __import__(module)
+    except ImportError:
+        return False
+    return True
+
+
+def available_backends() -> tuple:
+    """The backends whose packages import here, fastest first (``"superlu"`` always)."""
+    modules = {"cholmod": "sksparse.cholmod", "qdldl": "qdldl", "superlu": "scipy.sparse.linalg"}
+    return tuple(name for name in BACKENDS if _imports(modules[name]))
 
 
 def default_backend() -> str:
-    """``"qdldl"`` when the ``qdldl`` package imports, else ``"superlu"``."""
-    try:
-        import qdldl  # noqa: F401
-    except ImportError:
-        return "superlu"
-    return "qdldl"
+    """The first of :data:`BACKENDS` that is installed: ``"cholmod"`` when
+    scikit-sparse imports, else ``"qdldl"`` when qdldl does, else ``"superlu"``."""
+    return available_backends()[0]
 
 
 class _SuperLU:
@@ -61,6 +81,29 @@ class _SuperLU:
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         return self._lu.solve(b)
+
+
+class _CHOLMOD:
+    """CHOLMOD's supernodal Cholesky with AMD ordering (scikit-sparse); qdldl where
+    CHOLMOD finds a non-positive pivot."""
+
+    def __init__(self, A: sp.csr_matrix):
+        from sksparse.cholmod import CholmodNotPositiveDefiniteError, cholesky
+
+        # A is symmetric: its CSR arrays are its CSC arrays; CHOLMOD reads the lower
+        # triangle.  AMD, not CHOLMOD's default (which may try METIS): on the dense
+        # 1e6-edge DFN a METIS ordering took 2.5 s against 0.6 s for AMD's analysis,
+        # for a factorisation only 15 % faster.
+        csc = sp.csc_matrix((A.data, A.indices, A.indptr), shape=A.shape)
+        try:
+            self._factor = cholesky(csc, mode="supernodal", ordering_method="amd")
+        except CholmodNotPositiveDefiniteError:
+            self._factor = _QDLDL(A) if _imports("qdldl") else _SuperLU(A)
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        if isinstance(self._factor, (_QDLDL, _SuperLU)):
+            return self._factor.solve(b)
+        return np.asarray(self._factor(np.ascontiguousarray(b, dtype=float))).ravel()
 
 
 class _Empty:
@@ -99,8 +142,9 @@ def factorize(A, backend: str | None = None):
         Symmetric positive definite (the reduced flow matrix of :func:`fracnet.solve`,
         in any units: the factorisation is scale-free).  Only its symmetry and
         definiteness are relied on, not checked.
-    backend : {"qdldl", "superlu"}, optional
-        Default: :func:`default_backend`.
+    backend : {"cholmod", "qdldl", "superlu"}, optional
+        Default: :func:`default_backend`.  A backend that is not installed raises
+        ``ValueError``.
 
     Returns
     -------
@@ -111,6 +155,10 @@ def factorize(A, backend: str | None = None):
         backend = default_backend()
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
+    if backend not in available_backends():
+        raise ValueError(
+            f"backend {backend!r} is not installed here; installed: {available_backends()}"
+        )
     if A.ndim != 2 or A.shape[0] != A.shape[1]:
         raise ValueError(f"A must be a square matrix, got shape {A.shape}")
     A = sp.csr_matrix(A)
@@ -118,6 +166,6 @@ def factorize(A, backend: str | None = None):
     if A.shape[0] == 0:
         factor = _Empty(A)
     else:
-        factor = _QDLDL(A) if backend == "qdldl" else _SuperLU(A)
+        factor = {"cholmod": _CHOLMOD, "qdldl": _QDLDL, "superlu": _SuperLU}[backend](A)
     factor.backend = backend
     return factor

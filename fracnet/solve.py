@@ -41,6 +41,7 @@ import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 
 from .amg import balance_cg, laplacian_sa_solver, v_cycle
+from . import direct as _direct_module
 from .direct import factorize
 from .laws import WATER, Fluid, cubic_law_conductance
 from .memory import small_pages
@@ -95,6 +96,22 @@ AUTO_DIRECT_MAX = 250_000
 #: The cap keeps the factorisation's memory below ~1 GB.
 AUTO_CHAIN_FRACTION = 0.03
 AUTO_CHAIN_DIRECT_MAX = 800_000
+
+#: Where the direct backend is CHOLMOD's supernodal Cholesky (optional, see
+#: :mod:`fracnet.direct`), "auto" also factorises networks of up to this many unknowns
+#: whose solved nodes have on average at least ``AUTO_CHOLMOD_MIN_DEGREE`` neighbours.
+#: Why: a supernodal factorisation runs the dense blocks of a well-filled factor with
+#: BLAS-3, so it gains most where fill is highest, and crossing-dominated networks (a
+#: DFN's crossings have 4 neighbours) are where AMG needs many iterations.  Measured
+#: in one process, CPU seconds of the whole solve, 2 runs each, load 10 (CHOLMOD
+#: direct / AMG / qdldl direct): dense DFN, 4.9e5 unknowns, mean degree 3.9: 1.88-1.98
+#: / 2.23-2.29 (17 it) / 4.09-5.07;  lattice 700 x 700 with lognormal apertures
+#: (s = 1): 1.90-2.12 / 7.96-8.25 (64 it) / 4.65-5.76;  Voronoi, 4.8e5 unknowns,
+#: mean degree 3.0: 1.51-1.62 / 1.30-1.36 (10 it) / 3.12-3.50, which is why Voronoi
+#: networks stay with AMG.  (A uniform lattice loses, 1.82-1.87 against 0.44-0.47:
+#: there the initial plane is the exact solution and AMG stops after one iteration.)
+AUTO_CHOLMOD_DIRECT_MAX = 600_000
+AUTO_CHOLMOD_MIN_DEGREE = 3.5
 
 #: Smoothed-aggregation settings, found by measurement on 2D fracture graphs
 #: (benchmarks/solver_settings.py; figures in README).  The hierarchy itself is built
@@ -455,24 +472,41 @@ def _without_isolated(network, fixed, value, source, A, b, free_nodes, boundary_
     return A[keep][:, keep], b[keep], free_nodes[keep]
 
 
+def _solved_degrees(network: Network, in_system: np.ndarray, free_nodes: np.ndarray) -> np.ndarray:
+    """Number of neighbours in the system (dead ends peeled) of each solved node."""
+    e = network.edges
+    alive = in_system[e[:, 0]] & in_system[e[:, 1]]
+    return np.bincount(e[alive].ravel(), minlength=network.n_nodes)[free_nodes]
+
+
 def chain_fraction(network: Network, in_system: np.ndarray, free_nodes: np.ndarray) -> float:
     """Fraction of the solved nodes that have exactly two neighbours in the system
     (links of a chain, as left on a DFN's traces once its dead ends are peeled)."""
-    e = network.edges
-    alive = in_system[e[:, 0]] & in_system[e[:, 1]]
-    degree = np.bincount(e[alive].ravel(), minlength=network.n_nodes)
-    return float(np.mean(degree[free_nodes] == 2)) if len(free_nodes) else 0.0
+    degree = _solved_degrees(network, in_system, free_nodes)
+    return float(np.mean(degree == 2)) if len(free_nodes) else 0.0
 
 
 def _auto_choice(network, in_system, free_nodes) -> str:
     """"direct" or "amg", whichever was measured faster on such a network (see
-    ``AUTO_DIRECT_MAX`` and ``AUTO_CHAIN_FRACTION``)."""
+    ``AUTO_DIRECT_MAX``, ``AUTO_CHAIN_FRACTION`` and ``AUTO_CHOLMOD_DIRECT_MAX``)."""
     n = len(free_nodes)
     if n <= AUTO_DIRECT_MAX:
         return "direct"
-    if n <= AUTO_CHAIN_DIRECT_MAX and chain_fraction(network, in_system, free_nodes) >= AUTO_CHAIN_FRACTION:
+    if n > max(AUTO_CHAIN_DIRECT_MAX, AUTO_CHOLMOD_DIRECT_MAX):
+        return "amg"
+    degree = _solved_degrees(network, in_system, free_nodes)
+    if n <= AUTO_CHAIN_DIRECT_MAX and np.mean(degree == 2) >= AUTO_CHAIN_FRACTION:
+        return "direct"
+    if (n <= AUTO_CHOLMOD_DIRECT_MAX and _direct_module.default_backend() == "cholmod"
+            and np.mean(degree) >= AUTO_CHOLMOD_MIN_DEGREE):
         return "direct"
     return "amg"
+
+
+#: The elimination of low-degree nodes before a direct factorisation
+#: (:func:`_eliminate_sparse_nodes`) is skipped where fewer than this fraction of the
+#: nodes have the low degree it looks for (sparse DFNs: 0.5-0.7; dense DFN: 0.08).
+ELIMINATION_MIN_FRACTION = 0.2
 
 
 def _eliminate_sparse_nodes(A, max_degree: int = 3):
@@ -498,6 +532,11 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
     """
     n = A.shape[0]
     degree = np.diff(A.indptr) - 1
+    if n == 0 or np.mean(degree <= max_degree) < ELIMINATION_MIN_FRACTION:
+        # Too few candidates for the step to pay: on the dense 1e6-edge DFN 8 % of the
+        # nodes have degree <= 3, 7 % would go, and the step cost 0.25 s (CPU, load 7)
+        # while the factorisation of the 93 % left took as long as that of the whole.
+        return A, lambda b: b, lambda x_F, b: x_F
     # Luby-style selection with a fixed pseudo-random priority per node (reproducible):
     # a candidate is taken when its priority beats every candidate neighbour's.
     priority = ((np.arange(n, dtype=np.uint64) * np.uint64(2654435761)) % np.uint64(2**32)).astype(np.int64)
@@ -728,7 +767,9 @@ def solve(
     solver : {"auto", "direct", "amg"}
         "auto" picks the direct solver up to ``AUTO_DIRECT_MAX`` unknowns, and up to
         ``AUTO_CHAIN_DIRECT_MAX`` on chain-rich networks (sparse DFNs, see
-        ``AUTO_CHAIN_FRACTION``), AMG otherwise.
+        ``AUTO_CHAIN_FRACTION``), and, where CHOLMOD is installed, up to
+        ``AUTO_CHOLMOD_DIRECT_MAX`` on networks whose nodes have on average
+        ``AUTO_CHOLMOD_MIN_DEGREE`` neighbours or more (DFNs); AMG otherwise.
     tol : float
         Relative residual ``||r|| / ||b||`` for AMG-CG.  Whatever the residual,
         iterations continue until the global mass balance holds to half of

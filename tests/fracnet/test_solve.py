@@ -163,3 +163,31 @@ def test_auto_takes_direct_below_the_size_threshold_and_amg_above_on_voronoi(mon
         assert result.balance <= BALANCE_TOLERANCE
         chosen.append(result.solver)
     assert chosen == ["direct", "amg"]
+
+
+def test_auto_with_cholmod_factorises_crossing_networks_not_voronoi(monkeypatch):
+    """Where CHOLMOD is the direct backend, "auto" factorises networks whose nodes
+    have 3.5 or more neighbours on average (a lattice: 4, like a DFN's crossings) up
+    to ``AUTO_CHOLMOD_DIRECT_MAX``; a Voronoi network (3 neighbours) stays with AMG,
+    and without CHOLMOD both do (thresholds lowered so that small networks stand for
+    large ones; the choice alone is tested, so scikit-sparse need not be installed)."""
+    import sys
+
+    import fracnet as fn
+    import fracnet.direct as direct
+
+    solve_module = sys.modules["fracnet.solve"]
+    monkeypatch.setattr(solve_module, "AUTO_DIRECT_MAX", 50)
+    networks = {"lattice": gallery.lattice(30, 30), "voronoi": fn.voronoi_joints(1.0, 1.0, blocks=3000, seed=1)}
+    chosen = {}
+    for backend in ("cholmod", "qdldl"):
+        monkeypatch.setattr(direct, "default_backend", lambda backend=backend: backend)
+        for name, net in networks.items():
+            fixed = np.zeros(net.n_nodes, dtype=bool)
+            fixed[net.node_sets["left"]] = fixed[net.node_sets["right"]] = True
+            _, in_system = solve_module._system_nodes(net, fixed)
+            free = np.flatnonzero(in_system & ~fixed)
+            assert 50 < len(free) < solve_module.AUTO_CHOLMOD_DIRECT_MAX
+            chosen[backend, name] = solve_module._auto_choice(net, in_system, free)
+    assert chosen == {("cholmod", "lattice"): "direct", ("cholmod", "voronoi"): "amg",
+                      ("qdldl", "lattice"): "amg", ("qdldl", "voronoi"): "amg"}
