@@ -182,28 +182,48 @@ def balance_cg(A, b, preconditioner, boundary_conductance, x0=None, rtol=1e-8,
     return x, maxiter
 
 
-def v_cycle(ml, sweeps: int = 1):
+def _single(M: sp.csr_matrix) -> sp.csr_matrix:
+    """``M`` with its values in single precision, sharing its index arrays."""
+    return sp.csr_matrix((M.data.astype(np.float32), M.indices, M.indptr), shape=M.shape)
+
+
+def v_cycle(ml, sweeps: int = 1, single: bool = True):
     """The V-cycle of ``ml`` as a preconditioner ``r -> z``, without pyamg's wrapper.
 
     ``MultilevelSolver.aspreconditioner`` runs ``solve(r, maxiter=1)``, which also forms
     the fine-level residual before and after the cycle to test convergence: two extra
     mat-vecs on the largest matrix at every CG iteration.  This calls the same kernels
     (forward Gauss-Seidel down, backward up, LU on the coarsest level) and nothing else.
+
+    ``single``: smooth, restrict and prolong in single precision (float32 copies of
+    the levels' values, the index arrays shared), the coarsest level's LU staying in
+    double precision (in single precision it went singular on a test network).  A
+    preconditioner only has to be a good approximation: CG itself, its residual and
+    the mass-balance test stay in double precision, and took the same number of
+    iterations (dense 1e6-edge DFN 17, Voronoi 1e6 blocks 11; solutions equal to
+    6e-14 relative).  Half the bytes per value make the memory-bound sweeps faster:
+    CG on the Voronoi system, 3 interleaved pairs at load 10, 3.64-3.88 s -> 3.35-3.76
+    s, with 0.05-0.07 s for the copies.
     """
     from pyamg.relaxation.relaxation import gauss_seidel
 
     levels = ml.levels
     coarse_A = levels[-1].A
     coarse_solve = ml.coarse_solver
+    dtype = np.float32 if single else np.float64
+    if single:
+        operators = [(_single(lvl.A), _single(lvl.P), _single(lvl.R)) for lvl in levels[:-1]]
+    else:
+        operators = [(lvl.A, lvl.P, lvl.R) for lvl in levels[:-1]]
 
     def cycle(level, b):
         if level == len(levels) - 1:
-            return np.asarray(coarse_solve(coarse_A, b)).ravel()
-        lvl = levels[level]
+            return np.asarray(coarse_solve(coarse_A, b.astype(np.float64)), dtype=dtype).ravel()
+        A, P, R = operators[level]
         x = np.zeros_like(b)
-        gauss_seidel(lvl.A, x, b, iterations=sweeps, sweep="forward")
-        x += lvl.P @ cycle(level + 1, lvl.R @ (b - lvl.A @ x))
-        gauss_seidel(lvl.A, x, b, iterations=sweeps, sweep="backward")
+        gauss_seidel(A, x, b, iterations=sweeps, sweep="forward")
+        x += P @ cycle(level + 1, R @ (b - A @ x))
+        gauss_seidel(A, x, b, iterations=sweeps, sweep="backward")
         return x
 
-    return lambda r: cycle(0, np.asarray(r, dtype=float))
+    return lambda r: cycle(0, np.asarray(r, dtype=dtype)).astype(np.float64)

@@ -622,8 +622,10 @@ def _amg(A, b, tol, x0=None, ml=None, boundary_conductance=None, flow=None, maxi
         # The Laplacian's rows sum to zero before the Dirichlet nodes are removed.
         boundary_conductance = np.asarray(A.sum(axis=1)).ravel()
         boundary_conductance[np.abs(boundary_conductance) < 1e-12 * A.diagonal()] = 0.0
+    if not hasattr(ml, "fracnet_cycle"):  # made once, reused by the refinement steps
+        ml.fracnet_cycle = v_cycle(ml, AMG_SWEEPS)
     x, iterations = balance_cg(
-        A, b, v_cycle(ml, AMG_SWEEPS), boundary_conductance, x0=x0, rtol=tol,
+        A, b, ml.fracnet_cycle, boundary_conductance, x0=x0, rtol=tol,
         balance_tol=0.5 * BALANCE_TOLERANCE, maxiter=maxiter, flow=flow,
     )
     return x, ml, iterations, t1 - t0, time.perf_counter() - t1

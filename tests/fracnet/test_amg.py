@@ -67,3 +67,26 @@ def test_hierarchy_equals_pyamgs_parts():
         assert abs(coarse.A - RAP).max() <= 1e-12 * abs(RAP).max()
         assert coarse.A.has_sorted_indices
 
+
+
+def test_single_precision_cycle_preconditions_as_well_as_double():
+    """The V-cycle smoothed in float32 (coarsest LU in float64) is only a
+    preconditioner: CG, in float64, reaches the same solution (to its tolerance) in
+    about as many iterations, and the preconditioner returns float64."""
+    from fracnet.amg import balance_cg, v_cycle
+
+    A, b = reduced_system(voronoi_joints(1.0, 1.0, blocks=4000, seed=2))
+    A = sp.csr_matrix(A)
+    ml = laplacian_sa_solver(A, max_coarse=100)
+    assert len(ml.levels) >= 3
+    to_boundary = np.asarray(A.sum(axis=1)).ravel()
+    to_boundary[np.abs(to_boundary) < 1e-12 * A.diagonal()] = 0.0
+    x_ref = spla.spsolve(sp.csc_matrix(A), b)
+    runs = {}
+    for single in (False, True):
+        cycle = v_cycle(ml, 2, single=single)
+        assert cycle(b).dtype == np.float64
+        runs[single] = balance_cg(A, b, cycle, to_boundary, rtol=1e-10, balance_tol=1e-10)
+    for x, _ in runs.values():
+        np.testing.assert_allclose(x, x_ref, rtol=0, atol=1e-8 * np.abs(x_ref).max())
+    assert abs(runs[True][1] - runs[False][1]) <= 1
