@@ -180,6 +180,10 @@ def openpnm_solve(python, path):
 
 
 def steady_table(names, keep_dir, repeat, openpnm_python, solvers):
+    from fracnet.direct import default_backend
+
+    # "auto" depends on it: CHOLMOD (optional) moves dense DFNs to the direct solver.
+    print(f"\nfracnet's direct backend: {default_backend()}; load {os.getloadavg()[0]:.1f}")
     print(
         f"\n{'family':22s} {'edges':>8s} {'nodes':>8s} {'solved':>8s} {'build s':>8s} | {'fracnet auto':>20s} "
         f"{'us/node':>7s} {'cpu s':>6s} | {'OpenPNM s':>9s} {'ratio':>5s} {'range':>9s} {'cpu s':>6s} {'ratio':>5s}"

@@ -6,7 +6,8 @@ symmetric positive definite, so it has a Cholesky-type factorisation
 stable without pivoting.  The permutation ``P`` is a fill-reducing ordering; the work
 goes into the entries of ``L`` that it creates ("fill-in").
 
-Three backends, the first one installed being the default:
+Three backends, the first one installed being the default (CHOLMOD only from
+``CHOLMOD_MIN_UNKNOWNS`` unknowns on):
 
 * ``"cholmod"`` (optional): CHOLMOD's *supernodal* Cholesky ``P A P^T = L L^T``, with
   AMD ordering, through scikit-sparse.  A supernodal factorisation gathers columns of
@@ -36,6 +37,24 @@ network                       unknowns   qdldl    SuperLU
 power-law DFN, 1e6 edges      2.95e5     0.7-0.9  1.4-1.7
 Voronoi, 2e5 blocks           2.75e5     1.6-1.8  3.1-3.2
 ============================  =========  =======  ========
+
+CHOLMOD against qdldl, same kind of measurement (load 8-11, one run each; analysis,
+i.e. ordering and symbolic factorisation, + numeric factorisation + solve):
+
+==================================  =========  ==================  =====
+network                             unknowns   CHOLMOD supernodal  qdldl
+==================================  =========  ==================  =====
+dense DFN, 1e6 edges (no elim.)     4.88e5     0.74 + 0.67 + 0.07  2.5-3.4
+power-law DFN, 1e6 edges            2.95e5     0.34 + 0.24 + 0.03  0.94
+constant sparse DFN, 1e6 edges      2.66e5     0.34 + 0.18 + 0.02  0.65
+Voronoi, 1e6 blocks (no elim.)      1.92e6     3.16 + 5.18 + 0.27  -
+==================================  =========  ==================  =====
+
+(On the Voronoi system AMG-CG takes 4.7 s for setup and solve, so AMG stays there.
+Tried and slower: CHOLMOD with a METIS ordering, 2.5 s of analysis on the dense DFN
+and 13 s on Voronoi, for 15-20 % less fill; ``cholespy``, a self-contained wheel of
+CHOLMOD that is simplicial, not supernodal, 3.8-4.2 s on the dense DFN; CHOLMOD from
+``cvxopt``'s wheel, 0.96 + 0.94 s there, plus 0.23 s of conversion.)
 """
 
 from __future__ import annotations
@@ -63,9 +82,23 @@ def available_backends() -> tuple:
     return tuple(name for name in BACKENDS if _imports(modules[name]))
 
 
-def default_backend() -> str:
+#: Below this many unknowns the default backend is qdldl even where CHOLMOD is
+#: installed: a small factor has no dense blocks for BLAS-3 to gain on, and loading
+#: CHOLMOD's libraries costs more than it saves (measured, fresh CLI processes at load
+#: 8-9, wall seconds of the solve: power-law DFN of 3.5e4 unknowns 0.14-0.17 with
+#: qdldl, 0.19 with CHOLMOD; sparse DFN of 3.9e4, 0.20-0.24 and 0.23-0.34; in one
+#: process, the library loaded, 0.07 and 0.08 CPU s.  From 2.5e5 unknowns on it
+#: was as fast or faster, see the table above).
+CHOLMOD_MIN_UNKNOWNS = 200_000
+
+
+def default_backend(n: int | None = None) -> str:
     """The first of :data:`BACKENDS` that is installed: ``"cholmod"`` when
-    scikit-sparse imports, else ``"qdldl"`` when qdldl does, else ``"superlu"``."""
+    scikit-sparse imports (and the system has at least ``CHOLMOD_MIN_UNKNOWNS``
+    unknowns, where ``n`` is given), else ``"qdldl"`` when qdldl does, else
+    ``"superlu"``."""
+    if n is not None and n < CHOLMOD_MIN_UNKNOWNS:
+        return "qdldl" if _imports("qdldl") else "superlu"
     return available_backends()[0]
 
 
@@ -143,8 +176,8 @@ def factorize(A, backend: str | None = None):
         in any units: the factorisation is scale-free).  Only its symmetry and
         definiteness are relied on, not checked.
     backend : {"cholmod", "qdldl", "superlu"}, optional
-        Default: :func:`default_backend`.  A backend that is not installed raises
-        ``ValueError``.
+        Default: ``default_backend(n)`` for the ``n`` unknowns of ``A``.  A backend
+        that is not installed raises ``ValueError``.
 
     Returns
     -------
@@ -152,7 +185,7 @@ def factorize(A, backend: str | None = None):
     ``.backend``, the name of the backend that factorised.
     """
     if backend is None:
-        backend = default_backend()
+        backend = default_backend(A.shape[0])
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
     if backend not in available_backends():

@@ -497,7 +497,7 @@ def _auto_choice(network, in_system, free_nodes) -> str:
     degree = _solved_degrees(network, in_system, free_nodes)
     if n <= AUTO_CHAIN_DIRECT_MAX and np.mean(degree == 2) >= AUTO_CHAIN_FRACTION:
         return "direct"
-    if (n <= AUTO_CHOLMOD_DIRECT_MAX and _direct_module.default_backend() == "cholmod"
+    if (n <= AUTO_CHOLMOD_DIRECT_MAX and _direct_module.default_backend(n) == "cholmod"
             and np.mean(degree) >= AUTO_CHOLMOD_MIN_DEGREE):
         return "direct"
     return "amg"

@@ -67,7 +67,7 @@ def test_solve_with_either_backend_gives_the_same_flow(monkeypatch):
     net = fn.voronoi_joints(1.0, 1.0, blocks=200, seed=4)
     flows = {}
     for backend in INSTALLED:
-        monkeypatch.setattr(direct, "default_backend", lambda backend=backend: backend)
+        monkeypatch.setattr(direct, "default_backend", lambda n=None, backend=backend: backend)
         r = solve(net, {"left": 1e5, "right": 0.0}, solver="direct")
         flows[backend] = r.boundary_inflow["left"]
     for backend in INSTALLED:
@@ -81,6 +81,15 @@ def test_default_backend_is_the_first_installed(monkeypatch):
     assert default_backend() == "superlu"
     with pytest.raises(ValueError, match="not installed"):
         factorize(chain_matrix(np.ones(5)), "cholmod")
+
+
+def test_small_systems_default_to_qdldl_even_with_cholmod(monkeypatch):
+    import fracnet.direct as direct
+
+    monkeypatch.setattr(direct, "available_backends", lambda: ("cholmod", "qdldl", "superlu"))
+    assert default_backend(direct.CHOLMOD_MIN_UNKNOWNS - 1) == "qdldl"
+    assert default_backend(direct.CHOLMOD_MIN_UNKNOWNS) == "cholmod"
+    assert default_backend() == "cholmod"
 
 
 def test_cholmod_falls_back_on_a_lost_pivot(monkeypatch):

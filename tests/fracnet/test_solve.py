@@ -181,7 +181,7 @@ def test_auto_with_cholmod_factorises_crossing_networks_not_voronoi(monkeypatch)
     networks = {"lattice": gallery.lattice(30, 30), "voronoi": fn.voronoi_joints(1.0, 1.0, blocks=3000, seed=1)}
     chosen = {}
     for backend in ("cholmod", "qdldl"):
-        monkeypatch.setattr(direct, "default_backend", lambda backend=backend: backend)
+        monkeypatch.setattr(direct, "default_backend", lambda n=None, backend=backend: backend)
         for name, net in networks.items():
             fixed = np.zeros(net.n_nodes, dtype=bool)
             fixed[net.node_sets["left"]] = fixed[net.node_sets["right"]] = True
