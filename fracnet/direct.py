@@ -76,10 +76,13 @@ def _imports(module: str) -> bool:
     return True
 
 
+#: The package each backend needs.
+_MODULES = {"cholmod": "sksparse.cholmod", "qdldl": "qdldl", "superlu": "scipy.sparse.linalg"}
+
+
 def available_backends() -> tuple:
     """The backends whose packages import here, fastest first (``"superlu"`` always)."""
-    modules = {"cholmod": "sksparse.cholmod", "qdldl": "qdldl", "superlu": "scipy.sparse.linalg"}
-    return tuple(name for name in BACKENDS if _imports(modules[name]))
+    return tuple(name for name in BACKENDS if _imports(_MODULES[name]))
 
 
 #: Below this many unknowns the default backend is qdldl even where CHOLMOD is
@@ -188,7 +191,7 @@ def factorize(A, backend: str | None = None):
         backend = default_backend(A.shape[0])
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
-    if backend not in available_backends():
+    if not _imports(_MODULES[backend]):  # that one only: loading CHOLMOD takes time
         raise ValueError(
             f"backend {backend!r} is not installed here; installed: {available_backends()}"
         )
