@@ -87,12 +87,20 @@ def _name(function: Callable) -> str:
 @dataclass(frozen=True)
 class Run:
     """One finished run: its parameters, its result (``None`` if it failed), the error
-    (``"TypeName: message"``, ``None`` if it succeeded) and its wall-clock seconds."""
+    (``"TypeName: message"``, ``None`` if it succeeded), its wall-clock seconds and
+    where its time went: ``cpu_seconds`` (the CPU time of the thread that ran it,
+    ``time.thread_time``: its own work, not the worker's communication threads nor
+    other processes), ``started`` (when it started, seconds since the epoch) and
+    ``worker`` (the id of the process that ran it).  These describe the run, never its
+    result; a benchmark draws the sweep's timeline from them."""
 
     params: dict
     result: dict | None
     error: str | None = None
     seconds: float = 0.0
+    cpu_seconds: float = 0.0
+    started: float = 0.0
+    worker: int = 0
 
     @property
     def ok(self) -> bool:
@@ -149,7 +157,9 @@ class Record:
                     except json.JSONDecodeError:
                         continue  # a line cut short when the sweep was killed
                     if entry.get("error") is None and "key" in entry:
-                        self._runs[entry["key"]] = Run(entry["params"], entry["result"], None, entry["seconds"])
+                        self._runs[entry["key"]] = Run(entry["params"], entry["result"], None, entry["seconds"],
+                                                       entry.get("cpu_seconds", 0.0), entry.get("started", 0.0),
+                                                       entry.get("worker", 0))
 
     def __len__(self) -> int:
         return len(self._runs)
@@ -161,7 +171,8 @@ class Record:
         if run.ok:
             self._runs[key] = run
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        entry = dict(key=key, params=run.params, result=run.result, error=run.error, seconds=run.seconds)
+        entry = dict(key=key, params=run.params, result=run.result, error=run.error, seconds=run.seconds,
+                     cpu_seconds=run.cpu_seconds, started=run.started, worker=run.worker)
         with open(self.path, "a") as f:
             f.write(json.dumps(entry, sort_keys=True) + "\n")
             f.flush()
@@ -170,17 +181,20 @@ class Record:
 
 def _call(function: Callable, params: dict) -> Run:
     """Run one parameter set; an exception becomes the run's error, not the sweep's."""
-    t0 = time.perf_counter()
+    started, t0, c0 = time.time(), time.perf_counter(), time.thread_time()
+
+    def timed(result, error):
+        return Run(params, result, error, time.perf_counter() - t0, time.thread_time() - c0, started, os.getpid())
+
     try:
         result = _jsonable(function(**params))
         # Through JSON and back: what a record file would hold, so that a resumed sweep
         # and a fresh one return identical objects.
-        result = json.loads(json.dumps(result))
-        return Run(params, result, None, time.perf_counter() - t0)
+        return timed(json.loads(json.dumps(result)), None)
     except Exception as error:  # noqa: BLE001 - a failed run is reported, the sweep goes on
         last = traceback.extract_tb(error.__traceback__)[-1]
         where = f" ({os.path.basename(last.filename)}:{last.lineno})"
-        return Run(params, None, f"{type(error).__name__}: {error}{where}", time.perf_counter() - t0)
+        return timed(None, f"{type(error).__name__}: {error}{where}")
 
 
 def _call_batch(function: Callable, batch: list) -> list[Run]:
@@ -380,7 +394,16 @@ def _local_client(n_workers: int):
     # Worker saturation 1: a worker is handed its next run only when it is free, so
     # runs of unequal length (a lab series) share out evenly instead of queueing two
     # deep behind a long one.
-    with _main_module_unnamed(), dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+    # glibc's own memory settings in the workers, as in a serial run: dask starts its
+    # workers with MALLOC_TRIM_THRESHOLD_=65536 (to hand freed memory back to the OS at
+    # once), which also fixes glibc's mmap threshold at 128 KiB, so that every array
+    # larger than that is mapped, page-faulted and unmapped anew in every run.  Paper 1's
+    # 10212-block solves took 70-72 ms of CPU in a lone worker against 58-61 ms in a
+    # plain process (and 67-74 ms in a plain process with that setting): allocation-heavy
+    # runs paid 15-20 % for it.
+    settings = {"distributed.scheduler.worker-saturation": 1.0,
+                "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
+    with _main_module_unnamed(), dask.config.set(settings):
         cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                                dashboard_address=None, silence_logs=logging.CRITICAL,
                                env=dict(NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1"))

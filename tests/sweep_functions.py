@@ -23,3 +23,18 @@ def fails_for_negative(n: int, scale: float) -> dict:
 def slow_square(x: int, delay: float) -> dict:
     time.sleep(delay)
     return dict(square=x * x)
+
+
+def environment_variable(name: str) -> dict:
+    """The value of an environment variable in the process that runs this (None if unset)."""
+    import os
+
+    return dict(value=os.environ.get(name))
+
+
+def busy(n: int) -> dict:
+    """A run that keeps the CPU busy for a few milliseconds (pure Python)."""
+    total = 0
+    for i in range(n):
+        total += i * i
+    return dict(total=total)

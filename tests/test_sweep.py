@@ -11,7 +11,7 @@ from pathlib import Path
 import pytest
 
 from fracrock.sweep import BATCH_SECONDS, Record, _batch_size, _longest_first, seed_for, sweep
-from tests.sweep_functions import fails_for_negative, noisy_mean, slow_square
+from tests.sweep_functions import busy, environment_variable, fails_for_negative, noisy_mean, slow_square
 
 PARAMS = [dict(n=n, scale=s) for n in (10, 200, 3000) for s in (0.5, 2.0)]
 
@@ -124,3 +124,34 @@ def test_a_killed_sweep_resumes_where_it_stopped(tmp_path):
     assert [r["square"] for r in resumed.results] == [x * x for x in range(12)]
     lines = [json.loads(line) for line in record.read_text().splitlines()]
     assert len({line["key"] for line in lines}) == len(params) == len(lines)
+
+
+def test_workers_keep_the_memory_settings_of_a_serial_run():
+    # dask would start its workers with MALLOC_TRIM_THRESHOLD_=65536, which costs
+    # allocation-heavy runs 15-20 % of CPU (fracrock/sweep.py, _local_client), and
+    # would set it in this process too: a fresh process without it must start workers
+    # without it.
+    name = "MALLOC_TRIM_THRESHOLD_"
+    code = ("import sys; sys.path.insert(0, %r); from fracrock.sweep import sweep; "
+            "from tests.sweep_functions import environment_variable; import os; "
+            "print(sweep(environment_variable, [dict(name=%r)], workers=2).results[0]['value'], "
+            "os.environ.get(%r))") % (str(Path(__file__).parents[1]), name, name)
+    env = {k: v for k, v in os.environ.items() if k != name}
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+    assert out.stdout.split() == ["None", "None"]
+
+
+def test_runs_say_where_their_time_went(tmp_path):
+    record = tmp_path / "runs.jsonl"
+    t0 = time.time()
+    params = [dict(n=n) for n in (200_000, 400_000)]
+    for workers in (1, 2):
+        runs = sweep(busy, params, workers=workers).runs
+        for run in runs:
+            # CPU of the run's own thread: positive, and no more than its wall seconds
+            # (plus the clocks' resolution).
+            assert 0 < run.cpu_seconds <= run.seconds + 1e-3
+            assert t0 <= run.started <= time.time() and run.worker > 0
+        assert (runs[0].worker == os.getpid()) == (workers == 1)
+    first = sweep(busy, params, record=record, workers=1).runs
+    assert sweep(busy, params, record=record, workers=1).runs == first  # the record keeps them
