@@ -9,7 +9,8 @@ over 5 random block patterns.
   the sqrt(N) line of Eq. 7.
 * ``paper1-table4``: the aperture and pressure scalings (Table 4).
 
-Each realization is one run of :func:`voronoi_flow`, seeded by its realization
+Each realization is one run of :func:`voronoi_flows` (one network, solved in both
+directions; :func:`voronoi_flow` for one direction), seeded by its realization
 number, so :func:`fracrock.sweep.sweep` gives the same table on any number of
 workers.  The tutorial ``02_voronoi_joint_networks`` calls these functions.
 """
@@ -22,7 +23,7 @@ from .generators import voronoi_joints
 from .laws import Fluid
 from .solve import solve
 
-__all__ = ["TABLE3", "GAS_VISCOSITY", "voronoi_flow", "table3_flows", "paper1_table3", "paper1_table4", "tables"]
+__all__ = ["TABLE3", "GAS_VISCOSITY", "voronoi_flow", "voronoi_flows", "realization_cost", "table3_flows", "paper1_table3", "paper1_table4", "tables"]
 
 #: Table 3 of paper 1: block size l_a (mm) -> (N, Q_h, Q_v), flow in m^2/s.
 TABLE3 = {10: (122, 1.06e-3, 1.06e-3), 7: (236, 1.52e-3, 1.53e-3), 5: (444, 2.19e-3, 2.18e-3),
@@ -36,6 +37,18 @@ GAS_VISCOSITY = 1.1e-5
 APERTURE, PRESSURE_DROP, SIDE = 2e-5, 0.2e6, 0.1  # m, Pa, m
 
 
+def _network(width, height, blocks, seed, aperture, relaxation):
+    return voronoi_joints(width, height, blocks=blocks, aperture=aperture, seed=seed, relaxation=relaxation)
+
+
+def _flow(net, direction: str, aperture: float, pressure_drop: float) -> dict:
+    """Steady flow across ``net`` from one side to the opposite one: ``q_over_t`` =
+    Q / T_i (Pa/m) and the mass balance."""
+    inlet, outlet = {"x": ("left", "right"), "y": ("bottom", "top")}[direction]
+    result = solve(net, {inlet: pressure_drop, outlet: 0.0}, fluid=Fluid(viscosity=1.0))
+    return dict(q_over_t=result.boundary_inflow[inlet] / (aperture**3 / 12.0), balance=result.balance)
+
+
 def voronoi_flow(width: float, height: float, blocks: int, direction: str, seed: int,
                  aperture: float = APERTURE, pressure_drop: float = PRESSURE_DROP, relaxation: int = 2) -> dict:
     """One realization: steady flow across a Voronoi joint network (``relaxation``
@@ -45,11 +58,33 @@ def voronoi_flow(width: float, height: float, blocks: int, direction: str, seed:
     a^3 / (12 mu) in m^3/(Pa s)), which does not depend on the viscosity, and the
     network's node and edge counts and mass balance.
     """
-    inlet, outlet = {"x": ("left", "right"), "y": ("bottom", "top")}[direction]
-    net = voronoi_joints(width, height, blocks=blocks, aperture=aperture, seed=seed, relaxation=relaxation)
-    result = solve(net, {inlet: pressure_drop, outlet: 0.0}, fluid=Fluid(viscosity=1.0))
-    return dict(q_over_t=result.boundary_inflow[inlet] / (aperture**3 / 12.0), nodes=net.n_nodes,
-                edges=net.n_edges, balance=result.balance)
+    net = _network(width, height, blocks, seed, aperture, relaxation)
+    return dict(_flow(net, direction, aperture, pressure_drop), nodes=net.n_nodes, edges=net.n_edges)
+
+
+def voronoi_flows(width: float, height: float, blocks: int, seed: int, directions=("x", "y"),
+                  aperture: float = APERTURE, pressure_drop: float = PRESSURE_DROP, relaxation: int = 2) -> dict:
+    """One realization in several directions: the network is built once and solved for
+    each direction (Table 3 needs both), the figures of :func:`voronoi_flow` for each.
+
+    Returns ``{direction: {"q_over_t", "balance"}}`` plus ``nodes`` and ``edges``; each
+    direction's figures equal those of :func:`voronoi_flow` with the same seed, to the
+    last bit (the same network, the same solve).
+    """
+    for d in directions:
+        if d not in ("x", "y"):
+            raise ValueError(f"directions must hold 'x' and/or 'y', got {d!r}")
+    net = _network(width, height, blocks, seed, aperture, relaxation)
+    out = {d: _flow(net, d, aperture, pressure_drop) for d in directions}
+    return dict(out, nodes=net.n_nodes, edges=net.n_edges)
+
+
+def realization_cost(params: dict) -> float:
+    """A realization's expected cost (a sweep's ``cost``), in blocks: CPU grows as
+    about 9 us a block plus 3 ms (the block count's equivalent of about 300) for the
+    generator and two solves (measured, one thread: 4.1 ms at 122 blocks, 11 ms at
+    1188, 97 ms at 10212)."""
+    return float(params["blocks"] + 300)
 
 
 def warm_kernels() -> None:
@@ -60,21 +95,23 @@ def warm_kernels() -> None:
 
 def table3_flows(block_counts, realizations: int, workers=None, scheduler=None, **common):
     """``Q / T_i`` (Pa/m) of ``realizations`` seeds for each block count and direction,
-    one sweep of :func:`voronoi_flow` runs.
+    one sweep of :func:`voronoi_flows` runs (a run per realization: one network, both
+    directions).
 
     Returns ``({(blocks, direction): array of Q / T_i, one per seed}, sweep_result)``.
     """
     from fracrock.sweep import sweep
 
-    params = [dict(width=SIDE, height=SIDE, blocks=int(n), direction=d, seed=s, **common)
-              for n in block_counts for d in ("x", "y") for s in range(realizations)]
-    # No cost hint (sweep's cost=): measured on 2 workers, starting the 10212-block
-    # networks first made the sweep slower (0.81-0.85 s against 0.71-0.78 s), as two big
-    # solves side by side slow each other down more (memory traffic) than small ones do.
-    result = sweep(voronoi_flow, params, workers=workers, scheduler=scheduler, warm=warm_kernels).raise_failures()
+    params = [dict(width=SIDE, height=SIDE, blocks=int(n), seed=s, **common)
+              for n in block_counts for s in range(realizations)]
+    # The largest networks first (cost=): ten times the blocks are ten times the work,
+    # and a 10212-block realization left to the end would keep one worker busy alone.
+    result = sweep(voronoi_flows, params, workers=workers, scheduler=scheduler, warm=warm_kernels,
+                   cost=realization_cost).raise_failures()
     values: dict = {}
     for p, r in zip(params, result.results):
-        values.setdefault((p["blocks"], p["direction"]), []).append(r["q_over_t"])
+        for d in ("x", "y"):
+            values.setdefault((p["blocks"], d), []).append(r[d]["q_over_t"])
     return {key: np.array(v) for key, v in values.items()}, result
 
 

@@ -45,7 +45,8 @@ from typing import Callable, Iterable, Mapping
 
 import numpy as np
 
-__all__ = ["Run", "SweepResult", "Record", "sweep", "seed_for", "run_key", "close_local_clusters", "BATCH_SECONDS"]
+__all__ = ["Run", "SweepResult", "Record", "sweep", "seed_for", "run_key", "close_local_clusters", "BATCH_SECONDS",
+           "MIN_TASK_SECONDS"]
 
 
 def _jsonable(value):
@@ -202,13 +203,21 @@ def _call_batch(function: Callable, batch: list) -> list[Run]:
     return [_call(function, params) for params in batch]
 
 
-#: Short runs travel in batches: a dask task costs a few milliseconds of scheduling and
-#: transfer, which halves the speed-up of runs of ~20 ms (paper 1's Voronoi solves).
-#: Once runs have finished, each new task takes as many runs as fill about this many
-#: seconds by the time they are expected to take, but never more than a share of the
-#: work left that keeps every worker busy to the end.  Batching changes when runs
-#: finish, never what they return.
+#: Short runs travel in batches: a dask task costs the engine 1-4 ms of CPU (more on a
+#: loaded machine: scheduling, transfers, the result's gathering and release, in this
+#: process and in the worker), which halves the speed-up of runs of ~20 ms (paper 1's
+#: Voronoi solves).  Once runs have finished, each new task takes as many runs as fill
+#: about this many seconds by the time they are expected to take, but never more than a
+#: share of the work left that keeps every worker busy to the end ...
 BATCH_SECONDS = 0.25
+
+#: ... unless that share is shorter than this many seconds: the task then takes runs up
+#: to this length (or all that are left).  Near the end of a sweep the share shrinks
+#: towards single runs of a few milliseconds, each costing the engine about as much as
+#: it computes (paper 1's Table 3 ended in 11 one-run tasks of 2-6 ms); a worker left
+#: idle for at most this long at the end costs less.  Batching changes when runs
+#: finish, never what they return.
+MIN_TASK_SECONDS = 0.05
 
 
 def _batch_size(rates: list[float], costs: list[float], n_workers: int) -> int:
@@ -219,7 +228,8 @@ def _batch_size(rates: list[float], costs: list[float], n_workers: int) -> int:
     sweep was given no ``cost``: the rates are then the runs' seconds).  A run is
     expected to take its cost times the median rate; the task takes runs while their
     expected seconds add up to at most :data:`BATCH_SECONDS` and their cost to at most
-    the cost left shared over twice the workers, and at least one run.
+    the cost left shared over twice the workers (or their seconds to at most
+    :data:`MIN_TASK_SECONDS`), and at least one run.
     """
     if not rates or not costs:
         return 1
@@ -230,7 +240,7 @@ def _batch_size(rates: list[float], costs: list[float], n_workers: int) -> int:
     for c in costs:
         seconds += c * rate
         cost += c
-        if seconds > BATCH_SECONDS * slack or cost > share * slack:
+        if seconds > BATCH_SECONDS * slack or (cost > share * slack and seconds > MIN_TASK_SECONDS * slack):
             break
         size += 1
     return max(1, size)
@@ -401,8 +411,21 @@ def _local_client(n_workers: int):
     # 10212-block solves took 70-72 ms of CPU in a lone worker against 58-61 ms in a
     # plain process (and 67-74 ms in a plain process with that setting): allocation-heavy
     # runs paid 15-20 % for it.
+    # The cluster's own housekeeping, quieter: an idle 2-worker cluster took 112 ms of
+    # CPU a second (8 % of this machine's two cores, taken from the runs) with dask's
+    # defaults, 17-20 ms with these.  Off: the workers' statistical profiler (it samples
+    # every thread's stack every 10 ms, for the dashboard) and work stealing (with
+    # saturation 1 the tasks wait on the scheduler, and there is nothing to steal).
+    # Slower: the event-loop watchdog's tick (20 ms -> 1 s), the workers' memory check
+    # (100 ms -> 1 s: a run past the memory limit is still stopped, a second later) and
+    # the system monitor (0.5 -> 2 s, only the dashboard's plots).
     settings = {"distributed.scheduler.worker-saturation": 1.0,
-                "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
+                "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+                "distributed.worker.profile.enabled": False,
+                "distributed.scheduler.work-stealing": False,
+                "distributed.admin.tick.interval": "1s",
+                "distributed.worker.memory.monitor-interval": "1s",
+                "distributed.admin.system-monitor.interval": "2s"}
     with _main_module_unnamed(), dask.config.set(settings):
         cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                                dashboard_address=None, silence_logs=logging.CRITICAL,

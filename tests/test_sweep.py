@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pytest
 
-from fracrock.sweep import BATCH_SECONDS, Record, _batch_size, _longest_first, seed_for, sweep
+from fracrock.sweep import BATCH_SECONDS, MIN_TASK_SECONDS, Record, _batch_size, _longest_first, seed_for, sweep
 from tests.sweep_functions import busy, environment_variable, fails_for_negative, noisy_mean, slow_square
 
 PARAMS = [dict(n=n, scale=s) for n in (10, 200, 3000) for s in (0.5, 2.0)]
@@ -52,7 +52,11 @@ def test_batch_size_fills_the_target_time_and_keeps_every_worker_busy():
     assert _batch_size([0.01] * 5, ones(1000), n_workers=2) == round(BATCH_SECONDS / 0.01)
     assert _batch_size([0.01] * 5, ones(20), n_workers=2) == 5        # 20 left over 2 x 2 workers
     assert _batch_size([10.0] * 5, ones(1000), n_workers=2) == 1      # long runs go one by one
-    assert _batch_size([0.01] * 5, ones(3), n_workers=2) == 1
+    # The last runs: a share of the work left would be a single run of 10 ms, but a task
+    # of less than MIN_TASK_SECONDS costs the engine more than it shares out.
+    assert _batch_size([0.01] * 5, ones(3), n_workers=2) == 3
+    assert _batch_size([0.01] * 5, ones(40), n_workers=2) == max(10, round(MIN_TASK_SECONDS / 0.01))
+    assert _batch_size([0.04] * 5, ones(3), n_workers=2) == 1         # 40 ms runs: one by one
     # With costs: 1e-3 s per unit; the first two runs (0.1 s each) fill 0.2 of the 0.25 s,
     # the third would overflow it.
     assert _batch_size([1e-3] * 3, [100.0, 100.0, 100.0] + [1.0] * 1000, n_workers=2) == 2
