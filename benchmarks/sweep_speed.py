@@ -1,35 +1,54 @@
 """Speed-up of sweeps on dask.distributed: 1 against 2 (or more) worker processes.
 
-Run:  python benchmarks/sweep_speed.py [--workers 1 2] [--skip-lab] [--tutorial05]
+Run:  python benchmarks/sweep_speed.py [--workers 1 2] [--repeats 2] [--skip-lab] [--tutorial05]
 
-* ``paper1-table3`` in full (5 block counts x 2 directions x 5 realizations = 50
-  Voronoi solves), through ``fracnet.papers.table3_flows``;
+* ``paper1-table3`` in full (5 block counts x 5 realizations, each realization one
+  network solved in both directions: 25 runs, 50 solves), through
+  ``fracnet.papers.table3_flows``;
 * a calibration-sized series of lab tests: uniaxial and Brazilian tests of the coal
   (600-disc fast specimens) over 4 bond-strength ratios and 2 seeds = 16 tests, as
   tutorial 05's strength series runs them (``dem.lab.lab_sweep``);
 * with ``--tutorial05``, tutorial 05 run as a script with ``WORKERS=1`` and
-  ``WORKERS=2``: first in full, from an empty record file each; then its calibration
-  alone (the regression series and the calibration rounds, 38 + 4 per round small
-  tests), from a record file that already holds the four paper-size tests (a 3006-disc
-  uniaxial and a 1089-disc Brazilian test, before and after calibration: single long
-  runs that no sweep can share out, see below); the printed tables must be identical;
+  ``WORKERS=2``: its calibration alone (the regression series and the calibration
+  rounds), from a record file that already holds the four paper-size tests (a
+  3006-disc uniaxial and a 1089-disc Brazilian test, before and after calibration:
+  single long runs that no sweep can share out), made by a first full run (add
+  ``--full`` to time that full run too); the printed tables must be identical;
 * the engine's own cost: sweeps of 200 and 800 runs of a function that returns at once
   give the cost per run.
 
 Every configuration runs in a fresh process (no packing or result cached from another
-one).  That process first starts its local cluster with an empty sweep that also
-loads the case's numba kernels in every worker, timed apart (a session pays it once:
-later sweeps reuse the cluster and its warm workers), then times the sweep.  The
-results of every configuration, less the seconds that runs report about themselves,
-are compared with the serial ones by a SHA-256 and must be identical.  Wall-clock
-seconds on this machine.
+one).  That process first starts its local cluster with an empty sweep that also loads
+the case's numba kernels in every worker, timed apart (a session pays it once: later
+sweeps reuse the cluster and its warm workers), then times the sweep.  The results of
+every configuration, less the seconds that runs report about themselves, are compared
+with the serial ones by a SHA-256 and must be identical.
+
+What it prints, for the note (wall-clock seconds mean little on a loaded machine; CPU
+seconds and the schedule do):
+
+* ``wall``: the sweep's wall seconds;
+* ``runs' CPU``: the runs' own CPU seconds (``time.thread_time`` of the thread that ran
+  each), summed, and the longest; on N workers against 1, how much slower runs get
+  side by side (``benchmarks/contention.py`` measures what the machine itself allows);
+* ``all CPU``: CPU seconds of every process of the sweep (this one, with dask's
+  scheduler and client, and the workers), so ``engine`` = all - runs, per task;
+* per worker: its runs' CPU and the wall seconds it was idle while the sweep ran;
+* bounds on a quiet machine of N cores, from the serial runs' CPU: the critical path
+  (``max(longest run, total / N)``), the engine (``(runs + engine CPU) / N``), and a
+  simulation of this engine's schedule (its order, batches and two tasks in flight per
+  worker, each task taking its runs' serial CPU plus the engine's CPU per task
+  measured here): the speed-up it predicts.
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
+import heapq
 import json
 import os
+import resource
 import subprocess
 import sys
 import tempfile
@@ -37,24 +56,29 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
+sys.path.insert(0, REPO)
 
 CASES = {
-    "paper1-table3 (50 solves)": (
-        "from fracnet.papers import TABLE3, table3_flows, warm_kernels as warm\n"
-        "work = lambda w: {str(k): v.tolist() for k, v in table3_flows([v[0] for v in TABLE3.values()], 5,"
-        " workers=w)[0].items()}\n"),
+    "paper1-table3 (25 runs)": (
+        "from fracnet.papers import TABLE3, table3_flows, realization_cost as cost, warm_kernels as warm\n"
+        "def work(w):\n"
+        "    values, result = table3_flows([v[0] for v in TABLE3.values()], 5, workers=w)\n"
+        "    return {str(k): v.tolist() for k, v in sorted(values.items())}, result\n"),
     "coal lab series (16 tests)": (
-        "from dem.lab import lab_sweep, warm_kernels as warm\nfrom dem.materials import COAL\n"
+        "from dem.lab import lab_sweep, warm_kernels as warm\nfrom dem.lab.run import lab_cost as cost\n"
+        "from dem.materials import COAL\n"
         "jobs = [dict(test=t, material=COAL.scaled(cohesion=r * COAL.tensile_strength), fast=True, seed=s)"
         " for r in (0.25, 0.5, 1.0, 2.0) for t in ('uniaxial', 'brazilian') for s in range(2)]\n"
-        "work = lambda w: lab_sweep(jobs, workers=w).results\n"),
+        "def work(w):\n"
+        "    result = lab_sweep(jobs, workers=w)\n"
+        "    return result.results, result\n"),
 }
 
 RUNNER = '''
-import hashlib, json, sys, time
-from fracrock.sweep import sweep
+import json, sys, time
 sys.path.insert(0, {here!r})
-from sweep_speed import nothing, without_timings
+from fracrock.sweep import sweep
+from sweep_speed import nothing, digest, tree_cpu
 {case}
 workers = {workers}
 t0 = time.perf_counter()
@@ -62,9 +86,11 @@ sweep(nothing, [], workers=workers, warm=warm)
 if workers == 1 and warm is not None:
     warm()  # the serial path loads the kernels in this process
 start = time.perf_counter() - t0
-t0 = time.perf_counter(); result = without_timings(work(workers)); seconds = time.perf_counter() - t0
-digest = hashlib.sha256(json.dumps(result, sort_keys=True).encode()).hexdigest()
-print(json.dumps(dict(start=start, seconds=seconds, digest=digest)))
+c0, t0, e0 = tree_cpu(), time.perf_counter(), time.time()
+value, result = work(workers)
+seconds, cpu = time.perf_counter() - t0, tree_cpu() - c0
+runs = [[r.cpu_seconds, r.seconds, r.started - e0, r.worker, cost(r.params) if cost else 1.0] for r in result.runs]
+print(json.dumps(dict(start=start, seconds=seconds, digest=digest(value), cpu=cpu, runs=runs, tasks=result.tasks)))
 '''
 
 
@@ -83,6 +109,25 @@ def without_timings(value):
     return value
 
 
+def digest(value) -> str:
+    return hashlib.sha256(json.dumps(without_timings(value), sort_keys=True).encode()).hexdigest()
+
+
+def tree_cpu() -> float:
+    """CPU seconds (user + system) of this process and all its children so far."""
+    import psutil
+
+    me = psutil.Process()
+    total = 0.0
+    for p in [me] + me.children(recursive=True):
+        try:
+            t = p.cpu_times()
+            total += t.user + t.system
+        except psutil.NoSuchProcess:
+            pass
+    return total
+
+
 def in_fresh_process(case: str, workers: int) -> dict:
     code = RUNNER.format(here=HERE, case=case, workers=workers)
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", NUMBA_NUM_THREADS="1",
@@ -91,12 +136,91 @@ def in_fresh_process(case: str, workers: int) -> dict:
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
+# ------------------------------------------------------------------ a quiet machine's schedule
+def simulate(seconds: list[float], costs: list[float], n_workers: int, per_task: float = 0.0) -> tuple[float, int]:
+    """Wall seconds of a sweep on ``n_workers`` free cores, scheduled as
+    ``fracrock.sweep`` schedules it, and the tasks it makes.
+
+    ``seconds`` are the runs' CPU seconds alone (a serial run's), ``costs`` their
+    ``cost`` (all 1 without one), in the order of the parameter sets.  As the engine
+    does: the costliest first, two tasks per worker in flight, the first ones a run
+    each, the next sized by ``_batch_size`` from the seconds per cost of the runs
+    finished so far; a free worker takes the oldest waiting task, which lasts its runs'
+    seconds plus ``per_task`` (the engine's CPU a task).
+    """
+    from fracrock.sweep import _batch_size, _longest_first
+
+    order, ordered_costs = _longest_first(list(zip(seconds, costs)), list(costs))
+    waiting = [s for s, _ in order]
+    waiting_costs = list(ordered_costs)
+    rates: list[float] = []
+    ready: list[list[tuple[float, float]]] = []  # tasks submitted, not started: [(seconds, cost)]
+    free = list(range(n_workers))  # workers with nothing to do
+    running: list[tuple[float, int, list]] = []  # (finish time, worker, its runs)
+    now, tasks = 0.0, 0
+
+    def submit(size):
+        nonlocal tasks
+        batch = list(zip(waiting[:size], waiting_costs[:size]))
+        del waiting[:size], waiting_costs[:size]
+        ready.append(batch)
+        tasks += 1
+
+    def start_tasks():
+        while free and ready:
+            batch = ready.pop(0)
+            heapq.heappush(running, (now + sum(s for s, _ in batch) + per_task, free.pop(0), batch))
+
+    for _ in range(min(len(waiting), 2 * n_workers)):
+        submit(1)
+    start_tasks()
+    while running:
+        now, worker, batch = heapq.heappop(running)
+        free.append(worker)
+        rates += [s / c for s, c in batch]
+        if waiting:
+            submit(_batch_size(rates, waiting_costs, n_workers))
+        start_tasks()
+    return now, tasks
+
+
+def report(label: str, serial: dict, r: dict, workers: int) -> None:
+    """The lines of the note for one configuration (``serial``: the 1-worker one)."""
+    cpu = [run[0] for run in r["runs"]]
+    runs_cpu = sum(cpu)
+    line = (f"  runs' CPU {runs_cpu:.3f} s (longest {max(cpu):.3f} s), all processes' CPU {r['cpu']:.3f} s")
+    if workers == 1:
+        print(line, flush=True)
+        return
+    engine = r["cpu"] - runs_cpu
+    per_task = engine / max(r["tasks"], 1)
+    serial_cpu = [run[0] for run in serial["runs"]]
+    total = sum(serial_cpu)
+    print(line + f", engine {engine:.3f} s in {r['tasks']} tasks ({1e3 * per_task:.1f} ms a task); "
+          f"runs side by side x{runs_cpu / total:.2f} the serial runs' CPU", flush=True)
+    by_worker: dict = {}
+    for c, wall, started, worker, _ in r["runs"]:
+        by_worker.setdefault(worker, []).append((c, wall))
+    print("  per worker: " + "; ".join(
+        f"{len(v)} runs, CPU {sum(c for c, _ in v):.3f} s, idle {r['seconds'] - sum(w for _, w in v):.3f} s"
+        for v in by_worker.values()), flush=True)
+    critical = max(max(serial_cpu), total / workers)
+    engine_bound = (total + engine) / workers
+    costs = [run[4] for run in serial["runs"]]
+    quiet, tasks = simulate(serial_cpu, costs, workers, per_task)
+    print(f"  quiet {workers} cores, from the serial runs' CPU {total:.3f} s: critical path {critical:.3f} s "
+          f"(<= {total / critical:.2f}x), with the engine's CPU {engine_bound:.3f} s (<= {total / engine_bound:.2f}x), "
+          f"this engine's schedule {quiet:.3f} s in {tasks} tasks -> {total / quiet:.2f}x", flush=True)
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--workers", type=int, nargs="+", default=[1, 2])
+    parser.add_argument("--repeats", type=int, default=1, help="fresh processes per configuration")
     parser.add_argument("--skip-lab", action="store_true")
     parser.add_argument("--overhead-runs", type=int, default=200)
-    parser.add_argument("--tutorial05", action="store_true", help="also time tutorial 05 in full (minutes)")
+    parser.add_argument("--tutorial05", action="store_true", help="also time tutorial 05's calibration (minutes)")
+    parser.add_argument("--full", action="store_true", help="with --tutorial05: also time its first, full run")
     parser.add_argument("--fast", action="store_true",
                         help="tutorial 05 in its fast mode (a quick check of this script)")
     args = parser.parse_args()
@@ -105,75 +229,120 @@ def main():
     cases = dict(CASES)
     if args.skip_lab:
         cases.pop("coal lab series (16 tests)")
-    cases[f"{n} empty runs"] = f"warm = None\nwork = lambda w: sweep(nothing, [dict(i=i) for i in range({n})], workers=w).results\n"
-    cases[f"{4 * n} empty runs"] = (f"warm = None\nwork = lambda w: sweep(nothing, [dict(i=i) for i in range({4 * n})],"
-                                    " workers=w).results\n")
+    for k in (n, 4 * n):
+        cases[f"{k} empty runs"] = (f"warm = cost = None\nwork = lambda w: (lambda r: (r.results, r))(sweep(nothing, "
+                                    f"[dict(i=i) for i in range({k})], workers=w))\n")
     times = {}
     for label, case in cases.items():
-        reference = None
-        for workers in args.workers:
-            r = in_fresh_process(case, workers)
-            times[label, workers] = r["seconds"]
-            reference = reference or r["digest"]
-            speedup = times[label, args.workers[0]] / r["seconds"]
-            print(f"{label:28s} workers {workers}: {r['seconds']:7.2f} s (cluster start {r['start']:.2f} s)"
-                  + (f"  speed-up {speedup:.2f}x" if workers != args.workers[0] else "")
-                  + ("  same results" if r["digest"] == reference else "  RESULTS DIFFER"), flush=True)
+        reference = serial = None
+        for repeat in range(args.repeats):
+            for workers in args.workers:
+                r = in_fresh_process(case, workers)
+                times.setdefault((label, workers), []).append(r["seconds"])
+                reference = reference or r["digest"]
+                if workers == args.workers[0]:
+                    serial = r
+                speedup = min(times[label, args.workers[0]]) / r["seconds"]
+                print(f"{label:28s} workers {workers}: wall {r['seconds']:7.3f} s (cluster start {r['start']:.2f} s)"
+                      + (f"  speed-up {speedup:.2f}x" if workers != args.workers[0] else "")
+                      + ("  same results" if r["digest"] == reference else "  RESULTS DIFFER")
+                      + f"  load {os.getloadavg()[0]:.1f}", flush=True)
+                if "empty" not in label:
+                    report(label, serial, r, workers)
     for workers in args.workers:
-        per_run = (times[f"{4 * n} empty runs", workers] - times[f"{n} empty runs", workers]) / (3 * n)
+        per_run = (min(times[f"{4 * n} empty runs", workers]) - min(times[f"{n} empty runs", workers])) / (3 * n)
         print(f"  engine cost, {workers} worker(s): {per_run * 1e3:.2f} ms per run")
     if args.tutorial05:
-        tutorial05(args.workers, args.fast)
+        tutorial05(args.workers, args.fast, args.full)
 
 
-def _run_tutorial05(workers: int, figures: str, fast: bool) -> tuple[float, str]:
-    """Wall seconds of tutorial 05 on ``workers`` and its printed output from the
-    comparison table on (the lines that say how many tests ran differ)."""
+# ------------------------------------------------------------------ tutorial 05
+def _run_tutorial05(workers: int, figures: str, fast: bool) -> tuple[float, float, str]:
+    """Wall and CPU seconds (this process's children: the tutorial and its workers) of
+    tutorial 05 on ``workers``, and its printed output less the lines that carry
+    timings or say how many tests ran now."""
     # One numba thread in the serial run too, as in every worker: a fair 1-against-2.
     env = dict(os.environ, WORKERS=str(workers), FIGURES_DIR=figures, MPLBACKEND="Agg", FAST=str(int(fast)),
                NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1",
                PYTHONPATH=REPO + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     out = subprocess.run([sys.executable, "05_bonded_disc_calibration.py"], cwd=os.path.join(REPO, "tutorials"),
                          env=env, check=True, capture_output=True, text=True).stdout
-    # Leave out the lines that carry timings or say how many tests were run now.
+    seconds = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime
     lines = [line for line in out.splitlines() if "tests run now" not in line and not line.endswith(" s")]
-    return time.perf_counter() - t0, "\n".join(lines)
+    return seconds, cpu, "\n".join(lines)
 
 
-def tutorial05(worker_counts, fast: bool = False) -> None:
-    """Tutorial 05 in full, then its calibration alone (the paper-size tests taken from
-    the record file of the first full run)."""
-    paper_size = []
-    full = {}
-    for workers in worker_counts:
-        with tempfile.TemporaryDirectory() as figures:
-            seconds, table = _run_tutorial05(workers, figures, fast)
-            full[workers] = seconds
-            record = os.path.join(figures, "05_lab_runs.jsonl")
-            with open(record) as f:
-                runs = [json.loads(line) for line in f]
-            if not paper_size:
-                reference = table
-                # The paper-size tests are the tutorial's only jobs that do not set `fast`.
-                paper_size = [run for run in runs if "fast" not in run["params"]]
-                if len(paper_size) != 4:
-                    raise RuntimeError(f"expected tutorial 05's 4 paper-size tests in its record, found {len(paper_size)}")
-                cost = [(run["params"]["test"], run["seconds"]) for run in paper_size]
-        same = "same output" if table == reference else "OUTPUT DIFFERS"
-        speedup = f"  speed-up {full[worker_counts[0]] / seconds:.2f}x" if workers != worker_counts[0] else ""
-        print(f"{'tutorial 05 in full':28s} workers {workers}: {seconds:7.2f} s{speedup}  {same}", flush=True)
-    print("  its paper-size tests (seconds, serial run): " + ", ".join(f"{k} {v:.1f}" for k, v in cost))
-    alone = {}
+def _record(figures: str) -> list[dict]:
+    with open(os.path.join(figures, "05_lab_runs.jsonl")) as f:
+        return [json.loads(line) for line in f]
+
+
+def _sweeps(entries: list[dict]) -> list[list[dict]]:
+    """The runs of a record file, by the sweep that ran them (in the order they ran)."""
+    groups: dict = {}
+    for e in entries:
+        groups.setdefault(e.get("sweep"), []).append(e)
+    return sorted(groups.values(), key=lambda g: min(e["started"] for e in g))
+
+
+def tutorial05(worker_counts, fast: bool = False, full: bool = False) -> None:
+    """Tutorial 05's calibration alone (its paper-size tests taken from the record of
+    a first full run), on each worker count; optionally the full run timed too."""
+    from dem.lab.run import lab_cost
+
+    with tempfile.TemporaryDirectory() as figures:
+        seconds, cpu, reference = _run_tutorial05(worker_counts[0], figures, fast)
+        runs = _record(figures)
+    paper_size = [run for run in runs if "fast" not in run["params"]]  # the only tests without `fast`
+    if len(paper_size) != 4:
+        raise RuntimeError(f"expected tutorial 05's 4 paper-size tests in its record, found {len(paper_size)}")
+    if full:
+        print(f"{'tutorial 05 in full':28s} workers {worker_counts[0]}: wall {seconds:7.2f} s, CPU {cpu:.2f} s; "
+              "its paper-size tests (CPU s): "
+              + ", ".join(f"{r['params']['test']} {r['cpu_seconds']:.1f}" for r in paper_size), flush=True)
+    serial = None
     for workers in worker_counts:
         with tempfile.TemporaryDirectory() as figures:
             with open(os.path.join(figures, "05_lab_runs.jsonl"), "w") as f:
                 f.writelines(json.dumps(run, sort_keys=True) + "\n" for run in paper_size)
-            seconds, table = _run_tutorial05(workers, figures, fast)
-        alone[workers] = seconds
+            seconds, cpu, table = _run_tutorial05(workers, figures, fast)
+            entries = _record(figures)[len(paper_size):]
         same = "same output" if table == reference else "OUTPUT DIFFERS"
-        speedup = f"  speed-up {alone[worker_counts[0]] / seconds:.2f}x" if workers != worker_counts[0] else ""
-        print(f"{'tutorial 05, calibration':28s} workers {workers}: {seconds:7.2f} s{speedup}  {same}", flush=True)
+        runs_cpu = sum(e["cpu_seconds"] for e in entries)
+        sweeps = _sweeps(entries)
+        speedup = f"  speed-up {serial['seconds'] / seconds:.2f}x" if serial else ""
+        print(f"{'tutorial 05, calibration':28s} workers {workers}: wall {seconds:7.2f} s{speedup}  {same}  "
+              f"load {os.getloadavg()[0]:.1f}", flush=True)
+        print(f"  {len(entries)} tests in {len(sweeps)} sweeps ({', '.join(str(len(g)) for g in sweeps)} tests), "
+              f"runs' CPU {runs_cpu:.2f} s (longest {max(e['cpu_seconds'] for e in entries):.2f} s), "
+              f"all processes' CPU {cpu:.2f} s", flush=True)
+        if serial is None:
+            serial = dict(seconds=seconds, cpu=cpu, runs_cpu=runs_cpu, sweeps=sweeps)
+            continue
+        by_worker: dict = {}
+        for e in entries:
+            by_worker.setdefault(e["worker"], []).append(e["cpu_seconds"])
+        print("  per worker: " + "; ".join(f"{len(v)} tests, CPU {sum(v):.2f} s" for v in by_worker.values())
+              + f"; runs side by side x{runs_cpu / serial['runs_cpu']:.2f} the serial runs' CPU", flush=True)
+        # On a quiet machine: the tutorial's own work (imports, fits, figures: the serial
+        # run's CPU less its tests') plus each sweep's schedule on `workers` free cores.
+        rest = serial["cpu"] - serial["runs_cpu"]
+        quiet = rest
+        critical = rest
+        for group in serial["sweeps"]:
+            cpus = [e["cpu_seconds"] for e in group]
+            costs = [lab_cost(e["params"]) for e in group]
+            quiet += simulate(cpus, costs, workers)[0]
+            critical += max(max(cpus), sum(cpus) / workers)
+        print(f"  quiet {workers} cores, from the serial run (tests' CPU {serial['runs_cpu']:.2f} s, the rest "
+              f"{rest:.2f} s): critical paths {critical:.2f} s (<= {serial['cpu'] / critical:.2f}x), this "
+              f"engine's schedules {quiet:.2f} s -> {serial['cpu'] / quiet:.2f}x (cluster start not counted)",
+              flush=True)
+
 
 if __name__ == "__main__":
     main()

@@ -113,7 +113,9 @@ class SweepResult:
     """The runs in the order of the parameter sets, and how they were run.
 
     ``engine`` is ``"dask.distributed"`` or ``"serial"``; ``resumed`` counts the runs
-    taken from the record file instead of being run again.
+    taken from the record file instead of being run again; ``tasks`` the dask tasks
+    that carried the runs (several short runs travel in one, see
+    :data:`BATCH_SECONDS`; 0 when serial).
     """
 
     runs: list[Run]
@@ -121,6 +123,7 @@ class SweepResult:
     workers: int
     seconds: float
     resumed: int = 0
+    tasks: int = 0
 
     @property
     def results(self) -> list:
@@ -168,12 +171,14 @@ class Record:
     def get(self, key: str) -> Run | None:
         return self._runs.get(key)
 
-    def add(self, key: str, run: Run) -> None:
+    def add(self, key: str, run: Run, sweep: float | None = None) -> None:
+        """Append ``run`` (a line); ``sweep``, the start of the sweep that ran it
+        (seconds since the epoch), tells the sweeps of one record file apart."""
         if run.ok:
             self._runs[key] = run
         self.path.parent.mkdir(parents=True, exist_ok=True)
         entry = dict(key=key, params=run.params, result=run.result, error=run.error, seconds=run.seconds,
-                     cpu_seconds=run.cpu_seconds, started=run.started, worker=run.worker)
+                     cpu_seconds=run.cpu_seconds, started=run.started, worker=run.worker, sweep=sweep)
         with open(self.path, "a") as f:
             f.write(json.dumps(entry, sort_keys=True) + "\n")
             f.flush()
@@ -317,7 +322,7 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
         raise ValueError(f"workers must be a positive integer, got {workers!r}")
     if workers is not None and scheduler is not None:
         raise ValueError("give either workers (a local cluster) or scheduler (a running one), not both")
-    t0 = time.perf_counter()
+    t0, started = time.perf_counter(), time.time()
     name = _name(function)
     keys = [run_key(name, p) for p in params_list]
     book = Record(record) if record is not None else None
@@ -333,10 +338,11 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
     def finished(key, run, bar):
         runs[key] = run
         if book is not None:
-            book.add(key, run)
+            book.add(key, run, sweep=started)
         if bar is not None:
             bar.update(1)
 
+    tasks = 0
     if scheduler is None and n_workers == 1:
         engine = "serial"
         if todo and warm is not None:
@@ -350,10 +356,10 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
                 bar.close()
     else:
         engine = "dask.distributed"
-        n_workers = _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm, name,
-                                 costs)
+        n_workers, tasks = _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm, name,
+                                        costs)
     ordered = [runs[k] for k in keys]
-    return SweepResult(ordered, engine, n_workers, time.perf_counter() - t0, resumed)
+    return SweepResult(ordered, engine, n_workers, time.perf_counter() - t0, resumed, tasks)
 
 
 @contextlib.contextmanager
@@ -445,9 +451,9 @@ def close_local_clusters() -> None:
         entry["cluster"].close()
 
 
-def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm, name, costs) -> int:
+def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm, name, costs) -> tuple[int, int]:
     """Submit every run to a dask cluster, the costliest first, and record each as it
-    completes; returns the number of workers used."""
+    completes; returns the number of workers used and of tasks submitted."""
     from distributed import Client, as_completed
 
     if scheduler is None:
@@ -462,12 +468,13 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
             client.run(warm)  # once per worker process (an empty sweep warms a cluster up)
             entry["warmed"].add(_name(warm))
         if not todo:
-            return n_workers
+            return n_workers, 0
         bar = _progress_bar(len(todo), progress, name.rsplit(".", 1)[-1])
         waiting, waiting_costs = _longest_first(todo, costs)
         cost_of = dict(zip((key for key, _ in todo), costs))
         rates: list[float] = []  # seconds per unit of cost of the runs finished so far
         futures = {}
+        submitted = [0]
 
         def submit(size):
             batch, waiting[:size], waiting_costs[:size] = waiting[:size], [], []
@@ -475,6 +482,7 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
             task = f"runs-{hashlib.sha1(''.join(keys).encode()).hexdigest()}"
             future = client.submit(_call_batch, function, [params for _, params in batch], key=task, pure=False)
             futures[future] = keys
+            submitted[0] += 1
             return future
 
         # Two tasks per worker in flight: one running, one ready to go.
@@ -490,4 +498,4 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
             bar.close()
         if scheduler is not None:
             client.close()
-    return n_workers
+    return n_workers, submitted[0]
