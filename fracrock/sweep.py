@@ -36,7 +36,9 @@ import contextlib
 import hashlib
 import json
 import os
+import shutil
 import sys
+import tempfile
 import time
 import traceback
 from dataclasses import dataclass
@@ -385,6 +387,12 @@ def _main_module_unnamed():
             main.__file__ = path
 
 
+#: The environment variable that names, in the workers of a local cluster, a folder they
+#: all see (and this process), removed with the cluster: for what the runs of a sweep
+#: can share rather than each worker computing it again (``dem.lab.specimens`` keeps
+#: its packings there).  Unset in a serial sweep and on a cluster given by ``scheduler``.
+SCRATCH_VARIABLE = "FRACROCK_SWEEP_SCRATCH"
+
 #: Local clusters started by :func:`sweep`, by worker count: started on first use and
 #: kept for the next sweeps of this process (a tutorial runs many small sweeps, and a
 #: cluster takes seconds to start), closed when the process exits.
@@ -432,11 +440,14 @@ def _local_client(n_workers: int):
                 "distributed.admin.tick.interval": "1s",
                 "distributed.worker.memory.monitor-interval": "1s",
                 "distributed.admin.system-monitor.interval": "2s"}
+    # A folder all the workers see, for what runs can share (SCRATCH_VARIABLE).
+    scratch = tempfile.mkdtemp(prefix="fracrock-sweep-")
     with _main_module_unnamed(), dask.config.set(settings):
         cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                                dashboard_address=None, silence_logs=logging.CRITICAL,
-                               env=dict(NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1"))
-    entry = dict(cluster=cluster, client=Client(cluster), warmed=set())
+                               env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
+                                    SCRATCH_VARIABLE: scratch})
+    entry = dict(cluster=cluster, client=Client(cluster), warmed=set(), scratch=scratch)
     _LOCAL[n_workers] = entry
     if len(_LOCAL) == 1:
         atexit.register(close_local_clusters)
@@ -449,6 +460,7 @@ def close_local_clusters() -> None:
         _, entry = _LOCAL.popitem()
         entry["client"].close()
         entry["cluster"].close()
+        shutil.rmtree(entry["scratch"], ignore_errors=True)
 
 
 def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm, name, costs) -> tuple[int, int]:

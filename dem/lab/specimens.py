@@ -21,7 +21,11 @@ Seeded: the same material and seed give the same specimen.
 
 from __future__ import annotations
 
+import hashlib
+import os
+import pickle
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -97,23 +101,61 @@ class Specimen:
 
 def _packing(material: Material, width: float, height: float, seed, thickness: float):
     """The packing for ``material`` (kept in memory: a sweep over bond parameters
-    reuses it, and its results then differ by the parameters only, not by packing)."""
+    reuses it, and its results then differ by the parameters only, not by packing;
+    and, in the workers of a sweep's local cluster, in their shared folder, see
+    :func:`_shared_packing_path`)."""
     key = material.packing_key() + (width, height, seed, thickness)
     if key not in _PACKINGS:
-        density, r_min, ratio, porosity, modulus, stress = material.packing_key()
-        # Frictionless packing: the discs slide into the densest arrangement the servo
-        # walls allow (with friction the assembly locks up loose and a third of the
-        # discs float); friction comes on with the bonds.
-        frictionless = LinearContact(modulus * thickness, modulus * thickness, friction=0.0, damping_ratio=0.3)
         if len(_PACKINGS) >= 64:
             _PACKINGS.pop(next(iter(_PACKINGS)))
-        _PACKINGS[key] = rectangular_sample(width, height, r_min, ratio, porosity, contact=frictionless,
-                                            density=density, confining_stress=stress, seed=seed,
-                                            steps_per_stage=800)
+        _PACKINGS[key] = _shared_packing(key, lambda: _make_packing(material, width, height, seed, thickness))
     return _PACKINGS[key]
 
 
+def _make_packing(material: Material, width: float, height: float, seed, thickness: float):
+    density, r_min, ratio, porosity, modulus, stress = material.packing_key()
+    # Frictionless packing: the discs slide into the densest arrangement the servo
+    # walls allow (with friction the assembly locks up loose and a third of the
+    # discs float); friction comes on with the bonds.
+    frictionless = LinearContact(modulus * thickness, modulus * thickness, friction=0.0, damping_ratio=0.3)
+    return rectangular_sample(width, height, r_min, ratio, porosity, contact=frictionless,
+                              density=density, confining_stress=stress, seed=seed, steps_per_stage=800)
+
+
 _PACKINGS: dict = {}
+
+#: The environment variable naming a folder that every worker process of a sweep's
+#: local cluster sees (``fracrock.sweep`` sets it, and removes the folder with the
+#: cluster).  Why: a worker keeps its packings in memory, but the runs of a sweep go to
+#: whichever worker is free, so on two workers each would make every packing once (1-2 s
+#: each for the 600-disc samples of tutorial 05, a tenth of a calibration round);
+#: packings are deterministic, so one made by either worker is the same to the last bit.
+SHARED_FOLDER = "FRACROCK_SWEEP_SCRATCH"
+
+
+def _shared_packing_path(key) -> Path | None:
+    """Where the packing ``key`` is kept for the other workers, or None outside one."""
+    folder = os.environ.get(SHARED_FOLDER)
+    if not folder or not os.path.isdir(folder):
+        return None
+    # repr of the key's floats is exact (the shortest text that reads back the same).
+    return Path(folder) / f"packing-{hashlib.sha256(repr(key).encode()).hexdigest()[:32]}.pickle"
+
+
+def _shared_packing(key, make):
+    """The packing from the shared folder if a worker already made it, else ``make()``
+    written there (to a temporary name first, so no worker reads half a file)."""
+    path = _shared_packing_path(key)
+    if path is not None and path.exists():
+        with open(path, "rb") as f:
+            return pickle.load(f)
+    packing = make()
+    if path is not None:
+        partial = path.with_suffix(f".{os.getpid()}.partial")
+        with open(partial, "wb") as f:
+            pickle.dump(packing, f, protocol=pickle.HIGHEST_PROTOCOL)
+        os.replace(partial, path)
+    return packing
 
 
 def _bond_and_release(position, radius, material, walls, thickness):

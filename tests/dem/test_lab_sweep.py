@@ -60,3 +60,45 @@ def test_lab_cost_ranks_tests_by_discs_times_steps():
     # 5x the discs, 3x slower platens, radii 2.2x smaller (time step): ~34x the work.
     assert 25 < cost(test="uniaxial") / cost(test="uniaxial", fast=True) < 45
     assert cost(test="uniaxial") > cost(test="brazilian") > 0
+
+
+def test_workers_share_their_packings_through_the_sweep_folder(tmp_path, monkeypatch):
+    """A packing made by one worker is read back by another, identical to the last bit
+    (dem.lab.specimens, SHARED_FOLDER); outside a cluster nothing is written."""
+    import numpy as np
+
+    from dem.lab import specimens
+
+    material = COAL.scaled(n=60)
+    w, h = material.uniaxial_size
+    monkeypatch.setattr(specimens, "_PACKINGS", {})
+    monkeypatch.delenv(specimens.SHARED_FOLDER, raising=False)
+    alone = specimens._packing(material, w, h, 0, 1.0)
+    monkeypatch.setenv(specimens.SHARED_FOLDER, str(tmp_path))
+    monkeypatch.setattr(specimens, "_PACKINGS", {})
+    made = specimens._packing(material, w, h, 0, 1.0)   # this "worker" makes it ...
+    assert len(list(tmp_path.glob("packing-*.pickle"))) == 1 and not list(tmp_path.glob("*.partial"))
+    monkeypatch.setattr(specimens, "_PACKINGS", {})     # ... another one, with nothing in memory,
+
+    def must_not_pack(*args, **kwargs):
+        raise AssertionError("the packing was made again")
+
+    monkeypatch.setattr(specimens, "_make_packing", must_not_pack)
+    shared = specimens._packing(material, w, h, 0, 1.0)  # reads it
+    for sample in (made, shared):
+        assert np.array_equal(sample.position, alone.position) and np.array_equal(sample.radius, alone.radius)
+        assert sample.porosity == alone.porosity
+    with pytest.raises(AssertionError, match="made again"):
+        specimens._packing(material, w, h, 1, 1.0)     # another seed is another packing
+
+
+def test_a_local_cluster_gives_its_workers_a_shared_folder():
+    import os
+
+    from fracrock.sweep import SCRATCH_VARIABLE, sweep
+    from tests.sweep_functions import environment_variable
+
+    folder = sweep(environment_variable, [dict(name=SCRATCH_VARIABLE)], workers=2).results[0]["value"]
+    assert folder is not None and os.path.isdir(folder)
+    assert sweep(environment_variable, [dict(name=SCRATCH_VARIABLE)], workers=1).results[0]["value"] == \
+        os.environ.get(SCRATCH_VARIABLE)
