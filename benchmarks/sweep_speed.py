@@ -1,6 +1,7 @@
 """Speed-up of sweeps on dask.distributed: 1 against 2 (or more) worker processes.
 
-Run:  python benchmarks/sweep_speed.py [--workers 1 2] [--repeats 2] [--skip-lab] [--tutorial05]
+Run:  python benchmarks/sweep_speed.py [--workers 1 2] [--repeats 2] [--skip-lab]
+                                      [--tutorial05 [--full] [--paper-size-record FILE]]
 
 * ``paper1-table3`` in full (5 block counts x 5 realizations, each realization one
   network solved in both directions: 25 runs, 50 solves), through
@@ -13,7 +14,8 @@ Run:  python benchmarks/sweep_speed.py [--workers 1 2] [--repeats 2] [--skip-lab
   rounds), from a record file that already holds the four paper-size tests (a
   3006-disc uniaxial and a 1089-disc Brazilian test, before and after calibration:
   single long runs that no sweep can share out), made by a first full run (add
-  ``--full`` to time that full run too); the printed tables must be identical;
+  ``--full`` to time that full run too) or taken from ``--paper-size-record``; the
+  printed tables must be identical;
 * the engine's own cost: sweeps of 200 and 800 runs of a function that returns at once
   give the cost per run.
 
@@ -221,6 +223,8 @@ def main():
     parser.add_argument("--overhead-runs", type=int, default=200)
     parser.add_argument("--tutorial05", action="store_true", help="also time tutorial 05's calibration (minutes)")
     parser.add_argument("--full", action="store_true", help="with --tutorial05: also time its first, full run")
+    parser.add_argument("--paper-size-record", help="with --tutorial05: a record file of tutorial 05 holding its "
+                        "four paper-size tests (e.g. tutorials/figures/05_lab_runs.jsonl), instead of a first full run")
     parser.add_argument("--fast", action="store_true",
                         help="tutorial 05 in its fast mode (a quick check of this script)")
     args = parser.parse_args()
@@ -232,13 +236,14 @@ def main():
     for k in (n, 4 * n):
         cases[f"{k} empty runs"] = (f"warm = cost = None\nwork = lambda w: (lambda r: (r.results, r))(sweep(nothing, "
                                     f"[dict(i=i) for i in range({k})], workers=w))\n")
-    times = {}
+    times, starts = {}, {}
     for label, case in cases.items():
         reference = serial = None
         for repeat in range(args.repeats):
             for workers in args.workers:
                 r = in_fresh_process(case, workers)
                 times.setdefault((label, workers), []).append(r["seconds"])
+                starts.setdefault((label, workers), []).append(r["start"])
                 reference = reference or r["digest"]
                 if workers == args.workers[0]:
                     serial = r
@@ -253,7 +258,9 @@ def main():
         per_run = (min(times[f"{4 * n} empty runs", workers]) - min(times[f"{n} empty runs", workers])) / (3 * n)
         print(f"  engine cost, {workers} worker(s): {per_run * 1e3:.2f} ms per run")
     if args.tutorial05:
-        tutorial05(args.workers, args.fast, args.full)
+        lab = "coal lab series (16 tests)"
+        start = {w: min(starts[lab, w]) for w in args.workers if (lab, w) in starts}
+        tutorial05(args.workers, args.fast, args.full, args.paper_size_record, start)
 
 
 # ------------------------------------------------------------------ tutorial 05
@@ -289,14 +296,21 @@ def _sweeps(entries: list[dict]) -> list[list[dict]]:
     return sorted(groups.values(), key=lambda g: min(e["started"] for e in g))
 
 
-def tutorial05(worker_counts, fast: bool = False, full: bool = False) -> None:
+def tutorial05(worker_counts, fast: bool = False, full: bool = False, paper_size_record: str | None = None,
+               cluster_start: dict | None = None) -> None:
     """Tutorial 05's calibration alone (its paper-size tests taken from the record of
-    a first full run), on each worker count; optionally the full run timed too."""
+    a first full run, or from ``paper_size_record``), on each worker count; optionally
+    the full run timed too.  ``cluster_start``: seconds to start a local cluster of N
+    workers with the lab's kernels, by N (added to the quiet-machine estimate)."""
     from dem.lab.run import lab_cost
 
-    with tempfile.TemporaryDirectory() as figures:
-        seconds, cpu, reference = _run_tutorial05(worker_counts[0], figures, fast)
-        runs = _record(figures)
+    if paper_size_record is None or full:
+        with tempfile.TemporaryDirectory() as figures:
+            seconds, cpu, _ = _run_tutorial05(worker_counts[0], figures, fast)
+            runs = _record(figures)
+    else:
+        with open(paper_size_record) as f:
+            runs = [json.loads(line) for line in f]
     paper_size = [run for run in runs if "fast" not in run["params"]]  # the only tests without `fast`
     if len(paper_size) != 4:
         raise RuntimeError(f"expected tutorial 05's 4 paper-size tests in its record, found {len(paper_size)}")
@@ -304,13 +318,14 @@ def tutorial05(worker_counts, fast: bool = False, full: bool = False) -> None:
         print(f"{'tutorial 05 in full':28s} workers {worker_counts[0]}: wall {seconds:7.2f} s, CPU {cpu:.2f} s; "
               "its paper-size tests (CPU s): "
               + ", ".join(f"{r['params']['test']} {r['cpu_seconds']:.1f}" for r in paper_size), flush=True)
-    serial = None
+    serial = reference = None
     for workers in worker_counts:
         with tempfile.TemporaryDirectory() as figures:
             with open(os.path.join(figures, "05_lab_runs.jsonl"), "w") as f:
                 f.writelines(json.dumps(run, sort_keys=True) + "\n" for run in paper_size)
             seconds, cpu, table = _run_tutorial05(workers, figures, fast)
             entries = _record(figures)[len(paper_size):]
+        reference = reference or table
         same = "same output" if table == reference else "OUTPUT DIFFERS"
         runs_cpu = sum(e["cpu_seconds"] for e in entries)
         sweeps = _sweeps(entries)
@@ -329,19 +344,20 @@ def tutorial05(worker_counts, fast: bool = False, full: bool = False) -> None:
         print("  per worker: " + "; ".join(f"{len(v)} tests, CPU {sum(v):.2f} s" for v in by_worker.values())
               + f"; runs side by side x{runs_cpu / serial['runs_cpu']:.2f} the serial runs' CPU", flush=True)
         # On a quiet machine: the tutorial's own work (imports, fits, figures: the serial
-        # run's CPU less its tests') plus each sweep's schedule on `workers` free cores.
+        # run's CPU less its tests'), the cluster's start, and each sweep's schedule on
+        # `workers` free cores from the serial run's CPU per test.
         rest = serial["cpu"] - serial["runs_cpu"]
-        quiet = rest
-        critical = rest
+        start = (cluster_start or {}).get(workers)
+        quiet = critical = rest + (start or 0.0)
         for group in serial["sweeps"]:
             cpus = [e["cpu_seconds"] for e in group]
             costs = [lab_cost(e["params"]) for e in group]
             quiet += simulate(cpus, costs, workers)[0]
             critical += max(max(cpus), sum(cpus) / workers)
+        started = f"cluster start {start:.2f} s" if start is not None else "cluster start not counted"
         print(f"  quiet {workers} cores, from the serial run (tests' CPU {serial['runs_cpu']:.2f} s, the rest "
-              f"{rest:.2f} s): critical paths {critical:.2f} s (<= {serial['cpu'] / critical:.2f}x), this "
-              f"engine's schedules {quiet:.2f} s -> {serial['cpu'] / quiet:.2f}x (cluster start not counted)",
-              flush=True)
+              f"{rest:.2f} s, {started}): critical paths {critical:.2f} s (<= {serial['cpu'] / critical:.2f}x), "
+              f"this engine's schedules {quiet:.2f} s -> {serial['cpu'] / quiet:.2f}x", flush=True)
 
 
 if __name__ == "__main__":
