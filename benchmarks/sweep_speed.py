@@ -34,13 +34,17 @@ seconds and the schedule do):
   each), summed, and the longest; on N workers against 1, how much slower runs get
   side by side (``benchmarks/contention.py`` measures what the machine itself allows);
 * ``all CPU``: CPU seconds of every process of the sweep (this one, with dask's
-  scheduler and client, and the workers), so ``engine`` = all - runs, per task;
+  scheduler and client, and the workers), so ``engine`` = all - runs: what the waiting
+  cluster burns a second (measured apart) times the wall seconds, and the rest per task;
 * per worker: its runs' CPU and the wall seconds it was idle while the sweep ran;
 * bounds on a quiet machine of N cores, from the serial runs' CPU: the critical path
   (``max(longest run, total / N)``), the engine (``(runs + engine CPU) / N``), and a
   simulation of this engine's schedule (its order, batches and two tasks in flight per
   worker, each task taking its runs' serial CPU plus the engine's CPU per task
-  measured here): the speed-up it predicts.
+  measured here, plus the waiting cluster's burn): the speed-up it predicts.  The
+  engine's figures are measured on this machine as it is: on a loaded one every
+  message between processes costs more (each wakes a process that must wait for a
+  core), so the estimate is then pessimistic.
 """
 
 from __future__ import annotations
@@ -88,11 +92,15 @@ sweep(nothing, [], workers=workers, warm=warm)
 if workers == 1 and warm is not None:
     warm()  # the serial path loads the kernels in this process
 start = time.perf_counter() - t0
+idle = 0.0
+if workers > 1:  # what the waiting cluster burns a second (heartbeats, monitors)
+    c0 = tree_cpu(); time.sleep(1.0); idle = tree_cpu() - c0
 c0, t0, e0 = tree_cpu(), time.perf_counter(), time.time()
 value, result = work(workers)
 seconds, cpu = time.perf_counter() - t0, tree_cpu() - c0
 runs = [[r.cpu_seconds, r.seconds, r.started - e0, r.worker, cost(r.params) if cost else 1.0] for r in result.runs]
-print(json.dumps(dict(start=start, seconds=seconds, digest=digest(value), cpu=cpu, runs=runs, tasks=result.tasks)))
+print(json.dumps(dict(start=start, seconds=seconds, digest=digest(value), cpu=cpu, runs=runs, tasks=result.tasks,
+                      idle=idle)))
 '''
 
 
@@ -195,10 +203,14 @@ def report(label: str, serial: dict, r: dict, workers: int) -> None:
         print(line, flush=True)
         return
     engine = r["cpu"] - runs_cpu
-    per_task = engine / max(r["tasks"], 1)
+    # The engine's CPU: what the cluster burns a second while it waits (measured apart,
+    # times this sweep's wall seconds) and the rest, per task.
+    idle = r["idle"] * r["seconds"]
+    per_task = max(engine - idle, 0.0) / max(r["tasks"], 1)
     serial_cpu = [run[0] for run in serial["runs"]]
     total = sum(serial_cpu)
-    print(line + f", engine {engine:.3f} s in {r['tasks']} tasks ({1e3 * per_task:.1f} ms a task); "
+    print(line + f", engine {engine:.3f} s ({1e3 * r['idle']:.0f} ms a second idle, the rest "
+          f"{1e3 * per_task:.1f} ms a task, {r['tasks']} tasks); "
           f"runs side by side x{runs_cpu / total:.2f} the serial runs' CPU", flush=True)
     by_worker: dict = {}
     for c, wall, started, worker, _ in r["runs"]:
@@ -207,9 +219,11 @@ def report(label: str, serial: dict, r: dict, workers: int) -> None:
         f"{len(v)} runs, CPU {sum(c for c, _ in v):.3f} s, idle {r['seconds'] - sum(w for _, w in v):.3f} s"
         for v in by_worker.values()), flush=True)
     critical = max(max(serial_cpu), total / workers)
-    engine_bound = (total + engine) / workers
     costs = [run[4] for run in serial["runs"]]
     quiet, tasks = simulate(serial_cpu, costs, workers, per_task)
+    # The waiting cluster's burn over the quiet sweep's own length, shared by the cores.
+    quiet += r["idle"] * quiet / workers
+    engine_bound = (total + per_task * tasks + r["idle"] * quiet) / workers
     print(f"  quiet {workers} cores, from the serial runs' CPU {total:.3f} s: critical path {critical:.3f} s "
           f"(<= {total / critical:.2f}x), with the engine's CPU {engine_bound:.3f} s (<= {total / engine_bound:.2f}x), "
           f"this engine's schedule {quiet:.3f} s in {tasks} tasks -> {total / quiet:.2f}x", flush=True)
