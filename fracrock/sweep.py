@@ -36,7 +36,9 @@ import contextlib
 import hashlib
 import json
 import os
+import shutil
 import sys
+import tempfile
 import time
 import traceback
 from dataclasses import dataclass
@@ -45,7 +47,8 @@ from typing import Callable, Iterable, Mapping
 
 import numpy as np
 
-__all__ = ["Run", "SweepResult", "Record", "sweep", "seed_for", "run_key", "close_local_clusters", "BATCH_SECONDS"]
+__all__ = ["Run", "SweepResult", "Record", "sweep", "seed_for", "run_key", "close_local_clusters", "BATCH_SECONDS",
+           "MIN_TASK_SECONDS"]
 
 
 def _jsonable(value):
@@ -87,12 +90,20 @@ def _name(function: Callable) -> str:
 @dataclass(frozen=True)
 class Run:
     """One finished run: its parameters, its result (``None`` if it failed), the error
-    (``"TypeName: message"``, ``None`` if it succeeded) and its wall-clock seconds."""
+    (``"TypeName: message"``, ``None`` if it succeeded), its wall-clock seconds and
+    where its time went: ``cpu_seconds`` (the CPU time of the thread that ran it,
+    ``time.thread_time``: its own work, not the worker's communication threads nor
+    other processes), ``started`` (when it started, seconds since the epoch) and
+    ``worker`` (the id of the process that ran it).  These describe the run, never its
+    result; a benchmark draws the sweep's timeline from them."""
 
     params: dict
     result: dict | None
     error: str | None = None
     seconds: float = 0.0
+    cpu_seconds: float = 0.0
+    started: float = 0.0
+    worker: int = 0
 
     @property
     def ok(self) -> bool:
@@ -104,7 +115,9 @@ class SweepResult:
     """The runs in the order of the parameter sets, and how they were run.
 
     ``engine`` is ``"dask.distributed"`` or ``"serial"``; ``resumed`` counts the runs
-    taken from the record file instead of being run again.
+    taken from the record file instead of being run again; ``tasks`` the dask tasks
+    that carried the runs (several short runs travel in one, see
+    :data:`BATCH_SECONDS`; 0 when serial).
     """
 
     runs: list[Run]
@@ -112,6 +125,7 @@ class SweepResult:
     workers: int
     seconds: float
     resumed: int = 0
+    tasks: int = 0
 
     @property
     def results(self) -> list:
@@ -149,7 +163,9 @@ class Record:
                     except json.JSONDecodeError:
                         continue  # a line cut short when the sweep was killed
                     if entry.get("error") is None and "key" in entry:
-                        self._runs[entry["key"]] = Run(entry["params"], entry["result"], None, entry["seconds"])
+                        self._runs[entry["key"]] = Run(entry["params"], entry["result"], None, entry["seconds"],
+                                                       entry.get("cpu_seconds", 0.0), entry.get("started", 0.0),
+                                                       entry.get("worker", 0))
 
     def __len__(self) -> int:
         return len(self._runs)
@@ -157,11 +173,14 @@ class Record:
     def get(self, key: str) -> Run | None:
         return self._runs.get(key)
 
-    def add(self, key: str, run: Run) -> None:
+    def add(self, key: str, run: Run, sweep: float | None = None) -> None:
+        """Append ``run`` (a line); ``sweep``, the start of the sweep that ran it
+        (seconds since the epoch), tells the sweeps of one record file apart."""
         if run.ok:
             self._runs[key] = run
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        entry = dict(key=key, params=run.params, result=run.result, error=run.error, seconds=run.seconds)
+        entry = dict(key=key, params=run.params, result=run.result, error=run.error, seconds=run.seconds,
+                     cpu_seconds=run.cpu_seconds, started=run.started, worker=run.worker, sweep=sweep)
         with open(self.path, "a") as f:
             f.write(json.dumps(entry, sort_keys=True) + "\n")
             f.flush()
@@ -170,17 +189,20 @@ class Record:
 
 def _call(function: Callable, params: dict) -> Run:
     """Run one parameter set; an exception becomes the run's error, not the sweep's."""
-    t0 = time.perf_counter()
+    started, t0, c0 = time.time(), time.perf_counter(), time.thread_time()
+
+    def timed(result, error):
+        return Run(params, result, error, time.perf_counter() - t0, time.thread_time() - c0, started, os.getpid())
+
     try:
         result = _jsonable(function(**params))
         # Through JSON and back: what a record file would hold, so that a resumed sweep
         # and a fresh one return identical objects.
-        result = json.loads(json.dumps(result))
-        return Run(params, result, None, time.perf_counter() - t0)
+        return timed(json.loads(json.dumps(result)), None)
     except Exception as error:  # noqa: BLE001 - a failed run is reported, the sweep goes on
         last = traceback.extract_tb(error.__traceback__)[-1]
         where = f" ({os.path.basename(last.filename)}:{last.lineno})"
-        return Run(params, None, f"{type(error).__name__}: {error}{where}", time.perf_counter() - t0)
+        return timed(None, f"{type(error).__name__}: {error}{where}")
 
 
 def _call_batch(function: Callable, batch: list) -> list[Run]:
@@ -188,13 +210,21 @@ def _call_batch(function: Callable, batch: list) -> list[Run]:
     return [_call(function, params) for params in batch]
 
 
-#: Short runs travel in batches: a dask task costs a few milliseconds of scheduling and
-#: transfer, which halves the speed-up of runs of ~20 ms (paper 1's Voronoi solves).
-#: Once runs have finished, each new task takes as many runs as fill about this many
-#: seconds by the time they are expected to take, but never more than a share of the
-#: work left that keeps every worker busy to the end.  Batching changes when runs
-#: finish, never what they return.
+#: Short runs travel in batches: a dask task costs the engine 1-4 ms of CPU (more on a
+#: loaded machine: scheduling, transfers, the result's gathering and release, in this
+#: process and in the worker), which halves the speed-up of runs of ~20 ms (paper 1's
+#: Voronoi solves).  Once runs have finished, each new task takes as many runs as fill
+#: about this many seconds by the time they are expected to take, but never more than a
+#: share of the work left that keeps every worker busy to the end ...
 BATCH_SECONDS = 0.25
+
+#: ... unless that share is shorter than this many seconds: the task then takes runs up
+#: to this length (or all that are left).  Near the end of a sweep the share shrinks
+#: towards single runs of a few milliseconds, each costing the engine about as much as
+#: it computes (paper 1's Table 3 ended in 11 one-run tasks of 2-6 ms); a worker left
+#: idle for at most this long at the end costs less.  Batching changes when runs
+#: finish, never what they return.
+MIN_TASK_SECONDS = 0.05
 
 
 def _batch_size(rates: list[float], costs: list[float], n_workers: int) -> int:
@@ -205,7 +235,8 @@ def _batch_size(rates: list[float], costs: list[float], n_workers: int) -> int:
     sweep was given no ``cost``: the rates are then the runs' seconds).  A run is
     expected to take its cost times the median rate; the task takes runs while their
     expected seconds add up to at most :data:`BATCH_SECONDS` and their cost to at most
-    the cost left shared over twice the workers, and at least one run.
+    the cost left shared over twice the workers (or their seconds to at most
+    :data:`MIN_TASK_SECONDS`), and at least one run.
     """
     if not rates or not costs:
         return 1
@@ -216,7 +247,7 @@ def _batch_size(rates: list[float], costs: list[float], n_workers: int) -> int:
     for c in costs:
         seconds += c * rate
         cost += c
-        if seconds > BATCH_SECONDS * slack or cost > share * slack:
+        if seconds > BATCH_SECONDS * slack or (cost > share * slack and seconds > MIN_TASK_SECONDS * slack):
             break
         size += 1
     return max(1, size)
@@ -293,7 +324,7 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
         raise ValueError(f"workers must be a positive integer, got {workers!r}")
     if workers is not None and scheduler is not None:
         raise ValueError("give either workers (a local cluster) or scheduler (a running one), not both")
-    t0 = time.perf_counter()
+    t0, started = time.perf_counter(), time.time()
     name = _name(function)
     keys = [run_key(name, p) for p in params_list]
     book = Record(record) if record is not None else None
@@ -309,10 +340,11 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
     def finished(key, run, bar):
         runs[key] = run
         if book is not None:
-            book.add(key, run)
+            book.add(key, run, sweep=started)
         if bar is not None:
             bar.update(1)
 
+    tasks = 0
     if scheduler is None and n_workers == 1:
         engine = "serial"
         if todo and warm is not None:
@@ -326,10 +358,10 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
                 bar.close()
     else:
         engine = "dask.distributed"
-        n_workers = _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm, name,
-                                 costs)
+        n_workers, tasks = _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm, name,
+                                        costs)
     ordered = [runs[k] for k in keys]
-    return SweepResult(ordered, engine, n_workers, time.perf_counter() - t0, resumed)
+    return SweepResult(ordered, engine, n_workers, time.perf_counter() - t0, resumed, tasks)
 
 
 @contextlib.contextmanager
@@ -354,6 +386,12 @@ def _main_module_unnamed():
         if path is not None:
             main.__file__ = path
 
+
+#: The environment variable that names, in the workers of a local cluster, a folder they
+#: all see (and this process), removed with the cluster: for what the runs of a sweep
+#: can share rather than each worker computing it again (``dem.lab.specimens`` keeps
+#: its packings there).  Unset in a serial sweep and on a cluster given by ``scheduler``.
+SCRATCH_VARIABLE = "FRACROCK_SWEEP_SCRATCH"
 
 #: Local clusters started by :func:`sweep`, by worker count: started on first use and
 #: kept for the next sweeps of this process (a tutorial runs many small sweeps, and a
@@ -380,11 +418,36 @@ def _local_client(n_workers: int):
     # Worker saturation 1: a worker is handed its next run only when it is free, so
     # runs of unequal length (a lab series) share out evenly instead of queueing two
     # deep behind a long one.
-    with _main_module_unnamed(), dask.config.set({"distributed.scheduler.worker-saturation": 1.0}):
+    # glibc's own memory settings in the workers, as in a serial run: dask starts its
+    # workers with MALLOC_TRIM_THRESHOLD_=65536 (to hand freed memory back to the OS at
+    # once), which also fixes glibc's mmap threshold at 128 KiB, so that every array
+    # larger than that is mapped, page-faulted and unmapped anew in every run.  Paper 1's
+    # 10212-block solves took 70-72 ms of CPU in a lone worker against 58-61 ms in a
+    # plain process (and 67-74 ms in a plain process with that setting): allocation-heavy
+    # runs paid 15-20 % for it.
+    # The cluster's own housekeeping, quieter: an idle 2-worker cluster took 112 ms of
+    # CPU a second (8 % of this machine's two cores, taken from the runs) with dask's
+    # defaults, 17-20 ms with these.  Off: the workers' statistical profiler (it samples
+    # every thread's stack every 10 ms, for the dashboard) and work stealing (with
+    # saturation 1 the tasks wait on the scheduler, and there is nothing to steal).
+    # Slower: the event-loop watchdog's tick (20 ms -> 1 s), the workers' memory check
+    # (100 ms -> 1 s: a run past the memory limit is still stopped, a second later) and
+    # the system monitor (0.5 -> 2 s, only the dashboard's plots).
+    settings = {"distributed.scheduler.worker-saturation": 1.0,
+                "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+                "distributed.worker.profile.enabled": False,
+                "distributed.scheduler.work-stealing": False,
+                "distributed.admin.tick.interval": "1s",
+                "distributed.worker.memory.monitor-interval": "1s",
+                "distributed.admin.system-monitor.interval": "2s"}
+    # A folder all the workers see, for what runs can share (SCRATCH_VARIABLE).
+    scratch = tempfile.mkdtemp(prefix="fracrock-sweep-")
+    with _main_module_unnamed(), dask.config.set(settings):
         cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                                dashboard_address=None, silence_logs=logging.CRITICAL,
-                               env=dict(NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1"))
-    entry = dict(cluster=cluster, client=Client(cluster), warmed=set())
+                               env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
+                                    SCRATCH_VARIABLE: scratch})
+    entry = dict(cluster=cluster, client=Client(cluster), warmed=set(), scratch=scratch)
     _LOCAL[n_workers] = entry
     if len(_LOCAL) == 1:
         atexit.register(close_local_clusters)
@@ -397,11 +460,12 @@ def close_local_clusters() -> None:
         _, entry = _LOCAL.popitem()
         entry["client"].close()
         entry["cluster"].close()
+        shutil.rmtree(entry["scratch"], ignore_errors=True)
 
 
-def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm, name, costs) -> int:
+def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm, name, costs) -> tuple[int, int]:
     """Submit every run to a dask cluster, the costliest first, and record each as it
-    completes; returns the number of workers used."""
+    completes; returns the number of workers used and of tasks submitted."""
     from distributed import Client, as_completed
 
     if scheduler is None:
@@ -416,12 +480,13 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
             client.run(warm)  # once per worker process (an empty sweep warms a cluster up)
             entry["warmed"].add(_name(warm))
         if not todo:
-            return n_workers
+            return n_workers, 0
         bar = _progress_bar(len(todo), progress, name.rsplit(".", 1)[-1])
         waiting, waiting_costs = _longest_first(todo, costs)
         cost_of = dict(zip((key for key, _ in todo), costs))
         rates: list[float] = []  # seconds per unit of cost of the runs finished so far
         futures = {}
+        submitted = [0]
 
         def submit(size):
             batch, waiting[:size], waiting_costs[:size] = waiting[:size], [], []
@@ -429,6 +494,7 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
             task = f"runs-{hashlib.sha1(''.join(keys).encode()).hexdigest()}"
             future = client.submit(_call_batch, function, [params for _, params in batch], key=task, pure=False)
             futures[future] = keys
+            submitted[0] += 1
             return future
 
         # Two tasks per worker in flight: one running, one ready to go.
@@ -444,4 +510,4 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
             bar.close()
         if scheduler is not None:
             client.close()
-    return n_workers
+    return n_workers, submitted[0]
