@@ -82,12 +82,20 @@ ax.legend(fontsize=7)
 fig.tight_layout()
 fig.savefig(figure_path("07_stress_against_pressure.png"), dpi=120)
 middle = rows[rows[:, 1] == np.unique(rows[:, 1])[1]]
-_, lame_mid_t, _ = lame_stresses(middle[:, 1], r_i, r_o, 0.0, middle[:, 0])
-lame_mid_r, _, _ = lame_stresses(middle[:, 1], r_i, r_o, 0.0, middle[:, 0])
-radial_ratio = middle[:, 2] / lame_mid_r
+lame_mid_r, lame_mid_t, _ = lame_stresses(middle[:, 1], r_i, r_o, 0.0, middle[:, 0])
+radial_ratio = middle[:, 2] / lame_mid_r  # against Lamé on the nominal radii
 hoop_ratio = middle[:, 3] / lame_mid_t
+# Lamé on the ring that carries the load (see below): from the cavity polygon through the
+# inner discs' centres to the outer boundary domains, the radii radial Darcy uses too.
+a_in, a_out = small.effective_radii
+wall_mid_r, wall_mid_t, _ = lame_stresses(middle[:, 1], a_in, a_out, 0.0, middle[:, 0])
+radial_ratio_wall = middle[:, 2] / wall_mid_r
+hoop_ratio_wall = middle[:, 3] / wall_mid_t
 linear = rows[rows[:, 0] == 2e6][:, 2:] / rows[rows[:, 0] == 1e6][:, 2:]
-print("middle radius, measured / Lamé: radial", np.round(radial_ratio, 3), " hoop", np.round(hoop_ratio, 3))
+print(f"middle radius, measured / Lamé on the nominal radii {r_i * 1e3:.2f}-{r_o * 1e3:.2f} mm: "
+      f"radial {np.round(radial_ratio, 3)}, hoop {np.round(hoop_ratio, 3)}")
+print(f"middle radius, measured / Lamé on the loaded ring {a_in * 1e3:.2f}-{a_out * 1e3:.2f} mm: "
+      f"radial {np.round(radial_ratio_wall, 3)}, hoop {np.round(hoop_ratio_wall, 3)}")
 print("stress at 2 MPa / stress at 1 MPa (2 if linear):", np.round(linear.ravel(), 3))
 print(f"cracks at 2 MPa: {small.n_cracks}")
 hoop_balance = small.hoop_force / small.hoop_force_equilibrium
@@ -95,18 +103,34 @@ print("pressures (MPa):", small.pressure / 1e6)
 print("hoop force across a radial cut / equilibrium's t (-P r_o + integral of p dr):", np.round(hoop_balance, 4))
 
 # %% [markdown]
-# The radial stress follows Lamé; the hoop stress at the middle of the wall stands
-# about a fifth above it.  The wall is ~13 discs thick and its surfaces are ragged: the
-# loosely bonded discs there carry less hoop load, so the rows between carry more — the
-# hoop force across the wall is the one equilibrium of a half annulus asks for (the
-# contacts carry `t (-P r_o + integral of p dr)`, the pore pressure `p` taking the rest;
-# measured within 1 % at every pressure, the rise's 0.4 and 0.8 MPa too).  The excess
-# falls as the wall gets thicker in discs (`benchmarks/hollow_resolution.py`, hoop /
-# Lamé at mid-wall): 1.5-2.1 with walls 5-6
-# discs thick (the material's own radii), 1.3-1.5 at 7-8, 1.21-1.24 at 13 (this
-# annulus, seeds 0-2); the issue's 15 % is not met.  Paper 4 says the same of its
-# model: the stresses grow linearly with the pressure, "magnitudes differ since the
-# medium is not continuous".
+# Against Lamé on the nominal radii the hoop stress at the middle of the wall stands about
+# a fifth above it (1.20-1.23, seeds 0-2), and the radial stress 5-15 % below.  Not
+# because the wall carries too much: the hoop force across a radial cut is the one
+# equilibrium of a half annulus asks for (the contacts carry `t (-P r_o + integral of
+# p dr)`, the pore pressure `p` the rest; within 1 % at every pressure, the rise's 0.4
+# and 0.8 MPa too).  The load sits on a thinner ring than `r_o - r_i`.  Binning the
+# discs' own stresses (`dem.measure.disc_stress`) by radius, one disc diameter per bin,
+# at 2 MPa on this annulus (seeds 0-2): the discs centred within a diameter of the
+# cavity carry 10-14 % of Lamé's effective hoop stress there (they hang on the ring by
+# few bonds), and those centred within half a diameter of the outer surface 15 % (seed
+# 0; the fluid at `P` surrounds them; `benchmarks/hollow_wall_profile.py`).  The ring
+# that carries the load runs between the radii where the network holds its pressures:
+# the cavity polygon through the inner discs' centres (`r_in` 11.5 mm) and the outer
+# boundary domains (`r_out` 17.7-17.8 mm), the same radii radial Darcy uses below.  From
+# 14 mm outwards the binned profile follows Lamé on that ring within ~15 % bin to bin;
+# nearer the cavity it stays 10-40 % below it (the peak Lamé puts at the cavity wall is
+# spread over the first rows of discs, a granular wall's blunted concentration).  The
+# binned profile integrates to the hoop force across a cut within 0.5 %, and the
+# middle circle reads the binned stress of the rings it covers: the measurement
+# circle's normalisation (the volume of the discs centred in it over `1 - n`, as PFC's)
+# is not the cause.  Lamé on that ring gives the middle circle's hoop stress within
+# 1.4-3.2 % and its radial stress within 1-12 % (seeds 0-2, 0.4-2 MPa).  The circle at a
+# quarter of the wall reaches over the cavity's ragged surface and reads less (0.79-0.85
+# of that Lamé).  How thin the ring is depends on how many discs the wall is thick
+# (`benchmarks/hollow_resolution.py`, hoop / nominal Lamé at mid-wall: 1.5-2.1 with walls
+# 5-6 discs thick, the material's own radii; 1.3-1.5 at 7-8; 1.20-1.23 at 13, this
+# annulus).  Paper 4 says the same of its model: the stresses grow linearly with the
+# pressure, "magnitudes differ since the medium is not continuous".
 #
 # ## The paper's schedule: cracks and failure
 # 8 MPa held for 25 s (reached at the steps' mean rate), then +1.2 MPa every 10 s, until
@@ -226,25 +250,31 @@ print(comparison_table([
      f"{PAPER_LAB_FAILURE / 1e6:.0f})", onset / 1e6, run.failure_pressure / 1e6),
     ("first crack (MPa)", 26.0, onset / 1e6, run.first_crack_pressure / 1e6),
     ("UCS (MPa)", 46.0, None, ucs / 1e6),
-    ("radial stress / Lamé, middle", None, 1.0, float(radial_ratio.mean())),
-    ("hoop stress / Lamé, middle", None, 1.0, float(hoop_ratio.mean())),
+    ("radial stress / Lamé, middle (nominal radii)", None, 1.0, float(radial_ratio.mean())),
+    ("hoop stress / Lamé, middle (nominal radii)", None, 1.0, float(hoop_ratio.mean())),
+    ("radial stress / Lamé, middle (loaded ring)", None, 1.0, float(radial_ratio_wall.mean())),
+    ("hoop stress / Lamé, middle (loaded ring)", None, 1.0, float(hoop_ratio_wall.mean())),
     ("flow / radial Darcy", None, 1.0, float(ratio.mean())),
 ]))
 
 # %% [markdown]
-# Tolerances: stresses linear in the pressure within 5 %; the radial stress at the middle
-# radius within 20 % of Lamé (7 % is the poroelastic difference, ~10 % the scatter of the
-# circles); the hoop stress there within 30 % (the granular wall, see above: 1.21-1.24
-# measured at this resolution; the issue's 15 % is not met); the hoop force across the
-# wall within 2 % of equilibrium at every pressure (a rise step ends once it balances
-# within 1 %, `RISE_BALANCE`; held stages come out within 0.2 %, the pore pressure's
-# binning); flow within 20 % of radial Darcy with the network's own permeability.
+# Tolerances: stresses linear in the pressure within 5 %; at the middle radius the
+# radial and the hoop stress within 15 % of Lamé on the loaded ring (the issue's 15 %;
+# measured 0.88-0.99 radial, 0.97-0.99 hoop on seeds 0-2; the poroelastic difference
+# from Lamé is ~2 % in the hoop stress, 7 % in the radial one); against the nominal
+# radii, printed beside, the hoop stress stands 20-23 % above Lamé (see above); the hoop
+# force across the wall within 2 % of equilibrium at every pressure (a rise step ends
+# once it balances within 1 %, `RISE_BALANCE`; held stages come out within 0.6 %, the
+# pore pressure's binning); flow within 10 % of radial Darcy with the network's own
+# permeability (the issue's 10 %; measured 0.969-0.979 on seeds 0-2).
 
 # %%
 checks.append(("stress linear in pressure within 5 %", bool(np.all(np.abs(linear / 2 - 1) < 0.05))))
-checks.append(("radial stress at the middle radius within 20 % of Lamé", bool(np.all(np.abs(radial_ratio - 1) < 0.2))))
-checks.append(("hoop stress at the middle radius within 30 % of Lamé", bool(np.all(np.abs(hoop_ratio - 1) < 0.3))))
-checks.append(("flow within 20 % of radial Darcy", bool(np.all(np.abs(ratio - 1) < 0.2))))
+checks.append(("radial stress at the middle radius within 15 % of Lamé on the loaded ring",
+               bool(np.all(np.abs(radial_ratio_wall - 1) < 0.15))))
+checks.append(("hoop stress at the middle radius within 15 % of Lamé on the loaded ring",
+               bool(np.all(np.abs(hoop_ratio_wall - 1) < 0.15))))
+checks.append(("flow within 10 % of radial Darcy", bool(np.all(np.abs(ratio - 1) < 0.1))))
 checks.append(("hoop force across the wall within 2 % of equilibrium", bool(np.all(np.abs(hoop_balance - 1) < 0.02))))
 for what, passed in checks:
     print(("ok    " if passed else "FAIL  ") + what)
