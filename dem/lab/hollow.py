@@ -155,8 +155,11 @@ def with_rise(stages) -> list:
 #: cavity polygon through the inner discs' centres to the outer boundary domains) is a
 #: third of the nominal wall, the hoop stress at mid-wall 1.5-2.1 x Lamé's and the wall
 #: fails at 5.6-9.2 MPa; with walls 11-13 diameters thick the hoop stress is 1.21-1.23 x
-#: Lamé's and the first crack comes at the cavity near Lamé's onset
-#: (``benchmarks/hollow_resolution.py``).  A full run with the UCS test: 359 CPU s on one
+#: Lamé's on the nominal radii, 0.97-0.99 x Lamé's on the ring the fluid loads
+#: (:attr:`HollowCylinderResult.effective_radii`; seeds 0-2, 0.4-2 MPa: the discs centred
+#: within a diameter of either surface carry 10-15 % of Lamé's hoop stress,
+#: ``benchmarks/hollow_wall_profile.py``), and the first crack comes at the cavity near
+#: Lamé's onset (``benchmarks/hollow_resolution.py``).  A full run with the UCS test: 359 CPU s on one
 #: core (seed 0, failure at 20.0 MPa: the test 213 s, of which the discs' steps 101, the
 #: flow steps 73, the undrained steps 28; the UCS test 138; ``benchmarks/hollow_cost.py``).
 #: Finer walls fail only a little higher (seed 0, first crack / failure in MPa, over the
