@@ -78,17 +78,28 @@ def test_stresses_at_the_middle_radius_beside_lame(small_pressures):
     wall's thickness in discs (benchmarks/hollow_resolution.py, 2 MPa): 1.5-2.1 x Lamé
     on ~190-280 discs (walls 5-6 thick), 1.3-1.5 on 260-610, 1.21-1.23 on 1160-1700
     (walls 11-13 thick), and at this default resolution 1.22, 1.20 (seeds 0, 1, the
-    released annulus settled before its reference state; 0.98, 0.97 of Lamé with the
-    radii where the network applies its pressures).  Checked within
+    released annulus settled before its reference state).  Checked within
     HOOP_TOLERANCE, 30 %: the measured excess and twice the seeds' spread for another
-    packing; the force it adds up to across the wall is checked tightly below."""
+    packing; the force it adds up to across the wall is checked tightly below.
+
+    The theory for the wall that is there: Lamé on the ring the fluid loads, from the
+    cavity polygon through the inner discs' centres to the outer boundary domains
+    (``effective_radii``, 11.5 and 17.7 mm here; benchmarks/hollow_wall_profile.py: the
+    discs centred within a diameter of either surface carry 10-15 % of Lamé's hoop
+    stress).  Against it the issue's 15 %, radial and hoop: measured hoop 0.97-0.99,
+    radial 0.88-0.99 (seeds 0-2, 0.4-2 MPa, fast stage length)."""
     r = small_pressures
+    ring_in, ring_out = r.effective_radii
+    assert r.inner_radius < ring_in < ring_out < r.outer_radius
     for pressure in PRESSURES:
         rows = _samples(r, pressure)
         middle = rows[1]
         lame_r, lame_t, _ = lame_stresses(middle[0], r.inner_radius, r.outer_radius, 0.0, pressure)
         assert abs(middle[1] / lame_r - 1) < 0.2, (middle[1], lame_r)
         assert abs(middle[2] / lame_t - 1) < HOOP_TOLERANCE, (middle[2], lame_t)
+        ring_r, ring_t, _ = lame_stresses(middle[0], ring_in, ring_out, 0.0, pressure)
+        assert abs(middle[1] / ring_r - 1) < 0.15, (middle[1], ring_r)
+        assert abs(middle[2] / ring_t - 1) < 0.15, (middle[2], ring_t)
         # Compressive everywhere, hoop the larger, radial growing outwards to -P.
         assert np.all(rows[:, 1:] < 0) and np.all(rows[:, 2] < rows[:, 1])
         assert np.all(np.diff(rows[:, 1]) < 0) and rows[-1, 1] > -pressure
@@ -153,12 +164,13 @@ def test_flow_into_the_cavity_is_radial_darcy(small_pressures):
     """The flow into the cavity beside ``Q = 2 pi k t dP / (mu ln(r_o / r_i))`` with the
     network's own radial permeability (measured apart, by linear pressures on the same
     pipes) and the radii where the network holds its pressures (cavity polygon, outer
-    boundary domains).  Within 20 %: k_rr from two linear-pressure tests on a ring ~7
-    domains across is an estimate (the local weighting of the exact mean-velocity sum);
-    measured 0.83-1.06 on 190-260 discs."""
+    boundary domains).  Within the issue's 10 %: k_rr from two linear-pressure tests is
+    an estimate (the local weighting of the exact mean-velocity sum); measured
+    0.969-0.979 on this annulus (seeds 0-2, 0.4-2 MPa), 0.83-1.06 on 190-260 discs (a
+    ring ~7 domains across)."""
     r = small_pressures
     assert np.all(r.flow_rate > 0)
-    assert np.all(np.abs(r.flow_rate / r.darcy_rate - 1) < 0.2), (r.flow_rate, r.darcy_rate)
+    assert np.all(np.abs(r.flow_rate / r.darcy_rate - 1) < 0.1), (r.flow_rate, r.darcy_rate)
     # The permeability is the limestone's order (assumed pipes: ~1e-14 m^2).
     assert np.all((1e-15 < r.permeability) & (r.permeability < 1e-13))
 
