@@ -14,7 +14,8 @@ Every specimen is made the way PFC users make one:
    only what changes afterwards);
 4. take the box away and put the test's walls in place just touching the specimen,
    then cycle with local damping until the locked-in contact forces have relaxed
-   against the bonds ("stress release"); bonds that break here are reported.
+   against the bonds ("stress release"; a platen specimen until it is at rest between
+   its platens, :func:`_settle_on_platens`); bonds that break here are reported.
 
 Seeded: the same material and seed give the same specimen.
 """
@@ -38,6 +39,26 @@ BOND_GAP = 1e-6
 
 #: Cycles of stress release after bonding.
 RELEASE_STEPS = 2000
+
+#: A platen specimen (uniaxial, Brazilian) then goes on releasing, RELEASE_CHUNK steps at
+#: a time and at most RELEASE_MAX_STEPS more, until it is at rest between its platens
+#: (:func:`_settle_on_platens`): the two platens' forces equal within RELEASE_BALANCE of
+#: their mean (the free specimen's vertical balance) and that mean steady within
+#: RELEASE_STEADY over the last chunk.  Not the kinetic energy: it keeps a floor of
+#: ~2e-3 of its peak on the coal's uniaxial sample (a few loose discs rattle).  Why: a
+#: fixed step count stopped some specimens mid-vibration, with the velocities zeroed
+#: there (as the hollow cylinder's annulus, see ``dem.lab.hollow._settle``): the granite's
+#: Brazilian disc at the paper's radii (11,429 discs) had its platen force at 16,697 N
+#: after the 2000 steps, swinging over 15,861-17,168 N after them and at rest at 16,938 N
+#: (kinetic energy still 4 % of its peak); the coal's uniaxial sample (3006 discs) held
+#: 3210 and 3266 N on its platens (1.7 % apart) against 3238 N on both at rest; the
+#: limestone's (1382 discs) 11,810 and 11,712 N against 11,740.  Its effect on the lab
+#: figures is below the calibration's tolerances (``DEFAULT_TOLERANCE``): see
+#: :func:`_settle_on_platens`.
+RELEASE_CHUNK = 250
+RELEASE_MAX_STEPS = 40000
+RELEASE_BALANCE = 1e-2
+RELEASE_STEADY = 1e-3
 
 
 def bonded_core(position, radius, gap: float, min_bonds: int = 2, block=None, largest: bool = True):
@@ -127,6 +148,44 @@ def _bond_and_release(position, radius, material, walls, thickness):
     return sim, bonds
 
 
+def _settle_on_platens(sim) -> int:
+    """Run a released specimen between its two platens (walls 0 and 1, bottom and top)
+    until it is at rest (:data:`RELEASE_BALANCE`, :data:`RELEASE_STEADY`), at most
+    :data:`RELEASE_MAX_STEPS` steps; the velocities are zeroed at the end, as the
+    release's.  Returns the steps run.
+
+    Measured against the fixed release alone, same packings, seeds 0, 1, 2 (platens as
+    calibrated: limestone 700 discs 10x, granite 1000 discs 5x; coal 600 discs 3x), the
+    change of E, nu (absolute), UCS, sigma_t:
+
+    * coal: E +0.08, -0.16, +0.01 %; nu +0.0001, -0.0007, -0.0001; UCS +0.32, +0.52,
+      -0.17 %; sigma_t +0.03, -0.06, -0.97 %;
+    * granite: E -0.08, +0.05, -0.04 %; nu -0.0002, +0.0001, -0.0004; UCS +1.43, +0.30,
+      +0.04 %; sigma_t +0.01, +0.01, +2.54 %;
+    * limestone: E +0.02, -0.68, +0.01 %; nu +0.0007, -0.0013, +0.0007; UCS -0.01,
+      +6.19, +0.26 %; sigma_t -0.02, -0.13, +0.17 %;
+
+    against the calibration's tolerances of 5 %, 0.02, 5 % and 10 %.  The seed-0 figures
+    the presets were calibrated on move within them (the granite's UCS 184.93 -> 187.56
+    MPa); the one beyond, the limestone's seed-1 UCS, is on the scale of that sample's
+    failure chaos: the fixed release 2250 or 2500 steps long instead of 2000 moves it by
+    -0.7 and +3.4 % (E by +0.08 and -0.68 %).
+    """
+    steps, previous = 0, None
+    while steps < RELEASE_MAX_STEPS:
+        sim.run(RELEASE_CHUNK)
+        steps += RELEASE_CHUNK
+        bottom, top = -sim.wall_force[0, 1], sim.wall_force[1, 1]  # compression positive
+        mean = 0.5 * (bottom + top)
+        balanced = abs(top - bottom) <= RELEASE_BALANCE * abs(mean)
+        if previous is not None and balanced and abs(mean - previous) <= RELEASE_STEADY * abs(mean):
+            break
+        previous = mean
+    sim.v[:] = 0.0
+    sim.spin[:] = 0.0
+    return steps
+
+
 def _platens(position, radius):
     from .procedures import platens
 
@@ -140,6 +199,8 @@ def rectangular_specimen(material: Material, seed=0, thickness: float = 1.0, con
     packed = _packing(material, width, height, seed, thickness)
     walls = Walls.box(packed.width, packed.height) if confined else _platens(packed.position, packed.radius)
     sim, bonds = _bond_and_release(packed.position, packed.radius, material, walls, thickness)
+    if not confined:
+        _settle_on_platens(sim)
     return Specimen(sim, material, bonds, sim.n_cracks, packed.porosity, packed.floating, packed.width, packed.height)
 
 
@@ -172,6 +233,7 @@ def brazilian_specimen(material: Material, seed=0, thickness: float = 1.0, loadi
     packed = _packing(material, diameter, 2 * half_chord, seed, thickness)
     position, radius = carve(packed, (packed.width / 2, packed.height / 2), diameter / 2)
     sim, bonds = _bond_and_release(position, radius, material, _platens(position, radius), thickness)
+    _settle_on_platens(sim)
     # The porosity is the packing's: the carved rim is ragged on the scale of a disc.
     return Specimen(sim, material, bonds, sim.n_cracks, packed.porosity, packed.floating, diameter, diameter,
                     float(loading_angle))

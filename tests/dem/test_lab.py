@@ -106,3 +106,22 @@ def test_lab_record_resumes_without_rerunning(tmp_path):
     # ...but a changed material is a new test.
     changed = lab_sweep([job, dict(job, material=COAL.scaled(friction=0.5))], record=path, workers=1)
     assert changed.resumed == 1 and len(path.read_text().splitlines()) == 2
+
+
+def test_platen_specimens_are_released_at_rest():
+    """A platen specimen leaves its making at rest (dem.lab.specimens._settle_on_platens):
+    the free specimen's platen forces balance within RELEASE_BALANCE of their mean and
+    stay within RELEASE_STEADY (x 2, one more check interval's drift) 2000 steps later.
+    With the fixed 2000-step release alone the coal's 544-disc Brazilian disc (seed 0)
+    ended with 746.7 and 756.1 N on its platens (1.25 % apart, their mean moving 0.11 %
+    in the next 2000 steps); settled, 0.34 % and 0.02 %."""
+    from dem.lab.run import _for_test
+    from dem.lab.specimens import RELEASE_BALANCE, RELEASE_STEADY, brazilian_specimen
+
+    sim = brazilian_specimen(_for_test(preset("coal"), "brazilian", 600, False), seed=0).sim
+    bottom, top = -sim.wall_force[0, 1], sim.wall_force[1, 1]
+    mean = 0.5 * (bottom + top)
+    assert mean > 0 and abs(top - bottom) <= RELEASE_BALANCE * mean, (bottom, top)
+    sim.run(2000)
+    later = 0.5 * (-sim.wall_force[0, 1] + sim.wall_force[1, 1])
+    assert abs(later - mean) <= 2 * RELEASE_STEADY * mean, (mean, later)
