@@ -167,7 +167,9 @@ GRANITE = replace(
            "nu 0.226, UCS 184.91 MPa; no tensile target), on a scaled uniaxial sample of 1000 discs (983; the "
            "paper's radii put ~30,000 in it), seed 0, platens 5x, packed with the stress installed by scaling "
            "(procedure 4): reached E 36.62 GPa, nu 0.230, UCS 184.93 MPa in 2 rounds (misses -0.3 %, +0.004, "
-           "+0.0 %).  Calibrated at that count: use about it (Material.scaled(n=1000), or --n 1000)",
+           "+0.0 %), with specimens released after a fixed 2000 steps; released at rest (lab procedure 5) the "
+           "same parameters give UCS 187.56 MPa (+1.4 %).  Calibrated at that count: use about it "
+           "(Material.scaled(n=1000), or --n 1000)",
     # As printed (repr): the rounds' figures depend on the last digits (a bonded
     # sample's failure is chaotic: rounded to 6 digits, the UCS moves by 2 %).
     contact_modulus=28675628640.924034, contact_stiffness_ratio=1.7580076177863155,

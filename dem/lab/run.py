@@ -28,8 +28,9 @@ FAST_DISCS = 600
 FAST_RATE = 3.0
 
 #: Bumped whenever specimens or tests change what they measure, so that a record file
-#: of :func:`lab_sweep` never hands back figures of an older procedure.
-PROCEDURE_VERSION = 4
+#: of :func:`lab_sweep` never hands back figures of an older procedure.  5: platen
+#: specimens are released until at rest (``dem.lab.specimens._settle_on_platens``).
+PROCEDURE_VERSION = 5
 
 
 def _for_test(material: Material, test: str, n: int | None, fast: bool) -> Material:
