@@ -268,8 +268,13 @@ def _drilled_specimen(material: Material, seed, well_radius):
     if not (well_radius > 0 and 4 * well_radius < min(packed.width, packed.height)):
         raise ValueError(f"well_radius must be positive and under a quarter of the sample (m), got {well_radius!r}")
     keep = np.hypot(*(packed.position - np.asarray(centre)).T) > well_radius
+    # The box walls stand for the far field's stresses s1 and s2, not for platens: they
+    # are frictionless.  With the coal's friction (0.71) on them, the walls' shear held
+    # the sample like a silo's: inside, the effective stresses were 0.73 and 0.72 of
+    # s1 - P0 and s2 - P0 (1000 discs), though each wall read its target; frictionless,
+    # 0.88 and 0.86 (the centres' arm to the walls, the fluid's push on the outer discs).
     sim, _ = _bond_and_release(packed.position[keep], packed.radius[keep], material,
-                               Walls.box(packed.width, packed.height), 1.0)
+                               Walls.box(packed.width, packed.height), 1.0, wall_friction=0.0)
     return sim, centre, well_radius
 
 
@@ -555,8 +560,9 @@ def injection_summary(result: InjectionResult) -> dict:
 
 #: Version of the injection procedure; part of every sweep run's parameters, so that a
 #: record file never hands back figures of an older procedure.
-PROCEDURE_VERSION = 3  # 2: cracks within 4 mean radii, or sharing a disc, are one fracture;
-#                        3: an intact bond in tension keeps a0 (PipeAperture.bonded_tension "closed")
+PROCEDURE_VERSION = 4  # 2: cracks within 4 mean radii, or sharing a disc, are one fracture;
+#                        3: an intact bond in tension keeps a0 (PipeAperture.bonded_tension "closed");
+#                        4: frictionless box walls (the in-situ stresses reach the rock)
 
 
 def injection_run(s1: float, s2: float, pore_pressure: float, tensile_strength: float | None = None,

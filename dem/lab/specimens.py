@@ -179,10 +179,13 @@ def _shared_packing(key, make):
     return packing
 
 
-def _bond_and_release(position, radius, material, walls, thickness):
+def _bond_and_release(position, radius, material, walls, thickness, wall_friction=None):
+    """Bond a packing (``BOND_GAP``) and release it for ``RELEASE_STEPS`` steps.
+    ``wall_friction``: the disc-wall Coulomb coefficient (default: the material's
+    contact friction, rough platens); 0 for walls that stand for a stress boundary."""
     sim = Simulation(position, radius, material.contact(thickness), density=material.density,
                      walls=walls, bond=material.bond(), local_damping=0.7, thickness=thickness,
-                     overlap_tolerance=np.inf)
+                     overlap_tolerance=np.inf, wall_friction=wall_friction)
     bonds = sim.bond_contacts(gap=BOND_GAP * material.r_min)
     sim.run(RELEASE_STEPS)
     sim.v[:] = 0.0

@@ -195,3 +195,38 @@ def test_an_interrupted_injection_resumes_from_its_checkpoint(tmp_path):
     assert resumed.fluid_mass_error == whole.fluid_mass_error
     with pytest.raises(ValueError, match="other arguments"):
         injection_test(**dict(args, s2=7.3e6), checkpoint=path)
+
+
+def test_the_in_situ_stresses_reach_the_rock():
+    """The box walls stand for the far field, so they hold the sample by normal forces
+    alone.  Statics of the whole sample then fixes what its contacts carry:
+    ``sum over contacts of l (x) f = sum over walls of x (x) f_wall + sum of x (x) f_fluid``
+    (branch vectors ``l``, disc centres ``x``).  Checked to 1 % at the end of the stress
+    installation, with the walls' normal forces ``k_n overlap`` alone.  With the coal's
+    friction on the walls (procedure 3) their shear held the sample like a silo's: the
+    identity missed by 16 % here (300 discs), and on 1000 discs the contacts carried 0.73
+    of s - P0 on both axes (0.86-0.88 frictionless: the rest is the centres' arm to the
+    walls and the fluid's push on the outer discs)."""
+    from dem.lab.injection import FAST_DISCS, injection_test
+
+    seen = {}
+
+    def monitor(state):
+        if seen:
+            return
+        sim = state["fluid"].sim
+        pairs, forces, _, _ = sim.pair_forces()
+        contacts = -np.einsum("ka,kb->ab", forces, sim.x[pairs[:, 1]] - sim.x[pairs[:, 0]])
+        centred = sim.x - sim.x.mean(axis=0)
+        walls = np.zeros_like(sim.x)
+        for w in range(4):
+            overlap = np.maximum(sim.radius - (sim.x - sim.wall_point[w]) @ sim.wall_normal[w], 0.0)
+            walls += (sim.wall_law.normal_stiffness * overlap)[:, None] * sim.wall_normal[w]
+        outside = np.einsum("ka,kb->ab", centred, walls + sim.external)
+        seen.update(contacts=np.diag(contacts), outside=np.diag(outside), wall_shear=np.abs(sim.wall_shear).max(),
+                    servo=[s.stress(sim) / s.target_stress for s in state["servos"]])
+
+    injection_test("coal", n=FAST_DISCS, injection_time=1.0, records=2, monitor=monitor)
+    assert seen["wall_shear"] == 0.0
+    assert np.all(np.abs(np.array(seen["servo"]) - 1) <= 0.05)  # installed
+    assert np.allclose(seen["contacts"], seen["outside"], rtol=0.01, atol=0)
