@@ -79,9 +79,13 @@ def narrowest_pairs(spec, zero_stress_aperture=ZERO_STRESS_APERTURE):
     if spec.subgrid is not None:
         half = np.minimum(r[lower, None], r[near]).ravel()
         gap = gap + spec.subgrid.gaps(mid, half, spec.shear_offset())
+    offset = spec.shear_offset()
+    start, stop = max(offset, 0.0), min(spec.length, spec.length + offset)
+    covered = (mid >= start) & (mid <= stop)
+    gap, mid, low, up = gap[covered], mid[covered], low[covered], up[covered]
     width = 2 * np.mean(r)
-    bins = max(int(spec.length / width), 2)
-    edges = np.linspace(0.0, spec.length, bins + 1)
+    bins = max(int((stop - start) / width), 2)
+    edges = np.linspace(start, stop, bins + 1)
     which = np.clip(np.searchsorted(edges, mid) - 1, 0, bins - 1)
     order = np.lexsort((gap, which))  # by bin, then gap: the first of each bin is its narrowest
     first = order[np.r_[True, np.diff(which[order]) != 0]]

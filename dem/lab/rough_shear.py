@@ -79,9 +79,10 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   direction (x), overlapping projections counted once (:func:`dem.profiles.union_length`),
   over ``L``;
 * the fracture's permeability along the trace: the mechanical aperture in bins of
-  ``2 r_mean`` along x is ``max(a_0 + g, 0)``, ``g`` the smallest gap between an upper
-  and a lower disc in the bin (negative where they press on each other: about minus a
-  joint's closure) and ``a_0`` the aperture of the mated faces at zero normal load
+  ``2 r_mean`` along x (over the length where the faces overlap, ``[u, L]``) is
+  ``max(a_0 + g, 0)``, ``g`` the smallest gap between an upper and a lower disc in
+  the bin (negative where they press on each other: about minus a joint's closure)
+  and ``a_0`` the aperture of the mated faces at zero normal load
   (``zero_stress_aperture``, 10 um, assumed: :func:`joint_apertures`), and
   :func:`fracnet.trace.trace_permeability` turns it into a permeability ``a_h^2 / 12``
   (cubic law along the trace; closed parts at the residual aperture, 1 um), with its
@@ -642,6 +643,13 @@ def joint_apertures(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO
     pair's mid-point.  A bin's aperture is ``max(a_0 + g_min, 0)`` with ``g_min`` its
     smallest gap (the narrowest constriction governs the flow past it); bins with no
     pair are interpolated from their neighbours.
+
+    The bins cover the part of the trace where the two faces overlap, ``[u, L]`` for
+    the upper block moved by ``u > 0`` along +x (``[0, L + u]`` for ``u < 0``): the
+    lower face's first ``u`` has no upper face above it any more, and the gap its discs
+    see to the nearest upper discs (millimetres away along x) is the open end of the
+    specimen, not an aperture of the fracture (the flow along a sheared fracture runs
+    between its overlapping faces, as in a sealed shear-flow cell).
     """
     from scipy.spatial import cKDTree
 
@@ -657,9 +665,13 @@ def joint_apertures(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO
         # Mismatched faces: the sub-grid gap of each pair's section comes on top.
         half = np.minimum(r[lower, None], r[near]).ravel()
         gap = gap + spec.subgrid.gaps(mid, half, spec.shear_offset())
+    offset = spec.shear_offset()
+    start, stop = max(offset, 0.0), min(spec.length, spec.length + offset)  # where the faces overlap
+    covered = (mid >= start) & (mid <= stop)
+    gap, mid = gap[covered], mid[covered]
     width = 2 * np.mean(r)
-    bins = max(int(spec.length / width), 2)
-    edges = np.linspace(0.0, spec.length, bins + 1)
+    bins = max(int((stop - start) / width), 2)
+    edges = np.linspace(start, stop, bins + 1)
     which = np.clip(np.searchsorted(edges, mid) - 1, 0, bins - 1)
     smallest = np.full(bins, np.inf)
     np.minimum.at(smallest, which, gap)

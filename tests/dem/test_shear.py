@@ -12,8 +12,8 @@ import numpy as np
 import pytest
 
 from dem.cli import main
-from dem.lab.rough_shear import (contact_areas, direct_shear_test, fracture_permeability, rough_joint_specimen,
-                             update_joint_set)
+from dem.lab.rough_shear import (contact_areas, direct_shear_test, fracture_permeability, joint_apertures,
+                                 rough_joint_specimen, update_joint_set)
 
 SIGMA_N, MU = 2e6, 0.6
 DISCS = 400  # the fast mode's count (at 250 a joint or two carry half the load and roll)
@@ -86,6 +86,28 @@ def test_contact_area_definitions():
     flow = fracture_permeability(spec, zero_stress_aperture=50e-6)
     flow_closed = fracture_permeability(spec, zero_stress_aperture=0.0)
     assert flow.permeability > flow_closed.permeability > 0
+
+
+def test_the_aperture_is_measured_where_the_faces_overlap():
+    # Move the upper block 6 mm along +x, rigidly: the lower face's first 6 mm has no
+    # upper face above it.  The gap its discs see to the nearest upper discs, millimetres
+    # away along x, is the specimen's open end, not an aperture of the fracture: the bins
+    # must cover [u, L] only (they covered [0, L] before, and the uncovered end counted
+    # as a wide-open stretch of the fracture).
+    spec = rough_joint_specimen(jrc=0.0, n=DISCS, seed=1)
+    u = 6e-3
+    spec.sim.x[spec.upper] += [u, 0.0]
+    assert spec.shear_offset() == pytest.approx(u, rel=1e-9)
+    x, aperture = joint_apertures(spec)
+    width = x[1] - x[0]
+    assert x[0] - width / 2 == pytest.approx(u, rel=1e-9)
+    assert x[-1] + width / 2 == pytest.approx(spec.length, rel=1e-9)
+    flow = fracture_permeability(spec)
+    assert flow.length == pytest.approx(x[-1] - x[0], rel=1e-12)
+    # Moved back, the bins span the whole length again.
+    spec.sim.x[spec.upper] -= [u, 0.0]
+    x0, _ = joint_apertures(spec)
+    assert x0[0] - (x0[1] - x0[0]) / 2 == pytest.approx(0.0, abs=1e-12)
 
 
 def test_bad_input(tmp_path):
