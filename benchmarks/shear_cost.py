@@ -11,8 +11,8 @@ seconds (``time.process_time``) of
   smooth joints and the stress release (the rest of :func:`rough_joint_specimen`);
 * the normal loading (:func:`normal_load`, to 1.9 MPa and settled);
 * the shear, per mm: :func:`direct_shear_test` on the loaded specimen (its own
-  normal-load stage then settles within a few servo updates; its steps are counted in,
-  so the figure is a shade high), with steps per mm and microseconds per disc-step.
+  normal-load stage then settles within ten servo updates), as the CPU seconds of a
+  step times the steps of a mm, ``1 mm / (v dt)``, with microseconds per disc-step.
 
 ``--paper`` runs the paper-size specimen: ``n = 35,000`` (the packing draws 34,982 discs
 of 0.107-0.177 mm, paper 3's 0.11-0.183 mm; the loose grains the specimen drops leave
@@ -110,12 +110,16 @@ def measure(n: int, displacement: float, checkpoint: str | None = None, records:
     spec = state["spec"]
     discs = len(spec.sim.x)
     print(f"{discs} discs: normal loading to {NORMAL_STRESS / 1e6} MPa {state['loading']:.1f} s CPU, "
-          f"{state['load_steps']} steps", flush=True)
+          f"{state['load_steps']} steps ({state['loading'] / state['load_steps'] / discs * 1e6:.3f} us per disc-step)",
+          flush=True)
     wall = time.perf_counter()
     r = direct_shear_test(spec, NORMAL_STRESS, displacement, records=records)
     wall = time.perf_counter() - wall
-    per_mm = r.seconds * 1e-3 / displacement
-    steps_per_mm = r.steps * 1e-3 / displacement
+    # Per mm: the cost of a step (joint-set and servo updates and records included) times
+    # the steps of a mm at the shear speed, 1 mm / (v dt); r.steps also holds the few
+    # hundred steps of the test's own normal-load stage, which settles at once.
+    steps_per_mm = 1e-3 / (r.speed * spec.sim.dt)
+    per_mm = r.seconds / r.steps * steps_per_mm
     out = dict(discs=discs, packing=state["packing"], bonding=state["bonding"], loading=state["loading"],
                load_steps=state["load_steps"], shear_per_mm=per_mm, steps_per_mm=steps_per_mm,
                us_per_disc_step=r.seconds / r.steps / discs * 1e6, shear_wall=wall, shear_cpu=r.seconds,
