@@ -89,7 +89,15 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   mass balance.  A 2D chain is in series: one closed spot throttles it to about the
   residual aperture, so once the faces touch on a few asperities only, the
   permeability is the residual aperture's whatever the opening elsewhere (in the rock
-  the fluid goes around the spots).
+  the fluid goes around the spots).  It follows the share ``f`` of closed bins,
+  ``k ~ (a_res^2 / 12) f^(-2/3)`` (within a factor 1.07-1.38 in ``a_h`` on 930 discs
+  at 10-20 MPa, ``benchmarks/shear_high_stress.py``): the permeability rises during
+  shear wherever the faces come apart on more bins than fragments close, which at
+  10-20 MPa they do (closed 63-78 % -> 24-29 %): the blocks ride up 0.28-0.45 mm on
+  the up-slopes, and the few fragments (11-17 discs, each 1.3-2.1 mm across, wider
+  than the opening) prop the faces rather than fill the aperture, as paper 3's finer
+  gouge does.  Fragments count as the face of the block they came from (closing the
+  bins they touch), never ignored.
 
 Units SI; stresses compression positive, Pa.
 """
