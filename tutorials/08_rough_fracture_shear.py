@@ -242,8 +242,16 @@ checks.append(("higher normal stress, more initial contact", high.relative_conta
 #   The paper's tenfold rise at low stress appears, but the high stresses still rise a
 #   little instead of only falling: the faces ride up (0.28-0.45 mm of dilation at
 #   10-20 MPa) and their contact falls from 78-82 % to 12-14 %, with 18-32 cracks and no
-#   gouge to fill the opening (a 2D chain along the trace is also throttled by any
-#   closed spot).  The initial permeability falls with the normal stress (4.2e-13 to
+#   gouge to fill the opening.  A 2D chain along the trace is throttled by its closed
+#   spots, so its permeability follows the share f of closed bins, about
+#   (a_res^2 / 12) f^(-2/3): at 10 / 20 MPa f falls from 63 / 78 % to 24 / 29 % over
+#   4 mm (`benchmarks/shear_high_stress.py`), the up-slopes facing the motion staying
+#   closed and the lee sides opening.  The 11-17 discs broken off do sit in the
+#   aperture (closing the bins they touch), but each is 1.3-2.1 mm across, wider than
+#   the 0.3-0.7 mm it would fill: it props the faces apart.  With paper 3's printed
+#   joint friction of 3.0 instead of 0.6, 20 MPa breaks 160 bonds (3 in shear) into
+#   116 loose discs, and the faces ride up further (0.89 mm): the permeability still
+#   ends 2.8 times higher.  The initial permeability falls with the normal stress (4.2e-13 to
 #   1.1e-13 m^2 on 930 discs).  The aperture of a touching section (10 um) is assumed.
 # * **Cracks.**  More with the normal stress, but few: 6 / 9 / 18 / 23 / 32 on 930
 #   discs over 4 mm at 1.9-20 MPa, all tensile; the calibrated granite's bonds (138 MPa)
