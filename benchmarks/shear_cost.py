@@ -23,6 +23,14 @@ second invocation after a kill starts from the last one written (and reports the
 seconds measured when it was made).  These are this benchmark's own files (pickle: load
 only files you wrote).
 
+Measured (one core, load 7-10 on two shared cores, Dec 2026): 382 / 930 / 3879 / 9642
+discs 4.7 / 15.4 / 146 / 660 s CPU per mm (0.130 / 0.111 / 0.127 / 0.145 us per
+disc-step); the paper size, 33,570 discs: specimen 301 s (packing 285, bonds + joints +
+release 16), normal loading 305 s (40,300 steps, 0.225 us per disc-step), shear
+6762 s CPU per mm = 1.88 h (880,439 steps per mm, 0.229 us per disc-step, from
+0.05 mm), against 1.22 h extrapolated by ``N^1.5`` from 9642 discs: a step costs 1.6
+times more per disc at 33,570 (its arrays no longer fit the caches).
+
 The extrapolation printed beside each count: the cost of a step grows as the disc count
 ``N`` and the steps per mm as ``1 / dt ~ 1 / r ~ sqrt(N)`` (the box's size fixed), so the
 cost per mm as ``N^1.5``: an estimate, compared with the measured paper-size figure.
