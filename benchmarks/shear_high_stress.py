@@ -224,10 +224,13 @@ def main(argv=None) -> int:
         print(f"({time.process_time() - cpu:.0f} s CPU)", flush=True)
         if args.save:
             keys = [k for k in snaps[0] if np.ndim(snaps[0][k]) == 0]
+            # The bins cover the overlap of the faces, which shortens with the shear: pad.
+            width = max(len(s["x"]) for s in snaps)
+            pad = lambda a: np.concatenate([a, np.full(width - len(a), np.nan)])  # noqa: E731
             np.savez(f"{args.save}-{sigma / 1e6:g}MPa.npz", displacement=result.displacement,
                      shear_stress=result.shear_stress, permeability=result.permeability,
                      dilation=result.dilation, relative_contact=result.relative_contact,
-                     x=snaps[0]["x"], aperture=np.array([s["aperture"] for s in snaps]),
+                     x=np.array([pad(s["x"]) for s in snaps]), aperture=np.array([pad(s["aperture"]) for s in snaps]),
                      **{k: np.array([s[k] for s in snaps]) for k in keys})
     os.system("uptime")
     return 0
