@@ -244,7 +244,7 @@ checks.append(("higher normal stress, more initial contact", high.relative_conta
 #   10-20 MPa) and their contact falls from 78-82 % to 12-14 %, with 18-32 cracks and no
 #   gouge to fill the opening.  A 2D chain along the trace is throttled by its closed
 #   spots, so its permeability follows the share f of closed bins, about
-#   (a_res^2 / 12) f^(-2/3): at 10 / 20 MPa f falls from 63 / 78 % to 24 / 29 % over
+#   (a_res^2 / 12) f^(-2/3): at 10 / 20 MPa f falls from 63 / 78 % to 26 / 31 % over
 #   4 mm (`benchmarks/shear_high_stress.py`), the up-slopes facing the motion staying
 #   closed and the lee sides opening.  The 11-17 discs broken off do sit in the
 #   aperture (closing the bins they touch), but each is 1.3-2.1 mm across, wider than

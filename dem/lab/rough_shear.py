@@ -93,7 +93,7 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   ``k ~ (a_res^2 / 12) f^(-2/3)`` (within a factor 1.07-1.38 in ``a_h`` on 930 discs
   at 10-20 MPa, ``benchmarks/shear_high_stress.py``): the permeability rises during
   shear wherever the faces come apart on more bins than fragments close, which at
-  10-20 MPa they do (closed 63-78 % -> 24-29 %): the blocks ride up 0.28-0.45 mm on
+  10-20 MPa they do (closed 63-78 % -> 26-31 %): the blocks ride up 0.28-0.45 mm on
   the up-slopes, and the few fragments (11-17 discs, each 1.3-2.1 mm across, wider
   than the opening) prop the faces rather than fill the aperture, as paper 3's finer
   gouge does.  Fragments count as the face of the block they came from (closing the
