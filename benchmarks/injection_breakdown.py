@@ -76,7 +76,8 @@ BASE = dict(s1=9.36e6, s2=7.2e6, pore_pressure=4e6)
 
 
 def pipes(**change):
-    values = dict(a0=COAL_PIPES.a0, half_force=COAL_PIPES.half_force, a_max=COAL_PIPES.a_max)
+    values = dict(a0=COAL_PIPES.a0, half_force=COAL_PIPES.half_force, a_max=COAL_PIPES.a_max,
+                  bonded_tension=COAL_PIPES.bonded_tension)
     values.update(change)
     return PipeAperture(**values, source=f"benchmark: {change}")
 
@@ -84,6 +85,8 @@ def pipes(**change):
 #: name: (what it changes, injection_test keyword changes, rate factor)
 VARIANTS = {
     "base": ("defaults", {}, 1.0),
+    "stretch": ("intact bonds in tension open by their stretch",
+                dict(pipes=pipes(bonded_tension="stretch")), 1.0),
     "closed pipes": ("a0 1 nm (no leak-off)", dict(pipes=pipes(a0=1e-9)), 1.0),
     "well 4": ("well radius 4 mean radii", dict(well_radius=4.0), 1.0),
     "a0 5um": ("a0 5 um", dict(pipes=pipes(a0=5e-6)), 1.0),
