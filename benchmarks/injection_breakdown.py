@@ -2,7 +2,7 @@
 against the parameters the paper does not give, or gives without their effect.
 
     NUMBA_NUM_THREADS=1 python benchmarks/injection_breakdown.py [--discs N] [--only NAME ...] [--seeds 0 1]
-        [--out FILE]
+        [--dry WELL ...] [--dry-loads LOADS ...] [--out FILE]
 
 Paper 2's base case (s1 9.36, s2 7.2, P0 4 MPa, 8.676 m^3/h; Hubbert-Willis 9.61 MPa with
 this coal's 1.37 MPa) at the paper's radii (~2100 discs; ``--discs 300`` for the fast
@@ -19,41 +19,76 @@ at a time:
   scaled, default 1.37);
 * the fluid's viscosity x 1e3 and x 1e5 (the fluid lags behind the opening crack);
 * the loads, for the slopes Hubbert-Willis predicts: s2 + 2 MPa (HW + 6), s1 + 2 MPa
-  (HW - 2), P0 + 2 MPa (HW - 2).
+  (HW - 2), P0 + 2 MPa (HW - 2);
+* the aperture law of an intact bond in tension: ``stretch`` (the law before today's
+  "closed" default);
+* ``--dry WELL ... [--dry-loads base "s2 +2" ...]``: no flow at all, the well's domain
+  pressurised until the first bond breaks and until the cracks reach 3 well radii.
 
-Measured (paper's radii, 2124 discs, seed 0 unless said; 120 s of injection, 14-38 CPU s a
-run on one thread; load 9-13 on two cores), Pb in MPa, Hubbert-Willis 9.61, with intact
-bonds in tension opened by their stretch (``PipeAperture.bonded_tension="stretch"``, the
-default then; under today's "closed" the base run's Pb is 12.74 MPa, seed 1 12.61, over
-400 s in 100 records, ``benchmarks/injection_arrest.py``):
+Measured under today's default law (intact bonds in tension keep a0 until they break,
+``PipeAperture.bonded_tension="closed"``): paper's radii, 2127 discs (2098-2130 with
+another well), seed 0, 120 s of injection in 400 records (0.3 s apart), 7-16 CPU s a run
+on one thread (36 s for the first, which compiles), load 5-11 on two cores
+(``--out benchmarks/out/breakdown_closed.jsonl``).  Pb in MPa, /HW against that run's
+Hubbert-Willis (base 9.61).  The last column is the table measured before the law
+changed, with intact bonds opened by their stretch (``"stretch"``, then the default,
+on the code of then: load 9-13); the ``stretch`` variant runs that law on today's code.
 
-=============================  =====  =====  ==================================
-run                            Pb     /HW    note
-=============================  =====  =====  ==================================
-base, seeds 0, 1, 2            10.67  1.11   11.44, 9.91: seeds scatter +-7 %
-closed pipes (a0 1 nm)         10.21  1.06   seed 1 11.31: no leak-off, same Pb
-a0 5 / 80 / 200 um             10.19  10.03  200 um: no breakdown (peak 6.08)
-F0 1e6 / 1e8 N                 10.05  10.65
-well 1.5 / 4 / 6 mean radii    10.92  11.32  9.60; closed and well 4: 9.88
-rate x 3 / x 1/3               11.33  10.39
-time scale S 33 / 300          10.25  11.59  +4 % from 33 to 100, +9 % to 300
-viscosity x 1e3 / x 1e5        11.05  12.31
-sigma_t 0.69 / 2.74 / 5.48     8.89   12.44  5.48: no breakdown, leak-off caps 13.8
-s2 + 2 (HW + 6)                12.35         dPb/ds2 0.84 (HW 3, paper's Eq. 10 5.7)
-s1 + 2 (HW - 2)                9.35          dPb/ds1 -0.66 (HW -1)
-P0 + 2 (HW - 2)                10.72         dPb/dP0 0.03 (HW -1)
-dry, well 2 / 6 (no flow)      11.05  10.25  first bond; cracks at 3 a: 20.8, 22.2
-=============================  =====  =====  ==================================
+==============================  ======  =====  =====  =======  ============  ==========================
+run                             Pb      /HW    at s   cracks   stretch then  note
+==============================  ======  =====  =====  =======  ============  ==========================
+base                            12.91   1.34   13.5   46       10.67         +0.0 % on base
+stretch (the old law, today)    11.50   1.20   10.7   45                     -10.9 % on base
+closed pipes (a0 1 nm)          13.07   1.36   13.5   34       10.21         +1.3 % on base
+a0 5 um                         12.89   1.34   13.1   34       10.19         -0.1 % on base
+a0 80 um                        11.84   1.23   36.5   41       10.03         -8.3 % on base
+a0 200 um                       6.12    0.64   -      0        none (6.08)   no breakdown: the peak well pressure
+F0 1e6 N                        13.01   1.35   13.5   44       10.05         +0.8 % on base
+F0 1e8 N                        12.99   1.35   13.9   44       10.65         +0.7 % on base
+well 1.5 mean radii             14.46   1.50   8.3    50       10.92         +12.0 % on base
+well 4 mean radii               14.73   1.53   40.5   51       11.32         +14.1 % on base
+well 6 mean radii               13.20   1.37   76.2   40       9.60          +2.3 % on base
+closed pipes and well 4         14.74   1.53   39.3   56       9.88          +14.2 % on base
+rate x 3                        14.42   1.50   5.2    51       11.33         +11.7 % on base
+rate x 1/3                      12.19   1.27   39.3   46       10.39         -5.6 % on base
+time scale S 33                 12.18   1.27   12.6   37       10.25         -5.6 % on base
+time scale S 300                14.31   1.49   15.5   51       11.59         +10.9 % on base
+viscosity x 1e3                 13.07   1.36   13.5   48       11.05         +1.3 % on base
+viscosity x 1e5                 13.08   1.36   13.5   34       12.31         +1.3 % on base
+sigma_t 0.69 MPa                10.56   1.18   9.5    58       8.89          -18.1 % on base
+sigma_t 2.74 MPa                17.78   1.62   22.6   28       12.44         +37.7 % on base
+sigma_t 5.48 MPa                24.61   1.79   29.0   40       none (13.8)   +90.7 % on base
+s2 + 2 (HW + 6)                 15.37   0.98   16.7   45       12.35         dPb/ds2 +1.23 (HW +3)
+s1 + 2 (HW - 2)                 12.93   1.70   13.5   37       9.35          dPb/ds1 +0.01 (HW -1)
+P0 + 2 (HW - 2)                 13.07   1.72   11.1   42       10.72         dPb/dP0 +0.08 (HW -1)
+==============================  ======  =====  =====  =======  ============  ==========================
 
-Every choice the paper leaves open (a0, F0, the well's size) and the pressurisation
-moves Pb by at most ~15 %, about the seeds' scatter; none comes near the paper's 4-5x
-Hubbert-Willis.  Leak-off does not set it (closed pipes give the same Pb: the well's
-pressure rises on the fluid's storage alone; only a0 >= 80 um drains it).  What the
-measurements say sets it: the first bond at the well, broken by the fluid in the wall's
-pores (its pressure follows the in-situ stresses at a quarter to two thirds of Kirsch's
-factors, :func:`dem.fluid.verification.case_hole_in_situ`), and the fluid following the
-crack at once: kept out of the cracks (dry), the cracks need ~2.2x Hubbert-Willis to
-reach 3 well radii.
+Seeds: under "stretch" then, seeds 0, 1, 2 gave 10.67, 11.44, 9.91 (+-7 %); under
+"closed", seed 1 gives 12.61 (``benchmarks/injection_arrest.py``, 100 records over 400 s).
+No flow at all (``--dry 2 --dry-loads base "s2 +2" "s1 +2" "P0 +2"``, the fluid never
+enters the cracks; 7-12 CPU s a run; no pipe is ever rebuilt, so the aperture law does
+not enter): the first bond breaks at 10.55 MPa (then 11.05) and the cracks reach 3 well
+radii at 19.05 MPa (then 20.8; 1.98x HW); with s2 + 2 at 13.75 and 25.75, s1 + 2 9.50
+and 19.15, P0 + 2 10.80 and 17.05.  Per MPa, the first bond moves with s2 +1.60, s1
+-0.53, P0 +0.13; the cracks at 3 radii with s2 +3.35, s1 +0.05, P0 -1.00.
+
+Kept shut, the intact bonds raise Pb by 12 % on the same code (11.50 -> 12.91 MPa), and
+they change what moves it.  dPb/dsigma_t is 3.5 per MPa from 0.69 to 2.74 MPa (2.5 from
+2.74 to 5.48; then 1.3 and a cap by leak-off; HW 1, Eq. 10 7.0): the well's wall no
+longer drains through its stretched bonds, so a stronger rock holds a higher pressure.
+dPb/ds2 rose from 0.84 to 1.23, still well under HW's 3 and Eq. 10's 5.7, and Pb does
+not fall with s1 or P0 (+0.01, +0.08 against HW's -1).  Every choice the paper leaves
+open (a0 up to 80 um, F0, leak-off, viscosity) moves Pb by at most 8 %; the well's size
+and the pressurisation by 6-14 %; none comes near the paper's 4-5x Hubbert-Willis.  The
+time scale moves it by more than the issue's 5 % per factor of 3 (-6 % at S 33, +11 %
+at 300, at this record spacing).  What sets Pb, as before: the first bond at the well,
+broken by the fluid in the wall's pores (their pressure follows the in-situ stresses at
+a quarter to two thirds of Kirsch's factors, :func:`dem.fluid.verification.case_hole_in_situ`),
+and the fluid following the crack at once.  With the fluid in the cracks Pb moves as the
+opening pressure of a fluid-filled crack along s1 does, against the total least stress
+(s2 +1.2, s1 and P0 ~0; tutorial 06's 25-run design fitted freely says the same); kept
+out of them, the pressure that drives the cracks 3 radii out moves as Kirsch's wall
+does (s2 +3.35, P0 -1.00, HW 3 and -1), at twice Hubbert-Willis' level.
 
 Each finished run is appended to ``--out`` (JSON lines) as it ends, so a run cut short
 keeps its rows; the table prints at the end: Pb, Pb / Hubbert-Willis (with that run's
@@ -134,17 +169,20 @@ def run(name, discs, seconds, seed):
                 cpu_seconds=time.process_time() - cpu, load=os.getloadavg()[0])
 
 
-def dry_run(discs, seed, well_radius=2.0):
-    """The same loads with no flow at all (:func:`dem.fluid.verification.hole_in_situ`):
-    the well's domain pressurised 0.05 MPa per 100 steps, the network never rebuilt, so
-    the fluid does not follow the cracks: the first-bond pressure, and the pressure at
-    which the (dry) cracks reach 3 hole radii."""
+def dry_run(discs, seed, well_radius=2.0, loads="base"):
+    """The same loads (or those of the load variant ``loads``: "s2 +2", "s1 +2", "P0 +2")
+    with no flow at all (:func:`dem.fluid.verification.hole_in_situ`): the well's domain
+    pressurised 0.05 MPa per 100 steps, the network never rebuilt, so the fluid does not
+    follow the cracks: the first-bond pressure, and the pressure at which the (dry)
+    cracks reach 3 hole radii."""
     from dem.fluid.verification import hole_in_situ
 
     cpu = time.process_time()
     n = discs if discs is not None else coal_injection_material(50.0).uniaxial_discs
-    out = hole_in_situ(seed, n=n, well_radius=well_radius, measure_stress=False, runaway=3.0, **BASE)
-    return dict(name=f"dry, well {well_radius:g}", what="no flow: fluid never enters the cracks", seed=seed,
+    stresses = {**BASE, **{k: v for k, v in VARIANTS[loads][1].items() if k in BASE}}
+    out = hole_in_situ(seed, n=n, well_radius=well_radius, measure_stress=False, runaway=3.0, **stresses)
+    name = f"dry, well {well_radius:g}" + ("" if loads == "base" else f", {loads}")
+    return dict(name=name, what="no flow: fluid never enters the cracks", seed=seed, loads=stresses,
                 discs=out["n_discs"], first_bond=out["first_crack_pressure"], runaway=out["runaway_pressure"],
                 hubbert_willis=out["hubbert_willis"], cpu_seconds=time.process_time() - cpu,
                 load=os.getloadavg()[0])
@@ -158,14 +196,17 @@ def main(argv=None) -> int:
     parser.add_argument("--only", nargs="+", choices=list(VARIANTS) + ["none"], help="these variants (default: all)")
     parser.add_argument("--dry", type=float, nargs="*", metavar="WELL",
                         help="also (or, with --only none, only) the no-flow pressurisation at these well radii")
+    parser.add_argument("--dry-loads", nargs="+", default=["base"], choices=["base", "s2 +2", "s1 +2", "P0 +2"],
+                        help="the loads of the no-flow runs (default: the base case's)")
     parser.add_argument("--out", default="benchmarks/out/breakdown.jsonl")
     args = parser.parse_args(argv)
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
-    for well, seed in [(w, seed) for seed in args.seeds for w in args.dry or ()]:
-        row = dry_run(args.discs, seed, well)
+    for well, seed, loads in [(w, seed, loads) for seed in args.seeds for w in args.dry or ()
+                              for loads in args.dry_loads]:
+        row = dry_run(args.discs, seed, well, loads)
         with open(args.out, "a") as f:
             f.write(json.dumps(row) + "\n")
-        print(f"{row['name']:16s} {row['what']:32s} seed {seed} first bond {row['first_bond'] / 1e6:6.2f} MPa "
+        print(f"{row['name']:24s} {row['what']:32s} seed {seed} first bond {row['first_bond'] / 1e6:6.2f} MPa "
               f"(/HW {row['first_bond'] / row['hubbert_willis']:4.2f}), cracks at 3 a {row['runaway'] / 1e6:6.2f} MPa "
               f"(/HW {row['runaway'] / row['hubbert_willis']:4.2f})  CPU {row['cpu_seconds']:5.0f} s", flush=True)
     if args.only == ["none"]:
