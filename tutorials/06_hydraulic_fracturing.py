@@ -30,7 +30,7 @@ from dem.export import draw_discs
 from dem.fluid import PipeAperture, pore_network
 from dem.lab.injection import (COAL_PIPES, FAST_DISCS, MEASURED_TENSILE_STRENGTH, injection_sweep,
                                  injection_test)
-from dem.papers import FAST_RUNS, HUBBERT_WILLIS, PAPER_FIT, TABLE4, orthogonal_design, regression
+from dem.papers import FAST_RUNS, FIELD, HUBBERT_WILLIS, PAPER_FIT, TABLE4, orthogonal_design, regression
 from tutorial_tools import FAST, comparison_table, figure_path
 
 WORKERS = int(os.environ.get("WORKERS", "1"))
@@ -144,6 +144,81 @@ print(f"Eq. 10 fit: a {a:.3f} (paper {PAPER_FIT['a']}, Hubbert-Willis 1), c {c:.
 checks.append(("a > 0 (Pb rises with st)", a > 0))
 checks.append(("c > 0 (Pb rises with s2)", c > 0))
 
+# Eq. 10 fixes the slopes on s1 and P0 at -1.  A free fit, Pb = a st + b s1 + c s2 + d P0
+# + e, says what each model responds to; the paper's own 25 breakdown pressures are fitted
+# the same way.  (Fast mode's 5 runs would fit 5 unknowns exactly: full mode only.)
+def free_fit(st, s1, s2, p0, pb):
+    design = np.column_stack([st, s1, s2, p0, np.ones_like(st)])
+    coefficients, *_ = np.linalg.lstsq(design, pb, rcond=None)
+    return coefficients
+
+
+# The field's loads (Table 5), MPa.
+st_f, s1_f, s2_f, p0_f = FIELD["tensile_strength"] / 1e6, FIELD["s1"] / 1e6, FIELD["s2"] / 1e6, FIELD["pore_pressure"] / 1e6
+paper_pb = np.array([row[5] for row in rows])
+if len(rows) >= 10:
+    for who, values in (("this code", pb), ("paper's PFC2D", paper_pb)):
+        ca, cb, cc, cd, ce = free_fit(st, s1s, s2s, p0s, values)
+        print(f"free fit, {who}: Pb = {ca:.2f} st {cb:+.2f} s1 {cc:+.2f} s2 {cd:+.2f} P0 {ce:+.1f} MPa "
+              f"(Hubbert-Willis: 1, -1, +3, -1, 0); at the field's loads "
+              f"{ca * st_f + cb * s1_f + cc * s2_f + cd * p0_f + ce:.1f} MPa")
+
+# What each Eq. 10 fit says for the field's loads, and how much of the gap between our
+# fit and the paper's each coefficient makes: (a_paper - a) st and (c_paper - c) s2.
+ours_f = a * st_f - s1_f + c * s2_f - p0_f
+paper_f = PAPER_FIT["a"] * st_f - s1_f + PAPER_FIT["c"] * s2_f - p0_f
+print(f"field loads (Table 5): our fit {ours_f:.1f} MPa, Eq. 10 {paper_f:.1f} (field 45.10); of the "
+      f"{paper_f - ours_f:.1f} MPa between them, a gives {(PAPER_FIT['a'] - a) * st_f:.1f} and c "
+      f"{(PAPER_FIT['c'] - c) * s2_f:.1f}")
+
+fig, ax = plt.subplots(figsize=(5, 4.5))
+hw_pb = np.array([hubbert_willis(row[3], row[1] * row[2], row[2], row[4]) for row in rows])
+ax.plot(paper_pb, pb, "o", label=f"this code (a {a:.2f}, c {c:.2f})")
+ax.plot(paper_pb, hw_pb, "s", mfc="none", label="Hubbert-Willis (a 1, c 3)")
+top = 1.1 * max(paper_pb.max(), pb.max())
+ax.plot([0, top], [0, top], "k:", lw=1)
+ax.set_xlabel("paper 2's PFC2D Pb (MPa)")
+ax.set_ylabel("Pb (MPa)")
+ax.set_title("Table 4: breakdown pressures")
+ax.legend()
+fig.tight_layout()
+fig.savefig(figure_path("06_design.png"), dpi=110)
+
+# %% [markdown]
+# Measured in full mode (25 runs on 2127 discs, seed 0, 400 s each, ~38 CPU s a run on
+# one thread; load 9-10 on two cores): every run breaks down, 9.5-24 s into the
+# injection, at 13.1-23.5 MPa (1.0-3.7x Hubbert-Willis; the paper's PFC2D 28.2-69.7 MPa,
+# 2.8-10.2x), fluid ledgers 1e-12 or better.  The Eq. 10 fit gives a 6.60 (paper 6.985,
+# Hubbert-Willis 1) and c 2.495 (paper 5.713, Hubbert-Willis 3), R 0.76 (paper 0.945):
+# both positive, as in the paper.
+#
+# The a so close to the paper's is the form's doing, not the rock's.  Eq. 10 fixes the
+# slopes on s1 and P0 at -1; fitted freely, this code's breakdown pressure is
+# `Pb = 3.59 st - 0.11 s1 + 1.04 s2 + 0.11 P0 + 0.7` MPa (rms 0.34 MPa): it does not fall
+# with s1 or P0 at all.  Table 4's st spans only 1.7-2.3 MPa, so `a st` is nearly a
+# constant, and it takes up the ~20 MPa of `s1 + P0` that the form subtracts.
+# (`benchmarks/injection_breakdown.py` moves one load at a time on the base case and
+# finds the same: +3.5 per MPa of st from 0.69 to 2.74 MPa, s2 +1.23, s1 +0.01, P0 +0.08.)
+#
+# At the field's loads (Table 5) our Eq. 10 fit predicts 15.8 MPa (the free fit 16.8),
+# against 20.3 measured on the field's own 150 m x 75 m model, 46.3 from the paper's Eq.
+# 10 and 45.1 in the field.  Of the 30.5 MPa between the two Eq. 10 fits, c makes 29.8
+# (`(5.713 - 2.495) x 9.25`) and a 0.8: the gap is the sensitivity to the least stress.
+# The paper's c alone puts 52.8 MPa on the field's s2 of 9.25 MPa.
+#
+# Why ours is small, from runs of this code: with the fluid in the cracks, Pb moves as
+# the opening pressure of a fluid-filled crack lying along s1 does, against the total
+# least stress (slopes about 1 on s2, 0 on s1 and P0), not as the wall of a dry hole
+# (Kirsch: 3, -1, -1).  Kept out of the cracks (`injection_breakdown.py --dry`: no flow,
+# the well's pore pressurised alone), the pressure that drives the cracks 3 well radii
+# out moves with s2 +3.35, s1 +0.05 and P0 -1.00 per MPa, at twice Hubbert-Willis'
+# level (19.1 MPa on the base case).  The paper's own 25 breakdown pressures, fitted
+# freely the same way, give `6.5 st - 0.53 s1 + 5.0 s2 - 3.4 P0 + 15.9`: PFC2D's peak
+# follows the effective least stress `s2 - P0` about five-fold, steeper than even our
+# dry runs.  So the paper's c needs at least a fluid that stays out of the fracture
+# until the peak, and more than that: no run of ours gives a slope on s2 above 3.35,
+# and what lifts PFC2D's above Kirsch's 3 is not found here.
+
 # %% [markdown]
 # ## 4. Fracture half-length against injection rate and time
 #
@@ -246,14 +321,16 @@ checks.append(("field case breaks down", field.broke_down))
 # Where this 2D model and the paper's part ways, and why:
 #
 # * **Breakdown pressure.**  The paper's PFC2D breakdown pressures stand 4-5 times above
-#   Hubbert-Willis (48 MPa for run 1, where Hubbert-Willis gives 10.5); this model's sit
-#   1.3-2.2x above it (base run 12.7 MPa against 9.6; the field case at the paper's size
-#   20.3 against 9.2) since intact bonds in tension stay shut (they were 1.1-1.6x while
-#   their stretch opened pipes round the well).  Leak-off into the intact coal is not
-#   what holds it there: `benchmarks/injection_breakdown.py` (measured with the
-#   stretched bonds open) changes one parameter the paper leaves open at a time (pipe
-#   apertures a0 5-80 um, F0, closed pipes, the well's radius 1.5-6 mean radii, rate,
-#   time scale, viscosity x1e5) and every Pb stays within 1.0-1.3x Hubbert-Willis.  The verification case of a drilled
+#   Hubbert-Willis (48 MPa for run 1, where Hubbert-Willis gives 10.5; 2.8-10.2x over
+#   Table 4); this model's 13.1-23.5 MPa over Table 4 sit 1.0-3.7x above it, the most
+#   where Hubbert-Willis is least (base run 12.7 MPa against 9.6; the field case at the
+#   paper's size 20.3 against 9.2), since intact bonds in tension stay shut (the base
+#   run was 1.1x while their stretch opened pipes round the well).  Leak-off into the intact coal is not
+#   what holds it there: `benchmarks/injection_breakdown.py` changes one parameter the
+#   paper leaves open at a time (pipe apertures a0 5-80 um, F0, closed pipes, the
+#   well's radius 1.5-6 mean radii, rate, time scale, viscosity x1e5) and every Pb stays
+#   within 1.2-1.5x Hubbert-Willis (base 12.91 MPa, 1.34x; 11.50 with the stretched bonds
+#   open on the same code).  The verification case of a drilled
 #   block under in-situ stresses shows why: the first bond breaks at 1.3-1.7x
 #   Hubbert-Willis and hardly moves with s2 (+0.25 MPa per MPa against Kirsch's 3),
 #   because the fluid in the one-disc wall's pores pries the bonds behind it open.  The
@@ -261,9 +338,16 @@ checks.append(("field case breaks down", field.broke_down))
 #   (`benchmarks/injection_field.py`, 9560 discs, first 600 s) Pb is 20.3 MPa at 12 s
 #   (14.7 MPa with the stretched bonds open), 0.45 of the field's.
 # * **The regression.**  Both coefficients come out positive, as in the paper (Pb rises
-#   with tensile strength and with the least stress), but near Hubbert-Willis' 1 and 3,
-#   not the paper's 7 and 5.7 (the full design measured with the stretched bonds open;
-#   not yet run again).
+#   with tensile strength and with the least stress): a 6.60 (paper 6.985), c 2.495 (paper
+#   5.713), R 0.76, on the 25 runs of full mode (fast mode's 5: a 4.09, c 2.85).  a is
+#   near the paper's only because Eq. 10's form makes `a st` carry the s1 and P0 this
+#   model does not respond to; fitted freely, Pb = 3.59 st - 0.11 s1 + 1.04 s2 + 0.11 P0
+#   + 0.7 MPa.  The field gap is c's: (5.713 - 2.495) x 9.25 = 29.8 of the 30.5 MPa
+#   between the fits at the field's loads (ours 15.8 MPa, Eq. 10 46.3).  With the
+#   fluid following the cracks, Pb moves with the total least stress about 1:1, as a
+#   fluid-filled crack's opening pressure; kept out of them (no flow) the cracks need 2x
+#   Hubbert-Willis and 3.35 per MPa of s2; PFC2D's own Table 4 says 5.0 per MPa of s2
+#   and -3.4 per MPa of P0.
 # * **Fracture length.**  On the coarse discs of fast mode (r ~ 1.5 m) the fracture
 #   reaches the pores that touch the sample's drained boundary within a few discs and
 #   stops growing: its length then no longer depends on rate or time.  At the paper's
