@@ -154,7 +154,7 @@ def free_fit(st, s1, s2, p0, pb):
 
 
 # The field's loads (Table 5), MPa.
-st_f, s1_f, s2_f, p0_f = FIELD["tensile_strength"] / 1e6, FIELD["s1"] / 1e6, FIELD["s2"] / 1e6, FIELD["pore_pressure"] / 1e6
+st_f, s1_f, s2_f, p0_f = (FIELD[k] / 1e6 for k in ("tensile_strength", "s1", "s2", "pore_pressure"))
 paper_pb = np.array([row[5] for row in rows])
 if len(rows) >= 10:
     for who, values in (("this code", pb), ("paper's PFC2D", paper_pb)):
