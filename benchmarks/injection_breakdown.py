@@ -79,7 +79,7 @@ longer drains through its stretched bonds, so a stronger rock holds a higher pre
 dPb/ds2 rose from 0.84 to 1.23, still well under HW's 3 and Eq. 10's 5.7, and Pb does
 not fall with s1 or P0 (+0.01, +0.08 against HW's -1).  Every choice the paper leaves
 open (a0 up to 80 um, F0, leak-off, viscosity) moves Pb by at most 8 %; the well's size
-and the pressurisation by 6-14 %; none comes near the paper's 4-5x Hubbert-Willis.  The
+and the pressurisation by up to 14 %; none comes near the paper's 4-5x Hubbert-Willis.  The
 time scale moves it by more than the issue's 5 % per factor of 3 (-6 % at S 33, +11 %
 at 300, at this record spacing).  What sets Pb, as before: the first bond at the well,
 broken by the fluid in the wall's pores (their pressure follows the in-situ stresses at
