@@ -355,7 +355,7 @@ checks.append(("field case breaks down", field.broke_down))
 #   paper: 18-21 m whatever the strengths) and it breaks through to the 50 m sample's
 #   drained edge within 40 s, so there too the boundary caps it: the 12 runs of section 4
 #   (5.1-17.7 m^3/h, 400-700 s) all end at 17.1-20.7 m, the same at every time for a
-#   given rate, where the paper's fit gives 10.2-27.0 m.  On the field model at
+#   given rate, where the paper's fit gives 10.2-26.4 m.  On the field model at
 #   the paper's size (150 m x 75 m, 9560 discs) it grows to a half-length of 63.8 m at
 #   6 degrees from s1 (7 m at 20 s, 23 m at 50 s, 56 m at 100 s; 168 cracks, the last
 #   by 138 s), inside the field's 60-70 m (42.6 m, the last crack at 207 s, with the
