@@ -323,7 +323,7 @@ checks.append(("field case breaks down", field.broke_down))
 # * **Breakdown pressure.**  The paper's PFC2D breakdown pressures stand 4-5 times above
 #   Hubbert-Willis (48 MPa for run 1, where Hubbert-Willis gives 10.5; 2.8-10.2x over
 #   Table 4); this model's 13.1-23.5 MPa over Table 4 sit 1.0-3.7x above it, the most
-#   where Hubbert-Willis is least (base run 12.7 MPa against 9.6; the field case at the
+#   where Hubbert-Willis is least (base run 12.4 MPa against 9.6; the field case at the
 #   paper's size 20.3 against 9.2), since intact bonds in tension stay shut (the base
 #   run was 1.1x while their stretch opened pipes round the well).  Leak-off into the intact coal is not
 #   what holds it there: `benchmarks/injection_breakdown.py` changes one parameter the
