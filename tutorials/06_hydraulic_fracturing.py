@@ -201,7 +201,8 @@ fig.savefig(figure_path("06_design.png"), dpi=110)
 # finds the same: +3.5 per MPa of st from 0.69 to 2.74 MPa, s2 +1.23, s1 +0.01, P0 +0.08.)
 #
 # At the field's loads (Table 5) our Eq. 10 fit predicts 15.8 MPa (the free fit 16.8),
-# against 20.3 measured on the field's own 150 m x 75 m model, 46.3 from the paper's Eq.
+# against 16.9 measured on the 50 m model of section 5 (the design's size; the free fit
+# is within 1 %), 20.3 on the field's own 150 m x 75 m model, 46.3 from the paper's Eq.
 # 10 and 45.1 in the field.  Of the 30.5 MPa between the two Eq. 10 fits, c makes 29.8
 # (`(5.713 - 2.495) x 9.25`) and a 0.8: the gap is the sensitivity to the least stress.
 # The paper's c alone puts 52.8 MPa on the field's s2 of 9.25 MPa.
