@@ -64,25 +64,10 @@ def narrowest_pairs(spec, zero_stress_aperture=ZERO_STRESS_APERTURE):
     """The bins of :func:`dem.lab.rough_shear.joint_apertures` (same rule) with, for
     each, the pair of discs (lower, upper) whose gap is the bin's smallest (-1 where the
     bin has none and its aperture is interpolated)."""
-    from scipy.spatial import cKDTree
+    from dem.lab.rough_shear import face_pairs
 
-    x, r = spec.sim.x, spec.sim.radius
-    upper = np.flatnonzero(spec.upper)
-    lower = np.flatnonzero(~spec.upper)
-    k = min(3, len(upper))
-    dist, near = cKDTree(x[upper]).query(x[lower], k=k)
-    dist, near = dist.reshape(len(lower), k), upper[near.reshape(len(lower), k)]
-    gap = (dist - r[lower, None] - r[near]).ravel()
-    mid = (0.5 * (x[lower, None, 0] + x[near, 0])).ravel()
-    low = np.repeat(lower, k)
-    up = near.ravel()
-    if spec.subgrid is not None:
-        half = np.minimum(r[lower, None], r[near]).ravel()
-        gap = gap + spec.subgrid.gaps(mid, half, spec.shear_offset())
-    offset = spec.shear_offset()
-    start, stop = max(offset, 0.0), min(spec.length, spec.length + offset)
-    covered = (mid >= start) & (mid <= stop)
-    gap, mid, low, up = gap[covered], mid[covered], low[covered], up[covered]
+    gap, mid, low, up, (start, stop) = face_pairs(spec)
+    r = spec.sim.radius
     width = 2 * np.mean(r)
     bins = max(int((stop - start) / width), 2)
     edges = np.linspace(start, stop, bins + 1)

@@ -116,7 +116,7 @@ from .specimens import BOND_GAP, RELEASE_STEPS, _packing, bonded_core
 
 __all__ = ["RoughJointSpecimen", "ShearResult", "rough_joint_specimen", "direct_shear_test", "PAPER3_JOINT",
            "shear_run", "shear_sweep", "PROCEDURE_VERSION", "PAPER3_JRC", "FACES", "SubgridFaces",
-           "subgrid_faces", "normal_load", "fracture_closure"]
+           "subgrid_faces", "normal_load", "fracture_closure", "face_pairs"]
 
 #: Paper 3's Table 6: smooth-joint stiffness per area (Pa/m); friction and dilation are
 #: options (the paper's "3.0" friction is taken as a typo; 0.6 is a granite joint's).
@@ -641,6 +641,32 @@ def fracture_closure(spec: RoughJointSpecimen) -> float:
     return float(np.sum(weight * (then - now)) / np.sum(weight))
 
 
+def face_pairs(spec: RoughJointSpecimen):
+    """The pairs across the fracture that :func:`joint_apertures` bins: every lower-block
+    disc with its three nearest upper-block discs, kept where the faces overlap.
+    Returns ``(gap, mid, lower, upper, (start, stop))``: each pair's gap (m, the sub-grid
+    gap of mismatched faces included), the x of its mid-point (m), its two discs, and
+    the overlapping stretch ``[start, stop]`` of x (m)."""
+    from scipy.spatial import cKDTree
+
+    x, r = spec.sim.x, spec.sim.radius
+    upper = np.flatnonzero(spec.upper)
+    lower = np.flatnonzero(~spec.upper)
+    k = min(3, len(upper))
+    dist, near = cKDTree(x[upper]).query(x[lower], k=k)
+    dist, near = dist.reshape(len(lower), k), upper[near.reshape(len(lower), k)]
+    gap = (dist - r[lower, None] - r[near]).ravel()
+    mid = (0.5 * (x[lower, None, 0] + x[near, 0])).ravel()
+    if spec.subgrid is not None:
+        # Mismatched faces: the sub-grid gap of each pair's section comes on top.
+        half = np.minimum(r[lower, None], r[near]).ravel()
+        gap = gap + spec.subgrid.gaps(mid, half, spec.shear_offset())
+    offset = spec.shear_offset()
+    start, stop = max(offset, 0.0), min(spec.length, spec.length + offset)  # where the faces overlap
+    covered = (mid >= start) & (mid <= stop)
+    return gap[covered], mid[covered], np.repeat(lower, k)[covered], near.ravel()[covered], (start, stop)
+
+
 def joint_apertures(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO_STRESS_APERTURE):
     """Mechanical aperture along the fracture, m: ``(x (m,), aperture (m,))`` at the
     centres of bins ``2 r_mean`` wide along x.
@@ -659,25 +685,8 @@ def joint_apertures(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO
     specimen, not an aperture of the fracture (the flow along a sheared fracture runs
     between its overlapping faces, as in a sealed shear-flow cell).
     """
-    from scipy.spatial import cKDTree
-
-    x, r = spec.sim.x, spec.sim.radius
-    upper = np.flatnonzero(spec.upper)
-    lower = np.flatnonzero(~spec.upper)
-    k = min(3, len(upper))
-    dist, near = cKDTree(x[upper]).query(x[lower], k=k)
-    dist, near = dist.reshape(len(lower), k), upper[near.reshape(len(lower), k)]
-    gap = (dist - r[lower, None] - r[near]).ravel()
-    mid = (0.5 * (x[lower, None, 0] + x[near, 0])).ravel()
-    if spec.subgrid is not None:
-        # Mismatched faces: the sub-grid gap of each pair's section comes on top.
-        half = np.minimum(r[lower, None], r[near]).ravel()
-        gap = gap + spec.subgrid.gaps(mid, half, spec.shear_offset())
-    offset = spec.shear_offset()
-    start, stop = max(offset, 0.0), min(spec.length, spec.length + offset)  # where the faces overlap
-    covered = (mid >= start) & (mid <= stop)
-    gap, mid = gap[covered], mid[covered]
-    width = 2 * np.mean(r)
+    gap, mid, _, _, (start, stop) = face_pairs(spec)
+    width = 2 * np.mean(spec.sim.radius)
     bins = max(int((stop - start) / width), 2)
     edges = np.linspace(start, stop, bins + 1)
     which = np.clip(np.searchsorted(edges, mid) - 1, 0, bins - 1)
