@@ -613,19 +613,21 @@ def case_hole_in_situ() -> list[Check]:
     wide; s1 6, s2 4, P0 2 MPa; three seeds; no leak-off).
 
     * Hoop stress at 0 and 90 degrees from s1, mean over the seeds and the two radii,
-      against Kirsch averaged over the same circles.  Measured 0.72 (0 deg) and 0.79
-      (90 deg) of Kirsch: the granular wall concentrates less than the continuum (the
-      Lame ring of :func:`case_pressurised_hole` reads 0.87 of Lame), and a circle of a/2
-      holds ~12 discs (the seeds' fits scatter by ~15 %).  Tolerance 35 %: it fails for a
-      missing or doubled concentration (Kirsch's 1 + a^2/r^2, 3 a^4/r^4 terms) or stresses
-      of the wrong sign.
+      against Kirsch averaged over the same circles.  Measured 0.96 (0 deg) and 1.07
+      (90 deg) of Kirsch with frictionless box walls (injection procedure 4; with the
+      coal's friction on the walls, whose shear kept ~0.27 of s - P0 from the block, it
+      was 0.72 and 0.79).  A circle of a/2 holds ~12 discs and the seeds' fits scatter
+      by ~15 %, ~9 % for the mean of three.  Tolerance 20 %: it fails for a missing or
+      doubled concentration (Kirsch's 1 + a^2/r^2, 3 a^4/r^4 terms), stresses of the
+      wrong sign, or walls whose friction holds the block (0.72).
     * The well pressure at the first broken bond against Hubbert-Willis
       ``3 s2 - s1 + sigma_t - P0`` with this coal's Brazilian strength (1.37 MPa).
       Measured 1.30-1.68x Hubbert-Willis (mean 1.46) on servo-packed blocks, 1.57-1.63x
       (mean 1.60) on blocks with their stress installed (:func:`dem.genesis.install_stress`).
       Tolerance 75 %, a loose bound, and the reason it is not tighter: the first bond
       is not broken by Kirsch's hoop tension at the wall.  Raising s2 by 1 MPa raises Hubbert-Willis by 3 MPa but the first-bond
-      pressure by only ~0.3 MPa (printed in the case's name): the hole's domain reaches
+      pressure by only ~0.6 MPa (printed in the case's name; 1.58-1.66x Hubbert-Willis,
+      frictionless walls): the hole's domain reaches
       through the gaps of its one-disc wall into the pores behind, and the fluid there
       pries a bond open, against the bond's strength (7 MPa) more than against the
       in-situ stress.  Hubbert-Willis, a continuum with a smooth, sealed wall, is the
@@ -652,8 +654,8 @@ def case_hole_in_situ() -> list[Check]:
             f"mean radii, {len(runs)} seeds; first bond at P/HW {ratios}, {angles} deg from s1; s2 + 1 MPa: "
             f"HW + {np.mean(hw_raised - hw) / 1e6:.2f}, first bond + {np.mean(pb_raised - pb) / 1e6:.2f} MPa)")
     return [
-        Check(name, "hoop stress at 0 deg, r 1.6-2 a (Pa)", kirsch_0, hoop_0, 0.35),
-        Check(name, "hoop stress at 90 deg, r 1.6-2 a (Pa)", kirsch_90, hoop_90, 0.35),
+        Check(name, "hoop stress at 0 deg, r 1.6-2 a (Pa)", kirsch_0, hoop_0, 0.2),
+        Check(name, "hoop stress at 90 deg, r 1.6-2 a (Pa)", kirsch_90, hoop_90, 0.2),
         Check(name, "first-bond pressure, mean over seeds (Pa)", float(np.mean(hw)), float(np.mean(pb)), 0.75),
         Check(name, "first crack radius / a, largest", 1.0, max(r["crack_radius"] for r in runs + raised), 0.6),
     ]
