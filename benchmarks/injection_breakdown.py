@@ -25,8 +25,11 @@ at a time:
 * ``--dry WELL ... [--dry-loads base "s2 +2" ...]``: no flow at all, the well's domain
   pressurised until the first bond breaks and until the cracks reach 3 well radii.
 
-Measured under today's default law (intact bonds in tension keep a0 until they break,
-``PipeAperture.bonded_tension="closed"``): paper's radii, 2127 discs (2098-2130 with
+Measured under injection procedure 3: the "closed" law (intact bonds in tension keep a0
+until they break, ``PipeAperture.bonded_tension="closed"``) and box walls still carrying
+the coal's friction, which kept ~0.27 of s - P0 from the rock (procedure 4 makes them
+frictionless; the base run then breaks down at 13.70 MPa, seed 1 14.66, over 400 s in
+200 records; the table was not re-run).  Paper's radii, 2127 discs (2098-2130 with
 another well), seed 0, 120 s of injection in 400 records (0.3 s apart), 7-16 CPU s a run
 on one thread (36 s for the first, which compiles), load 5-11 on two cores
 (``--out benchmarks/out/breakdown_closed.jsonl``).  Pb in MPa, /HW against that run's
