@@ -186,39 +186,38 @@ fig.savefig(figure_path("06_design.png"), dpi=110)
 
 # %% [markdown]
 # Measured in full mode (25 runs on 2127 discs, seed 0, 400 s each, ~38 CPU s a run on
-# one thread; load 9-10 on two cores): every run breaks down, 9.5-24 s into the
-# injection, at 13.1-23.5 MPa (1.0-3.7x Hubbert-Willis; the paper's PFC2D 28.2-69.7 MPa,
-# 2.8-10.2x), fluid ledgers 1e-12 or better.  The Eq. 10 fit gives a 6.60 (paper 6.985,
-# Hubbert-Willis 1) and c 2.495 (paper 5.713, Hubbert-Willis 3), R 0.76 (paper 0.945):
-# both positive, as in the paper.
+# one thread; `WORKERS=2`, load 2-3 on two cores; injection procedure 4, frictionless box
+# walls): every run breaks down, at 12.9-25.5 MPa (1.1-3.6x Hubbert-Willis; the paper's
+# PFC2D 28.2-69.7 MPa, 2.8-10.2x), fluid ledgers 1e-12 or better.  The Eq. 10 fit gives
+# a 5.21 (paper 6.985, Hubbert-Willis 1) and c 2.90 (paper 5.713, Hubbert-Willis 3),
+# R 0.87 (paper 0.945): both positive, as in the paper.
 #
-# The a so close to the paper's is the form's doing, not the rock's.  Eq. 10 fixes the
-# slopes on s1 and P0 at -1; fitted freely, this code's breakdown pressure is
-# `Pb = 3.59 st - 0.11 s1 + 1.04 s2 + 0.11 P0 + 0.7` MPa (rms 0.34 MPa): it does not fall
-# with s1 or P0 at all.  Table 4's st spans only 1.7-2.3 MPa, so `a st` is nearly a
-# constant, and it takes up the ~20 MPa of `s1 + P0` that the form subtracts.
-# (`benchmarks/injection_breakdown.py` moves one load at a time on the base case and
-# finds the same: +3.5 per MPa of st from 0.69 to 2.74 MPa, s2 +1.23, s1 +0.01, P0 +0.08.)
+# Eq. 10 fixes the slopes on s1 and P0 at -1; fitted freely, this code's breakdown
+# pressure is `Pb = 3.13 st - 0.18 s1 + 1.60 s2 - 0.23 P0 + 0.6` MPa: it falls only a
+# little with s1 or P0.  Table 4's st spans only 1.7-2.3 MPa, so `a st` is nearly a
+# constant, and it takes up much of the ~20 MPa of `s1 + P0` that the form subtracts.
+# (Until procedure 4 the box walls carried the coal's friction, whose shear kept ~0.27
+# of s - P0 from the rock; the same design then gave a 6.60, c 2.495, R 0.76 and the
+# free fit 3.59 st - 0.11 s1 + 1.04 s2 + 0.11 P0 + 0.7.)
 #
-# At the field's loads (Table 5) our Eq. 10 fit predicts 15.8 MPa (the free fit 16.8),
-# against 16.9 measured on the 50 m model of section 5 (the design's size; the free fit
-# is within 1 %), 20.3 on the field's own 150 m x 75 m model, 46.3 from the paper's Eq.
-# 10 and 45.1 in the field.  Of the 30.5 MPa between the two Eq. 10 fits, c makes 29.8
-# (`(5.713 - 2.495) x 9.25`) and a 0.8: the gap is the sensitivity to the least stress.
-# The paper's c alone puts 52.8 MPa on the field's s2 of 9.25 MPa.
+# At the field's loads (Table 5) our Eq. 10 fit predicts 16.8 MPa (the free fit 17.5),
+# against 17.8 measured on the 50 m model of section 5 (the design's size), 46.3 from
+# the paper's Eq. 10 and 45.1 in the field.  Of the 29.5 MPa between the two Eq. 10
+# fits, c makes 26.0 (`(5.713 - 2.903) x 9.25`) and a 3.5: the gap is the sensitivity to
+# the least stress.  The paper's c alone puts 52.8 MPa on the field's s2 of 9.25 MPa.
 #
-# Why ours is small, from runs of this code: with the fluid in the cracks, Pb moves as
-# the opening pressure of a fluid-filled crack lying along s1 does, against the total
-# least stress (slopes about 1 on s2, 0 on s1 and P0), not as the wall of a dry hole
-# (Kirsch: 3, -1, -1).  Kept out of the cracks (`injection_breakdown.py --dry`: no flow,
-# the well's pore pressurised alone), the pressure that drives the cracks 3 well radii
-# out moves with s2 +3.35, s1 +0.05 and P0 -1.00 per MPa, at twice Hubbert-Willis'
-# level (19.1 MPa on the base case).  The paper's own 25 breakdown pressures, fitted
-# freely the same way, give `6.5 st - 0.53 s1 + 5.0 s2 - 3.4 P0 + 15.9`: PFC2D's peak
-# follows the effective least stress `s2 - P0` about five-fold, steeper than even our
-# dry runs.  So the paper's c needs at least a fluid that stays out of the fracture
-# until the peak, and more than that: no run of ours gives a slope on s2 above 3.35,
-# and what lifts PFC2D's above Kirsch's 3 is not found here.
+# Why ours is small, from runs of this code (with the walls' friction, procedure 3):
+# with the fluid in the cracks, Pb moves as the opening pressure of a fluid-filled crack
+# lying along s1 does, against the total least stress (slopes near 1 on s2, 0 on s1 and
+# P0), not as the wall of a dry hole (Kirsch: 3, -1, -1).  Kept out of the cracks
+# (`injection_breakdown.py --dry`: no flow, the well's pore pressurised alone), the
+# pressure that drives the cracks 3 well radii out moved with s2 +3.35, s1 +0.05 and P0
+# -1.00 per MPa, at twice Hubbert-Willis' level (19.1 MPa on the base case).  The paper's
+# own 25 breakdown pressures, fitted freely the same way, give `6.5 st - 0.53 s1 + 5.0 s2
+# - 3.4 P0 + 15.9`: PFC2D's peak follows the effective least stress `s2 - P0` about
+# five-fold, steeper than even those dry runs.  So the paper's c needs at least a fluid
+# that stays out of the fracture until the peak, and more than that: no run of ours gives
+# a slope on s2 above 3.35, and what lifts PFC2D's above Kirsch's 3 is not found here.
 
 # %% [markdown]
 # ## 4. Fracture half-length against injection rate and time
@@ -264,7 +263,9 @@ print(comparison_table(radius_rows, headers=("run", "paper's fit L (m)", "this c
 # contact's opening and is larger once the bond breaks.
 #
 # Both laws side by side (seed 0 unless said; 100 records; fluid in m^3 of the scaled
-# model fluid; CPU on one thread, load 11-14 on two cores):
+# model fluid; CPU on one thread, load 11-14 on two cores; injection procedure 3, box
+# walls with the coal's friction: under procedure 4's frictionless walls the base run
+# breaks down at 13.70 MPa, seed 1 at 14.66, half-lengths 21.0 and 14.3 m):
 #
 # | run | law | Pb (MPa) | last crack | half-length | of the fluid after the last crack | the pipe it leaves by | CPU |
 # |---|---|---|---|---|---|---|---|
@@ -323,39 +324,36 @@ checks.append(("field case breaks down", field.broke_down))
 #
 # * **Breakdown pressure.**  The paper's PFC2D breakdown pressures stand 4-5 times above
 #   Hubbert-Willis (48 MPa for run 1, where Hubbert-Willis gives 10.5; 2.8-10.2x over
-#   Table 4); this model's 13.1-23.5 MPa over Table 4 sit 1.0-3.7x above it, the most
-#   where Hubbert-Willis is least (base run 12.4 MPa against 9.6; the field case at the
-#   paper's size 20.3 against 9.2), since intact bonds in tension stay shut (the base
-#   run was 1.1x while their stretch opened pipes round the well).  Leak-off into the intact coal is not
-#   what holds it there: `benchmarks/injection_breakdown.py` changes one parameter the
-#   paper leaves open at a time (pipe apertures a0 5-80 um, F0, closed pipes, the
-#   well's radius 1.5-6 mean radii, rate, time scale, viscosity x1e5) and every Pb stays
-#   within 1.2-1.5x Hubbert-Willis (base 12.91 MPa, 1.34x; 11.50 with the stretched bonds
-#   open on the same code).  The verification case of a drilled
-#   block under in-situ stresses shows why: the first bond breaks at 1.3-1.7x
-#   Hubbert-Willis and hardly moves with s2 (+0.25 MPa per MPa against Kirsch's 3),
-#   because the fluid in the one-disc wall's pores pries the bonds behind it open.  The
-#   field goal (45 MPa within 20 %) is not reached; on the paper's 150 m x 75 m
-#   (`benchmarks/injection_field.py`, 9560 discs, first 600 s) Pb is 20.3 MPa at 12 s
-#   (14.7 MPa with the stretched bonds open), 0.45 of the field's.
+#   Table 4); this model's 12.9-25.5 MPa over Table 4 sit 1.1-3.6x above it, the most
+#   where Hubbert-Willis is least (base run 13.7 MPa against 9.6; the field's loads on
+#   the 50 m model 17.8 against 9.2), since intact bonds in tension stay shut (the base
+#   run was 1.1x while their stretch opened pipes round the well).  Leak-off into the
+#   intact coal is not what holds it there: `benchmarks/injection_breakdown.py` changes
+#   one parameter the paper leaves open at a time (pipe apertures a0 5-80 um, F0, closed
+#   pipes, the well's radius 1.5-6 mean radii, rate, time scale, viscosity x1e5) and
+#   every Pb stayed within 1.2-1.5x Hubbert-Willis (procedure 3: base 12.91 MPa, 1.34x).
+#   The verification case of a drilled block under in-situ stresses shows why: the
+#   first bond breaks at 1.58-1.66x Hubbert-Willis and moves little with s2 (+0.63 MPa
+#   per MPa against Kirsch's 3), because the fluid in the one-disc wall's pores pries
+#   the bonds behind it open.  The field goal (45 MPa within 20 %) is not reached; on
+#   the paper's 150 m x 75 m (`benchmarks/injection_field.py`, 9560 discs, first 600 s,
+#   procedure 3) Pb was 20.3 MPa at 12 s, 0.45 of the field's.
 # * **The regression.**  Both coefficients come out positive, as in the paper (Pb rises
-#   with tensile strength and with the least stress): a 6.60 (paper 6.985), c 2.495 (paper
-#   5.713), R 0.76, on the 25 runs of full mode (fast mode's 5: a 4.09, c 2.85).  a is
-#   near the paper's only because Eq. 10's form makes `a st` carry the s1 and P0 this
-#   model does not respond to; fitted freely, Pb = 3.59 st - 0.11 s1 + 1.04 s2 + 0.11 P0
-#   + 0.7 MPa.  The field gap is c's: (5.713 - 2.495) x 9.25 = 29.8 of the 30.5 MPa
-#   between the fits at the field's loads (ours 15.8 MPa, Eq. 10 46.3).  With the
-#   fluid following the cracks, Pb moves with the total least stress about 1:1, as a
-#   fluid-filled crack's opening pressure; kept out of them (no flow) the cracks need 2x
-#   Hubbert-Willis and 3.35 per MPa of s2; PFC2D's own Table 4 says 5.0 per MPa of s2
-#   and -3.4 per MPa of P0.
+#   with tensile strength and with the least stress): a 5.21 (paper 6.985), c 2.90 (paper
+#   5.713), R 0.87, on the 25 runs of full mode (fast mode's 5: a 4.09, c 2.85, before
+#   procedure 4).  Fitted freely, Pb = 3.13 st - 0.18 s1 + 1.60 s2 - 0.23 P0 + 0.6 MPa.
+#   The field gap is mostly c's: (5.713 - 2.903) x 9.25 = 26.0 of the 29.5 MPa between
+#   the fits at the field's loads (ours 16.8 MPa, Eq. 10 46.3).  With the fluid following
+#   the cracks, Pb moves with the total least stress at 1.6 per MPa; kept out of them (no
+#   flow) the cracks needed 2x Hubbert-Willis and 3.35 per MPa of s2; PFC2D's own Table 4
+#   says 5.0 per MPa of s2 and -3.4 per MPa of P0.
 # * **Fracture length.**  On the coarse discs of fast mode (r ~ 1.5 m) the fracture
 #   reaches the pores that touch the sample's drained boundary within a few discs and
 #   stops growing: its length then no longer depends on rate or time.  At the paper's
 #   radii (r ~ 0.56 m) the base run's fracture has a half-length of 20 m along s1 (the
 #   paper: 18-21 m whatever the strengths) and it breaks through to the 50 m sample's
 #   drained edge within 40 s, so there too the boundary caps it: the 12 runs of section 4
-#   (5.1-17.7 m^3/h, 400-700 s) all end at 17.1-20.7 m, the same at every time for a
+#   (5.1-17.7 m^3/h, 400-700 s) all end at 18.0-21.3 m, the same at every time for a
 #   given rate, where the paper's fit gives 10.2-26.4 m.  On the field model at
 #   the paper's size (150 m x 75 m, 9560 discs) it grows to a half-length of 63.8 m at
 #   6 degrees from s1 (7 m at 20 s, 23 m at 50 s, 56 m at 100 s; 168 cracks, the last
