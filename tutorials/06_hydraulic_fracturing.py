@@ -340,8 +340,8 @@ checks.append(("field case breaks down", field.broke_down))
 #   procedure 3) Pb was 20.3 MPa at 12 s, 0.45 of the field's.
 # * **The regression.**  Both coefficients come out positive, as in the paper (Pb rises
 #   with tensile strength and with the least stress): a 5.21 (paper 6.985), c 2.90 (paper
-#   5.713), R 0.87, on the 25 runs of full mode (fast mode's 5: a 4.09, c 2.85, before
-#   procedure 4).  Fitted freely, Pb = 3.13 st - 0.18 s1 + 1.60 s2 - 0.23 P0 + 0.6 MPa.
+#   5.713), R 0.87, on the 25 runs of full mode (fast mode's 5 on 284 discs: a 3.25,
+#   c 3.11, R 0.92).  Fitted freely, Pb = 3.13 st - 0.18 s1 + 1.60 s2 - 0.23 P0 + 0.6 MPa.
 #   The field gap is mostly c's: (5.713 - 2.903) x 9.25 = 26.0 of the 29.5 MPa between
 #   the fits at the field's loads (ours 16.8 MPa, Eq. 10 46.3).  With the fluid following
 #   the cracks, Pb moves with the total least stress at 1.6 per MPa; kept out of them (no
