@@ -131,10 +131,12 @@ class _CHOLMOD:
         # 1e6-edge DFN a METIS ordering took 2.5 s against 0.6 s for AMD's analysis,
         # for a factorisation only 15 % faster.
         csc = sp.csc_matrix((A.data, A.indices, A.indptr), shape=A.shape)
+        self.fell_back_to = None  # the backend that factorised instead, if any
         try:
             self._factor = cholesky(csc, mode="supernodal", ordering_method="amd")
         except CholmodNotPositiveDefiniteError:
-            self._factor = _QDLDL(A) if _imports("qdldl") else _SuperLU(A)
+            self.fell_back_to = "qdldl" if _imports("qdldl") else "superlu"
+            self._factor = _QDLDL(A) if self.fell_back_to == "qdldl" else _SuperLU(A)
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         if isinstance(self._factor, (_QDLDL, _SuperLU)):
@@ -203,5 +205,5 @@ def factorize(A, backend: str | None = None):
         factor = _Empty(A)
     else:
         factor = {"cholmod": _CHOLMOD, "qdldl": _QDLDL, "superlu": _SuperLU}[backend](A)
-    factor.backend = backend
+    factor.backend = getattr(factor, "fell_back_to", None) or backend
     return factor

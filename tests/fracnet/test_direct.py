@@ -113,7 +113,9 @@ def test_cholmod_falls_back_on_a_lost_pivot(monkeypatch):
     b = np.zeros(A.shape[0])
     b[0] = c[0]
     q = 1.0 / np.sum(1.0 / c)
-    x = factorize(A, "cholmod").solve(b)
+    factor = factorize(A, "cholmod")
+    assert factor.backend in ("qdldl", "superlu")  # says which factorised
+    x = factor.solve(b)
     assert np.allclose(x, 1.0 - q * np.cumsum(1.0 / c)[:-1], rtol=0, atol=1e-14)
 
 
