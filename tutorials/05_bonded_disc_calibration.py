@@ -30,7 +30,7 @@
 #
 # *Running it.*  As a script from `tutorials/`, or in JupyterLab with jupytext installed
 # (right-click the file, Open With > Notebook).  `FAST=1` shrinks the runs (about 20 s
-# instead of about 2.5 minutes on one core); it is read once, when `tutorial_tools` is
+# instead of about 2 minutes on one core); it is read once, when `tutorial_tools` is
 # imported, so set it before Jupyter starts (`FAST=1 jupyter lab`), or run `%env FAST=1`
 # as the first cell of a fresh kernel.
 
