@@ -90,8 +90,8 @@ def available_backends() -> tuple:
 #: CHOLMOD's libraries costs more than it saves (measured, fresh CLI processes at load
 #: 8-9, wall seconds of the solve: power-law DFN of 3.5e4 unknowns 0.14-0.17 with
 #: qdldl, 0.19 with CHOLMOD; sparse DFN of 3.9e4, 0.20-0.24 and 0.23-0.34; in one
-#: process, the library loaded, 0.07 and 0.08 CPU s.  From 2.5e5 unknowns on it
-#: was as fast or faster, see the table above).
+#: process, the library loaded, 0.07 and 0.08 CPU s.  From 2.66e5 unknowns on, the
+#: smallest 1e6-edge system of the table above, it was faster; 2e5 lies between).
 CHOLMOD_MIN_UNKNOWNS = 200_000
 
 

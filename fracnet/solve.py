@@ -564,12 +564,12 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
     return A_F, reduce, back
 
 
-def _factorise(A_F):
+def _factorise(A_F, backend=None):
     """Sparse factorisation of the symmetric positive definite ``A_F``; returns
-    ``solve(b)``: LDL^T with AMD ordering (qdldl), or SuperLU without it
-    (:mod:`fracnet.direct`).  Everything around it (elimination, refinement) only needs
-    the returned ``solve``."""
-    return factorize(A_F).solve
+    ``solve(b)``: CHOLMOD's supernodal Cholesky where installed (large systems), else
+    LDL^T with AMD ordering (qdldl), or SuperLU without either (:mod:`fracnet.direct`).
+    Everything around it (elimination, refinement) only needs the returned ``solve``."""
+    return factorize(A_F, backend).solve
 
 
 def _direct(A, b):
@@ -579,8 +579,11 @@ def _direct(A, b):
     # No diagonal scaling D^-1/2 A D^-1/2 first: measured on 60 x 60 lattices with
     # lognormal apertures (s = 3, 12 seeds), refinement then reached 1e-8 on 8 seeds
     # against 10 without it, and never on a seed where the plain system failed.
+    # The backend for the system's size before the elimination, as "auto" chose on it
+    # (a network just above CHOLMOD_MIN_UNKNOWNS may shrink below it).
+    backend = _direct_module.default_backend(A.shape[0])
     A_F, reduce, back = _eliminate_sparse_nodes(A)
-    solve_F = _factorise(A_F)
+    solve_F = _factorise(A_F, backend)
 
     def solve_A(rhs):
         return back(solve_F(reduce(rhs)), rhs)

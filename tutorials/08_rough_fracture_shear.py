@@ -238,7 +238,9 @@ checks.append(("higher normal stress, more initial contact", high.relative_conta
 #   the peak (2 mm), a fall back to 2.3 times, and again (34 times at 3.7 mm, 2.3 at the
 #   end); at 5 / 10 / 15 / 20 MPa the
 #   largest rise over the start is 3.5 / 3.1 / 4.7 / 3.3 times (fast mode: 5.6 / 9.0 /
-#   2.8 / 2.6 at 1.9 / 5 / 10 / 20 MPa), and at 10-20 MPa it never falls below the start.
+#   2.8 / 2.6 at 1.9 / 5 / 10 / 20 MPa), and at 10-20 MPa it never falls below the start
+#   (measured before the aperture was restricted to the faces' overlap: 2-3.4 % less k
+#   after 2-4 mm now).
 #   The paper's tenfold rise at low stress appears, but the high stresses still rise a
 #   little instead of only falling: the faces ride up (0.28-0.45 mm of dilation at
 #   10-20 MPa) and their contact falls from 78-82 % to 12-14 %, with 18-32 cracks and no

@@ -622,8 +622,9 @@ def case_hole_in_situ() -> list[Check]:
       wrong sign, or walls whose friction holds the block (0.72).
     * The well pressure at the first broken bond against Hubbert-Willis
       ``3 s2 - s1 + sigma_t - P0`` with this coal's Brazilian strength (1.37 MPa).
-      Measured 1.30-1.68x Hubbert-Willis (mean 1.46) on servo-packed blocks, 1.57-1.63x
-      (mean 1.60) on blocks with their stress installed (:func:`dem.genesis.install_stress`).
+      Measured 1.58-1.66x Hubbert-Willis (mean 1.62) on blocks with their stress
+      installed (:func:`dem.genesis.install_stress`) in frictionless walls (with the walls'
+      friction, 1.57-1.63x; on servo-packed blocks then, 1.30-1.68x).
       Tolerance 75 %, a loose bound, and the reason it is not tighter: the first bond
       is not broken by Kirsch's hoop tension at the wall.  Raising s2 by 1 MPa raises Hubbert-Willis by 3 MPa but the first-bond
       pressure by only ~0.6 MPa (printed in the case's name; 1.58-1.66x Hubbert-Willis,

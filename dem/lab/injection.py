@@ -351,8 +351,11 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         raise ValueError("need couple_every >= 1, flow_every >= couple_every and records >= 2")
     if isinstance(material, str):
         material = preset(material)
-    key = repr((material, size, n, s1, s2, pore_pressure, tensile_strength, rate, injection_time, seed, well_radius,
-                pipes, fluid, time_scale, fluid_stiffness_scale, scheme, records, couple_every, flow_every))
+    # The procedure's version too: a checkpoint of an older procedure (e.g. 3's walls with
+    # friction, pickled with the simulation) must not resume under this one.
+    key = repr((PROCEDURE_VERSION, material, size, n, s1, s2, pore_pressure, tensile_strength, rate, injection_time,
+                seed, well_radius, pipes, fluid, time_scale, fluid_stiffness_scale, scheme, records, couple_every,
+                flow_every))
     resumed = _load_checkpoint(checkpoint, key) if checkpoint is not None else None
     if resumed is None:
         material = coal_injection_material(size, n, tensile_strength, base=material)

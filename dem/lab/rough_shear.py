@@ -989,8 +989,9 @@ def shear_command(jrc=None, profile=None, normal_stress=None, displacement=None,
 # ------------------------------------------------------------ the series as a sweep
 #: Version of the specimen and shear procedure; part of every sweep run's parameters,
 #: so that a record file never hands back figures of an older procedure.
-PROCEDURE_VERSION = 4  # 4: the servo's gains 4 / 3 T, the residual from the servo's samples; 3: faces
-#                        mismatched below the discs by default; 2: the records under "history"
+PROCEDURE_VERSION = 5  # 5: the aperture over the faces' overlap only; 4: the servo's gains 4 / 3 T, the
+#                        residual from the servo's samples; 3: faces mismatched below the discs by
+#                        default; 2: the records under "history"
 
 #: The histories a sweep run returns beside the summary (ShearResult attributes).
 HISTORIES = ("displacement", "shear_stress", "normal_stress", "dilation", "n_tensile", "n_shear",

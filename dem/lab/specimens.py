@@ -25,6 +25,7 @@ from __future__ import annotations
 import hashlib
 import os
 import pickle
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -151,7 +152,7 @@ _PACKINGS: dict = {}
 #: whichever worker is free, so on two workers each would make every packing once (1-2 s
 #: each for the 600-disc samples of tutorial 05, a tenth of a calibration round);
 #: packings are deterministic, so one made by either worker is the same to the last bit.
-SHARED_FOLDER = "FRACROCK_SWEEP_SCRATCH"
+SHARED_FOLDER = "FRACROCK_SWEEP_SCRATCH"  # = fracrock.sweep.SCRATCH_VARIABLE (a test checks)
 
 
 def _shared_packing_path(key) -> Path | None:
@@ -226,6 +227,10 @@ def _settle_on_platens(sim) -> int:
         if previous is not None and balanced and abs(mean - previous) <= RELEASE_STEADY * abs(mean):
             break
         previous = mean
+    else:
+        warnings.warn(f"the specimen did not come to rest between its platens in {RELEASE_MAX_STEPS} release "
+                      f"steps (platen forces {bottom:.4g} and {top:.4g} N); it is tested as it is", RuntimeWarning,
+                      stacklevel=2)
     sim.v[:] = 0.0
     sim.spin[:] = 0.0
     return steps

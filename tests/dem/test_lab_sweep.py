@@ -92,13 +92,15 @@ def test_workers_share_their_packings_through_the_sweep_folder(tmp_path, monkeyp
         specimens._packing(material, w, h, 1, 1.0)     # another seed is another packing
 
 
-def test_a_local_cluster_gives_its_workers_a_shared_folder():
+def test_a_local_cluster_gives_its_workers_a_shared_folder(monkeypatch):
     import os
 
+    from dem.lab.specimens import SHARED_FOLDER
     from fracrock.sweep import SCRATCH_VARIABLE, sweep
     from tests.sweep_functions import environment_variable
 
+    assert SHARED_FOLDER == SCRATCH_VARIABLE  # the name the packings look for is the one the sweep sets
     folder = sweep(environment_variable, [dict(name=SCRATCH_VARIABLE)], workers=2).results[0]["value"]
     assert folder is not None and os.path.isdir(folder)
-    assert sweep(environment_variable, [dict(name=SCRATCH_VARIABLE)], workers=1).results[0]["value"] == \
-        os.environ.get(SCRATCH_VARIABLE)
+    monkeypatch.delenv(SCRATCH_VARIABLE, raising=False)
+    assert sweep(environment_variable, [dict(name=SCRATCH_VARIABLE)], workers=1).results[0]["value"] is None
