@@ -19,6 +19,12 @@ cracks, fluid ledger and CPU seconds beside the field's 45.10 MPa (PFC2D 46.43, 
 Measured (9560 discs, seed 0), since contacts that part stay pipes while within the
 pipe law's reach (``dem.fluid.domains.contact_graph``):
 
+* ``--time 300 --records 300`` under injection procedure 4 (frictionless box walls;
+  quiet machine, 196 CPU s: specimen 26, stresses 28, injection 143): Pb 20.64 MPa at
+  13 s, half-length 15.5 m at 20 s, 27.3 at 51 s, 42.4 from 101 s, 44.3 m at 300 s, at
+  -1.4 degrees from s1; 133 cracks (all tensile); ledger 1.2e-13.  The runs below are
+  procedure 3's (walls with the coal's friction):
+
 * ``--time 600 --records 600`` with intact bonds in tension kept shut until they break
   (``PipeAperture.bonded_tension="closed"``, the default since; load 12-13 on two
   cores, 430 CPU s, 2140 s wall): Pb 20.30 MPa at 12 s (2.2x Hubbert-Willis 9.23; 0.45

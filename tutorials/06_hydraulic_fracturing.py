@@ -336,8 +336,9 @@ checks.append(("field case breaks down", field.broke_down))
 #   first bond breaks at 1.58-1.66x Hubbert-Willis and moves little with s2 (+0.63 MPa
 #   per MPa against Kirsch's 3), because the fluid in the one-disc wall's pores pries
 #   the bonds behind it open.  The field goal (45 MPa within 20 %) is not reached; on
-#   the paper's 150 m x 75 m (`benchmarks/injection_field.py`, 9560 discs, first 600 s,
-#   procedure 3) Pb was 20.3 MPa at 12 s, 0.45 of the field's.
+#   the paper's 150 m x 75 m (`benchmarks/injection_field.py`, 9560 discs) Pb is 20.6 MPa
+#   at 13 s (first 300 s; procedure 3's walls with friction: 20.3 MPa), 0.46 of the
+#   field's.
 # * **The regression.**  Both coefficients come out positive, as in the paper (Pb rises
 #   with tensile strength and with the least stress): a 5.21 (paper 6.985), c 2.90 (paper
 #   5.713), R 0.87, on the 25 runs of full mode (fast mode's 5 on 284 discs: a 3.25,
@@ -355,11 +356,11 @@ checks.append(("field case breaks down", field.broke_down))
 #   drained edge within 40 s, so there too the boundary caps it: the 12 runs of section 4
 #   (5.1-17.7 m^3/h, 400-700 s) all end at 18.0-21.3 m, the same at every time for a
 #   given rate, where the paper's fit gives 10.2-26.4 m.  On the field model at
-#   the paper's size (150 m x 75 m, 9560 discs) it grows to a half-length of 63.8 m at
-#   6 degrees from s1 (7 m at 20 s, 23 m at 50 s, 56 m at 100 s; 168 cracks, the last
-#   by 138 s), inside the field's 60-70 m (42.6 m, the last crack at 207 s, with the
-#   stretched bonds open); its tips then stand ~12 m from the walls, so the box may
-#   still cap it there.
+#   the paper's size (150 m x 75 m, 9560 discs) it grows to a half-length of 44.3 m
+#   at -1.4 degrees from s1 over the first 300 s (15.5 m at 20 s, 27.3 m at 51 s, 42.4 m
+#   from 101 s; 133 cracks), short of the field's 60-70 m.  With procedure 3's walls,
+#   whose friction kept ~0.27 of s - P0 from the rock, it had reached 63.8 m by 138 s
+#   (168 cracks; 42.6 m with the stretched bonds open).
 # * **What is assumed**: the pipe aperture law's a0, F0 and a_max
 #   (`dem.lab.injection.COAL_PIPES`), and the two scalings that make 400 s affordable
 #   (time x 1/100, fluid stiffness / ~40; `benchmarks/injection_scaling.py`: breakdown
