@@ -328,18 +328,17 @@ def _settle(sim, outer_radius) -> int:
     """Run the released annulus, unloaded, until it is at rest (:data:`SETTLE_HOOP`,
     :data:`RISE_QUIET`); the velocities are zeroed at the end, as the release's.  Returns
     the steps run (:data:`SETTLE_MAX_STEPS` if it never settled)."""
+    from .specimens import run_until_at_rest
+
     tolerance = SETTLE_HOOP * RISE_STEP * outer_radius * sim.thickness
-    peak, steps = 0.0, 0
-    while steps < SETTLE_MAX_STEPS:
-        sim.run(SETTLE_CHUNK)
-        steps += SETTLE_CHUNK
+    peak = {"kinetic": 0.0}
+
+    def at_rest():
         kinetic = sim.kinetic_energy()
-        peak = max(peak, kinetic)
-        if kinetic <= RISE_QUIET * peak and abs(np.mean(hoop_force(sim))) <= tolerance:
-            break
-    sim.v[:] = 0.0
-    sim.spin[:] = 0.0
-    return steps
+        peak["kinetic"] = max(peak["kinetic"], kinetic)
+        return kinetic <= RISE_QUIET * peak["kinetic"] and abs(np.mean(hoop_force(sim))) <= tolerance
+
+    return run_until_at_rest(sim, at_rest, SETTLE_CHUNK, SETTLE_MAX_STEPS)[0]
 
 
 def _polar(s, theta):

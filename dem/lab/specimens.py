@@ -217,23 +217,37 @@ def _settle_on_platens(sim) -> int:
     failure chaos: the fixed release 2250 or 2500 steps long instead of 2000 moves it by
     -0.7 and +3.4 % (E by +0.08 and -0.68 %).
     """
-    steps, previous = 0, None
-    while steps < RELEASE_MAX_STEPS:
-        sim.run(RELEASE_CHUNK)
-        steps += RELEASE_CHUNK
+    last = {"mean": None}
+
+    def at_rest():
         bottom, top = -sim.wall_force[0, 1], sim.wall_force[1, 1]  # compression positive
-        mean = 0.5 * (bottom + top)
+        mean, previous = 0.5 * (bottom + top), last["mean"]
+        last.update(mean=mean, bottom=bottom, top=top)
         balanced = abs(top - bottom) <= RELEASE_BALANCE * abs(mean)
-        if previous is not None and balanced and abs(mean - previous) <= RELEASE_STEADY * abs(mean):
-            break
-        previous = mean
-    else:
+        return previous is not None and balanced and abs(mean - previous) <= RELEASE_STEADY * abs(mean)
+
+    steps, settled = run_until_at_rest(sim, at_rest, RELEASE_CHUNK, RELEASE_MAX_STEPS)
+    if not settled:
         warnings.warn(f"the specimen did not come to rest between its platens in {RELEASE_MAX_STEPS} release "
-                      f"steps (platen forces {bottom:.4g} and {top:.4g} N); it is tested as it is", RuntimeWarning,
-                      stacklevel=2)
+                      f"steps (platen forces {last['bottom']:.4g} and {last['top']:.4g} N); it is tested as it is",
+                      RuntimeWarning, stacklevel=2)
+    return steps
+
+
+def run_until_at_rest(sim, at_rest, chunk: int, max_steps: int) -> tuple[int, bool]:
+    """Run ``sim`` ``chunk`` steps at a time until ``at_rest()`` (asked after each
+    chunk) says so, at most ``max_steps`` steps, then zero the velocities and spins (the
+    release's end).  Returns ``(steps run, whether it came to rest)``.  The one loop of
+    the platen specimens' release (:func:`_settle_on_platens`) and the hollow cylinder's
+    (``dem.lab.hollow._settle``), each with its own test of rest."""
+    steps, settled = 0, False
+    while steps < max_steps and not settled:
+        sim.run(chunk)
+        steps += chunk
+        settled = at_rest()
     sim.v[:] = 0.0
     sim.spin[:] = 0.0
-    return steps
+    return steps, settled
 
 
 def _platens(position, radius):
