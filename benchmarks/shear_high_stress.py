@@ -64,19 +64,14 @@ def narrowest_pairs(spec, zero_stress_aperture=ZERO_STRESS_APERTURE):
     """The bins of :func:`dem.lab.rough_shear.joint_apertures` (same rule) with, for
     each, the pair of discs (lower, upper) whose gap is the bin's smallest (-1 where the
     bin has none and its aperture is interpolated)."""
-    from dem.lab.rough_shear import face_pairs
+    from dem.lab.rough_shear import aperture_bins, face_pairs
 
     gap, mid, low, up, (start, stop) = face_pairs(spec)
-    r = spec.sim.radius
-    width = 2 * np.mean(r)
-    bins = max(int((stop - start) / width), 2)
-    edges = np.linspace(start, stop, bins + 1)
-    which = np.clip(np.searchsorted(edges, mid) - 1, 0, bins - 1)
+    centres, which = aperture_bins(spec, mid, start, stop)
     order = np.lexsort((gap, which))  # by bin, then gap: the first of each bin is its narrowest
     first = order[np.r_[True, np.diff(which[order]) != 0]]
-    pair = np.full((bins, 2), -1)
+    pair = np.full((len(centres), 2), -1)
     pair[which[first]] = np.column_stack([low[first], up[first]])
-    centres = 0.5 * (edges[1:] + edges[:-1])
     return centres, pair
 
 

@@ -116,7 +116,7 @@ from .specimens import BOND_GAP, RELEASE_STEPS, _packing, bonded_core
 
 __all__ = ["RoughJointSpecimen", "ShearResult", "rough_joint_specimen", "direct_shear_test", "PAPER3_JOINT",
            "shear_run", "shear_sweep", "PROCEDURE_VERSION", "PAPER3_JRC", "FACES", "SubgridFaces",
-           "subgrid_faces", "normal_load", "fracture_closure", "face_pairs"]
+           "subgrid_faces", "normal_load", "fracture_closure", "face_pairs", "aperture_bins"]
 
 #: Paper 3's Table 6: smooth-joint stiffness per area (Pa/m); friction and dilation are
 #: options (the paper's "3.0" friction is taken as a typo; 0.6 is a granite joint's).
@@ -667,6 +667,16 @@ def face_pairs(spec: RoughJointSpecimen):
     return gap[covered], mid[covered], np.repeat(lower, k)[covered], near.ravel()[covered], (start, stop)
 
 
+def aperture_bins(spec: RoughJointSpecimen, mid, start: float, stop: float):
+    """The bins of :func:`joint_apertures` over ``[start, stop]`` (m), ``2 r_mean``
+    wide: their centres (m) and the bin of each pair's mid-point x ``mid``."""
+    width = 2 * np.mean(spec.sim.radius)
+    bins = max(int((stop - start) / width), 2)
+    edges = np.linspace(start, stop, bins + 1)
+    which = np.clip(np.searchsorted(edges, mid) - 1, 0, bins - 1)
+    return 0.5 * (edges[1:] + edges[:-1]), which
+
+
 def joint_apertures(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO_STRESS_APERTURE):
     """Mechanical aperture along the fracture, m: ``(x (m,), aperture (m,))`` at the
     centres of bins ``2 r_mean`` wide along x.
@@ -686,13 +696,9 @@ def joint_apertures(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO
     between its overlapping faces, as in a sealed shear-flow cell).
     """
     gap, mid, _, _, (start, stop) = face_pairs(spec)
-    width = 2 * np.mean(spec.sim.radius)
-    bins = max(int((stop - start) / width), 2)
-    edges = np.linspace(start, stop, bins + 1)
-    which = np.clip(np.searchsorted(edges, mid) - 1, 0, bins - 1)
-    smallest = np.full(bins, np.inf)
+    centres, which = aperture_bins(spec, mid, start, stop)
+    smallest = np.full(len(centres), np.inf)
     np.minimum.at(smallest, which, gap)
-    centres = 0.5 * (edges[1:] + edges[:-1])
     full = np.isfinite(smallest)
     g = np.interp(centres, centres[full], smallest[full])
     return centres, np.maximum(zero_stress_aperture + g, 0.0)
