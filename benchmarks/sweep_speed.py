@@ -36,12 +36,18 @@ seconds and the schedule do):
 * ``all CPU``: CPU seconds of every process of the sweep (this one, with dask's
   scheduler and client, and the workers), so ``engine`` = all - runs: what the waiting
   cluster burns a second (measured apart) times the wall seconds, and the rest per task;
-* per worker: its runs' CPU and the wall seconds it was idle while the sweep ran;
+  and the engine's CPU split into this process's (scheduler, client, nannies) and the
+  workers' beyond their runs (their event loops: messages, heartbeats);
+* per worker: its runs' CPU and wall seconds, and where it was idle while the sweep
+  ran: before its first run (the first task's way from the client), in gaps between
+  runs (a round trip to the scheduler between two tasks, or waiting for a core), and
+  after its last run until the sweep returned;
 * bounds on a quiet machine of N cores, from the serial runs' CPU: the critical path
   (``max(longest run, total / N)``), the engine (``(runs + engine CPU) / N``), and a
   simulation of this engine's schedule (its order, batches and two tasks in flight per
-  worker, each task taking its runs' serial CPU plus the engine's CPU per task
-  measured here, plus the waiting cluster's burn): the speed-up it predicts.  The
+  worker, or for a sweep short enough to be shared out once its shares, each task
+  taking its runs' serial CPU plus the engine's CPU per task measured here, plus the
+  waiting cluster's burn): the speed-up it predicts.  The
   engine's figures are measured on this machine as it is: on a loaded one every
   message between processes costs more (each wakes a process that must wait for a
   core), so the estimate is then pessimistic.
@@ -95,12 +101,12 @@ start = time.perf_counter() - t0
 idle = 0.0
 if workers > 1:  # what the waiting cluster burns a second (heartbeats, monitors)
     c0 = tree_cpu(); time.sleep(1.0); idle = tree_cpu() - c0
-c0, t0, e0 = tree_cpu(), time.perf_counter(), time.time()
+c0, t0, e0, p0 = tree_cpu(), time.perf_counter(), time.time(), time.process_time()
 value, result = work(workers)
-seconds, cpu = time.perf_counter() - t0, tree_cpu() - c0
+seconds, cpu, own = time.perf_counter() - t0, tree_cpu() - c0, time.process_time() - p0
 runs = [[r.cpu_seconds, r.seconds, r.started - e0, r.worker, cost(r.params) if cost else 1.0] for r in result.runs]
 print(json.dumps(dict(start=start, seconds=seconds, digest=digest(value), cpu=cpu, runs=runs, tasks=result.tasks,
-                      idle=idle)))
+                      idle=idle, own=own, predicted=result.predicted)))
 '''
 
 
@@ -147,9 +153,14 @@ def in_fresh_process(case: str, workers: int) -> dict:
 
 
 # ------------------------------------------------------------------ a quiet machine's schedule
-def simulate(seconds: list[float], costs: list[float], n_workers: int, per_task: float = 0.0) -> tuple[float, int]:
+def simulate(seconds: list[float], costs: list[float], n_workers: int, per_task: float = 0.0,
+             predicted: float | None = None) -> tuple[float, int]:
     """Wall seconds of a sweep on ``n_workers`` free cores, scheduled as
     ``fracrock.sweep`` schedules it, and the tasks it makes.
+
+    A sweep ``predicted`` (its CPU seconds as the sweep predicted them) shorter than
+    ``SHARE_ONCE_SECONDS`` is shared out once: a task per worker, each its share's
+    seconds plus ``per_task``.  Otherwise:
 
     ``seconds`` are the runs' CPU seconds alone (a serial run's), ``costs`` their
     ``cost`` (all 1 without one), in the order of the parameter sets.  As the engine
@@ -158,8 +169,11 @@ def simulate(seconds: list[float], costs: list[float], n_workers: int, per_task:
     finished so far; a free worker takes the oldest waiting task, which lasts its runs'
     seconds plus ``per_task`` (the engine's CPU a task).
     """
-    from fracrock.sweep import _batch_size, _longest_first
+    from fracrock.sweep import SHARE_ONCE_SECONDS, _batch_size, _longest_first, _share_out
 
+    if predicted is not None and predicted < SHARE_ONCE_SECONDS:
+        shares = _share_out(list(costs), n_workers)
+        return max(sum(seconds[i] for i in share) for share in shares) + per_task, len(shares)
     order, ordered_costs = _longest_first(list(zip(seconds, costs)), list(costs))
     waiting = [s for s, _ in order]
     waiting_costs = list(ordered_costs)
@@ -194,6 +208,19 @@ def simulate(seconds: list[float], costs: list[float], n_workers: int, per_task:
     return now, tasks
 
 
+def _idle(runs: list, seconds: float) -> str:
+    """Where a worker's wall seconds went: ``runs`` are its (CPU, wall, start) triples,
+    the start counted from the sweep's start, ``seconds`` the sweep's wall seconds."""
+    runs = sorted(runs, key=lambda run: run[2])
+    first = runs[0][2]
+    gaps = [b[2] - (a[2] + a[1]) for a, b in zip(runs, runs[1:])]
+    gaps = [g for g in gaps if g > 5e-4]  # runs of one task follow each other within microseconds
+    tail = seconds - (runs[-1][2] + runs[-1][1])
+    return (f"{len(runs)} runs, CPU {sum(c for c, _, _ in runs):.3f} s, wall {sum(w for _, w, _ in runs):.3f} s; "
+            f"idle {1e3 * first:.0f} ms before its first run, {1e3 * sum(gaps):.0f} ms in {len(gaps)} gaps "
+            f"between runs, {1e3 * tail:.0f} ms after its last")
+
+
 def report(label: str, serial: dict, r: dict, workers: int) -> None:
     """The lines of the note for one configuration (``serial``: the 1-worker one)."""
     cpu = [run[0] for run in r["runs"]]
@@ -212,15 +239,15 @@ def report(label: str, serial: dict, r: dict, workers: int) -> None:
     print(line + f", engine {engine:.3f} s ({1e3 * r['idle']:.0f} ms a second idle, the rest "
           f"{1e3 * per_task:.1f} ms a task, {r['tasks']} tasks); "
           f"runs side by side x{runs_cpu / total:.2f} the serial runs' CPU", flush=True)
+    print(f"  engine CPU: this process (scheduler and client) {r['own']:.3f} s, the workers beyond their runs "
+          f"{engine - r['own']:.3f} s", flush=True)
     by_worker: dict = {}
     for c, wall, started, worker, _ in r["runs"]:
-        by_worker.setdefault(worker, []).append((c, wall))
-    print("  per worker: " + "; ".join(
-        f"{len(v)} runs, CPU {sum(c for c, _ in v):.3f} s, idle {r['seconds'] - sum(w for _, w in v):.3f} s"
-        for v in by_worker.values()), flush=True)
+        by_worker.setdefault(worker, []).append((c, wall, started))
+    print("  per worker: " + "; ".join(_idle(v, r["seconds"]) for v in by_worker.values()), flush=True)
     critical = max(max(serial_cpu), total / workers)
     costs = [run[4] for run in serial["runs"]]
-    quiet, tasks = simulate(serial_cpu, costs, workers, per_task)
+    quiet, tasks = simulate(serial_cpu, costs, workers, per_task, r.get("predicted"))
     # The waiting cluster's burn over the quiet sweep's own length, shared by the cores.
     quiet += r["idle"] * quiet / workers
     engine_bound = (total + per_task * tasks + r["idle"] * quiet) / workers

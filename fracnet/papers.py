@@ -23,7 +23,7 @@ from .generators import voronoi_joints
 from .laws import Fluid
 from .solve import solve
 
-__all__ = ["TABLE3", "GAS_VISCOSITY", "voronoi_flow", "voronoi_flows", "realization_cost", "table3_flows", "paper1_table3", "paper1_table4", "tables"]
+__all__ = ["TABLE3", "GAS_VISCOSITY", "voronoi_flow", "voronoi_flows", "realization_cost", "SECONDS_PER_BLOCK", "table3_flows", "paper1_table3", "paper1_table4", "tables"]
 
 #: Table 3 of paper 1: block size l_a (mm) -> (N, Q_h, Q_v), flow in m^2/s.
 TABLE3 = {10: (122, 1.06e-3, 1.06e-3), 7: (236, 1.52e-3, 1.53e-3), 5: (444, 2.19e-3, 2.18e-3),
@@ -83,8 +83,15 @@ def realization_cost(params: dict) -> float:
     """A realization's expected cost (a sweep's ``cost``), in blocks: CPU grows as
     about 9 us a block plus 3 ms (the block count's equivalent of about 300) for the
     generator and two solves (measured, one thread: 4.1 ms at 122 blocks, 11 ms at
-    1188, 97 ms at 10212)."""
+    1188, 97 ms at 10212; :data:`SECONDS_PER_BLOCK`)."""
     return float(params["blocks"] + 300)
+
+
+#: CPU seconds per unit of :func:`realization_cost` on one core (the sweeps'
+#: ``seconds_per_cost``): Table 3 in full, 68,510 units, took 0.55-0.61 s of runs.  It
+#: lets a sweep predict its length before it starts (a short one is shared out once,
+#: and runs serially when starting workers would cost more than they gain).
+SECONDS_PER_BLOCK = 9e-6
 
 
 def warm_kernels() -> None:
@@ -107,7 +114,7 @@ def table3_flows(block_counts, realizations: int, workers=None, scheduler=None, 
     # The largest networks first (cost=): ten times the blocks are ten times the work,
     # and a 10212-block realization left to the end would keep one worker busy alone.
     result = sweep(voronoi_flows, params, workers=workers, scheduler=scheduler, warm=warm_kernels,
-                   cost=realization_cost).raise_failures()
+                   cost=realization_cost, seconds_per_cost=SECONDS_PER_BLOCK).raise_failures()
     values: dict = {}
     for p, r in zip(params, result.results):
         for d in ("x", "y"):
@@ -175,7 +182,10 @@ def paper1_table4(fast: bool = False, workers=None, scheduler=None, out=None):
     cases = dict(reference={}, aperture={"aperture": 2 * APERTURE}, pressure={"pressure_drop": 5 * PRESSURE_DROP})
     params = [dict(width=SIDE, height=SIDE, blocks=blocks, direction="x", seed=s, **extra)
               for extra in cases.values() for s in range(realizations)]
-    run = sweep(voronoi_flow, params, workers=workers, scheduler=scheduler).raise_failures()
+    # One direction a run: the cost of a realization (two solves) overestimates it by a
+    # solve, which errs on the side of a cluster for a prediction.
+    run = sweep(voronoi_flow, params, workers=workers, scheduler=scheduler, warm=warm_kernels,
+                cost=realization_cost, seconds_per_cost=SECONDS_PER_BLOCK).raise_failures()
     q = {}
     for p, r in zip(params, run.results):
         # Back from Q / T_i to Q: T_i carries the case's own aperture.

@@ -10,12 +10,19 @@ them.
 ``fracrock reproduce NAME [--fast] [--workers N | --scheduler ADDRESS] [--out DIR]
 [--json]`` computes one (see :mod:`fracrock.reproduce`), prints it, writes it as
 Markdown with its figures to DIR, and exits with 1 when a row fails.
+
+Without ``--workers`` a table whose runs are predicted shorter than starting worker
+processes would pay back (a second or two, :data:`fracrock.sweep.CLUSTER_START_SECONDS`)
+runs serially, and the command says so; ``--workers N`` always uses N processes, and
+then says on stderr when the table would have finished sooner serially.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+import warnings
 from importlib import metadata
 
 from .verification import GROUP, registered_cases, report
@@ -51,12 +58,25 @@ def cmd_reproduce(args) -> int:
         return 0
     if args.workers is not None and args.workers < 1:
         raise ValueError(f"--workers must be at least 1, got {args.workers}")
-    table, seconds = reproduce(args.name, args.fast, args.workers, args.scheduler, args.out)
+    from .sweep import ShortSweepWarning
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", ShortSweepWarning)
+        table, seconds = reproduce(args.name, args.fast, args.workers, args.scheduler, args.out)
+    for warning in caught:  # ours as one line, any other as Python shows it
+        if issubclass(warning.category, ShortSweepWarning):
+            print(f"fracrock reproduce: note: {warning.message}", file=sys.stderr)
+        else:
+            warnings.showwarning(warning.message, warning.category, warning.filename, warning.lineno)
     if args.json:
         print(as_json(table, seconds))
     else:
         print(plain_text(table))
-        print(f"\n{table.engine}, {table.workers} worker(s), {seconds:.1f} s; written to {args.out}/{args.name}.md")
+        why = ""
+        if args.workers is None and args.scheduler is None and table.engine == "serial" and (os.cpu_count() or 1) > 1:
+            why = (" (its runs were predicted shorter than starting worker processes would pay back; "
+                   "--workers N starts them anyway)")
+        print(f"\n{table.engine}, {table.workers} worker(s){why}, {seconds:.1f} s; written to {args.out}/{args.name}.md")
     return 0 if table.passed else 1
 
 

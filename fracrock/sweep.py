@@ -22,7 +22,11 @@ representation that reads back to the same double.
 
 On a cluster, short runs travel several to a task once the first ones have shown how
 long a run takes (:data:`BATCH_SECONDS`): a task's own cost, a few milliseconds, would
-otherwise eat the gain of a second worker on runs of tens of milliseconds.
+otherwise eat the gain of a second worker on runs of tens of milliseconds.  A sweep that
+can predict its own length (``cost`` and ``seconds_per_cost``) and is short
+(:data:`SHARE_ONCE_SECONDS`) is shared out once instead, one task per worker, each
+sending its runs back as they finish; one predicted shorter than starting the workers
+(:data:`CLUSTER_START_SECONDS`) runs serially unless told how many workers to use.
 
 With a ``record`` file every finished run is appended as it arrives (one JSON line);
 a sweep started again with the same file skips the runs it holds, so an interrupted
@@ -36,11 +40,14 @@ import contextlib
 import hashlib
 import json
 import os
+import queue
 import shutil
 import sys
 import tempfile
 import time
 import traceback
+import uuid
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable, Iterable, Mapping
@@ -48,7 +55,7 @@ from typing import Callable, Iterable, Mapping
 import numpy as np
 
 __all__ = ["Run", "SweepResult", "Record", "sweep", "seed_for", "run_key", "close_local_clusters", "BATCH_SECONDS",
-           "MIN_TASK_SECONDS"]
+           "MIN_TASK_SECONDS", "SHARE_ONCE_SECONDS", "CLUSTER_START_SECONDS", "ShortSweepWarning"]
 
 
 def _jsonable(value):
@@ -117,7 +124,9 @@ class SweepResult:
     ``engine`` is ``"dask.distributed"`` or ``"serial"``; ``resumed`` counts the runs
     taken from the record file instead of being run again; ``tasks`` the dask tasks
     that carried the runs (several short runs travel in one, see
-    :data:`BATCH_SECONDS`; 0 when serial).
+    :data:`BATCH_SECONDS`; 0 when serial); ``predicted`` the CPU seconds the runs were
+    expected to take on one core (``None`` without ``seconds_per_cost``); ``note`` why
+    the sweep ran as it did when that was not what was asked for ("" otherwise).
     """
 
     runs: list[Run]
@@ -126,6 +135,8 @@ class SweepResult:
     seconds: float
     resumed: int = 0
     tasks: int = 0
+    predicted: float | None = None
+    note: str = ""
 
     @property
     def results(self) -> list:
@@ -210,6 +221,36 @@ def _call_batch(function: Callable, batch: list) -> list[Run]:
     return [_call(function, params) for params in batch]
 
 
+def _encode(key: str, run: Run) -> str:
+    """One finished run as a line of JSON (what the record file holds, less the sweep)."""
+    return json.dumps(dict(key=key, params=run.params, result=run.result, error=run.error, seconds=run.seconds,
+                           cpu_seconds=run.cpu_seconds, started=run.started, worker=run.worker), sort_keys=True)
+
+
+def _decode(line: str) -> tuple[str, Run]:
+    """The key and the run of a line made by :func:`_encode` (the same numbers to the
+    last bit: JSON writes a float with the digits that read back to the same double)."""
+    entry = json.loads(line)
+    return entry["key"], Run(entry["params"], entry["result"], entry["error"], entry["seconds"],
+                             entry["cpu_seconds"], entry["started"], entry["worker"])
+
+
+def _call_share(function: Callable, share: list, topic: str) -> list[str]:
+    """A worker's whole share of a sweep (:data:`SHARE_ONCE_SECONDS`): its runs one
+    after another, each sent to the client as soon as it has finished, as a dask event
+    on ``topic`` (one message, with no reply awaited), so that the record file gets it
+    at once and an interrupted sweep loses only the runs in progress.  Returns the
+    same lines, in case an event was lost."""
+    from distributed import get_worker
+
+    worker = get_worker()
+    lines = []
+    for key, params in share:
+        lines.append(_encode(key, _call(function, params)))
+        worker.log_event(topic, lines[-1])
+    return lines
+
+
 #: Short runs travel in batches: a dask task costs the engine 1-4 ms of CPU (more on a
 #: loaded machine: scheduling, transfers, the result's gathering and release, in this
 #: process and in the worker), which halves the speed-up of runs of ~20 ms (paper 1's
@@ -227,12 +268,71 @@ BATCH_SECONDS = 0.25
 MIN_TASK_SECONDS = 0.05
 
 
+#: A sweep on a local cluster predicted to take less than this many CPU seconds in all
+#: (the sum of its runs' ``cost`` times ``seconds_per_cost``) is shared out once: its
+#: runs are split, longest first, into one share of nearly equal predicted seconds per
+#: worker (:func:`_share_out`), sent as one task each.  A task sent while a worker runs
+#: costs that worker and the scheduler several milliseconds of CPU (tens on a loaded
+#: machine), and a worker waits a round trip to the scheduler between two tasks:
+#: paper 1's Table 3 (0.6 s of runs) spent 0.16-0.21 s of CPU on 14-16 tasks at load
+#: 8-9, a quarter of its work.  Shared once, the engine costs two tasks whatever the
+#: number of runs; what it risks is an error of the cost model, one worker finishing
+#: its share before the other, which on a short sweep costs less than the tasks saved.
+#: A longer sweep is scheduled as it runs (:data:`BATCH_SECONDS`), and so is a sweep on a
+#: cluster given by ``scheduler``, whose workers may not be equal.
+SHARE_ONCE_SECONDS = 2.0
+
+#: Wall seconds to start a local cluster of two worker processes and load the kernels
+#: in each, on two free cores: each worker is a fresh Python that imports distributed
+#: (0.45 s of CPU) and then the run's packages and numba kernels (0.6 s for paper 1).
+#: A sweep of ``N`` workers gains ``T (1 - 1/N)`` on runs of ``T`` seconds, so when no
+#: local cluster is running yet and ``T`` is below this times ``N / (N - 1)``, a sweep
+#: left to choose (``workers=None``) runs serially, and one told ``workers=N`` warns
+#: (:class:`ShortSweepWarning`) and does as told.
+CLUSTER_START_SECONDS = 1.5
+
+
+class ShortSweepWarning(UserWarning):
+    """A sweep told to start worker processes for runs shorter than their start."""
+
+
+def _serial_is_sooner(predicted: float, n_workers: int) -> bool:
+    """Whether runs of ``predicted`` CPU seconds finish sooner serially than on
+    ``n_workers`` workers still to be started: ``T < start + T / N``."""
+    return n_workers > 1 and predicted < CLUSTER_START_SECONDS * n_workers / (n_workers - 1)
+
+
+def _work_seconds(run: Run) -> float:
+    """The seconds a run's work took, to size the next batches: its CPU seconds, which a
+    loaded machine does not stretch (a run waiting for a core takes longer by the clock,
+    and wall-clock rates shrank the batches just when tasks cost most), unless the run
+    mostly waited (a sleep, a file, a subprocess): then its wall seconds.  At load 15 on
+    two cores a run still gets 13 % of a core, above the 10 % taken here for waiting."""
+    return run.cpu_seconds if run.cpu_seconds >= 0.1 * run.seconds else run.seconds
+
+
+def _share_out(costs: list[float], n_shares: int) -> list[list[int]]:
+    """The runs (indices into ``costs``) in ``n_shares`` shares of nearly equal cost:
+    longest processing time first (Graham 1969), each run, the costliest first, to the
+    share with the least cost so far (ties to the first such share).  Each share keeps
+    the order its runs were given to it, the costliest first.  Its largest share is at
+    most 4/3 of the best possible one."""
+    shares: list[list[int]] = [[] for _ in range(n_shares)]
+    loads = [0.0] * n_shares
+    for i in sorted(range(len(costs)), key=lambda i: -costs[i]):
+        least = min(range(n_shares), key=lambda k: loads[k])
+        shares[least].append(i)
+        loads[least] += costs[i]
+    return [share for share in shares if share]
+
+
 def _batch_size(rates: list[float], costs: list[float], n_workers: int) -> int:
     """Runs in the next task, taken from the front of the waiting runs.
 
-    ``rates`` are the seconds per unit of cost of the runs finished so far, ``costs``
-    the costs of the runs still waiting, in the order they will be sent (all 1 when the
-    sweep was given no ``cost``: the rates are then the runs' seconds).  A run is
+    ``rates`` are the seconds per unit of cost of the runs finished so far (their
+    :func:`_work_seconds`), ``costs`` the costs of the runs still waiting, in the order
+    they will be sent (all 1 when the sweep was given no ``cost``: the rates are then
+    the runs' seconds).  A run is
     expected to take its cost times the median rate; the task takes runs while their
     expected seconds add up to at most :data:`BATCH_SECONDS` and their cost to at most
     the cost left shared over twice the workers (or their seconds to at most
@@ -285,7 +385,7 @@ def _progress_bar(total: int, enabled: bool | None, description: str):
 
 def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, workers: int | None = None,
           scheduler: str | None = None, progress: bool | None = None, warm: Callable | None = None,
-          cost: Callable | None = None) -> SweepResult:
+          cost: Callable | None = None, seconds_per_cost: float | None = None) -> SweepResult:
     """Run ``function(**params)`` for every parameter set.
 
     Parameters
@@ -298,7 +398,11 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
         JSON-lines file of finished runs: runs already in it are not run again.
     workers : int, optional
         1: in this process, without dask.  N > 1: a ``LocalCluster`` of N processes
-        with one thread each.  Default: one per core (``os.cpu_count()``).
+        with one thread each.  Default: one per core (``os.cpu_count()``), or serial
+        when the sweep predicts (``seconds_per_cost``) that its runs take less time
+        than starting the workers would cost (:data:`CLUSTER_START_SECONDS`; the
+        result's ``note`` says so); a cluster this process already runs is used
+        whatever the prediction.
     scheduler : str, optional
         Address of a running dask scheduler to use instead of a local cluster.
     progress : bool, optional
@@ -314,6 +418,11 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
         processing time first, which keeps the finish within 4/3 of the best possible
         share-out), and batches are filled by the seconds per unit of cost measured so
         far.  The results do not depend on it.
+    seconds_per_cost : float, optional
+        The CPU seconds one unit of ``cost`` takes on one core, an estimate (of every
+        run, without ``cost``): the sweep then predicts its length before any run, to
+        share a short sweep out once (:data:`SHARE_ONCE_SECONDS`) and to run one
+        shorter than a cluster's start serially.  The results do not depend on it.
 
     Returns
     -------
@@ -336,6 +445,19 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
     todo = list({k: (k, p) for k, p in todo}.values())  # a parameter set listed twice runs once
     n_workers = int(workers) if workers is not None else (os.cpu_count() or 1)
     costs = _costs(cost, todo)
+    if seconds_per_cost is not None and not (np.isfinite(seconds_per_cost) and seconds_per_cost > 0):
+        raise ValueError(f"seconds_per_cost must be a positive number of seconds, got {seconds_per_cost!r}")
+    predicted = sum(costs) * seconds_per_cost if seconds_per_cost is not None else None
+    note = ""
+    if scheduler is None and predicted is not None and todo and not _running(n_workers):
+        if _serial_is_sooner(predicted, n_workers):
+            why = (f"{len(todo)} runs predicted at {predicted:.2g} s of CPU in all: starting {n_workers} worker "
+                   f"processes (about {CLUSTER_START_SECONDS:g} s) pays back only on runs of "
+                   f"{CLUSTER_START_SECONDS * n_workers / (n_workers - 1):.2g} s or more")
+            if workers is None:
+                n_workers, note = 1, f"ran serially: {why}"
+            else:
+                warnings.warn(f"{why}: workers=1 would finish sooner", ShortSweepWarning, stacklevel=2)
 
     def finished(key, run, bar):
         runs[key] = run
@@ -358,10 +480,11 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
                 bar.close()
     else:
         engine = "dask.distributed"
+        share_once = scheduler is None and predicted is not None and predicted < SHARE_ONCE_SECONDS
         n_workers, tasks = _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm, name,
-                                        costs)
+                                        costs, share_once)
     ordered = [runs[k] for k in keys]
-    return SweepResult(ordered, engine, n_workers, time.perf_counter() - t0, resumed, tasks)
+    return SweepResult(ordered, engine, n_workers, time.perf_counter() - t0, resumed, tasks, predicted, note)
 
 
 @contextlib.contextmanager
@@ -399,6 +522,12 @@ SCRATCH_VARIABLE = "FRACROCK_SWEEP_SCRATCH"
 _LOCAL = {}
 
 
+def _running(n_workers: int) -> bool:
+    """Whether this process already runs a local cluster of ``n_workers`` workers."""
+    entry = _LOCAL.get(n_workers)
+    return entry is not None and entry["client"].status == "running"
+
+
 def _local_client(n_workers: int):
     """A client of this process's local cluster of ``n_workers`` processes."""
     import atexit
@@ -407,9 +536,8 @@ def _local_client(n_workers: int):
     import dask
     from distributed import Client, LocalCluster
 
-    entry = _LOCAL.get(n_workers)
-    if entry is not None and entry["client"].status == "running":
-        return entry
+    if _running(n_workers):
+        return _LOCAL[n_workers]
     # One thread per worker process: the kernels are single-threaded numpy/numba code,
     # and processes sidestep the GIL (and the kernels' own threads are held to one per
     # worker, so N workers use N cores).  The workers' own log is silenced: a run's error
@@ -463,9 +591,54 @@ def close_local_clusters() -> None:
         shutil.rmtree(entry["scratch"], ignore_errors=True)
 
 
-def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm, name, costs) -> tuple[int, int]:
+def _run_shared_once(client, function, todo, costs, n_workers, finished, bar) -> int:
+    """Run a short sweep as one task per worker (:data:`SHARE_ONCE_SECONDS`), recording
+    each run as its event arrives; returns the number of tasks."""
+    shares = [[todo[i] for i in share] for share in _share_out(costs, n_workers)]
+    # The events and the tasks' ends arrive on the client's own thread; this one takes
+    # them from a queue, in the order they came, and records each run once.
+    arrivals: queue.SimpleQueue = queue.SimpleQueue()
+    topic = f"fracrock-sweep-{uuid.uuid4().hex}"
+    client.subscribe_topic(topic, lambda event: arrivals.put(event[1]))
+    share_of = {key: k for k, share in enumerate(shares) for key, _ in share}
+    left = [len(share) for share in shares]  # runs of each share not yet recorded
+
+    def take(line: str) -> None:
+        key, run = _decode(line)
+        k = share_of[key]
+        if k is not None:  # not yet recorded
+            share_of[key] = None
+            left[k] -= 1
+            finished(key, run, bar)
+
+    try:
+        # One message to the scheduler for all the tasks; each a key of its own, so that
+        # a sweep run again at once is not handed the result of a task of the same runs
+        # that the scheduler has not yet forgotten.
+        futures = client.map(_call_share, [function] * len(shares), shares, [topic] * len(shares), pure=False,
+                             key=[f"{topic}-share-{k}" for k in range(len(shares))])
+        for k, future in enumerate(futures):
+            future.add_done_callback(lambda _, k=k: arrivals.put(k))
+        while any(left):
+            item = arrivals.get()
+            if isinstance(item, str):
+                take(item)
+            elif left[item]:
+                # A task ended before the events of all its runs came: its own copy of
+                # them (or its error, raised here).  A share whose runs have all come
+                # is not waited for: its result would only repeat them.
+                for line in futures[item].result():
+                    take(line)
+    finally:
+        client.unsubscribe_topic(topic)
+    return len(shares)
+
+
+def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm, name, costs,
+                 share_once=False) -> tuple[int, int]:
     """Submit every run to a dask cluster, the costliest first, and record each as it
-    completes; returns the number of workers used and of tasks submitted."""
+    completes; returns the number of workers used and of tasks submitted.  With
+    ``share_once`` (a short sweep), one task per worker (:func:`_run_shared_once`)."""
     from distributed import Client, as_completed
 
     if scheduler is None:
@@ -482,6 +655,8 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
         if not todo:
             return n_workers, 0
         bar = _progress_bar(len(todo), progress, name.rsplit(".", 1)[-1])
+        if share_once:
+            return n_workers, _run_shared_once(client, function, todo, costs, n_workers, finished, bar)
         waiting, waiting_costs = _longest_first(todo, costs)
         cost_of = dict(zip((key for key, _ in todo), costs))
         rates: list[float] = []  # seconds per unit of cost of the runs finished so far
@@ -491,7 +666,8 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
         def submit(size):
             batch, waiting[:size], waiting_costs[:size] = waiting[:size], [], []
             keys = [key for key, _ in batch]
-            task = f"runs-{hashlib.sha1(''.join(keys).encode()).hexdigest()}"
+            # A key of its own (see _run_shared_once), named after its runs for the dashboard.
+            task = f"runs-{hashlib.sha1(''.join(keys).encode()).hexdigest()}-{uuid.uuid4().hex[:8]}"
             future = client.submit(_call_batch, function, [params for _, params in batch], key=task, pure=False)
             futures[future] = keys
             submitted[0] += 1
@@ -501,7 +677,7 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
         queue = as_completed([submit(1) for _ in range(min(len(waiting), 2 * n_workers))])
         for future in queue:
             for key, run in zip(futures.pop(future), future.result()):
-                rates.append(run.seconds / cost_of[key])
+                rates.append(_work_seconds(run) / cost_of[key])
                 finished(key, run, bar)
             if waiting:
                 queue.add(submit(_batch_size(rates, waiting_costs, n_workers)))

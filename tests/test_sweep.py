@@ -8,9 +8,15 @@ import sys
 import time
 from pathlib import Path
 
-import pytest
+import itertools
 
-from fracrock.sweep import BATCH_SECONDS, MIN_TASK_SECONDS, Record, _batch_size, _longest_first, seed_for, sweep
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+import fracrock.sweep as sweep_module
+from fracrock.sweep import (BATCH_SECONDS, MIN_TASK_SECONDS, Record, Run, ShortSweepWarning, _batch_size,
+                            _longest_first, _share_out, _work_seconds, seed_for, sweep)
 from tests.sweep_functions import busy, environment_variable, fails_for_negative, noisy_mean, slow_square
 
 PARAMS = [dict(n=n, scale=s) for n in (10, 200, 3000) for s in (0.5, 2.0)]
@@ -159,3 +165,85 @@ def test_runs_say_where_their_time_went(tmp_path):
         assert (runs[0].worker == os.getpid()) == (workers == 1)
     first = sweep(busy, params, record=record, workers=1).runs
     assert sweep(busy, params, record=record, workers=1).runs == first  # the record keeps them
+
+
+def test_share_out_gives_each_run_once_costliest_first():
+    # Longest processing time first: 5 -> share 0, 3 -> share 1, then the two 1s to the
+    # lighter share 1 (3, then 4 < 5).
+    assert _share_out([5.0, 3.0, 1.0, 1.0], 2) == [[0], [1, 2, 3]]
+    assert _share_out([1.0, 1.0], 4) == [[0], [1]]  # fewer runs than workers: no empty share
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.integers(1, 50), min_size=1, max_size=8), st.integers(2, 3))
+def test_share_out_is_within_graham_bound(costs, n):
+    """LPT's largest share is at most (4/3 - 1/(3n)) of the best one (Graham 1969),
+    the best found here by trying every assignment."""
+    shares = _share_out([float(c) for c in costs], n)
+    assert sorted(i for share in shares for i in share) == list(range(len(costs)))
+    best = min(max(sum(c for c, k in zip(costs, ks) if k == j) for j in range(n))
+               for ks in itertools.product(range(n), repeat=len(costs)))
+    assert max(sum(costs[i] for i in share) for share in shares) <= (4 / 3 - 1 / (3 * n)) * best + 1e-9
+
+
+def test_batches_are_sized_by_cpu_seconds_unless_a_run_mostly_waited():
+    # A run that waited for a core (loaded machine): its CPU seconds; a run that slept: its wall seconds.
+    assert _work_seconds(Run({}, {}, None, seconds=1.0, cpu_seconds=0.2)) == 0.2
+    assert _work_seconds(Run({}, {}, None, seconds=1.0, cpu_seconds=0.01)) == 1.0
+
+
+def test_a_short_sweep_is_shared_once_with_the_same_results(tmp_path):
+    params = PARAMS + [dict(n=10, scale=-1.0)]  # one run fails, in a share
+    serial = sweep(fails_for_negative, params, workers=1)
+    sweep(noisy_mean, [], workers=2)  # the cluster runs: no warning about its start
+    record = tmp_path / "runs.jsonl"
+    shared = sweep(fails_for_negative, params, record=record, workers=2, cost=lambda p: p["n"],
+                   seconds_per_cost=1e-6)
+    assert shared.engine == "dask.distributed" and shared.tasks == 2
+    assert shared.predicted == pytest.approx(1e-6 * sum(p["n"] for p in params))
+    assert shared.results == serial.results
+    assert [run.error for run in shared.runs] == [run.error for run in serial.runs]
+    assert "scale must be >= 0" in shared.failed[0].error and shared.failed[0].params == params[-1]
+    assert len({run.worker for run in shared.runs}) == 2  # both workers had a share
+    assert len(record.read_text().splitlines()) == len(params)
+    with pytest.raises(ValueError, match="seconds_per_cost must be a positive number"):
+        sweep(noisy_mean, PARAMS, workers=2, seconds_per_cost=0.0)
+
+
+def test_a_sweep_shorter_than_a_cluster_start_runs_serially(monkeypatch):
+    monkeypatch.setattr(sweep_module, "_running", lambda n_workers: False)  # as in a fresh process
+    monkeypatch.setattr(sweep_module.os, "cpu_count", lambda: 4)
+    result = sweep(noisy_mean, PARAMS, seconds_per_cost=1e-3)  # 6 ms predicted, workers left to choose
+    assert result.engine == "serial" and result.workers == 1 and "ran serially" in result.note
+    assert result.results == sweep(noisy_mean, PARAMS, workers=1).results
+    # 4 workers pay their start back on runs of T when T (1 - 1/4) > the start.
+    pays_back = sweep_module.CLUSTER_START_SECONDS * 4 / 3
+    assert sweep_module._serial_is_sooner(0.99 * pays_back, 4) and not sweep_module._serial_is_sooner(1.01 * pays_back, 4)
+
+
+def test_a_killed_shared_sweep_resumes_from_the_runs_it_sent(tmp_path):
+    """A short sweep told to use 2 workers in a fresh process warns that it would finish
+    sooner serially, then sends each run to the record as it finishes (not at the end
+    of its share): killed midway, it has recorded fewer runs than a share holds, and
+    the resumed sweep runs only the rest."""
+    record = tmp_path / "runs.jsonl"
+    params = [dict(x=x, delay=0.3) for x in range(12)]  # two shares of 6 runs, 1.8 s each
+    code = ("import sys; sys.path.insert(0, %r); from fracrock.sweep import sweep; "
+            "from tests.sweep_functions import slow_square; "
+            "sweep(slow_square, %r, record=%r, workers=2, seconds_per_cost=1e-3)"
+            ) % (str(Path(__file__).parents[1]), params, str(record))
+    proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + 120
+    while time.time() < deadline:
+        if record.exists() and len(record.read_text().splitlines()) >= 2:
+            break
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)
+    err = proc.communicate()[1]
+    assert "ShortSweepWarning" in err and "workers=1 would finish sooner" in err
+    done = len(Record(record))
+    # Streamed: 2 or a few more.  Sent with their share's end, the runs would come 6 at once.
+    assert 2 <= done < 6, f"{done} runs recorded: not streamed as they finished"
+    resumed = sweep(slow_square, params, record=record, workers=1)
+    assert resumed.resumed == done
+    assert [r["square"] for r in resumed.results] == [x * x for x in range(12)]

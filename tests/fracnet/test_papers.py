@@ -18,10 +18,13 @@ def test_both_directions_on_one_network_equal_two_separate_runs():
     assert abs(both["x"]["q_over_t"] / both["y"]["q_over_t"] - 1) < 0.3
 
 
+# Told to start 2 workers for runs of milliseconds, the sweep warns (when no cluster runs yet).
+@pytest.mark.filterwarnings("ignore::fracrock.sweep.ShortSweepWarning")
 def test_table3_flows_serial_and_on_two_workers_agree_bit_for_bit():
     serial, run = table3_flows([60, 120], 2, workers=1)
     cluster, run2 = table3_flows([60, 120], 2, workers=2)
     assert run.engine == "serial" and run2.engine == "dask.distributed"
+    assert run2.tasks == 2  # a short sweep: shared out once, a task per worker
     assert sorted(serial) == sorted(cluster) == [(60, "x"), (60, "y"), (120, "x"), (120, "y")]
     for key in serial:
         assert np.array_equal(serial[key], cluster[key])
