@@ -17,7 +17,8 @@ Run:  python benchmarks/sweep_speed.py [--workers 1 2] [--repeats 2] [--skip-lab
   ``--full`` to time that full run too) or taken from ``--paper-size-record``; the
   printed tables must be identical;
 * the engine's own cost: sweeps of 200 and 800 runs of a function that returns at once
-  give the cost per run.
+  give the cost per run, scheduled as they run (batches) and shared out once (each run
+  an event).
 
 Every configuration runs in a fresh process (no packing or result cached from another
 one).  That process first starts its local cluster with an empty sweep that also loads
@@ -277,6 +278,10 @@ def main():
     for k in (n, 4 * n):
         cases[f"{k} empty runs"] = (f"warm = cost = None\nwork = lambda w: (lambda r: (r.results, r))(sweep(nothing, "
                                     f"[dict(i=i) for i in range({k})], workers=w))\n")
+    for k in (n, 4 * n):  # predicted short: a task per worker, each run an event
+        cases[f"{k} empty runs, shared once"] = (
+            f"warm = cost = None\nwork = lambda w: (lambda r: (r.results, r))(sweep(nothing, "
+            f"[dict(i=i) for i in range({k})], workers=w, seconds_per_cost=1e-6))\n")
     times, starts = {}, {}
     for label, case in cases.items():
         reference = serial = None
@@ -295,9 +300,11 @@ def main():
                       + f"  load {os.getloadavg()[0]:.1f}", flush=True)
                 if "empty" not in label:
                     report(label, serial, r, workers)
-    for workers in args.workers:
-        per_run = (min(times[f"{4 * n} empty runs", workers]) - min(times[f"{n} empty runs", workers])) / (3 * n)
-        print(f"  engine cost, {workers} worker(s): {per_run * 1e3:.2f} ms per run")
+    for shared in ("", ", shared once"):
+        for workers in args.workers:
+            per_run = (min(times[f"{4 * n} empty runs{shared}", workers])
+                       - min(times[f"{n} empty runs{shared}", workers])) / (3 * n)
+            print(f"  engine cost{shared}, {workers} worker(s): {per_run * 1e3:.2f} ms per run")
     if args.tutorial05:
         lab = "coal lab series (16 tests)"
         start = {w: min(starts[lab, w]) for w in args.workers if (lab, w) in starts}

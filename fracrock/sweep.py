@@ -275,9 +275,12 @@ MIN_TASK_SECONDS = 0.05
 #: costs that worker and the scheduler several milliseconds of CPU (tens on a loaded
 #: machine), and a worker waits a round trip to the scheduler between two tasks:
 #: paper 1's Table 3 (0.6 s of runs) spent 0.16-0.21 s of CPU on 14-16 tasks at load
-#: 8-9, a quarter of its work.  Shared once, the engine costs two tasks whatever the
-#: number of runs; what it risks is an error of the cost model, one worker finishing
-#: its share before the other, which on a short sweep costs less than the tasks saved.
+#: 8-9 (the cluster's housekeeping included), a quarter of its work.  Shared once, the
+#: engine costs two tasks whatever the number of runs, and an event of about 0.1 ms a
+#: run: 0.10-0.11 s of CPU at load 10, half of it the housekeeping over the sweep's
+#: stretched wall seconds.  What it risks is an error of the cost model, one worker
+#: finishing its share before the other (Table 3's shares came out within 1-4 % of
+#: each other in CPU), which on a short sweep costs less than the tasks saved.
 #: A longer sweep is scheduled as it runs (:data:`BATCH_SECONDS`), and so is a sweep on a
 #: cluster given by ``scheduler``, whose workers may not be equal.
 SHARE_ONCE_SECONDS = 2.0
@@ -457,7 +460,8 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
             if workers is None:
                 n_workers, note = 1, f"ran serially: {why}"
             else:
-                warnings.warn(f"{why}: workers=1 would finish sooner", ShortSweepWarning, stacklevel=2)
+                warnings.warn(f"{why}: serially (one worker) it would finish sooner", ShortSweepWarning,
+                              stacklevel=2)
 
     def finished(key, run, bar):
         runs[key] = run

@@ -52,3 +52,28 @@ def test_paper4_lame_table_passes(tmp_path, capsys):
     rows = {row["quantity"]: row for row in json.loads(capsys.readouterr().out)["rows"]}
     row = rows["hoop stress at r_i / outer pressure"]
     assert row["theory"] == pytest.approx(2 * 0.0189**2 / (0.0189**2 - 0.01065**2)) and row["pass"]
+
+
+def test_a_table_shorter_than_a_cluster_start_runs_serially_and_says_why(monkeypatch, tmp_path, capsys):
+    import fracrock.sweep as sweep_module
+
+    monkeypatch.setattr(sweep_module, "_running", lambda n_workers: False)  # as in a fresh process
+    monkeypatch.setattr(sweep_module.os, "cpu_count", lambda: 4)
+    assert main(["reproduce", "paper1-table4", "--fast", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "serial, 1 worker(s) (its runs were predicted shorter than starting worker processes" in out
+
+
+def test_a_short_sweep_warning_becomes_one_note_line(monkeypatch, tmp_path, capsys):
+    import warnings
+
+    from fracrock.sweep import ShortSweepWarning
+
+    def short(fast, workers, scheduler, out):
+        warnings.warn("3 runs predicted at 0.01 s of CPU in all", ShortSweepWarning)
+        return Table("short", "a short table", [Row("Q", 1.0, None, 1.0, 0.1)], engine="dask.distributed", workers=2)
+
+    monkeypatch.setattr(reproduce_module, "registered_tables", lambda group=None: {"short": short})
+    assert main(["reproduce", "short", "--workers", "2", "--out", str(tmp_path)]) == 0
+    err = capsys.readouterr().err
+    assert err == "fracrock reproduce: note: 3 runs predicted at 0.01 s of CPU in all\n"

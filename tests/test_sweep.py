@@ -240,7 +240,7 @@ def test_a_killed_shared_sweep_resumes_from_the_runs_it_sent(tmp_path):
         time.sleep(0.05)
     os.kill(proc.pid, signal.SIGKILL)
     err = proc.communicate()[1]
-    assert "ShortSweepWarning" in err and "workers=1 would finish sooner" in err
+    assert "ShortSweepWarning" in err and "serially (one worker) it would finish sooner" in err
     done = len(Record(record))
     # Streamed: 2 or a few more.  Sent with their share's end, the runs would come 6 at once.
     assert 2 <= done < 6, f"{done} runs recorded: not streamed as they finished"
