@@ -40,7 +40,8 @@ def build_parser() -> argparse.ArgumentParser:
     rep.add_argument("--list", action="store_true", help="name every reproducible table")
     rep.add_argument("--fast", action="store_true", help="fewer and smaller runs (minutes become seconds)")
     where = rep.add_mutually_exclusive_group()
-    where.add_argument("--workers", type=int, help="local worker processes (default one per core; 1: no dask)")
+    where.add_argument("--workers", type=int, help="local worker processes (default one per core, or none when the "
+                       "table's runs are predicted shorter than starting them; 1: no dask)")
     where.add_argument("--scheduler", help="address of a running dask scheduler, e.g. tcp://host:8786")
     rep.add_argument("--out", default="reproduced", help="folder for the Markdown table and figures")
     rep.add_argument("--json", action="store_true", help="print the table as JSON")
