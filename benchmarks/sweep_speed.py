@@ -6,6 +6,9 @@ Run:  python benchmarks/sweep_speed.py [--workers 1 2] [--repeats 2] [--skip-lab
 * ``paper1-table3`` in full (5 block counts x 5 realizations, each realization one
   network solved in both directions: 25 runs, 50 solves), through
   ``fracnet.papers.table3_flows``;
+* the same, scheduled as it runs (``SHARE_ONCE_SECONDS = 0``: batches, as a sweep too
+  long to be shared out once), for the two engines side by side (``--skip-batched``
+  leaves it out);
 * a calibration-sized series of lab tests: uniaxial and Brazilian tests of the coal
   (600-disc fast specimens) over 4 bond-strength ratios and 2 seeds = 16 tests, as
   tutorial 05's strength series runs them (``dem.lab.lab_sweep``);
@@ -77,6 +80,14 @@ CASES = {
         "def work(w):\n"
         "    values, result = table3_flows([v[0] for v in TABLE3.values()], 5, workers=w)\n"
         "    return {str(k): v.tolist() for k, v in sorted(values.items())}, result\n"),
+    # The same sweep scheduled as it runs (batches), as before it was shared out once:
+    # the two engines side by side in one benchmark run.
+    "paper1-table3, batched": (
+        "import fracrock.sweep\nfracrock.sweep.SHARE_ONCE_SECONDS = 0.0\n"
+        "from fracnet.papers import TABLE3, table3_flows, realization_cost as cost, warm_kernels as warm\n"
+        "def work(w):\n"
+        "    values, result = table3_flows([v[0] for v in TABLE3.values()], 5, workers=w)\n"
+        "    return {str(k): v.tolist() for k, v in sorted(values.items())}, result\n"),
     "coal lab series (16 tests)": (
         "from dem.lab import lab_sweep, warm_kernels as warm\nfrom dem.lab.run import lab_cost as cost\n"
         "from dem.materials import COAL\n"
@@ -107,7 +118,8 @@ value, result = work(workers)
 seconds, cpu, own = time.perf_counter() - t0, tree_cpu() - c0, time.process_time() - p0
 runs = [[r.cpu_seconds, r.seconds, r.started - e0, r.worker, cost(r.params) if cost else 1.0] for r in result.runs]
 print(json.dumps(dict(start=start, seconds=seconds, digest=digest(value), cpu=cpu, runs=runs, tasks=result.tasks,
-                      idle=idle, own=own, predicted=result.predicted)))
+                      idle=idle, own=own, predicted=result.predicted,
+                      share_once=sys.modules["fracrock.sweep"].SHARE_ONCE_SECONDS)))
 '''
 
 
@@ -155,12 +167,12 @@ def in_fresh_process(case: str, workers: int) -> dict:
 
 # ------------------------------------------------------------------ a quiet machine's schedule
 def simulate(seconds: list[float], costs: list[float], n_workers: int, per_task: float = 0.0,
-             predicted: float | None = None) -> tuple[float, int]:
+             predicted: float | None = None, share_once: float | None = None) -> tuple[float, int]:
     """Wall seconds of a sweep on ``n_workers`` free cores, scheduled as
     ``fracrock.sweep`` schedules it, and the tasks it makes.
 
     A sweep ``predicted`` (its CPU seconds as the sweep predicted them) shorter than
-    ``SHARE_ONCE_SECONDS`` is shared out once: a task per worker, each its share's
+    ``share_once`` (default ``SHARE_ONCE_SECONDS``) is shared out once: a task per worker, each its share's
     seconds plus ``per_task``.  Otherwise:
 
     ``seconds`` are the runs' CPU seconds alone (a serial run's), ``costs`` their
@@ -172,7 +184,8 @@ def simulate(seconds: list[float], costs: list[float], n_workers: int, per_task:
     """
     from fracrock.sweep import SHARE_ONCE_SECONDS, _batch_size, _longest_first, _share_out
 
-    if predicted is not None and predicted < SHARE_ONCE_SECONDS:
+    share_once = SHARE_ONCE_SECONDS if share_once is None else share_once
+    if predicted is not None and predicted < share_once:
         shares = _share_out(list(costs), n_workers)
         return max(sum(seconds[i] for i in share) for share in shares) + per_task, len(shares)
     order, ordered_costs = _longest_first(list(zip(seconds, costs)), list(costs))
@@ -248,7 +261,7 @@ def report(label: str, serial: dict, r: dict, workers: int) -> None:
     print("  per worker: " + "; ".join(_idle(v, r["seconds"]) for v in by_worker.values()), flush=True)
     critical = max(max(serial_cpu), total / workers)
     costs = [run[4] for run in serial["runs"]]
-    quiet, tasks = simulate(serial_cpu, costs, workers, per_task, r.get("predicted"))
+    quiet, tasks = simulate(serial_cpu, costs, workers, per_task, r.get("predicted"), r.get("share_once"))
     # The waiting cluster's burn over the quiet sweep's own length, shared by the cores.
     quiet += r["idle"] * quiet / workers
     engine_bound = (total + per_task * tasks + r["idle"] * quiet) / workers
@@ -262,6 +275,7 @@ def main():
     parser.add_argument("--workers", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--repeats", type=int, default=1, help="fresh processes per configuration")
     parser.add_argument("--skip-lab", action="store_true")
+    parser.add_argument("--skip-batched", action="store_true", help="leave out paper 1 scheduled as it runs")
     parser.add_argument("--overhead-runs", type=int, default=200)
     parser.add_argument("--tutorial05", action="store_true", help="also time tutorial 05's calibration (minutes)")
     parser.add_argument("--full", action="store_true", help="with --tutorial05: also time its first, full run")
@@ -275,6 +289,8 @@ def main():
     cases = dict(CASES)
     if args.skip_lab:
         cases.pop("coal lab series (16 tests)")
+    if args.skip_batched:
+        cases.pop("paper1-table3, batched")
     for k in (n, 4 * n):
         cases[f"{k} empty runs"] = (f"warm = cost = None\nwork = lambda w: (lambda r: (r.results, r))(sweep(nothing, "
                                     f"[dict(i=i) for i in range({k})], workers=w))\n")
