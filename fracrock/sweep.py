@@ -124,8 +124,9 @@ class SweepResult:
     ``engine`` is ``"dask.distributed"`` or ``"serial"``; ``resumed`` counts the runs
     taken from the record file instead of being run again; ``tasks`` the dask tasks
     that carried the runs (several short runs travel in one, see
-    :data:`BATCH_SECONDS`; 0 when serial); ``predicted`` the CPU seconds the runs were
-    expected to take on one core (``None`` without ``seconds_per_cost``); ``note`` why
+    :data:`BATCH_SECONDS`; 0 when serial); ``predicted`` the CPU seconds the runs still
+    to run (not in the record) were expected to take on one core (``None`` without
+    ``seconds_per_cost``); ``note`` why
     the sweep ran as it did when that was not what was asked for ("" otherwise).
     """
 
@@ -448,7 +449,8 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
     todo = list({k: (k, p) for k, p in todo}.values())  # a parameter set listed twice runs once
     n_workers = int(workers) if workers is not None else (os.cpu_count() or 1)
     costs = _costs(cost, todo)
-    if seconds_per_cost is not None and not (np.isfinite(seconds_per_cost) and seconds_per_cost > 0):
+    if seconds_per_cost is not None and not (isinstance(seconds_per_cost, (int, float, np.integer, np.floating))
+                                             and np.isfinite(seconds_per_cost) and seconds_per_cost > 0):
         raise ValueError(f"seconds_per_cost must be a positive number of seconds, got {seconds_per_cost!r}")
     predicted = sum(costs) * seconds_per_cost if seconds_per_cost is not None else None
     note = ""
