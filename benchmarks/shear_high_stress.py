@@ -14,9 +14,11 @@ aperture along the trace apart (:func:`dem.lab.rough_shear.joint_apertures`' bin
 * the aperture in seven 10-mm stretches along x (the cubic mean ``<a^-3>^(-1/3)``, each
   bin at least 1 um: the stretch's hydraulic aperture), initially, at the peak and at
   the end;
-* fragments: discs in no block's bonded body (a disc with no intact bond left, or a
-  bonded cluster cut off both the upper and the lower block); how many there are, how
-  many sit in the aperture (in a bin's narrowest pair) and on which block's label;
+* fragments: discs in no block's bonded body (:func:`dem.lab.rough_shear.fragments`: a
+  disc with no intact bond left, or a bonded cluster cut off both the upper and the
+  lower block); how many there are, on which block's label, and in how many bins the
+  narrowest section is the one past a fragment (the aperture partly solid there) and
+  how many of those are closed;
 * the bonds near the trace (within ``2 r_max``): their largest tensile and shear
   utilisation, ``sigma / sigma_t`` (``sigma = F_n/A + |M| R / I``, tension positive)
   and ``tau / (c - (F_n/A) tan phi)``, and the smooth joints' stress ``F_n / A``
@@ -44,35 +46,23 @@ from fracnet.trace import DEFAULT_RESIDUAL_APERTURE
 STRETCH = 10e-3  # m, the stretches the aperture profile is printed in
 
 
-def bonded_bodies(spec):
-    """Component label (n,) of every disc in the graph of intact parallel bonds, and the
-    labels of the upper and the lower block's main bodies (those of their grips)."""
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
+def narrowest_sections(spec, zero_stress_aperture=ZERO_STRESS_APERTURE):
+    """The bins of :func:`dem.lab.rough_shear.joint_apertures` (same sections, same
+    rule) with, for each, the discs of its narrowest section: ``(centres, pair,
+    fragment)``, the pair (lower, upper) of a section between the faces and the
+    fragment of a section past a fragment (-1 where not that kind, or where the bin has
+    no section and its aperture is interpolated)."""
+    from dem.lab.rough_shear import aperture_bins, aperture_sections
 
-    sim = spec.sim
-    n = len(sim.x)
-    pairs = sim.bond_pairs[sim.intact]
-    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
-    _, label = connected_components(graph, directed=False)
-    upper_body = np.bincount(label[spec.upper_grip]).argmax()
-    lower_body = np.bincount(label[spec.lower_grip]).argmax()
-    return label, upper_body, lower_body
-
-
-def narrowest_pairs(spec, zero_stress_aperture=ZERO_STRESS_APERTURE):
-    """The bins of :func:`dem.lab.rough_shear.joint_apertures` (same rule) with, for
-    each, the pair of discs (lower, upper) whose gap is the bin's smallest (-1 where the
-    bin has none and its aperture is interpolated)."""
-    from dem.lab.rough_shear import aperture_bins, face_pairs
-
-    gap, mid, low, up, (start, stop) = face_pairs(spec)
-    centres, which = aperture_bins(spec, mid, start, stop)
-    order = np.lexsort((gap, which))  # by bin, then gap: the first of each bin is its narrowest
+    s = aperture_sections(spec, zero_stress_aperture)
+    centres, which = aperture_bins(spec, s.mid, s.start, s.stop)
+    order = np.lexsort((s.gap, which))  # by bin, then gap: the first of each bin is its narrowest
     first = order[np.r_[True, np.diff(which[order]) != 0]]
     pair = np.full((len(centres), 2), -1)
-    pair[which[first]] = np.column_stack([low[first], up[first]])
-    return centres, pair
+    fragment = np.full(len(centres), -1)
+    pair[which[first]] = np.column_stack([s.lower[first], s.upper[first]])
+    fragment[which[first]] = s.fragment[first]
+    return centres, pair, fragment
 
 
 def bond_utilisation(spec, band):
@@ -115,15 +105,13 @@ def snapshot(spec, zero_stress_aperture=ZERO_STRESS_APERTURE):
     """The diagnostics of one record (see the module)."""
     a_res = DEFAULT_RESIDUAL_APERTURE
     xc, aperture = rs.joint_apertures(spec, zero_stress_aperture)
-    centres, pair = narrowest_pairs(spec, zero_stress_aperture)
-    label, upper_body, lower_body = bonded_bodies(spec)
+    centres, pair, narrowest_fragment = narrowest_sections(spec, zero_stress_aperture)
+    label, upper_body, lower_body = rs.bonded_bodies(spec)
     fragment = (label != upper_body) & (label != lower_body)
     slope = np.gradient(spec.trace_y(xc), xc)
     closed = aperture <= a_res
     stoss = slope > 0
-    has = pair[:, 0] >= 0
-    in_gap = np.zeros(len(xc), bool)
-    in_gap[has] = fragment[pair[has, 0]] | fragment[pair[has, 1]]
+    in_gap = narrowest_fragment >= 0  # the bin's narrowest section is past a fragment
     frag_upper = int(np.sum(fragment & spec.upper))
     edges = np.arange(0.0, spec.length + 1e-12, STRETCH)
     which = np.clip(np.searchsorted(edges, xc) - 1, 0, len(edges) - 2)

@@ -79,25 +79,29 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   direction (x), overlapping projections counted once (:func:`dem.profiles.union_length`),
   over ``L``;
 * the fracture's permeability along the trace: the mechanical aperture in bins of
-  ``2 r_mean`` along x (over the length where the faces overlap, ``[u, L]``) is
-  ``max(a_0 + g, 0)``, ``g`` the smallest gap between an upper and a lower disc in
-  the bin (negative where they press on each other: about minus a joint's closure)
-  and ``a_0`` the aperture of the mated faces at zero normal load
-  (``zero_stress_aperture``, 10 um, assumed: :func:`joint_apertures`), and
-  :func:`fracnet.trace.trace_permeability` turns it into a permeability ``a_h^2 / 12``
-  (cubic law along the trace; closed parts at the residual aperture, 1 um), with its
-  mass balance.  A 2D chain is in series: one closed spot throttles it to about the
-  residual aperture, so once the faces touch on a few asperities only, the
-  permeability is the residual aperture's whatever the opening elsewhere (in the rock
-  the fluid goes around the spots).  It follows the share ``f`` of closed bins,
+  ``2 r_mean`` along x (over the length where the faces overlap, ``[u, L]``), each the
+  aperture of its narrowest cross-section (:func:`joint_apertures`): between the
+  faces ``max(a_0 + g, 0)``, ``g`` the gap between a disc of the lower block's body and
+  one of the upper's (negative where they press on each other: about minus a joint's
+  closure) and ``a_0`` the aperture of the mated faces at zero normal load
+  (``zero_stress_aperture``, 10 um, assumed); past a fragment (a disc broken off,
+  in neither block's bonded body: the model's gouge) the two passages under and over
+  it side by side, ``(a_below^3 + a_above^3)^(1/3)``, so that a grain wedged between
+  the faces closes the section and one lying on a face leaves the opening over it.
+  :func:`fracnet.trace.trace_permeability` turns the apertures into a permeability
+  ``a_h^2 / 12`` (cubic law along the trace; closed parts at the residual aperture,
+  1 um), with its mass balance.  A 2D chain is in series: one closed spot throttles it
+  to about the residual aperture, so once the faces touch on a few asperities only,
+  the permeability is the residual aperture's whatever the opening elsewhere (in the
+  rock the fluid goes around the spots).  It follows the share ``f`` of closed bins,
   ``k ~ (a_res^2 / 12) f^(-2/3)`` (within a factor 1.07-1.38 in ``a_h`` on 930 discs
   at 10-20 MPa, ``benchmarks/shear_high_stress.py``): the permeability rises during
   shear wherever the faces come apart on more bins than fragments close, which at
-  10-20 MPa they do (closed 63-78 % -> 26-31 %): the blocks ride up 0.28-0.45 mm on
-  the up-slopes, and the few fragments (11-17 discs, each 1.3-2.1 mm across, wider
-  than the opening) prop the faces rather than fill the aperture, as paper 3's finer
-  gouge does.  Fragments count as the face of the block they came from (closing the
-  bins they touch), never ignored.
+  10-20 MPa they do: the blocks ride up 0.28-0.45 mm on the up-slopes, and the few
+  fragments (11-17 discs, each 1.3-2.1 mm across, wider than the opening) prop the
+  faces rather than fill the aperture, as paper 3's finer gouge does
+  (``benchmarks/shear_fragments.py`` compares the fragments as grains in the aperture
+  with procedure 5's rule, which counted them as part of their block's face).
 
 Units SI; stresses compression positive, Pa.
 """
@@ -116,7 +120,8 @@ from .specimens import BOND_GAP, RELEASE_STEPS, _packing, bonded_core
 
 __all__ = ["RoughJointSpecimen", "ShearResult", "rough_joint_specimen", "direct_shear_test", "PAPER3_JOINT",
            "shear_run", "shear_sweep", "PROCEDURE_VERSION", "PAPER3_JRC", "FACES", "SubgridFaces",
-           "subgrid_faces", "normal_load", "fracture_closure", "face_pairs", "aperture_bins"]
+           "subgrid_faces", "normal_load", "fracture_closure", "face_pairs", "aperture_bins",
+           "fragments", "fragment_passages", "pair_gaps", "bonded_bodies", "aperture_sections"]
 
 #: Paper 3's Table 6: smooth-joint stiffness per area (Pa/m); friction and dilation are
 #: options (the paper's "3.0" friction is taken as a typo; 0.6 is a granite joint's).
@@ -641,30 +646,134 @@ def fracture_closure(spec: RoughJointSpecimen) -> float:
     return float(np.sum(weight * (then - now)) / np.sum(weight))
 
 
-def face_pairs(spec: RoughJointSpecimen):
-    """The pairs across the fracture that :func:`joint_apertures` bins: every lower-block
-    disc with its three nearest upper-block discs, kept where the faces overlap.
-    Returns ``(gap, mid, lower, upper, (start, stop))``: each pair's gap (m, the sub-grid
-    gap of mismatched faces included), the x of its mid-point (m), its two discs, and
-    the overlapping stretch ``[start, stop]`` of x (m)."""
+def bonded_bodies(spec: RoughJointSpecimen):
+    """Which bonded piece every disc belongs to: ``(label, upper_body, lower_body)``,
+    the component label (n,) of each disc in the graph of intact parallel bonds and the
+    labels of the upper and the lower block's main bodies (the pieces that hold their
+    grips)."""
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    sim = spec.sim
+    n = len(sim.x)
+    pairs = sim.bond_pairs[sim.intact]
+    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+    _, label = connected_components(graph, directed=False)
+    upper_body = np.bincount(label[spec.upper_grip]).argmax()
+    lower_body = np.bincount(label[spec.lower_grip]).argmax()
+    return label, upper_body, lower_body
+
+
+def fragments(spec: RoughJointSpecimen) -> np.ndarray:
+    """Discs broken off the blocks, bool (n,): those in neither block's main bonded
+    body (:func:`bonded_bodies`): a disc with no intact bond left, or a bonded cluster
+    cut off both blocks.  They are the model's gouge: solid grains that may sit in the
+    aperture, not part of either face."""
+    label, upper_body, lower_body = bonded_bodies(spec)
+    return (label != upper_body) & (label != lower_body)
+
+
+def pair_gaps(spec: RoughJointSpecimen, i, j) -> np.ndarray:
+    """Gap (k,) m between the surfaces of discs ``i`` and ``j`` (k,): ``|x_j - x_i| -
+    r_i - r_j`` (negative where they press on each other), plus, for mismatched faces
+    and a pair across the fracture (one disc of each block's label), the sub-grid gap
+    of its section (:meth:`SubgridFaces.gaps`, with the upper face's offset by the
+    shear), as the smooth joint between them sees it."""
+    x, r = spec.sim.x, spec.sim.radius
+    i, j = np.asarray(i, dtype=int), np.asarray(j, dtype=int)
+    gap = np.hypot(*(x[j] - x[i]).T) - r[i] - r[j]
+    if spec.subgrid is not None and len(i):
+        across = spec.upper[i] != spec.upper[j]
+        if across.any():
+            mid = 0.5 * (x[i[across], 0] + x[j[across], 0])
+            half = np.minimum(r[i[across]], r[j[across]])
+            gap[across] += spec.subgrid.gaps(mid, half, spec.shear_offset())
+    return gap
+
+
+def _overlap(spec: RoughJointSpecimen) -> tuple[float, float]:
+    """The stretch ``[start, stop]`` of x (m) where the two faces overlap."""
+    offset = spec.shear_offset()
+    return max(offset, 0.0), min(spec.length, spec.length + offset)
+
+
+def _nearest(spec: RoughJointSpecimen, points, among, k: int = 3):
+    """The ``k`` discs of ``among`` (indices) nearest to each disc of ``points``
+    (indices): (len(points), k) indices (fewer columns if ``among`` is short)."""
     from scipy.spatial import cKDTree
 
-    x, r = spec.sim.x, spec.sim.radius
-    upper = np.flatnonzero(spec.upper)
-    lower = np.flatnonzero(~spec.upper)
-    k = min(3, len(upper))
-    dist, near = cKDTree(x[upper]).query(x[lower], k=k)
-    dist, near = dist.reshape(len(lower), k), upper[near.reshape(len(lower), k)]
-    gap = (dist - r[lower, None] - r[near]).ravel()
-    mid = (0.5 * (x[lower, None, 0] + x[near, 0])).ravel()
-    if spec.subgrid is not None:
-        # Mismatched faces: the sub-grid gap of each pair's section comes on top.
-        half = np.minimum(r[lower, None], r[near]).ravel()
-        gap = gap + spec.subgrid.gaps(mid, half, spec.shear_offset())
-    offset = spec.shear_offset()
-    start, stop = max(offset, 0.0), min(spec.length, spec.length + offset)  # where the faces overlap
+    k = min(k, len(among))
+    _, near = cKDTree(spec.sim.x[among]).query(spec.sim.x[points], k=k)
+    return among[np.reshape(near, (len(points), k))]
+
+
+def face_pairs(spec: RoughJointSpecimen):
+    """The pairs across the fracture that :func:`joint_apertures` bins between the two
+    faces: every disc of the lower block's body with its three nearest discs of the
+    upper block's body (fragments, :func:`fragments`, belong to neither face), kept
+    where the faces overlap.  Returns ``(gap, mid, lower, upper, (start, stop))``: each
+    pair's gap (m, :func:`pair_gaps`: the sub-grid gap of mismatched faces included),
+    the x of its mid-point (m), its two discs, and the overlapping stretch ``[start,
+    stop]`` of x (m)."""
+    x = spec.sim.x
+    loose = fragments(spec)
+    upper = np.flatnonzero(spec.upper & ~loose)
+    lower = np.flatnonzero(~spec.upper & ~loose)
+    near = _nearest(spec, lower, upper)
+    low = np.repeat(lower, near.shape[1])
+    up = near.ravel()
+    gap = pair_gaps(spec, low, up)
+    mid = 0.5 * (x[low, 0] + x[up, 0])
+    start, stop = _overlap(spec)
     covered = (mid >= start) & (mid <= stop)
-    return gap[covered], mid[covered], np.repeat(lower, k)[covered], near.ravel()[covered], (start, stop)
+    return gap[covered], mid[covered], low[covered], up[covered], (start, stop)
+
+
+def fragment_passages(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO_STRESS_APERTURE):
+    """The two passages past each fragment (:func:`fragments`) where the faces overlap:
+    ``(fragment, below, above)``, the fragments' indices and the apertures (m) between
+    each and the nearest solid under it (a disc of the lower face, or another fragment
+    whose centre lies lower along the trace's normal) and over it (the upper face, or a
+    fragment higher up).
+
+    A passage's aperture is its gap ``g`` (:func:`pair_gaps`) where it is open, and
+    where the two touch: between solids of the two blocks (a fragment's label is the
+    block it broke from) ``max(a_0 + g, 0)``, as between the faces (their mismatch below
+    the discs leaves ``a_0`` at a touching contact); between a fragment and its own
+    block, or two fragments of one block, ``max(g, 0)``: a crack's two faces fit, and a
+    fragment still nested against its block leaves no passage there (the gaps between
+    a block's discs are its pores, not the fracture's aperture).  A fragment inside a
+    block, far from the other face, has one wide passage: it narrows nothing."""
+    a0 = zero_stress_aperture
+    x = spec.sim.x
+    loose = fragments(spec)
+    frag = np.flatnonzero(loose)
+    start, stop = _overlap(spec)
+    frag = frag[(x[frag, 0] >= start) & (x[frag, 0] <= stop)]
+    if len(frag) == 0:
+        return frag, np.zeros(0), np.zeros(0)
+
+    def passage(f, other):
+        g = pair_gaps(spec, f, other)
+        return np.maximum(np.where(spec.upper[f] != spec.upper[other], a0 + g, g), 0.0)
+
+    passages = []
+    for face in (~spec.upper & ~loose, spec.upper & ~loose):
+        near = _nearest(spec, frag, np.flatnonzero(face))
+        passages.append(passage(np.repeat(frag, near.shape[1]), near.ravel()).reshape(near.shape).min(axis=1))
+    below, above = passages
+    others = np.flatnonzero(loose)
+    if len(others) > 1:
+        # The fragments next to each one (a cluster, or grains stacked in the gap), on
+        # either side of it along the trace's normal there.
+        near = _nearest(spec, frag, others, k=8)
+        f = np.repeat(frag, near.shape[1])
+        a = passage(f, near.ravel()).reshape(near.shape)
+        side = np.einsum("kd,kd->k", x[near.ravel()] - x[f], spec.trace_normal(x[f, 0])).reshape(near.shape)
+        a = np.where(near == frag[:, None], np.inf, a)
+        below = np.minimum(below, np.where(side < 0, a, np.inf).min(axis=1))
+        above = np.minimum(above, np.where(side > 0, a, np.inf).min(axis=1))
+    return frag, below, above
 
 
 def aperture_bins(spec: RoughJointSpecimen, mid, start: float, stop: float):
@@ -681,27 +790,71 @@ def joint_apertures(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO
     """Mechanical aperture along the fracture, m: ``(x (m,), aperture (m,))`` at the
     centres of bins ``2 r_mean`` wide along x.
 
-    Every lower-block disc is paired with its three nearest upper-block discs; a pair's
-    gap is ``|x_j - x_i| - r_i - r_j`` (negative where they press on each other: for a
-    smooth joint along its line of centres, about its closure ``U_n``), placed at the
-    pair's mid-point.  A bin's aperture is ``max(a_0 + g_min, 0)`` with ``g_min`` its
-    smallest gap (the narrowest constriction governs the flow past it); bins with no
-    pair are interpolated from their neighbours.
+    A bin's aperture is that of its narrowest cross-section (the narrowest constriction
+    governs the flow past it in series), with ``a_0`` the aperture of two surfaces that
+    just touch (the mated faces' at zero normal load, ``zero_stress_aperture``):
 
-    The bins cover the part of the trace where the two faces overlap, ``[u, L]`` for
-    the upper block moved by ``u > 0`` along +x (``[0, L + u]`` for ``u < 0``): the
-    lower face's first ``u`` has no upper face above it any more, and the gap its discs
-    see to the nearest upper discs (millimetres away along x) is the open end of the
-    specimen, not an aperture of the fracture (the flow along a sheared fracture runs
-    between its overlapping faces, as in a sealed shear-flow cell).
+    * between the faces: every disc of the lower block's body is paired with its three
+      nearest discs of the upper block's body (:func:`face_pairs`); a pair's gap ``g``
+      (:func:`pair_gaps`: negative where they press on each other, for a smooth joint
+      about its closure ``U_n``) at the pair's mid-point gives the section ``max(a_0 +
+      g, 0)``;
+    * past a fragment (a disc broken off, :func:`fragments`): the aperture between the
+      faces is partly solid there.  The fragment splits it into a passage below it and
+      one above it (:func:`fragment_passages`), side by side, so by the cubic law their
+      section is ``(a_below^3 + a_above^3)^(1/3)``: a fragment wedged between the faces
+      closes the section, one lying on a face leaves the passage over it, one still
+      nested in its block leaves the passage past it to the other face, one inside a
+      block leaves the aperture as it was.
+
+    Bins with no section are interpolated from their neighbours.  The bins cover the
+    part of the trace where the two faces overlap, ``[u, L]`` for the upper block moved
+    by ``u > 0`` along +x (``[0, L + u]`` for ``u < 0``): the lower face's first ``u``
+    has no upper face above it any more, and the gap its discs see to the nearest
+    upper discs (millimetres away along x) is the open end of the specimen, not an
+    aperture of the fracture (the flow along a sheared fracture runs between its
+    overlapping faces, as in a sealed shear-flow cell).
     """
-    gap, mid, _, _, (start, stop) = face_pairs(spec)
-    centres, which = aperture_bins(spec, mid, start, stop)
+    sections = aperture_sections(spec, zero_stress_aperture)
+    centres, which = aperture_bins(spec, sections.mid, sections.start, sections.stop)
     smallest = np.full(len(centres), np.inf)
-    np.minimum.at(smallest, which, gap)
+    np.minimum.at(smallest, which, sections.gap)
     full = np.isfinite(smallest)
     g = np.interp(centres, centres[full], smallest[full])
     return centres, np.maximum(zero_stress_aperture + g, 0.0)
+
+
+@dataclass(frozen=True)
+class ApertureSections:
+    """The cross-sections :func:`joint_apertures` bins (one row each): ``gap`` (m,) m,
+    the gap ``g`` whose ``max(a_0 + g, 0)`` is the section's aperture; ``mid`` (m,) m,
+    its x; ``lower``, ``upper`` (m,) the discs of a section between the faces and
+    ``fragment`` (m,) the fragment of a section past a fragment (-1 where not that
+    kind); ``start``, ``stop`` m, the stretch where the faces overlap."""
+
+    gap: np.ndarray
+    mid: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    fragment: np.ndarray
+    start: float
+    stop: float
+
+
+def aperture_sections(spec: RoughJointSpecimen,
+                      zero_stress_aperture: float = ZERO_STRESS_APERTURE) -> ApertureSections:
+    """Every cross-section of the aperture that :func:`joint_apertures` bins: between
+    the faces (:func:`face_pairs`) and past each fragment (:func:`fragment_passages`, the
+    two passages side by side, ``(a_below^3 + a_above^3)^(1/3)``, given as the gap
+    ``g`` with ``a_0 + g`` that aperture)."""
+    a0 = zero_stress_aperture
+    gap, mid, lower, upper, (start, stop) = face_pairs(spec)
+    frag, below, above = fragment_passages(spec, a0)
+    passage = np.cbrt(below**3 + above**3)
+    none_f, none_p = np.full(len(frag), -1), np.full(len(gap), -1)
+    return ApertureSections(np.concatenate([gap, passage - a0]), np.concatenate([mid, spec.sim.x[frag, 0]]),
+                            np.concatenate([lower, none_f]), np.concatenate([upper, none_f]),
+                            np.concatenate([none_p, frag]), float(start), float(stop))
 
 
 def fracture_permeability(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO_STRESS_APERTURE):
@@ -995,7 +1148,8 @@ def shear_command(jrc=None, profile=None, normal_stress=None, displacement=None,
 # ------------------------------------------------------------ the series as a sweep
 #: Version of the specimen and shear procedure; part of every sweep run's parameters,
 #: so that a record file never hands back figures of an older procedure.
-PROCEDURE_VERSION = 5  # 5: the aperture over the faces' overlap only; 4: the servo's gains 4 / 3 T, the
+PROCEDURE_VERSION = 6  # 6: fragments are grains in the aperture, not part of a face; 5: the aperture
+#                        over the faces' overlap only; 4: the servo's gains 4 / 3 T, the
 #                        residual from the servo's samples; 3: faces mismatched below the discs by
 #                        default; 2: the records under "history"
 

@@ -411,3 +411,104 @@ def test_fracture_closure_is_the_joints_own_gap_change():
     lab = spec.material.lab
     free = spec.height - 2 * max(3 * spec.material.r_min * spec.material.radius_ratio, spec.height / 6)
     assert grip - closure == pytest.approx(sigma * (1 - lab["nu"] ** 2) * free / lab["E"], rel=0.25)
+
+
+def _min_gap(sim, disc, others):
+    """Smallest surface gap (m) between ``disc`` and the discs ``others``, by brute force."""
+    d = np.hypot(*(sim.x[others] - sim.x[disc]).T)
+    return float(np.min(d - sim.radius[others] - sim.radius[disc]))
+
+
+def _bisect(function, lo, hi, iterations=60):
+    """Root of an increasing ``function`` between ``lo`` and ``hi``."""
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if function(mid) < 0 else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def test_a_fragment_in_the_aperture_fills_it():
+    # A synthetic opening with a grain in it.  Planar fracture; one disc of the upper
+    # block, four radii above the trace, loses its bonds (a fragment, in no block's
+    # body); the upper block is lifted rigidly by `lift`, and the fragment is laid on
+    # the lower face at mid-length.  The aperture between the faces is then partly
+    # solid: the flow passes over the grain and under it, two passages side by side,
+    # so the section at the grain is (a_below^3 + a_above^3)^(1/3).  Under it the grain
+    # touches the other block's face, which leaves a_0 as between the faces; over it
+    # the opening to its own block is the gap itself (a crack's faces fit: a_0 only
+    # across the fracture).  Before, the grain counted as part of the upper face and
+    # closed the bin it touched (aperture a_0, 10 um, for any opening above it).
+    from dem.lab.rough_shear import aperture_bins, fragments
+
+    spec = rough_joint_specimen(jrc=0.0, n=DISCS, seed=1)
+    sim = spec.sim
+    assert not fragments(spec).any()
+    r_max = spec.material.r_min * spec.material.radius_ratio
+    index = np.arange(len(sim.x))
+    target = np.array([spec.length / 2, spec.trace_height + 4 * r_max])
+    f = int(np.argmin(np.where(spec.upper & ~sim.fixed, np.hypot(*(sim.x - target).T), np.inf)))
+    home = sim.x[f].copy()
+    original = sim.x.copy()
+    sim.intact[(sim.bond_pairs == f).any(axis=1)] = False
+    assert np.array_equal(np.flatnonzero(fragments(spec)), [f])
+    upper_face, lower_face = np.flatnonzero(spec.upper & (index != f)), np.flatnonzero(~spec.upper)
+    a0 = 10e-6
+
+    def lay(lift):
+        """Lift the upper face by `lift` and lay the fragment on the lower face."""
+        sim.x[:] = original
+        sim.x[upper_face, 1] += lift
+        sim.x[f] = [spec.length / 2, 0.0]
+        sim.x[f, 1] = _bisect(lambda y: (sim.x.__setitem__((f, 1), y), _min_gap(sim, f, lower_face))[1],
+                              spec.trace_height - r_max, spec.trace_height + 4 * r_max)
+        return _min_gap(sim, f, upper_face)  # the opening above the grain
+
+    def section(a0):
+        x, aperture = joint_apertures(spec, a0)
+        start, stop = max(spec.shear_offset(), 0.0), spec.length
+        return aperture[aperture_bins(spec, sim.x[f:f + 1, 0], start, stop)[1][0]], aperture
+
+    # 1. Open above the grain by about 0.4 mm: the bin keeps the passage over it.
+    above = lay(2 * sim.radius[f] + 0.4e-3)
+    assert 0.2e-3 < above < 0.6e-3
+    at_grain, aperture = section(a0)
+    assert at_grain == pytest.approx(np.cbrt(a0**3 + above**3), rel=1e-9)
+    assert at_grain < 0.5 * np.median(aperture)  # the grain narrows the opening there
+
+    # 2. Wedged: the upper face lowered onto the grain.  With a_0 = 0 the section at
+    # the grain is closed, and the chain's permeability falls by orders of magnitude
+    # against the same opening with the grain back in its hole in the upper block.
+    lift = _bisect(lambda h: lay(h), sim.radius[f], 2 * sim.radius[f] + 0.4e-3)
+    assert abs(lay(lift)) < 1e-12
+    at_grain, _ = section(0.0)
+    assert at_grain < 1e-9
+    wedged = fracture_permeability(spec, zero_stress_aperture=0.0).permeability
+    sim.x[f] = home + [0.0, lift]
+    free = fracture_permeability(spec, zero_stress_aperture=0.0).permeability
+    assert wedged < 1e-3 * free
+
+    # 3. A fragment inside its block narrows nothing: the apertures are those of the
+    # same opening with the disc still bonded.
+    inside = joint_apertures(spec, a0)[1]
+    sim.intact[(sim.bond_pairs == f).any(axis=1)] = True
+    assert not fragments(spec).any()
+    np.testing.assert_allclose(inside, joint_apertures(spec, a0)[1], rtol=1e-12)
+
+    # 4. A disc of the upper face that breaks off where it is, still nested in its block
+    # and pressed on the lower face: no passage between it and the block it broke from
+    # (they touch, and the gaps between a block's discs are its pores, not the
+    # fracture's aperture), and the one under it is the one between the faces there,
+    # a_0 + gap (a_0 across the fracture).
+    from dem.lab.rough_shear import fragment_passages
+
+    sim.x[:] = original
+    faces = np.flatnonzero(spec.upper & ~sim.fixed & (np.abs(sim.x[:, 0] - spec.length / 2) < 10 * r_max))
+    below = np.array([_min_gap(sim, k, lower_face) for k in faces])
+    s = int(faces[np.argmin(np.abs(below + 0.5 * a0))])  # pressed on the lower face, by about a_0 / 2
+    assert -a0 < _min_gap(sim, s, lower_face) < 0
+    sim.intact[(sim.bond_pairs == s).any(axis=1)] = False
+    assert np.array_equal(np.flatnonzero(fragments(spec)), [s])
+    frag, under, over = fragment_passages(spec, a0)
+    assert np.array_equal(frag, [s])
+    assert over[0] < 1e-8  # touching its own block: the bond gaps, 1e-6 r_min, at most
+    assert under[0] == pytest.approx(a0 + _min_gap(sim, s, lower_face), rel=1e-9)
