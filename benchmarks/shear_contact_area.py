@@ -14,8 +14,10 @@ printed: the relative and effective contact area (paper 3: 42.9 % at 1.9 MPa, ov
   fracture (elastic estimate ``sigma_n (1 - nu^2) h / E`` over the free height ``h``
   of both blocks);
 * ``springs``: the mean closure ``U_n`` of the active joints, ``sigma / k_n`` of the
-  joints that carry the load (at least ``sigma_n / k_n``, the floor a joint of
-  paper 3's linear ``k_n`` cannot go below whatever its faces);
+  joints that carry the load: ``sigma_n / (k_n A_eff)`` with ``A_eff`` the effective
+  contact area (their sections over the length; printed beside it), at least
+  ``sigma_n / k_n``, the floor a joint of paper 3's linear ``k_n`` cannot go below
+  whatever its faces;
 * ``gaps``: the mean sub-grid gap of the active joints (what they closed before they
   touched) and of all the first joints.
 
@@ -81,7 +83,9 @@ def main():
                       f"{100 * eff:5.1f} %  active {j['active'].sum():3d}/{len(j['active']):3d}  closure: grip "
                       f"{grip * 1e6:6.1f} = joint {joint * 1e6:6.1f} (Barton-Bandis {bb * 1e6:5.1f}) + blocks "
                       f"{(grip - joint) * 1e6:5.1f} (elastic {blocks_elastic * 1e6:4.1f}); springs "
-                      f"{mean_closure(spec) * 1e6:5.1f} (sigma_n/k_n {sigma / spec.joint['normal_stiffness'] * 1e6:5.1f}),"
+                      f"{mean_closure(spec) * 1e6:5.1f} (sigma_n/(k_n A_eff) "
+                      f"{sigma / (spec.joint['normal_stiffness'] * eff) * 1e6:5.1f}, "
+                      f"sigma_n/k_n {sigma / spec.joint['normal_stiffness'] * 1e6:5.1f}),"
                       f" gaps {gaps_active * 1e6:5.1f} active / {spec.initial_gaps.mean() * 1e6:5.1f} all; "
                       f"{steps} steps ({sigma_now / 1e6:.2f} MPa)  "
                       f"cpu {time.process_time() - cpu:5.1f} s  wall {time.perf_counter() - wall:5.1f} s",

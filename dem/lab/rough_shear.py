@@ -32,13 +32,18 @@ The closure that comes with them is 3-8 times Barton-Bandis's for this JRC and J
 the blocks' own shortening between grips and fracture is 3 / 17 um (elastic estimate
 1.3 / 13 um) and the fracture's own closure (:func:`fracture_closure`, the joints'
 mean gap change) 37 / 108 um; that is the closure of the joints' springs, 15 / 60 um
-(a linear joint of paper 3's ``k_n`` = 280 GPa/m closes by ``sigma_n / k_n`` = 6.8 /
-71 um where it all touches, whatever its faces: Barton-Bandis's joint is 5 times
-stiffer at 20 MPa, 1.5 TPa/m secant), plus the sub-grid gaps the touching joints
+(``sigma_n / (k_n A_eff)``, 14 / 59 um, with ``A_eff`` the effective contact, 48 / 122 %
+of the length: a linear joint of paper 3's ``k_n`` = 280 GPa/m closes by ``sigma_n /
+k_n`` = 6.8 / 71 um where it all touches, whatever its faces; Barton-Bandis's joint
+stiffens without bound as it closes, to 1.5 TPa/m secant at 20 MPa, 5 times the
+joints' 280 GPa/m, and never closes by more than ``V_m``), plus the sub-grid gaps the touching joints
 closed first, 22 / 49 um (the band below the discs' diameter of a trace sampled at
 0.5 mm is of one or two samples' wavelengths, its roughest; 102 um on the fast
 specimen's coarser discs; on paper 3's 0.15 mm discs there would be no band below
-the sampling at all).
+the sampling at all).  Neither part is a fault of the code: the first is paper 3's
+linear ``k_n`` (its own model closes by at least ``sigma_n / k_n`` too), the second
+the faces' mismatch below the discs, an assumption (:class:`SubgridFaces`) whose mean
+gap, 49 um, alone exceeds Barton-Bandis's largest closure ``V_m``.
 
 Loading (a shear box, as paper 3's PFC model)
 ----------------------------------------------
