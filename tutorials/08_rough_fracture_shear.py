@@ -222,39 +222,63 @@ checks.append(("higher normal stress, more initial contact", high.relative_conta
 #   42.9 % at 1.9 MPa and over 80 % at 20 MPa (`benchmarks/shear_contact_area.py`).
 #   Mated faces (both blocks cut from one packing, `faces="mated"`) stay at 78-81 % at
 #   every stress.  The closure that goes with it is 3-8 times Barton-Bandis's for this
-#   JRC and JCS (11-13 um).  Taken apart on 930 discs at 1.9 / 20 MPa
-#   (`benchmarks/shear_contact_area.py`): the grip moves 40 / 124 um, of which 3 / 17 um
-#   are the blocks' own shortening and 37 / 108 um the fracture's own closure
-#   (`fracture_closure`): its joints' springs, 15 / 60 um (paper 3's linear k_n of
-#   280 GPa/m alone closes by sigma_n / k_n = 6.8 / 71 um where all of it touches;
-#   Barton-Bandis's joint is 5 times stiffer at 20 MPa), and the sub-grid gaps the
-#   touching joints closed first, 22 / 49 um (the band of a 0.5 mm trace below 1.7 mm
-#   discs is one or two samples' wavelengths, the trace's roughest).  During shear the
-#   contact falls to 4 / 10 / 11 / 12 / 13 % at 1.9-20 MPa (930 discs), as in the paper
-#   (14.3 % at 0.6 mm at 1.9 MPa), and rises again on some records as the faces re-seat.
+#   JRC and JCS (11 / 12 / 13 / 13 um at 1.9 / 5 / 10 / 20 MPa; at most V_m = 13.5 um).
+#   Taken apart on 930 discs (`benchmarks/shear_contact_area.py`): the grip moves 40 /
+#   64 / 86 / 124 um, of which 3 / 5 / 9 / 17 um are the blocks' own shortening and
+#   37 / 58 / 77 / 108 um the fracture's own closure (`fracture_closure`; 3.4 / 4.7 /
+#   6.0 / 8.2 times Barton-Bandis's).  That is its joints' springs, 15 / 23 / 32 / 60 um,
+#   which close by sigma_n / (k_n A_eff) (14 / 22 / 31 / 59 um) with A_eff the effective
+#   contact (48 / 80 / 115 / 122 % of the length: sections overlap where the trace is
+#   steep), plus the sub-grid gaps the touching joints closed first, 22 / 35 / 46 / 49 um
+#   (the band of a 0.5 mm trace below 1.7 mm discs is one or two samples' wavelengths,
+#   the trace's roughest).  Paper 3's linear k_n (280 GPa/m) never stiffens, so its own
+#   model closes by at least sigma_n / k_n too (71 um at 20 MPa); Barton-Bandis's joint
+#   starts softer (K_ni 31 GPa/m) but stiffens without bound as it closes (secant
+#   1.5 TPa/m at 20 MPa), and the mean sub-grid gap alone (49 um) exceeds its V_m.
+#   Neither part is a fault: one is the paper's k_n, the other the assumed mismatch of
+#   the faces below the discs.  During shear the contact falls to 4 / 10 / 11 / 12 /
+#   13 % at 1.9-20 MPa (930 discs), as in the paper (14.3 % at 0.6 mm at 1.9 MPa), and
+#   rises again on some records as the faces re-seat.
 # * **Permeability.**  Paper 3's stages show at low stress: a small dip, a rise by about
 #   an order of magnitude, a fall; at high stress only a fall.  Here, mismatched faces on
-#   930 discs: at 1.9 MPa 4.2e-13, a dip to 0.7 of it, a rise to 30 times just after
-#   the peak (2 mm), a fall back to 2.3 times, and again (34 times at 3.7 mm, 2.3 at the
-#   end); at 5 / 10 / 15 / 20 MPa the
-#   largest rise over the start is 3.5 / 3.1 / 4.7 / 3.3 times (fast mode: 5.6 / 9.0 /
-#   2.8 / 2.6 at 1.9 / 5 / 10 / 20 MPa), and at 10-20 MPa it never falls below the start
-#   (measured before the aperture was restricted to the faces' overlap: 2-3.4 % less k
-#   after 2-4 mm now).
-#   The paper's tenfold rise at low stress appears, but the high stresses still rise a
-#   little instead of only falling: the faces ride up (0.28-0.45 mm of dilation at
-#   10-20 MPa) and their contact falls from 78-82 % to 12-14 %, with 18-32 cracks and no
-#   gouge to fill the opening.  A 2D chain along the trace is throttled by its closed
-#   spots, so its permeability follows the share f of closed bins, about
-#   (a_res^2 / 12) f^(-2/3): at 10 / 20 MPa f falls from 63 / 78 % to 26 / 31 % over
-#   4 mm (`benchmarks/shear_high_stress.py`), the up-slopes facing the motion staying
-#   closed and the lee sides opening.  The 11-17 discs broken off do sit in the
-#   aperture (closing the bins they touch), but each is 1.3-2.1 mm across, wider than
-#   the 0.3-0.7 mm it would fill: it props the faces apart.  With paper 3's printed
-#   joint friction of 3.0 instead of 0.6, 20 MPa breaks 160 bonds (3 in shear) into
-#   116 loose discs, and the faces ride up further (0.89 mm): the permeability still
-#   ends 2.8 times higher.  The initial permeability falls with the normal stress (4.2e-13 to
-#   1.1e-13 m^2 on 930 discs).  The aperture of a touching section (10 um) is assumed.
+#   930 discs (rough_shear procedure 6: the discs broken off are grains in the
+#   aperture): at 1.9 MPa 4.2e-13 m^2, a dip to 0.64 of it (0.1 mm), 2.2 times at the
+#   peak (1.8 mm), a jump to 14 times at 2.7 mm and back, and 52 times at the end
+#   (4 mm); at 5 MPa a dip to 0.61, 3.3 times at the peak, 27 times at 2.9 mm, 3.4 at
+#   the end; at 10 / 15 / 20 MPa no dip, the largest rise 3.9 / 3.4 / 3.2 times (2.4-2.8
+#   mm) and 3.0 / 2.5 / 2.5 at the end.  The dip and the tenfold rise at low stress
+#   appear; the fall below the start does not, and at high stress the permeability
+#   rises instead of only falling.
+#
+#   Why.  A 2D chain along the trace is in series: while any bin is closed (at the
+#   residual 1 um) the chain's permeability follows the share f of closed bins, about
+#   (a_res^2 / 12) f^(-2/3), and once none is left it jumps by an order of magnitude
+#   (the narrowest open bins, about the 10 um of a touching section, then govern): the
+#   14-52 times at 1.9-5 MPa are such jumps.  At 10 / 20 MPa
+#   (`benchmarks/shear_fragments.py`, 41 records) the closed bins fall from 63 / 78 % to
+#   21 / 28 % over 4 mm as the blocks ride up (0.45 / 0.28 mm) and the contact falls
+#   from 78-82 % to 12-14 %: the faces come apart almost everywhere.  Of the 8 / 11
+#   bins still closed at 4 mm, 7 / 7 are closed by fragments wedged between the faces:
+#   gouge filling the aperture, as in paper 3, but too little of it to close the chain
+#   (10 / 14 fragments where the faces overlap, against 39 bins; the calibrated
+#   granite's bonds, 138 MPa, break in 18-32 places).  With paper 3's printed joint
+#   friction of 3.0 at 20 MPa, 160 bonds break (3 in shear) into 116 fragments, the
+#   faces ride up 0.89 mm, and 19 of the 39 bins at the end are closed by wedged
+#   fragments (none by the faces): the permeability ends 1.3 times its start (2.3 at
+#   most).  Nor can it fall much at these stresses: the initial k is 1.4-1.7 times the
+#   floor the 1 um residual aperture sets (8.3e-14 m^2, every bin closed), against
+#   paper 3's fractures down to 1e-16 m^2.  The initial permeability falls with the
+#   normal stress (4.2e-13 to 1.1e-13 m^2 on 930 discs).  The aperture of a touching
+#   section (10 um) and the residual aperture (1 um) are assumed.
+#
+#   Fragments are grains in the aperture (`joint_apertures`): the section past one is
+#   its two passages, under and over it, side by side, `(a_below^3 + a_above^3)^(1/3)`.
+#   Before (procedure 5) a fragment counted as part of the face of its block, so a
+#   grain of the upper block lying on the lower face closed its bin whatever the
+#   opening above it.  On the same states (`benchmarks/shear_fragments.py`): at 1.9 /
+#   5 / 10 / 20 MPa the largest rise over the start was 38 / 3.4 / 3.1 / 3.3 times and
+#   is 52 / 29 / 3.75 / 3.1, the end 38 / 3.4 / 2.2 / 2.8 and now 52 / 3.4 / 3.0 /
+#   2.45; with joint friction 3.0 at 20 MPa the end was 2.4 times and is 1.3.
 # * **Cracks.**  More with the normal stress, but few: 6 / 9 / 18 / 23 / 32 on 930
 #   discs over 4 mm at 1.9-20 MPa, all tensile; the calibrated granite's bonds (138 MPa)
 #   and discs of 0.6-1.0 mm, coarse beside the 0.5 mm roughness, ride over the
