@@ -102,11 +102,14 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   ``k ~ (a_res^2 / 12) f^(-2/3)`` (within a factor 1.07-1.38 in ``a_h`` on 930 discs
   at 10-20 MPa, ``benchmarks/shear_high_stress.py``): the permeability rises during
   shear wherever the faces come apart on more bins than fragments close, which at
-  10-20 MPa they do: the blocks ride up 0.28-0.45 mm on the up-slopes, and the few
-  fragments (11-17 discs, each 1.3-2.1 mm across, wider than the opening) prop the
-  faces rather than fill the aperture, as paper 3's finer gouge does
-  (``benchmarks/shear_fragments.py`` compares the fragments as grains in the aperture
-  with procedure 5's rule, which counted them as part of their block's face).
+  10-20 MPa they do (930 discs, ``benchmarks/shear_fragments.py``): the blocks ride up
+  0.45 / 0.28 mm at 10 / 20 MPa, the closed bins fall from 63 / 78 % to 21 / 28 % over
+  4 mm, and 7 of the 8 / 11 still closed are closed by fragments wedged between the
+  faces: gouge filling the aperture, but too little (11-17 fragments) to close the
+  chain.  With the joint friction 3.0 of paper 3's Table 6, 116 fragments at 20 MPa
+  close 19 of the 39 bins and the permeability ends 1.3 times its start.  (The
+  benchmark compares procedure 5's rule, which counted a fragment as part of its
+  block's face, on the same states.)
 
 Units SI; stresses compression positive, Pa.
 """
