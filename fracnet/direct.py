@@ -119,29 +119,100 @@ class _SuperLU:
         return self._lu.solve(b)
 
 
-class _CHOLMOD:
-    """CHOLMOD's supernodal Cholesky with AMD ordering (scikit-sparse); qdldl where
-    CHOLMOD finds a non-positive pivot."""
+#: The geometric ordering is used where at least this fraction of the unknowns have
+#: the same number of neighbours: a regular mesh of crossings (a dense DFN: 92 % of
+#: its nodes have 4 neighbours; a lattice) or of joint triple points (Voronoi: 96 %
+#: have 3).  There a straight cut is about as small a separator as any.  A DFN with
+#: many fracture tips, T-junctions and chains (sparse, power-law, lognormal lengths,
+#: two oriented sets: 40-53 % of the nodes of the most common degree, once the sparse
+#: nodes are eliminated) has much smaller separators where the graph is thin, which
+#: AMD's local choices find and straight cuts do not: there the geometric ordering
+#: gave 1.6-1.9x AMD's fill and 4-6x its flops, and the factorisation was no faster
+#: overall (CHOLMOD, one thread, load 11: power-law DFN 0.67 s both ways, 2 sets
+#: 0.79-0.93 against 0.74-0.77, sparse 0.53-0.55 against 0.52-0.56).
+GEOMETRIC_MIN_REGULAR_FRACTION = 0.8
 
-    def __init__(self, A: sp.csr_matrix):
+
+def regular_fraction(A) -> float:
+    """Fraction of the rows of ``A`` (a graph Laplacian, diagonal stored) with the most
+    common number of off-diagonal entries, i.e. of neighbours."""
+    degree = np.diff(sp.csr_matrix(A).indptr) - 1
+    return float(np.bincount(degree).max() / len(degree)) if len(degree) else 0.0
+
+
+def _symmetric_permutation(A: sp.csr_matrix, perm: np.ndarray) -> sp.csc_matrix:
+    """``B = A[perm][:, perm]`` of a symmetric CSR ``A``, returned as CSC (the same
+    arrays, by symmetry), with its column indices unsorted within each column.
+
+    Row ``i`` of ``B`` is row ``perm[i]`` of ``A`` with every column ``j`` renamed
+    ``inv[j]``: one gather of ``A``'s arrays, no sort (CHOLMOD accepts unsorted
+    columns; scipy's two fancy-indexing passes took 0.07 s against 0.05 s here on the
+    dense DFN's 2.4e6 entries).
+    """
+    n = A.shape[0]
+    itype = A.indices.dtype
+    inv = np.empty(n, dtype=itype)
+    inv[perm] = np.arange(n, dtype=itype)
+    lengths = np.diff(A.indptr)[perm]
+    indptr = np.zeros(n + 1, dtype=A.indptr.dtype)
+    np.cumsum(lengths, out=indptr[1:])
+    source = np.repeat(A.indptr[perm] - indptr[:-1], lengths) + np.arange(indptr[-1], dtype=A.indptr.dtype)
+    return sp.csc_matrix((A.data[source], inv[A.indices[source]], indptr), shape=A.shape)
+
+
+def _upper_edges(A: sp.csr_matrix) -> np.ndarray:
+    """The off-diagonal entries ``(i, j)``, ``i < j``, of a symmetric CSR matrix: the
+    edges of its graph, each once."""
+    rows = np.repeat(np.arange(A.shape[0], dtype=A.indices.dtype), np.diff(A.indptr))
+    upper = A.indices > rows
+    return np.column_stack([rows[upper], A.indices[upper]])
+
+
+class _CHOLMOD:
+    """CHOLMOD's supernodal Cholesky (scikit-sparse), ordered by geometric nested
+    dissection where the unknowns' coordinates are given and the graph is regular
+    (``GEOMETRIC_MIN_REGULAR_FRACTION``), else by AMD; qdldl where CHOLMOD finds a
+    non-positive pivot."""
+
+    def __init__(self, A: sp.csr_matrix, coordinates=None):
         from sksparse.cholmod import CholmodNotPositiveDefiniteError, cholesky
 
-        # A is symmetric: its CSR arrays are its CSC arrays; CHOLMOD reads the lower
-        # triangle.  AMD, not CHOLMOD's default (which may try METIS): on the dense
-        # 1e6-edge DFN a METIS ordering took 2.5 s against 0.6 s for AMD's analysis,
-        # for a factorisation only 15 % faster.
-        csc = sp.csc_matrix((A.data, A.indices, A.indptr), shape=A.shape)
         self.fell_back_to = None  # the backend that factorised instead, if any
+        self._perm = None
+        self.ordering = "amd"
+        if coordinates is not None and regular_fraction(A) >= GEOMETRIC_MIN_REGULAR_FRACTION:
+            # Geometric nested dissection (fracnet.ordering), passed to CHOLMOD as
+            # the matrix permuted by it, analysed in its natural order.  Why: AMD's
+            # analysis was the largest single phase of a dense DFN's solve (0.63-0.68
+            # s of 1.4 s), this ordering and the analysis of the permuted matrix
+            # take 0.2-0.3 s, and the factorisation the same time (table above).
+            from .ordering import nested_dissection
+
+            self._perm = nested_dissection(coordinates, _upper_edges(A))
+            csc, ordering = _symmetric_permutation(A, self._perm), "natural"
+            self.ordering = "geometric"
+        else:
+            # A is symmetric: its CSR arrays are its CSC arrays; CHOLMOD reads the
+            # lower triangle.  AMD, not CHOLMOD's default (which may try METIS): on
+            # the dense 1e6-edge DFN a METIS ordering took 2.5 s against 0.6 s for
+            # AMD's analysis, for a factorisation no faster.
+            csc, ordering = sp.csc_matrix((A.data, A.indices, A.indptr), shape=A.shape), "amd"
         try:
-            self._factor = cholesky(csc, mode="supernodal", ordering_method="amd")
+            self._factor = cholesky(csc, mode="supernodal", ordering_method=ordering)
         except CholmodNotPositiveDefiniteError:
             self.fell_back_to = "qdldl" if _imports("qdldl") else "superlu"
             self._factor = _QDLDL(A) if self.fell_back_to == "qdldl" else _SuperLU(A)
+            self._perm, self.ordering = None, "amd" if self.fell_back_to == "qdldl" else "colamd"
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         if isinstance(self._factor, (_QDLDL, _SuperLU)):
             return self._factor.solve(b)
-        return np.asarray(self._factor(np.ascontiguousarray(b, dtype=float))).ravel()
+        b = np.ascontiguousarray(b, dtype=float)
+        if self._perm is None:
+            return np.asarray(self._factor(b)).ravel()
+        x = np.empty_like(b)
+        x[self._perm] = np.asarray(self._factor(b[self._perm])).ravel()
+        return x
 
 
 class _Empty:
@@ -171,7 +242,7 @@ class _QDLDL:
         return np.asarray(self._solver.solve(np.ascontiguousarray(b, dtype=float)))
 
 
-def factorize(A, backend: str | None = None):
+def factorize(A, backend: str | None = None, coordinates=None):
     """Factorise the symmetric positive definite ``A`` once, for one or many solves.
 
     Parameters
@@ -183,11 +254,18 @@ def factorize(A, backend: str | None = None):
     backend : {"cholmod", "qdldl", "superlu"}, optional
         Default: ``default_backend(n)`` for the ``n`` unknowns of ``A``.  A backend
         that is not installed raises ``ValueError``.
+    coordinates : (n, 2) array, optional
+        Where the unknowns lie in the plane (m; the nodes of the network).  With the
+        ``"cholmod"`` backend, on a regular graph (``GEOMETRIC_MIN_REGULAR_FRACTION``)
+        they give the fill-reducing ordering, geometric nested dissection
+        (:func:`fracnet.ordering.nested_dissection`), in place of AMD; the other
+        backends order by AMD or COLAMD whatever is given.
 
     Returns
     -------
-    object with ``.solve(b) -> x`` for a right-hand side ``b`` of shape ``(n,)``, and
-    ``.backend``, the name of the backend that factorised.
+    object with ``.solve(b) -> x`` for a right-hand side ``b`` of shape ``(n,)``,
+    ``.backend``, the name of the backend that factorised, and ``.ordering``, its
+    fill-reducing ordering (``"geometric"``, ``"amd"`` or ``"colamd"``).
     """
     if backend is None:
         backend = default_backend(A.shape[0])
@@ -201,9 +279,20 @@ def factorize(A, backend: str | None = None):
         raise ValueError(f"A must be a square matrix, got shape {A.shape}")
     A = sp.csr_matrix(A)
     A.sort_indices()
+    if coordinates is not None:
+        coordinates = np.asarray(coordinates, dtype=float)
+        if coordinates.shape != (A.shape[0], 2):
+            raise ValueError(
+                f"coordinates must have shape ({A.shape[0]}, 2), one point per unknown, "
+                f"got {coordinates.shape}"
+            )
     if A.shape[0] == 0:
         factor = _Empty(A)
+    elif backend == "cholmod":
+        factor = _CHOLMOD(A, coordinates)
     else:
-        factor = {"cholmod": _CHOLMOD, "qdldl": _QDLDL, "superlu": _SuperLU}[backend](A)
+        factor = {"qdldl": _QDLDL, "superlu": _SuperLU}[backend](A)
     factor.backend = getattr(factor, "fell_back_to", None) or backend
+    if not hasattr(factor, "ordering"):
+        factor.ordering = {"qdldl": "amd", "superlu": "colamd", "cholmod": "amd"}[backend]
     return factor

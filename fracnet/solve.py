@@ -527,8 +527,9 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
     orderings of the plain LU differ on such a system: its conductances span many
     decades.  The mass balance is checked afterwards either way.
 
-    Returns ``(A_F, reduce, back)``: ``reduce(b) -> b_F`` and ``back(x_F, b) -> x``,
-    so that one factorisation of ``A_F`` solves for any right-hand side ``b``.
+    Returns ``(A_F, reduce, back, kept)``: ``reduce(b) -> b_F`` and ``back(x_F, b) ->
+    x``, so that one factorisation of ``A_F`` solves for any right-hand side ``b``;
+    ``kept`` are the indices of ``A``'s unknowns that ``A_F`` keeps, in its order.
     """
     n = A.shape[0]
     degree = np.diff(A.indptr) - 1
@@ -536,7 +537,7 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
         # Too few candidates for the step to pay: on the dense 1e6-edge DFN 8 % of the
         # nodes have degree <= 3, 7 % would go, and the step cost 0.25 s (CPU, load 7)
         # while the factorisation of the 93 % left took as long as that of the whole.
-        return A, lambda b: b, lambda x_F, b: x_F
+        return A, lambda b: b, lambda x_F, b: x_F, np.arange(n)
     # Luby-style selection with a fixed pseudo-random priority per node (reproducible):
     # a candidate is taken when its priority beats every candidate neighbour's.
     priority = ((np.arange(n, dtype=np.uint64) * np.uint64(2654435761)) % np.uint64(2**32)).astype(np.int64)
@@ -561,20 +562,22 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
         x[S] = (b[S] - A_SF @ x_F) / d_S
         return x
 
-    return A_F, reduce, back
+    return A_F, reduce, back, F
 
 
-def _factorise(A_F, backend=None):
+def _factorise(A_F, backend=None, coordinates=None):
     """Sparse factorisation of the symmetric positive definite ``A_F``; returns
-    ``solve(b)``: CHOLMOD's supernodal Cholesky where installed (large systems), else
+    ``solve(b)``: CHOLMOD's supernodal Cholesky where installed (large systems, ordered
+    by geometric nested dissection from the ``coordinates`` of its unknowns), else
     LDL^T with AMD ordering (qdldl), or SuperLU without either (:mod:`fracnet.direct`).
     Everything around it (elimination, refinement) only needs the returned ``solve``."""
-    return factorize(A_F, backend).solve
+    return factorize(A_F, backend, coordinates=coordinates).solve
 
 
-def _direct(A, b):
+def _direct(A, b, coordinates=None):
     """Direct solve of ``A x = b``.  Returns ``(x, solve, setup_s, solve_s)`` where
-    ``solve(rhs)`` reuses the factorisation (for iterative refinement)."""
+    ``solve(rhs)`` reuses the factorisation (for iterative refinement).
+    ``coordinates``: the unknowns' positions (n, 2), for the ordering."""
     t0 = time.perf_counter()
     # No diagonal scaling D^-1/2 A D^-1/2 first: measured on 60 x 60 lattices with
     # lognormal apertures (s = 3, 12 seeds), refinement then reached 1e-8 on 8 seeds
@@ -582,8 +585,8 @@ def _direct(A, b):
     # The backend for the system's size before the elimination, as "auto" chose on it
     # (a network just above CHOLMOD_MIN_UNKNOWNS may shrink below it).
     backend = _direct_module.default_backend(A.shape[0])
-    A_F, reduce, back = _eliminate_sparse_nodes(A)
-    solve_F = _factorise(A_F, backend)
+    A_F, reduce, back, kept = _eliminate_sparse_nodes(A)
+    solve_F = _factorise(A_F, backend, None if coordinates is None else coordinates[kept])
 
     def solve_A(rhs):
         return back(solve_F(reduce(rhs)), rhs)
@@ -832,7 +835,7 @@ def _solve(network, pressure, rate, fluid, solver, tol):
     if len(free_nodes) == 0:
         chosen = "none"
     elif chosen == "direct":
-        x, correct, setup_s, solve_s = _direct(A, b)
+        x, correct, setup_s, solve_s = _direct(A, b, network.nodes[free_nodes])
         p[free_nodes] = x
     else:
         t0 = time.perf_counter()

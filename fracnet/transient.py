@@ -109,7 +109,7 @@ class TransientFlow:
         if self.solver == "direct":
             from .direct import factorize
 
-            self._lu = factorize(self._matrix)
+            self._lu = factorize(self._matrix, coordinates=network.nodes[free])
         else:
             self._amg = laplacian_sa_solver(self._matrix, **AMG_SETTINGS)
         self.setup_seconds = time.perf_counter() - t0
@@ -253,7 +253,7 @@ def compressible_step(network: Network, content, volume, dt: float, fluid: Fluid
     if len(free):
         from .direct import factorize
 
-        p[free] = factorize((A + sp.diags(storage)).tocsr()).solve(b)
+        p[free] = factorize((A + sp.diags(storage)).tocsr(), coordinates=network.nodes[free]).solve(b)
     end = fluid_content(volume, p, fluid)
     end[fixed] = fluid_content(volume[fixed], value[fixed], fluid)
     return StorageStep(p, end, _boundary_flux(network, conductance, p, fixed), math.fsum(source[~fixed]))

@@ -1,0 +1,89 @@
+"""``python -m fracnet solve`` on two source trees, interleaved in one run.
+
+Run:  python benchmarks/fracnet_before_after.py BEFORE_TREE AFTER_TREE FILE.npz [FILE.npz ...]
+      [--repeats 4] [--solver auto] [--no-cholmod]
+
+Each tree is a checkout of this repository (e.g. ``git archive main | tar -x -C
+/tmp/main``).  Every measurement is ``python -m fracnet solve FILE --json`` in a fresh
+process, one thread, with ``PYTHONPATH`` set to the tree, alternating before / after so
+that both see the same machine load.  Reported per file and tree: the CLI's
+``seconds.total`` (the wall seconds of ``fracnet.solve``, what README's us/node
+divides), the CPU seconds of the whole process (user + system, from the OS: the work
+done whatever else loads the machine) and its wall seconds, as ranges over the
+repeats, and the range and median of the CPU ratio after / before of neighbouring
+pairs; the 1-minute load average beside them.  ``--no-cholmod`` hides scikit-sparse
+from both (a plain install's path).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import time
+
+#: Run in the child instead of ``-m fracnet``: the CLI with scikit-sparse made
+#: unimportable (as on a plain install).
+WITHOUT_CHOLMOD = (
+    "import sys; sys.modules['sksparse'] = None; sys.modules['sksparse.cholmod'] = None; "
+    "from fracnet.cli import main; sys.exit(main(sys.argv[1:]))"
+)
+
+
+def run(tree, path, solver, cholmod=True):
+    """``(seconds.total, process CPU s, process wall s, result)`` of one CLI solve."""
+    env = dict(os.environ, PYTHONPATH=tree, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1",
+               MKL_NUM_THREADS="1", NUMBA_NUM_THREADS="1")
+    head = [sys.executable, "-m", "fracnet"] if cholmod else [sys.executable, "-c", WITHOUT_CHOLMOD]
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    t = time.perf_counter()
+    out = subprocess.run(head + ["solve", path, "--json", "--solver", solver],
+                         capture_output=True, text=True, env=env, cwd=tree, check=True)
+    wall = time.perf_counter() - t
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    result = json.loads(out.stdout)
+    return result["seconds"]["total"], cpu, wall, result
+
+
+def span(values, digits=2):
+    return f"{min(values):.{digits}f}-{max(values):.{digits}f}"
+
+
+def main():
+    parser = argparse.ArgumentParser()
+    parser.add_argument("before")
+    parser.add_argument("after")
+    parser.add_argument("files", nargs="+")
+    parser.add_argument("--repeats", type=int, default=4)
+    parser.add_argument("--solver", default="auto")
+    parser.add_argument("--no-cholmod", action="store_true", help="hide scikit-sparse (a plain install)")
+    args = parser.parse_args()
+    trees = {"before": os.path.abspath(args.before), "after": os.path.abspath(args.after)}
+    for path in args.files:
+        path = os.path.abspath(path)
+        runs = {name: [] for name in trees}
+        for _ in range(args.repeats):
+            for name, tree in trees.items():
+                runs[name].append(run(tree, path, args.solver, cholmod=not args.no_cholmod))
+        n_nodes = runs["after"][0][3]["n_nodes"]
+        print(f"\n{os.path.basename(path)} ({n_nodes} nodes), {args.repeats} interleaved pairs, "
+              f"load {os.getloadavg()[0]:.1f}{', without CHOLMOD' if args.no_cholmod else ''}")
+        for name in trees:
+            total = [r[0] for r in runs[name]]
+            cpu = [r[1] for r in runs[name]]
+            wall = [r[2] for r in runs[name]]
+            result = runs[name][0][3]
+            print(f"  {name:6s} {result['solver']:6s} {result['iterations']:3d} it  solve() {span(total)} s "
+                  f"({min(total) / n_nodes * 1e6:.2f} us/node best)  process CPU {span(cpu)} s  wall {span(wall)} s  "
+                  f"balance {result['balance']:.1e}")
+        ratios = [a[1] / b[1] for a, b in zip(runs["after"], runs["before"])]
+        print(f"  CPU after / before: {span(ratios, 3)}, median {statistics.median(ratios):.3f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,216 @@
+"""A fill-reducing ordering from the nodes' coordinates: geometric nested dissection.
+
+A sparse Cholesky factorisation ``P A P^T = L L^T`` creates fill in ``L`` wherever a
+node is eliminated while two of its neighbours are still there.  *Nested dissection*
+(George 1973) orders a graph so that little fill arises: cut the graph in two with a
+small set of nodes (a *separator*), order the two halves first, each by the same rule
+recursively, and the separator last.  No entry of ``L`` then joins the two halves, and
+the dense blocks are confined to the separators.  For a planar graph of ``n`` nodes
+it gives ``O(n log n)`` fill (Lipton, Rose, Tarjan 1979), as good as any ordering can.
+
+A 2D fracture network with its crossings as nodes *is* planar, and its nodes have
+coordinates, so a separator can be read off the geometry instead of searched for in
+the graph (which is what METIS does, at several times the cost of the factorisation
+here): cut the domain by a line, and take one end of each edge that the line cuts.
+
+This module does that for every level at once, with array operations only:
+
+1. Each coordinate is mapped to ``[0, 1)`` by a piecewise-linear fit to its quantiles,
+   so that a cut at 1/2 splits the nodes about evenly even where the density varies,
+   and quantised to ``BITS`` bits.
+2. The bits of the two quantised coordinates are interleaved into one *Morton code*
+   per node (the first bit of x, the first of y, the second of x ...).  The first bit
+   says on which side of the vertical cut through the middle the node lies, the
+   second on which side of the horizontal cut through its half, and so on: the first
+   ``k`` bits name the node's cell after ``k`` cuts, the tree of the dissection.
+3. An edge is cut at the level of the highest bit in which its two ends' codes differ.
+   One end of it joins that level's separator, unless an end is in a separator of a
+   higher level already; of the two sides of a cut, the one with fewer distinct
+   cut-edge ends gives its ends.  A cell with at most ``LEAF_NODES`` nodes is not cut
+   any further (small pieces are ordered as well by their codes, which keeps
+   neighbours close together, as by more cuts).
+4. The ordering is the post-order of the tree: a cell's nodes, then its separator
+   after everything below it.  A node of a separator at level ``k`` gets the key of the
+   last cell of its cell's subtree and the depth ``k``; nodes are sorted by key, ties
+   broken deepest first.
+
+The cost is a handful of sorts and passes over nodes and edges, ``O((n + m) log n)``.
+Measured on the reduced system of the dense 1e6-edge DFN of ``benchmarks/`` (4.9e5
+unknowns, one thread, CHOLMOD supernodal, CPU seconds; see :mod:`fracnet.direct` for
+the table): this ordering and CHOLMOD's analysis of the permuted matrix 0.2-0.3 s
+against 0.63-0.68 s for CHOLMOD's AMD analysis, for about 15 % more fill and the same
+factorisation time.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["nested_dissection"]
+
+#: Bits per coordinate: up to 2**20 cells along each axis, far finer than any cell
+#: that is still cut (the cuts stop at ``LEAF_NODES``), so the depth is set by the
+#: nodes, not by this number.
+BITS = 20
+
+#: A cell of at most this many nodes is not cut again; its nodes keep their Morton
+#: order.  (Measured on the dense DFN, factorisation seconds against leaf size.)
+LEAF_NODES = 8
+
+#: Quantiles of each coordinate that the mapping to [0, 1) interpolates between.
+QUANTILES = 256
+
+
+def _spread_bits(v: np.ndarray) -> np.ndarray:
+    """The bits of ``v`` (non-negative, below 2**32) moved to the even positions of a
+    uint64 (bit ``i`` to bit ``2 i``), by the usual shift-and-mask steps."""
+    v = v.astype(np.uint64)
+    for shift, mask in ((16, 0x0000FFFF0000FFFF), (8, 0x00FF00FF00FF00FF), (4, 0x0F0F0F0F0F0F0F0F),
+                        (2, 0x3333333333333333), (1, 0x5555555555555555)):
+        v = (v | (v << np.uint64(shift))) & np.uint64(mask)
+    return v
+
+
+def _bit_length(v: np.ndarray) -> np.ndarray:
+    """Number of significant bits of each uint64 ``v`` below 2**53 (0 for 0)."""
+    return np.frexp(v.astype(np.float64))[1].astype(np.int64)
+
+
+def _equalised(x: np.ndarray, bits: int) -> np.ndarray:
+    """``x`` mapped monotonically onto the integers ``0 .. 2**bits - 1`` so that equal
+    ranges hold about equal numbers of values: linear between ``QUANTILES`` quantiles
+    (taken from a sample of at most 2**16 values, enough for quantiles of 1/256)."""
+    sample = np.sort(x[:: max(1, len(x) >> 16)])
+    at = np.linspace(0.0, len(sample) - 1, QUANTILES + 1)
+    knots = sample[np.round(at).astype(np.int64)]
+    # Repeated knots (many equal coordinates) would make np.interp's map a step: keep
+    # the first of each, so that the map stays a function of x.
+    first = np.concatenate([[True], np.diff(knots) > 0])
+    levels = np.linspace(0.0, 1.0, QUANTILES + 1)[first]
+    if first.sum() < 2:  # all values equal: one cell
+        return np.zeros(len(x), dtype=np.int64)
+    u = np.interp(x, knots[first], levels)
+    return np.minimum((u * (1 << bits)).astype(np.int64), (1 << bits) - 1)
+
+
+def nested_dissection(xy, edges) -> np.ndarray:
+    """A nested-dissection ordering of a graph drawn in the plane.
+
+    Parameters
+    ----------
+    xy : (n, 2) array of float
+        Node coordinates (any unit; only their order along each axis matters).
+    edges : (m, 2) array of int
+        The graph's edges, each once or twice (``(i, j)`` and ``(j, i)``), node
+        indices in ``0..n-1``.  Loops ``(i, i)`` are ignored.
+
+    Returns
+    -------
+    perm : (n,) int64 array
+        A permutation of ``0..n-1``: ``perm[k]`` is the node eliminated ``k``-th, so
+        ``A[perm][:, perm]`` is the matrix to factorise in its natural order.
+
+    Any graph gets a valid permutation; the fill is small where the graph is nearly
+    planar and its edges short against the domain (fracture networks, meshes).
+    """
+    xy = np.asarray(xy, dtype=float)
+    if xy.ndim != 2 or xy.shape[1] != 2:
+        raise ValueError(f"xy must have shape (n, 2), got {xy.shape}")
+    n = len(xy)
+    edges = np.asarray(edges)
+    if edges.ndim != 2 or edges.shape[1] != 2:
+        raise ValueError(f"edges must have shape (m, 2), got {edges.shape}")
+    edges = edges.astype(np.int64, copy=False)
+    if edges.size and (edges.min() < 0 or edges.max() >= n):
+        raise ValueError(f"edges refer to nodes outside 0..{n - 1}")
+    if not np.all(np.isfinite(xy)):
+        raise ValueError("xy must be finite")
+    if n <= LEAF_NODES:
+        return np.arange(n, dtype=np.int64)
+
+    # 1-2. Morton codes, the first cut across the longer side of the box (it cuts
+    # fewer edges).  A box longer than wide by a factor 2**j takes j cuts across its
+    # length before the cuts alternate, so that the cells stay about square: its
+    # code starts with j bits of the long coordinate alone.
+    extent = xy.max(axis=0) - xy.min(axis=0)
+    long_axis = 0 if extent[0] >= extent[1] else 1
+    long_side, short_side = extent[long_axis], extent[1 - long_axis]
+    if short_side > 0:
+        lead = int(np.clip(np.round(np.log2(long_side / short_side)), 0, BITS // 2))
+    else:  # the nodes lie on a line: the other coordinate gives no cut anyway
+        lead = BITS // 2
+    along = _equalised(xy[:, long_axis], BITS)
+    across = _equalised(xy[:, 1 - long_axis], BITS) >> lead  # its last `lead` bits dropped
+    rest = BITS - lead
+    low_along = along & ((1 << rest) - 1)
+    code = (
+        ((along >> rest).astype(np.uint64) << np.uint64(2 * rest))
+        | (_spread_bits(low_along) << np.uint64(1))
+        | _spread_bits(across)
+    )
+    depth = 2 * BITS - lead  # number of cut levels, the bits of a code; level 0 cuts first
+
+    # 3. The level of each cut edge: its ends' codes first differ at bit `high`.
+    a, b = edges[:, 0], edges[:, 1]
+    differ = code[a] ^ code[b]
+    cut = differ != 0
+    a, b, differ = a[cut], b[cut], differ[cut]
+    high = _bit_length(differ) - 1
+    # Cells of at most LEAF_NODES nodes are not cut.  In the sorted codes a cell is a
+    # run of consecutive entries, and it holds more than LEAF_NODES nodes exactly when
+    # some window of LEAF_NODES + 1 consecutive entries around a node of it shares
+    # the cell's prefix: so `deepest[node]`, the largest prefix length shared by such
+    # a window around the node, is the last level at which its cell is still cut.
+    order = np.argsort(code)
+    sorted_codes = code[order]
+    w = LEAF_NODES
+    spread = sorted_codes[w:] ^ sorted_codes[:-w]  # across each window
+    shared = depth - _bit_length(spread)  # prefix length the window shares
+    around = np.full(n, -1, dtype=np.int64)  # max over the windows holding each rank
+    for offset in range(w + 1):
+        np.maximum(around[offset: offset + len(shared)], shared, out=around[offset: offset + len(shared)])
+    deepest = np.empty(n, dtype=np.int64)
+    deepest[order] = around
+    level = depth - 1 - high
+    big = level <= deepest[a]
+    a, b, high, level = a[big], b[big], high[big], level[big]
+    a_low = ((code[a] >> high.astype(np.uint64)) & np.uint64(1)) == 0
+    low, high_side = np.where(a_low, a, b), np.where(a_low, b, a)
+
+    separator = np.full(n, depth, dtype=np.int64)  # depth: in no separator
+    by_level = np.argsort(level.astype(np.uint8), kind="stable")  # a radix sort
+    level, low, high_side = level[by_level], low[by_level], high_side[by_level]
+    bounds = np.searchsorted(level, np.arange(depth + 1))
+    chosen = np.zeros(n, dtype=bool)
+    for k in range(depth):
+        lo, hi = bounds[k], bounds[k + 1]
+        if lo == hi:
+            continue
+        ends_low, ends_high = low[lo:hi], high_side[lo:hi]
+        # Edges with an end in a separator already are cut already.
+        still = (separator[ends_low] == depth) & (separator[ends_high] == depth)
+        ends_low, ends_high = ends_low[still], ends_high[still]
+        # Per cell, the side with fewer distinct ends gives the separator.
+        shift = np.uint64(depth - k)
+        chosen[ends_low] = True
+        low_nodes = np.flatnonzero(chosen)
+        chosen[low_nodes] = False
+        chosen[ends_high] = True
+        high_nodes = np.flatnonzero(chosen)
+        chosen[high_nodes] = False
+        cell_low = code[low_nodes] >> shift
+        cell_high = code[high_nodes] >> shift
+        cells, index = np.unique(np.concatenate([cell_low, cell_high]), return_inverse=True)
+        count_low = np.bincount(index[: len(low_nodes)], minlength=len(cells))
+        count_high = np.bincount(index[len(low_nodes):], minlength=len(cells))
+        low_gives = count_low <= count_high
+        separator[low_nodes[low_gives[index[: len(low_nodes)]]]] = k
+        separator[high_nodes[~low_gives[index[len(low_nodes):]]]] = k
+
+    # 4. Post-order: a separator node of level k takes the last code of its cell's
+    # subtree (its cell's prefix followed by ones); ties go deepest first.
+    rest = (depth - separator).astype(np.uint64)
+    key = ((code >> rest) << rest) | ((np.uint64(1) << rest) - np.uint64(1))
+    # depth <= 40 < 64: six bits hold (63 - level) below the key's bits.
+    key = (key << np.uint64(6)) | (np.uint64(63) - separator.astype(np.uint64))
+    return np.argsort(key).astype(np.int64)

@@ -1,0 +1,188 @@
+"""Geometric nested dissection (fracnet/ordering.py) and its use by the CHOLMOD backend."""
+
+import sys
+import types
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+import scipy.sparse.csgraph as csgraph
+import scipy.sparse.linalg as spla
+
+import fracnet as fn
+from fracnet import direct
+from fracnet.direct import available_backends, factorize
+from fracnet.ordering import LEAF_NODES, nested_dissection
+
+INSTALLED = available_backends()
+
+
+def shuffled_grid(nx, ny, seed=0):
+    """An ``nx`` x ``ny`` grid graph, nodes numbered at random: ``(xy, edges)``."""
+    index = np.arange(nx * ny).reshape(nx, ny)
+    edges = np.concatenate([
+        np.column_stack([index[:, :-1].ravel(), index[:, 1:].ravel()]),
+        np.column_stack([index[:-1].ravel(), index[1:].ravel()]),
+    ])
+    xy = np.column_stack([np.repeat(np.arange(nx), ny), np.tile(np.arange(ny), nx)]).astype(float)
+    new_name = np.random.default_rng(seed).permutation(nx * ny)
+    moved = np.empty_like(xy)
+    moved[new_name] = xy
+    return moved, new_name[edges]
+
+
+def laplacian(n, edges, shift=1.0):
+    """Graph Laplacian plus ``shift`` on the diagonal (definite), CSR."""
+    A = sp.coo_matrix((-np.ones(len(edges)), (edges[:, 0], edges[:, 1])), shape=(n, n))
+    A = (A + A.T).tocsr()
+    return (A + sp.diags(shift - np.asarray(A.sum(axis=1)).ravel())).tocsr()
+
+
+def fill(A, perm=None, spec="NATURAL"):
+    """Entries of the Cholesky factor of ``A[perm][:, perm]``: SuperLU without pivoting
+    in symmetric mode computes the same ``L`` (up to the diagonal scaling), so its
+    entry count is the fill of the ordering (``perm`` None: SuperLU's own ``spec``)."""
+    B = A if perm is None else A[perm][:, perm]
+    lu = spla.splu(sp.csc_matrix(B), permc_spec=spec, diag_pivot_thresh=0.0, options=dict(SymmetricMode=True))
+    return lu.L.nnz
+
+
+def is_permutation(p, n):
+    return p.shape == (n,) and np.array_equal(np.sort(p), np.arange(n))
+
+
+def test_orders_a_grid_with_nested_dissection_fill():
+    """On a k x k grid a band ordering (reverse Cuthill-McKee) fills ~k^3 = n^1.5
+    entries, nested dissection ~n log n (George 1973): at k = 80 the dissection
+    measured 0.44 of RCM's fill and 1.23 of minimum degree's (SuperLU's MMD).  The
+    bounds leave room for either without letting a band-like ordering pass."""
+    xy, edges = shuffled_grid(80, 80)
+    A = laplacian(80 * 80, edges)
+    perm = nested_dissection(xy, edges)
+    assert is_permutation(perm, 80 * 80)
+    nd = fill(A, perm)
+    assert nd < 0.6 * fill(A, csgraph.reverse_cuthill_mckee(A, symmetric_mode=True))
+    assert nd < 1.4 * fill(A, spec="MMD_AT_PLUS_A")
+
+
+def test_long_domain_is_cut_across_its_length_first():
+    """A 160 x 40 grid: cut first across x, twice, then alternately, the cells stay
+    square; measured 1.35x minimum degree's fill (1.63x with strictly alternating
+    cuts).  The transposed grid gets the same fill: the rule picks the long axis."""
+    xy, edges = shuffled_grid(160, 40)
+    A = laplacian(160 * 40, edges)
+    along_x = fill(A, nested_dissection(xy, edges))
+    along_y = fill(A, nested_dissection(xy[:, ::-1], edges))
+    assert along_x < 1.5 * fill(A, spec="MMD_AT_PLUS_A")
+    assert along_y == pytest.approx(along_x, rel=0.02)
+
+
+@pytest.mark.parametrize("case", ["equal points", "on a line", "tiny", "no edges", "loops and repeats"])
+def test_degenerate_inputs_give_a_permutation(case):
+    rng = np.random.default_rng(1)
+    n = 200
+    xy = rng.random((n, 2))
+    edges = rng.integers(0, n, (600, 2))
+    if case == "equal points":
+        xy[:] = 0.5
+    elif case == "on a line":
+        xy[:, 1] = 3.0
+    elif case == "tiny":
+        n, xy, edges = LEAF_NODES, xy[:LEAF_NODES], edges[:0]
+    elif case == "no edges":
+        edges = edges[:0]
+    else:
+        edges = np.concatenate([edges, edges[:, ::-1], np.column_stack([np.arange(n), np.arange(n)])])
+    assert is_permutation(nested_dissection(xy, edges), n)
+
+
+def test_a_ladder_numbered_at_random_is_ordered_along_its_length():
+    """A 400 x 3 ladder: a band ordering along it is the best there is (RCM finds it,
+    fill 4792, as minimum degree); the random numbering fills 5x that.  The
+    dissection follows the geometry: measured 1.69x (separators of 3 nodes at every
+    level, where a band needs none)."""
+    xy, edges = shuffled_grid(400, 3)
+    A = laplacian(400 * 3, edges)
+    band = fill(A, csgraph.reverse_cuthill_mckee(A, symmetric_mode=True))
+    assert fill(A) > 4 * band
+    assert fill(A, nested_dissection(xy, edges)) < 2 * band
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match="xy"):
+        nested_dissection(np.zeros((5, 3)), np.zeros((0, 2), dtype=int))
+    with pytest.raises(ValueError, match="edges"):
+        nested_dissection(np.zeros((5, 2)), np.zeros((4, 3), dtype=int))
+    with pytest.raises(ValueError, match="outside"):
+        nested_dissection(np.zeros((5, 2)), np.array([[0, 5]]))
+    with pytest.raises(ValueError, match="finite"):
+        nested_dissection(np.full((20, 2), np.nan), np.array([[0, 1]]))
+    with pytest.raises(ValueError, match="coordinates"):
+        factorize(laplacian(4, np.array([[0, 1], [1, 2], [2, 3]])), "superlu", coordinates=np.zeros((3, 2)))
+
+
+def lattice_system(k=30):
+    """The reduced flow matrix of a k x k lattice between its left and right sides,
+    its right-hand side and its unknowns' coordinates."""
+    net = fn.gallery.lattice(k, k)
+    solve_module = sys.modules["fracnet.solve"]
+    fixed, value, source = solve_module._boundary_arrays(net, {"left": 1.0, "right": 0.0}, None)
+    c = fn.cubic_law_conductance(net.aperture, net.length, 1e-3, net.width)
+    A, b, free = solve_module.assemble(net, fixed, value, source, c, np.ones(net.n_nodes, dtype=bool))
+    return A / A.diagonal().mean(), b / A.diagonal().mean(), net.nodes[free]
+
+
+@pytest.mark.parametrize("backend", INSTALLED)
+def test_coordinates_change_the_ordering_not_the_solution(backend):
+    A, b, xy = lattice_system()
+    plain = factorize(A, backend).solve(b)
+    factor = factorize(A, backend, coordinates=xy)
+    assert np.allclose(factor.solve(b), plain, rtol=0, atol=1e-12 * np.abs(plain).max())
+    assert factor.ordering == ("geometric" if backend == "cholmod" else {"qdldl": "amd", "superlu": "colamd"}[backend])
+
+
+def fake_cholmod(monkeypatch, calls):
+    """A stand-in for scikit-sparse whose ``cholesky`` records its arguments and solves
+    with SuperLU, so that the geometric path (permute, factorise, permute back) is
+    tested whether or not scikit-sparse is installed."""
+
+    class CholmodNotPositiveDefiniteError(Exception):
+        pass
+
+    def cholesky(A, mode="supernodal", ordering_method="amd"):
+        calls.append((A.copy(), ordering_method))
+        lu = spla.splu(sp.csc_matrix(A), permc_spec="NATURAL", diag_pivot_thresh=0.0,
+                       options=dict(SymmetricMode=True))
+        return lu.solve
+
+    fake = types.ModuleType("sksparse.cholmod")
+    fake.cholesky, fake.CholmodNotPositiveDefiniteError = cholesky, CholmodNotPositiveDefiniteError
+    monkeypatch.setitem(sys.modules, "sksparse", types.ModuleType("sksparse"))
+    monkeypatch.setitem(sys.modules, "sksparse.cholmod", fake)
+
+
+def test_cholmod_path_factorises_the_permuted_matrix_and_permutes_back(monkeypatch):
+    calls = []
+    fake_cholmod(monkeypatch, calls)
+    A, b, xy = lattice_system()
+    factor = factorize(A, "cholmod", coordinates=xy)
+    (passed, ordering), = calls
+    perm = factor._perm
+    assert ordering == "natural" and factor.ordering == "geometric" and is_permutation(perm, A.shape[0])
+    assert abs(passed - A[perm][:, perm]).max() == 0  # exactly P A P^T, by a gather
+    # Its fill is that of nested dissection, well below the lattice's numbering's.
+    assert fill(sp.csr_matrix(passed)) < 0.7 * fill(A)
+    x = factor.solve(b)
+    assert np.linalg.norm(A @ x - b) <= 1e-12 * np.linalg.norm(b)
+
+
+def test_irregular_graphs_keep_amd(monkeypatch):
+    """A DFN (tips, T-junctions, chains) is far from regular: CHOLMOD orders it by AMD
+    even with coordinates (GEOMETRIC_MIN_REGULAR_FRACTION)."""
+    calls = []
+    fake_cholmod(monkeypatch, calls)
+    net = fn.random_dfn([fn.FractureSet(intensity=60, length=0.1)], (0, 1, 0, 1), seed=3)
+    A = laplacian(net.n_nodes, net.edges)
+    assert direct.regular_fraction(A) < direct.GEOMETRIC_MIN_REGULAR_FRACTION
+    assert factorize(A, "cholmod", coordinates=net.nodes).ordering == "amd"
+    assert calls[0][1] == "amd"
