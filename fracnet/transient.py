@@ -109,7 +109,12 @@ class TransientFlow:
         if self.solver == "direct":
             from .direct import factorize
 
-            self._lu = factorize(self._matrix, coordinates=network.nodes[free])
+            # AMD, not the geometric ordering (no coordinates given): the factor is
+            # reused at every step, and AMD's has less fill.  Measured on Voronoi 1e6
+            # blocks (1.9e6 unknowns, CHOLMOD, one thread, load 10, CPU s): factorisation
+            # 7.7 s with AMD, 6.7 s geometric; step 258 ms against 286 ms (fill 74.7e6
+            # and 78.6e6 entries), so AMD is ahead after some 35 steps.
+            self._lu = factorize(self._matrix)
         else:
             self._amg = laplacian_sa_solver(self._matrix, **AMG_SETTINGS)
         self.setup_seconds = time.perf_counter() - t0
