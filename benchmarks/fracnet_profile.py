@@ -41,6 +41,11 @@ PHASES = {
     "amg setup": ["amg.py:laplacian_sa_solver"],
     "cg": ["amg.py:balance_cg"],
     "direct": ["solve.py:_direct"],
+    "  eliminate": ["solve.py:_eliminate_sparse_nodes"],
+    "  order (geom.)": ["ordering.py:nested_dissection", "direct.py:_upper_edges",
+                        "direct.py:_symmetric_permutation"],
+    "  factorise": ["direct.py:factorize"],
+    "  back-solve": ["direct.py:solve"],
     "fill dead ends": ["solve.py:_fill_dead_ends"],
     "fluxes+balance": ["solve.py:_fluxes", "solve.py:_global_balance"],
     "refinement": ["solve.py:_refine"],
@@ -89,11 +94,19 @@ def profile_once(path, solver):
     return data
 
 
+#: outer phase -> the phases inside it (printed indented), subtracted from it so that
+#: the phases add up; "factorise" holds CHOLMOD's (or qdldl's) analysis and
+#: factorisation, the geometric ordering taken out.
+NESTED = {"direct": ["  eliminate", "  factorise", "  back-solve"], "  factorise": ["  order (geom.)"]}
+
+
 def phase_seconds(cum):
     """CPU seconds per phase from cProfile's cumulative times."""
     seconds = {}
     for phase, functions in PHASES.items():
         seconds[phase] = sum(cum.get(f, 0.0) for f in functions)
+    for outer, inner in NESTED.items():
+        seconds[outer] -= sum(seconds[p] for p in inner)
     # load_network validates the network once; boundary_sets validates it again.
     seconds["output"] = cum.get("commandline.py:run_command", 0.0) - cum.get("cli.py:compute", 0.0)
     return seconds
