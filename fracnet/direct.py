@@ -63,7 +63,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-__all__ = ["BACKENDS", "available_backends", "default_backend", "factorize"]
+__all__ = ["BACKENDS", "available_backends", "default_backend", "geometric_backend", "factorize"]
 
 BACKENDS = ("cholmod", "qdldl", "superlu")
 
@@ -95,6 +95,17 @@ def available_backends() -> tuple:
 CHOLMOD_MIN_UNKNOWNS = 200_000
 
 
+def geometric_backend(backend: str, A, coordinates=None) -> str:
+    """``backend``, or ``"superlu"`` in its place where it is ``"qdldl"`` and SuperLU in
+    the geometric ordering was measured faster: a regular graph
+    (``GEOMETRIC_MIN_REGULAR_FRACTION``) of ``SUPERLU_GEOMETRIC_MIN_UNKNOWNS``
+    unknowns or more, whose ``coordinates`` are given."""
+    if (backend == "qdldl" and coordinates is not None and A.shape[0] >= SUPERLU_GEOMETRIC_MIN_UNKNOWNS
+            and regular_fraction(A) >= GEOMETRIC_MIN_REGULAR_FRACTION):
+        return "superlu"
+    return backend
+
+
 def default_backend(n: int | None = None) -> str:
     """The first of :data:`BACKENDS` that is installed: ``"cholmod"`` when
     scikit-sparse imports (and the system has at least ``CHOLMOD_MIN_UNKNOWNS``
@@ -106,9 +117,25 @@ def default_backend(n: int | None = None) -> str:
 
 
 class _SuperLU:
-    """SuperLU's LU with COLAMD, behind the same ``.solve(b)`` as qdldl's solver."""
+    """SuperLU's LU with COLAMD, behind the same ``.solve(b)`` as qdldl's solver; with
+    the geometric ordering where the unknowns' coordinates are given and the graph is
+    regular (as for CHOLMOD)."""
 
-    def __init__(self, A: sp.csr_matrix):
+    def __init__(self, A: sp.csr_matrix, coordinates=None):
+        self._perm = None
+        self.ordering = "colamd"
+        if coordinates is not None and regular_fraction(A) >= GEOMETRIC_MIN_REGULAR_FRACTION:
+            from .ordering import nested_dissection
+
+            self._perm = nested_dissection(coordinates, _upper_edges(A))
+            csc = _symmetric_permutation(A, self._perm)
+            csc.sort_indices()
+            # The matrix is symmetric positive definite: no pivoting is needed, so the
+            # ordering stays the one given, and the factor is that of a Cholesky.
+            self._lu = spla.splu(csc, permc_spec="NATURAL", diag_pivot_thresh=0.0,
+                                 options=dict(SymmetricMode=True))
+            self.ordering = "geometric"
+            return
         # A is symmetric: its CSR arrays are its CSC arrays, no conversion needed.
         csc = sp.csc_matrix((A.data, A.indices, A.indptr), shape=A.shape)
         # COLAMD (SuperLU's default) measured faster than minimum degree on A^T + A in
@@ -116,7 +143,11 @@ class _SuperLU:
         self._lu = spla.splu(csc, permc_spec="COLAMD")
 
     def solve(self, b: np.ndarray) -> np.ndarray:
-        return self._lu.solve(b)
+        if self._perm is None:
+            return self._lu.solve(b)
+        x = np.empty(len(b))
+        x[self._perm] = self._lu.solve(np.ascontiguousarray(b[self._perm], dtype=float))
+        return x
 
 
 #: The geometric ordering is used where at least this fraction of the unknowns have
@@ -131,6 +162,17 @@ class _SuperLU:
 #: overall (CHOLMOD, one thread, load 11: power-law DFN 0.67 s both ways, 2 sets
 #: 0.79-0.93 against 0.74-0.77, sparse 0.53-0.55 against 0.52-0.56).
 GEOMETRIC_MIN_REGULAR_FRACTION = 0.8
+
+
+#: Without CHOLMOD, a regular system of at least this many unknowns is factorised by
+#: SuperLU in the geometric ordering rather than by qdldl with AMD (both without
+#: pivoting, the matrix being symmetric positive definite).  Measured, CPU s of
+#: factorisation + solve, one thread, load 10, 2 runs each, qdldl / SuperLU
+#: geometric: dense DFN 3.1e4 unknowns 0.06-0.08 / 0.09-0.10; 1.2e5 0.38-0.39 /
+#: 0.42-0.44; lattice 200 x 200 (4.0e4) 0.08-0.10 / 0.14; 400 x 400 (1.6e5)
+#: 0.85-0.86 / 0.75-0.80; the whole solve of the dense 1e6-edge DFN (4.9e5) 3.83-4.00
+#: / 2.49-2.50.
+SUPERLU_GEOMETRIC_MIN_UNKNOWNS = 150_000
 
 
 def regular_fraction(A) -> float:
@@ -252,14 +294,16 @@ def factorize(A, backend: str | None = None, coordinates=None):
         in any units: the factorisation is scale-free).  Only its symmetry and
         definiteness are relied on, not checked.
     backend : {"cholmod", "qdldl", "superlu"}, optional
-        Default: ``default_backend(n)`` for the ``n`` unknowns of ``A``.  A backend
-        that is not installed raises ``ValueError``.
+        Default: ``default_backend(n)`` for the ``n`` unknowns of ``A``, SuperLU in
+        place of qdldl on large regular graphs with coordinates
+        (:func:`geometric_backend`).  A backend that is not installed raises
+        ``ValueError``.
     coordinates : (n, 2) array, optional
         Where the unknowns lie in the plane (m; the nodes of the network).  With the
-        ``"cholmod"`` backend, on a regular graph (``GEOMETRIC_MIN_REGULAR_FRACTION``)
-        they give the fill-reducing ordering, geometric nested dissection
-        (:func:`fracnet.ordering.nested_dissection`), in place of AMD; the other
-        backends order by AMD or COLAMD whatever is given.
+        ``"cholmod"`` and ``"superlu"`` backends, on a regular graph
+        (``GEOMETRIC_MIN_REGULAR_FRACTION``) they give the fill-reducing ordering,
+        geometric nested dissection (:func:`fracnet.ordering.nested_dissection`), in
+        place of AMD or COLAMD; qdldl orders by AMD whatever is given.
 
     Returns
     -------
@@ -268,7 +312,7 @@ def factorize(A, backend: str | None = None, coordinates=None):
     fill-reducing ordering (``"geometric"``, ``"amd"`` or ``"colamd"``).
     """
     if backend is None:
-        backend = default_backend(A.shape[0])
+        backend = geometric_backend(default_backend(A.shape[0]), A, coordinates)
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
     if not _imports(_MODULES[backend]):  # that one only: loading CHOLMOD takes time
@@ -288,10 +332,10 @@ def factorize(A, backend: str | None = None, coordinates=None):
             )
     if A.shape[0] == 0:
         factor = _Empty(A)
-    elif backend == "cholmod":
-        factor = _CHOLMOD(A, coordinates)
+    elif backend == "qdldl":
+        factor = _QDLDL(A)
     else:
-        factor = {"qdldl": _QDLDL, "superlu": _SuperLU}[backend](A)
+        factor = {"cholmod": _CHOLMOD, "superlu": _SuperLU}[backend](A, coordinates)
     factor.backend = getattr(factor, "fell_back_to", None) or backend
     if not hasattr(factor, "ordering"):
         factor.ordering = {"qdldl": "amd", "superlu": "colamd", "cholmod": "amd"}[backend]

@@ -586,7 +586,10 @@ def _direct(A, b, coordinates=None):
     # (a network just above CHOLMOD_MIN_UNKNOWNS may shrink below it).
     backend = _direct_module.default_backend(A.shape[0])
     A_F, reduce, back, kept = _eliminate_sparse_nodes(A)
-    solve_F = _factorise(A_F, backend, None if coordinates is None else coordinates[kept])
+    coordinates_F = None if coordinates is None else coordinates[kept]
+    # Without CHOLMOD, a large regular system goes to SuperLU in the geometric ordering.
+    backend = _direct_module.geometric_backend(backend, A_F, coordinates_F)
+    solve_F = _factorise(A_F, backend, coordinates_F)
 
     def solve_A(rhs):
         return back(solve_F(reduce(rhs)), rhs)
