@@ -1,6 +1,7 @@
 """Where the seconds of one steady solve go, phase by phase, as a user runs it.
 
 Run:  python benchmarks/fracnet_profile.py FILE.npz [FILE.npz ...] [--repeat 2] [--solver auto]
+      [--no-cholmod]
 
 Each repeat runs ``python -m fracnet solve FILE --json`` in a fresh process, on one
 thread, under ``cProfile`` timed with the process's CPU clock (``time.process_time``:
@@ -54,6 +55,8 @@ PHASES = {
 CHILD = r"""
 import cProfile, json, pstats, sys, time
 cpu0, wall0 = time.process_time(), time.perf_counter()
+if sys.argv[3] == "no-cholmod":  # as on a plain install
+    sys.modules["sksparse"] = sys.modules["sksparse.cholmod"] = None
 from fracnet import cli
 import fracnet.amg as amg
 levels = []
@@ -83,10 +86,10 @@ print(json.dumps(dict(cpu_import=cpu_import, cpu_main=time.process_time() - cpu0
 """
 
 
-def profile_once(path, solver):
+def profile_once(path, solver, cholmod=True):
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", NUMBA_NUM_THREADS="1")
     t = time.perf_counter()
-    out = subprocess.run([sys.executable, "-c", CHILD, path, solver], capture_output=True, text=True, env=env)
+    out = subprocess.run([sys.executable, "-c", CHILD, path, solver, "cholmod" if cholmod else "no-cholmod"], capture_output=True, text=True, env=env)
     if out.returncode:
         raise RuntimeError(out.stderr)
     data = json.loads(out.stdout.strip().splitlines()[-1])
@@ -117,13 +120,14 @@ def main():
     parser.add_argument("files", nargs="+")
     parser.add_argument("--repeat", type=int, default=2)
     parser.add_argument("--solver", default="auto")
+    parser.add_argument("--no-cholmod", action="store_true", help="hide scikit-sparse (a plain install)")
     args = parser.parse_args()
     for path in args.files:
-        runs = [profile_once(path, args.solver) for _ in range(args.repeat)]
+        runs = [profile_once(path, args.solver, not args.no_cholmod) for _ in range(args.repeat)]
         load = os.getloadavg()[0]
         result = runs[0]["result"]
         print(f"\n{os.path.basename(path)}: {result['n_nodes']} nodes, {result['n_edges']} edges, "
-              f"{result['solver']} {result['iterations']} it, balance {result['balance']:.1e}; "
+              f"{result['solver']} {result['iterations']} it{'' if not args.no_cholmod else ', without CHOLMOD'}, balance {result['balance']:.1e}; "
               f"load {load:.1f}; CPU seconds per phase, {args.repeat} fresh processes")
         table = [phase_seconds(r["cum"]) for r in runs]
         for r, t in zip(runs, table):

@@ -10,7 +10,7 @@ Three backends, the first one installed being the default (CHOLMOD only from
 ``CHOLMOD_MIN_UNKNOWNS`` unknowns on):
 
 * ``"cholmod"`` (optional): CHOLMOD's *supernodal* Cholesky ``P A P^T = L L^T``, with
-  AMD ordering, through scikit-sparse.  A supernodal factorisation gathers columns of
+  AMD ordering, or the geometric one below, through scikit-sparse.  A supernodal factorisation gathers columns of
   ``L`` with the same sparsity into dense blocks and works on them with BLAS-3, which
   the column-by-column codes below cannot.  scikit-sparse has no self-contained wheel:
   it builds against the system's SuiteSparse (Debian/Ubuntu: ``apt-get install
@@ -24,7 +24,26 @@ Three backends, the first one installed being the default (CHOLMOD only from
   one triangle of the factor, no pivot search.
 * ``"superlu"``: ``scipy.sparse.linalg.splu`` with its column ordering COLAMD, an LU
   factorisation that ignores the symmetry (what ``scipy.sparse.linalg.spsolve`` and
-  OpenPNM's default solver run).  Used when neither of the others is installed.
+  OpenPNM's default solver run).  Used when neither of the others is installed, and
+  in place of qdldl on large regular graphs, in the geometric ordering without
+  pivoting (``SUPERLU_GEOMETRIC_MIN_UNKNOWNS``).
+
+**The geometric ordering.**  Where ``factorize`` is given the unknowns' coordinates
+and the graph is regular (``GEOMETRIC_MIN_REGULAR_FRACTION``: a dense DFN, a lattice,
+Voronoi joints), CHOLMOD and SuperLU factorise ``A`` permuted by a geometric nested
+dissection (:func:`fracnet.ordering.nested_dissection`) in that order, instead of
+ordering it themselves.  On the dense 1e6-edge DFN AMD's analysis was the largest
+phase of the whole solve; the geometric ordering costs a third of it, for about 15 %
+more fill and the same factorisation time (CHOLMOD, one thread, load 10-12, CPU s:
+AMD analysis 0.62-0.75, factorisation 0.70-0.72, solve 0.07; geometric ordering
+0.15-0.35 incl. permuting the matrix, analysis 0.10-0.11, factorisation 0.66-0.78,
+solve 0.07; fill 17.2e6 against 19.9e6 entries).  On irregular DFNs (sparse,
+power-law and lognormal lengths, two oriented sets) straight cuts are poor
+separators and AMD stays: see ``GEOMETRIC_MIN_REGULAR_FRACTION``.  CHOLMOD's
+supernode amalgamation (``nrelax``, ``zrelax``, which scikit-sparse does not expose)
+was tried from C on the same matrix: 21e3 to 63e3 supernodes, the same factorisation
+time; a METIS ordering (2.6 s of analysis) halves the flops, 1.3e9 against 2.9e9,
+and was no faster either.
 
 Measured on the reduced systems of ``fracnet.solve`` after its star-mesh elimination
 (CPU seconds of factor + solve, one thread, two runs each on a loaded machine; the
@@ -45,6 +64,7 @@ i.e. ordering and symbolic factorisation, + numeric factorisation + solve):
 network                             unknowns   CHOLMOD supernodal  qdldl
 ==================================  =========  ==================  =====
 dense DFN, 1e6 edges (no elim.)     4.88e5     0.74 + 0.67 + 0.07  2.5-3.4
+ ... geometric ordering (above)     4.88e5     0.25 + 0.70 + 0.07  -
 power-law DFN, 1e6 edges            2.95e5     0.34 + 0.24 + 0.03  0.94
 constant sparse DFN, 1e6 edges      2.66e5     0.34 + 0.18 + 0.02  0.65
 Voronoi, 1e6 blocks (no elim.)      1.92e6     3.16 + 5.18 + 0.27  -

@@ -26,9 +26,10 @@ This module does that for every level at once, with array operations only:
 3. An edge is cut at the level of the highest bit in which its two ends' codes differ.
    One end of it joins that level's separator, unless an end is in a separator of a
    higher level already; of the two sides of a cut, the one with fewer distinct
-   cut-edge ends gives its ends.  A cell with at most ``LEAF_NODES`` nodes is not cut
-   any further (small pieces are ordered as well by their codes, which keeps
-   neighbours close together, as by more cuts).
+   cut-edge ends gives its ends.  The cuts stop at the depth at which the cells hold
+   ``LEAF_NODES`` nodes on average (the coordinates being equalised, about that many
+   each); a cell's nodes then keep their Morton order, which keeps neighbours close
+   together as more cuts would.
 4. The ordering is the post-order of the tree: a cell's nodes, then its separator
    after everything below it.  A node of a separator at level ``k`` gets the key of the
    last cell of its cell's subtree and the depth ``k``; nodes are sorted by key, ties
@@ -37,9 +38,12 @@ This module does that for every level at once, with array operations only:
 The cost is a handful of sorts and passes over nodes and edges, ``O((n + m) log n)``.
 Measured on the reduced system of the dense 1e6-edge DFN of ``benchmarks/`` (4.9e5
 unknowns, one thread, CHOLMOD supernodal, CPU seconds; see :mod:`fracnet.direct` for
-the table): this ordering and CHOLMOD's analysis of the permuted matrix 0.2-0.3 s
-against 0.63-0.68 s for CHOLMOD's AMD analysis, for about 15 % more fill and the same
-factorisation time.
+the figures): this ordering 0.13-0.16 s, CHOLMOD's analysis of the permuted matrix
+0.10 s, against 0.55-0.75 s for CHOLMOD's AMD analysis, for about 15 % more fill and
+the same factorisation time.  (Stopping the cuts by counting each cell's nodes
+instead of at a fixed depth cost 0.08 s more for 1 % less fill; taking the low side
+of every cut instead of the side with fewer ends, 0.05 s less for 4 % more fill and
+a factorisation 0.05 s slower.)
 """
 
 from __future__ import annotations
@@ -49,12 +53,12 @@ import numpy as np
 __all__ = ["nested_dissection"]
 
 #: Bits per coordinate: up to 2**20 cells along each axis, far finer than any cell
-#: that is still cut (the cuts stop at ``LEAF_NODES``), so the depth is set by the
-#: nodes, not by this number.
+#: that is still cut (the cuts stop at ``LEAF_NODES``) up to 2**40 / 8 nodes.
 BITS = 20
 
-#: A cell of at most this many nodes is not cut again; its nodes keep their Morton
-#: order.  (Measured on the dense DFN, factorisation seconds against leaf size.)
+#: The cuts stop where the cells hold this many nodes on average; their nodes keep
+#: their Morton order.  (Measured on the dense DFN, CHOLMOD: 4, 8, 16 and 32 gave the
+#: same factorisation time within the scatter of the machine, 128 5 % more fill.)
 LEAF_NODES = 8
 
 #: Quantiles of each coordinate that the mapping to [0, 1) interpolates between, and
@@ -172,24 +176,11 @@ def nested_dissection(xy, edges) -> np.ndarray:
     cut = differ != 0
     a, b, differ = a[cut], b[cut], differ[cut]
     high = _bit_length(differ) - 1
-    # Cells of at most LEAF_NODES nodes are not cut.  In the sorted codes a cell is a
-    # run of consecutive entries, and it holds more than LEAF_NODES nodes exactly when
-    # some window of LEAF_NODES + 1 consecutive entries around a node of it shares
-    # the cell's prefix: so `deepest[node]`, the largest prefix length shared by such
-    # a window around the node, is the last level at which its cell is still cut.
-    order = np.argsort(code)
-    sorted_codes = code[order]
-    w = LEAF_NODES
-    spread = sorted_codes[w:] ^ sorted_codes[:-w]  # across each window
-    shared = depth - _bit_length(spread)  # prefix length the window shares
-    around = np.full(n, -1, dtype=np.int64)  # max over the windows holding each rank
-    for offset in range(w + 1):
-        np.maximum(around[offset: offset + len(shared)], shared, out=around[offset: offset + len(shared)])
-    deepest = np.empty(n, dtype=np.int64)
-    deepest[order] = around
+    # Cuts stop at the depth where cells hold LEAF_NODES nodes on average.
+    cuts = min(depth, int(np.ceil(np.log2(max(n / LEAF_NODES, 1.0)))))
     level = depth - 1 - high
-    big = level <= deepest[a]
-    a, b, high, level = a[big], b[big], high[big], level[big]
+    deep = level < cuts
+    a, b, high, level = a[deep], b[deep], high[deep], level[deep]
     a_low = ((code[a] >> high.astype(np.uint64)) & np.uint64(1)) == 0
     low, high_side = np.where(a_low, a, b), np.where(a_low, b, a)
 
