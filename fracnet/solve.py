@@ -476,7 +476,11 @@ def _solved_degrees(network: Network, in_system: np.ndarray, free_nodes: np.ndar
     """Number of neighbours in the system (dead ends peeled) of each solved node."""
     e = network.edges
     alive = in_system[e[:, 0]] & in_system[e[:, 1]]
-    return np.bincount(e[alive].ravel(), minlength=network.n_nodes)[free_nodes]
+    # All edges counted, then the few with an end peeled off taken away: faster than
+    # gathering the live ones (dense DFN: 4 % of the edges are dead ends; 35 -> 17 ms).
+    degree = np.bincount(e.ravel(), minlength=network.n_nodes)
+    degree -= np.bincount(e[~alive].ravel(), minlength=network.n_nodes)
+    return degree[free_nodes]
 
 
 def chain_fraction(network: Network, in_system: np.ndarray, free_nodes: np.ndarray) -> float:
