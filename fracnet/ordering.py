@@ -101,9 +101,10 @@ def _equalised(x: np.ndarray, bits: int) -> np.ndarray:
     # found by arithmetic (the same map to 1/TABLE, 3x faster).
     lo, hi = knots[0], knots[-1]
     table = np.interp(np.linspace(lo, hi, TABLE + 1), knots, levels)
-    t = np.clip((x - lo) * (TABLE / (hi - lo)), 0.0, TABLE)
-    i = np.minimum(t.astype(np.int64), TABLE - 1)
-    u = table[i] + (t - i) * (table[i + 1] - table[i])
+    slope = np.diff(table)
+    t = np.clip((x - lo) * (TABLE / (hi - lo)), 0.0, TABLE - 1e-9)
+    i = t.astype(np.int64)
+    u = table[i] + (t - i) * slope[i]
     return np.minimum((u * (1 << bits)).astype(np.int64), (1 << bits) - 1)
 
 
@@ -113,15 +114,17 @@ def _morton_codes(xy: np.ndarray):
     wide by a factor 2**j takes j cuts across its length before the cuts alternate, so
     that the cells stay about square: its codes start with j bits of the long
     coordinate alone."""
-    extent = xy.max(axis=0) - xy.min(axis=0)
+    # Contiguous columns: reductions along axis 0 of an (n, 2) array are slow.
+    columns = [np.ascontiguousarray(xy[:, k]) for k in (0, 1)]
+    extent = [c.max() - c.min() for c in columns]
     long_axis = 0 if extent[0] >= extent[1] else 1
     long_side, short_side = extent[long_axis], extent[1 - long_axis]
     if short_side > 0:
         lead = int(np.clip(np.round(np.log2(long_side / short_side)), 0, BITS // 2))
     else:  # the nodes lie on a line: the other coordinate gives no cut anyway
         lead = BITS // 2
-    along = _equalised(xy[:, long_axis], BITS)
-    across = _equalised(xy[:, 1 - long_axis], BITS) >> lead  # its last `lead` bits dropped
+    along = _equalised(columns[long_axis], BITS)
+    across = _equalised(columns[1 - long_axis], BITS) >> lead  # its last `lead` bits dropped
     rest = BITS - lead
     low_along = along & ((1 << rest) - 1)
     code = (
