@@ -6,12 +6,13 @@ Run:  python benchmarks/fracnet_before_after.py BEFORE_TREE AFTER_TREE FILE.npz 
 Each tree is a checkout of this repository (e.g. ``git archive main | tar -x -C
 /tmp/main``).  Every measurement is ``python -m fracnet solve FILE --json`` in a fresh
 process, one thread, with ``PYTHONPATH`` set to the tree, alternating before / after so
-that both see the same machine load.  Reported per file and tree: the CLI's
-``seconds.total`` (the wall seconds of ``fracnet.solve``, what README's us/node
-divides), the CPU seconds of the whole process (user + system, from the OS: the work
-done whatever else loads the machine) and its wall seconds, as ranges over the
-repeats, and the range and median of the CPU ratio after / before of neighbouring
-pairs; the 1-minute load average beside them.  ``--no-cholmod`` hides scikit-sparse
+that both see the same machine load.  Reported per file and tree, as ranges over the
+repeats: the CLI's ``seconds.total`` (the wall seconds of ``fracnet.solve``, what
+README's us/node divides) and the CPU seconds of that same call (``time.process_time``
+in the child: the work done, whatever else loads the machine), the CPU seconds of the
+whole process (user + system, from the OS) and its wall seconds; then the range and
+median of the ratio after / before of the solve's CPU seconds over neighbouring
+pairs, and the 1-minute load average.  ``--no-cholmod`` hides scikit-sparse
 from both (a plain install's path).
 """
 
@@ -26,28 +27,42 @@ import subprocess
 import sys
 import time
 
-#: Run in the child instead of ``-m fracnet``: the CLI with scikit-sparse made
-#: unimportable (as on a plain install).
-WITHOUT_CHOLMOD = (
-    "import sys; sys.modules['sksparse'] = None; sys.modules['sksparse.cholmod'] = None; "
-    "from fracnet.cli import main; sys.exit(main(sys.argv[1:]))"
-)
+#: Run in the child: the CLI, with ``fracnet.solve`` wrapped to time its CPU seconds
+#: (printed on stderr), and scikit-sparse made unimportable where asked (as on a plain
+#: install).
+CHILD = r"""
+import sys, time
+if sys.argv[1] == "no-cholmod":
+    sys.modules["sksparse"] = sys.modules["sksparse.cholmod"] = None
+from fracnet import cli
+_solve = cli.solve
+def timed(*args, **kwargs):
+    t = time.process_time()
+    result = _solve(*args, **kwargs)
+    print(f"SOLVE_CPU {time.process_time() - t}", file=sys.stderr)
+    return result
+cli.solve = timed
+sys.exit(cli.main(sys.argv[2:]))
+"""
 
 
 def run(tree, path, solver, cholmod=True):
-    """``(seconds.total, process CPU s, process wall s, result)`` of one CLI solve."""
+    """``(seconds.total, solve() CPU s, process CPU s, process wall s, result)`` of one
+    CLI solve."""
     env = dict(os.environ, PYTHONPATH=tree, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1",
                MKL_NUM_THREADS="1", NUMBA_NUM_THREADS="1")
-    head = [sys.executable, "-m", "fracnet"] if cholmod else [sys.executable, "-c", WITHOUT_CHOLMOD]
+    command = [sys.executable, "-c", CHILD, "cholmod" if cholmod else "no-cholmod",
+               "solve", path, "--json", "--solver", solver]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.perf_counter()
-    out = subprocess.run(head + ["solve", path, "--json", "--solver", solver],
-                         capture_output=True, text=True, env=env, cwd=tree, check=True)
+    # cwd=tree: "python -c" puts the working directory first on sys.path.
+    out = subprocess.run(command, capture_output=True, text=True, env=env, cwd=tree, check=True)
     wall = time.perf_counter() - t
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    solve_cpu = float(next(line for line in out.stderr.splitlines() if line.startswith("SOLVE_CPU")).split()[1])
     result = json.loads(out.stdout)
-    return result["seconds"]["total"], cpu, wall, result
+    return result["seconds"]["total"], solve_cpu, cpu, wall, result
 
 
 def span(values, digits=2):
@@ -70,19 +85,21 @@ def main():
         for _ in range(args.repeats):
             for name, tree in trees.items():
                 runs[name].append(run(tree, path, args.solver, cholmod=not args.no_cholmod))
-        n_nodes = runs["after"][0][3]["n_nodes"]
+        n_nodes = runs["after"][0][4]["n_nodes"]
         print(f"\n{os.path.basename(path)} ({n_nodes} nodes), {args.repeats} interleaved pairs, "
               f"load {os.getloadavg()[0]:.1f}{', without CHOLMOD' if args.no_cholmod else ''}")
         for name in trees:
             total = [r[0] for r in runs[name]]
-            cpu = [r[1] for r in runs[name]]
-            wall = [r[2] for r in runs[name]]
-            result = runs[name][0][3]
-            print(f"  {name:6s} {result['solver']:6s} {result['iterations']:3d} it  solve() {span(total)} s "
-                  f"({min(total) / n_nodes * 1e6:.2f} us/node best)  process CPU {span(cpu)} s  wall {span(wall)} s  "
-                  f"balance {result['balance']:.1e}")
+            solve_cpu = [r[1] for r in runs[name]]
+            cpu = [r[2] for r in runs[name]]
+            wall = [r[3] for r in runs[name]]
+            result = runs[name][0][4]
+            print(f"  {name:6s} {result['solver']:6s} {result['iterations']:3d} it  solve() wall {span(total)} s "
+                  f"({min(total) / n_nodes * 1e6:.2f} us/node best), CPU {span(solve_cpu)} s "
+                  f"({min(solve_cpu) / n_nodes * 1e6:.2f} us/node best);  process CPU {span(cpu)} s, "
+                  f"wall {span(wall)} s;  balance {result['balance']:.1e}")
         ratios = [a[1] / b[1] for a, b in zip(runs["after"], runs["before"])]
-        print(f"  CPU after / before: {span(ratios, 3)}, median {statistics.median(ratios):.3f}")
+        print(f"  solve() CPU after / before: {span(ratios, 3)}, median {statistics.median(ratios):.3f}")
 
 
 if __name__ == "__main__":
