@@ -10,9 +10,10 @@ Three backends, the first one installed being the default (CHOLMOD only from
 ``CHOLMOD_MIN_UNKNOWNS`` unknowns on):
 
 * ``"cholmod"`` (optional): CHOLMOD's *supernodal* Cholesky ``P A P^T = L L^T``, with
-  AMD ordering, or the geometric one below, through scikit-sparse.  A supernodal factorisation gathers columns of
-  ``L`` with the same sparsity into dense blocks and works on them with BLAS-3, which
-  the column-by-column codes below cannot.  scikit-sparse has no self-contained wheel:
+  AMD ordering or the geometric one below, through scikit-sparse.  A supernodal
+  factorisation gathers columns of ``L`` with the same sparsity into dense blocks and
+  works on them with BLAS-3, which the column-by-column codes below cannot.
+  scikit-sparse has no self-contained wheel:
   it builds against the system's SuiteSparse (Debian/Ubuntu: ``apt-get install
   libsuitesparse-dev``, then ``pip install "scikit-sparse>=0.4.12,<0.5"``; 0.5 needs
   SuiteSparse 7).  Where it reports the matrix not positive definite (a pivot lost to
@@ -36,8 +37,8 @@ ordering it themselves.  On the dense 1e6-edge DFN AMD's analysis was the larges
 phase of the whole solve; the geometric ordering costs a third of it, for about 15 %
 more fill and the same factorisation time (CHOLMOD, one thread, load 10-12, CPU s:
 AMD analysis 0.62-0.75, factorisation 0.70-0.72, solve 0.07; geometric ordering
-0.15-0.35 incl. permuting the matrix, analysis 0.10-0.11, factorisation 0.66-0.78,
-solve 0.07; fill 17.2e6 against 19.9e6 entries).  On irregular DFNs (sparse,
+0.13-0.16 and 0.05 for permuting the matrix, analysis 0.10-0.11, factorisation 0.66-0.78,
+solve 0.07; fill 17.2e6 against 20.1e6 entries).  On irregular DFNs (sparse,
 power-law and lognormal lengths, two oriented sets) straight cuts are poor
 separators and AMD stays: see ``GEOMETRIC_MIN_REGULAR_FRACTION``.  CHOLMOD's
 supernode amalgamation (``nrelax``, ``zrelax``, which scikit-sparse does not expose)

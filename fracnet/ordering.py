@@ -6,7 +6,8 @@ node is eliminated while two of its neighbours are still there.  *Nested dissect
 small set of nodes (a *separator*), order the two halves first, each by the same rule
 recursively, and the separator last.  No entry of ``L`` then joins the two halves, and
 the dense blocks are confined to the separators.  For a planar graph of ``n`` nodes
-it gives ``O(n log n)`` fill (Lipton, Rose, Tarjan 1979), as good as any ordering can.
+it gives ``O(n log n)`` fill (Lipton, Rose, Tarjan 1979), within a constant factor of
+the best any ordering achieves on a grid.
 
 A 2D fracture network with its crossings as nodes *is* planar, and its nodes have
 coordinates, so a separator can be read off the geometry instead of searched for in
@@ -19,10 +20,11 @@ This module does that for every level at once, with array operations only:
    so that a cut at 1/2 splits the nodes about evenly even where the density varies,
    and quantised to ``BITS`` bits.
 2. The bits of the two quantised coordinates are interleaved into one *Morton code*
-   per node (the first bit of x, the first of y, the second of x ...).  The first bit
-   says on which side of the vertical cut through the middle the node lies, the
-   second on which side of the horizontal cut through its half, and so on: the first
-   ``k`` bits name the node's cell after ``k`` cuts, the tree of the dissection.
+   per node (the first bit of x, the first of y, the second of x ..., x being the
+   longer side of the box).  The first bit says on which side of the cut across x
+   through the median the node lies, the second on which side of the cut across y
+   through its half, and so on: the first ``k`` bits name the node's cell after ``k``
+   cuts, the tree of the dissection.
 3. An edge is cut at the level of the highest bit in which its two ends' codes differ.
    One end of it joins that level's separator, unless an end is in a separator of a
    higher level already; of the two sides of a cut, the one with fewer distinct
@@ -52,8 +54,8 @@ import numpy as np
 
 __all__ = ["nested_dissection"]
 
-#: Bits per coordinate: up to 2**20 cells along each axis, far finer than any cell
-#: that is still cut (the cuts stop at ``LEAF_NODES``) up to 2**40 / 8 nodes.
+#: Bits per coordinate: 2**20 cells along each axis, far finer than the cells at which
+#: the cuts stop (``LEAF_NODES``) on any network of fewer than ~1e12 nodes.
 BITS = 20
 
 #: The cuts stop where the cells hold this many nodes on average; their nodes keep
@@ -190,14 +192,14 @@ def nested_dissection(xy, edges) -> np.ndarray:
     separator = np.full(n, depth, dtype=np.int64)  # depth: in no separator
     by_level = np.argsort(level.astype(np.uint8), kind="stable")  # a radix sort
     level, low, high_side = level[by_level], low[by_level], high_side[by_level]
-    bounds = np.searchsorted(level, np.arange(depth + 1))
-    chosen = np.zeros(n, dtype=bool)
-    for k in range(depth):
+    bounds = np.searchsorted(level, np.arange(cuts + 1))
+    chosen = np.zeros(n, dtype=bool)  # scratch: the distinct ends of one level
+    for k in range(cuts):
         lo, hi = bounds[k], bounds[k + 1]
         if lo == hi:
             continue
         ends_low, ends_high = low[lo:hi], high_side[lo:hi]
-        # Edges with an end in a separator already are cut already.
+        # An edge with an end in a separator already is separated already.
         still = (separator[ends_low] == depth) & (separator[ends_high] == depth)
         ends_low, ends_high = ends_low[still], ends_high[still]
         # Per cell, the side with fewer distinct ends gives the separator.
