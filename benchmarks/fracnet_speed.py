@@ -3,6 +3,7 @@ side with OpenPNM; transient steps; segment splitting.
 
 Run:  python benchmarks/fracnet_speed.py [--families all] [--keep DIR] [--repeat 3]
       [--openpnm-python /path/to/python-with-openpnm] [--no-transient] [--no-segments]
+      [--no-cholmod]
 
 The steady table covers the network families of the issue, each built by the public
 generator, whose wall time is the "build s" column (``fracnet.random_dfn`` with
@@ -42,6 +43,16 @@ import time
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("MKL_NUM_THREADS", "1")  # OpenPNM's default solver is MKL Pardiso
+
+#: ``--no-cholmod``: scikit-sparse hidden, here and in the CLI processes, as on a plain
+#: install (read before fracnet is imported).
+NO_CHOLMOD = "--no-cholmod" in sys.argv
+if NO_CHOLMOD:
+    sys.modules["sksparse"] = sys.modules["sksparse.cholmod"] = None
+WITHOUT_CHOLMOD = (
+    "import sys; sys.modules['sksparse'] = sys.modules['sksparse.cholmod'] = None; "
+    "from fracnet.cli import main; sys.exit(main(sys.argv[1:]))"
+)
 
 import numpy as np  # noqa: E402
 import scipy.sparse as sp  # noqa: E402
@@ -165,8 +176,9 @@ def solve_cpu_seconds(net, solver="auto"):
 
 
 def cli_solve(path, solver="auto"):
+    head = [sys.executable, "-c", WITHOUT_CHOLMOD] if NO_CHOLMOD else [sys.executable, "-m", "fracnet"]
     out = subprocess.run(
-        [sys.executable, "-m", "fracnet", "solve", path, "--solver", solver, "--json"],
+        head + ["solve", path, "--solver", solver, "--json"],
         capture_output=True, text=True, check=True,
     )
     return json.loads(out.stdout)
@@ -262,6 +274,7 @@ def main():
     parser.add_argument("--openpnm-python", help="a Python with OpenPNM 3.6 installed, for the comparison")
     parser.add_argument("--no-segments", action="store_true")
     parser.add_argument("--no-transient", action="store_true")
+    parser.add_argument("--no-cholmod", action="store_true", help="hide scikit-sparse (a plain install)")
     args = parser.parse_args()
     names = list(FAMILIES) if args.families == "all" else [s.strip() for s in args.families.split(",")]
     unknown = [n for n in names if n not in FAMILIES]
