@@ -1,6 +1,7 @@
 """Where the seconds of one steady solve go, phase by phase, as a user runs it.
 
 Run:  python benchmarks/fracnet_profile.py FILE.npz [FILE.npz ...] [--repeat 2] [--solver auto]
+      [--no-cholmod]
 
 Each repeat runs ``python -m fracnet solve FILE --json`` in a fresh process, on one
 thread, under ``cProfile`` timed with the process's CPU clock (``time.process_time``:
@@ -41,6 +42,11 @@ PHASES = {
     "amg setup": ["amg.py:laplacian_sa_solver"],
     "cg": ["amg.py:balance_cg"],
     "direct": ["solve.py:_direct"],
+    "  eliminate": ["solve.py:_eliminate_sparse_nodes"],
+    "  order (geom.)": ["ordering.py:nested_dissection", "direct.py:_upper_edges",
+                        "direct.py:_symmetric_permutation"],
+    "  factorise": ["direct.py:factorize"],
+    "  back-solve": ["direct.py:solve"],
     "fill dead ends": ["solve.py:_fill_dead_ends"],
     "fluxes+balance": ["solve.py:_fluxes", "solve.py:_global_balance"],
     "refinement": ["solve.py:_refine"],
@@ -49,6 +55,8 @@ PHASES = {
 CHILD = r"""
 import cProfile, json, pstats, sys, time
 cpu0, wall0 = time.process_time(), time.perf_counter()
+if sys.argv[3] == "no-cholmod":  # as on a plain install
+    sys.modules["sksparse"] = sys.modules["sksparse.cholmod"] = None
 from fracnet import cli
 import fracnet.amg as amg
 levels = []
@@ -78,10 +86,10 @@ print(json.dumps(dict(cpu_import=cpu_import, cpu_main=time.process_time() - cpu0
 """
 
 
-def profile_once(path, solver):
+def profile_once(path, solver, cholmod=True):
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", NUMBA_NUM_THREADS="1")
     t = time.perf_counter()
-    out = subprocess.run([sys.executable, "-c", CHILD, path, solver], capture_output=True, text=True, env=env)
+    out = subprocess.run([sys.executable, "-c", CHILD, path, solver, "cholmod" if cholmod else "no-cholmod"], capture_output=True, text=True, env=env)
     if out.returncode:
         raise RuntimeError(out.stderr)
     data = json.loads(out.stdout.strip().splitlines()[-1])
@@ -89,11 +97,19 @@ def profile_once(path, solver):
     return data
 
 
+#: outer phase -> the phases inside it (printed indented), subtracted from it so that
+#: the phases add up; "factorise" holds CHOLMOD's (or qdldl's) analysis and
+#: factorisation, the geometric ordering taken out.
+NESTED = {"direct": ["  eliminate", "  factorise", "  back-solve"], "  factorise": ["  order (geom.)"]}
+
+
 def phase_seconds(cum):
     """CPU seconds per phase from cProfile's cumulative times."""
     seconds = {}
     for phase, functions in PHASES.items():
         seconds[phase] = sum(cum.get(f, 0.0) for f in functions)
+    for outer, inner in NESTED.items():
+        seconds[outer] -= sum(seconds[p] for p in inner)
     # load_network validates the network once; boundary_sets validates it again.
     seconds["output"] = cum.get("commandline.py:run_command", 0.0) - cum.get("cli.py:compute", 0.0)
     return seconds
@@ -104,13 +120,14 @@ def main():
     parser.add_argument("files", nargs="+")
     parser.add_argument("--repeat", type=int, default=2)
     parser.add_argument("--solver", default="auto")
+    parser.add_argument("--no-cholmod", action="store_true", help="hide scikit-sparse (a plain install)")
     args = parser.parse_args()
     for path in args.files:
-        runs = [profile_once(path, args.solver) for _ in range(args.repeat)]
+        runs = [profile_once(path, args.solver, not args.no_cholmod) for _ in range(args.repeat)]
         load = os.getloadavg()[0]
         result = runs[0]["result"]
         print(f"\n{os.path.basename(path)}: {result['n_nodes']} nodes, {result['n_edges']} edges, "
-              f"{result['solver']} {result['iterations']} it, balance {result['balance']:.1e}; "
+              f"{result['solver']} {result['iterations']} it{'' if not args.no_cholmod else ', without CHOLMOD'}, balance {result['balance']:.1e}; "
               f"load {load:.1f}; CPU seconds per phase, {args.repeat} fresh processes")
         table = [phase_seconds(r["cum"]) for r in runs]
         for r, t in zip(runs, table):

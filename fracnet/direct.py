@@ -10,9 +10,10 @@ Three backends, the first one installed being the default (CHOLMOD only from
 ``CHOLMOD_MIN_UNKNOWNS`` unknowns on):
 
 * ``"cholmod"`` (optional): CHOLMOD's *supernodal* Cholesky ``P A P^T = L L^T``, with
-  AMD ordering, through scikit-sparse.  A supernodal factorisation gathers columns of
-  ``L`` with the same sparsity into dense blocks and works on them with BLAS-3, which
-  the column-by-column codes below cannot.  scikit-sparse has no self-contained wheel:
+  AMD ordering or the geometric one below, through scikit-sparse.  A supernodal
+  factorisation gathers columns of ``L`` with the same sparsity into dense blocks and
+  works on them with BLAS-3, which the column-by-column codes below cannot.
+  scikit-sparse has no self-contained wheel:
   it builds against the system's SuiteSparse (Debian/Ubuntu: ``apt-get install
   libsuitesparse-dev``, then ``pip install "scikit-sparse>=0.4.12,<0.5"``; 0.5 needs
   SuiteSparse 7).  Where it reports the matrix not positive definite (a pivot lost to
@@ -24,7 +25,26 @@ Three backends, the first one installed being the default (CHOLMOD only from
   one triangle of the factor, no pivot search.
 * ``"superlu"``: ``scipy.sparse.linalg.splu`` with its column ordering COLAMD, an LU
   factorisation that ignores the symmetry (what ``scipy.sparse.linalg.spsolve`` and
-  OpenPNM's default solver run).  Used when neither of the others is installed.
+  OpenPNM's default solver run).  Used when neither of the others is installed, and
+  in place of qdldl on large regular graphs, in the geometric ordering without
+  pivoting (``SUPERLU_GEOMETRIC_MIN_UNKNOWNS``).
+
+**The geometric ordering.**  Where ``factorize`` is given the unknowns' coordinates
+and the graph is regular (``GEOMETRIC_MIN_REGULAR_FRACTION``: a dense DFN, a lattice,
+Voronoi joints), CHOLMOD and SuperLU factorise ``A`` permuted by a geometric nested
+dissection (:func:`fracnet.ordering.nested_dissection`) in that order, instead of
+ordering it themselves.  On the dense 1e6-edge DFN AMD's analysis was the largest
+phase of the whole solve; the geometric ordering costs a third of it, for about 15 %
+more fill and the same factorisation time (CHOLMOD, one thread, load 10-12, CPU s:
+AMD analysis 0.62-0.75, factorisation 0.70-0.72, solve 0.07; geometric ordering
+0.13-0.16 and 0.05 for permuting the matrix, analysis 0.10-0.11, factorisation 0.66-0.78,
+solve 0.07; fill 17.2e6 against 20.1e6 entries).  On irregular DFNs (sparse,
+power-law and lognormal lengths, two oriented sets) straight cuts are poor
+separators and AMD stays: see ``GEOMETRIC_MIN_REGULAR_FRACTION``.  CHOLMOD's
+supernode amalgamation (``nrelax``, ``zrelax``, which scikit-sparse does not expose)
+was tried from C on the same matrix: 21e3 to 63e3 supernodes, the same factorisation
+time; a METIS ordering (2.6 s of analysis) halves the flops, 1.3e9 against 2.9e9,
+and was no faster either.
 
 Measured on the reduced systems of ``fracnet.solve`` after its star-mesh elimination
 (CPU seconds of factor + solve, one thread, two runs each on a loaded machine; the
@@ -45,6 +65,7 @@ i.e. ordering and symbolic factorisation, + numeric factorisation + solve):
 network                             unknowns   CHOLMOD supernodal  qdldl
 ==================================  =========  ==================  =====
 dense DFN, 1e6 edges (no elim.)     4.88e5     0.74 + 0.67 + 0.07  2.5-3.4
+ ... geometric ordering (above)     4.88e5     0.25 + 0.70 + 0.07  -
 power-law DFN, 1e6 edges            2.95e5     0.34 + 0.24 + 0.03  0.94
 constant sparse DFN, 1e6 edges      2.66e5     0.34 + 0.18 + 0.02  0.65
 Voronoi, 1e6 blocks (no elim.)      1.92e6     3.16 + 5.18 + 0.27  -
@@ -63,7 +84,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-__all__ = ["BACKENDS", "available_backends", "default_backend", "factorize"]
+__all__ = ["BACKENDS", "available_backends", "default_backend", "geometric_backend", "factorize"]
 
 BACKENDS = ("cholmod", "qdldl", "superlu")
 
@@ -95,6 +116,17 @@ def available_backends() -> tuple:
 CHOLMOD_MIN_UNKNOWNS = 200_000
 
 
+def geometric_backend(backend: str, A, coordinates=None) -> str:
+    """``backend``, or ``"superlu"`` in its place where it is ``"qdldl"`` and SuperLU in
+    the geometric ordering was measured faster: a regular graph
+    (``GEOMETRIC_MIN_REGULAR_FRACTION``) of ``SUPERLU_GEOMETRIC_MIN_UNKNOWNS``
+    unknowns or more, whose ``coordinates`` are given."""
+    if (backend == "qdldl" and coordinates is not None and A.shape[0] >= SUPERLU_GEOMETRIC_MIN_UNKNOWNS
+            and regular_fraction(A) >= GEOMETRIC_MIN_REGULAR_FRACTION):
+        return "superlu"
+    return backend
+
+
 def default_backend(n: int | None = None) -> str:
     """The first of :data:`BACKENDS` that is installed: ``"cholmod"`` when
     scikit-sparse imports (and the system has at least ``CHOLMOD_MIN_UNKNOWNS``
@@ -106,9 +138,25 @@ def default_backend(n: int | None = None) -> str:
 
 
 class _SuperLU:
-    """SuperLU's LU with COLAMD, behind the same ``.solve(b)`` as qdldl's solver."""
+    """SuperLU's LU with COLAMD, behind the same ``.solve(b)`` as qdldl's solver; with
+    the geometric ordering where the unknowns' coordinates are given and the graph is
+    regular (as for CHOLMOD)."""
 
-    def __init__(self, A: sp.csr_matrix):
+    def __init__(self, A: sp.csr_matrix, coordinates=None):
+        self._perm = None
+        self.ordering = "colamd"
+        if coordinates is not None and regular_fraction(A) >= GEOMETRIC_MIN_REGULAR_FRACTION:
+            from .ordering import nested_dissection
+
+            self._perm = nested_dissection(coordinates, _upper_edges(A))
+            csc = _symmetric_permutation(A, self._perm)
+            csc.sort_indices()
+            # The matrix is symmetric positive definite: no pivoting is needed, so the
+            # ordering stays the one given, and the factor is that of a Cholesky.
+            self._lu = spla.splu(csc, permc_spec="NATURAL", diag_pivot_thresh=0.0,
+                                 options=dict(SymmetricMode=True))
+            self.ordering = "geometric"
+            return
         # A is symmetric: its CSR arrays are its CSC arrays, no conversion needed.
         csc = sp.csc_matrix((A.data, A.indices, A.indptr), shape=A.shape)
         # COLAMD (SuperLU's default) measured faster than minimum degree on A^T + A in
@@ -116,32 +164,118 @@ class _SuperLU:
         self._lu = spla.splu(csc, permc_spec="COLAMD")
 
     def solve(self, b: np.ndarray) -> np.ndarray:
-        return self._lu.solve(b)
+        if self._perm is None:
+            return self._lu.solve(b)
+        x = np.empty(len(b))
+        x[self._perm] = self._lu.solve(np.ascontiguousarray(b[self._perm], dtype=float))
+        return x
+
+
+#: The geometric ordering is used where at least this fraction of the unknowns have
+#: the same number of neighbours: a regular mesh of crossings (a dense DFN: 92 % of
+#: its nodes have 4 neighbours; a lattice) or of joint triple points (Voronoi: 96 %
+#: have 3).  There a straight cut is about as small a separator as any.  A DFN with
+#: many fracture tips, T-junctions and chains (sparse, power-law, lognormal lengths,
+#: two oriented sets: 40-53 % of the nodes of the most common degree, once the sparse
+#: nodes are eliminated) has much smaller separators where the graph is thin, which
+#: AMD's local choices find and straight cuts do not: there the geometric ordering
+#: gave 1.6-1.9x AMD's fill and 4-6x its flops, and the factorisation was no faster
+#: overall (CHOLMOD, one thread, load 11: power-law DFN 0.67 s both ways, 2 sets
+#: 0.79-0.93 against 0.74-0.77, sparse 0.53-0.55 against 0.52-0.56).
+GEOMETRIC_MIN_REGULAR_FRACTION = 0.8
+
+
+#: Without CHOLMOD, a regular system of at least this many unknowns is factorised by
+#: SuperLU in the geometric ordering rather than by qdldl with AMD (both without
+#: pivoting, the matrix being symmetric positive definite).  Measured, CPU s of
+#: factorisation + solve, one thread, load 10, 2 runs each, qdldl / SuperLU
+#: geometric: dense DFN 3.1e4 unknowns 0.06-0.08 / 0.09-0.10; 1.2e5 0.38-0.39 /
+#: 0.42-0.44; lattice 200 x 200 (4.0e4) 0.08-0.10 / 0.14; 400 x 400 (1.6e5)
+#: 0.85-0.86 / 0.75-0.80; the whole solve of the dense 1e6-edge DFN (4.9e5) 3.83-4.00
+#: / 2.49-2.50.
+SUPERLU_GEOMETRIC_MIN_UNKNOWNS = 150_000
+
+
+def regular_fraction(A) -> float:
+    """Fraction of the rows of ``A`` (a graph Laplacian, diagonal stored) with the most
+    common number of off-diagonal entries, i.e. of neighbours."""
+    degree = np.diff(sp.csr_matrix(A).indptr) - 1
+    return float(np.bincount(degree).max() / len(degree)) if len(degree) else 0.0
+
+
+def _symmetric_permutation(A: sp.csr_matrix, perm: np.ndarray) -> sp.csc_matrix:
+    """``B = A[perm][:, perm]`` of a symmetric CSR ``A``, returned as CSC (the same
+    arrays, by symmetry), with its column indices unsorted within each column.
+
+    Row ``i`` of ``B`` is row ``perm[i]`` of ``A`` with every column ``j`` renamed
+    ``inv[j]``: one gather of ``A``'s arrays, no sort (CHOLMOD accepts unsorted
+    columns; scipy's two fancy-indexing passes took 0.07 s against 0.05 s here on the
+    dense DFN's 2.4e6 entries).
+    """
+    n = A.shape[0]
+    itype = A.indices.dtype
+    inv = np.empty(n, dtype=itype)
+    inv[perm] = np.arange(n, dtype=itype)
+    lengths = np.diff(A.indptr)[perm]
+    indptr = np.zeros(n + 1, dtype=A.indptr.dtype)
+    np.cumsum(lengths, out=indptr[1:])
+    source = np.repeat(A.indptr[perm] - indptr[:-1], lengths) + np.arange(indptr[-1], dtype=A.indptr.dtype)
+    return sp.csc_matrix((A.data[source], inv[A.indices[source]], indptr), shape=A.shape)
+
+
+def _upper_edges(A: sp.csr_matrix) -> np.ndarray:
+    """The off-diagonal entries ``(i, j)``, ``i < j``, of a symmetric CSR matrix: the
+    edges of its graph, each once."""
+    rows = np.repeat(np.arange(A.shape[0], dtype=A.indices.dtype), np.diff(A.indptr))
+    upper = A.indices > rows
+    return np.column_stack([rows[upper], A.indices[upper]])
 
 
 class _CHOLMOD:
-    """CHOLMOD's supernodal Cholesky with AMD ordering (scikit-sparse); qdldl where
-    CHOLMOD finds a non-positive pivot."""
+    """CHOLMOD's supernodal Cholesky (scikit-sparse), ordered by geometric nested
+    dissection where the unknowns' coordinates are given and the graph is regular
+    (``GEOMETRIC_MIN_REGULAR_FRACTION``), else by AMD; qdldl where CHOLMOD finds a
+    non-positive pivot."""
 
-    def __init__(self, A: sp.csr_matrix):
+    def __init__(self, A: sp.csr_matrix, coordinates=None):
         from sksparse.cholmod import CholmodNotPositiveDefiniteError, cholesky
 
-        # A is symmetric: its CSR arrays are its CSC arrays; CHOLMOD reads the lower
-        # triangle.  AMD, not CHOLMOD's default (which may try METIS): on the dense
-        # 1e6-edge DFN a METIS ordering took 2.5 s against 0.6 s for AMD's analysis,
-        # for a factorisation only 15 % faster.
-        csc = sp.csc_matrix((A.data, A.indices, A.indptr), shape=A.shape)
         self.fell_back_to = None  # the backend that factorised instead, if any
+        self._perm = None
+        self.ordering = "amd"
+        if coordinates is not None and regular_fraction(A) >= GEOMETRIC_MIN_REGULAR_FRACTION:
+            # Geometric nested dissection (fracnet.ordering), passed to CHOLMOD as
+            # the matrix permuted by it, analysed in its natural order.  Why: AMD's
+            # analysis was the largest single phase of a dense DFN's solve (0.63-0.68
+            # s of 1.4 s), this ordering and the analysis of the permuted matrix
+            # take 0.2-0.3 s, and the factorisation the same time (table above).
+            from .ordering import nested_dissection
+
+            self._perm = nested_dissection(coordinates, _upper_edges(A))
+            csc, ordering = _symmetric_permutation(A, self._perm), "natural"
+            self.ordering = "geometric"
+        else:
+            # A is symmetric: its CSR arrays are its CSC arrays; CHOLMOD reads the
+            # lower triangle.  AMD, not CHOLMOD's default (which may try METIS): on
+            # the dense 1e6-edge DFN a METIS ordering took 2.5 s against 0.6 s for
+            # AMD's analysis, for a factorisation no faster.
+            csc, ordering = sp.csc_matrix((A.data, A.indices, A.indptr), shape=A.shape), "amd"
         try:
-            self._factor = cholesky(csc, mode="supernodal", ordering_method="amd")
+            self._factor = cholesky(csc, mode="supernodal", ordering_method=ordering)
         except CholmodNotPositiveDefiniteError:
             self.fell_back_to = "qdldl" if _imports("qdldl") else "superlu"
             self._factor = _QDLDL(A) if self.fell_back_to == "qdldl" else _SuperLU(A)
+            self._perm, self.ordering = None, "amd" if self.fell_back_to == "qdldl" else "colamd"
 
     def solve(self, b: np.ndarray) -> np.ndarray:
         if isinstance(self._factor, (_QDLDL, _SuperLU)):
             return self._factor.solve(b)
-        return np.asarray(self._factor(np.ascontiguousarray(b, dtype=float))).ravel()
+        b = np.ascontiguousarray(b, dtype=float)
+        if self._perm is None:
+            return np.asarray(self._factor(b)).ravel()
+        x = np.empty_like(b)
+        x[self._perm] = np.asarray(self._factor(b[self._perm])).ravel()
+        return x
 
 
 class _Empty:
@@ -171,7 +305,7 @@ class _QDLDL:
         return np.asarray(self._solver.solve(np.ascontiguousarray(b, dtype=float)))
 
 
-def factorize(A, backend: str | None = None):
+def factorize(A, backend: str | None = None, coordinates=None):
     """Factorise the symmetric positive definite ``A`` once, for one or many solves.
 
     Parameters
@@ -181,16 +315,25 @@ def factorize(A, backend: str | None = None):
         in any units: the factorisation is scale-free).  Only its symmetry and
         definiteness are relied on, not checked.
     backend : {"cholmod", "qdldl", "superlu"}, optional
-        Default: ``default_backend(n)`` for the ``n`` unknowns of ``A``.  A backend
-        that is not installed raises ``ValueError``.
+        Default: ``default_backend(n)`` for the ``n`` unknowns of ``A``, SuperLU in
+        place of qdldl on large regular graphs with coordinates
+        (:func:`geometric_backend`).  A backend that is not installed raises
+        ``ValueError``.
+    coordinates : (n, 2) array, optional
+        Where the unknowns lie in the plane (m; the nodes of the network).  With the
+        ``"cholmod"`` and ``"superlu"`` backends, on a regular graph
+        (``GEOMETRIC_MIN_REGULAR_FRACTION``) they give the fill-reducing ordering,
+        geometric nested dissection (:func:`fracnet.ordering.nested_dissection`), in
+        place of AMD or COLAMD; qdldl orders by AMD whatever is given.
 
     Returns
     -------
-    object with ``.solve(b) -> x`` for a right-hand side ``b`` of shape ``(n,)``, and
-    ``.backend``, the name of the backend that factorised.
+    object with ``.solve(b) -> x`` for a right-hand side ``b`` of shape ``(n,)``,
+    ``.backend``, the name of the backend that factorised, and ``.ordering``, its
+    fill-reducing ordering (``"geometric"``, ``"amd"`` or ``"colamd"``).
     """
     if backend is None:
-        backend = default_backend(A.shape[0])
+        backend = geometric_backend(default_backend(A.shape[0]), A, coordinates)
     if backend not in BACKENDS:
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
     if not _imports(_MODULES[backend]):  # that one only: loading CHOLMOD takes time
@@ -201,9 +344,20 @@ def factorize(A, backend: str | None = None):
         raise ValueError(f"A must be a square matrix, got shape {A.shape}")
     A = sp.csr_matrix(A)
     A.sort_indices()
+    if coordinates is not None:
+        coordinates = np.asarray(coordinates, dtype=float)
+        if coordinates.shape != (A.shape[0], 2):
+            raise ValueError(
+                f"coordinates must have shape ({A.shape[0]}, 2), one point per unknown, "
+                f"got {coordinates.shape}"
+            )
     if A.shape[0] == 0:
         factor = _Empty(A)
+    elif backend == "qdldl":
+        factor = _QDLDL(A)
     else:
-        factor = {"cholmod": _CHOLMOD, "qdldl": _QDLDL, "superlu": _SuperLU}[backend](A)
+        factor = {"cholmod": _CHOLMOD, "superlu": _SuperLU}[backend](A, coordinates)
     factor.backend = getattr(factor, "fell_back_to", None) or backend
+    if not hasattr(factor, "ordering"):
+        factor.ordering = {"qdldl": "amd", "superlu": "colamd", "cholmod": "amd"}[backend]
     return factor

@@ -109,6 +109,11 @@ class TransientFlow:
         if self.solver == "direct":
             from .direct import factorize
 
+            # AMD, not the geometric ordering (no coordinates given): the factor is
+            # reused at every step, and AMD's has less fill.  Measured on Voronoi 1e6
+            # blocks (1.9e6 unknowns, CHOLMOD, one thread, load 10, CPU s): factorisation
+            # 7.7 s with AMD, 6.7 s geometric; step 258 ms against 286 ms (fill 74.7e6
+            # and 78.6e6 entries), so AMD is ahead after some 35 steps.
             self._lu = factorize(self._matrix)
         else:
             self._amg = laplacian_sa_solver(self._matrix, **AMG_SETTINGS)
@@ -253,7 +258,7 @@ def compressible_step(network: Network, content, volume, dt: float, fluid: Fluid
     if len(free):
         from .direct import factorize
 
-        p[free] = factorize((A + sp.diags(storage)).tocsr()).solve(b)
+        p[free] = factorize((A + sp.diags(storage)).tocsr(), coordinates=network.nodes[free]).solve(b)
     end = fluid_content(volume, p, fluid)
     end[fixed] = fluid_content(volume[fixed], value[fixed], fluid)
     return StorageStep(p, end, _boundary_flux(network, conductance, p, fixed), math.fsum(source[~fixed]))
