@@ -680,13 +680,13 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
             return future
 
         # Two tasks per worker in flight: one running, one ready to go.
-        queue = as_completed([submit(1) for _ in range(min(len(waiting), 2 * n_workers))])
-        for future in queue:
+        in_flight = as_completed([submit(1) for _ in range(min(len(waiting), 2 * n_workers))])
+        for future in in_flight:
             for key, run in zip(futures.pop(future), future.result()):
                 rates.append(_work_seconds(run) / cost_of[key])
                 finished(key, run, bar)
             if waiting:
-                queue.add(submit(_batch_size(rates, waiting_costs, n_workers)))
+                in_flight.add(submit(_batch_size(rates, waiting_costs, n_workers)))
     finally:
         if bar is not None:
             bar.close()
