@@ -64,7 +64,7 @@ from .injection import stable_fluid_stiffness_scale
 
 __all__ = ["HollowCylinderResult", "hollow_cylinder_test", "hoop_force", "paper_schedule", "LIMESTONE_PIPES", "hollow_summary",
            "lame_onset_pressure", "radial_darcy_rate", "network_permeability", "FAST_DISCS", "DEFAULT_DISCS",
-           "PAPER_FAILURE", "STAGE_STEPS", "with_rise", "rise_to", "annulus_material"]
+           "PAPER_FAILURE", "STAGE_STEPS", "with_rise", "rise_to", "annulus_material", "JacketedPoreFluid"]
 
 #: Pipe apertures of the limestone.  Assumed (paper 4 gives a rock permeability, not
 #: apertures): a0 = 6 um at zero force, halved at F0 = 1e5 N (~60 MPa over a contact of
@@ -191,6 +191,24 @@ CIRCLE_FRACTION = 0.2
 CIRCLES_PER_RADIUS = 16
 
 
+class JacketedPoreFluid(PoreFluid):
+    """The pore fluid of a *jacketed* annulus: the far field's pressure pushes on the
+    sample's outline (an impermeable membrane round it) and none of it enters the wall.
+
+    The boundary domains, the pores just inside the outline, are held at 0 with the
+    cavity: the wall's pores drain to both, so they stay at ~0 and no fluid flows
+    through the wall.  The load is then the classical thick-walled cylinder's, an
+    external traction ``P`` with no pore pressure in the wall (a drained, jacketed lab
+    test; see :mod:`dem.lab.hollow_theory` for why the difference matters)."""
+
+    def _fixed_values(self) -> np.ndarray:
+        value = super()._fixed_values()
+        value[self.pores.boundary] = 0.0
+        if self.well is not None and self.well.pressure is not None and not self.well_open:
+            value[self.well_domain] = self.well.pressure
+        return value
+
+
 def paper_schedule(hold_pressure: float = 8e6, hold_time: float = 25.0, step: float = 1.2e6,
                    step_time: float = 10.0, max_pressure: float = 60e6) -> list:
     """Paper 4's schedule as ``[(pressure Pa, duration s), ...]``: ``hold_pressure`` for
@@ -255,6 +273,7 @@ class HollowCylinderResult:
     fluid_stiffness_scale: float
     mechanical_steps: dict            # steps run settling the released annulus, in the rise to the first stage, in the schedule
     seconds: dict
+    jacketed: bool = False            # loaded through an impermeable jacket (no flow through the wall)
     sim: object = field(default=None, repr=False)
 
     @property
@@ -411,11 +430,22 @@ def hoop_force(sim, cuts: int = 8) -> np.ndarray:
 def _hoop_balance(sim, pore: PoreFluid, hoop_before, pressure, inner_radius, outer_radius):
     """The change of the hoop force across the radial cuts since ``hoop_before``
     (mean of :func:`hoop_force`'s cuts, N) and what equilibrium of a half annulus under
-    the external ``pressure`` (Pa) asks of it, ``t (-P r_o + integral of p dr)``."""
+    the external ``pressure`` (Pa) asks of it, ``t (-P r_o + integral of p dr)``.
+
+    Jacketed (:class:`JacketedPoreFluid`), ``P`` acts on the outline, through the outer
+    discs' centres, and the boundary domains between it and ``r_o`` are at 0, not at
+    ``P``: ``r_o`` is then the outline's radius (:func:`_outline_radius`)."""
     hoop = float(np.mean(hoop_force(sim) - hoop_before))
-    equilibrium = pore.pores.thickness * (-pressure * outer_radius
+    load_radius = _outline_radius(pore) if isinstance(pore, JacketedPoreFluid) else outer_radius
+    equilibrium = pore.pores.thickness * (-pressure * load_radius
                                           + _pore_pressure_integral(pore, inner_radius, outer_radius))
     return hoop, float(equilibrium)
+
+
+def _outline_radius(pore: PoreFluid) -> float:
+    """Mean radius (m) of the discs on the sample's outline (where the far field pushes)."""
+    ends = np.unique(pore.pores.outline.ravel())
+    return float(np.mean(np.hypot(*pore.sim.x[ends].T)))
 
 
 def _pore_pressure_integral(pore: PoreFluid, inner_radius, outer_radius, bins: int = 16) -> float:
@@ -451,12 +481,15 @@ def _cavity_inflow(pore: PoreFluid, fluid: Fluid) -> float:
 def _effective_radii(pore: PoreFluid):
     """Radii (m) where the network holds its pressures: the cavity domain's (a circle of
     its triangles' area: the pressure acts on the polygon through its wall discs'
-    centres) and the mean radius of the outer boundary domains' centroids."""
+    centres) and the mean radius of the outer boundary domains' centroids (jacketed:
+    of the outline, where the load acts, :func:`_outline_radius`)."""
     pores, x = pore.pores, pore.sim.x
     tri = pores.triangles[pores.triangle_domain == pore.well_domain]
     a, b, c = x[tri[:, 0]], x[tri[:, 1]], x[tri[:, 2]]
     area = 0.5 * np.sum((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
     r_in = float(np.sqrt(area / np.pi))
+    if isinstance(pore, JacketedPoreFluid):
+        return r_in, _outline_radius(pore)
     r_out = float(np.mean(np.hypot(*pores.network.nodes[pores.boundary].T)))
     return r_in, r_out
 
@@ -555,7 +588,7 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
                          fluid: Fluid = WATER, time_scale: float | None = None,
                          fluid_stiffness_scale: float | None = None, measure_ucs: bool = True,
                          couple_every: int = 5, flow_every: int = 50, keep: bool = False,
-                         progress: bool = False) -> HollowCylinderResult:
+                         progress: bool = False, jacketed: bool = False) -> HollowCylinderResult:
     """The hollow cylinder under external fluid pressure (see the module docstring).
 
     Parameters
@@ -583,6 +616,10 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
         beta (>= 1); default the smallest stable one.
     measure_ucs : bool
         Run the uniaxial test of the same material for the UCS (else NaN).
+    jacketed : bool
+        Load the outline with ``P`` through an impermeable jacket
+        (:class:`JacketedPoreFluid`): no flow through the wall, no pore pressure in it.
+        Default False: paper 4's test, the fluid flows through the wall into the cavity.
     """
     t_start = _time.perf_counter()
     stages = _check_inputs(inner_radius, outer_radius, paper_schedule() if schedule is None else schedule, time_scale)
@@ -608,7 +645,7 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
         else float(fluid_stiffness_scale)
     sim.external -= probe._force
     scaled = Fluid(viscosity=fluid.viscosity / (S * beta), bulk_modulus=fluid.bulk_modulus / beta)
-    pore = PoreFluid(sim, pipes, scaled, far_field_pressure=0.0, well=cavity)
+    pore = (JacketedPoreFluid if jacketed else PoreFluid)(sim, pipes, scaled, far_field_pressure=0.0, well=cavity)
     circles = _Circles(inner_radius, outer_radius)
     before = circles.effective(sim)
     hoop_before = hoop_force(sim)
@@ -677,7 +714,8 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
         history["flow"].append(_cavity_inflow(pore, fluid))
         history["k"].append(k)
         history["k_mean"].append(permeability["mean"])
-        history["darcy"].append(radial_darcy_rate(k, applied, r_in, r_out, pore.pores.thickness, fluid.viscosity))
+        drop = 0.0 if jacketed else applied  # jacketed: no pressure difference across the wall
+        history["darcy"].append(radial_darcy_rate(k, drop, r_in, r_out, pore.pores.thickness, fluid.viscosity))
         hoop, hoop_eq = _hoop_balance(sim, pore, hoop_before, applied, inner_radius, outer_radius)
         history["hoop"].append(hoop)
         history["hoop_eq"].append(hoop_eq)
@@ -723,7 +761,7 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
         crack_radius=radius_of_crack, crack_type=kind, crack_pressure=crack_pressure, ucs=ucs,
         lame_onset=lame_onset_pressure(ucs, inner_radius, outer_radius), effective_radii=(r_in, r_out),
         n_discs=int(len(sim.radius)), n_bonds=int(bonds), time_scale=S, fluid_stiffness_scale=beta,
-        mechanical_steps=mechanical_steps,
+        mechanical_steps=mechanical_steps, jacketed=bool(jacketed),
         seconds=dict(specimen=t_specimen - t_start, test=t_test - t_specimen, ucs=t_end - t_test,
                      total=t_end - t_start),
         sim=sim if keep else None)

@@ -175,6 +175,31 @@ def test_flow_into_the_cavity_is_radial_darcy(small_pressures):
     assert np.all((1e-15 < r.permeability) & (r.permeability < 1e-13))
 
 
+def test_jacketed_annulus_has_no_flow_through_its_wall():
+    """Jacketed (``jacketed=True``): the outside's pressure pushes on the outline and
+    none of it enters the wall, whose pores drain to the cavity and to the jacket's
+    inside, both at 0.  The material's radii (~190 discs; ~3 s), 1 and 2 MPa.  The pore
+    pressure in the measurement circles stays below 1e-6 of P (drained, the same
+    annulus has 0.45-1.0 P there), the flow into the cavity below 1e-6 of the drained
+    annulus's, and equilibrium holds with the load on the outline: within 2 % (measured
+    1.012; the pore pressure's binning, as the drained one's 1.025-1.029 on these radii)."""
+    schedule = [(p, 10.0) for p in PRESSURES]
+    jacketed = hollow_cylinder_test("limestone", fast=True, schedule=schedule, measure_ucs=False, jacketed=True)
+    drained = hollow_cylinder_test("limestone", fast=True, schedule=schedule, measure_ucs=False)
+    assert jacketed.jacketed and not drained.jacketed
+    assert np.allclose(jacketed.pressure, drained.pressure)
+    for result, low, high in ((jacketed, -1e-6, 1e-6), (drained, 0.3, 1.01)):
+        pore = np.array([s["pore_pressure"] / s["pressure"] for s in result.stress_samples])
+        assert np.all((low <= pore) & (pore <= high)), pore
+    assert np.all(np.abs(jacketed.flow_rate) < 1e-6 * drained.flow_rate)
+    ratio = jacketed.hoop_force / jacketed.hoop_force_equilibrium
+    assert np.all(np.abs(ratio - 1) < 0.02), ratio
+    # The load sits on the outline, outside the drained annulus's outer boundary domains.
+    assert drained.effective_radii[1] < jacketed.effective_radii[1] < 18.9e-3
+    s_j, s_d = _samples(jacketed, PRESSURES[-1]), _samples(drained, PRESSURES[-1])
+    assert np.all(s_j[:, 2] < 0) and np.all(s_d[:, 2] < 0)  # both squeezed round the ring
+
+
 def test_formulas():
     assert lame_onset_pressure(46e6, 10.65e-3, 18.9e-3) == pytest.approx(46e6 * (1 - (10.65 / 18.9) ** 2) / 2)
     q = radial_darcy_rate(1e-14, 1e6, 0.01, 0.02, viscosity=1e-3)
