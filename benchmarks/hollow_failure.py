@@ -20,7 +20,34 @@ radii of the ring the load acts on, CPU seconds (``time.process_time``) and the 
 elastic-perfectly-plastic Mohr-Coulomb collapses (``dem.lab.hollow_theory``), jacketed
 and drained, on the nominal radii and on the ring that carries the load.
 
-Measured (one numba thread, two shared cores, load 5-9; seed 0):  see ``RECORDED``.
+Measured (one numba thread, two cores shared with other jobs, load 8-12; seed 0):
+
+* ``lab`` (fast specimens, ~600 discs, platens 3x): peak sigma_1 46.32, 54.05, 65.59,
+  83.06 MPa at sigma_3 0, 2, 5, 10 MPa: UCS 46.65 MPa, N 3.67, phi 34.9 degrees, c 12.2
+  MPa (rms misfit 0.37 MPa; biaxial only 34.5 degrees); Brazilian sigma_t 8.59 MPa,
+  UCS / sigma_t 5.4; 11-66 CPU s a test.  Seed 1: 52.87, 59.23, 71.27 MPa at 0, 2, 5 MPa.
+* ``run``, 2000 discs asked (1698 kept, a wall 12.9 diameters thick): drained (the
+  default, ``benchmarks/hollow_cost.py``) first crack 14.54 MPa at 11.8 mm, failure
+  20.00 MPa (a crack burst); ``--jacketed``: first crack 14.00 MPa at 11.8 mm, failure
+  24.80 MPa (the inner wall caved in, 11 % of its discs moved in; 450 cracks, 418
+  tensile), 240 CPU s (2299 wall s at load 10).
+* The loaded rings at rest (seed 0, 1698 discs): drained 11.51-17.73 mm (the cavity
+  polygon to the outer boundary domains), jacketed 11.51-18.03 mm (to the outline).
+
+``table`` prints (UCS 45.86 MPa of the hollow test, phi 34.9, nu 0.21; MPa)::
+
+                                                nominal 10.65-18.90   drained ring 11.51-17.73  jacketed ring 11.51-18.03
+    jacketed onset (Lame; brittle: collapse)                  15.65                      13.27                      13.59
+    drained onset (poroelastic)                               18.38                      15.10                      15.53
+    jacketed collapse (Mohr-Coulomb, phi)                     62.37                      37.32                      39.83
+    jacketed collapse (phi = 0: UCS ln(b/a))                  26.31                      19.82                      20.59
+    drained collapse (UCS ln(b/a), any phi)                   26.31                      19.82                      20.59
+
+The drained annulus fails at the drained collapse of its loaded ring (1.01 x; 0.95-1.07 x
+at 191-3126 discs, ``benchmarks/hollow_failure_resolution.py``); jacketed, 1.20 x the
+``phi = 0`` collapse of its ring, far below the plastic Mohr-Coulomb figure (a brittle
+wall).  The paper's 32.4 MPa is 1.23 x the drained collapse of the nominal wall with its
+UCS of 46 MPa.
 """
 
 from __future__ import annotations
@@ -33,8 +60,13 @@ import numpy as np
 
 R_I, R_O = 10.65e-3, 18.9e-3
 
-#: This code's figures, as ``lab`` and ``run`` printed them (seed 0).  Filled in below.
-RECORDED = dict()
+#: This code's figures, as ``lab`` and ``run`` printed them (seed 0, see above).
+RECORDED = dict(
+    ucs=45.86e6, phi=34.9, nu=0.21,
+    drained=dict(discs=1698, ring=(11.508e-3, 17.729e-3), first=14.54e6, failure=20.00e6, why="crack burst"),
+    jacketed=dict(discs=1698, ring=(11.508e-3, 18.030e-3), first=14.00e6, failure=24.80e6,
+                  why="inner wall caved in"),
+)
 
 
 def lab(args) -> None:
@@ -89,7 +121,35 @@ def run(args) -> None:
 
 
 def table(args) -> None:
-    raise SystemExit("table: written once the figures are in")
+    from dem.lab.hollow import PAPER_FAILURE, lame_onset_pressure
+    from dem.lab.hollow_theory import (drained_collapse_pressure, drained_onset_pressure,
+                                       mohr_coulomb_collapse_pressure)
+
+    ucs = (RECORDED["ucs"] if args.ucs is None else args.ucs * 1e6)
+    phi = np.radians(RECORDED["phi"] if args.phi is None else args.phi)
+    nu = RECORDED["nu"] if args.nu is None else args.nu
+    rings = [("nominal", R_I, R_O)] + [(f"{label} ring", *RECORDED[key]["ring"])
+                                       for label, key in (("drained", "drained"), ("jacketed", "jacketed"))
+                                       if key in RECORDED]
+    print(f"UCS {ucs / 1e6:.2f} MPa, phi {np.degrees(phi):.1f} deg, nu {nu}; MPa:")
+    print(f"{'':44s}" + "".join(f"{f'{name} {a * 1e3:.2f}-{b * 1e3:.2f}':>27s}" for name, a, b in rings))
+    theory = [
+        ("jacketed onset (Lame; brittle: collapse)", lambda a, b: lame_onset_pressure(ucs, a, b)),
+        ("drained onset (poroelastic)", lambda a, b: drained_onset_pressure(ucs, a, b, nu)),
+        ("jacketed collapse (Mohr-Coulomb, phi)", lambda a, b: mohr_coulomb_collapse_pressure(ucs, phi, a, b)),
+        ("jacketed collapse (phi = 0: UCS ln(b/a))", lambda a, b: mohr_coulomb_collapse_pressure(ucs, 0.0, a, b)),
+        ("drained collapse (UCS ln(b/a), any phi)", lambda a, b: drained_collapse_pressure(ucs, a, b)),
+    ]
+    for label, formula in theory:
+        print(f"{label:44s}" + "".join(f"{formula(a, b) / 1e6:27.2f}" for _, a, b in rings))
+    for key in ("drained", "jacketed"):
+        if key in RECORDED:
+            r = RECORDED[key]
+            print(f"this code, {key} ({r['discs']} discs, recorded): first crack {r['first'] / 1e6:.2f}, failure "
+                  f"{r['failure'] / 1e6:.2f} ({r['why']})")
+    print(f"paper 4 (PFC3D, drained, a slice loaded, fixed walls elsewhere): failure "
+          f"{PAPER_FAILURE[0] / 1e6:.1f}-{PAPER_FAILURE[1] / 1e6:.1f}, first crack ~26; its drained collapse "
+          f"UCS ln(b/a) with its UCS of 46: {drained_collapse_pressure(46e6, R_I, R_O) / 1e6:.2f}")
 
 
 def main() -> None:

@@ -28,6 +28,20 @@ the same test):
 
 (~: the thickness from the radii's 1/sqrt(n) scaling.)  The failure pressure rises
 slowly past ~13 discs across, far below the paper's 32.4 MPa (0.71 at 3126 discs).
+
+Why (``benchmarks/hollow_failure.py``, ``dem.lab.hollow_theory``): a drained wall (the
+fluid flowing through it) of perfectly-plastic rock collapses at ``UCS ln(r_out/r_in)``
+whatever its friction angle, and the ring that carries the load runs from the cavity
+polygon to the outer boundary domains (``effective_radii``, at rest, seed 0):
+
+    discs  loaded ring mm   UCS ln(r_out/r_in) MPa   failure / it
+      191  13.18-15.90                8.63               1.07
+     1698  11.51-17.73               19.82               1.01
+     2340  11.34-17.95               21.06               0.95
+     3126  11.28-18.08               21.66               1.06
+
+(the rings from the annulus built and settled, the cavity well and boundary domains of
+its pore network; 1.6-140 CPU s each).  The script prints the ring and the ratio too.
 """
 
 from __future__ import annotations
@@ -39,6 +53,7 @@ import time
 import numpy as np
 
 from dem.lab.hollow import PAPER_FAILURE, hollow_cylinder_test, lame_onset_pressure
+from dem.lab.hollow_theory import drained_collapse_pressure
 
 
 def main() -> None:
@@ -67,10 +82,13 @@ def main() -> None:
         cpu, wall = time.process_time() - c0, time.perf_counter() - w0
         thick = (r_o - r_i) / (2 * r.sim.radius.mean())
         across = (r.first_crack_radius - r_i) / (r_o - r_i)
+        ring_in, ring_out = r.effective_radii  # at the last stage (the table above: at rest)
         print(f"{n or 'own':>5} {r.n_discs:5d} {thick:6.1f} {r.first_crack_pressure / 1e6:7.2f} "
               f"{r.first_crack_radius * 1e3:6.2f} {across:6.2f} {r.failure_pressure / 1e6:8.2f} "
               f"{r.first_crack_pressure / onset:6.2f} {r.failure_pressure / onset:7.2f} {r.failure_pressure / paper:6.2f} "
-              f"{cpu:6.0f} {wall:6.0f} {os.getloadavg()[0]:5.1f}  {r.failure_reason}; cracks {r.n_cracks} "
+              f"{cpu:6.0f} {wall:6.0f} {os.getloadavg()[0]:5.1f}  ring {ring_in * 1e3:.2f}-{ring_out * 1e3:.2f} mm, "
+              f"failure / UCS ln(r_out/r_in) {r.failure_pressure / drained_collapse_pressure(ucs, ring_in, ring_out):.2f}; "
+              f"{r.failure_reason}; cracks {r.n_cracks} "
               f"(tensile {r.n_tensile}); steps {r.mechanical_steps}", flush=True)
 
 

@@ -163,55 +163,115 @@ checks.append(("failure below the UCS (a stress concentration fails the wall)", 
 
 # %% [markdown]
 # In the paper cracks start near the cavity, where Lamé's hoop stress is largest, and grow
-# outwards.  How the bonded-disc wall does depends on how many discs it is thick
-# (`benchmarks/hollow_failure_resolution.py` and `benchmarks/hollow_cost.py`, seed 0,
-# the full stage length; onset 15.65 MPa from the UCS of 45.86 MPa measured at the
-# material's radii; "across": where the first crack is, 0 at the cavity, 1 outside):
+# outwards.  Here too, from a wall ~13 discs thick on.  The failure pressure at four
+# resolutions (`benchmarks/hollow_failure_resolution.py` and `benchmarks/hollow_cost.py`,
+# seed 0, the full stage length; "across": where the first crack is, 0 at the cavity, 1
+# outside; "loaded ring": from the cavity polygon through the inner discs' centres to the
+# outer boundary domains, `effective_radii`; the last two columns are explained below,
+# with the UCS of 45.86 MPa measured at the material's radii):
 #
-# | asked | kept | wall, diameters | first crack MPa, r (across) | failure MPa | 1st / onset | fail / onset | / paper |
+# | asked | kept | wall, diameters | loaded ring, mm | first crack MPa, r (across) | failure MPa | `UCS ln(r_out/r_in)` | failure / it |
 # |---|---|---|---|---|---|---|---|
-# | material's radii | 191 | 4.8 | 8.20 at 16.5 mm (0.71) | 9.20 | 0.52 | 0.59 | 0.28 |
-# | 2000 (default) | 1698 | 12.9 | 14.54 at 11.8 mm (0.14) | 20.00 | 0.93 | 1.28 | 0.62 |
-# | 2700 | 2340 | ~15.0 | 11.48 at 11.3 mm (0.08) | 20.00 | 0.73 | 1.28 | 0.62 |
-# | 3500 | 3126 | ~17.1 | 14.28 at 11.6 mm (0.11) | 22.87 | 0.91 | 1.46 | 0.71 |
+# | material's radii | 191 | 4.8 | 13.18-15.90 | 8.20 at 16.5 mm (0.71) | 9.20 | 8.63 | 1.07 |
+# | 2000 (default) | 1698 | 12.9 | 11.51-17.73 | 14.54 at 11.8 mm (0.14) | 20.00 | 19.82 | 1.01 |
+# | 2700 | 2340 | 15.0 | 11.34-17.95 | 11.48 at 11.3 mm (0.08) | 20.00 | 21.06 | 0.95 |
+# | 3500 | 3126 | 17.1 | 11.28-18.08 | 14.28 at 11.6 mm (0.11) | 22.87 | 21.66 | 1.06 |
 #
-# (Walls of 2340 and more discs: the thickness from the disc count, the radii scale as
-# `1 / sqrt(n)`.)  Failure is a burst of bonds (312 at 1698 discs, 440 at 2340) in the
-# pressure stage it is reported at; the stages are 1.2 MPa apart, so 20.00 means between
-# 18.8 and 20.0 MPa.  At 3126 discs the inner wall caves in (10 % of its discs moved in)
-# in the ramp to 23.6 MPa.  So the failure pressure still rises with resolution, but
-# slowly: from 1.28 to 1.46 x the onset while the wall went from 13 to 17 discs thick
-# (one seed each; the first crack stays at the cavity, at 0.73-0.93 of the onset), and
-# at 0.71 of the paper's 32.4 MPa it is far from it.  A 3126-disc run costs 706 CPU s on
-# one core (its packing 193 of them): the paper's figure is out of reach of finer walls
-# here.
+# Failure is a burst of bonds (312 at 1698 discs, 440 at 2340) in the pressure stage it
+# is reported at; the stages are 1.2 MPa apart, so 20.00 means between 18.8 and 20.0
+# MPa.  At 3126 discs the inner wall caves in (10 % of its discs moved in) in the ramp to
+# 23.6 MPa.  A 3126-disc run costs 706 CPU s on one core (its packing 193 of them).
 #
-# * At the default resolution (the full mode of this notebook, 6 CPU minutes with the
-#   UCS test) the first crack comes at the cavity, as in the paper.  The UCS above is
-#   measured at the material's own radii; the same uniaxial sample made of the annulus's
-#   finer discs (9878 of them, `benchmarks/hollow_ucs.py`, platens 10x, seed 0) is 15 %
-#   stronger (58.5 against 50.8 MPa) and 12 % stiffer: with it the onset is ~18 MPa, the
-#   first crack ~0.8 and the failure ~1.1 of it.
-# * At the material's own radii (fast mode: ~190 discs, a wall ~5 discs thick) the ring
-#   the fluid loads (between the cavity polygon through the inner discs' centres and the
-#   outer boundary domains, 13.2-15.9 mm) is a third of the nominal wall, and the wall
-#   cracks (in its outer part) and fails below the Lamé onset: a wall a few discs thick
-#   has no reserve once a bond has gone.
+# ## Why 20 MPa and not the paper's 32: the strength of a thick-walled cylinder
+# The elastic onset (the hoop stress at the cavity reaching the UCS) is a *brittle*
+# rock's failure pressure: one that keeps no strength once it has failed.  A rock that
+# keeps its strength (elastic-perfectly-plastic, Mohr-Coulomb `sigma_1 = UCS + N
+# sigma_3`, `N = (1 + sin phi)/(1 - sin phi)`) holds until the whole wall has yielded
+# (`dem.lab.hollow_theory`; compression positive in this paragraph):
 #
-# All fail below the paper's 32 MPa.  A hollow cylinder in a continuum fails well above
-# the pressure at which the elastic hoop stress at its cavity first reaches the UCS: the
-# stress falls steeply away from the wall, so a crack that starts there runs into rock
-# that carries less, and the radial stress confines the wall behind (a Mohr-Coulomb or
-# Hoek-Brown strength rises with it), so failure needs a zone of damage, not a point.
-# Ewy & Cook observed it on hollow rock cylinders ("Deformation and fracture around
-# cylindrical openings in rock", parts I and II, Int. J. Rock Mech. Min. Sci. 27(5),
-# 1990); paper 4's own
-# figures say the same (failure 32.3-32.5 MPa against an onset of 15.7 MPa from its UCS
-# of 46 MPa: 2.1 x).  The 2D wall moves that way as it gets more discs thick (0.59 x
-# the onset at 5 discs across, 1.28 x at 13, 1.46 x at ~17) but slowly: the plane
-# section lacks the 3D model's confinement along the axis, which finer discs do not
-# give it.
+# * **jacketed** (the pressure a traction on the outside, no fluid in the wall): the
+#   radial stress the yielded wall builds up confines the rock behind it, and
+#   `P_c = UCS / (N - 1) ((r_o/r_i)^(N - 1) - 1)`, `UCS ln(r_o/r_i)` at `phi = 0`;
+# * **drained** (paper 4's test: the fluid flows through the wall to the cavity): the
+#   effective radial stress is 0 at *both* surfaces (the pore pressure equals `P`
+#   outside), the load comes in as the seepage force `-dp/dr` through the wall, and the
+#   wall collapses at `P_c = UCS ln(r_o/r_i)` *whatever* `phi`: the yielded wall sits in
+#   uniaxial compression all through, the flow takes away the confinement friction
+#   would have worked on.  Its elastic onset is a little higher than Lamé's (the hoop
+#   stress at the cavity 2.49 P instead of 2.93 P, nu 0.21).
 #
+# The limestone's friction angle, measured (`benchmarks/hollow_failure.py lab`, fast
+# specimens of ~600 discs, seed 0: peak `sigma_1` 46.3, 54.1, 65.6, 83.1 MPa at
+# `sigma_3` = 0, 2, 5, 10 MPa): `phi` = 34.9 degrees, `c` = 12.2 MPa; its UCS /
+# sigma_t is 5.4 (Brazilian 8.6 MPa): the low ratio of bonded-disc models (the
+# paper's 46/6 = 7.7, rocks' 8-12), but no low friction angle (the discs' friction is
+# 1.0).  The figures for this run:
+
+# %%
+from dem.lab.hollow_theory import drained_collapse_pressure, drained_onset_pressure, mohr_coulomb_collapse_pressure
+
+FRICTION_ANGLE = np.radians(34.9)  # measured above (biaxial tests, seed 0)
+ring_in, ring_out = run.effective_radii
+print(f"UCS {ucs / 1e6:.2f} MPa, phi {np.degrees(FRICTION_ANGLE):.1f} deg; MPa on the nominal wall "
+      f"{r_i * 1e3:.2f}-{r_o * 1e3:.2f} mm and on the loaded ring {ring_in * 1e3:.2f}-{ring_out * 1e3:.2f} mm:")
+theory = [
+    ("jacketed onset (Lamé; a brittle rock's collapse)", lambda a, b: lame_onset_pressure(ucs, a, b)),
+    ("drained onset (poroelastic, nu 0.21)", lambda a, b: drained_onset_pressure(ucs, a, b, 0.21)),
+    ("jacketed collapse, Mohr-Coulomb phi", lambda a, b: mohr_coulomb_collapse_pressure(ucs, FRICTION_ANGLE, a, b)),
+    ("drained collapse UCS ln(b/a), any phi", lambda a, b: drained_collapse_pressure(ucs, a, b)),
+]
+for label, formula in theory:
+    print(f"  {label:50s} {formula(r_i, r_o) / 1e6:7.2f} {formula(ring_in, ring_out) / 1e6:7.2f}")
+drained_ring = drained_collapse_pressure(ucs, ring_in, ring_out)
+print(f"this run: first crack {run.first_crack_pressure / 1e6:.2f}, failure {run.failure_pressure / 1e6:.2f} MPa "
+      f"= {run.failure_pressure / drained_ring:.2f} x the drained collapse on the loaded ring")
+# Full stages: 0.95-1.07 x over 191-3126 discs (table above); the fast stages read the
+# failure 10-25 % high (dem.lab.hollow.STAGE_STEPS).
+tolerance = 0.35 if FAST else 0.15
+checks.append((f"failure within {tolerance:.0%} of the drained collapse UCS ln(r_out/r_in) on the loaded ring",
+               abs(run.failure_pressure / drained_ring - 1) < tolerance))
+
+# %% [markdown]
+# At every resolution the annulus fails where a drained perfectly-plastic wall *of the
+# ring the fluid loads* collapses (0.95-1.07 x `UCS ln(r_out/r_in)` in the table above,
+# one seed each, stages 1.2 MPa apart), and its first crack comes near the onset.  The
+# jacketed run says the same from the other side: the same annulus loaded through an
+# impermeable jacket (`hollow_cylinder_test(..., jacketed=True)`, the outline pushed by
+# `P`, the wall's pores drained at 0; `benchmarks/hollow_failure.py run --jacketed`,
+# 1698 discs, seed 0, 240 CPU s) cracks first at 14.0 MPa (the Lamé onset of its ring,
+# 11.51-18.03 mm at rest, is 13.6) and collapses at **24.8 MPa, 1.24 x the drained
+# 20.0** (4 % of it the wider ring: the jacket loads the outline, the fluid the boundary
+# domains inside it).  Against the theory of its ring, 20.6 MPa at `phi` = 0 and 39.8
+# MPa for a plastic wall with `phi` = 34.9, the jacketed wall gets a fifth more out of
+# friction (1.20 x) where a plastic one would nearly double: the bonded wall is
+# brittle, its broken rock carries little, and it holds what a perfectly-plastic wall
+# of `phi` = 17 degrees would.
+#
+# So the gap from the paper's 32.4 MPa to this code's 20.0, factor by factor:
+#
+# * **The ring that carries the load is thinner than the wall** (19.8 against 26.3 MPa,
+#   -24 %): the discs within a diameter of either surface carry 10-15 % of the hoop
+#   stress, and the fluid loads the wall at the outer boundary domains, not at `r_o`.
+#   Finer discs close it slowly (`ln(r_out/r_in)` 0.43 at 13 discs across, 0.47 at 17,
+#   0.57 nominal): the last column of the table follows.
+# * **The 3D model is stronger than the plane drained collapse** (32.4 against 26.4 MPa
+#   with its own UCS of 46, +23 %): paper 4's model loads a slice of its cylinder with
+#   fixed walls elsewhere and has the axis to confine it (the intermediate principal
+#   stress), none of which a plane section has.
+# * **Not the fluid, not the friction angle, not time**: the paper's test is drained as
+#   this one (the fluid flows through the wall to the cavity, the outer pressure on the
+#   outside cells, 0 inside; the digest does not say whether the lab cylinder was
+#   jacketed), and drained the friction angle does not enter; jacketing would raise
+#   the failure by 24 %, friction included.  The time scaling changes it by 0.0 %
+#   (`benchmarks/hollow_scaling.py`).
+# * **The UCS** is uncertain by ~15 %: the uniaxial sample made of the annulus's finer
+#   discs (9878 of them, `benchmarks/hollow_ucs.py`, platens 10x) is 15 % stronger (58.5
+#   against 50.8 MPa) than at the material's radii; with it the drained collapse on the
+#   ring would be 25 MPa, 1.26 x the failure.  The wall is 13 discs thick, the finer
+#   sample 59 across: the agreement with the UCS measured at the material's radii (22
+#   across) may be a size effect, not shown here.
+#
+# %% [markdown]
 # ## Flow into the cavity and the network's permeability
 # Radial Darcy flow: `Q = 2 pi k t dP / (mu ln(r_o / r_i))`, with the radii where the
 # network holds its pressures (the cavity polygon, the outer boundary domains), and `k`
@@ -247,8 +307,9 @@ print(f"Kozeny-Carman for the packing (e {porosity}, d {d * 1e3:.2f} mm): {k_kc:
 # %%
 print(comparison_table([
     ("failure pressure (MPa)", f"{PAPER_FAILURE[0] / 1e6:.1f}-{PAPER_FAILURE[1] / 1e6:.1f} (lab "
-     f"{PAPER_LAB_FAILURE / 1e6:.0f})", onset / 1e6, run.failure_pressure / 1e6),
-    ("first crack (MPa)", 26.0, onset / 1e6, run.first_crack_pressure / 1e6),
+     f"{PAPER_LAB_FAILURE / 1e6:.0f})", f"{drained_ring / 1e6:.4g} (UCS ln(r_out/r_in), loaded ring; nominal "
+     f"{drained_collapse_pressure(ucs, r_i, r_o) / 1e6:.4g})", run.failure_pressure / 1e6),
+    ("first crack (MPa)", 26.0, f"{onset / 1e6:.4g} (Lamé onset)", run.first_crack_pressure / 1e6),
     ("UCS (MPa)", 46.0, None, ucs / 1e6),
     ("radial stress / Lamé, middle (nominal radii)", None, 1.0, float(radial_ratio.mean())),
     ("hoop stress / Lamé, middle (nominal radii)", None, 1.0, float(hoop_ratio.mean())),
