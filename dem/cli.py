@@ -86,6 +86,9 @@ def build_parser():
                      help="the material's radii (~190 discs), a third of the steps per stage and a fast "
                           "uniaxial test for the UCS")
     hol.add_argument("--seed", type=seed, default=0)
+    hol.add_argument("--jacketed", action="store_true",
+                     help="load the outside through an impermeable jacket (no flow through the wall; "
+                          "default: the paper's test, the fluid flows into the cavity)")
     hol.add_argument("--json", action="store_true")
     return p
 
@@ -121,7 +124,8 @@ def main(argv=None) -> int:
         if args.command == "hollow-cylinder":
             from .lab.hollow import hollow_cylinder_test, hollow_summary
 
-            return hollow_summary(hollow_cylinder_test(args.preset, n=args.discs, fast=args.fast, seed=args.seed))
+            return hollow_summary(hollow_cylinder_test(args.preset, n=args.discs, fast=args.fast, seed=args.seed,
+                                                       jacketed=args.jacketed))
         if args.command == "lab":
             from .lab import run_lab_test
 

@@ -211,7 +211,7 @@ checks.append(("failure below the UCS (a stress concentration fails the wall)", 
 from dem.lab.hollow_theory import drained_collapse_pressure, drained_onset_pressure, mohr_coulomb_collapse_pressure
 
 FRICTION_ANGLE = np.radians(34.9)  # measured above (biaxial tests, seed 0)
-ring_in, ring_out = run.effective_radii
+ring_in, ring_out = run.effective_radii  # at the last stage recorded (the table above: at rest)
 print(f"UCS {ucs / 1e6:.2f} MPa, phi {np.degrees(FRICTION_ANGLE):.1f} deg; MPa on the nominal wall "
       f"{r_i * 1e3:.2f}-{r_o * 1e3:.2f} mm and on the loaded ring {ring_in * 1e3:.2f}-{ring_out * 1e3:.2f} mm:")
 theory = [

@@ -44,6 +44,16 @@ stage :data:`STAGE_STEPS` mechanical steps (~80 wave transits of the cylinder);
 ``S`` is divided by 3.  Flow rates are reported in the field's units (the flow of the
 real water through the network's pipes at the recorded pressures).
 
+Strength (:mod:`dem.lab.hollow_theory`, ``benchmarks/hollow_failure.py``).  The fluid
+flows through the wall, so the wall is *drained*: its effective radial stress is 0 at
+both surfaces and a perfectly-plastic Mohr-Coulomb wall collapses at ``UCS ln(r_o/r_i)``
+whatever its friction angle.  The bonded annulus fails there, on the ring that carries
+the load (:attr:`HollowCylinderResult.effective_radii`): 0.95-1.07 x ``UCS
+ln(r_out/r_in)`` over 191-3126 discs (seed 0; 20.0 MPa against 19.8 at the default
+resolution).  ``jacketed=True`` loads the outline through an impermeable jacket
+(:class:`JacketedPoreFluid`, no flow through the wall): 24.8 MPa at the default
+resolution, 1.24 x.
+
 Units SI: m, Pa, s, m^3/s per model thickness (1 m).
 """
 
@@ -165,7 +175,9 @@ def with_rise(stages) -> list:
 #: Finer walls fail only a little higher (seed 0, first crack / failure in MPa, over the
 #: Lamé onset 15.65: 191 discs 8.20 / 9.20, 0.59; 1698: 14.54 / 20.00, 1.28; 2340: 11.48 /
 #: 20.00, 1.28; 3126: 14.28 / 22.87, 1.46; ``benchmarks/hollow_failure_resolution.py``)
-#: at twice the cost and more (3126 discs: 706 CPU s without the UCS test).
+#: at twice the cost and more (3126 discs: 706 CPU s without the UCS test): at each, the
+#: drained collapse ``UCS ln(r_out/r_in)`` of the ring that carries the load, within 7 %
+#: (:mod:`dem.lab.hollow_theory`; the ring widens slowly with finer discs).
 DEFAULT_DISCS = 2000
 
 #: ``fast``: the material's own radii (None) and a third of the steps per stage
@@ -791,5 +803,5 @@ def hollow_summary(result: HollowCylinderResult) -> dict:
         flow_rate_darcy=None if last is None else float(result.darcy_rate[last]),
         permeability=None if last is None else float(result.permeability[last]),
         flow_pressure=None if last is None else float(result.pressure[last]),
-        n_discs=result.n_discs, n_bonds=result.n_bonds, time_scale=result.time_scale,
+        n_discs=result.n_discs, n_bonds=result.n_bonds, time_scale=result.time_scale, jacketed=result.jacketed,
         fluid_stiffness_scale=result.fluid_stiffness_scale, seconds=result.seconds["total"])

@@ -43,6 +43,7 @@ def test_no_cracks_and_no_failure_at_small_pressures(small_pressures):
     assert not r.failed and np.isnan(r.failure_pressure)
     assert "before failure" in r.failure_reason
     summary = json.loads(json.dumps(hollow_summary(r)))  # what --json prints
+    assert summary["jacketed"] is False
     for key in ("inner_radius", "outer_radius", "failure_pressure", "first_crack_pressure", "first_crack_radius",
                 "ucs", "n_cracks", "n_tensile", "n_shear", "stress_samples", "flow_rate_network", "flow_rate_darcy",
                 "seconds"):
@@ -224,4 +225,7 @@ def test_bad_input(kwargs, message):
 
 def test_command_bad_preset(capsys):
     assert main(["hollow-cylinder", "--preset", "sandstone", "--json"]) == 2
+    assert "sandstone" in capsys.readouterr().err
+    # --jacketed is an option of the command (argparse would exit on an unknown one).
+    assert main(["hollow-cylinder", "--preset", "sandstone", "--jacketed", "--json"]) == 2
     assert "sandstone" in capsys.readouterr().err
