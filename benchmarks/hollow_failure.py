@@ -22,10 +22,11 @@ and drained, on the nominal radii and on the ring that carries the load.
 
 Measured (one numba thread, two cores shared with other jobs, load 8-12; seed 0):
 
-* ``lab`` (fast specimens, ~600 discs, platens 3x): peak sigma_1 46.32, 54.05, 65.59,
-  83.06 MPa at sigma_3 0, 2, 5, 10 MPa: UCS 46.65 MPa, N 3.67, phi 34.9 degrees, c 12.2
-  MPa (rms misfit 0.37 MPa; biaxial only 34.5 degrees); Brazilian sigma_t 8.59 MPa,
-  UCS / sigma_t 5.4; 11-66 CPU s a test.  Seed 1: 52.87, 59.23, 71.27 MPa at 0, 2, 5 MPa.
+* ``lab --seeds 0 1`` (fast specimens, ~600 discs, platens 3x): peak sigma_1 at sigma_3
+  0, 2, 5, 10 MPa: 46.32, 54.05, 65.59, 83.06 MPa (seed 0), 52.87, 59.23, 71.27, 90.30
+  (seed 1): UCS 46.65 and 52.34 MPa, N 3.67 and 3.78, phi 34.9 and 35.6 degrees, c 12.2
+  and 13.5 MPa (rms misfit 0.37 and 0.43 MPa; the biaxial tests alone 34.5 and 36.1
+  degrees); Brazilian sigma_t 8.59 MPa (seed 0), UCS / sigma_t 5.4; 11-77 CPU s a test.
 * ``run``, 2000 discs asked (1698 kept, a wall 12.9 diameters thick): drained (the
   default, ``benchmarks/hollow_cost.py``) first crack 14.54 MPa at 11.8 mm, failure
   20.00 MPa (a crack burst); ``--jacketed``: first crack 14.00 MPa at 11.8 mm, failure
@@ -76,7 +77,7 @@ def lab(args) -> None:
     fast = not args.full
     print(f"load {os.getloadavg()[0]:.2f}; NUMBA_NUM_THREADS={os.environ.get('NUMBA_NUM_THREADS', 'default')}; "
           f"{'fast specimens' if fast else 'the preset radii'}", flush=True)
-    s3, s1 = [], []
+    s3, s1, seeds = [], [], []
     for seed in args.seeds:
         for sigma3 in [0.0] + [c * 1e6 for c in args.confining]:
             c0, w0 = time.process_time(), time.perf_counter()
@@ -86,6 +87,7 @@ def lab(args) -> None:
                 r = run_lab_test("biaxial", "limestone", fast=fast, seed=seed, confining_stress=sigma3)
             s3.append(sigma3)
             s1.append(r["ucs"] + sigma3)
+            seeds.append(seed)
             print(f"seed {seed}  sigma_3 {sigma3 / 1e6:5.1f} MPa  peak sigma_1 {s1[-1] / 1e6:7.2f} MPa  "
                   f"E {r['E'] / 1e9:5.2f} GPa  nu {r['nu']:.3f}  cracks {r['cracks']} (shear {r['shear_cracks']})  "
                   f"{r['particles']} discs  cpu {time.process_time() - c0:.0f} s  wall {time.perf_counter() - w0:.0f} s"
@@ -93,10 +95,14 @@ def lab(args) -> None:
         r = run_lab_test("brazilian", "limestone", fast=fast, seed=seed)
         print(f"seed {seed}  Brazilian sigma_t {r['tensile_strength'] / 1e6:.2f} MPa", flush=True)
         tensile = r["tensile_strength"]
-    s3, s1 = np.array(s3), np.array(s1)
-    for label, use in (("uniaxial and biaxial", s3 >= 0), ("biaxial only", s3 > 0)):
+    s3, s1, seeds = np.array(s3), np.array(s1), np.array(seeds)
+    groups = [(f"seed {seed}", seeds == seed) for seed in args.seeds] + ([("all seeds", seeds >= 0)]
+                                                                       if len(args.seeds) > 1 else [])
+    for (name, of_seed), (label, tests) in ((g, t) for g in groups
+                                            for t in (("uniaxial and biaxial", s3 >= 0), ("biaxial only", s3 > 0))):
+        use = of_seed & tests
         fit = mohr_coulomb_fit(s3[use], s1[use])
-        print(f"Mohr-Coulomb, {label}: UCS {fit['ucs'] / 1e6:.2f} MPa, N {fit['N']:.3f}, "
+        print(f"Mohr-Coulomb, {name}, {label}: UCS {fit['ucs'] / 1e6:.2f} MPa, N {fit['N']:.3f}, "
               f"phi {np.degrees(fit['friction_angle']):.1f} deg, c {fit['cohesion'] / 1e6:.2f} MPa, "
               f"rms misfit {fit['residual'] / 1e6:.2f} MPa")
     print(f"UCS / sigma_t (uniaxial, last seed's Brazilian): {s1[s3 == 0][-1] / tensile:.2f}")
