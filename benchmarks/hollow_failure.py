@@ -26,7 +26,8 @@ Measured (one numba thread, two cores shared with other jobs, load 8-12; seed 0)
   0, 2, 5, 10 MPa: 46.32, 54.05, 65.59, 83.06 MPa (seed 0), 52.87, 59.23, 71.27, 90.30
   (seed 1): UCS 46.65 and 52.34 MPa, N 3.67 and 3.78, phi 34.9 and 35.6 degrees, c 12.2
   and 13.5 MPa (rms misfit 0.37 and 0.43 MPa; the biaxial tests alone 34.5 and 36.1
-  degrees); Brazilian sigma_t 8.59 MPa (seed 0), UCS / sigma_t 5.4; 11-77 CPU s a test.
+  degrees); Brazilian sigma_t 8.59 and 8.68 MPa, UCS / sigma_t 5.4 and 6.1; 11-77 CPU s a
+  test (load 8-12).
 * ``run``, 2000 discs asked (1698 kept, a wall 12.9 diameters thick): drained (the
   default, ``benchmarks/hollow_cost.py``) first crack 14.54 MPa at 11.8 mm, failure
   20.00 MPa (a crack burst); ``--jacketed``: first crack 14.00 MPa at 11.8 mm, failure

@@ -203,7 +203,7 @@ checks.append(("failure below the UCS (a stress concentration fails the wall)", 
 # The limestone's friction angle, measured (`benchmarks/hollow_failure.py lab`, fast
 # specimens of ~600 discs, seed 0: peak `sigma_1` 46.3, 54.1, 65.6, 83.1 MPa at
 # `sigma_3` = 0, 2, 5, 10 MPa): `phi` = 34.9 degrees, `c` = 12.2 MPa (seed 1: 35.6
-# degrees, 13.5 MPa); its UCS / sigma_t is 5.4 (Brazilian 8.6 MPa): the low ratio of
+# degrees, 13.5 MPa); its UCS / sigma_t is 5.4-6.1 (Brazilian 8.6-8.7 MPa): the low ratio of
 # bonded-disc models (the paper's 46/6 = 7.7, rocks' 8-12), but no low friction angle
 # (the discs' friction is 1.0).  The figures for this run:
 
