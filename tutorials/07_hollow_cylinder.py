@@ -24,7 +24,8 @@
 # (`FAST=1`) keeps that resolution for the stresses at small pressures, but runs the
 # paper's schedule on the material's own radii (~190 discs) with a third of the steps
 # per pressure stage (its failure pressure comes out 10-25 % high) and a fast uniaxial
-# test.
+# test.  The full mode takes 6-7 CPU minutes on one core (345 and 405 CPU s, two runs,
+# one numba thread, load 4-12); the fast one ~45 CPU s.
 
 # %%
 import matplotlib.pyplot as plt
