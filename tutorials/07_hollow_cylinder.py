@@ -256,9 +256,10 @@ checks.append((f"failure within {tolerance:.0%} of the drained collapse UCS ln(r
 #   Finer discs close it slowly (`ln(r_out/r_in)` 0.43 at 13 discs across, 0.47 at 17,
 #   0.57 nominal): the last column of the table follows.
 # * **The 3D model is stronger than the plane drained collapse** (32.4 against 26.4 MPa
-#   with its own UCS of 46, +23 %): paper 4's model loads a slice of its cylinder with
-#   fixed walls elsewhere and has the axis to confine it (the intermediate principal
-#   stress), none of which a plane section has.
+#   with its own UCS of 46, +23 %).  What differs, none of it in a plane section and
+#   none measured here: paper 4's model loads a slice of its cylinder (1/8 of the
+#   section) with fixed walls elsewhere, and its axis can confine the wall (the
+#   intermediate principal stress).
 # * **Not the fluid, not the friction angle, not time**: the paper's test is drained as
 #   this one (the fluid flows through the wall to the cavity, the outer pressure on the
 #   outside cells, 0 inside; the digest does not say whether the lab cylinder was
