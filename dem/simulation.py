@@ -193,6 +193,15 @@ _NO_EXTERNAL = np.zeros((0, 2))
 #: summed by the serial pass over the assigned contacts.
 N_BLOCK_TERMS = 5
 
+#: Most rows of the one-thread sweep's ring of inboxes (:func:`_inbox`): 4096
+#: rows of 6 floats, 192 kB, within a core's L2 cache.
+RING_MAX = 4096
+#: The ring is as small as leaves at most one listed pair in FAR_SHARE posting past
+#: it, and left out (each pair posts to its own row) where that is more than RING_MAX.
+FAR_SHARE = 64
+#: ``ring_mask`` of no ring: every row is its own.
+ALL_ROWS = np.uint64(0xFFFFFFFFFFFFFFFF)
+
 
 @njit(cache=True, inline="always")
 def _parted(shear, k, ks):
@@ -267,30 +276,31 @@ def _pair_pass(x, v, spin, radius, start, neighbour, shear, root, kn, ks, mu, dt
 
 
 @njit(cache=True, inline="always")
-def _step_of(threaded, discs, verlet, law, setting, buffers, assigned_force, assigned_torque, candidates, walls,
-             block_energy, block_moved):
+def _step_of(threaded, discs, verlet, law, setting, root, inbox, assigned_force, assigned_torque, candidates,
+             walls, block_energy, block_moved):
     """One step of the default-law pairs, walls and leapfrog on the grouped state: on
     threads :func:`_pair_pass` into slots, then :func:`_disc_pass`; on one thread the
-    fused one-sweep :func:`_disc_pass` (``buffers`` from :func:`_pair_buffers`)."""
+    fused one-sweep :func:`_disc_pass` (``root`` from :func:`_damping_roots`, ``inbox``
+    from :func:`_inbox`)."""
     d, s, w = discs, setting, walls
-    root, in_start, in_pair, slot = buffers
+    in_start, in_pair, slot, far_start, far_entry, ring_mask = inbox
     wall_start, wall_item, wall_slot = candidates
     if threaded:  # pairs into slots (parallel over rows), then the discs (parallel)
         _pair_pass_threads(d.x, d.v, d.spin, d.radius, verlet.start, verlet.neighbour, verlet.shear, root,
                            law.kn, law.ks, law.mu, s.dt, slot, block_energy)
         _disc_pass_threads(False, d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external,
                            s.gravity, s.local_damping, verlet.start, verlet.neighbour, verlet.shear, root,
-                           in_start, in_pair, slot, assigned_force, assigned_torque, wall_start, wall_item,
-                           wall_slot, w.point, w.normal, w.velocity, w.velocity_before, w.shear, w.circle_centre,
-                           w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu, law.wall_mu,
-                           law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
-    else:  # one sweep; in_pair holds each pair's inbox position, slot is the inbox
+                           in_start, in_pair, slot, far_start, far_entry, ring_mask, assigned_force, assigned_torque,
+                           wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before, w.shear,
+                           w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu,
+                           law.wall_mu, law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
+    else:  # one sweep; in_pair holds each pair's route to its inbox row, slot is the ring of inboxes
         _disc_pass_serial(True, d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external,
                           s.gravity, s.local_damping, verlet.start, verlet.neighbour, verlet.shear, root,
-                          in_start, in_pair, slot, assigned_force, assigned_torque, wall_start, wall_item,
-                          wall_slot, w.point, w.normal, w.velocity, w.velocity_before, w.shear, w.circle_centre,
-                          w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu, law.wall_mu,
-                          law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
+                          in_start, in_pair, slot, far_start, far_entry, ring_mask, assigned_force, assigned_torque,
+                          wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before, w.shear,
+                          w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu,
+                          law.wall_mu, law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
 
 
 @njit(cache=True, inline="always")
@@ -369,10 +379,10 @@ def _wall_contact(gap, dx, dy, ux, uy, vxi, vyi, wi, ri, root, old, kn, ks, sqrt
 
 
 def _disc_pass(fused, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity, local_damping,
-               start, neighbour, shear, root, in_start, in_pair, slot, assigned_force, assigned_torque,
-               wall_start, wall_item, wall_slot, wall_point, wall_normal, wall_velocity, wall_velocity_before,
-               wall_shear, circle_centre, circle_radius, circle_inside, circle_shear,
-               kn, ks, mu, wall_mu, beta, dt, x_ref, block_energy, block_moved):
+               start, neighbour, shear, root, in_start, in_pair, slot, far_start, far_entry, ring_mask,
+               assigned_force, assigned_torque, wall_start, wall_item, wall_slot, wall_point, wall_normal,
+               wall_velocity, wall_velocity_before, wall_shear, circle_centre, circle_radius, circle_inside,
+               circle_shear, kn, ks, mu, wall_mu, beta, dt, x_ref, block_energy, block_moved):
     """Per disc: the sums of its default-law contacts, then its assigned contacts' forces
     (bonds, joints; zeroed here for the next step), its wall contacts (candidates
     ``wall_start``/``wall_item``, forces to ``wall_slot``), gravity and external force,
@@ -382,13 +392,15 @@ def _disc_pass(fused, x, v, spin, radius, inv_mass, inv_inertia, mass, external,
     On threads (``fused`` false) the discs run in parallel and gather the slots that
     :func:`_pair_pass` wrote (:func:`_gather`).  On one thread (``fused`` true) this is
     the whole step in one sweep: disc ``i``'s own row of pairs is computed here and
-    summed in registers, and each pair's force on ``i`` is also posted to
-    ``slot[q]`` (``q`` from the pair's route ``in_pair[k]``, :func:`_pair_buffers`),
-    the inbox of its second disc ``j``, whose pairs as second
-    disc lie together (the transposed list's order, ``in_start``).  When the sweep
-    reaches disc ``i``, all of its inbox is filled (those pairs' rows come before
-    ``i``'s) and is added after the own row: the same additions in the same order as
-    :func:`_gather`, so the same bits.  Disc ``i`` can then move at once: the rows
+    summed in registers, and each pair's force on ``i`` is also posted to the inbox
+    of its second disc ``j``, whose pairs as second disc lie together (the transposed
+    list's order, ``in_start``): to row ``q`` of ``slot``, a ring of inboxes, ``q``
+    from the pair's route ``in_pair[k]`` (:func:`_inbox`; the rare pair that
+    would post too far ahead for the ring posts past it, and ``far_entry`` copies it
+    in just before ``j`` reads its inbox).  When the sweep reaches disc ``i``, all of
+    its inbox is filled (those pairs' rows come before ``i``'s) and is added after the
+    own row: the same additions in the same order as :func:`_gather`, so the same
+    bits.  Disc ``i`` can then move at once: the rows
     after it list only discs after them (``j > i``), so nothing later in the sweep
     reads its position, velocity or spin.  One pass over the discs per step, the own
     row never stored and read back, the inbox read in order (measured: the pair loop
@@ -461,7 +473,11 @@ def _disc_pass(fused, x, v, spin, radius, inv_mass, inv_inertia, mass, external,
                     slot[q, 3] = pdx
                     slot[q, 4] = pdy
                     slot[q, 5] = pds
-                for q in range(np.uint64(in_start[i]), np.uint64(in_start[after])):
+                for e in range(far_start[i], far_start[after]):  # posts from far discs, into the ring
+                    for c in range(6):
+                        slot[far_entry[e, 0], c] = slot[far_entry[e, 1], c]
+                for p in range(np.uint64(in_start[i]), np.uint64(in_start[after])):
+                    q = p & ring_mask[0]
                     fx -= slot[q, 0]
                     fy -= slot[q, 1]
                     t += ri * slot[q, 2]
@@ -634,6 +650,13 @@ THREADED_MIN_DISCS = 64 * BLOCK
 
 
 @njit(cache=True)
+def _on_threads(threads: int, n: int) -> bool:
+    """Whether a step of ``n`` discs runs on ``threads`` threads (else the one-thread
+    sweep)."""
+    return threads > 1 and n >= THREADED_MIN_DISCS
+
+
+@njit(cache=True)
 def _disc_forces(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, mu, beta, dt,
                  force, torque, energy):
     """Add the forces and torques of all disc-disc contacts of the Verlet list, with
@@ -701,31 +724,103 @@ def _rebuild_verlet(x, radius, verlet):
 
 
 @njit(cache=True)
-def _pair_buffers(threaded, verlet, inv_mass, beta):
-    """What the pair loop reads and writes besides the state, for the current Verlet
-    list: ``(root, in_start, in_pair, slot)`` with every pair's
-    :func:`_damping_roots` and the transpose of the list (``in_start``).  On threads
-    ``in_pair`` lists the pairs of each disc as second disc and ``slot`` (pairs, 6) is
-    written by each pair; on one thread ``in_pair`` is each pair's route, its second
-    disc ``j`` and its position ``q`` in that transposed order in one word,
-    ``j | q << 32`` (:data:`HALF_BITS`), and ``slot`` the inboxes so ordered
-    (:func:`_disc_pass`)."""
-    root = _damping_roots(verlet.start, verlet.neighbour, inv_mass, beta)
-    in_start, in_pair = incoming_pairs(verlet.start, verlet.neighbour)
-    slot = np.zeros((verlet.neighbour.shape[0], 6))
-    if threaded:
-        return root, in_start, in_pair.astype(np.uint64), slot
-    route = np.empty(in_pair.shape[0], dtype=np.uint64)
-    for q in range(in_pair.shape[0]):
-        k = in_pair[q]
-        route[k] = np.uint64(verlet.neighbour[k]) | (np.uint64(q) << HALF_BITS)
-    return root, in_start, route, slot
+def _inbox_places(start, in_start, in_pair):
+    """Each listed pair's place ``q`` in the transposed order, and the ring for the
+    one-thread sweep (:func:`_inbox`): the smallest power of two past which at most one
+    pair in :data:`FAR_SHARE` posts, or 0 (no ring) if that is more than
+    :data:`RING_MAX`.  A pair of disc ``i`` posts ``q - in_start[i]`` places past the
+    first that is still unread when ``i`` is swept."""
+    pairs = in_pair.shape[0]
+    place = np.empty(pairs, dtype=np.int64)
+    for q in range(pairs):
+        place[in_pair[q]] = q
+    beyond = np.zeros(64, dtype=np.int64)  # beyond[b]: pairs posting 2^(b-1) or more places on
+    for i in range(start.shape[0] - 1):
+        for k in range(start[i], start[i + 1]):
+            span, b = place[k] - in_start[i], 0
+            while span >> b:
+                b += 1
+            beyond[b] += 1
+    ring, far = 1, pairs - beyond[0]  # far: pairs posting ring places or more on
+    for b in range(1, 64):
+        if far * FAR_SHARE <= pairs:
+            break
+        ring *= 2
+        far -= beyond[b]
+    return place, ring if ring <= RING_MAX else 0
 
 
 @njit(cache=True)
-def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger):
-    """Advance ``steps`` steps in place; returns the (possibly rebuilt) Verlet list and
-    the number of rebuilds.  The velocities before the last step go to
+def _inbox(threaded, start, neighbour):
+    """Where the pairs of the Verlet list ``start``/``neighbour`` post their forces:
+    ``(in_start, in_pair, slot, far_start, far_entry, ring_mask)``, with the transpose
+    of the list (``in_start``).  Depends on the list only, so :class:`Simulation` keeps
+    it from one run call to the next until the list is rebuilt.
+
+    On threads ``in_pair`` lists the pairs of each disc as second disc and ``slot``
+    (pairs, 6) is written by each pair (no far entries, no ring).
+
+    On one thread ``in_pair`` is each pair's route, its second disc ``j`` and the row
+    of ``slot`` it posts to in one word, ``j | row << 32`` (:data:`HALF_BITS`), and
+    ``slot`` is a ring of inboxes (:func:`_disc_pass`): the pair at place ``q`` of the
+    transposed order posts to row ``q & ring_mask[0]`` (an array of one, so that the
+    mask stays unsigned on its way through Python).  The sweep reads disc ``i``'s
+    inbox (places ``in_start[i]`` on) soon after the discs just before ``i`` post to
+    it, so the unread posts all lie within ``ring_mask + 1`` places (a power of two,
+    at most :data:`RING_MAX`) of the place being read, and the ring (48 kB on the
+    standard bed) stays in the fast caches, where a row per pair (1.2 MB) streamed
+    through memory.  A pair whose second disc comes too far after the first (across
+    the seams of a tiled bed) posts past the ring, to its own row ``ring + f``;
+    ``far_entry[e] = (ring row, own row)``, listed per second disc from ``far_start``,
+    has the sweep copy it into the ring just before that disc reads its inbox (the
+    ring's size, :func:`_inbox_places`, leaves at most one pair in :data:`FAR_SHARE`
+    past it).  Where no ring of at most :data:`RING_MAX` rows does (discs numbered in
+    no spatial order, as a packing's genesis leaves them), there is no ring: each pair
+    posts to its own place, ``ring_mask`` all ones.
+    """
+    in_start, in_pair = incoming_pairs(start, neighbour)
+    n, pairs = start.shape[0] - 1, neighbour.shape[0]
+    far_start = np.zeros(n + 1, dtype=np.int64)
+    if threaded:
+        return in_start, in_pair.astype(np.uint64), np.zeros((pairs, 6)), far_start, \
+            np.zeros((0, 2), dtype=np.uint64), np.full(1, ALL_ROWS)
+    place, ring = _inbox_places(start, in_start, in_pair)
+    if ring == 0:  # no ring: every pair posts to its own place
+        route = np.empty(pairs, dtype=np.uint64)
+        for k in range(pairs):
+            route[k] = np.uint64(neighbour[k]) | (np.uint64(place[k]) << HALF_BITS)
+        return in_start, route, np.zeros((pairs, 6)), far_start, np.zeros((0, 2), dtype=np.uint64), \
+            np.full(1, ALL_ROWS)
+    for i in range(n):  # the pairs that post past the ring, per second disc
+        for k in range(start[i], start[i + 1]):
+            if place[k] - in_start[i] >= ring:
+                far_start[neighbour[k] + 1] += 1
+    for i in range(n):
+        far_start[i + 1] += far_start[i]
+    mask = np.uint64(ring - 1)
+    far_entry = np.empty((far_start[n], 2), dtype=np.uint64)
+    fill = far_start[:n].copy()
+    route = np.empty(pairs, dtype=np.uint64)
+    row = ring  # the far pairs' own rows, past the ring
+    for i in range(n):
+        for k in range(start[i], start[i + 1]):
+            j, q = neighbour[k], place[k]
+            if q - in_start[i] >= ring:
+                far_entry[fill[j], 0] = np.uint64(q) & mask
+                far_entry[fill[j], 1] = np.uint64(row)
+                fill[j] += 1
+                route[k] = np.uint64(j) | (np.uint64(row) << HALF_BITS)
+                row += 1
+            else:
+                route[k] = np.uint64(j) | ((np.uint64(q) & mask) << HALF_BITS)
+    return in_start, route, np.zeros((row, 6)), far_start, far_entry, np.full(1, mask)
+
+
+@njit(cache=True)
+def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger, inbox):
+    """Advance ``steps`` steps in place; returns the (possibly rebuilt) Verlet list, the
+    number of rebuilds and the :func:`_inbox` of the list (``inbox``: that of the list
+    given, for :func:`_on_threads` of the thread count and the disc count).  The velocities before the last step go to
     ``ledger.v_before``, ``ledger.spin_before`` and the ledger's increments of the last
     step to ``ledger.last_work`` (for the time-centred balance of
     :meth:`Simulation.energy_balance`); ``ledger.energy`` accumulates the work of
@@ -745,14 +840,14 @@ def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger):
     blocks = (n + BLOCK - 1) // BLOCK
     block_energy = np.zeros((blocks, N_BLOCK_TERMS))
     block_moved = np.zeros(blocks)
-    threaded = setting.threads > 1 and n >= THREADED_MIN_DISCS
+    threaded = _on_threads(setting.threads, n)
     assigned = table.i.shape[0] > 0
     assigned_force = np.zeros((n if assigned else 0, 2))
     assigned_torque = np.zeros(n if assigned else 0)
     # Derived lists, rebuilt from the state at every call (the caller may have moved
-    # discs or walls since): on threads the transpose of the Verlet list and a slot
-    # per pair, on one thread the per-disc sums; and the wall candidates.
-    buffers = _pair_buffers(threaded, verlet, inv_mass, law.beta)
+    # discs or walls, or fixed discs, since): the dashpots' roots and the wall
+    # candidates.  The inbox depends on the Verlet list only: it comes with the call.
+    root = _damping_roots(verlet.start, verlet.neighbour, inv_mass, law.beta)
     wall_start, wall_item = _wall_candidates(x, radius, inv_mass, verlet.skin, walls)
     wall_slot = np.zeros((wall_item.shape[0], 2))
     wall_ref = walls.point.copy()
@@ -769,8 +864,8 @@ def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger):
             assigned_forces(x, discs.v, discs.spin, radius, table, setting.thickness, dt, time,
                             assigned_force, assigned_torque, cracks, energy)
         candidates = (wall_start, wall_item, wall_slot)
-        _step_of(threaded, discs, verlet, law, setting, buffers, assigned_force, assigned_torque, candidates, walls,
-                 block_energy, block_moved)
+        _step_of(threaded, discs, verlet, law, setting, root, inbox, assigned_force, assigned_torque, candidates,
+                 walls, block_energy, block_moved)
         time += dt
         # Forces on the walls, summed in candidate order (serial: the same bits for
         # any thread count).
@@ -794,7 +889,8 @@ def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger):
             wall_moved = max(wall_moved, (wall_point[w, 0] - wall_ref[w, 0]) ** 2 + (wall_point[w, 1] - wall_ref[w, 1]) ** 2)
         if 4.0 * max(block_moved.max(), wall_moved) > verlet.skin * verlet.skin:  # a disc or a wall moved half the skin
             verlet = _rebuild_verlet(x, radius, verlet)
-            buffers = _pair_buffers(threaded, verlet, inv_mass, law.beta)
+            root = _damping_roots(verlet.start, verlet.neighbour, inv_mass, law.beta)
+            inbox = _inbox(threaded, verlet.start, verlet.neighbour)
             wall_start, wall_item = _wall_candidates(x, radius, inv_mass, verlet.skin, walls)
             wall_slot = np.zeros((wall_item.shape[0], 2))
             wall_ref[:, :] = wall_point
@@ -806,7 +902,7 @@ def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger):
             last_work[term] += energy[term]
     for term in range(N_BLOCK_TERMS):
         energy[term] += block_energy[:, term].sum()
-    return verlet.start, verlet.neighbour, verlet.shear, rebuilds
+    return verlet.start, verlet.neighbour, verlet.shear, rebuilds, inbox
 
 
 @njit(cache=True)
@@ -1313,9 +1409,22 @@ class Simulation:
         ledger = Ledger(self.energy, self.v_before, self.spin_before, self.last_work)
         return discs, verlet, walls, law, setting, self._table, self._cracks, ledger
 
+    def _inbox_of_list(self, threaded: bool):
+        """The :func:`_inbox` of the current Verlet list, kept from the last run call
+        while the list is the same arrays (runs of a few steps, as the fluid coupling
+        makes, would otherwise build it anew at every call)."""
+        kept = getattr(self, "_kept_inbox", None)
+        if kept is None or kept[0] is not self._start or kept[1] is not self._neighbour or kept[2] != threaded:
+            kept = (self._start, self._neighbour, threaded, _inbox(threaded, self._start, self._neighbour))
+            self._kept_inbox = kept
+        return kept[3]
+
     def _run_chunk(self, steps: int) -> "Simulation":
-        start, neighbour, shear, rebuilds = _run(int(steps), *self._kernel_state())
+        state = self._kernel_state()
+        threaded = bool(_on_threads(state[4].threads, len(self.x)))
+        start, neighbour, shear, rebuilds, inbox = _run(int(steps), *state, self._inbox_of_list(threaded))
         self._start, self._neighbour, self._shear = start, neighbour, shear
+        self._kept_inbox = (start, neighbour, threaded, inbox)
         self.rebuilds += rebuilds
         self.steps += int(steps)
         self.time += int(steps) * self.dt
