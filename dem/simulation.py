@@ -423,6 +423,7 @@ def _disc_pass(fused, x, v, spin, radius, inv_mass, inv_inertia, mass, external,
     through a tuple from the threads, the wall shear history was lost (measured: the
     threaded run drifted from the serial one within 5 steps).
     """
+    numba.literally(fused)  # a compile-time constant: each form compiled without the other's code
     assigned = assigned_force.shape[0] > 0
     forced = external.shape[0] > 0  # empty when no disc has an external force
     damped = local_damping > 0.0
