@@ -400,8 +400,8 @@ def _disc_pass(fused, x, v, spin, radius, inv_mass, inv_inertia, mass, external,
     in just before ``j`` reads its inbox).  When the sweep reaches disc ``i``, all of
     its inbox is filled (those pairs' rows come before ``i``'s) and is added after the
     own row: the same additions in the same order as :func:`_gather`, so the same
-    bits.  Disc ``i`` can then move at once: the rows
-    after it list only discs after them (``j > i``), so nothing later in the sweep
+    bits.  Disc ``i`` can then move at once: the rows after it list only discs after
+    them (``j > i``), so nothing later in the sweep
     reads its position, velocity or spin.  One pass over the discs per step, the own
     row never stored and read back, the inbox read in order (measured: the pair loop
     and gather 25-35 % faster than slot-and-gather; fusing the disc pass into the
@@ -735,7 +735,7 @@ def _inbox_places(start, in_start, in_pair):
     place = np.empty(pairs, dtype=np.int64)
     for q in range(pairs):
         place[in_pair[q]] = q
-    beyond = np.zeros(64, dtype=np.int64)  # beyond[b]: pairs posting 2^(b-1) or more places on
+    beyond = np.zeros(64, dtype=np.int64)  # beyond[b]: pairs posting 2^(b-1) to 2^b - 1 places on
     for i in range(start.shape[0] - 1):
         for k in range(start[i], start[i + 1]):
             span, b = place[k] - in_start[i], 0
@@ -767,10 +767,10 @@ def _inbox(threaded, start, neighbour):
     transposed order posts to row ``q & ring_mask[0]`` (an array of one, so that the
     mask stays unsigned on its way through Python).  The sweep reads disc ``i``'s
     inbox (places ``in_start[i]`` on) soon after the discs just before ``i`` post to
-    it, so the unread posts all lie within ``ring_mask + 1`` places (a power of two,
-    at most :data:`RING_MAX`) of the place being read, and the ring (48 kB on the
-    standard bed) stays in the fast caches, where a row per pair (1.2 MB) streamed
-    through memory.  A pair whose second disc comes too far after the first (across
+    it, so the unread posts all lie within ``ring_mask[0] + 1`` places (a power of
+    two, at most :data:`RING_MAX`) of the place being read, and the ring (512 rows,
+    24 kB, on the standard bed) stays in the fastest cache, where a row per pair
+    (1.2 MB) streamed through memory.  A pair whose second disc comes too far after the first (across
     the seams of a tiled bed) posts past the ring, to its own row ``ring + f``;
     ``far_entry[e] = (ring row, own row)``, listed per second disc from ``far_start``,
     has the sweep copy it into the ring just before that disc reads its inbox (the
@@ -820,8 +820,9 @@ def _inbox(threaded, start, neighbour):
 @njit(cache=True)
 def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger, inbox):
     """Advance ``steps`` steps in place; returns the (possibly rebuilt) Verlet list, the
-    number of rebuilds and the :func:`_inbox` of the list (``inbox``: that of the list
-    given, for :func:`_on_threads` of the thread count and the disc count).  The velocities before the last step go to
+    number of rebuilds and the list's :func:`_inbox` (``inbox``: that of the list given,
+    for :func:`_on_threads` of the thread count and the disc count).  The velocities
+    before the last step go to
     ``ledger.v_before``, ``ledger.spin_before`` and the ledger's increments of the last
     step to ``ledger.last_work`` (for the time-centred balance of
     :meth:`Simulation.energy_balance`); ``ledger.energy`` accumulates the work of
