@@ -438,8 +438,12 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         if progress:
             import sys
 
+            # The half-length too, so that a run cut short still shows the fracture's growth.
+            half = fracture_geometry(cracks["position"][new], centre, link=4.0 * r_mean,
+                                     start_radius=NEAR_WELL * well_radius, crack_pairs=cracks["pair"][new])[0]
             print(f"t {history['time'][-1]:7.1f} s  well {pore.well_pressure / 1e6:7.3f} MPa  cracks "
-                  f"{history['cracks'][-1]:4d}  ({_time.perf_counter() - t_install:.0f} s)", file=sys.stderr, flush=True)
+                  f"{history['cracks'][-1]:4d}  half-length {half:5.1f} m  ({_time.perf_counter() - t_install:.0f} s)",
+                  file=sys.stderr, flush=True)
         # The network at breakdown: kept at every new peak until the well breaks down.
         if history["pressure"][-1] >= max(history["pressure"]) and \
                 _breakdown(np.array(history["pressure"]), np.array(history["near"])) is None:
