@@ -16,10 +16,11 @@ particle flow method and application in a coal mine", Int. J. Coal Geology, 2014
    (default two mean radii) are taken out before bonding, and the well is the face of
    the contact graph round the hole.
 
-Records: well pressure, injected volume and cracks against time; the breakdown pressure
+Records: well pressure, injected volume and cracks against time.  The breakdown pressure
 is the peak before the first drop of the well pressure (by more than
 :data:`BREAKDOWN_DROP`) once cracks have appeared at the well (within :data:`NEAR_WELL`
-well radii).
+well radii), watched at every flow step (:class:`BreakdownWatch`): it does not depend
+on how many records are asked for.
 
 Time scaling.  A 50 m sample of coal discs has a mechanical step of ~8e-5 s: the paper's
 400 s of injection would be 5e6 steps.  Two exact rescalings of the fluid equations
@@ -58,7 +59,7 @@ from ..fluid.domains import PipeAperture
 from ..materials import COAL, Material, preset
 from ..servo import ServoWall
 
-__all__ = ["InjectionResult", "injection_test", "COAL_PIPES", "coal_injection_material", "BREAKDOWN_DROP",
+__all__ = ["InjectionResult", "injection_test", "BreakdownWatch", "COAL_PIPES", "coal_injection_material", "BREAKDOWN_DROP",
            "NEAR_WELL", "MEASURED_TENSILE_STRENGTH", "PAPER_R_MIN", "sample_size", "bond_strength_scale", "fracture_geometry",
            "fracture_cluster", "fracture_tips"]
 
@@ -159,24 +160,62 @@ class InjectionResult:
     half_length: np.ndarray | None = None  # m, the fracture's half-length at every record
 
 
+class BreakdownWatch:
+    """The breakdown pressure, watched as the well's pressure comes in (every flow step
+    of :func:`injection_test`, not only at its records).
+
+    Breakdown is the peak of the well pressure before its first drop (by more than
+    :data:`BREAKDOWN_DROP` of the peak) that comes once cracks have appeared at the well:
+    the running maximum of the pressure, frozen at the first drop seen after the first
+    crack at the well.  (The fluid that reaches the pores round the well can break bonds
+    there while the pressure still rises; the peak comes when the opening cracks take in
+    the fluid faster than it is injected.)  Read from records instead, the peak depends
+    on where the records fall: on paper 2's base model at ~300 discs, 12.09 MPa from 5
+    records over 400 s, 14.18 MPa from 200.
+
+    Attributes
+    ----------
+    peak_pressure : float
+        Pa: the breakdown pressure once :attr:`broke_down`, else the highest pressure seen.
+    peak_time : float
+        s, when it was seen.
+    peak_index : int
+        Which call to :meth:`see` (from 0) brought it.
+    cracked : bool
+        Whether cracks have appeared at the well.
+    broke_down : bool
+        Whether the drop has come (the peak is then final).
+    """
+
+    def __init__(self):
+        self.peak_pressure, self.peak_time, self.peak_index = -np.inf, float("nan"), -1
+        self.cracked = self.broke_down = False
+        self.seen = 0
+
+    def see(self, time: float, pressure: float, cracks_at_well: bool) -> bool:
+        """Take the well pressure ``pressure`` (Pa) at ``time`` (s), with
+        ``cracks_at_well`` whether any crack is at the well by then.  Returns True when
+        this pressure is a new peak (before breakdown)."""
+        index, self.seen = self.seen, self.seen + 1
+        if self.broke_down:
+            return False
+        self.cracked = self.cracked or bool(cracks_at_well)
+        if pressure > self.peak_pressure:
+            self.peak_pressure, self.peak_time, self.peak_index = float(pressure), float(time), index
+            return True
+        if self.cracked and pressure < (1 - BREAKDOWN_DROP) * self.peak_pressure:
+            self.broke_down = True
+        return False
+
+
 def _breakdown(pressure, cracks_near):
-    """Index of the breakdown peak, or None: from the first record with cracks at the
-    well, the running maximum of the well pressure until it first drops by more than
-    BREAKDOWN_DROP of it.  (The fluid that reaches the pores round the well can break
-    bonds there while the pressure still rises; the peak comes when the opening cracks
-    take in the fluid faster than it is injected.)"""
-    pressure = np.asarray(pressure, dtype=float)
-    cracked = np.flatnonzero(np.asarray(cracks_near) > 0)
-    if len(cracked) == 0:
-        return None
-    first = int(cracked[0])
-    peak = int(np.argmax(pressure[:first + 1]))
-    for k in range(first, len(pressure)):
-        if pressure[k] > pressure[peak]:
-            peak = k
-        elif pressure[k] < (1 - BREAKDOWN_DROP) * pressure[peak]:
-            return peak
-    return None
+    """Index of the breakdown peak in a pressure history, or None
+    (:class:`BreakdownWatch`'s rule on the whole history; ``cracks_near`` the count of
+    cracks at the well at each entry)."""
+    watch = BreakdownWatch()
+    for k, (p, near) in enumerate(zip(np.asarray(pressure, dtype=float), np.asarray(cracks_near))):
+        watch.see(float(k), p, near > 0)
+    return watch.peak_index if watch.broke_down else None
 
 
 def fracture_cluster(crack_xy, well_centre, link: float, start_radius: float, crack_pairs=None) -> np.ndarray:
@@ -401,9 +440,12 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         snapshot = None
         done = 0
         t_before = 0.0
+        # The breakdown pressure, watched every flow step (the records only sample it).
+        watch = BreakdownWatch()
+        watch.see(0.0, pore.well_pressure, False)
     else:
         (sim, pore, servos, centre, well_radius, r_mean, beta, cracks_before, total, per_record, t0, injected0,
-         history, snapshot, done, t_before) = resumed
+         history, snapshot, done, watch, t_before) = resumed
         t_specimen = t_install = t_start
         if progress:
             import sys
@@ -417,9 +459,24 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
 
     if resumed is None:
         report()
+    at_well = NEAR_WELL * well_radius
+
+    def cracks_at_well():
+        """Whether any crack made since the stresses were installed is at the well."""
+        if watch.cracked or sim.n_cracks == cracks_before:
+            return watch.cracked
+        xy = sim.cracks()["position"][cracks_before:]
+        return bool(np.any(np.hypot(*(xy - np.asarray(centre)).T) <= at_well))
+
     while done < total:
         steps = min(per_record, total - done)
-        pore.advance(steps, servos, couple_every, flow_every)
+        # One flow step at a time (per_record is a multiple of flow_every, so the steps,
+        # and the records, are those of one advance over the record: the same bits).
+        for start in range(0, steps, flow_every):
+            pore.advance(min(flow_every, steps - start), servos, couple_every, flow_every)
+            # The network at breakdown: kept at every new peak until the well breaks down.
+            if watch.see((sim.time - t0) * time_scale, pore.well_pressure, cracks_at_well()):
+                snapshot = _network_state(pore)
         done += steps
         cracks = sim.cracks()
         new = slice(cracks_before, sim.n_cracks)
@@ -433,7 +490,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         report()
         if checkpoint is not None and (len(history["time"]) % checkpoint_every == 0 or done >= total):
             state = (sim, pore, servos, centre, well_radius, r_mean, beta, cracks_before, total, per_record, t0,
-                     injected0, history, snapshot, done)
+                     injected0, history, snapshot, done, watch)
             _save_checkpoint(checkpoint, key, state, t_before + _time.perf_counter() - t_install)
         if progress:
             import sys
@@ -444,15 +501,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
             print(f"t {history['time'][-1]:7.1f} s  well {pore.well_pressure / 1e6:7.3f} MPa  cracks "
                   f"{history['cracks'][-1]:4d}  half-length {half:5.1f} m  ({_time.perf_counter() - t_install:.0f} s)",
                   file=sys.stderr, flush=True)
-        # The network at breakdown: kept at every new peak until the well breaks down.
-        if history["pressure"][-1] >= max(history["pressure"]) and \
-                _breakdown(np.array(history["pressure"]), np.array(history["near"])) is None:
-            snapshot = _network_state(pore)
     pressure = np.array(history["pressure"])
-    peak = _breakdown(pressure, np.array(history["near"]))
-    broke = peak is not None
-    if peak is None:
-        peak = int(np.argmax(pressure))
     cracks = sim.cracks()
     new = slice(cracks_before, sim.n_cracks)
     xy, kind = cracks["position"][new], cracks["type"][new]
@@ -469,8 +518,8 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
     t_end = _time.perf_counter()
     return InjectionResult(
         time=np.array(history["time"]), well_pressure=pressure, injected=np.array(history["injected"]),
-        cracks=np.array(history["cracks"]), breakdown_pressure=float(pressure[peak]),
-        breakdown_time=float(history["time"][peak]) if broke else float("nan"), broke_down=broke,
+        cracks=np.array(history["cracks"]), breakdown_pressure=watch.peak_pressure,
+        breakdown_time=watch.peak_time if watch.broke_down else float("nan"), broke_down=watch.broke_down,
         fracture_half_length=half_length, fracture_angle=angle, n_cracks=int(len(kind)),
         n_tensile=int(np.sum(kind == 0)), n_shear=int(np.sum(kind == 1)), crack_xy=xy, crack_type=kind,
         crack_time=crack_time, counts=counts, half_length=half_lengths,
@@ -567,9 +616,10 @@ def injection_summary(result: InjectionResult) -> dict:
 
 #: Version of the injection procedure; part of every sweep run's parameters, so that a
 #: record file never hands back figures of an older procedure.
-PROCEDURE_VERSION = 4  # 2: cracks within 4 mean radii, or sharing a disc, are one fracture;
+PROCEDURE_VERSION = 5  # 2: cracks within 4 mean radii, or sharing a disc, are one fracture;
 #                        3: an intact bond in tension keeps a0 (PipeAperture.bonded_tension "closed");
-#                        4: frictionless box walls (the in-situ stresses reach the rock)
+#                        4: frictionless box walls (the in-situ stresses reach the rock);
+#                        5: the breakdown pressure watched every flow step, not read from the records
 
 
 def injection_run(s1: float, s2: float, pore_pressure: float, tensile_strength: float | None = None,

@@ -68,6 +68,30 @@ def test_breakdown_is_the_peak_before_a_drop_once_cracks_are_at_the_well():
     assert _breakdown(small, np.array([0, 1, 1])) is None
 
 
+def test_breakdown_pressure_does_not_depend_on_the_records():
+    """The breakdown pressure is watched every flow step, so the same run asked for 5 or
+    for 200 records gives the same Pb at the same time, to the bit (read from the
+    records, it was 12.09 and 14.18 MPa), and no record before it is higher; the
+    records themselves are the same flow steps' values.  BreakdownWatch on a history is
+    _breakdown's rule."""
+    from dem.lab.injection import FAST_DISCS, BreakdownWatch, injection_test
+
+    coarse, fine = (injection_test("coal", n=FAST_DISCS, records=r) for r in (5, 200))
+    assert coarse.broke_down and fine.broke_down
+    assert coarse.breakdown_pressure == fine.breakdown_pressure
+    assert coarse.breakdown_time == fine.breakdown_time
+    for run in (coarse, fine):
+        before = run.time <= run.breakdown_time
+        assert run.well_pressure[before].max() <= run.breakdown_pressure
+    # A coarse record falls on a fine one's flow step: the same value.
+    common = np.isin(fine.time, coarse.time)
+    np.testing.assert_array_equal(fine.well_pressure[common], coarse.well_pressure[np.isin(coarse.time, fine.time)])
+    watch = BreakdownWatch()
+    for t, p in enumerate([1.0, 2.0, 3.0, 2.9, 3.5, 3.6, 2.0]):
+        watch.see(t, p, t >= 4)
+    assert watch.broke_down and (watch.peak_pressure, watch.peak_time, watch.peak_index) == (3.6, 5, 5)
+
+
 def test_fracture_geometry_of_a_straight_crack():
     """Cracks every 0.5 m along a line at 30 degrees through the well, from -4 to +6 m:
     half-length (4 + 6) / 2, angle 30; stray cracks far away are not in the cluster."""
