@@ -1,0 +1,225 @@
+"""Why does the breakdown pressure of paper 2's injection respond so little to s2 here?
+dPb/ds2 (the ``c`` of Eq. 10) under four kinds of run, each with the regime it is in.
+
+    NUMBA_NUM_THREADS=1 python benchmarks/injection_regime.py [--discs N] [--s2 5.2 7.2 9.2]
+        [--only base "F0 x0.1" ...] [--time 120] [--out FILE]
+
+Theory (a borehole of radius ``a`` in an elastic rock, s1 > s2 total stresses, P0 the
+pore pressure, T the tensile strength):
+
+* Hubbert-Willis, the impermeable wall (the fluid stays in the hole until the wall
+  cracks): ``Pb = T + 3 s2 - s1 - P0``: 3 per MPa of s2, -1 of s1 and P0;
+* Haimson-Fairhurst, the permeable wall (the fluid has penetrated the rock round the
+  hole, the pore pressure there rises with the well's): ``Pb = (T + 3 s2 - s1 - 2 eta
+  P0) / (2 - 2 eta)``, ``eta = alpha (1 - 2 nu) / (2 (1 - nu))`` in [0, 0.5]: 1.5 to 3
+  per MPa of s2 (1.5 at eta = 0), -0.5 to -1 of s1.
+
+Which applies depends on how far the pressure front reaches into the rock by breakdown
+against the hole (Detournay and Cheng 1992, "Influence of pressurization rate on the
+magnitude of the breakdown pressure"): the diffusion length ``l = sqrt(4 D t_b)``, with
+``D = k K_f / (mu phi)`` the intact network's diffusivity (k from a permeameter on the
+network at the start of injection, :func:`dem.fluid.verification.equivalent_permeability`,
+phi the domains' volume fraction) and ``t_b`` the time to breakdown; ``l / a >> 1`` is the
+permeable (drained) limit, ``l / a << 1`` the impermeable one.  Each run also reports the
+front it actually has at breakdown: the mean excess pore pressure ``(p - P0) / (Pb - P0)``
+of the domains within one hole radius of the wall (``a < r < 2 a``, from the network
+snapshot at breakdown).
+
+The runs (paper 2's base case, s1 9.36, P0 4 MPa, 8.676 m^3/h, at the paper's radii,
+~2100 discs; s2 at three values, s1 >= s2 throughout):
+
+* ``base``: today's model;
+* ``F0 x0.1``, ``F0 x0.01``: the pipes of intact, compressed bonds closed harder (the
+  force that halves the aperture F0 1e6 and 1e5 N instead of 1e7: ``a = a0 F0 / (F +
+  F0)``), the intact rock 10^2-10^4 times less permeable;
+* ``rate x3``, ``rate x10``: faster pressurisation (the injection time shortened by the
+  same factor, the same volume);
+* ``well 6``, ``dry, well 6``: a hole of 6 mean radii instead of 2, with and without
+  flow (does the discrete wall of a small hole carry Kirsch's stress concentration?);
+* ``dry``: no flow at all (:func:`dem.fluid.verification.hole_in_situ`): the hole's
+  domain pressurised 0.05 MPa per 100 steps until the first bond breaks ("first bond")
+  and until the dry cracks reach 3 hole radii ("3 a").
+
+Each finished run is appended to ``--out`` (JSON lines) as it ends, and a run already
+there is not run again, so a run cut short resumes; the table prints at the end.
+
+Measured: see the table at the end of this docstring (filled in by the run that made it).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+from dataclasses import replace
+
+import numpy as np
+
+from dem.lab.injection import COAL_PIPES, MEASURED_TENSILE_STRENGTH, coal_injection_material, injection_test
+from fem_check.kirsch import hubbert_willis
+from fracnet import WATER
+
+BASE = dict(s1=9.36e6, s2=7.2e6, pore_pressure=4e6)
+S2 = (5.2e6, 7.2e6, 9.2e6)
+
+#: name: (what it changes, injection_test keyword changes, rate factor)
+VARIANTS = {
+    "base": ("defaults (F0 1e7 N, 8.676 m^3/h)", {}, 1.0),
+    "F0 x0.1": ("intact pipes closed harder: F0 1e6 N",
+                dict(pipes=replace(COAL_PIPES, half_force=1e6, source="F0 1e6 N")), 1.0),
+    "F0 x0.01": ("intact pipes closed harder: F0 1e5 N",
+                 dict(pipes=replace(COAL_PIPES, half_force=1e5, source="F0 1e5 N")), 1.0),
+    "rate x3": ("pressurisation x 3", {}, 3.0),
+    "rate x10": ("pressurisation x 10", {}, 10.0),
+    "well 6": ("a hole of 6 mean radii (default 2)", dict(well_radius=6.0), 1.0),
+}
+
+#: The no-flow runs: name -> hole radius in mean disc radii.
+DRY = {"dry": 2.0, "dry, well 6": 6.0}
+
+
+def haimson_fairhurst(s1, s2, tensile_strength, pore_pressure, eta=0.0):
+    """Breakdown pressure of a permeable borehole wall (Pa), ``eta`` the poroelastic
+    stress coefficient (0: the pore pressure does not load the rock's frame)."""
+    return (tensile_strength + 3 * s2 - s1 - 2 * eta * pore_pressure) / (2 - 2 * eta)
+
+
+def regime(fluid, centre, well_radius) -> dict:
+    """The intact network's permeability (m^2), porosity and diffusivity (m^2/s, of the
+    real water: the time scale and beta cancel), and the hole's radius ``a`` (m, of a
+    circle of its domain's area), at the start of injection."""
+    from dem.fluid.verification import _area, _bounded_area, equivalent_permeability
+
+    pores, sim = fluid.pores, fluid.sim
+    k, kx, ky = equivalent_permeability(pores, fluid.fluid, band=2 * float(sim.radius.mean()))
+    phi = pores.volume.sum() / (_bounded_area(pores, sim.x) * pores.thickness)
+    well = pores.triangles[pores.triangle_domain == fluid.well_domain]
+    a = float(np.sqrt(_area(well, sim.x) / np.pi))
+    return dict(k=k, kx=kx, ky=ky, phi=float(phi), diffusivity=k * WATER.bulk_modulus / (WATER.viscosity * phi),
+                a=a, drilled=float(well_radius))
+
+
+def front(network, centre, a, pore_pressure, well_pressure) -> float:
+    """Mean excess pore pressure ``(p - P0) / (p_well - P0)`` of the domains whose
+    centroids lie within one hole radius of the wall (``a < r < 2 a``)."""
+    r = np.hypot(*(network["nodes"] - np.asarray(centre)).T)
+    ring = (r > a) & (r < 2 * a)
+    return float(np.mean(network["pressure"][ring] - pore_pressure) / (well_pressure - pore_pressure))
+
+
+def run(name, s2, discs, seconds, seed):
+    what, change, rate_factor = VARIANTS[name]
+    change = dict(change)
+    if "well_radius" in change:  # in mean radii
+        material = coal_injection_material(50.0, discs)
+        change["well_radius"] *= material.r_min * (1 + material.radius_ratio) / 2
+    loads = dict(BASE, s2=s2)
+    seen = {}
+
+    def monitor(state):
+        if not seen:
+            seen.update(regime(state["fluid"], state["centre"], state["well_radius"]), centre=state["centre"],
+                        flow_step=50 * state["fluid"].sim.dt * state["time_scale"])
+
+    cpu = time.process_time()
+    result = injection_test("coal", n=discs, rate=rate_factor * 8.676 / 3600, injection_time=seconds / rate_factor,
+                            seed=seed, records=100, monitor=monitor, **loads, **change)
+    hw = hubbert_willis(loads["s1"], s2, MEASURED_TENSILE_STRENGTH, loads["pore_pressure"])
+    hf = haimson_fairhurst(loads["s1"], s2, MEASURED_TENSILE_STRENGTH, loads["pore_pressure"])
+    t_b = result.breakdown_time
+    length = float(np.sqrt(4 * seen["diffusivity"] * t_b)) if result.broke_down else float("nan")
+    wall = front(result.network_at_breakdown, seen["centre"], seen["a"], loads["pore_pressure"],
+                 result.breakdown_pressure) if result.network_at_breakdown is not None else float("nan")
+    return dict(name=name, what=what, s2=s2, discs=int(result.counts["n_discs"]), seed=seed,
+                breakdown_pressure=result.breakdown_pressure, broke_down=result.broke_down, breakdown_time=t_b,
+                hubbert_willis=hw, haimson_fairhurst=hf, n_cracks=result.n_cracks,
+                k=seen["k"], phi=seen["phi"], diffusivity=seen["diffusivity"], a=seen["a"],
+                flow_step=seen["flow_step"], diffusion_length=length, wall_excess=wall,
+                fluid_mass_error=result.fluid_mass_error, cpu_seconds=time.process_time() - cpu,
+                load=os.getloadavg()[0])
+
+
+def dry_run(name, s2, discs, seed):
+    from dem.fluid.verification import hole_in_situ
+
+    cpu = time.process_time()
+    n = discs if discs is not None else coal_injection_material(50.0).uniaxial_discs
+    loads = dict(BASE, s2=s2)
+    out = hole_in_situ(seed, n=n, well_radius=DRY[name], measure_stress=False, runaway=3.0, **loads)
+    return dict(name=name, what="no flow: the hole's domain pressurised alone", s2=s2, discs=out["n_discs"],
+                seed=seed, first_bond=out["first_crack_pressure"], runaway=out["runaway_pressure"],
+                hubbert_willis=hubbert_willis(loads["s1"], s2, MEASURED_TENSILE_STRENGTH, loads["pore_pressure"]),
+                cpu_seconds=time.process_time() - cpu, load=os.getloadavg()[0])
+
+
+def slope(rows, key):
+    """dPb/ds2 (Pa per Pa) of a least-squares line through the rows' ``key``."""
+    s2 = np.array([r["s2"] for r in rows])
+    y = np.array([r[key] for r in rows])
+    return float(np.polyfit(s2, y, 1)[0]) if len(rows) >= 2 else float("nan")
+
+
+def table(rows):
+    lines = ["variant       s2 MPa  Pb MPa  /HW   t_b s  cracks  k m^2     D m^2/s  l/a    wall   CPU s",
+             "------------  ------  ------  ----  -----  ------  --------  -------  -----  -----  -----"]
+    for r in rows:
+        if r["name"] in DRY:
+            lines.append(f"{r['name']:12s}  {r['s2'] / 1e6:6.2f}  first bond {r['first_bond'] / 1e6:6.2f}, "
+                         f"3 a {r['runaway'] / 1e6:6.2f} (/HW {r['runaway'] / r['hubbert_willis']:4.2f})"
+                         f"{'':16s}{r['cpu_seconds']:5.0f}")
+        else:
+            lines.append(f"{r['name']:12s}  {r['s2'] / 1e6:6.2f}  {r['breakdown_pressure'] / 1e6:6.2f}  "
+                         f"{r['breakdown_pressure'] / r['hubbert_willis']:4.2f}  {r['breakdown_time']:5.1f}  "
+                         f"{r['n_cracks']:6d}  {r['k']:8.2e}  {r['diffusivity']:7.1e}  "
+                         f"{r['diffusion_length'] / r['a']:5.2f}  {r['wall_excess']:5.2f}  {r['cpu_seconds']:5.0f}")
+    lines.append("")
+    lines.append("dPb/ds2 (HW 3, HF 1.5 at eta 0):")
+    names = list(dict.fromkeys(r["name"] for r in rows))
+    for name in names:
+        mine = sorted((r for r in rows if r["name"] == name), key=lambda r: r["s2"])
+        if name in DRY:
+            lines.append(f"  {name}: first bond {slope(mine, 'first_bond'):+.2f}, cracks at 3 a {slope(mine, 'runaway'):+.2f}")
+        else:
+            lines.append(f"  {name}: {slope(mine, 'breakdown_pressure'):+.2f}  (l/a "
+                         f"{min(r['diffusion_length'] / r['a'] for r in mine):.2f}-"
+                         f"{max(r['diffusion_length'] / r['a'] for r in mine):.2f}, wall excess "
+                         f"{min(r['wall_excess'] for r in mine):.2f}-{max(r['wall_excess'] for r in mine):.2f})")
+    return "\n".join(lines)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--discs", type=int, default=None, help="about this many discs (default: the paper's radii)")
+    parser.add_argument("--s2", type=float, nargs="+", default=[s / 1e6 for s in S2], help="MPa")
+    parser.add_argument("--time", type=float, default=120.0, help="field injection time at the base rate, s")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--only", nargs="+", choices=list(VARIANTS) + list(DRY), help="these variants (default: all)")
+    parser.add_argument("--out", default="benchmarks/out/regime.jsonl")
+    args = parser.parse_args(argv)
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    done = []
+    if os.path.exists(args.out):
+        with open(args.out) as f:
+            done = [json.loads(line) for line in f if line.strip()]
+    rows = []
+    for name in args.only or ["base", "F0 x0.1", "F0 x0.01", "rate x3", "rate x10", "dry", "well 6", "dry, well 6"]:
+        for s2 in args.s2:
+            s2 = s2 * 1e6
+            old = [r for r in done if r["name"] == name and r["s2"] == s2 and r["seed"] == args.seed
+                   and (args.discs is None or abs(r["discs"] - args.discs) < 0.1 * args.discs)]
+            if old:
+                rows.append(old[-1])
+                continue
+            row = dry_run(name, s2, args.discs, args.seed) if name in DRY else run(name, s2, args.discs, args.time,
+                                                                               args.seed)
+            rows.append(row)
+            with open(args.out, "a") as f:
+                f.write(json.dumps(row) + "\n")
+            print(table([row]).splitlines()[2], flush=True)
+    print(table(rows))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
