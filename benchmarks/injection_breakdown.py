@@ -140,6 +140,10 @@ VARIANTS = {
     "st /2": ("sigma_t 0.69 MPa", dict(tensile_strength=0.685e6), 1.0),
     "S 33": ("time scale 33", dict(time_scale=33.0), 1.0),
     "S 300": ("time scale 300", dict(time_scale=300.0), 1.0),
+    # The same field time per flow step as S 100's 50 steps: does Pb move with S through
+    # the flow step's length in field time (50 dt S), or through the rock's loading rate?
+    "S 33, flow 150": ("time scale 33, a flow step every 150 steps", dict(time_scale=33.3, flow_every=150), 1.0),
+    "S 300, flow 15": ("time scale 300, a flow step every 15 steps", dict(time_scale=300.0, flow_every=15), 1.0),
     "closed, well 4": ("a0 1 nm and well 4 mean radii", dict(pipes=pipes(a0=1e-9), well_radius=4.0), 1.0),
     "well 1.5": ("well radius 1.5 mean radii", dict(well_radius=1.5), 1.0),
     "viscous x1e3": ("fluid viscosity x 1000 (lag into the crack)",

@@ -43,7 +43,69 @@ The runs (paper 2's base case, s1 9.36, P0 4 MPa, 8.676 m^3/h, at the paper's ra
 Each finished run is appended to ``--out`` (JSON lines) as it ends, and a run already
 there is not run again, so a run cut short resumes; the table prints at the end.
 
-Measured: see the table at the end of this docstring (filled in by the run that made it).
+Measured (injection procedure 5, 2127 discs, seed 0, 120 s at the base rate, 100 records;
+13-17 CPU s a flow run, 4-9 at the faster rates, 7-15 a dry one, on one thread; load
+10-12 on two cores; ``--out benchmarks/out/regime.jsonl``).  k and D at the start of
+injection; ``l / a`` the diffusion length ``sqrt(4 D t_b)`` over the hole's radius ``a``
+(2.1 m: the face round the drilled 1.1 m; 4.1 m for ``well 6``); "wall" the mean excess
+pore pressure one radius into the wall at breakdown, over the well's.  HW is 3.61, 9.61,
+15.61 MPa and Haimson-Fairhurst (eta 0) 3.81, 6.81, 9.81 MPa at s2 5.2, 7.2, 9.2.
+
+============  ======  ======  =====  =====  ======  ========  =======  =====  =====
+variant       s2 MPa  Pb MPa  /HW    t_b s  cracks  k m^2     D m^2/s  l/a    wall
+============  ======  ======  =====  =====  ======  ========  =======  =====  =====
+base          5.2     10.71   2.97   10.3   37      4.8e-16   6.4e-3   0.24   0.11
+base          7.2     14.02   1.46   15.1   45      3.9e-16   5.2e-3   0.26   0.11
+base          9.2     17.41   1.12   19.4   58      3.2e-16   4.3e-3   0.27   0.12
+F0 x0.1       5.2     10.76   2.98   10.3   37      1.3e-17   1.7e-4   0.04   0.09
+F0 x0.1       7.2     13.99   1.46   14.7   49      7.0e-18   9.3e-5   0.03   0.08
+F0 x0.1       9.2     17.16   1.10   18.6   65      4.2e-18   5.7e-5   0.03   0.08
+F0 x0.01      5.2     10.57   2.93   9.9    36      2.5e-20   3.3e-7   0.00   0.09
+F0 x0.01      7.2     13.99   1.46   14.7   32      1.2e-20   1.6e-7   0.00   0.07
+F0 x0.01      9.2     17.20   1.10   18.6   46      6.6e-21   8.9e-8   0.00   0.08
+rate x3       5.2     12.13   3.36   4.4    47                         0.16   0.09
+rate x3       7.2     15.44   1.61   5.6    48                         0.16   0.08
+rate x3       9.2     18.16   1.16   6.7    43                         0.16   0.08
+rate x10      5.2     15.99   4.43   2.0    66                         0.11   0.08
+rate x10      7.2     18.73   1.95   2.4    71                         0.11   0.08
+rate x10      9.2     21.46   1.37   3.2    105                        0.11   0.09
+well 6        5.2     11.83   3.28   62.7   38      4.8e-16   6.0e-3   0.30   0.09
+well 6        7.2     14.25   1.48   84.5   43      3.9e-16   4.9e-3   0.32   0.13
+well 6        9.2     14.70   0.94   88.1   26      3.2e-16   4.0e-3   0.29   0.13
+============  ======  ======  =====  =====  ======  ========  =======  =====  =====
+
+No flow (first bond; cracks at 3 a): hole of 2 mean radii 7.45, 11.65, 15.75 MPa; 14.25,
+21.50, 32.70 MPa.  Hole of 6: 12.00, 14.30, 16.35; 14.45, 22.10, 25.10 MPa.
+
+dPb/ds2 (HW 3, Haimson-Fairhurst 1.5 at eta 0, up to 3 at eta 0.5):
+
+* base +1.68; F0 x0.1 +1.60; F0 x0.01 +1.66; rate x3 +1.51; rate x10 +1.37; well 6 +0.72;
+* no flow: the first bond +2.07, the cracks at 3 a +4.61 (hole of 6: +1.09, +2.66).
+
+What it says.  Every flow run is on the impermeable side: the pressure front has gone a
+quarter of the hole's radius into the rock by breakdown under today's pipes (l / a
+0.24-0.27) and nowhere with the pipes shut harder (0.00-0.04), and across those 4.5
+decades of permeability Pb and its slope on s2 do not move (1.60-1.68; Pb within 2 %).
+So c ~ 1.6 is not Haimson-Fairhurst's permeable wall: the 1.5 it predicts is a
+coincidence.  (The excess pressure of ~0.1 one radius into the wall does not follow k
+either: it is the pores' undrained response to the rock's deformation and the first
+cracks, not flow.)  What sets c is the one bond that breaks first at the wall: with
+no flow at all it breaks at a pressure that rises by 2.07 per MPa of s2 (a discrete wall
+two discs thick carries two thirds of Kirsch's 3 s2 - s1), and with the fluid following
+it into the crack the crack runs on from there (1.6-1.7).  A faster pressurisation
+raises Pb (+10 % at x3, +34 % at x10) as a nearly constant overshoot, so c falls (1.51,
+1.37): it is the discs' dynamic response, not the fluid's (l / a is already small).
+A larger hole does not bring Kirsch back: at 6 mean radii (a 4.1 m in the 50 m sample)
+c is 0.72 and the dry first bond 1.09 per MPa.  The only measure here steeper than
+Kirsch's 3 is the pressure that drives the dry cracks 3 radii out (+4.61): the far
+field's s2 closing a crack the fluid has not entered.  PFC2D's 5.7 (Eq. 10's form;
+5.0 fitted freely to the paper's own Table 4, with -3.4 per MPa of P0) is beyond every
+borehole theory (at most 3, the impermeable wall) and matches that measure: the paper's
+peak behaves as the pressure to drive a crack several radii out with the fluid lagging
+behind its tip (propagation-controlled breakdown), which a coupling where the fluid
+enters a bond's pipe the flow step it breaks does not produce.  Paper 2's digest gives
+no pipe law beyond "the aperture grows with the normal opening and is larger once the
+bond is broken" and no time scale, so no default was mis-read and none is changed.
 """
 
 from __future__ import annotations
