@@ -25,73 +25,93 @@ at a time:
 * ``--dry WELL ... [--dry-loads base "s2 +2" ...]``: no flow at all, the well's domain
   pressurised until the first bond breaks and until the cracks reach 3 well radii.
 
-Measured under injection procedure 3: the "closed" law (intact bonds in tension keep a0
-until they break, ``PipeAperture.bonded_tension="closed"``) and box walls still carrying
-the coal's friction, which kept ~0.27 of s - P0 from the rock (procedure 4 makes them
-frictionless; the base run then breaks down at 13.70 MPa, seed 1 14.66, over 400 s in
-200 records; the table was not re-run).  Paper's radii, 2127 discs (2098-2130 with
-another well), seed 0, 120 s of injection in 400 records (0.3 s apart), 7-16 CPU s a run
-on one thread (36 s for the first, which compiles), load 5-11 on two cores
-(``--out benchmarks/out/breakdown_closed.jsonl``).  Pb in MPa, /HW against that run's
-Hubbert-Willis (base 9.61).  The last column is the table measured before the law
-changed, with intact bonds opened by their stretch (``"stretch"``, then the default,
-on the code of then: load 9-13); the ``stretch`` variant runs that law on today's code.
+Measured under injection procedure 5 (frictionless box walls; the breakdown pressure
+watched every flow step, :class:`dem.lab.injection.BreakdownWatch`, so the records no
+longer matter).  Paper's radii, 2127 discs (2098-2130 with another well), seed 0, 120 s
+of injection, 7-35 CPU s a run on one thread (the time-scale rows at the end: 40 s of
+injection), load 8-12 on two cores (``--out benchmarks/out/breakdown_p5.jsonl``).  Pb in
+MPa, /HW against that run's Hubbert-Willis (base 9.61), half-length in m.  The column
+"proc. 3" is the table of procedure 3 (box walls with the coal's friction, Pb read from
+records 0.3 s apart).
 
-==============================  ======  =====  =====  =======  ============  ==========================
-run                             Pb      /HW    at s   cracks   stretch then  note
-==============================  ======  =====  =====  =======  ============  ==========================
-base                            12.91   1.34   13.5   46       10.67         +0.0 % on base
-stretch (the old law, today)    11.50   1.20   10.7   45                     -10.9 % on base
-closed pipes (a0 1 nm)          13.07   1.36   13.5   34       10.21         +1.3 % on base
-a0 5 um                         12.89   1.34   13.1   34       10.19         -0.1 % on base
-a0 80 um                        11.84   1.23   36.5   41       10.03         -8.3 % on base
-a0 200 um                       6.12    0.64   -      0        none (6.08)   no breakdown: the peak well pressure
-F0 1e6 N                        13.01   1.35   13.5   44       10.05         +0.8 % on base
-F0 1e8 N                        12.99   1.35   13.9   44       10.65         +0.7 % on base
-well 1.5 mean radii             14.46   1.50   8.3    50       10.92         +12.0 % on base
-well 4 mean radii               14.73   1.53   40.5   51       11.32         +14.1 % on base
-well 6 mean radii               13.20   1.37   76.2   40       9.60          +2.3 % on base
-closed pipes and well 4         14.74   1.53   39.3   56       9.88          +14.2 % on base
-rate x 3                        14.42   1.50   5.2    51       11.33         +11.7 % on base
-rate x 1/3                      12.19   1.27   39.3   46       10.39         -5.6 % on base
-time scale S 33                 12.18   1.27   12.6   37       10.25         -5.6 % on base
-time scale S 300                14.31   1.49   15.5   51       11.59         +10.9 % on base
-viscosity x 1e3                 13.07   1.36   13.5   48       11.05         +1.3 % on base
-viscosity x 1e5                 13.08   1.36   13.5   34       12.31         +1.3 % on base
-sigma_t 0.69 MPa                10.56   1.18   9.5    58       8.89          -18.1 % on base
-sigma_t 2.74 MPa                17.78   1.62   22.6   28       12.44         +37.7 % on base
-sigma_t 5.48 MPa                24.61   1.79   29.0   40       none (13.8)   +90.7 % on base
-s2 + 2 (HW + 6)                 15.37   0.98   16.7   45       12.35         dPb/ds2 +1.23 (HW +3)
-s1 + 2 (HW - 2)                 12.93   1.70   13.5   37       9.35          dPb/ds1 +0.01 (HW -1)
-P0 + 2 (HW - 2)                 13.07   1.72   11.1   42       10.72         dPb/dP0 +0.08 (HW -1)
-==============================  ======  =====  =====  =======  ============  ==========================
+==============================  ======  =====  =====  =======  ======  =======  ==========================
+run                             Pb      /HW    at s   cracks   half    proc. 3  note
+==============================  ======  =====  =====  =======  ======  =======  ==========================
+base                            14.02   1.46   15.1   45       21.0    12.91    +0.0 % on base
+stretch (the old law, today)    12.72   1.32   12.3   37       15.7    11.50    -9.3 % on base
+closed pipes (a0 1 nm)          14.06   1.46   14.7   45       21.0    13.07    +0.3 % on base
+a0 5 um                         14.05   1.46   14.7   49       21.3    12.89    +0.2 % on base
+a0 80 um                        12.73   1.33   40.9   37       18.8    11.84    -9.2 % on base
+a0 200 um                       6.53    0.68   -      0        0       6.12     no breakdown: the peak well pressure
+F0 1e6 N                        13.99   1.46   14.7   49       21.3    13.01    -0.2 % on base
+F0 1e8 N                        14.12   1.47   15.5   47       21.0    12.99    +0.7 % on base
+well 1.5 mean radii             15.64   1.63   9.1    54       17.5    14.46    +11.6 % on base
+well 4 mean radii               15.84   1.65   44.4   27       9.9     14.73    +13.0 % on base
+well 6 mean radii               14.25   1.48   84.5   43       17.3    13.20    +1.6 % on base
+closed pipes and well 4         15.89   1.65   43.2   26       9.9     14.74    +13.3 % on base
+rate x 3                        15.44   1.61   5.6    48       17.1    14.42    +10.1 % on base
+rate x 1/3                      11.67   1.21   29.8   44       18.0    12.19    -16.8 % on base
+time scale S 33                 11.63   1.21   9.6    38       17.2    12.18    -17.0 % on base
+time scale S 300                15.27   1.59   16.7   56       16.5    14.31    +8.9 % on base
+viscosity x 1e3                 14.06   1.46   14.7   51       21.3    13.07    +0.3 % on base
+viscosity x 1e5                 14.27   1.49   15.1   44       21.0    13.08    +1.8 % on base
+sigma_t 0.69 MPa                11.58   1.30   10.7   297      24.6    10.56    -17.4 % on base
+sigma_t 2.74 MPa                18.69   1.70   23.8   24       13.8    17.78    +33.3 % on base
+sigma_t 5.48 MPa                25.82   1.88   30.5   37       17.1    24.61    +84.2 % on base
+s2 + 2 (HW + 6)                 17.41   1.12   19.4   58       19.2    15.37    dPb/ds2 +1.70 (HW +3)
+s1 + 2 (HW - 2)                 13.83   1.82   14.7   49       18.0    12.93    dPb/ds1 -0.10 (HW -1)
+P0 + 2 (HW - 2)                 13.10   1.72   11.1   38       19.8    13.07    dPb/dP0 -0.46 (HW -1)
+==============================  ======  =====  =====  =======  ======  =======  ==========================
 
-Seeds: under "stretch" then, seeds 0, 1, 2 gave 10.67, 11.44, 9.91 (+-7 %); under
-"closed", seed 1 gives 12.61 (``benchmarks/injection_arrest.py``, 100 records over 400 s).
+The time scale, with the flow step's length in field time (``flow_every`` mechanical
+steps of dt 7.9e-5 s, times S; 50 steps at S 100 are 0.40 s), 40 s of injection:
+
+==============================  ==========  ======  =====  ============================================
+run                             flow step   Pb      at s   note
+==============================  ==========  ======  =====  ============================================
+S 11.1, flow every 150          0.13 s      11.59   9.5    30 CPU s
+S 33, flow every 15             0.04 s      11.62   9.5    35 CPU s
+S 33 (flow every 50)            0.13 s      11.63   9.6    32 CPU s (120 s)
+S 100, flow every 15            0.12 s      11.70   9.6    18 CPU s
+S 300, flow every 5             0.12 s      12.06   10.1   13 CPU s
+S 33.3, flow every 150          0.40 s      13.20   13.9   30 CPU s (120 s)
+S 100 (base, flow every 50)     0.40 s      14.02   15.1   15 CPU s (120 s)
+S 300, flow every 15            0.36 s      15.64   17.5   17 CPU s (120 s)
+S 300 (flow every 50)           1.19 s      15.27   16.7   7 CPU s (120 s)
+==============================  ==========  ======  =====  ============================================
+
+Why the time-scale rule failed (-17 % at S 33, +9 % at S 300, against the issue's 5 %
+per factor 3): what moves with S is the flow step's length in field time, ``50 dt S``.
+A bond that breaks at the well gets the well's fluid at the next flow step (its pipe
+opens when the network is rebuilt), and until then the well keeps pressurising: at S
+100 the first crack waits up to 0.4 s of field time, and the peak climbs 2.4 MPa (21 %)
+above the converged 11.6 MPa.  At a fixed flow step of 0.12-0.13 s Pb moves -0.3 %
+from S 33 to 11, +0.6 % from 33 to 100 and +3.1 % from 100 to 300: within the rule; at
+0.13 s it is converged in the flow step too (0.04 s: -0.1 %).  The rock's own loading
+rate (S times faster) matters only at S 300 (+3 %).  ``rate x 1/3`` is S 33 again
+(11.67 against 11.63: a third of the pressure rise per flow step).  The setting used
+(S 100, 50 steps) therefore holds Pb 21 % high; S 33 at 50 steps (2.1x the CPU: 32 s
+against 15 s here) or S 100 at 15 steps (3.6x per field second) meets the rule.
+The default is not changed here (every figure of tutorial 06 and the README would move,
+by about -17 %).
+
 No flow at all (``--dry 2 --dry-loads base "s2 +2" "s1 +2" "P0 +2"``, the fluid never
-enters the cracks; 7-12 CPU s a run; no pipe is ever rebuilt, so the aperture law does
-not enter): the first bond breaks at 10.55 MPa (then 11.05) and the cracks reach 3 well
-radii at 19.05 MPa (then 20.8; 1.98x HW); with s2 + 2 at 13.75 and 25.75, s1 + 2 9.50
-and 19.15, P0 + 2 10.80 and 17.05.  Per MPa, the first bond moves with s2 +1.60, s1
--0.53, P0 +0.13; the cracks at 3 radii with s2 +3.35, s1 +0.05, P0 -1.00.
+enters the cracks; 2-15 CPU s a run; no pipe is ever rebuilt, so the aperture law does
+not enter): the first bond breaks at 11.65 MPa (procedure 3: 10.55) and the cracks reach
+3 well radii at 21.50 MPa (19.05; 2.24x HW); with s2 + 2 at 15.75 and 32.70, P0 + 2
+10.75 and 16.80; with s1 + 2 the wall cracks at once (4.80 MPa, 0.8 above P0: the
+in-situ loads alone break it, a breakout).  Per MPa, the first bond moves with s2
++2.05, P0 -0.45; the cracks at 3 radii with s2 +5.60, P0 -2.35
+(``benchmarks/injection_regime.py``: over s2 5.2-9.2 MPa +2.07 and +4.61, and why c
+stays near 1.6: every flow run is on the impermeable side, the pressure front a
+quarter of the hole's radius into the rock at breakdown, and c does not move over 4.5
+decades of permeability).
 
-Kept shut, the intact bonds raise Pb by 12 % on the same code (11.50 -> 12.91 MPa), and
-they change what moves it.  dPb/dsigma_t is 3.5 per MPa from 0.69 to 2.74 MPa (2.5 from
-2.74 to 5.48; then 1.3 and a cap by leak-off; HW 1, Eq. 10 7.0): the well's wall no
-longer drains through its stretched bonds, so a stronger rock holds a higher pressure.
-dPb/ds2 rose from 0.84 to 1.23, still well under HW's 3 and Eq. 10's 5.7, and Pb does
-not fall with s1 or P0 (+0.01, +0.08 against HW's -1).  Every choice the paper leaves
-open (a0 up to 80 um, F0, leak-off, viscosity) moves Pb by at most 8 %; the well's size
-and the pressurisation by up to 14 %; none comes near the paper's 4-5x Hubbert-Willis.  The
-time scale moves it by more than the issue's 5 % per factor of 3 (-6 % at S 33, +11 %
-at 300, at this record spacing).  What sets Pb, as before: the first bond at the well,
-broken by the fluid in the wall's pores (their pressure follows the in-situ stresses at
-a quarter to two thirds of Kirsch's factors, :func:`dem.fluid.verification.case_hole_in_situ`),
-and the fluid following the crack at once.  With the fluid in the cracks Pb moves as the
-opening pressure of a fluid-filled crack along s1 does, against the total least stress
-(s2 +1.2, s1 and P0 ~0; tutorial 06's 25-run design fitted freely says the same); kept
-out of them, the pressure that drives the cracks 3 radii out moves as Kirsch's wall
-does (s2 +3.35, P0 -1.00, HW 3 and -1), at twice Hubbert-Willis' level.
+With the fluid in the cracks Pb moves as the first bond at the wall does (s2 +1.70 with
+flow, +2.05 dry; HW 3), and barely with s1 (-0.10) and P0 (-0.46).  Every choice the
+paper leaves open (a0 up to 80 um, F0, leak-off, viscosity) moves Pb by at most 9 %; the
+well's size and the pressurisation by up to 17 %; none comes near the paper's 4-5x
+Hubbert-Willis.
 
 Each finished run is appended to ``--out`` (JSON lines) as it ends, so a run cut short
 keeps its rows; the table prints at the end: Pb, Pb / Hubbert-Willis (with that run's
@@ -144,6 +164,13 @@ VARIANTS = {
     # the flow step's length in field time (50 dt S), or through the rock's loading rate?
     "S 33, flow 150": ("time scale 33, a flow step every 150 steps", dict(time_scale=33.3, flow_every=150), 1.0),
     "S 300, flow 15": ("time scale 300, a flow step every 15 steps", dict(time_scale=300.0, flow_every=15), 1.0),
+    # Towards the limit: a slower rock loading at the same 0.13 s flow step as S 33's
+    # default, and S 33 with a ten times finer flow step.
+    "S 11, flow 150": ("time scale 11.1, a flow step every 150 steps", dict(time_scale=11.1, flow_every=150), 1.0),
+    "S 33, flow 15": ("time scale 33, a flow step every 15 steps", dict(time_scale=33.0, flow_every=15), 1.0),
+    # The default S with the flow step of S 33's default (0.13 s of field time), and S 300 likewise.
+    "S 100, flow 15": ("time scale 100, a flow step every 15 steps", dict(time_scale=100.0, flow_every=15), 1.0),
+    "S 300, flow 5": ("time scale 300, a flow step every 5 steps", dict(time_scale=300.0, flow_every=5), 1.0),
     "closed, well 4": ("a0 1 nm and well 4 mean radii", dict(pipes=pipes(a0=1e-9), well_radius=4.0), 1.0),
     "well 1.5": ("well radius 1.5 mean radii", dict(well_radius=1.5), 1.0),
     "viscous x1e3": ("fluid viscosity x 1000 (lag into the crack)",
