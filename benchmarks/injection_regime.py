@@ -72,6 +72,9 @@ rate x10      9.2     21.46   1.37   3.2    105                        0.11   0.
 well 6        5.2     11.83   3.28   62.7   38      4.8e-16   6.0e-3   0.30   0.09
 well 6        7.2     14.25   1.48   84.5   43      3.9e-16   4.9e-3   0.32   0.13
 well 6        9.2     14.70   0.94   88.1   26      3.2e-16   4.0e-3   0.29   0.13
+S 33          5.2     10.02   2.78   9.4    35      4.8e-16   6.4e-3   0.23   0.12
+S 33          7.2     11.63   1.21   9.6    38      3.9e-16   5.2e-3   0.21   0.09
+S 33          9.2     15.68   1.00   14.9   36      3.2e-16   4.3e-3   0.24   0.09
 ============  ======  ======  =====  =====  ======  ========  =======  =====  =====
 
 No flow (first bond; cracks at 3 a): hole of 2 mean radii 7.45, 11.65, 15.75 MPa; 14.25,
@@ -80,32 +83,40 @@ No flow (first bond; cracks at 3 a): hole of 2 mean radii 7.45, 11.65, 15.75 MPa
 dPb/ds2 (HW 3, Haimson-Fairhurst 1.5 at eta 0, up to 3 at eta 0.5):
 
 * base +1.68; F0 x0.1 +1.60; F0 x0.01 +1.66; rate x3 +1.51; rate x10 +1.37; well 6 +0.72;
+  S 33 (31-33 CPU s a run; the time scale at which Pb has converged) +1.41;
 * no flow: the first bond +2.07, the cracks at 3 a +4.61 (hole of 6: +1.09, +2.66).
 
 What it says.  Every flow run is on the impermeable side: the pressure front has gone a
 quarter of the hole's radius into the rock by breakdown under today's pipes (l / a
-0.24-0.27) and nowhere with the pipes shut harder (0.00-0.04), and across those 4.5
+0.21-0.27) and nowhere with the pipes shut harder (0.00-0.04), and across those 4.5
 decades of permeability Pb and its slope on s2 do not move (1.60-1.68; Pb within 2 %).
 So c ~ 1.6 is not Haimson-Fairhurst's permeable wall: the 1.5 it predicts is a
 coincidence.  (The excess pressure of ~0.1 one radius into the wall does not follow k
 either: it is the pores' undrained response to the rock's deformation and the first
-cracks, not flow.)  What sets c is the one bond that breaks first at the wall: with
-no flow at all it breaks at a pressure that rises by 2.07 per MPa of s2 (a discrete wall
-two discs thick carries two thirds of Kirsch's 3 s2 - s1), and with the fluid following
-it into the crack the crack runs on from there (1.6-1.7).  A faster pressurisation
-raises Pb (+10 % at x3, +34 % at x10) as a nearly constant overshoot, so c falls (1.51,
-1.37): it is the discs' dynamic response, not the fluid's (l / a is already small).
-A larger hole does not bring Kirsch back: at 6 mean radii (a 4.1 m in the 50 m sample)
-c is 0.72 and the dry first bond 1.09 per MPa.  The only measure here steeper than
-Kirsch's 3 is the pressure that drives the dry cracks 3 radii out (+4.61): the far
-field's s2 closing a crack the fluid has not entered.  PFC2D's 5.7 (Eq. 10's form;
-5.0 fitted freely to the paper's own Table 4, with -3.4 per MPa of P0) is beyond every
-borehole theory (at most 3, the impermeable wall) and matches that measure: the paper's
-peak behaves as the pressure to drive a crack several radii out with the fluid lagging
+cracks, not flow.)  What sets c is the one bond that breaks first at the wall.  With
+no flow at all it breaks at 7.45, 11.65 and 15.75 MPa (+2.07 per MPa of s2: the
+discrete wall round a hole two discs wide carries two thirds of Kirsch's 3 s2 - s1),
+and at the time scale where Pb has converged (S 33, flow step 0.13 s of field time,
+``benchmarks/injection_breakdown.py``) the injection breaks down at that same pressure
+at s2 7.2 and 9.2 (11.63, 15.68 MPa: within 0.5 %); at s2 5.2 the first crack stays
+stable until 10.02 MPa.  So Pb is the initiation pressure of the wall's first bond, and
+the fluid that follows it into the crack runs it on at once.  At the default S 100 a
+broken bond waits up to 0.40 s of field time for its fluid (the next flow step) while
+the well pressurises on: that adds 0.7-2.4 MPa, most at s2 7.2, and makes c 1.68
+instead of 1.41.  Faster injection (x3, x10) adds more of the same overshoot, nearly
+the same at each s2 (+1.4/+1.4/+0.8 MPa at x3; +5.3/+4.7/+4.1 at x10), so c falls
+(1.51, 1.37); it is not the fluid's diffusion (l / a is already small).  A larger
+hole does not bring Kirsch back: at 6 mean radii (a 4.1 m in the 50 m sample) c is
+0.72 and the dry first bond 1.09 per MPa.  The only measure here steeper than Kirsch's
+3 is the pressure that drives the dry cracks 3 radii out (+4.61): the far field's s2
+closing a crack the fluid has not entered.  PFC2D's 5.7 (Eq. 10's form; 5.0 fitted
+freely to the paper's own Table 4, with -3.4 per MPa of P0) is beyond every borehole
+theory (at most 3, the impermeable wall) and matches that measure: the paper's peak
+behaves as the pressure to drive a crack several radii out with the fluid lagging
 behind its tip (propagation-controlled breakdown), which a coupling where the fluid
-enters a bond's pipe the flow step it breaks does not produce.  Paper 2's digest gives
-no pipe law beyond "the aperture grows with the normal opening and is larger once the
-bond is broken" and no time scale, so no default was mis-read and none is changed.
+enters a bond's pipe the flow step after it breaks does not produce.  Paper 2's digest
+gives no pipe law beyond "the aperture grows with the normal opening and is larger once
+the bond is broken" and no time scale, so no default was mis-read and none is changed.
 """
 
 from __future__ import annotations
@@ -135,6 +146,9 @@ VARIANTS = {
     "rate x3": ("pressurisation x 3", {}, 3.0),
     "rate x10": ("pressurisation x 10", {}, 10.0),
     "well 6": ("a hole of 6 mean radii (default 2)", dict(well_radius=6.0), 1.0),
+    # Time scale 33: a flow step of 0.13 s of field time, where Pb has converged in the
+    # time scale and the flow step (injection_breakdown.py's time-scale rows).
+    "S 33": ("time scale 33 (flow step 0.13 s)", dict(time_scale=33.0), 1.0),
 }
 
 #: The no-flow runs: name -> hole radius in mean disc radii.
@@ -265,7 +279,8 @@ def main(argv=None) -> int:
         with open(args.out) as f:
             done = [json.loads(line) for line in f if line.strip()]
     rows = []
-    for name in args.only or ["base", "F0 x0.1", "F0 x0.01", "rate x3", "rate x10", "dry", "well 6", "dry, well 6"]:
+    for name in args.only or ["base", "F0 x0.1", "F0 x0.01", "rate x3", "rate x10", "dry", "well 6", "dry, well 6",
+                              "S 33"]:
         for s2 in args.s2:
             s2 = s2 * 1e6
             old = [r for r in done if r["name"] == name and r["s2"] == s2 and r["seed"] == args.seed
