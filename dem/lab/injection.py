@@ -30,7 +30,12 @@ Time scaling.  A 50 m sample of coal discs has a mechanical step of ~8e-5 s: the
   ``t / S``.  The pressures at each scaled time are those of the field at ``S`` times
   it; the discs, quasi-static, only see their loads change ``S`` times faster
   (``benchmarks/injection_scaling.py``, 284 discs: the breakdown pressure +0.2 % from
-  S = 33 to the default 100, +8.2 % at 300).
+  S = 33 to the default 100, +8.2 % at 300).  At the paper's radii (2127 discs,
+  ``benchmarks/injection_breakdown.py``) it is +21 % from S 33 to 100: a bond that
+  breaks at the well gets the fluid at the next flow step, ``flow_every`` steps later,
+  ``50 dt S`` = 0.40 s of field time at S 100, and the well pressurises on meanwhile.
+  With a flow step of 0.12-0.13 s of field time (S 33, or S 100 with ``flow_every=15``)
+  Pb moves -0.3 % from S 33 to 11 and +0.6 % from 33 to 100.
 * ``fluid_stiffness_scale`` beta: the pore fluid is an undrained spring on the discs of
   stiffness ``K_f |g|^2 / V`` (:meth:`~dem.fluid.coupling.PoreFluid.fluid_stiffness`),
   30x a coal contact's; coupled every few steps it must stay below ``m / (n dt)^2`` or
