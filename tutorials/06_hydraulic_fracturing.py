@@ -206,18 +206,24 @@ fig.savefig(figure_path("06_design.png"), dpi=110)
 # fits, c makes 26.0 (`(5.713 - 2.903) x 9.25`) and a 3.5: the gap is the sensitivity to
 # the least stress.  The paper's c alone puts 52.8 MPa on the field's s2 of 9.25 MPa.
 #
-# Why ours is small, from runs of this code (with the walls' friction, procedure 3):
-# with the fluid in the cracks, Pb moves as the opening pressure of a fluid-filled crack
-# lying along s1 does, against the total least stress (slopes near 1 on s2, 0 on s1 and
-# P0), not as the wall of a dry hole (Kirsch: 3, -1, -1).  Kept out of the cracks
-# (`injection_breakdown.py --dry`: no flow, the well's pore pressurised alone), the
-# pressure that drives the cracks 3 well radii out moved with s2 +3.35, s1 +0.05 and P0
-# -1.00 per MPa, at twice Hubbert-Willis' level (19.1 MPa on the base case).  The paper's
-# own 25 breakdown pressures, fitted freely the same way, give `6.5 st - 0.53 s1 + 5.0 s2
-# - 3.4 P0 + 15.9`: PFC2D's peak follows the effective least stress `s2 - P0` about
-# five-fold, steeper than even those dry runs.  So the paper's c needs at least a fluid
-# that stays out of the fracture until the peak, and more than that: no run of ours gives
-# a slope on s2 above 3.35, and what lifts PFC2D's above Kirsch's 3 is not found here.
+# Why ours is small (`benchmarks/injection_regime.py`: s2 at 5.2, 7.2 and 9.2 MPa on the
+# base case, 2127 discs, procedure 5).  Not because the fluid has soaked the wall
+# (Haimson-Fairhurst's permeable borehole, 1.5 per MPa of s2): by breakdown the pressure
+# front has gone a quarter of the hole's radius into the rock (`sqrt(4 D t_b) / a` 0.21-0.27),
+# and with the intact rock 40-50,000 times less permeable (F0 x0.1, x0.01) the slope
+# stays 1.60-1.66 against 1.68.  It is the wall's first bond: with no flow at all it breaks
+# at 7.45, 11.65 and 15.75 MPa (+2.07 per MPa: the discrete wall of a hole two discs wide
+# carries two thirds of Kirsch's `3 s2 - s1`), and at a converged time scale (S 33) the
+# injection breaks down at that same pressure at s2 7.2 and 9.2 MPa (11.63, 15.68), the
+# fluid following the first crack at once: c 1.41.  At the default S 100 the fluid reaches
+# a broken bond one flow step (0.40 s of field time) late, which adds 0.7-2.4 MPa (c 1.68);
+# a faster injection adds more of the same (x3: c 1.51; x10: 1.37).  The only pressure
+# here that rises faster than Kirsch's 3 with s2 is the one that drives dry cracks (no
+# fluid in them) 3 radii out: +4.61.  The paper's own 25 breakdown pressures, fitted
+# freely the same way, give `6.5 st - 0.53 s1 + 5.0 s2 - 3.4 P0 + 15.9`: a slope on s2
+# beyond every borehole theory (at most 3), which only a crack driven several radii out
+# with the fluid lagging behind its tip shows here.  PFC2D's peak is a propagation
+# pressure; ours is an initiation pressure.
 
 # %% [markdown]
 # ## 4. Fracture half-length against injection rate and time
