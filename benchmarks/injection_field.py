@@ -6,7 +6,8 @@ tensile strength 2.0 MPa, 10.48 m^3/h for 4580 s.
 
 Cost: 430 CPU s for the specimen, the in-situ stresses and 600 s of injection (one
 thread; of the 2140 s wall at load 12-13, 218 s the specimen, 124 s the stresses); the
-whole 4580 s about 40 CPU min (the injection ~0.5 CPU s per field second).
+whole 4580 s 1626 CPU s (27 min: ~0.9 CPU s per field second while the fracture grows,
+~0.1 once the cracks stop and the network is reused).
 It records as it goes: one progress line per record (field time, well pressure, cracks,
 seconds) on stderr, so that a run cut short still shows its pressure history, and every
 10 records it writes its whole state to ``--checkpoint``: started again with the same
@@ -19,6 +20,19 @@ cracks, fluid ledger and CPU seconds beside the field's 45.10 MPa (PFC2D 46.43, 
 Measured (9560 discs, seed 0), since contacts that part stay pipes while within the
 pipe law's reach (``dem.fluid.domains.contact_graph``):
 
+* the whole 4580 s, ``--time 4580 --records 4580`` (records 1.2 s apart), procedure 4's
+  code with the breakdown read from the records (procedure 5 watches it every flow
+  step, 0.4 s, so its Pb is at least this); 1626 CPU s in all (27 min; 5620 s wall,
+  niced, load 10-12 on two cores for most of it; specimen 245 s, stresses 92 s wall;
+  the injection sped up ~10x once the cracks stopped and the network was reused): Pb
+  20.64 MPa at 13 s (the same as the 300 s run below), half-length 15.5 m at 20 s, 27.3
+  at 51 s, 42.4 from 101 s, 44.3 m from 301 s to the end, at -1.4 degrees from s1; 162
+  cracks (all tensile), the last at 346 s; at ~348 s the fracture opened the well to the
+  outline for ~10 s (the well at P0 6.64 MPa), then the well held 9.1-9.8 MPa (s2 + 0.5)
+  to 4580 s with no crack more; ledger 3.1e-12.  The field's 60-70 m is not reached:
+  after 346 s the fluid leaves through the outline as fast as it comes.  (The default
+  time scale S 100 holds Pb high: +21 % on the base model against S 33,
+  ``benchmarks/injection_breakdown.py``.)
 * ``--time 300 --records 300`` under injection procedure 4 (frictionless box walls;
   quiet machine, 196 CPU s: specimen 26, stresses 28, injection 143): Pb 20.64 MPa at
   13 s, half-length 15.5 m at 20 s, 27.3 at 51 s, 42.4 from 101 s, 44.3 m at 300 s, at
