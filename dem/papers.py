@@ -177,7 +177,7 @@ def paper2_field(fast: bool = False, workers=None, scheduler=None, out=None):
             note=f"not checked: PFC2D 46.43, Eq. 10 46.3, Hubbert-Willis {hw / 1e6:.2f} MPa; this model breaks "
                  "down at 1.1-3.6x Hubbert-Willis over Table 4 "
                  "(benchmarks/injection_breakdown.py measures what sets it; "
-                 "benchmarks/injection_field.py: 20.6 MPa over the first 300 s at the paper's size)"),
+                 "benchmarks/injection_field.py: 20.6 MPa at 13 s of its 4580 s at the paper's size)"),
         Row("fracture half-length (m)", 65.0, None, result["fracture_half_length"],
             note="not checked: the field's 60-70 m"),
         Row("fracture angle from s1 (degrees)", 0.0, None, result["fracture_angle"], 0.0, absolute=30.0,
