@@ -34,9 +34,10 @@ import time
 import numpy as np
 
 import dem.lab.rough_shear as rs
-from dem.lab.rough_shear import PAPER3_JRC, ZERO_STRESS_APERTURE, direct_shear_test, rough_joint_specimen
+from dem.lab.rough_shear import ZERO_STRESS_APERTURE
 from dem.simulation import set_threads
 from fracnet.trace import DEFAULT_RESIDUAL_APERTURE, trace_permeability
+from shear_high_stress import run as shear_run  # the same test with an observer at every record
 
 
 def apertures_fragments_as_faces(spec, zero_stress_aperture=ZERO_STRESS_APERTURE):
@@ -120,19 +121,8 @@ def main(argv=None) -> int:
     set_threads(1)
     for sigma in args.stresses:
         cpu = time.process_time()
-        spec = rough_joint_specimen(jrc=PAPER3_JRC, n=args.discs, seed=0, joint=dict(friction=args.joint_friction))
-        records = []
-        original = rs.fracture_permeability
-
-        def recorded(spec_, a0=ZERO_STRESS_APERTURE):
-            records.append(compare(spec_, a0))
-            return original(spec_, a0)
-
-        rs.fracture_permeability = recorded  # direct_shear_test's records call it once each
-        try:
-            result = direct_shear_test(spec, sigma, args.displacement, records=args.records)
-        finally:
-            rs.fracture_permeability = original
+        _, result, records = shear_run(sigma, args.discs, args.displacement, args.records,
+                                       joint_friction=args.joint_friction, observe=compare)
         report(sigma, result, records, args.joint_friction)
         print(f"({time.process_time() - cpu:.0f} s CPU)", flush=True)
     os.system("uptime")

@@ -131,13 +131,17 @@ def snapshot(spec, zero_stress_aperture=ZERO_STRESS_APERTURE):
     )
 
 
-def run(normal_stress, n, displacement, records, seed=0, joint_friction=0.6):
+def run(normal_stress, n, displacement, records, seed=0, joint_friction=0.6, observe=None):
+    """A direct shear test on a fresh specimen, with ``observe(spec, a0)`` (default
+    :func:`snapshot`) taken at every record: returns the specimen, the result and the
+    observations (``benchmarks/shear_fragments.py`` passes its own)."""
+    observe = snapshot if observe is None else observe
     spec = rough_joint_specimen(jrc=PAPER3_JRC, n=n, seed=seed, joint=dict(friction=joint_friction))
     snaps = []
     original = rs.fracture_permeability
 
     def recorded(spec_, a0=ZERO_STRESS_APERTURE):
-        snaps.append(snapshot(spec_, a0))
+        snaps.append(observe(spec_, a0))
         return original(spec_, a0)
 
     rs.fracture_permeability = recorded  # direct_shear_test's records call it once each
