@@ -748,6 +748,15 @@ def _inbox_places(start, in_start, in_pair):
             break
         ring *= 2
         far -= beyond[b]
+    # A disc reads its whole inbox from the ring at once, so the ring must hold the
+    # widest inbox (a large disc among small ones, numbered after its neighbours):
+    # two places of one inbox in the same row would add one pair's force twice and
+    # lose the other's.
+    widest = 0
+    for i in range(in_start.shape[0] - 1):
+        widest = max(widest, in_start[i + 1] - in_start[i])
+    while ring < widest:
+        ring *= 2
     return place, ring if ring <= RING_MAX else 0
 
 

@@ -112,3 +112,30 @@ def test_the_sweep_gives_the_gathered_step_to_the_bit(order):
     assert (~near).sum() * FAR_SHARE <= len(neighbour)  # few post past the ring
     if order == "tiled":
         assert (~near).sum() > 0  # both kinds of post are exercised
+
+
+def test_the_ring_holds_the_widest_inbox():
+    # A chain of 10,000 discs, each touching the next, and one large disc numbered last
+    # that touches the first 149: every one of its 149 pairs posts into its inbox, far
+    # ahead of the chain's.  The chain alone needs a ring of 2 rows; the large disc
+    # reads 149 places at once, which must fall in 149 different rows (or no ring).
+    n = 10_000
+    rows = [[i + 1] for i in range(n - 1)] + [[]]
+    for j in range(149):
+        rows[j].append(n)
+    rows.append([])
+    start = np.zeros(n + 2, dtype=np.int64)
+    start[1:] = np.cumsum([len(row) for row in rows])
+    empty = np.zeros(0, dtype=np.int64)
+    x = np.column_stack([np.arange(3.0), np.zeros(3)])
+    _, template, _ = build_verlet_list(x, np.ones(3), 0.5, empty, empty, np.zeros(0))
+    neighbour = np.array([k for row in rows for k in row], dtype=template.dtype)
+    in_start, in_pair, slot, far_start, far_entry, ring_mask = _inbox(False, start, neighbour)
+    mask = int(ring_mask[0])
+    widest = int(np.diff(in_start).max())
+    assert widest == 149
+    if mask != ALL_ROWS:
+        assert mask + 1 >= widest
+        for i in (n, n - 1, 0):  # each inbox's places in rows of their own
+            places = np.arange(in_start[i], in_start[i + 1])
+            assert len(np.unique(places & mask)) == len(places)
