@@ -168,7 +168,7 @@ def paper1_table3(fast: bool = False, workers=None, scheduler=None, out=None):
         fig.savefig(figures[-1], dpi=120)
         plt.close(fig)
     return Table("paper1-table3", "Paper 1, Table 3 and Eq. 7: flow through Voronoi joint networks",
-                 rows, figures, engine=run.engine, workers=run.workers,
+                 rows, figures, engine=run.engine, workers=run.workers, engine_note=run.note,
                  notes=f"100 mm x 100 mm, a = 2e-5 m, dP = 0.2 MPa, {realizations} realizations per case.")
 
 
@@ -202,7 +202,7 @@ def paper1_table4(fast: bool = False, workers=None, scheduler=None, out=None):
             mean["reference"], 0.10),
     ]
     return Table("paper1-table4", "Paper 1, Table 4: aperture and pressure scalings", rows,
-                 engine=run.engine, workers=run.workers,
+                 engine=run.engine, workers=run.workers, engine_note=run.note,
                  notes=f"100 mm x 100 mm, N = {blocks}, {realizations} realizations, mu = 1.1e-5 Pa s.")
 
 

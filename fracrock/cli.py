@@ -20,7 +20,6 @@ then says on stderr when the table would have finished sooner serially.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import warnings
 from importlib import metadata
@@ -73,10 +72,8 @@ def cmd_reproduce(args) -> int:
         print(as_json(table, seconds))
     else:
         print(plain_text(table))
-        why = ""
-        if args.workers is None and args.scheduler is None and table.engine == "serial" and (os.cpu_count() or 1) > 1:
-            why = (" (its runs were predicted shorter than starting worker processes would pay back; "
-                   "--workers N starts them anyway)")
+        # Only a sweep that chose to run serially says why (a table with no sweep is serial anyway).
+        why = f" ({table.engine_note}; --workers N starts them anyway)" if table.engine_note else ""
         print(f"\n{table.engine}, {table.workers} worker(s){why}, {seconds:.1f} s; written to {args.out}/{args.name}.md")
     return 0 if table.passed else 1
 

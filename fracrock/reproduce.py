@@ -68,7 +68,9 @@ class Row:
 
 @dataclass
 class Table:
-    """A computed table: rows, the figures drawn (paths), how it was run."""
+    """A computed table: rows, the figures drawn (paths), how it was run (``engine``,
+    ``workers``, and ``engine_note``: why it ran so when that is not what was asked,
+    the sweep's :attr:`fracrock.sweep.SweepResult.note`)."""
 
     name: str
     title: str
@@ -77,6 +79,7 @@ class Table:
     notes: str = ""
     engine: str = "serial"
     workers: int = 1
+    engine_note: str = ""
 
     @property
     def passed(self) -> bool:

@@ -37,6 +37,7 @@ with its parameters and error, and the others go on.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import hashlib
 import json
 import os
@@ -286,6 +287,9 @@ MIN_TASK_SECONDS = 0.05
 #: cluster given by ``scheduler``, whose workers may not be equal.
 SHARE_ONCE_SECONDS = 2.0
 
+#: The dask event topic on which a shared-once sweep's workers send their runs back.
+EVENT_TOPIC = "fracrock-sweep-runs"
+
 #: Wall seconds to start a local cluster of two worker processes and load the kernels
 #: in each, on two free cores: each worker is a fresh Python that imports distributed
 #: (0.45 s of CPU) and then the run's packages and numba kernels (0.6 s for paper 1).
@@ -449,8 +453,9 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
     todo = list({k: (k, p) for k, p in todo}.values())  # a parameter set listed twice runs once
     n_workers = int(workers) if workers is not None else (os.cpu_count() or 1)
     costs = _costs(cost, todo)
-    if seconds_per_cost is not None and not (isinstance(seconds_per_cost, (int, float, np.integer, np.floating))
-                                             and np.isfinite(seconds_per_cost) and seconds_per_cost > 0):
+    if seconds_per_cost is not None and (isinstance(seconds_per_cost, (bool, np.bool_)) or not (
+            isinstance(seconds_per_cost, (int, float, np.integer, np.floating))
+            and np.isfinite(seconds_per_cost) and seconds_per_cost > 0)):
         raise ValueError(f"seconds_per_cost must be a positive number of seconds, got {seconds_per_cost!r}")
     predicted = sum(costs) * seconds_per_cost if seconds_per_cost is not None else None
     note = ""
@@ -604,25 +609,32 @@ def _run_shared_once(client, function, todo, costs, n_workers, finished, bar) ->
     # The events and the tasks' ends arrive on the client's own thread; this one takes
     # them from a queue, in the order they came, and records each run once.
     arrivals: queue.SimpleQueue = queue.SimpleQueue()
-    topic = f"fracrock-sweep-{uuid.uuid4().hex}"
+    # One topic for every sweep: the scheduler keeps the last events of each topic it
+    # has seen (1000 by default), so a topic per sweep would keep every short sweep's
+    # lines for as long as the cluster lives.  A line that is not this sweep's (a run of
+    # an interrupted earlier sweep still finishing on a worker) is ignored.
+    topic = EVENT_TOPIC
     client.subscribe_topic(topic, lambda event: arrivals.put(event[1]))
     share_of = {key: k for k, share in enumerate(shares) for key, _ in share}
+    params_of = dict(todo)
     left = [len(share) for share in shares]  # runs of each share not yet recorded
 
     def take(line: str) -> None:
         key, run = _decode(line)
-        k = share_of[key]
-        if k is not None:  # not yet recorded
+        k = share_of.get(key)
+        if k is not None:  # this sweep's, not yet recorded
             share_of[key] = None
             left[k] -= 1
-            finished(key, run, bar)
+            # The parameters as given (JSON has turned tuples into lists), as on the other paths.
+            finished(key, dataclasses.replace(run, params=params_of[key]), bar)
 
     try:
         # One message to the scheduler for all the tasks; each a key of its own, so that
         # a sweep run again at once is not handed the result of a task of the same runs
         # that the scheduler has not yet forgotten.
+        sweep_id = uuid.uuid4().hex
         futures = client.map(_call_share, [function] * len(shares), shares, [topic] * len(shares), pure=False,
-                             key=[f"{topic}-share-{k}" for k in range(len(shares))])
+                             key=[f"{topic}-{sweep_id}-share-{k}" for k in range(len(shares))])
         for k, future in enumerate(futures):
             future.add_done_callback(lambda _, k=k: arrivals.put(k))
         while any(left):

@@ -61,7 +61,13 @@ def test_a_table_shorter_than_a_cluster_start_runs_serially_and_says_why(monkeyp
     monkeypatch.setattr(sweep_module.os, "cpu_count", lambda: 4)
     assert main(["reproduce", "paper1-table4", "--fast", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    assert "serial, 1 worker(s) (its runs were predicted shorter than starting worker processes" in out
+    assert "serial, 1 worker(s) (ran serially: " in out and "pays back only on runs of" in out
+
+
+def test_a_table_without_a_sweep_gives_no_reason_for_running_serially(tmp_path, capsys):
+    assert main(["reproduce", "paper4-lame", "--fast", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "serial, 1 worker(s), " in out and "pays back" not in out
 
 
 def test_a_short_sweep_warning_becomes_one_note_line(monkeypatch, tmp_path, capsys):

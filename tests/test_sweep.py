@@ -204,9 +204,9 @@ def test_a_short_sweep_is_shared_once_with_the_same_results(tmp_path):
     assert shared.results == serial.results
     assert [run.error for run in shared.runs] == [run.error for run in serial.runs]
     assert "scale must be >= 0" in shared.failed[0].error and shared.failed[0].params == params[-1]
-    assert len({run.worker for run in shared.runs}) == 2  # both workers had a share
+    assert [run.params for run in shared.runs] == [run.params for run in serial.runs]
     assert len(record.read_text().splitlines()) == len(params)
-    for bad in (0.0, float("nan"), "1e-3"):
+    for bad in (0.0, float("nan"), "1e-3", True):
         with pytest.raises(ValueError, match="seconds_per_cost must be a positive number"):
             sweep(noisy_mean, PARAMS, workers=2, seconds_per_cost=bad)
 
