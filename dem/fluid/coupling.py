@@ -175,8 +175,14 @@ class PoreFluid:
             fixed[self.well_domain] = True
         return fixed
 
+    def _outside_pore_pressure(self) -> float:
+        """Pressure (Pa) of the fluid that enters the sample's pores from outside: the
+        boundary domains' and that of triangles the far field hands to a domain when
+        the domains are rebuilt.  The far field's here; 0 behind a jacket."""
+        return self.far_field_pressure
+
     def _fixed_values(self) -> np.ndarray:
-        value = np.full(self.pores.n_domains, self.far_field_pressure)
+        value = np.full(self.pores.n_domains, self._outside_pore_pressure())
         if self.well is not None and self.well.pressure is not None and not self.well_open:
             value[self.well_domain] = self.well.pressure
         return value
@@ -307,7 +313,7 @@ class PoreFluid:
         dst = np.where(new.triangle_domain >= 0, new.triangle_domain, n_new)
         share = np.bincount(src, weight, minlength=n_old + 1)
         content = np.zeros(n_new + 1)
-        far_content = fluid_content(1.0, self.far_field_pressure, self.fluid)  # per m^3 of far field
+        far_content = fluid_content(1.0, self._outside_pore_pressure(), self.fluid)  # per m^3 of far field
         per_volume = np.append(old_content / np.maximum(share[:n_old], 1e-300), far_content)
         # Old domains no new triangle came from hand their fluid to the new domain
         # nearest their centroid.

@@ -213,12 +213,10 @@ class JacketedPoreFluid(PoreFluid):
     external traction ``P`` with no pore pressure in the wall (a drained, jacketed lab
     test; see :mod:`dem.lab.hollow_theory` for why the difference matters)."""
 
-    def _fixed_values(self) -> np.ndarray:
-        value = super()._fixed_values()
-        value[self.pores.boundary] = 0.0
-        if self.well is not None and self.well.pressure is not None and not self.well_open:
-            value[self.well_domain] = self.well.pressure
-        return value
+    def _outside_pore_pressure(self) -> float:
+        # Behind the jacket: what enters the pores from outside (the boundary domains,
+        # triangles handed over when the domains are rebuilt) is at 0, not at P.
+        return 0.0
 
 
 def paper_schedule(hold_pressure: float = 8e6, hold_time: float = 25.0, step: float = 1.2e6,
