@@ -88,7 +88,14 @@ def _equalised(x: np.ndarray, bits: int) -> np.ndarray:
     """``x`` mapped monotonically onto the integers ``0 .. 2**bits - 1`` so that equal
     ranges hold about equal numbers of values: linear between ``QUANTILES`` quantiles
     (taken from a sample of at most 2**16 values, enough for quantiles of 1/256)."""
-    sample = np.sort(x[:: max(1, len(x) >> 16)])
+    # A random sample (fixed seed: the same ordering every run), not a strided one: the
+    # nodes of a lattice numbered row by row would, at a stride that divides the row
+    # length, all be sampled from one column.
+    if len(x) > 1 << 16:
+        x_sample = x[np.random.default_rng(0).integers(0, len(x), 1 << 16)]
+    else:
+        x_sample = x
+    sample = np.sort(x_sample)
     at = np.linspace(0.0, len(sample) - 1, QUANTILES + 1)
     knots = sample[np.round(at).astype(np.int64)]
     # Repeated knots (many equal coordinates) would make np.interp's map a step: keep
