@@ -213,16 +213,6 @@ class BreakdownWatch:
         return False
 
 
-def _breakdown(pressure, cracks_near):
-    """Index of the breakdown peak in a pressure history, or None
-    (:class:`BreakdownWatch`'s rule on the whole history; ``cracks_near`` the count of
-    cracks at the well at each entry)."""
-    watch = BreakdownWatch()
-    for k, (p, near) in enumerate(zip(np.asarray(pressure, dtype=float), np.asarray(cracks_near))):
-        watch.see(float(k), p, near > 0)
-    return watch.peak_index if watch.broke_down else None
-
-
 def fracture_cluster(crack_xy, well_centre, link: float, start_radius: float, crack_pairs=None) -> np.ndarray:
     """Which cracks (bool mask) form the cluster connected to the well.
 

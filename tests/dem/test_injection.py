@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from dem.cli import main
-from dem.lab.injection import (BREAKDOWN_DROP, _breakdown, bond_strength_scale, coal_injection_material,
+from dem.lab.injection import (BREAKDOWN_DROP, BreakdownWatch, bond_strength_scale, coal_injection_material,
                                  fracture_geometry)
 from dem.papers import TABLE4, regression
 
@@ -51,6 +51,15 @@ def test_injection_bad_input(args, message, capsys):
     argv = ["injection", "--fast"] + [x for kv in base.items() for x in kv]
     assert main(argv) == 2
     assert message in capsys.readouterr().err
+
+
+def _breakdown(pressure, cracks_near):
+    """Index of the breakdown peak in a pressure history, or None: the watch fed the
+    history one entry at a time (``cracks_near`` the cracks at the well at each)."""
+    watch = BreakdownWatch()
+    for k, (p, near) in enumerate(zip(np.asarray(pressure, dtype=float), np.asarray(cracks_near))):
+        watch.see(float(k), p, near > 0)
+    return watch.peak_index if watch.broke_down else None
 
 
 def test_breakdown_is_the_peak_before_a_drop_once_cracks_are_at_the_well():
