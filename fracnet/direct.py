@@ -137,19 +137,39 @@ def default_backend(n: int | None = None) -> str:
     return available_backends()[0]
 
 
+def _geometric_permutation(A: sp.csr_matrix, coordinates):
+    """``(perm, P A P^T as CSC)`` in the geometric nested dissection
+    (:func:`fracnet.ordering.nested_dissection`) where the unknowns' ``coordinates``
+    are given and the graph is regular (``GEOMETRIC_MIN_REGULAR_FRACTION``), else
+    ``(None, None)``: the backend then orders the matrix itself."""
+    if coordinates is None or regular_fraction(A) < GEOMETRIC_MIN_REGULAR_FRACTION:
+        return None, None
+    from .ordering import nested_dissection
+
+    perm = nested_dissection(coordinates, _upper_edges(A))
+    return perm, _symmetric_permutation(A, perm)
+
+
+def _solve_permuted(solve, b: np.ndarray, perm) -> np.ndarray:
+    """``A^-1 b`` from ``solve``, the solver of ``P A P^T`` (``perm``: P's order; None: no
+    permutation)."""
+    b = np.ascontiguousarray(b, dtype=float)
+    if perm is None:
+        return np.asarray(solve(b)).ravel()
+    x = np.empty_like(b)
+    x[perm] = np.asarray(solve(np.ascontiguousarray(b[perm]))).ravel()
+    return x
+
+
 class _SuperLU:
     """SuperLU's LU with COLAMD, behind the same ``.solve(b)`` as qdldl's solver; with
     the geometric ordering where the unknowns' coordinates are given and the graph is
     regular (as for CHOLMOD)."""
 
     def __init__(self, A: sp.csr_matrix, coordinates=None):
-        self._perm = None
         self.ordering = "colamd"
-        if coordinates is not None and regular_fraction(A) >= GEOMETRIC_MIN_REGULAR_FRACTION:
-            from .ordering import nested_dissection
-
-            self._perm = nested_dissection(coordinates, _upper_edges(A))
-            csc = _symmetric_permutation(A, self._perm)
+        self._perm, csc = _geometric_permutation(A, coordinates)
+        if self._perm is not None:
             csc.sort_indices()
             # The matrix is symmetric positive definite: no pivoting is needed, so the
             # ordering stays the one given, and the factor is that of a Cholesky.
@@ -164,11 +184,7 @@ class _SuperLU:
         self._lu = spla.splu(csc, permc_spec="COLAMD")
 
     def solve(self, b: np.ndarray) -> np.ndarray:
-        if self._perm is None:
-            return self._lu.solve(b)
-        x = np.empty(len(b))
-        x[self._perm] = self._lu.solve(np.ascontiguousarray(b[self._perm], dtype=float))
-        return x
+        return _solve_permuted(self._lu.solve, b, self._perm)
 
 
 #: The geometric ordering is used where at least this fraction of the unknowns have
@@ -241,19 +257,15 @@ class _CHOLMOD:
         from sksparse.cholmod import CholmodNotPositiveDefiniteError, cholesky
 
         self.fell_back_to = None  # the backend that factorised instead, if any
-        self._perm = None
         self.ordering = "amd"
-        if coordinates is not None and regular_fraction(A) >= GEOMETRIC_MIN_REGULAR_FRACTION:
-            # Geometric nested dissection (fracnet.ordering), passed to CHOLMOD as
-            # the matrix permuted by it, analysed in its natural order.  Why: AMD's
-            # analysis was the largest single phase of a dense DFN's solve (0.63-0.68
-            # s of 1.4 s), this ordering and the analysis of the permuted matrix
-            # take 0.2-0.3 s, and the factorisation the same time (table above).
-            from .ordering import nested_dissection
-
-            self._perm = nested_dissection(coordinates, _upper_edges(A))
-            csc, ordering = _symmetric_permutation(A, self._perm), "natural"
-            self.ordering = "geometric"
+        # Geometric nested dissection (fracnet.ordering), passed to CHOLMOD as the
+        # matrix permuted by it, analysed in its natural order.  Why: AMD's analysis
+        # was the largest single phase of a dense DFN's solve (0.63-0.68 s of 1.4 s),
+        # this ordering and the analysis of the permuted matrix take 0.2-0.3 s, and
+        # the factorisation the same time (table above).
+        self._perm, csc = _geometric_permutation(A, coordinates)
+        if self._perm is not None:
+            ordering, self.ordering = "natural", "geometric"
         else:
             # A is symmetric: its CSR arrays are its CSC arrays; CHOLMOD reads the
             # lower triangle.  AMD, not CHOLMOD's default (which may try METIS): on
@@ -270,12 +282,7 @@ class _CHOLMOD:
     def solve(self, b: np.ndarray) -> np.ndarray:
         if isinstance(self._factor, (_QDLDL, _SuperLU)):
             return self._factor.solve(b)
-        b = np.ascontiguousarray(b, dtype=float)
-        if self._perm is None:
-            return np.asarray(self._factor(b)).ravel()
-        x = np.empty_like(b)
-        x[self._perm] = np.asarray(self._factor(b[self._perm])).ravel()
-        return x
+        return _solve_permuted(self._factor, b, self._perm)
 
 
 class _Empty:
