@@ -217,7 +217,7 @@ fig.savefig(figure_path("06_design.png"), dpi=110)
 # injection breaks down at that same pressure at s2 7.2 and 9.2 MPa (11.63, 15.68), the
 # fluid following the first crack at once: c 1.41.  At the default S 100 the fluid reaches
 # a broken bond one flow step (0.40 s of field time) late, which adds 0.7-2.4 MPa (c 1.68);
-# a faster injection adds more of the same (x3: c 1.51; x10: 1.37).  The only pressure
+# a faster injection lifts every Pb further, most at low s2, so c falls (x3: 1.51; x10: 1.37).  The only pressure
 # here that rises faster than Kirsch's 3 with s2 is the one that drives dry cracks (no
 # fluid in them) 3 radii out: +4.61.  The paper's own 25 breakdown pressures, fitted
 # freely the same way, give `6.5 st - 0.53 s1 + 5.0 s2 - 3.4 P0 + 15.9`: a slope on s2
