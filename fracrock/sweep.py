@@ -157,6 +157,19 @@ class SweepResult:
         return self
 
 
+def _entry(key: str, run: Run) -> dict:
+    """A finished run as the record file holds it (less the sweep's start)."""
+    return dict(key=key, params=run.params, result=run.result, error=run.error, seconds=run.seconds,
+                cpu_seconds=run.cpu_seconds, started=run.started, worker=run.worker)
+
+
+def _run_of(entry: dict) -> Run:
+    """The run of a record entry (:func:`_entry`; files from before the CPU seconds,
+    start and worker were recorded read 0 for them)."""
+    return Run(entry["params"], entry["result"], entry.get("error"), entry["seconds"], entry.get("cpu_seconds", 0.0),
+               entry.get("started", 0.0), entry.get("worker", 0))
+
+
 class Record:
     """Finished runs kept in a JSON-lines file (one run a line), so a sweep resumes.
 
@@ -176,9 +189,7 @@ class Record:
                     except json.JSONDecodeError:
                         continue  # a line cut short when the sweep was killed
                     if entry.get("error") is None and "key" in entry:
-                        self._runs[entry["key"]] = Run(entry["params"], entry["result"], None, entry["seconds"],
-                                                       entry.get("cpu_seconds", 0.0), entry.get("started", 0.0),
-                                                       entry.get("worker", 0))
+                        self._runs[entry["key"]] = _run_of(entry)
 
     def __len__(self) -> int:
         return len(self._runs)
@@ -192,8 +203,7 @@ class Record:
         if run.ok:
             self._runs[key] = run
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        entry = dict(key=key, params=run.params, result=run.result, error=run.error, seconds=run.seconds,
-                     cpu_seconds=run.cpu_seconds, started=run.started, worker=run.worker, sweep=sweep)
+        entry = dict(_entry(key, run), sweep=sweep)
         with open(self.path, "a") as f:
             f.write(json.dumps(entry, sort_keys=True) + "\n")
             f.flush()
@@ -225,16 +235,14 @@ def _call_batch(function: Callable, batch: list) -> list[Run]:
 
 def _encode(key: str, run: Run) -> str:
     """One finished run as a line of JSON (what the record file holds, less the sweep)."""
-    return json.dumps(dict(key=key, params=run.params, result=run.result, error=run.error, seconds=run.seconds,
-                           cpu_seconds=run.cpu_seconds, started=run.started, worker=run.worker), sort_keys=True)
+    return json.dumps(_entry(key, run), sort_keys=True)
 
 
 def _decode(line: str) -> tuple[str, Run]:
     """The key and the run of a line made by :func:`_encode` (the same numbers to the
     last bit: JSON writes a float with the digits that read back to the same double)."""
     entry = json.loads(line)
-    return entry["key"], Run(entry["params"], entry["result"], entry["error"], entry["seconds"],
-                             entry["cpu_seconds"], entry["started"], entry["worker"])
+    return entry["key"], _run_of(entry)
 
 
 def _call_share(function: Callable, share: list, topic: str) -> list[str]:
