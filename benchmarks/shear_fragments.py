@@ -27,7 +27,6 @@ the largest and final permeability over the initial one.
 
 from __future__ import annotations
 
-import argparse
 import os
 import time
 
@@ -38,6 +37,7 @@ from dem.lab.rough_shear import ZERO_STRESS_APERTURE
 from dem.simulation import set_threads
 from fracnet.trace import DEFAULT_RESIDUAL_APERTURE, trace_permeability
 from shear_high_stress import run as shear_run  # the same test with an observer at every record
+from shear_high_stress import series_parser
 
 
 def apertures_fragments_as_faces(spec, zero_stress_aperture=ZERO_STRESS_APERTURE):
@@ -111,13 +111,7 @@ def report(normal_stress, result, records, friction):
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--stresses", type=float, nargs="+", default=[10e6, 20e6])
-    parser.add_argument("--discs", type=int, default=1000)
-    parser.add_argument("--displacement", type=float, default=4e-3)
-    parser.add_argument("--records", type=int, default=41)
-    parser.add_argument("--joint-friction", type=float, default=0.6)
-    args = parser.parse_args(argv)
+    args = series_parser(__doc__.splitlines()[0]).parse_args(argv)
     set_threads(1)
     for sigma in args.stresses:
         cpu = time.process_time()

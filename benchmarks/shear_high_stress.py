@@ -177,14 +177,20 @@ def report(spec, result, snaps, normal_stress):
         print(f"  {name:7s} " + " ".join(f"{a * 1e6:7.2f}" for a in snaps[k]["stretch"]))
 
 
-def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+def series_parser(description: str) -> argparse.ArgumentParser:
+    """The options of a high-stress shear series (also ``benchmarks/shear_fragments.py``'s)."""
+    parser = argparse.ArgumentParser(description=description)
     parser.add_argument("--stresses", type=float, nargs="+", default=[10e6, 20e6])
     parser.add_argument("--discs", type=int, default=1000)
     parser.add_argument("--displacement", type=float, default=4e-3)
     parser.add_argument("--records", type=int, default=41)
     parser.add_argument("--joint-friction", type=float, default=0.6,
                         help="smooth joints' friction (0.6 the default; paper 3's Table 6 prints 3.0)")
+    return parser
+
+
+def main(argv=None) -> int:
+    parser = series_parser(__doc__.splitlines()[0])
     parser.add_argument("--save", default=None, help="file prefix for the records (.npz)")
     args = parser.parse_args(argv)
     set_threads(1)
