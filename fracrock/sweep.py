@@ -589,12 +589,22 @@ def _local_client(n_workers: int):
                 "distributed.admin.system-monitor.interval": "2s"}
     # A folder all the workers see, for what runs can share (SCRATCH_VARIABLE).
     scratch = tempfile.mkdtemp(prefix="fracrock-sweep-")
-    with _main_module_unnamed(), dask.config.set(settings):
-        cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.CRITICAL,
-                               env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
-                                    SCRATCH_VARIABLE: scratch})
-    entry = dict(cluster=cluster, client=Client(cluster), warmed=set(), scratch=scratch)
+    cluster = None
+    try:
+        with _main_module_unnamed(), dask.config.set(settings):
+            cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=logging.CRITICAL,
+                                   env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
+                                        "OPENBLAS_NUM_THREADS": "1", SCRATCH_VARIABLE: scratch})
+        client = Client(cluster)
+    except BaseException:
+        # A cluster that did not start (no free port, a worker that died at birth, ^C)
+        # leaves nothing behind: no scratch folder, no half-started processes.
+        if cluster is not None:
+            cluster.close()
+        shutil.rmtree(scratch, ignore_errors=True)
+        raise
+    entry = dict(cluster=cluster, client=client, warmed=set(), scratch=scratch)
     _LOCAL[n_workers] = entry
     if len(_LOCAL) == 1:
         atexit.register(close_local_clusters)

@@ -248,3 +248,28 @@ def test_a_killed_shared_sweep_resumes_from_the_runs_it_sent(tmp_path):
     resumed = sweep(slow_square, params, record=record, workers=1)
     assert resumed.resumed == done
     assert [r["square"] for r in resumed.results] == [x * x for x in range(12)]
+
+
+def test_a_cluster_that_fails_to_start_leaves_no_scratch_folder(monkeypatch, tmp_path):
+    # The scratch folder is made before the cluster; a start that raises must take it away.
+    import distributed
+    import tempfile
+
+    made = []
+
+    def mkdtemp(prefix=""):
+        path = tmp_path / f"{prefix}{len(made)}"
+        path.mkdir()
+        made.append(path)
+        return str(path)
+
+    class NoCluster:
+        def __init__(self, *args, **kwargs):
+            raise OSError("no free port")
+
+    monkeypatch.setattr(tempfile, "mkdtemp", mkdtemp)
+    monkeypatch.setattr(distributed, "LocalCluster", NoCluster)
+    with pytest.raises(OSError, match="no free port"):
+        sweep_module._local_client(7)
+    assert len(made) == 1 and not made[0].exists()
+    assert 7 not in sweep_module._LOCAL
