@@ -276,7 +276,7 @@ class HollowCylinderResult:
     crack_pressure: np.ndarray        # Pa, the applied pressure when it formed
     ucs: float                        # Pa, uniaxial test of the same material (nan if not run)
     lame_onset: float                 # Pa, lame_onset_pressure(ucs)
-    effective_radii: tuple            # m: the cavity domain's and the outer boundary domains'
+    effective_radii: tuple            # m: the cavity domain's and the outer boundary domains', at the last stage
     n_discs: int
     n_bonds: int
     time_scale: float
@@ -284,6 +284,7 @@ class HollowCylinderResult:
     mechanical_steps: dict            # steps run settling the released annulus, in the rise to the first stage, in the schedule
     seconds: dict
     jacketed: bool = False            # loaded through an impermeable jacket (no flow through the wall)
+    effective_radii_at_rest: tuple = (float("nan"), float("nan"))  # m: the same ring before loading
     sim: object = field(default=None, repr=False)
 
     @property
@@ -668,7 +669,7 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
     crack_pressure = np.zeros(0)
     failed, reason, failure_pressure = False, "", float("nan")
     field_time, applied = 0.0, 0.0
-    r_in, r_out = _effective_radii(pore)
+    r_in, r_out = ring_at_rest = _effective_radii(pore)
     from fem_check.lame import lame_stresses
 
     def to_steps(seconds):
@@ -771,7 +772,7 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
         crack_radius=radius_of_crack, crack_type=kind, crack_pressure=crack_pressure, ucs=ucs,
         lame_onset=lame_onset_pressure(ucs, inner_radius, outer_radius), effective_radii=(r_in, r_out),
         n_discs=int(len(sim.radius)), n_bonds=int(bonds), time_scale=S, fluid_stiffness_scale=beta,
-        mechanical_steps=mechanical_steps, jacketed=bool(jacketed),
+        mechanical_steps=mechanical_steps, jacketed=bool(jacketed), effective_radii_at_rest=ring_at_rest,
         seconds=dict(specimen=t_specimen - t_start, test=t_test - t_specimen, ucs=t_end - t_test,
                      total=t_end - t_start),
         sim=sim if keep else None)
@@ -801,5 +802,7 @@ def hollow_summary(result: HollowCylinderResult) -> dict:
         flow_rate_darcy=None if last is None else float(result.darcy_rate[last]),
         permeability=None if last is None else float(result.permeability[last]),
         flow_pressure=None if last is None else float(result.pressure[last]),
+        loaded_ring=[float(r) for r in result.effective_radii],
+        loaded_ring_at_rest=[float(r) for r in result.effective_radii_at_rest],
         n_discs=result.n_discs, n_bonds=result.n_bonds, time_scale=result.time_scale, jacketed=result.jacketed,
         fluid_stiffness_scale=result.fluid_stiffness_scale, seconds=result.seconds["total"])
