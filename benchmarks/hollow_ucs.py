@@ -2,6 +2,7 @@
 
     NUMBA_NUM_THREADS=1 python benchmarks/hollow_ucs.py [--discs 2000] [--seeds 0] [--rate 1]
                                                         [--skip-preset]
+    NUMBA_NUM_THREADS=1 python benchmarks/hollow_ucs.py --sample-discs 480 1382 3500 [--seeds 0 1 2] [--rate 10]
 
 The hollow-cylinder test (``dem.lab.hollow``) compares its failure pressure with the UCS
 of the same material; by default it runs the uniaxial test at the preset's radii (~1390
@@ -10,7 +11,9 @@ finer ones (``dem.lab.hollow.annulus_material``: 2000 asked, radii x 0.375).  Th
 the same uniaxial test (``dem.lab.run_lab_test``, platens ``--rate`` x the preset's
 speed: 1 is the hollow test's own, 10 the calibration's) on the sample made of the
 annulus's discs (~9900 of them) beside the preset's, and prints E, nu, UCS, the ratio
-and CPU seconds (``time.process_time``) with the load.
+and CPU seconds (``time.process_time``) with the load.  ``--sample-discs N ...`` runs
+instead a size series: the same 37.8 x 100 mm sample made of about ``N`` discs
+(``Material.scaled(n=N)``), printing how many mean disc diameters it is across.
 
 Why it can differ: bond and contact parameters are per unit area, so a finer disc is
 the same rock with finer grains, and a sample of the same size in finer discs is, by
@@ -39,8 +42,13 @@ def main() -> None:
     parser.add_argument("--seeds", nargs="+", type=int, default=[0])
     parser.add_argument("--rate", type=float, default=1.0)
     parser.add_argument("--skip-preset", action="store_true", help="only the annulus's radii")
+    parser.add_argument("--sample-discs", nargs="+", type=int, default=None,
+                        help="a size series instead: the uniaxial sample made of about N discs, each N")
     args = parser.parse_args()
     base = preset("limestone")
+    if args.sample_discs:
+        size_series(base, args.sample_discs, args.seeds, args.rate)
+        return
     fine = annulus_material(base, args.discs)
     print(f"load {os.getloadavg()[0]:.2f}; NUMBA_NUM_THREADS={os.environ.get('NUMBA_NUM_THREADS', 'default')}; "
           f"r_min {base.r_min * 1e3:.4f} mm (preset), {fine.r_min * 1e3:.4f} mm (annulus of {args.discs})",
@@ -59,6 +67,31 @@ def main() -> None:
     if len(ucs) == 2:
         mean = {k: sum(v) / len(v) for k, v in ucs.items()}
         print(f"UCS at the annulus's radii / at the preset's: {mean['annulus radii'] / mean['preset radii']:.3f}")
+
+
+def size_series(base, sample_discs, seeds, rate) -> None:
+    """The UCS of the same 37.8 x 100 mm sample made of about ``N`` discs for each ``N``
+    (finer discs: more grains across), one row per seed, then the mean and spread."""
+    width = base.uniaxial_size[0]
+    print(f"load {os.getloadavg()[0]:.2f}; NUMBA_NUM_THREADS={os.environ.get('NUMBA_NUM_THREADS', 'default')}; "
+          f"rate {rate:g} x the preset's platen speed", flush=True)
+    summary = []
+    for n in sample_discs:
+        material = base.scaled(n=n, rate=rate)
+        across = width / (material.r_min * (1 + material.radius_ratio))  # mean diameter of uniform radii
+        values = []
+        for seed in seeds:
+            c0, w0 = time.process_time(), time.perf_counter()
+            r = run_lab_test("uniaxial", material, seed=seed)
+            values.append(r["ucs"])
+            print(f"asked {n:5d} seed {seed}: {r['particles']:5d} discs, {across:5.1f} across  E {r['E'] / 1e9:6.2f} GPa"
+                  f"  nu {r['nu']:.3f}  UCS {r['ucs'] / 1e6:6.2f} MPa  cpu {time.process_time() - c0:.0f} s  "
+                  f"wall {time.perf_counter() - w0:.0f} s  load {os.getloadavg()[0]:.2f}", flush=True)
+        summary.append((n, across, values))
+    print("asked  across  UCS MPa: mean, min-max over the seeds")
+    for n, across, values in summary:
+        print(f"{n:5d} {across:7.1f}  {sum(values) / len(values) / 1e6:6.2f}, "
+              f"{min(values) / 1e6:.2f}-{max(values) / 1e6:.2f} ({len(values)} seeds)")
 
 
 if __name__ == "__main__":
