@@ -51,6 +51,13 @@ def test_no_cracks_and_no_failure_at_small_pressures(small_pressures):
     assert set(summary["stress_samples"][0]) == {"pressure", "r", "sigma_r", "sigma_theta"}
     assert summary["failure_pressure"] is None and summary["failed"] is False
     assert summary["ucs"] is None  # not measured here
+    # The ring that carries the load (effective_radii), at rest and at the last stage,
+    # inside the nominal wall: the failure is compared with UCS ln(r_out/r_in) on it.
+    for key in ("loaded_ring", "loaded_ring_at_rest"):
+        r_in, r_out = summary[key]
+        assert 10.65e-3 < r_in < r_out < 18.9e-3, (key, r_in, r_out)
+    assert np.allclose(summary["loaded_ring"], r.effective_radii)
+    assert np.allclose(summary["loaded_ring_at_rest"], summary["loaded_ring"], rtol=0.01)  # no crack: same ring
     assert np.allclose(r.pressure[-2:], PRESSURES) and np.allclose(r.pressure[:-2], [4e5, 8e5])
 
 
