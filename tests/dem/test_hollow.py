@@ -236,3 +236,34 @@ def test_command_bad_preset(capsys):
     # --jacketed is an option of the command (argparse would exit on an unknown one).
     assert main(["hollow-cylinder", "--preset", "sandstone", "--jacketed", "--json"]) == 2
     assert "sandstone" in capsys.readouterr().err
+
+
+def test_command_prints_the_json(capsys, monkeypatch):
+    """``python -m dem hollow-cylinder --json`` end to end: the options reach the test
+    and its JSON carries the issue's keys.  The test itself is shortened (one 0.4 MPa
+    stage of 0.5 s, no UCS test) by wrapping it; everything else is the command's."""
+    import dem.lab.hollow as hollow
+
+    real, asked = hollow.hollow_cylinder_test, {}
+
+    def short(material, **kwargs):
+        asked.update(kwargs, material=material)
+        return real(material, **dict(kwargs, schedule=[(0.4e6, 0.5)], measure_ucs=False))
+
+    monkeypatch.setattr(hollow, "hollow_cylinder_test", short)
+    assert main(["hollow-cylinder", "--preset", "limestone", "--fast", "--seed", "3", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert asked == dict(material="limestone", n=None, fast=True, seed=3, jacketed=False)
+    for key in ("inner_radius", "outer_radius", "failure_pressure", "first_crack_pressure", "first_crack_radius",
+                "ucs", "n_cracks", "n_tensile", "n_shear", "stress_samples", "flow_rate_network", "flow_rate_darcy",
+                "seconds", "loaded_ring", "loaded_ring_at_rest"):
+        assert key in summary, key
+    assert summary["inner_radius"] == 10.65e-3 and summary["outer_radius"] == 18.9e-3
+    assert summary["failed"] is False and summary["failure_pressure"] is None
+    assert [s["pressure"] for s in summary["stress_samples"]] == [0.4e6] * 3  # three radii, one stage
+    assert summary["flow_rate_network"] > 0 and summary["flow_rate_darcy"] > 0
+
+
+def test_command_bad_disc_count(capsys):
+    assert main(["hollow-cylinder", "--discs", "10", "--json"]) == 2
+    assert "at least 50" in capsys.readouterr().err
