@@ -147,15 +147,27 @@ print(f"first crack at {run.first_crack_pressure / 1e6:.2f} MPa, r = {run.first_
 print(f"failure at {run.failure_pressure / 1e6:.2f} MPa: {run.failure_reason}")
 print(f"cracks {run.n_cracks} ({run.n_tensile} tensile, {run.n_shear} shear)")
 print(f"UCS of the same material {ucs / 1e6:.1f} MPa; Lamé onset UCS (1 - (r_i/r_o)^2) / 2 = {onset / 1e6:.1f} MPa")
-fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(14, 4))
 order = np.argsort(run.crack_pressure)
 a1.step(run.crack_pressure[order] / 1e6, np.arange(1, run.n_cracks + 1), where="post")
 a1.set_xlabel("applied pressure (MPa)")
 a1.set_ylabel("cracks")
-xy = run.crack_radius
-a2.hist(xy * 1e3, bins=np.linspace(r_i, r_o, 9) * 1e3)
+a2.hist(run.crack_radius * 1e3, bins=np.linspace(r_i, r_o, 9) * 1e3)
 a2.set_xlabel("crack radius (mm)")
 a2.set_ylabel("cracks")
+# The crack map: where each bond broke, tensile and shear, inside the nominal wall.
+for kind, label, colour in ((0, "tensile", "C3"), (1, "shear", "C0")):
+    at = run.crack_type == kind
+    a3.plot(run.crack_position[at, 0] * 1e3, run.crack_position[at, 1] * 1e3, ".", ms=3, color=colour,
+            label=f"{label} ({int(at.sum())})")
+angle = np.linspace(0, 2 * np.pi, 200)
+for radius in (r_i, r_o):
+    a3.plot(radius * 1e3 * np.cos(angle), radius * 1e3 * np.sin(angle), "k-", lw=0.6)
+a3.set_aspect("equal")
+a3.set_xlabel("x (mm)")
+a3.set_ylabel("y (mm)")
+a3.set_title("crack map at failure")
+a3.legend(fontsize=7, loc="upper right")
 fig.tight_layout()
 fig.savefig(figure_path("07_cracks.png"), dpi=120)
 checks.append(("the sample fails under the paper's schedule", run.failed))

@@ -285,6 +285,7 @@ class HollowCylinderResult:
     seconds: dict
     jacketed: bool = False            # loaded through an impermeable jacket (no flow through the wall)
     effective_radii_at_rest: tuple = (float("nan"), float("nan"))  # m: the same ring before loading
+    crack_position: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  # m, (x, y) of every crack, axis at 0
     sim: object = field(default=None, repr=False)
 
     @property
@@ -770,6 +771,7 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
         lame_samples=lame, first_crack_pressure=first_p, first_crack_radius=first_r, failed=failed,
         failure_pressure=failure_pressure, failure_reason=reason or "the schedule ended before failure",
         crack_radius=radius_of_crack, crack_type=kind, crack_pressure=crack_pressure, ucs=ucs,
+        crack_position=np.asarray(xy, dtype=float).reshape(-1, 2),
         lame_onset=lame_onset_pressure(ucs, inner_radius, outer_radius), effective_radii=(r_in, r_out),
         n_discs=int(len(sim.radius)), n_bonds=int(bonds), time_scale=S, fluid_stiffness_scale=beta,
         mechanical_steps=mechanical_steps, jacketed=bool(jacketed), effective_radii_at_rest=ring_at_rest,

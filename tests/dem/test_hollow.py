@@ -39,7 +39,7 @@ def _samples(result, pressure):
 def test_no_cracks_and_no_failure_at_small_pressures(small_pressures):
     """A schedule that never fails the sample is reported as such."""
     r = small_pressures
-    assert r.n_cracks == 0 and np.isnan(r.first_crack_pressure)
+    assert r.n_cracks == 0 and np.isnan(r.first_crack_pressure) and r.crack_position.shape == (0, 2)
     assert not r.failed and np.isnan(r.failure_pressure)
     assert "before failure" in r.failure_reason
     summary = json.loads(json.dumps(hollow_summary(r)))  # what --json prints
