@@ -92,6 +92,22 @@ def size_series(base, sample_discs, seeds, rate) -> None:
     for n, across, values in summary:
         print(f"{n:5d} {across:7.1f}  {sum(values) / len(values) / 1e6:6.2f}, "
               f"{min(values) / 1e6:.2f}-{max(values) / 1e6:.2f} ({len(values)} seeds)")
+    if len(summary) >= 2:
+        bulk, layer = bulk_ucs([a for _, a, v in summary for _ in v], [u for _, _, v in summary for u in v])
+        print(f"UCS = UCS_bulk (1 - w / W) fitted over every sample (W discs across): UCS_bulk {bulk / 1e6:.2f} MPa, "
+              f"w {layer:.2f} disc diameters")
+
+
+def bulk_ucs(across, ucs) -> tuple:
+    """The UCS a sample would have with no edges, by least squares of ``UCS = UCS_bulk (1
+    - w / W)`` (linear in ``1 / W``) over samples ``across`` (``W``) mean disc diameters
+    wide: returns ``(UCS_bulk, w)``, Pa and diameters.  ``w`` reads as the weak layer of
+    discs bonded on one side only, along the sample's free surfaces (the same thing that
+    makes the hollow cylinder's loaded ring thinner than its wall)."""
+    import numpy as np
+
+    slope, intercept = np.polyfit(1.0 / np.asarray(across, dtype=float), np.asarray(ucs, dtype=float), 1)
+    return float(intercept), float(-slope / intercept)
 
 
 if __name__ == "__main__":
