@@ -82,12 +82,15 @@ def main() -> None:
         cpu, wall = time.process_time() - c0, time.perf_counter() - w0
         thick = (r_o - r_i) / (2 * r.sim.radius.mean())
         across = (r.first_crack_radius - r_i) / (r_o - r_i)
-        ring_in, ring_out = r.effective_radii  # at the last stage (the table above: at rest)
+        ring_in, ring_out = r.effective_radii_at_rest  # the table above's ring, before loading
+        last_in, last_out = r.effective_radii  # and at the last stage recorded
         print(f"{n or 'own':>5} {r.n_discs:5d} {thick:6.1f} {r.first_crack_pressure / 1e6:7.2f} "
               f"{r.first_crack_radius * 1e3:6.2f} {across:6.2f} {r.failure_pressure / 1e6:8.2f} "
               f"{r.first_crack_pressure / onset:6.2f} {r.failure_pressure / onset:7.2f} {r.failure_pressure / paper:6.2f} "
-              f"{cpu:6.0f} {wall:6.0f} {os.getloadavg()[0]:5.1f}  ring {ring_in * 1e3:.2f}-{ring_out * 1e3:.2f} mm, "
-              f"failure / UCS ln(r_out/r_in) {r.failure_pressure / drained_collapse_pressure(ucs, ring_in, ring_out):.2f}; "
+              f"{cpu:6.0f} {wall:6.0f} {os.getloadavg()[0]:5.1f}  ring at rest {ring_in * 1e3:.2f}-{ring_out * 1e3:.2f} mm, "
+              f"failure / UCS ln(r_out/r_in) {r.failure_pressure / drained_collapse_pressure(ucs, ring_in, ring_out):.2f} "
+              f"(last stage {last_in * 1e3:.2f}-{last_out * 1e3:.2f} mm, "
+              f"{r.failure_pressure / drained_collapse_pressure(ucs, last_in, last_out):.2f}); "
               f"{r.failure_reason}; cracks {r.n_cracks} "
               f"(tensile {r.n_tensile}); steps {r.mechanical_steps}", flush=True)
 
