@@ -26,7 +26,18 @@ the same test):
      2700   2340   ~15.0         11.48 (11.33)    20.00 burst       0.73        1.28    407
      3500   3126   ~17.1         14.28 (11.57)    22.87 collapse    0.91        1.46    706
 
-(~: the thickness from the radii's 1/sqrt(n) scaling.)  The failure pressure rises
+(~: the thickness from the radii's 1/sqrt(n) scaling.)  What this script printed
+(``--discs 0 --ucs 45.86``, seed 0, one numba thread, load 12.5 on two shared cores;
+the 2000-3500 rows above are from earlier runs of the same test, not rerun: 272-706
+CPU s each)::
+
+    asked discs wall/d 1st MPa   r mm across fail MPa 1st/on fail/on /paper  cpu s wall s  load  failure
+      own   191    4.8    8.20  16.49   0.71     9.20   0.52    0.59   0.28     26    303  12.5  ring at rest
+      13.18-15.90 mm, failure / UCS ln(r_out/r_in) 1.07 (last stage 13.06-15.86 mm, 1.03); crack burst
+      (32 bonds in one stage); cracks 32 (tensile 32); steps {'settle': 5750, 'rise': 219050, 'schedule': 74250}
+
+(the row folded here; 26 CPU s now against 68 before the rise steps ended early).  The
+failure pressure rises
 slowly past ~13 discs across, far below the paper's 32.4 MPa (0.71 at 3126 discs).
 
 Why (``benchmarks/hollow_failure.py``, ``dem.lab.hollow_theory``): a drained wall (the
