@@ -20,9 +20,34 @@ the same rock with finer grains, and a sample of the same size in finer discs is
 the model's scale invariance, a larger sample in disc diameters (59 across instead of
 22): what the comparison measures is the UCS's size effect in grains.
 
-Measured (seed 0, ``--rate 10``, load 9-14, 459 CPU s): preset radii, 1382 discs: E 36.66
-GPa, nu 0.208, UCS 50.76 MPa; the annulus's radii (2000 asked), 9878 discs: E 41.05 GPa,
-nu 0.205, UCS 58.54 MPa, 1.153 x.  One seed each: the preset is not recalibrated on it.
+Measured (one numba thread, two shared cores at load 5-13; the CPU seconds are per
+sample).  The annulus's radii against the preset's, ``--rate 10``: seed 0 (459 CPU s),
+1382 discs E 36.66 GPa, nu 0.208, UCS 50.76 MPa; 9878 discs E 41.05 GPa, nu 0.205,
+UCS 58.54 MPa, 1.153 x; seed 1: 1380 discs UCS 54.10 MPa; 9839 discs E 40.52 GPa, nu 0.207,
+UCS 59.46 MPa, 1.099 x (445 CPU s).
+
+The size series (``--sample-discs 250 480 1382 3500``, ``--rate 10``; W: the sample's
+width in mean disc diameters; the 59-across row is the annulus's radii above):
+
+       W    seeds   UCS MPa mean (range)       CPU s each
+     9.4    0-5     45.5 (33.2-59.5)             2-6
+    13.1    0-5     45.8 (39.9-50.9)             3-5
+    22.2    0-5     52.1 (49.7-55.0)            16-27   (+ the preset's radii: 50.76, 54.10)
+    35.3    0-2     55.2 (54.0-56.1)            80-97
+    59.0    0-1     59.0 (58.5-59.5)              ~440
+
+The UCS grows with the sample's size in grains and has not levelled off at 59 across:
++14 % from 13 to 22 across, +13 % from 22 to 59; below ~13 across the seeds scatter by
++-20 %, and the mean stops falling.  ``UCS = UCS_bulk (1 - w / W)`` over every sample
+(:func:`bulk_ucs`): UCS_bulk 58.8 MPa, w 2.4 diameters (over W >= 13: 61.7 MPa, 3.4): a weak layer along the free surfaces, about as thick as what the hollow
+cylinder's loaded ring leaves out of its wall (12.9 - 9.7 = 3.2 diameters, 1698 discs).
+
+The platens' rate (``--rate 1``, the hollow test's own, against 10): at 13.1 across,
+seeds 0-2, 39.86 / 44.06 / 43.06 MPa against 39.88 / 44.46 / 47.23 (-0.1, -0.9, -8.8
+%; 19-26 CPU s each); at the preset's radii, seed 0, 45.86 against 50.76 (-9.7 %; 138
+CPU s against 21), seed 1, 54.03 against 54.10 (-0.1 %).  Ten times slower platens lower the UCS by 0-10 %, the
+same at 13 and 22 across within the seeds' spread; the 59-across sample at rate 1
+(~2900 CPU s: 6.6 x its 440 at 10x, the preset's ratio) was not run.
 """
 
 from __future__ import annotations

@@ -224,7 +224,7 @@ checks.append(("failure below the UCS (a stress concentration fails the wall)", 
 from dem.lab.hollow_theory import drained_collapse_pressure, drained_onset_pressure, mohr_coulomb_collapse_pressure
 
 FRICTION_ANGLE = np.radians(34.9)  # measured above (biaxial tests, seed 0)
-ring_in, ring_out = run.effective_radii  # at the last stage recorded (the table above: at rest)
+ring_in, ring_out = run.effective_radii_at_rest  # before loading, as the table above
 print(f"UCS {ucs / 1e6:.2f} MPa, phi {np.degrees(FRICTION_ANGLE):.1f} deg; MPa on the nominal wall "
       f"{r_i * 1e3:.2f}-{r_o * 1e3:.2f} mm and on the loaded ring {ring_in * 1e3:.2f}-{ring_out * 1e3:.2f} mm:")
 theory = [
@@ -278,12 +278,29 @@ checks.append((f"failure within {tolerance:.0%} of the drained collapse UCS ln(r
 #   jacketed), and drained the friction angle does not enter; jacketing would raise
 #   the failure by 24 %, friction included.  The time scaling changes it by 0.0 %
 #   (`benchmarks/hollow_scaling.py`).
-# * **The UCS** is uncertain by ~15 %: the uniaxial sample made of the annulus's finer
-#   discs (9878 of them, `benchmarks/hollow_ucs.py`, platens 10x) is 15 % stronger (58.5
-#   against 50.8 MPa) than at the material's radii; with it the drained collapse on the
-#   ring would be 25 MPa, 1.26 x the failure.  The wall is 13 discs thick, the finer
-#   sample 59 across: the agreement with the UCS measured at the material's radii (22
-#   across) may be a size effect, not shown here.
+# * **Which UCS.**  A bonded-disc UCS grows with the sample's size in grains
+#   (`benchmarks/hollow_ucs.py --sample-discs`: the 37.8 x 100 mm sample in finer or
+#   coarser discs, platens 10x, means over seeds): 45.5 and 45.8 MPa at 9 and 13 discs
+#   across (seeds 0-5, +-20 % between seeds), 52.1 at 22 (this test's sample, seeds
+#   0-5), 55.2 at 35 (seeds 0-2), 59.0 at 59 (the annulus's own discs, 58.5 and 59.5 on
+#   seeds 0-1), not levelled off.  It follows `UCS_bulk (1 - w / W)` with `UCS_bulk` 59-62 MPa and
+#   `w` 2.4-3.4 diameters: a weak layer along the free surfaces, about what the loaded
+#   ring leaves out of the wall (12.9 - 9.7 = 3.2 diameters).  The drained collapse is
+#   taken on the loaded ring, the wall with its weak surface rows already left out, so
+#   the UCS it asks for is the material's away from free surfaces: the large sample's.
+#   A sample as thin as the wall (13 across) would count the weak rows twice, and this
+#   test's (22 across) counts part of them: that is why the failure came out at 1.01
+#   of `UCS ln(r_out/r_in)`.  With the 59-across UCS at this test's platen rate (ten
+#   times slower platens lower the UCS by 0-10 %: 45.86 against 50.76 MPa on seed 0,
+#   54.03 against 54.10 on seed 1, 0-9 % at 13 across) the loaded ring collapses at
+#   22.9-25.5 MPa, and the failure is 0.78-0.87 of it (seed 0; the nominal wall with
+#   the 13-across UCS, the other consistent pair, gives 0.82).  So against the
+#   material's own strength the brittle wall fails at ~0.85 of the plastic drained
+#   collapse, between its onset and the collapse, as a brittle wall should (the
+#   jacketed run above says the same of friction).  The test keeps the 22-across UCS
+#   (`ucs` in its JSON): the 59-across sample at its platen rate would cost ~2900 CPU s
+#   against the full run's 10-minute budget, and a smaller sample of the annulus's discs
+#   is a sample fewer grains across, weaker by the same size effect.
 #
 # %% [markdown]
 # ## Flow into the cavity and the network's permeability

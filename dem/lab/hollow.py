@@ -47,12 +47,21 @@ real water through the network's pipes at the recorded pressures).
 Strength (:mod:`dem.lab.hollow_theory`, ``benchmarks/hollow_failure.py``).  The fluid
 flows through the wall, so the wall is *drained*: its effective radial stress is 0 at
 both surfaces and a perfectly-plastic Mohr-Coulomb wall collapses at ``UCS ln(r_o/r_i)``
-whatever its friction angle.  The bonded annulus fails there, on the ring that carries
-the load (:attr:`HollowCylinderResult.effective_radii`): 0.95-1.07 x ``UCS
-ln(r_out/r_in)`` over 191-3126 discs (seed 0; 20.0 MPa against 19.8 at the default
-resolution).  ``jacketed=True`` loads the outline through an impermeable jacket
-(:class:`JacketedPoreFluid`, no flow through the wall): 24.8 MPa at the default
-resolution, 1.24 x.
+whatever its friction angle.  On the ring that carries the load
+(:attr:`HollowCylinderResult.effective_radii_at_rest`) and with the UCS this test
+measures (``ucs``: the preset's uniaxial sample, 22 discs across), the bonded annulus
+fails at 0.95-1.07 x ``UCS ln(r_out/r_in)`` over 191-3126 discs (seed 0; 20.0 MPa
+against 19.8 at the default resolution; seed 1 fails at 20.0 MPa too, 0.84 x with its
+own UCS, 54.03 MPa, 0.99 x with seed 0's 45.86).  That UCS is not
+the material's own: a bonded-disc UCS grows with the sample's width in grains
+(``benchmarks/hollow_ucs.py``: 45.8, 52.1, 55.2, 59.0 MPa at 13, 22, 35, 59 discs
+across, platens 10x), the weak rows along a free surface being a smaller share of a
+wider sample, and the loaded ring has those rows left out already.  Against the
+59-across UCS (the annulus's own discs, ~2900 CPU s at this test's platen rate, so not
+run here) the failure is 0.78-0.87 of the drained collapse: the brittle wall fails
+between its onset and the plastic collapse.  ``jacketed=True`` loads the outline through
+an impermeable jacket (:class:`JacketedPoreFluid`, no flow through the wall): 24.8 MPa
+at the default resolution, 1.24 x.
 
 Units SI: m, Pa, s, m^3/s per model thickness (1 m).
 """
