@@ -195,6 +195,20 @@ checks.append(("failure below the UCS (a stress concentration fails the wall)", 
 # MPa.  At 3126 discs the inner wall caves in (10 % of its discs moved in) in the ramp to
 # 23.6 MPa.  A 3126-disc run costs 706 CPU s on one core (its packing 193 of them).
 #
+# Seeds at the default resolution (`python -m dem hollow-cylinder --preset limestone
+# --seed S --json`, one numba thread; each seed's UCS its own uniaxial sample at the
+# material's radii; the ring at rest):
+#
+# | seed | kept | loaded ring, mm | first crack MPa, r (across) | failure MPa | UCS MPa | failure / `UCS ln(r_out/r_in)` | CPU s |
+# |---|---|---|---|---|---|---|---|
+# | 0 | 1698 | 11.51-17.73 | 14.54 at 11.8 mm (0.14) | 20.00 burst | 45.86 | 1.01 | 359 |
+# | 1 | 1720 | 11.49-17.82 | 15.87 at 12.4 mm (0.21) | 20.00 cave-in | 54.03 | 0.84 | 389 |
+# | 2 | 1703 | 11.51-17.73 | 13.59 at 17.7 mm (0.86) | 20.00 cave-in | 45.59 | 1.02 | 345 |
+#
+# All three fail in the same stage (18.8-20.0 MPa); the first crack comes at 0.86-0.93
+# of each seed's Lamé onset, at the cavity on seeds 0 and 1, at the outside on seed 2.
+# The ratio's spread is the UCS's: the 22-across sample scatters by 18 % between seeds.
+#
 # ## Why 20 MPa and not the paper's 32: the strength of a thick-walled cylinder
 # The elastic onset (the hoop stress at the cavity reaching the UCS) is a *brittle*
 # rock's failure pressure: one that keeps no strength once it has failed.  A rock that

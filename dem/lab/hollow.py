@@ -51,8 +51,9 @@ whatever its friction angle.  On the ring that carries the load
 (:attr:`HollowCylinderResult.effective_radii_at_rest`) and with the UCS this test
 measures (``ucs``: the preset's uniaxial sample, 22 discs across), the bonded annulus
 fails at 0.95-1.07 x ``UCS ln(r_out/r_in)`` over 191-3126 discs (seed 0; 20.0 MPa
-against 19.8 at the default resolution; seed 1 fails at 20.0 MPa too, 0.84 x with its
-own UCS, 54.03 MPa, 0.99 x with seed 0's 45.86).  That UCS is not
+against 19.8 at the default resolution; seeds 1 and 2 fail at 20.0 MPa too, 0.84 and
+1.02 x with their own UCS, 54.03 and 45.59 MPa: the 22-across sample's UCS scatters
+by 18 % between seeds).  That UCS is not
 the material's own: a bonded-disc UCS grows with the sample's width in grains
 (``benchmarks/hollow_ucs.py``: 45.8, 52.1, 55.2, 59.0 MPa at 13, 22, 35, 59 discs
 across, platens 10x), the weak rows along a free surface being a smaller share of a
