@@ -26,7 +26,18 @@ the same test):
      2700   2340   ~15.0         11.48 (11.33)    20.00 burst       0.73        1.28    407
      3500   3126   ~17.1         14.28 (11.57)    22.87 collapse    0.91        1.46    706
 
-(~: the thickness from the radii's 1/sqrt(n) scaling.)  The failure pressure rises
+(~: the thickness from the radii's 1/sqrt(n) scaling.)  What this script printed
+(``--discs 0 --ucs 45.86``, seed 0, one numba thread, load 12.5 on two shared cores;
+the 2000-3500 rows above are from earlier runs of the same test, not rerun: 272-706
+CPU s each)::
+
+    asked discs wall/d 1st MPa   r mm across fail MPa 1st/on fail/on /paper  cpu s wall s  load  failure
+      own   191    4.8    8.20  16.49   0.71     9.20   0.52    0.59   0.28     26    303  12.5  ring at rest
+      13.18-15.90 mm, failure / UCS ln(r_out/r_in) 1.07 (last stage 13.06-15.86 mm, 1.03); crack burst
+      (32 bonds in one stage); cracks 32 (tensile 32); steps {'settle': 5750, 'rise': 219050, 'schedule': 74250}
+
+(the row folded here; 26 CPU s now against 68 before the rise steps ended early).  The
+failure pressure rises
 slowly past ~13 discs across, far below the paper's 32.4 MPa (0.71 at 3126 discs).
 
 Why (``benchmarks/hollow_failure.py``, ``dem.lab.hollow_theory``): a drained wall (the
@@ -82,12 +93,15 @@ def main() -> None:
         cpu, wall = time.process_time() - c0, time.perf_counter() - w0
         thick = (r_o - r_i) / (2 * r.sim.radius.mean())
         across = (r.first_crack_radius - r_i) / (r_o - r_i)
-        ring_in, ring_out = r.effective_radii  # at the last stage (the table above: at rest)
+        ring_in, ring_out = r.effective_radii_at_rest  # the table above's ring, before loading
+        last_in, last_out = r.effective_radii  # and at the last stage recorded
         print(f"{n or 'own':>5} {r.n_discs:5d} {thick:6.1f} {r.first_crack_pressure / 1e6:7.2f} "
               f"{r.first_crack_radius * 1e3:6.2f} {across:6.2f} {r.failure_pressure / 1e6:8.2f} "
               f"{r.first_crack_pressure / onset:6.2f} {r.failure_pressure / onset:7.2f} {r.failure_pressure / paper:6.2f} "
-              f"{cpu:6.0f} {wall:6.0f} {os.getloadavg()[0]:5.1f}  ring {ring_in * 1e3:.2f}-{ring_out * 1e3:.2f} mm, "
-              f"failure / UCS ln(r_out/r_in) {r.failure_pressure / drained_collapse_pressure(ucs, ring_in, ring_out):.2f}; "
+              f"{cpu:6.0f} {wall:6.0f} {os.getloadavg()[0]:5.1f}  ring at rest {ring_in * 1e3:.2f}-{ring_out * 1e3:.2f} mm, "
+              f"failure / UCS ln(r_out/r_in) {r.failure_pressure / drained_collapse_pressure(ucs, ring_in, ring_out):.2f} "
+              f"(last stage {last_in * 1e3:.2f}-{last_out * 1e3:.2f} mm, "
+              f"{r.failure_pressure / drained_collapse_pressure(ucs, last_in, last_out):.2f}); "
               f"{r.failure_reason}; cracks {r.n_cracks} "
               f"(tensile {r.n_tensile}); steps {r.mechanical_steps}", flush=True)
 

@@ -147,15 +147,27 @@ print(f"first crack at {run.first_crack_pressure / 1e6:.2f} MPa, r = {run.first_
 print(f"failure at {run.failure_pressure / 1e6:.2f} MPa: {run.failure_reason}")
 print(f"cracks {run.n_cracks} ({run.n_tensile} tensile, {run.n_shear} shear)")
 print(f"UCS of the same material {ucs / 1e6:.1f} MPa; Lamé onset UCS (1 - (r_i/r_o)^2) / 2 = {onset / 1e6:.1f} MPa")
-fig, (a1, a2) = plt.subplots(1, 2, figsize=(10, 4))
+fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(14, 4))
 order = np.argsort(run.crack_pressure)
 a1.step(run.crack_pressure[order] / 1e6, np.arange(1, run.n_cracks + 1), where="post")
 a1.set_xlabel("applied pressure (MPa)")
 a1.set_ylabel("cracks")
-xy = run.crack_radius
-a2.hist(xy * 1e3, bins=np.linspace(r_i, r_o, 9) * 1e3)
+a2.hist(run.crack_radius * 1e3, bins=np.linspace(r_i, r_o, 9) * 1e3)
 a2.set_xlabel("crack radius (mm)")
 a2.set_ylabel("cracks")
+# The crack map: where each bond broke, tensile and shear, inside the nominal wall.
+for kind, label, colour in ((0, "tensile", "C3"), (1, "shear", "C0")):
+    at = run.crack_type == kind
+    a3.plot(run.crack_position[at, 0] * 1e3, run.crack_position[at, 1] * 1e3, ".", ms=3, color=colour,
+            label=f"{label} ({int(at.sum())})")
+angle = np.linspace(0, 2 * np.pi, 200)
+for radius in (r_i, r_o):
+    a3.plot(radius * 1e3 * np.cos(angle), radius * 1e3 * np.sin(angle), "k-", lw=0.6)
+a3.set_aspect("equal")
+a3.set_xlabel("x (mm)")
+a3.set_ylabel("y (mm)")
+a3.set_title("crack map at failure")
+a3.legend(fontsize=7, loc="upper right")
 fig.tight_layout()
 fig.savefig(figure_path("07_cracks.png"), dpi=120)
 checks.append(("the sample fails under the paper's schedule", run.failed))
@@ -182,6 +194,20 @@ checks.append(("failure below the UCS (a stress concentration fails the wall)", 
 # is reported at; the stages are 1.2 MPa apart, so 20.00 means between 18.8 and 20.0
 # MPa.  At 3126 discs the inner wall caves in (10 % of its discs moved in) in the ramp to
 # 23.6 MPa.  A 3126-disc run costs 706 CPU s on one core (its packing 193 of them).
+#
+# Seeds at the default resolution (`python -m dem hollow-cylinder --preset limestone
+# --seed S --json`, one numba thread; each seed's UCS its own uniaxial sample at the
+# material's radii; the ring at rest):
+#
+# | seed | kept | loaded ring, mm | first crack MPa, r (across) | failure MPa | UCS MPa | failure / `UCS ln(r_out/r_in)` | CPU s |
+# |---|---|---|---|---|---|---|---|
+# | 0 | 1698 | 11.51-17.73 | 14.54 at 11.8 mm (0.14) | 20.00 burst | 45.86 | 1.01 | 359 |
+# | 1 | 1720 | 11.49-17.82 | 15.87 at 12.4 mm (0.21) | 20.00 cave-in | 54.03 | 0.84 | 389 |
+# | 2 | 1703 | 11.51-17.73 | 13.59 at 17.7 mm (0.86) | 20.00 cave-in | 45.59 | 1.02 | 345 |
+#
+# All three fail in the same stage (18.8-20.0 MPa); the first crack comes at 0.86-0.93
+# of each seed's Lamé onset, at the cavity on seeds 0 and 1, at the outside on seed 2.
+# The ratio's spread is the UCS's: the 22-across sample scatters by 18 % between seeds.
 #
 # ## Why 20 MPa and not the paper's 32: the strength of a thick-walled cylinder
 # The elastic onset (the hoop stress at the cavity reaching the UCS) is a *brittle*
@@ -212,7 +238,7 @@ checks.append(("failure below the UCS (a stress concentration fails the wall)", 
 from dem.lab.hollow_theory import drained_collapse_pressure, drained_onset_pressure, mohr_coulomb_collapse_pressure
 
 FRICTION_ANGLE = np.radians(34.9)  # measured above (biaxial tests, seed 0)
-ring_in, ring_out = run.effective_radii  # at the last stage recorded (the table above: at rest)
+ring_in, ring_out = run.effective_radii_at_rest  # before loading, as the table above
 print(f"UCS {ucs / 1e6:.2f} MPa, phi {np.degrees(FRICTION_ANGLE):.1f} deg; MPa on the nominal wall "
       f"{r_i * 1e3:.2f}-{r_o * 1e3:.2f} mm and on the loaded ring {ring_in * 1e3:.2f}-{ring_out * 1e3:.2f} mm:")
 theory = [
@@ -266,12 +292,29 @@ checks.append((f"failure within {tolerance:.0%} of the drained collapse UCS ln(r
 #   jacketed), and drained the friction angle does not enter; jacketing would raise
 #   the failure by 24 %, friction included.  The time scaling changes it by 0.0 %
 #   (`benchmarks/hollow_scaling.py`).
-# * **The UCS** is uncertain by ~15 %: the uniaxial sample made of the annulus's finer
-#   discs (9878 of them, `benchmarks/hollow_ucs.py`, platens 10x) is 15 % stronger (58.5
-#   against 50.8 MPa) than at the material's radii; with it the drained collapse on the
-#   ring would be 25 MPa, 1.26 x the failure.  The wall is 13 discs thick, the finer
-#   sample 59 across: the agreement with the UCS measured at the material's radii (22
-#   across) may be a size effect, not shown here.
+# * **Which UCS.**  A bonded-disc UCS grows with the sample's size in grains
+#   (`benchmarks/hollow_ucs.py --sample-discs`: the 37.8 x 100 mm sample in finer or
+#   coarser discs, platens 10x, means over seeds): 45.5 and 45.8 MPa at 9 and 13 discs
+#   across (seeds 0-5, +-20 % between seeds), 52.1 at 22 (this test's sample, seeds
+#   0-5), 55.2 at 35 (seeds 0-2), 59.0 at 59 (the annulus's own discs, 58.5 and 59.5 on
+#   seeds 0-1), not levelled off.  It follows `UCS_bulk (1 - w / W)` with `UCS_bulk` 59-62 MPa and
+#   `w` 2.4-3.4 diameters: a weak layer along the free surfaces, about what the loaded
+#   ring leaves out of the wall (12.9 - 9.7 = 3.2 diameters).  The drained collapse is
+#   taken on the loaded ring, the wall with its weak surface rows already left out, so
+#   the UCS it asks for is the material's away from free surfaces: the large sample's.
+#   A sample as thin as the wall (13 across) would count the weak rows twice, and this
+#   test's (22 across) counts part of them: that is why the failure came out at 1.01
+#   of `UCS ln(r_out/r_in)`.  With the 59-across UCS at this test's platen rate (ten
+#   times slower platens lower the UCS by 0-10 %: 45.86 against 50.76 MPa on seed 0,
+#   54.03 against 54.10 on seed 1, 0-9 % at 13 across) the loaded ring collapses at
+#   22.9-25.5 MPa, and the failure is 0.78-0.87 of it (seed 0; the nominal wall with
+#   the 13-across UCS, the other consistent pair, gives 0.82).  So against the
+#   material's own strength the brittle wall fails at ~0.85 of the plastic drained
+#   collapse, between its onset and the collapse, as a brittle wall should (the
+#   jacketed run above says the same of friction).  The test keeps the 22-across UCS
+#   (`ucs` in its JSON): the 59-across sample at its platen rate would cost ~2900 CPU s
+#   against the full run's 10-minute budget, and a smaller sample of the annulus's discs
+#   is a sample fewer grains across, weaker by the same size effect.
 #
 # %% [markdown]
 # ## Flow into the cavity and the network's permeability

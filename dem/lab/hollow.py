@@ -47,12 +47,22 @@ real water through the network's pipes at the recorded pressures).
 Strength (:mod:`dem.lab.hollow_theory`, ``benchmarks/hollow_failure.py``).  The fluid
 flows through the wall, so the wall is *drained*: its effective radial stress is 0 at
 both surfaces and a perfectly-plastic Mohr-Coulomb wall collapses at ``UCS ln(r_o/r_i)``
-whatever its friction angle.  The bonded annulus fails there, on the ring that carries
-the load (:attr:`HollowCylinderResult.effective_radii`): 0.95-1.07 x ``UCS
-ln(r_out/r_in)`` over 191-3126 discs (seed 0; 20.0 MPa against 19.8 at the default
-resolution).  ``jacketed=True`` loads the outline through an impermeable jacket
-(:class:`JacketedPoreFluid`, no flow through the wall): 24.8 MPa at the default
-resolution, 1.24 x.
+whatever its friction angle.  On the ring that carries the load
+(:attr:`HollowCylinderResult.effective_radii_at_rest`) and with the UCS this test
+measures (``ucs``: the preset's uniaxial sample, 22 discs across), the bonded annulus
+fails at 0.95-1.07 x ``UCS ln(r_out/r_in)`` over 191-3126 discs (seed 0; 20.0 MPa
+against 19.8 at the default resolution; seeds 1 and 2 fail at 20.0 MPa too, 0.84 and
+1.02 x with their own UCS, 54.03 and 45.59 MPa: the 22-across sample's UCS scatters
+by 18 % between seeds).  That UCS is not
+the material's own: a bonded-disc UCS grows with the sample's width in grains
+(``benchmarks/hollow_ucs.py``: 45.8, 52.1, 55.2, 59.0 MPa at 13, 22, 35, 59 discs
+across, platens 10x), the weak rows along a free surface being a smaller share of a
+wider sample, and the loaded ring has those rows left out already.  Against the
+59-across UCS (the annulus's own discs, ~2900 CPU s at this test's platen rate, so not
+run here) the failure is 0.78-0.87 of the drained collapse: the brittle wall fails
+between its onset and the plastic collapse.  ``jacketed=True`` loads the outline through
+an impermeable jacket (:class:`JacketedPoreFluid`, no flow through the wall): 24.8 MPa
+at the default resolution, 1.24 x.
 
 Units SI: m, Pa, s, m^3/s per model thickness (1 m).
 """
@@ -276,7 +286,7 @@ class HollowCylinderResult:
     crack_pressure: np.ndarray        # Pa, the applied pressure when it formed
     ucs: float                        # Pa, uniaxial test of the same material (nan if not run)
     lame_onset: float                 # Pa, lame_onset_pressure(ucs)
-    effective_radii: tuple            # m: the cavity domain's and the outer boundary domains'
+    effective_radii: tuple            # m: the cavity domain's and the outer boundary domains', at the last stage
     n_discs: int
     n_bonds: int
     time_scale: float
@@ -284,6 +294,8 @@ class HollowCylinderResult:
     mechanical_steps: dict            # steps run settling the released annulus, in the rise to the first stage, in the schedule
     seconds: dict
     jacketed: bool = False            # loaded through an impermeable jacket (no flow through the wall)
+    effective_radii_at_rest: tuple = (float("nan"), float("nan"))  # m: the same ring before loading
+    crack_position: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))  # m, (x, y) of every crack, axis at 0
     sim: object = field(default=None, repr=False)
 
     @property
@@ -668,7 +680,7 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
     crack_pressure = np.zeros(0)
     failed, reason, failure_pressure = False, "", float("nan")
     field_time, applied = 0.0, 0.0
-    r_in, r_out = _effective_radii(pore)
+    r_in, r_out = ring_at_rest = _effective_radii(pore)
     from fem_check.lame import lame_stresses
 
     def to_steps(seconds):
@@ -769,9 +781,10 @@ def hollow_cylinder_test(material: Material | str = "limestone", n: int | None =
         lame_samples=lame, first_crack_pressure=first_p, first_crack_radius=first_r, failed=failed,
         failure_pressure=failure_pressure, failure_reason=reason or "the schedule ended before failure",
         crack_radius=radius_of_crack, crack_type=kind, crack_pressure=crack_pressure, ucs=ucs,
+        crack_position=np.asarray(xy, dtype=float).reshape(-1, 2),
         lame_onset=lame_onset_pressure(ucs, inner_radius, outer_radius), effective_radii=(r_in, r_out),
         n_discs=int(len(sim.radius)), n_bonds=int(bonds), time_scale=S, fluid_stiffness_scale=beta,
-        mechanical_steps=mechanical_steps, jacketed=bool(jacketed),
+        mechanical_steps=mechanical_steps, jacketed=bool(jacketed), effective_radii_at_rest=ring_at_rest,
         seconds=dict(specimen=t_specimen - t_start, test=t_test - t_specimen, ucs=t_end - t_test,
                      total=t_end - t_start),
         sim=sim if keep else None)
@@ -801,5 +814,7 @@ def hollow_summary(result: HollowCylinderResult) -> dict:
         flow_rate_darcy=None if last is None else float(result.darcy_rate[last]),
         permeability=None if last is None else float(result.permeability[last]),
         flow_pressure=None if last is None else float(result.pressure[last]),
+        loaded_ring=[float(r) for r in result.effective_radii],
+        loaded_ring_at_rest=[float(r) for r in result.effective_radii_at_rest],
         n_discs=result.n_discs, n_bonds=result.n_bonds, time_scale=result.time_scale, jacketed=result.jacketed,
         fluid_stiffness_scale=result.fluid_stiffness_scale, seconds=result.seconds["total"])
