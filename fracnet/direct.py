@@ -80,6 +80,8 @@ CHOLMOD that is simplicial, not supernodal, 3.8-4.2 s on the dense DFN; CHOLMOD 
 
 from __future__ import annotations
 
+import sys
+
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
@@ -90,6 +92,11 @@ BACKENDS = ("cholmod", "qdldl", "superlu")
 
 
 def _imports(module: str) -> bool:
+    """Whether ``module`` imports here.  A module imported already is answered from
+    ``sys.modules`` (where ``None`` marks one hidden on purpose, as on a plain install),
+    without the import machinery: "auto" asks several times per solve."""
+    if module in sys.modules:
+        return sys.modules[module] is not None
     try:
         __import__(module)
     except ImportError:
@@ -116,13 +123,14 @@ def available_backends() -> tuple:
 CHOLMOD_MIN_UNKNOWNS = 200_000
 
 
-def geometric_backend(backend: str, A, coordinates=None) -> str:
+def geometric_backend(backend: str, A, coordinates=None, regular: bool | None = None) -> str:
     """``backend``, or ``"superlu"`` in its place where it is ``"qdldl"`` and SuperLU in
     the geometric ordering was measured faster: a regular graph
     (``GEOMETRIC_MIN_REGULAR_FRACTION``) of ``SUPERLU_GEOMETRIC_MIN_UNKNOWNS``
-    unknowns or more, whose ``coordinates`` are given."""
+    unknowns or more, whose ``coordinates`` are given.  ``regular``: whether ``A`` is
+    regular (:func:`is_regular`), where the caller knows it already."""
     if (backend == "qdldl" and coordinates is not None and A.shape[0] >= SUPERLU_GEOMETRIC_MIN_UNKNOWNS
-            and regular_fraction(A) >= GEOMETRIC_MIN_REGULAR_FRACTION):
+            and (is_regular(A) if regular is None else regular)):
         return "superlu"
     return backend
 
@@ -137,12 +145,13 @@ def default_backend(n: int | None = None) -> str:
     return available_backends()[0]
 
 
-def _geometric_permutation(A: sp.csr_matrix, coordinates):
+def _geometric_permutation(A: sp.csr_matrix, coordinates, regular: bool | None = None):
     """``(perm, P A P^T as CSC)`` in the geometric nested dissection
     (:func:`fracnet.ordering.nested_dissection`) where the unknowns' ``coordinates``
-    are given and the graph is regular (``GEOMETRIC_MIN_REGULAR_FRACTION``), else
-    ``(None, None)``: the backend then orders the matrix itself."""
-    if coordinates is None or regular_fraction(A) < GEOMETRIC_MIN_REGULAR_FRACTION:
+    are given and the graph is regular (``GEOMETRIC_MIN_REGULAR_FRACTION``; ``regular``
+    where known already), else ``(None, None)``: the backend then orders the matrix
+    itself."""
+    if coordinates is None or not (is_regular(A) if regular is None else regular):
         return None, None
     from .ordering import nested_dissection
 
@@ -166,9 +175,9 @@ class _SuperLU:
     the geometric ordering where the unknowns' coordinates are given and the graph is
     regular (as for CHOLMOD)."""
 
-    def __init__(self, A: sp.csr_matrix, coordinates=None):
+    def __init__(self, A: sp.csr_matrix, coordinates=None, regular=None):
         self.ordering = "colamd"
-        self._perm, csc = _geometric_permutation(A, coordinates)
+        self._perm, csc = _geometric_permutation(A, coordinates, regular)
         if self._perm is not None:
             csc.sort_indices()
             # The matrix is symmetric positive definite: no pivoting is needed, so the
@@ -219,6 +228,12 @@ def regular_fraction(A) -> float:
     return float(np.bincount(degree).max() / len(degree)) if len(degree) else 0.0
 
 
+def is_regular(A) -> bool:
+    """Whether the graph of ``A`` is regular enough for the geometric ordering:
+    ``regular_fraction(A) >= GEOMETRIC_MIN_REGULAR_FRACTION``."""
+    return regular_fraction(A) >= GEOMETRIC_MIN_REGULAR_FRACTION
+
+
 def _symmetric_permutation(A: sp.csr_matrix, perm: np.ndarray) -> sp.csc_matrix:
     """``B = A[perm][:, perm]`` of a symmetric CSR ``A``, returned as CSC (the same
     arrays, by symmetry), with its column indices unsorted within each column.
@@ -253,7 +268,7 @@ class _CHOLMOD:
     (``GEOMETRIC_MIN_REGULAR_FRACTION``), else by AMD; qdldl where CHOLMOD finds a
     non-positive pivot."""
 
-    def __init__(self, A: sp.csr_matrix, coordinates=None):
+    def __init__(self, A: sp.csr_matrix, coordinates=None, regular=None):
         from sksparse.cholmod import CholmodNotPositiveDefiniteError, cholesky
 
         self.fell_back_to = None  # the backend that factorised instead, if any
@@ -263,7 +278,7 @@ class _CHOLMOD:
         # was the largest single phase of a dense DFN's solve (0.63-0.68 s of 1.4 s),
         # this ordering and the analysis of the permuted matrix take 0.2-0.3 s, and
         # the factorisation the same time (table above).
-        self._perm, csc = _geometric_permutation(A, coordinates)
+        self._perm, csc = _geometric_permutation(A, coordinates, regular)
         if self._perm is not None:
             ordering, self.ordering = "natural", "geometric"
         else:
@@ -312,7 +327,7 @@ class _QDLDL:
         return np.asarray(self._solver.solve(np.ascontiguousarray(b, dtype=float)))
 
 
-def factorize(A, backend: str | None = None, coordinates=None):
+def factorize(A, backend: str | None = None, coordinates=None, regular: bool | None = None):
     """Factorise the symmetric positive definite ``A`` once, for one or many solves.
 
     Parameters
@@ -332,6 +347,9 @@ def factorize(A, backend: str | None = None, coordinates=None):
         (``GEOMETRIC_MIN_REGULAR_FRACTION``) they give the fill-reducing ordering,
         geometric nested dissection (:func:`fracnet.ordering.nested_dissection`), in
         place of AMD or COLAMD; qdldl orders by AMD whatever is given.
+    regular : bool, optional
+        :func:`is_regular` of ``A``, where the caller has it already (it is computed
+        here otherwise, where ``coordinates`` are given).
 
     Returns
     -------
@@ -339,11 +357,9 @@ def factorize(A, backend: str | None = None, coordinates=None):
     ``.backend``, the name of the backend that factorised, and ``.ordering``, its
     fill-reducing ordering (``"geometric"``, ``"amd"`` or ``"colamd"``).
     """
-    if backend is None:
-        backend = geometric_backend(default_backend(A.shape[0]), A, coordinates)
-    if backend not in BACKENDS:
+    if backend not in BACKENDS + (None,):
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
-    if not _imports(_MODULES[backend]):  # that one only: loading CHOLMOD takes time
+    if backend is not None and not _imports(_MODULES[backend]):  # that one only: loading CHOLMOD takes time
         raise ValueError(
             f"backend {backend!r} is not installed here; installed: {available_backends()}"
         )
@@ -358,12 +374,16 @@ def factorize(A, backend: str | None = None, coordinates=None):
                 f"coordinates must have shape ({A.shape[0]}, 2), one point per unknown, "
                 f"got {coordinates.shape}"
             )
+        if regular is None:  # once, for the choice of backend and of ordering both
+            regular = is_regular(A)
+    if backend is None:
+        backend = geometric_backend(default_backend(A.shape[0]), A, coordinates, regular)
     if A.shape[0] == 0:
         factor = _Empty(A)
     elif backend == "qdldl":
         factor = _QDLDL(A)
     else:
-        factor = {"cholmod": _CHOLMOD, "superlu": _SuperLU}[backend](A, coordinates)
+        factor = {"cholmod": _CHOLMOD, "superlu": _SuperLU}[backend](A, coordinates, regular)
     factor.backend = getattr(factor, "fell_back_to", None) or backend
     if not hasattr(factor, "ordering"):
         factor.ordering = {"qdldl": "amd", "superlu": "colamd", "cholmod": "amd"}[backend]

@@ -63,6 +63,12 @@ BITS = 20
 #: same factorisation time within the scatter of the machine, 128 5 % more fill.)
 LEAF_NODES = 8
 
+#: Up to this cut level the ends of a level's cut edges are counted per cell in a table
+#: of all ``2**level`` cells (``np.bincount``, no sort); deeper, only the cells that
+#: occur are numbered (``np.unique``).  2**22 cells: a 32 MiB table, levels that only
+#: networks of more than ~3e7 nodes reach.
+MAX_COUNTED_LEVEL = 22
+
 #: Quantiles of each coordinate that the mapping to [0, 1) interpolates between, and
 #: the bins of the uniform grid on which that map is tabulated.
 QUANTILES = 256
@@ -185,14 +191,14 @@ def nested_dissection(xy, edges) -> np.ndarray:
     # 3. The level of each cut edge: its ends' codes first differ at bit `high`.
     a, b = edges[:, 0], edges[:, 1]
     differ = code[a] ^ code[b]
-    cut = differ != 0
-    a, b, differ = a[cut], b[cut], differ[cut]
-    high = _bit_length(differ) - 1
-    # Cuts stop at the depth where cells hold LEAF_NODES nodes on average.
+    # Cuts stop at the depth where cells hold LEAF_NODES nodes on average: an edge is
+    # cut above that depth when its ends' codes differ in one of the first `cuts` bits
+    # (one filter for both tests: "cut at all" and "cut above the depth").
     cuts = min(depth, int(np.ceil(np.log2(max(n / LEAF_NODES, 1.0)))))
+    deep = (differ >> np.uint64(depth - cuts)) != 0
+    a, b, differ = a[deep], b[deep], differ[deep]
+    high = _bit_length(differ) - 1
     level = depth - 1 - high
-    deep = level < cuts
-    a, b, high, level = a[deep], b[deep], high[deep], level[deep]
     a_low = ((code[a] >> high.astype(np.uint64)) & np.uint64(1)) == 0
     low, high_side = np.where(a_low, a, b), np.where(a_low, b, a)
 
@@ -217,14 +223,19 @@ def nested_dissection(xy, edges) -> np.ndarray:
         chosen[ends_high] = True
         high_nodes = np.flatnonzero(chosen)
         chosen[high_nodes] = False
-        cell_low = code[low_nodes] >> shift
-        cell_high = code[high_nodes] >> shift
-        cells, index = np.unique(np.concatenate([cell_low, cell_high]), return_inverse=True)
-        count_low = np.bincount(index[: len(low_nodes)], minlength=len(cells))
-        count_high = np.bincount(index[len(low_nodes):], minlength=len(cells))
+        cell_low = (code[low_nodes] >> shift).astype(np.int64)
+        cell_high = (code[high_nodes] >> shift).astype(np.int64)
+        if k <= MAX_COUNTED_LEVEL:
+            # The 2**k cells of level k numbered by their prefix: counted directly.
+            cells = 1 << k
+        else:  # too many cells for a table: number the ones that occur
+            cells, index = np.unique(np.concatenate([cell_low, cell_high]), return_inverse=True)
+            cells, cell_low, cell_high = len(cells), index[: len(low_nodes)], index[len(low_nodes):]
+        count_low = np.bincount(cell_low, minlength=cells)
+        count_high = np.bincount(cell_high, minlength=cells)
         low_gives = count_low <= count_high
-        separator[low_nodes[low_gives[index[: len(low_nodes)]]]] = k
-        separator[high_nodes[~low_gives[index[len(low_nodes):]]]] = k
+        separator[low_nodes[low_gives[cell_low]]] = k
+        separator[high_nodes[~low_gives[cell_high]]] = k
 
     # 4. Post-order: a separator node of level k takes the last code of its cell's
     # subtree (its cell's prefix followed by ones); ties go deepest first.

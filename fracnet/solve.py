@@ -533,7 +533,8 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
 
     Returns ``(A_F, reduce, back, kept)``: ``reduce(b) -> b_F`` and ``back(x_F, b) ->
     x``, so that one factorisation of ``A_F`` solves for any right-hand side ``b``;
-    ``kept`` are the indices of ``A``'s unknowns that ``A_F`` keeps, in its order.
+    ``kept`` are the indices of ``A``'s unknowns that ``A_F`` keeps, in its order
+    (``None`` where the step is skipped and ``A_F`` is ``A``).
     """
     n = A.shape[0]
     degree = np.diff(A.indptr) - 1
@@ -541,7 +542,7 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
         # Too few candidates for the step to pay: on the dense 1e6-edge DFN 8 % of the
         # nodes have degree <= 3, 7 % would go, and the step cost 0.25 s (CPU, load 7)
         # while the factorisation of the 93 % left took as long as that of the whole.
-        return A, lambda b: b, lambda x_F, b: x_F, np.arange(n)
+        return A, lambda b: b, lambda x_F, b: x_F, None
     # Luby-style selection with a fixed pseudo-random priority per node (reproducible):
     # a candidate is taken when its priority beats every candidate neighbour's.
     priority = ((np.arange(n, dtype=np.uint64) * np.uint64(2654435761)) % np.uint64(2**32)).astype(np.int64)
@@ -569,13 +570,13 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
     return A_F, reduce, back, F
 
 
-def _factorise(A_F, backend=None, coordinates=None):
+def _factorise(A_F, backend=None, coordinates=None, regular=None):
     """Sparse factorisation of the symmetric positive definite ``A_F``; returns
     ``solve(b)``: CHOLMOD's supernodal Cholesky where installed (large systems, ordered
     by geometric nested dissection from the ``coordinates`` of its unknowns), else
     LDL^T with AMD ordering (qdldl), or SuperLU without either (:mod:`fracnet.direct`).
     Everything around it (elimination, refinement) only needs the returned ``solve``."""
-    return factorize(A_F, backend, coordinates=coordinates).solve
+    return factorize(A_F, backend, coordinates=coordinates, regular=regular).solve
 
 
 def _direct(A, b, coordinates=None):
@@ -590,10 +591,12 @@ def _direct(A, b, coordinates=None):
     # (a network just above CHOLMOD_MIN_UNKNOWNS may shrink below it).
     backend = _direct_module.default_backend(A.shape[0])
     A_F, reduce, back, kept = _eliminate_sparse_nodes(A)
-    coordinates_F = None if coordinates is None else coordinates[kept]
+    coordinates_F = coordinates if coordinates is None or kept is None else coordinates[kept]
+    # Whether the graph is regular decides both the backend and the ordering: asked once.
+    regular = None if coordinates_F is None else _direct_module.is_regular(A_F)
     # Without CHOLMOD, a large regular system goes to SuperLU in the geometric ordering.
-    backend = _direct_module.geometric_backend(backend, A_F, coordinates_F)
-    solve_F = _factorise(A_F, backend, coordinates_F)
+    backend = _direct_module.geometric_backend(backend, A_F, coordinates_F, regular)
+    solve_F = _factorise(A_F, backend, coordinates_F, regular)
 
     def solve_A(rhs):
         return back(solve_F(reduce(rhs)), rhs)
