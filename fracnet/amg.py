@@ -65,9 +65,28 @@ def smoothed_prolongator(A, aggregate, n_aggregates, B, weight):
         (A.data * t[A.indices] * row_scale[rows], column[A.indices], A.indptr.copy()), shape=(n, n_aggregates)
     )
     AT.sum_duplicates()  # in place, row pointers included: hence A's copied above
-    P = T - AT
+    P = _minus_plus_one_per_row(AT, column, t)
+    if P is None:  # some row of AT lacks its own aggregate's column: the general path
+        P = T - AT
     P.eliminate_zeros()
     return P, norm
+
+
+def _minus_plus_one_per_row(AT, column, t):
+    """``T - AT`` where ``T`` holds one entry per row, ``t[i]`` in column ``column[i]``,
+    formed on ``AT``'s arrays (canonical): ``-AT`` with ``t[i]`` added to its entry in
+    that column.  Row ``i`` of ``A T`` holds column ``aggregate[i]`` wherever ``A``
+    stores its diagonal, so no entry has to be inserted; returns ``None`` if one would
+    (then ``T - AT`` does it).  The same values as scipy's ``T - AT`` (``-a + t`` is
+    ``t - a`` in floating point), without its merge of two matrices."""
+    n = AT.shape[0]
+    rows = np.repeat(np.arange(n, dtype=AT.indices.dtype), np.diff(AT.indptr))
+    own = AT.indices == column[rows]
+    if np.count_nonzero(own) != n:
+        return None
+    data = -AT.data
+    data[own] += t  # one entry per row, in row order: t's order
+    return sp.csr_matrix((data, AT.indices, AT.indptr), shape=AT.shape)
 
 
 def laplacian_sa_solver(
@@ -165,11 +184,12 @@ def balance_cg(A, b, preconditioner, boundary_conductance, x0=None, rtol=1e-8,
     p = z.copy()
     rz = r @ z
     b_norm = max(np.linalg.norm(b), 1e-300)
+    step = np.empty_like(r)  # scratch for alpha p and alpha q: no new array per iteration
     for iteration in range(1, maxiter + 1):
         q = A @ p
         alpha = rz / (p @ q)
-        x += alpha * p
-        r -= alpha * q
+        x += np.multiply(p, alpha, out=step)
+        r -= np.multiply(q, alpha, out=step)
         through = flow if flow is not None else 0.5 * np.abs(b_rows - d_rows * x[rows]).sum()
         if abs(r.sum()) <= balance_tol * through:
             if np.linalg.norm(r) <= rtol * b_norm:

@@ -371,11 +371,15 @@ def assemble(network: Network, fixed, value, source, conductance, active):
     itype = np.int32 if network.n_nodes < 2**31 - 1 else np.int64
     index = np.full(network.n_nodes, -1, dtype=itype)
     index[free_nodes] = np.arange(nf, dtype=itype)
-    if not active.all():
-        inside = active[e0] & active[e1]
-        e0, e1, conductance = e0[inside], e1[inside], conductance[inside]
     i0, i1 = index[e0], index[e1]
+    # f0: edges whose first end is a free node and whose other end is in the system.
     f0, f1 = i0 >= 0, i1 >= 0
+    if not active.all():
+        # An edge to a peeled node plays no part (masked, rather than copying the edge
+        # arrays without it: two passes over the edges instead of three).
+        inside = active[e0] & active[e1]
+        f0 &= inside
+        f1 &= inside
     # Diagonal: the sum of the conductances meeting at each free node.
     diag = np.bincount(i0[f0], conductance[f0], minlength=nf) + np.bincount(i1[f1], conductance[f1], minlength=nf)
     both = f0 & f1
@@ -670,13 +674,20 @@ def _fluxes(network, conductance, pressure, active_edges, pressure_low=None):
     (measured on 60 x 60 lattices, s = 3, direct solver: 10 of 12 seeds reach 1e-8 so,
     6 of 12 when the corrections are added to ``p`` itself).
     """
+    n = network.n_nodes
+    if active_edges.all():  # the usual case: no copies of the edge arrays
+        e0, e1 = network.edges[:, 0], network.edges[:, 1]
+        drop = pressure[e0] - pressure[e1]
+        if pressure_low is not None:
+            drop += pressure_low[e0] - pressure_low[e1]
+        flux = conductance * drop
+        return flux, np.bincount(e0, flux, minlength=n) - np.bincount(e1, flux, minlength=n)
     flux = np.zeros(network.n_edges)
     e = network.edges[active_edges]
     drop = pressure[e[:, 0]] - pressure[e[:, 1]]
     if pressure_low is not None:
         drop += pressure_low[e[:, 0]] - pressure_low[e[:, 1]]
     flux[active_edges] = conductance[active_edges] * drop
-    n = network.n_nodes
     # Net rate leaving each node through its edges = rate injected there.
     outflow = np.bincount(network.edges[:, 0], flux, minlength=n) - np.bincount(
         network.edges[:, 1], flux, minlength=n
