@@ -59,10 +59,10 @@ def smoothed_prolongator(A, aggregate, n_aggregates, B, weight):
     t[inside] = B[inside] / norm[aggregate[inside]]
     column = np.where(inside, aggregate, 0)  # an empty row of T adds explicit zeros
     T = sp.csr_matrix((t, column, np.arange(n + 1, dtype=A.indptr.dtype)), shape=(n, n_aggregates))
-    row_scale = weight / A.diagonal()
-    rows = np.repeat(np.arange(n, dtype=A.indices.dtype), np.diff(A.indptr))
+    # weight / a_ii repeated along each row (one pass, not a row index and a gather).
+    row_scale = np.repeat(weight / A.diagonal(), np.diff(A.indptr))
     AT = sp.csr_matrix(
-        (A.data * t[A.indices] * row_scale[rows], column[A.indices], A.indptr.copy()), shape=(n, n_aggregates)
+        (A.data * t[A.indices] * row_scale, column[A.indices], A.indptr.copy()), shape=(n, n_aggregates)
     )
     AT.sum_duplicates()  # in place, row pointers included: hence A's copied above
     P = _minus_plus_one_per_row(AT, column, t)
@@ -242,7 +242,9 @@ def v_cycle(ml, sweeps: int = 1, single: bool = True):
         A, P, R = operators[level]
         x = np.zeros_like(b)
         gauss_seidel(A, x, b, iterations=sweeps, sweep="forward")
-        x += P @ cycle(level + 1, R @ (b - A @ x))
+        residual = A @ x
+        np.subtract(b, residual, out=residual)  # b - A x, in A x's array
+        x += P @ cycle(level + 1, R @ residual)
         gauss_seidel(A, x, b, iterations=sweeps, sweep="backward")
         return x
 

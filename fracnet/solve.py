@@ -423,13 +423,17 @@ def _next_to_boundary(network: Network, fixed, free_nodes, boundary_edges=None):
     return row[solved], edge[solved]
 
 
-def _boundary_conductance(network: Network, fixed, conductance, free_nodes, boundary_edges=None) -> np.ndarray:
+def _boundary_conductance(network: Network, fixed, conductance, free_nodes, boundary_edges=None,
+                          next_to_boundary=None) -> np.ndarray:
     """Conductance from each free node straight to the pressure boundaries, m^3/(Pa s).
 
     Summed from the edges (all terms positive, so exact to rounding), in the order of
     ``free_nodes``.  In exact arithmetic it is the row sum of the reduced matrix.
+    ``next_to_boundary``: :func:`_next_to_boundary` for these ``free_nodes``, where known.
     """
-    row, edge = _next_to_boundary(network, fixed, free_nodes, boundary_edges)
+    if next_to_boundary is None:
+        next_to_boundary = _next_to_boundary(network, fixed, free_nodes, boundary_edges)
+    row, edge = next_to_boundary
     return np.bincount(row, conductance[edge], minlength=len(free_nodes))
 
 
@@ -449,7 +453,8 @@ def _components(A):
     return csgraph.connected_components(A, directed=False)
 
 
-def _without_isolated(network, fixed, value, source, A, b, free_nodes, boundary_edges=None):
+def _without_isolated(network, fixed, value, source, A, b, free_nodes, boundary_edges=None,
+                      next_to_boundary=None):
     """Drop the free components that touch no pressure boundary (singular blocks), and
     make sure that some flow occurs at all (else :class:`NoFlowError`).
 
@@ -457,9 +462,11 @@ def _without_isolated(network, fixed, value, source, A, b, free_nodes, boundary_
     its nodes is joined by an edge to a prescribed-pressure node.  (Read from the
     edges, not from the row sums of ``A``: a row sum is a difference of large numbers,
     and on a network whose conductances span 1e12 a real but weak link to the boundary
-    drowns in its rounding error.)
+    drowns in its rounding error.)  ``next_to_boundary``: :func:`_next_to_boundary` for
+    these ``free_nodes``, where known.
     """
-    next_to_boundary = _next_to_boundary(network, fixed, free_nodes, boundary_edges)
+    if next_to_boundary is None:
+        next_to_boundary = _next_to_boundary(network, fixed, free_nodes, boundary_edges)
     n_comp, label = _components(A)
     _check_that_flow_occurs(network, fixed, value, source, label, free_nodes, next_to_boundary)
     touches = np.zeros(n_comp, dtype=bool)
@@ -838,7 +845,13 @@ def _solve(network, pressure, rate, fluid, solver, tol):
     trees, in_system = _system_nodes(network, fixed | (source != 0))
     A, b, free_nodes = assemble(network, fixed, value, source, conductance, in_system)
     boundary_edges = _boundary_edges(network, fixed)
-    A, b, free_nodes = _without_isolated(network, fixed, value, source, A, b, free_nodes, boundary_edges)
+    # The edges from free nodes to pressure nodes, found once: the components test and
+    # (AMG) the boundary conductances read them while the free nodes stay the same.
+    next_to_boundary = _next_to_boundary(network, fixed, free_nodes, boundary_edges)
+    A, b, kept = _without_isolated(network, fixed, value, source, A, b, free_nodes, boundary_edges,
+                                   next_to_boundary)
+    if kept is not free_nodes:
+        free_nodes, next_to_boundary = kept, None
     if len(free_nodes):
         # Conductances are ~1e-12 m^3/(Pa s): scale the system to order one so that no
         # absolute threshold inside the solvers bites.  The solution is unchanged.
@@ -860,9 +873,12 @@ def _solve(network, pressure, rate, fluid, solver, tol):
         p[free_nodes] = x
     else:
         t0 = time.perf_counter()
-        A, b, free_nodes = _local_order(A, b, free_nodes)
+        A, b, ordered = _local_order(A, b, free_nodes)
+        if ordered is not free_nodes:
+            free_nodes, next_to_boundary = ordered, None
         reorder_s = time.perf_counter() - t0
-        to_boundary = _boundary_conductance(network, fixed, conductance, free_nodes, boundary_edges) / scale
+        to_boundary = _boundary_conductance(network, fixed, conductance, free_nodes, boundary_edges,
+                                            next_to_boundary) / scale
         x, ml, iterations, setup_s, solve_s = _amg(
             A, b, tol, x0=_plane_guess(network, fixed, value, free_nodes), boundary_conductance=to_boundary
         )
