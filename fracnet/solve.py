@@ -369,19 +369,23 @@ def assemble(network: Network, fixed, value, source, conductance, active):
     free_nodes = np.flatnonzero(free)
     nf = len(free_nodes)
     itype = np.int32 if network.n_nodes < 2**31 - 1 else np.int64
-    index = np.full(network.n_nodes, -1, dtype=itype)
+    # Each node's row, nf for a node that is not free: a spare row that the diagonal's
+    # sums below fill and drop, so that they need no filtered copies of the edges.
+    index = np.full(network.n_nodes, nf, dtype=itype)
     index[free_nodes] = np.arange(nf, dtype=itype)
     i0, i1 = index[e0], index[e1]
     # f0: edges whose first end is a free node and whose other end is in the system.
-    f0, f1 = i0 >= 0, i1 >= 0
+    f0, f1 = i0 < nf, i1 < nf
+    weight = conductance
     if not active.all():
         # An edge to a peeled node plays no part (masked, rather than copying the edge
-        # arrays without it: two passes over the edges instead of three).
+        # arrays without it).
         inside = active[e0] & active[e1]
         f0 &= inside
         f1 &= inside
+        weight = np.where(inside, conductance, 0.0)
     # Diagonal: the sum of the conductances meeting at each free node.
-    diag = np.bincount(i0[f0], conductance[f0], minlength=nf) + np.bincount(i1[f1], conductance[f1], minlength=nf)
+    diag = (np.bincount(i0, weight, minlength=nf + 1) + np.bincount(i1, weight, minlength=nf + 1))[:nf]
     both = f0 & f1
     j0, j1, c = i0[both], i1[both], -conductance[both]
     diagonal_index = np.arange(nf, dtype=itype)
