@@ -323,6 +323,9 @@ def _dangling_trees(network: Network, keep: np.ndarray, max_rounds: int = 50):
     shrinks the system and improves its conditioning.  ``keep`` marks nodes that must
     stay (prescribed pressure or rate).  Peeling stops after ``max_rounds`` rounds
     (long dangling chains): what is left is solved as usual.
+
+    Returns ``(rounds, degree)``: the rounds, and each node's number of neighbours
+    among the nodes left (what :func:`_auto_choice` reads, kept from the peeling).
     """
     e0, e1 = network.edges[:, 0], network.edges[:, 1]
     alive = np.ones(network.n_edges, dtype=bool)
@@ -338,17 +341,18 @@ def _dangling_trees(network: Network, keep: np.ndarray, max_rounds: int = 50):
         rounds.append((child, parent))
         alive[drop] = False
         deg -= np.bincount(network.edges[drop].ravel(), minlength=network.n_nodes)
-    return rounds
+    return rounds, deg
 
 
-def _system_nodes(network: Network, keep: np.ndarray):
+def _system_nodes(network: Network, keep: np.ndarray, with_degree: bool = False):
     """The dead-end trees (see :func:`_dangling_trees`) and the mask of the nodes left
-    in the linear system once they are peeled."""
-    trees = _dangling_trees(network, keep)
+    in the linear system once they are peeled; with ``with_degree``, also each node's
+    number of neighbours in the system (see :func:`_solved_degrees`)."""
+    trees, degree = _dangling_trees(network, keep)
     in_system = np.ones(network.n_nodes, dtype=bool)
     for child, _ in trees:
         in_system[child] = False
-    return trees, in_system
+    return (trees, in_system, degree) if with_degree else (trees, in_system)
 
 
 def _fill_dead_ends(p: np.ndarray, trees) -> None:
@@ -505,15 +509,17 @@ def chain_fraction(network: Network, in_system: np.ndarray, free_nodes: np.ndarr
     return float(np.mean(degree == 2)) if len(free_nodes) else 0.0
 
 
-def _auto_choice(network, in_system, free_nodes) -> str:
+def _auto_choice(network, in_system, free_nodes, degree=None) -> str:
     """"direct" or "amg", whichever was measured faster on such a network (see
-    ``AUTO_DIRECT_MAX``, ``AUTO_CHAIN_FRACTION`` and ``AUTO_CHOLMOD_DIRECT_MAX``)."""
+    ``AUTO_DIRECT_MAX``, ``AUTO_CHAIN_FRACTION`` and ``AUTO_CHOLMOD_DIRECT_MAX``).
+    ``degree``: each node's number of neighbours in the system, where known (the
+    peeling of the dead ends counts them: :func:`_system_nodes`)."""
     n = len(free_nodes)
     if n <= AUTO_DIRECT_MAX:
         return "direct"
     if n > max(AUTO_CHAIN_DIRECT_MAX, AUTO_CHOLMOD_DIRECT_MAX):
         return "amg"
-    degree = _solved_degrees(network, in_system, free_nodes)
+    degree = _solved_degrees(network, in_system, free_nodes) if degree is None else degree[free_nodes]
     if n <= AUTO_CHAIN_DIRECT_MAX and np.mean(degree == 2) >= AUTO_CHAIN_FRACTION:
         return "direct"
     if (n <= AUTO_CHOLMOD_DIRECT_MAX and _direct_module.default_backend(n) == "cholmod"
@@ -846,7 +852,7 @@ def _solve(network, pressure, rate, fluid, solver, tol):
     conductance = cubic_law_conductance(
         network.aperture, network.length, fluid.viscosity, network.width
     )
-    trees, in_system = _system_nodes(network, fixed | (source != 0))
+    trees, in_system, degree = _system_nodes(network, fixed | (source != 0), with_degree=True)
     A, b, free_nodes = assemble(network, fixed, value, source, conductance, in_system)
     boundary_edges = _boundary_edges(network, fixed)
     # The edges from free nodes to pressure nodes, found once: the components test and
@@ -866,7 +872,7 @@ def _solve(network, pressure, rate, fluid, solver, tol):
 
     chosen = solver
     if solver == "auto":
-        chosen = _auto_choice(network, in_system, free_nodes)
+        chosen = _auto_choice(network, in_system, free_nodes, degree)
     p = np.where(fixed, value, np.nan)
     iterations, setup_s, solve_s = 0, 0.0, 0.0
     correct = None  # solve(residual) -> correction, for iterative refinement
