@@ -34,11 +34,13 @@ and the graph is regular (``GEOMETRIC_MIN_REGULAR_FRACTION``: a dense DFN, a lat
 Voronoi joints), CHOLMOD and SuperLU factorise ``A`` permuted by a geometric nested
 dissection (:func:`fracnet.ordering.nested_dissection`) in that order, instead of
 ordering it themselves.  On the dense 1e6-edge DFN AMD's analysis was the largest
-phase of the whole solve; the geometric ordering costs a third of it, for about 15 %
-more fill and the same factorisation time (CHOLMOD, one thread, load 10-12, CPU s:
+phase of the whole solve; the geometric ordering costs a third of it, for 7 % more
+fill and the same factorisation time (CHOLMOD, one thread, load 10-12, CPU s:
 AMD analysis 0.62-0.75, factorisation 0.70-0.72, solve 0.07; geometric ordering
 0.13-0.16 and 0.05 for permuting the matrix, analysis 0.10-0.11, factorisation 0.66-0.78,
-solve 0.07; fill 17.2e6 against 20.1e6 entries).  On irregular DFNs (sparse,
+solve 0.07; fill 17.2e6 against 20.1e6 entries, 18.4e6 since the separators are
+vertex covers of the cut edges, see :func:`fracnet.ordering._cover`, with a numeric
+factorisation about 10 % faster).  On irregular DFNs (sparse,
 power-law and lognormal lengths, two oriented sets) straight cuts are poor
 separators and AMD stays: see ``GEOMETRIC_MIN_REGULAR_FRACTION``.  CHOLMOD's
 supernode amalgamation (``nrelax``, ``zrelax``, which scikit-sparse does not expose)

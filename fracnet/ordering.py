@@ -27,8 +27,9 @@ This module does that for every level at once, with array operations only:
    cuts, the tree of the dissection.
 3. An edge is cut at the level of the highest bit in which its two ends' codes differ.
    One end of it joins that level's separator, unless an end is in a separator of a
-   higher level already; of the two sides of a cut, the one with fewer distinct
-   cut-edge ends gives its ends.  The cuts stop at the depth at which the cells hold
+   higher level already.  Per cell, the separator is the smallest of three vertex
+   covers of the cut edges: all the low side's ends, all the high side's, or a greedy
+   cover that prefers ends with several cut edges (:func:`_cover`).  The cuts stop at the depth at which the cells hold
    ``LEAF_NODES`` nodes on average (the coordinates being equalised, about that many
    each); a cell's nodes then keep their Morton order, which keeps neighbours close
    together as more cuts would.
@@ -41,8 +42,9 @@ The cost is a handful of sorts and passes over nodes and edges, ``O((n + m) log 
 Measured on the reduced system of the dense 1e6-edge DFN of ``benchmarks/`` (4.9e5
 unknowns, one thread, CHOLMOD supernodal, CPU seconds; see :mod:`fracnet.direct` for
 the figures): this ordering 0.13-0.16 s, CHOLMOD's analysis of the permuted matrix
-0.10 s, against 0.55-0.75 s for CHOLMOD's AMD analysis, for about 15 % more fill and
-the same factorisation time.  (Stopping the cuts by counting each cell's nodes
+0.10 s, against 0.55-0.75 s for CHOLMOD's AMD analysis, for 7 % more fill than AMD
+(18.4e6 entries in ``L`` against 17.2e6; 20.2e6 with the side with fewer ends as the
+separator, before the greedy cover) and the same factorisation time.  (Stopping the cuts by counting each cell's nodes
 instead of at a fixed depth cost 0.08 s more for 1 % less fill; taking the low side
 of every cut instead of the side with fewer ends, 0.05 s less for 4 % more fill and
 a factorisation 0.05 s slower.)
@@ -262,7 +264,7 @@ def nested_dissection(xy, edges) -> np.ndarray:
         # An edge with an end in a separator already is separated already.
         still = (separator[ends_low] == depth) & (separator[ends_high] == depth)
         ends_low, ends_high = ends_low[still], ends_high[still]
-        # Per cell, the side with fewer distinct ends gives the separator.
+        # The distinct ends on each side, and their cells.
         shift = np.uint64(depth - k)
         chosen[ends_low] = True
         low_nodes = np.flatnonzero(chosen)
