@@ -65,28 +65,9 @@ def smoothed_prolongator(A, aggregate, n_aggregates, B, weight):
         (A.data * t[A.indices] * row_scale, column[A.indices], A.indptr.copy()), shape=(n, n_aggregates)
     )
     AT.sum_duplicates()  # in place, row pointers included: hence A's copied above
-    P = _minus_plus_one_per_row(AT, column, t)
-    if P is None:  # some row of AT lacks its own aggregate's column: the general path
-        P = T - AT
+    P = T - AT
     P.eliminate_zeros()
     return P, norm
-
-
-def _minus_plus_one_per_row(AT, column, t):
-    """``T - AT`` where ``T`` holds one entry per row, ``t[i]`` in column ``column[i]``,
-    formed on ``AT``'s arrays (canonical): ``-AT`` with ``t[i]`` added to its entry in
-    that column.  Row ``i`` of ``A T`` holds column ``aggregate[i]`` wherever ``A``
-    stores its diagonal, so no entry has to be inserted; returns ``None`` if one would
-    (then ``T - AT`` does it).  The same values as scipy's ``T - AT`` (``-a + t`` is
-    ``t - a`` in floating point), without its merge of two matrices."""
-    n = AT.shape[0]
-    rows = np.repeat(np.arange(n, dtype=AT.indices.dtype), np.diff(AT.indptr))
-    own = AT.indices == column[rows]
-    if np.count_nonzero(own) != n:
-        return None
-    data = -AT.data
-    data[own] += t  # one entry per row, in row order: t's order
-    return sp.csr_matrix((data, AT.indices, AT.indptr), shape=AT.shape)
 
 
 def laplacian_sa_solver(
