@@ -204,3 +204,44 @@ def test_irregular_graphs_keep_amd(monkeypatch):
     assert direct.regular_fraction(A) < direct.GEOMETRIC_MIN_REGULAR_FRACTION
     assert factorize(A, "cholmod", coordinates=net.nodes).ordering == "amd"
     assert calls[0][1] == "amd"
+
+
+def test_separator_is_a_vertex_cover_smaller_than_either_side():
+    """One cell, cut into a low and a high side by cut edges forming two stars: high
+    node 10 joined to low nodes 0-4, low node 5 joined to high nodes 11-15.  Each side
+    holds 6 distinct ends, so taking a whole side costs 6 separator nodes; the two
+    centres cover all ten edges.  Whatever is taken must cover every cut edge."""
+    from fracnet.ordering import _cover
+
+    ends_low = np.array([0, 1, 2, 3, 4, 5, 5, 5, 5, 5])
+    ends_high = np.array([10, 10, 10, 10, 10, 11, 12, 13, 14, 15])
+    low_nodes, high_nodes = np.unique(ends_low), np.unique(ends_high)
+    zero = np.zeros  # one cell, number 0
+    take_low, take_high = _cover(ends_low, ends_high, low_nodes, high_nodes,
+                                 zero(len(low_nodes), dtype=np.int64), zero(len(high_nodes), dtype=np.int64),
+                                 1, np.zeros(16, dtype=np.int64))
+    separator = set(low_nodes[take_low]) | set(high_nodes[take_high])
+    assert all(a in separator or b in separator for a, b in zip(ends_low, ends_high))
+    assert separator == {5, 10}
+
+
+def test_separator_covers_every_cut_edge_on_a_random_graph():
+    """Random bipartite cut edges in several cells: the separator covers them all and
+    is never larger, per cell, than the smaller side's distinct ends."""
+    from fracnet.ordering import _cover
+
+    rng = np.random.default_rng(3)
+    cells, per_cell = 5, 40
+    cell_of = np.repeat(np.arange(cells), per_cell)  # nodes 0..199 low, 200..399 high
+    edges_cell = rng.integers(0, cells, 300)
+    ends_low = edges_cell * per_cell + rng.integers(0, per_cell, 300)
+    ends_high = cells * per_cell + edges_cell * per_cell + rng.integers(0, per_cell, 300)
+    low_nodes, high_nodes = np.unique(ends_low), np.unique(ends_high)
+    cell_low, cell_high = cell_of[low_nodes], cell_of[high_nodes - cells * per_cell]
+    take_low, take_high = _cover(ends_low, ends_high, low_nodes, high_nodes, cell_low, cell_high,
+                                 cells, np.zeros(2 * cells * per_cell, dtype=np.int64))
+    separator = set(low_nodes[take_low]) | set(high_nodes[take_high])
+    assert all(a in separator or b in separator for a, b in zip(ends_low, ends_high))
+    for c in range(cells):
+        size = np.sum(take_low[cell_low == c]) + np.sum(take_high[cell_high == c])
+        assert size <= min(np.sum(cell_low == c), np.sum(cell_high == c))
