@@ -59,10 +59,10 @@ def smoothed_prolongator(A, aggregate, n_aggregates, B, weight):
     t[inside] = B[inside] / norm[aggregate[inside]]
     column = np.where(inside, aggregate, 0)  # an empty row of T adds explicit zeros
     T = sp.csr_matrix((t, column, np.arange(n + 1, dtype=A.indptr.dtype)), shape=(n, n_aggregates))
-    row_scale = weight / A.diagonal()
-    rows = np.repeat(np.arange(n, dtype=A.indices.dtype), np.diff(A.indptr))
+    # weight / a_ii repeated along each row (one pass, not a row index and a gather).
+    row_scale = np.repeat(weight / A.diagonal(), np.diff(A.indptr))
     AT = sp.csr_matrix(
-        (A.data * t[A.indices] * row_scale[rows], column[A.indices], A.indptr.copy()), shape=(n, n_aggregates)
+        (A.data * t[A.indices] * row_scale, column[A.indices], A.indptr.copy()), shape=(n, n_aggregates)
     )
     AT.sum_duplicates()  # in place, row pointers included: hence A's copied above
     P = T - AT
@@ -165,11 +165,12 @@ def balance_cg(A, b, preconditioner, boundary_conductance, x0=None, rtol=1e-8,
     p = z.copy()
     rz = r @ z
     b_norm = max(np.linalg.norm(b), 1e-300)
+    step = np.empty_like(r)  # scratch for alpha p and alpha q: no new array per iteration
     for iteration in range(1, maxiter + 1):
         q = A @ p
         alpha = rz / (p @ q)
-        x += alpha * p
-        r -= alpha * q
+        x += np.multiply(p, alpha, out=step)
+        r -= np.multiply(q, alpha, out=step)
         through = flow if flow is not None else 0.5 * np.abs(b_rows - d_rows * x[rows]).sum()
         if abs(r.sum()) <= balance_tol * through:
             if np.linalg.norm(r) <= rtol * b_norm:
@@ -222,7 +223,9 @@ def v_cycle(ml, sweeps: int = 1, single: bool = True):
         A, P, R = operators[level]
         x = np.zeros_like(b)
         gauss_seidel(A, x, b, iterations=sweeps, sweep="forward")
-        x += P @ cycle(level + 1, R @ (b - A @ x))
+        residual = A @ x
+        np.subtract(b, residual, out=residual)  # b - A x, in A x's array
+        x += P @ cycle(level + 1, R @ residual)
         gauss_seidel(A, x, b, iterations=sweeps, sweep="backward")
         return x
 

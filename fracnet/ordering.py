@@ -27,8 +27,9 @@ This module does that for every level at once, with array operations only:
    cuts, the tree of the dissection.
 3. An edge is cut at the level of the highest bit in which its two ends' codes differ.
    One end of it joins that level's separator, unless an end is in a separator of a
-   higher level already; of the two sides of a cut, the one with fewer distinct
-   cut-edge ends gives its ends.  The cuts stop at the depth at which the cells hold
+   higher level already.  Per cell, the separator is the smallest of three vertex
+   covers of the cut edges: all the low side's ends, all the high side's, or a greedy
+   cover that prefers ends with several cut edges (:func:`_cover`).  The cuts stop at the depth at which the cells hold
    ``LEAF_NODES`` nodes on average (the coordinates being equalised, about that many
    each); a cell's nodes then keep their Morton order, which keeps neighbours close
    together as more cuts would.
@@ -41,8 +42,9 @@ The cost is a handful of sorts and passes over nodes and edges, ``O((n + m) log 
 Measured on the reduced system of the dense 1e6-edge DFN of ``benchmarks/`` (4.9e5
 unknowns, one thread, CHOLMOD supernodal, CPU seconds; see :mod:`fracnet.direct` for
 the figures): this ordering 0.13-0.16 s, CHOLMOD's analysis of the permuted matrix
-0.10 s, against 0.55-0.75 s for CHOLMOD's AMD analysis, for about 15 % more fill and
-the same factorisation time.  (Stopping the cuts by counting each cell's nodes
+0.10 s, against 0.55-0.75 s for CHOLMOD's AMD analysis, for 7 % more fill than AMD
+(18.4e6 entries in ``L`` against 17.2e6; 20.2e6 with the side with fewer ends as the
+separator, before the greedy cover) and the same factorisation time.  (Stopping the cuts by counting each cell's nodes
 instead of at a fixed depth cost 0.08 s more for 1 % less fill; taking the low side
 of every cut instead of the side with fewer ends, 0.05 s less for 4 % more fill and
 a factorisation 0.05 s slower.)
@@ -62,6 +64,12 @@ BITS = 20
 #: their Morton order.  (Measured on the dense DFN, CHOLMOD: 4, 8, 16 and 32 gave the
 #: same factorisation time within the scatter of the machine, 128 5 % more fill.)
 LEAF_NODES = 8
+
+#: Up to this cut level the ends of a level's cut edges are counted per cell in a table
+#: of all ``2**level`` cells (``np.bincount``, no sort); deeper, only the cells that
+#: occur are numbered (``np.unique``).  2**22 cells: a 32 MiB table, levels that only
+#: networks of more than ~3e7 nodes reach.
+MAX_COUNTED_LEVEL = 22
 
 #: Quantiles of each coordinate that the mapping to [0, 1) interpolates between, and
 #: the bins of the uniform grid on which that map is tabulated.
@@ -144,6 +152,52 @@ def _morton_codes(xy: np.ndarray):
     return code, 2 * BITS - lead
 
 
+def _cover(ends_low, ends_high, low_nodes, high_nodes, cell_low, cell_high, cells, slot):
+    """The separator of one level: which of its cut edges' ends join it.
+
+    ``ends_low[e]``, ``ends_high[e]``: the two ends of cut edge ``e``, on the low and the
+    high side of its cell's cut; ``low_nodes``, ``high_nodes``: the distinct ends of
+    each side, ``cell_low``, ``cell_high`` their cells (``0 .. cells - 1``); ``slot``:
+    scratch of one integer per node.  Returns ``(take_low, take_high)``, masks over
+    ``low_nodes`` and ``high_nodes``.
+
+    Every cut edge must keep one end in the separator (a *vertex cover* of the cut
+    edges).  Per cell, the smallest of three covers is taken: all the low side's ends,
+    all the high side's, or a greedy cover that takes, edge by edge, the end with more
+    cut edges (ties: the side with fewer ends), then drops the ends whose every cut edge
+    is covered by its other end already (first on the low side, then on the high side,
+    so that each drop leaves the edges covered).  Where a cut runs along a fracture that
+    is crossed by many others, one node of it covers several cut edges, which a whole
+    side does not exploit.  Measured on the dense 1e6-edge DFN (CHOLMOD): 20.2e6 -> 18.4e6
+    entries in ``L`` (AMD: 17.2e6), 3.3e9 -> 2.5e9 flops (the sum of the squared column
+    counts).
+    """
+    count_low = np.bincount(cell_low, minlength=cells)
+    count_high = np.bincount(cell_high, minlength=cells)
+    low_gives = count_low <= count_high
+    # Each edge's ends as places in low_nodes / high_nodes, and their cut-edge counts.
+    slot[low_nodes] = np.arange(len(low_nodes))
+    at_low = slot[ends_low]
+    slot[high_nodes] = np.arange(len(high_nodes))
+    at_high = slot[ends_high]
+    degree_low = np.bincount(at_low, minlength=len(low_nodes))[at_low]
+    degree_high = np.bincount(at_high, minlength=len(high_nodes))[at_high]
+    to_high = (degree_high > degree_low) | ((degree_high == degree_low) & ~low_gives[cell_low[at_low]])
+    greedy_low = np.zeros(len(low_nodes), dtype=bool)
+    greedy_low[at_low[~to_high]] = True
+    greedy_high = np.zeros(len(high_nodes), dtype=bool)
+    greedy_high[at_high[to_high]] = True
+    # A low end is needed only where one of its edges has its high end out of the cover.
+    greedy_low &= np.bincount(at_low, ~greedy_high[at_high], minlength=len(low_nodes)) > 0
+    greedy_high &= np.bincount(at_high, ~greedy_low[at_low], minlength=len(high_nodes)) > 0
+    count_greedy = (np.bincount(cell_low, greedy_low, minlength=cells)
+                    + np.bincount(cell_high, greedy_high, minlength=cells))
+    greedy = count_greedy < np.minimum(count_low, count_high)
+    take_low = np.where(greedy[cell_low], greedy_low, low_gives[cell_low])
+    take_high = np.where(greedy[cell_high], greedy_high, ~low_gives[cell_high])
+    return take_low, take_high
+
+
 def nested_dissection(xy, edges) -> np.ndarray:
     """A nested-dissection ordering of a graph drawn in the plane.
 
@@ -185,14 +239,14 @@ def nested_dissection(xy, edges) -> np.ndarray:
     # 3. The level of each cut edge: its ends' codes first differ at bit `high`.
     a, b = edges[:, 0], edges[:, 1]
     differ = code[a] ^ code[b]
-    cut = differ != 0
-    a, b, differ = a[cut], b[cut], differ[cut]
-    high = _bit_length(differ) - 1
-    # Cuts stop at the depth where cells hold LEAF_NODES nodes on average.
+    # Cuts stop at the depth where cells hold LEAF_NODES nodes on average: an edge is
+    # cut above that depth when its ends' codes differ in one of the first `cuts` bits
+    # (one filter for both tests: "cut at all" and "cut above the depth").
     cuts = min(depth, int(np.ceil(np.log2(max(n / LEAF_NODES, 1.0)))))
+    deep = (differ >> np.uint64(depth - cuts)) != 0
+    a, b, differ = a[deep], b[deep], differ[deep]
+    high = _bit_length(differ) - 1
     level = depth - 1 - high
-    deep = level < cuts
-    a, b, high, level = a[deep], b[deep], high[deep], level[deep]
     a_low = ((code[a] >> high.astype(np.uint64)) & np.uint64(1)) == 0
     low, high_side = np.where(a_low, a, b), np.where(a_low, b, a)
 
@@ -201,6 +255,7 @@ def nested_dissection(xy, edges) -> np.ndarray:
     level, low, high_side = level[by_level], low[by_level], high_side[by_level]
     bounds = np.searchsorted(level, np.arange(cuts + 1))
     chosen = np.zeros(n, dtype=bool)  # scratch: the distinct ends of one level
+    slot = np.zeros(n, dtype=np.int64)  # scratch: each end's place among them
     for k in range(cuts):
         lo, hi = bounds[k], bounds[k + 1]
         if lo == hi:
@@ -209,7 +264,7 @@ def nested_dissection(xy, edges) -> np.ndarray:
         # An edge with an end in a separator already is separated already.
         still = (separator[ends_low] == depth) & (separator[ends_high] == depth)
         ends_low, ends_high = ends_low[still], ends_high[still]
-        # Per cell, the side with fewer distinct ends gives the separator.
+        # The distinct ends on each side, and their cells.
         shift = np.uint64(depth - k)
         chosen[ends_low] = True
         low_nodes = np.flatnonzero(chosen)
@@ -217,14 +272,18 @@ def nested_dissection(xy, edges) -> np.ndarray:
         chosen[ends_high] = True
         high_nodes = np.flatnonzero(chosen)
         chosen[high_nodes] = False
-        cell_low = code[low_nodes] >> shift
-        cell_high = code[high_nodes] >> shift
-        cells, index = np.unique(np.concatenate([cell_low, cell_high]), return_inverse=True)
-        count_low = np.bincount(index[: len(low_nodes)], minlength=len(cells))
-        count_high = np.bincount(index[len(low_nodes):], minlength=len(cells))
-        low_gives = count_low <= count_high
-        separator[low_nodes[low_gives[index[: len(low_nodes)]]]] = k
-        separator[high_nodes[~low_gives[index[len(low_nodes):]]]] = k
+        cell_low = (code[low_nodes] >> shift).astype(np.int64)
+        cell_high = (code[high_nodes] >> shift).astype(np.int64)
+        if k <= MAX_COUNTED_LEVEL:
+            # The 2**k cells of level k numbered by their prefix: counted directly.
+            cells = 1 << k
+        else:  # too many cells for a table: number the ones that occur
+            cells, index = np.unique(np.concatenate([cell_low, cell_high]), return_inverse=True)
+            cells, cell_low, cell_high = len(cells), index[: len(low_nodes)], index[len(low_nodes):]
+        take_low, take_high = _cover(ends_low, ends_high, low_nodes, high_nodes, cell_low, cell_high,
+                                     cells, slot)
+        separator[low_nodes[take_low]] = k
+        separator[high_nodes[take_high]] = k
 
     # 4. Post-order: a separator node of level k takes the last code of its cell's
     # subtree (its cell's prefix followed by ones); ties go deepest first.

@@ -323,6 +323,9 @@ def _dangling_trees(network: Network, keep: np.ndarray, max_rounds: int = 50):
     shrinks the system and improves its conditioning.  ``keep`` marks nodes that must
     stay (prescribed pressure or rate).  Peeling stops after ``max_rounds`` rounds
     (long dangling chains): what is left is solved as usual.
+
+    Returns ``(rounds, degree)``: the rounds, and each node's number of neighbours
+    among the nodes left (what :func:`_auto_choice` reads, kept from the peeling).
     """
     e0, e1 = network.edges[:, 0], network.edges[:, 1]
     alive = np.ones(network.n_edges, dtype=bool)
@@ -338,17 +341,18 @@ def _dangling_trees(network: Network, keep: np.ndarray, max_rounds: int = 50):
         rounds.append((child, parent))
         alive[drop] = False
         deg -= np.bincount(network.edges[drop].ravel(), minlength=network.n_nodes)
-    return rounds
+    return rounds, deg
 
 
-def _system_nodes(network: Network, keep: np.ndarray):
+def _system_nodes(network: Network, keep: np.ndarray, with_degree: bool = False):
     """The dead-end trees (see :func:`_dangling_trees`) and the mask of the nodes left
-    in the linear system once they are peeled."""
-    trees = _dangling_trees(network, keep)
+    in the linear system once they are peeled; with ``with_degree``, also each node's
+    number of neighbours in the system (see :func:`_solved_degrees`)."""
+    trees, degree = _dangling_trees(network, keep)
     in_system = np.ones(network.n_nodes, dtype=bool)
     for child, _ in trees:
         in_system[child] = False
-    return trees, in_system
+    return (trees, in_system, degree) if with_degree else (trees, in_system)
 
 
 def _fill_dead_ends(p: np.ndarray, trees) -> None:
@@ -369,15 +373,23 @@ def assemble(network: Network, fixed, value, source, conductance, active):
     free_nodes = np.flatnonzero(free)
     nf = len(free_nodes)
     itype = np.int32 if network.n_nodes < 2**31 - 1 else np.int64
-    index = np.full(network.n_nodes, -1, dtype=itype)
+    # Each node's row, nf for a node that is not free: a spare row that the diagonal's
+    # sums below fill and drop, so that they need no filtered copies of the edges.
+    index = np.full(network.n_nodes, nf, dtype=itype)
     index[free_nodes] = np.arange(nf, dtype=itype)
-    if not active.all():
-        inside = active[e0] & active[e1]
-        e0, e1, conductance = e0[inside], e1[inside], conductance[inside]
     i0, i1 = index[e0], index[e1]
-    f0, f1 = i0 >= 0, i1 >= 0
+    # f0: edges whose first end is a free node and whose other end is in the system.
+    f0, f1 = i0 < nf, i1 < nf
+    weight = conductance
+    if not active.all():
+        # An edge to a peeled node plays no part (masked, rather than copying the edge
+        # arrays without it).
+        inside = active[e0] & active[e1]
+        f0 &= inside
+        f1 &= inside
+        weight = np.where(inside, conductance, 0.0)
     # Diagonal: the sum of the conductances meeting at each free node.
-    diag = np.bincount(i0[f0], conductance[f0], minlength=nf) + np.bincount(i1[f1], conductance[f1], minlength=nf)
+    diag = (np.bincount(i0, weight, minlength=nf + 1) + np.bincount(i1, weight, minlength=nf + 1))[:nf]
     both = f0 & f1
     j0, j1, c = i0[both], i1[both], -conductance[both]
     diagonal_index = np.arange(nf, dtype=itype)
@@ -419,13 +431,17 @@ def _next_to_boundary(network: Network, fixed, free_nodes, boundary_edges=None):
     return row[solved], edge[solved]
 
 
-def _boundary_conductance(network: Network, fixed, conductance, free_nodes, boundary_edges=None) -> np.ndarray:
+def _boundary_conductance(network: Network, fixed, conductance, free_nodes, boundary_edges=None,
+                          next_to_boundary=None) -> np.ndarray:
     """Conductance from each free node straight to the pressure boundaries, m^3/(Pa s).
 
     Summed from the edges (all terms positive, so exact to rounding), in the order of
     ``free_nodes``.  In exact arithmetic it is the row sum of the reduced matrix.
+    ``next_to_boundary``: :func:`_next_to_boundary` for these ``free_nodes``, where known.
     """
-    row, edge = _next_to_boundary(network, fixed, free_nodes, boundary_edges)
+    if next_to_boundary is None:
+        next_to_boundary = _next_to_boundary(network, fixed, free_nodes, boundary_edges)
+    row, edge = next_to_boundary
     return np.bincount(row, conductance[edge], minlength=len(free_nodes))
 
 
@@ -445,7 +461,8 @@ def _components(A):
     return csgraph.connected_components(A, directed=False)
 
 
-def _without_isolated(network, fixed, value, source, A, b, free_nodes, boundary_edges=None):
+def _without_isolated(network, fixed, value, source, A, b, free_nodes, boundary_edges=None,
+                      next_to_boundary=None):
     """Drop the free components that touch no pressure boundary (singular blocks), and
     make sure that some flow occurs at all (else :class:`NoFlowError`).
 
@@ -453,9 +470,11 @@ def _without_isolated(network, fixed, value, source, A, b, free_nodes, boundary_
     its nodes is joined by an edge to a prescribed-pressure node.  (Read from the
     edges, not from the row sums of ``A``: a row sum is a difference of large numbers,
     and on a network whose conductances span 1e12 a real but weak link to the boundary
-    drowns in its rounding error.)
+    drowns in its rounding error.)  ``next_to_boundary``: :func:`_next_to_boundary` for
+    these ``free_nodes``, where known.
     """
-    next_to_boundary = _next_to_boundary(network, fixed, free_nodes, boundary_edges)
+    if next_to_boundary is None:
+        next_to_boundary = _next_to_boundary(network, fixed, free_nodes, boundary_edges)
     n_comp, label = _components(A)
     _check_that_flow_occurs(network, fixed, value, source, label, free_nodes, next_to_boundary)
     touches = np.zeros(n_comp, dtype=bool)
@@ -490,15 +509,17 @@ def chain_fraction(network: Network, in_system: np.ndarray, free_nodes: np.ndarr
     return float(np.mean(degree == 2)) if len(free_nodes) else 0.0
 
 
-def _auto_choice(network, in_system, free_nodes) -> str:
+def _auto_choice(network, in_system, free_nodes, degree=None) -> str:
     """"direct" or "amg", whichever was measured faster on such a network (see
-    ``AUTO_DIRECT_MAX``, ``AUTO_CHAIN_FRACTION`` and ``AUTO_CHOLMOD_DIRECT_MAX``)."""
+    ``AUTO_DIRECT_MAX``, ``AUTO_CHAIN_FRACTION`` and ``AUTO_CHOLMOD_DIRECT_MAX``).
+    ``degree``: each node's number of neighbours in the system, where known (the
+    peeling of the dead ends counts them: :func:`_system_nodes`)."""
     n = len(free_nodes)
     if n <= AUTO_DIRECT_MAX:
         return "direct"
     if n > max(AUTO_CHAIN_DIRECT_MAX, AUTO_CHOLMOD_DIRECT_MAX):
         return "amg"
-    degree = _solved_degrees(network, in_system, free_nodes)
+    degree = _solved_degrees(network, in_system, free_nodes) if degree is None else degree[free_nodes]
     if n <= AUTO_CHAIN_DIRECT_MAX and np.mean(degree == 2) >= AUTO_CHAIN_FRACTION:
         return "direct"
     if (n <= AUTO_CHOLMOD_DIRECT_MAX and _direct_module.default_backend(n) == "cholmod"
@@ -533,7 +554,8 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
 
     Returns ``(A_F, reduce, back, kept)``: ``reduce(b) -> b_F`` and ``back(x_F, b) ->
     x``, so that one factorisation of ``A_F`` solves for any right-hand side ``b``;
-    ``kept`` are the indices of ``A``'s unknowns that ``A_F`` keeps, in its order.
+    ``kept`` are the indices of ``A``'s unknowns that ``A_F`` keeps, in its order
+    (``None`` where the step is skipped and ``A_F`` is ``A``).
     """
     n = A.shape[0]
     degree = np.diff(A.indptr) - 1
@@ -541,7 +563,7 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
         # Too few candidates for the step to pay: on the dense 1e6-edge DFN 8 % of the
         # nodes have degree <= 3, 7 % would go, and the step cost 0.25 s (CPU, load 7)
         # while the factorisation of the 93 % left took as long as that of the whole.
-        return A, lambda b: b, lambda x_F, b: x_F, np.arange(n)
+        return A, lambda b: b, lambda x_F, b: x_F, None
     # Luby-style selection with a fixed pseudo-random priority per node (reproducible):
     # a candidate is taken when its priority beats every candidate neighbour's.
     priority = ((np.arange(n, dtype=np.uint64) * np.uint64(2654435761)) % np.uint64(2**32)).astype(np.int64)
@@ -569,13 +591,13 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
     return A_F, reduce, back, F
 
 
-def _factorise(A_F, backend=None, coordinates=None):
+def _factorise(A_F, backend=None, coordinates=None, regular=None):
     """Sparse factorisation of the symmetric positive definite ``A_F``; returns
     ``solve(b)``: CHOLMOD's supernodal Cholesky where installed (large systems, ordered
     by geometric nested dissection from the ``coordinates`` of its unknowns), else
     LDL^T with AMD ordering (qdldl), or SuperLU without either (:mod:`fracnet.direct`).
     Everything around it (elimination, refinement) only needs the returned ``solve``."""
-    return factorize(A_F, backend, coordinates=coordinates).solve
+    return factorize(A_F, backend, coordinates=coordinates, regular=regular).solve
 
 
 def _direct(A, b, coordinates=None):
@@ -590,10 +612,12 @@ def _direct(A, b, coordinates=None):
     # (a network just above CHOLMOD_MIN_UNKNOWNS may shrink below it).
     backend = _direct_module.default_backend(A.shape[0])
     A_F, reduce, back, kept = _eliminate_sparse_nodes(A)
-    coordinates_F = None if coordinates is None else coordinates[kept]
+    coordinates_F = coordinates if coordinates is None or kept is None else coordinates[kept]
+    # Whether the graph is regular decides both the backend and the ordering: asked once.
+    regular = None if coordinates_F is None else _direct_module.is_regular(A_F)
     # Without CHOLMOD, a large regular system goes to SuperLU in the geometric ordering.
-    backend = _direct_module.geometric_backend(backend, A_F, coordinates_F)
-    solve_F = _factorise(A_F, backend, coordinates_F)
+    backend = _direct_module.geometric_backend(backend, A_F, coordinates_F, regular)
+    solve_F = _factorise(A_F, backend, coordinates_F, regular)
 
     def solve_A(rhs):
         return back(solve_F(reduce(rhs)), rhs)
@@ -667,13 +691,20 @@ def _fluxes(network, conductance, pressure, active_edges, pressure_low=None):
     (measured on 60 x 60 lattices, s = 3, direct solver: 10 of 12 seeds reach 1e-8 so,
     6 of 12 when the corrections are added to ``p`` itself).
     """
+    n = network.n_nodes
+    if active_edges.all():  # the usual case: no copies of the edge arrays
+        e0, e1 = network.edges[:, 0], network.edges[:, 1]
+        drop = pressure[e0] - pressure[e1]
+        if pressure_low is not None:
+            drop += pressure_low[e0] - pressure_low[e1]
+        flux = conductance * drop
+        return flux, np.bincount(e0, flux, minlength=n) - np.bincount(e1, flux, minlength=n)
     flux = np.zeros(network.n_edges)
     e = network.edges[active_edges]
     drop = pressure[e[:, 0]] - pressure[e[:, 1]]
     if pressure_low is not None:
         drop += pressure_low[e[:, 0]] - pressure_low[e[:, 1]]
     flux[active_edges] = conductance[active_edges] * drop
-    n = network.n_nodes
     # Net rate leaving each node through its edges = rate injected there.
     outflow = np.bincount(network.edges[:, 0], flux, minlength=n) - np.bincount(
         network.edges[:, 1], flux, minlength=n
@@ -821,10 +852,16 @@ def _solve(network, pressure, rate, fluid, solver, tol):
     conductance = cubic_law_conductance(
         network.aperture, network.length, fluid.viscosity, network.width
     )
-    trees, in_system = _system_nodes(network, fixed | (source != 0))
+    trees, in_system, degree = _system_nodes(network, fixed | (source != 0), with_degree=True)
     A, b, free_nodes = assemble(network, fixed, value, source, conductance, in_system)
     boundary_edges = _boundary_edges(network, fixed)
-    A, b, free_nodes = _without_isolated(network, fixed, value, source, A, b, free_nodes, boundary_edges)
+    # The edges from free nodes to pressure nodes, found once: the components test and
+    # (AMG) the boundary conductances read them while the free nodes stay the same.
+    next_to_boundary = _next_to_boundary(network, fixed, free_nodes, boundary_edges)
+    A, b, kept = _without_isolated(network, fixed, value, source, A, b, free_nodes, boundary_edges,
+                                   next_to_boundary)
+    if kept is not free_nodes:
+        free_nodes, next_to_boundary = kept, None
     if len(free_nodes):
         # Conductances are ~1e-12 m^3/(Pa s): scale the system to order one so that no
         # absolute threshold inside the solvers bites.  The solution is unchanged.
@@ -835,7 +872,7 @@ def _solve(network, pressure, rate, fluid, solver, tol):
 
     chosen = solver
     if solver == "auto":
-        chosen = _auto_choice(network, in_system, free_nodes)
+        chosen = _auto_choice(network, in_system, free_nodes, degree)
     p = np.where(fixed, value, np.nan)
     iterations, setup_s, solve_s = 0, 0.0, 0.0
     correct = None  # solve(residual) -> correction, for iterative refinement
@@ -846,9 +883,12 @@ def _solve(network, pressure, rate, fluid, solver, tol):
         p[free_nodes] = x
     else:
         t0 = time.perf_counter()
-        A, b, free_nodes = _local_order(A, b, free_nodes)
+        A, b, ordered = _local_order(A, b, free_nodes)
+        if ordered is not free_nodes:
+            free_nodes, next_to_boundary = ordered, None
         reorder_s = time.perf_counter() - t0
-        to_boundary = _boundary_conductance(network, fixed, conductance, free_nodes, boundary_edges) / scale
+        to_boundary = _boundary_conductance(network, fixed, conductance, free_nodes, boundary_edges,
+                                            next_to_boundary) / scale
         x, ml, iterations, setup_s, solve_s = _amg(
             A, b, tol, x0=_plane_guess(network, fixed, value, free_nodes), boundary_conductance=to_boundary
         )
