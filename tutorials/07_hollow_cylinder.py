@@ -97,6 +97,13 @@ print(f"middle radius, measured / Lamé on the nominal radii {r_i * 1e3:.2f}-{r_
       f"radial {np.round(radial_ratio, 3)}, hoop {np.round(hoop_ratio, 3)}")
 print(f"middle radius, measured / Lamé on the loaded ring {a_in * 1e3:.2f}-{a_out * 1e3:.2f} mm: "
       f"radial {np.round(radial_ratio_wall, 3)}, hoop {np.round(hoop_ratio_wall, 3)}")
+# Beside the finite-element annulus of the first cell (nominal radii, solved at 1 MPa;
+# elastic, so its stresses scale with P): the same comparison against an independent
+# solution, not against a formula.
+fe_mid_r = np.interp(middle[:, 1], r_fe, study.samples["sigma_r"]) * middle[:, 0] / 1e6
+fe_mid_t = np.interp(middle[:, 1], r_fe, study.samples["sigma_theta"]) * middle[:, 0] / 1e6
+print(f"middle radius, measured / FE annulus ({r_i * 1e3:.2f}-{r_o * 1e3:.2f} mm): "
+      f"radial {np.round(middle[:, 2] / fe_mid_r, 3)}, hoop {np.round(middle[:, 3] / fe_mid_t, 3)}")
 print("stress at 2 MPa / stress at 1 MPa (2 if linear):", np.round(linear.ravel(), 3))
 print(f"cracks at 2 MPa: {small.n_cracks}")
 hoop_balance = small.hoop_force / small.hoop_force_equilibrium
