@@ -135,6 +135,7 @@ class PoreFluid:
         self._since_flow = 0.0
         self._mechanical_steps = 0
         self._last_flow_step = 0
+        self._cracks_at_flow = sim.n_cracks  # bonds broken when the network was last rebuilt
         self.apply_forces()
 
     # --- the network ---------------------------------------------------------------
@@ -253,13 +254,24 @@ class PoreFluid:
         self.substeps += step.substeps
         self.time += dt
         self.steps += 1
+        self._cracks_at_flow = self.sim.n_cracks
         self.apply_forces()
 
-    def advance(self, steps: int, servos=(), couple_every: int = 5, flow_every: int = 50, servo_every: int = 25):
+    def advance(self, steps: int, servos=(), couple_every: int = 5, flow_every: int = 50, servo_every: int = 25,
+                on_step=None, flow_on_crack: bool = False):
         """Run the discs ``steps`` mechanical steps with the fluid coupled: the undrained
         update (:meth:`relax`) every ``couple_every`` steps and a flow step
         (:meth:`update`) every ``flow_every``, the last step always a flow step; servo
-        walls (:class:`dem.servo.ServoWall`) updated every ``servo_every`` steps."""
+        walls (:class:`dem.servo.ServoWall`) updated every ``servo_every`` steps.
+        ``on_step()``, if given, is called after every coupling step, undrained or flow
+        (to watch the pressures between flow steps; it must not change the run).
+
+        ``flow_on_crack``: also take a flow step (a short one, over the steps since the
+        last) at the first coupling step after a bond breaks.  A broken bond changes the
+        pore network (its pipe opens, its pores may merge), and only a flow step rebuilds
+        it: without this the fluid reaches a crack up to ``flow_every`` steps late while
+        the well keeps pressurising (on paper 2's base model at S 300, 1.2 s of field
+        time and +0.6 MPa on the breakdown pressure, ``dem.lab.injection``)."""
         sim = self.sim
         done = 0
         while done < steps:
@@ -270,10 +282,13 @@ class PoreFluid:
             if servos and self._mechanical_steps % servo_every < n:
                 for servo in servos:
                     servo.update(sim, servo_every)
-            if self._mechanical_steps % flow_every < n or done == steps:
+            cracked = flow_on_crack and sim.n_cracks != self._cracks_at_flow
+            if self._mechanical_steps % flow_every < n or done == steps or cracked:
                 self.update(self._mechanical_steps_since_flow(n) * sim.dt)
             else:
                 self.relax(n * sim.dt)
+            if on_step is not None:
+                on_step()
         return self
 
     def _mechanical_steps_since_flow(self, n):

@@ -19,8 +19,8 @@ particle flow method and application in a coal mine", Int. J. Coal Geology, 2014
 Records: well pressure, injected volume and cracks against time.  The breakdown pressure
 is the peak before the first drop of the well pressure (by more than
 :data:`BREAKDOWN_DROP`) once cracks have appeared at the well (within :data:`NEAR_WELL`
-well radii), watched at every flow step (:class:`BreakdownWatch`): it does not depend
-on how many records are asked for.
+well radii), watched after every coupling step (:class:`BreakdownWatch`): it does not
+depend on how many records are asked for, nor on how far apart the flow steps are.
 
 Time scaling.  A 50 m sample of coal discs has a mechanical step of ~8e-5 s: the paper's
 400 s of injection would be 5e6 steps.  Two exact rescalings of the fluid equations
@@ -28,14 +28,21 @@ Time scaling.  A 50 m sample of coal discs has a mechanical step of ~8e-5 s: the
 
 * ``time_scale`` S: run ``S`` times faster — rate ``S q``, viscosity ``mu / S``, time
   ``t / S``.  The pressures at each scaled time are those of the field at ``S`` times
-  it; the discs, quasi-static, only see their loads change ``S`` times faster
-  (``benchmarks/injection_scaling.py``, 284 discs: the breakdown pressure +0.2 % from
-  S = 33 to the default 100, +8.2 % at 300).  At the paper's radii (2127 discs,
-  ``benchmarks/injection_breakdown.py``) it is +21 % from S 33 to 100: a bond that
-  breaks at the well gets the fluid at the next flow step, ``flow_every`` steps later,
-  ``50 dt S`` = 0.40 s of field time at S 100, and the well pressurises on meanwhile.
-  With a flow step of 0.12-0.13 s of field time (S 33, or S 100 with ``flow_every=15``)
-  Pb moves -0.3 % from S 33 to 11 and +0.6 % from 33 to 100.
+  it; the discs, quasi-static, only see their loads change ``S`` times faster.  At the
+  paper's radii (2127 discs, ``benchmarks/injection_breakdown.py``, procedure 6) the
+  breakdown pressure moves -1.6 % from the default S 100 to 33 and +4.0 % to 300 (seed
+  1: -3.2 %, +3.3 %), and -1.1 % with flow steps 3.3x shorter (``flow_every`` 15).
+  Until procedure 5 it moved -17 % to S 33: the watch saw the well's pressure only after
+  each flow step, and when the first bond at the well breaks and its pore joins the
+  well's domain the pressure drops by ~1.6 % (0.2 MPa) within one flow step; at the
+  default's flow step, 50 dt S = 0.40 s of field time, the well pressurises by 0.30 MPa
+  (2.6 %) per flow step, so the drop never showed and the watch froze on the later peak
+  of the pressure curve (14.0 MPa against 11.9).  Now the watch sees every coupling step,
+  and a bond that breaks gets a flow step at once (``flow_on_crack`` of
+  :meth:`~dem.fluid.coupling.PoreFluid.advance`), not up to ``flow_every`` steps later.
+  The curve's later peak, when the fracture runs and the pressure falls for good, is not
+  converged in S (13.3, 14.0, 15.3 MPa at S 33, 100, 300): it is a propagation pressure,
+  and its timing depends on how fast the discs let the cracks grow.
 * ``fluid_stiffness_scale`` beta: the pore fluid is an undrained spring on the discs of
   stiffness ``K_f |g|^2 / V`` (:meth:`~dem.fluid.coupling.PoreFluid.fluid_stiffness`),
   30x a coal contact's; coupled every few steps it must stay below ``m / (n dt)^2`` or
@@ -166,8 +173,8 @@ class InjectionResult:
 
 
 class BreakdownWatch:
-    """The breakdown pressure, watched as the well's pressure comes in (every flow step
-    of :func:`injection_test`, not only at its records).
+    """The breakdown pressure, watched as the well's pressure comes in (after every
+    coupling step of :func:`injection_test`, undrained or flow, not only at its records).
 
     Breakdown is the peak of the well pressure before its first drop (by more than
     :data:`BREAKDOWN_DROP` of the peak) that comes once cracks have appeared at the well:
@@ -176,7 +183,8 @@ class BreakdownWatch:
     there while the pressure still rises; the peak comes when the opening cracks take in
     the fluid faster than it is injected.)  Read from records instead, the peak depends
     on where the records fall: on paper 2's base model at ~300 discs, 12.09 MPa from 5
-    records over 400 s, 14.18 MPa from 200.
+    records over 400 s, 14.18 MPa from 200; read only after each flow step, on where the
+    flow steps fall (the module docstring's "Time scaling").
 
     Attributes
     ----------
@@ -463,15 +471,23 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         xy = sim.cracks()["position"][cracks_before:]
         return bool(np.any(np.hypot(*(xy - np.asarray(centre)).T) <= at_well))
 
+    def see():
+        """Show the watch the well's pressure after every coupling step (undrained or
+        flow): the first crack's drop lasts less than a flow step (module docstring)."""
+        nonlocal snapshot
+        if watch.broke_down:
+            return
+        # The network at breakdown: kept at every new peak until the well breaks down.
+        if watch.see((sim.time - t0) * time_scale, pore.well_pressure, cracks_at_well()):
+            snapshot = _network_state(pore)
+
     while done < total:
         steps = min(per_record, total - done)
         # One flow step at a time (per_record is a multiple of flow_every, so the steps,
         # and the records, are those of one advance over the record: the same bits).
         for start in range(0, steps, flow_every):
-            pore.advance(min(flow_every, steps - start), servos, couple_every, flow_every)
-            # The network at breakdown: kept at every new peak until the well breaks down.
-            if watch.see((sim.time - t0) * time_scale, pore.well_pressure, cracks_at_well()):
-                snapshot = _network_state(pore)
+            pore.advance(min(flow_every, steps - start), servos, couple_every, flow_every, on_step=see,
+                         flow_on_crack=True)
         done += steps
         cracks = sim.cracks()
         new = slice(cracks_before, sim.n_cracks)
@@ -611,10 +627,11 @@ def injection_summary(result: InjectionResult) -> dict:
 
 #: Version of the injection procedure; part of every sweep run's parameters, so that a
 #: record file never hands back figures of an older procedure.
-PROCEDURE_VERSION = 5  # 2: cracks within 4 mean radii, or sharing a disc, are one fracture;
+PROCEDURE_VERSION = 6  # 2: cracks within 4 mean radii, or sharing a disc, are one fracture;
 #                        3: an intact bond in tension keeps a0 (PipeAperture.bonded_tension "closed");
 #                        4: frictionless box walls (the in-situ stresses reach the rock);
-#                        5: the breakdown pressure watched every flow step, not read from the records
+#                        5: the breakdown pressure watched every flow step, not read from the records;
+#                        6: watched every coupling step, and a flow step at once after a bond breaks
 
 
 def injection_run(s1: float, s2: float, pore_pressure: float, tensile_strength: float | None = None,

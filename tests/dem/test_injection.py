@@ -101,6 +101,42 @@ def test_breakdown_pressure_does_not_depend_on_the_records():
     assert watch.broke_down and (watch.peak_pressure, watch.peak_time, watch.peak_index) == (3.6, 5, 5)
 
 
+def test_every_broken_bond_gets_a_flow_step_before_the_next_undrained_step(monkeypatch):
+    """A broken bond changes the pore network, and only a flow step rebuilds it: with
+    ``flow_on_crack`` (injection_test's setting) no undrained step runs on a network
+    older than the last crack, so the fluid reaches a crack within ``couple_every``
+    steps, not up to ``flow_every`` (at 0.40 s flow steps on paper 2's base model the
+    first crack's pressure drop fell inside one step and Pb was read 2.3 MPa later).
+    The watch is shown the well pressure after every coupling step, undrained or flow."""
+    from dem.fluid.coupling import PoreFluid
+    from dem.lab.injection import injection_test
+
+    stale, relaxed, seen = [], [], []
+    relax, see = PoreFluid.relax, BreakdownWatch.see
+
+    def watched_relax(self, dt):
+        if self.well is not None and self.well.rate:
+            relaxed.append(self.sim.n_cracks)
+            stale.append(self.sim.n_cracks != self._cracks_at_flow)
+        relax(self, dt)
+
+    def counted_see(self, time, pressure, cracks_at_well):
+        seen.append(time)
+        return see(self, time, pressure, cracks_at_well)
+
+    monkeypatch.setattr(PoreFluid, "relax", watched_relax)
+    monkeypatch.setattr(BreakdownWatch, "see", counted_see)
+    run = injection_test("coal", n=600, injection_time=60.0, records=20, keep=True)
+    assert run.broke_down and run.n_cracks > 0
+    assert relaxed[-1] > relaxed[0]  # bonds broke during the undrained steps watched
+    assert not any(stale)
+    # Nine undrained steps to a flow step (couple_every 5, flow_every 50): up to
+    # breakdown the watch saw those too, not only the flow steps' pressures.
+    seen = np.array(seen)
+    assert np.sum(seen <= run.breakdown_time) > 5 * run.breakdown_time / (50 * run.fluid.sim.dt * run.time_scale)
+    assert run.fluid_mass_error < 1e-6
+
+
 def test_fracture_geometry_of_a_straight_crack():
     """Cracks every 0.5 m along a line at 30 degrees through the well, from -4 to +6 m:
     half-length (4 + 6) / 2, angle 30; stray cracks far away are not in the cluster."""
