@@ -84,9 +84,9 @@ NEAR_WELL = 3.0
 #: Pipe apertures of coal.  Assumed (paper 2 does not give them): a0 = 20 um at zero force,
 #: halved at F0 = 1e7 N (10 MPa over a 1 m contact of a 0.5 m disc and unit thickness), at
 #: most 2 mm.  With these the intact network of paper 2's discs (r_min 0.42 m, 2127 on
-#: 50 m) has a permeability of 3.2-4.8e-16 m^2 (0.3-0.5 mD; the comment said ~1e-15)
-#: under the in-situ stresses of the base case, s2 9.2-5.2 MPa (measured at the start of
-#: injection by ``benchmarks/injection_regime.py``).  An intact bond in tension keeps a0 until
+#: 50 m) has a permeability of 3.2-4.8e-16 m^2 (0.3-0.5 mD) under paper 2's base loads
+#: with s2 from 9.2 down to 5.2 MPa (measured at the start of injection by
+#: ``benchmarks/injection_regime.py``).  An intact bond in tension keeps a0 until
 #: it breaks (``bonded_tension="closed"``, the default; why: :class:`PipeAperture`).
 COAL_PIPES = PipeAperture(a0=2e-5, half_force=1e7, a_max=2e-3, bonded_tension="closed",
                           source="assumed: a0 20 um, F0 1e7 N, a_max 2 mm (network permeability 3-5e-16 m^2, measured); "
