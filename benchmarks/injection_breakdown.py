@@ -64,36 +64,48 @@ P0 + 2 (HW - 2)                 13.10   1.72   11.1   38       19.8    13.07    
 ==============================  ======  =====  =====  =======  ======  =======  ==========================
 
 The time scale, with the flow step's length in field time (``flow_every`` mechanical
-steps of dt 7.9e-5 s, times S; 50 steps at S 100 are 0.40 s), 40 s of injection:
+steps of dt 7.9e-5 s, times S; 50 steps at S 100 are 0.40 s), 40 s of injection, seed 0,
+load 7-11 on two cores (``--time 40 --only base "S 33" ...``); "proc. 5" the same run
+under procedure 5 (the watch fed only the flow steps' pressures; S 33 and the last three
+rows then at 120 s):
 
-==============================  ==========  ======  =====  ============================================
-run                             flow step   Pb      at s   note
-==============================  ==========  ======  =====  ============================================
-S 11.1, flow every 150          0.13 s      11.59   9.5    30 CPU s
-S 33, flow every 15             0.04 s      11.62   9.5    35 CPU s
-S 33 (flow every 50)            0.13 s      11.63   9.6    32 CPU s (120 s)
-S 100, flow every 15            0.12 s      11.70   9.6    18 CPU s
-S 300, flow every 5             0.12 s      12.06   10.1   13 CPU s
-S 33.3, flow every 150          0.40 s      13.20   13.9   30 CPU s (120 s)
-S 100 (base, flow every 50)     0.40 s      14.02   15.1   15 CPU s (120 s)
-S 300, flow every 15            0.36 s      15.64   17.5   17 CPU s (120 s)
-S 300 (flow every 50)           1.19 s      15.27   16.7   7 CPU s (120 s)
-==============================  ==========  ======  =====  ============================================
+==============================  ==========  ======  =====  =======  ======
+run                             flow step   Pb      at s   proc. 5  CPU s
+==============================  ==========  ======  =====  =======  ======
+S 11.1, flow every 150          0.13 s      11.61   9.5    11.59    28
+S 33, flow every 15             0.04 s      11.62   9.5    11.62    40
+S 33 (flow every 50)            0.13 s      11.68   9.6    11.63    15
+S 33.3, flow every 150          0.40 s      11.70   9.6    13.20    12
+S 100, flow every 15            0.12 s      11.75   9.7    11.70    18
+S 100 (base, flow every 50)     0.40 s      11.89   9.9    14.02    9
+S 300, flow every 5             0.12 s      12.06   10.1   12.06    15
+S 300, flow every 15            0.36 s      12.07   10.1   15.64    9
+S 300 (flow every 50)           1.19 s      12.36   10.5   15.27    5
+==============================  ==========  ======  =====  =======  ======
 
-Why the time-scale rule failed (-17 % at S 33, +9 % at S 300, against the issue's 5 %
-per factor 3): what moves with S is the flow step's length in field time, ``50 dt S``.
-A bond that breaks at the well gets the well's fluid at the next flow step (its pipe
-opens when the network is rebuilt), and until then the well keeps pressurising: at S
-100 the first crack waits up to 0.4 s of field time, and the peak climbs 2.4 MPa (21 %)
-above the converged 11.6 MPa.  At a fixed flow step of 0.12-0.13 s Pb moves -0.3 %
-from S 33 to 11, +0.6 % from 33 to 100 and +3.1 % from 100 to 300: within the rule; at
-0.13 s it is converged in the flow step too (0.04 s: -0.1 %).  The rock's own loading
-rate (S times faster) matters only at S 300 (+3 %).  ``rate x 1/3`` is S 33 again
-(11.67 against 11.63: a third of the pressure rise per flow step).  The setting used
-(S 100, 50 steps) therefore holds Pb 21 % high; S 33 at 50 steps (2.1x the CPU: 32 s
-against 15 s here) or S 100 at 15 steps (3.6x per field second) meets the rule.
-The default is not changed here (every figure of tutorial 06 and the README would move,
-by about -17 %).
+At the default (S 100, 50 steps) Pb moves -1.8 % for S / 3, +4.0 % for 3 S and -1.2 %
+for flow steps 3.3x shorter: within the issue's 5 % per factor 3 (seed 1, 20 s runs:
+13.39, 13.83, 14.29 MPa at S 33, 100, 300: -3.2 %, +3.3 %).  What moves it is the
+rock's loading rate (S 300 at 0.12 s: +2.6 % on S 100 at 0.12 s) and a flow step of
+more than 1 s (S 300 at 50 steps: +2.5 % on 0.12 s).
+
+Why procedure 5 failed the rule (-17 % from S 100 to 33).  Logged per flow step (seed 0,
+S 100): the first bond at the well breaks at 11.7-11.9 MPa, 2.7 m from the well's
+centre; when the next rebuild joins its pore to the well's domain (its volume 6.36 ->
+6.57 m^3) the pressure drops 1.7 % (11.89 -> 11.69 MPa), then climbs on with a few more
+cracks to the curve's peak, 14.0 MPa at 14.7 s, after which it falls for good as the
+fracture runs (12.7 MPa at 15.9 s).  At 0.40 s flow steps the well pressurises 0.30 MPa
+(2.6 %) per step, more than the drop, and the watch, shown only the flow steps'
+pressures, never saw a drop until the curve's peak: 14.02.  At 0.12 s (0.09 MPa per
+step) it saw the drop at once: 11.75.  The two pressure curves are the same (peaks
+14.02 and 14.18 MPa); it was not a lag of the fluid behind the crack.  Procedure 6
+shows the watch the pressure after every coupling step (5 mechanical steps) and takes a
+flow step at once after a bond breaks; at 120 s of injection it costs the same CPU as
+procedure 5 (16.4-16.9 against 17.0 CPU s, interleaved, load 11).  The curve's later
+peak is not converged in S (13.24-13.30, 14.02-14.05, 15.26-15.27 MPa at S 33, 100,
+300): it comes when the cracks have grown far enough to take the fluid faster than it
+comes, and how fast they grow in field time depends on how many mechanical steps a
+field second has.
 
 No flow at all (``--dry 2 --dry-loads base "s2 +2" "s1 +2" "P0 +2"``, the fluid never
 enters the cracks; 2-15 CPU s a run; no pipe is ever rebuilt, so the aperture law does
