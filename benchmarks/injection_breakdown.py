@@ -25,49 +25,50 @@ at a time:
 * ``--dry WELL ... [--dry-loads base "s2 +2" ...]``: no flow at all, the well's domain
   pressurised until the first bond breaks and until the cracks reach 3 well radii.
 
-Measured under injection procedure 5 (frictionless box walls; the breakdown pressure
-watched every flow step, :class:`dem.lab.injection.BreakdownWatch`, so the records no
-longer matter).  Paper's radii, 2127 discs (2098-2130 with another well), seed 0, 120 s
-of injection, 7-35 CPU s a run on one thread (the time-scale rows at the end: 40 s of
-injection), load 8-12 on two cores (``--out benchmarks/out/breakdown_p5.jsonl``).  Pb in
-MPa, /HW against that run's Hubbert-Willis (base 9.61), half-length in m.  The column
-"proc. 3" is the table of procedure 3 (box walls with the coal's friction, Pb read from
-records 0.3 s apart).
+Measured under injection procedure 6 (frictionless box walls; the breakdown pressure
+watched after every coupling step and a flow step at once after a bond breaks,
+:class:`dem.lab.injection.BreakdownWatch`).  Paper's radii, 2127 discs (2098-2130 with
+another well), seed 0, 120 s of injection, 8-38 CPU s a run on one thread, load 8-13 on
+two cores (``--out benchmarks/out/breakdown_p6.jsonl``); fluid ledgers 8e-13 or better.
+Pb in MPa, /HW against that run's Hubbert-Willis (base 9.61), half-length in m.  The
+column "proc. 5" is the table of procedure 5 (the watch shown only the flow steps'
+pressures: at the default's 0.40 s flow steps it missed the first crack's drop and read
+the later peak of the curve, see below).
 
 ==============================  ======  =====  =====  =======  ======  =======  ==========================
-run                             Pb      /HW    at s   cracks   half    proc. 3  note
+run                             Pb      /HW    at s   cracks   half    proc. 5  note
 ==============================  ======  =====  =====  =======  ======  =======  ==========================
-base                            14.02   1.46   15.1   45       21.0    12.91    +0.0 % on base
-stretch (the old law, today)    12.72   1.32   12.3   37       15.7    11.50    -9.3 % on base
-closed pipes (a0 1 nm)          14.06   1.46   14.7   45       21.0    13.07    +0.3 % on base
-a0 5 um                         14.05   1.46   14.7   49       21.3    12.89    +0.2 % on base
-a0 80 um                        12.73   1.33   40.9   37       18.8    11.84    -9.2 % on base
-a0 200 um                       6.53    0.68   -      0        0       6.12     no breakdown: the peak well pressure
-F0 1e6 N                        13.99   1.46   14.7   49       21.3    13.01    -0.2 % on base
-F0 1e8 N                        14.12   1.47   15.5   47       21.0    12.99    +0.7 % on base
-well 1.5 mean radii             15.64   1.63   9.1    54       17.5    14.46    +11.6 % on base
-well 4 mean radii               15.84   1.65   44.4   27       9.9     14.73    +13.0 % on base
-well 6 mean radii               14.25   1.48   84.5   43       17.3    13.20    +1.6 % on base
-closed pipes and well 4         15.89   1.65   43.2   26       9.9     14.74    +13.3 % on base
-rate x 3                        15.44   1.61   5.6    48       17.1    14.42    +10.1 % on base
-rate x 1/3                      11.67   1.21   29.8   44       18.0    12.19    -16.8 % on base
-time scale S 33                 11.63   1.21   9.6    38       17.2    12.18    -17.0 % on base
-time scale S 300                15.27   1.59   16.7   56       16.5    14.31    +8.9 % on base
-viscosity x 1e3                 14.06   1.46   14.7   51       21.3    13.07    +0.3 % on base
-viscosity x 1e5                 14.27   1.49   15.1   44       21.0    13.08    +1.8 % on base
-sigma_t 0.69 MPa                11.58   1.30   10.7   297      24.6    10.56    -17.4 % on base
-sigma_t 2.74 MPa                18.69   1.70   23.8   24       13.8    17.78    +33.3 % on base
-sigma_t 5.48 MPa                25.82   1.88   30.5   37       17.1    24.61    +84.2 % on base
-s2 + 2 (HW + 6)                 17.41   1.12   19.4   58       19.2    15.37    dPb/ds2 +1.70 (HW +3)
-s1 + 2 (HW - 2)                 13.83   1.82   14.7   49       18.0    12.93    dPb/ds1 -0.10 (HW -1)
-P0 + 2 (HW - 2)                 13.10   1.72   11.1   38       19.8    13.07    dPb/dP0 -0.46 (HW -1)
+base                            11.89   1.24   9.9    33       18.3    14.02    +0.0 % on base
+stretch (the old law, today)    12.93   1.35   12.7   32       15.9    12.72    +8.8 % on base
+closed pipes (a0 1 nm)          11.80   1.23   9.6    24       14.1    14.06    -0.7 % on base
+a0 5 um                         11.80   1.23   9.6    24       13.8    14.05    -0.8 % on base
+a0 80 um                        12.53   1.30   22.6   40       17.0    12.73    +5.4 % on base
+a0 200 um                       6.83    0.71   -      0        0.0     6.53     no breakdown: the peak well pressure
+F0 1e6 N                        11.71   1.22   9.5    32       18.3    13.99    -1.5 % on base
+F0 1e8 N                        11.99   1.25   10.1   40       20.4    14.12    +0.9 % on base
+well 1.5 mean radii             13.26   1.38   5.9    29       1.7     15.64    +11.5 % on base
+well 4 mean radii               15.89   1.65   44.7   31       9.9     15.84    +33.7 % on base
+well 6 mean radii               14.28   1.49   84.1   28       14.3    14.25    +20.1 % on base
+closed pipes and well 4         15.91   1.66   43.4   38       18.2    15.89    +33.9 % on base
+rate x 3                        12.16   1.27   3.4    45       17.1    15.44    +2.3 % on base
+rate x 1/3                      11.68   1.22   29.8   34       16.0    11.67    -1.7 % on base
+time scale S 33                 11.68   1.22   9.6    24       14.1    11.63    -1.7 % on base
+time scale S 300                12.36   1.29   10.5   43       20.6    15.27    +4.0 % on base
+viscosity x 1e3                 11.92   1.24   9.9    32       18.3    14.06    +0.3 % on base
+viscosity x 1e5                 12.00   1.25   9.9    44       21.0    14.27    +0.9 % on base
+sigma_t 0.69 MPa                11.70   1.31   10.7   63       21.1    11.58    -1.6 % on base
+sigma_t 2.74 MPa                16.86   1.54   16.9   24       14.1    18.69    +41.8 % on base
+sigma_t 5.48 MPa                25.83   1.88   30.5   24       7.2     25.82    +117.3 % on base
+s2 + 2 (HW + 6)                 15.95   1.02   15.3   33       17.9    17.41    dPb/ds2 +2.03 (HW +3)
+s1 + 2 (HW - 2)                 10.66   1.40   8.1    36       16.0    13.83    dPb/ds1 -0.61 (HW -1)
+P0 + 2 (HW - 2)                 11.10   1.46   6.5    37       17.9    13.10    dPb/dP0 -0.40 (HW -1)
 ==============================  ======  =====  =====  =======  ======  =======  ==========================
 
 The time scale, with the flow step's length in field time (``flow_every`` mechanical
 steps of dt 7.9e-5 s, times S; 50 steps at S 100 are 0.40 s), 40 s of injection, seed 0,
-load 7-11 on two cores (``--time 40 --only base "S 33" ...``); "proc. 5" the same run
-under procedure 5 (the watch fed only the flow steps' pressures; S 33 and the last three
-rows then at 120 s):
+load 7-11 on two cores (``--time 40 --only base "S 33" ... --out
+benchmarks/out/breakdown_p6_timescale.jsonl``); "proc. 5" the same run under procedure
+5 (the watch fed only the flow steps' pressures; five of its rows then at 120 s):
 
 ==============================  ==========  ======  =====  =======  ======
 run                             flow step   Pb      at s   proc. 5  CPU s
@@ -119,11 +120,17 @@ stays near 1.6: every flow run is on the impermeable side, the pressure front a
 quarter of the hole's radius into the rock at breakdown, and c does not move over 4.5
 decades of permeability).
 
-With the fluid in the cracks Pb moves as the first bond at the wall does (s2 +1.70 with
-flow, +2.05 dry; HW 3), and barely with s1 (-0.10) and P0 (-0.46).  Every choice the
-paper leaves open (a0 up to 80 um, F0, leak-off, viscosity) moves Pb by at most 9 %; the
-well's size and the pressurisation by up to 17 %; none comes near the paper's 4-5x
-Hubbert-Willis.
+With the fluid in the cracks Pb moves as the first bond at the wall does (s2 +2.03 with
+flow, +2.05 dry; HW 3), and less with s1 (-0.61) and P0 (-0.40).  Every choice the
+paper leaves open (a0 up to 80 um, F0, leak-off, viscosity) moves Pb by at most 5.4 %
+(the old "stretch" law +8.8 %), the pressurisation (rate x 1/3 to x 3, S 33 to 300) by
+-1.7 to +4.0 %, the well's size by +11.5 to +34 % (a wider hole: a flatter wall whose
+first bond needs more); none comes near the paper's 4-5x Hubbert-Willis.  The weak
+rock (sigma_t 0.69 MPa) made 297 cracks under procedure 5, 236 of them after 40 s,
+spread (median 19 m from the well, 48 within 3 m of the outline) once the fracture had
+reached the drained outline; under procedure 6 it makes 63, 3 of them after 40 s: its
+late cracking is not a property of the rock but of how soon the fluid reaches each new
+crack, in a rock that cracks at 0.69 MPa.
 
 Each finished run is appended to ``--out`` (JSON lines) as it ends, so a run cut short
 keeps its rows; the table prints at the end: Pb, Pb / Hubbert-Willis (with that run's
