@@ -129,8 +129,8 @@ first bond needs more); none comes near the paper's 4-5x Hubbert-Willis.  The we
 rock (sigma_t 0.69 MPa) made 297 cracks under procedure 5, 236 of them after 40 s,
 spread (median 19 m from the well, 48 within 3 m of the outline) once the fracture had
 reached the drained outline; under procedure 6 it makes 63, 3 of them after 40 s: its
-late cracking is not a property of the rock but of how soon the fluid reaches each new
-crack, in a rock that cracks at 0.69 MPa.
+late cracking depends on how soon the fluid reaches each new
+crack, in a rock that cracks at 0.69 MPa (one seed each: a look, not a study).
 
 Each finished run is appended to ``--out`` (JSON lines) as it ends, so a run cut short
 keeps its rows; the table prints at the end: Pb, Pb / Hubbert-Willis (with that run's

@@ -4,9 +4,9 @@ tensile strength 2.0 MPa, 10.48 m^3/h for 4580 s.
 
     NUMBA_NUM_THREADS=1 python benchmarks/injection_field.py [--time 4580] [--out DIR]
 
-Cost: 430 CPU s for the specimen, the in-situ stresses and 600 s of injection (one
-thread; of the 2140 s wall at load 12-13, 218 s the specimen, 124 s the stresses); the
-whole 4580 s 1626 CPU s (27 min: ~0.9 CPU s per field second while the fracture grows,
+Cost: 394 CPU s for the specimen, the in-situ stresses and 600 s of injection (one
+thread, procedure 6; of the 2136 s wall at load 9-12, 141 s the specimen, 191 s the
+stresses; procedure 3: 430 CPU s); the whole 4580 s 1626 CPU s (procedure 4) (27 min: ~0.9 CPU s per field second while the fracture grows,
 ~0.1 once the cracks stop and the network is reused).
 It records as it goes: one progress line per record (field time, well pressure, cracks,
 seconds) on stderr, so that a run cut short still shows its pressure history, and every
@@ -20,6 +20,17 @@ cracks, fluid ledger and CPU seconds beside the field's 45.10 MPa (PFC2D 46.43, 
 Measured (9560 discs, seed 0), since contacts that part stay pipes while within the
 pipe law's reach (``dem.fluid.domains.contact_graph``):
 
+* ``--time 600 --records 600`` under injection procedure 6 (the breakdown watched after
+  every coupling step, a flow step at once after a bond breaks; 394 CPU s, 2136 s wall
+  at load 9-12 on two cores: specimen 141 s, stresses 191 s, injection 1804 s wall): Pb
+  21.32 MPa at 12.5 s (2.3x Hubbert-Willis 9.23; 0.47 of the field's 45.10; the flow
+  steps' records peak at 20.62), half-length 10.5 m at 15 s, 18.5 at 20 s, 28.0 at 51 s,
+  42.4 from 76 s, 44.3 m from 251 s to the end, at -1.4 degrees from s1; 162 cracks (all
+  tensile), the last at 331 s; from then the well swings between P0 (6.64 MPa, the
+  fracture open to the outline) and 13.5 MPa with no crack more; ledger 1.1e-13.  The
+  same fracture as procedure 4's below (44.3 m, 162 cracks, the last at 346 s): the
+  procedure moved the breakdown pressure +3 %, not the fracture.
+
 * the whole 4580 s, ``--time 4580 --records 4580`` (records 1.2 s apart), procedure 4's
   code with the breakdown read from the records (procedure 5 watches it every flow
   step, 0.4 s, so its Pb is at least this); 1626 CPU s in all (27 min; 5620 s wall,
@@ -30,9 +41,7 @@ pipe law's reach (``dem.fluid.domains.contact_graph``):
   cracks (all tensile), the last at 346 s; at ~348 s the fracture opened the well to the
   outline for ~10 s (the well at P0 6.64 MPa), then the well held 9.1-9.8 MPa (s2 + 0.5)
   to 4580 s with no crack more; ledger 3.1e-12.  The field's 60-70 m is not reached:
-  after 346 s the fluid leaves through the outline as fast as it comes.  (The default
-  time scale S 100 holds Pb high: +21 % on the base model against S 33,
-  ``benchmarks/injection_breakdown.py``.)
+  after 346 s the fluid leaves through the outline as fast as it comes.
 * ``--time 300 --records 300`` under injection procedure 4 (frictionless box walls;
   quiet machine, 196 CPU s: specimen 26, stresses 28, injection 143): Pb 20.64 MPa at
   13 s, half-length 15.5 m at 20 s, 27.3 at 51 s, 42.4 from 101 s, 44.3 m at 300 s, at
