@@ -185,39 +185,44 @@ fig.tight_layout()
 fig.savefig(figure_path("06_design.png"), dpi=110)
 
 # %% [markdown]
-# Measured in full mode (25 runs on 2127 discs, seed 0, 400 s each, ~38 CPU s a run on
-# one thread; `WORKERS=2`, load 2-3 on two cores; injection procedure 4, frictionless box
-# walls): every run breaks down, at 12.9-25.5 MPa (1.1-3.6x Hubbert-Willis; the paper's
-# PFC2D 28.2-69.7 MPa, 2.8-10.2x), fluid ledgers 1e-12 or better.  The Eq. 10 fit gives
-# a 5.21 (paper 6.985, Hubbert-Willis 1) and c 2.90 (paper 5.713, Hubbert-Willis 3),
-# R 0.87 (paper 0.945): both positive, as in the paper.
+# Measured in full mode (25 runs on 2127 discs, seed 0, 400 s each, 31-54 CPU s a run
+# on one thread, median 39; `WORKERS=1`, load 8-12 on two cores; injection procedure 6,
+# the breakdown watched after every coupling step): every run breaks down, at 9.8-24.6
+# MPa (1.1-3.2x Hubbert-Willis; the paper's PFC2D 28.2-69.7 MPa, 2.8-10.2x), fluid
+# ledgers 7.4e-13 or better.  The Eq. 10 fit gives a 5.51 (paper 6.985, Hubbert-Willis
+# 1) and c 2.59 (paper 5.713, Hubbert-Willis 3), R 0.82 (paper 0.945): both positive, as
+# in the paper.  (Procedure 4, whose watch missed the first crack's drop at the default
+# time scale: 12.9-25.5 MPa, a 5.21, c 2.90, R 0.87.)
 #
 # Eq. 10 fixes the slopes on s1 and P0 at -1; fitted freely, this code's breakdown
-# pressure is `Pb = 3.13 st - 0.18 s1 + 1.60 s2 - 0.23 P0 + 0.6` MPa: it falls only a
-# little with s1 or P0.  Table 4's st spans only 1.7-2.3 MPa, so `a st` is nearly a
-# constant, and it takes up much of the ~20 MPa of `s1 + P0` that the form subtracts.
-# (Until procedure 4 the box walls carried the coal's friction, whose shear kept ~0.27
-# of s - P0 from the rock; the same design then gave a 6.60, c 2.495, R 0.76 and the
-# free fit 3.59 st - 0.11 s1 + 1.04 s2 + 0.11 P0 + 0.7.)
+# pressure is `Pb = 1.27 st - 0.50 s1 + 1.70 s2 + 0.38 P0 + 1.8` MPa: it falls only a
+# little with s1 and not with P0.  Table 4's st spans only 1.7-2.3 MPa, so `a st` is
+# nearly a constant, and it takes up much of the ~20 MPa of `s1 + P0` that the form
+# subtracts.  (Procedure 4: `3.13 st - 0.18 s1 + 1.60 s2 - 0.23 P0 + 0.6`; until then
+# the box walls carried the coal's friction, whose shear kept ~0.27 of s - P0 from the
+# rock, and the same design gave a 6.60, c 2.495, R 0.76.)
 #
-# At the field's loads (Table 5) our Eq. 10 fit predicts 16.8 MPa (the free fit 17.5),
-# against 17.8 measured on the 50 m model of section 5 (the design's size), 46.3 from
-# the paper's Eq. 10 and 45.1 in the field.  Of the 29.5 MPa between the two Eq. 10
-# fits, c makes 26.0 (`(5.713 - 2.903) x 9.25`) and a 3.5: the gap is the sensitivity to
-# the least stress.  The paper's c alone puts 52.8 MPa on the field's s2 of 9.25 MPa.
+# At the field's loads (Table 5) our Eq. 10 fit predicts 14.4 MPa (the free fit 15.6),
+# against 46.3 from the paper's Eq. 10 and 45.1 in the field.  Of the 31.9 MPa between
+# the two Eq. 10 fits, c makes 28.9 (`(5.713 - 2.588) x 9.25`) and a 2.9: the gap is
+# the sensitivity to the least stress.  The paper's c alone puts 52.8 MPa on the field's
+# s2 of 9.25 MPa.
 #
 # Why ours is small (`benchmarks/injection_regime.py`: s2 at 5.2, 7.2 and 9.2 MPa on the
-# base case, 2127 discs, procedure 5).  Not because the fluid has soaked the wall
+# base case, 2127 discs, procedure 5, whose Pb at S 100 was the curve's later peak).  Not because the fluid has soaked the wall
 # (Haimson-Fairhurst's permeable borehole, 1.5 per MPa of s2): by breakdown the pressure
 # front has gone a quarter of the hole's radius into the rock (`sqrt(4 D t_b) / a` 0.21-0.27),
 # and with the intact rock 40-50,000 times less permeable (F0 x0.1, x0.01) the slope
 # stays 1.60-1.66 against 1.68.  It is the wall's first bond: with no flow at all it breaks
 # at 7.45, 11.65 and 15.75 MPa (+2.07 per MPa: the discrete wall of a hole two discs wide
-# carries two thirds of Kirsch's `3 s2 - s1`), and at a converged time scale (S 33) the
-# injection breaks down at that same pressure at s2 7.2 and 9.2 MPa (11.63, 15.68), the
-# fluid following the first crack at once: c 1.41.  At the default S 100 the fluid reaches
-# a broken bond one flow step (0.40 s of field time) late, which adds 0.7-2.4 MPa (c 1.68);
-# a faster injection lifts every Pb further, most at low s2, so c falls (x3: 1.51; x10: 1.37).  The only pressure
+# carries two thirds of Kirsch's `3 s2 - s1`), and the injection breaks down at that
+# same pressure: under procedure 6 at 11.89 and 15.95 MPa at s2 7.2 and 9.2
+# (`benchmarks/injection_breakdown.py`: +2.03 per MPa of s2, against +2.05 dry).  Pb is
+# the pressure at which the first bond at the wall breaks and its pore, joined to the
+# well's, takes the fluid faster than it comes; the curve's later peak, when the
+# fracture runs (14.0 MPa on the base case), is not converged in the time scale, and
+# under procedure 5 the watch read that peak at S 100 (c 1.68 there, 1.41 at S 33;
+# a faster injection lowered it further, x3: 1.51; x10: 1.37).  The only pressure
 # here that rises faster than Kirsch's 3 with s2 is the one that drives dry cracks (no
 # fluid in them) 3 radii out: +4.61.  The paper's own 25 breakdown pressures, fitted
 # freely the same way, give `6.5 st - 0.53 s1 + 5.0 s2 - 3.4 P0 + 15.9`: a slope on s2
@@ -271,7 +276,8 @@ print(comparison_table(radius_rows, headers=("run", "paper's fit L (m)", "this c
 # Both laws side by side (seed 0 unless said; 100 records; fluid in m^3 of the scaled
 # model fluid; CPU on one thread, load 11-14 on two cores; injection procedure 3, box
 # walls with the coal's friction: under procedure 4's frictionless walls the base run
-# breaks down at 13.70 MPa, seed 1 at 14.66, half-lengths 21.0 and 14.3 m):
+# breaks down at 13.70 MPa, seed 1 at 14.66, half-lengths 21.0 and 14.3 m; under
+# procedure 6 the base run at 11.89 MPa, 45 cracks, half-length 21.0 m):
 #
 # | run | law | Pb (MPa) | last crack | half-length | of the fluid after the last crack | the pipe it leaves by | CPU |
 # |---|---|---|---|---|---|---|---|
@@ -330,28 +336,29 @@ checks.append(("field case breaks down", field.broke_down))
 #
 # * **Breakdown pressure.**  The paper's PFC2D breakdown pressures stand 4-5 times above
 #   Hubbert-Willis (48 MPa for run 1, where Hubbert-Willis gives 10.5; 2.8-10.2x over
-#   Table 4); this model's 12.9-25.5 MPa over Table 4 sit 1.1-3.6x above it, the most
-#   where Hubbert-Willis is least (base run 13.7 MPa against 9.6; the field's loads on
-#   the 50 m model 17.8 against 9.2), since intact bonds in tension stay shut (the base
-#   run was 1.1x while their stretch opened pipes round the well).  Leak-off into the
+#   Table 4); this model's 9.8-24.6 MPa over Table 4 sit 1.1-3.2x above it, the most
+#   where Hubbert-Willis is least (base run 11.89 MPa against 9.61, procedure 6; the
+#   field's loads on the 50 m model 17.8 against 9.2, procedure 4), since intact bonds
+#   in tension stay shut (the base run was 1.1x while their stretch opened pipes round
+#   the well).  Leak-off into the
 #   intact coal is not what holds it there: `benchmarks/injection_breakdown.py` changes
 #   one parameter the paper leaves open at a time (pipe apertures a0 5-80 um, F0, closed
 #   pipes, the well's radius 1.5-6 mean radii, rate, time scale, viscosity x1e5) and
-#   every Pb stayed within 1.2-1.5x Hubbert-Willis (procedure 3: base 12.91 MPa, 1.34x).
+#   every Pb stayed within 1.2-1.7x Hubbert-Willis (procedure 6: base 11.89 MPa, 1.24x).
 #   The verification case of a drilled block under in-situ stresses shows why: the
 #   first bond breaks at 1.58-1.66x Hubbert-Willis and moves little with s2 (+0.63 MPa
 #   per MPa against Kirsch's 3), because the fluid in the one-disc wall's pores pries
 #   the bonds behind it open.  The field goal (45 MPa within 20 %) is not reached; on
-#   the paper's 150 m x 75 m (`benchmarks/injection_field.py`, 9560 discs) Pb is 20.6 MPa
-#   at 13 s (first 300 s; procedure 3's walls with friction: 20.3 MPa), 0.46 of the
-#   field's.
+#   the paper's 150 m x 75 m (`benchmarks/injection_field.py`, 9560 discs, 600 s,
+#   procedure 6) Pb is 21.3 MPa at 12.5 s (procedure 4: 20.6), 0.47 of the field's.
 # * **The regression.**  Both coefficients come out positive, as in the paper (Pb rises
-#   with tensile strength and with the least stress): a 5.21 (paper 6.985), c 2.90 (paper
-#   5.713), R 0.87, on the 25 runs of full mode (fast mode's 5 on 284 discs: a 3.25,
-#   c 3.11, R 0.92).  Fitted freely, Pb = 3.13 st - 0.18 s1 + 1.60 s2 - 0.23 P0 + 0.6 MPa.
-#   The field gap is mostly c's: (5.713 - 2.903) x 9.25 = 26.0 of the 29.5 MPa between
-#   the fits at the field's loads (ours 16.8 MPa, Eq. 10 46.3).  With the fluid following
-#   the cracks, Pb moves with the total least stress at 1.6 per MPa; kept out of them (no
+#   with tensile strength and with the least stress): a 5.51 (paper 6.985), c 2.59 (paper
+#   5.713), R 0.82, on the 25 runs of full mode (procedure 6; fast mode's 5 on 284 discs,
+#   procedure 4: a 3.25, c 3.11, R 0.92).  Fitted freely, Pb = 1.27 st - 0.50 s1 + 1.70 s2
+#   + 0.38 P0 + 1.8 MPa.  The field gap is mostly c's: (5.713 - 2.588) x 9.25 = 28.9 of
+#   the 31.9 MPa between the fits at the field's loads (ours 14.4 MPa, Eq. 10 46.3).  With
+#   the fluid following the cracks, Pb moves with the total least stress at 1.7 per MPa
+#   (2.0 one change at a time); kept out of them (no
 #   flow) the cracks needed 2x Hubbert-Willis and 3.35 per MPa of s2; PFC2D's own Table 4
 #   says 5.0 per MPa of s2 and -3.4 per MPa of P0.
 # * **Fracture length.**  On the coarse discs of fast mode (r ~ 1.5 m) the fracture
@@ -362,14 +369,17 @@ checks.append(("field case breaks down", field.broke_down))
 #   drained edge within 40 s, so there too the boundary caps it: the 12 runs of section 4
 #   (5.1-17.7 m^3/h, 400-700 s) all end at 18.0-21.3 m, the same at every time for a
 #   given rate, where the paper's fit gives 10.2-26.4 m.  On the field model at
-#   the paper's size (150 m x 75 m, 9560 discs) it grows to a half-length of 44.3 m
-#   at -1.4 degrees from s1 over the first 300 s (15.5 m at 20 s, 27.3 m at 51 s, 42.4 m
-#   from 101 s; 133 cracks), short of the field's 60-70 m.  With procedure 3's walls,
+#   the paper's size (150 m x 75 m, 9560 discs, procedure 6) it grows to a half-length
+#   of 44.3 m at -1.4 degrees from s1 (18.5 m at 20 s, 28.0 m at 51 s, 42.4 m from 76 s,
+#   44.3 m from 251 s to 600 s; 162 cracks, the last at 331 s), short of the field's
+#   60-70 m; procedure 4 gave the same 44.3 m and 162 cracks.  With procedure 3's walls,
 #   whose friction kept ~0.27 of s - P0 from the rock, it had reached 63.8 m by 138 s
 #   (168 cracks; 42.6 m with the stretched bonds open).
 # * **What is assumed**: the pipe aperture law's a0, F0 and a_max
 #   (`dem.lab.injection.COAL_PIPES`), and the two scalings that make 400 s affordable
-#   (time x 1/100, fluid stiffness / ~40; `benchmarks/injection_scaling.py`: breakdown
+#   (time x 1/100, fluid stiffness / ~40; at the paper's radii, procedure 6, Pb moves
+#   -1.8 % for S 33 and +4.0 % for S 300, `benchmarks/injection_breakdown.py`;
+#   `benchmarks/injection_scaling.py`, 300 discs, before procedure 6: breakdown
 #   pressure +0.2 % from S = 33 to 100, -5 % for beta x 3).
 
 # %%
