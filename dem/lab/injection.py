@@ -445,7 +445,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         snapshot = None
         done = 0
         t_before = 0.0
-        # The breakdown pressure, watched every flow step (the records only sample it).
+        # The breakdown pressure, watched after every coupling step (the records only sample it).
         watch = BreakdownWatch()
         watch.see(0.0, pore.well_pressure, False)
     else:

@@ -78,7 +78,7 @@ def test_breakdown_is_the_peak_before_a_drop_once_cracks_are_at_the_well():
 
 
 def test_breakdown_pressure_does_not_depend_on_the_records():
-    """The breakdown pressure is watched every flow step, so the same run asked for 5 or
+    """The breakdown pressure is watched every coupling step, so the same run asked for 5 or
     for 200 records gives the same Pb at the same time, to the bit (read from the
     records, it was 12.09 and 14.18 MPa), and no record before it is higher; the
     records themselves are the same flow steps' values.  BreakdownWatch on a history is
