@@ -25,75 +25,88 @@ at a time:
 * ``--dry WELL ... [--dry-loads base "s2 +2" ...]``: no flow at all, the well's domain
   pressurised until the first bond breaks and until the cracks reach 3 well radii.
 
-Measured under injection procedure 5 (frictionless box walls; the breakdown pressure
-watched every flow step, :class:`dem.lab.injection.BreakdownWatch`, so the records no
-longer matter).  Paper's radii, 2127 discs (2098-2130 with another well), seed 0, 120 s
-of injection, 7-35 CPU s a run on one thread (the time-scale rows at the end: 40 s of
-injection), load 8-12 on two cores (``--out benchmarks/out/breakdown_p5.jsonl``).  Pb in
-MPa, /HW against that run's Hubbert-Willis (base 9.61), half-length in m.  The column
-"proc. 3" is the table of procedure 3 (box walls with the coal's friction, Pb read from
-records 0.3 s apart).
+Measured under injection procedure 6 (frictionless box walls; the breakdown pressure
+watched after every coupling step and a flow step at once after a bond breaks,
+:class:`dem.lab.injection.BreakdownWatch`).  Paper's radii, 2127 discs (2098-2130 with
+another well), seed 0, 120 s of injection, 8-38 CPU s a run on one thread, load 8-13 on
+two cores (``--out benchmarks/out/breakdown_p6.jsonl``); fluid ledgers 8e-13 or better.
+Pb in MPa, /HW against that run's Hubbert-Willis (base 9.61), half-length in m.  The
+column "proc. 5" is the table of procedure 5 (the watch shown only the flow steps'
+pressures: at the default's 0.40 s flow steps it missed the first crack's drop and read
+the later peak of the curve, see below).
 
 ==============================  ======  =====  =====  =======  ======  =======  ==========================
-run                             Pb      /HW    at s   cracks   half    proc. 3  note
+run                             Pb      /HW    at s   cracks   half    proc. 5  note
 ==============================  ======  =====  =====  =======  ======  =======  ==========================
-base                            14.02   1.46   15.1   45       21.0    12.91    +0.0 % on base
-stretch (the old law, today)    12.72   1.32   12.3   37       15.7    11.50    -9.3 % on base
-closed pipes (a0 1 nm)          14.06   1.46   14.7   45       21.0    13.07    +0.3 % on base
-a0 5 um                         14.05   1.46   14.7   49       21.3    12.89    +0.2 % on base
-a0 80 um                        12.73   1.33   40.9   37       18.8    11.84    -9.2 % on base
-a0 200 um                       6.53    0.68   -      0        0       6.12     no breakdown: the peak well pressure
-F0 1e6 N                        13.99   1.46   14.7   49       21.3    13.01    -0.2 % on base
-F0 1e8 N                        14.12   1.47   15.5   47       21.0    12.99    +0.7 % on base
-well 1.5 mean radii             15.64   1.63   9.1    54       17.5    14.46    +11.6 % on base
-well 4 mean radii               15.84   1.65   44.4   27       9.9     14.73    +13.0 % on base
-well 6 mean radii               14.25   1.48   84.5   43       17.3    13.20    +1.6 % on base
-closed pipes and well 4         15.89   1.65   43.2   26       9.9     14.74    +13.3 % on base
-rate x 3                        15.44   1.61   5.6    48       17.1    14.42    +10.1 % on base
-rate x 1/3                      11.67   1.21   29.8   44       18.0    12.19    -16.8 % on base
-time scale S 33                 11.63   1.21   9.6    38       17.2    12.18    -17.0 % on base
-time scale S 300                15.27   1.59   16.7   56       16.5    14.31    +8.9 % on base
-viscosity x 1e3                 14.06   1.46   14.7   51       21.3    13.07    +0.3 % on base
-viscosity x 1e5                 14.27   1.49   15.1   44       21.0    13.08    +1.8 % on base
-sigma_t 0.69 MPa                11.58   1.30   10.7   297      24.6    10.56    -17.4 % on base
-sigma_t 2.74 MPa                18.69   1.70   23.8   24       13.8    17.78    +33.3 % on base
-sigma_t 5.48 MPa                25.82   1.88   30.5   37       17.1    24.61    +84.2 % on base
-s2 + 2 (HW + 6)                 17.41   1.12   19.4   58       19.2    15.37    dPb/ds2 +1.70 (HW +3)
-s1 + 2 (HW - 2)                 13.83   1.82   14.7   49       18.0    12.93    dPb/ds1 -0.10 (HW -1)
-P0 + 2 (HW - 2)                 13.10   1.72   11.1   38       19.8    13.07    dPb/dP0 -0.46 (HW -1)
+base                            11.89   1.24   9.9    33       18.3    14.02    +0.0 % on base
+stretch (the old law, today)    12.93   1.35   12.7   32       15.9    12.72    +8.8 % on base
+closed pipes (a0 1 nm)          11.80   1.23   9.6    24       14.1    14.06    -0.7 % on base
+a0 5 um                         11.80   1.23   9.6    24       13.8    14.05    -0.8 % on base
+a0 80 um                        12.53   1.30   22.6   40       17.0    12.73    +5.4 % on base
+a0 200 um                       6.83    0.71   -      0        0.0     6.53     no breakdown: the peak well pressure
+F0 1e6 N                        11.71   1.22   9.5    32       18.3    13.99    -1.5 % on base
+F0 1e8 N                        11.99   1.25   10.1   40       20.4    14.12    +0.9 % on base
+well 1.5 mean radii             13.26   1.38   5.9    29       1.7     15.64    +11.5 % on base
+well 4 mean radii               15.89   1.65   44.7   31       9.9     15.84    +33.7 % on base
+well 6 mean radii               14.28   1.49   84.1   28       14.3    14.25    +20.1 % on base
+closed pipes and well 4         15.91   1.66   43.4   38       18.2    15.89    +33.9 % on base
+rate x 3                        12.16   1.27   3.4    45       17.1    15.44    +2.3 % on base
+rate x 1/3                      11.68   1.22   29.8   34       16.0    11.67    -1.7 % on base
+time scale S 33                 11.68   1.22   9.6    24       14.1    11.63    -1.7 % on base
+time scale S 300                12.36   1.29   10.5   43       20.6    15.27    +4.0 % on base
+viscosity x 1e3                 11.92   1.24   9.9    32       18.3    14.06    +0.3 % on base
+viscosity x 1e5                 12.00   1.25   9.9    44       21.0    14.27    +0.9 % on base
+sigma_t 0.69 MPa                11.70   1.31   10.7   63       21.1    11.58    -1.6 % on base
+sigma_t 2.74 MPa                16.86   1.54   16.9   24       14.1    18.69    +41.8 % on base
+sigma_t 5.48 MPa                25.83   1.88   30.5   24       7.2     25.82    +117.3 % on base
+s2 + 2 (HW + 6)                 15.95   1.02   15.3   33       17.9    17.41    dPb/ds2 +2.03 (HW +3)
+s1 + 2 (HW - 2)                 10.66   1.40   8.1    36       16.0    13.83    dPb/ds1 -0.61 (HW -1)
+P0 + 2 (HW - 2)                 11.10   1.46   6.5    37       17.9    13.10    dPb/dP0 -0.40 (HW -1)
 ==============================  ======  =====  =====  =======  ======  =======  ==========================
 
 The time scale, with the flow step's length in field time (``flow_every`` mechanical
-steps of dt 7.9e-5 s, times S; 50 steps at S 100 are 0.40 s), 40 s of injection:
+steps of dt 7.9e-5 s, times S; 50 steps at S 100 are 0.40 s), 40 s of injection, seed 0,
+load 7-11 on two cores (``--time 40 --only base "S 33" ... --out
+benchmarks/out/breakdown_p6_timescale.jsonl``); "proc. 5" the same run under procedure
+5 (the watch fed only the flow steps' pressures; five of its rows then at 120 s):
 
-==============================  ==========  ======  =====  ============================================
-run                             flow step   Pb      at s   note
-==============================  ==========  ======  =====  ============================================
-S 11.1, flow every 150          0.13 s      11.59   9.5    30 CPU s
-S 33, flow every 15             0.04 s      11.62   9.5    35 CPU s
-S 33 (flow every 50)            0.13 s      11.63   9.6    32 CPU s (120 s)
-S 100, flow every 15            0.12 s      11.70   9.6    18 CPU s
-S 300, flow every 5             0.12 s      12.06   10.1   13 CPU s
-S 33.3, flow every 150          0.40 s      13.20   13.9   30 CPU s (120 s)
-S 100 (base, flow every 50)     0.40 s      14.02   15.1   15 CPU s (120 s)
-S 300, flow every 15            0.36 s      15.64   17.5   17 CPU s (120 s)
-S 300 (flow every 50)           1.19 s      15.27   16.7   7 CPU s (120 s)
-==============================  ==========  ======  =====  ============================================
+==============================  ==========  ======  =====  =======  ======
+run                             flow step   Pb      at s   proc. 5  CPU s
+==============================  ==========  ======  =====  =======  ======
+S 11.1, flow every 150          0.13 s      11.61   9.5    11.59    28
+S 33, flow every 15             0.04 s      11.62   9.5    11.62    40
+S 33 (flow every 50)            0.13 s      11.68   9.6    11.63    15
+S 33.3, flow every 150          0.40 s      11.70   9.6    13.20    12
+S 100, flow every 15            0.12 s      11.75   9.7    11.70    18
+S 100 (base, flow every 50)     0.40 s      11.89   9.9    14.02    9
+S 300, flow every 5             0.12 s      12.06   10.1   12.06    15
+S 300, flow every 15            0.36 s      12.07   10.1   15.64    9
+S 300 (flow every 50)           1.19 s      12.36   10.5   15.27    5
+==============================  ==========  ======  =====  =======  ======
 
-Why the time-scale rule failed (-17 % at S 33, +9 % at S 300, against the issue's 5 %
-per factor 3): what moves with S is the flow step's length in field time, ``50 dt S``.
-A bond that breaks at the well gets the well's fluid at the next flow step (its pipe
-opens when the network is rebuilt), and until then the well keeps pressurising: at S
-100 the first crack waits up to 0.4 s of field time, and the peak climbs 2.4 MPa (21 %)
-above the converged 11.6 MPa.  At a fixed flow step of 0.12-0.13 s Pb moves -0.3 %
-from S 33 to 11, +0.6 % from 33 to 100 and +3.1 % from 100 to 300: within the rule; at
-0.13 s it is converged in the flow step too (0.04 s: -0.1 %).  The rock's own loading
-rate (S times faster) matters only at S 300 (+3 %).  ``rate x 1/3`` is S 33 again
-(11.67 against 11.63: a third of the pressure rise per flow step).  The setting used
-(S 100, 50 steps) therefore holds Pb 21 % high; S 33 at 50 steps (2.1x the CPU: 32 s
-against 15 s here) or S 100 at 15 steps (3.6x per field second) meets the rule.
-The default is not changed here (every figure of tutorial 06 and the README would move,
-by about -17 %).
+At the default (S 100, 50 steps) Pb moves -1.8 % for S / 3, +4.0 % for 3 S and -1.2 %
+for flow steps 3.3x shorter: within the issue's 5 % per factor 3 (seed 1, 20 s runs:
+13.39, 13.83, 14.29 MPa at S 33, 100, 300: -3.2 %, +3.3 %).  What moves it is the
+rock's loading rate (S 300 at 0.12 s: +2.6 % on S 100 at 0.12 s) and a flow step of
+more than 1 s (S 300 at 50 steps: +2.5 % on 0.12 s).
+
+Why procedure 5 failed the rule (-17 % from S 100 to 33).  Logged per flow step (seed 0,
+S 100): the first bond at the well breaks at 11.7-11.9 MPa, 2.7 m from the well's
+centre; when the next rebuild joins its pore to the well's domain (its volume 6.36 ->
+6.57 m^3) the pressure drops 1.7 % (11.89 -> 11.69 MPa), then climbs on with a few more
+cracks to the curve's peak, 14.0 MPa at 14.7 s, after which it falls for good as the
+fracture runs (12.7 MPa at 15.9 s).  At 0.40 s flow steps the well pressurises 0.30 MPa
+(2.6 %) per step, more than the drop, and the watch, shown only the flow steps'
+pressures, never saw a drop until the curve's peak: 14.02.  At 0.12 s (0.09 MPa per
+step) it saw the drop at once: 11.75.  The two pressure curves are the same (peaks
+14.02 and 14.18 MPa); it was not a lag of the fluid behind the crack.  Procedure 6
+shows the watch the pressure after every coupling step (5 mechanical steps) and takes a
+flow step at once after a bond breaks; at 120 s of injection it costs the same CPU as
+procedure 5 (16.4-16.9 against 17.0 CPU s, interleaved, load 11).  The curve's later
+peak is not converged in S (13.24-13.30, 14.02-14.05, 15.26-15.27 MPa at S 33, 100,
+300): it comes when the cracks have grown far enough to take the fluid faster than it
+comes, and how fast they grow in field time depends on how many mechanical steps a
+field second has.
 
 No flow at all (``--dry 2 --dry-loads base "s2 +2" "s1 +2" "P0 +2"``, the fluid never
 enters the cracks; 2-15 CPU s a run; no pipe is ever rebuilt, so the aperture law does
@@ -107,11 +120,17 @@ stays near 1.6: every flow run is on the impermeable side, the pressure front a
 quarter of the hole's radius into the rock at breakdown, and c does not move over 4.5
 decades of permeability).
 
-With the fluid in the cracks Pb moves as the first bond at the wall does (s2 +1.70 with
-flow, +2.05 dry; HW 3), and barely with s1 (-0.10) and P0 (-0.46).  Every choice the
-paper leaves open (a0 up to 80 um, F0, leak-off, viscosity) moves Pb by at most 9 %; the
-well's size and the pressurisation by up to 17 %; none comes near the paper's 4-5x
-Hubbert-Willis.
+With the fluid in the cracks Pb moves as the first bond at the wall does (s2 +2.03 with
+flow, +2.05 dry; HW 3), and less with s1 (-0.61) and P0 (-0.40).  Every choice the
+paper leaves open (a0 up to 80 um, F0, leak-off, viscosity) moves Pb by at most 5.4 %
+(the old "stretch" law +8.8 %), the pressurisation (rate x 1/3 to x 3, S 33 to 300) by
+-1.7 to +4.0 %, the well's size by +11.5 to +34 % (a wider hole: a flatter wall whose
+first bond needs more); none comes near the paper's 4-5x Hubbert-Willis.  The weak
+rock (sigma_t 0.69 MPa) made 297 cracks under procedure 5, 236 of them after 40 s,
+spread (median 19 m from the well, 48 within 3 m of the outline) once the fracture had
+reached the drained outline; under procedure 6 it makes 63, 3 of them after 40 s: its
+late cracking depends on how soon the fluid reaches each new
+crack, in a rock that cracks at 0.69 MPa (one seed each: a look, not a study).
 
 Each finished run is appended to ``--out`` (JSON lines) as it ends, so a run cut short
 keeps its rows; the table prints at the end: Pb, Pb / Hubbert-Willis (with that run's
