@@ -1,8 +1,9 @@
 """Why the fracture's permeability rises during shear at 10-20 MPa: the aperture, the
 fragments and the bonds at the asperities, taken apart record by record.
 
-    python benchmarks/shear_high_stress.py [--stresses 10e6 20e6] [--discs 1000]
+    python benchmarks/shear_high_stress.py [--stresses 10e6 20e6] [--discs 1000] [--seed 0]
                                            [--displacement 4e-3] [--records 41] [--save PREFIX]
+    python benchmarks/shear_high_stress.py --show PREFIX-10MPa-1000.npz ...
 
 For each normal stress (JRC 14.62, seed 0, faces mismatched below the discs, 0.2 m/s) it
 runs :func:`dem.lab.rough_shear.direct_shear_test` and, at every record, takes the
@@ -27,7 +28,10 @@ aperture along the trace apart (:func:`dem.lab.rough_shear.joint_apertures`' bin
 ``--joint-friction 3.0`` runs paper 3's Table 6 value as printed (the code's default,
 0.6, takes it for a typo): a diagnostic of what interlocking faces do, not a preset.
 
-Records are printed as a table; ``--save`` writes them (numpy .npz) for plots.
+Records are printed as a table, with the peak against Barton (JCS 184.91 MPa, phi_r
+atan(0.6)).  ``--save PREFIX`` writes them (numpy .npz, ``PREFIX-<stress>MPa-<n>.npz``)
+after every record, so a run cut short keeps its records so far; ``--show FILE...``
+prints saved files (finished or not).
 """
 
 from __future__ import annotations
@@ -131,18 +135,43 @@ def snapshot(spec, zero_stress_aperture=ZERO_STRESS_APERTURE):
     )
 
 
-def run(normal_stress, n, displacement, records, seed=0, joint_friction=0.6, observe=None):
+def record_state(spec, flow, origin):
+    """What :func:`dem.lab.rough_shear.direct_shear_test` records, taken again at the
+    record (the same functions): shear displacement ``u`` (the grip's offset, m), shear
+    stress ``tau`` (Pa), dilation ``dil`` (m, the grip's rise since the first record), cracks by
+    type, relative contact, hydraulic aperture ``a_h`` (m) and permeability ``k`` (m^2),
+    so that a checkpoint holds the curve as far as the run got.  ``origin``: the upper
+    grip's mean position (x, y) at the first record, after the normal load."""
+    sim = spec.sim
+    cracks = sim.cracks()["type"]
+    _, rel = rs.contact_areas(spec)
+    return dict(u=sim.x[spec.upper_grip, 0].mean() - origin[0], tau=-rs.fracture_forces(spec)[0] / (spec.length * sim.thickness),
+                dil=sim.x[spec.upper_grip, 1].mean() - origin[1], n_tensile=int(np.sum(cracks == 0)),
+                n_shear=int(np.sum(cracks == 1)), rel=rel, a_h=flow.hydraulic_aperture, k=flow.permeability)
+
+
+def run(normal_stress, n, displacement, records, seed=0, joint_friction=0.6, observe=None, checkpoint=None):
     """A direct shear test on a fresh specimen, with ``observe(spec, a0)`` (default
     :func:`snapshot`) taken at every record: returns the specimen, the result and the
-    observations (``benchmarks/shear_fragments.py`` passes its own)."""
+    observations (``benchmarks/shear_fragments.py`` passes its own).  Each observation
+    also holds :func:`record_state`'s figures; ``checkpoint(spec, snaps)``, if given, is
+    called after every record (a killed run keeps the records so far)."""
     observe = snapshot if observe is None else observe
     spec = rough_joint_specimen(jrc=PAPER3_JRC, n=n, seed=seed, joint=dict(friction=joint_friction))
     snaps = []
     original = rs.fracture_permeability
+    grip = {}
 
     def recorded(spec_, a0=ZERO_STRESS_APERTURE):
-        snaps.append(observe(spec_, a0))
-        return original(spec_, a0)
+        flow = original(spec_, a0)
+        if not snaps:  # the first record comes right after the normal load, before shear
+            grip["origin"] = spec_.sim.x[spec_.upper_grip].mean(axis=0)
+        snap = observe(spec_, a0)
+        snap.update(record_state(spec_, flow, grip["origin"]))
+        snaps.append(snap)
+        if checkpoint is not None:
+            checkpoint(spec_, snaps)
+        return flow
 
     rs.fracture_permeability = recorded  # direct_shear_test's records call it once each
     try:
@@ -152,29 +181,75 @@ def run(normal_stress, n, displacement, records, seed=0, joint_friction=0.6, obs
     return spec, result, snaps
 
 
-def report(spec, result, snaps, normal_stress):
-    r = result
-    peak = r.peak_index
-    print(f"\n== {normal_stress / 1e6:g} MPa, joint friction {spec.joint['friction']:g}, {len(spec.sim.x)} discs (r {spec.material.r_min * 1e3:.2f}-"
-          f"{spec.material.r_min * spec.material.radius_ratio * 1e3:.2f} mm): peak {r.peak_shear_stress / 1e6:.2f} MPa "
-          f"at {r.displacement[peak] * 1e3:.2f} mm, dilation max {r.dilation.max() * 1e6:.0f} um, "
-          f"cracks {r.n_tensile[-1]} tensile / {r.n_shear[-1]} shear")
+def barton_peak(normal_stress):
+    """Barton's peak shear stress (Pa) of the trace sheared here: JRC 14.62, JCS the
+    preset's UCS (184.91 MPa), ``phi_r = atan(0.6)`` (as ``benchmarks/shear_barton.py``)."""
+    from dem.materials import GRANITE
+    from dem.lab.rough_shear import PAPER3_JOINT
+    from dem.shear_theory import barton_peak_shear
+
+    return barton_peak_shear(normal_stress, PAPER3_JRC, GRANITE.lab["ucs"],
+                             np.degrees(np.arctan(PAPER3_JOINT["friction"])))
+
+
+def report(snaps, meta):
+    """Print the records (``snaps``: :func:`snapshot` + :func:`record_state` per record,
+    from a run or a saved file) and the run's ``meta`` (stress, discs, radii, friction)."""
+    col = lambda key: np.array([s[key] for s in snaps])  # noqa: E731
+    u, tau, dil, k = col("u"), col("tau"), col("dil"), col("k")
+    peak = int(np.argmax(tau))
+    sigma = meta["normal_stress"]
+    barton = barton_peak(sigma)
+    print(f"\n== {sigma / 1e6:g} MPa, joint friction {meta['joint_friction']:g}, {meta['discs']} discs (r "
+          f"{meta['r_min'] * 1e3:.2f}-{meta['r_max'] * 1e3:.2f} mm), {u[-1] * 1e3:.2f} mm of shear"
+          f"{'' if meta.get('complete', True) else ' (run cut short)'}: peak {tau[peak] / 1e6:.2f} MPa at "
+          f"{u[peak] * 1e3:.2f} mm (Barton {barton / 1e6:.2f} MPa, {100 * (tau[peak] / barton - 1):+.0f} %), "
+          f"dilation max {dil.max() * 1e6:.0f} um, cracks {snaps[-1]['n_tensile']} tensile / "
+          f"{snaps[-1]['n_shear']} shear; k initial {k[0]:.2e} m^2, largest / initial {k.max() / k[0]:.2f} "
+          f"(at {u[np.argmax(k)] * 1e3:.2f} mm), final / initial {k[-1] / k[0]:.2f}")
     print(" u mm  tau MPa  dil um   k m^2    a_h um  rel %  closed % (stoss/lee)  open med um (stoss/lee)  "
-          "frag (up) in-gap(closed)  bond t/ts max,99%  bond s/ss max,99%  joint sn med,max MPa  |Fs|/Fn")
-    for k, s in enumerate(snaps):
-        if k % max(1, len(snaps) // 10) and k != peak and k != len(snaps) - 1:
+          "frag (up) in-gap(closed) cracks t/s  bond t/ts max,99%  bond s/ss max,99%  joint sn med,max MPa  |Fs|/Fn")
+    for i, s in enumerate(snaps):
+        if i % max(1, len(snaps) // 10) and i != peak and i != len(snaps) - 1:
             continue
         b, j = s["bonds"], s["joints"]
-        print(f"{r.displacement[k] * 1e3:5.2f} {r.shear_stress[k] / 1e6:7.2f} {r.dilation[k] * 1e6:7.0f} "
-              f"{r.permeability[k]:9.2e} {r.hydraulic_aperture[k] * 1e6:6.2f} {r.relative_contact[k] * 100:6.1f} "
+        print(f"{u[i] * 1e3:5.2f} {tau[i] / 1e6:7.2f} {dil[i] * 1e6:7.0f} "
+              f"{k[i]:9.2e} {s['a_h'] * 1e6:6.2f} {s['rel'] * 100:6.1f} "
               f"{s['closed'] * 100:6.1f} ({s['closed_stoss'] * 100:4.1f}/{s['closed_lee'] * 100:4.1f})"
               f"  {s['open_median'] * 1e6:7.1f} ({s['open_median_stoss'] * 1e6:6.1f}/{s['open_median_lee'] * 1e6:6.1f})"
               f"  {s['fragments']:4d} ({s['fragments_upper']:3d}) {s['bins_with_fragment']:4d}"
-              f"({s['bins_with_fragment_closed']:3d})   {b[0]:.2f},{b[1]:.2f}        {b[2]:.2f},{b[3]:.2f}"
-              f"        {j[0] / 1e6:6.1f},{j[1] / 1e6:7.1f}      {j[2]:.2f}" + ("  <- peak" if k == peak else ""))
+              f"({s['bins_with_fragment_closed']:3d})  {s['n_tensile']:4d}/{s['n_shear']:<3d}"
+              f"   {b[0]:.2f},{b[1]:.2f}        {b[2]:.2f},{b[3]:.2f}"
+              f"        {j[0] / 1e6:6.1f},{j[1] / 1e6:7.1f}      {j[2]:.2f}" + ("  <- peak" if i == peak else ""))
     print("aperture by 10-mm stretch (cubic mean, um): initial / peak / end")
-    for name, k in (("initial", 0), ("peak", peak), ("end", len(snaps) - 1)):
-        print(f"  {name:7s} " + " ".join(f"{a * 1e6:7.2f}" for a in snaps[k]["stretch"]))
+    for name, i in (("initial", 0), ("peak", peak), ("end", len(snaps) - 1)):
+        print(f"  {name:7s} " + " ".join(f"{a * 1e6:7.2f}" for a in snaps[i]["stretch"]))
+
+
+def save(path, snaps, meta):
+    """Write the records so far to ``path`` (numpy .npz, through a temporary file: a kill
+    mid-write leaves the previous file whole).  The bins cover the overlap of the
+    faces, which shortens with the shear: the per-bin arrays are padded with NaN."""
+    width = max(len(s["x"]) for s in snaps)
+    pad = lambda a: np.concatenate([a, np.full(width - len(a), np.nan)])  # noqa: E731
+    arrays = {key: np.array([s[key] for s in snaps]) for key in snaps[0] if key not in ("x", "aperture")}
+    with open(path + ".tmp", "wb") as f:
+        np.savez(f, x=np.array([pad(s["x"]) for s in snaps]), aperture=np.array([pad(s["aperture"]) for s in snaps]),
+                 **arrays, **{f"meta_{key}": value for key, value in meta.items()})
+    os.replace(path + ".tmp", path)
+
+
+def load(path):
+    """The records and the meta of a file written by :func:`save`."""
+    with np.load(path) as data:
+        meta = {key[5:]: data[key].item() for key in data.files if key.startswith("meta_")}
+        keys = [key for key in data.files if not key.startswith("meta_")]
+        n = len(data["u"])
+        snaps = [{key: data[key][i] for key in keys} for i in range(n)]
+    for s in snaps:
+        keep = np.isfinite(s["x"])
+        s["x"], s["aperture"] = s["x"][keep], s["aperture"][keep]
+    return snaps, meta
 
 
 def series_parser(description: str) -> argparse.ArgumentParser:
@@ -191,25 +266,39 @@ def series_parser(description: str) -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     parser = series_parser(__doc__.splitlines()[0])
-    parser.add_argument("--save", default=None, help="file prefix for the records (.npz)")
+    parser.add_argument("--seed", type=int, default=0, help="trace and packing seed")
+    parser.add_argument("--save", default=None,
+                        help="file prefix for the records (PREFIX-<stress>MPa-<n>.npz, rewritten after every record)")
+    parser.add_argument("--show", nargs="+", default=None, metavar="FILE",
+                        help="print the records of saved files (also of runs cut short) and exit")
     args = parser.parse_args(argv)
+    if args.show:
+        for path in args.show:
+            report(*load(path))
+        return 0
     set_threads(1)
     for sigma in args.stresses:
         cpu = time.process_time()
-        spec, result, snaps = run(sigma, args.discs, args.displacement, args.records,
-                                   joint_friction=args.joint_friction)
-        report(spec, result, snaps, sigma)
-        print(f"({time.process_time() - cpu:.0f} s CPU)", flush=True)
-        if args.save:
-            keys = [k for k in snaps[0] if np.ndim(snaps[0][k]) == 0]
-            # The bins cover the overlap of the faces, which shortens with the shear: pad.
-            width = max(len(s["x"]) for s in snaps)
-            pad = lambda a: np.concatenate([a, np.full(width - len(a), np.nan)])  # noqa: E731
-            np.savez(f"{args.save}-{sigma / 1e6:g}MPa.npz", displacement=result.displacement,
-                     shear_stress=result.shear_stress, permeability=result.permeability,
-                     dilation=result.dilation, relative_contact=result.relative_contact,
-                     x=np.array([pad(s["x"]) for s in snaps]), aperture=np.array([pad(s["aperture"]) for s in snaps]),
-                     **{k: np.array([s[k] for s in snaps]) for k in keys})
+        meta = dict(normal_stress=sigma, joint_friction=args.joint_friction, seed=args.seed, n=args.discs,
+                    displacement=args.displacement, complete=False)
+        path = f"{args.save}-{sigma / 1e6:g}MPa-{args.discs}.npz" if args.save else None
+
+        def checkpoint(spec, snaps):
+            r_min = spec.material.r_min
+            meta.update(discs=len(spec.sim.x), r_min=r_min, r_max=r_min * spec.material.radius_ratio,
+                        cpu_seconds=time.process_time() - cpu)
+            if path:
+                save(path, snaps, meta)
+
+        spec, result, snaps = run(sigma, args.discs, args.displacement, args.records, seed=args.seed,
+                                  joint_friction=args.joint_friction, checkpoint=checkpoint)
+        meta.update(complete=True, cpu_seconds=time.process_time() - cpu, steps=result.steps,
+                    dt=spec.sim.dt, shear_seconds=result.seconds)
+        if path:
+            save(path, snaps, meta)
+        report(snaps, meta)
+        print(f"({meta['cpu_seconds']:.0f} s CPU: specimen, loading and {args.displacement * 1e3:g} mm of shear)",
+              flush=True)
     os.system("uptime")
     return 0
 
