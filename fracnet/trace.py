@@ -31,8 +31,11 @@ and from it the fracture's
 
 This ``k`` is the permeability of the fracture itself (of its void), not of a rock
 sample that contains it: a sample of height ``D`` (normal to the fracture) crossed by it
-has the equivalent permeability ``T / D`` (:meth:`TracePermeability.sample_permeability`;
-the rock matrix, some 1e-18 m^2 for granite, neglected).
+has the equivalent permeability ``T / D = a_h^3 / (12 D)`` (:func:`core_permeability`,
+:meth:`TracePermeability.sample_permeability`; the rock matrix, some 1e-18 m^2 for
+granite, neglected).  A laboratory flow test on a split core reports the latter: Darcy's
+law over the core's whole cross-section.  The two differ by ``a_h / D``: for a 38 mm core,
+``a_h^2 / 12`` = 1e-12 m^2 is ``a_h`` = 3.5 um, ``a_h^3 / (12 D)`` = 1e-12 m^2 is 77 um.
 """
 
 from __future__ import annotations
@@ -45,11 +48,50 @@ from .laws import WATER, Fluid
 from .network import Network
 from .solve import FlowResult, solve
 
-__all__ = ["DEFAULT_RESIDUAL_APERTURE", "trace_network", "TracePermeability", "trace_permeability"]
+__all__ = ["DEFAULT_RESIDUAL_APERTURE", "trace_network", "TracePermeability", "trace_permeability",
+           "core_permeability"]
 
 #: Aperture (m) given to closed parts of the trace, so that flow passes around contacts
 #: (1 um: small beside the tens of um of a sheared trace of discs of 0.1-0.2 mm radius).
 DEFAULT_RESIDUAL_APERTURE = 1.0e-6
+
+
+def core_permeability(hydraulic_aperture, core_width: float):
+    """Permeability (m^2) of a core of width ``D`` that a fracture of hydraulic aperture
+    ``a_h`` crosses from end to end: ``k = a_h^3 / (12 D)``.
+
+    This is what a laboratory flow test on a split core reports: the flow rate ``Q``
+    under ``dp`` over the length ``L`` read through Darcy's law on the core's whole
+    section, ``Q = k A dp / (mu L)``, with the fracture carrying all of it, ``Q = w a_h^3
+    dp / (12 mu L)``, and ``A = w D`` (a square section, or a 2D specimen of height
+    ``D`` per unit thickness ``w``).  The rock matrix is taken as impermeable (granite:
+    some 1e-18 m^2).  A round core of diameter ``D`` (``A = pi D^2 / 4``, ``w = D``)
+    gives ``a_h^3 / (3 pi D)``, 4/pi times this.
+
+    Compare :attr:`TracePermeability.permeability`, ``a_h^2 / 12``, the fracture's own
+    permeability (Darcy's law through its opening only): larger by ``D / a_h``, some
+    1e4 for micrometre apertures in a 38 mm core.
+
+    Parameters
+    ----------
+    hydraulic_aperture : float or array
+        ``a_h``, m (>= 0).
+    core_width : float
+        ``D``, m (> 0): the core's extent normal to the fracture (paper 3: 38 mm).
+
+    Returns
+    -------
+    float or ndarray
+        ``k``, m^2.
+    """
+    core_width = float(core_width)
+    if not (core_width > 0 and np.isfinite(core_width)):
+        raise ValueError(f"core_width must be positive (m), got {core_width!r}")
+    a_h = np.asarray(hydraulic_aperture, dtype=float)
+    if not np.all(np.isfinite(a_h) & (a_h >= 0)):
+        raise ValueError(f"hydraulic_aperture must be finite and >= 0 (m), got {hydraulic_aperture!r}")
+    k = a_h**3 / (12.0 * core_width)
+    return float(k) if k.ndim == 0 else k
 
 
 def _linear_resistance(a0: np.ndarray, a1: np.ndarray) -> np.ndarray:
@@ -191,7 +233,7 @@ class TracePermeability:
         height = float(height)
         if not (height > 0 and np.isfinite(height)):
             raise ValueError(f"height must be positive (m), got {height!r}")
-        return self.transmissivity / height
+        return self.transmissivity / height  # = core_permeability(a_h, height)
 
     def __str__(self) -> str:
         rows = [

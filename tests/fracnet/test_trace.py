@@ -7,7 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from fracnet import Fluid
-from fracnet.trace import DEFAULT_RESIDUAL_APERTURE, trace_network, trace_permeability
+from fracnet.trace import DEFAULT_RESIDUAL_APERTURE, core_permeability, trace_network, trace_permeability
 
 
 def check_balance(result):
@@ -147,3 +147,29 @@ def test_bad_input(args, kwargs, name):
 def test_bad_sample_height():
     with pytest.raises(ValueError, match="height"):
         trace_permeability([0.0, 1.0], [1e-4, 1e-4]).sample_permeability(-0.038)
+
+
+@pytest.mark.parametrize("a", [3.6e-6, 2e-5, 7.7e-5])
+def test_uniform_aperture_gives_the_core_permeability_a_cubed_over_12_d(a):
+    # Darcy over the core's section w D passes what the fracture carries: k w D = w a^3 / 12.
+    d = 0.038
+    x = np.linspace(0.0, 0.07, 141)
+    r = trace_permeability(x, np.full(len(x), a))
+    assert core_permeability(r.hydraulic_aperture, d) == pytest.approx(a**3 / (12 * d), rel=1e-12)
+    assert core_permeability(r.hydraulic_aperture, d) == pytest.approx(r.sample_permeability(d), rel=1e-12)
+    # The fracture's own a^2 / 12 is D / a times the core's.
+    assert r.permeability / core_permeability(a, d) == pytest.approx(d / a, rel=1e-12)
+
+
+def test_core_permeability_of_paper3_range():
+    # Paper 3's 1e-12 .. 1e-16 m^2 on a 38 mm core are hydraulic apertures of about 77 .. 3.6 um.
+    a = np.array([76.97e-6, 3.573e-6])
+    assert core_permeability(a, 0.038) == pytest.approx([1e-12, 1e-16], rel=1e-3)
+
+
+@pytest.mark.parametrize("a_h, d, name", [(1e-5, 0.0, "core_width"), (1e-5, -0.038, "core_width"),
+                                           (-1e-6, 0.038, "hydraulic_aperture"),
+                                           (np.nan, 0.038, "hydraulic_aperture")])
+def test_core_permeability_bad_input(a_h, d, name):
+    with pytest.raises(ValueError, match=name):
+        core_permeability(a_h, d)
