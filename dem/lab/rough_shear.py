@@ -129,7 +129,8 @@ from .specimens import BOND_GAP, RELEASE_STEPS, _packing, bonded_core
 __all__ = ["RoughJointSpecimen", "ShearResult", "rough_joint_specimen", "direct_shear_test", "PAPER3_JOINT",
            "shear_run", "shear_sweep", "PROCEDURE_VERSION", "PAPER3_JRC", "FACES", "SubgridFaces",
            "subgrid_faces", "normal_load", "fracture_closure", "face_pairs", "aperture_bins",
-           "fragments", "fragment_passages", "pair_gaps", "bonded_bodies", "aperture_sections"]
+           "fragments", "fragment_passages", "pair_gaps", "bonded_bodies", "aperture_sections",
+           "PAPER3_CORE_WIDTH"]
 
 #: Paper 3's Table 6: smooth-joint stiffness per area (Pa/m); friction and dilation are
 #: options (the paper's "3.0" friction is taken as a typo; 0.6 is a granite joint's).
@@ -137,6 +138,10 @@ PAPER3_JOINT = dict(normal_stiffness=280e9, shear_stiffness=120e9, friction=0.6,
 
 #: JRC of paper 3's sample 1 (Z2 0.283), the trace the series is sheared on.
 PAPER3_JRC = 14.62
+
+#: Width (m) of paper 3's cores across the fracture (38 mm; the specimen's height): the
+#: ``D`` of the core permeability ``a_h^3 / (12 D)`` (:meth:`ShearResult.core_permeability`).
+PAPER3_CORE_WIDTH = 0.038
 
 #: Disc count of the specimen by default (the granite preset was calibrated on about
 #: 1000 discs in a sample of about the same area: finer samples are stiffer) and in
@@ -573,8 +578,23 @@ class ShearResult:
         last = u >= start * self.displacement[-1]
         return float(tau[last].mean())
 
+    def core_permeability(self, core_width: float | None = None) -> np.ndarray:
+        """Permeability (m^2) of the core the fracture crosses, at every record:
+        ``a_h^3 / (12 D)`` (:func:`fracnet.trace.core_permeability`; the matrix
+        impermeable), what a flow test on a split core reports (Darcy's law over the
+        core's section), against ``permeability``, ``a_h^2 / 12``, the fracture's own.
+        ``core_width`` ``D`` (m) defaults to the specimen's height (paper 3: 38 mm)."""
+        from fracnet.trace import core_permeability
+
+        if core_width is None:
+            core_width = self.specimen.height if self.specimen is not None else PAPER3_CORE_WIDTH
+        return core_permeability(self.hydraulic_aperture, core_width)
+
     def summary(self) -> dict:
-        """The figures of ``python -m dem shear --json``."""
+        """The figures of ``python -m dem shear --json`` (``core_permeability_*``: the
+        core's ``a_h^3 / (12 D)``, D the specimen's height, beside the fracture's own
+        ``permeability_*``)."""
+        core = self.core_permeability()
         spec = self.specimen
         i = self.peak_index
         return dict(
@@ -587,6 +607,8 @@ class ShearResult:
             effective_contact_final=float(self.effective_contact[-1]),
             permeability_initial=float(self.permeability[0]), permeability_peak=float(self.permeability[i]),
             permeability_final=float(self.permeability[-1]), permeability_max=float(self.permeability.max()),
+            core_permeability_initial=float(core[0]), core_permeability_final=float(core[-1]),
+            core_permeability_max=float(core.max()),
             n_cracks=int(self.n_tensile[-1] + self.n_shear[-1]), n_tensile=int(self.n_tensile[-1]),
             n_shear=int(self.n_shear[-1]), mass_balance=float(np.max(np.abs(self.balance))),
             steps=self.steps, seconds=self.seconds, faces=spec.faces if spec else None,

@@ -75,6 +75,14 @@ def test_permeability_is_positive_and_the_trace_solve_balances(rough):
     assert np.all(np.abs(rough.balance) < 1e-8)
     # The permeability is the cubic law's of the hydraulic aperture.
     np.testing.assert_allclose(rough.permeability, rough.hydraulic_aperture**2 / 12, rtol=1e-12)
+    # A core of the specimen's height D reports a_h^3 / (12 D): D / a_h times less.
+    height = rough.specimen.height
+    np.testing.assert_allclose(rough.core_permeability(), rough.hydraulic_aperture**3 / (12 * height), rtol=1e-12)
+    np.testing.assert_allclose(rough.permeability / rough.core_permeability(), height / rough.hydraulic_aperture,
+                               rtol=1e-12)
+    summary = rough.summary()
+    assert summary["core_permeability_initial"] == pytest.approx(rough.core_permeability()[0], rel=1e-12)
+    assert summary["core_permeability_max"] == pytest.approx(rough.core_permeability().max(), rel=1e-12)
 
 
 def test_contact_area_definitions():
