@@ -29,10 +29,11 @@ import numpy as np
 
 from dem.materials import GRANITE
 from dem.profiles import jrc_from_z2, profile_z2, rough_profile
-from dem.lab.rough_shear import PAPER3_JOINT, contact_areas, normal_load, rough_joint_specimen
+from dem.lab.rough_shear import PAPER3_CORE_WIDTH, PAPER3_JOINT, contact_areas, normal_load, rough_joint_specimen
 from dem.papers import BARTON_TOLERANCE, shear_series
 from dem.shear_theory import barton_peak_shear
 from dem.verification import case_smooth_joint_direct_shear, case_smooth_joint_stiffness
+from fracnet.trace import core_permeability
 from tutorial_tools import FAST, comparison_table, figure_path
 
 checks = []   # (what, passed) for the last cell
@@ -191,7 +192,9 @@ for sigma, r in runs.items():
           f"residual {summary['residual_shear_stress'] / 1e6:.2f}, dilation {summary['max_dilation'] * 1e3:.2f} mm, "
           f"cracks {summary['n_tensile']} tensile / {summary['n_shear']} shear, "
           f"contact {100 * r.relative_contact[0]:.0f} -> {100 * r.relative_contact[-1]:.0f} %, "
-          f"k {r.permeability[0]:.2e} -> max {r.permeability.max():.2e} -> {r.permeability[-1]:.2e} m^2, "
+          f"k {r.permeability[0]:.2e} -> max {r.permeability.max():.2e} -> {r.permeability[-1]:.2e} m^2 "
+          f"(core {core_permeability(r.hydraulic_aperture[0], PAPER3_CORE_WIDTH):.1e} -> "
+          f"{core_permeability(r.hydraulic_aperture.max(), PAPER3_CORE_WIDTH):.1e}), "
           f"trace balance {r.balance.max():.1e}")
     checks.append((f"peak at {sigma / 1e6:g} MPa within {BARTON_TOLERANCE:.0%} of Barton",
                    abs(summary["peak_shear_stress"] / barton - 1) < BARTON_TOLERANCE))
@@ -286,7 +289,19 @@ checks.append(("higher normal stress, more initial contact", high.relative_conta
 
 # %%
 rows.append(("contact area before shear at 1.9 MPa (%)", 42.9, None, 100 * low.relative_contact[0]))
-rows.append(("permeability before shear at 1.9 MPa (m^2)", 1e-12, None, low.permeability[0]))
+# Paper 3's permeabilities read as a core's: Darcy's law over the 38 mm core's section,
+# a_h^3 / (12 D).  Its 1e-12 .. 1e-16 m^2 are then hydraulic apertures of 77 .. 3.6 um; as a
+# fracture's own a_h^2 / 12 they would be 3.5 um .. 35 nm.  The own k is D / a_h (some 2e4)
+# times the core's here: it is printed, but not set against the paper's numbers.
+ends = {stresses[0]: 1e-12, 20e6: 1e-16}  # the ends of paper 3's range: 1.9 and 20 MPa
+for sigma in (stresses[0], stresses[-1]):
+    a_h, paper = runs[sigma].hydraulic_aperture[0], ends.get(sigma)
+    rows.append((f"core permeability a_h^3/(12 D) before shear at {sigma / 1e6:g} MPa (m^2)", paper, None,
+                 core_permeability(a_h, PAPER3_CORE_WIDTH)))
+    rows.append((f"hydraulic aperture before shear at {sigma / 1e6:g} MPa (um)",
+                 None if paper is None else 1e6 * np.cbrt(12 * PAPER3_CORE_WIDTH * paper), None, 1e6 * a_h))
+rows.append((f"fracture's own permeability a_h^2/12 before shear at {stresses[0] / 1e6:g} MPa (m^2)", None, None,
+             low.permeability[0]))
 print(comparison_table(rows))
 
 # %%
