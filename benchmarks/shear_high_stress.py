@@ -221,6 +221,9 @@ def report(snaps, meta):
               f"({s['bins_with_fragment_closed']:3d})  {s['n_tensile']:4d}/{s['n_shear']:<3d}"
               f"   {b[0]:.2f},{b[1]:.2f}        {b[2]:.2f},{b[3]:.2f}"
               f"        {j[0] / 1e6:6.1f},{j[1] / 1e6:7.1f}      {j[2]:.2f}" + ("  <- peak" if i == peak else ""))
+    if "cpu" in snaps[0] and len(snaps) > 1:  # the shear's cost, from the first record (after the loading)
+        cost = (snaps[-1]["cpu"] - snaps[0]["cpu"]) / ((u[-1] - u[0]) * 1e3)
+        print(f"CPU: specimen and normal loading {snaps[0]['cpu']:.0f} s, shear {cost:.0f} s per mm (records included)")
     print("aperture by 10-mm stretch (cubic mean, um): initial / peak / end")
     for name, i in (("initial", 0), ("peak", peak), ("end", len(snaps) - 1)):
         print(f"  {name:7s} " + " ".join(f"{a * 1e6:7.2f}" for a in snaps[i]["stretch"]))
@@ -284,6 +287,7 @@ def main(argv=None) -> int:
         path = f"{args.save}-{sigma / 1e6:g}MPa-{args.discs}.npz" if args.save else None
 
         def checkpoint(spec, snaps):
+            snaps[-1]["cpu"] = time.process_time() - cpu  # CPU s since the run began, at this record
             r_min = spec.material.r_min
             meta.update(discs=len(spec.sim.x), r_min=r_min, r_max=r_min * spec.material.radius_ratio,
                         cpu_seconds=time.process_time() - cpu)
