@@ -3,7 +3,7 @@ fragments and the bonds at the asperities, taken apart record by record.
 
     python benchmarks/shear_high_stress.py [--stresses 10e6 20e6] [--discs 1000] [--seed 0]
                                            [--displacement 4e-3] [--records 41] [--save PREFIX]
-    python benchmarks/shear_high_stress.py --show PREFIX-10MPa-1000.npz ...
+    python benchmarks/shear_high_stress.py --show PREFIX-10MPa-1000.npz ...   (several: and a table, one row each)
 
 For each normal stress (JRC 14.62, seed 0, faces mismatched below the discs, 0.2 m/s) it
 runs :func:`dem.lab.rough_shear.direct_shear_test` and, at every record, takes the
@@ -229,6 +229,30 @@ def report(snaps, meta):
         print(f"  {name:7s} " + " ".join(f"{a * 1e6:7.2f}" for a in snaps[i]["stretch"]))
 
 
+def summary_row(snaps, meta):
+    """One line of the resolution table (``--show`` with several files): discs, shear
+    reached, peak against Barton, largest dilation and the dilation at the end, cracks
+    by type, fragments, closed bins initially and at the end, k initially (and the core
+    figure ``a_h^3 / (12 D)``, D = 38 mm), largest and final k over the initial, CPU s
+    per mm of shear."""
+    from fracnet.trace import core_permeability
+
+    col = lambda key: np.array([s[key] for s in snaps])  # noqa: E731
+    u, tau, dil, k, a_h = col("u"), col("tau"), col("dil"), col("k"), col("a_h")
+    barton = barton_peak(meta["normal_stress"])
+    cost = ((snaps[-1]["cpu"] - snaps[0]["cpu"]) / ((u[-1] - u[0]) * 1e3)
+            if "cpu" in snaps[0] and len(snaps) > 1 else float("nan"))
+    return (f"{meta['normal_stress'] / 1e6:4.0f} {meta['discs']:6d} {u[-1] * 1e3:5.2f} {tau.max() / 1e6:6.2f} "
+            f"{100 * (tau.max() / barton - 1):+5.0f} % {dil.max() * 1e6:6.0f} {dil[-1] * 1e6:6.0f} "
+            f"{snaps[-1]['n_tensile']:4d}/{snaps[-1]['n_shear']:<3d} {snaps[-1]['fragments']:5d} "
+            f"{100 * snaps[0]['closed']:5.0f} -> {100 * snaps[-1]['closed']:3.0f} %  {k[0]:.2e} "
+            f"({core_permeability(a_h[0], 0.038):.1e})  {k.max() / k[0]:5.2f} {k[-1] / k[0]:5.2f}  {cost:6.0f}")
+
+
+SUMMARY_HEADER = ("MPa  discs  u mm  peak  vs Barton  dil max,end um  cracks t/s  frag  closed bins   "
+                  "k0 m^2 (core k0)     max/k0 end/k0  s CPU/mm")
+
+
 def save(path, snaps, meta):
     """Write the records so far to ``path`` (numpy .npz, through a temporary file: a kill
     mid-write leaves the previous file whole).  The bins cover the overlap of the
@@ -276,8 +300,13 @@ def main(argv=None) -> int:
                         help="print the records of saved files (also of runs cut short) and exit")
     args = parser.parse_args(argv)
     if args.show:
+        rows = []
         for path in args.show:
-            report(*load(path))
+            snaps, meta = load(path)
+            report(snaps, meta)
+            rows.append(summary_row(snaps, meta))
+        if len(rows) > 1:
+            print("\n" + SUMMARY_HEADER + "\n" + "\n".join(rows))
         return 0
     set_threads(1)
     for sigma in args.stresses:
