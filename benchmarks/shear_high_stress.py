@@ -124,7 +124,7 @@ def snapshot(spec, zero_stress_aperture=ZERO_STRESS_APERTURE):
                         for s in range(len(edges) - 1)])
     r_max = spec.material.r_min * spec.material.radius_ratio
     return dict(
-        aperture=aperture, x=xc, closed=closed.mean(), closed_stoss=closed[stoss].mean(),
+        aperture=aperture, x=xc, y=spec.trace_y(xc), closed=closed.mean(), closed_stoss=closed[stoss].mean(),
         closed_lee=closed[~stoss].mean(),
         open_median=float(np.median(aperture[~closed])) if (~closed).any() else 0.0,
         open_median_stoss=float(np.median(aperture[~closed & stoss])) if (~closed & stoss).any() else 0.0,
@@ -253,16 +253,20 @@ SUMMARY_HEADER = ("MPa  discs  u mm  peak  vs Barton  dil max,end um  cracks t/s
                   "k0 m^2 (core k0)     max/k0 end/k0  s CPU/mm")
 
 
+#: The records' per-bin arrays (padded with NaN in a file: the bins shorten with the shear).
+BINNED = ("x", "y", "aperture")
+
+
 def save(path, snaps, meta):
     """Write the records so far to ``path`` (numpy .npz, through a temporary file: a kill
     mid-write leaves the previous file whole).  The bins cover the overlap of the
     faces, which shortens with the shear: the per-bin arrays are padded with NaN."""
     width = max(len(s["x"]) for s in snaps)
     pad = lambda a: np.concatenate([a, np.full(width - len(a), np.nan)])  # noqa: E731
-    arrays = {key: np.array([s[key] for s in snaps]) for key in snaps[0] if key not in ("x", "aperture")}
+    arrays = {key: np.array([s[key] for s in snaps]) for key in snaps[0] if key not in BINNED}
+    binned = {key: np.array([pad(s[key]) for s in snaps]) for key in BINNED if key in snaps[0]}
     with open(path + ".tmp", "wb") as f:
-        np.savez(f, x=np.array([pad(s["x"]) for s in snaps]), aperture=np.array([pad(s["aperture"]) for s in snaps]),
-                 **arrays, **{f"meta_{key}": value for key, value in meta.items()})
+        np.savez(f, **binned, **arrays, **{f"meta_{key}": value for key, value in meta.items()})
     os.replace(path + ".tmp", path)
 
 
@@ -275,8 +279,25 @@ def load(path):
         snaps = [{key: data[key][i] for key in keys} for i in range(n)]
     for s in snaps:
         keep = np.isfinite(s["x"])
-        s["x"], s["aperture"] = s["x"][keep], s["aperture"][keep]
+        for key in BINNED:
+            if key in s:
+                s[key] = s[key][keep]
     return snaps, meta
+
+
+def residual_aperture_ratios(snaps, residual_apertures):
+    """The permeability's largest and final value over its initial one, recomputed from
+    the saved apertures with each residual aperture (m) in turn: ``{a_res: (max/k0,
+    end/k0)}``.  The chain follows the trace's heights ``y`` where the file has them
+    (files written before they were saved give the chain along x: k within 2 %)."""
+    from fracnet.trace import trace_permeability
+
+    out = {}
+    for a_res in residual_apertures:
+        k = np.array([trace_permeability(s["x"], s["aperture"], y=s.get("y"), residual_aperture=a_res).permeability
+                      for s in snaps])
+        out[a_res] = (k.max() / k[0], k[-1] / k[0])
+    return out
 
 
 def series_parser(description: str) -> argparse.ArgumentParser:
@@ -298,6 +319,8 @@ def main(argv=None) -> int:
                         help="file prefix for the records (PREFIX-<stress>MPa-<n>.npz, rewritten after every record)")
     parser.add_argument("--show", nargs="+", default=None, metavar="FILE",
                         help="print the records of saved files (also of runs cut short) and exit")
+    parser.add_argument("--residual-apertures", type=float, nargs="+", default=None, metavar="M",
+                        help="with --show: k's ratios recomputed from the saved apertures with these residual apertures")
     args = parser.parse_args(argv)
     if args.show:
         rows = []
@@ -305,6 +328,10 @@ def main(argv=None) -> int:
             snaps, meta = load(path)
             report(snaps, meta)
             rows.append(summary_row(snaps, meta))
+            if args.residual_apertures:
+                ratios = residual_aperture_ratios(snaps, args.residual_apertures)
+                print("k largest, final / initial with the residual aperture " + ", ".join(
+                    f"{a * 1e6:g} um: {m:.2f}, {e:.2f}" for a, (m, e) in ratios.items()))
         if len(rows) > 1:
             print("\n" + SUMMARY_HEADER + "\n" + "\n".join(rows))
         return 0
