@@ -111,6 +111,28 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   benchmark compares procedure 5's rule, which counted a fragment as part of its
   block's face, on the same states.)
 
+  Finer discs do not turn the rise at 10-20 MPa into a fall
+  (``benchmarks/shear_high_stress.py``, seed 0, 4 mm): on 3879 discs (r 0.32-0.52 mm)
+  the bonds break in 34 / 112 places at 10 / 20 MPa (18 / 32 on 930), 3 of them in
+  shear at 20 MPa, into 20 / 96 fragments (11 / 17): more gouge, as in paper 3.  But the
+  faces start closer: 88 / 92 % of the bins closed after the normal load (63 / 78 % on
+  930 discs; 96 % on 9642 at 20 MPa), the initial k 1.15 / 1.11 times the residual
+  aperture's floor.  While any bin is closed ``k`` is about ``(a_res^2 / 12)
+  f^(-2/3)``, so from ``f_0`` near 1 it can fall by a few per cent at most, whatever
+  ``a_res`` (recomputed with 0.1 and 3 um the ratios move by under 10 %); it rises
+  as shear opens bins: largest 9.6 / 3.7 times the initial k (930 discs: 3.75 /
+  3.1), 9.6 / 2.3 at the end.  The peak comes to Barton's (+3 / -3 %, against +14 /
+  +11 % on 930 discs).  A fall needs a flow path that goes round the closed spots (a
+  3D aperture field), not finer discs.
+
+  The permeability ``a_h^2 / 12`` is the fracture's own.  A laboratory test on a split
+  core reports Darcy's law over the core's section, ``a_h^3 / (12 D)``
+  (:meth:`ShearResult.core_permeability`, D the specimen's height, 38 mm), D / a_h (about
+  2e4) times less: paper 3's 1e-12 .. 1e-16 m^2 read so (hydraulic apertures of 77 ..
+  3.6 um), against this model's 2.4e-17 .. 3.5e-18 m^2 before shear at 1.9 .. 20 MPa
+  on 930 discs (``a_h`` 2.2 .. 1.2 um).  The ratios ``k / k_0`` here are those of
+  ``a_h^2 / 12``.
+
 Units SI; stresses compression positive, Pa.
 """
 
