@@ -116,11 +116,11 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   the bonds break in 34 / 112 places at 10 / 20 MPa (18 / 32 on 930), 3 of them in
   shear at 20 MPa, into 20 / 96 fragments (11 / 17): more gouge, as in paper 3.  But the
   faces start closer: 88 / 92 % of the bins closed after the normal load (63 / 78 % on
-  930 discs; 96 % on 9642 at 20 MPa), the initial k 1.15 / 1.11 times the residual
-  aperture's floor.  While any bin is closed ``k`` is about ``(a_res^2 / 12)
-  f^(-2/3)``, so from ``f_0`` near 1 it can fall by a few per cent at most, whatever
-  ``a_res`` (recomputed with 0.1 and 3 um the ratios move by under 10 %); it rises
-  as shear opens bins: largest 9.6 / 3.7 times the initial k (930 discs: 3.75 /
+  930 discs; 96 % on 9642 at 20 MPa), and the initial k is 1.15 / 1.11 times the
+  floor of a chain with every bin closed (``a_res^2 / 12``; 1.02 on 9642): it has
+  almost nothing to fall to.  While any bin is closed ``k`` follows the share ``f`` of
+  closed bins, about ``(a_res^2 / 12) f^(-2/3)``, whatever ``a_res`` (the ratios
+  recomputed with 0.1 and 3 um move by under 10 %), and it rises as shear opens bins: largest 9.6 / 3.7 times the initial k (930 discs: 3.75 /
   3.1), 9.6 / 2.3 at the end.  The peak comes to Barton's (+3 / -3 %, against +14 /
   +11 % on 930 discs).  A fall needs a flow path that goes round the closed spots (a
   3D aperture field), not finer discs.
