@@ -274,6 +274,16 @@ checks.append(("higher normal stress, more initial contact", high.relative_conta
 #   normal stress (4.2e-13 to 1.1e-13 m^2 on 930 discs).  The aperture of a touching
 #   section (10 um) and the residual aperture (1 um) are assumed.
 #
+#   Finer discs (`benchmarks/shear_high_stress.py`, seed 0, 4 mm) do not turn the rise at
+#   10-20 MPa into a fall.  On 3879 discs (0.32-0.52 mm) the faces start closer, 88 / 92 %
+#   of the bins closed at 10 / 20 MPa (63 / 78 % on 930 discs, 96 % on 9642 at 20 MPa),
+#   and the initial k is 1.15 / 1.11 times the floor of a chain closed everywhere
+#   (a_res^2 / 12): there is almost nothing to fall to.  Shear opens bins (14 / 34 %
+#   closed at the end), and k rises to 9.6 / 3.7 times its start (9.6 / 2.3 at the end;
+#   930 discs 3.75 / 3.1 and 3.0 / 2.45), with the residual aperture set to 0.1 or 3 um
+#   instead of 1 um the ratios move by under 10 %.  A fall needs flow that goes round the
+#   closed spots (a 3D aperture field), not finer discs.
+#
 #   Absolute values.  A flow test on a split core reports the core's permeability,
 #   Darcy's law over its whole section: `a_h^3 / (12 D)` (`fracnet.trace.core_permeability`,
 #   D = 38 mm), not the fracture's own `a_h^2 / 12`, which is D / a_h (about 2e4) times
@@ -300,7 +310,11 @@ checks.append(("higher normal stress, more initial contact", high.relative_conta
 # * **Cracks.**  More with the normal stress, but few: 6 / 9 / 18 / 23 / 32 on 930
 #   discs over 4 mm at 1.9-20 MPa, all tensile; the calibrated granite's bonds (138 MPa)
 #   and discs of 0.6-1.0 mm, coarse beside the 0.5 mm roughness, ride over the
-#   asperities that the paper's 34,222 discs shear off into gouge.
+#   asperities that the paper's 34,222 discs shear off into gouge.  Finer discs shear
+#   more of them off: on 3879 discs 34 / 112 cracks at 10 / 20 MPa (3 in shear at
+#   20 MPa) into 20 / 96 fragments, against 18 / 32 cracks and 11 / 17 fragments on 930;
+#   the peak comes to Barton's (+3 / -3 %, against +14 / +11 %); at 20 MPa the blocks
+#   ride up 0.41 mm and settle back to 0.20 mm by 4 mm, into their gouge.
 
 # %%
 rows.append(("contact area before shear at 1.9 MPa (%)", 42.9, None, 100 * low.relative_contact[0]))
