@@ -32,6 +32,17 @@ Records are printed as a table, with the peak against Barton (JCS 184.91 MPa, ph
 atan(0.6)).  ``--save PREFIX`` writes them (numpy .npz, ``PREFIX-<stress>MPa-<n>.npz``)
 after every record, so a run cut short keeps its records so far; ``--show FILE...``
 prints saved files (finished or not).
+
+Measured (seed 0, 4 mm, 41 records, one thread, load 8-12 on two shared cores, Dec 2026),
+930 -> 3879 discs at 10 / 20 MPa: bins closed after the normal load 63 / 78 -> 88 / 92 %
+(9642 discs at 20 MPa: 96 %), at the end 21 / 28 -> 14 / 34 %; cracks 18 / 32 -> 34 /
+112 (3 in shear, at 20 MPa); fragments 11 / 17 -> 20 / 96; largest dilation 446 / 282 ->
+646 / 408 um (20 MPa: 199 um at the end); peak against Barton +14 / +11 -> +3 / -3 %; k
+initial 1.44e-13 / 1.14e-13 -> 9.58e-14 / 9.21e-14 m^2 (the all-closed floor 8.3e-14),
+largest over initial 3.75 / 3.13 -> 9.55 / 3.65, final 3.02 / 2.45 -> 9.55 / 2.27; the
+ratios with a residual aperture of 0.1 or 3 um instead of 1 um within 10 %.  Shear CPU
+per mm (records included): 15 / 15 s on 930 discs, 147 / 150 s on 3879, 611-625 s on
+9642 (20 MPa, first 0.2 mm).
 """
 
 from __future__ import annotations
