@@ -156,7 +156,8 @@ def record_state(spec, flow, origin):
     sim = spec.sim
     cracks = sim.cracks()["type"]
     _, rel = rs.contact_areas(spec)
-    return dict(u=sim.x[spec.upper_grip, 0].mean() - origin[0], tau=-rs.fracture_forces(spec)[0] / (spec.length * sim.thickness),
+    area = spec.length * sim.thickness
+    return dict(u=sim.x[spec.upper_grip, 0].mean() - origin[0], tau=-rs.fracture_forces(spec)[0] / area,
                 dil=sim.x[spec.upper_grip, 1].mean() - origin[1], n_tensile=int(np.sum(cracks == 0)),
                 n_shear=int(np.sum(cracks == 1)), rel=rel, a_h=flow.hydraulic_aperture, k=flow.permeability)
 
@@ -331,7 +332,8 @@ def main(argv=None) -> int:
     parser.add_argument("--show", nargs="+", default=None, metavar="FILE",
                         help="print the records of saved files (also of runs cut short) and exit")
     parser.add_argument("--residual-apertures", type=float, nargs="+", default=None, metavar="M",
-                        help="with --show: k's ratios recomputed from the saved apertures with these residual apertures")
+                        help="with --show: k's ratios recomputed from the saved apertures with these "
+                             "residual apertures")
     args = parser.parse_args(argv)
     if args.show:
         rows = []
