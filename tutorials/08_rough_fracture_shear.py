@@ -290,7 +290,8 @@ checks.append(("higher normal stress, more initial contact", high.relative_conta
 #   larger.  Paper 3 (as we have it) does not say which it prints, but its numbers read
 #   as a core's: they stand beside its intact granite's 1.7-3.5e-18 m^2, which can only be
 #   a core's, and its fractures' 1e-12 .. 1e-16 m^2 are then hydraulic apertures of
-#   77 .. 3.6 um, where as `a_h^2 / 12` they would be 3.5 um .. 35 nm.  Set against them (the table below), this model's fracture is far tighter:
+#   77 .. 3.6 um, where as `a_h^2 / 12` they would be 3.5 um .. 35 nm.  Set against them
+#   (the table below), this model's fracture is far tighter:
 #   before shear `a_h` = 2.2 / 1.8 / 1.3 / 1.2 / 1.2 um at 1.9 / 5 / 10 / 15 / 20 MPa on
 #   930 discs, a core permeability of 2.4e-17 / 1.3e-17 / 5.0e-18 / 4.1e-18 / 3.5e-18 m^2:
 #   four and a half orders of magnitude below the paper at 1.9 MPa, one and a half at

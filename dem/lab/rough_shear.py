@@ -121,8 +121,8 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   almost nothing to fall to.  While any bin is closed ``k`` follows the share ``f`` of
   closed bins, about ``(a_res^2 / 12) f^(-2/3)``, whatever ``a_res`` (the ratios
   recomputed with 0.1 and 3 um move by under 10 %), and it rises as shear opens bins:
-  largest 9.6 / 3.7 times the initial k (930 discs: 3.75 / 3.1), 9.6 / 2.3 at the end.  The peak comes to Barton's (+3 / -3 %, against +14 /
-  +11 % on 930 discs).  A fall needs a flow path that goes round the closed spots (a
+  largest 9.6 / 3.7 times the initial k (930 discs: 3.75 / 3.1), 9.6 / 2.3 at the end.
+  The peak comes to Barton's (+3 / -3 %, against +14 / +11 % on 930 discs).  A fall needs a flow path that goes round the closed spots (a
   3D aperture field), not finer discs.
 
   The permeability ``a_h^2 / 12`` is the fracture's own.  A laboratory test on a split
