@@ -284,21 +284,21 @@ checks.append(("higher normal stress, more initial contact", high.relative_conta
 #   instead of 1 um the ratios move by under 10 %.  A fall needs flow that goes round the
 #   closed spots (a 3D aperture field), not finer discs.
 #
-#   Absolute values.  A flow test on a split core reports the core's permeability,
-#   Darcy's law over its whole section: `a_h^3 / (12 D)` (`fracnet.trace.core_permeability`,
-#   D = 38 mm), not the fracture's own `a_h^2 / 12`, which is D / a_h (about 2e4) times
-#   larger.  Paper 3 (as we have it) does not say which it prints, but its numbers read
-#   as a core's: they stand beside its intact granite's 1.7-3.5e-18 m^2, which can only be
-#   a core's, and its fractures' 1e-12 .. 1e-16 m^2 are then hydraulic apertures of
-#   77 .. 3.6 um, where as `a_h^2 / 12` they would be 3.5 um .. 35 nm.  Set against them
-#   (the table below), this model's fracture is far tighter:
-#   before shear `a_h` = 2.2 / 1.8 / 1.3 / 1.2 / 1.2 um at 1.9 / 5 / 10 / 15 / 20 MPa on
-#   930 discs, a core permeability of 2.4e-17 / 1.3e-17 / 5.0e-18 / 4.1e-18 / 3.5e-18 m^2:
-#   four and a half orders of magnitude below the paper at 1.9 MPa, one and a half at
-#   20 MPa.  The residual 1 um alone gives 2.2e-18 m^2 (the intact rock's own order): a 2D
-#   chain with any closed bin stays within a few times of it, where in the rock the water
-#   goes round the contact spots.  The `a_h^2 / 12` of 4.2e-13 m^2 at 1.9 MPa only looked
-#   close to the paper's 1e-12.
+#   Absolute values.  A flow test on a split core reports the core's permeability, Darcy's
+#   law over its whole section: `a_h^3 / (12 D)` (`fracnet.trace.core_permeability`, D =
+#   38 mm), not the fracture's own `a_h^2 / 12`, which is D / a_h (about 2e4) times
+#   larger.  Paper 3 (as we have it) does not say which it prints, but its numbers read as
+#   a core's: they stand beside its intact granite's 1.7-3.5e-18 m^2, which can only be a
+#   core's, and its fractures' 1e-12 .. 1e-16 m^2 are then hydraulic apertures of 77 ..
+#   3.6 um, where as `a_h^2 / 12` they would be 3.5 um .. 35 nm.  Set against them (the
+#   table below), this model's fracture is far tighter: before shear `a_h` = 2.2 / 1.8 /
+#   1.3 / 1.2 / 1.2 um at 1.9 / 5 / 10 / 15 / 20 MPa on 930 discs, a core permeability of
+#   2.4e-17 / 1.3e-17 / 5.0e-18 / 4.1e-18 / 3.5e-18 m^2: four and a half orders of
+#   magnitude below the paper at 1.9 MPa, one and a half at 20 MPa.  The residual 1 um
+#   alone gives 2.2e-18 m^2 (the intact rock's own order): a 2D chain stays within a few
+#   times of it while any bin is closed, where in the rock the water goes round the contact
+#   spots.  The `a_h^2 / 12` of 4.2e-13 m^2 at 1.9 MPa only looked close to the paper's
+#   1e-12.
 #
 #   Fragments are grains in the aperture (`joint_apertures`): the section past one is
 #   its two passages, under and over it, side by side, `(a_below^3 + a_above^3)^(1/3)`.

@@ -113,17 +113,17 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
 
   Finer discs do not turn the rise at 10-20 MPa into a fall
   (``benchmarks/shear_high_stress.py``, seed 0, 4 mm): on 3879 discs (r 0.32-0.52 mm)
-  the bonds break in 34 / 112 places at 10 / 20 MPa (18 / 32 on 930), 3 of them in
-  shear at 20 MPa, into 20 / 96 fragments (11 / 17): more gouge, as in paper 3.  But the
-  faces start closer: 88 / 92 % of the bins closed after the normal load (63 / 78 % on
-  930 discs; 96 % on 9642 at 20 MPa), and the initial k is 1.15 / 1.11 times the
-  floor of a chain with every bin closed (``a_res^2 / 12``; 1.02 on 9642): it has
-  almost nothing to fall to.  While any bin is closed ``k`` follows the share ``f`` of
-  closed bins, about ``(a_res^2 / 12) f^(-2/3)``, whatever ``a_res`` (the ratios
-  recomputed with 0.1 and 3 um move by under 10 %), and it rises as shear opens bins:
-  largest 9.6 / 3.7 times the initial k (930 discs: 3.75 / 3.1), 9.6 / 2.3 at the end.
-  The peak comes to Barton's (+3 / -3 %, against +14 / +11 % on 930 discs).  A fall needs a flow path that goes round the closed spots (a
-  3D aperture field), not finer discs.
+  the bonds break in 34 / 112 places at 10 / 20 MPa (18 / 32 on 930), 3 of them in shear
+  at 20 MPa, into 20 / 96 fragments (11 / 17): more gouge, as in paper 3.  But the faces
+  start closer: 88 / 92 % of the bins closed after the normal load (63 / 78 % on 930
+  discs; 96 % on 9642 at 20 MPa), and the initial k is 1.15 / 1.11 times the floor of a
+  chain with every bin closed (``a_res^2 / 12``; 1.02 on 9642): it has almost nothing to
+  fall to.  While any bin is closed ``k`` follows the share ``f`` of closed bins, about
+  ``(a_res^2 / 12) f^(-2/3)``, whatever ``a_res`` (the ratios recomputed with 0.1 and 3
+  um move by under 10 %), and it rises as shear opens bins: largest 9.6 / 3.7 times the
+  initial k (930 discs: 3.75 / 3.1), 9.6 / 2.3 at the end. The peak comes to Barton's
+  (+3 / -3 %, against +14 / +11 % on 930 discs).  A fall needs a flow path that goes
+  round the closed spots (a 3D aperture field), not finer discs.
 
   The permeability ``a_h^2 / 12`` is the fracture's own.  A laboratory test on a split
   core reports Darcy's law over the core's section, ``a_h^3 / (12 D)``
