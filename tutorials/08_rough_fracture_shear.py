@@ -193,7 +193,7 @@ for sigma, r in runs.items():
           f"cracks {summary['n_tensile']} tensile / {summary['n_shear']} shear, "
           f"contact {100 * r.relative_contact[0]:.0f} -> {100 * r.relative_contact[-1]:.0f} %, "
           f"k {r.permeability[0]:.2e} -> max {r.permeability.max():.2e} -> {r.permeability[-1]:.2e} m^2 "
-          f"(core {core_permeability(r.hydraulic_aperture[0], PAPER3_CORE_WIDTH):.1e} -> "
+          f"(core {core_permeability(r.hydraulic_aperture[0], PAPER3_CORE_WIDTH):.1e} -> max "
           f"{core_permeability(r.hydraulic_aperture.max(), PAPER3_CORE_WIDTH):.1e}), "
           f"trace balance {r.balance.max():.1e}")
     checks.append((f"peak at {sigma / 1e6:g} MPa within {BARTON_TOLERANCE:.0%} of Barton",
