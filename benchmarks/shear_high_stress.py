@@ -41,8 +41,12 @@ Measured (seed 0, 4 mm, 41 records, one thread, load 8-12 on two shared cores, D
 initial 1.44e-13 / 1.14e-13 -> 9.58e-14 / 9.21e-14 m^2 (the all-closed floor 8.3e-14),
 largest over initial 3.75 / 3.13 -> 9.55 / 3.65, final 3.02 / 2.45 -> 9.55 / 2.27; the
 ratios with a residual aperture of 0.1 or 3 um instead of 1 um within 10 %.  Shear CPU
-per mm (records included): 15 / 15 s on 930 discs, 147 / 150 s on 3879, 611-625 s on
-9642 (20 MPa, first 0.2 mm).
+per mm (records included): 15 / 15 s on 930 discs, 147 / 150 s on 3879, 660 s on 9642
+(20 MPa, 0.9 mm).  Seed 1, 2 mm, 943 -> 3867 discs: closed 54 / 80 -> 89 / 92 %; cracks
+10 / 33 -> 73 / 91; fragments 9 / 42 -> 86 / 97; largest dilation 423 / 347 -> 159 / 3 um
+(20 MPa: -54 um at 2 mm); k largest over initial 1.61 / 1.70 -> 2.57 / 2.37.  9642 discs,
+20 MPa, seed 0, to 0.9 mm (cut short): 62 cracks, 136 fragments, dilation -33 um, k 1.62
+times its start (3879 discs at 0.9 mm: 2.55).
 """
 
 from __future__ import annotations

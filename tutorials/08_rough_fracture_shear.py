@@ -281,8 +281,11 @@ checks.append(("higher normal stress, more initial contact", high.relative_conta
 #   (a_res^2 / 12): there is almost nothing to fall to.  Shear opens bins (14 / 34 %
 #   closed at the end), and k rises to 9.6 / 3.7 times its start (9.6 / 2.3 at the end;
 #   930 discs 3.75 / 3.1 and 3.0 / 2.45), with the residual aperture set to 0.1 or 3 um
-#   instead of 1 um the ratios move by under 10 %.  A fall needs flow that goes round the
-#   closed spots (a 3D aperture field), not finer discs.
+#   instead of 1 um the ratios move by under 10 %.  Another trace and packing (seed 1,
+#   2 mm, 3867 discs) rides up far less (0.16 / 0.00 mm) and breaks more (73 / 91 cracks),
+#   and k still rises 2.6 / 2.4 times; 9642 discs at 20 MPa rise 1.6 times by 0.9 mm while
+#   the block sinks.  A fall needs flow that goes round the closed spots (a 3D aperture
+#   field), not finer discs.
 #
 #   Absolute values.  A flow test on a split core reports the core's permeability, Darcy's
 #   law over its whole section: `a_h^3 / (12 D)` (`fracnet.trace.core_permeability`, D =

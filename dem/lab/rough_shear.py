@@ -123,7 +123,10 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   um move by under 10 %), and it rises as shear opens bins: largest 9.6 / 3.7 times the
   initial k (930 discs: 3.75 / 3.1), 9.6 / 2.3 at the end. The peak comes to Barton's
   (+3 / -3 %, against +14 / +11 % on 930 discs).  A fall needs a flow path that goes
-  round the closed spots (a 3D aperture field), not finer discs.
+  round the closed spots (a 3D aperture field), not finer discs.  Seed 1 (2 mm, 943 ->
+  3867 discs) agrees: 73 / 91 cracks, 86 / 97 fragments, the blocks barely ride up (159 /
+  3 um), and k still rises 2.6 / 2.4 times (1.6 / 1.7 on 943); 9642 discs at 20 MPa (0.9
+  mm, 96 % of the bins closed at first) rise 1.6 times with the block sinking 33 um.
 
   The permeability ``a_h^2 / 12`` is the fracture's own.  A laboratory test on a split
   core reports Darcy's law over the core's section, ``a_h^3 / (12 D)``
