@@ -29,10 +29,11 @@ import numpy as np
 
 from dem.materials import GRANITE
 from dem.profiles import jrc_from_z2, profile_z2, rough_profile
-from dem.lab.rough_shear import PAPER3_JOINT, contact_areas, normal_load, rough_joint_specimen
+from dem.lab.rough_shear import PAPER3_CORE_WIDTH, PAPER3_JOINT, contact_areas, normal_load, rough_joint_specimen
 from dem.papers import BARTON_TOLERANCE, shear_series
 from dem.shear_theory import barton_peak_shear
 from dem.verification import case_smooth_joint_direct_shear, case_smooth_joint_stiffness
+from fracnet.trace import core_permeability
 from tutorial_tools import FAST, comparison_table, figure_path
 
 checks = []   # (what, passed) for the last cell
@@ -191,7 +192,9 @@ for sigma, r in runs.items():
           f"residual {summary['residual_shear_stress'] / 1e6:.2f}, dilation {summary['max_dilation'] * 1e3:.2f} mm, "
           f"cracks {summary['n_tensile']} tensile / {summary['n_shear']} shear, "
           f"contact {100 * r.relative_contact[0]:.0f} -> {100 * r.relative_contact[-1]:.0f} %, "
-          f"k {r.permeability[0]:.2e} -> max {r.permeability.max():.2e} -> {r.permeability[-1]:.2e} m^2, "
+          f"k {r.permeability[0]:.2e} -> max {r.permeability.max():.2e} -> {r.permeability[-1]:.2e} m^2 "
+          f"(core {core_permeability(r.hydraulic_aperture[0], PAPER3_CORE_WIDTH):.1e} -> max "
+          f"{core_permeability(r.hydraulic_aperture.max(), PAPER3_CORE_WIDTH):.1e}), "
           f"trace balance {r.balance.max():.1e}")
     checks.append((f"peak at {sigma / 1e6:g} MPa within {BARTON_TOLERANCE:.0%} of Barton",
                    abs(summary["peak_shear_stress"] / barton - 1) < BARTON_TOLERANCE))
@@ -271,6 +274,35 @@ checks.append(("higher normal stress, more initial contact", high.relative_conta
 #   normal stress (4.2e-13 to 1.1e-13 m^2 on 930 discs).  The aperture of a touching
 #   section (10 um) and the residual aperture (1 um) are assumed.
 #
+#   Finer discs (`benchmarks/shear_high_stress.py`, seed 0, 4 mm) do not turn the rise at
+#   10-20 MPa into a fall.  On 3879 discs (0.32-0.52 mm) the faces start closer, 88 / 92 %
+#   of the bins closed at 10 / 20 MPa (63 / 78 % on 930 discs, 96 % on 9642 at 20 MPa),
+#   and the initial k is 1.15 / 1.11 times the floor of a chain closed everywhere
+#   (a_res^2 / 12): there is almost nothing to fall to.  Shear opens bins (14 / 34 %
+#   closed at the end), and k rises to 9.6 / 3.7 times its start (9.6 / 2.3 at the end;
+#   930 discs 3.75 / 3.1 and 3.0 / 2.45), with the residual aperture set to 0.1 or 3 um
+#   instead of 1 um the ratios move by under 10 %.  Another trace and packing (seed 1,
+#   2 mm, 3867 discs) rides up far less (0.16 / 0.00 mm) and breaks more (73 / 91 cracks),
+#   and k still rises 2.6 / 2.4 times; 9642 discs at 20 MPa rise 1.6 times by 0.9 mm while
+#   the block sinks.  A fall needs flow that goes round the closed spots (a 3D aperture
+#   field), not finer discs.
+#
+#   Absolute values.  A flow test on a split core reports the core's permeability, Darcy's
+#   law over its whole section: `a_h^3 / (12 D)` (`fracnet.trace.core_permeability`, D =
+#   38 mm), not the fracture's own `a_h^2 / 12`, which is D / a_h (about 2e4) times
+#   larger.  Paper 3 (as we have it) does not say which it prints, but its numbers read as
+#   a core's: they stand beside its intact granite's 1.7-3.5e-18 m^2, which can only be a
+#   core's, and its fractures' 1e-12 .. 1e-16 m^2 are then hydraulic apertures of 77 ..
+#   3.6 um, where as `a_h^2 / 12` they would be 3.5 um .. 35 nm.  Set against them (the
+#   table below), this model's fracture is far tighter: before shear `a_h` = 2.2 / 1.8 /
+#   1.3 / 1.2 / 1.2 um at 1.9 / 5 / 10 / 15 / 20 MPa on 930 discs, a core permeability of
+#   2.4e-17 / 1.3e-17 / 5.0e-18 / 4.1e-18 / 3.5e-18 m^2: four and a half orders of
+#   magnitude below the paper at 1.9 MPa, one and a half at 20 MPa.  The residual 1 um
+#   alone gives 2.2e-18 m^2 (the intact rock's own order): a 2D chain stays within a few
+#   times of it while any bin is closed, where in the rock the water goes round the contact
+#   spots.  The `a_h^2 / 12` of 4.2e-13 m^2 at 1.9 MPa only looked close to the paper's
+#   1e-12.
+#
 #   Fragments are grains in the aperture (`joint_apertures`): the section past one is
 #   its two passages, under and over it, side by side, `(a_below^3 + a_above^3)^(1/3)`.
 #   Before (procedure 5) a fragment counted as part of the face of its block, so a
@@ -282,11 +314,27 @@ checks.append(("higher normal stress, more initial contact", high.relative_conta
 # * **Cracks.**  More with the normal stress, but few: 6 / 9 / 18 / 23 / 32 on 930
 #   discs over 4 mm at 1.9-20 MPa, all tensile; the calibrated granite's bonds (138 MPa)
 #   and discs of 0.6-1.0 mm, coarse beside the 0.5 mm roughness, ride over the
-#   asperities that the paper's 34,222 discs shear off into gouge.
+#   asperities that the paper's 34,222 discs shear off into gouge.  Finer discs shear
+#   more of them off: on 3879 discs 34 / 112 cracks at 10 / 20 MPa (3 in shear at
+#   20 MPa) into 20 / 96 fragments, against 18 / 32 cracks and 11 / 17 fragments on 930;
+#   the peak comes to Barton's (+3 / -3 %, against +14 / +11 %); at 20 MPa the blocks
+#   ride up 0.41 mm and settle back to 0.20 mm by 4 mm, into their gouge.
 
 # %%
 rows.append(("contact area before shear at 1.9 MPa (%)", 42.9, None, 100 * low.relative_contact[0]))
-rows.append(("permeability before shear at 1.9 MPa (m^2)", 1e-12, None, low.permeability[0]))
+# Paper 3's permeabilities read as a core's: Darcy's law over the 38 mm core's section,
+# a_h^3 / (12 D).  Its 1e-12 .. 1e-16 m^2 are then hydraulic apertures of 77 .. 3.6 um; as a
+# fracture's own a_h^2 / 12 they would be 3.5 um .. 35 nm.  The own k is D / a_h (some 2e4)
+# times the core's here: it is printed, but not set against the paper's numbers.
+ends = {stresses[0]: 1e-12, 20e6: 1e-16}  # the ends of paper 3's range: 1.9 and 20 MPa
+for sigma in (stresses[0], stresses[-1]):
+    a_h, paper = runs[sigma].hydraulic_aperture[0], ends.get(sigma)
+    rows.append((f"core permeability a_h^3/(12 D) before shear at {sigma / 1e6:g} MPa (m^2)", paper, None,
+                 core_permeability(a_h, PAPER3_CORE_WIDTH)))
+    rows.append((f"hydraulic aperture before shear at {sigma / 1e6:g} MPa (um)",
+                 None if paper is None else 1e6 * np.cbrt(12 * PAPER3_CORE_WIDTH * paper), None, 1e6 * a_h))
+rows.append((f"fracture's own permeability a_h^2/12 before shear at {stresses[0] / 1e6:g} MPa (m^2)", None, None,
+             low.permeability[0]))
 print(comparison_table(rows))
 
 # %%

@@ -111,6 +111,31 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   benchmark compares procedure 5's rule, which counted a fragment as part of its
   block's face, on the same states.)
 
+  Finer discs do not turn the rise at 10-20 MPa into a fall
+  (``benchmarks/shear_high_stress.py``, seed 0, 4 mm): on 3879 discs (r 0.32-0.52 mm)
+  the bonds break in 34 / 112 places at 10 / 20 MPa (18 / 32 on 930), 3 of them in shear
+  at 20 MPa, into 20 / 96 fragments (11 / 17): more gouge, as in paper 3.  But the faces
+  start closer: 88 / 92 % of the bins closed after the normal load (63 / 78 % on 930
+  discs; 96 % on 9642 at 20 MPa), and the initial k is 1.15 / 1.11 times the floor of a
+  chain with every bin closed (``a_res^2 / 12``; 1.02 on 9642): it has almost nothing to
+  fall to.  While any bin is closed ``k`` follows the share ``f`` of closed bins, about
+  ``(a_res^2 / 12) f^(-2/3)``, whatever ``a_res`` (the ratios recomputed with 0.1 and 3
+  um move by under 10 %), and it rises as shear opens bins: largest 9.6 / 3.7 times the
+  initial k (930 discs: 3.75 / 3.1), 9.6 / 2.3 at the end. The peak comes to Barton's
+  (+3 / -3 %, against +14 / +11 % on 930 discs).  A fall needs a flow path that goes
+  round the closed spots (a 3D aperture field), not finer discs.  Seed 1 (2 mm, 943 ->
+  3867 discs) agrees: 73 / 91 cracks, 86 / 97 fragments, the blocks barely ride up (159 /
+  3 um), and k still rises 2.6 / 2.4 times (1.6 / 1.7 on 943); 9642 discs at 20 MPa (0.9
+  mm, 96 % of the bins closed at first) rise 1.6 times with the block sinking 33 um.
+
+  The permeability ``a_h^2 / 12`` is the fracture's own.  A laboratory test on a split
+  core reports Darcy's law over the core's section, ``a_h^3 / (12 D)``
+  (:meth:`ShearResult.core_permeability`, D the specimen's height, 38 mm), D / a_h (about
+  2e4) times less: paper 3's 1e-12 .. 1e-16 m^2 read so (hydraulic apertures of 77 ..
+  3.6 um), against this model's 2.4e-17 .. 3.5e-18 m^2 before shear at 1.9 .. 20 MPa
+  on 930 discs (``a_h`` 2.2 .. 1.2 um).  The ratios ``k / k_0`` here are those of
+  ``a_h^2 / 12``.
+
 Units SI; stresses compression positive, Pa.
 """
 
@@ -129,7 +154,8 @@ from .specimens import BOND_GAP, RELEASE_STEPS, _packing, bonded_core
 __all__ = ["RoughJointSpecimen", "ShearResult", "rough_joint_specimen", "direct_shear_test", "PAPER3_JOINT",
            "shear_run", "shear_sweep", "PROCEDURE_VERSION", "PAPER3_JRC", "FACES", "SubgridFaces",
            "subgrid_faces", "normal_load", "fracture_closure", "face_pairs", "aperture_bins",
-           "fragments", "fragment_passages", "pair_gaps", "bonded_bodies", "aperture_sections"]
+           "fragments", "fragment_passages", "pair_gaps", "bonded_bodies", "aperture_sections",
+           "PAPER3_CORE_WIDTH"]
 
 #: Paper 3's Table 6: smooth-joint stiffness per area (Pa/m); friction and dilation are
 #: options (the paper's "3.0" friction is taken as a typo; 0.6 is a granite joint's).
@@ -137,6 +163,10 @@ PAPER3_JOINT = dict(normal_stiffness=280e9, shear_stiffness=120e9, friction=0.6,
 
 #: JRC of paper 3's sample 1 (Z2 0.283), the trace the series is sheared on.
 PAPER3_JRC = 14.62
+
+#: Width (m) of paper 3's cores across the fracture (38 mm; the specimen's height): the
+#: ``D`` of the core permeability ``a_h^3 / (12 D)`` (:meth:`ShearResult.core_permeability`).
+PAPER3_CORE_WIDTH = 0.038
 
 #: Disc count of the specimen by default (the granite preset was calibrated on about
 #: 1000 discs in a sample of about the same area: finer samples are stiffer) and in
@@ -573,8 +603,23 @@ class ShearResult:
         last = u >= start * self.displacement[-1]
         return float(tau[last].mean())
 
+    def core_permeability(self, core_width: float | None = None) -> np.ndarray:
+        """Permeability (m^2) of the core the fracture crosses, at every record:
+        ``a_h^3 / (12 D)`` (:func:`fracnet.trace.core_permeability`; the matrix
+        impermeable), what a flow test on a split core reports (Darcy's law over the
+        core's section), against ``permeability``, ``a_h^2 / 12``, the fracture's own.
+        ``core_width`` ``D`` (m) defaults to the specimen's height (paper 3: 38 mm)."""
+        from fracnet.trace import core_permeability
+
+        if core_width is None:
+            core_width = self.specimen.height if self.specimen is not None else PAPER3_CORE_WIDTH
+        return core_permeability(self.hydraulic_aperture, core_width)
+
     def summary(self) -> dict:
-        """The figures of ``python -m dem shear --json``."""
+        """The figures of ``python -m dem shear --json`` (``core_permeability_*``: the
+        core's ``a_h^3 / (12 D)``, D the specimen's height, beside the fracture's own
+        ``permeability_*``)."""
+        core = self.core_permeability()
         spec = self.specimen
         i = self.peak_index
         return dict(
@@ -587,6 +632,8 @@ class ShearResult:
             effective_contact_final=float(self.effective_contact[-1]),
             permeability_initial=float(self.permeability[0]), permeability_peak=float(self.permeability[i]),
             permeability_final=float(self.permeability[-1]), permeability_max=float(self.permeability.max()),
+            core_permeability_initial=float(core[0]), core_permeability_final=float(core[-1]),
+            core_permeability_max=float(core.max()),
             n_cracks=int(self.n_tensile[-1] + self.n_shear[-1]), n_tensile=int(self.n_tensile[-1]),
             n_shear=int(self.n_shear[-1]), mass_balance=float(np.max(np.abs(self.balance))),
             steps=self.steps, seconds=self.seconds, faces=spec.faces if spec else None,
