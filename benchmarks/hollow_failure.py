@@ -118,10 +118,10 @@ def run(args) -> None:
     r = hollow_cylinder_test("limestone", n=args.discs, seed=args.seed, measure_ucs=False, keep=True,
                              jacketed=args.jacketed, progress=args.progress)
     cpu, wall = time.process_time() - c0, time.perf_counter() - w0
-    a_in, a_out = r.effective_radii
+    a_in, a_out = r.effective_radii  # at the last stage (effective_radii_at_rest: before loading)
     wall_d = (R_O - R_I) / (2 * r.sim.radius.mean())
     print(f"{'jacketed' if args.jacketed else 'drained'}, {args.discs} asked: {r.n_discs} discs, wall {wall_d:.1f} "
-          f"diameters; loaded ring {a_in * 1e3:.2f}-{a_out * 1e3:.2f} mm; first crack "
+          f"diameters; loaded ring at the last stage {a_in * 1e3:.2f}-{a_out * 1e3:.2f} mm; first crack "
           f"{r.first_crack_pressure / 1e6:.2f} MPa at {r.first_crack_radius * 1e3:.2f} mm; failure "
           f"{r.failure_pressure / 1e6:.2f} MPa ({r.failure_reason}); cracks {r.n_cracks} (tensile {r.n_tensile}); "
           f"cpu {cpu:.0f} s, wall {wall:.0f} s, load {os.getloadavg()[0]:.1f}", flush=True)

@@ -43,7 +43,7 @@ slowly past ~13 discs across, far below the paper's 32.4 MPa (0.71 at 3126 discs
 Why (``benchmarks/hollow_failure.py``, ``dem.lab.hollow_theory``): a drained wall (the
 fluid flowing through it) of perfectly-plastic rock collapses at ``UCS ln(r_out/r_in)``
 whatever its friction angle, and the ring that carries the load runs from the cavity
-polygon to the outer boundary domains (``effective_radii``, at rest, seed 0):
+polygon to the outer boundary domains (``effective_radii_at_rest``, seed 0):
 
     discs  loaded ring mm   UCS ln(r_out/r_in) MPa   failure / it
       191  13.18-15.90                8.63               1.07

@@ -376,7 +376,7 @@ def factorize(A, backend: str | None = None, coordinates=None, regular: bool | N
                 f"coordinates must have shape ({A.shape[0]}, 2), one point per unknown, "
                 f"got {coordinates.shape}"
             )
-        if regular is None:  # once, for the choice of backend and of ordering both
+        if regular is None and backend != "qdldl":  # once, for backend and ordering both
             regular = is_regular(A)
     if backend is None:
         backend = geometric_backend(default_backend(A.shape[0]), A, coordinates, regular)

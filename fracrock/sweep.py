@@ -601,7 +601,8 @@ def _local_client(n_workers: int):
         # A cluster that did not start (no free port, a worker that died at birth, ^C)
         # leaves nothing behind: no scratch folder, no half-started processes.
         if cluster is not None:
-            cluster.close()
+            with contextlib.suppress(Exception):  # the start's own error is the one to see
+                cluster.close()
         shutil.rmtree(scratch, ignore_errors=True)
         raise
     entry = dict(cluster=cluster, client=client, warmed=set(), scratch=scratch)

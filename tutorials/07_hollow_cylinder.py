@@ -187,8 +187,8 @@ checks.append(("failure below the UCS (a stress concentration fails the wall)", 
 # resolutions (`benchmarks/hollow_failure_resolution.py` and `benchmarks/hollow_cost.py`,
 # seed 0, the full stage length; "across": where the first crack is, 0 at the cavity, 1
 # outside; "loaded ring": from the cavity polygon through the inner discs' centres to the
-# outer boundary domains, `effective_radii`; the last two columns are explained below,
-# with the UCS of 45.86 MPa measured at the material's radii):
+# outer boundary domains, before loading, `effective_radii_at_rest`; the last two
+# columns are explained below, with the UCS of 45.86 MPa measured at the material's radii):
 #
 # | asked | kept | wall, diameters | loaded ring, mm | first crack MPa, r (across) | failure MPa | `UCS ln(r_out/r_in)` | failure / it |
 # |---|---|---|---|---|---|---|---|

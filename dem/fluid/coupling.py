@@ -270,8 +270,9 @@ class PoreFluid:
         last) at the first coupling step after a bond breaks.  A broken bond changes the
         pore network (its pipe opens, its pores may merge), and only a flow step rebuilds
         it: without this the fluid reaches a crack up to ``flow_every`` steps late while
-        the well keeps pressurising (on paper 2's base model at S 300, 1.2 s of field
-        time and +0.6 MPa on the breakdown pressure, ``dem.lab.injection``)."""
+        the well keeps pressurising (on paper 2's base model at S 300, with 1.2 s of field
+        time per flow step, the breakdown pressure 12.45 MPa without it and 12.36 with
+        it; at the default S 100 it changes nothing measurable, ``dem.lab.injection``)."""
         sim = self.sim
         done = 0
         while done < steps:
@@ -282,7 +283,8 @@ class PoreFluid:
             if servos and self._mechanical_steps % servo_every < n:
                 for servo in servos:
                     servo.update(sim, servo_every)
-            cracked = flow_on_crack and sim.n_cracks != self._cracks_at_flow
+            # (getattr: a PoreFluid pickled before this attribute existed starts from now)
+            cracked = flow_on_crack and sim.n_cracks != getattr(self, "_cracks_at_flow", sim.n_cracks)
             if self._mechanical_steps % flow_every < n or done == steps or cracked:
                 self.update(self._mechanical_steps_since_flow(n) * sim.dt)
             else:

@@ -20,7 +20,11 @@ Records: well pressure, injected volume and cracks against time.  The breakdown 
 is the peak before the first drop of the well pressure (by more than
 :data:`BREAKDOWN_DROP`) once cracks have appeared at the well (within :data:`NEAR_WELL`
 well radii), watched after every coupling step (:class:`BreakdownWatch`): it does not
-depend on how many records are asked for, nor on how far apart the flow steps are.
+depend on how many records are asked for, and the flow step's length moves it by 1-3 %
+(below).  Between flow steps the well's domain takes the injected fluid undrained, so the
+pressure it shows is a small sawtooth whose tops stand up to ~0.5 % above the pressures
+of the flow steps (600 discs); the peak can be one of those tops: Pb is known to about
+that.
 
 Time scaling.  A 50 m sample of coal discs has a mechanical step of ~8e-5 s: the paper's
 400 s of injection would be 5e6 steps.  Two exact rescalings of the fluid equations
@@ -30,11 +34,11 @@ Time scaling.  A 50 m sample of coal discs has a mechanical step of ~8e-5 s: the
   ``t / S``.  The pressures at each scaled time are those of the field at ``S`` times
   it; the discs, quasi-static, only see their loads change ``S`` times faster.  At the
   paper's radii (2127 discs, ``benchmarks/injection_breakdown.py``, procedure 6) the
-  breakdown pressure moves -1.6 % from the default S 100 to 33 and +4.0 % to 300 (seed
-  1: -3.2 %, +3.3 %), and -1.1 % with flow steps 3.3x shorter (``flow_every`` 15).
+  breakdown pressure moves -1.8 % from the default S 100 to 33 and +4.0 % to 300 (seed
+  1: -3.2 %, +3.3 %), and -1.2 % with flow steps 3.3x shorter (``flow_every`` 15).
   Until procedure 5 it moved -17 % to S 33: the watch saw the well's pressure only after
   each flow step, and when the first bond at the well breaks and its pore joins the
-  well's domain the pressure drops by ~1.6 % (0.2 MPa) within one flow step; at the
+  well's domain the pressure drops by 1.7 % (11.89 -> 11.69 MPa) within one flow step; at the
   default's flow step, 50 dt S = 0.40 s of field time, the well pressurises by 0.30 MPa
   (2.6 %) per flow step, so the drop never showed and the watch froze on the later peak
   of the pressure curve (14.0 MPa against 11.9).  Now the watch sees every coupling step,
