@@ -111,22 +111,28 @@ def test_record_resumes_and_matches_a_fresh_sweep(tmp_path):
     assert again.results[:3] == first.results
 
 
+def _kill_a_sweep_midway(params, record, options, lines, timeout):
+    """Run ``sweep(slow_square, params, record=record, **options)`` in a fresh process and
+    kill it (SIGKILL) once the record holds ``lines`` runs; returns its stderr."""
+    code = ("import sys; sys.path.insert(0, %r); from fracrock.sweep import sweep; "
+            "from tests.sweep_functions import slow_square; "
+            "sweep(slow_square, %r, record=%r, **%r)") % (str(Path(__file__).parents[1]), params, str(record), options)
+    proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True)
+    deadline = time.time() + timeout
+    while time.time() < deadline:
+        if record.exists() and len(record.read_text().splitlines()) >= lines:
+            break
+        time.sleep(0.05)
+    os.kill(proc.pid, signal.SIGKILL)
+    return proc.communicate()[1]
+
+
 def test_a_killed_sweep_resumes_where_it_stopped(tmp_path):
     """Kill a sweep process after some runs are recorded; the resumed sweep runs only the
     rest, and its results equal an uninterrupted sweep's."""
     record = tmp_path / "runs.jsonl"
     params = [dict(x=x, delay=0.3) for x in range(12)]
-    code = ("import sys; sys.path.insert(0, %r); from fracrock.sweep import sweep; "
-            "from tests.sweep_functions import slow_square; "
-            "sweep(slow_square, %r, record=%r, workers=1)") % (str(Path(__file__).parents[1]), params, str(record))
-    proc = subprocess.Popen([sys.executable, "-c", code])
-    deadline = time.time() + 60
-    while time.time() < deadline:
-        if record.exists() and len(record.read_text().splitlines()) >= 3:
-            break
-        time.sleep(0.05)
-    os.kill(proc.pid, signal.SIGKILL)
-    proc.wait()
+    _kill_a_sweep_midway(params, record, dict(workers=1), lines=3, timeout=60)
     done = len(Record(record))
     assert 3 <= done < len(params), "the sweep was not stopped midway"
     resumed = sweep(slow_square, params, record=record, workers=1)
@@ -229,18 +235,7 @@ def test_a_killed_shared_sweep_resumes_from_the_runs_it_sent(tmp_path):
     the resumed sweep runs only the rest."""
     record = tmp_path / "runs.jsonl"
     params = [dict(x=x, delay=0.3) for x in range(12)]  # two shares of 6 runs, 1.8 s each
-    code = ("import sys; sys.path.insert(0, %r); from fracrock.sweep import sweep; "
-            "from tests.sweep_functions import slow_square; "
-            "sweep(slow_square, %r, record=%r, workers=2, seconds_per_cost=1e-3)"
-            ) % (str(Path(__file__).parents[1]), params, str(record))
-    proc = subprocess.Popen([sys.executable, "-c", code], stderr=subprocess.PIPE, text=True)
-    deadline = time.time() + 120
-    while time.time() < deadline:
-        if record.exists() and len(record.read_text().splitlines()) >= 2:
-            break
-        time.sleep(0.05)
-    os.kill(proc.pid, signal.SIGKILL)
-    err = proc.communicate()[1]
+    err = _kill_a_sweep_midway(params, record, dict(workers=2, seconds_per_cost=1e-3), lines=2, timeout=120)
     assert "ShortSweepWarning" in err and "serially (one worker) it would finish sooner" in err
     done = len(Record(record))
     # Streamed: 2 or a few more.  Sent with their share's end, the runs would come 6 at once.
