@@ -692,24 +692,19 @@ def _fluxes(network, conductance, pressure, active_edges, pressure_low=None):
     6 of 12 when the corrections are added to ``p`` itself).
     """
     n = network.n_nodes
-    if active_edges.all():  # the usual case: no copies of the edge arrays
-        e0, e1 = network.edges[:, 0], network.edges[:, 1]
-        drop = pressure[e0] - pressure[e1]
-        if pressure_low is not None:
-            drop += pressure_low[e0] - pressure_low[e1]
-        flux = conductance * drop
-        return flux, np.bincount(e0, flux, minlength=n) - np.bincount(e1, flux, minlength=n)
-    flux = np.zeros(network.n_edges)
-    e = network.edges[active_edges]
-    drop = pressure[e[:, 0]] - pressure[e[:, 1]]
+    e0, e1 = network.edges[:, 0], network.edges[:, 1]
+    every = active_edges.all()  # the usual case: no copies of the edge arrays
+    a0, a1 = (e0, e1) if every else (e0[active_edges], e1[active_edges])
+    drop = pressure[a0] - pressure[a1]
     if pressure_low is not None:
-        drop += pressure_low[e[:, 0]] - pressure_low[e[:, 1]]
-    flux[active_edges] = conductance[active_edges] * drop
+        drop += pressure_low[a0] - pressure_low[a1]
+    if every:
+        flux = conductance * drop
+    else:  # inactive edges carry nothing
+        flux = np.zeros(network.n_edges)
+        flux[active_edges] = conductance[active_edges] * drop
     # Net rate leaving each node through its edges = rate injected there.
-    outflow = np.bincount(network.edges[:, 0], flux, minlength=n) - np.bincount(
-        network.edges[:, 1], flux, minlength=n
-    )
-    return flux, outflow
+    return flux, np.bincount(e0, flux, minlength=n) - np.bincount(e1, flux, minlength=n)
 
 
 def _global_balance(flux, inflow, fixed, active, source, boundary_edges):
