@@ -76,7 +76,7 @@ from ..materials import COAL, Material, preset
 from ..servo import ServoWall
 
 __all__ = ["InjectionResult", "injection_test", "BreakdownWatch", "COAL_PIPES", "coal_injection_material", "BREAKDOWN_DROP",
-           "NEAR_WELL", "MEASURED_TENSILE_STRENGTH", "PAPER_R_MIN", "sample_size", "bond_strength_scale", "fracture_geometry",
+           "NEAR_WELL", "NEAR_OUTLINE", "DRAINED", "PropagationWatch", "propagation_peak", "MEASURED_TENSILE_STRENGTH", "PAPER_R_MIN", "sample_size", "bond_strength_scale", "fracture_geometry",
            "fracture_cluster", "fracture_tips"]
 
 #: A drop of the well pressure by this fraction of its peak marks breakdown.
@@ -84,6 +84,16 @@ BREAKDOWN_DROP = 0.01
 
 #: Cracks within this many well radii of the well are "at the well".
 NEAR_WELL = 3.0
+
+#: A crack of the fracture within this many mean disc radii of the sample's outline (the
+#: box walls) has reached the outline: it is a bond of the outer two layers of discs, whose
+#: pores drain to the far field.
+NEAR_OUTLINE = 3.0
+
+#: The well is drained when its pressure falls back to ``P0`` plus this fraction of
+#: ``Pb - P0``: the fracture has opened onto the drained outline (through parted contacts,
+#: not only through cracks: on coarse discs the cluster stops short of the outline).
+DRAINED = 0.1
 
 #: Pipe apertures of coal.  Assumed (paper 2 does not give them): a0 = 20 um at zero force,
 #: halved at F0 = 1e7 N (10 MPa over a 1 m contact of a 0.5 m disc and unit thickness), at
@@ -176,6 +186,9 @@ class InjectionResult:
     fluid: PoreFluid | None = field(default=None, repr=False)
     network_at_breakdown: dict | None = field(default=None, repr=False)
     half_length: np.ndarray | None = None  # m, the fracture's half-length at every record
+    propagation_pressure: float = float("nan")  # Pa, the highest well pressure after breakdown (PropagationWatch)
+    propagation_time: float = float("nan")      # s, when it was seen
+    outline_time: float = float("nan")          # s, when the fracture first reached the outline; nan if never
 
 
 class BreakdownWatch:
@@ -225,6 +238,92 @@ class BreakdownWatch:
         if self.cracked and pressure < (1 - BREAKDOWN_DROP) * self.peak_pressure:
             self.broke_down = True
         return False
+
+
+class PropagationWatch:
+    """The propagation pressure: the highest well pressure after breakdown while the
+    fracture grows, as a PFC user reads it off the pressure curve (watched, like
+    :class:`BreakdownWatch`, after every coupling step of :func:`injection_test`).
+
+    Breakdown (the peak before the first drop, :class:`BreakdownWatch`) is when the wall's
+    first bond breaks and its pore joins the well's: an *initiation* pressure.  After the
+    drop the pressure usually climbs again while the cracks grow, to the curve's second
+    peak, and falls for good once they take the fluid faster than it comes; that peak is
+    the pressure that drives the fracture.  It is watched from the first pressure after
+    the drop until the fracture (the crack cluster connected to the well,
+    :func:`fracture_cluster`) first reaches the sample's outline (:data:`NEAR_OUTLINE`)
+    or the well is drained (its pressure back within :data:`DRAINED` of ``P0``), or the
+    run's end: once the fracture opens onto the drained outline the well's pressure
+    swings between ``P0`` and what re-opens the cracks, and those peaks drive no
+    fracture.  On a curve that only falls after breakdown, it is the first pressure
+    after the drop (below Pb).
+
+    Attributes
+    ----------
+    pressure : float
+        Pa, the highest pressure seen while watching; nan before breakdown.
+    time : float
+        s, when it was seen.
+    outline_time : float
+        s, when the fracture reached the outline or the well drained (the watch
+        closed); nan while open.
+    watching : bool
+        False before :meth:`start` and after :meth:`close`.
+    """
+
+    def __init__(self):
+        self.pressure, self.time, self.outline_time = float("nan"), float("nan"), float("nan")
+        self.watching = self.closed = False
+        self.cracks_checked = 0  # cracks looked at for the outline (injection_test's bookkeeping)
+
+    def start(self):
+        """Breakdown has come: watch from the next pressure on (once)."""
+        if not self.closed:
+            self.watching = True
+
+    def see(self, time: float, pressure: float) -> bool:
+        """Take the well pressure (Pa) at ``time`` (s); True when it is a new maximum."""
+        if not self.watching:
+            return False
+        if not pressure <= self.pressure:  # also the first (nan)
+            self.pressure, self.time = float(pressure), float(time)
+            return True
+        return False
+
+    def close(self, time: float):
+        """The fracture has reached the outline at ``time`` (s): the record is final."""
+        if not self.closed:
+            self.watching, self.closed, self.outline_time = False, True, float(time)
+
+
+def propagation_peak(time, pressure, breakdown_time: float, until: float = np.inf) -> tuple[float, float]:
+    """The propagation pressure read off a recorded pressure curve: the highest
+    ``pressure`` (Pa) at the times ``time`` (s) with ``breakdown_time < t <= until``
+    (:class:`PropagationWatch`'s rule on records: ``until`` the time the fracture reached
+    the outline, default the curve's end).  Returns ``(pressure, time)``, nan for a run
+    that never broke down or has no record in the window.  From records it can only be
+    lower than the watch's (the records sample the curve)."""
+    time, pressure = np.asarray(time, dtype=float), np.asarray(pressure, dtype=float)
+    if time.shape != pressure.shape or time.ndim != 1:
+        raise ValueError(f"time and pressure must be 1-D of one length, got {time.shape} and {pressure.shape}")
+    until = np.inf if np.isnan(until) else until
+    window = (time > breakdown_time) & (time <= until)
+    if not np.isfinite(breakdown_time) or not window.any():
+        return float("nan"), float("nan")
+    k = np.flatnonzero(window)[np.argmax(pressure[window])]
+    return float(pressure[k]), float(time[k])
+
+
+def reached_outline(crack_xy, cluster, wall_point, distance: float) -> bool:
+    """Whether any crack of ``cluster`` (mask) lies within ``distance`` (m) of the box's
+    outline (``wall_point``: points of the left, right, bottom and top walls)."""
+    xy = np.asarray(crack_xy, dtype=float).reshape(-1, 2)[np.asarray(cluster, dtype=bool)]
+    if len(xy) == 0:
+        return False
+    walls = np.asarray(wall_point, dtype=float)
+    gap = np.minimum.reduce([xy[:, 0] - walls[0, 0], walls[1, 0] - xy[:, 0], xy[:, 1] - walls[2, 1],
+                             walls[3, 1] - xy[:, 1]])
+    return bool(np.any(gap <= distance))
 
 
 def fracture_cluster(crack_xy, well_centre, link: float, start_radius: float, crack_pairs=None) -> np.ndarray:
@@ -452,9 +551,11 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         # The breakdown pressure, watched after every coupling step (the records only sample it).
         watch = BreakdownWatch()
         watch.see(0.0, pore.well_pressure, False)
+        # The propagation pressure, from breakdown until the fracture reaches the outline.
+        propagation = PropagationWatch()
     else:
         (sim, pore, servos, centre, well_radius, r_mean, beta, cracks_before, total, per_record, t0, injected0,
-         history, snapshot, done, watch, t_before) = resumed
+         history, snapshot, done, watch, propagation, t_before) = resumed
         t_specimen = t_install = t_start
         if progress:
             import sys
@@ -477,15 +578,36 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         xy = sim.cracks()["position"][cracks_before:]
         return bool(np.any(np.hypot(*(xy - np.asarray(centre)).T) <= at_well))
 
+    def fracture_at_outline():
+        """Whether the fracture (the cluster connected to the well) has reached the
+        outline; looked at again only when new cracks have come."""
+        if sim.n_cracks == propagation.cracks_checked:
+            return False
+        propagation.cracks_checked = sim.n_cracks
+        cracks = sim.cracks()
+        xy, pair = cracks["position"][cracks_before:], cracks["pair"][cracks_before:]
+        if len(xy) == 0:
+            return False
+        cluster = fracture_cluster(xy, centre, 4.0 * r_mean, at_well, pair)
+        return reached_outline(xy, cluster, sim.wall_point, NEAR_OUTLINE * r_mean)
+
     def see():
-        """Show the watch the well's pressure after every coupling step (undrained or
+        """Show the watches the well's pressure after every coupling step (undrained or
         flow): the first crack's drop lasts less than a flow step (module docstring)."""
         nonlocal snapshot
-        if watch.broke_down:
-            return
-        # The network at breakdown: kept at every new peak until the well breaks down.
-        if watch.see((sim.time - t0) * time_scale, pore.well_pressure, cracks_at_well()):
-            snapshot = _network_state(pore)
+        now = (sim.time - t0) * time_scale
+        if not watch.broke_down:
+            # The network at breakdown: kept at every new peak until the well breaks down.
+            if watch.see(now, pore.well_pressure, cracks_at_well()):
+                snapshot = _network_state(pore)
+            if not watch.broke_down:
+                return
+            propagation.start()  # the pressure that showed the drop is the first it sees
+        if propagation.watching:
+            propagation.see(now, pore.well_pressure)
+            drained = pore.well_pressure <= pore_pressure + DRAINED * (watch.peak_pressure - pore_pressure)
+            if fracture_at_outline() or drained:
+                propagation.close(now)
 
     while done < total:
         steps = min(per_record, total - done)
@@ -507,7 +629,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         report()
         if checkpoint is not None and (len(history["time"]) % checkpoint_every == 0 or done >= total):
             state = (sim, pore, servos, centre, well_radius, r_mean, beta, cracks_before, total, per_record, t0,
-                     injected0, history, snapshot, done, watch)
+                     injected0, history, snapshot, done, watch, propagation)
             _save_checkpoint(checkpoint, key, state, t_before + _time.perf_counter() - t_install)
         if progress:
             import sys
@@ -540,6 +662,8 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         fracture_half_length=half_length, fracture_angle=angle, n_cracks=int(len(kind)),
         n_tensile=int(np.sum(kind == 0)), n_shear=int(np.sum(kind == 1)), crack_xy=xy, crack_type=kind,
         crack_time=crack_time, counts=counts, half_length=half_lengths,
+        propagation_pressure=propagation.pressure, propagation_time=propagation.time,
+        outline_time=propagation.outline_time,
         fluid_mass_error=float(ledger["relative_error"]), time_scale=float(time_scale),
         fluid_stiffness_scale=beta,
         seconds=dict(specimen=t_specimen - t_start, install=t_install - t_specimen, injection=t_before + t_end - t_install,
@@ -624,7 +748,9 @@ def save_injection(result: InjectionResult, path) -> list:
 def injection_summary(result: InjectionResult) -> dict:
     """The command line's JSON (see ``python -m dem injection --help``)."""
     return dict(breakdown_pressure=result.breakdown_pressure, broke_down=result.broke_down,
-                breakdown_time=result.breakdown_time, fracture_half_length=result.fracture_half_length,
+                breakdown_time=result.breakdown_time, propagation_pressure=result.propagation_pressure,
+                propagation_time=result.propagation_time, outline_time=result.outline_time,
+                fracture_half_length=result.fracture_half_length,
                 fracture_angle=result.fracture_angle, n_cracks=result.n_cracks, n_tensile=result.n_tensile,
                 n_shear=result.n_shear, **result.counts, fluid_mass_error=result.fluid_mass_error,
                 simulated_time=float(result.time[-1]), time_scale=result.time_scale,
@@ -633,11 +759,13 @@ def injection_summary(result: InjectionResult) -> dict:
 
 #: Version of the injection procedure; part of every sweep run's parameters, so that a
 #: record file never hands back figures of an older procedure.
-PROCEDURE_VERSION = 6  # 2: cracks within 4 mean radii, or sharing a disc, are one fracture;
+PROCEDURE_VERSION = 7  # 2: cracks within 4 mean radii, or sharing a disc, are one fracture;
 #                        3: an intact bond in tension keeps a0 (PipeAperture.bonded_tension "closed");
 #                        4: frictionless box walls (the in-situ stresses reach the rock);
 #                        5: the breakdown pressure watched every flow step, not read from the records;
-#                        6: watched every coupling step, and a flow step at once after a bond breaks
+#                        6: watched every coupling step, and a flow step at once after a bond breaks;
+#                        7: the propagation pressure recorded (PropagationWatch), and a wing not grown
+#                           yet counts 0 in the half-length (it counted whole, fracture_geometry)
 
 
 def injection_run(s1: float, s2: float, pore_pressure: float, tensile_strength: float | None = None,

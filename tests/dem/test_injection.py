@@ -8,7 +8,7 @@ import pytest
 
 from dem.cli import main
 from dem.lab.injection import (BREAKDOWN_DROP, BreakdownWatch, bond_strength_scale, coal_injection_material,
-                                 fracture_geometry)
+                                 fracture_geometry, propagation_peak)
 from dem.papers import TABLE4, regression
 
 
@@ -21,7 +21,8 @@ def test_fast_injection_command(tmp_path, capsys):
     out = json.loads(capsys.readouterr().out)
     for key in ("breakdown_pressure", "fracture_half_length", "fracture_angle", "n_cracks", "n_tensile", "n_shear",
                 "n_discs", "n_contacts", "n_components", "n_domains", "n_boundary_domains", "n_pipes",
-                "fluid_mass_error", "simulated_time", "seconds"):
+                "fluid_mass_error", "simulated_time", "seconds", "propagation_pressure", "propagation_time",
+                "outline_time"):
         assert key in out, key
     assert out["broke_down"]
     assert out["n_domains"] == out["n_contacts"] - out["n_discs"] + out["n_components"]
@@ -89,9 +90,15 @@ def test_breakdown_pressure_does_not_depend_on_the_records():
     assert coarse.broke_down and fine.broke_down
     assert coarse.breakdown_pressure == fine.breakdown_pressure
     assert coarse.breakdown_time == fine.breakdown_time
+    # The propagation pressure too is watched every coupling step: the same in both, after
+    # breakdown, and at least what the records show of the curve in its window.
+    assert (coarse.propagation_pressure, coarse.propagation_time) == (fine.propagation_pressure, fine.propagation_time)
+    assert fine.propagation_time > fine.breakdown_time
     for run in (coarse, fine):
         before = run.time <= run.breakdown_time
         assert run.well_pressure[before].max() <= run.breakdown_pressure
+        from_records = propagation_peak(run.time, run.well_pressure, run.breakdown_time, run.outline_time)[0]
+        assert np.isnan(from_records) or from_records <= run.propagation_pressure
     # A coarse record falls on a fine one's flow step: the same value.
     common = np.isin(fine.time, coarse.time)
     np.testing.assert_array_equal(fine.well_pressure[common], coarse.well_pressure[np.isin(coarse.time, fine.time)])
@@ -99,6 +106,45 @@ def test_breakdown_pressure_does_not_depend_on_the_records():
     for t, p in enumerate([1.0, 2.0, 3.0, 2.9, 3.5, 3.6, 2.0]):
         watch.see(t, p, t >= 4)
     assert watch.broke_down and (watch.peak_pressure, watch.peak_time, watch.peak_index) == (3.6, 5, 5)
+
+
+def test_propagation_pressure_is_the_second_peak_of_a_curve():
+    """A synthetic curve: the rise to breakdown at 10 MPa (t 10 s), a 3 % drop as the first
+    crack's pore joins the well, a climb to the second peak, 12.5 MPa at t 16 s, while the
+    fracture grows, a fall, and once the fracture reaches the outline (t 30 s) a later
+    swing up to 13 MPa that drives no fracture.  Breakdown stays the first peak; the
+    propagation pressure is the second, from the watch fed the curve point by point and
+    from propagation_peak on the same curve read as records; with the window left open
+    to the end the later swing would be taken (so the outline matters); a curve that only
+    falls after breakdown gives its first pressure after the drop."""
+    from dem.lab.injection import PropagationWatch, propagation_peak
+
+    t = np.arange(0.0, 40.01, 0.5)
+    rise = 4.0 + 0.6 * t                                        # to 10 MPa at 10 s
+    second = 9.7 + 2.8 * np.exp(-((t - 16.0) / 3.0) ** 2)        # 12.5 MPa at 16 s
+    later = 6.0 + 7.0 * np.exp(-((t - 36.0) / 1.5) ** 2)         # 13 MPa at 36 s, after the outline
+    p = np.where(t <= 10.0, rise, np.where(t < 30.0, second, later)) * 1e6
+    p[t == 10.5] = 9.7e6                                         # the drop at breakdown
+    breakdown, propagation = BreakdownWatch(), PropagationWatch()
+    for time, pressure in zip(t, p):
+        if not breakdown.broke_down:
+            breakdown.see(time, pressure, time >= 8.0)
+            if not breakdown.broke_down:
+                continue
+            propagation.start()
+        propagation.see(time, pressure)
+        if time >= 30.0:
+            propagation.close(time)
+    assert (breakdown.peak_pressure, breakdown.peak_time) == (10e6, 10.0)
+    assert (propagation.pressure, propagation.time, propagation.outline_time) == (12.5e6, 16.0, 30.0)
+    assert propagation_peak(t, p, 10.0, 30.0) == (12.5e6, 16.0)
+    assert propagation_peak(t, p, 10.0) == (pytest.approx(13e6), 36.0)          # no outline: the later swing
+    assert propagation_peak(t, p, 10.0, float("nan")) == propagation_peak(t, p, 10.0)
+    falling = np.where(t <= 10.0, rise, 9.0 - 0.1 * (t - 10.0)) * 1e6
+    assert propagation_peak(t, falling, 10.0, 30.0) == (pytest.approx(8.95e6), 10.5)
+    assert np.isnan(propagation_peak(t, p, float("nan"))[0])                     # never broke down
+    with pytest.raises(ValueError, match="1-D of one length"):
+        propagation_peak(t, p[:-1], 10.0)
 
 
 def test_every_broken_bond_gets_a_flow_step_before_the_next_undrained_step(monkeypatch):
