@@ -380,7 +380,14 @@ def fracture_geometry(crack_xy, well_centre, link: float, start_radius: float, c
     paper 2's base run: the fracture crosses the pores it opens), so
     :func:`injection_test` links within 4 mean radii.  The tips are the cluster's
     extremes along its principal axis, one on each side of the well; the half-length is
-    their mean distance from the well."""
+    their mean distance from the well (along the axis), half the tip-to-tip length.  A
+    wing that has not grown yet has its tip at the well (distance 0): a fracture of one
+    wing 44 m long has a half-length of 22 m.  (Until procedure 7 the missing wing was
+    left out of the mean, so that one wing counted whole: on the field model the
+    half-length read 43.9 m at 40 s and fell to 25.2 m at 45 s when the other wing's
+    first crack, 2.3 m from the well, came; the fracture had not healed.)  The cluster
+    only grows (cracks do not heal, and links are never lost), so each wing's extreme,
+    and the half-length, only grow while the axis stays put."""
     crack_xy = np.asarray(crack_xy, dtype=float).reshape(-1, 2)
     centre = np.asarray(well_centre, dtype=float)
     if len(crack_xy) == 0:
@@ -389,10 +396,11 @@ def fracture_geometry(crack_xy, well_centre, link: float, start_radius: float, c
     if not cluster.any():
         return 0.0, float("nan")
     if cluster.sum() < 2:
-        return float(np.hypot(*(crack_xy[cluster][0] - centre))), float("nan")
+        # One crack: one wing from the well to it, the other not grown.
+        return 0.5 * float(np.hypot(*(crack_xy[cluster][0] - centre))), float("nan")
     tips, axis = fracture_tips(crack_xy, centre, cluster)
     along = (tips - centre) @ axis
-    half_length = float(np.mean([t for t in np.abs(along) if t > 0] or [0.0]))
+    half_length = 0.5 * float(np.sum(np.abs(along)))  # a missing wing's tip is the well: 0
     angle = float(np.degrees(np.arctan2(axis[1], axis[0])))
     angle = (angle + 90.0) % 180.0 - 90.0
     if angle == -90.0:

@@ -198,14 +198,34 @@ def test_fracture_geometry_of_a_straight_crack():
 def test_cracks_whose_bonds_share_a_disc_are_one_fracture():
     """Broken bonds 2 m apart along x, beyond the 1 m link, are one fracture when each
     shares a disc with the next (a fracture winding between discs); without the pairs
-    only the crack at the well counts."""
+    only the crack at the well counts.  The fracture has one wing, 10 m: half-length 5 m."""
     cracks = np.column_stack([np.arange(0.0, 10.1, 2.0), np.zeros(6)])
     pairs = np.column_stack([np.arange(6), np.arange(1, 7)])  # bond k joins discs k, k + 1
     assert fracture_geometry(cracks, (0.0, 0.0), link=1.0, start_radius=0.5)[0] == 0.0
     half, angle = fracture_geometry(cracks, (0.0, 0.0), link=1.0, start_radius=0.5, crack_pairs=pairs)
-    assert half == pytest.approx(10.0) and angle == pytest.approx(0.0, abs=1e-9)
+    assert half == pytest.approx(5.0) and angle == pytest.approx(0.0, abs=1e-9)
     with pytest.raises(ValueError, match="crack_pairs"):
         fracture_geometry(cracks, (0.0, 0.0), 1.0, 0.5, crack_pairs=pairs[:3])
+
+
+def test_the_half_length_of_a_growing_fracture_never_falls():
+    """A fracture grows one wing first, along x from the well to 10 m, then the other
+    wing from -0.5 m to -4 m: the half-length is half the tip-to-tip length, 5 m with one
+    wing (its other tip at the well), and it grows by half of each new crack's reach as
+    the second wing comes (until procedure 7 a missing wing was left out of the mean: 10
+    m with one wing, then (10 + 0.5) / 2 = 5.25 m when the second wing's first crack came,
+    the jump seen on the field model).  Replayed crack by crack as injection_test
+    replays its records, it never falls."""
+    first = np.column_stack([np.arange(0.5, 10.01, 0.5), np.zeros(20)])
+    second = np.column_stack([-np.arange(0.5, 4.01, 0.5), np.zeros(8)])
+    cracks = np.vstack([first, second])
+    halves = [fracture_geometry(cracks[:k], (0.0, 0.0), link=0.75, start_radius=1.0)[0]
+              for k in range(1, len(cracks) + 1)]
+    assert halves[0] == pytest.approx(0.25)             # one crack 0.5 m out: one wing of 0.5 m
+    assert halves[19] == pytest.approx(5.0)             # one wing of 10 m
+    assert halves[20] == pytest.approx(5.25)            # and the other's first crack, 0.5 m
+    assert halves[-1] == pytest.approx(7.0)             # (10 + 4) / 2
+    assert np.all(np.diff(halves) >= 0)
 
 
 def test_hubbert_willis_data_give_its_coefficients():
