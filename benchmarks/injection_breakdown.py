@@ -185,6 +185,8 @@ VARIANTS = {
     "S 300, flow 15": ("time scale 300, a flow step every 15 steps", dict(time_scale=300.0, flow_every=15), 1.0),
     # Towards the limit: a slower rock loading at the same 0.13 s flow step as S 33's
     # default, and S 33 with a ten times finer flow step.
+    # The propagation pressure's convergence (procedure 7): a third factor of 3 below S 33.
+    "S 11": ("time scale 11.1", dict(time_scale=11.1), 1.0),
     "S 11, flow 150": ("time scale 11.1, a flow step every 150 steps", dict(time_scale=11.1, flow_every=150), 1.0),
     "S 33, flow 15": ("time scale 33, a flow step every 15 steps", dict(time_scale=33.0, flow_every=15), 1.0),
     # The default S with the flow step of S 33's default (0.13 s of field time), and S 300 likewise.
@@ -217,9 +219,14 @@ def run(name, discs, seconds, seed):
     hw = hubbert_willis(loads["s1"], loads["s2"], st, loads["pore_pressure"])
     return dict(name=name, what=what, discs=int(result.counts["n_discs"]), seed=seed,
                 breakdown_pressure=result.breakdown_pressure, broke_down=result.broke_down,
-                breakdown_time=result.breakdown_time, hubbert_willis=hw, n_cracks=result.n_cracks,
+                breakdown_time=result.breakdown_time, propagation_pressure=result.propagation_pressure,
+                propagation_time=result.propagation_time, outline_time=result.outline_time,
+                hubbert_willis=hw, n_cracks=result.n_cracks,
                 fracture_half_length=result.fracture_half_length, fluid_mass_error=result.fluid_mass_error,
-                cpu_seconds=time.process_time() - cpu, load=os.getloadavg()[0])
+                cpu_seconds=time.process_time() - cpu, load=os.getloadavg()[0],
+                # The curves, for reading either pressure off them afterwards.
+                time_history=result.time.tolist(), pressure_history=result.well_pressure.tolist(),
+                crack_history=result.cracks.tolist(), half_length_history=result.half_length.tolist())
 
 
 def dry_run(discs, seed, well_radius=2.0, loads="base"):
@@ -272,7 +279,9 @@ def main(argv=None) -> int:
             f.write(json.dumps(row) + "\n")
         print(f"{name:16s} {row['what']:32s} seed {seed} Pb {row['breakdown_pressure'] / 1e6:6.2f} MPa  "
               f"Pb/HW {row['breakdown_pressure'] / row['hubbert_willis']:5.2f}  broke {row['broke_down']!s:5s} "
-              f"at {row['breakdown_time']:6.1f} s  cracks {row['n_cracks']:4d}  CPU {row['cpu_seconds']:5.0f} s  "
+              f"at {row['breakdown_time']:6.1f} s  Pp {row['propagation_pressure'] / 1e6:6.2f} MPa at "
+              f"{row['propagation_time']:6.1f} s (outline {row['outline_time']:6.1f} s)  "
+              f"cracks {row['n_cracks']:4d}  half {row['fracture_half_length']:5.1f} m  CPU {row['cpu_seconds']:5.0f} s  "
               f"load {row['load']:.1f}", flush=True)
     return 0
 

@@ -209,6 +209,7 @@ def run(name, s2, discs, seconds, seed):
                  result.breakdown_pressure) if result.network_at_breakdown is not None else float("nan")
     return dict(name=name, what=what, s2=s2, discs=int(result.counts["n_discs"]), seed=seed,
                 breakdown_pressure=result.breakdown_pressure, broke_down=result.broke_down, breakdown_time=t_b,
+                propagation_pressure=result.propagation_pressure, propagation_time=result.propagation_time,
                 hubbert_willis=hw, haimson_fairhurst=hf, n_cracks=result.n_cracks,
                 k=seen["k"], phi=seen["phi"], diffusivity=seen["diffusivity"], a=seen["a"],
                 flow_step=seen["flow_step"], diffusion_length=length, wall_excess=wall,
@@ -237,8 +238,8 @@ def slope(rows, key):
 
 
 def table(rows):
-    lines = ["variant       s2 MPa  Pb MPa  /HW   t_b s  cracks  k m^2     D m^2/s  l/a    wall   CPU s",
-             "------------  ------  ------  ----  -----  ------  --------  -------  -----  -----  -----"]
+    lines = ["variant       s2 MPa  Pb MPa  /HW   t_b s  Pp MPa  cracks  k m^2     D m^2/s  l/a    wall   CPU s",
+             "------------  ------  ------  ----  -----  ------  ------  --------  -------  -----  -----  -----"]
     for r in rows:
         if r["name"] in DRY:
             lines.append(f"{r['name']:12s}  {r['s2'] / 1e6:6.2f}  first bond {r['first_bond'] / 1e6:6.2f}, "
@@ -247,7 +248,7 @@ def table(rows):
         else:
             lines.append(f"{r['name']:12s}  {r['s2'] / 1e6:6.2f}  {r['breakdown_pressure'] / 1e6:6.2f}  "
                          f"{r['breakdown_pressure'] / r['hubbert_willis']:4.2f}  {r['breakdown_time']:5.1f}  "
-                         f"{r['n_cracks']:6d}  {r['k']:8.2e}  {r['diffusivity']:7.1e}  "
+                         f"{r.get('propagation_pressure', float('nan')) / 1e6:6.2f}  {r['n_cracks']:6d}  {r['k']:8.2e}  {r['diffusivity']:7.1e}  "
                          f"{r['diffusion_length'] / r['a']:5.2f}  {r['wall_excess']:5.2f}  {r['cpu_seconds']:5.0f}")
     lines.append("")
     lines.append("dPb/ds2 (HW 3, HF 1.5 at eta 0):")
@@ -257,7 +258,8 @@ def table(rows):
         if name in DRY:
             lines.append(f"  {name}: first bond {slope(mine, 'first_bond'):+.2f}, cracks at 3 a {slope(mine, 'runaway'):+.2f}")
         else:
-            lines.append(f"  {name}: {slope(mine, 'breakdown_pressure'):+.2f}  (l/a "
+            pp = slope(mine, "propagation_pressure") if all("propagation_pressure" in r for r in mine) else np.nan
+            lines.append(f"  {name}: Pb {slope(mine, 'breakdown_pressure'):+.2f}, Pp {pp:+.2f}  (l/a "
                          f"{min(r['diffusion_length'] / r['a'] for r in mine):.2f}-"
                          f"{max(r['diffusion_length'] / r['a'] for r in mine):.2f}, wall excess "
                          f"{min(r['wall_excess'] for r in mine):.2f}-{max(r['wall_excess'] for r in mine):.2f})")

@@ -4,8 +4,9 @@ scale S and the fluid-stiffness scale beta (dem.lab.injection's docstring).
     python benchmarks/injection_scaling.py [--discs N] [--time-scale S] [--seeds 0 1]
 
 Runs paper 2's base case (s1 9.36, s2 7.2, P0 4 MPa, 8.676 m^3/h for 400 s) at S / 3, S and
-3 S, and at beta x 3, and prints the breakdown pressure of each beside the reference run
-(S / 3: the slowest, most nearly quasi-static) and the relative change.  The issue's check:
+3 S, and at beta x 3, and prints the breakdown pressure and the propagation pressure
+(:class:`dem.lab.injection.PropagationWatch`) of each beside the reference run (S / 3:
+the slowest, most nearly quasi-static) and the relative changes.  The issue's check:
 less than 5 % between S / 3 and S.
 """
 
@@ -25,28 +26,34 @@ def main(argv=None) -> int:
     parser.add_argument("--discs", type=int, default=None, help="about this many discs (default: the paper's radii)")
     parser.add_argument("--time-scale", type=float, default=100.0)
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
+    parser.add_argument("--time", type=float, default=400.0, help="field injection time, s (paper: 400)")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args(argv)
     S = args.time_scale
     rows = []
     for seed in args.seeds:
-        base = None
+        base = base_p = None
         for label, scale, beta_factor in (("S/3", S / 3, 1.0), ("S", S, 1.0), ("3 S", 3 * S, 1.0),
                                           ("S, beta x 3", S, 3.0)):
-            t0 = time.perf_counter()
-            kwargs = dict(n=args.discs, time_scale=scale, seed=seed)
+            t0, cpu = time.perf_counter(), time.process_time()
+            kwargs = dict(n=args.discs, time_scale=scale, seed=seed, injection_time=args.time)
             if beta_factor != 1.0:
                 kwargs["fluid_stiffness_scale"] = beta_factor * base_beta
             result = injection_test(**kwargs)
             if base is None:
                 base, base_beta = result.breakdown_pressure, result.fluid_stiffness_scale
+                base_p = result.propagation_pressure
             rows.append(dict(seed=seed, run=label, time_scale=scale, beta=result.fluid_stiffness_scale,
                              breakdown_pressure=result.breakdown_pressure, broke_down=result.broke_down,
                              change=result.breakdown_pressure / base - 1.0, half_length=result.fracture_half_length,
-                             seconds=time.perf_counter() - t0))
+                             propagation_pressure=result.propagation_pressure,
+                             propagation_change=result.propagation_pressure / base_p - 1.0,
+                             seconds=time.perf_counter() - t0, cpu_seconds=time.process_time() - cpu))
             r = rows[-1]
             print(f"seed {seed}  {label:12s} S {scale:7.1f}  beta {r['beta']:7.1f}  Pb {r['breakdown_pressure'] / 1e6:7.3f} MPa"
-                  f"  ({100 * r['change']:+.1f} % vs S/3)  L {r['half_length']:.1f} m  {r['seconds']:.0f} s", flush=True)
+                  f"  ({100 * r['change']:+.1f} % vs S/3)  Pp {r['propagation_pressure'] / 1e6:7.3f} MPa "
+                  f"({100 * r['propagation_change']:+.1f} %)  L {r['half_length']:.1f} m  {r['seconds']:.0f} s wall, "
+                  f"{r['cpu_seconds']:.0f} CPU s", flush=True)
     if args.json:
         print(json.dumps(rows, indent=1))
     return 0

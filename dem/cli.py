@@ -41,7 +41,12 @@ def build_parser():
     lab.add_argument("--seed", type=seed, default=0)
     lab.add_argument("--confining-stress", type=float, help="biaxial confinement, Pa")
     lab.add_argument("--json", action="store_true")
-    inj = sub.add_parser("injection", help="hydraulic fracturing: injection into a borehole (paper 2, dem.fluid)")
+    inj = sub.add_parser("injection", help="hydraulic fracturing: injection into a borehole (paper 2, dem.fluid)",
+                         description="Prints breakdown_pressure (Pa: the peak before the first drop, the wall's first "
+                                     "bond) and propagation_pressure (Pa: the highest pressure after it while the "
+                                     "fracture grows, until it reaches the outline), their times, the fracture's "
+                                     "half-length and angle, crack and network counts, the fluid ledger "
+                                     "(dem.lab.injection.injection_summary).")
     inj.add_argument("--preset", default="coal", help="material preset (coal: paper 2)")
     inj.add_argument("--size", type=float, nargs="+", default=[50.0], metavar="L",
                      help="side of the square sample, or its width and height, m (paper: 50; field model: 150 75)")

@@ -97,6 +97,9 @@ print(f"breakdown pressure {base.breakdown_pressure / 1e6:.2f} MPa at {base.brea
       f"{base.n_cracks} cracks ({base.n_tensile} tensile), half-length {base.fracture_half_length:.1f} m at "
       f"{base.fracture_angle:.0f} degrees from s1; fluid ledger {base.fluid_mass_error:.1e}; "
       f"{base.seconds['total']:.0f} s")
+print(f"propagation pressure (the highest after breakdown while the fracture grows) "
+      f"{base.propagation_pressure / 1e6:.2f} MPa at {base.propagation_time:.0f} s; the fracture reached the "
+      f"outline (or the well drained) at {base.outline_time:.0f} s")
 print(f"fluid step: the explicit scheme's limit {base.fluid.explicit_time_step():.2e} s against the mechanical "
       f"step {base.fluid.sim.dt:.2e} s (scaled time)")
 explicit = injection_test(n=n_discs, s1=s1, s2=s2, pore_pressure=p0, scheme="explicit")
@@ -105,6 +108,7 @@ print(f"explicit (PFC2D) scheme: breakdown {explicit.breakdown_pressure / 1e6:.2
 checks.append(("implicit and explicit schemes agree on Pb within 5 %",
                abs(explicit.breakdown_pressure / base.breakdown_pressure - 1) < 0.05))
 checks.append(("base run breaks down", base.broke_down))
+checks.append(("the propagation pressure comes after breakdown", base.propagation_time > base.breakdown_time))
 checks.append(("fluid ledger closes to 1e-6", base.fluid_mass_error < 1e-6))
 checks.append(("fracture within 30 degrees of s1", abs(base.fracture_angle) < 30))
 
@@ -112,6 +116,7 @@ fig, axes = plt.subplots(1, 2, figsize=(12, 5))
 ax = axes[0]
 ax.plot(base.time, base.well_pressure / 1e6, label="well pressure")
 ax.axhline(base.breakdown_pressure / 1e6, color="C3", ls=":", label="breakdown")
+ax.axhline(base.propagation_pressure / 1e6, color="C1", ls="-.", label="propagation")
 ax.axhline(hw_base / 1e6, color="k", ls="--", lw=1, label="Hubbert-Willis")
 ax.set_xlabel("time (s)")
 ax.set_ylabel("pressure (MPa)")
@@ -135,12 +140,16 @@ fig.savefig(figure_path("06_base_run.png"), dpi=110)
 # %%
 rows, results, _ = orthogonal_design(FAST, n=n_discs, workers=WORKERS, record=record)
 pb = np.array([r["breakdown_pressure"] for r in results]) / 1e6
+pp = np.array([r["propagation_pressure"] for r in results]) / 1e6
 st, s2s, s1s, p0s = (np.array(v, dtype=float) for v in zip(*[(r[3], r[2], r[1] * r[2], r[4]) for r in rows]))
 a, c, R = regression(st, s1s, s2s, p0s, pb)
-print(comparison_table([(f"run {row[0]}", row[5], hubbert_willis(row[3], row[1] * row[2], row[2], row[4]), v)
-                        for row, v in zip(rows, pb)], headers=("Pb (MPa)", "paper", "Hubbert-Willis", "this code")))
+print(comparison_table([(f"run {row[0]}", row[5], hubbert_willis(row[3], row[1] * row[2], row[2], row[4]), v, w)
+                        for row, v, w in zip(rows, pb, pp)],
+                       headers=("Pb (MPa)", "paper", "Hubbert-Willis", "this code: Pb", "propagation")))
 print(f"Eq. 10 fit: a {a:.3f} (paper {PAPER_FIT['a']}, Hubbert-Willis 1), c {c:.3f} (paper {PAPER_FIT['c']}, "
       f"Hubbert-Willis 3), R {R:.3f}")
+a_p, c_p, R_p = regression(st, s1s, s2s, p0s, pp)
+print(f"Eq. 10 fit on the propagation pressure: a {a_p:.3f}, c {c_p:.3f}, R {R_p:.3f}")
 checks.append(("a > 0 (Pb rises with st)", a > 0))
 checks.append(("c > 0 (Pb rises with s2)", c > 0))
 
@@ -326,7 +335,8 @@ field = injection_test(n=n_discs, s1=13.88e6, s2=9.25e6, pore_pressure=6.64e6, t
                        rate=10.48 / 3600, injection_time=400.0)
 hw_field = hubbert_willis(2.0e6, 13.88e6, 9.25e6, 6.64e6)
 print(f"field case: breakdown {field.breakdown_pressure / 1e6:.2f} MPa (field 45.10, PFC2D 46.43, Eq. 10 46.3, "
-      f"Hubbert-Willis {hw_field / 1e6:.2f}); half-length {field.fracture_half_length:.1f} m (field 60-70 m)")
+      f"Hubbert-Willis {hw_field / 1e6:.2f}), propagation {field.propagation_pressure / 1e6:.2f} MPa; "
+      f"half-length {field.fracture_half_length:.1f} m (field 60-70 m)")
 checks.append(("field case breaks down", field.broke_down))
 
 # %% [markdown]
@@ -385,9 +395,13 @@ checks.append(("field case breaks down", field.broke_down))
 # %%
 print(comparison_table([
     ("base run Pb (MPa)", None, hw_base / 1e6, base.breakdown_pressure / 1e6),
+    ("base run propagation pressure (MPa)", None, None, base.propagation_pressure / 1e6),
     ("Eq. 10 a", PAPER_FIT["a"], HUBBERT_WILLIS["a"], a),
     ("Eq. 10 c", PAPER_FIT["c"], HUBBERT_WILLIS["c"], c),
+    ("Eq. 10 a, propagation pressure", PAPER_FIT["a"], HUBBERT_WILLIS["a"], a_p),
+    ("Eq. 10 c, propagation pressure", PAPER_FIT["c"], HUBBERT_WILLIS["c"], c_p),
     ("field Pb (MPa)", 45.10, hw_field / 1e6, field.breakdown_pressure / 1e6),
+    ("field propagation pressure (MPa)", 45.10, None, field.propagation_pressure / 1e6),
     ("field half-length (m)", 65.0, None, field.fracture_half_length),
     ("fluid ledger, base run", None, 0.0, base.fluid_mass_error),
 ]))

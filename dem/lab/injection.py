@@ -26,6 +26,15 @@ pressure it shows is a small sawtooth whose tops stand up to ~0.5 % above the pr
 of the flow steps (600 discs); the peak can be one of those tops: Pb is known to about
 that.
 
+The propagation pressure is the highest well pressure after breakdown while the
+fracture grows (:class:`PropagationWatch`): from the drop until the fracture first
+reaches the sample's outline or the well drains, watched likewise.  Breakdown is the
+wall's first bond breaking and its pore joining the well's (an initiation pressure);
+after the drop the pressure often climbs again as the cracks grow, to the curve's
+second peak (base run at the paper's radii: Pb 11.89 MPa at 9.9 s, propagation
+14.20 MPa at 15.4 s), and falls for good once they take the fluid faster than it comes.
+A PFC2D user reading "the peak" off the curve reads the higher of the two.
+
 Time scaling.  A 50 m sample of coal discs has a mechanical step of ~8e-5 s: the paper's
 400 s of injection would be 5e6 steps.  Two exact rescalings of the fluid equations
 (``(V / K_f) dp/dt = sum C dp + s``, ``C ~ 1 / mu``) make it affordable:
@@ -161,7 +170,10 @@ def coal_injection_material(size: float | tuple = 50.0, n: int | None = None, te
 
 @dataclass(eq=False)
 class InjectionResult:
-    """Histories (one entry per record; times are field times, s) and derived figures."""
+    """Histories (one entry per record; times are field times, s) and derived figures:
+    the breakdown pressure (:class:`BreakdownWatch`) and the propagation pressure
+    (:class:`PropagationWatch`), both watched after every coupling step, not read from
+    the records."""
 
     time: np.ndarray
     well_pressure: np.ndarray     # Pa
@@ -754,7 +766,10 @@ def save_injection(result: InjectionResult, path) -> list:
 
 
 def injection_summary(result: InjectionResult) -> dict:
-    """The command line's JSON (see ``python -m dem injection --help``)."""
+    """The command line's JSON (see ``python -m dem injection --help``): the issue's keys
+    and ``broke_down``, ``breakdown_time`` (s), ``propagation_pressure`` (Pa),
+    ``propagation_time`` (s), ``outline_time`` (s: when the fracture reached the outline
+    or the well drained; NaN if never), ``time_scale``, ``fluid_stiffness_scale``."""
     return dict(breakdown_pressure=result.breakdown_pressure, broke_down=result.broke_down,
                 breakdown_time=result.breakdown_time, propagation_pressure=result.propagation_pressure,
                 propagation_time=result.propagation_time, outline_time=result.outline_time,
