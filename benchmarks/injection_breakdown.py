@@ -108,6 +108,53 @@ peak is not converged in S (13.24-13.30, 14.02-14.05, 15.26-15.27 MPa at S 33, 1
 comes, and how fast they grow in field time depends on how many mechanical steps a
 field second has.
 
+The propagation pressure (procedure 7, :class:`dem.lab.injection.PropagationWatch`: the
+highest well pressure after breakdown until the fracture reaches the outline or the well
+drains), against the time scale and the flow step, seeds 0 and 1, 60 s of injection
+(every window closed by 41 s), 5-58 CPU s a run on one thread, load 3-5 on two cores
+(``--time 60 --seeds 0 1 --only base "S 33" "S 300" "S 100, flow 15" "S 33, flow 15"
+"S 300, flow 15" "S 11" --out benchmarks/out/propagation.jsonl``).  Pb and Pp in MPa,
+"at" their field times in s, "outline" when the window closed:
+
+=====================  ====  =====  =====  =====  =====  =======  ======  ======
+run                    seed  Pb     at s   Pp     at s   outline  cracks  CPU s
+=====================  ====  =====  =====  =====  =====  =======  ======  ======
+S 11.1                 0     11.61  9.5    12.98  13.7   24.6     33      48
+S 33                   0     11.68  9.6    13.30  14.1   20.8     24      18
+S 33, flow every 15    0     11.62  9.5    13.27  14.1   20.7     24      49
+S 100 (base)           0     11.89  9.9    14.20  15.4   27.6     32      11
+S 100, flow every 15   0     11.75  9.7    14.21  15.4   27.5     32      21
+S 300                  0     12.36  10.5   15.82  17.7   40.5     41      5
+S 300, flow every 15   0     12.07  10.1   15.75  17.7   40.6     43      11
+S 11.1                 1     13.23  8.7    13.49  9.8    22.1     34      58
+S 33                   1     13.41  8.9    13.75  10.1   24.9     40      23
+S 33, flow every 15    1     13.38  8.8    13.85  15.2   26.2     57      38
+S 100 (base)           1     13.83  9.2    14.79  16.7   30.1     51      13
+S 100, flow every 15   1     13.83  9.2    14.75  16.6   25.5     59      19
+S 300                  1     14.29  9.6    16.73  16.5   38.4     46      6
+S 300, flow every 15   1     14.29  9.6    16.49  14.0   28.6     30      10
+=====================  ====  =====  =====  =====  =====  =======  ======  ======
+
+Per factor 3 of S the propagation pressure moves +2.5 / +1.9 % from S 11 to 33
+(seeds 0 / 1), +6.8 / +7.6 % from 33 to 100 and +11.4 / +13.1 % from 100 to 300: it
+has converged (under 5 % per factor 3) at S 33, not at the default S 100, where it
+stands 7-8 % above its converged value.  A 3.3x shorter flow step moves it by -1.4 to
++0.7 %: it is not the flow step (nor the fluid front in the crack: the fluid's
+equations are scaled exactly, and the fluid reaches a new crack at once, procedure 6),
+nor the undrained sawtooth (a flow step every 15 steps shrinks its teeth 3.3x).  It is
+the rock's loading rate.  After the first bonds break, the next ones wait for the
+discs round them to move: the third crack comes 150-900 mechanical steps after the
+second (read off the records of seed 0; a stress wave crosses the 25 m from the well
+to the outline in ~210 steps at sqrt(E / rho) ~1500 m/s), and over those steps the well
+pressurises S times further in field time, so the fracture catches up at a higher
+pressure the larger S: from breakdown to the propagation peak takes
+1720, 690 and 300 mechanical steps at S 33, 100, 300 (seed 0) and the peak comes at
+13.3, 14.2 and 15.8 MPa.  As S falls the second peak comes down towards Pb (seed 1 at
+S 11: 13.49 against 13.23 MPa, 1.1 s after it).  No cheaper setting of the flow step
+converges it; what would is a smaller S only while the fracture grows (an adaptive
+time scale, not done), or S 33 throughout (2-3x the CPU: 18-23 against 11-13 CPU s for
+these 60 s).  Pb moves -0.6 / -1.3 % from S 33 to 11: converged, as before.
+
 No flow at all (``--dry 2 --dry-loads base "s2 +2" "s1 +2" "P0 +2"``, the fluid never
 enters the cracks; 2-15 CPU s a run; no pipe is ever rebuilt, so the aperture law does
 not enter): the first bond breaks at 11.65 MPa (procedure 3: 10.55) and the cracks reach

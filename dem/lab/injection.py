@@ -53,9 +53,14 @@ Time scaling.  A 50 m sample of coal discs has a mechanical step of ~8e-5 s: the
   of the pressure curve (14.0 MPa against 11.9).  Now the watch sees every coupling step,
   and a bond that breaks gets a flow step at once (``flow_on_crack`` of
   :meth:`~dem.fluid.coupling.PoreFluid.advance`), not up to ``flow_every`` steps later.
-  The curve's later peak, when the fracture runs and the pressure falls for good, is not
-  converged in S (13.3, 14.0, 15.3 MPa at S 33, 100, 300): it is a propagation pressure,
-  and its timing depends on how fast the discs let the cracks grow.
+  The curve's later peak, when the fracture runs and the pressure falls for good, is the
+  propagation pressure (:class:`PropagationWatch`), and it is converged only at S 33:
+  12.98, 13.30, 14.20, 15.82 MPa at S 11, 33, 100, 300 (seed 1: 13.49, 13.75, 14.79,
+  16.73), +2.5 % from S 11 to 33 but +7 % to 100 and +12 % to 300, whatever the flow
+  step (``benchmarks/injection_breakdown.py``).  Its timing depends on how fast the
+  discs let the cracks grow: the next bonds wait for the discs round the first cracks
+  to move, a few hundred mechanical steps, over which the well pressurises S times
+  further in field time.
 * ``fluid_stiffness_scale`` beta: the pore fluid is an undrained spring on the discs of
   stiffness ``K_f |g|^2 / V`` (:meth:`~dem.fluid.coupling.PoreFluid.fluid_stiffness`),
   30x a coal contact's; coupled every few steps it must stay below ``m / (n dt)^2`` or
