@@ -60,7 +60,13 @@ Time scaling.  A 50 m sample of coal discs has a mechanical step of ~8e-5 s: the
   step (``benchmarks/injection_breakdown.py``).  Its timing depends on how fast the
   discs let the cracks grow: the next bonds wait for the discs round the first cracks
   to move, a few hundred mechanical steps, over which the well pressurises S times
-  further in field time.
+  further in field time.  ``propagation_time_scale`` S' slows the run only while the
+  fracture grows (from the first crack at the well until the propagation watch
+  closes): S 100 with S' 33 gives 13.34 and 13.89 MPa (seeds 0, 1; S 33 throughout
+  13.30, 13.75), S' 11 12.97 and 13.51 (+2.9 %, +2.8 % to S' 33: converged), at
+  1.1-1.2x the CPU of S 100 throughout (S 33 throughout: 1.6-1.8x).  It is not the
+  default: Pb, which has converged at S 100, and every recorded figure stay as they
+  were.
 * ``fluid_stiffness_scale`` beta: the pore fluid is an undrained spring on the discs of
   stiffness ``K_f |g|^2 / V`` (:meth:`~dem.fluid.coupling.PoreFluid.fluid_stiffness`),
   30x a coal contact's; coupled every few steps it must stay below ``m / (n dt)^2`` or
@@ -206,6 +212,7 @@ class InjectionResult:
     propagation_pressure: float = float("nan")  # Pa, the highest well pressure after breakdown (PropagationWatch)
     propagation_time: float = float("nan")      # s, when it was seen
     outline_time: float = float("nan")          # s, when the fracture first reached the outline; nan if never
+    propagation_time_scale: float | None = None  # S' while the fracture grew (injection_test), None: S throughout
 
 
 class BreakdownWatch:
@@ -450,6 +457,28 @@ def _drilled_specimen(material: Material, seed, well_radius):
     return sim, centre, well_radius
 
 
+class FieldClock:
+    """Field time (s) of the simulation's time when the time scale S changes during a run
+    (``propagation_time_scale`` of :func:`injection_test`): piecewise linear, each piece
+    ``field = field_0 + (t - t_0) S``.  With one piece it is ``(t - t_0) S``, to the bit."""
+
+    def __init__(self, t0: float, time_scale: float):
+        self.start, self.field, self.scale = [float(t0)], [0.0], [float(time_scale)]
+
+    def change(self, t: float, time_scale: float):
+        """From simulation time ``t`` on, S is ``time_scale``."""
+        self.field.append(self(t))
+        self.start.append(float(t))
+        self.scale.append(float(time_scale))
+
+    def __call__(self, t):
+        """Field time of the simulation time(s) ``t``."""
+        t = np.asarray(t, dtype=float)
+        k = np.clip(np.searchsorted(self.start, t, side="right") - 1, 0, None)
+        out = np.asarray(self.field)[k] + (t - np.asarray(self.start)[k]) * np.asarray(self.scale)[k]
+        return float(out) if out.ndim == 0 else out
+
+
 def stable_fluid_stiffness_scale(fluid: PoreFluid, couple_every: int, safety: float = 0.25) -> float:
     """Smallest ``beta`` with ``(K_f / beta) |g|^2 / V (n dt)^2 / m <= safety`` at every
     disc (see the module docstring); 1 when the real fluid is already stable."""
@@ -466,7 +495,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
                    fluid: Fluid = WATER, time_scale: float = 100.0, fluid_stiffness_scale: float | None = None,
                    scheme: str = "implicit", records: int = 200, couple_every: int = 5, flow_every: int = 50,
                    keep: bool = False, progress: bool = False, monitor=None, checkpoint=None,
-                   checkpoint_every: int = 10) -> InjectionResult:
+                   checkpoint_every: int = 10, propagation_time_scale: float | None = None) -> InjectionResult:
     """Hydraulic fracturing by injection at a constant rate (see the module docstring).
 
     Parameters
@@ -509,6 +538,13 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         by a run of the same arguments, the run continues from it (bit-identically:
         a run cut short loses at most ``checkpoint_every`` records).  A checkpoint of
         other arguments is refused.  Only load checkpoints you wrote: unpickling runs code.
+    propagation_time_scale : float, optional
+        A smaller time scale S' used only while the fracture grows: from the first crack
+        at the well until the fracture reaches the outline or the well drains
+        (:class:`PropagationWatch`), rate ``S' q`` and viscosity ``mu / S'`` (the fluid
+        exactly as at S), ``time_scale`` before and after.  The propagation pressure
+        converges only at S 33 (module docstring); this buys it for the fracture's
+        growth alone.  Default None: ``time_scale`` throughout.
     """
     t_start = _time.perf_counter()
     for name, value in (("s1", s1), ("s2", s2), ("pore_pressure", pore_pressure)):
@@ -519,6 +555,8 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
             raise ValueError(f"{name} must be positive, got {value!r}")
     if fluid_stiffness_scale is not None and not fluid_stiffness_scale >= 1:
         raise ValueError(f"fluid_stiffness_scale must be >= 1, got {fluid_stiffness_scale!r}")
+    if propagation_time_scale is not None and not (0 < propagation_time_scale <= time_scale):
+        raise ValueError(f"propagation_time_scale must be in (0, time_scale], got {propagation_time_scale!r}")
     if not (couple_every >= 1 and flow_every >= couple_every and records >= 2):
         raise ValueError("need couple_every >= 1, flow_every >= couple_every and records >= 2")
     if isinstance(material, str):
@@ -527,7 +565,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
     # friction, pickled with the simulation) must not resume under this one.
     key = repr((PROCEDURE_VERSION, material, size, n, s1, s2, pore_pressure, tensile_strength, rate, injection_time,
                 seed, well_radius, pipes, fluid, time_scale, fluid_stiffness_scale, scheme, records, couple_every,
-                flow_every))
+                flow_every, propagation_time_scale))
     resumed = _load_checkpoint(checkpoint, key) if checkpoint is not None else None
     if resumed is None:
         material = coal_injection_material(size, n, tensile_strength, base=material)
@@ -578,9 +616,10 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         watch.see(0.0, pore.well_pressure, False)
         # The propagation pressure, from breakdown until the fracture reaches the outline.
         propagation = PropagationWatch()
+        clock = FieldClock(t0, time_scale)
     else:
         (sim, pore, servos, centre, well_radius, r_mean, beta, cracks_before, total, per_record, t0, injected0,
-         history, snapshot, done, watch, propagation, t_before) = resumed
+         history, snapshot, done, watch, propagation, clock, t_before) = resumed
         t_specimen = t_install = t_start
         if progress:
             import sys
@@ -590,7 +629,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
     def report():
         if monitor is not None:
             monitor(dict(time=history["time"][-1], fluid=pore, servos=servos, centre=centre, well_radius=well_radius,
-                         cracks_before=cracks_before, fluid_stiffness_scale=beta, time_scale=time_scale))
+                         cracks_before=cracks_before, fluid_stiffness_scale=beta, time_scale=clock.scale[-1]))
 
     if resumed is None:
         report()
@@ -620,7 +659,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         """Show the watches the well's pressure after every coupling step (undrained or
         flow): the first crack's drop lasts less than a flow step (module docstring)."""
         nonlocal snapshot
-        now = (sim.time - t0) * time_scale
+        now = clock(sim.time)
         if not watch.broke_down:
             # The network at breakdown: kept at every new peak until the well breaks down.
             if watch.see(now, pore.well_pressure, cracks_at_well()):
@@ -634,27 +673,52 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
             if fracture_at_outline() or drained:
                 propagation.close(now)
 
-    while done < total:
-        steps = min(per_record, total - done)
+    def remaining() -> int:
+        """Mechanical steps left: counted at the one time scale, or, with
+        ``propagation_time_scale``, from the field time left at the current one."""
+        if propagation_time_scale is None:
+            return total - done
+        left = injection_time - clock(sim.time)
+        return max(0, int(np.ceil(left / (sim.dt * clock.scale[-1]) - 1e-9)))
+
+    def pace():
+        """With ``propagation_time_scale``: S' while the fracture grows (from the first
+        crack at the well until the propagation watch closes), S before and after; the
+        rate and the viscosity follow, so the fluid is the field's at either."""
+        if propagation_time_scale is None:
+            return
+        wanted = propagation_time_scale if watch.cracked and not propagation.closed else time_scale
+        if wanted != clock.scale[-1]:
+            clock.change(sim.time, wanted)
+            pore.fluid = Fluid(viscosity=fluid.viscosity / (wanted * beta), bulk_modulus=fluid.bulk_modulus / beta)
+            pore.well = Well(centre, 0.5 * well_radius, rate=rate * wanted * beta)
+
+    while remaining() > 0:
+        steps = min(per_record, remaining())
         # One flow step at a time (per_record is a multiple of flow_every, so the steps,
         # and the records, are those of one advance over the record: the same bits).
-        for start in range(0, steps, flow_every):
-            pore.advance(min(flow_every, steps - start), servos, couple_every, flow_every, on_step=see,
-                         flow_on_crack=True)
-        done += steps
+        taken = 0
+        while taken < steps:
+            chunk = min(flow_every, steps - taken, remaining())
+            if chunk <= 0:
+                break
+            pore.advance(chunk, servos, couple_every, flow_every, on_step=see, flow_on_crack=True)
+            taken += chunk
+            pace()
+        done += taken
         cracks = sim.cracks()
         new = slice(cracks_before, sim.n_cracks)
         near = int(np.sum(np.hypot(*(cracks["position"][new] - np.asarray(centre)).T) <= NEAR_WELL * well_radius)) \
             if sim.n_cracks > cracks_before else 0
-        history["time"].append((sim.time - t0) * time_scale)
+        history["time"].append(clock(sim.time))
         history["pressure"].append(pore.well_pressure)
         history["injected"].append((pore.injected - injected0) / beta)  # the field's volume
         history["cracks"].append(sim.n_cracks - cracks_before)
         history["near"].append(near)
         report()
-        if checkpoint is not None and (len(history["time"]) % checkpoint_every == 0 or done >= total):
+        if checkpoint is not None and (len(history["time"]) % checkpoint_every == 0 or remaining() <= 0):
             state = (sim, pore, servos, centre, well_radius, r_mean, beta, cracks_before, total, per_record, t0,
-                     injected0, history, snapshot, done, watch, propagation)
+                     injected0, history, snapshot, done, watch, propagation, clock)
             _save_checkpoint(checkpoint, key, state, t_before + _time.perf_counter() - t_install)
         if progress:
             import sys
@@ -672,7 +736,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
     half_length, angle = fracture_geometry(xy, centre, link=4.0 * r_mean, start_radius=NEAR_WELL * well_radius,
                                            crack_pairs=cracks["pair"][new])
     # The half-length at every record, from the cracks made by then.
-    crack_time = (cracks["time"][new] - t0) * time_scale
+    crack_time = np.atleast_1d(clock(cracks["time"][new]))
     half_lengths = np.array([fracture_geometry(xy[made], centre, link=4.0 * r_mean,
                                                start_radius=NEAR_WELL * well_radius,
                                                crack_pairs=cracks["pair"][new][made])[0]
@@ -688,7 +752,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         n_tensile=int(np.sum(kind == 0)), n_shear=int(np.sum(kind == 1)), crack_xy=xy, crack_type=kind,
         crack_time=crack_time, counts=counts, half_length=half_lengths,
         propagation_pressure=propagation.pressure, propagation_time=propagation.time,
-        outline_time=propagation.outline_time,
+        outline_time=propagation.outline_time, propagation_time_scale=propagation_time_scale,
         fluid_mass_error=float(ledger["relative_error"]), time_scale=float(time_scale),
         fluid_stiffness_scale=beta,
         seconds=dict(specimen=t_specimen - t_start, install=t_install - t_specimen, injection=t_before + t_end - t_install,
@@ -798,14 +862,15 @@ PROCEDURE_VERSION = 7  # 2: cracks within 4 mean radii, or sharing a disc, are o
 
 def injection_run(s1: float, s2: float, pore_pressure: float, tensile_strength: float | None = None,
                   rate_m3_per_h: float = 8.676, time: float = 400.0, n: int | None = None, size: float | list = 50.0,
-                  seed: int = 0, time_scale: float = 100.0, procedure: int = PROCEDURE_VERSION) -> dict:
+                  seed: int = 0, time_scale: float = 100.0, procedure: int = PROCEDURE_VERSION,
+                  propagation_time_scale: float | None = None) -> dict:
     """:func:`injection_test` of the coal with JSON-like inputs and result (the run
     function of :func:`injection_sweep`); rate in m^3/h as the paper."""
     if procedure != PROCEDURE_VERSION:
         raise ValueError(f"procedure version {procedure} asked for, this code runs {PROCEDURE_VERSION}")
     result = injection_test("coal", size=size, n=n, s1=s1, s2=s2, pore_pressure=pore_pressure,
                             tensile_strength=tensile_strength, rate=rate_m3_per_h / 3600.0, injection_time=time,
-                            seed=seed, time_scale=time_scale)
+                            seed=seed, time_scale=time_scale, propagation_time_scale=propagation_time_scale)
     out = injection_summary(result)
     out.update(time_history=result.time.tolist(), pressure_history=result.well_pressure.tolist(),
                crack_history=result.cracks.tolist())

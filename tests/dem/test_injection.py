@@ -183,6 +183,42 @@ def test_every_broken_bond_gets_a_flow_step_before_the_next_undrained_step(monke
     assert run.fluid_mass_error < 1e-6
 
 
+def test_field_clock_is_piecewise_linear():
+    """The field time of a run whose time scale changes: (t - t0) S on the first piece, to
+    the bit, then each piece from where the last left off."""
+    from dem.lab.injection import FieldClock
+
+    clock = FieldClock(2.0, 100.0)
+    t = np.array([2.0, 2.5, 3.0])
+    np.testing.assert_array_equal(clock(t), (t - 2.0) * 100.0)
+    clock.change(3.0, 33.0)          # field time 100 s from here on at S 33
+    clock.change(4.0, 100.0)         # 133 s
+    assert clock(3.5) == pytest.approx(100.0 + 0.5 * 33.0)
+    assert clock(5.0) == pytest.approx(133.0 + 100.0)
+    np.testing.assert_allclose(clock(np.array([2.5, 3.5, 5.0])), [50.0, 116.5, 233.0])
+
+
+def test_a_slower_time_scale_while_the_fracture_grows():
+    """``propagation_time_scale``: S' while the fracture grows (from the first crack at the
+    well until the watch closes), S before and after.  The records in that window are
+    S / S' times closer in field time (the same steps per record), the run still ends at
+    the injection time, the ledger closes, and breakdown and propagation come in order.
+    A propagation time scale above S, or not positive, is refused."""
+    from dem.lab.injection import FAST_DISCS, injection_test
+
+    run = injection_test("coal", n=FAST_DISCS, injection_time=150.0, records=40, time_scale=100.0,
+                         propagation_time_scale=25.0)
+    assert run.broke_down and run.propagation_time > run.breakdown_time
+    spacing = np.diff(run.time)
+    inner = spacing[:-1]  # the last record stops at the injection time
+    assert inner.max() / inner.min() == pytest.approx(4.0, rel=0.02)
+    assert abs(run.time[-1] - 150.0) < spacing.max()
+    assert np.all(spacing > 0) and run.fluid_mass_error < 1e-6
+    for bad in (200.0, 0.0, -1.0):
+        with pytest.raises(ValueError, match="propagation_time_scale"):
+            injection_test("coal", n=80, injection_time=1.0, propagation_time_scale=bad)
+
+
 def test_fracture_geometry_of_a_straight_crack():
     """Cracks every 0.5 m along a line at 30 degrees through the well, from -4 to +6 m:
     half-length (4 + 6) / 2, angle 30; stray cracks far away are not in the cluster."""
