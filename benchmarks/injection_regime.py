@@ -43,48 +43,63 @@ The runs (paper 2's base case, s1 9.36, P0 4 MPa, 8.676 m^3/h, at the paper's ra
 Each finished run is appended to ``--out`` (JSON lines) as it ends, and a run already
 there is not run again, so a run cut short resumes; the table prints at the end.
 
-Measured (injection procedure 5, 2127 discs, seed 0, 120 s at the base rate, 100 records;
-13-17 CPU s a flow run, 4-9 at the faster rates, 7-15 a dry one, on one thread; load
-10-12 on two cores; ``--out benchmarks/out/regime.jsonl``).  k and D at the start of
-injection; ``l / a`` the diffusion length ``sqrt(4 D t_b)`` over the hole's radius ``a``
-(2.1 m: the face round the drilled 1.1 m; 4.1 m for ``well 6``); "wall" the mean excess
-pore pressure one radius into the wall at breakdown, over the well's.  HW is 3.61, 9.61,
-15.61 MPa and Haimson-Fairhurst (eta 0) 3.81, 6.81, 9.81 MPa at s2 5.2, 7.2, 9.2.
+Measured (injection procedure 7: the breakdown watched every coupling step, procedure
+6's Pb, and beside it the propagation pressure Pp, :class:`dem.lab.injection.PropagationWatch`;
+2127 discs, seed 0, 120 s at the base rate, 100 records; 5-18 CPU s a flow run at S 100,
+31-34 at S 33, 6-15 a dry one, 380 CPU s for all 27 (8.1 min wall), one thread, load
+3.9-6.6 on two cores; ``--out benchmarks/out/regime_p7.jsonl``; fluid ledgers 8.1e-13 or
+better).  k and D at the start of injection; ``l / a`` the diffusion length ``sqrt(4 D
+t_b)`` over the hole's radius ``a`` (2.1 m: the face round the drilled 1.1 m; 4.1 m for
+``well 6``); "wall" the mean excess pore pressure one radius into the wall at
+breakdown, over the well's.  HW is 3.61, 9.61, 15.61 MPa and Haimson-Fairhurst (eta 0)
+3.81, 6.81, 9.81 MPa at s2 5.2, 7.2, 9.2.
 
-============  ======  ======  =====  =====  ======  ========  =======  =====  =====
-variant       s2 MPa  Pb MPa  /HW    t_b s  cracks  k m^2     D m^2/s  l/a    wall
-============  ======  ======  =====  =====  ======  ========  =======  =====  =====
-base          5.2     10.71   2.97   10.3   37      4.8e-16   6.4e-3   0.24   0.11
-base          7.2     14.02   1.46   15.1   45      3.9e-16   5.2e-3   0.26   0.11
-base          9.2     17.41   1.12   19.4   58      3.2e-16   4.3e-3   0.27   0.12
-F0 x0.1       5.2     10.76   2.98   10.3   37      1.3e-17   1.7e-4   0.04   0.09
-F0 x0.1       7.2     13.99   1.46   14.7   49      7.0e-18   9.3e-5   0.03   0.08
-F0 x0.1       9.2     17.16   1.10   18.6   65      4.2e-18   5.7e-5   0.03   0.08
-F0 x0.01      5.2     10.57   2.93   9.9    36      2.5e-20   3.3e-7   0.00   0.09
-F0 x0.01      7.2     13.99   1.46   14.7   32      1.2e-20   1.6e-7   0.00   0.07
-F0 x0.01      9.2     17.20   1.10   18.6   46      6.6e-21   8.9e-8   0.00   0.08
-rate x3       5.2     12.13   3.36   4.4    47                         0.16   0.09
-rate x3       7.2     15.44   1.61   5.6    48                         0.16   0.08
-rate x3       9.2     18.16   1.16   6.7    43                         0.16   0.08
-rate x10      5.2     15.99   4.43   2.0    66                         0.11   0.08
-rate x10      7.2     18.73   1.95   2.4    71                         0.11   0.08
-rate x10      9.2     21.46   1.37   3.2    105                        0.11   0.09
-well 6        5.2     11.83   3.28   62.7   38      4.8e-16   6.0e-3   0.30   0.09
-well 6        7.2     14.25   1.48   84.5   43      3.9e-16   4.9e-3   0.32   0.13
-well 6        9.2     14.70   0.94   88.1   26      3.2e-16   4.0e-3   0.29   0.13
-S 33          5.2     10.02   2.78   9.4    35      4.8e-16   6.4e-3   0.23   0.12
-S 33          7.2     11.63   1.21   9.6    38      3.9e-16   5.2e-3   0.21   0.09
-S 33          9.2     15.68   1.00   14.9   36      3.2e-16   4.3e-3   0.24   0.09
-============  ======  ======  =====  =====  ======  ========  =======  =====  =====
+============  ======  ======  =====  =====  ======  ======  ========  =======  =====  =====
+variant       s2 MPa  Pb MPa  /HW    t_b s  Pp MPa  cracks  k m^2     D m^2/s  l/a    wall
+============  ======  ======  =====  =====  ======  ======  ========  =======  =====  =====
+base          5.2     7.67    2.12   4.5    10.90   36      4.8e-16   6.4e-3   0.16   0.10
+base          7.2     11.89   1.24   9.9    14.20   33      3.9e-16   5.2e-3   0.21   0.08
+base          9.2     15.95   1.02   15.3   17.38   33      3.2e-16   4.3e-3   0.24   0.09
+F0 x0.1       5.2     10.13   2.81   8.6    10.80   35      1.3e-17   1.7e-4   0.04   0.08
+F0 x0.1       7.2     11.71   1.22   9.5    14.04   32      7.0e-18   9.3e-5   0.03   0.07
+F0 x0.1       9.2     15.72   1.01   14.7   17.26   33      4.2e-18   5.7e-5   0.03   0.06
+F0 x0.01      5.2     7.63    2.11   4.4    10.79   36      2.5e-20   3.3e-7   0.00   0.09
+F0 x0.01      7.2     11.72   1.22   9.5    14.11   32      1.2e-20   1.6e-7   0.00   0.06
+F0 x0.01      9.2     15.73   1.01   14.6   17.25   33      6.6e-21   8.9e-8   0.00   0.06
+rate x3       5.2     12.32   3.41   4.2    12.14   49                         0.15   0.09
+rate x3       7.2     12.16   1.27   3.4    15.93   45                         0.13   0.07
+rate x3       9.2     16.06   1.03   5.0    18.73   41                         0.14   0.06
+rate x10      5.2     15.39   4.26   1.7    15.32   50                         0.10   0.07
+rate x10      7.2     19.04   1.98   2.2    18.77   77                         0.10   0.07
+rate x10      9.2     20.93   1.34   2.3    21.74   82                         0.09   0.07
+well 6        5.2     11.86   3.28   62.9   11.72   41      4.8e-16   6.0e-3   0.30   0.09
+well 6        7.2     14.28   1.49   84.1   14.13   28      3.9e-16   4.9e-3   0.32   0.12
+well 6        9.2     14.73   0.94   88.4   14.61   27      3.2e-16   4.0e-3   0.29   0.13
+S 33          5.2     7.53    2.09   4.3    10.07   35      4.8e-16   6.4e-3   0.16   0.10
+S 33          7.2     11.68   1.22   9.6    13.30   24      3.9e-16   5.2e-3   0.21   0.08
+S 33          9.2     15.77   1.01   15.0   16.57   36      3.2e-16   4.3e-3   0.24   0.09
+============  ======  ======  =====  =====  ======  ======  ========  =======  =====  =====
 
 No flow (first bond; cracks at 3 a): hole of 2 mean radii 7.45, 11.65, 15.75 MPa; 14.25,
-21.50, 32.70 MPa.  Hole of 6: 12.00, 14.30, 16.35; 14.45, 22.10, 25.10 MPa.
+21.50, 32.70 MPa.  Hole of 6: 12.00, 14.30, 16.35; 14.45, 22.10, 25.10 MPa (the same as
+under procedure 5: no flow, nothing the watch changes).
 
-dPb/ds2 (HW 3, Haimson-Fairhurst 1.5 at eta 0, up to 3 at eta 0.5):
+dPb/ds2 and dPp/ds2 (HW 3, Haimson-Fairhurst 1.5 at eta 0, up to 3 at eta 0.5):
 
-* base +1.68; F0 x0.1 +1.60; F0 x0.01 +1.66; rate x3 +1.51; rate x10 +1.37; well 6 +0.72;
-  S 33 (31-33 CPU s a run; the time scale at which Pb has converged) +1.41;
+* base Pb +2.07, Pp +1.62; F0 x0.1 +1.40, +1.62; F0 x0.01 +2.02, +1.61; rate x3 +0.93,
+  +1.65; rate x10 +1.38, +1.60; well 6 +0.72, +0.72; S 33 +2.06, +1.63;
 * no flow: the first bond +2.07, the cracks at 3 a +4.61 (hole of 6: +1.09, +2.66).
+
+Under procedure 7 (and 6) Pb is the first bond's: with flow at S 100 and S 33 alike it
+moves +2.07 and +2.06 per MPa of s2, the dry first bond's +2.07, and stands 1.3-3.0 %
+above it (7.67, 11.89, 15.95 against 7.45, 11.65, 15.75).  The exceptions are runs whose
+first cracks at the well do not yet take the fluid faster than it comes, so that the
+pressure climbs on past the first bond (F0 x0.1 and rate x3 at s2 5.2, rate x10 at
+every s2).  The propagation pressure has one slope everywhere, +1.60 to +1.65 per MPa
+of s2 (well 6: 0.72), the 1.68 of procedure 5 (whose watch read that peak at S 100):
+the pressure that runs the fracture on with the fluid in it rises less with s2 than
+the wall's first bond.  Below, "What it says" was written under procedure 5, whose Pb at S 100 was
+the curve's later peak (+1.68): read its "Pb at S 100" as today's Pp.
 
 What it says.  Every flow run is on the impermeable side: the pressure front has gone a
 quarter of the hole's radius into the rock by breakdown under today's pipes (l / a
