@@ -8,6 +8,31 @@ Runs paper 2's base case (s1 9.36, s2 7.2, P0 4 MPa, 8.676 m^3/h for 400 s) at S
 (:class:`dem.lab.injection.PropagationWatch`) of each beside the reference run (S / 3:
 the slowest, most nearly quasi-static) and the relative changes.  The issue's check:
 less than 5 % between S / 3 and S.
+
+Measured under injection procedure 7 at the paper's radii (2127 / 2125 discs), 400 s,
+seeds 0 and 1 (``--seeds 0 1``; 430 CPU s for the eight runs, one thread, load 4.5-5.2
+on two cores); against S / 3 = 33.3:
+
+======  ============  ===========  =======  ===========  =======  ======  ======
+seed    run           Pb MPa       change   Pp MPa       change   L m     CPU s
+======  ============  ===========  =======  ===========  =======  ======  ======
+0       S / 3 (33.3)  11.685       0        13.297       0        14.1    103
+0       S (100)       11.887       +1.7 %   14.196       +6.8 %   21.0    42
+0       3 S (300)     12.362       +5.8 %   15.824       +19.0 %  20.6    18
+0       S, beta x 3   11.905       +1.9 %   14.250       +7.2 %   21.0    55
+1       S / 3 (33.3)  13.402       0        13.866       0        23.7    96
+1       S (100)       13.827       +3.2 %   14.792       +6.7 %   25.2    46
+1       3 S (300)     14.289       +6.6 %   16.730       +20.7 %  24.6    22
+1       S, beta x 3   13.834       +3.2 %   14.952       +7.8 %   25.4    47
+======  ============  ===========  =======  ===========  =======  ======  ======
+
+The breakdown pressure passes the issue's check (+1.7 / +3.2 % from S / 3 to S); the
+fluid's stiffness scale does not move it (beta x 3: +0.2 / +0.05 % on S).  The
+propagation pressure fails it at the default (+6.8 / +6.7 %): it needs S 33, or S' 33
+while the fracture grows (``propagation_time_scale``,
+``benchmarks/injection_adaptive_scale.py``).  (Under procedure 5, 300 discs: Pb +0.2 %
+from S 33 to 100, -5 % for beta x 3.)  The half-lengths are procedure 7's (a wing not
+grown yet counts 0).
 """
 
 from __future__ import annotations

@@ -203,6 +203,22 @@ fig.savefig(figure_path("06_design.png"), dpi=110)
 # in the paper.  (Procedure 4, whose watch missed the first crack's drop at the default
 # time scale: 12.9-25.5 MPa, a 5.21, c 2.90, R 0.87.)
 #
+# Which of our pressures is the paper's Pb?  The paper reads Pb as "the peak" of the
+# injection curve, where the first cracks open, before it drops and saw-tooths.  Ours has
+# two: the peak before the first drop (Pb here: the wall's first bond breaks and its pore
+# joins the well's, an initiation pressure) and, in 22 of the 25 runs, a higher second
+# peak while the fracture runs (the propagation pressure Pp, `PropagationWatch`: the
+# highest pressure after breakdown until the fracture reaches the outline or the well
+# drains), 0.98-1.51 Pb (median 1.17).  Read as a PFC2D user reads the curve, the peak is
+# the higher of the two, Pp.  Procedure 7's design (the same 25 runs, 961 CPU s in all,
+# load 4.3): Pp 12.9-26.0 MPa, Eq. 10 a 5.48, c 2.88, R 0.87 (max(Pb, Pp): a 5.51, c 2.88,
+# R 0.87); fitted freely `Pp = 3.59 st - 0.19 s1 + 1.59 s2 - 0.35 P0 + 0.8` MPa.  So Pp
+# rises with s2 no faster than Pb does (c 2.88 against 2.59), and neither comes near the
+# paper's 5.71.  Pp is not converged in the time scale at the default S 100 (7-8 % above
+# its value at S 33, `benchmarks/injection_breakdown.py`); with S' 33 while the fracture
+# grows (`injection_test(propagation_time_scale=33)`, 80 s a run) the design gives the
+# figures in README.
+#
 # Eq. 10 fixes the slopes on s1 and P0 at -1; fitted freely, this code's breakdown
 # pressure is `Pb = 1.27 st - 0.50 s1 + 1.70 s2 + 0.38 P0 + 1.8` MPa: it falls only a
 # little with s1 and not with P0.  Table 4's st spans only 1.7-2.3 MPa, so `a st` is
@@ -229,9 +245,10 @@ fig.savefig(figure_path("06_design.png"), dpi=110)
 # (`benchmarks/injection_breakdown.py`: +2.03 per MPa of s2, against +2.05 dry).  Pb is
 # the pressure at which the first bond at the wall breaks and its pore, joined to the
 # well's, takes the fluid faster than it comes; the curve's later peak, when the
-# fracture runs (14.0 MPa on the base case), is not converged in the time scale, and
-# under procedure 5 the watch read that peak at S 100 (c 1.68 there, 1.41 at S 33;
-# a faster injection lowered it further, x3: 1.51; x10: 1.37).  The only pressure
+# fracture runs (14.20 MPa on the base case, now recorded as the propagation pressure),
+# moves +1.62 per MPa of s2 (`benchmarks/injection_regime.py`, procedure 7; +1.60 to
+# +1.65 at every rate, F0 and time scale), and is converged only at S 33 or with S' 33
+# while the fracture grows (under procedure 5 the watch read that peak at S 100: c 1.68).  The only pressure
 # here that rises faster than Kirsch's 3 with s2 is the one that drives dry cracks (no
 # fluid in them) 3 radii out: +4.61.  The paper's own 25 breakdown pressures, fitted
 # freely the same way, give `6.5 st - 0.53 s1 + 5.0 s2 - 3.4 P0 + 15.9`: a slope on s2
