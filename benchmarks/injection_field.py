@@ -20,6 +20,19 @@ cracks, fluid ledger and CPU seconds beside the field's 45.10 MPa (PFC2D 46.43, 
 Measured (9560 discs, seed 0), since contacts that part stay pipes while within the
 pipe law's reach (``dem.fluid.domains.contact_graph``):
 
+* procedure 7's two records read off the procedure-6 run below (its ``field.json``, 506
+  records, and its checkpoint: ``python benchmarks/injection_propagation.py field
+  field.json --checkpoint field_checkpoint.pickle``): after breakdown (21.32 MPa at
+  12.5 s) the curve only falls (20.57 MPa at 13.1 s, 16.85 at 15.5 s, 13.3 at 30 s)
+  until the well drains at 73.8 s (the fracture's tip 2.7 m from the left wall): the
+  propagation pressure is the first pressure after the drop, 20.57 MPa from the records
+  (the watch's, every coupling step, lies between that and about 21.1 MPa, the 1 % drop).
+  Neither is the field's 45.10 (0.46-0.47 of it).  The half-length under procedure 7's
+  rule (a wing not grown yet counts 0): 5.2 m at 15 s, 9.2 at 20 s, 18.9 at 31 s, 23.1
+  at 40 s, 28.0 at 51 s, 42.4 from 76 s, 44.3 m from 251 s; the run's own record, with
+  one wing counted whole, read 37.8 m at 31 s and 42.5 at 36 s, then fell to 23.1 m at
+  40 s when the second wing's first crack came (the same from then on).
+
 * ``--time 600 --records 600`` under injection procedure 6 (the breakdown watched after
   every coupling step, a flow step at once after a bond breaks; 394 CPU s, 2136 s wall
   at load 9-12 on two cores: specimen 141 s, stresses 191 s, injection 1804 s wall): Pb
@@ -140,6 +153,9 @@ def main(argv=None) -> int:
           f"{args.time:g} s at {args.rate:g} m^3/h (time scale {args.time_scale:g})")
     print(f"  breakdown pressure {summary['breakdown_pressure'] / 1e6:.2f} MPa (field 45.10, PFC2D 46.43, "
           f"Eq. 10 46.3, Hubbert-Willis {summary['hubbert_willis'] / 1e6:.2f}) at {summary['breakdown_time']:.0f} s")
+    print(f"  propagation pressure {summary['propagation_pressure'] / 1e6:.2f} MPa at "
+          f"{summary['propagation_time']:.0f} s (the highest after breakdown until the fracture reached the outline "
+          f"or the well drained, at {summary['outline_time']:.0f} s)")
     print(f"  half-length {summary['fracture_half_length']:.1f} m (field 60-70 m), angle "
           f"{summary['fracture_angle']:.1f} deg from s1")
     print(f"  cracks {summary['n_cracks']} ({summary['n_tensile']} tensile, {summary['n_shear']} shear); "
