@@ -194,9 +194,10 @@ fig.tight_layout()
 fig.savefig(figure_path("06_design.png"), dpi=110)
 
 # %% [markdown]
-# Measured in full mode (25 runs on 2127 discs, seed 0, 400 s each, 31-54 CPU s a run
-# on one thread, median 39; `WORKERS=1`, load 8-12 on two cores; injection procedure 6,
-# the breakdown watched after every coupling step): every run breaks down, at 9.8-24.6
+# Measured in full mode (25 runs on 2127 discs, seed 0, 400 s each, 30-51 CPU s a run
+# on one thread, median 38; `WORKERS=1`, load 4-5 on two cores; injection procedure 7,
+# the breakdown watched after every coupling step as under 6, the same Pb to the last
+# digit; half-lengths 12.4-25.6 m under 7's rule): every run breaks down, at 9.8-24.6
 # MPa (1.1-3.2x Hubbert-Willis; the paper's PFC2D 28.2-69.7 MPa, 2.8-10.2x), fluid
 # ledgers 7.4e-13 or better.  The Eq. 10 fit gives a 5.51 (paper 6.985, Hubbert-Willis
 # 1) and c 2.59 (paper 5.713, Hubbert-Willis 3), R 0.82 (paper 0.945): both positive, as
@@ -213,13 +214,13 @@ fig.savefig(figure_path("06_design.png"), dpi=110)
 # the higher of the two, Pp.  Procedure 7's design (the same 25 runs, 961 CPU s in all,
 # load 4.3): Pp 12.9-26.0 MPa, Eq. 10 a 5.48, c 2.88, R 0.87 (max(Pb, Pp): a 5.51, c 2.88,
 # R 0.87); fitted freely `Pp = 3.59 st - 0.19 s1 + 1.59 s2 - 0.35 P0 + 0.8` MPa.  So Pp
-# rises with s2 no faster than Pb does (c 2.88 against 2.59), and neither comes near the
-# paper's 5.71.  Pp is not converged in the time scale at the default S 100 (7-8 % above
+# rises with s2 about as Pb does (Eq. 10's c 2.88 against 2.59; fitted freely 1.59
+# against 1.70 per MPa), and neither comes near the paper's 5.71.  Pp is not converged in the time scale at the default S 100 (7-8 % above
 # its value at S 33, `benchmarks/injection_breakdown.py`); with S' 33 while the fracture
 # grows (`injection_test(propagation_time_scale=33)`, 80 s a run, 404 CPU s for the 25,
 # load 5-6; every window closed by 53 s) the design gives Pp 12.1-25.2 MPa, a 5.06,
-# c 2.89, R 0.87: 2.7-7.8 % lower run by run (mean 4.7 %), the same slope on s2.  At the field's loads
-# the Pp fits say 16.3-17.1 MPa (the paper's Eq. 10: 46.3).
+# c 2.89, R 0.87: 2.7-7.8 % lower run by run (mean 4.7 %), the same slope on s2.  At
+# the field's loads the Pp fits say 16.3-17.1 MPa (the paper's Eq. 10: 46.3).
 #
 # Eq. 10 fixes the slopes on s1 and P0 at -1; fitted freely, this code's breakdown
 # pressure is `Pb = 1.27 st - 0.50 s1 + 1.70 s2 + 0.38 P0 + 1.8` MPa: it falls only a
