@@ -96,8 +96,9 @@ from ..materials import COAL, Material, preset
 from ..servo import ServoWall
 
 __all__ = ["InjectionResult", "injection_test", "BreakdownWatch", "COAL_PIPES", "coal_injection_material", "BREAKDOWN_DROP",
-           "NEAR_WELL", "NEAR_OUTLINE", "DRAINED", "PropagationWatch", "propagation_peak", "MEASURED_TENSILE_STRENGTH", "PAPER_R_MIN", "sample_size", "bond_strength_scale", "fracture_geometry",
-           "fracture_cluster", "fracture_tips"]
+           "NEAR_WELL", "NEAR_OUTLINE", "DRAINED", "PropagationWatch", "propagation_peak", "reached_outline",
+           "FieldClock", "MEASURED_TENSILE_STRENGTH", "PAPER_R_MIN", "sample_size", "bond_strength_scale",
+           "fracture_geometry", "fracture_cluster", "fracture_tips"]
 
 #: A drop of the well pressure by this fraction of its peak marks breakdown.
 BREAKDOWN_DROP = 0.01
