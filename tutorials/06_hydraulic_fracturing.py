@@ -368,7 +368,7 @@ checks.append(("field case breaks down", field.broke_down))
 #   Hubbert-Willis (48 MPa for run 1, where Hubbert-Willis gives 10.5; 2.8-10.2x over
 #   Table 4); this model's 9.8-24.6 MPa over Table 4 sit 1.1-3.2x above it, the most
 #   where Hubbert-Willis is least (base run 11.89 MPa against 9.61, procedure 6; the
-#   field's loads on the 50 m model 14.3 against 9.2), since intact bonds
+#   field's loads on the 50 m model 14.3 against 9.2, its propagation pressure 17.9), since intact bonds
 #   in tension stay shut (the base run was 1.1x while their stretch opened pipes round
 #   the well).  Leak-off into the
 #   intact coal is not what holds it there: `benchmarks/injection_breakdown.py` changes
@@ -397,7 +397,7 @@ checks.append(("field case breaks down", field.broke_down))
 #   radii (r ~ 0.56 m) the base run's fracture has a half-length of 21 m along s1 (the
 #   paper: 18-21 m whatever the strengths) and it breaks through to the 50 m sample's
 #   drained edge within 40 s, so there too the boundary caps it: the 12 runs of section
-#   4 (5.1-17.7 m^3/h, 400-700 s; procedure 6) all end at 18.0 m (5.1 m^3/h) or 21.0 m,
+#   4 (5.1-17.7 m^3/h, 400-700 s; procedures 6 and 7 alike) all end at 18.0 m (5.1 m^3/h) or 21.0 m,
 #   the same at every time for a given rate, where the paper's fit gives 10.2-26.4 m.  On the field model at
 #   the paper's size (150 m x 75 m, 9560 discs, procedure 6) it grows to a half-length
 #   of 44.3 m at -1.4 degrees from s1 (18.5 m at 20 s, 28.0 m at 51 s, 42.4 m from 76 s,
