@@ -11,7 +11,12 @@ peeling, assembly, the components test, ordering, the AMG setup level by level (
 :func:`fracnet.amg.laplacian_sa_solver`'s own clock), CG, the mass balance and the
 output.  The phases are the cumulative times of the functions that do them, so they
 add up to the total up to the small glue between them ("other").  The wall seconds
-of the whole process are printed beside it, and the load.
+of the whole process are printed beside it, and the load.  Then the split of
+``fracnet.solve()`` itself (what the CLI's ``seconds.total`` times): its CPU seconds,
+the solver's CORE (the direct backend's analysis, factorisation and back-solve, or the
+AMG setup and CG, the V-cycles of CG shown apart) and the REST, everything else that
+``solve()`` does around it (conditions, dead ends, assembly, components, ordering,
+fluxes and balance).
 
 Used with the files that ``benchmarks/fracnet_speed.py --keep DIR`` keeps, e.g.
 ``python benchmarks/fracnet_profile.py /tmp/fspeed_nets/constant_dense_1e6.npz``.
@@ -67,6 +72,28 @@ def recorded(*args, **kwargs):
     return ml
 amg.laplacian_sa_solver = recorded
 sys.modules["fracnet.solve"].laplacian_sa_solver = recorded
+# The V-cycles' own CPU seconds (CG's preconditioner), to split CG into its cycles and
+# the rest (mat-vecs, vector updates, the balance test).
+cycle_cpu = [0.0]
+_v_cycle = amg.v_cycle
+def timed_v_cycle(*args, **kwargs):
+    cycle = _v_cycle(*args, **kwargs)
+    def timed(r):
+        t = time.process_time()
+        z = cycle(r)
+        cycle_cpu[0] += time.process_time() - t
+        return z
+    return timed
+sys.modules["fracnet.solve"].v_cycle = timed_v_cycle
+# The CPU seconds of fracnet.solve() itself (what seconds.total times, in wall seconds).
+solve_cpu = [0.0]
+_solve = cli.solve
+def timed_solve(*args, **kwargs):
+    t = time.process_time()
+    result = _solve(*args, **kwargs)
+    solve_cpu[0] += time.process_time() - t
+    return result
+cli.solve = timed_solve
 cpu_import = time.process_time() - cpu0
 profile = cProfile.Profile(time.process_time)
 import io, contextlib
@@ -81,7 +108,8 @@ for (path, line, name), (cc, nc, tt, ct, callers) in stats.items():
     key = f"{path.rsplit('/', 1)[-1]}:{name}"
     cum[key] = cum.get(key, 0.0) + ct
 print(json.dumps(dict(cpu_import=cpu_import, cpu_main=time.process_time() - cpu0 - cpu_import,
-                      wall=time.perf_counter() - wall0, cum=cum, levels=levels,
+                      wall=time.perf_counter() - wall0, cum=cum, levels=levels, cycles=cycle_cpu[0],
+                      solve_cpu=solve_cpu[0],
                       result=json.loads(out.getvalue()))))
 """
 
@@ -137,6 +165,13 @@ def main():
             t["TOTAL cpu"] = r["cpu_import"] + main_cpu
             t["solve() wall"] = r["result"]["seconds"]["total"]
             t["process wall"] = r["process_wall"]
+        for r, t in zip(runs, table):
+            # The solver's core, and everything else that fracnet.solve() does around it.
+            core = t["amg setup"] + t["cg"] + t["  factorise"] + t["  back-solve"]
+            t["solve() cpu"] = r["solve_cpu"]
+            t["  CORE (solver)"] = core
+            t["    of it V-cycles"] = r["cycles"]
+            t["  REST"] = r["solve_cpu"] - core
         for phase in table[0]:
             values = [t[phase] for t in table]
             if max(values) < 0.0005:
