@@ -11,7 +11,8 @@ peeling, assembly, the components test, ordering, the AMG setup level by level (
 :func:`fracnet.amg.laplacian_sa_solver`'s own clock), CG, the mass balance and the
 output.  The phases are the cumulative times of the functions that do them, so they
 add up to the total up to the small glue between them ("other").  The wall seconds
-of the whole process are printed beside it, and the load.  Then the split of
+of the whole process are printed beside it, the peak memory (resident, GB), and the
+load.  Then the split of
 ``fracnet.solve()`` itself (what the CLI's ``seconds.total`` times): its CPU seconds,
 the solver's CORE (the direct backend's analysis, factorisation and back-solve, or the
 AMG setup and CG, the V-cycles of CG shown apart) and the REST, everything else that
@@ -165,6 +166,7 @@ def main():
             t["TOTAL cpu"] = r["cpu_import"] + main_cpu
             t["solve() wall"] = r["result"]["seconds"]["total"]
             t["process wall"] = r["process_wall"]
+            t["peak memory GB"] = r["result"]["peak_memory_mb"] / 1024.0
         for r, t in zip(runs, table):
             # The solver's core, and everything else that fracnet.solve() does around it.
             core = t["amg setup"] + t["cg"] + t["  factorise"] + t["  back-solve"]

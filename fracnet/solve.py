@@ -600,6 +600,19 @@ def _factorise(A_F, backend=None, coordinates=None, regular=None):
     return factorize(A_F, backend, coordinates=coordinates, regular=regular).solve
 
 
+def _geometric(A, coordinates, backend) -> bool:
+    """Whether ``A`` as it stands is factorised in the geometric ordering by
+    ``backend`` (the default backend for its size): its unknowns' ``coordinates`` are
+    given, its graph is regular (:func:`fracnet.direct.is_regular`) and the backend
+    orders geometrically (CHOLMOD, or SuperLU in qdldl's place on a large system:
+    :func:`fracnet.direct.geometric_backend`)."""
+    if coordinates is None or backend == "qdldl" and A.shape[0] < _direct_module.SUPERLU_GEOMETRIC_MIN_UNKNOWNS:
+        return False
+    if not _direct_module.is_regular(A):
+        return False
+    return _direct_module.geometric_backend(backend, A, coordinates, True) in ("cholmod", "superlu")
+
+
 def _direct(A, b, coordinates=None):
     """Direct solve of ``A x = b``.  Returns ``(x, solve, setup_s, solve_s)`` where
     ``solve(rhs)`` reuses the factorisation (for iterative refinement).
@@ -611,10 +624,24 @@ def _direct(A, b, coordinates=None):
     # The backend for the system's size before the elimination, as "auto" chose on it
     # (a network just above CHOLMOD_MIN_UNKNOWNS may shrink below it).
     backend = _direct_module.default_backend(A.shape[0])
-    A_F, reduce, back, kept = _eliminate_sparse_nodes(A)
+    if _geometric(A, coordinates, backend):
+        # A regular graph goes to the geometric ordering whole: the elimination would
+        # leave a graph too irregular for it (Voronoi: 96 % of the nodes of degree 3
+        # before, 51 % of degree 4 after), ordered by AMD instead.  Measured on the
+        # Voronoi 1e6-block system (CHOLMOD, CPU s of elimination + ordering +
+        # analysis + factorisation + solve, one run each at load 3): eliminated and
+        # AMD 1.47 + 0.05 + 2.21 + 3.16 + 0.21 = 7.1 (what was done), eliminated and
+        # geometric 1.15 + 0.81 + 0.39 + 3.02 + 0.20 = 5.6, geometric alone 0.78 +
+        # 0.41 + 3.57 + 0.25 = 5.0.
+        A_F, reduce, back, kept = A, (lambda b: b), (lambda x_F, b: x_F), None
+        regular = True
+    else:
+        A_F, reduce, back, kept = _eliminate_sparse_nodes(A)
+        regular = None
     coordinates_F = coordinates if coordinates is None or kept is None else coordinates[kept]
     # Whether the graph is regular decides both the backend and the ordering: asked once.
-    regular = None if coordinates_F is None else _direct_module.is_regular(A_F)
+    if regular is None and coordinates_F is not None:
+        regular = _direct_module.is_regular(A_F)
     # Without CHOLMOD, a large regular system goes to SuperLU in the geometric ordering.
     backend = _direct_module.geometric_backend(backend, A_F, coordinates_F, regular)
     solve_F = _factorise(A_F, backend, coordinates_F, regular)

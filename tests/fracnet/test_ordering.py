@@ -121,15 +121,24 @@ def test_bad_input():
         factorize(laplacian(4, np.array([[0, 1], [1, 2], [2, 3]])), "superlu", coordinates=np.zeros((3, 2)))
 
 
+solve_module = sys.modules["fracnet.solve"]
+
+
+def network_system(net):
+    """The reduced flow matrix of ``net`` between its left and right sides (dead ends
+    peeled, as ``fracnet.solve`` does), its right-hand side and its unknowns'
+    coordinates."""
+    fixed, value, source = solve_module._boundary_arrays(net, {"left": 1.0, "right": 0.0}, None)
+    _, active = solve_module._system_nodes(net, fixed)
+    c = fn.cubic_law_conductance(net.aperture, net.length, 1e-3, net.width)
+    A, b, free = solve_module.assemble(net, fixed, value, source, c, active)
+    return A / A.diagonal().mean(), b / A.diagonal().mean(), net.nodes[free]
+
+
 def lattice_system(k=30):
     """The reduced flow matrix of a k x k lattice between its left and right sides,
     its right-hand side and its unknowns' coordinates."""
-    net = fn.gallery.lattice(k, k)
-    solve_module = sys.modules["fracnet.solve"]
-    fixed, value, source = solve_module._boundary_arrays(net, {"left": 1.0, "right": 0.0}, None)
-    c = fn.cubic_law_conductance(net.aperture, net.length, 1e-3, net.width)
-    A, b, free = solve_module.assemble(net, fixed, value, source, c, np.ones(net.n_nodes, dtype=bool))
-    return A / A.diagonal().mean(), b / A.diagonal().mean(), net.nodes[free]
+    return network_system(fn.gallery.lattice(k, k))
 
 
 @pytest.mark.parametrize("backend", INSTALLED)
@@ -245,3 +254,28 @@ def test_separator_covers_every_cut_edge_on_a_random_graph():
     for c in range(cells):
         size = np.sum(take_low[cell_low == c]) + np.sum(take_high[cell_high == c])
         assert size <= min(np.sum(cell_low == c), np.sum(cell_high == c))
+
+
+def test_regular_voronoi_system_is_ordered_whole_not_eliminated_first(monkeypatch):
+    """A Voronoi network (96 % of its nodes of degree 3) is regular; the star-mesh
+    elimination of its degree-3 nodes would leave a graph of mixed degrees that the
+    geometric ordering no longer takes.  Where the backend orders geometrically, the
+    direct solve skips the elimination: the factorised system is the whole one, in
+    the geometric ordering, and its pressures are those of the eliminated system's
+    solve (both exact up to rounding: the same linear system)."""
+    calls = []
+    fake_cholmod(monkeypatch, calls)
+    monkeypatch.setattr(direct, "CHOLMOD_MIN_UNKNOWNS", 1)
+    net = fn.voronoi_joints(1.0, 1.0, blocks=1500, seed=2)
+    A, b, xy = network_system(net)
+    assert direct.is_regular(A) and solve_module._geometric(A, xy, "cholmod")
+    x, _, _, _ = solve_module._direct(A, b, xy)
+    (passed, ordering), = calls
+    assert passed.shape == A.shape and ordering == "natural"
+    # The eliminated system (what a backend without the geometric ordering gets).
+    A_F, reduce, back, kept = solve_module._eliminate_sparse_nodes(A)
+    assert kept is not None and not direct.is_regular(A_F)
+    x_eliminated = back(spla.spsolve(sp.csc_matrix(A_F), reduce(b)), b)
+    assert np.abs(x - x_eliminated).max() <= 1e-10 * np.abs(x).max()
+    # qdldl below SuperLU's threshold keeps the elimination.
+    assert not solve_module._geometric(A, xy, "qdldl")
