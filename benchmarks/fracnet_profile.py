@@ -179,7 +179,8 @@ def main():
             if max(values) < 0.0005:
                 continue
             per_node = min(values) / result["n_nodes"] * 1e6
-            print(f"  {phase:16s} " + " ".join(f"{v:7.3f}" for v in values) + f"   {per_node:6.2f} us/node")
+            unit = "" if "memory" in phase else f"   {per_node:6.2f} us/node"
+            print(f"  {phase:16s} " + " ".join(f"{v:7.3f}" for v in values) + unit)
         for level, (n, nnz, cpu) in enumerate(runs[0]["levels"][0] if runs[0]["levels"] else []):
             print(f"    amg level {level}: {n:9d} unknowns {nnz:10d} nonzeros {nnz / n:5.1f}/row, "
                   f"setup {cpu:.3f} s")
