@@ -3,6 +3,7 @@
 Run:  python benchmarks/solver_settings.py [--blocks 100000] [--segments 30000]
       python benchmarks/solver_settings.py --auto [--unknowns 400000]
       python benchmarks/solver_settings.py --kept DIR
+      python benchmarks/solver_settings.py --regular 125000 250000 500000 [--files F.npz ...]
 
 ``--auto`` measures what ``solver="auto"`` decides on: direct against AMG, end to end
 through ``fracnet.solve`` (CPU seconds, robust to a loaded machine), on random DFNs
@@ -10,6 +11,10 @@ from sparse (each trace crossing ~4 others, near percolation) to dense (48), DFN
 power-law and lognormal lengths, a lattice and a Voronoi network of about
 ``--unknowns`` solved unknowns, with each network's chain fraction
 (``fracnet.solve.chain_fraction``).
+
+``--regular BLOCKS ...`` measures the same on regular graphs (Voronoi networks of
+those numbers of blocks, and the ``--files``), where the direct solver factorises in
+the geometric ordering.
 
 ``--kept DIR`` does the same on the network files kept by
 ``benchmarks/fracnet_speed.py --keep DIR`` (every family of the speed benchmark).
@@ -179,6 +184,42 @@ def kept_networks(folder, repeat=2, direct_max=1_000_000):
               flush=True)
 
 
+def regular_sweep(blocks, files=(), repeat=2):
+    """Direct against AMG (CPU seconds of ``fracnet.solve``, best of ``repeat``, in one
+    process) on regular graphs, where the direct solver factorises in the geometric
+    ordering (:mod:`fracnet.ordering`): Voronoi networks of each number of ``blocks``,
+    and the network ``files`` (e.g. the dense DFN and the 1e6-block Voronoi network
+    kept by ``benchmarks/fracnet_speed.py --keep DIR``).  The growth of the
+    resident memory over each first solve (``ru_maxrss``, so each solver's first run
+    in a fresh process gives its own peak) is measured by ``fracnet_profile.py``."""
+    from fracnet.io import load_network
+
+    graphs = [(f"Voronoi {b} blocks", lambda b=b: fn.voronoi_joints(1.0, 1.0, blocks=b, seed=1)) for b in blocks]
+    graphs += [(os.path.basename(f)[:-4], lambda f=f: load_network(f).boundary_sets(tol=1e-9)) for f in files]
+    print(f"{'network':28s} {'unknowns':>9s} {'regular':>7s} {'direct cpu s':>12s} {'amg cpu s':>9s} {'it':>4s} "
+          f"{'direct/amg':>10s}  auto")
+    for name, make in graphs:
+        net = make()
+        sides = {"left": 1e5, "right": 0.0} if "left" in net.node_sets else _sides(net)
+        best = {}
+        for _ in range(repeat):
+            for solver in ("direct", "amg"):
+                r, cpu = _cpu_solve(net, sides, solver)
+                if solver not in best or cpu < best[solver][1]:
+                    best[solver] = (r, cpu)
+        auto = fn.solve(net, sides).solver
+        fixed = np.zeros(net.n_nodes, dtype=bool)
+        for nodes in (sides if isinstance(sides, list) else [(net.node_sets[k], 0) for k in sides]):
+            fixed[nodes[0]] = True
+        _, in_system = solve_module._system_nodes(net, fixed)
+        free = np.flatnonzero(in_system & ~fixed)
+        degree = solve_module._solved_degrees(net, in_system, free)
+        regular = np.bincount(degree).max() / len(degree)
+        (d, d_cpu), (a, a_cpu) = best["direct"], best["amg"]
+        print(f"{name:28s} {a.n_unknowns:9d} {regular:7.2f} {d_cpu:12.2f} {a_cpu:9.2f} {a.iterations:4d} "
+              f"{d_cpu / a_cpu:10.2f}  {auto}", flush=True)
+
+
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--blocks", type=int, default=100_000)
@@ -186,7 +227,14 @@ def main():
     parser.add_argument("--auto", action="store_true", help="measure the direct/AMG choice of solver='auto'")
     parser.add_argument("--unknowns", type=int, default=400_000)
     parser.add_argument("--kept", metavar="DIR", help="direct, AMG and auto on the .npz networks in DIR")
+    parser.add_argument("--regular", nargs="*", type=int, metavar="BLOCKS",
+                        help="direct (geometric ordering) against AMG on Voronoi networks of these "
+                             "numbers of blocks, and on the --files")
+    parser.add_argument("--files", nargs="*", default=[], help="network files for --regular")
     args = parser.parse_args()
+    if args.regular is not None:
+        regular_sweep(args.regular, args.files)
+        return
     if args.kept:
         kept_networks(args.kept)
         return
