@@ -4,6 +4,7 @@ Run:  python benchmarks/solver_settings.py [--blocks 100000] [--segments 30000]
       python benchmarks/solver_settings.py --auto [--unknowns 400000]
       python benchmarks/solver_settings.py --kept DIR
       python benchmarks/solver_settings.py --regular 125000 250000 500000 [--files F.npz ...]
+          [--lattices 700] [--no-cholmod]
 
 ``--auto`` measures what ``solver="auto"`` decides on: direct against AMG, end to end
 through ``fracnet.solve`` (CPU seconds, robust to a loaded machine), on random DFNs
@@ -184,17 +185,24 @@ def kept_networks(folder, repeat=2, direct_max=1_000_000):
               flush=True)
 
 
-def regular_sweep(blocks, files=(), repeat=2):
+def regular_sweep(blocks, files=(), lattices=(), repeat=2):
     """Direct against AMG (CPU seconds of ``fracnet.solve``, best of ``repeat``, in one
     process) on regular graphs, where the direct solver factorises in the geometric
     ordering (:mod:`fracnet.ordering`): Voronoi networks of each number of ``blocks``,
-    and the network ``files`` (e.g. the dense DFN and the 1e6-block Voronoi network
+    square lattices of each side in ``lattices`` with lognormal apertures, and the
+    network ``files`` (e.g. the dense DFN and the 1e6-block Voronoi network
     kept by ``benchmarks/fracnet_speed.py --keep DIR``).  The growth of the
     resident memory over each first solve (``ru_maxrss``, so each solver's first run
     in a fresh process gives its own peak) is measured by ``fracnet_profile.py``."""
     from fracnet.io import load_network
 
     graphs = [(f"Voronoi {b} blocks", lambda b=b: fn.voronoi_joints(1.0, 1.0, blocks=b, seed=1)) for b in blocks]
+    for side in lattices:
+        def lattice(side=side):
+            # Lognormal apertures, a = 1e-4 exp(N(0, 1)) m: AMG's hard case.
+            net = fn.gallery.lattice(side, side)
+            return net.with_aperture(1e-4 * np.exp(np.random.default_rng(1).standard_normal(net.n_edges)))
+        graphs.append((f"lattice {side}^2, lognormal a", lattice))
     graphs += [(os.path.basename(f)[:-4], lambda f=f: load_network(f).boundary_sets(tol=1e-9)) for f in files]
     print(f"{'network':28s} {'unknowns':>9s} {'regular':>7s} {'direct cpu s':>12s} {'amg cpu s':>9s} {'it':>4s} "
           f"{'direct/amg':>10s}  auto")
@@ -231,9 +239,13 @@ def main():
                         help="direct (geometric ordering) against AMG on Voronoi networks of these "
                              "numbers of blocks, and on the --files")
     parser.add_argument("--files", nargs="*", default=[], help="network files for --regular")
+    parser.add_argument("--lattices", nargs="*", type=int, default=[], help="lattice sides for --regular")
+    parser.add_argument("--no-cholmod", action="store_true", help="hide scikit-sparse (a plain install)")
     args = parser.parse_args()
+    if args.no_cholmod:
+        sys.modules["sksparse"] = sys.modules["sksparse.cholmod"] = None
     if args.regular is not None:
-        regular_sweep(args.regular, args.files)
+        regular_sweep(args.regular, args.files, args.lattices)
         return
     if args.kept:
         kept_networks(args.kept)

@@ -110,6 +110,18 @@ AUTO_CHAIN_DIRECT_MAX = 800_000
 #: mean degree 3.0: 1.51-1.62 / 1.30-1.36 (10 it) / 3.12-3.50, which is why Voronoi
 #: networks stay with AMG.  (A uniform lattice loses, 1.82-1.87 against 0.44-0.47:
 #: there the initial plane is the exact solution and AMG stops after one iteration.)
+#:
+#: Without CHOLMOD the same holds for *regular* graphs (at least
+#: ``fracnet.direct.GEOMETRIC_MIN_REGULAR_FRACTION`` of the solved nodes with the same
+#: number of neighbours, from ``fracnet.direct.SUPERLU_GEOMETRIC_MIN_UNKNOWNS`` unknowns
+#: on), which SuperLU factorises in the geometric ordering; irregular ones, which qdldl
+#: would order by AMD, stay with AMG.  Measured on a plain install
+#: (benchmarks/solver_settings.py --no-cholmod --regular --lattices 600 700 --files
+#: DENSE_DFN, CPU s of the whole solve in one process, best of 2, load 3.5-4, SuperLU
+#: geometric / AMG): lattices with lognormal apertures (a = 1e-4 exp(N(0, 1)) m),
+#: 3.6e5 unknowns 2.27 / 4.55 (57 it), 4.9e5 2.92 / 7.15 (68 it); dense 1e6-edge
+#: DFN, 4.9e5, 1.94 / 2.03 (17 it), and 2.01-2.15 / 2.30-2.47 in fresh CLI processes
+#: (2 each, load 4.3).
 AUTO_CHOLMOD_DIRECT_MAX = 600_000
 AUTO_CHOLMOD_MIN_DEGREE = 3.5
 
@@ -522,9 +534,15 @@ def _auto_choice(network, in_system, free_nodes, degree=None) -> str:
     degree = _solved_degrees(network, in_system, free_nodes) if degree is None else degree[free_nodes]
     if n <= AUTO_CHAIN_DIRECT_MAX and np.mean(degree == 2) >= AUTO_CHAIN_FRACTION:
         return "direct"
-    if (n <= AUTO_CHOLMOD_DIRECT_MAX and _direct_module.default_backend(n) == "cholmod"
-            and np.mean(degree) >= AUTO_CHOLMOD_MIN_DEGREE):
-        return "direct"
+    if n <= AUTO_CHOLMOD_DIRECT_MAX and np.mean(degree) >= AUTO_CHOLMOD_MIN_DEGREE:
+        if _direct_module.default_backend(n) == "cholmod":
+            return "direct"
+        # Without CHOLMOD, a regular graph (a dense DFN, a lattice) is factorised by
+        # SuperLU in the geometric ordering (fracnet.direct.SUPERLU_GEOMETRIC_MIN_UNKNOWNS).
+        common = np.bincount(degree).max() / n
+        if (n >= _direct_module.SUPERLU_GEOMETRIC_MIN_UNKNOWNS
+                and common >= _direct_module.GEOMETRIC_MIN_REGULAR_FRACTION):
+            return "direct"
     return "amg"
 
 
@@ -835,9 +853,10 @@ def solve(
     solver : {"auto", "direct", "amg"}
         "auto" picks the direct solver up to ``AUTO_DIRECT_MAX`` unknowns, and up to
         ``AUTO_CHAIN_DIRECT_MAX`` on chain-rich networks (sparse DFNs, see
-        ``AUTO_CHAIN_FRACTION``), and, where CHOLMOD is installed, up to
-        ``AUTO_CHOLMOD_DIRECT_MAX`` on networks whose nodes have on average
-        ``AUTO_CHOLMOD_MIN_DEGREE`` neighbours or more (DFNs); AMG otherwise.
+        ``AUTO_CHAIN_FRACTION``), and up to ``AUTO_CHOLMOD_DIRECT_MAX`` on networks
+        whose nodes have on average ``AUTO_CHOLMOD_MIN_DEGREE`` neighbours or more
+        (DFNs), where CHOLMOD is installed or, without it, where the graph is regular
+        (a dense DFN, a lattice: SuperLU in the geometric ordering); AMG otherwise.
     tol : float
         Relative residual ``||r|| / ||b||`` for AMG-CG.  Whatever the residual,
         iterations continue until the global mass balance holds to half of

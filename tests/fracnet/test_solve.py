@@ -191,3 +191,45 @@ def test_auto_with_cholmod_factorises_crossing_networks_not_voronoi(monkeypatch)
             chosen[backend, name] = solve_module._auto_choice(net, in_system, free)
     assert chosen == {("cholmod", "lattice"): "direct", ("cholmod", "voronoi"): "amg",
                       ("qdldl", "lattice"): "amg", ("qdldl", "voronoi"): "amg"}
+
+
+def test_auto_without_cholmod_factorises_regular_crossing_networks(monkeypatch):
+    """Without CHOLMOD, "auto" factorises a regular graph of 3.5 or more neighbours per
+    node (a lattice; SuperLU in the geometric ordering) from
+    ``SUPERLU_GEOMETRIC_MIN_UNKNOWNS`` unknowns on; an irregular DFN of as many
+    neighbours (qdldl with AMD) and a Voronoi network (3 neighbours) stay with AMG.
+    Thresholds lowered so that small networks stand for large ones; the lattice's
+    direct solve meets the balance and agrees with AMG's."""
+    import sys
+
+    import fracnet as fn
+    import fracnet.direct as direct
+
+    solve_module = sys.modules["fracnet.solve"]
+    monkeypatch.setattr(solve_module, "AUTO_DIRECT_MAX", 50)
+    monkeypatch.setattr(direct, "SUPERLU_GEOMETRIC_MIN_UNKNOWNS", 50)
+    monkeypatch.setattr(direct, "default_backend", lambda n=None: "qdldl")
+    # Traces of 0.2 crossing ~15 others each: 3.7 neighbours per node on average
+    # (crossings have 4), few chains (0.025), but with its tips and T-junctions only
+    # 77 % of the nodes have the most common degree: irregular.
+    dfn = fn.random_dfn([fn.FractureSet(intensity=120, length=0.2)], (0, 1, 0, 1), seed=4)
+    networks = {"lattice": gallery.lattice(30, 30), "voronoi": fn.voronoi_joints(1.0, 1.0, blocks=3000, seed=1),
+                "dfn": dfn}
+    chosen = {}
+    for name, net in networks.items():
+        fixed = np.zeros(net.n_nodes, dtype=bool)
+        fixed[net.node_sets["left"]] = fixed[net.node_sets["right"]] = True
+        _, in_system, degree = solve_module._system_nodes(net, fixed, with_degree=True)
+        free = np.flatnonzero(in_system & ~fixed)
+        assert 50 < len(free) < solve_module.AUTO_CHOLMOD_DIRECT_MAX
+        if name == "dfn":
+            assert np.mean(degree[free]) >= solve_module.AUTO_CHOLMOD_MIN_DEGREE
+            assert solve_module.chain_fraction(net, in_system, free) < solve_module.AUTO_CHAIN_FRACTION
+        chosen[name] = solve_module._auto_choice(net, in_system, free)
+    assert chosen == {"lattice": "direct", "voronoi": "amg", "dfn": "amg"}
+    lattice = networks["lattice"]
+    lattice = lattice.with_aperture(1e-4 * np.exp(np.random.default_rng(0).standard_normal(lattice.n_edges)))
+    auto = solve(lattice, {"left": 1.0, "right": 0.0})
+    amg = solve(lattice, {"left": 1.0, "right": 0.0}, solver="amg")
+    assert auto.solver == "direct" and auto.converged
+    assert np.allclose(auto.pressure, amg.pressure, rtol=0, atol=1e-6)
