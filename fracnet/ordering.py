@@ -77,7 +77,7 @@ QUANTILES = 256
 TABLE = 4096
 
 
-def _spread_bits(v: np.ndarray) -> np.ndarray:
+def _spread_bits_by_shifts(v: np.ndarray) -> np.ndarray:
     """The bits of ``v`` (non-negative, below 2**32) moved to the even positions of a
     uint64 (bit ``i`` to bit ``2 i``), by the usual shift-and-mask steps."""
     v = v.astype(np.uint64)
@@ -85,6 +85,24 @@ def _spread_bits(v: np.ndarray) -> np.ndarray:
                         (2, 0x3333333333333333), (1, 0x5555555555555555)):
         v = (v | (v << np.uint64(shift))) & np.uint64(mask)
     return v
+
+
+#: Bits spread by one look-up in :func:`_spread_bits`, and the table of all their values.
+_SPREAD_BITS = 10
+_SPREAD_TABLE = _spread_bits_by_shifts(np.arange(1 << _SPREAD_BITS))
+
+
+def _spread_bits(v: np.ndarray) -> np.ndarray:
+    """The bits of ``v`` (non-negative, below ``2**BITS``) moved to the even positions
+    of a uint64 (bit ``i`` to bit ``2 i``): ten bits at a time from a table of 1024
+    entries, the same numbers as the shift-and-mask steps of
+    :func:`_spread_bits_by_shifts` in fewer passes over the nodes."""
+    v = np.asarray(v, dtype=np.int64)
+    low = (1 << _SPREAD_BITS) - 1
+    spread = _SPREAD_TABLE[v & low]
+    for part in range(1, -(-BITS // _SPREAD_BITS)):
+        spread |= _SPREAD_TABLE[(v >> (part * _SPREAD_BITS)) & low] << np.uint64(2 * part * _SPREAD_BITS)
+    return spread
 
 
 def _bit_length(v: np.ndarray) -> np.ndarray:
@@ -243,7 +261,7 @@ def nested_dissection(xy, edges) -> np.ndarray:
     # cut above that depth when its ends' codes differ in one of the first `cuts` bits
     # (one filter for both tests: "cut at all" and "cut above the depth").
     cuts = min(depth, int(np.ceil(np.log2(max(n / LEAF_NODES, 1.0)))))
-    deep = (differ >> np.uint64(depth - cuts)) != 0
+    deep = np.flatnonzero((differ >> np.uint64(depth - cuts)) != 0)  # once, for three gathers
     a, b, differ = a[deep], b[deep], differ[deep]
     high = _bit_length(differ) - 1
     level = depth - 1 - high

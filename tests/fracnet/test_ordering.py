@@ -279,3 +279,16 @@ def test_regular_voronoi_system_is_ordered_whole_not_eliminated_first(monkeypatc
     assert np.abs(x - x_eliminated).max() <= 1e-10 * np.abs(x).max()
     # qdldl below SuperLU's threshold keeps the elimination.
     assert not solve_module._geometric(A, xy, "qdldl")
+
+
+def test_spread_bits_by_table_equals_shift_and_mask():
+    """The table look-up moves bit i of every value below 2**BITS to bit 2 i, exactly
+    as the shift-and-mask steps do (and bit by bit as defined)."""
+    from fracnet.ordering import BITS, _spread_bits, _spread_bits_by_shifts
+
+    v = np.concatenate([np.random.default_rng(5).integers(0, 1 << BITS, 10_000), [0, 1, (1 << BITS) - 1]])
+    spread = _spread_bits(v)
+    assert spread.dtype == np.uint64
+    assert np.array_equal(spread, _spread_bits_by_shifts(v))
+    bits = (v[:, None] >> np.arange(BITS)) & 1
+    assert np.array_equal(spread, (bits.astype(np.uint64) << (2 * np.arange(BITS, dtype=np.uint64))).sum(axis=1))
