@@ -303,27 +303,27 @@ def _check_that_flow_occurs(network, fixed, value, source, label, free_nodes, ne
     if np.any(source != 0):
         return
     e0, e1 = network.edges[:, 0], network.edges[:, 1]
-    # Edges joining two pressure nodes directly.
+    # The pressures around every free component, from its edges to pressure nodes
+    # (asked first: the usual answer, from the few edges next to the boundaries).
+    if len(free_nodes):
+        row, edge = next_to_boundary
+        a, b = e0[edge], e1[edge]
+        comp, pressure = label[row], value[np.where(fixed[a], a, b)]
+        n_comp = label.max() + 1 if len(label) else 0
+        low = np.full(n_comp, np.inf)
+        high = np.full(n_comp, -np.inf)
+        np.minimum.at(low, comp, pressure)
+        np.maximum.at(high, comp, pressure)
+        if np.any(high > low):
+            return
+    # Edges joining two pressure nodes directly (a pass over all the edges).
     direct = fixed[e0] & fixed[e1]
     if np.any(value[e0[direct]] != value[e1[direct]]):
         return
-    message = (
+    raise NoFlowError(
         "the network has no path between pressure boundaries of different pressure "
         "(and no sources): no flow can occur"
     )
-    if len(free_nodes) == 0:
-        raise NoFlowError(message)
-    # The pressures around every free component, from its edges to pressure nodes.
-    row, edge = next_to_boundary
-    a, b = e0[edge], e1[edge]
-    comp, pressure = label[row], value[np.where(fixed[a], a, b)]
-    n_comp = label.max() + 1 if len(label) else 0
-    low = np.full(n_comp, np.inf)
-    high = np.full(n_comp, -np.inf)
-    np.minimum.at(low, comp, pressure)
-    np.maximum.at(high, comp, pressure)
-    if not np.any(high > low):
-        raise NoFlowError(message)
 
 
 def _dangling_trees(network: Network, keep: np.ndarray, max_rounds: int = 50):

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from fracnet import Fluid, Network, solve
+from fracnet import Fluid, Network, cubic_law_conductance, solve
 from fracnet import gallery
 from fracnet.solve import BALANCE_TOLERANCE
 
@@ -68,6 +68,21 @@ def test_no_path_between_boundaries():
     )
     with pytest.raises(ValueError, match="no path between pressure boundaries"):
         solve(net, {"left": 1.0, "right": 0.0})
+
+
+def test_flow_through_an_edge_joining_the_boundaries_directly():
+    """Edge 0-3 joins the left and right nodes directly; the free nodes 1 and 2 hang
+    from the left node only (a dead end with no path to the right).  Flow occurs
+    (no NoFlowError), all of it through edge 0-3: Q = C dp."""
+    net = Network(
+        nodes=[[0, 0], [0.4, 0.1], [0.6, 0.1], [1, 0]], edges=[[0, 1], [1, 2], [2, 0], [0, 3]],
+        aperture=1e-4, node_sets={"left": [0], "right": [3]},
+    )
+    r = solve(net, {"left": 1.0, "right": 0.0})
+    c = cubic_law_conductance(net.aperture, net.length, 1e-3, net.width)
+    assert r.flux[3] == pytest.approx(c[3] * 1.0, rel=1e-12)
+    assert np.allclose(r.flux[:3], 0.0, atol=1e-12 * r.flux[3])
+    assert r.boundary_inflow["left"] == pytest.approx(c[3], rel=1e-12)
 
 
 def test_bad_boundary_input():
