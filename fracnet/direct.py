@@ -71,9 +71,16 @@ dense DFN, 1e6 edges (no elim.)     4.88e5     0.74 + 0.67 + 0.07  2.5-3.4
 power-law DFN, 1e6 edges            2.95e5     0.34 + 0.24 + 0.03  0.94
 constant sparse DFN, 1e6 edges      2.66e5     0.34 + 0.18 + 0.02  0.65
 Voronoi, 1e6 blocks (no elim.)      1.92e6     3.16 + 5.18 + 0.27  -
+ ... geometric ordering              1.92e6     1.19 + 3.57 + 0.25  -
 ==================================  =========  ==================  =====
 
-(On the Voronoi system AMG-CG takes 4.7 s for setup and solve, so AMG stays there.
+(On the Voronoi system AMG-CG takes 4.4-4.6 s for setup and solve (fresh CLI
+processes, load 4.5-5), the geometric CHOLMOD path 3.4-3.5 s for analysis,
+factorisation and back-solve plus 0.8-0.9 s of ordering; the whole ``fracnet.solve``
+5.06-5.25 CPU s direct against 5.46-5.66 AMG, and in one process 5.74 against 5.17: a
+tie, at 1.38 GB of peak memory against 0.89 GB, so AMG stays there
+(``benchmarks/solver_settings.py --regular``: the same tie, 0.97-1.11, from 2.4e5 to
+1.9e6 unknowns).
 Tried and slower: CHOLMOD with a METIS ordering, 2.5 s of analysis on the dense DFN
 and 13 s on Voronoi, for 15-20 % less fill; ``cholespy``, a self-contained wheel of
 CHOLMOD that is simplicial, not supernodal, 3.8-4.2 s on the dense DFN; CHOLMOD from
