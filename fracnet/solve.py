@@ -110,6 +110,18 @@ AUTO_CHAIN_DIRECT_MAX = 800_000
 #: mean degree 3.0: 1.51-1.62 / 1.30-1.36 (10 it) / 3.12-3.50, which is why Voronoi
 #: networks stay with AMG.  (A uniform lattice loses, 1.82-1.87 against 0.44-0.47:
 #: there the initial plane is the exact solution and AMG stops after one iteration.)
+#:
+#: Without CHOLMOD the same holds for *regular* graphs (at least
+#: ``fracnet.direct.GEOMETRIC_MIN_REGULAR_FRACTION`` of the solved nodes with the same
+#: number of neighbours, from ``fracnet.direct.SUPERLU_GEOMETRIC_MIN_UNKNOWNS`` unknowns
+#: on), which SuperLU factorises in the geometric ordering; irregular ones, which qdldl
+#: would order by AMD, stay with AMG.  Measured on a plain install
+#: (benchmarks/solver_settings.py --no-cholmod --regular --lattices 600 700 --files
+#: DENSE_DFN, CPU s of the whole solve in one process, best of 2, load 3.5-4, SuperLU
+#: geometric / AMG): lattices with lognormal apertures (a = 1e-4 exp(N(0, 1)) m),
+#: 3.6e5 unknowns 2.27 / 4.55 (57 it), 4.9e5 2.92 / 7.15 (68 it); dense 1e6-edge
+#: DFN, 4.9e5, 1.94 / 2.03 (17 it), and 2.01-2.15 / 2.30-2.47 in fresh CLI processes
+#: (2 each, load 4.3).
 AUTO_CHOLMOD_DIRECT_MAX = 600_000
 AUTO_CHOLMOD_MIN_DEGREE = 3.5
 
@@ -291,27 +303,27 @@ def _check_that_flow_occurs(network, fixed, value, source, label, free_nodes, ne
     if np.any(source != 0):
         return
     e0, e1 = network.edges[:, 0], network.edges[:, 1]
-    # Edges joining two pressure nodes directly.
+    # The pressures around every free component, from its edges to pressure nodes
+    # (asked first: the usual answer, from the few edges next to the boundaries).
+    if len(free_nodes):
+        row, edge = next_to_boundary
+        a, b = e0[edge], e1[edge]
+        comp, pressure = label[row], value[np.where(fixed[a], a, b)]
+        n_comp = label.max() + 1 if len(label) else 0
+        low = np.full(n_comp, np.inf)
+        high = np.full(n_comp, -np.inf)
+        np.minimum.at(low, comp, pressure)
+        np.maximum.at(high, comp, pressure)
+        if np.any(high > low):
+            return
+    # Edges joining two pressure nodes directly (a pass over all the edges).
     direct = fixed[e0] & fixed[e1]
     if np.any(value[e0[direct]] != value[e1[direct]]):
         return
-    message = (
+    raise NoFlowError(
         "the network has no path between pressure boundaries of different pressure "
         "(and no sources): no flow can occur"
     )
-    if len(free_nodes) == 0:
-        raise NoFlowError(message)
-    # The pressures around every free component, from its edges to pressure nodes.
-    row, edge = next_to_boundary
-    a, b = e0[edge], e1[edge]
-    comp, pressure = label[row], value[np.where(fixed[a], a, b)]
-    n_comp = label.max() + 1 if len(label) else 0
-    low = np.full(n_comp, np.inf)
-    high = np.full(n_comp, -np.inf)
-    np.minimum.at(low, comp, pressure)
-    np.maximum.at(high, comp, pressure)
-    if not np.any(high > low):
-        raise NoFlowError(message)
 
 
 def _dangling_trees(network: Network, keep: np.ndarray, max_rounds: int = 50):
@@ -522,9 +534,15 @@ def _auto_choice(network, in_system, free_nodes, degree=None) -> str:
     degree = _solved_degrees(network, in_system, free_nodes) if degree is None else degree[free_nodes]
     if n <= AUTO_CHAIN_DIRECT_MAX and np.mean(degree == 2) >= AUTO_CHAIN_FRACTION:
         return "direct"
-    if (n <= AUTO_CHOLMOD_DIRECT_MAX and _direct_module.default_backend(n) == "cholmod"
-            and np.mean(degree) >= AUTO_CHOLMOD_MIN_DEGREE):
-        return "direct"
+    if n <= AUTO_CHOLMOD_DIRECT_MAX and np.mean(degree) >= AUTO_CHOLMOD_MIN_DEGREE:
+        if _direct_module.default_backend(n) == "cholmod":
+            return "direct"
+        # Without CHOLMOD, a regular graph (a dense DFN, a lattice) is factorised by
+        # SuperLU in the geometric ordering (fracnet.direct.SUPERLU_GEOMETRIC_MIN_UNKNOWNS).
+        common = np.bincount(degree).max() / n
+        if (n >= _direct_module.SUPERLU_GEOMETRIC_MIN_UNKNOWNS
+                and common >= _direct_module.GEOMETRIC_MIN_REGULAR_FRACTION):
+            return "direct"
     return "amg"
 
 
@@ -600,6 +618,19 @@ def _factorise(A_F, backend=None, coordinates=None, regular=None):
     return factorize(A_F, backend, coordinates=coordinates, regular=regular).solve
 
 
+def _geometric(A, coordinates, backend) -> bool:
+    """Whether ``A`` as it stands is factorised in the geometric ordering by
+    ``backend`` (the default backend for its size): its unknowns' ``coordinates`` are
+    given, its graph is regular (:func:`fracnet.direct.is_regular`) and the backend
+    orders geometrically (CHOLMOD, or SuperLU in qdldl's place on a large system:
+    :func:`fracnet.direct.geometric_backend`)."""
+    if coordinates is None or backend == "qdldl" and A.shape[0] < _direct_module.SUPERLU_GEOMETRIC_MIN_UNKNOWNS:
+        return False
+    if not _direct_module.is_regular(A):
+        return False
+    return _direct_module.geometric_backend(backend, A, coordinates, True) in ("cholmod", "superlu")
+
+
 def _direct(A, b, coordinates=None):
     """Direct solve of ``A x = b``.  Returns ``(x, solve, setup_s, solve_s)`` where
     ``solve(rhs)`` reuses the factorisation (for iterative refinement).
@@ -611,10 +642,24 @@ def _direct(A, b, coordinates=None):
     # The backend for the system's size before the elimination, as "auto" chose on it
     # (a network just above CHOLMOD_MIN_UNKNOWNS may shrink below it).
     backend = _direct_module.default_backend(A.shape[0])
-    A_F, reduce, back, kept = _eliminate_sparse_nodes(A)
+    if _geometric(A, coordinates, backend):
+        # A regular graph goes to the geometric ordering whole: the elimination would
+        # leave a graph too irregular for it (Voronoi: 96 % of the nodes of degree 3
+        # before, 51 % of degree 4 after), ordered by AMD instead.  Measured on the
+        # Voronoi 1e6-block system (CHOLMOD, CPU s of elimination + ordering +
+        # analysis + factorisation + solve, one run each at load 3): eliminated and
+        # AMD 1.47 + 0.05 + 2.21 + 3.16 + 0.21 = 7.1 (what was done), eliminated and
+        # geometric 1.15 + 0.81 + 0.39 + 3.02 + 0.20 = 5.6, geometric alone 0.78 +
+        # 0.41 + 3.57 + 0.25 = 5.0.
+        A_F, reduce, back, kept = A, (lambda b: b), (lambda x_F, b: x_F), None
+        regular = True
+    else:
+        A_F, reduce, back, kept = _eliminate_sparse_nodes(A)
+        regular = None
     coordinates_F = coordinates if coordinates is None or kept is None else coordinates[kept]
     # Whether the graph is regular decides both the backend and the ordering: asked once.
-    regular = None if coordinates_F is None else _direct_module.is_regular(A_F)
+    if regular is None and coordinates_F is not None:
+        regular = _direct_module.is_regular(A_F)
     # Without CHOLMOD, a large regular system goes to SuperLU in the geometric ordering.
     backend = _direct_module.geometric_backend(backend, A_F, coordinates_F, regular)
     solve_F = _factorise(A_F, backend, coordinates_F, regular)
@@ -808,9 +853,10 @@ def solve(
     solver : {"auto", "direct", "amg"}
         "auto" picks the direct solver up to ``AUTO_DIRECT_MAX`` unknowns, and up to
         ``AUTO_CHAIN_DIRECT_MAX`` on chain-rich networks (sparse DFNs, see
-        ``AUTO_CHAIN_FRACTION``), and, where CHOLMOD is installed, up to
-        ``AUTO_CHOLMOD_DIRECT_MAX`` on networks whose nodes have on average
-        ``AUTO_CHOLMOD_MIN_DEGREE`` neighbours or more (DFNs); AMG otherwise.
+        ``AUTO_CHAIN_FRACTION``), and up to ``AUTO_CHOLMOD_DIRECT_MAX`` on networks
+        whose nodes have on average ``AUTO_CHOLMOD_MIN_DEGREE`` neighbours or more
+        (DFNs), where CHOLMOD is installed or, without it, where the graph is regular
+        (a dense DFN, a lattice: SuperLU in the geometric ordering); AMG otherwise.
     tol : float
         Relative residual ``||r|| / ||b||`` for AMG-CG.  Whatever the residual,
         iterations continue until the global mass balance holds to half of
