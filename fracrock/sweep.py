@@ -541,6 +541,45 @@ SCRATCH_VARIABLE = "FRACROCK_SWEEP_SCRATCH"
 _LOCAL = {}
 
 
+#: The dask configuration a local cluster is started with (``dask.config.set`` while it
+#: starts; its workers are spawned with it).
+#
+# One thread per worker process: the kernels are single-threaded numpy/numba code,
+# and processes sidestep the GIL (and the kernels' own threads are held to one per
+# worker, so N workers use N cores).  The workers' own log is silenced: a run's error
+# comes back as its Run.error, a lost worker as an exception here, and what is left
+# is noise (heartbeats that miss a scheduler shutting down at exit).
+# Worker saturation 1: a worker is handed its next run only when it is free, so
+# runs of unequal length (a lab series) share out evenly instead of queueing two
+# deep behind a long one.
+# glibc's own memory settings in the workers, as in a serial run: dask starts its
+# workers with MALLOC_TRIM_THRESHOLD_=65536 (to hand freed memory back to the OS at
+# once), which also fixes glibc's mmap threshold at 128 KiB, so that every array
+# larger than that is mapped, page-faulted and unmapped anew in every run.  Paper 1's
+# 10212-block solves took 70-72 ms of CPU in a lone worker against 58-61 ms in a
+# plain process (and 67-74 ms in a plain process with that setting): allocation-heavy
+# runs paid 15-20 % for it.
+# The cluster's own housekeeping, quieter: an idle 2-worker cluster took 112 ms of
+# CPU a second (8 % of this machine's two cores, taken from the runs) with dask's
+# defaults, 17-20 ms with these.  Off: the workers' statistical profiler (it samples
+# every thread's stack every 10 ms, for the dashboard) and work stealing (with
+# saturation 1 the tasks wait on the scheduler, and there is nothing to steal).
+# Slower: the event-loop watchdog's tick (20 ms -> 1 s), the workers' memory check
+# (100 ms -> 1 s: a run past the memory limit is still stopped, a second later) and
+# the system monitor (0.5 -> 2 s, only the dashboard's plots).
+LOCAL_CLUSTER_CONFIG = {"distributed.scheduler.worker-saturation": 1.0,
+                        "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
+                        "distributed.worker.profile.enabled": False,
+                        "distributed.scheduler.work-stealing": False,
+                        "distributed.admin.tick.interval": "1s",
+                        "distributed.worker.memory.monitor-interval": "1s",
+                        "distributed.admin.system-monitor.interval": "2s"}
+
+#: Environment variables of a local cluster's workers: the kernels' thread pools held to
+#: one thread (N workers use N cores).
+WORKER_ENVIRONMENT = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+
+
 def _running(n_workers: int) -> bool:
     """Whether this process already runs a local cluster of ``n_workers`` workers."""
     entry = _LOCAL.get(n_workers)
@@ -557,36 +596,7 @@ def _local_client(n_workers: int):
 
     if _running(n_workers):
         return _LOCAL[n_workers]
-    # One thread per worker process: the kernels are single-threaded numpy/numba code,
-    # and processes sidestep the GIL (and the kernels' own threads are held to one per
-    # worker, so N workers use N cores).  The workers' own log is silenced: a run's error
-    # comes back as its Run.error, a lost worker as an exception here, and what is left
-    # is noise (heartbeats that miss a scheduler shutting down at exit).
-    # Worker saturation 1: a worker is handed its next run only when it is free, so
-    # runs of unequal length (a lab series) share out evenly instead of queueing two
-    # deep behind a long one.
-    # glibc's own memory settings in the workers, as in a serial run: dask starts its
-    # workers with MALLOC_TRIM_THRESHOLD_=65536 (to hand freed memory back to the OS at
-    # once), which also fixes glibc's mmap threshold at 128 KiB, so that every array
-    # larger than that is mapped, page-faulted and unmapped anew in every run.  Paper 1's
-    # 10212-block solves took 70-72 ms of CPU in a lone worker against 58-61 ms in a
-    # plain process (and 67-74 ms in a plain process with that setting): allocation-heavy
-    # runs paid 15-20 % for it.
-    # The cluster's own housekeeping, quieter: an idle 2-worker cluster took 112 ms of
-    # CPU a second (8 % of this machine's two cores, taken from the runs) with dask's
-    # defaults, 17-20 ms with these.  Off: the workers' statistical profiler (it samples
-    # every thread's stack every 10 ms, for the dashboard) and work stealing (with
-    # saturation 1 the tasks wait on the scheduler, and there is nothing to steal).
-    # Slower: the event-loop watchdog's tick (20 ms -> 1 s), the workers' memory check
-    # (100 ms -> 1 s: a run past the memory limit is still stopped, a second later) and
-    # the system monitor (0.5 -> 2 s, only the dashboard's plots).
-    settings = {"distributed.scheduler.worker-saturation": 1.0,
-                "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
-                "distributed.worker.profile.enabled": False,
-                "distributed.scheduler.work-stealing": False,
-                "distributed.admin.tick.interval": "1s",
-                "distributed.worker.memory.monitor-interval": "1s",
-                "distributed.admin.system-monitor.interval": "2s"}
+    settings = dict(LOCAL_CLUSTER_CONFIG)
     # A folder all the workers see, for what runs can share (SCRATCH_VARIABLE).
     scratch = tempfile.mkdtemp(prefix="fracrock-sweep-")
     cluster = None
@@ -594,8 +604,7 @@ def _local_client(n_workers: int):
         with _main_module_unnamed(), dask.config.set(settings):
             cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                                    dashboard_address=None, silence_logs=logging.CRITICAL,
-                                   env={"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1",
-                                        "OPENBLAS_NUM_THREADS": "1", SCRATCH_VARIABLE: scratch})
+                                   env=dict(WORKER_ENVIRONMENT, **{SCRATCH_VARIABLE: scratch}))
         client = Client(cluster)
     except BaseException:
         # A cluster that did not start (no free port, a worker that died at birth, ^C)
