@@ -32,9 +32,14 @@ repeating the run).  For every run it records, in the thread that ran it:
 
 Variants (``--variants``), on the clusters only unless said:
 
+* ``glibc-defaults``: glibc's own allocator settings, as a serial sweep runs (the bare
+  process too; the first line printed, the reference of the ratios) and as the workers
+  ran before ``WORKER_MALLOC``;
 * ``as-is``: ``fracrock.sweep``'s settings (``LOCAL_CLUSTER_CONFIG``,
-  ``WORKER_ENVIRONMENT``);
-* ``dask-defaults``: none of them (dask's own configuration, profiler included);
+  ``WORKER_ENVIRONMENT``, ``WORKER_MALLOC``; the bare process with ``WORKER_MALLOC``,
+  as are the bare processes of the variants below);
+* ``dask-defaults``: none of them (dask's own configuration, profiler included, and
+  its ``MALLOC_TRIM_THRESHOLD_=65536``);
 * ``profiler-on``: as-is with the statistical profiler back on;
 * ``gc-freeze``: ``gc.freeze()`` in each worker after its warm-up (the bare process
   too): the objects of distributed, numpy and scipy leave the collector's generations;
@@ -73,8 +78,10 @@ REPO = os.path.dirname(HERE)
 sys.path.insert(0, REPO)
 
 CASES = ("voronoi", "lab")
-VARIANTS = ("as-is", "dask-defaults", "profiler-on", "gc-freeze", "gc-off", "switch-50ms", "arena-1", "pinned",
-            "quiet")
+VARIANTS = ("as-is", "glibc-defaults", "dask-defaults", "profiler-on", "gc-freeze", "gc-off", "switch-50ms",
+            "arena-1", "pinned", "quiet")
+#: Variants that also apply to a bare process (the others are dask settings).
+BARE_VARIANTS = ("as-is", "glibc-defaults", "gc-freeze", "gc-off", "switch-50ms", "arena-1")
 
 
 # ------------------------------------------------------------------ in the process that runs
@@ -214,27 +221,29 @@ def _cluster_settings(variant: str):
     """The dask configuration and worker environment of a variant."""
     import fracrock.sweep as sweep
 
-    config, env = dict(sweep.LOCAL_CLUSTER_CONFIG), dict(sweep.WORKER_ENVIRONMENT)
+    config, env, malloc = dict(sweep.LOCAL_CLUSTER_CONFIG), dict(sweep.WORKER_ENVIRONMENT), dict(sweep.WORKER_MALLOC)
+    if variant == "glibc-defaults":
+        malloc = {"MALLOC_TRIM_THRESHOLD_": None}  # dask's default removed: glibc's own
     if variant == "dask-defaults":
-        config = {}
+        config, malloc = {}, {}  # dask's MALLOC_TRIM_THRESHOLD_=65536 left in place
     if variant == "profiler-on":
         config["distributed.worker.profile.enabled"] = True
     if variant == "arena-1":
-        config["distributed.nanny.pre-spawn-environ.MALLOC_ARENA_MAX"] = "1"
+        malloc["MALLOC_ARENA_MAX"] = "1"
     if variant == "quiet":
         config.update({"distributed.admin.tick.interval": "10s", "distributed.worker.memory.monitor-interval": "10s",
                        "distributed.admin.system-monitor.interval": "10s",
                        "distributed.scheduler.worker-ttl": "600s", "distributed.worker.heartbeat": "10s",
                        "distributed.client.heartbeat": "10s", "distributed.client.scheduler-info-interval": "10s"})
-    return config, env
+    return config, env, malloc
 
 
 def on_cluster(case: str, repeats: int, n_workers: int, variant: str) -> dict:
     """The runs on a local cluster of ``n_workers``, one task per worker repeating the run."""
     import fracrock.sweep as sweep
 
-    config, env = _cluster_settings(variant)
-    sweep.LOCAL_CLUSTER_CONFIG, sweep.WORKER_ENVIRONMENT = config, env
+    config, env, malloc = _cluster_settings(variant)
+    sweep.LOCAL_CLUSTER_CONFIG, sweep.WORKER_ENVIRONMENT, sweep.WORKER_MALLOC = config, env, malloc
     entry = sweep._local_client(n_workers)
     client = entry["client"]
     workers = sorted(client.scheduler_info()["workers"])
@@ -265,8 +274,17 @@ def _fresh(mode: str, case: str, repeats: int, variant: str, start_at=None, wait
             f"worker_cpu.child({mode!r}, {case!r}, {repeats}, {variant!r}, {start_at!r})")
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", NUMBA_NUM_THREADS="1",
                PYTHONPATH=REPO + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    if variant == "arena-1" and mode == "bare":
-        env["MALLOC_ARENA_MAX"] = "1"
+    if mode == "bare":
+        # A bare process with the workers' allocator settings, or in `glibc-defaults`
+        # with glibc's own (as a serial sweep runs).
+        from fracrock.sweep import WORKER_MALLOC
+
+        for name in ("MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "MALLOC_ARENA_MAX"):
+            env.pop(name, None)
+        if variant != "glibc-defaults":
+            env.update(WORKER_MALLOC)
+        if variant == "arena-1":
+            env["MALLOC_ARENA_MAX"] = "1"
     proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                             text=True, env=env)
     return _result(proc) if wait else proc
@@ -319,7 +337,7 @@ def _summary(label: str, result: dict, reference: float | None) -> float:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--cases", nargs="+", default=list(CASES), choices=CASES)
-    parser.add_argument("--variants", nargs="+", default=["as-is", "dask-defaults", "gc-freeze", "arena-1"],
+    parser.add_argument("--variants", nargs="+", default=["glibc-defaults", "as-is", "dask-defaults"],
                         choices=VARIANTS)
     parser.add_argument("--modes", nargs="+", default=["bare", "bare x2", "1", "2"],
                         choices=["bare", "bare x2", "1", "2"])
@@ -335,8 +353,7 @@ def main() -> None:
             reference = None
             for variant in args.variants:
                 for mode in args.modes:
-                    if mode.startswith("bare") and variant not in ("as-is", "gc-freeze", "gc-off", "switch-50ms",
-                                                                   "arena-1"):
+                    if mode.startswith("bare") and variant not in BARE_VARIANTS:
                         continue  # a dask setting: the bare process has none
                     result = _bare_pair(case, runs, variant) if mode == "bare x2" else _fresh(mode, case, runs,
                                                                                             variant)

@@ -11,7 +11,13 @@ calibration's lab tests, an orthogonal design of injections).  :func:`sweep` run
   for the next ones until the process exits (:func:`close_local_clusters` closes it
   sooner);
 * ``scheduler="tcp://host:8786"`` joins a running cluster (started by hand with
-  ``dask scheduler`` / ``dask worker``, or by dask-jobqueue on SLURM or PBS).
+  ``dask scheduler`` / ``dask worker``, or by dask-jobqueue on SLURM or PBS).  Its
+  workers are started as their owner chose: to give them what a local cluster's
+  workers get (:data:`WORKER_ENVIRONMENT`, :data:`WORKER_MALLOC` and the quieter
+  housekeeping of :data:`LOCAL_CLUSTER_CONFIG`), start each as
+  ``fracrock.sweep.worker_command("tcp://host:8786")`` prints (for dask-jobqueue,
+  its variables in ``job_script_prologue`` and ``worker_extra_args=["--nthreads",
+  "1"]``).
 
 Whatever runs them, the results are the same bit for bit: each run depends only on its
 parameters (a run that needs random numbers takes its seed from them, see
@@ -55,7 +61,8 @@ from typing import Callable, Iterable, Mapping
 
 import numpy as np
 
-__all__ = ["Run", "SweepResult", "Record", "sweep", "seed_for", "run_key", "close_local_clusters", "BATCH_SECONDS",
+__all__ = ["Run", "SweepResult", "Record", "sweep", "seed_for", "run_key", "close_local_clusters", "worker_command",
+           "LOCAL_CLUSTER_CONFIG", "WORKER_ENVIRONMENT", "WORKER_MALLOC", "BATCH_SECONDS",
            "MIN_TASK_SECONDS", "SHARE_ONCE_SECONDS", "CLUSTER_START_SECONDS", "ShortSweepWarning"]
 
 
@@ -552,13 +559,6 @@ _LOCAL = {}
 # Worker saturation 1: a worker is handed its next run only when it is free, so
 # runs of unequal length (a lab series) share out evenly instead of queueing two
 # deep behind a long one.
-# glibc's own memory settings in the workers, as in a serial run: dask starts its
-# workers with MALLOC_TRIM_THRESHOLD_=65536 (to hand freed memory back to the OS at
-# once), which also fixes glibc's mmap threshold at 128 KiB, so that every array
-# larger than that is mapped, page-faulted and unmapped anew in every run.  Paper 1's
-# 10212-block solves took 70-72 ms of CPU in a lone worker against 58-61 ms in a
-# plain process (and 67-74 ms in a plain process with that setting): allocation-heavy
-# runs paid 15-20 % for it.
 # The cluster's own housekeeping, quieter: an idle 2-worker cluster took 112 ms of
 # CPU a second (8 % of this machine's two cores, taken from the runs) with dask's
 # defaults, 17-20 ms with these.  Off: the workers' statistical profiler (it samples
@@ -568,7 +568,6 @@ _LOCAL = {}
 # (100 ms -> 1 s: a run past the memory limit is still stopped, a second later) and
 # the system monitor (0.5 -> 2 s, only the dashboard's plots).
 LOCAL_CLUSTER_CONFIG = {"distributed.scheduler.worker-saturation": 1.0,
-                        "distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None,
                         "distributed.worker.profile.enabled": False,
                         "distributed.scheduler.work-stealing": False,
                         "distributed.admin.tick.interval": "1s",
@@ -576,8 +575,70 @@ LOCAL_CLUSTER_CONFIG = {"distributed.scheduler.worker-saturation": 1.0,
                         "distributed.admin.system-monitor.interval": "2s"}
 
 #: Environment variables of a local cluster's workers: the kernels' thread pools held to
-#: one thread (N workers use N cores).
-WORKER_ENVIRONMENT = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1"}
+#: one thread (N workers use N cores).  They are set before each worker process starts,
+#: whatever this process's environment says: OpenBLAS and OpenMP read theirs once, when
+#: numpy is imported, and a worker imports numpy (with distributed) before dask applies
+#: the variables it was given; a shell's OPENBLAS_NUM_THREADS=2 gave every worker two
+#: BLAS threads while its environment said 1.
+WORKER_ENVIRONMENT = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
+                      "MKL_NUM_THREADS": "1"}
+
+#: glibc's allocator in a local cluster's workers: arrays of up to 32 MiB come from the
+#: heap rather than a mapping of their own, and up to 256 MiB of freed heap is kept, so
+#: that a run reuses the pages of the run before instead of asking the kernel for fresh
+#: zeroed ones.  With glibc's defaults (a serial run's) the freed memory is handed back and
+#: faulted in anew: paper 1's 10212-block realization took 3500 or 5085 page faults a run
+#: (which of the two depends on where address-space randomisation puts its big arrays
+#: against the 2 MiB transparent huge pages: a worker, whose imports map more libraries,
+#: mostly got 5085), and 6 with these settings, for 8-10 % less CPU
+#: (``benchmarks/worker_cpu.py``).  dask's own default, MALLOC_TRIM_THRESHOLD_=65536
+#: (hand memory back at once, so that its memory monitor sees it go), cost the same runs
+#: 15-20 % more CPU than a serial run (15,500 faults).  A worker then holds on to the
+#: largest heap its runs have needed: a run's memory, which it needs anyway, less what a
+#: sweep's runs share.  Settings in this process's environment take precedence.
+WORKER_MALLOC = {"MALLOC_MMAP_THRESHOLD_": str(32 * 2**20), "MALLOC_TRIM_THRESHOLD_": str(256 * 2**20)}
+
+
+def worker_command(scheduler: str = "tcp://host:8786", n_workers: int | None = None) -> str:
+    """The shell command that starts ``n_workers`` dask worker processes (default: one
+    per core) for sweeps on the cluster at ``scheduler``, as a local cluster's workers
+    run: one thread each, the kernels' thread pools held to one thread and glibc's heap
+    kept (:data:`WORKER_ENVIRONMENT`, :data:`WORKER_MALLOC`, set before the worker
+    imports numpy), the profiler and the memory check as :data:`LOCAL_CLUSTER_CONFIG`
+    sets them (as ``DASK_...`` variables).  The scheduler's own settings (worker
+    saturation 1, no work stealing) belong to ``dask scheduler``: the same variables
+    given to it.  For example ``DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False
+    NUMBA_NUM_THREADS=1 ... dask worker tcp://host:8786 --nworkers 16 --nthreads 1``."""
+    if not isinstance(scheduler, str) or not scheduler:
+        raise ValueError(f"scheduler must be an address such as 'tcp://host:8786', got {scheduler!r}")
+    if n_workers is not None and (isinstance(n_workers, bool) or int(n_workers) != n_workers or n_workers < 1):
+        raise ValueError(f"n_workers must be a positive integer, got {n_workers!r}")
+    variables = dict(WORKER_ENVIRONMENT, **WORKER_MALLOC)
+    for key, value in LOCAL_CLUSTER_CONFIG.items():
+        # dask reads DASK_A__B_C as the key a.b-c (it takes _ and - in a key as one).
+        variables["DASK_" + key.upper().replace(".", "__").replace("-", "_")] = str(value)
+    words = [f"{name}={value}" for name, value in variables.items()]
+    words += ["dask", "worker", scheduler, "--nworkers", str(n_workers or os.cpu_count() or 1), "--nthreads", "1"]
+    return " ".join(words)
+
+
+@contextlib.contextmanager
+def _spawn_environment(forced: Mapping[str, str], keys: Iterable[str]):
+    """Start worker processes with ``forced`` in the environment, and leave this
+    process's environment as it was: dask's nanny copies the variables it starts workers
+    with (``distributed.nanny.pre-spawn-environ``) into ``os.environ``, where they would
+    reach every process this one starts later (a serial run in a subprocess with
+    MALLOC_TRIM_THRESHOLD_ set, a fresh cluster's workers with these threads)."""
+    saved = {key: os.environ.get(key) for key in set(forced) | set(keys)}
+    os.environ.update(forced)
+    try:
+        yield
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
 
 
 def _running(n_workers: int) -> bool:
@@ -596,12 +657,18 @@ def _local_client(n_workers: int):
 
     if _running(n_workers):
         return _LOCAL[n_workers]
-    settings = dict(LOCAL_CLUSTER_CONFIG)
+    # The workers' environment is set before they start (dask's nanny spawns them with
+    # `pre-spawn-environ`; a variable it finds in this process's environment wins, which
+    # is why the thread counts are put there while the workers start).
+    spawn = dict(dask.config.get("distributed.nanny.pre-spawn-environ"), **WORKER_MALLOC, **WORKER_ENVIRONMENT)
+    settings = dict(LOCAL_CLUSTER_CONFIG, **{"distributed.nanny.pre-spawn-environ": spawn})
     # A folder all the workers see, for what runs can share (SCRATCH_VARIABLE).
     scratch = tempfile.mkdtemp(prefix="fracrock-sweep-")
     cluster = None
     try:
-        with _main_module_unnamed(), dask.config.set(settings):
+        # (dask's nanny also gives its workers a fixed PYTHONHASHSEED, in os.environ too.)
+        with _main_module_unnamed(), _spawn_environment(WORKER_ENVIRONMENT, [*spawn, "PYTHONHASHSEED"]), \
+                dask.config.set(settings):
             cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                                    dashboard_address=None, silence_logs=logging.CRITICAL,
                                    env=dict(WORKER_ENVIRONMENT, **{SCRATCH_VARIABLE: scratch}))

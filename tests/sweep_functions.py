@@ -38,3 +38,30 @@ def busy(n: int) -> dict:
     for i in range(n):
         total += i * i
     return dict(total=total)
+
+
+def blas_threads() -> dict:
+    """The threads OpenBLAS runs in the process that runs this, asked of the OpenBLAS
+    library numpy has loaded (None if numpy uses another BLAS), and the environment
+    variables that set it."""
+    import ctypes
+    import os
+
+    threads = None
+    with open("/proc/self/maps") as f:
+        paths = sorted({line.split()[-1] for line in f if "openblas" in line.split()[-1].lower()})
+    for path in paths:
+        library = ctypes.CDLL(path)
+        for name in ("scipy_openblas_get_num_threads64_", "openblas_get_num_threads64_", "openblas_get_num_threads"):
+            if hasattr(library, name):
+                threads = int(getattr(library, name)())
+                break
+    return dict(threads=threads, variables={name: os.environ.get(name) for name in
+                                            ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "NUMBA_NUM_THREADS")})
+
+
+def dask_setting(key: str) -> dict:
+    """A dask configuration value in the process that runs this."""
+    import dask
+
+    return dict(value=dask.config.get(key))

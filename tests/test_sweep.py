@@ -17,7 +17,8 @@ from hypothesis import strategies as st
 import fracrock.sweep as sweep_module
 from fracrock.sweep import (BATCH_SECONDS, MIN_TASK_SECONDS, Record, Run, ShortSweepWarning, _batch_size,
                             _longest_first, _share_out, _work_seconds, seed_for, sweep)
-from tests.sweep_functions import busy, environment_variable, fails_for_negative, noisy_mean, slow_square
+from tests.sweep_functions import (blas_threads, busy, dask_setting, environment_variable, fails_for_negative, noisy_mean,
+                                   slow_square)
 
 PARAMS = [dict(n=n, scale=s) for n in (10, 200, 3000) for s in (0.5, 2.0)]
 
@@ -142,19 +143,31 @@ def test_a_killed_sweep_resumes_where_it_stopped(tmp_path):
     assert len({line["key"] for line in lines}) == len(params) == len(lines)
 
 
-def test_workers_keep_the_memory_settings_of_a_serial_run():
-    # dask would start its workers with MALLOC_TRIM_THRESHOLD_=65536, which costs
-    # allocation-heavy runs 15-20 % of CPU (fracrock/sweep.py, _local_client), and
-    # would set it in this process too: a fresh process without it must start workers
-    # without it.
-    name = "MALLOC_TRIM_THRESHOLD_"
-    code = ("import sys; sys.path.insert(0, %r); from fracrock.sweep import sweep; "
-            "from tests.sweep_functions import environment_variable; import os; "
-            "print(sweep(environment_variable, [dict(name=%r)], workers=2).results[0]['value'], "
-            "os.environ.get(%r))") % (str(Path(__file__).parents[1]), name, name)
-    env = {k: v for k, v in os.environ.items() if k != name}
+def test_workers_start_with_one_blas_thread_and_a_kept_heap_and_leave_this_environment_alone():
+    # A shell's OPENBLAS_NUM_THREADS=2 must not reach the workers' BLAS (it is read once,
+    # when a worker imports numpy, before dask sets the variables it was given); the
+    # workers keep their freed heap (WORKER_MALLOC: fewer page faults), and none of
+    # what they start with is left in this process's environment (dask's nanny writes
+    # it there).
+    code = ("import sys, os, json; sys.path.insert(0, %r); from fracrock.sweep import sweep; "
+            "from tests.sweep_functions import blas_threads, environment_variable; "
+            "names = ['MALLOC_TRIM_THRESHOLD_', 'MALLOC_MMAP_THRESHOLD_']; "
+            "before = dict(os.environ); "
+            "r = sweep(environment_variable, [dict(name=n) for n in names], workers=2); "
+            "b = sweep(blas_threads, [{}], workers=2).results[0]; "
+            "changed = sorted(k for k in set(before) | set(os.environ) if before.get(k) != os.environ.get(k)); "
+            "print(json.dumps(dict(malloc=[x['value'] for x in r.results], blas=b, changed=changed)))"
+            ) % str(Path(__file__).parents[1])
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MALLOC_") and k != "PYTHONHASHSEED"}
+    env.update(OPENBLAS_NUM_THREADS="2", OMP_NUM_THREADS="2")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
-    assert out.stdout.split() == ["None", "None"]
+    found = json.loads(out.stdout.strip().splitlines()[-1])
+    malloc = sweep_module.WORKER_MALLOC
+    assert found["malloc"] == [malloc["MALLOC_TRIM_THRESHOLD_"], malloc["MALLOC_MMAP_THRESHOLD_"]]
+    assert found["blas"]["variables"] == dict(OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", NUMBA_NUM_THREADS="1")
+    assert found["blas"]["threads"] in (1, None)  # None: numpy on a BLAS other than OpenBLAS
+    # dask's own marker of its child processes is the only change.
+    assert set(found["changed"]) <= {"__DASK_PARENT_PID"}
 
 
 def test_runs_say_where_their_time_went(tmp_path):
@@ -268,3 +281,45 @@ def test_a_cluster_that_fails_to_start_leaves_no_scratch_folder(monkeypatch, tmp
         sweep_module._local_client(7)
     assert len(made) == 1 and not made[0].exists()
     assert 7 not in sweep_module._LOCAL
+
+
+def test_worker_command_starts_workers_as_a_local_cluster_starts_them(tmp_path):
+    # The documented way to start workers for `scheduler=`: a scheduler and the command's
+    # workers, then a sweep on them sees one BLAS thread, the kept heap and the quieter
+    # housekeeping (the profiler off), even from a shell that says OPENBLAS_NUM_THREADS=2.
+    with pytest.raises(ValueError, match="n_workers must be a positive integer"):
+        sweep_module.worker_command("tcp://127.0.0.1:8786", n_workers=0)
+    with pytest.raises(ValueError, match="scheduler must be an address"):
+        sweep_module.worker_command("")
+    address_file = tmp_path / "scheduler.json"
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MALLOC_")}
+    env.update(OPENBLAS_NUM_THREADS="2", PYTHONPATH=os.pathsep.join([str(Path(__file__).parents[1]),
+                                                                      env.get("PYTHONPATH", "")]))
+    scheduler = subprocess.Popen(["dask", "scheduler", "--port", "0", "--no-dashboard",
+                                  "--scheduler-file", str(address_file)], env=env, stderr=subprocess.DEVNULL)
+    workers = None
+    try:
+        deadline = time.time() + 60
+        while not address_file.exists() and time.time() < deadline:
+            time.sleep(0.1)
+        address = json.loads(address_file.read_text())["address"]
+        command = sweep_module.worker_command(address, n_workers=1)
+        workers = subprocess.Popen(["bash", "-c", "exec env " + command + " --no-dashboard"], env=env,
+                                   stderr=subprocess.DEVNULL)
+        from distributed import Client
+
+        with Client(address) as client:
+            client.wait_for_workers(1, timeout=60)
+        found = sweep(blas_threads, [{}], scheduler=address).results[0]
+        assert found["threads"] in (1, None) and found["variables"]["OPENBLAS_NUM_THREADS"] == "1"
+        names = ["MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_"]
+        values = [r["value"] for r in sweep(environment_variable, [dict(name=n) for n in names],
+                                            scheduler=address).results]
+        assert values == [sweep_module.WORKER_MALLOC[n] for n in names]
+        assert sweep(dask_setting, [dict(key="distributed.worker.profile.enabled")],
+                     scheduler=address).results[0]["value"] is False
+    finally:
+        for process in (workers, scheduler):
+            if process is not None:
+                process.terminate()
+                process.wait(timeout=30)
