@@ -2,6 +2,13 @@
 
 Run:  python benchmarks/sweep_speed.py [--workers 1 2] [--repeats 2] [--skip-lab]
                                       [--tutorial05 [--full] [--paper-size-record FILE]]
+                                      [--serial-heap] [--skip-empty]
+
+A local cluster's workers keep glibc's freed heap (``fracrock.sweep.WORKER_MALLOC``),
+a serial sweep runs with glibc's defaults: ``--serial-heap`` also runs the serial
+configuration with the workers' settings, so that the speed-up is given against both
+(paper 1's runs, allocation-heavy, take 0-12 % less CPU with them; the lab tests
+allocate almost nothing and do not change).
 
 * ``paper1-table3`` in full (5 block counts x 5 realizations, each realization one
   network solved in both directions: 25 runs, 50 solves), through
@@ -157,10 +164,19 @@ def tree_cpu() -> float:
     return total
 
 
-def in_fresh_process(case: str, workers: int) -> dict:
+def in_fresh_process(case: str, workers: int, heap_kept: bool = False) -> dict:
+    """``case`` on ``workers`` in a fresh process; ``heap_kept``: that process with the
+    allocator settings of a local cluster's workers (``fracrock.sweep.WORKER_MALLOC``),
+    for a serial run on equal terms with them (a serial sweep runs with glibc's own)."""
+    from fracrock.sweep import WORKER_MALLOC
+
     code = RUNNER.format(here=HERE, case=case, workers=workers)
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", NUMBA_NUM_THREADS="1",
                PYTHONPATH=REPO + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    for name in WORKER_MALLOC:
+        env.pop(name, None)
+    if heap_kept:
+        env.update(WORKER_MALLOC)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
@@ -283,6 +299,10 @@ def main():
                         "four paper-size tests (e.g. tutorials/figures/05_lab_runs.jsonl), instead of a first full run")
     parser.add_argument("--fast", action="store_true",
                         help="tutorial 05 in its fast mode (a quick check of this script)")
+    parser.add_argument("--serial-heap", action="store_true",
+                        help="also run the serial configuration with the workers' allocator settings "
+                        "(fracrock.sweep.WORKER_MALLOC) and give the speed-up against it too")
+    parser.add_argument("--skip-empty", action="store_true", help="leave out the engine's cost per run")
     args = parser.parse_args()
     print(f"{os.cpu_count()} cores; load average {os.getloadavg()[0]:.2f}")
     n = args.overhead_runs
@@ -291,35 +311,45 @@ def main():
         cases.pop("coal lab series (16 tests)")
     if args.skip_batched:
         cases.pop("paper1-table3, batched")
-    for k in (n, 4 * n):
+    for k in (n, 4 * n) if not args.skip_empty else ():
         cases[f"{k} empty runs"] = (f"warm = cost = None\nwork = lambda w: (lambda r: (r.results, r))(sweep(nothing, "
                                     f"[dict(i=i) for i in range({k})], workers=w))\n")
-    for k in (n, 4 * n):  # predicted short: a task per worker, each run an event
+    for k in (n, 4 * n) if not args.skip_empty else ():  # predicted short: a task per worker, each run an event
         cases[f"{k} empty runs, shared once"] = (
             f"warm = cost = None\nwork = lambda w: (lambda r: (r.results, r))(sweep(nothing, "
             f"[dict(i=i) for i in range({k})], workers=w, seconds_per_cost=1e-6))\n")
     times, starts = {}, {}
     for label, case in cases.items():
         reference = serial = None
+        configurations = [(w, False) for w in args.workers]
+        if args.serial_heap and "empty" not in label:
+            configurations.insert(1, (args.workers[0], True))
         for repeat in range(args.repeats):
-            for workers in args.workers:
-                r = in_fresh_process(case, workers)
-                times.setdefault((label, workers), []).append(r["seconds"])
+            for workers, heap_kept in configurations:
+                r = in_fresh_process(case, workers, heap_kept)
+                times.setdefault((label, workers, heap_kept), []).append(r["seconds"])
                 starts.setdefault((label, workers), []).append(r["start"])
                 reference = reference or r["digest"]
-                if workers == args.workers[0]:
+                if workers == args.workers[0] and not heap_kept:
                     serial = r
-                speedup = min(times[label, args.workers[0]]) / r["seconds"]
-                print(f"{label:28s} workers {workers}: wall {r['seconds']:7.3f} s (cluster start {r['start']:.2f} s)"
-                      + (f"  speed-up {speedup:.2f}x" if workers != args.workers[0] else "")
-                      + ("  same results" if r["digest"] == reference else "  RESULTS DIFFER")
+                speedup = ""
+                if workers != args.workers[0]:
+                    speedup = f"  speed-up {min(times[label, args.workers[0], False]) / r['seconds']:.2f}x"
+                    if (label, args.workers[0], True) in times:
+                        speedup += (f" ({min(times[label, args.workers[0], True]) / r['seconds']:.2f}x against "
+                                    "the serial run with the workers' heap settings)")
+                name = f"{workers}, heap kept" if heap_kept else f"{workers}"
+                print(f"{label:28s} workers {name}: wall {r['seconds']:7.3f} s (cluster start {r['start']:.2f} s)"
+                      + speedup + ("  same results" if r["digest"] == reference else "  RESULTS DIFFER")
                       + f"  load {os.getloadavg()[0]:.1f}", flush=True)
                 if "empty" not in label:
                     report(label, serial, r, workers)
     for shared in ("", ", shared once"):
         for workers in args.workers:
-            per_run = (min(times[f"{4 * n} empty runs{shared}", workers])
-                       - min(times[f"{n} empty runs{shared}", workers])) / (3 * n)
+            if args.skip_empty:
+                break
+            per_run = (min(times[f"{4 * n} empty runs{shared}", workers, False])
+                       - min(times[f"{n} empty runs{shared}", workers, False])) / (3 * n)
             print(f"  engine cost{shared}, {workers} worker(s): {per_run * 1e3:.2f} ms per run")
     if args.tutorial05:
         lab = "coal lab series (16 tests)"

@@ -41,7 +41,9 @@ def build_parser() -> argparse.ArgumentParser:
     where = rep.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, help="local worker processes (default one per core, or none when the "
                        "table's runs are predicted shorter than starting them; 1: no dask)")
-    where.add_argument("--scheduler", help="address of a running dask scheduler, e.g. tcp://host:8786")
+    where.add_argument("--scheduler", help="address of a running dask scheduler, e.g. tcp://host:8786 (start its "
+                       "workers as python -c \"import fracrock.sweep as s; print(s.worker_command('ADDRESS'))\" "
+                       "prints: one thread each, as a local cluster's)")
     rep.add_argument("--out", default="reproduced", help="folder for the Markdown table and figures")
     rep.add_argument("--json", action="store_true", help="print the table as JSON")
     return parser

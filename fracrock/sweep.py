@@ -589,11 +589,13 @@ WORKER_ENVIRONMENT = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLA
 #: zeroed ones.  With glibc's defaults (a serial run's) the freed memory is handed back and
 #: faulted in anew: paper 1's 10212-block realization took 3500 or 5085 page faults a run
 #: (which of the two depends on where address-space randomisation puts its big arrays
-#: against the 2 MiB transparent huge pages: a worker, whose imports map more libraries,
-#: mostly got 5085), and 6 with these settings, for 8-10 % less CPU
-#: (``benchmarks/worker_cpu.py``).  dask's own default, MALLOC_TRIM_THRESHOLD_=65536
-#: (hand memory back at once, so that its memory monitor sees it go), cost the same runs
-#: 15-20 % more CPU than a serial run (15,500 faults).  A worker then holds on to the
+#: against the 2 MiB transparent huge pages: a process that imports distributed
+#: mostly got 5085), and 2-6 with these settings; paper 1's Table 3 serially 19,000-21,000
+#: faults, 0-180 with them, for about 5 % less CPU (0.60-0.74 s against 0.62-0.74 s at
+#: load 4-5, where the noise is as large; ``benchmarks/worker_cpu.py``).  dask's own
+#: default, MALLOC_TRIM_THRESHOLD_=65536 (hand memory back at once, so that its memory
+#: monitor sees it go), cost the largest realization 12,000-18,000 faults and 15-30 %
+#: more CPU than a serial run.  A worker then holds on to the
 #: largest heap its runs have needed: a run's memory, which it needs anyway, less what a
 #: sweep's runs share.  Settings in this process's environment take precedence.
 WORKER_MALLOC = {"MALLOC_MMAP_THRESHOLD_": str(32 * 2**20), "MALLOC_TRIM_THRESHOLD_": str(256 * 2**20)}
