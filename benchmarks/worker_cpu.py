@@ -53,6 +53,17 @@ Variants (``--variants``), on the clusters only unless said:
 * ``quiet``: as-is with the heartbeats, monitors and tick all slowed to 10 s (what the
   event loop's housekeeping costs the run).
 
+What it found here (load 4-6, other jobs on the machine; the noise between fresh
+processes is 5-10 %): the collector costs 0.00-0.06 ms a run, the workers' other threads
+(event loop, heartbeats) 0.5-3 ms a 90 ms Voronoi run and 8-26 ms a 1 s lab test, the
+profiler 15-20 ms more; there are no BLAS or numba pool threads; gc.freeze, the switch
+interval, pinning and slower heartbeats change nothing beyond the noise.  The one
+systematic difference was page faults: the Voronoi run took 3500 or 5085 a run in a
+bare process (by where address-space randomisation put its big arrays against 2 MiB
+huge pages), 5085 in workers with glibc's defaults, 12,000-18,000 with dask's
+MALLOC_TRIM_THRESHOLD_=65536, and 2-3 with ``fracrock.sweep.WORKER_MALLOC``.  The lab
+test faults 0-3 pages a run whatever the settings.
+
 Printed per case, mode and variant: the median run's CPU (ms) and its range, its ratio
 to the bare process's median in the same benchmark run, and per run the collector's
 ms, page faults, switches, migrations and the other threads' CPU ms.  The load is
