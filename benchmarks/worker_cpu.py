@@ -12,6 +12,7 @@ loads its kernels and packings, not counted):
 
 * ``voronoi``: paper 1's largest realization (10,212 blocks, generated and solved in x
   and y: ``fracnet.papers.voronoi_flows``), about 0.1 s;
+* ``voronoi-1188``: one of its short realizations (1188 blocks), about 11 ms;
 * ``lab``: a uniaxial test of the coal on the 600-disc fast specimen
   (``dem.lab.run.lab_run``), about 1 s.
 
@@ -62,7 +63,9 @@ systematic difference was page faults: the Voronoi run took 3500 or 5085 a run i
 bare process (by where address-space randomisation put its big arrays against 2 MiB
 huge pages), 5085 in workers with glibc's defaults, 12,000-18,000 with dask's
 MALLOC_TRIM_THRESHOLD_=65536, and 2-3 with ``fracrock.sweep.WORKER_MALLOC``.  The lab
-test faults 0-3 pages a run whatever the settings.
+test faults 0-3 pages a run whatever the settings.  Paper 1's short runs (1188 blocks,
+11 ms) in a worker: 10.9-12.3 ms against 11.5-11.8 ms bare and 12.1-12.2 ms for two bare
+processes side by side (load 2-3).
 
 Printed per case, mode and variant: the median run's CPU (ms) and its range, its ratio
 to the bare process's median in the same benchmark run, and per run the collector's
@@ -88,7 +91,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(HERE)
 sys.path.insert(0, REPO)
 
-CASES = ("voronoi", "lab")
+CASES = ("voronoi", "voronoi-1188", "lab")
 VARIANTS = ("as-is", "glibc-defaults", "dask-defaults", "profiler-on", "gc-freeze", "gc-off", "switch-50ms",
             "arena-1", "pinned", "quiet")
 #: Variants that also apply to a bare process (the others are dask settings).
@@ -103,6 +106,11 @@ def _make_run(case: str):
 
         warm_kernels()
         return lambda: voronoi_flows(0.1, 0.1, 10212, seed=3)
+    if case == "voronoi-1188":  # one of paper 1's short runs (about 11 ms)
+        from fracnet.papers import voronoi_flows, warm_kernels
+
+        warm_kernels()
+        return lambda: voronoi_flows(0.1, 0.1, 1188, seed=3)
     if case == "lab":
         from dem.lab.run import lab_run, material_fields, warm_kernels
         from dem.materials import COAL
@@ -358,7 +366,7 @@ def main() -> None:
     print(f"{os.cpu_count()} cores; load {os.getloadavg()[0]:.2f} at the start; Python {sys.version.split()[0]}",
           flush=True)
     for case in args.cases:
-        runs = args.runs or {"voronoi": 20, "lab": 4}[case]
+        runs = args.runs or {"voronoi": 20, "voronoi-1188": 100, "lab": 4}[case]
         print(f"{case}: {runs} runs per process", flush=True)
         for repeat in range(args.repeats):
             reference = None
