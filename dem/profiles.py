@@ -26,6 +26,13 @@ Both are fits over Barton's scale JRC 0-20 (Z2 from about 0.1 to 0.4).  Below
 smoother than Barton's smoothest profile and its JRC is reported as 0, the planar joint
 (Z2 = 0).  So ``JRC = 0`` means planar, while any JRC > 0 means Z2 > 0.10.
 
+Surfaces
+--------
+:func:`rough_surface` makes a self-affine surface ``y(x, z)`` (``z`` across the
+fracture) by the same spectral synthesis, so that its slices along x are profiles of the
+same Hurst exponent and, in expectation, the asked JRC: parallel traces of one fracture,
+correlated across z as one surface's are (:class:`RoughSurface`, :func:`slice_positions`).
+
 Faces of a fracture
 -------------------
 The lower face is a trace ``(x_l, y_l)``; the upper face ``(x_u, y_u)`` is moved by a
@@ -56,6 +63,9 @@ __all__ = [
     "jrc_from_z2",
     "z2_from_jrc",
     "rough_profile",
+    "RoughSurface",
+    "rough_surface",
+    "slice_positions",
     "resample",
     "read_profile",
     "write_profile",
@@ -268,6 +278,165 @@ def rough_profile(
     y = _self_affine_heights(n, hurst, rng)
     # Z2 of a linear interpolant is linear in the heights: one scaling hits the target.
     return x, y * (target / profile_z2(x, y))
+
+
+# ------------------------------------------------------------- synthetic surfaces
+def _self_affine_surface(nx: int, nz: int, dx: float, dz: float, hurst: float,
+                         rng: np.random.Generator) -> np.ndarray:
+    """``(nz, nx)`` heights of a self-affine surface by spectral synthesis (arbitrary scale).
+
+    The 2D analogue of :func:`_self_affine_heights`: Fourier amplitudes ``|Z(k)| ~
+    |k|^-(1 + H)`` of the wavevector ``k = (k_x, k_z)`` (isotropic), so that the 2D power
+    spectrum falls as ``|k|^-(2+2H)`` and every straight line through the surface, a
+    slice along x say, has the 1D power spectrum ``k_x^-(1+2H)`` of a profile of Hurst
+    exponent H: the convention of :func:`rough_profile`.  Generated on a grid twice as
+    long and twice as wide and cut (not periodic); the least-squares plane is removed.
+    """
+    kx = np.fft.rfftfreq(2 * nx, dx)  # cycles per m
+    kz = np.fft.fftfreq(2 * nz, dz)
+    k = np.hypot(kz[:, None], kx[None, :])
+    amplitude = np.zeros_like(k)
+    amplitude[k > 0] = k[k > 0] ** -(1.0 + hurst)  # k = 0 (the mean) stays 0
+    noise = rng.standard_normal(k.shape) + 1j * rng.standard_normal(k.shape)
+    h = np.fft.irfft2(amplitude * noise, s=(2 * nz, 2 * nx))[:nz, :nx]
+    zz, xx = np.meshgrid(np.arange(nz, dtype=float), np.arange(nx, dtype=float), indexing="ij")
+    design = np.column_stack([np.ones(h.size), xx.ravel(), zz.ravel()])
+    plane, *_ = np.linalg.lstsq(design, h.ravel(), rcond=None)
+    return h - (design @ plane).reshape(h.shape)
+
+
+def _slice_z2(x: np.ndarray, heights: np.ndarray) -> np.ndarray:
+    """Z2 at 0.5 mm (:func:`profile_z2`) of every row of ``heights`` (m), each row's
+    least-squares line taken out first (as a specimen takes a measured profile: a tilted
+    trace is not rough)."""
+    out = np.empty(len(heights))
+    for i, row in enumerate(heights):
+        out[i] = profile_z2(x, row - np.polyval(np.polyfit(x, row, 1), x))
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class RoughSurface:
+    """A rough fracture surface ``y = height[j, i]`` at ``(x[i], z[j])`` (m).
+
+    ``x`` runs along the fracture (the shear direction), ``z`` across it (the core's
+    width); ``y`` is the height about the mean plane.  ``z2`` is the Z2 (at 0.5 mm) that
+    a slice along x has in expectation (:func:`rough_surface`), ``jrc`` its JRC, ``hurst``
+    the Hurst exponent.
+    """
+
+    x: np.ndarray
+    z: np.ndarray
+    height: np.ndarray
+    hurst: float
+    z2: float
+    jrc: float
+
+    @property
+    def width(self) -> float:
+        """Extent across the fracture, m."""
+        return float(self.z[-1] - self.z[0])
+
+    def slice(self, z: float) -> tuple[np.ndarray, np.ndarray]:
+        """The trace ``(x, y)`` (m) along x at ``z`` (m): the grid row nearest to ``z``
+        (within half a row spacing; interpolating between rows would average two
+        profiles and smooth them)."""
+        z = float(z)
+        if not (self.z[0] <= z <= self.z[-1]):
+            raise ValueError(f"z = {z!r} m lies outside the surface's width [{self.z[0]!r}, {self.z[-1]!r}] m")
+        row = int(np.argmin(np.abs(self.z - z)))
+        return self.x.copy(), self.height[row].copy()
+
+    def slices(self, n: int) -> tuple[np.ndarray, list]:
+        """``n`` slices along x, one at the centre of each of ``n`` equal strips across
+        the width: their positions ``z_j = z_0 + (j + 1/2) W / n`` (m) and traces."""
+        positions = slice_positions(self.width, n) + self.z[0]
+        return positions, [self.slice(z) for z in positions]
+
+    def slice_z2(self) -> np.ndarray:
+        """Z2 at 0.5 mm of every grid row (each row's linear trend taken out)."""
+        return _slice_z2(self.x, self.height)
+
+
+def slice_positions(width: float, n: int) -> np.ndarray:
+    """Positions (m) of ``n`` slices across a fracture ``width`` m wide: the centres of
+    ``n`` equal strips, ``(j + 1/2) width / n``, each slice standing for its strip."""
+    width = _positive("width", width, "m")
+    if isinstance(n, (bool, np.bool_)) or int(n) != n or n < 1:
+        raise ValueError(f"n must be a whole number of slices, at least 1, got {n!r}")
+    return (np.arange(int(n)) + 0.5) * (width / int(n))
+
+
+def rough_surface(
+    length: float,
+    width: float,
+    jrc: float,
+    hurst: float = 0.8,
+    dx: float = Z2_SPACING,
+    dz: float | None = None,
+    seed: int | np.random.Generator = 0,
+    form: str = "paper3",
+) -> RoughSurface:
+    """A synthetic self-affine fracture surface whose slices along x have a given JRC.
+
+    Parameters
+    ----------
+    length : float
+        Extent along x (the shear direction), m (paper 3: 70 mm).
+    width : float
+        Extent across, along z, m (paper 3's cores: 38 mm).
+    jrc : float
+        JRC (0-20) of a slice along x, in expectation; 0 gives a planar surface.
+    hurst : float
+        Hurst exponent H, 0 < H < 1, as in :func:`rough_profile`: a slice's power
+        spectrum falls as ``k^-(1+2H)`` (the surface's 2D one as ``|k|^-(2+2H)``).
+    dx, dz : float
+        Grid spacings along x and z, m (0.5 mm; ``dz`` defaults to ``dx``), each
+        adjusted to fit its extent a whole number of times.
+    seed : int or numpy.random.Generator
+        Same seed, same surface.
+    form : {"paper3", "tse-cruden"}
+        The JRC-Z2 correlation (:func:`jrc_from_z2`).
+
+    Returns
+    -------
+    RoughSurface
+        Heights (m) on the grid.  Scaled so that the root mean square of the rows' Z2
+        (at 0.5 mm, each row's line taken out) is ``z2_from_jrc(jrc)``: one slice's Z2
+        scatters about it (a single trace of :func:`rough_profile` is scaled to it
+        exactly; a surface has one scale for all its slices), its mean over the slices a
+        percent or so below (the mean of a root).  The roughness across z is
+        statistically the same as along x (isotropic).
+    """
+    length = _positive("length", length, "m")
+    width = _positive("width", width, "m")
+    jrc = _check_jrc(jrc)
+    hurst = float(hurst)
+    if not (0.0 < hurst < 1.0):
+        raise ValueError(f"hurst must be between 0 and 1 (exclusive), got {hurst!r}")
+    dx = _positive("dx", dx, "m")
+    dz = dx if dz is None else _positive("dz", dz, "m")
+    if dx > length:
+        raise ValueError(f"dx = {dx!r} m is longer than the surface (length {length!r} m)")
+    if dz > width:
+        raise ValueError(f"dz = {dz!r} m is wider than the surface (width {width!r} m)")
+    target = z2_from_jrc(jrc, form)
+    nx = max(int(round(length / dx)), 1) + 1
+    nz = max(int(round(width / dz)), 1) + 1
+    x = np.linspace(0.0, length, nx)
+    z = np.linspace(0.0, width, nz)
+    if jrc == 0:
+        return RoughSurface(x, z, np.zeros((nz, nx)), hurst, 0.0, 0.0)
+    if length < 2 * Z2_SPACING:
+        raise ValueError(f"length = {length!r} m is shorter than two steps of 0.5 mm, the spacing at which Z2 "
+                         "(and so the JRC) is measured")
+    if nx < 3:
+        raise ValueError(f"dx = {dx!r} m leaves only 2 points along x; a rough surface needs at least 3")
+    rng = seed if isinstance(seed, np.random.Generator) else np.random.default_rng(seed)
+    h = _self_affine_surface(nx, nz, x[1] - x[0], z[1] - z[0] if nz > 1 else dz, hurst, rng)
+    # Z2 of a linear interpolant is linear in the heights: one scale for the whole surface.
+    scale = target / np.sqrt(np.mean(_slice_z2(x, h) ** 2))
+    return RoughSurface(x, z, h * scale, hurst, target, jrc)
 
 
 # --------------------------------------------------------------------- profile files

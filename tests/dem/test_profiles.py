@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from dem.profiles import (JRC_FORMS, Z2_SPACING, contact_fraction, fracture_gap, jrc_from_z2, profile_z2,
-                          read_profile, resample, rough_profile, touching_offset, union_length, write_profile,
+                          read_profile, resample, rough_profile, rough_surface, slice_positions, touching_offset, union_length, write_profile,
                           z2, z2_from_jrc)
 
 
@@ -266,3 +266,74 @@ def test_gap_of_sheared_rough_faces_on_fracnet():
         r = trace_permeability(gap.x, gap.aperture)
         assert gap.aperture.min() <= r.hydraulic_aperture <= gap.mean_aperture
         assert r.flow.converged
+
+
+# ------------------------------------------------------------------ rough surfaces
+def test_rough_surface_slices_have_the_1d_generators_roughness():
+    # The surface has one scale for all its slices: the rms of the rows' Z2 is the
+    # target exactly, and a slice's Z2 scatters about it (7 % on one 70 x 38 mm surface).
+    # Over 12 surfaces the mean slice Z2 is within 2 % of the target (its spread over
+    # seeds is 0.1 %; the mean of a root lies below the root of the mean by about half
+    # the relative variance, 0.3 %).  The 1D generator's traces are scaled to the target
+    # exactly; what the two must share is the spectrum's shape, seen in Z2 at a coarser
+    # spacing: Z2(1 mm) / Z2(0.5 mm), 0.877 +- 0.026 (sd over 20 traces), agrees within
+    # 0.03 (four standard errors of the traces' mean over 12 seeds, 0.0075 each).
+    target = z2_from_jrc(14.62)
+    ratio_1d, ratio_slices, means = [], [], []
+    for seed in range(12):
+        surface = rough_surface(0.07, 0.038, 14.62, seed=seed)
+        z2s = surface.slice_z2()
+        assert np.sqrt(np.mean(z2s**2)) == pytest.approx(target, rel=1e-12)
+        means.append(z2s.mean())
+        x, y = rough_profile(0.07, 14.62, seed=seed)
+        ratio_1d.append(profile_z2(x, y, 1e-3) / profile_z2(x, y))
+        for xs, ys in surface.slices(8)[1]:
+            ys = ys - np.polyval(np.polyfit(xs, ys, 1), xs)
+            ratio_slices.append(profile_z2(xs, ys, 1e-3) / profile_z2(xs, ys))
+    assert np.mean(means) == pytest.approx(target, rel=0.02)
+    assert np.mean(ratio_slices) == pytest.approx(np.mean(ratio_1d), abs=0.03)
+
+
+@pytest.mark.parametrize("hurst", [0.5, 0.8])
+def test_rough_surface_spectrum_slope_gives_hurst(hurst):
+    # A slice of a 2D isotropic surface whose spectrum falls as |k|^-(2+2H) has the 1D
+    # spectrum k^-(1+2H).  The periodogram of the rows (Hann window against the leakage
+    # of a non-periodic trace), averaged over rows and 4 seeds, fitted in log-log over
+    # wavenumbers 4 to 64 of a 512-sample row, gives H within 0.06 (measured 0.01-0.03
+    # off; the window's leakage flattens the steepest spectra).
+    slopes = []
+    for seed in range(4):
+        surface = rough_surface(0.0256, 0.0064, 10, hurst=hurst, dx=0.05e-3, seed=seed)
+        rows = surface.height[:, :512]
+        window = np.hanning(512)
+        power = np.mean(np.abs(np.fft.rfft((rows - rows.mean(axis=1, keepdims=True)) * window, axis=1)) ** 2, axis=0)
+        k = np.arange(4, 65)
+        slopes.append(np.polyfit(np.log(k), np.log(power[k]), 1)[0])
+    assert -(np.mean(slopes) + 1) / 2 == pytest.approx(hurst, abs=0.06)
+
+
+def test_rough_surface_is_seeded_and_planar_at_jrc_0():
+    a = rough_surface(0.02, 0.01, 10, seed=4)
+    np.testing.assert_array_equal(a.height, rough_surface(0.02, 0.01, 10, seed=4).height)
+    assert not np.allclose(a.height, rough_surface(0.02, 0.01, 10, seed=5).height)
+    assert a.height.shape == (len(a.z), len(a.x)) == (21, 41)
+    assert not np.any(rough_surface(0.02, 0.01, 0.0).height)
+    # Slices at the centres of equal strips, each the nearest grid row.
+    z, traces = a.slices(4)
+    np.testing.assert_allclose(z, [1.25e-3, 3.75e-3, 6.25e-3, 8.75e-3])
+    np.testing.assert_array_equal(traces[0][1], a.height[2])  # z = 1.0 mm, the row nearest 1.25
+    np.testing.assert_array_equal(slice_positions(0.038, 1), [0.019])
+
+
+@pytest.mark.parametrize("kwargs, name", [
+    (dict(jrc=21), "jrc"), (dict(hurst=1.0), "hurst"), (dict(width=0.0), "width"),
+    (dict(dz=1.0), "dz"), (dict(dx=-1e-3), "dx"), (dict(length=0.8e-3, dx=0.1e-3), "length"),
+])
+def test_rough_surface_rejects_bad_input(kwargs, name):
+    args = dict(length=0.02, width=0.01, jrc=10.0) | kwargs
+    with pytest.raises(ValueError, match=name):
+        rough_surface(**args)
+    with pytest.raises(ValueError, match="n must be"):
+        slice_positions(0.038, 0)
+    with pytest.raises(ValueError, match="outside"):
+        rough_surface(0.02, 0.01, 10).slice(0.02)
