@@ -113,7 +113,13 @@ def _segment_apertures(aperture: np.ndarray, n_points: int, a_res: float) -> np.
     """
     if len(aperture) == n_points - 1:
         return np.maximum(aperture, a_res)
-    a0, a1 = aperture[:-1], aperture[1:]
+    return _linear_gap_aperture(aperture[:-1], aperture[1:], a_res)
+
+
+def _linear_gap_aperture(a0: np.ndarray, a1: np.ndarray, a_res: float) -> np.ndarray:
+    """Hydraulic aperture (m) of pipes whose gap runs linearly from ``a0`` to ``a1`` (m,
+    elementwise), raised to ``a_res`` wherever below it, the cubic law integrated
+    exactly along each (see :func:`_segment_apertures`)."""
     low, high = np.minimum(a0, a1), np.maximum(a0, a1)
     # Fraction of the segment where the linear gap is below a_res (0 if nowhere).
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -1095,7 +1095,7 @@ def normal_load(spec: RoughJointSpecimen, normal_stress: float, servo_interval: 
 
 def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displacement: float, speed: float = 0.2,
                       records: int = 40, servo_interval: int = 50,
-                      zero_stress_aperture: float = ZERO_STRESS_APERTURE) -> ShearResult:
+                      zero_stress_aperture: float = ZERO_STRESS_APERTURE, on_record=None) -> ShearResult:
     """Shear ``spec`` at constant speed under a constant normal stress (see the module).
 
     Parameters
@@ -1116,6 +1116,10 @@ def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displaceme
         Steps between servo updates (and joint-set updates).
     zero_stress_aperture : float
         ``a_0`` of :func:`joint_apertures`, m.
+    on_record : callable, optional
+        ``on_record(spec, u)``, called at every record once its figures are taken (``u``
+        the shear displacement, m): a caller's own measurements of the state (e.g.
+        :mod:`dem.lab.slices` keeps the apertures along the trace).
     """
     _check_loading(normal_stress, displacement, speed, records)
     if not (zero_stress_aperture >= 0 and np.isfinite(zero_stress_aperture)):
@@ -1142,6 +1146,8 @@ def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displaceme
                                     np.sum(cracks == 0), np.sum(cracks == 1), eff, rel, flow.hydraulic_aperture,
                                     flow.permeability, flow.flow.balance, mean_closure(spec))):
             rec[key].append(value)
+        if on_record is not None:
+            on_record(spec, u)
 
     record(0.0)
     u = 0.0
