@@ -127,3 +127,165 @@ def slice_jobs(normal_stress: float, displacement: float, slices: int = 4, **opt
     _check_slice(0, slices)
     return [dict(normal_stress=float(normal_stress), displacement=float(displacement), slice_index=j, slices=int(slices),
                  **options, version=SLICES_VERSION, procedure=PROCEDURE_VERSION) for j in range(int(slices))]
+
+
+def _common_bins(xs) -> np.ndarray:
+    """A grid along x that every slice's bins cover: from the last of the slices' first
+    bin centres to the first of their last ones, as many points as the slice with the
+    fewest bins (the slices' packings differ, so their bins differ by a percent or so;
+    one slice's bins are its own)."""
+    if len(xs) == 1:
+        return np.asarray(xs[0], dtype=float)
+    start = max(x[0] for x in xs)
+    stop = min(x[-1] for x in xs)
+    return np.linspace(start, stop, min(len(x) for x in xs))
+
+
+def aperture_maps(runs) -> list[dict]:
+    """The aperture map of every record from the results of a slice series (dicts of
+    :func:`slice_run`, in the order of their slices, evenly spaced across the width):
+    a list with, per record, ``x`` (nx,) m, ``z`` (nz,) m, ``aperture`` and ``y``
+    (nz, nx) m, each slice's apertures interpolated (linearly, as the flow's gap) onto
+    the bins every slice covers (:func:`_common_bins`)."""
+    runs = list(runs)
+    if not runs:
+        raise ValueError("runs must hold at least one slice's result")
+    counts = {len(run["apertures"]["x"]) for run in runs}
+    if len(counts) != 1:
+        raise ValueError(f"the slices hold different numbers of records: {sorted(counts)}")
+    z = np.array([run["z"] for run in runs])
+    maps = []
+    for r in range(counts.pop()):
+        xs = [np.asarray(run["apertures"]["x"][r]) for run in runs]
+        grid = _common_bins(xs)
+        aperture = np.array([np.interp(grid, x, run["apertures"]["aperture"][r]) for x, run in zip(xs, runs)])
+        y = np.array([np.interp(grid, x, run["apertures"]["y"][r]) for x, run in zip(xs, runs)])
+        maps.append(dict(x=grid, z=z, aperture=aperture, y=y))
+    return maps
+
+
+@dataclass(eq=False)
+class SliceShear:
+    """A rough fracture sheared as parallel slices, with the flow through its aperture map.
+
+    Arrays against the records (``displacement``, m, the shear displacement):
+
+    * ``permeability`` (m^2), ``hydraulic_aperture`` (m), ``balance``, ``cross_flow``:
+      :func:`fracnet.aperture_map.map_permeability` of the map at each record;
+    * ``closed`` : share of the map's nodes at or below the residual aperture;
+    * ``chain_permeability`` (slices, records) m^2: each slice's own chain (today's
+      :func:`dem.lab.rough_shear.fracture_permeability`);
+    * ``shear_stress``, ``dilation`` (slices, records): each slice's records (Pa, m).
+
+    ``z`` (slices,) m: the slices' positions; ``width`` m: the core's width ``D``;
+    ``runs``: the slices' results (dicts of :func:`slice_run`); ``maps``: the maps
+    (:func:`aperture_maps`); ``seconds``: the slices' CPU time together.
+    """
+
+    displacement: np.ndarray
+    permeability: np.ndarray
+    hydraulic_aperture: np.ndarray
+    balance: np.ndarray
+    cross_flow: np.ndarray
+    closed: np.ndarray
+    chain_permeability: np.ndarray
+    shear_stress: np.ndarray
+    dilation: np.ndarray
+    z: np.ndarray
+    width: float
+    runs: list
+    maps: list
+    seconds: float
+
+    @classmethod
+    def from_runs(cls, runs, width: float = PAPER3_CORE_WIDTH,
+                  residual_aperture: float | None = None) -> "SliceShear":
+        """The result of slice runs (dicts of :func:`slice_run`, in the order of their
+        slices; any evenly spaced subset of a series, e.g. every other of 8 for 4):
+        the maps and their flow at every record."""
+        from fracnet.aperture_map import map_permeability
+        from fracnet.trace import DEFAULT_RESIDUAL_APERTURE
+
+        runs = list(runs)
+        a_res = DEFAULT_RESIDUAL_APERTURE if residual_aperture is None else float(residual_aperture)
+        maps = aperture_maps(runs)
+        flows = [map_permeability(m["x"], m["z"], m["aperture"], y=m["y"], residual_aperture=a_res,
+                                  width=width if len(runs) == 1 else None) for m in maps]
+        hist = lambda key: np.array([run["history"][key] for run in runs])  # noqa: E731
+        return cls(
+            displacement=hist("displacement").mean(axis=0),  # the slices' records differ by their time steps
+            permeability=np.array([f.permeability for f in flows]),
+            hydraulic_aperture=np.array([f.hydraulic_aperture for f in flows]),
+            balance=np.array([f.balance for f in flows]),
+            cross_flow=np.array([f.cross_flow for f in flows]),
+            closed=np.array([np.mean(m["aperture"] <= a_res) for m in maps]),
+            chain_permeability=hist("permeability"), shear_stress=hist("shear_stress"), dilation=hist("dilation"),
+            z=np.array([run["z"] for run in runs]), width=float(width), runs=runs, maps=maps,
+            seconds=float(sum(run["seconds"] for run in runs)),
+        )
+
+    def core_permeability(self, core_width: float | None = None) -> np.ndarray:
+        """A core's permeability ``a_h^3 / (12 D)`` (m^2) at every record, ``D`` the
+        core's width (default :attr:`width`, 38 mm)."""
+        from fracnet.trace import core_permeability
+
+        return core_permeability(self.hydraulic_aperture, self.width if core_width is None else core_width)
+
+    def summary(self) -> dict:
+        """The figures of the series: ``slices``; ``permeability_initial``, ``_peak``,
+        ``_final`` (the map's, m^2) and ``core_permeability_initial`` (m^2, ``D`` =
+        :attr:`width`); ``closed_initial``, ``closed_final`` (shares of the map's
+        nodes); ``chain_permeability_initial`` (the slices' geometric mean, m^2);
+        ``peak_shear_stress`` (the slices' mean record, Pa); ``max_balance``;
+        ``seconds``."""
+        tau = self.shear_stress.mean(axis=0)
+        return dict(
+            slices=len(self.z), permeability_initial=float(self.permeability[0]),
+            permeability_peak=float(self.permeability.max()), permeability_final=float(self.permeability[-1]),
+            core_permeability_initial=float(self.core_permeability()[0]),
+            closed_initial=float(self.closed[0]), closed_final=float(self.closed[-1]),
+            chain_permeability_initial=float(np.exp(np.mean(np.log(self.chain_permeability[:, 0])))),
+            peak_shear_stress=float(tau.max()), max_balance=float(self.balance.max()), seconds=self.seconds,
+        )
+
+
+def shear_slices(normal_stress: float, displacement: float, slices: int = 4, record=None, workers: int | None = 1,
+                 scheduler: str | None = None, progress: bool | None = None, **options) -> SliceShear:
+    """Shear a rough fracture as ``slices`` parallel slices and solve the flow through
+    its aperture map at every record (see the module).
+
+    Parameters
+    ----------
+    normal_stress : float
+        ``sigma_n``, Pa (> 0), the same on every slice.
+    displacement : float
+        Shear displacement, m (> 0), the same records on every slice.
+    slices : int
+        ``N``, slices across the width (``N = 1``: today's single trace, the chain).
+    record : path, optional
+        JSON-lines record of the finished slices (:func:`fracrock.sweep.sweep`): a
+        series run again resumes from it.
+    workers, scheduler, progress :
+        As :func:`fracrock.sweep.sweep` (``workers=1``: one after another here).
+    **options :
+        :func:`slice_run`'s other arguments: ``jrc`` (14.62), ``hurst``, ``surface_seed``,
+        ``width`` (0.038 m), ``n``, ``fast``, ``seed``, ``speed``, ``records``,
+        ``joint_friction``, ``dilation``, ``preset``, ``faces``.
+
+    Returns
+    -------
+    SliceShear
+
+    Cost: one slice is one direct shear test (930 discs: about 15 CPU s per mm of shear
+    and 30 s for its specimen; fast mode, 382 discs, a few seconds per mm).
+    """
+    from fracrock.sweep import sweep
+
+    from .run import warm_kernels
+
+    jobs = slice_jobs(normal_stress, displacement, slices, **options)
+    for job in jobs:  # fail here, before any run, on a bad argument
+        _check_loading(job["normal_stress"], job["displacement"], job.get("speed", 0.2), job.get("records", 40))
+    result = sweep(slice_run, jobs, record=record, workers=workers, scheduler=scheduler, progress=progress,
+                   warm=warm_kernels).raise_failures()
+    return SliceShear.from_runs(result.results, width=options.get("width", PAPER3_CORE_WIDTH))

@@ -90,3 +90,17 @@ def test_bad_input(args, match):
     kwargs = dict(x=X, z=Z, aperture=np.full((8, 36), 1e-5)) | args
     with pytest.raises(ValueError, match=match):
         map_permeability(**kwargs)
+
+
+def test_the_map_conducts_at_least_its_rows_side_by_side():
+    # Without the edges along z the map is its rows in parallel, transmissivity the
+    # rows' mean; adding edges never lowers a network's conductance (Rayleigh's
+    # monotonicity law), so the map's a_h^3 is at least the mean of the rows' chains'
+    # and, on a field with closed spots, above it.
+    rng = np.random.default_rng(7)
+    field = np.maximum(rng.normal(3e-6, 8e-6, (len(Z), len(X))), 0.0)  # about 40 % closed
+    rows = np.array([trace_permeability(X, row).transmissivity for row in field])
+    k = map_permeability(X, Z, field)
+    assert k.transmissivity >= rows.mean() * (1 - 1e-12)
+    assert k.transmissivity > 1.5 * rows.mean()
+    assert k.balance < 1e-10

@@ -1,0 +1,81 @@
+"""A rough fracture sheared as parallel DEM slices, and the flow through its aperture
+map (dem.lab.slices).  Fast-mode specimens (about 380 discs) and a fifth of a
+millimetre of shear: the plumbing and the laws, not paper 3's figures
+(benchmarks/shear_slices.py runs those)."""
+
+import numpy as np
+import pytest
+
+from dem.lab.slices import SLICES_VERSION, SliceShear, shear_slices, slice_jobs, slice_run
+from dem.profiles import profile_z2, rough_surface
+
+SIGMA_N = 5e6
+QUICK = dict(fast=True, records=3)
+
+
+@pytest.fixture(scope="module")
+def two(tmp_path_factory):
+    record = tmp_path_factory.mktemp("slices") / "two.jsonl"
+    return shear_slices(SIGMA_N, 0.2e-3, slices=2, record=record, **QUICK), record
+
+
+def test_one_slice_is_todays_chain():
+    # N = 1: the map is one row, the chain of fracture_permeability on the same
+    # apertures, to the solves' rounding (1e-9: the heights here are taken about the
+    # trace's mean line, the chain's about the specimen's floor).
+    one = shear_slices(SIGMA_N, 0.2e-3, slices=1, **QUICK)
+    np.testing.assert_allclose(one.permeability, one.chain_permeability[0], rtol=1e-8)
+    assert one.z.tolist() == [pytest.approx(0.019)]
+    assert one.cross_flow.tolist() == [0.0, 0.0, 0.0]
+
+
+def test_the_slices_follow_the_surface_and_share_the_records(two):
+    result, _ = two
+    surface = rough_surface(0.070, 0.038, 14.62, seed=0)
+    z, traces = surface.slices(2)
+    np.testing.assert_allclose(result.z, z)
+    for run, (x, y) in zip(result.runs, traces):
+        # The specimen took the slice's trace (its linear trend out): same Z2.
+        assert run["slice_z2"] == pytest.approx(profile_z2(x, y - np.polyval(np.polyfit(x, y, 1), x)), rel=1e-9)
+        # The records fall every so many steps of each specimen's time step (whole
+        # servo intervals), and the step differs between packings by a percent or so:
+        # the same shear displacements within 3 %.
+        np.testing.assert_allclose(run["history"]["displacement"], result.runs[0]["history"]["displacement"],
+                                   rtol=0.03)
+    assert result.runs[0]["slice_z2"] != result.runs[1]["slice_z2"]
+    assert len(result.maps) == 3 and result.maps[0]["aperture"].shape[0] == 2
+    assert np.all(result.balance < 1e-8)
+
+
+def test_the_map_conducts_at_least_its_slices_side_by_side(two):
+    # Rayleigh: the edges across can only add conductance, so the map's a_h^3 is at
+    # least the mean of the slices' chains' a_h^3 (within 2 %: the map takes the
+    # slices' apertures on bins common to both, interpolated, about a percent off
+    # each slice's own).
+    result, _ = two
+    chains = np.array([run["history"]["hydraulic_aperture"] for run in result.runs]) ** 3
+    assert np.all(result.hydraulic_aperture**3 >= 0.98 * chains.mean(axis=0))
+    assert np.all(result.core_permeability() == pytest.approx(result.hydraulic_aperture**3 / (12 * 0.038)))
+
+
+def test_a_series_resumes_from_its_record(two):
+    result, record = two
+    again = shear_slices(SIGMA_N, 0.2e-3, slices=2, record=record, **QUICK)
+    assert [r["seconds"] for r in again.runs] == [r["seconds"] for r in result.runs]  # read back, not re-run
+    np.testing.assert_array_equal(again.permeability, result.permeability)
+    # Every other slice of a series is a series too (here: the first of two).
+    half = SliceShear.from_runs(result.runs[:1])
+    np.testing.assert_allclose(half.permeability, result.chain_permeability[0], rtol=1e-8)
+
+
+def test_bad_input():
+    with pytest.raises(ValueError, match="slices"):
+        slice_jobs(SIGMA_N, 1e-3, slices=0)
+    with pytest.raises(ValueError, match="slice_index"):
+        slice_run(SIGMA_N, 1e-3, slice_index=4, slices=4, fast=True)
+    with pytest.raises(ValueError, match="version"):
+        slice_run(SIGMA_N, 1e-3, slice_index=0, slices=1, fast=True, version=SLICES_VERSION + 1)
+    with pytest.raises(ValueError, match="normal_stress"):
+        shear_slices(-1.0, 1e-3, slices=2, fast=True)
+    with pytest.raises(ValueError, match="at least one"):
+        SliceShear.from_runs([])
