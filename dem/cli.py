@@ -76,6 +76,9 @@ def build_parser():
                     help="mismatched (default): each face with its own roughness below the disc size, so contact "
                          "grows with the normal stress; mated: every pair across the trace touches at zero load")
     sh.add_argument("--seed", type=seed, default=0)
+    sh.add_argument("--slices", type=int, default=None,
+                    help="shear N parallel slices of a rough surface of --jrc (each its own plane-strain test) and "
+                         "solve the flow through their aperture map (dem.lab.slices); N times the cost")
     sh.add_argument("--json", action="store_true")
     hol = sub.add_parser("hollow-cylinder", help="hollow cylinder failed by external fluid pressure (paper 4, dem.fluid)")
     hol.add_argument("--preset", default="limestone", help="material preset (limestone: paper 4)")
@@ -97,6 +100,12 @@ def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
 
     def compute():
+        if args.command == "shear" and args.slices is not None:
+            from .lab.slices import slices_command
+
+            return slices_command(args.slices, args.jrc, args.profile, args.normal_stress, args.displacement,
+                                  args.discs, args.joint_friction, args.dilation, args.speed, args.fast, args.seed,
+                                  args.records, args.preset, args.faces)
         if args.command == "shear":
             from .lab.rough_shear import shear_command
 

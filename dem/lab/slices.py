@@ -51,7 +51,8 @@ from ..profiles import rough_surface
 from .rough_shear import (PAPER3_CORE_WIDTH, PAPER3_JRC, PROCEDURE_VERSION, ZERO_STRESS_APERTURE, HISTORIES, _check_loading,
                           direct_shear_test, joint_apertures, rough_joint_specimen)
 
-__all__ = ["SLICES_VERSION", "slice_run", "slice_jobs", "shear_slices", "SliceShear", "aperture_maps"]
+__all__ = ["SLICES_VERSION", "slice_run", "slice_jobs", "shear_slices", "SliceShear", "aperture_maps",
+           "slices_command"]
 
 #: Version of the slice procedure (with the shear procedure's, in every run's
 #: parameters): a record file never hands back figures of an older one.
@@ -232,20 +233,34 @@ class SliceShear:
         return core_permeability(self.hydraulic_aperture, self.width if core_width is None else core_width)
 
     def summary(self) -> dict:
-        """The figures of the series: ``slices``; ``permeability_initial``, ``_peak``,
-        ``_final`` (the map's, m^2) and ``core_permeability_initial`` (m^2, ``D`` =
-        :attr:`width`); ``closed_initial``, ``closed_final`` (shares of the map's
-        nodes); ``chain_permeability_initial`` (the slices' geometric mean, m^2);
-        ``peak_shear_stress`` (the slices' mean record, Pa); ``max_balance``;
-        ``seconds``."""
+        """The figures of ``python -m dem shear --slices N --json``: ``slices``, ``z``
+        (m); the map's ``permeability_initial``, ``_peak`` (at the peak of the slices'
+        mean shear stress), ``_max``, ``_final`` (m^2, ``a_h^2 / 12``) and the core's
+        ``core_permeability_*`` (``a_h^3 / (12 D)``, D = :attr:`width`); ``closed_initial``,
+        ``closed_final`` (shares of the map's nodes); ``cross_flow_initial``;
+        ``chain_permeability_initial``, ``chain_permeability_max`` (the slices' own
+        chains: geometric means over the slices); ``peak_shear_stress``,
+        ``peak_displacement`` (of the slices' mean record, Pa, m), ``max_dilation`` (m,
+        the slices' mean); ``slice_z2`` (each slice's Z2), ``mass_balance`` (the map
+        solves' largest), ``seconds`` (CPU, the slices together)."""
         tau = self.shear_stress.mean(axis=0)
+        peak = int(np.argmax(tau))
+        core = self.core_permeability()
+        gmean = lambda a: float(np.exp(np.mean(np.log(a))))  # noqa: E731
         return dict(
-            slices=len(self.z), permeability_initial=float(self.permeability[0]),
-            permeability_peak=float(self.permeability.max()), permeability_final=float(self.permeability[-1]),
-            core_permeability_initial=float(self.core_permeability()[0]),
+            slices=len(self.z), z=self.z.tolist(),
+            permeability_initial=float(self.permeability[0]), permeability_peak=float(self.permeability[peak]),
+            permeability_max=float(self.permeability.max()), permeability_final=float(self.permeability[-1]),
+            core_permeability_initial=float(core[0]), core_permeability_max=float(core.max()),
+            core_permeability_final=float(core[-1]),
             closed_initial=float(self.closed[0]), closed_final=float(self.closed[-1]),
-            chain_permeability_initial=float(np.exp(np.mean(np.log(self.chain_permeability[:, 0])))),
-            peak_shear_stress=float(tau.max()), max_balance=float(self.balance.max()), seconds=self.seconds,
+            cross_flow_initial=float(self.cross_flow[0]),
+            chain_permeability_initial=gmean(self.chain_permeability[:, 0]),
+            chain_permeability_max=gmean(self.chain_permeability.max(axis=1)),
+            peak_shear_stress=float(tau[peak]), peak_displacement=float(self.displacement[peak]),
+            max_dilation=float(self.dilation.mean(axis=0).max()),
+            slice_z2=[float(run["slice_z2"]) for run in self.runs],
+            mass_balance=float(self.balance.max()), seconds=self.seconds,
         )
 
 
@@ -289,3 +304,20 @@ def shear_slices(normal_stress: float, displacement: float, slices: int = 4, rec
     result = sweep(slice_run, jobs, record=record, workers=workers, scheduler=scheduler, progress=progress,
                    warm=warm_kernels).raise_failures()
     return SliceShear.from_runs(result.results, width=options.get("width", PAPER3_CORE_WIDTH))
+
+
+def slices_command(slices, jrc=None, profile=None, normal_stress=None, displacement=None, discs=None,
+                   joint_friction=0.6, dilation=0.0, speed=0.2, fast=False, seed=0, records=40, preset="granite",
+                   faces="mismatched") -> dict:
+    """What ``python -m dem shear --slices N`` runs: :func:`shear_slices` on a surface
+    of ``jrc`` (default 10, as the single trace's command) seeded by ``seed`` (the
+    slices' packings by ``seed + j``), the slices one after another; returns
+    :meth:`SliceShear.summary`."""
+    if profile is not None:
+        raise ValueError("--slices cuts a synthetic surface of --jrc: a measured --profile is one trace")
+    if discs is not None and fast:
+        raise ValueError("--fast sets the disc count: give --fast or --discs, not both")
+    options = dict(jrc=10.0 if jrc is None else float(jrc), surface_seed=int(seed), seed=int(seed), speed=speed,
+                   records=records, joint_friction=joint_friction, dilation=dilation, preset=preset, faces=faces)
+    options.update(fast=True) if fast else options.update(n=discs)
+    return shear_slices(normal_stress, displacement, slices, workers=1, progress=False, **options).summary()

@@ -79,3 +79,22 @@ def test_bad_input():
         shear_slices(-1.0, 1e-3, slices=2, fast=True)
     with pytest.raises(ValueError, match="at least one"):
         SliceShear.from_runs([])
+
+
+def test_command_line(capsys, tmp_path):
+    import json
+
+    from dem.cli import main
+
+    assert main(["shear", "--jrc", "14.62", "--slices", "2", "--normal-stress", "5e6", "--displacement", "2e-4",
+                 "--fast", "--records", "3", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["slices"] == 2 and len(out["slice_z2"]) == 2
+    assert out["permeability_max"] >= out["permeability_initial"] > 0 and out["mass_balance"] < 1e-8
+    assert out["core_permeability_initial"] < out["permeability_initial"]
+    trace = tmp_path / "trace.txt"
+    trace.write_text("0 0\n0.07 0\n")
+    assert main(["shear", "--profile", str(trace), "--slices", "2", "--normal-stress", "5e6",
+                 "--displacement", "1e-3"]) == 2
+    assert main(["shear", "--slices", "0", "--normal-stress", "5e6", "--displacement", "1e-3", "--fast"]) == 2
+    assert capsys.readouterr().err.count("dem shear: error:") == 2

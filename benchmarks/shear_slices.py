@@ -1,0 +1,143 @@
+"""Flow round the closed spots: paper 3's fracture sheared as N parallel DEM slices of one
+rough surface, the permeability from the aperture map at every record.
+
+    python benchmarks/shear_slices.py [--stresses 1.9e6 20e6] [--discs 1000 | --fast] [--slices 8]
+                                      [--subsets 4] [--displacement 4e-3] [--records 41]
+                                      [--record FILE.jsonl] [--save PREFIX]
+
+For each normal stress it runs :func:`dem.lab.slices.shear_slices` (JRC 14.62, H 0.8,
+surface seed 0; slice ``j`` on packing seed ``j``; 0.2 m/s; faces mismatched below the
+discs), the slices one after another on one thread.  ``--record`` keeps every finished
+slice (a JSON line each, :func:`fracrock.sweep.sweep`): a run killed and started again
+resumes from the last finished slice; the records of a slice come together when it ends.
+``--subsets 4`` also reads the series as every other slice of the 8 (spacing W/4, the
+same width): how k depends on N.  ``--save PREFIX`` writes the maps of every record
+(``PREFIX-<stress>MPa-<N>.npz``: x, z, aperture, y per record; k, closed share...).
+
+Printed per stress and N: a table of the records (the slices' mean shear stress and
+dilation, the map's k = a_h^2 / 12 and closed share, the share of the flow that crosses
+between slices, the slices' own chains: geometric mean and range of k, the map's mass
+balance), then a summary: the initial k over the floor of a fracture closed everywhere
+(``a_res^2 / 12``, 8.3e-14 m^2 for a_res = 1 um), largest and final k over the initial,
+where the largest falls, the core's k (``a_h^3 / (12 D)``, D = 38 mm), and the CPU time.
+
+Measured: see the module's end (filled in from the runs).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+import numpy as np
+
+from dem.lab.rough_shear import PAPER3_CORE_WIDTH
+from dem.lab.slices import SliceShear, shear_slices
+from dem.simulation import set_threads
+from fracnet.trace import DEFAULT_RESIDUAL_APERTURE
+
+FLOOR = DEFAULT_RESIDUAL_APERTURE**2 / 12  # m^2: the chain (or map) closed everywhere
+
+
+def table(result: SliceShear, every: int = 4) -> str:
+    """The records, every ``every``-th one, the peak and the last."""
+    tau = result.shear_stress.mean(axis=0)
+    dil = result.dilation.mean(axis=0)
+    chains = result.chain_permeability
+    gmean = np.exp(np.mean(np.log(chains), axis=0))
+    peak = int(np.argmax(tau))
+    lines = [" u mm  tau MPa  dil um   map k m^2   k/k0  closed %  cross %   chains k gmean (min-max) m^2"
+             "        balance"]
+    for i in range(len(result.displacement)):
+        if i % every and i not in (peak, len(result.displacement) - 1):
+            continue
+        lines.append(f"{result.displacement[i] * 1e3:5.2f} {tau[i] / 1e6:7.2f} {dil[i] * 1e6:7.0f}   "
+                     f"{result.permeability[i]:9.2e} {result.permeability[i] / result.permeability[0]:6.2f}  "
+                     f"{100 * result.closed[i]:6.1f}   {100 * result.cross_flow[i]:6.1f}    {gmean[i]:9.2e} "
+                     f"({chains[:, i].min():.2e}-{chains[:, i].max():.2e})   {result.balance[i]:.1e}"
+                     + ("  <- peak tau" if i == peak else ""))
+    return "\n".join(lines)
+
+
+def summary_line(sigma: float, result: SliceShear) -> str:
+    """One row: stress, N, k0 (and over the floor), largest / k0 (where), final / k0,
+    closed share initially and at the end, chains' k0 and their largest / k0 (geometric
+    means over the slices), core k0, mass balance."""
+    k = result.permeability
+    chains = result.chain_permeability
+    chain_k0 = np.exp(np.mean(np.log(chains[:, 0])))
+    chain_rise = np.exp(np.mean(np.log(chains.max(axis=1) / chains[:, 0])))
+    return (f"{sigma / 1e6:5.1f} {len(result.z):3d}  {k[0]:.2e} ({k[0] / FLOOR:5.2f})  "
+            f"{k.max() / k[0]:6.2f} @ {result.displacement[np.argmax(k)] * 1e3:4.2f} mm  {k[-1] / k[0]:6.2f}   "
+            f"{100 * result.closed[0]:3.0f} -> {100 * result.closed[-1]:3.0f} %   {chain_k0:.2e} ({chain_k0 / FLOOR:4.2f})"
+            f"  {chain_rise:6.2f}   {result.core_permeability()[0]:.1e}   {result.balance.max():.0e}")
+
+
+SUMMARY_HEADER = ("  MPa   N  map k0 m^2 (/floor)  max/k0 @ u       end/k0   closed         chains k0 (/floor)"
+                  "  max/k0   core k0 m^2  balance")
+
+
+def save(path: str, result: SliceShear) -> None:
+    """The maps of every record (padded with NaN: the bins shorten with the shear) and
+    the records' figures, numpy .npz, through a temporary file."""
+    width = max(len(m["x"]) for m in result.maps)
+    pad = lambda a: np.pad(a, [(0, 0)] * (a.ndim - 1) + [(0, width - a.shape[-1])], constant_values=np.nan)  # noqa
+    with open(path + ".tmp", "wb") as f:
+        np.savez(f, x=np.array([pad(m["x"]) for m in result.maps]), z=result.z,
+                 aperture=np.array([pad(m["aperture"]) for m in result.maps]),
+                 y=np.array([pad(m["y"]) for m in result.maps]), displacement=result.displacement,
+                 permeability=result.permeability, hydraulic_aperture=result.hydraulic_aperture,
+                 closed=result.closed, cross_flow=result.cross_flow, balance=result.balance,
+                 chain_permeability=result.chain_permeability, shear_stress=result.shear_stress,
+                 dilation=result.dilation)
+    os.replace(path + ".tmp", path)
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--stresses", type=float, nargs="+", default=[1.9e6, 20e6])
+    parser.add_argument("--discs", type=int, default=None, help="disc count (default 1000, about 930 kept)")
+    parser.add_argument("--fast", action="store_true", help="the fast specimen (about 380 discs)")
+    parser.add_argument("--slices", type=int, default=8)
+    parser.add_argument("--subsets", type=int, nargs="*", default=[4],
+                        help="also read the series as N evenly spaced slices of it (N dividing --slices)")
+    parser.add_argument("--displacement", type=float, default=4e-3)
+    parser.add_argument("--records", type=int, default=41)
+    parser.add_argument("--record", default=None, help="JSON-lines record of the finished slices (resumes)")
+    parser.add_argument("--save", default=None, help="file prefix for the maps (PREFIX-<stress>MPa-<N>.npz)")
+    args = parser.parse_args(argv)
+    if args.fast and args.discs is not None:
+        parser.error("give --fast or --discs, not both")
+    for n in args.subsets:
+        if n < 1 or args.slices % n:
+            parser.error(f"--subsets {n} does not divide --slices {args.slices}")
+    set_threads(1)
+    options = dict(records=args.records)
+    options.update(fast=True) if args.fast else options.update(n=args.discs or 1000)
+    rows = []
+    for sigma in args.stresses:
+        cpu, wall = time.process_time(), time.perf_counter()
+        full = shear_slices(sigma, args.displacement, args.slices, record=args.record, workers=1, progress=False,
+                            **options)
+        discs = sorted({run["discs"] for run in full.runs})
+        print(f"\n== {sigma / 1e6:g} MPa, {args.slices} slices of {discs[0]}-{discs[-1]} discs, "
+              f"{args.displacement * 1e3:g} mm; slices' CPU {full.seconds:.0f} s "
+              f"({full.seconds / len(full.z):.0f} s each; this call {time.process_time() - cpu:.0f} s CPU, "
+              f"{time.perf_counter() - wall:.0f} s wall, the rest read from the record)", flush=True)
+        for n in sorted({args.slices, *args.subsets}, reverse=True):
+            result = full if n == args.slices else SliceShear.from_runs(full.runs[::args.slices // n],
+                                                                       width=PAPER3_CORE_WIDTH)
+            print(f"-- N = {n} (z = {', '.join(f'{z * 1e3:.2f}' for z in result.z)} mm)")
+            print(table(result))
+            rows.append(summary_line(sigma, result))
+            if args.save:
+                save(f"{args.save}-{sigma / 1e6:g}MPa-{n}.npz", result)
+    print("\n" + SUMMARY_HEADER + "\n" + "\n".join(rows))
+    print(f"(floor a_res^2 / 12 = {FLOOR:.2e} m^2, a_res = {DEFAULT_RESIDUAL_APERTURE * 1e6:g} um)")
+    os.system("uptime")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
