@@ -70,7 +70,8 @@ def summary_line(sigma: float, result: SliceShear) -> str:
     chain_rise = np.exp(np.mean(np.log(chains.max(axis=1) / chains[:, 0])))
     return (f"{sigma / 1e6:5.1f} {len(result.z):3d}  {k[0]:.2e} ({k[0] / FLOOR:5.2f})  "
             f"{k.max() / k[0]:6.2f} @ {result.displacement[np.argmax(k)] * 1e3:4.2f} mm  {k[-1] / k[0]:6.2f}   "
-            f"{100 * result.closed[0]:3.0f} -> {100 * result.closed[-1]:3.0f} %   {chain_k0:.2e} ({chain_k0 / FLOOR:4.2f})"
+            f"{100 * result.closed[0]:3.0f} -> {100 * result.closed[-1]:3.0f} %   "
+            f"{chain_k0:.2e} ({chain_k0 / FLOOR:4.2f})"
             f"  {chain_rise:6.2f}   {result.core_permeability()[0]:.1e}   {result.balance.max():.0e}")
 
 

@@ -48,8 +48,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..profiles import rough_surface
-from .rough_shear import (PAPER3_CORE_WIDTH, PAPER3_JRC, PROCEDURE_VERSION, ZERO_STRESS_APERTURE, HISTORIES, _check_loading,
-                          direct_shear_test, joint_apertures, rough_joint_specimen)
+from .rough_shear import (HISTORIES, PAPER3_CORE_WIDTH, PAPER3_JRC, PROCEDURE_VERSION, ZERO_STRESS_APERTURE,
+                          _check_loading, direct_shear_test, joint_apertures, rough_joint_specimen)
 
 __all__ = ["SLICES_VERSION", "slice_run", "slice_jobs", "shear_slices", "SliceShear", "aperture_maps",
            "slices_command"]
@@ -92,8 +92,9 @@ def slice_run(normal_stress: float, displacement: float, slice_index: int, slice
     _check_loading(normal_stress, displacement, speed, records)  # before the specimen is built
     surface = rough_surface(SURFACE_LENGTH, width, jrc, hurst=hurst, seed=surface_seed)
     positions, traces = surface.slices(slices)
-    spec = rough_joint_specimen(material_preset(preset), profile=traces[slice_index], n=n, fast=fast, seed=seed + slice_index,
-                                joint=dict(friction=joint_friction, dilation_angle=dilation), faces=faces)
+    spec = rough_joint_specimen(material_preset(preset), profile=traces[slice_index], n=n, fast=fast,
+                                seed=seed + slice_index, joint=dict(friction=joint_friction, dilation_angle=dilation),
+                                faces=faces)
     kept = {"x": [], "aperture": [], "y": []}
 
     def keep_apertures(spec_, u):
@@ -126,8 +127,8 @@ def slice_jobs(normal_stress: float, displacement: float, slices: int = 4, **opt
     ``slices`` runs, one per slice, all else equal (``options``: :func:`slice_run`'s
     other arguments)."""
     _check_slice(0, slices)
-    return [dict(normal_stress=float(normal_stress), displacement=float(displacement), slice_index=j, slices=int(slices),
-                 **options, version=SLICES_VERSION, procedure=PROCEDURE_VERSION) for j in range(int(slices))]
+    return [dict(normal_stress=float(normal_stress), displacement=float(displacement), slice_index=j,
+                 slices=int(slices), **options, version=SLICES_VERSION, procedure=PROCEDURE_VERSION) for j in range(int(slices))]
 
 
 def _common_bins(xs) -> np.ndarray:
