@@ -128,7 +128,8 @@ def slice_jobs(normal_stress: float, displacement: float, slices: int = 4, **opt
     other arguments)."""
     _check_slice(0, slices)
     return [dict(normal_stress=float(normal_stress), displacement=float(displacement), slice_index=j,
-                 slices=int(slices), **options, version=SLICES_VERSION, procedure=PROCEDURE_VERSION) for j in range(int(slices))]
+                 slices=int(slices), **options, version=SLICES_VERSION, procedure=PROCEDURE_VERSION)
+            for j in range(int(slices))]
 
 
 def _common_bins(xs) -> np.ndarray:
