@@ -12,7 +12,8 @@ slice (a JSON line each, :func:`fracrock.sweep.sweep`): a run killed and started
 resumes from the last finished slice; the records of a slice come together when it ends.
 ``--subsets 4`` also reads the series as every other slice of the 8 (spacing W/4, the
 same width): how k depends on N.  ``--save PREFIX`` writes the maps of every record
-(``PREFIX-<stress>MPa-<N>.npz``: x, z, aperture, y per record; k, closed share...).
+(``PREFIX-<stress>MPa-<N>-s<surface seed>.npz``: x, z, aperture, y per record; k, closed
+share...).
 
 Printed per stress and N: a table of the records (the slices' mean shear stress and
 dilation, the map's k = a_h^2 / 12 and closed share, the share of the flow that crosses
@@ -107,6 +108,7 @@ def main(argv=None) -> int:
     parser.add_argument("--records", type=int, default=41)
     parser.add_argument("--record", default=None, help="JSON-lines record of the finished slices (resumes)")
     parser.add_argument("--save", default=None, help="file prefix for the maps (PREFIX-<stress>MPa-<N>.npz)")
+    parser.add_argument("--surface-seed", type=int, default=0, help="the rough surface's seed (default 0)")
     args = parser.parse_args(argv)
     if args.fast and args.discs is not None:
         parser.error("give --fast or --discs, not both")
@@ -116,6 +118,8 @@ def main(argv=None) -> int:
     set_threads(1)
     options = dict(records=args.records)
     options.update(fast=True) if args.fast else options.update(n=args.discs or 1000)
+    if args.surface_seed:  # only when asked: the parameters (and the record's keys) of seed 0 stay as they were
+        options.update(surface_seed=args.surface_seed)
     rows = []
     for sigma in args.stresses:
         cpu, wall = time.process_time(), time.perf_counter()
@@ -133,7 +137,7 @@ def main(argv=None) -> int:
             print(table(result))
             rows.append(summary_line(sigma, result))
             if args.save:
-                save(f"{args.save}-{sigma / 1e6:g}MPa-{n}.npz", result)
+                save(f"{args.save}-{sigma / 1e6:g}MPa-{n}-s{args.surface_seed}.npz", result)
     print("\n" + SUMMARY_HEADER + "\n" + "\n".join(rows))
     print(f"(floor a_res^2 / 12 = {FLOOR:.2e} m^2, a_res = {DEFAULT_RESIDUAL_APERTURE * 1e6:g} um)")
     os.system("uptime")
