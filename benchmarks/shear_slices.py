@@ -76,6 +76,22 @@ def summary_line(sigma: float, result: SliceShear) -> str:
             f"  {chain_rise:6.2f}   {result.core_permeability()[0]:.1e}   {result.balance.max():.0e}")
 
 
+def sensitivity(result: SliceShear) -> str:
+    """How much the figures depend on the edge rule and the residual aperture: k0,
+    largest / k0 and final / k0 recomputed from the same maps with the harmonic and
+    geometric means of a^3 and with a_res 0.1 and 3 um."""
+    out = []
+    variants = (("harmonic", dict(conductance="harmonic")), ("geometric", dict(conductance="geometric")),
+                ("a_res 0.1 um", dict(residual_aperture=0.1e-6)), ("a_res 3 um", dict(residual_aperture=3e-6)))
+    for label, kwargs in variants:
+        k = SliceShear.from_runs(result.runs, width=result.width, **kwargs).permeability
+        out.append(f"{label}: k0 {k[0]:.2e}, max/k0 {k.max() / k[0]:.3g}, end/k0 {k[-1] / k[0]:.3g}")
+    k = result.permeability
+    tail = result.displacement >= result.displacement[-1] - 1e-3
+    return ("   median k/k0 over the last mm " + f"{np.median(k[tail]) / k[0]:.3g}" + "; the same maps with "
+            + "; ".join(out))
+
+
 SUMMARY_HEADER = ("  MPa   N  map k0 m^2 (/floor)  max/k0 @ u       end/k0   closed         chains k0 (/floor)"
                   "  max/k0   core k0 m^2  balance")
 
@@ -136,6 +152,7 @@ def main(argv=None) -> int:
             print(f"-- N = {n} (z = {', '.join(f'{z * 1e3:.2f}' for z in result.z)} mm)")
             print(table(result))
             rows.append(summary_line(sigma, result))
+            print(sensitivity(result))
             if args.save:
                 save(f"{args.save}-{sigma / 1e6:g}MPa-{n}-s{args.surface_seed}.npz", result)
     print("\n" + SUMMARY_HEADER + "\n" + "\n".join(rows))

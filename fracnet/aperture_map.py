@@ -57,9 +57,9 @@ import numpy as np
 from .laws import WATER, Fluid
 from .network import Network
 from .solve import FlowResult, solve
-from .trace import DEFAULT_RESIDUAL_APERTURE, _linear_gap_aperture, _segment_apertures, core_permeability
+from .trace import DEFAULT_RESIDUAL_APERTURE, _linear_gap_aperture, core_permeability
 
-__all__ = ["map_network", "MapPermeability", "map_permeability"]
+__all__ = ["CONDUCTANCE_RULES", "map_network", "MapPermeability", "map_permeability"]
 
 
 def _check_grid(x, z, aperture, y, width):
@@ -99,8 +99,26 @@ def _check_grid(x, z, aperture, y, width):
     return x, z, aperture, y, dz
 
 
+#: The rules for an edge's aperture from its two nodes' (see the module): ``linear`` (the
+#: gap linear between them, the cubic law integrated: the default, the trace's rule),
+#: ``harmonic`` (the harmonic mean of ``a^3``: each half of the edge at its node's
+#: aperture), ``geometric`` (the geometric mean of ``a^3``).
+CONDUCTANCE_RULES = ("linear", "harmonic", "geometric")
+
+
+def _edge_apertures(a0: np.ndarray, a1: np.ndarray, a_res: float, rule: str) -> np.ndarray:
+    """Hydraulic aperture (m) of edges between nodes of apertures ``a0`` and ``a1`` (m)
+    by ``rule`` (:data:`CONDUCTANCE_RULES`), every aperture at least ``a_res``."""
+    if rule == "linear":
+        return _linear_gap_aperture(a0, a1, a_res)
+    a0, a1 = np.maximum(a0, a_res), np.maximum(a1, a_res)
+    if rule == "harmonic":
+        return np.cbrt(2.0 / (a0**-3.0 + a1**-3.0))
+    return np.sqrt(a0 * a1)  # geometric mean of a^3: (a0^3 a1^3)^(1/2) = (a0 a1)^(3/2)
+
+
 def map_network(x, z, aperture, y=None, residual_aperture: float = DEFAULT_RESIDUAL_APERTURE,
-                width: float | None = None) -> Network:
+                width: float | None = None, conductance: str = "linear") -> Network:
     """A lattice :class:`Network` over the fracture plane (see the module).
 
     Parameters
@@ -120,6 +138,9 @@ def map_network(x, z, aperture, y=None, residual_aperture: float = DEFAULT_RESID
     width : float, optional
         With one row, its width ``w`` (m; the chain's out-of-plane width).  With several,
         ``dz`` each, ``n_z dz`` in all.
+    conductance : {"linear", "harmonic", "geometric"}
+        The edge's aperture from its nodes' (see the module; "linear" is the trace's
+        rule, the others for a measure of how much the choice matters).
 
     Returns
     -------
@@ -128,6 +149,8 @@ def map_network(x, z, aperture, y=None, residual_aperture: float = DEFAULT_RESID
         along z; node sets ``inlet`` (column 0) and ``outlet`` (column nx - 1).
     """
     x, z, aperture, y, dz = _check_grid(x, z, aperture, y, width)
+    if conductance not in CONDUCTANCE_RULES:
+        raise ValueError(f"conductance must be one of {CONDUCTANCE_RULES}, got {conductance!r}")
     a_res = float(residual_aperture)
     if not (a_res > 0 and np.isfinite(a_res)):
         raise ValueError(f"residual_aperture must be positive (m), got {residual_aperture!r}")
@@ -135,7 +158,7 @@ def map_network(x, z, aperture, y=None, residual_aperture: float = DEFAULT_RESID
     node = np.arange(nz * nx).reshape(nz, nx)
     # Along x: each row's chain, as a trace (linear gap, cubic law integrated).
     along_x = np.column_stack([node[:, :-1].ravel(), node[:, 1:].ravel()])
-    a_x = np.concatenate([_segment_apertures(row, nx, a_res) for row in aperture])
+    a_x = np.concatenate([_edge_apertures(row[:-1], row[1:], a_res, conductance) for row in aperture])
     dx = np.diff(x)
     if y is None:
         length_x = np.tile(dx, nz)
@@ -144,7 +167,7 @@ def map_network(x, z, aperture, y=None, residual_aperture: float = DEFAULT_RESID
     width_x = np.full(len(along_x), dz)
     # Along z: between neighbouring rows, the same rule across; each column's cell wide.
     along_z = np.column_stack([node[:-1, :].ravel(), node[1:, :].ravel()])
-    a_z = _linear_gap_aperture(aperture[:-1], aperture[1:], a_res).ravel()
+    a_z = _edge_apertures(aperture[:-1], aperture[1:], a_res, conductance).ravel()
     cell = np.empty(nx)
     cell[1:-1] = 0.5 * (x[2:] - x[:-2])
     cell[0], cell[-1] = 0.5 * dx[0], 0.5 * dx[-1]
@@ -213,7 +236,8 @@ class MapPermeability:
 
 
 def map_permeability(x, z, aperture, y=None, residual_aperture: float = DEFAULT_RESIDUAL_APERTURE,
-                     width: float | None = None, dp: float = 1.0e5, fluid: Fluid = WATER) -> MapPermeability:
+                     width: float | None = None, dp: float = 1.0e5, fluid: Fluid = WATER,
+                     conductance: str = "linear") -> MapPermeability:
     """Hydraulic aperture and permeability of an aperture map along x.
 
     Builds :func:`map_network` (same arguments), prescribes ``dp`` (Pa, > 0) on the
@@ -229,7 +253,8 @@ def map_permeability(x, z, aperture, y=None, residual_aperture: float = DEFAULT_
     dp = float(dp)
     if not (dp > 0 and np.isfinite(dp)):
         raise ValueError(f"dp must be a positive pressure difference (Pa), got {dp!r}")
-    network = map_network(x, z, aperture, y=y, residual_aperture=residual_aperture, width=width)
+    network = map_network(x, z, aperture, y=y, residual_aperture=residual_aperture, width=width,
+                          conductance=conductance)
     nz, nx = np.shape(aperture)
     flow = solve(network, {"inlet": dp, "outlet": 0.0}, fluid=fluid, solver="direct")
     q = float(flow.boundary_inflow["inlet"])

@@ -201,11 +201,12 @@ class SliceShear:
     seconds: float
 
     @classmethod
-    def from_runs(cls, runs, width: float = PAPER3_CORE_WIDTH,
-                  residual_aperture: float | None = None) -> "SliceShear":
+    def from_runs(cls, runs, width: float = PAPER3_CORE_WIDTH, residual_aperture: float | None = None,
+                  conductance: str = "linear") -> "SliceShear":
         """The result of slice runs (dicts of :func:`slice_run`, in the order of their
         slices; any evenly spaced subset of a series, e.g. every other of 8 for 4):
-        the maps and their flow at every record."""
+        the maps and their flow at every record (``residual_aperture``, m, default 1 um,
+        and ``conductance``: :func:`fracnet.aperture_map.map_permeability`'s)."""
         from fracnet.aperture_map import map_permeability
         from fracnet.trace import DEFAULT_RESIDUAL_APERTURE
 
@@ -213,7 +214,7 @@ class SliceShear:
         a_res = DEFAULT_RESIDUAL_APERTURE if residual_aperture is None else float(residual_aperture)
         maps = aperture_maps(runs)
         flows = [map_permeability(m["x"], m["z"], m["aperture"], y=m["y"], residual_aperture=a_res,
-                                  width=width if len(runs) == 1 else None) for m in maps]
+                                  width=width if len(runs) == 1 else None, conductance=conductance) for m in maps]
         hist = lambda key: np.array([run["history"][key] for run in runs])  # noqa: E731
         return cls(
             displacement=hist("displacement").mean(axis=0),  # the slices' records differ by their time steps

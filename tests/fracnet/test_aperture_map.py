@@ -104,3 +104,18 @@ def test_the_map_conducts_at_least_its_rows_side_by_side():
     assert k.transmissivity >= rows.mean() * (1 - 1e-12)
     assert k.transmissivity > 1.5 * rows.mean()
     assert k.balance < 1e-10
+
+
+@pytest.mark.parametrize("rule", ["linear", "harmonic", "geometric"])
+def test_every_conductance_rule_is_exact_on_a_uniform_map_and_ordered(rule):
+    a = 9e-6
+    assert map_permeability(X, Z, np.full((8, 36), a), conductance=rule).hydraulic_aperture == \
+        pytest.approx(a, rel=1e-12)
+    # On a rough map the rules are ordered as on one edge: harmonic <= linear <= geometric
+    # (the linear gap's a_e^3 = 2 a0^2 a1^2 / (a0 + a1) lies between the two means).
+    rng = np.random.default_rng(11)
+    field = np.maximum(rng.normal(4e-6, 8e-6, (8, 36)), 0.0)
+    k = {r: map_permeability(X, Z, field, conductance=r).permeability for r in ("harmonic", "linear", "geometric")}
+    assert k["harmonic"] <= k["linear"] <= k["geometric"]
+    with pytest.raises(ValueError, match="conductance"):
+        map_permeability(X, Z, field, conductance="arithmetic")
