@@ -123,7 +123,10 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   um move by under 10 %), and it rises as shear opens bins: largest 9.6 / 3.7 times the
   initial k (930 discs: 3.75 / 3.1), 9.6 / 2.3 at the end. The peak comes to Barton's
   (+3 / -3 %, against +14 / +11 % on 930 discs).  A fall needs a flow path that goes
-  round the closed spots (a 3D aperture field), not finer discs.  Seed 1 (2 mm, 943 ->
+  round the closed spots (a 3D aperture field), not finer discs.  :mod:`dem.lab.slices`
+  gives the flow that path (parallel slices of one rough surface, their aperture map
+  solved as a lattice): it does not bring the fall either; k rises more (at 20 MPa 20
+  times by 4 mm on 8 slices, against 6 times for one chain).  Seed 1 (2 mm, 943 ->
   3867 discs) agrees: 73 / 91 cracks, 86 / 97 fragments, the blocks barely ride up (159 /
   3 um), and k still rises 2.6 / 2.4 times (1.6 / 1.7 on 943); 9642 discs at 20 MPa (0.9
   mm, 96 % of the bins closed at first) rise 1.6 times with the block sinking 33 um.

@@ -37,6 +37,29 @@ across the sides, and reads the permeability from the solved flux: the fracture'
 ``a_h^2 / 12`` and the core's ``a_h^3 / (12 D)``.  With one slice it is today's chain
 (:func:`dem.lab.rough_shear.fracture_permeability`).
 
+What it shows (``benchmarks/shear_slices.py``, JRC 14.62, 930-967 discs a slice, 4 mm)
+---------------------------------------------------------------------------------------
+Flow round the closed spots does not turn the rise at high stress into a fall; it makes
+the rise larger.  At 20 MPa, 8 slices: 79 % of the map's nodes are closed after the
+normal load, and its k starts at 1.42e-13 m^2, 1.7 times the floor ``a_res^2 / 12``
+(the slices' own chains 1.0-1.4 times); shear opens the nodes (25 % closed at the end)
+as the slices ride up (450 um on average, from -37 to 940 um: the slices do not hold
+each other), and k rises 22 times by the peak, 50-4000 times between 1.6 and 3.6 mm,
+20 times at the end (the median over the last mm 26 times), against 4.1 times for the
+chains (geometric mean of their largest over initial).  At 1.9 MPa the map is open
+from the start (9 % closed; k 2.2e-11 m^2, 263 times the floor: the open nodes connect
+round the closed ones) and k rises without a fall, 7500 times by 4 mm, as the slices
+ride up by 1.0-3.2 mm.  N = 4 (every other slice) gives the same picture: k0 within 5
+% (20 MPa) and 30 % (1.9 MPa), the rises of the same orders but record by record
+apart by up to 75 times at 20 MPa (whether a path of open nodes crosses the plane
+turns on a few nodes).  The edge rule and ``a_res`` move the rise at 20 MPa (largest
+over initial 624 with the harmonic mean of ``a^3``, 6630 with the geometric; at the
+end 6.3-74) but never to a fall.  The rise is the slices' dilation: the faces of 1.7 mm
+discs leave holes of a disc's size between them (before shear a tenth of the nodes
+are over 0.14 mm open at 20 MPa), and once the closed spots no longer cut every path
+the flow finds them.  A slice costs 57-70 s CPU (specimen, loading and 4 mm), 8 slices
+8-9 min per stress.
+
 Units SI; stresses compression positive, Pa.
 """
 
