@@ -125,8 +125,9 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   (+3 / -3 %, against +14 / +11 % on 930 discs).  A fall needs a flow path that goes
   round the closed spots (a 3D aperture field), not finer discs.  :mod:`dem.lab.slices`
   gives the flow that path (parallel slices of one rough surface, their aperture map
-  solved as a lattice): it does not bring the fall either; k rises more (at 20 MPa 20
-  times by 4 mm on 8 slices, against 6 times for one chain).  Seed 1 (2 mm, 943 ->
+  solved as a lattice): it does not bring the fall either; k rises more (at 20 MPa, 8
+  slices: 20 times by 4 mm and up to 4000 times on the way, where the slices' own chains
+  rise 4 times at most).  Seed 1 (2 mm, 943 ->
   3867 discs) agrees: 73 / 91 cracks, 86 / 97 fragments, the blocks barely ride up (159 /
   3 um), and k still rises 2.6 / 2.4 times (1.6 / 1.7 on 943); 9642 discs at 20 MPa (0.9
   mm, 96 % of the bins closed at first) rise 1.6 times with the block sinking 33 um.
