@@ -24,12 +24,16 @@ where the largest falls, the core's k (``a_h^3 / (12 D)``, D = 38 mm), and the C
 
 Measured (Dec 2026, one thread, load 4.5-5.4 on two shared cores; ``--stresses 1.9e6 10e6
 20e6 --slices 8 --subsets 4 1``): a slice of 930-967 discs costs 57-70 s CPU (specimen,
-normal loading and 4 mm of shear, 41 records), about 3 min wall at that load.
+normal loading and 4 mm of shear, 41 records; 66-98 s at 10 MPa, load 5-7), about 3 min
+wall at that load.
 
   MPa   N  map k0 m^2 (/floor)  max/k0 @ u       end/k0   closed         chains k0 (/floor)  max/k0
   1.9   8  2.19e-11 (262.91)  7483.97 @ 4.00 mm  7483.97     9 ->   1 %   4.81e-13 (5.77)   34.68
   1.9   4  1.54e-11 (185.22)  4828.12 @ 4.00 mm  4828.12     8 ->   0 %   5.92e-13 (7.11)   30.95
   1.9   1  4.47e-13 ( 5.37)   26.82 @ 3.90 mm   25.51    17 ->   8 %   4.47e-13 (5.37)   26.82
+ 10.0   8  1.99e-13 ( 2.38)  27663.70 @ 3.00 mm  1857.74    62 ->  15 %   1.15e-13 (1.38)    8.41
+ 10.0   4  1.67e-13 ( 2.00)  6036.05 @ 1.50 mm   24.72    62 ->  11 %   1.16e-13 (1.40)    9.99
+ 10.0   1  1.01e-13 ( 1.21)   86.68 @ 3.00 mm    4.40    83 ->  15 %   1.01e-13 (1.21)   86.68
  20.0   8  1.42e-13 ( 1.70)  3973.02 @ 3.60 mm   19.63    79 ->  25 %   9.63e-14 (1.16)    4.09
  20.0   4  1.35e-13 ( 1.62)  16742.26 @ 3.10 mm  1474.76    77 ->  17 %   9.91e-14 (1.19)    4.78
  20.0   1  9.25e-14 ( 1.11)   16.03 @ 2.30 mm    6.06    90 ->  21 %   9.25e-14 (1.11)   16.03
@@ -38,7 +42,8 @@ At 20 MPa (8 slices) k rises 22 times by the peak shear stress (1.5 mm), 50-4000
 between 1.6 and 3.6 mm, 20 times at the end (median over the last mm 26): no fall.  The
 same maps with the harmonic / geometric mean of a^3 on the edges: largest 624 / 6630
 times, end 6.3 / 67; with a_res 0.1 / 3 um: end 74 / 11.  At 1.9 MPa the map is open
-from the start and k climbs 7500 times, no rise-then-fall.  The slices ride up by
+from the start and k climbs 7500 times, no rise-then-fall.  At 10 MPa k rises 610 times
+by 1.2 mm and 1860 times at the end (N = 8; 25 times with N = 4).  The slices ride up by
 -37..940 um (20 MPa) and 1.0..3.2 mm (1.9 MPa) at 4 mm: they do not hold each other.
 """
 

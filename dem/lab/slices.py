@@ -49,7 +49,8 @@ each other), and k rises 22 times by the peak, 50-4000 times between 1.6 and 3.6
 chains (geometric mean of their largest over initial).  At 1.9 MPa the map is open
 from the start (9 % closed; k 2.2e-11 m^2, 263 times the floor: the open nodes connect
 round the closed ones) and k rises without a fall, 7500 times by 4 mm, as the slices
-ride up by 1.0-3.2 mm.  N = 4 (every other slice) gives the same picture: k0 within 5
+ride up by 1.0-3.2 mm.  At 10 MPa: 62 % closed at first, k0 2.4 times the floor, 610
+times that by 1.2 mm, 1860 times at the end.  N = 4 (every other slice) gives the same picture: k0 within 5
 % (20 MPa) and 30 % (1.9 MPa), the rises of the same orders but record by record
 apart by up to 75 times at 20 MPa (whether a path of open nodes crosses the plane
 turns on a few nodes).  The edge rule and ``a_res`` move the rise at 20 MPa (largest
@@ -57,8 +58,8 @@ over initial 624 with the harmonic mean of ``a^3``, 6630 with the geometric; at 
 end 6.3-74) but never to a fall.  The rise is the slices' dilation: the faces of 1.7 mm
 discs leave holes of a disc's size between them (before shear a tenth of the nodes
 are over 0.14 mm open at 20 MPa), and once the closed spots no longer cut every path
-the flow finds them.  A slice costs 57-70 s CPU (specimen, loading and 4 mm), 8 slices
-8-9 min per stress.
+the flow finds them.  A slice costs 57-98 s CPU (specimen, loading and 4 mm), 8 slices
+8-10 min per stress.
 
 Units SI; stresses compression positive, Pa.
 """
