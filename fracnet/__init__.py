@@ -2,10 +2,11 @@
 
 SI units throughout.  The public API is what ``__all__`` lists; the submodules
 ``aperture``, ``upscale``, ``transient``, ``trace`` (flow along one rough fracture),
-``io``, ``gallery`` and ``amg`` hold the rest.
+``aperture_map`` (flow through a fracture's aperture map), ``io``, ``gallery`` and ``amg``
+hold the rest.
 """
 
-from . import aperture, gallery, io, trace, transient, upscale  # noqa: F401  (fracnet.gallery etc.)
+from . import aperture, aperture_map, gallery, io, trace, transient, upscale  # noqa: F401  (fracnet.gallery etc.)
 from .generators import FractureSet, add_persistent_fracture, random_dfn, voronoi_joints
 from .laws import WATER, Fluid, cubic_law_conductance
 from .network import Network

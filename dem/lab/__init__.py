@@ -13,7 +13,9 @@ for the tests with water, on the pore fluid (:mod:`dem.fluid`):
 * :mod:`~dem.lab.injection` — injection into a borehole and hydraulic fracturing (paper 2);
 * :mod:`~dem.lab.hollow` — a hollow cylinder failed by external fluid pressure (paper 4);
 * :mod:`~dem.lab.rough_shear` — direct shear of a rough fracture between two bonded
-  blocks, with the permeability along it (paper 3).
+  blocks, with the permeability along it (paper 3);
+* :mod:`~dem.lab.slices` — the same fracture sheared as parallel slices of one rough
+  surface, with the flow through its aperture map (flow round the closed spots).
 
 The names of :mod:`~dem.lab.run` are importable from ``dem.lab`` itself
 (``from dem.lab import run_lab_test, lab_sweep``).

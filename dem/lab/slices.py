@@ -318,8 +318,9 @@ def shear_slices(normal_stress: float, displacement: float, slices: int = 4, rec
     -------
     SliceShear
 
-    Cost: one slice is one direct shear test (930 discs: about 15 CPU s per mm of shear
-    and 30 s for its specimen; fast mode, 382 discs, a few seconds per mm).
+    Cost: one slice is one direct shear test, ``N`` slices ``N`` times one (930-967 discs,
+    4 mm, 41 records: 57-98 s CPU a slice with its specimen and loading; fast mode, about
+    380 discs, 0.6 mm: 4 s).
     """
     from fracrock.sweep import sweep
 
