@@ -123,7 +123,11 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   um move by under 10 %), and it rises as shear opens bins: largest 9.6 / 3.7 times the
   initial k (930 discs: 3.75 / 3.1), 9.6 / 2.3 at the end. The peak comes to Barton's
   (+3 / -3 %, against +14 / +11 % on 930 discs).  A fall needs a flow path that goes
-  round the closed spots (a 3D aperture field), not finer discs.  Seed 1 (2 mm, 943 ->
+  round the closed spots (a 3D aperture field), not finer discs.  :mod:`dem.lab.slices`
+  gives the flow that path (parallel slices of one rough surface, their aperture map
+  solved as a lattice): it does not bring the fall either; k rises more (at 20 MPa, 8
+  slices: 20 times by 4 mm and up to 4000 times on the way, where the slices' own chains
+  rise 4 times at most).  Seed 1 (2 mm, 943 ->
   3867 discs) agrees: 73 / 91 cracks, 86 / 97 fragments, the blocks barely ride up (159 /
   3 um), and k still rises 2.6 / 2.4 times (1.6 / 1.7 on 943); 9642 discs at 20 MPa (0.9
   mm, 96 % of the bins closed at first) rise 1.6 times with the block sinking 33 um.
@@ -1095,7 +1099,7 @@ def normal_load(spec: RoughJointSpecimen, normal_stress: float, servo_interval: 
 
 def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displacement: float, speed: float = 0.2,
                       records: int = 40, servo_interval: int = 50,
-                      zero_stress_aperture: float = ZERO_STRESS_APERTURE) -> ShearResult:
+                      zero_stress_aperture: float = ZERO_STRESS_APERTURE, on_record=None) -> ShearResult:
     """Shear ``spec`` at constant speed under a constant normal stress (see the module).
 
     Parameters
@@ -1116,6 +1120,10 @@ def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displaceme
         Steps between servo updates (and joint-set updates).
     zero_stress_aperture : float
         ``a_0`` of :func:`joint_apertures`, m.
+    on_record : callable, optional
+        ``on_record(spec, u)``, called at every record once its figures are taken (``u``
+        the shear displacement, m): a caller's own measurements of the state (e.g.
+        :mod:`dem.lab.slices` keeps the apertures along the trace).
     """
     _check_loading(normal_stress, displacement, speed, records)
     if not (zero_stress_aperture >= 0 and np.isfinite(zero_stress_aperture)):
@@ -1142,6 +1150,8 @@ def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displaceme
                                     np.sum(cracks == 0), np.sum(cracks == 1), eff, rel, flow.hydraulic_aperture,
                                     flow.permeability, flow.flow.balance, mean_closure(spec))):
             rec[key].append(value)
+        if on_record is not None:
+            on_record(spec, u)
 
     record(0.0)
     u = 0.0
