@@ -284,8 +284,21 @@ checks.append(("higher normal stress, more initial contact", high.relative_conta
 #   instead of 1 um the ratios move by under 10 %.  Another trace and packing (seed 1,
 #   2 mm, 3867 discs) rides up far less (0.16 / 0.00 mm) and breaks more (73 / 91 cracks),
 #   and k still rises 2.6 / 2.4 times; 9642 discs at 20 MPa rise 1.6 times by 0.9 mm while
-#   the block sinks.  A fall needs flow that goes round the closed spots (a 3D aperture
-#   field), not finer discs.
+#   the block sinks.  Finer discs do not bring the fall.
+#
+#   Flow round the closed spots.  Along one trace the aperture is a series chain: one
+#   closed bin throttles it.  `dem.lab.slices.shear_slices(sigma_n, 4e-3, slices=8)`
+#   shears eight parallel slices of one rough surface (plane strain: the slices do not
+#   hold each other) and solves the flow through their aperture map
+#   (`fracnet.aperture_map`), so water can go round the contact spots.  On 930 discs per
+#   slice (`benchmarks/shear_slices.py`), k at 20 MPa starts 1.7 times the all-closed
+#   floor and is 20 times its start after 4 mm (up to 4000 times on the way); at 1.9 MPa
+#   it climbs 7500 times.  The fall paper 3 reports at high stress does not appear
+#   either: the slices ride up independently, and the disc-size holes they open connect
+#   once the closed spots no longer cut every path.  What is missing is one upper block
+#   across the width and apertures finer than a disc.  (Not run here: 8 slices cost
+#   8-10 CPU minutes per stress; `shear_slices(20e6, 1e-3, slices=4, fast=True)` takes
+#   about 25 s.)
 #
 #   Absolute values.  A flow test on a split core reports the core's permeability, Darcy's
 #   law over its whole section: `a_h^3 / (12 D)` (`fracnet.trace.core_permeability`, D =
