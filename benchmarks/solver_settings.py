@@ -222,7 +222,7 @@ def regular_sweep(blocks, files=(), lattices=(), repeat=2):
         _, in_system = solve_module._system_nodes(net, fixed)
         free = np.flatnonzero(in_system & ~fixed)
         degree = solve_module._solved_degrees(net, in_system, free)
-        regular = np.bincount(degree).max() / len(degree)
+        regular = fn.direct.common_degree_fraction(degree)
         (d, d_cpu), (a, a_cpu) = best["direct"], best["amg"]
         print(f"{name:28s} {a.n_unknowns:9d} {regular:7.2f} {d_cpu:12.2f} {a_cpu:9.2f} {a.iterations:4d} "
               f"{d_cpu / a_cpu:10.2f}  {auto}", flush=True)

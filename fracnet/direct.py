@@ -76,7 +76,8 @@ Voronoi, 1e6 blocks (no elim.)      1.92e6     3.16 + 5.18 + 0.27  -
 
 (On the Voronoi system AMG-CG takes 4.4-4.6 s for setup and solve (fresh CLI
 processes, load 4.5-5), the geometric CHOLMOD path 3.4-3.5 s for analysis,
-factorisation and back-solve plus 0.8-0.9 s of ordering; the whole ``fracnet.solve``
+factorisation and back-solve plus 0.8-0.9 s of ordering (the table's row, one run at
+load 8-11, has 1.19 s for ordering and analysis together); the whole ``fracnet.solve``
 5.06-5.25 CPU s direct against 5.46-5.66 AMG, and in one process 5.74 against 5.17: a
 tie, at 1.38 GB of peak memory against 0.89 GB, so AMG stays there
 (``benchmarks/solver_settings.py --regular``: the same tie, 0.97-1.11, from 2.4e5 to
@@ -230,11 +231,17 @@ GEOMETRIC_MIN_REGULAR_FRACTION = 0.8
 SUPERLU_GEOMETRIC_MIN_UNKNOWNS = 150_000
 
 
+def common_degree_fraction(degree) -> float:
+    """Fraction of the nodes whose number of neighbours ``degree`` is the most common
+    one (0 for no nodes): how regular a graph is."""
+    degree = np.asarray(degree)
+    return float(np.bincount(degree).max() / len(degree)) if len(degree) else 0.0
+
+
 def regular_fraction(A) -> float:
     """Fraction of the rows of ``A`` (a graph Laplacian, diagonal stored) with the most
     common number of off-diagonal entries, i.e. of neighbours."""
-    degree = np.diff(sp.csr_matrix(A).indptr) - 1
-    return float(np.bincount(degree).max() / len(degree)) if len(degree) else 0.0
+    return common_degree_fraction(np.diff(sp.csr_matrix(A).indptr) - 1)
 
 
 def is_regular(A) -> bool:

@@ -539,9 +539,11 @@ def _auto_choice(network, in_system, free_nodes, degree=None) -> str:
             return "direct"
         # Without CHOLMOD, a regular graph (a dense DFN, a lattice) is factorised by
         # SuperLU in the geometric ordering (fracnet.direct.SUPERLU_GEOMETRIC_MIN_UNKNOWNS).
-        common = np.bincount(degree).max() / n
+        # The network's degrees count fixed neighbours and parallel edges, which the
+        # matrix that `_direct` tests (`fracnet.direct.is_regular`) does not: the same
+        # measure on the same nodes, off only at the boundaries.
         if (n >= _direct_module.SUPERLU_GEOMETRIC_MIN_UNKNOWNS
-                and common >= _direct_module.GEOMETRIC_MIN_REGULAR_FRACTION):
+                and _direct_module.common_degree_fraction(degree) >= _direct_module.GEOMETRIC_MIN_REGULAR_FRACTION):
             return "direct"
     return "amg"
 
@@ -624,7 +626,10 @@ def _geometric(A, coordinates, backend) -> bool:
     given, its graph is regular (:func:`fracnet.direct.is_regular`) and the backend
     orders geometrically (CHOLMOD, or SuperLU in qdldl's place on a large system:
     :func:`fracnet.direct.geometric_backend`)."""
-    if coordinates is None or backend == "qdldl" and A.shape[0] < _direct_module.SUPERLU_GEOMETRIC_MIN_UNKNOWNS:
+    # Below SUPERLU_GEOMETRIC_MIN_UNKNOWNS the SuperLU/qdldl paths keep the elimination
+    # first: skipping it was measured only on larger systems.
+    if coordinates is None or (backend in ("qdldl", "superlu")
+                               and A.shape[0] < _direct_module.SUPERLU_GEOMETRIC_MIN_UNKNOWNS):
         return False
     if not _direct_module.is_regular(A):
         return False
