@@ -540,8 +540,9 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         a run cut short loses at most ``checkpoint_every`` records).  A checkpoint of
         other arguments is refused.  Only load checkpoints you wrote: unpickling runs code.
     propagation_time_scale : float, optional
-        A smaller time scale S' used only while the fracture grows: from the first crack
-        at the well until the fracture reaches the outline or the well drains
+        A smaller time scale S' used only while the fracture grows: from breakdown (the
+        drop after the peak, so the breakdown pressure is S's) until the fracture
+        reaches the outline or the well drains
         (:class:`PropagationWatch`), rate ``S' q`` and viscosity ``mu / S'`` (the fluid
         exactly as at S), ``time_scale`` before and after.  The propagation pressure
         converges only at S 33 (module docstring); this buys it for the fracture's
@@ -683,12 +684,13 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         return max(0, int(np.ceil(left / (sim.dt * clock.scale[-1]) - 1e-9)))
 
     def pace():
-        """With ``propagation_time_scale``: S' while the fracture grows (from the first
-        crack at the well until the propagation watch closes), S before and after; the
-        rate and the viscosity follow, so the fluid is the field's at either."""
+        """With ``propagation_time_scale``: S' while the fracture grows (from breakdown
+        until the propagation watch closes), S before and after; the rate and the
+        viscosity follow, so the fluid is the field's at either.  The switch waits for
+        breakdown (not the first crack at the well) so that Pb is S's."""
         if propagation_time_scale is None:
             return
-        wanted = propagation_time_scale if watch.cracked and not propagation.closed else time_scale
+        wanted = propagation_time_scale if watch.broke_down and not propagation.closed else time_scale
         if wanted != clock.scale[-1]:
             clock.change(sim.time, wanted)
             pore.fluid = Fluid(viscosity=fluid.viscosity / (wanted * beta), bulk_modulus=fluid.bulk_modulus / beta)
@@ -839,7 +841,8 @@ def injection_summary(result: InjectionResult) -> dict:
     """The command line's JSON (see ``python -m dem injection --help``): the issue's keys
     and ``broke_down``, ``breakdown_time`` (s), ``propagation_pressure`` (Pa),
     ``propagation_time`` (s), ``outline_time`` (s: when the fracture reached the outline
-    or the well drained; NaN if never), ``time_scale``, ``fluid_stiffness_scale``."""
+    or the well drained; NaN if never), ``time_scale``, ``propagation_time_scale`` (S'
+    while the fracture grew, None: S throughout), ``fluid_stiffness_scale``."""
     return dict(breakdown_pressure=result.breakdown_pressure, broke_down=result.broke_down,
                 breakdown_time=result.breakdown_time, propagation_pressure=result.propagation_pressure,
                 propagation_time=result.propagation_time, outline_time=result.outline_time,
@@ -847,7 +850,7 @@ def injection_summary(result: InjectionResult) -> dict:
                 fracture_angle=result.fracture_angle, n_cracks=result.n_cracks, n_tensile=result.n_tensile,
                 n_shear=result.n_shear, **result.counts, fluid_mass_error=result.fluid_mass_error,
                 simulated_time=float(result.time[-1]), time_scale=result.time_scale,
-                fluid_stiffness_scale=result.fluid_stiffness_scale, seconds=result.seconds["total"])
+                propagation_time_scale=result.propagation_time_scale, fluid_stiffness_scale=result.fluid_stiffness_scale, seconds=result.seconds["total"])
 
 
 #: Version of the injection procedure; part of every sweep run's parameters, so that a
