@@ -51,7 +51,7 @@ def from_curve(result: dict, pore_pressure: float, until: float | None = None) -
     end = drained_time(t, p, result["breakdown_time"], result["breakdown_pressure"], pore_pressure)
     if until is not None and not (until >= end):
         end = until
-    pp, tp = propagation_peak(t, p, result["breakdown_time"], end)
+    pp, tp = propagation_peak(t, p, result["breakdown_time"], result["breakdown_pressure"], end)
     return pp, tp, end
 
 
@@ -141,7 +141,7 @@ def field(path: str, checkpoint: str | None, pore_pressure: float = 6.64e6) -> i
     end = drained_time(t, p, tb, pb, pore_pressure)
     if until is not None and until < end:
         end = until
-    pp, tp = propagation_peak(t, p, tb, end)
+    pp, tp = propagation_peak(t, p, tb, pb, end)
     print(f"field run ({len(t)} records to {t[-1]:.0f} s): breakdown {pb / 1e6:.2f} MPa at {tb:.1f} s (watched); "
           f"propagation {pp / 1e6:.2f} MPa at {tp:.1f} s from the records, window to {end:.1f} s "
           f"(drained at {drained_time(t, p, tb, pb, pore_pressure):.1f} s); the records' highest "

@@ -96,7 +96,7 @@ from ..materials import COAL, Material, preset
 from ..servo import ServoWall
 
 __all__ = ["InjectionResult", "injection_test", "BreakdownWatch", "COAL_PIPES", "coal_injection_material", "BREAKDOWN_DROP",
-           "NEAR_WELL", "NEAR_OUTLINE", "DRAINED", "PropagationWatch", "propagation_peak", "reached_outline",
+           "NEAR_WELL", "NEAR_OUTLINE", "DRAINED", "drained_level", "PropagationWatch", "propagation_peak", "reached_outline",
            "FieldClock", "MEASURED_TENSILE_STRENGTH", "PAPER_R_MIN", "sample_size", "bond_strength_scale",
            "fracture_geometry", "fracture_cluster", "fracture_tips"]
 
@@ -115,6 +115,13 @@ NEAR_OUTLINE = 3.0
 #: ``Pb - P0``: the fracture has opened onto the drained outline (through parted contacts,
 #: not only through cracks: on coarse discs the cluster stops short of the outline).
 DRAINED = 0.1
+
+
+def drained_level(breakdown_pressure: float, pore_pressure: float) -> float:
+    """The well pressure (Pa) at or below which the well counts as drained:
+    ``P0 + DRAINED (Pb - P0)``, from the breakdown pressure ``Pb`` and the initial pore
+    pressure ``P0`` (Pa)."""
+    return pore_pressure + DRAINED * (breakdown_pressure - pore_pressure)
 
 #: Pipe apertures of coal.  Assumed (paper 2 does not give them): a0 = 20 um at zero force,
 #: halved at F0 = 1e7 N (10 MPa over a 1 m contact of a 0.5 m disc and unit thickness), at
@@ -212,7 +219,8 @@ class InjectionResult:
     half_length: np.ndarray | None = None  # m, the fracture's half-length at every record
     propagation_pressure: float = float("nan")  # Pa, the highest well pressure after breakdown (PropagationWatch)
     propagation_time: float = float("nan")      # s, when it was seen
-    outline_time: float = float("nan")          # s, when the fracture first reached the outline; nan if never
+    outline_time: float = float("nan")          # s, when the watch closed (window_end says why); nan if never
+    window_end: str | None = None               # "outline" (the fracture reached it), "drained" (the well), None: open to the end
     propagation_time_scale: float | None = None  # S' while the fracture grew (injection_test), None: S throughout
 
 
@@ -290,11 +298,15 @@ class PropagationWatch:
     time : float
         s, when it was seen.
     outline_time : float
-        s, when the fracture reached the outline or the well drained (the watch
-        closed); nan while open.
+        s, when the watch closed: the fracture reached the outline or the well
+        drained (:attr:`window_end` says which); nan while open.
+    window_end : str or None
+        ``"outline"`` or ``"drained"``: what closed the watch; None while open.
     watching : bool
         False before :meth:`start` and after :meth:`close`.
     """
+
+    window_end = None  # also for a watch pickled (checkpoint) before it had one
 
     def __init__(self):
         self.pressure, self.time, self.outline_time = float("nan"), float("nan"), float("nan")
@@ -302,7 +314,9 @@ class PropagationWatch:
         self.cracks_checked = 0  # cracks looked at for the outline (injection_test's bookkeeping)
 
     def start(self):
-        """Breakdown has come: watch from the next pressure on (once)."""
+        """Breakdown has come: watch from the pressure that showed the drop on (the
+        first one below ``(1 - BREAKDOWN_DROP) Pb``, as :func:`propagation_peak`
+        reads records), once."""
         if not self.closed:
             self.watching = True
 
@@ -315,25 +329,49 @@ class PropagationWatch:
             return True
         return False
 
-    def close(self, time: float):
-        """The fracture has reached the outline at ``time`` (s): the record is final."""
+    def close(self, time: float, why: str = "outline"):
+        """The window closes at ``time`` (s), ``why`` ``"outline"`` (the fracture has
+        reached the outline) or ``"drained"`` (the well): the record is final."""
+        if why not in ("outline", "drained"):
+            raise ValueError(f"why must be 'outline' or 'drained', got {why!r}")
         if not self.closed:
-            self.watching, self.closed, self.outline_time = False, True, float(time)
+            self.watching, self.closed, self.outline_time, self.window_end = False, True, float(time), why
+
+    def follow(self, time: float, pressure: float, breakdown_pressure: float, pore_pressure: float,
+               at_outline) -> None:
+        """One well pressure ``pressure`` (Pa) at ``time`` (s) once breakdown has come
+        (:meth:`start`): seen, then the window closes if the fracture is at the outline
+        (``at_outline()``, called only while watching) or the well is drained
+        (:func:`drained_level` of ``breakdown_pressure`` and ``pore_pressure``, Pa)."""
+        if not self.watching:
+            return
+        self.see(time, pressure)
+        if at_outline():
+            self.close(time, "outline")
+        elif pressure <= drained_level(breakdown_pressure, pore_pressure):
+            self.close(time, "drained")
 
 
-def propagation_peak(time, pressure, breakdown_time: float, until: float = np.inf) -> tuple[float, float]:
+def propagation_peak(time, pressure, breakdown_time: float, breakdown_pressure: float,
+                     until: float = np.inf) -> tuple[float, float]:
     """The propagation pressure read off a recorded pressure curve: the highest
-    ``pressure`` (Pa) at the times ``time`` (s) with ``breakdown_time < t <= until``
-    (:class:`PropagationWatch`'s rule on records: ``until`` the time the fracture reached
-    the outline, default the curve's end).  Returns ``(pressure, time)``, nan for a run
-    that never broke down or has no record in the window.  From records it can only be
-    lower than the watch's (the records sample the curve)."""
+    ``pressure`` (Pa) at the times ``time`` (s) from the first record after
+    ``breakdown_time`` below ``(1 - BREAKDOWN_DROP) breakdown_pressure`` (the drop, where
+    :class:`PropagationWatch` starts) to ``until`` (the time the watch closed, default
+    the curve's end).  Returns ``(pressure, time)``, nan for a run that never broke down
+    or has no record in the window.  From records it can only be lower than the
+    watch's (the records sample the curve)."""
     time, pressure = np.asarray(time, dtype=float), np.asarray(pressure, dtype=float)
     if time.shape != pressure.shape or time.ndim != 1:
         raise ValueError(f"time and pressure must be 1-D of one length, got {time.shape} and {pressure.shape}")
+    if not (np.isfinite(breakdown_time) and np.isfinite(breakdown_pressure)):
+        return float("nan"), float("nan")
     until = np.inf if np.isnan(until) else until
-    window = (time > breakdown_time) & (time <= until)
-    if not np.isfinite(breakdown_time) or not window.any():
+    dropped = (time > breakdown_time) & (pressure < (1 - BREAKDOWN_DROP) * breakdown_pressure)
+    if not dropped.any():
+        return float("nan"), float("nan")
+    window = (time >= time[np.argmax(dropped)]) & (time <= until)
+    if not window.any():
         return float("nan"), float("nan")
     k = np.flatnonzero(window)[np.argmax(pressure[window])]
     return float(pressure[k]), float(time[k])
@@ -669,11 +707,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
             if not watch.broke_down:
                 return
             propagation.start()  # the pressure that showed the drop is the first it sees
-        if propagation.watching:
-            propagation.see(now, pore.well_pressure)
-            drained = pore.well_pressure <= pore_pressure + DRAINED * (watch.peak_pressure - pore_pressure)
-            if fracture_at_outline() or drained:
-                propagation.close(now)
+        propagation.follow(now, pore.well_pressure, watch.peak_pressure, pore_pressure, fracture_at_outline)
 
     def remaining() -> int:
         """Mechanical steps left: counted at the one time scale, or, with
@@ -755,7 +789,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         n_tensile=int(np.sum(kind == 0)), n_shear=int(np.sum(kind == 1)), crack_xy=xy, crack_type=kind,
         crack_time=crack_time, counts=counts, half_length=half_lengths,
         propagation_pressure=propagation.pressure, propagation_time=propagation.time,
-        outline_time=propagation.outline_time, propagation_time_scale=propagation_time_scale,
+        outline_time=propagation.outline_time, window_end=propagation.window_end, propagation_time_scale=propagation_time_scale,
         fluid_mass_error=float(ledger["relative_error"]), time_scale=float(time_scale),
         fluid_stiffness_scale=beta,
         seconds=dict(specimen=t_specimen - t_start, install=t_install - t_specimen, injection=t_before + t_end - t_install,
@@ -841,12 +875,13 @@ def injection_summary(result: InjectionResult) -> dict:
     """The command line's JSON (see ``python -m dem injection --help``): the issue's keys
     and ``broke_down``, ``breakdown_time`` (s), ``propagation_pressure`` (Pa),
     ``propagation_time`` (s), ``outline_time`` (s: when the fracture reached the outline
-    or the well drained; NaN if never), ``time_scale``, ``propagation_time_scale`` (S'
+    or the well drained; NaN if never), ``window_end`` (which: ``"outline"``,
+    ``"drained"``, None if neither), ``time_scale``, ``propagation_time_scale`` (S'
     while the fracture grew, None: S throughout), ``fluid_stiffness_scale``."""
     return dict(breakdown_pressure=result.breakdown_pressure, broke_down=result.broke_down,
                 breakdown_time=result.breakdown_time, propagation_pressure=result.propagation_pressure,
                 propagation_time=result.propagation_time, outline_time=result.outline_time,
-                fracture_half_length=result.fracture_half_length,
+                window_end=result.window_end, fracture_half_length=result.fracture_half_length,
                 fracture_angle=result.fracture_angle, n_cracks=result.n_cracks, n_tensile=result.n_tensile,
                 n_shear=result.n_shear, **result.counts, fluid_mass_error=result.fluid_mass_error,
                 simulated_time=float(result.time[-1]), time_scale=result.time_scale,

@@ -97,7 +97,8 @@ def test_breakdown_pressure_does_not_depend_on_the_records():
     for run in (coarse, fine):
         before = run.time <= run.breakdown_time
         assert run.well_pressure[before].max() <= run.breakdown_pressure
-        from_records = propagation_peak(run.time, run.well_pressure, run.breakdown_time, run.outline_time)[0]
+        from_records = propagation_peak(run.time, run.well_pressure, run.breakdown_time, run.breakdown_pressure,
+                                        run.outline_time)[0]
         assert np.isnan(from_records) or from_records <= run.propagation_pressure
     # A coarse record falls on a fine one's flow step: the same value.
     common = np.isin(fine.time, coarse.time)
@@ -117,34 +118,86 @@ def test_propagation_pressure_is_the_second_peak_of_a_curve():
     from propagation_peak on the same curve read as records; with the window left open
     to the end the later swing would be taken (so the outline matters); a curve that only
     falls after breakdown gives its first pressure after the drop."""
-    from dem.lab.injection import PropagationWatch, propagation_peak
-
     t = np.arange(0.0, 40.01, 0.5)
     rise = 4.0 + 0.6 * t                                        # to 10 MPa at 10 s
     second = 9.7 + 2.8 * np.exp(-((t - 16.0) / 3.0) ** 2)        # 12.5 MPa at 16 s
     later = 6.0 + 7.0 * np.exp(-((t - 36.0) / 1.5) ** 2)         # 13 MPa at 36 s, after the outline
     p = np.where(t <= 10.0, rise, np.where(t < 30.0, second, later)) * 1e6
     p[t == 10.5] = 9.7e6                                         # the drop at breakdown
+    breakdown, propagation = _watch_curve(t, p, cracked_from=8.0, outline_from=30.0)
+    assert (breakdown.peak_pressure, breakdown.peak_time) == (10e6, 10.0)
+    assert (propagation.pressure, propagation.time, propagation.outline_time) == (12.5e6, 16.0, 30.0)
+    assert propagation.window_end == "outline"
+    assert propagation_peak(t, p, 10.0, 10e6, 30.0) == (12.5e6, 16.0)
+    assert propagation_peak(t, p, 10.0, 10e6) == (pytest.approx(13e6), 36.0)          # no outline: the later swing
+    assert propagation_peak(t, p, 10.0, 10e6, float("nan")) == propagation_peak(t, p, 10.0, 10e6)
+    falling = np.where(t <= 10.0, rise, 9.0 - 0.1 * (t - 10.0)) * 1e6
+    assert propagation_peak(t, falling, 10.0, 10e6, 30.0) == (pytest.approx(8.95e6), 10.5)
+    assert np.isnan(propagation_peak(t, p, float("nan"), float("nan"))[0])            # never broke down
+    with pytest.raises(ValueError, match="1-D of one length"):
+        propagation_peak(t, p[:-1], 10.0, 10e6)
+
+
+def _watch_curve(t, p, cracked_from, outline_from=np.inf, pore_pressure=4e6):
+    """Feed a pressure curve (Pa at s) to the two watches as injection_test does: cracks
+    at the well from ``cracked_from`` s, the fracture at the outline from ``outline_from``."""
+    from dem.lab.injection import PropagationWatch
+
     breakdown, propagation = BreakdownWatch(), PropagationWatch()
     for time, pressure in zip(t, p):
         if not breakdown.broke_down:
-            breakdown.see(time, pressure, time >= 8.0)
+            breakdown.see(time, pressure, time >= cracked_from)
             if not breakdown.broke_down:
                 continue
             propagation.start()
-        propagation.see(time, pressure)
-        if time >= 30.0:
-            propagation.close(time)
-    assert (breakdown.peak_pressure, breakdown.peak_time) == (10e6, 10.0)
-    assert (propagation.pressure, propagation.time, propagation.outline_time) == (12.5e6, 16.0, 30.0)
-    assert propagation_peak(t, p, 10.0, 30.0) == (12.5e6, 16.0)
-    assert propagation_peak(t, p, 10.0) == (pytest.approx(13e6), 36.0)          # no outline: the later swing
-    assert propagation_peak(t, p, 10.0, float("nan")) == propagation_peak(t, p, 10.0)
-    falling = np.where(t <= 10.0, rise, 9.0 - 0.1 * (t - 10.0)) * 1e6
-    assert propagation_peak(t, falling, 10.0, 30.0) == (pytest.approx(8.95e6), 10.5)
-    assert np.isnan(propagation_peak(t, p, float("nan"))[0])                     # never broke down
-    with pytest.raises(ValueError, match="1-D of one length"):
-        propagation_peak(t, p[:-1], 10.0)
+        propagation.follow(time, pressure, breakdown.peak_pressure, pore_pressure, lambda: time >= outline_from)
+    return breakdown, propagation
+
+
+def test_propagation_window_starts_at_the_drop_on_records_as_in_the_watch():
+    """Between the peak and the drop (a fall smaller than BREAKDOWN_DROP) the watch is
+    not open yet: on 5, 10, 9.95, 9.85 MPa both give 9.85 (the first below 0.99 Pb)."""
+    t, p = np.arange(4.0), np.array([5.0, 10.0, 9.95, 9.85]) * 1e6
+    breakdown, propagation = _watch_curve(t, p, cracked_from=0.0)
+    assert (breakdown.peak_pressure, breakdown.peak_time) == (10e6, 1.0)
+    assert (propagation.pressure, propagation.time) == (9.85e6, 3.0)
+    assert propagation_peak(t, p, 1.0, 10e6) == (9.85e6, 3.0)
+    # No sample below the drop yet: nothing to read.
+    assert np.isnan(propagation_peak(t[:3], p[:3], 1.0, 10e6)[0])
+
+
+def test_propagation_window_closes_when_the_well_drains():
+    """The DRAINED rule: after breakdown at 10 MPa (P0 4 MPa) the well falls to P0; the
+    window closes at the first pressure at or below P0 + 0.1 (Pb - P0) = 4.6 MPa, with
+    window_end "drained", and a later swing (9.5 MPa) is not taken."""
+    from dem.lab.injection import drained_level
+
+    assert drained_level(10e6, 4e6) == pytest.approx(4.6e6)
+    t = np.arange(8.0)
+    p = np.array([5.0, 10.0, 8.0, 9.0, 6.0, 4.55, 9.5, 4.0]) * 1e6
+    _, propagation = _watch_curve(t, p, cracked_from=0.0)
+    assert (propagation.pressure, propagation.time) == (9e6, 3.0)
+    assert (propagation.outline_time, propagation.window_end) == (5.0, "drained")
+    assert not propagation.watching
+    # 4.65 MPa is above the level: the window stays open, takes the swing and closes at 4.0.
+    p[5] = 4.65e6
+    _, later = _watch_curve(t, p, cracked_from=0.0)
+    assert (later.pressure, later.outline_time, later.window_end) == (9.5e6, 7.0, "drained")
+
+
+def test_reached_outline():
+    """A crack of the cluster within ``distance`` of any of the four walls has reached the
+    outline; one farther in, or a crack near a wall but not in the cluster, has not."""
+    from dem.lab.injection import reached_outline
+
+    walls = np.array([[0.0, 5.0], [10.0, 5.0], [5.0, 0.0], [5.0, 8.0]])  # left, right, bottom, top
+    xy = np.array([[5.0, 4.0], [9.2, 4.0], [5.0, 7.5], [0.5, 4.0]])
+    assert not reached_outline(xy[:1], [True], walls, 1.0)
+    assert reached_outline(xy[:2], [True, True], walls, 1.0)          # 0.8 m from the right wall
+    assert not reached_outline(xy[:2], [True, True], walls, 0.5)
+    assert reached_outline(xy[[0, 2]], [True, True], walls, 0.5)      # 0.5 m from the top
+    assert not reached_outline(xy[[0, 3]], [True, False], walls, 1.0)  # near the left wall, not in the cluster
+    assert not reached_outline(np.zeros((0, 2)), np.zeros(0, bool), walls, 1.0)
 
 
 def test_every_broken_bond_gets_a_flow_step_before_the_next_undrained_step(monkeypatch):
