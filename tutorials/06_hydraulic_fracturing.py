@@ -29,7 +29,7 @@ import numpy as np
 from dem.export import draw_discs
 from dem.fluid import PipeAperture, pore_network
 from dem.lab.injection import (COAL_PIPES, FAST_DISCS, MEASURED_TENSILE_STRENGTH, injection_sweep,
-                                 injection_test)
+                                 injection_test, propagation_peak)
 from dem.papers import FAST_RUNS, FIELD, HUBBERT_WILLIS, PAPER_FIT, TABLE4, orthogonal_design, regression
 from tutorial_tools import FAST, comparison_table, figure_path
 
@@ -108,7 +108,14 @@ print(f"explicit (PFC2D) scheme: breakdown {explicit.breakdown_pressure / 1e6:.2
 checks.append(("implicit and explicit schemes agree on Pb within 5 %",
                abs(explicit.breakdown_pressure / base.breakdown_pressure - 1) < 0.05))
 checks.append(("base run breaks down", base.broke_down))
-checks.append(("the propagation pressure comes after breakdown", base.propagation_time > base.breakdown_time))
+# The watch sees every coupling step, the records every 2 s: the records' highest in the
+# watch's window is at most the watch's, and short of it by no more than the sawtooth (the
+# largest change from one record to the next in the window).
+_window = (base.time > base.breakdown_time) & (base.time <= np.nan_to_num(base.outline_time, nan=np.inf) + np.diff(base.time).max())
+_records = propagation_peak(base.time, base.well_pressure, base.breakdown_time, base.breakdown_pressure,
+                            base.outline_time)[0]
+checks.append(("the watched propagation pressure is the records' within the sawtooth",
+               0 <= base.propagation_pressure - _records <= np.abs(np.diff(base.well_pressure[_window])).max()))
 checks.append(("fluid ledger closes to 1e-6", base.fluid_mass_error < 1e-6))
 checks.append(("fracture within 30 degrees of s1", abs(base.fracture_angle) < 30))
 

@@ -93,13 +93,19 @@ def test_breakdown_pressure_does_not_depend_on_the_records():
     # The propagation pressure too is watched every coupling step: the same in both, after
     # breakdown, and at least what the records show of the curve in its window.
     assert (coarse.propagation_pressure, coarse.propagation_time) == (fine.propagation_pressure, fine.propagation_time)
-    assert fine.propagation_time > fine.breakdown_time
     for run in (coarse, fine):
         before = run.time <= run.breakdown_time
         assert run.well_pressure[before].max() <= run.breakdown_pressure
         from_records = propagation_peak(run.time, run.well_pressure, run.breakdown_time, run.breakdown_pressure,
                                         run.outline_time)[0]
         assert np.isnan(from_records) or from_records <= run.propagation_pressure
+    # On the fine records (2 s apart) the watch's value is the records' highest in its
+    # window to within the sawtooth: the largest change from one record to the next there.
+    window = (fine.time > fine.breakdown_time) & (fine.time <= np.nan_to_num(fine.outline_time, nan=np.inf) + np.diff(fine.time).max())
+    sawtooth = np.abs(np.diff(fine.well_pressure[window])).max()
+    from_records = propagation_peak(fine.time, fine.well_pressure, fine.breakdown_time, fine.breakdown_pressure,
+                                    fine.outline_time)[0]
+    assert fine.propagation_pressure - from_records <= sawtooth
     # A coarse record falls on a fine one's flow step: the same value.
     common = np.isin(fine.time, coarse.time)
     np.testing.assert_array_equal(fine.well_pressure[common], coarse.well_pressure[np.isin(coarse.time, fine.time)])
@@ -252,8 +258,8 @@ def test_field_clock_is_piecewise_linear():
 
 
 def test_a_slower_time_scale_while_the_fracture_grows():
-    """``propagation_time_scale``: S' while the fracture grows (from the first crack at the
-    well until the watch closes), S before and after.  The records in that window are
+    """``propagation_time_scale``: S' while the fracture grows (from breakdown until the
+    watch closes), S before and after.  The records in that window are
     S / S' times closer in field time (the same steps per record), the run still ends at
     the injection time, the ledger closes, and breakdown and propagation come in order.
     A propagation time scale above S, or not positive, is refused."""
@@ -261,8 +267,13 @@ def test_a_slower_time_scale_while_the_fracture_grows():
 
     run = injection_test("coal", n=FAST_DISCS, injection_time=150.0, records=40, time_scale=100.0,
                          propagation_time_scale=25.0)
-    assert run.broke_down and run.propagation_time > run.breakdown_time
+    assert run.broke_down and run.window_end is not None
     spacing = np.diff(run.time)
+    # S before breakdown and again once the window has closed: the same record spacing.
+    before = spacing[run.time[1:] <= run.breakdown_time]
+    after = spacing[run.time[:-1] >= run.outline_time][:-1]  # the last record stops at the injection time
+    assert len(before) and len(after)
+    np.testing.assert_allclose(after, before[0], rtol=1e-9)
     inner = spacing[:-1]  # the last record stops at the injection time
     assert inner.max() / inner.min() == pytest.approx(4.0, rel=0.02)
     assert abs(run.time[-1] - 150.0) < spacing.max()
