@@ -30,8 +30,8 @@ pipe law's reach (``dem.fluid.domains.contact_graph``):
   Neither is the field's 45.10 (0.46-0.47 of it).  The half-length under procedure 7's
   rule (a wing not grown yet counts 0): 5.2 m at 15 s, 9.2 at 20 s, 18.9 at 31 s, 23.1
   at 40 s, 28.0 at 51 s, 42.4 from 76 s, 44.3 m from 251 s; the run's own record, with
-  one wing counted whole, read 37.8 m at 31 s and 42.5 at 36 s, then fell to 23.1 m at
-  40 s when the second wing's first crack came (the same from then on).
+  one wing counted whole, read 37.8 m at 31 s, 42.5 at 36 s and 43.4 at 39.3 s, then
+  fell to 23.1 m at 40.5 s when the second wing's first crack came (the same from then on).
 
 * ``--time 600 --records 600`` under injection procedure 6 (the breakdown watched after
   every coupling step, a flow step at once after a bond breaks; 394 CPU s, 2136 s wall

@@ -446,9 +446,9 @@ def fracture_geometry(crack_xy, well_centre, link: float, start_radius: float, c
     their mean distance from the well (along the axis), half the tip-to-tip length.  A
     wing that has not grown yet has its tip at the well (distance 0): a fracture of one
     wing 44 m long has a half-length of 22 m.  (Until procedure 7 the missing wing was
-    left out of the mean, so that one wing counted whole: on the field model the
-    half-length read 43.9 m at 40 s and fell to 25.2 m at 45 s when the other wing's
-    first crack, 2.3 m from the well, came; the fracture had not healed.)  The cluster
+    left out of the mean, so that one wing counted whole: on the field model's
+    procedure-6 run the half-length read 43.4 m at 39.3 s and fell to 23.1 m at 40.5 s
+    when the other wing's first crack came, near the well; the fracture had not healed.)  The cluster
     only grows (cracks do not heal, and links are never lost), so each wing's extreme,
     and the half-length, only grow while the axis stays put."""
     crack_xy = np.asarray(crack_xy, dtype=float).reshape(-1, 2)

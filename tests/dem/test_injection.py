@@ -22,8 +22,9 @@ def test_fast_injection_command(tmp_path, capsys):
     for key in ("breakdown_pressure", "fracture_half_length", "fracture_angle", "n_cracks", "n_tensile", "n_shear",
                 "n_discs", "n_contacts", "n_components", "n_domains", "n_boundary_domains", "n_pipes",
                 "fluid_mass_error", "simulated_time", "seconds", "propagation_pressure", "propagation_time",
-                "outline_time"):
+                "outline_time", "window_end", "propagation_time_scale"):
         assert key in out, key
+    assert out["window_end"] in ("outline", "drained", None) and out["propagation_time_scale"] is None
     assert out["broke_down"]
     assert out["n_domains"] == out["n_contacts"] - out["n_discs"] + out["n_components"]
     assert out["fluid_mass_error"] < 1e-6
