@@ -3,7 +3,7 @@
 (the highest pressure after it while the fracture grows, :class:`dem.lab.injection.PropagationWatch`),
 from records already written; and Eq. 10 fitted to each over Table 4's design.
 
-    python benchmarks/injection_propagation.py design RECORD.jsonl [--time-scale S]   # a sweep record of the 25 runs
+    python benchmarks/injection_propagation.py design RECORD.jsonl [--time-scale S] [--propagation-time-scale S']
     python benchmarks/injection_propagation.py field FIELD.json [--checkpoint FILE.pickle]
 
 ``design`` takes a record of :func:`dem.papers.orthogonal_design` (tutorial 06's
@@ -55,7 +55,7 @@ def from_curve(result: dict, pore_pressure: float, until: float | None = None) -
     return pp, tp, end
 
 
-def design(record: str, time_scale: float = 100.0) -> int:
+def design(record: str, time_scale: float = 100.0, propagation_time_scale: float | None = None) -> int:
     rows = {(round(r * s2 * 1e6), round(s2 * 1e6), round(st * 1e6), round(p0 * 1e6)): (run, r, s2, st, p0, pb)
             for run, r, s2, st, p0, pb in TABLE4}
     found = {}
@@ -65,7 +65,8 @@ def design(record: str, time_scale: float = 100.0) -> int:
             params, result = entry["params"], entry.get("result")
             # Table 4's runs at the paper's radii; not section 4's (other rates and times).
             if result is None or params.get("n") is not None or "rate_m3_per_h" in params \
-                    or params.get("time_scale", 100.0) != time_scale:
+                    or params.get("time_scale", 100.0) != time_scale \
+                    or params.get("propagation_time_scale") != propagation_time_scale:
                 continue
             key = (round(params["s1"]), round(params["s2"]), round(params.get("tensile_strength") or -1),
                    round(params["pore_pressure"]))
@@ -155,11 +156,13 @@ def main(argv=None) -> int:
     d = sub.add_parser("design")
     d.add_argument("record")
     d.add_argument("--time-scale", type=float, default=100.0, help="the runs at this time scale (default 100)")
+    d.add_argument("--propagation-time-scale", type=float, default=None,
+                   help="the runs with this S' while the fracture grows (default: none, S throughout)")
     f = sub.add_parser("field")
     f.add_argument("path")
     f.add_argument("--checkpoint")
     args = parser.parse_args(argv)
-    return design(args.record, args.time_scale) if args.what == "design" else field(args.path, args.checkpoint)
+    return design(args.record, args.time_scale, args.propagation_time_scale) if args.what == "design" else field(args.path, args.checkpoint)
 
 
 if __name__ == "__main__":
