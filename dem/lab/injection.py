@@ -61,12 +61,12 @@ Time scaling.  A 50 m sample of coal discs has a mechanical step of ~8e-5 s: the
   discs let the cracks grow: the next bonds wait for the discs round the first cracks
   to move, a few hundred mechanical steps, over which the well pressurises S times
   further in field time.  ``propagation_time_scale`` S' slows the run only while the
-  fracture grows (from the first crack at the well until the propagation watch
-  closes): S 100 with S' 33 gives 13.34 and 13.89 MPa (seeds 0, 1; S 33 throughout
-  13.30, 13.75), S' 11 12.97 and 13.51 (+2.9 %, +2.8 % to S' 33: converged), at
-  1.1-1.2x the CPU of S 100 throughout (S 33 throughout: 1.6-1.8x).  It is not the
-  default: Pb, which has converged at S 100, and every recorded figure stay as they
-  were.
+  fracture grows (from breakdown until the propagation watch closes): S 100 with S'
+  33 gives 13.34 and 13.99 MPa (seeds 0, 1; S 33 throughout 13.30, 13.75), S' 11
+  12.97 and 13.68 (+2.9 %, +2.3 % to S' 33), at about the CPU of S 100 throughout
+  (0.75-1.0x; S 33 throughout: 1.6-1.8x; ``benchmarks/injection_adaptive_scale.py``).
+  It is not the default: Pb, which has converged at S 100, is S's either way (the
+  switch waits for the drop), and every recorded figure of runs at S stays as it was.
 * ``fluid_stiffness_scale`` beta: the pore fluid is an undrained spring on the discs of
   stiffness ``K_f |g|^2 / V`` (:meth:`~dem.fluid.coupling.PoreFluid.fluid_stiffness`),
   30x a coal contact's; coupled every few steps it must stay below ``m / (n dt)^2`` or
