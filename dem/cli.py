@@ -44,7 +44,7 @@ def build_parser():
     inj = sub.add_parser("injection", help="hydraulic fracturing: injection into a borehole (paper 2, dem.fluid)",
                          description="Prints breakdown_pressure (Pa: the peak before the first drop, the wall's first "
                                      "bond) and propagation_pressure (Pa: the highest pressure after it while the "
-                                     "fracture grows, until it reaches the outline), their times, the fracture's "
+                                     "fracture grows, until it reaches the outline or the well drains), their times, the fracture's "
                                      "half-length and angle, crack and network counts, the fluid ledger "
                                      "(dem.lab.injection.injection_summary).")
     inj.add_argument("--preset", default="coal", help="material preset (coal: paper 2)")
@@ -59,6 +59,10 @@ def build_parser():
     inj.add_argument("--time", type=float, required=True, help="injection time, s (paper: 400)")
     inj.add_argument("--time-scale", type=float, default=100.0,
                      help="run S times faster with rate x S and viscosity / S (default 100, see dem.lab.injection)")
+    inj.add_argument("--propagation-time-scale", type=float, default=None, metavar="S'",
+                     help="a smaller time scale S' from breakdown until the fracture reaches the outline or the "
+                          "well drains (33: the propagation pressure converged at about S's cost; default: S "
+                          "throughout)")
     inj.add_argument("--seed", type=seed, default=0)
     inj.add_argument("--fast", action="store_true", help="a small model (300 discs), under 30 s")
     inj.add_argument("--save", help="write the domain network at breakdown (.npz) and VTU files beside it")
@@ -130,6 +134,7 @@ def main(argv=None) -> int:
                                     s1=args.s1, s2=args.s2, pore_pressure=args.pore_pressure,
                                     tensile_strength=args.tensile_strength, rate=args.rate / 3600.0,
                                     injection_time=args.time, seed=args.seed, time_scale=args.time_scale,
+                                    propagation_time_scale=args.propagation_time_scale,
                                     keep=args.save is not None)
             summary = injection_summary(result)
             if args.save:

@@ -45,6 +45,7 @@ def test_fast_injection_command(tmp_path, capsys):
     (["--pore-pressure", "-5"], "pore_pressure"),
     (["--time", "0"], "injection_time"),
     (["--size", "-50"], "size"),
+    (["--propagation-time-scale", "200"], "propagation_time_scale"),
 ])
 def test_injection_bad_input(args, message, capsys):
     base = {"--s1": "9e6", "--s2": "7e6", "--pore-pressure": "4e6", "--rate": "8.676", "--time": "400"}
@@ -373,6 +374,16 @@ def test_rectangular_sample():
     for bad in ((150.0, -75.0), (150.0, 75.0, 1.0), 0.0, (np.nan, 75.0), "50"):
         with pytest.raises(ValueError, match="size must be"):
             sample_size(bad)
+
+
+def test_injection_command_passes_the_propagation_time_scale(capsys):
+    """--propagation-time-scale reaches injection_test: the JSON names it, and the run
+    (S' 25 from breakdown) ends at the injection time with the ledger closed."""
+    assert main(["injection", "--fast", "--s1", "9.36e6", "--s2", "7.2e6", "--pore-pressure", "4e6",
+                 "--rate", "8.676", "--time", "30", "--propagation-time-scale", "25", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["propagation_time_scale"] == 25.0 and out["time_scale"] == 100.0
+    assert out["simulated_time"] == pytest.approx(30.0, abs=2.0) and out["fluid_mass_error"] < 1e-6
 
 
 @pytest.mark.parametrize("size, message", [(["150", "75", "1"], "--size"), (["150", "0"], "size")])
