@@ -31,7 +31,7 @@ import pickle
 
 import numpy as np
 
-from dem.lab.injection import (DRAINED, NEAR_OUTLINE, NEAR_WELL, fracture_cluster, fracture_geometry,
+from dem.lab.injection import (CHECKPOINT_FIELDS, DRAINED, NEAR_OUTLINE, NEAR_WELL, fracture_cluster, fracture_geometry,
                                propagation_peak, reached_outline)
 from dem.papers import PAPER_FIT, TABLE4, regression
 
@@ -49,7 +49,9 @@ def from_curve(result: dict, pore_pressure: float, until: float | None = None) -
     pressure curve (``time_history``, ``pressure_history``)."""
     t, p = result["time_history"], result["pressure_history"]
     end = drained_time(t, p, result["breakdown_time"], result["breakdown_pressure"], pore_pressure)
-    if until is not None and not (until >= end):
+    # The outline's time, when there is one, closes the window if it comes first; a nan
+    # (never reached) leaves the drained time.
+    if until is not None and np.isfinite(until) and not until >= end:
         end = until
     pp, tp = propagation_peak(t, p, result["breakdown_time"], result["breakdown_pressure"], end)
     return pp, tp, end
@@ -112,13 +114,17 @@ def field(path: str, checkpoint: str | None, pore_pressure: float = 6.64e6) -> i
     until = None
     if checkpoint is not None:
         with open(checkpoint, "rb") as f:
-            state = pickle.load(f)["state"]
-        sim, centre, well_radius, r_mean, cracks_before, t0 = (state[0], state[3], state[4], state[5], state[7],
-                                                               state[10])
-        time_scale = run["time_scale"]
+            # By name: a procedure-6 checkpoint has the first fields only (no watch, no clock).
+            state = dict(zip(CHECKPOINT_FIELDS, pickle.load(f)["state"]))
+        sim, centre, well_radius, r_mean = state["sim"], state["centre"], state["well_radius"], state["r_mean"]
+        cracks_before, t0 = state["cracks_before"], state["t0"]
         cracks = sim.cracks()
         xy, pair = cracks["position"][cracks_before:], cracks["pair"][cracks_before:]
-        made = (cracks["time"][cracks_before:] - t0) * time_scale
+        # The cracks' field times: the run's clock where it has one (a run with S' has
+        # several pieces), else (t - t0) S, one time scale throughout.
+        clock = state.get("clock")
+        made = clock(cracks["time"][cracks_before:]) if clock is not None \
+            else (cracks["time"][cracks_before:] - t0) * run["time_scale"]
         link, start = 4.0 * r_mean, NEAR_WELL * well_radius
         print(f"{len(xy)} cracks; replayed at each record (the walls as at the run's end):")
         print("   t s   half-length m (run's record, procedure 6)   procedure 7")

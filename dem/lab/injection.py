@@ -756,6 +756,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         if checkpoint is not None and (len(history["time"]) % checkpoint_every == 0 or remaining() <= 0):
             state = (sim, pore, servos, centre, well_radius, r_mean, beta, cracks_before, total, per_record, t0,
                      injected0, history, snapshot, done, watch, propagation, clock)
+            assert len(state) == len(CHECKPOINT_FIELDS)
             _save_checkpoint(checkpoint, key, state, t_before + _time.perf_counter() - t_install)
         if progress:
             import sys
@@ -795,6 +796,12 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         seconds=dict(specimen=t_specimen - t_start, install=t_install - t_specimen, injection=t_before + t_end - t_install,
                      fluid=pore.rebuild_seconds, total=t_end - t_start),
         fluid=pore if keep else None, network_at_breakdown=snapshot)
+
+
+#: The fields of a checkpoint's ``state`` tuple, in order (:func:`injection_test` writes
+#: and reads it; ``benchmarks/injection_propagation.py`` reads a field run's).
+CHECKPOINT_FIELDS = ("sim", "pore", "servos", "centre", "well_radius", "r_mean", "beta", "cracks_before", "total",
+                     "per_record", "t0", "injected0", "history", "snapshot", "done", "watch", "propagation", "clock")
 
 
 def _save_checkpoint(path, key, state, seconds) -> None:
