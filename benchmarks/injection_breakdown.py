@@ -136,7 +136,8 @@ S 300, flow every 15   1     14.29  9.6    16.49  14.0   28.6     30      10
 =====================  ====  =====  =====  =====  =====  =======  ======  ======
 
 Per factor 3 of S the propagation pressure moves +2.5 / +1.9 % from S 11 to 33
-(seeds 0 / 1), +6.8 / +7.6 % from 33 to 100 and +11.4 / +13.1 % from 100 to 300: it
+(seeds 0 / 1), +6.8 / +7.6 % from 33 to 100 (``benchmarks/injection_scaling.py``'s
++6.8 / +6.7 % are from S / 3 = 33.3, these from 33.0) and +11.4 / +13.1 % from 100 to 300: it
 has converged (under 5 % per factor 3) at S 33, not at the default S 100, where it
 stands 7-8 % above its converged value.  A 3.3x shorter flow step moves it by -1.4 to
 +0.7 %: it is not the flow step (nor the fluid front in the crack: the fluid's

@@ -28,7 +28,8 @@ seed    run           Pb MPa       change   Pp MPa       change   L m     CPU s
 
 The breakdown pressure passes the issue's check (+1.7 / +3.2 % from S / 3 to S); the
 fluid's stiffness scale does not move it (beta x 3: +0.2 / +0.05 % on S).  The
-propagation pressure fails it at the default (+6.8 / +6.7 %): it needs S 33, or S' 33
+propagation pressure fails it at the default (+6.8 / +6.7 %; ``benchmarks/injection_breakdown.py``
+reads +6.8 / +7.6 % from S 33.0, not 33.3): it needs S 33, or S' 33
 while the fracture grows (``propagation_time_scale``,
 ``benchmarks/injection_adaptive_scale.py``).  (Under procedure 5, 300 discs: Pb +0.2 %
 from S 33 to 100, -5 % for beta x 3.)  The half-lengths are procedure 7's (a wing not

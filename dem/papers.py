@@ -125,7 +125,11 @@ def paper2_table4(fast: bool = False, workers=None, scheduler=None, out=None):
     s1 = [row[1] * row[2] for row in rows]
     p0 = [row[4] for row in rows]
     a, c, r = regression(st, s1, s2, p0, pb)
-    a_p, c_p, r_p = regression(st, s1, s2, p0, [x["propagation_pressure"] / 1e6 for x in results])
+    # Eq. 10 on the propagation pressure: only the runs that broke down have one (nan
+    # otherwise, which would make the whole fit nan).
+    broke = [k for k, x in enumerate(results) if x["broke_down"] and np.isfinite(x["propagation_pressure"])]
+    a_p, c_p, r_p = regression(*([v[k] for k in broke] for v in (st, s1, s2, p0)),
+                               [results[k]["propagation_pressure"] / 1e6 for k in broke])
     hw = [HUBBERT_WILLIS["a"] * t - x + HUBBERT_WILLIS["c"] * y - p for t, x, y, p in zip(st, s1, s2, p0)]
     table_rows = [Row(f"run {row[0]}: Pb (MPa)", row[5], h, v,
                       note=f"s1 {row[1] * row[2]:.2f}, s2 {row[2]}, st {row[3]}, P0 {row[4]} MPa")
@@ -137,7 +141,8 @@ def paper2_table4(fast: bool = False, workers=None, scheduler=None, out=None):
         Row("sign of c", 1.0, None, float(np.sign(c)), 0.0, note="the paper: Pb rises with s2"),
         Row("R of the fit", 0.945, None, r),
         Row("Eq. 10 on the propagation pressure: a", PAPER_FIT["a"], None, a_p,
-            note="not checked: the highest pressure after breakdown while the fracture grows"),
+            note=f"not checked: the highest pressure after breakdown while the fracture grows "
+                 f"({len(broke)} runs that broke down)"),
         Row("Eq. 10 on the propagation pressure: c", PAPER_FIT["c"], None, c_p, note="not checked"),
         Row("Eq. 10 on the propagation pressure: R", 0.945, None, r_p, note="not checked"),
         Row("runs that broke down", float(len(rows)), None, float(sum(x["broke_down"] for x in results)),
@@ -188,9 +193,9 @@ def paper2_field(fast: bool = False, workers=None, scheduler=None, out=None):
                  "down at 1.1-3.6x Hubbert-Willis over Table 4 "
                  "(benchmarks/injection_breakdown.py measures what sets it; "
                  "benchmarks/injection_field.py: 20.6 MPa at 13 s of its 4580 s at the paper's size)"),
-        Row("propagation pressure (MPa)", 45.10, None, result["propagation_pressure"] / 1e6,
-            note="not checked: the highest pressure after breakdown while the fracture grows "
-                 "(dem.lab.injection.PropagationWatch)"),
+        Row("propagation pressure (MPa)", None, None, result["propagation_pressure"] / 1e6,
+            note="not checked, the paper gives none (the field's 45.10 is its breakdown pressure): the "
+                 "highest pressure after breakdown while the fracture grows (dem.lab.injection.PropagationWatch)"),
         Row("fracture half-length (m)", 65.0, None, result["fracture_half_length"],
             note="not checked: the field's 60-70 m"),
         Row("fracture angle from s1 (degrees)", 0.0, None, result["fracture_angle"], 0.0, absolute=30.0,

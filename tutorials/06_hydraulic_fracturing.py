@@ -407,8 +407,9 @@ checks.append(("field case breaks down", field.broke_down))
 #   4 (5.1-17.7 m^3/h, 400-700 s; procedures 6 and 7 alike) all end at 18.0 m (5.1 m^3/h) or 21.0 m,
 #   the same at every time for a given rate, where the paper's fit gives 10.2-26.4 m.  On the field model at
 #   the paper's size (150 m x 75 m, 9560 discs, procedure 6) it grows to a half-length
-#   of 44.3 m at -1.4 degrees from s1 (18.5 m at 20 s, 28.0 m at 51 s, 42.4 m from 76 s,
-#   44.3 m from 251 s to 600 s; 162 cracks, the last at 331 s), short of the field's
+#   of 44.3 m at -1.4 degrees from s1 (a wing not grown yet counting 0: 9.2 m at 20 s,
+#   18.9 m at 31 s, 23.1 m at 40 s, 28.0 m at 51 s, 42.4 m from 76 s, 44.3 m from 251 s
+#   to 600 s, `benchmarks/injection_propagation.py field`; 162 cracks, the last at 331 s), short of the field's
 #   60-70 m; procedure 4 gave the same 44.3 m and 162 cracks.  With procedure 3's walls,
 #   whose friction kept ~0.27 of s - P0 from the rock, it had reached 63.8 m by 138 s
 #   (168 cracks; 42.6 m with the stretched bonds open).

@@ -584,7 +584,9 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         (:class:`PropagationWatch`), rate ``S' q`` and viscosity ``mu / S'`` (the fluid
         exactly as at S), ``time_scale`` before and after.  The propagation pressure
         converges only at S 33 (module docstring); this buys it for the fracture's
-        growth alone.  Default None: ``time_scale`` throughout.
+        growth alone.  The steps per record stay those of S, so the records in the
+        window are S / S' times closer in field time and the run writes more than
+        ``records`` of them.  Default None: ``time_scale`` throughout.
     """
     t_start = _time.perf_counter()
     for name, value in (("s1", s1), ("s2", s2), ("pore_pressure", pore_pressure)):
