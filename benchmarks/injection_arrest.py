@@ -73,7 +73,8 @@ import numpy as np
 
 from dem.fluid.domains import BONDED_TENSION, _edge_keys
 from dem.fluid.kernels import triangle_pore_volumes
-from dem.lab.injection import NEAR_WELL, fracture_cluster, fracture_geometry, fracture_tips, injection_test
+from dem.lab.injection import (fracture_cluster, fracture_cluster_radii, fracture_geometry, fracture_tips,
+                               injection_test)
 
 CASES = {
     "base": dict(size=50.0, n=None, s1=9.36e6, s2=7.2e6, pore_pressure=4e6, tensile_strength=None, rate=8.676,
@@ -112,7 +113,7 @@ class Recorder:
         xy, pair = cracks["position"][new], cracks["pair"][new]
         r_mean = float(sim.radius.mean())
         centre = np.asarray(state["centre"])
-        link, start_radius = 4.0 * r_mean, NEAR_WELL * state["well_radius"]
+        link, start_radius = fracture_cluster_radii(r_mean, state["well_radius"])
         half_length, angle = fracture_geometry(xy, centre, link, start_radius, pair)
         # Open-crack volume: every broken bond's opening times its face.
         broken = np.asarray(sim.bond_pairs)[~sim.intact] if len(sim.bond_pairs) else np.zeros((0, 2), int)

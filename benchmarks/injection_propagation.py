@@ -31,8 +31,8 @@ import pickle
 
 import numpy as np
 
-from dem.lab.injection import (CHECKPOINT_FIELDS, DRAINED, NEAR_OUTLINE, NEAR_WELL, fracture_cluster, fracture_geometry,
-                               propagation_peak, reached_outline)
+from dem.lab.injection import (CHECKPOINT_FIELDS, NEAR_OUTLINE, cracks_made_by, drained_level, fracture_cluster,
+                               fracture_cluster_radii, fracture_geometry, propagation_peak, reached_outline)
 from dem.papers import PAPER_FIT, TABLE4, regression
 
 
@@ -40,7 +40,7 @@ def drained_time(time, pressure, breakdown_time, breakdown_pressure, pore_pressu
     """First record after breakdown at which the well is drained (pressure at most
     ``P0 + DRAINED (Pb - P0)``), s; nan if never."""
     time, pressure = np.asarray(time, dtype=float), np.asarray(pressure, dtype=float)
-    low = (time > breakdown_time) & (pressure <= pore_pressure + DRAINED * (breakdown_pressure - pore_pressure))
+    low = (time > breakdown_time) & (pressure <= drained_level(breakdown_pressure, pore_pressure))
     return float(time[np.argmax(low)]) if low.any() else float("nan")
 
 
@@ -125,12 +125,12 @@ def field(path: str, checkpoint: str | None, pore_pressure: float = 6.64e6) -> i
         clock = state.get("clock")
         made = clock(cracks["time"][cracks_before:]) if clock is not None \
             else (cracks["time"][cracks_before:] - t0) * run["time_scale"]
-        link, start = 4.0 * r_mean, NEAR_WELL * well_radius
+        link, start = fracture_cluster_radii(r_mean, well_radius)
         print(f"{len(xy)} cracks; replayed at each record (the walls as at the run's end):")
         print("   t s   half-length m (run's record, procedure 6)   procedure 7")
         new = []
         for k, when in enumerate(t):
-            m = made <= when * (1 + 1e-12) + 1e-9
+            m = cracks_made_by(made, when)
             new.append(fracture_geometry(xy[m], centre, link, start, pair[m])[0])
             if until is None and m.any():
                 cluster = fracture_cluster(xy[m], centre, link, start, pair[m])

@@ -96,7 +96,8 @@ from ..materials import COAL, Material, preset
 from ..servo import ServoWall
 
 __all__ = ["InjectionResult", "injection_test", "BreakdownWatch", "COAL_PIPES", "coal_injection_material", "BREAKDOWN_DROP",
-           "NEAR_WELL", "NEAR_OUTLINE", "DRAINED", "drained_level", "PropagationWatch", "propagation_peak", "reached_outline",
+           "NEAR_WELL", "NEAR_OUTLINE", "DRAINED", "drained_level", "fracture_cluster_radii", "cracks_made_by",
+           "CHECKPOINT_FIELDS", "PropagationWatch", "propagation_peak", "reached_outline",
            "FieldClock", "MEASURED_TENSILE_STRENGTH", "PAPER_R_MIN", "sample_size", "bond_strength_scale",
            "fracture_geometry", "fracture_cluster", "fracture_tips"]
 
@@ -375,6 +376,21 @@ def propagation_peak(time, pressure, breakdown_time: float, breakdown_pressure: 
         return float("nan"), float("nan")
     k = np.flatnonzero(window)[np.argmax(pressure[window])]
     return float(pressure[k]), float(time[k])
+
+
+def fracture_cluster_radii(r_mean: float, well_radius: float) -> tuple[float, float]:
+    """``(link, start_radius)`` (m) of :func:`fracture_cluster` as :func:`injection_test`
+    uses them: cracks within 4 mean disc radii ``r_mean`` are linked (why:
+    :func:`fracture_geometry`), and the cluster is the one holding the cracks within
+    :data:`NEAR_WELL` well radii of the well."""
+    return 4.0 * r_mean, NEAR_WELL * well_radius
+
+
+def cracks_made_by(crack_time, time: float) -> np.ndarray:
+    """Which cracks (bool mask) were made by field time ``time`` (s), their field times
+    ``crack_time`` (s): with a tolerance of a part in 10^12 (and 1 ns), since a record's
+    time and a crack's come from the same simulation time through different sums."""
+    return np.asarray(crack_time, dtype=float) <= time * (1 + 1e-12) + 1e-9
 
 
 def reached_outline(crack_xy, cluster, wall_point, distance: float) -> bool:
@@ -675,7 +691,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
 
     if resumed is None:
         report()
-    at_well = NEAR_WELL * well_radius
+    link, at_well = fracture_cluster_radii(r_mean, well_radius)
 
     def cracks_at_well():
         """Whether any crack made since the stresses were installed is at the well."""
@@ -694,7 +710,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         xy, pair = cracks["position"][cracks_before:], cracks["pair"][cracks_before:]
         if len(xy) == 0:
             return False
-        cluster = fracture_cluster(xy, centre, 4.0 * r_mean, at_well, pair)
+        cluster = fracture_cluster(xy, centre, link, at_well, pair)
         return reached_outline(xy, cluster, sim.wall_point, NEAR_OUTLINE * r_mean)
 
     def see():
@@ -747,7 +763,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         done += taken
         cracks = sim.cracks()
         new = slice(cracks_before, sim.n_cracks)
-        near = int(np.sum(np.hypot(*(cracks["position"][new] - np.asarray(centre)).T) <= NEAR_WELL * well_radius)) \
+        near = int(np.sum(np.hypot(*(cracks["position"][new] - np.asarray(centre)).T) <= at_well)) \
             if sim.n_cracks > cracks_before else 0
         history["time"].append(clock(sim.time))
         history["pressure"].append(pore.well_pressure)
@@ -764,8 +780,8 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
             import sys
 
             # The half-length too, so that a run cut short still shows the fracture's growth.
-            half = fracture_geometry(cracks["position"][new], centre, link=4.0 * r_mean,
-                                     start_radius=NEAR_WELL * well_radius, crack_pairs=cracks["pair"][new])[0]
+            half = fracture_geometry(cracks["position"][new], centre, link=link, start_radius=at_well,
+                                     crack_pairs=cracks["pair"][new])[0]
             print(f"t {history['time'][-1]:7.1f} s  well {pore.well_pressure / 1e6:7.3f} MPa  cracks "
                   f"{history['cracks'][-1]:4d}  half-length {half:5.1f} m  ({_time.perf_counter() - t_install:.0f} s)",
                   file=sys.stderr, flush=True)
@@ -773,14 +789,13 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
     cracks = sim.cracks()
     new = slice(cracks_before, sim.n_cracks)
     xy, kind = cracks["position"][new], cracks["type"][new]
-    half_length, angle = fracture_geometry(xy, centre, link=4.0 * r_mean, start_radius=NEAR_WELL * well_radius,
+    half_length, angle = fracture_geometry(xy, centre, link=link, start_radius=at_well,
                                            crack_pairs=cracks["pair"][new])
     # The half-length at every record, from the cracks made by then.
     crack_time = np.atleast_1d(clock(cracks["time"][new]))
-    half_lengths = np.array([fracture_geometry(xy[made], centre, link=4.0 * r_mean,
-                                               start_radius=NEAR_WELL * well_radius,
+    half_lengths = np.array([fracture_geometry(xy[made], centre, link=link, start_radius=at_well,
                                                crack_pairs=cracks["pair"][new][made])[0]
-                             for made in (crack_time <= t * (1 + 1e-12) + 1e-9 for t in history["time"])])
+                             for made in (cracks_made_by(crack_time, t) for t in history["time"])])
     ledger = pore.ledger()
     counts = snapshot["counts"] if snapshot is not None else _network_state(pore)["counts"]
     t_end = _time.perf_counter()
