@@ -357,18 +357,22 @@ def propagation_peak(time, pressure, breakdown_time: float, breakdown_pressure: 
                      until: float = np.inf) -> tuple[float, float]:
     """The propagation pressure read off a recorded pressure curve: the highest
     ``pressure`` (Pa) at the times ``time`` (s) from the first record after
-    ``breakdown_time`` below ``(1 - BREAKDOWN_DROP) breakdown_pressure`` (the drop, where
-    :class:`PropagationWatch` starts) to ``until`` (the time the watch closed, default
-    the curve's end).  Returns ``(pressure, time)``, nan for a run that never broke down
-    or has no record in the window.  From records it can only be lower than the
-    watch's (the records sample the curve)."""
+    ``breakdown_time`` that must come after the drop (where :class:`PropagationWatch`
+    starts) to ``until`` (the time the watch closed, default the curve's end).  Between
+    the peak and the drop the pressure stays within ``[(1 - BREAKDOWN_DROP) Pb, Pb]``
+    (any higher would have been a new peak), so the window opens at the first record
+    below it (the drop) or above it (a record that missed the drop, the climb after it).
+    Returns ``(pressure, time)``, nan for a run that never broke down or has no record
+    in the window.  From records it can only be lower than the watch's (the records
+    sample the curve)."""
     time, pressure = np.asarray(time, dtype=float), np.asarray(pressure, dtype=float)
     if time.shape != pressure.shape or time.ndim != 1:
         raise ValueError(f"time and pressure must be 1-D of one length, got {time.shape} and {pressure.shape}")
     if not (np.isfinite(breakdown_time) and np.isfinite(breakdown_pressure)):
         return float("nan"), float("nan")
     until = np.inf if np.isnan(until) else until
-    dropped = (time > breakdown_time) & (pressure < (1 - BREAKDOWN_DROP) * breakdown_pressure)
+    dropped = (time > breakdown_time) & ((pressure < (1 - BREAKDOWN_DROP) * breakdown_pressure)
+                                         | (pressure > breakdown_pressure))
     if not dropped.any():
         return float("nan"), float("nan")
     window = (time >= time[np.argmax(dropped)]) & (time <= until)

@@ -172,6 +172,11 @@ def test_propagation_window_starts_at_the_drop_on_records_as_in_the_watch():
     assert propagation_peak(t, p, 1.0, 10e6) == (9.85e6, 3.0)
     # No sample below the drop yet: nothing to read.
     assert np.isnan(propagation_peak(t[:3], p[:3], 1.0, 10e6)[0])
+    # Records that missed the drop (the watch saw it between them): a record above Pb
+    # can only come after it, and opens the window; 9.95 still does not count.
+    skipped = np.array([5.0, 10.0, 9.95, 11.0, 10.5]) * 1e6
+    assert propagation_peak(np.arange(5.0), skipped, 1.0, 10e6) == (11e6, 3.0)
+    assert propagation_peak(np.arange(3.0), skipped[[0, 1, 2]], 1.0, 10e6)[0] != 9.95e6
 
 
 def test_propagation_window_closes_when_the_well_drains():
