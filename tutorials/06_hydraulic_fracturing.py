@@ -224,10 +224,11 @@ fig.savefig(figure_path("06_design.png"), dpi=110)
 # rises with s2 about as Pb does (Eq. 10's c 2.88 against 2.59; fitted freely 1.59
 # against 1.70 per MPa), and neither comes near the paper's 5.71.  Pp is not converged in the time scale at the default S 100 (7-8 % above
 # its value at S 33, `benchmarks/injection_breakdown.py`); with S' 33 while the fracture
-# grows (`injection_test(propagation_time_scale=33)`, 80 s a run, 404 CPU s for the 25,
-# load 5-6; every window closed by 53 s) the design gives Pp 12.1-25.2 MPa, a 5.06,
-# c 2.89, R 0.87: 2.7-7.8 % lower run by run (mean 4.7 %), the same slope on s2.  At
-# the field's loads the Pp fits say 16.3-17.1 MPa (the paper's Eq. 10: 46.3).
+# grows (`orthogonal_design(propagation_time_scale=33)`'s runs, from breakdown until the
+# window closes, 80 s a run, 388 CPU s for the 25, load 2.2-2.6; every window closed by
+# 53 s) the design gives the same Pb and Pp 12.6-25.2 MPa, a 5.13, c 2.88, R 0.86:
+# 0-7.8 % lower run by run (mean 4.0 %), the same slope on s2.  At the field's loads the
+# Pp fits say 16.4-17.1 MPa (the paper's Eq. 10: 46.3).
 #
 # Eq. 10 fixes the slopes on s1 and P0 at -1; fitted freely, this code's breakdown
 # pressure is `Pb = 1.27 st - 0.50 s1 + 1.70 s2 + 0.38 P0 + 1.8` MPa: it falls only a
