@@ -31,7 +31,7 @@ it to 13.39 / 14.71 (S 300 throughout: 15.82 / 16.73), +0.6 / +7.0 % over S 33. 
 S's: 13.83 MPa on seed 1 at S 100 with or without S'.  (Until this change S' began at the
 first crack at the well, before the peak, and moved Pb: seed 1 13.50 and 13.31 MPa.)
 """
-import time, os, json, sys
+import time, os, json
 from dem.lab.injection import injection_test
 for seed in (0, 1):
     for S, Sp in ((100.0, 33.0), (100.0, 11.1), (300.0, 33.0), (100.0, None)):
