@@ -3,7 +3,7 @@
 (the highest pressure after it while the fracture grows, :class:`dem.lab.injection.PropagationWatch`),
 from records already written; and Eq. 10 fitted to each over Table 4's design.
 
-    python benchmarks/injection_propagation.py design RECORD.jsonl [--time-scale S]   # a sweep record of the 25 runs
+    python benchmarks/injection_propagation.py design RECORD.jsonl [--time-scale S] [--propagation-time-scale S']
     python benchmarks/injection_propagation.py field FIELD.json [--checkpoint FILE.pickle]
 
 ``design`` takes a record of :func:`dem.papers.orthogonal_design` (tutorial 06's
@@ -31,8 +31,8 @@ import pickle
 
 import numpy as np
 
-from dem.lab.injection import (DRAINED, NEAR_OUTLINE, NEAR_WELL, fracture_cluster, fracture_geometry,
-                               propagation_peak, reached_outline)
+from dem.lab.injection import (CHECKPOINT_FIELDS, NEAR_OUTLINE, cracks_made_by, drained_level, fracture_cluster,
+                               fracture_cluster_radii, fracture_geometry, propagation_peak, reached_outline)
 from dem.papers import PAPER_FIT, TABLE4, regression
 
 
@@ -40,7 +40,7 @@ def drained_time(time, pressure, breakdown_time, breakdown_pressure, pore_pressu
     """First record after breakdown at which the well is drained (pressure at most
     ``P0 + DRAINED (Pb - P0)``), s; nan if never."""
     time, pressure = np.asarray(time, dtype=float), np.asarray(pressure, dtype=float)
-    low = (time > breakdown_time) & (pressure <= pore_pressure + DRAINED * (breakdown_pressure - pore_pressure))
+    low = (time > breakdown_time) & (pressure <= drained_level(breakdown_pressure, pore_pressure))
     return float(time[np.argmax(low)]) if low.any() else float("nan")
 
 
@@ -49,13 +49,15 @@ def from_curve(result: dict, pore_pressure: float, until: float | None = None) -
     pressure curve (``time_history``, ``pressure_history``)."""
     t, p = result["time_history"], result["pressure_history"]
     end = drained_time(t, p, result["breakdown_time"], result["breakdown_pressure"], pore_pressure)
-    if until is not None and not (until >= end):
+    # The outline's time, when there is one, closes the window if it comes first; a nan
+    # (never reached) leaves the drained time.
+    if until is not None and np.isfinite(until) and not until >= end:
         end = until
-    pp, tp = propagation_peak(t, p, result["breakdown_time"], end)
+    pp, tp = propagation_peak(t, p, result["breakdown_time"], result["breakdown_pressure"], end)
     return pp, tp, end
 
 
-def design(record: str, time_scale: float = 100.0) -> int:
+def design(record: str, time_scale: float = 100.0, propagation_time_scale: float | None = None) -> int:
     rows = {(round(r * s2 * 1e6), round(s2 * 1e6), round(st * 1e6), round(p0 * 1e6)): (run, r, s2, st, p0, pb)
             for run, r, s2, st, p0, pb in TABLE4}
     found = {}
@@ -65,7 +67,8 @@ def design(record: str, time_scale: float = 100.0) -> int:
             params, result = entry["params"], entry.get("result")
             # Table 4's runs at the paper's radii; not section 4's (other rates and times).
             if result is None or params.get("n") is not None or "rate_m3_per_h" in params \
-                    or params.get("time_scale", 100.0) != time_scale:
+                    or params.get("time_scale", 100.0) != time_scale \
+                    or params.get("propagation_time_scale") != propagation_time_scale:
                 continue
             key = (round(params["s1"]), round(params["s2"]), round(params.get("tensile_strength") or -1),
                    round(params["pore_pressure"]))
@@ -111,19 +114,23 @@ def field(path: str, checkpoint: str | None, pore_pressure: float = 6.64e6) -> i
     until = None
     if checkpoint is not None:
         with open(checkpoint, "rb") as f:
-            state = pickle.load(f)["state"]
-        sim, centre, well_radius, r_mean, cracks_before, t0 = (state[0], state[3], state[4], state[5], state[7],
-                                                               state[10])
-        time_scale = run["time_scale"]
+            # By name: a procedure-6 checkpoint has the first fields only (no watch, no clock).
+            state = dict(zip(CHECKPOINT_FIELDS, pickle.load(f)["state"]))
+        sim, centre, well_radius, r_mean = state["sim"], state["centre"], state["well_radius"], state["r_mean"]
+        cracks_before, t0 = state["cracks_before"], state["t0"]
         cracks = sim.cracks()
         xy, pair = cracks["position"][cracks_before:], cracks["pair"][cracks_before:]
-        made = (cracks["time"][cracks_before:] - t0) * time_scale
-        link, start = 4.0 * r_mean, NEAR_WELL * well_radius
+        # The cracks' field times: the run's clock where it has one (a run with S' has
+        # several pieces), else (t - t0) S, one time scale throughout.
+        clock = state.get("clock")
+        made = clock(cracks["time"][cracks_before:]) if clock is not None \
+            else (cracks["time"][cracks_before:] - t0) * run["time_scale"]
+        link, start = fracture_cluster_radii(r_mean, well_radius)
         print(f"{len(xy)} cracks; replayed at each record (the walls as at the run's end):")
         print("   t s   half-length m (run's record, procedure 6)   procedure 7")
         new = []
         for k, when in enumerate(t):
-            m = made <= when * (1 + 1e-12) + 1e-9
+            m = cracks_made_by(made, when)
             new.append(fracture_geometry(xy[m], centre, link, start, pair[m])[0])
             if until is None and m.any():
                 cluster = fracture_cluster(xy[m], centre, link, start, pair[m])
@@ -141,7 +148,7 @@ def field(path: str, checkpoint: str | None, pore_pressure: float = 6.64e6) -> i
     end = drained_time(t, p, tb, pb, pore_pressure)
     if until is not None and until < end:
         end = until
-    pp, tp = propagation_peak(t, p, tb, end)
+    pp, tp = propagation_peak(t, p, tb, pb, end)
     print(f"field run ({len(t)} records to {t[-1]:.0f} s): breakdown {pb / 1e6:.2f} MPa at {tb:.1f} s (watched); "
           f"propagation {pp / 1e6:.2f} MPa at {tp:.1f} s from the records, window to {end:.1f} s "
           f"(drained at {drained_time(t, p, tb, pb, pore_pressure):.1f} s); the records' highest "
@@ -155,11 +162,13 @@ def main(argv=None) -> int:
     d = sub.add_parser("design")
     d.add_argument("record")
     d.add_argument("--time-scale", type=float, default=100.0, help="the runs at this time scale (default 100)")
+    d.add_argument("--propagation-time-scale", type=float, default=None,
+                   help="the runs with this S' while the fracture grows (default: none, S throughout)")
     f = sub.add_parser("field")
     f.add_argument("path")
     f.add_argument("--checkpoint")
     args = parser.parse_args(argv)
-    return design(args.record, args.time_scale) if args.what == "design" else field(args.path, args.checkpoint)
+    return design(args.record, args.time_scale, args.propagation_time_scale) if args.what == "design" else field(args.path, args.checkpoint)
 
 
 if __name__ == "__main__":

@@ -84,14 +84,19 @@ def paper2_table2(fast: bool = False, workers=None, scheduler=None, out=None):
 
 
 def orthogonal_design(fast: bool = False, n: int | None = None, workers=None, scheduler=None, record=None,
-                      time_scale: float = 100.0):
+                      time_scale: float = 100.0, propagation_time_scale: float | None = None):
     """Paper 2's Table 4 run through :func:`dem.lab.injection.injection_sweep`: all 25
-    runs (fast: :data:`FAST_RUNS`, on 300 discs).  Returns (rows of TABLE4, results, sweep)."""
+    runs (fast: :data:`FAST_RUNS`, on 300 discs), at ``time_scale`` S, with
+    ``propagation_time_scale`` S' while the fracture grows if given
+    (:func:`~dem.lab.injection.injection_test`).  Returns (rows of TABLE4, results, sweep)."""
     from .lab.injection import FAST_DISCS, injection_sweep
 
     rows = [row for row in TABLE4 if not fast or row[0] in FAST_RUNS]
+    # S' only in the runs' parameters when given: the records of runs at S throughout
+    # keep their keys.
+    extra = {} if propagation_time_scale is None else dict(propagation_time_scale=float(propagation_time_scale))
     jobs = [dict(s1=ratio * s2 * 1e6, s2=s2 * 1e6, pore_pressure=p0 * 1e6, tensile_strength=st * 1e6,
-                 n=FAST_DISCS if fast else n, time_scale=time_scale)
+                 n=FAST_DISCS if fast else n, time_scale=time_scale, **extra)
             for _, ratio, s2, st, p0, _ in rows]
     run = injection_sweep(jobs, record=record, workers=workers, scheduler=scheduler)
     return rows, run.results, run
@@ -120,7 +125,11 @@ def paper2_table4(fast: bool = False, workers=None, scheduler=None, out=None):
     s1 = [row[1] * row[2] for row in rows]
     p0 = [row[4] for row in rows]
     a, c, r = regression(st, s1, s2, p0, pb)
-    a_p, c_p, r_p = regression(st, s1, s2, p0, [x["propagation_pressure"] / 1e6 for x in results])
+    # Eq. 10 on the propagation pressure: only the runs that broke down have one (nan
+    # otherwise, which would make the whole fit nan).
+    broke = [k for k, x in enumerate(results) if x["broke_down"] and np.isfinite(x["propagation_pressure"])]
+    a_p, c_p, r_p = regression(*([v[k] for k in broke] for v in (st, s1, s2, p0)),
+                               [results[k]["propagation_pressure"] / 1e6 for k in broke])
     hw = [HUBBERT_WILLIS["a"] * t - x + HUBBERT_WILLIS["c"] * y - p for t, x, y, p in zip(st, s1, s2, p0)]
     table_rows = [Row(f"run {row[0]}: Pb (MPa)", row[5], h, v,
                       note=f"s1 {row[1] * row[2]:.2f}, s2 {row[2]}, st {row[3]}, P0 {row[4]} MPa")
@@ -132,7 +141,8 @@ def paper2_table4(fast: bool = False, workers=None, scheduler=None, out=None):
         Row("sign of c", 1.0, None, float(np.sign(c)), 0.0, note="the paper: Pb rises with s2"),
         Row("R of the fit", 0.945, None, r),
         Row("Eq. 10 on the propagation pressure: a", PAPER_FIT["a"], None, a_p,
-            note="not checked: the highest pressure after breakdown while the fracture grows"),
+            note=f"not checked: the highest pressure after breakdown while the fracture grows "
+                 f"({len(broke)} runs that broke down)"),
         Row("Eq. 10 on the propagation pressure: c", PAPER_FIT["c"], None, c_p, note="not checked"),
         Row("Eq. 10 on the propagation pressure: R", 0.945, None, r_p, note="not checked"),
         Row("runs that broke down", float(len(rows)), None, float(sum(x["broke_down"] for x in results)),
@@ -183,9 +193,9 @@ def paper2_field(fast: bool = False, workers=None, scheduler=None, out=None):
                  "down at 1.1-3.6x Hubbert-Willis over Table 4 "
                  "(benchmarks/injection_breakdown.py measures what sets it; "
                  "benchmarks/injection_field.py: 20.6 MPa at 13 s of its 4580 s at the paper's size)"),
-        Row("propagation pressure (MPa)", 45.10, None, result["propagation_pressure"] / 1e6,
-            note="not checked: the highest pressure after breakdown while the fracture grows "
-                 "(dem.lab.injection.PropagationWatch)"),
+        Row("propagation pressure (MPa)", None, None, result["propagation_pressure"] / 1e6,
+            note="not checked, the paper gives none (the field's 45.10 is its breakdown pressure): the "
+                 "highest pressure after breakdown while the fracture grows (dem.lab.injection.PropagationWatch)"),
         Row("fracture half-length (m)", 65.0, None, result["fracture_half_length"],
             note="not checked: the field's 60-70 m"),
         Row("fracture angle from s1 (degrees)", 0.0, None, result["fracture_angle"], 0.0, absolute=30.0,

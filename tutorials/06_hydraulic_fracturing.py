@@ -29,7 +29,7 @@ import numpy as np
 from dem.export import draw_discs
 from dem.fluid import PipeAperture, pore_network
 from dem.lab.injection import (COAL_PIPES, FAST_DISCS, MEASURED_TENSILE_STRENGTH, injection_sweep,
-                                 injection_test)
+                                 injection_test, propagation_peak)
 from dem.papers import FAST_RUNS, FIELD, HUBBERT_WILLIS, PAPER_FIT, TABLE4, orthogonal_design, regression
 from tutorial_tools import FAST, comparison_table, figure_path
 
@@ -108,7 +108,14 @@ print(f"explicit (PFC2D) scheme: breakdown {explicit.breakdown_pressure / 1e6:.2
 checks.append(("implicit and explicit schemes agree on Pb within 5 %",
                abs(explicit.breakdown_pressure / base.breakdown_pressure - 1) < 0.05))
 checks.append(("base run breaks down", base.broke_down))
-checks.append(("the propagation pressure comes after breakdown", base.propagation_time > base.breakdown_time))
+# The watch sees every coupling step, the records every 2 s: the records' highest in the
+# watch's window is at most the watch's, and short of it by no more than the sawtooth (the
+# largest change from one record to the next in the window).
+_window = (base.time > base.breakdown_time) & (base.time <= np.nan_to_num(base.outline_time, nan=np.inf) + np.diff(base.time).max())
+_records = propagation_peak(base.time, base.well_pressure, base.breakdown_time, base.breakdown_pressure,
+                            base.outline_time)[0]
+checks.append(("the watched propagation pressure is the records' within the sawtooth",
+               0 <= base.propagation_pressure - _records <= np.abs(np.diff(base.well_pressure[_window])).max()))
 checks.append(("fluid ledger closes to 1e-6", base.fluid_mass_error < 1e-6))
 checks.append(("fracture within 30 degrees of s1", abs(base.fracture_angle) < 30))
 
@@ -217,10 +224,11 @@ fig.savefig(figure_path("06_design.png"), dpi=110)
 # rises with s2 about as Pb does (Eq. 10's c 2.88 against 2.59; fitted freely 1.59
 # against 1.70 per MPa), and neither comes near the paper's 5.71.  Pp is not converged in the time scale at the default S 100 (7-8 % above
 # its value at S 33, `benchmarks/injection_breakdown.py`); with S' 33 while the fracture
-# grows (`injection_test(propagation_time_scale=33)`, 80 s a run, 404 CPU s for the 25,
-# load 5-6; every window closed by 53 s) the design gives Pp 12.1-25.2 MPa, a 5.06,
-# c 2.89, R 0.87: 2.7-7.8 % lower run by run (mean 4.7 %), the same slope on s2.  At
-# the field's loads the Pp fits say 16.3-17.1 MPa (the paper's Eq. 10: 46.3).
+# grows (`orthogonal_design(propagation_time_scale=33)`'s runs, from breakdown until the
+# window closes, 80 s a run, 388 CPU s for the 25, load 2.2-2.6; every window closed by
+# 53 s) the design gives the same Pb and Pp 12.6-25.2 MPa, a 5.13, c 2.88, R 0.86:
+# 0-7.8 % lower run by run (mean 4.0 %), the same slope on s2.  At the field's loads the
+# Pp fits say 16.4-17.1 MPa (the paper's Eq. 10: 46.3).
 #
 # Eq. 10 fixes the slopes on s1 and P0 at -1; fitted freely, this code's breakdown
 # pressure is `Pb = 1.27 st - 0.50 s1 + 1.70 s2 + 0.38 P0 + 1.8` MPa: it falls only a
@@ -400,8 +408,9 @@ checks.append(("field case breaks down", field.broke_down))
 #   4 (5.1-17.7 m^3/h, 400-700 s; procedures 6 and 7 alike) all end at 18.0 m (5.1 m^3/h) or 21.0 m,
 #   the same at every time for a given rate, where the paper's fit gives 10.2-26.4 m.  On the field model at
 #   the paper's size (150 m x 75 m, 9560 discs, procedure 6) it grows to a half-length
-#   of 44.3 m at -1.4 degrees from s1 (18.5 m at 20 s, 28.0 m at 51 s, 42.4 m from 76 s,
-#   44.3 m from 251 s to 600 s; 162 cracks, the last at 331 s), short of the field's
+#   of 44.3 m at -1.4 degrees from s1 (a wing not grown yet counting 0: 9.2 m at 20 s,
+#   18.9 m at 31 s, 23.1 m at 40 s, 28.0 m at 51 s, 42.4 m from 76 s, 44.3 m from 251 s
+#   to 600 s, `benchmarks/injection_propagation.py field`; 162 cracks, the last at 331 s), short of the field's
 #   60-70 m; procedure 4 gave the same 44.3 m and 162 cracks.  With procedure 3's walls,
 #   whose friction kept ~0.27 of s - P0 from the rock, it had reached 63.8 m by 138 s
 #   (168 cracks; 42.6 m with the stretched bonds open).

@@ -61,12 +61,12 @@ Time scaling.  A 50 m sample of coal discs has a mechanical step of ~8e-5 s: the
   discs let the cracks grow: the next bonds wait for the discs round the first cracks
   to move, a few hundred mechanical steps, over which the well pressurises S times
   further in field time.  ``propagation_time_scale`` S' slows the run only while the
-  fracture grows (from the first crack at the well until the propagation watch
-  closes): S 100 with S' 33 gives 13.34 and 13.89 MPa (seeds 0, 1; S 33 throughout
-  13.30, 13.75), S' 11 12.97 and 13.51 (+2.9 %, +2.8 % to S' 33: converged), at
-  1.1-1.2x the CPU of S 100 throughout (S 33 throughout: 1.6-1.8x).  It is not the
-  default: Pb, which has converged at S 100, and every recorded figure stay as they
-  were.
+  fracture grows (from breakdown until the propagation watch closes): S 100 with S'
+  33 gives 13.34 and 13.99 MPa (seeds 0, 1; S 33 throughout 13.30, 13.75), S' 11
+  12.97 and 13.68 (+2.9 %, +2.3 % to S' 33), at about the CPU of S 100 throughout
+  (0.75-1.0x; S 33 throughout: 1.6-1.8x; ``benchmarks/injection_adaptive_scale.py``).
+  It is not the default: Pb, which has converged at S 100, is S's either way (the
+  switch waits for the drop), and every recorded figure of runs at S stays as it was.
 * ``fluid_stiffness_scale`` beta: the pore fluid is an undrained spring on the discs of
   stiffness ``K_f |g|^2 / V`` (:meth:`~dem.fluid.coupling.PoreFluid.fluid_stiffness`),
   30x a coal contact's; coupled every few steps it must stay below ``m / (n dt)^2`` or
@@ -96,7 +96,8 @@ from ..materials import COAL, Material, preset
 from ..servo import ServoWall
 
 __all__ = ["InjectionResult", "injection_test", "BreakdownWatch", "COAL_PIPES", "coal_injection_material", "BREAKDOWN_DROP",
-           "NEAR_WELL", "NEAR_OUTLINE", "DRAINED", "PropagationWatch", "propagation_peak", "reached_outline",
+           "NEAR_WELL", "NEAR_OUTLINE", "DRAINED", "drained_level", "fracture_cluster_radii", "cracks_made_by",
+           "CHECKPOINT_FIELDS", "PropagationWatch", "propagation_peak", "reached_outline",
            "FieldClock", "MEASURED_TENSILE_STRENGTH", "PAPER_R_MIN", "sample_size", "bond_strength_scale",
            "fracture_geometry", "fracture_cluster", "fracture_tips"]
 
@@ -115,6 +116,13 @@ NEAR_OUTLINE = 3.0
 #: ``Pb - P0``: the fracture has opened onto the drained outline (through parted contacts,
 #: not only through cracks: on coarse discs the cluster stops short of the outline).
 DRAINED = 0.1
+
+
+def drained_level(breakdown_pressure: float, pore_pressure: float) -> float:
+    """The well pressure (Pa) at or below which the well counts as drained:
+    ``P0 + DRAINED (Pb - P0)``, from the breakdown pressure ``Pb`` and the initial pore
+    pressure ``P0`` (Pa)."""
+    return pore_pressure + DRAINED * (breakdown_pressure - pore_pressure)
 
 #: Pipe apertures of coal.  Assumed (paper 2 does not give them): a0 = 20 um at zero force,
 #: halved at F0 = 1e7 N (10 MPa over a 1 m contact of a 0.5 m disc and unit thickness), at
@@ -212,7 +220,8 @@ class InjectionResult:
     half_length: np.ndarray | None = None  # m, the fracture's half-length at every record
     propagation_pressure: float = float("nan")  # Pa, the highest well pressure after breakdown (PropagationWatch)
     propagation_time: float = float("nan")      # s, when it was seen
-    outline_time: float = float("nan")          # s, when the fracture first reached the outline; nan if never
+    outline_time: float = float("nan")          # s, when the watch closed (window_end says why); nan if never
+    window_end: str | None = None               # "outline" (the fracture reached it), "drained" (the well), None: open to the end
     propagation_time_scale: float | None = None  # S' while the fracture grew (injection_test), None: S throughout
 
 
@@ -290,11 +299,15 @@ class PropagationWatch:
     time : float
         s, when it was seen.
     outline_time : float
-        s, when the fracture reached the outline or the well drained (the watch
-        closed); nan while open.
+        s, when the watch closed: the fracture reached the outline or the well
+        drained (:attr:`window_end` says which); nan while open.
+    window_end : str or None
+        ``"outline"`` or ``"drained"``: what closed the watch; None while open.
     watching : bool
         False before :meth:`start` and after :meth:`close`.
     """
+
+    window_end = None  # also for a watch pickled (checkpoint) before it had one
 
     def __init__(self):
         self.pressure, self.time, self.outline_time = float("nan"), float("nan"), float("nan")
@@ -302,7 +315,9 @@ class PropagationWatch:
         self.cracks_checked = 0  # cracks looked at for the outline (injection_test's bookkeeping)
 
     def start(self):
-        """Breakdown has come: watch from the next pressure on (once)."""
+        """Breakdown has come: watch from the pressure that showed the drop on (the
+        first one below ``(1 - BREAKDOWN_DROP) Pb``, as :func:`propagation_peak`
+        reads records), once."""
         if not self.closed:
             self.watching = True
 
@@ -315,28 +330,71 @@ class PropagationWatch:
             return True
         return False
 
-    def close(self, time: float):
-        """The fracture has reached the outline at ``time`` (s): the record is final."""
+    def close(self, time: float, why: str = "outline"):
+        """The window closes at ``time`` (s), ``why`` ``"outline"`` (the fracture has
+        reached the outline) or ``"drained"`` (the well): the record is final."""
+        if why not in ("outline", "drained"):
+            raise ValueError(f"why must be 'outline' or 'drained', got {why!r}")
         if not self.closed:
-            self.watching, self.closed, self.outline_time = False, True, float(time)
+            self.watching, self.closed, self.outline_time, self.window_end = False, True, float(time), why
+
+    def follow(self, time: float, pressure: float, breakdown_pressure: float, pore_pressure: float,
+               at_outline) -> None:
+        """One well pressure ``pressure`` (Pa) at ``time`` (s) once breakdown has come
+        (:meth:`start`): seen, then the window closes if the fracture is at the outline
+        (``at_outline()``, called only while watching) or the well is drained
+        (:func:`drained_level` of ``breakdown_pressure`` and ``pore_pressure``, Pa)."""
+        if not self.watching:
+            return
+        self.see(time, pressure)
+        if at_outline():
+            self.close(time, "outline")
+        elif pressure <= drained_level(breakdown_pressure, pore_pressure):
+            self.close(time, "drained")
 
 
-def propagation_peak(time, pressure, breakdown_time: float, until: float = np.inf) -> tuple[float, float]:
+def propagation_peak(time, pressure, breakdown_time: float, breakdown_pressure: float,
+                     until: float = np.inf) -> tuple[float, float]:
     """The propagation pressure read off a recorded pressure curve: the highest
-    ``pressure`` (Pa) at the times ``time`` (s) with ``breakdown_time < t <= until``
-    (:class:`PropagationWatch`'s rule on records: ``until`` the time the fracture reached
-    the outline, default the curve's end).  Returns ``(pressure, time)``, nan for a run
-    that never broke down or has no record in the window.  From records it can only be
-    lower than the watch's (the records sample the curve)."""
+    ``pressure`` (Pa) at the times ``time`` (s) from the first record after
+    ``breakdown_time`` that must come after the drop (where :class:`PropagationWatch`
+    starts) to ``until`` (the time the watch closed, default the curve's end).  Between
+    the peak and the drop the pressure stays within ``[(1 - BREAKDOWN_DROP) Pb, Pb]``
+    (any higher would have been a new peak), so the window opens at the first record
+    below it (the drop) or above it (a record that missed the drop, the climb after it).
+    Returns ``(pressure, time)``, nan for a run that never broke down or has no record
+    in the window.  From records it can only be lower than the watch's (the records
+    sample the curve)."""
     time, pressure = np.asarray(time, dtype=float), np.asarray(pressure, dtype=float)
     if time.shape != pressure.shape or time.ndim != 1:
         raise ValueError(f"time and pressure must be 1-D of one length, got {time.shape} and {pressure.shape}")
+    if not (np.isfinite(breakdown_time) and np.isfinite(breakdown_pressure)):
+        return float("nan"), float("nan")
     until = np.inf if np.isnan(until) else until
-    window = (time > breakdown_time) & (time <= until)
-    if not np.isfinite(breakdown_time) or not window.any():
+    dropped = (time > breakdown_time) & ((pressure < (1 - BREAKDOWN_DROP) * breakdown_pressure)
+                                         | (pressure > breakdown_pressure))
+    if not dropped.any():
+        return float("nan"), float("nan")
+    window = (time >= time[np.argmax(dropped)]) & (time <= until)
+    if not window.any():
         return float("nan"), float("nan")
     k = np.flatnonzero(window)[np.argmax(pressure[window])]
     return float(pressure[k]), float(time[k])
+
+
+def fracture_cluster_radii(r_mean: float, well_radius: float) -> tuple[float, float]:
+    """``(link, start_radius)`` (m) of :func:`fracture_cluster` as :func:`injection_test`
+    uses them: cracks within 4 mean disc radii ``r_mean`` are linked (why:
+    :func:`fracture_geometry`), and the cluster is the one holding the cracks within
+    :data:`NEAR_WELL` well radii of the well."""
+    return 4.0 * r_mean, NEAR_WELL * well_radius
+
+
+def cracks_made_by(crack_time, time: float) -> np.ndarray:
+    """Which cracks (bool mask) were made by field time ``time`` (s), their field times
+    ``crack_time`` (s): with a tolerance of a part in 10^12 (and 1 ns), since a record's
+    time and a crack's come from the same simulation time through different sums."""
+    return np.asarray(crack_time, dtype=float) <= time * (1 + 1e-12) + 1e-9
 
 
 def reached_outline(crack_xy, cluster, wall_point, distance: float) -> bool:
@@ -408,9 +466,9 @@ def fracture_geometry(crack_xy, well_centre, link: float, start_radius: float, c
     their mean distance from the well (along the axis), half the tip-to-tip length.  A
     wing that has not grown yet has its tip at the well (distance 0): a fracture of one
     wing 44 m long has a half-length of 22 m.  (Until procedure 7 the missing wing was
-    left out of the mean, so that one wing counted whole: on the field model the
-    half-length read 43.9 m at 40 s and fell to 25.2 m at 45 s when the other wing's
-    first crack, 2.3 m from the well, came; the fracture had not healed.)  The cluster
+    left out of the mean, so that one wing counted whole: on the field model's
+    procedure-6 run the half-length read 43.4 m at 39.3 s and fell to 23.1 m at 40.5 s
+    when the other wing's first crack came, near the well; the fracture had not healed.)  The cluster
     only grows (cracks do not heal, and links are never lost), so each wing's extreme,
     and the half-length, only grow while the axis stays put."""
     crack_xy = np.asarray(crack_xy, dtype=float).reshape(-1, 2)
@@ -540,12 +598,15 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         a run cut short loses at most ``checkpoint_every`` records).  A checkpoint of
         other arguments is refused.  Only load checkpoints you wrote: unpickling runs code.
     propagation_time_scale : float, optional
-        A smaller time scale S' used only while the fracture grows: from the first crack
-        at the well until the fracture reaches the outline or the well drains
+        A smaller time scale S' used only while the fracture grows: from breakdown (the
+        drop after the peak, so the breakdown pressure is S's) until the fracture
+        reaches the outline or the well drains
         (:class:`PropagationWatch`), rate ``S' q`` and viscosity ``mu / S'`` (the fluid
         exactly as at S), ``time_scale`` before and after.  The propagation pressure
         converges only at S 33 (module docstring); this buys it for the fracture's
-        growth alone.  Default None: ``time_scale`` throughout.
+        growth alone.  The steps per record stay those of S, so the records in the
+        window are S / S' times closer in field time and the run writes more than
+        ``records`` of them.  Default None: ``time_scale`` throughout.
     """
     t_start = _time.perf_counter()
     for name, value in (("s1", s1), ("s2", s2), ("pore_pressure", pore_pressure)):
@@ -634,7 +695,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
 
     if resumed is None:
         report()
-    at_well = NEAR_WELL * well_radius
+    link, at_well = fracture_cluster_radii(r_mean, well_radius)
 
     def cracks_at_well():
         """Whether any crack made since the stresses were installed is at the well."""
@@ -653,7 +714,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         xy, pair = cracks["position"][cracks_before:], cracks["pair"][cracks_before:]
         if len(xy) == 0:
             return False
-        cluster = fracture_cluster(xy, centre, 4.0 * r_mean, at_well, pair)
+        cluster = fracture_cluster(xy, centre, link, at_well, pair)
         return reached_outline(xy, cluster, sim.wall_point, NEAR_OUTLINE * r_mean)
 
     def see():
@@ -668,11 +729,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
             if not watch.broke_down:
                 return
             propagation.start()  # the pressure that showed the drop is the first it sees
-        if propagation.watching:
-            propagation.see(now, pore.well_pressure)
-            drained = pore.well_pressure <= pore_pressure + DRAINED * (watch.peak_pressure - pore_pressure)
-            if fracture_at_outline() or drained:
-                propagation.close(now)
+        propagation.follow(now, pore.well_pressure, watch.peak_pressure, pore_pressure, fracture_at_outline)
 
     def remaining() -> int:
         """Mechanical steps left: counted at the one time scale, or, with
@@ -683,12 +740,13 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         return max(0, int(np.ceil(left / (sim.dt * clock.scale[-1]) - 1e-9)))
 
     def pace():
-        """With ``propagation_time_scale``: S' while the fracture grows (from the first
-        crack at the well until the propagation watch closes), S before and after; the
-        rate and the viscosity follow, so the fluid is the field's at either."""
+        """With ``propagation_time_scale``: S' while the fracture grows (from breakdown
+        until the propagation watch closes), S before and after; the rate and the
+        viscosity follow, so the fluid is the field's at either.  The switch waits for
+        breakdown (not the first crack at the well) so that Pb is S's."""
         if propagation_time_scale is None:
             return
-        wanted = propagation_time_scale if watch.cracked and not propagation.closed else time_scale
+        wanted = propagation_time_scale if watch.broke_down and not propagation.closed else time_scale
         if wanted != clock.scale[-1]:
             clock.change(sim.time, wanted)
             pore.fluid = Fluid(viscosity=fluid.viscosity / (wanted * beta), bulk_modulus=fluid.bulk_modulus / beta)
@@ -709,7 +767,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         done += taken
         cracks = sim.cracks()
         new = slice(cracks_before, sim.n_cracks)
-        near = int(np.sum(np.hypot(*(cracks["position"][new] - np.asarray(centre)).T) <= NEAR_WELL * well_radius)) \
+        near = int(np.sum(np.hypot(*(cracks["position"][new] - np.asarray(centre)).T) <= at_well)) \
             if sim.n_cracks > cracks_before else 0
         history["time"].append(clock(sim.time))
         history["pressure"].append(pore.well_pressure)
@@ -720,13 +778,14 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         if checkpoint is not None and (len(history["time"]) % checkpoint_every == 0 or remaining() <= 0):
             state = (sim, pore, servos, centre, well_radius, r_mean, beta, cracks_before, total, per_record, t0,
                      injected0, history, snapshot, done, watch, propagation, clock)
+            assert len(state) == len(CHECKPOINT_FIELDS)
             _save_checkpoint(checkpoint, key, state, t_before + _time.perf_counter() - t_install)
         if progress:
             import sys
 
             # The half-length too, so that a run cut short still shows the fracture's growth.
-            half = fracture_geometry(cracks["position"][new], centre, link=4.0 * r_mean,
-                                     start_radius=NEAR_WELL * well_radius, crack_pairs=cracks["pair"][new])[0]
+            half = fracture_geometry(cracks["position"][new], centre, link=link, start_radius=at_well,
+                                     crack_pairs=cracks["pair"][new])[0]
             print(f"t {history['time'][-1]:7.1f} s  well {pore.well_pressure / 1e6:7.3f} MPa  cracks "
                   f"{history['cracks'][-1]:4d}  half-length {half:5.1f} m  ({_time.perf_counter() - t_install:.0f} s)",
                   file=sys.stderr, flush=True)
@@ -734,14 +793,13 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
     cracks = sim.cracks()
     new = slice(cracks_before, sim.n_cracks)
     xy, kind = cracks["position"][new], cracks["type"][new]
-    half_length, angle = fracture_geometry(xy, centre, link=4.0 * r_mean, start_radius=NEAR_WELL * well_radius,
+    half_length, angle = fracture_geometry(xy, centre, link=link, start_radius=at_well,
                                            crack_pairs=cracks["pair"][new])
     # The half-length at every record, from the cracks made by then.
     crack_time = np.atleast_1d(clock(cracks["time"][new]))
-    half_lengths = np.array([fracture_geometry(xy[made], centre, link=4.0 * r_mean,
-                                               start_radius=NEAR_WELL * well_radius,
+    half_lengths = np.array([fracture_geometry(xy[made], centre, link=link, start_radius=at_well,
                                                crack_pairs=cracks["pair"][new][made])[0]
-                             for made in (crack_time <= t * (1 + 1e-12) + 1e-9 for t in history["time"])])
+                             for made in (cracks_made_by(crack_time, t) for t in history["time"])])
     ledger = pore.ledger()
     counts = snapshot["counts"] if snapshot is not None else _network_state(pore)["counts"]
     t_end = _time.perf_counter()
@@ -753,12 +811,18 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         n_tensile=int(np.sum(kind == 0)), n_shear=int(np.sum(kind == 1)), crack_xy=xy, crack_type=kind,
         crack_time=crack_time, counts=counts, half_length=half_lengths,
         propagation_pressure=propagation.pressure, propagation_time=propagation.time,
-        outline_time=propagation.outline_time, propagation_time_scale=propagation_time_scale,
+        outline_time=propagation.outline_time, window_end=propagation.window_end, propagation_time_scale=propagation_time_scale,
         fluid_mass_error=float(ledger["relative_error"]), time_scale=float(time_scale),
         fluid_stiffness_scale=beta,
         seconds=dict(specimen=t_specimen - t_start, install=t_install - t_specimen, injection=t_before + t_end - t_install,
                      fluid=pore.rebuild_seconds, total=t_end - t_start),
         fluid=pore if keep else None, network_at_breakdown=snapshot)
+
+
+#: The fields of a checkpoint's ``state`` tuple, in order (:func:`injection_test` writes
+#: and reads it; ``benchmarks/injection_propagation.py`` reads a field run's).
+CHECKPOINT_FIELDS = ("sim", "pore", "servos", "centre", "well_radius", "r_mean", "beta", "cracks_before", "total",
+                     "per_record", "t0", "injected0", "history", "snapshot", "done", "watch", "propagation", "clock")
 
 
 def _save_checkpoint(path, key, state, seconds) -> None:
@@ -839,15 +903,17 @@ def injection_summary(result: InjectionResult) -> dict:
     """The command line's JSON (see ``python -m dem injection --help``): the issue's keys
     and ``broke_down``, ``breakdown_time`` (s), ``propagation_pressure`` (Pa),
     ``propagation_time`` (s), ``outline_time`` (s: when the fracture reached the outline
-    or the well drained; NaN if never), ``time_scale``, ``fluid_stiffness_scale``."""
+    or the well drained; NaN if never), ``window_end`` (which: ``"outline"``,
+    ``"drained"``, None if neither), ``time_scale``, ``propagation_time_scale`` (S'
+    while the fracture grew, None: S throughout), ``fluid_stiffness_scale``."""
     return dict(breakdown_pressure=result.breakdown_pressure, broke_down=result.broke_down,
                 breakdown_time=result.breakdown_time, propagation_pressure=result.propagation_pressure,
                 propagation_time=result.propagation_time, outline_time=result.outline_time,
-                fracture_half_length=result.fracture_half_length,
+                window_end=result.window_end, fracture_half_length=result.fracture_half_length,
                 fracture_angle=result.fracture_angle, n_cracks=result.n_cracks, n_tensile=result.n_tensile,
                 n_shear=result.n_shear, **result.counts, fluid_mass_error=result.fluid_mass_error,
                 simulated_time=float(result.time[-1]), time_scale=result.time_scale,
-                fluid_stiffness_scale=result.fluid_stiffness_scale, seconds=result.seconds["total"])
+                propagation_time_scale=result.propagation_time_scale, fluid_stiffness_scale=result.fluid_stiffness_scale, seconds=result.seconds["total"])
 
 
 #: Version of the injection procedure; part of every sweep run's parameters, so that a

@@ -22,8 +22,9 @@ def test_fast_injection_command(tmp_path, capsys):
     for key in ("breakdown_pressure", "fracture_half_length", "fracture_angle", "n_cracks", "n_tensile", "n_shear",
                 "n_discs", "n_contacts", "n_components", "n_domains", "n_boundary_domains", "n_pipes",
                 "fluid_mass_error", "simulated_time", "seconds", "propagation_pressure", "propagation_time",
-                "outline_time"):
+                "outline_time", "window_end", "propagation_time_scale"):
         assert key in out, key
+    assert out["window_end"] in ("outline", "drained", None) and out["propagation_time_scale"] is None
     assert out["broke_down"]
     assert out["n_domains"] == out["n_contacts"] - out["n_discs"] + out["n_components"]
     assert out["fluid_mass_error"] < 1e-6
@@ -44,6 +45,7 @@ def test_fast_injection_command(tmp_path, capsys):
     (["--pore-pressure", "-5"], "pore_pressure"),
     (["--time", "0"], "injection_time"),
     (["--size", "-50"], "size"),
+    (["--propagation-time-scale", "200"], "propagation_time_scale"),
 ])
 def test_injection_bad_input(args, message, capsys):
     base = {"--s1": "9e6", "--s2": "7e6", "--pore-pressure": "4e6", "--rate": "8.676", "--time": "400"}
@@ -93,12 +95,19 @@ def test_breakdown_pressure_does_not_depend_on_the_records():
     # The propagation pressure too is watched every coupling step: the same in both, after
     # breakdown, and at least what the records show of the curve in its window.
     assert (coarse.propagation_pressure, coarse.propagation_time) == (fine.propagation_pressure, fine.propagation_time)
-    assert fine.propagation_time > fine.breakdown_time
     for run in (coarse, fine):
         before = run.time <= run.breakdown_time
         assert run.well_pressure[before].max() <= run.breakdown_pressure
-        from_records = propagation_peak(run.time, run.well_pressure, run.breakdown_time, run.outline_time)[0]
+        from_records = propagation_peak(run.time, run.well_pressure, run.breakdown_time, run.breakdown_pressure,
+                                        run.outline_time)[0]
         assert np.isnan(from_records) or from_records <= run.propagation_pressure
+    # On the fine records (2 s apart) the watch's value is the records' highest in its
+    # window to within the sawtooth: the largest change from one record to the next there.
+    window = (fine.time > fine.breakdown_time) & (fine.time <= np.nan_to_num(fine.outline_time, nan=np.inf) + np.diff(fine.time).max())
+    sawtooth = np.abs(np.diff(fine.well_pressure[window])).max()
+    from_records = propagation_peak(fine.time, fine.well_pressure, fine.breakdown_time, fine.breakdown_pressure,
+                                    fine.outline_time)[0]
+    assert fine.propagation_pressure - from_records <= sawtooth
     # A coarse record falls on a fine one's flow step: the same value.
     common = np.isin(fine.time, coarse.time)
     np.testing.assert_array_equal(fine.well_pressure[common], coarse.well_pressure[np.isin(coarse.time, fine.time)])
@@ -117,34 +126,91 @@ def test_propagation_pressure_is_the_second_peak_of_a_curve():
     from propagation_peak on the same curve read as records; with the window left open
     to the end the later swing would be taken (so the outline matters); a curve that only
     falls after breakdown gives its first pressure after the drop."""
-    from dem.lab.injection import PropagationWatch, propagation_peak
-
     t = np.arange(0.0, 40.01, 0.5)
     rise = 4.0 + 0.6 * t                                        # to 10 MPa at 10 s
     second = 9.7 + 2.8 * np.exp(-((t - 16.0) / 3.0) ** 2)        # 12.5 MPa at 16 s
     later = 6.0 + 7.0 * np.exp(-((t - 36.0) / 1.5) ** 2)         # 13 MPa at 36 s, after the outline
     p = np.where(t <= 10.0, rise, np.where(t < 30.0, second, later)) * 1e6
     p[t == 10.5] = 9.7e6                                         # the drop at breakdown
+    breakdown, propagation = _watch_curve(t, p, cracked_from=8.0, outline_from=30.0)
+    assert (breakdown.peak_pressure, breakdown.peak_time) == (10e6, 10.0)
+    assert (propagation.pressure, propagation.time, propagation.outline_time) == (12.5e6, 16.0, 30.0)
+    assert propagation.window_end == "outline"
+    assert propagation_peak(t, p, 10.0, 10e6, 30.0) == (12.5e6, 16.0)
+    assert propagation_peak(t, p, 10.0, 10e6) == (pytest.approx(13e6), 36.0)          # no outline: the later swing
+    assert propagation_peak(t, p, 10.0, 10e6, float("nan")) == propagation_peak(t, p, 10.0, 10e6)
+    falling = np.where(t <= 10.0, rise, 9.0 - 0.1 * (t - 10.0)) * 1e6
+    assert propagation_peak(t, falling, 10.0, 10e6, 30.0) == (pytest.approx(8.95e6), 10.5)
+    assert np.isnan(propagation_peak(t, p, float("nan"), float("nan"))[0])            # never broke down
+    with pytest.raises(ValueError, match="1-D of one length"):
+        propagation_peak(t, p[:-1], 10.0, 10e6)
+
+
+def _watch_curve(t, p, cracked_from, outline_from=np.inf, pore_pressure=4e6):
+    """Feed a pressure curve (Pa at s) to the two watches as injection_test does: cracks
+    at the well from ``cracked_from`` s, the fracture at the outline from ``outline_from``."""
+    from dem.lab.injection import PropagationWatch
+
     breakdown, propagation = BreakdownWatch(), PropagationWatch()
     for time, pressure in zip(t, p):
         if not breakdown.broke_down:
-            breakdown.see(time, pressure, time >= 8.0)
+            breakdown.see(time, pressure, time >= cracked_from)
             if not breakdown.broke_down:
                 continue
             propagation.start()
-        propagation.see(time, pressure)
-        if time >= 30.0:
-            propagation.close(time)
-    assert (breakdown.peak_pressure, breakdown.peak_time) == (10e6, 10.0)
-    assert (propagation.pressure, propagation.time, propagation.outline_time) == (12.5e6, 16.0, 30.0)
-    assert propagation_peak(t, p, 10.0, 30.0) == (12.5e6, 16.0)
-    assert propagation_peak(t, p, 10.0) == (pytest.approx(13e6), 36.0)          # no outline: the later swing
-    assert propagation_peak(t, p, 10.0, float("nan")) == propagation_peak(t, p, 10.0)
-    falling = np.where(t <= 10.0, rise, 9.0 - 0.1 * (t - 10.0)) * 1e6
-    assert propagation_peak(t, falling, 10.0, 30.0) == (pytest.approx(8.95e6), 10.5)
-    assert np.isnan(propagation_peak(t, p, float("nan"))[0])                     # never broke down
-    with pytest.raises(ValueError, match="1-D of one length"):
-        propagation_peak(t, p[:-1], 10.0)
+        propagation.follow(time, pressure, breakdown.peak_pressure, pore_pressure, lambda: time >= outline_from)
+    return breakdown, propagation
+
+
+def test_propagation_window_starts_at_the_drop_on_records_as_in_the_watch():
+    """Between the peak and the drop (a fall smaller than BREAKDOWN_DROP) the watch is
+    not open yet: on 5, 10, 9.95, 9.85 MPa both give 9.85 (the first below 0.99 Pb)."""
+    t, p = np.arange(4.0), np.array([5.0, 10.0, 9.95, 9.85]) * 1e6
+    breakdown, propagation = _watch_curve(t, p, cracked_from=0.0)
+    assert (breakdown.peak_pressure, breakdown.peak_time) == (10e6, 1.0)
+    assert (propagation.pressure, propagation.time) == (9.85e6, 3.0)
+    assert propagation_peak(t, p, 1.0, 10e6) == (9.85e6, 3.0)
+    # No sample below the drop yet: nothing to read.
+    assert np.isnan(propagation_peak(t[:3], p[:3], 1.0, 10e6)[0])
+    # Records that missed the drop (the watch saw it between them): a record above Pb
+    # can only come after it, and opens the window; 9.95 still does not count.
+    skipped = np.array([5.0, 10.0, 9.95, 11.0, 10.5]) * 1e6
+    assert propagation_peak(np.arange(5.0), skipped, 1.0, 10e6) == (11e6, 3.0)
+    assert propagation_peak(np.arange(3.0), skipped[[0, 1, 2]], 1.0, 10e6)[0] != 9.95e6
+
+
+def test_propagation_window_closes_when_the_well_drains():
+    """The DRAINED rule: after breakdown at 10 MPa (P0 4 MPa) the well falls to P0; the
+    window closes at the first pressure at or below P0 + 0.1 (Pb - P0) = 4.6 MPa, with
+    window_end "drained", and a later swing (9.5 MPa) is not taken."""
+    from dem.lab.injection import drained_level
+
+    assert drained_level(10e6, 4e6) == pytest.approx(4.6e6)
+    t = np.arange(8.0)
+    p = np.array([5.0, 10.0, 8.0, 9.0, 6.0, 4.55, 9.5, 4.0]) * 1e6
+    _, propagation = _watch_curve(t, p, cracked_from=0.0)
+    assert (propagation.pressure, propagation.time) == (9e6, 3.0)
+    assert (propagation.outline_time, propagation.window_end) == (5.0, "drained")
+    assert not propagation.watching
+    # 4.65 MPa is above the level: the window stays open, takes the swing and closes at 4.0.
+    p[5] = 4.65e6
+    _, later = _watch_curve(t, p, cracked_from=0.0)
+    assert (later.pressure, later.outline_time, later.window_end) == (9.5e6, 7.0, "drained")
+
+
+def test_reached_outline():
+    """A crack of the cluster within ``distance`` of any of the four walls has reached the
+    outline; one farther in, or a crack near a wall but not in the cluster, has not."""
+    from dem.lab.injection import reached_outline
+
+    walls = np.array([[0.0, 5.0], [10.0, 5.0], [5.0, 0.0], [5.0, 8.0]])  # left, right, bottom, top
+    xy = np.array([[5.0, 4.0], [9.2, 4.0], [5.0, 7.5], [0.5, 4.0]])
+    assert not reached_outline(xy[:1], [True], walls, 1.0)
+    assert reached_outline(xy[:2], [True, True], walls, 1.0)          # 0.8 m from the right wall
+    assert not reached_outline(xy[:2], [True, True], walls, 0.5)
+    assert reached_outline(xy[[0, 2]], [True, True], walls, 0.5)      # 0.5 m from the top
+    assert not reached_outline(xy[[0, 3]], [True, False], walls, 1.0)  # near the left wall, not in the cluster
+    assert not reached_outline(np.zeros((0, 2)), np.zeros(0, bool), walls, 1.0)
 
 
 def test_every_broken_bond_gets_a_flow_step_before_the_next_undrained_step(monkeypatch):
@@ -199,8 +265,8 @@ def test_field_clock_is_piecewise_linear():
 
 
 def test_a_slower_time_scale_while_the_fracture_grows():
-    """``propagation_time_scale``: S' while the fracture grows (from the first crack at the
-    well until the watch closes), S before and after.  The records in that window are
+    """``propagation_time_scale``: S' while the fracture grows (from breakdown until the
+    watch closes), S before and after.  The records in that window are
     S / S' times closer in field time (the same steps per record), the run still ends at
     the injection time, the ledger closes, and breakdown and propagation come in order.
     A propagation time scale above S, or not positive, is refused."""
@@ -208,8 +274,13 @@ def test_a_slower_time_scale_while_the_fracture_grows():
 
     run = injection_test("coal", n=FAST_DISCS, injection_time=150.0, records=40, time_scale=100.0,
                          propagation_time_scale=25.0)
-    assert run.broke_down and run.propagation_time > run.breakdown_time
+    assert run.broke_down and run.window_end is not None
     spacing = np.diff(run.time)
+    # S before breakdown and again once the window has closed: the same record spacing.
+    before = spacing[run.time[1:] <= run.breakdown_time]
+    after = spacing[run.time[:-1] >= run.outline_time][:-1]  # the last record stops at the injection time
+    assert len(before) and len(after)
+    np.testing.assert_allclose(after, before[0], rtol=1e-9)
     inner = spacing[:-1]  # the last record stops at the injection time
     assert inner.max() / inner.min() == pytest.approx(4.0, rel=0.02)
     assert abs(run.time[-1] - 150.0) < spacing.max()
@@ -308,6 +379,16 @@ def test_rectangular_sample():
     for bad in ((150.0, -75.0), (150.0, 75.0, 1.0), 0.0, (np.nan, 75.0), "50"):
         with pytest.raises(ValueError, match="size must be"):
             sample_size(bad)
+
+
+def test_injection_command_passes_the_propagation_time_scale(capsys):
+    """--propagation-time-scale reaches injection_test: the JSON names it, and the run
+    (S' 25 from breakdown) ends at the injection time with the ledger closed."""
+    assert main(["injection", "--fast", "--s1", "9.36e6", "--s2", "7.2e6", "--pore-pressure", "4e6",
+                 "--rate", "8.676", "--time", "30", "--propagation-time-scale", "25", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["propagation_time_scale"] == 25.0 and out["time_scale"] == 100.0
+    assert out["simulated_time"] == pytest.approx(30.0, abs=2.0) and out["fluid_mass_error"] < 1e-6
 
 
 @pytest.mark.parametrize("size, message", [(["150", "75", "1"], "--size"), (["150", "0"], "size")])
