@@ -168,12 +168,34 @@ def _common_bins(xs) -> np.ndarray:
     return np.linspace(start, stop, min(len(x) for x in xs))
 
 
+def _nearest_bins(grid, x, values) -> np.ndarray:
+    """``values`` of the bins centred at ``x`` resampled onto the bins centred at
+    ``grid``: each target bin takes the value of the source bin it overlaps most (the
+    one whose centre is nearest).
+
+    Why not interpolate: a bin's aperture is a value over the bin, and a closed bin
+    (aperture 0) beside an open one is a step, not a slope.  The slices' bins differ
+    in spacing by a few percent, so a linear interpolant read slightly off a closed
+    bin's centre opens it (at 20 MPa a third of one slice's closed bins did).  The
+    nearest bin keeps every value a bin had: the map closes as many bins as the slices
+    do, within the one bin a slice may gain or lose on a grid of a different count."""
+    x = np.asarray(x, dtype=float)
+    right = np.clip(np.searchsorted(x, grid), 1, len(x) - 1) if len(x) > 1 else np.zeros(len(grid), dtype=int)
+    if len(x) > 1:
+        left = right - 1
+        nearest = np.where(np.abs(grid - x[left]) <= np.abs(x[right] - grid), left, right)
+    else:
+        nearest = right
+    return np.asarray(values, dtype=float)[nearest]
+
+
 def aperture_maps(runs) -> list[dict]:
     """The aperture map of every record from the results of a slice series (dicts of
     :func:`slice_run`, in the order of their slices, evenly spaced across the width):
     a list with, per record, ``x`` (nx,) m, ``z`` (nz,) m, ``aperture`` and ``y``
-    (nz, nx) m, each slice's apertures interpolated (linearly, as the flow's gap) onto
-    the bins every slice covers (:func:`_common_bins`)."""
+    (nz, nx) m, each slice's bins resampled onto the bins every slice covers
+    (:func:`_common_bins`): the apertures from the nearest bin (:func:`_nearest_bins`,
+    so that no closed bin opens), the heights linearly."""
     runs = list(runs)
     if not runs:
         raise ValueError("runs must hold at least one slice's result")
@@ -185,7 +207,7 @@ def aperture_maps(runs) -> list[dict]:
     for r in range(counts.pop()):
         xs = [np.asarray(run["apertures"]["x"][r]) for run in runs]
         grid = _common_bins(xs)
-        aperture = np.array([np.interp(grid, x, run["apertures"]["aperture"][r]) for x, run in zip(xs, runs)])
+        aperture = np.array([_nearest_bins(grid, x, run["apertures"]["aperture"][r]) for x, run in zip(xs, runs)])
         y = np.array([np.interp(grid, x, run["apertures"]["y"][r]) for x, run in zip(xs, runs)])
         maps.append(dict(x=grid, z=z, aperture=aperture, y=y))
     return maps

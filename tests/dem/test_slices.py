@@ -6,7 +6,7 @@ millimetre of shear: the plumbing and the laws, not paper 3's figures
 import numpy as np
 import pytest
 
-from dem.lab.slices import SLICES_VERSION, SliceShear, shear_slices, slice_jobs, slice_run
+from dem.lab.slices import SLICES_VERSION, SliceShear, aperture_maps, shear_slices, slice_jobs, slice_run
 from dem.profiles import profile_z2, rough_surface
 
 SIGMA_N = 5e6
@@ -50,12 +50,46 @@ def test_the_slices_follow_the_surface_and_share_the_records(two):
 def test_the_map_conducts_at_least_its_slices_side_by_side(two):
     # Rayleigh: the edges across can only add conductance, so the map's a_h^3 is at
     # least the mean of the slices' chains' a_h^3 (within 2 %: the map takes the
-    # slices' apertures on bins common to both, interpolated, about a percent off
-    # each slice's own).
+    # slices' apertures on bins common to both, from the nearest bin, whose length
+    # differs by a few percent from each slice's own).
     result, _ = two
     chains = np.array([run["history"]["hydraulic_aperture"] for run in result.runs]) ** 3
     assert np.all(result.hydraulic_aperture**3 >= 0.98 * chains.mean(axis=0))
     assert np.all(result.core_permeability() == pytest.approx(result.hydraulic_aperture**3 / (12 * 0.038)))
+
+
+def _fake_run(x, aperture, z):
+    """A slice's result with one record, as slice_run returns it (for the map only)."""
+    x = np.asarray(x, dtype=float)
+    return dict(z=z, apertures=dict(x=[x.tolist()], aperture=[list(aperture)], y=[np.zeros_like(x).tolist()]))
+
+
+def test_the_map_closes_the_bins_its_slices_close():
+    # Two slices whose bins differ in spacing by 2.5 % (as two packings' do) and in
+    # count by one, every third bin closed (aperture 0) and the rest 50 um open.  A
+    # closed bin read off its centre must stay closed: the map's closed share in each
+    # row equals the slice's own within one bin of the row (a slice of 42 bins on a
+    # grid of 41 loses one).  A linear interpolant fails this (it opens the closed bins
+    # it reads a few percent off their centres).
+    rows = []
+    for count, h in ((41, 1.73e-3), (42, 1.69e-3)):
+        x = 0.86e-3 + h * np.arange(count)
+        aperture = np.where(np.arange(count) % 3 == 0, 0.0, 50e-6)
+        rows.append(_fake_run(x, aperture, z=0.01 * len(rows)))
+    (m,) = aperture_maps(rows)
+    for row, run in zip(m["aperture"], rows):
+        own = np.asarray(run["apertures"]["aperture"][0])
+        assert abs(np.sum(row <= 1e-6) - np.sum(own <= 1e-6)) <= 1
+        assert abs(np.mean(row <= 1e-6) - np.mean(own <= 1e-6)) <= 1 / len(row)
+        assert set(row) <= set(own)  # every value is one a bin of the slice had
+
+
+def test_the_maps_closed_share_is_the_slices(two):
+    result, _ = two
+    for r, m in enumerate(result.maps):
+        for row, run in zip(m["aperture"], result.runs):
+            own = np.asarray(run["apertures"]["aperture"][r])
+            assert abs(np.sum(row <= 1e-6) - np.sum(own <= 1e-6)) <= 1
 
 
 def test_a_series_resumes_from_its_record(two):
