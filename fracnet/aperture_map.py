@@ -25,7 +25,8 @@ of the two ``a^3``: the harmonic mean ``2 / (a_0^-3 + a_1^-3)`` is the exact rul
 an aperture constant over each half of the edge (steps at the mid-point), the geometric
 mean ``(a_0 a_1)^(3/2)`` a rule of thumb for random fields with no exact case; the
 linear gap lies between the two (with one end closed, ``a_0 = a_res``, and ``a_1 = 20
-a_res``, they give 2.0, 20 and 89 ``a_res^3``: harmonic, linear, geometric), it makes a
+a_res``, they give 2.0, 38 and 89 ``a_res^3``: harmonic, linear, geometric; with
+``a_0 = 0`` the linear gap, at ``a_res`` over the first 1/20 of the edge, gives 13), it makes a
 uniform aperture exact whatever the grid, and with one row it *is* the trace's chain,
 so the map and the chain differ only by the flow across z.
 
