@@ -337,21 +337,35 @@ class RoughSurface:
         """Extent across the fracture, m."""
         return float(self.z[-1] - self.z[0])
 
-    def slice(self, z: float) -> tuple[np.ndarray, np.ndarray]:
-        """The trace ``(x, y)`` (m) along x at ``z`` (m): the grid row nearest to ``z``
-        (within half a row spacing; interpolating between rows would average two
-        profiles and smooth them)."""
+    def row(self, z: float) -> int:
+        """Index of the grid row nearest to ``z`` (m, within the width): the row a slice
+        at ``z`` takes (its actual position is ``self.z[row]``, within half a row
+        spacing of ``z``)."""
         z = float(z)
         if not (self.z[0] <= z <= self.z[-1]):
             raise ValueError(f"z = {z!r} m lies outside the surface's width [{self.z[0]!r}, {self.z[-1]!r}] m")
-        row = int(np.argmin(np.abs(self.z - z)))
+        return int(np.argmin(np.abs(self.z - z)))
+
+    def slice(self, z: float) -> tuple[np.ndarray, np.ndarray]:
+        """The trace ``(x, y)`` (m) along x at ``z`` (m): the grid row nearest to ``z``
+        (:meth:`row`; interpolating between rows would average two profiles and smooth
+        them)."""
+        row = self.row(z)
         return self.x.copy(), self.height[row].copy()
 
     def slices(self, n: int) -> tuple[np.ndarray, list]:
-        """``n`` slices along x, one at the centre of each of ``n`` equal strips across
-        the width: their positions ``z_j = z_0 + (j + 1/2) W / n`` (m) and traces."""
-        positions = slice_positions(self.width, n) + self.z[0]
-        return positions, [self.slice(z) for z in positions]
+        """``n`` slices along x, one for each of ``n`` equal strips across the width, at
+        the grid row nearest the strip's centre ``z_0 + (j + 1/2) W / n``: the rows'
+        actual positions (m; within half a row spacing of the centres) and traces.
+        ``n`` must leave each slice its own row."""
+        centres = slice_positions(self.width, n) + self.z[0]
+        if int(n) > len(self.z):
+            raise ValueError(f"n = {n!r} slices is more than the surface's {len(self.z)} grid rows")
+        rows = [self.row(z) for z in centres]
+        if len(set(rows)) < len(rows):
+            raise ValueError(f"n = {n!r} slices: two strips' centres fall on one grid row (row spacing "
+                             f"{float(self.z[1] - self.z[0]):g} m); give fewer slices or a finer dz")
+        return self.z[rows].copy(), [(self.x.copy(), self.height[row].copy()) for row in rows]
 
     def slice_z2(self) -> np.ndarray:
         """Z2 at 0.5 mm of every grid row (each row's linear trend taken out)."""

@@ -9,8 +9,9 @@ closed, so the chain starts at the floor of a fracture closed everywhere
 (``a_res^2 / 12``) and any bin that opens raises it.  In the rock the fluid goes
 round the contact spots, across the fracture's width.  This module gives the width a
 dimension: the fracture is a rough *surface* (:func:`dem.profiles.rough_surface`, the
-same JRC and Hurst exponent as a trace), cut into ``N`` slices along x, one at the
-centre of each of ``N`` equal strips across the core's 38 mm width.
+same JRC and Hurst exponent as a trace), cut into ``N`` slices along x, one for each
+of ``N`` equal strips across the core's 38 mm width (the surface's grid row nearest
+the strip's centre, within 0.25 mm of it).
 
 The slices (plane strain)
 -------------------------
@@ -71,7 +72,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..profiles import rough_surface
+from ..profiles import rough_surface, slice_positions
 from .rough_shear import (HISTORIES, PAPER3_CORE_WIDTH, PAPER3_JRC, PROCEDURE_VERSION, ZERO_STRESS_APERTURE,
                           _check_loading, direct_shear_test, joint_apertures, rough_joint_specimen)
 
@@ -101,7 +102,9 @@ def slice_run(normal_stress: float, displacement: float, slice_index: int, slice
     that trace, its packing seeded by ``seed + slice_index``; the test is
     :func:`dem.lab.rough_shear.direct_shear_test`.  Returns
     :meth:`~dem.lab.rough_shear.ShearResult.summary`, the histories (``history``, as
-    :func:`dem.lab.rough_shear.shear_run`), the slice's position ``z`` (m) and, under
+    :func:`dem.lab.rough_shear.shear_run`), the slice's position ``z`` (m: the grid
+    row its trace is, within half a row spacing, 0.25 mm, of its strip's centre
+    ``z_strip``) and, under
     ``apertures``, at every record: ``x`` (bin centres, m), ``aperture`` (m) and ``y``
     (the trace's height at the bins, m), lists of lists.  ``seconds``: the CPU time.
     """
@@ -131,7 +134,8 @@ def slice_run(normal_stress: float, displacement: float, slice_index: int, slice
     out = result.summary()
     out["history"] = {name: getattr(result, name).tolist() for name in HISTORIES}
     out["apertures"] = kept
-    out["z"] = float(positions[slice_index])
+    out["z"] = float(positions[slice_index])  # the grid row the trace is (RoughSurface.slices)
+    out["z_strip"] = float(slice_positions(width, slices)[slice_index])  # the centre of its strip
     out["discs"] = int(len(spec.sim.x))
     out["slice_z2"] = float(spec.z2)
     out["seconds"] = _time.process_time() - start
@@ -192,7 +196,8 @@ def _nearest_bins(grid, x, values) -> np.ndarray:
 def aperture_maps(runs) -> list[dict]:
     """The aperture map of every record from the results of a slice series (dicts of
     :func:`slice_run`, in the order of their slices, evenly spaced across the width):
-    a list with, per record, ``x`` (nx,) m, ``z`` (nz,) m, ``aperture`` and ``y``
+    a list with, per record, ``x`` (nx,) m, ``z`` (nz,) m (the strips' centres),
+    ``aperture`` and ``y``
     (nz, nx) m, each slice's bins resampled onto the bins every slice covers
     (:func:`_common_bins`): the apertures from the nearest bin (:func:`_nearest_bins`,
     so that no closed bin opens), the heights linearly."""
@@ -202,7 +207,10 @@ def aperture_maps(runs) -> list[dict]:
     counts = {len(run["apertures"]["x"]) for run in runs}
     if len(counts) != 1:
         raise ValueError(f"the slices hold different numbers of records: {sorted(counts)}")
-    z = np.array([run["z"] for run in runs])
+    # The lattice's rows are the strips' centres, evenly spaced (each slice stands for
+    # its strip, W / N wide, whatever row of the surface's grid its trace is); records
+    # from before z_strip was kept hold the centres under z.
+    z = np.array([run.get("z_strip", run["z"]) for run in runs])
     maps = []
     for r in range(counts.pop()):
         xs = [np.asarray(run["apertures"]["x"][r]) for run in runs]

@@ -318,10 +318,14 @@ def test_rough_surface_is_seeded_and_planar_at_jrc_0():
     assert not np.allclose(a.height, rough_surface(0.02, 0.01, 10, seed=5).height)
     assert a.height.shape == (len(a.z), len(a.x)) == (21, 41)
     assert not np.any(rough_surface(0.02, 0.01, 0.0).height)
-    # Slices at the centres of equal strips, each the nearest grid row.
+    # Slices at the grid rows nearest the centres of equal strips (1.25, 3.75, 6.25,
+    # 8.75 mm, each half-way between two rows 0.5 mm apart: the first of the two), and
+    # the positions returned are the rows' own.
     z, traces = a.slices(4)
-    np.testing.assert_allclose(z, [1.25e-3, 3.75e-3, 6.25e-3, 8.75e-3])
-    np.testing.assert_array_equal(traces[0][1], a.height[2])  # z = 1.0 mm, the row nearest 1.25
+    np.testing.assert_allclose(z, [1.0e-3, 3.5e-3, 6.0e-3, 8.5e-3])
+    for zj, (_, y) in zip(z, traces):
+        np.testing.assert_array_equal(y, a.height[int(np.argmin(np.abs(a.z - zj)))])
+    assert a.z[a.row(1.3e-3)] == pytest.approx(1.5e-3)
     np.testing.assert_array_equal(slice_positions(0.038, 1), [0.019])
 
 
@@ -337,3 +341,7 @@ def test_rough_surface_rejects_bad_input(kwargs, name):
         slice_positions(0.038, 0)
     with pytest.raises(ValueError, match="outside"):
         rough_surface(0.02, 0.01, 10).slice(0.02)
+    with pytest.raises(ValueError, match="more than the surface's 21 grid rows"):
+        rough_surface(0.02, 0.01, 10).slices(22)
+    with pytest.raises(ValueError, match="one grid row"):
+        rough_surface(0.02, 0.01, 10).slices(20)  # centres 0.5 mm apart, half-way between rows: ties
