@@ -58,9 +58,10 @@ import numpy as np
 from .laws import WATER, Fluid
 from .network import Network
 from .solve import FlowResult, solve
-from .trace import DEFAULT_RESIDUAL_APERTURE, _linear_gap_aperture, core_permeability
+from .trace import DEFAULT_RESIDUAL_APERTURE, _linear_gap_aperture, closed_share, core_permeability
 
-__all__ = ["CONDUCTANCE_RULES", "map_network", "MapPermeability", "map_permeability"]
+__all__ = ["CONDUCTANCE_RULES", "closed_share", "map_network", "MapPermeability", "map_permeability"]
+
 
 
 def _check_grid(x, z, aperture, y, width):
@@ -203,7 +204,8 @@ class MapPermeability:
     dp : float
         Pressure difference between the first and last columns, Pa.
     residual_fraction : float
-        Share of the nodes raised to the residual aperture (closed or nearly so).
+        Share of the nodes at or below the residual aperture (:func:`closed_share`:
+        closed, or nearly so, carried at the floor).
     cross_flow : float
         Share of the flow that crosses between rows: the sum of ``|q|`` over the
         edges along z over the sum over the edges along x (0 for one row or a map
@@ -269,6 +271,6 @@ def map_permeability(x, z, aperture, y=None, residual_aperture: float = DEFAULT_
     return MapPermeability(
         hydraulic_aperture=a_h, transmissivity=float(transmissivity), permeability=a_h**2 / 12.0, flow_rate=q,
         length=length, width=total_width, dp=dp,
-        residual_fraction=float(np.mean(np.asarray(aperture, dtype=float) < float(residual_aperture))),
+        residual_fraction=closed_share(aperture, residual_aperture),
         cross_flow=cross, network=network, flow=flow,
     )

@@ -48,7 +48,7 @@ from .laws import WATER, Fluid
 from .network import Network
 from .solve import FlowResult, solve
 
-__all__ = ["DEFAULT_RESIDUAL_APERTURE", "trace_network", "TracePermeability", "trace_permeability",
+__all__ = ["DEFAULT_RESIDUAL_APERTURE", "closed_share", "trace_network", "TracePermeability", "trace_permeability",
            "core_permeability"]
 
 #: Aperture (m) given to closed parts of the trace, so that flow passes around contacts
@@ -127,6 +127,13 @@ def _linear_gap_aperture(a0: np.ndarray, a1: np.ndarray, a_res: float) -> np.nda
     below = np.where(high <= a_res, 1.0, np.clip(below, 0.0, 1.0))
     resistance = below / a_res**3 + (1.0 - below) * _linear_resistance(np.maximum(low, a_res), np.maximum(high, a_res))
     return np.cbrt(1.0 / resistance)
+
+
+def closed_share(aperture, residual_aperture: float = DEFAULT_RESIDUAL_APERTURE) -> float:
+    """Share of the apertures (m) that count as closed: at or below ``residual_aperture``
+    (m), those a chain or lattice carries at the floor ``a_res`` (the faces touch, or nearly).
+    The one definition of "closed" for a trace, a map and its slices."""
+    return float(np.mean(np.asarray(aperture, dtype=float) <= float(residual_aperture)))
 
 
 def trace_network(x, aperture, y=None, residual_aperture: float = DEFAULT_RESIDUAL_APERTURE,
@@ -215,8 +222,8 @@ class TracePermeability:
     dp : float
         Pressure difference between the ends, Pa.
     residual_fraction : float
-        Fraction of the apertures given (points or segments) that were raised to the
-        residual aperture (closed or nearly so).
+        Fraction of the apertures given (points or segments) at or below the residual
+        aperture (:func:`closed_share`: closed or nearly so).
     network, flow :
         The chain and its :class:`~fracnet.solve.FlowResult` (mass balance in
         ``flow.balance``).
@@ -276,7 +283,6 @@ def trace_permeability(x, aperture, y=None, residual_aperture: float = DEFAULT_R
     length = float(network.nodes[-1, 0] - network.nodes[0, 0])
     transmissivity = fluid.viscosity * length * q / (network.width[0] * dp)  # Q / w = T dp / (mu L)
     a_h = float(np.cbrt(12.0 * transmissivity))
-    raised = np.asarray(aperture, dtype=float) < float(residual_aperture)
     return TracePermeability(
         hydraulic_aperture=a_h,
         transmissivity=float(transmissivity),
@@ -284,7 +290,7 @@ def trace_permeability(x, aperture, y=None, residual_aperture: float = DEFAULT_R
         flow_rate=q,
         length=length,
         dp=dp,
-        residual_fraction=float(np.mean(raised)),
+        residual_fraction=closed_share(aperture, residual_aperture),
         network=network,
         flow=flow,
     )

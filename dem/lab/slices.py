@@ -229,7 +229,8 @@ class SliceShear:
 
     * ``permeability`` (m^2), ``hydraulic_aperture`` (m), ``balance``, ``cross_flow``:
       :func:`fracnet.aperture_map.map_permeability` of the map at each record;
-    * ``closed`` : share of the map's nodes at or below the residual aperture;
+    * ``closed`` : share of the map's nodes at or below the residual aperture
+      (:func:`fracnet.trace.closed_share`);
     * ``chain_permeability`` (slices, records) m^2: each slice's own chain (today's
       :func:`dem.lab.rough_shear.fracture_permeability`);
     * ``shear_stress``, ``dilation`` (slices, records): each slice's records (Pa, m).
@@ -276,7 +277,7 @@ class SliceShear:
             hydraulic_aperture=np.array([f.hydraulic_aperture for f in flows]),
             balance=np.array([f.balance for f in flows]),
             cross_flow=np.array([f.cross_flow for f in flows]),
-            closed=np.array([np.mean(m["aperture"] <= a_res) for m in maps]),
+            closed=np.array([f.residual_fraction for f in flows]),  # fracnet.trace.closed_share
             chain_permeability=hist("permeability"), shear_stress=hist("shear_stress"), dilation=hist("dilation"),
             z=np.array([run["z"] for run in runs]), width=float(width), runs=runs, maps=maps,
             seconds=float(sum(run["seconds"] for run in runs)),

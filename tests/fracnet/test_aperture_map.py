@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from fracnet.aperture_map import map_network, map_permeability
-from fracnet.trace import core_permeability, trace_permeability
+from fracnet.trace import DEFAULT_RESIDUAL_APERTURE, core_permeability, trace_permeability
 
 X = np.linspace(0.0, 0.07, 36)  # 35 bins of 2 mm along 70 mm
 Z = (np.arange(8) + 0.5) * 0.038 / 8  # 8 slices across 38 mm
@@ -46,6 +46,10 @@ def test_a_closed_row_carries_nothing_and_the_others_carry_the_flow():
     k = map_permeability(X, Z, field)
     assert k.transmissivity / (a**3 / 12) == pytest.approx(7 / 8, abs=2e-3)  # measured 0.875016
     assert k.residual_fraction == pytest.approx(1 / 8)
+    # "Closed" is at or below a_res (one rule, fracnet.trace.closed_share): a row at
+    # exactly a_res counts, as the lattice carries it at the floor.
+    field[3] = DEFAULT_RESIDUAL_APERTURE
+    assert map_permeability(X, Z, field).residual_fraction == pytest.approx(1 / 8)
 
 
 def test_closed_spots_no_longer_throttle_the_map():
