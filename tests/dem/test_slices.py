@@ -8,6 +8,7 @@ import pytest
 
 from dem.lab.slices import SLICES_VERSION, SliceShear, aperture_maps, shear_slices, slice_jobs, slice_run
 from dem.profiles import profile_z2, rough_surface
+from fracnet.aperture_map import map_permeability
 
 SIGMA_N = 5e6
 QUICK = dict(fast=True, records=3)
@@ -97,9 +98,35 @@ def test_a_series_resumes_from_its_record(two):
     again = shear_slices(SIGMA_N, 0.2e-3, slices=2, record=record, **QUICK)
     assert [r["seconds"] for r in again.runs] == [r["seconds"] for r in result.runs]  # read back, not re-run
     np.testing.assert_array_equal(again.permeability, result.permeability)
-    # Every other slice of a series is a series too (here: the first of two).
-    half = SliceShear.from_runs(result.runs[:1])
-    np.testing.assert_allclose(half.permeability, result.chain_permeability[0], rtol=1e-8)
+    # One slice of a series is that slice's chain.
+    one = SliceShear.from_runs(result.runs[:1])
+    np.testing.assert_allclose(one.permeability, result.chain_permeability[0], rtol=1e-8)
+
+
+def test_every_other_slice_of_a_series_is_a_series():
+    # Slices 0 and 2 of 4 stand for strips W / 2 wide: the map's rows W / 2 apart at
+    # the centres of the two halves (W / 4, 3 W / 4), the lattice W wide in all, and
+    # the chains those of the two slices.
+    four = shear_slices(SIGMA_N, 0.2e-3, slices=4, fast=True, records=2)
+    half = SliceShear.from_runs(four.runs[::2])
+    width = 0.038
+    for m, k in zip(half.maps, half.permeability):
+        np.testing.assert_allclose(m["z"], [width / 8, 5 * width / 8], rtol=1e-12)
+        flow = map_permeability(m["x"], m["z"], m["aperture"], y=m["y"])
+        assert flow.width == pytest.approx(width, rel=1e-12)
+        assert flow.permeability == k
+    np.testing.assert_array_equal(half.chain_permeability, four.chain_permeability[::2])
+    assert half.seconds == pytest.approx(four.runs[0]["seconds"] + four.runs[2]["seconds"])
+
+
+def test_workers_give_the_same_series(two):
+    # The slices are independent runs seeded by their index: on two workers the series
+    # is the one run one after another, bit for bit.
+    result, _ = two
+    parallel = shear_slices(SIGMA_N, 0.2e-3, slices=2, workers=2, **QUICK)
+    np.testing.assert_array_equal(parallel.permeability, result.permeability)
+    for a, b in zip(parallel.runs, result.runs):
+        assert a["apertures"] == b["apertures"] and a["history"] == b["history"]
 
 
 def test_bad_input():
