@@ -145,7 +145,7 @@ def main(argv=None) -> int:
     parser.add_argument("--displacement", type=float, default=4e-3)
     parser.add_argument("--records", type=int, default=41)
     parser.add_argument("--record", default=None, help="JSON-lines record of the finished slices (resumes)")
-    parser.add_argument("--save", default=None, help="file prefix for the maps (PREFIX-<stress>MPa-<N>.npz)")
+    parser.add_argument("--save", default=None, help="file prefix for the maps (PREFIX-<stress>MPa-<N>-s<surface seed>.npz)")
     parser.add_argument("--surface-seed", type=int, default=0, help="the rough surface's seed (default 0)")
     args = parser.parse_args(argv)
     if args.fast and args.discs is not None:
