@@ -27,23 +27,29 @@ Measured (Dec 2026, one thread, load 4.5-5.4 on two shared cores; ``--stresses 1
 normal loading and 4 mm of shear, 41 records; 66-98 s at 10 MPa, load 5-7), about 3 min
 wall at that load.
 
-  MPa   N  map k0 m^2 (/floor)  max/k0 @ u       end/k0   closed         chains k0 (/floor)  max/k0
-  1.9   8  2.19e-11 (262.91)  7483.97 @ 4.00 mm  7483.97     9 ->   1 %   4.81e-13 (5.77)   34.68
-  1.9   4  1.54e-11 (185.22)  4828.12 @ 4.00 mm  4828.12     8 ->   0 %   5.92e-13 (7.11)   30.95
-  1.9   1  4.47e-13 ( 5.37)   26.82 @ 3.90 mm   25.51    17 ->   8 %   4.47e-13 (5.37)   26.82
- 10.0   8  1.99e-13 ( 2.38)  27663.70 @ 3.00 mm  1857.74    62 ->  15 %   1.15e-13 (1.38)    8.41
- 10.0   4  1.67e-13 ( 2.00)  6036.05 @ 1.50 mm   24.72    62 ->  11 %   1.16e-13 (1.40)    9.99
- 10.0   1  1.01e-13 ( 1.21)   86.68 @ 3.00 mm    4.40    83 ->  15 %   1.01e-13 (1.21)   86.68
- 20.0   8  1.42e-13 ( 1.70)  3973.02 @ 3.60 mm   19.63    79 ->  25 %   9.63e-14 (1.16)    4.09
- 20.0   4  1.35e-13 ( 1.62)  16742.26 @ 3.10 mm  1474.76    77 ->  17 %   9.91e-14 (1.19)    4.78
- 20.0   1  9.25e-14 ( 1.11)   16.03 @ 2.30 mm    6.06    90 ->  21 %   9.25e-14 (1.11)   16.03
+  MPa   N  map k0 m^2 (/floor)  max/k0 @ u       end/k0   closed         chains k0 (/floor)  max/k0   core k0  balance
+  1.9   8  7.93e-12 (95.10)  20183.08 @ 4.00 mm  20183.08    19 ->   6 %   4.81e-13 (5.77)   34.68   2.0e-15   4e-09
+  1.9   4  2.64e-12 (31.64)  26335.29 @ 4.00 mm  26335.29    17 ->   6 %   5.92e-13 (7.11)   30.95   3.9e-16   9e-09
+  1.9   1  4.47e-13 ( 5.37)   26.82 @ 3.90 mm   25.51    17 ->   8 %   4.47e-13 (5.37)   26.82   2.7e-17   7e-09
+ 10.0   8  1.44e-13 ( 1.73)   96.78 @ 2.70 mm   52.09    74 ->  25 %   1.15e-13 (1.38)    8.41   5.0e-18   9e-09
+ 10.0   4  1.34e-13 ( 1.61)   50.07 @ 3.00 mm   16.41    74 ->  22 %   1.16e-13 (1.40)    9.99   4.5e-18   9e-09
+ 10.0   1  1.01e-13 ( 1.21)   86.68 @ 3.00 mm    4.40    83 ->  15 %   1.01e-13 (1.21)   86.68   2.9e-18   1e-08
+ 20.0   8  1.09e-13 ( 1.31)   61.55 @ 3.60 mm    6.94    88 ->  36 %   9.63e-14 (1.16)    4.09   3.3e-18   9e-09
+ 20.0   4  1.08e-13 ( 1.30)   38.04 @ 3.60 mm   32.30    87 ->  30 %   9.91e-14 (1.19)    4.78   3.3e-18   7e-09
+ 20.0   1  9.25e-14 ( 1.11)   16.03 @ 2.30 mm    6.06    90 ->  21 %   9.25e-14 (1.11)   16.03   2.6e-18   5e-09
 
-At 20 MPa (8 slices) k rises 22 times by the peak shear stress (1.5 mm), 50-4000 times
-between 1.6 and 3.6 mm, 20 times at the end (median over the last mm 26): no fall.  The
-same maps with the harmonic / geometric mean of a^3 on the edges: largest 624 / 6630
-times, end 6.3 / 67; with a_res 0.1 / 3 um: end 74 / 11.  At 1.9 MPa the map is open
-from the start and k climbs 7500 times, no rise-then-fall.  At 10 MPa k rises 610 times
-by 1.2 mm and 1860 times at the end (N = 8; 25 times with N = 4).  The slices ride up by
+(Figures since the maps take each slice's apertures from the nearest bin; a linear
+interpolant opened closed bins read off their centres, and the same record gave at 20 MPa,
+N = 8: k0 1.42e-13 (1.70), max/k0 3973, end/k0 19.6, closed 79 -> 25 %.  The record is
+read back in 6 s.)
+
+At 20 MPa (8 slices) k rises 12 times by the peak shear stress (1.5 mm), 8-62 times
+between 1.6 and 3.6 mm, 6.9 times at the end (median over the last mm 12): no fall.  The
+same maps with the harmonic / geometric mean of a^3 on the edges: largest 4.9 / 578
+times, end 4.2 / 7.1; with a_res 0.1 / 3 um: end 7.0 / 6.7.  At 1.9 MPa the map is open
+from the start; k drops to a fifteenth by 0.1 mm (the closed nodes 19 -> 46 %), then
+climbs 20000 times k0 by 4 mm, no rise-then-fall.  At 10 MPa k rises 22 times by 1.2 mm,
+97 at most and 52 times at the end (N = 8; 16 times with N = 4).  The slices ride up by
 -37..940 um (20 MPa) and 1.0..3.2 mm (1.9 MPa) at 4 mm: they do not hold each other.
 """
 

@@ -291,9 +291,9 @@ checks.append(("higher normal stress, more initial contact", high.relative_conta
 #   shears eight parallel slices of one rough surface (plane strain: the slices do not
 #   hold each other) and solves the flow through their aperture map
 #   (`fracnet.aperture_map`), so water can go round the contact spots.  On 930 discs per
-#   slice (`benchmarks/shear_slices.py`), k at 20 MPa starts 1.7 times the all-closed
-#   floor and is 20 times its start after 4 mm (up to 4000 times on the way); at 1.9 MPa
-#   it climbs 7500 times.  The fall paper 3 reports at high stress does not appear
+#   slice (`benchmarks/shear_slices.py`), k at 20 MPa starts 1.3 times the all-closed
+#   floor and is 7 times its start after 4 mm (up to 62 times on the way); at 1.9 MPa
+#   it climbs 20000 times.  The fall paper 3 reports at high stress does not appear
 #   either: the slices ride up independently, and the disc-size holes they open connect
 #   once the closed spots no longer cut every path.  What is missing is one upper block
 #   across the width and apertures finer than a disc.  (Not run here: 8 slices cost

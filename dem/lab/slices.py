@@ -41,26 +41,32 @@ across the sides, and reads the permeability from the solved flux: the fracture'
 What it shows (``benchmarks/shear_slices.py``, JRC 14.62, 930-967 discs a slice, 4 mm)
 ---------------------------------------------------------------------------------------
 Flow round the closed spots does not turn the rise at high stress into a fall; it makes
-the rise larger.  At 20 MPa, 8 slices: 79 % of the map's nodes are closed after the
-normal load, and its k starts at 1.42e-13 m^2, 1.7 times the floor ``a_res^2 / 12``
-(the slices' own chains 1.0-1.4 times); shear opens the nodes (25 % closed at the end)
+the rise larger.  At 20 MPa, 8 slices: 88 % of the map's nodes are closed after the
+normal load, and its k starts at 1.09e-13 m^2, 1.3 times the floor ``a_res^2 / 12``
+(the slices' own chains 1.0-1.4 times); shear opens the nodes (36 % closed at the end)
 as the slices ride up (450 um on average, from -37 to 940 um: the slices do not hold
-each other), and k rises 22 times by the peak, 50-4000 times between 1.6 and 3.6 mm,
-20 times at the end (the median over the last mm 26 times), against 4.1 times for the
-chains (geometric mean of their largest over initial).  At 1.9 MPa the map is open
-from the start (9 % closed; k 2.2e-11 m^2, 263 times the floor: the open nodes connect
-round the closed ones) and k rises without a fall, 7500 times by 4 mm, as the slices
-ride up by 1.0-3.2 mm.  At 10 MPa: 62 % closed at first, k0 2.4 times the floor, 610
-times that by 1.2 mm, 1860 times at the end.  N = 4 (every other slice) gives the same picture: k0 within 5
-% (20 MPa) and 30 % (1.9 MPa), the rises of the same orders but record by record
-apart by up to 75 times at 20 MPa (whether a path of open nodes crosses the plane
-turns on a few nodes).  The edge rule and ``a_res`` move the rise at 20 MPa (largest
-over initial 624 with the harmonic mean of ``a^3``, 6630 with the geometric; at the
-end 6.3-74) but never to a fall.  The rise is the slices' dilation: the faces of 1.7 mm
-discs leave holes of a disc's size between them (before shear a tenth of the nodes
-are over 0.14 mm open at 20 MPa), and once the closed spots no longer cut every path
-the flow finds them.  A slice costs 57-98 s CPU (specimen, loading and 4 mm), 8 slices
-8-10 min per stress.
+each other), and k rises 12 times by the peak, 8-62 times between 1.6 and 3.6 mm, 6.9
+times at the end (the median over the last mm 12 times), against 4.1 times for the
+chains (geometric mean of their largest over initial).  At 10 MPa: 74 % closed at
+first, k0 1.7 times the floor, 22 times that by 1.2 mm, up to 97 times (2.7 mm), 52
+times at the end.  At 1.9 MPa the map is open from the start (19 % closed; k 7.9e-12
+m^2, 95 times the floor: the open nodes connect round the closed ones); k first drops
+to a fifteenth by 0.1 mm (the closed nodes up to 46 %: the faces' first slip shuts
+the open ones), then rises
+without a fall, 20000 times k0 by 4 mm, as the slices ride up by 1.0-3.2 mm.  N = 4
+(every other slice) gives the same picture at 20 and 10 MPa: k0 within 1 and 7 %, the
+rises of the same orders but record by record apart by up to 4.7 (20 MPa) and 16
+times (10 MPa); at 1.9 MPa its k0 is a third of N = 8's (whether a path of open nodes
+crosses the plane turns on a few nodes; k is not converged in N).  The edge rule and
+``a_res`` move the rise at 20 MPa (largest over initial 4.9 with the harmonic mean of
+``a^3``, 578 with the geometric; at the end 4.2-7.1) but never to a fall.  The rise is
+the slices' dilation: the faces of 1.7 mm discs leave holes of up to two discs between
+them (before shear the open nodes at 20 MPa are up to 3.8 mm open), and once the closed
+spots no longer cut every path the flow finds them.  (Figures since the nearest-bin
+resampling of :func:`aperture_maps`; the linear interpolant before it opened closed
+bins and gave 79 % closed, k0 1.7 times the floor and 4000 times k0 on the way at 20
+MPa.)  A slice costs 57-98 s CPU (specimen, loading and 4 mm), 8 slices 8-10 min per
+stress; the maps of a recorded series are read back in 6 s.
 
 Units SI; stresses compression positive, Pa.
 """
