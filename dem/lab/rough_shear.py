@@ -126,7 +126,7 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   round the closed spots (a 3D aperture field), not finer discs.  :mod:`dem.lab.slices`
   gives the flow that path (parallel slices of one rough surface, their aperture map
   solved as a lattice): it does not bring the fall either; k rises more (at 20 MPa, 8
-  slices: 20 times by 4 mm and up to 4000 times on the way, where the slices' own chains
+  slices: 7 times by 4 mm and up to 62 times on the way, where the slices' own chains
   rise 4 times at most).  Seed 1 (2 mm, 943 ->
   3867 discs) agrees: 73 / 91 cracks, 86 / 97 fragments, the blocks barely ride up (159 /
   3 um), and k still rises 2.6 / 2.4 times (1.6 / 1.7 on 943); 9642 discs at 20 MPa (0.9
