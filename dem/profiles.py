@@ -218,6 +218,21 @@ def _self_affine_heights(n: int, hurst: float, rng: np.random.Generator) -> np.n
     return y - (slope * t + intercept)
 
 
+def _check_synthesis(length, jrc, hurst, dx, what: str) -> tuple[float, float, float, float]:
+    """The checks :func:`rough_profile` and :func:`rough_surface` share: ``length`` and
+    ``dx`` (m) positive, ``dx`` no longer than the ``what`` ("trace" or "surface"),
+    ``jrc`` 0-20, ``0 < hurst < 1``; returns them as floats."""
+    length = _positive("length", length, "m")
+    jrc = _check_jrc(jrc)
+    hurst = float(hurst)
+    if not (0.0 < hurst < 1.0):
+        raise ValueError(f"hurst must be between 0 and 1 (exclusive), got {hurst!r}")
+    dx = _positive("dx", dx, "m")
+    if dx > length:
+        raise ValueError(f"dx = {dx!r} m is longer than the {what} (length {length!r} m)")
+    return length, jrc, hurst, dx
+
+
 def rough_profile(
     length: float,
     jrc: float,
@@ -254,14 +269,7 @@ def rough_profile(
         (:func:`profile_z2`, linear interpolation) is exactly ``z2_from_jrc(jrc)``,
         whatever ``dx``: its JRC is the one asked for.
     """
-    length = _positive("length", length, "m")
-    jrc = _check_jrc(jrc)
-    hurst = float(hurst)
-    if not (0.0 < hurst < 1.0):
-        raise ValueError(f"hurst must be between 0 and 1 (exclusive), got {hurst!r}")
-    dx = _positive("dx", dx, "m")
-    if dx > length:
-        raise ValueError(f"dx = {dx!r} m is longer than the trace (length {length!r} m)")
+    length, jrc, hurst, dx = _check_synthesis(length, jrc, hurst, dx, "trace")
     target = z2_from_jrc(jrc, form)  # validates form
     n = max(int(round(length / dx)), 1) + 1
     x = np.linspace(0.0, length, n)
@@ -422,16 +430,9 @@ def rough_surface(
         percent or so below (the mean of a root).  The roughness across z is
         statistically the same as along x (isotropic).
     """
-    length = _positive("length", length, "m")
+    length, jrc, hurst, dx = _check_synthesis(length, jrc, hurst, dx, "surface")
     width = _positive("width", width, "m")
-    jrc = _check_jrc(jrc)
-    hurst = float(hurst)
-    if not (0.0 < hurst < 1.0):
-        raise ValueError(f"hurst must be between 0 and 1 (exclusive), got {hurst!r}")
-    dx = _positive("dx", dx, "m")
     dz = dx if dz is None else _positive("dz", dz, "m")
-    if dx > length:
-        raise ValueError(f"dx = {dx!r} m is longer than the surface (length {length!r} m)")
     if dz > width:
         raise ValueError(f"dz = {dz!r} m is wider than the surface (width {width!r} m)")
     target = z2_from_jrc(jrc, form)

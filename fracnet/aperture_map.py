@@ -58,7 +58,7 @@ import numpy as np
 from .laws import WATER, Fluid
 from .network import Network
 from .solve import FlowResult, solve
-from .trace import DEFAULT_RESIDUAL_APERTURE, _linear_gap_aperture, closed_share, core_permeability
+from .trace import DEFAULT_RESIDUAL_APERTURE, _flow_fields, _linear_gap_aperture, closed_share, core_permeability
 
 __all__ = ["CONDUCTANCE_RULES", "closed_share", "map_network", "MapPermeability", "map_permeability"]
 
@@ -261,16 +261,12 @@ def map_permeability(x, z, aperture, y=None, residual_aperture: float = DEFAULT_
     nz, nx = np.shape(aperture)
     flow = solve(network, {"inlet": dp, "outlet": 0.0}, fluid=fluid, solver="direct")
     q = float(flow.boundary_inflow["inlet"])
-    length = float(x[-1] - x[0])
     total_width = float(network.width[0] * nz)  # the rows' strips, dz each
-    transmissivity = fluid.viscosity * length * q / (total_width * dp)
-    a_h = float(np.cbrt(12.0 * transmissivity))
     n_x = nz * (nx - 1)
     flux = np.abs(np.asarray(flow.flux))
     cross = float(flux[n_x:].sum() / flux[:n_x].sum()) if nz > 1 and flux[:n_x].sum() > 0 else 0.0
     return MapPermeability(
-        hydraulic_aperture=a_h, transmissivity=float(transmissivity), permeability=a_h**2 / 12.0, flow_rate=q,
-        length=length, width=total_width, dp=dp,
+        **_flow_fields(q, float(x[-1] - x[0]), total_width, dp, fluid), width=total_width,
         residual_fraction=closed_share(aperture, residual_aperture),
         cross_flow=cross, network=network, flow=flow,
     )

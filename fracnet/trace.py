@@ -48,7 +48,7 @@ from .laws import WATER, Fluid
 from .network import Network
 from .solve import FlowResult, solve
 
-__all__ = ["DEFAULT_RESIDUAL_APERTURE", "closed_share", "trace_network", "TracePermeability", "trace_permeability",
+__all__ = ["DEFAULT_RESIDUAL_APERTURE", "closed_share", "hydraulic_aperture", "trace_network", "TracePermeability", "trace_permeability",
            "core_permeability"]
 
 #: Aperture (m) given to closed parts of the trace, so that flow passes around contacts
@@ -127,6 +127,25 @@ def _linear_gap_aperture(a0: np.ndarray, a1: np.ndarray, a_res: float) -> np.nda
     below = np.where(high <= a_res, 1.0, np.clip(below, 0.0, 1.0))
     resistance = below / a_res**3 + (1.0 - below) * _linear_resistance(np.maximum(low, a_res), np.maximum(high, a_res))
     return np.cbrt(1.0 / resistance)
+
+
+def hydraulic_aperture(flow_rate: float, length: float, width: float, dp: float, fluid: Fluid = WATER) -> float:
+    """The hydraulic aperture ``a_h`` (m) of a fracture that passes ``flow_rate`` ``Q``
+    (m^3/s) through a width ``W`` (m) over a length ``L`` (m) under ``dp`` (Pa): the
+    cubic law ``Q = W a_h^3 dp / (12 mu L)`` read backwards,
+    ``a_h = (12 mu L Q / (W dp))^(1/3)``."""
+    transmissivity = fluid.viscosity * float(length) * float(flow_rate) / (float(width) * float(dp))
+    return float(np.cbrt(12.0 * transmissivity))
+
+
+def _flow_fields(flow_rate: float, length: float, width: float, dp: float, fluid: Fluid) -> dict:
+    """The fields a trace's and a map's results share, from their solved flow rate:
+    ``hydraulic_aperture`` (:func:`hydraulic_aperture`), ``transmissivity`` ``a_h^3 / 12``
+    (m^3), ``permeability`` ``a_h^2 / 12`` (m^2), ``flow_rate``, ``length``, ``dp``."""
+    a_h = hydraulic_aperture(flow_rate, length, width, dp, fluid)
+    return dict(hydraulic_aperture=a_h, transmissivity=fluid.viscosity * float(length) * float(flow_rate)
+                / (float(width) * float(dp)), permeability=a_h**2 / 12.0, flow_rate=float(flow_rate),
+                length=float(length), dp=float(dp))
 
 
 def closed_share(aperture, residual_aperture: float = DEFAULT_RESIDUAL_APERTURE) -> float:
@@ -281,15 +300,8 @@ def trace_permeability(x, aperture, y=None, residual_aperture: float = DEFAULT_R
     flow = solve(network, {"inlet": dp, "outlet": 0.0}, fluid=fluid, solver="direct")
     q = flow.boundary_inflow["inlet"]
     length = float(network.nodes[-1, 0] - network.nodes[0, 0])
-    transmissivity = fluid.viscosity * length * q / (network.width[0] * dp)  # Q / w = T dp / (mu L)
-    a_h = float(np.cbrt(12.0 * transmissivity))
     return TracePermeability(
-        hydraulic_aperture=a_h,
-        transmissivity=float(transmissivity),
-        permeability=a_h**2 / 12.0,
-        flow_rate=q,
-        length=length,
-        dp=dp,
+        **_flow_fields(q, length, network.width[0], dp, fluid),  # Q / w = T dp / (mu L)
         residual_fraction=closed_share(aperture, residual_aperture),
         network=network,
         flow=flow,
