@@ -218,6 +218,21 @@ def _self_affine_heights(n: int, hurst: float, rng: np.random.Generator) -> np.n
     return y - (slope * t + intercept)
 
 
+def _check_synthesis(length, jrc, hurst, dx, what: str) -> tuple[float, float, float, float]:
+    """The checks :func:`rough_profile` and :func:`rough_surface` share: ``length`` and
+    ``dx`` (m) positive, ``dx`` no longer than the ``what`` ("trace" or "surface"),
+    ``jrc`` 0-20, ``0 < hurst < 1``; returns them as floats."""
+    length = _positive("length", length, "m")
+    jrc = _check_jrc(jrc)
+    hurst = float(hurst)
+    if not (0.0 < hurst < 1.0):
+        raise ValueError(f"hurst must be between 0 and 1 (exclusive), got {hurst!r}")
+    dx = _positive("dx", dx, "m")
+    if dx > length:
+        raise ValueError(f"dx = {dx!r} m is longer than the {what} (length {length!r} m)")
+    return length, jrc, hurst, dx
+
+
 def rough_profile(
     length: float,
     jrc: float,
@@ -254,14 +269,7 @@ def rough_profile(
         (:func:`profile_z2`, linear interpolation) is exactly ``z2_from_jrc(jrc)``,
         whatever ``dx``: its JRC is the one asked for.
     """
-    length = _positive("length", length, "m")
-    jrc = _check_jrc(jrc)
-    hurst = float(hurst)
-    if not (0.0 < hurst < 1.0):
-        raise ValueError(f"hurst must be between 0 and 1 (exclusive), got {hurst!r}")
-    dx = _positive("dx", dx, "m")
-    if dx > length:
-        raise ValueError(f"dx = {dx!r} m is longer than the trace (length {length!r} m)")
+    length, jrc, hurst, dx = _check_synthesis(length, jrc, hurst, dx, "trace")
     target = z2_from_jrc(jrc, form)  # validates form
     n = max(int(round(length / dx)), 1) + 1
     x = np.linspace(0.0, length, n)
@@ -337,21 +345,35 @@ class RoughSurface:
         """Extent across the fracture, m."""
         return float(self.z[-1] - self.z[0])
 
-    def slice(self, z: float) -> tuple[np.ndarray, np.ndarray]:
-        """The trace ``(x, y)`` (m) along x at ``z`` (m): the grid row nearest to ``z``
-        (within half a row spacing; interpolating between rows would average two
-        profiles and smooth them)."""
+    def row(self, z: float) -> int:
+        """Index of the grid row nearest to ``z`` (m, within the width): the row a slice
+        at ``z`` takes (its actual position is ``self.z[row]``, within half a row
+        spacing of ``z``)."""
         z = float(z)
         if not (self.z[0] <= z <= self.z[-1]):
             raise ValueError(f"z = {z!r} m lies outside the surface's width [{self.z[0]!r}, {self.z[-1]!r}] m")
-        row = int(np.argmin(np.abs(self.z - z)))
+        return int(np.argmin(np.abs(self.z - z)))
+
+    def slice(self, z: float) -> tuple[np.ndarray, np.ndarray]:
+        """The trace ``(x, y)`` (m) along x at ``z`` (m): the grid row nearest to ``z``
+        (:meth:`row`; interpolating between rows would average two profiles and smooth
+        them)."""
+        row = self.row(z)
         return self.x.copy(), self.height[row].copy()
 
     def slices(self, n: int) -> tuple[np.ndarray, list]:
-        """``n`` slices along x, one at the centre of each of ``n`` equal strips across
-        the width: their positions ``z_j = z_0 + (j + 1/2) W / n`` (m) and traces."""
-        positions = slice_positions(self.width, n) + self.z[0]
-        return positions, [self.slice(z) for z in positions]
+        """``n`` slices along x, one for each of ``n`` equal strips across the width, at
+        the grid row nearest the strip's centre ``z_0 + (j + 1/2) W / n``: the rows'
+        actual positions (m; within half a row spacing of the centres) and traces.
+        ``n`` must leave each slice its own row."""
+        centres = slice_positions(self.width, n) + self.z[0]
+        if int(n) > len(self.z):
+            raise ValueError(f"n = {n!r} slices is more than the surface's {len(self.z)} grid rows")
+        rows = [self.row(z) for z in centres]
+        if len(set(rows)) < len(rows):
+            raise ValueError(f"n = {n!r} slices: two strips' centres fall on one grid row (row spacing "
+                             f"{float(self.z[1] - self.z[0]):g} m); give fewer slices or a finer dz")
+        return self.z[rows].copy(), [(self.x.copy(), self.height[row].copy()) for row in rows]
 
     def slice_z2(self) -> np.ndarray:
         """Z2 at 0.5 mm of every grid row (each row's linear trend taken out)."""
@@ -408,16 +430,9 @@ def rough_surface(
         percent or so below (the mean of a root).  The roughness across z is
         statistically the same as along x (isotropic).
     """
-    length = _positive("length", length, "m")
+    length, jrc, hurst, dx = _check_synthesis(length, jrc, hurst, dx, "surface")
     width = _positive("width", width, "m")
-    jrc = _check_jrc(jrc)
-    hurst = float(hurst)
-    if not (0.0 < hurst < 1.0):
-        raise ValueError(f"hurst must be between 0 and 1 (exclusive), got {hurst!r}")
-    dx = _positive("dx", dx, "m")
     dz = dx if dz is None else _positive("dz", dz, "m")
-    if dx > length:
-        raise ValueError(f"dx = {dx!r} m is longer than the surface (length {length!r} m)")
     if dz > width:
         raise ValueError(f"dz = {dz!r} m is wider than the surface (width {width!r} m)")
     target = z2_from_jrc(jrc, form)

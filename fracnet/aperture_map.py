@@ -25,7 +25,8 @@ of the two ``a^3``: the harmonic mean ``2 / (a_0^-3 + a_1^-3)`` is the exact rul
 an aperture constant over each half of the edge (steps at the mid-point), the geometric
 mean ``(a_0 a_1)^(3/2)`` a rule of thumb for random fields with no exact case; the
 linear gap lies between the two (with one end closed, ``a_0 = a_res``, and ``a_1 = 20
-a_res``, they give 2.0, 20 and 89 ``a_res^3``: harmonic, linear, geometric), it makes a
+a_res``, they give 2.0, 38 and 89 ``a_res^3``: harmonic, linear, geometric; with
+``a_0 = 0`` the linear gap, at ``a_res`` over the first 1/20 of the edge, gives 13), it makes a
 uniform aperture exact whatever the grid, and with one row it *is* the trace's chain,
 so the map and the chain differ only by the flow across z.
 
@@ -57,9 +58,10 @@ import numpy as np
 from .laws import WATER, Fluid
 from .network import Network
 from .solve import FlowResult, solve
-from .trace import DEFAULT_RESIDUAL_APERTURE, _linear_gap_aperture, core_permeability
+from .trace import DEFAULT_RESIDUAL_APERTURE, _flow_fields, _linear_gap_aperture, closed_share, core_permeability
 
-__all__ = ["CONDUCTANCE_RULES", "map_network", "MapPermeability", "map_permeability"]
+__all__ = ["CONDUCTANCE_RULES", "closed_share", "map_network", "MapPermeability", "map_permeability"]
+
 
 
 def _check_grid(x, z, aperture, y, width):
@@ -202,7 +204,8 @@ class MapPermeability:
     dp : float
         Pressure difference between the first and last columns, Pa.
     residual_fraction : float
-        Share of the nodes raised to the residual aperture (closed or nearly so).
+        Share of the nodes at or below the residual aperture (:func:`closed_share`:
+        closed, or nearly so, carried at the floor).
     cross_flow : float
         Share of the flow that crosses between rows: the sum of ``|q|`` over the
         edges along z over the sum over the edges along x (0 for one row or a map
@@ -258,16 +261,12 @@ def map_permeability(x, z, aperture, y=None, residual_aperture: float = DEFAULT_
     nz, nx = np.shape(aperture)
     flow = solve(network, {"inlet": dp, "outlet": 0.0}, fluid=fluid, solver="direct")
     q = float(flow.boundary_inflow["inlet"])
-    length = float(x[-1] - x[0])
     total_width = float(network.width[0] * nz)  # the rows' strips, dz each
-    transmissivity = fluid.viscosity * length * q / (total_width * dp)
-    a_h = float(np.cbrt(12.0 * transmissivity))
     n_x = nz * (nx - 1)
     flux = np.abs(np.asarray(flow.flux))
     cross = float(flux[n_x:].sum() / flux[:n_x].sum()) if nz > 1 and flux[:n_x].sum() > 0 else 0.0
     return MapPermeability(
-        hydraulic_aperture=a_h, transmissivity=float(transmissivity), permeability=a_h**2 / 12.0, flow_rate=q,
-        length=length, width=total_width, dp=dp,
-        residual_fraction=float(np.mean(np.asarray(aperture, dtype=float) < float(residual_aperture))),
+        **_flow_fields(q, float(x[-1] - x[0]), total_width, dp, fluid), width=total_width,
+        residual_fraction=closed_share(aperture, residual_aperture),
         cross_flow=cross, network=network, flow=flow,
     )

@@ -9,8 +9,9 @@ closed, so the chain starts at the floor of a fracture closed everywhere
 (``a_res^2 / 12``) and any bin that opens raises it.  In the rock the fluid goes
 round the contact spots, across the fracture's width.  This module gives the width a
 dimension: the fracture is a rough *surface* (:func:`dem.profiles.rough_surface`, the
-same JRC and Hurst exponent as a trace), cut into ``N`` slices along x, one at the
-centre of each of ``N`` equal strips across the core's 38 mm width.
+same JRC and Hurst exponent as a trace), cut into ``N`` slices along x, one for each
+of ``N`` equal strips across the core's 38 mm width (the surface's grid row nearest
+the strip's centre, within 0.25 mm of it).
 
 The slices (plane strain)
 -------------------------
@@ -40,26 +41,32 @@ across the sides, and reads the permeability from the solved flux: the fracture'
 What it shows (``benchmarks/shear_slices.py``, JRC 14.62, 930-967 discs a slice, 4 mm)
 ---------------------------------------------------------------------------------------
 Flow round the closed spots does not turn the rise at high stress into a fall; it makes
-the rise larger.  At 20 MPa, 8 slices: 79 % of the map's nodes are closed after the
-normal load, and its k starts at 1.42e-13 m^2, 1.7 times the floor ``a_res^2 / 12``
-(the slices' own chains 1.0-1.4 times); shear opens the nodes (25 % closed at the end)
+the rise larger.  At 20 MPa, 8 slices: 88 % of the map's nodes are closed after the
+normal load, and its k starts at 1.09e-13 m^2, 1.3 times the floor ``a_res^2 / 12``
+(the slices' own chains 1.0-1.4 times); shear opens the nodes (36 % closed at the end)
 as the slices ride up (450 um on average, from -37 to 940 um: the slices do not hold
-each other), and k rises 22 times by the peak, 50-4000 times between 1.6 and 3.6 mm,
-20 times at the end (the median over the last mm 26 times), against 4.1 times for the
-chains (geometric mean of their largest over initial).  At 1.9 MPa the map is open
-from the start (9 % closed; k 2.2e-11 m^2, 263 times the floor: the open nodes connect
-round the closed ones) and k rises without a fall, 7500 times by 4 mm, as the slices
-ride up by 1.0-3.2 mm.  At 10 MPa: 62 % closed at first, k0 2.4 times the floor, 610
-times that by 1.2 mm, 1860 times at the end.  N = 4 (every other slice) gives the same picture: k0 within 5
-% (20 MPa) and 30 % (1.9 MPa), the rises of the same orders but record by record
-apart by up to 75 times at 20 MPa (whether a path of open nodes crosses the plane
-turns on a few nodes).  The edge rule and ``a_res`` move the rise at 20 MPa (largest
-over initial 624 with the harmonic mean of ``a^3``, 6630 with the geometric; at the
-end 6.3-74) but never to a fall.  The rise is the slices' dilation: the faces of 1.7 mm
-discs leave holes of a disc's size between them (before shear a tenth of the nodes
-are over 0.14 mm open at 20 MPa), and once the closed spots no longer cut every path
-the flow finds them.  A slice costs 57-98 s CPU (specimen, loading and 4 mm), 8 slices
-8-10 min per stress.
+each other), and k rises 12 times by the peak, 8-62 times between 1.6 and 3.6 mm, 6.9
+times at the end (the median over the last mm 12 times), against 4.1 times for the
+chains (geometric mean of their largest over initial).  At 10 MPa: 74 % closed at
+first, k0 1.7 times the floor, 22 times that by 1.2 mm, up to 97 times (2.7 mm), 52
+times at the end.  At 1.9 MPa the map is open from the start (19 % closed; k 7.9e-12
+m^2, 95 times the floor: the open nodes connect round the closed ones); k first drops
+to a fifteenth by 0.1 mm (the closed nodes up to 46 %: the faces' first slip shuts
+the open ones), then rises
+without a fall, 20000 times k0 by 4 mm, as the slices ride up by 1.0-3.2 mm.  N = 4
+(every other slice) gives the same picture at 20 and 10 MPa: k0 within 1 and 7 %, the
+rises of the same orders but record by record apart by up to 4.7 (20 MPa) and 16
+times (10 MPa); at 1.9 MPa its k0 is a third of N = 8's (whether a path of open nodes
+crosses the plane turns on a few nodes; k is not converged in N).  The edge rule and
+``a_res`` move the rise at 20 MPa (largest over initial 4.9 with the harmonic mean of
+``a^3``, 578 with the geometric; at the end 4.2-7.1) but never to a fall.  The rise is
+the slices' dilation: the faces of 1.7 mm discs leave holes of up to two discs between
+them (before shear the open nodes at 20 MPa are up to 3.8 mm open), and once the closed
+spots no longer cut every path the flow finds them.  (Figures since the nearest-bin
+resampling of :func:`aperture_maps`; the linear interpolant before it opened closed
+bins and gave 79 % closed, k0 1.7 times the floor and 4000 times k0 on the way at 20
+MPa.)  A slice costs 57-98 s CPU (specimen, loading and 4 mm), 8 slices 8-10 min per
+stress; the maps of a recorded series are read back in 6 s.
 
 Units SI; stresses compression positive, Pa.
 """
@@ -71,7 +78,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..profiles import rough_surface
+from ..profiles import rough_surface, slice_positions
 from .rough_shear import (HISTORIES, PAPER3_CORE_WIDTH, PAPER3_JRC, PROCEDURE_VERSION, ZERO_STRESS_APERTURE,
                           _check_loading, direct_shear_test, joint_apertures, rough_joint_specimen)
 
@@ -101,7 +108,9 @@ def slice_run(normal_stress: float, displacement: float, slice_index: int, slice
     that trace, its packing seeded by ``seed + slice_index``; the test is
     :func:`dem.lab.rough_shear.direct_shear_test`.  Returns
     :meth:`~dem.lab.rough_shear.ShearResult.summary`, the histories (``history``, as
-    :func:`dem.lab.rough_shear.shear_run`), the slice's position ``z`` (m) and, under
+    :func:`dem.lab.rough_shear.shear_run`), the slice's position ``z`` (m: the grid
+    row its trace is, within half a row spacing, 0.25 mm, of its strip's centre
+    ``z_strip``) and, under
     ``apertures``, at every record: ``x`` (bin centres, m), ``aperture`` (m) and ``y``
     (the trace's height at the bins, m), lists of lists.  ``seconds``: the CPU time.
     """
@@ -131,7 +140,8 @@ def slice_run(normal_stress: float, displacement: float, slice_index: int, slice
     out = result.summary()
     out["history"] = {name: getattr(result, name).tolist() for name in HISTORIES}
     out["apertures"] = kept
-    out["z"] = float(positions[slice_index])
+    out["z"] = float(positions[slice_index])  # the grid row the trace is (RoughSurface.slices)
+    out["z_strip"] = float(slice_positions(width, slices)[slice_index])  # the centre of its strip
     out["discs"] = int(len(spec.sim.x))
     out["slice_z2"] = float(spec.z2)
     out["seconds"] = _time.process_time() - start
@@ -168,24 +178,50 @@ def _common_bins(xs) -> np.ndarray:
     return np.linspace(start, stop, min(len(x) for x in xs))
 
 
+def _nearest_bins(grid, x, values) -> np.ndarray:
+    """``values`` of the bins centred at ``x`` resampled onto the bins centred at
+    ``grid``: each target bin takes the value of the source bin it overlaps most (the
+    one whose centre is nearest).
+
+    Why not interpolate: a bin's aperture is a value over the bin, and a closed bin
+    (aperture 0) beside an open one is a step, not a slope.  The slices' bins differ
+    in spacing by a few percent, so a linear interpolant read slightly off a closed
+    bin's centre opens it (at 20 MPa a third of one slice's closed bins did).  The
+    nearest bin keeps every value a bin had: the map closes as many bins as the slices
+    do, within the one bin a slice may gain or lose on a grid of a different count."""
+    x = np.asarray(x, dtype=float)
+    right = np.clip(np.searchsorted(x, grid), 1, len(x) - 1) if len(x) > 1 else np.zeros(len(grid), dtype=int)
+    if len(x) > 1:
+        left = right - 1
+        nearest = np.where(np.abs(grid - x[left]) <= np.abs(x[right] - grid), left, right)
+    else:
+        nearest = right
+    return np.asarray(values, dtype=float)[nearest]
+
+
 def aperture_maps(runs) -> list[dict]:
     """The aperture map of every record from the results of a slice series (dicts of
     :func:`slice_run`, in the order of their slices, evenly spaced across the width):
-    a list with, per record, ``x`` (nx,) m, ``z`` (nz,) m, ``aperture`` and ``y``
-    (nz, nx) m, each slice's apertures interpolated (linearly, as the flow's gap) onto
-    the bins every slice covers (:func:`_common_bins`)."""
+    a list with, per record, ``x`` (nx,) m, ``z`` (nz,) m (the strips' centres),
+    ``aperture`` and ``y``
+    (nz, nx) m, each slice's bins resampled onto the bins every slice covers
+    (:func:`_common_bins`): the apertures from the nearest bin (:func:`_nearest_bins`,
+    so that no closed bin opens), the heights linearly."""
     runs = list(runs)
     if not runs:
         raise ValueError("runs must hold at least one slice's result")
     counts = {len(run["apertures"]["x"]) for run in runs}
     if len(counts) != 1:
         raise ValueError(f"the slices hold different numbers of records: {sorted(counts)}")
-    z = np.array([run["z"] for run in runs])
+    # The lattice's rows are the strips' centres, evenly spaced (each slice stands for
+    # its strip, W / N wide, whatever row of the surface's grid its trace is); records
+    # from before z_strip was kept hold the centres under z.
+    z = np.array([run.get("z_strip", run["z"]) for run in runs])
     maps = []
     for r in range(counts.pop()):
         xs = [np.asarray(run["apertures"]["x"][r]) for run in runs]
         grid = _common_bins(xs)
-        aperture = np.array([np.interp(grid, x, run["apertures"]["aperture"][r]) for x, run in zip(xs, runs)])
+        aperture = np.array([_nearest_bins(grid, x, run["apertures"]["aperture"][r]) for x, run in zip(xs, runs)])
         y = np.array([np.interp(grid, x, run["apertures"]["y"][r]) for x, run in zip(xs, runs)])
         maps.append(dict(x=grid, z=z, aperture=aperture, y=y))
     return maps
@@ -199,7 +235,8 @@ class SliceShear:
 
     * ``permeability`` (m^2), ``hydraulic_aperture`` (m), ``balance``, ``cross_flow``:
       :func:`fracnet.aperture_map.map_permeability` of the map at each record;
-    * ``closed`` : share of the map's nodes at or below the residual aperture;
+    * ``closed`` : share of the map's nodes at or below the residual aperture
+      (:func:`fracnet.trace.closed_share`);
     * ``chain_permeability`` (slices, records) m^2: each slice's own chain (today's
       :func:`dem.lab.rough_shear.fracture_permeability`);
     * ``shear_stress``, ``dilation`` (slices, records): each slice's records (Pa, m).
@@ -246,7 +283,7 @@ class SliceShear:
             hydraulic_aperture=np.array([f.hydraulic_aperture for f in flows]),
             balance=np.array([f.balance for f in flows]),
             cross_flow=np.array([f.cross_flow for f in flows]),
-            closed=np.array([np.mean(m["aperture"] <= a_res) for m in maps]),
+            closed=np.array([f.residual_fraction for f in flows]),  # fracnet.trace.closed_share
             chain_permeability=hist("permeability"), shear_stress=hist("shear_stress"), dilation=hist("dilation"),
             z=np.array([run["z"] for run in runs]), width=float(width), runs=runs, maps=maps,
             seconds=float(sum(run["seconds"] for run in runs)),

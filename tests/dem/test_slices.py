@@ -6,8 +6,9 @@ millimetre of shear: the plumbing and the laws, not paper 3's figures
 import numpy as np
 import pytest
 
-from dem.lab.slices import SLICES_VERSION, SliceShear, shear_slices, slice_jobs, slice_run
+from dem.lab.slices import SLICES_VERSION, SliceShear, aperture_maps, shear_slices, slice_jobs, slice_run
 from dem.profiles import profile_z2, rough_surface
+from fracnet.aperture_map import map_permeability
 
 SIGMA_N = 5e6
 QUICK = dict(fast=True, records=3)
@@ -50,12 +51,46 @@ def test_the_slices_follow_the_surface_and_share_the_records(two):
 def test_the_map_conducts_at_least_its_slices_side_by_side(two):
     # Rayleigh: the edges across can only add conductance, so the map's a_h^3 is at
     # least the mean of the slices' chains' a_h^3 (within 2 %: the map takes the
-    # slices' apertures on bins common to both, interpolated, about a percent off
-    # each slice's own).
+    # slices' apertures on bins common to both, from the nearest bin, whose length
+    # differs by a few percent from each slice's own).
     result, _ = two
     chains = np.array([run["history"]["hydraulic_aperture"] for run in result.runs]) ** 3
     assert np.all(result.hydraulic_aperture**3 >= 0.98 * chains.mean(axis=0))
     assert np.all(result.core_permeability() == pytest.approx(result.hydraulic_aperture**3 / (12 * 0.038)))
+
+
+def _fake_run(x, aperture, z):
+    """A slice's result with one record, as slice_run returns it (for the map only)."""
+    x = np.asarray(x, dtype=float)
+    return dict(z=z, apertures=dict(x=[x.tolist()], aperture=[list(aperture)], y=[np.zeros_like(x).tolist()]))
+
+
+def test_the_map_closes_the_bins_its_slices_close():
+    # Two slices whose bins differ in spacing by 2.5 % (as two packings' do) and in
+    # count by one, every third bin closed (aperture 0) and the rest 50 um open.  A
+    # closed bin read off its centre must stay closed: the map's closed share in each
+    # row equals the slice's own within one bin of the row (a slice of 42 bins on a
+    # grid of 41 loses one).  A linear interpolant fails this (it opens the closed bins
+    # it reads a few percent off their centres).
+    rows = []
+    for count, h in ((41, 1.73e-3), (42, 1.69e-3)):
+        x = 0.86e-3 + h * np.arange(count)
+        aperture = np.where(np.arange(count) % 3 == 0, 0.0, 50e-6)
+        rows.append(_fake_run(x, aperture, z=0.01 * len(rows)))
+    (m,) = aperture_maps(rows)
+    for row, run in zip(m["aperture"], rows):
+        own = np.asarray(run["apertures"]["aperture"][0])
+        assert abs(np.sum(row <= 1e-6) - np.sum(own <= 1e-6)) <= 1
+        assert abs(np.mean(row <= 1e-6) - np.mean(own <= 1e-6)) <= 1 / len(row)
+        assert set(row) <= set(own)  # every value is one a bin of the slice had
+
+
+def test_the_maps_closed_share_is_the_slices(two):
+    result, _ = two
+    for r, m in enumerate(result.maps):
+        for row, run in zip(m["aperture"], result.runs):
+            own = np.asarray(run["apertures"]["aperture"][r])
+            assert abs(np.sum(row <= 1e-6) - np.sum(own <= 1e-6)) <= 1
 
 
 def test_a_series_resumes_from_its_record(two):
@@ -63,9 +98,35 @@ def test_a_series_resumes_from_its_record(two):
     again = shear_slices(SIGMA_N, 0.2e-3, slices=2, record=record, **QUICK)
     assert [r["seconds"] for r in again.runs] == [r["seconds"] for r in result.runs]  # read back, not re-run
     np.testing.assert_array_equal(again.permeability, result.permeability)
-    # Every other slice of a series is a series too (here: the first of two).
-    half = SliceShear.from_runs(result.runs[:1])
-    np.testing.assert_allclose(half.permeability, result.chain_permeability[0], rtol=1e-8)
+    # One slice of a series is that slice's chain.
+    one = SliceShear.from_runs(result.runs[:1])
+    np.testing.assert_allclose(one.permeability, result.chain_permeability[0], rtol=1e-8)
+
+
+def test_every_other_slice_of_a_series_is_a_series():
+    # Slices 0 and 2 of 4 stand for strips W / 2 wide: the map's rows W / 2 apart at
+    # the centres of the two halves (W / 4, 3 W / 4), the lattice W wide in all, and
+    # the chains those of the two slices.
+    four = shear_slices(SIGMA_N, 0.2e-3, slices=4, fast=True, records=2)
+    half = SliceShear.from_runs(four.runs[::2])
+    width = 0.038
+    for m, k in zip(half.maps, half.permeability):
+        np.testing.assert_allclose(m["z"], [width / 8, 5 * width / 8], rtol=1e-12)
+        flow = map_permeability(m["x"], m["z"], m["aperture"], y=m["y"])
+        assert flow.width == pytest.approx(width, rel=1e-12)
+        assert flow.permeability == k
+    np.testing.assert_array_equal(half.chain_permeability, four.chain_permeability[::2])
+    assert half.seconds == pytest.approx(four.runs[0]["seconds"] + four.runs[2]["seconds"])
+
+
+def test_workers_give_the_same_series(two):
+    # The slices are independent runs seeded by their index: on two workers the series
+    # is the one run one after another, bit for bit.
+    result, _ = two
+    parallel = shear_slices(SIGMA_N, 0.2e-3, slices=2, workers=2, **QUICK)
+    np.testing.assert_array_equal(parallel.permeability, result.permeability)
+    for a, b in zip(parallel.runs, result.runs):
+        assert a["apertures"] == b["apertures"] and a["history"] == b["history"]
 
 
 def test_bad_input():
