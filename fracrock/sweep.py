@@ -44,6 +44,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import functools
 import hashlib
 import json
 import os
@@ -51,6 +52,7 @@ import queue
 import shutil
 import sys
 import tempfile
+import threading
 import time
 import traceback
 import uuid
@@ -513,9 +515,27 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
     return SweepResult(ordered, engine, n_workers, time.perf_counter() - t0, resumed, tasks, predicted, note)
 
 
+#: Worker processes being started now, and what their start changed in this process:
+#: the environment's values before dask's nanny wrote its own (``None``: unset) and the
+#: main module's hidden ``__file__``.  The nannies of a cluster start their workers
+#: concurrently, on the cluster's event-loop thread, so the first start saves and the
+#: last one to finish restores (a start that restored on its own would put back the
+#: values another start had just written).
+_STARTS = dict(count=0, environment={}, main_file=None)
+_STARTS_LOCK = threading.Lock()
+
+
 @contextlib.contextmanager
-def _main_module_unnamed():
-    """Start worker processes without re-running the calling script.
+def _worker_start(keys: Iterable[str]):
+    """Start a worker process, and leave this process as it was before.
+
+    dask's nanny copies the variables it starts its worker with
+    (``distributed.nanny.pre-spawn-environ``, and a ``PYTHONHASHSEED`` of its own) into
+    ``os.environ`` before each start -- the cluster's first, and every restart after a
+    crash, a memory-limit kill or ``client.restart()``.  Left there they would reach every
+    process this one starts later (a serial run in a subprocess with
+    MALLOC_TRIM_THRESHOLD_ set, a program's BLAS held to one thread); the ``keys`` are put
+    back as they were once the worker has started.
 
     Workers are started with multiprocessing's "spawn", which runs the parent's main
     script again in each child (as ``__mp_main__``) when it knows its file.  A script
@@ -525,15 +545,51 @@ def _main_module_unnamed():
     pickled by cloudpickle), so its ``__file__`` is hidden while they start, as it is
     absent in Jupyter.
     """
-    main = sys.modules.get("__main__")
-    path = getattr(main, "__file__", None)
-    if path is not None:
-        del main.__file__
+    with _STARTS_LOCK:
+        if _STARTS["count"] == 0:
+            main = sys.modules.get("__main__")
+            _STARTS["main_file"] = getattr(main, "__file__", None)
+            if _STARTS["main_file"] is not None:
+                del main.__file__
+            _STARTS["environment"] = {}
+        for key in keys:
+            _STARTS["environment"].setdefault(key, os.environ.get(key))
+        _STARTS["count"] += 1
     try:
         yield
     finally:
-        if path is not None:
-            main.__file__ = path
+        with _STARTS_LOCK:
+            _STARTS["count"] -= 1
+            if _STARTS["count"] == 0:
+                for key, value in _STARTS["environment"].items():
+                    if value is None:
+                        os.environ.pop(key, None)
+                    else:
+                        os.environ[key] = value
+                if _STARTS["main_file"] is not None:
+                    sys.modules["__main__"].__file__ = _STARTS["main_file"]
+
+
+@functools.lru_cache(maxsize=None)
+def _sweep_nanny():
+    """dask's ``Nanny`` for a local cluster's workers (a class made on first use, so that
+    importing this module does not import distributed).
+
+    Its workers start with :data:`WORKER_ENVIRONMENT`, whatever this process's
+    environment says (dask lets a variable it finds there win), and every start of a
+    worker, first or restart, runs inside :func:`_worker_start`."""
+    from distributed import Nanny
+
+    class SweepNanny(Nanny):
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            self.pre_spawn_env.update(WORKER_ENVIRONMENT)
+
+        async def instantiate(self):
+            with _worker_start(self.pre_spawn_env):
+                return await super().instantiate()
+
+    return SweepNanny
 
 
 #: The environment variable that names, in the workers of a local cluster, a folder they
@@ -624,25 +680,6 @@ def worker_command(scheduler: str = "tcp://host:8786", n_workers: int | None = N
     return " ".join(words)
 
 
-@contextlib.contextmanager
-def _spawn_environment(forced: Mapping[str, str], keys: Iterable[str]):
-    """Start worker processes with ``forced`` in the environment, and leave this
-    process's environment as it was: dask's nanny copies the variables it starts workers
-    with (``distributed.nanny.pre-spawn-environ``) into ``os.environ``, where they would
-    reach every process this one starts later (a serial run in a subprocess with
-    MALLOC_TRIM_THRESHOLD_ set, a fresh cluster's workers with these threads)."""
-    saved = {key: os.environ.get(key) for key in set(forced) | set(keys)}
-    os.environ.update(forced)
-    try:
-        yield
-    finally:
-        for key, value in saved.items():
-            if value is None:
-                os.environ.pop(key, None)
-            else:
-                os.environ[key] = value
-
-
 def _running(n_workers: int) -> bool:
     """Whether this process already runs a local cluster of ``n_workers`` workers."""
     entry = _LOCAL.get(n_workers)
@@ -661,17 +698,16 @@ def _local_client(n_workers: int):
         return _LOCAL[n_workers]
     # The workers' environment is set before they start (dask's nanny spawns them with
     # `pre-spawn-environ`; a variable it finds in this process's environment wins, which
-    # is why the thread counts are put there while the workers start).
+    # is why the nanny puts the thread counts back in).
     spawn = dict(dask.config.get("distributed.nanny.pre-spawn-environ"), **WORKER_MALLOC, **WORKER_ENVIRONMENT)
     settings = dict(LOCAL_CLUSTER_CONFIG, **{"distributed.nanny.pre-spawn-environ": spawn})
     # A folder all the workers see, for what runs can share (SCRATCH_VARIABLE).
     scratch = tempfile.mkdtemp(prefix="fracrock-sweep-")
     cluster = None
     try:
-        # (dask's nanny also gives its workers a fixed PYTHONHASHSEED, in os.environ too.)
-        with _main_module_unnamed(), _spawn_environment(WORKER_ENVIRONMENT, [*spawn, "PYTHONHASHSEED"]), \
-                dask.config.set(settings):
+        with dask.config.set(settings):
             cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                                   worker_class=_sweep_nanny(),
                                    dashboard_address=None, silence_logs=logging.CRITICAL,
                                    env=dict(WORKER_ENVIRONMENT, **{SCRATCH_VARIABLE: scratch}))
         client = Client(cluster)

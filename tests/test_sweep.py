@@ -170,6 +170,30 @@ def test_workers_start_with_one_blas_thread_and_a_kept_heap_and_leave_this_envir
     assert set(found["changed"]) <= {"__DASK_PARENT_PID"}
 
 
+def test_a_restarted_worker_starts_as_the_first_and_leaves_this_environment_alone():
+    # dask's nanny writes its workers' variables into this process's environment at every
+    # start of a worker, restarts too (a crash, a memory-limit kill, client.restart()):
+    # after the restart they must be gone again, and the new worker must start as the
+    # first did (one BLAS thread, the kept heap).
+    code = ("import sys, os, json; sys.path.insert(0, %r); import fracrock.sweep as s; "
+            "from tests.sweep_functions import blas_threads, environment_variable; "
+            "before = dict(os.environ); "
+            "client = s._local_client(1)['client']; "
+            "client.restart(); "
+            "changed = sorted(k for k in set(before) | set(os.environ) if before.get(k) != os.environ.get(k)); "
+            "trim = client.submit(environment_variable, 'MALLOC_TRIM_THRESHOLD_', pure=False).result(); "
+            "blas = client.submit(blas_threads, pure=False).result(); "
+            "print(json.dumps(dict(trim=trim['value'], blas=blas, changed=changed)))"
+            ) % str(Path(__file__).parents[1])
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MALLOC_") and k != "PYTHONHASHSEED"}
+    env.update(OPENBLAS_NUM_THREADS="2")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+    found = json.loads(out.stdout.strip().splitlines()[-1])
+    assert set(found["changed"]) <= {"__DASK_PARENT_PID"}
+    assert found["trim"] == sweep_module.WORKER_MALLOC["MALLOC_TRIM_THRESHOLD_"]
+    assert found["blas"]["variables"]["OPENBLAS_NUM_THREADS"] == "1" and found["blas"]["threads"] in (1, None)
+
+
 def test_runs_say_where_their_time_went(tmp_path):
     record = tmp_path / "runs.jsonl"
     t0 = time.time()
