@@ -49,6 +49,7 @@ import hashlib
 import json
 import os
 import queue
+import shlex
 import shutil
 import sys
 import tempfile
@@ -658,15 +659,19 @@ WORKER_MALLOC = {"MALLOC_MMAP_THRESHOLD_": str(32 * 2**20), "MALLOC_TRIM_THRESHO
 
 
 def worker_command(scheduler: str = "tcp://host:8786", n_workers: int | None = None) -> str:
-    """The shell command that starts ``n_workers`` dask worker processes (default: one
-    per core) for sweeps on the cluster at ``scheduler``, as a local cluster's workers
-    run: one thread each, the kernels' thread pools held to one thread and glibc's heap
-    kept (:data:`WORKER_ENVIRONMENT`, :data:`WORKER_MALLOC`, set before the worker
-    imports numpy), the profiler and the memory check as :data:`LOCAL_CLUSTER_CONFIG`
-    sets them (as ``DASK_...`` variables).  The scheduler's own settings (worker
-    saturation 1, no work stealing) belong to ``dask scheduler``: the same variables
-    given to it.  For example ``DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False
-    NUMBA_NUM_THREADS=1 ... dask worker tcp://host:8786 --nworkers 16 --nthreads 1``."""
+    """The shell command that starts ``n_workers`` dask worker processes for sweeps on
+    the cluster at ``scheduler``, as a local cluster's workers run: one thread each, the
+    kernels' thread pools held to one thread and glibc's heap kept
+    (:data:`WORKER_ENVIRONMENT`, :data:`WORKER_MALLOC`, set before the worker imports
+    numpy), the profiler and the memory check as :data:`LOCAL_CLUSTER_CONFIG` sets them
+    (as ``DASK_...`` variables).  The scheduler's own settings (worker saturation 1, no
+    work stealing) belong to ``dask scheduler``: the same variables given to it.
+
+    Without ``n_workers`` the command says ``--nworkers -1``: dask then starts one worker
+    per core of the host the command runs on (the process that prints the command often
+    runs elsewhere, on a login node with other cores).  The address and the values are
+    quoted for a POSIX shell.  For example ``DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False
+    NUMBA_NUM_THREADS=1 ... dask worker tcp://host:8786 --nworkers -1 --nthreads 1``."""
     if not isinstance(scheduler, str) or not scheduler:
         raise ValueError(f"scheduler must be an address such as 'tcp://host:8786', got {scheduler!r}")
     if n_workers is not None and (isinstance(n_workers, bool) or int(n_workers) != n_workers or n_workers < 1):
@@ -675,8 +680,10 @@ def worker_command(scheduler: str = "tcp://host:8786", n_workers: int | None = N
     for key, value in LOCAL_CLUSTER_CONFIG.items():
         # dask reads DASK_A__B_C as the key a.b-c (it takes _ and - in a key as one).
         variables["DASK_" + key.upper().replace(".", "__").replace("-", "_")] = str(value)
-    words = [f"{name}={value}" for name, value in variables.items()]
-    words += ["dask", "worker", scheduler, "--nworkers", str(n_workers or os.cpu_count() or 1), "--nthreads", "1"]
+    words = [f"{name}={shlex.quote(value)}" for name, value in variables.items()]
+    # -1: dask's "CPU_COUNT + 1 + nworkers", one worker per core where the workers run.
+    words += ["dask", "worker", shlex.quote(scheduler), "--nworkers", str(-1 if n_workers is None else int(n_workers)),
+              "--nthreads", "1"]
     return " ".join(words)
 
 

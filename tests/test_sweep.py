@@ -2,6 +2,7 @@
 
 import json
 import os
+import shlex
 import signal
 import subprocess
 import sys
@@ -315,6 +316,14 @@ def test_worker_command_starts_workers_as_a_local_cluster_starts_them(tmp_path):
         sweep_module.worker_command("tcp://127.0.0.1:8786", n_workers=0)
     with pytest.raises(ValueError, match="scheduler must be an address"):
         sweep_module.worker_command("")
+    # Without n_workers, dask counts the cores where the workers run, not where the
+    # command was printed; a shell reads the address back as one word, whatever it holds.
+    words = shlex.split(sweep_module.worker_command("tcp://[::1]:8786 ; echo x"))
+    assert words[words.index("worker") + 1] == "tcp://[::1]:8786 ; echo x"
+    assert words[words.index("--nworkers") + 1] == "-1"
+    assert "DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False" in words
+    words = shlex.split(sweep_module.worker_command("tcp://h:1", n_workers=3))
+    assert words[words.index("--nworkers") + 1] == "3"
     address_file = tmp_path / "scheduler.json"
     env = {k: v for k, v in os.environ.items() if not k.startswith("MALLOC_")}
     env.update(OPENBLAS_NUM_THREADS="2", PYTHONPATH=os.pathsep.join([str(Path(__file__).parents[1]),
