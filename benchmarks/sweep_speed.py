@@ -2,7 +2,7 @@
 
 Run:  python benchmarks/sweep_speed.py [--workers 1 2] [--repeats 2] [--skip-lab]
                                       [--tutorial05 [--full] [--paper-size-record FILE]]
-                                      [--serial-heap] [--skip-empty]
+                                      [--serial-heap (with --workers 1 ...)] [--skip-empty]
 
 A local cluster's workers keep glibc's freed heap (``fracrock.sweep.WORKER_MALLOC``),
 a serial sweep runs with glibc's defaults: ``--serial-heap`` also runs the serial
@@ -304,6 +304,11 @@ def main():
                         "(fracrock.sweep.WORKER_MALLOC) and give the speed-up against it too")
     parser.add_argument("--skip-empty", action="store_true", help="leave out the engine's cost per run")
     args = parser.parse_args()
+    if args.serial_heap and args.workers[0] != 1:
+        # The heap-kept configuration is the serial one (a process of its own with
+        # WORKER_MALLOC); on a cluster those settings are the workers' already.
+        parser.error(f"--serial-heap compares against the serial run, so --workers must start with 1, "
+                     f"got --workers {' '.join(map(str, args.workers))}")
     print(f"{os.cpu_count()} cores; load average {os.getloadavg()[0]:.2f}")
     n = args.overhead_runs
     cases = dict(CASES)
