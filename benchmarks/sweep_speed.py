@@ -7,8 +7,9 @@ Run:  python benchmarks/sweep_speed.py [--workers 1 2] [--repeats 2] [--skip-lab
 A local cluster's workers keep glibc's freed heap (``fracrock.sweep.WORKER_MALLOC``),
 a serial sweep runs with glibc's defaults: ``--serial-heap`` also runs the serial
 configuration with the workers' settings, so that the speed-up is given against both
-(paper 1's runs, allocation-heavy, take 0-12 % less CPU with them; the lab tests
-allocate almost nothing and do not change).
+(paper 1's Table 3, allocation-heavy, faults 0-180 pages instead of 19,000-21,000 with
+them, its CPU the same within the noise: 0.60-0.74 s against 0.62-0.74 s at load 4-5;
+the lab tests allocate almost nothing and do not change).
 
 * ``paper1-table3`` in full (5 block counts x 5 realizations, each realization one
   network solved in both directions: 25 runs, 50 solves), through

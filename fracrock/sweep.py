@@ -617,8 +617,8 @@ _LOCAL = {}
 # runs of unequal length (a lab series) share out evenly instead of queueing two
 # deep behind a long one.
 # The cluster's own housekeeping, quieter: an idle 2-worker cluster took 112 ms of
-# CPU a second (8 % of this machine's two cores, taken from the runs) with dask's
-# defaults, 17-20 ms with these.  Off: the workers' statistical profiler (it samples
+# CPU a second (6 % of this machine's two cores, taken from the runs) with dask's
+# defaults, 10-25 ms with these (2 s windows, at load 3 and at load 10).  Off: the workers' statistical profiler (it samples
 # every thread's stack every 10 ms, for the dashboard) and work stealing (with
 # saturation 1 the tasks wait on the scheduler, and there is nothing to steal).
 # Slower: the event-loop watchdog's tick (20 ms -> 1 s), the workers' memory check
@@ -647,9 +647,10 @@ WORKER_ENVIRONMENT = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLA
 #: faulted in anew: paper 1's 10212-block realization took 3500 or 5085 page faults a run
 #: (which of the two depends on where address-space randomisation puts its big arrays
 #: against the 2 MiB transparent huge pages: a process that imports distributed
-#: mostly got 5085), and 2-6 with these settings; paper 1's Table 3 serially 19,000-21,000
-#: faults, 0-180 with them, for about 5 % less CPU (0.60-0.74 s against 0.62-0.74 s at
-#: load 4-5, where the noise is as large; ``benchmarks/worker_cpu.py``).  dask's own
+#: mostly got 5085), and 2-3 with these settings (``benchmarks/worker_cpu.py``); paper 1's
+#: Table 3 serially 19,000-21,000 faults, 0-180 with them, its CPU the same within the
+#: noise (0.60-0.74 s with them, 0.62-0.74 s without, at load 4-5;
+#: ``benchmarks/sweep_speed.py --serial-heap``).  dask's own
 #: default, MALLOC_TRIM_THRESHOLD_=65536 (hand memory back at once, so that its memory
 #: monitor sees it go), cost the largest realization 12,000-18,000 faults and 15-30 %
 #: more CPU than a serial run.  A worker then holds on to the
