@@ -526,9 +526,9 @@ _STARTS = dict(count=0, environment={}, main_file=None)
 _STARTS_LOCK = threading.Lock()
 
 
-@contextlib.contextmanager
-def _worker_start(keys: Iterable[str]):
-    """Start a worker process, and leave this process as it was before.
+def _worker_start(keys: Iterable[str]) -> Callable[[], None]:
+    """Begin the start of a worker process; returns the function that ends it, leaving
+    this process as it was before (only the first call of it does anything).
 
     dask's nanny copies the variables it starts its worker with
     (``distributed.nanny.pre-spawn-environ``, and a ``PYTHONHASHSEED`` of its own) into
@@ -536,7 +536,7 @@ def _worker_start(keys: Iterable[str]):
     crash, a memory-limit kill or ``client.restart()``.  Left there they would reach every
     process this one starts later (a serial run in a subprocess with
     MALLOC_TRIM_THRESHOLD_ set, a program's BLAS held to one thread); the ``keys`` are put
-    back as they were once the worker has started.
+    back as they were when the start ends.
 
     Workers are started with multiprocessing's "spawn", which runs the parent's main
     script again in each child (as ``__mp_main__``) when it knows its file.  A script
@@ -556,10 +556,14 @@ def _worker_start(keys: Iterable[str]):
         for key in keys:
             _STARTS["environment"].setdefault(key, os.environ.get(key))
         _STARTS["count"] += 1
-    try:
-        yield
-    finally:
+    ended = False
+
+    def end() -> None:
+        nonlocal ended
         with _STARTS_LOCK:
+            if ended:
+                return
+            ended = True
             _STARTS["count"] -= 1
             if _STARTS["count"] == 0:
                 for key, value in _STARTS["environment"].items():
@@ -570,6 +574,8 @@ def _worker_start(keys: Iterable[str]):
                 if _STARTS["main_file"] is not None:
                     sys.modules["__main__"].__file__ = _STARTS["main_file"]
 
+    return end
+
 
 @functools.lru_cache(maxsize=None)
 def _sweep_nanny():
@@ -578,7 +584,12 @@ def _sweep_nanny():
 
     Its workers start with :data:`WORKER_ENVIRONMENT`, whatever this process's
     environment says (dask lets a variable it finds there win), and every start of a
-    worker, first or restart, runs inside :func:`_worker_start`."""
+    worker, first or restart, is one :func:`_worker_start`.  It ends as soon as the
+    worker's process exists (spawn copies the environment when it forks): the nanny's
+    own start ends later, once the new worker has reported back to it, after the
+    scheduler has seen it -- after ``client.restart()`` has returned."""
+    import asyncio
+
     from distributed import Nanny
 
     class SweepNanny(Nanny):
@@ -586,9 +597,25 @@ def _sweep_nanny():
             super().__init__(*args, **kwargs)
             self.pre_spawn_env.update(WORKER_ENVIRONMENT)
 
+        def _worker_forked(self) -> bool:
+            # self.process: dask's WorkerProcess; its .process: the AsyncProcess of this
+            # start (a new one each start), whose pid is set once the fork is done.
+            process = getattr(self.process, "process", None)
+            return process is not None and process.pid is not None
+
+        async def _end_when_forked(self, end) -> None:
+            while not self._worker_forked():
+                await asyncio.sleep(0.005)
+            end()
+
         async def instantiate(self):
-            with _worker_start(self.pre_spawn_env):
+            end = _worker_start(self.pre_spawn_env)
+            watch = asyncio.ensure_future(self._end_when_forked(end))
+            try:
                 return await super().instantiate()
+            finally:
+                watch.cancel()
+                end()
 
     return SweepNanny
 
