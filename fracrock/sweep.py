@@ -44,13 +44,16 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import functools
 import hashlib
 import json
 import os
 import queue
+import shlex
 import shutil
 import sys
 import tempfile
+import threading
 import time
 import traceback
 import uuid
@@ -513,9 +516,27 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
     return SweepResult(ordered, engine, n_workers, time.perf_counter() - t0, resumed, tasks, predicted, note)
 
 
-@contextlib.contextmanager
-def _main_module_unnamed():
-    """Start worker processes without re-running the calling script.
+#: Worker processes being started now, and what their start changed in this process:
+#: the environment's values before dask's nanny wrote its own (``None``: unset) and the
+#: main module's hidden ``__file__``.  The nannies of a cluster start their workers
+#: concurrently, on the cluster's event-loop thread, so the first start saves and the
+#: last one to finish restores (a start that restored on its own would put back the
+#: values another start had just written).
+_STARTS = dict(count=0, environment={}, main_file=None)
+_STARTS_LOCK = threading.Lock()
+
+
+def _worker_start(keys: Iterable[str]) -> Callable[[], None]:
+    """Begin the start of a worker process; returns the function that ends it, leaving
+    this process as it was before (only the first call of it does anything).
+
+    dask's nanny copies the variables it starts its worker with
+    (``distributed.nanny.pre-spawn-environ``, and a ``PYTHONHASHSEED`` of its own) into
+    ``os.environ`` before each start -- the cluster's first, and every restart after a
+    crash, a memory-limit kill or ``client.restart()``.  Left there they would reach every
+    process this one starts later (a serial run in a subprocess with
+    MALLOC_TRIM_THRESHOLD_ set, a program's BLAS held to one thread); the ``keys`` are put
+    back as they were when the start ends.
 
     Workers are started with multiprocessing's "spawn", which runs the parent's main
     script again in each child (as ``__mp_main__``) when it knows its file.  A script
@@ -525,15 +546,78 @@ def _main_module_unnamed():
     pickled by cloudpickle), so its ``__file__`` is hidden while they start, as it is
     absent in Jupyter.
     """
-    main = sys.modules.get("__main__")
-    path = getattr(main, "__file__", None)
-    if path is not None:
-        del main.__file__
-    try:
-        yield
-    finally:
-        if path is not None:
-            main.__file__ = path
+    with _STARTS_LOCK:
+        if _STARTS["count"] == 0:
+            main = sys.modules.get("__main__")
+            _STARTS["main_file"] = getattr(main, "__file__", None)
+            if _STARTS["main_file"] is not None:
+                del main.__file__
+            _STARTS["environment"] = {}
+        for key in keys:
+            _STARTS["environment"].setdefault(key, os.environ.get(key))
+        _STARTS["count"] += 1
+    ended = False
+
+    def end() -> None:
+        nonlocal ended
+        with _STARTS_LOCK:
+            if ended:
+                return
+            ended = True
+            _STARTS["count"] -= 1
+            if _STARTS["count"] == 0:
+                for key, value in _STARTS["environment"].items():
+                    if value is None:
+                        os.environ.pop(key, None)
+                    else:
+                        os.environ[key] = value
+                if _STARTS["main_file"] is not None:
+                    sys.modules["__main__"].__file__ = _STARTS["main_file"]
+
+    return end
+
+
+@functools.lru_cache(maxsize=None)
+def _sweep_nanny():
+    """dask's ``Nanny`` for a local cluster's workers (a class made on first use, so that
+    importing this module does not import distributed).
+
+    Its workers start with :data:`WORKER_ENVIRONMENT`, whatever this process's
+    environment says (dask lets a variable it finds there win), and every start of a
+    worker, first or restart, is one :func:`_worker_start`.  It ends as soon as the
+    worker's process exists (spawn copies the environment when it forks): the nanny's
+    own start ends later, once the new worker has reported back to it, after the
+    scheduler has seen it -- after ``client.restart()`` has returned."""
+    import asyncio
+
+    from distributed import Nanny
+
+    class SweepNanny(Nanny):
+        def __init__(self, *args, **kwargs):
+            super().__init__(*args, **kwargs)
+            self.pre_spawn_env.update(WORKER_ENVIRONMENT)
+
+        def _worker_forked(self) -> bool:
+            # self.process: dask's WorkerProcess; its .process: the AsyncProcess of this
+            # start (a new one each start), whose pid is set once the fork is done.
+            process = getattr(self.process, "process", None)
+            return process is not None and process.pid is not None
+
+        async def _end_when_forked(self, end) -> None:
+            while not self._worker_forked():
+                await asyncio.sleep(0.005)
+            end()
+
+        async def instantiate(self):
+            end = _worker_start(self.pre_spawn_env)
+            watch = asyncio.ensure_future(self._end_when_forked(end))
+            try:
+                return await super().instantiate()
+            finally:
+                watch.cancel()
+                end()
+
+    return SweepNanny
 
 
 #: The environment variable that names, in the workers of a local cluster, a folder they
@@ -560,8 +644,8 @@ _LOCAL = {}
 # runs of unequal length (a lab series) share out evenly instead of queueing two
 # deep behind a long one.
 # The cluster's own housekeeping, quieter: an idle 2-worker cluster took 112 ms of
-# CPU a second (8 % of this machine's two cores, taken from the runs) with dask's
-# defaults, 17-20 ms with these.  Off: the workers' statistical profiler (it samples
+# CPU a second (6 % of this machine's two cores, taken from the runs) with dask's
+# defaults, 10-25 ms with these (2 s windows, at load 3 and at load 10).  Off: the workers' statistical profiler (it samples
 # every thread's stack every 10 ms, for the dashboard) and work stealing (with
 # saturation 1 the tasks wait on the scheduler, and there is nothing to steal).
 # Slower: the event-loop watchdog's tick (20 ms -> 1 s), the workers' memory check
@@ -590,9 +674,10 @@ WORKER_ENVIRONMENT = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLA
 #: faulted in anew: paper 1's 10212-block realization took 3500 or 5085 page faults a run
 #: (which of the two depends on where address-space randomisation puts its big arrays
 #: against the 2 MiB transparent huge pages: a process that imports distributed
-#: mostly got 5085), and 2-6 with these settings; paper 1's Table 3 serially 19,000-21,000
-#: faults, 0-180 with them, for about 5 % less CPU (0.60-0.74 s against 0.62-0.74 s at
-#: load 4-5, where the noise is as large; ``benchmarks/worker_cpu.py``).  dask's own
+#: mostly got 5085), and 2-3 with these settings (``benchmarks/worker_cpu.py``); paper 1's
+#: Table 3 serially 19,000-21,000 faults, 0-180 with them, its CPU the same within the
+#: noise (0.60-0.74 s with them, 0.62-0.74 s without, at load 4-5;
+#: ``benchmarks/sweep_speed.py --serial-heap``).  dask's own
 #: default, MALLOC_TRIM_THRESHOLD_=65536 (hand memory back at once, so that its memory
 #: monitor sees it go), cost the largest realization 12,000-18,000 faults and 15-30 %
 #: more CPU than a serial run.  A worker then holds on to the
@@ -602,15 +687,19 @@ WORKER_MALLOC = {"MALLOC_MMAP_THRESHOLD_": str(32 * 2**20), "MALLOC_TRIM_THRESHO
 
 
 def worker_command(scheduler: str = "tcp://host:8786", n_workers: int | None = None) -> str:
-    """The shell command that starts ``n_workers`` dask worker processes (default: one
-    per core) for sweeps on the cluster at ``scheduler``, as a local cluster's workers
-    run: one thread each, the kernels' thread pools held to one thread and glibc's heap
-    kept (:data:`WORKER_ENVIRONMENT`, :data:`WORKER_MALLOC`, set before the worker
-    imports numpy), the profiler and the memory check as :data:`LOCAL_CLUSTER_CONFIG`
-    sets them (as ``DASK_...`` variables).  The scheduler's own settings (worker
-    saturation 1, no work stealing) belong to ``dask scheduler``: the same variables
-    given to it.  For example ``DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False
-    NUMBA_NUM_THREADS=1 ... dask worker tcp://host:8786 --nworkers 16 --nthreads 1``."""
+    """The shell command that starts ``n_workers`` dask worker processes for sweeps on
+    the cluster at ``scheduler``, as a local cluster's workers run: one thread each, the
+    kernels' thread pools held to one thread and glibc's heap kept
+    (:data:`WORKER_ENVIRONMENT`, :data:`WORKER_MALLOC`, set before the worker imports
+    numpy), the profiler and the memory check as :data:`LOCAL_CLUSTER_CONFIG` sets them
+    (as ``DASK_...`` variables).  The scheduler's own settings (worker saturation 1, no
+    work stealing) belong to ``dask scheduler``: the same variables given to it.
+
+    Without ``n_workers`` the command says ``--nworkers -1``: dask then starts one worker
+    per core of the host the command runs on (the process that prints the command often
+    runs elsewhere, on a login node with other cores).  The address and the values are
+    quoted for a POSIX shell.  For example ``DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED=False
+    NUMBA_NUM_THREADS=1 ... dask worker tcp://host:8786 --nworkers -1 --nthreads 1``."""
     if not isinstance(scheduler, str) or not scheduler:
         raise ValueError(f"scheduler must be an address such as 'tcp://host:8786', got {scheduler!r}")
     if n_workers is not None and (isinstance(n_workers, bool) or int(n_workers) != n_workers or n_workers < 1):
@@ -619,28 +708,11 @@ def worker_command(scheduler: str = "tcp://host:8786", n_workers: int | None = N
     for key, value in LOCAL_CLUSTER_CONFIG.items():
         # dask reads DASK_A__B_C as the key a.b-c (it takes _ and - in a key as one).
         variables["DASK_" + key.upper().replace(".", "__").replace("-", "_")] = str(value)
-    words = [f"{name}={value}" for name, value in variables.items()]
-    words += ["dask", "worker", scheduler, "--nworkers", str(n_workers or os.cpu_count() or 1), "--nthreads", "1"]
+    words = [f"{name}={shlex.quote(value)}" for name, value in variables.items()]
+    # -1: dask's "CPU_COUNT + 1 + nworkers", one worker per core where the workers run.
+    words += ["dask", "worker", shlex.quote(scheduler), "--nworkers", str(-1 if n_workers is None else int(n_workers)),
+              "--nthreads", "1"]
     return " ".join(words)
-
-
-@contextlib.contextmanager
-def _spawn_environment(forced: Mapping[str, str], keys: Iterable[str]):
-    """Start worker processes with ``forced`` in the environment, and leave this
-    process's environment as it was: dask's nanny copies the variables it starts workers
-    with (``distributed.nanny.pre-spawn-environ``) into ``os.environ``, where they would
-    reach every process this one starts later (a serial run in a subprocess with
-    MALLOC_TRIM_THRESHOLD_ set, a fresh cluster's workers with these threads)."""
-    saved = {key: os.environ.get(key) for key in set(forced) | set(keys)}
-    os.environ.update(forced)
-    try:
-        yield
-    finally:
-        for key, value in saved.items():
-            if value is None:
-                os.environ.pop(key, None)
-            else:
-                os.environ[key] = value
 
 
 def _running(n_workers: int) -> bool:
@@ -661,17 +733,16 @@ def _local_client(n_workers: int):
         return _LOCAL[n_workers]
     # The workers' environment is set before they start (dask's nanny spawns them with
     # `pre-spawn-environ`; a variable it finds in this process's environment wins, which
-    # is why the thread counts are put there while the workers start).
+    # is why the nanny puts the thread counts back in).
     spawn = dict(dask.config.get("distributed.nanny.pre-spawn-environ"), **WORKER_MALLOC, **WORKER_ENVIRONMENT)
     settings = dict(LOCAL_CLUSTER_CONFIG, **{"distributed.nanny.pre-spawn-environ": spawn})
     # A folder all the workers see, for what runs can share (SCRATCH_VARIABLE).
     scratch = tempfile.mkdtemp(prefix="fracrock-sweep-")
     cluster = None
     try:
-        # (dask's nanny also gives its workers a fixed PYTHONHASHSEED, in os.environ too.)
-        with _main_module_unnamed(), _spawn_environment(WORKER_ENVIRONMENT, [*spawn, "PYTHONHASHSEED"]), \
-                dask.config.set(settings):
+        with dask.config.set(settings):
             cluster = LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                                   worker_class=_sweep_nanny(),
                                    dashboard_address=None, silence_logs=logging.CRITICAL,
                                    env=dict(WORKER_ENVIRONMENT, **{SCRATCH_VARIABLE: scratch}))
         client = Client(cluster)
