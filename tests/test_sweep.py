@@ -144,6 +144,16 @@ def test_a_killed_sweep_resumes_where_it_stopped(tmp_path):
     assert len({line["key"] for line in lines}) == len(params) == len(lines)
 
 
+def _json_from_a_shell(code: str, **variables) -> dict:
+    """Run ``code`` in a fresh Python whose environment is this one without glibc's
+    ``MALLOC_*`` settings and ``PYTHONHASHSEED``, plus ``variables`` (as a user's shell
+    would set them), and return the JSON object its last line prints."""
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MALLOC_") and k != "PYTHONHASHSEED"}
+    env.update(variables)
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
 def test_workers_start_with_one_blas_thread_and_a_kept_heap_and_leave_this_environment_alone():
     # A shell's OPENBLAS_NUM_THREADS=2 must not reach the workers' BLAS (it is read once,
     # when a worker imports numpy, before dask sets the variables it was given); the
@@ -159,10 +169,7 @@ def test_workers_start_with_one_blas_thread_and_a_kept_heap_and_leave_this_envir
             "changed = sorted(k for k in set(before) | set(os.environ) if before.get(k) != os.environ.get(k)); "
             "print(json.dumps(dict(malloc=[x['value'] for x in r.results], blas=b, changed=changed)))"
             ) % str(Path(__file__).parents[1])
-    env = {k: v for k, v in os.environ.items() if not k.startswith("MALLOC_") and k != "PYTHONHASHSEED"}
-    env.update(OPENBLAS_NUM_THREADS="2", OMP_NUM_THREADS="2")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
-    found = json.loads(out.stdout.strip().splitlines()[-1])
+    found = _json_from_a_shell(code, OPENBLAS_NUM_THREADS="2", OMP_NUM_THREADS="2")
     malloc = sweep_module.WORKER_MALLOC
     assert found["malloc"] == [malloc["MALLOC_TRIM_THRESHOLD_"], malloc["MALLOC_MMAP_THRESHOLD_"]]
     assert found["blas"]["variables"] == dict(OPENBLAS_NUM_THREADS="1", OMP_NUM_THREADS="1", NUMBA_NUM_THREADS="1")
@@ -186,10 +193,7 @@ def test_a_restarted_worker_starts_as_the_first_and_leaves_this_environment_alon
             "blas = client.submit(blas_threads, pure=False).result(); "
             "print(json.dumps(dict(trim=trim['value'], blas=blas, changed=changed)))"
             ) % str(Path(__file__).parents[1])
-    env = {k: v for k, v in os.environ.items() if not k.startswith("MALLOC_") and k != "PYTHONHASHSEED"}
-    env.update(OPENBLAS_NUM_THREADS="2")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=True)
-    found = json.loads(out.stdout.strip().splitlines()[-1])
+    found = _json_from_a_shell(code, OPENBLAS_NUM_THREADS="2")
     assert set(found["changed"]) <= {"__DASK_PARENT_PID"}
     assert found["trim"] == sweep_module.WORKER_MALLOC["MALLOC_TRIM_THRESHOLD_"]
     assert found["blas"]["variables"]["OPENBLAS_NUM_THREADS"] == "1" and found["blas"]["threads"] in (1, None)
