@@ -236,6 +236,20 @@ def nested_dissection(xy, edges) -> np.ndarray:
     Any graph gets a valid permutation; the fill is small where the graph is nearly
     planar and its edges short against the domain (fracture networks, meshes).
     """
+    return dissection_tree(xy, edges)[0]
+
+
+def dissection_tree(xy, edges):
+    """:func:`nested_dissection` with the tree of the dissection: ``(perm, front)``.
+
+    ``front[i]`` names the cell of the tree to which node ``i`` belongs, in heap
+    numbering: 1 is the whole domain (its separator is the first cut's), the cells of
+    ``c`` are ``2 c`` and ``2 c + 1``, so that ``front >> 1`` is the parent and
+    ``bit_length(front) - 1`` the level.  A node of the separator of level ``k`` belongs
+    to the cell of level ``k`` it separates; the other nodes to their leaf cell.  Every
+    edge joins two nodes of one cell or a node to a node of one of its cell's ancestors
+    (what a separator means), which :mod:`fracnet.multifrontal` relies on (and checks).
+    """
     xy = np.asarray(xy, dtype=float)
     if xy.ndim != 2 or xy.shape[1] != 2:
         raise ValueError(f"xy must have shape (n, 2), got {xy.shape}")
@@ -249,7 +263,7 @@ def nested_dissection(xy, edges) -> np.ndarray:
     if not np.all(np.isfinite(xy)):
         raise ValueError("xy must be finite")
     if n <= LEAF_NODES:
-        return np.arange(n, dtype=np.int64)
+        return np.arange(n, dtype=np.int64), np.ones(n, dtype=np.int64)
 
     # 1-2. Morton codes; `depth` cut levels, the bits of a code, level 0 cuts first.
     code, depth = _morton_codes(xy)
@@ -309,4 +323,9 @@ def nested_dissection(xy, edges) -> np.ndarray:
     key = ((code >> rest) << rest) | ((np.uint64(1) << rest) - np.uint64(1))
     # depth <= 40 < 64: six bits hold (63 - level) below the key's bits.
     key = (key << np.uint64(6)) | (np.uint64(63) - separator.astype(np.uint64))
-    return np.argsort(key).astype(np.int64)
+    perm = np.argsort(key).astype(np.int64)
+    # The tree: a separator node of level k in the cell of its first k bits, the others
+    # in their leaf cell (level `cuts`), numbered 2**level + the cell's bits.
+    level = np.minimum(separator, cuts)
+    front = (code >> (depth - level).astype(np.uint64)).astype(np.int64) | (np.int64(1) << level)
+    return perm, front

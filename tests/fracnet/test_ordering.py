@@ -12,7 +12,7 @@ import scipy.sparse.linalg as spla
 import fracnet as fn
 from fracnet import direct
 from fracnet.direct import available_backends, factorize
-from fracnet.ordering import LEAF_NODES, nested_dissection
+from fracnet.ordering import LEAF_NODES, dissection_tree, nested_dissection
 
 INSTALLED = available_backends()
 
@@ -49,6 +49,29 @@ def fill(A, perm=None, spec="NATURAL"):
 
 def is_permutation(p, n):
     return p.shape == (n,) and np.array_equal(np.sort(p), np.arange(n))
+
+
+def test_dissection_tree_nests_every_edge_and_is_post_ordered():
+    """``dissection_tree`` returns ``nested_dissection``'s permutation and a tree in
+    which every edge joins a cell's front to itself or to an ancestor's separator (the
+    definition of a separator), and every cell comes after its whole subtree in the
+    permutation (a post-order).  A separator that missed a cut edge, or separator nodes
+    named as nodes of a leaf cell (tried: an edge then joins two sibling cells), break
+    the first; an ordering that put a separator before its cell's nodes, the second."""
+    xy, edges = shuffled_grid(60, 45, seed=3)
+    perm, front = dissection_tree(xy, edges)
+    assert np.array_equal(perm, nested_dissection(xy, edges))
+    level = np.frexp(front.astype(float))[1] - 1
+    assert level.max() >= 6  # several levels of cuts, not one cell
+    a, b = edges[:, 0], edges[:, 1]
+    outer, inner = np.where(level[a] <= level[b], a, b), np.where(level[a] <= level[b], b, a)
+    shift = level[inner] - level[outer]
+    assert np.all(front[inner] >> shift == front[outer])
+    # Post-order: each node comes after every node of a descendant cell.
+    position = np.empty(len(perm), dtype=np.int64)
+    position[perm] = np.arange(len(perm))
+    strictly_outer = shift > 0
+    assert np.all(position[outer[strictly_outer]] > position[inner[strictly_outer]])
 
 
 def test_orders_a_grid_with_nested_dissection_fill():
