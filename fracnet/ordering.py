@@ -236,7 +236,7 @@ def nested_dissection(xy, edges) -> np.ndarray:
     Any graph gets a valid permutation; the fill is small where the graph is nearly
     planar and its edges short against the domain (fracture networks, meshes).
     """
-    return dissection_tree(xy, edges)[0]
+    return _dissect(xy, edges, tree=False)
 
 
 def dissection_tree(xy, edges):
@@ -248,8 +248,15 @@ def dissection_tree(xy, edges):
     ``bit_length(front) - 1`` the level.  A node of the separator of level ``k`` belongs
     to the cell of level ``k`` it separates; the other nodes to their leaf cell.  Every
     edge joins two nodes of one cell or a node to a node of one of its cell's ancestors
-    (what a separator means), which :mod:`fracnet.multifrontal` relies on (and checks).
+    (what a separator means), which the multifrontal factorisation of
+    ``benchmarks/multifrontal_numpy.py`` relies on (and checks).
     """
+    return _dissect(xy, edges, tree=True)
+
+
+def _dissect(xy, edges, tree: bool):
+    """The work of :func:`nested_dissection` (``tree`` False: the permutation) and
+    :func:`dissection_tree` (True: ``(perm, front)``)."""
     xy = np.asarray(xy, dtype=float)
     if xy.ndim != 2 or xy.shape[1] != 2:
         raise ValueError(f"xy must have shape (n, 2), got {xy.shape}")
@@ -263,7 +270,8 @@ def dissection_tree(xy, edges):
     if not np.all(np.isfinite(xy)):
         raise ValueError("xy must be finite")
     if n <= LEAF_NODES:
-        return np.arange(n, dtype=np.int64), np.ones(n, dtype=np.int64)
+        perm = np.arange(n, dtype=np.int64)
+        return (perm, np.ones(n, dtype=np.int64)) if tree else perm
 
     # 1-2. Morton codes; `depth` cut levels, the bits of a code, level 0 cuts first.
     code, depth = _morton_codes(xy)
@@ -324,6 +332,8 @@ def dissection_tree(xy, edges):
     # depth <= 40 < 64: six bits hold (63 - level) below the key's bits.
     key = (key << np.uint64(6)) | (np.uint64(63) - separator.astype(np.uint64))
     perm = np.argsort(key).astype(np.int64)
+    if not tree:
+        return perm
     # The tree: a separator node of level k in the cell of its first k bits, the others
     # in their leaf cell (level `cuts`), numbered 2**level + the cell's bits.
     level = np.minimum(separator, cuts)
