@@ -86,6 +86,25 @@ Tried and slower: CHOLMOD with a METIS ordering, 2.5 s of analysis on the dense 
 and 13 s on Voronoi, for 15-20 % less fill; ``cholespy``, a self-contained wheel of
 CHOLMOD that is simplicial, not supernodal, 3.8-4.2 s on the dense DFN; CHOLMOD from
 ``cvxopt``'s wheel, 0.96 + 0.94 s there, plus 0.23 s of conversion.)
+
+``cholespy`` 2.2.0 again, as a plain install's candidate (its wheels bundle CHOLMOD,
+reference BLAS and METIS; cp311 and abi3 cp312+ for manylinux x86_64, macOS arm64 and
+x86_64, Windows amd64, none for Linux aarch64; and they put METIS's ``lib/``, ``bin/``
+and ``include/`` into site-packages).  Its constructor takes the matrix and nothing
+else: no ordering, no supernodal switch (the project's source sets CHOLMOD's nested
+dissection, METIS, and the simplicial factorisation); a matrix permuted by the geometric
+ordering first is reordered by it, at the same cost (dense DFN, load 6: 9.4 against
+9.6 s).  ``benchmarks/direct_backends.py``, the systems
+``fracnet.solve`` factorises, CPU s of factorisation, one thread, load 5-7, two runs
+interleaved: dense DFN (4.88e5 unknowns) cholespy 10.5-12.2 against SuperLU geometric
+3.4-3.8 and qdldl 9.8-10.1; power-law DFN (2.95e5) 4.0-6.1 against qdldl 1.8-1.9;
+two sets (2.95e5) 4.9-5.8 against qdldl 1.6-2.1; a 400 x 400 lattice 3.7-3.9 against
+SuperLU geometric 1.7-2.1.  It is not used.  Nor is SuperLU in single precision
+refined in double (``superlu32`` there): on the dense DFN at load 7.5-7.9 its
+factorisation took 2.5-3.0 s against 3.2-3.3, and its 6 refinements to 1e-10 of the
+right-hand side 0.8 s against 0.13 s for one double-precision solve.  A
+multifrontal Cholesky in numpy and scipy's LAPACK (``benchmarks/multifrontal_numpy.py``)
+was 1.8-2.5x slower than SuperLU there.
 """
 
 from __future__ import annotations
