@@ -98,8 +98,10 @@ ordering first is reordered by it, at the same cost (dense DFN, load 6: 9.4 agai
 ``fracnet.solve`` factorises, CPU s of factorisation, one thread, load 5-7, two runs
 interleaved: dense DFN (4.88e5 unknowns) cholespy 10.5-12.2 against SuperLU geometric
 3.4-3.8 and qdldl 9.8-10.1; power-law DFN (2.95e5) 4.0-6.1 against qdldl 1.8-1.9;
-two sets (2.95e5) 4.9-5.8 against qdldl 1.6-2.1; a 400 x 400 lattice 3.7-3.9 against
-SuperLU geometric 1.7-2.1.  It is not used.  Nor is SuperLU in single precision
+two sets (2.95e5) 4.9-5.8 against qdldl 1.6-2.1; Voronoi, 1e6 blocks (1.92e6), one
+run at load 7.6-8.4, 64.2 against SuperLU geometric 18.0 (AMG, what "auto" runs there,
+takes less than that for the whole solve); a 400 x 400 lattice 3.7-3.9 against SuperLU
+geometric 1.7-2.1.  It is not used.  Nor is SuperLU in single precision
 refined in double (``superlu32`` there): on the dense DFN at load 7.5-7.9 its
 factorisation took 2.5-3.0 s against 3.2-3.3, and its 6 refinements to 1e-10 of the
 right-hand side 0.8 s against 0.13 s for one double-precision solve.  A
