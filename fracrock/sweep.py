@@ -31,12 +31,14 @@ long a run takes (:data:`BATCH_SECONDS`): a task's own cost, a few milliseconds,
 otherwise eat the gain of a second worker on runs of tens of milliseconds.  A sweep that
 can predict its own length (``cost`` and ``seconds_per_cost``) and is short
 (:data:`SHARE_ONCE_SECONDS`) is shared out once instead, one task per worker, each
-sending its runs back as they finish; one predicted shorter than starting the workers
+sending its runs back as they finish, grouped over at most :data:`REPORT_SECONDS`; one
+predicted shorter than starting the workers
 (:data:`CLUSTER_START_SECONDS`) runs serially unless told how many workers to use.
 
 With a ``record`` file every finished run is appended as it arrives (one JSON line);
 a sweep started again with the same file skips the runs it holds, so an interrupted
-sweep (Ctrl-C, a lost job) resumes where it stopped.  A run that raises is reported
+sweep (Ctrl-C, a lost job) resumes where it stopped (a shared-once sweep may also run
+again those of its last :data:`REPORT_SECONDS`).  A run that raises is reported
 with its parameters and error, and the others go on.
 """
 
@@ -45,6 +47,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import functools
+import gc
 import hashlib
 import json
 import os
@@ -66,7 +69,8 @@ import numpy as np
 
 __all__ = ["Run", "SweepResult", "Record", "sweep", "seed_for", "run_key", "close_local_clusters", "worker_command",
            "LOCAL_CLUSTER_CONFIG", "WORKER_ENVIRONMENT", "WORKER_MALLOC", "BATCH_SECONDS",
-           "MIN_TASK_SECONDS", "SHARE_ONCE_SECONDS", "CLUSTER_START_SECONDS", "ShortSweepWarning"]
+           "MIN_TASK_SECONDS", "SHARE_ONCE_SECONDS", "REPORT_SECONDS", "CLUSTER_START_SECONDS",
+           "ShortSweepWarning"]
 
 
 def _jsonable(value):
@@ -255,20 +259,37 @@ def _decode(line: str) -> tuple[str, Run]:
     return entry["key"], _run_of(entry)
 
 
-def _call_share(function: Callable, share: list, topic: str) -> list[str]:
+def _run_share(function: Callable, share: list, send: Callable[[list], None], report_seconds: float,
+               clock: Callable[[], float] = time.perf_counter) -> list[str]:
+    """A share's runs one after another, their lines (:func:`_encode`) handed to
+    ``send`` in groups: every run that has finished once ``report_seconds`` have passed
+    since the last group was sent (or since the share started), and the rest with the
+    share's last run.  Runs longer than ``report_seconds`` are so sent one at a time,
+    as they finish.  Returns every line, in the order of the share."""
+    lines: list[str] = []
+    unsent: list[str] = []
+    sent = clock()
+    for i, (key, params) in enumerate(share):
+        lines.append(_encode(key, _call(function, params)))
+        unsent.append(lines[-1])
+        now = clock()
+        if now - sent >= report_seconds or i == len(share) - 1:
+            send(unsent)
+            unsent, sent = [], now
+    return lines
+
+
+def _call_share(function: Callable, share: list, topic: str, report_seconds: float) -> list[str]:
     """A worker's whole share of a sweep (:data:`SHARE_ONCE_SECONDS`): its runs one
-    after another, each sent to the client as soon as it has finished, as a dask event
-    on ``topic`` (one message, with no reply awaited), so that the record file gets it
-    at once and an interrupted sweep loses only the runs in progress.  Returns the
-    same lines, in case an event was lost."""
+    after another, sent to the client as they finish, at most every ``report_seconds``
+    (:data:`REPORT_SECONDS`), as a dask event on ``topic`` that holds a list of lines
+    (one message, with no reply awaited), so that the record file gets them within
+    that time and an interrupted sweep loses only the runs in progress and those of
+    the last ``report_seconds``.  Returns every line, in case an event was lost."""
     from distributed import get_worker
 
     worker = get_worker()
-    lines = []
-    for key, params in share:
-        lines.append(_encode(key, _call(function, params)))
-        worker.log_event(topic, lines[-1])
-    return lines
+    return _run_share(function, share, lambda lines: worker.log_event(topic, lines), report_seconds)
 
 
 #: Short runs travel in batches: a dask task costs the engine 1-4 ms of CPU (more on a
@@ -296,10 +317,12 @@ MIN_TASK_SECONDS = 0.05
 #: machine), and a worker waits a round trip to the scheduler between two tasks:
 #: paper 1's Table 3 (0.6 s of runs) spent 0.16-0.21 s of CPU on 14-16 tasks at load
 #: 8-9 (the cluster's housekeeping included), a quarter of its work.  Shared once, the
-#: engine costs two tasks whatever the number of runs, and an event of about 0.1 ms a
-#: run: 0.10-0.11 s of CPU at load 10, half of it the housekeeping over the sweep's
-#: stretched wall seconds.  What it risks is an error of the cost model, one worker
-#: finishing its share before the other (Table 3's shares came out within 1-4 % of
+#: engine costs two tasks whatever the number of runs, and an event per
+#: :data:`REPORT_SECONDS` of runs: 30-45 ms of CPU beyond the waiting cluster's
+#: housekeeping (20-50 ms a second) at load 5-6, once the workers have imported this
+#: module and frozen their imports' objects as they start (0.14-0.20 s before).  What
+#: it risks is an error of the cost model, one worker finishing its share before the
+#: other (Table 3's shares came out within 1-4 % of
 #: each other in CPU), which on a short sweep costs less than the tasks saved.
 #: A longer sweep is scheduled as it runs (:data:`BATCH_SECONDS`), and so is a sweep on a
 #: cluster given by ``scheduler``, whose workers may not be equal.
@@ -307,6 +330,16 @@ SHARE_ONCE_SECONDS = 2.0
 
 #: The dask event topic on which a shared-once sweep's workers send their runs back.
 EVENT_TOPIC = "fracrock-sweep-runs"
+
+#: A shared-once sweep's worker sends its finished runs back at most this often (wall
+#: seconds), all those finished since it last sent, in one event (:func:`_run_share`);
+#: a run longer than this goes back alone, as soon as it has finished.  Every event
+#: crosses three processes (worker, scheduler, client) and wakes each: 0.4-0.5 ms of
+#: CPU in all, so paper 1's Table 3 sent one event per run, 25, for about 11 ms of the
+#: engine's CPU (measured at load 5: 26 runs that return at once against 2).  A sweep
+#: interrupted (Ctrl-C, a killed process) loses the runs in progress and those finished
+#: in the last this many seconds, which it runs again when it resumes.
+REPORT_SECONDS = 0.2
 
 #: Wall seconds to start a local cluster of two worker processes and load the kernels
 #: in each, on two free cores: each worker is a fresh Python that imports distributed
@@ -620,6 +653,35 @@ def _sweep_nanny():
     return SweepNanny
 
 
+def _freeze_garbage_collector() -> None:
+    """Collect the garbage, then take every object this process holds now out of the
+    garbage collector's reach (``gc.freeze``): in a worker, the modules, functions and
+    kernels of distributed, numpy, scipy and numba, about 157,000 objects, which it
+    keeps to its end anyway.  Python walks every object it tracks in a full collection,
+    which it starts by itself after enough allocations: 105 ms of CPU in one of the two
+    workers in two of three sweeps of paper 1's Table 3 (25 runs, at load 5), in a run
+    or in the worker's event loop.  Frozen objects are never walked again, nor
+    freed; the objects made later are collected as usual."""
+    gc.collect()
+    gc.freeze()
+
+
+def dask_setup(worker) -> None:
+    """Run by dask in each worker that preloads this module
+    (``distributed.worker.preload``, as a local cluster's workers do: see
+    :data:`LOCAL_CLUSTER_CONFIG`) once the worker has started: its imports' objects
+    out of the garbage collector's reach (:func:`_freeze_garbage_collector`)."""
+    _freeze_garbage_collector()
+
+
+def _warm_worker(warm: Callable) -> None:
+    """A sweep's ``warm`` in a worker, and the objects it made (kernels, caches) out of
+    the garbage collector's reach (:func:`_freeze_garbage_collector`).  Sent by name,
+    it also imports this module in a worker that did not preload it."""
+    warm()
+    _freeze_garbage_collector()
+
+
 #: The environment variable that names, in the workers of a local cluster, a folder they
 #: all see (and this process), removed with the cluster: for what the runs of a sweep
 #: can share rather than each worker computing it again (``dem.lab.specimens`` keeps
@@ -651,7 +713,12 @@ _LOCAL = {}
 # Slower: the event-loop watchdog's tick (20 ms -> 1 s), the workers' memory check
 # (100 ms -> 1 s: a run past the memory limit is still stopped, a second later) and
 # the system monitor (0.5 -> 2 s, only the dashboard's plots).
+# Preloaded: this module, imported by each worker as it starts rather than by its first
+# task (40 ms of CPU a worker, on the sweep's clock: Python compiles the module anew when
+# it may not write bytecode caches, 13 ms when it reads them), and its dask_setup, which
+# takes the objects of the worker's imports out of the garbage collector's reach.
 LOCAL_CLUSTER_CONFIG = {"distributed.scheduler.worker-saturation": 1.0,
+                        "distributed.worker.preload": ["fracrock.sweep"],
                         "distributed.worker.profile.enabled": False,
                         "distributed.scheduler.work-stealing": False,
                         "distributed.admin.tick.interval": "1s",
@@ -691,9 +758,11 @@ def worker_command(scheduler: str = "tcp://host:8786", n_workers: int | None = N
     the cluster at ``scheduler``, as a local cluster's workers run: one thread each, the
     kernels' thread pools held to one thread and glibc's heap kept
     (:data:`WORKER_ENVIRONMENT`, :data:`WORKER_MALLOC`, set before the worker imports
-    numpy), the profiler and the memory check as :data:`LOCAL_CLUSTER_CONFIG` sets them
-    (as ``DASK_...`` variables).  The scheduler's own settings (worker saturation 1, no
-    work stealing) belong to ``dask scheduler``: the same variables given to it.
+    numpy), the profiler, the memory check and this module preloaded as
+    :data:`LOCAL_CLUSTER_CONFIG` sets them (as ``DASK_...`` variables; the workers must
+    be able to import ``fracrock``, as they must to run a sweep).  The scheduler's own
+    settings (worker saturation 1, no work stealing) belong to ``dask scheduler``: the
+    same variables given to it.
 
     Without ``n_workers`` the command says ``--nworkers -1``: dask then starts one worker
     per core of the host the command runs on (the process that prints the command often
@@ -707,7 +776,9 @@ def worker_command(scheduler: str = "tcp://host:8786", n_workers: int | None = N
     variables = dict(WORKER_ENVIRONMENT, **WORKER_MALLOC)
     for key, value in LOCAL_CLUSTER_CONFIG.items():
         # dask reads DASK_A__B_C as the key a.b-c (it takes _ and - in a key as one).
-        variables["DASK_" + key.upper().replace(".", "__").replace("-", "_")] = str(value)
+        # A list as JSON, which dask reads back (it parses a value as a Python literal).
+        text = json.dumps(value) if isinstance(value, list) else str(value)
+        variables["DASK_" + key.upper().replace(".", "__").replace("-", "_")] = text
     words = [f"{name}={shlex.quote(value)}" for name, value in variables.items()]
     # -1: dask's "CPU_COUNT + 1 + nworkers", one worker per core where the workers run.
     words += ["dask", "worker", shlex.quote(scheduler), "--nworkers", str(-1 if n_workers is None else int(n_workers)),
@@ -735,7 +806,11 @@ def _local_client(n_workers: int):
     # `pre-spawn-environ`; a variable it finds in this process's environment wins, which
     # is why the nanny puts the thread counts back in).
     spawn = dict(dask.config.get("distributed.nanny.pre-spawn-environ"), **WORKER_MALLOC, **WORKER_ENVIRONMENT)
-    settings = dict(LOCAL_CLUSTER_CONFIG, **{"distributed.nanny.pre-spawn-environ": spawn})
+    # This module preloaded after the modules the user's configuration preloads, if any.
+    preload = list(dict.fromkeys([*dask.config.get("distributed.worker.preload", []),
+                                  *LOCAL_CLUSTER_CONFIG["distributed.worker.preload"]]))
+    settings = dict(LOCAL_CLUSTER_CONFIG, **{"distributed.nanny.pre-spawn-environ": spawn,
+                                             "distributed.worker.preload": preload})
     # A folder all the workers see, for what runs can share (SCRATCH_VARIABLE).
     scratch = tempfile.mkdtemp(prefix="fracrock-sweep-")
     cluster = None
@@ -774,15 +849,16 @@ def _run_shared_once(client, function, todo, costs, n_workers, finished, bar) ->
     """Run a short sweep as one task per worker (:data:`SHARE_ONCE_SECONDS`), recording
     each run as its event arrives; returns the number of tasks."""
     shares = [[todo[i] for i in share] for share in _share_out(costs, n_workers)]
-    # The events and the tasks' ends arrive on the client's own thread; this one takes
-    # them from a queue, in the order they came, and records each run once.
+    # The events (each a list of lines) and the tasks' ends arrive on the client's own
+    # thread; this one takes them from a queue, in the order they came, and records
+    # each run once.
     arrivals: queue.SimpleQueue = queue.SimpleQueue()
     # One topic for every sweep: the scheduler keeps the last events of each topic it
     # has seen (1000 by default), so a topic per sweep would keep every short sweep's
     # lines for as long as the cluster lives.  A line that is not this sweep's (a run of
     # an interrupted earlier sweep still finishing on a worker) is ignored.
     topic = EVENT_TOPIC
-    client.subscribe_topic(topic, lambda event: arrivals.put(event[1]))
+    client.subscribe_topic(topic, lambda event: arrivals.put(("lines", event[1])))
     share_of = {key: k for k, share in enumerate(shares) for key, _ in share}
     params_of = dict(todo)
     left = [len(share) for share in shares]  # runs of each share not yet recorded
@@ -801,14 +877,16 @@ def _run_shared_once(client, function, todo, costs, n_workers, finished, bar) ->
         # a sweep run again at once is not handed the result of a task of the same runs
         # that the scheduler has not yet forgotten.
         sweep_id = uuid.uuid4().hex
-        futures = client.map(_call_share, [function] * len(shares), shares, [topic] * len(shares), pure=False,
+        futures = client.map(_call_share, [function] * len(shares), shares, [topic] * len(shares),
+                             [REPORT_SECONDS] * len(shares), pure=False,
                              key=[f"{topic}-{sweep_id}-share-{k}" for k in range(len(shares))])
         for k, future in enumerate(futures):
-            future.add_done_callback(lambda _, k=k: arrivals.put(k))
+            future.add_done_callback(lambda _, k=k: arrivals.put(("ended", k)))
         while any(left):
-            item = arrivals.get()
-            if isinstance(item, str):
-                take(item)
+            what, item = arrivals.get()
+            if what == "lines":
+                for line in item:
+                    take(line)
             elif left[item]:
                 # A task ended before the events of all its runs came: its own copy of
                 # them (or its error, raised here).  A share whose runs have all come
@@ -836,7 +914,8 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
     bar = None
     try:
         if warm is not None and _name(warm) not in entry["warmed"]:
-            client.run(warm)  # once per worker process (an empty sweep warms a cluster up)
+            # Once per worker process (an empty sweep warms a cluster up).
+            client.run(_warm_worker, warm)
             entry["warmed"].add(_name(warm))
         if not todo:
             return n_workers, 0

@@ -65,3 +65,11 @@ def dask_setting(key: str) -> dict:
     import dask
 
     return dict(value=dask.config.get(key))
+
+
+def frozen_objects() -> dict:
+    """How many objects the garbage collector has been told to leave alone (gc.freeze)
+    in the process that runs this."""
+    import gc
+
+    return dict(frozen=gc.get_freeze_count())

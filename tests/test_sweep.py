@@ -16,10 +16,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import fracrock.sweep as sweep_module
-from fracrock.sweep import (BATCH_SECONDS, MIN_TASK_SECONDS, Record, Run, ShortSweepWarning, _batch_size,
-                            _longest_first, _share_out, _work_seconds, seed_for, sweep)
-from tests.sweep_functions import (blas_threads, busy, dask_setting, environment_variable, fails_for_negative, noisy_mean,
-                                   slow_square)
+from fracrock.sweep import (BATCH_SECONDS, MIN_TASK_SECONDS, Record, Run, ShortSweepWarning, _batch_size, _decode,
+                            _longest_first, _run_share, _share_out, _work_seconds, seed_for, sweep)
+from tests.sweep_functions import (blas_threads, busy, dask_setting, environment_variable, fails_for_negative,
+                                   frozen_objects, noisy_mean, slow_square)
 
 PARAMS = [dict(n=n, scale=s) for n in (10, 200, 3000) for s in (0.5, 2.0)]
 
@@ -287,6 +287,55 @@ def test_a_killed_shared_sweep_resumes_from_the_runs_it_sent(tmp_path):
     assert [r["square"] for r in resumed.results] == [x * x for x in range(12)]
 
 
+def test_a_share_sends_its_finished_runs_every_report_seconds():
+    """A worker's share sends the runs finished once report_seconds have passed since it
+    last sent, and the rest with its last run; a run longer than that goes alone.
+    On a clock of our own (runs of 1/16 s and one of 1/2 s; binary fractions, exact sums)."""
+    now = [0.0]
+
+    def tick(x, seconds):
+        now[0] += seconds
+        return dict(x=x)
+
+    durations = [0.0625] * 9 + [0.5, 0.0625]
+    share = [(f"key{x}", dict(x=x, seconds=s)) for x, s in enumerate(durations)]
+    sent = []
+    lines = _run_share(tick, share, sent.append, 0.25, clock=lambda: now[0])
+    # 4 runs fill 0.25 s, 4 more, then run 8 goes with the long run 9 (0.5625 s), and
+    # the last run alone, at the share's end.
+    assert [len(group) for group in sent] == [4, 4, 2, 1]
+    assert [line for group in sent for line in group] == lines
+    assert [_decode(line)[0] for line in lines] == [key for key, _ in share]
+    assert [_decode(line)[1].result for line in lines] == [dict(x=x) for x in range(len(share))]
+    # Runs longer than report_seconds: each sent as it finishes.
+    sent.clear()
+    _run_share(tick, [(f"k{x}", dict(x=x, seconds=0.5)) for x in range(3)], sent.append, 0.25,
+               clock=lambda: now[0])
+    assert [len(group) for group in sent] == [1, 1, 1]
+
+
+def test_a_killed_shared_sweep_of_short_runs_resumes_from_the_groups_it_sent(tmp_path):
+    """Runs of 0.05 s come back in groups (REPORT_SECONDS = 0.2 s): killed midway, the
+    record holds the groups that came, and the resumed sweep runs only the rest."""
+    record = tmp_path / "runs.jsonl"
+    params = [dict(x=x, delay=0.05) for x in range(40)]  # two shares of 20 runs, 1 s each
+    _kill_a_sweep_midway(params, record, dict(workers=2, seconds_per_cost=1e-3), lines=1, timeout=120)
+    done = len(Record(record))
+    assert 1 <= done < len(params), f"{done} runs recorded: the sweep was not stopped midway"
+    resumed = sweep(slow_square, params, record=record, workers=1)
+    assert resumed.resumed == done
+    assert [r["square"] for r in resumed.results] == [x * x for x in range(40)]
+
+
+def test_local_workers_preload_this_module_and_freeze_their_imports():
+    """A local cluster's workers import fracrock.sweep as they start (preload) and take
+    their imports' objects out of the garbage collector's reach (gc.freeze): without it
+    a full collection walks ~157,000 objects, ~0.1 s, in a run or in the event loop."""
+    assert "fracrock.sweep" in sweep_module.LOCAL_CLUSTER_CONFIG["distributed.worker.preload"]
+    frozen = sweep(frozen_objects, [{}, {}], workers=2).results
+    assert all(r["frozen"] > 10_000 for r in frozen), frozen
+
+
 def test_a_cluster_that_fails_to_start_leaves_no_scratch_folder(monkeypatch, tmp_path):
     # The scratch folder is made before the cluster; a start that raises must take it away.
     import distributed
@@ -355,6 +404,8 @@ def test_worker_command_starts_workers_as_a_local_cluster_starts_them(tmp_path):
         assert values == [sweep_module.WORKER_MALLOC[n] for n in names]
         assert sweep(dask_setting, [dict(key="distributed.worker.profile.enabled")],
                      scheduler=address).results[0]["value"] is False
+        # Preloaded: fracrock.sweep's dask_setup froze the worker's imports.
+        assert sweep(frozen_objects, [{}], scheduler=address).results[0]["frozen"] > 10_000
     finally:
         for process in (workers, scheduler):
             if process is not None:
