@@ -469,7 +469,9 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
         Default: shown on a terminal and in Jupyter, not when output is redirected.
     warm : callable, optional
         Run once in every worker process before the sweep (e.g. a tiny simulation that
-        loads the numba kernels from their cache), so no run pays for it.
+        loads the numba kernels from their cache), so no run pays for it; the objects
+        it leaves (kernels, caches) are then taken out of the garbage collector's reach
+        (``gc.freeze``), so that no run pays for walking them either.
     cost : callable, optional
         ``cost(params)``: a run's expected cost in any unit (a disc count, a block
         count), positive.  On a cluster the runs then start longest first, so that no
