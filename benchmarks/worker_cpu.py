@@ -43,7 +43,10 @@ Variants (``--variants``), on the clusters only unless said:
   its ``MALLOC_TRIM_THRESHOLD_=65536``);
 * ``profiler-on``: as-is with the statistical profiler back on;
 * ``gc-freeze``: ``gc.freeze()`` in each worker after its warm-up (the bare process
-  too): the objects of distributed, numpy and scipy leave the collector's generations;
+  too): the objects of distributed, numpy and scipy leave the collector's generations.
+  A local cluster's workers now do this themselves (``fracrock.sweep`` freezes at
+  worker start and after each warm-up), so in workers this variant is the as-is case;
+  it still changes the bare process;
 * ``gc-off``: the collector disabled during the runs (a diagnostic: what it costs at
   all);
 * ``switch-50ms``: ``sys.setswitchinterval(0.05)`` (the GIL handed to a waiting thread
@@ -58,7 +61,9 @@ What it found here (load 4-6, other jobs on the machine; the noise between fresh
 processes is 5-10 %): the collector costs 0.00-0.06 ms a run, the workers' other threads
 (event loop, heartbeats) 0.5-3 ms a 90 ms Voronoi run and 8-26 ms a 1 s lab test, the
 profiler 15-20 ms more; there are no BLAS or numba pool threads; gc.freeze, the switch
-interval, pinning and slower heartbeats change nothing beyond the noise.  The one
+interval, pinning and slower heartbeats change nothing beyond the noise per run (a
+later look at whole sweeps found a full collection of 0.1 s in one worker in two of
+three Table 3 sweeps, outside the runs this script times: workers now freeze).  The one
 systematic difference was page faults: the Voronoi run took 3500 or 5085 a run in a
 bare process (by where address-space randomisation put its big arrays against 2 MiB
 huge pages), 5085 in workers with glibc's defaults, 12,000-18,000 with dask's
