@@ -14,17 +14,56 @@ order its second disc reads it).
 
 from __future__ import annotations
 
-import numpy as np
-from numba import njit
+import types
 
-__all__ = ["build_verlet_list", "drop_pairs", "pair_rows", "incoming_pairs", "verlet_pairs"]
+import numpy as np
+from numba import njit, prange
+
+__all__ = ["build_verlet_list", "build_verlet_list_threads", "drop_pairs", "pair_rows", "incoming_pairs", "verlet_pairs"]
 
 
 @njit(cache=True)
-def build_verlet_list(x, radius, skin, old_start, old_neighbour, old_shear):
+def _row(i, x, radius, skin, head, nxt, cx, cy, nx, ny, out, at):
+    """The number of listed pairs ``(i, j > i)`` of disc ``i`` (the cells around its
+    own); with ``at >= 0`` they are also written to ``out[at:]``, sorted.  Each disc's
+    row is found, and written, on its own: the discs can be scanned in any order, on
+    any thread, and give the same list."""
+    count = 0
+    for gy in range(max(cy[i] - 1, 0), min(cy[i] + 2, ny)):
+        for gx in range(max(cx[i] - 1, 0), min(cx[i] + 2, nx)):
+            j = head[gy * nx + gx]
+            while j >= 0:
+                if j > i:
+                    dx = x[j, 0] - x[i, 0]
+                    dy = x[j, 1] - x[i, 1]
+                    reach = radius[i] + radius[j] + skin
+                    if dx * dx + dy * dy < reach * reach:
+                        if at >= 0:
+                            out[at + count] = j
+                        count += 1
+                j = nxt[j]
+    if at >= 0:
+        # Sorted (makes the carry-over a merge and the order reproducible): an
+        # insertion sort in place, as the rows are short (a few pairs); np.sort made a
+        # new array per row, a third of the rebuild's time (measured).
+        for a in range(at + 1, at + count):
+            j = out[a]
+            b = a - 1
+            while b >= at and out[b] > j:
+                out[b + 1] = out[b]
+                b -= 1
+            out[b + 1] = j
+    return count
+
+
+def _build_verlet_list(x, radius, skin, old_start, old_neighbour, old_shear):
     """Verlet list of discs ``x`` (n, 2) and the shear history carried from the old one.
 
-    Returns ``(start, neighbour, shear)``.
+    Returns ``(start, neighbour, shear)``.  The two loops over the discs (count the rows;
+    fill them and carry the history over) are ``prange`` loops, each disc writing
+    only its own row: compiled with threads (:data:`build_verlet_list_threads`, for the
+    threaded step, whose rebuilds would otherwise run on one thread) or without
+    (:func:`build_verlet_list`), the same list.
     """
     n = x.shape[0]
     rmax = 0.0
@@ -48,44 +87,19 @@ def build_verlet_list(x, radius, skin, old_start, old_neighbour, old_shear):
         nxt[i] = head[c]
         head[c] = i
     # Two passes: count, then fill.
-    count = np.zeros(n + 1, dtype=np.int64)
-    for sweep in range(2):
-        if sweep == 1:
-            start = np.zeros(n + 1, dtype=np.int64)
-            for i in range(n):
-                start[i + 1] = start[i] + count[i]
-            neighbour = np.empty(start[n], dtype=np.int64)
-            fill = start[:n].copy()
-        for i in range(n):
-            for gy in range(max(cy[i] - 1, 0), min(cy[i] + 2, ny)):
-                for gx in range(max(cx[i] - 1, 0), min(cx[i] + 2, nx)):
-                    j = head[gy * nx + gx]
-                    while j >= 0:
-                        if j > i:
-                            dx = x[j, 0] - x[i, 0]
-                            dy = x[j, 1] - x[i, 1]
-                            reach = radius[i] + radius[j] + skin
-                            if dx * dx + dy * dy < reach * reach:
-                                if sweep == 0:
-                                    count[i] += 1
-                                else:
-                                    neighbour[fill[i]] = j
-                                    fill[i] += 1
-                        j = nxt[j]
-    # Sort each row (makes the carry-over a merge and the order reproducible): an
-    # insertion sort in place, as the rows are short (a few pairs); np.sort made a new
-    # array per row, a third of the rebuild's time (measured).
+    count = np.zeros(n, dtype=np.int64)
+    nothing = np.empty(0, dtype=np.int64)
+    for i in prange(n):
+        count[i] = _row(i, x, radius, skin, head, nxt, cx, cy, nx, ny, nothing, -1)
+    start = np.zeros(n + 1, dtype=np.int64)
     for i in range(n):
-        for a in range(start[i] + 1, start[i + 1]):
-            j = neighbour[a]
-            b = a - 1
-            while b >= start[i] and neighbour[b] > j:
-                neighbour[b + 1] = neighbour[b]
-                b -= 1
-            neighbour[b + 1] = j
+        start[i + 1] = start[i] + count[i]
+    neighbour = np.empty(start[n], dtype=np.int64)
     shear = np.zeros(start[n])
-    if old_start.shape[0] == n + 1:
-        for i in range(n):
+    carry = old_start.shape[0] == n + 1
+    for i in prange(n):  # fill the row, then carry its history over (one parallel loop, not two)
+        _row(i, x, radius, skin, head, nxt, cx, cy, nx, ny, neighbour, start[i])
+        if carry:
             a, a_end = old_start[i], old_start[i + 1]
             for k in range(start[i], start[i + 1]):
                 j = neighbour[k]
@@ -94,6 +108,22 @@ def build_verlet_list(x, radius, skin, old_start, old_neighbour, old_shear):
                 if a < a_end and old_neighbour[a] == j:
                     shear[k] = old_shear[a]
     return start, neighbour, shear
+
+
+def _named(kernel, suffix, **options):
+    """``kernel`` compiled by numba under its own name (``kernel_suffix``), so that
+    numba's disk cache keeps a threaded and a serial form apart."""
+    f = types.FunctionType(kernel.__code__, kernel.__globals__, kernel.__name__ + suffix, kernel.__defaults__,
+                           kernel.__closure__)
+    f.__qualname__ = kernel.__qualname__ + suffix
+    f.__doc__ = kernel.__doc__
+    return njit(cache=True, **options)(f)
+
+
+build_verlet_list = _named(_build_verlet_list, "", parallel=False)
+build_verlet_list.__doc__ = _build_verlet_list.__doc__
+#: :func:`build_verlet_list` with its loops over the discs on threads.
+build_verlet_list_threads = _named(_build_verlet_list, "_threads", parallel=True)
 
 
 @njit(cache=True)

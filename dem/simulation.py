@@ -59,7 +59,8 @@ from .assigned import BOND, JOINT, N_PARAM, N_STATE, CrackLog, Table, assigned_f
 from .bonds import ParallelBond
 from .contact import LinearContact, _pair, damping_root
 from .joints import SmoothJoint, joint_strain_energy
-from .neighbours import build_verlet_list, drop_pairs, incoming_pairs, pair_rows, verlet_pairs
+from .neighbours import (build_verlet_list, build_verlet_list_threads, drop_pairs, incoming_pairs, pair_rows,
+                         verlet_pairs)
 
 # numba picks its threading layer at the first parallel launch, and a step launches
 # two short parallel loops.  TBB, numba's first choice where it is installed, builds a
@@ -713,15 +714,33 @@ def _wall_candidates(x, radius, inv_mass, skin, walls):
 
 
 @njit(cache=True)
-def _rebuild_verlet(x, radius, verlet):
-    """The Verlet list built anew at ``x`` (shear history carried over), without the
-    pairs it must leave out; ``x_ref`` set to ``x``."""
-    start, neighbour, shear = build_verlet_list(x, radius, verlet.skin, verlet.start, verlet.neighbour,
-                                                verlet.shear)
+def _rebuild_verlet(threaded, x, radius, verlet):
+    """The Verlet list built anew at ``x`` (shear history carried over; its loops over
+    the discs on threads if ``threaded``), without the pairs it must leave out;
+    ``x_ref`` set to ``x``."""
+    if threaded:
+        start, neighbour, shear = build_verlet_list_threads(x, radius, verlet.skin, verlet.start, verlet.neighbour,
+                                                            verlet.shear)
+    else:
+        start, neighbour, shear = build_verlet_list(x, radius, verlet.skin, verlet.start, verlet.neighbour,
+                                                    verlet.shear)
     if verlet.drop_neighbour.shape[0] > 0:
         start, neighbour, shear = drop_pairs(start, neighbour, shear, verlet.drop_start, verlet.drop_neighbour)
     verlet.x_ref[:, :] = x
     return Verlet(start, neighbour, shear, verlet.x_ref, verlet.skin, verlet.drop_start, verlet.drop_neighbour)
+
+
+@njit(cache=True)
+def _run_rebuild(threaded, x, radius, inv_mass, verlet, beta, walls):
+    """A rebuild in :func:`_run`: the Verlet list (:func:`_rebuild_verlet`), the
+    dashpots' roots, the list's inbox and the wall candidates.  Returns ``(verlet,
+    root, inbox, wall_start, wall_item)``.  Only the list's search runs on threads
+    (the rest is a sixth of a rebuild's time; ``benchmarks/dem_step_parts.py``)."""
+    verlet = _rebuild_verlet(threaded, x, radius, verlet)
+    root = _damping_roots(verlet.start, verlet.neighbour, inv_mass, beta)
+    inbox = _inbox(threaded, verlet.start, verlet.neighbour)
+    wall_start, wall_item = _wall_candidates(x, radius, inv_mass, verlet.skin, walls)
+    return verlet, root, inbox, wall_start, wall_item
 
 
 @njit(cache=True)
@@ -899,10 +918,8 @@ def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger, inbox
             walls.velocity_before[w, 1] = wall_velocity[w, 1]
             wall_moved = max(wall_moved, (wall_point[w, 0] - wall_ref[w, 0]) ** 2 + (wall_point[w, 1] - wall_ref[w, 1]) ** 2)
         if 4.0 * max(block_moved.max(), wall_moved) > verlet.skin * verlet.skin:  # a disc or a wall moved half the skin
-            verlet = _rebuild_verlet(x, radius, verlet)
-            root = _damping_roots(verlet.start, verlet.neighbour, inv_mass, law.beta)
-            inbox = _inbox(threaded, verlet.start, verlet.neighbour)
-            wall_start, wall_item = _wall_candidates(x, radius, inv_mass, verlet.skin, walls)
+            verlet, root, inbox, wall_start, wall_item = _run_rebuild(threaded, x, radius, inv_mass, verlet, law.beta,
+                                                                      walls)
             wall_slot = np.zeros((wall_item.shape[0], 2))
             wall_ref[:, :] = wall_point
             rebuilds += 1

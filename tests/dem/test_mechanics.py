@@ -6,7 +6,7 @@ import pytest
 from dem import LinearContact, Simulation, Walls, critical_time_step
 from dem.contact import pair_forces_reference
 from dem.impact import two_disc_impact
-from dem.neighbours import build_verlet_list, verlet_pairs
+from dem.neighbours import build_verlet_list, build_verlet_list_threads, verlet_pairs
 from dem.simulation import _disc_forces
 
 
@@ -120,6 +120,17 @@ def test_verlet_list_holds_every_close_pair_and_keeps_history():
     _, neighbour2, shear2 = build_verlet_list(x, r, skin, start, neighbour, history)
     np.testing.assert_array_equal(neighbour2, neighbour)
     np.testing.assert_array_equal(shear2, history)
+    # Each row sorted (the carry-over and drop_pairs merge sorted rows).
+    i = verlet_pairs(start, neighbour)[:, 0]
+    assert np.all((np.diff(neighbour) > 0) | (np.diff(i) > 0))
+    # The threaded step's form (the discs' rows scanned on threads) gives the same list,
+    # and carries a moved list's history over as the serial one does.
+    moved = x + rng.normal(0, 2e-4, x.shape)
+    serial = build_verlet_list(moved, r, skin, start, neighbour, history)
+    threaded = build_verlet_list_threads(moved, r, skin, start, neighbour, history)
+    assert 0 < np.count_nonzero(serial[2]) < len(serial[2])  # pairs kept and pairs new
+    for a, b in zip(serial, threaded):
+        np.testing.assert_array_equal(a, b)
 
 
 def test_checkpoint_resume_is_bit_identical(tmp_path):
