@@ -46,7 +46,6 @@ from __future__ import annotations
 
 import os
 import time
-import types
 from collections import namedtuple
 from dataclasses import dataclass, field
 
@@ -59,8 +58,8 @@ from .assigned import BOND, JOINT, N_PARAM, N_STATE, CrackLog, Table, assigned_f
 from .bonds import ParallelBond
 from .contact import LinearContact, _pair, damping_root
 from .joints import SmoothJoint, joint_strain_energy
-from .neighbours import (build_verlet_list, build_verlet_list_threads, drop_pairs, incoming_pairs, pair_rows,
-                         verlet_pairs)
+from .neighbours import (_named, build_verlet_list, build_verlet_list_threads, drop_pairs, incoming_pairs,
+                         pair_rows, verlet_pairs)
 
 # numba picks its threading layer at the first parallel launch, and a step launches
 # two short parallel loops.  TBB, numba's first choice where it is installed, builds a
@@ -631,14 +630,9 @@ def _compiled(kernel, parallel: bool):
     two-disc impact, 2 threads, busy machine: 0.37 ms a step instead of 10 us).  Each
     gets its own name, so that numba's disk cache keeps them apart.
     """
-    suffix = "_threads" if parallel else "_serial"
-    f = types.FunctionType(kernel.__code__, kernel.__globals__, kernel.__name__ + suffix, kernel.__defaults__,
-                           kernel.__closure__)
-    f.__qualname__ = kernel.__qualname__ + suffix
-    f.__doc__ = kernel.__doc__
     # error_model="numpy": a division by zero gives inf/nan instead of a checked
     # Python exception; the checks on every division cost time in the hot loops.
-    return njit(parallel=parallel, cache=True, error_model="numpy")(f)
+    return _named(kernel, "_threads" if parallel else "_serial", parallel=parallel, error_model="numpy")
 
 
 _pair_pass_threads, _pair_pass_serial = _compiled(_pair_pass, True), _compiled(_pair_pass, False)
