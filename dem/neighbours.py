@@ -75,9 +75,15 @@ def _build_verlet_list(x, radius, skin, old_start, old_neighbour, old_shear):
     cell = 2.0 * rmax + skin
     nx = int((xmax - xmin) / cell) + 1
     ny = int((ymax - ymin) / cell) + 1
-    # Linked cell lists: head of each cell, next disc in the same cell.
-    head = -np.ones(nx * ny, dtype=np.int64)
-    nxt = -np.ones(n, dtype=np.int64)
+    # Linked cell lists: head of each cell, next disc in the same cell.  Arrays are
+    # made empty and filled in plain loops: compiled with threads, numba makes each
+    # np.ones or np.zeros a parallel loop of its own (a fork and join of the threads
+    # each, measured with parallel_diagnostics), and only the two loops over the
+    # discs are worth one.
+    head = np.empty(nx * ny, dtype=np.int64)
+    for c in range(nx * ny):
+        head[c] = -1
+    nxt = np.empty(n, dtype=np.int64)
     cx = np.empty(n, dtype=np.int64)
     cy = np.empty(n, dtype=np.int64)
     for i in range(n):
@@ -87,18 +93,21 @@ def _build_verlet_list(x, radius, skin, old_start, old_neighbour, old_shear):
         nxt[i] = head[c]
         head[c] = i
     # Two passes: count, then fill.
-    count = np.zeros(n, dtype=np.int64)
+    count = np.empty(n, dtype=np.int64)
     nothing = np.empty(0, dtype=np.int64)
     for i in prange(n):
         count[i] = _row(i, x, radius, skin, head, nxt, cx, cy, nx, ny, nothing, -1)
-    start = np.zeros(n + 1, dtype=np.int64)
+    start = np.empty(n + 1, dtype=np.int64)
+    start[0] = 0
     for i in range(n):
         start[i + 1] = start[i] + count[i]
     neighbour = np.empty(start[n], dtype=np.int64)
-    shear = np.zeros(start[n])
+    shear = np.empty(start[n])
     carry = old_start.shape[0] == n + 1
     for i in prange(n):  # fill the row, then carry its history over (one parallel loop, not two)
         _row(i, x, radius, skin, head, nxt, cx, cy, nx, ny, neighbour, start[i])
+        for k in range(start[i], start[i + 1]):
+            shear[k] = 0.0
         if carry:
             a, a_end = old_start[i], old_start[i + 1]
             for k in range(start[i], start[i + 1]):
