@@ -11,8 +11,9 @@ called on its own (minimum and maximum of three rounds of ``--calls`` calls):
   (:func:`dem.simulation._disc_pass` on threads' form);
 - the one-thread sweep (the same step fused into one pass, what one thread runs);
 - what :func:`dem.simulation._run` does outside them: per step, the walls' forces
-  and motion and the largest displacement; per rebuild, the Verlet list, the
-  dashpots' roots, the inbox and the wall candidates;
+  and motion and the largest displacement; per rebuild, the Verlet list (whose search
+  over the discs runs on threads), the dashpots' roots, the inbox and the wall
+  candidates (serial);
 
 then runs ``--steps`` steps to count the rebuilds, and prints the share of a step's
 work that no parallel loop covers (the serial fraction ``s`` of the threaded step),
@@ -31,6 +32,7 @@ from numba import njit
 
 from dem.bench import STANDARD_PACKING, read_packing, tile_packing
 from dem.contact import LinearContact
+from dem.neighbours import build_verlet_list_threads
 from dem.simulation import (BLOCK, N_BLOCK_TERMS, Simulation, Walls, _damping_roots, _disc_pass_serial, _inbox,
                             _pair_pass_serial, _run_rebuild, _wall_candidates, set_threads)
 
@@ -124,10 +126,12 @@ def main():
                                                energy, moved),
         "walls, displacement (serial)": lambda: _outside_loops(wall_item, candidates[2], walls, setting.dt, moved),
         "rebuild (per rebuild)": lambda: _run_rebuild(True, d.x, d.radius, d.inv_mass, verlet, law.beta, walls),
+        "its list search (parallel)": lambda: build_verlet_list_threads(d.x, d.radius, verlet.skin, verlet.start,
+                                                                        verlet.neighbour, verlet.shear),
     }
     cost = {}
     for name, f in parts.items():
-        calls = args.calls if "rebuild" not in name else max(args.calls // 10, 2)
+        calls = args.calls if "(per" not in name and "search" not in name else max(args.calls // 10, 2)
         cost[name] = cpu_per_call(f, calls)
         print(f"{name:30s} {cost[name][0] * 1e3:8.3f}-{cost[name][1] * 1e3:8.3f} ms CPU a call", flush=True)
     rebuilds_per_step = 9 / 2000  # measured on the 1e5-disc bed; counted below unless --steps 0
@@ -139,9 +143,10 @@ def main():
         rebuilds_per_step = run.rebuilds / args.steps
         print(f"{args.steps} steps on one thread: {n * args.steps / cpu:.3e} particle-steps per CPU-s, "
               f"{run.rebuilds} rebuilds", flush=True)
-    parallel = cost["pairs (parallel)"][0] + cost["discs (parallel)"][0]
-    serial = cost["walls, displacement (serial)"][0] + rebuilds_per_step * cost["rebuild (per rebuild)"][0]
-    sweep = cost["one-thread sweep"][0] + serial + rebuilds_per_step * 0  # one thread runs the sweep instead
+    rebuild, search = cost["rebuild (per rebuild)"][0], cost["its list search (parallel)"][0]
+    parallel = cost["pairs (parallel)"][0] + cost["discs (parallel)"][0] + rebuilds_per_step * search
+    serial = cost["walls, displacement (serial)"][0] + rebuilds_per_step * (rebuild - search)
+    sweep = cost["one-thread sweep"][0] + cost["walls, displacement (serial)"][0] + rebuilds_per_step * rebuild
     s = serial / (parallel + serial)
     print(f"threaded step: {parallel * 1e3:.3f} ms in parallel loops, {serial * 1e3:.3f} ms outside them "
           f"(serial fraction {s:.2%}); Amdahl on 2 threads {1 / (s + (1 - s) / 2):.2f}x against the threaded form "

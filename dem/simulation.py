@@ -728,8 +728,9 @@ def _rebuild_verlet(threaded, x, radius, verlet):
 def _run_rebuild(threaded, x, radius, inv_mass, verlet, beta, walls):
     """A rebuild in :func:`_run`: the Verlet list (:func:`_rebuild_verlet`), the
     dashpots' roots, the list's inbox and the wall candidates.  Returns ``(verlet,
-    root, inbox, wall_start, wall_item)``.  Only the list's search runs on threads
-    (the rest is a sixth of a rebuild's time; ``benchmarks/dem_step_parts.py``)."""
+    root, inbox, wall_start, wall_item)``.  Only the list's search over the discs runs
+    on threads: 48-68 ms of a rebuild's 58-96 ms at 1e5 discs, one thread, loaded
+    machine (``benchmarks/dem_step_parts.py``); the rest is serial."""
     verlet = _rebuild_verlet(threaded, x, radius, verlet)
     root = _damping_roots(verlet.start, verlet.neighbour, inv_mass, beta)
     inbox = _inbox(threaded, verlet.start, verlet.neighbour)
