@@ -77,7 +77,7 @@ def table(result: SliceShear, every: int = 4) -> str:
     gmean = np.exp(np.mean(np.log(chains), axis=0))
     peak = int(np.argmax(tau))
     lines = [" u mm  tau MPa  dil um   map k m^2   k/k0  closed %  cross %   chains k gmean (min-max) m^2"
-             "        balance"]
+             "        balance" + ("   slices' sigma_n min-max MPa (mean)" if result.coupled else "")]
     for i in range(len(result.displacement)):
         if i % every and i not in (peak, len(result.displacement) - 1):
             continue
@@ -85,6 +85,8 @@ def table(result: SliceShear, every: int = 4) -> str:
                      f"{result.permeability[i]:9.2e} {result.permeability[i] / result.permeability[0]:6.2f}  "
                      f"{100 * result.closed[i]:6.1f}   {100 * result.cross_flow[i]:6.1f}    {gmean[i]:9.2e} "
                      f"({chains[:, i].min():.2e}-{chains[:, i].max():.2e})   {result.balance[i]:.1e}"
+                     + (f"   {result.normal_stress[:, i].min() / 1e6:6.2f}-{result.normal_stress[:, i].max() / 1e6:6.2f}"
+                        f" ({result.mean_normal_stress()[i] / 1e6:.2f})" if result.coupled else "")
                      + ("  <- peak tau" if i == peak else ""))
     return "\n".join(lines)
 
@@ -120,6 +122,34 @@ def sensitivity(result: SliceShear) -> str:
             + "; ".join(out))
 
 
+def coupled_report(sigma: float, result: SliceShear) -> str:
+    """Under one upper block: which slices bear the load.  Per slice: its position, how
+    much further open its joints started (the common datum), its normal stress after
+    the normal load, at the peak of the mean shear stress, at the end and its mean over
+    the shear, its row's closed share at the start and the end, its chain's k0 and
+    end / k0; then how well the servo held the mean and the spread of the dilation
+    across slices (one block: round-off)."""
+    sn = result.normal_stress
+    peak = int(np.argmax(result.shear_stress.mean(axis=0)))
+    lines = ["  slice  z mm  datum shift um   sigma_n MPa: loaded  peak   end  mean   closed % start->end"
+             "   chain k0 m^2  end/k0"]
+    for j, run in enumerate(result.runs):
+        closed = [np.mean(m["aperture"][j] <= DEFAULT_RESIDUAL_APERTURE) for m in (result.maps[0], result.maps[-1])]
+        chain = result.chain_permeability[j]
+        lines.append(f"  {j:5d} {result.z[j] * 1e3:5.2f}  {result.datum_shifts[j] * 1e6:10.1f}        "
+                     f"{sn[j, 0] / 1e6:8.2f} {sn[j, peak] / 1e6:6.2f} {sn[j, -1] / 1e6:5.2f} {sn[j, 1:].mean() / 1e6:5.2f}"
+                     f"   {100 * closed[0]:5.1f} -> {100 * closed[1]:5.1f}        {chain[0]:.2e}  {chain[-1] / chain[0]:6.2f}")
+    mean = result.mean_normal_stress()
+    spread = np.ptp(result.dilation, axis=0).max()
+    cv = (sn.std(axis=0) / sn.mean(axis=0))[1:]
+    lines.append(f"  mean sigma_n over the records {mean.min() / 1e6:.3f}-{mean.max() / 1e6:.3f} MPa "
+                 f"(target {sigma / 1e6:g}; largest error {np.abs(mean / sigma - 1).max() * 100:.2f} %); "
+                 f"slices' sigma_n spread (std / mean) over the shear {cv.min():.2f}-{cv.max():.2f} (median "
+                 f"{np.median(cv):.2f}); dilation {result.dilation.mean(axis=0).min() * 1e6:.0f}.."
+                 f"{result.dilation.mean(axis=0).max() * 1e6:.0f} um, across slices within {spread:.1e} m")
+    return "\n".join(lines)
+
+
 SUMMARY_HEADER = ("  MPa   N  map k0 m^2 (/floor)  max/k0 @ u       end/k0   closed         chains k0 (/floor)"
                   "  max/k0   core k0 m^2  balance")
 
@@ -152,6 +182,10 @@ def main(argv=None) -> int:
     parser.add_argument("--records", type=int, default=41)
     parser.add_argument("--record", default=None, help="JSON-lines record of the finished slices (resumes)")
     parser.add_argument("--save", default=None, help="file prefix for the maps (PREFIX-<stress>MPa-<N>-s<surface seed>.npz)")
+    parser.add_argument("--coupled", action="store_true",
+                        help="one rigid upper block over the slices (one servo on the mean normal stress)")
+    parser.add_argument("--own-datum", action="store_true",
+                        help="with --coupled: each slice's joints set back from its own first contact")
     parser.add_argument("--surface-seed", type=int, default=0, help="the rough surface's seed (default 0)")
     args = parser.parse_args(argv)
     if args.fast and args.discs is not None:
@@ -164,13 +198,17 @@ def main(argv=None) -> int:
     options.update(fast=True) if args.fast else options.update(n=args.discs or 1000)
     if args.surface_seed:  # only when asked: the parameters (and the record's keys) of seed 0 stay as they were
         options.update(surface_seed=args.surface_seed)
+    if args.own_datum:
+        if not args.coupled:
+            parser.error("--own-datum needs --coupled")
+        options.update(datum="own")
     rows = []
     for sigma in args.stresses:
         cpu, wall = time.process_time(), time.perf_counter()
         full = shear_slices(sigma, args.displacement, args.slices, record=args.record, workers=1, progress=False,
-                            **options)
+                            coupled=args.coupled, **options)
         discs = sorted({run["discs"] for run in full.runs})
-        print(f"\n== {sigma / 1e6:g} MPa, {args.slices} slices of {discs[0]}-{discs[-1]} discs, "
+        print(f"\n== {sigma / 1e6:g} MPa, {args.slices} {'coupled ' if args.coupled else ''}slices of {discs[0]}-{discs[-1]} discs, "
               f"{args.displacement * 1e3:g} mm; slices' CPU {full.seconds:.0f} s "
               f"({full.seconds / len(full.z):.0f} s each; this call {time.process_time() - cpu:.0f} s CPU, "
               f"{time.perf_counter() - wall:.0f} s wall, the rest read from the record)", flush=True)
@@ -181,6 +219,8 @@ def main(argv=None) -> int:
             print(table(result))
             rows.append(summary_line(sigma, result))
             print(sensitivity(result))
+            if result.coupled:
+                print(coupled_report(sigma, result))
             if args.save:
                 save(f"{args.save}-{sigma / 1e6:g}MPa-{n}-s{args.surface_seed}.npz", result)
     print("\n" + SUMMARY_HEADER + "\n" + "\n".join(rows))

@@ -157,7 +157,7 @@ from .specimens import BOND_GAP, RELEASE_STEPS, _packing, bonded_core
 
 __all__ = ["RoughJointSpecimen", "ShearResult", "rough_joint_specimen", "direct_shear_test", "PAPER3_JOINT",
            "shear_run", "shear_sweep", "PROCEDURE_VERSION", "PAPER3_JRC", "FACES", "SubgridFaces",
-           "subgrid_faces", "normal_load", "fracture_closure", "face_pairs", "aperture_bins",
+           "subgrid_faces", "normal_load", "UpperGrip", "coupled_shear_test", "common_datum", "fracture_closure", "face_pairs", "aperture_bins",
            "fragments", "fragment_passages", "pair_gaps", "bonded_bodies", "aperture_sections",
            "PAPER3_CORE_WIDTH"]
 
@@ -536,6 +536,36 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
     spec.initial_gaps = np.zeros(len(normal)) if gap is None else np.asarray(gap, dtype=float)
     return spec
 
+
+
+def common_datum(specs) -> float:
+    """Set the joints of specimens cut from one fracture (the slices of one core,
+    :mod:`dem.lab.slices`) back from one datum, and return it (m).
+
+    A specimen alone rests, at zero load, on its own first contact: the joint whose
+    sub-grid faces reach furthest into each other (:class:`SubgridFaces`' ``datum``),
+    every other joint set back from it.  Under one rigid upper block
+    (:class:`UpperGrip`) the block rests on the first contact of the whole fracture,
+    the largest of the specimens' datums: every other specimen's joints start that much
+    further open (their gaps raised by the difference, the joints assigned afresh on
+    the pairs across the trace: the specimens are at zero load, their joints carry
+    nothing to lose), and the gaps of the joints made later are read from the same
+    datum.  Mated faces (no sub-grid roughness) touch everywhere at zero load: nothing
+    to set back, and the datum is 0."""
+    specs = list(specs)
+    if any(spec.subgrid is None for spec in specs):
+        if any(spec.subgrid is not None for spec in specs):
+            raise ValueError("common_datum: the specimens must all have mismatched faces or all mated ones")
+        return 0.0
+    datum = max(spec.subgrid.datum for spec in specs)
+    for spec in specs:
+        shift = datum - spec.subgrid.datum
+        if shift > 0:
+            gaps = spec.initial_gaps + shift
+            spec.sim.smooth_joints(spec.across_pairs, spec.across_normals, gap=gaps, **spec.joint)
+            spec.subgrid.datum = datum
+            spec.initial_gaps = gaps
+    return float(datum)
 
 @dataclass(eq=False)
 class ShearResult:
@@ -1007,6 +1037,67 @@ def _check_loading(normal_stress, displacement, speed, records):
         raise ValueError(f"records must be a whole number >= 2, got {records!r}")
 
 
+class UpperGrip:
+    """The upper block's grip as one rigid body over one or more specimens.
+
+    A specimen is a plane-strain slice of a core; its upper grip (fixed discs, moved
+    with a prescribed velocity) is the shear box's upper half.  Over ``N`` slices of
+    one core (:mod:`dem.lab.slices`) the upper half is still one rigid body: it cannot
+    rise more over one strip of the fracture than over another.  So this object moves
+    the upper grips of all ``specs`` together: the same velocity ``(v_x, v_y)`` for the
+    same number of steps of the same time step (the smallest of the specimens' own, set
+    in all of them before every move), each specimen's DEM stepped in turn.  What it
+    holds is the *total* normal force across the fracture, ``sum_j F_y,j``, at the
+    target ``sigma_n sum_j L_j t`` (the mean normal stress over the slices, total force
+    over total area): a strip whose asperities ride up bears more than ``sigma_n``, one
+    whose faces part bears less, as under one loading plate.  With one specimen it is
+    the specimen's own grip, and the test is :func:`direct_shear_test`.
+
+    Each specimen keeps its own packing, trace, joint set and records.
+    """
+
+    def __init__(self, specs):
+        self.specs = list(specs)
+        if not self.specs:
+            raise ValueError("UpperGrip needs at least one specimen")
+        for k, spec in enumerate(self.specs):
+            if not isinstance(spec, RoughJointSpecimen):
+                raise ValueError(f"specs[{k}] must be a RoughJointSpecimen, got {type(spec).__name__}")
+        thickness = {spec.sim.thickness for spec in self.specs}
+        if len(thickness) != 1:
+            raise ValueError(f"the specimens must have one thickness (m), got {sorted(thickness)}")
+
+    @property
+    def dt(self) -> float:
+        """The common time step, s: the smallest of the specimens' own."""
+        return min(spec.sim.dt for spec in self.specs)
+
+    def forces(self) -> np.ndarray:
+        """Force (N, 2) N across each specimen's fracture (:func:`fracture_forces`, on
+        its upper block; ``[:, 1] > 0`` pressing)."""
+        return np.array([fracture_forces(spec) for spec in self.specs])
+
+    def update_joint_sets(self) -> None:
+        """Keep each fracture's contacts smooth joints (:func:`update_joint_set`)."""
+        for spec in self.specs:
+            update_joint_set(spec)
+
+    def move(self, velocity, steps: int) -> float:
+        """Move every upper grip at ``velocity`` ((2,) m/s) for ``steps`` steps of the
+        common time step; returns that time step (s)."""
+        dt = self.dt
+        for spec in self.specs:
+            spec.sim.dt = dt  # a specimen's own step, raised again if its contacts change
+            spec.sim.v[spec.upper_grip] = velocity
+            spec.sim.run(steps)
+        return dt
+
+    def hold(self) -> None:
+        """Stop the grips."""
+        for spec in self.specs:
+            spec.sim.v[spec.upper_grip] = 0.0
+
+
 class _NormalServo:
     """Vertical speed of the upper grip (m/s), set every ``interval`` steps so that the
     normal force across the fracture stays ``target`` (N).
@@ -1032,43 +1123,50 @@ class _NormalServo:
     fracture's force follows the grip well within the four transits); the shear over
     normal stress was the same within 1 % in every run: the speed acted through the
     normal stress alone (``benchmarks/shear_speed_check.py``).
+
+    On an :class:`UpperGrip` of several specimens it holds their total force: ``K`` is
+    the sum of theirs (springs side by side under one grip) and ``T`` the longest, so
+    that the gains keep their meaning per slice.
     """
 
-    def __init__(self, spec, target, interval, cap, alpha=4.0, integral_time=3.0):
-        sim = spec.sim
-        self.spec, self.target, self.interval, self.cap, self.alpha = spec, target, interval, cap, alpha
+    def __init__(self, grip, target, interval, cap, alpha=4.0, integral_time=3.0):
+        self.grip, self.target, self.interval, self.cap, self.alpha = grip, target, interval, cap, alpha
         self.integral_time = integral_time  # in units of the response time T
-        kn_joint = spec.joint["normal_stiffness"] * spec.length * sim.thickness
-        youngs = spec.material.lab.get("E", spec.material.contact_modulus)
-        k_block = youngs * spec.length * sim.thickness / spec.height
-        self.stiffness = 1.0 / (1.0 / kn_joint + 1.0 / k_block)
-        self.response = max(interval * sim.dt, 4 * spec.height / np.sqrt(youngs / spec.material.density))
+        self.stiffness, self.response = 0.0, 0.0
+        for spec in grip.specs:
+            sim = spec.sim
+            kn_joint = spec.joint["normal_stiffness"] * spec.length * sim.thickness
+            youngs = spec.material.lab.get("E", spec.material.contact_modulus)
+            k_block = youngs * spec.length * sim.thickness / spec.height
+            self.stiffness += 1.0 / (1.0 / kn_joint + 1.0 / k_block)
+            self.response = max(self.response, interval * sim.dt,
+                                4 * spec.height / np.sqrt(youngs / spec.material.density))
         self.integral = 0.0  # m/s
 
     def speed(self):
-        """The speed for the next interval, m/s (> 0 up), and the force read, N."""
-        self.last_force = fracture_forces(self.spec)  # (2,) N; [1] > 0: the blocks press on each other
-        force = self.last_force[1]
+        """The speed for the next interval, m/s (> 0 up), and the total force read, N.
+        ``last_forces`` (N, 2) N: each specimen's force across its fracture."""
+        self.last_forces = self.grip.forces()  # [:, 1] > 0: the blocks press on each other
+        force = self.last_forces[:, 1].sum()
         error = self.target - force
         proportional = -self.alpha * error / (self.stiffness * self.response)
-        self.integral += proportional * self.interval * self.spec.sim.dt / (self.integral_time * self.response)
+        self.integral += proportional * self.interval * self.grip.dt / (self.integral_time * self.response)
         self.integral = float(np.clip(self.integral, -self.cap, self.cap))
         return float(np.clip(proportional + self.integral, -self.cap, self.cap)), force
 
 
-def _load(spec, servo, max_steps):
+def _load(grip, servo, max_steps):
     """Bring the fracture's normal force to the servo's target and let it settle: until
     it has stayed within 1 % of it for ten servo updates.  With mismatched faces the
     joint set is kept up as the faces close (:func:`update_joint_set`): closing by tens
     of um, discs side by side across the trace that were not neighbours come to touch."""
-    sim = spec.sim
     done, settled = 0, 0
     while done < max_steps:
-        if spec.subgrid is not None:
-            update_joint_set(spec)
+        for spec in grip.specs:
+            if spec.subgrid is not None:
+                update_joint_set(spec)
         vy, force = servo.speed()
-        sim.v[spec.upper_grip] = [0.0, vy]
-        sim.run(servo.interval)
+        grip.move([0.0, vy], servo.interval)
         done += servo.interval
         settled = settled + 1 if abs(force - servo.target) < 0.01 * servo.target else 0
         if settled >= 10:
@@ -1076,8 +1174,13 @@ def _load(spec, servo, max_steps):
     return done
 
 
-def normal_load(spec: RoughJointSpecimen, normal_stress: float, servo_interval: int = 50,
-                max_updates: int | None = None) -> int:
+def _loading_target(grip, normal_stress):
+    """``sigma_n`` (Pa) times the fracture's nominal area, summed over the grip's
+    specimens, N."""
+    return sum(normal_stress * spec.length * spec.sim.thickness for spec in grip.specs)
+
+
+def normal_load(spec, normal_stress: float, servo_interval: int = 50, max_updates: int | None = None) -> int:
     """Close the fracture under ``normal_stress`` (Pa, > 0): the upper grip's servo
     brings the normal force across it to ``sigma_n L t`` and lets it settle (within 1 %
     for ten servo updates, at most ``max_updates`` of them), the first stage of
@@ -1087,14 +1190,17 @@ def normal_load(spec: RoughJointSpecimen, normal_stress: float, servo_interval: 
     close by 90-180 um at 1.9-20 MPa, and the servo, tuned to the closed fracture's
     stiffness, approaches slowly while few joints touch: measured 10,900-11,300 steps
     on the fast specimen, 13,500-14,900 on 930 discs; 31,000-43,000 with the former
-    gentler gains).  Returns the steps run."""
+    gentler gains).  ``spec`` may be an :class:`UpperGrip` of several specimens: their
+    total force is brought to ``sigma_n sum L_j t``, all moving together.  Returns
+    the steps run."""
     if normal_stress is None or not (normal_stress > 0 and np.isfinite(normal_stress)):
         raise ValueError(f"normal_stress must be a positive compressive stress (Pa), got {normal_stress!r}")
-    target = normal_stress * spec.length * spec.sim.thickness
+    grip = spec if isinstance(spec, UpperGrip) else UpperGrip([spec])
     interval = int(servo_interval)
     if max_updates is None:
-        max_updates = 400 if spec.subgrid is None else 2000
-    return _load(spec, _NormalServo(spec, target, interval, cap=0.5), max_steps=int(max_updates) * interval)
+        max_updates = 400 if all(s.subgrid is None for s in grip.specs) else 2000
+    servo = _NormalServo(grip, _loading_target(grip, normal_stress), interval, cap=0.5)
+    return _load(grip, servo, max_steps=int(max_updates) * interval)
 
 
 def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displacement: float, speed: float = 0.2,
@@ -1125,63 +1231,92 @@ def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displaceme
         the shear displacement, m): a caller's own measurements of the state (e.g.
         :mod:`dem.lab.slices` keeps the apertures along the trace).
     """
+    hook = None if on_record is None else (lambda j, spec_, u: on_record(spec_, u))
+    (result,) = coupled_shear_test([spec], normal_stress, displacement, speed=speed, records=records,
+                                   servo_interval=servo_interval, zero_stress_aperture=zero_stress_aperture,
+                                   on_record=hook)
+    return result
+
+
+def coupled_shear_test(specs, normal_stress: float, displacement: float, speed: float = 0.2, records: int = 40,
+                       servo_interval: int = 50, zero_stress_aperture: float = ZERO_STRESS_APERTURE,
+                       on_record=None) -> list[ShearResult]:
+    """Shear the specimens ``specs`` under one rigid upper block (:class:`UpperGrip`):
+    normal load and shear as :func:`direct_shear_test`, but one servo on their total
+    normal force (the target ``sigma_n sum_j L_j t``) sets one vertical speed for all
+    the grips, and they shear at one speed, so at every record every specimen has the
+    same shear and normal displacement.  Arguments as :func:`direct_shear_test`;
+    ``on_record(j, spec, u)`` is called for each specimen ``j`` at every record.
+    Returns one :class:`ShearResult` per specimen (its own forces and stresses, on its
+    own area ``L_j t``; ``seconds`` the CPU time of the whole test, every specimen's
+    the same).  With one specimen it *is* :func:`direct_shear_test`.
+    """
     _check_loading(normal_stress, displacement, speed, records)
     if not (zero_stress_aperture >= 0 and np.isfinite(zero_stress_aperture)):
         raise ValueError(f"zero_stress_aperture must be >= 0 (m), got {zero_stress_aperture!r}")
-    sim = spec.sim
+    grip = UpperGrip(specs)
+    specs = grip.specs
     start = _time.process_time()
-    steps0 = sim.steps
-    area = spec.length * sim.thickness
-    target = normal_stress * area
+    steps0 = [spec.sim.steps for spec in specs]
+    areas = [spec.length * spec.sim.thickness for spec in specs]
+    target = sum(normal_stress * area for area in areas)
     interval = int(servo_interval)
-    normal_load(spec, normal_stress, interval)
-    closure = fracture_closure(spec)
-    y0 = sim.x[spec.upper_grip, 1].mean()
-    total_steps = int(np.ceil(displacement / (speed * sim.dt)))
+    normal_load(grip, normal_stress, interval)
+    closure = [fracture_closure(spec) for spec in specs]
+    y0 = [spec.sim.x[spec.upper_grip, 1].mean() for spec in specs]
+    total_steps = int(np.ceil(displacement / (speed * grip.dt)))
     per_record = interval * max(int(round(total_steps / (records - 1) / interval)), 1)  # whole servo intervals
-    rec = {k: [] for k in ("u", "tau", "sigma", "dil", "nt", "ns", "eff", "rel", "ah", "k", "bal", "cl")}
+    keys = ("u", "tau", "sigma", "dil", "nt", "ns", "eff", "rel", "ah", "k", "bal", "cl")
+    rec = [{k: [] for k in keys} for _ in specs]
 
     def record(u):
-        force = fracture_forces(spec)
-        cracks = sim.cracks()["type"]
-        eff, rel = contact_areas(spec)
-        flow = fracture_permeability(spec, zero_stress_aperture)
-        for key, value in zip(rec, (u, -force[0] / area, force[1] / area, sim.x[spec.upper_grip, 1].mean() - y0,
-                                    np.sum(cracks == 0), np.sum(cracks == 1), eff, rel, flow.hydraulic_aperture,
-                                    flow.permeability, flow.flow.balance, mean_closure(spec))):
-            rec[key].append(value)
-        if on_record is not None:
-            on_record(spec, u)
+        for j, spec in enumerate(specs):
+            sim, area = spec.sim, areas[j]
+            force = fracture_forces(spec)
+            cracks = sim.cracks()["type"]
+            eff, rel = contact_areas(spec)
+            flow = fracture_permeability(spec, zero_stress_aperture)
+            for key, value in zip(keys, (u, -force[0] / area, force[1] / area, sim.x[spec.upper_grip, 1].mean()
+                                         - y0[j], np.sum(cracks == 0), np.sum(cracks == 1), eff, rel,
+                                         flow.hydraulic_aperture, flow.permeability, flow.flow.balance,
+                                         mean_closure(spec))):
+                rec[j][key].append(value)
+            if on_record is not None:
+                on_record(j, spec, u)
 
     record(0.0)
     u = 0.0
     # The servo reads the force across the fracture every update: that series (one
     # sample per `interval` steps, a few hundred per record) is the shear curve without
     # the records' aliasing of its stick-slip, and the residual is its mean.
-    fine = {"u": [], "tau": [], "sigma": []}
-    servo = _NormalServo(spec, target, interval, cap=2.0 * speed)  # dilation up to tan(63 deg) of the speed
+    fine = [{"u": [], "tau": [], "sigma": []} for _ in specs]
+    servo = _NormalServo(grip, target, interval, cap=2.0 * speed)  # dilation up to tan(63 deg) of the speed
     for _ in range(records - 1):
         done = 0
         while done < per_record:
             chunk = interval
-            update_joint_set(spec)
+            grip.update_joint_sets()
             vy, _ = servo.speed()
-            fine["u"].append(u)
-            fine["tau"].append(-servo.last_force[0] / area)
-            fine["sigma"].append(servo.last_force[1] / area)
-            sim.v[spec.upper_grip] = [speed, vy]
-            sim.run(chunk)
-            u += speed * chunk * sim.dt
+            for j, area in enumerate(areas):
+                fine[j]["u"].append(u)
+                fine[j]["tau"].append(-servo.last_forces[j, 0] / area)
+                fine[j]["sigma"].append(servo.last_forces[j, 1] / area)
+            dt = grip.move([speed, vy], chunk)
+            u += speed * chunk * dt
             done += chunk
         record(u)
-    sim.v[spec.upper_grip] = 0.0
-    arrays = {k: np.array(v) for k, v in rec.items()}
-    return ShearResult(arrays["u"], arrays["tau"], arrays["sigma"], arrays["dil"], arrays["nt"], arrays["ns"],
-                       arrays["eff"], arrays["rel"], arrays["ah"], arrays["k"], arrays["bal"],
-                       float(normal_stress), float(speed), seconds=_time.process_time() - start,
-                       steps=sim.steps - steps0, specimen=spec, joint_closure=arrays["cl"],
-                       sampled_displacement=np.array(fine["u"]), sampled_shear_stress=np.array(fine["tau"]),
-                       sampled_normal_stress=np.array(fine["sigma"]), normal_closure=closure)
+    grip.hold()
+    seconds = _time.process_time() - start
+    results = []
+    for j, spec in enumerate(specs):
+        arrays = {k: np.array(v) for k, v in rec[j].items()}
+        results.append(ShearResult(
+            arrays["u"], arrays["tau"], arrays["sigma"], arrays["dil"], arrays["nt"], arrays["ns"], arrays["eff"],
+            arrays["rel"], arrays["ah"], arrays["k"], arrays["bal"], float(normal_stress), float(speed),
+            seconds=seconds, steps=spec.sim.steps - steps0[j], specimen=spec, joint_closure=arrays["cl"],
+            sampled_displacement=np.array(fine[j]["u"]), sampled_shear_stress=np.array(fine[j]["tau"]),
+            sampled_normal_stress=np.array(fine[j]["sigma"]), normal_closure=closure[j]))
+    return results
 
 
 def shear_command(jrc=None, profile=None, normal_stress=None, displacement=None, discs=None, joint_friction=0.6,

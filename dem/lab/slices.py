@@ -80,10 +80,11 @@ import numpy as np
 
 from ..profiles import rough_surface, slice_positions
 from .rough_shear import (HISTORIES, PAPER3_CORE_WIDTH, PAPER3_JRC, PROCEDURE_VERSION, ZERO_STRESS_APERTURE,
-                          _check_loading, direct_shear_test, joint_apertures, rough_joint_specimen)
+                          _check_loading, common_datum, coupled_shear_test, direct_shear_test, joint_apertures,
+                          rough_joint_specimen)
 
-__all__ = ["SLICES_VERSION", "slice_run", "slice_jobs", "shear_slices", "SliceShear", "aperture_maps",
-           "slices_command"]
+__all__ = ["SLICES_VERSION", "slice_run", "coupled_run", "slice_jobs", "shear_slices", "SliceShear",
+           "aperture_maps", "slices_command"]
 
 #: Version of the slice procedure (with the shear procedure's, in every run's
 #: parameters): a record file never hands back figures of an older one.
@@ -91,6 +92,53 @@ SLICES_VERSION = 1
 
 #: Length (m) of the surface along x: paper 3's specimen, 70 mm.
 SURFACE_LENGTH = 0.070
+
+
+def _slice_specimen(slice_index, slices, jrc, hurst, surface_seed, width, n, fast, seed, joint_friction, dilation,
+                    preset, faces):
+    """Slice ``slice_index`` of ``slices``' specimen (see :func:`slice_run`) and the
+    grid rows the slices' traces are (m)."""
+    from ..materials import preset as material_preset
+
+    surface = rough_surface(SURFACE_LENGTH, width, jrc, hurst=hurst, seed=surface_seed)
+    positions, traces = surface.slices(slices)
+    spec = rough_joint_specimen(material_preset(preset), profile=traces[slice_index], n=n, fast=fast,
+                                seed=seed + slice_index, joint=dict(friction=joint_friction, dilation_angle=dilation),
+                                faces=faces)
+    return spec, positions
+
+
+class _ApertureKeeper:
+    """An ``on_record`` hook: keeps a slice's apertures at every record (``x``, bin
+    centres; ``aperture``; ``y``, the trace's height at the bins; m, lists of lists)."""
+
+    def __init__(self):
+        self.kept = {"x": [], "aperture": [], "y": []}
+
+    def __call__(self, spec, u):
+        xc, aperture = joint_apertures(spec, ZERO_STRESS_APERTURE)
+        for key, value in zip(self.kept, (xc, aperture, spec.trace_y(xc) - spec.trace_height)):
+            self.kept[key].append(np.asarray(value, dtype=float).tolist())
+
+
+def _slice_result(spec, result, kept, slice_index, slices, width, positions) -> dict:
+    """A slice's figures as :func:`slice_run` returns them (``seconds`` not set)."""
+    out = result.summary()
+    out["history"] = {name: getattr(result, name).tolist() for name in HISTORIES}
+    out["apertures"] = kept
+    out["z"] = float(positions[slice_index])  # the grid row the trace is (RoughSurface.slices)
+    out["z_strip"] = float(slice_positions(width, slices)[slice_index])  # the centre of its strip
+    out["discs"] = int(len(spec.sim.x))
+    out["length"] = float(spec.length)  # m, the packing's: its nominal area L t
+    out["slice_z2"] = float(spec.z2)
+    return out
+
+
+def _check_versions(version, procedure):
+    if version != SLICES_VERSION:
+        raise ValueError(f"slice procedure version {version} asked for, this code runs {SLICES_VERSION}")
+    if procedure != PROCEDURE_VERSION:
+        raise ValueError(f"shear procedure version {procedure} asked for, this code runs {PROCEDURE_VERSION}")
 
 
 def slice_run(normal_stress: float, displacement: float, slice_index: int, slices: int, jrc: float = PAPER3_JRC,
@@ -114,38 +162,67 @@ def slice_run(normal_stress: float, displacement: float, slice_index: int, slice
     ``apertures``, at every record: ``x`` (bin centres, m), ``aperture`` (m) and ``y``
     (the trace's height at the bins, m), lists of lists.  ``seconds``: the CPU time.
     """
-    from ..materials import preset as material_preset
-
-    if version != SLICES_VERSION:
-        raise ValueError(f"slice procedure version {version} asked for, this code runs {SLICES_VERSION}")
-    if procedure != PROCEDURE_VERSION:
-        raise ValueError(f"shear procedure version {procedure} asked for, this code runs {PROCEDURE_VERSION}")
+    _check_versions(version, procedure)
     _check_slice(slice_index, slices)
     start = _time.process_time()
     _check_loading(normal_stress, displacement, speed, records)  # before the specimen is built
-    surface = rough_surface(SURFACE_LENGTH, width, jrc, hurst=hurst, seed=surface_seed)
-    positions, traces = surface.slices(slices)
-    spec = rough_joint_specimen(material_preset(preset), profile=traces[slice_index], n=n, fast=fast,
-                                seed=seed + slice_index, joint=dict(friction=joint_friction, dilation_angle=dilation),
-                                faces=faces)
-    kept = {"x": [], "aperture": [], "y": []}
-
-    def keep_apertures(spec_, u):
-        xc, aperture = joint_apertures(spec_, ZERO_STRESS_APERTURE)
-        for key, value in zip(kept, (xc, aperture, spec_.trace_y(xc) - spec_.trace_height)):
-            kept[key].append(np.asarray(value, dtype=float).tolist())
-
-    result = direct_shear_test(spec, normal_stress, displacement, speed=speed, records=records,
-                               on_record=keep_apertures)
-    out = result.summary()
-    out["history"] = {name: getattr(result, name).tolist() for name in HISTORIES}
-    out["apertures"] = kept
-    out["z"] = float(positions[slice_index])  # the grid row the trace is (RoughSurface.slices)
-    out["z_strip"] = float(slice_positions(width, slices)[slice_index])  # the centre of its strip
-    out["discs"] = int(len(spec.sim.x))
-    out["slice_z2"] = float(spec.z2)
+    spec, positions = _slice_specimen(slice_index, slices, jrc, hurst, surface_seed, width, n, fast, seed,
+                                      joint_friction, dilation, preset, faces)
+    keeper = _ApertureKeeper()
+    result = direct_shear_test(spec, normal_stress, displacement, speed=speed, records=records, on_record=keeper)
+    out = _slice_result(spec, result, keeper.kept, slice_index, slices, width, positions)
     out["seconds"] = _time.process_time() - start
     return out
+
+
+def coupled_run(normal_stress: float, displacement: float, slices: int, jrc: float = PAPER3_JRC,
+                hurst: float = 0.8, surface_seed: int = 0, width: float = PAPER3_CORE_WIDTH, n: int | None = None,
+                fast: bool = False, seed: int = 0, speed: float = 0.2, records: int = 40,
+                joint_friction: float = 0.6, dilation: float = 0.0, preset: str = "granite",
+                faces: str = "mismatched", datum: str = "common", version: int = SLICES_VERSION,
+                procedure: int = PROCEDURE_VERSION) -> dict:
+    """All ``slices`` slices sheared under one rigid upper block (the run function of
+    :func:`shear_slices` with ``coupled=True``; arguments as :func:`slice_run`).
+
+    The specimens are :func:`slice_run`'s, one per slice; one
+    :class:`~dem.lab.rough_shear.UpperGrip` moves all their upper grips
+    (:func:`dem.lab.rough_shear.coupled_shear_test`): one servo holds the mean normal
+    stress over the slices (their total normal force over their total area) at
+    ``normal_stress``, and every slice has the same shear and normal displacement.
+    ``datum``: ``"common"`` (default) sets every slice's joints back from the first
+    contact of the whole fracture (:func:`dem.lab.rough_shear.common_datum`: the block
+    rests on one asperity at zero load, not on one per slice), ``"own"`` leaves each
+    slice's own (as the uncoupled slices have it).
+
+    Returns ``runs``, one dict per slice as :func:`slice_run`'s (each ``seconds`` the
+    series' CPU time over the slices, so that their sum is the series'), ``datum`` (m,
+    the common datum, or the slices' own largest) and ``datum_shifts`` (m, how much
+    further open each slice's joints start), ``seconds`` (CPU, the whole series).
+    Resumes as one run: a series stopped part-way starts again from its specimens.
+    """
+    _check_versions(version, procedure)
+    _check_slice(0, slices)
+    if datum not in ("common", "own"):
+        raise ValueError(f"datum must be 'common' or 'own', got {datum!r}")
+    start = _time.process_time()
+    _check_loading(normal_stress, displacement, speed, records)  # before the specimens are built
+    built = [_slice_specimen(j, slices, jrc, hurst, surface_seed, width, n, fast, seed, joint_friction, dilation,
+                             preset, faces) for j in range(int(slices))]
+    specs = [spec for spec, _ in built]
+    positions = built[0][1]
+    own = np.array([0.0 if spec.subgrid is None else spec.subgrid.datum for spec in specs])
+    common = common_datum(specs) if datum == "common" else float(own.max())
+    keepers = [_ApertureKeeper() for _ in specs]
+    results = coupled_shear_test(specs, normal_stress, displacement, speed=speed, records=records,
+                                 on_record=lambda j, spec, u: keepers[j](spec, u))
+    seconds = _time.process_time() - start
+    runs = []
+    for j, (spec, result, keeper) in enumerate(zip(specs, results, keepers)):
+        out = _slice_result(spec, result, keeper.kept, j, slices, width, positions)
+        out["seconds"] = seconds / len(specs)
+        runs.append(out)
+    shifts = (common - own).tolist() if datum == "common" else [0.0] * len(specs)
+    return dict(runs=runs, datum=common, datum_shifts=shifts, seconds=seconds)
 
 
 def _check_slice(slice_index, slices):
@@ -239,11 +316,15 @@ class SliceShear:
       (:func:`fracnet.trace.closed_share`);
     * ``chain_permeability`` (slices, records) m^2: each slice's own chain (today's
       :func:`dem.lab.rough_shear.fracture_permeability`);
-    * ``shear_stress``, ``dilation`` (slices, records): each slice's records (Pa, m).
+    * ``shear_stress``, ``normal_stress``, ``dilation`` (slices, records): each slice's
+      records (Pa, m; under one upper block, ``coupled``, every slice's dilation is the
+      same and their normal stresses, weighted by their lengths, average to the target).
 
     ``z`` (slices,) m: the slices' positions; ``width`` m: the core's width ``D``;
     ``runs``: the slices' results (dicts of :func:`slice_run`); ``maps``: the maps
-    (:func:`aperture_maps`); ``seconds``: the slices' CPU time together.
+    (:func:`aperture_maps`); ``seconds``: the slices' CPU time together.  ``coupled``:
+    whether one upper block held them (:func:`coupled_run`), ``datum_shifts`` (slices,)
+    m, then how much further open each slice's joints started.
     """
 
     displacement: np.ndarray
@@ -260,6 +341,9 @@ class SliceShear:
     runs: list
     maps: list
     seconds: float
+    normal_stress: np.ndarray | None = None
+    coupled: bool = False
+    datum_shifts: np.ndarray | None = None
 
     @classmethod
     def from_runs(cls, runs, width: float = PAPER3_CORE_WIDTH, residual_aperture: float | None = None,
@@ -285,9 +369,19 @@ class SliceShear:
             cross_flow=np.array([f.cross_flow for f in flows]),
             closed=np.array([f.residual_fraction for f in flows]),  # fracnet.trace.closed_share
             chain_permeability=hist("permeability"), shear_stress=hist("shear_stress"), dilation=hist("dilation"),
+            normal_stress=hist("normal_stress"),
             z=np.array([run["z"] for run in runs]), width=float(width), runs=runs, maps=maps,
             seconds=float(sum(run["seconds"] for run in runs)),
         )
+
+    def mean_normal_stress(self) -> np.ndarray:
+        """The slices' mean normal stress at every record, Pa: their total normal force
+        over their total area (each slice's stress weighted by its length ``L_j``), what
+        one upper block's servo holds (``coupled``)."""
+        # Records from before the lengths were kept: equal weights (the packings'
+        # lengths differ by a percent or so).
+        lengths = np.array([run.get("length", 1.0) for run in self.runs])
+        return lengths @ self.normal_stress / lengths.sum()
 
     def core_permeability(self, core_width: float | None = None) -> np.ndarray:
         """A core's permeability ``a_h^3 / (12 D)`` (m^2) at every record, ``D`` the
@@ -329,23 +423,30 @@ class SliceShear:
 
 
 def shear_slices(normal_stress: float, displacement: float, slices: int = 4, record=None, workers: int | None = 1,
-                 scheduler: str | None = None, progress: bool | None = None, **options) -> SliceShear:
+                 scheduler: str | None = None, progress: bool | None = None, coupled: bool = False,
+                 **options) -> SliceShear:
     """Shear a rough fracture as ``slices`` parallel slices and solve the flow through
     its aperture map at every record (see the module).
 
     Parameters
     ----------
     normal_stress : float
-        ``sigma_n``, Pa (> 0), the same on every slice.
+        ``sigma_n``, Pa (> 0): on every slice, or (``coupled``) the mean over them.
     displacement : float
         Shear displacement, m (> 0), the same records on every slice.
     slices : int
         ``N``, slices across the width (``N = 1``: today's single trace, the chain).
     record : path, optional
         JSON-lines record of the finished slices (:func:`fracrock.sweep.sweep`): a
-        series run again resumes from it.
+        series run again resumes from it (a coupled series is one run: it resumes
+        once it has finished, not part-way).
     workers, scheduler, progress :
         As :func:`fracrock.sweep.sweep` (``workers=1``: one after another here).
+    coupled : bool
+        ``False`` (default): the slices are independent tests (:func:`slice_run`), each
+        with its own grip and servo.  ``True``: one rigid upper block over them all
+        (:func:`coupled_run`): one servo on the mean normal stress, one normal and one
+        shear displacement; ``datum`` (an option) as :func:`coupled_run`'s.
     **options :
         :func:`slice_run`'s other arguments: ``jrc`` (14.62), ``hurst``, ``surface_seed``,
         ``width`` (0.038 m), ``n``, ``fast``, ``seed``, ``speed``, ``records``,
@@ -357,18 +458,32 @@ def shear_slices(normal_stress: float, displacement: float, slices: int = 4, rec
 
     Cost: one slice is one direct shear test, ``N`` slices ``N`` times one (930-967 discs,
     4 mm, 41 records: 57-98 s CPU a slice with its specimen and loading; fast mode, about
-    380 discs, 0.6 mm: 4 s).
+    380 discs, 0.6 mm: 4 s); coupled, about the same (the slices step in turn).
     """
     from fracrock.sweep import sweep
 
     from .run import warm_kernels
 
+    if not isinstance(coupled, (bool, np.bool_)):
+        raise ValueError(f"coupled must be True or False, got {coupled!r}")
+    if "datum" in options and not coupled:
+        raise ValueError("datum is an option of coupled slices (coupled=True): independent slices rest on their own")
     jobs = slice_jobs(normal_stress, displacement, slices, **options)
     for job in jobs:  # fail here, before any run, on a bad argument
         _check_loading(job["normal_stress"], job["displacement"], job.get("speed", 0.2), job.get("records", 40))
-    result = sweep(slice_run, jobs, record=record, workers=workers, scheduler=scheduler, progress=progress,
-                   warm=warm_kernels).raise_failures()
-    return SliceShear.from_runs(result.results, width=options.get("width", PAPER3_CORE_WIDTH))
+    width = options.get("width", PAPER3_CORE_WIDTH)
+    if not coupled:
+        result = sweep(slice_run, jobs, record=record, workers=workers, scheduler=scheduler, progress=progress,
+                       warm=warm_kernels).raise_failures()
+        return SliceShear.from_runs(result.results, width=width)
+    job = dict(normal_stress=float(normal_stress), displacement=float(displacement), slices=int(slices), **options,
+               version=SLICES_VERSION, procedure=PROCEDURE_VERSION)
+    (series,) = sweep(coupled_run, [job], record=record, workers=workers, scheduler=scheduler, progress=progress,
+                      warm=warm_kernels).raise_failures().results
+    result = SliceShear.from_runs(series["runs"], width=width)
+    result.coupled, result.datum_shifts = True, np.asarray(series["datum_shifts"])
+    result.seconds = float(series["seconds"])
+    return result
 
 
 def slices_command(slices, jrc=None, profile=None, normal_stress=None, displacement=None, discs=None,

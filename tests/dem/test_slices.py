@@ -159,3 +159,88 @@ def test_command_line(capsys, tmp_path):
                  "--displacement", "1e-3"]) == 2
     assert main(["shear", "--slices", "0", "--normal-stress", "5e6", "--displacement", "1e-3", "--fast"]) == 2
     assert capsys.readouterr().err.count("dem shear: error:") == 2
+
+
+# ------------------------------------------------- one upper block over the slices
+@pytest.fixture(scope="module")
+def coupled_two():
+    return shear_slices(SIGMA_N, 0.2e-3, slices=2, coupled=True, **QUICK)
+
+
+def test_one_coupled_slice_is_the_independent_slice():
+    # N = 1: one upper block over one slice is that slice's own grip and servo (the
+    # same specimen, the same steps), so every record is the same number.
+    alone = shear_slices(SIGMA_N, 0.2e-3, slices=1, **QUICK)
+    held = shear_slices(SIGMA_N, 0.2e-3, slices=1, coupled=True, **QUICK)
+    assert held.coupled and not alone.coupled
+    for a, b in zip(alone.runs, held.runs):
+        assert a["history"] == b["history"] and a["apertures"] == b["apertures"]
+    np.testing.assert_array_equal(held.permeability, alone.permeability)
+    assert held.datum_shifts.tolist() == [0.0]
+
+
+def test_one_upper_block_gives_every_slice_one_displacement(coupled_two):
+    # One rigid block: the same shear displacement (the same steps of the same time
+    # step) and the same rise (the grips move with one velocity) at every record, to
+    # round-off (positions of a few cm summed over a few thousand steps: 1e-12 m).
+    result = coupled_two
+    history = [run["history"] for run in result.runs]
+    assert history[0]["displacement"] == history[1]["displacement"]
+    np.testing.assert_allclose(result.dilation[0], result.dilation[1], rtol=0, atol=1e-12)
+    assert np.ptp(result.dilation[:, -1]) < 1e-12 < abs(result.dilation[0, -1])  # and it did move
+
+
+def test_one_upper_block_holds_the_mean_normal_stress(coupled_two):
+    # The servo holds the slices' total normal force, not each slice's: after the
+    # normal load the mean is within 1.5 % of the target (the load stage stops once
+    # the total force has stayed within 1 % for ten updates, and one more interval of
+    # motion follows before the record), and during shear within 5 % (the servo's
+    # lag behind the dilation, measured on one fast slice 0.66 % rms and a few % at
+    # most: see rough_shear._NormalServo).  The slices themselves differ: one rides on
+    # its asperities and bears more, so at some record their stresses are 5 % apart
+    # or more (independent slices each hold sigma_n).
+    result = coupled_two
+    mean = result.mean_normal_stress()
+    assert abs(mean[0] / SIGMA_N - 1) < 0.015
+    assert np.all(np.abs(mean / SIGMA_N - 1) < 0.05)
+    spread = np.ptp(result.normal_stress, axis=0) / SIGMA_N
+    assert spread.max() > 0.05
+    lengths = np.array([run["length"] for run in result.runs])
+    assert result.mean_normal_stress() == pytest.approx(result.normal_stress.T @ lengths / lengths.sum())
+
+
+def test_the_common_datum_sets_the_slices_back_from_one_first_contact(coupled_two):
+    # The block rests on the first contact of the whole fracture: the slice that holds
+    # it starts as it would alone (shift 0), every other further open (shift >= 0),
+    # by less than the sub-grid roughness's own height (a fast slice's sub-grid gaps
+    # are up to about 0.1 mm).
+    shifts = coupled_two.datum_shifts
+    assert shifts.min() == 0.0 and np.all(shifts >= 0.0) and shifts.max() < 0.2e-3
+
+
+def test_the_coupled_map_conducts_at_least_its_slices_side_by_side(coupled_two):
+    # As for independent slices (Rayleigh: the edges across only add conductance).
+    result = coupled_two
+    chains = np.array([run["history"]["hydraulic_aperture"] for run in result.runs]) ** 3
+    assert np.all(result.hydraulic_aperture**3 >= 0.98 * chains.mean(axis=0))
+    assert np.all(result.balance < 1e-8)
+
+
+def test_coupled_bad_input():
+    from dem.lab.rough_shear import UpperGrip
+    from dem.lab.slices import coupled_run
+
+    with pytest.raises(ValueError, match="coupled"):
+        shear_slices(SIGMA_N, 1e-3, slices=2, coupled="yes", fast=True)
+    with pytest.raises(ValueError, match="datum"):
+        shear_slices(SIGMA_N, 1e-3, slices=2, datum="own", fast=True)
+    with pytest.raises(ValueError, match="datum"):
+        coupled_run(SIGMA_N, 1e-3, slices=2, fast=True, datum="highest")
+    with pytest.raises(ValueError, match="slices"):
+        coupled_run(SIGMA_N, 1e-3, slices=0, fast=True)
+    with pytest.raises(ValueError, match="normal_stress"):
+        shear_slices(-1.0, 1e-3, slices=2, coupled=True, fast=True)
+    with pytest.raises(ValueError, match="at least one"):
+        UpperGrip([])
+    with pytest.raises(ValueError, match="RoughJointSpecimen"):
+        UpperGrip([object()])
