@@ -147,6 +147,12 @@ def coupled_report(sigma: float, result: SliceShear) -> str:
                  f"slices' sigma_n spread (std / mean) over the shear {cv.min():.2f}-{cv.max():.2f} (median "
                  f"{np.median(cv):.2f}); dilation {result.dilation.mean(axis=0).min() * 1e6:.0f}.."
                  f"{result.dilation.mean(axis=0).max() * 1e6:.0f} um, across slices within {spread:.1e} m")
+    opening = []
+    for label, m in (("start", result.maps[0]), ("peak", result.maps[peak]), ("end", result.maps[-1])):
+        a = m["aperture"]
+        open_ = a[a > DEFAULT_RESIDUAL_APERTURE]
+        opening.append(f"{label} {a.max() * 1e6:.0f} / {np.median(open_) * 1e6 if open_.size else 0:.0f} um")
+    lines.append("  the map's largest / median open aperture: " + ", ".join(opening))
     return "\n".join(lines)
 
 

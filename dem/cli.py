@@ -88,6 +88,9 @@ def build_parser():
     sh.add_argument("--slices", type=int, default=None,
                     help="shear N parallel slices of a rough surface of --jrc (each its own plane-strain test) and "
                          "solve the flow through their aperture map (dem.lab.slices); N times the cost")
+    sh.add_argument("--coupled", action="store_true",
+                    help="with --slices: one rigid upper block over the slices (one servo on their mean normal "
+                         "stress, one normal and shear displacement) instead of N independent tests")
     sh.add_argument("--json", action="store_true")
     hol = sub.add_parser("hollow-cylinder", help="hollow cylinder failed by external fluid pressure (paper 4, dem.fluid)")
     hol.add_argument("--preset", default="limestone", help="material preset (limestone: paper 4)")
@@ -114,7 +117,9 @@ def main(argv=None) -> int:
 
             return slices_command(args.slices, args.jrc, args.profile, args.normal_stress, args.displacement,
                                   args.discs, args.joint_friction, args.dilation, args.speed, args.fast, args.seed,
-                                  args.records, args.preset, args.faces)
+                                  args.records, args.preset, args.faces, coupled=args.coupled)
+        if args.command == "shear" and args.coupled:
+            raise ValueError("--coupled couples the slices of --slices N: give --slices too")
         if args.command == "shear":
             from .lab.rough_shear import shear_command
 

@@ -20,12 +20,35 @@ meeting on that slice's trace, sheared at the same normal stress and speed, reco
 the same shear displacements.  **Assumption: the slices do not interact
 mechanically** (plane strain in each; no force passes between neighbouring slices, so
 an asperity that holds one slice up does not hold up the next): the blocks of a real
-core are one body across the width, and its faces ride up together.  What the slices
+core are one body across the width, and its faces ride up together (``coupled=True``
+below gives them one upper block).  What the slices
 share is the surface (neighbouring traces are correlated as one surface's are) and the
 loading.  Each slice has its own packing (seed ``seed + j``) so that the grains of
 neighbouring slices do not line up along the width.  The slices run through
 :func:`fracrock.sweep.sweep` (:func:`shear_slices`): they resume from a record file and
 run on workers.
+
+One upper block (``coupled=True``)
+----------------------------------
+Independent slices ride up independently: at 20 MPa by -37 to 940 um across 8 slices
+after 4 mm.  A core's upper half is one body: it cannot rise more over one strip
+than over another; where one strip's asperities would lift it, the others hold it
+down and bear more of the load.  With ``coupled=True`` (:func:`coupled_run`) one
+:class:`~dem.lab.rough_shear.UpperGrip` moves the upper grips of all the slices
+together, in lockstep (the same time step, each slice's DEM stepped in turn):
+
+* one normal displacement: one servo (:class:`~dem.lab.rough_shear._NormalServo`)
+  on the slices' *total* normal force, held at ``sigma_n sum_j L_j t`` (their mean
+  normal stress at ``sigma_n``); each slice's own stress is what its contacts carry;
+* one shear displacement: every grip at the shear speed;
+* one zero: at zero load the block rests on the first contact of the whole
+  fracture, not on one per slice (:func:`~dem.lab.rough_shear.common_datum`: each
+  slice's joints set back by how much lower its own first contact is).
+
+Each slice keeps its own packing, trace, joint set and records.  The block does not
+tilt (a shear box holds it) and the slices pass no force to each other except
+through it.  A coupled series is one run of the sweep: it resumes once finished, not
+from a record part-way (that would take the eight simulations' states).
 
 The aperture map and its flow
 -----------------------------
@@ -400,7 +423,10 @@ class SliceShear:
         chains: geometric means over the slices); ``peak_shear_stress``,
         ``peak_displacement`` (of the slices' mean record, Pa, m), ``max_dilation`` (m,
         the slices' mean); ``slice_z2`` (each slice's Z2), ``mass_balance`` (the map
-        solves' largest), ``seconds`` (CPU, the slices together)."""
+        solves' largest), ``seconds`` (CPU, the slices together); ``coupled`` (one upper
+        block over the slices?) and ``slice_normal_stress_min``, ``_max`` (Pa, the
+        slices' normal stresses over every record: ``sigma_n`` give or take the servo's
+        lag when independent, spread by the load sharing under one block)."""
         tau = self.shear_stress.mean(axis=0)
         peak = int(np.argmax(tau))
         core = self.core_permeability()
@@ -418,7 +444,9 @@ class SliceShear:
             peak_shear_stress=float(tau[peak]), peak_displacement=float(self.displacement[peak]),
             max_dilation=float(self.dilation.mean(axis=0).max()),
             slice_z2=[float(run["slice_z2"]) for run in self.runs],
-            mass_balance=float(self.balance.max()), seconds=self.seconds,
+            mass_balance=float(self.balance.max()), seconds=self.seconds, coupled=bool(self.coupled),
+            slice_normal_stress_min=float(self.normal_stress.min()),
+            slice_normal_stress_max=float(self.normal_stress.max()),
         )
 
 
@@ -488,11 +516,11 @@ def shear_slices(normal_stress: float, displacement: float, slices: int = 4, rec
 
 def slices_command(slices, jrc=None, profile=None, normal_stress=None, displacement=None, discs=None,
                    joint_friction=0.6, dilation=0.0, speed=0.2, fast=False, seed=0, records=40, preset="granite",
-                   faces="mismatched") -> dict:
-    """What ``python -m dem shear --slices N`` runs: :func:`shear_slices` on a surface
-    of ``jrc`` (default 10, as the single trace's command) seeded by ``seed`` (the
-    slices' packings by ``seed + j``), the slices one after another; returns
-    :meth:`SliceShear.summary`."""
+                   faces="mismatched", coupled=False) -> dict:
+    """What ``python -m dem shear --slices N [--coupled]`` runs: :func:`shear_slices` on
+    a surface of ``jrc`` (default 10, as the single trace's command) seeded by ``seed``
+    (the slices' packings by ``seed + j``), the slices one after another (or, with
+    ``coupled``, in lockstep under one upper block); returns :meth:`SliceShear.summary`."""
     if profile is not None:
         raise ValueError("--slices cuts a synthetic surface of --jrc: a measured --profile is one trace")
     if discs is not None and fast:
@@ -500,4 +528,5 @@ def slices_command(slices, jrc=None, profile=None, normal_stress=None, displacem
     options = dict(jrc=10.0 if jrc is None else float(jrc), surface_seed=int(seed), seed=int(seed), speed=speed,
                    records=records, joint_friction=joint_friction, dilation=dilation, preset=preset, faces=faces)
     options.update(fast=True) if fast else options.update(n=discs)
-    return shear_slices(normal_stress, displacement, slices, workers=1, progress=False, **options).summary()
+    return shear_slices(normal_stress, displacement, slices, workers=1, progress=False, coupled=coupled,
+                        **options).summary()

@@ -244,3 +244,10 @@ def test_coupled_bad_input():
         UpperGrip([])
     with pytest.raises(ValueError, match="RoughJointSpecimen"):
         UpperGrip([object()])
+
+
+def test_coupled_command_line_needs_slices(capsys):
+    from dem.cli import main
+
+    assert main(["shear", "--coupled", "--normal-stress", "5e6", "--displacement", "1e-3", "--fast"]) == 2
+    assert "--slices" in capsys.readouterr().err
