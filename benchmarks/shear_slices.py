@@ -3,7 +3,7 @@ rough surface, the permeability from the aperture map at every record.
 
     python benchmarks/shear_slices.py [--stresses 1.9e6 20e6] [--discs 1000 | --fast] [--slices 8]
                                       [--subsets 4] [--displacement 4e-3] [--records 41]
-                                      [--record FILE.jsonl] [--save PREFIX]
+                                      [--coupled [--own-datum]] [--record FILE.jsonl] [--save PREFIX]
 
 For each normal stress it runs :func:`dem.lab.slices.shear_slices` (JRC 14.62, H 0.8,
 surface seed 0; slice ``j`` on packing seed ``j``; 0.2 m/s; faces mismatched below the
@@ -51,6 +51,31 @@ from the start; k drops to a fifteenth by 0.1 mm (the closed nodes 19 -> 46 %), 
 climbs 20000 times k0 by 4 mm, no rise-then-fall.  At 10 MPa k rises 22 times by 1.2 mm,
 97 at most and 52 times at the end (N = 8; 16 times with N = 4).  The slices ride up by
 -37..940 um (20 MPa) and 1.0..3.2 mm (1.9 MPa) at 4 mm: they do not hold each other.
+
+One upper block (``--coupled``: :func:`dem.lab.slices.coupled_run`, one servo on the
+slices' mean normal stress, one normal and one shear displacement, the joints set back
+from the whole fracture's first contact; ``--own-datum`` from each slice's own).  It
+also prints, per slice, its normal stress (after the load, at the peak, at the end, the
+mean over the shear), its row's closed share and its chain, then how well the mean was
+held and the map's largest and median open aperture.  Measured (Dec 2026, ``--stresses
+20e6 --slices 8 --subsets --coupled``, one thread, load 3.3-6.1 on two shared cores):
+1484 s CPU for the 8 slices (186 s a slice, 2.7 times an independent slice's; 609,550
+steps each in lockstep), 46 min wall.
+
+  MPa   N  map k0 m^2 (/floor)  max/k0 @ u       end/k0   closed         chains k0 (/floor)  max/k0
+ 20.0   8  1.12e-13 ( 1.34)  116.66 @ 4.00 mm  116.66    87 ->  28 %   9.80e-14 (1.18)    3.83
+
+The block rides up 549 um at 4 mm (-18 um at 0.4 mm; independent slices: -37..940 um),
+the same in every slice to 2e-15 m; the mean normal stress stays 19.39-20.20 MPa at the
+records.  k rises 15x by the peak shear stress (18.9 MPa at 1.3 mm), dips to 6.6x (2.0
+mm) and 12x (3.6 mm) and ends 117x: no fall, the rise larger than the independent
+slices' (6.9x at the end, 62x at most).  The load moves between the slices: after the
+normal load they bear 18.0-23.3 MPa, at the end 4.0-36.2 MPa (std / mean 0.25, median
+over the shear); slice 5, the one the block first rests on (datum shift 0; the others
+start 5.8-24 um further open), bears 11.5 MPa on average over the shear and 4.0 at the
+end, while slices 3 and 4 bear 24 MPa.  The closed nodes fall 87 -> 28 %.  Edge rule
+and a_res (the same maps): end / k0 6.6 (harmonic), 1040 (geometric), 523 (a_res 0.1
+um), 57 (3 um): a rise in every variant.
 """
 
 from __future__ import annotations
@@ -76,6 +101,7 @@ def table(result: SliceShear, every: int = 4) -> str:
     chains = result.chain_permeability
     gmean = np.exp(np.mean(np.log(chains), axis=0))
     peak = int(np.argmax(tau))
+    sn, mean_sn = result.normal_stress, result.mean_normal_stress()
     lines = [" u mm  tau MPa  dil um   map k m^2   k/k0  closed %  cross %   chains k gmean (min-max) m^2"
              "        balance" + ("   slices' sigma_n min-max MPa (mean)" if result.coupled else "")]
     for i in range(len(result.displacement)):
@@ -85,8 +111,8 @@ def table(result: SliceShear, every: int = 4) -> str:
                      f"{result.permeability[i]:9.2e} {result.permeability[i] / result.permeability[0]:6.2f}  "
                      f"{100 * result.closed[i]:6.1f}   {100 * result.cross_flow[i]:6.1f}    {gmean[i]:9.2e} "
                      f"({chains[:, i].min():.2e}-{chains[:, i].max():.2e})   {result.balance[i]:.1e}"
-                     + (f"   {result.normal_stress[:, i].min() / 1e6:6.2f}-{result.normal_stress[:, i].max() / 1e6:6.2f}"
-                        f" ({result.mean_normal_stress()[i] / 1e6:.2f})" if result.coupled else "")
+                     + (f"   {sn[:, i].min() / 1e6:6.2f}-{sn[:, i].max() / 1e6:6.2f} ({mean_sn[i] / 1e6:.2f})"
+                        if result.coupled else "")
                      + ("  <- peak tau" if i == peak else ""))
     return "\n".join(lines)
 
@@ -136,9 +162,11 @@ def coupled_report(sigma: float, result: SliceShear) -> str:
     for j, run in enumerate(result.runs):
         closed = [np.mean(m["aperture"][j] <= DEFAULT_RESIDUAL_APERTURE) for m in (result.maps[0], result.maps[-1])]
         chain = result.chain_permeability[j]
-        lines.append(f"  {j:5d} {result.z[j] * 1e3:5.2f}  {result.datum_shifts[j] * 1e6:10.1f}        "
-                     f"{sn[j, 0] / 1e6:8.2f} {sn[j, peak] / 1e6:6.2f} {sn[j, -1] / 1e6:5.2f} {sn[j, 1:].mean() / 1e6:5.2f}"
-                     f"   {100 * closed[0]:5.1f} -> {100 * closed[1]:5.1f}        {chain[0]:.2e}  {chain[-1] / chain[0]:6.2f}")
+        stresses = " ".join(f"{value / 1e6:{w}.2f}" for value, w in zip((sn[j, 0], sn[j, peak], sn[j, -1],
+                                                                       sn[j, 1:].mean()), (8, 6, 5, 5)))
+        lines.append(f"  {j:5d} {result.z[j] * 1e3:5.2f}  {result.datum_shifts[j] * 1e6:10.1f}        {stresses}"
+                     f"   {100 * closed[0]:5.1f} -> {100 * closed[1]:5.1f}        {chain[0]:.2e}"
+                     f"  {chain[-1] / chain[0]:6.2f}")
     mean = result.mean_normal_stress()
     spread = np.ptp(result.dilation, axis=0).max()
     cv = (sn.std(axis=0) / sn.mean(axis=0))[1:]
@@ -214,7 +242,8 @@ def main(argv=None) -> int:
         full = shear_slices(sigma, args.displacement, args.slices, record=args.record, workers=1, progress=False,
                             coupled=args.coupled, **options)
         discs = sorted({run["discs"] for run in full.runs})
-        print(f"\n== {sigma / 1e6:g} MPa, {args.slices} {'coupled ' if args.coupled else ''}slices of {discs[0]}-{discs[-1]} discs, "
+        kind = "coupled slices" if args.coupled else "slices"
+        print(f"\n== {sigma / 1e6:g} MPa, {args.slices} {kind} of {discs[0]}-{discs[-1]} discs, "
               f"{args.displacement * 1e3:g} mm; slices' CPU {full.seconds:.0f} s "
               f"({full.seconds / len(full.z):.0f} s each; this call {time.process_time() - cpu:.0f} s CPU, "
               f"{time.perf_counter() - wall:.0f} s wall, the rest read from the record)", flush=True)

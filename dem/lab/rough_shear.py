@@ -157,7 +157,8 @@ from .specimens import BOND_GAP, RELEASE_STEPS, _packing, bonded_core
 
 __all__ = ["RoughJointSpecimen", "ShearResult", "rough_joint_specimen", "direct_shear_test", "PAPER3_JOINT",
            "shear_run", "shear_sweep", "PROCEDURE_VERSION", "PAPER3_JRC", "FACES", "SubgridFaces",
-           "subgrid_faces", "normal_load", "UpperGrip", "coupled_shear_test", "common_datum", "fracture_closure", "face_pairs", "aperture_bins",
+           "subgrid_faces", "normal_load", "UpperGrip", "coupled_shear_test", "common_datum", "fracture_closure",
+           "face_pairs", "aperture_bins",
            "fragments", "fragment_passages", "pair_gaps", "bonded_bodies", "aperture_sections",
            "PAPER3_CORE_WIDTH"]
 
