@@ -59,8 +59,11 @@ also prints, per slice, its normal stress (after the load, at the peak, at the e
 mean over the shear), its row's closed share and its chain, then how well the mean was
 held and the map's largest and median open aperture.  Measured (Dec 2026, ``--stresses
 20e6 --slices 8 --subsets --coupled``, one thread, load 3.3-6.1 on two shared cores):
-1484 s CPU for the 8 slices (186 s a slice, 2.7 times an independent slice's; 609,550
-steps each in lockstep), 46 min wall.
+1484 s CPU for the 8 slices (186 s a slice; 609,550 steps each in lockstep), 46 min
+wall.  That is 2.7 times the independent slices' 57-70 s of the earlier session, but
+the machine was slower that hour, not the coupling: on the fast specimens in the same
+hour (``--stresses 20e6 --fast --slices 8 --subsets --displacement 1.5e-3 --records
+16``) a slice cost 27 s independent, 26 s coupled, 24 s coupled with ``--own-datum``.
 
   MPa   N  map k0 m^2 (/floor)  max/k0 @ u       end/k0   closed         chains k0 (/floor)  max/k0
  20.0   8  1.12e-13 ( 1.34)  116.66 @ 4.00 mm  116.66    87 ->  28 %   9.80e-14 (1.18)    3.83
@@ -76,6 +79,18 @@ start 5.8-24 um further open), bears 11.5 MPa on average over the shear and 4.0 
 end, while slices 3 and 4 bear 24 MPa.  The closed nodes fall 87 -> 28 %.  Edge rule
 and a_res (the same maps): end / k0 6.6 (harmonic), 1040 (geometric), 523 (a_res 0.1
 um), 57 (3 um): a rise in every variant.
+
+Fast specimens (360-385 discs), 20 MPa, 1.5 mm, the same 8 strips (the commands above):
+
+  slices                         map k0 (/floor)  end/k0  closed      sigma_n of slices (std/mean, median)
+  independent                    1.56e-13 (1.88)   14.5   79 -> 50 %  -
+  one block, common datum        1.89e-13 (2.26)    4.7   75 -> 50 %  0.28 (10.8-31.2 MPa at the end)
+  one block, each slice's datum  1.65e-13 (1.98)    7.5   75 -> 49 %  0.17
+
+One block lowers the rise over 1.5 mm (4.7-7.5x against 14.5x), but k still rises
+(coupled: 1.5x at 0.4 mm, 2.2-2.6x over 0.8-1.2 mm, 4.7x at 1.5 mm), no fall; the fast
+slices' datums differ by up to 76 um (the sub-grid band of their coarser discs), by up
+to 24 um on 930 discs.
 """
 
 from __future__ import annotations

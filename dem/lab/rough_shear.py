@@ -127,7 +127,8 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   gives the flow that path (parallel slices of one rough surface, their aperture map
   solved as a lattice): it does not bring the fall either; k rises more (at 20 MPa, 8
   slices: 7 times by 4 mm and up to 62 times on the way, where the slices' own chains
-  rise 4 times at most).  Seed 1 (2 mm, 943 ->
+  rise 4 times at most), and under one upper block over the slices (:class:`UpperGrip`)
+  117 times by 4 mm.  Seed 1 (2 mm, 943 ->
   3867 discs) agrees: 73 / 91 cracks, 86 / 97 fragments, the blocks barely ride up (159 /
   3 um), and k still rises 2.6 / 2.4 times (1.6 / 1.7 on 943); 9642 discs at 20 MPa (0.9
   mm, 96 % of the bins closed at first) rise 1.6 times with the block sinking 33 um.

@@ -50,6 +50,16 @@ tilt (a shear box holds it) and the slices pass no force to each other except
 through it.  A coupled series is one run of the sweep: it resumes once finished, not
 from a record part-way (that would take the eight simulations' states).
 
+It does not bring the fall either (``benchmarks/shear_slices.py --coupled``, 20 MPa, 8
+slices of 930-967 discs, 4 mm): the block rides up 549 um (one value, every slice the
+same to 2e-15 m; the mean normal stress 19.4-20.2 MPa at the records), the load moves
+between the slices (18.0-23.3 MPa after the normal load, 4.0-36.2 MPa at the end; the
+slice the block first rested on bears 11.5 MPa on average), the closed nodes fall from
+87 to 28 %, and the map's k rises 15x by the peak and 117x by 4 mm (independent slices:
+6.9x at the end).  The open nodes stay disc-sized (median open aperture 459 um before
+shear, 813 um at the end, up to 3.8-4.8 mm): one block keeps the slices from riding up
+apart, not the discs' faces from leaving holes between them.
+
 The aperture map and its flow
 -----------------------------
 At each record, slice ``j``'s apertures in its bins along x
