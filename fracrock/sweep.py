@@ -31,15 +31,15 @@ long a run takes (:data:`BATCH_SECONDS`): a task's own cost, a few milliseconds,
 otherwise eat the gain of a second worker on runs of tens of milliseconds.  A sweep that
 can predict its own length (``cost`` and ``seconds_per_cost``) and is short
 (:data:`SHARE_ONCE_SECONDS`) is shared out once instead, one task per worker, each
-sending its runs back as they finish, grouped over at most :data:`REPORT_SECONDS`; one
+sending its finished runs back in groups (:data:`REPORT_SECONDS`); one
 predicted shorter than starting the workers
 (:data:`CLUSTER_START_SECONDS`) runs serially unless told how many workers to use.
 
 With a ``record`` file every finished run is appended as it arrives (one JSON line);
 a sweep started again with the same file skips the runs it holds, so an interrupted
 sweep (Ctrl-C, a lost job) resumes where it stopped (a shared-once sweep may also run
-again those of its last :data:`REPORT_SECONDS`).  A run that raises is reported
-with its parameters and error, and the others go on.
+again the finished runs it had not yet sent: :data:`REPORT_SECONDS`).  A run that
+raises is reported with its parameters and error, and the others go on.
 """
 
 from __future__ import annotations
@@ -262,30 +262,39 @@ def _decode(line: str) -> tuple[str, Run]:
 def _run_share(function: Callable, share: list, send: Callable[[list], None], report_seconds: float,
                clock: Callable[[], float] = time.perf_counter) -> list[str]:
     """A share's runs one after another, their lines (:func:`_encode`) handed to
-    ``send`` in groups: every run that has finished once ``report_seconds`` have passed
-    since the last group was sent (or since the share started), and the rest with the
-    share's last run.  Runs longer than ``report_seconds`` are so sent one at a time,
-    as they finish.  Returns every line, in the order of the share."""
+    ``send`` in groups.  The time is looked at after each run: once ``report_seconds``
+    have passed since the last group was sent (or since the share started), the runs
+    finished so far go as one group, and the rest with the share's last run.  A finished
+    run is so sent once ``report_seconds`` have passed since the last send, or with the
+    next run to finish, whichever is later: a short run that finished just before a long
+    one waits for the long one.  A run that raises past :func:`_call` (a
+    ``KeyboardInterrupt``, a ``SystemExit``) stops the share, but the finished runs not
+    yet sent are sent first.  Returns every line, in the order of the share."""
     lines: list[str] = []
     unsent: list[str] = []
     sent = clock()
-    for i, (key, params) in enumerate(share):
-        lines.append(_encode(key, _call(function, params)))
-        unsent.append(lines[-1])
-        now = clock()
-        if now - sent >= report_seconds or i == len(share) - 1:
+    try:
+        for i, (key, params) in enumerate(share):
+            lines.append(_encode(key, _call(function, params)))
+            unsent.append(lines[-1])
+            now = clock()
+            if now - sent >= report_seconds or i == len(share) - 1:
+                send(unsent)
+                unsent, sent = [], now
+    finally:
+        if unsent:  # only when a run raised: the loop sends every group otherwise
             send(unsent)
-            unsent, sent = [], now
     return lines
 
 
 def _call_share(function: Callable, share: list, topic: str, report_seconds: float) -> list[str]:
     """A worker's whole share of a sweep (:data:`SHARE_ONCE_SECONDS`): its runs one
-    after another, sent to the client as they finish, at most every ``report_seconds``
-    (:data:`REPORT_SECONDS`), as a dask event on ``topic`` that holds a list of lines
-    (one message, with no reply awaited), so that the record file gets them within
-    that time and an interrupted sweep loses only the runs in progress and those of
-    the last ``report_seconds``.  Returns every line, in case an event was lost."""
+    after another, sent to the client in groups (:func:`_run_share`), as a dask event on
+    ``topic`` that holds a list of lines (one message, with no reply awaited): a
+    finished run is sent once ``report_seconds`` (:data:`REPORT_SECONDS`) have passed
+    since the last send, or with the next run to finish, whichever is later.  An
+    interrupted sweep so loses only the runs in progress and the finished ones not yet
+    sent.  Returns every line, in case an event was lost."""
     from distributed import get_worker
 
     worker = get_worker()
@@ -318,9 +327,10 @@ MIN_TASK_SECONDS = 0.05
 #: paper 1's Table 3 (0.6 s of runs) spent 0.16-0.21 s of CPU on 14-16 tasks at load
 #: 8-9 (the cluster's housekeeping included), a quarter of its work.  Shared once, the
 #: engine costs two tasks whatever the number of runs, and an event per
-#: :data:`REPORT_SECONDS` of runs: 30-45 ms of CPU beyond the waiting cluster's
-#: housekeeping (20-50 ms a second) at load 5-6, once the workers have imported this
-#: module and frozen their imports' objects as they start (0.14-0.20 s before).  What
+#: group of runs (:data:`REPORT_SECONDS`): paper 1's Table 3 on 2 workers took 0.12-0.20 s
+#: of the engine's CPU in all at load 3, 0.03-0.09 s beyond the idle cluster's 20-50 ms a
+#: second, once the workers import this module and freeze their imports' objects as they
+#: start (0.30-0.35 s in all with an event per run, no preload and no freeze).  What
 #: it risks is an error of the cost model, one worker finishing its share before the
 #: other (Table 3's shares came out within 1-4 % of
 #: each other in CPU), which on a short sweep costs less than the tasks saved.
@@ -331,14 +341,16 @@ SHARE_ONCE_SECONDS = 2.0
 #: The dask event topic on which a shared-once sweep's workers send their runs back.
 EVENT_TOPIC = "fracrock-sweep-runs"
 
-#: A shared-once sweep's worker sends its finished runs back at most this often (wall
-#: seconds), all those finished since it last sent, in one event (:func:`_run_share`);
-#: a run longer than this goes back alone, as soon as it has finished.  Every event
+#: A shared-once sweep's worker sends its finished runs back in groups, one event each
+#: (:func:`_run_share`): a finished run is sent once this many wall seconds have passed
+#: since the last send, or with the next run to finish, whichever is later (the time
+#: is looked at after each run, so a short run finished just before a long one waits
+#: for the long one, and runs longer than this go back one by one).  Every event
 #: crosses three processes (worker, scheduler, client) and wakes each: 0.4-0.5 ms of
 #: CPU in all, so paper 1's Table 3 sent one event per run, 25, for about 11 ms of the
 #: engine's CPU (measured at load 5: 26 runs that return at once against 2).  A sweep
-#: interrupted (Ctrl-C, a killed process) loses the runs in progress and those finished
-#: in the last this many seconds, which it runs again when it resumes.
+#: interrupted (Ctrl-C, a killed process) loses the runs in progress and the finished
+#: ones not yet sent, which it runs again when it resumes.
 REPORT_SECONDS = 0.2
 
 #: Wall seconds to start a local cluster of two worker processes and load the kernels
@@ -470,8 +482,12 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
     warm : callable, optional
         Run once in every worker process before the sweep (e.g. a tiny simulation that
         loads the numba kernels from their cache), so no run pays for it; the objects
-        it leaves (kernels, caches) are then taken out of the garbage collector's reach
-        (``gc.freeze``), so that no run pays for walking them either.
+        the worker then holds (kernels, caches) are taken out of the garbage collector's
+        reach (``gc.freeze``: still freed by reference counting, but never walked by a
+        collection, nor collected as part of a reference cycle), so that no run pays for
+        walking them either.  This happens in every worker of the cluster, also on a
+        cluster given by ``scheduler``: its workers stay so frozen for as long as they
+        live (as workers started by :func:`worker_command` freeze themselves anyway).
     cost : callable, optional
         ``cost(params)``: a run's expected cost in any unit (a disc count, a block
         count), positive.  On a cluster the runs then start longest first, so that no
@@ -657,13 +673,17 @@ def _sweep_nanny():
 
 def _freeze_garbage_collector() -> None:
     """Collect the garbage, then take every object this process holds now out of the
-    garbage collector's reach (``gc.freeze``): in a worker, the modules, functions and
-    kernels of distributed, numpy, scipy and numba, about 157,000 objects, which it
-    keeps to its end anyway.  Python walks every object it tracks in a full collection,
-    which it starts by itself after enough allocations: 105 ms of CPU in one of the two
-    workers in two of three sweeps of paper 1's Table 3 (25 runs, at load 5), in a run
-    or in the worker's event loop.  Frozen objects are never walked again, nor
-    freed; the objects made later are collected as usual."""
+    garbage collector's reach (``gc.freeze``): in a worker as it starts, the modules and
+    functions of distributed and numpy, about 62,600 objects; after a warm-up also those
+    of scipy, numba and the kernels (about 208,000 in all after paper 1's
+    ``fracnet.papers.warm_kernels``), which it keeps to its end anyway.  Python walks
+    every object it tracks in a full collection, which it starts by itself after enough
+    allocations: 105 ms of CPU in one of the two workers in two of three sweeps of paper
+    1's Table 3 (25 runs, at load 5), in a run or in the worker's event loop.  Frozen
+    objects are never walked again; reference counting still frees them when their
+    last reference goes, but a reference cycle among them is never collected (only a
+    cycle of objects alive at the freeze: the garbage is collected first).  The objects
+    made later are collected as usual."""
     gc.collect()
     gc.freeze()
 
@@ -755,13 +775,36 @@ WORKER_ENVIRONMENT = {"NUMBA_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "OPENBLA
 WORKER_MALLOC = {"MALLOC_MMAP_THRESHOLD_": str(32 * 2**20), "MALLOC_TRIM_THRESHOLD_": str(256 * 2**20)}
 
 
+def _preload_settings() -> dict:
+    """The workers' preload settings: the modules the current dask configuration
+    preloads (``distributed.worker.preload``, a list or, from a ``DASK_...`` variable,
+    one name), then this module (:data:`LOCAL_CLUSTER_CONFIG`) unless they hold it.
+    ``distributed.worker.preload-argv`` is kept; given as one list per module, it gets
+    an empty one for this module, so that dask finds as many as there are modules (a
+    flat list of words is every module's, and this module's ``dask_setup`` takes none)."""
+    import dask
+
+    preload = dask.config.get("distributed.worker.preload", None)
+    preload = [preload] if isinstance(preload, str) else list(preload or [])
+    argv = dask.config.get("distributed.worker.preload-argv", None)
+    argv = list(argv) if isinstance(argv, (list, tuple)) else argv
+    for module in LOCAL_CLUSTER_CONFIG["distributed.worker.preload"]:
+        if module not in preload:
+            preload.append(module)
+            if argv and not isinstance(argv[0], str):
+                argv.append([])
+    return {"distributed.worker.preload": preload,
+            "distributed.worker.preload-argv": [] if argv is None else argv}
+
+
 def worker_command(scheduler: str = "tcp://host:8786", n_workers: int | None = None) -> str:
     """The shell command that starts ``n_workers`` dask worker processes for sweeps on
     the cluster at ``scheduler``, as a local cluster's workers run: one thread each, the
     kernels' thread pools held to one thread and glibc's heap kept
     (:data:`WORKER_ENVIRONMENT`, :data:`WORKER_MALLOC`, set before the worker imports
     numpy), the profiler, the memory check and this module preloaded as
-    :data:`LOCAL_CLUSTER_CONFIG` sets them (as ``DASK_...`` variables; the workers must
+    :data:`LOCAL_CLUSTER_CONFIG` sets them, this module after the modules this
+    process's dask configuration preloads (as ``DASK_...`` variables; the workers must
     be able to import ``fracrock``, as they must to run a sweep).  The scheduler's own
     settings (worker saturation 1, no work stealing) belong to ``dask scheduler``: the
     same variables given to it.
@@ -776,7 +819,10 @@ def worker_command(scheduler: str = "tcp://host:8786", n_workers: int | None = N
     if n_workers is not None and (isinstance(n_workers, bool) or int(n_workers) != n_workers or n_workers < 1):
         raise ValueError(f"n_workers must be a positive integer, got {n_workers!r}")
     variables = dict(WORKER_ENVIRONMENT, **WORKER_MALLOC)
-    for key, value in LOCAL_CLUSTER_CONFIG.items():
+    settings = dict(LOCAL_CLUSTER_CONFIG, **_preload_settings())  # the user's preloads kept
+    if not settings["distributed.worker.preload-argv"]:
+        del settings["distributed.worker.preload-argv"]  # dask's default, no need to say it
+    for key, value in settings.items():
         # dask reads DASK_A__B_C as the key a.b-c (it takes _ and - in a key as one).
         # A list as JSON, which dask reads back (it parses a value as a Python literal).
         text = json.dumps(value) if isinstance(value, list) else str(value)
@@ -808,11 +854,7 @@ def _local_client(n_workers: int):
     # `pre-spawn-environ`; a variable it finds in this process's environment wins, which
     # is why the nanny puts the thread counts back in).
     spawn = dict(dask.config.get("distributed.nanny.pre-spawn-environ"), **WORKER_MALLOC, **WORKER_ENVIRONMENT)
-    # This module preloaded after the modules the user's configuration preloads, if any.
-    preload = list(dict.fromkeys([*dask.config.get("distributed.worker.preload", []),
-                                  *LOCAL_CLUSTER_CONFIG["distributed.worker.preload"]]))
-    settings = dict(LOCAL_CLUSTER_CONFIG, **{"distributed.nanny.pre-spawn-environ": spawn,
-                                             "distributed.worker.preload": preload})
+    settings = dict(LOCAL_CLUSTER_CONFIG, **_preload_settings(), **{"distributed.nanny.pre-spawn-environ": spawn})
     # A folder all the workers see, for what runs can share (SCRATCH_VARIABLE).
     scratch = tempfile.mkdtemp(prefix="fracrock-sweep-")
     cluster = None
@@ -856,8 +898,10 @@ def _run_shared_once(client, function, todo, costs, n_workers, finished, bar) ->
     # each run once.
     arrivals: queue.SimpleQueue = queue.SimpleQueue()
     # One topic for every sweep: the scheduler keeps the last events of each topic it
-    # has seen (1000 by default), so a topic per sweep would keep every short sweep's
-    # lines for as long as the cluster lives.  A line that is not this sweep's (a run of
+    # has seen (distributed.admin.low-level-log-length, 1000 by default), and an event
+    # is a group of lines, so up to 1000 groups, each of one or many runs' lines; a topic
+    # per sweep would keep every short sweep's lines for as long as the cluster lives,
+    # one topic for all keeps at most 1000 groups.  A line that is not this sweep's (a run of
     # an interrupted earlier sweep still finishing on a worker) is ignored.
     topic = EVENT_TOPIC
     client.subscribe_topic(topic, lambda event: arrivals.put(("lines", event[1])))

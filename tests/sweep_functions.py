@@ -67,9 +67,10 @@ def dask_setting(key: str) -> dict:
     return dict(value=dask.config.get(key))
 
 
-def frozen_objects() -> dict:
+def frozen_objects(i: int = 0) -> dict:
     """How many objects the garbage collector has been told to leave alone (gc.freeze)
-    in the process that runs this."""
+    in the process that runs this, and its pid (``i`` only tells runs apart)."""
     import gc
+    import os
 
-    return dict(frozen=gc.get_freeze_count())
+    return dict(frozen=gc.get_freeze_count(), pid=os.getpid())

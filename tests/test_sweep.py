@@ -288,9 +288,10 @@ def test_a_killed_shared_sweep_resumes_from_the_runs_it_sent(tmp_path):
 
 
 def test_a_share_sends_its_finished_runs_every_report_seconds():
-    """A worker's share sends the runs finished once report_seconds have passed since it
-    last sent, and the rest with its last run; a run longer than that goes alone.
-    On a clock of our own (runs of 1/16 s and one of 1/2 s; binary fractions, exact sums)."""
+    """A worker's share sends a finished run once report_seconds have passed since it
+    last sent, or with the next run to finish, whichever is later (a short run finished
+    just before a long one waits for it), and the rest with its last run.  On a clock of
+    our own (runs of 1/16 s and one of 1/2 s; binary fractions, exact sums)."""
     now = [0.0]
 
     def tick(x, seconds):
@@ -314,6 +315,21 @@ def test_a_share_sends_its_finished_runs_every_report_seconds():
     assert [len(group) for group in sent] == [1, 1, 1]
 
 
+def test_a_share_interrupted_by_a_run_sends_its_unsent_runs_first():
+    """A run that raises past the run's own error handling (Ctrl-C: KeyboardInterrupt)
+    stops the share, but the runs finished before it and not yet sent are sent."""
+    def run(x):
+        if x == 2:
+            raise KeyboardInterrupt
+        return dict(x=x)
+
+    sent = []
+    share = [(f"key{x}", dict(x=x)) for x in range(4)]
+    with pytest.raises(KeyboardInterrupt):
+        _run_share(run, share, sent.append, 1e9, clock=lambda: 0.0)
+    assert [[_decode(line)[0] for line in group] for group in sent] == [["key0", "key1"]]
+
+
 def test_a_killed_shared_sweep_of_short_runs_resumes_from_the_groups_it_sent(tmp_path):
     """Runs of 0.05 s come back in groups (REPORT_SECONDS = 0.2 s): killed midway, the
     record holds the groups that came, and the resumed sweep runs only the rest."""
@@ -330,10 +346,60 @@ def test_a_killed_shared_sweep_of_short_runs_resumes_from_the_groups_it_sent(tmp
 def test_local_workers_preload_this_module_and_freeze_their_imports():
     """A local cluster's workers import fracrock.sweep as they start (preload) and take
     their imports' objects out of the garbage collector's reach (gc.freeze): without it
-    a full collection walks ~157,000 objects, ~0.1 s, in a run or in the event loop."""
+    a full collection walks them all in a run or in the event loop.  A fresh cluster
+    (one cached by an earlier test may have been frozen by a warm-up), no warm-up, and
+    two runs shared once, one to each worker: both workers froze by themselves."""
     assert "fracrock.sweep" in sweep_module.LOCAL_CLUSTER_CONFIG["distributed.worker.preload"]
-    frozen = sweep(frozen_objects, [{}, {}], workers=2).results
-    assert all(r["frozen"] > 10_000 for r in frozen), frozen
+    sweep_module.close_local_clusters()
+    try:
+        with pytest.warns(ShortSweepWarning):
+            found = sweep(frozen_objects, [dict(i=0), dict(i=1)], workers=2, cost=lambda params: 1.0,
+                          seconds_per_cost=1e-3)
+    finally:
+        sweep_module.close_local_clusters()
+    assert found.tasks == 2, found
+    assert len({r["pid"] for r in found.results}) == 2, found.results
+    assert all(r["frozen"] > 10_000 for r in found.results), found.results
+
+
+def test_a_users_preload_given_as_one_name_is_kept_before_this_module():
+    """dask reads DASK_DISTRIBUTED__WORKER__PRELOAD=json as the string "json", not a
+    list: a local cluster's workers then preload json, then fracrock.sweep (spread into
+    its letters, "j", "s", ... the workers could not start), and a preload-argv of one
+    list per module gets one for fracrock.sweep (one list for two modules: dask refuses
+    to start the workers)."""
+    import dask
+
+    keys = ["distributed.worker.preload", "distributed.worker.preload-argv"]
+    sweep_module.close_local_clusters()
+    try:
+        with dask.config.set({keys[0]: "json", keys[1]: [[]]}):
+            found = sweep(dask_setting, [dict(key=key) for key in keys], workers=2).results
+    finally:
+        sweep_module.close_local_clusters()
+    assert [r["value"] for r in found] == [["json", "fracrock.sweep"], [[], []]]
+
+
+def test_worker_command_keeps_the_users_preloads():
+    """The command's workers preload what this process's dask configuration says, then
+    fracrock.sweep; a preload-argv of one list per module gets an empty one for ours."""
+    import dask
+
+    def variable(name):
+        words = shlex.split(sweep_module.worker_command("tcp://h:1", n_workers=1))
+        found = [word.split("=", 1)[1] for word in words if word.startswith(name + "=")]
+        return json.loads(found[0]) if found else None
+
+    assert variable("DASK_DISTRIBUTED__WORKER__PRELOAD") == ["fracrock.sweep"]
+    assert variable("DASK_DISTRIBUTED__WORKER__PRELOAD_ARGV") is None
+    with dask.config.set({"distributed.worker.preload": "json"}):
+        assert variable("DASK_DISTRIBUTED__WORKER__PRELOAD") == ["json", "fracrock.sweep"]
+    with dask.config.set({"distributed.worker.preload": ["json", "fracrock.sweep"]}):
+        assert variable("DASK_DISTRIBUTED__WORKER__PRELOAD") == ["json", "fracrock.sweep"]
+    with dask.config.set({"distributed.worker.preload": ["json", "csv"],
+                          "distributed.worker.preload-argv": [["--a"], ["--b"]]}):
+        assert variable("DASK_DISTRIBUTED__WORKER__PRELOAD") == ["json", "csv", "fracrock.sweep"]
+        assert variable("DASK_DISTRIBUTED__WORKER__PRELOAD_ARGV") == [["--a"], ["--b"], []]
 
 
 def test_a_cluster_that_fails_to_start_leaves_no_scratch_folder(monkeypatch, tmp_path):
