@@ -18,8 +18,8 @@ no compiled code of ours.
 What was measured (dense 1e6-edge DFN, 4.88e5 unknowns, one thread, load 6, CPU s):
 this code 6.8 s (symbolic index maps 4.3, numeric 2.5: assembly and extend-add 0.9, the
 batched small fronts 0.8, the large fronts near the root through LAPACK 0.6), against
-2.7-2.9 s for SuperLU's factorisation; the same residual, 3e-14.  Through this
-script at load 6.1: 8.7 s (numeric 3.3) + 0.67 s of solve, against 4.9 s for SuperLU's
+2.7-2.9 s for SuperLU's factorisation; the same residual |Ax - b| / |b|, 3e-11.
+Through this script at load 6.1: 8.7 s (numeric 3.3) + 0.67 s of solve, against 4.9 s for SuperLU's
 ordering and factorisation + 0.19 s of solve.  The extend-add moves
 2.7e7 entries through numpy's fancy indexing over 17 levels, and building its index
 maps costs more than the floating-point work; in compiled code both would be a small
