@@ -158,8 +158,8 @@ from .specimens import BOND_GAP, RELEASE_STEPS, _packing, bonded_core
 
 __all__ = ["RoughJointSpecimen", "ShearResult", "rough_joint_specimen", "direct_shear_test", "PAPER3_JOINT",
            "shear_run", "shear_sweep", "PROCEDURE_VERSION", "PAPER3_JRC", "FACES", "SubgridFaces",
-           "subgrid_faces", "normal_load", "UpperGrip", "coupled_shear_test", "common_datum", "fracture_closure",
-           "face_pairs", "aperture_bins",
+           "subgrid_faces", "normal_load", "UpperGrip", "coupled_shear_test", "common_datum", "release_specimen",
+           "fracture_closure", "face_pairs", "aperture_bins",
            "fragments", "fragment_passages", "pair_gaps", "bonded_bodies", "aperture_sections",
            "PAPER3_CORE_WIDTH"]
 
@@ -409,7 +409,7 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
                          length: float | None = None, height: float = 0.038, n: int | None = None,
                          fast: bool = False, seed=0, joint: dict | None = None, hurst: float = 0.8,
                          grip: float | None = None, thickness: float = 1.0,
-                         faces: str = "mismatched") -> RoughJointSpecimen:
+                         faces: str = "mismatched", release: bool = True) -> RoughJointSpecimen:
     """Two bonded blocks of ``material`` meeting on a rough fracture (see the module).
 
     Parameters
@@ -448,6 +448,10 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
         cut from one packing: faces congruent down to the discs), and the contact area
         is the same 78-81 % at any normal stress.  A planar trace has no sub-grid
         roughness: both give the same specimen.
+    release : bool
+        Run the stress release against the bonds (``RELEASE_STEPS``, grips holding;
+        default).  ``False`` hands the specimen back before it, its joints assigned,
+        for :func:`common_datum`; :func:`release_specimen` then releases it.
     """
     if not isinstance(material, Material):
         raise ValueError(f"material must be a dem.materials.Material, got {type(material).__name__}")
@@ -529,13 +533,22 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
     spec.lower_grip = ~upper & ((x[:, 1] < grip) | ends) & (-above > grip)
     sim.fixed = spec.upper_grip | spec.lower_grip
     spec.upper_x0 = float(x[spec.upper_grip, 0].mean())
-    sim.run(RELEASE_STEPS)  # stress release against the bonds, grips holding
-    sim.v[:] = 0.0
-    sim.spin[:] = 0.0
     spec.bonds, spec.joints = int(bonds - joints), int(joints)
     spec.across_pairs, spec.across_normals = pairs[across].copy(), normal
-    spec.reference_x = sim.x.copy()
     spec.initial_gaps = np.zeros(len(normal)) if gap is None else np.asarray(gap, dtype=float)
+    return release_specimen(spec) if release else spec
+
+
+def release_specimen(spec: RoughJointSpecimen) -> RoughJointSpecimen:
+    """The stress release of a specimen made with ``release=False``
+    (:func:`rough_joint_specimen`): ``RELEASE_STEPS`` steps against the bonds, grips
+    holding, then at rest; its positions become ``reference_x``.  Returns ``spec``."""
+    if spec.reference_x is not None:
+        raise ValueError("release_specimen: the specimen has been released already")
+    spec.sim.run(RELEASE_STEPS)
+    spec.sim.v[:] = 0.0
+    spec.sim.spin[:] = 0.0
+    spec.reference_x = spec.sim.x.copy()
     return spec
 
 
@@ -550,11 +563,19 @@ def common_datum(specs) -> float:
     (:class:`UpperGrip`) the block rests on the first contact of the whole fracture,
     the largest of the specimens' datums: every other specimen's joints start that much
     further open (their gaps raised by the difference, the joints assigned afresh on
-    the pairs across the trace: the specimens are at zero load, their joints carry
-    nothing to lose), and the gaps of the joints made later are read from the same
-    datum.  Mated faces (no sub-grid roughness) touch everywhere at zero load: nothing
-    to set back, and the datum is 0."""
+    the pairs across the trace), and the gaps of the joints made later are read from
+    the same datum.  Mated faces (no sub-grid roughness) touch everywhere at zero load:
+    nothing to set back, and the datum is 0.
+
+    The specimens must not have been released yet (``rough_joint_specimen(...,
+    release=False)``, then :func:`release_specimen`): each then releases on its final
+    joints, and assigning them afresh loses nothing (after a release they would carry
+    the closure and shear force it built).  A specimen whose shift is 0 is left as it
+    is."""
     specs = list(specs)
+    if any(spec.reference_x is not None for spec in specs):
+        raise ValueError("common_datum: the specimens must not be released yet (rough_joint_specimen(..., "
+                         "release=False)), so that each releases on its final joints")
     if any(spec.subgrid is None for spec in specs):
         if any(spec.subgrid is not None for spec in specs):
             raise ValueError("common_datum: the specimens must all have mismatched faces or all mated ones")

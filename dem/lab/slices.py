@@ -114,7 +114,7 @@ import numpy as np
 from ..profiles import rough_surface, slice_positions
 from .rough_shear import (HISTORIES, PAPER3_CORE_WIDTH, PAPER3_JRC, PROCEDURE_VERSION, ZERO_STRESS_APERTURE,
                           _check_loading, common_datum, coupled_shear_test, direct_shear_test, joint_apertures,
-                          rough_joint_specimen)
+                          release_specimen, rough_joint_specimen)
 
 __all__ = ["SLICES_VERSION", "slice_run", "coupled_run", "slice_jobs", "shear_slices", "SliceShear",
            "aperture_maps", "slices_command"]
@@ -128,16 +128,16 @@ SURFACE_LENGTH = 0.070
 
 
 def _slice_specimen(slice_index, slices, jrc, hurst, surface_seed, width, n, fast, seed, joint_friction, dilation,
-                    preset, faces):
-    """Slice ``slice_index`` of ``slices``' specimen (see :func:`slice_run`) and the
-    grid rows the slices' traces are (m)."""
+                    preset, faces, release=True):
+    """Slice ``slice_index`` of ``slices``' specimen (see :func:`slice_run`; not yet
+    released with ``release=False``) and the grid rows the slices' traces are (m)."""
     from ..materials import preset as material_preset
 
     surface = rough_surface(SURFACE_LENGTH, width, jrc, hurst=hurst, seed=surface_seed)
     positions, traces = surface.slices(slices)
     spec = rough_joint_specimen(material_preset(preset), profile=traces[slice_index], n=n, fast=fast,
                                 seed=seed + slice_index, joint=dict(friction=joint_friction, dilation_angle=dilation),
-                                faces=faces)
+                                faces=faces, release=release)
     return spec, positions
 
 
@@ -240,11 +240,14 @@ def coupled_run(normal_stress: float, displacement: float, slices: int, jrc: flo
     start = _time.process_time()
     _check_loading(normal_stress, displacement, speed, records)  # before the specimens are built
     built = [_slice_specimen(j, slices, jrc, hurst, surface_seed, width, n, fast, seed, joint_friction, dilation,
-                             preset, faces) for j in range(int(slices))]
+                             preset, faces, release=False) for j in range(int(slices))]
     specs = [spec for spec, _ in built]
     positions = built[0][1]
     own = np.array([0.0 if spec.subgrid is None else spec.subgrid.datum for spec in specs])
+    # The datum before the release: each slice releases on its final joints.
     common = common_datum(specs) if datum == "common" else float(own.max())
+    for spec in specs:
+        release_specimen(spec)
     keepers = [_ApertureKeeper() for _ in specs]
     results = coupled_shear_test(specs, normal_stress, displacement, speed=speed, records=records,
                                  on_record=lambda j, spec, u: keepers[j](spec, u))
