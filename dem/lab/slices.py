@@ -415,8 +415,12 @@ class SliceShear:
         over their total area (each slice's stress weighted by its length ``L_j``), what
         one upper block's servo holds (``coupled``)."""
         # Records from before the lengths were kept: equal weights (the packings'
-        # lengths differ by a percent or so).
-        lengths = np.array([run.get("length", 1.0) for run in self.runs])
+        # lengths differ by a percent or so); one missing length means equal weights
+        # for all, not 1 m against the others' 0.07 m.
+        if all("length" in run for run in self.runs):
+            lengths = np.array([run["length"] for run in self.runs], dtype=float)
+        else:
+            lengths = np.ones(len(self.runs))
         return lengths @ self.normal_stress / lengths.sum()
 
     def core_permeability(self, core_width: float | None = None) -> np.ndarray:

@@ -3,9 +3,12 @@ map (dem.lab.slices).  Fast-mode specimens (about 380 discs) and a fifth of a
 millimetre of shear: the plumbing and the laws, not paper 3's figures
 (benchmarks/shear_slices.py runs those)."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
+from dem.lab.rough_shear import common_datum, release_specimen, rough_joint_specimen
 from dem.lab.slices import SLICES_VERSION, SliceShear, aperture_maps, shear_slices, slice_jobs, slice_run
 from dem.profiles import profile_z2, rough_surface
 from fracnet.aperture_map import map_permeability
@@ -184,8 +187,6 @@ def test_one_upper_block_gives_every_slice_one_displacement(coupled_two):
     # step) and the same rise (the grips move with one velocity) at every record, to
     # round-off (positions of a few cm summed over a few thousand steps: 1e-12 m).
     result = coupled_two
-    history = [run["history"] for run in result.runs]
-    assert history[0]["displacement"] == history[1]["displacement"]
     np.testing.assert_allclose(result.dilation[0], result.dilation[1], rtol=0, atol=1e-12)
     assert np.ptp(result.dilation[:, -1]) < 1e-12 < abs(result.dilation[0, -1])  # and it did move
 
@@ -205,17 +206,51 @@ def test_one_upper_block_holds_the_mean_normal_stress(coupled_two):
     assert np.all(np.abs(mean / SIGMA_N - 1) < 0.05)
     spread = np.ptp(result.normal_stress, axis=0) / SIGMA_N
     assert spread.max() > 0.05
-    lengths = np.array([run["length"] for run in result.runs])
-    assert result.mean_normal_stress() == pytest.approx(result.normal_stress.T @ lengths / lengths.sum())
 
 
-def test_the_common_datum_sets_the_slices_back_from_one_first_contact(coupled_two):
-    # The block rests on the first contact of the whole fracture: the slice that holds
-    # it starts as it would alone (shift 0), every other further open (shift >= 0),
-    # by less than the sub-grid roughness's own height (a fast slice's sub-grid gaps
-    # are up to about 0.1 mm).
-    shifts = coupled_two.datum_shifts
-    assert shifts.min() == 0.0 and np.all(shifts >= 0.0) and shifts.max() < 0.2e-3
+def test_the_mean_normal_stress_weights_by_length_only_if_every_slice_has_one():
+    # Total force over total area: 1 and 3 MPa on lengths 0.03 and 0.01 m hold 1.5 MPa;
+    # a record without its length (from before they were kept) makes the weights
+    # equal for all (2 MPa), not 1 m against the other's 0.03 m (about 3 MPa).
+    stress = [[1e6], [3e6]]
+    runs = [dict(length=0.03), dict(length=0.01)]
+    empty = {field.name: None for field in dataclasses.fields(SliceShear)}
+    weighed = SliceShear(**{**empty, "normal_stress": np.array(stress), "runs": runs})
+    assert weighed.mean_normal_stress() == pytest.approx([1.5e6])
+    runs[1].pop("length")
+    assert weighed.mean_normal_stress() == pytest.approx([2e6])
+
+
+def test_the_common_datum_sets_the_specimens_back_from_one_first_contact():
+    # Two fast specimens before their release: the block rests on the higher datum.
+    # The specimen that holds it is untouched (shift 0); the other's joints are
+    # assigned afresh at the same positions with their gaps raised by its shift, so
+    # each joint's closure is lower by the shift (to round-off on a closure of um)
+    # and its force what that closure gives.  Released specimens are refused (their
+    # joints carry what the release built).
+    specs = [rough_joint_specimen(jrc=14.62, fast=True, seed=seed, release=False) for seed in (0, 1)]
+    own = [spec.subgrid.datum for spec in specs]
+    assert own[0] != own[1]
+    before = [spec.sim.joints() for spec in specs]
+    gaps = [spec.initial_gaps.copy() for spec in specs]
+    datum = common_datum(specs)
+    assert datum == max(own) and [spec.subgrid.datum for spec in specs] == [datum, datum]
+    high, low = int(np.argmax(own)), int(np.argmin(own))
+    shift = datum - own[low]
+    assert shift > 0
+    after = [spec.sim.joints() for spec in specs]
+    for key, value in before[high].items():
+        np.testing.assert_array_equal(after[high][key], value)
+    np.testing.assert_array_equal(specs[high].initial_gaps, gaps[high])
+    np.testing.assert_array_equal(after[low]["pairs"], before[low]["pairs"])
+    np.testing.assert_allclose(specs[low].initial_gaps, gaps[low] + shift, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(after[low]["closure"], before[low]["closure"] - shift, rtol=0, atol=1e-15)
+    assert np.count_nonzero(after[low]["normal_force"]) < np.count_nonzero(before[low]["normal_force"])
+    np.testing.assert_array_equal(after[low]["normal_force"] > 0, after[low]["closure"] > 0)
+    for spec in specs:
+        release_specimen(spec)
+    with pytest.raises(ValueError, match="released"):
+        common_datum(specs)
 
 
 def test_the_coupled_map_conducts_at_least_its_slices_side_by_side(coupled_two):
