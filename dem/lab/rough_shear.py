@@ -1092,8 +1092,13 @@ class UpperGrip:
 
     @property
     def dt(self) -> float:
-        """The common time step, s: the smallest of the specimens' own."""
-        return min(spec.sim.dt for spec in self.specs)
+        """The common time step, s: the smallest of the specimens' own.
+
+        A specimen's own step is the one it was given, or else ``0.2`` of its critical
+        step now (:attr:`Simulation.critical_dt`), not its ``dt``: :meth:`move` sets
+        every ``dt`` to the common step, which would keep an earlier, smaller minimum
+        after the specimen that set it has had its joints changed (safe but slower)."""
+        return min(spec.sim.dt if spec.sim._dt_given else 0.2 * spec.sim.critical_dt for spec in self.specs)
 
     def forces(self) -> np.ndarray:
         """Force (N, 2) N across each specimen's fracture (:func:`fracture_forces`, on
