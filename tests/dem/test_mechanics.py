@@ -112,9 +112,7 @@ def test_verlet_list_holds_every_close_pair_and_keeps_history():
     empty = np.zeros(0, np.int64)
     start, neighbour, shear = build_verlet_list(x, r, skin, empty, empty, np.zeros(0))
     listed = {tuple(p) for p in verlet_pairs(start, neighbour)}
-    d = np.hypot(*(x[:, None] - x[None]).transpose(2, 0, 1))
-    close = {(i, j) for i in range(300) for j in range(i + 1, 300) if d[i, j] < r[i] + r[j] + skin}
-    assert listed == close
+    assert listed == _close_pairs(x, r, skin)
     # Rebuilding with the same positions carries every shear force over.
     history = rng.random(len(neighbour))
     _, neighbour2, shear2 = build_verlet_list(x, r, skin, start, neighbour, history)
@@ -131,6 +129,45 @@ def test_verlet_list_holds_every_close_pair_and_keeps_history():
     assert 0 < np.count_nonzero(serial[2]) < len(serial[2])  # pairs kept and pairs new
     for a, b in zip(serial, threaded):
         np.testing.assert_array_equal(a, b)
+
+
+def _close_pairs(x, r, skin):
+    """The pairs within the Verlet distance ``r_i + r_j + skin``, by brute force."""
+    d = np.hypot(*(x[:, None] - x[None]).transpose(2, 0, 1))
+    n = len(x)
+    return {(i, j) for i in range(n) for j in range(i + 1, n) if d[i, j] < r[i] + r[j] + skin}
+
+
+def test_threaded_verlet_list_is_the_brute_force_list_at_every_thread_count():
+    # Checked against pairs found in Python, not against the serial form (the same
+    # source): the moved discs' list holds exactly the close pairs; a pair listed
+    # before keeps its shear force, a new pair starts at 0, a pair no longer close is
+    # gone.  At every thread count, since each thread fills rows of its own.
+    import numba
+
+    rng = np.random.default_rng(5)
+    n, skin = 300, 3e-4
+    x = rng.random((n, 2)) * 0.05
+    r = rng.uniform(5e-4, 1e-3, n)
+    empty = np.zeros(0, np.int64)
+    start, neighbour, _ = build_verlet_list(x, r, skin, empty, empty, np.zeros(0))
+    before = [tuple(p) for p in verlet_pairs(start, neighbour).tolist()]
+    history = rng.uniform(1.0, 2.0, len(before))  # none is 0: a kept pair is told from a new one
+    old = dict(zip(before, history))
+    moved = x + rng.normal(0, 2e-4, x.shape)
+    close = _close_pairs(moved, r, skin)
+    assert close - old.keys() and old.keys() - close and close & old.keys()  # new, dropped and kept pairs
+    threads = numba.get_num_threads()
+    try:
+        for count in range(1, numba.config.NUMBA_NUM_THREADS + 1):
+            numba.set_num_threads(count)
+            new_start, new_neighbour, shear = build_verlet_list_threads(moved, r, skin, start, neighbour, history)
+            listed = [tuple(p) for p in verlet_pairs(new_start, new_neighbour).tolist()]
+            assert len(listed) == len(set(listed)) and set(listed) == close, count
+            expected = [old.get(pair, 0.0) for pair in listed]
+            np.testing.assert_array_equal(shear, expected, err_msg=f"{count} threads")
+    finally:
+        numba.set_num_threads(threads)
 
 
 def test_checkpoint_resume_is_bit_identical(tmp_path):
