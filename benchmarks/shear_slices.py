@@ -11,7 +11,8 @@ discs), the slices one after another on one thread.  ``--record`` keeps every fi
 slice (a JSON line each, :func:`fracrock.sweep.sweep`): a run killed and started again
 resumes from the last finished slice; the records of a slice come together when it ends.
 ``--subsets 4`` also reads the series as every other slice of the 8 (spacing W/4, the
-same width): how k depends on N.  ``--save PREFIX`` writes the maps of every record
+same width): how k depends on N (with ``--coupled`` its rows say which slices of the
+coupled 8 they are: not a series of 4 under a block of their own).  ``--save PREFIX`` writes the maps of every record
 (``PREFIX-<stress>MPa-<N>-s<surface seed>.npz``: x, z, aperture, y per record; k, closed
 share...).
 
@@ -265,9 +266,13 @@ def main(argv=None) -> int:
         for n in sorted({args.slices, *args.subsets}, reverse=True):
             result = full if n == args.slices else SliceShear.from_runs(full.runs[::args.slices // n],
                                                                        width=PAPER3_CORE_WIDTH)
-            print(f"-- N = {n} (z = {', '.join(f'{z * 1e3:.2f}' for z in result.z)} mm)")
+            # A subset of a coupled series is not a coupled series of n slices: its
+            # slices were held by the block over all of them.  Labelled as such.
+            picked = ", ".join(str(j) for j in range(0, args.slices, args.slices // n))
+            subset = f", slices {picked} of the coupled {args.slices}" if args.coupled and n != args.slices else ""
+            print(f"-- N = {n}{subset} (z = {', '.join(f'{z * 1e3:.2f}' for z in result.z)} mm)")
             print(table(result))
-            rows.append(summary_line(sigma, result))
+            rows.append(summary_line(sigma, result) + (f"  (of the coupled {args.slices})" if subset else ""))
             print(sensitivity(result))
             if result.coupled:
                 print(coupled_report(sigma, result))
