@@ -85,13 +85,15 @@ Fast specimens (360-385 discs), 20 MPa, 1.5 mm, the same 8 strips (the commands 
 
   slices                         map k0 (/floor)  end/k0  closed      sigma_n of slices (std/mean, median)
   independent                    1.56e-13 (1.88)   14.5   79 -> 50 %  -
-  one block, common datum        1.89e-13 (2.26)    4.7   75 -> 50 %  0.28 (10.8-31.2 MPa at the end)
+  one block, common datum        1.89e-13 (2.27)    4.8   74 -> 51 %  0.28 (10.6-30.9 MPa at the end)
   one block, each slice's datum  1.65e-13 (1.98)    7.5   75 -> 49 %  0.17
 
-One block lowers the rise over 1.5 mm (4.7-7.5x against 14.5x), but k still rises
-(coupled: 1.5x at 0.4 mm, 2.2-2.6x over 0.8-1.2 mm, 4.7x at 1.5 mm), no fall; the fast
+One block lowers the rise over 1.5 mm (4.8-7.5x against 14.5x), but k still rises
+(coupled: 1.5x at 0.4 mm, 2.2-2.6x over 0.8-1.2 mm, 4.8x at 1.5 mm), no fall; the fast
 slices' datums differ by up to 76 um (the sub-grid band of their coarser discs), by up
-to 24 um on 930 discs.
+to 24 um on 930 discs.  (The common-datum row is from the code that sets the datum
+before the specimens' release, 21 s CPU a slice at load 3-4; the others, and the 930-disc
+figures above, from the code before it, which set it after the release: 4.7x, 75 -> 50 %.)
 """
 
 from __future__ import annotations
