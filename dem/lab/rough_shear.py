@@ -321,7 +321,8 @@ class RoughJointSpecimen:
     across_pairs, across_normals : (k, 2) arrays
         The pairs of discs across the trace at creation (the first joints) and the
         trace's unit normal at each crossing (up); with ``reference_x`` (n, 2) m, the
-        positions at creation, they give :func:`fracture_closure`.
+        positions after the release (None until :func:`release_specimen`), they give
+        :func:`fracture_closure`.
     initial_gaps : (k,) array
         The joints' sub-grid gaps at creation, m (zeros on mated faces).
     """
