@@ -11,7 +11,8 @@ discs), the slices one after another on one thread.  ``--record`` keeps every fi
 slice (a JSON line each, :func:`fracrock.sweep.sweep`): a run killed and started again
 resumes from the last finished slice; the records of a slice come together when it ends.
 ``--subsets 4`` also reads the series as every other slice of the 8 (spacing W/4, the
-same width): how k depends on N.  ``--save PREFIX`` writes the maps of every record
+same width): how k depends on N (with ``--coupled`` its rows say which slices of the
+coupled 8 they are: not a series of 4 under a block of their own).  ``--save PREFIX`` writes the maps of every record
 (``PREFIX-<stress>MPa-<N>-s<surface seed>.npz``: x, z, aperture, y per record; k, closed
 share...).
 
@@ -84,13 +85,15 @@ Fast specimens (360-385 discs), 20 MPa, 1.5 mm, the same 8 strips (the commands 
 
   slices                         map k0 (/floor)  end/k0  closed      sigma_n of slices (std/mean, median)
   independent                    1.56e-13 (1.88)   14.5   79 -> 50 %  -
-  one block, common datum        1.89e-13 (2.26)    4.7   75 -> 50 %  0.28 (10.8-31.2 MPa at the end)
+  one block, common datum        1.89e-13 (2.27)    4.8   74 -> 51 %  0.28 (10.6-30.9 MPa at the end)
   one block, each slice's datum  1.65e-13 (1.98)    7.5   75 -> 49 %  0.17
 
-One block lowers the rise over 1.5 mm (4.7-7.5x against 14.5x), but k still rises
-(coupled: 1.5x at 0.4 mm, 2.2-2.6x over 0.8-1.2 mm, 4.7x at 1.5 mm), no fall; the fast
+One block lowers the rise over 1.5 mm (4.8-7.5x against 14.5x), but k still rises
+(coupled: 1.5x at 0.4 mm, 2.2-2.6x over 0.8-1.2 mm, 4.8x at 1.5 mm), no fall; the fast
 slices' datums differ by up to 76 um (the sub-grid band of their coarser discs), by up
-to 24 um on 930 discs.
+to 24 um on 930 discs.  (The common-datum row is from the code that sets the datum
+before the specimens' release, 21 s CPU a slice at load 3-4; the others, and the 930-disc
+figures above, from the code before it, which set it after the release: 4.7x, 75 -> 50 %.)
 """
 
 from __future__ import annotations
@@ -265,9 +268,13 @@ def main(argv=None) -> int:
         for n in sorted({args.slices, *args.subsets}, reverse=True):
             result = full if n == args.slices else SliceShear.from_runs(full.runs[::args.slices // n],
                                                                        width=PAPER3_CORE_WIDTH)
-            print(f"-- N = {n} (z = {', '.join(f'{z * 1e3:.2f}' for z in result.z)} mm)")
+            # A subset of a coupled series is not a coupled series of n slices: its
+            # slices were held by the block over all of them.  Labelled as such.
+            picked = ", ".join(str(j) for j in range(0, args.slices, args.slices // n))
+            subset = f", slices {picked} of the coupled {args.slices}" if args.coupled and n != args.slices else ""
+            print(f"-- N = {n}{subset} (z = {', '.join(f'{z * 1e3:.2f}' for z in result.z)} mm)")
             print(table(result))
-            rows.append(summary_line(sigma, result))
+            rows.append(summary_line(sigma, result) + (f"  (of the coupled {args.slices})" if subset else ""))
             print(sensitivity(result))
             if result.coupled:
                 print(coupled_report(sigma, result))
