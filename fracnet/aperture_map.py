@@ -51,14 +51,14 @@ and from it the fracture's permeability ``a_h^2 / 12`` (m^2) and a core's
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from .laws import WATER, Fluid
 from .network import Network
-from .solve import FlowResult, solve
-from .trace import DEFAULT_RESIDUAL_APERTURE, _flow_fields, _linear_gap_aperture, closed_share, core_permeability
+from .solve import solve
+from .trace import DEFAULT_RESIDUAL_APERTURE, FractureFlow, _flow_fields, _linear_gap_aperture, closed_share, core_permeability
 
 __all__ = ["CONDUCTANCE_RULES", "closed_share", "map_network", "MapPermeability", "map_permeability"]
 
@@ -186,56 +186,28 @@ def map_network(x, z, aperture, y=None, residual_aperture: float = DEFAULT_RESID
 
 
 @dataclass(frozen=True, eq=False)
-class MapPermeability:
-    """Flow through an aperture map (see the module docstring for the definitions).
+class MapPermeability(FractureFlow):
+    """Flow through an aperture map: the fields of
+    :class:`fracnet.trace.FractureFlow` (``flow_rate`` through the whole width, the
+    residual share over the map's nodes, the lattice as ``network``), and
 
     Attributes
     ----------
-    hydraulic_aperture : float
-        ``a_h``, m.
-    transmissivity : float
-        ``a_h^3 / 12``, m^3 (per unit width).
-    permeability : float
-        ``a_h^2 / 12``, m^2: the fracture's own.
-    flow_rate : float
-        ``Q`` through the whole width, m^3/s, under ``dp`` over ``length``.
-    length, width : float
-        ``L`` (end to end along x) and ``W`` (``n_z dz``), m.
-    dp : float
-        Pressure difference between the first and last columns, Pa.
-    residual_fraction : float
-        Share of the nodes at or below the residual aperture (:func:`closed_share`:
-        closed, or nearly so, carried at the floor).
+    width : float
+        ``W`` (``n_z dz``), m.
     cross_flow : float
         Share of the flow that crosses between rows: the sum of ``|q|`` over the
         edges along z over the sum over the edges along x (0 for one row or a map
         uniform across z).
-    network, flow :
-        The lattice and its :class:`~fracnet.solve.FlowResult` (mass balance in
-        ``flow.balance``).
     """
 
-    hydraulic_aperture: float
-    transmissivity: float
-    permeability: float
-    flow_rate: float
-    length: float
     width: float
-    dp: float
-    residual_fraction: float
     cross_flow: float
-    network: Network = field(repr=False)
-    flow: FlowResult = field(repr=False)
 
     def core_permeability(self, core_width: float) -> float:
         """A core's permeability ``a_h^3 / (12 D)`` (m^2) for a core ``D`` m across the
         fracture (:func:`fracnet.trace.core_permeability`)."""
         return core_permeability(self.hydraulic_aperture, core_width)
-
-    @property
-    def balance(self) -> float:
-        """The solve's relative mass balance."""
-        return float(self.flow.balance)
 
 
 def map_permeability(x, z, aperture, y=None, residual_aperture: float = DEFAULT_RESIDUAL_APERTURE,

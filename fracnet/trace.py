@@ -48,7 +48,7 @@ from .laws import WATER, Fluid
 from .network import Network
 from .solve import FlowResult, solve
 
-__all__ = ["DEFAULT_RESIDUAL_APERTURE", "closed_share", "hydraulic_aperture", "trace_network", "TracePermeability", "trace_permeability",
+__all__ = ["DEFAULT_RESIDUAL_APERTURE", "closed_share", "hydraulic_aperture", "trace_network", "FractureFlow", "TracePermeability", "trace_permeability",
            "core_permeability"]
 
 #: Aperture (m) given to closed parts of the trace, so that flow passes around contacts
@@ -223,8 +223,11 @@ def trace_network(x, aperture, y=None, residual_aperture: float = DEFAULT_RESIDU
 
 
 @dataclass(frozen=True, eq=False)
-class TracePermeability:
-    """Flow along a fracture trace (see the module docstring for the definitions).
+class FractureFlow:
+    """What a steady flow along a fracture gives, from a trace
+    (:class:`TracePermeability`) or an aperture map
+    (:class:`fracnet.aperture_map.MapPermeability`); see the module docstring for the
+    definitions.
 
     Attributes
     ----------
@@ -233,19 +236,20 @@ class TracePermeability:
     transmissivity : float
         ``a_h^3 / 12``, m^3 (per unit width).
     permeability : float
-        ``a_h^2 / 12``, m^2.
+        ``a_h^2 / 12``, m^2: the fracture's own.
     flow_rate : float
-        ``Q`` through the width ``w``, m^3/s, under ``dp`` over ``length``.
+        ``Q`` through the fracture's width, m^3/s, under ``dp`` over ``length``.
     length : float
         ``L``, end to end along x, m.
     dp : float
-        Pressure difference between the ends, Pa.
+        Pressure difference between the ends (first and last column), Pa.
     residual_fraction : float
-        Fraction of the apertures given (points or segments) at or below the residual
-        aperture (:func:`closed_share`: closed or nearly so).
+        Share of the apertures given (points, segments or map nodes) at or below the
+        residual aperture (:func:`closed_share`: closed or nearly so, carried at the
+        floor).
     network, flow :
-        The chain and its :class:`~fracnet.solve.FlowResult` (mass balance in
-        ``flow.balance``).
+        The chain or lattice and its :class:`~fracnet.solve.FlowResult` (mass balance
+        in ``flow.balance``).
     """
 
     hydraulic_aperture: float
@@ -257,6 +261,17 @@ class TracePermeability:
     residual_fraction: float
     network: Network = field(repr=False)
     flow: FlowResult = field(repr=False)
+
+    @property
+    def balance(self) -> float:
+        """The solve's relative mass balance."""
+        return float(self.flow.balance)
+
+
+@dataclass(frozen=True, eq=False)
+class TracePermeability(FractureFlow):
+    """Flow along a fracture trace: the fields of :class:`FractureFlow`, ``flow_rate``
+    through the chain's width ``w``."""
 
     def sample_permeability(self, height: float) -> float:
         """Equivalent permeability (m^2) of a sample of ``height`` D (m, normal to the
