@@ -42,6 +42,8 @@ def _disc_part(fused, d, verlet, root, inbox, candidates, w, law, s, energy, mov
     in_start, in_pair, slot, far_start, far_entry, ring_mask = inbox
     wall_start, wall_item, wall_slot = candidates
     none = np.zeros((0, 2))
+    # Two calls, not one with ``fused``: the kernel takes its first argument as a
+    # compile-time constant (a literal True or False), one compiled form each.
     if fused:
         _disc_pass_serial(True, d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external,
                           s.gravity, s.local_damping, verlet.start, verlet.neighbour, verlet.shear, root,
