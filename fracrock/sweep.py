@@ -30,15 +30,17 @@ On a cluster, short runs travel several to a task once the first ones have shown
 long a run takes (:data:`BATCH_SECONDS`): a task's own cost, a few milliseconds, would
 otherwise eat the gain of a second worker on runs of tens of milliseconds.  A sweep that
 can predict its own length (``cost`` and ``seconds_per_cost``) and is short
-(:data:`SHARE_ONCE_SECONDS`) is shared out once instead, one task per worker, each
-sending its finished runs back in groups (:data:`REPORT_SECONDS`); one
+(:data:`SHARE_ONCE_SECONDS`) is given to a local cluster's workers once instead, one
+task per worker: each worker takes the next run, longest first, as soon as it has
+finished one (no worker idles while runs wait) and sends its finished runs back in
+groups (:data:`REPORT_SECONDS`); one
 predicted shorter than starting the workers
 (:data:`CLUSTER_START_SECONDS`) runs serially unless told how many workers to use.
 
 With a ``record`` file every finished run is appended as it arrives (one JSON line);
 a sweep started again with the same file skips the runs it holds, so an interrupted
-sweep (Ctrl-C, a lost job) resumes where it stopped (a shared-once sweep may also run
-again the finished runs it had not yet sent: :data:`REPORT_SECONDS`).  A run that
+sweep (Ctrl-C, a lost job) resumes where it stopped (a short sweep given once may also
+run again the finished runs it had not yet sent: :data:`REPORT_SECONDS`).  A run that
 raises is reported with its parameters and error, and the others go on.
 """
 
@@ -259,46 +261,120 @@ def _decode(line: str) -> tuple[str, Run]:
     return entry["key"], _run_of(entry)
 
 
-def _run_share(function: Callable, share: list, send: Callable[[list], None], report_seconds: float,
+def _run_share(function: Callable, runs: Iterable, send: Callable[[list], None], report_seconds: float,
                clock: Callable[[], float] = time.perf_counter) -> list[str]:
-    """A share's runs one after another, their lines (:func:`_encode`) handed to
-    ``send`` in groups.  The time is looked at after each run: once ``report_seconds``
-    have passed since the last group was sent (or since the share started), the runs
-    finished so far go as one group, and the rest with the share's last run.  A finished
-    run is so sent once ``report_seconds`` have passed since the last send, or with the
-    next run to finish, whichever is later: a short run that finished just before a long
-    one waits for the long one.  A run that raises past :func:`_call` (a
-    ``KeyboardInterrupt``, a ``SystemExit``) stops the share, but the finished runs not
-    yet sent are sent first.  Returns every line, in the order of the share."""
+    """The runs ``(key, params)`` one after another, as ``runs`` hands them out (a list,
+    or :func:`_claimed`: the next run no other worker has taken), their lines
+    (:func:`_encode`) handed to ``send`` in groups.  The time is looked at after each
+    run: once ``report_seconds`` have passed since the last group was sent (or since the
+    start), the runs finished so far go as one group, and the rest when ``runs`` has no
+    more.  A finished run is so sent once ``report_seconds`` have passed since the last
+    send, or with the next run to finish, whichever is later: a short run that finished
+    just before a long one waits for the long one.  A run that raises past
+    :func:`_call` (a ``KeyboardInterrupt``, a ``SystemExit``) stops the runs, but the
+    finished ones not yet sent are sent first.  Returns every line, in the order run."""
     lines: list[str] = []
     unsent: list[str] = []
     sent = clock()
     try:
-        for i, (key, params) in enumerate(share):
+        for key, params in runs:
             lines.append(_encode(key, _call(function, params)))
             unsent.append(lines[-1])
             now = clock()
-            if now - sent >= report_seconds or i == len(share) - 1:
+            if now - sent >= report_seconds:
                 send(unsent)
                 unsent, sent = [], now
     finally:
-        if unsent:  # only when a run raised: the loop sends every group otherwise
+        if unsent:  # the last group (no run left), or the runs finished before one raised
             send(unsent)
     return lines
 
 
-def _call_share(function: Callable, share: list, topic: str, report_seconds: float) -> list[str]:
-    """A worker's whole share of a sweep (:data:`SHARE_ONCE_SECONDS`): its runs one
-    after another, sent to the client in groups (:func:`_run_share`), as a dask event on
-    ``topic`` that holds a list of lines (one message, with no reply awaited): a
-    finished run is sent once ``report_seconds`` (:data:`REPORT_SECONDS`) have passed
-    since the last send, or with the next run to finish, whichever is later.  An
-    interrupted sweep so loses only the runs in progress and the finished ones not yet
-    sent.  Returns every line, in case an event was lost."""
+#: How a claims counter (:func:`_claimed`) writes its number: always the same width,
+#: so that a write covers the one before.
+_COUNTER = b"%20d"
+
+
+def _open_claims(counter: str) -> None:
+    """A new claims counter (:func:`_claimed`) at ``counter``: no run taken yet."""
+    with open(counter, "wb") as f:
+        f.write(_COUNTER % 0)
+
+
+def _claimed(runs: list, counter: str) -> Iterable:
+    """The runs of ``runs`` that this process takes, in their order: each time the one
+    before has finished, the next one that no worker has taken yet.
+
+    ``counter`` is a file (one a sweep, on the disk that a local cluster's workers and
+    its client share, :func:`_open_claims`) holding the index of the next run to take;
+    a take reads it and writes it plus one under an exclusive ``flock``, so exactly one
+    process takes each run (a process that dies lets go of the lock with its file).  A
+    counter that is gone or closed (-1: the sweep has ended or was interrupted,
+    :func:`_close_claims`) ends the takes after the run in progress.  A take waits
+    5-7 us here (6-9 us of CPU), against 24-38 us (34-51 us, and the files to remove)
+    for a file created per run with ``O_EXCL``, and 1.6-3.4 ms (1.1-1.7 ms of the
+    processes' CPU) for a ``get`` from the scheduler's ``distributed.Queue``, a round
+    trip worker -> scheduler -> worker (``benchmarks/sweep_takes.py``, load 2-3)."""
+    import fcntl  # POSIX only: see sweep()'s share_once
+
+    try:
+        fd = os.open(counter, os.O_RDWR)
+    except FileNotFoundError:
+        return  # the sweep is over
+    try:
+        while True:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+            try:
+                index = int(os.pread(fd, len(_COUNTER % 0), 0))
+                if 0 <= index < len(runs):
+                    os.pwrite(fd, _COUNTER % (index + 1), 0)
+            finally:
+                fcntl.flock(fd, fcntl.LOCK_UN)
+            if not 0 <= index < len(runs):
+                return
+            yield runs[index]
+    finally:
+        os.close(fd)
+
+
+def _close_claims(counter: str) -> None:
+    """End the takes of a claims counter (:func:`_claimed`): -1 written under its lock
+    (a worker that holds the file open reads it at its next take and stops), then the
+    file removed (a worker yet to open it finds none)."""
+    import fcntl
+
+    try:
+        fd = os.open(counter, os.O_RDWR)
+    except FileNotFoundError:
+        return
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        os.pwrite(fd, _COUNTER % -1, 0)
+        fcntl.flock(fd, fcntl.LOCK_UN)
+    finally:
+        os.close(fd)
+        os.unlink(counter)
+
+
+def _call_share(function: Callable, runs: list, counter: str, topic: str, sweep_id: str,
+                report_seconds: float) -> list[str]:
+    """One worker's part of a short sweep (:data:`SHARE_ONCE_SECONDS`): the runs it
+    takes from ``runs`` (:func:`_claimed` with the claims ``counter``: the next one no
+    other worker has taken, as soon as it has finished one), sent to the client in groups (:func:`_run_share`), as
+    a dask event on ``topic`` (one message, with no reply awaited) that holds
+    ``dict(sweep=sweep_id, lines=[...])``: a finished run is sent once
+    ``report_seconds`` (:data:`REPORT_SECONDS`) have passed since the last send, or with
+    the next run to finish, whichever is later, and the last ones when no run is left
+    to claim.  An interrupted sweep so loses only the runs in progress and the finished
+    ones not yet sent.  Returns every line, in case an event was lost."""
     from distributed import get_worker
 
     worker = get_worker()
-    return _run_share(function, share, lambda lines: worker.log_event(topic, lines), report_seconds)
+
+    def send(lines: list[str]) -> None:
+        worker.log_event(topic, dict(sweep=sweep_id, lines=lines))
+
+    return _run_share(function, _claimed(runs, counter), send, report_seconds)
 
 
 #: Short runs travel in batches: a dask task costs the engine 1-4 ms of CPU (more on a
@@ -319,29 +395,37 @@ MIN_TASK_SECONDS = 0.05
 
 
 #: A sweep on a local cluster predicted to take less than this many CPU seconds in all
-#: (the sum of its runs' ``cost`` times ``seconds_per_cost``) is shared out once: its
-#: runs are split, longest first, into one share of nearly equal predicted seconds per
-#: worker (:func:`_share_out`), sent as one task each.  A task sent while a worker runs
+#: (the sum of its runs' ``cost`` times ``seconds_per_cost``) is given to the workers
+#: once: one task per worker, each holding every run, and each worker takes the next
+#: run no other worker has taken, longest first, as soon as it has finished one
+#: (:func:`_claimed`).  A task sent while a worker runs
 #: costs that worker and the scheduler several milliseconds of CPU (tens on a loaded
 #: machine), and a worker waits a round trip to the scheduler between two tasks:
 #: paper 1's Table 3 (0.6 s of runs) spent 0.16-0.21 s of CPU on 14-16 tasks at load
-#: 8-9 (the cluster's housekeeping included), a quarter of its work.  Shared once, the
+#: 8-9 (the cluster's housekeeping included), a quarter of its work.  Given once, the
 #: engine costs two tasks whatever the number of runs, and an event per
 #: group of runs (:data:`REPORT_SECONDS`): paper 1's Table 3 on 2 workers took 0.12-0.20 s
 #: of the engine's CPU in all at load 3, 0.03-0.09 s beyond the idle cluster's 20-50 ms a
 #: second, once the workers import this module and freeze their imports' objects as they
-#: start (0.30-0.35 s in all with an event per run, no preload and no freeze).  What
-#: it risks is an error of the cost model, one worker finishing its share before the
-#: other (Table 3's shares came out within 1-4 % of
-#: each other in CPU), which on a short sweep costs less than the tasks saved.
+#: start (0.30-0.35 s in all with an event per run, no preload and no freeze).
+#: The runs are taken, not shared out in advance, because the costs predict the runs
+#: only roughly: side by side on two workers the largest of Table 3's realizations slowed
+#: more than the small ones, and with shares fixed in advance (longest processing time
+#: first, balanced by predicted cost) one worker's share took 0.83 s of CPU, the other's
+#: 0.63-0.65 s, which then waited 200-224 ms idle at the end in three of six sweeps.
+#: Taken one by one, longest first, the workers end at most one run apart (the
+#: shortest ones come last).  A take is a counter in a file both workers see, read and
+#: written under a lock, 5-7 us; the scheduler's ``distributed.Queue`` or a counter under
+#: its ``Lock`` would cost a round trip (or four) to the scheduler a run, 1.6-3.4 ms
+#: (7-14 ms) at load 2-3 (``benchmarks/sweep_takes.py``).
 #: A longer sweep is scheduled as it runs (:data:`BATCH_SECONDS`), and so is a sweep on a
-#: cluster given by ``scheduler``, whose workers may not be equal.
+#: cluster given by ``scheduler``, whose workers may not share a disk.
 SHARE_ONCE_SECONDS = 2.0
 
-#: The dask event topic on which a shared-once sweep's workers send their runs back.
+#: The dask event topic on which the workers of a short sweep given once send their runs back.
 EVENT_TOPIC = "fracrock-sweep-runs"
 
-#: A shared-once sweep's worker sends its finished runs back in groups, one event each
+#: A worker of a short sweep given once sends its finished runs back in groups, one event each
 #: (:func:`_run_share`): a finished run is sent once this many wall seconds have passed
 #: since the last send, or with the next run to finish, whichever is later (the time
 #: is looked at after each run, so a short run finished just before a long one waits
@@ -380,21 +464,6 @@ def _work_seconds(run: Run) -> float:
     mostly waited (a sleep, a file, a subprocess): then its wall seconds.  At load 15 on
     two cores a run still gets 13 % of a core, above the 10 % taken here for waiting."""
     return run.cpu_seconds if run.cpu_seconds >= 0.1 * run.seconds else run.seconds
-
-
-def _share_out(costs: list[float], n_shares: int) -> list[list[int]]:
-    """The runs (indices into ``costs``) in ``n_shares`` shares of nearly equal cost:
-    longest processing time first (Graham 1969), each run, the costliest first, to the
-    share with the least cost so far (ties to the first such share).  Each share keeps
-    the order its runs were given to it, the costliest first.  Its largest share is at
-    most 4/3 of the best possible one."""
-    shares: list[list[int]] = [[] for _ in range(n_shares)]
-    loads = [0.0] * n_shares
-    for i in sorted(range(len(costs)), key=lambda i: -costs[i]):
-        least = min(range(n_shares), key=lambda k: loads[k])
-        shares[least].append(i)
-        loads[least] += costs[i]
-    return [share for share in shares if share]
 
 
 def _batch_size(rates: list[float], costs: list[float], n_workers: int) -> int:
@@ -498,7 +567,7 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
     seconds_per_cost : float, optional
         The CPU seconds one unit of ``cost`` takes on one core, an estimate (of every
         run, without ``cost``): the sweep then predicts its length before any run, to
-        share a short sweep out once (:data:`SHARE_ONCE_SECONDS`) and to run one
+        give a short sweep to the workers once (:data:`SHARE_ONCE_SECONDS`) and to run one
         shorter than a cluster's start serially.  The results do not depend on it.
 
     Returns
@@ -560,7 +629,10 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
                 bar.close()
     else:
         engine = "dask.distributed"
-        share_once = scheduler is None and predicted is not None and predicted < SHARE_ONCE_SECONDS
+        # Given once only where the workers can share a file lock (fcntl.flock: POSIX),
+        # and so a disk: a local cluster's.
+        share_once = (scheduler is None and os.name == "posix" and predicted is not None
+                      and predicted < SHARE_ONCE_SECONDS)
         n_workers, tasks = _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm, name,
                                         costs, share_once)
     ordered = [runs[k] for k in keys]
@@ -889,11 +961,23 @@ def close_local_clusters() -> None:
         shutil.rmtree(entry["scratch"], ignore_errors=True)
 
 
-def _run_shared_once(client, function, todo, costs, n_workers, finished, bar) -> int:
-    """Run a short sweep as one task per worker (:data:`SHARE_ONCE_SECONDS`), recording
-    each run as its event arrives; returns the number of tasks."""
-    shares = [[todo[i] for i in share] for share in _share_out(costs, n_workers)]
-    # The events (each a list of lines) and the tasks' ends arrive on the client's own
+#: The error of a run whose worker was lost while it ran, twice (:func:`_run_shared_once`).
+LOST_RUN = "RuntimeError: its worker was lost while it ran (twice); the run is run again when the sweep resumes"
+
+
+def _run_shared_once(client, function, todo, costs, n_workers, finished, bar, scratch) -> int:
+    """Run a short sweep (:data:`SHARE_ONCE_SECONDS`) as one task per worker, each
+    taking the next run, longest first, as soon as it has finished one (:func:`_claimed`,
+    a counter file in ``scratch``), and record each run as its event arrives; returns the
+    number of tasks.
+
+    A run whose worker was lost while it ran it (dask runs the task again elsewhere, and
+    that task finds the run claimed) is missing when every task has ended: the missing
+    runs get a second round of tasks, and a run missing again is reported as failed
+    (:data:`LOST_RUN`), so that a run that kills its worker does not stop the sweep."""
+    runs, _ = _longest_first(todo, costs)
+    pending = dict(runs)  # this sweep's runs not yet recorded, with their parameters as given
+    # The events (each a group of lines) and the tasks' ends arrive on the client's own
     # thread; this one takes them from a queue, in the order they came, and records
     # each run once.
     arrivals: queue.SimpleQueue = queue.SimpleQueue()
@@ -901,54 +985,75 @@ def _run_shared_once(client, function, todo, costs, n_workers, finished, bar) ->
     # has seen (distributed.admin.low-level-log-length, 1000 by default), and an event
     # is a group of lines, so up to 1000 groups, each of one or many runs' lines; a topic
     # per sweep would keep every short sweep's lines for as long as the cluster lives,
-    # one topic for all keeps at most 1000 groups.  A line that is not this sweep's (a run of
+    # one topic for all keeps at most 1000 groups.  An event of another sweep (a run of
     # an interrupted earlier sweep still finishing on a worker) is ignored.
     topic = EVENT_TOPIC
+    sweep_id = uuid.uuid4().hex
     client.subscribe_topic(topic, lambda event: arrivals.put(("lines", event[1])))
-    share_of = {key: k for k, share in enumerate(shares) for key, _ in share}
-    params_of = dict(todo)
-    left = [len(share) for share in shares]  # runs of each share not yet recorded
 
     def take(line: str) -> None:
         key, run = _decode(line)
-        k = share_of.get(key)
-        if k is not None:  # this sweep's, not yet recorded
-            share_of[key] = None
-            left[k] -= 1
+        if key in pending:  # this sweep's, not yet recorded
             # The parameters as given (JSON has turned tuples into lists), as on the other paths.
-            finished(key, dataclasses.replace(run, params=params_of[key]), bar)
+            finished(key, dataclasses.replace(run, params=pending.pop(key)), bar)
 
+    tasks = 0
+    try:
+        for attempt in range(2):
+            left = [(key, pending[key]) for key, _ in runs if key in pending]
+            if not left:
+                break
+            tasks += _claims_round(client, function, left, min(n_workers, len(left)), take, arrivals,
+                                   os.path.join(scratch, f"claims-{sweep_id}-{attempt}"), topic, sweep_id, attempt,
+                                   pending)
+    finally:
+        client.unsubscribe_topic(topic)
+    for key, params in list(pending.items()):
+        finished(key, Run(params, None, LOST_RUN), bar)
+    return tasks
+
+
+def _claims_round(client, function, runs, n_tasks, take, arrivals, counter, topic, sweep_id, attempt,
+                  pending) -> int:
+    """``n_tasks`` tasks that take ``runs`` with the claims ``counter``, a file path
+    (:func:`_call_share`); the
+    lines that arrive are handed to ``take`` (which takes their runs out of
+    ``pending``) until ``pending`` is empty or every task has ended.  Returns ``n_tasks``."""
+    _open_claims(counter)
     try:
         # One message to the scheduler for all the tasks; each a key of its own, so that
         # a sweep run again at once is not handed the result of a task of the same runs
         # that the scheduler has not yet forgotten.
-        sweep_id = uuid.uuid4().hex
-        futures = client.map(_call_share, [function] * len(shares), shares, [topic] * len(shares),
-                             [REPORT_SECONDS] * len(shares), pure=False,
-                             key=[f"{topic}-{sweep_id}-share-{k}" for k in range(len(shares))])
+        futures = client.map(_call_share, [function] * n_tasks, [runs] * n_tasks, [counter] * n_tasks,
+                             [topic] * n_tasks, [sweep_id] * n_tasks, [REPORT_SECONDS] * n_tasks, pure=False,
+                             key=[f"{topic}-{sweep_id}-{attempt}-{k}" for k in range(n_tasks)])
         for k, future in enumerate(futures):
             future.add_done_callback(lambda _, k=k: arrivals.put(("ended", k)))
-        while any(left):
+        ended = 0
+        while pending and ended < n_tasks:
             what, item = arrivals.get()
             if what == "lines":
-                for line in item:
-                    take(line)
-            elif left[item]:
-                # A task ended before the events of all its runs came: its own copy of
-                # them (or its error, raised here).  A share whose runs have all come
-                # is not waited for: its result would only repeat them.
+                if isinstance(item, dict) and item.get("sweep") == sweep_id:
+                    for line in item["lines"]:
+                        take(line)
+            else:
+                # A task ended: its own copy of its lines, in case an event is late or
+                # lost (or its error, raised here).  Once every run has come, the tasks
+                # still running are not waited for: they only have no run left to claim.
+                ended += 1
                 for line in futures[item].result():
                     take(line)
     finally:
-        client.unsubscribe_topic(topic)
-    return len(shares)
+        _close_claims(counter)  # tasks still taking runs (an interrupted sweep) stop after their run
+    return n_tasks
 
 
 def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm, name, costs,
                  share_once=False) -> tuple[int, int]:
     """Submit every run to a dask cluster, the costliest first, and record each as it
     completes; returns the number of workers used and of tasks submitted.  With
-    ``share_once`` (a short sweep), one task per worker (:func:`_run_shared_once`)."""
+    ``share_once`` (a short sweep on a local cluster), one task per worker, each taking
+    the next run as it gets free (:func:`_run_shared_once`)."""
     from distributed import Client, as_completed
 
     if scheduler is None:
@@ -967,7 +1072,8 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
             return n_workers, 0
         bar = _progress_bar(len(todo), progress, name.rsplit(".", 1)[-1])
         if share_once:
-            return n_workers, _run_shared_once(client, function, todo, costs, n_workers, finished, bar)
+            return n_workers, _run_shared_once(client, function, todo, costs, n_workers, finished, bar,
+                                               entry["scratch"])
         waiting, waiting_costs = _longest_first(todo, costs)
         cost_of = dict(zip((key for key, _ in todo), costs))
         rates: list[float] = []  # seconds per unit of cost of the runs finished so far

@@ -67,10 +67,25 @@ def dask_setting(key: str) -> dict:
     return dict(value=dask.config.get(key))
 
 
-def frozen_objects(i: int = 0) -> dict:
+def frozen_objects(i: int = 0, delay: float = 0.0) -> dict:
     """How many objects the garbage collector has been told to leave alone (gc.freeze)
-    in the process that runs this, and its pid (``i`` only tells runs apart)."""
+    in the process that runs this, and its pid (``i`` only tells runs apart; ``delay``
+    seconds of sleep first, so that a worker taking runs as it gets free leaves the
+    next one to another).  Sleeps first: the pid is that of the process that sleeps."""
     import gc
     import os
 
+    time.sleep(delay)
     return dict(frozen=gc.get_freeze_count(), pid=os.getpid())
+
+
+def dies_once(x: int, marker: str) -> dict:
+    """``x * x``, but the first call (no file at ``marker`` yet) creates the file and
+    kills its process at once, as a crash in compiled code would: the sweep must run
+    it again elsewhere."""
+    import os
+
+    if not os.path.exists(marker):
+        open(marker, "w").close()
+        os._exit(1)
+    return dict(square=x * x, pid=os.getpid())

@@ -9,17 +9,14 @@ import sys
 import time
 from pathlib import Path
 
-import itertools
-
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 import fracrock.sweep as sweep_module
-from fracrock.sweep import (BATCH_SECONDS, MIN_TASK_SECONDS, Record, Run, ShortSweepWarning, _batch_size, _decode,
-                            _longest_first, _run_share, _share_out, _work_seconds, seed_for, sweep)
-from tests.sweep_functions import (blas_threads, busy, dask_setting, environment_variable, fails_for_negative,
-                                   frozen_objects, noisy_mean, slow_square)
+from fracrock.sweep import (BATCH_SECONDS, MIN_TASK_SECONDS, Record, Run, ShortSweepWarning, _batch_size,
+                            _claimed, _close_claims, _decode, _longest_first, _open_claims, _run_share, _work_seconds,
+                            seed_for, sweep)
+from tests.sweep_functions import (blas_threads, busy, dask_setting, dies_once, environment_variable,
+                                   fails_for_negative, frozen_objects, noisy_mean, slow_square)
 
 PARAMS = [dict(n=n, scale=s) for n in (10, 200, 3000) for s in (0.5, 2.0)]
 
@@ -215,23 +212,26 @@ def test_runs_say_where_their_time_went(tmp_path):
     assert sweep(busy, params, record=record, workers=1).runs == first  # the record keeps them
 
 
-def test_share_out_gives_each_run_once_costliest_first():
-    # Longest processing time first: 5 -> share 0, 3 -> share 1, then the two 1s to the
-    # lighter share 1 (3, then 4 < 5).
-    assert _share_out([5.0, 3.0, 1.0, 1.0], 2) == [[0], [1, 2, 3]]
-    assert _share_out([1.0, 1.0], 4) == [[0], [1]]  # fewer runs than workers: no empty share
-
-
-@settings(max_examples=60, deadline=None)
-@given(st.lists(st.integers(1, 50), min_size=1, max_size=8), st.integers(2, 3))
-def test_share_out_is_within_graham_bound(costs, n):
-    """LPT's largest share is at most (4/3 - 1/(3n)) of the best one (Graham 1969),
-    the best found here by trying every assignment."""
-    shares = _share_out([float(c) for c in costs], n)
-    assert sorted(i for share in shares for i in share) == list(range(len(costs)))
-    best = min(max(sum(c for c, k in zip(costs, ks) if k == j) for j in range(n))
-               for ks in itertools.product(range(n), repeat=len(costs)))
-    assert max(sum(costs[i] for i in share) for share in shares) <= (4 / 3 - 1 / (3 * n)) * best + 1e-9
+def test_claims_give_each_run_to_one_taker_in_order(tmp_path):
+    """Two takers sharing one claims counter, in turns and out of turn, take every run
+    exactly once, each in the runs' order (longest first, as given); once the counter
+    is closed, a taker stops after its run in progress, and one that starts then takes
+    nothing."""
+    runs = [(f"key{i}", dict(x=i)) for i in range(7)]
+    counter = str(tmp_path / "claims")
+    _open_claims(counter)
+    first, second = _claimed(runs, counter), _claimed(runs, counter)
+    taken = {"first": [next(first)], "second": [next(second), next(second)]}
+    taken["first"] += [next(first), next(first)]
+    taken["second"].append(next(second))
+    assert taken == {"first": [runs[0], runs[3], runs[4]], "second": [runs[1], runs[2], runs[5]]}
+    _close_claims(counter)
+    assert not os.path.exists(counter)
+    assert list(first) == [] and list(second) == []  # run 6 left untaken: the sweep was over
+    assert list(_claimed(runs, counter)) == []
+    # A fresh counter: one taker alone takes every run, in order, and stops after the last.
+    _open_claims(counter)
+    assert list(_claimed(runs, counter)) == runs
 
 
 def test_batches_are_sized_by_cpu_seconds_unless_a_run_mostly_waited():
@@ -241,7 +241,7 @@ def test_batches_are_sized_by_cpu_seconds_unless_a_run_mostly_waited():
 
 
 def test_a_short_sweep_is_shared_once_with_the_same_results(tmp_path):
-    params = PARAMS + [dict(n=10, scale=-1.0)]  # one run fails, in a share
+    params = PARAMS + [dict(n=10, scale=-1.0)]  # one run fails, among the others of its worker
     serial = sweep(fails_for_negative, params, workers=1)
     sweep(noisy_mean, [], workers=2)  # the cluster runs: no warning about its start
     record = tmp_path / "runs.jsonl"
@@ -272,15 +272,15 @@ def test_a_sweep_shorter_than_a_cluster_start_runs_serially(monkeypatch):
 
 def test_a_killed_shared_sweep_resumes_from_the_runs_it_sent(tmp_path):
     """A short sweep told to use 2 workers in a fresh process warns that it would finish
-    sooner serially, then sends each run to the record as it finishes (not at the end
-    of its share): killed midway, it has recorded fewer runs than a share holds, and
-    the resumed sweep runs only the rest."""
+    sooner serially, then sends each run to the record as it finishes (not when its
+    worker has no run left): killed midway, it has recorded fewer runs than a worker
+    takes, and the resumed sweep runs only the rest."""
     record = tmp_path / "runs.jsonl"
-    params = [dict(x=x, delay=0.3) for x in range(12)]  # two shares of 6 runs, 1.8 s each
+    params = [dict(x=x, delay=0.3) for x in range(12)]  # 6 runs a worker, 1.8 s each
     err = _kill_a_sweep_midway(params, record, dict(workers=2, seconds_per_cost=1e-3), lines=2, timeout=120)
     assert "ShortSweepWarning" in err and "serially (one worker) it would finish sooner" in err
     done = len(Record(record))
-    # Streamed: 2 or a few more.  Sent with their share's end, the runs would come 6 at once.
+    # Streamed: 2 or a few more.  Sent when a worker has no run left, they would come 6 at once.
     assert 2 <= done < 6, f"{done} runs recorded: not streamed as they finished"
     resumed = sweep(slow_square, params, record=record, workers=1)
     assert resumed.resumed == done
@@ -288,7 +288,7 @@ def test_a_killed_shared_sweep_resumes_from_the_runs_it_sent(tmp_path):
 
 
 def test_a_share_sends_its_finished_runs_every_report_seconds():
-    """A worker's share sends a finished run once report_seconds have passed since it
+    """A worker's runs: a finished run is sent once report_seconds have passed since it
     last sent, or with the next run to finish, whichever is later (a short run finished
     just before a long one waits for it), and the rest with its last run.  On a clock of
     our own (runs of 1/16 s and one of 1/2 s; binary fractions, exact sums)."""
@@ -303,7 +303,7 @@ def test_a_share_sends_its_finished_runs_every_report_seconds():
     sent = []
     lines = _run_share(tick, share, sent.append, 0.25, clock=lambda: now[0])
     # 4 runs fill 0.25 s, 4 more, then run 8 goes with the long run 9 (0.5625 s), and
-    # the last run alone, at the share's end.
+    # the last run alone, when no run is left.
     assert [len(group) for group in sent] == [4, 4, 2, 1]
     assert [line for group in sent for line in group] == lines
     assert [_decode(line)[0] for line in lines] == [key for key, _ in share]
@@ -317,7 +317,7 @@ def test_a_share_sends_its_finished_runs_every_report_seconds():
 
 def test_a_share_interrupted_by_a_run_sends_its_unsent_runs_first():
     """A run that raises past the run's own error handling (Ctrl-C: KeyboardInterrupt)
-    stops the share, but the runs finished before it and not yet sent are sent."""
+    stops the runs, but the runs finished before it and not yet sent are sent."""
     def run(x):
         if x == 2:
             raise KeyboardInterrupt
@@ -334,7 +334,7 @@ def test_a_killed_shared_sweep_of_short_runs_resumes_from_the_groups_it_sent(tmp
     """Runs of 0.05 s come back in groups (REPORT_SECONDS = 0.2 s): killed midway, the
     record holds the groups that came, and the resumed sweep runs only the rest."""
     record = tmp_path / "runs.jsonl"
-    params = [dict(x=x, delay=0.05) for x in range(40)]  # two shares of 20 runs, 1 s each
+    params = [dict(x=x, delay=0.05) for x in range(40)]  # 20 runs a worker, 1 s each
     _kill_a_sweep_midway(params, record, dict(workers=2, seconds_per_cost=1e-3), lines=1, timeout=120)
     done = len(Record(record))
     assert 1 <= done < len(params), f"{done} runs recorded: the sweep was not stopped midway"
@@ -343,18 +343,54 @@ def test_a_killed_shared_sweep_of_short_runs_resumes_from_the_groups_it_sent(tmp
     assert [r["square"] for r in resumed.results] == [x * x for x in range(40)]
 
 
+def test_a_worker_free_takes_the_runs_left_while_another_runs_a_slow_one():
+    """One run much slower than its cost says (1.5 s of sleep, predicted twice a fast
+    one): the other worker takes every remaining run as it gets free, so the slow run's
+    worker runs that one alone.  Shares fixed in advance by the predicted costs
+    (longest processing time first) would give it 3 of the 7 runs, and the sweep would
+    wait 2 x 0.05 s more behind it."""
+    sweep(noisy_mean, [], workers=2)  # the cluster runs: no warning about its start
+    params = [dict(x=x, delay=1.5 if x == 0 else 0.05) for x in range(7)]
+    result = sweep(slow_square, params, workers=2, cost=lambda p: 2.0 if p["x"] == 0 else 1.0,
+                   seconds_per_cost=1e-3)
+    assert result.tasks == 2 and not result.failed
+    assert [r["square"] for r in result.results] == [x * x for x in range(7)]
+    slow = result.runs[0].worker
+    assert [run.worker == slow for run in result.runs] == [True] + [False] * 6, result.runs
+    # The fast worker's runs all ended before the slow one did: it never waited for it.
+    end_of_slow = result.runs[0].started + result.runs[0].seconds
+    assert all(run.started + run.seconds < end_of_slow for run in result.runs[1:])
+
+
+def test_a_run_whose_worker_dies_is_run_again_and_the_sweep_ends(tmp_path):
+    """A run that kills its worker process (a crash in compiled code) the first time it
+    runs: dask restarts the worker and runs its task again, which finds that run
+    claimed; the sweep runs it again after the others, and the results are the serial
+    ones."""
+    sweep(noisy_mean, [], workers=2)
+    marker = tmp_path / "died"
+    params = [dict(x=x, marker=str(marker)) for x in range(6)]
+    result = sweep(dies_once, params, workers=2, seconds_per_cost=1e-3)
+    assert marker.exists(), "no run died: the test tested nothing"
+    assert not result.failed, result.failed
+    assert [r["square"] for r in result.results] == [x * x for x in range(6)]
+    assert result.tasks > 2  # a second round for the run lost with its worker
+
+
 def test_local_workers_preload_this_module_and_freeze_their_imports():
     """A local cluster's workers import fracrock.sweep as they start (preload) and take
     their imports' objects out of the garbage collector's reach (gc.freeze): without it
     a full collection walks them all in a run or in the event loop.  A fresh cluster
     (one cached by an earlier test may have been frozen by a warm-up), no warm-up, and
-    two runs shared once, one to each worker: both workers froze by themselves."""
+    two runs of a short sweep given once, one taken by each worker: both workers froze by
+    themselves."""
     assert "fracrock.sweep" in sweep_module.LOCAL_CLUSTER_CONFIG["distributed.worker.preload"]
     sweep_module.close_local_clusters()
     try:
         with pytest.warns(ShortSweepWarning):
-            found = sweep(frozen_objects, [dict(i=0), dict(i=1)], workers=2, cost=lambda params: 1.0,
-                          seconds_per_cost=1e-3)
+            # Runs of 0.5 s: each worker takes one before the other could take both.
+            found = sweep(frozen_objects, [dict(i=0, delay=0.5), dict(i=1, delay=0.5)], workers=2,
+                          cost=lambda params: 1.0, seconds_per_cost=1e-3)
     finally:
         sweep_module.close_local_clusters()
     assert found.tasks == 2, found
