@@ -15,7 +15,7 @@ the lab tests allocate almost nothing and do not change).
   network solved in both directions: 25 runs, 50 solves), through
   ``fracnet.papers.table3_flows``;
 * the same, scheduled as it runs (``SHARE_ONCE_SECONDS = 0``: batches, as a sweep too
-  long to be shared out once), for the two engines side by side (``--skip-batched``
+  long to be given to the workers once), for the two engines side by side (``--skip-batched``
   leaves it out);
 * a calibration-sized series of lab tests: uniaxial and Brazilian tests of the coal
   (600-disc fast specimens) over 4 bond-strength ratios and 2 seeds = 16 tests, as
@@ -28,8 +28,8 @@ the lab tests allocate almost nothing and do not change).
   ``--full`` to time that full run too) or taken from ``--paper-size-record``; the
   printed tables must be identical;
 * the engine's own cost: sweeps of 200 and 800 runs of a function that returns at once
-  give the cost per run, scheduled as they run (batches) and shared out once (each run
-  an event).
+  give the cost per run, scheduled as they run (batches) and given to the workers once
+  (the runs taken as the workers get free, sent back in groups).
 
 Every configuration runs in a fresh process (no packing or result cached from another
 one).  That process first starts its local cluster with an empty sweep that also loads
@@ -57,9 +57,10 @@ seconds and the schedule do):
 * bounds on a quiet machine of N cores, from the serial runs' CPU: the critical path
   (``max(longest run, total / N)``), the engine (``(runs + engine CPU) / N``), and a
   simulation of this engine's schedule (its order, batches and two tasks in flight per
-  worker, or for a sweep short enough to be shared out once its shares, each task
-  taking its runs' serial CPU plus the engine's CPU per task measured here, plus the
-  waiting cluster's burn): the speed-up it predicts.  The
+  worker, or for a sweep short enough to be given to the workers once, one task per
+  worker taking the next run as it gets free; each task taking its runs' serial CPU
+  plus the engine's CPU per task measured here, plus the waiting cluster's burn): the
+  speed-up it predicts.  The
   engine's figures are measured on this machine as it is: on a loaded one every
   message between processes costs more (each wakes a process that must wait for a
   core), so the estimate is then pessimistic.
@@ -88,7 +89,7 @@ CASES = {
         "def work(w):\n"
         "    values, result = table3_flows([v[0] for v in TABLE3.values()], 5, workers=w)\n"
         "    return {str(k): v.tolist() for k, v in sorted(values.items())}, result\n"),
-    # The same sweep scheduled as it runs (batches), as before it was shared out once:
+    # The same sweep scheduled as it runs (batches), as before short sweeps were given once:
     # the two engines side by side in one benchmark run.
     "paper1-table3, batched": (
         "import fracrock.sweep\nfracrock.sweep.SHARE_ONCE_SECONDS = 0.0\n"
@@ -189,8 +190,10 @@ def simulate(seconds: list[float], costs: list[float], n_workers: int, per_task:
     ``fracrock.sweep`` schedules it, and the tasks it makes.
 
     A sweep ``predicted`` (its CPU seconds as the sweep predicted them) shorter than
-    ``share_once`` (default ``SHARE_ONCE_SECONDS``) is shared out once: a task per worker, each its share's
-    seconds plus ``per_task``.  Otherwise:
+    ``share_once`` (default ``SHARE_ONCE_SECONDS``) is given to the workers once: a task
+    per worker, each taking the next run, the costliest first, as soon as it is free
+    (a take costs microseconds: none counted), the sweep ending ``per_task`` after the
+    last run.  Otherwise:
 
     ``seconds`` are the runs' CPU seconds alone (a serial run's), ``costs`` their
     ``cost`` (all 1 without one), in the order of the parameter sets.  As the engine
@@ -199,12 +202,15 @@ def simulate(seconds: list[float], costs: list[float], n_workers: int, per_task:
     finished so far; a free worker takes the oldest waiting task, which lasts its runs'
     seconds plus ``per_task`` (the engine's CPU a task).
     """
-    from fracrock.sweep import SHARE_ONCE_SECONDS, _batch_size, _longest_first, _share_out
+    from fracrock.sweep import SHARE_ONCE_SECONDS, _batch_size, _longest_first
 
     share_once = SHARE_ONCE_SECONDS if share_once is None else share_once
     if predicted is not None and predicted < share_once:
-        shares = _share_out(list(costs), n_workers)
-        return max(sum(seconds[i] for i in share) for share in shares) + per_task, len(shares)
+        longest_first, _ = _longest_first(list(seconds), list(costs))
+        ends = [0.0] * min(n_workers, len(longest_first))  # when each worker gets free
+        for run in longest_first:
+            heapq.heapreplace(ends, ends[0] + run)  # the first free worker takes the next run
+        return max(ends) + per_task, len(ends)
     order, ordered_costs = _longest_first(list(zip(seconds, costs)), list(costs))
     waiting = [s for s, _ in order]
     waiting_costs = list(ordered_costs)
