@@ -411,10 +411,12 @@ MIN_TASK_SECONDS = 0.05
 #: The runs are taken, not shared out in advance, because the costs predict the runs
 #: only roughly: side by side on two workers the largest of Table 3's realizations slowed
 #: more than the small ones, and with shares fixed in advance (longest processing time
-#: first, balanced by predicted cost) one worker's share took 0.83 s of CPU, the other's
-#: 0.63-0.65 s, which then waited 200-224 ms idle at the end in three of six sweeps.
-#: Taken one by one, longest first, the workers end at most one run apart (the
-#: shortest ones come last).  A take is a counter in a file both workers see, read and
+#: first, balanced by predicted cost) one worker's share took 0.82-0.83 s of CPU, the
+#: other's 0.63-0.65 s, which then waited 200-224 ms idle at the end (quiet).  Taken one
+#: by one, longest first, the workers end at most one run apart (the shortest ones come
+#: last): in five sweeps of Table 3 at load 3, the first worker to end waited 18-57 ms
+#: for the other, against 84-347 ms with fixed shares, interleaved
+#: (``benchmarks/sweep_speed.py --skip-lab --skip-batched --skip-empty``).  A take is a counter in a file both workers see, read and
 #: written under a lock, 5-7 us; the scheduler's ``distributed.Queue`` or a counter under
 #: its ``Lock`` would cost a round trip (or four) to the scheduler a run, 1.6-3.4 ms
 #: (7-14 ms) at load 2-3 (``benchmarks/sweep_takes.py``).
@@ -1015,10 +1017,10 @@ def _run_shared_once(client, function, todo, costs, n_workers, finished, bar, sc
 
 def _claims_round(client, function, runs, n_tasks, take, arrivals, counter, topic, sweep_id, attempt,
                   pending) -> int:
-    """``n_tasks`` tasks that take ``runs`` with the claims ``counter``, a file path
-    (:func:`_call_share`); the
-    lines that arrive are handed to ``take`` (which takes their runs out of
-    ``pending``) until ``pending`` is empty or every task has ended.  Returns ``n_tasks``."""
+    """One round of a short sweep: ``n_tasks`` tasks that take ``runs`` one by one with
+    the claims ``counter``, a file path (:func:`_call_share`).  The lines that arrive
+    are handed to ``take`` (which takes their runs out of ``pending``) until
+    ``pending`` is empty or every task has ended.  Returns ``n_tasks``."""
     _open_claims(counter)
     try:
         # One message to the scheduler for all the tasks; each a key of its own, so that

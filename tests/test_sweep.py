@@ -347,8 +347,7 @@ def test_a_worker_free_takes_the_runs_left_while_another_runs_a_slow_one():
     """One run much slower than its cost says (1.5 s of sleep, predicted twice a fast
     one): the other worker takes every remaining run as it gets free, so the slow run's
     worker runs that one alone.  Shares fixed in advance by the predicted costs
-    (longest processing time first) would give it 3 of the 7 runs, and the sweep would
-    wait 2 x 0.05 s more behind it."""
+    (longest processing time first) would give it 3 of the 7 runs."""
     sweep(noisy_mean, [], workers=2)  # the cluster runs: no warning about its start
     params = [dict(x=x, delay=1.5 if x == 0 else 0.05) for x in range(7)]
     result = sweep(slow_square, params, workers=2, cost=lambda p: 2.0 if p["x"] == 0 else 1.0,
