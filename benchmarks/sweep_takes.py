@@ -180,7 +180,8 @@ def main():
     reference = [r["all_cpu"] for r in results["list"]]
     for way, rs in results.items():
         extra = [1e6 * (r["all_cpu"] - statistics.median(reference)) / args.takes for r in rs]
-        print(f"{way:22s} a take waits {min(r['wall'] for r in rs) * 1e6:7.1f}-{max(r['wall'] for r in rs) * 1e6:.1f} us "
+        waits = [1e6 * r["wall"] for r in rs]
+        print(f"{way:22s} a take waits {min(waits):7.1f}-{max(waits):.1f} us "
               f"(median; 90th percentile {max(r['wall90'] for r in rs) * 1e6:.0f} us), its thread's CPU "
               f"{min(r['cpu'] for r in rs) * 1e6:.1f}-{max(r['cpu'] for r in rs) * 1e6:.1f} us, all processes' CPU "
               f"beyond the list's {min(extra):.0f}-{max(extra):.0f} us a take; runs per worker "

@@ -416,10 +416,11 @@ MIN_TASK_SECONDS = 0.05
 #: by one, longest first, the workers end at most one run apart (the shortest ones come
 #: last): in five sweeps of Table 3 at load 3, the first worker to end waited 18-57 ms
 #: for the other, against 84-347 ms with fixed shares, interleaved
-#: (``benchmarks/sweep_speed.py --skip-lab --skip-batched --skip-empty``).  A take is a counter in a file both workers see, read and
-#: written under a lock, 5-7 us; the scheduler's ``distributed.Queue`` or a counter under
-#: its ``Lock`` would cost a round trip (or four) to the scheduler a run, 1.6-3.4 ms
-#: (7-14 ms) at load 2-3 (``benchmarks/sweep_takes.py``).
+#: (``benchmarks/sweep_speed.py --skip-lab --skip-batched --skip-empty``).  A take is a
+#: counter in a file both workers see, read and written under a lock, 5-7 us; the
+#: scheduler's ``distributed.Queue`` or a counter under its ``Lock`` would cost a round
+#: trip (or four) to the scheduler a run, 1.6-3.4 ms (7-14 ms) at load 2-3
+#: (``benchmarks/sweep_takes.py``).
 #: A longer sweep is scheduled as it runs (:data:`BATCH_SECONDS`), and so is a sweep on a
 #: cluster given by ``scheduler``, whose workers may not share a disk.
 SHARE_ONCE_SECONDS = 2.0

@@ -89,3 +89,12 @@ def dies_once(x: int, marker: str) -> dict:
         open(marker, "w").close()
         os._exit(1)
     return dict(square=x * x, pid=os.getpid())
+
+
+def logged_square(x: int, delay: float, log: str) -> dict:
+    """``x * x`` after ``delay`` seconds of sleep, and a line ``x`` appended to the file
+    ``log`` when done: which runs the workers really ran, whatever came back."""
+    time.sleep(delay)
+    with open(log, "a") as f:
+        f.write(f"{x}\n")
+    return dict(square=x * x)

@@ -16,7 +16,8 @@ from fracrock.sweep import (BATCH_SECONDS, MIN_TASK_SECONDS, Record, Run, ShortS
                             _claimed, _close_claims, _decode, _longest_first, _open_claims, _run_share, _work_seconds,
                             seed_for, sweep)
 from tests.sweep_functions import (blas_threads, busy, dask_setting, dies_once, environment_variable,
-                                   fails_for_negative, frozen_objects, noisy_mean, slow_square)
+                                   fails_for_negative, frozen_objects, logged_square, noisy_mean,
+                                   slow_square)
 
 PARAMS = [dict(n=n, scale=s) for n in (10, 200, 3000) for s in (0.5, 2.0)]
 
@@ -359,6 +360,34 @@ def test_a_worker_free_takes_the_runs_left_while_another_runs_a_slow_one():
     # The fast worker's runs all ended before the slow one did: it never waited for it.
     end_of_slow = result.runs[0].started + result.runs[0].seconds
     assert all(run.started + run.seconds < end_of_slow for run in result.runs[1:])
+
+
+def test_an_interrupted_sweep_leaves_no_runs_behind_on_the_workers(tmp_path, monkeypatch):
+    """A sweep interrupted in this process (here: the first run that comes back raises,
+    as a Ctrl-C would) stops its workers' takes: they end the runs in progress and take
+    no other, so that the next sweep on the cluster does not wait behind them; that
+    next sweep's results are its own.  Shares sent in advance would run all 10 runs."""
+    sweep(noisy_mean, [], workers=2)
+    log = tmp_path / "ran.txt"
+    params = [dict(x=x, delay=0.3, log=str(log)) for x in range(10)]
+
+    class Interrupted(Exception):
+        pass
+
+    def interrupted(line):
+        raise Interrupted
+
+    with monkeypatch.context() as patch:
+        patch.setattr(sweep_module, "_decode", interrupted)
+        with pytest.raises(Interrupted):
+            sweep(logged_square, params, workers=2, seconds_per_cost=1e-3)
+    time.sleep(2.0)  # longer than the 10 runs would take on the 2 workers (1.5 s)
+    ran = log.read_text().split()
+    # The 2 runs that came back, the 2 in progress, and as many more as the workers
+    # started before this process had closed the takes (a loaded machine).
+    assert 2 <= len(ran) <= 6, ran
+    again = sweep(logged_square, [dict(p, delay=0.01) for p in params], workers=2, seconds_per_cost=1e-3)
+    assert [r["square"] for r in again.results] == [x * x for x in range(10)]
 
 
 def test_a_run_whose_worker_dies_is_run_again_and_the_sweep_ends(tmp_path):
