@@ -25,6 +25,13 @@ taking thread's CPU microseconds a take, and the CPU of every process (client,
 scheduler, workers) per take beyond the ``list`` reference's.  A scheduler's
 ``Semaphore`` is left out: it counts leases but hands out no index, so it would need a
 ``Variable`` as well (the Lock + Variable case).
+
+What it found here (2 cores, load 2.3-2.8 with other jobs, two runs of ``--takes 400
+--repeats 3``): a take waits 5-7 us by the flock counter (6-9 us of the thread's CPU),
+24-38 us by claim files (34-51 us, plus removing the files), 1.6-3.4 ms by the Queue
+(1.1-1.7 ms of all processes' CPU a take) and 7-14 ms by Lock + Variable (4.8-6.1 ms).
+Table 3's 25 runs of 4-200 ms so spend under 0.2 ms on their takes by the counter, and
+would spend about 30-40 ms of CPU and 40-85 ms of waiting by the Queue.
 """
 
 from __future__ import annotations
