@@ -360,13 +360,13 @@ def _call_share(function: Callable, runs: list, counter: str, topic: str, sweep_
                 report_seconds: float) -> list[str]:
     """One worker's part of a short sweep (:data:`SHARE_ONCE_SECONDS`): the runs it
     takes from ``runs`` (:func:`_claimed` with the claims ``counter``: the next one no
-    other worker has taken, as soon as it has finished one), sent to the client in groups (:func:`_run_share`), as
-    a dask event on ``topic`` (one message, with no reply awaited) that holds
-    ``dict(sweep=sweep_id, lines=[...])``: a finished run is sent once
-    ``report_seconds`` (:data:`REPORT_SECONDS`) have passed since the last send, or with
-    the next run to finish, whichever is later, and the last ones when no run is left
-    to claim.  An interrupted sweep so loses only the runs in progress and the finished
-    ones not yet sent.  Returns every line, in case an event was lost."""
+    other worker has taken, as soon as it has finished one), sent to the client in
+    groups (:func:`_run_share`), as a dask event on ``topic`` (one message, with no
+    reply awaited) that holds ``dict(sweep=sweep_id, lines=[...])``: a finished run is
+    sent once ``report_seconds`` (:data:`REPORT_SECONDS`) have passed since the last
+    send, or with the next run to finish, whichever is later, and the last ones when no
+    run is left to take.  An interrupted sweep so loses only the runs in progress and
+    the finished ones not yet sent.  Returns every line, in case an event was lost."""
     from distributed import get_worker
 
     worker = get_worker()
