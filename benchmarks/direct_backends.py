@@ -21,7 +21,14 @@ one back-solve of each backend:
   simplicial mode;
 * ``superlu32``: SuperLU as above in single precision, refined in double precision
   until the residual is below ``REFINED`` of the right-hand side (the count printed;
-  the double-precision solves leave 1e-11 on these systems).
+  the double-precision solves leave 1e-11 on these systems);
+* ``multifrontal``: :class:`fracnet.multifrontal.MultifrontalCholesky` (numba and
+  LAPACK) in the geometric nested-dissection ordering, on every graph, regular or not
+  (its ordering's seconds included, and printed apart with the factor's size).
+
+``--first-call`` also prints what the multifrontal code costs a user before its first
+factorisation, in fresh processes: importing numba and loading the compiled code from
+numba's cache, and compiling it with an empty cache (CPU s).
 
 The residual ``|A x - b| / |b|`` of each is printed beside it, and the load.  Figures
 are for the report; nothing is asserted.
@@ -135,10 +142,48 @@ def _factor(name, A, xy, b):
             return x, ""
 
         return solve, "its own ordering"
+    if name == "multifrontal":
+        from fracnet.multifrontal import MultifrontalCholesky
+        from fracnet.ordering import nested_dissection
+
+        t = time.process_time()
+        perm = nested_dissection(xy, direct._upper_edges(A))
+        ordering = time.process_time() - t
+        f = MultifrontalCholesky(A, perm)
+        return (lambda: (f.solve(b), "")), (f"geometric {ordering:.2f} s, L {f.nnz / 1e6:.1f}e6, "
+                                            f"{f.supernodes} supernodes, largest front {f.largest_front}")
     if name == "superlu32":
         solve = _superlu32(A, xy, b)
         return (lambda: (lambda x, k: (x, f"{k} refinements"))(*solve())), "single precision"
     raise ValueError(f"unknown backend {name!r}")
+
+
+FIRST_CALL = r"""
+import time
+t0 = time.process_time()
+import numpy as np, scipy.sparse as sp
+t1 = time.process_time()
+from fracnet.multifrontal import MultifrontalCholesky
+t2 = time.process_time()
+A = sp.diags([np.full(50, 2.0), -np.ones(49), -np.ones(49)], [0, 1, -1], format="csr")
+f = MultifrontalCholesky(A, np.arange(50))
+f.solve(np.ones(50))
+t3 = time.process_time()
+print(f"import numba and the module {t2 - t1:.2f} s, first factorisation and solve {t3 - t2:.2f} s")
+"""
+
+
+def first_call(cache_dir=None):
+    """One fresh process's CPU seconds to import the multifrontal code and run it once
+    (``cache_dir``: an empty numba cache, so that it compiles)."""
+    import subprocess
+
+    env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", NUMBA_NUM_THREADS="1")
+    if cache_dir is not None:
+        env["NUMBA_CACHE_DIR"] = cache_dir
+    out = subprocess.run([sys.executable, "-c", FIRST_CALL], capture_output=True, text=True, env=env,
+                         check=True)
+    return out.stdout.strip()
 
 
 def main(argv=None):
@@ -146,8 +191,17 @@ def main(argv=None):
     parser.add_argument("files", nargs="+")
     parser.add_argument("--repeat", type=int, default=2)
     parser.add_argument("--backends", nargs="+",
-                        default=["production", "qdldl", "superlu", "cholespy", "superlu32"])
+                        default=["production", "qdldl", "superlu", "multifrontal", "cholespy", "superlu32"])
+    parser.add_argument("--first-call", action="store_true",
+                        help="also time the multifrontal code's import and compilation")
     args = parser.parse_args(argv)
+    if args.first_call:
+        import tempfile
+
+        first_call()  # fills the cache where it was empty
+        print(f"multifrontal, numba cache warm: {first_call()}")
+        with tempfile.TemporaryDirectory() as empty:
+            print(f"multifrontal, numba cache empty: {first_call(empty)}")
     try:
         import cholespy  # noqa: F401
     except ImportError:

@@ -119,15 +119,23 @@ import scipy.sparse.linalg as spla
 
 __all__ = ["BACKENDS", "available_backends", "default_backend", "geometric_backend", "factorize"]
 
-BACKENDS = ("cholmod", "qdldl", "superlu")
+#: The general backends first (fastest first), then ``"multifrontal"``, which the
+#: default choice takes only in the geometric ordering (:func:`geometric_backend`).
+BACKENDS = ("cholmod", "qdldl", "superlu", "multifrontal")
 
 
 def _imports(module: str) -> bool:
     """Whether ``module`` imports here.  A module imported already is answered from
     ``sys.modules`` (where ``None`` marks one hidden on purpose, as on a plain install),
-    without the import machinery: "auto" asks several times per solve."""
+    without the import machinery: "auto" asks several times per solve.  numba is only
+    looked for (``importlib.util.find_spec``), not imported: that takes 0.3 s, which
+    the solves that do not use it should not pay."""
     if module in sys.modules:
         return sys.modules[module] is not None
+    if module == "numba":
+        import importlib.util
+
+        return importlib.util.find_spec(module) is not None
     try:
         __import__(module)
     except ImportError:
@@ -136,11 +144,13 @@ def _imports(module: str) -> bool:
 
 
 #: The package each backend needs.
-_MODULES = {"cholmod": "sksparse.cholmod", "qdldl": "qdldl", "superlu": "scipy.sparse.linalg"}
+_MODULES = {"cholmod": "sksparse.cholmod", "qdldl": "qdldl", "superlu": "scipy.sparse.linalg",
+            "multifrontal": "numba"}
 
 
 def available_backends() -> tuple:
-    """The backends whose packages import here, fastest first (``"superlu"`` always)."""
+    """The backends whose packages import here, in the order of :data:`BACKENDS`
+    (``"superlu"`` always)."""
     return tuple(name for name in BACKENDS if _imports(_MODULES[name]))
 
 
@@ -154,15 +164,26 @@ def available_backends() -> tuple:
 CHOLMOD_MIN_UNKNOWNS = 200_000
 
 
+def geometric_min_unknowns() -> int:
+    """From how many unknowns on a regular graph with coordinates is factorised in the
+    geometric ordering where CHOLMOD is not installed: ``MULTIFRONTAL_MIN_UNKNOWNS``
+    where numba is (the multifrontal backend), else ``SUPERLU_GEOMETRIC_MIN_UNKNOWNS``
+    (SuperLU)."""
+    return MULTIFRONTAL_MIN_UNKNOWNS if _imports("numba") else SUPERLU_GEOMETRIC_MIN_UNKNOWNS
+
+
 def geometric_backend(backend: str, A, coordinates=None, regular: bool | None = None) -> str:
-    """``backend``, or ``"superlu"`` in its place where it is ``"qdldl"`` and SuperLU in
-    the geometric ordering was measured faster: a regular graph
-    (``GEOMETRIC_MIN_REGULAR_FRACTION``) of ``SUPERLU_GEOMETRIC_MIN_UNKNOWNS``
-    unknowns or more, whose ``coordinates`` are given.  ``regular``: whether ``A`` is
-    regular (:func:`is_regular`), where the caller knows it already."""
-    if (backend == "qdldl" and coordinates is not None and A.shape[0] >= SUPERLU_GEOMETRIC_MIN_UNKNOWNS
+    """``backend``, or in its place, where it is ``"qdldl"`` or ``"superlu"`` (no
+    CHOLMOD) and the graph is regular (``GEOMETRIC_MIN_REGULAR_FRACTION``) with its
+    ``coordinates`` given, the backend measured faster in the geometric ordering:
+    ``"multifrontal"`` from ``MULTIFRONTAL_MIN_UNKNOWNS`` unknowns on where numba is
+    installed, else ``"superlu"`` from ``SUPERLU_GEOMETRIC_MIN_UNKNOWNS`` on.
+    ``regular``: whether ``A`` is regular (:func:`is_regular`), where the caller knows
+    it already."""
+    if (backend in ("qdldl", "superlu") and coordinates is not None
+            and A.shape[0] >= geometric_min_unknowns()
             and (is_regular(A) if regular is None else regular)):
-        return "superlu"
+        return "multifrontal" if _imports("numba") else "superlu"
     return backend
 
 
@@ -173,7 +194,7 @@ def default_backend(n: int | None = None) -> str:
     ``"superlu"``."""
     if n is not None and n < CHOLMOD_MIN_UNKNOWNS:
         return "qdldl" if _imports("qdldl") else "superlu"
-    return available_backends()[0]
+    return next(name for name in available_backends() if name != "multifrontal")
 
 
 def _geometric_permutation(A: sp.csr_matrix, coordinates, regular: bool | None = None):
@@ -251,6 +272,10 @@ GEOMETRIC_MIN_REGULAR_FRACTION = 0.8
 #: / 2.49-2.50.
 SUPERLU_GEOMETRIC_MIN_UNKNOWNS = 150_000
 
+#: Without CHOLMOD, a regular system of at least this many unknowns is factorised by
+#: the multifrontal backend in the geometric ordering where numba is installed.
+MULTIFRONTAL_MIN_UNKNOWNS = 150_000
+
 
 def common_degree_fraction(degree) -> float:
     """Fraction of the nodes whose number of neighbours ``degree`` is the most common
@@ -297,6 +322,36 @@ def _upper_edges(A: sp.csr_matrix) -> np.ndarray:
     rows = np.repeat(np.arange(A.shape[0], dtype=A.indices.dtype), np.diff(A.indptr))
     upper = A.indices > rows
     return np.column_stack([rows[upper], A.indices[upper]])
+
+
+class _Multifrontal:
+    """The compiled multifrontal Cholesky of :mod:`fracnet.multifrontal` (numba and
+    LAPACK), in the geometric nested dissection where the unknowns' ``coordinates``
+    are given (regular graph or not: the caller chose it), else in scipy's reverse
+    Cuthill-McKee order (a band: fine for small systems only); qdldl (or SuperLU)
+    where a pivot is lost, as for CHOLMOD."""
+
+    def __init__(self, A: sp.csr_matrix, coordinates=None, regular=None):
+        from .multifrontal import MultifrontalCholesky, NotPositiveDefiniteError
+
+        self.fell_back_to = None
+        if coordinates is not None:
+            from .ordering import nested_dissection
+
+            perm, self.ordering = nested_dissection(coordinates, _upper_edges(A)), "geometric"
+        else:
+            from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+            perm, self.ordering = reverse_cuthill_mckee(A, symmetric_mode=True), "rcm"
+        try:
+            self._factor = MultifrontalCholesky(A, perm)
+        except NotPositiveDefiniteError:
+            self.fell_back_to = "qdldl" if _imports("qdldl") else "superlu"
+            self._factor = _QDLDL(A) if self.fell_back_to == "qdldl" else _SuperLU(A)
+            self.ordering = "amd" if self.fell_back_to == "qdldl" else "colamd"
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        return self._factor.solve(b)
 
 
 class _CHOLMOD:
@@ -373,17 +428,19 @@ def factorize(A, backend: str | None = None, coordinates=None, regular: bool | N
         Symmetric positive definite (the reduced flow matrix of :func:`fracnet.solve`,
         in any units: the factorisation is scale-free).  Only its symmetry and
         definiteness are relied on, not checked.
-    backend : {"cholmod", "qdldl", "superlu"}, optional
-        Default: ``default_backend(n)`` for the ``n`` unknowns of ``A``, SuperLU in
-        place of qdldl on large regular graphs with coordinates
-        (:func:`geometric_backend`).  A backend that is not installed raises
-        ``ValueError``.
+    backend : {"cholmod", "qdldl", "superlu", "multifrontal"}, optional
+        Default: ``default_backend(n)`` for the ``n`` unknowns of ``A``, the
+        multifrontal backend (or SuperLU without numba) in place of qdldl on large
+        regular graphs with coordinates (:func:`geometric_backend`).  A backend that is
+        not installed raises ``ValueError``.
     coordinates : (n, 2) array, optional
         Where the unknowns lie in the plane (m; the nodes of the network).  With the
         ``"cholmod"`` and ``"superlu"`` backends, on a regular graph
         (``GEOMETRIC_MIN_REGULAR_FRACTION``) they give the fill-reducing ordering,
         geometric nested dissection (:func:`fracnet.ordering.nested_dissection`), in
-        place of AMD or COLAMD; qdldl orders by AMD whatever is given.
+        place of AMD or COLAMD; the ``"multifrontal"`` backend orders by it on any
+        graph (reverse Cuthill-McKee without coordinates, for small systems); qdldl
+        orders by AMD whatever is given.
     regular : bool, optional
         :func:`is_regular` of ``A``, where the caller has it already (it is computed
         here otherwise, where ``coordinates`` are given).
@@ -392,7 +449,7 @@ def factorize(A, backend: str | None = None, coordinates=None, regular: bool | N
     -------
     object with ``.solve(b) -> x`` for a right-hand side ``b`` of shape ``(n,)``,
     ``.backend``, the name of the backend that factorised, and ``.ordering``, its
-    fill-reducing ordering (``"geometric"``, ``"amd"`` or ``"colamd"``).
+    fill-reducing ordering (``"geometric"``, ``"amd"``, ``"colamd"`` or ``"rcm"``).
     """
     if backend not in BACKENDS + (None,):
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
@@ -420,7 +477,8 @@ def factorize(A, backend: str | None = None, coordinates=None, regular: bool | N
     elif backend == "qdldl":
         factor = _QDLDL(A)
     else:
-        factor = {"cholmod": _CHOLMOD, "superlu": _SuperLU}[backend](A, coordinates, regular)
+        factor = {"cholmod": _CHOLMOD, "superlu": _SuperLU, "multifrontal": _Multifrontal}[backend](
+            A, coordinates, regular)
     factor.backend = getattr(factor, "fell_back_to", None) or backend
     if not hasattr(factor, "ordering"):
         factor.ordering = {"qdldl": "amd", "superlu": "colamd", "cholmod": "amd"}[backend]

@@ -537,12 +537,13 @@ def _auto_choice(network, in_system, free_nodes, degree=None) -> str:
     if n <= AUTO_CHOLMOD_DIRECT_MAX and np.mean(degree) >= AUTO_CHOLMOD_MIN_DEGREE:
         if _direct_module.default_backend(n) == "cholmod":
             return "direct"
-        # Without CHOLMOD, a regular graph (a dense DFN, a lattice) is factorised by
-        # SuperLU in the geometric ordering (fracnet.direct.SUPERLU_GEOMETRIC_MIN_UNKNOWNS).
+        # Without CHOLMOD, a regular graph (a dense DFN, a lattice) is factorised in the
+        # geometric ordering, by the multifrontal backend (or SuperLU without numba:
+        # fracnet.direct.geometric_backend).
         # The network's degrees count fixed neighbours and parallel edges, which the
         # matrix that `_direct` tests (`fracnet.direct.is_regular`) does not: the same
         # measure on the same nodes, off only at the boundaries.
-        if (n >= _direct_module.SUPERLU_GEOMETRIC_MIN_UNKNOWNS
+        if (n >= _direct_module.geometric_min_unknowns()
                 and _direct_module.common_degree_fraction(degree) >= _direct_module.GEOMETRIC_MIN_REGULAR_FRACTION):
             return "direct"
     return "amg"
@@ -624,16 +625,17 @@ def _geometric(A, coordinates, backend) -> bool:
     """Whether ``A`` as it stands is factorised in the geometric ordering by
     ``backend`` (the default backend for its size): its unknowns' ``coordinates`` are
     given, its graph is regular (:func:`fracnet.direct.is_regular`) and the backend
-    orders geometrically (CHOLMOD, or SuperLU in qdldl's place on a large system:
-    :func:`fracnet.direct.geometric_backend`)."""
-    # Below SUPERLU_GEOMETRIC_MIN_UNKNOWNS the SuperLU/qdldl paths keep the elimination
-    # first: skipping it was measured only on larger systems.
+    orders geometrically (CHOLMOD, or in qdldl's place on a large system the
+    multifrontal backend or SuperLU: :func:`fracnet.direct.geometric_backend`)."""
+    # Below that size the qdldl/SuperLU paths keep the elimination first: skipping it
+    # was measured only on larger systems.
     if coordinates is None or (backend in ("qdldl", "superlu")
-                               and A.shape[0] < _direct_module.SUPERLU_GEOMETRIC_MIN_UNKNOWNS):
+                               and A.shape[0] < _direct_module.geometric_min_unknowns()):
         return False
     if not _direct_module.is_regular(A):
         return False
-    return _direct_module.geometric_backend(backend, A, coordinates, True) in ("cholmod", "superlu")
+    return _direct_module.geometric_backend(backend, A, coordinates, True) in (
+        "cholmod", "superlu", "multifrontal")
 
 
 def _direct(A, b, coordinates=None):

@@ -130,3 +130,142 @@ def test_bad_input():
 def test_empty_system():
     """Every unknown eliminated before the factorisation: a 0 x 0 system."""
     assert factorize(sp.csr_matrix((0, 0))).solve(np.zeros(0)).shape == (0,)
+
+
+# ---------------------------------------------------------------- the multifrontal backend
+
+from fracnet import gallery  # noqa: E402
+from fracnet.multifrontal import MultifrontalCholesky, NotPositiveDefiniteError  # noqa: E402
+from fracnet.ordering import nested_dissection  # noqa: E402
+
+
+def reduced_system(net):
+    """``(A, b, xy)``: the reduced flow system of ``net`` (left at 1, right at 0) as
+    ``fracnet.solve`` assembles it, and its unknowns' coordinates."""
+    solve_module = sys.modules["fracnet.solve"]
+    fixed, value, source = solve_module._boundary_arrays(net, {"left": 1.0, "right": 0.0}, None)
+    _, active = solve_module._system_nodes(net, fixed)
+    c = fn.laws.cubic_law_conductance(net.aperture, net.length, 1e-3, net.width)
+    A, b, free = solve_module.assemble(net, fixed, value, source, c, active)
+    A, b, free = solve_module._without_isolated(net, fixed, value, source, A, b, free)
+    return A, b, net.nodes[free]
+
+
+def lognormal_lattice(n, spread, seed):
+    """``n x n`` lattice with apertures ``1e-4 exp(spread N(0, 1))`` m (issue 8's case)."""
+    net = gallery.lattice(n, n)
+    rng = np.random.default_rng(seed)
+    return net.with_aperture(1e-4 * np.exp(spread * rng.standard_normal(net.n_edges)))
+
+
+def superlu_cholesky_factor(B):
+    """The Cholesky factor of the symmetric positive definite ``B`` from SuperLU's LU in
+    ``B``'s own order without pivoting: ``B = L_u U`` with ``U = D L_u^T``, so
+    ``L = L_u D^1/2``."""
+    import scipy.sparse.linalg as spla
+
+    lu = spla.splu(sp.csc_matrix(B), permc_spec="NATURAL", diag_pivot_thresh=0.0,
+                   options=dict(SymmetricMode=True))
+    assert np.array_equal(lu.perm_r, np.arange(B.shape[0]))  # no pivoting happened
+    return (lu.L @ sp.diags(np.sqrt(lu.U.diagonal()))).tocsc()
+
+
+def check_multifrontal(A, b, xy, factor_tolerance):
+    """The multifrontal factor ``L`` of ``B = P A P^T``: ``L L^T = B`` to 1e-14
+    relative (Frobenius norm; 45 eps, measured 1e-16), the same ``L`` as SuperLU's in
+    the same order to ``factor_tolerance``, and the solve's backward error
+    |A x - b| / (|A| |x| + |b|) at round-off (1e-14, measured 4e-18).  The pressures
+    are checked through the backward error, not against SuperLU's: on conductances
+    over 10 decades two backward-stable solves differ by the condition number times
+    eps (SuperLU's own COLAMD and MMD orderings by 1e-6 on the s = 2 lattice), and the
+    factors themselves by up to 5e-11 there."""
+    factor = MultifrontalCholesky(A, nested_dissection(xy, np.column_stack(sp.triu(A, 1).nonzero())))
+    B = A.tocsr()[factor.perm][:, factor.perm]
+    L = factor.factor()
+    assert sp.linalg.norm(L @ L.T - B) <= 1e-14 * sp.linalg.norm(B)
+    L_superlu = superlu_cholesky_factor(B)
+    assert sp.linalg.norm(L - L_superlu) <= factor_tolerance * sp.linalg.norm(L_superlu)
+    x = factor.solve(b)
+    backward = np.linalg.norm(A @ x - b) / (sp.linalg.norm(A) * np.linalg.norm(x) + np.linalg.norm(b))
+    assert backward <= 1e-14
+    return factor
+
+
+def test_multifrontal_matches_superlu_on_a_lognormal_lattice():
+    """60 x 60 lattice, apertures lognormal with s = 2 (cubic-law conductances over
+    ~20 decades).  Fronts of every size occur (the largest, about 100 wide, goes
+    through LAPACK; the leaves through the compiled loops), so both paths are checked.
+    The factor agrees with SuperLU's to 5.1e-11 here (1e-9 asserted: rounding in
+    different BLAS kernels, chosen per CPU, moves it), 1.7e-15 on the DFN below."""
+    A, b, xy = reduced_system(lognormal_lattice(60, 2.0, 1))
+    factor = check_multifrontal(A, b, xy, factor_tolerance=1e-9)
+    assert factor.largest_front >= 60  # the LAPACK path ran
+
+
+def test_multifrontal_matches_superlu_on_a_small_dfn():
+    sets = [fn.FractureSet(intensity=80, length=0.1)]
+    net = fn.random_dfn(sets, (0, 1, 0, 1), seed=3)
+    A, b, xy = reduced_system(net)
+    assert A.shape[0] > 100
+    check_multifrontal(A, b, xy, factor_tolerance=1e-10)
+
+
+def test_multifrontal_solve_reaches_the_balance(monkeypatch):
+    """fracnet.solve with the multifrontal backend on the s = 2 lattice: the mass
+    balance reached, the same boundary flow as SuperLU's."""
+    import fracnet.direct as direct
+
+    net = lognormal_lattice(60, 2.0, 1)
+    flows = {}
+    for backend in ("multifrontal", "superlu"):
+        monkeypatch.setattr(direct, "geometric_backend", lambda *args, backend=backend: backend)
+        r = solve(net, {"left": 1e5, "right": 0.0}, solver="direct")
+        assert r.converged and r.balance <= BALANCE_TOLERANCE
+        flows[backend] = r.boundary_inflow["left"]
+    assert flows["multifrontal"] == pytest.approx(flows["superlu"], rel=1e-10)
+
+
+def test_multifrontal_rejects_singular_and_indefinite_matrices():
+    """A graph Laplacian with no fixed node is singular (constant pressures are in
+    its null space); one with a negative conductance, indefinite.  Both are refused by
+    name, not factorised into nonsense."""
+    net = gallery.lattice(12, 12)
+    e = net.edges
+    L = sp.coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(net.n_nodes,) * 2)
+    L = (L + L.T).tocsr()
+    L = (sp.diags(np.asarray(L.sum(axis=1)).ravel()) - L).tocsr()
+    perm = nested_dissection(net.nodes, e)
+    with pytest.raises(NotPositiveDefiniteError, match="singular or not positive definite"):
+        MultifrontalCholesky(L, perm)
+    indefinite = (L + sp.eye(net.n_nodes) * 1e-3 - 10.0 * sp.eye(net.n_nodes, format="csr")).tocsr()
+    with pytest.raises(NotPositiveDefiniteError, match="unknown"):
+        MultifrontalCholesky(indefinite, perm)
+    with pytest.raises(ValueError, match="permutation"):
+        MultifrontalCholesky(L, perm[:-1])
+
+
+def test_multifrontal_backend_falls_back_on_a_lost_pivot():
+    """factorize(..., "multifrontal") on an indefinite matrix: qdldl (or SuperLU)
+    factorises instead and says so (as CHOLMOD's path does)."""
+    A = sp.csr_matrix(np.array([[1.0, 2.0], [2.0, 1.0]]))
+    factor = factorize(A, "multifrontal", coordinates=np.array([[0.0, 0.0], [1.0, 0.0]]))
+    assert factor.backend in ("qdldl", "superlu")
+    assert np.allclose(A @ factor.solve(np.array([1.0, 0.0])), [1.0, 0.0])
+
+
+def test_auto_uses_multifrontal_on_a_large_regular_graph_and_works_without_numba(monkeypatch):
+    """On a regular graph with coordinates, from MULTIFRONTAL_MIN_UNKNOWNS on, the
+    default is the multifrontal backend; with numba hidden, SuperLU as before."""
+    import fracnet.direct as direct
+
+    A, b, xy = reduced_system(gallery.lattice(30, 30))
+    monkeypatch.setattr(direct, "MULTIFRONTAL_MIN_UNKNOWNS", 100)
+    monkeypatch.setattr(direct, "SUPERLU_GEOMETRIC_MIN_UNKNOWNS", 100)
+    monkeypatch.setitem(sys.modules, "sksparse.cholmod", None)
+    factor = factorize(A, coordinates=xy)
+    assert (factor.backend, factor.ordering) == ("multifrontal", "geometric")
+    x = factor.solve(b)
+    monkeypatch.setitem(sys.modules, "numba", None)
+    factor = factorize(A, coordinates=xy)
+    assert (factor.backend, factor.ordering) == ("superlu", "geometric")
+    assert np.allclose(factor.solve(b), x, rtol=0, atol=1e-12)
