@@ -24,7 +24,8 @@ ordering and factorisation + 0.19 s of solve.  The extend-add moves
 2.7e7 entries through numpy's fancy indexing over 17 levels, and building its index
 maps costs more than the floating-point work; in compiled code both would be a small
 part.  A compiled multifrontal or supernodal code is the way to CHOLMOD's speed; this
-one is not used by ``fracnet``.
+one is not used by ``fracnet``: :mod:`fracnet.multifrontal` is that compiled code
+(numba), 2.2x faster than SuperLU there (``benchmarks/direct_backends.py``).
 
 **The method** (Duff and Reid, *The multifrontal solution of indefinite sparse
 symmetric linear equations*, ACM TOMS 1983; Liu, *The multifrontal method for sparse

@@ -6,8 +6,9 @@ symmetric positive definite, so it has a Cholesky-type factorisation
 stable without pivoting.  The permutation ``P`` is a fill-reducing ordering; the work
 goes into the entries of ``L`` that it creates ("fill-in").
 
-Three backends, the first one installed being the default (CHOLMOD only from
-``CHOLMOD_MIN_UNKNOWNS`` unknowns on):
+Four backends; the default is the first of the first three that is installed
+(CHOLMOD only from ``CHOLMOD_MIN_UNKNOWNS`` unknowns on), with the fourth in place of
+qdldl on large regular graphs (below):
 
 * ``"cholmod"`` (optional): CHOLMOD's *supernodal* Cholesky ``P A P^T = L L^T``, with
   AMD ordering or the geometric one below, through scikit-sparse.  A supernodal
@@ -27,7 +28,12 @@ Three backends, the first one installed being the default (CHOLMOD only from
   factorisation that ignores the symmetry (what ``scipy.sparse.linalg.spsolve`` and
   OpenPNM's default solver run).  Used when neither of the others is installed, and
   in place of qdldl on large regular graphs, in the geometric ordering without
-  pivoting (``SUPERLU_GEOMETRIC_MIN_UNKNOWNS``).
+  pivoting (``SUPERLU_GEOMETRIC_MIN_UNKNOWNS``), where numba is missing.
+* ``"multifrontal"``: the compiled multifrontal Cholesky of :mod:`fracnet.multifrontal`
+  (numba for the index work, scipy's LAPACK and BLAS for the dense fronts; numba is a
+  dependency of the package), in the geometric ordering.  A plain install's fastest
+  backend on large regular graphs (``MULTIFRONTAL_MIN_UNKNOWNS``); elsewhere it needs
+  AMD's ordering, which it does not have (see below).
 
 **The geometric ordering.**  Where ``factorize`` is given the unknowns' coordinates
 and the graph is regular (``GEOMETRIC_MIN_REGULAR_FRACTION``: a dense DFN, a lattice,
@@ -107,6 +113,39 @@ factorisation took 2.5-3.0 s against 3.2-3.3, and its 6 refinements to 1e-10 of 
 right-hand side 0.8 s against 0.13 s for one double-precision solve.  A
 multifrontal Cholesky in numpy and scipy's LAPACK (``benchmarks/multifrontal_numpy.py``)
 was 1.8-2.5x slower than SuperLU there.
+
+**The compiled multifrontal backend** (:mod:`fracnet.multifrontal`) does the same with
+its index maps and extend-add compiled by numba, and is what a plain install runs on
+large regular graphs.  ``benchmarks/direct_backends.py --backends qdldl superlu
+multifrontal --first-call``, dense DFN (4.88e5 unknowns), CPU s of ordering and
+factorisation + back-solve, one thread, two runs interleaved, load 3.0-3.4:
+
+============  ===========================  =============================================
+backend       factorisation + solve        notes
+============  ===========================  =============================================
+qdldl         6.46-6.57 + 0.07-0.08        AMD
+SuperLU       2.55-2.67 + 0.12-0.14        geometric ordering, no pivoting
+multifrontal  1.15 + 0.10 (1.88 the first  geometric ordering 0.22 of it; 20.0e6
+              time in the process)         entries stored, 78,972 supernodes, largest
+                                           front 762
+============  ===========================  =============================================
+
+The first call in a process costs more: importing numba 0.32-0.43 s and setting up its
+registries at the first call of the cached code 0.45-0.55 s; with numba's cache empty
+(a fresh install, once) the compilation takes 20-21 s and is cached for later
+processes (``__pycache__``).  Of the warm 1.15 s (``benchmarks`` phase by phase, load
+3): geometric ordering 0.22-0.26, elimination tree, post-order and permutation
+0.14-0.15, column counts 0.08, supernodes and their rows 0.12, numeric factorisation
+0.59-0.65 (of which about 0.3 is assembly, extend-add and moving updates, 0.2 the
+LAPACK/BLAS calls of the 102 fronts of 256 unknowns and more, which hold 1.67e9 of
+the 2.41e9 flops).  On the irregular DFNs, in the geometric ordering (AMD's would
+need an AMD code of our own) and warm, it factorises in about what qdldl takes with
+AMD minus a third (power-law 1e6 edges 0.9 against 1.44 s, two sets 1.0 against
+1.56, sparse 0.68 against 0.83, lognormal 0.6 against 0.81, load 3), which numba's
+first-call cost (0.85 s) eats in a fresh process: qdldl stays there.  On the Voronoi
+1e6-block system (1.9e6 unknowns) ``--solver direct`` with it takes 8.5-8.8 s wall
+(9.0 CPU s for the whole process, 1.63 GB) against AMG's 7.5-11.4 (8.0, 0.91 GB),
+load 3.4: AMG stays there.
 """
 
 from __future__ import annotations
@@ -273,8 +312,17 @@ GEOMETRIC_MIN_REGULAR_FRACTION = 0.8
 SUPERLU_GEOMETRIC_MIN_UNKNOWNS = 150_000
 
 #: Without CHOLMOD, a regular system of at least this many unknowns is factorised by
-#: the multifrontal backend in the geometric ordering where numba is installed.
-MULTIFRONTAL_MIN_UNKNOWNS = 150_000
+#: the multifrontal backend in the geometric ordering where numba is installed (in
+#: place of SuperLU, which factorises it where numba is not).  Why from there: a
+#: process that has not used numba yet pays about 0.85 CPU s to import it (0.32) and
+#: to set up its compiler's registries at the first call of the cached code (0.55),
+#: whatever the size; the factorisation itself is 2-2.5x faster than SuperLU's.
+#: Measured in fresh CLI processes (``benchmarks/fracnet_before_after.py``, main
+#: against this backend, 3 interleaved pairs, CPU s of ``fracnet.solve``, load
+#: 3.5-4): lattice with lognormal apertures (s = 1) 400 x 400 (1.6e5 unknowns)
+#: 1.37-1.41 -> 1.36-1.50 (a tie, median ratio 1.05), 550 x 550 (3.0e5) 2.72-2.79 ->
+#: 1.98-2.00 (0.72); dense 1e6-edge DFN (4.9e5) 3.30-3.86 -> 2.56-2.88 (0.78).
+MULTIFRONTAL_MIN_UNKNOWNS = 200_000
 
 
 def common_degree_fraction(degree) -> float:

@@ -538,12 +538,13 @@ def _factorise(n, indptr, indices, data, first, rptr, rows, head, following,
             bad = _partial_cholesky_blas(Lx, lb, m, k, stack, ub, floor, routines, chars, ints, scalars, info)
         if bad >= 0:
             return Lx, f + bad
-        # The update down to where the parent will find it (keep <= work: a forward
-        # copy is safe where they overlap).
+        # The update's lower triangle down to where the parent will find it (keep <=
+        # work: a forward copy is safe where they overlap).
         dst = keep[s]
         if dst != ub:
-            for t in range(r * r):
-                stack[dst + t] = stack[ub + t]
+            for jj in range(r):
+                for t in range(jj * r + jj, (jj + 1) * r):
+                    stack[dst + t] = stack[ub + t]
     return Lx, -1
 
 

@@ -113,9 +113,12 @@ AUTO_CHAIN_DIRECT_MAX = 800_000
 #:
 #: Without CHOLMOD the same holds for *regular* graphs (at least
 #: ``fracnet.direct.GEOMETRIC_MIN_REGULAR_FRACTION`` of the solved nodes with the same
-#: number of neighbours, from ``fracnet.direct.SUPERLU_GEOMETRIC_MIN_UNKNOWNS`` unknowns
-#: on), which SuperLU factorises in the geometric ordering; irregular ones, which qdldl
-#: would order by AMD, stay with AMG.  Measured on a plain install
+#: number of neighbours, from ``fracnet.direct.geometric_min_unknowns()`` unknowns
+#: on), which the multifrontal backend (SuperLU where numba is missing) factorises in
+#: the geometric ordering; irregular ones, which qdldl would order by AMD, stay with
+#: AMG.  (The figures below are SuperLU's; the multifrontal backend is faster still:
+#: dense DFN 2.56-2.88 against SuperLU's 3.30-3.86 CPU s in fresh CLI processes at
+#: load 4, see ``fracnet.direct.MULTIFRONTAL_MIN_UNKNOWNS``.)  Measured on a plain install
 #: (benchmarks/solver_settings.py --no-cholmod --regular --lattices 600 700 --files
 #: DENSE_DFN, CPU s of the whole solve in one process, best of 2, load 3.5-4, SuperLU
 #: geometric / AMG): lattices with lognormal apertures (a = 1e-4 exp(N(0, 1)) m),

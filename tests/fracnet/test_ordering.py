@@ -172,23 +172,31 @@ def test_coordinates_change_the_ordering_not_the_solution(backend):
     assert np.allclose(factor.solve(b), plain, rtol=0, atol=1e-12 * np.abs(plain).max())
     # qdldl orders by AMD whatever it is given; the lattice is regular.
     assert factor.ordering == ("amd" if backend == "qdldl" else "geometric")
-    assert factorize(A, backend).ordering == {"cholmod": "amd", "qdldl": "amd", "superlu": "colamd"}[backend]
+    assert factorize(A, backend).ordering == {"cholmod": "amd", "qdldl": "amd", "superlu": "colamd",
+                                              "multifrontal": "rcm"}[backend]
 
 
-def test_large_regular_systems_go_to_superlu_without_cholmod(monkeypatch):
-    """Without CHOLMOD, SuperLU in the geometric ordering beat qdldl's AMD from ~1.5e5
-    unknowns on on regular graphs (direct.SUPERLU_GEOMETRIC_MIN_UNKNOWNS); below, and
-    on irregular graphs, qdldl stays."""
+def test_large_regular_systems_go_to_the_geometric_backends_without_cholmod(monkeypatch):
+    """Without CHOLMOD, on regular graphs, the multifrontal backend (where numba is
+    installed, from direct.MULTIFRONTAL_MIN_UNKNOWNS on) or SuperLU (without numba,
+    from direct.SUPERLU_GEOMETRIC_MIN_UNKNOWNS on), both in the geometric ordering,
+    beat qdldl's AMD; below, and on irregular graphs, qdldl stays."""
     A, b, xy = lattice_system()
-    monkeypatch.setattr(direct, "SUPERLU_GEOMETRIC_MIN_UNKNOWNS", A.shape[0])
-    assert direct.geometric_backend("qdldl", A, xy) == "superlu"
-    assert direct.geometric_backend("qdldl", A) == "qdldl"  # no coordinates
-    assert direct.geometric_backend("cholmod", A, xy) == "cholmod"
-    monkeypatch.setattr(direct, "SUPERLU_GEOMETRIC_MIN_UNKNOWNS", A.shape[0] + 1)
-    assert direct.geometric_backend("qdldl", A, xy) == "qdldl"
-    net = fn.random_dfn([fn.FractureSet(intensity=60, length=0.1)], (0, 1, 0, 1), seed=3)
-    monkeypatch.setattr(direct, "SUPERLU_GEOMETRIC_MIN_UNKNOWNS", 1)
-    assert direct.geometric_backend("qdldl", laplacian(net.n_nodes, net.edges), net.nodes) == "qdldl"
+    n = A.shape[0]
+    for hidden, threshold, expected in ((False, "MULTIFRONTAL_MIN_UNKNOWNS", "multifrontal"),
+                                        (True, "SUPERLU_GEOMETRIC_MIN_UNKNOWNS", "superlu")):
+        if hidden:
+            monkeypatch.setitem(sys.modules, "numba", None)  # as where numba is missing
+        monkeypatch.setattr(direct, threshold, n)
+        assert direct.geometric_backend("qdldl", A, xy) == expected
+        assert direct.geometric_backend("superlu", A, xy) == expected
+        assert direct.geometric_backend("qdldl", A) == "qdldl"  # no coordinates
+        assert direct.geometric_backend("cholmod", A, xy) == "cholmod"
+        monkeypatch.setattr(direct, threshold, n + 1)
+        assert direct.geometric_backend("qdldl", A, xy) == "qdldl"
+        net = fn.random_dfn([fn.FractureSet(intensity=60, length=0.1)], (0, 1, 0, 1), seed=3)
+        monkeypatch.setattr(direct, threshold, 1)
+        assert direct.geometric_backend("qdldl", laplacian(net.n_nodes, net.edges), net.nodes) == "qdldl"
 
 
 def fake_cholmod(monkeypatch, calls):

@@ -210,8 +210,9 @@ def test_auto_with_cholmod_factorises_crossing_networks_not_voronoi(monkeypatch)
 
 def test_auto_without_cholmod_factorises_regular_crossing_networks(monkeypatch):
     """Without CHOLMOD, "auto" factorises a regular graph of 3.5 or more neighbours per
-    node (a lattice; SuperLU in the geometric ordering) from
-    ``SUPERLU_GEOMETRIC_MIN_UNKNOWNS`` unknowns on; an irregular DFN of as many
+    node (a lattice; the multifrontal backend, or SuperLU without numba, in the
+    geometric ordering) from ``MULTIFRONTAL_MIN_UNKNOWNS`` (``SUPERLU_GEOMETRIC_MIN_UNKNOWNS``)
+    unknowns on; an irregular DFN of as many
     neighbours (qdldl with AMD) and a Voronoi network (3 neighbours) stay with AMG.
     Thresholds lowered so that small networks stand for large ones; the lattice's
     direct solve meets the balance and agrees with AMG's."""
@@ -223,6 +224,7 @@ def test_auto_without_cholmod_factorises_regular_crossing_networks(monkeypatch):
     solve_module = sys.modules["fracnet.solve"]
     monkeypatch.setattr(solve_module, "AUTO_DIRECT_MAX", 50)
     monkeypatch.setattr(direct, "SUPERLU_GEOMETRIC_MIN_UNKNOWNS", 50)
+    monkeypatch.setattr(direct, "MULTIFRONTAL_MIN_UNKNOWNS", 50)
     monkeypatch.setattr(direct, "default_backend", lambda n=None: "qdldl")
     # Traces of 0.2 crossing ~15 others each: 3.7 neighbours per node on average
     # (crossings have 4), few chains (0.025), but with its tips and T-junctions only
