@@ -96,6 +96,16 @@ def timed_solve(*args, **kwargs):
     return result
 cli.solve = timed_solve
 cpu_import = time.process_time() - cpu0
+# numba's start (its import and the first call of cached compiled code, ~0.8 CPU s,
+# spent in ~5e5 small Python calls), timed here before the profiler starts, which
+# would triple it; counted in the factorisation below.
+numba_start = 0.0
+if sys.argv[4] == "numba-first":
+    t = time.process_time()
+    import numpy as np, scipy.sparse as sp
+    from fracnet.multifrontal import MultifrontalCholesky
+    MultifrontalCholesky(sp.eye(4, format="csr"), np.arange(4)).solve(np.ones(4))
+    numba_start = time.process_time() - t
 profile = cProfile.Profile(time.process_time)
 import io, contextlib
 out = io.StringIO()
@@ -110,15 +120,16 @@ for (path, line, name), (cc, nc, tt, ct, callers) in stats.items():
     cum[key] = cum.get(key, 0.0) + ct
 print(json.dumps(dict(cpu_import=cpu_import, cpu_main=time.process_time() - cpu0 - cpu_import,
                       wall=time.perf_counter() - wall0, cum=cum, levels=levels, cycles=cycle_cpu[0],
-                      solve_cpu=solve_cpu[0],
+                      solve_cpu=solve_cpu[0] + numba_start, numba_start=numba_start,
                       result=json.loads(out.getvalue()))))
 """
 
 
-def profile_once(path, solver, cholmod=True):
+def profile_once(path, solver, cholmod=True, numba_first=False):
     env = dict(os.environ, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1", NUMBA_NUM_THREADS="1")
     t = time.perf_counter()
-    out = subprocess.run([sys.executable, "-c", CHILD, path, solver, "cholmod" if cholmod else "no-cholmod"], capture_output=True, text=True, env=env)
+    out = subprocess.run([sys.executable, "-c", CHILD, path, solver, "cholmod" if cholmod else "no-cholmod",
+                          "numba-first" if numba_first else "-"], capture_output=True, text=True, env=env)
     if out.returncode:
         raise RuntimeError(out.stderr)
     data = json.loads(out.stdout.strip().splitlines()[-1])
@@ -150,9 +161,13 @@ def main():
     parser.add_argument("--repeat", type=int, default=2)
     parser.add_argument("--solver", default="auto")
     parser.add_argument("--no-cholmod", action="store_true", help="hide scikit-sparse (a plain install)")
+    parser.add_argument("--numba-first", action="store_true",
+                        help="time numba's start (import, first call) outside the profiler, which "
+                             "triples it, and count it in the factorisation: for the networks that "
+                             "the multifrontal backend factorises")
     args = parser.parse_args()
     for path in args.files:
-        runs = [profile_once(path, args.solver, not args.no_cholmod) for _ in range(args.repeat)]
+        runs = [profile_once(path, args.solver, not args.no_cholmod, args.numba_first) for _ in range(args.repeat)]
         load = os.getloadavg()[0]
         result = runs[0]["result"]
         print(f"\n{os.path.basename(path)}: {result['n_nodes']} nodes, {result['n_edges']} edges, "
@@ -160,9 +175,11 @@ def main():
               f"load {load:.1f}; CPU seconds per phase, {args.repeat} fresh processes")
         table = [phase_seconds(r["cum"]) for r in runs]
         for r, t in zip(runs, table):
+            t["  factorise"] += r["numba_start"]  # timed outside the profiler, before the solve
+            t["    of it numba start"] = r["numba_start"]
             t["start+imports"] = r["cpu_import"]
             main_cpu = r["cpu_main"]
-            t["other"] = main_cpu - sum(v for k, v in t.items() if k != "start+imports")
+            t["other"] = main_cpu - sum(v for k, v in t.items() if k not in ("start+imports", "    of it numba start"))
             t["TOTAL cpu"] = r["cpu_import"] + main_cpu
             t["solve() wall"] = r["result"]["seconds"]["total"]
             t["process wall"] = r["process_wall"]

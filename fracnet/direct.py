@@ -205,10 +205,12 @@ CHOLMOD_MIN_UNKNOWNS = 200_000
 
 def geometric_min_unknowns() -> int:
     """From how many unknowns on a regular graph with coordinates is factorised in the
-    geometric ordering where CHOLMOD is not installed: ``MULTIFRONTAL_MIN_UNKNOWNS``
-    where numba is (the multifrontal backend), else ``SUPERLU_GEOMETRIC_MIN_UNKNOWNS``
-    (SuperLU)."""
-    return MULTIFRONTAL_MIN_UNKNOWNS if _imports("numba") else SUPERLU_GEOMETRIC_MIN_UNKNOWNS
+    geometric ordering where CHOLMOD is not installed: the smaller of
+    ``SUPERLU_GEOMETRIC_MIN_UNKNOWNS`` (SuperLU) and, where numba is installed,
+    ``MULTIFRONTAL_MIN_UNKNOWNS`` (the multifrontal backend)."""
+    if _imports("numba"):
+        return min(MULTIFRONTAL_MIN_UNKNOWNS, SUPERLU_GEOMETRIC_MIN_UNKNOWNS)
+    return SUPERLU_GEOMETRIC_MIN_UNKNOWNS
 
 
 def geometric_backend(backend: str, A, coordinates=None, regular: bool | None = None) -> str:
@@ -219,10 +221,13 @@ def geometric_backend(backend: str, A, coordinates=None, regular: bool | None = 
     installed, else ``"superlu"`` from ``SUPERLU_GEOMETRIC_MIN_UNKNOWNS`` on.
     ``regular``: whether ``A`` is regular (:func:`is_regular`), where the caller knows
     it already."""
-    if (backend in ("qdldl", "superlu") and coordinates is not None
-            and A.shape[0] >= geometric_min_unknowns()
+    n = A.shape[0]
+    if (backend in ("qdldl", "superlu") and coordinates is not None and n >= geometric_min_unknowns()
             and (is_regular(A) if regular is None else regular)):
-        return "multifrontal" if _imports("numba") else "superlu"
+        if n >= MULTIFRONTAL_MIN_UNKNOWNS and _imports("numba"):
+            return "multifrontal"
+        if n >= SUPERLU_GEOMETRIC_MIN_UNKNOWNS:
+            return "superlu"
     return backend
 
 

@@ -1,7 +1,10 @@
 """A compiled multifrontal Cholesky factorisation ``P A P^T = L L^T`` (numba + LAPACK).
 
-A module of its own so that numba (about 0.3 s to import) is loaded only by the solves
-that use it (:mod:`fracnet.direct`, backend ``"multifrontal"``).
+A module of its own so that numba is loaded only by the solves that use it
+(:mod:`fracnet.direct`, backend ``"multifrontal"``): a process pays about 0.3 CPU s to
+import it and 0.5 s at the first call of its cached code (numba's compiler registries;
+0.1 s of that is loading this module's compiled functions), once; the compilation
+itself (20 s) happens once per installation, into ``__pycache__`` (``cache=True``).
 
 **Why.**  A supernodal or multifrontal factorisation gathers the columns of ``L`` that
 share their sparsity into dense blocks and does its floating-point work on them with
