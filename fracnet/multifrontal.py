@@ -45,10 +45,11 @@ Davis, *Direct Methods for Sparse Linear Systems*, SIAM 2006):
    of ``L`` and ``U`` its update matrix, kept on a stack until its parent is assembled.
 3. *Solve*: ``L y = P b`` and ``L^T z = y`` supernode by supernode, ``x = P^T z``.
 
-Only lower triangles are stored and read.  A pivot that is not positive (an
-indefinite or singular matrix, or a pivot lost to rounding on an extreme contrast)
-stops the factorisation with :class:`NotPositiveDefiniteError`, which names the
-column.
+Only lower triangles are stored and read.  A pivot not above ``PIVOT_TOLERANCE``
+times its diagonal entry (a singular or indefinite matrix, or a pivot lost to rounding
+on an extreme contrast) stops the factorisation with
+:class:`NotPositiveDefiniteError`, which names the unknown; :mod:`fracnet.direct`
+then factorises with qdldl instead.
 """
 
 from __future__ import annotations
@@ -99,8 +100,11 @@ def _routines() -> np.ndarray:
                     dtype=np.int64)
 
 
-#: A front is factorised by compiled loops below this many pivots times rows (its
-#: floating-point work is about ``k m^2``); above, by LAPACK and BLAS.
+#: A front of ``k`` pivots and ``m`` rows is factorised by compiled loops where
+#: ``k m^2`` (about its floating-point work) is below this, else by LAPACK and BLAS.
+#: Measured on the dense 1e6-edge DFN (numeric factorisation, CPU s, load 3): 0 (BLAS
+#: for all) 0.59-0.64, 4096 0.59, 65536 0.70, 1e6 0.84-0.91: the BLAS calls cost
+#: little even on small fronts, the compiled loops gain only on the smallest.
 BLAS_MIN_WORK = 4096
 
 #: Relaxed amalgamation (CHOLMOD's defaults): a supernode is merged with its parent
@@ -108,7 +112,11 @@ BLAS_MIN_WORK = 4096
 #: the merged one has at most ``RELAX[0][0]`` columns, or at most ``RELAX[i][0]`` and a
 #: fraction of explicit zeros below ``RELAX[i][1]``, or any size and a fraction of
 #: zeros below ``RELAX_ANY``.  Merging trades explicit zeros (more arithmetic) for
-#: fewer, larger dense blocks (fewer BLAS calls and extend-adds).
+#: fewer, larger dense blocks (fewer BLAS calls and extend-adds).  Tried on the dense
+#: DFN: (2, 8, 16 columns) 98,784 supernodes, (8, 32, 64) 71,837, (16, 32, 96)
+#: 71,608, against 78,972 here, for numeric factorisations within the scatter of the
+#: loaded machine (0.67-0.85 s, load 3): only a parent's last child can merge (their
+#: columns must be contiguous), so a separator's two children never both do.
 RELAX = ((4, 1.0), (16, 0.8), (48, 0.1))
 RELAX_ANY = 0.05
 
