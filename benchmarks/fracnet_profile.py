@@ -1,7 +1,7 @@
 """Where the seconds of one steady solve go, phase by phase, as a user runs it.
 
 Run:  python benchmarks/fracnet_profile.py FILE.npz [FILE.npz ...] [--repeat 2] [--solver auto]
-      [--no-cholmod]
+      [--no-cholmod] [--numba-first]
 
 Each repeat runs ``python -m fracnet solve FILE --json`` in a fresh process, on one
 thread, under ``cProfile`` timed with the process's CPU clock (``time.process_time``:
@@ -18,6 +18,12 @@ the solver's CORE (the direct backend's analysis, factorisation and back-solve, 
 AMG setup and CG, the V-cycles of CG shown apart) and the REST, everything else that
 ``solve()`` does around it (conditions, dead ends, assembly, components, ordering,
 fluxes and balance).
+
+``--numba-first`` (for the networks that the multifrontal backend factorises, see
+``fracnet.direct.MULTIFRONTAL_MIN_UNKNOWNS``) times numba's start, its import and the
+first call of the cached compiled code, before the profiler starts and adds it to the
+factorisation: that start is ~5e5 small Python calls, which cProfile makes about three
+times slower than they are (1.0 s of numba start became 1.5-2 s of "factorise" here).
 
 Used with the files that ``benchmarks/fracnet_speed.py --keep DIR`` keeps, e.g.
 ``python benchmarks/fracnet_profile.py /tmp/fspeed_nets/constant_dense_1e6.npz``.
