@@ -22,8 +22,10 @@ fluxes and balance).
 ``--numba-first`` (for the networks that the multifrontal backend factorises, see
 ``fracnet.direct.MULTIFRONTAL_MIN_UNKNOWNS``) times numba's start, its import and the
 first call of the cached compiled code, before the profiler starts and adds it to the
-factorisation: that start is ~5e5 small Python calls, which cProfile makes about three
-times slower than they are (1.0 s of numba start became 1.5-2 s of "factorise" here).
+factorisation: that start is ~5e5 small Python calls, which cProfile makes several
+times slower than they are (dense 1e6-edge DFN, plain install: "factorise" 3.7-4.0 s
+without the flag at load 6.7, 2.0-2.2 s with it at load 5, 0.86-1.04 s of that
+numba's start).
 
 Used with the files that ``benchmarks/fracnet_speed.py --keep DIR`` keeps, e.g.
 ``python benchmarks/fracnet_profile.py /tmp/fspeed_nets/constant_dense_1e6.npz``.
