@@ -6,8 +6,9 @@ symmetric positive definite, so it has a Cholesky-type factorisation
 stable without pivoting.  The permutation ``P`` is a fill-reducing ordering; the work
 goes into the entries of ``L`` that it creates ("fill-in").
 
-Three backends, the first one installed being the default (CHOLMOD only from
-``CHOLMOD_MIN_UNKNOWNS`` unknowns on):
+Four backends; the default is the first of the first three that is installed
+(CHOLMOD only from ``CHOLMOD_MIN_UNKNOWNS`` unknowns on), with the fourth in place of
+qdldl on large regular graphs (below):
 
 * ``"cholmod"`` (optional): CHOLMOD's *supernodal* Cholesky ``P A P^T = L L^T``, with
   AMD ordering or the geometric one below, through scikit-sparse.  A supernodal
@@ -27,7 +28,12 @@ Three backends, the first one installed being the default (CHOLMOD only from
   factorisation that ignores the symmetry (what ``scipy.sparse.linalg.spsolve`` and
   OpenPNM's default solver run).  Used when neither of the others is installed, and
   in place of qdldl on large regular graphs, in the geometric ordering without
-  pivoting (``SUPERLU_GEOMETRIC_MIN_UNKNOWNS``).
+  pivoting (``SUPERLU_GEOMETRIC_MIN_UNKNOWNS``), where numba is missing.
+* ``"multifrontal"``: the compiled multifrontal Cholesky of :mod:`fracnet.multifrontal`
+  (numba for the index work, scipy's LAPACK and BLAS for the dense fronts; numba is a
+  dependency of the package), in the geometric ordering.  A plain install's fastest
+  backend on large regular graphs (``MULTIFRONTAL_MIN_UNKNOWNS``); elsewhere it needs
+  AMD's ordering, which it does not have (see below).
 
 **The geometric ordering.**  Where ``factorize`` is given the unknowns' coordinates
 and the graph is regular (``GEOMETRIC_MIN_REGULAR_FRACTION``: a dense DFN, a lattice,
@@ -107,6 +113,39 @@ factorisation took 2.5-3.0 s against 3.2-3.3, and its 6 refinements to 1e-10 of 
 right-hand side 0.8 s against 0.13 s for one double-precision solve.  A
 multifrontal Cholesky in numpy and scipy's LAPACK (``benchmarks/multifrontal_numpy.py``)
 was 1.8-2.5x slower than SuperLU there.
+
+**The compiled multifrontal backend** (:mod:`fracnet.multifrontal`) does the same with
+its index maps and extend-add compiled by numba, and is what a plain install runs on
+large regular graphs.  ``benchmarks/direct_backends.py --backends qdldl superlu
+multifrontal --first-call``, dense DFN (4.88e5 unknowns), CPU s of ordering and
+factorisation + back-solve, one thread, two runs interleaved, load 3.0-3.4:
+
+============  ===========================  =============================================
+backend       factorisation + solve        notes
+============  ===========================  =============================================
+qdldl         6.46-6.57 + 0.07-0.08        AMD
+SuperLU       2.55-2.67 + 0.12-0.14        geometric ordering, no pivoting
+multifrontal  1.15 + 0.10 (1.88 the first  geometric ordering 0.22 of it; 20.0e6
+              time in the process)         entries stored, 78,972 supernodes, largest
+                                           front 762
+============  ===========================  =============================================
+
+The first call in a process costs more: importing numba 0.32-0.43 s and setting up its
+registries at the first call of the cached code 0.45-0.55 s; with numba's cache empty
+(a fresh install, once) the compilation takes 20-21 s and is cached for later
+processes (``__pycache__``).  Of the warm 1.15 s (``benchmarks`` phase by phase, load
+3): geometric ordering 0.22-0.26, elimination tree, post-order and permutation
+0.14-0.15, column counts 0.08, supernodes and their rows 0.12, numeric factorisation
+0.59-0.65 (of which about 0.3 is assembly, extend-add and moving updates, 0.2 the
+LAPACK/BLAS calls of the 102 fronts of 256 unknowns and more, which hold 1.67e9 of
+the 2.41e9 flops).  On the irregular DFNs, in the geometric ordering (AMD's would
+need an AMD code of our own) and warm, it factorises in about what qdldl takes with
+AMD minus a third (power-law 1e6 edges 0.9 against 1.44 s, two sets 1.0 against
+1.56, sparse 0.68 against 0.83, lognormal 0.6 against 0.81, load 3), which numba's
+first-call cost (0.85 s) eats in a fresh process: qdldl stays there.  On the Voronoi
+1e6-block system (1.9e6 unknowns) ``--solver direct`` with it takes 8.5-8.8 s wall
+(9.0 CPU s for the whole process, 1.63 GB) against AMG's 7.5-11.4 (8.0, 0.91 GB),
+load 3.4: AMG stays there.
 """
 
 from __future__ import annotations
@@ -119,15 +158,23 @@ import scipy.sparse.linalg as spla
 
 __all__ = ["BACKENDS", "available_backends", "default_backend", "geometric_backend", "factorize"]
 
-BACKENDS = ("cholmod", "qdldl", "superlu")
+#: The general backends first (fastest first), then ``"multifrontal"``, which the
+#: default choice takes only in the geometric ordering (:func:`geometric_backend`).
+BACKENDS = ("cholmod", "qdldl", "superlu", "multifrontal")
 
 
 def _imports(module: str) -> bool:
     """Whether ``module`` imports here.  A module imported already is answered from
     ``sys.modules`` (where ``None`` marks one hidden on purpose, as on a plain install),
-    without the import machinery: "auto" asks several times per solve."""
+    without the import machinery: "auto" asks several times per solve.  numba is only
+    looked for (``importlib.util.find_spec``), not imported: that takes 0.3 s, which
+    the solves that do not use it should not pay."""
     if module in sys.modules:
         return sys.modules[module] is not None
+    if module == "numba":
+        import importlib.util
+
+        return importlib.util.find_spec(module) is not None
     try:
         __import__(module)
     except ImportError:
@@ -136,11 +183,13 @@ def _imports(module: str) -> bool:
 
 
 #: The package each backend needs.
-_MODULES = {"cholmod": "sksparse.cholmod", "qdldl": "qdldl", "superlu": "scipy.sparse.linalg"}
+_MODULES = {"cholmod": "sksparse.cholmod", "qdldl": "qdldl", "superlu": "scipy.sparse.linalg",
+            "multifrontal": "numba"}
 
 
 def available_backends() -> tuple:
-    """The backends whose packages import here, fastest first (``"superlu"`` always)."""
+    """The backends whose packages import here, in the order of :data:`BACKENDS`
+    (``"superlu"`` always)."""
     return tuple(name for name in BACKENDS if _imports(_MODULES[name]))
 
 
@@ -154,15 +203,31 @@ def available_backends() -> tuple:
 CHOLMOD_MIN_UNKNOWNS = 200_000
 
 
+def geometric_min_unknowns() -> int:
+    """From how many unknowns on a regular graph with coordinates is factorised in the
+    geometric ordering where CHOLMOD is not installed: the smaller of
+    ``SUPERLU_GEOMETRIC_MIN_UNKNOWNS`` (SuperLU) and, where numba is installed,
+    ``MULTIFRONTAL_MIN_UNKNOWNS`` (the multifrontal backend)."""
+    if _imports("numba"):
+        return min(MULTIFRONTAL_MIN_UNKNOWNS, SUPERLU_GEOMETRIC_MIN_UNKNOWNS)
+    return SUPERLU_GEOMETRIC_MIN_UNKNOWNS
+
+
 def geometric_backend(backend: str, A, coordinates=None, regular: bool | None = None) -> str:
-    """``backend``, or ``"superlu"`` in its place where it is ``"qdldl"`` and SuperLU in
-    the geometric ordering was measured faster: a regular graph
-    (``GEOMETRIC_MIN_REGULAR_FRACTION``) of ``SUPERLU_GEOMETRIC_MIN_UNKNOWNS``
-    unknowns or more, whose ``coordinates`` are given.  ``regular``: whether ``A`` is
-    regular (:func:`is_regular`), where the caller knows it already."""
-    if (backend == "qdldl" and coordinates is not None and A.shape[0] >= SUPERLU_GEOMETRIC_MIN_UNKNOWNS
+    """``backend``, or in its place, where it is ``"qdldl"`` or ``"superlu"`` (no
+    CHOLMOD) and the graph is regular (``GEOMETRIC_MIN_REGULAR_FRACTION``) with its
+    ``coordinates`` given, the backend measured faster in the geometric ordering:
+    ``"multifrontal"`` from ``MULTIFRONTAL_MIN_UNKNOWNS`` unknowns on where numba is
+    installed, else ``"superlu"`` from ``SUPERLU_GEOMETRIC_MIN_UNKNOWNS`` on.
+    ``regular``: whether ``A`` is regular (:func:`is_regular`), where the caller knows
+    it already."""
+    n = A.shape[0]
+    if (backend in ("qdldl", "superlu") and coordinates is not None and n >= geometric_min_unknowns()
             and (is_regular(A) if regular is None else regular)):
-        return "superlu"
+        if n >= MULTIFRONTAL_MIN_UNKNOWNS and _imports("numba"):
+            return "multifrontal"
+        if n >= SUPERLU_GEOMETRIC_MIN_UNKNOWNS:
+            return "superlu"
     return backend
 
 
@@ -173,7 +238,7 @@ def default_backend(n: int | None = None) -> str:
     ``"superlu"``."""
     if n is not None and n < CHOLMOD_MIN_UNKNOWNS:
         return "qdldl" if _imports("qdldl") else "superlu"
-    return available_backends()[0]
+    return next(name for name in available_backends() if name != "multifrontal")
 
 
 def _geometric_permutation(A: sp.csr_matrix, coordinates, regular: bool | None = None):
@@ -251,6 +316,19 @@ GEOMETRIC_MIN_REGULAR_FRACTION = 0.8
 #: / 2.49-2.50.
 SUPERLU_GEOMETRIC_MIN_UNKNOWNS = 150_000
 
+#: Without CHOLMOD, a regular system of at least this many unknowns is factorised by
+#: the multifrontal backend in the geometric ordering where numba is installed (in
+#: place of SuperLU, which factorises it where numba is not).  Why from there: a
+#: process that has not used numba yet pays about 0.85 CPU s to import it (0.32) and
+#: to set up its compiler's registries at the first call of the cached code (0.55),
+#: whatever the size; the factorisation itself is 2-2.5x faster than SuperLU's.
+#: Measured in fresh CLI processes (``benchmarks/fracnet_before_after.py``, main
+#: against this backend, 3 interleaved pairs, CPU s of ``fracnet.solve``, load
+#: 3.5-4): lattice with lognormal apertures (s = 1) 400 x 400 (1.6e5 unknowns)
+#: 1.37-1.41 -> 1.36-1.50 (a tie, median ratio 1.05), 550 x 550 (3.0e5) 2.72-2.79 ->
+#: 1.98-2.00 (0.72); dense 1e6-edge DFN (4.9e5) 3.30-3.86 -> 2.56-2.88 (0.78).
+MULTIFRONTAL_MIN_UNKNOWNS = 200_000
+
 
 def common_degree_fraction(degree) -> float:
     """Fraction of the nodes whose number of neighbours ``degree`` is the most common
@@ -297,6 +375,36 @@ def _upper_edges(A: sp.csr_matrix) -> np.ndarray:
     rows = np.repeat(np.arange(A.shape[0], dtype=A.indices.dtype), np.diff(A.indptr))
     upper = A.indices > rows
     return np.column_stack([rows[upper], A.indices[upper]])
+
+
+class _Multifrontal:
+    """The compiled multifrontal Cholesky of :mod:`fracnet.multifrontal` (numba and
+    LAPACK), in the geometric nested dissection where the unknowns' ``coordinates``
+    are given (regular graph or not: the caller chose it), else in scipy's reverse
+    Cuthill-McKee order (a band: fine for small systems only); qdldl (or SuperLU)
+    where a pivot is lost, as for CHOLMOD."""
+
+    def __init__(self, A: sp.csr_matrix, coordinates=None, regular=None):
+        from .multifrontal import MultifrontalCholesky, NotPositiveDefiniteError
+
+        self.fell_back_to = None
+        if coordinates is not None:
+            from .ordering import nested_dissection
+
+            perm, self.ordering = nested_dissection(coordinates, _upper_edges(A)), "geometric"
+        else:
+            from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+            perm, self.ordering = reverse_cuthill_mckee(A, symmetric_mode=True), "rcm"
+        try:
+            self._factor = MultifrontalCholesky(A, perm)
+        except NotPositiveDefiniteError:
+            self.fell_back_to = "qdldl" if _imports("qdldl") else "superlu"
+            self._factor = _QDLDL(A) if self.fell_back_to == "qdldl" else _SuperLU(A)
+            self.ordering = "amd" if self.fell_back_to == "qdldl" else "colamd"
+
+    def solve(self, b: np.ndarray) -> np.ndarray:
+        return self._factor.solve(b)
 
 
 class _CHOLMOD:
@@ -373,17 +481,19 @@ def factorize(A, backend: str | None = None, coordinates=None, regular: bool | N
         Symmetric positive definite (the reduced flow matrix of :func:`fracnet.solve`,
         in any units: the factorisation is scale-free).  Only its symmetry and
         definiteness are relied on, not checked.
-    backend : {"cholmod", "qdldl", "superlu"}, optional
-        Default: ``default_backend(n)`` for the ``n`` unknowns of ``A``, SuperLU in
-        place of qdldl on large regular graphs with coordinates
-        (:func:`geometric_backend`).  A backend that is not installed raises
-        ``ValueError``.
+    backend : {"cholmod", "qdldl", "superlu", "multifrontal"}, optional
+        Default: ``default_backend(n)`` for the ``n`` unknowns of ``A``, the
+        multifrontal backend (or SuperLU without numba) in place of qdldl on large
+        regular graphs with coordinates (:func:`geometric_backend`).  A backend that is
+        not installed raises ``ValueError``.
     coordinates : (n, 2) array, optional
         Where the unknowns lie in the plane (m; the nodes of the network).  With the
         ``"cholmod"`` and ``"superlu"`` backends, on a regular graph
         (``GEOMETRIC_MIN_REGULAR_FRACTION``) they give the fill-reducing ordering,
         geometric nested dissection (:func:`fracnet.ordering.nested_dissection`), in
-        place of AMD or COLAMD; qdldl orders by AMD whatever is given.
+        place of AMD or COLAMD; the ``"multifrontal"`` backend orders by it on any
+        graph (reverse Cuthill-McKee without coordinates, for small systems); qdldl
+        orders by AMD whatever is given.
     regular : bool, optional
         :func:`is_regular` of ``A``, where the caller has it already (it is computed
         here otherwise, where ``coordinates`` are given).
@@ -392,7 +502,7 @@ def factorize(A, backend: str | None = None, coordinates=None, regular: bool | N
     -------
     object with ``.solve(b) -> x`` for a right-hand side ``b`` of shape ``(n,)``,
     ``.backend``, the name of the backend that factorised, and ``.ordering``, its
-    fill-reducing ordering (``"geometric"``, ``"amd"`` or ``"colamd"``).
+    fill-reducing ordering (``"geometric"``, ``"amd"``, ``"colamd"`` or ``"rcm"``).
     """
     if backend not in BACKENDS + (None,):
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
@@ -420,7 +530,8 @@ def factorize(A, backend: str | None = None, coordinates=None, regular: bool | N
     elif backend == "qdldl":
         factor = _QDLDL(A)
     else:
-        factor = {"cholmod": _CHOLMOD, "superlu": _SuperLU}[backend](A, coordinates, regular)
+        factor = {"cholmod": _CHOLMOD, "superlu": _SuperLU, "multifrontal": _Multifrontal}[backend](
+            A, coordinates, regular)
     factor.backend = getattr(factor, "fell_back_to", None) or backend
     if not hasattr(factor, "ordering"):
         factor.ordering = {"qdldl": "amd", "superlu": "colamd", "cholmod": "amd"}[backend]

@@ -113,9 +113,12 @@ AUTO_CHAIN_DIRECT_MAX = 800_000
 #:
 #: Without CHOLMOD the same holds for *regular* graphs (at least
 #: ``fracnet.direct.GEOMETRIC_MIN_REGULAR_FRACTION`` of the solved nodes with the same
-#: number of neighbours, from ``fracnet.direct.SUPERLU_GEOMETRIC_MIN_UNKNOWNS`` unknowns
-#: on), which SuperLU factorises in the geometric ordering; irregular ones, which qdldl
-#: would order by AMD, stay with AMG.  Measured on a plain install
+#: number of neighbours, from ``fracnet.direct.geometric_min_unknowns()`` unknowns
+#: on), which the multifrontal backend (SuperLU where numba is missing) factorises in
+#: the geometric ordering; irregular ones, which qdldl would order by AMD, stay with
+#: AMG.  (The figures below are SuperLU's; the multifrontal backend is faster still:
+#: dense DFN 2.56-2.88 against SuperLU's 3.30-3.86 CPU s in fresh CLI processes at
+#: load 4, see ``fracnet.direct.MULTIFRONTAL_MIN_UNKNOWNS``.)  Measured on a plain install
 #: (benchmarks/solver_settings.py --no-cholmod --regular --lattices 600 700 --files
 #: DENSE_DFN, CPU s of the whole solve in one process, best of 2, load 3.5-4, SuperLU
 #: geometric / AMG): lattices with lognormal apertures (a = 1e-4 exp(N(0, 1)) m),
@@ -537,12 +540,13 @@ def _auto_choice(network, in_system, free_nodes, degree=None) -> str:
     if n <= AUTO_CHOLMOD_DIRECT_MAX and np.mean(degree) >= AUTO_CHOLMOD_MIN_DEGREE:
         if _direct_module.default_backend(n) == "cholmod":
             return "direct"
-        # Without CHOLMOD, a regular graph (a dense DFN, a lattice) is factorised by
-        # SuperLU in the geometric ordering (fracnet.direct.SUPERLU_GEOMETRIC_MIN_UNKNOWNS).
+        # Without CHOLMOD, a regular graph (a dense DFN, a lattice) is factorised in the
+        # geometric ordering, by the multifrontal backend (or SuperLU without numba:
+        # fracnet.direct.geometric_backend).
         # The network's degrees count fixed neighbours and parallel edges, which the
         # matrix that `_direct` tests (`fracnet.direct.is_regular`) does not: the same
         # measure on the same nodes, off only at the boundaries.
-        if (n >= _direct_module.SUPERLU_GEOMETRIC_MIN_UNKNOWNS
+        if (n >= _direct_module.geometric_min_unknowns()
                 and _direct_module.common_degree_fraction(degree) >= _direct_module.GEOMETRIC_MIN_REGULAR_FRACTION):
             return "direct"
     return "amg"
@@ -624,16 +628,17 @@ def _geometric(A, coordinates, backend) -> bool:
     """Whether ``A`` as it stands is factorised in the geometric ordering by
     ``backend`` (the default backend for its size): its unknowns' ``coordinates`` are
     given, its graph is regular (:func:`fracnet.direct.is_regular`) and the backend
-    orders geometrically (CHOLMOD, or SuperLU in qdldl's place on a large system:
-    :func:`fracnet.direct.geometric_backend`)."""
-    # Below SUPERLU_GEOMETRIC_MIN_UNKNOWNS the SuperLU/qdldl paths keep the elimination
-    # first: skipping it was measured only on larger systems.
+    orders geometrically (CHOLMOD, or in qdldl's place on a large system the
+    multifrontal backend or SuperLU: :func:`fracnet.direct.geometric_backend`)."""
+    # Below that size the qdldl/SuperLU paths keep the elimination first: skipping it
+    # was measured only on larger systems.
     if coordinates is None or (backend in ("qdldl", "superlu")
-                               and A.shape[0] < _direct_module.SUPERLU_GEOMETRIC_MIN_UNKNOWNS):
+                               and A.shape[0] < _direct_module.geometric_min_unknowns()):
         return False
     if not _direct_module.is_regular(A):
         return False
-    return _direct_module.geometric_backend(backend, A, coordinates, True) in ("cholmod", "superlu")
+    return _direct_module.geometric_backend(backend, A, coordinates, True) in (
+        "cholmod", "superlu", "multifrontal")
 
 
 def _direct(A, b, coordinates=None):
