@@ -4,7 +4,12 @@ A module of its own so that numba is loaded only by the solves that use it
 (:mod:`fracnet.direct`, backend ``"multifrontal"``): a process pays about 0.3 CPU s to
 import it and 0.5 s at the first call of its cached code (numba's compiler registries;
 0.1 s of that is loading this module's compiled functions), once; the compilation
-itself (20 s) happens once per installation, into ``__pycache__`` (``cache=True``).
+itself (20 s) is cached (``cache=True``) in ``__pycache__`` beside this file, where
+that is not writable in numba's user-wide cache directory, or in ``NUMBA_CACHE_DIR``:
+it happens once wherever that directory persists, and again wherever it does not (a
+fresh container or CI job each time).  Where numba finds no cache directory it can
+use, importing this module raises ``RuntimeError``; :mod:`fracnet.direct` then
+factorises with SuperLU, as where numba is not installed.
 
 **Why.**  A supernodal or multifrontal factorisation gathers the columns of ``L`` that
 share their sparsity into dense blocks and does its floating-point work on them with
@@ -49,7 +54,11 @@ Only lower triangles are stored and read.  A pivot not above ``PIVOT_TOLERANCE``
 times its diagonal entry (a singular or indefinite matrix, or a pivot lost to rounding
 on an extreme contrast) stops the factorisation with
 :class:`NotPositiveDefiniteError`, which names the unknown; :mod:`fracnet.direct`
-then factorises with qdldl instead.
+then factorises with qdldl instead.  That relative test is best-effort: rounding can
+leave the last pivot of a singular matrix a little above it (3 of 40 singular
+Laplacians with lognormal weights went through), and the factor then solves to
+``|x| ~ 1e15`` with a backward error still at round-off.  :mod:`fracnet.direct`
+therefore also checks the residual of the first solve (``RESIDUAL_TOLERANCE`` there).
 """
 
 from __future__ import annotations
@@ -328,8 +337,8 @@ def _structure(n, indptr, indices, first, sparent):
             following[s] = head[sparent[s]]
             head[sparent[s]] = s
     mark = np.full(n, -1, np.int64)
-    # Pass 1: counts; pass 2: the rows.  (Two passes instead of a growing list: the
-    # counts give the offsets.)
+    # One pass, supernodes in post-order (a child's rows are complete before its
+    # parent's are gathered), into a buffer that doubles when full.
     rptr = np.zeros(ns + 1, np.int64)
     capacity = 16 * n + 16
     rows = np.empty(capacity, np.int64)
@@ -624,13 +633,24 @@ class MultifrontalCholesky:
     stored (explicit zeros of the amalgamation and the upper triangles of the
     diagonal blocks included), ``.supernodes`` their number.
 
-    Raises :class:`NotPositiveDefiniteError` where a pivot is not positive.
+    Raises :class:`NotPositiveDefiniteError` where a pivot is not above
+    ``PIVOT_TOLERANCE`` times its diagonal entry: best-effort only (see the module's
+    docstring), a singular matrix can pass it; ``ValueError`` where ``A`` is not
+    square or ``perm`` not a permutation.
     """
 
     def __init__(self, A, perm):
         import scipy.sparse as sp
 
+        if A.ndim != 2 or A.shape[0] != A.shape[1]:
+            raise ValueError(f"A must be a square matrix, got shape {A.shape}")
         A = sp.csr_matrix(A)
+        if not A.has_canonical_format:
+            # Duplicate entries summed (on a copy: the caller's arrays stay as given).
+            # Why: the assembly adds them all, but the pivot floor is taken from one
+            # diagonal entry, so a diagonal split into duplicates would weaken it.
+            A = A.copy()
+            A.sum_duplicates()
         n = A.shape[0]
         perm = np.asarray(perm, dtype=np.int64)
         if (perm.shape != (n,) or (n and (perm.min() < 0 or perm.max() >= n))
@@ -670,6 +690,8 @@ class MultifrontalCholesky:
         ``self.perm`` (its explicit zeros dropped): for checks, not for solving."""
         import scipy.sparse as sp
 
+        if self.supernodes == 0:  # the 0 x 0 matrix
+            return sp.csc_matrix((self.n, self.n))
         rows, cols, values = [], [], []
         for s in range(len(self._first) - 1):
             f, k = self._first[s], self._first[s + 1] - self._first[s]
