@@ -33,7 +33,8 @@ qdldl on large regular graphs (below):
   (numba for the index work, scipy's LAPACK and BLAS for the dense fronts; numba is a
   dependency of the package), in the geometric ordering.  A plain install's fastest
   backend on large regular graphs (``MULTIFRONTAL_MIN_UNKNOWNS``); elsewhere it needs
-  AMD's ordering, which it does not have (see below).
+  AMD's ordering, which it does not have (see below).  Its first solve is checked
+  against a singular matrix that its pivot test let through (``RESIDUAL_TOLERANCE``).
 
 **The geometric ordering.**  Where ``factorize`` is given the unknowns' coordinates
 and the graph is regular (``GEOMETRIC_MIN_REGULAR_FRACTION``: a dense DFN, a lattice,
@@ -168,7 +169,9 @@ def _imports(module: str) -> bool:
     ``sys.modules`` (where ``None`` marks one hidden on purpose, as on a plain install),
     without the import machinery: "auto" asks several times per solve.  numba is only
     looked for (``importlib.util.find_spec``), not imported: that takes 0.3 s, which
-    the solves that do not use it should not pay."""
+    the solves that do not use it should not pay.  So numba found may still not load
+    :mod:`fracnet.multifrontal`; the multifrontal backend then falls back to SuperLU
+    (:class:`_Multifrontal`)."""
     if module in sys.modules:
         return sys.modules[module] is not None
     if module == "numba":
@@ -377,17 +380,45 @@ def _upper_edges(A: sp.csr_matrix) -> np.ndarray:
     return np.column_stack([rows[upper], A.indices[upper]])
 
 
+#: The first solve of the multifrontal backend is checked: where its relative residual
+#: ``|A x - b| / |b|`` (2-norms) is above this, the factorisation is not trusted.  Why:
+#: its pivot test is relative (``fracnet.multifrontal.PIVOT_TOLERANCE``) and
+#: best-effort; rounding can leave a singular matrix's last pivot just above it, and
+#: the backward error of such a solve stays at round-off (1e-17) while ``|x| ~ 1e15``.
+#: The residual shows it: measured 5e-2 to 10 for 40 singular Laplacians with
+#: lognormal weights (random right-hand sides), against 1e-14 to 7e-10 on reduced
+#: lattice systems of lognormal apertures (60 x 60, s = 2 and 3; 150 x 150, s = 2 and
+#: 3): this value lies between, a factor of 1e3 above the worst of the latter.
+RESIDUAL_TOLERANCE = 1e-6
+
+
 class _Multifrontal:
     """The compiled multifrontal Cholesky of :mod:`fracnet.multifrontal` (numba and
     LAPACK), in the geometric nested dissection where the unknowns' ``coordinates``
     are given (regular graph or not: the caller chose it), else in scipy's reverse
-    Cuthill-McKee order (a band: fine for small systems only); qdldl (or SuperLU)
-    where a pivot is lost, as for CHOLMOD."""
+    Cuthill-McKee order (a band: fine for small systems only).
+
+    Falls back (``.backend`` then names the backend that factorised): to SuperLU, as
+    where numba is missing, where ``fracnet.multifrontal`` does not import (numba
+    present but unusable: an ``ImportError``, or a ``RuntimeError`` where numba finds
+    no cache directory); to qdldl (or SuperLU) where a pivot is lost, as for CHOLMOD,
+    or where the first solve's residual is above ``RESIDUAL_TOLERANCE``, which is
+    checked at that solve (one product ``A x``; ``.backend`` may change there).  If
+    the fallback's first solve misses it too, the matrix is singular (or too
+    ill-conditioned for a double-precision solve): ``NotPositiveDefiniteError``."""
 
     def __init__(self, A: sp.csr_matrix, coordinates=None, regular=None):
-        from .multifrontal import MultifrontalCholesky, NotPositiveDefiniteError
-
         self.fell_back_to = None
+        self._A = A
+        self._checked = False  # whether a first solve has been checked
+        try:
+            from .multifrontal import MultifrontalCholesky, NotPositiveDefiniteError
+        except (ImportError, RuntimeError):
+            self.fell_back_to = "superlu"
+            self._factor = _SuperLU(A, coordinates, regular)
+            self.ordering = self._factor.ordering
+            self._checked = True  # as the SuperLU backend: not checked
+            return
         if coordinates is not None:
             from .ordering import nested_dissection
 
@@ -399,12 +430,43 @@ class _Multifrontal:
         try:
             self._factor = MultifrontalCholesky(A, perm)
         except NotPositiveDefiniteError:
-            self.fell_back_to = "qdldl" if _imports("qdldl") else "superlu"
-            self._factor = _QDLDL(A) if self.fell_back_to == "qdldl" else _SuperLU(A)
-            self.ordering = "amd" if self.fell_back_to == "qdldl" else "colamd"
+            self._fall_back()
+
+    def _fall_back(self):
+        """Factorise with qdldl (SuperLU with COLAMD, which pivots, without it)."""
+        self.fell_back_to = "qdldl" if _imports("qdldl") else "superlu"
+        self._factor = _QDLDL(self._A) if self.fell_back_to == "qdldl" else _SuperLU(self._A)
+        self.ordering = "amd" if self.fell_back_to == "qdldl" else "colamd"
 
     def solve(self, b: np.ndarray) -> np.ndarray:
-        return self._factor.solve(b)
+        x = self._factor.solve(b)
+        if self._checked:
+            return x
+        b = np.asarray(b, dtype=float)
+        norm_b = np.linalg.norm(b)
+        if norm_b == 0.0:  # x = 0 whatever the factor: check the next solve
+            return x
+        residual = np.linalg.norm(self._A @ x - b) / norm_b
+        if residual <= RESIDUAL_TOLERANCE:  # also False for NaN
+            self._checked = True
+            return x
+        missed = [f"{self.fell_back_to or 'multifrontal'} {residual:.1e}"]
+        if self.fell_back_to is None:
+            self._fall_back()
+            self.backend = self.fell_back_to
+            x = self._factor.solve(b)
+            residual = np.linalg.norm(self._A @ x - b) / norm_b
+            if residual <= RESIDUAL_TOLERANCE:
+                self._checked = True
+                return x
+            missed.append(f"{self.fell_back_to} {residual:.1e}")
+        from .multifrontal import NotPositiveDefiniteError
+
+        raise NotPositiveDefiniteError(
+            f"the matrix is singular or too ill-conditioned: the relative residual "
+            f"|A x - b| / |b| of the solve is above RESIDUAL_TOLERANCE = "
+            f"{RESIDUAL_TOLERANCE:g} ({', '.join(missed)})"
+        )
 
 
 class _CHOLMOD:
@@ -503,6 +565,10 @@ def factorize(A, backend: str | None = None, coordinates=None, regular: bool | N
     object with ``.solve(b) -> x`` for a right-hand side ``b`` of shape ``(n,)``,
     ``.backend``, the name of the backend that factorised, and ``.ordering``, its
     fill-reducing ordering (``"geometric"``, ``"amd"``, ``"colamd"`` or ``"rcm"``).
+    The multifrontal backend checks the residual of its first solve
+    (``RESIDUAL_TOLERANCE``) and may fall back to qdldl there, changing both; a
+    matrix found singular that way raises
+    :class:`fracnet.multifrontal.NotPositiveDefiniteError` (a ``LinAlgError``).
     """
     if backend not in BACKENDS + (None,):
         raise ValueError(f"backend must be one of {BACKENDS}, got {backend!r}")
