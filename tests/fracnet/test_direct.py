@@ -151,6 +151,36 @@ def reduced_system(net):
     return A, b, net.nodes[free]
 
 
+def upper_edges(A):
+    """The edges ``(i, j)``, ``i < j``, of the graph of ``A``."""
+    return np.column_stack(sp.triu(A, 1).nonzero())
+
+
+def unit_lattice_laplacian(n):
+    """The graph Laplacian of an ``n x n`` lattice, unit conductances, no fixed node
+    (singular), and its nodes' coordinates."""
+    net = gallery.lattice(n, n)
+    e = net.edges
+    W = sp.coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(net.n_nodes,) * 2)
+    W = (W + W.T).tocsr()
+    return (sp.diags(np.asarray(W.sum(axis=1)).ravel()) - W).tocsr(), net.nodes
+
+
+def split_diagonal(L, fraction):
+    """``L`` in CSR with each diagonal entry ``d`` stored twice, ``(1 - fraction) d``
+    then ``fraction d`` (duplicates, as an assembly that adds per edge leaves them)."""
+    n = L.shape[0]
+    C = L.tocoo()
+    off = C.row != C.col
+    d = L.diagonal()
+    rows = np.r_[C.row[off], np.arange(n), np.arange(n)]
+    cols = np.r_[C.col[off], np.arange(n), np.arange(n)]
+    values = np.r_[C.data[off], d * (1 - fraction), d * fraction]
+    order = np.argsort(rows, kind="stable")
+    indptr = np.r_[0, np.cumsum(np.bincount(rows, minlength=n))]
+    return sp.csr_matrix((values[order], cols[order], indptr), shape=(n, n))
+
+
 def lognormal_lattice(n, spread, seed):
     """``n x n`` lattice with apertures ``1e-4 exp(spread N(0, 1))`` m (issue 8's case)."""
     net = gallery.lattice(n, n)
@@ -179,7 +209,7 @@ def check_multifrontal(A, b, xy, factor_tolerance):
     over 10 decades two backward-stable solves differ by the condition number times
     eps (SuperLU's own COLAMD and MMD orderings by 1e-6 on the s = 2 lattice), and the
     factors themselves by up to 5e-11 there."""
-    factor = MultifrontalCholesky(A, nested_dissection(xy, np.column_stack(sp.triu(A, 1).nonzero())))
+    factor = MultifrontalCholesky(A, nested_dissection(xy, upper_edges(A)))
     B = A.tocsr()[factor.perm][:, factor.perm]
     L = factor.factor()
     assert sp.linalg.norm(L @ L.T - B) <= 1e-14 * sp.linalg.norm(B)
@@ -216,11 +246,22 @@ def test_multifrontal_solve_reaches_the_balance(monkeypatch):
     import fracnet.direct as direct
 
     net = lognormal_lattice(60, 2.0, 1)
+    solve_module = sys.modules["fracnet.solve"]
+    factors = []
+
+    def spy(*args, **kwargs):
+        factors.append(factorize(*args, **kwargs))
+        return factors[-1]
+
+    monkeypatch.setattr(solve_module, "factorize", spy)
     flows = {}
     for backend in ("multifrontal", "superlu"):
         monkeypatch.setattr(direct, "geometric_backend", lambda *args, backend=backend: backend)
         r = solve(net, {"left": 1e5, "right": 0.0}, solver="direct")
         assert r.converged and r.balance <= BALANCE_TOLERANCE
+        # The backend asked for is the one that ran (read after the solve: a fallback
+        # at the first solve would show here), so a silent fallback cannot pass.
+        assert factors[-1].backend == backend
         flows[backend] = r.boundary_inflow["left"]
     assert flows["multifrontal"] == pytest.approx(flows["superlu"], rel=1e-10)
 
@@ -229,19 +270,98 @@ def test_multifrontal_rejects_singular_and_indefinite_matrices():
     """A graph Laplacian with no fixed node is singular (constant pressures are in
     its null space); one with a negative conductance, indefinite.  Both are refused by
     name, not factorised into nonsense."""
-    net = gallery.lattice(12, 12)
-    e = net.edges
-    L = sp.coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(net.n_nodes,) * 2)
-    L = (L + L.T).tocsr()
-    L = (sp.diags(np.asarray(L.sum(axis=1)).ravel()) - L).tocsr()
-    perm = nested_dissection(net.nodes, e)
+    L, xy = unit_lattice_laplacian(12)
+    perm = nested_dissection(xy, upper_edges(L))
     with pytest.raises(NotPositiveDefiniteError, match="singular or not positive definite"):
         MultifrontalCholesky(L, perm)
-    indefinite = (L + sp.eye(net.n_nodes) * 1e-3 - 10.0 * sp.eye(net.n_nodes, format="csr")).tocsr()
+    indefinite = (L + sp.eye(L.shape[0]) * 1e-3 - 10.0 * sp.eye(L.shape[0], format="csr")).tocsr()
     with pytest.raises(NotPositiveDefiniteError, match="unknown"):
         MultifrontalCholesky(indefinite, perm)
     with pytest.raises(ValueError, match="permutation"):
         MultifrontalCholesky(L, perm[:-1])
+    with pytest.raises(ValueError, match="square"):
+        MultifrontalCholesky(L[:-1], perm)
+
+
+def test_multifrontal_pivot_floor_ignores_duplicate_diagonal_entries():
+    """The singular lattice Laplacian with its diagonal split in two duplicates (the
+    same matrix: the halves sum to it exactly here) is refused as the plain one is.
+    Before the duplicates were summed, the floor was taken from the last duplicate,
+    1e-6 of the diagonal, and the singular matrix went through."""
+    L, xy = unit_lattice_laplacian(12)
+    split = split_diagonal(L, 1e-6)
+    assert not split.has_canonical_format and sp.linalg.norm(split - L) == 0.0
+    data_before = split.data.copy()
+    with pytest.raises(NotPositiveDefiniteError, match="singular or not positive definite"):
+        MultifrontalCholesky(split, nested_dissection(xy, upper_edges(L)))
+    assert np.array_equal(split.data, data_before)  # the caller's matrix is left alone
+
+
+def lognormal_singular_laplacian(n, seed):
+    """The Laplacian of a random connected graph of ``n`` nodes (a random tree plus
+    ``2 n`` random edges), lognormal weights ``exp(N(0, 1))``, no fixed node."""
+    rng = np.random.default_rng(seed)
+    tree = np.column_stack([np.arange(1, n), [rng.integers(0, i) for i in range(1, n)]])
+    extra = np.array([rng.choice(n, 2, replace=False) for _ in range(2 * n)])
+    e = np.vstack([tree, extra])
+    W = sp.coo_matrix((np.exp(rng.standard_normal(len(e))), (e[:, 0], e[:, 1])), shape=(n, n))
+    W = (W + W.T).tocsr()
+    return (sp.diags(np.asarray(W.sum(axis=1)).ravel()) - W).tocsr()
+
+
+def test_multifrontal_backend_refuses_singular_lognormal_laplacians():
+    """Singular Laplacians with lognormal weights, 40 seeds: the relative pivot test
+    lets some through (rounding leaves their last pivot a little above 1e-14 of its
+    diagonal: 13 of these 40 in the reverse Cuthill-McKee order, asserted at least
+    one, so that the residual check is what is tested), and their solve would be
+    |x| ~ 1e15.  factorize's factor refuses every one at the first solve (its relative
+    residual O(1), against RESIDUAL_TOLERANCE = 1e-6), pivot test passed or not (where
+    a pivot was lost, qdldl factorises: it refuses the matrix itself, or its solve is
+    as wrong and refused as well); so does one with
+    its diagonal split in duplicates (their sums differ from the plain diagonal by
+    rounding: 21 of the 40 split ones went through the pivot test once the duplicates
+    were summed)."""
+    from scipy.sparse.csgraph import reverse_cuthill_mckee
+
+    b = np.random.default_rng(0).standard_normal(200)
+    through_pivot_test = 0
+    for seed in range(40):
+        L = lognormal_singular_laplacian(200, seed)
+        try:
+            MultifrontalCholesky(L, reverse_cuthill_mckee(L, symmetric_mode=True))
+            through_pivot_test += 1
+        except NotPositiveDefiniteError:
+            pass
+        for A in (L, split_diagonal(L, 1e-7)) if seed == 0 else (L,):
+            try:
+                factor = factorize(A, "multifrontal")
+            except RuntimeError as error:  # qdldl, where a pivot was lost, refuses it itself
+                assert "not quasi-definite" in str(error)
+                continue
+            with pytest.raises(NotPositiveDefiniteError, match="singular"):
+                factor.solve(b)
+    assert through_pivot_test >= 1
+
+
+def test_multifrontal_backend_falls_back_where_its_first_solve_misses(monkeypatch):
+    """A multifrontal factor whose first solve misses the residual (its solve
+    perturbed by 1e-3 here, as a pivot kept from rounding would spoil it) is replaced
+    by qdldl's (or SuperLU's), which solves the system, and ``.backend`` says so."""
+    import fracnet.multifrontal as multifrontal
+
+    A, b, xy = reduced_system(gallery.lattice(12, 12))
+    good = MultifrontalCholesky.solve
+    monkeypatch.setattr(multifrontal.MultifrontalCholesky, "solve", lambda self, b: 1.001 * good(self, b))
+    factor = factorize(A, "multifrontal", coordinates=xy)
+    assert factor.backend == "multifrontal"
+    x = factor.solve(b)
+    assert factor.backend in ("qdldl", "superlu")
+    assert np.linalg.norm(A @ x - b) <= 1e-12 * np.linalg.norm(b)
+
+
+def test_multifrontal_factor_of_the_empty_matrix():
+    factor = MultifrontalCholesky(sp.csr_matrix((0, 0)), np.arange(0))
+    assert factor.factor().shape == (0, 0) and factor.solve(np.zeros(0)).shape == (0,)
 
 
 def test_multifrontal_backend_falls_back_on_a_lost_pivot():
@@ -269,3 +389,42 @@ def test_auto_uses_multifrontal_on_a_large_regular_graph_and_works_without_numba
     factor = factorize(A, coordinates=xy)
     assert (factor.backend, factor.ordering) == ("superlu", "geometric")
     assert np.allclose(factor.solve(b), x, rtol=0, atol=1e-12)
+
+
+def test_auto_falls_back_to_superlu_where_numba_cannot_cache():
+    """numba installed but without a cache locator (here by the environment variable
+    NUMBA_CACHE_LOCATOR_CLASSES naming none that applies to an installed file):
+    importing fracnet.multifrontal raises RuntimeError.  "auto" then takes SuperLU in
+    the geometric ordering, as without numba, instead of failing (in a fresh process:
+    the module must not be imported already)."""
+    import os
+    import subprocess
+    from pathlib import Path
+
+    script = """
+import sys
+import numpy as np, scipy.sparse as sp
+try:
+    import fracnet.multifrontal
+    raise SystemExit("fracnet.multifrontal imported: the condition is not reproduced")
+except RuntimeError:
+    pass
+import fracnet.direct as direct
+sys.modules["sksparse.cholmod"] = None
+n = 30
+T = sp.diags([-np.ones(n - 1), 2 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1])
+A = (sp.kron(sp.eye(n), T) + sp.kron(T, sp.eye(n)) + 1e-3 * sp.eye(n * n)).tocsr()
+xy = np.array([(i, j) for i in range(n) for j in range(n)], float)
+direct.MULTIFRONTAL_MIN_UNKNOWNS = direct.SUPERLU_GEOMETRIC_MIN_UNKNOWNS = 100
+factor = direct.factorize(A, coordinates=xy)
+b = np.ones(n * n)
+assert np.linalg.norm(A @ factor.solve(b) - b) < 1e-10 * np.linalg.norm(b)
+print(factor.backend, factor.ordering)
+"""
+    root = Path(__file__).resolve().parents[2]
+    env = dict(os.environ, NUMBA_CACHE_LOCATOR_CLASSES="IPythonCacheLocator,ZipCacheLocator",
+               PYTHONPATH=os.pathsep.join([str(root), os.environ.get("PYTHONPATH", "")]))
+    run = subprocess.run([sys.executable, "-c", script], env=env, capture_output=True, text=True,
+                         cwd=root, timeout=120)
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.split() == ["superlu", "geometric"]
