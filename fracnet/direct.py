@@ -386,9 +386,11 @@ def _upper_edges(A: sp.csr_matrix) -> np.ndarray:
 #: best-effort; rounding can leave a singular matrix's last pivot just above it, and
 #: the backward error of such a solve stays at round-off (1e-17) while ``|x| ~ 1e15``.
 #: The residual shows it: measured 5e-2 to 10 for 40 singular Laplacians with
-#: lognormal weights (random right-hand sides), against 1e-14 to 7e-10 on reduced
-#: lattice systems of lognormal apertures (60 x 60, s = 2 and 3; 150 x 150, s = 2 and
-#: 3): this value lies between, a factor of 1e3 above the worst of the latter.
+#: lognormal weights (random right-hand sides; one in the matrix's range, summing to
+#: zero, is solved to round-off, a solution up to a constant), against 1e-14 to 7e-10
+#: on reduced lattice systems of lognormal apertures (60 x 60, s = 2 and 3; 150 x 150,
+#: s = 2 and 3; those factorised without a lost pivot): this value lies between, a
+#: factor of 1e3 above the worst of the latter.
 RESIDUAL_TOLERANCE = 1e-6
 
 

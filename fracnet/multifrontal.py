@@ -642,9 +642,9 @@ class MultifrontalCholesky:
     def __init__(self, A, perm):
         import scipy.sparse as sp
 
-        if A.ndim != 2 or A.shape[0] != A.shape[1]:
-            raise ValueError(f"A must be a square matrix, got shape {A.shape}")
         A = sp.csr_matrix(A)
+        if A.shape[0] != A.shape[1]:
+            raise ValueError(f"A must be a square matrix, got shape {A.shape}")
         if not A.has_canonical_format:
             # Duplicate entries summed (on a copy: the caller's arrays stay as given).
             # Why: the assembly adds them all, but the pivot floor is taken from one

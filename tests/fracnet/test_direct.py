@@ -156,14 +156,19 @@ def upper_edges(A):
     return np.column_stack(sp.triu(A, 1).nonzero())
 
 
-def unit_lattice_laplacian(n):
-    """The graph Laplacian of an ``n x n`` lattice, unit conductances, no fixed node
-    (singular), and its nodes' coordinates."""
-    net = gallery.lattice(n, n)
-    e = net.edges
-    W = sp.coo_matrix((np.ones(len(e)), (e[:, 0], e[:, 1])), shape=(net.n_nodes,) * 2)
+def laplacian(n, edges, weights):
+    """The graph Laplacian (CSR) of ``n`` nodes joined by ``edges`` of conductances
+    ``weights``, no fixed node: singular, its null space the constant pressures."""
+    W = sp.coo_matrix((weights, (edges[:, 0], edges[:, 1])), shape=(n, n))
     W = (W + W.T).tocsr()
-    return (sp.diags(np.asarray(W.sum(axis=1)).ravel()) - W).tocsr(), net.nodes
+    return (sp.diags(np.asarray(W.sum(axis=1)).ravel()) - W).tocsr()
+
+
+def unit_lattice_laplacian(n):
+    """The Laplacian of an ``n x n`` lattice, unit conductances, and the nodes'
+    coordinates."""
+    net = gallery.lattice(n, n)
+    return laplacian(net.n_nodes, net.edges, np.ones(net.n_edges)), net.nodes
 
 
 def split_diagonal(L, fraction):
@@ -304,9 +309,7 @@ def lognormal_singular_laplacian(n, seed):
     tree = np.column_stack([np.arange(1, n), [rng.integers(0, i) for i in range(1, n)]])
     extra = np.array([rng.choice(n, 2, replace=False) for _ in range(2 * n)])
     e = np.vstack([tree, extra])
-    W = sp.coo_matrix((np.exp(rng.standard_normal(len(e))), (e[:, 0], e[:, 1])), shape=(n, n))
-    W = (W + W.T).tocsr()
-    return (sp.diags(np.asarray(W.sum(axis=1)).ravel()) - W).tocsr()
+    return laplacian(n, e, np.exp(rng.standard_normal(len(e))))
 
 
 def test_multifrontal_backend_refuses_singular_lognormal_laplacians():
