@@ -322,8 +322,7 @@ def test_multifrontal_backend_refuses_singular_lognormal_laplacians():
     a pivot was lost, qdldl factorises: it refuses the matrix itself, or its solve is
     as wrong and refused as well); so does one with
     its diagonal split in duplicates (their sums differ from the plain diagonal by
-    rounding: 21 of the 40 split ones went through the pivot test once the duplicates
-    were summed)."""
+    rounding, so the pivot test alone may pass it)."""
     from scipy.sparse.csgraph import reverse_cuthill_mckee
 
     b = np.random.default_rng(0).standard_normal(200)
