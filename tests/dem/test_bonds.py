@@ -11,6 +11,14 @@ BOND = ParallelBond(modulus=2.4e9, stiffness_ratio=2.5, tensile_strength=7e6, co
 CONTACT = LinearContact(2.4e9, 2.4e9 / 2.5, friction=0.71)
 
 
+#: Speed, m/s, at which the second disc is driven.  Both discs are fixed (moved
+#: rigidly, no inertia) and a bond has no dashpot, so the speed does not enter the bond's
+#: forces: it only sets the step's increment of displacement, SPEED * dt = 1 nm, about
+#: 1/5800 of the opening that breaks the bond in tension and 1/15000 of the slip that
+#: breaks it in shear.  (At 1 mm/s the same tests took 1.7e7 steps, 50-100 CPU s each.)
+SPEED = 1.0
+
+
 def bonded_pair(velocity, bond=BOND, steps_per_mm=None):
     # Two touching discs, both moved rigidly (no rotation): a pure kinematic test.
     sim = Simulation([[0.0, 0.0], [2 * R, 0.0]], [R, R], CONTACT, bond=bond, fixed=[True, True],
@@ -20,11 +28,11 @@ def bonded_pair(velocity, bond=BOND, steps_per_mm=None):
 
 
 def test_bond_in_tension_breaks_at_its_strength():
-    sim = bonded_pair([1e-3, 0.0])  # 1 mm/s apart
+    sim = bonded_pair([SPEED, 0.0])  # pulled apart
     kn = BOND.modulus / (2 * R)
     area = 2 * R
     breaking_opening = BOND.tensile_strength / kn  # sigma = kn * opening
-    steps = int(1.2 * breaking_opening / (1e-3 * sim.dt))
+    steps = int(1.2 * breaking_opening / (SPEED * sim.dt))
     history = []
     for _ in range(20):
         sim.run(steps // 20)
@@ -34,42 +42,44 @@ def test_bond_in_tension_breaks_at_its_strength():
     np.testing.assert_allclose(force[intact], kn * area * opening[intact], rtol=1e-6)
     cracks = sim.cracks()
     assert len(cracks["time"]) == 1 and cracks["type"][0] == TENSILE
-    # It broke within one step of the opening at which sigma = sigma_c.
+    # It broke within two steps' travel of the opening at which sigma = sigma_c, and
+    # the crack sits midway between the centres at that time (to the same travel).
     t_break = cracks["time"][0]
-    assert 1e-3 * t_break == pytest.approx(breaking_opening, abs=2e-3 * sim.dt + 1e-12)
-    np.testing.assert_allclose(cracks["position"][0], [R + 0.5e-3 * t_break, 0.0], atol=1e-9)
+    step_travel = SPEED * sim.dt
+    assert SPEED * t_break == pytest.approx(breaking_opening, abs=2 * step_travel + 1e-12)
+    np.testing.assert_allclose(cracks["position"][0], [R + 0.5 * SPEED * t_break, 0.0], atol=2 * step_travel)
     assert cracks["pair"][0].tolist() == [0, 1]
 
 
 def test_bond_in_shear_breaks_at_its_shear_strength():
-    sim = bonded_pair([0.0, 1e-3])  # sliding past each other
+    sim = bonded_pair([0.0, SPEED])  # sliding past each other
     ks = BOND.modulus / (2 * R) / BOND.stiffness_ratio
     breaking_slip = BOND.cohesion / ks
-    sim.run(int(1.2 * breaking_slip / (1e-3 * sim.dt)))
+    sim.run(int(1.2 * breaking_slip / (SPEED * sim.dt)))
     cracks = sim.cracks()
     assert len(cracks["time"]) == 1 and cracks["type"][0] == SHEAR
-    assert 1e-3 * cracks["time"][0] == pytest.approx(breaking_slip, rel=2e-3)
+    assert SPEED * cracks["time"][0] == pytest.approx(breaking_slip, rel=2e-3)
 
 
 def test_friction_angle_raises_the_shear_strength_under_compression():
     bond = ParallelBond(2.4e9, 2.5, tensile_strength=7e6, cohesion=7e6, friction_angle=30.0)
     # Compress by about 2 MPa first (no break), then shear: tau_c = c + sigma tan(phi).
-    sim = bonded_pair([-1e-3, 0.0], bond=bond)
+    sim = bonded_pair([-SPEED, 0.0], bond=bond)
     kn = bond.modulus / (2 * R)
-    sim.run(int(2e6 / kn / (1e-3 * sim.dt)))
+    sim.run(int(2e6 / kn / (SPEED * sim.dt)))
     compression = -sim.bond_fn[0] / (2 * R)
     assert compression == pytest.approx(2e6, rel=1e-2) and sim.intact[0]
-    sim.v[1] = [0.0, 1e-3]
+    sim.v[1] = [0.0, SPEED]
     t0 = sim.time
     strength = 7e6 + compression * np.tan(np.radians(30.0))
     ks = kn / bond.stiffness_ratio
-    sim.run(int(1.5 * strength / ks / (1e-3 * sim.dt)))
+    sim.run(int(1.5 * strength / ks / (SPEED * sim.dt)))
     cracks = sim.cracks()
     assert cracks["type"].tolist() == [SHEAR]
     # Shear stress when it broke: k_s times the slip.  Sliding by ~17 um also opens the
     # gap by s^2 / (2 d) ~ 0.07 um, which relieves ~4 % of the compression and so ~0.6 %
     # of the strength: agreement within 1 %.
-    tau = ks * 1e-3 * (cracks["time"][0] - t0)
+    tau = ks * SPEED * (cracks["time"][0] - t0)
     assert tau == pytest.approx(strength, rel=1e-2)
     assert tau > 7e6 * 1.1  # clearly above the cohesion alone
 
