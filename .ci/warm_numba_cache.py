@@ -1,0 +1,41 @@
+"""Compile the costliest numba kernels of one package into numba's on-disk cache.
+
+    python .ci/warm_numba_cache.py dem|fracnet WHERE
+
+A fresh clone has no numba cache (``cache=True`` writes it into ``__pycache__`` next to
+the sources).  The first test that steps a dem ``Simulation`` then compiles
+``dem.simulation._run`` (about 90 CPU s on the CI machine, 0.2 s once cached), and the
+first that builds a Voronoi network compiles ``fracnet.delaunay``'s kernels.  Under
+pytest-xdist every worker that reaches them first compiles them itself, at the same
+time as the others.  ``.ci/run`` calls this script once per package, the two side by
+side, before README's test command: each kernel is compiled once, and the workers (and
+the tutorials' subprocesses) load it from the cache.
+
+``WHERE`` is put first on ``sys.path``: ``.`` warms the repository's copy (the one
+``python -m pytest`` imports), ``tutorials`` the copy a tutorial imports (the installed
+one, unless it is this repository's).  Nothing is checked here; the tests check.
+"""
+
+import sys
+import time
+
+
+def warm_dem():
+    from dem import LinearContact, Simulation
+
+    Simulation([[0.0, 0.0]], [1e-3], LinearContact(1e6, 1e6)).run(1)
+
+
+def warm_fracnet():
+    from fracnet import voronoi_joints
+
+    voronoi_joints(1.0, 1.0, blocks=50, seed=0)
+
+
+if __name__ == "__main__":
+    package, where = sys.argv[1:3]
+    sys.path.insert(0, where)
+    start = time.process_time()
+    dict(dem=warm_dem, fracnet=warm_fracnet)[package]()
+    module = sys.modules[package]
+    print(f"numba cache of {module.__file__.rsplit('/', 2)[0]}/{package}: {time.process_time() - start:.1f} CPU s")
