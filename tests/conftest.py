@@ -13,3 +13,11 @@ from hypothesis import settings
 settings.register_profile("ci", derandomize=True)
 settings.register_profile("explore", derandomize=False)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
+
+
+def pytest_collection_modifyitems(items):
+    """Run the tutorials first.  Each runs a whole notebook in a subprocess (tens of
+    CPU seconds, the suite's longest tests); started last, under pytest-xdist one worker
+    would run the last of them alone while the others idle.  Longest first balances the
+    workers (the order of the other tests is kept)."""
+    items.sort(key=lambda item: item.path.name != "test_tutorials.py")
