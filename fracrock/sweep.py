@@ -30,18 +30,23 @@ On a cluster, short runs travel several to a task once the first ones have shown
 long a run takes (:data:`BATCH_SECONDS`): a task's own cost, a few milliseconds, would
 otherwise eat the gain of a second worker on runs of tens of milliseconds.  A sweep that
 can predict its own length (``cost`` and ``seconds_per_cost``) and is short
-(:data:`SHARE_ONCE_SECONDS`) is given to a local cluster's workers once instead, one
-task per worker: each worker takes the next run, longest first, as soon as it has
-finished one (no worker idles while runs wait) and sends its finished runs back in
-groups (:data:`REPORT_SECONDS`); one
-predicted shorter than starting the workers
+(:data:`SHARE_ONCE_SECONDS`) is given to a local cluster's workers once instead (POSIX;
+batched elsewhere), one task per worker: each worker takes the next run, longest
+first, as soon as it has finished one (no worker idles while runs wait) and sends its
+finished runs back in groups (:data:`REPORT_SECONDS`); the runs lost with a worker
+that died are run again after the others, one task a run, and a run lost again is
+reported as failed (:data:`LOST_RUN`).  One predicted shorter than starting the workers
 (:data:`CLUSTER_START_SECONDS`) runs serially unless told how many workers to use.
 
 With a ``record`` file every finished run is appended as it arrives (one JSON line);
 a sweep started again with the same file skips the runs it holds, so an interrupted
 sweep (Ctrl-C, a lost job) resumes where it stopped (a short sweep given once may also
-run again the finished runs it had not yet sent: :data:`REPORT_SECONDS`).  A run that
-raises is reported with its parameters and error, and the others go on.
+run again the finished runs it had not yet sent: :data:`REPORT_SECONDS`).  A local
+cluster's workers ignore SIGINT: a Ctrl-C in a terminal, which reaches every process
+of its process group, interrupts only the sweep's own process, and the workers stay
+for the next sweep.  A run that raises is reported with its parameters and error, and
+the others go on; so is a run that kills its worker process (a crash in compiled code),
+however many do.
 """
 
 from __future__ import annotations
@@ -301,9 +306,10 @@ def _open_claims(counter: str) -> None:
         f.write(_COUNTER % 0)
 
 
-def _claimed(runs: list, counter: str) -> Iterable:
+def _claimed(runs: list, counter: str, max_takes: int | None = None) -> Iterable:
     """The runs of ``runs`` that this process takes, in their order: each time the one
-    before has finished, the next one that no worker has taken yet.
+    before has finished, the next one that no worker has taken yet, up to ``max_takes``
+    runs (no limit: ``None``).
 
     ``counter`` is a file (one a sweep, on the disk that a local cluster's workers and
     its client share, :func:`_open_claims`) holding the index of the next run to take;
@@ -322,7 +328,9 @@ def _claimed(runs: list, counter: str) -> Iterable:
     except FileNotFoundError:
         return  # the sweep is over
     try:
-        while True:
+        taken = 0
+        while max_takes is None or taken < max_takes:
+            taken += 1
             fcntl.flock(fd, fcntl.LOCK_EX)
             try:
                 index = int(os.pread(fd, len(_COUNTER % 0), 0))
@@ -357,10 +365,10 @@ def _close_claims(counter: str) -> None:
 
 
 def _call_share(function: Callable, runs: list, counter: str, topic: str, sweep_id: str,
-                report_seconds: float) -> list[str]:
+                report_seconds: float, max_takes: int | None = None) -> list[str]:
     """One worker's part of a short sweep (:data:`SHARE_ONCE_SECONDS`): the runs it
     takes from ``runs`` (:func:`_claimed` with the claims ``counter``: the next one no
-    other worker has taken, as soon as it has finished one), sent to the client in
+    other worker has taken, as soon as it has finished one, up to ``max_takes``), sent to the client in
     groups (:func:`_run_share`), as a dask event on ``topic`` (one message, with no
     reply awaited) that holds ``dict(sweep=sweep_id, lines=[...])``: a finished run is
     sent once ``report_seconds`` (:data:`REPORT_SECONDS`) have passed since the last
@@ -374,7 +382,7 @@ def _call_share(function: Callable, runs: list, counter: str, topic: str, sweep_
     def send(lines: list[str]) -> None:
         worker.log_event(topic, dict(sweep=sweep_id, lines=lines))
 
-    return _run_share(function, _claimed(runs, counter), send, report_seconds)
+    return _run_share(function, _claimed(runs, counter, max_takes), send, report_seconds)
 
 
 #: Short runs travel in batches: a dask task costs the engine 1-4 ms of CPU (more on a
@@ -396,9 +404,14 @@ MIN_TASK_SECONDS = 0.05
 
 #: A sweep on a local cluster predicted to take less than this many CPU seconds in all
 #: (the sum of its runs' ``cost`` times ``seconds_per_cost``) is given to the workers
-#: once: one task per worker, each holding every run, and each worker takes the next
-#: run no other worker has taken, longest first, as soon as it has finished one
-#: (:func:`_claimed`).  A task sent while a worker runs
+#: once (POSIX, where the workers can share a file lock; batched elsewhere,
+#: :data:`BATCH_SECONDS`): one task per worker, each holding every run, and each worker
+#: takes the next run no other worker has taken, longest first, as soon as it has
+#: finished one (:func:`_claimed`).  The runs a worker that died had taken and not
+#: sent (the one that killed it, the finished ones not yet sent) are run again once
+#: every task has ended, one task a run, each taking one run, so that a run that kills
+#: its worker again loses no other run with it; a run lost again is reported as failed
+#: (:data:`LOST_RUN`).  A task sent while a worker runs
 #: costs that worker and the scheduler several milliseconds of CPU (tens on a loaded
 #: machine), and a worker waits a round trip to the scheduler between two tasks:
 #: paper 1's Table 3 (0.6 s of runs) spent 0.16-0.21 s of CPU on 14-16 tasks at load
@@ -541,7 +554,9 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
         JSON-lines file of finished runs: runs already in it are not run again.
     workers : int, optional
         1: in this process, without dask.  N > 1: a ``LocalCluster`` of N processes
-        with one thread each.  Default: one per core (``os.cpu_count()``), or serial
+        with one thread each, which ignore SIGINT (a Ctrl-C interrupts this process
+        only; a cluster that has lost its workers all the same is replaced by a fresh
+        one).  Default: one per core (``os.cpu_count()``), or serial
         when the sweep predicts (``seconds_per_cost``) that its runs take less time
         than starting the workers would cost (:data:`CLUSTER_START_SECONDS`; the
         result's ``note`` says so); a cluster this process already runs is used
@@ -570,8 +585,9 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
     seconds_per_cost : float, optional
         The CPU seconds one unit of ``cost`` takes on one core, an estimate (of every
         run, without ``cost``): the sweep then predicts its length before any run, to
-        give a short sweep to the workers once (:data:`SHARE_ONCE_SECONDS`) and to run one
-        shorter than a cluster's start serially.  The results do not depend on it.
+        give a short sweep to a local cluster's workers once (:data:`SHARE_ONCE_SECONDS`;
+        POSIX, batched elsewhere) and to run one shorter than a cluster's start
+        serially.  The results do not depend on it.
 
     Returns
     -------
@@ -767,8 +783,26 @@ def dask_setup(worker) -> None:
     """Run by dask in each worker that preloads this module
     (``distributed.worker.preload``, as a local cluster's workers do: see
     :data:`LOCAL_CLUSTER_CONFIG`) once the worker has started: its imports' objects
-    out of the garbage collector's reach (:func:`_freeze_garbage_collector`)."""
+    out of the garbage collector's reach (:func:`_freeze_garbage_collector`), and, in
+    a local cluster's worker, SIGINT ignored (:func:`_ignore_interrupts`)."""
+    if SCRATCH_VARIABLE in os.environ:  # set for a local cluster's workers only
+        _ignore_interrupts()
     _freeze_garbage_collector()
+
+
+def _ignore_interrupts() -> None:
+    """SIGINT ignored in this process (a local cluster's worker).  Ctrl-C in a terminal
+    sends SIGINT to every process of the terminal's process group, and a local
+    cluster's workers are in that of the process that started them: a worker that took
+    it closed itself and its nanny, for good, and the next sweep in that process waited
+    forever for workers.  Only the process that runs the sweep is to see the Ctrl-C (a
+    ``KeyboardInterrupt``; it then stops the takes of the runs, :func:`_close_claims`);
+    the cluster stops its workers with their nanny's own message and SIGTERM.  Called
+    from the worker's main thread (its event loop), the one that may set handlers."""
+    import signal
+
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _warm_worker(warm: Callable) -> None:
@@ -910,9 +944,28 @@ def worker_command(scheduler: str = "tcp://host:8786", n_workers: int | None = N
 
 
 def _running(n_workers: int) -> bool:
-    """Whether this process already runs a local cluster of ``n_workers`` workers."""
+    """Whether this process already runs a local cluster of ``n_workers`` workers, with
+    its workers: each nanny running (one whose worker died and is being started again
+    is running; one that closed, as a worker stopped by a Ctrl-C closed it before its
+    workers ignored SIGINT, is not, and its worker would never come back)."""
+    from distributed.core import Status
+
     entry = _LOCAL.get(n_workers)
-    return entry is not None and entry["client"].status == "running"
+    if entry is None or entry["client"].status != "running":
+        return False
+    nannies = list(entry["cluster"].workers.values())
+    return len(nannies) == n_workers and all(nanny.status == Status.running for nanny in nannies)
+
+
+def _has_workers(entry: dict) -> bool:
+    """Whether a local cluster (an entry of ``_LOCAL``) has a worker left: a nanny
+    running.  A nanny whose worker died as it started again (a crashing run handed to
+    the new worker at once, before it had told its nanny it was up) closes for good,
+    and the cluster forgets it; many runs that kill their workers can so use up a
+    cluster's nannies."""
+    from distributed.core import Status
+
+    return any(nanny.status == Status.running for nanny in list(entry["cluster"].workers.values()))
 
 
 def _local_client(n_workers: int):
@@ -925,6 +978,8 @@ def _local_client(n_workers: int):
 
     if _running(n_workers):
         return _LOCAL[n_workers]
+    if n_workers in _LOCAL:  # a cluster that has lost its workers: a fresh one instead
+        _close_local_cluster(_LOCAL.pop(n_workers))
     # The workers' environment is set before they start (dask's nanny spawns them with
     # `pre-spawn-environ`; a variable it finds in this process's environment wins, which
     # is why the nanny puts the thread counts back in).
@@ -959,25 +1014,49 @@ def close_local_clusters() -> None:
     """Close the local clusters that sweeps started (done at exit anyway)."""
     while _LOCAL:
         _, entry = _LOCAL.popitem()
-        entry["client"].close()
-        entry["cluster"].close()
+        _close_local_cluster(entry)
+
+
+def _close_local_cluster(entry: dict) -> None:
+    """Close one local cluster (an entry of ``_LOCAL``) and remove its scratch folder;
+    a cluster that has lost its workers may fail to close cleanly, which is ignored."""
+    try:
+        with contextlib.suppress(Exception):
+            entry["client"].close()
+        with contextlib.suppress(Exception):
+            entry["cluster"].close()
+    finally:
         shutil.rmtree(entry["scratch"], ignore_errors=True)
 
 
-#: The error of a run whose worker was lost while it ran, twice (:func:`_run_shared_once`).
+#: The error of the runs not run when a local cluster lost all its workers (:func:`_has_workers`).
+CLUSTER_LOST = ("RuntimeError: the local cluster lost all its workers (runs that kill their worker, over and "
+                "over); the next sweep starts a fresh cluster, and a sweep resumed from its record runs it again")
+
+#: The error of a run whose worker was lost while it ran, or before it sent the run,
+#: twice (:func:`_run_shared_once`): in the first round and in the second, where each
+#: task takes one run.
 LOST_RUN = "RuntimeError: its worker was lost while it ran (twice); the run is run again when the sweep resumes"
 
 
-def _run_shared_once(client, function, todo, costs, n_workers, finished, bar, scratch) -> int:
+def _run_shared_once(client, function, todo, costs, n_workers, finished, bar, scratch,
+                     alive: Callable[[], bool] = lambda: True) -> int:
     """Run a short sweep (:data:`SHARE_ONCE_SECONDS`) as one task per worker, each
     taking the next run, longest first, as soon as it has finished one (:func:`_claimed`,
     a counter file in ``scratch``), and record each run as its event arrives; returns the
     number of tasks.
 
     A run whose worker was lost while it ran it (dask runs the task again elsewhere, and
-    that task finds the run claimed) is missing when every task has ended: the missing
-    runs get a second round of tasks, and a run missing again is reported as failed
-    (:data:`LOST_RUN`), so that a run that kills its worker does not stop the sweep."""
+    that task finds the run claimed), or that had finished there but was not yet sent
+    (:data:`REPORT_SECONDS`), is missing when every task has ended: the missing runs get
+    a second round, one task a run (each takes one run, so that a run that kills its
+    worker takes no other run with it), and a run missing again is reported as failed
+    (:data:`LOST_RUN`), so that a run that kills its worker does not stop the sweep.  A
+    task that dask gives up on (``KilledWorker``: its retries killed worker after worker,
+    as a task that takes run after crashing run does) ends with no lines, like a task
+    whose worker died: its runs are missing.  ``alive()`` says whether the cluster
+    still has a worker: one that has lost them all (:data:`CLUSTER_LOST`) ends the
+    sweep, its runs not yet run reported as failed, instead of waiting for ever."""
     runs, _ = _longest_first(todo, costs)
     pending = dict(runs)  # this sweep's runs not yet recorded, with their parameters as given
     # The events (each a group of lines) and the tasks' ends arrive on the client's own
@@ -1004,37 +1083,52 @@ def _run_shared_once(client, function, todo, costs, n_workers, finished, bar, sc
     try:
         for attempt in range(2):
             left = [(key, pending[key]) for key, _ in runs if key in pending]
-            if not left:
+            if not left or not alive():
                 break
-            tasks += _claims_round(client, function, left, min(n_workers, len(left)), take, arrivals,
+            # First round: one task a worker, each taking runs until none is left.  Second
+            # round (the runs lost): one task a run, each taking one.
+            n_tasks, max_takes = (min(n_workers, len(left)), None) if attempt == 0 else (len(left), 1)
+            tasks += _claims_round(client, function, left, n_tasks, take, arrivals,
                                    os.path.join(scratch, f"claims-{sweep_id}-{attempt}"), topic, sweep_id, attempt,
-                                   pending)
+                                   pending, max_takes, alive)
     finally:
         client.unsubscribe_topic(topic)
+    error = LOST_RUN if alive() else CLUSTER_LOST
     for key, params in list(pending.items()):
-        finished(key, Run(params, None, LOST_RUN), bar)
+        finished(key, Run(params, None, error), bar)
     return tasks
 
 
 def _claims_round(client, function, runs, n_tasks, take, arrivals, counter, topic, sweep_id, attempt,
-                  pending) -> int:
+                  pending, max_takes=None, alive: Callable[[], bool] = lambda: True) -> int:
     """One round of a short sweep: ``n_tasks`` tasks that take ``runs`` one by one with
-    the claims ``counter``, a file path (:func:`_call_share`).  The lines that arrive
-    are handed to ``take`` (which takes their runs out of ``pending``) until
-    ``pending`` is empty or every task has ended.  Returns ``n_tasks``."""
+    the claims ``counter``, a file path, each up to ``max_takes`` runs
+    (:func:`_call_share`).  The lines that arrive are handed to ``take`` (which takes
+    their runs out of ``pending``) until ``pending`` is empty or every task has ended
+    (a task dask gave up on, ``KilledWorker``, ended with no lines), or until the
+    cluster has no worker left (``alive()``, looked at each second that nothing
+    arrives).  Returns ``n_tasks``."""
+    from distributed import KilledWorker
+
     _open_claims(counter)
     try:
         # One message to the scheduler for all the tasks; each a key of its own, so that
         # a sweep run again at once is not handed the result of a task of the same runs
         # that the scheduler has not yet forgotten.
         futures = client.map(_call_share, [function] * n_tasks, [runs] * n_tasks, [counter] * n_tasks,
-                             [topic] * n_tasks, [sweep_id] * n_tasks, [REPORT_SECONDS] * n_tasks, pure=False,
+                             [topic] * n_tasks, [sweep_id] * n_tasks, [REPORT_SECONDS] * n_tasks,
+                             [max_takes] * n_tasks, pure=False,
                              key=[f"{topic}-{sweep_id}-{attempt}-{k}" for k in range(n_tasks)])
         for k, future in enumerate(futures):
             future.add_done_callback(lambda _, k=k: arrivals.put(("ended", k)))
         ended = 0
         while pending and ended < n_tasks:
-            what, item = arrivals.get()
+            try:
+                what, item = arrivals.get(timeout=1.0)
+            except queue.Empty:
+                if alive():
+                    continue
+                break  # no worker left to run the tasks: they would wait for ever
             if what == "lines":
                 if isinstance(item, dict) and item.get("sweep") == sweep_id:
                     for line in item["lines"]:
@@ -1044,7 +1138,13 @@ def _claims_round(client, function, runs, n_tasks, take, arrivals, counter, topi
                 # lost (or its error, raised here).  Once every run has come, the tasks
                 # still running are not waited for: they only have no run left to claim.
                 ended += 1
-                for line in futures[item].result():
+                try:
+                    lines = futures[item].result()
+                except KilledWorker:
+                    # Its retries died one after another (dask allows 3): its runs not
+                    # yet sent are missing, as with any lost worker.
+                    lines = []
+                for line in lines:
                     take(line)
     finally:
         _close_claims(counter)  # tasks still taking runs (an interrupted sweep) stop after their run
@@ -1076,7 +1176,7 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
         bar = _progress_bar(len(todo), progress, name.rsplit(".", 1)[-1])
         if share_once:
             return n_workers, _run_shared_once(client, function, todo, costs, n_workers, finished, bar,
-                                               entry["scratch"])
+                                               entry["scratch"], alive=lambda: _has_workers(entry))
         waiting, waiting_costs = _longest_first(todo, costs)
         cost_of = dict(zip((key for key, _ in todo), costs))
         rates: list[float] = []  # seconds per unit of cost of the runs finished so far

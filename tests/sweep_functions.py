@@ -98,3 +98,29 @@ def logged_square(x: int, delay: float, log: str) -> dict:
     with open(log, "a") as f:
         f.write(f"{x}\n")
     return dict(square=x * x)
+
+
+def square_or_die(x: int, delay: float = 0.0, die: bool = False) -> dict:
+    """``x * x`` after ``delay`` seconds of sleep, or, with ``die``, its process killed
+    every time, as a crash in compiled code would, after 0.2 s: a run that kills at once
+    the worker just started again for it can beat the worker's report to its nanny,
+    and dask then closes that nanny for good (the sweep then reports CLUSTER_LOST)."""
+    import os
+
+    if die:
+        time.sleep(0.2)
+        os._exit(1)
+    time.sleep(delay)
+    return dict(square=x * x)
+
+
+def tagged_square(x: int, delay: float, log: str, tag_file: str) -> dict:
+    """``x * x`` and the text of the file ``tag_file`` read as the run starts, after
+    ``delay`` seconds of sleep; a line ``tag x`` appended to ``log`` when done.  The tag
+    tells apart two sweeps of the same parameters that ran with different files."""
+    with open(tag_file) as f:
+        tag = f.read()
+    time.sleep(delay)
+    with open(log, "a") as f:
+        f.write(f"{tag} {x}\n")
+    return dict(square=x * x, tag=tag)

@@ -7,6 +7,7 @@ import signal
 import subprocess
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import pytest
@@ -17,7 +18,7 @@ from fracrock.sweep import (BATCH_SECONDS, MIN_TASK_SECONDS, Record, Run, ShortS
                             seed_for, sweep)
 from tests.sweep_functions import (blas_threads, busy, dask_setting, dies_once, environment_variable,
                                    fails_for_negative, frozen_objects, logged_square, noisy_mean,
-                                   slow_square)
+                                   slow_square, square_or_die, tagged_square)
 
 PARAMS = [dict(n=n, scale=s) for n in (10, 200, 3000) for s in (0.5, 2.0)]
 
@@ -235,6 +236,32 @@ def test_claims_give_each_run_to_one_taker_in_order(tmp_path):
     assert list(_claimed(runs, counter)) == runs
 
 
+def _take_all(runs, counter, start, taken):
+    start.wait()  # every taker at the counter before any takes
+    taken.put([key for key, _ in _claimed(runs, counter)])
+
+
+def test_claims_of_processes_at_once_give_each_run_to_one_taker(tmp_path):
+    """Four processes take from one claims counter at the same time, as fast as they
+    can: every run is taken exactly once.  Without the lock (flock patched out) two
+    processes read the same index and take the same run (hundreds of 8000 here)."""
+    import multiprocessing
+
+    runs = [(i, {}) for i in range(8000)]
+    counter = str(tmp_path / "claims")
+    _open_claims(counter)
+    context = multiprocessing.get_context("fork")  # a start of milliseconds: the takers only take
+    start, taken = context.Barrier(4), context.Queue()
+    takers = [context.Process(target=_take_all, args=(runs, counter, start, taken)) for _ in range(4)]
+    for taker in takers:
+        taker.start()
+    shares = [taken.get(timeout=60) for _ in takers]
+    for taker in takers:
+        taker.join(10)
+    assert all(share for share in shares), "a taker took nothing: they did not take at once"
+    assert sorted(key for share in shares for key in share) == list(range(len(runs)))
+
+
 def test_batches_are_sized_by_cpu_seconds_unless_a_run_mostly_waited():
     # A run that waited for a core (loaded machine): its CPU seconds; a run that slept: its wall seconds.
     assert _work_seconds(Run({}, {}, None, seconds=1.0, cpu_seconds=0.2)) == 0.2
@@ -365,11 +392,15 @@ def test_a_worker_free_takes_the_runs_left_while_another_runs_a_slow_one():
 def test_an_interrupted_sweep_leaves_no_runs_behind_on_the_workers(tmp_path, monkeypatch):
     """A sweep interrupted in this process (here: the first run that comes back raises,
     as a Ctrl-C would) stops its workers' takes: they end the runs in progress and take
-    no other, so that the next sweep on the cluster does not wait behind them; that
-    next sweep's results are its own.  Shares sent in advance would run all 10 runs."""
+    no other, so that the next sweep on the cluster does not wait behind them.  That
+    next sweep, started at once with the same parameters while the old runs still
+    finish and send their lines, returns its own runs: each reads a tag file as it
+    starts, changed between the two sweeps.  Shares sent in advance would run all 10
+    runs; a sweep that took the old sweep's lines would return "old" tags."""
     sweep(noisy_mean, [], workers=2)
-    log = tmp_path / "ran.txt"
-    params = [dict(x=x, delay=0.3, log=str(log)) for x in range(10)]
+    log, tag = tmp_path / "ran.txt", tmp_path / "tag.txt"
+    tag.write_text("old")
+    params = [dict(x=x, delay=0.3, log=str(log), tag_file=str(tag)) for x in range(10)]
 
     class Interrupted(Exception):
         pass
@@ -380,14 +411,18 @@ def test_an_interrupted_sweep_leaves_no_runs_behind_on_the_workers(tmp_path, mon
     with monkeypatch.context() as patch:
         patch.setattr(sweep_module, "_decode", interrupted)
         with pytest.raises(Interrupted):
-            sweep(logged_square, params, workers=2, seconds_per_cost=1e-3)
-    time.sleep(2.0)  # longer than the 10 runs would take on the 2 workers (1.5 s)
-    ran = log.read_text().split()
-    # The 2 runs that came back, the 2 in progress, and as many more as the workers
-    # started before this process had closed the takes (a loaded machine).
-    assert 2 <= len(ran) <= 6, ran
-    again = sweep(logged_square, [dict(p, delay=0.01) for p in params], workers=2, seconds_per_cost=1e-3)
+            sweep(tagged_square, params, workers=2, seconds_per_cost=1e-3)
+    tag.write_text("new")
+    again = sweep(tagged_square, params, workers=2, seconds_per_cost=1e-3)
     assert [r["square"] for r in again.results] == [x * x for x in range(10)]
+    assert [r["tag"] for r in again.results] == ["new"] * 10
+    # The old sweep ran the 2 runs that came back, the 2 in progress, and as many more
+    # as the workers started before this process had closed the takes (a loaded
+    # machine); the new sweep's tasks waited behind them, so they had all ended.
+    ran = log.read_text().split("\n")
+    old = [line for line in ran if line.startswith("old ")]
+    assert 2 <= len(old) <= 6, ran
+    assert sorted(int(line.split()[1]) for line in ran if line.startswith("new ")) == list(range(10))
 
 
 def test_a_run_whose_worker_dies_is_run_again_and_the_sweep_ends(tmp_path):
@@ -403,6 +438,82 @@ def test_a_run_whose_worker_dies_is_run_again_and_the_sweep_ends(tmp_path):
     assert not result.failed, result.failed
     assert [r["square"] for r in result.results] == [x * x for x in range(6)]
     assert result.tasks > 2  # a second round for the run lost with its worker
+
+
+def test_a_run_that_always_kills_its_worker_fails_alone():
+    """A slow run Z, a fast one Y and one X that kills its worker every time, on 2
+    workers: in the first round Y's worker takes X after it and dies with Y unsent,
+    so both go to the second round.  There each task takes one run, so that Y is not
+    lost with X again: only X fails (LOST_RUN)."""
+    sweep(noisy_mean, [], workers=2)
+    cost = dict(Z=3.0, Y=2.0, X=1.0)
+    params = [dict(x=0, delay=0.3), dict(x=1, delay=0.01), dict(x=2, die=True)]
+    names = "ZYX"
+    result = sweep(square_or_die, params, workers=2, cost=lambda p: cost[names[p["x"]]], seconds_per_cost=1e-3)
+    assert [run.error for run in result.runs] == [None, None, sweep_module.LOST_RUN], result.runs
+    assert result.results[:2] == [dict(square=0), dict(square=1)]
+
+
+def test_a_task_that_dask_gives_up_on_loses_its_runs_and_the_sweep_returns():
+    """A task whose retries die on worker after worker (many runs that kill their
+    worker: a retry takes the next crashing run) is given up by dask (KilledWorker)
+    after its allowed failures, 3 by default.  That task ends with no lines: its runs
+    are lost like the runs of any dead worker, the sweep returns, exactly the crashing
+    runs fail and the others are right.  The scheduler here allows no failure, so that
+    the first death gives a KilledWorker (a worker's death costs a restart of 1-2 s:
+    2 to 4 deaths instead of the 8 that 4 crashing runs take by default)."""
+    sweep(noisy_mean, [], workers=2)
+    client = sweep_module._LOCAL[2]["client"]
+
+    def allow(failures, dask_scheduler=None):
+        allowed, dask_scheduler.allowed_failures = dask_scheduler.allowed_failures, failures
+        return allowed
+
+    allowed = client.run_on_scheduler(allow, 0)
+    try:
+        params = [dict(x=x, die=x in (1, 2)) for x in range(4)]
+        result = sweep(square_or_die, params, workers=2, seconds_per_cost=1e-3)
+    finally:
+        client.run_on_scheduler(allow, allowed)
+    assert [run.ok for run in result.runs] == [True, False, False, True], result.runs
+    assert {run.error for run in result.failed} == {sweep_module.LOST_RUN}
+    assert [result.results[0], result.results[3]] == [dict(square=0), dict(square=9)]
+
+
+def test_local_workers_ignore_sigint_and_a_cluster_without_workers_is_replaced():
+    """Ctrl-C in a terminal sends SIGINT to the whole process group, the local workers
+    included: they ignore it (only this process sees the KeyboardInterrupt), and the
+    next sweep runs on them.  A cluster whose workers are gone all the same (here:
+    killed) is closed and a fresh one started, instead of a sweep waiting forever."""
+    import threading
+
+    sweep(noisy_mean, [], workers=2)
+    client = sweep_module._LOCAL[2]["client"]
+    client.wait_for_workers(2, timeout=60)  # a worker killed by a test before may still be starting
+    pids = sorted(client.run(os.getpid).values())
+    for pid in pids:
+        os.kill(pid, signal.SIGINT)
+    time.sleep(1.0)
+    assert sorted(client.run(os.getpid).values()) == pids  # the same processes, alive
+
+    def next_sweep(out):
+        with warnings.catch_warnings():  # a fresh cluster for a short sweep: as told
+            warnings.simplefilter("ignore", ShortSweepWarning)
+            out.append(sweep(slow_square, [dict(x=x, delay=0.01) for x in range(4)], workers=2,
+                             seconds_per_cost=1e-3))
+
+    # A nanny starts a killed worker again; one that has closed (as a worker stopped by
+    # SIGINT closed it) never does: that cluster is the one to replace.
+    cluster = sweep_module._LOCAL[2]["cluster"]
+    for nanny in list(cluster.workers.values()):
+        cluster.sync(nanny.close)
+    done = []
+    thread = threading.Thread(target=next_sweep, args=(done,), daemon=True)
+    thread.start()
+    thread.join(60)
+    assert done, "the next sweep hung on a cluster without workers"
+    assert [r["square"] for r in done[0].results] == [x * x for x in range(4)]
+    assert sweep_module._LOCAL[2]["client"] is not client
 
 
 def test_local_workers_preload_this_module_and_freeze_their_imports():
