@@ -368,8 +368,8 @@ def _call_share(function: Callable, runs: list, counter: str, topic: str, sweep_
                 report_seconds: float, max_takes: int | None = None) -> list[str]:
     """One worker's part of a short sweep (:data:`SHARE_ONCE_SECONDS`): the runs it
     takes from ``runs`` (:func:`_claimed` with the claims ``counter``: the next one no
-    other worker has taken, as soon as it has finished one, up to ``max_takes``), sent to the client in
-    groups (:func:`_run_share`), as a dask event on ``topic`` (one message, with no
+    other worker has taken, as soon as it has finished one, up to ``max_takes``), sent
+    to the client in groups (:func:`_run_share`), as a dask event on ``topic`` (one message, with no
     reply awaited) that holds ``dict(sweep=sweep_id, lines=[...])``: a finished run is
     sent once ``report_seconds`` (:data:`REPORT_SECONDS`) have passed since the last
     send, or with the next run to finish, whichever is later, and the last ones when no

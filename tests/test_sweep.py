@@ -482,9 +482,11 @@ def test_a_task_that_dask_gives_up_on_loses_its_runs_and_the_sweep_returns():
 
 def test_local_workers_ignore_sigint_and_a_cluster_without_workers_is_replaced():
     """Ctrl-C in a terminal sends SIGINT to the whole process group, the local workers
-    included: they ignore it (only this process sees the KeyboardInterrupt), and the
-    next sweep runs on them.  A cluster whose workers are gone all the same (here:
-    killed) is closed and a fresh one started, instead of a sweep waiting forever."""
+    included: they ignore it (only this process sees the KeyboardInterrupt).  A cluster
+    whose nannies have closed all the same (as a worker stopped by SIGINT closed its
+    nanny; here closed by hand while a sweep runs) never gets its workers back: the
+    sweep running then returns, its runs not run failed (CLUSTER_LOST), and the next sweep
+    starts a fresh cluster, instead of either waiting for ever."""
     import threading
 
     sweep(noisy_mean, [], workers=2)
@@ -496,20 +498,34 @@ def test_local_workers_ignore_sigint_and_a_cluster_without_workers_is_replaced()
     time.sleep(1.0)
     assert sorted(client.run(os.getpid).values()) == pids  # the same processes, alive
 
-    def next_sweep(out):
-        with warnings.catch_warnings():  # a fresh cluster for a short sweep: as told
-            warnings.simplefilter("ignore", ShortSweepWarning)
-            out.append(sweep(slow_square, [dict(x=x, delay=0.01) for x in range(4)], workers=2,
-                             seconds_per_cost=1e-3))
+    def in_a_thread(delay):
+        out = []
 
-    # A nanny starts a killed worker again; one that has closed (as a worker stopped by
-    # SIGINT closed it) never does: that cluster is the one to replace.
+        def run():
+            with warnings.catch_warnings():  # a fresh cluster for a short sweep: as told
+                warnings.simplefilter("ignore", ShortSweepWarning)
+                out.append(sweep(slow_square, [dict(x=x, delay=delay) for x in range(4)], workers=2,
+                                 seconds_per_cost=1e-3))
+
+        thread = threading.Thread(target=run, daemon=True)
+        thread.start()
+        return thread, out
+
+    thread, lost = in_a_thread(delay=2.0)
+    for _ in range(300):  # until its tasks run on the workers
+        if any(client.processing().values()):
+            break
+        time.sleep(0.1)
     cluster = sweep_module._LOCAL[2]["cluster"]
     for nanny in list(cluster.workers.values()):
         cluster.sync(nanny.close)
-    done = []
-    thread = threading.Thread(target=next_sweep, args=(done,), daemon=True)
-    thread.start()
+    thread.join(60)
+    assert lost, "the sweep hung on a cluster that lost its workers"
+    # A closing worker ends its run in progress (at most one each): the others were lost.
+    errors = [run.error for run in lost[0].runs]
+    assert set(errors) <= {None, sweep_module.CLUSTER_LOST} and errors.count(sweep_module.CLUSTER_LOST) >= 2, errors
+    assert all(run.result == dict(square=x * x) for x, run in enumerate(lost[0].runs) if run.ok)
+    thread, done = in_a_thread(delay=0.01)
     thread.join(60)
     assert done, "the next sweep hung on a cluster without workers"
     assert [r["square"] for r in done[0].results] == [x * x for x in range(4)]
