@@ -948,11 +948,13 @@ def _running(n_workers: int) -> bool:
     its workers: each nanny running (one whose worker died and is being started again
     is running; one that closed, as a worker stopped by a Ctrl-C closed it before its
     workers ignored SIGINT, is not, and its worker would never come back)."""
-    from distributed.core import Status
-
     entry = _LOCAL.get(n_workers)
     if entry is None or entry["client"].status != "running":
         return False
+    # Imported only here: a serial sweep in a process without a cluster asks too, and
+    # importing distributed costs it about 1 s of CPU where Python writes no bytecode.
+    from distributed.core import Status
+
     nannies = list(entry["cluster"].workers.values())
     return len(nannies) == n_workers and all(nanny.status == Status.running for nanny in nannies)
 

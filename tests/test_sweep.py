@@ -668,3 +668,24 @@ def test_worker_command_starts_workers_as_a_local_cluster_starts_them(tmp_path):
             if process is not None:
                 process.terminate()
                 process.wait(timeout=30)
+
+
+def test_a_serial_sweep_does_not_import_distributed():
+    """A sweep run in this process (one worker, or a short sweep predicted to finish
+    before a cluster could start) never needs dask: importing distributed costs about
+    1 s of CPU where Python writes no bytecode, more than paper 1's whole table.  In a
+    fresh interpreter, both serial paths leave distributed unimported."""
+    code = (
+        "import sys\n"
+        "from fracrock.sweep import sweep\n"
+        "from tests.sweep_functions import slow_square\n"
+        "params = [dict(x=x, delay=0.0) for x in range(3)]\n"
+        "one = sweep(slow_square, params, workers=1, seconds_per_cost=1e-3)\n"
+        "short = sweep(slow_square, params, seconds_per_cost=1e-3)\n"
+        "assert one.engine == short.engine == 'serial', (one.engine, short.engine)\n"
+        "assert [r['square'] for r in one.results] == [0, 1, 4], one.results\n"
+        "print('distributed' in sys.modules)\n")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120,
+                         cwd=Path(__file__).resolve().parents[1])
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "False"
