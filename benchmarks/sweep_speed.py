@@ -278,6 +278,14 @@ def report(label: str, serial: dict, r: dict, workers: int) -> None:
           f"runs side by side x{runs_cpu / total:.2f} the serial runs' CPU", flush=True)
     print(f"  engine CPU: this process (scheduler and client) {r['own']:.3f} s, the workers beyond their runs "
           f"{engine - r['own']:.3f} s", flush=True)
+    # Fresh processes on a virtual machine can differ by up to ~1.8x in the CPU the same
+    # runs take (measured: paper 1's 25 runs 1.2-2.35 s, quiet), which alone moves the
+    # ratio of two processes' wall times.  Scaled to equal work (the serial process's
+    # wall, as if its runs had cost what they cost in this one), the ratio is the
+    # engine's and the schedule's, not the processes' luck.
+    print(f"  wall speed-up this pair {serial['seconds'] / r['seconds']:.2f}x; at equal work "
+          f"(the serial wall x {runs_cpu / total:.2f}, the runs' CPU here / serially) "
+          f"{serial['seconds'] * runs_cpu / total / r['seconds']:.2f}x", flush=True)
     by_worker: dict = {}
     for c, wall, started, worker, _ in r["runs"]:
         by_worker.setdefault(worker, []).append((c, wall, started))
