@@ -48,6 +48,8 @@ import uuid
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, os.path.dirname(HERE))
 
+from sweep_speed import tree_cpu  # noqa: E402  (this folder is on sys.path when run as a script)
+
 
 def _takes(take) -> dict:
     """Call ``take()`` until it returns None; the wall and thread-CPU seconds of each call."""
@@ -119,20 +121,6 @@ def by_lock_and_variable(n: int, worker: int, folder: str, name: str) -> dict:
 
 WAYS = {"list": by_list, "claim files": by_claim_files, "flock counter": by_flock_counter,
         "dask Queue": by_queue, "dask Lock + Variable": by_lock_and_variable}
-
-
-def tree_cpu() -> float:
-    import psutil
-
-    me = psutil.Process()
-    total = 0.0
-    for p in [me] + me.children(recursive=True):
-        try:
-            t = p.cpu_times()
-            total += t.user + t.system
-        except psutil.NoSuchProcess:
-            pass
-    return total
 
 
 def measure(client, scratch: str, way: str, n: int) -> dict:

@@ -308,6 +308,18 @@ def _supernodes(n, parent, count, relax_cols, relax_zeros, relax_any):
 
 
 @njit(cache=True)
+def _pushed(rows, used, i):
+    """``rows`` with ``i`` written at ``used``: the same array, or one twice as long
+    (the first ``used`` entries copied) when it is full."""
+    if used == rows.shape[0]:
+        bigger = np.empty(2 * rows.shape[0], np.int64)
+        bigger[:used] = rows[:used]
+        rows = bigger
+    rows[used] = i
+    return rows
+
+
+@njit(cache=True)
 def _sort_in_place(a, begin, end):
     """``a[begin:end]`` sorted in place: by insertion where short (most supernodes have
     a few rows; numba's ``np.sort`` would allocate a copy for each), else by
@@ -351,11 +363,7 @@ def _structure(n, indptr, indices, first, sparent):
                 i = indices[p]
                 if i > last and mark[i] != s:
                     mark[i] = s
-                    if used == rows.shape[0]:
-                        bigger = np.empty(2 * rows.shape[0], np.int64)
-                        bigger[:used] = rows[:used]
-                        rows = bigger
-                    rows[used] = i
+                    rows = _pushed(rows, used, i)
                     used += 1
         c = head[s]
         while c != -1:
@@ -363,11 +371,7 @@ def _structure(n, indptr, indices, first, sparent):
                 i = rows[q]
                 if i > last and mark[i] != s:
                     mark[i] = s
-                    if used == rows.shape[0]:
-                        bigger = np.empty(2 * rows.shape[0], np.int64)
-                        bigger[:used] = rows[:used]
-                        rows = bigger
-                    rows[used] = i
+                    rows = _pushed(rows, used, i)
                     used += 1
             c = following[c]
         _sort_in_place(rows, begin, used)
