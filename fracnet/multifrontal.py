@@ -307,16 +307,21 @@ def _supernodes(n, parent, count, relax_cols, relax_zeros, relax_any):
     return final_first, final_parent
 
 
-@njit(cache=True)
-def _pushed(rows, used, i):
-    """``rows`` with ``i`` written at ``used``: the same array, or one twice as long
-    (the first ``used`` entries copied) when it is full."""
+@njit(cache=True, inline="always")  # on the symbolic pass's innermost loop: inlined, as written out
+def _gathered(rows, used, mark, s, last, i):
+    """``(rows, used)`` with row ``i`` added to supernode ``s``'s rows (those from
+    ``used`` on) if it lies below the supernode's last column ``last`` and is not there
+    yet (``mark[i] == s``); ``rows`` doubled first (its first ``used`` entries copied)
+    when full."""
+    if i <= last or mark[i] == s:
+        return rows, used
+    mark[i] = s
     if used == rows.shape[0]:
         bigger = np.empty(2 * rows.shape[0], np.int64)
         bigger[:used] = rows[:used]
         rows = bigger
     rows[used] = i
-    return rows
+    return rows, used + 1
 
 
 @njit(cache=True)
@@ -360,19 +365,11 @@ def _structure(n, indptr, indices, first, sparent):
         begin = used
         for j in range(f, last + 1):
             for p in range(indptr[j], indptr[j + 1]):
-                i = indices[p]
-                if i > last and mark[i] != s:
-                    mark[i] = s
-                    rows = _pushed(rows, used, i)
-                    used += 1
+                rows, used = _gathered(rows, used, mark, s, last, indices[p])
         c = head[s]
         while c != -1:
             for q in range(rptr[c], rptr[c + 1]):
-                i = rows[q]
-                if i > last and mark[i] != s:
-                    mark[i] = s
-                    rows = _pushed(rows, used, i)
-                    used += 1
+                rows, used = _gathered(rows, used, mark, s, last, rows[q])
             c = following[c]
         _sort_in_place(rows, begin, used)
         rptr[s + 1] = used

@@ -44,12 +44,7 @@ def test_backends_agree_on_a_dfn_system():
     sets = [fn.FractureSet(intensity=80, length=0.1)]
     net = fn.random_dfn(sets, (0, 1, 0, 1), seed=3)
     x = {}
-    solve_module = sys.modules["fracnet.solve"]
-    fixed, value, source = solve_module._boundary_arrays(net, {"left": 1.0, "right": 0.0}, None)
-    _, active = solve_module._system_nodes(net, fixed)
-    c = fn.laws.cubic_law_conductance(net.aperture, net.length, 1e-3, net.width)
-    A, b, free = solve_module.assemble(net, fixed, value, source, c, active)
-    A, b, _ = solve_module._without_isolated(net, fixed, value, source, A, b, free)
+    A, b, _ = reduced_system(net)
     assert A.shape[0] > 100
     for backend in INSTALLED:
         x[backend] = factorize(A, backend).solve(b)
