@@ -3,6 +3,8 @@
 Run:  python benchmarks/sweep_speed.py [--workers 1 2] [--repeats 2] [--skip-lab]
                                       [--tutorial05 [--full] [--paper-size-record FILE]]
                                       [--serial-heap (with --workers 1 ...)] [--skip-empty]
+      python benchmarks/sweep_speed.py --timeline --paper-size-record FILE [--workers 2]
+                                      [--against /work/main] [--repeats 2] [--fast]
 
 A local cluster's workers keep glibc's freed heap (``fracrock.sweep.WORKER_MALLOC``),
 a serial sweep runs with glibc's defaults: ``--serial-heap`` also runs the serial
@@ -27,6 +29,12 @@ the lab tests allocate almost nothing and do not change).
   single long runs that no sweep can share out), made by a first full run (add
   ``--full`` to time that full run too) or taken from ``--paper-size-record``; the
   printed tables must be identical;
+* with ``--timeline`` (alone), tutorial 05's calibration on the last ``--workers``
+  count under ``benchmarks/sweep_timeline.py``, optionally interleaved with another
+  checkout's (``--against``): the wall-clock events of its process and workers
+  (process start, imports, the cluster's start, warm-ups, each sweep and its runs per
+  worker with their idle gaps, the tutorial's serial work between the sweeps, the
+  cluster's close at exit), and the wall seconds by segment, min-max over repeats;
 * the engine's own cost: sweeps of 200 and 800 runs of a function that returns at once
   give the cost per run, scheduled as they run (batches) and given to the workers once
   (the runs taken as the workers get free, sent back in groups).
@@ -74,6 +82,7 @@ import heapq
 import json
 import os
 import resource
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -318,7 +327,18 @@ def main():
                         help="also run the serial configuration with the workers' allocator settings "
                         "(fracrock.sweep.WORKER_MALLOC) and give the speed-up against it too")
     parser.add_argument("--skip-empty", action="store_true", help="leave out the engine's cost per run")
+    parser.add_argument("--timeline", action="store_true",
+                        help="only tutorial 05's calibration on the last --workers count, with a wall-clock timeline "
+                        "of its process, cluster, warm-ups, runs and exit (needs --paper-size-record)")
+    parser.add_argument("--against", help="with --timeline: another checkout (e.g. /work/main) run interleaved")
+    parser.add_argument("--keep", help="with --timeline: a folder to keep each run's events and record file in")
     args = parser.parse_args()
+    if args.timeline:
+        if not args.paper_size_record:
+            parser.error("--timeline needs --paper-size-record FILE (a record holding tutorial 05's paper-size tests)")
+        print(f"{os.cpu_count()} cores; load average {os.getloadavg()[0]:.2f}")
+        timeline(args.workers[-1], args.paper_size_record, args.against, args.repeats, args.fast, args.keep)
+        return
     if args.serial_heap and args.workers[0] != 1:
         # The heap-kept configuration is the serial one (a process of its own with
         # WORKER_MALLOC); on a cluster those settings are the workers' already.
@@ -378,19 +398,35 @@ def main():
 
 
 # ------------------------------------------------------------------ tutorial 05
-def _run_tutorial05(workers: int, figures: str, fast: bool) -> tuple[float, float, str]:
+def _run_tutorial05(workers: int, figures: str, fast: bool, repo: str = REPO,
+                    timeline: str | None = None) -> tuple[float, float, str]:
     """Wall and CPU seconds (this process's children: the tutorial and its workers) of
     tutorial 05 on ``workers``, and its printed output less the lines that carry
-    timings or say how many tests ran now."""
+    timings or say how many tests ran now.  ``repo``: the checkout whose tutorial and
+    packages run (this one by default); ``timeline``: a file for the events of
+    ``benchmarks/sweep_timeline.py``, which then runs the tutorial (its end, as this
+    process sees it, is logged there too)."""
     # One numba thread in the serial run too, as in every worker: a fair 1-against-2.
     env = dict(os.environ, WORKERS=str(workers), FIGURES_DIR=figures, MPLBACKEND="Agg", FAST=str(int(fast)),
                NUMBA_NUM_THREADS="1", OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1",
-               PYTHONPATH=REPO + os.pathsep + os.environ.get("PYTHONPATH", ""))
+               PYTHONPATH=repo + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    command = [sys.executable, "05_bonded_disc_calibration.py"]
+    if timeline is not None:
+        from sweep_timeline import PATH_VARIABLE
+
+        # The probe (from this checkout) runs the tutorial and is preloaded by its workers,
+        # before the sweep's own preload.
+        env.update({PATH_VARIABLE: timeline, "DASK_DISTRIBUTED__WORKER__PRELOAD": '["sweep_timeline"]',
+                    "PYTHONPATH": repo + os.pathsep + HERE + os.pathsep + os.environ.get("PYTHONPATH", "")})
+        command = [sys.executable, os.path.join(HERE, "sweep_timeline.py"), "05_bonded_disc_calibration.py"]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
-    out = subprocess.run([sys.executable, "05_bonded_disc_calibration.py"], cwd=os.path.join(REPO, "tutorials"),
+    out = subprocess.run(command, cwd=os.path.join(repo, "tutorials"),
                          env=env, check=True, capture_output=True, text=True).stdout
     seconds = time.perf_counter() - t0
+    if timeline is not None:
+        with open(timeline, "a") as f:
+            f.write(json.dumps(dict(t=time.time(), what="exit seen by the benchmark", pid=0, cpu=0.0)) + "\n")
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime
     lines = [line for line in out.splitlines() if "tests run now" not in line and not line.endswith(" s")]
@@ -472,6 +508,145 @@ def tutorial05(worker_counts, fast: bool = False, full: bool = False, paper_size
         print(f"  quiet {workers} cores, from the serial run (tests' CPU {serial['runs_cpu']:.2f} s, the rest "
               f"{rest:.2f} s, {started}): critical paths {critical:.2f} s (<= {serial['cpu'] / critical:.2f}x), "
               f"this engine's schedules {quiet:.2f} s -> {serial['cpu'] / quiet:.2f}x", flush=True)
+
+
+# ------------------------------------------------------------------ tutorial 05's timeline
+def _read_events(path: str) -> list[dict]:
+    with open(path) as f:
+        return sorted((json.loads(line) for line in f), key=lambda e: e["t"])
+
+
+def timeline_report(events: list[dict], entries: list[dict], n_cores: int = 2) -> dict:
+    """Print where a run of the tutorial spent its wall-clock time (the events of
+    ``benchmarks/sweep_timeline.py`` and the record's runs), and return its segments
+    (wall seconds by name) for a summary over repeats."""
+    began = next(e for e in events if e["what"] == "process began")
+    t0, main_pid = began["t"], began["pid"]
+    workers = [e["pid"] for e in events if e["what"] == "worker process began"]
+    names = {main_pid: "main"} | {pid: f"worker {k + 1}" for k, pid in enumerate(workers)}
+    at = lambda what, pid=main_pid: [e for e in events if e["what"] == what and e["pid"] == pid]  # noqa: E731
+    print("  events (wall seconds since the tutorial's process began; CPU seconds of that process so far):")
+    for e in events:
+        if e["what"].startswith("sweep") and e["pid"] == main_pid:
+            pass  # printed below with their runs
+        label = names.get(e["pid"], "benchmark")
+        extra = {k: v for k, v in e.items() if k not in ("t", "cpu", "pid", "what")}
+        print(f"    {e['t'] - t0:8.2f}  {label:9s} {e['what']:30s} CPU {e['cpu']:7.2f}"
+              + (f"  {extra}" if extra else ""))
+    # Each worker's start, from the start's beginning (start_workers, or the first sweep's cluster).
+    start = next((e["t"] for e in events if e["what"] in ("start_workers begin", "local client begin")), t0)
+    for pid in workers:
+        phases = {e["what"]: e for e in events if e["pid"] == pid}
+        up, imported = phases["worker process began"], phases.get("worker imports done")
+        warm0, warm1 = phases.get("warm begin"), phases.get("warm end")
+        print(f"  {names[pid]}: process began {up['t'] - start:.2f} s after the start began, imports done "
+              + (f"{imported['t'] - up['t']:.2f} s later ({imported['cpu']:.2f} CPU s)" if imported else "?")
+              + (f", warm-up {warm0['t'] - start:.2f}-{warm1['t'] - start:.2f} s ({warm1['cpu'] - warm0['cpu']:.2f} "
+                 f"CPU s; {warm0['cpu'] - imported['cpu']:.2f} CPU s between imports and warm-up)"
+                 if warm0 and warm1 and imported else ""))
+    # The sweeps that ran runs: a record entry names the start of its sweep (time.time()).
+    begins, ends = at("sweep begin"), at("sweep end")
+    groups: dict = {}
+    for entry in entries:
+        groups.setdefault(entry["sweep"], []).append(entry)
+    segments: dict = {}
+    last = t0
+    serial_names = iter(("before the first sweep", "between the sweeps", "after the second sweep"))
+    for k, (stamp, runs) in enumerate(sorted(groups.items())):
+        begin = max((e for e in begins if e["t"] <= stamp + 1e-3), key=lambda e: e["t"])
+        end = min((e for e in ends if e["t"] >= begin["t"]), key=lambda e: e["t"])
+        segments[next(serial_names, f"serial {k}")] = begin["t"] - last
+        first = min(r["started"] for r in runs)
+        final = max(r["started"] + r["seconds"] for r in runs)
+        cpus = [r["cpu_seconds"] for r in runs]
+        critical = max(max(cpus), sum(cpus) / n_cores)
+        client = [e for e in events if e["what"].startswith("local client") and begin["t"] <= e["t"] <= end["t"]]
+        started_cluster = [e for e in client if e["what"] == "local client begin" and not e.get("running")]
+        warm_ends = [e["t"] for e in events if e["what"] == "warm end" and begin["t"] <= e["t"] <= end["t"]]
+        if started_cluster:
+            # The cluster's start (or, begun by start_workers, what was left of it) and
+            # the warm-up after it, as this sweep waited for them.
+            c0 = started_cluster[0]["t"]
+            c1 = min(e["t"] for e in client if e["what"] == "local client end" and e["t"] >= c0)
+            warm = max(max(warm_ends, default=c1) - c1, 0.0)
+            segments[f"sweep {k + 1}: waiting for the cluster"] = c1 - c0
+            segments[f"sweep {k + 1}: warm-up"] = warm
+            segments[f"sweep {k + 1}: before its first run, the rest"] = first - begin["t"] - (c1 - c0) - warm
+        else:
+            segments[f"sweep {k + 1}: before its first run"] = first - begin["t"]
+        segments[f"sweep {k + 1}: runs"] = final - first
+        segments[f"sweep {k + 1}: after its last run"] = end["t"] - final
+        print(f"  sweep {k + 1}: {len(runs)} runs from {first - t0:.2f} to {final - t0:.2f} s ({final - first:.2f} s; "
+              f"critical path of these runs' CPU on {n_cores} cores {critical:.2f} s, longest {max(cpus):.2f} s, "
+              f"sum {sum(cpus):.2f} s); began {begin['t'] - t0:.2f}, ended {end['t'] - t0:.2f}")
+        for pid in sorted({r["worker"] for r in runs}):
+            mine = sorted((r for r in runs if r["worker"] == pid), key=lambda r: r["started"])
+            gaps = [b["started"] - (a["started"] + a["seconds"]) for a, b in zip(mine, mine[1:])]
+            busy = sum(r["seconds"] for r in mine)
+            print(f"    {names.get(pid, pid)}: {len(mine)} runs, CPU {sum(r['cpu_seconds'] for r in mine):.2f} s, "
+                  f"wall {busy:.2f} s; idle {mine[0]['started'] - first:.2f} s after the sweep's first run began, "
+                  f"{sum(gaps):.3f} s in gaps (largest {max(gaps, default=0):.3f}), "
+                  f"{final - (mine[-1]['started'] + mine[-1]['seconds']):.2f} s at the end")
+        last = end["t"]
+    script_end = at("script end")
+    close_begin, close_end = at("cluster close begin"), at("cluster close end")
+    exit_seen = [e["t"] for e in events if e["what"] == "exit seen by the benchmark"]
+    segments[next(serial_names, "after the sweeps")] = (script_end[0]["t"] if script_end else last) - last
+    if close_begin and close_end and script_end:
+        segments["exit: before the cluster's close"] = close_begin[0]["t"] - script_end[0]["t"]
+        segments["exit: the cluster's close"] = close_end[0]["t"] - close_begin[0]["t"]
+        if exit_seen:
+            segments["exit: after the close"] = exit_seen[0] - close_end[0]["t"]
+    elif script_end and exit_seen:
+        segments["exit"] = exit_seen[0] - script_end[0]["t"]
+    total = (exit_seen[0] if exit_seen else events[-1]["t"]) - t0
+    print("  wall by segment: " + ", ".join(f"{k} {v:.2f}" for k, v in segments.items())
+          + f"; total {total:.2f} s (segments {sum(segments.values()):.2f})", flush=True)
+    segments["total"] = total
+    return segments
+
+
+def timeline(workers: int, paper_size_record: str, against: str | None, repeats: int, fast: bool,
+             keep: str | None = None) -> None:
+    """Tutorial 05's calibration on ``workers`` with the timeline probe, this checkout
+    and ``against`` (another checkout, e.g. main) interleaved, ``repeats`` times; the
+    events and record files are kept in ``keep`` if given."""
+    with open(paper_size_record) as f:
+        paper_size = [json.loads(line) for line in f]
+    paper_size = [run for run in paper_size if "fast" not in run["params"]]
+    if len(paper_size) != 4:
+        raise RuntimeError(f"expected tutorial 05's 4 paper-size tests in {paper_size_record}, found {len(paper_size)}")
+    repos = [("this checkout", REPO)] + ([("against " + against, against)] if against else [])
+    summary: dict = {}
+    reference = None
+    for repeat in range(repeats):
+        for label, repo in repos:
+            with tempfile.TemporaryDirectory() as figures:
+                with open(os.path.join(figures, "05_lab_runs.jsonl"), "w") as f:
+                    f.writelines(json.dumps(run, sort_keys=True) + "\n" for run in paper_size)
+                events_path = os.path.join(figures, "timeline.jsonl")
+                load = os.getloadavg()[0]
+                seconds, cpu, table = _run_tutorial05(workers, figures, fast, repo=repo, timeline=events_path)
+                entries = _record(figures)[len(paper_size):]
+                events = _read_events(events_path)
+                if keep is not None:  # the events and runs, to look at again
+                    name = f"{'this' if repo == REPO else 'against'}-{repeat + 1}"
+                    os.makedirs(keep, exist_ok=True)
+                    shutil.copy(events_path, os.path.join(keep, f"{name}-events.jsonl"))
+                    shutil.copy(os.path.join(figures, "05_lab_runs.jsonl"), os.path.join(keep, f"{name}-runs.jsonl"))
+            reference = reference or table
+            runs_cpu = sum(e["cpu_seconds"] for e in entries)
+            print(f"tutorial 05 calibration, {label}, workers {workers}, repeat {repeat + 1}: wall {seconds:.2f} s, "
+                  f"all processes' CPU {cpu:.2f} s (runs {runs_cpu:.2f} s, the rest {cpu - runs_cpu:.2f} s), "
+                  f"load {load:.1f} -> {os.getloadavg()[0]:.1f}, "
+                  + ("same output" if table == reference else "OUTPUT DIFFERS"), flush=True)
+            segments = timeline_report(events, entries)
+            summary.setdefault(label, []).append(dict(segments, cpu=cpu, rest=cpu - runs_cpu))
+    print("summary (min-max over repeats; wall s by segment, CPU s):")
+    for label, rows in summary.items():
+        keys = list(dict.fromkeys(k for row in rows for k in row))
+        print(f"  {label}: " + ", ".join(
+            f"{k} {min(r.get(k, 0) for r in rows):.2f}-{max(r.get(k, 0) for r in rows):.2f}" for k in keys))
 
 
 if __name__ == "__main__":
