@@ -9,7 +9,8 @@ calibration's lab tests, an orthogonal design of injections).  :func:`sweep` run
 * ``workers=N`` runs them on a ``distributed.LocalCluster`` of ``N`` single-threaded
   worker processes (default: one per core), started by the first such sweep and kept
   for the next ones until the process exits (:func:`close_local_clusters` closes it
-  sooner);
+  sooner); :func:`start_workers` begins that start in the background, so that the
+  workers import and warm up while the script imports and sets up;
 * ``scheduler="tcp://host:8786"`` joins a running cluster (started by hand with
   ``dask scheduler`` / ``dask worker``, or by dask-jobqueue on SLURM or PBS).  Its
   workers are started as their owner chose: to give them what a local cluster's
@@ -74,7 +75,8 @@ from typing import Callable, Iterable, Mapping
 
 import numpy as np
 
-__all__ = ["Run", "SweepResult", "Record", "sweep", "seed_for", "run_key", "close_local_clusters", "worker_command",
+__all__ = ["Run", "SweepResult", "Record", "sweep", "seed_for", "run_key", "start_workers", "close_local_clusters",
+           "worker_command",
            "LOCAL_CLUSTER_CONFIG", "WORKER_ENVIRONMENT", "WORKER_MALLOC", "BATCH_SECONDS",
            "MIN_TASK_SECONDS", "SHARE_ONCE_SECONDS", "REPORT_SECONDS", "CLUSTER_START_SECONDS",
            "ShortSweepWarning"]
@@ -559,8 +561,8 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
         one).  Default: one per core (``os.cpu_count()``), or serial
         when the sweep predicts (``seconds_per_cost``) that its runs take less time
         than starting the workers would cost (:data:`CLUSTER_START_SECONDS`; the
-        result's ``note`` says so); a cluster this process already runs is used
-        whatever the prediction.
+        result's ``note`` says so); a cluster this process already runs, or is
+        starting (:func:`start_workers`), is used whatever the prediction.
     scheduler : str, optional
         Address of a running dask scheduler to use instead of a local cluster.
     progress : bool, optional
@@ -616,7 +618,7 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
         raise ValueError(f"seconds_per_cost must be a positive number of seconds, got {seconds_per_cost!r}")
     predicted = sum(costs) * seconds_per_cost if seconds_per_cost is not None else None
     note = ""
-    if scheduler is None and predicted is not None and todo and not _running(n_workers):
+    if scheduler is None and predicted is not None and todo and not (_running(n_workers) or n_workers in _STARTING):
         if _serial_is_sooner(predicted, n_workers):
             why = (f"{len(todo)} runs predicted at {predicted:.2g} s of CPU in all: starting {n_workers} worker "
                    f"processes (about {CLUSTER_START_SECONDS:g} s) pays back only on runs of "
@@ -805,10 +807,16 @@ def _ignore_interrupts() -> None:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _warm_worker(warm: Callable) -> None:
-    """A sweep's ``warm`` in a worker, and the objects it made (kernels, caches) out of
-    the garbage collector's reach (:func:`_freeze_garbage_collector`).  Sent by name,
-    it also imports this module in a worker that did not preload it."""
+def _warm_worker(warm: Callable | str) -> None:
+    """A sweep's ``warm`` in a worker (a function, or its dotted name, imported here),
+    and the objects it made (kernels, caches) out of the garbage collector's reach
+    (:func:`_freeze_garbage_collector`).  Sent by name, it also imports this module in
+    a worker that did not preload it."""
+    if isinstance(warm, str):
+        import importlib
+
+        module, _, attribute = warm.rpartition(".")
+        warm = getattr(importlib.import_module(module), attribute)
     warm()
     _freeze_garbage_collector()
 
@@ -823,6 +831,7 @@ SCRATCH_VARIABLE = "FRACROCK_SWEEP_SCRATCH"
 #: kept for the next sweeps of this process (a tutorial runs many small sweeps, and a
 #: cluster takes seconds to start), closed when the process exits.
 _LOCAL = {}
+_LOCAL_LOCK = threading.RLock()
 
 
 #: The dask configuration a local cluster is started with (``dask.config.set`` while it
@@ -971,7 +980,22 @@ def _has_workers(entry: dict) -> bool:
 
 
 def _local_client(n_workers: int):
-    """A client of this process's local cluster of ``n_workers`` processes."""
+    """This process's local cluster of ``n_workers`` processes (an entry of ``_LOCAL``:
+    its cluster, client, warm-ups done and scratch folder), started now unless it runs
+    already; one being started in the background (:func:`start_workers`) is waited for."""
+    _await_start(n_workers)
+    return _local_cluster(n_workers)
+
+
+def _local_cluster(n_workers: int):
+    """:func:`_local_client`'s cluster, without waiting for a start in the background
+    (which itself calls this); one thread at a time (a sweep and a start in the
+    background), so that no two clusters of the same size are started at once."""
+    with _LOCAL_LOCK:
+        return _local_cluster_unlocked(n_workers)
+
+
+def _local_cluster_unlocked(n_workers: int):
     import atexit
     import logging
 
@@ -1013,7 +1037,12 @@ def _local_client(n_workers: int):
 
 
 def close_local_clusters() -> None:
-    """Close the local clusters that sweeps started (done at exit anyway)."""
+    """Close the local clusters that sweeps and :func:`start_workers` started (done at
+    exit anyway); a start in the background is waited for first, so that its workers
+    are closed too."""
+    for n_workers in list(_STARTING):
+        with contextlib.suppress(Exception):  # a start that failed left nothing to close
+            _await_start(n_workers)
     while _LOCAL:
         _, entry = _LOCAL.popitem()
         _close_local_cluster(entry)
@@ -1029,6 +1058,92 @@ def _close_local_cluster(entry: dict) -> None:
             entry["cluster"].close()
     finally:
         shutil.rmtree(entry["scratch"], ignore_errors=True)
+
+
+#: Local clusters being started in the background (:func:`start_workers`), by worker
+#: count: the thread that starts one, the start it waits for first (an earlier call's)
+#: and the error it ended with (``None``: none, or not ended yet).
+_STARTING: dict = {}
+_STARTING_LOCK = threading.Lock()
+
+
+def start_workers(workers: int | None = None, warm: Callable | str | None = None) -> bool:
+    """Begin starting the local cluster of ``workers`` processes (default one per core)
+    that this process's next sweeps on that many workers will use, and return at once:
+    its workers start (and run ``warm``) while this process goes on with its own work
+    (imports, a first set-up), and the first sweep that needs them waits for what is
+    left of their start.  Returns whether a start began: not for ``workers=1`` (a
+    serial sweep needs none), so that a script can call it with the worker count it will
+    sweep on, whatever it is.
+
+    ``warm`` is the sweep's ``warm`` (run once in every worker, see :func:`sweep`; the
+    sweep then does not run it again), or its dotted name (``"dem.lab.run.warm_kernels"``):
+    a name lets this process start the workers before it has imported the package that
+    holds it (the workers import it; a name that does not import is the first sweep's
+    error).  An error of the start (no free port, a worker that died at birth) is
+    raised by the first sweep that waits for it.
+
+    The workers spawn on a thread of this process, and while they spawn (a few
+    milliseconds a worker) dask's nanny writes their variables
+    (:data:`WORKER_ENVIRONMENT`, :data:`WORKER_MALLOC`) into ``os.environ`` and the
+    main script's ``__file__`` is hidden (see :func:`_worker_start`), as whenever a
+    worker is started again after a crash: a subprocess this process starts at that
+    instant inherits them.  Call it at the top of a script, before the imports it
+    overlaps."""
+    if workers is not None and (isinstance(workers, bool) or int(workers) != workers or workers < 1):
+        raise ValueError(f"workers must be a positive integer, got {workers!r}")
+    if warm is not None and not callable(warm) and not (isinstance(warm, str) and "." in warm.strip(".")):
+        raise ValueError(f"warm must be a function or its dotted name ('package.module.function'), got {warm!r}")
+    n_workers = int(workers) if workers is not None else (os.cpu_count() or 1)
+    if n_workers == 1:
+        return False
+    with _STARTING_LOCK:
+        job = dict(before=_STARTING.get(n_workers), error=None)
+        job["thread"] = threading.Thread(target=_start_in_background, args=(n_workers, warm, job),
+                                         name=f"fracrock-start-{n_workers}-workers")
+        _STARTING[n_workers] = job
+        # Not a daemon: a process that ends before the start does waits for it (at
+        # exit, before the cluster's close), so that no worker is left behind.
+        job["thread"].start()
+    return True
+
+
+def _start_in_background(n_workers: int, warm, job: dict) -> None:
+    """The thread of :func:`start_workers`: the cluster (after an earlier call's start,
+    whatever it ended with), then ``warm`` in its workers; an error is kept in ``job``
+    for :func:`_await_start`."""
+    try:
+        if job["before"] is not None:
+            job["before"]["thread"].join()
+            job["before"] = None
+        entry = _local_cluster(n_workers)
+        if warm is not None:
+            _warm_workers(entry, warm)
+    except BaseException as error:  # noqa: BLE001 - raised by the sweep that waits for it
+        job["error"] = error
+
+
+def _await_start(n_workers: int) -> None:
+    """Wait for the start in the background of a local cluster of ``n_workers``
+    (:func:`start_workers`), if one was begun; raise its error."""
+    job = _STARTING.get(n_workers)
+    if job is None:
+        return
+    job["thread"].join()
+    with _STARTING_LOCK:
+        if _STARTING.get(n_workers) is job:  # not a later call's start (which waits for this one)
+            del _STARTING[n_workers]
+    if job["error"] is not None:
+        raise job["error"]
+
+
+def _warm_workers(entry: dict, warm: Callable | str) -> None:
+    """``warm`` (a function or its dotted name) once in every worker of a cluster (an
+    entry of ``_LOCAL``, or of a cluster given by address), unless done before."""
+    name = warm if isinstance(warm, str) else _name(warm)
+    if name not in entry["warmed"]:
+        entry["client"].run(_warm_worker, warm)
+        entry["warmed"].add(name)
 
 
 #: The error of the runs not run when a local cluster lost all its workers (:func:`_has_workers`).
@@ -1169,10 +1284,8 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
     client = entry["client"]
     bar = None
     try:
-        if warm is not None and _name(warm) not in entry["warmed"]:
-            # Once per worker process (an empty sweep warms a cluster up).
-            client.run(_warm_worker, warm)
-            entry["warmed"].add(_name(warm))
+        if warm is not None:
+            _warm_workers(entry, warm)  # once per worker process (an empty sweep warms a cluster up)
         if not todo:
             return n_workers, 0
         bar = _progress_bar(len(todo), progress, name.rsplit(".", 1)[-1])

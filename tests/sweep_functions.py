@@ -124,3 +124,13 @@ def tagged_square(x: int, delay: float, log: str, tag_file: str) -> dict:
     with open(log, "a") as f:
         f.write(f"{tag} {x}\n")
     return dict(square=x * x, tag=tag)
+
+
+def logged_warm() -> None:
+    """A sweep's warm-up that appends the pid of the process that runs it to the file
+    named by $FRACROCK_TEST_WARM_LOG (set before the workers start): how many times
+    each worker was warmed."""
+    import os
+
+    with open(os.environ["FRACROCK_TEST_WARM_LOG"], "a") as f:
+        f.write(f"{os.getpid()}\n")

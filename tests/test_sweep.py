@@ -689,3 +689,48 @@ def test_a_serial_sweep_does_not_import_distributed():
                          cwd=Path(__file__).resolve().parents[1])
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "False"
+
+
+def test_workers_started_in_the_background_are_waited_for_warmed_once_and_used(tmp_path, monkeypatch):
+    """start_workers returns before the cluster exists (the workers start while the
+    script goes on); the next sweep on that many workers waits for them, uses that
+    cluster rather than running serially or warning (its runs predicted shorter than a
+    cluster's start), and does not warm its workers again: the warm-up, given by name,
+    ran once in each worker.  The results are the serial ones."""
+    sweep_module.close_local_clusters()
+    log = tmp_path / "warm.log"
+    monkeypatch.setenv("FRACROCK_TEST_WARM_LOG", str(log))
+    assert sweep_module.start_workers(2, warm="tests.sweep_functions.logged_warm")
+    assert 2 not in sweep_module._LOCAL  # still starting: spawning a worker takes a second or more
+    from tests.sweep_functions import logged_warm
+
+    serial = sweep(noisy_mean, PARAMS, workers=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ShortSweepWarning)
+        result = sweep(noisy_mean, PARAMS, workers=2, warm=logged_warm, seconds_per_cost=1e-6)
+    assert result.engine == "dask.distributed" and result.results == serial.results
+    warmed = log.read_text().split()
+    assert len(warmed) == 2 and len(set(warmed)) == 2, warmed  # each worker once, not again by the sweep
+    workers = sweep_module._LOCAL[2]["client"].run(os.getpid)
+    assert sorted(warmed) == sorted(str(pid) for pid in workers.values())
+    assert {run.worker for run in result.runs} <= set(workers.values())
+
+
+def test_a_background_start_that_fails_is_the_next_sweeps_error():
+    """A warm-up named by a module that does not import fails in the workers, in the
+    background: the next sweep raises that error (and the one after runs)."""
+    sweep_module.close_local_clusters()
+    assert sweep_module.start_workers(2, warm="tests.no_such_module.warm")
+    with pytest.raises(ModuleNotFoundError, match="tests.no_such_module"):
+        sweep(noisy_mean, PARAMS[:2], workers=2)
+    assert sweep(noisy_mean, PARAMS[:2], workers=2).results == sweep(noisy_mean, PARAMS[:2], workers=1).results
+
+
+def test_start_workers_bad_arguments():
+    assert sweep_module.start_workers(1) is False  # a serial sweep needs no workers
+    assert not sweep_module._STARTING
+    with pytest.raises(ValueError, match="workers must be a positive integer"):
+        sweep_module.start_workers(0)
+    with pytest.raises(ValueError, match="warm must be a function or its dotted name"):
+        sweep_module.start_workers(2, warm="warm_kernels")
+

@@ -35,10 +35,19 @@
 # as the first cell of a fresh kernel.
 
 # %%
+import os
+
+from fracrock.sweep import start_workers
+
+WORKERS = int(os.environ.get("WORKERS", "1"))
+# With WORKERS=2 or more, the worker processes start now, in the background: they
+# import the lab and load its numba kernels while this notebook imports the rest and
+# sets up, and the first sweep waits only for what is left of their start.  (With
+# WORKERS=1 this does nothing.)
+start_workers(WORKERS, warm="dem.lab.run.warm_kernels")
+
 import numpy as np
 import matplotlib.pyplot as plt
-
-import os
 
 from dem.lab.calibration import calibrate
 from dem.lab import lab_sweep
@@ -47,7 +56,6 @@ from dem.export import draw_discs
 from tutorial_tools import FAST, comparison_table, figure_path
 
 record = figure_path("05_lab_runs.jsonl")   # finished tests, one JSON line each
-WORKERS = int(os.environ.get("WORKERS", "1"))
 counts = dict(run=0, resumed=0)
 # One packing per seed for every trial below (genesis at the Table 2 modulus): the
 # sweeps then show what the parameters do, not how packings differ.
