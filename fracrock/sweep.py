@@ -1156,6 +1156,14 @@ CLUSTER_LOST = ("RuntimeError: the local cluster lost all its workers (runs that
 LOST_RUN = "RuntimeError: its worker was lost while it ran (twice); the run is run again when the sweep resumes"
 
 
+#: The error of the runs of a task that dask gave up on (``KilledWorker``), scheduled as
+#: the sweep runs (:data:`BATCH_SECONDS`): its worker died each time the task ran
+#: (``distributed.scheduler.allowed-failures`` + 1 times), as when one of its runs
+#: crashes its process.
+KILLED_TASK = ("RuntimeError: its worker died each time dask ran its task (a run of that task kills its worker "
+               "process?); the run is run again when the sweep resumes")
+
+
 def _run_shared_once(client, function, todo, costs, n_workers, finished, bar, scratch,
                      alive: Callable[[], bool] = lambda: True) -> int:
     """Run a short sweep (:data:`SHARE_ONCE_SECONDS`) as one task per worker, each
@@ -1273,8 +1281,14 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
     """Submit every run to a dask cluster, the costliest first, and record each as it
     completes; returns the number of workers used and of tasks submitted.  With
     ``share_once`` (a short sweep on a local cluster), one task per worker, each taking
-    the next run as it gets free (:func:`_run_shared_once`)."""
-    from distributed import Client, as_completed
+    the next run as it gets free (:func:`_run_shared_once`).
+
+    Scheduled as it runs (batches), a task that dask gives up on (``KilledWorker``)
+    fails its runs (:data:`KILLED_TASK`) and the others go on, and on a local cluster
+    that has lost every worker (:func:`_has_workers`, looked at each second that no
+    task ends) the sweep returns, the runs not run failed (:data:`CLUSTER_LOST`),
+    instead of waiting for ever."""
+    from distributed import Client, KilledWorker
 
     if scheduler is None:
         entry = _local_client(n_workers)
@@ -1295,8 +1309,13 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
         waiting, waiting_costs = _longest_first(todo, costs)
         cost_of = dict(zip((key for key, _ in todo), costs))
         rates: list[float] = []  # seconds per unit of cost of the runs finished so far
-        futures = {}
+        futures = {}  # the tasks in flight: their runs, {key: params}
+        done: queue.SimpleQueue = queue.SimpleQueue()  # the tasks that ended, as they end
         submitted = [0]
+        if scheduler is None:
+            alive = functools.partial(_has_workers, entry)
+        else:
+            alive = lambda: True  # noqa: E731 - a running cluster's workers come and go as its owner decides
 
         def submit(size):
             batch, waiting[:size], waiting_costs[:size] = waiting[:size], [], []
@@ -1304,18 +1323,39 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
             # A key of its own (see _run_shared_once), named after its runs for the dashboard.
             task = f"runs-{hashlib.sha1(''.join(keys).encode()).hexdigest()}-{uuid.uuid4().hex[:8]}"
             future = client.submit(_call_batch, function, [params for _, params in batch], key=task, pure=False)
-            futures[future] = keys
+            futures[future] = dict(batch)
+            future.add_done_callback(done.put)  # on the client's thread
             submitted[0] += 1
-            return future
 
         # Two tasks per worker in flight: one running, one ready to go.
-        in_flight = as_completed([submit(1) for _ in range(min(len(waiting), 2 * n_workers))])
-        for future in in_flight:
-            for key, run in zip(futures.pop(future), future.result()):
-                rates.append(_work_seconds(run) / cost_of[key])
+        for _ in range(min(len(waiting), 2 * n_workers)):
+            submit(1)
+        while futures:
+            try:
+                future = done.get(timeout=1.0)
+            except queue.Empty:
+                if alive():
+                    continue
+                break  # no worker left to run the tasks in flight: they would wait for ever
+            batch = futures.pop(future)
+            try:
+                ran = future.result()
+            except KilledWorker:
+                # dask gave the task up: its retries killed worker after worker (a run
+                # that crashes its process, 3 times by default).  Its runs fail, the
+                # others go on, as on the path of a short sweep.
+                ran = [Run(params, None, KILLED_TASK) for params in batch.values()]
+            for key, run in zip(batch, ran):
+                if run.error != KILLED_TASK:  # a run that came back: its seconds size the next batches
+                    rates.append(_work_seconds(run) / cost_of[key])
                 finished(key, run, bar)
             if waiting:
-                in_flight.add(submit(_batch_size(rates, waiting_costs, n_workers)))
+                submit(_batch_size(rates, waiting_costs, n_workers))
+        # Left only when the cluster has lost every worker (CLUSTER_LOST): the runs in
+        # flight and those never sent.
+        lost = [item for batch in futures.values() for item in batch.items()] + waiting
+        for key, params in lost:
+            finished(key, Run(params, None, CLUSTER_LOST), bar)
     finally:
         if bar is not None:
             bar.close()

@@ -734,3 +734,58 @@ def test_start_workers_bad_arguments():
     with pytest.raises(ValueError, match="warm must be a function or its dotted name"):
         sweep_module.start_workers(2, warm="warm_kernels")
 
+
+def test_a_batched_sweep_on_a_cluster_that_lost_its_workers_returns():
+    """A sweep scheduled as it runs (no prediction: batches) on a local cluster whose
+    nannies all close while it runs: it returns, the runs not run failed
+    (CLUSTER_LOST), instead of waiting for ever for the tasks in flight; the next sweep
+    starts a fresh cluster."""
+    import threading
+
+    sweep(noisy_mean, [], workers=2)
+    client = sweep_module._LOCAL[2]["client"]
+    client.wait_for_workers(2, timeout=60)  # a worker killed by a test before may still be starting
+    out = []
+    params = [dict(x=x, delay=2.0) for x in range(6)]
+    thread = threading.Thread(target=lambda: out.append(sweep(slow_square, params, workers=2)), daemon=True)
+    thread.start()
+    for _ in range(300):  # until its tasks run on the workers
+        if any(client.processing().values()):
+            break
+        time.sleep(0.1)
+    cluster = sweep_module._LOCAL[2]["cluster"]
+    for nanny in list(cluster.workers.values()):
+        cluster.sync(nanny.close)
+    thread.join(60)
+    assert out, "the batched sweep hung on a cluster that lost its workers"
+    errors = [run.error for run in out[0].runs]
+    # A closing worker ends its run in progress (at most one each): the others were lost.
+    assert set(errors) <= {None, sweep_module.CLUSTER_LOST} and errors.count(sweep_module.CLUSTER_LOST) >= 4, errors
+    assert all(run.result == dict(square=x * x) for x, run in enumerate(out[0].runs) if run.ok)
+    again = sweep(slow_square, [dict(x=x, delay=0.0) for x in range(4)], workers=2)
+    assert [r["square"] for r in again.results] == [x * x for x in range(4)]
+    assert sweep_module._LOCAL[2]["client"] is not client
+
+
+def test_a_batched_task_that_dask_gives_up_on_fails_its_runs_and_the_sweep_goes_on():
+    """Scheduled as it runs (batches), a run that kills its worker every time: dask
+    gives its task up (KilledWorker, here at the first death) and the sweep reports
+    that task's runs failed (KILLED_TASK) and returns the others, instead of raising."""
+    sweep(noisy_mean, [], workers=2)
+    client = sweep_module._LOCAL[2]["client"]
+    client.wait_for_workers(2, timeout=60)
+
+    def allow(failures, dask_scheduler=None):
+        allowed, dask_scheduler.allowed_failures = dask_scheduler.allowed_failures, failures
+        return allowed
+
+    allowed = client.run_on_scheduler(allow, 0)
+    try:
+        params = [dict(x=x, die=x == 1) for x in range(4)]
+        result = sweep(square_or_die, params, workers=2)
+    finally:
+        client.run_on_scheduler(allow, allowed)
+    assert result.tasks >= 2
+    assert [run.ok for run in result.runs] == [True, False, True, True], result.runs
+    assert result.runs[1].error == sweep_module.KILLED_TASK
+    assert [result.results[k] for k in (0, 2, 3)] == [dict(square=0), dict(square=4), dict(square=9)]
