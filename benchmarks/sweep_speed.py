@@ -600,9 +600,12 @@ def timeline_report(events: list[dict], entries: list[dict], n_cores: int = 2) -
     elif script_end and exit_seen:
         segments["exit"] = exit_seen[0] - script_end[0]["t"]
     total = (exit_seen[0] if exit_seen else events[-1]["t"]) - t0
+    first_run = min(e["started"] for e in entries) - t0 if entries else float("nan")
     print("  wall by segment: " + ", ".join(f"{k} {v:.2f}" for k, v in segments.items())
-          + f"; total {total:.2f} s (segments {sum(segments.values()):.2f})", flush=True)
+          + f"; total {total:.2f} s (segments {sum(segments.values()):.2f}); the first run began at "
+          f"{first_run:.2f} s", flush=True)
     segments["total"] = total
+    segments["first run began"] = first_run
     return segments
 
 

@@ -31,11 +31,12 @@ PATH_VARIABLE = "FRACROCK_TIMELINE"
 
 def process_began(pid: int | None = None) -> float:
     """When process ``pid`` (this one by default) began, seconds since the epoch (to a
-    clock tick, 10 ms): ``/proc/PID/stat``'s start time after boot plus the boot time."""
+    clock tick, 10 ms): ``/proc/PID/stat``'s start time after boot plus the boot time,
+    taken from the clock since boot (``/proc/stat``'s ``btime`` is whole seconds, off
+    by up to one)."""
     with open(f"/proc/{pid or os.getpid()}/stat") as f:
         ticks = int(f.read().rsplit(")", 1)[1].split()[19])  # field 22: starttime
-    with open("/proc/stat") as f:
-        boot = next(int(line.split()[1]) for line in f if line.startswith("btime"))
+    boot = time.time() - time.clock_gettime(time.CLOCK_BOOTTIME)
     return boot + ticks / os.sysconf("SC_CLK_TCK")
 
 

@@ -1157,9 +1157,9 @@ LOST_RUN = "RuntimeError: its worker was lost while it ran (twice); the run is r
 
 
 #: The error of the runs of a task that dask gave up on (``KilledWorker``), scheduled as
-#: the sweep runs (:data:`BATCH_SECONDS`): its worker died each time the task ran
-#: (``distributed.scheduler.allowed-failures`` + 1 times), as when one of its runs
-#: crashes its process.
+#: the sweep runs (:data:`BATCH_SECONDS`): its worker died each time the task ran or
+#: waited there (``distributed.scheduler.allowed-failures`` + 1 times), as when one of
+#: its runs crashes its process (or, unluckily, the run of a task beside it did).
 KILLED_TASK = ("RuntimeError: its worker died each time dask ran its task (a run of that task kills its worker "
                "process?); the run is run again when the sweep resumes")
 

@@ -770,7 +770,10 @@ def test_a_batched_sweep_on_a_cluster_that_lost_its_workers_returns():
 def test_a_batched_task_that_dask_gives_up_on_fails_its_runs_and_the_sweep_goes_on():
     """Scheduled as it runs (batches), a run that kills its worker every time: dask
     gives its task up (KilledWorker, here at the first death) and the sweep reports
-    that task's runs failed (KILLED_TASK) and returns the others, instead of raising."""
+    that task's runs failed (KILLED_TASK) and returns the others, instead of raising.
+    With no failure allowed, a task that waited on the same worker when it died is
+    given up too (dask had handed both tasks to that worker): such a run fails alike,
+    never with a wrong result."""
     sweep(noisy_mean, [], workers=2)
     client = sweep_module._LOCAL[2]["client"]
     client.wait_for_workers(2, timeout=60)
@@ -786,6 +789,7 @@ def test_a_batched_task_that_dask_gives_up_on_fails_its_runs_and_the_sweep_goes_
     finally:
         client.run_on_scheduler(allow, allowed)
     assert result.tasks >= 2
-    assert [run.ok for run in result.runs] == [True, False, True, True], result.runs
     assert result.runs[1].error == sweep_module.KILLED_TASK
-    assert [result.results[k] for k in (0, 2, 3)] == [dict(square=0), dict(square=4), dict(square=9)]
+    assert all(run.error == sweep_module.KILLED_TASK for run in result.failed), result.failed
+    assert all(run.result == dict(square=x * x) for x, run in enumerate(result.runs) if run.ok)
+    assert sum(run.ok for run in result.runs) >= 2, result.runs  # the other worker's runs came back
