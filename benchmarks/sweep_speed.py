@@ -527,8 +527,6 @@ def timeline_report(events: list[dict], entries: list[dict], n_cores: int = 2) -
     at = lambda what, pid=main_pid: [e for e in events if e["what"] == what and e["pid"] == pid]  # noqa: E731
     print("  events (wall seconds since the tutorial's process began; CPU seconds of that process so far):")
     for e in events:
-        if e["what"].startswith("sweep") and e["pid"] == main_pid:
-            pass  # printed below with their runs
         label = names.get(e["pid"], "benchmark")
         extra = {k: v for k, v in e.items() if k not in ("t", "cpu", "pid", "what")}
         print(f"    {e['t'] - t0:8.2f}  {label:9s} {e['what']:30s} CPU {e['cpu']:7.2f}"
