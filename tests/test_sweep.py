@@ -689,3 +689,107 @@ def test_a_serial_sweep_does_not_import_distributed():
                          cwd=Path(__file__).resolve().parents[1])
     assert out.returncode == 0, out.stderr
     assert out.stdout.strip() == "False"
+
+
+def test_workers_started_in_the_background_are_waited_for_warmed_once_and_used(tmp_path, monkeypatch):
+    """start_workers returns before the cluster exists (the workers start while the
+    script goes on); the next sweep on that many workers waits for them, uses that
+    cluster rather than running serially or warning (its runs predicted shorter than a
+    cluster's start), and does not warm its workers again: the warm-up, given by name,
+    ran once in each worker.  The results are the serial ones."""
+    sweep_module.close_local_clusters()
+    log = tmp_path / "warm.log"
+    monkeypatch.setenv("FRACROCK_TEST_WARM_LOG", str(log))
+    assert sweep_module.start_workers(2, warm="tests.sweep_functions.logged_warm")
+    assert 2 not in sweep_module._LOCAL  # still starting: spawning a worker takes a second or more
+    from tests.sweep_functions import logged_warm
+
+    serial = sweep(noisy_mean, PARAMS, workers=1)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", ShortSweepWarning)
+        result = sweep(noisy_mean, PARAMS, workers=2, warm=logged_warm, seconds_per_cost=1e-6)
+    assert result.engine == "dask.distributed" and result.results == serial.results
+    warmed = log.read_text().split()
+    assert len(warmed) == 2 and len(set(warmed)) == 2, warmed  # each worker once, not again by the sweep
+    workers = sweep_module._LOCAL[2]["client"].run(os.getpid)
+    assert sorted(warmed) == sorted(str(pid) for pid in workers.values())
+    assert {run.worker for run in result.runs} <= set(workers.values())
+
+
+def test_a_background_start_that_fails_is_the_next_sweeps_error():
+    """A warm-up named by a module that does not import fails in the workers, in the
+    background: the next sweep raises that error (and the one after runs)."""
+    sweep_module.close_local_clusters()
+    assert sweep_module.start_workers(2, warm="tests.no_such_module.warm")
+    with pytest.raises(ModuleNotFoundError, match="tests.no_such_module"):
+        sweep(noisy_mean, PARAMS[:2], workers=2)
+    assert sweep(noisy_mean, PARAMS[:2], workers=2).results == sweep(noisy_mean, PARAMS[:2], workers=1).results
+
+
+def test_start_workers_bad_arguments():
+    assert sweep_module.start_workers(1) is False  # a serial sweep needs no workers
+    assert not sweep_module._STARTING
+    with pytest.raises(ValueError, match="workers must be a positive integer"):
+        sweep_module.start_workers(0)
+    with pytest.raises(ValueError, match="warm must be a function or its dotted name"):
+        sweep_module.start_workers(2, warm="warm_kernels")
+
+
+def test_a_batched_sweep_on_a_cluster_that_lost_its_workers_returns():
+    """A sweep scheduled as it runs (no prediction: batches) on a local cluster whose
+    nannies all close while it runs: it returns, the runs not run failed
+    (CLUSTER_LOST), instead of waiting for ever for the tasks in flight; the next sweep
+    starts a fresh cluster."""
+    import threading
+
+    sweep(noisy_mean, [], workers=2)
+    client = sweep_module._LOCAL[2]["client"]
+    client.wait_for_workers(2, timeout=60)  # a worker killed by a test before may still be starting
+    out = []
+    params = [dict(x=x, delay=2.0) for x in range(6)]
+    thread = threading.Thread(target=lambda: out.append(sweep(slow_square, params, workers=2)), daemon=True)
+    thread.start()
+    for _ in range(300):  # until its tasks run on the workers
+        if any(client.processing().values()):
+            break
+        time.sleep(0.1)
+    cluster = sweep_module._LOCAL[2]["cluster"]
+    for nanny in list(cluster.workers.values()):
+        cluster.sync(nanny.close)
+    thread.join(60)
+    assert out, "the batched sweep hung on a cluster that lost its workers"
+    errors = [run.error for run in out[0].runs]
+    # A closing worker ends its run in progress (at most one each): the others were lost.
+    assert set(errors) <= {None, sweep_module.CLUSTER_LOST} and errors.count(sweep_module.CLUSTER_LOST) >= 4, errors
+    assert all(run.result == dict(square=x * x) for x, run in enumerate(out[0].runs) if run.ok)
+    again = sweep(slow_square, [dict(x=x, delay=0.0) for x in range(4)], workers=2)
+    assert [r["square"] for r in again.results] == [x * x for x in range(4)]
+    assert sweep_module._LOCAL[2]["client"] is not client
+
+
+def test_a_batched_task_that_dask_gives_up_on_fails_its_runs_and_the_sweep_goes_on():
+    """Scheduled as it runs (batches), a run that kills its worker every time: dask
+    gives its task up (KilledWorker, here at the first death) and the sweep reports
+    that task's runs failed (KILLED_TASK) and returns the others, instead of raising.
+    With no failure allowed, a task that waited on the same worker when it died is
+    given up too (dask had handed both tasks to that worker): such a run fails alike,
+    never with a wrong result."""
+    sweep(noisy_mean, [], workers=2)
+    client = sweep_module._LOCAL[2]["client"]
+    client.wait_for_workers(2, timeout=60)
+
+    def allow(failures, dask_scheduler=None):
+        allowed, dask_scheduler.allowed_failures = dask_scheduler.allowed_failures, failures
+        return allowed
+
+    allowed = client.run_on_scheduler(allow, 0)
+    try:
+        params = [dict(x=x, die=x == 1) for x in range(4)]
+        result = sweep(square_or_die, params, workers=2)
+    finally:
+        client.run_on_scheduler(allow, allowed)
+    assert result.tasks >= 2
+    assert result.runs[1].error == sweep_module.KILLED_TASK
+    assert all(run.error == sweep_module.KILLED_TASK for run in result.failed), result.failed
+    assert all(run.result == dict(square=x * x) for x, run in enumerate(result.runs) if run.ok)
+    assert sum(run.ok for run in result.runs) >= 2, result.runs  # the other worker's runs came back
