@@ -84,17 +84,21 @@ def paper2_table2(fast: bool = False, workers=None, scheduler=None, out=None):
 
 
 def orthogonal_design(fast: bool = False, n: int | None = None, workers=None, scheduler=None, record=None,
-                      time_scale: float = 100.0, propagation_time_scale: float | None = None):
+                      time_scale: float = 100.0, propagation_time_scale: float | None = None,
+                      fluid_lag: bool = False):
     """Paper 2's Table 4 run through :func:`dem.lab.injection.injection_sweep`: all 25
     runs (fast: :data:`FAST_RUNS`, on 300 discs), at ``time_scale`` S, with
-    ``propagation_time_scale`` S' while the fracture grows if given
-    (:func:`~dem.lab.injection.injection_test`).  Returns (rows of TABLE4, results, sweep)."""
+    ``propagation_time_scale`` S' while the fracture grows if given, with the fluid lag
+    behind fresh cracks if ``fluid_lag`` (:func:`~dem.lab.injection.injection_test`).
+    Returns (rows of TABLE4, results, sweep)."""
     from .lab.injection import FAST_DISCS, injection_sweep
 
     rows = [row for row in TABLE4 if not fast or row[0] in FAST_RUNS]
     # S' only in the runs' parameters when given: the records of runs at S throughout
     # keep their keys.
     extra = {} if propagation_time_scale is None else dict(propagation_time_scale=float(propagation_time_scale))
+    if fluid_lag:
+        extra["fluid_lag"] = True
     jobs = [dict(s1=ratio * s2 * 1e6, s2=s2 * 1e6, pore_pressure=p0 * 1e6, tensile_strength=st * 1e6,
                  n=FAST_DISCS if fast else n, time_scale=time_scale, **extra)
             for _, ratio, s2, st, p0, _ in rows]

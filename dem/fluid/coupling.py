@@ -106,16 +106,45 @@ class PoreFluid:
         Pa, in every domain at the start (default: the far-field pressure).
     well : Well, optional
     scheme : {"implicit", "explicit"}
+    fluid_lag : bool
+        The fluid lags behind a fresh crack (default False: it does not).  A bond that
+        breaks opens its pipe only by the opening *since it broke*: ``a0 + (gap -
+        gap_at_break)``, not ``a0 + gap``, and its two pores merge only once that
+        opening reaches :attr:`~dem.fluid.domains.PipeAperture.reach`.
+
+        Why it is an option.  On paper 2's metre-sized discs a bond breaks at a gap of
+        0.6-2.8 mm (measured on the base run: the elastic stretch of the bond and its
+        discs at the bond's strength, ``~ sigma_b (r_i + r_j) / E_b``, lumped at one
+        contact).  Without the lag that stretch becomes a channel the moment the bond
+        breaks: a pipe of ~1.2 mm whose cubic-law fill time for the pore behind it is
+        ~1e-7 s of the model's time, so the well's pressure is in the new crack at the
+        next flow step (the well's pressure drops 1.7 % there).  A real crack opens from
+        zero at its tip and the fluid front lags behind it (Garagash and Detournay,
+        "The tip region of a fluid-driven fracture in an elastic medium", J. Appl.
+        Mech. 2000).  With the lag, the aperture is continuous across the break (``a0``
+        just before under ``bonded_tension="closed"``, ``a0`` just after): the stretch
+        the bond held is no channel, as it was none while the bond held, and the pore
+        behind fills through its pipes at the rate the cubic law gives the crack's
+        actual opening.  The gap at break is read at the first flow step after the bond
+        breaks (:meth:`advance` with ``flow_on_crack`` takes one at once); bonds broken
+        before this fluid was made count from zero, as without the lag.  The default
+        stays without the lag: the measurements are in ``benchmarks/injection_lag.py``.
     """
 
     def __init__(self, sim, aperture: PipeAperture, fluid: Fluid = WATER, far_field_pressure: float = 0.0,
-                 initial_pressure: float | None = None, well: Well | None = None, scheme: str = "implicit"):
+                 initial_pressure: float | None = None, well: Well | None = None, scheme: str = "implicit",
+                 fluid_lag: bool = False):
         if scheme not in SCHEMES:
             raise ValueError(f"scheme must be one of {SCHEMES}, got {scheme!r}")
         if not np.isfinite(far_field_pressure) or far_field_pressure < 0:
             raise ValueError(f"far_field_pressure must be a non-negative pressure (Pa), got {far_field_pressure!r}")
         self.sim, self.aperture, self.fluid, self.scheme, self.well = sim, aperture, fluid, scheme, well
         self.far_field_pressure = float(far_field_pressure)
+        self.fluid_lag = bool(fluid_lag)
+        # The fluid lag's bookkeeping: which bonds held at the last flow step, and the gap
+        # (m) each broken bond broke at (0 for bonds broken before: they count from zero).
+        self._intact_seen = np.array(sim.intact, dtype=bool)
+        self._break_gap = np.zeros(len(self._intact_seen))
         p0 = self.far_field_pressure if initial_pressure is None else float(initial_pressure)
         if not np.isfinite(p0) or p0 < 0:
             raise ValueError(f"initial_pressure must be a non-negative pressure (Pa), got {initial_pressure!r}")
@@ -141,8 +170,10 @@ class PoreFluid:
     # --- the network ---------------------------------------------------------------
     def _build(self, previous: PoreNetwork | None = None) -> PoreNetwork:
         well = self.well
+        lag = getattr(self, "fluid_lag", False)  # (a PoreFluid pickled before the option: none)
         pores = pore_network(self.sim, self.aperture,
-                             merge_circle=None if well is None else (well.centre, well.radius), previous=previous)
+                             merge_circle=None if well is None else (well.centre, well.radius), previous=previous,
+                             break_gap=self._break_gap if lag else None)
         if pores.extra["reused"]:
             return pores
         pores.extra["well"] = -1
@@ -238,6 +269,8 @@ class PoreFluid:
         self._since_flow = 0.0
         old = self.pores
         old_fixed, old_value = self._fixed_mask(), self._fixed_values()
+        if getattr(self, "fluid_lag", False):
+            self._note_breaks()
         self.pores = self._build(previous=old)
         if not self.pores.extra["reused"]:  # same faces: every domain keeps its fluid
             self.content = self._carry_over(old, old_fixed, old_value)
@@ -256,6 +289,21 @@ class PoreFluid:
         self.steps += 1
         self._cracks_at_flow = self.sim.n_cracks
         self.apply_forces()
+
+    def _note_breaks(self) -> None:
+        """Record the gap (m, at least 0) at which every bond broken since the last
+        flow step broke (the fluid lag, see the class docstring)."""
+        intact = np.asarray(self.sim.intact, dtype=bool)
+        if len(intact) != len(self._intact_seen):  # bonds added: they start intact
+            grown = np.ones(len(intact), dtype=bool)
+            grown[:len(self._intact_seen)] = self._intact_seen
+            self._intact_seen = grown
+            self._break_gap = np.concatenate([self._break_gap, np.zeros(len(intact) - len(self._break_gap))])
+        newly = self._intact_seen & ~intact
+        if newly.any():
+            opening = self.sim.bond_openings()["opening"]
+            self._break_gap[newly] = np.maximum(opening[newly], 0.0)
+        self._intact_seen = intact.copy()
 
     def advance(self, steps: int, servos=(), couple_every: int = 5, flow_every: int = 50, servo_every: int = 25,
                 on_step=None, flow_on_crack: bool = False):

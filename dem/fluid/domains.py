@@ -150,7 +150,7 @@ class PipeAperture:
         return np.minimum(np.where(normal_force > 0, squeezed, self.a0 + gap), self.a_max)
 
 
-def contact_graph(sim, aperture: PipeAperture, triangles=None, previous_pairs=None):
+def contact_graph(sim, aperture: PipeAperture, triangles=None, previous_pairs=None, break_gap=None):
     """The edges of the contact graph and their state.
 
     Returns ``pairs`` (k, 2) with ``i < j``: touching pairs, intact bonds, broken bonds
@@ -161,6 +161,13 @@ def contact_graph(sim, aperture: PipeAperture, triangles=None, previous_pairs=No
     pair carries (contact spring plus bond, compression positive; 0 for a pair apart);
     ``gap`` (k,) m, ``|x_j - x_i| - r_i - r_j`` (negative when overlapping); ``bonded``
     (k,) whether an intact bond joins them.
+
+    ``break_gap`` (one per bond of ``sim.bond_pairs``, m, >= 0), optional: the gap each
+    broken bond's discs stood apart by when it broke (the fluid lag of
+    :class:`~dem.fluid.coupling.PoreFluid`).  Given, a broken bond's ``gap`` is its
+    opening *since it broke*, ``|x_j - x_i| - r_i - r_j - break_gap``: that is what its
+    pipe opens by (``a0 + gap``) and what must reach :attr:`PipeAperture.reach` before
+    its two pores merge.  Intact bonds and other contacts are not changed.
 
     Why a contact that parts stays an edge: the aperture law is continuous, ``a0`` when
     two discs just touch and ``a0 + gap`` once they part, so two discs a micrometre
@@ -191,6 +198,8 @@ def contact_graph(sim, aperture: PipeAperture, triangles=None, previous_pairs=No
     if len(sim.bond_pairs):
         bp = np.sort(np.asarray(sim.bond_pairs, dtype=np.int64), axis=1)
         gap = np.hypot(*(x[bp[:, 1]] - x[bp[:, 0]]).T) - radius[bp[:, 0]] - radius[bp[:, 1]]
+        if break_gap is not None:
+            gap = gap - np.where(sim.intact, 0.0, _checked_break_gap(break_gap, len(bp)))
         broken_close = ~sim.intact & (gap < reach)
         keys.append(bp[broken_close, 0] * n + bp[broken_close, 1])
         forces.append(np.zeros(int(broken_close.sum())))
@@ -210,8 +219,23 @@ def contact_graph(sim, aperture: PipeAperture, triangles=None, previous_pairs=No
     normal_force = np.bincount(inverse, forces, minlength=len(unique))
     pairs = np.column_stack([unique // n, unique % n]).astype(np.int64)
     gap = np.hypot(*(x[pairs[:, 1]] - x[pairs[:, 0]]).T) - radius[pairs[:, 0]] - radius[pairs[:, 1]]
+    if break_gap is not None and len(sim.bond_pairs):
+        # A broken bond's opening counts from the gap it broke at (see above).
+        broken = ~sim.intact
+        keys_broken = bp[broken, 0] * n + bp[broken, 1]
+        where = np.searchsorted(unique, keys_broken)
+        hit = (where < len(unique)) & (unique[np.minimum(where, len(unique) - 1)] == keys_broken)
+        gap[where[hit]] -= np.asarray(break_gap, dtype=float)[broken][hit]
     bonded = np.isin(unique, bonded_keys)
     return pairs, normal_force, gap, bonded
+
+
+def _checked_break_gap(break_gap, n_bonds) -> np.ndarray:
+    break_gap = np.asarray(break_gap, dtype=float)
+    if break_gap.shape != (n_bonds,) or not np.all(np.isfinite(break_gap) & (break_gap >= 0)):
+        raise ValueError(f"break_gap must hold one non-negative gap (m) per bond ({n_bonds}), "
+                         f"got shape {break_gap.shape}")
+    return break_gap
 
 
 def regular_triangulation(x, radius) -> np.ndarray:
@@ -313,7 +337,8 @@ def _edge_keys(tri, n):
     return keys
 
 
-def pore_network(sim, aperture: PipeAperture, merge_circle=None, previous: PoreNetwork | None = None) -> PoreNetwork:
+def pore_network(sim, aperture: PipeAperture, merge_circle=None, previous: PoreNetwork | None = None,
+                 break_gap=None) -> PoreNetwork:
     """Build the domains and pipes of ``sim``'s current contact graph.
 
     Parameters
@@ -330,18 +355,21 @@ def pore_network(sim, aperture: PipeAperture, merge_circle=None, previous: PoreN
         of its triangles has turned inside out, the faces are the same: its triangles
         and domains are kept and only volumes and apertures are updated
         (``extra["reused"]`` is then True).  Cheaper, and the same answer.
+    break_gap : (bonds,) m, optional
+        The gap each broken bond broke at: its pipe opens by the opening since
+        (:func:`contact_graph`; the fluid lag of :class:`~dem.fluid.coupling.PoreFluid`).
     """
     x, radius = sim.x, sim.radius
     n = len(x)
     held = previous.contact_pairs if previous is not None and previous.n_discs == n else None
     if held is not None:
-        pairs, normal_force, gap, bonded = contact_graph(sim, aperture, previous.triangles, held)
+        pairs, normal_force, gap, bonded = contact_graph(sim, aperture, previous.triangles, held, break_gap)
         if np.array_equal(previous.contact_pairs, pairs):
             reused = _same_faces(previous, sim, aperture, normal_force, gap, bonded)
             if reused is not None:
                 return reused
     tri = regular_triangulation(x, radius)
-    pairs, normal_force, gap, bonded = contact_graph(sim, aperture, tri, held)
+    pairs, normal_force, gap, bonded = contact_graph(sim, aperture, tri, held, break_gap)
     m = len(tri)
     keys = _edge_keys(tri, n)
     contact_keys = pairs[:, 0] * n + pairs[:, 1]

@@ -554,7 +554,8 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
                    fluid: Fluid = WATER, time_scale: float = 100.0, fluid_stiffness_scale: float | None = None,
                    scheme: str = "implicit", records: int = 200, couple_every: int = 5, flow_every: int = 50,
                    keep: bool = False, progress: bool = False, monitor=None, checkpoint=None,
-                   checkpoint_every: int = 10, propagation_time_scale: float | None = None) -> InjectionResult:
+                   checkpoint_every: int = 10, propagation_time_scale: float | None = None,
+                   fluid_lag: bool = False) -> InjectionResult:
     """Hydraulic fracturing by injection at a constant rate (see the module docstring).
 
     Parameters
@@ -607,6 +608,10 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         growth alone.  The steps per record stay those of S, so the records in the
         window are S / S' times closer in field time and the run writes more than
         ``records`` of them.  Default None: ``time_scale`` throughout.
+    fluid_lag : bool
+        A broken bond's pipe opens by its opening since it broke, not by the stretch it
+        broke at (:class:`~dem.fluid.coupling.PoreFluid`'s ``fluid_lag``).  Default
+        False; measured in ``benchmarks/injection_lag.py``.
     """
     t_start = _time.perf_counter()
     for name, value in (("s1", s1), ("s2", s2), ("pore_pressure", pore_pressure)):
@@ -627,7 +632,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
     # friction, pickled with the simulation) must not resume under this one.
     key = repr((PROCEDURE_VERSION, material, size, n, s1, s2, pore_pressure, tensile_strength, rate, injection_time,
                 seed, well_radius, pipes, fluid, time_scale, fluid_stiffness_scale, scheme, records, couple_every,
-                flow_every, propagation_time_scale))
+                flow_every, propagation_time_scale) + ((True,) if fluid_lag else ()))  # (older keys unchanged)
     resumed = _load_checkpoint(checkpoint, key) if checkpoint is not None else None
     if resumed is None:
         material = coal_injection_material(size, n, tensile_strength, base=material)
@@ -648,13 +653,13 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         # only faces that reach into the hole).
         merge = 0.5 * well_radius
         at_rest = PoreFluid(sim, pipes, fluid, far_field_pressure=pore_pressure,
-                            well=Well(centre, merge, rate=0.0), scheme=scheme)
+                            well=Well(centre, merge, rate=0.0), scheme=scheme, fluid_lag=fluid_lag)
         beta = stable_fluid_stiffness_scale(at_rest, couple_every) if fluid_stiffness_scale is None \
             else float(fluid_stiffness_scale)
         sim.external -= at_rest._force  # it only measured: its forces go again with the scaled fluid
         scaled = Fluid(viscosity=fluid.viscosity / (time_scale * beta), bulk_modulus=fluid.bulk_modulus / beta)
         pore = PoreFluid(sim, pipes, scaled, far_field_pressure=pore_pressure,
-                         well=Well(centre, merge, rate=rate * time_scale * beta), scheme=scheme)
+                         well=Well(centre, merge, rate=rate * time_scale * beta), scheme=scheme, fluid_lag=fluid_lag)
         # Install the in-situ stresses (with the well shut), until every wall is within 5 %.
         pore.well = Well(centre, merge, rate=0.0)
         for _ in range(40):
@@ -930,14 +935,15 @@ PROCEDURE_VERSION = 7  # 2: cracks within 4 mean radii, or sharing a disc, are o
 def injection_run(s1: float, s2: float, pore_pressure: float, tensile_strength: float | None = None,
                   rate_m3_per_h: float = 8.676, time: float = 400.0, n: int | None = None, size: float | list = 50.0,
                   seed: int = 0, time_scale: float = 100.0, procedure: int = PROCEDURE_VERSION,
-                  propagation_time_scale: float | None = None) -> dict:
+                  propagation_time_scale: float | None = None, fluid_lag: bool = False) -> dict:
     """:func:`injection_test` of the coal with JSON-like inputs and result (the run
     function of :func:`injection_sweep`); rate in m^3/h as the paper."""
     if procedure != PROCEDURE_VERSION:
         raise ValueError(f"procedure version {procedure} asked for, this code runs {PROCEDURE_VERSION}")
     result = injection_test("coal", size=size, n=n, s1=s1, s2=s2, pore_pressure=pore_pressure,
                             tensile_strength=tensile_strength, rate=rate_m3_per_h / 3600.0, injection_time=time,
-                            seed=seed, time_scale=time_scale, propagation_time_scale=propagation_time_scale)
+                            seed=seed, time_scale=time_scale, propagation_time_scale=propagation_time_scale,
+                            fluid_lag=fluid_lag)
     out = injection_summary(result)
     out.update(time_history=result.time.tolist(), pressure_history=result.well_pressure.tolist(),
                crack_history=result.cracks.tolist())

@@ -636,3 +636,118 @@ def test_a_well_whose_fracture_breaks_through_to_the_outline_stays_open():
     ledger = fluid.ledger()
     assert ledger["injected"] - before["injected"] == pytest.approx(2e-12, rel=1e-9)
     assert ledger["relative_error"] <= 1e-9
+
+
+# --- the fluid lag behind a fresh crack --------------------------------------------------
+
+
+def _bonded_lattice_round_a_well(lag, mu=1e-3, k_f=1e9):
+    """6 x 6 bonded discs (r 1 mm, fixed, bonds too strong to break by themselves) on a
+    square lattice, intact pipes shut (a0 1 nm), a well held at 0.2 MPa in the middle
+    cell, every other pore at 0.1 MPa; and the bonded pair (row 2, columns 2 and 3)
+    whose contact parts the well's cell from the free cell below it."""
+    from dem.bonds import ParallelBond
+    from dem.gallery import square_packing
+    from fracnet import Fluid
+
+    x, r, _ = square_packing(6, 6, radius=1e-3)
+    sim = Simulation(x, r * (1 + 1e-6), LinearContact(1e6, 1e6), bond=ParallelBond(1e9, 2.5, 1e12, 1e12),
+                     fixed=np.ones(len(r), bool), overlap_tolerance=np.inf)
+    sim.bond_contacts(gap=1e-9)
+    cols, rows = np.unique(np.round(x[:, 0], 9)), np.unique(np.round(x[:, 1], 9))
+    centre = (0.5 * (cols[2] + cols[3]), 0.5 * (rows[2] + rows[3]))
+    row = np.flatnonzero(np.isclose(x[:, 1], rows[2]))
+    left, right = row[np.argsort(x[row, 0])][[2, 3]]
+    k = np.flatnonzero((np.sort(sim.bond_pairs, axis=1) == sorted((left, right))).all(axis=1))[0]
+    pipes = PipeAperture(a0=1e-9, half_force=1.0, a_max=1e-3, source="test: intact pipes shut")
+    fluid = PoreFluid(sim, pipes, Fluid(viscosity=mu, bulk_modulus=k_f), far_field_pressure=0.0,
+                      initial_pressure=1e5, well=Well(centre, 0.8e-3, pressure=2e5), fluid_lag=lag)
+    below = fluid.pores.domain_at((centre[0], rows[1] + 1e-3), sim.x)
+    assert below >= 0 and below != fluid.well_domain and below not in fluid.pores.boundary
+    return sim, fluid, left, right, k, below
+
+
+def _fill(fluid, pore, opening, steps=200, per_tau=100):
+    """Flow steps of tau / ``per_tau`` (tau the cubic-law fill time of ``pore`` through
+    one pipe of aperture a0 + ``opening``, m), ``steps`` of them; returns (t / tau,
+    pore's excess below the well over its excess at the start)."""
+    sim = fluid.sim
+    a = fluid.aperture.a0 + opening
+    length = fluid.sim.radius.mean()  # the pipe's length: the mean radius of its two discs
+    conductance = a**3 * sim.thickness / (12 * fluid.fluid.viscosity * length)
+    tau = fluid.pores.volume[pore] / (fluid.fluid.bulk_modulus * conductance)
+    well, start = fluid.well_pressure, fluid.pressure[pore]
+    deficit = []
+    for _ in range(steps):
+        fluid.update(tau / per_tau)
+        deficit.append((well - fluid.pressure[pore]) / (well - start))
+    return np.arange(1, steps + 1) / per_tau, np.array(deficit)
+
+
+@pytest.mark.parametrize("lag", [False, True])
+def test_a_fresh_crack_fills_through_its_pipe_with_the_cubic_law_time_constant(lag):
+    """A bond at the well's wall breaks at a gap g = 5 um.  Without the lag its pipe
+    opens a0 + g at once and the pore behind fills from the well (held at 0.2 MPa) as
+    one compressible pore through one pipe: ``p_w - p = (p_w - p_start) exp(-t / tau)``,
+    ``tau = V / (K_f C)``, ``C = a^3 t / (12 mu L)`` (the pore's other pipes are shut).
+    With the lag the stretch it broke at is no channel: the pore stays at its pressure,
+    below the well's, until the crack opens further; opened to 2 g (g since the break),
+    it fills with that same tau.  Implicit (backward Euler) steps of tau / 100 lag the
+    exponential by at most ~dt / (2 tau) e^-1 ~ 0.2 % of the starting excess: 0.5 %
+    is the tolerance (a pipe of the whole 2 g would fill 8 times faster)."""
+    sim, fluid, left, right, k, pore = _bonded_lattice_round_a_well(lag)
+    g = 5e-6
+    sim.intact[k] = False
+    _part(sim, left, right, g)
+    fluid.update(1e-30)  # the rebuild right after the break: no time to flow
+    if lag:
+        assert fluid._break_gap[k] == pytest.approx(g, rel=1e-6)
+        _, deficit = _fill(fluid, pore, g)
+        assert fluid.pressure[pore] < fluid.well_pressure
+        assert deficit.min() > 0.999  # the well's pressure has not reached it
+        _part(sim, left, right, 2 * g)
+        fluid.update(1e-30)
+    t, deficit = _fill(fluid, pore, g)
+    np.testing.assert_allclose(deficit, np.exp(-t), atol=5e-3)
+    assert fluid.ledger()["relative_error"] <= 1e-9
+
+
+def test_with_the_lag_a_crack_merges_its_pores_once_its_opening_since_the_break_reaches_the_reach():
+    """The pipe law's reach is the opening beyond which two pores merge.  With the lag it
+    counts from the gap the bond broke at: broken at 0.6 of the reach, the pores stay
+    two (joined by a pipe of a0) at 1.5 x the reach and merge past 1.6 x."""
+    sim, fluid, left, right, k, pore = _bonded_lattice_round_a_well(True)
+    reach = fluid.aperture.reach
+    domains = fluid.pores.n_domains
+    sim.intact[k] = False
+    _part(sim, left, right, 0.6 * reach)
+    fluid.update(1e-30)
+    _part(sim, left, right, 1.5 * reach)
+    fluid.update(1e-30)
+    assert fluid.pores.n_domains == domains
+    _part(sim, left, right, 1.7 * reach)
+    fluid.update(1e-30)
+    assert fluid.pores.n_domains == domains - 1
+    assert fluid.ledger()["relative_error"] <= 1e-9
+
+
+def test_ledger_closes_with_the_fluid_lag():
+    """The ledger case's run (a bonded window in pure shear to 0.5 % strain, bonds
+    breaking, domains merging and splitting, a well injecting) with the fluid lag: the
+    gaps the bonds broke at are recorded, and stored change = injected + boundary +
+    exchange to 1e-6."""
+    sim = stretched_window()
+    fluid = PoreFluid(sim, LEDGER_PIPES, far_field_pressure=1e4, initial_pressure=2e4,
+                      well=Well((0.0, 0.0), 2 * sim.radius.mean(), rate=1e-7), fluid_lag=True)
+    fluid.advance(int(0.005 / 20.0 / sim.dt), couple_every=5, flow_every=25, flow_on_crack=True)
+    assert sim.n_cracks > 0
+    assert np.any(fluid._break_gap[~sim.intact] > 0)
+    assert fluid.ledger()["relative_error"] <= 1e-6
+
+
+def test_break_gap_bad_input():
+    sim, fluid, *_ = _bonded_lattice_round_a_well(True)
+    with pytest.raises(ValueError, match="break_gap must hold one non-negative gap"):
+        pore_network(sim, fluid.aperture, break_gap=np.zeros(3))
+    with pytest.raises(ValueError, match="break_gap must hold one non-negative gap"):
+        pore_network(sim, fluid.aperture, break_gap=-np.ones(len(sim.bond_pairs)))
