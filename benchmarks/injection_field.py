@@ -122,6 +122,8 @@ def main(argv=None) -> int:
     parser.add_argument("--a0", type=float, default=None, help="pipe aperture at zero force, m (default COAL_PIPES')")
     parser.add_argument("--bonded-tension", choices=BONDED_TENSION, default=None,
                         help="aperture of an intact bond in tension (default: COAL_PIPES')")
+    parser.add_argument("--fluid-lag", action="store_true",
+                        help="a broken bond's pipe opens by its opening since it broke (injection_test's fluid_lag)")
     parser.add_argument("--out", default="benchmarks/out")
     parser.add_argument("--checkpoint", default=None,
                         help="state file, written every 10 records; a run with the same arguments resumes from it "
@@ -136,7 +138,7 @@ def main(argv=None) -> int:
     cpu, wall = time.process_time(), time.perf_counter()
     result = injection_test("coal", checkpoint=checkpoint, pipes=pipes, size=(args.width, args.height), n=args.discs,
                             rate=args.rate / 3600.0, injection_time=args.time, seed=args.seed, time_scale=args.time_scale,
-                            records=args.records, progress=True, **FIELD)
+                            records=args.records, progress=True, fluid_lag=args.fluid_lag, **FIELD)
     summary = injection_summary(result)
     summary.update(cpu_seconds=time.process_time() - cpu, wall_seconds=time.perf_counter() - wall,
                    seconds_by_stage=result.seconds, size=[args.width, args.height],
@@ -144,12 +146,12 @@ def main(argv=None) -> int:
                                                  FIELD["pore_pressure"]),
                    time_history=result.time.tolist(), pressure_history=result.well_pressure.tolist(),
                    crack_history=result.cracks.tolist(), half_length_history=result.half_length.tolist(),
-                   load=os.getloadavg(), bonded_tension=pipes.bonded_tension)
+                   load=os.getloadavg(), bonded_tension=pipes.bonded_tension, fluid_lag=args.fluid_lag)
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, "field.json"), "w") as f:
         json.dump(summary, f, indent=1)
     print(f"field case {args.width:g} m x {args.height:g} m, {summary['n_discs']} discs, intact bonds in tension: "
-          f"{pipes.bonded_tension}, "
+          f"{pipes.bonded_tension}, fluid lag {'on' if args.fluid_lag else 'off'}, "
           f"{args.time:g} s at {args.rate:g} m^3/h (time scale {args.time_scale:g})")
     print(f"  breakdown pressure {summary['breakdown_pressure'] / 1e6:.2f} MPa (field 45.10, PFC2D 46.43, "
           f"Eq. 10 46.3, Hubbert-Willis {summary['hubbert_willis'] / 1e6:.2f}) at {summary['breakdown_time']:.0f} s")

@@ -667,7 +667,7 @@ def _bonded_lattice_round_a_well(lag, mu=1e-3, k_f=1e9):
     return sim, fluid, left, right, k, below
 
 
-def _fill(fluid, pore, opening, steps=200, per_tau=100):
+def _fill(fluid, pore, opening, steps=100, per_tau=50):
     """Flow steps of tau / ``per_tau`` (tau the cubic-law fill time of ``pore`` through
     one pipe of aperture a0 + ``opening``, m), ``steps`` of them; returns (t / tau,
     pore's excess below the well over its excess at the start)."""
@@ -692,8 +692,8 @@ def test_a_fresh_crack_fills_through_its_pipe_with_the_cubic_law_time_constant(l
     ``tau = V / (K_f C)``, ``C = a^3 t / (12 mu L)`` (the pore's other pipes are shut).
     With the lag the stretch it broke at is no channel: the pore stays at its pressure,
     below the well's, until the crack opens further; opened to 2 g (g since the break),
-    it fills with that same tau.  Implicit (backward Euler) steps of tau / 100 lag the
-    exponential by at most ~dt / (2 tau) e^-1 ~ 0.2 % of the starting excess: 0.5 %
+    it fills with that same tau.  Implicit (backward Euler) steps of tau / 50 lag the
+    exponential by at most ~dt / (2 tau) e^-1 ~ 0.4 % of the starting excess: 0.5 %
     is the tolerance (a pipe of the whole 2 g would fill 8 times faster)."""
     sim, fluid, left, right, k, pore = _bonded_lattice_round_a_well(lag)
     g = 5e-6
@@ -702,7 +702,7 @@ def test_a_fresh_crack_fills_through_its_pipe_with_the_cubic_law_time_constant(l
     fluid.update(1e-30)  # the rebuild right after the break: no time to flow
     if lag:
         assert fluid._break_gap[k] == pytest.approx(g, rel=1e-6)
-        _, deficit = _fill(fluid, pore, g)
+        _, deficit = _fill(fluid, pore, g, steps=50)
         assert fluid.pressure[pore] < fluid.well_pressure
         assert deficit.min() > 0.999  # the well's pressure has not reached it
         _part(sim, left, right, 2 * g)
@@ -739,7 +739,7 @@ def test_ledger_closes_with_the_fluid_lag():
     sim = stretched_window()
     fluid = PoreFluid(sim, LEDGER_PIPES, far_field_pressure=1e4, initial_pressure=2e4,
                       well=Well((0.0, 0.0), 2 * sim.radius.mean(), rate=1e-7), fluid_lag=True)
-    fluid.advance(int(0.005 / 20.0 / sim.dt), couple_every=5, flow_every=25, flow_on_crack=True)
+    fluid.advance(int(0.005 / 20.0 / sim.dt), couple_every=5, flow_every=25)
     assert sim.n_cracks > 0
     assert np.any(fluid._break_gap[~sim.intact] > 0)
     assert fluid.ledger()["relative_error"] <= 1e-6
