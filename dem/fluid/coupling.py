@@ -112,23 +112,32 @@ class PoreFluid:
         gap_at_break)``, not ``a0 + gap``, and its two pores merge only once that
         opening reaches :attr:`~dem.fluid.domains.PipeAperture.reach`.
 
-        Why it is an option.  On paper 2's metre-sized discs a bond breaks at a gap of
-        0.6-2.8 mm (measured on the base run: the elastic stretch of the bond and its
-        discs at the bond's strength, ``~ sigma_b (r_i + r_j) / E_b``, lumped at one
-        contact).  Without the lag that stretch becomes a channel the moment the bond
-        breaks: a pipe of ~1.2 mm whose cubic-law fill time for the pore behind it is
-        ~1e-7 s of the model's time, so the well's pressure is in the new crack at the
-        next flow step (the well's pressure drops 1.7 % there).  A real crack opens from
-        zero at its tip and the fluid front lags behind it (Garagash and Detournay,
-        "The tip region of a fluid-driven fracture in an elastic medium", J. Appl.
-        Mech. 2000).  With the lag, the aperture is continuous across the break (``a0``
-        just before under ``bonded_tension="closed"``, ``a0`` just after): the stretch
-        the bond held is no channel, as it was none while the bond held, and the pore
-        behind fills through its pipes at the rate the cubic law gives the crack's
-        actual opening.  The gap at break is read at the first flow step after the bond
-        breaks (:meth:`advance` with ``flow_on_crack`` takes one at once); bonds broken
-        before this fluid was made count from zero, as without the lag.  The default
-        stays without the lag: the measurements are in ``benchmarks/injection_lag.py``.
+        What it changes, and why it is an option.  On paper 2's metre-sized discs a
+        bond breaks at a gap of 0.5-2.8 mm (median 1.6 mm over the base run's 32
+        cracks): the elastic stretch of the bond at its strength, ``~ sigma_b (r_i +
+        r_j) / E_b``, lumped at one contact.  Without the lag that stretch becomes a
+        channel the moment the bond breaks: the first crack's pipe opens to 1.22 mm,
+        whose cubic-law fill time ``12 mu L V / (K_f a^3 t)`` for a pore of 0.05-0.2
+        m^3 behind it is 1-3e-6 s of the model's time (a mechanical step is 7.9e-5 s),
+        so the well's pressure is in the new crack at the next flow step (the well's
+        pressure drops 1.7 % there).  A
+        real crack opens from zero at its tip and the fluid front lags behind it
+        (Garagash and Detournay, "The tip region of a fluid-driven fracture in an
+        elastic medium", J. Appl. Mech. 2000).  With the lag the aperture is continuous
+        across the break (``a0`` just before under ``bonded_tension="closed"``, ``a0``
+        just after): the stretch the bond held is no channel, as it was none while the
+        bond held, and the pore behind fills at the rate the cubic law gives the
+        crack's opening since the break.  Measured on the base run
+        (``benchmarks/injection_lag.py``): right after the first break the pore behind
+        holds 4.64 MPa against the well's 11.90, but within the next flow step (50
+        mechanical steps) the discs open the crack by another 2.4 mm, past the reach,
+        and the two pores merge: the lag lasts less than a flow step, and the
+        breakdown pressure moves +0.8 to +2.2 % (s2 5.2-9.2 MPa), its slope on s2 not
+        at all (+2.05 against +2.06 per MPa).  So the default stays without it.
+
+        The gap at break is read at the first flow step after the bond breaks
+        (:meth:`advance` with ``flow_on_crack`` takes one at once); bonds broken
+        before this fluid was made count from zero, as without the lag.
     """
 
     def __init__(self, sim, aperture: PipeAperture, fluid: Fluid = WATER, far_field_pressure: float = 0.0,
