@@ -20,6 +20,12 @@ cracks, fluid ledger and CPU seconds beside the field's 45.10 MPa (PFC2D 46.43, 
 Measured (9560 discs, seed 0), since contacts that part stay pipes while within the
 pipe law's reach (``dem.fluid.domains.contact_graph``):
 
+* the fluid lag behind fresh cracks (``--fluid-lag``, procedure 7; ``--time 25 --records
+  50 --checkpoint none``, 141 and 143 CPU s with and without, load 4-7 on two cores): Pb
+  21.42 MPa at 12.7 s against 21.31 at 12.5 s without it (+0.5 %; 0.47 of the field's
+  45.10 either way), 28 and 26 cracks and half-lengths 13.5 and 14.0 m at 25 s, ledgers
+  1.5e-13 and 2.1e-15 (why the lag moves so little: ``benchmarks/injection_lag.py``);
+
 * procedure 7's two records read off the procedure-6 run below (its ``field.json``, 506
   records, and its checkpoint: ``python benchmarks/injection_propagation.py field
   field.json --checkpoint field_checkpoint.pickle``): after breakdown (21.32 MPa at

@@ -120,10 +120,9 @@ class PoreFluid:
         whose cubic-law fill time ``12 mu L V / (K_f a^3 t)`` for a pore of 0.05-0.2
         m^3 behind it is 1-3e-6 s of the model's time (a mechanical step is 7.9e-5 s),
         so the well's pressure is in the new crack at the next flow step (the well's
-        pressure drops 1.7 % there).  A
-        real crack opens from zero at its tip and the fluid front lags behind it
-        (Garagash and Detournay, "The tip region of a fluid-driven fracture in an
-        elastic medium", J. Appl. Mech. 2000).  With the lag the aperture is continuous
+        pressure drops 1.7 % there).  A real crack opens from zero at its tip and the
+        fluid front lags behind it (Garagash and Detournay, "The tip region of a
+        fluid-driven fracture in an elastic medium", J. Appl. Mech. 2000).  With the lag the aperture is continuous
         across the break (``a0`` just before under ``bonded_tension="closed"``, ``a0``
         just after): the stretch the bond held is no channel, as it was none while the
         bond held, and the pore behind fills at the rate the cubic law gives the
