@@ -3,7 +3,8 @@ the paper's does?  Pb and the propagation pressure Pp against s2, with and witho
 lag (``injection_test(fluid_lag=True)``, :class:`dem.fluid.coupling.PoreFluid`).
 
     NUMBA_NUM_THREADS=1 python benchmarks/injection_lag.py [--discs N] [--s2 5.2 7.2 9.2]
-        [--time 60] [--seeds 0] [--out FILE]
+        [--time 60] [--seeds 0] [--sealed] [--out FILE]
+    NUMBA_NUM_THREADS=1 python benchmarks/injection_lag.py --design [--time 60] [--out FILE]
 
 Paper 2's base case (s1 9.36, P0 4 MPa, 8.676 m^3/h) at the paper's radii (~2100 discs;
 ``--discs 300`` for the fast model), s2 at three values, each run without and with the
@@ -58,6 +59,19 @@ all.  Only a crack the fluid never enters (sealed) keeps the pressure climbing, 
 times Hubbert-Willis in 60 s, into the range of paper 2's Pb (28-53 MPa in Table 4 at s2
 6.2-9.2), and then there is no breakdown: the drop at breakdown is the fluid entering
 the cracks.  The paper's steep slope is not a lag at the scale of a disc.
+
+The 25 runs of Table 4 (``--design``, 60 s each: every run breaks down by 22 s; 487 CPU s
+for the 25 without the lag and 486 with it, one thread each, two sweeps side by side at
+load 3-7; records in ``benchmarks/out/lag_design.jsonl``; ledgers 3.2e-13 or better):
+
+* without: Pb 9.76-24.59 MPa, Eq. 10 a 5.503, c 2.588, R 0.825 (tutorial 06's 400 s runs:
+  5.51, 2.59, 0.82), 14.4 MPa at the field's loads; Pp a 5.470, c 2.886, R 0.876; free
+  fit ``1.30 st - 0.50 s1 + 1.70 s2 + 0.38 P0 + 1.7``;
+* with: Pb 9.81-24.81 MPa, a 5.660, c 2.579, R 0.816, 14.7 MPa at the field's loads; Pp
+  a 5.532, c 2.879, R 0.875; free fit ``1.76 st - 0.44 s1 + 1.61 s2 + 0.33 P0 + 1.3``;
+* run by run +0.2 to +1.4 % in 22 runs (median +0.9 %); in three the watch reads another
+  peak: run 4 10.83 -> 14.49 MPa (+34 %), run 8 15.20 -> 13.05 (-14 %), run 24 16.87 ->
+  17.80 (+5.5 %).  c does not move (2.59 -> 2.58); the paper's is 5.71.
 """
 
 from __future__ import annotations
@@ -155,9 +169,44 @@ def table(rows) -> str:
     for seed in sorted({r["seed"] for r in rows}):
         for lag in (False, True, "sealed"):
             mine = sorted((r for r in rows if r["lag"] == lag and r["seed"] == seed), key=lambda r: r["s2"])
-            if len(mine) >= 2:
+            if len(mine) >= 2 and not all(r["broke_down"] for r in mine):
+                lines.append(f"  seed {seed}, lag {_name(lag)}: not every run broke down; the highest well "
+                             f"pressure {slope(mine, 'breakdown_pressure'):+.2f}")
+            elif len(mine) >= 2:
                 lines.append(f"  seed {seed}, lag {_name(lag)}: Pb {slope(mine, 'breakdown_pressure'):+.2f}, "
                              f"Pp {slope(mine, 'propagation_pressure'):+.2f}")
+    return "\n".join(lines)
+
+
+def design(seconds, record) -> str:
+    """Table 4's 25 runs at ``seconds`` of injection without and with the lag (one
+    sweep each, resumed from ``record``): Eq. 10 fits of Pb and Pp, the free fit of Pb,
+    and Pb run by run."""
+    from dem.lab.injection import injection_sweep
+    from dem.papers import FIELD, TABLE4, regression
+
+    st, s2, s1, p0 = (np.array(v, dtype=float) for v in zip(*[(r[3], r[2], r[1] * r[2], r[4]) for r in TABLE4]))
+    field = [FIELD[k] / 1e6 for k in ("tensile_strength", "s1", "s2", "pore_pressure")]
+    lines, pbs = [], {}
+    for lag in (False, True):
+        extra = dict(fluid_lag=True) if lag else {}
+        jobs = [dict(s1=ratio * s2_ * 1e6, s2=s2_ * 1e6, pore_pressure=p0_ * 1e6, tensile_strength=st_ * 1e6,
+                     time=seconds, **extra) for _, ratio, s2_, st_, p0_, _ in TABLE4]
+        cpu = time.process_time()
+        results = injection_sweep(jobs, record=record, workers=1).results
+        cpu = time.process_time() - cpu
+        pb = pbs[lag] = np.array([r["breakdown_pressure"] for r in results]) / 1e6
+        pp = np.array([r["propagation_pressure"] for r in results]) / 1e6
+        a, c, R = regression(st, s1, s2, p0, pb)
+        a_p, c_p, R_p = regression(st, s1, s2, p0, pp)
+        free = np.linalg.lstsq(np.column_stack([st, s1, s2, p0, np.ones_like(st)]), pb, rcond=None)[0]
+        lines.append(f"lag {_name(lag)}: Pb {pb.min():.2f}-{pb.max():.2f} MPa, Eq. 10 a {a:.3f} c {c:.3f} R {R:.3f} "
+                     f"(at the field's loads {a * field[0] - field[1] + c * field[2] - field[3]:.1f} MPa); Pp a "
+                     f"{a_p:.3f} c {c_p:.3f} R {R_p:.3f}; free fit Pb = {free[0]:.2f} st {free[1]:+.2f} s1 "
+                     f"{free[2]:+.2f} s2 {free[3]:+.2f} P0 {free[4]:+.1f}; ledgers <= "
+                     f"{max(r['fluid_mass_error'] for r in results):.1e}; {cpu:.0f} CPU s")
+    change = 100 * (pbs[True] / pbs[False] - 1)
+    lines.append("Pb with the lag over Pb without, run by run (%): " + " ".join(f"{v:+.1f}" for v in change))
     return "\n".join(lines)
 
 
@@ -168,8 +217,13 @@ def main(argv=None) -> int:
     parser.add_argument("--time", type=float, default=60.0, help="field injection time, s")
     parser.add_argument("--seeds", type=int, nargs="+", default=[0])
     parser.add_argument("--sealed", action="store_true", help="also the bound of an endless lag (SEALED_EXTRA_GAP)")
+    parser.add_argument("--design", action="store_true",
+                        help="Table 4's 25 runs instead (at --time s), without and with the lag")
     parser.add_argument("--out", default="benchmarks/out/lag.jsonl")
     args = parser.parse_args(argv)
+    if args.design:
+        print(design(args.time, args.out.replace(".jsonl", "_design.jsonl")))
+        return 0
     os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
     done = []
     if os.path.exists(args.out):

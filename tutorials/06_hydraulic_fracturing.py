@@ -266,6 +266,28 @@ fig.savefig(figure_path("06_design.png"), dpi=110)
 # beyond every borehole theory (at most 3), which only a crack driven several radii out
 # with the fluid lagging behind its tip shows here.  PFC2D's peak is a propagation
 # pressure; ours is an initiation pressure.
+#
+# A fluid lag behind the crack's tip, as in hydraulic-fracture mechanics (Garagash and
+# Detournay, J. Appl. Mech. 2000)?  Here a bond that breaks opens its pipe by its whole
+# gap at once, and the gap it breaks at is the bond's elastic stretch at its strength
+# lumped at one contact: 0.5-2.8 mm on these discs (median 1.6 mm), through which the
+# cubic law fills the pore behind in microseconds.  `injection_test(fluid_lag=True)`
+# counts a broken bond's opening from the gap it broke at (`PoreFluid`'s `fluid_lag`):
+# right after the base run's first break the pore behind it holds 4.64 MPa against the
+# well's 11.90.  But within the next flow step (50 mechanical steps) the discs open the
+# crack by another 2.4 mm, past the pipe law's reach, and the two pores merge: the lag
+# lasts less than a flow step (`benchmarks/injection_lag.py`).  Pb moves +0.8 to +2.2 %
+# on the base case at s2 5.2-9.2 MPa (+2.05 per MPa of s2 against +2.06; Pp +1.67
+# against +1.63); over the 25 runs of Table 4 (60 s each, 486 CPU s for the 25 with the
+# lag and 487 without, load 3-7) +0.2 to +1.4 % in 22 runs, and in three the watch
+# reads another peak (run 4 10.83 -> 14.49, run 8 15.20 -> 13.05, run 24 16.87 -> 17.80
+# MPa): Eq. 10 a 5.66, c 2.58, R 0.82 (without: 5.50, 2.59, 0.83), Pp's a 5.53, c 2.88,
+# and 14.7 MPa at the field's loads (without: 14.4).  The field model at the paper's size
+# breaks down at 21.42 MPa with the lag, 21.31 without (`benchmarks/injection_field.py
+# --fluid-lag`).  Only a crack the fluid never enters (the sealed bound of the benchmark)
+# keeps the pressure climbing, to 33-37 MPa in 60 s with 85-188 dry cracks and no
+# breakdown at all.  The paper's slope is not a lag at the scale of a disc; the default
+# stays without it.
 
 # %% [markdown]
 # ## 4. Fracture half-length against injection rate and time
