@@ -42,7 +42,10 @@ sealed  9.2     (37.02) 2.37   -      -       85      8.9     0.47
 ======  ======  ======  =====  =====  ======  ======  ======  ======
 
 dPb/ds2: +2.06 without the lag, +2.05 with it (Hubbert-Willis 3, paper 2 5.71); dPp/ds2
-+1.63 and +1.67.  Sealed: no breakdown at all in 60 s; in brackets the highest well
++1.63 and +1.67.  Seed 1 (``--seeds 1``, 16.4-24.7 CPU s a run, load 2.3-3.2): Pb 10.63,
+13.87, 16.77 MPa without and 10.69, 14.04, 16.83 with (+0.4 to +1.2 %), dPb/ds2 +1.54 and
++1.53, dPp/ds2 +1.41 and +1.42.  (On the fast model, ``--discs 300``, no bond breaks in
+60 s at any s2, with or without: the well levels off at 10.0-10.3 MPa.)  Sealed: no breakdown at all in 60 s; in brackets the highest well
 pressure, still rising at the end, with 85-188 dry cracks round the well.
 
 What it says.  The lag is there and is short.  Following the base run's first crack
