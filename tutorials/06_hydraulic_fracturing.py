@@ -277,9 +277,10 @@ fig.savefig(figure_path("06_design.png"), dpi=110)
 # well's 11.90.  But within the next flow step (50 mechanical steps) the discs open the
 # crack by another 2.4 mm, past the pipe law's reach, and the two pores merge: the lag
 # lasts less than a flow step (`benchmarks/injection_lag.py`).  Pb moves +0.8 to +2.2 %
-# on the base case at s2 5.2-9.2 MPa (+2.05 per MPa of s2 against +2.06; Pp +1.67
-# against +1.63); over the 25 runs of Table 4 (60 s each, 486 CPU s for the 25 with the
-# lag and 487 without, load 3-7) +0.2 to +1.4 % in 22 runs, and in three the watch
+# on the base case at s2 5.2-9.2 MPa (+2.05 per MPa of s2 against +2.06, seed 1 +1.53
+# against +1.54; Pp +1.67 against +1.63); over the 25 runs of Table 4 (60 s each, 486
+# CPU s for the 25 with the lag and 487 without, load 3-7) +0.2 to +1.4 % in 22 runs,
+# and in three the watch
 # reads another peak (run 4 10.83 -> 14.49, run 8 15.20 -> 13.05, run 24 16.87 -> 17.80
 # MPa): Eq. 10 a 5.66, c 2.58, R 0.82 (without: 5.50, 2.59, 0.83), Pp's a 5.53, c 2.88,
 # and 14.7 MPa at the field's loads (without: 14.4).  The field model at the paper's size
