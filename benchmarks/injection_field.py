@@ -20,6 +20,12 @@ cracks, fluid ledger and CPU seconds beside the field's 45.10 MPa (PFC2D 46.43, 
 Measured (9560 discs, seed 0), since contacts that part stay pipes while within the
 pipe law's reach (``dem.fluid.domains.contact_graph``):
 
+* the fluid lag behind fresh cracks (``--fluid-lag``, procedure 7; ``--time 25 --records
+  50 --checkpoint none``, 141 and 143 CPU s with and without, load 4-7 on two cores): Pb
+  21.42 MPa at 12.7 s against 21.31 at 12.5 s without it (+0.5 %; 0.47 of the field's
+  45.10 either way), 28 and 26 cracks and half-lengths 13.5 and 14.0 m at 25 s, ledgers
+  1.5e-13 and 2.1e-15 (why the lag moves so little: ``benchmarks/injection_lag.py``);
+
 * procedure 7's two records read off the procedure-6 run below (its ``field.json``, 506
   records, and its checkpoint: ``python benchmarks/injection_propagation.py field
   field.json --checkpoint field_checkpoint.pickle``): after breakdown (21.32 MPa at
@@ -122,6 +128,8 @@ def main(argv=None) -> int:
     parser.add_argument("--a0", type=float, default=None, help="pipe aperture at zero force, m (default COAL_PIPES')")
     parser.add_argument("--bonded-tension", choices=BONDED_TENSION, default=None,
                         help="aperture of an intact bond in tension (default: COAL_PIPES')")
+    parser.add_argument("--fluid-lag", action="store_true",
+                        help="a broken bond's pipe opens by its opening since it broke (injection_test's fluid_lag)")
     parser.add_argument("--out", default="benchmarks/out")
     parser.add_argument("--checkpoint", default=None,
                         help="state file, written every 10 records; a run with the same arguments resumes from it "
@@ -136,7 +144,7 @@ def main(argv=None) -> int:
     cpu, wall = time.process_time(), time.perf_counter()
     result = injection_test("coal", checkpoint=checkpoint, pipes=pipes, size=(args.width, args.height), n=args.discs,
                             rate=args.rate / 3600.0, injection_time=args.time, seed=args.seed, time_scale=args.time_scale,
-                            records=args.records, progress=True, **FIELD)
+                            records=args.records, progress=True, fluid_lag=args.fluid_lag, **FIELD)
     summary = injection_summary(result)
     summary.update(cpu_seconds=time.process_time() - cpu, wall_seconds=time.perf_counter() - wall,
                    seconds_by_stage=result.seconds, size=[args.width, args.height],
@@ -144,12 +152,12 @@ def main(argv=None) -> int:
                                                  FIELD["pore_pressure"]),
                    time_history=result.time.tolist(), pressure_history=result.well_pressure.tolist(),
                    crack_history=result.cracks.tolist(), half_length_history=result.half_length.tolist(),
-                   load=os.getloadavg(), bonded_tension=pipes.bonded_tension)
+                   load=os.getloadavg(), bonded_tension=pipes.bonded_tension, fluid_lag=args.fluid_lag)
     os.makedirs(args.out, exist_ok=True)
     with open(os.path.join(args.out, "field.json"), "w") as f:
         json.dump(summary, f, indent=1)
     print(f"field case {args.width:g} m x {args.height:g} m, {summary['n_discs']} discs, intact bonds in tension: "
-          f"{pipes.bonded_tension}, "
+          f"{pipes.bonded_tension}, fluid lag {'on' if args.fluid_lag else 'off'}, "
           f"{args.time:g} s at {args.rate:g} m^3/h (time scale {args.time_scale:g})")
     print(f"  breakdown pressure {summary['breakdown_pressure'] / 1e6:.2f} MPa (field 45.10, PFC2D 46.43, "
           f"Eq. 10 46.3, Hubbert-Willis {summary['hubbert_willis'] / 1e6:.2f}) at {summary['breakdown_time']:.0f} s")
