@@ -341,21 +341,42 @@ def _dangling_trees(network: Network, keep: np.ndarray, max_rounds: int = 50):
 
     Returns ``(rounds, degree)``: the rounds, and each node's number of neighbours
     among the nodes left (what :func:`_auto_choice` reads, kept from the peeling).
+
+    Each round drops, at once, the edge of every leaf (a node with one edge left that
+    is not kept) whose other end is not a leaf too (a lone edge stays, for the
+    components test); in a round the children come in the order of their edges.
+    The work of a round is proportional to its leaves, not to the network: each node
+    keeps the *sum of the indices of its edges left*, which at a leaf is the index of
+    its one edge, so that no round scans the edges.  (Measured on the power-law
+    1e6-edge DFN, 11 rounds: 0.22 CPU s when every round passed over all the edges.)
     """
     e0, e1 = network.edges[:, 0], network.edges[:, 1]
-    alive = np.ones(network.n_edges, dtype=bool)
-    deg = np.bincount(network.edges.ravel(), minlength=network.n_nodes)
+    n = network.n_nodes
+    deg = np.bincount(network.edges.ravel(), minlength=n)
+    edge_sum = np.zeros(n, dtype=np.int64)  # sum of the indices of each node's edges left
+    index = np.arange(network.n_edges, dtype=np.int64)
+    np.add.at(edge_sum, e0, index)
+    np.add.at(edge_sum, e1, index)
+    leaves = np.flatnonzero((deg == 1) & ~keep)
     rounds = []
     for _ in range(max_rounds):
-        leaf = (deg == 1) & ~keep
-        drop = alive & (leaf[e0] ^ leaf[e1])  # edges with exactly one leaf end
-        if not drop.any():
+        edge = edge_sum[leaves]
+        other = e0[edge] + e1[edge] - leaves
+        drop = (deg[other] != 1) | keep[other]  # not a lone edge between two leaves
+        edge = np.sort(edge[drop])  # the edges in order; each leaf has one
+        if not edge.size:
             break
-        child = np.where(leaf[e0[drop]], e0[drop], e1[drop])
-        parent = np.where(leaf[e0[drop]], e1[drop], e0[drop])
+        a, b = e0[edge], e1[edge]
+        at_a = (deg[a] == 1) & ~keep[a]  # which end is the leaf
+        child, parent = np.where(at_a, a, b), np.where(at_a, b, a)
         rounds.append((child, parent))
-        alive[drop] = False
-        deg -= np.bincount(network.edges[drop].ravel(), minlength=network.n_nodes)
+        deg[child] = 0
+        np.subtract.at(deg, parent, 1)
+        np.subtract.at(edge_sum, parent, edge)
+        # The next leaves: parents left with one edge (a leaf's partner on a lone edge
+        # stays a leaf and is never dropped: it is not looked at again).
+        leaves = np.sort(parent[(deg[parent] == 1) & ~keep[parent]])
+        leaves = leaves[np.diff(leaves, prepend=-1) != 0]  # a parent once
     return rounds, deg
 
 

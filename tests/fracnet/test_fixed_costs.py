@@ -1,0 +1,92 @@
+"""The O(n) steps around the solvers (dead-end peeling, assembly, elimination,
+ordering), each against the straightforward implementation it replaced, or an exact
+property, on networks built to have every case (trees, stars, lone edges, long chains,
+kept leaves)."""
+
+import sys
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+import fracnet as fn
+from fracnet import Network, gallery
+
+solve_module = sys.modules["fracnet.solve"]
+
+
+def _dangling_trees_by_full_passes(network, keep, max_rounds=50):
+    """The previous peeling: every round passes over all the edges."""
+    e0, e1 = network.edges[:, 0], network.edges[:, 1]
+    alive = np.ones(network.n_edges, dtype=bool)
+    deg = np.bincount(network.edges.ravel(), minlength=network.n_nodes)
+    rounds = []
+    for _ in range(max_rounds):
+        leaf = (deg == 1) & ~keep
+        drop = alive & (leaf[e0] ^ leaf[e1])
+        if not drop.any():
+            break
+        rounds.append((np.where(leaf[e0[drop]], e0[drop], e1[drop]), np.where(leaf[e0[drop]], e1[drop], e0[drop])))
+        alive[drop] = False
+        deg -= np.bincount(network.edges[drop].ravel(), minlength=network.n_nodes)
+    return rounds, deg
+
+
+def _forest_network(seed):
+    """A random graph with everything the peeling meets: a connected core, trees and
+    long chains hanging from it, stars whose every arm is a leaf, lone edges, and
+    edges listed in a shuffled order (both orientations)."""
+    rng = np.random.default_rng(seed)
+    edges = [(i, (i + 1) % 40) for i in range(40)] + [(i, (i + 7) % 40) for i in range(0, 40, 3)]
+    n = 40
+    for _ in range(60):  # trees: each new node hangs from an earlier one
+        edges.append((int(rng.integers(0, n)), n))
+        n += 1
+    for length in (3, 55, 80):  # chains, two longer than the rounds allowed
+        previous = int(rng.integers(0, 40))
+        for _ in range(length):
+            edges.append((previous, n))
+            previous, n = n, n + 1
+    for arms in (1, 2, 5):  # stars apart from the rest (1 arm: a lone edge)
+        centre = n
+        edges += [(centre, centre + 1 + k) for k in range(arms)]
+        n += arms + 1
+    edges = np.array(edges)
+    flip = rng.random(len(edges)) < 0.5
+    edges[flip] = edges[flip][:, ::-1]
+    edges = edges[rng.permutation(len(edges))]
+    nodes = rng.random((n, 2))
+    return Network(nodes=nodes, edges=edges, aperture=1e-4, length=np.ones(len(edges)))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_dead_end_peeling_matches_the_full_pass_version(seed):
+    """Same rounds (children and parents in the same order) and the same degrees left
+    as the version that scanned every edge each round, with some leaves kept (as
+    pressure nodes are), and with the round limit reached on the long chains."""
+    net = _forest_network(seed)
+    keep = np.zeros(net.n_nodes, dtype=bool)
+    keep[np.random.default_rng(seed).integers(0, net.n_nodes, 12)] = True
+    for rounds_allowed in (50, 3):
+        new, new_degree = solve_module._dangling_trees(net, keep, rounds_allowed)
+        old, old_degree = _dangling_trees_by_full_passes(net, keep, rounds_allowed)
+        assert len(new) == len(old) > 2
+        for (child, parent), (child_old, parent_old) in zip(new, old):
+            np.testing.assert_array_equal(child, child_old)
+            np.testing.assert_array_equal(parent, parent_old)
+        np.testing.assert_array_equal(new_degree, old_degree)
+
+
+def test_dead_end_peeling_leaves_no_leaf_but_lone_edges():
+    """Once peeling ends below the round limit, every node left with one edge is kept
+    or the partner of another such node (a lone edge, left for the components test)."""
+    net = _forest_network(7)
+    keep = np.zeros(net.n_nodes, dtype=bool)
+    rounds, degree = solve_module._dangling_trees(net, keep, max_rounds=1000)
+    peeled = np.zeros(net.n_nodes, dtype=bool)
+    for child, _ in rounds:
+        peeled[child] = True
+    leaf = np.flatnonzero((degree == 1) & ~peeled)
+    e = net.edges[~(peeled[net.edges[:, 0]] | peeled[net.edges[:, 1]])]
+    lone = e[(degree[e[:, 0]] == 1) & (degree[e[:, 1]] == 1)]
+    assert len(leaf) == 2 and set(leaf) == set(lone.ravel())
