@@ -625,6 +625,31 @@ def _permute(n, indptr, indices, data, perm):
     return bptr, bind, bdata
 
 
+@njit(cache=True)
+def _cholesky(n, indptr, indices, data, perm, relax_cols, relax_zeros, relax_any, blas_min_work,
+              pivot_tolerance, routines):
+    """The whole factorisation, symbolic and numeric, in one compiled call: ``(perm,
+    first, sparent, rptr, rows, lptr, Lx, bad)``, ``perm`` refined by the elimination
+    tree's post-order, ``bad`` as the status of :func:`_factorise`.
+
+    One entry point rather than one call per step from Python: a process pays about
+    8 ms the first time it calls each compiled function (loading it from numba's
+    cache), for ten functions here."""
+    # The elimination tree in the order given, then both renumbered in its post-order
+    # (the same fill: the post-order only renames the tree's nodes).
+    parent = _permuted_etree(n, indptr, indices, perm)
+    post = _postorder(parent)
+    perm, parent = perm[post], _relabelled_tree(parent, post)
+    bptr, bind, bdata = _permute(n, indptr, indices, data, perm)
+    count = _column_counts(n, bptr, bind, parent)
+    first, sparent = _supernodes(n, parent, count, relax_cols, relax_zeros, relax_any)
+    rptr, rows, head, following = _structure(n, bptr, bind, first, sparent)
+    lptr, work, keep, stack_size = _layout(first, rptr, sparent)
+    Lx, bad = _factorise(n, bptr, bind, bdata, first, rptr, rows, head, following,
+                         lptr, work, keep, stack_size, blas_min_work, pivot_tolerance, routines)
+    return perm, first, sparent, rptr, rows, lptr, Lx, bad
+
+
 class MultifrontalCholesky:
     """``P A P^T = L L^T`` of a symmetric positive definite ``A`` (scipy sparse, both
     triangles stored), in the fill-reducing order ``perm`` (``perm[k]``: the unknown
@@ -659,22 +684,13 @@ class MultifrontalCholesky:
             raise ValueError(f"perm must be a permutation of 0..{n - 1}")
         indptr, indices = A.indptr.astype(np.int64), A.indices.astype(np.int64)
         data = A.data.astype(np.float64)
-        # The elimination tree in the order given, then both renumbered in its
-        # post-order (the same fill: the post-order only renames the tree's nodes).
-        parent = _permuted_etree(n, indptr, indices, perm)
-        post = _postorder(parent)
-        perm, parent = perm[post], _relabelled_tree(parent, post)
-        bptr, bind, bdata = _permute(n, indptr, indices, data, perm)
-        self.perm = perm
-        self.n = n
-        count = _column_counts(n, bptr, bind, parent)
         relax_cols = np.array([c for c, _ in RELAX], dtype=np.int64)
         relax_zeros = np.array([z for _, z in RELAX], dtype=np.float64)
-        first, sparent = _supernodes(n, parent, count, relax_cols, relax_zeros, RELAX_ANY)
-        rptr, rows, head, following = _structure(n, bptr, bind, first, sparent)
-        lptr, work, keep, stack_size = _layout(first, rptr, sparent)
-        Lx, bad = _factorise(n, bptr, bind, bdata, first, rptr, rows, head, following,
-                             lptr, work, keep, stack_size, BLAS_MIN_WORK, PIVOT_TOLERANCE, _routines())
+        perm, first, sparent, rptr, rows, lptr, Lx, bad = _cholesky(
+            n, indptr, indices, data, perm, relax_cols, relax_zeros, RELAX_ANY, BLAS_MIN_WORK,
+            PIVOT_TOLERANCE, _routines())
+        self.perm = perm
+        self.n = n
         if bad >= 0:
             raise NotPositiveDefiniteError(
                 f"the matrix is singular or not positive definite: the pivot of unknown "
