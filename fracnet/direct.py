@@ -424,7 +424,8 @@ class _Multifrontal:
         if coordinates is not None:
             from .ordering import nested_dissection
 
-            perm, self.ordering = nested_dissection(coordinates, _upper_edges(A)), "geometric"
+            # numba is loaded here anyway: the compiled kernel, the same permutation.
+            perm, self.ordering = nested_dissection(coordinates, _upper_edges(A), compiled=True), "geometric"
         else:
             from scipy.sparse.csgraph import reverse_cuthill_mckee
 

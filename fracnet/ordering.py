@@ -110,10 +110,9 @@ def _bit_length(v: np.ndarray) -> np.ndarray:
     return np.frexp(v.astype(np.float64))[1].astype(np.int64)
 
 
-def _equalised(x: np.ndarray, bits: int) -> np.ndarray:
-    """``x`` mapped monotonically onto the integers ``0 .. 2**bits - 1`` so that equal
-    ranges hold about equal numbers of values: linear between ``QUANTILES`` quantiles
-    (taken from a sample of at most 2**16 values, enough for quantiles of 1/256)."""
+def _equaliser(x: np.ndarray):
+    """The map of :func:`_equalised` for the values ``x``: ``(lo, scale, table,
+    slope)``, or ``None`` where all values are equal (one cell)."""
     # A random sample (fixed seed: the same ordering every run), not a strided one: the
     # nodes of a lattice numbered row by row would, at a stride that divides the row
     # length, all be sampled from one column.
@@ -129,26 +128,34 @@ def _equalised(x: np.ndarray, bits: int) -> np.ndarray:
     first = np.concatenate([[True], np.diff(knots) > 0])
     levels = np.linspace(0.0, 1.0, QUANTILES + 1)[first]
     if first.sum() < 2:  # all values equal: one cell
-        return np.zeros(len(x), dtype=np.int64)
+        return None
     knots = knots[first]
     # np.interp would search the knots for every value; on a uniform grid of TABLE
     # bins over [lo, hi], the map tabulated at the bins' edges, the bin of a value is
     # found by arithmetic (the same map to 1/TABLE, 3x faster).
     lo, hi = knots[0], knots[-1]
     table = np.interp(np.linspace(lo, hi, TABLE + 1), knots, levels)
-    slope = np.diff(table)
-    t = np.clip((x - lo) * (TABLE / (hi - lo)), 0.0, TABLE - 1e-9)
+    return float(lo), float(TABLE / (hi - lo)), table, np.diff(table)
+
+
+def _equalised(x: np.ndarray, bits: int) -> np.ndarray:
+    """``x`` mapped monotonically onto the integers ``0 .. 2**bits - 1`` so that equal
+    ranges hold about equal numbers of values: linear between ``QUANTILES`` quantiles
+    (taken from a sample of at most 2**16 values, enough for quantiles of 1/256)."""
+    equaliser = _equaliser(x)
+    if equaliser is None:
+        return np.zeros(len(x), dtype=np.int64)
+    lo, scale, table, slope = equaliser
+    t = np.clip((x - lo) * scale, 0.0, TABLE - 1e-9)
     i = t.astype(np.int64)
     u = table[i] + (t - i) * slope[i]
     return np.minimum((u * (1 << bits)).astype(np.int64), (1 << bits) - 1)
 
 
-def _morton_codes(xy: np.ndarray):
-    """``(code, depth)``: each node's Morton code (``depth`` bits) from its equalised
-    coordinates, the first cut across the longer side of the box.  A box longer than
-    wide by a factor 2**j takes j cuts across its length before the cuts alternate, so
-    that the cells stay about square: its codes start with j bits of the long
-    coordinate alone."""
+def _morton_layout(xy: np.ndarray):
+    """``(columns, long_axis, lead)``: the coordinates as contiguous columns, the
+    longer side of the box and the number of cuts across it before the cuts alternate
+    (see :func:`_morton_codes`)."""
     # Contiguous columns: reductions along axis 0 of an (n, 2) array are slow.
     columns = [np.ascontiguousarray(xy[:, k]) for k in (0, 1)]
     extent = [c.max() - c.min() for c in columns]
@@ -158,6 +165,16 @@ def _morton_codes(xy: np.ndarray):
         lead = int(np.clip(np.round(np.log2(long_side / short_side)), 0, BITS // 2))
     else:  # the nodes lie on a line: the other coordinate gives no cut anyway
         lead = BITS // 2
+    return columns, long_axis, lead
+
+
+def _morton_codes(xy: np.ndarray):
+    """``(code, depth)``: each node's Morton code (``depth`` bits) from its equalised
+    coordinates, the first cut across the longer side of the box.  A box longer than
+    wide by a factor 2**j takes j cuts across its length before the cuts alternate, so
+    that the cells stay about square: its codes start with j bits of the long
+    coordinate alone."""
+    columns, long_axis, lead = _morton_layout(xy)
     along = _equalised(columns[long_axis], BITS)
     across = _equalised(columns[1 - long_axis], BITS) >> lead  # its last `lead` bits dropped
     rest = BITS - lead
@@ -216,7 +233,7 @@ def _cover(ends_low, ends_high, low_nodes, high_nodes, cell_low, cell_high, cell
     return take_low, take_high
 
 
-def nested_dissection(xy, edges) -> np.ndarray:
+def nested_dissection(xy, edges, compiled: bool = False) -> np.ndarray:
     """A nested-dissection ordering of a graph drawn in the plane.
 
     Parameters
@@ -233,10 +250,14 @@ def nested_dissection(xy, edges) -> np.ndarray:
         A permutation of ``0..n-1``: ``perm[k]`` is the node eliminated ``k``-th, so
         ``A[perm][:, perm]`` is the matrix to factorise in its natural order.
 
+    compiled : bool
+        Order by the compiled kernel of :mod:`fracnet.ordering_kernels` (numba; the
+        same permutation, about 4x faster), for callers that have numba loaded anyway.
+
     Any graph gets a valid permutation; the fill is small where the graph is nearly
     planar and its edges short against the domain (fracture networks, meshes).
     """
-    return _dissect(xy, edges, tree=False)
+    return _dissect(xy, edges, tree=False, compiled=compiled)
 
 
 def dissection_tree(xy, edges):
@@ -254,9 +275,10 @@ def dissection_tree(xy, edges):
     return _dissect(xy, edges, tree=True)
 
 
-def _dissect(xy, edges, tree: bool):
+def _dissect(xy, edges, tree: bool, compiled: bool = False):
     """The work of :func:`nested_dissection` (``tree`` False: the permutation) and
-    :func:`dissection_tree` (True: ``(perm, front)``)."""
+    :func:`dissection_tree` (True: ``(perm, front)``); ``compiled``: steps 1-4 by
+    :func:`fracnet.ordering_kernels.dissection_keys`."""
     xy = np.asarray(xy, dtype=float)
     if xy.ndim != 2 or xy.shape[1] != 2:
         raise ValueError(f"xy must have shape (n, 2), got {xy.shape}")
@@ -272,6 +294,20 @@ def _dissect(xy, edges, tree: bool):
     if n <= LEAF_NODES:
         perm = np.arange(n, dtype=np.int64)
         return (perm, np.ones(n, dtype=np.int64)) if tree else perm
+
+    if compiled and not tree:
+        columns, long_axis, lead = _morton_layout(xy)
+        depth = 2 * BITS - lead
+        cuts = min(depth, int(np.ceil(np.log2(max(n / LEAF_NODES, 1.0)))))
+        if cuts - 1 <= MAX_COUNTED_LEVEL:
+            from .ordering_kernels import dissection_keys
+
+            empty = (0.0, 1.0, np.zeros(0), np.zeros(0))
+            maps = [_equaliser(columns[k]) or empty for k in (long_axis, 1 - long_axis)]
+            key = dissection_keys(columns[long_axis], maps[0], columns[1 - long_axis], maps[1], lead, BITS,
+                                  TABLE, _SPREAD_TABLE, _SPREAD_BITS, edges[:, 0].copy(), edges[:, 1].copy(),
+                                  cuts, depth)
+            return np.argsort(key, kind="stable").astype(np.int64)
 
     # 1-2. Morton codes; `depth` cut levels, the bits of a code, level 0 cuts first.
     code, depth = _morton_codes(xy)
@@ -331,7 +367,9 @@ def _dissect(xy, edges, tree: bool):
     key = ((code >> rest) << rest) | ((np.uint64(1) << rest) - np.uint64(1))
     # depth <= 40 < 64: six bits hold (63 - level) below the key's bits.
     key = (key << np.uint64(6)) | (np.uint64(63) - separator.astype(np.uint64))
-    perm = np.argsort(key).astype(np.int64)
+    # Stable: nodes of equal keys (equal codes, one separator) stay in index order, as
+    # the compiled kernel's keys are sorted.
+    perm = np.argsort(key, kind="stable").astype(np.int64)
     if not tree:
         return perm
     # The tree: a separator node of level k in the cell of its first k bits, the others

@@ -90,3 +90,44 @@ def test_dead_end_peeling_leaves_no_leaf_but_lone_edges():
     e = net.edges[~(peeled[net.edges[:, 0]] | peeled[net.edges[:, 1]])]
     lone = e[(degree[e[:, 0]] == 1) & (degree[e[:, 1]] == 1)]
     assert len(leaf) == 2 and set(leaf) == set(lone.ravel())
+
+
+def _lattice_with_holes(nx, ny, seed):
+    """A jittered lattice with a tenth of its edges removed, a few nodes on top of
+    each other (equal Morton codes: ties in the sort), and its edges shuffled."""
+    rng = np.random.default_rng(seed)
+    x, y = np.meshgrid(np.arange(nx, dtype=float), np.arange(ny, dtype=float), indexing="ij")
+    xy = np.column_stack([x.ravel(), 3.0 * y.ravel()]) + 0.3 * rng.random((nx * ny, 2))
+    xy[5] = xy[4]  # duplicates
+    xy[17] = xy[4]
+    index = np.arange(nx * ny).reshape(nx, ny)
+    edges = np.vstack([np.column_stack([index[:-1].ravel(), index[1:].ravel()]),
+                       np.column_stack([index[:, :-1].ravel(), index[:, 1:].ravel()])])
+    edges = edges[rng.random(len(edges)) > 0.1]
+    return xy, edges[rng.permutation(len(edges))]
+
+
+@pytest.mark.parametrize("shape", [(60, 45), (200, 30), (7, 3), (1, 90)])
+def test_compiled_dissection_gives_the_numpy_permutation(shape):
+    """The numba kernel orders exactly as the numpy code: on jittered lattices with
+    holes and duplicate nodes, square and elongated (cuts along one side first), a
+    network too small to cut, nodes on a line, and a DFN's reduced system."""
+    from fracnet.ordering import nested_dissection
+
+    xy, edges = _lattice_with_holes(*shape, seed=sum(shape))
+    numpy_perm = nested_dissection(xy, edges)
+    assert np.array_equal(np.sort(numpy_perm), np.arange(len(xy)))
+    np.testing.assert_array_equal(nested_dissection(xy, edges, compiled=True), numpy_perm)
+
+
+def test_compiled_dissection_on_a_dfn_system():
+    from fracnet.direct import _upper_edges
+    from fracnet.ordering import nested_dissection
+
+    net = fn.random_dfn([fn.FractureSet(intensity=60, length=0.15)], (0, 1, 0, 1), seed=3)
+    A = sp.csr_matrix((np.ones(2 * net.n_edges), (net.edges.ravel(), net.edges[:, ::-1].ravel())),
+                      shape=(net.n_nodes, net.n_nodes))
+    edges = _upper_edges(A)
+    assert len(edges) > 1000
+    perm = nested_dissection(net.nodes, edges)
+    np.testing.assert_array_equal(nested_dissection(net.nodes, edges, compiled=True), perm)
