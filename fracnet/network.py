@@ -30,6 +30,12 @@ def _checked_node_sets(node_sets, n: int) -> dict:
     return checked
 
 
+def _positive_and_finite(values: np.ndarray) -> bool:
+    """Whether every value is positive and finite (none NaN), by two reductions and no
+    temporary arrays: a NaN makes the minimum NaN, which is not positive."""
+    return values.size == 0 or bool(values.min() > 0 and values.max() < np.inf)
+
+
 def _as_float_array(name: str, value, shape_len: int, expected: str) -> np.ndarray:
     array = np.asarray(value, dtype=float)
     if array.ndim == 0:
@@ -114,23 +120,21 @@ class Network:
             raise ValueError(f"edge {e} joins node {edges[e, 0]} to itself")
 
         aperture = _as_float_array("aperture", self.aperture, m, "m")
-        bad = ~(aperture > 0) | ~np.isfinite(aperture)
-        if bad.any():
-            e = int(np.flatnonzero(bad)[0])
+        if not _positive_and_finite(aperture):
+            e = int(np.flatnonzero(~(aperture > 0) | ~np.isfinite(aperture))[0])
             raise ValueError(f"aperture must be positive and finite, edge {e} has {aperture[e]!r} m")
 
         width = _as_float_array("width", self.width, m, "m")
-        if np.any(~(width > 0)) or not np.all(np.isfinite(width)):
+        if not _positive_and_finite(width):
             raise ValueError("width must be positive and finite for every edge")
 
         if self.length is None:
-            d = nodes[edges[:, 1]] - nodes[edges[:, 0]]
-            length = np.hypot(d[:, 0], d[:, 1])
+            x, y = nodes[:, 0], nodes[:, 1]
+            length = np.hypot(x[edges[:, 1]] - x[edges[:, 0]], y[edges[:, 1]] - y[edges[:, 0]])
         else:
             length = _as_float_array("length", self.length, m, "m")
-        bad = ~(length > 0) | ~np.isfinite(length)
-        if bad.any():
-            e = int(np.flatnonzero(bad)[0])
+        if not _positive_and_finite(length):
+            e = int(np.flatnonzero(~(length > 0) | ~np.isfinite(length))[0])
             raise ValueError(
                 f"edge {e} has zero or invalid length {length[e]!r} m (nodes {edges[e].tolist()})"
             )
@@ -146,9 +150,13 @@ class Network:
         if "normal_stiffness" in optional and np.any(optional["normal_stiffness"] == 0):
             raise ValueError("normal_stiffness must be positive (Pa/m)")
 
-        set_id = np.zeros(m, dtype=np.int64) if self.set_id is None else np.asarray(self.set_id)
-        if set_id.shape != (m,):
-            raise ValueError(f"set_id must have one value per edge, got shape {set_id.shape}")
+        if self.set_id is None:
+            set_id = np.zeros(m, dtype=np.int64)
+        else:  # a copy of the caller's array
+            set_id = np.asarray(self.set_id)
+            if set_id.shape != (m,):
+                raise ValueError(f"set_id must have one value per edge, got shape {set_id.shape}")
+            set_id = set_id.astype(np.int64)
 
         node_sets = _checked_node_sets(self.node_sets, n)
 
@@ -166,7 +174,7 @@ class Network:
         set_(self, "length", length)
         for name in ("normal_stiffness", "residual_aperture", "max_aperture"):
             set_(self, name, optional.get(name))
-        set_(self, "set_id", set_id.astype(np.int64))
+        set_(self, "set_id", set_id)
         set_(self, "node_sets", node_sets)
 
     # ------------------------------------------------------------------ sizes
@@ -184,9 +192,10 @@ class Network:
         extent of the nodes."""
         if self.domain is not None:
             return self.domain
-        lo = self.nodes.min(axis=0)
-        hi = self.nodes.max(axis=0)
-        return float(lo[0]), float(hi[0]), float(lo[1]), float(hi[1])
+        # Column by column: a reduction along axis 0 of the (n, 2) array runs an inner
+        # loop of length 2 per node, 20x slower (1.9e6 nodes: 0.16 against 0.008 CPU s).
+        x, y = self.nodes[:, 0], self.nodes[:, 1]
+        return float(x.min()), float(x.max()), float(y.min()), float(y.max())
 
     @property
     def tangent(self) -> np.ndarray:

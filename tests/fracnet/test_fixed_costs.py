@@ -131,3 +131,52 @@ def test_compiled_dissection_on_a_dfn_system():
     assert len(edges) > 1000
     perm = nested_dissection(net.nodes, edges)
     np.testing.assert_array_equal(nested_dissection(net.nodes, edges, compiled=True), perm)
+
+
+@pytest.mark.parametrize("bad", [0.0, -1e-4, np.nan, np.inf])
+def test_network_validation_names_the_first_bad_edge(bad):
+    """Apertures, widths and lengths are checked by their minimum and maximum (no
+    temporary arrays); a non-positive, NaN or infinite value is still reported, with
+    the first edge that has it."""
+    nodes = np.column_stack([np.arange(6.0), np.zeros(6)])
+    edges = np.column_stack([np.arange(5), np.arange(1, 6)])
+    good = np.full(5, 1e-4)
+    values = good.copy()
+    values[[2, 4]] = bad
+    with pytest.raises(ValueError, match=r"aperture must be positive and finite, edge 2 has"):
+        Network(nodes=nodes, edges=edges, aperture=values)
+    with pytest.raises(ValueError, match="width must be positive and finite"):
+        Network(nodes=nodes, edges=edges, aperture=good, width=values)
+    with pytest.raises(ValueError, match="edge 2 has zero or invalid length"):
+        Network(nodes=nodes, edges=edges, aperture=good, length=values)
+    Network(nodes=nodes, edges=edges, aperture=good, width=good, length=good)  # accepted
+
+
+def test_bounds_and_lengths_as_before():
+    """``bounds`` (now column by column) and the lengths computed from the nodes (now
+    from the coordinates' columns) are the same numbers as from the (n, 2) array."""
+    rng = np.random.default_rng(5)
+    nodes = rng.normal(size=(500, 2)) * [3.0, 0.5] + [10.0, -2.0]
+    edges = np.column_stack([rng.permutation(500), rng.permutation(500)])
+    edges = edges[edges[:, 0] != edges[:, 1]]
+    net = Network(nodes=nodes, edges=edges, aperture=1e-4)
+    lo, hi = nodes.min(axis=0), nodes.max(axis=0)
+    assert net.bounds == (lo[0], hi[0], lo[1], hi[1])
+    d = nodes[edges[:, 1]] - nodes[edges[:, 0]]
+    np.testing.assert_array_equal(net.length, np.hypot(d[:, 0], d[:, 1]))
+
+
+def test_cubic_law_to_the_last_bits():
+    """``w a^3 / (12 mu L)`` (``a`` cubed by two products, not ``**``) within 3 ulp of
+    the exact value (rational arithmetic): six roundings of at most half an ulp each
+    (``a**3`` was measured within 2 ulp, these products within 3)."""
+    from fractions import Fraction
+
+    rng = np.random.default_rng(6)
+    a = 10.0 ** rng.uniform(-6, -2, 200)
+    length = rng.uniform(1e-3, 2.0, 200)
+    width = rng.uniform(0.1, 3.0, 200)
+    c = fn.cubic_law_conductance(a, length, 1.1e-3, width)
+    exact = np.array([float(Fraction(w) * Fraction(x) ** 3 / (12 * Fraction(1.1e-3) * Fraction(ell)))
+                      for w, x, ell in zip(width, a, length)])
+    assert np.all(np.abs(c - exact) <= 3 * np.spacing(exact))
