@@ -131,11 +131,17 @@ multifrontal  1.15 + 0.10 (1.88 the first  geometric ordering 0.22 of it; 20.0e6
                                            front 762
 ============  ===========================  =============================================
 
-The first call in a process costs more: importing numba 0.32-0.43 s and setting up its
-registries at the first call of the cached code 0.45-0.55 s; with numba's cache empty
+The first call in a process costs more: importing numba 0.27-0.29 s and setting up its
+registries at the first call of the cached code 0.43-0.44 s (a fixed cost of numba's,
+whatever is called; then about 8 ms per compiled function loaded from the cache, which
+is why the factorisation is one compiled call, ``fracnet.multifrontal._cholesky``:
+first factorisation and solve of a 4 x 4 matrix in a fresh process 0.72-0.73 CPU s in
+all, against 0.76-0.80 with one call per step, 3 interleaved pairs at load 6; the
+compiled ordering's first call adds 0.02); with numba's cache empty
 (a fresh install, once) the compilation takes 20-21 s and is cached for later
 processes (``__pycache__``).  Of the warm 1.15 s (``benchmarks`` phase by phase, load
-3): geometric ordering 0.22-0.26, elimination tree, post-order and permutation
+3): geometric ordering 0.22-0.26 (in numpy; compiled, :mod:`fracnet.ordering_kernels`,
+0.14 with the edges listed and the keys sorted), elimination tree, post-order and permutation
 0.14-0.15, column counts 0.08, supernodes and their rows 0.12, numeric factorisation
 0.59-0.65 (of which about 0.3 is assembly, extend-add and moving updates, 0.2 the
 LAPACK/BLAS calls of the 102 fronts of 256 unknowns and more, which hold 1.67e9 of
@@ -143,7 +149,18 @@ the 2.41e9 flops).  On the irregular DFNs, in the geometric ordering (AMD's woul
 need an AMD code of our own) and warm, it factorises in about what qdldl takes with
 AMD minus a third (power-law 1e6 edges 0.9 against 1.44 s, two sets 1.0 against
 1.56, sparse 0.68 against 0.83, lognormal 0.6 against 0.81, load 3), which numba's
-first-call cost (0.85 s) eats in a fresh process: qdldl stays there.  On the Voronoi
+first-call cost (0.85 s) eats in a fresh process: qdldl stays there.  Measured again
+with the compiled ordering and the single entry point, warm, CPU s of ordering and
+factorisation + back-solve of the eliminated systems, load 4-6, two runs: two sets
+(2.95e5 unknowns) 0.71 + 0.08-0.09 against qdldl's 1.59-1.70 + 0.03; power law
+(2.95e5) 0.60-0.66 + 0.06-0.07 against 1.52-1.54 + 0.03; lognormal (1.85e5)
+0.39-0.40 + 0.04 against 0.80-0.88 + 0.02; sparse (2.66e5) 0.45-0.49 + 0.04-0.05
+against 0.81-0.89 + 0.02.  End to end, fresh CLI processes with the multifrontal
+backend in qdldl's place from 1e5 unknowns (``benchmarks/fracnet_before_after.py``,
+3 interleaved pairs, CPU s of ``fracnet.solve``, load 6.7): two sets 2.37-2.41 ->
+2.28-2.31 (median ratio 0.96), power law 2.21-2.42 -> 2.16-2.19 (0.97), lognormal
+1.25-1.46 -> 1.55-1.56 (1.21), sparse 1.57-1.67 -> 1.89-1.95 (1.19): a gain of 3-4 %
+on two families, a loss of 20 % on the other two, so "auto" keeps qdldl there.  On the Voronoi
 1e6-block system (1.9e6 unknowns) ``--solver direct`` with it takes 8.5-8.8 s wall
 (9.0 CPU s for the whole process, 1.63 GB) against AMG's 7.5-11.4 (8.0, 0.91 GB),
 load 3.4: AMG stays there.

@@ -2,8 +2,9 @@
 
 A module of its own so that numba is loaded only by the solves that use it
 (:mod:`fracnet.direct`, backend ``"multifrontal"``): a process pays about 0.3 CPU s to
-import it and 0.5 s at the first call of its cached code (numba's compiler registries;
-0.1 s of that is loading this module's compiled functions), once; the compilation
+import it and 0.4 s at the first call of its cached code (numba's compiler registries,
+then ~8 ms per compiled function loaded: the factorisation is one compiled call,
+:func:`_cholesky`, the back-solve another), once; the compilation
 itself (20 s) is cached (``cache=True``) in ``__pycache__`` beside this file, where
 that is not writable in numba's user-wide cache directory, or in ``NUMBA_CACHE_DIR``:
 it happens once wherever that directory persists, and again wherever it does not (a
