@@ -60,6 +60,4 @@ def cubic_law_conductance(aperture, length, viscosity: float, width=1.0) -> np.n
         Conductance in m^3 / (Pa s).
     """
     aperture = np.asarray(aperture, dtype=float)
-    # a * a * a, not a**3: numpy's power takes 3-4x as long (0.03 against 0.008 CPU s
-    # for 1e6 edges), for a result within 1 ulp of it.
-    return np.asarray(width) * (aperture * aperture * aperture) / (12.0 * viscosity * np.asarray(length))
+    return np.asarray(width) * aperture**3 / (12.0 * viscosity * np.asarray(length))

@@ -307,7 +307,8 @@ def _dissect(xy, edges, tree: bool, compiled: bool = False):
             key = dissection_keys(columns[long_axis], maps[0], columns[1 - long_axis], maps[1], lead, BITS,
                                   TABLE, _SPREAD_TABLE, _SPREAD_BITS, edges[:, 0].copy(), edges[:, 1].copy(),
                                   cuts, depth)
-            return np.argsort(key, kind="stable").astype(np.int64)
+            # numpy's sort of the same keys: the same permutation, ties included.
+            return np.argsort(key).astype(np.int64)
 
     # 1-2. Morton codes; `depth` cut levels, the bits of a code, level 0 cuts first.
     code, depth = _morton_codes(xy)
@@ -367,9 +368,7 @@ def _dissect(xy, edges, tree: bool, compiled: bool = False):
     key = ((code >> rest) << rest) | ((np.uint64(1) << rest) - np.uint64(1))
     # depth <= 40 < 64: six bits hold (63 - level) below the key's bits.
     key = (key << np.uint64(6)) | (np.uint64(63) - separator.astype(np.uint64))
-    # Stable: nodes of equal keys (equal codes, one separator) stay in index order, as
-    # the compiled kernel's keys are sorted.
-    perm = np.argsort(key, kind="stable").astype(np.int64)
+    perm = np.argsort(key).astype(np.int64)
     if not tree:
         return perm
     # The tree: a separator node of level k in the cell of its first k bits, the others

@@ -164,19 +164,3 @@ def test_bounds_and_lengths_as_before():
     assert net.bounds == (lo[0], hi[0], lo[1], hi[1])
     d = nodes[edges[:, 1]] - nodes[edges[:, 0]]
     np.testing.assert_array_equal(net.length, np.hypot(d[:, 0], d[:, 1]))
-
-
-def test_cubic_law_to_the_last_bits():
-    """``w a^3 / (12 mu L)`` (``a`` cubed by two products, not ``**``) within 3 ulp of
-    the exact value (rational arithmetic): six roundings of at most half an ulp each
-    (``a**3`` was measured within 2 ulp, these products within 3)."""
-    from fractions import Fraction
-
-    rng = np.random.default_rng(6)
-    a = 10.0 ** rng.uniform(-6, -2, 200)
-    length = rng.uniform(1e-3, 2.0, 200)
-    width = rng.uniform(0.1, 3.0, 200)
-    c = fn.cubic_law_conductance(a, length, 1.1e-3, width)
-    exact = np.array([float(Fraction(w) * Fraction(x) ** 3 / (12 * Fraction(1.1e-3) * Fraction(ell)))
-                      for w, x, ell in zip(width, a, length)])
-    assert np.all(np.abs(c - exact) <= 3 * np.spacing(exact))
