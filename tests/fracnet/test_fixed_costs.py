@@ -164,3 +164,26 @@ def test_bounds_and_lengths_as_before():
     assert net.bounds == (lo[0], hi[0], lo[1], hi[1])
     d = nodes[edges[:, 1]] - nodes[edges[:, 0]]
     np.testing.assert_array_equal(net.length, np.hypot(d[:, 0], d[:, 1]))
+
+
+def test_lower_triangle_as_scipy_tril():
+    """qdldl's input, the lower triangle kept in place, is ``scipy.sparse.tril``'s
+    matrix, array for array, on a canonical matrix (empty rows included) and on one
+    with unsorted and duplicate entries (which takes scipy's path)."""
+    from fracnet.direct import _lower_triangle
+
+    M = sp.random(300, 300, density=0.02, random_state=9, format="csr")
+    keep = sp.diags((np.arange(300) != 7).astype(float))  # row and column 7 emptied
+    M = (keep @ (M + M.T + sp.eye(300)) @ keep).tocsr()
+    M.eliminate_zeros()
+    M.sort_indices()
+    assert M.has_canonical_format and M.indptr[8] == M.indptr[7]
+    messy = sp.csr_matrix((np.r_[M.data, [1.0, 2.0]], np.r_[M.indices, [3, 0]], np.r_[M.indptr[:-1], [M.nnz + 2]]),
+                          shape=M.shape)
+    messy.has_sorted_indices = False
+    for A in (M, messy):
+        expected = sp.tril(A, format="csr")
+        expected.sort_indices()
+        got = _lower_triangle(A)
+        for name in ("indptr", "indices", "data"):
+            np.testing.assert_array_equal(getattr(got, name), getattr(expected, name))
