@@ -252,7 +252,8 @@ def nested_dissection(xy, edges, compiled: bool = False) -> np.ndarray:
 
     compiled : bool
         Order by the compiled kernel of :mod:`fracnet.ordering_kernels` (numba; the
-        same permutation, about 4x faster), for callers that have numba loaded anyway.
+        same permutation, 0.14 against 0.19-0.22 CPU s on the dense 1e6-edge DFN's
+        system), for callers that have numba loaded anyway.
 
     Any graph gets a valid permutation; the fill is small where the graph is nearly
     planar and its edges short against the domain (fracture networks, meshes).

@@ -8,8 +8,11 @@ Morton codes, bit for bit, the same separators, the same sort keys.
 
 Why: the numpy code makes ~30 passes over the nodes and edges, several per cut level,
 each a temporary array.  Here they are a handful of loops.  Measured on the dense
-1e6-edge DFN's reduced system (4.9e5 unknowns, CPU s, one thread): numpy 0.22, this
-kernel (see :func:`fracnet.ordering.nested_dissection`) about 0.06.
+1e6-edge DFN's reduced system (4.9e5 unknowns, CPU s, one thread, load 5): the whole
+:func:`fracnet.ordering.nested_dissection` 0.19-0.22 in numpy, 0.14 with this kernel
+(0.08 of it; numpy's sort of the keys 0.04, the equalisation maps 0.01), plus 0.02 the
+first time in a process.  The loops are bound by memory latency (the nodes of a cell
+lie anywhere in memory), which is why the per-node scratch arrays have small types.
 """
 
 from __future__ import annotations
