@@ -109,9 +109,10 @@ def _lattice_with_holes(nx, ny, seed):
 
 @pytest.mark.parametrize("shape", [(60, 45), (200, 30), (7, 3), (1, 90)])
 def test_compiled_dissection_gives_the_numpy_permutation(shape):
-    """The numba kernel orders exactly as the numpy code: on jittered lattices with
-    holes and duplicate nodes, square and elongated (cuts along one side first), a
-    network too small to cut, nodes on a line, and a DFN's reduced system."""
+    """The numba kernel orders exactly as the numpy code (the same permutation, ties
+    included): on jittered lattices with holes and duplicate nodes, square, elongated
+    (cuts along the long side first), small (21 nodes, two cut levels) and one node
+    wide."""
     from fracnet.ordering import nested_dissection
 
     xy, edges = _lattice_with_holes(*shape, seed=sum(shape))
@@ -121,6 +122,8 @@ def test_compiled_dissection_gives_the_numpy_permutation(shape):
 
 
 def test_compiled_dissection_on_a_dfn_system():
+    """The same on a DFN's graph (crossings, tips, T-junctions; traces in any
+    direction)."""
     from fracnet.direct import _upper_edges
     from fracnet.ordering import nested_dissection
 
