@@ -1,0 +1,192 @@
+"""The O(n) steps around the solvers (dead-end peeling, assembly, elimination,
+ordering), each against the straightforward implementation it replaced, or an exact
+property, on networks built to have every case (trees, stars, lone edges, long chains,
+kept leaves)."""
+
+import sys
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+import fracnet as fn
+from fracnet import Network, gallery
+
+solve_module = sys.modules["fracnet.solve"]
+
+
+def _dangling_trees_by_full_passes(network, keep, max_rounds=50):
+    """The previous peeling: every round passes over all the edges."""
+    e0, e1 = network.edges[:, 0], network.edges[:, 1]
+    alive = np.ones(network.n_edges, dtype=bool)
+    deg = np.bincount(network.edges.ravel(), minlength=network.n_nodes)
+    rounds = []
+    for _ in range(max_rounds):
+        leaf = (deg == 1) & ~keep
+        drop = alive & (leaf[e0] ^ leaf[e1])
+        if not drop.any():
+            break
+        rounds.append((np.where(leaf[e0[drop]], e0[drop], e1[drop]), np.where(leaf[e0[drop]], e1[drop], e0[drop])))
+        alive[drop] = False
+        deg -= np.bincount(network.edges[drop].ravel(), minlength=network.n_nodes)
+    return rounds, deg
+
+
+def _forest_network(seed):
+    """A random graph with everything the peeling meets: a connected core, trees and
+    long chains hanging from it, stars whose every arm is a leaf, lone edges, and
+    edges listed in a shuffled order (both orientations)."""
+    rng = np.random.default_rng(seed)
+    edges = [(i, (i + 1) % 40) for i in range(40)] + [(i, (i + 7) % 40) for i in range(0, 40, 3)]
+    n = 40
+    for _ in range(60):  # trees: each new node hangs from an earlier one
+        edges.append((int(rng.integers(0, n)), n))
+        n += 1
+    for length in (3, 55, 80):  # chains, two longer than the rounds allowed
+        previous = int(rng.integers(0, 40))
+        for _ in range(length):
+            edges.append((previous, n))
+            previous, n = n, n + 1
+    for arms in (1, 2, 5):  # stars apart from the rest (1 arm: a lone edge)
+        centre = n
+        edges += [(centre, centre + 1 + k) for k in range(arms)]
+        n += arms + 1
+    edges = np.array(edges)
+    flip = rng.random(len(edges)) < 0.5
+    edges[flip] = edges[flip][:, ::-1]
+    edges = edges[rng.permutation(len(edges))]
+    nodes = rng.random((n, 2))
+    return Network(nodes=nodes, edges=edges, aperture=1e-4, length=np.ones(len(edges)))
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_dead_end_peeling_matches_the_full_pass_version(seed):
+    """Same rounds (children and parents in the same order) and the same degrees left
+    as the version that scanned every edge each round, with some leaves kept (as
+    pressure nodes are), and with the round limit reached on the long chains."""
+    net = _forest_network(seed)
+    keep = np.zeros(net.n_nodes, dtype=bool)
+    keep[np.random.default_rng(seed).integers(0, net.n_nodes, 12)] = True
+    for rounds_allowed in (50, 3):
+        new, new_degree = solve_module._dangling_trees(net, keep, rounds_allowed)
+        old, old_degree = _dangling_trees_by_full_passes(net, keep, rounds_allowed)
+        assert len(new) == len(old) > 2
+        for (child, parent), (child_old, parent_old) in zip(new, old):
+            np.testing.assert_array_equal(child, child_old)
+            np.testing.assert_array_equal(parent, parent_old)
+        np.testing.assert_array_equal(new_degree, old_degree)
+
+
+def test_dead_end_peeling_leaves_no_leaf_but_lone_edges():
+    """Once peeling ends below the round limit, every node left with one edge is kept
+    or the partner of another such node (a lone edge, left for the components test)."""
+    net = _forest_network(7)
+    keep = np.zeros(net.n_nodes, dtype=bool)
+    rounds, degree = solve_module._dangling_trees(net, keep, max_rounds=1000)
+    peeled = np.zeros(net.n_nodes, dtype=bool)
+    for child, _ in rounds:
+        peeled[child] = True
+    leaf = np.flatnonzero((degree == 1) & ~peeled)
+    e = net.edges[~(peeled[net.edges[:, 0]] | peeled[net.edges[:, 1]])]
+    lone = e[(degree[e[:, 0]] == 1) & (degree[e[:, 1]] == 1)]
+    assert len(leaf) == 2 and set(leaf) == set(lone.ravel())
+
+
+def _lattice_with_holes(nx, ny, seed):
+    """A jittered lattice with a tenth of its edges removed, a few nodes on top of
+    each other (equal Morton codes: ties in the sort), and its edges shuffled."""
+    rng = np.random.default_rng(seed)
+    x, y = np.meshgrid(np.arange(nx, dtype=float), np.arange(ny, dtype=float), indexing="ij")
+    xy = np.column_stack([x.ravel(), 3.0 * y.ravel()]) + 0.3 * rng.random((nx * ny, 2))
+    xy[5] = xy[4]  # duplicates
+    xy[17] = xy[4]
+    index = np.arange(nx * ny).reshape(nx, ny)
+    edges = np.vstack([np.column_stack([index[:-1].ravel(), index[1:].ravel()]),
+                       np.column_stack([index[:, :-1].ravel(), index[:, 1:].ravel()])])
+    edges = edges[rng.random(len(edges)) > 0.1]
+    return xy, edges[rng.permutation(len(edges))]
+
+
+@pytest.mark.parametrize("shape", [(60, 45), (200, 30), (7, 3), (1, 90)])
+def test_compiled_dissection_gives_the_numpy_permutation(shape):
+    """The numba kernel orders exactly as the numpy code (the same permutation, ties
+    included): on jittered lattices with holes and duplicate nodes, square, elongated
+    (cuts along the long side first), small (21 nodes, two cut levels) and one node
+    wide."""
+    from fracnet.ordering import nested_dissection
+
+    xy, edges = _lattice_with_holes(*shape, seed=sum(shape))
+    numpy_perm = nested_dissection(xy, edges)
+    assert np.array_equal(np.sort(numpy_perm), np.arange(len(xy)))
+    np.testing.assert_array_equal(nested_dissection(xy, edges, compiled=True), numpy_perm)
+
+
+def test_compiled_dissection_on_a_dfn_system():
+    """The same on a DFN's graph (crossings, tips, T-junctions; traces in any
+    direction)."""
+    from fracnet.direct import _upper_edges
+    from fracnet.ordering import nested_dissection
+
+    net = fn.random_dfn([fn.FractureSet(intensity=60, length=0.15)], (0, 1, 0, 1), seed=3)
+    A = sp.csr_matrix((np.ones(2 * net.n_edges), (net.edges.ravel(), net.edges[:, ::-1].ravel())),
+                      shape=(net.n_nodes, net.n_nodes))
+    edges = _upper_edges(A)
+    assert len(edges) > 1000
+    perm = nested_dissection(net.nodes, edges)
+    np.testing.assert_array_equal(nested_dissection(net.nodes, edges, compiled=True), perm)
+
+
+@pytest.mark.parametrize("bad", [0.0, -1e-4, np.nan, np.inf])
+def test_network_validation_names_the_first_bad_edge(bad):
+    """Apertures, widths and lengths are checked by their minimum and maximum (no
+    temporary arrays); a non-positive, NaN or infinite value is still reported, with
+    the first edge that has it."""
+    nodes = np.column_stack([np.arange(6.0), np.zeros(6)])
+    edges = np.column_stack([np.arange(5), np.arange(1, 6)])
+    good = np.full(5, 1e-4)
+    values = good.copy()
+    values[[2, 4]] = bad
+    with pytest.raises(ValueError, match=r"aperture must be positive and finite, edge 2 has"):
+        Network(nodes=nodes, edges=edges, aperture=values)
+    with pytest.raises(ValueError, match="width must be positive and finite"):
+        Network(nodes=nodes, edges=edges, aperture=good, width=values)
+    with pytest.raises(ValueError, match="edge 2 has zero or invalid length"):
+        Network(nodes=nodes, edges=edges, aperture=good, length=values)
+    Network(nodes=nodes, edges=edges, aperture=good, width=good, length=good)  # accepted
+
+
+def test_bounds_and_lengths_as_before():
+    """``bounds`` (now column by column) and the lengths computed from the nodes (now
+    from the coordinates' columns) are the same numbers as from the (n, 2) array."""
+    rng = np.random.default_rng(5)
+    nodes = rng.normal(size=(500, 2)) * [3.0, 0.5] + [10.0, -2.0]
+    edges = np.column_stack([rng.permutation(500), rng.permutation(500)])
+    edges = edges[edges[:, 0] != edges[:, 1]]
+    net = Network(nodes=nodes, edges=edges, aperture=1e-4)
+    lo, hi = nodes.min(axis=0), nodes.max(axis=0)
+    assert net.bounds == (lo[0], hi[0], lo[1], hi[1])
+    d = nodes[edges[:, 1]] - nodes[edges[:, 0]]
+    np.testing.assert_array_equal(net.length, np.hypot(d[:, 0], d[:, 1]))
+
+
+def test_lower_triangle_as_scipy_tril():
+    """qdldl's input, the lower triangle kept in place, is ``scipy.sparse.tril``'s
+    matrix, array for array, on a canonical matrix (empty rows included) and on one
+    with unsorted and duplicate entries (which takes scipy's path)."""
+    from fracnet.direct import _lower_triangle
+
+    M = sp.random(300, 300, density=0.02, random_state=9, format="csr")
+    keep = sp.diags((np.arange(300) != 7).astype(float))  # row and column 7 emptied
+    M = (keep @ (M + M.T + sp.eye(300)) @ keep).tocsr()
+    M.eliminate_zeros()
+    M.sort_indices()
+    assert M.has_canonical_format and M.indptr[8] == M.indptr[7]
+    messy = sp.csr_matrix((np.r_[M.data, [1.0, 2.0]], np.r_[M.indices, [3, 0]], np.r_[M.indptr[:-1], [M.nnz + 2]]),
+                          shape=M.shape)
+    messy.has_sorted_indices = False
+    for A in (M, messy):
+        expected = sp.tril(A, format="csr")
+        expected.sort_indices()
+        got = _lower_triangle(A)
+        for name in ("indptr", "indices", "data"):
+            np.testing.assert_array_equal(getattr(got, name), getattr(expected, name))
