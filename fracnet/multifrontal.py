@@ -68,6 +68,7 @@ import numpy as np
 from llvmlite import ir
 from numba import njit, types
 from numba.extending import get_cython_function_address, intrinsic
+from threadpoolctl import threadpool_limits
 
 __all__ = ["MultifrontalCholesky", "NotPositiveDefiniteError"]
 
@@ -651,6 +652,21 @@ def _cholesky(n, indptr, indices, data, perm, relax_cols, relax_zeros, relax_any
     return perm, first, sparent, rptr, rows, lptr, Lx, bad
 
 
+def one_blas_thread():
+    """A context in which the BLAS and LAPACK that numpy and scipy ship run on one
+    thread (``threadpoolctl``), put back as they were on leaving.
+
+    Why: the factorisation makes tens of thousands of small BLAS calls (the dense
+    DFN's 78,972 fronts, the largest 762 wide), each too small to share out, and
+    OpenBLAS's threads spin while they wait for the next.  With OpenBLAS's default of
+    one thread per core, the dense DFN's CLI solve (``python -m fracnet solve``) took
+    8.4-9.9 s wall and 8.0 CPU s on 2 cores, against 3.5-4.1 s and 3.0-3.1 CPU s on one
+    BLAS thread (load 3; its factorisation 4.6-11.5 CPU s against 1.1-1.2,
+    ``benchmarks/direct_backends.py``).  SuperLU is not affected (2.54-2.59 against
+    2.60-2.69 CPU s)."""
+    return threadpool_limits(limits=1, user_api="blas")
+
+
 class MultifrontalCholesky:
     """``P A P^T = L L^T`` of a symmetric positive definite ``A`` (scipy sparse, both
     triangles stored), in the fill-reducing order ``perm`` (``perm[k]``: the unknown
@@ -687,9 +703,10 @@ class MultifrontalCholesky:
         data = A.data.astype(np.float64)
         relax_cols = np.array([c for c, _ in RELAX], dtype=np.int64)
         relax_zeros = np.array([z for _, z in RELAX], dtype=np.float64)
-        perm, first, sparent, rptr, rows, lptr, Lx, bad = _cholesky(
-            n, indptr, indices, data, perm, relax_cols, relax_zeros, RELAX_ANY, BLAS_MIN_WORK,
-            PIVOT_TOLERANCE, _routines())
+        with one_blas_thread():
+            perm, first, sparent, rptr, rows, lptr, Lx, bad = _cholesky(
+                n, indptr, indices, data, perm, relax_cols, relax_zeros, RELAX_ANY, BLAS_MIN_WORK,
+                PIVOT_TOLERANCE, _routines())
         self.perm = perm
         self.n = n
         if bad >= 0:

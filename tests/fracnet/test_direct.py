@@ -425,3 +425,31 @@ print(factor.backend, factor.ordering)
                          cwd=root, timeout=120)
     assert run.returncode == 0, run.stderr
     assert run.stdout.split() == ["superlu", "geometric"]
+
+
+def test_multifrontal_factorises_on_one_blas_thread_and_puts_the_threads_back(monkeypatch):
+    """The factorisation's many small BLAS calls run on one thread (OpenBLAS's spinning
+    threads made the dense DFN's solve 2.5x slower on 2 cores), whatever the caller had,
+    and the caller's thread count is back afterwards."""
+    import threadpoolctl
+
+    import fracnet.multifrontal as mf
+
+    def blas_threads():
+        return [lib["num_threads"] for lib in threadpoolctl.threadpool_info() if lib["user_api"] == "blas"]
+
+    seen = []
+    compiled = mf._cholesky
+
+    def watched(*args):
+        seen.append(blas_threads())
+        return compiled(*args)
+
+    monkeypatch.setattr(mf, "_cholesky", watched)
+    A, _, _ = reduced_system(lognormal_lattice(20, 1.0, 0))
+    with threadpoolctl.threadpool_limits(limits=2, user_api="blas"):
+        before = blas_threads()
+        MultifrontalCholesky(A, np.arange(A.shape[0]))
+        after = blas_threads()
+    assert seen and all(n == 1 for n in seen[0]), seen
+    assert after == before and max(before) == 2
