@@ -661,41 +661,36 @@ def sweep(function: Callable, parameter_sets: Iterable[Mapping], record=None, wo
 
 
 #: Worker processes being started now, and what their start changed in this process:
-#: the environment's values before dask's nanny wrote its own (``None``: unset) and the
-#: main module's hidden ``__file__``.  The nannies of a cluster start their workers
-#: concurrently, on the cluster's event-loop thread, so the first start saves and the
-#: last one to finish restores (a start that restored on its own would put back the
-#: values another start had just written).
-_STARTS = dict(count=0, environment={}, main_file=None)
+#: the environment's values before dask's nanny wrote its own (``None``: unset).  The
+#: nannies of a cluster start their workers concurrently, on the cluster's event-loop
+#: thread, so the first start saves and the last one to finish restores (a start that
+#: restored on its own would put back the values another start had just written).
+_STARTS = dict(count=0, environment={})
 _STARTS_LOCK = threading.Lock()
+
+#: The name dask gives the process of a nanny's worker (``distributed.nanny.WorkerProcess``),
+#: which multiprocessing hands to :func:`multiprocessing.spawn.get_preparation_data`.
+_DASK_WORKER_PROCESS = "Dask Worker process (from Nanny)"
 
 
 def _worker_start(keys: Iterable[str]) -> Callable[[], None]:
     """Begin the start of a worker process; returns the function that ends it, leaving
-    this process as it was before (only the first call of it does anything).
+    this process's environment as it was before (only the first call of it does anything).
 
     dask's nanny copies the variables it starts its worker with
     (``distributed.nanny.pre-spawn-environ``, and a ``PYTHONHASHSEED`` of its own) into
     ``os.environ`` before each start -- the cluster's first, and every restart after a
-    crash, a memory-limit kill or ``client.restart()``.  Left there they would reach every
-    process this one starts later (a serial run in a subprocess with
-    MALLOC_TRIM_THRESHOLD_ set, a program's BLAS held to one thread); the ``keys`` are put
-    back as they were when the start ends.
+    crash, a memory-limit kill or ``client.restart()``: the spawned process inherits its
+    environment from there.  Left there they would reach every process this one starts
+    later (a serial run in a subprocess with MALLOC_TRIM_THRESHOLD_ set, a program's BLAS
+    held to one thread); the ``keys`` are put back as they were when the start ends.
 
-    Workers are started with multiprocessing's "spawn", which runs the parent's main
-    script again in each child (as ``__mp_main__``) when it knows its file.  A script
-    or a tutorial that calls :func:`sweep` at its top level, with no ``if __name__ ==
-    "__main__":`` guard, would then start a cluster inside every worker and fail.  The
-    workers need nothing from that script (run functions defined in it travel by value,
-    pickled by cloudpickle), so its ``__file__`` is hidden while they start, as it is
-    absent in Jupyter.
+    While a start is in flight, the worker's spawn does not run the main script
+    (:func:`_spawn_without_main`).
     """
+    _hide_main_from_worker_spawns()
     with _STARTS_LOCK:
         if _STARTS["count"] == 0:
-            main = sys.modules.get("__main__")
-            _STARTS["main_file"] = getattr(main, "__file__", None)
-            if _STARTS["main_file"] is not None:
-                del main.__file__
             _STARTS["environment"] = {}
         for key in keys:
             _STARTS["environment"].setdefault(key, os.environ.get(key))
@@ -715,10 +710,45 @@ def _worker_start(keys: Iterable[str]) -> Callable[[], None]:
                         os.environ.pop(key, None)
                     else:
                         os.environ[key] = value
-                if _STARTS["main_file"] is not None:
-                    sys.modules["__main__"].__file__ = _STARTS["main_file"]
 
     return end
+
+
+def _spawn_without_main(get_preparation_data: Callable) -> Callable:
+    """multiprocessing's ``spawn.get_preparation_data`` (what a spawned child is told of
+    its parent), which for a worker of a local cluster started now (:func:`_worker_start`)
+    leaves out the parent's main script.
+
+    multiprocessing's "spawn" runs the parent's main script again in each child (as
+    ``__mp_main__``), by its path or its module name.  A script or a tutorial that calls
+    :func:`sweep` at its top level, with no ``if __name__ == "__main__":`` guard, would
+    then start a cluster inside every worker and fail.  The workers need nothing from
+    that script (run functions defined in it travel by value, pickled by cloudpickle),
+    so their spawn is told of no main script, as in Jupyter.  Only the spawn is changed:
+    the script's own ``__file__`` and ``__spec__`` stay as they are (a script that reads
+    ``Path(__file__)`` while the workers start, as it may after :func:`start_workers`,
+    finds it), and processes other than those workers are spawned as multiprocessing does."""
+
+    @functools.wraps(get_preparation_data)
+    def prepared(name, *args, **kwargs):
+        data = get_preparation_data(name, *args, **kwargs)
+        if name == _DASK_WORKER_PROCESS and _STARTS["count"] > 0:
+            data.pop("init_main_from_path", None)
+            data.pop("init_main_from_name", None)
+        return data
+
+    prepared.fracrock_hides_main = True
+    return prepared
+
+
+def _hide_main_from_worker_spawns() -> None:
+    """Put :func:`_spawn_without_main` in place of multiprocessing's
+    ``spawn.get_preparation_data`` (once: its spawns of other processes are unchanged)."""
+    from multiprocessing import spawn
+
+    with _STARTS_LOCK:
+        if not getattr(spawn.get_preparation_data, "fracrock_hides_main", False):
+            spawn.get_preparation_data = _spawn_without_main(spawn.get_preparation_data)
 
 
 @functools.lru_cache(maxsize=None)
@@ -807,11 +837,13 @@ def _ignore_interrupts() -> None:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
-def _warm_worker(warm: Callable | str) -> None:
+def _warm_worker(warm: Callable | str) -> str:
     """A sweep's ``warm`` in a worker (a function, or its dotted name, imported here),
     and the objects it made (kernels, caches) out of the garbage collector's reach
     (:func:`_freeze_garbage_collector`).  Sent by name, it also imports this module in
-    a worker that did not preload it."""
+    a worker that did not preload it.  Returns the warm-up's own name (:func:`_name`):
+    a name given by a package's re-export (``dem.lab.warm_kernels``) is that of the
+    function's module (``dem.lab.run.warm_kernels``), the name a sweep looks it up by."""
     if isinstance(warm, str):
         import importlib
 
@@ -819,6 +851,7 @@ def _warm_worker(warm: Callable | str) -> None:
         warm = getattr(importlib.import_module(module), attribute)
     warm()
     _freeze_garbage_collector()
+    return _name(warm)
 
 
 #: The environment variable that names, in the workers of a local cluster, a folder they
@@ -1083,13 +1116,27 @@ def start_workers(workers: int | None = None, warm: Callable | str | None = None
     error).  An error of the start (no free port, a worker that died at birth) is
     raised by the first sweep that waits for it.
 
-    The workers spawn on a thread of this process, and while they spawn (a few
-    milliseconds a worker) dask's nanny writes their variables
-    (:data:`WORKER_ENVIRONMENT`, :data:`WORKER_MALLOC`) into ``os.environ`` and the
-    main script's ``__file__`` is hidden (see :func:`_worker_start`), as whenever a
-    worker is started again after a crash: a subprocess this process starts at that
-    instant inherits them.  Call it at the top of a script, before the imports it
-    overlaps."""
+    The start runs on a thread of this process while the script goes on, and two
+    things it does are seen by the whole process while it runs (dask offers no way
+    around either):
+
+    * from the beginning of each worker's spawn until its process exists (about 40 ms
+      a worker, the workers spawning at once), dask's nanny has put the workers'
+      variables into ``os.environ`` (:data:`WORKER_ENVIRONMENT`, :data:`WORKER_MALLOC`,
+      ``distributed.nanny.pre-spawn-environ``, ``PYTHONHASHSEED=6640`` unless set), the
+      spawn inherits them from there (:func:`_worker_start` puts them back after).  A
+      subprocess this process starts in that window inherits them, and a library this
+      process loads in it reads them: numba, or scipy's own OpenBLAS, loaded then get
+      one thread (numpy's is loaded already, by this module).  Where this process's
+      own thread pools matter, import them before calling it;
+    * from the cluster's start until all its workers have come up (seconds), the dask
+      configuration of :data:`LOCAL_CLUSTER_CONFIG` (with the workers' preloads and
+      ``pre-spawn-environ``) is this process's (``dask.config.set``): dask used in this
+      process meanwhile (another cluster started) sees it.
+
+    As in a sweep's own start, the main script is not run again in the workers and its
+    ``__file__`` stays (:func:`_spawn_without_main`).  Call it at the top of a script,
+    before the imports it overlaps with (those of the script's own package)."""
     if workers is not None and (isinstance(workers, bool) or int(workers) != workers or workers < 1):
         raise ValueError(f"workers must be a positive integer, got {workers!r}")
     if warm is not None and not callable(warm) and not (isinstance(warm, str) and "." in warm.strip(".")):
@@ -1142,7 +1189,9 @@ def _warm_workers(entry: dict, warm: Callable | str) -> None:
     entry of ``_LOCAL``, or of a cluster given by address), unless done before."""
     name = warm if isinstance(warm, str) else _name(warm)
     if name not in entry["warmed"]:
-        entry["client"].run(_warm_worker, warm)
+        # Both names: the one given, and the function's own (a dotted name may be a
+        # re-export's), which the next sweep, given the function, looks up.
+        entry["warmed"].update(entry["client"].run(_warm_worker, warm).values())
         entry["warmed"].add(name)
 
 
@@ -1276,6 +1325,15 @@ def _claims_round(client, function, runs, n_tasks, take, arrivals, counter, topi
     return n_tasks
 
 
+def _drained(items: queue.SimpleQueue) -> list:
+    """What a queue holds now, taken out of it."""
+    taken = []
+    with contextlib.suppress(queue.Empty):
+        while True:
+            taken.append(items.get_nowait())
+    return taken
+
+
 def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm, name, costs,
                  share_once=False) -> tuple[int, int]:
     """Submit every run to a dask cluster, the costliest first, and record each as it
@@ -1327,16 +1385,8 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
             future.add_done_callback(done.put)  # on the client's thread
             submitted[0] += 1
 
-        # Two tasks per worker in flight: one running, one ready to go.
-        for _ in range(min(len(waiting), 2 * n_workers)):
-            submit(1)
-        while futures:
-            try:
-                future = done.get(timeout=1.0)
-            except queue.Empty:
-                if alive():
-                    continue
-                break  # no worker left to run the tasks in flight: they would wait for ever
+        def record(future):
+            """The runs of a task that ended, recorded; their seconds size the next batches."""
             batch = futures.pop(future)
             try:
                 ran = future.result()
@@ -1346,14 +1396,37 @@ def _run_on_dask(function, todo, finished, scheduler, n_workers, progress, warm,
                 # others go on, as on the path of a short sweep.
                 ran = [Run(params, None, KILLED_TASK) for params in batch.values()]
             for key, run in zip(batch, ran):
-                if run.error != KILLED_TASK:  # a run that came back: its seconds size the next batches
+                if run.error != KILLED_TASK:  # a run that came back
                     rates.append(_work_seconds(run) / cost_of[key])
                 finished(key, run, bar)
+
+        # Two tasks per worker in flight: one running, one ready to go.
+        for _ in range(min(len(waiting), 2 * n_workers)):
+            submit(1)
+        while futures:
+            try:
+                future = done.get(timeout=1.0)
+            except queue.Empty:
+                if alive():
+                    continue
+                # No worker left to run the tasks in flight: they would wait for ever.
+                # A task that ended between the wait and that look is in `done`: its
+                # runs came back and are recorded, not lost.
+                for future in _drained(done):
+                    if not future.cancelled():
+                        record(future)
+                break
+            record(future)
             if waiting:
                 submit(_batch_size(rates, waiting_costs, n_workers))
         # Left only when the cluster has lost every worker (CLUSTER_LOST): the runs in
         # flight and those never sent.
         lost = [item for batch in futures.values() for item in batch.items()] + waiting
+        if futures:
+            # Their tasks are given up here, on the scheduler too: none runs later, and
+            # their done callbacks run now, not at exit after their executor has closed.
+            with contextlib.suppress(Exception):
+                client.cancel(list(futures))
         for key, params in lost:
             finished(key, Run(params, None, CLUSTER_LOST), bar)
     finally:

@@ -134,3 +134,8 @@ def logged_warm() -> None:
 
     with open(os.environ["FRACROCK_TEST_WARM_LOG"], "a") as f:
         f.write(f"{os.getpid()}\n")
+
+
+#: :func:`logged_warm` by another name, as a package re-exports a function of one of its
+#: modules (``dem.lab.warm_kernels`` is ``dem.lab.run.warm_kernels``).
+reexported_logged_warm = logged_warm

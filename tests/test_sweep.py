@@ -691,16 +691,19 @@ def test_a_serial_sweep_does_not_import_distributed():
     assert out.stdout.strip() == "False"
 
 
-def test_workers_started_in_the_background_are_waited_for_warmed_once_and_used(tmp_path, monkeypatch):
+@pytest.mark.parametrize("warm_name", ["tests.sweep_functions.logged_warm",
+                                       "tests.sweep_functions.reexported_logged_warm"])
+def test_workers_started_in_the_background_are_waited_for_warmed_once_and_used(tmp_path, monkeypatch, warm_name):
     """start_workers returns before the cluster exists (the workers start while the
     script goes on); the next sweep on that many workers waits for them, uses that
     cluster rather than running serially or warning (its runs predicted shorter than a
-    cluster's start), and does not warm its workers again: the warm-up, given by name,
-    ran once in each worker.  The results are the serial ones."""
+    cluster's start), and does not warm its workers again: the warm-up, given by name
+    (its own, or a re-export's, as ``dem.lab.warm_kernels``), ran once in each worker.
+    The results are the serial ones."""
     sweep_module.close_local_clusters()
     log = tmp_path / "warm.log"
     monkeypatch.setenv("FRACROCK_TEST_WARM_LOG", str(log))
-    assert sweep_module.start_workers(2, warm="tests.sweep_functions.logged_warm")
+    assert sweep_module.start_workers(2, warm=warm_name)
     assert 2 not in sweep_module._LOCAL  # still starting: spawning a worker takes a second or more
     from tests.sweep_functions import logged_warm
 
@@ -793,3 +796,64 @@ def test_a_batched_task_that_dask_gives_up_on_fails_its_runs_and_the_sweep_goes_
     assert all(run.error == sweep_module.KILLED_TASK for run in result.failed), result.failed
     assert all(run.result == dict(square=x * x) for x, run in enumerate(result.runs) if run.ok)
     assert sum(run.ok for run in result.runs) >= 2, result.runs  # the other worker's runs came back
+
+
+def test_workers_do_not_run_the_main_script_and_its_file_stays_while_they_start(tmp_path):
+    """A script with no ``if __name__ == "__main__":`` guard starts workers in the
+    background and goes on: its spawned workers must not run it again (each would log
+    its pid and start a cluster of its own), and the script's ``__file__`` must stay
+    while they start (it was deleted during each spawn, and a script's
+    ``Path(__file__)`` raised NameError in 1 of 4 runs)."""
+    log = tmp_path / "ran.log"
+    script = tmp_path / "unguarded.py"
+    script.write_text(
+        "import os, sys, json\n"
+        f"sys.path.insert(0, {str(Path(__file__).parents[1])!r})\n"
+        f"open({str(log)!r}, 'a').write(f'{{os.getpid()}}\\n')\n"
+        "import fracrock.sweep as s\n"
+        "from tests.sweep_functions import slow_square\n"
+        "main = sys.modules['__main__']\n"
+        "s.start_workers(2)\n"
+        "looks = missing = 0\n"
+        "while s._STARTING[2]['thread'].is_alive():  # the whole start, spawns included\n"
+        "    looks += 1\n"
+        "    missing += not hasattr(main, '__file__')\n"
+        "r = s.sweep(slow_square, [dict(x=x, delay=0.0) for x in range(4)], workers=2)\n"
+        "workers = sorted(s._LOCAL[2]['client'].run(os.getpid).values())\n"
+        "print(json.dumps(dict(looks=looks, missing=missing, engine=r.engine, workers=workers,\n"
+        "                      squares=[x['square'] for x in r.results])))\n")
+    out = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    found = json.loads(out.stdout.strip().splitlines()[-1])
+    assert found["engine"] == "dask.distributed" and found["squares"] == [0, 1, 4, 9]
+    assert found["looks"] > 0 and found["missing"] == 0, found
+    ran = log.read_text().split()
+    assert len(ran) == 1 and not set(ran) & {str(pid) for pid in found["workers"]}, (ran, found["workers"])
+
+
+def test_a_batched_sweep_keeps_the_runs_that_ended_as_it_found_the_cluster_lost(monkeypatch):
+    """A batched sweep looks whether its cluster has a worker left each second that no
+    task ends; a task that ends between that second's wait and the look is queued
+    already, and its runs came back: they are recorded, and only the others fail
+    (CLUSTER_LOST).  Here the look (``_has_workers``) says "none left" once a task has
+    ended while it looked, so the race is certain: the runs take 1.5 s, the first wait
+    1 s."""
+    sweep(noisy_mean, [], workers=2)
+    client = sweep_module._LOCAL[2]["client"]
+    client.wait_for_workers(2, timeout=60)
+
+    def lost_once_a_task_ended(entry):
+        for _ in range(300):
+            if any(state.status == "finished" for state in list(client.futures.values())):
+                break
+            time.sleep(0.1)
+        time.sleep(0.5)  # for the client to queue the task that ended (its done callback)
+        return False
+
+    monkeypatch.setattr(sweep_module, "_has_workers", lost_once_a_task_ended)
+    params = [dict(x=x, delay=1.5) for x in range(6)]
+    result = sweep(slow_square, params, workers=2)
+    ok = [x for x, run in enumerate(result.runs) if run.ok]
+    assert ok and all(result.runs[x].result == dict(square=x * x) for x in ok), result.runs
+    assert all(run.error == sweep_module.CLUSTER_LOST for run in result.runs if not run.ok)
+    assert len(ok) < len(params)  # the cluster was found lost with runs left
