@@ -857,3 +857,45 @@ def test_a_batched_sweep_keeps_the_runs_that_ended_as_it_found_the_cluster_lost(
     assert ok and all(result.runs[x].result == dict(square=x * x) for x in ok), result.runs
     assert all(run.error == sweep_module.CLUSTER_LOST for run in result.runs if not run.ok)
     assert len(ok) < len(params)  # the cluster was found lost with runs left
+
+
+def _worker_processes() -> list:
+    """This process's spawned worker processes (not multiprocessing's resource tracker)."""
+    import psutil
+
+    children = []
+    for child in psutil.Process().children(recursive=True):
+        try:
+            if "spawn_main" in " ".join(child.cmdline()):
+                children.append(child)
+        except psutil.NoSuchProcess:  # ended as we looked
+            pass
+    return children
+
+
+def test_closing_the_clusters_right_after_a_background_start_leaves_nothing_behind():
+    """close_local_clusters() called while start_workers' start is in flight waits for
+    it, then closes that cluster too: no cluster, no start, no worker process left (a
+    closed cluster's workers end as it closes; a second at most, looked at for 10)."""
+    sweep_module.close_local_clusters()
+    assert sweep_module.start_workers(2)
+    sweep_module.close_local_clusters()
+    assert not sweep_module._LOCAL and not sweep_module._STARTING
+    for _ in range(100):
+        if not _worker_processes():
+            break
+        time.sleep(0.1)
+    assert not _worker_processes()
+
+
+def test_two_background_starts_of_one_size_make_one_cluster():
+    """start_workers twice for the same worker count: the second start waits for the
+    first and finds its cluster running, so the next sweep runs on that one cluster of
+    two worker processes, and no start is left in flight."""
+    sweep_module.close_local_clusters()
+    assert sweep_module.start_workers(2) and sweep_module.start_workers(2)
+    result = sweep(noisy_mean, PARAMS[:2], workers=2)
+    assert result.engine == "dask.distributed" and result.results == sweep(noisy_mean, PARAMS[:2], workers=1).results
+    assert not sweep_module._STARTING and list(sweep_module._LOCAL) == [2]
+    workers = sweep_module._LOCAL[2]["client"].run(os.getpid)
+    assert sorted(p.pid for p in _worker_processes()) == sorted(workers.values())
