@@ -560,16 +560,25 @@ def timeline_report(events: list[dict], entries: list[dict], n_cores: int = 2) -
         critical = max(max(cpus), sum(cpus) / n_cores)
         client = [e for e in events if e["what"].startswith("local client") and begin["t"] <= e["t"] <= end["t"]]
         started_cluster = [e for e in client if e["what"] == "local client begin" and not e.get("running")]
-        warm_ends = [e["t"] for e in events if e["what"] == "warm end" and begin["t"] <= e["t"] <= end["t"]]
+        # The workers' warm-ups since the sweep before (begun by start_workers, they may
+        # precede this sweep).
+        warms = [(e["what"], e["t"]) for e in events
+                 if e["what"] in ("warm begin", "warm end") and last < e["t"] <= end["t"]]
         if started_cluster:
-            # The cluster's start (or, begun by start_workers, what was left of it) and
-            # the warm-up after it, as this sweep waited for them.
+            # What this sweep waited for: the cluster's start (or, begun by start_workers,
+            # what was left of it) and the workers' warm-up, which start_workers runs
+            # inside that start and a sweep after it.  Both checkouts alike: the wait from
+            # the local client's begin until the cluster is up and warm, and of that the
+            # time the workers' warm-up ran (their own events: first begin to last end).
             c0 = started_cluster[0]["t"]
             c1 = min(e["t"] for e in client if e["what"] == "local client end" and e["t"] >= c0)
-            warm = max(max(warm_ends, default=c1) - c1, 0.0)
-            segments[f"sweep {k + 1}: waiting for the cluster"] = c1 - c0
+            warm_begins = [t for what, t in warms if what == "warm begin"]
+            warm_ends = [t for what, t in warms if what == "warm end"]
+            ready = max([c1] + warm_ends)
+            warm = max(max(warm_ends) - max(min(warm_begins), c0), 0.0) if warm_begins and warm_ends else 0.0
+            segments[f"sweep {k + 1}: waiting for the cluster"] = ready - c0 - warm
             segments[f"sweep {k + 1}: warm-up"] = warm
-            segments[f"sweep {k + 1}: before its first run, the rest"] = first - begin["t"] - (c1 - c0) - warm
+            segments[f"sweep {k + 1}: before its first run, the rest"] = first - begin["t"] - (ready - c0)
         else:
             segments[f"sweep {k + 1}: before its first run"] = first - begin["t"]
         segments[f"sweep {k + 1}: runs"] = final - first
