@@ -1117,22 +1117,25 @@ def start_workers(workers: int | None = None, warm: Callable | str | None = None
     raised by the first sweep that waits for it.
 
     The start runs on a thread of this process while the script goes on, and two
-    things it does are seen by the whole process while it runs (dask offers no way
-    around either):
+    things it does are seen by the whole process while it runs:
 
-    * from the beginning of each worker's spawn until its process exists (about 40 ms
-      a worker, the workers spawning at once), dask's nanny has put the workers'
-      variables into ``os.environ`` (:data:`WORKER_ENVIRONMENT`, :data:`WORKER_MALLOC`,
-      ``distributed.nanny.pre-spawn-environ``, ``PYTHONHASHSEED=6640`` unless set), the
-      spawn inherits them from there (:func:`_worker_start` puts them back after).  A
-      subprocess this process starts in that window inherits them, and a library this
-      process loads in it reads them: numba, or scipy's own OpenBLAS, loaded then get
-      one thread (numpy's is loaded already, by this module).  Where this process's
-      own thread pools matter, import them before calling it;
-    * from the cluster's start until all its workers have come up (seconds), the dask
-      configuration of :data:`LOCAL_CLUSTER_CONFIG` (with the workers' preloads and
-      ``pre-spawn-environ``) is this process's (``dask.config.set``): dask used in this
-      process meanwhile (another cluster started) sees it.
+    * from the beginning of each worker's spawn until its process exists (the workers
+      spawn at once: 67-96 ms in all for two workers at load 2), dask's nanny has put
+      the workers' variables into ``os.environ`` (:data:`WORKER_ENVIRONMENT`,
+      :data:`WORKER_MALLOC`, ``distributed.nanny.pre-spawn-environ``,
+      ``PYTHONHASHSEED=6640`` unless set): the spawn inherits them from there, and
+      dask gives no other way (its nanny's ``env`` is set in the worker after it has
+      imported numpy).  :func:`_worker_start` puts them back after.  A subprocess this
+      process starts in that window inherits them, and a library this process loads
+      in it reads them: numba, or scipy's own OpenBLAS, loaded then get one thread
+      (numpy's is loaded already, by this module).  Where this process's own thread
+      pools matter, import them before calling it;
+    * from the cluster's start until all its workers have come up (3.3-3.6 s of a
+      3.3-3.7 s start of two workers at load 2-3), the dask configuration of
+      :data:`LOCAL_CLUSTER_CONFIG` (with the workers' preloads and
+      ``pre-spawn-environ``) is this process's (``dask.config.set``, which dask's
+      scheduler and nannies read as they are made): dask used in this process
+      meanwhile (another cluster started) sees it.
 
     As in a sweep's own start, the main script is not run again in the workers and its
     ``__file__`` stays (:func:`_spawn_without_main`).  Call it at the top of a script,
