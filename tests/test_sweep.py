@@ -847,7 +847,7 @@ def test_a_batched_sweep_keeps_the_runs_that_ended_as_it_found_the_cluster_lost(
             if any(state.status == "finished" for state in list(client.futures.values())):
                 break
             time.sleep(0.1)
-        time.sleep(0.5)  # for the client to queue the task that ended (its done callback)
+        time.sleep(1.0)  # for the client to queue the task that ended (its done callback, on a thread)
         return False
 
     monkeypatch.setattr(sweep_module, "_has_workers", lost_once_a_task_ended)
