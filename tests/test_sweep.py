@@ -480,6 +480,19 @@ def test_a_task_that_dask_gives_up_on_loses_its_runs_and_the_sweep_returns():
     assert [result.results[0], result.results[3]] == [dict(square=0), dict(square=9)]
 
 
+def close_every_nanny_once_tasks_run(client, thread):
+    """Close every nanny of the 2-worker local cluster once the sweep running in
+    ``thread`` has tasks on its workers, then wait (60 s at most) for the sweep."""
+    for _ in range(300):  # until its tasks run on the workers
+        if any(client.processing().values()):
+            break
+        time.sleep(0.1)
+    cluster = sweep_module._LOCAL[2]["cluster"]
+    for nanny in list(cluster.workers.values()):
+        cluster.sync(nanny.close)
+    thread.join(60)
+
+
 def test_local_workers_ignore_sigint_and_a_cluster_without_workers_is_replaced():
     """Ctrl-C in a terminal sends SIGINT to the whole process group, the local workers
     included: they ignore it (only this process sees the KeyboardInterrupt).  A cluster
@@ -512,14 +525,7 @@ def test_local_workers_ignore_sigint_and_a_cluster_without_workers_is_replaced()
         return thread, out
 
     thread, lost = in_a_thread(delay=2.0)
-    for _ in range(300):  # until its tasks run on the workers
-        if any(client.processing().values()):
-            break
-        time.sleep(0.1)
-    cluster = sweep_module._LOCAL[2]["cluster"]
-    for nanny in list(cluster.workers.values()):
-        cluster.sync(nanny.close)
-    thread.join(60)
+    close_every_nanny_once_tasks_run(client, thread)
     assert lost, "the sweep hung on a cluster that lost its workers"
     # A closing worker ends its run in progress (at most one each): the others were lost.
     errors = [run.error for run in lost[0].runs]
@@ -752,14 +758,7 @@ def test_a_batched_sweep_on_a_cluster_that_lost_its_workers_returns():
     params = [dict(x=x, delay=2.0) for x in range(6)]
     thread = threading.Thread(target=lambda: out.append(sweep(slow_square, params, workers=2)), daemon=True)
     thread.start()
-    for _ in range(300):  # until its tasks run on the workers
-        if any(client.processing().values()):
-            break
-        time.sleep(0.1)
-    cluster = sweep_module._LOCAL[2]["cluster"]
-    for nanny in list(cluster.workers.values()):
-        cluster.sync(nanny.close)
-    thread.join(60)
+    close_every_nanny_once_tasks_run(client, thread)
     assert out, "the batched sweep hung on a cluster that lost its workers"
     errors = [run.error for run in out[0].runs]
     # A closing worker ends its run in progress (at most one each): the others were lost.
