@@ -169,10 +169,19 @@ def test_bounds_and_lengths_as_before():
     np.testing.assert_array_equal(net.length, np.hypot(d[:, 0], d[:, 1]))
 
 
-def test_lower_triangle_as_scipy_tril():
-    """qdldl's input, the lower triangle kept in place, is ``scipy.sparse.tril``'s
-    matrix, array for array, on a canonical matrix (empty rows included) and on one
-    with unsorted and duplicate entries (which takes scipy's path)."""
+def _dense_lower_triangle(A):
+    """The lower triangle by way of the dense matrix (duplicates summed by ``toarray``),
+    as canonical CSR: independent of scipy's sparse ``tril``."""
+    lower = sp.csr_matrix(np.tril(A.toarray()))
+    assert lower.has_canonical_format
+    return lower
+
+
+def test_lower_triangle_is_the_dense_lower_triangle():
+    """qdldl's input, the lower triangle kept in place, holds the dense matrix's lower
+    triangle entry for entry (each row's entries sorted, none twice): on canonical
+    matrices with int32 and with int64 indices (empty rows included; the mask's path),
+    and on one with unsorted and duplicate entries (scipy's ``tril``'s path)."""
     from fracnet.direct import _lower_triangle
 
     M = sp.random(300, 300, density=0.02, random_state=9, format="csr")
@@ -181,12 +190,19 @@ def test_lower_triangle_as_scipy_tril():
     M.eliminate_zeros()
     M.sort_indices()
     assert M.has_canonical_format and M.indptr[8] == M.indptr[7]
+    wide = M.copy()  # scipy's constructor would take the indices back to int32
+    wide.indices, wide.indptr = M.indices.astype(np.int64), M.indptr.astype(np.int64)
+    assert wide.has_canonical_format and wide.indices.dtype == np.int64
     messy = sp.csr_matrix((np.r_[M.data, [1.0, 2.0]], np.r_[M.indices, [3, 0]], np.r_[M.indptr[:-1], [M.nnz + 2]]),
                           shape=M.shape)
     messy.has_sorted_indices = False
-    for A in (M, messy):
-        expected = sp.tril(A, format="csr")
-        expected.sort_indices()
+    assert not messy.has_canonical_format and messy[299, 0] == 2.0 + M[299, 0]
+    for A in (M, wide, messy):
         got = _lower_triangle(A)
-        for name in ("indptr", "indices", "data"):
-            np.testing.assert_array_equal(getattr(got, name), getattr(expected, name))
+        expected = _dense_lower_triangle(A)
+        # Entries: the same rows, columns and values (explicit zeros there would be
+        # extra entries: none), each row sorted without duplicates.
+        assert got.has_canonical_format and got.nnz == expected.nnz
+        np.testing.assert_array_equal(got.indptr, expected.indptr)
+        np.testing.assert_array_equal(got.indices, expected.indices)
+        np.testing.assert_array_equal(got.data, expected.data)
