@@ -108,14 +108,23 @@ def _lattice_with_holes(nx, ny, seed):
 
 
 @pytest.mark.parametrize("shape", [(60, 45), (200, 30), (7, 3), (1, 90)])
-def test_compiled_dissection_gives_the_numpy_permutation(shape):
+@pytest.mark.parametrize("flat", [None, "y", "all"])
+def test_compiled_dissection_gives_the_numpy_permutation(shape, flat):
     """The numba kernel orders exactly as the numpy code (the same permutation, ties
     included): on jittered lattices with holes and duplicate nodes, square, elongated
     (cuts along the long side first), small (21 nodes, two cut levels) and one node
-    wide."""
-    from fracnet.ordering import nested_dissection
+    wide; and with one coordinate single-valued (``flat="y"``: every node on one
+    line) or both (``"all"``: every node at one point), where that coordinate's
+    equalisation map is ``None`` (one cell, the kernel's empty table)."""
+    from fracnet.ordering import _equaliser, nested_dissection
 
     xy, edges = _lattice_with_holes(*shape, seed=sum(shape))
+    if flat == "y":
+        xy[:, 1] = 2.5
+    elif flat == "all":
+        xy[:] = (-1.0, 2.5)
+    if flat is not None:  # the branch of a single-valued coordinate is taken
+        assert _equaliser(xy[:, 1]) is None and (_equaliser(xy[:, 0]) is None) == (flat == "all")
     numpy_perm = nested_dissection(xy, edges)
     assert np.array_equal(np.sort(numpy_perm), np.arange(len(xy)))
     np.testing.assert_array_equal(nested_dissection(xy, edges, compiled=True), numpy_perm)
