@@ -453,3 +453,29 @@ def test_multifrontal_factorises_on_one_blas_thread_and_puts_the_threads_back(mo
         after = blas_threads()
     assert seen and all(n == 1 for n in seen[0]), seen
     assert after == before and max(before) == 2
+
+
+def test_multifrontal_factor_is_the_same_bits_whatever_the_callers_blas_threads():
+    """With the factorisation on one BLAS thread (``one_blas_thread``) the factor does
+    not depend on how many threads the caller's BLAS has: entry for entry the same
+    with 1 and with 2.  (Without the limit, OpenBLAS's threaded ``dsyrk``/``dtrsm`` sum
+    in another order: 48 of this 60 x 60 lattice's 121,610 stored entries differed in
+    their last bits with 2 threads, 8,839 of 398,212 on a 100 x 100 one; so this test
+    fails where ``one_blas_thread`` is made a no-op.)"""
+    import threadpoolctl
+
+    A, _, xy = reduced_system(lognormal_lattice(60, 1.0, 0))
+    perm = nested_dissection(xy, upper_edges(A))
+    factors = {}
+    for threads in (1, 2):
+        with threadpoolctl.threadpool_limits(limits=threads, user_api="blas"):
+            assert max(lib["num_threads"] for lib in threadpoolctl.threadpool_info()
+                       if lib["user_api"] == "blas") == threads
+            factors[threads] = MultifrontalCholesky(A, perm)
+    import fracnet.multifrontal as mf
+
+    assert factors[1].largest_front ** 2 > mf.BLAS_MIN_WORK  # some fronts go to BLAS
+    np.testing.assert_array_equal(factors[2].perm, factors[1].perm)
+    assert factors[2]._Lx.shape == factors[1]._Lx.shape
+    differing = np.count_nonzero(factors[2]._Lx != factors[1]._Lx)
+    assert differing == 0, f"{differing} of {factors[1]._Lx.size} entries differ with 2 BLAS threads"
