@@ -7,9 +7,12 @@ the sources).  The first test that steps a dem ``Simulation`` then compiles
 ``dem.simulation._run`` (about 90 CPU s on the CI machine, 0.2 s once cached), and the
 first that builds a Voronoi network compiles ``fracnet.delaunay``'s kernels.  Under
 pytest-xdist every worker that reaches them first compiles them itself, at the same
-time as the others.  ``.ci/run`` calls this script once per package, the two side by
-side, before README's test command: each kernel is compiled once, and the workers (and
-the tutorials' subprocesses) load it from the cache.
+time as the others; the same for the multifrontal Cholesky (``fracnet.multifrontal``,
+20-37 CPU s to compile) and, where it is given coordinates, its compiled geometric
+ordering (``fracnet.ordering_kernels.dissection_keys``, 6.5-10 CPU s more).  ``.ci/run``
+calls this script once per package, the two side by side, before README's test
+command: each kernel is compiled once, and the workers (and the tutorials'
+subprocesses) load it from the cache.
 
 ``WHERE`` is put first on ``sys.path``: ``.`` warms the repository's copy (the one
 ``python -m pytest`` imports), ``tutorials`` the copy a tutorial imports (the installed
@@ -27,9 +30,21 @@ def warm_dem():
 
 
 def warm_fracnet():
+    import numpy as np
+    import scipy.sparse as sp
+
     from fracnet import voronoi_joints
+    from fracnet.direct import factorize
 
     voronoi_joints(1.0, 1.0, blocks=50, seed=0)
+    # The multifrontal backend with coordinates: its factorisation, back-solve and the
+    # compiled ordering, on a 30 x 30 grid's Laplacian (the argument types of any call:
+    # the backend passes int64 indices and float64 values whatever it is given).
+    n = 30
+    T = sp.diags([-np.ones(n - 1), 2.0 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1])
+    A = (sp.kron(sp.eye(n), T) + sp.kron(T, sp.eye(n))).tocsr()
+    xy = np.array([(i, j) for i in range(n) for j in range(n)], dtype=float)
+    factorize(A, "multifrontal", coordinates=xy).solve(np.ones(n * n))
 
 
 if __name__ == "__main__":
