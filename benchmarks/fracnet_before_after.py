@@ -1,7 +1,7 @@
 """``python -m fracnet solve`` on two source trees, interleaved in one run.
 
 Run:  python benchmarks/fracnet_before_after.py BEFORE_TREE AFTER_TREE FILE.npz [FILE.npz ...]
-      [--repeats 4] [--solver auto] [--no-cholmod]
+      [--repeats 4] [--solver auto] [--no-cholmod] [--after-multifrontal-from N]
 
 Each tree is a checkout of this repository (e.g. ``git archive main | tar -x -C
 /tmp/main``).  Every measurement is ``python -m fracnet solve FILE --json`` in a fresh
@@ -14,6 +14,16 @@ whole process (user + system, from the OS) and its wall seconds; then the range 
 median of the ratio after / before of the solve's CPU seconds over neighbouring
 pairs, and the 1-minute load average.  ``--no-cholmod`` hides scikit-sparse
 from both (a plain install's path).
+
+``--after-multifrontal-from N`` changes the after tree's choice of backend: where
+``fracnet.direct.geometric_backend`` is given qdldl or SuperLU, the unknowns'
+coordinates, at least ``N`` unknowns, and numba is installed, it answers
+``"multifrontal"``, regular graph or not (in the geometric ordering: the multifrontal
+in qdldl's place on the irregular DFNs too).  This is what the two lines
+``if backend in ("qdldl", "superlu") and coordinates is not None and n >= 100_000 and
+_imports("numba"): return "multifrontal"`` added after ``n = A.shape[0]`` in that
+function did for ``fracnet.direct``'s figures ("in qdldl's place from 1e5 unknowns":
+``BEFORE AFTER`` the same tree, ``--no-cholmod --after-multifrontal-from 100000``).
 """
 
 from __future__ import annotations
@@ -34,6 +44,16 @@ CHILD = r"""
 import sys, time
 if sys.argv[1] == "no-cholmod":
     sys.modules["sksparse"] = sys.modules["sksparse.cholmod"] = None
+multifrontal_from = int(sys.argv.pop(2))
+if multifrontal_from:
+    from fracnet import direct
+    _choose = direct.geometric_backend
+    def geometric_backend(backend, A, coordinates=None, regular=None):
+        if (backend in ("qdldl", "superlu") and coordinates is not None and A.shape[0] >= multifrontal_from
+                and direct._imports("numba")):
+            return "multifrontal"
+        return _choose(backend, A, coordinates, regular)
+    direct.geometric_backend = geometric_backend  # fracnet.solve calls it as direct's attribute
 from fracnet import cli
 _solve = cli.solve
 def timed(*args, **kwargs):
@@ -46,12 +66,13 @@ sys.exit(cli.main(sys.argv[2:]))
 """
 
 
-def run(tree, path, solver, cholmod=True):
+def run(tree, path, solver, cholmod=True, multifrontal_from=0):
     """``(seconds.total, solve() CPU s, process CPU s, process wall s, result)`` of one
-    CLI solve."""
+    CLI solve (``multifrontal_from``: see ``--after-multifrontal-from``; 0: as the tree
+    chooses)."""
     env = dict(os.environ, PYTHONPATH=tree, OMP_NUM_THREADS="1", OPENBLAS_NUM_THREADS="1",
                MKL_NUM_THREADS="1", NUMBA_NUM_THREADS="1")
-    command = [sys.executable, "-c", CHILD, "cholmod" if cholmod else "no-cholmod",
+    command = [sys.executable, "-c", CHILD, "cholmod" if cholmod else "no-cholmod", str(multifrontal_from),
                "solve", path, "--json", "--solver", solver]
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.perf_counter()
@@ -77,6 +98,9 @@ def main():
     parser.add_argument("--repeats", type=int, default=4)
     parser.add_argument("--solver", default="auto")
     parser.add_argument("--no-cholmod", action="store_true", help="hide scikit-sparse (a plain install)")
+    parser.add_argument("--after-multifrontal-from", type=int, default=0, metavar="N",
+                        help="the after runs take the multifrontal backend in the geometric ordering in "
+                             "qdldl's and SuperLU's place from N unknowns on, regular graph or not")
     args = parser.parse_args()
     trees = {"before": os.path.abspath(args.before), "after": os.path.abspath(args.after)}
     for path in args.files:
@@ -84,7 +108,8 @@ def main():
         runs = {name: [] for name in trees}
         for _ in range(args.repeats):
             for name, tree in trees.items():
-                runs[name].append(run(tree, path, args.solver, cholmod=not args.no_cholmod))
+                runs[name].append(run(tree, path, args.solver, cholmod=not args.no_cholmod,
+                                      multifrontal_from=args.after_multifrontal_from if name == "after" else 0))
         n_nodes = runs["after"][0][4]["n_nodes"]
         print(f"\n{os.path.basename(path)} ({n_nodes} nodes), {args.repeats} interleaved pairs, "
               f"load {os.getloadavg()[0]:.1f}{', without CHOLMOD' if args.no_cholmod else ''}")
