@@ -1,7 +1,7 @@
 """Sparse direct backends on the systems ``fracnet.solve`` factorises, interleaved.
 
 Run:  python benchmarks/direct_backends.py FILE.npz [FILE.npz ...] [--repeat 2]
-      [--backends production qdldl superlu cholespy superlu32]
+      [--backends production qdldl superlu cholespy superlu32] [--first-call] [--ordering]
 
 For each network file (those that ``benchmarks/fracnet_speed.py --keep DIR`` keeps)
 this takes the system that ``fracnet.solve(..., solver="direct")`` hands to its
@@ -29,6 +29,12 @@ one back-solve of each backend:
 ``--first-call`` also prints what the multifrontal code costs a user before its first
 factorisation, in fresh processes: importing numba and loading the compiled code from
 numba's cache, and compiling it with an empty cache (CPU s).
+
+``--ordering`` also times, on each system, the geometric ordering alone, interleaved
+``--repeat`` times (CPU s, the edges' listing ``fracnet.direct._upper_edges`` apart):
+:func:`fracnet.ordering.nested_dissection` in numpy (what CHOLMOD and SuperLU are given)
+and compiled (``compiled=True``, what the multifrontal backend runs; its first call,
+which loads the kernel from numba's cache or compiles it, not counted).
 
 The residual ``|A x - b| / |b|`` of each is printed beside it, and the load.  Figures
 are for the report; nothing is asserted.
@@ -186,6 +192,23 @@ def first_call(cache_dir=None):
     return out.stdout.strip()
 
 
+def time_ordering(A, xy, repeat):
+    """Print the CPU seconds of listing the edges and of the numpy and the compiled
+    nested dissection of ``A``'s graph, interleaved ``repeat`` times (ranges)."""
+    from fracnet.ordering import nested_dissection
+
+    edges = direct._upper_edges(A)
+    numpy_perm = nested_dissection(xy, edges)
+    assert np.array_equal(nested_dissection(xy, edges, compiled=True), numpy_perm)  # and warms it
+    seconds = {"edges listed": [], "numpy": [], "compiled": []}
+    for _ in range(repeat):
+        seconds["edges listed"].append(_cpu(lambda: direct._upper_edges(A))[1])
+        seconds["numpy"].append(_cpu(lambda: nested_dissection(xy, edges))[1])
+        seconds["compiled"].append(_cpu(lambda: nested_dissection(xy, edges, compiled=True))[1])
+    print("  geometric ordering, CPU s: " + ", ".join(
+        f"{name} {min(t):.3f}-{max(t):.3f}" for name, t in seconds.items()) + f" ({repeat} runs)")
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("files", nargs="+")
@@ -194,6 +217,8 @@ def main(argv=None):
                         default=["production", "qdldl", "superlu", "multifrontal", "cholespy", "superlu32"])
     parser.add_argument("--first-call", action="store_true",
                         help="also time the multifrontal code's import and compilation")
+    parser.add_argument("--ordering", action="store_true",
+                        help="also time the geometric ordering alone, numpy and compiled")
     args = parser.parse_args(argv)
     if args.first_call:
         import tempfile
@@ -211,6 +236,8 @@ def main(argv=None):
         b = np.random.default_rng(0).standard_normal(A.shape[0])
         print(f"\n{os.path.basename(path)}: {A.shape[0]} unknowns, regular {direct.is_regular(A)}, "
               f"load {os.getloadavg()[0]:.1f}")
+        if args.ordering:
+            time_ordering(A, xy, args.repeat)
         print(f"  {'backend':<11} {'factor s':>8} {'solve s':>8} {'residual':>9}  notes")
         for _ in range(args.repeat):
             for name in args.backends:
