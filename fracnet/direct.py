@@ -45,9 +45,10 @@ phase of the whole solve; the geometric ordering costs a third of it, for 7 % mo
 fill and the same factorisation time (CHOLMOD, one thread, load 10-12, CPU s:
 AMD analysis 0.62-0.75, factorisation 0.70-0.72, solve 0.07; geometric ordering
 0.13-0.16 and 0.05 for permuting the matrix, analysis 0.10-0.11, factorisation 0.66-0.78,
-solve 0.07; fill 17.2e6 against 20.1e6 entries, 18.4e6 since the separators are
-vertex covers of the cut edges, see :func:`fracnet.ordering._cover`, with a numeric
-factorisation about 10 % faster).  On irregular DFNs (sparse,
+solve 0.07; the ordering, then without vertex covers, measures 0.20-0.23 now, see
+:mod:`fracnet.ordering`; fill 17.2e6 against 20.1e6 entries, 18.4e6 since the
+separators are vertex covers of the cut edges, see :func:`fracnet.ordering._cover`,
+with a numeric factorisation about 10 % faster).  On irregular DFNs (sparse,
 power-law and lognormal lengths, two oriented sets) straight cuts are poor
 separators and AMD stays: see ``GEOMETRIC_MIN_REGULAR_FRACTION``.  CHOLMOD's
 supernode amalgamation (``nrelax``, ``zrelax``, which scikit-sparse does not expose)
@@ -126,9 +127,10 @@ backend       factorisation + solve        notes
 ============  ===========================  =============================================
 qdldl         6.46-6.57 + 0.07-0.08        AMD
 SuperLU       2.55-2.67 + 0.12-0.14        geometric ordering, no pivoting
-multifrontal  1.15 + 0.10 (1.88 the first  geometric ordering 0.22 of it; 20.0e6
-              time in the process)         entries stored, 78,972 supernodes, largest
-                                           front 762
+multifrontal  1.15 + 0.10 (1.88 the first  geometric ordering 0.22 of it (in numpy:
+              time in the process)         measured before the compiled ordering);
+                                           20.0e6 entries stored, 78,972 supernodes,
+                                           largest front 762
 ============  ===========================  =============================================
 
 The first call in a process costs more: importing numba 0.27-0.29 s and setting up its
@@ -138,15 +140,22 @@ is why the factorisation is one compiled call, ``fracnet.multifrontal._cholesky`
 first factorisation and solve of a 4 x 4 matrix in a fresh process 0.72-0.73 CPU s in
 all, against 0.76-0.80 with one call per step, 3 interleaved pairs at load 6; the
 compiled ordering's first call adds 0.02); with numba's cache empty
-(a fresh install, once) the compilation takes 20-21 s and is cached for later
-processes (``__pycache__``).  Of the warm 1.15 s (``benchmarks`` phase by phase, load
-3): geometric ordering 0.22-0.26 (in numpy; compiled, :mod:`fracnet.ordering_kernels`,
-0.14 with the edges listed and the keys sorted), elimination tree, post-order and permutation
-0.14-0.15, column counts 0.08, supernodes and their rows 0.12, numeric factorisation
-0.59-0.65 (of which about 0.3 is assembly, extend-add and moving updates, 0.2 the
-LAPACK/BLAS calls of the 102 fronts of 256 unknowns and more, which hold 1.67e9 of
-the 2.41e9 flops).  On the irregular DFNs, in the geometric ordering (AMD's would
-need an AMD code of our own) and warm, it factorises in about what qdldl takes with
+(a fresh install, once) the compilation takes 20-21 s, and the first factorisation
+given coordinates compiles the ordering, :mod:`fracnet.ordering_kernels`, 6.5-10 s more
+(measured again at load 3.3, two runs each, CPU s of a fresh process's first
+factorisation and solve of a 40 x 40 grid: 36.4-36.6 without coordinates, 11.0-11.8
+with them once the factorisation is cached, 42.4-46.6 with them from an empty cache;
+a warm process 1.4 with them); all of it is cached for later processes
+(``__pycache__``; ``.ci/warm_numba_cache.py`` fills it before the tests).  Of the warm
+1.15 s (``benchmarks`` phase by phase, load 3): geometric ordering 0.22-0.26 with the
+edges listed (in numpy, as measured then; compiled, as the backend runs it now,
+0.13-0.16 + 0.02-0.04 for the edges: :mod:`fracnet.ordering`), elimination tree,
+post-order and permutation 0.14-0.15, column counts 0.08, supernodes and their rows
+0.12, numeric factorisation 0.59-0.65 (of which about 0.3 is assembly, extend-add and
+moving updates, 0.2 the LAPACK/BLAS calls of the 102 fronts of 256 unknowns and more,
+which hold 1.67e9 of the 2.41e9 flops).  On the irregular DFNs, in the geometric ordering
+(AMD's would need an AMD code of our own) and warm, it factorises in about what qdldl
+takes with
 AMD minus a third (power-law 1e6 edges 0.9 against 1.44 s, two sets 1.0 against
 1.56, sparse 0.68 against 0.83, lognormal 0.6 against 0.81, load 3), which numba's
 first-call cost (0.85 s) eats in a fresh process: qdldl stays there.  Measured again
@@ -156,14 +165,18 @@ factorisation + back-solve of the eliminated systems, load 4-6, two runs: two se
 (2.95e5) 0.60-0.66 + 0.06-0.07 against 1.52-1.54 + 0.03; lognormal (1.85e5)
 0.39-0.40 + 0.04 against 0.80-0.88 + 0.02; sparse (2.66e5) 0.45-0.49 + 0.04-0.05
 against 0.81-0.89 + 0.02.  End to end, fresh CLI processes with the multifrontal
-backend in qdldl's place from 1e5 unknowns (``benchmarks/fracnet_before_after.py``,
-3 interleaved pairs, CPU s of ``fracnet.solve``, load 6.7): two sets 2.37-2.41 ->
-2.28-2.31 (median ratio 0.96), power law 2.21-2.42 -> 2.16-2.19 (0.97), lognormal
-1.25-1.46 -> 1.55-1.56 (1.21), sparse 1.57-1.67 -> 1.89-1.95 (1.19): a gain of 3-4 %
-on two families, a loss of 20 % on the other two, so "auto" keeps qdldl there.  On the Voronoi
-1e6-block system (1.9e6 unknowns) ``--solver direct`` with it takes 8.5-8.8 s wall
-(9.0 CPU s for the whole process, 1.63 GB) against AMG's 7.5-11.4 (8.0, 0.91 GB),
-load 3.4: AMG stays there.
+backend in qdldl's place from 1e5 unknowns, in the geometric ordering, regular graph or
+not (the "after" tree was the repository at commit 895111c with ``if backend in
+("qdldl", "superlu") and coordinates is not None and n >= 100_000 and _imports("numba"):
+return "multifrontal"`` added after ``n = A.shape[0]`` in :func:`geometric_backend`;
+reproduced on one tree by ``benchmarks/fracnet_before_after.py TREE TREE FILES
+--no-cholmod --repeats 3 --after-multifrontal-from 100000``; 3 interleaved pairs, CPU s
+of ``fracnet.solve``, load 6.7): two sets 2.37-2.41 -> 2.28-2.31 (median ratio 0.96),
+power law 2.21-2.42 -> 2.16-2.19 (0.97), lognormal 1.25-1.46 -> 1.55-1.56 (1.21), sparse
+1.57-1.67 -> 1.89-1.95 (1.19): a gain of 3-4 % on two families, a loss of 20 % on the
+other two, so "auto" keeps qdldl there.  On the Voronoi 1e6-block system (1.9e6
+unknowns) ``--solver direct`` with it takes 8.5-8.8 s wall (9.0 CPU s for the whole
+process, 1.63 GB) against AMG's 7.5-11.4 (8.0, 0.91 GB), load 3.4: AMG stays there.
 """
 
 from __future__ import annotations

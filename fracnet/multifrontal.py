@@ -4,9 +4,11 @@ A module of its own so that numba is loaded only by the solves that use it
 (:mod:`fracnet.direct`, backend ``"multifrontal"``): a process pays about 0.3 CPU s to
 import it and 0.4 s at the first call of its cached code (numba's compiler registries,
 then ~8 ms per compiled function loaded: the factorisation is one compiled call,
-:func:`_cholesky`, the back-solve another), once; the compilation
-itself (20 s) is cached (``cache=True``) in ``__pycache__`` beside this file, where
-that is not writable in numba's user-wide cache directory, or in ``NUMBA_CACHE_DIR``:
+:func:`_cholesky`, the back-solve another), once; the compilation itself (20-37 CPU s,
+by the load; where the backend is given coordinates, 6.5-10 s more for the compiled
+ordering of :mod:`fracnet.ordering_kernels`: see :mod:`fracnet.direct`) is cached
+(``cache=True``) in ``__pycache__`` beside this file, where that is not writable in
+numba's user-wide cache directory, or in ``NUMBA_CACHE_DIR``:
 it happens once wherever that directory persists, and again wherever it does not (a
 fresh container or CI job each time).  Where numba finds no cache directory it can
 use, importing this module raises ``RuntimeError``; :mod:`fracnet.direct` then

@@ -40,14 +40,19 @@ This module does that for every level at once, with array operations only:
 
 The cost is a handful of sorts and passes over nodes and edges, ``O((n + m) log n)``.
 Measured on the reduced system of the dense 1e6-edge DFN of ``benchmarks/`` (4.9e5
-unknowns, one thread, CHOLMOD supernodal, CPU seconds; see :mod:`fracnet.direct` for
-the figures): this ordering 0.13-0.16 s, CHOLMOD's analysis of the permuted matrix
-0.10 s, against 0.55-0.75 s for CHOLMOD's AMD analysis, for 7 % more fill than AMD
-(18.4e6 entries in ``L`` against 17.2e6; 20.2e6 with the side with fewer ends as the
-separator, before the greedy cover) and the same factorisation time.  (Stopping the cuts by counting each cell's nodes
-instead of at a fixed depth cost 0.08 s more for 1 % less fill; taking the low side
-of every cut instead of the side with fewer ends, 0.05 s less for 4 % more fill and
-a factorisation 0.05 s slower.)
+unknowns, one thread, CPU seconds, 6 interleaved runs at load 3.7, the edges listed
+beforehand; ``benchmarks/direct_backends.py FILE --backends production --repeat 6
+--ordering``): this ordering 0.20-0.23 s in numpy, 0.13-0.16 s compiled
+(``compiled=True``), listing the edges 0.02-0.04 s more (both rise together under
+memory contention: 0.26-0.38 and 0.18-0.31 with other tests running, load 2-3).
+With CHOLMOD supernodal (figures in :mod:`fracnet.direct`, measured when this code took
+0.13-0.16 s, before its separators became vertex covers): CHOLMOD's analysis of the
+permuted matrix 0.10 s, against 0.55-0.75 s for CHOLMOD's AMD analysis, for 7 % more
+fill than AMD (18.4e6 entries in ``L`` against 17.2e6; 20.2e6 with the side with fewer
+ends as the separator, before the greedy cover) and the same factorisation time.
+(Stopping the cuts by counting each cell's nodes instead of at a fixed depth cost 0.08 s
+more for 1 % less fill; taking the low side of every cut instead of the side with fewer
+ends, 0.05 s less for 4 % more fill and a factorisation 0.05 s slower.)
 """
 
 from __future__ import annotations
@@ -243,17 +248,16 @@ def nested_dissection(xy, edges, compiled: bool = False) -> np.ndarray:
     edges : (m, 2) array of int
         The graph's edges, each once or twice (``(i, j)`` and ``(j, i)``), node
         indices in ``0..n-1``.  Loops ``(i, i)`` are ignored.
+    compiled : bool
+        Order by the compiled kernel of :mod:`fracnet.ordering_kernels` (numba; the
+        same permutation, 0.13-0.16 against 0.20-0.23 CPU s on the dense 1e6-edge
+        DFN's system), for callers that have numba loaded anyway.
 
     Returns
     -------
     perm : (n,) int64 array
         A permutation of ``0..n-1``: ``perm[k]`` is the node eliminated ``k``-th, so
         ``A[perm][:, perm]`` is the matrix to factorise in its natural order.
-
-    compiled : bool
-        Order by the compiled kernel of :mod:`fracnet.ordering_kernels` (numba; the
-        same permutation, 0.14 against 0.19-0.22 CPU s on the dense 1e6-edge DFN's
-        system), for callers that have numba loaded anyway.
 
     Any graph gets a valid permutation; the fill is small where the graph is nearly
     planar and its edges short against the domain (fracture networks, meshes).

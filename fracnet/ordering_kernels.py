@@ -8,11 +8,13 @@ Morton codes, bit for bit, the same separators, the same sort keys.
 
 Why: the numpy code makes ~30 passes over the nodes and edges, several per cut level,
 each a temporary array.  Here they are a handful of loops.  Measured on the dense
-1e6-edge DFN's reduced system (4.9e5 unknowns, CPU s, one thread, load 5): the whole
-:func:`fracnet.ordering.nested_dissection` 0.19-0.22 in numpy, 0.14 with this kernel
-(0.08 of it; numpy's sort of the keys 0.04, the equalisation maps 0.01), plus 0.02 the
-first time in a process.  The loops are bound by memory latency (the nodes of a cell
-lie anywhere in memory), which is why the per-node scratch arrays have small types.
+1e6-edge DFN's reduced system (4.9e5 unknowns, CPU s, one thread; the figures of
+:mod:`fracnet.ordering`): the whole :func:`fracnet.ordering.nested_dissection` 0.20-0.23
+in numpy, 0.13-0.16 with this kernel (load 3.7; at load 5, 0.08 of 0.14 was the kernel,
+numpy's sort of the keys 0.04, the equalisation maps 0.01), plus 0.02 the first time in
+a process from numba's cache, 6.5 s once where the cache is empty.  The loops are bound
+by memory latency (the nodes of a cell lie anywhere in memory), which is why the
+per-node scratch arrays have small types.
 """
 
 from __future__ import annotations
