@@ -37,9 +37,9 @@ def warm_fracnet():
     from fracnet.direct import factorize
 
     voronoi_joints(1.0, 1.0, blocks=50, seed=0)
-    # The multifrontal backend with coordinates: its factorisation, back-solve and the
-    # compiled ordering, on a 30 x 30 grid's Laplacian (the argument types of any call:
-    # the backend passes int64 indices and float64 values whatever it is given).
+    # The multifrontal backend with coordinates: its factorisation, back-solve and
+    # compiled ordering.  Any system compiles what every call loads: the backend casts
+    # indices to int64 and values to float64 before its compiled calls.
     n = 30
     T = sp.diags([-np.ones(n - 1), 2.0 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1])
     A = (sp.kron(sp.eye(n), T) + sp.kron(T, sp.eye(n))).tocsr()
