@@ -57,7 +57,7 @@ time at S 100) the discs open the crack to 3.60 mm, 2.4 mm past its gap at break
 beyond the reach (1.98 mm): the two pores merge.  (Without the lag the crack is at
 5.54 mm by then.)  A disc-sized crack opens by millimetres within tens of mechanical
 steps, and through a millimetre the cubic law fills a pore in microseconds: the lag
-lasts less than a flow step, and it moves Pb +0.8 to +2.2 % and its slope on s2 not at
+lasts less than a flow step, and it moves Pb +0.8 to +2.3 % and its slope on s2 not at
 all.  Only a crack the fluid never enters (sealed) keeps the pressure climbing, to 2.4-9.1
 times Hubbert-Willis in 60 s, into the range of paper 2's Pb (28-53 MPa in Table 4 at s2
 6.2-9.2), and then there is no breakdown: the drop at breakdown is the fluid entering

@@ -276,7 +276,7 @@ fig.savefig(figure_path("06_design.png"), dpi=110)
 # right after the base run's first break the pore behind it holds 4.64 MPa against the
 # well's 11.90.  But within the next flow step (50 mechanical steps) the discs open the
 # crack by another 2.4 mm, past the pipe law's reach, and the two pores merge: the lag
-# lasts less than a flow step (`benchmarks/injection_lag.py`).  Pb moves +0.8 to +2.2 %
+# lasts less than a flow step (`benchmarks/injection_lag.py`).  Pb moves +0.8 to +2.3 %
 # on the base case at s2 5.2-9.2 MPa (+2.05 per MPa of s2 against +2.06, seed 1 +1.53
 # against +1.54; Pp +1.67 against +1.63); over the 25 runs of Table 4 (60 s each, 486
 # CPU s for the 25 with the lag and 487 without, load 3-7) +0.2 to +1.4 % in 22 runs,
