@@ -131,12 +131,23 @@ class PoreFluid:
         holds 4.64 MPa against the well's 11.90, but within the next flow step (50
         mechanical steps) the discs open the crack by another 2.4 mm, past the reach,
         and the two pores merge: the lag lasts less than a flow step, and the
-        breakdown pressure moves +0.8 to +2.2 % (s2 5.2-9.2 MPa), its slope on s2 not
+        breakdown pressure moves +0.8 to +2.3 % (s2 5.2-9.2 MPa), its slope on s2 not
         at all (+2.05 against +2.06 per MPa).  So the default stays without it.
 
-        The gap at break is read at the first flow step after the bond breaks
-        (:meth:`advance` with ``flow_on_crack`` takes one at once); bonds broken
-        before this fluid was made count from zero, as without the lag.
+        What is recorded as the gap at break: the bond's opening (``|x_j - x_i| - r_i
+        - r_j``, m, at least 0) at the first coupling step after it breaks, undrained
+        (:meth:`relax`) or flow (:meth:`update`), whichever comes first.  Under
+        :meth:`advance` that is at the end of the ``couple_every`` mechanical steps in
+        which it broke, so the gap recorded includes what the discs opened in at most
+        ``couple_every - 1`` steps after the break.  Bonds broken before this fluid was
+        made count from zero, as without the lag.  The gaps are kept by bond pair: a
+        bond removed from the simulation (a smooth joint put on its pair) drops its
+        gap, a bond added starts intact with none, and re-ordered bonds keep theirs.
+
+        Only under ``aperture.bonded_tension="closed"`` (a :class:`ValueError`
+        otherwise): under ``"stretch"`` an intact bond's pipe already opens by its whole
+        gap, and counting a broken one's from the gap it broke at would shut the pipe
+        as the bond breaks.
     """
 
     def __init__(self, sim, aperture: PipeAperture, fluid: Fluid = WATER, far_field_pressure: float = 0.0,
@@ -149,8 +160,14 @@ class PoreFluid:
         self.sim, self.aperture, self.fluid, self.scheme, self.well = sim, aperture, fluid, scheme, well
         self.far_field_pressure = float(far_field_pressure)
         self.fluid_lag = bool(fluid_lag)
-        # The fluid lag's bookkeeping: which bonds held at the last flow step, and the gap
-        # (m) each broken bond broke at (0 for bonds broken before: they count from zero).
+        if self.fluid_lag and aperture.bonded_tension != "closed":
+            raise ValueError(f"fluid_lag needs PipeAperture.bonded_tension='closed', got "
+                             f"{aperture.bonded_tension!r}: under 'stretch' an intact bond's pipe opens by its "
+                             f"whole gap, and the lag would shut it as the bond breaks")
+        # The fluid lag's bookkeeping, by bond: the bond pairs (k, 2), which held at the
+        # last coupling step, and the gap (m) each broken bond broke at (0 for bonds broken
+        # before: they count from zero).
+        self._bond_pairs = np.array(sim.bond_pairs, dtype=np.int64).reshape(-1, 2)
         self._intact_seen = np.array(sim.intact, dtype=bool)
         self._break_gap = np.zeros(len(self._intact_seen))
         p0 = self.far_field_pressure if initial_pressure is None else float(initial_pressure)
@@ -254,6 +271,8 @@ class PoreFluid:
         flow: the undrained response), and put the pressure forces on the discs."""
         self._inject(dt)
         self._since_flow += dt
+        if getattr(self, "fluid_lag", False):
+            self._note_breaks()  # the gap at break, within couple_every steps of it
         pores = self.pores
         fixed = self._fixed_mask()
         force = np.empty_like(self._force)
@@ -300,18 +319,54 @@ class PoreFluid:
 
     def _note_breaks(self) -> None:
         """Record the gap (m, at least 0) at which every bond broken since the last
-        flow step broke (the fluid lag, see the class docstring)."""
-        intact = np.asarray(self.sim.intact, dtype=bool)
-        if len(intact) != len(self._intact_seen):  # bonds added: they start intact
-            grown = np.ones(len(intact), dtype=bool)
-            grown[:len(self._intact_seen)] = self._intact_seen
-            self._intact_seen = grown
-            self._break_gap = np.concatenate([self._break_gap, np.zeros(len(intact) - len(self._break_gap))])
+        coupling step broke (the fluid lag, see the class docstring).  Called at every
+        coupling step, so cheap: a boolean compare of the bonds' states, their openings
+        only when one broke, their pairs only when the simulation's bond table is a new
+        one (it is replaced whole whenever bonds are added, removed or re-ordered;
+        ``sim.intact`` is a view of it)."""
+        intact = self.sim.intact
+        table = intact if intact.base is None else intact.base
+        if table is not getattr(self, "_bond_table", None):
+            pairs = self.sim.bond_pairs
+            if not np.array_equal(pairs, self._seen_bond_pairs(len(intact))):
+                self._follow_bonds(np.asarray(pairs, dtype=np.int64))
+            self._bond_table = table
+        if np.array_equal(intact, self._intact_seen):
+            return
         newly = self._intact_seen & ~intact
         if newly.any():
             opening = self.sim.bond_openings()["opening"]
             self._break_gap[newly] = np.maximum(opening[newly], 0.0)
-        self._intact_seen = intact.copy()
+        self._intact_seen = np.array(intact, dtype=bool)
+
+    def _seen_bond_pairs(self, n_bonds) -> np.ndarray:
+        """The bond pairs the lag's records belong to.  (A PoreFluid pickled before they
+        were kept: its records are by position, which holds while the count does.)"""
+        seen = getattr(self, "_bond_pairs", None)
+        if seen is None:
+            if n_bonds != len(self._intact_seen):
+                raise ValueError("this PoreFluid was pickled before its fluid lag kept the bonds' pairs, and the "
+                                 "simulation's bonds have changed since: its gaps at break cannot be matched")
+            seen = self._bond_pairs = np.array(self.sim.bond_pairs, dtype=np.int64).reshape(-1, 2)
+        return seen
+
+    def _follow_bonds(self, pairs) -> None:
+        """Carry the lag's records over to the simulation's new bonds ``pairs`` (k, 2) by
+        pair: a bond kept keeps its state and gap wherever it now stands, a new bond
+        starts intact with no gap, a removed one's records go."""
+        n = int(max(pairs.max(initial=-1), self._bond_pairs.max(initial=-1))) + 1
+
+        def keys(p):
+            p = np.sort(p, axis=1)
+            return p[:, 0] * n + p[:, 1]
+
+        old, new = keys(self._bond_pairs), keys(pairs)
+        known = np.isin(new, old)
+        order = np.argsort(old)
+        at = order[np.searchsorted(old, new[known], sorter=order)]
+        seen, gap = np.ones(len(new), dtype=bool), np.zeros(len(new))
+        seen[known], gap[known] = self._intact_seen[at], self._break_gap[at]
+        self._bond_pairs, self._intact_seen, self._break_gap = pairs.copy(), seen, gap
 
     def advance(self, steps: int, servos=(), couple_every: int = 5, flow_every: int = 50, servo_every: int = 25,
                 on_step=None, flow_on_crack: bool = False):

@@ -163,11 +163,15 @@ def contact_graph(sim, aperture: PipeAperture, triangles=None, previous_pairs=No
     (k,) whether an intact bond joins them.
 
     ``break_gap`` (one per bond of ``sim.bond_pairs``, m, >= 0), optional: the gap each
-    broken bond's discs stood apart by when it broke (the fluid lag of
-    :class:`~dem.fluid.coupling.PoreFluid`).  Given, a broken bond's ``gap`` is its
-    opening *since it broke*, ``|x_j - x_i| - r_i - r_j - break_gap``: that is what its
-    pipe opens by (``a0 + gap``) and what must reach :attr:`PipeAperture.reach` before
-    its two pores merge.  Intact bonds and other contacts are not changed.
+    broken bond's discs stood apart by when it broke, as recorded (the fluid lag of
+    :class:`~dem.fluid.coupling.PoreFluid` records it at the first coupling step after
+    the break, within ``couple_every`` mechanical steps of it).  Given, a broken bond's
+    ``gap`` is its opening *since* then, ``|x_j - x_i| - r_i - r_j - break_gap``: that
+    is what its pipe opens by (``a0 + gap``) and what must reach
+    :attr:`PipeAperture.reach` before its two pores merge.  Intact bonds and other
+    contacts are not changed.  Only under ``bonded_tension="closed"`` (a
+    :class:`ValueError` otherwise: under ``"stretch"`` the intact bond's pipe is open by
+    its whole gap already, and counting from the gap at break would shut it).
 
     Why a contact that parts stays an edge: the aperture law is continuous, ``a0`` when
     two discs just touch and ``a0 + gap`` once they part, so two discs a micrometre
@@ -195,11 +199,16 @@ def contact_graph(sim, aperture: PipeAperture, triangles=None, previous_pairs=No
     keys = [pairs[:, 0].astype(np.int64) * n + pairs[:, 1]]
     forces = [compressive]
     bonded_keys = np.zeros(0, dtype=np.int64)
+    if break_gap is not None:
+        if aperture.bonded_tension != "closed":
+            raise ValueError(f"break_gap needs PipeAperture.bonded_tension='closed', got {aperture.bonded_tension!r}: "
+                             f"under 'stretch' an intact bond's pipe opens by its whole gap already")
+        break_gap = _checked_break_gap(break_gap, len(sim.bond_pairs))
     if len(sim.bond_pairs):
         bp = np.sort(np.asarray(sim.bond_pairs, dtype=np.int64), axis=1)
         gap = np.hypot(*(x[bp[:, 1]] - x[bp[:, 0]]).T) - radius[bp[:, 0]] - radius[bp[:, 1]]
         if break_gap is not None:
-            gap = gap - np.where(sim.intact, 0.0, _checked_break_gap(break_gap, len(bp)))
+            gap = gap - np.where(sim.intact, 0.0, break_gap)
         broken_close = ~sim.intact & (gap < reach)
         keys.append(bp[broken_close, 0] * n + bp[broken_close, 1])
         forces.append(np.zeros(int(broken_close.sum())))
@@ -223,18 +232,22 @@ def contact_graph(sim, aperture: PipeAperture, triangles=None, previous_pairs=No
         # A broken bond's opening counts from the gap it broke at (see above).
         broken = ~sim.intact
         keys_broken = bp[broken, 0] * n + bp[broken, 1]
-        where = np.searchsorted(unique, keys_broken)
-        hit = (where < len(unique)) & (unique[np.minimum(where, len(unique) - 1)] == keys_broken)
-        gap[where[hit]] -= np.asarray(break_gap, dtype=float)[broken][hit]
+        hit = np.isin(keys_broken, unique)  # (none at all when no edge is left)
+        gap[np.searchsorted(unique, keys_broken[hit])] -= break_gap[broken][hit]
     bonded = np.isin(unique, bonded_keys)
     return pairs, normal_force, gap, bonded
 
 
 def _checked_break_gap(break_gap, n_bonds) -> np.ndarray:
+    """``break_gap`` as a float array, or a ValueError naming what is wrong with it."""
     break_gap = np.asarray(break_gap, dtype=float)
-    if break_gap.shape != (n_bonds,) or not np.all(np.isfinite(break_gap) & (break_gap >= 0)):
-        raise ValueError(f"break_gap must hold one non-negative gap (m) per bond ({n_bonds}), "
-                         f"got shape {break_gap.shape}")
+    if break_gap.shape != (n_bonds,):
+        raise ValueError(f"break_gap must hold one gap (m) per bond ({n_bonds}), got shape {break_gap.shape}")
+    bad = np.flatnonzero(~(np.isfinite(break_gap) & (break_gap >= 0)))
+    if len(bad):
+        first = bad[0]
+        raise ValueError(f"break_gap must be non-negative and finite (m): break_gap[{first}] = "
+                         f"{float(break_gap[first])!r}" + (f" (and {len(bad) - 1} more)" if len(bad) > 1 else ""))
     return break_gap
 
 

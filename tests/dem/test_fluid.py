@@ -715,7 +715,8 @@ def test_a_fresh_crack_fills_through_its_pipe_with_the_cubic_law_time_constant(l
 def test_with_the_lag_a_crack_merges_its_pores_once_its_opening_since_the_break_reaches_the_reach():
     """The pipe law's reach is the opening beyond which two pores merge.  With the lag it
     counts from the gap the bond broke at: broken at 0.6 of the reach, the pores stay
-    two (joined by a pipe of a0) at 1.5 x the reach and merge past 1.6 x."""
+    two at 1.5 x the reach (joined by a pipe of a0 + 0.9 reach, the opening since the
+    break) and merge past 1.6 x."""
     sim, fluid, left, right, k, pore = _bonded_lattice_round_a_well(True)
     reach = fluid.aperture.reach
     domains = fluid.pores.n_domains
@@ -746,8 +747,97 @@ def test_ledger_closes_with_the_fluid_lag():
 
 
 def test_break_gap_bad_input():
+    """A wrong shape names the shape; a negative or NaN gap of the right shape names the
+    value and where it is; the lag under ``bonded_tension="stretch"`` is refused."""
     sim, fluid, *_ = _bonded_lattice_round_a_well(True)
-    with pytest.raises(ValueError, match="break_gap must hold one non-negative gap"):
+    k = len(sim.bond_pairs)
+    with pytest.raises(ValueError, match=rf"one gap \(m\) per bond \({k}\), got shape \(3,\)"):
         pore_network(sim, fluid.aperture, break_gap=np.zeros(3))
-    with pytest.raises(ValueError, match="break_gap must hold one non-negative gap"):
-        pore_network(sim, fluid.aperture, break_gap=-np.ones(len(sim.bond_pairs)))
+    for value in (-1e-6, np.nan):
+        bad = np.zeros(k)
+        bad[4] = value
+        with pytest.raises(ValueError, match=rf"non-negative and finite \(m\): break_gap\[4\] = {value!r}$"):
+            pore_network(sim, fluid.aperture, break_gap=bad)
+    stretch = PipeAperture(a0=1e-9, half_force=1.0, a_max=1e-3, bonded_tension="stretch")
+    with pytest.raises(ValueError, match="break_gap needs PipeAperture.bonded_tension='closed', got 'stretch'"):
+        pore_network(sim, stretch, break_gap=np.zeros(k))
+    with pytest.raises(ValueError, match="fluid_lag needs PipeAperture.bonded_tension='closed', got 'stretch'"):
+        PoreFluid(sim, stretch, fluid_lag=True)
+    PoreFluid(sim, stretch)  # without the lag "stretch" is fine
+
+
+def test_break_gap_with_no_contact_left():
+    """Every bond of a 3 x 3 bonded packing broken and its discs drawn ten times apart:
+    no edge is left, and the network with the gaps at break is the one without (none)."""
+    from dem.bonds import ParallelBond
+    from dem.gallery import square_packing
+
+    x, r, _ = square_packing(3, 3, radius=1e-3)
+    sim = Simulation(x, r * (1 + 1e-6), LinearContact(1e6, 1e6), bond=ParallelBond(1e9, 2.5, 1e12, 1e12),
+                     fixed=np.ones(len(r), bool), overlap_tolerance=np.inf)
+    assert sim.bond_contacts(gap=1e-9) == 12
+    sim.x[:] *= 10
+    sim.intact[:] = False
+    pipes = PipeAperture(a0=1e-9, half_force=1.0, a_max=1e-6)
+    pairs, _, gap, _ = contact_graph(sim, pipes, break_gap=np.zeros(12))
+    assert pairs.shape == (0, 2) and gap.shape == (0,)
+    lagged, plain = pore_network(sim, pipes, break_gap=np.zeros(12)), pore_network(sim, pipes)
+    assert lagged.n_domains == plain.n_domains and len(lagged.contact_pairs) == 0
+
+
+def _pair_index(sim, pair):
+    """The index of the bond of discs ``pair`` in ``sim.bond_pairs``."""
+    return int(np.flatnonzero((np.sort(sim.bond_pairs, axis=1) == sorted(pair)).all(axis=1))[0])
+
+
+def _pipe_aperture(fluid, pair):
+    """The aperture (m) of the pipe across the contact of discs ``pair``."""
+    pipe = np.flatnonzero((np.sort(fluid.pores.pipe_pair, axis=1) == sorted(pair)).all(axis=1))
+    assert len(pipe) == 1
+    return float(np.asarray(fluid.pores.network.aperture)[pipe[0]])
+
+
+def test_the_gap_at_break_is_recorded_at_the_next_undrained_step():
+    """A bond broken at a gap g is seen at the next coupling step, undrained
+    (:meth:`PoreFluid.relax`) as well as flow: parted further to 2 g before the next
+    flow step, its gap at break stays g (read at the flow step it would be 2 g) and its
+    pipe opens by g."""
+    sim, fluid, left, right, k, _ = _bonded_lattice_round_a_well(True)
+    g = 5e-6
+    sim.intact[k] = False
+    _part(sim, left, right, g)
+    fluid.relax(1e-30)
+    _part(sim, left, right, 2 * g)
+    fluid.update(1e-30)
+    assert fluid._break_gap[k] == pytest.approx(g, rel=1e-6)
+    assert _pipe_aperture(fluid, (left, right)) == pytest.approx(fluid.aperture.a0 + g, rel=1e-6)
+
+
+def test_the_gaps_at_break_follow_their_bonds_when_the_bonds_change():
+    """The lag keeps each gap at break with its bond's pair.  A bond broken at g, then
+    parted to 2 g; then (a) another bonded pair, listed before it, re-bonded: the bonds
+    re-ordered, same count; (b) a smooth joint put on a third bonded pair: a bond
+    removed.  Through both the broken bond keeps g (by position it would read another
+    bond's record, or the arrays would no longer match) and its pipe opens by g, and the
+    re-bonded pair starts intact with no gap."""
+    sim, fluid, left, right, k, _ = _bonded_lattice_round_a_well(True)
+    g = 5e-6
+    sim.intact[k] = False
+    _part(sim, left, right, g)
+    fluid.update(1e-30)
+    _part(sim, left, right, 2 * g)
+    assert k >= 2
+    rebonded, jointed = (tuple(int(d) for d in sim.bond_pairs[m]) for m in (0, 1))
+    n_bonds = len(sim.bond_pairs)
+    sim.parallel_bonds([rebonded], sim.bond)
+    assert len(sim.bond_pairs) == n_bonds and _pair_index(sim, (left, right)) == k - 1
+    fluid.update(1e-30)
+    assert fluid._break_gap[_pair_index(sim, (left, right))] == pytest.approx(g, rel=1e-6)
+    assert fluid._break_gap[_pair_index(sim, rebonded)] == 0.0
+    sim.smooth_joints([jointed], (1.0, 0.0), 1e12, 1e12)
+    assert len(sim.bond_pairs) == n_bonds - 1
+    fluid.update(1e-30)
+    assert len(fluid._break_gap) == n_bonds - 1
+    assert fluid._break_gap[_pair_index(sim, (left, right))] == pytest.approx(g, rel=1e-6)
+    assert np.count_nonzero(fluid._break_gap) == 1
+    assert _pipe_aperture(fluid, (left, right)) == pytest.approx(fluid.aperture.a0 + g, rel=1e-6)
