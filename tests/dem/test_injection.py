@@ -482,3 +482,30 @@ def test_the_in_situ_stresses_reach_the_rock():
     assert seen["wall_shear"] == 0.0
     assert np.all(np.abs(np.array(seen["servo"]) - 1) <= 0.05)  # installed
     assert np.allclose(seen["contacts"], seen["outside"], rtol=0.01, atol=0)
+
+
+def test_the_fluid_lag_reaches_the_pore_fluid_and_the_checkpoint_key(tmp_path, monkeypatch):
+    """``injection_test(fluid_lag=True)`` hands the option to its PoreFluid, and its
+    checkpoint is written under a key of its own: a lag-off checkpoint is refused by a
+    run with the lag.  With the lag off the key is the one without the option (the lag
+    adds one element at its end, off adds none): checkpoints written before the option
+    still resume."""
+    from dem.lab import injection
+
+    keys = {}
+    load = injection._load_checkpoint
+
+    def spy(path, key):
+        keys[path.name] = key
+        return load(path, key)
+
+    monkeypatch.setattr(injection, "_load_checkpoint", spy)
+    args = dict(n=80, injection_time=1.0, records=2, keep=True)
+    runs = {lag: injection.injection_test(**args, fluid_lag=lag, checkpoint=tmp_path / f"lag_{lag}.pickle")
+            for lag in (False, True)}
+    assert runs[True].fluid.fluid_lag is True and runs[False].fluid.fluid_lag is False
+    assert (tmp_path / "lag_False.pickle").exists()
+    off, on = keys["lag_False.pickle"], keys["lag_True.pickle"]
+    assert on != off and on == off[:-1] + ", True)"
+    with pytest.raises(ValueError, match="other arguments"):
+        injection.injection_test(**args, fluid_lag=True, checkpoint=tmp_path / "lag_False.pickle")
