@@ -375,8 +375,7 @@ def _dangling_trees(network: Network, keep: np.ndarray, max_rounds: int = 50):
         np.subtract.at(edge_sum, parent, edge)
         # The next leaves: parents left with one edge (a leaf's partner on a lone edge
         # stays a leaf and is never dropped: it is not looked at again).
-        leaves = np.sort(parent[(deg[parent] == 1) & ~keep[parent]])
-        leaves = leaves[np.diff(leaves, prepend=-1) != 0]  # a parent once
+        leaves = np.unique(parent[(deg[parent] == 1) & ~keep[parent]])  # sorted, a parent once
     return rounds, deg
 
 

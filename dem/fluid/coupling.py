@@ -170,6 +170,7 @@ class PoreFluid:
         self._bond_pairs = np.array(sim.bond_pairs, dtype=np.int64).reshape(-1, 2)
         self._intact_seen = np.array(sim.intact, dtype=bool)
         self._break_gap = np.zeros(len(self._intact_seen))
+        self._bond_table = None  # the simulation's bond table the pairs were last compared on
         p0 = self.far_field_pressure if initial_pressure is None else float(initial_pressure)
         if not np.isfinite(p0) or p0 < 0:
             raise ValueError(f"initial_pressure must be a non-negative pressure (Pa), got {initial_pressure!r}")
@@ -326,9 +327,9 @@ class PoreFluid:
         ``sim.intact`` is a view of it)."""
         intact = self.sim.intact
         table = intact if intact.base is None else intact.base
-        if table is not getattr(self, "_bond_table", None):
+        if table is not self._bond_table:
             pairs = self.sim.bond_pairs
-            if not np.array_equal(pairs, self._seen_bond_pairs(len(intact))):
+            if not np.array_equal(pairs, self._bond_pairs):
                 self._follow_bonds(np.asarray(pairs, dtype=np.int64))
             self._bond_table = table
         if np.array_equal(intact, self._intact_seen):
@@ -338,17 +339,6 @@ class PoreFluid:
             opening = self.sim.bond_openings()["opening"]
             self._break_gap[newly] = np.maximum(opening[newly], 0.0)
         self._intact_seen = np.array(intact, dtype=bool)
-
-    def _seen_bond_pairs(self, n_bonds) -> np.ndarray:
-        """The bond pairs the lag's records belong to.  (A PoreFluid pickled before they
-        were kept: its records are by position, which holds while the count does.)"""
-        seen = getattr(self, "_bond_pairs", None)
-        if seen is None:
-            if n_bonds != len(self._intact_seen):
-                raise ValueError("this PoreFluid was pickled before its fluid lag kept the bonds' pairs, and the "
-                                 "simulation's bonds have changed since: its gaps at break cannot be matched")
-            seen = self._bond_pairs = np.array(self.sim.bond_pairs, dtype=np.int64).reshape(-1, 2)
-        return seen
 
     def _follow_bonds(self, pairs) -> None:
         """Carry the lag's records over to the simulation's new bonds ``pairs`` (k, 2) by
