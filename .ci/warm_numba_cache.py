@@ -14,9 +14,11 @@ calls this script once per package, the two side by side, before README's test
 command: each kernel is compiled once, and the workers (and the tutorials'
 subprocesses) load it from the cache.
 
-``WHERE`` is put first on ``sys.path``: ``.`` warms the repository's copy (the one
-``python -m pytest`` imports), ``tutorials`` the copy a tutorial imports (the installed
-one, unless it is this repository's).  Nothing is checked here; the tests check.
+``WHERE`` is put first on ``sys.path``: ``.`` warms the repository's copy, the one
+``python -m pytest`` imports and the one the tutorials' tests hand their subprocesses
+(``PYTHONPATH``); another folder warms the copy found from there.  numba keys its
+cache by the source file's path, so each copy compiles its own.  Nothing is checked
+here; the tests check.
 """
 
 import sys

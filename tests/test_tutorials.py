@@ -16,7 +16,12 @@ def test_there_are_tutorials():
 
 @pytest.mark.parametrize("path", TUTORIALS, ids=[p.stem for p in TUTORIALS])
 def test_tutorial_runs_fast(path, tmp_path):
-    env = dict(os.environ, FAST="1", MPLBACKEND="Agg", FIGURES_DIR=str(tmp_path))
+    # The tutorial imports this repository's packages, the copy every other test checks
+    # (from its own folder it would import the installed copy): one numba cache serves
+    # both, so CI compiles the kernels once, not once per copy.
+    root = str(path.parents[1])
+    env = dict(os.environ, FAST="1", MPLBACKEND="Agg", FIGURES_DIR=str(tmp_path),
+               PYTHONPATH=os.pathsep.join([root, os.environ.get("PYTHONPATH", "")]))
     proc = subprocess.run([sys.executable, path.name], cwd=path.parent, env=env,
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
