@@ -596,6 +596,16 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
     orderings of the plain LU differ on such a system: its conductances span many
     decades.  The mass balance is checked afterwards either way.
 
+    Written out node by node (each eliminated node's at most ``max_degree`` neighbours
+    and conductances in padded arrays, its fill added to ``A_FF`` in one merge of two
+    canonical matrices) rather than by sparse products (``A_FS D_S^-1 A_FS^T``, three
+    products and transposes): the same Schur complement to rounding (entries within
+    1e-14 of the largest; tests/fracnet/test_fixed_costs.py), returned in canonical
+    form, so that qdldl's lower triangle is taken in place.  CPU s of elimination and
+    lower triangle, one process, 4 interleaved repeats, load 3.2-4.1: two sets (4.0e5
+    unknowns) 0.34-0.42 -> 0.29-0.34, power law (4.1e5) 0.34-0.41 -> 0.29-0.35,
+    lognormal (2.5e5) 0.20-0.39 -> 0.17-0.22.
+
     Returns ``(A_F, reduce, back, kept)``: ``reduce(b) -> b_F`` and ``back(x_F, b) ->
     x``, so that one factorisation of ``A_F`` solves for any right-hand side ``b``;
     ``kept`` are the indices of ``A``'s unknowns that ``A_F`` keeps, in its order
@@ -617,19 +627,51 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
     best_neighbour = np.maximum.reduceat(neighbour_priority, A.indptr[:-1])
     eliminated = (priority >= 0) & (priority > best_neighbour)
     S, F = np.flatnonzero(eliminated), np.flatnonzero(~eliminated)
+    n_F = len(F)
+    itype = A.indices.dtype
+    position_F = np.full(n, -1, dtype=itype)  # each unknown's index in A_F, -1 for S
+    position_F[F] = np.arange(n_F, dtype=itype)
     d_S = A.diagonal()[S]
-    rows_F = A[F]
-    A_FS, A_FF = rows_F[:, S], rows_F[:, F]
-    A_F = (A_FF - A_FS @ sp.diags(1.0 / d_S) @ A_FS.T).tocsr()
-    A_SF = A_FS.T.tocsr()
+    # Each eliminated node's neighbours (all in F: S is independent) and conductance
+    # entries, padded to max_degree columns with index 0 and value 0, which add nothing.
+    in_S_row = eliminated[rows]
+    off_diagonal = A.indices != rows
+    entry = np.flatnonzero(in_S_row & off_diagonal)  # row by row: grouped by node of S
+    count = np.diff(A.indptr)[S] - 1
+    first = np.cumsum(count) - count
+    which = np.repeat(np.arange(len(S)), count)
+    slot = np.arange(len(entry)) - first[which]
+    neighbour = np.zeros((len(S), max_degree), dtype=itype)
+    a_FS = np.zeros((len(S), max_degree))
+    neighbour[which, slot] = position_F[A.indices[entry]]
+    a_FS[which, slot] = A.data[entry]
+    # A_FF: A's entries between kept unknowns, in place (still sorted row by row).
+    inside = ~in_S_row & ~eliminated[A.indices]
+    indptr = np.zeros(n_F + 1, dtype=A.indptr.dtype)
+    np.cumsum(np.bincount(position_F[rows[inside]], minlength=n_F), out=indptr[1:])
+    A_FF = sp.csr_matrix((A.data[inside], position_F[A.indices[inside]], indptr), shape=(n_F, n_F))
+    A_FF.has_canonical_format = True
+    # The star-mesh fill: each eliminated node links its neighbours p, q with
+    # -a_ps a_qs / d_s (the diagonal p = q included); the padded slots give zeros.
+    real = a_FS != 0.0
+    pair = real[:, :, None] & real[:, None, :]
+    fill = sp.csr_matrix(
+        (-(a_FS[:, :, None] * a_FS[:, None, :] / d_S[:, None, None])[pair],
+         (np.broadcast_to(neighbour[:, :, None], pair.shape)[pair],
+          np.broadcast_to(neighbour[:, None, :], pair.shape)[pair])),
+        shape=(n_F, n_F),
+    )
+    A_F = A_FF + fill  # both canonical: one merge, canonical again
 
     def reduce(b):
-        return b[F] - A_FS @ (b[S] / d_S)
+        # b_F - A_FS D_S^-1 b_S, each eliminated node's share sent to its neighbours.
+        share = a_FS * (b[S] / d_S)[:, None]
+        return b[F] - np.bincount(neighbour.ravel(), share.ravel(), minlength=n_F)
 
     def back(x_F, b):
         x = np.empty(n)
         x[F] = x_F
-        x[S] = (b[S] - A_SF @ x_F) / d_S
+        x[S] = (b[S] - (a_FS * x_F[neighbour]).sum(axis=1)) / d_S
         return x
 
     return A_F, reduce, back, F

@@ -215,3 +215,67 @@ def test_lower_triangle_is_the_dense_lower_triangle():
         np.testing.assert_array_equal(got.indptr, expected.indptr)
         np.testing.assert_array_equal(got.indices, expected.indices)
         np.testing.assert_array_equal(got.data, expected.data)
+
+
+def _eliminate_by_sparse_products(A, S, F):
+    """The previous elimination of the independent set ``S`` (scipy's sparse products):
+    ``A_FF - A_FS D_S^-1 A_SF``, ``reduce(b)`` and ``back(x_F, b)``."""
+    d_S = A.diagonal()[S]
+    rows_F = A[F]
+    A_FS, A_FF = rows_F[:, S], rows_F[:, F]
+    A_F = (A_FF - A_FS @ sp.diags(1.0 / d_S) @ A_FS.T).tocsr()
+
+    def reduce(b):
+        return b[F] - A_FS @ (b[S] / d_S)
+
+    def back(x_F, b):
+        x = np.empty(A.shape[0])
+        x[F] = x_F
+        x[S] = (b[S] - A_FS.T @ x_F) / d_S
+        return x
+
+    return A_F, reduce, back
+
+
+def _dfn_system(seed):
+    """The reduced, scaled flow system of a sparse DFN with lognormal apertures (degree
+    1 to 5 nodes, chains, crossings; conductances over many decades)."""
+    net = fn.random_dfn([fn.FractureSet(intensity=80, length=0.1)], (0, 1, 0, 1), seed=seed)
+    net = net.boundary_sets(tol=1e-9)
+    rng = np.random.default_rng(seed)
+    net = Network(nodes=net.nodes, edges=net.edges, aperture=1e-4 * np.exp(1.5 * rng.normal(size=net.n_edges)))
+    net = net.boundary_sets(tol=1e-9)
+    fixed, value, source = solve_module._boundary_arrays(net, {"left": 1e5, "right": 0.0}, None)
+    c = fn.cubic_law_conductance(net.aperture, net.length, 1e-3, net.width)
+    _, in_system = solve_module._system_nodes(net, fixed)
+    A, b, free = solve_module.assemble(net, fixed, value, source, c, in_system)
+    A, b, _ = solve_module._without_isolated(net, fixed, value, source, A, b, free)
+    scale = A.diagonal().mean()
+    return A / scale, b / scale
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_star_mesh_elimination_matches_the_sparse_products(seed):
+    """The elimination written out node by node (each eliminated node's up to 3
+    neighbours and conductances, its star-mesh fill added to A_FF in one merge) gives
+    the Schur complement of the sparse-product version to rounding, entry for entry
+    and with the same pattern, in canonical form (so qdldl's lower triangle is taken in
+    place); ``reduce`` and ``back`` agree to rounding, and together with a solve of
+    A_F they solve ``A x = b`` (residual at rounding)."""
+    A, b = _dfn_system(seed)
+    A_F, reduce, back, F = solve_module._eliminate_sparse_nodes(A)
+    assert F is not None and 0.1 * A.shape[0] < A.shape[0] - len(F)
+    S = np.setdiff1d(np.arange(A.shape[0]), F)
+    ref, ref_reduce, ref_back = _eliminate_by_sparse_products(A, S, F)
+    assert A_F.has_canonical_format
+    check = A_F.copy()
+    check.has_canonical_format = False
+    check.sum_duplicates()  # sorting a canonical matrix changes nothing
+    np.testing.assert_array_equal(check.indices, A_F.indices)
+    assert abs(A_F - ref).max() <= 1e-14 * abs(ref).max()
+    assert np.array_equal((A_F != 0).toarray(), (ref != 0).toarray())
+    np.testing.assert_allclose(reduce(b), ref_reduce(b), rtol=0, atol=1e-14 * np.abs(b).max())
+    x_F = sp.linalg.spsolve(sp.csc_matrix(A_F), reduce(b))
+    x = back(x_F, b)
+    np.testing.assert_allclose(x, ref_back(x_F, b), rtol=1e-13, atol=0)
+    assert np.linalg.norm(A @ x - b) <= 1e-9 * np.linalg.norm(b)
