@@ -39,6 +39,38 @@ def _canonical(M) -> sp.csr_matrix:
     return M
 
 
+def _matmul(A: sp.csr_matrix, B: sp.csr_matrix) -> sp.csr_matrix:
+    """``A @ B`` of two CSR matrices, without scipy's counting pass.
+
+    scipy forms a sparse product in two passes over the same work: one that counts
+    the entries of the result (``csr_matmat_maxnnz``), to allocate it, and one that
+    computes them.  Here the result is allocated at an upper bound of its size instead,
+    ``sum_k nnz(A[:, k]) nnz(B[k, :])``, read from the row lengths (memory that is
+    not written is not touched: the unused tail costs no pages), and only the second
+    pass runs: the same C++ kernel (``csr_matmat``), so the same entries in the same
+    order, bit for bit.  Measured on the Voronoi 1e6-block system (1.9e6 unknowns),
+    CPU s of the whole AMG setup in one process, 3 interleaved repeats at load 3-3.9:
+    2.54-3.32 with scipy's products, 2.29-2.72 with these (under cProfile the counting
+    pass took 0.77 s of 3.9).  Falls back to
+    ``A @ B`` where scipy's kernel is not found (a private module of scipy's).
+    """
+    try:
+        from scipy.sparse._sparsetools import csr_matmat
+    except ImportError:
+        return sp.csr_matrix(A @ B)
+    m, n = A.shape[0], B.shape[1]
+    bound = int(np.diff(B.indptr)[A.indices].sum())
+    itype = np.int32 if max(bound, m, n, A.nnz, B.nnz) < 2**31 - 1 else np.int64
+    indptr = np.empty(m + 1, dtype=itype)
+    indices = np.empty(bound, dtype=itype)
+    data = np.empty(bound, dtype=np.result_type(A.dtype, B.dtype))
+    csr_matmat(m, n, A.indptr.astype(itype, copy=False), A.indices.astype(itype, copy=False), A.data,
+               B.indptr.astype(itype, copy=False), B.indices.astype(itype, copy=False), B.data,
+               indptr, indices, data)
+    nnz = int(indptr[-1])
+    return sp.csr_matrix((data[:nnz], indices[:nnz], indptr), shape=(m, n))
+
+
 def smoothed_prolongator(A, aggregate, n_aggregates, B, weight):
     """The smoothed-aggregation prolongator ``P = T - weight D^-1 A T``.
 
@@ -119,7 +151,7 @@ def laplacian_sa_solver(
         level.P, level.R = P, R
         # Galerkin coarse operator; scipy's product (measured faster than a one-pass
         # numba product here) leaves the columns unsorted.
-        A = _canonical(R @ (A @ P))
+        A = _canonical(_matmul(R, _matmul(A, P)))
         level.setup_cpu_seconds = time.process_time() - started
     started = time.process_time()
     ml = MultilevelSolver(levels, coarse_solver="splu")

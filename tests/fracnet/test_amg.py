@@ -90,3 +90,28 @@ def test_single_precision_cycle_preconditions_as_well_as_double():
     for x, _ in runs.values():
         np.testing.assert_allclose(x, x_ref, rtol=0, atol=1e-8 * np.abs(x_ref).max())
     assert abs(runs[True][1] - runs[False][1]) <= 1
+
+
+def test_product_without_counting_pass_equals_scipys():
+    """``fracnet.amg._matmul`` (scipy's product kernel on an upper-bound allocation,
+    without its counting pass) gives scipy's ``A @ B`` entry for entry and in the same
+    order, bit for bit: on random sparse matrices with empty rows and columns,
+    rectangular, with cancelling entries, and on the Galerkin products of a hierarchy."""
+    from fracnet.amg import _matmul
+
+    rng = np.random.default_rng(4)
+    for m, k, n, density in [(300, 200, 150, 0.03), (50, 400, 7, 0.1), (1, 30, 30, 0.5), (40, 40, 40, 0.0)]:
+        A = sp.random(m, k, density=density, random_state=rng, format="csr")
+        B = sp.random(k, n, density=density, random_state=rng, format="csr")
+        B.data = np.round(B.data * 4) - 2.0  # integers of both signs: exact cancellations
+        ref, new = A @ B, _matmul(A, B)
+        assert new.shape == ref.shape and new.format == "csr"
+        np.testing.assert_array_equal(new.indptr, ref.indptr)
+        np.testing.assert_array_equal(new.indices, ref.indices)
+        np.testing.assert_array_equal(new.data, ref.data)
+    A, _ = reduced_system(voronoi_joints(1.0, 1.0, blocks=3000, seed=1))
+    ml = laplacian_sa_solver(sp.csr_matrix(A), max_coarse=100)
+    fine = ml.levels[0]
+    AP = _matmul(fine.A, fine.P)
+    assert AP.nnz < np.diff(fine.P.indptr)[fine.A.indices].sum()  # the bound is not tight
+    np.testing.assert_array_equal(AP.toarray(), (fine.A @ fine.P).toarray())
