@@ -550,14 +550,16 @@ class _Empty:
         return np.zeros(0)
 
 
-def _lower_triangle(A: sp.csr_matrix) -> sp.csr_matrix:
+def _lower_triangle(A: sp.csr_matrix, no_duplicates: bool = False) -> sp.csr_matrix:
     """``scipy.sparse.tril(A)`` of a CSR matrix, sorted, as CSR.  Where ``A`` is in
     canonical form (sorted, no duplicates: what :func:`factorize` passes, the reduced
     flow matrix) its entries on and below the diagonal are kept in place, one mask and
     no conversion (``tril`` goes through coordinates and back: 0.042-0.047 against
     0.028 CPU s on the power-law 1e6-edge DFN's eliminated system, 2.9e5 unknowns); the
-    same arrays."""
-    if not A.has_canonical_format:
+    same arrays.  ``no_duplicates``: ``A`` has no duplicate entries but its rows may be
+    unsorted (a symmetric permutation of a canonical matrix): masked the same way, and
+    the lower triangle's rows sorted afterwards (half the entries to sort)."""
+    if not (A.has_canonical_format or no_duplicates):
         lower = sp.tril(A, format="csr")
         lower.sort_indices()
         return lower
@@ -565,23 +567,73 @@ def _lower_triangle(A: sp.csr_matrix) -> sp.csr_matrix:
     keep = A.indices <= np.repeat(np.arange(n, dtype=A.indices.dtype), np.diff(A.indptr))
     kept_before = np.zeros(A.nnz + 1, dtype=A.indptr.dtype)  # entries kept before each
     np.cumsum(keep, out=kept_before[1:])
-    return sp.csr_matrix((A.data[keep], A.indices[keep], kept_before[A.indptr]), shape=A.shape)
+    lower = sp.csr_matrix((A.data[keep], A.indices[keep], kept_before[A.indptr]), shape=A.shape)
+    if not A.has_canonical_format:
+        lower.sort_indices()
+    return lower
 
 
 class _QDLDL:
-    """qdldl's LDL^T with AMD ordering; it reads the upper triangle of ``A`` only."""
+    """qdldl's LDL^T with AMD ordering; it reads the upper triangle of ``A`` only.
 
-    def __init__(self, A: sp.csr_matrix):
+    Where the unknowns' ``coordinates`` are given, ``A`` is first renumbered in the
+    Morton order of its unknowns (:func:`spatial_order`), so that neighbours in the
+    plane get nearby numbers.  AMD then orders the same graph to about the same fill,
+    but breaks its many ties by those numbers, and the factorisation, which follows
+    AMD's order, touches memory in order.  Measured on the eliminated systems of the
+    1e6-edge DFNs (CPU s of elimination, renumbering, factorisation and solve, one
+    process, 3 interleaved repeats, load 3.2-5): power law (2.95e5 unknowns, fill
+    2.66e6 -> 2.62e6 entries) 2.01-2.22 -> 1.38-1.69, of which 0.15-0.19 is the
+    renumbering; two sets (2.95e5) 2.06-2.14 -> 1.42-1.54; lognormal (1.85e5)
+    1.01-1.29 -> 0.77-0.90.  The same system in a random order took 1.77-2.40 s to
+    factorise against 1.59-2.10 as numbered and 1.07-1.18 in Morton order.
+    """
+
+    def __init__(self, A: sp.csr_matrix, coordinates=None):
         import qdldl
 
+        self._perm = None
+        if coordinates is not None and A.shape[0] >= QDLDL_SPATIAL_MIN_UNKNOWNS:
+            self._perm = spatial_order(coordinates)
+            # P A P^T: its CSC arrays are its CSR arrays (symmetric), rows unsorted.
+            if not A.has_canonical_format:  # duplicates summed before the gather
+                A = A.copy()
+                A.sum_duplicates()
+            permuted = _symmetric_permutation(A, self._perm)
+            A = sp.csr_matrix((permuted.data, permuted.indices, permuted.indptr), shape=A.shape)
         # The upper triangle in CSC is the lower triangle in CSR, transposed: for a
         # symmetric matrix that is the same entries, so one lower triangle serves.
-        lower = _lower_triangle(A)
+        lower = _lower_triangle(A, no_duplicates=self._perm is not None)
         upper = sp.csc_matrix((lower.data, lower.indices, lower.indptr), shape=A.shape)
         self._solver = qdldl.Solver(upper, upper=True)
 
     def solve(self, b: np.ndarray) -> np.ndarray:
-        return np.asarray(self._solver.solve(np.ascontiguousarray(b, dtype=float)))
+        b = np.ascontiguousarray(b, dtype=float)
+        if self._perm is None:
+            return np.asarray(self._solver.solve(b))
+        x = np.empty_like(b)
+        x[self._perm] = np.asarray(self._solver.solve(np.ascontiguousarray(b[self._perm])))
+        return x
+
+
+#: From this many unknowns on, qdldl is given the system renumbered in Morton order
+#: where the coordinates are known (``_QDLDL``).  Below it the factor fits in the
+#: processor's caches anyway and the renumbering only costs: measured, CPU ms of
+#: factorisation and solve, median of 4-140 repeats in one process, DFN systems after
+#: elimination, as numbered -> Morton: 1.4e3 unknowns 2.4 -> 3.8, 6.3e3 12.6 -> 15.1,
+#: 2.4e4 35 -> 41, 2.7e4 49 -> 51, 5.1e4 225 -> 197 (and 25-30 % less from 1.9e5 on).
+QDLDL_SPATIAL_MIN_UNKNOWNS = 40_000
+
+
+def spatial_order(coordinates) -> np.ndarray:
+    """The unknowns in the Morton order of their ``coordinates`` (n, 2): the
+    permutation that sorts them along a Z-shaped curve through the plane (the codes
+    of :func:`fracnet.ordering.nested_dissection`, equalised coordinates), so that
+    points close in the plane get close positions; ties keep their order."""
+    from .ordering import _morton_codes
+
+    code, _ = _morton_codes(np.asarray(coordinates, dtype=float))
+    return np.argsort(code, kind="stable")
 
 
 def factorize(A, backend: str | None = None, coordinates=None, regular: bool | None = None):
@@ -605,7 +657,9 @@ def factorize(A, backend: str | None = None, coordinates=None, regular: bool | N
         geometric nested dissection (:func:`fracnet.ordering.nested_dissection`), in
         place of AMD or COLAMD; the ``"multifrontal"`` backend orders by it on any
         graph (reverse Cuthill-McKee without coordinates, for small systems); qdldl
-        orders by AMD whatever is given.
+        orders by AMD whatever is given, but renumbers the unknowns in their Morton
+        order first (:func:`spatial_order`: the same fill, a factorisation that
+        touches memory in order, see ``_QDLDL``).
     regular : bool, optional
         :func:`is_regular` of ``A``, where the caller has it already (it is computed
         here otherwise, where ``coordinates`` are given).
@@ -644,7 +698,7 @@ def factorize(A, backend: str | None = None, coordinates=None, regular: bool | N
     if A.shape[0] == 0:
         factor = _Empty(A)
     elif backend == "qdldl":
-        factor = _QDLDL(A)
+        factor = _QDLDL(A, coordinates)
     else:
         factor = {"cholmod": _CHOLMOD, "superlu": _SuperLU, "multifrontal": _Multifrontal}[backend](
             A, coordinates, regular)

@@ -479,3 +479,58 @@ def test_multifrontal_factor_is_the_same_bits_whatever_the_callers_blas_threads(
     assert factors[2]._Lx.shape == factors[1]._Lx.shape
     differing = np.count_nonzero(factors[2]._Lx != factors[1]._Lx)
     assert differing == 0, f"{differing} of {factors[1]._Lx.size} entries differ with 2 BLAS threads"
+
+
+def test_qdldl_in_morton_order_solves_the_same_system(monkeypatch):
+    """Given the unknowns' coordinates, the qdldl backend renumbers the system in their
+    Morton order before AMD (``fracnet.direct._QDLDL``) and maps the solution back: on
+    a DFN system the solution is that of the system as numbered and of SuperLU to
+    round-off (the system's own conditioning: both are direct solves of it), the
+    renumbering is a permutation that puts neighbours in the plane closer in the
+    numbering than the DFN's own numbering (trace by trace) does, and below
+    ``QDLDL_SPATIAL_MIN_UNKNOWNS`` it is skipped."""
+    import fracnet.direct as direct
+
+    net = fn.random_dfn([fn.FractureSet(intensity=150, length=0.1)], (0, 1, 0, 1), seed=4)
+    A, b, xy = reduced_system(net)
+    assert A.shape[0] > 2000
+    monkeypatch.setattr(direct, "QDLDL_SPATIAL_MIN_UNKNOWNS", 1000)
+    spatial = factorize(A, "qdldl", coordinates=xy)
+    perm = spatial._perm
+    assert perm is not None and np.array_equal(np.sort(perm), np.arange(A.shape[0]))
+    x = spatial.solve(b)
+    x_numbered = factorize(A, "qdldl").solve(b)
+    x_superlu = factorize(A, "superlu").solve(b)
+    assert np.linalg.norm(A @ x - b) <= 1e-10 * np.linalg.norm(b)
+    assert np.abs(x - x_numbered).max() <= 1e-10 * np.abs(x).max()
+    assert np.abs(x - x_superlu).max() <= 1e-10 * np.abs(x).max()
+    # Locality: the median distance in the numbering between the two ends of an edge.
+    edges = upper_edges(A)
+    position = np.empty_like(perm)
+    position[perm] = np.arange(len(perm))
+    before = np.median(np.abs(edges[:, 0] - edges[:, 1]))
+    after = np.median(np.abs(position[edges[:, 0]] - position[edges[:, 1]]))
+    assert after < 0.5 * before
+    monkeypatch.setattr(direct, "QDLDL_SPATIAL_MIN_UNKNOWNS", A.shape[0] + 1)
+    assert factorize(A, "qdldl", coordinates=xy)._perm is None
+
+
+def test_lower_triangle_of_unsorted_rows_without_duplicates():
+    """A symmetric permutation of a canonical matrix (rows unsorted, no duplicates)
+    gives, with ``no_duplicates``, the dense lower triangle of the permuted matrix,
+    each row sorted, no entry twice."""
+    from fracnet.direct import _lower_triangle, _symmetric_permutation
+
+    M = sp.random(200, 200, density=0.03, random_state=3, format="csr")
+    M = (M + M.T + sp.eye(200)).tocsr()
+    M.sum_duplicates()
+    perm = np.random.default_rng(1).permutation(200)
+    P = _symmetric_permutation(M, perm)
+    P = sp.csr_matrix((P.data, P.indices, P.indptr), shape=P.shape)
+    assert not P.has_sorted_indices
+    got = _lower_triangle(P, no_duplicates=True)
+    expected = sp.csr_matrix(np.tril(M.toarray()[perm][:, perm]))
+    assert got.has_canonical_format and got.nnz == expected.nnz
+    np.testing.assert_array_equal(got.indptr, expected.indptr)
+    np.testing.assert_array_equal(got.indices, expected.indices)
+    np.testing.assert_array_equal(got.data, expected.data)
