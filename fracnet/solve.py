@@ -618,6 +618,9 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
         # nodes have degree <= 3, 7 % would go, and the step cost 0.25 s (CPU, load 7)
         # while the factorisation of the 93 % left took as long as that of the whole.
         return A, lambda b: b, lambda x_F, b: x_F, None
+    if not A.has_canonical_format:  # the gathers below read each row sorted, once
+        A = A.copy()
+        A.sum_duplicates()
     # Luby-style selection with a fixed pseudo-random priority per node (reproducible):
     # a candidate is taken when its priority beats every candidate neighbour's.
     priority = ((np.arange(n, dtype=np.uint64) * np.uint64(2654435761)) % np.uint64(2**32)).astype(np.int64)
