@@ -23,7 +23,10 @@ qdldl on large regular graphs (below):
 * ``"qdldl"``: the QDLDL up-looking LDL^T factorisation of the OSQP
   project, with SuiteSparse's approximate minimum degree (AMD) ordering of ``A``
   itself, both inside the ``qdldl`` wheel.  It uses the symmetry: half the matrix,
-  one triangle of the factor, no pivot search.
+  one triangle of the factor, no pivot search.  Given the unknowns' coordinates (as
+  :func:`fracnet.solve` gives them), a large system is first renumbered in their
+  Morton order (``QDLDL_SPATIAL_MIN_UNKNOWNS``): AMD finds the same fill, and the
+  factorisation, 25-35 % faster on the 1e6-edge DFNs, reads memory in order.
 * ``"superlu"``: ``scipy.sparse.linalg.splu`` with its column ordering COLAMD, an LU
   factorisation that ignores the symmetry (what ``scipy.sparse.linalg.spsolve`` and
   OpenPNM's default solver run).  Used when neither of the others is installed, and

@@ -636,7 +636,8 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
     position_F[F] = np.arange(n_F, dtype=itype)
     d_S = A.diagonal()[S]
     # Each eliminated node's neighbours (all in F: S is independent) and conductance
-    # entries, padded to max_degree columns with index 0 and value 0, which add nothing.
+    # entries, padded to max_degree columns with the index n_F (a spare entry, 0) and
+    # the value 0, which add nothing.
     in_S_row = eliminated[rows]
     off_diagonal = A.indices != rows
     entry = np.flatnonzero(in_S_row & off_diagonal)  # row by row: grouped by node of S
@@ -644,7 +645,7 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
     first = np.cumsum(count) - count
     which = np.repeat(np.arange(len(S)), count)
     slot = np.arange(len(entry)) - first[which]
-    neighbour = np.zeros((len(S), max_degree), dtype=itype)
+    neighbour = np.full((len(S), max_degree), n_F, dtype=itype)
     a_FS = np.zeros((len(S), max_degree))
     neighbour[which, slot] = position_F[A.indices[entry]]
     a_FS[which, slot] = A.data[entry]
@@ -655,8 +656,8 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
     A_FF = sp.csr_matrix((A.data[inside], position_F[A.indices[inside]], indptr), shape=(n_F, n_F))
     A_FF.has_canonical_format = True
     # The star-mesh fill: each eliminated node links its neighbours p, q with
-    # -a_ps a_qs / d_s (the diagonal p = q included); the padded slots give zeros.
-    real = a_FS != 0.0
+    # -a_ps a_qs / d_s (the diagonal p = q included).
+    real = neighbour < n_F
     pair = real[:, :, None] & real[:, None, :]
     fill = sp.csr_matrix(
         (-(a_FS[:, :, None] * a_FS[:, None, :] / d_S[:, None, None])[pair],
@@ -669,12 +670,12 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
     def reduce(b):
         # b_F - A_FS D_S^-1 b_S, each eliminated node's share sent to its neighbours.
         share = a_FS * (b[S] / d_S)[:, None]
-        return b[F] - np.bincount(neighbour.ravel(), share.ravel(), minlength=n_F)
+        return b[F] - np.bincount(neighbour.ravel(), share.ravel(), minlength=n_F + 1)[:n_F]
 
     def back(x_F, b):
         x = np.empty(n)
         x[F] = x_F
-        x[S] = (b[S] - (a_FS * x_F[neighbour]).sum(axis=1)) / d_S
+        x[S] = (b[S] - (a_FS * np.append(x_F, 0.0)[neighbour]).sum(axis=1)) / d_S
         return x
 
     return A_F, reduce, back, F

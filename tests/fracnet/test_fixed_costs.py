@@ -279,3 +279,24 @@ def test_star_mesh_elimination_matches_the_sparse_products(seed):
     x = back(x_F, b)
     np.testing.assert_allclose(x, ref_back(x_F, b), rtol=1e-13, atol=0)
     assert np.linalg.norm(A @ x - b) <= 1e-9 * np.linalg.norm(b)
+
+
+def test_star_mesh_elimination_of_every_unknown_and_of_lone_unknowns():
+    """Edge cases of the padded arrays: unknowns whose neighbours are all prescribed
+    (no neighbour among the unknowns: a diagonal row), where every unknown goes and
+    A_F is 0 x 0, and mixed with a chain; ``back`` then solves ``A x = b`` exactly as
+    ``b / diag`` on the lone unknowns."""
+    lone = sp.diags([2.0, 3.0, 5.0], format="csr")  # every unknown alone: all eliminated
+    A_F, reduce, back, F = solve_module._eliminate_sparse_nodes(lone)
+    b = np.array([1.0, 6.0, -10.0])
+    assert A_F.shape == (0, 0) and len(F) == 0 and reduce(b).shape == (0,)
+    np.testing.assert_array_equal(back(np.zeros(0), b), [0.5, 2.0, -2.0])
+    # A chain 0-1-2-3 with two lone unknowns 4 and 5 after it.
+    chain = sp.diags([[3.0, 2.0, 2.0, 3.0, 4.0, 1.0], [-1.0, -1.0, -1.0, 0, 0]], [0, 1], format="csr")
+    chain = (chain + sp.triu(chain, 1).T).tocsr()
+    chain.sort_indices()
+    b = np.arange(1.0, 7.0)
+    A_F, reduce, back, F = solve_module._eliminate_sparse_nodes(chain)
+    assert F is not None and len(F) < 6
+    x_F = np.linalg.solve(A_F.toarray(), reduce(b)) if len(F) else np.zeros(0)
+    np.testing.assert_allclose(back(x_F, b), np.linalg.solve(chain.toarray(), b), rtol=1e-14)
