@@ -396,16 +396,21 @@ def _fill_dead_ends(p: np.ndarray, trees) -> None:
         p[child] = p[parent]
 
 
-def assemble(network: Network, fixed, value, source, conductance, active):
+def assemble(network: Network, fixed, value, source, conductance, active, spatial: bool = False):
     """Reduced system ``A p_free = b`` for the active, non-Dirichlet nodes.
 
     Returns ``A`` (CSR, symmetric positive semi-definite; definite once components with
-    no pressure boundary are removed), ``b`` and the free-node indices.  Edges with an
-    end outside ``active`` play no part.
+    no pressure boundary are removed), ``b`` and the free-node indices, row ``k`` of
+    ``A`` the node ``free_nodes[k]``.  Edges with an end outside ``active`` play no
+    part.  The rows follow the nodes' numbering, or with ``spatial`` the Morton order
+    of their coordinates (:func:`fracnet.direct.spatial_order`), so that neighbours in
+    the plane get nearby rows (see :func:`_spatial_rows`).
     """
     e0, e1 = network.edges[:, 0], network.edges[:, 1]
     free = active & ~fixed
     free_nodes = np.flatnonzero(free)
+    if spatial:
+        free_nodes = free_nodes[_direct_module.spatial_order(network.nodes[free_nodes])]
     nf = len(free_nodes)
     itype = np.int32 if network.n_nodes < 2**31 - 1 else np.int64
     # Each node's row, nf for a node that is not free: a spare row that the diagonal's
@@ -542,6 +547,29 @@ def chain_fraction(network: Network, in_system: np.ndarray, free_nodes: np.ndarr
     (links of a chain, as left on a DFN's traces once its dead ends are peeled)."""
     degree = _solved_degrees(network, in_system, free_nodes)
     return float(np.mean(degree == 2)) if len(free_nodes) else 0.0
+
+
+def _spatial_rows(network, in_system, fixed, degree, solver) -> bool:
+    """Whether :func:`assemble` numbers the unknowns in the Morton order of their
+    coordinates: on systems of ``fracnet.direct.QDLDL_SPATIAL_MIN_UNKNOWNS`` unknowns
+    or more that go to the direct solver ("auto" asked before the assembly, on the
+    nodes left once the dead ends are peeled; the components test may still drop a
+    few).  Why: a DFN comes numbered trace by trace, and in that order the
+    elimination and the factorisation jump through memory.  Renumbered once here, in
+    the assembly's own pass, every step after it reads in order and qdldl needs no
+    renumbering of its own (``fracnet.direct._QDLDL``).  Measured, CPU s of
+    ``fracnet.solve`` in fresh CLI processes, 2 runs each at load 7-8, renumbered in
+    qdldl -> here: two sets 2.24-2.31 -> 2.00-2.02, power law 2.00-2.21 -> 1.90-1.96,
+    lognormal 1.13-1.21 -> 1.08-1.14, dense DFN (multifrontal) 2.78-2.88 -> 2.73-2.74.
+    Not for AMG: on the Voronoi 1e6-block system (numbered locally already) the
+    ordering cost 0.6 s and saved 0.2 in CG (7.33-8.03 -> 7.87-7.98).
+    """
+    if solver == "amg":
+        return False
+    candidates = np.flatnonzero(in_system & ~fixed)
+    if len(candidates) < _direct_module.QDLDL_SPATIAL_MIN_UNKNOWNS:
+        return False
+    return solver == "direct" or _auto_choice(network, in_system, candidates, degree) == "direct"
 
 
 def _auto_choice(network, in_system, free_nodes, degree=None) -> str:
@@ -707,10 +735,12 @@ def _geometric(A, coordinates, backend) -> bool:
         "cholmod", "superlu", "multifrontal")
 
 
-def _direct(A, b, coordinates=None):
+def _direct(A, b, coordinates=None, spatial: bool = False):
     """Direct solve of ``A x = b``.  Returns ``(x, solve, setup_s, solve_s)`` where
     ``solve(rhs)`` reuses the factorisation (for iterative refinement).
-    ``coordinates``: the unknowns' positions (n, 2), for the ordering."""
+    ``coordinates``: the unknowns' positions (n, 2), for the ordering; ``spatial``:
+    the unknowns are numbered in Morton order already (:func:`_spatial_rows`), so
+    qdldl is not given them to renumber again."""
     t0 = time.perf_counter()
     # No diagonal scaling D^-1/2 A D^-1/2 first: measured on 60 x 60 lattices with
     # lognormal apertures (s = 3, 12 seeds), refinement then reached 1e-8 on 8 seeds
@@ -738,6 +768,8 @@ def _direct(A, b, coordinates=None):
         regular = _direct_module.is_regular(A_F)
     # Without CHOLMOD, a large regular system goes to SuperLU in the geometric ordering.
     backend = _direct_module.geometric_backend(backend, A_F, coordinates_F, regular)
+    if spatial and backend == "qdldl":
+        coordinates_F = None  # only read for qdldl's renumbering, done already
     solve_F = _factorise(A_F, backend, coordinates_F, regular)
 
     def solve_A(rhs):
@@ -970,7 +1002,8 @@ def _solve(network, pressure, rate, fluid, solver, tol):
         network.aperture, network.length, fluid.viscosity, network.width
     )
     trees, in_system, degree = _system_nodes(network, fixed | (source != 0), with_degree=True)
-    A, b, free_nodes = assemble(network, fixed, value, source, conductance, in_system)
+    spatial = _spatial_rows(network, in_system, fixed, degree, solver)
+    A, b, free_nodes = assemble(network, fixed, value, source, conductance, in_system, spatial)
     boundary_edges = _boundary_edges(network, fixed)
     # The edges from free nodes to pressure nodes, found once: the components test and
     # (AMG) the boundary conductances read them while the free nodes stay the same.
@@ -996,7 +1029,7 @@ def _solve(network, pressure, rate, fluid, solver, tol):
     if len(free_nodes) == 0:
         chosen = "none"
     elif chosen == "direct":
-        x, correct, setup_s, solve_s = _direct(A, b, network.nodes[free_nodes])
+        x, correct, setup_s, solve_s = _direct(A, b, network.nodes[free_nodes], spatial)
         p[free_nodes] = x
     else:
         t0 = time.perf_counter()

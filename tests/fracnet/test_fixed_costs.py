@@ -300,3 +300,54 @@ def test_star_mesh_elimination_of_every_unknown_and_of_lone_unknowns():
     assert F is not None and len(F) < 6
     x_F = np.linalg.solve(A_F.toarray(), reduce(b)) if len(F) else np.zeros(0)
     np.testing.assert_allclose(back(x_F, b), np.linalg.solve(chain.toarray(), b), rtol=1e-14)
+
+
+def test_spatial_rows_are_a_renumbering_of_the_same_system():
+    """``assemble(..., spatial=True)`` numbers the same free nodes in their Morton
+    order: the matrix and right-hand side are those of the plain assembly permuted,
+    entry for entry (the same sums), and neighbours get closer rows."""
+    net = fn.random_dfn([fn.FractureSet(intensity=150, length=0.1)], (0, 1, 0, 1), seed=6).boundary_sets(tol=1e-9)
+    fixed, value, source = solve_module._boundary_arrays(net, {"left": 1e5, "right": 0.0}, None)
+    c = fn.cubic_law_conductance(net.aperture, net.length, 1e-3, net.width)
+    _, in_system = solve_module._system_nodes(net, fixed)
+    A, b, free = solve_module.assemble(net, fixed, value, source, c, in_system)
+    A_s, b_s, free_s = solve_module.assemble(net, fixed, value, source, c, in_system, spatial=True)
+    assert not np.array_equal(free_s, free) and np.array_equal(np.sort(free_s), free)
+    order = np.searchsorted(free, free_s)  # row k of A_s is row order[k] of A
+    np.testing.assert_array_equal(A_s.toarray(), A[order][:, order].toarray())
+    np.testing.assert_array_equal(b_s, b[order])
+
+    def spread(M):
+        rows = np.repeat(np.arange(M.shape[0]), np.diff(M.indptr))
+        return np.median(np.abs(M.indices - rows))
+
+    assert spread(A_s) < 0.1 * spread(A)
+
+
+def test_solve_with_spatial_rows_gives_the_same_flow(monkeypatch):
+    """The direct solve with the unknowns in Morton order (``_spatial_rows``, forced
+    on a small network) gives the pressures and fluxes of the solve as numbered to
+    round-off, the same balance guarantee; AMG and small systems keep the numbering."""
+    import fracnet.direct as direct
+
+    net = fn.random_dfn([fn.FractureSet(intensity=150, length=0.1)], (0, 1, 0, 1), seed=6).boundary_sets(tol=1e-9)
+    plain = fn.solve(net, {"left": 1e5, "right": 0.0}, solver="direct")
+    fixed = np.zeros(net.n_nodes, dtype=bool)
+    fixed[net.node_sets["left"]] = fixed[net.node_sets["right"]] = True
+    _, in_system, degree = solve_module._system_nodes(net, fixed, with_degree=True)
+    assert not solve_module._spatial_rows(net, in_system, fixed, degree, "direct")  # too small
+    monkeypatch.setattr(direct, "QDLDL_SPATIAL_MIN_UNKNOWNS", 100)
+    assert solve_module._spatial_rows(net, in_system, fixed, degree, "direct")
+    assert solve_module._spatial_rows(net, in_system, fixed, degree, "auto")  # direct at this size
+    assert not solve_module._spatial_rows(net, in_system, fixed, degree, "amg")
+    calls = []
+    original = solve_module.assemble
+    monkeypatch.setattr(solve_module, "assemble", lambda *a: calls.append(a[-1]) or original(*a))
+    spatial = fn.solve(net, {"left": 1e5, "right": 0.0}, solver="direct")
+    assert calls == [True]
+    assert spatial.converged and spatial.balance <= fn.solve.__globals__["BALANCE_TOLERANCE"]
+    ok = ~plain.isolated
+    np.testing.assert_array_equal(spatial.isolated, plain.isolated)
+    scale = np.abs(plain.pressure[ok]).max()
+    assert np.abs(spatial.pressure[ok] - plain.pressure[ok]).max() <= 1e-10 * scale
+    assert np.abs(spatial.flux - plain.flux).max() <= 1e-8 * np.abs(plain.flux).max()
