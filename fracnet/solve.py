@@ -558,11 +558,16 @@ def _spatial_rows(network, in_system, fixed, degree, solver) -> bool:
     elimination and the factorisation jump through memory.  Renumbered once here, in
     the assembly's own pass, every step after it reads in order and qdldl needs no
     renumbering of its own (``fracnet.direct._QDLDL``).  Measured, CPU s of
-    ``fracnet.solve`` in fresh CLI processes, 2 runs each at load 7-8, renumbered in
-    qdldl -> here: two sets 2.24-2.31 -> 2.00-2.02, power law 2.00-2.21 -> 1.90-1.96,
-    lognormal 1.13-1.21 -> 1.08-1.14, dense DFN (multifrontal) 2.78-2.88 -> 2.73-2.74.
-    Not for AMG: on the Voronoi 1e6-block system (numbered locally already) the
-    ordering cost 0.6 s and saved 0.2 in CG (7.33-8.03 -> 7.87-7.98).
+    ``fracnet.solve`` in fresh CLI processes, 2 runs each at load 7-8, with qdldl's own
+    renumbering of the eliminated system -> renumbered here: two sets 2.24-2.31 ->
+    2.00-2.02, power law 2.00-2.21 -> 1.90-1.96, lognormal 1.13-1.21 -> 1.08-1.14; the
+    dense DFN (multifrontal, in the geometric ordering either way) 2.78-2.88 ->
+    2.73-2.74.  Not for AMG: on the Voronoi 1e6-block system (numbered locally
+    already) the ordering cost 0.6 s and saved 0.2 in CG (7.33-8.03 -> 7.87-7.98).
+    Against the code before both renumberings (``benchmarks/fracnet_before_after.py``,
+    3 interleaved pairs, load 7-8, with the elimination rewritten too): two sets
+    2.24-2.49 -> 1.82-2.08, power law 2.10-2.27 -> 1.71-1.81, lognormal 1.26-1.29 ->
+    1.02-1.05, sparse 1e6 edges 1.72-1.78 -> 1.27-1.36.
     """
     if solver == "amg":
         return False
