@@ -396,16 +396,21 @@ def _fill_dead_ends(p: np.ndarray, trees) -> None:
         p[child] = p[parent]
 
 
-def assemble(network: Network, fixed, value, source, conductance, active):
+def assemble(network: Network, fixed, value, source, conductance, active, spatial: bool = False):
     """Reduced system ``A p_free = b`` for the active, non-Dirichlet nodes.
 
     Returns ``A`` (CSR, symmetric positive semi-definite; definite once components with
-    no pressure boundary are removed), ``b`` and the free-node indices.  Edges with an
-    end outside ``active`` play no part.
+    no pressure boundary are removed), ``b`` and the free-node indices, row ``k`` of
+    ``A`` the node ``free_nodes[k]``.  Edges with an end outside ``active`` play no
+    part.  The rows follow the nodes' numbering, or with ``spatial`` the Morton order
+    of their coordinates (:func:`fracnet.direct.spatial_order`), so that neighbours in
+    the plane get nearby rows (see :func:`_spatial_rows`).
     """
     e0, e1 = network.edges[:, 0], network.edges[:, 1]
     free = active & ~fixed
     free_nodes = np.flatnonzero(free)
+    if spatial:
+        free_nodes = free_nodes[_direct_module.spatial_order(network.nodes[free_nodes])]
     nf = len(free_nodes)
     itype = np.int32 if network.n_nodes < 2**31 - 1 else np.int64
     # Each node's row, nf for a node that is not free: a spare row that the diagonal's
@@ -544,6 +549,34 @@ def chain_fraction(network: Network, in_system: np.ndarray, free_nodes: np.ndarr
     return float(np.mean(degree == 2)) if len(free_nodes) else 0.0
 
 
+def _spatial_rows(network, in_system, fixed, degree, solver) -> bool:
+    """Whether :func:`assemble` numbers the unknowns in the Morton order of their
+    coordinates: on systems of ``fracnet.direct.QDLDL_SPATIAL_MIN_UNKNOWNS`` unknowns
+    or more that go to the direct solver ("auto" asked before the assembly, on the
+    nodes left once the dead ends are peeled; the components test may still drop a
+    few).  Why: a DFN comes numbered trace by trace, and in that order the
+    elimination and the factorisation jump through memory.  Renumbered once here, in
+    the assembly's own pass, every step after it reads in order and qdldl needs no
+    renumbering of its own (``fracnet.direct._QDLDL``).  Measured, CPU s of
+    ``fracnet.solve`` in fresh CLI processes, 2 runs each at load 7-8, with qdldl's own
+    renumbering of the eliminated system -> renumbered here: two sets 2.24-2.31 ->
+    2.00-2.02, power law 2.00-2.21 -> 1.90-1.96, lognormal 1.13-1.21 -> 1.08-1.14; the
+    dense DFN (multifrontal, in the geometric ordering either way) 2.78-2.88 ->
+    2.73-2.74.  Not for AMG: on the Voronoi 1e6-block system (numbered locally
+    already) the ordering cost 0.6 s and saved 0.2 in CG (7.33-8.03 -> 7.87-7.98).
+    Against the code before both renumberings (``benchmarks/fracnet_before_after.py``,
+    3 interleaved pairs, load 7-8, with the elimination rewritten too): two sets
+    2.24-2.49 -> 1.82-2.08, power law 2.10-2.27 -> 1.71-1.81, lognormal 1.26-1.29 ->
+    1.02-1.05, sparse 1e6 edges 1.72-1.78 -> 1.27-1.36.
+    """
+    if solver == "amg":
+        return False
+    candidates = np.flatnonzero(in_system & ~fixed)
+    if len(candidates) < _direct_module.QDLDL_SPATIAL_MIN_UNKNOWNS:
+        return False
+    return solver == "direct" or _auto_choice(network, in_system, candidates, degree) == "direct"
+
+
 def _auto_choice(network, in_system, free_nodes, degree=None) -> str:
     """"direct" or "amg", whichever was measured faster on such a network (see
     ``AUTO_DIRECT_MAX``, ``AUTO_CHAIN_FRACTION`` and ``AUTO_CHOLMOD_DIRECT_MAX``).
@@ -596,6 +629,16 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
     orderings of the plain LU differ on such a system: its conductances span many
     decades.  The mass balance is checked afterwards either way.
 
+    Written out node by node (each eliminated node's at most ``max_degree`` neighbours
+    and conductances in padded arrays, its fill added to ``A_FF`` in one merge of two
+    canonical matrices) rather than by sparse products (``A_FS D_S^-1 A_FS^T``, three
+    products and transposes): the same Schur complement to rounding (entries within
+    1e-14 of the largest; tests/fracnet/test_fixed_costs.py), returned in canonical
+    form, so that qdldl's lower triangle is taken in place.  CPU s of elimination and
+    lower triangle, one process, 4 interleaved repeats, load 3.2-4.1: two sets (4.0e5
+    unknowns) 0.34-0.42 -> 0.29-0.34, power law (4.1e5) 0.34-0.41 -> 0.29-0.35,
+    lognormal (2.5e5) 0.20-0.39 -> 0.17-0.22.
+
     Returns ``(A_F, reduce, back, kept)``: ``reduce(b) -> b_F`` and ``back(x_F, b) ->
     x``, so that one factorisation of ``A_F`` solves for any right-hand side ``b``;
     ``kept`` are the indices of ``A``'s unknowns that ``A_F`` keeps, in its order
@@ -608,6 +651,9 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
         # nodes have degree <= 3, 7 % would go, and the step cost 0.25 s (CPU, load 7)
         # while the factorisation of the 93 % left took as long as that of the whole.
         return A, lambda b: b, lambda x_F, b: x_F, None
+    if not A.has_canonical_format:  # the gathers below read each row sorted, once
+        A = A.copy()
+        A.sum_duplicates()
     # Luby-style selection with a fixed pseudo-random priority per node (reproducible):
     # a candidate is taken when its priority beats every candidate neighbour's.
     priority = ((np.arange(n, dtype=np.uint64) * np.uint64(2654435761)) % np.uint64(2**32)).astype(np.int64)
@@ -617,19 +663,52 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
     best_neighbour = np.maximum.reduceat(neighbour_priority, A.indptr[:-1])
     eliminated = (priority >= 0) & (priority > best_neighbour)
     S, F = np.flatnonzero(eliminated), np.flatnonzero(~eliminated)
+    n_F = len(F)
+    itype = A.indices.dtype
+    position_F = np.full(n, -1, dtype=itype)  # each unknown's index in A_F, -1 for S
+    position_F[F] = np.arange(n_F, dtype=itype)
     d_S = A.diagonal()[S]
-    rows_F = A[F]
-    A_FS, A_FF = rows_F[:, S], rows_F[:, F]
-    A_F = (A_FF - A_FS @ sp.diags(1.0 / d_S) @ A_FS.T).tocsr()
-    A_SF = A_FS.T.tocsr()
+    # Each eliminated node's neighbours (all in F: S is independent) and conductance
+    # entries, padded to max_degree columns with the index n_F (a spare entry, 0) and
+    # the value 0, which add nothing.
+    in_S_row = eliminated[rows]
+    off_diagonal = A.indices != rows
+    entry = np.flatnonzero(in_S_row & off_diagonal)  # row by row: grouped by node of S
+    count = np.diff(A.indptr)[S] - 1
+    first = np.cumsum(count) - count
+    which = np.repeat(np.arange(len(S)), count)
+    slot = np.arange(len(entry)) - first[which]
+    neighbour = np.full((len(S), max_degree), n_F, dtype=itype)
+    a_FS = np.zeros((len(S), max_degree))
+    neighbour[which, slot] = position_F[A.indices[entry]]
+    a_FS[which, slot] = A.data[entry]
+    # A_FF: A's entries between kept unknowns, in place (still sorted row by row).
+    inside = ~in_S_row & ~eliminated[A.indices]
+    indptr = np.zeros(n_F + 1, dtype=A.indptr.dtype)
+    np.cumsum(np.bincount(position_F[rows[inside]], minlength=n_F), out=indptr[1:])
+    A_FF = sp.csr_matrix((A.data[inside], position_F[A.indices[inside]], indptr), shape=(n_F, n_F))
+    A_FF.has_canonical_format = True
+    # The star-mesh fill: each eliminated node links its neighbours p, q with
+    # -a_ps a_qs / d_s (the diagonal p = q included).
+    real = neighbour < n_F
+    pair = real[:, :, None] & real[:, None, :]
+    fill = sp.csr_matrix(
+        (-(a_FS[:, :, None] * a_FS[:, None, :] / d_S[:, None, None])[pair],
+         (np.broadcast_to(neighbour[:, :, None], pair.shape)[pair],
+          np.broadcast_to(neighbour[:, None, :], pair.shape)[pair])),
+        shape=(n_F, n_F),
+    )
+    A_F = A_FF + fill  # both canonical: one merge, canonical again
 
     def reduce(b):
-        return b[F] - A_FS @ (b[S] / d_S)
+        # b_F - A_FS D_S^-1 b_S, each eliminated node's share sent to its neighbours.
+        share = a_FS * (b[S] / d_S)[:, None]
+        return b[F] - np.bincount(neighbour.ravel(), share.ravel(), minlength=n_F + 1)[:n_F]
 
     def back(x_F, b):
         x = np.empty(n)
         x[F] = x_F
-        x[S] = (b[S] - A_SF @ x_F) / d_S
+        x[S] = (b[S] - (a_FS * np.append(x_F, 0.0)[neighbour]).sum(axis=1)) / d_S
         return x
 
     return A_F, reduce, back, F
@@ -661,10 +740,12 @@ def _geometric(A, coordinates, backend) -> bool:
         "cholmod", "superlu", "multifrontal")
 
 
-def _direct(A, b, coordinates=None):
+def _direct(A, b, coordinates=None, spatial: bool = False):
     """Direct solve of ``A x = b``.  Returns ``(x, solve, setup_s, solve_s)`` where
     ``solve(rhs)`` reuses the factorisation (for iterative refinement).
-    ``coordinates``: the unknowns' positions (n, 2), for the ordering."""
+    ``coordinates``: the unknowns' positions (n, 2), for the ordering; ``spatial``:
+    the unknowns are numbered in Morton order already (:func:`_spatial_rows`), so
+    qdldl is not given them to renumber again."""
     t0 = time.perf_counter()
     # No diagonal scaling D^-1/2 A D^-1/2 first: measured on 60 x 60 lattices with
     # lognormal apertures (s = 3, 12 seeds), refinement then reached 1e-8 on 8 seeds
@@ -692,6 +773,8 @@ def _direct(A, b, coordinates=None):
         regular = _direct_module.is_regular(A_F)
     # Without CHOLMOD, a large regular system goes to SuperLU in the geometric ordering.
     backend = _direct_module.geometric_backend(backend, A_F, coordinates_F, regular)
+    if spatial and backend == "qdldl":
+        coordinates_F = None  # only read for qdldl's renumbering, done already
     solve_F = _factorise(A_F, backend, coordinates_F, regular)
 
     def solve_A(rhs):
@@ -924,7 +1007,8 @@ def _solve(network, pressure, rate, fluid, solver, tol):
         network.aperture, network.length, fluid.viscosity, network.width
     )
     trees, in_system, degree = _system_nodes(network, fixed | (source != 0), with_degree=True)
-    A, b, free_nodes = assemble(network, fixed, value, source, conductance, in_system)
+    spatial = _spatial_rows(network, in_system, fixed, degree, solver)
+    A, b, free_nodes = assemble(network, fixed, value, source, conductance, in_system, spatial)
     boundary_edges = _boundary_edges(network, fixed)
     # The edges from free nodes to pressure nodes, found once: the components test and
     # (AMG) the boundary conductances read them while the free nodes stay the same.
@@ -950,7 +1034,7 @@ def _solve(network, pressure, rate, fluid, solver, tol):
     if len(free_nodes) == 0:
         chosen = "none"
     elif chosen == "direct":
-        x, correct, setup_s, solve_s = _direct(A, b, network.nodes[free_nodes])
+        x, correct, setup_s, solve_s = _direct(A, b, network.nodes[free_nodes], spatial)
         p[free_nodes] = x
     else:
         t0 = time.perf_counter()

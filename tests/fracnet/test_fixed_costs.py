@@ -215,3 +215,139 @@ def test_lower_triangle_is_the_dense_lower_triangle():
         np.testing.assert_array_equal(got.indptr, expected.indptr)
         np.testing.assert_array_equal(got.indices, expected.indices)
         np.testing.assert_array_equal(got.data, expected.data)
+
+
+def _eliminate_by_sparse_products(A, S, F):
+    """The previous elimination of the independent set ``S`` (scipy's sparse products):
+    ``A_FF - A_FS D_S^-1 A_SF``, ``reduce(b)`` and ``back(x_F, b)``."""
+    d_S = A.diagonal()[S]
+    rows_F = A[F]
+    A_FS, A_FF = rows_F[:, S], rows_F[:, F]
+    A_F = (A_FF - A_FS @ sp.diags(1.0 / d_S) @ A_FS.T).tocsr()
+
+    def reduce(b):
+        return b[F] - A_FS @ (b[S] / d_S)
+
+    def back(x_F, b):
+        x = np.empty(A.shape[0])
+        x[F] = x_F
+        x[S] = (b[S] - A_FS.T @ x_F) / d_S
+        return x
+
+    return A_F, reduce, back
+
+
+def _dfn_system(seed):
+    """The reduced, scaled flow system of a sparse DFN with lognormal apertures (degree
+    1 to 5 nodes, chains, crossings; conductances over many decades)."""
+    net = fn.random_dfn([fn.FractureSet(intensity=80, length=0.1)], (0, 1, 0, 1), seed=seed)
+    net = net.boundary_sets(tol=1e-9)
+    rng = np.random.default_rng(seed)
+    net = Network(nodes=net.nodes, edges=net.edges, aperture=1e-4 * np.exp(1.5 * rng.normal(size=net.n_edges)))
+    net = net.boundary_sets(tol=1e-9)
+    fixed, value, source = solve_module._boundary_arrays(net, {"left": 1e5, "right": 0.0}, None)
+    c = fn.cubic_law_conductance(net.aperture, net.length, 1e-3, net.width)
+    _, in_system = solve_module._system_nodes(net, fixed)
+    A, b, free = solve_module.assemble(net, fixed, value, source, c, in_system)
+    A, b, _ = solve_module._without_isolated(net, fixed, value, source, A, b, free)
+    scale = A.diagonal().mean()
+    return A / scale, b / scale
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_star_mesh_elimination_matches_the_sparse_products(seed):
+    """The elimination written out node by node (each eliminated node's up to 3
+    neighbours and conductances, its star-mesh fill added to A_FF in one merge) gives
+    the Schur complement of the sparse-product version to rounding, entry for entry
+    and with the same pattern, in canonical form (so qdldl's lower triangle is taken in
+    place); ``reduce`` and ``back`` agree to rounding, and together with a solve of
+    A_F they solve ``A x = b`` (residual at rounding)."""
+    A, b = _dfn_system(seed)
+    A_F, reduce, back, F = solve_module._eliminate_sparse_nodes(A)
+    assert F is not None and 0.1 * A.shape[0] < A.shape[0] - len(F)
+    S = np.setdiff1d(np.arange(A.shape[0]), F)
+    ref, ref_reduce, ref_back = _eliminate_by_sparse_products(A, S, F)
+    assert A_F.has_canonical_format
+    check = A_F.copy()
+    check.has_canonical_format = False
+    check.sum_duplicates()  # sorting a canonical matrix changes nothing
+    np.testing.assert_array_equal(check.indices, A_F.indices)
+    assert abs(A_F - ref).max() <= 1e-14 * abs(ref).max()
+    assert np.array_equal((A_F != 0).toarray(), (ref != 0).toarray())
+    np.testing.assert_allclose(reduce(b), ref_reduce(b), rtol=0, atol=1e-14 * np.abs(b).max())
+    x_F = sp.linalg.spsolve(sp.csc_matrix(A_F), reduce(b))
+    x = back(x_F, b)
+    np.testing.assert_allclose(x, ref_back(x_F, b), rtol=1e-13, atol=0)
+    assert np.linalg.norm(A @ x - b) <= 1e-9 * np.linalg.norm(b)
+
+
+def test_star_mesh_elimination_of_every_unknown_and_of_lone_unknowns():
+    """Edge cases of the padded arrays: unknowns whose neighbours are all prescribed
+    (no neighbour among the unknowns: a diagonal row), where every unknown goes and
+    A_F is 0 x 0, and mixed with a chain; ``back`` then solves ``A x = b`` exactly as
+    ``b / diag`` on the lone unknowns."""
+    lone = sp.diags([2.0, 3.0, 5.0], format="csr")  # every unknown alone: all eliminated
+    A_F, reduce, back, F = solve_module._eliminate_sparse_nodes(lone)
+    b = np.array([1.0, 6.0, -10.0])
+    assert A_F.shape == (0, 0) and len(F) == 0 and reduce(b).shape == (0,)
+    np.testing.assert_array_equal(back(np.zeros(0), b), [0.5, 2.0, -2.0])
+    # A chain 0-1-2-3 with two lone unknowns 4 and 5 after it.
+    chain = sp.diags([[3.0, 2.0, 2.0, 3.0, 4.0, 1.0], [-1.0, -1.0, -1.0, 0, 0]], [0, 1], format="csr")
+    chain = (chain + sp.triu(chain, 1).T).tocsr()
+    chain.sort_indices()
+    b = np.arange(1.0, 7.0)
+    A_F, reduce, back, F = solve_module._eliminate_sparse_nodes(chain)
+    assert F is not None and len(F) < 6
+    x_F = np.linalg.solve(A_F.toarray(), reduce(b)) if len(F) else np.zeros(0)
+    np.testing.assert_allclose(back(x_F, b), np.linalg.solve(chain.toarray(), b), rtol=1e-14)
+
+
+def test_spatial_rows_are_a_renumbering_of_the_same_system():
+    """``assemble(..., spatial=True)`` numbers the same free nodes in their Morton
+    order: the matrix and right-hand side are those of the plain assembly permuted,
+    entry for entry (the same sums), and neighbours get closer rows."""
+    net = fn.random_dfn([fn.FractureSet(intensity=150, length=0.1)], (0, 1, 0, 1), seed=6).boundary_sets(tol=1e-9)
+    fixed, value, source = solve_module._boundary_arrays(net, {"left": 1e5, "right": 0.0}, None)
+    c = fn.cubic_law_conductance(net.aperture, net.length, 1e-3, net.width)
+    _, in_system = solve_module._system_nodes(net, fixed)
+    A, b, free = solve_module.assemble(net, fixed, value, source, c, in_system)
+    A_s, b_s, free_s = solve_module.assemble(net, fixed, value, source, c, in_system, spatial=True)
+    assert not np.array_equal(free_s, free) and np.array_equal(np.sort(free_s), free)
+    order = np.searchsorted(free, free_s)  # row k of A_s is row order[k] of A
+    np.testing.assert_array_equal(A_s.toarray(), A[order][:, order].toarray())
+    np.testing.assert_array_equal(b_s, b[order])
+
+    def spread(M):
+        rows = np.repeat(np.arange(M.shape[0]), np.diff(M.indptr))
+        return np.median(np.abs(M.indices - rows))
+
+    assert spread(A_s) < 0.1 * spread(A)
+
+
+def test_solve_with_spatial_rows_gives_the_same_flow(monkeypatch):
+    """The direct solve with the unknowns in Morton order (``_spatial_rows``, forced
+    on a small network) gives the pressures and fluxes of the solve as numbered to
+    round-off, the same balance guarantee; AMG and small systems keep the numbering."""
+    import fracnet.direct as direct
+
+    net = fn.random_dfn([fn.FractureSet(intensity=150, length=0.1)], (0, 1, 0, 1), seed=6).boundary_sets(tol=1e-9)
+    plain = fn.solve(net, {"left": 1e5, "right": 0.0}, solver="direct")
+    fixed = np.zeros(net.n_nodes, dtype=bool)
+    fixed[net.node_sets["left"]] = fixed[net.node_sets["right"]] = True
+    _, in_system, degree = solve_module._system_nodes(net, fixed, with_degree=True)
+    assert not solve_module._spatial_rows(net, in_system, fixed, degree, "direct")  # too small
+    monkeypatch.setattr(direct, "QDLDL_SPATIAL_MIN_UNKNOWNS", 100)
+    assert solve_module._spatial_rows(net, in_system, fixed, degree, "direct")
+    assert solve_module._spatial_rows(net, in_system, fixed, degree, "auto")  # direct at this size
+    assert not solve_module._spatial_rows(net, in_system, fixed, degree, "amg")
+    calls = []
+    original = solve_module.assemble
+    monkeypatch.setattr(solve_module, "assemble", lambda *a: calls.append(a[-1]) or original(*a))
+    spatial = fn.solve(net, {"left": 1e5, "right": 0.0}, solver="direct")
+    assert calls == [True]
+    assert spatial.converged and spatial.balance <= fn.solve.__globals__["BALANCE_TOLERANCE"]
+    ok = ~plain.isolated
+    np.testing.assert_array_equal(spatial.isolated, plain.isolated)
+    scale = np.abs(plain.pressure[ok]).max()
+    assert np.abs(spatial.pressure[ok] - plain.pressure[ok]).max() <= 1e-10 * scale
+    assert np.abs(spatial.flux - plain.flux).max() <= 1e-8 * np.abs(plain.flux).max()
