@@ -632,9 +632,12 @@ def spatial_order(coordinates) -> np.ndarray:
     """The unknowns in the Morton order of their ``coordinates`` (n, 2): the
     permutation that sorts them along a Z-shaped curve through the plane (the codes
     of :func:`fracnet.ordering.nested_dissection`, equalised coordinates), so that
-    points close in the plane get close positions; ties keep their order."""
+    points close in the plane get close positions; ties keep their order.  No points:
+    the empty permutation."""
     from .ordering import _morton_codes
 
+    if len(coordinates) == 0:
+        return np.zeros(0, dtype=np.intp)
     code, _ = _morton_codes(np.asarray(coordinates, dtype=float))
     return np.argsort(code, kind="stable")
 

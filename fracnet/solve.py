@@ -645,15 +645,17 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
     (``None`` where the step is skipped and ``A_F`` is ``A``).
     """
     n = A.shape[0]
+    # Canonical first: the degrees are counted from the row lengths, which a duplicate
+    # entry would inflate, and the gathers below read each row sorted, once.
+    if not A.has_canonical_format:
+        A = A.copy()
+        A.sum_duplicates()
     degree = np.diff(A.indptr) - 1
     if n == 0 or np.mean(degree <= max_degree) < ELIMINATION_MIN_FRACTION:
         # Too few candidates for the step to pay: on the dense 1e6-edge DFN 8 % of the
         # nodes have degree <= 3, 7 % would go, and the step cost 0.25 s (CPU, load 7)
         # while the factorisation of the 93 % left took as long as that of the whole.
         return A, lambda b: b, lambda x_F, b: x_F, None
-    if not A.has_canonical_format:  # the gathers below read each row sorted, once
-        A = A.copy()
-        A.sum_duplicates()
     # Luby-style selection with a fixed pseudo-random priority per node (reproducible):
     # a candidate is taken when its priority beats every candidate neighbour's.
     priority = ((np.arange(n, dtype=np.uint64) * np.uint64(2654435761)) % np.uint64(2**32)).astype(np.int64)

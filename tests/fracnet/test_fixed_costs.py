@@ -302,6 +302,49 @@ def test_star_mesh_elimination_of_every_unknown_and_of_lone_unknowns():
     np.testing.assert_allclose(back(x_F, b), np.linalg.solve(chain.toarray(), b), rtol=1e-14)
 
 
+def test_star_mesh_elimination_of_a_matrix_with_duplicate_entries():
+    """A matrix with each conductance stored as two halves (CSR, not canonical) is
+    eliminated as its canonical form is: the degrees are counted after the duplicates
+    are summed, not from the inflated row lengths (which made every inner node of this
+    path look like degree 4 and skipped the step)."""
+    n = 12  # a path of unknowns, both ends tied to pressure nodes: diagonal 2
+    i = np.arange(n - 1)
+    rows = np.concatenate([i, i + 1, i, i + 1, np.arange(n)])
+    cols = np.concatenate([i + 1, i, i + 1, i, np.arange(n)])
+    vals = np.concatenate([np.full(4 * (n - 1), -0.5), np.full(n, 2.0)])
+    order = np.lexsort((cols, rows))
+    indptr = np.concatenate([[0], np.cumsum(np.bincount(rows, minlength=n))])
+    doubled = sp.csr_matrix((vals[order], cols[order], indptr), shape=(n, n))
+    assert not doubled.has_canonical_format and doubled.nnz == n + 4 * (n - 1)
+    canonical = doubled.copy()
+    canonical.sum_duplicates()
+    A_F, reduce, back, F = solve_module._eliminate_sparse_nodes(doubled)
+    ref_F, ref_reduce, ref_back, ref_kept = solve_module._eliminate_sparse_nodes(canonical)
+    assert ref_kept is not None and len(ref_kept) < n  # the canonical path is eliminated
+    assert F is not None
+    np.testing.assert_array_equal(F, ref_kept)
+    assert abs(A_F - ref_F).max() == 0.0
+    b = np.linspace(1.0, 2.0, n)
+    x = back(np.linalg.solve(A_F.toarray(), reduce(b)), b)
+    np.testing.assert_allclose(x, np.linalg.solve(canonical.toarray(), b), rtol=1e-13)
+
+
+def test_spatial_order_and_spatial_assembly_of_no_unknowns():
+    """No points: ``spatial_order`` is the empty permutation, and the spatial assembly
+    of a network whose nodes are all prescribed is the empty system, as the plain one."""
+    import fracnet.direct as direct
+
+    perm = direct.spatial_order(np.zeros((0, 2)))
+    assert perm.shape == (0,) and perm.dtype.kind == "i"
+    net = fn.random_dfn([fn.FractureSet(intensity=150, length=0.1)], (0, 1, 0, 1), seed=6).boundary_sets(tol=1e-9)
+    fixed = np.ones(net.n_nodes, dtype=bool)
+    value, source = np.zeros(net.n_nodes), np.zeros(net.n_nodes)
+    c = fn.cubic_law_conductance(net.aperture, net.length, 1e-3, net.width)
+    active = np.ones(net.n_nodes, dtype=bool)
+    A, b, free = solve_module.assemble(net, fixed, value, source, c, active, spatial=True)
+    assert A.shape == (0, 0) and b.shape == (0,) and free.shape == (0,)
+
+
 def test_spatial_rows_are_a_renumbering_of_the_same_system():
     """``assemble(..., spatial=True)`` numbers the same free nodes in their Morton
     order: the matrix and right-hand side are those of the plain assembly permuted,
