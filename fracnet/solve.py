@@ -554,7 +554,23 @@ def _spatial_rows(network, in_system, fixed, degree, solver) -> bool:
     coordinates: on systems of ``fracnet.direct.QDLDL_SPATIAL_MIN_UNKNOWNS`` unknowns
     or more that go to the direct solver ("auto" asked before the assembly, on the
     nodes left once the dead ends are peeled; the components test may still drop a
-    few).  Why: a DFN comes numbered trace by trace, and in that order the
+    few), unless the backend is CHOLMOD (``fracnet.direct.default_backend``), which
+    orders by its own AMD or geometrically and factorises by supernodes: the
+    renumbering was measured with qdldl only.
+
+    The threshold is compared with the unknowns *before* the elimination of
+    low-degree nodes (:func:`_eliminate_sparse_nodes`), which is not done yet here,
+    while it was measured, and ``_QDLDL`` applies it, on the system after it: on a
+    sparse DFN, which loses a quarter to a third of its unknowns to the elimination,
+    systems from about 2.7e4 eliminated unknowns on are renumbered here, which qdldl
+    would renumber itself only from 4.0e4 on.  Acceptable: there the renumbering here neither gains nor costs,
+    measured (CPU s of ``fracnet.solve(..., solver="direct")``, Morton rows off -> on,
+    8 interleaved pairs in one process, load 4.0-4.1): the sparse 1e5-edge DFN (3.9e4
+    unknowns, 2.7e4 after elimination) 0.110-0.124 -> 0.111-0.118, the power-law one
+    (3.5e4, 2.4e4) 0.096-0.139 -> 0.100-0.143, a DFN of 5.1e4 unknowns (4.1e4)
+    0.208-0.223 -> 0.199-0.220.
+
+    Why: a DFN comes numbered trace by trace, and in that order the
     elimination and the factorisation jump through memory.  Renumbered once here, in
     the assembly's own pass, every step after it reads in order and qdldl needs no
     renumbering of its own (``fracnet.direct._QDLDL``).  Measured, CPU s of
@@ -574,6 +590,8 @@ def _spatial_rows(network, in_system, fixed, degree, solver) -> bool:
     candidates = np.flatnonzero(in_system & ~fixed)
     if len(candidates) < _direct_module.QDLDL_SPATIAL_MIN_UNKNOWNS:
         return False
+    if _direct_module.default_backend(len(candidates)) == "cholmod":
+        return False  # orders by its own AMD (or geometrically), supernodal: not measured
     return solver == "direct" or _auto_choice(network, in_system, candidates, degree) == "direct"
 
 

@@ -370,11 +370,22 @@ def test_spatial_rows_are_a_renumbering_of_the_same_system():
 def test_solve_with_spatial_rows_gives_the_same_flow(monkeypatch):
     """The direct solve with the unknowns in Morton order (``_spatial_rows``, forced
     on a small network) gives the pressures and fluxes of the solve as numbered to
-    round-off, the same balance guarantee; AMG and small systems keep the numbering."""
+    round-off, the same balance guarantee; AMG, CHOLMOD and small systems keep the
+    numbering.  qdldl is then given no coordinates, so that it does not renumber the
+    system a second time, while the solve as numbered gives them to it (which it
+    would renumber by, the threshold being lowered)."""
     import fracnet.direct as direct
 
     net = fn.random_dfn([fn.FractureSet(intensity=150, length=0.1)], (0, 1, 0, 1), seed=6).boundary_sets(tol=1e-9)
     plain = fn.solve(net, {"left": 1e5, "right": 0.0}, solver="direct")
+    factorised = []  # (backend, coordinates) of each factorisation
+    factorize = solve_module.factorize
+
+    def recording_factorize(A, backend=None, coordinates=None, regular=None):
+        factorised.append((backend, coordinates))
+        return factorize(A, backend, coordinates=coordinates, regular=regular)
+
+    monkeypatch.setattr(solve_module, "factorize", recording_factorize)
     fixed = np.zeros(net.n_nodes, dtype=bool)
     fixed[net.node_sets["left"]] = fixed[net.node_sets["right"]] = True
     _, in_system, degree = solve_module._system_nodes(net, fixed, with_degree=True)
@@ -383,11 +394,23 @@ def test_solve_with_spatial_rows_gives_the_same_flow(monkeypatch):
     assert solve_module._spatial_rows(net, in_system, fixed, degree, "direct")
     assert solve_module._spatial_rows(net, in_system, fixed, degree, "auto")  # direct at this size
     assert not solve_module._spatial_rows(net, in_system, fixed, degree, "amg")
+    with monkeypatch.context() as patch:  # CHOLMOD orders by itself: not renumbered
+        patch.setattr(direct, "default_backend", lambda n=None: "cholmod")
+        assert not solve_module._spatial_rows(net, in_system, fixed, degree, "direct")
+        assert not solve_module._spatial_rows(net, in_system, fixed, degree, "auto")
+    # As numbered (Morton rows off), qdldl is given the coordinates to renumber by.
+    with monkeypatch.context() as patch:
+        patch.setattr(solve_module, "_spatial_rows", lambda *a: False)
+        factorised.clear()
+        fn.solve(net, {"left": 1e5, "right": 0.0}, solver="direct")
+        assert [b for b, _ in factorised] == ["qdldl"] and factorised[0][1] is not None
     calls = []
     original = solve_module.assemble
     monkeypatch.setattr(solve_module, "assemble", lambda *a: calls.append(a[-1]) or original(*a))
+    factorised.clear()
     spatial = fn.solve(net, {"left": 1e5, "right": 0.0}, solver="direct")
     assert calls == [True]
+    assert [b for b, _ in factorised] == ["qdldl"] and factorised[0][1] is None  # not renumbered twice
     assert spatial.converged and spatial.balance <= fn.solve.__globals__["BALANCE_TOLERANCE"]
     ok = ~plain.isolated
     np.testing.assert_array_equal(spatial.isolated, plain.isolated)
