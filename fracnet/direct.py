@@ -23,10 +23,13 @@ qdldl on large regular graphs (below):
 * ``"qdldl"``: the QDLDL up-looking LDL^T factorisation of the OSQP
   project, with SuiteSparse's approximate minimum degree (AMD) ordering of ``A``
   itself, both inside the ``qdldl`` wheel.  It uses the symmetry: half the matrix,
-  one triangle of the factor, no pivot search.  Given the unknowns' coordinates (as
-  :func:`fracnet.solve` gives them), a large system is first renumbered in their
-  Morton order (``QDLDL_SPATIAL_MIN_UNKNOWNS``): AMD finds the same fill, and the
-  factorisation, 25-35 % faster on the 1e6-edge DFNs, reads memory in order.
+  one triangle of the factor, no pivot search.  A large system
+  (``QDLDL_SPATIAL_MIN_UNKNOWNS``) is factorised with its unknowns in the Morton order
+  of their coordinates: AMD finds the same fill, and the factorisation, 25-35 % faster
+  on the 1e6-edge DFNs, reads memory in order.  :func:`fracnet.solve` numbers the
+  unknowns so in its assembly (``fracnet.solve._spatial_rows``) and then gives qdldl
+  no coordinates; where ``factorize`` is given the coordinates, qdldl renumbers the
+  system itself.
 * ``"superlu"``: ``scipy.sparse.linalg.splu`` with its column ordering COLAMD, an LU
   factorisation that ignores the symmetry (what ``scipy.sparse.linalg.spsolve`` and
   OpenPNM's default solver run).  Used when neither of the others is installed, and
@@ -581,7 +584,10 @@ class _QDLDL:
 
     Where the unknowns' ``coordinates`` are given, ``A`` is first renumbered in the
     Morton order of its unknowns (:func:`spatial_order`), so that neighbours in the
-    plane get nearby numbers.  AMD then orders the same graph to about the same fill,
+    plane get nearby numbers.  :func:`fracnet.solve` gives none: it numbers the
+    unknowns in that order in its assembly already (``fracnet.solve._spatial_rows``,
+    before the elimination, which keeps the order), so this renumbering serves the
+    other callers of :func:`factorize`.  AMD then orders the same graph to about the same fill,
     but breaks its many ties by those numbers, and the factorisation, which follows
     AMD's order, touches memory in order.  Measured on the eliminated systems of the
     1e6-edge DFNs (CPU s of elimination, renumbering, factorisation and solve, one
@@ -625,6 +631,8 @@ class _QDLDL:
 #: factorisation and solve, median of 4-140 repeats in one process, DFN systems after
 #: elimination, as numbered -> Morton: 1.4e3 unknowns 2.4 -> 3.8, 6.3e3 12.6 -> 15.1,
 #: 2.4e4 35 -> 41, 2.7e4 49 -> 51, 5.1e4 225 -> 197 (and 25-30 % less from 1.9e5 on).
+#: ``fracnet.solve._spatial_rows`` compares it with the unknowns before the
+#: elimination instead (see there why that is acceptable).
 QDLDL_SPATIAL_MIN_UNKNOWNS = 40_000
 
 
@@ -665,7 +673,8 @@ def factorize(A, backend: str | None = None, coordinates=None, regular: bool | N
         graph (reverse Cuthill-McKee without coordinates, for small systems); qdldl
         orders by AMD whatever is given, but renumbers the unknowns in their Morton
         order first (:func:`spatial_order`: the same fill, a factorisation that
-        touches memory in order, see ``_QDLDL``).
+        touches memory in order, see ``_QDLDL``; :func:`fracnet.solve` numbers them
+        so itself and gives qdldl none).
     regular : bool, optional
         :func:`is_regular` of ``A``, where the caller has it already (it is computed
         here otherwise, where ``coordinates`` are given).
