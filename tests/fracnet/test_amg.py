@@ -96,7 +96,8 @@ def test_product_without_counting_pass_equals_scipys():
     """``fracnet.amg._matmul`` (scipy's product kernel on an upper-bound allocation,
     without its counting pass) gives scipy's ``A @ B`` entry for entry and in the same
     order, bit for bit: on random sparse matrices with empty rows and columns,
-    rectangular, with cancelling entries, and on the Galerkin products of a hierarchy."""
+    rectangular, with cancelling entries, and on the Galerkin products ``A P`` and
+    ``R (A P)`` of every level of a hierarchy, which give its coarse operators."""
     from fracnet.amg import _matmul
 
     rng = np.random.default_rng(4)
@@ -111,7 +112,16 @@ def test_product_without_counting_pass_equals_scipys():
         np.testing.assert_array_equal(new.data, ref.data)
     A, _ = reduced_system(voronoi_joints(1.0, 1.0, blocks=3000, seed=1))
     ml = laplacian_sa_solver(sp.csr_matrix(A), max_coarse=100)
-    fine = ml.levels[0]
-    AP = _matmul(fine.A, fine.P)
-    assert AP.nnz < np.diff(fine.P.indptr)[fine.A.indices].sum()  # the bound is not tight
-    np.testing.assert_array_equal(AP.toarray(), (fine.A @ fine.P).toarray())
+    assert len(ml.levels) >= 3
+    for level, coarse in zip(ml.levels[:-1], ml.levels[1:]):
+        # As the setup forms them: R (A P), the right operand _matmul's own output.
+        AP = _matmul(level.A, level.P)
+        assert AP.nnz < np.diff(level.P.indptr)[level.A.indices].sum()  # the bound is not tight
+        for new, ref in ((AP, level.A @ level.P), (_matmul(level.R, AP), level.R @ AP)):
+            np.testing.assert_array_equal(new.indptr, ref.indptr)
+            np.testing.assert_array_equal(new.indices, ref.indices)
+            np.testing.assert_array_equal(new.data, ref.data)
+        RAP = _matmul(level.R, AP)
+        RAP.sum_duplicates()  # the coarse operator is this product, in canonical form
+        for new, ref in ((RAP.indptr, coarse.A.indptr), (RAP.indices, coarse.A.indices), (RAP.data, coarse.A.data)):
+            np.testing.assert_array_equal(new, ref)
