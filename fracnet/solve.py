@@ -563,12 +563,12 @@ def _spatial_rows(network, in_system, fixed, degree, solver) -> bool:
     while it was measured, and ``_QDLDL`` applies it, on the system after it: on a
     sparse DFN, which loses a quarter to a third of its unknowns to the elimination,
     systems from about 2.7e4 eliminated unknowns on are renumbered here, which qdldl
-    would renumber itself only from 4.0e4 on.  Acceptable: there the renumbering here neither gains nor costs,
-    measured (CPU s of ``fracnet.solve(..., solver="direct")``, Morton rows off -> on,
-    8 interleaved pairs in one process, load 4.0-4.1): the sparse 1e5-edge DFN (3.9e4
-    unknowns, 2.7e4 after elimination) 0.110-0.124 -> 0.111-0.118, the power-law one
-    (3.5e4, 2.4e4) 0.096-0.139 -> 0.100-0.143, a DFN of 5.1e4 unknowns (4.1e4)
-    0.208-0.223 -> 0.199-0.220.
+    would renumber itself only from 4.0e4 on.  Acceptable: there the renumbering here
+    neither gains nor costs, measured (CPU s of ``fracnet.solve(..., solver="direct")``,
+    Morton rows off -> on, 8 interleaved pairs in one process, load 4.0-4.1): the
+    sparse 1e5-edge DFN (3.9e4 unknowns, 2.7e4 after elimination) 0.110-0.124 ->
+    0.111-0.118, the power-law one (3.5e4, 2.4e4) 0.096-0.139 -> 0.100-0.143, a DFN of
+    5.1e4 unknowns (4.1e4) 0.208-0.223 -> 0.199-0.220.
 
     Why: a DFN comes numbered trace by trace, and in that order the
     elimination and the factorisation jump through memory.  Renumbered once here, in
