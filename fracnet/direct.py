@@ -589,9 +589,9 @@ class _QDLDL:
     before the elimination, which keeps the order), so this renumbering serves the
     other callers of :func:`factorize`.  AMD then orders the same graph to about the
     same fill, but breaks its many ties by those numbers, and the factorisation, which
-    follows AMD's order, touches memory in order.  Measured on the eliminated systems of the
-    1e6-edge DFNs (CPU s of elimination, renumbering, factorisation and solve, one
-    process, 3 interleaved repeats, load 3.2-5): power law (2.95e5 unknowns, fill
+    follows AMD's order, touches memory in order.  Measured on the eliminated systems
+    of the 1e6-edge DFNs (CPU s of elimination, renumbering, factorisation and solve,
+    one process, 3 interleaved repeats, load 3.2-5): power law (2.95e5 unknowns, fill
     2.66e6 -> 2.62e6 entries) 2.01-2.22 -> 1.38-1.69, of which 0.15-0.19 is the
     renumbering; two sets (2.95e5) 2.06-2.14 -> 1.42-1.54; lognormal (1.85e5)
     1.01-1.29 -> 0.77-0.90.  The same system in a random order took 1.77-2.40 s to

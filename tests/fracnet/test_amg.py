@@ -123,5 +123,5 @@ def test_product_without_counting_pass_equals_scipys():
             np.testing.assert_array_equal(new.data, ref.data)
         RAP = _matmul(level.R, AP)
         RAP.sum_duplicates()  # the coarse operator is this product, in canonical form
-        for new, ref in ((RAP.indptr, coarse.A.indptr), (RAP.indices, coarse.A.indices), (RAP.data, coarse.A.data)):
-            np.testing.assert_array_equal(new, ref)
+        for name in ("indptr", "indices", "data"):
+            np.testing.assert_array_equal(getattr(RAP, name), getattr(coarse.A, name))
