@@ -554,7 +554,23 @@ def _spatial_rows(network, in_system, fixed, degree, solver) -> bool:
     coordinates: on systems of ``fracnet.direct.QDLDL_SPATIAL_MIN_UNKNOWNS`` unknowns
     or more that go to the direct solver ("auto" asked before the assembly, on the
     nodes left once the dead ends are peeled; the components test may still drop a
-    few).  Why: a DFN comes numbered trace by trace, and in that order the
+    few), unless the backend is CHOLMOD (``fracnet.direct.default_backend``), which
+    orders by its own AMD or geometrically and factorises by supernodes: the
+    renumbering was measured with qdldl only.
+
+    The threshold is compared with the unknowns *before* the elimination of
+    low-degree nodes (:func:`_eliminate_sparse_nodes`), which is not done yet here,
+    while it was measured, and ``_QDLDL`` applies it, on the system after it: on a
+    sparse DFN, which loses a quarter to a third of its unknowns to the elimination,
+    systems from about 2.7e4 eliminated unknowns on are renumbered here, which qdldl
+    would renumber itself only from 4.0e4 on.  Acceptable: there the renumbering here
+    neither gains nor costs, measured (CPU s of ``fracnet.solve(..., solver="direct")``,
+    Morton rows off -> on, 8 interleaved pairs in one process, load 4.0-4.1): the
+    sparse 1e5-edge DFN (3.9e4 unknowns, 2.7e4 after elimination) 0.110-0.124 ->
+    0.111-0.118, the power-law one (3.5e4, 2.4e4) 0.096-0.139 -> 0.100-0.143, a DFN of
+    5.1e4 unknowns (4.1e4) 0.208-0.223 -> 0.199-0.220.
+
+    Why: a DFN comes numbered trace by trace, and in that order the
     elimination and the factorisation jump through memory.  Renumbered once here, in
     the assembly's own pass, every step after it reads in order and qdldl needs no
     renumbering of its own (``fracnet.direct._QDLDL``).  Measured, CPU s of
@@ -574,6 +590,8 @@ def _spatial_rows(network, in_system, fixed, degree, solver) -> bool:
     candidates = np.flatnonzero(in_system & ~fixed)
     if len(candidates) < _direct_module.QDLDL_SPATIAL_MIN_UNKNOWNS:
         return False
+    if _direct_module.default_backend(len(candidates)) == "cholmod":
+        return False  # orders by its own AMD (or geometrically), supernodal: not measured
     return solver == "direct" or _auto_choice(network, in_system, candidates, degree) == "direct"
 
 
@@ -645,15 +663,17 @@ def _eliminate_sparse_nodes(A, max_degree: int = 3):
     (``None`` where the step is skipped and ``A_F`` is ``A``).
     """
     n = A.shape[0]
+    # Canonical first: the degrees are counted from the row lengths, which a duplicate
+    # entry would inflate, and the gathers below read each row sorted, once.
+    if not A.has_canonical_format:
+        A = A.copy()
+        A.sum_duplicates()
     degree = np.diff(A.indptr) - 1
     if n == 0 or np.mean(degree <= max_degree) < ELIMINATION_MIN_FRACTION:
         # Too few candidates for the step to pay: on the dense 1e6-edge DFN 8 % of the
         # nodes have degree <= 3, 7 % would go, and the step cost 0.25 s (CPU, load 7)
         # while the factorisation of the 93 % left took as long as that of the whole.
         return A, lambda b: b, lambda x_F, b: x_F, None
-    if not A.has_canonical_format:  # the gathers below read each row sorted, once
-        A = A.copy()
-        A.sum_duplicates()
     # Luby-style selection with a fixed pseudo-random priority per node (reproducible):
     # a candidate is taken when its priority beats every candidate neighbour's.
     priority = ((np.arange(n, dtype=np.uint64) * np.uint64(2654435761)) % np.uint64(2**32)).astype(np.int64)
