@@ -38,7 +38,8 @@ from .measure import coordination_number
 from .servo import ServoWall
 from .simulation import Simulation, Walls
 
-__all__ = ["Sample", "rectangular_sample", "carve", "install_stress", "INSTALL_TOLERANCE"]
+__all__ = ["Sample", "rectangular_sample", "carve", "install_stress", "INSTALL_TOLERANCE", "mass_scaled_density",
+           "graded_layers"]
 
 #: The walls hold the target stress within this fraction when a sample is installed.
 INSTALL_TOLERANCE = 0.05
@@ -68,11 +69,69 @@ def _radii(rng, width, height, porosity, r_min, ratio):
     return r[: int(np.searchsorted(area, target)) + 1]
 
 
+def mass_scaled_density(radius, density: float, reference_radius: float) -> np.ndarray:
+    """Density (n,) kg/m^3 of each disc under density (mass) scaling: discs smaller than
+    ``reference_radius`` (m) get ``density (reference_radius / r)^2``, so that their mass
+    ``rho pi r^2 t`` (and with it their critical step ``sqrt(m / k)``, ``k = E_c t`` the
+    same for every size) is that of a disc of ``reference_radius``; larger discs keep
+    ``density``.  Their moment of inertia ``m r^2 / 2`` scales with the mass.
+
+    Why it is allowed: a static state (forces in balance, every velocity zero) does not
+    depend on the masses, and a quasi-static test is a sequence of such states; PFC
+    users scale the masses of quasi-static tests for the same reason.  What it changes:
+    the wave speed in the scaled discs falls by ``r / reference_radius``, so a test
+    must stay slow enough for the scaled part too (the quasi-static check of
+    :mod:`dem.lab.rough_shear`: results move by less than 5 % when the speed halves)."""
+    radius = np.asarray(radius, dtype=float)
+    if not (reference_radius > 0 and np.isfinite(reference_radius)):
+        raise ValueError(f"reference_radius must be a positive radius (m), got {reference_radius!r}")
+    return float(density) * np.maximum(1.0, (reference_radius / radius) ** 2)
+
+
+def graded_layers(height: float, band: tuple, fine_r_min: float, coarse_r_min: float, ratio: float,
+                  max_grade: float = 2.0, diameters: float = 2.0) -> list:
+    """Horizontal layers ``[(y_low, y_high, r_min), ...]`` (m) covering ``[0, height]``:
+    discs of ``fine_r_min`` in the band ``band = (y_low, y_high)``, of ``coarse_r_min``
+    far from it, and between them, on each side, the fewest layers whose ``r_min`` grows
+    in equal factors of at most ``max_grade`` from the fine size to the coarse one,
+    each ``diameters`` of its largest discs (``2 ratio r_min``) thick.  So no disc meets
+    one of a neighbouring layer more than ``max_grade * ratio`` times its radius (2.9
+    for 0.12 -> 0.63 mm discs, ``ratio`` 1.66).  Raises ``ValueError`` if the band and
+    its transition do not fit in the height."""
+    low, high = (float(b) for b in band)
+    if not (0 < low < high < height):
+        raise ValueError(f"band must lie inside the height [0, {height!r}] m, got {band!r}")
+    if not (0 < fine_r_min < coarse_r_min):
+        raise ValueError(f"need 0 < fine_r_min < coarse_r_min, got {fine_r_min!r}, {coarse_r_min!r}")
+    if not max_grade > 1:
+        raise ValueError(f"max_grade must be > 1, got {max_grade!r}")
+    count = int(np.ceil(np.log(coarse_r_min / fine_r_min) / np.log(max_grade) - 1e-9))  # steps fine -> coarse
+    grade = (coarse_r_min / fine_r_min) ** (1.0 / count)
+    layers_below, layers_above = [], []
+    y_low, y_high = low, high
+    for k in range(1, count):
+        r = fine_r_min * grade**k
+        thick = diameters * 2 * ratio * r
+        layers_below.append((y_low - thick, y_low, r))
+        layers_above.append((y_high, y_high + thick, r))
+        y_low, y_high = y_low - thick, y_high + thick
+    if y_low <= 0 or y_high >= height:
+        raise ValueError(f"the band [{low:.4g}, {high:.4g}] m and its graded transition reach "
+                         f"[{y_low:.4g}, {y_high:.4g}] m, beyond the height {height!r} m")
+    return ([(0.0, y_low, float(coarse_r_min))] + layers_below[::-1] + [(low, high, float(fine_r_min))]
+            + layers_above + [(y_high, float(height), float(coarse_r_min))])
+
+
 def transit_steps(sim, width: float, height: float) -> int:
     """Steps a compression wave takes to cross the longer side of a ``width x height``
     box of ``sim``'s discs: ``max(w, h) / (c dt)`` with ``c = sqrt(E_c / rho)``,
     ``E_c = k_n / t`` (the 2D modulus of a dense assembly is about the contacts')."""
+    # The densest disc's wave speed (with density scaling, :func:`mass_scaled_density`,
+    # the slowest): every disc has felt the step after this many steps.
+    densities = sim.mass / (np.pi * sim.radius**2 * sim.thickness)
     density = sim.mass[0] / (np.pi * sim.radius[0] ** 2 * sim.thickness)
+    if densities.max() > density * (1 + 1e-9):
+        density = densities.max()
     c = np.sqrt(sim.contact.normal_stiffness / (sim.thickness * density))
     return int(np.ceil(max(width, height) / (c * sim.dt)))
 
@@ -215,28 +274,65 @@ def install_stress(position, radius, width: float, height: float, contact: Linea
 
 def rectangular_sample(width: float, height: float, r_min: float, ratio: float = 1.66, porosity: float = 0.15,
                        contact: LinearContact | None = None, density: float = 2650.0,
-                       confining_stress: float = 1e5, seed=None, stages: int = 6, steps_per_stage: int = 1500) -> Sample:
+                       confining_stress: float = 1e5, seed=None, stages: int = 6, steps_per_stage: int = 1500,
+                       layers=None) -> Sample:
     """Pack a ``width x height`` box to ``porosity`` and bring it to ``confining_stress``.
 
     ``contact`` sets the stiffness and friction used while packing (default
     ``k_n = k_s = 1e8`` N/m, frictionless, damping ratio 0.3).
+
+    ``layers`` (optional, e.g. :func:`graded_layers`): horizontal strips ``[(y_low,
+    y_high, r_min), ...]`` (m) covering ``[0, height]``, each filled with discs of its
+    own ``r_min`` (radii uniform up to ``ratio r_min``; ``r_min`` the argument is then
+    unused) placed at random in it and grown, stress installed, with the rest of the
+    packing in one box: a packing graded in disc size.  The discs are packed with their
+    masses scaled (:func:`mass_scaled_density`, to the largest layer's ``r_min``), so
+    that the fine discs' critical step is the coarse discs'; the packing's static state
+    does not depend on the masses.
     """
+    if layers is not None:
+        layers = [tuple(float(v) for v in layer) for layer in layers]
+        r_min = min(layer[2] for layer in layers)
     if not (width > 0 and height > 0 and r_min > 0 and ratio >= 1 and 0 < porosity < 1):
         raise ValueError("need width, height, r_min > 0, ratio >= 1 and 0 < porosity < 1")
     contact = contact or LinearContact(1e8, 1e8, friction=0.0, damping_ratio=0.3)
     rng = np.random.default_rng(seed)
-    radius = _radii(rng, width, height, porosity, r_min, ratio)
-    n = len(radius)
-    position = rng.random((n, 2)) * [width, height]
+    if layers is None:
+        radius = _radii(rng, width, height, porosity, r_min, ratio)
+        n = len(radius)
+        position = rng.random((n, 2)) * [width, height]
+    else:
+        _check_layers(layers, height)
+        radius, position, counts = [], [], []
+        for y_low, y_high, r_layer in layers:
+            r = _radii(rng, width, y_high - y_low, porosity, r_layer, ratio)
+            radius.append(r)
+            counts.append(r)
+            position.append(rng.random((len(r), 2)) * [width, y_high - y_low] + [0.0, y_low])
+        radius, position = np.concatenate(radius), np.vstack(position)
+        layer_low = np.concatenate([np.full(len(r), layer[0]) for r, layer in zip(counts, layers)])
+        layer_high = np.concatenate([np.full(len(r), layer[1]) for r, layer in zip(counts, layers)])
+        n = len(radius)
+        density = mass_scaled_density(radius, density, max(layer[2] for layer in layers))
     frictionless = LinearContact(contact.normal_stiffness, contact.shear_stiffness, 0.0, contact.damping_ratio)
     # Grow the radii from half size in equal factors; relax overlaps at every stage.
     for stage in range(stages + 1):
         scale = 0.5 ** (1.0 - stage / stages)
         r = radius * scale
         position = np.clip(position, r[:, None], [width, height] - r[:, None])
+        if layers is not None:
+            # Each disc's centre back in its own layer: in the dilute first stages the
+            # coarse discs would wander into the fine band.  Only the centre: a disc
+            # may reach across the layer's edge, so the layers interlock.
+            position[:, 1] = np.clip(position[:, 1], layer_low, layer_high)
         sim = Simulation(position, r, frictionless, density=density, walls=Walls.box(width, height),
                          local_damping=0.7, overlap_tolerance=np.inf)
-        sim.run(steps_per_stage)
+        if layers is None:
+            sim.run(steps_per_stage)
+        else:  # in chunks, each disc's centre put back in its layer after each
+            for chunk in np.diff(np.linspace(0, steps_per_stage, 9).astype(int)):
+                sim.run(int(chunk))
+                sim.x[:, 1] = np.clip(sim.x[:, 1], layer_low, layer_high)
         position = sim.x.copy()
     position, width, height, install_steps = install_stress(position, radius, width, height, frictionless,
                                                             confining_stress, density=density)
@@ -265,6 +361,16 @@ def rectangular_sample(width: float, height: float, r_min: float, ratio: float =
         installed=bool(installed),
         steps=int(install_steps),
     )
+
+
+def _check_layers(layers, height):
+    """``layers`` must tile ``[0, height]`` in order, with positive radii."""
+    edges = [layers[0][0]] + [layer[1] for layer in layers]
+    ok = abs(edges[0]) <= 1e-12 * height and abs(edges[-1] - height) <= 1e-9 * height
+    ok &= all(a[1] == b[0] for a, b in zip(layers[:-1], layers[1:]))
+    ok &= all(layer[1] > layer[0] and layer[2] > 0 for layer in layers)
+    if not ok:
+        raise ValueError(f"layers must tile [0, {height!r}] m in order as (y_low, y_high, r_min > 0), got {layers!r}")
 
 
 def carve(sample: Sample, centre, outer_radius: float, inner_radius: float = 0.0, half_height: float | None = None):

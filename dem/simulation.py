@@ -972,8 +972,12 @@ class Simulation:
     dt : float, optional
         Time step, s; default a fifth of :func:`critical_time_step`.  A larger step than
         the critical one is refused.
-    density : float
-        kg/m^3; mass ``rho pi r^2 t``, moment of inertia ``m r^2 / 2``.
+    density : float or (n,) array
+        kg/m^3; mass ``rho pi r^2 t``, moment of inertia ``m r^2 / 2``.  One value per
+        disc scales the masses disc by disc: density (mass) scaling, as PFC users do in
+        quasi-static tests, raises the light discs' critical step
+        (:func:`critical_time_step`, ``sqrt(m / k)``) without changing a static state
+        (see :func:`dem.genesis.mass_scaled_density`).
     walls : Walls, optional
     gravity : (2,) array
         m/s^2.
@@ -1009,8 +1013,11 @@ class Simulation:
             raise ValueError("position contains NaN or infinite values")
         if np.any(~(r > 0)) or not np.all(np.isfinite(r)):
             raise ValueError(f"radius must be positive and finite, got {r[~(r > 0)][:3] if np.any(~(r > 0)) else r}")
-        if not (density > 0 and thickness > 0):
-            raise ValueError(f"density and thickness must be positive, got {float(density)!r}, {float(thickness)!r}")
+        density = np.asarray(density, dtype=float)
+        if density.ndim > 0 and density.shape != r.shape:
+            raise ValueError(f"density must be one value or one per disc, got shape {density.shape} for {len(r)} discs")
+        if not (np.all(density > 0) and np.all(np.isfinite(density)) and thickness > 0):
+            raise ValueError(f"density and thickness must be positive, got {density.min()!r}, {float(thickness)!r}")
         if not 0 <= local_damping < 1:
             raise ValueError(f"local_damping must be in [0, 1), got {float(local_damping)!r}")
         n = len(x)

@@ -325,6 +325,17 @@ class RoughJointSpecimen:
         :func:`fracture_closure`.
     initial_gaps : (k,) array
         The joints' sub-grid gaps at creation, m (zeros on mated faces).
+    band : float or None
+        Half-width (m) beyond the trace's amplitude of the band of fine discs along the
+        fracture (``rough_joint_specimen(..., band=...)``), None for one disc size.
+    face_r_min, face_radius : float
+        Smallest and mean radius (m) of the discs that make the faces: the band's
+        (``band_r_min`` and the mean of the discs on the pairs across the trace), or the
+        specimen's (``material.r_min`` and the mean of all radii) without a band.
+    transit_time : float
+        Time (s) a compression wave takes across the height, ``sum_l h_l / c_l`` over
+        the layers (the wave speed ``c = sqrt(E / rho)`` slowed by ``r / r_coarse`` in
+        the mass-scaled fine layers); the servo's response time is four of them.
     """
 
     sim: Simulation
@@ -348,6 +359,10 @@ class RoughJointSpecimen:
     across_normals: np.ndarray | None = field(default=None, repr=False)
     reference_x: np.ndarray | None = field(default=None, repr=False)
     initial_gaps: np.ndarray | None = field(default=None, repr=False)
+    band: float | None = None
+    face_r_min: float | None = None
+    face_radius: float | None = None
+    transit_time: float | None = None
 
     def shear_offset(self) -> float:
         """How far the upper block has moved along +x since creation (its grip's mean), m."""
@@ -410,7 +425,8 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
                          length: float | None = None, height: float = 0.038, n: int | None = None,
                          fast: bool = False, seed=0, joint: dict | None = None, hurst: float = 0.8,
                          grip: float | None = None, thickness: float = 1.0,
-                         faces: str = "mismatched", release: bool = True) -> RoughJointSpecimen:
+                         faces: str = "mismatched", release: bool = True, band: float | None = None,
+                         band_r_min: float | None = None, mass_scaling: bool = True) -> RoughJointSpecimen:
     """Two bonded blocks of ``material`` meeting on a rough fracture (see the module).
 
     Parameters
@@ -453,6 +469,27 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
         Run the stress release against the bonds (``RELEASE_STEPS``, grips holding;
         default).  ``False`` hands the specimen back before it, its joints assigned,
         for :func:`common_datum`; :func:`release_specimen` then releases it.
+    band : float, optional
+        Fine discs along the fracture: within ``band`` (m) beyond the trace's largest
+        height about its mean line (``|y - trace_height| <= amplitude + band``), discs of
+        ``band_r_min`` (default the ``material``'s own ``r_min`` before the scaling to
+        ``n``: paper 3's 0.12-0.20 mm for the granite presets), the coarse discs of ``n``
+        elsewhere, and between them layers graded in size (:func:`dem.genesis.graded_layers`:
+        the fewest equal steps of at most 2x in ``r_min``, each layer two of its largest
+        diameters thick).  One packing, bonded throughout with the same micro-parameters
+        (the contact stiffness ``E_c t``, the bonds' moduli and strengths are stresses,
+        the joints' stiffnesses per area: none depends on the disc size).  What does not
+        carry over: a bonded-disc material's strength depends on its disc size (the
+        preset was calibrated on the coarse discs; finer discs are usually stronger).
+        ``n`` counts the coarse discs as before (the disc count of the box without a band).
+    mass_scaling : bool
+        With ``band``: each disc finer than the coarse ``r_min`` gets the mass (and
+        inertia ``m r^2 / 2``) of a disc of the coarse ``r_min``
+        (:func:`dem.genesis.mass_scaled_density`), so that the critical step is the
+        coarse specimen's and a shear costs its steps per mm, not ``r_coarse / r_fine``
+        (about 5) times more.  It changes no static state; the shear's quasi-static check
+        (results move by less than 5 % when the speed halves) covers the slower waves in
+        the band (``benchmarks/shear_band.py``).
     """
     if not isinstance(material, Material):
         raise ValueError(f"material must be a dem.materials.Material, got {type(material).__name__}")
@@ -485,7 +522,24 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
                          f"the grips ({grip:.3g} m) in a specimen {height!r} m high")
     joint = {**PAPER3_JOINT, **(joint or {})}
 
-    packed = _packing(mat, length, height, seed, thickness)
+    layers = None
+    if band is not None:
+        from ..genesis import graded_layers
+
+        fine = float(material.r_min if band_r_min is None else band_r_min)
+        if not (band > 0 and np.isfinite(band)):
+            raise ValueError(f"band must be a positive half-width (m), got {band!r}")
+        if not (0 < fine < mat.r_min):
+            raise ValueError(f"band_r_min must be positive and finer than the coarse discs' r_min "
+                             f"{mat.r_min:.4g} m, got {fine!r}")
+        layers = graded_layers(height, (height / 2 - amplitude - band, height / 2 + amplitude + band), fine,
+                               mat.r_min, mat.radius_ratio)
+        if layers[0][1] < grip or layers[-1][0] > height - grip:  # the grips hold coarse discs
+            raise ValueError(f"the band ({band!r} m beyond the trace's {amplitude:.3g} m) and its graded "
+                             f"transition reach into the grips ({grip:.3g} m) of a specimen {height!r} m high")
+    r_small = mat.r_min if band is None else fine
+
+    packed = _packing(mat, length, height, seed, thickness, layers)
     # The packed box differs from the asked one by a percent or so (its walls were
     # servo-controlled): the specimen is the packing, and the trace keeps its own
     # length (stretching it would change its Z2 measured at 0.5 mm), its end heights
@@ -498,12 +552,17 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
     # the planar 400-disc specimen with the stress installed: 26 of 405, up to 580
     # rad/s, and tau / sigma fell from 0.60 to 0.27 over 1 mm).  Intact rock has none.
     upper = packed.position[:, 1] > trace_y(packed.position[:, 0])
-    keep = bonded_core(packed.position, packed.radius, BOND_GAP * mat.r_min, min_bonds=1, block=upper,
+    keep = bonded_core(packed.position, packed.radius, BOND_GAP * r_small, min_bonds=1, block=upper,
                        largest=False)
     position, radius = packed.position[keep], packed.radius[keep]
-    sim = Simulation(position, radius, mat.contact(thickness), density=mat.density, bond=mat.bond(),
+    density = mat.density
+    if band is not None and mass_scaling:
+        from ..genesis import mass_scaled_density
+
+        density = mass_scaled_density(radius, mat.density, mat.r_min)
+    sim = Simulation(position, radius, mat.contact(thickness), density=density, bond=mat.bond(),
                      local_damping=0.7, thickness=thickness, overlap_tolerance=np.inf)
-    bonds = sim.bond_contacts(gap=BOND_GAP * mat.r_min)
+    bonds = sim.bond_contacts(gap=BOND_GAP * r_small)
 
     x = sim.x
     upper = x[:, 1] > trace_y(x[:, 0])
@@ -511,12 +570,23 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
     across = upper[pairs[:, 0]] != upper[pairs[:, 1]]
     z2 = profile_z2(px, py)
     spec = RoughJointSpecimen(sim, mat, (px, py), trace_height, upper, None, None, joint, length,
-                              float(packed.height), z2, float(jrc_from_z2(z2)), 0, 0, faces=faces)
+                              float(packed.height), z2, float(jrc_from_z2(z2)), 0, 0, faces=faces, band=band)
+    youngs = mat.lab.get("E", mat.contact_modulus)
+    spec.transit_time = float(packed.height / np.sqrt(youngs / mat.density))
+    if band is None:
+        spec.face_r_min, spec.face_radius = float(mat.r_min), float(np.mean(sim.radius))
+    else:
+        spec.face_r_min = r_small
+        spec.face_radius = float(np.mean(sim.radius[np.unique(pairs[across])]))
+        # Through a mass-scaled layer the wave is slower by r / r_coarse (the same mass
+        # per disc, more discs per metre).
+        slowness = sum((y1 - y0) * max(1.0, mat.r_min / r_l) for y0, y1, r_l in layers) / height
+        spec.transit_time *= float(slowness) if mass_scaling else 1.0
     crossing, normal = _crossing_normals((spec.trace_y, spec.trace_normal), x[pairs[across, 0]],
                                          x[pairs[across, 1]])
     gap = None
     if faces == "mismatched":
-        sub = subgrid_faces((px, py), cutoff=2 * float(np.mean(sim.radius)), seed=seed)
+        sub = subgrid_faces((px, py), cutoff=2 * spec.face_radius, seed=seed)
         half = _section_half_width(spec, pairs[across])
         reach = sub.interpenetration(crossing[:, 0], half)
         # At zero load the upper block rests on the joint whose sub-grid faces reach
@@ -892,7 +962,7 @@ def fragment_passages(spec: RoughJointSpecimen, zero_stress_aperture: float = ZE
 def aperture_bins(spec: RoughJointSpecimen, mid, start: float, stop: float):
     """The bins of :func:`joint_apertures` over ``[start, stop]`` (m), ``2 r_mean``
     wide: their centres (m) and the bin of each pair's mid-point x ``mid``."""
-    width = 2 * np.mean(spec.sim.radius)
+    width = 2 * (np.mean(spec.sim.radius) if spec.face_radius is None else spec.face_radius)
     bins = max(int((stop - start) / width), 2)
     edges = np.linspace(start, stop, bins + 1)
     which = np.clip(np.searchsorted(edges, mid) - 1, 0, bins - 1)
@@ -1010,7 +1080,8 @@ def update_joint_set(spec: RoughJointSpecimen, keep_gap: float | None = None) ->
     ``keep_gap`` (default 0.2 r_min) beyond its own dilation.  Returns ``(added,
     removed)``."""
     sim = spec.sim
-    keep_gap = 0.2 * spec.material.r_min if keep_gap is None else keep_gap
+    r_min = spec.material.r_min if spec.face_r_min is None else spec.face_r_min
+    keep_gap = 0.2 * r_min if keep_gap is None else keep_gap
     tan_psi = float(np.tan(np.radians(spec.joint.get("dilation_angle", 0.0))))
     joints = sim.joints()
     i, j = joints["pairs"].T
@@ -1168,8 +1239,9 @@ class _NormalServo:
             youngs = spec.material.lab.get("E", spec.material.contact_modulus)
             k_block = youngs * spec.length * sim.thickness / spec.height
             self.stiffness += 1.0 / (1.0 / kn_joint + 1.0 / k_block)
-            self.response = max(self.response, interval * sim.dt,
-                                4 * spec.height / np.sqrt(youngs / spec.material.density))
+            transit = spec.height / np.sqrt(youngs / spec.material.density) if spec.transit_time is None \
+                else spec.transit_time
+            self.response = max(self.response, interval * sim.dt, 4 * transit)
         self.integral = 0.0  # m/s
 
     def speed(self):

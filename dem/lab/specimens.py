@@ -121,27 +121,33 @@ class Specimen:
     loading_angle: float = 0.0  # Brazilian: the arc of the flats, 2 alpha, degrees
 
 
-def _packing(material: Material, width: float, height: float, seed, thickness: float):
+def _packing(material: Material, width: float, height: float, seed, thickness: float, layers=None):
     """The packing for ``material`` (kept in memory: a sweep over bond parameters
     reuses it, and its results then differ by the parameters only, not by packing;
     and, in the workers of a sweep's local cluster, in their shared folder, see
-    :func:`_shared_packing_path`)."""
+    :func:`_shared_packing_path`).  ``layers``: a packing graded in disc size
+    (:func:`dem.genesis.rectangular_sample`'s, e.g. :func:`dem.genesis.graded_layers`)."""
     key = material.packing_key() + (width, height, seed, thickness)
+    if layers is not None:
+        layers = tuple(tuple(float(v) for v in layer) for layer in layers)
+        key = key + (layers,)
     if key not in _PACKINGS:
         if len(_PACKINGS) >= 64:
             _PACKINGS.pop(next(iter(_PACKINGS)))
-        _PACKINGS[key] = _shared_packing(key, lambda: _make_packing(material, width, height, seed, thickness))
+        _PACKINGS[key] = _shared_packing(key, lambda: _make_packing(material, width, height, seed, thickness,
+                                                                    layers))
     return _PACKINGS[key]
 
 
-def _make_packing(material: Material, width: float, height: float, seed, thickness: float):
+def _make_packing(material: Material, width: float, height: float, seed, thickness: float, layers=None):
     density, r_min, ratio, porosity, modulus, stress = material.packing_key()
     # Frictionless packing: the discs slide into the densest arrangement the servo
     # walls allow (with friction the assembly locks up loose and a third of the
     # discs float); friction comes on with the bonds.
     frictionless = LinearContact(modulus * thickness, modulus * thickness, friction=0.0, damping_ratio=0.3)
     return rectangular_sample(width, height, r_min, ratio, porosity, contact=frictionless,
-                              density=density, confining_stress=stress, seed=seed, steps_per_stage=800)
+                              density=density, confining_stress=stress, seed=seed, steps_per_stage=800,
+                              layers=layers)
 
 
 _PACKINGS: dict = {}

@@ -1,0 +1,163 @@
+"""Fine discs along the fracture (rough_joint_specimen(..., band=...)) and density scaling.
+
+The banded specimens here are small (20 x 24 mm, about 260 discs, band discs of 0.3 mm
+against coarse ones of about 0.95 mm) so the tests take seconds; the paper-size band is
+``benchmarks/shear_band.py``'s.
+"""
+
+import numpy as np
+import pytest
+
+from dem.contact import LinearContact
+from dem.genesis import graded_layers, mass_scaled_density, rectangular_sample
+from dem.lab.rough_shear import rough_joint_specimen
+from dem.materials import GRANITE
+from dem.simulation import Simulation, critical_time_step
+
+FINE = 0.3e-3  # m, the band discs' r_min in these tests
+BAND = 1.5e-3  # m beyond the trace's amplitude (discs wander up to ~1 mm while packed)
+SIZE = dict(length=0.02, height=0.024, n=80, jrc=10.0, seed=2)
+
+
+@pytest.fixture(scope="module")
+def banded():
+    return rough_joint_specimen(GRANITE, band=BAND, band_r_min=FINE, **SIZE)
+
+
+def test_graded_layers_step_by_at_most_the_grade():
+    layers = graded_layers(0.038, (0.015, 0.023), 0.12e-3, 0.63e-3, 1.66)
+    r = np.array([layer[2] for layer in layers])
+    # They tile the height, in order, the band in the middle at the fine size.
+    assert layers[0][0] == 0.0 and layers[-1][1] == 0.038
+    assert all(a[1] == b[0] for a, b in zip(layers[:-1], layers[1:]))
+    assert (0.015, 0.023, 0.12e-3) in layers
+    # Equal steps of at most 2x from 0.12 to 0.63 mm: three (5.25^(1/3) = 1.74).
+    steps = r[1:] / r[:-1]
+    assert np.all(np.maximum(steps, 1 / steps) <= 2.0 + 1e-12)
+    assert np.max(steps) == pytest.approx(5.25 ** (1 / 3), rel=1e-3)
+    with pytest.raises(ValueError, match="beyond the height"):
+        graded_layers(0.009, (0.0035, 0.0055), 0.12e-3, 0.63e-3, 1.66)
+    with pytest.raises(ValueError, match="fine_r_min < coarse_r_min"):
+        graded_layers(0.038, (0.015, 0.023), 0.7e-3, 0.63e-3, 1.66)
+
+
+def test_banded_specimen_has_fine_discs_on_the_fracture(banded):
+    spec, sim = banded, banded.sim
+    x, r = sim.x, sim.radius
+    ratio = spec.material.radius_ratio
+    coarse = spec.material.r_min
+    amplitude = np.max(np.abs(spec.profile[1]))
+    # Band discs are finer: within the band every disc is of the band's size, 0.3-0.5
+    # mm, less 1 mm along its edges: the centres are held in their layers while the
+    # discs grow, not while the stress is installed, when a coarse disc sinks into the
+    # frictionless fine discs as into a liquid (here by up to 0.3 mm; 0.9 mm with n=60).
+    inside = np.abs(x[:, 1] - spec.trace_height) < amplitude + BAND - 1e-3
+    assert inside.sum() > 30
+    assert np.all(r[inside] <= FINE * ratio * (1 + 1e-9)) and np.all(r[inside] >= FINE * (1 - 1e-9))
+    # and the coarse discs are the specimen's own (about 0.9 mm), away from the band.
+    assert r.max() > 2.5 * FINE * ratio and coarse > 2.5 * FINE
+    assert spec.face_r_min == FINE and spec.face_radius < FINE * ratio
+    # Every disc is on one side of the trace, its block's (as made: the stress release
+    # moves the discs by microns, and a centre on the trace may cross it by as much).
+    above = spec.reference_x[:, 1] - spec.trace_y(spec.reference_x[:, 0])
+    assert np.all(above[spec.upper] > -5e-6) and np.all(above[~spec.upper] < 5e-6)
+    assert np.mean(np.abs(above) < 5e-6) < 0.01
+    # The faces are the band's: both discs of every joint are fine.
+    joints = sim.joints()
+    pairs = joints["pairs"]
+    assert len(pairs) == spec.joints > 10
+    assert np.all(r[pairs] <= FINE * ratio * (1 + 1e-9))
+    # Joints on pairs across the trace, bonds inside a block only.
+    assert np.all(spec.upper[pairs[:, 0]] != spec.upper[pairs[:, 1]])
+    bonds = sim.bond_pairs[sim.intact]
+    assert np.all(spec.upper[bonds[:, 0]] == spec.upper[bonds[:, 1]])
+    # Bonded: every disc holds at least one bond (a loose grain would roll as a bearing).
+    assert np.all(np.bincount(bonds.ravel(), minlength=len(r)) >= 1)
+    # Graded: no bonded pair differs in radius by more than two neighbouring layers'
+    # ranges (a step of at most 2x in r_min, times the ratio 1.66 within a layer), up
+    # to a disc that moved into the next layer while the packing grew (a third step).
+    step = np.maximum(r[bonds[:, 0]], r[bonds[:, 1]]) / np.minimum(r[bonds[:, 0]], r[bonds[:, 1]])
+    assert step.max() <= 2.0 * ratio**2
+    assert np.mean(step > 2.0 * ratio) < 0.01
+
+
+def test_density_scaling_gives_the_fine_discs_the_coarse_critical_step(banded):
+    sim, spec = banded.sim, banded
+    coarse = spec.material.r_min
+    # Every disc at least as heavy as a disc of the coarse r_min.
+    smallest = GRANITE.density * np.pi * coarse**2 * sim.thickness
+    assert sim.mass.min() == pytest.approx(smallest, rel=1e-12)
+    bond = spec.material.bond()
+    expected = critical_time_step(np.array([smallest]), np.array([coarse]), spec.material.contact(), bond=bond)
+    # The joints (k_n A with A = 2 R t, ~1e8 N/m) are far softer than bond and contact
+    # (~6e10 N/m): the step is the bonded coarse disc's.
+    assert sim.critical_dt == pytest.approx(expected, rel=1e-9)
+    unscaled = rough_joint_specimen(GRANITE, band=BAND, band_r_min=FINE, mass_scaling=False, release=False, **SIZE)
+    # Without scaling the finest disc sets a step smaller by r_fine / r_coarse.
+    finest = unscaled.sim.radius.min()
+    assert FINE <= finest < 1.02 * FINE
+    assert unscaled.sim.critical_dt == pytest.approx(expected * finest / coarse, rel=1e-9)
+    # and the servo's response time is the unscaled height's transit (the scaled band slows it).
+    assert unscaled.transit_time < spec.transit_time
+
+
+def _bonded_block(scaled: bool):
+    """A bonded block of fine and coarse discs (two layers), its bottom row held and
+    its top row pushed down by a strain of 1e-4, then left to settle (local damping
+    0.7): the reaction on the top row, N, and the simulation."""
+    layers = [(0.0, 0.005, 0.5e-3), (0.005, 0.01, 0.2e-3)]
+    packing = LinearContact(GRANITE.packing_modulus, GRANITE.packing_modulus, friction=0.0, damping_ratio=0.3)
+    sample = rectangular_sample(0.01, 0.01, 0.2e-3, ratio=1.66, porosity=0.15, seed=3, steps_per_stage=300,
+                                layers=layers, confining_stress=1e6, contact=packing, density=GRANITE.density)
+    x, r = sample.position, sample.radius
+    density = mass_scaled_density(r, GRANITE.density, 0.5e-3) if scaled else GRANITE.density
+    material = GRANITE
+    sim = Simulation(x, r, material.contact(), density=density, bond=material.bond(), local_damping=0.7,
+                     overlap_tolerance=np.inf)
+    sim.bond_contacts(gap=1e-6 * r.min())
+    top = x[:, 1] + r > x[:, 1].max() + r.max() - 2 * r.max()
+    bottom = x[:, 1] - r < 2 * r.max()
+    sim.fixed = top | bottom
+    # Pushed at about 0.05 m/s (bonds are incremental: they feel the motion, not a
+    # jump of positions), the same displacement for either step.
+    shortening = 1e-4 * sample.height
+    steps = int(np.ceil(shortening / (0.05 * sim.dt)))
+    sim.v[top, 1] = -shortening / (steps * sim.dt)
+    sim.run(steps)
+    sim.v[top] = 0.0
+    previous = None
+    for _ in range(100):
+        sim.run(1000)
+        pairs, forces, _, _ = sim.pair_forces()  # force on j from i
+        on_top = forces[~top[pairs[:, 0]] & top[pairs[:, 1]], 1].sum() - forces[top[pairs[:, 0]] & ~top[pairs[:, 1]], 1].sum()
+        if previous is not None and abs(on_top - previous) < 1e-5 * abs(on_top):
+            break
+        previous = on_top
+    assert sim.n_cracks == 0  # elastic: 1e-4 strain is 3.7 MPa, against bonds of 138 MPa
+    return on_top, sim
+
+
+def test_density_scaling_leaves_the_static_stiffness_as_it_was():
+    """A static state does not depend on the masses: the block's reaction to the same
+    compression, settled, is the same with the fine discs 6.25 times heavier (within
+    0.1 %: the settling stops when the reaction moves by under 1e-5 per 1000 steps),
+    and its critical step is the coarse discs' (about 2.5 times the unscaled one)."""
+    scaled, sim_scaled = _bonded_block(True)
+    plain, sim_plain = _bonded_block(False)
+    assert plain > 0  # compressed: the block pushes the top row up
+    assert scaled == pytest.approx(plain, rel=1e-3)
+    assert sim_scaled.critical_dt / sim_plain.critical_dt == pytest.approx(0.5e-3 / sim_plain.radius.min(), rel=1e-9)
+    # The scaled block took fewer steps to settle: its slowest mode is no slower in
+    # time, and its step is 2.5 times longer.
+    assert sim_scaled.steps <= sim_plain.steps
+
+
+def test_band_bad_input():
+    with pytest.raises(ValueError, match="band must be a positive"):
+        rough_joint_specimen(GRANITE, band=-1e-3, band_r_min=FINE, **SIZE)
+    with pytest.raises(ValueError, match="band_r_min"):
+        rough_joint_specimen(GRANITE, band=BAND, band_r_min=2e-3, **SIZE)
+    with pytest.raises(ValueError, match="into the grips"):
+        rough_joint_specimen(GRANITE, band=4e-3, band_r_min=FINE, **SIZE)
+    with pytest.raises(ValueError, match="one value or one per disc"):
+        Simulation(np.zeros((2, 2)) + [[0, 0], [1, 0]], np.ones(2) * 0.1, GRANITE.contact(), density=np.ones(3))
