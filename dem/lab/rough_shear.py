@@ -133,6 +133,18 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   3 um), and k still rises 2.6 / 2.4 times (1.6 / 1.7 on 943); 9642 discs at 20 MPa (0.9
   mm, 96 % of the bins closed at first) rise 1.6 times with the block sinking 33 um.
 
+  Paper-size discs along the fracture only (``rough_joint_specimen(..., band=B)``,
+  ``benchmarks/shear_band.py``): discs of 0.12-0.20 mm (paper 3: 0.11-0.18 mm) within
+  ``B`` beyond the trace's amplitude, the coarse discs elsewhere, layers graded in size
+  between them (:func:`dem.genesis.graded_layers`), one packing bonded throughout, and
+  density scaling (:func:`dem.genesis.mass_scaled_density`: every fine disc as heavy
+  as a coarse ``r_min`` disc) so that the critical step stays the coarse specimen's.
+  With ``B`` = 2 mm on the 930-disc specimen: 7145 discs, 5582 of them fine, 281
+  joints on the trace (49 on 930), the step 3.359e-8 s as on 930 discs.  The faces'
+  roughness below the discs (:class:`SubgridFaces`) is zero there: a trace sampled at
+  0.5 mm has no wavelength shorter than the fine discs' 0.32 mm diameter, so the faces
+  are mated down to the discs (as the module's closure paragraph foresaw).  SHEAR_BAND_RESULT
+
   The permeability ``a_h^2 / 12`` is the fracture's own.  A laboratory test on a split
   core reports Darcy's law over the core's section, ``a_h^3 / (12 D)``
   (:meth:`ShearResult.core_permeability`, D the specimen's height, 38 mm), D / a_h (about
