@@ -121,7 +121,7 @@ def label(p):
 
 
 def show(rows):
-    print("\nrun                        discs (fine)  u mm  peak MPa (Barton)  resid  max dil um  cracks t/s  frag  "
+    print("\nrun                  discs (< coarse r_min)  u mm  peak MPa (Barton)  resid  max dil um  cracks t/s  frag  "
           "rel contact  k0 m^2     max/k0 @ u mm   end/k0  closed %     CPU s spec+test")
     for row in rows:
         p, s, h = row["params"], row["summary"], row["history"]
@@ -141,7 +141,7 @@ def show(rows):
         k = np.array(h["permeability"])
         print(f"\n{label(p)}, {row['specimen']['discs']} discs: records every 0.5 mm")
         print("  u mm   tau MPa  sigma MPa  dil um  cracks  frag  rel %   k m^2     k/k0   closed %  open median um")
-        marks = [int(np.argmin(np.abs(u - m))) for m in np.arange(0, u[-1] + 1e-9, 0.5e-3)]
+        marks = [int(np.argmin(np.abs(u - m))) for m in np.arange(0, u[-1] + 0.25e-3, 0.5e-3)]
         for j in sorted(set(marks)):
             print(f"  {u[j] * 1e3:4.2f}  {h['shear_stress'][j] / 1e6:7.2f}  {h['normal_stress'][j] / 1e6:8.2f}  "
                   f"{h['dilation'][j] * 1e6:6.0f}  {h['n_tensile'][j] + h['n_shear'][j]:6d}  {row['fragments'][j]:4d}  "
@@ -159,10 +159,14 @@ def show(rows):
         slow_run = min(group, key=lambda r: r["params"]["speed"])
         print(f"\nquasi-static check, {label(fast_run['params'])} against v {slow_run['params']['speed']:g} "
               "(change with the speed halved):")
-        for name in ("peak_shear_stress", "residual_shear_stress", "max_dilation", "permeability_final",
-                     "permeability_max", "contact_area_final"):
-            a, b = fast_run["summary"][name], slow_run["summary"][name]
-            print(f"  {name:24s} {a:.4g} -> {b:.4g}  {100 * (b - a) / a:+.1f} %")
+        for name in ("peak_shear_stress", "residual_shear_stress", "max_dilation", "final_dilation",
+                     "permeability_final", "permeability_max", "contact_area_final", "n_cracks"):
+            if name == "final_dilation":
+                a, b = fast_run["history"]["dilation"][-1], slow_run["history"]["dilation"][-1]
+            else:
+                a, b = fast_run["summary"][name], slow_run["summary"][name]
+            change = f"{100 * (b - a) / abs(a):+.1f} %" if a != 0 else f"{b - a:+.3g}"
+            print(f"  {name:24s} {a:.4g} -> {b:.4g}  {change}")
 
 
 def show_partial(jobs, files):

@@ -285,10 +285,16 @@ def rectangular_sample(width: float, height: float, r_min: float, ratio: float =
     y_high, r_min), ...]`` (m) covering ``[0, height]``, each filled with discs of its
     own ``r_min`` (radii uniform up to ``ratio r_min``; ``r_min`` the argument is then
     unused) placed at random in it and grown, stress installed, with the rest of the
-    packing in one box: a packing graded in disc size.  The discs are packed with their
-    masses scaled (:func:`mass_scaled_density`, to the largest layer's ``r_min``), so
-    that the fine discs' critical step is the coarse discs'; the packing's static state
-    does not depend on the masses.
+    packing in one box: a packing graded in disc size.  While the discs grow, each
+    centre is put back in its layer every eighth of a stage (in the dilute first
+    stages the frictionless fine discs flow round a coarse one like a liquid, and it
+    would sink into the fine band); not while the stress is installed, when they still
+    move by up to a disc or so (measured on the 7145-disc band of
+    ``benchmarks/shear_band.py``: coarser discs up to 0.95 mm inside the band's edge,
+    none within 2.1 mm of the trace).  The discs are packed with their masses scaled
+    (:func:`mass_scaled_density`, to the largest layer's ``r_min``), so that the fine
+    discs' critical step is the coarse discs'; the packing's static state does not
+    depend on the masses.
     """
     if layers is not None:
         layers = [tuple(float(v) for v in layer) for layer in layers]
@@ -303,15 +309,15 @@ def rectangular_sample(width: float, height: float, r_min: float, ratio: float =
         position = rng.random((n, 2)) * [width, height]
     else:
         _check_layers(layers, height)
-        radius, position, counts = [], [], []
+        radius, position = [], []
         for y_low, y_high, r_layer in layers:
             r = _radii(rng, width, y_high - y_low, porosity, r_layer, ratio)
             radius.append(r)
-            counts.append(r)
             position.append(rng.random((len(r), 2)) * [width, y_high - y_low] + [0.0, y_low])
+        sizes = [len(r) for r in radius]
+        layer_low = np.repeat([layer[0] for layer in layers], sizes)  # each disc's layer, m
+        layer_high = np.repeat([layer[1] for layer in layers], sizes)
         radius, position = np.concatenate(radius), np.vstack(position)
-        layer_low = np.concatenate([np.full(len(r), layer[0]) for r, layer in zip(counts, layers)])
-        layer_high = np.concatenate([np.full(len(r), layer[1]) for r, layer in zip(counts, layers)])
         n = len(radius)
         density = mass_scaled_density(radius, density, max(layer[2] for layer in layers))
     frictionless = LinearContact(contact.normal_stiffness, contact.shear_stiffness, 0.0, contact.damping_ratio)
