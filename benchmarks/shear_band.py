@@ -31,6 +31,24 @@ and k at the end, each with the speed halved against the full speed.
 
 Printed: a summary row per run (the peak against Barton, JCS 184.91 MPa, phi_r
 atan(0.6)), the records every 0.5 mm, and the speed check.
+
+Measured (Dec 2026, one thread per run, three runs at a time, load 3.8-8.3 on two
+shared cores; ``--stresses 20e6`` and ``--stresses 1.9e6`` as two invocations, 4 mm,
+41 records; the check ``--fast --stresses 20e6 --speeds 0.2 0.1 --displacement 0.5e-3
+--records 6 --no-coarse``)::
+
+  run             discs (< coarse r_min)  peak MPa (Barton)  resid  cracks t/s  frag  rel contact  k0 m^2    max/k0 @ u mm  end/k0  closed %  CPU s spec+test
+  coarse 20 MPa    930 (   0)  22.19 (20.06)  16.39    42/0    18   82 -> 14 %  1.14e-13   3.25 @ 2.70   2.42   78 -> 28      1 + 142
+  band 20 MPa     7145 (6600)  21.91 (20.06)  12.12   700/20  657   91 -> 40 %  8.90e-14   1.58 @ 3.40   1.53   94 -> 53      4 + 1512
+  coarse 1.9 MPa   930 (   0)   3.64 ( 3.30)   2.14     6/0     5   36 ->  8 %  4.16e-13  51.63 @ 4.00  51.63   20 ->  5      1 + 142
+  band 1.9 MPa    7145 (6600)   3.10 ( 3.30)   2.49    45/0    72   88 ->  7 %  2.18e-12   1.00 @ 0.00   0.24    0 -> 10      3 + 1325
+
+(the banded packing itself, 7145 discs, 139 s CPU once, kept in ``--packings``).  At
+20 MPa k rises 1.3-1.6 times and stays there (no fall); at 1.9 MPa it falls 12-fold in
+the first 0.1 mm and stays at 0.14-0.24 k0 (no rise).  Speed halved on the fast banded
+specimen (7039 discs, 0.5 mm, 20 MPa; 307 s packing + 172 / 279 s CPU): peak +0.1 %,
+residual -0.2 %, final dilation (-58 um) +0.6 %, final and largest k +0.0 / -0.2 %,
+contact -0.4 %, cracks 55 / 55.
 """
 
 from __future__ import annotations

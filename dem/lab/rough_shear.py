@@ -143,7 +143,24 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   joints on the trace (49 on 930), the step 3.359e-8 s as on 930 discs.  The faces'
   roughness below the discs (:class:`SubgridFaces`) is zero there: a trace sampled at
   0.5 mm has no wavelength shorter than the fine discs' 0.32 mm diameter, so the faces
-  are mated down to the discs (as the module's closure paragraph foresaw).  SHEAR_BAND_RESULT
+  are mated down to the discs (as the module's closure paragraph foresaw).  Seed 0, 4
+  mm, 0.2 m/s, beside the 930-disc run: at 20 MPa 94 % of the bins are closed after
+  the normal load (78 %), k0 8.9e-14 m^2, 1.07 times the floor of a chain closed
+  everywhere; shear grinds gouge (720 cracks, 20 of them in shear, 657 fragments; 42 /
+  18 on 930 discs), the block sinks by up to 111 um (rises 287 um), the contact falls
+  91 -> 40 % and the closed bins 94 -> 53 %; k rises at most 1.58 times (3.25) and ends
+  1.53 times k0 (2.42): **it does not fall**, it rises less.  Peak 21.91 MPa, Barton
+  20.06 (+9 %; +11 % on 930).  At 1.9 MPa the mated faces leave every bin open after
+  the load (k0 2.2e-12 m^2, a_h 5 um: ``a_0`` less the joints' closure ``sigma_n /
+  k_n``); within 0.1 mm of shear the faces leave register, the load goes onto 32 % of
+  the length (88 % before) and the joints there close by more than ``a_0``: k falls
+  12-fold (57 % of the bins closed) and ends at 0.24 k0, never above k0: **no rise by an
+  order of magnitude** (930 discs: 0.78 k0 at 0.5 mm, then up to 52 times).  Peak 3.10
+  MPa against Barton's 3.30 (-6 %; +10 %).  Density scaling is quasi-static here: on
+  the fast banded specimen (7039 discs) at 20 MPa over 0.5 mm, halving the speed moves
+  the peak by +0.1 %, the residual by -0.2 %, the final compaction by +0.6 %, k by 0.0
+  %.  Cost: 1325 / 1512 CPU s the 4 mm at 1.9 / 20 MPa (normal load included; the
+  packing, 140 s, kept), against 142 s on 930 discs (one thread, load 4-8).
 
   The permeability ``a_h^2 / 12`` is the fracture's own.  A laboratory test on a split
   core reports Darcy's law over the core's section, ``a_h^3 / (12 D)``
