@@ -147,7 +147,7 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   mm, 0.2 m/s, beside the 930-disc run: at 20 MPa 94 % of the bins are closed after
   the normal load (78 %), k0 8.9e-14 m^2, 1.07 times the floor of a chain closed
   everywhere; shear grinds gouge (720 cracks, 20 of them in shear, 657 fragments; 42 /
-  18 on 930 discs), the block sinks by up to 111 um (rises 287 um), the contact falls
+  18 on 930 discs), the block sinks by up to 121 um (the coarse one rises up to 287 um), the contact falls
   91 -> 40 % and the closed bins 94 -> 53 %; k rises at most 1.58 times (3.25) and ends
   1.53 times k0 (2.42): **it does not fall**, it rises less.  Peak 21.91 MPa, Barton
   20.06 (+9 %; +11 % on 930).  At 1.9 MPa the mated faces leave every bin open after
