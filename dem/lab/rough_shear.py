@@ -133,6 +133,35 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   3 um), and k still rises 2.6 / 2.4 times (1.6 / 1.7 on 943); 9642 discs at 20 MPa (0.9
   mm, 96 % of the bins closed at first) rise 1.6 times with the block sinking 33 um.
 
+  Paper-size discs along the fracture only (``rough_joint_specimen(..., band=B)``,
+  ``benchmarks/shear_band.py``): discs of 0.12-0.20 mm (paper 3: 0.11-0.18 mm) within
+  ``B`` beyond the trace's amplitude, the coarse discs elsewhere, layers graded in size
+  between them (:func:`dem.genesis.graded_layers`), one packing bonded throughout, and
+  density scaling (:func:`dem.genesis.mass_scaled_density`: every fine disc as heavy
+  as a coarse ``r_min`` disc) so that the critical step stays the coarse specimen's.
+  With ``B`` = 2 mm on the 930-disc specimen: 7145 discs, 5582 of them fine, 281
+  joints on the trace (49 on 930), the step 3.359e-8 s as on 930 discs.  The faces'
+  roughness below the discs (:class:`SubgridFaces`) is zero there: a trace sampled at
+  0.5 mm has no wavelength shorter than the fine discs' 0.32 mm diameter, so the faces
+  are mated down to the discs (as the module's closure paragraph foresaw).  Seed 0, 4
+  mm, 0.2 m/s, beside the 930-disc run: at 20 MPa 94 % of the bins are closed after
+  the normal load (78 %), k0 8.9e-14 m^2, 1.07 times the floor of a chain closed
+  everywhere; shear grinds gouge (720 cracks, 20 of them in shear, 657 fragments; 42 /
+  18 on 930 discs), the block sinks by up to 121 um (the coarse one rises up to 287 um), the contact falls
+  91 -> 40 % and the closed bins 94 -> 53 %; k rises at most 1.58 times (3.25) and ends
+  1.53 times k0 (2.42): **it does not fall**, it rises less.  Peak 21.91 MPa, Barton
+  20.06 (+9 %; +11 % on 930).  At 1.9 MPa the mated faces leave every bin open after
+  the load (k0 2.2e-12 m^2, a_h 5 um: ``a_0`` less the joints' closure ``sigma_n /
+  k_n``); within 0.1 mm of shear the faces leave register, the load goes onto 32 % of
+  the length (88 % before) and the joints there close by more than ``a_0``: k falls
+  12-fold (57 % of the bins closed) and ends at 0.24 k0, never above k0: **no rise by an
+  order of magnitude** (930 discs: 0.78 k0 at 0.5 mm, then up to 52 times).  Peak 3.10
+  MPa against Barton's 3.30 (-6 %; +10 %).  Density scaling is quasi-static here: on
+  the fast banded specimen (7039 discs) at 20 MPa over 0.5 mm, halving the speed moves
+  the peak by +0.1 %, the residual by -0.2 %, the final compaction by +0.6 %, k by 0.0
+  %.  Cost: 1325 / 1512 CPU s the 4 mm at 1.9 / 20 MPa (normal load included; the
+  packing, 140 s, kept), against 142 s on 930 discs (one thread, load 4-8).
+
   The permeability ``a_h^2 / 12`` is the fracture's own.  A laboratory test on a split
   core reports Darcy's law over the core's section, ``a_h^3 / (12 D)``
   (:meth:`ShearResult.core_permeability`, D the specimen's height, 38 mm), D / a_h (about
@@ -325,6 +354,17 @@ class RoughJointSpecimen:
         :func:`fracture_closure`.
     initial_gaps : (k,) array
         The joints' sub-grid gaps at creation, m (zeros on mated faces).
+    band : float or None
+        Half-width (m) beyond the trace's amplitude of the band of fine discs along the
+        fracture (``rough_joint_specimen(..., band=...)``), None for one disc size.
+    face_r_min, face_radius : float
+        Smallest and mean radius (m) of the discs that make the faces: the band's
+        (``band_r_min`` and the mean of the discs on the pairs across the trace), or the
+        specimen's (``material.r_min`` and the mean of all radii) without a band.
+    transit_time : float
+        Time (s) a compression wave takes across the height, ``sum_l h_l / c_l`` over
+        the layers (the wave speed ``c = sqrt(E / rho)`` slowed by ``r / r_coarse`` in
+        the mass-scaled fine layers); the servo's response time is four of them.
     """
 
     sim: Simulation
@@ -348,6 +388,10 @@ class RoughJointSpecimen:
     across_normals: np.ndarray | None = field(default=None, repr=False)
     reference_x: np.ndarray | None = field(default=None, repr=False)
     initial_gaps: np.ndarray | None = field(default=None, repr=False)
+    band: float | None = None
+    face_r_min: float | None = None
+    face_radius: float | None = None
+    transit_time: float | None = None
 
     def shear_offset(self) -> float:
         """How far the upper block has moved along +x since creation (its grip's mean), m."""
@@ -410,7 +454,8 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
                          length: float | None = None, height: float = 0.038, n: int | None = None,
                          fast: bool = False, seed=0, joint: dict | None = None, hurst: float = 0.8,
                          grip: float | None = None, thickness: float = 1.0,
-                         faces: str = "mismatched", release: bool = True) -> RoughJointSpecimen:
+                         faces: str = "mismatched", release: bool = True, band: float | None = None,
+                         band_r_min: float | None = None, mass_scaling: bool = True) -> RoughJointSpecimen:
     """Two bonded blocks of ``material`` meeting on a rough fracture (see the module).
 
     Parameters
@@ -453,6 +498,27 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
         Run the stress release against the bonds (``RELEASE_STEPS``, grips holding;
         default).  ``False`` hands the specimen back before it, its joints assigned,
         for :func:`common_datum`; :func:`release_specimen` then releases it.
+    band : float, optional
+        Fine discs along the fracture: within ``band`` (m) beyond the trace's largest
+        height about its mean line (``|y - trace_height| <= amplitude + band``), discs of
+        ``band_r_min`` (default the ``material``'s own ``r_min`` before the scaling to
+        ``n``: paper 3's 0.12-0.20 mm for the granite presets), the coarse discs of ``n``
+        elsewhere, and between them layers graded in size (:func:`dem.genesis.graded_layers`:
+        the fewest equal steps of at most 2x in ``r_min``, each layer two of its largest
+        diameters thick).  One packing, bonded throughout with the same micro-parameters
+        (the contact stiffness ``E_c t``, the bonds' moduli and strengths are stresses,
+        the joints' stiffnesses per area: none depends on the disc size).  What does not
+        carry over: a bonded-disc material's strength depends on its disc size (the
+        preset was calibrated on the coarse discs; finer discs are usually stronger).
+        ``n`` counts the coarse discs as before (the disc count of the box without a band).
+    mass_scaling : bool
+        With ``band``: each disc finer than the coarse ``r_min`` gets the mass (and
+        inertia ``m r^2 / 2``) of a disc of the coarse ``r_min``
+        (:func:`dem.genesis.mass_scaled_density`), so that the critical step is the
+        coarse specimen's and a shear costs its steps per mm, not ``r_coarse / r_fine``
+        (about 5) times more.  It changes no static state; the shear's quasi-static check
+        (results move by less than 5 % when the speed halves) covers the slower waves in
+        the band (``benchmarks/shear_band.py``).
     """
     if not isinstance(material, Material):
         raise ValueError(f"material must be a dem.materials.Material, got {type(material).__name__}")
@@ -485,7 +551,24 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
                          f"the grips ({grip:.3g} m) in a specimen {height!r} m high")
     joint = {**PAPER3_JOINT, **(joint or {})}
 
-    packed = _packing(mat, length, height, seed, thickness)
+    layers = None
+    if band is not None:
+        from ..genesis import graded_layers
+
+        fine = float(material.r_min if band_r_min is None else band_r_min)
+        if not (band > 0 and np.isfinite(band)):
+            raise ValueError(f"band must be a positive half-width (m), got {band!r}")
+        if not (0 < fine < mat.r_min):
+            raise ValueError(f"band_r_min must be positive and finer than the coarse discs' r_min "
+                             f"{mat.r_min:.4g} m, got {fine!r}")
+        layers = graded_layers(height, (height / 2 - amplitude - band, height / 2 + amplitude + band), fine,
+                               mat.r_min, mat.radius_ratio)
+        if layers[0][1] < grip or layers[-1][0] > height - grip:  # the grips hold coarse discs
+            raise ValueError(f"the band ({band!r} m beyond the trace's {amplitude:.3g} m) and its graded "
+                             f"transition reach into the grips ({grip:.3g} m) of a specimen {height!r} m high")
+    r_small = mat.r_min if band is None else fine
+
+    packed = _packing(mat, length, height, seed, thickness, layers)
     # The packed box differs from the asked one by a percent or so (its walls were
     # servo-controlled): the specimen is the packing, and the trace keeps its own
     # length (stretching it would change its Z2 measured at 0.5 mm), its end heights
@@ -498,12 +581,17 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
     # the planar 400-disc specimen with the stress installed: 26 of 405, up to 580
     # rad/s, and tau / sigma fell from 0.60 to 0.27 over 1 mm).  Intact rock has none.
     upper = packed.position[:, 1] > trace_y(packed.position[:, 0])
-    keep = bonded_core(packed.position, packed.radius, BOND_GAP * mat.r_min, min_bonds=1, block=upper,
+    keep = bonded_core(packed.position, packed.radius, BOND_GAP * r_small, min_bonds=1, block=upper,
                        largest=False)
     position, radius = packed.position[keep], packed.radius[keep]
-    sim = Simulation(position, radius, mat.contact(thickness), density=mat.density, bond=mat.bond(),
+    density = mat.density
+    if band is not None and mass_scaling:
+        from ..genesis import mass_scaled_density
+
+        density = mass_scaled_density(radius, mat.density, mat.r_min)
+    sim = Simulation(position, radius, mat.contact(thickness), density=density, bond=mat.bond(),
                      local_damping=0.7, thickness=thickness, overlap_tolerance=np.inf)
-    bonds = sim.bond_contacts(gap=BOND_GAP * mat.r_min)
+    bonds = sim.bond_contacts(gap=BOND_GAP * r_small)
 
     x = sim.x
     upper = x[:, 1] > trace_y(x[:, 0])
@@ -511,12 +599,23 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
     across = upper[pairs[:, 0]] != upper[pairs[:, 1]]
     z2 = profile_z2(px, py)
     spec = RoughJointSpecimen(sim, mat, (px, py), trace_height, upper, None, None, joint, length,
-                              float(packed.height), z2, float(jrc_from_z2(z2)), 0, 0, faces=faces)
+                              float(packed.height), z2, float(jrc_from_z2(z2)), 0, 0, faces=faces, band=band)
+    youngs = mat.lab.get("E", mat.contact_modulus)
+    spec.transit_time = float(packed.height / np.sqrt(youngs / mat.density))
+    if band is None:
+        spec.face_r_min, spec.face_radius = float(mat.r_min), float(np.mean(sim.radius))
+    else:
+        spec.face_r_min = r_small
+        spec.face_radius = float(np.mean(sim.radius[np.unique(pairs[across])]))
+        # Through a mass-scaled layer the wave is slower by r / r_coarse (the same mass
+        # per disc, more discs per metre).
+        slowness = sum((y1 - y0) * max(1.0, mat.r_min / r_l) for y0, y1, r_l in layers) / height
+        spec.transit_time *= float(slowness) if mass_scaling else 1.0
     crossing, normal = _crossing_normals((spec.trace_y, spec.trace_normal), x[pairs[across, 0]],
                                          x[pairs[across, 1]])
     gap = None
     if faces == "mismatched":
-        sub = subgrid_faces((px, py), cutoff=2 * float(np.mean(sim.radius)), seed=seed)
+        sub = subgrid_faces((px, py), cutoff=2 * spec.face_radius, seed=seed)
         half = _section_half_width(spec, pairs[across])
         reach = sub.interpenetration(crossing[:, 0], half)
         # At zero load the upper block rests on the joint whose sub-grid faces reach
@@ -892,7 +991,7 @@ def fragment_passages(spec: RoughJointSpecimen, zero_stress_aperture: float = ZE
 def aperture_bins(spec: RoughJointSpecimen, mid, start: float, stop: float):
     """The bins of :func:`joint_apertures` over ``[start, stop]`` (m), ``2 r_mean``
     wide: their centres (m) and the bin of each pair's mid-point x ``mid``."""
-    width = 2 * np.mean(spec.sim.radius)
+    width = 2 * (np.mean(spec.sim.radius) if spec.face_radius is None else spec.face_radius)
     bins = max(int((stop - start) / width), 2)
     edges = np.linspace(start, stop, bins + 1)
     which = np.clip(np.searchsorted(edges, mid) - 1, 0, bins - 1)
@@ -1010,7 +1109,8 @@ def update_joint_set(spec: RoughJointSpecimen, keep_gap: float | None = None) ->
     ``keep_gap`` (default 0.2 r_min) beyond its own dilation.  Returns ``(added,
     removed)``."""
     sim = spec.sim
-    keep_gap = 0.2 * spec.material.r_min if keep_gap is None else keep_gap
+    r_min = spec.material.r_min if spec.face_r_min is None else spec.face_r_min
+    keep_gap = 0.2 * r_min if keep_gap is None else keep_gap
     tan_psi = float(np.tan(np.radians(spec.joint.get("dilation_angle", 0.0))))
     joints = sim.joints()
     i, j = joints["pairs"].T
@@ -1168,8 +1268,9 @@ class _NormalServo:
             youngs = spec.material.lab.get("E", spec.material.contact_modulus)
             k_block = youngs * spec.length * sim.thickness / spec.height
             self.stiffness += 1.0 / (1.0 / kn_joint + 1.0 / k_block)
-            self.response = max(self.response, interval * sim.dt,
-                                4 * spec.height / np.sqrt(youngs / spec.material.density))
+            transit = spec.height / np.sqrt(youngs / spec.material.density) if spec.transit_time is None \
+                else spec.transit_time
+            self.response = max(self.response, interval * sim.dt, 4 * transit)
         self.integral = 0.0  # m/s
 
     def speed(self):
