@@ -85,6 +85,10 @@ def mass_scaled_density(radius, density: float, reference_radius: float) -> np.n
     radius = np.asarray(radius, dtype=float)
     if not (reference_radius > 0 and np.isfinite(reference_radius)):
         raise ValueError(f"reference_radius must be a positive radius (m), got {reference_radius!r}")
+    if not (density > 0 and np.isfinite(density)):
+        raise ValueError(f"density must be positive (kg/m^3), got {density!r}")
+    if radius.ndim != 1 or not np.all(np.isfinite(radius) & (radius > 0)):
+        raise ValueError("radius must be a 1D array of positive, finite radii (m)")
     return float(density) * np.maximum(1.0, (reference_radius / radius) ** 2)
 
 
@@ -170,10 +174,12 @@ def _box_stress(sim, width: float, height: float):
 
 
 def install_stress(position, radius, width: float, height: float, contact: LinearContact, stress: float,
-                   density: float = 2650.0, tolerance: float = 0.04, max_strain: float = 1e-3,
+                   density=2650.0, tolerance: float = 0.04, max_strain: float = 1e-3,
                    relaxation: float = 0.7, max_rounds: int = 300, settling_rounds: int = 150):
     """Bring discs in a ``width x height`` box to the isotropic stress ``stress`` (Pa,
-    compression positive) by scaling, as PFC's radius-multiplier step.
+    compression positive) by scaling, as PFC's radius-multiplier step.  ``density``
+    (kg/m^3) is one value or one per disc (a mass-scaled packing,
+    :func:`mass_scaled_density`).
 
     Each round cycles the discs (local damping 0.7) for one wave transit of the box
     (:func:`transit_steps`: the steps scale with the box's size in discs, so that every
@@ -298,6 +304,7 @@ def rectangular_sample(width: float, height: float, r_min: float, ratio: float =
     """
     if layers is not None:
         layers = [tuple(float(v) for v in layer) for layer in layers]
+        _check_layers(layers, height)
         r_min = min(layer[2] for layer in layers)
     if not (width > 0 and height > 0 and r_min > 0 and ratio >= 1 and 0 < porosity < 1):
         raise ValueError("need width, height, r_min > 0, ratio >= 1 and 0 < porosity < 1")
@@ -308,7 +315,6 @@ def rectangular_sample(width: float, height: float, r_min: float, ratio: float =
         n = len(radius)
         position = rng.random((n, 2)) * [width, height]
     else:
-        _check_layers(layers, height)
         radius, position = [], []
         for y_low, y_high, r_layer in layers:
             r = _radii(rng, width, y_high - y_low, porosity, r_layer, ratio)
@@ -371,6 +377,8 @@ def rectangular_sample(width: float, height: float, r_min: float, ratio: float =
 
 def _check_layers(layers, height):
     """``layers`` must tile ``[0, height]`` in order, with positive radii."""
+    if len(layers) == 0 or any(len(layer) != 3 for layer in layers):
+        raise ValueError(f"layers must be a non-empty list of (y_low, y_high, r_min), got {layers!r}")
     edges = [layers[0][0]] + [layer[1] for layer in layers]
     ok = abs(edges[0]) <= 1e-12 * height and abs(edges[-1] - height) <= 1e-9 * height
     ok &= all(a[1] == b[0] for a, b in zip(layers[:-1], layers[1:]))

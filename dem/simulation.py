@@ -1651,7 +1651,7 @@ class Simulation:
         table = {f"table_{name}": value for name, value in zip(Table._fields, self._table)}
         cracks = {f"cracks_{name}": value for name, value in zip(CrackLog._fields, self._cracks)}
         np.savez(path, time=self.time, steps=self.steps, rebuilds=self.rebuilds, dt=self.dt, n_bonds=self._n_bonds,
-                 critical_dt=self.critical_dt, radius=self.radius, **{name: getattr(self, name) for name in self._STATE},
+                 critical_dt=self.critical_dt, radius=self.radius, mass=self.mass, **{name: getattr(self, name) for name in self._STATE},
                  **table, **cracks)
 
     def resume(self, path) -> "Simulation":
@@ -1659,6 +1659,13 @@ class Simulation:
         with np.load(path) as data:
             if data["radius"].shape != self.radius.shape or not np.array_equal(data["radius"], self.radius):
                 raise ValueError(f"checkpoint {str(path)!r} holds other discs than this simulation")
+            # The masses (density scaling) are not state but set the dynamics: a
+            # mass-scaled run resumed into an unscaled simulation would go on with the
+            # wrong step for its finest discs.  Checkpoints older than this entry have
+            # none: not checked.
+            if "mass" in data and not np.allclose(data["mass"], self.mass, rtol=1e-12, atol=0.0):
+                raise ValueError(f"checkpoint {str(path)!r} was run with other disc masses than this simulation "
+                                 "(density or density scaling differs)")
             saved_dt = float(data["dt"])
             if saved_dt != self.dt:
                 # A default step that assigned contacts lowered (a stiff joint) is taken

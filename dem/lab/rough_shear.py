@@ -84,7 +84,8 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   direction (x), overlapping projections counted once (:func:`dem.profiles.union_length`),
   over ``L``;
 * the fracture's permeability along the trace: the mechanical aperture in bins of
-  ``2 r_mean`` along x (over the length where the faces overlap, ``[u, L]``), each the
+  ``2 face_radius`` along x (the mean radius of the discs on the faces,
+  :class:`RoughJointSpecimen`) (over the length where the faces overlap, ``[u, L]``), each the
   aperture of its narrowest cross-section (:func:`joint_apertures`): between the
   faces ``max(a_0 + g, 0)``, ``g`` the gap between a disc of the lower block's body and
   one of the upper's (negative where they press on each other: about minus a joint's
@@ -139,11 +140,15 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   between them (:func:`dem.genesis.graded_layers`), one packing bonded throughout, and
   density scaling (:func:`dem.genesis.mass_scaled_density`: every fine disc as heavy
   as a coarse ``r_min`` disc) so that the critical step stays the coarse specimen's.
-  With ``B`` = 2 mm on the 930-disc specimen: 7145 discs, 5582 of them fine, 281
-  joints on the trace (49 on 930), the step 3.359e-8 s as on 930 discs.  The faces'
-  roughness below the discs (:class:`SubgridFaces`) is zero there: a trace sampled at
-  0.5 mm has no wavelength shorter than the fine discs' 0.32 mm diameter, so the faces
-  are mated down to the discs (as the module's closure paragraph foresaw).  Seed 0, 4
+  With ``B`` = 2 mm on the 930-disc specimen: 7145 discs, 6600 of them finer than the
+  coarse discs' ``r_min`` (the band's and the graded layers'), 281 joints on the trace
+  (49 on 930), the step 3.359e-8 s as on 930 discs.  The faces' roughness below the
+  discs (:class:`SubgridFaces`) is zero there: a trace sampled at 0.5 mm has no
+  wavelength shorter than 1 mm, and the cutoff is the fine discs' 0.32 mm diameter, so
+  the faces are mated down to the discs whatever ``faces`` asks (the specimen says
+  ``faces == "mated"`` and warns).  Band against coarse therefore changes two things
+  at once, the disc size and mismatched -> mated faces, and the band's aperture at
+  low stress is the assumed ``ZERO_STRESS_APERTURE``'s.  Seed 0, 4
   mm, 0.2 m/s, beside the 930-disc run: at 20 MPa 94 % of the bins are closed after
   the normal load (78 %), k0 8.9e-14 m^2, 1.07 times the floor of a chain closed
   everywhere; shear grinds gouge (720 cracks, 20 of them in shear, 657 fragments; 42 /
@@ -151,15 +156,20 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   91 -> 40 % and the closed bins 94 -> 53 %; k rises at most 1.58 times (3.25) and ends
   1.53 times k0 (2.42): **it does not fall**, it rises less.  Peak 21.91 MPa, Barton
   20.06 (+9 %; +11 % on 930).  At 1.9 MPa the mated faces leave every bin open after
-  the load (k0 2.2e-12 m^2, a_h 5 um: ``a_0`` less the joints' closure ``sigma_n /
-  k_n``); within 0.1 mm of shear the faces leave register, the load goes onto 32 % of
-  the length (88 % before) and the joints there close by more than ``a_0``: k falls
+  the load (k0 2.2e-12 m^2, a_h 5.1 um: ``a_0`` less the fracture's closure, 4.9 um,
+  about ``sigma_n / (k_n A_eff)`` = 5.3 um with the effective contact ``A_eff`` 1.27);
+  within 0.1 mm of shear the faces leave register, the load goes onto 32 % of the length (88 % before) and the joints there close by more than ``a_0``: k falls
   12-fold (57 % of the bins closed) and ends at 0.24 k0, never above k0: **no rise by an
   order of magnitude** (930 discs: 0.78 k0 at 0.5 mm, then up to 52 times).  Peak 3.10
-  MPa against Barton's 3.30 (-6 %; +10 %).  Density scaling is quasi-static here: on
-  the fast banded specimen (7039 discs) at 20 MPa over 0.5 mm, halving the speed moves
-  the peak by +0.1 %, the residual by -0.2 %, the final compaction by +0.6 %, k by 0.0
-  %.  Cost: 1325 / 1512 CPU s the 4 mm at 1.9 / 20 MPa (normal load included; the
+  MPa against Barton's 3.30 (-6 %; +10 %).  The speed check of density
+  scaling covers one case only: the fast banded specimen (7039 discs) at 20 MPa over
+  0.5 mm, where halving the speed moves the largest shear stress (the last record:
+  no peak within 0.5 mm) by +0.1 %, the residual by -0.2 %, k by 0.0 %, and leaves
+  0.6 % less compaction (-57.78 -> -57.43 um; neither run dilates); the 1.9 MPa runs
+  and the shear beyond 0.5 mm are not checked.  At 1.9 MPa the records' normal stress
+  wanders by 5.1 % rms (-12 / +10.8 %; 4.7 %, -26 / +6.9 %, on 930 discs), against
+  0.6 % at 20 MPa (1.6 %): the coarse specimen wanders as much at the low stress, so
+  it is not the mass-scaled band's alone (not isolated further).  Cost: 1325 / 1512 CPU s the 4 mm at 1.9 / 20 MPa (normal load included; the
   packing, 140 s, kept), against 142 s on 930 discs (one thread, load 4-8).
 
   The permeability ``a_h^2 / 12`` is the fracture's own.  A laboratory test on a split
@@ -176,6 +186,7 @@ Units SI; stresses compression positive, Pa.
 from __future__ import annotations
 
 import time as _time
+import warnings
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -229,7 +240,8 @@ class SubgridFaces:
     crushed or came loose as it split) each face has roughness of its own (Brown 1995's
     model of a fracture's aperture; measured mismatch lengths of granite fractures are
     of the order of its grains, millimetres).  Here the mismatch length is the disc
-    diameter ``cutoff = 2 r_mean``, the scale the discs resolve: the lower face's
+    diameter ``cutoff = 2 face_radius`` (:class:`RoughJointSpecimen`: the mean radius of
+    the discs on the faces), the scale the discs resolve: the lower face's
     sub-grid heights ``lower`` are the trace's own roughness of wavelengths shorter
     than ``cutoff`` (a Fourier high-pass of the trace as sampled), and the upper face's
     ``upper`` the same roughness from another stretch of the trace (a circular shift by
@@ -516,9 +528,9 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
         inertia ``m r^2 / 2``) of a disc of the coarse ``r_min``
         (:func:`dem.genesis.mass_scaled_density`), so that the critical step is the
         coarse specimen's and a shear costs its steps per mm, not ``r_coarse / r_fine``
-        (about 5) times more.  It changes no static state; the shear's quasi-static check
-        (results move by less than 5 % when the speed halves) covers the slower waves in
-        the band (``benchmarks/shear_band.py``).
+        (about 5) times more.  It changes no static state; the slower waves in the band
+        were checked on one case only (the fast banded specimen at 20 MPa over 0.5 mm:
+        results move by under 1 % when the speed halves, ``benchmarks/shear_band.py``).
     """
     if not isinstance(material, Material):
         raise ValueError(f"material must be a dem.materials.Material, got {type(material).__name__}")
@@ -616,6 +628,16 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
     gap = None
     if faces == "mismatched":
         sub = subgrid_faces((px, py), cutoff=2 * spec.face_radius, seed=seed)
+        if not (np.any(sub.lower) or np.any(sub.upper)):
+            # The trace has no wavelength shorter than the face discs' diameter (its
+            # spacing is at least half of it): nothing is left below the discs, so the
+            # faces are congruent down to them, whatever was asked.  The joint set is
+            # still kept up as on mismatched faces (update_joint_set), with zero gaps.
+            warnings.warn(f"faces='mismatched': the trace (spacing {np.min(np.diff(px)):.3g} m) has no roughness "
+                          f"below the face discs' diameter {2 * spec.face_radius:.3g} m, so the faces are mated; "
+                          "give a trace sampled finer than the discs' radius for mismatched faces",
+                          stacklevel=2)
+            spec.faces = "mated"
         half = _section_half_width(spec, pairs[across])
         reach = sub.interpenetration(crossing[:, 0], half)
         # At zero load the upper block rests on the joint whose sub-grid faces reach
@@ -989,7 +1011,7 @@ def fragment_passages(spec: RoughJointSpecimen, zero_stress_aperture: float = ZE
 
 
 def aperture_bins(spec: RoughJointSpecimen, mid, start: float, stop: float):
-    """The bins of :func:`joint_apertures` over ``[start, stop]`` (m), ``2 r_mean``
+    """The bins of :func:`joint_apertures` over ``[start, stop]`` (m), ``2 face_radius``
     wide: their centres (m) and the bin of each pair's mid-point x ``mid``."""
     width = 2 * (np.mean(spec.sim.radius) if spec.face_radius is None else spec.face_radius)
     bins = max(int((stop - start) / width), 2)
@@ -1000,7 +1022,7 @@ def aperture_bins(spec: RoughJointSpecimen, mid, start: float, stop: float):
 
 def joint_apertures(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO_STRESS_APERTURE):
     """Mechanical aperture along the fracture, m: ``(x (m,), aperture (m,))`` at the
-    centres of bins ``2 r_mean`` wide along x.
+    centres of bins ``2 face_radius`` wide along x.
 
     A bin's aperture is that of its narrowest cross-section (the narrowest constriction
     governs the flow past it in series), with ``a_0`` the aperture of two surfaces that

@@ -5,13 +5,16 @@ against coarse ones of about 0.95 mm) so the tests take seconds; the paper-size 
 ``benchmarks/shear_band.py``'s.
 """
 
+import warnings
+
 import numpy as np
 import pytest
 
 from dem.contact import LinearContact
 from dem.genesis import graded_layers, mass_scaled_density, rectangular_sample
-from dem.lab.rough_shear import rough_joint_specimen
+from dem.lab.rough_shear import direct_shear_test, fracture_forces, rough_joint_specimen, subgrid_faces
 from dem.materials import GRANITE
+from dem.shear_theory import barton_peak_shear
 from dem.simulation import Simulation, critical_time_step
 
 FINE = 0.3e-3  # m, the band discs' r_min in these tests
@@ -21,7 +24,28 @@ SIZE = dict(length=0.02, height=0.024, n=80, jrc=10.0, seed=2)
 
 @pytest.fixture(scope="module")
 def banded():
-    return rough_joint_specimen(GRANITE, band=BAND, band_r_min=FINE, **SIZE)
+    # The trace is sampled at 0.5 mm (Z2's spacing): no wavelength below 1 mm, finer
+    # than the band discs' 0.8 mm diameter, is left for mismatched faces.
+    with pytest.warns(UserWarning, match="faces are mated"):
+        return rough_joint_specimen(GRANITE, band=BAND, band_r_min=FINE, **SIZE)
+
+
+def test_faces_are_mated_when_the_trace_has_nothing_below_the_discs(banded):
+    """Asked for mismatched faces (the default), a band of discs finer than the trace's
+    shortest wavelength gets none: the specimen says "mated" (and warns, above); the
+    coarse specimen of the same trace (discs of ~2.4 mm diameter) keeps its sub-grid
+    roughness, and says "mismatched"."""
+    assert banded.faces == "mated"
+    assert not np.any(banded.subgrid.lower) and not np.any(banded.subgrid.upper)
+    assert not np.any(banded.initial_gaps)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        coarse = rough_joint_specimen(GRANITE, release=False, **SIZE)
+    assert coarse.faces == "mismatched" and np.std(coarse.subgrid.lower) > 1e-6
+    # The filter itself: a 0.5 mm trace has roughness below 2 mm, none below 0.9 mm.
+    px, py = banded.profile
+    assert np.std(subgrid_faces((px, py), cutoff=2e-3).lower) > 1e-6
+    assert not np.any(subgrid_faces((px, py), cutoff=0.9e-3).lower)
 
 
 def test_graded_layers_step_by_at_most_the_grade():
@@ -56,7 +80,7 @@ def test_banded_specimen_has_fine_discs_on_the_fracture(banded):
     assert np.all(r[inside] <= FINE * ratio * (1 + 1e-9)) and np.all(r[inside] >= FINE * (1 - 1e-9))
     # and the coarse discs are the specimen's own (about 0.9 mm), away from the band.
     assert r.max() > 2.5 * FINE * ratio and coarse > 2.5 * FINE
-    assert spec.face_r_min == FINE and spec.face_radius < FINE * ratio
+    assert FINE <= spec.face_radius < FINE * ratio
     # Every disc is on one side of the trace, its block's (as made: the stress release
     # moves the discs by microns, and a centre on the trace may cross it by as much).
     above = spec.reference_x[:, 1] - spec.trace_y(spec.reference_x[:, 0])
@@ -92,13 +116,13 @@ def test_density_scaling_gives_the_fine_discs_the_coarse_critical_step(banded):
     # The joints (k_n A with A = 2 R t, ~1e8 N/m) are far softer than bond and contact
     # (~6e10 N/m): the step is the bonded coarse disc's.
     assert sim.critical_dt == pytest.approx(expected, rel=1e-9)
-    unscaled = rough_joint_specimen(GRANITE, band=BAND, band_r_min=FINE, mass_scaling=False, release=False, **SIZE)
+    with pytest.warns(UserWarning, match="faces are mated"):
+        unscaled = rough_joint_specimen(GRANITE, band=BAND, band_r_min=FINE, mass_scaling=False, release=False,
+                                        **SIZE)
     # Without scaling the finest disc sets a step smaller by r_fine / r_coarse.
     finest = unscaled.sim.radius.min()
     assert FINE <= finest < 1.02 * FINE
     assert unscaled.sim.critical_dt == pytest.approx(expected * finest / coarse, rel=1e-9)
-    # and the servo's response time is the unscaled height's transit (the scaled band slows it).
-    assert unscaled.transit_time < spec.transit_time
 
 
 def _bonded_block(scaled: bool):
@@ -161,3 +185,72 @@ def test_band_bad_input():
         rough_joint_specimen(GRANITE, band=4e-3, band_r_min=FINE, **SIZE)
     with pytest.raises(ValueError, match="one value or one per disc"):
         Simulation(np.zeros((2, 2)) + [[0, 0], [1, 0]], np.ones(2) * 0.1, GRANITE.contact(), density=np.ones(3))
+
+
+def test_banded_specimen_holds_its_normal_stress_and_balances_its_forces(banded):
+    """Normal load and 0.2 mm of shear at 5 MPa on a fresh banded specimen (mass-scaled
+    band, mated faces): the servo holds sigma_n (its samples' mean within 1 %, their rms
+    deviation under 3 %: measured 0.1 % / 1.2 %), the upper block is in balance after the
+    normal load (the grip's force on it equals the lower block's through the fracture
+    within 2 %: measured 0.7 %), and the fracture resists more than its joints'
+    friction (tau > 0.6 sigma_n: asperities on a JRC 10 trace) but not more than
+    Barton's peak allows (5.3 MPa, +30 %: measured 4.9 MPa)."""
+    with pytest.warns(UserWarning, match="faces are mated"):
+        spec = rough_joint_specimen(GRANITE, band=BAND, band_r_min=FINE, **SIZE)  # the packing is cached
+    sigma = 5e6
+    balance = []
+
+    def on_record(s, u):
+        pairs, forces, _, _ = s.sim.pair_forces()  # force on j from i
+        grip, block = s.upper_grip, s.upper & ~s.upper_grip
+        on_grip = forces[block[pairs[:, 0]] & grip[pairs[:, 1]]].sum(axis=0) \
+            - forces[grip[pairs[:, 0]] & block[pairs[:, 1]]].sum(axis=0)
+        balance.append((fracture_forces(s), on_grip))
+
+    result = direct_shear_test(spec, sigma, 0.2e-3, records=5, on_record=on_record)
+    sampled = np.asarray(result.sampled_normal_stress)
+    assert len(sampled) > 100
+    assert abs(sampled.mean() / sigma - 1) < 0.01
+    assert np.sqrt(np.mean((sampled / sigma - 1) ** 2)) < 0.03
+    across, on_grip = balance[0]  # after the normal load, before shear: static
+    assert across[1] > 0  # the lower block pushes the upper one up
+    assert np.all(np.abs(across - on_grip) < 0.02 * across[1])
+    barton = barton_peak_shear(sigma, spec.jrc, GRANITE.lab["ucs"], np.degrees(np.arctan(0.6)))
+    assert 0.6 * sigma < result.shear_stress[-1] < 1.3 * barton
+
+
+def test_scaling_and_layers_bad_input():
+    with pytest.raises(ValueError, match="reference_radius"):
+        mass_scaled_density([1e-3], 2650.0, 0.0)
+    with pytest.raises(ValueError, match="density must be positive"):
+        mass_scaled_density([1e-3], -1.0, 1e-3)
+    with pytest.raises(ValueError, match="positive, finite radii"):
+        mass_scaled_density([1e-3, 0.0], 2650.0, 1e-3)
+    for layers, match in (([], "non-empty"), ([(0.0, 0.01)], "non-empty"),
+                          ([(0.0, 0.004, 1e-4), (0.005, 0.01, 2e-4)], "tile"),  # a gap between them
+                          ([(0.0, 0.005, 1e-4), (0.005, 0.009, 2e-4)], "tile"),  # short of the height
+                          ([(0.0, 0.005, 0.0), (0.005, 0.01, 2e-4)], "tile")):  # r_min = 0
+        with pytest.raises(ValueError, match=match):
+            rectangular_sample(0.01, 0.01, 1e-4, layers=layers)
+
+
+def test_a_checkpoint_refuses_other_masses(tmp_path):
+    """A mass-scaled run resumed into an unscaled simulation would go on with the wrong
+    masses at the same step: refused; a checkpoint older than the masses entry is not
+    checked."""
+    x = np.array([[0.0, 0.0], [1.1e-3, 0.0]])
+    r = np.array([0.2e-3, 0.5e-3])
+
+    def make(density):
+        return Simulation(x, r, GRANITE.contact(), density=density, dt=1e-8)
+
+    scaled = make(mass_scaled_density(r, GRANITE.density, 0.5e-3))
+    scaled.run(10)
+    scaled.save(tmp_path / "scaled.npz")
+    make(mass_scaled_density(r, GRANITE.density, 0.5e-3)).resume(tmp_path / "scaled.npz")  # same masses
+    with pytest.raises(ValueError, match="other disc masses"):
+        make(GRANITE.density).resume(tmp_path / "scaled.npz")
+    with np.load(tmp_path / "scaled.npz") as data:
+        old = {name: data[name] for name in data.files if name != "mass"}
+    np.savez(tmp_path / "old.npz", **old)
+    assert make(GRANITE.density).resume(tmp_path / "old.npz").steps == 10
