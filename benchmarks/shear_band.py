@@ -4,18 +4,29 @@ elsewhere, beside the coarse specimen's same-seed run.
 
     python benchmarks/shear_band.py [--stresses 20e6 1.9e6] [--discs 1000 | --fast] [--band 2e-3]
                                     [--band-r-min 0.12e-3] [--displacement 4e-3] [--records 41]
-                                    [--speeds 0.2] [--seed 0] [--no-coarse] [--record FILE.jsonl ...]
-                                    [--packings DIR] [--show]
+                                    [--speeds 0.2] [--seed 0] [--no-coarse | --no-band]
+                                    [--faces mismatched | mated] [--profile-dx 0.1e-3]
+                                    [--record FILE.jsonl ...] [--packings DIR] [--show]
 
 For each normal stress and speed it runs :func:`dem.lab.rough_shear.direct_shear_test`
-(JRC 14.62, Hurst 0.8, seed 0, faces mismatched below the discs, joints of paper 3's
-Table 6 with friction 0.6) on
+(JRC 14.62, Hurst 0.8, seed 0, faces ``--faces``, by default mismatched below the discs,
+joints of paper 3's Table 6 with friction 0.6; the trace sampled at ``--profile-dx``,
+by default Z2's 0.5 mm) on
 
 * the banded specimen (``rough_joint_specimen(..., band=B)``): discs of 0.12-0.20 mm
   (paper 3: 0.11-0.18 mm) within ``B`` of the trace's amplitude, the coarse discs of
   ``--discs`` elsewhere, layers graded in size between them, the fine discs
   mass-scaled to the coarse discs' critical step;
-* and, unless ``--no-coarse``, the coarse specimen of the same seed (no band).
+* and, unless ``--no-coarse``, the coarse specimen of the same seed (no band);
+  ``--no-band`` runs it alone.
+
+The faces: a trace sampled at 0.5 mm has no wavelength below 1 mm, and the band's
+sub-grid cutoff is its discs' diameter, 0.32 mm, so the band's faces come out mated
+whatever ``--faces`` asks (the specimen warns and says ``faces == "mated"``; the coarse
+specimen's cutoff, 1.7 mm, leaves them mismatched).  The like-for-like baseline of the
+band is the coarse specimen with ``--faces mated``; a band with mismatched faces needs
+a finer trace (``--profile-dx 0.1e-3``: the same JRC, 14.62, and Z2, 0.283, at 0.5 mm,
+another trace of the same seed).
 
 Each run is a JSON line in the first ``--record`` file (default
 ``shear_band.jsonl``): parameters, the summary, the records against the displacement
@@ -63,6 +74,7 @@ import numpy as np
 from dem.lab.rough_shear import (PAPER3_JRC, direct_shear_test, fragments, joint_apertures,
                                  rough_joint_specimen)
 from dem.materials import GRANITE
+from dem.profiles import rough_profile
 from dem.simulation import set_threads
 from dem.shear_theory import barton_peak_shear
 from fracnet.trace import DEFAULT_RESIDUAL_APERTURE
@@ -78,8 +90,12 @@ def run(params: dict, partial: str | None = None) -> dict:
     from dem.lab.rough_shear import contact_areas, fracture_forces, fracture_permeability
 
     start = time.process_time()
-    spec = rough_joint_specimen(GRANITE, jrc=PAPER3_JRC, n=params["discs"], fast=params["fast"],
-                                seed=params["seed"], band=params["band"], band_r_min=params["band_r_min"])
+    profile = None
+    if params.get("profile_dx") is not None:  # a trace sampled finer than Z2's 0.5 mm
+        profile = rough_profile(0.070, PAPER3_JRC, dx=params["profile_dx"], seed=params["seed"])
+    spec = rough_joint_specimen(GRANITE, jrc=PAPER3_JRC, profile=profile, n=params["discs"], fast=params["fast"],
+                                seed=params["seed"], band=params["band"], band_r_min=params["band_r_min"],
+                                faces=params.get("faces", "mismatched"))
     made = time.process_time()
     closed, open_median, loose = [], [], []
 
@@ -113,7 +129,9 @@ def run(params: dict, partial: str | None = None) -> dict:
                closed=closed, open_median=open_median, fragments=loose,
                specimen=dict(discs=len(r), fine=int(np.sum(r < spec.material.r_min)), r_min=float(r.min()),
                              r_max=float(r.max()), coarse_r_min=float(spec.material.r_min),
-                             face_radius=float(spec.face_radius), dt=float(spec.sim.dt), joints=int(spec.joints)),
+                             face_radius=float(spec.face_radius), dt=float(spec.sim.dt), joints=int(spec.joints),
+                             faces=spec.faces, subgrid_rms=0.0 if spec.subgrid is None else
+                             float(np.std(spec.subgrid.lower))),
                cpu_specimen=made - start, cpu_test=result.seconds, steps=int(result.steps))
     return out
 
@@ -135,7 +153,12 @@ def read(files) -> dict:
 
 
 def label(p):
-    return ("band" if p["band"] is not None else "coarse") + f" {p['normal_stress'] / 1e6:.1f} MPa v {p['speed']:g}"
+    name = "band" if p["band"] is not None else "coarse"
+    if p.get("faces", "mismatched") != "mismatched":
+        name += " " + p["faces"]
+    if p.get("profile_dx") is not None:
+        name += f" dx {p['profile_dx'] * 1e3:g}mm"
+    return name + f" {p['normal_stress'] / 1e6:.1f} MPa v {p['speed']:g}"
 
 
 def show(rows):
@@ -223,6 +246,10 @@ def main(argv=None):
     ap.add_argument("--speeds", type=float, nargs="+", default=[0.2])
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--no-coarse", action="store_true")
+    ap.add_argument("--no-band", action="store_true", help="the coarse specimen only")
+    ap.add_argument("--faces", choices=("mismatched", "mated"), default="mismatched")
+    ap.add_argument("--profile-dx", type=float, default=None,
+                    help="sample the synthetic trace at this spacing (m; default 0.5 mm, Z2's)")
     ap.add_argument("--record", nargs="+", default=["shear_band.jsonl"])
     ap.add_argument("--packings", default="/tmp/shear_band_packings")
     ap.add_argument("--show", action="store_true", help="print the records files, run nothing")
@@ -235,11 +262,20 @@ def main(argv=None):
     jobs = []
     for stress in args.stresses:
         for speed in args.speeds:
-            for band in ([args.band] if args.no_coarse else [None, args.band]):  # the cheap one first
-                jobs.append(dict(normal_stress=stress, speed=speed, band=band,
-                                 band_r_min=None if band is None else args.band_r_min,
-                                 discs=None if args.fast else args.discs, fast=args.fast, seed=args.seed,
-                                 displacement=args.displacement, records=args.records))
+            bands = [None, args.band]  # the cheap one first
+            bands = [b for b in bands if not (b is None and args.no_coarse) and not (b is not None and args.no_band)]
+            for band in bands:
+                params = dict(normal_stress=stress, speed=speed, band=band,
+                              band_r_min=None if band is None else args.band_r_min,
+                              discs=None if args.fast else args.discs, fast=args.fast, seed=args.seed,
+                              displacement=args.displacement, records=args.records)
+                # Keys only where they differ from the defaults: the runs recorded before
+                # these options keep their keys (resume).
+                if args.faces != "mismatched":
+                    params["faces"] = args.faces
+                if args.profile_dx is not None:
+                    params["profile_dx"] = args.profile_dx
+                jobs.append(params)
     done = read(args.record)
     start = time.process_time()
     if not args.show:
