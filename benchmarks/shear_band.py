@@ -43,23 +43,43 @@ and k at the end, each with the speed halved against the full speed.
 Printed: a summary row per run (the peak against Barton, JCS 184.91 MPa, phi_r
 atan(0.6)), the records every 0.5 mm, and the speed check.
 
-Measured (Dec 2026, one thread per run, three runs at a time, load 3.8-8.3 on two
-shared cores; ``--stresses 20e6`` and ``--stresses 1.9e6`` as two invocations, 4 mm,
-41 records; the check ``--fast --stresses 20e6 --speeds 0.2 0.1 --displacement 0.5e-3
---records 6 --no-coarse``)::
+Measured (Dec 2026, one thread per run, two to three runs at a time, load 3.8-8.3 on
+two shared cores; 4 mm, 41 records; ``--stresses 20e6`` and ``--stresses 1.9e6`` as
+two invocations; the mated baseline ``--no-band --faces mated``; the fine trace
+``--no-coarse --profile-dx 1e-4 --stresses 20e6``; the speed check ``--fast --stresses
+20e6 --speeds 0.2 0.1 --displacement 0.5e-3 --records 6 --no-coarse``)::
 
-  run             discs (< coarse r_min)  peak MPa (Barton)  resid  cracks t/s  frag  rel contact  k0 m^2    max/k0 @ u mm  end/k0  closed %  CPU s spec+test
-  coarse 20 MPa    930 (   0)  22.19 (20.06)  16.39    42/0    18   82 -> 14 %  1.14e-13   3.25 @ 2.70   2.42   78 -> 28      1 + 142
-  band 20 MPa     7145 (6600)  21.91 (20.06)  12.12   700/20  657   91 -> 40 %  8.90e-14   1.58 @ 3.40   1.53   94 -> 53      4 + 1512
-  coarse 1.9 MPa   930 (   0)   3.64 ( 3.30)   2.14     6/0     5   36 ->  8 %  4.16e-13  51.63 @ 4.00  51.63   20 ->  5      1 + 142
-  band 1.9 MPa    7145 (6600)   3.10 ( 3.30)   2.49    45/0    72   88 ->  7 %  2.18e-12   1.00 @ 0.00   0.24    0 -> 10      3 + 1325
+  run (faces)            discs (< coarse r_min)  peak MPa (Barton)  resid  max dil um  cracks t/s  frag  rel contact  k0 m^2    k(0.1 mm)/k0  max/k0 @ u mm  end/k0  closed %  CPU s spec+test
+  coarse 20 (mismatched)   930 (   0)  22.19 (20.06)  16.39     287       42/0    18   82 -> 14 %  1.14e-13      1.10       3.25 @ 2.70   2.42   78 -> 28     1 + 142
+  coarse 20 (mated)        930 (   0)  24.23 (20.06)  15.52     504       51/1    34   78 -> 13 %  9.80e-14      1.18       4.55 @ 2.90   2.58   85 -> 26    88 + 132
+  band 20 (mated *)       7145 (6600)  21.91 (20.06)  12.12       0      700/20  657   91 -> 40 %  8.90e-14      1.15       1.58 @ 3.40   1.53   94 -> 53     4 + 1512
+  coarse 1.9 (mismatched)  930 (   0)   3.64 ( 3.30)   2.14    1001        6/0     5   36 ->  8 %  4.16e-13      0.65      51.63 @ 4.00  51.63   20 ->  5     1 + 142
+  coarse 1.9 (mated)       930 (   0)   3.66 ( 3.30)   2.13    1037        6/0     5   78 ->  4 %  3.76e-12      0.05       5.32 @ 2.70   1.42    0 ->  5     0 + 126
+  band 1.9 (mated *)      7145 (6600)   3.10 ( 3.30)   2.49     722       45/0    72   88 ->  7 %  2.18e-12      0.08       1.00 @ 0.00   0.24    0 -> 10     3 + 1325
+  BAND_FINE_ROW
 
-(the banded packing itself, 7145 discs, 139 s CPU once, kept in ``--packings``).  At
-20 MPa k rises 1.3-1.6 times and stays there (no fall); at 1.9 MPa it falls 12-fold in
-the first 0.1 mm and stays at 0.14-0.24 k0 (no rise).  Speed halved on the fast banded
-specimen (7039 discs, 0.5 mm, 20 MPa; 307 s packing + 172 / 279 s CPU): peak +0.1 %,
-residual -0.2 %, final dilation (-58 um) +0.6 %, final and largest k +0.0 / -0.2 %,
-contact -0.4 %, cracks 55 / 55.
+(* run as ``faces="mismatched"``, but a trace sampled at 0.5 mm leaves no sub-grid
+roughness below the band's 0.32 mm discs: the faces are mated, and the joint set is
+kept up as on mismatched faces, with zero gaps.  The banded packing, 7145 discs, 139 s
+CPU once, kept in ``--packings``.)  Like for like (both mated): at 20 MPa the band's k
+rises 1.58 times at most against the coarse specimen's 4.55 (3.25 mismatched), and
+neither falls; the band sinks (121 um) where the coarse block rides up (504 um), and
+grinds 20 times the fragments: the finer discs' effect stands.  At 1.9 MPa the 12-fold
+fall in the first 0.1 mm is the mated faces', not the band's: the coarse specimen with
+mated faces falls 21-fold (to 0.05 k0) and stays at 0.05-0.25 k0 to 2.6 mm, then jumps
+between 0.24 and 5.3 k0 as its block rides up to 1 mm (ends 1.42 k0); the band stays at
+0.08-0.24 k0 to 4 mm (rides up 0.72 mm).  Both k0
+at 1.9 MPa are set by the assumed ``ZERO_STRESS_APERTURE`` (10 um) less a few um of
+closure, so their ratios ``k / k0`` against the mismatched coarse run's (k0 from the
+sub-grid gaps) mix two definitions of the start; in absolute terms at 4 mm: band
+5.2e-13, coarse mated 5.3e-12, coarse mismatched 2.1e-11 m^2.  Speed halved, one case
+only (the fast banded specimen, 7039 discs, 20 MPa, 0.5 mm; 307 s packing + 172 / 279 s
+CPU): the largest shear stress (the last record: no peak within 0.5 mm) +0.1 %,
+residual -0.2 %, final compaction 0.6 % less (-57.78 -> -57.43 um; no dilation in
+either), final and largest k +0.0 / -0.2 %, contact -0.4 %, cracks 55 / 55; the 1.9 MPa
+runs and the shear past 0.5 mm are not checked.  At 1.9 MPa the records' normal stress
+wanders by 5.1 % rms (-12 / +10.8 %) on the band, 4.7 % / 3.9 % on the coarse
+mismatched / mated runs, against 0.6 % on the band at 20 MPa.
 """
 
 from __future__ import annotations
@@ -162,7 +182,7 @@ def label(p):
 
 
 def show(rows):
-    print("\nrun                  discs (< coarse r_min)  u mm  peak MPa (Barton)  resid  max dil um  cracks t/s  frag  "
+    print("\nrun                          discs (< coarse r_min)  u mm  peak MPa (Barton)  resid  max dil um  cracks t/s  frag  "
           "rel contact  k0 m^2     max/k0 @ u mm   end/k0  closed %     CPU s spec+test")
     for row in rows:
         p, s, h = row["params"], row["summary"], row["history"]
@@ -170,7 +190,7 @@ def show(rows):
         u = np.array(h["displacement"])
         i = int(np.argmax(k))
         barton = barton_peak_shear(p["normal_stress"], PAPER3_JRC, GRANITE.lab["ucs"], np.degrees(np.arctan(0.6)))
-        print(f"{label(p):26s} {row['specimen']['discs']:5d} ({row['specimen']['fine']:5d}) {u[-1] * 1e3:4.1f}  "
+        print(f"{label(p):34s} {row['specimen']['discs']:5d} ({row['specimen']['fine']:5d}) {u[-1] * 1e3:4.1f}  "
               f"{s['peak_shear_stress'] / 1e6:6.2f} ({barton / 1e6:5.2f})  {s['residual_shear_stress'] / 1e6:5.2f}  "
               f"{s['max_dilation'] * 1e6:8.0f}  {s['n_tensile']:4d}/{s['n_shear']:<4d}  {row['fragments'][-1]:4d}  "
               f"{s['contact_area_initial'] * 100:4.0f}->{s['contact_area_final'] * 100:3.0f} %  {k[0]:.2e}  "

@@ -1646,13 +1646,14 @@ class Simulation:
     def save(self, path) -> None:
         """Write the whole dynamic state to ``path`` (.npz): discs, walls, the Verlet
         list and its history, the table of assigned contacts (every model's parameters
-        and history), the crack log and the ledger; :meth:`resume` continues
+        and history), the crack log and the ledger, and the masses (checked, not
+        restored, by :meth:`resume`: they are the simulation's); :meth:`resume` continues
         bit-identically (``2N`` steps = ``N`` + save + resume + ``N``)."""
         table = {f"table_{name}": value for name, value in zip(Table._fields, self._table)}
         cracks = {f"cracks_{name}": value for name, value in zip(CrackLog._fields, self._cracks)}
         np.savez(path, time=self.time, steps=self.steps, rebuilds=self.rebuilds, dt=self.dt, n_bonds=self._n_bonds,
-                 critical_dt=self.critical_dt, radius=self.radius, mass=self.mass, **{name: getattr(self, name) for name in self._STATE},
-                 **table, **cracks)
+                 critical_dt=self.critical_dt, radius=self.radius, mass=self.mass,
+                 **{name: getattr(self, name) for name in self._STATE}, **table, **cracks)
 
     def resume(self, path) -> "Simulation":
         """Load a state saved by :meth:`save` into this simulation (same discs)."""

@@ -85,8 +85,8 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   over ``L``;
 * the fracture's permeability along the trace: the mechanical aperture in bins of
   ``2 face_radius`` along x (the mean radius of the discs on the faces,
-  :class:`RoughJointSpecimen`) (over the length where the faces overlap, ``[u, L]``), each the
-  aperture of its narrowest cross-section (:func:`joint_apertures`): between the
+  :class:`RoughJointSpecimen`; over the length where the faces overlap, ``[u, L]``),
+  each the aperture of its narrowest cross-section (:func:`joint_apertures`): between the
   faces ``max(a_0 + g, 0)``, ``g`` the gap between a disc of the lower block's body and
   one of the upper's (negative where they press on each other: about minus a joint's
   closure) and ``a_0`` the aperture of the mated faces at zero normal load
@@ -138,39 +138,46 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   ``benchmarks/shear_band.py``): discs of 0.12-0.20 mm (paper 3: 0.11-0.18 mm) within
   ``B`` beyond the trace's amplitude, the coarse discs elsewhere, layers graded in size
   between them (:func:`dem.genesis.graded_layers`), one packing bonded throughout, and
-  density scaling (:func:`dem.genesis.mass_scaled_density`: every fine disc as heavy
-  as a coarse ``r_min`` disc) so that the critical step stays the coarse specimen's.
-  With ``B`` = 2 mm on the 930-disc specimen: 7145 discs, 6600 of them finer than the
-  coarse discs' ``r_min`` (the band's and the graded layers'), 281 joints on the trace
-  (49 on 930), the step 3.359e-8 s as on 930 discs.  The faces' roughness below the
-  discs (:class:`SubgridFaces`) is zero there: a trace sampled at 0.5 mm has no
-  wavelength shorter than 1 mm, and the cutoff is the fine discs' 0.32 mm diameter, so
-  the faces are mated down to the discs whatever ``faces`` asks (the specimen says
-  ``faces == "mated"`` and warns).  Band against coarse therefore changes two things
-  at once, the disc size and mismatched -> mated faces, and the band's aperture at
-  low stress is the assumed ``ZERO_STRESS_APERTURE``'s.  Seed 0, 4
-  mm, 0.2 m/s, beside the 930-disc run: at 20 MPa 94 % of the bins are closed after
-  the normal load (78 %), k0 8.9e-14 m^2, 1.07 times the floor of a chain closed
-  everywhere; shear grinds gouge (720 cracks, 20 of them in shear, 657 fragments; 42 /
-  18 on 930 discs), the block sinks by up to 121 um (the coarse one rises up to 287 um), the contact falls
-  91 -> 40 % and the closed bins 94 -> 53 %; k rises at most 1.58 times (3.25) and ends
-  1.53 times k0 (2.42): **it does not fall**, it rises less.  Peak 21.91 MPa, Barton
-  20.06 (+9 %; +11 % on 930).  At 1.9 MPa the mated faces leave every bin open after
-  the load (k0 2.2e-12 m^2, a_h 5.1 um: ``a_0`` less the fracture's closure, 4.9 um,
-  about ``sigma_n / (k_n A_eff)`` = 5.3 um with the effective contact ``A_eff`` 1.27);
-  within 0.1 mm of shear the faces leave register, the load goes onto 32 % of the length (88 % before) and the joints there close by more than ``a_0``: k falls
-  12-fold (57 % of the bins closed) and ends at 0.24 k0, never above k0: **no rise by an
-  order of magnitude** (930 discs: 0.78 k0 at 0.5 mm, then up to 52 times).  Peak 3.10
-  MPa against Barton's 3.30 (-6 %; +10 %).  The speed check of density
-  scaling covers one case only: the fast banded specimen (7039 discs) at 20 MPa over
-  0.5 mm, where halving the speed moves the largest shear stress (the last record:
-  no peak within 0.5 mm) by +0.1 %, the residual by -0.2 %, k by 0.0 %, and leaves
-  0.6 % less compaction (-57.78 -> -57.43 um; neither run dilates); the 1.9 MPa runs
-  and the shear beyond 0.5 mm are not checked.  At 1.9 MPa the records' normal stress
-  wanders by 5.1 % rms (-12 / +10.8 %; 4.7 %, -26 / +6.9 %, on 930 discs), against
-  0.6 % at 20 MPa (1.6 %): the coarse specimen wanders as much at the low stress, so
-  it is not the mass-scaled band's alone (not isolated further).  Cost: 1325 / 1512 CPU s the 4 mm at 1.9 / 20 MPa (normal load included; the
-  packing, 140 s, kept), against 142 s on 930 discs (one thread, load 4-8).
+  density scaling (:func:`dem.genesis.mass_scaled_density`: every fine disc as heavy as
+  a coarse ``r_min`` disc) so that the critical step stays the coarse specimen's.  With
+  ``B`` = 2 mm on the 930-disc specimen: 7145 discs, 6600 of them finer than the coarse
+  discs' ``r_min`` (the band's and the graded layers'), 281 joints on the trace (49 on
+  930), the step 3.359e-8 s as on 930 discs.  The faces' roughness below the discs
+  (:class:`SubgridFaces`) is zero there: a trace sampled at 0.5 mm has no wavelength
+  shorter than 1 mm, and the cutoff is the fine discs' 0.32 mm diameter, so the faces
+  are mated down to the discs whatever ``faces`` asks (the specimen says ``faces ==
+  "mated"`` and warns).  Band against coarse therefore changes two things at once, the
+  disc size and mismatched -> mated faces, and the band's aperture at low stress is the
+  assumed ``ZERO_STRESS_APERTURE``'s.  Seed 0, 4 mm, 0.2 m/s, beside the 930-disc run:
+  at 20 MPa 94 % of the bins are closed after the normal load (78 %), k0 8.9e-14 m^2,
+  1.07 times the floor of a chain closed everywhere; shear grinds gouge (720 cracks, 20
+  of them in shear, 657 fragments; 42 / 18 on 930 discs), the block sinks by up to 121
+  um (the coarse one rises up to 287 um), the contact falls 91 -> 40 % and the closed
+  bins 94 -> 53 %; k rises at most 1.58 times (3.25) and ends 1.53 times k0 (2.42): **it
+  does not fall**, it rises less.  Peak 21.91 MPa, Barton 20.06 (+9 %; +11 % on 930).
+  At 1.9 MPa the mated faces leave every bin open after the load (k0 2.2e-12 m^2, a_h
+  5.1 um: ``a_0`` less the fracture's closure, 4.9 um, about ``sigma_n / (k_n A_eff)`` =
+  5.3 um with the effective contact ``A_eff`` 1.27); within 0.1 mm of shear the faces
+  leave register, the load goes onto 32 % of the length (88 % before) and the joints
+  there close by more than ``a_0``: k falls 12-fold (57 % of the bins closed) and ends
+  at 0.24 k0, never above k0: **no rise by an order of magnitude** (930 discs: 0.78 k0
+  at 0.5 mm, then up to 52 times).  Peak 3.10 MPa against Barton's 3.30 (-6 %; +10 %).
+  Like for like, the 930-disc specimen with ``faces="mated"`` (same seed): at 20 MPa its
+  k rises 4.55 times at most (ends 2.58; mismatched 3.25 / 2.42), so the band's smaller
+  rise is the finer discs'; at 1.9 MPa it falls 21-fold in 0.1 mm too and stays at
+  0.05-0.25 k0 to 2.6 mm (then 0.24-5.3 k0 as the block rides up to 1 mm; ends 1.42):
+  **the band's fall is the mated faces'**, and what is the band's own is that k does not
+  come back (0.08-0.24 k0 to 4 mm; at 4 mm 5.2e-13 m^2 against 5.3e-12 coarse mated and
+  2.1e-11 coarse mismatched).  The speed check of density scaling covers one case only:
+  the fast banded specimen (7039 discs) at 20 MPa over 0.5 mm, where halving the speed
+  moves the largest shear stress (the last record: no peak within 0.5 mm) by +0.1 %, the
+  residual by -0.2 %, k by 0.0 %, and leaves 0.6 % less compaction (-57.78 -> -57.43 um;
+  neither run dilates); the 1.9 MPa runs and the shear beyond 0.5 mm are not checked.
+  At 1.9 MPa the records' normal stress wanders by 5.1 % rms (-12 / +10.8 %; 4.7 %, -26
+  / +6.9 %, on 930 discs), against 0.6 % at 20 MPa (1.6 %): the coarse specimen wanders
+  as much at the low stress, so it is not the mass-scaled band's alone (not isolated
+  further).  Cost: 1325 / 1512 CPU s the 4 mm at 1.9 / 20 MPa (normal load included; the
+  packing, 140 s, kept), against 126-142 s on 930 discs (one thread, load 4-8).
 
   The permeability ``a_h^2 / 12`` is the fracture's own.  A laboratory test on a split
   core reports Darcy's law over the core's section, ``a_h^3 / (12 D)``
