@@ -361,7 +361,8 @@ class RoughJointSpecimen:
     bonds, joints : int
         Parallel bonds inside the blocks and smooth joints on the fracture at creation.
     faces : str
-        ``"mated"`` or ``"mismatched"`` (see :data:`FACES`).
+        ``"mated"`` or ``"mismatched"`` (see :data:`FACES`): what the faces are, which
+        is ``"mated"`` where the sub-grid roughness came out zero whatever was asked.
     subgrid : SubgridFaces or None
         The faces' roughness below the disc size (``"mismatched"``).
     upper_x0 : float
@@ -512,7 +513,10 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
         ``"mated"``: every pair across the trace touches at zero load (both blocks are
         cut from one packing: faces congruent down to the discs), and the contact area
         is the same 78-81 % at any normal stress.  A planar trace has no sub-grid
-        roughness: both give the same specimen.
+        roughness: both give the same specimen, ``faces == "mated"``.  Neither has a
+        trace sampled at half the face discs' diameter or coarser (no wavelength below
+        the cutoff ``2 face_radius``: the band's discs on a trace at 0.5 mm): the
+        specimen says ``"mated"`` and warns.
     release : bool
         Run the stress release against the bonds (``RELEASE_STEPS``, grips holding;
         default).  ``False`` hands the specimen back before it, its joints assigned,
@@ -640,10 +644,12 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
             # spacing is at least half of it): nothing is left below the discs, so the
             # faces are congruent down to them, whatever was asked.  The joint set is
             # still kept up as on mismatched faces (update_joint_set), with zero gaps.
-            warnings.warn(f"faces='mismatched': the trace (spacing {np.min(np.diff(px)):.3g} m) has no roughness "
-                          f"below the face discs' diameter {2 * spec.face_radius:.3g} m, so the faces are mated; "
-                          "give a trace sampled finer than the discs' radius for mismatched faces",
-                          stacklevel=2)
+            # (A planar trace has none either: both give the same specimen, no warning.)
+            if np.any(py):
+                warnings.warn(f"faces='mismatched': the trace (spacing {np.min(np.diff(px)):.3g} m) has no "
+                              f"roughness below the face discs' diameter {2 * spec.face_radius:.3g} m, so the "
+                              "faces are mated; give a trace sampled finer than the discs' radius for mismatched "
+                              "faces", stacklevel=2)
             spec.faces = "mated"
         half = _section_half_width(spec, pairs[across])
         reach = sub.interpenetration(crossing[:, 0], half)

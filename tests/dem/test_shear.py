@@ -377,6 +377,7 @@ def test_planar_mismatched_faces_are_mated():
     flat = rough_joint_specimen(jrc=0.0, n=DISCS, seed=1, faces="mismatched")
     mated = rough_joint_specimen(jrc=0.0, n=DISCS, seed=1, faces="mated")
     np.testing.assert_allclose(flat.sim.joints()["closure"], mated.sim.joints()["closure"], atol=1e-12)
+    assert flat.faces == mated.faces == "mated"  # what the specimen is, not what was asked
     with pytest.raises(ValueError, match="faces"):
         rough_joint_specimen(jrc=5.0, n=DISCS, faces="matched")
 
