@@ -24,8 +24,8 @@ SIZE = dict(length=0.02, height=0.024, n=80, jrc=10.0, seed=2)
 
 @pytest.fixture(scope="module")
 def banded():
-    # The trace is sampled at 0.5 mm (Z2's spacing): no wavelength below 1 mm, finer
-    # than the band discs' 0.8 mm diameter, is left for mismatched faces.
+    # The trace is sampled at 0.5 mm (Z2's spacing): it has no wavelength below 1 mm,
+    # so none below the band discs' 0.8 mm diameter is left for mismatched faces.
     with pytest.warns(UserWarning, match="faces are mated"):
         return rough_joint_specimen(GRANITE, band=BAND, band_r_min=FINE, **SIZE)
 
