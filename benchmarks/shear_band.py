@@ -56,7 +56,8 @@ two invocations; the mated baseline ``--no-band --faces mated``; the fine trace
   coarse 1.9 (mismatched)  930 (   0)   3.64 ( 3.30)   2.14    1001        6/0     5   36 ->  8 %  4.16e-13      0.65      51.63 @ 4.00  51.63   20 ->  5     1 + 142
   coarse 1.9 (mated)       930 (   0)   3.66 ( 3.30)   2.13    1037        6/0     5   78 ->  4 %  3.76e-12      0.05       5.32 @ 2.70   1.42    0 ->  5     0 + 126
   band 1.9 (mated *)      7145 (6600)   3.10 ( 3.30)   2.49     722       45/0    72   88 ->  7 %  2.18e-12      0.08       1.00 @ 0.00   0.24    0 -> 10     3 + 1325
-  BAND_FINE_ROW
+  band 20 fine trace (mismatched), to 3.6 mm (unfinished): peak >= 23.86 @ 0.90, max dil 0 (sinks 162 um), 842/15 cracks, 829 frag, rel 92 -> 44 %, k0 8.95e-14, k(0.1)/k0 1.12, max 1.43 @ 0.3, 1.21 at 3.6 mm, closed 93 -> 71 %, 1176 CPU s
+  band 1.9 fine trace (mismatched), to 3.4 mm (unfinished): peak >= 3.54 @ 0.70, max dil 543 um, 147/2 cracks, 337 frag, rel 78 -> 10 %, k0 3.56e-13, k(0.1)/k0 0.51, max 1.38 @ 1.3, 0.62 at 3.4 mm, closed 18 -> 25 %, 907 CPU s
 
 (* run as ``faces="mismatched"``, but a trace sampled at 0.5 mm leaves no sub-grid
 roughness below the band's 0.32 mm discs: the faces are mated, and the joint set is
@@ -79,7 +80,13 @@ residual -0.2 %, final compaction 0.6 % less (-57.78 -> -57.43 um; no dilation i
 either), final and largest k +0.0 / -0.2 %, contact -0.4 %, cracks 55 / 55; the 1.9 MPa
 runs and the shear past 0.5 mm are not checked.  At 1.9 MPa the records' normal stress
 wanders by 5.1 % rms (-12 / +10.8 %) on the band, 4.7 % / 3.9 % on the coarse
-mismatched / mated runs, against 0.6 % on the band at 20 MPa.
+mismatched / mated runs, 10 % on the fine-trace band, against 0.6 % on the band at 20
+MPa.  The fine trace (``--profile-dx 1e-4``: JRC 14.62, Z2 0.283 at 0.5 mm, amplitude
+0.97 mm, another trace than the 0.5 mm one) gives the band mismatched faces: at 1.9 MPa
+its k0 (3.6e-13) and first 1.4 mm (0.51-1.38 k0) are the coarse mismatched run's
+(4.2e-13, 0.65-1.44 k0): with mismatched faces on both, the disc size changes little
+there; at 20 MPa it rises 1.12-1.43 times, as the mated band (1.15-1.47).  Both runs
+stopped at the deadline (the records above, ``.partial``).
 """
 
 from __future__ import annotations

@@ -1017,7 +1017,7 @@ class Simulation:
         if density.ndim > 0 and density.shape != r.shape:
             raise ValueError(f"density must be one value or one per disc, got shape {density.shape} for {len(r)} discs")
         if not (np.all(density > 0) and np.all(np.isfinite(density)) and thickness > 0):
-            raise ValueError(f"density and thickness must be positive, got {density.min()!r}, {float(thickness)!r}")
+            raise ValueError(f"density and thickness must be positive, got {float(density.min())!r}, {float(thickness)!r}")
         if not 0 <= local_damping < 1:
             raise ValueError(f"local_damping must be in [0, 1), got {float(local_damping)!r}")
         n = len(x)
