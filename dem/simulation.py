@@ -1017,7 +1017,7 @@ class Simulation:
         if density.ndim > 0 and density.shape != r.shape:
             raise ValueError(f"density must be one value or one per disc, got shape {density.shape} for {len(r)} discs")
         if not (np.all(density > 0) and np.all(np.isfinite(density)) and thickness > 0):
-            raise ValueError(f"density and thickness must be positive, got {density.min()!r}, {float(thickness)!r}")
+            raise ValueError(f"density and thickness must be positive, got {float(density.min())!r}, {float(thickness)!r}")
         if not 0 <= local_damping < 1:
             raise ValueError(f"local_damping must be in [0, 1), got {float(local_damping)!r}")
         n = len(x)
@@ -1646,19 +1646,27 @@ class Simulation:
     def save(self, path) -> None:
         """Write the whole dynamic state to ``path`` (.npz): discs, walls, the Verlet
         list and its history, the table of assigned contacts (every model's parameters
-        and history), the crack log and the ledger; :meth:`resume` continues
+        and history), the crack log and the ledger, and the masses (checked, not
+        restored, by :meth:`resume`: they are the simulation's); :meth:`resume` continues
         bit-identically (``2N`` steps = ``N`` + save + resume + ``N``)."""
         table = {f"table_{name}": value for name, value in zip(Table._fields, self._table)}
         cracks = {f"cracks_{name}": value for name, value in zip(CrackLog._fields, self._cracks)}
         np.savez(path, time=self.time, steps=self.steps, rebuilds=self.rebuilds, dt=self.dt, n_bonds=self._n_bonds,
-                 critical_dt=self.critical_dt, radius=self.radius, **{name: getattr(self, name) for name in self._STATE},
-                 **table, **cracks)
+                 critical_dt=self.critical_dt, radius=self.radius, mass=self.mass,
+                 **{name: getattr(self, name) for name in self._STATE}, **table, **cracks)
 
     def resume(self, path) -> "Simulation":
         """Load a state saved by :meth:`save` into this simulation (same discs)."""
         with np.load(path) as data:
             if data["radius"].shape != self.radius.shape or not np.array_equal(data["radius"], self.radius):
                 raise ValueError(f"checkpoint {str(path)!r} holds other discs than this simulation")
+            # The masses (density scaling) are not state but set the dynamics: a
+            # mass-scaled run resumed into an unscaled simulation would go on with the
+            # wrong step for its finest discs.  Checkpoints older than this entry have
+            # none: not checked.
+            if "mass" in data and not np.allclose(data["mass"], self.mass, rtol=1e-12, atol=0.0):
+                raise ValueError(f"checkpoint {str(path)!r} was run with other disc masses than this simulation "
+                                 "(density or density scaling differs)")
             saved_dt = float(data["dt"])
             if saved_dt != self.dt:
                 # A default step that assigned contacts lowered (a stiff joint) is taken
