@@ -1026,7 +1026,7 @@ def fragment_passages(spec: RoughJointSpecimen, zero_stress_aperture: float = ZE
 def aperture_bins(spec: RoughJointSpecimen, mid, start: float, stop: float):
     """The bins of :func:`joint_apertures` over ``[start, stop]`` (m), ``2 face_radius``
     wide: their centres (m) and the bin of each pair's mid-point x ``mid``."""
-    width = 2 * (np.mean(spec.sim.radius) if spec.face_radius is None else spec.face_radius)
+    width = 2 * spec.face_radius
     bins = max(int((stop - start) / width), 2)
     edges = np.linspace(start, stop, bins + 1)
     which = np.clip(np.searchsorted(edges, mid) - 1, 0, bins - 1)
@@ -1144,8 +1144,7 @@ def update_joint_set(spec: RoughJointSpecimen, keep_gap: float | None = None) ->
     ``keep_gap`` (default 0.2 r_min) beyond its own dilation.  Returns ``(added,
     removed)``."""
     sim = spec.sim
-    r_min = spec.material.r_min if spec.face_r_min is None else spec.face_r_min
-    keep_gap = 0.2 * r_min if keep_gap is None else keep_gap
+    keep_gap = 0.2 * spec.face_r_min if keep_gap is None else keep_gap
     tan_psi = float(np.tan(np.radians(spec.joint.get("dilation_angle", 0.0))))
     joints = sim.joints()
     i, j = joints["pairs"].T
@@ -1303,9 +1302,7 @@ class _NormalServo:
             youngs = spec.material.lab.get("E", spec.material.contact_modulus)
             k_block = youngs * spec.length * sim.thickness / spec.height
             self.stiffness += 1.0 / (1.0 / kn_joint + 1.0 / k_block)
-            transit = spec.height / np.sqrt(youngs / spec.material.density) if spec.transit_time is None \
-                else spec.transit_time
-            self.response = max(self.response, interval * sim.dt, 4 * transit)
+            self.response = max(self.response, interval * sim.dt, 4 * spec.transit_time)
         self.integral = 0.0  # m/s
 
     def speed(self):
