@@ -101,7 +101,6 @@ import numpy as np
 from dem.lab.rough_shear import (PAPER3_JRC, direct_shear_test, fragments, joint_apertures,
                                  rough_joint_specimen)
 from dem.materials import GRANITE
-from dem.profiles import rough_profile
 from dem.simulation import set_threads
 from dem.shear_theory import barton_peak_shear
 from fracnet.trace import DEFAULT_RESIDUAL_APERTURE
@@ -117,12 +116,11 @@ def run(params: dict, partial: str | None = None) -> dict:
     from dem.lab.rough_shear import contact_areas, fracture_forces, fracture_permeability
 
     start = time.process_time()
-    profile = None
-    if params.get("profile_dx") is not None:  # a trace sampled finer than Z2's 0.5 mm
-        profile = rough_profile(0.070, PAPER3_JRC, dx=params["profile_dx"], seed=params["seed"])
-    spec = rough_joint_specimen(GRANITE, jrc=PAPER3_JRC, profile=profile, n=params["discs"], fast=params["fast"],
+    # The specimen of shear_run / `python -m dem shear --band B [--profile-dx DX]`; the
+    # test is run here with an observer at every record (closed bins, fragments).
+    spec = rough_joint_specimen(GRANITE, jrc=PAPER3_JRC, n=params["discs"], fast=params["fast"],
                                 seed=params["seed"], band=params["band"], band_r_min=params["band_r_min"],
-                                faces=params.get("faces", "mismatched"))
+                                faces=params.get("faces", "mismatched"), profile_dx=params.get("profile_dx"))
     made = time.process_time()
     closed, open_median, loose = [], [], []
 

@@ -85,6 +85,16 @@ def build_parser():
                     help="mismatched (default): each face with its own roughness below the disc size, so contact "
                          "grows with the normal stress; mated: every pair across the trace touches at zero load")
     sh.add_argument("--seed", type=seed, default=0)
+    sh.add_argument("--band", type=float, default=None, metavar="M",
+                    help="fine discs along the fracture, within M (m) beyond the trace's amplitude, coarse ones "
+                         "elsewhere, graded between and mass-scaled (paper 3's 0.12-0.20 mm with the granite "
+                         "presets; 2e-3 on the 1000-disc specimen: ~7100 discs, a ~2 min packing)")
+    sh.add_argument("--band-r-min", type=float, default=None, metavar="M",
+                    help="with --band: the band discs' smallest radius, m (default the preset's own r_min)")
+    sh.add_argument("--profile-dx", type=float, default=None, metavar="M",
+                    help="sample the synthetic trace of --jrc every M m (default Z2's 0.5e-3; same JRC and Z2). "
+                         "A band's faces are mismatched only on a trace finer than its discs' radius (1e-4): "
+                         "otherwise mated, with a warning")
     sh.add_argument("--slices", type=int, default=None,
                     help="shear N parallel slices of a rough surface of --jrc (each its own plane-strain test) and "
                          "solve the flow through their aperture map (dem.lab.slices); N times the cost")
@@ -115,6 +125,12 @@ def main(argv=None) -> int:
         if args.command == "shear" and args.slices is not None:
             from .lab.slices import slices_command
 
+            given = [flag for flag, value in (("--band", args.band), ("--band-r-min", args.band_r_min),
+                                              ("--profile-dx", args.profile_dx)) if value is not None]
+            if given:
+                raise ValueError(f"{', '.join(given)}: options of one trace's specimen, not of --slices "
+                                 "(a rough surface cut into slices)")
+
             return slices_command(args.slices, args.jrc, args.profile, args.normal_stress, args.displacement,
                                   args.discs, args.joint_friction, args.dilation, args.speed, args.fast, args.seed,
                                   args.records, args.preset, args.faces, coupled=args.coupled)
@@ -125,7 +141,8 @@ def main(argv=None) -> int:
 
             return shear_command(args.jrc, args.profile, args.normal_stress, args.displacement, args.discs,
                                  args.joint_friction, args.dilation, args.speed, args.fast, args.seed,
-                                 args.records, args.preset, args.profile_scale, args.faces)
+                                 args.records, args.preset, args.profile_scale, args.faces, band=args.band,
+                                 band_r_min=args.band_r_min, profile_dx=args.profile_dx)
         if args.command == "injection":
             from .lab.injection import FAST_DISCS, injection_summary, injection_test, save_injection
 

@@ -199,7 +199,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..materials import GRANITE, Material
-from ..profiles import jrc_from_z2, profile_z2, rough_profile, union_length
+from ..profiles import Z2_SPACING, jrc_from_z2, profile_z2, rough_profile, union_length
 from ..simulation import Simulation
 from .specimens import BOND_GAP, RELEASE_STEPS, _packing, bonded_core
 
@@ -475,7 +475,8 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
                          fast: bool = False, seed=0, joint: dict | None = None, hurst: float = 0.8,
                          grip: float | None = None, thickness: float = 1.0,
                          faces: str = "mismatched", release: bool = True, band: float | None = None,
-                         band_r_min: float | None = None, mass_scaling: bool = True) -> RoughJointSpecimen:
+                         band_r_min: float | None = None, mass_scaling: bool = True,
+                         profile_dx: float | None = None) -> RoughJointSpecimen:
     """Two bonded blocks of ``material`` meeting on a rough fracture (see the module).
 
     Parameters
@@ -542,6 +543,14 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
         (about 5) times more.  It changes no static state; the slower waves in the band
         were checked on one case only (the fast banded specimen at 20 MPa over 0.5 mm:
         results move by under 1 % when the speed halves, ``benchmarks/shear_band.py``).
+    profile_dx : float, optional
+        Sampling interval (m) of the synthetic trace (``dx`` of
+        :func:`dem.profiles.rough_profile`; default Z2's 0.5 mm).  Its JRC and Z2 at 0.5 mm
+        stay those asked for; a finer sampling adds roughness at shorter wavelengths (it
+        is another trace of the same seed).  A band's faces need it to be mismatched: a
+        trace has no wavelength below twice its spacing, so on one sampled at 0.5 mm the
+        band's 0.32 mm discs see none below them (mated faces, with a warning); 0.1 mm
+        leaves them some.  Not with ``profile`` (a measured trace has its own sampling).
     """
     if not isinstance(material, Material):
         raise ValueError(f"material must be a dem.materials.Material, got {type(material).__name__}")
@@ -551,12 +560,17 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
         raise ValueError(f"height must be positive (m), got {height!r}")
     if length is not None and not (length > 0 and np.isfinite(length)):
         raise ValueError(f"length must be positive (m), got {length!r}")
+    if band is None and band_r_min is not None:
+        raise ValueError(f"band_r_min ({band_r_min!r} m) is the radius of the band's discs: give band too")
     if profile is None:
         if jrc is None:
             raise ValueError("give jrc (0 to 20) or a profile")
         length = 0.070 if length is None else float(length)
-        px, py = rough_profile(length, jrc, hurst=hurst, seed=seed)  # validates jrc (0-20)
+        dx = Z2_SPACING if profile_dx is None else profile_dx
+        px, py = rough_profile(length, jrc, hurst=hurst, dx=dx, seed=seed)  # validates jrc (0-20) and dx
     else:
+        if profile_dx is not None:
+            raise ValueError("profile_dx samples the synthetic trace of jrc: a measured profile has its own sampling")
         px, py = _check_profile(profile, length)
         length = float(px[-1])
     count = (FAST_DISCS if fast else DEFAULT_DISCS) if n is None else n
@@ -810,7 +824,8 @@ class ShearResult:
     def summary(self) -> dict:
         """The figures of ``python -m dem shear --json`` (``core_permeability_*``: the
         core's ``a_h^3 / (12 D)``, D the specimen's height, beside the fracture's own
-        ``permeability_*``)."""
+        ``permeability_*``; the specimen's ``discs``, ``faces`` as it holds them and
+        :func:`specimen_facts`)."""
         core = self.core_permeability()
         spec = self.specimen
         i = self.peak_index
@@ -829,8 +844,23 @@ class ShearResult:
             n_cracks=int(self.n_tensile[-1] + self.n_shear[-1]), n_tensile=int(self.n_tensile[-1]),
             n_shear=int(self.n_shear[-1]), mass_balance=float(np.max(np.abs(self.balance))),
             steps=self.steps, seconds=self.seconds, faces=spec.faces if spec else None,
-            normal_closure=self.normal_closure,
+            normal_closure=self.normal_closure, **specimen_facts(spec),
         )
+
+
+def specimen_facts(spec: RoughJointSpecimen | None) -> dict:
+    """What a reader of a shear result needs to know of its specimen beside ``discs``
+    and ``faces``: ``band`` (m beyond the trace's amplitude, None without one),
+    ``fine_discs`` (discs finer than the coarse discs' ``r_min``: the band's and its
+    graded layers'), ``face_r_min`` and ``face_radius`` (m: the smallest and mean radius
+    of the discs on the faces, :class:`RoughJointSpecimen`) and ``trace_spacing`` (m,
+    the trace's sampling).  The faces are mismatched only where the trace has roughness
+    below ``2 face_radius``: a spacing of at least ``face_radius`` leaves none (mated)."""
+    if spec is None:
+        return dict(band=None, fine_discs=None, face_r_min=None, face_radius=None, trace_spacing=None)
+    return dict(band=spec.band, fine_discs=int(np.sum(spec.sim.radius < spec.material.r_min * (1 - 1e-9))),
+                face_r_min=spec.face_r_min, face_radius=spec.face_radius,
+                trace_spacing=float(np.min(np.diff(spec.profile[0]))))
 
 
 # ----------------------------------------------------------------- measurements
@@ -1483,11 +1513,13 @@ def coupled_shear_test(specs, normal_stress: float, displacement: float, speed: 
 
 def shear_command(jrc=None, profile=None, normal_stress=None, displacement=None, discs=None, joint_friction=0.6,
                   dilation=0.0, speed=0.2, fast=False, seed=0, records=40, preset="granite",
-                  profile_scale=1.0, faces="mismatched") -> dict:
+                  profile_scale=1.0, faces="mismatched", band=None, band_r_min=None, profile_dx=None) -> dict:
     """What ``python -m dem shear`` runs: a specimen (:func:`rough_joint_specimen`) and
     its direct shear test; returns :meth:`ShearResult.summary` with ``seconds`` the CPU
     time of both.  ``profile`` is a two-column file (:func:`dem.profiles.read_profile`,
-    units of ``profile_scale`` m); without it a synthetic trace of ``jrc`` (default 10)."""
+    units of ``profile_scale`` m); without it a synthetic trace of ``jrc`` (default 10),
+    sampled at ``profile_dx`` (m, default 0.5 mm).  ``band``, ``band_r_min`` (m): fine
+    discs along the fracture (:func:`rough_joint_specimen`)."""
     from ..materials import preset as material_preset
     from ..profiles import read_profile
 
@@ -1496,11 +1528,16 @@ def shear_command(jrc=None, profile=None, normal_stress=None, displacement=None,
         raise ValueError("give --jrc or --profile, not both")
     if discs is not None and fast:
         raise ValueError("--fast sets the disc count: give --fast or --discs, not both")
+    if band_r_min is not None and band is None:
+        raise ValueError("--band-r-min is the radius of the band's discs: give --band too")
+    if profile_dx is not None and profile is not None:
+        raise ValueError("--profile-dx samples the synthetic trace of --jrc: a measured --profile has its own")
     _check_loading(normal_stress, displacement, speed, records)  # before the specimen is built
     trace = read_profile(profile, profile_scale) if profile is not None else None
     joint = dict(friction=joint_friction, dilation_angle=dilation)
     spec = rough_joint_specimen(material_preset(preset), jrc=10.0 if jrc is None else jrc, profile=trace, n=discs,
-                                fast=fast, seed=seed, joint=joint, faces=faces)
+                                fast=fast, seed=seed, joint=joint, faces=faces, band=band, band_r_min=band_r_min,
+                                profile_dx=profile_dx)
     result = direct_shear_test(spec, normal_stress, displacement, speed=speed, records=records)
     summary = result.summary()
     summary["seconds"] = _time.process_time() - start
@@ -1524,12 +1561,15 @@ HISTORIES = ("displacement", "shear_stress", "normal_stress", "dilation", "n_ten
 def shear_run(normal_stress: float, displacement: float, jrc: float = PAPER3_JRC, n: int | None = None,
               fast: bool = False, seed: int = 0, speed: float = 0.2, records: int = 40, joint_friction: float = 0.6,
               dilation: float = 0.0, hurst: float = 0.8, preset: str = "granite", faces: str = "mismatched",
+              band: float | None = None, band_r_min: float | None = None, profile_dx: float | None = None,
               procedure: int = PROCEDURE_VERSION) -> dict:
     """One direct shear test from JSON-like parameters (the run function of
     :func:`shear_sweep`): the specimen (:func:`rough_joint_specimen`, trace and packing
-    from ``seed``), the test (:func:`direct_shear_test`), and the result as a dict:
-    :meth:`ShearResult.summary` and, under ``history``, the records against the
-    displacement (lists, see :data:`HISTORIES`).
+    from ``seed``; ``band``, ``band_r_min`` in m: fine discs along the fracture;
+    ``profile_dx``, m: the trace's sampling), the test (:func:`direct_shear_test`), and
+    the result as a dict: :meth:`ShearResult.summary` (with the specimen's ``discs``,
+    ``faces``, ``band``, ``fine_discs``, ``face_radius``, ``trace_spacing``) and, under
+    ``history``, the records against the displacement (lists, see :data:`HISTORIES`).
 
     Everything random (trace, packing) comes from ``seed``, a parameter, so a run gives
     the same numbers on any worker and in any order.  ``seconds`` in the result is the
@@ -1542,7 +1582,8 @@ def shear_run(normal_stress: float, displacement: float, jrc: float = PAPER3_JRC
     start = _time.process_time()
     _check_loading(normal_stress, displacement, speed, records)  # before the specimen is built
     spec = rough_joint_specimen(material_preset(preset), jrc=jrc, n=n, fast=fast, seed=seed, hurst=hurst,
-                                joint=dict(friction=joint_friction, dilation_angle=dilation), faces=faces)
+                                joint=dict(friction=joint_friction, dilation_angle=dilation), faces=faces,
+                                band=band, band_r_min=band_r_min, profile_dx=profile_dx)
     result = direct_shear_test(spec, normal_stress, displacement, speed=speed, records=records)
     out = result.summary()
     out["history"] = {name: getattr(result, name).tolist() for name in HISTORIES}
@@ -1556,7 +1597,10 @@ def shear_sweep(jobs, record=None, workers: int | None = None, scheduler: str | 
     normal stresses) as one sweep (:func:`fracrock.sweep.sweep`): one after another with
     ``workers=1``, on a local dask cluster of ``workers`` processes, or on the cluster
     at ``scheduler``; resumes from the JSON-lines ``record``.  The procedure version
-    joins every run's parameters.  Returns the :class:`~fracrock.sweep.SweepResult`
+    joins every run's parameters, and so do ``band``, ``band_r_min`` and ``profile_dx``
+    where a job gives them (a banded run and an unbanded one are two runs of the
+    record); given as None they are left out, so a job without a band resumes the runs
+    recorded before these options.  Returns the :class:`~fracrock.sweep.SweepResult`
     (``.results`` in the order of ``jobs``); a failed run raises ``RuntimeError`` naming
     it after the others have finished."""
     from fracrock.sweep import sweep
@@ -1569,6 +1613,10 @@ def shear_sweep(jobs, record=None, workers: int | None = None, scheduler: str | 
             raise ValueError(f"jobs[{k}] must be a dict of shear_run's arguments, got {type(job).__name__}")
         if "normal_stress" not in job or "displacement" not in job:
             raise ValueError(f"jobs[{k}] must give normal_stress (Pa) and displacement (m), got keys {sorted(job)}")
-    params = [dict(job, procedure=PROCEDURE_VERSION) for job in jobs]
+    # The options added after records were made: None (their default) is left out of
+    # the parameters, so the run's key is the one recorded before them.
+    later = ("band", "band_r_min", "profile_dx")
+    params = [dict({k: v for k, v in job.items() if not (k in later and v is None)}, procedure=PROCEDURE_VERSION)
+              for job in jobs]
     return sweep(shear_run, params, record=record, workers=workers, scheduler=scheduler, progress=progress,
                  warm=warm_kernels).raise_failures()

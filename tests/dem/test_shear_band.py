@@ -5,6 +5,7 @@ against coarse ones of about 0.95 mm) so the tests take seconds; the paper-size 
 ``benchmarks/shear_band.py``'s.
 """
 
+import json
 import warnings
 
 import numpy as np
@@ -254,3 +255,104 @@ def test_a_checkpoint_refuses_other_masses(tmp_path):
         old = {name: data[name] for name in data.files if name != "mass"}
     np.savez(tmp_path / "old.npz", **old)
     assert make(GRANITE.density).resume(tmp_path / "old.npz").steps == 10
+
+
+# ------------------------------------------- the band as an option (shear_run, sweep, CLI)
+# Paper 3's box at 150 coarse discs (r_min 1.63 mm) with a band of 0.8 mm discs 0.5 mm
+# beyond the trace's amplitude: 248 discs, a packing of about 3 s and 0.1 mm of shear in
+# about 1 s of CPU (the paper-size band is benchmarks/shear_band.py's).
+BAND_RUN = dict(normal_stress=5e6, displacement=1e-4, jrc=10.0, n=150, seed=2, records=2)
+BAND_OPTION = dict(band=0.5e-3, band_r_min=0.8e-3)
+
+
+def test_shear_run_builds_the_band_it_is_given():
+    from dem.lab.rough_shear import shear_run
+
+    plain = shear_run(**BAND_RUN)
+    banded = shear_run(**BAND_RUN, **BAND_OPTION)
+    # The result says what the specimen is: the band, its fine discs, the faces' discs.
+    assert plain["band"] is None and plain["fine_discs"] == 0
+    assert banded["band"] == BAND_OPTION["band"] and banded["face_r_min"] == BAND_OPTION["band_r_min"]
+    assert banded["discs"] > plain["discs"] + 50  # finer discs fill the band
+    assert 0 < banded["fine_discs"] < banded["discs"]
+    ratio = GRANITE.radius_ratio
+    assert BAND_OPTION["band_r_min"] <= banded["face_radius"] < BAND_OPTION["band_r_min"] * ratio
+    assert plain["face_radius"] > banded["face_radius"] * 1.2  # the coarse faces' discs
+    assert plain["trace_spacing"] == pytest.approx(0.5e-3, rel=1e-9)
+    # The same specimen as rough_joint_specimen's: its finest discs are of band_r_min
+    # (within 1 %: the radii are drawn in [r_min, ratio r_min]), and so are most of the
+    # discs on the trace.  (Not all: with a band this thin beside coarse discs of
+    # 1.6-2.7 mm, discs of the graded layer, 1.14-1.89 mm, reach the trace while packed.)
+    spec = rough_joint_specimen(GRANITE, jrc=10.0, n=150, seed=2, release=False, **BAND_OPTION)
+    r = spec.sim.radius
+    assert len(r) == banded["discs"] and np.sum(r < spec.material.r_min) == banded["fine_discs"]
+    fine = BAND_OPTION["band_r_min"]
+    assert fine * (1 - 1e-9) <= r.min() < 1.01 * fine and spec.material.r_min > 2 * fine
+    faces = r[np.unique(spec.across_pairs)]  # the discs of the joints on the trace
+    assert len(faces) > 20 and np.all(faces >= fine * (1 - 1e-9))
+    assert np.mean(faces <= fine * ratio * (1 + 1e-9)) > 0.5
+
+
+def test_a_sweep_keeps_banded_and_unbanded_runs_apart(tmp_path):
+    """The band joins the run's parameters: a record holding the unbanded run hands it
+    back to a job without a band (band=None too: the key of the runs recorded before
+    the option), and runs the banded job, whose figures are its own."""
+    from dem.lab.rough_shear import shear_sweep
+
+    record = tmp_path / "band.jsonl"
+    first = shear_sweep([BAND_RUN], workers=1, record=record)
+    plain = first.results[0]
+    both = shear_sweep([dict(BAND_RUN, band=None), dict(BAND_RUN, **BAND_OPTION)], workers=1, record=record)
+    assert both.resumed == 1
+    again_plain, banded = both.results
+    assert again_plain == plain
+    assert banded["band"] == BAND_OPTION["band"] and banded["discs"] > plain["discs"]
+    assert "band" not in both.runs[0].params and both.runs[1].params["band"] == BAND_OPTION["band"]
+    # Everything recorded now: in either order, each job gets its own run back.
+    last = shear_sweep([dict(BAND_RUN, **BAND_OPTION), BAND_RUN], workers=1, record=record)
+    assert last.resumed == 2 and last.results == [banded, plain]
+
+
+def test_command_line_band(capsys):
+    from dem.cli import main
+
+    args = ["shear", "--jrc", "10", "--discs", "150", "--seed", "2", "--normal-stress", "5e6",
+            "--displacement", "1e-4", "--records", "2", "--band", "0.5e-3", "--band-r-min", "0.8e-3", "--json"]
+    assert main(args) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["band"] == 0.5e-3 and out["face_r_min"] == 0.8e-3 and out["discs"] > 200
+    assert out["faces"] == "mismatched"  # 2.4 mm face discs above a 0.5 mm trace
+    # A trace sampled every 1.5 mm (--profile-dx) has no roughness below the band's
+    # discs (about 2.3 mm across): the specimen says its faces are mated, and warns.
+    with pytest.warns(UserWarning, match="faces are mated"):
+        assert main(args + ["--profile-dx", "1.5e-3"]) == 0
+    coarse = json.loads(capsys.readouterr().out)
+    assert coarse["faces"] == "mated"
+    assert coarse["trace_spacing"] == pytest.approx(0.070 / 47, rel=1e-9)  # 1.5 mm fitted to 70 mm
+    assert coarse["jrc"] == pytest.approx(10.0, abs=0.05)  # the JRC asked for, whatever the spacing
+
+
+def test_command_line_band_bad_input(tmp_path, capsys):
+    from dem.cli import main
+
+    base = ["shear", "--jrc", "10", "--discs", "150", "--normal-stress", "5e6", "--displacement", "1e-4"]
+    trace = tmp_path / "trace.txt"
+    trace.write_text("0 0\n0.035 1e-4\n0.07 0\n")
+    bad = [["--band", "0"], ["--band", "-1e-3"], ["--band", "nan"],
+           ["--band", "3e-3"],  # into the grips (8 mm thick)
+           ["--band", "15e-3"],  # wider than the blocks
+           ["--band", "0.5e-3", "--band-r-min", "2e-3"],  # coarser than the coarse discs (1.63 mm)
+           ["--band", "0.5e-3", "--band-r-min", "0"],
+           ["--band-r-min", "0.8e-3"],  # no band
+           ["--profile-dx", "0"], ["--profile-dx", "-1e-4"],
+           ["--band", "0.5e-3", "--slices", "2"], ["--profile-dx", "1e-4", "--slices", "2"],
+           ["--band", "0.5e-3", "--slices", "2", "--coupled"]]
+    for extra in bad:
+        assert main(base + extra) == 2, extra
+    assert main(["shear", "--profile", str(trace), "--profile-dx", "1e-4", "--normal-stress", "5e6",
+                 "--displacement", "1e-4"]) == 2
+    err = capsys.readouterr().err.splitlines()
+    assert len(err) == len(bad) + 1 and all(line.startswith("dem shear: error:") for line in err), err
+    for line, word in zip(err, ["band", "band", "band", "grips", "beyond the height", "band_r_min", "band_r_min", "--band too",
+                                "dx", "dx", "--slices", "--slices", "--slices", "--profile-dx"]):
+        assert word in line, line
