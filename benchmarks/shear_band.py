@@ -20,6 +20,11 @@ by default Z2's 0.5 mm) on
 * and, unless ``--no-coarse``, the coarse specimen of the same seed (no band);
   ``--no-band`` runs it alone.
 
+The specimens are those of ``shear_run(..., band=B, band_r_min=R, profile_dx=DX)`` and
+``python -m dem shear --jrc 14.62 --band B [--band-r-min R] [--profile-dx DX]``
+(:func:`dem.lab.rough_shear.rough_joint_specimen` builds the band and samples the
+trace); this script adds its observations at every record (closed bins, fragments).
+
 The faces: a trace sampled at 0.5 mm has no wavelength below 1 mm, and the band's
 sub-grid cutoff is its discs' diameter, 0.32 mm, so the band's faces come out mated
 whatever ``--faces`` asks (the specimen warns and says ``faces == "mated"``; the coarse

@@ -88,9 +88,11 @@ def build_parser():
     sh.add_argument("--band", type=float, default=None, metavar="M",
                     help="fine discs along the fracture, within M (m) beyond the trace's amplitude, coarse ones "
                          "elsewhere, graded between and mass-scaled (paper 3's 0.12-0.20 mm with the granite "
-                         "presets; 2e-3 on the 1000-disc specimen: ~7100 discs, a ~2 min packing)")
+                         "presets; 2e-3 at JRC 14.62 on the 1000-disc specimen: 7145 discs, a packing of about "
+                         "140 s CPU)")
     sh.add_argument("--band-r-min", type=float, default=None, metavar="M",
-                    help="with --band: the band discs' smallest radius, m (default the preset's own r_min)")
+                    help="with --band: the band discs' smallest radius, m (default the preset's own, unscaled r_min: "
+                         "0.12e-3 for granite)")
     sh.add_argument("--profile-dx", type=float, default=None, metavar="M",
                     help="sample the synthetic trace of --jrc every M m (default Z2's 0.5e-3; same JRC and Z2). "
                          "A band's faces are mismatched only on a trace finer than its discs' radius (1e-4): "

@@ -134,12 +134,14 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   3 um), and k still rises 2.6 / 2.4 times (1.6 / 1.7 on 943); 9642 discs at 20 MPa (0.9
   mm, 96 % of the bins closed at first) rise 1.6 times with the block sinking 33 um.
 
-  Paper-size discs along the fracture only (``rough_joint_specimen(..., band=B)``,
-  ``benchmarks/shear_band.py``): discs of 0.12-0.20 mm (paper 3: 0.11-0.18 mm) within
-  ``B`` beyond the trace's amplitude, the coarse discs elsewhere, layers graded in size
-  between them (:func:`dem.genesis.graded_layers`), one packing bonded throughout, and
-  density scaling (:func:`dem.genesis.mass_scaled_density`: every fine disc as heavy as
-  a coarse ``r_min`` disc) so that the critical step stays the coarse specimen's.  With
+  Paper-size discs along the fracture only (``rough_joint_specimen(..., band=B)``, as a
+  run option ``shear_run(..., band=B, band_r_min=R, profile_dx=DX)`` and ``python -m dem
+  shear --band B [--band-r-min R] [--profile-dx DX]``; ``benchmarks/shear_band.py``):
+  discs of 0.12-0.20 mm (paper 3: 0.11-0.18 mm) within ``B`` beyond the trace's
+  amplitude, the coarse discs elsewhere, layers graded in size between them
+  (:func:`dem.genesis.graded_layers`), one packing bonded throughout, and density
+  scaling (:func:`dem.genesis.mass_scaled_density`: every fine disc as heavy as a coarse
+  ``r_min`` disc) so that the critical step stays the coarse specimen's.  With
   ``B`` = 2 mm on the 930-disc specimen: 7145 discs, 6600 of them finer than the coarse
   discs' ``r_min`` (the band's and the graded layers'), 281 joints on the trace (49 on
   930), the step 3.359e-8 s as on 930 discs.  The faces' roughness below the discs

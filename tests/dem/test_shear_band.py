@@ -353,6 +353,7 @@ def test_command_line_band_bad_input(tmp_path, capsys):
                  "--displacement", "1e-4"]) == 2
     err = capsys.readouterr().err.splitlines()
     assert len(err) == len(bad) + 1 and all(line.startswith("dem shear: error:") for line in err), err
-    for line, word in zip(err, ["band", "band", "band", "grips", "beyond the height", "band_r_min", "band_r_min", "--band too",
-                                "dx", "dx", "--slices", "--slices", "--slices", "--profile-dx"]):
+    words = ["band", "band", "band", "grips", "beyond the height", "band_r_min", "band_r_min", "--band too",
+             "dx", "dx", "--slices", "--slices", "--slices", "--profile-dx"]
+    for line, word in zip(err, words):
         assert word in line, line
