@@ -856,8 +856,9 @@ def specimen_facts(spec: RoughJointSpecimen | None) -> dict:
     ``fine_discs`` (discs finer than the coarse discs' ``r_min``: the band's and its
     graded layers'), ``face_r_min`` and ``face_radius`` (m: the smallest and mean radius
     of the discs on the faces, :class:`RoughJointSpecimen`) and ``trace_spacing`` (m,
-    the trace's sampling).  The faces are mismatched only where the trace has roughness
-    below ``2 face_radius``: a spacing of at least ``face_radius`` leaves none (mated)."""
+    the smallest spacing of the trace's points).  The faces are mismatched only where the
+    trace has roughness below ``2 face_radius``: a spacing of at least ``face_radius``
+    leaves none (mated)."""
     if spec is None:
         return dict(band=None, fine_discs=None, face_r_min=None, face_radius=None, trace_spacing=None)
     return dict(band=spec.band, fine_discs=int(np.sum(spec.sim.radius < spec.material.r_min * (1 - 1e-9))),
