@@ -32,6 +32,9 @@ The runs (paper 2's base case, s1 9.36, P0 4 MPa, 8.676 m^3/h, at the paper's ra
 * ``F0 x0.1``, ``F0 x0.01``: the pipes of intact, compressed bonds closed harder (the
   force that halves the aperture F0 1e6 and 1e5 N instead of 1e7: ``a = a0 F0 / (F +
   F0)``), the intact rock 10^2-10^4 times less permeable;
+* ``open x0.02`` (and with ``rate x3``): a broken bond's pipe opens by a fiftieth of its
+  discs' gap (``PipeAperture.opening_factor`` 0.02, ``a_max`` 0.4 mm): does fluid that
+  enters a fresh crack more slowly raise the slope?
 * ``rate x3``, ``rate x10``: faster pressurisation (the injection time shortened by the
   same factor, the same volume);
 * ``well 6``, ``dry, well 6``: a hole of 6 mean radii instead of 2, with and without
@@ -132,6 +135,22 @@ behind its tip (propagation-controlled breakdown), which a coupling where the fl
 enters a bond's pipe the flow step after it breaks does not produce.  Paper 2's digest
 gives no pipe law beyond "the aperture grows with the normal opening and is larger once
 the bond is broken" and no time scale, so no default was mis-read and none is changed.
+
+A slower way into a fresh crack (Dec 2026, ``--only base "open x0.02" "open x0.02, rate
+x3" --time 60``, 2127 discs, seed 0, 8-23 CPU s a run, load 1-3): a broken bond's pipe
+opening by a fiftieth of its discs' gap (``PipeAperture.opening_factor`` 0.02, a_max 0.4
+mm, the pores merging at a 19 mm gap instead of 2 mm)::
+
+    variant              s2 5.2   7.2    9.2 MPa   dPb/ds2  Pp slope
+    base                 7.67    11.89  15.92       +2.06    +1.63
+    open x0.02           11.53   14.81  17.85       +1.58    +1.64
+    open x0.02, rate x3  12.97   16.52  19.86       +1.72    +1.55
+
+It raises Pb by 2-4 MPa, most at low s2, so the slope *falls* (2.06 -> 1.58), and Pb
+now depends on the rate (+11-13 % at 3x, against the 5 % the time scaling must keep).
+The fluid that is slow to follow the first crack lets the well overshoot the first
+bond's pressure by about the same amount at every s2; it does not make the far field's
+s2 close the crack the way the dry cracks' +4.61 does.  Not a way to Eq. 10's c.
 """
 
 from __future__ import annotations
@@ -161,6 +180,13 @@ VARIANTS = {
     "rate x3": ("pressurisation x 3", {}, 3.0),
     "rate x10": ("pressurisation x 10", {}, 10.0),
     "well 6": ("a hole of 6 mean radii (default 2)", dict(well_radius=6.0), 1.0),
+    # A fresh crack's hydraulic opening a fiftieth of its mechanical one: a0 + 0.02 gap,
+    # capped at 0.4 mm, which it reaches at a gap of 19 mm, where the two pores merge
+    # (the default merges them at 2 mm).
+    "open x0.02": ("crack opening x 0.02 hydraulic (PipeAperture.opening_factor)",
+                   dict(pipes=replace(COAL_PIPES, opening_factor=0.02, a_max=4e-4, source="beta 0.02")), 1.0),
+    "open x0.02, rate x3": ("the same, pressurisation x 3",
+                            dict(pipes=replace(COAL_PIPES, opening_factor=0.02, a_max=4e-4, source="beta 0.02")), 3.0),
     # Time scale 33: a flow step of 0.13 s of field time, where Pb has converged in the
     # time scale and the flow step (injection_breakdown.py's time-scale rows).
     "S 33": ("time scale 33 (flow step 0.13 s)", dict(time_scale=33.0), 1.0),

@@ -75,6 +75,17 @@ class PipeAperture:
     pipe while ``a0 + gap < a_max`` (:attr:`reach`); beyond, the pipe would no longer
     throttle: the contact is gone and the two domains merge.
 
+    ``opening_factor`` (``beta``, 0 < beta <= 1, default 1) is the hydraulic opening per
+    unit of mechanical opening of a parted pair: ``a = a0 + beta gap`` wherever the law
+    above says ``a0 + gap``, and the reach becomes ``(a_max - a0) / beta``.  A rough
+    crack's hydraulic aperture is a fraction of its mechanical one (Barton, Bandis and
+    Bakhtar 1985, "Strength, deformation and conductivity coupling of rock joints",
+    IJRMMS 22), and a fresh crack in a disc model is a straight slot.  Measured on paper
+    2's base model (``benchmarks/injection_regime.py``, variants ``open x0.02``): beta
+    0.02 raises the breakdown pressure 2-4 MPa, most at low s2, so its slope on s2
+    (Eq. 10's c) falls (2.06 -> 1.58 per MPa), and makes it depend on the rate (+11-13 %
+    at 3x), so the default stays 1.
+
     Why the choice matters: the stretch of an intact bond at a given stress grows with
     the disc size.  A tensile normal stress ``sigma`` on a bond opens it by
     ``sigma (r_i + r_j) / E_b`` (its springs' stiffness per area is ``E_b / (r_i + r_j)``,
@@ -120,12 +131,16 @@ class PipeAperture:
     a_max: float
     source: str = ""
     bonded_tension: str = "closed"
+    opening_factor: float = 1.0  # beta: hydraulic opening per mechanical opening, (0, 1]
 
     def __post_init__(self) -> None:
         for name in ("a0", "half_force", "a_max"):
             value = getattr(self, name)
             if not (value > 0 and np.isfinite(value)):
                 raise ValueError(f"PipeAperture.{name} must be positive and finite, got {value!r}")
+        if not 0 < self.opening_factor <= 1:
+            raise ValueError(f"PipeAperture.opening_factor must lie in (0, 1] (hydraulic opening per mechanical "
+                             f"opening), got {float(self.opening_factor)}")
         if not self.a_max > self.a0:
             raise ValueError(f"PipeAperture.a_max ({self.a_max!r} m) must exceed a0 ({self.a0!r} m)")
         if self.bonded_tension not in BONDED_TENSION:
@@ -134,8 +149,9 @@ class PipeAperture:
 
     @property
     def reach(self) -> float:
-        """Gap (m) up to which two discs apart are still a pipe: ``a_max - a0``."""
-        return self.a_max - self.a0
+        """Gap (m) up to which two discs apart are still a pipe: the gap at which
+        ``a0 + opening_factor gap`` reaches ``a_max``."""
+        return (self.a_max - self.a0) / self.opening_factor
 
     def aperture(self, normal_force, gap, bonded=False) -> np.ndarray:
         """Aperture (m) for compressive ``normal_force`` (N, compression positive),
@@ -147,7 +163,8 @@ class PipeAperture:
             # An intact bond holds its discs' faces shut: no opening counts until it breaks.
             gap = np.where(np.asarray(bonded, dtype=bool), 0.0, gap)
         squeezed = self.a0 * self.half_force / (np.maximum(normal_force, 0.0) + self.half_force)
-        return np.minimum(np.where(normal_force > 0, squeezed, self.a0 + gap), self.a_max)
+        opened = self.a0 + self.opening_factor * gap
+        return np.minimum(np.where(normal_force > 0, squeezed, opened), self.a_max)
 
 
 def contact_graph(sim, aperture: PipeAperture, triangles=None, previous_pairs=None, break_gap=None):

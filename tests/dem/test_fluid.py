@@ -230,6 +230,18 @@ def test_pipe_aperture_law():
     assert np.all(np.diff(law.aperture(forces, 0.0)) < 0)
 
 
+def test_pipe_aperture_opening_factor():
+    """``opening_factor`` beta: a parted pair opens a0 + beta gap, capped at a_max, and
+    stays a pipe up to the gap where that reaches a_max; compressed pipes and intact
+    bonds under "closed" do not see it."""
+    law = PipeAperture(a0=2e-5, half_force=1e3, a_max=1e-4, opening_factor=0.1)
+    np.testing.assert_allclose(law.aperture([-5.0, 0.0, 0.0], [1e-4, 5e-4, 1e-2]), [3e-5, 7e-5, 1e-4])
+    np.testing.assert_allclose(law.aperture([1e3, -5.0], [0.0, 1e-4], [False, True]), [1e-5, 2e-5])
+    assert law.reach == pytest.approx(8e-4)
+    assert law.aperture(0.0, law.reach) == pytest.approx(law.a_max)
+    assert PipeAperture(a0=2e-5, half_force=1e3, a_max=1e-4).reach == pytest.approx(8e-5)
+
+
 def test_pipe_aperture_law_of_an_intact_bond_in_tension():
     """``bonded_tension``: an intact bond in tension keeps a0 under "closed" and opens
     a0 + gap under "stretch"; compressed, both follow a0 F0 / (F + F0); a broken bond
@@ -332,6 +344,9 @@ def test_ledger_closes_with_intact_bonds_stretched_open():
     (dict(a0=1e-5, half_force=1.0, a_max=5e-6), r"a_max .* must exceed a0"),
     (dict(a0=np.nan, half_force=1.0, a_max=1e-3), "a0 must be positive and finite"),
     (dict(a0=1e-5, half_force=1.0, a_max=1e-3, bonded_tension="open"), r"bonded_tension must be one of .*'open'"),
+    (dict(a0=1e-5, half_force=1.0, a_max=1e-3, opening_factor=0.0), r"opening_factor must lie in \(0, 1\]"),
+    (dict(a0=1e-5, half_force=1.0, a_max=1e-3, opening_factor=1.5), r"opening_factor must lie in \(0, 1\].*got 1.5$"),
+    (dict(a0=1e-5, half_force=1.0, a_max=1e-3, opening_factor=np.nan), r"opening_factor must lie in \(0, 1\]"),
 ])
 def test_pipe_aperture_bad_input(kwargs, match):
     with pytest.raises(ValueError, match=match):
