@@ -72,6 +72,8 @@ from numba import njit, types
 from numba.extending import get_cython_function_address, intrinsic
 from threadpoolctl import threadpool_limits
 
+from .numba_start import call
+
 __all__ = ["MultifrontalCholesky", "NotPositiveDefiniteError"]
 
 
@@ -706,8 +708,8 @@ class MultifrontalCholesky:
         relax_cols = np.array([c for c, _ in RELAX], dtype=np.int64)
         relax_zeros = np.array([z for _, z in RELAX], dtype=np.float64)
         with one_blas_thread():
-            perm, first, sparent, rptr, rows, lptr, Lx, bad = _cholesky(
-                n, indptr, indices, data, perm, relax_cols, relax_zeros, RELAX_ANY, BLAS_MIN_WORK,
+            perm, first, sparent, rptr, rows, lptr, Lx, bad = call(
+                _cholesky, n, indptr, indices, data, perm, relax_cols, relax_zeros, RELAX_ANY, BLAS_MIN_WORK,
                 PIVOT_TOLERANCE, _routines())
         self.perm = perm
         self.n = n
@@ -747,7 +749,7 @@ class MultifrontalCholesky:
         if b.shape != (self.n,):
             raise ValueError(f"b must have shape ({self.n},), got {b.shape}")
         x = b[self.perm]
-        _solve(x, self._first, self._rptr, self._rows, self._lptr, self._Lx)
+        call(_solve, x, self._first, self._rptr, self._rows, self._lptr, self._Lx)
         out = np.empty(self.n)
         out[self.perm] = x
         return out

@@ -305,13 +305,14 @@ def _dissect(xy, edges, tree: bool, compiled: bool = False):
         depth = 2 * BITS - lead
         cuts = min(depth, int(np.ceil(np.log2(max(n / LEAF_NODES, 1.0)))))
         if cuts - 1 <= MAX_COUNTED_LEVEL:
+            from .numba_start import call
             from .ordering_kernels import dissection_keys
 
             empty = (0.0, 1.0, np.zeros(0), np.zeros(0))
             maps = [_equaliser(columns[k]) or empty for k in (long_axis, 1 - long_axis)]
-            key = dissection_keys(columns[long_axis], maps[0], columns[1 - long_axis], maps[1], lead, BITS,
-                                  TABLE, _SPREAD_TABLE, _SPREAD_BITS, edges[:, 0].copy(), edges[:, 1].copy(),
-                                  cuts, depth)
+            key = call(dissection_keys, columns[long_axis], maps[0], columns[1 - long_axis], maps[1], lead,
+                       BITS, TABLE, _SPREAD_TABLE, _SPREAD_BITS, edges[:, 0].copy(), edges[:, 1].copy(),
+                       cuts, depth)
             # numpy's sort of the same keys: the same permutation, ties included.
             return np.argsort(key).astype(np.int64)
 

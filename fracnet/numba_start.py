@@ -1,0 +1,62 @@
+"""Calling numba's cached compiled code without paying for its compiler's start.
+
+The direct solver's compiled kernels (:func:`fracnet.ordering_kernels.dissection_keys`,
+:func:`fracnet.multifrontal._cholesky` and :func:`fracnet.multifrontal._solve`) are
+compiled once and cached on disk (``cache=True``).  Yet the first call of a cached
+dispatcher in a process still costs about 0.5 CPU s, whatever the function: before it
+reads the cache, numba "refreshes" its target context, i.e. imports some 40 modules of
+typing and lowering rules and installs their registries (``numba.core.base.BaseContext
+.refresh``).  Those rules are what the *compiler* needs; machine code read from the
+cache needs only numba's runtime (the allocator of its arrays, ``rtsys.initialize``).
+
+:func:`call` therefore loads a dispatcher's cached machine code itself the first time
+(the same steps as ``Dispatcher.compile`` on a cache hit, minus the refresh) and then
+calls the dispatcher as usual.  Where anything is missing (no cache entry, a stale one,
+a numba whose internals differ, ``NUMBA_DISABLE_JIT``) it does nothing and the
+dispatcher's own path runs: the full start, and a compilation on a miss.  So the result
+is the same machine code either way; only the start differs.
+
+Measured (fresh processes, one thread, CPU s, load 1-3): the first call of
+``_cholesky`` on a 4 x 4 matrix 0.69 through the dispatcher, 0.20 through :func:`call`.
+"""
+
+from __future__ import annotations
+
+__all__ = ["call"]
+
+#: The dispatchers whose cache this module has tried to load (once each).
+_tried: set = set()
+
+
+def _load_cached(dispatcher, args) -> bool:
+    """Put ``dispatcher``'s cached compilation for the types of ``args`` in place without
+    refreshing numba's target context; whether it did.  It uses numba's private
+    interfaces (written against numba 0.68): any failure leaves the dispatcher as it
+    was, to its own path."""
+    try:
+        from numba.core.compiler_lock import global_compiler_lock
+        from numba.core.runtime import rtsys
+
+        with global_compiler_lock:
+            signature = tuple(dispatcher.typeof_pyval(a) for a in args)
+            if signature in dispatcher.overloads:
+                return True
+            context = dispatcher.targetctx
+            rtsys.initialize(context)  # the runtime: what compiled code allocates with
+            result = dispatcher._cache._load_overload(signature, context)
+            if result is None or result.objectmode:
+                return False
+            context.insert_user_function(result.entry_point, result.fndesc, [result.library])
+            dispatcher.add_overload(result)
+            return True
+    except Exception:  # numba's internals not as expected: its own path instead
+        return False
+
+
+def call(dispatcher, *args):
+    """``dispatcher(*args)``, its cached compilation loaded by :func:`_load_cached` the
+    first time (``dispatcher``: a ``numba.njit(cache=True)`` function)."""
+    if dispatcher not in _tried:
+        _tried.add(dispatcher)
+        _load_cached(dispatcher, args)
+    return dispatcher(*args)
