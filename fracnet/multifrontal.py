@@ -577,8 +577,20 @@ def _factorise(n, indptr, indices, data, first, rptr, rows, head, following,
 
 @njit(cache=True)
 def _solve(x, first, rptr, rows, lptr, Lx):
-    """``x := L^-T L^-1 x`` in place (the permuted order), supernode by supernode."""
+    """``x := L^-T L^-1 x`` in place (the permuted order), supernode by supernode.
+
+    The entries of ``x`` at a supernode's rows below its columns are reached through
+    ``rows`` once per supernode, not once per column: forward, the columns' updates
+    are summed into a dense scratch vector and subtracted from ``x`` at the end;
+    backward, those entries are gathered into it first.  Why: the inner loops then
+    run over contiguous memory (the factor's column and the scratch), which the
+    compiler vectorises; with an indexed access per entry, the dense DFN's back-solve
+    (2.0e7 entries of ``L``) took 0.10-0.12 CPU s warm (load 2)."""
     ns = first.shape[0] - 1
+    biggest = 1
+    for s in range(ns):
+        biggest = max(biggest, rptr[s + 1] - rptr[s])
+    below = np.empty(biggest)
     for s in range(ns):  # forward, L y = x
         f = first[s]
         k = first[s + 1] - f
@@ -586,6 +598,8 @@ def _solve(x, first, rptr, rows, lptr, Lx):
         m = k + r
         base = lptr[s]
         off = rptr[s]
+        for t in range(r):
+            below[t] = 0.0
         for j in range(k):
             cj = base + j * m
             xj = x[f + j] / Lx[cj + j]
@@ -593,7 +607,9 @@ def _solve(x, first, rptr, rows, lptr, Lx):
             for i in range(j + 1, k):
                 x[f + i] -= Lx[cj + i] * xj
             for t in range(r):
-                x[rows[off + t]] -= Lx[cj + k + t] * xj
+                below[t] += Lx[cj + k + t] * xj
+        for t in range(r):
+            x[rows[off + t]] -= below[t]
     for s in range(ns - 1, -1, -1):  # backward, L^T z = y
         f = first[s]
         k = first[s + 1] - f
@@ -601,13 +617,15 @@ def _solve(x, first, rptr, rows, lptr, Lx):
         m = k + r
         base = lptr[s]
         off = rptr[s]
+        for t in range(r):
+            below[t] = x[rows[off + t]]
         for j in range(k - 1, -1, -1):
             cj = base + j * m
             total = x[f + j]
             for i in range(j + 1, k):
                 total -= Lx[cj + i] * x[f + i]
             for t in range(r):
-                total -= Lx[cj + k + t] * x[rows[off + t]]
+                total -= Lx[cj + k + t] * below[t]
             x[f + j] = total / Lx[cj + j]
 
 
