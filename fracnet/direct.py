@@ -139,13 +139,19 @@ multifrontal  1.15 + 0.10 (1.88 the first  geometric ordering 0.22 of it (in num
                                            largest front 762
 ============  ===========================  =============================================
 
-The first call in a process costs more: importing numba 0.27-0.29 s and setting up its
-registries at the first call of the cached code 0.43-0.44 s (a fixed cost of numba's,
-whatever is called; then about 8 ms per compiled function loaded from the cache, which
-is why the factorisation is one compiled call, ``fracnet.multifrontal._cholesky``:
-first factorisation and solve of a 4 x 4 matrix in a fresh process 0.72-0.73 CPU s in
-all, against 0.76-0.80 with one call per step, 3 interleaved pairs at load 6; the
-compiled ordering's first call adds 0.02); with numba's cache empty
+The first call in a process costs more: importing numba 0.27-0.32 s, and through
+numba's dispatcher, setting up its compiler's registries at the first call of the
+cached code 0.43-0.44 s (a fixed cost of numba's, whatever is called; then about 8 ms
+per compiled function loaded from the cache, which is why the factorisation is one
+compiled call, ``fracnet.multifrontal._cholesky``: first factorisation and solve of a
+4 x 4 matrix in a fresh process 0.72-0.73 CPU s in all, against 0.76-0.80 with one call
+per step, 3 interleaved pairs at load 6; the compiled ordering's first call adds 0.02).
+The three kernels are now called through :func:`fracnet.numba_start.call`, which loads
+their cached machine code without those registries (numba's runtime only): the first
+factorisation and solve of a 30 x 30 grid with coordinates, numba's import included,
+0.82-0.89 CPU s in a fresh process before, 0.51-0.63 after (4 interleaved pairs, load
+3.6); in the dense DFN's CLI solve, numba's import 0.31, the three loads 0.13
+(ordering: it also starts numba's runtime), 0.03 and 0.006.  With numba's cache empty
 (a fresh install, once) the compilation takes 20-21 s, and the first factorisation
 given coordinates compiles the ordering, :mod:`fracnet.ordering_kernels`, 6.5-10 s more
 (measured again at load 3.3, two runs each, CPU s of a fresh process's first
@@ -180,7 +186,10 @@ reproduced on one tree by ``benchmarks/fracnet_before_after.py TREE TREE FILES
 of ``fracnet.solve``, load 6.7): two sets 2.37-2.41 -> 2.28-2.31 (median ratio 0.96),
 power law 2.21-2.42 -> 2.16-2.19 (0.97), lognormal 1.25-1.46 -> 1.55-1.56 (1.21), sparse
 1.57-1.67 -> 1.89-1.95 (1.19): a gain of 3-4 % on two families, a loss of 20 % on the
-other two, so "auto" keeps qdldl there.  On the Voronoi 1e6-block system (1.9e6
+other two, so "auto" keeps qdldl there.  Measured again with numba's quicker start
+(:mod:`fracnet.numba_start`; same command, load 1.7-2.1): two sets 1.66-1.71 ->
+1.72-1.81 (1.06), power law 1.58-1.77 -> 1.66-1.73 (1.02), lognormal 0.90-1.00 ->
+1.19-1.25 (1.27), sparse 1.15-1.19 -> 1.46-1.52 (1.28): qdldl still stays.  On the Voronoi 1e6-block system (1.9e6
 unknowns) ``--solver direct`` with it takes 8.5-8.8 s wall (9.0 CPU s for the whole
 process, 1.63 GB) against AMG's 7.5-11.4 (8.0, 0.91 GB), load 3.4: AMG stays there.
 """
@@ -366,6 +375,17 @@ SUPERLU_GEOMETRIC_MIN_UNKNOWNS = 150_000
 #: 3.5-4): lattice with lognormal apertures (s = 1) 400 x 400 (1.6e5 unknowns)
 #: 1.37-1.41 -> 1.36-1.50 (a tie, median ratio 1.05), 550 x 550 (3.0e5) 2.72-2.79 ->
 #: 1.98-2.00 (0.72); dense 1e6-edge DFN (4.9e5) 3.30-3.86 -> 2.56-2.88 (0.78).
+#: Measured again once numba's start cost less (:mod:`fracnet.numba_start`: 0.45 CPU s
+#: instead of 0.85), the multifrontal backend from 5e4 unknowns on (``fracnet_before_after.py
+#: TREE TREE FILES --no-cholmod --repeats 3 --after-multifrontal-from 50000``, 3
+#: interleaved pairs, load 1.8-2.1, CPU s of ``fracnet.solve``, median ratio): lattice,
+#: lognormal apertures (s = 1), 250 x 250 (6.2e4 unknowns) 0.48-0.66 -> 0.65 (1.17), 330
+#: x 330 (1.1e5) 1.11-1.38 -> 0.79-0.83 (0.72), 400 x 400 (1.6e5) 1.17-1.21 -> 0.96-0.99
+#: (0.81); dense DFN, 48 crossings per trace, 1.3e5 nodes 0.65-0.87 -> 0.77-0.78 (0.97);
+#: Voronoi joints, 6e4 blocks (1.2e5 nodes) 0.63-0.73 -> 0.78 (1.17), 9e4 blocks (1.7e5)
+#: 0.83-0.85 -> 0.90-0.92 (1.07).  A gain on lattices from 1e5 unknowns, a tie on the
+#: dense DFN, a loss on Voronoi joints (3 neighbours per node, not 4): no one lower
+#: threshold holds across the regular graphs, so it stays.
 MULTIFRONTAL_MIN_UNKNOWNS = 200_000
 
 

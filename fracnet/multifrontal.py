@@ -2,9 +2,11 @@
 
 A module of its own so that numba is loaded only by the solves that use it
 (:mod:`fracnet.direct`, backend ``"multifrontal"``): a process pays about 0.3 CPU s to
-import it and 0.4 s at the first call of its cached code (numba's compiler registries,
-then ~8 ms per compiled function loaded: the factorisation is one compiled call,
-:func:`_cholesky`, the back-solve another), once; the compilation itself (20-37 CPU s,
+import it, and at the first call of its cached code 0.03-0.13 s per compiled function
+loaded (the factorisation is one compiled call, :func:`_cholesky`, the back-solve
+another), where numba's own dispatcher would first load its compiler's registries, 0.4 s
+more: the calls go through :func:`fracnet.numba_start.call`, which loads the cached
+code without them; the compilation itself (20-37 CPU s,
 by the load; where the backend is given coordinates, 6.5-10 s more for the compiled
 ordering of :mod:`fracnet.ordering_kernels`: see :mod:`fracnet.direct`) is cached
 (``cache=True``) in ``__pycache__`` beside this file, where that is not writable in
@@ -221,20 +223,58 @@ def _postorder(parent):
 
 @njit(cache=True)
 def _column_counts(n, indptr, indices, parent):
-    """Entries of each column of ``L`` below the diagonal, from the row subtrees:
-    row ``i`` of ``L`` has an entry in every column on the tree paths from the columns
-    ``j < i`` of row ``i`` of the matrix up to ``i``."""
-    count = np.zeros(n, np.int64)
-    mark = np.full(n, -1, np.int64)
-    for i in range(n):
-        mark[i] = i
-        for p in range(indptr[i], indptr[i + 1]):
-            j = indices[p]
-            while j < i and mark[j] != i:
-                mark[j] = i
-                count[j] += 1
-                j = parent[j]
-    return count
+    """Entries of each column of ``L`` below the diagonal, for a matrix numbered in a
+    post-order of its elimination tree ``parent`` (both triangles stored), in
+    ``O(nnz(A))`` time and nearly linear: Gilbert, Ng and Peyton, *An efficient
+    algorithm to compute row and column counts for sparse Cholesky factorization*,
+    SIAM J. Matrix Anal. Appl. 1994, as ``cs_counts`` of Davis 2006.
+
+    Column ``j``'s count is the number of rows ``i > j`` whose row subtree contains
+    ``j``.  Each entry ``a_ij`` (``i > j``) where ``j`` is a *leaf* of row ``i``'s
+    subtree adds one at ``j``, and one less at the least common ancestor of ``j`` and
+    the previous leaf of that row (found by path-compressed ``ancestor`` links); the
+    counts are those differences summed over each subtree.  Why not the row-subtree
+    walk (``O(nnz(L))``, which this replaced): on the dense 1e6-edge DFN's system it
+    visited the 2e7 entries of ``L`` in 0.07 CPU s of the factorisation's 0.25 s of
+    symbolic work."""
+    first = np.full(n, -1, np.int64)  # first[j]: the smallest node of j's subtree
+    delta = np.zeros(n, np.int64)
+    for k in range(n):  # the post-order is the identity: node k is the k-th
+        delta[k] = 1 if first[k] == -1 else 0  # a leaf of the tree
+        j = k
+        while j != -1 and first[j] == -1:
+            first[j] = k
+            j = parent[j]
+    maxfirst = np.full(n, -1, np.int64)
+    prevleaf = np.full(n, -1, np.int64)
+    ancestor = np.arange(n)
+    for j in range(n):
+        if parent[j] != -1:
+            delta[parent[j]] -= 1  # j is not a root
+        for p in range(indptr[j], indptr[j + 1]):
+            i = indices[p]
+            if i <= j or first[j] <= maxfirst[i]:
+                continue  # j is not a leaf of row i's subtree
+            maxfirst[i] = first[j]
+            previous = prevleaf[i]
+            prevleaf[i] = j
+            delta[j] += 1
+            if previous != -1:  # the least common ancestor of previous and j
+                q = previous
+                while q != ancestor[q]:
+                    q = ancestor[q]
+                node = previous
+                while node != q:  # path compression
+                    following = ancestor[node]
+                    ancestor[node] = q
+                    node = following
+                delta[q] -= 1
+        if parent[j] != -1:
+            ancestor[j] = parent[j]
+    for j in range(n):  # children before parents: sum each subtree
+        if parent[j] != -1:
+            delta[parent[j]] += delta[j]
+    return delta - 1  # the diagonal entry is counted in delta
 
 
 @njit(cache=True)

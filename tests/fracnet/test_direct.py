@@ -534,3 +534,47 @@ def test_lower_triangle_of_unsorted_rows_without_duplicates():
     np.testing.assert_array_equal(got.indptr, expected.indptr)
     np.testing.assert_array_equal(got.indices, expected.indices)
     np.testing.assert_array_equal(got.data, expected.data)
+
+
+def _postordered(A, perm):
+    """``A`` permuted by ``perm`` refined by the post-order of its elimination tree, as
+    ``fracnet.multifrontal._cholesky`` does first: ``(n, indptr, indices, data, parent)``."""
+    import fracnet.multifrontal as mf
+
+    n = A.shape[0]
+    indptr, indices = A.indptr.astype(np.int64), A.indices.astype(np.int64)
+    parent = mf._permuted_etree(n, indptr, indices, perm)
+    post = mf._postorder(parent)
+    perm, parent = perm[post], mf._relabelled_tree(parent, post)
+    bptr, bind, bdata = mf._permute(n, indptr, indices, A.data.astype(float), perm)
+    return n, bptr, bind, bdata, parent
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_multifrontal_column_counts_are_those_of_the_factor(seed):
+    """The column counts of ``L`` (Gilbert-Ng-Peyton) against the entries of the
+    Cholesky factor itself (dense, of a matrix with random weights, so that no entry
+    cancels to zero) and against the row-subtree walk they replaced, on random sparse
+    matrices with several components (a forest), in a random order."""
+    import fracnet.multifrontal as mf
+
+    rng = np.random.default_rng(seed)
+    n = int(rng.integers(2, 120))
+    M = sp.random(n, n, density=float(rng.uniform(0.01, 0.08)), random_state=seed)
+    M.data = rng.uniform(0.1, 1.0, M.nnz)
+    A = (M + M.T + sp.eye(n) * (2.0 * n)).tocsr()
+    n, bptr, bind, bdata, parent = _postordered(A, rng.permutation(n).astype(np.int64))
+    count = mf._column_counts(n, bptr, bind, parent)
+    B = sp.csr_matrix((bdata, bind, bptr), shape=(n, n)).toarray()
+    L = np.linalg.cholesky(B)
+    np.testing.assert_array_equal(count, (np.abs(np.tril(L, -1)) > 0).sum(axis=0))
+    walk = np.zeros(n, dtype=np.int64)  # each row's subtree, walked up the tree
+    mark = np.full(n, -1)
+    for i in range(n):
+        mark[i] = i
+        for j in bind[bptr[i]:bptr[i + 1]]:
+            while j < i and mark[j] != i:
+                mark[j] = i
+                walk[j] += 1
+                j = parent[j]
+    np.testing.assert_array_equal(count, walk)
