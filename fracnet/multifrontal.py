@@ -235,8 +235,8 @@ def _column_counts(n, indptr, indices, parent):
     the previous leaf of that row (found by path-compressed ``ancestor`` links); the
     counts are those differences summed over each subtree.  Why not the row-subtree
     walk (``O(nnz(L))``, which this replaced): on the dense 1e6-edge DFN's system it
-    visited the 2e7 entries of ``L`` in 0.07 CPU s of the factorisation's 0.25 s of
-    symbolic work."""
+    visited the 1.3e7 entries below the diagonal of ``L`` in 0.073-0.074 CPU s of the
+    factorisation's 0.25 s of symbolic work; this takes 0.037-0.041 (warm, load 2-3)."""
     first = np.full(n, -1, np.int64)  # first[j]: the smallest node of j's subtree
     delta = np.zeros(n, np.int64)
     for k in range(n):  # the post-order is the identity: node k is the k-th

@@ -17,7 +17,11 @@ dispatcher's own path runs: the full start, and a compilation on a miss.  So the
 is the same machine code either way; only the start differs.
 
 Measured (fresh processes, one thread, CPU s, load 1-3): the first call of
-``_cholesky`` on a 4 x 4 matrix 0.69 through the dispatcher, 0.20 through :func:`call`.
+``_cholesky`` on a 4 x 4 matrix 0.69 through the dispatcher, 0.20 through :func:`call`
+(of it about 0.03 numba's runtime and 0.07 the first library LLVM loads in a process);
+the first factorisation and solve of a 30 x 30 grid with coordinates (three kernels,
+numba's import included) 0.82-0.89 before, 0.51-0.63 through it (4 interleaved pairs,
+load 3.6).
 """
 
 from __future__ import annotations
