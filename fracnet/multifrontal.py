@@ -2,9 +2,11 @@
 
 A module of its own so that numba is loaded only by the solves that use it
 (:mod:`fracnet.direct`, backend ``"multifrontal"``): a process pays about 0.3 CPU s to
-import it and 0.4 s at the first call of its cached code (numba's compiler registries,
-then ~8 ms per compiled function loaded: the factorisation is one compiled call,
-:func:`_cholesky`, the back-solve another), once; the compilation itself (20-37 CPU s,
+import it, and at the first call of its cached code 0.03-0.13 s per compiled function
+loaded (the factorisation is one compiled call, :func:`_cholesky`, the back-solve
+another), where numba's own dispatcher would first load its compiler's registries, 0.4 s
+more: the calls go through :func:`fracnet.numba_start.call`, which loads the cached
+code without them; the compilation itself (20-37 CPU s,
 by the load; where the backend is given coordinates, 6.5-10 s more for the compiled
 ordering of :mod:`fracnet.ordering_kernels`: see :mod:`fracnet.direct`) is cached
 (``cache=True``) in ``__pycache__`` beside this file, where that is not writable in
@@ -71,6 +73,8 @@ from llvmlite import ir
 from numba import njit, types
 from numba.extending import get_cython_function_address, intrinsic
 from threadpoolctl import threadpool_limits
+
+from .numba_start import call
 
 __all__ = ["MultifrontalCholesky", "NotPositiveDefiniteError"]
 
@@ -219,20 +223,58 @@ def _postorder(parent):
 
 @njit(cache=True)
 def _column_counts(n, indptr, indices, parent):
-    """Entries of each column of ``L`` below the diagonal, from the row subtrees:
-    row ``i`` of ``L`` has an entry in every column on the tree paths from the columns
-    ``j < i`` of row ``i`` of the matrix up to ``i``."""
-    count = np.zeros(n, np.int64)
-    mark = np.full(n, -1, np.int64)
-    for i in range(n):
-        mark[i] = i
-        for p in range(indptr[i], indptr[i + 1]):
-            j = indices[p]
-            while j < i and mark[j] != i:
-                mark[j] = i
-                count[j] += 1
-                j = parent[j]
-    return count
+    """Entries of each column of ``L`` below the diagonal, for a matrix numbered in a
+    post-order of its elimination tree ``parent`` (both triangles stored), in
+    ``O(nnz(A))`` time and nearly linear: Gilbert, Ng and Peyton, *An efficient
+    algorithm to compute row and column counts for sparse Cholesky factorization*,
+    SIAM J. Matrix Anal. Appl. 1994, as ``cs_counts`` of Davis 2006.
+
+    Column ``j``'s count is the number of rows ``i > j`` whose row subtree contains
+    ``j``.  Each entry ``a_ij`` (``i > j``) where ``j`` is a *leaf* of row ``i``'s
+    subtree adds one at ``j``, and one less at the least common ancestor of ``j`` and
+    the previous leaf of that row (found by path-compressed ``ancestor`` links); the
+    counts are those differences summed over each subtree.  Why not the row-subtree
+    walk (``O(nnz(L))``, which this replaced): on the dense 1e6-edge DFN's system it
+    visited the 1.3e7 entries below the diagonal of ``L`` in 0.073-0.074 CPU s of the
+    factorisation's 0.25 s of symbolic work; this takes 0.037-0.041 (warm, load 2-3)."""
+    first = np.full(n, -1, np.int64)  # first[j]: the smallest node of j's subtree
+    delta = np.zeros(n, np.int64)
+    for k in range(n):  # the post-order is the identity: node k is the k-th
+        delta[k] = 1 if first[k] == -1 else 0  # a leaf of the tree
+        j = k
+        while j != -1 and first[j] == -1:
+            first[j] = k
+            j = parent[j]
+    maxfirst = np.full(n, -1, np.int64)
+    prevleaf = np.full(n, -1, np.int64)
+    ancestor = np.arange(n)
+    for j in range(n):
+        if parent[j] != -1:
+            delta[parent[j]] -= 1  # j is not a root
+        for p in range(indptr[j], indptr[j + 1]):
+            i = indices[p]
+            if i <= j or first[j] <= maxfirst[i]:
+                continue  # j is not a leaf of row i's subtree
+            maxfirst[i] = first[j]
+            previous = prevleaf[i]
+            prevleaf[i] = j
+            delta[j] += 1
+            if previous != -1:  # the least common ancestor of previous and j
+                q = previous
+                while q != ancestor[q]:
+                    q = ancestor[q]
+                node = previous
+                while node != q:  # path compression
+                    following = ancestor[node]
+                    ancestor[node] = q
+                    node = following
+                delta[q] -= 1
+        if parent[j] != -1:
+            ancestor[j] = parent[j]
+    for j in range(n):  # children before parents: sum each subtree
+        if parent[j] != -1:
+            delta[parent[j]] += delta[j]
+    return delta - 1  # the diagonal entry is counted in delta
 
 
 @njit(cache=True)
@@ -575,8 +617,20 @@ def _factorise(n, indptr, indices, data, first, rptr, rows, head, following,
 
 @njit(cache=True)
 def _solve(x, first, rptr, rows, lptr, Lx):
-    """``x := L^-T L^-1 x`` in place (the permuted order), supernode by supernode."""
+    """``x := L^-T L^-1 x`` in place (the permuted order), supernode by supernode.
+
+    The entries of ``x`` at a supernode's rows below its columns are reached through
+    ``rows`` once per supernode, not once per column: forward, the columns' updates
+    are summed into a dense scratch vector and subtracted from ``x`` at the end;
+    backward, those entries are gathered into it first.  Why: the inner loops then
+    run over contiguous memory (the factor's column and the scratch), which the
+    compiler vectorises; with an indexed access per entry, the dense DFN's back-solve
+    (2.0e7 entries of ``L``) took 0.10-0.12 CPU s warm (load 2)."""
     ns = first.shape[0] - 1
+    biggest = 1
+    for s in range(ns):
+        biggest = max(biggest, rptr[s + 1] - rptr[s])
+    below = np.empty(biggest)
     for s in range(ns):  # forward, L y = x
         f = first[s]
         k = first[s + 1] - f
@@ -584,6 +638,8 @@ def _solve(x, first, rptr, rows, lptr, Lx):
         m = k + r
         base = lptr[s]
         off = rptr[s]
+        for t in range(r):
+            below[t] = 0.0
         for j in range(k):
             cj = base + j * m
             xj = x[f + j] / Lx[cj + j]
@@ -591,7 +647,9 @@ def _solve(x, first, rptr, rows, lptr, Lx):
             for i in range(j + 1, k):
                 x[f + i] -= Lx[cj + i] * xj
             for t in range(r):
-                x[rows[off + t]] -= Lx[cj + k + t] * xj
+                below[t] += Lx[cj + k + t] * xj
+        for t in range(r):
+            x[rows[off + t]] -= below[t]
     for s in range(ns - 1, -1, -1):  # backward, L^T z = y
         f = first[s]
         k = first[s + 1] - f
@@ -599,13 +657,15 @@ def _solve(x, first, rptr, rows, lptr, Lx):
         m = k + r
         base = lptr[s]
         off = rptr[s]
+        for t in range(r):
+            below[t] = x[rows[off + t]]
         for j in range(k - 1, -1, -1):
             cj = base + j * m
             total = x[f + j]
             for i in range(j + 1, k):
                 total -= Lx[cj + i] * x[f + i]
             for t in range(r):
-                total -= Lx[cj + k + t] * x[rows[off + t]]
+                total -= Lx[cj + k + t] * below[t]
             x[f + j] = total / Lx[cj + j]
 
 
@@ -706,8 +766,8 @@ class MultifrontalCholesky:
         relax_cols = np.array([c for c, _ in RELAX], dtype=np.int64)
         relax_zeros = np.array([z for _, z in RELAX], dtype=np.float64)
         with one_blas_thread():
-            perm, first, sparent, rptr, rows, lptr, Lx, bad = _cholesky(
-                n, indptr, indices, data, perm, relax_cols, relax_zeros, RELAX_ANY, BLAS_MIN_WORK,
+            perm, first, sparent, rptr, rows, lptr, Lx, bad = call(
+                _cholesky, n, indptr, indices, data, perm, relax_cols, relax_zeros, RELAX_ANY, BLAS_MIN_WORK,
                 PIVOT_TOLERANCE, _routines())
         self.perm = perm
         self.n = n
@@ -747,7 +807,7 @@ class MultifrontalCholesky:
         if b.shape != (self.n,):
             raise ValueError(f"b must have shape ({self.n},), got {b.shape}")
         x = b[self.perm]
-        _solve(x, self._first, self._rptr, self._rows, self._lptr, self._Lx)
+        call(_solve, x, self._first, self._rptr, self._rows, self._lptr, self._Lx)
         out = np.empty(self.n)
         out[self.perm] = x
         return out
