@@ -220,6 +220,40 @@ def _single(M: sp.csr_matrix) -> sp.csr_matrix:
     return sp.csr_matrix((M.data.astype(np.float32), M.indices, M.indptr), shape=M.shape)
 
 
+def diagonal_first(M: sp.csr_matrix, dtype=None) -> sp.csr_matrix:
+    """``M`` (square, no duplicate entries) with the diagonal entry first in every row;
+    values cast to ``dtype`` (default: ``M``'s).
+
+    The same matrix, laid out for pyamg's Gauss-Seidel kernel: it scans each row
+    testing every entry for ``j == i``, and where the diagonal sits among its sorted
+    neighbours that branch falls at an unpredictable place in the row (Voronoi
+    network: 0 to 3 of 4 entries).  Put first, it is taken at the first entry of every
+    row, which the processor predicts.  Measured on the Voronoi 1e6-block system's
+    finest level (1.9e6 rows, 4 entries each, float32): 28.3-29.7 -> 17.5-18.6 ms per
+    sweep, 4 interleaved repeats of 10 sweeps.  Gauss-Seidel and the mat-vecs read a
+    row's entries in any order; only the rounding of the row sums changes.
+
+    The diagonal swaps places with the row's first entry: two entries per row move,
+    not the whole row (shifting the entries before the diagonal, as a sort would, cost
+    0.24 s on that level, the swap ~0.05 s).  Where a row has no diagonal entry
+    (never in a Galerkin hierarchy of an SPD matrix: ``R A P`` keeps its structural
+    diagonal) the matrix is returned in its own order.
+    """
+    dtype = M.dtype if dtype is None else dtype
+    n = M.shape[0]
+    data = M.data.astype(dtype)  # a copy: M itself stays canonical
+    rows = np.repeat(np.arange(n, dtype=M.indices.dtype), np.diff(M.indptr))
+    diagonal = np.flatnonzero(M.indices == rows)  # in row order, one per row
+    if not M.has_canonical_format or len(diagonal) != n:
+        return sp.csr_matrix((data, M.indices, M.indptr), shape=M.shape)
+    first = M.indptr[:-1]
+    indices = M.indices.copy()
+    data[diagonal], data[first] = data[first], data[diagonal]
+    indices[diagonal] = indices[first]
+    indices[first] = np.arange(n, dtype=indices.dtype)
+    return sp.csr_matrix((data, indices, M.indptr), shape=M.shape)
+
+
 def v_cycle(ml, sweeps: int = 1, single: bool = True):
     """The V-cycle of ``ml`` as a preconditioner ``r -> z``, without pyamg's wrapper.
 
@@ -244,10 +278,12 @@ def v_cycle(ml, sweeps: int = 1, single: bool = True):
     coarse_A = levels[-1].A
     coarse_solve = ml.coarse_solver
     dtype = np.float32 if single else np.float64
+    # Each level's A with its diagonal first in every row (see diagonal_first): what
+    # the Gauss-Seidel sweeps, most of a cycle's work, read fastest.
     if single:
-        operators = [(_single(lvl.A), _single(lvl.P), _single(lvl.R)) for lvl in levels[:-1]]
+        operators = [(diagonal_first(lvl.A, np.float32), _single(lvl.P), _single(lvl.R)) for lvl in levels[:-1]]
     else:
-        operators = [(lvl.A, lvl.P, lvl.R) for lvl in levels[:-1]]
+        operators = [(diagonal_first(lvl.A), lvl.P, lvl.R) for lvl in levels[:-1]]
 
     def cycle(level, b):
         if level == len(levels) - 1:

@@ -125,3 +125,45 @@ def test_product_without_counting_pass_equals_scipys():
         RAP.sum_duplicates()  # the coarse operator is this product, in canonical form
         for name in ("indptr", "indices", "data"):
             np.testing.assert_array_equal(getattr(RAP, name), getattr(coarse.A, name))
+
+
+def test_diagonal_first_is_the_same_matrix_with_the_diagonal_leading_each_row():
+    """``diagonal_first`` only moves entries within rows: the same matrix (entry for
+    entry), each row's first entry its diagonal; cast to float32 where asked; and a
+    matrix with a row lacking its diagonal comes back in its own order."""
+    from fracnet.amg import diagonal_first
+
+    A, _ = reduced_system(voronoi_joints(1.0, 1.0, blocks=2000, seed=5))
+    A = sp.csr_matrix(A)
+    A.sum_duplicates()
+    n = A.shape[0]
+    # Not trivially diagonal-first already: the diagonal sits elsewhere in most rows.
+    assert np.mean(A.indices[A.indptr[:-1]] != np.arange(n)) > 0.5
+    for dtype in (np.float64, np.float32):
+        D = diagonal_first(A, dtype)
+        assert D.dtype == dtype
+        np.testing.assert_array_equal(D.indices[D.indptr[:-1]], np.arange(n))
+        np.testing.assert_array_equal(D.data[D.indptr[:-1]], A.diagonal().astype(dtype))
+        assert abs(D.astype(np.float64) - A.astype(dtype).astype(np.float64)).max() == 0.0
+    # A row without a diagonal entry: returned as it is, values cast.
+    M = sp.csr_matrix(np.array([[2.0, -1.0, 0.0], [-1.0, 0.0, -1.0], [0.0, -1.0, 2.0]]))
+    M.eliminate_zeros()
+    D = diagonal_first(M)
+    np.testing.assert_array_equal(D.indices, M.indices)
+    np.testing.assert_array_equal(D.data, M.data)
+
+
+def test_lean_cycle_is_pyamgs_v_cycle():
+    """``v_cycle`` (the levels' operators laid out diagonal first, no residual checks)
+    in double precision with one sweep is the V-cycle of pyamg's own solver with the
+    same smoothers (forward Gauss-Seidel down, backward up, LU at the bottom): the
+    same preconditioned vector to rounding, on every level count."""
+    from fracnet.amg import v_cycle
+
+    A, b = reduced_system(voronoi_joints(1.0, 1.0, blocks=4000, seed=6))
+    A = sp.csr_matrix(A)
+    ml = laplacian_sa_solver(A, max_coarse=100)
+    assert len(ml.levels) >= 3
+    ours = v_cycle(ml, 1, single=False)(b)
+    theirs = ml.aspreconditioner(cycle="V")(b)
+    np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-12 * np.abs(theirs).max())
