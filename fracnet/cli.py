@@ -16,7 +16,7 @@ from fracrock.commandline import ArgumentParser, number, positive, require_memor
 from .generators import FractureSet, random_dfn, voronoi_joints
 from .io import check_output_path, load_network, save_network
 from .laws import Fluid
-from .memory import small_pages
+from .memory import reuse_freed_memory, small_pages
 from .solve import solve
 
 _SIDES = {"x": ("left", "right"), "y": ("bottom", "top")}
@@ -97,6 +97,9 @@ def cmd_voronoi(args) -> dict:
 
 def cmd_solve(args) -> dict:
     _check_flow_options(args)
+    # One solve, then the process exits: freed arrays are kept for reuse rather than
+    # paged in again (fracnet.memory.reuse_freed_memory).
+    reuse_freed_memory()
     # Reading a large file allocates large arrays, as the solve does (fracnet.memory);
     # numpy asks for huge pages only from 4 MiB, so a small file is read as before.
     with small_pages():

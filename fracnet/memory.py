@@ -11,13 +11,20 @@ in fresh processes (``/usr/bin/time``, one thread, load 12-14; huge pages on -> 
 dense 1e6-edge DFN, system CPU 0.84-1.06 s -> 0.32-0.37 s, user 3.46-3.70 s ->
 3.39-3.57 s; Voronoi 1e6 blocks, system 3.79-3.88 s -> 0.73-0.78 s, user 7.35 s ->
 7.47-8.19 s.  Results are bit for bit the same: only the page size changes.
+
+A second cost of the same kind: glibc's ``malloc`` serves every block above its mmap
+threshold (at most 32 MiB by default) with a fresh ``mmap`` and gives it back to the
+kernel when freed, so each large temporary is paged in (zero-filled by the kernel, one
+fault per 4 KiB page) however many times a block of that size was freed before.  A
+process that runs one solve and exits can keep freed memory for reuse instead
+(:func:`reuse_freed_memory`), which the CLI's ``solve`` does.
 """
 
 from __future__ import annotations
 
 import contextlib
 
-__all__ = ["small_pages"]
+__all__ = ["small_pages", "reuse_freed_memory"]
 
 
 def _madvise_switch():
@@ -46,3 +53,35 @@ def small_pages():
         yield
     finally:
         switch(previous)
+
+
+#: glibc's ``mallopt`` parameters (malloc.h).
+_M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
+
+
+def reuse_freed_memory() -> bool:
+    """Make glibc's ``malloc`` keep freed memory and serve large blocks from it, for
+    the rest of the process; returns whether it took (``False`` off glibc).
+
+    Blocks up to 1 GiB come from the heap rather than from their own ``mmap``, and
+    the heap is not trimmed, so an array freed by one step of a solve is reused by the
+    next without new page faults.  For processes that do one job and exit (the CLI):
+    the memory freed stays with the process until it ends, which raises its peak by
+    what fragmentation leaves unreused, and the setting is process-wide and not
+    undone (glibc offers no way to read the previous one).  Measured with ``python -m
+    fracnet solve`` on the Voronoi 1e6-block network (one thread, 3 interleaved pairs
+    of fresh processes, load 1.6-2.1): page faults 4.5e5 -> 2.8e5, system CPU
+    0.88-0.94 -> 0.56-0.61 s, CPU of ``fracnet.solve`` 5.99-6.18 -> 5.72-5.83 s,
+    peak memory 970 -> 1076-1084 MB.
+    """
+    import ctypes
+    import ctypes.util
+
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):
+        return False
+    mallopt.argtypes, mallopt.restype = (ctypes.c_int, ctypes.c_int), ctypes.c_int
+    # Trim threshold first: a heap that may grow must not shrink at every free.
+    return bool(mallopt(_M_TRIM_THRESHOLD, 2**31 - 1) and mallopt(_M_MMAP_THRESHOLD, 2**30))

@@ -417,3 +417,37 @@ def test_solve_with_spatial_rows_gives_the_same_flow(monkeypatch):
     scale = np.abs(plain.pressure[ok]).max()
     assert np.abs(spatial.pressure[ok] - plain.pressure[ok]).max() <= 1e-10 * scale
     assert np.abs(spatial.flux - plain.flux).max() <= 1e-8 * np.abs(plain.flux).max()
+
+
+def test_reused_freed_memory_is_not_paged_in_again():
+    """After ``fracnet.memory.reuse_freed_memory`` a freed 200 MB array is served again
+    from the process's own memory: allocating and filling it a second time takes far
+    fewer page faults than the first time (~5e4 pages of 4 KiB), where without the
+    setting it is mapped afresh and faults as often.  In a fresh process, since the
+    setting is process-wide.  (glibc's malloc: the platform of the project's CI.)"""
+    import os
+    import subprocess
+
+    child = r"""
+import resource, sys
+import numpy as np
+from fracnet.memory import reuse_freed_memory
+if sys.argv[1] == "reuse":
+    assert reuse_freed_memory()
+faults = []
+for _ in range(2):
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+    a = np.ones(25_000_000)  # 200 MB, written: every page touched
+    faults.append(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
+    del a
+print(faults[0], faults[1])
+"""
+    counts = {}
+    for mode in ("plain", "reuse"):
+        out = subprocess.run([sys.executable, "-c", child, mode], capture_output=True, text=True, check=True,
+                             env={**os.environ, "NUMPY_MADVISE_HUGEPAGE": "0"})
+        counts[mode] = [int(v) for v in out.stdout.split()]
+    first, again = counts["plain"]
+    assert first > 20_000 and again > 0.5 * first  # mapped afresh each time
+    first, again = counts["reuse"]
+    assert first > 20_000 and again < 0.05 * first  # the freed memory, reused
