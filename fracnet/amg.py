@@ -234,8 +234,8 @@ def diagonal_first(M: sp.csr_matrix, dtype=None) -> sp.csr_matrix:
     row's entries in any order; only the rounding of the row sums changes.
 
     The diagonal swaps places with the row's first entry: two entries per row move,
-    not the whole row (shifting the entries before the diagonal, as a sort would, cost
-    0.24 s on that level, the swap ~0.05 s).  Where a row has no diagonal entry
+    not the whole row (on that level, 4 repeats: 0.14-0.33 CPU s, against 0.24-0.43
+    for shifting the entries before the diagonal one place right).  Where a row has no diagonal entry
     (never in a Galerkin hierarchy of an SPD matrix: ``R A P`` keeps its structural
     diagonal) the matrix is returned in its own order.
     """
