@@ -92,10 +92,12 @@ def build_parser():
                          "140 s CPU)")
     sh.add_argument("--band-r-min", type=float, default=None, metavar="M",
                     help="with --band: the band discs' smallest radius, m (default the preset's own, unscaled r_min: "
-                         "0.12e-3 for granite)")
+                         "0.12e-3 for granite; it works only where the coarse discs are coarser than that, e.g. not "
+                         "for limestone at 1000 discs nor granite beyond about 28,000)")
     sh.add_argument("--profile-dx", type=float, default=None, metavar="M",
                     help="sample the synthetic trace of --jrc every M m (default Z2's 0.5e-3; same JRC and Z2). "
-                         "A band's faces are mismatched only on a trace finer than its discs' radius (1e-4): "
+                         "A band's faces are mismatched only on a trace finer than the band discs' mean radius (about "
+                         "0.16 mm for granite; e.g. 1e-4): "
                          "otherwise mated, with a warning")
     sh.add_argument("--slices", type=int, default=None,
                     help="shear N parallel slices of a rough surface of --jrc (each its own plane-strain test) and "

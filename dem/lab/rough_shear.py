@@ -569,7 +569,14 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
             raise ValueError("give jrc (0 to 20) or a profile")
         length = 0.070 if length is None else float(length)
         dx = Z2_SPACING if profile_dx is None else profile_dx
-        px, py = rough_profile(length, jrc, hurst=hurst, dx=dx, seed=seed)  # validates jrc (0-20) and dx
+        try:
+            px, py = rough_profile(length, jrc, hurst=hurst, dx=dx, seed=seed)  # validates jrc (0-20) and dx
+        except ValueError as error:
+            # rough_profile's own words ("dx must be positive ...") name its argument,
+            # not the option the user gave.
+            if profile_dx is None or not str(error).startswith("dx"):
+                raise
+            raise ValueError(f"profile_dx: {error}") from None
     else:
         if profile_dx is not None:
             raise ValueError("profile_dx samples the synthetic trace of jrc: a measured profile has its own sampling")
@@ -578,10 +585,7 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
     count = (FAST_DISCS if fast else DEFAULT_DISCS) if n is None else n
     if isinstance(count, bool) or not (int(count) == count and count >= 50):
         raise ValueError(f"n must be a whole number of at least 50 discs, got {n!r}")
-    # Radii scaled so the box holds about `count` discs (Material.scaled counts discs in
-    # the uniaxial sample: scale by the ratio of the areas).
-    uniaxial_area = material.uniaxial_size[0] * material.uniaxial_size[1]
-    mat = material.scaled(n=max(10, int(round(count * uniaxial_area / (length * height)))))
+    mat = coarse_material(material, count, length, height)
     r_max = mat.r_min * mat.radius_ratio
     grip = max(3 * r_max, height / 6) if grip is None else float(grip)
     amplitude = float(np.max(np.abs(py)))
@@ -597,6 +601,12 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
         fine = float(material.r_min if band_r_min is None else band_r_min)
         if not (band > 0 and np.isfinite(band)):
             raise ValueError(f"band must be a positive half-width (m), got {band!r}")
+        if band_r_min is None and not fine < mat.r_min:
+            # The default (the preset's own r_min) is finer only while the coarse discs
+            # are scaled up from it: not for limestone at 1000 discs, nor granite at
+            # ~28,000.  Name what the user gave, not an option they never set.
+            raise ValueError(f"the preset's r_min {fine:.4g} m is not finer than the coarse discs' r_min "
+                             f"{mat.r_min:.4g} m at n={count}; give band_r_min (--band-r-min) or fewer discs")
         if not (0 < fine < mat.r_min):
             raise ValueError(f"band_r_min must be positive and finer than the coarse discs' r_min "
                              f"{mat.r_min:.4g} m, got {fine!r}")
@@ -688,6 +698,15 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
     spec.across_pairs, spec.across_normals = pairs[across].copy(), normal
     spec.initial_gaps = np.zeros(len(normal)) if gap is None else np.asarray(gap, dtype=float)
     return release_specimen(spec) if release else spec
+
+
+def coarse_material(material: Material, count: int, length: float, height: float) -> Material:
+    """``material`` with its radii scaled so that a box ``length`` x ``height`` (m) holds
+    about ``count`` discs: the coarse discs of :func:`rough_joint_specimen` (its
+    ``material``; their ``r_min`` is the faces' without a band).  :meth:`Material.scaled`
+    counts discs in the uniaxial sample, so the count is scaled by the ratio of the areas."""
+    uniaxial_area = material.uniaxial_size[0] * material.uniaxial_size[1]
+    return material.scaled(n=max(10, int(round(count * uniaxial_area / (length * height)))))
 
 
 def release_specimen(spec: RoughJointSpecimen) -> RoughJointSpecimen:

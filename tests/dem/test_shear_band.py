@@ -344,7 +344,7 @@ def test_command_line_band_bad_input(tmp_path, capsys):
            ["--band", "0.5e-3", "--band-r-min", "2e-3"],  # coarser than the coarse discs (1.63 mm)
            ["--band", "0.5e-3", "--band-r-min", "0"],
            ["--band-r-min", "0.8e-3"],  # no band
-           ["--profile-dx", "0"], ["--profile-dx", "-1e-4"],
+           ["--profile-dx", "0"], ["--profile-dx", "-1e-4"], ["--profile-dx", "1.0"],  # longer than the trace
            ["--band", "0.5e-3", "--slices", "2"], ["--profile-dx", "1e-4", "--slices", "2"],
            ["--band", "0.5e-3", "--slices", "2", "--coupled"]]
     for extra in bad:
@@ -354,6 +354,19 @@ def test_command_line_band_bad_input(tmp_path, capsys):
     err = capsys.readouterr().err.splitlines()
     assert len(err) == len(bad) + 1 and all(line.startswith("dem shear: error:") for line in err), err
     words = ["band", "band", "band", "grips", "beyond the height", "band_r_min", "band_r_min", "--band too",
-             "dx", "dx", "--slices", "--slices", "--slices", "--profile-dx"]
+             "profile_dx", "profile_dx", "profile_dx", "--slices", "--slices", "--slices", "--profile-dx"]
     for line, word in zip(err, words):
         assert word in line, line
+
+
+def test_the_default_band_r_min_must_be_finer_than_the_coarse_discs():
+    """Without band_r_min the band's discs are the preset's own r_min, finer than the
+    coarse discs only while those are scaled up from it: limestone's 0.639 mm is not
+    finer than its 0.631 mm at 1000 discs, granite's 0.12 mm not finer than its
+    0.119 mm at 28,000.  The error says so, and what to give (raised before the packing)."""
+    from dem.materials import LIMESTONE
+
+    for material, n in ((LIMESTONE, None), (GRANITE, 28_000)):
+        with pytest.raises(ValueError, match=r"the preset's r_min .* is not finer than the coarse discs' r_min .* "
+                                             rf"at n={n or 1000}; give band_r_min \(--band-r-min\)"):
+            rough_joint_specimen(material, jrc=10.0, n=n, band=2e-3)
