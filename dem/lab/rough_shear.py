@@ -196,7 +196,7 @@ from __future__ import annotations
 
 import time as _time
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -1590,8 +1590,10 @@ def shear_run(normal_stress: float, displacement: float, jrc: float = PAPER3_JRC
     from ``seed``; ``band``, ``band_r_min`` in m: fine discs along the fracture;
     ``profile_dx``, m: the trace's sampling), the test (:func:`direct_shear_test`), and
     the result as a dict: :meth:`ShearResult.summary` (with the specimen's ``discs``,
-    ``faces``, ``band``, ``fine_discs``, ``face_radius``, ``trace_spacing``) and, under
-    ``history``, the records against the displacement (lists, see :data:`HISTORIES`).
+    ``faces``, ``band``, ``fine_discs``, ``face_r_min``, ``face_radius``,
+    ``trace_spacing``) and, under ``history``, the records against the displacement
+    (lists, see :data:`HISTORIES`).  A result recorded before the band options and
+    resumed by :func:`shear_sweep` lacks ``face_radius`` (the sweep fills in the rest).
 
     Everything random (trace, packing) comes from ``seed``, a parameter, so a run gives
     the same numbers on any worker and in any order.  ``seconds`` in the result is the
@@ -1613,6 +1615,33 @@ def shear_run(normal_stress: float, displacement: float, jrc: float = PAPER3_JRC
     return out
 
 
+def _recorded_before_the_band(params: dict, result: dict | None) -> dict | None:
+    """A :func:`shear_run` result recorded before the ``band`` and ``profile_dx``
+    options (no ``band`` key: a summary without :func:`specimen_facts`), with the facts
+    its parameters tell without building the packing: such a run had no band
+    (``band`` None, ``fine_discs`` 0, ``face_r_min`` the coarse discs' ``r_min``,
+    :func:`coarse_material`) and a synthetic trace at Z2's 0.5 mm fitted to the box
+    (``trace_spacing``).  ``face_radius``, the mean radius of the packed discs, stays
+    out.  Any other result is handed back as it is."""
+    if result is None or "band" in result:
+        return result
+    from ..materials import preset as material_preset
+
+    # shear_run's specimen: rough_joint_specimen's default box, 0.070 x 0.038 m.
+    length, height = 0.070, 0.038
+    count = params.get("n")
+    if count is None:
+        count = FAST_DISCS if params.get("fast", False) else DEFAULT_DISCS
+    filled = dict(result, band=None, fine_discs=0)
+    filled["face_r_min"] = coarse_material(material_preset(params.get("preset", "granite")), count, length,
+                                           height).r_min
+    if params.get("profile_dx") is None:
+        px, _ = rough_profile(length, params.get("jrc", PAPER3_JRC), hurst=params.get("hurst", 0.8),
+                              seed=params.get("seed", 0))
+        filled["trace_spacing"] = float(np.min(np.diff(px)))
+    return filled
+
+
 def shear_sweep(jobs, record=None, workers: int | None = None, scheduler: str | None = None,
                 progress: bool | None = None):
     """Many direct shear tests (dicts of :func:`shear_run`'s arguments, e.g. paper 3's
@@ -1622,9 +1651,13 @@ def shear_sweep(jobs, record=None, workers: int | None = None, scheduler: str | 
     joins every run's parameters, and so do ``band``, ``band_r_min`` and ``profile_dx``
     where a job gives them (a banded run and an unbanded one are two runs of the
     record); given as None they are left out, so a job without a band resumes the runs
-    recorded before these options.  Returns the :class:`~fracrock.sweep.SweepResult`
-    (``.results`` in the order of ``jobs``); a failed run raises ``RuntimeError`` naming
-    it after the others have finished."""
+    recorded before these options.  Those old results lack the specimen's figures
+    (:func:`specimen_facts`): the sweep fills in what the parameters tell (``band``
+    None, ``fine_discs`` 0, ``face_r_min`` the coarse discs' ``r_min``,
+    ``trace_spacing`` Z2's 0.5 mm fitted to the trace), not ``face_radius`` (the mean
+    radius of the packed discs: absent from them).  Returns the
+    :class:`~fracrock.sweep.SweepResult` (``.results`` in the order of ``jobs``); a
+    failed run raises ``RuntimeError`` naming it after the others have finished."""
     from fracrock.sweep import sweep
 
     from .run import warm_kernels
@@ -1640,5 +1673,8 @@ def shear_sweep(jobs, record=None, workers: int | None = None, scheduler: str | 
     later = ("band", "band_r_min", "profile_dx")
     params = [dict({k: v for k, v in job.items() if not (k in later and v is None)}, procedure=PROCEDURE_VERSION)
               for job in jobs]
-    return sweep(shear_run, params, record=record, workers=workers, scheduler=scheduler, progress=progress,
+    done = sweep(shear_run, params, record=record, workers=workers, scheduler=scheduler, progress=progress,
                  warm=warm_kernels).raise_failures()
+    # Runs recorded before the band options: one shape of result for the whole sweep.
+    runs = [replace(run, result=_recorded_before_the_band(run.params, run.result)) for run in done.runs]
+    return replace(done, runs=runs)

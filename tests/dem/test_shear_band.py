@@ -279,6 +279,10 @@ def test_shear_run_builds_the_band_it_is_given():
     assert BAND_OPTION["band_r_min"] <= banded["face_radius"] < BAND_OPTION["band_r_min"] * ratio
     assert plain["face_radius"] > banded["face_radius"] * 1.2  # the coarse faces' discs
     assert plain["trace_spacing"] == pytest.approx(0.5e-3, rel=1e-9)
+    # profile_dx reaches the specimen: a trace sampled every 1.5 mm, fitted to 70 mm.
+    sparse = shear_run(**BAND_RUN, profile_dx=1.5e-3)
+    assert sparse["trace_spacing"] == pytest.approx(0.070 / 47, rel=1e-9)
+    assert sparse["jrc"] == pytest.approx(10.0, abs=0.05)  # the JRC asked for, whatever the spacing
     # The same specimen as rough_joint_specimen's: its finest discs are of band_r_min
     # (within 1 %: the radii are drawn in [r_min, ratio r_min]), and so are most of the
     # discs on the trace.  (Not all: with a band this thin beside coarse discs of
@@ -302,15 +306,35 @@ def test_a_sweep_keeps_banded_and_unbanded_runs_apart(tmp_path):
     record = tmp_path / "band.jsonl"
     first = shear_sweep([BAND_RUN], workers=1, record=record)
     plain = first.results[0]
-    both = shear_sweep([dict(BAND_RUN, band=None), dict(BAND_RUN, **BAND_OPTION)], workers=1, record=record)
+    unbanded = dict(BAND_RUN, band=None, band_r_min=None, profile_dx=None)  # every option at its default
+    both = shear_sweep([unbanded, dict(BAND_RUN, **BAND_OPTION)], workers=1, record=record)
     assert both.resumed == 1
     again_plain, banded = both.results
     assert again_plain == plain
     assert banded["band"] == BAND_OPTION["band"] and banded["discs"] > plain["discs"]
-    assert "band" not in both.runs[0].params and both.runs[1].params["band"] == BAND_OPTION["band"]
+    assert not {"band", "band_r_min", "profile_dx"} & set(both.runs[0].params)
+    assert both.runs[1].params["band"] == BAND_OPTION["band"]
     # Everything recorded now: in either order, each job gets its own run back.
     last = shear_sweep([dict(BAND_RUN, **BAND_OPTION), BAND_RUN], workers=1, record=record)
     assert last.resumed == 2 and last.results == [banded, plain]
+
+    # A record made before the options: the plain run's line without the specimen's
+    # figures (its key is the same: band None is left out of the parameters).
+    facts = ("band", "fine_discs", "face_r_min", "face_radius", "trace_spacing")
+    lines = record.read_text().splitlines()[:2]  # the plain run's, then the banded run's
+    entry = json.loads(lines[0])
+    assert entry["result"] == plain
+    entry["result"] = {k: v for k, v in plain.items() if k not in facts}
+    old = tmp_path / "old.jsonl"
+    old.write_text(json.dumps(entry) + "\n" + lines[1] + "\n")
+    resumed = shear_sweep([BAND_RUN, dict(BAND_RUN, **BAND_OPTION)], workers=1, record=old)
+    assert resumed.resumed == 2 and resumed.results[1] == banded  # a new result as it was
+    # What the parameters tell is filled in, to the value the run gives now; the mean
+    # radius of the packed face discs is not known without the packing.
+    old_plain = resumed.results[0]
+    assert old_plain == {k: v for k, v in plain.items() if k != "face_radius"}
+    assert old_plain["band"] is None and old_plain["fine_discs"] == 0
+    assert old_plain["trace_spacing"] == pytest.approx(0.5e-3, rel=1e-9)
 
 
 def test_command_line_band(capsys):
