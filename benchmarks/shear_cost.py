@@ -43,7 +43,7 @@ import os
 import pickle
 import time
 
-from dem.lab.rough_shear import PAPER3_JRC, direct_shear_test, normal_load, rough_joint_specimen
+from dem.lab.rough_shear import PAPER3_JRC, coarse_material, direct_shear_test, normal_load, rough_joint_specimen
 from dem.lab.specimens import _packing
 from dem.materials import GRANITE
 from dem.simulation import set_threads
@@ -79,8 +79,7 @@ def build_specimen(n: int, seed: int = 0) -> dict:
     rest (bonds, joints, release)."""
     cpu = time.process_time()
     # The same arguments as rough_joint_specimen's call: it finds the packing cached.
-    uniaxial_area = GRANITE.uniaxial_size[0] * GRANITE.uniaxial_size[1]
-    mat = GRANITE.scaled(n=max(10, int(round(n * uniaxial_area / (0.070 * 0.038)))))
+    mat = coarse_material(GRANITE, n, 0.070, 0.038)
     _packing(mat, 0.070, 0.038, seed, 1.0)
     packing = time.process_time() - cpu
     cpu = time.process_time()
