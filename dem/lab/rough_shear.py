@@ -196,7 +196,7 @@ from __future__ import annotations
 
 import time as _time
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -569,7 +569,14 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
             raise ValueError("give jrc (0 to 20) or a profile")
         length = 0.070 if length is None else float(length)
         dx = Z2_SPACING if profile_dx is None else profile_dx
-        px, py = rough_profile(length, jrc, hurst=hurst, dx=dx, seed=seed)  # validates jrc (0-20) and dx
+        try:
+            px, py = rough_profile(length, jrc, hurst=hurst, dx=dx, seed=seed)  # validates jrc (0-20) and dx
+        except ValueError as error:
+            # rough_profile's own words ("dx must be positive ...") name its argument,
+            # not the option the user gave.
+            if profile_dx is None or not str(error).startswith("dx"):
+                raise
+            raise ValueError(f"profile_dx: {error}") from None
     else:
         if profile_dx is not None:
             raise ValueError("profile_dx samples the synthetic trace of jrc: a measured profile has its own sampling")
@@ -578,10 +585,7 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
     count = (FAST_DISCS if fast else DEFAULT_DISCS) if n is None else n
     if isinstance(count, bool) or not (int(count) == count and count >= 50):
         raise ValueError(f"n must be a whole number of at least 50 discs, got {n!r}")
-    # Radii scaled so the box holds about `count` discs (Material.scaled counts discs in
-    # the uniaxial sample: scale by the ratio of the areas).
-    uniaxial_area = material.uniaxial_size[0] * material.uniaxial_size[1]
-    mat = material.scaled(n=max(10, int(round(count * uniaxial_area / (length * height)))))
+    mat = coarse_material(material, count, length, height)
     r_max = mat.r_min * mat.radius_ratio
     grip = max(3 * r_max, height / 6) if grip is None else float(grip)
     amplitude = float(np.max(np.abs(py)))
@@ -597,6 +601,12 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
         fine = float(material.r_min if band_r_min is None else band_r_min)
         if not (band > 0 and np.isfinite(band)):
             raise ValueError(f"band must be a positive half-width (m), got {band!r}")
+        if band_r_min is None and not fine < mat.r_min:
+            # The default (the preset's own r_min) is finer only while the coarse discs
+            # are scaled up from it: not for limestone at 1000 discs, nor granite at
+            # ~28,000.  Name what the user gave, not an option they never set.
+            raise ValueError(f"the preset's r_min {fine:.4g} m is not finer than the coarse discs' r_min "
+                             f"{mat.r_min:.4g} m at n={count}; give band_r_min (--band-r-min) or fewer discs")
         if not (0 < fine < mat.r_min):
             raise ValueError(f"band_r_min must be positive and finer than the coarse discs' r_min "
                              f"{mat.r_min:.4g} m, got {fine!r}")
@@ -688,6 +698,15 @@ def rough_joint_specimen(material: Material = GRANITE, jrc: float | None = 10.0,
     spec.across_pairs, spec.across_normals = pairs[across].copy(), normal
     spec.initial_gaps = np.zeros(len(normal)) if gap is None else np.asarray(gap, dtype=float)
     return release_specimen(spec) if release else spec
+
+
+def coarse_material(material: Material, count: int, length: float, height: float) -> Material:
+    """``material`` with its radii scaled so that a box ``length`` x ``height`` (m) holds
+    about ``count`` discs: the coarse discs of :func:`rough_joint_specimen` (its
+    ``material``; their ``r_min`` is the faces' without a band).  :meth:`Material.scaled`
+    counts discs in the uniaxial sample, so the count is scaled by the ratio of the areas."""
+    uniaxial_area = material.uniaxial_size[0] * material.uniaxial_size[1]
+    return material.scaled(n=max(10, int(round(count * uniaxial_area / (length * height)))))
 
 
 def release_specimen(spec: RoughJointSpecimen) -> RoughJointSpecimen:
@@ -1571,8 +1590,10 @@ def shear_run(normal_stress: float, displacement: float, jrc: float = PAPER3_JRC
     from ``seed``; ``band``, ``band_r_min`` in m: fine discs along the fracture;
     ``profile_dx``, m: the trace's sampling), the test (:func:`direct_shear_test`), and
     the result as a dict: :meth:`ShearResult.summary` (with the specimen's ``discs``,
-    ``faces``, ``band``, ``fine_discs``, ``face_radius``, ``trace_spacing``) and, under
-    ``history``, the records against the displacement (lists, see :data:`HISTORIES`).
+    ``faces``, ``band``, ``fine_discs``, ``face_r_min``, ``face_radius``,
+    ``trace_spacing``) and, under ``history``, the records against the displacement
+    (lists, see :data:`HISTORIES`).  A result recorded before the band options and
+    resumed by :func:`shear_sweep` lacks ``face_radius`` (the sweep fills in the rest).
 
     Everything random (trace, packing) comes from ``seed``, a parameter, so a run gives
     the same numbers on any worker and in any order.  ``seconds`` in the result is the
@@ -1594,6 +1615,33 @@ def shear_run(normal_stress: float, displacement: float, jrc: float = PAPER3_JRC
     return out
 
 
+def _recorded_before_the_band(params: dict, result: dict | None) -> dict | None:
+    """A :func:`shear_run` result recorded before the ``band`` and ``profile_dx``
+    options (no ``band`` key: a summary without :func:`specimen_facts`), with the facts
+    its parameters tell without building the packing: such a run had no band
+    (``band`` None, ``fine_discs`` 0, ``face_r_min`` the coarse discs' ``r_min``,
+    :func:`coarse_material`) and a synthetic trace at Z2's 0.5 mm fitted to the box
+    (``trace_spacing``).  ``face_radius``, the mean radius of the packed discs, stays
+    out.  Any other result is handed back as it is."""
+    if result is None or "band" in result:
+        return result
+    from ..materials import preset as material_preset
+
+    # shear_run's specimen: rough_joint_specimen's default box, 0.070 x 0.038 m.
+    length, height = 0.070, 0.038
+    count = params.get("n")
+    if count is None:
+        count = FAST_DISCS if params.get("fast", False) else DEFAULT_DISCS
+    filled = dict(result, band=None, fine_discs=0)
+    filled["face_r_min"] = coarse_material(material_preset(params.get("preset", "granite")), count, length,
+                                           height).r_min
+    if params.get("profile_dx") is None:
+        px, _ = rough_profile(length, params.get("jrc", PAPER3_JRC), hurst=params.get("hurst", 0.8),
+                              seed=params.get("seed", 0))
+        filled["trace_spacing"] = float(np.min(np.diff(px)))
+    return filled
+
+
 def shear_sweep(jobs, record=None, workers: int | None = None, scheduler: str | None = None,
                 progress: bool | None = None):
     """Many direct shear tests (dicts of :func:`shear_run`'s arguments, e.g. paper 3's
@@ -1603,9 +1651,13 @@ def shear_sweep(jobs, record=None, workers: int | None = None, scheduler: str | 
     joins every run's parameters, and so do ``band``, ``band_r_min`` and ``profile_dx``
     where a job gives them (a banded run and an unbanded one are two runs of the
     record); given as None they are left out, so a job without a band resumes the runs
-    recorded before these options.  Returns the :class:`~fracrock.sweep.SweepResult`
-    (``.results`` in the order of ``jobs``); a failed run raises ``RuntimeError`` naming
-    it after the others have finished."""
+    recorded before these options.  Those old results lack the specimen's figures
+    (:func:`specimen_facts`): the sweep fills in what the parameters tell (``band``
+    None, ``fine_discs`` 0, ``face_r_min`` the coarse discs' ``r_min``,
+    ``trace_spacing`` Z2's 0.5 mm fitted to the trace), not ``face_radius`` (the mean
+    radius of the packed discs: absent from them).  Returns the
+    :class:`~fracrock.sweep.SweepResult` (``.results`` in the order of ``jobs``); a
+    failed run raises ``RuntimeError`` naming it after the others have finished."""
     from fracrock.sweep import sweep
 
     from .run import warm_kernels
@@ -1621,5 +1673,8 @@ def shear_sweep(jobs, record=None, workers: int | None = None, scheduler: str | 
     later = ("band", "band_r_min", "profile_dx")
     params = [dict({k: v for k, v in job.items() if not (k in later and v is None)}, procedure=PROCEDURE_VERSION)
               for job in jobs]
-    return sweep(shear_run, params, record=record, workers=workers, scheduler=scheduler, progress=progress,
+    done = sweep(shear_run, params, record=record, workers=workers, scheduler=scheduler, progress=progress,
                  warm=warm_kernels).raise_failures()
+    # Runs recorded before the band options: one shape of result for the whole sweep.
+    runs = [replace(run, result=_recorded_before_the_band(run.params, run.result)) for run in done.runs]
+    return replace(done, runs=runs)
