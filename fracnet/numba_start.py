@@ -22,20 +22,49 @@ Measured (fresh processes, one thread, CPU s, load 1-3): the first call of
 the first factorisation and solve of a 30 x 30 grid with coordinates (three kernels,
 numba's import included) 0.82-0.89 before, 0.51-0.63 through it (4 interleaved pairs,
 load 3.6).
+
+**The version gate.**  The quick load uses numba's private interfaces (the dispatcher's
+``_cache._load_overload``, ``targetctx``, ``add_overload``, ``rtsys``), written and
+checked against numba 0.68: that the three kernels' cached object code needs only
+numba's runtime (``NRT_*``), its C helpers (``numba_*``), CPython's C API and libc
+(``nm -u`` on the object code in the cached ``.nbc`` files), and that the loaded code
+gives what the dispatcher's own path gives.  Another numba may keep the same
+names and change what they do, or need a symbol that only the refresh installs, and an
+unresolved symbol in machine code crashes the process instead of raising.  So the quick
+load is tried only where ``numba.__version__``'s major.minor is in
+:data:`CHECKED_NUMBA`; on any other version :func:`call` goes straight to the
+dispatcher (the full start, same results).  On a numba upgrade: add the new major.minor
+to :data:`CHECKED_NUMBA` and run ``python -m pytest tests/fracnet/test_numba_start.py``;
+keep it there if the tests pass, take it out again if they do not.
 """
 
 from __future__ import annotations
 
 __all__ = ["call"]
 
+#: The numba versions (major.minor) on which the quick load was checked
+#: (``tests/fracnet/test_numba_start.py``); on any other the dispatcher's own path runs.
+CHECKED_NUMBA = ("0.68",)
+
 #: The dispatchers whose cache this module has tried to load (once each).
 _tried: set = set()
+
+
+def _quick_load_checked() -> bool:
+    """Whether the installed numba's major.minor is one the quick load was checked on
+    (:data:`CHECKED_NUMBA`, read at each call so that a test can change it)."""
+    try:
+        import numba
+    except ImportError:  # nothing compiled to load: plain functions
+        return False
+    major_minor = ".".join(str(numba.__version__).split(".")[:2])
+    return major_minor in CHECKED_NUMBA
 
 
 def _load_cached(dispatcher, args) -> bool:
     """Put ``dispatcher``'s cached compilation for the types of ``args`` in place without
     refreshing numba's target context; whether it did.  It uses numba's private
-    interfaces (written against numba 0.68): any failure leaves the dispatcher as it
+    interfaces (written against numba 0.68, hence :data:`CHECKED_NUMBA`): any failure leaves the dispatcher as it
     was, to its own path."""
     try:
         from numba.core.compiler_lock import global_compiler_lock
@@ -59,8 +88,10 @@ def _load_cached(dispatcher, args) -> bool:
 
 def call(dispatcher, *args):
     """``dispatcher(*args)``, its cached compilation loaded by :func:`_load_cached` the
-    first time (``dispatcher``: a ``numba.njit(cache=True)`` function)."""
+    first time on a numba the quick load was checked on (:data:`CHECKED_NUMBA`)
+    (``dispatcher``: a ``numba.njit(cache=True)`` function)."""
     if dispatcher not in _tried:
         _tried.add(dispatcher)
-        _load_cached(dispatcher, args)
+        if _quick_load_checked():
+            _load_cached(dispatcher, args)
     return dispatcher(*args)

@@ -7,11 +7,12 @@ import os
 import subprocess
 import sys
 
+import numba
 import numpy as np
 import scipy.sparse as sp
+import scipy.sparse.linalg  # noqa: F401  (sp.linalg below)
 
 from fracnet import direct, numba_start
-from fracnet.multifrontal import MultifrontalCholesky
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -28,9 +29,11 @@ def _grid(g):
     return A, xy
 
 
-# Run in a fresh process: factorise and solve through the quick load, report whether
-# numba refreshed its target context (loaded its compiler's registries: what the quick
-# load avoids) and the solution.
+# Run in a fresh process: factorise and solve through :func:`fracnet.direct.factorize`,
+# report whether numba refreshed its target context (loaded its compiler's registries:
+# what the quick load avoids), whether the quick load is on for this numba (the version
+# gate), how often a broken quick load raised, and the solution.  ``{setup}`` puts the
+# variant in place before the first compiled call.
 _CHILD = """
 import json, sys
 import numpy as np
@@ -43,30 +46,97 @@ def counted(self):
     return refresh(self)
 BaseContext.refresh = counted
 from tests.fracnet.test_numba_start import _grid
-from fracnet import direct
+from fracnet import direct, numba_start
+import fracnet.multifrontal as mf
+raised = []
+{setup}
 A, xy = _grid(12)
 f = direct.factorize(A, backend="multifrontal", coordinates=xy)
 x = f.solve(np.arange(A.shape[0], dtype=float))
-print(json.dumps(dict(refreshes=refreshes, backend=f.backend, x=x.tolist())))
+print(json.dumps(dict(refreshes=refreshes, backend=f.backend, checked=numba_start._quick_load_checked(),
+                      raised=len(raised), x=x.tolist())))
 """
 
+_VARIANTS = {
+    # The quick load as shipped.
+    "quick": "",
+    # The version gate forced off, as on a numba the quick load was not checked on.
+    "gate off": "numba_start.CHECKED_NUMBA = ()",
+    # The dispatcher's own path for every kernel (the quick load reports failure).
+    "dispatcher": "numba_start._load_cached = lambda d, a: False",
+    # The quick load of the back-solve fails inside numba's private interface, as on a
+    # numba whose internals differ.  Only the quick load's use of it raises: numba's
+    # own path calls the same method (after the refresh), and must still work.
+    "broken": """
+load = mf._solve._cache._load_overload
+def broken(*args, **kwargs):
+    if sys._getframe(1).f_code is numba_start._load_cached.__code__:
+        raised.append(1)
+        raise AttributeError("not this numba")
+    return load(*args, **kwargs)
+mf._solve._cache._load_overload = broken
+""",
+}
 
-def test_a_fresh_process_factorises_without_the_compiler_start():
-    """The quick load must put all three kernels (ordering, factorisation, solve) in
-    place from the cache: if any of them went through the dispatcher's own path, numba
-    would have refreshed its registries, and the child would say so.  Its solution must
-    be the one this process computes (same machine code: bit for bit)."""
+
+def _children(variants):
+    """Run one fresh process per variant (side by side); their reports by variant.  A
+    child that fails, or prints no report, fails the test with its stderr."""
+    processes = {name: subprocess.Popen([sys.executable, "-c", _CHILD.format(root=ROOT, setup=_VARIANTS[name])],
+                                        cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                 for name in variants}
+    reports = {}
+    for name, process in processes.items():
+        out, err = process.communicate(timeout=600)
+        assert process.returncode == 0, f"child {name!r} failed ({process.returncode}):\n{err}"
+        try:
+            reports[name] = json.loads(out.strip().splitlines()[-1])
+        except (IndexError, ValueError):
+            raise AssertionError(f"child {name!r} printed no report:\n{out}\n{err}") from None
+        reports[name]["stderr"] = err
+    return reports
+
+
+def test_fresh_processes_factorise_without_the_compiler_start_where_the_gate_allows():
+    """Four fresh processes factorise and solve the same system: with the quick load,
+    with the version gate forced off, through the dispatcher's own path, and with the
+    back-solve's quick load failing.
+
+    * Where the gate is on (this numba is in ``CHECKED_NUMBA``) the quick load puts all
+      three kernels (ordering, factorisation, solve) in place from the cache: had any of
+      them gone through the dispatcher's path, numba would have refreshed its registries
+      and the child would say so.  Where it is off, numba refreshes.
+    * With the gate forced off, and with the back-solve's quick load failing, numba
+      refreshes (the dispatcher's path ran) and the solution is the same.
+    * The quick-loaded solution is bit for bit the dispatcher's (same machine code,
+      loaded two ways), and it is SuperLU's to rounding.
+    """
     A, xy = _grid(12)
     b = np.arange(A.shape[0], dtype=float)
-    # This process compiles (or loads) the kernels first, so the cache is filled.
-    x = direct.factorize(A, backend="multifrontal", coordinates=xy).solve(b)
-    out = subprocess.run([sys.executable, "-c", _CHILD.format(root=ROOT)], capture_output=True, text=True,
-                         cwd=ROOT, check=True)
-    child = json.loads(out.stdout.strip().splitlines()[-1])
-    assert child["backend"] == "multifrontal"
-    assert child["refreshes"] == []
-    np.testing.assert_array_equal(np.array(child["x"]), x)
-    np.testing.assert_allclose(A @ x, b, rtol=0, atol=1e-10 * np.abs(b).max())
+    # This process compiles (or loads) the kernels first, so the children find a cache.
+    direct.factorize(A, backend="multifrontal", coordinates=xy).solve(b)
+    # The grid's matrix has eigenvalues in (0.5, 8.5): condition number < 17, so any
+    # two backward-stable solves agree to a few ulps of the largest entry.
+    reference = sp.linalg.splu(A.tocsc()).solve(b)
+    children = _children(["quick", "gate off", "dispatcher", "broken"])
+    quick = children["quick"]
+    for name, child in children.items():
+        why = f"child {name!r}; its stderr:\n{child['stderr']}"
+        assert child["backend"] == "multifrontal", why
+        np.testing.assert_array_equal(np.array(child["x"]), np.array(quick["x"]), err_msg=why)
+        np.testing.assert_allclose(np.array(child["x"]), reference, rtol=0, atol=1e-12 * np.abs(reference).max(),
+                                   err_msg=why)
+    checked = quick["checked"]
+    assert checked == (".".join(numba.__version__.split(".")[:2]) in numba_start.CHECKED_NUMBA)
+    why = f"child 'quick' (gate {'on' if checked else 'off'}); its stderr:\n{quick['stderr']}"
+    assert (quick["refreshes"] == []) == checked, why
+    assert children["gate off"]["refreshes"] != [], children["gate off"]["stderr"]
+    assert children["gate off"]["checked"] is False
+    assert children["dispatcher"]["refreshes"] != [], children["dispatcher"]["stderr"]
+    # The broken load was tried (and raised) exactly where the gate lets the quick load run.
+    broken = children["broken"]
+    assert broken["raised"] == (1 if checked else 0), broken["stderr"]
+    assert broken["refreshes"] != [], broken["stderr"]
 
 
 class _BrokenCache:
@@ -108,11 +178,17 @@ def test_a_failed_quick_load_leaves_the_dispatcher_to_its_own_path():
     assert numba_start.call(lambda a: 2 * a, 21) == 42
 
 
-def test_the_quick_loaded_factor_solves_as_superlu():
-    """The factorisation behind the quick load against SuperLU on the same system."""
-    A, _ = _grid(20)
-    rng = np.random.default_rng(3)
-    b = rng.standard_normal(A.shape[0])
-    x = MultifrontalCholesky(A, np.random.default_rng(4).permutation(A.shape[0])).solve(b)
-    reference = sp.linalg.splu(A.tocsc()).solve(b)
-    np.testing.assert_allclose(x, reference, rtol=1e-12, atol=1e-12 * np.abs(reference).max())
+def test_the_quick_load_is_tried_only_on_a_checked_numba(monkeypatch):
+    """The version gate: ``call`` tries the quick load where numba's major.minor is in
+    ``CHECKED_NUMBA`` and goes straight to the dispatcher elsewhere."""
+    tried = []
+    monkeypatch.setattr(numba_start, "_load_cached", lambda d, a: tried.append(d) or True)
+    this_numba = ".".join(numba.__version__.split(".")[:2])
+    monkeypatch.setattr(numba_start, "CHECKED_NUMBA", ("0.0",))
+    unchecked = _Dispatcher(lambda a: a + 1)
+    assert numba_start.call(unchecked, 1) == 2
+    assert tried == [] and unchecked.calls == 1
+    monkeypatch.setattr(numba_start, "CHECKED_NUMBA", ("0.0", this_numba))
+    checked = _Dispatcher(lambda a: a + 2)
+    assert numba_start.call(checked, 1) == 3
+    assert tried == [checked] and checked.calls == 1
