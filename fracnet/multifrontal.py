@@ -2,11 +2,16 @@
 
 A module of its own so that numba is loaded only by the solves that use it
 (:mod:`fracnet.direct`, backend ``"multifrontal"``): a process pays about 0.3 CPU s to
-import it, and at the first call of its cached code 0.03-0.13 s per compiled function
-loaded (the factorisation is one compiled call, :func:`_cholesky`, the back-solve
-another), where numba's own dispatcher would first load its compiler's registries, 0.4 s
-more: the calls go through :func:`fracnet.numba_start.call`, which loads the cached
-code without them; the compilation itself (20-37 CPU s,
+import it, and at the first call of its cached code (the factorisation is one compiled
+call, :func:`_cholesky`, the back-solve another): 0.12-0.15 s for the first compiled
+function loaded in the process, which starts numba's runtime and LLVM's first library
+(the ordering kernel where the backend has coordinates, else :func:`_cholesky`), then
+0.006-0.05 s for each after it (first factorisation and solve of a 30 x 30 grid in fresh
+processes, CPU s, one thread, 3 repeats, load 4.9; 0.2 s for the first ``_cholesky`` of a
+4 x 4 matrix, :mod:`fracnet.numba_start`).  numba's own dispatcher would first load its
+compiler's registries, 0.4 s more: the calls go through :func:`fracnet.numba_start.call`,
+which loads the cached code without them (on the numba versions that load was checked
+on); the compilation itself (20-37 CPU s,
 by the load; where the backend is given coordinates, 6.5-10 s more for the compiled
 ordering of :mod:`fracnet.ordering_kernels`: see :mod:`fracnet.direct`) is cached
 (``cache=True``) in ``__pycache__`` beside this file, where that is not writable in
