@@ -147,7 +147,8 @@ compiled call, ``fracnet.multifrontal._cholesky``: first factorisation and solve
 4 x 4 matrix in a fresh process 0.72-0.73 CPU s in all, against 0.76-0.80 with one call
 per step, 3 interleaved pairs at load 6; the compiled ordering's first call adds 0.02).
 The three kernels are now called through :func:`fracnet.numba_start.call`, which loads
-their cached machine code without those registries (numba's runtime only): the first
+their cached machine code without those registries (numba's runtime only; on the numba
+versions that load was checked on, ``numba_start.CHECKED_NUMBA``): the first
 factorisation and solve of a 30 x 30 grid with coordinates, numba's import included,
 0.82-0.89 CPU s in a fresh process before, 0.51-0.63 after (4 interleaved pairs, load
 3.6); in the dense DFN's CLI solve, numba's import 0.31, the three loads 0.13
