@@ -17,12 +17,13 @@ threshold (at most 32 MiB by default) with a fresh ``mmap`` and gives it back to
 kernel when freed, so each large temporary is paged in (zero-filled by the kernel, one
 fault per 4 KiB page) however many times a block of that size was freed before.  A
 process that runs one solve and exits can keep freed memory for reuse instead
-(:func:`reuse_freed_memory`), which the CLI's ``solve`` does.
+(:func:`reuse_freed_memory`), which ``fracnet solve`` does when run as a program.
 """
 
 from __future__ import annotations
 
 import contextlib
+import sys
 
 __all__ = ["small_pages", "reuse_freed_memory"]
 
@@ -58,29 +59,59 @@ def small_pages():
 #: glibc's ``mallopt`` parameters (malloc.h).
 _M_TRIM_THRESHOLD, _M_MMAP_THRESHOLD = -1, -3
 
+#: The mmap thresholds asked for, bytes, in order: 1 GiB, and where glibc refuses it
+#: the largest that glibc 2.34 and older accept on 64-bit systems (``HEAP_MAX_SIZE / 2``,
+#: 32 MiB; the check is gone from glibc 2.35).
+_MMAP_THRESHOLDS = (2**30, 32 * 2**20)
 
-def reuse_freed_memory() -> bool:
-    """Make glibc's ``malloc`` keep freed memory and serve large blocks from it, for
-    the rest of the process; returns whether it took (``False`` off glibc).
 
-    Blocks up to 1 GiB come from the heap rather than from their own ``mmap``, and
-    the heap is not trimmed, so an array freed by one step of a solve is reused by the
-    next without new page faults.  For processes that do one job and exit (the CLI):
-    the memory freed stays with the process until it ends, which raises its peak by
-    what fragmentation leaves unreused, and the setting is process-wide and not
-    undone (glibc offers no way to read the previous one).  Measured with ``python -m
-    fracnet solve`` on the Voronoi 1e6-block network (one thread, 3 interleaved pairs
-    of fresh processes, load 1.6-2.1): page faults 4.5e5 -> 2.8e5, system CPU
-    0.88-0.94 -> 0.56-0.61 s, CPU of ``fracnet.solve`` 5.99-6.18 -> 5.72-5.83 s,
-    peak memory 970 -> 1076-1084 MB.
-    """
+def _mallopt():
+    """glibc's ``mallopt`` through ctypes, or ``None`` off Linux or where the process
+    has no such symbol (another C library)."""
     import ctypes
 
+    if not sys.platform.startswith("linux"):
+        return None
     try:
         # The process's own symbols, which hold libc's (no search for the library).
+        # TypeError: ctypes.CDLL(None) on Windows, should the platform test above miss.
         mallopt = ctypes.CDLL(None).mallopt
-    except (OSError, AttributeError):
-        return False
+    except (OSError, AttributeError, TypeError):
+        return None
     mallopt.argtypes, mallopt.restype = (ctypes.c_int, ctypes.c_int), ctypes.c_int
-    # Trim threshold first: a heap that may grow must not shrink at every free.
-    return bool(mallopt(_M_TRIM_THRESHOLD, 2**31 - 1) and mallopt(_M_MMAP_THRESHOLD, 2**30))
+    return mallopt
+
+
+def reuse_freed_memory() -> int:
+    """Make glibc's ``malloc`` keep freed memory and serve large blocks from it, for
+    the rest of the process; returns the mmap threshold set, bytes (1 GiB; 32 MiB on
+    glibc 2.34 and older), or 0 where nothing was changed (off Linux, off glibc, or
+    both thresholds refused).
+
+    Blocks up to the threshold come from the heap rather than from their own ``mmap``,
+    and the heap is not trimmed, so an array freed by one step of a solve is reused by
+    the next without new page faults.  For processes that do one job and exit (the CLI
+    run as a program, not :func:`fracnet.cli.main` called from Python): the memory
+    freed stays with the process until it ends, which raises its peak by what
+    fragmentation leaves unreused, and the setting is process-wide and not undone
+    (glibc offers no way to read the previous one).  Measured with ``python -m fracnet
+    solve`` on the Voronoi 1e6-block network (one thread, 3 interleaved pairs of fresh
+    processes, load 1.6-2.1): page faults 4.5e5 -> 2.8e5, system CPU 0.88-0.94 ->
+    0.56-0.61 s, CPU of ``fracnet.solve`` 5.99-6.18 -> 5.72-5.83 s, peak memory 970 ->
+    1076-1084 MB.
+
+    The mmap threshold is set first: either setting switches off glibc's adaptive
+    thresholds, so the trim threshold is set only once a mmap threshold has taken
+    (a refused ``mallopt`` changes nothing).
+    """
+    mallopt = _mallopt()
+    if mallopt is None:
+        return 0
+    for threshold in _MMAP_THRESHOLDS:
+        if mallopt(_M_MMAP_THRESHOLD, threshold):
+            break
+    else:
+        return 0
+    # A heap that may grow must not shrink at every free.  glibc accepts any value here.
+    mallopt(_M_TRIM_THRESHOLD, 2**31 - 1)
+    return threshold

@@ -420,34 +420,109 @@ def test_solve_with_spatial_rows_gives_the_same_flow(monkeypatch):
 
 
 def test_reused_freed_memory_is_not_paged_in_again():
-    """After ``fracnet.memory.reuse_freed_memory`` a freed 200 MB array is served again
-    from the process's own memory: allocating and filling it a second time takes far
-    fewer page faults than the first time (~5e4 pages of 4 KiB), where without the
-    setting it is mapped afresh and faults as often.  In a fresh process, since the
-    setting is process-wide.  (glibc's malloc: the platform of the project's CI.)"""
+    """After ``fracnet.memory.reuse_freed_memory`` a freed array below the mmap
+    threshold it set (200 MB under 1 GiB; 16 MB under glibc 2.34's 32 MiB) is served
+    again from the process's own memory: allocating and filling it a second time takes
+    far fewer page faults than the first time (one per 4 KiB page), where without the
+    setting a 200 MB array (above glibc's adaptive threshold, at most 32 MiB) is mapped
+    afresh and faults as often.  In a fresh process, since the setting is process-wide;
+    transparent huge pages are switched off there (``prctl(PR_SET_THP_DISABLE)``), as
+    with THP ``[always]`` the kernel would fault once per 2 MiB.  Off glibc the
+    function changes nothing and says so (0)."""
     import os
+    import platform
     import subprocess
 
+    from fracnet.memory import reuse_freed_memory
+
+    if platform.libc_ver()[0] != "glibc":
+        assert reuse_freed_memory() == 0  # does nothing here, so safe in this process
+        return
     child = r"""
-import resource, sys
+import ctypes, resource, sys
 import numpy as np
 from fracnet.memory import reuse_freed_memory
+PR_SET_THP_DISABLE = 41  # linux/prctl.h; since Linux 3.15
+assert ctypes.CDLL(None).prctl(PR_SET_THP_DISABLE, 1, 0, 0, 0) == 0
+size = 200_000_000
 if sys.argv[1] == "reuse":
-    assert reuse_freed_memory()
+    threshold = reuse_freed_memory()
+    assert threshold in (2**30, 2**25), threshold
+    size = min(size, threshold // 2)
 faults = []
 for _ in range(2):
     before = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
-    a = np.ones(25_000_000)  # 200 MB, written: every page touched
+    a = np.ones(size // 8)  # written: every page touched
     faults.append(resource.getrusage(resource.RUSAGE_SELF).ru_minflt - before)
     del a
-print(faults[0], faults[1])
+print(size // 4096, faults[0], faults[1])
 """
     counts = {}
     for mode in ("plain", "reuse"):
         out = subprocess.run([sys.executable, "-c", child, mode], capture_output=True, text=True, check=True,
                              env={**os.environ, "NUMPY_MADVISE_HUGEPAGE": "0"})
         counts[mode] = [int(v) for v in out.stdout.split()]
-    first, again = counts["plain"]
-    assert first > 20_000 and again > 0.5 * first  # mapped afresh each time
-    first, again = counts["reuse"]
-    assert first > 20_000 and again < 0.05 * first  # the freed memory, reused
+    pages, first, again = counts["plain"]
+    assert first > 0.9 * pages and again > 0.5 * first  # mapped afresh each time
+    pages, first, again = counts["reuse"]
+    assert first > 0.9 * pages and again < 0.05 * first  # the freed memory, reused
+
+
+def _fake_glibc(monkeypatch, mmap_limit):
+    """``ctypes.CDLL(None)`` replaced by a C library whose ``mallopt`` refuses mmap
+    thresholds above ``mmap_limit`` bytes (glibc 2.34 and older: 32 MiB) and accepts
+    the rest; returns the calls asked for and those applied, as (param, value) with
+    malloc.h's M_TRIM_THRESHOLD = -1, M_MMAP_THRESHOLD = -3."""
+    import ctypes
+    import types
+
+    asked, applied = [], []
+
+    def mallopt(param, value):
+        asked.append((param, value))
+        if param == -3 and value > mmap_limit:
+            return 0  # refused: glibc changes nothing
+        applied.append((param, value))
+        return 1
+
+    monkeypatch.setattr(ctypes, "CDLL", lambda name: types.SimpleNamespace(mallopt=mallopt))
+    monkeypatch.setattr(sys, "platform", "linux")
+    return asked, applied
+
+
+def test_reuse_freed_memory_sets_the_mmap_threshold_first():
+    """The mmap threshold goes first, at 1 GiB or, where glibc refuses that (2.34 and
+    older), at 32 MiB; the trim threshold only after one of them took, since setting
+    either switches off glibc's adaptive thresholds.  Where every mmap threshold is
+    refused nothing at all is applied and the function says so (0)."""
+    from fracnet.memory import reuse_freed_memory
+
+    trim = (-1, 2**31 - 1)
+    for limit, expected in ((2**31, 2**30), (2**25, 2**25), (2**20, 0)):
+        with pytest.MonkeyPatch.context() as monkeypatch:
+            asked, applied = _fake_glibc(monkeypatch, limit)
+            assert reuse_freed_memory() == expected
+        assert applied == ([(-3, expected), trim] if expected else [])
+        assert asked[0] == (-3, 2**30)
+
+
+def test_reuse_freed_memory_does_nothing_off_linux():
+    """Off Linux ``reuse_freed_memory`` returns 0 without touching ctypes (on Windows
+    ``ctypes.CDLL(None)`` raises TypeError), and a TypeError from it on Linux is
+    caught too: ``fracnet solve`` never tracebacks there."""
+    import ctypes
+
+    from fracnet.memory import reuse_freed_memory
+
+    calls = []
+
+    def windows_cdll(name):
+        calls.append(sys.platform)
+        raise TypeError("expected str, bytes or os.PathLike object, not NoneType")
+
+    with pytest.MonkeyPatch.context() as monkeypatch:
+        monkeypatch.setattr(ctypes, "CDLL", windows_cdll)
+        for platform in ("win32", "darwin", "linux"):
+            monkeypatch.setattr(sys, "platform", platform)
+            assert reuse_freed_memory() == 0
+    assert calls == ["linux"]
