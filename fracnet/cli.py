@@ -97,9 +97,6 @@ def cmd_voronoi(args) -> dict:
 
 def cmd_solve(args) -> dict:
     _check_flow_options(args)
-    # One solve, then the process exits: freed arrays are kept for reuse rather than
-    # paged in again (fracnet.memory.reuse_freed_memory).
-    reuse_freed_memory()
     # Reading a large file allocates large arrays, as the solve does (fracnet.memory);
     # numpy asks for huge pages only from 4 MiB, so a small file is read as before.
     with small_pages():
@@ -180,7 +177,10 @@ def build_parser() -> argparse.ArgumentParser:
     v.add_argument("--relaxation", type=int, default=2, help="Lloyd iterations regularising the blocks")
     v.add_argument("--json", action="store_true")
 
-    s = sub.add_parser("solve", help="solve flow across a network file (.npz or a meshio line mesh)")
+    s = sub.add_parser("solve", help="solve flow across a network file (.npz or a meshio line mesh)",
+                       description="Solve flow across a network file (.npz or a meshio line mesh).  Run as a "
+                       "program, it keeps freed memory for reuse (glibc): fewer page faults, peak memory "
+                       "about 10 % higher (Voronoi 1e6 blocks: 970 -> 1080 MB).")
     s.add_argument("file")
     s.add_argument("--direction", choices=("x", "y"), default="x")
     s.add_argument("--dp", type=float, default=1e5, help="inlet pressure (outlet 0), Pa")
@@ -202,7 +202,19 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv=None) -> int:
+    """Run one command; ``argv`` defaults to the process's own arguments (``sys.argv``).
+
+    With ``argv`` not given (``python -m fracnet``, the ``fracnet`` program) the process
+    is the command's and ends with it, so ``solve`` keeps freed memory for reuse
+    (:func:`fracnet.memory.reuse_freed_memory`, process-wide and not undone).  Called
+    with a list of arguments from Python (tests, a user's program), it leaves the
+    caller's ``malloc`` settings alone.
+    """
     args = build_parser().parse_args(argv)
+    if argv is None and args.command == "solve":
+        # One solve, then the process exits: freed arrays are served again from the
+        # process's memory rather than mapped and paged in afresh.
+        reuse_freed_memory()
 
     def compute():
         if args.command == "verify":

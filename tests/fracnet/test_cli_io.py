@@ -92,3 +92,41 @@ def test_solve_command_loads_no_compiler_or_optimiser(tmp_path):
             "print(sorted(m for m in ('numba', 'scipy.optimize', 'scipy.spatial') if m in sys.modules))")
     proc = subprocess.run([sys.executable, "-c", code, str(path)], capture_output=True, text=True, check=True)
     assert proc.stdout.strip().splitlines()[-1] == "[]"
+
+
+def _recording_mallopt(monkeypatch):
+    """``ctypes.CDLL(None).mallopt`` replaced by one that records its calls and
+    changes nothing, on Linux as far as fracnet.memory can tell."""
+    import ctypes
+    import types
+
+    calls, real = [], ctypes.CDLL
+    fake = types.SimpleNamespace(mallopt=lambda *a: calls.append(a) or 1)
+    # Only the process's own symbols are faked: numba's llvmlite loads its library too.
+    monkeypatch.setattr(ctypes, "CDLL", lambda name, *a, **k: fake if name is None else real(name, *a, **k))
+    monkeypatch.setattr(sys, "platform", "linux")
+    return calls
+
+
+def test_solve_keeps_freed_memory_only_as_the_process_entry(tmp_path, capsys, monkeypatch):
+    """``main([...])`` called from Python (tests, a user's program) leaves the caller's
+    malloc settings alone, since they are process-wide and cannot be undone; run as a
+    program (``python -m fracnet``, or the ``fracnet`` console script: ``main()`` on
+    ``sys.argv``) ``solve`` sets the mmap threshold first, then the trim threshold."""
+    import runpy
+
+    path = tmp_path / "net.npz"
+    save_network(gallery.lattice(6, 5), path)
+    calls = _recording_mallopt(monkeypatch)
+    code, out, _ = run_cli(capsys, "solve", str(path), "--json")
+    assert code == 0 and json.loads(out)["converged"] and calls == []
+    monkeypatch.setattr(sys, "argv", ["fracnet", "solve", str(path), "--json"])
+    assert main() == 0 and [param for param, _ in calls] == [-3, -1]  # the console script
+    calls.clear()
+    with pytest.raises(SystemExit) as exit_:
+        runpy.run_module("fracnet", run_name="__main__")
+    assert exit_.value.code == 0 and [param for param, _ in calls] == [-3, -1]
+    calls.clear()
+    monkeypatch.setattr(sys, "argv", ["fracnet", "voronoi", "--blocks", "1"])  # bad input: quick
+    assert main() == 2 and calls == []  # other commands: not asked for
+    capsys.readouterr()
