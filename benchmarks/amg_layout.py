@@ -10,7 +10,8 @@ setup produces), and the diagonal entry first in each row
 (:func:`fracnet.amg.diagonal_first`, what :func:`fracnet.amg.v_cycle` uses).  Printed:
 milliseconds of CPU per sweep (``time.process_time``, one thread), the range over
 ``--repeats`` interleaved repeats of ``--sweeps`` sweeps each, and the cost of the
-layout change itself.  The kernel tests every entry for ``j == i``; sorted, the
+layout change itself, and the CPU seconds of building the V-cycle's operators
+(:func:`fracnet.amg.v_cycle`) against float32 copies alone.  The kernel tests every entry for ``j == i``; sorted, the
 diagonal falls at a varying place in the row and that branch is mispredicted.
 """
 
@@ -28,7 +29,7 @@ import numpy as np  # noqa: E402
 from pyamg import amg_core  # noqa: E402
 
 import fracnet  # noqa: E402,F401  (loads fracnet.solve)
-from fracnet.amg import _single, diagonal_first, laplacian_sa_solver  # noqa: E402
+from fracnet.amg import _single, diagonal_first, laplacian_sa_solver, v_cycle  # noqa: E402
 from fracnet.io import load_network  # noqa: E402
 
 solve_module = sys.modules["fracnet.solve"]
@@ -83,6 +84,19 @@ def main():
         print(f"  level {level}: {n:8d} rows {nnz / n:5.1f}/row  "
               + "  ".join(f"{k} {min(v):7.2f}-{max(v):7.2f}" for k, v in times.items())
               + f"  (layout {layout_s * 1e3:.0f} ms once)")
+    # What v_cycle builds once per solve: every level but the coarsest, A diagonal
+    # first and P, R as float32 copies, against float32 copies of all three that share
+    # their index arrays (the layout before diagonal_first).
+    costs = {"v_cycle (A diagonal first)": [], "float32 copies only": []}
+    for _ in range(args.repeats):
+        t = time.process_time()
+        v_cycle(ml, 1, single=True)
+        costs["v_cycle (A diagonal first)"].append(time.process_time() - t)
+        t = time.process_time()
+        [(_single(lvl.A), _single(lvl.P), _single(lvl.R)) for lvl in ml.levels[:-1]]
+        costs["float32 copies only"].append(time.process_time() - t)
+    print("  operators of the V-cycle, CPU s: "
+          + "  ".join(f"{k} {min(v):.3f}-{max(v):.3f}" for k, v in costs.items()))
     print(f"load {os.getloadavg()[0]:.1f}")
 
 

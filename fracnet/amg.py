@@ -221,8 +221,9 @@ def _single(M: sp.csr_matrix) -> sp.csr_matrix:
 
 
 def diagonal_first(M: sp.csr_matrix, dtype=None) -> sp.csr_matrix:
-    """``M`` (square, no duplicate entries) with the diagonal entry first in every row;
-    values cast to ``dtype`` (default: ``M``'s).
+    """``M`` (square, canonical CSR: column indices sorted in every row, no duplicate
+    entries) with the diagonal entry first in every row; values cast to ``dtype``
+    (default: ``M``'s) in a new array, so ``M`` itself is not changed.
 
     The same matrix, laid out for pyamg's Gauss-Seidel kernel: it scans each row
     testing every entry for ``j == i``, and where the diagonal sits among its sorted
@@ -235,16 +236,22 @@ def diagonal_first(M: sp.csr_matrix, dtype=None) -> sp.csr_matrix:
 
     The diagonal swaps places with the row's first entry: two entries per row move,
     not the whole row (on that level, 4 repeats: 0.14-0.33 CPU s, against 0.24-0.43
-    for shifting the entries before the diagonal one place right).  Where a row has no diagonal entry
-    (never in a Galerkin hierarchy of an SPD matrix: ``R A P`` keeps its structural
-    diagonal) the matrix is returned in its own order.
+    for shifting the entries before the diagonal one place right).
+
+    Any other input comes back in its own order (its index arrays shared, values
+    cast): a matrix that is not canonical (unsorted rows or duplicate entries,
+    where "the diagonal entry" of a row need not be one entry), or one with a row
+    without a diagonal entry (never in a Galerkin hierarchy of an SPD matrix: ``R A P``
+    keeps its structural diagonal).
     """
     dtype = M.dtype if dtype is None else dtype
     n = M.shape[0]
     data = M.data.astype(dtype)  # a copy: M itself stays canonical
+    if not M.has_canonical_format:
+        return sp.csr_matrix((data, M.indices, M.indptr), shape=M.shape)
     rows = np.repeat(np.arange(n, dtype=M.indices.dtype), np.diff(M.indptr))
-    diagonal = np.flatnonzero(M.indices == rows)  # in row order, one per row
-    if not M.has_canonical_format or len(diagonal) != n:
+    diagonal = np.flatnonzero(M.indices == rows)  # in row order, at most one per row
+    if len(diagonal) != n:
         return sp.csr_matrix((data, M.indices, M.indptr), shape=M.shape)
     first = M.indptr[:-1]
     indices = M.indices.copy()
@@ -262,15 +269,22 @@ def v_cycle(ml, sweeps: int = 1, single: bool = True):
     mat-vecs on the largest matrix at every CG iteration.  This calls the same kernels
     (forward Gauss-Seidel down, backward up, LU on the coarsest level) and nothing else.
 
-    ``single``: smooth, restrict and prolong in single precision (float32 copies of
-    the levels' values, the index arrays shared), the coarsest level's LU staying in
-    double precision (in single precision it went singular on a test network).  A
-    preconditioner only has to be a good approximation: CG itself, its residual and
-    the mass-balance test stay in double precision, and took the same number of
-    iterations (dense 1e6-edge DFN 17, Voronoi 1e6 blocks 11; solutions equal to
-    6e-14 relative).  Half the bytes per value make the memory-bound sweeps faster:
-    CG on the Voronoi system, 3 interleaved pairs at load 10, 3.64-3.88 s -> 3.35-3.76
-    s, with 0.05-0.07 s for the copies.
+    The cycle works on its own copy of every level's operators but the coarsest: ``A``
+    laid out by :func:`diagonal_first` (new value and column-index arrays, built with
+    temporaries of the matrix's size), ``P`` and ``R`` with their values cast (index
+    arrays shared).  ``single``: smooth, restrict and prolong in single precision
+    (float32 values), the coarsest level's LU staying in double precision (in single
+    precision it went singular on a test network).  A preconditioner only has to be a
+    good approximation: CG itself, its residual and the mass-balance test stay in
+    double precision, and took the same number of iterations (dense 1e6-edge DFN 17,
+    Voronoi 1e6 blocks 11; solutions equal to 6e-14 relative).  Half the bytes per
+    value make the memory-bound sweeps faster: CG on the Voronoi system, 3 interleaved
+    pairs at load 10, 3.64-3.88 s -> 3.35-3.76 s.  Building the operators costs
+    0.18-0.31 CPU s on that system (5 levels; ``benchmarks/amg_layout.py``, 2 runs of
+    4 and 6 repeats, load 3.2-3.6), against 0.03-0.18 s for float32 copies alone;
+    the diagonal-first layout saves about 15 ms per forward sweep over the levels (as
+    measured there), so with a forward and a backward sweep per V-cycle about 0.3 s
+    over CG's 11 iterations.
     """
     from pyamg.relaxation.relaxation import gauss_seidel
 

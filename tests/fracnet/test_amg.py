@@ -167,3 +167,27 @@ def test_lean_cycle_is_pyamgs_v_cycle():
     ours = v_cycle(ml, 1, single=False)(b)
     theirs = ml.aspreconditioner(cycle="V")(b)
     np.testing.assert_allclose(ours, theirs, rtol=0, atol=1e-12 * np.abs(theirs).max())
+
+
+def test_diagonal_first_returns_a_non_canonical_matrix_in_its_own_order():
+    """``diagonal_first`` needs canonical CSR (sorted rows, no duplicates): a matrix
+    with an unsorted row, or with a duplicate entry, comes back entry for entry as
+    given (values cast), never half rearranged; the input is not changed."""
+    from fracnet.amg import diagonal_first
+
+    # Row 1 unsorted (2, 1, 0), its diagonal in the middle; every row has a diagonal.
+    unsorted = sp.csr_matrix((np.array([2.0, -1.0, -1.0, 3.0, -1.0, -1.0, 2.0]),
+                              np.array([0, 1, 2, 1, 0, 1, 2]), np.array([0, 2, 5, 7])), shape=(3, 3))
+    # Row 0 holds its diagonal twice (2 + 1): sorted, but with a duplicate.
+    duplicated = sp.csr_matrix((np.array([2.0, 1.0, -1.0, -1.0, 2.0]),
+                                np.array([0, 0, 1, 0, 1]), np.array([0, 3, 5])), shape=(2, 2))
+    for M in (unsorted, duplicated):
+        assert not M.has_canonical_format
+        before = [getattr(M, name).copy() for name in ("indptr", "indices", "data")]
+        D = diagonal_first(M, np.float32)
+        assert D.dtype == np.float32
+        np.testing.assert_array_equal(D.indptr, before[0])
+        np.testing.assert_array_equal(D.indices, before[1])
+        np.testing.assert_array_equal(D.data, before[2].astype(np.float32))
+        for name, array in zip(("indptr", "indices", "data"), before):
+            np.testing.assert_array_equal(getattr(M, name), array)
