@@ -9,10 +9,11 @@ layouts of the same matrix: column indices sorted in each row (the canonical CSR
 setup produces), and the diagonal entry first in each row
 (:func:`fracnet.amg.diagonal_first`, what :func:`fracnet.amg.v_cycle` uses).  Printed:
 milliseconds of CPU per sweep (``time.process_time``, one thread), the range over
-``--repeats`` interleaved repeats of ``--sweeps`` sweeps each, and the cost of the
-layout change itself, and the CPU seconds of building the V-cycle's operators
-(:func:`fracnet.amg.v_cycle`) against float32 copies alone.  The kernel tests every entry for ``j == i``; sorted, the
-diagonal falls at a varying place in the row and that branch is mispredicted.
+``--repeats`` interleaved repeats of ``--sweeps`` sweeps each, the cost of the layout
+change itself, and the CPU seconds of building the V-cycle's operators
+(:func:`fracnet.amg.v_cycle`) against float32 copies alone.  The kernel tests every
+entry for ``j == i``; sorted, the diagonal falls at a varying place in the row and that
+branch is mispredicted.
 """
 
 from __future__ import annotations

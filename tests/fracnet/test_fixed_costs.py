@@ -476,7 +476,7 @@ def _fake_glibc(monkeypatch, mmap_limit):
     import ctypes
     import types
 
-    asked, applied = [], []
+    asked, applied, real = [], [], ctypes.CDLL
 
     def mallopt(param, value):
         asked.append((param, value))
@@ -485,7 +485,9 @@ def _fake_glibc(monkeypatch, mmap_limit):
         applied.append((param, value))
         return 1
 
-    monkeypatch.setattr(ctypes, "CDLL", lambda name: types.SimpleNamespace(mallopt=mallopt))
+    libc = types.SimpleNamespace(mallopt=mallopt)
+    # Only the process's own symbols are faked: numba's llvmlite loads its library too.
+    monkeypatch.setattr(ctypes, "CDLL", lambda name, *a, **k: libc if name is None else real(name, *a, **k))
     monkeypatch.setattr(sys, "platform", "linux")
     return asked, applied
 
