@@ -146,11 +146,14 @@ mm, the pores merging at a 19 mm gap instead of 2 mm)::
     open x0.02           11.53   14.81  17.85       +1.58    +1.64
     open x0.02, rate x3  12.97   16.52  19.86       +1.72    +1.55
 
-It raises Pb by 2-4 MPa, most at low s2, so the slope *falls* (2.06 -> 1.58), and Pb
-now depends on the rate (+11-13 % at 3x, against the 5 % the time scaling must keep).
-The fluid that is slow to follow the first crack lets the well overshoot the first
-bond's pressure by about the same amount at every s2; it does not make the far field's
-s2 close the crack the way the dry cracks' +4.61 does.  Not a way to Eq. 10's c.
+It raises Pb by 3.9, 2.9 and 1.9 MPa: the fluid that is slow to follow the first crack
+lets the well overshoot the dry first bond's pressure (7.45, 11.65, 15.75 MPa) by 4.1,
+3.2 and 2.1 MPa, most at low s2, so the slope *falls* (2.06 -> 1.58).  At 3x the rate
+Pb rises another 11-13 % at every s2 (the base model's rate x3 above: +61 % at s2 5.2,
++2 % and +1 % at 7.2 and 9.2).  It does not make the far field's s2 close the crack the
+way the dry cracks' +4.61 does.  Not a way to Eq. 10's c.  (The variant changes a_max
+too, 2 -> 0.4 mm; that cap binds only on a crack opened past 19 mm, so it hardly
+touches Pb.)
 """
 
 from __future__ import annotations

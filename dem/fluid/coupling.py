@@ -109,8 +109,8 @@ class PoreFluid:
     fluid_lag : bool
         The fluid lags behind a fresh crack (default False: it does not).  A bond that
         breaks opens its pipe only by the opening *since it broke*: ``a0 + (gap -
-        gap_at_break)``, not ``a0 + gap``, and its two pores merge only once that
-        opening reaches :attr:`~dem.fluid.domains.PipeAperture.reach`.
+        gap_at_break)`` (the opening times ``PipeAperture.opening_factor``), not ``a0 +
+        gap``, and its two pores merge only once that opening reaches :attr:`~dem.fluid.domains.PipeAperture.reach`.
 
         What it changes, and why it is an option.  On paper 2's metre-sized discs a
         bond breaks at a gap of 0.5-2.8 mm (median 1.6 mm over the base run's 32

@@ -81,10 +81,10 @@ class PipeAperture:
     crack's hydraulic aperture is a fraction of its mechanical one (Barton, Bandis and
     Bakhtar 1985, "Strength, deformation and conductivity coupling of rock joints",
     IJRMMS 22), and a fresh crack in a disc model is a straight slot.  Measured on paper
-    2's base model (``benchmarks/injection_regime.py``, variants ``open x0.02``): beta
-    0.02 raises the breakdown pressure 2-4 MPa, most at low s2, so its slope on s2
-    (Eq. 10's c) falls (2.06 -> 1.58 per MPa), and makes it depend on the rate (+11-13 %
-    at 3x), so the default stays 1.
+    2's base model (``benchmarks/injection_regime.py``, variants ``open x0.02``: beta
+    0.02 with a_max 0.4 mm): it raises the breakdown pressure by 3.9, 2.9 and 1.9 MPa at
+    s2 5.2, 7.2 and 9.2 MPa, so its slope on s2 (Eq. 10's c, paper 2: 5.7) falls from
+    2.06 to 1.58 per MPa.  It does not bring the paper's slope, so the default stays 1.
 
     Why the choice matters: the stretch of an intact bond at a given stress grows with
     the disc size.  A tensile normal stress ``sigma`` on a bond opens it by
@@ -131,7 +131,9 @@ class PipeAperture:
     a_max: float
     source: str = ""
     bonded_tension: str = "closed"
-    opening_factor: float = 1.0  # beta: hydraulic opening per mechanical opening, (0, 1]
+    # beta: hydraulic opening per mechanical opening, (0, 1].  Out of the repr: the repr
+    # keys checkpoints (dem.lab.injection), and the default must keep older keys.
+    opening_factor: float = field(default=1.0, repr=False)
 
     def __post_init__(self) -> None:
         for name in ("a0", "half_force", "a_max"):
@@ -171,7 +173,8 @@ def contact_graph(sim, aperture: PipeAperture, triangles=None, previous_pairs=No
     """The edges of the contact graph and their state.
 
     Returns ``pairs`` (k, 2) with ``i < j``: touching pairs, intact bonds, broken bonds
-    whose discs stand apart by less than ``a_max - a0`` (:attr:`PipeAperture.reach`),
+    whose discs stand apart by less than the reach (:attr:`PipeAperture.reach`:
+    ``(a_max - a0) / opening_factor``),
     and the ``previous_pairs`` (the last network's edges) that have parted by less than
     that and are still edges of ``triangles`` (default: the regular triangulation of
     the discs as they are); ``normal_force`` (k,) N, the compressive normal force the
@@ -184,7 +187,7 @@ def contact_graph(sim, aperture: PipeAperture, triangles=None, previous_pairs=No
     :class:`~dem.fluid.coupling.PoreFluid` records it at the first coupling step after
     the break, within ``couple_every`` mechanical steps of it).  Given, a broken bond's
     ``gap`` is its opening *since* then, ``|x_j - x_i| - r_i - r_j - break_gap``: that
-    is what its pipe opens by (``a0 + gap``) and what must reach
+    is what its pipe opens by (``a0 + opening_factor gap``) and what must reach
     :attr:`PipeAperture.reach` before its two pores merge.  Intact bonds and other
     contacts are not changed.  Only under ``bonded_tension="closed"`` (a
     :class:`ValueError` otherwise: under ``"stretch"`` the intact bond's pipe is open by
@@ -193,7 +196,8 @@ def contact_graph(sim, aperture: PipeAperture, triangles=None, previous_pairs=No
     Why a contact that parts stays an edge: the aperture law is continuous, ``a0`` when
     two discs just touch and ``a0 + gap`` once they part, so two discs a micrometre
     apart still throttle the flow between their pores as much as two touching; they
-    stop being a pipe only once ``a0 + gap`` reaches ``a_max``, as a broken bond does.
+    stop being a pipe only once ``a0 + gap`` reaches ``a_max``, as a broken bond does
+    (``a0 + opening_factor gap`` under an ``opening_factor`` below 1).
     Dropping a contact the moment its discs parted made the domains jump at every
     contact that opened and closed by a hair: the two pores on its sides merged and
     split again, and where the contact was on the sample's outline the pore behind it

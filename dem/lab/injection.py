@@ -632,7 +632,9 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
     # friction, pickled with the simulation) must not resume under this one.
     key = repr((PROCEDURE_VERSION, material, size, n, s1, s2, pore_pressure, tensile_strength, rate, injection_time,
                 seed, well_radius, pipes, fluid, time_scale, fluid_stiffness_scale, scheme, records, couple_every,
-                flow_every, propagation_time_scale) + ((True,) if fluid_lag else ()))  # (older keys unchanged)
+                flow_every, propagation_time_scale) + ((True,) if fluid_lag else ())
+               # A pipe law's opening_factor is out of its repr: in the key only where set.
+               + ((("opening_factor", pipes.opening_factor),) if pipes.opening_factor != 1 else ()))  # (older keys unchanged)
     resumed = _load_checkpoint(checkpoint, key) if checkpoint is not None else None
     if resumed is None:
         material = coal_injection_material(size, n, tensile_strength, base=material)

@@ -577,22 +577,28 @@ def _part(sim, left, right, gap):
     sim.x[row, 0] += gap - now
 
 
-def test_a_contact_parted_by_a_hair_keeps_the_boundary_domains():
+@pytest.mark.parametrize("opening_factor", [1.0, 0.1])
+def test_a_contact_parted_by_a_hair_keeps_the_boundary_domains(opening_factor):
     """An outline contact that opens and closes by 0.1 um (within the pipe law's reach,
-    here 1 um): the pore behind it stays one boundary domain, the boundary
+    here 1 um, or 10 um where a parted pair opens its pipe by a tenth of its gap,
+    ``opening_factor`` 0.1): the pore behind it stays one boundary domain, the boundary
     set stays the same, no fluid is exchanged with the far field, and the pipe's
     aperture follows a0 + gap.  (Counting only touching pairs, the pore merged with the
     far field at every opening and came back at the far-field pressure at every
-    closing: the boundary domains flickered.)  Parted beyond the reach, the pore does
-    join the far field, the free pore behind it becomes a boundary domain, and the
-    ledger books that pore's fluid as handed to the far field."""
+    closing: the boundary domains flickered.)  With the factor 0.1 a gap of 5 um, past
+    a_max - a0 but within the reach, still keeps the pores apart.  Parted beyond the
+    reach, the pore does join the far field, the free pore behind it becomes a boundary
+    domain, and the ledger books that pore's fluid as handed to the far field."""
     sim, left, right = _lattice_with_outline_pair()
-    pipes = PipeAperture(a0=1e-5, half_force=1.0, a_max=1.1e-5, source="test: reach 1 um")
+    pipes = PipeAperture(a0=1e-5, half_force=1.0, a_max=1.1e-5, source="test: reach 1 um",
+                         opening_factor=opening_factor)
+    assert pipes.reach == pytest.approx(1e-6 / opening_factor)
     fluid = PoreFluid(sim, pipes, far_field_pressure=0.0, initial_pressure=1e5)
     boundary = fluid.pores.boundary.copy()
     domains = fluid.pores.n_domains
     assert domains == 25
-    for gap in (1e-7, -2e-9, 1e-7, 5e-8, -2e-9):
+    gaps = (1e-7, -2e-9, 1e-7, 5e-8, -2e-9) + ((5e-6, -2e-9) if opening_factor < 1 else ())
+    for gap in gaps:
         _part(sim, left, right, gap)
         fluid.update(1e-30)  # no time to flow: only the rebuilds
         assert fluid.pores.n_domains == domains

@@ -509,3 +509,30 @@ def test_the_fluid_lag_reaches_the_pore_fluid_and_the_checkpoint_key(tmp_path, m
     assert on != off and on == off[:-1] + ", True)"
     with pytest.raises(ValueError, match="other arguments"):
         injection.injection_test(**args, fluid_lag=True, checkpoint=tmp_path / "lag_False.pickle")
+
+
+def test_the_opening_factor_keys_its_checkpoint_apart(tmp_path, monkeypatch):
+    """A pipe law with ``opening_factor`` below 1 writes its checkpoint under a key of
+    its own, and the default law's key does not name the option (its repr leaves the
+    field out), so checkpoints written before the option still resume."""
+    from dataclasses import replace
+
+    from dem.lab import injection
+
+    keys = {}
+    load = injection._load_checkpoint
+
+    def spy(path, key):
+        keys[path.name] = key
+        return load(path, key)
+
+    monkeypatch.setattr(injection, "_load_checkpoint", spy)
+    args = dict(n=80, injection_time=1.0, records=2)
+    slow = replace(injection.COAL_PIPES, opening_factor=0.5)
+    injection.injection_test(**args, checkpoint=tmp_path / "default.pickle")
+    injection.injection_test(**args, pipes=slow, checkpoint=tmp_path / "slow.pickle")
+    default, other = keys["default.pickle"], keys["slow.pickle"]
+    assert "opening_factor" not in default
+    assert other == default[:-1] + ", ('opening_factor', 0.5))"
+    with pytest.raises(ValueError, match="other arguments"):
+        injection.injection_test(**args, pipes=slow, checkpoint=tmp_path / "default.pickle")
