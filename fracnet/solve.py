@@ -93,6 +93,13 @@ AUTO_DIRECT_MAX = 250_000
 #: 2.00 / 2.88;  16: 0.020: 2.55 / 2.48;  48: 0.003: 3.64 / 2.36;  power-law lengths
 #: 0.137: 1.82 / 3.63;  lognormal lengths (2.5e5) 0.114: 0.96 / 1.68;  lattice 0:
 #: 4.71 / 0.49;  Voronoi 0.002: 2.02 / 1.09.  The crossing lies between 0.020 and 0.051.
+#: Re-measured after qdldl's Morton numbering and the AMG cycle's diagonal-first layout
+#: (Dec 2026, the same command with ``--no-cholmod``, load ~1): 0.257: 2.05 / 7.66;
+#: 0.135: 2.05 / 2.86;  0.079: 2.69 / 4.33;  0.051: 2.90 / 4.09;  0.020: 3.52 / 3.14;
+#: power law 0.137: 2.61 / 4.80;  lognormal 0.114: 1.50 / 2.42;  Voronoi 0.002: 1.65 /
+#: 1.61.  The crossing has not moved, so neither has the threshold.  (The 48-crossing
+#: DFN, 2.09 / 2.98, and the lattice, 2.36 / 0.74, go direct as regular graphs: see
+#: ``AUTO_CHOLMOD_DIRECT_MAX`` below; a uniform lattice is the known exception.)
 #: The cap keeps the factorisation's memory below ~1 GB.
 AUTO_CHAIN_FRACTION = 0.03
 AUTO_CHAIN_DIRECT_MAX = 800_000
