@@ -484,12 +484,9 @@ def test_the_in_situ_stresses_reach_the_rock():
     assert np.allclose(seen["contacts"], seen["outside"], rtol=0.01, atol=0)
 
 
-def test_the_fluid_lag_reaches_the_pore_fluid_and_the_checkpoint_key(tmp_path, monkeypatch):
-    """``injection_test(fluid_lag=True)`` hands the option to its PoreFluid, and its
-    checkpoint is written under a key of its own: a lag-off checkpoint is refused by a
-    run with the lag.  With the lag off the key is the one without the option (the lag
-    adds one element at its end, off adds none): checkpoints written before the option
-    still resume."""
+def _checkpoint_keys(monkeypatch) -> dict:
+    """The keys ``injection_test`` reads its checkpoints under, by file name: a spy on
+    ``dem.lab.injection._load_checkpoint`` for the rest of the test."""
     from dem.lab import injection
 
     keys = {}
@@ -500,6 +497,18 @@ def test_the_fluid_lag_reaches_the_pore_fluid_and_the_checkpoint_key(tmp_path, m
         return load(path, key)
 
     monkeypatch.setattr(injection, "_load_checkpoint", spy)
+    return keys
+
+
+def test_the_fluid_lag_reaches_the_pore_fluid_and_the_checkpoint_key(tmp_path, monkeypatch):
+    """``injection_test(fluid_lag=True)`` hands the option to its PoreFluid, and its
+    checkpoint is written under a key of its own: a lag-off checkpoint is refused by a
+    run with the lag.  With the lag off the key is the one without the option (the lag
+    adds one element at its end, off adds none): checkpoints written before the option
+    still resume."""
+    from dem.lab import injection
+
+    keys = _checkpoint_keys(monkeypatch)
     args = dict(n=80, injection_time=1.0, records=2, keep=True)
     runs = {lag: injection.injection_test(**args, fluid_lag=lag, checkpoint=tmp_path / f"lag_{lag}.pickle")
             for lag in (False, True)}
@@ -519,14 +528,7 @@ def test_the_opening_factor_keys_its_checkpoint_apart(tmp_path, monkeypatch):
 
     from dem.lab import injection
 
-    keys = {}
-    load = injection._load_checkpoint
-
-    def spy(path, key):
-        keys[path.name] = key
-        return load(path, key)
-
-    monkeypatch.setattr(injection, "_load_checkpoint", spy)
+    keys = _checkpoint_keys(monkeypatch)
     args = dict(n=80, injection_time=1.0, records=2)
     slow = replace(injection.COAL_PIPES, opening_factor=0.5)
     injection.injection_test(**args, checkpoint=tmp_path / "default.pickle")
