@@ -246,6 +246,15 @@ VARIANTS = {
                      dict(fluid=Fluid(viscosity=1e3 * WATER.viscosity, bulk_modulus=WATER.bulk_modulus)), 1.0),
     "viscous x1e5": ("fluid viscosity x 1e5",
                      dict(fluid=Fluid(viscosity=1e5 * WATER.viscosity, bulk_modulus=WATER.bulk_modulus)), 1.0),
+    # A point well (no disc drilled out: the pore at the centre, PFC2D's injection into
+    # one domain), with the loads and the pressurisation changed as for the hole.
+    "point well": ("a point well: the pore at the centre", dict(well_radius=0.0), 1.0),
+    "point well, s2 +2": ("a point well, s2 9.2 MPa", dict(well_radius=0.0, s2=9.2e6), 1.0),
+    "point well, s1 +2": ("a point well, s1 11.36 MPa", dict(well_radius=0.0, s1=11.36e6), 1.0),
+    "point well, P0 +2": ("a point well, P0 6 MPa", dict(well_radius=0.0, pore_pressure=6e6), 1.0),
+    "point well, rate x3": ("a point well, rate x 3", dict(well_radius=0.0), 3.0),
+    "point well, rate /3": ("a point well, rate / 3", dict(well_radius=0.0), 1.0 / 3.0),
+    "point well, S 33": ("a point well, time scale 33", dict(well_radius=0.0, time_scale=33.0), 1.0),
     "s2 +2": ("s2 9.2 MPa (HW + 6 MPa)", dict(s2=9.2e6), 1.0),
     "s1 +2": ("s1 11.36 MPa (HW - 2 MPa)", dict(s1=11.36e6), 1.0),
     "P0 +2": ("P0 6 MPa (HW - 2 MPa)", dict(pore_pressure=6e6), 1.0),

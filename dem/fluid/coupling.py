@@ -71,8 +71,9 @@ SCHEMES = ("implicit", "explicit")
 @dataclass(frozen=True)
 class Well:
     """A borehole at ``centre`` (m) of ``radius`` (m): the triangles whose centroid lies
-    inside form one domain.  Either a constant ``rate`` (m^3/s, > 0 injects) or a
-    constant ``pressure`` (Pa)."""
+    inside form one domain.  ``radius`` 0 is a point well: the domain (pore) that holds
+    ``centre``, as PFC2D users inject into one domain.  Either a constant ``rate``
+    (m^3/s, > 0 injects) or a constant ``pressure`` (Pa)."""
 
     centre: tuple
     radius: float
@@ -80,8 +81,8 @@ class Well:
     pressure: float | None = None
 
     def __post_init__(self) -> None:
-        if not (self.radius > 0 and np.isfinite(self.radius)):
-            raise ValueError(f"Well.radius must be positive (m), got {self.radius!r}")
+        if not (self.radius >= 0 and np.isfinite(self.radius)):
+            raise ValueError(f"Well.radius must be zero (a point well) or positive (m), got {self.radius!r}")
         if (self.rate is None) == (self.pressure is None):
             raise ValueError("a Well takes either a rate (m^3/s) or a pressure (Pa), not both or neither")
         if self.rate is not None and not (self.rate >= 0 and np.isfinite(self.rate)):
@@ -198,7 +199,8 @@ class PoreFluid:
         well = self.well
         lag = getattr(self, "fluid_lag", False)  # (a PoreFluid pickled before the option: none)
         pores = pore_network(self.sim, self.aperture,
-                             merge_circle=None if well is None else (well.centre, well.radius), previous=previous,
+                             merge_circle=None if well is None or well.radius == 0 else (well.centre, well.radius),
+                             previous=previous,
                              break_gap=self._break_gap if lag else None)
         if pores.extra["reused"]:
             return pores

@@ -14,7 +14,8 @@ particle flow method and application in a coal mine", Int. J. Coal Geology, 2014
 4. injection at a constant rate into the borehole at the centre for the injection
    time.  The borehole is drilled: the discs whose centres lie within ``well_radius``
    (default two mean radii) are taken out before bonding, and the well is the face of
-   the contact graph round the hole.
+   the contact graph round the hole.  ``well_radius`` 0 is a point well: no disc is
+   taken out, and the well is the one pore that holds the centre.
 
 Records: well pressure, injected volume and cracks against time.  The breakdown pressure
 is the peak before the first drop of the well pressure (by more than
@@ -223,6 +224,7 @@ class InjectionResult:
     outline_time: float = float("nan")          # s, when the watch closed (window_end says why); nan if never
     window_end: str | None = None               # "outline" (the fracture reached it), "drained" (the well), None: open to the end
     propagation_time_scale: float | None = None  # S' while the fracture grew (injection_test), None: S throughout
+    well_radius: float = float("nan")             # m, the borehole drilled (0: a point well, the pore at the centre)
 
 
 class BreakdownWatch:
@@ -386,8 +388,11 @@ def fracture_cluster_radii(r_mean: float, well_radius: float) -> tuple[float, fl
     """``(link, start_radius)`` (m) of :func:`fracture_cluster` as :func:`injection_test`
     uses them: cracks within 4 mean disc radii ``r_mean`` are linked (why:
     :func:`fracture_geometry`), and the cluster is the one holding the cracks within
-    :data:`NEAR_WELL` well radii of the well."""
-    return 4.0 * r_mean, NEAR_WELL * well_radius
+    :data:`NEAR_WELL` well radii of the well (a well narrower than ``r_mean``, a point
+    well among them, counts as ``r_mean`` wide)."""
+    # A well narrower than a disc (a point well, ``well_radius`` 0: one pore) counts as
+    # one mean radius wide: its pore's bonds lie about a mean radius from its centre.
+    return 4.0 * r_mean, NEAR_WELL * max(well_radius, r_mean)
 
 
 def cracks_made_by(crack_time, time: float) -> np.ndarray:
@@ -494,7 +499,8 @@ def fracture_geometry(crack_xy, well_centre, link: float, start_radius: float, c
 def _drilled_specimen(material: Material, seed, well_radius):
     """The bonded square in its box walls with a borehole at the centre: the discs whose
     centres lie within ``well_radius`` (default two mean radii) are taken out of the
-    packing before bonding, as if drilled.  Returns (sim, centre, well_radius)."""
+    packing before bonding, as if drilled; ``well_radius`` 0 takes none out (a point
+    well).  Returns (sim, centre, well_radius)."""
     from .specimens import _bond_and_release, _packing
     from ..simulation import Walls
 
@@ -503,8 +509,9 @@ def _drilled_specimen(material: Material, seed, well_radius):
     centre = (packed.width / 2, packed.height / 2)
     r_mean = float(packed.radius.mean())
     well_radius = 2.0 * r_mean if well_radius is None else float(well_radius)
-    if not (well_radius > 0 and 4 * well_radius < min(packed.width, packed.height)):
-        raise ValueError(f"well_radius must be positive and under a quarter of the sample (m), got {well_radius!r}")
+    if not (well_radius >= 0 and 4 * well_radius < min(packed.width, packed.height)):
+        raise ValueError(f"well_radius must be zero (a point well) or positive and under a quarter of the sample (m), "
+                         f"got {well_radius!r}")
     keep = np.hypot(*(packed.position - np.asarray(centre)).T) > well_radius
     # The box walls stand for the far field's stresses s1 and s2, not for platens: they
     # are frictionless.  With the coal's friction (0.71) on them, the walls' shear held
@@ -578,7 +585,12 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
     injection_time : float
         Field time of injection, s.
     well_radius : float, optional
-        m; default two mean disc radii.
+        m; the discs whose centres lie within it are taken out before bonding (a drilled
+        borehole); default two mean disc radii.  0 is a point well: no disc is taken
+        out and the well is the pore (domain) that holds the centre, as PFC2D users
+        inject into one domain.  Its breakdown pressure depends on that one pore's
+        shape, so it scatters from seed to seed far more than a drilled hole's
+        (``benchmarks/injection_breakdown.py``'s "point well" variants).
     time_scale, fluid_stiffness_scale : float
         S and beta of the module docstring; beta None picks the smallest stable one.
     couple_every, flow_every : int
@@ -819,6 +831,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         crack_time=crack_time, counts=counts, half_length=half_lengths,
         propagation_pressure=propagation.pressure, propagation_time=propagation.time,
         outline_time=propagation.outline_time, window_end=propagation.window_end, propagation_time_scale=propagation_time_scale,
+        well_radius=float(well_radius),
         fluid_mass_error=float(ledger["relative_error"]), time_scale=float(time_scale),
         fluid_stiffness_scale=beta,
         seconds=dict(specimen=t_specimen - t_start, install=t_install - t_specimen, injection=t_before + t_end - t_install,
@@ -912,7 +925,8 @@ def injection_summary(result: InjectionResult) -> dict:
     ``propagation_time`` (s), ``outline_time`` (s: when the fracture reached the outline
     or the well drained; NaN if never), ``window_end`` (which: ``"outline"``,
     ``"drained"``, None if neither), ``time_scale``, ``propagation_time_scale`` (S'
-    while the fracture grew, None: S throughout), ``fluid_stiffness_scale``."""
+    while the fracture grew, None: S throughout), ``fluid_stiffness_scale``,
+    ``well_radius`` (m; 0: a point well)."""
     return dict(breakdown_pressure=result.breakdown_pressure, broke_down=result.broke_down,
                 breakdown_time=result.breakdown_time, propagation_pressure=result.propagation_pressure,
                 propagation_time=result.propagation_time, outline_time=result.outline_time,
@@ -920,7 +934,8 @@ def injection_summary(result: InjectionResult) -> dict:
                 fracture_angle=result.fracture_angle, n_cracks=result.n_cracks, n_tensile=result.n_tensile,
                 n_shear=result.n_shear, **result.counts, fluid_mass_error=result.fluid_mass_error,
                 simulated_time=float(result.time[-1]), time_scale=result.time_scale,
-                propagation_time_scale=result.propagation_time_scale, fluid_stiffness_scale=result.fluid_stiffness_scale, seconds=result.seconds["total"])
+                propagation_time_scale=result.propagation_time_scale, fluid_stiffness_scale=result.fluid_stiffness_scale,
+                well_radius=result.well_radius, seconds=result.seconds["total"])
 
 
 #: Version of the injection procedure; part of every sweep run's parameters, so that a
@@ -937,15 +952,18 @@ PROCEDURE_VERSION = 7  # 2: cracks within 4 mean radii, or sharing a disc, are o
 def injection_run(s1: float, s2: float, pore_pressure: float, tensile_strength: float | None = None,
                   rate_m3_per_h: float = 8.676, time: float = 400.0, n: int | None = None, size: float | list = 50.0,
                   seed: int = 0, time_scale: float = 100.0, procedure: int = PROCEDURE_VERSION,
-                  propagation_time_scale: float | None = None, fluid_lag: bool = False) -> dict:
+                  propagation_time_scale: float | None = None, fluid_lag: bool = False,
+                  well_radius: float | None = None) -> dict:
     """:func:`injection_test` of the coal with JSON-like inputs and result (the run
-    function of :func:`injection_sweep`); rate in m^3/h as the paper."""
+    function of :func:`injection_sweep`); rate in m^3/h as the paper.  ``well_radius``
+    (m; 0 a point well) as :func:`injection_test`'s; a job that does not name it runs
+    the default hole, and resumes the runs recorded before the option."""
     if procedure != PROCEDURE_VERSION:
         raise ValueError(f"procedure version {procedure} asked for, this code runs {PROCEDURE_VERSION}")
     result = injection_test("coal", size=size, n=n, s1=s1, s2=s2, pore_pressure=pore_pressure,
                             tensile_strength=tensile_strength, rate=rate_m3_per_h / 3600.0, injection_time=time,
                             seed=seed, time_scale=time_scale, propagation_time_scale=propagation_time_scale,
-                            fluid_lag=fluid_lag)
+                            fluid_lag=fluid_lag, well_radius=well_radius)
     out = injection_summary(result)
     out.update(time_history=result.time.tolist(), pressure_history=result.well_pressure.tolist(),
                crack_history=result.cracks.tolist())

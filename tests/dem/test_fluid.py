@@ -354,7 +354,8 @@ def test_pipe_aperture_bad_input(kwargs, match):
 
 
 @pytest.mark.parametrize("kwargs, match", [
-    (dict(radius=0.0, rate=1e-6), "Well.radius must be positive"),
+    (dict(radius=-1e-3, rate=1e-6), r"Well.radius must be zero \(a point well\) or positive"),
+    (dict(radius=np.nan, rate=1e-6), r"Well.radius must be zero \(a point well\) or positive"),
     (dict(radius=1e-3, rate=-1e-6), "Well.rate must be a non-negative injection rate"),
     (dict(radius=1e-3, rate=np.inf), "Well.rate must be a non-negative injection rate"),
     (dict(radius=1e-3, pressure=-1.0), "Well.pressure must be non-negative"),
@@ -491,6 +492,21 @@ def test_a_well_merges_the_faces_inside_it(well_radius):
     inner = np.isin(plain.network.edges, faces).all(axis=1)
     assert merged.n_pipes == plain.n_pipes - inner.sum()
     np.testing.assert_allclose(merged.volume.sum(), plain.volume.sum(), rtol=1e-12)
+
+
+def test_a_point_well_is_the_pore_that_holds_its_centre():
+    """``Well(centre, 0)`` merges nothing: the network keeps Euler's count of faces, and
+    the well injects into the one domain that holds its centre (a triangle's worth of
+    pore, not a hole's ring of faces)."""
+    sim = bed_window(0.03)
+    plain = pore_network(sim, PIPES)
+    centre = tuple(np.median(sim.x, axis=0))
+    fluid = PoreFluid(sim, PIPES, well=Well(centre, 0.0, rate=1e-9))
+    assert fluid.pores.n_domains == plain.n_domains == plain.n_contacts - plain.n_discs + plain.n_components
+    assert fluid.well_domain == plain.domain_at(centre, sim.x) >= 0
+    # A positive radius that reaches into the neighbouring faces merges them.
+    wide = PoreFluid(sim, PIPES, well=Well(centre, 3 * float(sim.radius.max()), rate=1e-9))
+    assert wide.pores.n_domains < plain.n_domains
 
 
 def test_a_well_in_a_boundary_domain_still_injects():

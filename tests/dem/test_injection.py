@@ -46,6 +46,8 @@ def test_fast_injection_command(tmp_path, capsys):
     (["--time", "0"], "injection_time"),
     (["--size", "-50"], "size"),
     (["--propagation-time-scale", "200"], "propagation_time_scale"),
+    (["--well-radius", "-1"], "well_radius"),
+    (["--well-radius", "20"], "well_radius"),
 ])
 def test_injection_bad_input(args, message, capsys):
     base = {"--s1": "9e6", "--s2": "7e6", "--pore-pressure": "4e6", "--rate": "8.676", "--time": "400"}
@@ -379,6 +381,26 @@ def test_rectangular_sample():
     for bad in ((150.0, -75.0), (150.0, 75.0, 1.0), 0.0, (np.nan, 75.0), "50"):
         with pytest.raises(ValueError, match="size must be"):
             sample_size(bad)
+
+
+def test_a_point_well_injects_into_the_pore_at_the_centre(capsys):
+    """``--well-radius 0``: no disc is taken out (the drilled default takes the hole's
+    discs out), the well breaks down with cracks at it, the domains keep Euler's count
+    and the ledger closes; the JSON says which well ran."""
+    from dem.lab.injection import FAST_DISCS, _drilled_specimen
+
+    material = coal_injection_material(50.0, FAST_DISCS)
+    point, centre, radius = _drilled_specimen(material, 0, 0.0)
+    drilled, _, hole = _drilled_specimen(material, 0, None)
+    assert radius == 0.0 and len(point.radius) > len(drilled.radius)
+    assert np.hypot(*(point.x - np.asarray(centre)).T).min() < hole  # discs where the hole would be
+    assert main(["injection", "--fast", "--s1", "9.36e6", "--s2", "7.2e6", "--pore-pressure", "4e6",
+                 "--rate", "8.676", "--time", "60", "--well-radius", "0", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["well_radius"] == 0.0 and out["n_discs"] == len(point.radius)
+    assert out["broke_down"] and out["n_cracks"] > 0 and 4e6 < out["breakdown_pressure"]
+    assert out["n_domains"] == out["n_contacts"] - out["n_discs"] + out["n_components"]
+    assert out["fluid_mass_error"] < 1e-6
 
 
 def test_injection_command_passes_the_propagation_time_scale(capsys):
