@@ -250,6 +250,7 @@ VARIANTS = {
     # one domain), with the loads and the pressurisation changed as for the hole.
     "point well": ("a point well: the pore at the centre", dict(well_radius=0.0), 1.0),
     "point well, s2 +2": ("a point well, s2 9.2 MPa", dict(well_radius=0.0, s2=9.2e6), 1.0),
+    "point well, s2 -2": ("a point well, s2 5.2 MPa", dict(well_radius=0.0, s2=5.2e6), 1.0),
     "point well, s1 +2": ("a point well, s1 11.36 MPa", dict(well_radius=0.0, s1=11.36e6), 1.0),
     "point well, P0 +2": ("a point well, P0 6 MPa", dict(well_radius=0.0, pore_pressure=6e6), 1.0),
     "point well, rate x3": ("a point well, rate x 3", dict(well_radius=0.0), 3.0),

@@ -85,12 +85,15 @@ def paper2_table2(fast: bool = False, workers=None, scheduler=None, out=None):
 
 def orthogonal_design(fast: bool = False, n: int | None = None, workers=None, scheduler=None, record=None,
                       time_scale: float = 100.0, propagation_time_scale: float | None = None,
-                      fluid_lag: bool = False):
+                      fluid_lag: bool = False, well_radius: float | None = None, seed: int | None = None,
+                      time: float | None = None):
     """Paper 2's Table 4 run through :func:`dem.lab.injection.injection_sweep`: all 25
     runs (fast: :data:`FAST_RUNS`, on 300 discs), at ``time_scale`` S, with
     ``propagation_time_scale`` S' while the fracture grows if given, with the fluid lag
-    behind fresh cracks if ``fluid_lag`` (:func:`~dem.lab.injection.injection_test`).
-    Returns (rows of TABLE4, results, sweep)."""
+    behind fresh cracks if ``fluid_lag`` (:func:`~dem.lab.injection.injection_test`),
+    from a well of ``well_radius`` (m; 0 a point well; default the drilled hole), on the
+    packing of ``seed`` (default 0), for ``time`` s of injection (default the paper's
+    400).  Returns (rows of TABLE4, results, sweep)."""
     from .lab.injection import FAST_DISCS, injection_sweep
 
     rows = [row for row in TABLE4 if not fast or row[0] in FAST_RUNS]
@@ -99,6 +102,10 @@ def orthogonal_design(fast: bool = False, n: int | None = None, workers=None, sc
     extra = {} if propagation_time_scale is None else dict(propagation_time_scale=float(propagation_time_scale))
     if fluid_lag:
         extra["fluid_lag"] = True
+    # Likewise: in a run's parameters only when given.
+    for name, value in (("well_radius", well_radius), ("seed", seed), ("time", time)):
+        if value is not None:
+            extra[name] = value
     jobs = [dict(s1=ratio * s2 * 1e6, s2=s2 * 1e6, pore_pressure=p0 * 1e6, tensile_strength=st * 1e6,
                  n=FAST_DISCS if fast else n, time_scale=time_scale, **extra)
             for _, ratio, s2, st, p0, _ in rows]

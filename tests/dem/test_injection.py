@@ -560,3 +560,24 @@ def test_the_opening_factor_keys_its_checkpoint_apart(tmp_path, monkeypatch):
     assert other == default[:-1] + ", ('opening_factor', 0.5))"
     with pytest.raises(ValueError, match="other arguments"):
         injection.injection_test(**args, pipes=slow, checkpoint=tmp_path / "default.pickle")
+
+
+def test_the_design_names_a_well_seed_and_time_only_when_given(monkeypatch):
+    """``orthogonal_design(well_radius=, seed=, time=)`` puts each option in every run's
+    parameters only when given, so the records of runs made before the options (the
+    drilled hole, seed 0, 400 s) keep their keys and resume."""
+    from types import SimpleNamespace
+
+    from dem import papers
+    from dem.lab import injection
+
+    seen = []
+    monkeypatch.setattr(injection, "injection_sweep",
+                        lambda jobs, **kw: seen.append(jobs) or SimpleNamespace(results=[{}] * len(jobs)))
+    papers.orthogonal_design(fast=True)
+    papers.orthogonal_design(fast=True, well_radius=0.0, seed=3, time=60.0)
+    plain, point = seen
+    assert len(plain) == len(point) == len(papers.FAST_RUNS)
+    assert not any({"well_radius", "seed", "time"} & set(job) for job in plain)
+    assert all(job["well_radius"] == 0.0 and job["seed"] == 3 and job["time"] == 60.0 for job in point)
+    assert [{k: v for k, v in job.items() if k not in ("well_radius", "seed", "time")} for job in point] == plain

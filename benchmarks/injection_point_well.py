@@ -1,0 +1,99 @@
+"""Paper 2's orthogonal design (Table 4) from a point well: the breakdown pressure when
+the fluid is injected into one pore, as PFC2D users inject into one domain, instead of
+a drilled hole.
+
+    NUMBA_NUM_THREADS=1 python benchmarks/injection_point_well.py [--seeds 0 3] [--time 60]
+        [--workers 1] [--record benchmarks/out/point_well.jsonl]
+
+For each seed (packing): the pore the well injects into (its triangles and discs, its
+volume), then the 25 runs of Table 4 at the paper's radii (~2130 discs) with
+``well_radius=0`` (:func:`dem.papers.orthogonal_design`), each injected for ``--time``
+s (breakdown comes within the first seconds from a point well; the paper's 400 s only
+lengthen the fracture), and the fits: paper 2's Eq. 10 form ``Pb = a st - s1 + c s2 -
+P0`` (paper: a 6.985, c 5.713, R 0.945) and a free fit ``Pb = a st + b s1 + c s2 + d P0
++ e`` beside the same free fit of the paper's own 25 Pb, and what each fit predicts for
+the field's loads (Table 5; field 45.10 MPa).  Runs are recorded in ``--record`` as
+they end (JSON lines), so an interrupted run resumes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+
+import numpy as np
+
+from dem.lab.injection import injection_test
+from dem.papers import FIELD, TABLE4, orthogonal_design, regression
+
+
+class _Stop(Exception):
+    pass
+
+
+def well_pore(seed: int) -> dict:
+    """The pore a point well injects into on ``seed``'s packing, once the in-situ stresses
+    are installed (base loads): triangles, discs round it, volume (m^3 per m)."""
+    seen = {}
+
+    def look(state):
+        fluid = state["fluid"]
+        pores = fluid.pores
+        triangles = np.flatnonzero(pores.triangle_domain == fluid.well_domain)
+        seen.update(triangles=len(triangles), discs=len(np.unique(pores.triangles[triangles])),
+                    volume=float(pores.volume[fluid.well_domain]))
+        raise _Stop
+
+    try:
+        injection_test("coal", well_radius=0.0, seed=seed, injection_time=1.0, monitor=look)
+    except _Stop:
+        pass
+    return seen
+
+
+def free_fit(st, s1, s2, p0, pb):
+    design = np.column_stack([st, s1, s2, p0, np.ones_like(st)])
+    return np.linalg.lstsq(design, pb, rcond=None)[0]
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seeds", type=int, nargs="+", default=[0, 3])
+    parser.add_argument("--time", type=float, default=60.0, help="field injection time per run, s")
+    parser.add_argument("--workers", type=int, default=1)
+    parser.add_argument("--record", default="benchmarks/out/point_well.jsonl")
+    args = parser.parse_args(argv)
+    os.makedirs(os.path.dirname(os.path.abspath(args.record)), exist_ok=True)
+    st, s1, s2, p0 = (np.array(v, dtype=float) for v in zip(*[(r[3], r[1] * r[2], r[2], r[4]) for r in TABLE4]))
+    paper = np.array([r[5] for r in TABLE4])
+    field = np.array([FIELD[k] / 1e6 for k in ("tensile_strength", "s1", "s2", "pore_pressure")] + [1.0])
+    paper_free = free_fit(st, s1, s2, p0, paper)
+    print(f"paper's PFC2D, free fit: Pb = {paper_free[0]:.2f} st {paper_free[1]:+.2f} s1 {paper_free[2]:+.2f} s2 "
+          f"{paper_free[3]:+.2f} P0 {paper_free[4]:+.1f} MPa; at the field's loads {paper_free @ field:.1f}")
+    for seed in args.seeds:
+        pore = well_pore(seed)
+        cpu = time.process_time()
+        rows, results, _ = orthogonal_design(well_radius=0.0, seed=seed, time=args.time, workers=args.workers,
+                                             record=args.record)
+        pb = np.array([r["breakdown_pressure"] for r in results]) / 1e6
+        broke = sum(bool(r["broke_down"]) for r in results)
+        a, c, R = regression(st, s1, s2, p0, pb)
+        k = free_fit(st, s1, s2, p0, pb)
+        eq10_field = a * field[0] - field[1] + c * field[2] - field[3]
+        print(f"seed {seed}: well pore of {pore['triangles']} triangles, {pore['discs']} discs, "
+              f"{pore['volume']:.3f} m^3/m; {broke}/25 broke down; Pb {pb.min():.2f}-{pb.max():.2f} MPa "
+              f"(paper {paper.min():.2f}-{paper.max():.2f}); ratio to the paper's run by run "
+              f"{np.min(pb / paper):.2f}-{np.max(pb / paper):.2f}")
+        print(f"  Eq. 10 fit: a {a:.3f} c {c:.3f} R {R:.3f} (paper 6.985, 5.713, 0.945); at the field's loads "
+              f"{eq10_field:.1f} MPa (field 45.10)")
+        print(f"  free fit: Pb = {k[0]:.2f} st {k[1]:+.2f} s1 {k[2]:+.2f} s2 {k[3]:+.2f} P0 {k[4]:+.1f} MPa; "
+              f"at the field's loads {k @ field:.1f}")
+        print("  run  paper  this  " + " ".join(f"{r[0]}:{v:.1f}" for r, v in zip(rows, pb)))
+        print(f"  CPU {time.process_time() - cpu:.0f} s (this process; workers' CPU not counted), "
+              f"load {os.getloadavg()[0]:.1f}", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
