@@ -6,6 +6,12 @@ SI units throughout.  The public API is what ``__all__`` lists; the submodules
 hold the rest.
 """
 
+from .numpy_start import defer_unused_numpy_modules
+
+# Before anything imports scipy: numpy's f2py, testing and ma load when first used
+# rather than at scipy's import (0.3 CPU s of every process; fracnet.numpy_start).
+defer_unused_numpy_modules()
+
 from . import aperture, aperture_map, gallery, io, trace, transient, upscale  # noqa: F401  (fracnet.gallery etc.)
 from .generators import FractureSet, add_persistent_fracture, random_dfn, voronoi_joints
 from .laws import WATER, Fluid, cubic_law_conductance
