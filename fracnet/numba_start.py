@@ -40,6 +40,9 @@ keep it there if the tests pass, take it out again if they do not.
 
 from __future__ import annotations
 
+import contextlib
+import sys
+
 __all__ = ["call"]
 
 #: The numba versions (major.minor) on which the quick load was checked
@@ -61,6 +64,49 @@ def _quick_load_checked() -> bool:
     return major_minor in CHECKED_NUMBA
 
 
+#: The packages whose modules a cached kernel's environments name, loaded without being
+#: imported (see :func:`_environments_without_imports`).
+UNIMPORTED_ENVIRONMENTS = ("numba.",)
+
+
+@contextlib.contextmanager
+def _environments_without_imports():
+    """While loading from the cache: the *environments* of numba's own library code
+    that the machine code names are rebuilt without importing the modules they belong
+    to.
+
+    Each compiled function has an environment: the globals of the module it was
+    written in and a list of Python constants, which only object-mode code and the
+    boxing of Python objects read.  numba's cache rebuilds it by importing that module
+    (``numba.core.environment._rebuild_env``).  For the kernels' ``np.empty``,
+    ``np.cumsum``, ``np.argsort`` ... these are numba's implementation modules
+    (``numba.np.arrayobj``, ``arraymath``, ``npyimpl``), whose import registers
+    hundreds of typing and lowering rules: 0.1 CPU s that loaded code never uses (it
+    is nopython code: its calls of those implementations are compiled in).  Their
+    environments get the module's name as their globals instead, and their constants
+    as cached; the kernels' own environments (``fracnet.*``) are rebuilt as numba
+    does.  Checked with the rest of the quick load (:data:`CHECKED_NUMBA`)."""
+    from numba.core import environment
+
+    rebuild = environment._rebuild_env
+
+    def rebuild_without_import(modname, consts, env_name):
+        env = environment.lookup_environment(env_name)
+        if env is not None or modname in sys.modules or not modname.startswith(UNIMPORTED_ENVIRONMENTS):
+            return rebuild(modname, consts, env_name)
+        env = environment.Environment({"__name__": modname})
+        env.consts[:] = consts
+        env.env_name = env_name
+        environment.Environment._memo[env_name] = env
+        return env
+
+    environment._rebuild_env = rebuild_without_import  # what the cache's pickles call
+    try:
+        yield
+    finally:
+        environment._rebuild_env = rebuild
+
+
 def _load_cached(dispatcher, args) -> bool:
     """Put ``dispatcher``'s cached compilation for the types of ``args`` in place without
     refreshing numba's target context; whether it did.  It uses numba's private
@@ -76,7 +122,8 @@ def _load_cached(dispatcher, args) -> bool:
                 return True
             context = dispatcher.targetctx
             rtsys.initialize(context)  # the runtime: what compiled code allocates with
-            result = dispatcher._cache._load_overload(signature, context)
+            with _environments_without_imports():
+                result = dispatcher._cache._load_overload(signature, context)
             if result is None or result.objectmode:
                 return False
             context.insert_user_function(result.entry_point, result.fndesc, [result.library])

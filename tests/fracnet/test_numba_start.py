@@ -54,7 +54,7 @@ A, xy = _grid(12)
 f = direct.factorize(A, backend="multifrontal", coordinates=xy)
 x = f.solve(np.arange(A.shape[0], dtype=float))
 print(json.dumps(dict(refreshes=refreshes, backend=f.backend, checked=numba_start._quick_load_checked(),
-                      raised=len(raised), x=x.tolist())))
+                      raised=len(raised), x=x.tolist(), arrayobj="numba.np.arrayobj" in sys.modules)))
 """
 
 _VARIANTS = {
@@ -130,6 +130,11 @@ def test_fresh_processes_factorise_without_the_compiler_start_where_the_gate_all
     assert checked == (".".join(numba.__version__.split(".")[:2]) in numba_start.CHECKED_NUMBA)
     why = f"child 'quick' (gate {'on' if checked else 'off'}); its stderr:\n{quick['stderr']}"
     assert (quick["refreshes"] == []) == checked, why
+    # Nor did the quick load import numba's array implementations to rebuild the
+    # environments of their compiled code (numba_start._environments_without_imports);
+    # the dispatcher's path imports them.
+    assert quick["arrayobj"] is not checked, why
+    assert children["dispatcher"]["arrayobj"], children["dispatcher"]["stderr"]
     assert children["gate off"]["refreshes"] != [], children["gate off"]["stderr"]
     assert children["gate off"]["checked"] is False
     assert children["dispatcher"]["refreshes"] != [], children["dispatcher"]["stderr"]
