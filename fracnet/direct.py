@@ -479,10 +479,11 @@ class _Multifrontal:
             self._checked = True  # as the SuperLU backend: not checked
             return
         if coordinates is not None:
-            from .ordering import nested_dissection
+            from .ordering import matrix_nested_dissection
 
-            # numba is loaded here anyway: the compiled kernel, the same permutation.
-            perm, self.ordering = nested_dissection(coordinates, _upper_edges(A), compiled=True), "geometric"
+            # numba is loaded here anyway: the compiled kernel, which reads the graph
+            # from A itself (the same permutation as nested_dissection of its edges).
+            perm, self.ordering = matrix_nested_dissection(coordinates, A), "geometric"
         else:
             from scipy.sparse.csgraph import reverse_cuthill_mckee
 

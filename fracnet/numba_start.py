@@ -1,6 +1,6 @@
 """Calling numba's cached compiled code without paying for its compiler's start.
 
-The direct solver's compiled kernels (:func:`fracnet.ordering_kernels.dissection_keys`,
+The direct solver's compiled kernels (:func:`fracnet.ordering_kernels.matrix_dissection_keys`,
 :func:`fracnet.multifrontal._cholesky` and :func:`fracnet.multifrontal._solve`) are
 compiled once and cached on disk (``cache=True``).  Yet the first call of a cached
 dispatcher in a process still costs about 0.5 CPU s, whatever the function: before it

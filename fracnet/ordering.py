@@ -59,7 +59,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["nested_dissection"]
+__all__ = ["nested_dissection", "matrix_nested_dissection"]
 
 #: Bits per coordinate: 2**20 cells along each axis, far finer than the cells at which
 #: the cuts stop (``LEAF_NODES``) on any network of fewer than ~1e12 nodes.
@@ -265,6 +265,52 @@ def nested_dissection(xy, edges, compiled: bool = False) -> np.ndarray:
     return _dissect(xy, edges, tree=False, compiled=compiled)
 
 
+def matrix_nested_dissection(xy, A) -> np.ndarray:
+    """:func:`nested_dissection` of the graph of the symmetric sparse matrix ``A`` (its
+    off-diagonal entries, CSR with both triangles stored; the unknowns at ``xy``), by
+    the compiled kernel (:func:`fracnet.ordering_kernels.matrix_dissection_keys`), which
+    reads the edges from the matrix itself: the same permutation as
+    ``nested_dissection(xy, fracnet.direct._upper_edges(A), compiled=True)``."""
+    import scipy.sparse as sp
+
+    A = sp.csr_matrix(A)
+    xy = np.asarray(xy, dtype=float)
+    n = A.shape[0]
+    if A.shape != (n, n) or xy.shape != (n, 2):
+        raise ValueError(f"A must be square and xy (n, 2) for its n unknowns, got {A.shape} and {xy.shape}")
+    if not np.all(np.isfinite(xy)):
+        raise ValueError("xy must be finite")
+    if n <= LEAF_NODES:
+        return np.arange(n, dtype=np.int64)
+    from .ordering_kernels import matrix_dissection_keys
+
+    perm = _compiled(xy, matrix_dissection_keys, A.indptr.astype(np.int64), A.indices.astype(np.int64))
+    if perm is None:  # too many cells for the kernel's tables: the numpy code
+        from .direct import _upper_edges
+
+        perm = _dissect(xy, _upper_edges(A), tree=False)
+    return perm
+
+
+def _compiled(xy, kernel, *graph):
+    """The permutation of :func:`_dissect` (steps 1-4) by the compiled ``kernel``
+    (:mod:`fracnet.ordering_kernels`) given the ``graph`` arrays it reads, or ``None``
+    where the cut levels exceed what its tables hold (``MAX_COUNTED_LEVEL``)."""
+    columns, long_axis, lead = _morton_layout(xy)
+    depth = 2 * BITS - lead
+    cuts = min(depth, int(np.ceil(np.log2(max(len(xy) / LEAF_NODES, 1.0)))))
+    if cuts - 1 > MAX_COUNTED_LEVEL:
+        return None
+    from .numba_start import call
+
+    empty = (0.0, 1.0, np.zeros(0), np.zeros(0))
+    maps = [_equaliser(columns[k]) or empty for k in (long_axis, 1 - long_axis)]
+    key = call(kernel, columns[long_axis], maps[0], columns[1 - long_axis], maps[1], lead,
+               BITS, TABLE, _SPREAD_TABLE, _SPREAD_BITS, *graph, cuts, depth)
+    # numpy's sort of the same keys: the same permutation, ties included.
+    return np.argsort(key).astype(np.int64)
+
+
 def dissection_tree(xy, edges):
     """:func:`nested_dissection` with the tree of the dissection: ``(perm, front)``.
 
@@ -301,20 +347,11 @@ def _dissect(xy, edges, tree: bool, compiled: bool = False):
         return (perm, np.ones(n, dtype=np.int64)) if tree else perm
 
     if compiled and not tree:
-        columns, long_axis, lead = _morton_layout(xy)
-        depth = 2 * BITS - lead
-        cuts = min(depth, int(np.ceil(np.log2(max(n / LEAF_NODES, 1.0)))))
-        if cuts - 1 <= MAX_COUNTED_LEVEL:
-            from .numba_start import call
-            from .ordering_kernels import dissection_keys
+        from .ordering_kernels import dissection_keys
 
-            empty = (0.0, 1.0, np.zeros(0), np.zeros(0))
-            maps = [_equaliser(columns[k]) or empty for k in (long_axis, 1 - long_axis)]
-            key = call(dissection_keys, columns[long_axis], maps[0], columns[1 - long_axis], maps[1], lead,
-                       BITS, TABLE, _SPREAD_TABLE, _SPREAD_BITS, edges[:, 0].copy(), edges[:, 1].copy(),
-                       cuts, depth)
-            # numpy's sort of the same keys: the same permutation, ties included.
-            return np.argsort(key).astype(np.int64)
+        perm = _compiled(xy, dissection_keys, edges[:, 0].copy(), edges[:, 1].copy())
+        if perm is not None:
+            return perm
 
     # 1-2. Morton codes; `depth` cut levels, the bits of a code, level 0 cuts first.
     code, depth = _morton_codes(xy)

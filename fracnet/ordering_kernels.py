@@ -50,6 +50,44 @@ def _spread(v, spread_table, spread_bits, parts):
 def dissection_keys(along_x, along_map, across_x, across_map, lead, bits, table_size, spread_table,
                     spread_bits, a, b, cuts, depth):
     """The sort keys of :func:`fracnet.ordering._dissect` (its steps 1-4; ``argsort``
+    of them is the permutation) for the graph of the edges ``a[e]``-``b[e]``: see
+    :func:`_keys`."""
+    return _keys(along_x, along_map, across_x, across_map, lead, bits, table_size, spread_table,
+                 spread_bits, a, b, cuts, depth)
+
+
+@njit(cache=True)
+def matrix_dissection_keys(along_x, along_map, across_x, across_map, lead, bits, table_size,
+                           spread_table, spread_bits, indptr, indices, cuts, depth):
+    """:func:`dissection_keys` for the graph of a symmetric matrix in CSR form
+    (``indptr``, ``indices``), its edges read from the entries above the diagonal, row by
+    row: the edges that ``fracnet.direct._upper_edges`` lists, in its order, so the same
+    keys.  Why a kernel of its own: listing them in numpy (five passes over the entries
+    and two copies) took 0.04-0.07 CPU s on the dense 1e6-edge DFN's system, this loop
+    a few ms, and one compiled call is loaded from numba's cache, not two."""
+    n = indptr.shape[0] - 1
+    m = 0
+    for i in range(n):
+        for p in range(indptr[i], indptr[i + 1]):
+            if indices[p] > i:
+                m += 1
+    a = np.empty(m, np.int64)
+    b = np.empty(m, np.int64)
+    e = 0
+    for i in range(n):
+        for p in range(indptr[i], indptr[i + 1]):
+            if indices[p] > i:
+                a[e] = i
+                b[e] = indices[p]
+                e += 1
+    return _keys(along_x, along_map, across_x, across_map, lead, bits, table_size, spread_table,
+                 spread_bits, a, b, cuts, depth)
+
+
+@njit(cache=True)
+def _keys(along_x, along_map, across_x, across_map, lead, bits, table_size, spread_table,
+          spread_bits, a, b, cuts, depth):
+    """The sort keys of :func:`fracnet.ordering._dissect` (its steps 1-4; ``argsort``
     of them is the permutation).
 
     ``along_x``, ``across_x``: the coordinates along the long and the short side;

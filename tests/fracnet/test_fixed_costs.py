@@ -128,6 +128,21 @@ def test_compiled_dissection_gives_the_numpy_permutation(shape, flat):
     numpy_perm = nested_dissection(xy, edges)
     assert np.array_equal(np.sort(numpy_perm), np.arange(len(xy)))
     np.testing.assert_array_equal(nested_dissection(xy, edges, compiled=True), numpy_perm)
+    _check_matrix_dissection(xy, edges)
+
+
+def _check_matrix_dissection(xy, edges):
+    """``matrix_nested_dissection`` (the kernel that reads the graph from a matrix, what
+    the multifrontal backend runs) gives the numpy code's permutation of the matrix's
+    upper entries, row by row, the edges listed as ``fracnet.direct._upper_edges``
+    lists them (for the graph of a Laplacian with a diagonal, as the backend is given)."""
+    from fracnet.direct import _upper_edges
+    from fracnet.ordering import matrix_nested_dissection, nested_dissection
+
+    n = len(xy)
+    both = np.vstack([edges, edges[:, ::-1]])
+    A = sp.csr_matrix((np.ones(len(both)), (both[:, 0], both[:, 1])), shape=(n, n)) + sp.eye(n, format="csr")
+    np.testing.assert_array_equal(matrix_nested_dissection(xy, A), nested_dissection(xy, _upper_edges(A)))
 
 
 def test_compiled_dissection_on_a_dfn_system():
@@ -143,6 +158,7 @@ def test_compiled_dissection_on_a_dfn_system():
     assert len(edges) > 1000
     perm = nested_dissection(net.nodes, edges)
     np.testing.assert_array_equal(nested_dissection(net.nodes, edges, compiled=True), perm)
+    _check_matrix_dissection(net.nodes, edges)
 
 
 @pytest.mark.parametrize("bad", [0.0, -1e-4, np.nan, np.inf])
