@@ -21,7 +21,11 @@ Measured (fresh processes, one thread, CPU s, load 1-3): the first call of
 (of it about 0.03 numba's runtime and 0.07 the first library LLVM loads in a process);
 the first factorisation and solve of a 30 x 30 grid with coordinates (three kernels,
 numba's import included) 0.82-0.89 before, 0.51-0.63 through it (4 interleaved pairs,
-load 3.6).
+load 3.6).  Since the quick load also rebuilds the environments of numba's library code
+without importing its modules (:func:`_environments_without_imports`), the three first
+calls of a 30 x 30 grid's factorisation and solve with coordinates, numba imported
+already, take 0.20-0.24 CPU s against 0.35-0.36 (3 interleaved pairs of fresh
+processes, load 2-3).
 
 **The version gate.**  The quick load uses numba's private interfaces (the dispatcher's
 ``_cache._load_overload``, ``targetctx``, ``add_overload``, ``rtsys``), written and

@@ -105,7 +105,9 @@ def test_fresh_processes_factorise_without_the_compiler_start_where_the_gate_all
     * Where the gate is on (this numba is in ``CHECKED_NUMBA``) the quick load puts all
       three kernels (ordering, factorisation, solve) in place from the cache: had any of
       them gone through the dispatcher's path, numba would have refreshed its registries
-      and the child would say so.  Where it is off, numba refreshes.
+      and the child would say so.  Where it is off, numba refreshes.  Nor does the quick
+      load import numba's array implementations (``numba.np.arrayobj``) to rebuild the
+      environments of their compiled code; the dispatcher's path does.
     * With the gate forced off, and with the back-solve's quick load failing, numba
       refreshes (the dispatcher's path ran) and the solution is the same.
     * The quick-loaded solution is bit for bit the dispatcher's (same machine code,
