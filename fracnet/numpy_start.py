@@ -3,19 +3,20 @@
 scipy (1.15 and later, through its bundled ``array_api_compat``) copies every public name
 of numpy into a module of its own at import time (``from numpy import *``).  numpy's
 ``__all__`` names its submodules, which numpy itself loads only when they are first
-used, so that copy imports all of them, among them three that no computation of this
+used, so that copy imports all of them, among them two that no computation of this
 package (nor of scipy's parts that it uses) touches: ``numpy.f2py``, the Fortran wrapper
-generator, ``numpy.testing`` and ``numpy.ma``.  Measured (numpy 2.4, scipy 1.17, fresh
-processes, CPU s, load 3, 3 runs each): ``import scipy.sparse, scipy.sparse.csgraph``
-0.68-0.72 with them, 0.40-0.44 without.  Every ``python -m fracnet`` command and every
-program that imports fracnet pays it.
+generator, and ``numpy.testing``.  Measured (numpy 2.4, scipy 1.17, fresh processes, CPU
+s, load 3, 3 runs each): ``import scipy.sparse, scipy.sparse.csgraph`` 0.68-0.72 with
+them and ``numpy.ma``, 0.40-0.44 without the three; ``numpy.ma`` (0.03 of it) stays, as
+``np.unique`` reads ``np.ma.is_masked`` (numpy 2.4), so a solve would load it anyway.
+Every ``python -m fracnet`` command and every program that imports fracnet pays it.
 
-:func:`defer_unused_numpy_modules` registers those three as *lazy* modules
+:func:`defer_unused_numpy_modules` registers those two as *lazy* modules
 (``importlib.util.LazyLoader``, the standard library's own mechanism) before scipy is
 imported: each stays an empty module object until the first attribute is read from it,
 and then loads as usual.  ``np.testing.assert_allclose(...)``, ``from numpy.testing
-import ...``, ``import numpy.ma`` and unpickling a masked array all work unchanged; the
-only difference is when the module's code runs.  A module already imported (a program
+import ...`` and ``import numpy.f2py`` work unchanged; the only difference is when the
+module's code runs.  A module already imported (a program
 that imported numpy.testing or scipy before fracnet) is left alone.
 """
 
@@ -27,7 +28,7 @@ import sys
 __all__ = ["DEFERRED", "defer_unused_numpy_modules"]
 
 #: numpy's submodules that are loaded at their first use instead of at scipy's import.
-DEFERRED = ("numpy.f2py", "numpy.testing", "numpy.ma")
+DEFERRED = ("numpy.f2py", "numpy.testing")
 
 
 def _lazy_module(name: str):

@@ -1,5 +1,6 @@
-"""fracnet.numpy_start: importing fracnet (and through it scipy) leaves numpy's f2py,
-testing and ma unloaded until first used, and they work as usual when used."""
+"""fracnet.numpy_start: importing fracnet (and through it scipy) leaves numpy's f2py and
+testing unloaded until first used, and they work as usual when used; and a solve does
+not load them."""
 
 import json
 import os
@@ -16,8 +17,12 @@ sys.path.insert(0, {root!r})
 {before}
 import fracnet.cli
 import scipy.sparse.linalg
-loaded = [name for name in ("numpy.f2py.crackfortran", "numpy.testing._private.utils", "numpy.ma.core")
-          if name in sys.modules]
+from fracnet import gallery, solve
+# A direct and an AMG solve (np.unique, the sparse and linear-algebra code they run).
+net = gallery.lattice(30, 30)
+for solver in ("direct", "amg"):
+    solve(net, {{"left": 1.0, "right": 0.0}}, solver=solver)
+loaded = [name for name in ("numpy.f2py.crackfortran", "numpy.testing._private.utils") if name in sys.modules]
 import numpy as np
 np.testing.assert_allclose(1.0, 1.0)
 from numpy.testing import assert_array_equal
@@ -37,10 +42,11 @@ def _child(before=""):
 
 
 def test_importing_fracnet_defers_numpys_tool_modules_and_they_work_when_used():
-    """Without the deferral scipy's import runs all three (scipy >= 1.15 copies numpy's
-    namespace, submodules included); with it none has run after fracnet's and scipy's
-    imports, and each works at its first use (a masked array survives a pickle round
-    trip: its sum skips the masked 2.0)."""
+    """Without the deferral scipy's import runs both (scipy >= 1.15 copies numpy's
+    namespace, submodules included); with it neither has run after fracnet's and
+    scipy's imports and two solves, and each works at its first use (and numpy.ma,
+    not deferred, as before: a masked array survives a pickle round trip, its sum
+    skipping the masked 2.0)."""
     report = _child()
     assert report["loaded"] == []
     assert report["masked_sum"] == 4.0
