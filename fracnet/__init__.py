@@ -9,7 +9,7 @@ hold the rest.
 from .numpy_start import defer_unused_numpy_modules
 
 # Before anything imports scipy: numpy's f2py and testing load when first used
-# rather than at scipy's import (0.3 CPU s of every process; fracnet.numpy_start).
+# rather than at scipy's import (0.13-0.3 CPU s of every process; fracnet.numpy_start).
 defer_unused_numpy_modules()
 
 from . import aperture, aperture_map, gallery, io, trace, transient, upscale  # noqa: F401  (fracnet.gallery etc.)

@@ -6,9 +6,11 @@ of numpy into a module of its own at import time (``from numpy import *``).  num
 used, so that copy imports all of them, among them two that no computation of this
 package (nor of scipy's parts that it uses) touches: ``numpy.f2py``, the Fortran wrapper
 generator, and ``numpy.testing``.  Measured (numpy 2.4, scipy 1.17, fresh processes, CPU
-s, load 3, 3 runs each): ``import scipy.sparse, scipy.sparse.csgraph`` 0.68-0.72 with
-them and ``numpy.ma``, 0.40-0.44 without the three; ``numpy.ma`` (0.03 of it) stays, as
-``np.unique`` reads ``np.ma.is_masked`` (numpy 2.4), so a solve would load it anyway.
+s of ``import scipy.sparse, scipy.sparse.csgraph`` after numpy's import, 5 interleaved
+runs at load 5): 0.40-0.47 as scipy does it, 0.25-0.28 with these two deferred (and at a
+slower time of the machine, load 3: 0.68-0.72 against 0.40-0.44 with ``numpy.ma``
+deferred too).  ``numpy.ma`` (0.02-0.03 s) is not deferred: ``np.unique`` reads
+``np.ma.is_masked`` (numpy 2.4), so a solve would load it inside ``fracnet.solve``.
 Every ``python -m fracnet`` command and every program that imports fracnet pays it.
 
 :func:`defer_unused_numpy_modules` registers those two as *lazy* modules
@@ -16,8 +18,8 @@ Every ``python -m fracnet`` command and every program that imports fracnet pays 
 imported: each stays an empty module object until the first attribute is read from it,
 and then loads as usual.  ``np.testing.assert_allclose(...)``, ``from numpy.testing
 import ...`` and ``import numpy.f2py`` work unchanged; the only difference is when the
-module's code runs.  A module already imported (a program
-that imported numpy.testing or scipy before fracnet) is left alone.
+module's code runs.  A module already imported (a program that imported numpy.testing
+or scipy before fracnet) is left alone.
 """
 
 from __future__ import annotations
