@@ -250,3 +250,18 @@ def test_auto_without_cholmod_factorises_regular_crossing_networks(monkeypatch):
     amg = solve(lattice, {"left": 1.0, "right": 0.0}, solver="amg")
     assert auto.solver == "direct" and auto.converged
     assert np.allclose(auto.pressure, amg.pressure, rtol=0, atol=1e-6)
+
+
+def test_cubic_law_conductance_is_the_cube_law_to_rounding():
+    """``C = w a^3 / (12 mu L)`` (computed as ``a * a * a``, not ``a**3``, for speed)
+    agrees with the formula evaluated in extended precision to 8 u (u = 2^-53, the unit
+    roundoff; the double-precision evaluation rounds six times), for apertures over
+    eight decades and array widths and lengths."""
+    rng = np.random.default_rng(5)
+    a = 10.0 ** rng.uniform(-8, 0, 1000)
+    length = rng.uniform(1e-3, 1.0, 1000)
+    width = rng.uniform(0.5, 2.0, 1000)
+    c = cubic_law_conductance(a, length, 1.3e-3, width)
+    x = np.longdouble
+    exact = width.astype(x) * a.astype(x) ** 3 / (x(12) * x(1.3e-3) * length.astype(x))
+    np.testing.assert_array_less(np.abs((c - exact) / exact).astype(float), 8 * 2.0**-53)
