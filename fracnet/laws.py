@@ -61,6 +61,7 @@ def cubic_law_conductance(aperture, length, viscosity: float, width=1.0) -> np.n
     """
     aperture = np.asarray(aperture, dtype=float)
     # a * a * a, not a**3: numpy's power of an array takes 10x as long (0.034-0.039
-    # against 0.003 s for 1e6 edges, a measurable part of a 1e6-edge solve) for a cube
-    # that differs by at most one rounding (2.2e-16 relative, measured on 1e6 values).
+    # against 0.003 s for 1e6 edges, a measurable part of a 1e6-edge solve), and the
+    # product is within one unit in the last place of it (at most 2.2e-16 relative on
+    # 1e6 random apertures).
     return np.asarray(width) * (aperture * aperture * aperture) / (12.0 * viscosity * np.asarray(length))
