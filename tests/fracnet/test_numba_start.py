@@ -54,7 +54,7 @@ A, xy = _grid(12)
 f = direct.factorize(A, backend="multifrontal", coordinates=xy)
 x = f.solve(np.arange(A.shape[0], dtype=float))
 print(json.dumps(dict(refreshes=refreshes, backend=f.backend, checked=numba_start._quick_load_checked(),
-                      raised=len(raised), x=x.tolist())))
+                      raised=len(raised), x=x.tolist(), arrayobj="numba.np.arrayobj" in sys.modules)))
 """
 
 _VARIANTS = {
@@ -105,7 +105,9 @@ def test_fresh_processes_factorise_without_the_compiler_start_where_the_gate_all
     * Where the gate is on (this numba is in ``CHECKED_NUMBA``) the quick load puts all
       three kernels (ordering, factorisation, solve) in place from the cache: had any of
       them gone through the dispatcher's path, numba would have refreshed its registries
-      and the child would say so.  Where it is off, numba refreshes.
+      and the child would say so.  Where it is off, numba refreshes.  Nor does the quick
+      load import numba's array implementations (``numba.np.arrayobj``) to rebuild the
+      environments of their compiled code; the dispatcher's path does.
     * With the gate forced off, and with the back-solve's quick load failing, numba
       refreshes (the dispatcher's path ran) and the solution is the same.
     * The quick-loaded solution is bit for bit the dispatcher's (same machine code,
@@ -130,6 +132,11 @@ def test_fresh_processes_factorise_without_the_compiler_start_where_the_gate_all
     assert checked == (".".join(numba.__version__.split(".")[:2]) in numba_start.CHECKED_NUMBA)
     why = f"child 'quick' (gate {'on' if checked else 'off'}); its stderr:\n{quick['stderr']}"
     assert (quick["refreshes"] == []) == checked, why
+    # Nor did the quick load import numba's array implementations to rebuild the
+    # environments of their compiled code (numba_start._environments_without_imports);
+    # the dispatcher's path imports them.
+    assert quick["arrayobj"] is not checked, why
+    assert children["dispatcher"]["arrayobj"], children["dispatcher"]["stderr"]
     assert children["gate off"]["refreshes"] != [], children["gate off"]["stderr"]
     assert children["gate off"]["checked"] is False
     assert children["dispatcher"]["refreshes"] != [], children["dispatcher"]["stderr"]
