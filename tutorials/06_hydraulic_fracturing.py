@@ -391,6 +391,29 @@ print(f"field case: breakdown {field.breakdown_pressure / 1e6:.2f} MPa (field 45
 checks.append(("field case breaks down", field.broke_down))
 
 # %% [markdown]
+# ### The same loads from a point well
+#
+# The runs above inject into a drilled hole two mean radii wide, whose wall is a ring of
+# some twenty bonds.  PFC2D users often inject into one domain instead: no disc is
+# taken out, and the well is the one pore that holds the centre (`well_radius=0`).
+# Then the fluid pushes on three to five discs, each with `p` times the short chord
+# of the pore between its two contacts, while the bonds it must break are `2 R` wide
+# and carry the in-situ compression: a lever of several times against the fluid.
+
+# %%
+point = injection_test(n=n_discs, s1=13.88e6, s2=9.25e6, pore_pressure=6.64e6, tensile_strength=2.0e6,
+                       rate=10.48 / 3600, injection_time=60.0, well_radius=0.0)
+print(f"field case from a point well: breakdown {point.breakdown_pressure / 1e6:.2f} MPa at "
+      f"{point.breakdown_time:.1f} s (from the drilled hole {field.breakdown_pressure / 1e6:.2f}; field 45.10), "
+      f"{point.counts['n_discs']} discs (the drilled sample {field.counts['n_discs']}), "
+      f"ledger {point.fluid_mass_error:.1e}")
+checks.append(("point well: no disc drilled out", point.counts["n_discs"] > field.counts["n_discs"]))
+checks.append(("point-well field case breaks down, ledger closed", point.broke_down and point.fluid_mass_error < 1e-6))
+
+# %% [markdown]
+# (measured figures: below)
+
+# %% [markdown]
 # ## Paper / theory / this code
 #
 # Where this 2D model and the paper's part ways, and why:
