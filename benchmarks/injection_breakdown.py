@@ -64,6 +64,27 @@ s1 + 2 (HW - 2)                 10.66   1.40   8.1    36       16.0    13.83    
 P0 + 2 (HW - 2)                 11.10   1.46   6.5    37       17.9    13.10    dPb/dP0 -0.40 (HW -1)
 ==============================  ======  =====  =====  =======  ======  =======  ==========================
 
+A point well (``well_radius`` 0: no disc drilled out, the well is the pore that holds
+the centre), procedure 7, 60 s of injection, 2132 discs, 15-67 CPU s a run at load 2-7
+(``--time 60 --seeds 0 1 2 3 4 --only "point well" ... --out FILE``); the pore is the
+well's domain once the stresses are installed (triangles / discs round it / m^3 per m);
+Pb in MPa, the slopes per MPa from the +-2 MPa variants:
+
+====  ===============  ======  =====  ======  =========  =======  ===========  ===========
+seed  pore             Pb      /HW    at s    s2 -2/+2   s1 +2    P0 +2        rate x3 (/3)
+====  ===============  ======  =====  ======  =========  =======  ===========  ===========
+0     3 / 5 / 0.209    21.72   2.26   0.8     - / 22.82  24.47    21.75        27.47 (20.81)
+1     3 / 5 / 0.320    17.11   1.78   0.9     - / 19.60  17.30    16.57        18.92
+2     2 / 4 / 0.219    34.38   3.58   1.4
+3     1 / 3 / 0.054    51.40   5.35   0.6     37.69 / 51.80  48.63    42.36
+4     1 / 3 / 0.045    42.84   4.46   0.4     34.61 / 52.54  43.24    40.03
+====  ===============  ======  =====  ======  =========  =======  ===========  ===========
+
+The pore decides: a three-disc pore (a single triangle) needs 4.5-5.4x Hubbert-Willis,
+and from it Pb rises +3.5 (seed 3, levelling off above 7.2 MPa) and +4.48 (seed 4) per
+MPa of s2, against +0.55 and +1.25 from the five-disc pores and +2.03 from the drilled
+hole.  Seed 0 at S 33: 20.76 MPa (-4.4 %).
+
 The time scale, with the flow step's length in field time (``flow_every`` mechanical
 steps of dt 7.9e-5 s, times S; 50 steps at S 100 are 0.40 s), 40 s of injection, seed 0,
 load 7-11 on two cores (``--time 40 --only base "S 33" ... --out
