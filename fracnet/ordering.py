@@ -280,6 +280,7 @@ def matrix_nested_dissection(xy, A) -> np.ndarray:
         raise ValueError(f"A must be square and xy (n, 2) for its n unknowns, got {A.shape} and {xy.shape}")
     if not np.all(np.isfinite(xy)):
         raise ValueError("xy must be finite")
+    _check_csr_structure(A)
     if n <= LEAF_NODES:
         return np.arange(n, dtype=np.int64)
     from .ordering_kernels import matrix_dissection_keys
@@ -290,6 +291,20 @@ def matrix_nested_dissection(xy, A) -> np.ndarray:
 
         perm = _dissect(xy, _upper_edges(A), tree=False)
     return perm
+
+
+def _check_csr_structure(A) -> None:
+    """Refuse a CSR matrix whose structure the compiled kernel would read outside its
+    arrays (it does not check bounds): row pointers that fall somewhere (scipy checks
+    only the first and the last), so that a row's entries run past the stored ones, or
+    a column index outside ``0..n-1`` (as :func:`nested_dissection` refuses such edges)."""
+    n = A.shape[0]
+    indptr, indices = A.indptr, A.indices
+    if np.any(np.diff(indptr) < 0):
+        raise ValueError("A's row pointers (indptr) must not decrease")
+    columns = indices[: indptr[-1]]
+    if columns.size and (columns.min() < 0 or columns.max() >= n):
+        raise ValueError(f"edges refer to nodes outside 0..{n - 1}")
 
 
 def _compiled(xy, kernel, *graph):

@@ -144,6 +144,41 @@ def test_bad_input():
         factorize(laplacian(4, np.array([[0, 1], [1, 2], [2, 3]])), "superlu", coordinates=np.zeros((3, 2)))
 
 
+def _grid_matrix(nx=30, ny=30):
+    """A grid's Laplacian-like CSR matrix (both triangles and the diagonal) and its
+    nodes' coordinates: large enough to reach the compiled kernel."""
+    xy = np.stack(np.meshgrid(np.arange(nx, dtype=float), np.arange(ny, dtype=float), indexing="ij"), -1).reshape(-1, 2)
+    idx = np.arange(nx * ny).reshape(nx, ny)
+    edges = np.vstack([np.c_[idx[:-1].ravel(), idx[1:].ravel()], np.c_[idx[:, :-1].ravel(), idx[:, 1:].ravel()]])
+    return xy, laplacian(nx * ny, edges).tocsr()
+
+
+@pytest.mark.parametrize("column", [10**7, 900, -1])
+def test_matrix_dissection_refuses_a_column_index_outside_the_matrix(column):
+    """``matrix_nested_dissection`` gives its compiled kernel (which reads the matrix
+    without bounds checks) only a structure inside its arrays: a column index far
+    outside (it crashed the process), one past the end (read beyond the node tables) or
+    negative (silently dropped) is refused as ``nested_dissection`` refuses such edges."""
+    from fracnet.ordering import matrix_nested_dissection
+
+    xy, A = _grid_matrix()
+    assert np.array_equal(np.sort(matrix_nested_dissection(xy, A)), np.arange(len(xy)))
+    A.indices[A.indices.argmax()] = column
+    with pytest.raises(ValueError, match=r"outside 0\.\.899"):
+        matrix_nested_dissection(xy, A)
+
+
+def test_matrix_dissection_refuses_row_pointers_that_fall():
+    """A row pointer beyond the stored entries in the middle of ``indptr`` (scipy checks
+    only its first and last; the kernel would read past ``indices``) is refused too."""
+    from fracnet.ordering import matrix_nested_dissection
+
+    xy, A = _grid_matrix()
+    A.indptr[1] = 10**9
+    with pytest.raises(ValueError, match="indptr"):
+        matrix_nested_dissection(xy, A)
+
+
 solve_module = sys.modules["fracnet.solve"]
 
 
