@@ -44,6 +44,7 @@ keep it there if the tests pass, take it out again if they do not.
 
 from __future__ import annotations
 
+import builtins
 import contextlib
 import sys
 
@@ -98,7 +99,9 @@ def _environments_without_imports():
         env = environment.lookup_environment(env_name)
         if env is not None or modname in sys.modules or not modname.startswith(UNIMPORTED_ENVIRONMENTS):
             return rebuild(modname, consts, env_name)
-        env = environment.Environment({"__name__": modname})
+        # With the builtins, an object-mode read of these globals (none today) would
+        # raise a NameError rather than crash the process.
+        env = environment.Environment({"__name__": modname, "__builtins__": builtins.__dict__})
         env.consts[:] = consts
         env.env_name = env_name
         environment.Environment._memo[env_name] = env
