@@ -6,11 +6,13 @@ SI units throughout.  The public API is what ``__all__`` lists; the submodules
 hold the rest.
 """
 
-from .numpy_start import defer_unused_numpy_modules
+from .numpy_start import defer_for_the_command_line
 
-# Before anything imports scipy: numpy's f2py and testing load when first used
-# rather than at scipy's import (0.13-0.3 CPU s of every process; fracnet.numpy_start).
-defer_unused_numpy_modules()
+# Before anything imports scipy: under fracnet's command line (python -m fracnet, the
+# fracnet program) numpy's f2py and testing load when first used rather than at scipy's
+# import (0.13-0.3 CPU s of every command; fracnet.numpy_start).  A user's program that
+# imports fracnet keeps numpy's modules as they are.
+defer_for_the_command_line()
 
 from . import aperture, aperture_map, gallery, io, trace, transient, upscale  # noqa: F401  (fracnet.gallery etc.)
 from .generators import FractureSet, add_persistent_fracture, random_dfn, voronoi_joints
