@@ -42,6 +42,7 @@ import time
 #: install).
 CHILD = r"""
 import sys, time
+sys.argv[0] = "fracnet"  # as the console script runs: fracnet defers numpy's unused modules
 if sys.argv[1] == "no-cholmod":
     sys.modules["sksparse"] = sys.modules["sksparse.cholmod"] = None
 multifrontal_from = int(sys.argv.pop(2))

@@ -71,6 +71,7 @@ import cProfile, json, pstats, sys, time
 cpu0, wall0 = time.process_time(), time.perf_counter()
 if sys.argv[3] == "no-cholmod":  # as on a plain install
     sys.modules["sksparse"] = sys.modules["sksparse.cholmod"] = None
+sys.argv[0] = "fracnet"  # as the console script runs: fracnet defers numpy's unused modules
 from fracnet import cli
 import fracnet.amg as amg
 levels = []

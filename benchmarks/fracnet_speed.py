@@ -51,6 +51,7 @@ if NO_CHOLMOD:
     sys.modules["sksparse"] = sys.modules["sksparse.cholmod"] = None
 WITHOUT_CHOLMOD = (
     "import sys; sys.modules['sksparse'] = sys.modules['sksparse.cholmod'] = None; "
+    "sys.argv[0] = 'fracnet'; "  # as the console script runs (fracnet.numpy_start)
     "from fracnet.cli import main; sys.exit(main(sys.argv[1:]))"
 )
 
