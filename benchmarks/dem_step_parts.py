@@ -3,22 +3,26 @@
 Run:  NUMBA_NUM_THREADS=1 python benchmarks/dem_step_parts.py [--tile 10] [--calls 30] [--steps 2000]
 
 Builds the benchmark's bed (``--tile`` copies of the bundled 1e4-disc bed side by side)
-and times, in CPU seconds of the process (``time.process_time``: a kernel compiled with threads may run on numba's worker thread even when it is the only one), each part of a step
-called on its own (minimum and maximum of three rounds of ``--calls`` calls):
+and times, in CPU seconds of the process (``time.process_time``: a kernel compiled with
+threads may run on numba's worker thread even when it is the only one), each part of a
+step called on its own (minimum and maximum over ``--rounds`` rounds, default 3, of ``--calls`` calls, the parts
+taken in turn in each round):
 
-- the threaded step's two parallel loops, compiled here without threads: the pairs'
-  forces (:func:`dem.simulation._pair_pass`) and the discs' gather and leapfrog
-  (:func:`dem.simulation._disc_pass` on threads' form);
-- the one-thread sweep (the same step fused into one pass, what one thread runs);
+- the sweep (:func:`dem.simulation._disc_pass`) over the chunks that this many discs
+  are cut into (:func:`dem.simulation._chunk_count`), its two passes (every disc but
+  the chunks' heads, then the heads), each a parallel loop over the chunks on threads;
+- the same sweep in one chunk (no heads: what one thread ran on any bed before the
+  chunks, and still runs below ``THREADED_MIN_DISCS`` discs), to show what the chunks
+  cost;
 - what :func:`dem.simulation._run` does outside them: per step, the walls' forces
   and motion and the largest displacement; per rebuild, the Verlet list (whose search
   over the discs runs on threads), the dashpots' roots, the inbox and the wall
   candidates (serial);
 
 then runs ``--steps`` steps to count the rebuilds, and prints the share of a step's
-work that no parallel loop covers (the serial fraction ``s`` of the threaded step),
-with Amdahl's bound ``1 / (s + (1 - s) / 2)`` for two threads, and the bound against
-the one-thread sweep (which one thread runs instead of the threaded form).
+work that no parallel loop covers (the serial fraction ``s``), with Amdahl's bound
+``1 / (s + (1 - s) / 2)`` for two threads (one thread runs the same chunked sweep),
+and that bound against the one-chunk sweep.
 The calls repeat one step on the same state, so the physics is not the point here;
 only the cost of each part is.
 """
@@ -33,31 +37,42 @@ from numba import njit
 from dem.bench import STANDARD_PACKING, read_packing, tile_packing
 from dem.contact import LinearContact
 from dem.neighbours import build_verlet_list_threads
-from dem.simulation import (BLOCK, N_BLOCK_TERMS, Simulation, Walls, _damping_roots, _disc_pass_serial, _inbox,
-                            _pair_pass_serial, _run_rebuild, _wall_candidates, set_threads)
+from dem.simulation import (BLOCK, N_BLOCK_TERMS, Simulation, Walls, _chunk_count, _damping_roots, _disc_pass_serial,
+                            _inbox, _run_rebuild, _wall_candidates, set_threads)
 
 
 @njit
-def _disc_part(fused, d, verlet, root, inbox, candidates, w, law, s, energy, moved):
-    in_start, in_pair, slot, far_start, far_entry, ring_mask = inbox
+def _disc_part(form, d, verlet, root, u, candidates, w, law, s, energy, moved):
+    """One call of the sweep: ``form`` 0 the one-thread sweep, 1 and 2 the threaded
+    step's two passes (here compiled without threads)."""
     wall_start, wall_item, wall_slot = candidates
     none = np.zeros((0, 2))
-    # Two calls, not one with ``fused``: the kernel takes its first argument as a
-    # compile-time constant (a literal True or False), one compiled form each.
-    if fused:
-        _disc_pass_serial(True, d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external,
+    # Calls, not one with flags: the kernel takes its first two arguments as
+    # compile-time constants (literal True or False), one compiled form each.
+    if form == 0:
+        _disc_pass_serial(False, False, d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external,
                           s.gravity, s.local_damping, verlet.start, verlet.neighbour, verlet.shear, root,
-                          in_start, in_pair, slot, far_start, far_entry, ring_mask, none, none[:, 0], wall_start,
-                          wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before, w.shear,
-                          w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu,
-                          law.wall_mu, law.beta, s.dt, verlet.x_ref, energy, moved)
+                          u.in_start, u.route, u.slot, u.far_start, u.far_entry, u.ring, u.chunk_block, u.head_start,
+                          u.head_disc, u.head_row, u.head_sum, none, none[:, 0], wall_start, wall_item, wall_slot,
+                          w.point, w.normal, w.velocity, w.velocity_before, w.shear, w.circle_centre, w.circle_radius,
+                          w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu, law.wall_mu, law.beta, s.dt,
+                          verlet.x_ref, energy, moved)
+    elif form == 1:
+        _disc_pass_serial(False, True, d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external,
+                          s.gravity, s.local_damping, verlet.start, verlet.neighbour, verlet.shear, root,
+                          u.in_start, u.route, u.slot, u.far_start, u.far_entry, u.ring, u.chunk_block, u.head_start,
+                          u.head_disc, u.head_row, u.head_sum, none, none[:, 0], wall_start, wall_item, wall_slot,
+                          w.point, w.normal, w.velocity, w.velocity_before, w.shear, w.circle_centre, w.circle_radius,
+                          w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu, law.wall_mu, law.beta, s.dt,
+                          verlet.x_ref, energy, moved)
     else:
-        _disc_pass_serial(False, d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external,
+        _disc_pass_serial(True, True, d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external,
                           s.gravity, s.local_damping, verlet.start, verlet.neighbour, verlet.shear, root,
-                          in_start, in_pair, slot, far_start, far_entry, ring_mask, none, none[:, 0], wall_start,
-                          wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before, w.shear,
-                          w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu,
-                          law.wall_mu, law.beta, s.dt, verlet.x_ref, energy, moved)
+                          u.in_start, u.route, u.slot, u.far_start, u.far_entry, u.ring, u.chunk_block, u.head_start,
+                          u.head_disc, u.head_row, u.head_sum, none, none[:, 0], wall_start, wall_item, wall_slot,
+                          w.point, w.normal, w.velocity, w.velocity_before, w.shear, w.circle_centre, w.circle_radius,
+                          w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu, law.wall_mu, law.beta, s.dt,
+                          verlet.x_ref, energy, moved)
 
 
 @njit
@@ -77,21 +92,27 @@ def _outside_loops(wall_item, wall_slot, walls, dt, block_moved):
     return block_moved.max()
 
 
-def cpu_per_call(f, calls):
-    f()
-    rounds = []
-    for _ in range(3):
-        t = time.process_time()
-        for _ in range(calls):
-            f()
-        rounds.append((time.process_time() - t) / calls)
-    return min(rounds), max(rounds)
+def cpu_per_call(parts, rounds=3):
+    """CPU seconds a call of each part (dict name -> (function, calls)) in each of
+    ``rounds`` rounds; the rounds go through all the parts in turn, so that they
+    share the machine's load."""
+    times = {name: [] for name in parts}
+    for f, _ in parts.values():
+        f()
+    for _ in range(rounds):
+        for name, (f, count) in parts.items():
+            t = time.process_time()
+            for _ in range(count):
+                f()
+            times[name].append((time.process_time() - t) / count)
+    return times
 
 
 def main():
     parser = argparse.ArgumentParser()
     parser.add_argument("--tile", type=int, default=10)
     parser.add_argument("--calls", type=int, default=30)
+    parser.add_argument("--rounds", type=int, default=3, help="rounds through all the parts (min and max printed)")
     parser.add_argument("--steps", type=int, default=2000, help="steps run to count the rebuilds (0: skip)")
     args = parser.parse_args()
     set_threads(1)
@@ -114,28 +135,38 @@ def main():
     root = _damping_roots(verlet.start, verlet.neighbour, discs.inv_mass, law.beta)
     wall_start, wall_item = _wall_candidates(discs.x, discs.radius, discs.inv_mass, verlet.skin, walls)
     candidates = (wall_start, wall_item, np.zeros((len(wall_item), 2)))
-    threads_inbox = _inbox(True, verlet.start, verlet.neighbour)
-    sweep_inbox = _inbox(False, verlet.start, verlet.neighbour)
+    chunks = _chunk_count(n)
+    threaded = _inbox(verlet.start, verlet.neighbour, chunks, True)
+    one = _inbox(verlet.start, verlet.neighbour, chunks, False)
     d = discs
+    print(f"{n} discs, {len(verlet.neighbour)} listed pairs, {chunks} chunks, {len(threaded.head_disc)} heads "
+          f"({len(threaded.head_disc) / n:.2%}), ring of {int(threaded.ring[1])} rows", flush=True)
+
+    def sweep(u, form):
+        return lambda: _disc_part(form, d, verlet, root, u, candidates, walls, law, setting, energy, moved)
 
     parts = {
-        "pairs (parallel)": lambda: _pair_pass_serial(
-            d.x, d.v, d.spin, d.radius, verlet.start, verlet.neighbour, verlet.shear, root, law.kn, law.ks, law.mu,
-            setting.dt, threads_inbox[2], energy),
-        "discs (parallel)": lambda: _disc_part(False, d, verlet, root, threads_inbox, candidates, walls, law, setting,
-                                               energy, moved),
-        "one-thread sweep": lambda: _disc_part(True, d, verlet, root, sweep_inbox, candidates, walls, law, setting,
-                                               energy, moved),
+        "threads: sweep (parallel)": sweep(threaded, 1),
+        "threads: heads (parallel)": sweep(threaded, 2),
+        "one thread: sweep": sweep(one, 0),
         "walls, displacement (serial)": lambda: _outside_loops(wall_item, candidates[2], walls, setting.dt, moved),
         "rebuild (per rebuild)": lambda: _run_rebuild(True, d.x, d.radius, d.inv_mass, verlet, law.beta, walls),
         "its list search (parallel)": lambda: build_verlet_list_threads(d.x, d.radius, verlet.skin, verlet.start,
                                                                         verlet.neighbour, verlet.shear),
     }
-    cost = {}
-    for name, f in parts.items():
-        calls = args.calls if "(per" not in name and "search" not in name else max(args.calls // 10, 2)
-        cost[name] = cpu_per_call(f, calls)
-        print(f"{name:30s} {cost[name][0] * 1e3:8.3f}-{cost[name][1] * 1e3:8.3f} ms CPU a call", flush=True)
+    calls = {name: args.calls if "(per" not in name and "search" not in name else max(args.calls // 10, 2)
+             for name in parts}
+    times = cpu_per_call({name: (f, calls[name]) for name, f in parts.items()}, args.rounds)
+    cost = {name: (min(t), max(t)) for name, t in times.items()}
+    for name in parts:
+        print(f"{name:30s} {cost[name][0] * 1e3:8.3f}-{cost[name][1] * 1e3:8.3f} ms CPU a call "
+              f"(median {np.median(times[name]) * 1e3:.3f})", flush=True)
+    # Round by round (the parts of one round ran close together in time): the threaded
+    # form's two passes over the one-thread sweep.
+    ratio = (np.array(times["threads: sweep (parallel)"]) + np.array(times["threads: heads (parallel)"])) \
+        / np.array(times["one thread: sweep"])
+    print(f"threaded form / one-thread sweep, round by round: {ratio.min():.3f}-{ratio.max():.3f}, "
+          f"median {np.median(ratio):.3f}", flush=True)
     rebuilds_per_step = 9 / 2000  # measured on the 1e5-disc bed; counted below unless --steps 0
     if args.steps:
         run = bed()
@@ -146,15 +177,16 @@ def main():
         print(f"{args.steps} steps on one thread: {n * args.steps / cpu:.3e} particle-steps per CPU-s, "
               f"{run.rebuilds} rebuilds", flush=True)
     rebuild, search = cost["rebuild (per rebuild)"][0], cost["its list search (parallel)"][0]
-    parallel = cost["pairs (parallel)"][0] + cost["discs (parallel)"][0] + rebuilds_per_step * search
+    passes = cost["threads: sweep (parallel)"][0] + cost["threads: heads (parallel)"][0]
+    sweep = cost["one thread: sweep"][0]
+    parallel = passes + rebuilds_per_step * search
     serial = cost["walls, displacement (serial)"][0] + rebuilds_per_step * (rebuild - search)
-    sweep = cost["one-thread sweep"][0] + cost["walls, displacement (serial)"][0] + rebuilds_per_step * rebuild
+    one_thread = sweep + cost["walls, displacement (serial)"][0] + rebuilds_per_step * rebuild
     s = serial / (parallel + serial)
-    print(f"threaded step: {parallel * 1e3:.3f} ms in parallel loops, {serial * 1e3:.3f} ms outside them "
-          f"(serial fraction {s:.2%}); Amdahl on 2 threads {1 / (s + (1 - s) / 2):.2f}x against the threaded form "
-          f"on one thread, {sweep / (parallel / 2 + serial):.2f}x against the one-thread sweep; load "
-          f"{os.getloadavg()[0]:.1f}")
-
+    print(f"minima: threaded form {passes * 1e3:.3f} ms, one-thread sweep {sweep * 1e3:.3f} ms; a threaded step: {parallel * 1e3:.3f} ms in parallel loops, {serial * 1e3:.3f} ms "
+          f"outside them (serial fraction {s:.2%}); Amdahl on 2 threads {1 / (s + (1 - s) / 2):.2f}x against the "
+          f"threaded form on one thread, {one_thread / (parallel / 2 + serial):.2f}x against the one-thread sweep; "
+          f"load {os.getloadavg()[0]:.1f}")
 
 if __name__ == "__main__":
     main()

@@ -2,20 +2,22 @@
 
 One step (forces at ``x_n``, then leapfrog to ``x_{n+1}``)::
 
-    assigned contacts (bonds, joints; serial)  ->  default-law forces of every listed
-    pair into its own slot (parallel)
-    ->  per disc (parallel): gather its slots, assigned forces, wall contacts,
-        v += (F + m g + external - local damping) / m dt,  x += v dt  (spin likewise)
+    assigned contacts (bonds, joints; serial)  ->  one sweep over the discs: each
+    disc's row of default-law pairs (its forces summed, and posted to the inbox of
+    each pair's second disc), its inbox, assigned forces, wall contacts,
+    v += (F + m g + external - local damping) / m dt,  x += v dt  (spin likewise)
     ->  rebuild the Verlet list if a disc or a wall moved more than half the skin
 
-Threads never add to the same disc: each pair writes its own slot, each disc sums
-the slots of its pairs in a fixed order, and the energy ledger is summed in blocks
-of :data:`BLOCK` discs, so the result is the same bits for any thread count
-(:func:`set_threads`).  On one thread (:func:`_disc_pass`) the same sums are
-made in the same order in one sweep over the discs, which computes each disc's own
-row, reads its inbox from the rows before it and advances it at once: the same bits
-again.  Per-pair constants (the dashpots' ``2 beta sqrt(m_eff)``)
-are taken once per list, not once per step.
+A disc can move as soon as the sweep has passed it: its inbox is full (the pairs that
+post to it belong to discs before it), and no later row reads it (rows list only
+discs after their own).  On threads the sweep runs over fixed chunks of the discs in
+parallel; a disc that a pair of an earlier chunk reaches (a *head* of its chunk) is
+moved by a second pass, once every chunk has posted to it (:func:`_disc_pass`).
+Threads never add to the same disc, each disc sums its pairs in a fixed order, and
+the energy ledger is summed in blocks of :data:`BLOCK` discs (the heads' terms apart),
+so the result is the same bits for any thread count (:func:`set_threads`).  Per-pair
+constants (the dashpots' ``2 beta sqrt(m_eff)``) are taken once per list, not once
+per step.
 
 Velocities are stored at half steps (leapfrog, symplectic: no energy drift without
 damping).  Cundall's local damping subtracts ``alpha |F| sign(v)`` from each force
@@ -199,8 +201,19 @@ RING_MAX = 4096
 #: The ring is as small as leaves at most one listed pair in FAR_SHARE posting past
 #: it, and left out (each pair posts to its own row) where that is more than RING_MAX.
 FAR_SHARE = 64
-#: ``ring_mask`` of no ring: every row is its own.
+#: The mask of no ring: every row is its own.
 ALL_ROWS = np.uint64(0xFFFFFFFFFFFFFFFF)
+#: Fewest blocks in a chunk of the sweep, and most chunks (:func:`_chunk_count`).  A
+#: chunk's first discs are mostly heads (a layer of the bed, about 80 discs on the
+#: standard one), so chunks are large: on the 1e5-disc bed 24 chunks of 16 blocks,
+#: with about 3 % of the discs heads; up to 64 chunks (an even share for 2 to 64
+#: threads at 1e6 discs).
+CHUNK_MIN_BLOCKS = 16
+MAX_CHUNKS = 64
+
+#: Where the sweep's pairs post their forces (:func:`_inbox`).
+Inbox = namedtuple("Inbox", "in_start route slot far_start far_entry ring chunk_block head_start head_disc head_row "
+                   "head_sum")
 
 
 @njit(cache=True, inline="always")
@@ -279,28 +292,37 @@ def _pair_pass(x, v, spin, radius, start, neighbour, shear, root, kn, ks, mu, dt
 def _step_of(threaded, discs, verlet, law, setting, root, inbox, assigned_force, assigned_torque, candidates,
              walls, block_energy, block_moved):
     """One step of the default-law pairs, walls and leapfrog on the grouped state: on
-    threads :func:`_pair_pass` into slots, then :func:`_disc_pass`; on one thread the
-    fused one-sweep :func:`_disc_pass` (``root`` from :func:`_damping_roots`, ``inbox``
-    from :func:`_inbox`)."""
-    d, s, w = discs, setting, walls
-    in_start, in_pair, slot, far_start, far_entry, ring_mask = inbox
+    threads the sweep :func:`_disc_pass` over the chunks, then its pass over the
+    chunks' heads; on one thread the sweep that moves the heads in place (``root``
+    from :func:`_damping_roots`, ``inbox`` from :func:`_inbox`).  Calls, not one call
+    with flags: the kernel takes its first two arguments as compile-time constants,
+    one compiled form each."""
+    d, s, w, u = discs, setting, walls, inbox
     wall_start, wall_item, wall_slot = candidates
-    if threaded:  # pairs into slots (parallel over rows), then the discs (parallel)
-        _pair_pass_threads(d.x, d.v, d.spin, d.radius, verlet.start, verlet.neighbour, verlet.shear, root,
-                           law.kn, law.ks, law.mu, s.dt, slot, block_energy)
-        _disc_pass_threads(False, d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external,
-                           s.gravity, s.local_damping, verlet.start, verlet.neighbour, verlet.shear, root,
-                           in_start, in_pair, slot, far_start, far_entry, ring_mask, assigned_force, assigned_torque,
-                           wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before, w.shear,
-                           w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu,
-                           law.wall_mu, law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
-    else:  # one sweep; in_pair holds each pair's route to its inbox row, slot is the ring of inboxes
-        _disc_pass_serial(True, d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external,
-                          s.gravity, s.local_damping, verlet.start, verlet.neighbour, verlet.shear, root,
-                          in_start, in_pair, slot, far_start, far_entry, ring_mask, assigned_force, assigned_torque,
-                          wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before, w.shear,
-                          w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu,
-                          law.wall_mu, law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
+    if threaded:
+        _disc_pass_threads(False, True,
+            d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity, s.local_damping,
+            verlet.start, verlet.neighbour, verlet.shear, root, u.in_start, u.route, u.slot, u.far_start, u.far_entry,
+            u.ring, u.chunk_block, u.head_start, u.head_disc, u.head_row, u.head_sum, assigned_force, assigned_torque,
+            wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before, w.shear,
+            w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu, law.wall_mu,
+            law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
+        if u.head_disc.shape[0] > 0:
+            _disc_pass_threads(True, True,
+                d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity, s.local_damping,
+                verlet.start, verlet.neighbour, verlet.shear, root, u.in_start, u.route, u.slot, u.far_start,
+                u.far_entry, u.ring, u.chunk_block, u.head_start, u.head_disc, u.head_row, u.head_sum, assigned_force,
+                assigned_torque, wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before,
+                w.shear, w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu,
+                law.wall_mu, law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
+    else:
+        _disc_pass_serial(False, False,
+            d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity, s.local_damping,
+            verlet.start, verlet.neighbour, verlet.shear, root, u.in_start, u.route, u.slot, u.far_start, u.far_entry,
+            u.ring, u.chunk_block, u.head_start, u.head_disc, u.head_row, u.head_sum, assigned_force, assigned_torque,
+            wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before, w.shear,
+            w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu, law.wall_mu,
+            law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
 
 
 @njit(cache=True, inline="always")
@@ -378,234 +400,306 @@ def _wall_contact(gap, dx, dy, ux, uy, vxi, vyi, wi, ri, root, old, kn, ks, sqrt
     return touching, new, fx, fy, fs, dfx, dfy, dfs, slip, lost
 
 
-def _disc_pass(fused, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity, local_damping,
-               start, neighbour, shear, root, in_start, in_pair, slot, far_start, far_entry, ring_mask,
-               assigned_force, assigned_torque, wall_start, wall_item, wall_slot, wall_point, wall_normal,
-               wall_velocity, wall_velocity_before, wall_shear, circle_centre, circle_radius, circle_inside,
-               circle_shear, kn, ks, mu, wall_mu, beta, dt, x_ref, block_energy, block_moved):
-    """Per disc: the sums of its default-law contacts, then its assigned contacts' forces
-    (bonds, joints; zeroed here for the next step), its wall contacts (candidates
-    ``wall_start``/``wall_item``, forces to ``wall_slot``), gravity and external force,
-    and the leapfrog (Cundall's local damping ``alpha |F| sign(v)``); the ledger's work
-    summed per block.
+def _disc_pass(heads_pass, deferred, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity, local_damping,
+               start, neighbour, shear, root, in_start, route, slot, far_start, far_entry, ring, chunk_block,
+               head_start, head_disc, head_row, head_sum, assigned_force, assigned_torque, wall_start, wall_item,
+               wall_slot, wall_point, wall_normal, wall_velocity, wall_velocity_before, wall_shear, circle_centre,
+               circle_radius, circle_inside, circle_shear, kn, ks, mu, wall_mu, beta, dt, x_ref, block_energy,
+               block_moved):
+    """The step of the default-law pairs, walls and leapfrog, as a sweep over the discs
+    in chunks (:func:`_inbox`), the chunks in parallel on threads.
 
-    On threads (``fused`` false) the discs run in parallel and gather the slots that
-    :func:`_pair_pass` wrote (:func:`_gather`).  On one thread (``fused`` true) this is
-    the whole step in one sweep: disc ``i``'s own row of pairs is computed here and
-    summed in registers, and each pair's force on ``i`` is also posted to the inbox
-    of its second disc ``j``, whose pairs as second disc lie together (the transposed
-    list's order, ``in_start``): to row ``q`` of ``slot``, a ring of inboxes, ``q``
-    from the pair's route ``in_pair[k]`` (:func:`_inbox`; the rare pair that
-    would post too far ahead for the ring posts past it, and ``far_entry`` copies it
-    in just before ``j`` reads its inbox).  When the sweep reaches disc ``i``, all of
-    its inbox is filled (those pairs' rows come before ``i``'s) and is added after the
-    own row: the same additions in the same order as :func:`_gather`, so the same
-    bits.  Disc ``i`` can then move at once: the rows after it list only discs after
-    them (``j > i``), so nothing later in the sweep
-    reads its position, velocity or spin.  One pass over the discs per step, the own
-    row never stored and read back, the inbox read in order (measured: the pair loop
-    and gather 25-35 % faster than slot-and-gather; fusing the disc pass into the
-    sweep, the granular step 3 % faster more, 0.90-1.08 over 10 interleaved runs).
+    Per disc ``i``: its own row of pairs ``(i, j > i)`` is computed and summed in
+    registers, and each pair's force on ``i`` is also posted to the inbox of its second
+    disc ``j``, whose pairs as second disc lie together (the transposed list's order,
+    ``in_start``): to row ``route[k] >> 32`` of ``slot`` (the pair's route, its second
+    disc ``j`` in the low half of the same word).  Then ``i`` adds its inbox (in the
+    transposed order: the same additions in the same order as :func:`_gather`, so the
+    same bits as the gather form), its assigned contacts' forces (bonds, joints;
+    zeroed here for the next step), its wall contacts (candidates
+    ``wall_start``/``wall_item``, forces to ``wall_slot``), gravity and external force,
+    and moves (leapfrog, Cundall's local damping ``alpha |F| sign(v)``); the ledger's
+    work is summed per block.
+
+    Why a disc can move as soon as the sweep has passed it: its inbox is filled (those
+    pairs' rows come before ``i``'s), and nothing later reads its position, velocity
+    or spin (the rows after it list only discs after them).  Within a chunk, the
+    inboxes are a ring of ``ring[1]`` rows (``ring[0]`` the mask; the chunk's own ring,
+    in the fastest cache, where a row per pair streamed through memory): place ``p``
+    of the transposed order goes to row ``chunk ring + (p & mask)``; the rare pair that
+    would post too far ahead for the ring posts past it, and ``far_entry`` copies it in
+    just before its disc reads its inbox.  Across chunks, a disc that a pair of an
+    earlier chunk reaches is a *head* of its chunk (``head_disc``, listed per block
+    from ``head_start``): the earlier chunk's thread reads it while this chunk is
+    swept, so it must not move yet.  The first pass (``heads_pass`` false) sweeps every
+    disc's own row but moves only the others, keeping each head's row sums in
+    ``head_sum``; the second (``heads_pass`` true), after every chunk is done, gives
+    the heads their inboxes (``head_row``: each head's posts in rows of their own, in
+    the transposed order) and moves them.  The chunks are fixed by the number of discs
+    (not the thread count), and both passes run in the same order on one thread, so the
+    result is the same bits for any thread count; below :data:`THREADED_MIN_DISCS`
+    discs there is one chunk and no head.  (Measured against the slot-and-gather form
+    it replaced on threads, pairs into slots of their own then a gather per disc:
+    that cost 30-40 % more work than the sweep.)
 
     Work is time-centred: the force of step ``n`` acts while the velocity goes from
     ``v(n - 1/2)`` to ``v(n + 1/2)``, so its work is ``F . (v(n-1/2) + v(n+1/2)) / 2 dt``
     (second order in ``dt``, and exactly the change of the half-step kinetic energy
     when summed over all forces).  Moving walls' velocities are centred likewise.
+    Per block, the ledger adds the pairs' sliding, then the discs' terms other than
+    the heads', then (second pass) the heads'.
 
     The per-pair code is written out here and in :func:`_pair_pass`, not shared
     through an inlined function: numba's inlining of a function with two returns
     (touching or not) made this loop 1.8x slower (measured); nor is the disc's part
     an inlined function: the arrays passed in tuples (more than 30 arguments cannot
-    be inlined) were reference-counted per disc, 5x slower (measured).  Like
-    :func:`_pair_pass`, it takes plain arrays, unpacked from the named tuples by
-    :func:`_step_of` (given the tuples, numba's code was 15 % longer and the step
-    slower); the arrays it writes must be plain arguments in any case: written
-    through a tuple from the threads, the wall shear history was lost (measured: the
-    threaded run drifted from the serial one within 5 steps).
+    be inlined) were reference-counted per disc, 5x slower (measured).  It takes
+    plain arrays, unpacked from the named tuples by :func:`_step_of` (given the
+    tuples, numba's code was 15 % longer and the step slower); the arrays it writes
+    must be plain arguments in any case: written through a tuple from the threads,
+    the wall shear history was lost (measured: the threaded run drifted from the
+    serial one within 5 steps).
     """
-    numba.literally(fused)  # a compile-time constant: each form compiled without the other's code
+    numba.literally(heads_pass)  # compile-time constants: each form compiled without the others' code
+    numba.literally(deferred)
     assigned = assigned_force.shape[0] > 0
     forced = external.shape[0] > 0  # empty when no disc has an external force
     damped = local_damping > 0.0
     n = x.shape[0]
     nw = wall_point.shape[0]
     sqrt_kn, sqrt_ks = np.sqrt(kn), np.sqrt(ks)
-    for b in prange((n + BLOCK - 1) // BLOCK):
-        slip_work = 0.0
-        friction, dashpots, local, boundary, external_work, moved = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-        for i in range(np.uint64(b * BLOCK), np.uint64(min(b * BLOCK + BLOCK, n))):  # unsigned, as j
-            after = i + np.uint64(1)
-            if fused:
-                xi, yi, ri = x[i, 0], x[i, 1], radius[i]
-                vxi, vyi, wi = v[i, 0], v[i, 1], spin[i]
-                fx, fy, t, dfx, dfy, dt_ = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-                for k in range(np.uint64(start[i]), np.uint64(start[after])):
-                    # The pair's second disc and its inbox place, from one word (one load,
-                    # one register less in the hottest loop); unsigned: no test for
-                    # negative indices (12 % faster).
-                    route = in_pair[k]
-                    j = route & LOW_HALF
-                    q = route >> HALF_BITS
-                    dx = x[j, 0] - xi
-                    dy = x[j, 1] - yi
-                    rj = radius[j]
-                    reach = ri + rj
-                    if dx * dx + dy * dy >= reach * reach or root[k] < 0.0:
-                        if shear[k] != 0.0:
-                            slip_work += _parted(shear, k, ks)
-                        # Its zeros: adding them changes no bit (the sums are never -0.0),
-                        # so the own row skips them.
-                        for c in range(6):
-                            slot[q, c] = 0.0
-                        continue
-                    shear[k], px, py, ps, pdx, pdy, pds, slip = _pair(
-                        dx, dy, v[j, 0] - vxi, v[j, 1] - vyi, wi, spin[j], ri, rj, root[k], shear[k], kn, ks,
-                        sqrt_kn, sqrt_ks, mu, dt)
-                    slip_work += slip
-                    fx += px
-                    fy += py
-                    t += ri * ps
-                    dfx += pdx
-                    dfy += pdy
-                    dt_ += ri * pds
-                    slot[q, 0] = px
-                    slot[q, 1] = py
-                    slot[q, 2] = ps
-                    slot[q, 3] = pdx
-                    slot[q, 4] = pdy
-                    slot[q, 5] = pds
-                for e in range(far_start[i], far_start[after]):  # posts from far discs, into the ring
-                    for c in range(6):
-                        slot[far_entry[e, 0], c] = slot[far_entry[e, 1], c]
-                for p in range(np.uint64(in_start[i]), np.uint64(in_start[after])):
-                    q = p & ring_mask[0]
-                    fx -= slot[q, 0]
-                    fy -= slot[q, 1]
-                    t += ri * slot[q, 2]
-                    dfx -= slot[q, 3]
-                    dfy -= slot[q, 4]
-                    dt_ += ri * slot[q, 5]
-            else:
-                fx, fy, t, dfx, dfy, dt_ = _gather(i, radius[i], start, in_start, in_pair, slot)
-            ri = radius[i]
-            if assigned:
-                fx += assigned_force[i, 0]
-                fy += assigned_force[i, 1]
-                t += assigned_torque[i]
-                assigned_force[i, 0] = 0.0
-                assigned_force[i, 1] = 0.0
-                assigned_torque[i] = 0.0
-            # The wall is infinitely heavy: the dashpots' effective mass is the disc's.
-            wall_root = damping_root(beta, mass[i]) if wall_start[after] > wall_start[i] else 0.0
-            for wq in range(wall_start[i], wall_start[after]):
-                item = wall_item[wq]
-                if item < nw:
-                    gap, to_x, to_y = _line_gap(x[i, 0], x[i, 1], wall_point[item, 0], wall_point[item, 1],
-                                                wall_normal[item, 0], wall_normal[item, 1])
-                    ux, uy = wall_velocity[item, 0], wall_velocity[item, 1]
-                    old = wall_shear[i, item]
-                else:
-                    c = item - nw
-                    gap, to_x, to_y = _circle_gap(x[i, 0], x[i, 1], circle_centre[c, 0], circle_centre[c, 1],
-                                                  circle_radius[c], circle_inside[c], ri)
-                    ux, uy = 0.0, 0.0
-                    old = circle_shear[i, c]
-                touching, new, cfx, cfy, cfs, cdx, cdy, cds, slip, lost = _wall_contact(
-                    gap, to_x, to_y, ux, uy, v[i, 0], v[i, 1], spin[i], ri, wall_root, old, kn, ks, sqrt_kn, sqrt_ks,
-                    wall_mu, dt)
-                if item < nw:
-                    wall_shear[i, item] = new
-                else:
-                    circle_shear[i, item - nw] = new
-                wall_slot[wq, 0] = cfx
-                wall_slot[wq, 1] = cfy
-                friction += slip + lost
-                if not touching:
+    mask, ring_rows = ring[0], ring[1]
+    for chunk in prange(chunk_block.shape[0] - 1):
+        base = np.uint64(chunk) * ring_rows  # this chunk's ring
+        for b in range(chunk_block[chunk], chunk_block[chunk + 1]):
+            slip_work = 0.0
+            friction, dashpots, local, boundary, external_work, moved = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+            # The heads' own sums, for the sweep that moves them in place (one thread).
+            h_friction, h_dashpots, h_local, h_boundary, h_external_work = 0.0, 0.0, 0.0, 0.0, 0.0
+            h, h_end = head_start[b], head_start[b + 1]
+            with_heads = h < h_end
+            next_head = np.uint64(head_disc[h]) if h < h_end else np.uint64(n)  # first pass: the next head
+            if heads_pass:
+                if h == h_end:
                     continue
-                fx += cfx
-                fy += cfy
-                t += ri * cfs
-                dfx += cdx
-                dfy += cdy
-                dt_ += ri * cds
-                if item < nw:  # a moving wall works on the disc, and on its own dashpot's end
-                    ux = 0.5 * (wall_velocity[item, 0] + wall_velocity_before[item, 0])
-                    uy = 0.5 * (wall_velocity[item, 1] + wall_velocity_before[item, 1])
-                    boundary += (cfx * ux + cfy * uy) * dt
-                    dashpots += (cdx * ux + cdy * uy) * dt
-            if inv_mass[i] == 0.0:
-                # Prescribed motion: whatever holds the disc does the work -(F + m g) . v.
-                m = mass[i]
-                boundary -= ((fx + m * gravity[0]) * v[i, 0] + (fy + m * gravity[1]) * v[i, 1] + t * spin[i]) * dt
-                dashpots -= (dfx * v[i, 0] + dfy * v[i, 1] + dt_ * spin[i]) * dt
-                x[i, 0] += v[i, 0] * dt
-                x[i, 1] += v[i, 1] * dt
-            elif damped:
-                m, inv_m = mass[i], inv_mass[i]
-                for d in range(2):
-                    f = fx if d == 0 else fy
-                    if forced:
-                        f += external[i, d]
-                    f += m * gravity[d]
-                    damp = 0.0
-                    if v[i, d] != 0.0:
-                        damp = local_damping * abs(f) * (1.0 if v[i, d] > 0 else -1.0)
-                        f -= damp
-                    accel = f * inv_m
-                    centred = v[i, d] + 0.5 * accel * dt
-                    local += damp * centred * dt
-                    dashpots -= (dfx if d == 0 else dfy) * centred * dt
-                    if forced:
-                        external_work += external[i, d] * centred * dt
-                    v[i, d] += accel * dt
-                    x[i, d] += v[i, d] * dt
-                damp = 0.0
-                if spin[i] != 0.0:
-                    damp = local_damping * abs(t) * (1.0 if spin[i] > 0 else -1.0)
-                    t -= damp
-                alpha = t * inv_inertia[i]
-                centred = spin[i] + 0.5 * alpha * dt
-                local += damp * centred * dt
-                dashpots -= dt_ * centred * dt
-                spin[i] += alpha * dt
+                lo, hi = h, h_end
             else:
-                # The same leapfrog without local damping, written out: its terms
-                # would add exact zeros (measured: the disc pass a third faster).
-                m, inv_m = mass[i], inv_mass[i]
-                ex, ey = 0.0, 0.0
-                if forced:
-                    ex, ey = external[i, 0], external[i, 1]
-                    fx += ex
-                    fy += ey
-                vx, vy, w = v[i, 0], v[i, 1], spin[i]
-                ax = (fx + m * gravity[0]) * inv_m
-                ay = (fy + m * gravity[1]) * inv_m
-                alpha = t * inv_inertia[i]
-                cx = vx + 0.5 * ax * dt
-                cy = vy + 0.5 * ay * dt
-                cw = w + 0.5 * alpha * dt
-                dashpots -= dfx * cx * dt
-                dashpots -= dfy * cy * dt
-                dashpots -= dt_ * cw * dt
-                if forced:
-                    external_work += ex * cx * dt
-                    external_work += ey * cy * dt
-                vx += ax * dt
-                vy += ay * dt
-                v[i, 0], v[i, 1], spin[i] = vx, vy, w + alpha * dt
-                x[i, 0] += vx * dt
-                x[i, 1] += vy * dt
-            ddx = x[i, 0] - x_ref[i, 0]
-            ddy = x[i, 1] - x_ref[i, 1]
-            moved = max(moved, ddx * ddx + ddy * ddy)
-        if fused:
-            block_energy[b, 0] += slip_work  # the pairs' sliding first, as in _pair_pass
-        block_energy[b, 0] += friction
-        block_energy[b, 1] += dashpots
-        block_energy[b, 2] += local
-        block_energy[b, 3] += boundary
-        block_energy[b, 4] += external_work
-        block_moved[b] = moved
+                lo, hi = b * BLOCK, min(b * BLOCK + BLOCK, n)
+            for at in range(lo, hi):
+                head_now = False
+                if heads_pass:  # its row summed by the first pass, its inbox in rows of its own
+                    i = np.uint64(head_disc[at])
+                    after = i + np.uint64(1)
+                    ri = radius[i]
+                    fx, fy, t = head_sum[at, 0], head_sum[at, 1], head_sum[at, 2]
+                    dfx, dfy, dt_ = head_sum[at, 3], head_sum[at, 4], head_sum[at, 5]
+                    first = np.uint64(head_row[at])
+                    for o in range(np.uint64(in_start[after] - in_start[i])):
+                        q = first + o
+                        fx -= slot[q, 0]
+                        fy -= slot[q, 1]
+                        t += ri * slot[q, 2]
+                        dfx -= slot[q, 3]
+                        dfy -= slot[q, 4]
+                        dt_ += ri * slot[q, 5]
+                else:
+                    i = np.uint64(at)  # unsigned, as j
+                    after = i + np.uint64(1)
+                    xi, yi, ri = x[i, 0], x[i, 1], radius[i]
+                    vxi, vyi, wi = v[i, 0], v[i, 1], spin[i]
+                    fx, fy, t, dfx, dfy, dt_ = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+                    for k in range(np.uint64(start[i]), np.uint64(start[after])):
+                        # The pair's second disc and its inbox row, from one word (one load,
+                        # one register less in the hottest loop); unsigned: no test for
+                        # negative indices (12 % faster).
+                        word = route[k]
+                        j = word & LOW_HALF
+                        q = word >> HALF_BITS
+                        dx = x[j, 0] - xi
+                        dy = x[j, 1] - yi
+                        rj = radius[j]
+                        reach = ri + rj
+                        if dx * dx + dy * dy >= reach * reach or root[k] < 0.0:
+                            if shear[k] != 0.0:
+                                slip_work += _parted(shear, k, ks)
+                            # Its zeros: adding them changes no bit (the sums are never -0.0),
+                            # so the own row skips them.
+                            for e in range(6):
+                                slot[q, e] = 0.0
+                            continue
+                        shear[k], px, py, ps, pdx, pdy, pds, slip = _pair(
+                            dx, dy, v[j, 0] - vxi, v[j, 1] - vyi, wi, spin[j], ri, rj, root[k], shear[k], kn, ks,
+                            sqrt_kn, sqrt_ks, mu, dt)
+                        slip_work += slip
+                        fx += px
+                        fy += py
+                        t += ri * ps
+                        dfx += pdx
+                        dfy += pdy
+                        dt_ += ri * pds
+                        slot[q, 0] = px
+                        slot[q, 1] = py
+                        slot[q, 2] = ps
+                        slot[q, 3] = pdx
+                        slot[q, 4] = pdy
+                        slot[q, 5] = pds
+                    if i == next_head:
+                        h += 1
+                        next_head = np.uint64(head_disc[h]) if h < h_end else np.uint64(n)
+                        if deferred:  # moved by the second pass
+                            head_sum[h - 1, 0], head_sum[h - 1, 1], head_sum[h - 1, 2] = fx, fy, t
+                            head_sum[h - 1, 3], head_sum[h - 1, 4], head_sum[h - 1, 5] = dfx, dfy, dt_
+                            continue
+                        # Moved here (one thread, its inbox complete), its ledger terms summed
+                        # apart as the second pass sums them: the same bits.
+                        head_now = True
+                        friction, h_friction = h_friction, friction
+                        dashpots, h_dashpots = h_dashpots, dashpots
+                        local, h_local = h_local, local
+                        boundary, h_boundary = h_boundary, boundary
+                        external_work, h_external_work = h_external_work, external_work
+                    for e in range(far_start[i], far_start[after]):  # posts from far discs, into the ring
+                        for d in range(6):
+                            slot[far_entry[e, 0], d] = slot[far_entry[e, 1], d]
+                    for p in range(np.uint64(in_start[i]), np.uint64(in_start[after])):
+                        q = base + (p & mask)
+                        fx -= slot[q, 0]
+                        fy -= slot[q, 1]
+                        t += ri * slot[q, 2]
+                        dfx -= slot[q, 3]
+                        dfy -= slot[q, 4]
+                        dt_ += ri * slot[q, 5]
+                ri = radius[i]
+                if assigned:
+                    fx += assigned_force[i, 0]
+                    fy += assigned_force[i, 1]
+                    t += assigned_torque[i]
+                    assigned_force[i, 0] = 0.0
+                    assigned_force[i, 1] = 0.0
+                    assigned_torque[i] = 0.0
+                # The wall is infinitely heavy: the dashpots' effective mass is the disc's.
+                wall_root = damping_root(beta, mass[i]) if wall_start[after] > wall_start[i] else 0.0
+                for wq in range(wall_start[i], wall_start[after]):
+                    item = wall_item[wq]
+                    if item < nw:
+                        gap, to_x, to_y = _line_gap(x[i, 0], x[i, 1], wall_point[item, 0], wall_point[item, 1],
+                                                    wall_normal[item, 0], wall_normal[item, 1])
+                        ux, uy = wall_velocity[item, 0], wall_velocity[item, 1]
+                        old = wall_shear[i, item]
+                    else:
+                        c = item - nw
+                        gap, to_x, to_y = _circle_gap(x[i, 0], x[i, 1], circle_centre[c, 0], circle_centre[c, 1],
+                                                      circle_radius[c], circle_inside[c], ri)
+                        ux, uy = 0.0, 0.0
+                        old = circle_shear[i, c]
+                    touching, new, cfx, cfy, cfs, cdx, cdy, cds, slip, lost = _wall_contact(
+                        gap, to_x, to_y, ux, uy, v[i, 0], v[i, 1], spin[i], ri, wall_root, old, kn, ks, sqrt_kn, sqrt_ks,
+                        wall_mu, dt)
+                    if item < nw:
+                        wall_shear[i, item] = new
+                    else:
+                        circle_shear[i, item - nw] = new
+                    wall_slot[wq, 0] = cfx
+                    wall_slot[wq, 1] = cfy
+                    friction += slip + lost
+                    if not touching:
+                        continue
+                    fx += cfx
+                    fy += cfy
+                    t += ri * cfs
+                    dfx += cdx
+                    dfy += cdy
+                    dt_ += ri * cds
+                    if item < nw:  # a moving wall works on the disc, and on its own dashpot's end
+                        ux = 0.5 * (wall_velocity[item, 0] + wall_velocity_before[item, 0])
+                        uy = 0.5 * (wall_velocity[item, 1] + wall_velocity_before[item, 1])
+                        boundary += (cfx * ux + cfy * uy) * dt
+                        dashpots += (cdx * ux + cdy * uy) * dt
+                if inv_mass[i] == 0.0:
+                    # Prescribed motion: whatever holds the disc does the work -(F + m g) . v.
+                    m = mass[i]
+                    boundary -= ((fx + m * gravity[0]) * v[i, 0] + (fy + m * gravity[1]) * v[i, 1] + t * spin[i]) * dt
+                    dashpots -= (dfx * v[i, 0] + dfy * v[i, 1] + dt_ * spin[i]) * dt
+                    x[i, 0] += v[i, 0] * dt
+                    x[i, 1] += v[i, 1] * dt
+                elif damped:
+                    m, inv_m = mass[i], inv_mass[i]
+                    for d in range(2):
+                        f = fx if d == 0 else fy
+                        if forced:
+                            f += external[i, d]
+                        f += m * gravity[d]
+                        damp = 0.0
+                        if v[i, d] != 0.0:
+                            damp = local_damping * abs(f) * (1.0 if v[i, d] > 0 else -1.0)
+                            f -= damp
+                        accel = f * inv_m
+                        centred = v[i, d] + 0.5 * accel * dt
+                        local += damp * centred * dt
+                        dashpots -= (dfx if d == 0 else dfy) * centred * dt
+                        if forced:
+                            external_work += external[i, d] * centred * dt
+                        v[i, d] += accel * dt
+                        x[i, d] += v[i, d] * dt
+                    damp = 0.0
+                    if spin[i] != 0.0:
+                        damp = local_damping * abs(t) * (1.0 if spin[i] > 0 else -1.0)
+                        t -= damp
+                    alpha = t * inv_inertia[i]
+                    centred = spin[i] + 0.5 * alpha * dt
+                    local += damp * centred * dt
+                    dashpots -= dt_ * centred * dt
+                    spin[i] += alpha * dt
+                else:
+                    # The same leapfrog without local damping, written out: its terms
+                    # would add exact zeros (measured: the disc pass a third faster).
+                    m, inv_m = mass[i], inv_mass[i]
+                    ex, ey = 0.0, 0.0
+                    if forced:
+                        ex, ey = external[i, 0], external[i, 1]
+                        fx += ex
+                        fy += ey
+                    vx, vy, w = v[i, 0], v[i, 1], spin[i]
+                    ax = (fx + m * gravity[0]) * inv_m
+                    ay = (fy + m * gravity[1]) * inv_m
+                    alpha = t * inv_inertia[i]
+                    cx = vx + 0.5 * ax * dt
+                    cy = vy + 0.5 * ay * dt
+                    cw = w + 0.5 * alpha * dt
+                    dashpots -= dfx * cx * dt
+                    dashpots -= dfy * cy * dt
+                    dashpots -= dt_ * cw * dt
+                    if forced:
+                        external_work += ex * cx * dt
+                        external_work += ey * cy * dt
+                    vx += ax * dt
+                    vy += ay * dt
+                    v[i, 0], v[i, 1], spin[i] = vx, vy, w + alpha * dt
+                    x[i, 0] += vx * dt
+                    x[i, 1] += vy * dt
+                ddx = x[i, 0] - x_ref[i, 0]
+                ddy = x[i, 1] - x_ref[i, 1]
+                moved = max(moved, ddx * ddx + ddy * ddy)
+                if head_now:
+                    friction, h_friction = h_friction, friction
+                    dashpots, h_dashpots = h_dashpots, dashpots
+                    local, h_local = h_local, local
+                    boundary, h_boundary = h_boundary, boundary
+                    external_work, h_external_work = h_external_work, external_work
+            if not heads_pass:
+                block_energy[b, 0] += slip_work  # the pairs' sliding first, as in _pair_pass
+            block_energy[b, 0] += friction
+            block_energy[b, 1] += dashpots
+            block_energy[b, 2] += local
+            block_energy[b, 3] += boundary
+            block_energy[b, 4] += external_work
+            if with_heads and not deferred:
+                block_energy[b, 0] += h_friction
+                block_energy[b, 1] += h_dashpots
+                block_energy[b, 2] += h_local
+                block_energy[b, 3] += h_boundary
+                block_energy[b, 4] += h_external_work
+            block_moved[b] = max(block_moved[b], moved) if heads_pass else moved
 
 
 def set_threads(threads: int | None) -> int:
@@ -635,7 +729,7 @@ def _compiled(kernel, parallel: bool):
     return _named(kernel, "_threads" if parallel else "_serial", parallel=parallel, error_model="numpy")
 
 
-_pair_pass_threads, _pair_pass_serial = _compiled(_pair_pass, True), _compiled(_pair_pass, False)
+_pair_pass_serial = _compiled(_pair_pass, False)
 _disc_pass_threads, _disc_pass_serial = _compiled(_disc_pass, True), _compiled(_disc_pass, False)
 
 #: Fewest discs for which a step runs on threads (below, threads cost more than they
@@ -733,7 +827,7 @@ def _run_rebuild(threaded, x, radius, inv_mass, verlet, beta, walls):
     machine (``benchmarks/dem_step_parts.py``); the rest is serial."""
     verlet = _rebuild_verlet(threaded, x, radius, verlet)
     root = _damping_roots(verlet.start, verlet.neighbour, inv_mass, beta)
-    inbox = _inbox(threaded, verlet.start, verlet.neighbour)
+    inbox = _inbox(verlet.start, verlet.neighbour, _chunk_count(x.shape[0]), threaded)
     wall_start, wall_item = _wall_candidates(x, radius, inv_mass, verlet.skin, walls)
     return verlet, root, inbox, wall_start, wall_item
 
@@ -775,86 +869,147 @@ def _inbox_places(start, in_start, in_pair):
 
 
 @njit(cache=True)
-def _inbox(threaded, start, neighbour):
-    """Where the pairs of the Verlet list ``start``/``neighbour`` post their forces:
-    ``(in_start, in_pair, slot, far_start, far_entry, ring_mask)``, with the transpose
-    of the list (``in_start``).  Depends on the list only, so :class:`Simulation` keeps
-    it from one run call to the next until the list is rebuilt.
+def _chunk_count(n):
+    """How many chunks the sweep cuts ``n`` discs into (:func:`_disc_pass`): one below
+    :data:`THREADED_MIN_DISCS`, else as many as leave at least :data:`CHUNK_MIN_BLOCKS`
+    blocks each, at most :data:`MAX_CHUNKS`.  Fixed by the disc count, not the thread
+    count: the chunks set the order of the ledger's sums."""
+    blocks = (n + BLOCK - 1) // BLOCK
+    if n < THREADED_MIN_DISCS:
+        return 1
+    return max(1, min(MAX_CHUNKS, blocks // CHUNK_MIN_BLOCKS))
 
-    On threads ``in_pair`` lists the pairs of each disc as second disc and ``slot``
-    (pairs, 6) is written by each pair (no far entries, no ring).
 
-    On one thread ``in_pair`` is each pair's route, its second disc ``j`` and the row
-    of ``slot`` it posts to in one word, ``j | row << 32`` (:data:`HALF_BITS`), and
-    ``slot`` is a ring of inboxes (:func:`_disc_pass`): the pair at place ``q`` of the
-    transposed order posts to row ``q & ring_mask[0]`` (an array of one, so that the
-    mask stays unsigned on its way through Python).  The sweep reads disc ``i``'s
-    inbox (places ``in_start[i]`` on) soon after the discs just before ``i`` post to
-    it, so the unread posts all lie within ``ring_mask[0] + 1`` places (a power of
-    two, at most :data:`RING_MAX`) of the place being read, and the ring (512 rows,
-    24 kB, on the standard bed) stays in the fastest cache, where a row per pair
-    (1.2 MB) streamed through memory.  A pair whose second disc comes too far after the first (across
-    the seams of a tiled bed) posts past the ring, to its own row ``ring + f``;
-    ``far_entry[e] = (ring row, own row)``, listed per second disc from ``far_start``,
-    has the sweep copy it into the ring just before that disc reads its inbox (the
-    ring's size, :func:`_inbox_places`, leaves at most one pair in :data:`FAR_SHARE`
-    past it).  Where no ring of at most :data:`RING_MAX` rows does (discs numbered in
-    no spatial order, as a packing's genesis leaves them), there is no ring: each pair
-    posts to its own place, ``ring_mask`` all ones.
+@njit(cache=True)
+def _inbox(start, neighbour, chunks, deferred):
+    """Where the pairs of the Verlet list ``start``/``neighbour`` post their forces in
+    the sweep (:func:`_disc_pass`), cut into ``chunks`` chunks: an :data:`Inbox`.
+    Depends on the list only, so :class:`Simulation` keeps it from one run call to the
+    next until the list is rebuilt.
+
+    ``in_start`` is the transpose of the list (each disc's pairs as second disc, in
+    increasing position ``k``); ``route[k]`` is pair ``k``'s second disc ``j`` and its
+    row of ``slot`` in one word, ``j | row << 32`` (:data:`HALF_BITS`).  Chunk ``c``
+    covers the blocks ``chunk_block[c]`` to ``chunk_block[c + 1]`` and has its own ring
+    of ``ring[1]`` rows (a power of two, at most :data:`RING_MAX`; ``ring[0] = ring[1]
+    - 1`` the mask, an array so that it stays unsigned on its way through Python): the
+    pair at place ``q`` of the transposed order posts to row ``c ring[1] + (q &
+    ring[0])``.  The sweep reads disc ``i``'s inbox (places ``in_start[i]`` on) soon
+    after the discs just before ``i`` post to it, so the unread posts all lie within a
+    ring's length of the place being read, and the ring (512 rows, 24 kB, on the
+    standard bed) stays in the fastest cache, where a row per pair (1.2 MB) streamed
+    through memory.  A pair whose second disc comes too far after the first posts past
+    the rings, to its own row; ``far_entry[e] = (ring row, own row)``, listed per
+    second disc from ``far_start``, has the sweep copy it into the ring just before
+    that disc reads its inbox (the ring's size, :func:`_inbox_places`, leaves at most
+    one pair in :data:`FAR_SHARE` past it).
+
+    The heads (discs that a pair of an earlier chunk reaches; ``head_disc``, increasing,
+    listed per block from ``head_start``) get their posts in rows of their own, from
+    ``head_row[h]`` on in the transposed order, and ``head_sum`` (heads, 6) holds
+    their own rows' sums between the sweep's two passes.
+
+    Where no ring of at most :data:`RING_MAX` rows does (discs numbered in no spatial
+    order, as a packing's genesis leaves them), there is no ring: each pair posts to
+    its own place, ``ring = (all ones, 0)``, heads included.
     """
     in_start, in_pair = incoming_pairs(start, neighbour)
     n, pairs = start.shape[0] - 1, neighbour.shape[0]
+    blocks = (n + BLOCK - 1) // BLOCK
+    chunk_block = np.empty(chunks + 1, dtype=np.int64)
+    for c in range(chunks + 1):
+        chunk_block[c] = c * blocks // chunks
+    chunk_of = np.empty(blocks, dtype=np.int64)  # each block's chunk
+    for c in range(chunks):
+        chunk_of[chunk_block[c]:chunk_block[c + 1]] = c
+    head_index = np.full(n, -1, dtype=np.int64)  # each disc's place among the heads, or -1
+    for i in range(n):
+        for k in range(start[i], start[i + 1]):
+            j = neighbour[k]
+            if chunk_of[j // BLOCK] > chunk_of[i // BLOCK]:
+                head_index[j] = 0
+    heads = 0
+    head_start = np.zeros(blocks + 1, dtype=np.int64)
+    for i in range(n):
+        if head_index[i] == 0:
+            head_index[i] = heads
+            heads += 1
+            head_start[i // BLOCK + 1] += 1
+    for b in range(blocks):
+        head_start[b + 1] += head_start[b]
+    head_disc = np.empty(heads, dtype=np.int64)
+    for i in range(n):
+        if head_index[i] >= 0:
+            head_disc[head_index[i]] = i
+    if not deferred:  # one thread: one sweep over one ring; the heads only set the ledger's order
+        chunks = 1
+        chunk_block = np.array([0, blocks], dtype=np.int64)
+        chunk_of[:] = 0
+        for i in range(n):
+            head_index[i] = -1
+    head_row = np.empty(heads if deferred else 0, dtype=np.int64)
+    head_sum = np.zeros((heads if deferred else 0, 6))
     far_start = np.zeros(n + 1, dtype=np.int64)
-    if threaded:
-        return in_start, in_pair.astype(np.uint64), np.zeros((pairs, 6)), far_start, \
-            np.zeros((0, 2), dtype=np.uint64), np.full(1, ALL_ROWS)
+    route = np.empty(pairs, dtype=np.uint64)
     place, ring = _inbox_places(start, in_start, in_pair)
-    if ring == 0:  # no ring: every pair posts to its own place
-        route = np.empty(pairs, dtype=np.uint64)
+    if ring == 0:  # no ring: every pair posts to its own place, a head's too
+        for h in range(head_row.shape[0]):
+            head_row[h] = in_start[head_disc[h]]
         for k in range(pairs):
             route[k] = np.uint64(neighbour[k]) | (np.uint64(place[k]) << HALF_BITS)
-        return in_start, route, np.zeros((pairs, 6)), far_start, np.zeros((0, 2), dtype=np.uint64), \
-            np.full(1, ALL_ROWS)
-    for i in range(n):  # the pairs that post past the ring, per second disc
+        return Inbox(in_start, route, np.zeros((pairs, 6)), far_start, np.zeros((0, 2), dtype=np.uint64),
+                     np.array([ALL_ROWS, np.uint64(0)]), chunk_block, head_start, head_disc, head_row, head_sum)
+    for i in range(n):  # the pairs that post past the ring, per second disc (not to heads)
         for k in range(start[i], start[i + 1]):
-            if place[k] - in_start[i] >= ring:
+            if head_index[neighbour[k]] < 0 and place[k] - in_start[i] >= ring:
                 far_start[neighbour[k] + 1] += 1
     for i in range(n):
         far_start[i + 1] += far_start[i]
     mask = np.uint64(ring - 1)
     far_entry = np.empty((far_start[n], 2), dtype=np.uint64)
     fill = far_start[:n].copy()
-    route = np.empty(pairs, dtype=np.uint64)
-    row = ring  # the far pairs' own rows, past the ring
+    row = chunks * ring  # the rows past the rings: far pairs', then the heads'
     for i in range(n):
+        base = chunk_of[i // BLOCK] * ring
         for k in range(start[i], start[i + 1]):
             j, q = neighbour[k], place[k]
+            if head_index[j] >= 0:
+                continue
             if q - in_start[i] >= ring:
-                far_entry[fill[j], 0] = np.uint64(q) & mask
+                far_entry[fill[j], 0] = np.uint64(base) + (np.uint64(q) & mask)
                 far_entry[fill[j], 1] = np.uint64(row)
                 fill[j] += 1
                 route[k] = np.uint64(j) | (np.uint64(row) << HALF_BITS)
                 row += 1
             else:
-                route[k] = np.uint64(j) | ((np.uint64(q) & mask) << HALF_BITS)
-    return in_start, route, np.zeros((row, 6)), far_start, far_entry, np.full(1, mask)
+                route[k] = np.uint64(j) | ((np.uint64(base) + (np.uint64(q) & mask)) << HALF_BITS)
+    for h in range(head_row.shape[0]):
+        head_row[h] = row
+        row += in_start[head_disc[h] + 1] - in_start[head_disc[h]]
+    for i in range(n):
+        for k in range(start[i], start[i + 1]):
+            j = neighbour[k]
+            if head_index[j] >= 0:
+                route[k] = np.uint64(j) | (np.uint64(head_row[head_index[j]] + place[k] - in_start[j]) << HALF_BITS)
+    return Inbox(in_start, route, np.zeros((row, 6)), far_start, far_entry, np.array([mask, np.uint64(ring)]),
+                 chunk_block, head_start, head_disc, head_row, head_sum)
 
 
 @njit(cache=True)
 def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger, inbox):
     """Advance ``steps`` steps in place; returns the (possibly rebuilt) Verlet list, the
     number of rebuilds and the list's :func:`_inbox` (``inbox``: that of the list given,
-    for :func:`_on_threads` of the thread count and the disc count).  The velocities
+    threaded or not as :func:`_on_threads` says for the thread count and the disc count).  The velocities
     before the last step go to
     ``ledger.v_before``, ``ledger.spin_before`` and the ledger's increments of the last
     step to ``ledger.last_work`` (for the time-centred balance of
     :meth:`Simulation.energy_balance`); ``ledger.energy`` accumulates the work of
     :data:`ENERGY_TERMS`.
 
-    One step: assigned contacts (serial: they log cracks in order) -> default-law pair
-    slots (parallel over rows) -> per disc: gather, walls, leapfrog (parallel over
-    discs) -> wall forces summed (serial) -> walls move -> rebuild when a disc or a
-    wall moved half the skin.
+    One step: assigned contacts (serial: they log cracks in order) -> the sweep over
+    the discs: default-law pairs, walls, leapfrog (:func:`_disc_pass`; parallel over
+    chunks, then the chunks' heads) -> wall forces summed (serial) -> walls move ->
+    rebuild when a disc or a wall moved half the skin.
     """
     x, radius, inv_mass = discs.x, discs.radius, discs.inv_mass
     energy, last_work = ledger.energy, ledger.last_work
@@ -1440,12 +1595,14 @@ class Simulation:
         return discs, verlet, walls, law, setting, self._table, self._cracks, ledger
 
     def _inbox_of_list(self, threaded: bool):
-        """The :func:`_inbox` of the current Verlet list, kept from the last run call
-        while the list is the same arrays (runs of a few steps, as the fluid coupling
-        makes, would otherwise build it anew at every call)."""
+        """The :func:`_inbox` of the current Verlet list for a threaded step or not,
+        kept from the last run call while the list is the same arrays (runs of a few
+        steps, as the fluid coupling makes, would otherwise build it anew at every
+        call)."""
         kept = getattr(self, "_kept_inbox", None)
         if kept is None or kept[0] is not self._start or kept[1] is not self._neighbour or kept[2] != threaded:
-            kept = (self._start, self._neighbour, threaded, _inbox(threaded, self._start, self._neighbour))
+            inbox = _inbox(self._start, self._neighbour, _chunk_count(len(self.x)), threaded)
+            kept = (self._start, self._neighbour, threaded, inbox)
             self._kept_inbox = kept
         return kept[3]
 

@@ -1,5 +1,7 @@
-"""The one-thread sweep and the threaded slot-and-gather step make the same sums."""
+"""The sweep in chunks (on threads: the chunks' heads moved by a second pass) and the
+one-thread sweep make the same sums."""
 
+import numba
 import numpy as np
 import pytest
 
@@ -7,11 +9,14 @@ from dem.bench import STANDARD_PACKING, read_packing
 from dem.neighbours import build_verlet_list, incoming_pairs
 from dem.bench import tile_packing
 from dem.simulation import (ALL_ROWS, BLOCK, FAR_SHARE, N_BLOCK_TERMS, RING_MAX, Boundary, Verlet, Walls, _damping_roots,
-                            _disc_pass_serial, _inbox, _pair_pass_serial, _wall_candidates)
+                            _disc_pass_serial, _disc_pass_threads, _inbox, _wall_candidates)
 
 
-def _step(fused, state, verlet, inv_mass, law, walls, dt):
-    """One step of the disc kernels on a copy of ``state``; returns what it wrote."""
+def _step(form, chunks, state, verlet, inv_mass, law, walls, dt):
+    """One step of the disc kernels on a copy of ``state``, the discs cut into
+    ``chunks`` chunks; ``form`` "one thread" (the heads moved in place), "two passes"
+    (the threaded form compiled without threads) or "threads" (on two threads);
+    returns what it wrote."""
     x, v, spin, r, mass, inv_inertia, external, gravity, local_damping = (a.copy() if isinstance(a, np.ndarray) else a
                                                                         for a in state)
     kn, ks, mu, beta = law
@@ -19,20 +24,21 @@ def _step(fused, state, verlet, inv_mass, law, walls, dt):
     blocks = (len(r) + BLOCK - 1) // BLOCK
     energy, moved = np.zeros((blocks, N_BLOCK_TERMS)), np.zeros(blocks)
     root = _damping_roots(verlet.start, verlet.neighbour, inv_mass, beta)
-    in_start, in_pair, slot, far_start, far_entry, ring_mask = _inbox(not fused, verlet.start, verlet.neighbour)
+    u = _inbox(verlet.start, verlet.neighbour, chunks, form != "one thread")
     wall_start, wall_item = _wall_candidates(x, r, inv_mass, verlet.skin, walls)
     wall_slot = np.zeros((len(wall_item), 2))
-    if not fused:
-        _pair_pass_serial(x, v, spin, r, verlet.start, verlet.neighbour, shear, root, kn, ks, mu, dt, slot, energy)
-    _disc_pass_serial(fused, x, v, spin, r, inv_mass, inv_inertia, mass, external, gravity, local_damping,
-                      verlet.start, verlet.neighbour, shear, root, in_start, in_pair, slot, far_start, far_entry,
-                      ring_mask, np.zeros((0, 2)),
-                      np.zeros(0), wall_start, wall_item, wall_slot, walls.point, walls.normal, walls.velocity,
-                      walls.velocity_before, walls.shear.copy(), walls.circle_centre, walls.circle_radius,
-                      walls.circle_inside, walls.circle_shear.copy(), kn, ks, mu, mu, beta, dt, verlet.x_ref,
-                      energy, moved)
-    return dict(x=x, v=v, spin=spin, shear=shear, energy=energy, moved=moved, wall_slot=wall_slot, slot=slot,
-                inbox_of=in_pair, in_start=in_start, far_entry=far_entry, ring_mask=ring_mask)
+    wall_shear = walls.shear.copy()
+    kernel = _disc_pass_threads if form == "threads" else _disc_pass_serial
+    passes = [(False, False)] if form == "one thread" else [(False, True), (True, True)]
+    for heads_pass, deferred in passes:
+        kernel(heads_pass, deferred, x, v, spin, r, inv_mass, inv_inertia, mass, external, gravity, local_damping,
+               verlet.start, verlet.neighbour, shear, root, u.in_start, u.route, u.slot, u.far_start, u.far_entry,
+               u.ring, u.chunk_block, u.head_start, u.head_disc, u.head_row, u.head_sum, np.zeros((0, 2)),
+               np.zeros(0), wall_start, wall_item, wall_slot, walls.point, walls.normal, walls.velocity,
+               walls.velocity_before, wall_shear, walls.circle_centre, walls.circle_radius, walls.circle_inside,
+               walls.circle_shear.copy(), kn, ks, mu, mu, beta, dt, verlet.x_ref, energy, moved)
+    return dict(x=x, v=v, spin=spin, shear=shear, energy=energy, moved=moved, wall_slot=wall_slot,
+                wall_shear=wall_shear, inbox=u)
 
 
 def _shaken_bed(order: str):
@@ -67,51 +73,75 @@ def _shaken_bed(order: str):
 
 
 @pytest.mark.parametrize("order", ["bed", "tiled", "shuffled"])
-def test_the_sweep_gives_the_gathered_step_to_the_bit(order):
+def test_the_chunked_sweep_gives_the_one_chunk_step_to_the_bit(order):
     # 2000 discs of the bundled bed, shaken so that pairs touch, part and slide, two of
     # them fixed (no contact between them); random spins, shear history, external
     # forces and local damping, in a box whose walls they touch.  One step of the
-    # one-thread sweep (pairs, inboxes and leapfrog fused) and of the threaded form
-    # (every pair's slot, then per disc its gather and leapfrog, here on one thread)
-    # must write the same bits: positions, velocities, spins, shear springs, the
-    # ledger's block sums and the wall forces.  In the bed's order every pair posts
-    # within the sweep's ring of inboxes; in two beds side by side, those across the
-    # seam post past it and are copied in; shuffled, there is no ring.
+    # sweep in one chunk (no heads) is the reference.  Cut into 4 chunks, the heads
+    # (discs that a pair of an earlier chunk reaches) moved in place (one thread) or
+    # by a second pass (threads; here on one and on two threads), every disc must get
+    # the same bits: positions, velocities, spins, shear springs, wall forces and
+    # histories.  The ledger sums the heads' terms apart, so it differs from the
+    # reference in the last bits only, and is the same bits in the three chunked
+    # forms.  In the bed's order every pair posts within a ring of inboxes; in two
+    # beds side by side, those across the seam post past it and are copied in (or,
+    # across chunks, to the heads' rows); shuffled, there is no ring.
     x, v, spin, r, mass, inv_mass, inv_inertia, external, verlet, walls = _shaken_bed(order)
     start, neighbour = verlet.start, verlet.neighbour
     kn, ks, mu, beta, dt = 1e6, 8e5, 0.5, 0.3, 1e-6
+    numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
     for local_damping in (0.0, 0.7):
         state = (x, v, spin, r, mass, inv_inertia, external, np.array([0.0, -9.81]), local_damping)
-        gathered = _step(False, state, verlet, inv_mass, (kn, ks, mu, beta), walls, dt)
-        swept = _step(True, state, verlet, inv_mass, (kn, ks, mu, beta), walls, dt)
-        touching = np.count_nonzero(gathered["slot"][:, 0])
-        assert 0.3 * len(neighbour) < touching < len(neighbour)  # both kinds of pair are exercised
-        assert gathered["energy"][:, 0].sum() > 0  # and some slide or part
-        assert np.count_nonzero(gathered["wall_slot"]) > 0  # and some touch a wall
-        assert not np.array_equal(gathered["x"], x)
-        for name in ("x", "v", "spin", "shear", "energy", "moved", "wall_slot"):
-            assert np.array_equal(swept[name], gathered[name]), name
-    # Each pair's route: its second disc, and the ring row of its inbox place (or, past
-    # the ring, its own row, copied to that ring row before the disc reads its inbox).
+        whole = _step("one thread", 1, state, verlet, inv_mass, (kn, ks, mu, beta), walls, dt)
+        assert len(whole["inbox"].head_disc) == 0
+        assert whole["energy"][:, 0].sum() > 0  # some slide or part
+        assert np.count_nonzero(whole["wall_slot"]) > 0  # and some touch a wall
+        assert not np.array_equal(whole["x"], x)
+        chunked = {form: _step(form, 4, state, verlet, inv_mass, (kn, ks, mu, beta), walls, dt)
+                   for form in ("one thread", "two passes", "threads")}
+        for form, result in chunked.items():
+            for name in ("x", "v", "spin", "shear", "moved", "wall_slot", "wall_shear"):
+                assert np.array_equal(result[name], whole[name]), (form, name)
+            assert np.allclose(result["energy"], whole["energy"], rtol=1e-12, atol=0.0), form
+            assert np.array_equal(result["energy"], chunked["one thread"]["energy"]), form
+    # The heads: every disc that a pair of an earlier chunk reaches, and no other.
+    u = chunked["two passes"]["inbox"]
+    chunk = np.searchsorted(u.chunk_block, np.arange(len(r)) // BLOCK, side="right") - 1
+    i = np.repeat(np.arange(len(r)), np.diff(start))
+    heads = np.unique(neighbour[chunk[i] < chunk[neighbour]])
+    assert len(heads) > 20 and np.array_equal(u.head_disc, heads)
+    assert np.array_equal(u.head_start, np.searchsorted(heads // BLOCK, np.arange(len(u.head_start)), side="left"))
+    assert np.array_equal(chunked["one thread"]["inbox"].head_disc, heads)
+    # Each pair's route: its second disc, and the row of its inbox place.
     in_start_check, in_pair_check = incoming_pairs(start, neighbour)
     place = np.empty(len(neighbour), dtype=np.int64)
     place[in_pair_check] = np.arange(len(neighbour))
-    route, far, mask = swept["inbox_of"], swept["far_entry"], swept["ring_mask"][0]
-    assert np.array_equal(route & np.uint64(0xFFFFFFFF), neighbour)
-    row = (route >> np.uint64(32)).astype(np.int64)
-    if order == "shuffled":  # no ring: each pair posts to its own place
-        assert mask == ALL_ROWS and len(far) == 0
-        assert np.array_equal(row, place)
-        return
-    ring = int(mask) + 1
-    assert ring & (ring - 1) == 0 and ring <= RING_MAX and ring < len(neighbour) / 4  # a small power of two
-    near = row < ring
-    assert np.array_equal(row[near], place[near] & int(mask))
-    assert sorted(far[:, 1].astype(np.int64)) == sorted(row[~near])
-    assert np.array_equal(np.sort(far[:, 0].astype(np.int64)), np.sort(place[~near] & int(mask)))
-    assert (~near).sum() * FAR_SHARE <= len(neighbour)  # few post past the ring
-    if order == "tiled":
-        assert (~near).sum() > 0  # both kinds of post are exercised
+    for form in ("one thread", "two passes"):
+        u = chunked[form]["inbox"]
+        route, far, mask, rows = u.route, u.far_entry, u.ring[0], int(u.ring[1])
+        assert np.array_equal(route & np.uint64(0xFFFFFFFF), neighbour)
+        row = (route >> np.uint64(32)).astype(np.int64)
+        to_head = np.isin(neighbour, heads) if form == "two passes" else np.zeros(len(neighbour), bool)
+        for h, disc in enumerate(u.head_disc if form == "two passes" else []):  # a head's posts in rows of its own
+            mine = neighbour == disc
+            assert np.array_equal(np.sort(row[mine]), u.head_row[h] + np.arange(mine.sum()))
+        if order == "shuffled":  # no ring: each pair posts to its own place
+            assert mask == ALL_ROWS and rows == 0 and len(far) == 0
+            assert np.array_equal(row, place)
+            continue
+        assert rows == int(mask) + 1 and rows & (rows - 1) == 0 and rows <= RING_MAX and rows < len(neighbour) / 4
+        chunks = len(u.chunk_block) - 1
+        assert chunks == (4 if form == "two passes" else 1)
+        near = (row < chunks * rows) & ~to_head
+        base = chunk[i] * rows if form == "two passes" else 0
+        assert np.array_equal(row[near], (base + (place & int(mask)))[near])
+        past = ~near & ~to_head
+        assert sorted(far[:, 1].astype(np.int64)) == sorted(row[past])
+        assert np.array_equal(np.sort(far[:, 0].astype(np.int64)), np.sort((base + (place & int(mask)))[past]))
+        assert past.sum() * FAR_SHARE <= len(neighbour)  # few post past the ring
+        assert to_head.sum() == 0 or row[to_head].min() >= chunks * rows + past.sum()  # past the rings and far rows
+        if order == "tiled" and form == "one thread":
+            assert past.sum() > 0  # both kinds of post are exercised
 
 
 def test_the_ring_holds_the_widest_inbox():
@@ -130,8 +160,8 @@ def test_the_ring_holds_the_widest_inbox():
     x = np.column_stack([np.arange(3.0), np.zeros(3)])
     _, template, _ = build_verlet_list(x, np.ones(3), 0.5, empty, empty, np.zeros(0))
     neighbour = np.array([k for row in rows for k in row], dtype=template.dtype)
-    in_start, in_pair, slot, far_start, far_entry, ring_mask = _inbox(False, start, neighbour)
-    mask = int(ring_mask[0])
+    u = _inbox(start, neighbour, 1, False)
+    in_start, mask = u.in_start, int(u.ring[0])
     widest = int(np.diff(in_start).max())
     assert widest == 149
     if mask != ALL_ROWS:
