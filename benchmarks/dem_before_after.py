@@ -1,7 +1,7 @@
 """dem's granular and bonded benchmarks on two source trees, interleaved in one run.
 
 Run:  python benchmarks/dem_before_after.py BEFORE_TREE AFTER_TREE [--repeats 5] [--steps 1000]
-      [--bonded-n 10000] [--threads 1]
+      [--bonded-n 10000] [--threads 1] [--tile 1] [--kinds granular bonded]
 
 Each tree is a checkout of this repository (e.g. ``git archive main | tar -x -C /tmp/main``).
 Every measurement is ``python -m dem bench granular|bonded --json`` in a fresh process
@@ -20,12 +20,12 @@ import subprocess
 import sys
 
 
-def bench(tree, kind, steps, bonded_n, threads):
+def bench(tree, kind, steps, bonded_n, threads, tile=1):
     command = [sys.executable, "-m", "dem", "bench", kind, "--steps", str(steps), "--json"]
     if kind == "bonded":
         command += ["--n", str(bonded_n)]
     else:
-        command += ["--threads", str(threads)]
+        command += ["--threads", str(threads), "--tile", str(tile)]
     env = dict(os.environ, PYTHONPATH=tree, NUMBA_NUM_THREADS=str(threads), OMP_NUM_THREADS="1")
     out = subprocess.run(command, capture_output=True, text=True, env=env, cwd=tree, check=True)
     return json.loads(out.stdout)
@@ -40,6 +40,7 @@ def main():
     parser.add_argument("--bonded-n", type=int, default=10000)
     parser.add_argument("--threads", type=int, default=1)
     parser.add_argument("--kinds", nargs="+", default=["granular", "bonded"])
+    parser.add_argument("--tile", type=int, default=1, help="granular: copies of the 1e4-disc bed side by side")
     args = parser.parse_args()
     trees = {"before": os.path.abspath(args.before), "after": os.path.abspath(args.after)}
     for kind in args.kinds:
@@ -50,7 +51,7 @@ def main():
         for repeat in range(args.repeats):
             order = ("before", "after") if repeat % 2 == 0 else ("after", "before")
             for name in order:
-                r = bench(trees[name], kind, args.steps, args.bonded_n, args.threads)
+                r = bench(trees[name], kind, args.steps, args.bonded_n, args.threads, args.tile)
                 speed[name].append(r["particle_steps_per_cpu_s"])
                 digest = r.get("state_checksum", "")[:12]
                 print(f"{kind:8s} {name:6s} {r['n']} discs {r['steps']} steps: {speed[name][-1]:.3e} "

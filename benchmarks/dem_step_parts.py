@@ -42,23 +42,14 @@ from dem.simulation import (BLOCK, N_BLOCK_TERMS, Simulation, Walls, _chunk_coun
 
 
 @njit
-def _disc_part(form, d, verlet, root, u, candidates, w, law, s, energy, moved):
-    """One call of the sweep: ``form`` 0 the one-thread sweep, 1 and 2 the threaded
-    step's two passes (here compiled without threads)."""
+def _disc_part(heads_pass, d, verlet, root, u, candidates, w, law, s, energy, moved):
+    """One pass of the sweep (here compiled without threads) with the inbox ``u``."""
     wall_start, wall_item, wall_slot = candidates
     none = np.zeros((0, 2))
-    # Calls, not one with flags: the kernel takes its first two arguments as
-    # compile-time constants (literal True or False), one compiled form each.
-    if form == 0:
-        _disc_pass_serial(False, False, d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external,
-                          s.gravity, s.local_damping, verlet.start, verlet.neighbour, verlet.shear, root,
-                          u.in_start, u.route, u.slot, u.far_start, u.far_entry, u.ring, u.chunk_block, u.head_start,
-                          u.head_disc, u.head_row, u.head_sum, none, none[:, 0], wall_start, wall_item, wall_slot,
-                          w.point, w.normal, w.velocity, w.velocity_before, w.shear, w.circle_centre, w.circle_radius,
-                          w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu, law.wall_mu, law.beta, s.dt,
-                          verlet.x_ref, energy, moved)
-    elif form == 1:
-        _disc_pass_serial(False, True, d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external,
+    # Two calls, not one with ``heads_pass``: the kernel takes its first argument as a
+    # compile-time constant (a literal True or False), one compiled form each.
+    if heads_pass:
+        _disc_pass_serial(True, d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external,
                           s.gravity, s.local_damping, verlet.start, verlet.neighbour, verlet.shear, root,
                           u.in_start, u.route, u.slot, u.far_start, u.far_entry, u.ring, u.chunk_block, u.head_start,
                           u.head_disc, u.head_row, u.head_sum, none, none[:, 0], wall_start, wall_item, wall_slot,
@@ -66,7 +57,7 @@ def _disc_part(form, d, verlet, root, u, candidates, w, law, s, energy, moved):
                           w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu, law.wall_mu, law.beta, s.dt,
                           verlet.x_ref, energy, moved)
     else:
-        _disc_pass_serial(True, True, d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external,
+        _disc_pass_serial(False, d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external,
                           s.gravity, s.local_damping, verlet.start, verlet.neighbour, verlet.shear, root,
                           u.in_start, u.route, u.slot, u.far_start, u.far_entry, u.ring, u.chunk_block, u.head_start,
                           u.head_disc, u.head_row, u.head_sum, none, none[:, 0], wall_start, wall_item, wall_slot,
@@ -136,19 +127,19 @@ def main():
     wall_start, wall_item = _wall_candidates(discs.x, discs.radius, discs.inv_mass, verlet.skin, walls)
     candidates = (wall_start, wall_item, np.zeros((len(wall_item), 2)))
     chunks = _chunk_count(n)
-    threaded = _inbox(verlet.start, verlet.neighbour, chunks, True)
-    one = _inbox(verlet.start, verlet.neighbour, chunks, False)
+    chunked = _inbox(verlet.start, verlet.neighbour, chunks)
+    whole = _inbox(verlet.start, verlet.neighbour, 1)
     d = discs
-    print(f"{n} discs, {len(verlet.neighbour)} listed pairs, {chunks} chunks, {len(threaded.head_disc)} heads "
-          f"({len(threaded.head_disc) / n:.2%}), ring of {int(threaded.ring[1])} rows", flush=True)
+    print(f"{n} discs, {len(verlet.neighbour)} listed pairs, {chunks} chunks, {len(chunked.head_disc)} heads "
+          f"({len(chunked.head_disc) / n:.2%}), ring of {int(chunked.ring[1])} rows", flush=True)
 
-    def sweep(u, form):
-        return lambda: _disc_part(form, d, verlet, root, u, candidates, walls, law, setting, energy, moved)
+    def sweep(u, heads_pass):
+        return lambda: _disc_part(heads_pass, d, verlet, root, u, candidates, walls, law, setting, energy, moved)
 
     parts = {
-        "threads: sweep (parallel)": sweep(threaded, 1),
-        "threads: heads (parallel)": sweep(threaded, 2),
-        "one thread: sweep": sweep(one, 0),
+        "sweep, first pass (parallel)": sweep(chunked, False),
+        "sweep, heads pass (parallel)": sweep(chunked, True),
+        "sweep in one chunk": sweep(whole, False),
         "walls, displacement (serial)": lambda: _outside_loops(wall_item, candidates[2], walls, setting.dt, moved),
         "rebuild (per rebuild)": lambda: _run_rebuild(True, d.x, d.radius, d.inv_mass, verlet, law.beta, walls),
         "its list search (parallel)": lambda: build_verlet_list_threads(d.x, d.radius, verlet.skin, verlet.start,
@@ -161,11 +152,11 @@ def main():
     for name in parts:
         print(f"{name:30s} {cost[name][0] * 1e3:8.3f}-{cost[name][1] * 1e3:8.3f} ms CPU a call "
               f"(median {np.median(times[name]) * 1e3:.3f})", flush=True)
-    # Round by round (the parts of one round ran close together in time): the threaded
-    # form's two passes over the one-thread sweep.
-    ratio = (np.array(times["threads: sweep (parallel)"]) + np.array(times["threads: heads (parallel)"])) \
-        / np.array(times["one thread: sweep"])
-    print(f"threaded form / one-thread sweep, round by round: {ratio.min():.3f}-{ratio.max():.3f}, "
+    # Round by round (the parts of one round ran close together in time): the chunked
+    # sweep's two passes over the sweep in one chunk.
+    ratio = (np.array(times["sweep, first pass (parallel)"]) + np.array(times["sweep, heads pass (parallel)"])) \
+        / np.array(times["sweep in one chunk"])
+    print(f"chunked sweep / sweep in one chunk, round by round: {ratio.min():.3f}-{ratio.max():.3f}, "
           f"median {np.median(ratio):.3f}", flush=True)
     rebuilds_per_step = 9 / 2000  # measured on the 1e5-disc bed; counted below unless --steps 0
     if args.steps:
@@ -177,16 +168,14 @@ def main():
         print(f"{args.steps} steps on one thread: {n * args.steps / cpu:.3e} particle-steps per CPU-s, "
               f"{run.rebuilds} rebuilds", flush=True)
     rebuild, search = cost["rebuild (per rebuild)"][0], cost["its list search (parallel)"][0]
-    passes = cost["threads: sweep (parallel)"][0] + cost["threads: heads (parallel)"][0]
-    sweep = cost["one thread: sweep"][0]
+    passes = cost["sweep, first pass (parallel)"][0] + cost["sweep, heads pass (parallel)"][0]
     parallel = passes + rebuilds_per_step * search
     serial = cost["walls, displacement (serial)"][0] + rebuilds_per_step * (rebuild - search)
-    one_thread = sweep + cost["walls, displacement (serial)"][0] + rebuilds_per_step * rebuild
+    whole = cost["sweep in one chunk"][0] + cost["walls, displacement (serial)"][0] + rebuilds_per_step * rebuild
     s = serial / (parallel + serial)
-    print(f"minima: threaded form {passes * 1e3:.3f} ms, one-thread sweep {sweep * 1e3:.3f} ms; a threaded step: {parallel * 1e3:.3f} ms in parallel loops, {serial * 1e3:.3f} ms "
-          f"outside them (serial fraction {s:.2%}); Amdahl on 2 threads {1 / (s + (1 - s) / 2):.2f}x against the "
-          f"threaded form on one thread, {one_thread / (parallel / 2 + serial):.2f}x against the one-thread sweep; "
-          f"load {os.getloadavg()[0]:.1f}")
+    print(f"a step: {parallel * 1e3:.3f} ms in parallel loops, {serial * 1e3:.3f} ms outside them (serial fraction "
+          f"{s:.2%}); Amdahl on 2 threads {1 / (s + (1 - s) / 2):.2f}x against one thread (the same passes), "
+          f"{whole / (parallel / 2 + serial):.2f}x against the sweep in one chunk; load {os.getloadavg()[0]:.1f}")
 
 if __name__ == "__main__":
     main()

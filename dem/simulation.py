@@ -291,16 +291,19 @@ def _pair_pass(x, v, spin, radius, start, neighbour, shear, root, kn, ks, mu, dt
 @njit(cache=True, inline="always")
 def _step_of(threaded, discs, verlet, law, setting, root, inbox, assigned_force, assigned_torque, candidates,
              walls, block_energy, block_moved):
-    """One step of the default-law pairs, walls and leapfrog on the grouped state: on
-    threads the sweep :func:`_disc_pass` over the chunks, then its pass over the
-    chunks' heads; on one thread the sweep that moves the heads in place (``root``
-    from :func:`_damping_roots`, ``inbox`` from :func:`_inbox`).  Calls, not one call
-    with flags: the kernel takes its first two arguments as compile-time constants,
-    one compiled form each."""
+    """One step of the default-law pairs, walls and leapfrog on the grouped state: the
+    sweep :func:`_disc_pass` over the chunks, then its pass over the chunks' heads, on
+    threads if ``threaded`` (``root`` from :func:`_damping_roots`, ``inbox`` from
+    :func:`_inbox`).  Two calls, not one with a flag: the kernel takes its first
+    argument as a compile-time constant, one compiled form per pass.  One thread runs
+    the same two passes (measured at 1e5 discs, one thread, CPU s: 1.00-1.06x, median
+    1.02x, the time of the sweep in one chunk; moving the heads in place instead,
+    their ledger terms summed apart, was slower, 1.02-1.04x, and 1.06x at 1e4 discs
+    where there are no heads)."""
     d, s, w, u = discs, setting, walls, inbox
     wall_start, wall_item, wall_slot = candidates
     if threaded:
-        _disc_pass_threads(False, True,
+        _disc_pass_threads(False,
             d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity, s.local_damping,
             verlet.start, verlet.neighbour, verlet.shear, root, u.in_start, u.route, u.slot, u.far_start, u.far_entry,
             u.ring, u.chunk_block, u.head_start, u.head_disc, u.head_row, u.head_sum, assigned_force, assigned_torque,
@@ -308,7 +311,7 @@ def _step_of(threaded, discs, verlet, law, setting, root, inbox, assigned_force,
             w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu, law.wall_mu,
             law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
         if u.head_disc.shape[0] > 0:
-            _disc_pass_threads(True, True,
+            _disc_pass_threads(True,
                 d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity, s.local_damping,
                 verlet.start, verlet.neighbour, verlet.shear, root, u.in_start, u.route, u.slot, u.far_start,
                 u.far_entry, u.ring, u.chunk_block, u.head_start, u.head_disc, u.head_row, u.head_sum, assigned_force,
@@ -316,13 +319,21 @@ def _step_of(threaded, discs, verlet, law, setting, root, inbox, assigned_force,
                 w.shear, w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu,
                 law.wall_mu, law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
     else:
-        _disc_pass_serial(False, False,
+        _disc_pass_serial(False,
             d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity, s.local_damping,
             verlet.start, verlet.neighbour, verlet.shear, root, u.in_start, u.route, u.slot, u.far_start, u.far_entry,
             u.ring, u.chunk_block, u.head_start, u.head_disc, u.head_row, u.head_sum, assigned_force, assigned_torque,
             wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before, w.shear,
             w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu, law.wall_mu,
             law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
+        if u.head_disc.shape[0] > 0:
+            _disc_pass_serial(True,
+                d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity, s.local_damping,
+                verlet.start, verlet.neighbour, verlet.shear, root, u.in_start, u.route, u.slot, u.far_start,
+                u.far_entry, u.ring, u.chunk_block, u.head_start, u.head_disc, u.head_row, u.head_sum, assigned_force,
+                assigned_torque, wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before,
+                w.shear, w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu,
+                law.wall_mu, law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
 
 
 @njit(cache=True, inline="always")
@@ -400,7 +411,7 @@ def _wall_contact(gap, dx, dy, ux, uy, vxi, vyi, wi, ri, root, old, kn, ks, sqrt
     return touching, new, fx, fy, fs, dfx, dfy, dfs, slip, lost
 
 
-def _disc_pass(heads_pass, deferred, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity, local_damping,
+def _disc_pass(heads_pass, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity, local_damping,
                start, neighbour, shear, root, in_start, route, slot, far_start, far_entry, ring, chunk_block,
                head_start, head_disc, head_row, head_sum, assigned_force, assigned_torque, wall_start, wall_item,
                wall_slot, wall_point, wall_normal, wall_velocity, wall_velocity_before, wall_shear, circle_centre,
@@ -460,8 +471,7 @@ def _disc_pass(heads_pass, deferred, x, v, spin, radius, inv_mass, inv_inertia, 
     the wall shear history was lost (measured: the threaded run drifted from the
     serial one within 5 steps).
     """
-    numba.literally(heads_pass)  # compile-time constants: each form compiled without the others' code
-    numba.literally(deferred)
+    numba.literally(heads_pass)  # a compile-time constant: each pass compiled without the other's code
     assigned = assigned_force.shape[0] > 0
     forced = external.shape[0] > 0  # empty when no disc has an external force
     damped = local_damping > 0.0
@@ -474,10 +484,7 @@ def _disc_pass(heads_pass, deferred, x, v, spin, radius, inv_mass, inv_inertia, 
         for b in range(chunk_block[chunk], chunk_block[chunk + 1]):
             slip_work = 0.0
             friction, dashpots, local, boundary, external_work, moved = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-            # The heads' own sums, for the sweep that moves them in place (one thread).
-            h_friction, h_dashpots, h_local, h_boundary, h_external_work = 0.0, 0.0, 0.0, 0.0, 0.0
             h, h_end = head_start[b], head_start[b + 1]
-            with_heads = h < h_end
             next_head = np.uint64(head_disc[h]) if h < h_end else np.uint64(n)  # first pass: the next head
             if heads_pass:
                 if h == h_end:
@@ -486,7 +493,6 @@ def _disc_pass(heads_pass, deferred, x, v, spin, radius, inv_mass, inv_inertia, 
             else:
                 lo, hi = b * BLOCK, min(b * BLOCK + BLOCK, n)
             for at in range(lo, hi):
-                head_now = False
                 if heads_pass:  # its row summed by the first pass, its inbox in rows of its own
                     i = np.uint64(head_disc[at])
                     after = i + np.uint64(1)
@@ -543,21 +549,12 @@ def _disc_pass(heads_pass, deferred, x, v, spin, radius, inv_mass, inv_inertia, 
                         slot[q, 3] = pdx
                         slot[q, 4] = pdy
                         slot[q, 5] = pds
-                    if i == next_head:
+                    if i == next_head:  # a head: moved by the second pass
+                        head_sum[h, 0], head_sum[h, 1], head_sum[h, 2] = fx, fy, t
+                        head_sum[h, 3], head_sum[h, 4], head_sum[h, 5] = dfx, dfy, dt_
                         h += 1
                         next_head = np.uint64(head_disc[h]) if h < h_end else np.uint64(n)
-                        if deferred:  # moved by the second pass
-                            head_sum[h - 1, 0], head_sum[h - 1, 1], head_sum[h - 1, 2] = fx, fy, t
-                            head_sum[h - 1, 3], head_sum[h - 1, 4], head_sum[h - 1, 5] = dfx, dfy, dt_
-                            continue
-                        # Moved here (one thread, its inbox complete), its ledger terms summed
-                        # apart as the second pass sums them: the same bits.
-                        head_now = True
-                        friction, h_friction = h_friction, friction
-                        dashpots, h_dashpots = h_dashpots, dashpots
-                        local, h_local = h_local, local
-                        boundary, h_boundary = h_boundary, boundary
-                        external_work, h_external_work = h_external_work, external_work
+                        continue
                     for e in range(far_start[i], far_start[after]):  # posts from far discs, into the ring
                         for d in range(6):
                             slot[far_entry[e, 0], d] = slot[far_entry[e, 1], d]
@@ -680,12 +677,6 @@ def _disc_pass(heads_pass, deferred, x, v, spin, radius, inv_mass, inv_inertia, 
                 ddx = x[i, 0] - x_ref[i, 0]
                 ddy = x[i, 1] - x_ref[i, 1]
                 moved = max(moved, ddx * ddx + ddy * ddy)
-                if head_now:
-                    friction, h_friction = h_friction, friction
-                    dashpots, h_dashpots = h_dashpots, dashpots
-                    local, h_local = h_local, local
-                    boundary, h_boundary = h_boundary, boundary
-                    external_work, h_external_work = h_external_work, external_work
             if not heads_pass:
                 block_energy[b, 0] += slip_work  # the pairs' sliding first, as in _pair_pass
             block_energy[b, 0] += friction
@@ -693,12 +684,6 @@ def _disc_pass(heads_pass, deferred, x, v, spin, radius, inv_mass, inv_inertia, 
             block_energy[b, 2] += local
             block_energy[b, 3] += boundary
             block_energy[b, 4] += external_work
-            if with_heads and not deferred:
-                block_energy[b, 0] += h_friction
-                block_energy[b, 1] += h_dashpots
-                block_energy[b, 2] += h_local
-                block_energy[b, 3] += h_boundary
-                block_energy[b, 4] += h_external_work
             block_moved[b] = max(block_moved[b], moved) if heads_pass else moved
 
 
@@ -827,7 +812,7 @@ def _run_rebuild(threaded, x, radius, inv_mass, verlet, beta, walls):
     machine (``benchmarks/dem_step_parts.py``); the rest is serial."""
     verlet = _rebuild_verlet(threaded, x, radius, verlet)
     root = _damping_roots(verlet.start, verlet.neighbour, inv_mass, beta)
-    inbox = _inbox(verlet.start, verlet.neighbour, _chunk_count(x.shape[0]), threaded)
+    inbox = _inbox(verlet.start, verlet.neighbour, _chunk_count(x.shape[0]))
     wall_start, wall_item = _wall_candidates(x, radius, inv_mass, verlet.skin, walls)
     return verlet, root, inbox, wall_start, wall_item
 
@@ -881,7 +866,7 @@ def _chunk_count(n):
 
 
 @njit(cache=True)
-def _inbox(start, neighbour, chunks, deferred):
+def _inbox(start, neighbour, chunks):
     """Where the pairs of the Verlet list ``start``/``neighbour`` post their forces in
     the sweep (:func:`_disc_pass`), cut into ``chunks`` chunks: an :data:`Inbox`.
     Depends on the list only, so :class:`Simulation` keeps it from one run call to the
@@ -941,14 +926,8 @@ def _inbox(start, neighbour, chunks, deferred):
     for i in range(n):
         if head_index[i] >= 0:
             head_disc[head_index[i]] = i
-    if not deferred:  # one thread: one sweep over one ring; the heads only set the ledger's order
-        chunks = 1
-        chunk_block = np.array([0, blocks], dtype=np.int64)
-        chunk_of[:] = 0
-        for i in range(n):
-            head_index[i] = -1
-    head_row = np.empty(heads if deferred else 0, dtype=np.int64)
-    head_sum = np.zeros((heads if deferred else 0, 6))
+    head_row = np.empty(heads, dtype=np.int64)
+    head_sum = np.zeros((heads, 6))
     far_start = np.zeros(n + 1, dtype=np.int64)
     route = np.empty(pairs, dtype=np.uint64)
     place, ring = _inbox_places(start, in_start, in_pair)
@@ -998,8 +977,7 @@ def _inbox(start, neighbour, chunks, deferred):
 @njit(cache=True)
 def _run(steps, discs, verlet, walls, law, setting, table, cracks, ledger, inbox):
     """Advance ``steps`` steps in place; returns the (possibly rebuilt) Verlet list, the
-    number of rebuilds and the list's :func:`_inbox` (``inbox``: that of the list given,
-    threaded or not as :func:`_on_threads` says for the thread count and the disc count).  The velocities
+    number of rebuilds and the list's :func:`_inbox` (``inbox``: that of the list given).  The velocities
     before the last step go to
     ``ledger.v_before``, ``ledger.spin_before`` and the ledger's increments of the last
     step to ``ledger.last_work`` (for the time-centred balance of
@@ -1594,24 +1572,22 @@ class Simulation:
         ledger = Ledger(self.energy, self.v_before, self.spin_before, self.last_work)
         return discs, verlet, walls, law, setting, self._table, self._cracks, ledger
 
-    def _inbox_of_list(self, threaded: bool):
-        """The :func:`_inbox` of the current Verlet list for a threaded step or not,
-        kept from the last run call while the list is the same arrays (runs of a few
-        steps, as the fluid coupling makes, would otherwise build it anew at every
-        call)."""
+    def _inbox_of_list(self):
+        """The :func:`_inbox` of the current Verlet list, kept from the last run call
+        while the list is the same arrays (runs of a few steps, as the fluid coupling
+        makes, would otherwise build it anew at every call).  The same for any thread
+        count: the chunks are set by the number of discs."""
         kept = getattr(self, "_kept_inbox", None)
-        if kept is None or kept[0] is not self._start or kept[1] is not self._neighbour or kept[2] != threaded:
-            inbox = _inbox(self._start, self._neighbour, _chunk_count(len(self.x)), threaded)
-            kept = (self._start, self._neighbour, threaded, inbox)
+        if kept is None or kept[0] is not self._start or kept[1] is not self._neighbour:
+            kept = (self._start, self._neighbour, _inbox(self._start, self._neighbour, _chunk_count(len(self.x))))
             self._kept_inbox = kept
-        return kept[3]
+        return kept[2]
 
     def _run_chunk(self, steps: int) -> "Simulation":
         state = self._kernel_state()
-        threaded = bool(_on_threads(state[4].threads, len(self.x)))
-        start, neighbour, shear, rebuilds, inbox = _run(int(steps), *state, self._inbox_of_list(threaded))
+        start, neighbour, shear, rebuilds, inbox = _run(int(steps), *state, self._inbox_of_list())
         self._start, self._neighbour, self._shear = start, neighbour, shear
-        self._kept_inbox = (start, neighbour, threaded, inbox)
+        self._kept_inbox = (start, neighbour, inbox)
         self.rebuilds += rebuilds
         self.steps += int(steps)
         self.time += int(steps) * self.dt

@@ -14,9 +14,8 @@ from dem.simulation import (ALL_ROWS, BLOCK, FAR_SHARE, N_BLOCK_TERMS, RING_MAX,
 
 def _step(form, chunks, state, verlet, inv_mass, law, walls, dt):
     """One step of the disc kernels on a copy of ``state``, the discs cut into
-    ``chunks`` chunks; ``form`` "one thread" (the heads moved in place), "two passes"
-    (the threaded form compiled without threads) or "threads" (on two threads);
-    returns what it wrote."""
+    ``chunks`` chunks: its two passes compiled without threads (``form`` "one thread")
+    or with them ("threads", on two threads); returns what it wrote."""
     x, v, spin, r, mass, inv_inertia, external, gravity, local_damping = (a.copy() if isinstance(a, np.ndarray) else a
                                                                         for a in state)
     kn, ks, mu, beta = law
@@ -24,14 +23,13 @@ def _step(form, chunks, state, verlet, inv_mass, law, walls, dt):
     blocks = (len(r) + BLOCK - 1) // BLOCK
     energy, moved = np.zeros((blocks, N_BLOCK_TERMS)), np.zeros(blocks)
     root = _damping_roots(verlet.start, verlet.neighbour, inv_mass, beta)
-    u = _inbox(verlet.start, verlet.neighbour, chunks, form != "one thread")
+    u = _inbox(verlet.start, verlet.neighbour, chunks)
     wall_start, wall_item = _wall_candidates(x, r, inv_mass, verlet.skin, walls)
     wall_slot = np.zeros((len(wall_item), 2))
     wall_shear = walls.shear.copy()
     kernel = _disc_pass_threads if form == "threads" else _disc_pass_serial
-    passes = [(False, False)] if form == "one thread" else [(False, True), (True, True)]
-    for heads_pass, deferred in passes:
-        kernel(heads_pass, deferred, x, v, spin, r, inv_mass, inv_inertia, mass, external, gravity, local_damping,
+    for heads_pass in (False, True):
+        kernel(heads_pass, x, v, spin, r, inv_mass, inv_inertia, mass, external, gravity, local_damping,
                verlet.start, verlet.neighbour, shear, root, u.in_start, u.route, u.slot, u.far_start, u.far_entry,
                u.ring, u.chunk_block, u.head_start, u.head_disc, u.head_row, u.head_sum, np.zeros((0, 2)),
                np.zeros(0), wall_start, wall_item, wall_slot, walls.point, walls.normal, walls.velocity,
@@ -78,12 +76,11 @@ def test_the_chunked_sweep_gives_the_one_chunk_step_to_the_bit(order):
     # them fixed (no contact between them); random spins, shear history, external
     # forces and local damping, in a box whose walls they touch.  One step of the
     # sweep in one chunk (no heads) is the reference.  Cut into 4 chunks, the heads
-    # (discs that a pair of an earlier chunk reaches) moved in place (one thread) or
-    # by a second pass (threads; here on one and on two threads), every disc must get
-    # the same bits: positions, velocities, spins, shear springs, wall forces and
-    # histories.  The ledger sums the heads' terms apart, so it differs from the
-    # reference in the last bits only, and is the same bits in the three chunked
-    # forms.  In the bed's order every pair posts within a ring of inboxes; in two
+    # (discs that a pair of an earlier chunk reaches) moved by a second pass, on one
+    # and on two threads, every disc must get the same bits: positions, velocities,
+    # spins, shear springs, wall forces and histories.  The ledger sums the heads'
+    # terms apart, so it differs from the reference in the last bits only, and is the
+    # same bits on one and two threads.  In the bed's order every pair posts within a ring of inboxes; in two
     # beds side by side, those across the seam post past it and are copied in (or,
     # across chunks, to the heads' rows); shuffled, there is no ring.
     x, v, spin, r, mass, inv_mass, inv_inertia, external, verlet, walls = _shaken_bed(order)
@@ -98,49 +95,46 @@ def test_the_chunked_sweep_gives_the_one_chunk_step_to_the_bit(order):
         assert np.count_nonzero(whole["wall_slot"]) > 0  # and some touch a wall
         assert not np.array_equal(whole["x"], x)
         chunked = {form: _step(form, 4, state, verlet, inv_mass, (kn, ks, mu, beta), walls, dt)
-                   for form in ("one thread", "two passes", "threads")}
+                   for form in ("one thread", "threads")}
         for form, result in chunked.items():
             for name in ("x", "v", "spin", "shear", "moved", "wall_slot", "wall_shear"):
                 assert np.array_equal(result[name], whole[name]), (form, name)
             assert np.allclose(result["energy"], whole["energy"], rtol=1e-12, atol=0.0), form
             assert np.array_equal(result["energy"], chunked["one thread"]["energy"]), form
     # The heads: every disc that a pair of an earlier chunk reaches, and no other.
-    u = chunked["two passes"]["inbox"]
+    u = chunked["one thread"]["inbox"]
     chunk = np.searchsorted(u.chunk_block, np.arange(len(r)) // BLOCK, side="right") - 1
     i = np.repeat(np.arange(len(r)), np.diff(start))
     heads = np.unique(neighbour[chunk[i] < chunk[neighbour]])
     assert len(heads) > 20 and np.array_equal(u.head_disc, heads)
     assert np.array_equal(u.head_start, np.searchsorted(heads // BLOCK, np.arange(len(u.head_start)), side="left"))
-    assert np.array_equal(chunked["one thread"]["inbox"].head_disc, heads)
     # Each pair's route: its second disc, and the row of its inbox place.
     in_start_check, in_pair_check = incoming_pairs(start, neighbour)
     place = np.empty(len(neighbour), dtype=np.int64)
     place[in_pair_check] = np.arange(len(neighbour))
-    for form in ("one thread", "two passes"):
-        u = chunked[form]["inbox"]
+    for u in (whole["inbox"], chunked["one thread"]["inbox"]):
+        chunks = len(u.chunk_block) - 1
         route, far, mask, rows = u.route, u.far_entry, u.ring[0], int(u.ring[1])
         assert np.array_equal(route & np.uint64(0xFFFFFFFF), neighbour)
         row = (route >> np.uint64(32)).astype(np.int64)
-        to_head = np.isin(neighbour, heads) if form == "two passes" else np.zeros(len(neighbour), bool)
-        for h, disc in enumerate(u.head_disc if form == "two passes" else []):  # a head's posts in rows of its own
-            mine = neighbour == disc
-            assert np.array_equal(np.sort(row[mine]), u.head_row[h] + np.arange(mine.sum()))
+        to_head = np.isin(neighbour, u.head_disc)
+        for h, disc in enumerate(u.head_disc):  # a head's posts in rows of their own, in order
+            mine = in_pair_check[in_start_check[disc]:in_start_check[disc + 1]]
+            assert np.array_equal(row[mine], u.head_row[h] + np.arange(len(mine)))
         if order == "shuffled":  # no ring: each pair posts to its own place
             assert mask == ALL_ROWS and rows == 0 and len(far) == 0
             assert np.array_equal(row, place)
             continue
         assert rows == int(mask) + 1 and rows & (rows - 1) == 0 and rows <= RING_MAX and rows < len(neighbour) / 4
-        chunks = len(u.chunk_block) - 1
-        assert chunks == (4 if form == "two passes" else 1)
+        base = chunk[i] * rows if chunks > 1 else 0
         near = (row < chunks * rows) & ~to_head
-        base = chunk[i] * rows if form == "two passes" else 0
         assert np.array_equal(row[near], (base + (place & int(mask)))[near])
         past = ~near & ~to_head
         assert sorted(far[:, 1].astype(np.int64)) == sorted(row[past])
         assert np.array_equal(np.sort(far[:, 0].astype(np.int64)), np.sort((base + (place & int(mask)))[past]))
         assert past.sum() * FAR_SHARE <= len(neighbour)  # few post past the ring
-        assert to_head.sum() == 0 or row[to_head].min() >= chunks * rows + past.sum()  # past the rings and far rows
-        if order == "tiled" and form == "one thread":
+        assert to_head.sum() == 0 or row[to_head].min() >= chunks * rows + past.sum()  # past the rings, far rows
+        if order == "tiled" and chunks == 1:
             assert past.sum() > 0  # both kinds of post are exercised
 
 
@@ -160,7 +154,7 @@ def test_the_ring_holds_the_widest_inbox():
     x = np.column_stack([np.arange(3.0), np.zeros(3)])
     _, template, _ = build_verlet_list(x, np.ones(3), 0.5, empty, empty, np.zeros(0))
     neighbour = np.array([k for row in rows for k in row], dtype=template.dtype)
-    u = _inbox(start, neighbour, 1, False)
+    u = _inbox(start, neighbour, 1)
     in_start, mask = u.in_start, int(u.ring[0])
     widest = int(np.diff(in_start).max())
     assert widest == 149
