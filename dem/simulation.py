@@ -241,7 +241,7 @@ def _damping_roots(start, neighbour, inv_mass, beta):
 
 def _pair_pass(x, v, spin, radius, start, neighbour, shear, root, kn, ks, mu, dt, slot, block_energy):
     """Default-law contact forces of every pair of the half Verlet list into its own slot
-    (the threaded step).
+    (the step's threaded form before the chunked sweep; now for :func:`_disc_forces`).
 
     ``slot[k]`` receives, for pair ``k = (i, j)``: the force on ``i`` (x, y), its shear
     component ``fs`` (torques ``r fs`` on both discs) and the dashpots' part of these
@@ -449,9 +449,9 @@ def _disc_pass(heads_pass, x, v, spin, radius, inv_mass, inv_inertia, mass, exte
     the transposed order) and moves them.  The chunks are fixed by the number of discs
     (not the thread count), and both passes run in the same order on one thread, so the
     result is the same bits for any thread count; below :data:`THREADED_MIN_DISCS`
-    discs there is one chunk and no head.  (Measured against the slot-and-gather form
-    it replaced on threads, pairs into slots of their own then a gather per disc:
-    that cost 30-40 % more work than the sweep.)
+    discs there is one chunk and no head.  (The threaded form it replaced, pairs into
+    slots of their own, then a gather per disc, cost 1.36x the one-chunk sweep's CPU
+    time at 1e5 discs; the two passes cost 1.02-1.03x: ``benchmarks/dem_step_parts.py``.)
 
     Work is time-centred: the force of step ``n`` acts while the velocity goes from
     ``v(n - 1/2)`` to ``v(n + 1/2)``, so its work is ``F . (v(n-1/2) + v(n+1/2)) / 2 dt``
