@@ -14,6 +14,23 @@ P0`` (paper: a 6.985, c 5.713, R 0.945) and a free fit ``Pb = a st + b s1 + c s2
 + e`` beside the same free fit of the paper's own 25 Pb, and what each fit predicts for
 the field's loads (Table 5; field 45.10 MPa).  Runs are recorded in ``--record`` as
 they end (JSON lines), so an interrupted run resumes.
+
+Measured (``--seeds 3 0`` and ``--seeds 4``, 60 s a run, 19-34 CPU s each on one
+thread, load 3-4; every run broke down):
+
+=========================  ===========  =====  =====  =====  ===========  ==========
+seed: the well's pore      Pb MPa       a      c      R      field (Eq.10) field (free)
+=========================  ===========  =====  =====  =====  ===========  ==========
+3: 1 triangle, 3 discs     43.5-89.6    17.61  5.03   0.924  61.2         60.4
+4: 1 triangle, 3 discs     41.1-78.8    18.18  4.14   0.945  54.1         53.5
+0: 3 triangles, 5 discs    20.9-46.2    8.70   3.59   0.615  30.1         31.0
+paper's PFC2D              28.2-69.7    6.985  5.713  0.945  46.3         44.9
+=========================  ===========  =====  =====  =====  ===========  ==========
+
+Free fits: seed 3 ``19.41 st - 0.12 s1 + 3.74 s2 - 2.55 P0 + 5.6``, seed 4 ``12.16 st
+- 1.39 s1 + 4.55 s2 - 2.09 P0 + 20.3``, seed 0 ``7.59 st + 0.96 s1 + 0.57 s2 - 0.46 P0 +
+0.3``, the paper's ``6.50 st - 0.53 s1 + 4.99 s2 - 3.43 P0 + 15.9``.  A three-disc pore
+is as steep in s2 and P0 as the paper's PFC2D, but levers the bonds' strength 2-3x more.
 """
 
 from __future__ import annotations
