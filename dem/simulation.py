@@ -1576,9 +1576,14 @@ class Simulation:
         """The :func:`_inbox` of the current Verlet list, kept from the last run call
         while the list is the same arrays (runs of a few steps, as the fluid coupling
         makes, would otherwise build it anew at every call).  The same for any thread
-        count: the chunks are set by the number of discs."""
+        count: the chunks are set by the number of discs.
+
+        A checkpoint pickled before the chunked sweep keeps ``_kept_inbox`` in an older
+        layout (start, neighbour, threaded, 6-tuple): its arrays are still the list's,
+        but its inbox is not an :data:`Inbox`, so it is built anew."""
         kept = getattr(self, "_kept_inbox", None)
-        if kept is None or kept[0] is not self._start or kept[1] is not self._neighbour:
+        if (not isinstance(kept, tuple) or len(kept) != 3 or not isinstance(kept[2], Inbox)
+                or kept[0] is not self._start or kept[1] is not self._neighbour):
             kept = (self._start, self._neighbour, _inbox(self._start, self._neighbour, _chunk_count(len(self.x))))
             self._kept_inbox = kept
         return kept[2]
