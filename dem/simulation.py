@@ -204,10 +204,10 @@ FAR_SHARE = 64
 #: The mask of no ring: every row is its own.
 ALL_ROWS = np.uint64(0xFFFFFFFFFFFFFFFF)
 #: Fewest blocks in a chunk of the sweep, and most chunks (:func:`_chunk_count`).  A
-#: chunk's first discs are mostly heads (a layer of the bed, about 80 discs on the
-#: standard one), so chunks are large: on the 1e5-disc bed 24 chunks of 16 blocks,
-#: with about 3 % of the discs heads; up to 64 chunks (an even share for 2 to 64
-#: threads at 1e6 discs).
+#: chunk's first discs are mostly heads (a layer of the bed: 100-150 heads per chunk,
+#: measured on the standard bed tiled 1x, 2x and 10x), so chunks are large: on the
+#: 1e5-disc bed 24 chunks of 16 blocks, with about 3 % of the discs heads; up to 64
+#: chunks (an even share for 2 to 64 threads at 1e6 discs).
 CHUNK_MIN_BLOCKS = 16
 MAX_CHUNKS = 64
 
@@ -251,9 +251,10 @@ def _pair_pass(x, v, spin, radius, start, neighbour, shear, root, kn, ks, mu, dt
     :func:`~dem.contact.damping_root`, negative for two fixed discs (which never touch:
     :func:`_damping_roots`).
 
-    The hottest loop takes plain arrays and numbers, unpacked from the named tuples by
-    :func:`_step_of`: given the tuples, numba's code was a third longer and the
-    granular benchmark 4-6 % slower (measured).
+    It takes plain arrays and numbers, not the named tuples: when it was the step's
+    pair loop (before the chunked sweep, which no longer calls it; now only
+    :func:`_disc_forces` does), given the tuples, numba's code was a third longer and
+    the granular benchmark 4-6 % slower (measured).
     """
     n = x.shape[0]
     sqrt_kn, sqrt_ks = np.sqrt(kn), np.sqrt(ks)
@@ -451,7 +452,8 @@ def _disc_pass(heads_pass, x, v, spin, radius, inv_mass, inv_inertia, mass, exte
     result is the same bits for any thread count; below :data:`THREADED_MIN_DISCS`
     discs there is one chunk and no head.  (The threaded form it replaced, pairs into
     slots of their own, then a gather per disc, cost 1.36x the one-chunk sweep's CPU
-    time at 1e5 discs; the two passes cost 1.02-1.03x: ``benchmarks/dem_step_parts.py``.)
+    time at 1e5 discs, measured with ``benchmarks/dem_step_parts.py`` as it was before
+    the change, at the parent of commit 4b079a3; the two passes cost 1.02-1.03x.)
 
     Work is time-centred: the force of step ``n`` acts while the velocity goes from
     ``v(n - 1/2)`` to ``v(n + 1/2)``, so its work is ``F . (v(n-1/2) + v(n+1/2)) / 2 dt``
@@ -718,9 +720,11 @@ _pair_pass_serial = _compiled(_pair_pass, False)
 _disc_pass_threads, _disc_pass_serial = _compiled(_disc_pass, True), _compiled(_disc_pass, False)
 
 #: Fewest discs for which a step runs on threads (below, threads cost more than they
-#: save).  Measured on 2 cores, quiet machine, workqueue, particle-steps per wall second,
-#: 1 -> 2 threads: 1436 discs 3x slower on threads (0.06 against 0.19-0.21 s a 490-step
-#: round), 1e4 discs 1.41e7 -> 1.33e7, 2e4 1.30e7 -> 1.58e7, 4e4 1.33e7 -> 1.68e7.
+#: save).  Measured with the threaded form the chunked sweep replaced (pairs into slots,
+#: then a gather per disc), not re-measured since; 2 cores, quiet machine, workqueue,
+#: particle-steps per wall second, 1 -> 2 threads: 1436 discs 3x slower on threads
+#: (0.06 against 0.19-0.21 s a 490-step round), 1e4 discs 1.41e7 -> 1.33e7, 2e4
+#: 1.30e7 -> 1.58e7, 4e4 1.33e7 -> 1.68e7.
 THREADED_MIN_DISCS = 64 * BLOCK
 
 
@@ -734,9 +738,10 @@ def _on_threads(threads: int, n: int) -> bool:
 @njit(cache=True)
 def _disc_forces(x, v, spin, radius, inv_mass, start, neighbour, shear, kn, ks, mu, beta, dt,
                  force, torque, energy):
-    """Add the forces and torques of all disc-disc contacts of the Verlet list, with
-    the kernels of a step (:func:`_pair_pass`, :func:`_gather`); ``energy[0]`` gets the
-    sliding work.  For tests and tools: :func:`_run` does not call it."""
+    """Add the forces and torques of all disc-disc contacts of the Verlet list, the
+    same sums as the step's sweep (:func:`_disc_pass`; here by :func:`_pair_pass` and
+    :func:`_gather`, code of its own); ``energy[0]`` gets the sliding work.  For tests
+    and tools: :func:`_run` does not call it."""
     n = x.shape[0]
     in_start, in_pair = incoming_pairs(start, neighbour)
     slot = np.zeros((neighbour.shape[0], 6))
