@@ -1,15 +1,30 @@
 """The sweep in chunks (on threads: the chunks' heads moved by a second pass) and the
 one-thread sweep make the same sums."""
 
+import hashlib
+import pickle
+
 import numba
 import numpy as np
 import pytest
 
-from dem.bench import STANDARD_PACKING, read_packing
+from dem.bench import STANDARD_PACKING, read_packing, tile_packing
+from dem.bonds import ParallelBond
+from dem.contact import LinearContact
 from dem.neighbours import build_verlet_list, incoming_pairs
-from dem.bench import tile_packing
-from dem.simulation import (ALL_ROWS, BLOCK, FAR_SHARE, N_BLOCK_TERMS, RING_MAX, Boundary, Verlet, Walls, _damping_roots,
-                            _disc_pass_serial, _disc_pass_threads, _inbox, _wall_candidates)
+from dem.simulation import (ALL_ROWS, BLOCK, FAR_SHARE, N_BLOCK_TERMS, RING_MAX, THREADED_MIN_DISCS, Boundary, Inbox,
+                            Simulation, Verlet, Walls, _damping_roots, _disc_forces, _disc_pass_serial,
+                            _disc_pass_threads, _inbox, _wall_candidates, set_threads)
+
+
+@pytest.fixture
+def two_threads():
+    """numba on two threads (or all it has, if fewer) for the test, then back to the
+    count it had, so that later tests run as they would alone."""
+    before = numba.get_num_threads()
+    numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
+    yield numba.get_num_threads()
+    numba.set_num_threads(before)
 
 
 def _step(form, chunks, state, verlet, inv_mass, law, walls, dt):
@@ -71,7 +86,7 @@ def _shaken_bed(order: str):
 
 
 @pytest.mark.parametrize("order", ["bed", "tiled", "shuffled"])
-def test_the_chunked_sweep_gives_the_one_chunk_step_to_the_bit(order):
+def test_the_chunked_sweep_gives_the_one_chunk_step_to_the_bit(order, two_threads):
     # 2000 discs of the bundled bed, shaken so that pairs touch, part and slide, two of
     # them fixed (no contact between them); random spins, shear history, external
     # forces and local damping, in a box whose walls they touch.  One step of the
@@ -86,7 +101,6 @@ def test_the_chunked_sweep_gives_the_one_chunk_step_to_the_bit(order):
     x, v, spin, r, mass, inv_mass, inv_inertia, external, verlet, walls = _shaken_bed(order)
     start, neighbour = verlet.start, verlet.neighbour
     kn, ks, mu, beta, dt = 1e6, 8e5, 0.5, 0.3, 1e-6
-    numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
     for local_damping in (0.0, 0.7):
         state = (x, v, spin, r, mass, inv_inertia, external, np.array([0.0, -9.81]), local_damping)
         whole = _step("one thread", 1, state, verlet, inv_mass, (kn, ks, mu, beta), walls, dt)
@@ -163,3 +177,106 @@ def test_the_ring_holds_the_widest_inbox():
         for i in (n, n - 1, 0):  # each inbox's places in rows of their own
             places = np.arange(in_start[i], in_start[i + 1])
             assert len(np.unique(places & mask)) == len(places)
+
+
+def test_the_sweep_moves_the_discs_by_the_pair_forces_of_disc_forces():
+    # An independent check of the step's pair forces: _disc_forces sums each pair once
+    # (into a slot) and then gathers per disc, code of its own.  With no gravity, no
+    # external force, no local damping and no wall, a disc's only force is that of its
+    # pairs, so one step of the one-chunk sweep must give v0 + F inv_m dt, to the bit
+    # (the same additions in the same order), and the same shear springs and sliding work.
+    x, v, spin, r, mass, inv_mass, inv_inertia, external, verlet, _ = _shaken_bed("bed")
+    n = len(r)
+    no_walls = Boundary(np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((0, 2)), np.zeros((n, 0)),
+                        np.zeros((0, 2)), np.zeros((0, 2)), np.zeros(0), np.zeros(0, dtype=np.bool_), np.zeros((n, 0)),
+                        np.zeros((0, 2)))
+    kn, ks, mu, beta, dt = 1e6, 8e5, 0.5, 0.3, 1e-6
+    state = (x, v, spin, r, mass, inv_inertia, np.zeros_like(external), np.zeros(2), 0.0)
+    step = _step("one thread", 1, state, verlet, inv_mass, (kn, ks, mu, beta), no_walls, dt)
+    force, torque, energy = np.zeros((n, 2)), np.zeros(n), np.zeros(3)
+    shear = verlet.shear.copy()
+    _disc_forces(x, v, spin, r, inv_mass, verlet.start, verlet.neighbour, shear, kn, ks, mu, beta, dt,
+                 force, torque, energy)
+    free = inv_mass > 0
+    assert np.count_nonzero(force[free]) > 0.9 * 2 * free.sum()  # most discs touch
+    assert np.array_equal(step["v"], v + (force * inv_mass[:, None]) * dt)
+    assert not np.array_equal(step["v"], v)
+    assert np.allclose(step["spin"], spin + torque * inv_inertia * dt, rtol=1e-13, atol=0.0)
+    assert np.array_equal(step["shear"], shear)
+    assert energy[0] > 0 and np.isclose(step["energy"][:, 0].sum(), energy[0], rtol=1e-12, atol=0.0)
+
+
+def _bonded_bed(threads: int):
+    """The bundled bed twice side by side (about 2e4 discs, above
+    THREADED_MIN_DISCS), bonded, with local damping, gravity, external forces, some
+    discs fixed, and the top wall moving down; its kernels on ``threads`` threads."""
+    set_threads(threads)
+    width, height, x, r = read_packing(STANDARD_PACKING)
+    width, x, r = tile_packing(width, x, r, 2)
+    contact = LinearContact(1e6, 1e6, friction=0.5, damping_ratio=0.3)
+    dt = 0.2 * np.sqrt(2650.0 * np.pi * r.min() ** 2 / contact.normal_stiffness)
+    bond = ParallelBond(modulus=1e6, stiffness_ratio=2.5, tensile_strength=3e3, cohesion=3e3)
+    fixed = np.zeros(len(r), bool)
+    fixed[::997] = True
+    sim = Simulation(x, r, contact, dt=dt, walls=Walls.box(width, height), gravity=(0.0, -9.81), skin=0.5 * r.min(),
+                     overlap_tolerance=0.5, local_damping=0.3, fixed=fixed, bond=bond)
+    rng = np.random.default_rng(0)
+    sim.v[:] = rng.normal(0, 0.02, sim.v.shape)
+    sim.v[fixed] = 0.0
+    sim.external[:] = rng.normal(0, 1e-4, sim.external.shape)
+    sim.bond_contacts(gap=0.05 * r.min())
+    sim.wall_velocity[3] = (0.0, -0.5)  # the top wall (Walls.box: left, right, bottom, top)
+    return sim
+
+
+def _digest(sim) -> str:
+    h = hashlib.sha256()
+    for a in (sim.x, sim.v, sim.spin, sim._shear, sim.wall_shear, sim.wall_force, sim.energy, sim._table.state):
+        h.update(np.ascontiguousarray(a).tobytes())
+    return h.hexdigest()
+
+
+def test_a_bonded_run_on_the_chunked_path_is_the_same_bits_on_one_and_two_threads(two_threads):
+    # The whole step on the chunked path (more than one chunk, heads), with bonds that
+    # break, local damping, external forces, fixed discs and a moving wall: its
+    # chunks are fixed by the number of discs, so one and two threads must give the
+    # same bits of every state array after a few hundred steps and neighbour rebuilds.
+    runs = {}
+    for threads in (1, two_threads):
+        sim = _bonded_bed(threads)
+        assert len(sim.x) >= THREADED_MIN_DISCS
+        sim.run(300)
+        runs[threads] = sim
+        assert len(sim._kept_inbox[2].head_disc) > 0  # the chunked path, with heads
+    one, two = runs[1], runs[two_threads]
+    assert numba.get_num_threads() == two_threads
+    broken = int((~one.intact).sum())
+    assert 0 < broken < len(one.intact)  # some bonds break, not all
+    assert one.rebuilds > 0 and one.rebuilds == two.rebuilds
+    assert _digest(one) == _digest(two)
+
+
+def test_a_checkpoint_pickled_with_the_old_kept_inbox_resumes_as_a_fresh_run():
+    # Before the chunked sweep, Simulation._kept_inbox was (start, neighbour, threaded,
+    # 6-tuple inbox); a checkpoint pickled then keeps it, and its start and neighbour
+    # are still the list's arrays after unpickling.  Its inbox must be built anew (the
+    # old one given to the kernels was a numba typing error), and the run must go on as
+    # the same run never pickled.
+    x = np.stack(np.meshgrid(np.arange(10) * 2e-3, np.arange(10) * 2e-3), -1).reshape(-1, 2) + 1e-3
+    r = np.full(100, 1.05e-3)
+
+    def settling():
+        return Simulation(x, r, LinearContact(1e6, 1e6, friction=0.5, damping_ratio=0.3), walls=Walls.box(0.02, 0.03),
+                          gravity=(0, -9.81), overlap_tolerance=0.5)
+
+    fresh, old = settling().run(5), settling().run(5)
+    inbox = old._kept_inbox[2]
+    assert isinstance(inbox, Inbox)
+    old._kept_inbox = (old._start, old._neighbour, False, tuple(inbox[:6]))  # the old layout
+    old = pickle.loads(pickle.dumps(old))
+    assert old._kept_inbox[0] is old._start and old._kept_inbox[1] is old._neighbour
+    old.run(20)
+    fresh.run(20)
+    assert isinstance(old._kept_inbox[2], Inbox)
+    assert not np.array_equal(old.x, x)
+    assert _digest(old) == _digest(fresh)
