@@ -1,5 +1,7 @@
 """The sweep in chunks (on threads: the chunks' heads moved by a second pass) and the
-one-thread sweep make the same sums."""
+one-thread sweep make the same sums, and the pair forces of :func:`_disc_forces`; a
+whole run is the same bits on one and two threads; an old checkpoint's kept inbox is
+built anew."""
 
 import hashlib
 import pickle
