@@ -204,9 +204,10 @@ FAR_SHARE = 64
 #: The mask of no ring: every row is its own.
 ALL_ROWS = np.uint64(0xFFFFFFFFFFFFFFFF)
 #: Fewest blocks in a chunk of the sweep, and most chunks (:func:`_chunk_count`).  A
-#: chunk's first discs are mostly heads (a layer of the bed: 100-150 heads per chunk,
-#: measured on the standard bed tiled 1x, 2x and 10x), so chunks are large: on the
-#: 1e5-disc bed 24 chunks of 16 blocks, with about 3 % of the discs heads; up to 64
+#: chunk's first discs are mostly heads (a layer of the bed: measured on the standard
+#: bed tiled 10x, 103-139 heads per chunk after the first, 52-145 tiled 2x), so chunks
+#: are large: on the 1e5-disc bed 24 chunks of 16 blocks, with about 3 % of the discs
+#: heads; up to 64
 #: chunks (an even share for 2 to 64 threads at 1e6 discs).
 CHUNK_MIN_BLOCKS = 16
 MAX_CHUNKS = 64
