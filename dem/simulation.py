@@ -207,8 +207,7 @@ ALL_ROWS = np.uint64(0xFFFFFFFFFFFFFFFF)
 #: chunk's first discs are mostly heads (a layer of the bed: measured on the standard
 #: bed tiled 10x, 103-139 heads per chunk after the first, 52-145 tiled 2x), so chunks
 #: are large: on the 1e5-disc bed 24 chunks of 16 blocks, with about 3 % of the discs
-#: heads; up to 64
-#: chunks (an even share for 2 to 64 threads at 1e6 discs).
+#: heads; up to 64 chunks (an even share for 2 to 64 threads at 1e6 discs).
 CHUNK_MIN_BLOCKS = 16
 MAX_CHUNKS = 64
 
