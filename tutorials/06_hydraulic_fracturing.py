@@ -420,8 +420,8 @@ checks.append(("point-well field case breaks down, ledger closed", point.broke_d
 # 25 runs of Table 4 from seed 3's pore (`benchmarks/injection_point_well.py`) give
 # Eq. 10's c 5.03 (paper 5.713) but a 17.6 (paper 6.985): the bonds' strength is levered
 # too.  On the paper's 150 m x 75 m the field's loads break down at 44.04 MPa (seed 0,
-# a four-disc pore) and 56.03 MPa (seed 1, a three-disc pore), against 45.10 in the
-# field.  So the paper's breakdown pressures are those of a well one pore wide; which
+# a four-disc pore), 56.03 MPa (seed 1, a three-disc pore) and 41.96 MPa (seed 2),
+# against 45.10 in the field.  So the paper's breakdown pressures are those of a well one pore wide; which
 # pore a given packing puts at the centre moves them by a factor of three.  Both wells
 # are options; the drilled hole stays the default here because its Pb does not hang on
 # one pore.
@@ -448,9 +448,9 @@ checks.append(("point-well field case breaks down, ledger closed", point.broke_d
 #   the bonds behind it open.  The field goal (45 MPa within 20 %) is not reached; on
 #   the paper's 150 m x 75 m (`benchmarks/injection_field.py`, 9560 discs, 600 s,
 #   procedure 6) Pb is 21.3 MPa at 12.5 s (procedure 4: 20.6), 0.47 of the field's.
-#   From a point well (section 5) the same field model breaks down at 44.04 and 56.03
-#   MPa (seeds 0 and 1: -2.4 % and +24 % of the field's), the pore at the centre
-#   deciding which.
+#   From a point well (section 5) the same field model breaks down at 44.04, 56.03 and
+#   41.96 MPa (seeds 0, 1, 2: -2.4 %, +24 % and -7.0 % of the field's), the pore at the
+#   centre deciding which.
 # * **The regression.**  Both coefficients come out positive, as in the paper (Pb rises
 #   with tensile strength and with the least stress): a 5.51 (paper 6.985), c 2.59 (paper
 #   5.713), R 0.82, on the 25 runs of full mode (procedure 6; fast mode's 5 on 284 discs,
