@@ -295,46 +295,43 @@ def _step_of(threaded, discs, verlet, law, setting, root, inbox, assigned_force,
     """One step of the default-law pairs, walls and leapfrog on the grouped state: the
     sweep :func:`_disc_pass` over the chunks, then its pass over the chunks' heads, on
     threads if ``threaded`` (``root`` from :func:`_damping_roots`, ``inbox`` from
-    :func:`_inbox`).  Two calls, not one with a flag: the kernel takes its first
-    argument as a compile-time constant, one compiled form per pass.  One thread runs
+    :func:`_inbox`), by :func:`_both_passes`.  Two calls there, not one with a flag: the
+    kernel takes its first argument as a compile-time constant, one compiled form per
+    pass; the threaded and one-thread forms are two dispatchers, handed in.  One thread runs
     the same two passes (measured at 1e5 discs, one thread, CPU s: 1.00-1.06x, median
     1.02x, the time of the sweep in one chunk; moving the heads in place instead,
     their ledger terms summed apart, was slower, 1.02-1.04x, and 1.06x at 1e4 discs
     where there are no heads)."""
+    if threaded:
+        _both_passes(_disc_pass_threads, discs, verlet, law, setting, root, inbox, assigned_force, assigned_torque,
+                     candidates, walls, block_energy, block_moved)
+    else:
+        _both_passes(_disc_pass_serial, discs, verlet, law, setting, root, inbox, assigned_force, assigned_torque,
+                     candidates, walls, block_energy, block_moved)
+
+
+@njit(cache=True, inline="always")
+def _both_passes(kernel, discs, verlet, law, setting, root, inbox, assigned_force, assigned_torque, candidates,
+                 walls, block_energy, block_moved):
+    """:func:`_disc_pass`'s sweep over the chunks, then its pass over the chunks' heads
+    (if any), by ``kernel`` (its threaded or its one-thread form)."""
     d, s, w, u = discs, setting, walls, inbox
     wall_start, wall_item, wall_slot = candidates
-    if threaded:
-        _disc_pass_threads(False,
-            d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity, s.local_damping,
-            verlet.start, verlet.neighbour, verlet.shear, root, u.in_start, u.route, u.slot, u.far_start, u.far_entry,
-            u.ring, u.chunk_block, u.head_start, u.head_disc, u.head_row, u.head_sum, assigned_force, assigned_torque,
-            wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before, w.shear,
-            w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu, law.wall_mu,
-            law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
-        if u.head_disc.shape[0] > 0:
-            _disc_pass_threads(True,
-                d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity, s.local_damping,
-                verlet.start, verlet.neighbour, verlet.shear, root, u.in_start, u.route, u.slot, u.far_start,
-                u.far_entry, u.ring, u.chunk_block, u.head_start, u.head_disc, u.head_row, u.head_sum, assigned_force,
-                assigned_torque, wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before,
-                w.shear, w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu,
-                law.wall_mu, law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
-    else:
-        _disc_pass_serial(False,
-            d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity, s.local_damping,
-            verlet.start, verlet.neighbour, verlet.shear, root, u.in_start, u.route, u.slot, u.far_start, u.far_entry,
-            u.ring, u.chunk_block, u.head_start, u.head_disc, u.head_row, u.head_sum, assigned_force, assigned_torque,
-            wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before, w.shear,
-            w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu, law.wall_mu,
-            law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
-        if u.head_disc.shape[0] > 0:
-            _disc_pass_serial(True,
-                d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity, s.local_damping,
-                verlet.start, verlet.neighbour, verlet.shear, root, u.in_start, u.route, u.slot, u.far_start,
-                u.far_entry, u.ring, u.chunk_block, u.head_start, u.head_disc, u.head_row, u.head_sum, assigned_force,
-                assigned_torque, wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before,
-                w.shear, w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu,
-                law.wall_mu, law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
+    kernel(False,
+           d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity, s.local_damping,
+           verlet.start, verlet.neighbour, verlet.shear, root, u.in_start, u.route, u.slot, u.far_start, u.far_entry,
+           u.ring, u.chunk_block, u.head_start, u.head_disc, u.head_row, u.head_sum, assigned_force, assigned_torque,
+           wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before, w.shear,
+           w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu, law.wall_mu,
+           law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
+    if u.head_disc.shape[0] > 0:
+        kernel(True,
+               d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity, s.local_damping,
+               verlet.start, verlet.neighbour, verlet.shear, root, u.in_start, u.route, u.slot, u.far_start,
+               u.far_entry, u.ring, u.chunk_block, u.head_start, u.head_disc, u.head_row, u.head_sum, assigned_force,
+               assigned_torque, wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before,
+               w.shear, w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu,
+               law.wall_mu, law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
 
 
 @njit(cache=True, inline="always")
