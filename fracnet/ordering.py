@@ -307,21 +307,30 @@ def _check_csr_structure(A) -> None:
         raise ValueError(f"edges refer to nodes outside 0..{n - 1}")
 
 
+def compiled_morton_arguments(xy):
+    """``(arguments, depth)``: the first arguments of the compiled kernels of
+    :mod:`fracnet.ordering_kernels` (``morton_codes`` and the dissections) for the
+    nodes at ``xy`` (n, 2), n >= 1, i.e. the layout and the equalisation maps of
+    :func:`_morton_codes`, and the codes' number of bits."""
+    columns, long_axis, lead = _morton_layout(xy)
+    empty = (0.0, 1.0, np.zeros(0), np.zeros(0))  # all values equal: one cell
+    maps = [_equaliser(columns[k]) or empty for k in (long_axis, 1 - long_axis)]
+    arguments = (columns[long_axis], maps[0], columns[1 - long_axis], maps[1], lead, BITS, TABLE,
+                 _SPREAD_TABLE, _SPREAD_BITS)
+    return arguments, 2 * BITS - lead
+
+
 def _compiled(xy, kernel, *graph):
     """The permutation of :func:`_dissect` (steps 1-4) by the compiled ``kernel``
     (:mod:`fracnet.ordering_kernels`) given the ``graph`` arrays it reads, or ``None``
     where the cut levels exceed what its tables hold (``MAX_COUNTED_LEVEL``)."""
-    columns, long_axis, lead = _morton_layout(xy)
-    depth = 2 * BITS - lead
+    arguments, depth = compiled_morton_arguments(xy)
     cuts = min(depth, int(np.ceil(np.log2(max(len(xy) / LEAF_NODES, 1.0)))))
     if cuts - 1 > MAX_COUNTED_LEVEL:
         return None
     from .numba_start import call
 
-    empty = (0.0, 1.0, np.zeros(0), np.zeros(0))
-    maps = [_equaliser(columns[k]) or empty for k in (long_axis, 1 - long_axis)]
-    key = call(kernel, columns[long_axis], maps[0], columns[1 - long_axis], maps[1], lead,
-               BITS, TABLE, _SPREAD_TABLE, _SPREAD_BITS, *graph, cuts, depth)
+    key = call(kernel, *arguments, *graph, cuts, depth)
     # numpy's sort of the same keys: the same permutation, ties included.
     return np.argsort(key).astype(np.int64)
 

@@ -85,16 +85,11 @@ def matrix_dissection_keys(along_x, along_map, across_x, across_map, lead, bits,
 
 
 @njit(cache=True)
-def _keys(along_x, along_map, across_x, across_map, lead, bits, table_size, spread_table,
-          spread_bits, a, b, cuts, depth):
-    """The sort keys of :func:`fracnet.ordering._dissect` (its steps 1-4; ``argsort``
-    of them is the permutation).
-
-    ``along_x``, ``across_x``: the coordinates along the long and the short side;
-    ``*_map``: ``(lo, scale, table, slope)`` of :func:`fracnet.ordering._equaliser`
-    (``table`` empty: all values equal); ``a``, ``b``: the edges' ends; ``cuts``,
-    ``depth``: as there.  Cells of up to ``2**(cuts - 1)`` per level are counted in
-    tables (the caller keeps ``cuts - 1`` within ``MAX_COUNTED_LEVEL``)."""
+def morton_codes(along_x, along_map, across_x, across_map, lead, bits, table_size, spread_table,
+                 spread_bits):
+    """Each node's Morton code, :func:`fracnet.ordering._morton_codes` with the same
+    arithmetic (the same codes, bit for bit), from the arguments that :func:`_keys`
+    takes (see there)."""
     n = along_x.shape[0]
     lo_a, scale_a, table_a, slope_a = along_map
     lo_c, scale_c, table_c, slope_c = across_map
@@ -109,6 +104,23 @@ def _keys(along_x, along_map, across_x, across_map, lead, bits, table_size, spre
         code[i] = ((np.uint64(along >> rest) << np.uint64(2 * rest))
                    | (_spread(low_along, spread_table, spread_bits, parts) << np.uint64(1))
                    | _spread(across, spread_table, spread_bits, parts))
+    return code
+
+
+@njit(cache=True)
+def _keys(along_x, along_map, across_x, across_map, lead, bits, table_size, spread_table,
+          spread_bits, a, b, cuts, depth):
+    """The sort keys of :func:`fracnet.ordering._dissect` (its steps 1-4; ``argsort``
+    of them is the permutation).
+
+    ``along_x``, ``across_x``: the coordinates along the long and the short side;
+    ``*_map``: ``(lo, scale, table, slope)`` of :func:`fracnet.ordering._equaliser`
+    (``table`` empty: all values equal); ``a``, ``b``: the edges' ends; ``cuts``,
+    ``depth``: as there.  Cells of up to ``2**(cuts - 1)`` per level are counted in
+    tables (the caller keeps ``cuts - 1`` within ``MAX_COUNTED_LEVEL``)."""
+    n = along_x.shape[0]
+    code = morton_codes(along_x, along_map, across_x, across_map, lead, bits, table_size, spread_table,
+                        spread_bits)
 
     # The cut edges by level (counting sort, edges in their order within a level),
     # each as its low and its high end.

@@ -403,7 +403,8 @@ def _fill_dead_ends(p: np.ndarray, trees) -> None:
         p[child] = p[parent]
 
 
-def assemble(network: Network, fixed, value, source, conductance, active, spatial: bool = False):
+def assemble(network: Network, fixed, value, source, conductance, active, spatial: bool = False,
+             compiled: bool = False):
     """Reduced system ``A p_free = b`` for the active, non-Dirichlet nodes.
 
     Returns ``A`` (CSR, symmetric positive semi-definite; definite once components with
@@ -412,13 +413,21 @@ def assemble(network: Network, fixed, value, source, conductance, active, spatia
     part.  The rows follow the nodes' numbering, or with ``spatial`` the Morton order
     of their coordinates (:func:`fracnet.direct.spatial_order`), so that neighbours in
     the plane get nearby rows (see :func:`_spatial_rows`).
+
+    ``compiled``: assemble by the compiled kernel of :mod:`fracnet.assembly_kernels`
+    (numba; the same system, see there), for a solve that loads numba anyway
+    (:func:`_compiled_assembly`); in numpy where numba does not load.
     """
-    e0, e1 = network.edges[:, 0], network.edges[:, 1]
     free = active & ~fixed
     free_nodes = np.flatnonzero(free)
+    if compiled and 2 * network.n_edges + len(free_nodes) < 2**31:  # int32 indices
+        system = _assemble_compiled(network, fixed, value, source, conductance, active, free_nodes, spatial)
+        if system is not None:
+            return system
     if spatial:
         free_nodes = free_nodes[_direct_module.spatial_order(network.nodes[free_nodes])]
     nf = len(free_nodes)
+    e0, e1 = network.edges[:, 0], network.edges[:, 1]
     itype = np.int32 if network.n_nodes < 2**31 - 1 else np.int64
     # Each node's row, nf for a node that is not free: a spare row that the diagonal's
     # sums below fill and drop, so that they need no filtered copies of the edges.
@@ -451,6 +460,55 @@ def assemble(network: Network, fixed, value, source, conductance, active, spatia
     from_fixed = f1 & fixed[e0]
     b += np.bincount(i1[from_fixed], conductance[from_fixed] * value[e0[from_fixed]], minlength=nf)
     return A, b, free_nodes
+
+
+def _assemble_compiled(network, fixed, value, source, conductance, active, candidates, spatial):
+    """``(A, b, free_nodes)`` of :func:`assemble` by
+    :func:`fracnet.assembly_kernels.reduced_system` (loaded from numba's cache through
+    :func:`fracnet.numba_start.call`), the Morton order of the rows included, or
+    ``None`` where that module does not load (numba missing, or no cache directory).
+    ``candidates``: the free nodes in increasing order."""
+    try:
+        from .assembly_kernels import reduced_system
+    except (ImportError, RuntimeError):
+        return None
+    from .numba_start import call
+    from .ordering import compiled_morton_arguments
+
+    nf = len(candidates)
+    spatial = bool(spatial and nf)
+    # The Morton codes' arguments, or stand-ins of the same types (not read).
+    xy = network.nodes[candidates] if spatial else np.zeros((1, 2))
+    morton, depth = compiled_morton_arguments(xy)
+    free_nodes, indptr, indices, data, b = call(
+        reduced_system, network.edges, np.ascontiguousarray(conductance, dtype=float), fixed, value, source,
+        active, candidates.astype(np.int64), network.n_nodes, spatial, *morton, depth)
+    A = sp.csr_matrix((data, indices, indptr), shape=(nf, nf))
+    A.has_canonical_format = True  # rows sorted, duplicates summed by the kernel
+    return A, b, free_nodes
+
+
+def _compiled_assembly(in_system, fixed, degree, spatial: bool) -> bool:
+    """Whether :func:`assemble` runs compiled (:mod:`fracnet.assembly_kernels`): where
+    the solve is expected to go to the multifrontal backend, which loads numba anyway,
+    i.e. where the rows are numbered in Morton order (:func:`_spatial_rows`: the
+    direct solver, without CHOLMOD), numba is installed, and the system is regular and
+    large enough for :func:`fracnet.direct.geometric_backend` to answer
+    "multifrontal" (asked, as "auto" does, of the degrees the dead-end peeling
+    counted, before the assembly; the components test may still drop a few
+    unknowns).  Nowhere else: a solve that does not use numba (AMG, qdldl, CHOLMOD,
+    small systems) must not pay its start (0.3 CPU s or more) for the assembly.
+
+    Measured (dense 1e6-edge DFN, 4.9e5 unknowns, CPU s of ``assemble`` after numba's
+    import, one thread): see :mod:`fracnet.assembly_kernels`.
+    """
+    if not spatial:
+        return False
+    free = in_system & ~fixed
+    n = int(np.count_nonzero(free))
+    if n < _direct_module.MULTIFRONTAL_MIN_UNKNOWNS or not _direct_module._imports("numba"):
+        return False
+    return _direct_module.common_degree_fraction(degree[free]) >= _direct_module.GEOMETRIC_MIN_REGULAR_FRACTION
 
 
 def _boundary_edges(network: Network, fixed):
@@ -1035,7 +1093,8 @@ def _solve(network, pressure, rate, fluid, solver, tol):
     )
     trees, in_system, degree = _system_nodes(network, fixed | (source != 0), with_degree=True)
     spatial = _spatial_rows(network, in_system, fixed, degree, solver)
-    A, b, free_nodes = assemble(network, fixed, value, source, conductance, in_system, spatial)
+    A, b, free_nodes = assemble(network, fixed, value, source, conductance, in_system, spatial,
+                                compiled=_compiled_assembly(in_system, fixed, degree, spatial))
     boundary_edges = _boundary_edges(network, fixed)
     # The edges from free nodes to pressure nodes, found once: the components test and
     # (AMG) the boundary conductances read them while the free nodes stay the same.

@@ -383,6 +383,109 @@ def test_spatial_rows_are_a_renumbering_of_the_same_system():
     assert spread(A_s) < 0.1 * spread(A)
 
 
+def _network_with_every_edge_case(seed):
+    """:func:`_forest_network` (trees peeled off, lone edges, stars) with lognormal
+    apertures, two, three and four parallel edges between the same nodes, listed both ways,
+    pressure nodes joined to each other, and its prescribed pressures and rates."""
+    net = _forest_network(seed)
+    rng = np.random.default_rng(seed)
+    # The ring's edges 3-4, 5-6, 8-9 and 0-1 (both pressure nodes) get 2, 3, 1, 2 more.
+    edges = np.concatenate([net.edges, [[3, 4], [4, 3], [5, 6], [6, 5], [5, 6], [9, 8], [0, 1], [1, 0]]])
+    net = Network(nodes=net.nodes, edges=edges, aperture=1e-4 * np.exp(1.5 * rng.normal(size=len(edges))),
+                  length=rng.uniform(0.5, 2.0, len(edges)))
+    fixed = np.zeros(net.n_nodes, dtype=bool)
+    fixed[[0, 1, 2, 20]] = True  # 0-1 (twice) and 1-2 join two pressure nodes
+    value = np.where(fixed, rng.uniform(0.0, 1e5, net.n_nodes), 0.0)
+    source = np.zeros(net.n_nodes)
+    source[[7, 30]] = [1e-6, -3e-7]
+    return net, fixed, value, source
+
+
+@pytest.mark.parametrize("seed", range(3))
+@pytest.mark.parametrize("spatial", [False, True])
+def test_compiled_assembly_is_the_numpy_assembly(seed, spatial):
+    """``assemble(..., compiled=True)`` (numba, :mod:`fracnet.assembly_kernels`) gives
+    the numpy assembly's system: the same rows, the same canonical CSR structure, the
+    diagonal, the right-hand side and the off-diagonal entries of one or two edges to
+    the bit (the same sums in the same order), those of three or four parallel edges to
+    rounding (scipy sums duplicates in an order of its own), with dead ends peeled
+    (edges to inactive nodes play no part), edges between pressure nodes, sources, and
+    with every node active."""
+    net, fixed, value, source = _network_with_every_edge_case(seed)
+    c = fn.cubic_law_conductance(net.aperture, net.length, 1e-3, net.width)
+    _, in_system = solve_module._system_nodes(net, fixed | (source != 0))
+    assert not in_system.all()
+    for active in (in_system, np.ones(net.n_nodes, dtype=bool)):
+        A, b, free = solve_module.assemble(net, fixed, value, source, c, active, spatial)
+        A_c, b_c, free_c = solve_module.assemble(net, fixed, value, source, c, active, spatial, compiled=True)
+        assert A.has_canonical_format and A_c.has_canonical_format
+        assert A_c.indices.dtype == A.indices.dtype
+        np.testing.assert_array_equal(free_c, free)
+        np.testing.assert_array_equal(A_c.indptr, A.indptr)
+        np.testing.assert_array_equal(A_c.indices, A.indices)
+        np.testing.assert_array_equal(b_c, b)
+        # Entries of three or more parallel edges (3-4, 5-6): summed in scipy's order.
+        many = np.zeros(A.nnz, dtype=bool)
+        for i, j in ((3, 4), (4, 3), (5, 6), (6, 5)):
+            r, col = int(np.flatnonzero(free == i)[0]), int(np.flatnonzero(free == j)[0])
+            many[A.indptr[r] + np.flatnonzero(A.indices[A.indptr[r]:A.indptr[r + 1]] == col)] = True
+        assert many.sum() == 4
+        np.testing.assert_array_equal(A_c.data[~many], A.data[~many])
+        np.testing.assert_allclose(A_c.data[many], A.data[many], rtol=1e-15, atol=0)
+
+
+def test_compiled_assembly_only_where_the_multifrontal_backend_loads_numba(monkeypatch):
+    """``_compiled_assembly`` asks for the compiled kernel only on the path that loads
+    numba anyway: Morton rows (the direct solver without CHOLMOD), a regular system of
+    ``MULTIFRONTAL_MIN_UNKNOWNS`` unknowns or more, numba installed.  A solve there
+    (thresholds lowered so that a lattice stands for the dense DFN) assembles compiled,
+    factorises by the multifrontal backend and gives the numpy-assembled solve's
+    pressures to the bit; an irregular DFN of the same size, AMG and a plain solve of a
+    small network assemble in numpy."""
+    import fracnet.direct as direct
+
+    lattice = gallery.lattice(30, 30)
+    lattice = lattice.with_aperture(1e-4 * np.exp(np.random.default_rng(0).standard_normal(lattice.n_edges)))
+    dfn = fn.random_dfn([fn.FractureSet(intensity=150, length=0.1)], (0, 1, 0, 1), seed=6).boundary_sets(tol=1e-9)
+
+    def chosen(net, solver="direct"):
+        fixed = np.zeros(net.n_nodes, dtype=bool)
+        fixed[net.node_sets["left"]] = fixed[net.node_sets["right"]] = True
+        _, in_system, degree = solve_module._system_nodes(net, fixed, with_degree=True)
+        spatial = solve_module._spatial_rows(net, in_system, fixed, degree, solver)
+        return solve_module._compiled_assembly(in_system, fixed, degree, spatial)
+
+    assert not chosen(lattice) and not chosen(dfn)  # too small for the multifrontal backend
+    monkeypatch.setattr(direct, "QDLDL_SPATIAL_MIN_UNKNOWNS", 100)
+    monkeypatch.setattr(direct, "MULTIFRONTAL_MIN_UNKNOWNS", 100)
+    monkeypatch.setattr(direct, "SUPERLU_GEOMETRIC_MIN_UNKNOWNS", 100)
+    assert chosen(lattice) and not chosen(lattice, "amg")
+    assert not chosen(dfn)  # irregular: qdldl with AMD, no numba
+    with monkeypatch.context() as patch:
+        patch.setitem(sys.modules, "numba", None)  # as where numba is missing
+        assert not chosen(lattice)
+    with monkeypatch.context() as patch:
+        patch.setattr(direct, "MULTIFRONTAL_MIN_UNKNOWNS", lattice.n_nodes)
+        assert not chosen(lattice)
+    calls, backends = [], []
+    assemble, factorize = solve_module.assemble, solve_module.factorize
+    monkeypatch.setattr(solve_module, "assemble", lambda *a, **k: calls.append(k["compiled"]) or assemble(*a, **k))
+
+    def recording_factorize(*args, **kwargs):
+        factor = factorize(*args, **kwargs)
+        backends.append(factor.backend)
+        return factor
+
+    monkeypatch.setattr(solve_module, "factorize", recording_factorize)
+    compiled = fn.solve(lattice, {"left": 1e5, "right": 0.0}, solver="direct")
+    assert calls == [True] and backends == ["multifrontal"] and compiled.converged
+    monkeypatch.setattr(solve_module, "_compiled_assembly", lambda *a: False)
+    plain = fn.solve(lattice, {"left": 1e5, "right": 0.0}, solver="direct")
+    assert calls == [True, False] and backends == ["multifrontal"] * 2
+    np.testing.assert_array_equal(compiled.pressure, plain.pressure)
+    np.testing.assert_array_equal(compiled.flux, plain.flux)
+
+
 def test_solve_with_spatial_rows_gives_the_same_flow(monkeypatch):
     """The direct solve with the unknowns in Morton order (``_spatial_rows``, forced
     on a small network) gives the pressures and fluxes of the solve as numbered to
