@@ -114,6 +114,34 @@ def _environments_without_imports():
         environment._rebuild_env = rebuild
 
 
+@contextlib.contextmanager
+def _llvm_lock_events_off():
+    """While loading from the cache: llvmlite's lock callbacks off, i.e. numba's
+    ``"numba:llvm_lock"`` events, which it fires (two Python event objects, their
+    broadcast to no listener) around *every* call into LLVM's C API.  Loading cached
+    code makes ~1200 such calls per kernel (the symbols of its object code listed one
+    by one), and the events cost more than the calls: measured, the first factorisation
+    and solve of a 30 x 30 grid with coordinates, numba's runtime included, 0.12-0.18
+    CPU s with them against 0.10 without (3 interleaved pairs of fresh processes, load
+    2).  Only numba's compile statistics listen to these events, and nothing compiles
+    here (the compiler lock is held).  The list of callbacks is swapped for an empty
+    one and put back, the same list, on leaving.  Checked with the rest of the quick
+    load (:data:`CHECKED_NUMBA`); where llvmlite keeps no such list, nothing changes."""
+    try:
+        from llvmlite.binding import ffi
+
+        lock = ffi.lib._lock
+        callbacks = lock._cblist
+    except Exception:  # not the llvmlite this was written against: leave it alone
+        yield
+        return
+    lock._cblist = []
+    try:
+        yield
+    finally:
+        lock._cblist = callbacks
+
+
 def _load_cached(dispatcher, args) -> bool:
     """Put ``dispatcher``'s cached compilation for the types of ``args`` in place without
     refreshing numba's target context; whether it did.  It uses numba's private
@@ -123,7 +151,7 @@ def _load_cached(dispatcher, args) -> bool:
         from numba.core.compiler_lock import global_compiler_lock
         from numba.core.runtime import rtsys
 
-        with global_compiler_lock:
+        with global_compiler_lock, _llvm_lock_events_off():
             signature = tuple(dispatcher.typeof_pyval(a) for a in args)
             if signature in dispatcher.overloads:
                 return True

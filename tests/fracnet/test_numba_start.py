@@ -199,3 +199,34 @@ def test_the_quick_load_is_tried_only_on_a_checked_numba(monkeypatch):
     checked = _Dispatcher(lambda a: a + 2)
     assert numba_start.call(checked, 1) == 3
     assert tried == [checked] and checked.calls == 1
+
+
+def test_llvm_lock_events_are_off_only_while_loading():
+    """``_llvm_lock_events_off`` empties llvmlite's list of lock callbacks (numba's
+    ``numba:llvm_lock`` events) for the duration of a load, LLVM still answers inside
+    it, and the same list, numba's callbacks in it, is back afterwards, also after an
+    exception."""
+    import pytest
+    from llvmlite import binding
+    from llvmlite.binding import ffi
+
+    lock = ffi.lib._lock
+    before = lock._cblist
+    assert before, "numba registers its llvm_lock event callbacks at import"
+    fired = []
+    probe = (lambda: fired.append("acquire"), lambda: fired.append("release"))
+    before.append(probe)
+    try:
+        with numba_start._llvm_lock_events_off():
+            assert lock._cblist == []
+            assert binding.get_process_triple()  # a call into LLVM's C API
+            assert fired == []
+        assert lock._cblist is before
+        binding.get_process_triple()
+        assert fired and fired == ["acquire", "release"] * (len(fired) // 2)  # one pair per C call
+        with pytest.raises(RuntimeError):
+            with numba_start._llvm_lock_events_off():
+                raise RuntimeError("a failed load")
+        assert lock._cblist is before
+    finally:
+        before.remove(probe)
