@@ -25,7 +25,10 @@ first call of the cached compiled code, before the profiler starts and adds it t
 factorisation: that start is ~5e5 small Python calls, which cProfile makes several
 times slower than they are (dense 1e6-edge DFN, plain install: "factorise" 3.7-4.0 s
 without the flag at load 6.7, 2.0-2.2 s with it at load 5, 0.86-1.04 s of that
-numba's start).
+numba's start).  On those networks the solve now meets numba first in its assembly
+(``fracnet.solve._compiled_assembly``): the start is still counted in "factorise",
+the assembly keeps the load of its own kernel from the cache (0.01-0.02 s outside
+the profiler).
 
 Used with the files that ``benchmarks/fracnet_speed.py --keep DIR`` keeps, e.g.
 ``python benchmarks/fracnet_profile.py /tmp/fspeed_nets/constant_dense_1e6.npz``.

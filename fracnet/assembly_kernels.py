@@ -14,9 +14,14 @@ same two nodes (scipy sums duplicates in an unspecified order; two summands comm
 ``tests/fracnet/test_fixed_costs.py`` checks it.
 
 Why: in numpy the assembly is a dozen passes over the edges and a conversion from
-coordinates to CSR, which sorts 2.9e6 entries and sums duplicates (dense 1e6-edge
-DFN: 0.25-0.33 CPU s of its 0.35-0.44 s, the Morton order of the rows the rest).  Here
-it is two passes over the edges and a sort of each row's few entries in place.
+coordinates to CSR, which sorts 2.9e6 entries and sums duplicates, and the Morton order
+of the rows two more sorts.  Here it is one pass over the nodes' coordinates for their
+Morton codes, a radix sort of them, three passes over the edges (their rows gathered,
+the sums, the entries) and a sort of each row's few entries in place.  Measured on the
+dense 1e6-edge DFN (4.9e5 unknowns, CPU s of ``assemble``, numba imported and the kernel
+loaded, one thread, 3 alternating repeats in one process, load 2-3): numpy 0.36-0.38,
+compiled 0.27-0.28; of the kernel's 0.19-0.26 s the Morton codes take 0.02, their sort
+0.03 (numpy's stable argsort of the same codes 0.04-0.06).
 """
 
 from __future__ import annotations
