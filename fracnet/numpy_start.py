@@ -36,12 +36,14 @@ only saves time, so it must never make ``import fracnet`` fail.
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
 import os
 import re
 import sys
 
-__all__ = ["DEFERRED", "cli_is_process_entry", "defer_for_the_command_line", "defer_unused_numpy_modules"]
+__all__ = ["DEFERRED", "cli_is_process_entry", "defer_for_the_command_line", "defer_unused_numpy_modules",
+           "skip_yaml_for_numba"]
 
 #: numpy's submodules that are loaded at their first use instead of at scipy's import.
 DEFERRED = ("numpy.f2py", "numpy.testing")
@@ -77,6 +79,47 @@ def defer_unused_numpy_modules() -> None:
             setattr(numpy, name.rpartition(".")[2], module)
 
 
+#: numba reads its optional configuration file (``numba.core.config``) from the working
+#: directory under this name, with PyYAML.
+NUMBA_CONFIG_FILE = ".numba_config.yaml"
+
+
+class NoYamlForNumba:
+    """A finder on ``sys.meta_path`` that answers numba's ``import yaml`` with "not
+    installed" where numba would find no configuration file to read, and removes
+    itself from ``sys.meta_path`` once numba's configuration is imported.
+
+    Why: ``numba.core.config`` imports PyYAML whenever it is installed, only to read a
+    ``.numba_config.yaml`` in the working directory if there is one; the import costs
+    0.02-0.09 CPU s of the 0.26-0.52 of numba's own (6 interleaved pairs of fresh
+    processes, load 2.5; min 0.284 against 0.261), paid by every command-line solve
+    on the multifrontal path.  Where the file exists, or PyYAML is imported by
+    anything else, the import goes through as usual."""
+
+    def find_spec(self, name, path=None, target=None):
+        if name != "yaml":
+            return None
+        importer = sys._getframe(1)
+        while importer is not None and importer.f_globals.get("__name__", "").startswith("importlib"):
+            importer = importer.f_back
+        if importer is not None and importer.f_globals.get("__name__") == "numba.core.config":
+            with contextlib.suppress(ValueError):
+                sys.meta_path.remove(self)
+            if not os.path.exists(NUMBA_CONFIG_FILE):
+                raise ModuleNotFoundError("PyYAML is not read by numba under fracnet's command line "
+                                          f"(no {NUMBA_CONFIG_FILE} here)", name="yaml")
+        return None
+
+
+def skip_yaml_for_numba() -> None:
+    """Put :class:`NoYamlForNumba` first on ``sys.meta_path``, unless numba or PyYAML is
+    imported already."""
+    if "numba" in sys.modules or "yaml" in sys.modules:
+        return
+    if not any(isinstance(finder, NoYamlForNumba) for finder in sys.meta_path):
+        sys.meta_path.insert(0, NoYamlForNumba())
+
+
 def cli_is_process_entry() -> bool:
     """Whether fracnet's command line is the process's entry, as far as can be told while
     fracnet's package is being imported (before its ``main`` runs): ``python [options] -m
@@ -98,14 +141,16 @@ def cli_is_process_entry() -> bool:
 
 
 def defer_for_the_command_line() -> bool:
-    """:func:`defer_unused_numpy_modules` where fracnet's command line is the process's
-    entry (:func:`cli_is_process_entry`), nothing otherwise; whether it deferred.  Any
+    """:func:`defer_unused_numpy_modules` and :func:`skip_yaml_for_numba` where fracnet's
+    command line is the process's entry (:func:`cli_is_process_entry`), nothing
+    otherwise; whether it deferred.  Any
     exception of the deferral is swallowed (it only saves time): importing fracnet goes
     on with numpy's modules loaded the usual way."""
     if not cli_is_process_entry():
         return False
     try:
         defer_unused_numpy_modules()
+        skip_yaml_for_numba()
     except Exception:
         return False
     return True

@@ -1158,7 +1158,10 @@ def _solve(network, pressure, rate, fluid, solver, tol):
     active = np.isfinite(active)
     if not np.all(np.isfinite(p[active])):
         raise ValueError("the solve produced non-finite pressures; check apertures and lengths")
-    active_edges = active[network.edges[:, 0]] & active[network.edges[:, 1]]
+    if active.all():  # the usual case: no isolated component, no gathers over the edges
+        active_edges = np.ones(network.n_edges, dtype=bool)
+    else:
+        active_edges = active[network.edges[:, 0]] & active[network.edges[:, 1]]
     t_check = time.perf_counter()
     flux, inflow = _fluxes(network, conductance, p, active_edges)
     balance, total_in = _global_balance(flux, inflow, fixed, active, source, boundary_edges)

@@ -172,3 +172,42 @@ def test_the_deferral_is_only_for_the_command_line(monkeypatch):
 
     monkeypatch.setattr(numpy_start, "defer_unused_numpy_modules", fail)
     assert numpy_start.defer_for_the_command_line() is False
+
+
+#: Run in a fresh process as the ``fracnet`` console script or as a program: import
+#: fracnet's command line, then numba; report what numba's configuration saw of PyYAML,
+#: whether PyYAML was loaded by it, that it imports afterwards, and what numba read
+#: from a configuration file (``disable_performance_warnings``, 0 by default).
+_NUMBA_CHILD = """
+import json, sys
+sys.path.insert(0, {root!r})
+import fracnet.cli
+import numba
+from numba.core import config
+loaded = "yaml" in sys.modules
+import yaml
+finders = [type(f).__name__ for f in sys.meta_path]
+print(json.dumps(dict(have_yaml=config._HAVE_YAML, loaded=loaded, yaml=yaml.__name__, finders=finders,
+                      disabled=int(config.DISABLE_PERFORMANCE_WARNINGS))))
+"""
+
+
+@pytest.mark.parametrize("entry, config_file", [("fracnet", False), ("fracnet", True), ("my_study.py", False)])
+def test_numba_skips_pyyaml_under_the_command_line_without_a_config_file(tmp_path, entry, config_file):
+    """Under the command line, numba's configuration does not import PyYAML where there
+    is no ``.numba_config.yaml`` to read, PyYAML still imports afterwards, and the
+    finder that answered numba is gone; with such a file numba reads it as usual (its
+    setting takes effect); a program importing fracnet is left alone."""
+    script = tmp_path / entry
+    script.write_text(_NUMBA_CHILD.format(root=ROOT))
+    if config_file:
+        (tmp_path / numpy_start.NUMBA_CONFIG_FILE).write_text("disable_performance_warnings: 1\n")
+    env = {k: v for k, v in os.environ.items() if not k.startswith("NUMBA_")}
+    out = subprocess.run([sys.executable, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=300,
+                         env=env)
+    assert out.returncode == 0, out.stderr
+    child = json.loads(out.stdout.strip().splitlines()[-1])
+    skipped = entry == "fracnet" and not config_file
+    assert child["have_yaml"] is not skipped and child["loaded"] is not skipped, child
+    assert child["yaml"] == "yaml" and "NoYamlForNumba" not in child["finders"], child
+    assert child["disabled"] == (1 if config_file else 0), child
