@@ -1,6 +1,7 @@
 """Calling numba's cached compiled code without paying for its compiler's start.
 
-The direct solver's compiled kernels (:func:`fracnet.ordering_kernels.matrix_dissection_keys`,
+The direct solver's compiled kernels (:func:`fracnet.assembly_kernels.reduced_system`,
+:func:`fracnet.ordering_kernels.matrix_dissection_keys`,
 :func:`fracnet.multifrontal._cholesky` and :func:`fracnet.multifrontal._solve`) are
 compiled once and cached on disk (``cache=True``).  Yet the first call of a cached
 dispatcher in a process still costs about 0.5 CPU s, whatever the function: before it
@@ -29,7 +30,7 @@ processes, load 2-3).
 
 **The version gate.**  The quick load uses numba's private interfaces (the dispatcher's
 ``_cache._load_overload``, ``targetctx``, ``add_overload``, ``rtsys``), written and
-checked against numba 0.68: that the three kernels' cached object code needs only
+checked against numba 0.68: that the four kernels' cached object code needs only
 numba's runtime (``NRT_*``), its C helpers (``numba_*``), CPython's C API and libc
 (``nm -u`` on the object code in the cached ``.nbc`` files), and that the loaded code
 gives what the dispatcher's own path gives.  Another numba may keep the same

@@ -12,7 +12,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg  # noqa: F401  (sp.linalg below)
 
-from fracnet import direct, numba_start
+from fracnet import direct, gallery, numba_start
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 
@@ -50,11 +50,23 @@ from fracnet import direct, numba_start
 import fracnet.multifrontal as mf
 raised = []
 {setup}
+# The compiled assembly of a lattice's flow system (fracnet.assembly_kernels), as the
+# multifrontal path runs it first, then the factorisation and solve of a grid.
+from fracnet import gallery
+solve_module = sys.modules["fracnet.solve"]
+net = gallery.lattice(6, 6)
+fixed = np.zeros(net.n_nodes, dtype=bool)
+fixed[net.node_sets["left"]] = fixed[net.node_sets["right"]] = True
+value = np.where(fixed & (net.nodes[:, 0] < net.nodes[:, 0].mean()), 1.0, 0.0)
+c = np.linspace(1.0, 2.0, net.n_edges)
+A_net, b_net, _ = solve_module.assemble(net, fixed, value, np.zeros(net.n_nodes), c, np.ones(net.n_nodes, dtype=bool),
+                                        True, compiled=True)
 A, xy = _grid(12)
 f = direct.factorize(A, backend="multifrontal", coordinates=xy)
 x = f.solve(np.arange(A.shape[0], dtype=float))
 print(json.dumps(dict(refreshes=refreshes, backend=f.backend, checked=numba_start._quick_load_checked(),
-                      raised=len(raised), x=x.tolist(), arrayobj="numba.np.arrayobj" in sys.modules)))
+                      raised=len(raised), x=x.tolist(), arrayobj="numba.np.arrayobj" in sys.modules,
+                      assembled="fracnet.assembly_kernels" in sys.modules, b_net=b_net.tolist())))
 """
 
 _VARIANTS = {
@@ -98,12 +110,14 @@ def _children(variants):
 
 
 def test_fresh_processes_factorise_without_the_compiler_start_where_the_gate_allows():
-    """Four fresh processes factorise and solve the same system: with the quick load,
-    with the version gate forced off, through the dispatcher's own path, and with the
-    back-solve's quick load failing.
+    """Four fresh processes assemble a lattice's flow system by the compiled kernel and
+    factorise and solve the same system: with the quick load, with the version gate
+    forced off, through the dispatcher's own path, and with the back-solve's quick
+    load failing.
 
     * Where the gate is on (this numba is in ``CHECKED_NUMBA``) the quick load puts all
-      three kernels (ordering, factorisation, solve) in place from the cache: had any of
+      four kernels (assembly, ordering, factorisation, solve) in place from the cache
+      (the assembly's right-hand side is numpy's, to the bit): had any of
       them gone through the dispatcher's path, numba would have refreshed its registries
       and the child would say so.  Where it is off, numba refreshes.  Nor does the quick
       load import numba's array implementations (``numba.np.arrayobj``) to rebuild the
@@ -117,6 +131,15 @@ def test_fresh_processes_factorise_without_the_compiler_start_where_the_gate_all
     b = np.arange(A.shape[0], dtype=float)
     # This process compiles (or loads) the kernels first, so the children find a cache.
     direct.factorize(A, backend="multifrontal", coordinates=xy).solve(b)
+    solve_module = sys.modules["fracnet.solve"]
+    net = gallery.lattice(6, 6)
+    fixed = np.zeros(net.n_nodes, dtype=bool)
+    fixed[net.node_sets["left"]] = fixed[net.node_sets["right"]] = True
+    value = np.where(fixed & (net.nodes[:, 0] < net.nodes[:, 0].mean()), 1.0, 0.0)
+    c = np.linspace(1.0, 2.0, net.n_edges)
+    args = (net, fixed, value, np.zeros(net.n_nodes), c, np.ones(net.n_nodes, dtype=bool), True)
+    solve_module.assemble(*args, compiled=True)
+    _, b_net, _ = solve_module.assemble(*args)  # numpy's: the reference for the children's
     # The grid's matrix has eigenvalues in (0.5, 8.5): condition number < 17, so any
     # two backward-stable solves agree to a few ulps of the largest entry.
     reference = sp.linalg.splu(A.tocsc()).solve(b)
@@ -125,6 +148,8 @@ def test_fresh_processes_factorise_without_the_compiler_start_where_the_gate_all
     for name, child in children.items():
         why = f"child {name!r}; its stderr:\n{child['stderr']}"
         assert child["backend"] == "multifrontal", why
+        assert child["assembled"], why
+        np.testing.assert_array_equal(np.array(child["b_net"]), b_net, err_msg=why)
         np.testing.assert_array_equal(np.array(child["x"]), np.array(quick["x"]), err_msg=why)
         np.testing.assert_allclose(np.array(child["x"]), reference, rtol=0, atol=1e-12 * np.abs(reference).max(),
                                    err_msg=why)
