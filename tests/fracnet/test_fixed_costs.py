@@ -525,7 +525,7 @@ def test_solve_with_spatial_rows_gives_the_same_flow(monkeypatch):
         assert [b for b, _ in factorised] == ["qdldl"] and factorised[0][1] is not None
     calls = []
     original = solve_module.assemble
-    monkeypatch.setattr(solve_module, "assemble", lambda *a: calls.append(a[-1]) or original(*a))
+    monkeypatch.setattr(solve_module, "assemble", lambda *a, **k: calls.append(a[-1]) or original(*a, **k))
     factorised.clear()
     spatial = fn.solve(net, {"left": 1e5, "right": 0.0}, solver="direct")
     assert calls == [True]
