@@ -1,6 +1,6 @@
 """Calling numba's cached compiled code without paying for its compiler's start.
 
-The direct solver's compiled kernels (:func:`fracnet.assembly_kernels.reduced_system`,
+The direct solver's compiled kernels (:func:`fracnet.ordering_kernels.reduced_system`,
 :func:`fracnet.ordering_kernels.matrix_dissection_keys`,
 :func:`fracnet.multifrontal._cholesky` and :func:`fracnet.multifrontal._solve`) are
 compiled once and cached on disk (``cache=True``).  Yet the first call of a cached

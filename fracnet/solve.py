@@ -414,8 +414,9 @@ def assemble(network: Network, fixed, value, source, conductance, active, spatia
     of their coordinates (:func:`fracnet.direct.spatial_order`), so that neighbours in
     the plane get nearby rows (see :func:`_spatial_rows`).
 
-    ``compiled``: assemble by the compiled kernel of :mod:`fracnet.assembly_kernels`
-    (numba; the same system, see there), for a solve that loads numba anyway
+    ``compiled``: assemble by the compiled kernel
+    :func:`fracnet.ordering_kernels.reduced_system` (numba; the same system, see
+    :mod:`fracnet.ordering_kernels`), for a solve that loads numba anyway
     (:func:`_compiled_assembly`); in numpy where numba does not load.
     """
     free = active & ~fixed
@@ -464,12 +465,12 @@ def assemble(network: Network, fixed, value, source, conductance, active, spatia
 
 def _assemble_compiled(network, fixed, value, source, conductance, active, candidates, spatial):
     """``(A, b, free_nodes)`` of :func:`assemble` by
-    :func:`fracnet.assembly_kernels.reduced_system` (loaded from numba's cache through
+    :func:`fracnet.ordering_kernels.reduced_system` (loaded from numba's cache through
     :func:`fracnet.numba_start.call`), the Morton order of the rows included, or
     ``None`` where that module does not load (numba missing, or no cache directory).
     ``candidates``: the free nodes in increasing order."""
     try:
-        from .assembly_kernels import reduced_system
+        from .ordering_kernels import reduced_system
     except (ImportError, RuntimeError):
         return None
     from .numba_start import call
@@ -489,7 +490,8 @@ def _assemble_compiled(network, fixed, value, source, conductance, active, candi
 
 
 def _compiled_assembly(in_system, fixed, degree, spatial: bool) -> bool:
-    """Whether :func:`assemble` runs compiled (:mod:`fracnet.assembly_kernels`): where
+    """Whether :func:`assemble` runs compiled
+    (:func:`fracnet.ordering_kernels.reduced_system`): where
     the solve is expected to go to the multifrontal backend, which loads numba anyway,
     i.e. where the rows are numbered in Morton order (:func:`_spatial_rows`: the
     direct solver, without CHOLMOD), numba is installed, and the system is regular and
@@ -500,7 +502,7 @@ def _compiled_assembly(in_system, fixed, degree, spatial: bool) -> bool:
     small systems) must not pay its start (0.3 CPU s or more) for the assembly.
 
     Measured (dense 1e6-edge DFN, 4.9e5 unknowns, CPU s of ``assemble`` after numba's
-    import, one thread): see :mod:`fracnet.assembly_kernels`.
+    import, one thread): see :mod:`fracnet.ordering_kernels`.
     """
     if not spatial:
         return False

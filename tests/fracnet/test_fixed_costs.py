@@ -404,10 +404,10 @@ def _network_with_every_edge_case(seed):
 @pytest.mark.parametrize("seed", range(3))
 @pytest.mark.parametrize("spatial", [False, True])
 def test_compiled_assembly_is_the_numpy_assembly(seed, spatial):
-    """``assemble(..., compiled=True)`` (numba, :mod:`fracnet.assembly_kernels`) gives
-    the numpy assembly's system: the same rows, the same canonical CSR structure, the
-    diagonal, the right-hand side and the off-diagonal entries of one or two edges to
-    the bit (the same sums in the same order), those of three or four parallel edges to
+    """``assemble(..., compiled=True)`` (numba,
+    :func:`fracnet.ordering_kernels.reduced_system`) gives the numpy assembly's system:
+    the same rows, the same canonical CSR structure, the diagonal, the right-hand side
+    and the off-diagonal entries of one or two edges to the bit (the same sums in the same order), those of three or four parallel edges to
     rounding (scipy sums duplicates in an order of its own), with dead ends peeled
     (edges to inactive nodes play no part), edges between pressure nodes, sources, and
     with every node active."""

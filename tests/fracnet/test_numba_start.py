@@ -50,7 +50,7 @@ from fracnet import direct, numba_start
 import fracnet.multifrontal as mf
 raised = []
 {setup}
-# The compiled assembly of a lattice's flow system (fracnet.assembly_kernels), as the
+# The compiled assembly of a lattice's flow system (fracnet.ordering_kernels.reduced_system), as the
 # multifrontal path runs it first, then the factorisation and solve of a grid.
 from fracnet import gallery
 solve_module = sys.modules["fracnet.solve"]
@@ -61,12 +61,14 @@ value = np.where(fixed & (net.nodes[:, 0] < net.nodes[:, 0].mean()), 1.0, 0.0)
 c = np.linspace(1.0, 2.0, net.n_edges)
 A_net, b_net, _ = solve_module.assemble(net, fixed, value, np.zeros(net.n_nodes), c, np.ones(net.n_nodes, dtype=bool),
                                         True, compiled=True)
+# Loaded (quick or by the dispatcher) only if the compiled kernel ran.
+assembled = bool(sys.modules["fracnet.ordering_kernels"].reduced_system.overloads)
 A, xy = _grid(12)
 f = direct.factorize(A, backend="multifrontal", coordinates=xy)
 x = f.solve(np.arange(A.shape[0], dtype=float))
 print(json.dumps(dict(refreshes=refreshes, backend=f.backend, checked=numba_start._quick_load_checked(),
                       raised=len(raised), x=x.tolist(), arrayobj="numba.np.arrayobj" in sys.modules,
-                      assembled="fracnet.assembly_kernels" in sys.modules, b_net=b_net.tolist())))
+                      assembled=assembled, b_net=b_net.tolist())))
 """
 
 _VARIANTS = {
