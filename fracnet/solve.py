@@ -489,17 +489,27 @@ def _assemble_compiled(network, fixed, value, source, conductance, active, candi
     return A, b, free_nodes
 
 
-def _compiled_assembly(in_system, fixed, degree, spatial: bool) -> bool:
+def _compiled_assembly(network, in_system, fixed, degree, spatial: bool, boundary_edges=None) -> bool:
     """Whether :func:`assemble` runs compiled
-    (:func:`fracnet.ordering_kernels.reduced_system`): where
-    the solve is expected to go to the multifrontal backend, which loads numba anyway,
-    i.e. where the rows are numbered in Morton order (:func:`_spatial_rows`: the
-    direct solver, without CHOLMOD), numba is installed, and the system is regular and
-    large enough for :func:`fracnet.direct.geometric_backend` to answer
-    "multifrontal" (asked, as "auto" does, of the degrees the dead-end peeling
-    counted, before the assembly; the components test may still drop a few
-    unknowns).  Nowhere else: a solve that does not use numba (AMG, qdldl, CHOLMOD,
-    small systems) must not pay its start (0.3 CPU s or more) for the assembly.
+    (:func:`fracnet.ordering_kernels.reduced_system`): where the solve is expected to
+    go to the multifrontal backend, which loads numba anyway, i.e. where the rows are
+    numbered in Morton order (:func:`_spatial_rows`: the direct solver, without
+    CHOLMOD), numba is installed, and the system is large enough
+    (``MULTIFRONTAL_MIN_UNKNOWNS``) and regular enough for
+    :func:`fracnet.direct.geometric_backend` to answer "multifrontal".  Nowhere else:
+    a solve that does not use numba (AMG, qdldl, CHOLMOD, small systems) must not pay
+    its start (0.3 CPU s or more) for the assembly.
+
+    Regular is asked, before the assembly, of each free node's neighbours among the
+    free nodes (``degree``, the dead-end peeling's count of neighbours in the system,
+    less its edges to prescribed-pressure nodes, ``boundary_edges``: those are not
+    entries of the matrix that ``_direct`` tests with :func:`fracnet.direct.is_regular`).
+    "Expected", not exact, for two reasons: parallel edges count once per edge here and
+    once in the matrix (counting distinct neighbours would take a sort of the edges,
+    0.06-0.11 CPU s on the dense 1e6-edge DFN, a third of the assembly), and the
+    components test (:func:`_without_isolated`) may still drop a few unknowns.  With
+    many parallel edges the choice is numpy's where the matrix is regular (a missed
+    gain, not a wasted start of numba).
 
     Measured (dense 1e6-edge DFN, 4.9e5 unknowns, CPU s of ``assemble`` after numba's
     import, one thread): see :mod:`fracnet.ordering_kernels`.
@@ -510,7 +520,12 @@ def _compiled_assembly(in_system, fixed, degree, spatial: bool) -> bool:
     n = int(np.count_nonzero(free))
     if n < _direct_module.MULTIFRONTAL_MIN_UNKNOWNS or not _direct_module._imports("numba"):
         return False
-    return _direct_module.common_degree_fraction(degree[free]) >= _direct_module.GEOMETRIC_MIN_REGULAR_FRACTION
+    # Each free node's edges to prescribed pressures (the inner ends of the boundary
+    # edges; a peeled inner end is not free and not read): few, so one bincount.
+    _, _, inner = _boundary_edges(network, fixed) if boundary_edges is None else boundary_edges
+    free_degree = degree - np.bincount(inner, minlength=network.n_nodes)
+    return (_direct_module.common_degree_fraction(free_degree[free])
+            >= _direct_module.GEOMETRIC_MIN_REGULAR_FRACTION)
 
 
 def _boundary_edges(network: Network, fixed):
@@ -1095,9 +1110,10 @@ def _solve(network, pressure, rate, fluid, solver, tol):
     )
     trees, in_system, degree = _system_nodes(network, fixed | (source != 0), with_degree=True)
     spatial = _spatial_rows(network, in_system, fixed, degree, solver)
-    A, b, free_nodes = assemble(network, fixed, value, source, conductance, in_system, spatial,
-                                compiled=_compiled_assembly(in_system, fixed, degree, spatial))
     boundary_edges = _boundary_edges(network, fixed)
+    compiled = _compiled_assembly(network, in_system, fixed, degree, spatial, boundary_edges)
+    A, b, free_nodes = assemble(network, fixed, value, source, conductance, in_system, spatial,
+                                compiled=compiled)
     # The edges from free nodes to pressure nodes, found once: the components test and
     # (AMG) the boundary conductances read them while the free nodes stay the same.
     next_to_boundary = _next_to_boundary(network, fixed, free_nodes, boundary_edges)

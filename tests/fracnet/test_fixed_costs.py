@@ -441,7 +441,12 @@ def test_compiled_assembly_only_where_the_multifrontal_backend_loads_numba(monke
     (thresholds lowered so that a lattice stands for the dense DFN) assembles compiled,
     factorises by the multifrontal backend and gives the numpy-assembled solve's
     pressures to the bit; an irregular DFN of the same size, AMG and a plain solve of a
-    small network assemble in numpy."""
+    small network assemble in numpy.  The choice counts a free node's neighbours among
+    the free nodes, as the matrix does: with 20 % of the lattice's interior nodes at a
+    prescribed pressure (the lattice still regular, its free nodes' matrix not) it is
+    numpy's, and the factorisation qdldl's; with 40 % of the edges doubled (parallel
+    edges, counted per edge by the choice, once in the matrix) it is numpy's, the
+    documented missed gain, while the matrix goes to the multifrontal backend."""
     import fracnet.direct as direct
 
     lattice = gallery.lattice(30, 30)
@@ -453,7 +458,7 @@ def test_compiled_assembly_only_where_the_multifrontal_backend_loads_numba(monke
         fixed[net.node_sets["left"]] = fixed[net.node_sets["right"]] = True
         _, in_system, degree = solve_module._system_nodes(net, fixed, with_degree=True)
         spatial = solve_module._spatial_rows(net, in_system, fixed, degree, solver)
-        return solve_module._compiled_assembly(in_system, fixed, degree, spatial)
+        return solve_module._compiled_assembly(net, in_system, fixed, degree, spatial)
 
     assert not chosen(lattice) and not chosen(dfn)  # too small for the multifrontal backend
     monkeypatch.setattr(direct, "QDLDL_SPATIAL_MIN_UNKNOWNS", 100)
@@ -469,6 +474,7 @@ def test_compiled_assembly_only_where_the_multifrontal_backend_loads_numba(monke
         assert not chosen(lattice)
     calls, backends = [], []
     assemble, factorize = solve_module.assemble, solve_module.factorize
+    compiled_assembly = solve_module._compiled_assembly
     monkeypatch.setattr(solve_module, "assemble", lambda *a, **k: calls.append(k["compiled"]) or assemble(*a, **k))
 
     def recording_factorize(*args, **kwargs):
@@ -484,6 +490,32 @@ def test_compiled_assembly_only_where_the_multifrontal_backend_loads_numba(monke
     assert calls == [True, False] and backends == ["multifrontal"] * 2
     np.testing.assert_array_equal(compiled.pressure, plain.pressure)
     np.testing.assert_array_equal(compiled.flux, plain.flux)
+    monkeypatch.setattr(solve_module, "_compiled_assembly", compiled_assembly)
+
+    # The reviewer's two cases, where the lattice's degrees (fixed neighbours and
+    # parallel edges counted) are not the matrix's (neither counted).
+    rng = np.random.default_rng(1)
+    interior = np.setdiff1d(np.arange(lattice.n_nodes),
+                            np.concatenate([lattice.node_sets["left"], lattice.node_sets["right"]]))
+    inner = rng.choice(interior, size=len(interior) // 5, replace=False)  # 20 % fixed
+    fixed_inside = lattice.with_node_sets(inner=inner)
+    calls.clear(), backends.clear()
+    fn.solve(fixed_inside, {"left": 1e5, "right": 0.0, "inner": 5e4}, solver="direct")
+    # The matrix of the free nodes is irregular: qdldl, and no numba for the assembly.
+    assert backends == ["qdldl"] and calls == [False]
+    doubled = rng.random(lattice.n_edges) < 0.4
+    edges = np.concatenate([lattice.edges, lattice.edges[doubled]])
+    aperture = np.concatenate([lattice.aperture, lattice.aperture[doubled]])
+    parallel = Network(nodes=lattice.nodes, edges=edges, aperture=aperture,
+                       length=np.concatenate([lattice.length, lattice.length[doubled]]),
+                       node_sets=lattice.node_sets)
+    calls.clear(), backends.clear()
+    fn.solve(parallel, {"left": 1e5, "right": 0.0}, solver="direct")
+    # Expected, not exact: the parallel edges count in the choice (distinct neighbours
+    # would take a sort of the edges), so the assembly is numpy's, and the regular
+    # matrix goes to the multifrontal backend; the costly way round (numba started for
+    # an assembly whose system then goes to qdldl) is what the choice must not do.
+    assert backends == ["multifrontal"] and calls == [False]
 
 
 def test_solve_with_spatial_rows_gives_the_same_flow(monkeypatch):
