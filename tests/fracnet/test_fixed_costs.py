@@ -386,19 +386,25 @@ def test_spatial_rows_are_a_renumbering_of_the_same_system():
 def _network_with_every_edge_case(seed):
     """:func:`_forest_network` (trees peeled off, lone edges, stars) with lognormal
     apertures, two, three and four parallel edges between the same nodes, listed both ways,
-    pressure nodes joined to each other, and its prescribed pressures and rates."""
+    pressure nodes joined to each other, a node with no edge (last), and its prescribed
+    pressures and rates; and conductances, m^3/(Pa s), among them zeros and 1e300 (sums
+    that still fit a float, 1e305 with a pressure in the right-hand side)."""
     net = _forest_network(seed)
     rng = np.random.default_rng(seed)
     # The ring's edges 3-4, 5-6, 8-9 and 0-1 (both pressure nodes) get 2, 3, 1, 2 more.
     edges = np.concatenate([net.edges, [[3, 4], [4, 3], [5, 6], [6, 5], [5, 6], [9, 8], [0, 1], [1, 0]]])
-    net = Network(nodes=net.nodes, edges=edges, aperture=1e-4 * np.exp(1.5 * rng.normal(size=len(edges))),
+    nodes = np.concatenate([net.nodes, [[0.5, 0.5]]])  # a node that no edge reaches
+    net = Network(nodes=nodes, edges=edges, aperture=1e-4 * np.exp(1.5 * rng.normal(size=len(edges))),
                   length=rng.uniform(0.5, 2.0, len(edges)))
     fixed = np.zeros(net.n_nodes, dtype=bool)
     fixed[[0, 1, 2, 20]] = True  # 0-1 (twice) and 1-2 join two pressure nodes
     value = np.where(fixed, rng.uniform(0.0, 1e5, net.n_nodes), 0.0)
     source = np.zeros(net.n_nodes)
     source[[7, 30]] = [1e-6, -3e-7]
-    return net, fixed, value, source
+    c = fn.cubic_law_conductance(net.aperture, net.length, 1e-3, net.width)
+    c[::7] = 0.0  # a closed fracture
+    c[::11] = 1e300  # as good as a short circuit
+    return net, fixed, value, source, c
 
 
 @pytest.mark.parametrize("seed", range(3))
@@ -407,17 +413,32 @@ def test_compiled_assembly_is_the_numpy_assembly(seed, spatial):
     """``assemble(..., compiled=True)`` (numba,
     :func:`fracnet.ordering_kernels.reduced_system`) gives the numpy assembly's system:
     the same rows, the same canonical CSR structure, the diagonal, the right-hand side
-    and the off-diagonal entries of one or two edges to the bit (the same sums in the same order), those of three or four parallel edges to
-    rounding (scipy sums duplicates in an order of its own), with dead ends peeled
-    (edges to inactive nodes play no part), edges between pressure nodes, sources, and
-    with every node active."""
-    net, fixed, value, source = _network_with_every_edge_case(seed)
-    c = fn.cubic_law_conductance(net.aperture, net.length, 1e-3, net.width)
+    and the off-diagonal entries of one or two edges to the bit (the same sums in the
+    same order), those of three or four parallel edges to rounding (scipy sums
+    duplicates in an order of its own), with dead ends peeled (edges to inactive nodes
+    play no part), edges between pressure nodes, sources, zero and 1e300 conductances
+    (explicit zero entries kept, no overflow), a node with no edge (a row with only its
+    zero diagonal), and with every node active; and, with every node at a prescribed
+    pressure, the same empty system."""
+    net, fixed, value, source, c = _network_with_every_edge_case(seed)
     _, in_system = solve_module._system_nodes(net, fixed | (source != 0))
     assert not in_system.all()
-    for active in (in_system, np.ones(net.n_nodes, dtype=bool)):
+    lone = net.n_nodes - 1  # the node with no edge: a free row of its own, all zero
+    assert in_system[lone] and not (net.edges == lone).any()
+    assert (c == 0).any() and (c == 1e300).any()
+    # Nothing to solve: every node at a prescribed pressure (no rows, an empty system).
+    every = np.ones(net.n_nodes, dtype=bool)
+    for active in (in_system, every):
+        A, b, free = solve_module.assemble(net, every, value, source, c, active, spatial)
+        A_c, b_c, free_c = solve_module.assemble(net, every, value, source, c, active, spatial, compiled=True)
+        assert A.shape == A_c.shape == (0, 0) and len(b) == len(b_c) == len(free) == len(free_c) == 0
+        assert A_c.has_canonical_format and A_c.indices.dtype == A.indices.dtype
+    for active in (in_system, every):
         A, b, free = solve_module.assemble(net, fixed, value, source, c, active, spatial)
         A_c, b_c, free_c = solve_module.assemble(net, fixed, value, source, c, active, spatial, compiled=True)
+        assert np.isfinite(A.data).all() and (A.data == 0).any() and (np.abs(A.data) >= 1e300).any()
+        lone_row = int(np.flatnonzero(free == lone)[0])
+        assert A_c[lone_row].nnz == 1 and A_c[lone_row, lone_row] == 0.0 and b_c[lone_row] == 0.0
         assert A.has_canonical_format and A_c.has_canonical_format
         assert A_c.indices.dtype == A.indices.dtype
         np.testing.assert_array_equal(free_c, free)
