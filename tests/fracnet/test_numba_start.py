@@ -228,14 +228,42 @@ def test_the_quick_load_is_tried_only_on_a_checked_numba(monkeypatch):
     assert tried == [checked] and checked.calls == 1
 
 
-def test_llvm_lock_events_are_off_only_while_loading():
+def test_llvm_lock_events_are_off_only_while_loading(monkeypatch):
     """``_llvm_lock_events_off`` empties llvmlite's list of lock callbacks (numba's
     ``numba:llvm_lock`` events) for the duration of a load, LLVM still answers inside
     it, and the same list, numba's callbacks in it, is back afterwards, also after an
-    exception."""
+    exception.  And ``_load_cached`` uses it: a fresh dispatcher's cached code is
+    loaded with the list empty (a recording wrapper around the context manager sees
+    it entered once, the list empty inside, the load done within it)."""
+    import contextlib
+
     import pytest
     from llvmlite import binding
     from llvmlite.binding import ffi
+
+    from fracnet import ordering_kernels
+
+    codes = np.array([5, 3, 7, 3], dtype=np.uint64)
+    numba_start.call(ordering_kernels._stable_order, codes, 8)  # in the cache from here on
+    fresh = numba.njit(cache=True)(ordering_kernels._stable_order.py_func)  # nothing loaded yet
+    assert not fresh.overloads
+    lock = ffi.lib._lock
+    original = numba_start._llvm_lock_events_off
+    inside = []  # per entry: the callbacks inside, and whether the code was loaded by its end
+
+    @contextlib.contextmanager
+    def recording():
+        with original():
+            entry = [list(lock._cblist), False]
+            inside.append(entry)
+            yield
+            entry[1] = bool(fresh.overloads)
+
+    monkeypatch.setattr(numba_start, "_llvm_lock_events_off", recording)
+    assert numba_start._load_cached(fresh, (codes, 8))
+    assert inside == [[[], True]]
+    np.testing.assert_array_equal(fresh(codes, 8), np.argsort(codes, kind="stable"))
+    monkeypatch.setattr(numba_start, "_llvm_lock_events_off", original)
 
     lock = ffi.lib._lock
     before = lock._cblist
