@@ -50,8 +50,9 @@ from fracnet import direct, numba_start
 import fracnet.multifrontal as mf
 raised = []
 {setup}
-# The compiled assembly of a lattice's flow system (fracnet.ordering_kernels.reduced_system), as the
-# multifrontal path runs it first, then the factorisation and solve of a grid.
+# The compiled assembly of a lattice's flow system (reduced_system of
+# fracnet.ordering_kernels), as the multifrontal path runs it first, then the
+# factorisation and solve of a grid.
 from fracnet import gallery
 solve_module = sys.modules["fracnet.solve"]
 net = gallery.lattice(6, 6)
@@ -62,7 +63,8 @@ c = np.linspace(1.0, 2.0, net.n_edges)
 A_net, b_net, _ = solve_module.assemble(net, fixed, value, np.zeros(net.n_nodes), c, np.ones(net.n_nodes, dtype=bool),
                                         True, compiled=True)
 # Loaded (quick or by the dispatcher) only if the compiled kernel ran.
-assembled = bool(sys.modules["fracnet.ordering_kernels"].reduced_system.overloads)
+kernels = sys.modules.get("fracnet.ordering_kernels")
+assembled = kernels is not None and bool(kernels.reduced_system.overloads)
 A, xy = _grid(12)
 f = direct.factorize(A, backend="multifrontal", coordinates=xy)
 x = f.solve(np.arange(A.shape[0], dtype=float))
