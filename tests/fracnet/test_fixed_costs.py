@@ -520,7 +520,8 @@ def test_compiled_assembly_only_where_the_multifrontal_backend_loads_numba(monke
                             np.concatenate([lattice.node_sets["left"], lattice.node_sets["right"]]))
     inner = rng.choice(interior, size=len(interior) // 5, replace=False)  # 20 % fixed
     fixed_inside = lattice.with_node_sets(inner=inner)
-    calls.clear(), backends.clear()
+    calls.clear()
+    backends.clear()
     fn.solve(fixed_inside, {"left": 1e5, "right": 0.0, "inner": 5e4}, solver="direct")
     # The matrix of the free nodes is irregular: qdldl, and no numba for the assembly.
     assert backends == ["qdldl"] and calls == [False]
@@ -530,7 +531,8 @@ def test_compiled_assembly_only_where_the_multifrontal_backend_loads_numba(monke
     parallel = Network(nodes=lattice.nodes, edges=edges, aperture=aperture,
                        length=np.concatenate([lattice.length, lattice.length[doubled]]),
                        node_sets=lattice.node_sets)
-    calls.clear(), backends.clear()
+    calls.clear()
+    backends.clear()
     fn.solve(parallel, {"left": 1e5, "right": 0.0}, solver="direct")
     # Expected, not exact: the parallel edges count in the choice (distinct neighbours
     # would take a sort of the edges), so the assembly is numpy's, and the regular
