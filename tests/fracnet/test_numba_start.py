@@ -50,8 +50,9 @@ from fracnet import direct, numba_start
 import fracnet.multifrontal as mf
 raised = []
 {setup}
-# The compiled assembly of a lattice's flow system (fracnet.assembly_kernels), as the
-# multifrontal path runs it first, then the factorisation and solve of a grid.
+# The compiled assembly of a lattice's flow system (reduced_system of
+# fracnet.ordering_kernels), as the multifrontal path runs it first, then the
+# factorisation and solve of a grid.
 from fracnet import gallery
 solve_module = sys.modules["fracnet.solve"]
 net = gallery.lattice(6, 6)
@@ -61,12 +62,15 @@ value = np.where(fixed & (net.nodes[:, 0] < net.nodes[:, 0].mean()), 1.0, 0.0)
 c = np.linspace(1.0, 2.0, net.n_edges)
 A_net, b_net, _ = solve_module.assemble(net, fixed, value, np.zeros(net.n_nodes), c, np.ones(net.n_nodes, dtype=bool),
                                         True, compiled=True)
+# Loaded (quick or by the dispatcher) only if the compiled kernel ran.
+kernels = sys.modules.get("fracnet.ordering_kernels")
+assembled = kernels is not None and bool(kernels.reduced_system.overloads)
 A, xy = _grid(12)
 f = direct.factorize(A, backend="multifrontal", coordinates=xy)
 x = f.solve(np.arange(A.shape[0], dtype=float))
 print(json.dumps(dict(refreshes=refreshes, backend=f.backend, checked=numba_start._quick_load_checked(),
                       raised=len(raised), x=x.tolist(), arrayobj="numba.np.arrayobj" in sys.modules,
-                      assembled="fracnet.assembly_kernels" in sys.modules, b_net=b_net.tolist())))
+                      assembled=assembled, b_net=b_net.tolist())))
 """
 
 _VARIANTS = {
@@ -226,14 +230,42 @@ def test_the_quick_load_is_tried_only_on_a_checked_numba(monkeypatch):
     assert tried == [checked] and checked.calls == 1
 
 
-def test_llvm_lock_events_are_off_only_while_loading():
+def test_llvm_lock_events_are_off_only_while_loading(monkeypatch):
     """``_llvm_lock_events_off`` empties llvmlite's list of lock callbacks (numba's
     ``numba:llvm_lock`` events) for the duration of a load, LLVM still answers inside
     it, and the same list, numba's callbacks in it, is back afterwards, also after an
-    exception."""
+    exception.  And ``_load_cached`` uses it: a fresh dispatcher's cached code is
+    loaded with the list empty (a recording wrapper around the context manager sees
+    it entered once, the list empty inside, the load done within it)."""
+    import contextlib
+
     import pytest
     from llvmlite import binding
     from llvmlite.binding import ffi
+
+    from fracnet import ordering_kernels
+
+    codes = np.array([5, 3, 7, 3], dtype=np.uint64)
+    numba_start.call(ordering_kernels._stable_order, codes, 8)  # in the cache from here on
+    fresh = numba.njit(cache=True)(ordering_kernels._stable_order.py_func)  # nothing loaded yet
+    assert not fresh.overloads
+    lock = ffi.lib._lock
+    original = numba_start._llvm_lock_events_off
+    inside = []  # per entry: the callbacks inside, and whether the code was loaded by its end
+
+    @contextlib.contextmanager
+    def recording():
+        with original():
+            entry = [list(lock._cblist), False]
+            inside.append(entry)
+            yield
+            entry[1] = bool(fresh.overloads)
+
+    monkeypatch.setattr(numba_start, "_llvm_lock_events_off", recording)
+    assert numba_start._load_cached(fresh, (codes, 8))
+    assert inside == [[[], True]]
+    np.testing.assert_array_equal(fresh(codes, 8), np.argsort(codes, kind="stable"))
+    monkeypatch.setattr(numba_start, "_llvm_lock_events_off", original)
 
     lock = ffi.lib._lock
     before = lock._cblist
