@@ -6,10 +6,6 @@ from dem.lab.calibration import calibrate, trial_material
 from dem.lab import FAST_RATE, run_lab_test
 from dem.materials import COAL, preset
 
-# Its module-scoped specimens are built once: under pytest-xdist (README's test
-# command, --dist loadgroup) all of this file's tests run on one worker.
-pytestmark = pytest.mark.xdist_group("dem_calibration")
-
 N = 150  # discs: a uniaxial test in about a second
 
 

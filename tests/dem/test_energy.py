@@ -20,10 +20,6 @@ from dem.bonds import ParallelBond
 
 from .test_mechanics import random_gas
 
-# Its module-scoped specimens are built once: under pytest-xdist (README's test
-# command, --dist loadgroup) all of this file's tests run on one worker.
-pytestmark = pytest.mark.xdist_group("dem_energy")
-
 R = 1e-3
 
 

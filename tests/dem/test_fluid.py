@@ -21,10 +21,6 @@ from dem.gallery import hexagonal_packing
 from dem.genesis import carve
 from dem.simulation import Simulation
 
-# Its module-scoped specimens are built once: under pytest-xdist (README's test
-# command, --dist loadgroup) all of this file's tests run on one worker.
-pytestmark = pytest.mark.xdist_group("dem_fluid")
-
 PIPES = VERIFICATION_PIPES
 
 

@@ -19,10 +19,6 @@ from dem.lab.hollow import (DEFAULT_DISCS, RISE_STEP, SETTLE_HOOP, SETTLE_MAX_ST
 from dem.materials import LIMESTONE
 from fem_check.lame import lame_stresses
 
-# Its module-scoped specimens are built once: under pytest-xdist (README's test
-# command, --dist loadgroup) all of this file's tests run on one worker.
-pytestmark = pytest.mark.xdist_group("dem_hollow")
-
 PRESSURES = (1e6, 2e6)
 
 #: The hoop stress at mid-wall may differ from Lamé's by this fraction (see below).

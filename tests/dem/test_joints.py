@@ -14,10 +14,6 @@ from dem.assigned import BOND, JOINT
 from dem.bonds import ParallelBond
 from dem.verification import joint_direct_shear
 
-# Its module-scoped specimens are built once: under pytest-xdist (README's test
-# command, --dist loadgroup) all of this file's tests run on one worker.
-pytestmark = pytest.mark.xdist_group("dem_joints")
-
 R = 1e-3
 
 

@@ -15,10 +15,6 @@ from dem.cli import main
 from dem.lab.rough_shear import (contact_areas, direct_shear_test, fracture_permeability, joint_apertures,
                                  rough_joint_specimen, update_joint_set)
 
-# Its module-scoped specimens are built once: under pytest-xdist (README's test
-# command, --dist loadgroup) all of this file's tests run on one worker.
-pytestmark = pytest.mark.xdist_group("dem_shear")
-
 SIGMA_N, MU = 2e6, 0.6
 DISCS = 400  # the fast mode's count (at 250 a joint or two carry half the load and roll)
 

@@ -13,10 +13,6 @@ from dem.lab.slices import SLICES_VERSION, SliceShear, aperture_maps, shear_slic
 from dem.profiles import profile_z2, rough_surface
 from fracnet.aperture_map import map_permeability
 
-# Its module-scoped specimens are built once: under pytest-xdist (README's test
-# command, --dist loadgroup) all of this file's tests run on one worker.
-pytestmark = pytest.mark.xdist_group("dem_slices")
-
 SIGMA_N = 5e6
 QUICK = dict(fast=True, records=3)
 
