@@ -65,6 +65,15 @@ def _start_order(item):
     return 2
 
 
+def pytest_configure(config):
+    """Keep the order below under ``--dist loadgroup``: pytest-xdist would otherwise
+    hand out its work units by their number of tests (``--loadscope-reorder``, its
+    default), which starts the groups with the most tests first and the tutorials, the
+    longest single tests, after them."""
+    if hasattr(config.option, "loadscopereorder"):
+        config.option.loadscopereorder = False
+
+
 @pytest.hookimpl(tryfirst=True)
 def pytest_collection_modifyitems(items):
     """Group the tests that share a module-scoped fixture, then sort longest work first
