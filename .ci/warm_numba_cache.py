@@ -18,8 +18,10 @@ The compiles run in two processes, side by side, on the two cores CI has.  Most 
 one-thread pass (23 CPU s) and the rebuild (22 CPU s).  One process compiles the
 threaded pass, the other the one-thread pass and the rebuild, then fracnet's kernels
 (about 77 CPU s); once the other's dem part is in the cache, the first compiles
-``_run`` itself, which then loads its callees.  Measured (CPU s, loaded machine): dem
-169 and fracnet 77 side by side took the longer, 169 s; split, about 130 s.
+``_run`` itself, which then loads its callees.  Measured in a fresh clone (CPU s, 2
+cores, load 3-5): dem 169 and fracnet 77 in one process each, the longer 169; split,
+92 (threaded pass) + 35 (``_run``) in one, 67 + 57 (fracnet) in the other, the longer
+127.
 
 ``WHERE`` is put first on ``sys.path``: ``.`` warms the repository's copy, the one
 ``python -m pytest`` imports and the one the tutorials' tests hand their subprocesses
