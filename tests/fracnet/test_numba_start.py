@@ -29,6 +29,18 @@ def _grid(g):
     return A, xy
 
 
+def _lattice_system():
+    """A 6 x 6 lattice's flow problem in the arguments of ``fracnet.solve``'s
+    ``assemble``: left and right sides at fixed pressure (1 on the left, 0 on the
+    right), conductances 1 to 2, every node active, Morton rows."""
+    net = gallery.lattice(6, 6)
+    fixed = np.zeros(net.n_nodes, dtype=bool)
+    fixed[net.node_sets["left"]] = fixed[net.node_sets["right"]] = True
+    value = np.where(fixed & (net.nodes[:, 0] < net.nodes[:, 0].mean()), 1.0, 0.0)
+    c = np.linspace(1.0, 2.0, net.n_edges)
+    return net, fixed, value, np.zeros(net.n_nodes), c, np.ones(net.n_nodes, dtype=bool), True
+
+
 # Run in a fresh process: factorise and solve through :func:`fracnet.direct.factorize`,
 # report whether numba refreshed its target context (loaded its compiler's registries:
 # what the quick load avoids), whether the quick load is on for this numba (the version
@@ -45,7 +57,7 @@ def counted(self):
     refreshes.append(type(self).__name__)
     return refresh(self)
 BaseContext.refresh = counted
-from tests.fracnet.test_numba_start import _grid
+from tests.fracnet.test_numba_start import _grid, _lattice_system
 from fracnet import direct, numba_start
 import fracnet.multifrontal as mf
 raised = []
@@ -53,15 +65,8 @@ raised = []
 # The compiled assembly of a lattice's flow system (reduced_system of
 # fracnet.ordering_kernels), as the multifrontal path runs it first, then the
 # factorisation and solve of a grid.
-from fracnet import gallery
 solve_module = sys.modules["fracnet.solve"]
-net = gallery.lattice(6, 6)
-fixed = np.zeros(net.n_nodes, dtype=bool)
-fixed[net.node_sets["left"]] = fixed[net.node_sets["right"]] = True
-value = np.where(fixed & (net.nodes[:, 0] < net.nodes[:, 0].mean()), 1.0, 0.0)
-c = np.linspace(1.0, 2.0, net.n_edges)
-A_net, b_net, _ = solve_module.assemble(net, fixed, value, np.zeros(net.n_nodes), c, np.ones(net.n_nodes, dtype=bool),
-                                        True, compiled=True)
+A_net, b_net, _ = solve_module.assemble(*_lattice_system(), compiled=True)
 # Loaded (quick or by the dispatcher) only if the compiled kernel ran.
 kernels = sys.modules.get("fracnet.ordering_kernels")
 assembled = kernels is not None and bool(kernels.reduced_system.overloads)
@@ -136,12 +141,7 @@ def test_fresh_processes_factorise_without_the_compiler_start_where_the_gate_all
     # This process compiles (or loads) the kernels first, so the children find a cache.
     direct.factorize(A, backend="multifrontal", coordinates=xy).solve(b)
     solve_module = sys.modules["fracnet.solve"]
-    net = gallery.lattice(6, 6)
-    fixed = np.zeros(net.n_nodes, dtype=bool)
-    fixed[net.node_sets["left"]] = fixed[net.node_sets["right"]] = True
-    value = np.where(fixed & (net.nodes[:, 0] < net.nodes[:, 0].mean()), 1.0, 0.0)
-    c = np.linspace(1.0, 2.0, net.n_edges)
-    args = (net, fixed, value, np.zeros(net.n_nodes), c, np.ones(net.n_nodes, dtype=bool), True)
+    args = _lattice_system()
     solve_module.assemble(*args, compiled=True)
     _, b_net, _ = solve_module.assemble(*args)  # numpy's: the reference for the children's
     # The grid's matrix has eigenvalues in (0.5, 8.5): condition number < 17, so any
