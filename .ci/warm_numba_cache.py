@@ -113,5 +113,10 @@ if __name__ == "__main__":
     other.join()
     import dem
 
-    print(f"numba cache of {dem.__file__.rsplit('/', 2)[0]}: warmed")
+    where_warmed = dem.__file__.rsplit('/', 2)[0]
+    if other.exitcode == 0:
+        print(f"numba cache of {where_warmed}: warmed")
+    else:
+        print(f"numba cache of {where_warmed}: NOT warmed: the second process (dem's one-thread pass and "
+              f"rebuild, then fracnet) failed with exit code {other.exitcode}", file=sys.stderr)
     sys.exit(other.exitcode)
