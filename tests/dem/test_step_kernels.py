@@ -9,15 +9,15 @@ import pickle
 import numba
 import numpy as np
 import pytest
-from numba import njit
 
 from dem.bench import STANDARD_PACKING, read_packing, tile_packing
 from dem.bonds import ParallelBond
 from dem.contact import LinearContact
 from dem.neighbours import build_verlet_list, incoming_pairs
-from dem.simulation import (ALL_ROWS, BLOCK, FAR_SHARE, N_BLOCK_TERMS, RING_MAX, THREADED_MIN_DISCS, Boundary, Inbox,
-                            Simulation, Verlet, Walls, _damping_roots, _disc_forces, _disc_pass_serial,
-                            _disc_pass_threads, _inbox, _wall_candidates, set_threads)
+from dem.simulation import (ALL_ROWS, BLOCK, FAR_SHARE, N_BLOCK_TERMS, RING_MAX, THREADED_MIN_DISCS, Boundary, Discs,
+                            Inbox, Law, Setting, Simulation, Verlet, Walls, _both_passes, _damping_roots,
+                            _disc_forces, _disc_pass_serial, _disc_pass_threads, _inbox, _wall_candidates,
+                            set_threads)
 
 
 @pytest.fixture
@@ -28,32 +28,6 @@ def two_threads():
     numba.set_num_threads(min(2, numba.config.NUMBA_NUM_THREADS))
     yield numba.get_num_threads()
     numba.set_num_threads(before)
-
-
-@njit
-def _both_passes_of(kernel, discs, pairs, u, walls, law, out):
-    """The kernel's sweep, then its heads pass, called from compiled code as ``_run``
-    calls them: there ``heads_pass`` is a compile-time constant (``numba.literally``),
-    and numba finds each pass compiled in its cache.  Called from Python with a plain
-    bool, numba would first type the call with a bool, stop at the ``literally`` and
-    type it again with the constant: 1-2 CPU s lost at every call (64 CPU s in this
-    file's tests).  The arguments in the kernel's order, grouped in tuples."""
-    x, v, spin, r, inv_mass, inv_inertia, mass, external, gravity, local_damping = discs
-    start, neighbour, shear, root, assigned_force, assigned_torque = pairs
-    (wall_start, wall_item, wall_slot, point, normal, velocity, velocity_before, wall_shear, centre, radius, inside,
-     circle_shear) = walls
-    kn, ks, mu, wall_mu, beta, dt, x_ref = law
-    energy, moved = out
-    kernel(False, x, v, spin, r, inv_mass, inv_inertia, mass, external, gravity, local_damping, start, neighbour,
-           shear, root, u.in_start, u.route, u.slot, u.far_start, u.far_entry, u.ring, u.chunk_block, u.head_start,
-           u.head_disc, u.head_row, u.head_sum, assigned_force, assigned_torque, wall_start, wall_item, wall_slot,
-           point, normal, velocity, velocity_before, wall_shear, centre, radius, inside, circle_shear, kn, ks, mu,
-           wall_mu, beta, dt, x_ref, energy, moved)
-    kernel(True, x, v, spin, r, inv_mass, inv_inertia, mass, external, gravity, local_damping, start, neighbour,
-           shear, root, u.in_start, u.route, u.slot, u.far_start, u.far_entry, u.ring, u.chunk_block, u.head_start,
-           u.head_disc, u.head_row, u.head_sum, assigned_force, assigned_torque, wall_start, wall_item, wall_slot,
-           point, normal, velocity, velocity_before, wall_shear, centre, radius, inside, circle_shear, kn, ks, mu,
-           wall_mu, beta, dt, x_ref, energy, moved)
 
 
 def _step(form, chunks, state, verlet, inv_mass, law, walls, dt):
@@ -72,12 +46,14 @@ def _step(form, chunks, state, verlet, inv_mass, law, walls, dt):
     wall_slot = np.zeros((len(wall_item), 2))
     wall_shear = walls.shear.copy()
     kernel = _disc_pass_threads if form == "threads" else _disc_pass_serial
-    _both_passes_of(kernel, (x, v, spin, r, inv_mass, inv_inertia, mass, external, gravity, local_damping),
-                    (verlet.start, verlet.neighbour, shear, root, np.zeros((0, 2)), np.zeros(0)), u,
-                    (wall_start, wall_item, wall_slot, walls.point, walls.normal, walls.velocity,
-                     walls.velocity_before, wall_shear, walls.circle_centre, walls.circle_radius, walls.circle_inside,
-                     walls.circle_shear.copy()),
-                    (kn, ks, mu, mu, beta, dt, verlet.x_ref), (energy, moved))
+    # The project's own call of the two passes (``_run``'s), from compiled code: there
+    # ``heads_pass`` is a compile-time constant.  Called from Python with a plain bool,
+    # numba would type each call with a bool first, stop at the kernel's ``literally``
+    # and type it again: 1-2 CPU s lost at every call.
+    _both_passes(kernel, Discs(x, v, spin, r, inv_mass, inv_inertia, mass, external), verlet._replace(shear=shear),
+                 Law(kn, ks, mu, mu, beta), Setting(dt, gravity, local_damping, 1.0, 0.0, 1), root, u,
+                 np.zeros((0, 2)), np.zeros(0), (wall_start, wall_item, wall_slot),
+                 walls._replace(shear=wall_shear, circle_shear=walls.circle_shear.copy()), energy, moved)
     return dict(x=x, v=v, spin=spin, shear=shear, energy=energy, moved=moved, wall_slot=wall_slot,
                 wall_shear=wall_shear, inbox=u)
 
