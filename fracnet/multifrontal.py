@@ -766,8 +766,12 @@ class MultifrontalCholesky:
         if (perm.shape != (n,) or (n and (perm.min() < 0 or perm.max() >= n))
                 or not np.all(np.bincount(perm, minlength=n) == 1)):
             raise ValueError(f"perm must be a permutation of 0..{n - 1}")
-        indptr, indices = A.indptr.astype(np.int64), A.indices.astype(np.int64)
-        data = A.data.astype(np.float64)
+        # The kernel reads these and writes none of them: converted where their type
+        # differs (int32 indices), not copied where it does not (the assembly's int64
+        # row pointers, the float64 values; each copy of the dense DFN's 2.9e6 values
+        # is 23 MB paged in afresh).
+        indptr, indices = A.indptr.astype(np.int64, copy=False), A.indices.astype(np.int64, copy=False)
+        data = A.data.astype(np.float64, copy=False)
         relax_cols = np.array([c for c, _ in RELAX], dtype=np.int64)
         relax_zeros = np.array([z for _, z in RELAX], dtype=np.float64)
         with one_blas_thread():

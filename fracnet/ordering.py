@@ -285,7 +285,8 @@ def matrix_nested_dissection(xy, A) -> np.ndarray:
         return np.arange(n, dtype=np.int64)
     from .ordering_kernels import matrix_dissection_keys
 
-    perm = _compiled(xy, matrix_dissection_keys, A.indptr.astype(np.int64), A.indices.astype(np.int64))
+    perm = _compiled(xy, matrix_dissection_keys, A.indptr.astype(np.int64, copy=False),
+                     A.indices.astype(np.int64, copy=False))
     if perm is None:  # too many cells for the kernel's tables: the numpy code
         from .direct import _upper_edges
 
@@ -332,7 +333,7 @@ def _compiled(xy, kernel, *graph):
 
     key = call(kernel, *arguments, *graph, cuts, depth)
     # numpy's sort of the same keys: the same permutation, ties included.
-    return np.argsort(key).astype(np.int64)
+    return np.argsort(key).astype(np.int64, copy=False)
 
 
 def dissection_tree(xy, edges):
@@ -435,7 +436,7 @@ def _dissect(xy, edges, tree: bool, compiled: bool = False):
     key = ((code >> rest) << rest) | ((np.uint64(1) << rest) - np.uint64(1))
     # depth <= 40 < 64: six bits hold (63 - level) below the key's bits.
     key = (key << np.uint64(6)) | (np.uint64(63) - separator.astype(np.uint64))
-    perm = np.argsort(key).astype(np.int64)
+    perm = np.argsort(key).astype(np.int64, copy=False)
     if not tree:
         return perm
     # The tree: a separator node of level k in the cell of its first k bits, the others

@@ -430,7 +430,7 @@ def reduced_system(edges, conductance, fixed, value, source, active, candidates,
                 out += 1
         start = end
     indptr[nf] = out
-    if out < indices.shape[0]:
-        indices = indices[:out].copy()
-        data = data[:out].copy()
-    return free_nodes, indptr, indices, data, b
+    # Where parallel edges were merged, the entries' leading part, as views: copies
+    # would page in 35 MB afresh on the dense 1e6-edge DFN (2 parallel edges) for the
+    # few entries they leave out.
+    return free_nodes, indptr, indices[:out], data[:out], b
