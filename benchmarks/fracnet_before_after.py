@@ -13,7 +13,11 @@ in the child: the work done, whatever else loads the machine), the CPU seconds o
 whole process (user + system, from the OS) and its wall seconds; then the range and
 median of the ratio after / before of the solve's CPU seconds over neighbouring
 pairs, and the 1-minute load average.  ``--no-cholmod`` hides scikit-sparse
-from both (a plain install's path).
+from both (a plain install's path).  The child calls ``fracnet.cli.main()`` with its
+arguments in ``sys.argv``, as the program does, so that the solve keeps freed memory for
+reuse (``fracnet.memory.reuse_freed_memory``) as ``python -m fracnet solve`` does; before
+Dec 2026 (dense8h) it passed them as a list, which leaves ``malloc`` as it is, and the
+figures of earlier sessions were taken so.
 
 ``--after-multifrontal-from N`` changes the after tree's choice of backend: where
 ``fracnet.direct.geometric_backend`` is given qdldl or SuperLU, the unknowns'
@@ -63,7 +67,11 @@ def timed(*args, **kwargs):
     print(f"SOLVE_CPU {time.process_time() - t}", file=sys.stderr)
     return result
 cli.solve = timed
-sys.exit(cli.main(sys.argv[2:]))
+# As the program runs it: main() reads its arguments from sys.argv, which makes it keep
+# freed memory for reuse (fracnet.memory.reuse_freed_memory), as `python -m fracnet solve`
+# and the `fracnet` program do; cli.main(list) from Python leaves malloc alone.
+sys.argv[1:] = sys.argv[2:]
+sys.exit(cli.main())
 """
 
 

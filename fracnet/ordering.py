@@ -76,6 +76,14 @@ LEAF_NODES = 8
 #: networks of more than ~3e7 nodes reach.
 MAX_COUNTED_LEVEL = 22
 
+#: How the post-order keys are sorted into the permutation: stably (ties, nodes of one
+#: leaf cell with equal codes, keep their order).  Why: where the unknowns come numbered
+#: in Morton order already (``fracnet.solve`` numbers them so), the keys are sorted
+#: runs broken by the separators, which numpy's stable sort (a merge of runs) takes in
+#: fewer steps than its default quicksort: 0.022-0.023 against 0.029 CPU s on the dense
+#: 1e6-edge DFN's 4.9e5 keys (2 repeats each in one process, load 2.5).
+KEY_SORT = "stable"
+
 #: Quantiles of each coordinate that the mapping to [0, 1) interpolates between, and
 #: the bins of the uniform grid on which that map is tabulated.
 QUANTILES = 256
@@ -332,8 +340,8 @@ def _compiled(xy, kernel, *graph):
     from .numba_start import call
 
     key = call(kernel, *arguments, *graph, cuts, depth)
-    # numpy's sort of the same keys: the same permutation, ties included.
-    return np.argsort(key).astype(np.int64, copy=False)
+    # numpy's sort of the same keys as _dissect's: the same permutation, ties included.
+    return np.argsort(key, kind=KEY_SORT).astype(np.int64, copy=False)
 
 
 def dissection_tree(xy, edges):
@@ -436,7 +444,7 @@ def _dissect(xy, edges, tree: bool, compiled: bool = False):
     key = ((code >> rest) << rest) | ((np.uint64(1) << rest) - np.uint64(1))
     # depth <= 40 < 64: six bits hold (63 - level) below the key's bits.
     key = (key << np.uint64(6)) | (np.uint64(63) - separator.astype(np.uint64))
-    perm = np.argsort(key).astype(np.int64, copy=False)
+    perm = np.argsort(key, kind=KEY_SORT).astype(np.int64, copy=False)
     if not tree:
         return perm
     # The tree: a separator node of level k in the cell of its first k bits, the others
