@@ -483,7 +483,7 @@ def _assemble_compiled(network, fixed, value, source, conductance, active, candi
     morton, depth = compiled_morton_arguments(xy)
     free_nodes, indptr, indices, data, b = call(
         reduced_system, network.edges, np.ascontiguousarray(conductance, dtype=float), fixed, value, source,
-        active, candidates.astype(np.int64), network.n_nodes, spatial, *morton, depth)
+        active, candidates.astype(np.int64, copy=False), network.n_nodes, spatial, *morton, depth)
     A = sp.csr_matrix((data, indices, indptr), shape=(nf, nf))
     A.has_canonical_format = True  # rows sorted, duplicates summed by the kernel
     return A, b, free_nodes
