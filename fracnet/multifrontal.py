@@ -767,9 +767,8 @@ class MultifrontalCholesky:
                 or not np.all(np.bincount(perm, minlength=n) == 1)):
             raise ValueError(f"perm must be a permutation of 0..{n - 1}")
         # The kernel reads these and writes none of them: converted where their type
-        # differs (int32 indices), not copied where it does not (the assembly's int64
-        # row pointers, the float64 values; each copy of the dense DFN's 2.9e6 values
-        # is 23 MB paged in afresh).
+        # differs (scipy's int32 index arrays), not copied where it does not (the
+        # float64 values: a copy of the dense DFN's 2.9e6 is 23 MB paged in afresh).
         indptr, indices = A.indptr.astype(np.int64, copy=False), A.indices.astype(np.int64, copy=False)
         data = A.data.astype(np.float64, copy=False)
         relax_cols = np.array([c for c, _ in RELAX], dtype=np.int64)

@@ -266,6 +266,26 @@ def test_multifrontal_solve_reaches_the_balance(monkeypatch):
     assert flows["multifrontal"] == pytest.approx(flows["superlu"], rel=1e-10)
 
 
+def test_multifrontal_shares_the_callers_arrays_and_leaves_them_as_they_were():
+    """The factorisation reads the caller's float64 values in place (no copy, which
+    pages in 23 MB afresh on the dense DFN) and writes none of
+    the matrix's arrays: after factorising and solving, ``A``'s arrays hold what they
+    held, and a copy of ``A`` gives the same factor and solution to the bit.  A kernel
+    that wrote into the shared values (its permuted copy of ``A`` taken in place, say)
+    fails the first check, and a factor that reused a stale array the second."""
+    A, b, xy = reduced_system(lognormal_lattice(30, 1.0, 2))
+    assert A.data.dtype == np.float64 and A.has_canonical_format
+    before = [a.copy() for a in (A.data, A.indices, A.indptr)]
+    perm = nested_dissection(xy, upper_edges(A))
+    factor = MultifrontalCholesky(A, perm)
+    x = factor.solve(b)
+    for array, copy in zip((A.data, A.indices, A.indptr), before):
+        np.testing.assert_array_equal(array, copy)
+    again = MultifrontalCholesky(A.copy(), perm)
+    np.testing.assert_array_equal(again.factor().toarray(), factor.factor().toarray())
+    np.testing.assert_array_equal(again.solve(b), x)
+
+
 def test_multifrontal_rejects_singular_and_indefinite_matrices():
     """A graph Laplacian with no fixed node is singular (constant pressures are in
     its null space); one with a negative conductance, indefinite.  Both are refused by

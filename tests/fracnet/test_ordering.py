@@ -119,6 +119,26 @@ def test_degenerate_inputs_give_a_permutation(case):
     assert is_permutation(nested_dissection(xy, edges), n)
 
 
+@pytest.mark.parametrize("compiled", [False, True])
+def test_nodes_with_equal_keys_keep_their_order(compiled):
+    """The post-order keys are sorted stably (``fracnet.ordering.KEY_SORT``): nodes at
+    the same point with no cut edge between them have equal keys, and keep their
+    order.  600 nodes at 4 points of the unit square, numbered at random, no edges (no
+    separators: each node's key is its point's code): the permutation lists the points'
+    nodes point by point, each point's in increasing index order.  numpy's default
+    quicksort leaves ties in an order of its own on arrays this long (it fails here)."""
+    rng = np.random.default_rng(5)
+    points = np.array([[0.1, 0.1], [0.9, 0.1], [0.1, 0.9], [0.9, 0.9]])
+    at = rng.integers(0, 4, 600)
+    perm = nested_dissection(points[at], np.zeros((0, 2), dtype=np.int64), compiled=compiled)
+    assert is_permutation(perm, 600)
+    starts = np.flatnonzero(np.diff(at[perm])) + 1
+    assert len(starts) == 3  # four runs: one per point
+    for run in np.split(perm, starts):
+        assert len(set(at[run])) == 1
+        assert np.all(np.diff(run) > 0)
+
+
 def test_a_ladder_numbered_at_random_is_ordered_along_its_length():
     """A 400 x 3 ladder: a band ordering along it is the best there is (RCM finds it,
     fill 4792, as minimum degree); the random numbering fills 5x that.  The
