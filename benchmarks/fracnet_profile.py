@@ -30,6 +30,11 @@ numba's start).  On those networks the solve now meets numba first in its assemb
 the assembly keeps the load of its own kernel from the cache (0.01-0.02 s outside
 the profiler).
 
+The child runs ``fracnet.cli.main()`` with its arguments in ``sys.argv``, as the program
+does, so that the solve reuses freed memory as ``python -m fracnet solve`` does
+(``fracnet.memory.reuse_freed_memory``); until Dec 2026 it passed them as a list,
+which leaves ``malloc`` alone.
+
 Used with the files that ``benchmarks/fracnet_speed.py --keep DIR`` keeps, e.g.
 ``python benchmarks/fracnet_profile.py /tmp/fspeed_nets/constant_dense_1e6.npz``.
 """
@@ -122,8 +127,12 @@ profile = cProfile.Profile(time.process_time)
 import io, contextlib
 out = io.StringIO()
 profile.enable()
+# main() with its arguments in sys.argv, as the program runs it: the solve then keeps
+# freed memory for reuse (fracnet.memory.reuse_freed_memory) as `python -m fracnet solve`
+# does (cli.main(list) leaves malloc alone; the figures before Dec 2026 were taken so).
+sys.argv[1:] = ["solve", sys.argv[1], "--json", "--solver", sys.argv[2]]
 with contextlib.redirect_stdout(out):
-    cli.main(["solve", sys.argv[1], "--json", "--solver", sys.argv[2]])
+    cli.main()
 profile.disable()
 stats = pstats.Stats(profile).stats
 cum = {}
