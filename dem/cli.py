@@ -102,6 +102,9 @@ def build_parser():
                          "A band's faces are mismatched only on a trace finer than the band discs' mean radius (about "
                          "0.16 mm for granite; e.g. 1e-4): "
                          "otherwise mated, with a warning")
+    sh.add_argument("--closure-law", choices=("linear", "hyperbolic"), default="linear",
+                    help="a pressing pair's hydraulic aperture: linear max(a0 - c, 0) (default) or hyperbolic "
+                         "a0^2 / (a0 + c) (Bandis et al. 1983 with K_ni = k_n, V_m = a0); the permeability only")
     sh.add_argument("--slices", type=int, default=None,
                     help="shear N parallel slices of a rough surface of --jrc (each its own plane-strain test) and "
                          "solve the flow through their aperture map (dem.lab.slices); N times the cost")
@@ -134,6 +137,8 @@ def main(argv=None) -> int:
 
             given = [flag for flag, value in (("--band", args.band), ("--band-r-min", args.band_r_min),
                                               ("--profile-dx", args.profile_dx)) if value is not None]
+            if args.closure_law != "linear":
+                given.append("--closure-law")
             if given:
                 raise ValueError(f"{', '.join(given)}: options of one trace's specimen, not of --slices "
                                  "(a rough surface cut into slices)")
@@ -149,7 +154,8 @@ def main(argv=None) -> int:
             return shear_command(args.jrc, args.profile, args.normal_stress, args.displacement, args.discs,
                                  args.joint_friction, args.dilation, args.speed, args.fast, args.seed,
                                  args.records, args.preset, args.profile_scale, args.faces, band=args.band,
-                                 band_r_min=args.band_r_min, profile_dx=args.profile_dx)
+                                 band_r_min=args.band_r_min, profile_dx=args.profile_dx,
+                                 closure_law=args.closure_law)
         if args.command == "injection":
             from .lab.injection import FAST_DISCS, injection_summary, injection_test, save_injection
 

@@ -210,7 +210,7 @@ __all__ = ["RoughJointSpecimen", "ShearResult", "rough_joint_specimen", "direct_
            "subgrid_faces", "normal_load", "UpperGrip", "coupled_shear_test", "common_datum", "release_specimen",
            "fracture_closure", "face_pairs", "aperture_bins",
            "fragments", "fragment_passages", "pair_gaps", "bonded_bodies", "aperture_sections",
-           "PAPER3_CORE_WIDTH"]
+           "PAPER3_CORE_WIDTH", "CLOSURE_LAWS", "contact_aperture", "contact_gap"]
 
 #: Paper 3's Table 6: smooth-joint stiffness per area (Pa/m); friction and dilation are
 #: options (the paper's "3.0" friction is taken as a typo; 0.6 is a granite joint's).
@@ -238,6 +238,63 @@ ZERO_STRESS_APERTURE = 10e-6
 #: trace touches before any load) or "mismatched" (congruent above the disc size, each
 #: face with its own roughness below it: :class:`SubgridFaces`).
 FACES = ("mated", "mismatched")
+
+#: How a pressing pair's hydraulic aperture follows its closure (:func:`contact_aperture`):
+#: "linear" ``max(a_0 - c, 0)`` or "hyperbolic" ``a_0^2 / (a_0 + c)``.
+CLOSURE_LAWS = ("linear", "hyperbolic")
+
+
+def _check_closure_law(closure_law) -> str:
+    if closure_law not in CLOSURE_LAWS:
+        raise ValueError(f"closure_law must be one of {CLOSURE_LAWS}, got {closure_law!r}")
+    return closure_law
+
+
+def contact_aperture(gap, zero_stress_aperture: float = ZERO_STRESS_APERTURE, closure_law: str = "linear"):
+    """Aperture (m) of a cross-section between two solids of the two blocks whose gap is
+    ``gap`` (m, array; negative where they press on each other: ``c = -g`` the closure).
+
+    An open gap (``g >= 0``) leaves ``a_0 + g`` under both laws (``a_0`` the mated
+    faces' aperture at zero load, ``zero_stress_aperture``).  A pressing pair (``c > 0``):
+
+    * ``"linear"``: ``max(a_0 - c, 0)``, the joint closes by its full closure and is shut
+      from ``c = a_0`` on (about ``sigma = k_n a_0`` = 2.8 MPa for paper 3's joints);
+    * ``"hyperbolic"``: ``a_0^2 / (a_0 + c)``.  A rock joint closes hyperbolically under
+      normal stress, ``c_h = V_m sigma / (K_ni V_m + sigma)``, never more than ``V_m``
+      (Goodman, "Methods of geological engineering", 1976; Bandis, Lumsden & Barton,
+      "Fundamentals of rock joint deformation", Int. J. Rock Mech. Min. Sci. 20, 1983).
+      With the model's own two parameters, ``K_ni = k_n`` (the smooth joint's normal
+      stiffness, so that the hydraulic closure starts as the mechanical one) and
+      ``V_m = a_0``, and the pair's stress ``sigma = k_n c``, the aperture ``a_0 - c_h``
+      is ``a_0 sigma_0 / (sigma_0 + sigma) = a_0^2 / (a_0 + c)`` with ``sigma_0 = k_n
+      a_0``: the form of :class:`dem.fluid.PipeAperture`'s ``a0 F0 / (F + F0)``, with no
+      parameter of its own.  ``a_0 - c + O(c^2)`` at small closure, ``a_0 / 2`` at ``c =
+      a_0``, positive at any load, so the flow feels how hard each spot is pressed.
+
+    The hyperbolic aperture is never below the linear one (``a_0^2 / (a_0 + c) >= a_0 -
+    c``, the difference ``c^2 / (a_0 + c)``), and the two are equal where nothing presses.
+    """
+    _check_closure_law(closure_law)
+    a0 = float(zero_stress_aperture)
+    g = np.asarray(gap, dtype=float)
+    if closure_law == "linear":
+        return np.maximum(a0 + g, 0.0)
+    closure = np.maximum(-g, 0.0)
+    pressed = a0 * a0 / np.where(closure > 0, a0 + closure, 1.0)  # a0 = 0: every pressing pair shut
+    return np.where(g >= 0, a0 + g, pressed)
+
+
+def contact_gap(aperture, zero_stress_aperture: float = ZERO_STRESS_APERTURE, closure_law: str = "linear"):
+    """The gap (m) whose :func:`contact_aperture` is ``aperture`` (m, >= 0): the inverse
+    of the law, ``a - a_0`` (linear; and hyperbolic where ``a >= a_0``), ``a_0 - a_0^2 /
+    a`` (hyperbolic below ``a_0``; an aperture of 0 is taken as ``1e-6 a_0``, a
+    closure of a million ``a_0``: a finite gap, so that bins can be interpolated)."""
+    _check_closure_law(closure_law)
+    a0 = float(zero_stress_aperture)
+    a = np.asarray(aperture, dtype=float)
+    if closure_law == "linear" or a0 == 0.0:
+        return a - a0
+    return np.where(a >= a0, a - a0, a0 - a0 * a0 / np.maximum(a, 1e-6 * a0))
 
 
 @dataclass(eq=False)
@@ -779,6 +836,8 @@ class ShearResult:
     are snapshots of a curve that stick-slips; the residual is the mean of these
     samples, not of a few snapshots.  ``normal_closure`` (m): the fracture's own
     closure under the normal load, before shear (:func:`fracture_closure`).
+    ``closure_law``: the law of a pressing pair's aperture that the apertures and
+    permeabilities were taken with (:func:`contact_aperture`).
     """
 
     displacement: np.ndarray
@@ -802,6 +861,7 @@ class ShearResult:
     sampled_shear_stress: np.ndarray | None = field(default=None, repr=False)
     sampled_normal_stress: np.ndarray | None = field(default=None, repr=False)
     normal_closure: float = float("nan")
+    closure_law: str = "linear"
 
     @property
     def peak_index(self) -> int:
@@ -865,7 +925,7 @@ class ShearResult:
             n_cracks=int(self.n_tensile[-1] + self.n_shear[-1]), n_tensile=int(self.n_tensile[-1]),
             n_shear=int(self.n_shear[-1]), mass_balance=float(np.max(np.abs(self.balance))),
             steps=self.steps, seconds=self.seconds, faces=spec.faces if spec else None,
-            normal_closure=self.normal_closure, **specimen_facts(spec),
+            normal_closure=self.normal_closure, closure_law=self.closure_law, **specimen_facts(spec),
         )
 
 
@@ -1028,7 +1088,8 @@ def face_pairs(spec: RoughJointSpecimen):
     return gap[covered], mid[covered], low[covered], up[covered], (start, stop)
 
 
-def fragment_passages(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO_STRESS_APERTURE):
+def fragment_passages(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO_STRESS_APERTURE,
+                      closure_law: str = "linear"):
     """The two passages past each fragment (:func:`fragments`) where the faces overlap:
     ``(fragment, below, above)``, the fragments' indices and the apertures (m) between
     each and the nearest solid under it (a disc of the lower face, or another fragment
@@ -1038,12 +1099,14 @@ def fragment_passages(spec: RoughJointSpecimen, zero_stress_aperture: float = ZE
     A passage's aperture is its gap ``g`` (:func:`pair_gaps`) where it is open, and
     where the two touch: between solids of the two blocks (a fragment's label is the
     block it broke from) ``max(a_0 + g, 0)``, as between the faces (their mismatch below
-    the discs leaves ``a_0`` at a touching contact); between a fragment and its own
+    the discs leaves ``a_0`` at a touching contact; :func:`contact_aperture` under
+    ``closure_law``); between a fragment and its own
     block, or two fragments of one block, ``max(g, 0)``: a crack's two faces fit, and a
     fragment still nested against its block leaves no passage there (the gaps between
     a block's discs are its pores, not the fracture's aperture).  A fragment inside a
     block, far from the other face, has one wide passage: it narrows nothing."""
     a0 = zero_stress_aperture
+    _check_closure_law(closure_law)
     x = spec.sim.x
     loose = fragments(spec)
     frag = np.flatnonzero(loose)
@@ -1054,7 +1117,8 @@ def fragment_passages(spec: RoughJointSpecimen, zero_stress_aperture: float = ZE
 
     def passage(f, other):
         g = pair_gaps(spec, f, other)
-        return np.maximum(np.where(spec.upper[f] != spec.upper[other], a0 + g, g), 0.0)
+        return np.where(spec.upper[f] != spec.upper[other], contact_aperture(g, a0, closure_law),
+                        np.maximum(g, 0.0))
 
     passages = []
     for face in (~spec.upper & ~loose, spec.upper & ~loose):
@@ -1085,7 +1149,8 @@ def aperture_bins(spec: RoughJointSpecimen, mid, start: float, stop: float):
     return 0.5 * (edges[1:] + edges[:-1]), which
 
 
-def joint_apertures(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO_STRESS_APERTURE):
+def joint_apertures(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO_STRESS_APERTURE,
+                    closure_law: str = "linear"):
     """Mechanical aperture along the fracture, m: ``(x (m,), aperture (m,))`` at the
     centres of bins ``2 face_radius`` wide along x.
 
@@ -1097,7 +1162,8 @@ def joint_apertures(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO
       nearest discs of the upper block's body (:func:`face_pairs`); a pair's gap ``g``
       (:func:`pair_gaps`: negative where they press on each other, for a smooth joint
       about its closure ``U_n``) at the pair's mid-point gives the section ``max(a_0 +
-      g, 0)``;
+      g, 0)`` (``closure_law="linear"``) or ``a_0^2 / (a_0 - g)`` where it presses
+      (``"hyperbolic"``, :func:`contact_aperture`);
     * past a fragment (a disc broken off, :func:`fragments`): the aperture between the
       faces is partly solid there.  The fragment splits it into a passage below it and
       one above it (:func:`fragment_passages`), side by side, so by the cubic law their
@@ -1114,19 +1180,20 @@ def joint_apertures(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO
     aperture of the fracture (the flow along a sheared fracture runs between its
     overlapping faces, as in a sealed shear-flow cell).
     """
-    sections = aperture_sections(spec, zero_stress_aperture)
+    sections = aperture_sections(spec, zero_stress_aperture, closure_law)
     centres, which = aperture_bins(spec, sections.mid, sections.start, sections.stop)
     smallest = np.full(len(centres), np.inf)
-    np.minimum.at(smallest, which, sections.gap)
+    np.minimum.at(smallest, which, sections.gap)  # the law is monotonic: the narrowest gap
     full = np.isfinite(smallest)
     g = np.interp(centres, centres[full], smallest[full])
-    return centres, np.maximum(zero_stress_aperture + g, 0.0)
+    return centres, contact_aperture(g, zero_stress_aperture, closure_law)
 
 
 @dataclass(frozen=True)
 class ApertureSections:
     """The cross-sections :func:`joint_apertures` bins (one row each): ``gap`` (m,) m,
-    the gap ``g`` whose ``max(a_0 + g, 0)`` is the section's aperture; ``mid`` (m,) m,
+    the gap ``g`` whose :func:`contact_aperture` (``max(a_0 + g, 0)`` under the linear
+    law) is the section's aperture; ``mid`` (m,) m,
     its x; ``lower``, ``upper`` (m,) the discs of a section between the faces and
     ``fragment`` (m,) the fragment of a section past a fragment (-1 where not that
     kind); ``start``, ``stop`` m, the stretch where the faces overlap."""
@@ -1140,28 +1207,30 @@ class ApertureSections:
     stop: float
 
 
-def aperture_sections(spec: RoughJointSpecimen,
-                      zero_stress_aperture: float = ZERO_STRESS_APERTURE) -> ApertureSections:
+def aperture_sections(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO_STRESS_APERTURE,
+                      closure_law: str = "linear") -> ApertureSections:
     """Every cross-section of the aperture that :func:`joint_apertures` bins: between
     the faces (:func:`face_pairs`) and past each fragment (:func:`fragment_passages`, the
     two passages side by side, ``(a_below^3 + a_above^3)^(1/3)``, given as the gap
-    ``g`` with ``a_0 + g`` that aperture)."""
+    ``g`` whose :func:`contact_aperture` under ``closure_law`` is that aperture,
+    :func:`contact_gap`)."""
     a0 = zero_stress_aperture
     gap, mid, lower, upper, (start, stop) = face_pairs(spec)
-    frag, below, above = fragment_passages(spec, a0)
-    passage = np.cbrt(below**3 + above**3)
+    frag, below, above = fragment_passages(spec, a0, closure_law)
+    passage = contact_gap(np.cbrt(below**3 + above**3), a0, closure_law)
     none_f, none_p = np.full(len(frag), -1), np.full(len(gap), -1)
-    return ApertureSections(np.concatenate([gap, passage - a0]), np.concatenate([mid, spec.sim.x[frag, 0]]),
+    return ApertureSections(np.concatenate([gap, passage]), np.concatenate([mid, spec.sim.x[frag, 0]]),
                             np.concatenate([lower, none_f]), np.concatenate([upper, none_f]),
                             np.concatenate([none_p, frag]), float(start), float(stop))
 
 
-def fracture_permeability(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO_STRESS_APERTURE):
+def fracture_permeability(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO_STRESS_APERTURE,
+                          closure_law: str = "linear"):
     """:class:`fracnet.trace.TracePermeability` of the fracture's aperture now
-    (:func:`joint_apertures`, the pipes following the trace)."""
+    (:func:`joint_apertures` under ``closure_law``, the pipes following the trace)."""
     from fracnet.trace import trace_permeability
 
-    xc, aperture = joint_apertures(spec, zero_stress_aperture)
+    xc, aperture = joint_apertures(spec, zero_stress_aperture, closure_law)
     return trace_permeability(xc, aperture, y=spec.trace_y(xc), width=spec.sim.thickness)
 
 
@@ -1419,7 +1488,8 @@ def normal_load(spec, normal_stress: float, servo_interval: int = 50, max_update
 
 def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displacement: float, speed: float = 0.2,
                       records: int = 40, servo_interval: int = 50,
-                      zero_stress_aperture: float = ZERO_STRESS_APERTURE, on_record=None) -> ShearResult:
+                      zero_stress_aperture: float = ZERO_STRESS_APERTURE, on_record=None,
+                      closure_law: str = "linear") -> ShearResult:
     """Shear ``spec`` at constant speed under a constant normal stress (see the module).
 
     Parameters
@@ -1444,17 +1514,21 @@ def direct_shear_test(spec: RoughJointSpecimen, normal_stress: float, displaceme
         ``on_record(spec, u)``, called at every record once its figures are taken (``u``
         the shear displacement, m): a caller's own measurements of the state (e.g.
         :mod:`dem.lab.slices` keeps the apertures along the trace).
+    closure_law : str
+        How a pressing pair's aperture follows its closure (:data:`CLOSURE_LAWS`,
+        :func:`contact_aperture`): ``"linear"`` (the default) or ``"hyperbolic"``.  It
+        changes the recorded apertures and permeabilities only, not the mechanics.
     """
     hook = None if on_record is None else (lambda j, spec_, u: on_record(spec_, u))
     (result,) = coupled_shear_test([spec], normal_stress, displacement, speed=speed, records=records,
                                    servo_interval=servo_interval, zero_stress_aperture=zero_stress_aperture,
-                                   on_record=hook)
+                                   on_record=hook, closure_law=closure_law)
     return result
 
 
 def coupled_shear_test(specs, normal_stress: float, displacement: float, speed: float = 0.2, records: int = 40,
                        servo_interval: int = 50, zero_stress_aperture: float = ZERO_STRESS_APERTURE,
-                       on_record=None) -> list[ShearResult]:
+                       on_record=None, closure_law: str = "linear") -> list[ShearResult]:
     """Shear the specimens ``specs`` under one rigid upper block (:class:`UpperGrip`):
     normal load and shear as :func:`direct_shear_test`, but one servo on their total
     normal force (the target ``sigma_n sum_j L_j t``) sets one vertical speed for all
@@ -1468,6 +1542,7 @@ def coupled_shear_test(specs, normal_stress: float, displacement: float, speed: 
     _check_loading(normal_stress, displacement, speed, records)
     if not (zero_stress_aperture >= 0 and np.isfinite(zero_stress_aperture)):
         raise ValueError(f"zero_stress_aperture must be >= 0 (m), got {zero_stress_aperture!r}")
+    _check_closure_law(closure_law)
     grip = UpperGrip(specs)
     specs = grip.specs
     start = _time.process_time()
@@ -1489,7 +1564,7 @@ def coupled_shear_test(specs, normal_stress: float, displacement: float, speed: 
             force = fracture_forces(spec)
             cracks = sim.cracks()["type"]
             eff, rel = contact_areas(spec)
-            flow = fracture_permeability(spec, zero_stress_aperture)
+            flow = fracture_permeability(spec, zero_stress_aperture, closure_law)
             for key, value in zip(keys, (u, -force[0] / area, force[1] / area, sim.x[spec.upper_grip, 1].mean()
                                          - y0[j], np.sum(cracks == 0), np.sum(cracks == 1), eff, rel,
                                          flow.hydraulic_aperture, flow.permeability, flow.flow.balance,
@@ -1529,19 +1604,21 @@ def coupled_shear_test(specs, normal_stress: float, displacement: float, speed: 
             arrays["rel"], arrays["ah"], arrays["k"], arrays["bal"], float(normal_stress), float(speed),
             seconds=seconds, steps=spec.sim.steps - steps0[j], specimen=spec, joint_closure=arrays["cl"],
             sampled_displacement=np.array(fine[j]["u"]), sampled_shear_stress=np.array(fine[j]["tau"]),
-            sampled_normal_stress=np.array(fine[j]["sigma"]), normal_closure=closure[j]))
+            sampled_normal_stress=np.array(fine[j]["sigma"]), normal_closure=closure[j], closure_law=closure_law))
     return results
 
 
 def shear_command(jrc=None, profile=None, normal_stress=None, displacement=None, discs=None, joint_friction=0.6,
                   dilation=0.0, speed=0.2, fast=False, seed=0, records=40, preset="granite",
-                  profile_scale=1.0, faces="mismatched", band=None, band_r_min=None, profile_dx=None) -> dict:
+                  profile_scale=1.0, faces="mismatched", band=None, band_r_min=None, profile_dx=None,
+                  closure_law="linear") -> dict:
     """What ``python -m dem shear`` runs: a specimen (:func:`rough_joint_specimen`) and
     its direct shear test; returns :meth:`ShearResult.summary` with ``seconds`` the CPU
     time of both.  ``profile`` is a two-column file (:func:`dem.profiles.read_profile`,
     units of ``profile_scale`` m); without it a synthetic trace of ``jrc`` (default 10),
     sampled at ``profile_dx`` (m, default 0.5 mm).  ``band``, ``band_r_min`` (m): fine
-    discs along the fracture (:func:`rough_joint_specimen`)."""
+    discs along the fracture (:func:`rough_joint_specimen`); ``closure_law``: the
+    apertures' law (:func:`contact_aperture`)."""
     from ..materials import preset as material_preset
     from ..profiles import read_profile
 
@@ -1555,12 +1632,14 @@ def shear_command(jrc=None, profile=None, normal_stress=None, displacement=None,
     if profile_dx is not None and profile is not None:
         raise ValueError("--profile-dx samples the synthetic trace of --jrc: a measured --profile has its own")
     _check_loading(normal_stress, displacement, speed, records)  # before the specimen is built
+    _check_closure_law(closure_law)
     trace = read_profile(profile, profile_scale) if profile is not None else None
     joint = dict(friction=joint_friction, dilation_angle=dilation)
     spec = rough_joint_specimen(material_preset(preset), jrc=10.0 if jrc is None else jrc, profile=trace, n=discs,
                                 fast=fast, seed=seed, joint=joint, faces=faces, band=band, band_r_min=band_r_min,
                                 profile_dx=profile_dx)
-    result = direct_shear_test(spec, normal_stress, displacement, speed=speed, records=records)
+    result = direct_shear_test(spec, normal_stress, displacement, speed=speed, records=records,
+                               closure_law=closure_law)
     summary = result.summary()
     summary["seconds"] = _time.process_time() - start
     return summary
@@ -1584,11 +1663,12 @@ def shear_run(normal_stress: float, displacement: float, jrc: float = PAPER3_JRC
               fast: bool = False, seed: int = 0, speed: float = 0.2, records: int = 40, joint_friction: float = 0.6,
               dilation: float = 0.0, hurst: float = 0.8, preset: str = "granite", faces: str = "mismatched",
               band: float | None = None, band_r_min: float | None = None, profile_dx: float | None = None,
-              procedure: int = PROCEDURE_VERSION) -> dict:
+              closure_law: str = "linear", procedure: int = PROCEDURE_VERSION) -> dict:
     """One direct shear test from JSON-like parameters (the run function of
     :func:`shear_sweep`): the specimen (:func:`rough_joint_specimen`, trace and packing
     from ``seed``; ``band``, ``band_r_min`` in m: fine discs along the fracture;
-    ``profile_dx``, m: the trace's sampling), the test (:func:`direct_shear_test`), and
+    ``profile_dx``, m: the trace's sampling), the test (:func:`direct_shear_test`, its
+    apertures under ``closure_law``, :func:`contact_aperture`), and
     the result as a dict: :meth:`ShearResult.summary` (with the specimen's ``discs``,
     ``faces``, ``band``, ``fine_discs``, ``face_r_min``, ``face_radius``,
     ``trace_spacing``) and, under ``history``, the records against the displacement
@@ -1605,10 +1685,12 @@ def shear_run(normal_stress: float, displacement: float, jrc: float = PAPER3_JRC
         raise ValueError(f"procedure version {procedure} asked for, this code runs {PROCEDURE_VERSION}")
     start = _time.process_time()
     _check_loading(normal_stress, displacement, speed, records)  # before the specimen is built
+    _check_closure_law(closure_law)
     spec = rough_joint_specimen(material_preset(preset), jrc=jrc, n=n, fast=fast, seed=seed, hurst=hurst,
                                 joint=dict(friction=joint_friction, dilation_angle=dilation), faces=faces,
                                 band=band, band_r_min=band_r_min, profile_dx=profile_dx)
-    result = direct_shear_test(spec, normal_stress, displacement, speed=speed, records=records)
+    result = direct_shear_test(spec, normal_stress, displacement, speed=speed, records=records,
+                               closure_law=closure_law)
     out = result.summary()
     out["history"] = {name: getattr(result, name).tolist() for name in HISTORIES}
     out["seconds"] = _time.process_time() - start
@@ -1622,7 +1704,10 @@ def _recorded_before_the_band(params: dict, result: dict | None) -> dict | None:
     (``band`` None, ``fine_discs`` 0, ``face_r_min`` the coarse discs' ``r_min``,
     :func:`coarse_material`) and a synthetic trace at Z2's 0.5 mm fitted to the box
     (``trace_spacing``).  ``face_radius``, the mean radius of the packed discs, stays
-    out.  Any other result is handed back as it is."""
+    out.  A result without ``closure_law`` (recorded before that option) gets the
+    linear law's; any other result is handed back as it is."""
+    if result is not None and "closure_law" not in result:
+        result = dict(result, closure_law="linear")  # recorded before the option: the linear law
     if result is None or "band" in result:
         return result
     from ..materials import preset as material_preset
@@ -1651,7 +1736,9 @@ def shear_sweep(jobs, record=None, workers: int | None = None, scheduler: str | 
     joins every run's parameters, and so do ``band``, ``band_r_min`` and ``profile_dx``
     where a job gives them (a banded run and an unbanded one are two runs of the
     record); given as None they are left out, so a job without a band resumes the runs
-    recorded before these options.  Those old results lack the specimen's figures
+    recorded before these options (and so is ``closure_law`` given as ``"linear"``,
+    the law of the runs before it; a resumed result without it gets ``closure_law``
+    ``"linear"``).  Those old results lack the specimen's figures
     (:func:`specimen_facts`): the sweep fills in what the parameters tell (``band``
     None, ``fine_discs`` 0, ``face_r_min`` the coarse discs' ``r_min``,
     ``trace_spacing`` Z2's 0.5 mm fitted to the trace), not ``face_radius`` (the mean
@@ -1668,10 +1755,11 @@ def shear_sweep(jobs, record=None, workers: int | None = None, scheduler: str | 
             raise ValueError(f"jobs[{k}] must be a dict of shear_run's arguments, got {type(job).__name__}")
         if "normal_stress" not in job or "displacement" not in job:
             raise ValueError(f"jobs[{k}] must give normal_stress (Pa) and displacement (m), got keys {sorted(job)}")
-    # The options added after records were made: None (their default) is left out of
-    # the parameters, so the run's key is the one recorded before them.
-    later = ("band", "band_r_min", "profile_dx")
-    params = [dict({k: v for k, v in job.items() if not (k in later and v is None)}, procedure=PROCEDURE_VERSION)
+    # The options added after records were made: their defaults (None; "linear" for
+    # the closure law) are left out of the parameters, so the run's key is the one
+    # recorded before them.
+    later = {"band": None, "band_r_min": None, "profile_dx": None, "closure_law": "linear"}
+    params = [dict({k: v for k, v in job.items() if not (k in later and v == later[k])}, procedure=PROCEDURE_VERSION)
               for job in jobs]
     done = sweep(shear_run, params, record=record, workers=workers, scheduler=scheduler, progress=progress,
                  warm=warm_kernels).raise_failures()

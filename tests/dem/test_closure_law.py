@@ -1,0 +1,86 @@
+"""The closure law of a pressing pair's hydraulic aperture (dem.lab.rough_shear.contact_aperture):
+linear ``max(a_0 - c, 0)`` against hyperbolic ``a_0^2 / (a_0 + c)`` (Bandis et al. 1983 with
+``K_ni = k_n``, ``V_m = a_0``), on the law itself and on a small specimen's records."""
+
+import numpy as np
+import pytest
+
+from dem.lab.rough_shear import (ZERO_STRESS_APERTURE, contact_aperture, contact_gap, direct_shear_test,
+                                 fracture_permeability, joint_apertures, rough_joint_specimen, shear_run)
+
+A0 = ZERO_STRESS_APERTURE
+
+
+def test_small_closure_is_the_linear_law_to_first_order():
+    # a(c) = a0 - c + c^2 / (a0 + c): the difference from a0 - c is second order, so
+    # at c = eps a0 it is eps^2 / (1 + eps) of a0 (a first-order error would be eps).
+    for eps in (1e-2, 1e-3, 1e-4):
+        c = eps * A0
+        hyperbolic = contact_aperture(-c, A0, "hyperbolic")
+        assert contact_aperture(-c, A0, "linear") == pytest.approx(A0 - c, rel=1e-14)
+        assert hyperbolic - (A0 - c) == pytest.approx(eps**2 / (1 + eps) * A0, rel=1e-6)
+        assert hyperbolic - (A0 - c) < 1.01 * eps**2 * A0
+
+
+def test_half_the_aperture_at_a_closure_of_a0_and_never_shut():
+    assert contact_aperture(-A0, A0, "hyperbolic") == pytest.approx(A0 / 2, rel=1e-14)
+    assert contact_aperture(-A0, A0, "linear") == 0.0
+    closure = A0 * np.logspace(-3, 6, 200)
+    a = contact_aperture(-closure, A0, "hyperbolic")
+    assert np.all(a > 0)
+    # Monotonic: the harder a spot is pressed, the narrower it is; and never below the
+    # linear law's, by c^2 / (a0 + c).
+    assert np.all(np.diff(a) < 0)
+    np.testing.assert_allclose(a - contact_aperture(-closure, A0, "linear"),
+                               np.where(closure < A0, closure**2 / (A0 + closure), a), rtol=1e-9)
+
+
+def test_open_gaps_are_the_same_under_both_laws():
+    gap = np.array([0.0, 1e-7, 3e-6, 2e-4])
+    np.testing.assert_array_equal(contact_aperture(gap, A0, "hyperbolic"), A0 + gap)
+    np.testing.assert_array_equal(contact_aperture(gap, A0, "linear"), A0 + gap)
+    # With a0 = 0 a pressing pair is shut under both.
+    assert contact_aperture(-1e-6, 0.0, "hyperbolic") == 0.0 == contact_aperture(-1e-6, 0.0, "linear")
+
+
+def test_contact_gap_inverts_the_law():
+    aperture = np.array([1e-9, 1e-7, 3e-6, A0, 2 * A0, 1e-4])
+    for law in ("linear", "hyperbolic"):
+        np.testing.assert_allclose(contact_aperture(contact_gap(aperture, A0, law), A0, law), aperture, rtol=1e-9)
+
+
+def test_a_bad_law_is_one_clear_error():
+    with pytest.raises(ValueError, match="closure_law must be one of"):
+        contact_aperture(-1e-6, A0, "hyperbolical")
+    with pytest.raises(ValueError, match="closure_law must be one of"):
+        shear_run(2e6, 1e-3, closure_law="Bandis")  # before the specimen is built
+
+
+def test_hyperbolic_permeability_is_never_below_the_linear_one():
+    # At 5 MPa the linear law shuts the joints pressed by more than a0 = 10 um (k_n
+    # 280 GPa/m: sigma_n / k_n = 18 um); the hyperbolic law leaves each a0^2/(a0+c).
+    # Pointwise a_hyp >= max(a0 - c, 0), so the chain's k can only be higher, at every
+    # record; it is strictly higher where something presses.
+    spec = rough_joint_specimen(jrc=12.0, n=400, seed=1)
+    seen = []
+
+    def observe(spec_, u):
+        seen.append({law: (joint_apertures(spec_, A0, law)[1], fracture_permeability(spec_, A0, law).permeability)
+                     for law in ("linear", "hyperbolic")})
+
+    result = direct_shear_test(spec, 5e6, 0.2e-3, records=3, closure_law="hyperbolic", on_record=observe)
+    assert result.closure_law == "hyperbolic" and result.summary()["closure_law"] == "hyperbolic"
+    assert len(seen) == 3
+    for record, k in zip(seen, result.permeability):
+        (a_lin, k_lin), (a_hyp, k_hyp) = record["linear"], record["hyperbolic"]
+        assert np.all(a_hyp >= a_lin)
+        assert k_hyp > k_lin
+        assert k == pytest.approx(k_hyp, rel=1e-12)  # the records were taken with the law asked for
+    assert np.any(seen[0]["linear"][0] == 0.0)  # the linear law shut some bins
+    assert np.all(seen[0]["hyperbolic"][0] > 0)
+
+    # Where nothing presses (the upper block lifted off by 1 mm) the two laws agree.
+    spec.sim.x[spec.upper] += [0.0, 1e-3]
+    np.testing.assert_array_equal(joint_apertures(spec, A0, "linear")[1], joint_apertures(spec, A0, "hyperbolic")[1])
+    assert (fracture_permeability(spec, A0, "linear").permeability
+            == fracture_permeability(spec, A0, "hyperbolic").permeability)
