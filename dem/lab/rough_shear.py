@@ -273,6 +273,18 @@ def contact_aperture(gap, zero_stress_aperture: float = ZERO_STRESS_APERTURE, cl
 
     The hyperbolic aperture is never below the linear one (``a_0^2 / (a_0 + c) >= a_0 -
     c``, the difference ``c^2 / (a_0 + c)``), and the two are equal where nothing presses.
+
+    What ``c`` is here: minus the gap of :func:`pair_gaps`, the discs' overlap on their
+    line of centres plus the faces' sub-grid gap at the present shear offset (the gap
+    the linear law has always used), not the smooth joint's own spring closure ``U_n``
+    (``F_n = k_n A U_n``, on the joint's normal, its sub-grid gap fixed when the joint
+    was made).  They agree only roughly under the normal load and not at all once the
+    discs slide past each other along the joint plane: on 930 discs, JRC 14.62, seed 0
+    (``benchmarks/shear_closure_law.py``), ``|c - U_n|`` over the pressing joints has a
+    median of 7 / 14 um (90th percentile 29 / 65 um) after the normal load at 1.9 / 20
+    MPa, against a median ``U_n`` of 11 / 56 um, and medians of 70-550 um during shear.
+    The benchmark evaluates the hyperbolic law on ``U_n`` too: the stages it gives are
+    the same.
     """
     _check_closure_law(closure_law)
     a0 = float(zero_stress_aperture)
@@ -1160,8 +1172,9 @@ def joint_apertures(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO
 
     * between the faces: every disc of the lower block's body is paired with its three
       nearest discs of the upper block's body (:func:`face_pairs`); a pair's gap ``g``
-      (:func:`pair_gaps`: negative where they press on each other, for a smooth joint
-      about its closure ``U_n``) at the pair's mid-point gives the section ``max(a_0 +
+      (:func:`pair_gaps`: negative where they press on each other; under the normal
+      load about a smooth joint's closure ``U_n``, during shear not, see
+      :func:`contact_aperture`) at the pair's mid-point gives the section ``max(a_0 +
       g, 0)`` (``closure_law="linear"``) or ``a_0^2 / (a_0 - g)`` where it presses
       (``"hyperbolic"``, :func:`contact_aperture`);
     * past a fragment (a disc broken off, :func:`fragments`): the aperture between the

@@ -2,6 +2,8 @@
 linear ``max(a_0 - c, 0)`` against hyperbolic ``a_0^2 / (a_0 + c)`` (Bandis et al. 1983 with
 ``K_ni = k_n``, ``V_m = a_0``), on the law itself and on a small specimen's records."""
 
+import json
+
 import numpy as np
 import pytest
 
@@ -84,3 +86,26 @@ def test_hyperbolic_permeability_is_never_below_the_linear_one():
     np.testing.assert_array_equal(joint_apertures(spec, A0, "linear")[1], joint_apertures(spec, A0, "hyperbolic")[1])
     assert (fracture_permeability(spec, A0, "linear").permeability
             == fracture_permeability(spec, A0, "hyperbolic").permeability)
+
+
+def test_command_line_closure_law(capsys):
+    from dem.cli import main
+
+    base = ["shear", "--jrc", "10", "--discs", "150", "--normal-stress", "5e6", "--displacement", "1e-4"]
+    # The slices (dem.lab.slices) keep the linear law: asking for another is an error,
+    # not silently ignored; an unknown name is argparse's error.
+    assert main(base + ["--slices", "2", "--closure-law", "hyperbolic"]) == 2
+    err = capsys.readouterr().err
+    assert "--closure-law" in err and "--slices" in err
+    with pytest.raises(SystemExit):
+        main(base + ["--closure-law", "bandis"])
+    assert "invalid choice: 'bandis'" in capsys.readouterr().err
+    # The law asked for reaches the records: the JSON says which, and at 5 MPa (linear
+    # joints shut from 2.8 MPa) the hyperbolic permeability is the higher.
+    k = {}
+    for law in ("linear", "hyperbolic"):
+        assert main(base + ["--closure-law", law, "--json"]) == 0
+        out = json.loads(capsys.readouterr().out)
+        assert out["closure_law"] == law
+        k[law] = out["permeability_initial"]
+    assert k["hyperbolic"] > k["linear"]
