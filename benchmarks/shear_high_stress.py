@@ -178,8 +178,8 @@ def run(normal_stress, n, displacement, records, seed=0, joint_friction=0.6, obs
     original = rs.fracture_permeability
     grip = {}
 
-    def recorded(spec_, a0=ZERO_STRESS_APERTURE):
-        flow = original(spec_, a0)
+    def recorded(spec_, a0=ZERO_STRESS_APERTURE, closure_law="linear"):
+        flow = original(spec_, a0, closure_law)
         if not snaps:  # the first record comes right after the normal load, before shear
             grip["origin"] = spec_.sim.x[spec_.upper_grip].mean(axis=0)
         snap = observe(spec_, a0)
