@@ -34,6 +34,33 @@ joint's own spring closure ``U_n`` (``F_n = k_n A U_n``), as the median and the 
 percentile of ``|-g - U_n|`` over the joints that press, beside their median ``U_n``.
 
 ``--save PREFIX`` writes every record's figures as JSON lines (``PREFIX-<stress>MPa-seed<s>.jsonl``).
+
+Measured (Dec 2026; one thread, load 6-9 on two shared cores; 166-189 CPU s a run:
+specimen, loading, 4 mm and the three evaluations at 41 records), 930 discs on seed 0,
+943 on seed 1, JRC 14.62, 4 mm: ``k / k0`` largest after 0.1 mm (at mm), at the end,
+smallest; linear -> hyperbolic (-> hyperbolic on ``U_n``), and the stage of each::
+
+    MPa seed  largest                      end                 smallest            k0 m^2 lin -> hyp
+    1.9  0    51.6@4.0 -> 6.91@4.0 (8.74)  51.6 -> 6.91 (8.74)  0.65 -> 0.10 (0.14)  4.16e-13 -> 3.63e-12
+    1.9  1    0.44@2.6 -> 0.08@2.6 (0.19)  0.27 -> 0.06 (0.10)  0.09 -> 0.02 (0.06)  2.09e-12 -> 1.23e-11
+    5    0    34.4@4.0 -> 7.83@4.0 (1.73)  34.4 -> 7.83 (0.96)  0.62 -> 0.18 (0.27)  2.76e-13 -> 1.35e-12
+    5    1    1.53@4.0 -> 0.21@4.0 (0.45)  1.53 -> 0.21 (0.45)  0.48 -> 0.07 (0.16)  3.75e-13 -> 2.74e-12
+    10   0    3.93@3.8 -> 0.89@2.4 (1.28)  2.98 -> 0.67 (0.97)  1.00 -> 0.31 (0.43)  1.44e-13 -> 6.41e-13
+    10   1    1.99@3.9 -> 0.38@3.9 (0.69)  1.99 -> 0.38 (0.69)  0.96 -> 0.21 (0.39)  1.60e-13 -> 8.32e-13
+    20   0    3.25@2.7 -> 1.48@2.7 (2.04)  2.42 -> 1.17 (1.61)  1.00 -> 0.68 (0.83)  1.14e-13 -> 2.55e-13
+    20   1    1.86@4.0 -> 0.69@4.0 (1.03)  1.86 -> 0.69 (1.03)  1.00 -> 0.53 (0.70)  1.06e-13 -> 2.87e-13
+
+Stages: "rises >= 5x then falls below k0" in no run under any law.  "Only falls":
+linear 1 run of 8 (1.9 MPa seed 1), hyperbolic 5 of 8 (1.9 / 5 MPa seed 1, 10 MPa both
+seeds, 20 MPa seed 1), hyperbolic on ``U_n`` 4 of 8 (the seed-1 runs).  The core's k0
+(``a_h^3 / (12 D)``, D = 38 mm; paper 3: 1e-12 .. 1e-16 m^2), linear -> hyperbolic:
+2.4e-17 -> 6.3e-16, 1.3e-17 -> 1.4e-16, 5.0e-18 -> 4.7e-17, 3.5e-18 -> 1.2e-17 m^2 at
+1.9 / 5 / 10 / 20 MPa on seed 0; 2.7e-16 -> 3.9e-15, 2.1e-17 -> 4.1e-16, 5.8e-18 ->
+6.9e-17, 3.2e-18 -> 1.4e-17 on seed 1.  Bins closed after the normal load, linear /
+hyperbolic: 20 / 0, 32 / 0, 63 / 0, 78 / 7 % (seed 0), 7 / 0, 32 / 0, 54 / 2, 80 / 12 %
+(seed 1).  ``|c - U_n|`` median 7-16 um after the load (median ``U_n`` 11-56 um), 26-700 um at
+the records of the shear (170-330 um over a run): the pairs' geometric closure is not
+the joints' closure once they slide.
 """
 
 from __future__ import annotations

@@ -181,6 +181,27 @@ What is recorded (against the shear displacement ``u`` of the upper grip)
   further).  Cost: 1325 / 1512 CPU s the 4 mm at 1.9 / 20 MPa (normal load included; the
   packing, 140 s, kept), against 126-142 s on 930 discs (one thread, load 4-8).
 
+  The law of a pressing pair's aperture (``closure_law``, :func:`contact_aperture`;
+  ``benchmarks/shear_closure_law.py`` evaluates both on the same states, its docstring
+  has the table).  Under the linear ``max(a_0 - c, 0)`` (the default) a joint is shut
+  once it closes by ``a_0``, at ``k_n a_0`` = 2.8 MPa: after the normal load 7-32 % of
+  the bins sit at the residual aperture at 1.9-5 MPa and 54-80 % at 10-20 MPa, and at
+  high stress ``k`` has nothing to fall to.  The hyperbolic ``a_0^2 / (a_0 + c)``
+  (Bandis, Lumsden & Barton 1983's closure with ``K_ni = k_n``, ``V_m = a_0``: no new
+  parameter) shuts 0-12 % of them, and the chain feels how hard each spot is pressed.
+  On 930 / 943 discs (seeds 0 / 1), JRC 14.62, 4 mm: at 10-20 MPa ``k`` now falls
+  (largest ``k / k_0`` after 0.1 mm 0.38-0.89 in three runs of four, against 1.86-3.93
+  linear; 20 MPa seed 0 falls to 0.68 within 0.2 mm and comes back to 1.48 at 2.7 mm):
+  paper 3's high-stress stage.  It does not bring the low-stress stage, a rise by an
+  order of magnitude then a fall: at 1.9-5 MPa ``k`` falls 5-50 fold within 0.5 mm, as
+  the load goes onto fewer asperities (relative contact 30-53 % -> 14-30 % at 0.5 mm)
+  and their closure grows (median ``U_n`` 11-31 um after the load, 60-200 um over the
+  shear: local stresses ``k_n U_n`` of 17-56 MPa, where the hyperbola leaves 1.4-0.5 um), and
+  rises only late, when a throttling bin opens (seed 0: to 6.9 / 7.8 ``k_0`` at 4 mm),
+  or not at all (seed 1: 0.08 / 0.21 at most).  Its ``k_0`` is 2.2-8.7 times the linear
+  one's (core ``a_h^3 / (12 D)`` 3.9e-15 .. 1.2e-17 m^2 at 1.9 .. 20 MPa, against
+  2.7e-16 .. 3.2e-18).  The default stays linear (both stages were the condition).
+
   The permeability ``a_h^2 / 12`` is the fracture's own.  A laboratory test on a split
   core reports Darcy's law over the core's section, ``a_h^3 / (12 D)``
   (:meth:`ShearResult.core_permeability`, D the specimen's height, 38 mm), D / a_h (about
@@ -282,9 +303,11 @@ def contact_aperture(gap, zero_stress_aperture: float = ZERO_STRESS_APERTURE, cl
     discs slide past each other along the joint plane: on 930 discs, JRC 14.62, seed 0
     (``benchmarks/shear_closure_law.py``), ``|c - U_n|`` over the pressing joints has a
     median of 7 / 14 um (90th percentile 29 / 65 um) after the normal load at 1.9 / 20
-    MPa, against a median ``U_n`` of 11 / 56 um, and medians of 70-550 um during shear.
-    The benchmark evaluates the hyperbolic law on ``U_n`` too: the stages it gives are
-    the same.
+    MPa, against a median ``U_n`` of 11 / 56 um, and of 26-700 um at the records of the
+    shear (170-330 um over a run).  The benchmark evaluates the hyperbolic law on
+    ``U_n`` too: the same stage in seven runs of eight (10 MPa, seed 0: largest ``k /
+    k_0`` 1.28 after 0.1 mm instead of 0.89); ``k`` falls less (smallest 0.06-0.83 ``k_0``
+    against 0.02-0.68).
     """
     _check_closure_law(closure_law)
     a0 = float(zero_stress_aperture)
