@@ -68,7 +68,13 @@ def _matmul(A: sp.csr_matrix, B: sp.csr_matrix) -> sp.csr_matrix:
                B.indptr.astype(itype, copy=False), B.indices.astype(itype, copy=False), B.data,
                indptr, indices, data)
     nnz = int(indptr[-1])
-    return sp.csr_matrix((data[:nnz], indices[:nnz], indptr), shape=(m, n))
+    # Shrunk in place (realloc: the tail goes back to the allocator, nothing is
+    # copied), not sliced: scipy copies a view of less than half its base array out of
+    # it at the next sum_duplicates (0.2 CPU s over the Voronoi 1e6-block hierarchy,
+    # under cProfile), and a slice keeps the whole bound allocated until then.
+    indices.resize(nnz, refcheck=False)
+    data.resize(nnz, refcheck=False)
+    return sp.csr_matrix((data, indices, indptr), shape=(m, n))
 
 
 def smoothed_prolongator(A, aggregate, n_aggregates, B, weight):

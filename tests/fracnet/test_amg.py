@@ -107,6 +107,14 @@ def test_product_without_counting_pass_equals_scipys():
         B.data = np.round(B.data * 4) - 2.0  # integers of both signs: exact cancellations
         ref, new = A @ B, _matmul(A, B)
         assert new.shape == ref.shape and new.format == "csr"
+        # Arrays of their own, shrunk to the entries (not views of the upper-bound
+        # allocation, which scipy would copy out at the next sum_duplicates).
+        for array in (new.indices, new.data):
+            assert array.base is None or array.base.size == array.size == new.indptr[-1]
+        # Arrays of their own, shrunk to the entries (not views of the upper-bound
+        # allocation, which scipy would copy out at the next sum_duplicates).
+        for array in (new.indices, new.data):
+            assert array.base is None or array.base.size == array.size == new.indptr[-1]
         np.testing.assert_array_equal(new.indptr, ref.indptr)
         np.testing.assert_array_equal(new.indices, ref.indices)
         np.testing.assert_array_equal(new.data, ref.data)
