@@ -77,7 +77,21 @@ def _matmul(A: sp.csr_matrix, B: sp.csr_matrix) -> sp.csr_matrix:
     return sp.csr_matrix((data, indices, indptr), shape=(m, n))
 
 
-def smoothed_prolongator(A, aggregate, n_aggregates, B, weight):
+def diagonal_positions(M: sp.csr_matrix):
+    """Where each row's diagonal entry sits in ``M.data`` (and ``M.indices``), or
+    ``None`` unless ``M`` is canonical CSR (sorted rows, no duplicates: at most one
+    diagonal entry per row) with a diagonal entry in every row.  Found once per level
+    of :func:`laplacian_sa_solver` and read twice: by :func:`smoothed_prolongator` and
+    by :func:`diagonal_first` (for :func:`v_cycle`)."""
+    n = M.shape[0]
+    if not M.has_canonical_format:
+        return None
+    rows = np.repeat(np.arange(n, dtype=M.indices.dtype), np.diff(M.indptr))
+    diagonal = np.flatnonzero(M.indices == rows)  # in row order, at most one per row
+    return diagonal if len(diagonal) == n else None
+
+
+def smoothed_prolongator(A, aggregate, n_aggregates, B, weight, diagonal=None):
     """The smoothed-aggregation prolongator ``P = T - weight D^-1 A T``.
 
     ``T`` is the tentative prolongator of the near-null vector ``B`` (the constant on
@@ -88,6 +102,14 @@ def smoothed_prolongator(A, aggregate, n_aggregates, B, weight):
     column ``j`` moved to column ``aggregate[j]`` and scaled by ``T[j]``: formed from
     ``A``'s arrays, with no sparse product.
 
+    ``diagonal``: :func:`diagonal_positions` of ``A``, where known.  Then ``T`` is
+    folded into the same pass: ``P = -weight D^-1 (A - D / weight) T``, ``A`` with its
+    diagonal entries lowered by ``a_ii / weight`` (the diagonal entry of row ``i``
+    lands in column ``aggregate[i]``, where ``T`` has its one entry of that row), so
+    that no ``T`` is built and no sparse difference ``T - A T`` formed (on the Voronoi
+    1e6-block system, scipy's ``csr_minus_csr`` alone took 0.24 CPU s over the levels).
+    The same ``P`` up to rounding.
+
     Returns ``(P, B_coarse)``, ``B_coarse = ||B_J||`` (``T B_coarse = B``).
     """
     n = A.shape[0]
@@ -96,6 +118,16 @@ def smoothed_prolongator(A, aggregate, n_aggregates, B, weight):
     t = np.zeros(n)
     t[inside] = B[inside] / norm[aggregate[inside]]
     column = np.where(inside, aggregate, 0)  # an empty row of T adds explicit zeros
+    if diagonal is not None:
+        a_ii = A.data[diagonal]
+        shifted = A.data * t[A.indices]  # (A T) before the sum over each aggregate
+        shifted[diagonal] -= a_ii / weight * t  # (A - D / weight) T
+        # -weight / a_ii repeated along each row (one pass, not a row index and a gather).
+        shifted *= np.repeat(-weight / a_ii, np.diff(A.indptr))
+        P = sp.csr_matrix((shifted, column[A.indices], A.indptr.copy()), shape=(n, n_aggregates))
+        P.sum_duplicates()  # in place, row pointers included: hence A's copied above
+        P.eliminate_zeros()
+        return P, norm
     T = sp.csr_matrix((t, column, np.arange(n + 1, dtype=A.indptr.dtype)), shape=(n, n_aggregates))
     # weight / a_ii repeated along each row (one pass, not a row index and a gather).
     row_scale = np.repeat(weight / A.diagonal(), np.diff(A.indptr))
@@ -152,7 +184,8 @@ def laplacian_sa_solver(
         if n_aggregates == 0 or n_aggregates > 0.9 * n:
             break  # coarsening stalled
         # P = (I - omega/rho D^-1 A) T, rho <= 2 by Gershgorin; T from the candidate B.
-        P, B = smoothed_prolongator(A, aggregate, n_aggregates, B, 0.5 * omega)
+        level.diagonal_positions = diagonal_positions(A)  # read again by v_cycle
+        P, B = smoothed_prolongator(A, aggregate, n_aggregates, B, 0.5 * omega, level.diagonal_positions)
         R = _canonical(P.T)
         level.P, level.R = P, R
         # Galerkin coarse operator; scipy's product (measured faster than a one-pass
@@ -226,7 +259,7 @@ def _single(M: sp.csr_matrix) -> sp.csr_matrix:
     return sp.csr_matrix((M.data.astype(np.float32), M.indices, M.indptr), shape=M.shape)
 
 
-def diagonal_first(M: sp.csr_matrix, dtype=None) -> sp.csr_matrix:
+def diagonal_first(M: sp.csr_matrix, dtype=None, diagonal=None) -> sp.csr_matrix:
     """``M`` (square, canonical CSR: column indices sorted in every row, no duplicate
     entries) with the diagonal entry first in every row; values cast to ``dtype``
     (default: ``M``'s) in a new array, so ``M`` itself is not changed.
@@ -253,11 +286,9 @@ def diagonal_first(M: sp.csr_matrix, dtype=None) -> sp.csr_matrix:
     dtype = M.dtype if dtype is None else dtype
     n = M.shape[0]
     data = M.data.astype(dtype)  # a copy: M itself stays canonical
-    if not M.has_canonical_format:
-        return sp.csr_matrix((data, M.indices, M.indptr), shape=M.shape)
-    rows = np.repeat(np.arange(n, dtype=M.indices.dtype), np.diff(M.indptr))
-    diagonal = np.flatnonzero(M.indices == rows)  # in row order, at most one per row
-    if len(diagonal) != n:
+    if diagonal is None:  # else given: diagonal_positions(M), found by the setup
+        diagonal = diagonal_positions(M)
+    if diagonal is None:
         return sp.csr_matrix((data, M.indices, M.indptr), shape=M.shape)
     first = M.indptr[:-1]
     indices = M.indices.copy()
@@ -265,6 +296,12 @@ def diagonal_first(M: sp.csr_matrix, dtype=None) -> sp.csr_matrix:
     indices[diagonal] = indices[first]
     indices[first] = np.arange(n, dtype=indices.dtype)
     return sp.csr_matrix((data, indices, M.indptr), shape=M.shape)
+
+
+def _positions(level):
+    """The diagonal positions that :func:`laplacian_sa_solver` found for ``level.A``
+    (``None``: none stored, e.g. a hierarchy of pyamg's own)."""
+    return getattr(level, "diagonal_positions", None)
 
 
 def v_cycle(ml, sweeps: int = 1, single: bool = True):
@@ -301,9 +338,10 @@ def v_cycle(ml, sweeps: int = 1, single: bool = True):
     # Each level's A with its diagonal first in every row (see diagonal_first): what
     # the Gauss-Seidel sweeps, most of a cycle's work, read fastest.
     if single:
-        operators = [(diagonal_first(lvl.A, np.float32), _single(lvl.P), _single(lvl.R)) for lvl in levels[:-1]]
+        operators = [(diagonal_first(lvl.A, np.float32, _positions(lvl)), _single(lvl.P), _single(lvl.R))
+                     for lvl in levels[:-1]]
     else:
-        operators = [(diagonal_first(lvl.A), lvl.P, lvl.R) for lvl in levels[:-1]]
+        operators = [(diagonal_first(lvl.A, None, _positions(lvl)), lvl.P, lvl.R) for lvl in levels[:-1]]
 
     def cycle(level, b):
         if level == len(levels) - 1:

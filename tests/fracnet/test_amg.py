@@ -199,3 +199,37 @@ def test_diagonal_first_returns_a_non_canonical_matrix_in_its_own_order():
         np.testing.assert_array_equal(D.data, before[2].astype(np.float32))
         for name, array in zip(("indptr", "indices", "data"), before):
             np.testing.assert_array_equal(getattr(M, name), array)
+
+
+def test_prolongator_from_shifted_diagonal_equals_t_minus_a_t():
+    """``smoothed_prolongator`` given the diagonal's positions forms ``P`` as
+    ``-w D^-1 (A - D/w) T`` in one pass: the same matrix as ``T - w D^-1 A T`` (its
+    path without them) to rounding, with the same pattern; ``diagonal_positions``
+    finds each row's diagonal entry, and none for a matrix that is not canonical or
+    lacks a diagonal entry."""
+    from pyamg.aggregation import standard_aggregation
+    from pyamg.strength import symmetric_strength_of_connection
+    from fracnet.amg import diagonal_positions, smoothed_prolongator
+
+    A, _ = reduced_system(voronoi_joints(1.0, 1.0, blocks=3000, seed=7))
+    A = sp.csr_matrix(A)
+    A.sum_duplicates()
+    n = A.shape[0]
+    diagonal = diagonal_positions(A)
+    np.testing.assert_array_equal(A.indices[diagonal], np.arange(n))
+    np.testing.assert_array_equal(A.data[diagonal], A.diagonal())
+    AggOp = standard_aggregation(symmetric_strength_of_connection(A, 0.05))[0].tocsr()
+    # Each node's aggregate, -1 for a node in none (an empty row of AggOp).
+    aggregate = np.full(n, -1, dtype=np.int32)
+    has = np.diff(AggOp.indptr) > 0
+    aggregate[has] = AggOp.indices
+    B = np.random.default_rng(1).uniform(0.5, 2.0, n)  # not only the constant
+    shifted, norm = smoothed_prolongator(A, aggregate, AggOp.shape[1], B, 2.0 / 3.0, diagonal)
+    plain, norm_plain = smoothed_prolongator(A, aggregate, AggOp.shape[1], B, 2.0 / 3.0)
+    np.testing.assert_array_equal(norm, norm_plain)
+    assert shifted.nnz == plain.nnz
+    assert abs(shifted - plain).max() <= 1e-14 * abs(plain).max()
+    # Not canonical (a duplicate entry), or a row without its diagonal: no positions.
+    duplicated = sp.csr_matrix((np.array([1.0, 1.0, 2.0]), np.array([0, 0, 1]), np.array([0, 2, 3])), shape=(2, 2))
+    no_diagonal = sp.csr_matrix(np.array([[0.0, -1.0], [-1.0, 2.0]]))
+    assert diagonal_positions(duplicated) is None and diagonal_positions(no_diagonal) is None
