@@ -277,6 +277,9 @@ def diagonal_first(M: sp.csr_matrix, dtype=None, diagonal=None) -> sp.csr_matrix
     not the whole row (on that level, 4 repeats: 0.14-0.33 CPU s, against 0.24-0.43
     for shifting the entries before the diagonal one place right).
 
+    ``diagonal``: :func:`diagonal_positions` of ``M`` where known (the setup stores
+    them on each level), else found here.
+
     Any other input comes back in its own order (its index arrays shared, values
     cast): a matrix that is not canonical (unsorted rows or duplicate entries,
     where "the diagonal entry" of a row need not be one entry), or one with a row
