@@ -107,8 +107,11 @@ def smoothed_prolongator(A, aggregate, n_aggregates, B, weight, diagonal=None):
     diagonal entries lowered by ``a_ii / weight`` (the diagonal entry of row ``i``
     lands in column ``aggregate[i]``, where ``T`` has its one entry of that row), so
     that no ``T`` is built and no sparse difference ``T - A T`` formed (on the Voronoi
-    1e6-block system, scipy's ``csr_minus_csr`` alone took 0.24 CPU s over the levels).
-    The same ``P`` up to rounding.
+    1e6-block system, scipy's ``csr_minus_csr`` alone took 0.24 CPU s over the levels
+    under cProfile).  The same ``P`` up to rounding.  With the positions shared with
+    :func:`v_cycle` and :func:`_matmul`'s arrays shrunk in place, the setup and the
+    cycle's operators on that system took 2.10-2.30 CPU s against 2.25-2.55 before
+    (5 interleaved pairs in one process, load 2-2.5), the same 11 CG iterations.
 
     Returns ``(P, B_coarse)``, ``B_coarse = ||B_J||`` (``T B_coarse = B``).
     """
@@ -326,7 +329,9 @@ def v_cycle(ml, sweeps: int = 1, single: bool = True):
     Voronoi 1e6 blocks 11; solutions equal to 6e-14 relative).  Half the bytes per
     value make the memory-bound sweeps faster: CG on the Voronoi system, 3 interleaved
     pairs at load 10, 3.64-3.88 s -> 3.35-3.76 s.  Building the operators costs
-    0.18-0.31 CPU s on that system (5 levels; ``benchmarks/amg_layout.py``, 2 runs of
+    0.13-0.15 CPU s on that system with the diagonal positions found by the setup
+    (0.19-0.20 s finding them here, 5 interleaved pairs at load 2-2.5); before they were
+    shared, 0.18-0.31 CPU s (5 levels; ``benchmarks/amg_layout.py``, 2 runs of
     4 and 6 repeats, load 3.2-3.6), against 0.03-0.18 s for float32 copies alone;
     the diagonal-first layout saves about 15 ms per forward sweep over the levels (as
     measured there), so with a forward and a backward sweep per V-cycle about 0.3 s
