@@ -68,10 +68,30 @@ def _matmul(A: sp.csr_matrix, B: sp.csr_matrix) -> sp.csr_matrix:
                B.indptr.astype(itype, copy=False), B.indices.astype(itype, copy=False), B.data,
                indptr, indices, data)
     nnz = int(indptr[-1])
-    return sp.csr_matrix((data[:nnz], indices[:nnz], indptr), shape=(m, n))
+    # Shrunk in place (realloc: the tail goes back to the allocator, nothing is
+    # copied), not sliced: scipy copies a view of less than half its base array out of
+    # it at the next sum_duplicates (0.2 CPU s over the Voronoi 1e6-block hierarchy,
+    # under cProfile), and a slice keeps the whole bound allocated until then.
+    indices.resize(nnz, refcheck=False)
+    data.resize(nnz, refcheck=False)
+    return sp.csr_matrix((data, indices, indptr), shape=(m, n))
 
 
-def smoothed_prolongator(A, aggregate, n_aggregates, B, weight):
+def diagonal_positions(M: sp.csr_matrix):
+    """Where each row's diagonal entry sits in ``M.data`` (and ``M.indices``), or
+    ``None`` unless ``M`` is canonical CSR (sorted rows, no duplicates: at most one
+    diagonal entry per row) with a diagonal entry in every row.  Found once per level
+    of :func:`laplacian_sa_solver` and read twice: by :func:`smoothed_prolongator` and
+    by :func:`diagonal_first` (for :func:`v_cycle`)."""
+    n = M.shape[0]
+    if not M.has_canonical_format:
+        return None
+    rows = np.repeat(np.arange(n, dtype=M.indices.dtype), np.diff(M.indptr))
+    diagonal = np.flatnonzero(M.indices == rows)  # in row order, at most one per row
+    return diagonal if len(diagonal) == n else None
+
+
+def smoothed_prolongator(A, aggregate, n_aggregates, B, weight, diagonal=None):
     """The smoothed-aggregation prolongator ``P = T - weight D^-1 A T``.
 
     ``T`` is the tentative prolongator of the near-null vector ``B`` (the constant on
@@ -82,6 +102,17 @@ def smoothed_prolongator(A, aggregate, n_aggregates, B, weight):
     column ``j`` moved to column ``aggregate[j]`` and scaled by ``T[j]``: formed from
     ``A``'s arrays, with no sparse product.
 
+    ``diagonal``: :func:`diagonal_positions` of ``A``, where known.  Then ``T`` is
+    folded into the same pass: ``P = -weight D^-1 (A - D / weight) T``, ``A`` with its
+    diagonal entries lowered by ``a_ii / weight`` (the diagonal entry of row ``i``
+    lands in column ``aggregate[i]``, where ``T`` has its one entry of that row), so
+    that no ``T`` is built and no sparse difference ``T - A T`` formed (on the Voronoi
+    1e6-block system, scipy's ``csr_minus_csr`` alone took 0.24 CPU s over the levels
+    under cProfile).  The same ``P`` up to rounding.  With the positions shared with
+    :func:`v_cycle` and :func:`_matmul`'s arrays shrunk in place, the setup and the
+    cycle's operators on that system took 2.10-2.30 CPU s against 2.25-2.55 before
+    (5 interleaved pairs in one process, load 2-2.5), the same 11 CG iterations.
+
     Returns ``(P, B_coarse)``, ``B_coarse = ||B_J||`` (``T B_coarse = B``).
     """
     n = A.shape[0]
@@ -90,6 +121,16 @@ def smoothed_prolongator(A, aggregate, n_aggregates, B, weight):
     t = np.zeros(n)
     t[inside] = B[inside] / norm[aggregate[inside]]
     column = np.where(inside, aggregate, 0)  # an empty row of T adds explicit zeros
+    if diagonal is not None:
+        a_ii = A.data[diagonal]
+        shifted = A.data * t[A.indices]  # (A T) before the sum over each aggregate
+        shifted[diagonal] -= a_ii / weight * t  # (A - D / weight) T
+        # -weight / a_ii repeated along each row (one pass, not a row index and a gather).
+        shifted *= np.repeat(-weight / a_ii, np.diff(A.indptr))
+        P = sp.csr_matrix((shifted, column[A.indices], A.indptr.copy()), shape=(n, n_aggregates))
+        P.sum_duplicates()  # in place, row pointers included: hence A's copied above
+        P.eliminate_zeros()
+        return P, norm
     T = sp.csr_matrix((t, column, np.arange(n + 1, dtype=A.indptr.dtype)), shape=(n, n_aggregates))
     # weight / a_ii repeated along each row (one pass, not a row index and a gather).
     row_scale = np.repeat(weight / A.diagonal(), np.diff(A.indptr))
@@ -146,7 +187,8 @@ def laplacian_sa_solver(
         if n_aggregates == 0 or n_aggregates > 0.9 * n:
             break  # coarsening stalled
         # P = (I - omega/rho D^-1 A) T, rho <= 2 by Gershgorin; T from the candidate B.
-        P, B = smoothed_prolongator(A, aggregate, n_aggregates, B, 0.5 * omega)
+        level.diagonal_positions = diagonal_positions(A)  # read again by v_cycle
+        P, B = smoothed_prolongator(A, aggregate, n_aggregates, B, 0.5 * omega, level.diagonal_positions)
         R = _canonical(P.T)
         level.P, level.R = P, R
         # Galerkin coarse operator; scipy's product (measured faster than a one-pass
@@ -220,7 +262,7 @@ def _single(M: sp.csr_matrix) -> sp.csr_matrix:
     return sp.csr_matrix((M.data.astype(np.float32), M.indices, M.indptr), shape=M.shape)
 
 
-def diagonal_first(M: sp.csr_matrix, dtype=None) -> sp.csr_matrix:
+def diagonal_first(M: sp.csr_matrix, dtype=None, diagonal=None) -> sp.csr_matrix:
     """``M`` (square, canonical CSR: column indices sorted in every row, no duplicate
     entries) with the diagonal entry first in every row; values cast to ``dtype``
     (default: ``M``'s) in a new array, so ``M`` itself is not changed.
@@ -238,6 +280,9 @@ def diagonal_first(M: sp.csr_matrix, dtype=None) -> sp.csr_matrix:
     not the whole row (on that level, 4 repeats: 0.14-0.33 CPU s, against 0.24-0.43
     for shifting the entries before the diagonal one place right).
 
+    ``diagonal``: :func:`diagonal_positions` of ``M`` where known (the setup stores
+    them on each level), else found here.
+
     Any other input comes back in its own order (its index arrays shared, values
     cast): a matrix that is not canonical (unsorted rows or duplicate entries,
     where "the diagonal entry" of a row need not be one entry), or one with a row
@@ -247,11 +292,9 @@ def diagonal_first(M: sp.csr_matrix, dtype=None) -> sp.csr_matrix:
     dtype = M.dtype if dtype is None else dtype
     n = M.shape[0]
     data = M.data.astype(dtype)  # a copy: M itself stays canonical
-    if not M.has_canonical_format:
-        return sp.csr_matrix((data, M.indices, M.indptr), shape=M.shape)
-    rows = np.repeat(np.arange(n, dtype=M.indices.dtype), np.diff(M.indptr))
-    diagonal = np.flatnonzero(M.indices == rows)  # in row order, at most one per row
-    if len(diagonal) != n:
+    if diagonal is None:  # else given: diagonal_positions(M), found by the setup
+        diagonal = diagonal_positions(M)
+    if diagonal is None:
         return sp.csr_matrix((data, M.indices, M.indptr), shape=M.shape)
     first = M.indptr[:-1]
     indices = M.indices.copy()
@@ -259,6 +302,12 @@ def diagonal_first(M: sp.csr_matrix, dtype=None) -> sp.csr_matrix:
     indices[diagonal] = indices[first]
     indices[first] = np.arange(n, dtype=indices.dtype)
     return sp.csr_matrix((data, indices, M.indptr), shape=M.shape)
+
+
+def _positions(level):
+    """The diagonal positions that :func:`laplacian_sa_solver` found for ``level.A``
+    (``None``: none stored, e.g. a hierarchy of pyamg's own)."""
+    return getattr(level, "diagonal_positions", None)
 
 
 def v_cycle(ml, sweeps: int = 1, single: bool = True):
@@ -280,7 +329,9 @@ def v_cycle(ml, sweeps: int = 1, single: bool = True):
     Voronoi 1e6 blocks 11; solutions equal to 6e-14 relative).  Half the bytes per
     value make the memory-bound sweeps faster: CG on the Voronoi system, 3 interleaved
     pairs at load 10, 3.64-3.88 s -> 3.35-3.76 s.  Building the operators costs
-    0.18-0.31 CPU s on that system (5 levels; ``benchmarks/amg_layout.py``, 2 runs of
+    0.13-0.15 CPU s on that system with the diagonal positions found by the setup
+    (0.19-0.20 s finding them here, 5 interleaved pairs at load 2-2.5); before they were
+    shared, 0.18-0.31 CPU s (5 levels; ``benchmarks/amg_layout.py``, 2 runs of
     4 and 6 repeats, load 3.2-3.6), against 0.03-0.18 s for float32 copies alone;
     the diagonal-first layout saves about 15 ms per forward sweep over the levels (as
     measured there), so with a forward and a backward sweep per V-cycle about 0.3 s
@@ -295,9 +346,10 @@ def v_cycle(ml, sweeps: int = 1, single: bool = True):
     # Each level's A with its diagonal first in every row (see diagonal_first): what
     # the Gauss-Seidel sweeps, most of a cycle's work, read fastest.
     if single:
-        operators = [(diagonal_first(lvl.A, np.float32), _single(lvl.P), _single(lvl.R)) for lvl in levels[:-1]]
+        operators = [(diagonal_first(lvl.A, np.float32, _positions(lvl)), _single(lvl.P), _single(lvl.R))
+                     for lvl in levels[:-1]]
     else:
-        operators = [(diagonal_first(lvl.A), lvl.P, lvl.R) for lvl in levels[:-1]]
+        operators = [(diagonal_first(lvl.A, None, _positions(lvl)), lvl.P, lvl.R) for lvl in levels[:-1]]
 
     def cycle(level, b):
         if level == len(levels) - 1:
