@@ -884,6 +884,22 @@ def _network_state(pore: PoreFluid) -> dict:
                             n_pipes=pores.n_pipes, n_well_domains=pores.n_faces - pores.n_domains + 1))
 
 
+def well_pore(pore: PoreFluid) -> dict:
+    """The domain the well injects into, as it is now: ``triangles`` (of the Delaunay
+    triangulation of the disc centres merged into it), ``discs`` (round it: the
+    triangles' distinct corners) and ``area`` (m^2: its pore volume per unit thickness,
+    the polygon less the disc sectors inside it).  For a point well (``well_radius`` 0)
+    this is the one pore whose shape sets the breakdown pressure
+    (``benchmarks/injection_field_seeds.py``).  Zeros when the well is open to the
+    far field (no domain of its own)."""
+    if pore.well_open:
+        return dict(triangles=0, discs=0, area=0.0)
+    pores = pore.pores
+    triangles = np.flatnonzero(pores.triangle_domain == pore.well_domain)
+    return dict(triangles=int(len(triangles)), discs=int(len(np.unique(pores.triangles[triangles]))),
+                area=float(pores.volume[pore.well_domain] / pores.thickness))
+
+
 #: ``--fast``: about this many discs, well under 30 s on one core.
 FAST_DISCS = 300
 

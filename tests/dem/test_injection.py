@@ -581,3 +581,34 @@ def test_the_design_names_a_well_seed_and_time_only_when_given(monkeypatch):
     assert not any({"well_radius", "seed", "time"} & set(job) for job in plain)
     assert all(job["well_radius"] == 0.0 and job["seed"] == 3 and job["time"] == 60.0 for job in point)
     assert [{k: v for k, v in job.items() if k not in ("well_radius", "seed", "time")} for job in point] == plain
+
+
+@pytest.mark.parametrize("lattice, triangles, discs, area_per_r2", [
+    ("square", 2, 4, 4 - np.pi),                     # a square cell: two triangles
+    ("hexagonal", 1, 3, np.sqrt(3) - np.pi / 2),     # a three-disc pore: one triangle
+])
+def test_well_pore_of_a_point_well_on_a_lattice(lattice, triangles, discs, area_per_r2):
+    """:func:`well_pore` of a point well in one pore of touching equal discs (r 1 mm):
+    the pore's triangles, the discs round it and its area, the polygon less the disc
+    sectors ((4 - pi) r^2 for a square cell, (sqrt 3 - pi / 2) r^2 for a three-disc
+    pore).  A point well moved into another pore, or a count of the triangles' corners
+    with repeats (6 and 3), would fail it."""
+    from dem.contact import LinearContact
+    from dem.fluid.coupling import PoreFluid, Well
+    from dem.fluid.verification import VERIFICATION_PIPES
+    from dem.gallery import hexagonal_packing, square_packing
+    from dem.lab.injection import well_pore
+    from dem.simulation import Simulation
+
+    r = 1e-3
+    x, radius, s = (square_packing if lattice == "square" else hexagonal_packing)(8, 8, radius=r)
+    if lattice == "square":
+        centre = (3.5 * s, 3.5 * s)                          # a cell's centre
+    else:
+        centre = (3.5 * s, (3 + 1 / 3) * s * np.sqrt(3) / 2)  # an upward triangle's centroid
+    sim = Simulation(x, radius * (1 + 1e-6), LinearContact(1e6, 1e6), fixed=np.ones(len(radius), bool),
+                     overlap_tolerance=np.inf)
+    fluid = PoreFluid(sim, VERIFICATION_PIPES, far_field_pressure=0.0, well=Well(centre, 0.0, rate=0.0))
+    pore = well_pore(fluid)
+    assert (pore["triangles"], pore["discs"]) == (triangles, discs)
+    np.testing.assert_allclose(pore["area"], area_per_r2 * r**2, rtol=1e-4)
