@@ -6,7 +6,7 @@ a drilled hole.
         [--workers 1] [--record benchmarks/out/point_well.jsonl]
 
 For each seed (packing): the pore the well injects into (its triangles and discs, its
-volume), then the 25 runs of Table 4 at the paper's radii (~2130 discs) with
+area), then the 25 runs of Table 4 at the paper's radii (~2130 discs) with
 ``well_radius=0`` (:func:`dem.papers.orthogonal_design`), each injected for ``--time``
 s (breakdown comes within the first seconds from a point well; the paper's 400 s only
 lengthen the fracture), and the fits: paper 2's Eq. 10 form ``Pb = a st - s1 + c s2 -
@@ -41,7 +41,7 @@ import time
 
 import numpy as np
 
-from dem.lab.injection import injection_test
+from dem.lab.injection import injection_test, well_pore as pore_of_well
 from dem.papers import FIELD, TABLE4, orthogonal_design, regression
 
 
@@ -51,15 +51,12 @@ class _Stop(Exception):
 
 def well_pore(seed: int) -> dict:
     """The pore a point well injects into on ``seed``'s packing, once the in-situ stresses
-    are installed (base loads): triangles, discs round it, volume (m^3 per m)."""
+    are installed (base loads): :func:`dem.lab.injection.well_pore`'s triangles, discs
+    round it and area (m^2)."""
     seen = {}
 
     def look(state):
-        fluid = state["fluid"]
-        pores = fluid.pores
-        triangles = np.flatnonzero(pores.triangle_domain == fluid.well_domain)
-        seen.update(triangles=len(triangles), discs=len(np.unique(pores.triangles[triangles])),
-                    volume=float(pores.volume[fluid.well_domain]))
+        seen.update(pore_of_well(state["fluid"]))
         raise _Stop
 
     try:
@@ -88,6 +85,7 @@ def main(argv=None) -> int:
     paper_free = free_fit(st, s1, s2, p0, paper)
     print(f"paper's PFC2D, free fit: Pb = {paper_free[0]:.2f} st {paper_free[1]:+.2f} s1 {paper_free[2]:+.2f} s2 "
           f"{paper_free[3]:+.2f} P0 {paper_free[4]:+.1f} MPa; at the field's loads {paper_free @ field:.1f}")
+    by_seed, fits = {}, {}
     for seed in args.seeds:
         pore = well_pore(seed)
         cpu = time.process_time()
@@ -95,21 +93,59 @@ def main(argv=None) -> int:
                                              record=args.record)
         pb = np.array([r["breakdown_pressure"] for r in results]) / 1e6
         broke = sum(bool(r["broke_down"]) for r in results)
-        a, c, R = regression(st, s1, s2, p0, pb)
-        k = free_fit(st, s1, s2, p0, pb)
-        eq10_field = a * field[0] - field[1] + c * field[2] - field[3]
         print(f"seed {seed}: well pore of {pore['triangles']} triangles, {pore['discs']} discs, "
-              f"{pore['volume']:.3f} m^3/m; {broke}/25 broke down; Pb {pb.min():.2f}-{pb.max():.2f} MPa "
+              f"{pore['area']:.3f} m^2; {broke}/25 broke down; Pb {pb.min():.2f}-{pb.max():.2f} MPa "
               f"(paper {paper.min():.2f}-{paper.max():.2f}); ratio to the paper's run by run "
               f"{np.min(pb / paper):.2f}-{np.max(pb / paper):.2f}")
-        print(f"  Eq. 10 fit: a {a:.3f} c {c:.3f} R {R:.3f} (paper 6.985, 5.713, 0.945); at the field's loads "
-              f"{eq10_field:.1f} MPa (field 45.10)")
-        print(f"  free fit: Pb = {k[0]:.2f} st {k[1]:+.2f} s1 {k[2]:+.2f} s2 {k[3]:+.2f} P0 {k[4]:+.1f} MPa; "
-              f"at the field's loads {k @ field:.1f}")
+        fits[seed] = print_fits(st, s1, s2, p0, pb, field)
+        by_seed[seed] = pb
         print("  run  paper  this  " + " ".join(f"{r[0]}:{v:.1f}" for r, v in zip(rows, pb)))
         print(f"  CPU {time.process_time() - cpu:.0f} s (this process; workers' CPU not counted), "
               f"load {os.getloadavg()[0]:.1f}", flush=True)
+    if len(by_seed) > 1:
+        ensemble(st, s1, s2, p0, paper, field, by_seed, fits)
     return 0
+
+
+def print_fits(st, s1, s2, p0, pb, field) -> dict:
+    """Eq. 10's and the free fit of ``pb`` (MPa, Table 4's rows), printed with what each
+    predicts at the field's loads; returns a, c, R, the free fit's coefficients and the
+    two predictions."""
+    a, c, R = regression(st, s1, s2, p0, pb)
+    k = free_fit(st, s1, s2, p0, pb)
+    eq10_field = a * field[0] - field[1] + c * field[2] - field[3]
+    print(f"  Eq. 10 fit: a {a:.3f} c {c:.3f} R {R:.3f} (paper 6.985, 5.713, 0.945); at the field's loads "
+          f"{eq10_field:.1f} MPa (field 45.10)")
+    print(f"  free fit: Pb = {k[0]:.2f} st {k[1]:+.2f} s1 {k[2]:+.2f} s2 {k[3]:+.2f} P0 {k[4]:+.1f} MPa; "
+          f"at the field's loads {k @ field:.1f}")
+    return dict(a=a, c=c, R=R, free=k, eq10_field=eq10_field, free_field=float(k @ field))
+
+
+def ensemble(st, s1, s2, p0, paper, field, by_seed, fits) -> None:
+    """The seeds' mean Pb per design row (with its standard error over the seeds) and
+    the fits of that mean; beside it the spread of the seeds' own fits."""
+    seeds = sorted(by_seed)
+    pb = np.array([by_seed[s] for s in seeds])  # (seeds, 25)
+    mean = pb.mean(axis=0)
+    se = pb.std(axis=0, ddof=1) / np.sqrt(len(seeds))
+    print(f"\nseeds {' '.join(map(str, seeds))}: the mean Pb per run, {mean.min():.2f}-{mean.max():.2f} MPa "
+          f"(paper {paper.min():.2f}-{paper.max():.2f}), s.e. over the seeds {se.min():.2f}-{se.max():.2f} MPa "
+          f"(median {np.median(se):.2f}); mean / paper run by run {np.min(mean / paper):.2f}-"
+          f"{np.max(mean / paper):.2f}")
+    mean_fit = print_fits(st, s1, s2, p0, mean, field)
+    signs = dict(a=mean_fit["a"] > 0, c=mean_fit["c"] > 0, st=mean_fit["free"][0] > 0, s1=mean_fit["free"][1] < 0,
+                 s2=mean_fit["free"][2] > 0, P0=mean_fit["free"][3] < 0)
+    print("  signs as the paper's (a, c, st, s2 > 0; s1, P0 < 0): "
+          + ", ".join(f"{k} {'yes' if v else 'NO'}" for k, v in signs.items()))
+    for name, values in (("a", [fits[s]["a"] for s in seeds]), ("c", [fits[s]["c"] for s in seeds]),
+                         ("R", [fits[s]["R"] for s in seeds]),
+                         ("Eq. 10 at the field", [fits[s]["eq10_field"] for s in seeds]),
+                         ("free fit at the field", [fits[s]["free_field"] for s in seeds])):
+        values = np.array(values)
+        print(f"  the seeds' own {name}: mean {values.mean():.2f} +- {values.std(ddof=1) / np.sqrt(len(values)):.2f} "
+              f"s.e. ({values.min():.2f}-{values.max():.2f})")
+    print("  run: mean +- s.e. MPa  " + " ".join(f"{k + 1}:{m:.1f}+-{e:.1f}" for k, (m, e) in
+                                                  enumerate(zip(mean, se))))
 
 
 if __name__ == "__main__":

@@ -1,0 +1,217 @@
+"""The breakdown pressure of a point well as a property of the rock: its distribution
+over packings (seeds), for paper 2's field case (Table 5) or its base case.
+
+    NUMBA_NUM_THREADS=1 python benchmarks/injection_field_seeds.py --case field --seeds 3 4 5 \\
+        [--well-radius 0] [--time 60] [--record benchmarks/out/field_seeds.jsonl]
+    NUMBA_NUM_THREADS=1 python benchmarks/injection_field_seeds.py --case base --seeds 0 1 2 \\
+        --well-radius 0 hole --time 60 --record benchmarks/out/base_seeds.jsonl
+
+A point well (``well_radius`` 0: no disc drilled out, the well is the one pore that
+holds the centre, as PFC2D users inject into one domain) breaks down at a pressure set
+by that pore's shape (``benchmarks/injection_point_well.py``), so one run's figure is a
+property of one pore; the model's prediction for the rock is the distribution over
+seeds: the mean with its standard error, as one reports a lab's several specimens.
+
+``--case field``: Table 5's loads (s1 13.88, s2 9.25, P0 6.64 MPa, tensile strength
+2.0 MPa, 10.48 m^3/h) on the paper's 150 m x 75 m at the paper's radii (~9,550 discs),
+as ``benchmarks/injection_field.py``.  ``--case base``: paper 2's base run (s1 9.36, s2
+7.2, P0 4 MPa, the preset's tensile strength, 8.676 m^3/h, 50 m x 50 m, ~2130 discs).
+``--well-radius``: metres, or ``hole`` for the default drilled hole (two mean radii);
+several values run each seed with each.
+
+Every run is appended to ``--record`` (JSON lines) when it ends, and a run cut short
+resumes from its checkpoint (``--checkpoint-dir``); runs already recorded (same case,
+seed, well, time, records, procedure) are not run again.  It prints per run the
+breakdown pressure, the well's pore once the stresses are installed (triangles /
+discs / area m^2, :func:`dem.lab.injection.well_pore`), the half-length, the angle
+and the CPU seconds; then per well: n, mean, standard deviation, standard error,
+min-max, Hubbert-Willis, and (field) the mean's error against the field's 45.10 MPa
+and how many seeds lie within 20 % of it; (with several seeds) the correlation of Pb
+with the pore's disc count, triangle count and area.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+
+import numpy as np
+
+from dem.lab.injection import MEASURED_TENSILE_STRENGTH, PROCEDURE_VERSION, injection_summary, injection_test, \
+    well_pore
+from dem.papers import FIELD, FIELD_SIZE
+from fem_check.kirsch import hubbert_willis
+
+#: The two cases: injection_test's loads (Pa), rate (m^3/h) and size (m).
+CASES = dict(
+    field=dict(s1=FIELD["s1"], s2=FIELD["s2"], pore_pressure=FIELD["pore_pressure"],
+               tensile_strength=FIELD["tensile_strength"], rate=FIELD["rate"], size=tuple(FIELD_SIZE)),
+    base=dict(s1=9.36e6, s2=7.2e6, pore_pressure=4e6, tensile_strength=None, rate=8.676, size=50.0),
+)
+FIELD_PB = 45.10  # MPa, Table 5's measured breakdown pressure
+WITHIN = 0.20     # issue 9's goal: the field breakdown pressure within 20 %
+
+
+def well_radius_arg(text: str):
+    """``hole`` -> None (injection_test's drilled hole); otherwise metres."""
+    return None if text == "hole" else float(text)
+
+
+def well_name(radius) -> str:
+    return "hole" if radius is None else ("point" if radius == 0 else f"r {radius:g} m")
+
+
+def run_key(case, seed, radius, args) -> dict:
+    """What makes two runs the same run (the record's identity)."""
+    return dict(case=case, seed=seed, well_radius=radius, time=args.time, records=args.records,
+                time_scale=args.time_scale, procedure=PROCEDURE_VERSION)
+
+
+def load_records(path) -> list:
+    if not os.path.exists(path):
+        return []
+    with open(path) as f:
+        return [json.loads(line) for line in f if line.strip()]
+
+
+def run_one(case, seed, radius, args) -> dict:
+    """One injection of ``case`` on ``seed``'s packing from a well of ``radius``; the
+    well's pore read at the start of injection (the monitor's first call)."""
+    loads = CASES[case]
+    pore = {}
+
+    def look(state):
+        if not pore:
+            pore.update(well_pore(state["fluid"]))
+
+    checkpoint = os.path.join(args.checkpoint_dir, f"seeds_{case}_{seed}_{well_name(radius).replace(' ', '')}"
+                                                   f"_{args.time:g}.pickle")
+    cpu = time.process_time()
+    result = injection_test("coal", size=loads["size"], s1=loads["s1"], s2=loads["s2"],
+                            pore_pressure=loads["pore_pressure"], tensile_strength=loads["tensile_strength"],
+                            rate=loads["rate"] / 3600.0, injection_time=args.time, seed=seed, well_radius=radius,
+                            time_scale=args.time_scale, records=args.records, monitor=look, checkpoint=checkpoint)
+    summary = injection_summary(result)
+    st = MEASURED_TENSILE_STRENGTH if loads["tensile_strength"] is None else loads["tensile_strength"]
+    # The key last: its well_radius is the one asked for (None: the hole), the summary's
+    # the one drilled (m), kept as well_radius_m.
+    record = dict(summary, well_radius_m=summary["well_radius"], **run_key(case, seed, radius, args),
+                  pore=pore or None,  # None: resumed from a checkpoint, the start not seen again
+                  hubbert_willis=hubbert_willis(loads["s1"], loads["s2"], st, loads["pore_pressure"]),
+                  cpu_seconds=time.process_time() - cpu, load=os.getloadavg(),
+                  time_history=result.time.tolist(), pressure_history=result.well_pressure.tolist())
+    if os.path.exists(checkpoint):
+        os.remove(checkpoint)
+    return record
+
+
+def describe(record) -> str:
+    pore = record["pore"]
+    pore_text = "resumed" if pore is None else f"{pore['triangles']} / {pore['discs']} / {pore['area']:.3f}"
+    return (f"{record['seed']:4d}  {well_name(record['well_radius']):6s}  {record['breakdown_pressure'] / 1e6:7.2f}  "
+            f"{record['breakdown_pressure'] / record['hubbert_willis']:5.2f}  {pore_text:16s}  "
+            f"{record['fracture_half_length']:6.1f}  {record['fracture_angle']:6.1f}  {record['n_cracks']:5d}  "
+            f"{record['cpu_seconds']:6.0f}")
+
+
+HEADER = "seed  well    Pb MPa   /HW  pore tri/disc/m^2  half m  angle  cracks  CPU s"
+
+
+def statistics(pb) -> dict:
+    """n, mean, standard deviation (n - 1), standard error of the mean, min, max."""
+    pb = np.asarray(pb, dtype=float)
+    n = len(pb)
+    sd = float(np.std(pb, ddof=1)) if n > 1 else float("nan")
+    return dict(n=n, mean=float(pb.mean()), sd=sd, se=sd / np.sqrt(n), min=float(pb.min()), max=float(pb.max()))
+
+
+def correlation(x, y) -> float:
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    if len(x) < 3 or np.ptp(x) == 0 or np.ptp(y) == 0:
+        return float("nan")
+    return float(np.corrcoef(x, y)[0, 1])
+
+
+def rank(values) -> np.ndarray:
+    """Ranks with ties averaged (for Spearman's correlation)."""
+    values = np.asarray(values, dtype=float)
+    order = np.argsort(values, kind="stable")
+    ranks = np.empty(len(values))
+    ranks[order] = np.arange(len(values), dtype=float)
+    for v in np.unique(values):
+        tie = values == v
+        ranks[tie] = ranks[tie].mean()
+    return ranks
+
+
+def report(case, records) -> None:
+    print(HEADER)
+    for record in sorted(records, key=lambda r: (str(r["well_radius"]), r["seed"])):
+        print(describe(record))
+    for radius in sorted({r["well_radius"] for r in records}, key=str):
+        group = [r for r in records if r["well_radius"] == radius]
+        pb = [r["breakdown_pressure"] / 1e6 for r in group]
+        s = statistics(pb)
+        hw = group[0]["hubbert_willis"] / 1e6
+        seeds = " ".join(str(r["seed"]) for r in sorted(group, key=lambda r: r["seed"]))
+        print(f"{case}, {well_name(radius)} (seeds {seeds}): n {s['n']}, Pb mean {s['mean']:.2f} MPa, sd {s['sd']:.2f}, "
+              f"s.e. {s['se']:.2f}, {s['min']:.2f}-{s['max']:.2f}; Hubbert-Willis {hw:.2f} (mean / HW "
+              f"{s['mean'] / hw:.2f}); {sum(r['broke_down'] for r in group)}/{s['n']} broke down")
+        if case == "field":
+            within = sum(abs(x - FIELD_PB) <= WITHIN * FIELD_PB for x in pb)
+            print(f"  against the field's {FIELD_PB} MPa: mean {100 * (s['mean'] / FIELD_PB - 1):+.1f} % "
+                  f"(+- {100 * s['se'] / FIELD_PB:.1f} % s.e.), {within}/{s['n']} seeds within 20 % "
+                  f"({(1 - WITHIN) * FIELD_PB:.2f}-{(1 + WITHIN) * FIELD_PB:.2f} MPa)")
+        seen = [r for r in group if r["pore"] is not None]
+        if len(seen) >= 3:
+            y = [r["breakdown_pressure"] / 1e6 for r in seen]
+            for key in ("discs", "triangles", "area"):
+                x = [r["pore"][key] for r in seen]
+                print(f"  Pb against the pore's {key:9s}: Pearson r {correlation(x, y):+.2f}, "
+                      f"Spearman {correlation(rank(x), rank(y)):+.2f} ({len(seen)} seeds)")
+            for discs in sorted({r["pore"]["discs"] for r in seen}):
+                sub = [r["breakdown_pressure"] / 1e6 for r in seen if r["pore"]["discs"] == discs]
+                print(f"    {discs}-disc pores: {len(sub)} seeds, Pb {np.mean(sub):.2f} MPa "
+                      f"({min(sub):.2f}-{max(sub):.2f})")
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--case", choices=tuple(CASES), default="field")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[3, 4, 5, 6, 7])
+    parser.add_argument("--well-radius", type=well_radius_arg, nargs="+", default=[0.0],
+                        help="m (0: a point well), or 'hole' for the default drilled hole; several run each")
+    parser.add_argument("--time", type=float, default=60.0, help="field injection time per run, s")
+    parser.add_argument("--time-scale", type=float, default=100.0)
+    parser.add_argument("--records", type=int, default=200)
+    parser.add_argument("--record", default=None, help="JSON lines (default benchmarks/out/CASE_seeds.jsonl)")
+    parser.add_argument("--checkpoint-dir", default="benchmarks/out")
+    parser.add_argument("--report-only", action="store_true", help="print the records' tables, run nothing")
+    args = parser.parse_args(argv)
+    record_path = args.record or os.path.join("benchmarks", "out", f"{args.case}_seeds.jsonl")
+    os.makedirs(os.path.dirname(os.path.abspath(record_path)), exist_ok=True)
+    os.makedirs(args.checkpoint_dir, exist_ok=True)
+    wanted = [(seed, radius) for seed in args.seeds for radius in args.well_radius]
+    if not args.report_only:
+        for seed, radius in wanted:
+            key = run_key(args.case, seed, radius, args)
+            if any(all(r.get(k) == v for k, v in key.items()) for r in load_records(record_path)):
+                continue
+            record = run_one(args.case, seed, radius, args)
+            with open(record_path, "a") as f:  # one write per run: two processes may share the file
+                f.write(json.dumps(record) + "\n")
+            print(describe(record), flush=True)
+    done = [r for r in load_records(record_path)
+            if (r["seed"], r["well_radius"]) in wanted
+            and all(r.get(k) == v for k, v in run_key(args.case, r["seed"], r["well_radius"], args).items())]
+    print(f"\n{args.case} case, {args.time:g} s of injection at time scale {args.time_scale:g}, "
+          f"{done[0]['n_discs'] if done else '?'} discs, load {os.getloadavg()[0]:.1f}")
+    if done:
+        report(args.case, done)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
