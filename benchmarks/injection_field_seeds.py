@@ -27,7 +27,25 @@ discs / area m^2, :func:`dem.lab.injection.well_pore`), the half-length, the ang
 and the CPU seconds; then per well: n, mean, standard deviation, standard error,
 min-max, Hubbert-Willis, and (field) the mean's error against the field's 45.10 MPa
 and how many seeds lie within 20 % of it; (with several seeds) the correlation of Pb
-with the pore's disc count, triangle count and area.
+with the pore's disc count, triangle count, area and log area.
+
+Measured (procedure 7, 60 s of injection a run, time scale 100, one thread; load 5-10
+on two cores while it ran; CPU s per run as printed):
+
+* field case, point well, seeds 3-9 (9517-9581 discs, 182-266 CPU s a run): Pb 39.66,
+  25.51, 26.56, 23.46, 55.79, 28.84, 37.11 MPa from pores of 4, 5, 7, 9, 3, 7, 4 discs
+  (0.054-1.244 m^2); n 7, mean 33.85, sd 11.41, s.e. 4.31 MPa (-24.9 +- 9.6 % of the
+  field's 45.10), 2 of 7 within 20 %; with the seeds 0-2 measured before (44.04, 56.03,
+  41.96 MPa, ``benchmarks/injection_field.py --time 60``): n 10, mean 37.90, sd 11.92,
+  s.e. 3.77 (-16.0 +- 8.4 %), 4 of 10 within 20 %.  Pb against the pore's discs:
+  Pearson r -0.81, its log area -0.93 (seeds 3-9).  Every run broke down, the fracture
+  within 5.2 degrees of s1, ledger below 8e-13.
+* base case, seeds 0-9 (2125-2132 discs, 19-38 CPU s a run): point well 21.72, 17.11,
+  34.38, 51.42, 42.82, 21.46, 13.20, 19.11, 21.56, 22.67 MPa, mean 26.55, sd 12.28, s.e.
+  3.88 (2.76x Hubbert-Willis 9.61); 3-disc pores 47.1 (2 seeds), 4-disc 28.5 (2), 5-disc
+  18.5 (5), 6-disc 21.6 (1); Pb against the pore's discs r -0.85.  The drilled hole 11.89,
+  13.83, 14.12, 14.72, 15.82, 19.95, 14.87, 14.64, 13.94, 17.62 MPa, mean 15.14, sd 2.24,
+  s.e. 0.71 (1.58x Hubbert-Willis): a fifth of the point well's spread.
 """
 
 from __future__ import annotations
@@ -167,8 +185,8 @@ def report(case, records) -> None:
         seen = [r for r in group if r["pore"] is not None]
         if len(seen) >= 3:
             y = [r["breakdown_pressure"] / 1e6 for r in seen]
-            for key in ("discs", "triangles", "area"):
-                x = [r["pore"][key] for r in seen]
+            for key in ("discs", "triangles", "area", "log area"):
+                x = [r["pore"][key] if key != "log area" else np.log(r["pore"]["area"]) for r in seen]
                 print(f"  Pb against the pore's {key:9s}: Pearson r {correlation(x, y):+.2f}, "
                       f"Spearman {correlation(rank(x), rank(y)):+.2f} ({len(seen)} seeds)")
             for discs in sorted({r["pore"]["discs"] for r in seen}):

@@ -12,8 +12,11 @@ s (breakdown comes within the first seconds from a point well; the paper's 400 s
 lengthen the fracture), and the fits: paper 2's Eq. 10 form ``Pb = a st - s1 + c s2 -
 P0`` (paper: a 6.985, c 5.713, R 0.945) and a free fit ``Pb = a st + b s1 + c s2 + d P0
 + e`` beside the same free fit of the paper's own 25 Pb, and what each fit predicts for
-the field's loads (Table 5; field 45.10 MPa).  Runs are recorded in ``--record`` as
-they end (JSON lines), so an interrupted run resumes.
+the field's loads (Table 5; field 45.10 MPa).  With several seeds it then fits the
+seeds' mean Pb per design row (the rock's prediction rather than one pore's; Eq. 10 is
+linear in Pb, so that fit's a and c are the mean of the seeds' own) and says whether
+every coefficient has the paper's sign.  Runs are recorded in ``--record`` as they end
+(JSON lines), so an interrupted run resumes.
 
 Measured (``--seeds 3 0`` and ``--seeds 4``, 60 s a run, 19-34 CPU s each on one
 thread, load 3-4; every run broke down):
@@ -77,6 +80,8 @@ def main(argv=None) -> int:
     parser.add_argument("--time", type=float, default=60.0, help="field injection time per run, s")
     parser.add_argument("--workers", type=int, default=1)
     parser.add_argument("--record", default="benchmarks/out/point_well.jsonl")
+    parser.add_argument("--no-pores", action="store_true",
+                        help="skip the well's pore (it costs a specimen and its in-situ stresses per seed)")
     args = parser.parse_args(argv)
     os.makedirs(os.path.dirname(os.path.abspath(args.record)), exist_ok=True)
     st, s1, s2, p0 = (np.array(v, dtype=float) for v in zip(*[(r[3], r[1] * r[2], r[2], r[4]) for r in TABLE4]))
@@ -87,7 +92,7 @@ def main(argv=None) -> int:
           f"{paper_free[3]:+.2f} P0 {paper_free[4]:+.1f} MPa; at the field's loads {paper_free @ field:.1f}")
     by_seed, fits = {}, {}
     for seed in args.seeds:
-        pore = well_pore(seed)
+        pore = dict(triangles="?", discs="?", area=float("nan")) if args.no_pores else well_pore(seed)
         cpu = time.process_time()
         rows, results, _ = orthogonal_design(well_radius=0.0, seed=seed, time=args.time, workers=args.workers,
                                              record=args.record)
