@@ -27,12 +27,24 @@ seed: the well's pore      Pb MPa       a      c      R      field (Eq.10) field
 3: 1 triangle, 3 discs     43.5-89.6    17.61  5.03   0.924  61.2         60.4
 4: 1 triangle, 3 discs     41.1-78.8    18.18  4.14   0.945  54.1         53.5
 0: 3 triangles, 5 discs    20.9-46.2    8.70   3.59   0.615  30.1         31.0
+1: 3 triangles, 5 discs    16.7-30.3    8.37   2.79   0.716  22.0         23.0
+2: 2 triangles, 4 discs    33.0-67.0    14.84  4.05   0.670  46.7         47.2
+mean of seeds 0-4          33.7-59.9    13.54  3.92   0.886  42.8         43.0
 paper's PFC2D              28.2-69.7    6.985  5.713  0.945  46.3         44.9
 =========================  ===========  =====  =====  =====  ===========  ==========
 
+Seeds 1 and 2: ``--seeds 1 2 --workers 2 --no-pores``, 50 runs in 11.5 min wall at load
+2-3 (their pores from ``benchmarks/injection_field_seeds.py --case base``).  The mean
+of seeds 0-4 is the fit of the seeds' mean Pb per row (s.e. over the seeds 5.0-10.2 MPa
+a row); the seeds' own a 13.54 +- 2.12 s.e., c 3.92 +- 0.37, Eq. 10 at the field 42.8 +-
+7.3 MPa.
+
 Free fits: seed 3 ``19.41 st - 0.12 s1 + 3.74 s2 - 2.55 P0 + 5.6``, seed 4 ``12.16 st
 - 1.39 s1 + 4.55 s2 - 2.09 P0 + 20.3``, seed 0 ``7.59 st + 0.96 s1 + 0.57 s2 - 0.46 P0 +
-0.3``, the paper's ``6.50 st - 0.53 s1 + 4.99 s2 - 3.43 P0 + 15.9``.  A three-disc pore
+0.3``, seed 1 ``6.10 st + 0.15 s1 + 0.96 s2 - 0.09 P0 + 0.4``, seed 2 ``15.16 st + 1.29
+s1 + 0.57 s2 - 1.02 P0 + 0.4``, the mean of seeds 0-4 ``12.09 st + 0.18 s1 + 2.08 s2 -
+1.24 P0 + 5.4`` (s1's sign not the paper's, and not resolved: the seeds' own s1
+coefficients +0.18 +- 0.47 s.e.), the paper's ``6.50 st - 0.53 s1 + 4.99 s2 - 3.43 P0 + 15.9``.  A three-disc pore
 is as steep in s2 and P0 as the paper's PFC2D, but levers the bonds' strength 2-3x more.
 """
 
