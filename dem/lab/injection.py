@@ -888,7 +888,8 @@ def well_pore(pore: PoreFluid) -> dict:
     """The domain the well injects into, as it is now: ``triangles`` (of the Delaunay
     triangulation of the disc centres merged into it), ``discs`` (round it: the
     triangles' distinct corners) and ``area`` (m^2: its pore volume per unit thickness,
-    the polygon less the disc sectors inside it).  For a point well (``well_radius`` 0)
+    the polygon less the disc sectors inside it, as the fluid sees it: never under the
+    network's smallest domain volume).  For a point well (``well_radius`` 0)
     this is the one pore whose shape sets the breakdown pressure
     (``benchmarks/injection_field_seeds.py``).  Zeros when the well is open to the
     far field (no domain of its own)."""
