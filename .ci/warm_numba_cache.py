@@ -56,7 +56,7 @@ def warm_dem_pass(threaded: bool):
     wall_start, wall_item = s._wall_candidates(discs.x, discs.radius, discs.inv_mass, verlet.skin, walls)
     candidates = (wall_start, wall_item, np.zeros((wall_item.shape[0], 2)))
     kernel = s._disc_pass_threads if threaded else s._disc_pass_serial
-    s._both_passes(kernel, discs, verlet, law, setting, root, inbox, np.zeros((0, 2)), np.zeros(0), candidates,
+    s._both_passes(kernel, 1, discs, verlet, law, setting, root, inbox, np.zeros((0, 2)), np.zeros(0), candidates,
                    walls, np.zeros((blocks, s.N_BLOCK_TERMS)), np.zeros(blocks))
     if not threaded:
         s._run_rebuild(False, discs.x, discs.radius, discs.inv_mass, verlet, law.beta, walls)

@@ -37,33 +37,34 @@ from numba import njit
 from dem.bench import STANDARD_PACKING, read_packing, tile_packing
 from dem.contact import LinearContact
 from dem.neighbours import build_verlet_list_threads
-from dem.simulation import (BLOCK, N_BLOCK_TERMS, Simulation, Walls, _chunk_count, _damping_roots, _disc_pass_serial,
+from dem.simulation import (BLOCK, N_BLOCK_TERMS, Simulation, Walls, _chunk_count, _damping_roots, _sweep_chunk,
                             _inbox, _run_rebuild, _wall_candidates, set_threads)
 
 
 @njit
 def _disc_part(heads_pass, d, verlet, root, u, candidates, w, law, s, energy, moved):
-    """One pass of the sweep (here compiled without threads) with the inbox ``u``."""
+    """One pass of the sweep over every chunk, in order, on this thread, with the inbox ``u``."""
     wall_start, wall_item, wall_slot = candidates
     none = np.zeros((0, 2))
-    # Two calls, not one with ``heads_pass``: the kernel takes its first argument as a
-    # compile-time constant (a literal True or False), one compiled form each.
-    if heads_pass:
-        _disc_pass_serial(True, d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external,
-                          s.gravity, s.local_damping, verlet.start, verlet.neighbour, verlet.shear, root,
-                          u.in_start, u.route, u.slot, u.far_start, u.far_entry, u.ring, u.chunk_block, u.head_start,
-                          u.head_disc, u.head_row, u.head_sum, none, none[:, 0], wall_start, wall_item, wall_slot,
-                          w.point, w.normal, w.velocity, w.velocity_before, w.shear, w.circle_centre, w.circle_radius,
-                          w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu, law.wall_mu, law.beta, s.dt,
-                          verlet.x_ref, energy, moved)
-    else:
-        _disc_pass_serial(False, d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external,
-                          s.gravity, s.local_damping, verlet.start, verlet.neighbour, verlet.shear, root,
-                          u.in_start, u.route, u.slot, u.far_start, u.far_entry, u.ring, u.chunk_block, u.head_start,
-                          u.head_disc, u.head_row, u.head_sum, none, none[:, 0], wall_start, wall_item, wall_slot,
-                          w.point, w.normal, w.velocity, w.velocity_before, w.shear, w.circle_centre, w.circle_radius,
-                          w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu, law.wall_mu, law.beta, s.dt,
-                          verlet.x_ref, energy, moved)
+    # Two calls, not one with ``heads_pass``: the chunk's kernel takes its first
+    # argument as a compile-time constant (a literal True or False), one compiled form each.
+    for chunk in range(len(u.chunk_block) - 1):
+        if heads_pass:
+            _sweep_chunk(True, chunk, d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external,
+                         s.gravity, s.local_damping, verlet.start, verlet.neighbour, verlet.shear, root,
+                         u.in_start, u.route, u.slot, u.far_start, u.far_entry, u.ring, u.chunk_block, u.head_start,
+                         u.head_disc, u.head_row, u.head_sum, none, none[:, 0], wall_start, wall_item, wall_slot,
+                         w.point, w.normal, w.velocity, w.velocity_before, w.shear, w.circle_centre, w.circle_radius,
+                         w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu, law.wall_mu, law.beta, s.dt,
+                         verlet.x_ref, energy, moved)
+        else:
+            _sweep_chunk(False, chunk, d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external,
+                         s.gravity, s.local_damping, verlet.start, verlet.neighbour, verlet.shear, root,
+                         u.in_start, u.route, u.slot, u.far_start, u.far_entry, u.ring, u.chunk_block, u.head_start,
+                         u.head_disc, u.head_row, u.head_sum, none, none[:, 0], wall_start, wall_item, wall_slot,
+                         w.point, w.normal, w.velocity, w.velocity_before, w.shear, w.circle_centre, w.circle_radius,
+                         w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu, law.wall_mu, law.beta, s.dt,
+                         verlet.x_ref, energy, moved)
 
 
 @njit

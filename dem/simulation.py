@@ -56,6 +56,7 @@ import numpy as np
 from numba import njit, prange
 
 from . import assigned as _assigned
+from . import atomic
 from .assigned import BOND, JOINT, N_PARAM, N_STATE, CrackLog, Table, assigned_forces
 from .bonds import ParallelBond
 from .contact import LinearContact, _pair, damping_root
@@ -211,6 +212,12 @@ ALL_ROWS = np.uint64(0xFFFFFFFFFFFFFFFF)
 CHUNK_MIN_BLOCKS = 16
 MAX_CHUNKS = 64
 
+#: The entries of :func:`_disc_pass`'s ``progress`` array (int64, ``PROGRESS + chunks``
+#: long, zeros at the start of each step): the next chunk to sweep, the lock of the
+#: heads' pass (1 while a thread holds it), the first chunk whose heads are not moved
+#: yet, then one flag per chunk, 1 once its first pass is done.
+NEXT_CHUNK, HEADS_LOCK, HEADS_DONE, PROGRESS = 0, 1, 2, 3
+
 #: Where the sweep's pairs post their forces (:func:`_inbox`).
 Inbox = namedtuple("Inbox", "in_start route slot far_start far_entry ring chunk_block head_start head_disc head_row "
                    "head_sum")
@@ -293,45 +300,37 @@ def _pair_pass(x, v, spin, radius, start, neighbour, shear, root, kn, ks, mu, dt
 def _step_of(threaded, discs, verlet, law, setting, root, inbox, assigned_force, assigned_torque, candidates,
              walls, block_energy, block_moved):
     """One step of the default-law pairs, walls and leapfrog on the grouped state: the
-    sweep :func:`_disc_pass` over the chunks, then its pass over the chunks' heads, on
+    sweep :func:`_disc_pass` over the chunks and their heads, on ``setting.threads``
     threads if ``threaded`` (``root`` from :func:`_damping_roots`, ``inbox`` from
-    :func:`_inbox`), by :func:`_both_passes`.  Two calls there, not one with a flag: the
-    kernel takes its first argument as a compile-time constant, one compiled form per
-    pass; the threaded and one-thread forms are two dispatchers, handed in.  One thread runs
-    the same two passes (measured at 1e5 discs, one thread, CPU s: 1.00-1.06x, median
-    1.02x, the time of the sweep in one chunk; moving the heads in place instead,
-    their ledger terms summed apart, was slower, 1.02-1.04x, and 1.06x at 1e4 discs
-    where there are no heads)."""
+    :func:`_inbox`), by :func:`_both_passes`.  The threaded and one-thread forms are two
+    dispatchers, handed in.  One thread runs the same chunks and heads (measured at
+    1e5 discs, one thread, CPU s: 1.00-1.06x, median 1.02x, the time of the sweep in
+    one chunk; moving the heads in place instead, their ledger terms summed apart, was
+    slower, 1.02-1.04x, and 1.06x at 1e4 discs where there are no heads)."""
     if threaded:
-        _both_passes(_disc_pass_threads, discs, verlet, law, setting, root, inbox, assigned_force, assigned_torque,
-                     candidates, walls, block_energy, block_moved)
+        _both_passes(_disc_pass_threads, setting.threads, discs, verlet, law, setting, root, inbox, assigned_force,
+                     assigned_torque, candidates, walls, block_energy, block_moved)
     else:
-        _both_passes(_disc_pass_serial, discs, verlet, law, setting, root, inbox, assigned_force, assigned_torque,
-                     candidates, walls, block_energy, block_moved)
+        _both_passes(_disc_pass_serial, 1, discs, verlet, law, setting, root, inbox, assigned_force,
+                     assigned_torque, candidates, walls, block_energy, block_moved)
 
 
 @njit(cache=True, inline="always")
-def _both_passes(kernel, discs, verlet, law, setting, root, inbox, assigned_force, assigned_torque, candidates,
-                 walls, block_energy, block_moved):
-    """:func:`_disc_pass`'s sweep over the chunks, then its pass over the chunks' heads
-    (if any), by ``kernel`` (its threaded or its one-thread form)."""
+def _both_passes(kernel, workers, discs, verlet, law, setting, root, inbox, assigned_force, assigned_torque,
+                 candidates, walls, block_energy, block_moved):
+    """:func:`_disc_pass`'s sweep over the chunks and its pass over the chunks' heads, by
+    ``kernel`` (its threaded form on ``workers`` threads, or its one-thread form with
+    ``workers`` 1), in one call."""
     d, s, w, u = discs, setting, walls, inbox
     wall_start, wall_item, wall_slot = candidates
-    kernel(False,
+    progress = np.zeros(PROGRESS + u.chunk_block.shape[0] - 1, dtype=np.int64)
+    kernel(workers,
            d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity, s.local_damping,
            verlet.start, verlet.neighbour, verlet.shear, root, u.in_start, u.route, u.slot, u.far_start, u.far_entry,
            u.ring, u.chunk_block, u.head_start, u.head_disc, u.head_row, u.head_sum, assigned_force, assigned_torque,
            wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before, w.shear,
            w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu, law.wall_mu,
-           law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
-    if u.head_disc.shape[0] > 0:
-        kernel(True,
-               d.x, d.v, d.spin, d.radius, d.inv_mass, d.inv_inertia, d.mass, d.external, s.gravity, s.local_damping,
-               verlet.start, verlet.neighbour, verlet.shear, root, u.in_start, u.route, u.slot, u.far_start,
-               u.far_entry, u.ring, u.chunk_block, u.head_start, u.head_disc, u.head_row, u.head_sum, assigned_force,
-               assigned_torque, wall_start, wall_item, wall_slot, w.point, w.normal, w.velocity, w.velocity_before,
-               w.shear, w.circle_centre, w.circle_radius, w.circle_inside, w.circle_shear, law.kn, law.ks, law.mu,
-               law.wall_mu, law.beta, s.dt, verlet.x_ref, block_energy, block_moved)
+           law.beta, s.dt, verlet.x_ref, block_energy, block_moved, progress)
 
 
 @njit(cache=True, inline="always")
@@ -409,14 +408,16 @@ def _wall_contact(gap, dx, dy, ux, uy, vxi, vyi, wi, ri, root, old, kn, ks, sqrt
     return touching, new, fx, fy, fs, dfx, dfy, dfs, slip, lost
 
 
-def _disc_pass(heads_pass, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity, local_damping,
-               start, neighbour, shear, root, in_start, route, slot, far_start, far_entry, ring, chunk_block,
-               head_start, head_disc, head_row, head_sum, assigned_force, assigned_torque, wall_start, wall_item,
-               wall_slot, wall_point, wall_normal, wall_velocity, wall_velocity_before, wall_shear, circle_centre,
-               circle_radius, circle_inside, circle_shear, kn, ks, mu, wall_mu, beta, dt, x_ref, block_energy,
-               block_moved):
-    """The step of the default-law pairs, walls and leapfrog, as a sweep over the discs
-    in chunks (:func:`_inbox`), the chunks in parallel on threads.
+@njit(cache=True, error_model="numpy")
+def _sweep_chunk(heads_pass, chunk, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity,
+                 local_damping, start, neighbour, shear, root, in_start, route, slot, far_start, far_entry, ring,
+                 chunk_block, head_start, head_disc, head_row, head_sum, assigned_force, assigned_torque, wall_start,
+                 wall_item, wall_slot, wall_point, wall_normal, wall_velocity, wall_velocity_before, wall_shear,
+                 circle_centre, circle_radius, circle_inside, circle_shear, kn, ks, mu, wall_mu, beta, dt, x_ref,
+                 block_energy, block_moved):
+    """The step of the default-law pairs, walls and leapfrog over chunk ``chunk`` of the
+    discs (:func:`_inbox`): its first pass (``heads_pass`` false) or its heads' pass;
+    :func:`_disc_pass` runs the chunks, on threads or one after the other.
 
     Per disc ``i``: its own row of pairs ``(i, j > i)`` is computed and summed in
     registers, and each pair's force on ``i`` is also posted to the inbox of its second
@@ -442,12 +443,13 @@ def _disc_pass(heads_pass, x, v, spin, radius, inv_mass, inv_inertia, mass, exte
     from ``head_start``): the earlier chunk's thread reads it while this chunk is
     swept, so it must not move yet.  The first pass (``heads_pass`` false) sweeps every
     disc's own row but moves only the others, keeping each head's row sums in
-    ``head_sum``; the second (``heads_pass`` true), after every chunk is done, gives
-    the heads their inboxes (``head_row``: each head's posts in rows of their own, in
-    the transposed order) and moves them.  The chunks are fixed by the number of discs
-    (not the thread count), and both passes run in the same order on one thread, so the
-    result is the same bits for any thread count; below :data:`THREADED_MIN_DISCS`
-    discs there is one chunk and no head.  (The threaded form it replaced, pairs into
+    ``head_sum``; the second (``heads_pass`` true), once this chunk and every chunk
+    before it are done, gives the heads their inboxes (``head_row``: each head's posts
+    in rows of their own, in the transposed order) and moves them.  The chunks are
+    fixed by the number of discs (not the thread count), and each disc's sums are the
+    same whichever thread sweeps its chunk and whenever, so the result is the same bits
+    for any thread count; below :data:`THREADED_MIN_DISCS` discs there is one chunk and
+    no head.  (The threaded form it replaced, pairs into
     slots of their own, then a gather per disc, cost 1.36x the one-chunk sweep's CPU
     time at 1e5 discs, measured with ``benchmarks/dem_step_parts.py`` as it was before
     the change, at the parent of commit 4b079a3; the two passes cost 1.02-1.03x.)
@@ -457,7 +459,7 @@ def _disc_pass(heads_pass, x, v, spin, radius, inv_mass, inv_inertia, mass, exte
     (second order in ``dt``, and exactly the change of the half-step kinetic energy
     when summed over all forces).  Moving walls' velocities are centred likewise.
     Per block, the ledger adds the pairs' sliding, then the discs' terms other than
-    the heads', then (second pass) the heads'.
+    the heads', then (second pass) the heads'.  Only this chunk's blocks are written.
 
     The per-pair code is written out here and in :func:`_pair_pass`, not shared
     through an inlined function: numba's inlining of a function with two returns
@@ -478,212 +480,272 @@ def _disc_pass(heads_pass, x, v, spin, radius, inv_mass, inv_inertia, mass, exte
     nw = wall_point.shape[0]
     sqrt_kn, sqrt_ks = np.sqrt(kn), np.sqrt(ks)
     mask, ring_rows = ring[0], ring[1]
-    for chunk in prange(chunk_block.shape[0] - 1):
-        base = np.uint64(chunk) * ring_rows  # this chunk's ring
-        for b in range(chunk_block[chunk], chunk_block[chunk + 1]):
-            slip_work = 0.0
-            friction, dashpots, local, boundary, external_work, moved = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-            h, h_end = head_start[b], head_start[b + 1]
-            next_head = np.uint64(head_disc[h]) if h < h_end else np.uint64(n)  # first pass: the next head
-            if heads_pass:
-                if h == h_end:
-                    continue
-                lo, hi = h, h_end
-            else:
-                lo, hi = b * BLOCK, min(b * BLOCK + BLOCK, n)
-            for at in range(lo, hi):
-                if heads_pass:  # its row summed by the first pass, its inbox in rows of its own
-                    i = np.uint64(head_disc[at])
-                    after = i + np.uint64(1)
-                    ri = radius[i]
-                    fx, fy, t = head_sum[at, 0], head_sum[at, 1], head_sum[at, 2]
-                    dfx, dfy, dt_ = head_sum[at, 3], head_sum[at, 4], head_sum[at, 5]
-                    first = np.uint64(head_row[at])
-                    for o in range(np.uint64(in_start[after] - in_start[i])):
-                        q = first + o
-                        fx -= slot[q, 0]
-                        fy -= slot[q, 1]
-                        t += ri * slot[q, 2]
-                        dfx -= slot[q, 3]
-                        dfy -= slot[q, 4]
-                        dt_ += ri * slot[q, 5]
-                else:
-                    i = np.uint64(at)  # unsigned, as j
-                    after = i + np.uint64(1)
-                    xi, yi, ri = x[i, 0], x[i, 1], radius[i]
-                    vxi, vyi, wi = v[i, 0], v[i, 1], spin[i]
-                    fx, fy, t, dfx, dfy, dt_ = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-                    for k in range(np.uint64(start[i]), np.uint64(start[after])):
-                        # The pair's second disc and its inbox row, from one word (one load,
-                        # one register less in the hottest loop); unsigned: no test for
-                        # negative indices (12 % faster).
-                        word = route[k]
-                        j = word & LOW_HALF
-                        q = word >> HALF_BITS
-                        dx = x[j, 0] - xi
-                        dy = x[j, 1] - yi
-                        rj = radius[j]
-                        reach = ri + rj
-                        if dx * dx + dy * dy >= reach * reach or root[k] < 0.0:
-                            if shear[k] != 0.0:
-                                slip_work += _parted(shear, k, ks)
-                            # Its zeros: adding them changes no bit (the sums are never -0.0),
-                            # so the own row skips them.
-                            for e in range(6):
-                                slot[q, e] = 0.0
-                            continue
-                        shear[k], px, py, ps, pdx, pdy, pds, slip = _pair(
-                            dx, dy, v[j, 0] - vxi, v[j, 1] - vyi, wi, spin[j], ri, rj, root[k], shear[k], kn, ks,
-                            sqrt_kn, sqrt_ks, mu, dt)
-                        slip_work += slip
-                        fx += px
-                        fy += py
-                        t += ri * ps
-                        dfx += pdx
-                        dfy += pdy
-                        dt_ += ri * pds
-                        slot[q, 0] = px
-                        slot[q, 1] = py
-                        slot[q, 2] = ps
-                        slot[q, 3] = pdx
-                        slot[q, 4] = pdy
-                        slot[q, 5] = pds
-                    if i == next_head:  # a head: moved by the second pass
-                        head_sum[h, 0], head_sum[h, 1], head_sum[h, 2] = fx, fy, t
-                        head_sum[h, 3], head_sum[h, 4], head_sum[h, 5] = dfx, dfy, dt_
-                        h += 1
-                        next_head = np.uint64(head_disc[h]) if h < h_end else np.uint64(n)
-                        continue
-                    for e in range(far_start[i], far_start[after]):  # posts from far discs, into the ring
-                        for d in range(6):
-                            slot[far_entry[e, 0], d] = slot[far_entry[e, 1], d]
-                    for p in range(np.uint64(in_start[i]), np.uint64(in_start[after])):
-                        q = base + (p & mask)
-                        fx -= slot[q, 0]
-                        fy -= slot[q, 1]
-                        t += ri * slot[q, 2]
-                        dfx -= slot[q, 3]
-                        dfy -= slot[q, 4]
-                        dt_ += ri * slot[q, 5]
+    base = np.uint64(chunk) * ring_rows  # this chunk's ring
+    for b in range(chunk_block[chunk], chunk_block[chunk + 1]):
+        slip_work = 0.0
+        friction, dashpots, local, boundary, external_work, moved = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        h, h_end = head_start[b], head_start[b + 1]
+        next_head = np.uint64(head_disc[h]) if h < h_end else np.uint64(n)  # first pass: the next head
+        if heads_pass:
+            if h == h_end:
+                continue
+            lo, hi = h, h_end
+        else:
+            lo, hi = b * BLOCK, min(b * BLOCK + BLOCK, n)
+        for at in range(lo, hi):
+            if heads_pass:  # its row summed by the first pass, its inbox in rows of its own
+                i = np.uint64(head_disc[at])
+                after = i + np.uint64(1)
                 ri = radius[i]
-                if assigned:
-                    fx += assigned_force[i, 0]
-                    fy += assigned_force[i, 1]
-                    t += assigned_torque[i]
-                    assigned_force[i, 0] = 0.0
-                    assigned_force[i, 1] = 0.0
-                    assigned_torque[i] = 0.0
-                # The wall is infinitely heavy: the dashpots' effective mass is the disc's.
-                wall_root = damping_root(beta, mass[i]) if wall_start[after] > wall_start[i] else 0.0
-                for wq in range(wall_start[i], wall_start[after]):
-                    item = wall_item[wq]
-                    if item < nw:
-                        gap, to_x, to_y = _line_gap(x[i, 0], x[i, 1], wall_point[item, 0], wall_point[item, 1],
-                                                    wall_normal[item, 0], wall_normal[item, 1])
-                        ux, uy = wall_velocity[item, 0], wall_velocity[item, 1]
-                        old = wall_shear[i, item]
-                    else:
-                        c = item - nw
-                        gap, to_x, to_y = _circle_gap(x[i, 0], x[i, 1], circle_centre[c, 0], circle_centre[c, 1],
-                                                      circle_radius[c], circle_inside[c], ri)
-                        ux, uy = 0.0, 0.0
-                        old = circle_shear[i, c]
-                    touching, new, cfx, cfy, cfs, cdx, cdy, cds, slip, lost = _wall_contact(
-                        gap, to_x, to_y, ux, uy, v[i, 0], v[i, 1], spin[i], ri, wall_root, old, kn, ks, sqrt_kn, sqrt_ks,
-                        wall_mu, dt)
-                    if item < nw:
-                        wall_shear[i, item] = new
-                    else:
-                        circle_shear[i, item - nw] = new
-                    wall_slot[wq, 0] = cfx
-                    wall_slot[wq, 1] = cfy
-                    friction += slip + lost
-                    if not touching:
+                fx, fy, t = head_sum[at, 0], head_sum[at, 1], head_sum[at, 2]
+                dfx, dfy, dt_ = head_sum[at, 3], head_sum[at, 4], head_sum[at, 5]
+                first = np.uint64(head_row[at])
+                for o in range(np.uint64(in_start[after] - in_start[i])):
+                    q = first + o
+                    fx -= slot[q, 0]
+                    fy -= slot[q, 1]
+                    t += ri * slot[q, 2]
+                    dfx -= slot[q, 3]
+                    dfy -= slot[q, 4]
+                    dt_ += ri * slot[q, 5]
+            else:
+                i = np.uint64(at)  # unsigned, as j
+                after = i + np.uint64(1)
+                xi, yi, ri = x[i, 0], x[i, 1], radius[i]
+                vxi, vyi, wi = v[i, 0], v[i, 1], spin[i]
+                fx, fy, t, dfx, dfy, dt_ = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+                for k in range(np.uint64(start[i]), np.uint64(start[after])):
+                    # The pair's second disc and its inbox row, from one word (one load,
+                    # one register less in the hottest loop); unsigned: no test for
+                    # negative indices (12 % faster).
+                    word = route[k]
+                    j = word & LOW_HALF
+                    q = word >> HALF_BITS
+                    dx = x[j, 0] - xi
+                    dy = x[j, 1] - yi
+                    rj = radius[j]
+                    reach = ri + rj
+                    if dx * dx + dy * dy >= reach * reach or root[k] < 0.0:
+                        if shear[k] != 0.0:
+                            slip_work += _parted(shear, k, ks)
+                        # Its zeros: adding them changes no bit (the sums are never -0.0),
+                        # so the own row skips them.
+                        for e in range(6):
+                            slot[q, e] = 0.0
                         continue
-                    fx += cfx
-                    fy += cfy
-                    t += ri * cfs
-                    dfx += cdx
-                    dfy += cdy
-                    dt_ += ri * cds
-                    if item < nw:  # a moving wall works on the disc, and on its own dashpot's end
-                        ux = 0.5 * (wall_velocity[item, 0] + wall_velocity_before[item, 0])
-                        uy = 0.5 * (wall_velocity[item, 1] + wall_velocity_before[item, 1])
-                        boundary += (cfx * ux + cfy * uy) * dt
-                        dashpots += (cdx * ux + cdy * uy) * dt
-                if inv_mass[i] == 0.0:
-                    # Prescribed motion: whatever holds the disc does the work -(F + m g) . v.
-                    m = mass[i]
-                    boundary -= ((fx + m * gravity[0]) * v[i, 0] + (fy + m * gravity[1]) * v[i, 1] + t * spin[i]) * dt
-                    dashpots -= (dfx * v[i, 0] + dfy * v[i, 1] + dt_ * spin[i]) * dt
-                    x[i, 0] += v[i, 0] * dt
-                    x[i, 1] += v[i, 1] * dt
-                elif damped:
-                    m, inv_m = mass[i], inv_mass[i]
-                    for d in range(2):
-                        f = fx if d == 0 else fy
-                        if forced:
-                            f += external[i, d]
-                        f += m * gravity[d]
-                        damp = 0.0
-                        if v[i, d] != 0.0:
-                            damp = local_damping * abs(f) * (1.0 if v[i, d] > 0 else -1.0)
-                            f -= damp
-                        accel = f * inv_m
-                        centred = v[i, d] + 0.5 * accel * dt
-                        local += damp * centred * dt
-                        dashpots -= (dfx if d == 0 else dfy) * centred * dt
-                        if forced:
-                            external_work += external[i, d] * centred * dt
-                        v[i, d] += accel * dt
-                        x[i, d] += v[i, d] * dt
-                    damp = 0.0
-                    if spin[i] != 0.0:
-                        damp = local_damping * abs(t) * (1.0 if spin[i] > 0 else -1.0)
-                        t -= damp
-                    alpha = t * inv_inertia[i]
-                    centred = spin[i] + 0.5 * alpha * dt
-                    local += damp * centred * dt
-                    dashpots -= dt_ * centred * dt
-                    spin[i] += alpha * dt
+                    shear[k], px, py, ps, pdx, pdy, pds, slip = _pair(
+                        dx, dy, v[j, 0] - vxi, v[j, 1] - vyi, wi, spin[j], ri, rj, root[k], shear[k], kn, ks,
+                        sqrt_kn, sqrt_ks, mu, dt)
+                    slip_work += slip
+                    fx += px
+                    fy += py
+                    t += ri * ps
+                    dfx += pdx
+                    dfy += pdy
+                    dt_ += ri * pds
+                    slot[q, 0] = px
+                    slot[q, 1] = py
+                    slot[q, 2] = ps
+                    slot[q, 3] = pdx
+                    slot[q, 4] = pdy
+                    slot[q, 5] = pds
+                if i == next_head:  # a head: moved by the second pass
+                    head_sum[h, 0], head_sum[h, 1], head_sum[h, 2] = fx, fy, t
+                    head_sum[h, 3], head_sum[h, 4], head_sum[h, 5] = dfx, dfy, dt_
+                    h += 1
+                    next_head = np.uint64(head_disc[h]) if h < h_end else np.uint64(n)
+                    continue
+                for e in range(far_start[i], far_start[after]):  # posts from far discs, into the ring
+                    for d in range(6):
+                        slot[far_entry[e, 0], d] = slot[far_entry[e, 1], d]
+                for p in range(np.uint64(in_start[i]), np.uint64(in_start[after])):
+                    q = base + (p & mask)
+                    fx -= slot[q, 0]
+                    fy -= slot[q, 1]
+                    t += ri * slot[q, 2]
+                    dfx -= slot[q, 3]
+                    dfy -= slot[q, 4]
+                    dt_ += ri * slot[q, 5]
+            ri = radius[i]
+            if assigned:
+                fx += assigned_force[i, 0]
+                fy += assigned_force[i, 1]
+                t += assigned_torque[i]
+                assigned_force[i, 0] = 0.0
+                assigned_force[i, 1] = 0.0
+                assigned_torque[i] = 0.0
+            # The wall is infinitely heavy: the dashpots' effective mass is the disc's.
+            wall_root = damping_root(beta, mass[i]) if wall_start[after] > wall_start[i] else 0.0
+            for wq in range(wall_start[i], wall_start[after]):
+                item = wall_item[wq]
+                if item < nw:
+                    gap, to_x, to_y = _line_gap(x[i, 0], x[i, 1], wall_point[item, 0], wall_point[item, 1],
+                                                wall_normal[item, 0], wall_normal[item, 1])
+                    ux, uy = wall_velocity[item, 0], wall_velocity[item, 1]
+                    old = wall_shear[i, item]
                 else:
-                    # The same leapfrog without local damping, written out: its terms
-                    # would add exact zeros (measured: the disc pass a third faster).
-                    m, inv_m = mass[i], inv_mass[i]
-                    ex, ey = 0.0, 0.0
+                    c = item - nw
+                    gap, to_x, to_y = _circle_gap(x[i, 0], x[i, 1], circle_centre[c, 0], circle_centre[c, 1],
+                                                  circle_radius[c], circle_inside[c], ri)
+                    ux, uy = 0.0, 0.0
+                    old = circle_shear[i, c]
+                touching, new, cfx, cfy, cfs, cdx, cdy, cds, slip, lost = _wall_contact(
+                    gap, to_x, to_y, ux, uy, v[i, 0], v[i, 1], spin[i], ri, wall_root, old, kn, ks, sqrt_kn, sqrt_ks,
+                    wall_mu, dt)
+                if item < nw:
+                    wall_shear[i, item] = new
+                else:
+                    circle_shear[i, item - nw] = new
+                wall_slot[wq, 0] = cfx
+                wall_slot[wq, 1] = cfy
+                friction += slip + lost
+                if not touching:
+                    continue
+                fx += cfx
+                fy += cfy
+                t += ri * cfs
+                dfx += cdx
+                dfy += cdy
+                dt_ += ri * cds
+                if item < nw:  # a moving wall works on the disc, and on its own dashpot's end
+                    ux = 0.5 * (wall_velocity[item, 0] + wall_velocity_before[item, 0])
+                    uy = 0.5 * (wall_velocity[item, 1] + wall_velocity_before[item, 1])
+                    boundary += (cfx * ux + cfy * uy) * dt
+                    dashpots += (cdx * ux + cdy * uy) * dt
+            if inv_mass[i] == 0.0:
+                # Prescribed motion: whatever holds the disc does the work -(F + m g) . v.
+                m = mass[i]
+                boundary -= ((fx + m * gravity[0]) * v[i, 0] + (fy + m * gravity[1]) * v[i, 1] + t * spin[i]) * dt
+                dashpots -= (dfx * v[i, 0] + dfy * v[i, 1] + dt_ * spin[i]) * dt
+                x[i, 0] += v[i, 0] * dt
+                x[i, 1] += v[i, 1] * dt
+            elif damped:
+                m, inv_m = mass[i], inv_mass[i]
+                for d in range(2):
+                    f = fx if d == 0 else fy
                     if forced:
-                        ex, ey = external[i, 0], external[i, 1]
-                        fx += ex
-                        fy += ey
-                    vx, vy, w = v[i, 0], v[i, 1], spin[i]
-                    ax = (fx + m * gravity[0]) * inv_m
-                    ay = (fy + m * gravity[1]) * inv_m
-                    alpha = t * inv_inertia[i]
-                    cx = vx + 0.5 * ax * dt
-                    cy = vy + 0.5 * ay * dt
-                    cw = w + 0.5 * alpha * dt
-                    dashpots -= dfx * cx * dt
-                    dashpots -= dfy * cy * dt
-                    dashpots -= dt_ * cw * dt
+                        f += external[i, d]
+                    f += m * gravity[d]
+                    damp = 0.0
+                    if v[i, d] != 0.0:
+                        damp = local_damping * abs(f) * (1.0 if v[i, d] > 0 else -1.0)
+                        f -= damp
+                    accel = f * inv_m
+                    centred = v[i, d] + 0.5 * accel * dt
+                    local += damp * centred * dt
+                    dashpots -= (dfx if d == 0 else dfy) * centred * dt
                     if forced:
-                        external_work += ex * cx * dt
-                        external_work += ey * cy * dt
-                    vx += ax * dt
-                    vy += ay * dt
-                    v[i, 0], v[i, 1], spin[i] = vx, vy, w + alpha * dt
-                    x[i, 0] += vx * dt
-                    x[i, 1] += vy * dt
-                ddx = x[i, 0] - x_ref[i, 0]
-                ddy = x[i, 1] - x_ref[i, 1]
-                moved = max(moved, ddx * ddx + ddy * ddy)
-            if not heads_pass:
-                block_energy[b, 0] += slip_work  # the pairs' sliding first, as in _pair_pass
-            block_energy[b, 0] += friction
-            block_energy[b, 1] += dashpots
-            block_energy[b, 2] += local
-            block_energy[b, 3] += boundary
-            block_energy[b, 4] += external_work
-            block_moved[b] = max(block_moved[b], moved) if heads_pass else moved
+                        external_work += external[i, d] * centred * dt
+                    v[i, d] += accel * dt
+                    x[i, d] += v[i, d] * dt
+                damp = 0.0
+                if spin[i] != 0.0:
+                    damp = local_damping * abs(t) * (1.0 if spin[i] > 0 else -1.0)
+                    t -= damp
+                alpha = t * inv_inertia[i]
+                centred = spin[i] + 0.5 * alpha * dt
+                local += damp * centred * dt
+                dashpots -= dt_ * centred * dt
+                spin[i] += alpha * dt
+            else:
+                # The same leapfrog without local damping, written out: its terms
+                # would add exact zeros (measured: the disc pass a third faster).
+                m, inv_m = mass[i], inv_mass[i]
+                ex, ey = 0.0, 0.0
+                if forced:
+                    ex, ey = external[i, 0], external[i, 1]
+                    fx += ex
+                    fy += ey
+                vx, vy, w = v[i, 0], v[i, 1], spin[i]
+                ax = (fx + m * gravity[0]) * inv_m
+                ay = (fy + m * gravity[1]) * inv_m
+                alpha = t * inv_inertia[i]
+                cx = vx + 0.5 * ax * dt
+                cy = vy + 0.5 * ay * dt
+                cw = w + 0.5 * alpha * dt
+                dashpots -= dfx * cx * dt
+                dashpots -= dfy * cy * dt
+                dashpots -= dt_ * cw * dt
+                if forced:
+                    external_work += ex * cx * dt
+                    external_work += ey * cy * dt
+                vx += ax * dt
+                vy += ay * dt
+                v[i, 0], v[i, 1], spin[i] = vx, vy, w + alpha * dt
+                x[i, 0] += vx * dt
+                x[i, 1] += vy * dt
+            ddx = x[i, 0] - x_ref[i, 0]
+            ddy = x[i, 1] - x_ref[i, 1]
+            moved = max(moved, ddx * ddx + ddy * ddy)
+        if not heads_pass:
+            block_energy[b, 0] += slip_work  # the pairs' sliding first, as in _pair_pass
+        block_energy[b, 0] += friction
+        block_energy[b, 1] += dashpots
+        block_energy[b, 2] += local
+        block_energy[b, 3] += boundary
+        block_energy[b, 4] += external_work
+        block_moved[b] = max(block_moved[b], moved) if heads_pass else moved
+
+
+
+
+def _disc_pass(workers, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity, local_damping,
+               start, neighbour, shear, root, in_start, route, slot, far_start, far_entry, ring, chunk_block,
+               head_start, head_disc, head_row, head_sum, assigned_force, assigned_torque, wall_start, wall_item,
+               wall_slot, wall_point, wall_normal, wall_velocity, wall_velocity_before, wall_shear, circle_centre,
+               circle_radius, circle_inside, circle_shear, kn, ks, mu, wall_mu, beta, dt, x_ref, block_energy,
+               block_moved, progress):
+    """The step of the default-law pairs, walls and leapfrog: both passes of every chunk
+    (:func:`_sweep_chunk`), on ``workers`` threads in one parallel loop (1: on this
+    thread, the chunks in order).  ``progress`` (:data:`PROGRESS`) must be zeros.
+
+    The chunks are handed out as the threads come free, not split in advance: each
+    worker takes the next chunk (an atomic counter, :mod:`dem.atomic`) until none is
+    left, so a thread that the machine slows down (another process on its core, a
+    virtual machine's host) sweeps fewer chunks and the other threads sweep more,
+    instead of all waiting for it at the end of the step.  The heads of chunk ``c``
+    can move once chunks ``0..c`` are swept (no later chunk reads or posts to them);
+    after each chunk, its worker moves the heads of every chunk that has become ready,
+    in order, if no other worker is doing so (a lock taken with compare-and-swap; a
+    worker that finds it taken goes on sweeping, and the holder looks again after
+    letting it go, so that no chunk that finished meanwhile is missed).  So the whole
+    step is one parallel launch, with no thread waiting for another in it.  Which
+    thread does a chunk, and when, changes no sum: the result is the same bits as
+    the chunks one after the other on one thread.
+    """
+    chunks = chunk_block.shape[0] - 1
+    heads = head_disc.shape[0] > 0
+    for worker in prange(workers):
+        while True:
+            chunk = atomic.fetch_add(progress, NEXT_CHUNK, 1)
+            if chunk >= chunks:
+                break
+            _sweep_chunk(False, chunk, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity,
+                         local_damping, start, neighbour, shear, root, in_start, route, slot, far_start, far_entry,
+                         ring, chunk_block, head_start, head_disc, head_row, head_sum, assigned_force,
+                         assigned_torque, wall_start, wall_item, wall_slot, wall_point, wall_normal, wall_velocity,
+                         wall_velocity_before, wall_shear, circle_centre, circle_radius, circle_inside, circle_shear,
+                         kn, ks, mu, wall_mu, beta, dt, x_ref, block_energy, block_moved)
+            if not heads:
+                continue
+            atomic.store(progress, PROGRESS + chunk, 1)
+            while atomic.compare_swap(progress, HEADS_LOCK, 0, 1):
+                ready = atomic.load(progress, HEADS_DONE)
+                while ready < chunks and atomic.load(progress, PROGRESS + ready) == 1:
+                    _sweep_chunk(True, ready, x, v, spin, radius, inv_mass, inv_inertia, mass, external, gravity,
+                                 local_damping, start, neighbour, shear, root, in_start, route, slot, far_start,
+                                 far_entry, ring, chunk_block, head_start, head_disc, head_row, head_sum,
+                                 assigned_force, assigned_torque, wall_start, wall_item, wall_slot, wall_point,
+                                 wall_normal, wall_velocity, wall_velocity_before, wall_shear, circle_centre,
+                                 circle_radius, circle_inside, circle_shear, kn, ks, mu, wall_mu, beta, dt, x_ref,
+                                 block_energy, block_moved)
+                    ready += 1
+                atomic.store(progress, HEADS_DONE, ready)
+                atomic.store(progress, HEADS_LOCK, 0)
+                # Another worker may have finished chunk ``ready`` while the lock was
+                # held and found it taken: then this one goes on with its heads.
+                if ready == chunks or atomic.load(progress, PROGRESS + ready) == 0:
+                    break
 
 
 def set_threads(threads: int | None) -> int:

@@ -50,7 +50,9 @@ def _step(form, chunks, state, verlet, inv_mass, law, walls, dt):
     # ``heads_pass`` is a compile-time constant.  Called from Python with a plain bool,
     # numba would type each call with a bool first, stop at the kernel's ``literally``
     # and type it again: 1-2 CPU s lost at every call.
-    _both_passes(kernel, Discs(x, v, spin, r, inv_mass, inv_inertia, mass, external), verlet._replace(shear=shear),
+    workers = numba.get_num_threads() if form == "threads" else 1
+    _both_passes(kernel, workers, Discs(x, v, spin, r, inv_mass, inv_inertia, mass, external),
+                 verlet._replace(shear=shear),
                  Law(kn, ks, mu, mu, beta), Setting(dt, gravity, local_damping, 1.0, 0.0, 1), root, u,
                  np.zeros((0, 2)), np.zeros(0), (wall_start, wall_item, wall_slot),
                  walls._replace(shear=wall_shear, circle_shear=walls.circle_shear.copy()), energy, moved)
