@@ -158,6 +158,27 @@ def test_the_chunked_sweep_gives_the_one_chunk_step_to_the_bit(order, two_thread
             assert past.sum() > 0  # both kinds of post are exercised
 
 
+def test_chunks_taken_by_whichever_thread_is_free_give_the_same_bits_every_time(two_threads):
+    # The threads take the chunks as they come free and move the heads of each chunk
+    # once it and all before it are swept, one thread at a time: which thread does
+    # what changes from one call to the next.  16 chunks of one block each (two beds
+    # side by side, 4000 discs: more than a thousand heads, the heads' lock taken 16
+    # times a step), 100 calls on two threads: every one must give the one-thread
+    # sweep's bits.  A head moved before every chunk that reads it is swept, or one
+    # left unmoved (a chunk's end missed by the lock), changes positions.
+    x, v, spin, r, mass, inv_mass, inv_inertia, external, verlet, walls = _shaken_bed("tiled")
+    law = (1e6, 8e5, 0.5, 0.3)
+    state = (x, v, spin, r, mass, inv_inertia, external, np.array([0.0, -9.81]), 0.7)
+    chunks = (len(r) + BLOCK - 1) // BLOCK
+    alone = _step("one thread", chunks, state, verlet, inv_mass, law, walls, 1e-6)
+    assert len(alone["inbox"].head_disc) > 1000
+    assert not np.array_equal(alone["x"], x)
+    for call in range(100):
+        run = _step("threads", chunks, state, verlet, inv_mass, law, walls, 1e-6)
+        for name in ("x", "v", "spin", "shear", "energy", "moved", "wall_slot", "wall_shear"):
+            assert np.array_equal(run[name], alone[name]), (call, name)
+
+
 def test_the_ring_holds_the_widest_inbox():
     # A chain of 10,000 discs, each touching the next, and one large disc numbered last
     # that touches the first 149: every one of its 149 pairs posts into its inbox, far
