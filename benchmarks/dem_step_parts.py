@@ -10,7 +10,9 @@ taken in turn in each round):
 
 - the sweep (:func:`dem.simulation._disc_pass`) over the chunks that this many discs
   are cut into (:func:`dem.simulation._chunk_count`), its two passes (every disc but
-  the chunks' heads, then the heads), each a parallel loop over the chunks on threads;
+  the chunks' heads, then the heads; :func:`dem.simulation._sweep_chunk`), timed here
+  apart, each over every chunk in order; on threads both run in the step's one
+  parallel loop;
 - the same sweep in one chunk (no heads: what one thread ran on any bed before the
   chunks, and still runs below ``THREADED_MIN_DISCS`` discs), to show what the chunks
   cost;

@@ -10,9 +10,10 @@ One step (forces at ``x_n``, then leapfrog to ``x_{n+1}``)::
 
 A disc can move as soon as the sweep has passed it: its inbox is full (the pairs that
 post to it belong to discs before it), and no later row reads it (rows list only
-discs after their own).  On threads the sweep runs over fixed chunks of the discs in
-parallel; a disc that a pair of an earlier chunk reaches (a *head* of its chunk) is
-moved by a second pass, once every chunk has posted to it (:func:`_disc_pass`).
+discs after their own).  On threads the sweep runs over fixed chunks of the discs,
+each taken by whichever thread is free; a disc that a pair of an earlier chunk
+reaches (a *head* of its chunk) is moved by a second pass, once its chunk and every
+chunk before it are swept (:func:`_disc_pass`: one parallel loop a step).
 Threads never add to the same disc, each disc sums its pairs in a fixed order, and
 the energy ledger is summed in blocks of :data:`BLOCK` discs (the heads' terms apart),
 so the result is the same bits for any thread count (:func:`set_threads`).  Per-pair
@@ -65,11 +66,12 @@ from .neighbours import (_named, build_verlet_list, build_verlet_list_threads, d
                          pair_rows, verlet_pairs)
 
 # numba picks its threading layer at the first parallel launch, and a step launches
-# two short parallel loops.  TBB, numba's first choice where it is installed, builds a
-# task arena at every launch and waits for its threads to leave it, which on a loaded
-# machine costs far more than the step.  Measured on the 1436-disc packing of coal's
-# Brazilian disc (genesis, 490-step rounds), 2 threads, load 13: 8-39 ms a step with
-# TBB, 3-9 ms with OpenMP, 0.12-0.47 ms with workqueue; 0.43-0.51 ms on one thread.
+# a short parallel loop (two, when the measurements below were made).  TBB, numba's
+# first choice where it is installed, builds a task arena at every launch and waits
+# for its threads to leave it, which on a loaded machine costs far more than the step.
+# Measured on the 1436-disc packing of coal's Brazilian disc (genesis, 490-step
+# rounds), 2 threads, load 13: 8-39 ms a step with TBB, 3-9 ms with OpenMP, 0.12-0.47
+# ms with workqueue; 0.43-0.51 ms on one thread.
 # So the paper-size Brazilian test did not finish in 200 s on two threads (13-16 s on
 # one).  workqueue is numba's own pool; it must not be entered by two Python threads
 # at once, which cannot happen here: the compiled loop holds the GIL (no ``nogil``).
