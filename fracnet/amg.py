@@ -103,9 +103,9 @@ def smoothed_prolongator(A, aggregate, n_aggregates, B, weight, diagonal=None):
     ``A``'s arrays, with no sparse product.
 
     ``diagonal``: :func:`diagonal_positions` of ``A``, where known.  Then ``T`` is
-    folded into the same pass: ``P = -weight D^-1 (A - D / weight) T``, ``A`` with its
-    diagonal entries lowered by ``a_ii / weight`` (the diagonal entry of row ``i``
-    lands in column ``aggregate[i]``, where ``T`` has its one entry of that row), so
+    folded into the same pass: ``-weight D^-1 A T`` formed entry by entry from ``A``'s
+    arrays, and ``T``'s one entry of row ``i`` added at the row's diagonal entry (which
+    lands in column ``aggregate[i]``, where ``T`` has that entry), so
     that no ``T`` is built and no sparse difference ``T - A T`` formed (on the Voronoi
     1e6-block system, scipy's ``csr_minus_csr`` alone took 0.24 CPU s over the levels
     under cProfile).  The same ``P`` up to rounding.  With the positions shared with
@@ -124,9 +124,12 @@ def smoothed_prolongator(A, aggregate, n_aggregates, B, weight, diagonal=None):
     if diagonal is not None:
         a_ii = A.data[diagonal]
         shifted = A.data * t[A.indices]  # (A T) before the sum over each aggregate
-        shifted[diagonal] -= a_ii / weight * t  # (A - D / weight) T
         # -weight / a_ii repeated along each row (one pass, not a row index and a gather).
         shifted *= np.repeat(-weight / a_ii, np.diff(A.indptr))
+        # T's one entry of row i sits in column aggregate[i], where the row's diagonal
+        # entry lands too: added there (not folded in as a_ii / weight, which weight = 0,
+        # plain aggregation, would make infinite).
+        shifted[diagonal] += t
         P = sp.csr_matrix((shifted, column[A.indices], A.indptr.copy()), shape=(n, n_aggregates))
         P.sum_duplicates()  # in place, row pointers included: hence A's copied above
         P.eliminate_zeros()

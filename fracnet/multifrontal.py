@@ -734,6 +734,14 @@ def one_blas_thread():
     return threadpool_limits(limits=1, user_api="blas")
 
 
+def _kernel_array(a, dtype):
+    """``a`` as a writable, contiguous array of ``dtype`` for the compiled kernels: ``a``
+    itself where it is one already (no copy), else a converted copy.  Writable and
+    contiguous because the kernels' cached forms are compiled for such arrays; a
+    read-only or strided one would make numba compile another form."""
+    return np.require(a, dtype=dtype, requirements=["C", "W"])
+
+
 class MultifrontalCholesky:
     """``P A P^T = L L^T`` of a symmetric positive definite ``A`` (scipy sparse, both
     triangles stored), in the fill-reducing order ``perm`` (``perm[k]``: the unknown
@@ -769,8 +777,10 @@ class MultifrontalCholesky:
         # The kernel reads these and writes none of them: converted where their type
         # differs (scipy's int32 index arrays), not copied where it does not (the
         # float64 values: a copy of the dense DFN's 2.9e6 is 23 MB paged in afresh).
-        indptr, indices = A.indptr.astype(np.int64, copy=False), A.indices.astype(np.int64, copy=False)
-        data = A.data.astype(np.float64, copy=False)
+        # Copied where read-only or strided: numba would compile the kernel afresh for
+        # such arrays (4 CPU s) instead of loading its cached form.
+        indptr, indices = _kernel_array(A.indptr, np.int64), _kernel_array(A.indices, np.int64)
+        data = _kernel_array(A.data, np.float64)
         relax_cols = np.array([c for c, _ in RELAX], dtype=np.int64)
         relax_zeros = np.array([z for _, z in RELAX], dtype=np.float64)
         with one_blas_thread():

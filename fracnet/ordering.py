@@ -35,8 +35,8 @@ This module does that for every level at once, with array operations only:
    together as more cuts would.
 4. The ordering is the post-order of the tree: a cell's nodes, then its separator
    after everything below it.  A node of a separator at level ``k`` gets the key of the
-   last cell of its cell's subtree and the depth ``k``; nodes are sorted by key, ties
-   broken deepest first.
+   last cell of its cell's subtree and the depth ``k`` (deeper separators first); nodes
+   are sorted by key, stably: a separator's nodes (one key) keep their index order.
 
 The cost is a handful of sorts and passes over nodes and edges, ``O((n + m) log n)``.
 Measured on the reduced system of the dense 1e6-edge DFN of ``benchmarks/`` (4.9e5
@@ -76,8 +76,9 @@ LEAF_NODES = 8
 #: networks of more than ~3e7 nodes reach.
 MAX_COUNTED_LEVEL = 22
 
-#: How the post-order keys are sorted into the permutation: stably (ties, nodes of one
-#: leaf cell with equal codes, keep their order).  Why: where the unknowns come numbered
+#: How the post-order keys are sorted into the permutation: stably, so that nodes with
+#: equal keys keep their index order: every separator node of a cell shares one key
+#: (most ties), as do a leaf cell's nodes of equal code.  Why: where the unknowns come numbered
 #: in Morton order already (``fracnet.solve`` numbers them so), the keys are sorted
 #: runs broken by the separators, which numpy's stable sort (a merge of runs) takes in
 #: fewer steps than its default quicksort: 0.022-0.023 against 0.029 CPU s on the dense
@@ -293,8 +294,8 @@ def matrix_nested_dissection(xy, A) -> np.ndarray:
         return np.arange(n, dtype=np.int64)
     from .ordering_kernels import matrix_dissection_keys
 
-    perm = _compiled(xy, matrix_dissection_keys, A.indptr.astype(np.int64, copy=False),
-                     A.indices.astype(np.int64, copy=False))
+    perm = _compiled(xy, matrix_dissection_keys, np.require(A.indptr, np.int64, ["C", "W"]),
+                     np.require(A.indices, np.int64, ["C", "W"]))  # as cached: writable, contiguous
     if perm is None:  # too many cells for the kernel's tables: the numpy code
         from .direct import _upper_edges
 

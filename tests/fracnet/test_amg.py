@@ -1,5 +1,6 @@
 """The all-CSR smoothed-aggregation hierarchy."""
 
+import pytest
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
@@ -111,10 +112,6 @@ def test_product_without_counting_pass_equals_scipys():
         # allocation, which scipy would copy out at the next sum_duplicates).
         for array in (new.indices, new.data):
             assert array.base is None or array.base.size == array.size == new.indptr[-1]
-        # Arrays of their own, shrunk to the entries (not views of the upper-bound
-        # allocation, which scipy would copy out at the next sum_duplicates).
-        for array in (new.indices, new.data):
-            assert array.base is None or array.base.size == array.size == new.indptr[-1]
         np.testing.assert_array_equal(new.indptr, ref.indptr)
         np.testing.assert_array_equal(new.indices, ref.indices)
         np.testing.assert_array_equal(new.data, ref.data)
@@ -201,10 +198,12 @@ def test_diagonal_first_returns_a_non_canonical_matrix_in_its_own_order():
             np.testing.assert_array_equal(getattr(M, name), array)
 
 
-def test_prolongator_from_shifted_diagonal_equals_t_minus_a_t():
-    """``smoothed_prolongator`` given the diagonal's positions forms ``P`` as
-    ``-w D^-1 (A - D/w) T`` in one pass: the same matrix as ``T - w D^-1 A T`` (its
-    path without them) to rounding, with the same pattern; ``diagonal_positions``
+@pytest.mark.parametrize("weight", [2.0 / 3.0, 0.0])
+def test_prolongator_from_shifted_diagonal_equals_t_minus_a_t(weight):
+    """``smoothed_prolongator`` given the diagonal's positions forms ``P`` in one pass
+    from ``A``'s entries: the same matrix as ``T - w D^-1 A T`` (its path without them)
+    to rounding, with the same pattern, also for ``w = 0`` (plain aggregation, ``P =
+    T``, which a ``1 / w`` in the pass would turn into NaN); ``diagonal_positions``
     finds each row's diagonal entry, and none for a matrix that is not canonical or
     lacks a diagonal entry."""
     from pyamg.aggregation import standard_aggregation
@@ -224,10 +223,12 @@ def test_prolongator_from_shifted_diagonal_equals_t_minus_a_t():
     has = np.diff(AggOp.indptr) > 0
     aggregate[has] = AggOp.indices
     B = np.random.default_rng(1).uniform(0.5, 2.0, n)  # not only the constant
-    shifted, norm = smoothed_prolongator(A, aggregate, AggOp.shape[1], B, 2.0 / 3.0, diagonal)
-    plain, norm_plain = smoothed_prolongator(A, aggregate, AggOp.shape[1], B, 2.0 / 3.0)
+    shifted, norm = smoothed_prolongator(A, aggregate, AggOp.shape[1], B, weight, diagonal)
+    plain, norm_plain = smoothed_prolongator(A, aggregate, AggOp.shape[1], B, weight)
     np.testing.assert_array_equal(norm, norm_plain)
-    assert shifted.nnz == plain.nnz
+    assert np.isfinite(shifted.data).all()
+    if weight > 0:  # (w = 0: the plain path keeps A's pattern as explicit zeros)
+        assert shifted.nnz == plain.nnz
     assert abs(shifted - plain).max() <= 1e-14 * abs(plain).max()
     # Not canonical (a duplicate entry), or a row without its diagonal: no positions.
     duplicated = sp.csr_matrix((np.array([1.0, 1.0, 2.0]), np.array([0, 0, 1]), np.array([0, 2, 3])), shape=(2, 2))

@@ -270,9 +270,9 @@ def test_multifrontal_shares_the_callers_arrays_and_leaves_them_as_they_were():
     """The factorisation reads the caller's float64 values in place (no copy, which
     pages in 23 MB afresh on the dense DFN) and writes none of
     the matrix's arrays: after factorising and solving, ``A``'s arrays hold what they
-    held, and a copy of ``A`` gives the same factor and solution to the bit.  A kernel
+    held; with int64 indices (shared too) likewise, and the same solution.  A kernel
     that wrote into the shared values (its permuted copy of ``A`` taken in place, say)
-    fails the first check, and a factor that reused a stale array the second."""
+    fails it."""
     A, b, xy = reduced_system(lognormal_lattice(30, 1.0, 2))
     assert A.data.dtype == np.float64 and A.has_canonical_format
     before = [a.copy() for a in (A.data, A.indices, A.indptr)]
@@ -281,9 +281,30 @@ def test_multifrontal_shares_the_callers_arrays_and_leaves_them_as_they_were():
     x = factor.solve(b)
     for array, copy in zip((A.data, A.indices, A.indptr), before):
         np.testing.assert_array_equal(array, copy)
-    again = MultifrontalCholesky(A.copy(), perm)
-    np.testing.assert_array_equal(again.factor().toarray(), factor.factor().toarray())
-    np.testing.assert_array_equal(again.solve(b), x)
+    # Indices already int64: shared too, and still not written.
+    A64 = A.copy()
+    A64.indptr, A64.indices = A64.indptr.astype(np.int64), A64.indices.astype(np.int64)
+    before = [a.copy() for a in (A64.indices, A64.indptr)]
+    np.testing.assert_array_equal(MultifrontalCholesky(A64, perm).solve(b), x)
+    for array, copy in zip((A64.indices, A64.indptr), before):
+        np.testing.assert_array_equal(array, copy)
+
+
+def test_kernel_arrays_are_shared_only_where_writable_and_contiguous():
+    """The kernels' cached forms take writable, contiguous arrays: such an array is passed
+    as it is (no copy), a read-only or strided one or one of another type is copied, so
+    that numba loads its cached form instead of compiling another (4 CPU s)."""
+    from fracnet.multifrontal import _kernel_array
+
+    a = np.arange(10.0)
+    assert _kernel_array(a, np.float64) is a
+    frozen = a.copy()
+    frozen.flags.writeable = False
+    for given in (frozen, a[::2], np.arange(10, dtype=np.int32)):
+        out = _kernel_array(given, np.float64)
+        assert out.flags.writeable and out.flags.c_contiguous and out.dtype == np.float64
+        assert not np.shares_memory(out, given)
+        np.testing.assert_array_equal(out, given)
 
 
 def test_multifrontal_rejects_singular_and_indefinite_matrices():
