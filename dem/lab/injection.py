@@ -888,11 +888,16 @@ def well_pore(pore: PoreFluid) -> dict:
     """The domain the well injects into, as it is now: ``triangles`` (of the Delaunay
     triangulation of the disc centres merged into it), ``discs`` (round it: the
     triangles' distinct corners) and ``area`` (m^2: its pore volume per unit thickness,
-    the polygon less the disc sectors inside it, as the fluid sees it: never under the
-    network's smallest domain volume).  For a point well (``well_radius`` 0)
-    this is the one pore whose shape sets the breakdown pressure
-    (``benchmarks/injection_field_seeds.py``).  Zeros when the well is open to the
-    far field (no domain of its own)."""
+    the polygon less the disc sectors inside it, as the fluid sees it; where that is
+    under the pore network's volume floor, :data:`dem.fluid.domains.MIN_VOLUME_FRACTION`
+    (0.05) of the mean domain volume at the last full rebuild (m^3), the area is that
+    floor over the thickness).
+    For a point well (``well_radius`` 0) this is the one pore whose shape sets the
+    breakdown pressure (``benchmarks/injection_field_seeds.py``).  Zeros when the well
+    is open to the far field (no domain of its own); ``ValueError`` for a pore fluid
+    with no well."""
+    if pore.well is None:
+        raise ValueError("well_pore needs a PoreFluid with a well")
     if pore.well_open:
         return dict(triangles=0, discs=0, area=0.0)
     pores = pore.pores

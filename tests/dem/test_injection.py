@@ -583,32 +583,77 @@ def test_the_design_names_a_well_seed_and_time_only_when_given(monkeypatch):
     assert [{k: v for k, v in job.items() if k not in ("well_radius", "seed", "time")} for job in point] == plain
 
 
-@pytest.mark.parametrize("lattice, triangles, discs, area_per_r2", [
-    ("square", 2, 4, 4 - np.pi),                     # a square cell: two triangles
-    ("hexagonal", 1, 3, np.sqrt(3) - np.pi / 2),     # a three-disc pore: one triangle
-])
-def test_well_pore_of_a_point_well_on_a_lattice(lattice, triangles, discs, area_per_r2):
-    """:func:`well_pore` of a point well in one pore of touching equal discs (r 1 mm):
-    the pore's triangles, the discs round it and its area, the polygon less the disc
-    sectors ((4 - pi) r^2 for a square cell, (sqrt 3 - pi / 2) r^2 for a three-disc
-    pore).  A point well moved into another pore, or a count of the triangles' corners
-    with repeats (6 and 3), would fail it."""
+def _lattice_pore_fluid(lattice, centre_in_s, well_radius_in_s=0.0, remove_in_s=None, well=True):
+    """A :class:`PoreFluid` on 8 x 8 touching equal discs (r 1 mm, spacing s = 2 r) of a
+    square or hexagonal lattice, fixed, with a well at ``centre_in_s`` (in units of s;
+    the hexagonal lattice's y in units of its row height s sqrt 3 / 2) of radius
+    ``well_radius_in_s`` s; the disc at ``remove_in_s`` (square lattice) taken out."""
     from dem.contact import LinearContact
     from dem.fluid.coupling import PoreFluid, Well
     from dem.fluid.verification import VERIFICATION_PIPES
     from dem.gallery import hexagonal_packing, square_packing
-    from dem.lab.injection import well_pore
     from dem.simulation import Simulation
 
     r = 1e-3
     x, radius, s = (square_packing if lattice == "square" else hexagonal_packing)(8, 8, radius=r)
-    if lattice == "square":
-        centre = (3.5 * s, 3.5 * s)                          # a cell's centre
-    else:
-        centre = (3.5 * s, (3 + 1 / 3) * s * np.sqrt(3) / 2)  # an upward triangle's centroid
+    row = s if lattice == "square" else s * np.sqrt(3) / 2
+    if remove_in_s is not None:
+        keep = np.hypot(x[:, 0] - remove_in_s[0] * s, x[:, 1] - remove_in_s[1] * s) > 0.1 * s
+        x, radius = x[keep], radius[keep]
     sim = Simulation(x, radius * (1 + 1e-6), LinearContact(1e6, 1e6), fixed=np.ones(len(radius), bool),
                      overlap_tolerance=np.inf)
-    fluid = PoreFluid(sim, VERIFICATION_PIPES, far_field_pressure=0.0, well=Well(centre, 0.0, rate=0.0))
-    pore = well_pore(fluid)
+    centre = (centre_in_s[0] * s, centre_in_s[1] * row)
+    return PoreFluid(sim, VERIFICATION_PIPES, far_field_pressure=0.0,
+                     well=Well(centre, well_radius_in_s * s, rate=0.0) if well else None)
+
+
+@pytest.mark.parametrize("lattice, centre, remove, triangles, discs, area_per_r2", [
+    ("square", (3.5, 3.5), None, 2, 4, 4 - np.pi),           # a square cell: two triangles
+    # The downward triangle between rows 3 and 4 (row 3 is the offset row): its centroid.
+    ("hexagonal", (3.5, 3 + 2 / 3), None, 1, 3, np.sqrt(3) - np.pi / 2),  # a three-disc pore
+    # The disc at (4 s, 4 s) taken out: its four cells are one pore of 8 discs, 6
+    # triangles, 4 s^2 less four quarter and four half discs, (16 - 3 pi) r^2 ...
+    ("square", (3.5, 3.5), (4, 4), 6, 8, 16 - 3 * np.pi),
+    # ... while a cell away from the hole is still one cell.
+    ("square", (2.5, 2.5), (4, 4), 2, 4, 4 - np.pi),
+])
+def test_well_pore_of_a_point_well_on_a_lattice(lattice, centre, remove, triangles, discs, area_per_r2):
+    """:func:`well_pore` of a point well in one pore of touching equal discs (r 1 mm):
+    the pore's triangles, the discs round it and its area, the polygon less the disc
+    sectors ((4 - pi) r^2 for a square cell, (sqrt 3 - pi / 2) r^2 for a three-disc
+    pore, (16 - 3 pi) r^2 for the four cells round a missing disc).  A well read from
+    another pore than the one holding its centre (the pore beside a missing disc
+    against a plain cell), or a count of the triangles' corners with repeats, would
+    fail it."""
+    from dem.lab.injection import well_pore
+
+    pore = well_pore(_lattice_pore_fluid(lattice, centre, remove_in_s=remove))
     assert (pore["triangles"], pore["discs"]) == (triangles, discs)
-    np.testing.assert_allclose(pore["area"], area_per_r2 * r**2, rtol=1e-4)
+    np.testing.assert_allclose(pore["area"], area_per_r2 * 1e-6, rtol=1e-4)
+
+
+def test_well_pore_of_a_well_of_finite_radius():
+    """A well of radius 1.2 s at a square cell's centre merges every triangle whose
+    centroid lies within 1.2 s (14 here, round 14 discs) into one domain; each right
+    triangle of the lattice holds 2 r^2 less its sectors (pi / 2) r^2, so the area is
+    14 (4 - pi) / 2 r^2 whichever diagonals the triangulation took.  A well_pore that
+    read one pore instead of the merged domain would fail it."""
+    from dem.lab.injection import well_pore
+
+    pore = well_pore(_lattice_pore_fluid("square", (3.5, 3.5), well_radius_in_s=1.2))
+    assert (pore["triangles"], pore["discs"]) == (14, 14)
+    np.testing.assert_allclose(pore["area"], 14 * (4 - np.pi) / 2 * 1e-6, rtol=1e-4)
+
+
+def test_well_pore_of_a_well_open_to_the_far_field_and_of_no_well():
+    """Zeros for a well whose face has joined the unbounded face round the sample (no
+    domain of its own: the last domain's volume would be read otherwise); one clear
+    error for a pore fluid with no well."""
+    from dem.lab.injection import well_pore
+
+    fluid = _lattice_pore_fluid("square", (3.5, 3.5))
+    fluid.pores.extra["well"] = -1  # as after a fracture from the well reached the outline
+    assert fluid.well_open
+    assert well_pore(fluid) == dict(triangles=0, discs=0, area=0.0)
+    with pytest.raises(ValueError, match="well_pore needs a PoreFluid with a well"):
+        well_pore(_lattice_pore_fluid("square", (3.5, 3.5), well=False))
