@@ -20,8 +20,12 @@ as ``benchmarks/injection_field.py``.  ``--case base``: paper 2's base run (s1 9
 several values run each seed with each.
 
 Every run is appended to ``--record`` (JSON lines) when it ends, and a run cut short
-resumes from its checkpoint (``--checkpoint-dir``); runs already recorded (same case,
-seed, well, time, records, procedure) are not run again.  It prints per run the
+resumes from its checkpoint (``--checkpoint-dir``, one file per case, seed, well, time,
+time scale and records, removed once the run's record is written); runs already
+recorded (same case, seed, well, time, time scale, records, procedure) are not run
+again, and a run recorded twice counts once (its first record).  Two processes may
+append to one record file, for disjoint seeds only: nothing stops two from running the
+same seed at once, and they would share its checkpoint.  It prints per run the
 breakdown pressure, the well's pore once the stresses are installed (triangles /
 discs / area m^2, :func:`dem.lab.injection.well_pore`), the half-length, the angle
 and the CPU seconds; then per well: n, mean, standard deviation, standard error,
@@ -35,12 +39,13 @@ on two cores while it ran; CPU s per run as printed):
 * field case, point well, seeds 3-9 (9517-9581 discs, 182-266 CPU s a run): Pb 39.66,
   25.51, 26.56, 23.46, 55.79, 28.84, 37.11 MPa from pores of 4, 5, 7, 9, 3, 7, 4 discs
   (0.054-1.244 m^2); n 7, mean 33.85, sd 11.41, s.e. 4.31 MPa (-24.9 +- 9.6 % of the
-  field's 45.10), 2 of 7 within 20 %; with the seeds 0-2 measured before (44.04, 56.03,
-  41.96 MPa, ``benchmarks/injection_field.py --time 60``): n 10, mean 37.90, sd 11.92,
-  s.e. 3.77 (-16.0 +- 8.4 %), 4 of 10 within 20 %.  Pb against the pore's discs:
+  field's 45.10), 2 of 7 within 20 %; with seeds 0-2's 44.04, 56.03, 41.96 MPa, from
+  ``python -m dem injection --well-radius 0 ...`` runs of an earlier session, not this
+  script (combined by hand; this script reruns them with ``--seeds 0 1 2``): n 10,
+  mean 37.90, sd 11.92, s.e. 3.77 (-16.0 +- 8.4 %), 4 of 10 within 20 %.  Pb against the pore's discs:
   Pearson r -0.81, its log area -0.93 (seeds 3-9).  Every run broke down, the fracture
   within 5.2 degrees of s1, ledger below 8e-13.
-* base case, seeds 0-9 (2125-2132 discs, 19-38 CPU s a run): point well 21.72, 17.11,
+* base case, seeds 0-9 (2104-2140 discs, 19-38 CPU s a run): point well 21.72, 17.11,
   34.38, 51.42, 42.82, 21.46, 13.20, 19.11, 21.56, 22.67 MPa, mean 26.55, sd 12.28, s.e.
   3.88 (2.76x Hubbert-Willis 9.61); 3-disc pores 47.1 (2 seeds), 4-disc 28.5 (2), 5-disc
   18.5 (5), 6-disc 21.6 (1); Pb against the pore's discs r -0.85.  The drilled hole 11.89,
@@ -81,6 +86,10 @@ def well_name(radius) -> str:
     return "hole" if radius is None else ("point" if radius == 0 else f"r {radius:g} m")
 
 
+#: The fields of a record that make two runs the same run.
+RUN_KEY = ("case", "seed", "well_radius", "time", "records", "time_scale", "procedure")
+
+
 def run_key(case, seed, radius, args) -> dict:
     """What makes two runs the same run (the record's identity)."""
     return dict(case=case, seed=seed, well_radius=radius, time=args.time, records=args.records,
@@ -94,6 +103,25 @@ def load_records(path) -> list:
         return [json.loads(line) for line in f if line.strip()]
 
 
+def first_per_run(records) -> list:
+    """The first record of each run (its :func:`run_key` identity), in file order: a
+    run recorded twice (two processes on one seed) must not count twice."""
+    seen, first = set(), []
+    for record in records:
+        identity = json.dumps({k: record.get(k) for k in RUN_KEY}, sort_keys=True)
+        if identity not in seen:
+            seen.add(identity)
+            first.append(record)
+    return first
+
+
+def checkpoint_path(case, seed, radius, args) -> str:
+    """The run's checkpoint file: every argument that changes the run in its name, so
+    that a restart with another time scale or record count starts its own file."""
+    return os.path.join(args.checkpoint_dir, f"seeds_{case}_{seed}_{well_name(radius).replace(' ', '')}"
+                                             f"_{args.time:g}_s{args.time_scale:g}_r{args.records}.pickle")
+
+
 def run_one(case, seed, radius, args) -> dict:
     """One injection of ``case`` on ``seed``'s packing from a well of ``radius``; the
     well's pore read at the start of injection (the monitor's first call)."""
@@ -104,8 +132,7 @@ def run_one(case, seed, radius, args) -> dict:
         if not pore:
             pore.update(well_pore(state["fluid"]))
 
-    checkpoint = os.path.join(args.checkpoint_dir, f"seeds_{case}_{seed}_{well_name(radius).replace(' ', '')}"
-                                                   f"_{args.time:g}.pickle")
+    checkpoint = checkpoint_path(case, seed, radius, args)
     cpu = time.process_time()
     result = injection_test("coal", size=loads["size"], s1=loads["s1"], s2=loads["s2"],
                             pore_pressure=loads["pore_pressure"], tensile_strength=loads["tensile_strength"],
@@ -120,9 +147,7 @@ def run_one(case, seed, radius, args) -> dict:
                   hubbert_willis=hubbert_willis(loads["s1"], loads["s2"], st, loads["pore_pressure"]),
                   cpu_seconds=time.process_time() - cpu, load=os.getloadavg(),
                   time_history=result.time.tolist(), pressure_history=result.well_pressure.tolist())
-    if os.path.exists(checkpoint):
-        os.remove(checkpoint)
-    return record
+    return record  # its checkpoint is removed by main once the record is written
 
 
 def describe(record) -> str:
@@ -218,14 +243,19 @@ def main(argv=None) -> int:
             if any(all(r.get(k) == v for k, v in key.items()) for r in load_records(record_path)):
                 continue
             record = run_one(args.case, seed, radius, args)
-            with open(record_path, "a") as f:  # one write per run: two processes may share the file
+            with open(record_path, "a") as f:  # one write per run
                 f.write(json.dumps(record) + "\n")
+            # Only now: a kill before the record was written resumes from the checkpoint.
+            checkpoint = checkpoint_path(args.case, seed, radius, args)
+            if os.path.exists(checkpoint):
+                os.remove(checkpoint)
             print(describe(record), flush=True)
-    done = [r for r in load_records(record_path)
+    done = [r for r in first_per_run(load_records(record_path))
             if (r["seed"], r["well_radius"]) in wanted
             and all(r.get(k) == v for k, v in run_key(args.case, r["seed"], r["well_radius"], args).items())]
+    discs = [r["n_discs"] for r in done]
     print(f"\n{args.case} case, {args.time:g} s of injection at time scale {args.time_scale:g}, "
-          f"{done[0]['n_discs'] if done else '?'} discs, load {os.getloadavg()[0]:.1f}")
+          f"{f'{min(discs)}-{max(discs)}' if done else '?'} discs, load {os.getloadavg()[0]:.1f}")
     if done:
         report(args.case, done)
     return 0

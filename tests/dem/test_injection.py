@@ -2,6 +2,7 @@
 fracture geometry and the regression of the orthogonal design."""
 
 import json
+import os
 
 import numpy as np
 import pytest
@@ -657,3 +658,71 @@ def test_well_pore_of_a_well_open_to_the_far_field_and_of_no_well():
     assert well_pore(fluid) == dict(triangles=0, discs=0, area=0.0)
     with pytest.raises(ValueError, match="well_pore needs a PoreFluid with a well"):
         well_pore(_lattice_pore_fluid("square", (3.5, 3.5), well=False))
+
+
+def _field_seeds_script():
+    """``benchmarks/injection_field_seeds.py`` as a module (benchmarks is no package)."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "injection_field_seeds.py"
+    spec = importlib.util.spec_from_file_location("injection_field_seeds", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _seed_record(script, seed, n_discs, pb, args):
+    """A record as ``run_one`` writes it (the fields the report reads)."""
+    return dict(script.run_key("base", seed, 0.0, args), breakdown_pressure=pb, hubbert_willis=9.61e6,
+                broke_down=True, n_discs=n_discs, pore=dict(triangles=2, discs=4, area=0.1),
+                fracture_half_length=5.0, fracture_angle=1.0, n_cracks=10, cpu_seconds=1.0)
+
+
+def test_field_seeds_counts_a_run_once_and_keeps_its_checkpoint_till_recorded(tmp_path, monkeypatch, capsys):
+    """``injection_field_seeds.py``: a run recorded twice (two processes on one seed)
+    counts once in the report, the header gives the records' disc counts min-max, the
+    checkpoint's name holds the time scale and the record count, and the checkpoint
+    outlives a failure to write the record (a kill there would lose the run) but not the
+    written record."""
+    import argparse
+    import builtins
+
+    script = _field_seeds_script()
+    record_path, out = tmp_path / "base.jsonl", str(tmp_path / "out")
+    args = argparse.Namespace(time=60.0, records=200, time_scale=100.0, checkpoint_dir=out)
+    with open(record_path, "w") as f:
+        for seed, n_discs, pb in ((0, 2104, 20e6), (0, 2104, 30e6), (1, 2140, 40e6)):
+            f.write(json.dumps(_seed_record(script, seed, n_discs, pb, args)) + "\n")
+    common = ["--case", "base", "--well-radius", "0", "--record", str(record_path), "--checkpoint-dir", out]
+    script.main(common + ["--seeds", "0", "1", "--report-only"])
+    text = capsys.readouterr().out
+    assert "2104-2140 discs" in text
+    assert "n 2, Pb mean 30.00 MPa" in text  # seed 0's first record (20) and seed 1's (40)
+
+    def run_one(case, seed, radius, run_args):
+        path = script.checkpoint_path(case, seed, radius, run_args)
+        assert path.endswith("_s50_r100.pickle")
+        with open(path, "w") as f:
+            f.write("state")
+        return _seed_record(script, seed, 2120, 25e6, run_args)
+
+    monkeypatch.setattr(script, "run_one", run_one)
+    plain_open = builtins.open
+
+    def no_append(path, mode="r", *a, **kw):
+        if "a" in mode:
+            raise OSError("killed before the record was written")
+        return plain_open(path, mode, *a, **kw)
+
+    checkpoint = script.checkpoint_path("base", 2, 0.0, argparse.Namespace(
+        time=60.0, records=100, time_scale=50.0, checkpoint_dir=out))
+    more = common + ["--seeds", "2", "--time-scale", "50", "--records", "100"]
+    monkeypatch.setattr(builtins, "open", no_append)
+    with pytest.raises(OSError):
+        script.main(more)
+    monkeypatch.setattr(builtins, "open", plain_open)
+    assert os.path.exists(checkpoint)
+    script.main(more)
+    assert not os.path.exists(checkpoint)
+    assert [r["seed"] for r in script.load_records(record_path)] == [0, 0, 1, 2]
