@@ -102,7 +102,7 @@ def main(argv=None) -> int:
     paper_free = free_fit(st, s1, s2, p0, paper)
     print(f"paper's PFC2D, free fit: Pb = {paper_free[0]:.2f} st {paper_free[1]:+.2f} s1 {paper_free[2]:+.2f} s2 "
           f"{paper_free[3]:+.2f} P0 {paper_free[4]:+.1f} MPa; at the field's loads {paper_free @ field:.1f}")
-    by_seed, fits = {}, {}
+    by_seed, fits, broke_by_seed = {}, {}, {}
     for seed in args.seeds:
         pore = dict(triangles="?", discs="?", area=float("nan")) if args.no_pores else well_pore(seed)
         cpu = time.process_time()
@@ -115,12 +115,12 @@ def main(argv=None) -> int:
               f"(paper {paper.min():.2f}-{paper.max():.2f}); ratio to the paper's run by run "
               f"{np.min(pb / paper):.2f}-{np.max(pb / paper):.2f}")
         fits[seed] = print_fits(st, s1, s2, p0, pb, field)
-        by_seed[seed] = pb
+        by_seed[seed], broke_by_seed[seed] = pb, broke
         print("  run  paper  this  " + " ".join(f"{r[0]}:{v:.1f}" for r, v in zip(rows, pb)))
         print(f"  CPU {time.process_time() - cpu:.0f} s (this process; workers' CPU not counted), "
               f"load {os.getloadavg()[0]:.1f}", flush=True)
     if len(by_seed) > 1:
-        ensemble(st, s1, s2, p0, paper, field, by_seed, fits)
+        ensemble(st, s1, s2, p0, paper, field, by_seed, fits, broke_by_seed)
     return 0
 
 
@@ -138,11 +138,17 @@ def print_fits(st, s1, s2, p0, pb, field) -> dict:
     return dict(a=a, c=c, R=R, free=k, eq10_field=eq10_field, free_field=float(k @ field))
 
 
-def ensemble(st, s1, s2, p0, paper, field, by_seed, fits) -> None:
+def ensemble(st, s1, s2, p0, paper, field, by_seed, fits, broke_by_seed) -> None:
     """The seeds' mean Pb per design row (with its standard error over the seeds) and
-    the fits of that mean; beside it the spread of the seeds' own fits."""
+    the fits of that mean; beside it the spread of the seeds' own fits.  A run that did
+    not break down holds its peak pressure, a lower bound, averaged in with the rest:
+    how many runs broke down is printed first."""
     seeds = sorted(by_seed)
     pb = np.array([by_seed[s] for s in seeds])  # (seeds, 25)
+    broke = sum(broke_by_seed[s] for s in seeds)
+    print(f"\nseeds {' '.join(map(str, seeds))}: {broke}/{pb.size} runs broke down"
+          + ("" if broke == pb.size else f"; the other {pb.size - broke} hold their peak pressure (a lower bound), "
+                                         "averaged in below"))
     mean = pb.mean(axis=0)
     se = pb.std(axis=0, ddof=1) / np.sqrt(len(seeds))
     print(f"\nseeds {' '.join(map(str, seeds))}: the mean Pb per run, {mean.min():.2f}-{mean.max():.2f} MPa "

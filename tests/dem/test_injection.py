@@ -726,3 +726,26 @@ def test_field_seeds_counts_a_run_once_and_keeps_its_checkpoint_till_recorded(tm
     script.main(more)
     assert not os.path.exists(checkpoint)
     assert [r["seed"] for r in script.load_records(record_path)] == [0, 0, 1, 2]
+
+
+def test_point_well_ensemble_says_how_many_runs_broke_down(tmp_path, monkeypatch, capsys):
+    """``injection_point_well.py``'s seeds' mean averages a run that did not break down
+    (its peak pressure, a lower bound) with the rest: it must say how many did (one of
+    50 here did not)."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "injection_point_well.py"
+    spec = importlib.util.spec_from_file_location("injection_point_well", path)
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    rng = np.random.default_rng(0)
+
+    def orthogonal_design(seed, **kw):
+        pb = np.array([row[5] for row in TABLE4]) * (1 + 0.1 * rng.standard_normal(len(TABLE4)))
+        results = [dict(breakdown_pressure=p * 1e6, broke_down=not (seed == 3 and k == 7)) for k, p in enumerate(pb)]
+        return TABLE4, results, None
+
+    monkeypatch.setattr(script, "orthogonal_design", orthogonal_design)
+    script.main(["--seeds", "0", "3", "--no-pores", "--record", str(tmp_path / "point.jsonl")])
+    assert "seeds 0 3: 49/50 runs broke down; the other 1 hold their peak pressure" in capsys.readouterr().out
