@@ -42,8 +42,8 @@ on two cores while it ran; CPU s per run as printed):
   field's 45.10), 2 of 7 within 20 %; with seeds 0-2's 44.04, 56.03, 41.96 MPa, from
   ``python -m dem injection --well-radius 0 ...`` runs of an earlier session, not this
   script (combined by hand; this script reruns them with ``--seeds 0 1 2``): n 10,
-  mean 37.90, sd 11.92, s.e. 3.77 (-16.0 +- 8.4 %), 4 of 10 within 20 %.  Pb against the pore's discs:
-  Pearson r -0.81, its log area -0.93 (seeds 3-9).  Every run broke down, the fracture
+  mean 37.90, sd 11.92, s.e. 3.77 (-16.0 +- 8.4 %), 4 of 10 within 20 %.  Pb against
+  the pore's discs: Pearson r -0.81, its log area -0.93 (seeds 3-9).  Every run broke down, the fracture
   within 5.2 degrees of s1, ledger below 8e-13.
 * base case, seeds 0-9 (2104-2140 discs, 19-38 CPU s a run): point well 21.72, 17.11,
   34.38, 51.42, 42.82, 21.46, 13.20, 19.11, 21.56, 22.67 MPa, mean 26.55, sd 12.28, s.e.

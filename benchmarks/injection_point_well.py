@@ -151,7 +151,7 @@ def ensemble(st, s1, s2, p0, paper, field, by_seed, fits, broke_by_seed) -> None
                                          "averaged in below"))
     mean = pb.mean(axis=0)
     se = pb.std(axis=0, ddof=1) / np.sqrt(len(seeds))
-    print(f"\nseeds {' '.join(map(str, seeds))}: the mean Pb per run, {mean.min():.2f}-{mean.max():.2f} MPa "
+    print(f"seeds {' '.join(map(str, seeds))}: the mean Pb per run, {mean.min():.2f}-{mean.max():.2f} MPa "
           f"(paper {paper.min():.2f}-{paper.max():.2f}), s.e. over the seeds {se.min():.2f}-{se.max():.2f} MPa "
           f"(median {np.median(se):.2f}); mean / paper run by run {np.min(mean / paper):.2f}-"
           f"{np.max(mean / paper):.2f}")
