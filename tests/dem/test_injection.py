@@ -2,6 +2,7 @@
 fracture geometry and the regression of the orthogonal design."""
 
 import json
+import os
 
 import numpy as np
 import pytest
@@ -583,32 +584,168 @@ def test_the_design_names_a_well_seed_and_time_only_when_given(monkeypatch):
     assert [{k: v for k, v in job.items() if k not in ("well_radius", "seed", "time")} for job in point] == plain
 
 
-@pytest.mark.parametrize("lattice, triangles, discs, area_per_r2", [
-    ("square", 2, 4, 4 - np.pi),                     # a square cell: two triangles
-    ("hexagonal", 1, 3, np.sqrt(3) - np.pi / 2),     # a three-disc pore: one triangle
-])
-def test_well_pore_of_a_point_well_on_a_lattice(lattice, triangles, discs, area_per_r2):
-    """:func:`well_pore` of a point well in one pore of touching equal discs (r 1 mm):
-    the pore's triangles, the discs round it and its area, the polygon less the disc
-    sectors ((4 - pi) r^2 for a square cell, (sqrt 3 - pi / 2) r^2 for a three-disc
-    pore).  A point well moved into another pore, or a count of the triangles' corners
-    with repeats (6 and 3), would fail it."""
+def _lattice_pore_fluid(lattice, centre_in_s, well_radius_in_s=0.0, remove_in_s=None, well=True):
+    """A :class:`PoreFluid` on 8 x 8 touching equal discs (r 1 mm, spacing s = 2 r) of a
+    square or hexagonal lattice, fixed, with a well at ``centre_in_s`` (in units of s;
+    the hexagonal lattice's y in units of its row height s sqrt 3 / 2) of radius
+    ``well_radius_in_s`` s; the disc at ``remove_in_s`` (square lattice) taken out."""
     from dem.contact import LinearContact
     from dem.fluid.coupling import PoreFluid, Well
     from dem.fluid.verification import VERIFICATION_PIPES
     from dem.gallery import hexagonal_packing, square_packing
-    from dem.lab.injection import well_pore
     from dem.simulation import Simulation
 
     r = 1e-3
     x, radius, s = (square_packing if lattice == "square" else hexagonal_packing)(8, 8, radius=r)
-    if lattice == "square":
-        centre = (3.5 * s, 3.5 * s)                          # a cell's centre
-    else:
-        centre = (3.5 * s, (3 + 1 / 3) * s * np.sqrt(3) / 2)  # an upward triangle's centroid
+    row = s if lattice == "square" else s * np.sqrt(3) / 2
+    if remove_in_s is not None:
+        keep = np.hypot(x[:, 0] - remove_in_s[0] * s, x[:, 1] - remove_in_s[1] * s) > 0.1 * s
+        x, radius = x[keep], radius[keep]
     sim = Simulation(x, radius * (1 + 1e-6), LinearContact(1e6, 1e6), fixed=np.ones(len(radius), bool),
                      overlap_tolerance=np.inf)
-    fluid = PoreFluid(sim, VERIFICATION_PIPES, far_field_pressure=0.0, well=Well(centre, 0.0, rate=0.0))
-    pore = well_pore(fluid)
+    centre = (centre_in_s[0] * s, centre_in_s[1] * row)
+    return PoreFluid(sim, VERIFICATION_PIPES, far_field_pressure=0.0,
+                     well=Well(centre, well_radius_in_s * s, rate=0.0) if well else None)
+
+
+@pytest.mark.parametrize("lattice, centre, remove, triangles, discs, area_per_r2", [
+    ("square", (3.5, 3.5), None, 2, 4, 4 - np.pi),           # a square cell: two triangles
+    # The downward triangle between rows 3 and 4 (row 3 is the offset row): its centroid.
+    ("hexagonal", (3.5, 3 + 2 / 3), None, 1, 3, np.sqrt(3) - np.pi / 2),  # a three-disc pore
+    # The disc at (4 s, 4 s) taken out: its four cells are one pore of 8 discs, 6
+    # triangles, 4 s^2 less four quarter and four half discs, (16 - 3 pi) r^2 ...
+    ("square", (3.5, 3.5), (4, 4), 6, 8, 16 - 3 * np.pi),
+    # ... while a cell away from the hole is still one cell.
+    ("square", (2.5, 2.5), (4, 4), 2, 4, 4 - np.pi),
+])
+def test_well_pore_of_a_point_well_on_a_lattice(lattice, centre, remove, triangles, discs, area_per_r2):
+    """:func:`well_pore` of a point well in one pore of touching equal discs (r 1 mm):
+    the pore's triangles, the discs round it and its area, the polygon less the disc
+    sectors ((4 - pi) r^2 for a square cell, (sqrt 3 - pi / 2) r^2 for a three-disc
+    pore, (16 - 3 pi) r^2 for the four cells round a missing disc).  A well read from
+    another pore than the one holding its centre (the pore beside a missing disc
+    against a plain cell), or a count of the triangles' corners with repeats, would
+    fail it."""
+    from dem.lab.injection import well_pore
+
+    pore = well_pore(_lattice_pore_fluid(lattice, centre, remove_in_s=remove))
     assert (pore["triangles"], pore["discs"]) == (triangles, discs)
-    np.testing.assert_allclose(pore["area"], area_per_r2 * r**2, rtol=1e-4)
+    np.testing.assert_allclose(pore["area"], area_per_r2 * 1e-6, rtol=1e-4)
+
+
+def test_well_pore_of_a_well_of_finite_radius():
+    """A well of radius 1.2 s at a square cell's centre merges every triangle whose
+    centroid lies within 1.2 s (14 here, round 14 discs) into one domain; each right
+    triangle of the lattice holds 2 r^2 less its sectors (pi / 2) r^2, so the area is
+    14 (4 - pi) / 2 r^2 whichever diagonals the triangulation took.  A well_pore that
+    read one pore instead of the merged domain would fail it."""
+    from dem.lab.injection import well_pore
+
+    pore = well_pore(_lattice_pore_fluid("square", (3.5, 3.5), well_radius_in_s=1.2))
+    assert (pore["triangles"], pore["discs"]) == (14, 14)
+    np.testing.assert_allclose(pore["area"], 14 * (4 - np.pi) / 2 * 1e-6, rtol=1e-4)
+
+
+def test_well_pore_of_a_well_open_to_the_far_field_and_of_no_well():
+    """Zeros for a well whose face has joined the unbounded face round the sample (no
+    domain of its own: the last domain's volume would be read otherwise); one clear
+    error for a pore fluid with no well."""
+    from dem.lab.injection import well_pore
+
+    fluid = _lattice_pore_fluid("square", (3.5, 3.5))
+    fluid.pores.extra["well"] = -1  # as after a fracture from the well reached the outline
+    assert fluid.well_open
+    assert well_pore(fluid) == dict(triangles=0, discs=0, area=0.0)
+    with pytest.raises(ValueError, match="well_pore needs a PoreFluid with a well"):
+        well_pore(_lattice_pore_fluid("square", (3.5, 3.5), well=False))
+
+
+def _field_seeds_script():
+    """``benchmarks/injection_field_seeds.py`` as a module (benchmarks is no package)."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "injection_field_seeds.py"
+    spec = importlib.util.spec_from_file_location("injection_field_seeds", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def _seed_record(script, seed, n_discs, pb, args):
+    """A record as ``run_one`` writes it (the fields the report reads)."""
+    return dict(script.run_key("base", seed, 0.0, args), breakdown_pressure=pb, hubbert_willis=9.61e6,
+                broke_down=True, n_discs=n_discs, pore=dict(triangles=2, discs=4, area=0.1),
+                fracture_half_length=5.0, fracture_angle=1.0, n_cracks=10, cpu_seconds=1.0)
+
+
+def test_field_seeds_counts_a_run_once_and_keeps_its_checkpoint_till_recorded(tmp_path, monkeypatch, capsys):
+    """``injection_field_seeds.py``: a run recorded twice (two processes on one seed)
+    counts once in the report, the header gives the records' disc counts min-max, the
+    checkpoint's name holds the time scale and the record count, and the checkpoint
+    outlives a failure to write the record (a kill there would lose the run) but not the
+    written record."""
+    import argparse
+    import builtins
+
+    script = _field_seeds_script()
+    record_path, out = tmp_path / "base.jsonl", str(tmp_path / "out")
+    args = argparse.Namespace(time=60.0, records=200, time_scale=100.0, checkpoint_dir=out)
+    with open(record_path, "w") as f:
+        for seed, n_discs, pb in ((0, 2104, 20e6), (0, 2104, 30e6), (1, 2140, 40e6)):
+            f.write(json.dumps(_seed_record(script, seed, n_discs, pb, args)) + "\n")
+    common = ["--case", "base", "--well-radius", "0", "--record", str(record_path), "--checkpoint-dir", out]
+    script.main(common + ["--seeds", "0", "1", "--report-only"])
+    text = capsys.readouterr().out
+    assert "2104-2140 discs" in text
+    assert "n 2, Pb mean 30.00 MPa" in text  # seed 0's first record (20) and seed 1's (40)
+
+    def run_one(case, seed, radius, run_args):
+        path = script.checkpoint_path(case, seed, radius, run_args)
+        assert path.endswith("_s50_r100.pickle")
+        with open(path, "w") as f:
+            f.write("state")
+        return _seed_record(script, seed, 2120, 25e6, run_args)
+
+    monkeypatch.setattr(script, "run_one", run_one)
+    plain_open = builtins.open
+
+    def no_append(path, mode="r", *a, **kw):
+        if "a" in mode:
+            raise OSError("killed before the record was written")
+        return plain_open(path, mode, *a, **kw)
+
+    checkpoint = script.checkpoint_path("base", 2, 0.0, argparse.Namespace(
+        time=60.0, records=100, time_scale=50.0, checkpoint_dir=out))
+    more = common + ["--seeds", "2", "--time-scale", "50", "--records", "100"]
+    monkeypatch.setattr(builtins, "open", no_append)
+    with pytest.raises(OSError):
+        script.main(more)
+    monkeypatch.setattr(builtins, "open", plain_open)
+    assert os.path.exists(checkpoint)
+    script.main(more)
+    assert not os.path.exists(checkpoint)
+    assert [r["seed"] for r in script.load_records(record_path)] == [0, 0, 1, 2]
+
+
+def test_point_well_ensemble_says_how_many_runs_broke_down(tmp_path, monkeypatch, capsys):
+    """``injection_point_well.py``'s seeds' mean averages a run that did not break down
+    (its peak pressure, a lower bound) with the rest: it must say how many did (one of
+    50 here did not)."""
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / "injection_point_well.py"
+    spec = importlib.util.spec_from_file_location("injection_point_well", path)
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    rng = np.random.default_rng(0)
+
+    def orthogonal_design(seed, **kw):
+        pb = np.array([row[5] for row in TABLE4]) * (1 + 0.1 * rng.standard_normal(len(TABLE4)))
+        results = [dict(breakdown_pressure=p * 1e6, broke_down=not (seed == 3 and k == 7)) for k, p in enumerate(pb)]
+        return TABLE4, results, None
+
+    monkeypatch.setattr(script, "orthogonal_design", orthogonal_design)
+    script.main(["--seeds", "0", "3", "--no-pores", "--record", str(tmp_path / "point.jsonl")])
+    assert "seeds 0 3: 49/50 runs broke down; the other 1 hold their peak pressure" in capsys.readouterr().out
