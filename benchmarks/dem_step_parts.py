@@ -24,7 +24,11 @@ taken in turn in each round):
 then runs ``--steps`` steps to count the rebuilds, and prints the share of a step's
 work that no parallel loop covers (the serial fraction ``s``), with Amdahl's bound
 ``1 / (s + (1 - s) / 2)`` for two threads (one thread runs the same chunked sweep),
-and that bound against the one-chunk sweep.
+and that bound against the one-chunk sweep.  The heads' pass is counted with the
+parallel work, which overstates the bound a little: it runs one worker at a time, under
+the heads' lock, between the other workers' chunks (and the last chunk's heads after
+every chunk is swept).  It times all first passes, then all heads' passes; a step runs
+each chunk's heads after it, the same work in another order.
 The calls repeat one step on the same state, so the physics is not the point here;
 only the cost of each part is.
 """
@@ -141,7 +145,7 @@ def main():
 
     parts = {
         "sweep, first pass (parallel)": sweep(chunked, False),
-        "sweep, heads pass (parallel)": sweep(chunked, True),
+        "sweep, heads pass (one worker at a time)": sweep(chunked, True),
         "sweep in one chunk": sweep(whole, False),
         "walls, displacement (serial)": lambda: _outside_loops(wall_item, candidates[2], walls, setting.dt, moved),
         "rebuild (per rebuild)": lambda: _run_rebuild(True, d.x, d.radius, d.inv_mass, verlet, law.beta, walls),
@@ -157,7 +161,7 @@ def main():
               f"(median {np.median(times[name]) * 1e3:.3f})", flush=True)
     # Round by round (the parts of one round ran close together in time): the chunked
     # sweep's two passes over the sweep in one chunk.
-    ratio = (np.array(times["sweep, first pass (parallel)"]) + np.array(times["sweep, heads pass (parallel)"])) \
+    ratio = (np.array(times["sweep, first pass (parallel)"]) + np.array(times["sweep, heads pass (one worker at a time)"])) \
         / np.array(times["sweep in one chunk"])
     print(f"chunked sweep / sweep in one chunk, round by round: {ratio.min():.3f}-{ratio.max():.3f}, "
           f"median {np.median(ratio):.3f}", flush=True)
@@ -171,7 +175,7 @@ def main():
         print(f"{args.steps} steps on one thread: {n * args.steps / cpu:.3e} particle-steps per CPU-s, "
               f"{run.rebuilds} rebuilds", flush=True)
     rebuild, search = cost["rebuild (per rebuild)"][0], cost["its list search (parallel)"][0]
-    passes = cost["sweep, first pass (parallel)"][0] + cost["sweep, heads pass (parallel)"][0]
+    passes = cost["sweep, first pass (parallel)"][0] + cost["sweep, heads pass (one worker at a time)"][0]
     parallel = passes + rebuilds_per_step * search
     serial = cost["walls, displacement (serial)"][0] + rebuilds_per_step * (rebuild - search)
     whole = cost["sweep in one chunk"][0] + cost["walls, displacement (serial)"][0] + rebuilds_per_step * rebuild

@@ -32,8 +32,8 @@ def two_threads():
 
 def _step(form, chunks, state, verlet, inv_mass, law, walls, dt):
     """One step of the disc kernels on a copy of ``state``, the discs cut into
-    ``chunks`` chunks: its two passes compiled without threads (``form`` "one thread")
-    or with them ("threads", on two threads); returns what it wrote."""
+    ``chunks`` chunks: compiled without threads (``form`` "one thread", one worker) or
+    with them ("threads", ``numba.get_num_threads()`` workers); returns what it wrote."""
     x, v, spin, r, mass, inv_inertia, external, gravity, local_damping = (a.copy() if isinstance(a, np.ndarray) else a
                                                                         for a in state)
     kn, ks, mu, beta = law
@@ -46,10 +46,8 @@ def _step(form, chunks, state, verlet, inv_mass, law, walls, dt):
     wall_slot = np.zeros((len(wall_item), 2))
     wall_shear = walls.shear.copy()
     kernel = _disc_pass_threads if form == "threads" else _disc_pass_serial
-    # The project's own call of the two passes (``_run``'s), from compiled code: there
-    # ``heads_pass`` is a compile-time constant.  Called from Python with a plain bool,
-    # numba would type each call with a bool first, stop at the kernel's ``literally``
-    # and type it again: 1-2 CPU s lost at every call.
+    # The project's own call of the sweep (``_run``'s), from compiled code:
+    # ``_both_passes`` builds the chunks' progress counters as a step does.
     workers = numba.get_num_threads() if form == "threads" else 1
     _both_passes(kernel, workers, Discs(x, v, spin, r, inv_mass, inv_inertia, mass, external),
                  verlet._replace(shear=shear),
@@ -164,8 +162,12 @@ def test_chunks_taken_by_whichever_thread_is_free_give_the_same_bits_every_time(
     # what changes from one call to the next.  16 chunks of one block each (two beds
     # side by side, 4000 discs: more than a thousand heads, the heads' lock taken 16
     # times a step), 100 calls on two threads: every one must give the one-thread
-    # sweep's bits.  A head moved before every chunk that reads it is swept, or one
-    # left unmoved (a chunk's end missed by the lock), changes positions.
+    # sweep's bits.  A head moved before every chunk that reads it is swept changes
+    # positions (such a pass failed here within 10 calls).  A chunk's end missed by the
+    # lock (no second look after releasing it) needs the last two chunks to finish at
+    # nearly the same moment: a reviewer's mutant of that kind failed only about 1 call
+    # in 3000, so these 100 calls do not guard it; the rule rests on its argument in
+    # ``_disc_pass``'s docstring.  With fewer than 2 numba threads this test cannot fail.
     x, v, spin, r, mass, inv_mass, inv_inertia, external, verlet, walls = _shaken_bed("tiled")
     law = (1e6, 8e5, 0.5, 0.3)
     state = (x, v, spin, r, mass, inv_inertia, external, np.array([0.0, -9.81]), 0.7)
