@@ -292,8 +292,10 @@ def contact_aperture(gap, zero_stress_aperture: float = ZERO_STRESS_APERTURE, cl
       parameter of its own.  ``a_0 - c + O(c^2)`` at small closure, ``a_0 / 2`` at ``c =
       a_0``, positive at any load, so the flow feels how hard each spot is pressed.
 
-    The hyperbolic aperture is never below the linear one (``a_0^2 / (a_0 + c) >= a_0 -
-    c``, the difference ``c^2 / (a_0 + c)``), and the two are equal where nothing presses.
+    The hyperbolic aperture is never below the linear one (``a_0^2 / (a_0 + c) >= max(a_0
+    - c, 0)``, the difference ``c^2 / (a_0 + c)`` while ``c < a_0``, the whole ``a_0^2 /
+    (a_0 + c)`` from ``c = a_0`` on, where the linear law is shut), and the two are equal
+    where nothing presses.  A NaN gap gives a NaN aperture under both laws.
 
     What ``c`` is here: minus the gap of :func:`pair_gaps`, the discs' overlap on their
     line of centres plus the faces' sub-grid gap at the present shear offset (the gap
@@ -316,7 +318,7 @@ def contact_aperture(gap, zero_stress_aperture: float = ZERO_STRESS_APERTURE, cl
         return np.maximum(a0 + g, 0.0)
     closure = np.maximum(-g, 0.0)
     pressed = a0 * a0 / np.where(closure > 0, a0 + closure, 1.0)  # a0 = 0: every pressing pair shut
-    return np.where(g >= 0, a0 + g, pressed)
+    return np.where(g < 0, pressed, a0 + g)  # not g >= 0: a NaN gap stays NaN, as under the linear law
 
 
 def contact_gap(aperture, zero_stress_aperture: float = ZERO_STRESS_APERTURE, closure_law: str = "linear"):

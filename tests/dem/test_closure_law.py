@@ -31,10 +31,11 @@ def test_half_the_aperture_at_a_closure_of_a0_and_never_shut():
     a = contact_aperture(-closure, A0, "hyperbolic")
     assert np.all(a > 0)
     # Monotonic: the harder a spot is pressed, the narrower it is; and never below the
-    # linear law's, by c^2 / (a0 + c).
+    # linear law's: by c^2 / (a0 + c) while c < a0, by all of a0^2 / (a0 + c) once the
+    # linear law is shut (c >= a0), both written out from c, not from a.
     assert np.all(np.diff(a) < 0)
-    np.testing.assert_allclose(a - contact_aperture(-closure, A0, "linear"),
-                               np.where(closure < A0, closure**2 / (A0 + closure), a), rtol=1e-9)
+    excess = np.where(closure < A0, closure**2 / (A0 + closure), A0**2 / (A0 + closure))
+    np.testing.assert_allclose(a - contact_aperture(-closure, A0, "linear"), excess, rtol=1e-9)
 
 
 def test_open_gaps_are_the_same_under_both_laws():
@@ -49,6 +50,21 @@ def test_contact_gap_inverts_the_law():
     aperture = np.array([1e-9, 1e-7, 3e-6, A0, 2 * A0, 1e-4])
     for law in ("linear", "hyperbolic"):
         np.testing.assert_allclose(contact_aperture(contact_gap(aperture, A0, law), A0, law), aperture, rtol=1e-9)
+
+
+def test_a_shut_passage_maps_to_the_documented_floor():
+    # An aperture of 0 is taken as 1e-6 a0 under the hyperbolic law: the gap a0 - 1e6 a0.
+    assert contact_gap(0.0, A0, "hyperbolic") == pytest.approx(A0 - 1e6 * A0, rel=1e-12)
+    assert contact_gap(0.0, A0, "linear") == -A0
+
+
+def test_a_nan_gap_stays_nan_under_both_laws():
+    # A NaN gap must not pass for a pressed pair (a0^2 under the hyperbolic law).
+    gap = np.array([np.nan, -A0, 0.0])
+    for law in ("linear", "hyperbolic"):
+        a = contact_aperture(gap, A0, law)
+        assert np.isnan(a[0]) and np.all(np.isfinite(a[1:]))
+    assert np.isnan(contact_aperture(np.nan, A0, "hyperbolic"))
 
 
 def test_a_bad_law_is_one_clear_error():
