@@ -1210,7 +1210,8 @@ def joint_apertures(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO
       nested in its block leaves the passage past it to the other face, one inside a
       block leaves the aperture as it was.
 
-    Bins with no section are interpolated from their neighbours.  The bins cover the
+    Bins with no section are interpolated from their neighbours (their gaps under the
+    linear law, their apertures under the hyperbolic one).  The bins cover the
     part of the trace where the two faces overlap, ``[u, L]`` for the upper block moved
     by ``u > 0`` along +x (``[0, L + u]`` for ``u < 0``): the lower face's first ``u``
     has no upper face above it any more, and the gap its discs see to the nearest
@@ -1223,8 +1224,19 @@ def joint_apertures(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO
     smallest = np.full(len(centres), np.inf)
     np.minimum.at(smallest, which, sections.gap)  # the law is monotonic: the narrowest gap
     full = np.isfinite(smallest)
-    g = np.interp(centres, centres[full], smallest[full])
-    return centres, contact_aperture(g, zero_stress_aperture, closure_law)
+    if closure_law == "linear":
+        # The linear law's path, kept bit for bit: interpolating the gaps (interpolating
+        # its apertures would differ in rounding and where a neighbour is shut).
+        g = np.interp(centres, centres[full], smallest[full])
+        return centres, contact_aperture(g, zero_stress_aperture, closure_law)
+    # The hyperbolic law's gap of a passage narrower than a0 is a0 - a0^2 / a (down to
+    # -1e6 a0 for a shut one, contact_gap): interpolated, it would make an empty bin
+    # beside it far narrower than the linear law does.  Its apertures are interpolated
+    # instead, never below the linear law's (each full bin is not, and the linear law's
+    # interpolated gaps give no more than its interpolated apertures, max(a0 + g, 0)
+    # being convex).
+    aperture = contact_aperture(smallest[full], zero_stress_aperture, closure_law)
+    return centres, np.interp(centres, centres[full], aperture)
 
 
 @dataclass(frozen=True)

@@ -7,7 +7,8 @@ import json
 import numpy as np
 import pytest
 
-from dem.lab.rough_shear import (ZERO_STRESS_APERTURE, contact_aperture, contact_gap, direct_shear_test,
+import dem.lab.rough_shear as rough_shear
+from dem.lab.rough_shear import (ZERO_STRESS_APERTURE, ApertureSections, contact_aperture, contact_gap, direct_shear_test,
                                  fracture_permeability, joint_apertures, rough_joint_specimen, shear_run)
 
 A0 = ZERO_STRESS_APERTURE
@@ -65,6 +66,26 @@ def test_a_nan_gap_stays_nan_under_both_laws():
         a = contact_aperture(gap, A0, law)
         assert np.isnan(a[0]) and np.all(np.isfinite(a[1:]))
     assert np.isnan(contact_aperture(np.nan, A0, "hyperbolic"))
+
+
+def test_empty_bins_beside_a_narrow_passage_are_never_narrower_under_the_hyperbolic_law(monkeypatch):
+    # Five bins 1 m apart: a face pair at g = 0 in the first, three empty bins, a fragment
+    # in the last with passages of 1 um below and 0 above (section 1 um).  Interpolating
+    # the hyperbolic law's gaps (the passage's is a0 - a0^2 / 1 um = -90 um) would give
+    # [10, 3.08, 1.82, 1.29, 1] um; its apertures give the linear law's straight line
+    # [10, 7.75, 5.5, 3.25, 1] um here (no bin shut, no pressing face pair).
+    def sections(spec, a0, law):
+        passage = contact_gap(np.cbrt(1e-6**3 + 0.0**3), a0, law)
+        none = np.array([-1, -1])
+        return ApertureSections(np.array([0.0, passage]), np.array([0.0, 4.0]), none, none, none, 0.0, 4.0)
+
+    monkeypatch.setattr(rough_shear, "aperture_sections", sections)
+    monkeypatch.setattr(rough_shear, "aperture_bins", lambda spec, mid, start, stop: (np.arange(5.0), mid.astype(int)))
+    x, linear = joint_apertures(None, A0, "linear")
+    _, hyperbolic = joint_apertures(None, A0, "hyperbolic")
+    np.testing.assert_allclose(linear, [10e-6, 7.75e-6, 5.5e-6, 3.25e-6, 1e-6], rtol=1e-12)
+    assert np.all(hyperbolic >= linear)
+    np.testing.assert_allclose(hyperbolic, linear, rtol=1e-12)
 
 
 def test_a_bad_law_is_one_clear_error():
