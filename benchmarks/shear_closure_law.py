@@ -23,7 +23,7 @@ along the trace into a permeability under both laws of
 Printed per record: shear displacement, dilation, relative contact, closed bins (at or
 below the residual aperture) and k / k0 under each law; then per stress k0 (the
 fracture's ``a_h^2 / 12`` and the core's ``a_h^3 / (12 D)``, D = 38 mm), the largest k
-/ k0 and where, k / k0 at the end, and the stage: "only falls" (largest k / k0 <= 1.1
+/ k0 after 0.1 mm of shear and where, k / k0 at the end, and the stage: "only falls" (largest k / k0 <= 1.1
 after 0.1 mm of shear) or "rises >= 5x then falls below k0" (paper 3: the first at >= 10
 MPa, the second at <= 5 MPa), else "neither".
 
@@ -169,12 +169,17 @@ def report(sigma, result, snaps):
               f"{k['hyperbolic'][i] / k['hyperbolic'][0]:8.2f}  {k['hyp_joint'][i] / k['hyp_joint'][0]:8.2f}"
               f"        {c[0] * 1e6:6.2f},{c[1] * 1e6:6.2f}"
               f"         {c[2] * 1e6:6.1f}")
+    after = u > 0.1e-3  # the largest k / k0 is taken after 0.1 mm of shear (the first record, u = 0, is 1)
     for law in VARIANTS:
         ratio = k[law] / k[law][0]
         ah0 = snaps[0][f"ah_{law}"]
+        largest = "none (no record past 0.1 mm)"
+        if after.any():
+            top = np.argmax(ratio[after])
+            largest = f"{ratio[after][top]:.2f} at {u[after][top] * 1e3:.2f} mm"
         print(f"  {law:10s}: k0 {k[law][0]:.2e} m^2 (a_h {ah0 * 1e6:.2f} um, core "
-              f"{core_permeability(ah0, PAPER3_CORE_WIDTH):.1e} m^2), largest k/k0 {ratio.max():.2f} at "
-              f"{u[np.argmax(ratio)] * 1e3:.2f} mm, end {ratio[-1]:.2f}, smallest {ratio.min():.2f} at "
+              f"{core_permeability(ah0, PAPER3_CORE_WIDTH):.1e} m^2), largest k/k0 after 0.1 mm {largest}, "
+              f"end {ratio[-1]:.2f}, smallest {ratio.min():.2f} at "
               f"{u[np.argmin(ratio)] * 1e3:.2f} mm: {stage(u, ratio)}")
 
 
