@@ -23,8 +23,8 @@ along the trace into a permeability under both laws of
 Printed per record: shear displacement, dilation, relative contact, closed bins (at or
 below the residual aperture) and k / k0 under each law; then per stress k0 (the
 fracture's ``a_h^2 / 12`` and the core's ``a_h^3 / (12 D)``, D = 38 mm), the largest k
-/ k0 after 0.1 mm of shear and where, k / k0 at the end, and the stage: "only falls" (largest k / k0 <= 1.1
-after 0.1 mm of shear) or "rises >= 5x then falls below k0" (paper 3: the first at >= 10
+/ k0 after 0.1 mm of shear and where, k / k0 at the end, and the stage: "only falls"
+(largest k / k0 <= 1.1 after 0.1 mm of shear) or "rises >= 5x then falls below k0" (paper 3: the first at >= 10
 MPa, the second at <= 5 MPa), else "neither".
 
 It also checks what ``c`` is: for every active smooth joint, the closure ``-g`` that

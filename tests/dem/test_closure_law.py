@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 import dem.lab.rough_shear as rough_shear
-from dem.lab.rough_shear import (ZERO_STRESS_APERTURE, ApertureSections, contact_aperture, contact_gap, direct_shear_test,
-                                 fracture_permeability, joint_apertures, rough_joint_specimen, shear_run)
+from dem.lab.rough_shear import (ZERO_STRESS_APERTURE, ApertureSections, contact_aperture, contact_gap,
+                                 direct_shear_test, fracture_permeability, joint_apertures, rough_joint_specimen,
+                                 shear_run)
 
 A0 = ZERO_STRESS_APERTURE
 
@@ -80,8 +81,9 @@ def test_empty_bins_beside_a_narrow_passage_are_never_narrower_under_the_hyperbo
         return ApertureSections(np.array([0.0, passage]), np.array([0.0, 4.0]), none, none, none, 0.0, 4.0)
 
     monkeypatch.setattr(rough_shear, "aperture_sections", sections)
-    monkeypatch.setattr(rough_shear, "aperture_bins", lambda spec, mid, start, stop: (np.arange(5.0), mid.astype(int)))
-    x, linear = joint_apertures(None, A0, "linear")
+    monkeypatch.setattr(rough_shear, "aperture_bins",
+                        lambda spec, mid, start, stop: (np.arange(5.0), mid.astype(int)))  # bins of 1 m
+    _, linear = joint_apertures(None, A0, "linear")
     _, hyperbolic = joint_apertures(None, A0, "hyperbolic")
     np.testing.assert_allclose(linear, [10e-6, 7.75e-6, 5.5e-6, 3.25e-6, 1e-6], rtol=1e-12)
     assert np.all(hyperbolic >= linear)
