@@ -7,8 +7,10 @@ import json
 import numpy as np
 import pytest
 
-from dem.lab.rough_shear import (ZERO_STRESS_APERTURE, contact_aperture, contact_gap, direct_shear_test,
-                                 fracture_permeability, joint_apertures, rough_joint_specimen, shear_run)
+import dem.lab.rough_shear as rough_shear
+from dem.lab.rough_shear import (ZERO_STRESS_APERTURE, ApertureSections, contact_aperture, contact_gap,
+                                 direct_shear_test, fracture_permeability, joint_apertures, rough_joint_specimen,
+                                 shear_run)
 
 A0 = ZERO_STRESS_APERTURE
 
@@ -31,10 +33,11 @@ def test_half_the_aperture_at_a_closure_of_a0_and_never_shut():
     a = contact_aperture(-closure, A0, "hyperbolic")
     assert np.all(a > 0)
     # Monotonic: the harder a spot is pressed, the narrower it is; and never below the
-    # linear law's, by c^2 / (a0 + c).
+    # linear law's: by c^2 / (a0 + c) while c < a0, by all of a0^2 / (a0 + c) once the
+    # linear law is shut (c >= a0), both written out from c, not from a.
     assert np.all(np.diff(a) < 0)
-    np.testing.assert_allclose(a - contact_aperture(-closure, A0, "linear"),
-                               np.where(closure < A0, closure**2 / (A0 + closure), a), rtol=1e-9)
+    excess = np.where(closure < A0, closure**2 / (A0 + closure), A0**2 / (A0 + closure))
+    np.testing.assert_allclose(a - contact_aperture(-closure, A0, "linear"), excess, rtol=1e-9)
 
 
 def test_open_gaps_are_the_same_under_both_laws():
@@ -49,6 +52,42 @@ def test_contact_gap_inverts_the_law():
     aperture = np.array([1e-9, 1e-7, 3e-6, A0, 2 * A0, 1e-4])
     for law in ("linear", "hyperbolic"):
         np.testing.assert_allclose(contact_aperture(contact_gap(aperture, A0, law), A0, law), aperture, rtol=1e-9)
+
+
+def test_a_shut_passage_maps_to_the_documented_floor():
+    # An aperture of 0 is taken as 1e-6 a0 under the hyperbolic law: the gap a0 - 1e6 a0.
+    assert contact_gap(0.0, A0, "hyperbolic") == pytest.approx(A0 - 1e6 * A0, rel=1e-12)
+    assert contact_gap(0.0, A0, "linear") == -A0
+
+
+def test_a_nan_gap_stays_nan_under_both_laws():
+    # A NaN gap must not pass for a pressed pair (a0^2 under the hyperbolic law).
+    gap = np.array([np.nan, -A0, 0.0])
+    for law in ("linear", "hyperbolic"):
+        a = contact_aperture(gap, A0, law)
+        assert np.isnan(a[0]) and np.all(np.isfinite(a[1:]))
+    assert np.isnan(contact_aperture(np.nan, A0, "hyperbolic"))
+
+
+def test_empty_bins_beside_a_narrow_passage_are_never_narrower_under_the_hyperbolic_law(monkeypatch):
+    # Five bins 1 m apart: a face pair at g = 0 in the first, three empty bins, a fragment
+    # in the last with passages of 1 um below and 0 above (section 1 um).  Interpolating
+    # the hyperbolic law's gaps (the passage's is a0 - a0^2 / 1 um = -90 um) would give
+    # [10, 3.08, 1.82, 1.29, 1] um; its apertures give the linear law's straight line
+    # [10, 7.75, 5.5, 3.25, 1] um here (no bin shut, no pressing face pair).
+    def sections(spec, a0, law):
+        passage = contact_gap(np.cbrt(1e-6**3 + 0.0**3), a0, law)
+        none = np.array([-1, -1])
+        return ApertureSections(np.array([0.0, passage]), np.array([0.0, 4.0]), none, none, none, 0.0, 4.0)
+
+    monkeypatch.setattr(rough_shear, "aperture_sections", sections)
+    monkeypatch.setattr(rough_shear, "aperture_bins",
+                        lambda spec, mid, start, stop: (np.arange(5.0), mid.astype(int)))  # bins of 1 m
+    _, linear = joint_apertures(None, A0, "linear")
+    _, hyperbolic = joint_apertures(None, A0, "hyperbolic")
+    np.testing.assert_allclose(linear, [10e-6, 7.75e-6, 5.5e-6, 3.25e-6, 1e-6], rtol=1e-12)
+    assert np.all(hyperbolic >= linear)
+    np.testing.assert_allclose(hyperbolic, linear, rtol=1e-12)
 
 
 def test_a_bad_law_is_one_clear_error():
