@@ -68,6 +68,7 @@ from __future__ import annotations
 import json
 import os
 import time
+from dataclasses import replace
 
 import numpy as np
 
@@ -110,12 +111,7 @@ def apertures_joint_closure(spec, zero_stress_aperture=ZERO_STRESS_APERTURE):
         key = (min(s.lower[n], s.upper[n]), max(s.lower[n], s.upper[n]))
         if key in closure:
             gap[n] = -closure[key]
-    centres, which = rs.aperture_bins(spec, s.mid, s.start, s.stop)
-    smallest = np.full(len(centres), np.inf)
-    np.minimum.at(smallest, which, gap)
-    full = np.isfinite(smallest)
-    g = np.interp(centres, centres[full], smallest[full])
-    return centres, rs.contact_aperture(g, zero_stress_aperture, law)
+    return rs.binned_apertures(spec, replace(s, gap=gap), zero_stress_aperture, law)
 
 
 #: The variants evaluated at every record: the two laws of ``joint_apertures`` and the

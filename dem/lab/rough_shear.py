@@ -231,7 +231,7 @@ __all__ = ["RoughJointSpecimen", "ShearResult", "rough_joint_specimen", "direct_
            "subgrid_faces", "normal_load", "UpperGrip", "coupled_shear_test", "common_datum", "release_specimen",
            "fracture_closure", "face_pairs", "aperture_bins",
            "fragments", "fragment_passages", "pair_gaps", "bonded_bodies", "aperture_sections",
-           "PAPER3_CORE_WIDTH", "CLOSURE_LAWS", "contact_aperture", "contact_gap"]
+           "PAPER3_CORE_WIDTH", "CLOSURE_LAWS", "contact_aperture", "contact_gap", "binned_apertures"]
 
 #: Paper 3's Table 6: smooth-joint stiffness per area (Pa/m); friction and dilation are
 #: options (the paper's "3.0" friction is taken as a typo; 0.6 is a granite joint's).
@@ -1220,6 +1220,14 @@ def joint_apertures(spec: RoughJointSpecimen, zero_stress_aperture: float = ZERO
     overlapping faces, as in a sealed shear-flow cell).
     """
     sections = aperture_sections(spec, zero_stress_aperture, closure_law)
+    return binned_apertures(spec, sections, zero_stress_aperture, closure_law)
+
+
+def binned_apertures(spec: RoughJointSpecimen, sections, zero_stress_aperture: float = ZERO_STRESS_APERTURE,
+                     closure_law: str = "linear"):
+    """:func:`joint_apertures` from given sections (:class:`ApertureSections`, their
+    gaps under ``closure_law``): each bin's narrowest section, empty bins interpolated
+    from their neighbours.  ``(x (m,), aperture (m,))``."""
     centres, which = aperture_bins(spec, sections.mid, sections.start, sections.stop)
     smallest = np.full(len(centres), np.inf)
     np.minimum.at(smallest, which, sections.gap)  # the law is monotonic: the narrowest gap
