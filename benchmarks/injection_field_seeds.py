@@ -61,6 +61,7 @@ import os
 import time
 
 import numpy as np
+from scipy.stats import rankdata  # ranks with ties averaged, for Spearman's correlation
 
 from dem.lab.injection import MEASURED_TENSILE_STRENGTH, PROCEDURE_VERSION, injection_summary, injection_test, \
     well_pore
@@ -177,18 +178,6 @@ def correlation(x, y) -> float:
     return float(np.corrcoef(x, y)[0, 1])
 
 
-def rank(values) -> np.ndarray:
-    """Ranks with ties averaged (for Spearman's correlation)."""
-    values = np.asarray(values, dtype=float)
-    order = np.argsort(values, kind="stable")
-    ranks = np.empty(len(values))
-    ranks[order] = np.arange(len(values), dtype=float)
-    for v in np.unique(values):
-        tie = values == v
-        ranks[tie] = ranks[tie].mean()
-    return ranks
-
-
 def report(case, records) -> None:
     print(HEADER)
     for record in sorted(records, key=lambda r: (str(r["well_radius"]), r["seed"])):
@@ -213,7 +202,7 @@ def report(case, records) -> None:
             for key in ("discs", "triangles", "area", "log area"):
                 x = [r["pore"][key] if key != "log area" else np.log(r["pore"]["area"]) for r in seen]
                 print(f"  Pb against the pore's {key:9s}: Pearson r {correlation(x, y):+.2f}, "
-                      f"Spearman {correlation(rank(x), rank(y)):+.2f} ({len(seen)} seeds)")
+                      f"Spearman {correlation(rankdata(x), rankdata(y)):+.2f} ({len(seen)} seeds)")
             for discs in sorted({r["pore"]["discs"] for r in seen}):
                 sub = [r["breakdown_pressure"] / 1e6 for r in seen if r["pore"]["discs"] == discs]
                 print(f"    {discs}-disc pores: {len(sub)} seeds, Pb {np.mean(sub):.2f} MPa "
