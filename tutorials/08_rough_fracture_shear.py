@@ -300,6 +300,25 @@ checks.append(("higher normal stress, more initial contact", high.relative_conta
 #   8-10 CPU minutes per stress; `shear_slices(20e6, 1e-3, slices=4, fast=True)` takes
 #   about 25 s.)
 #
+#   The closure law of a pressing pair.  Everything above takes a pressing pair's
+#   aperture as `max(a_0 - c, 0)` (`c` its closure, `a_0` = 10 um): paper 3's joints
+#   (280 GPa/m) close by 10 um at about 2.8 MPa, so at 10-20 MPa most pressing pairs are
+#   shut to the residual aperture after the normal load, and shear can only open them.
+#   `closure_law="hyperbolic"` (`python -m dem shear --closure-law hyperbolic`) takes
+#   Bandis, Lumsden & Barton's hyperbolic joint closure instead (Int. J. Rock Mech. Min.
+#   Sci. 1983), with its initial stiffness the joint's `k_n` and its largest closure
+#   `a_0`: `a_0^2 / (a_0 + c)`, the linear law to first order, never shut.  Both laws on
+#   the same states (`benchmarks/shear_closure_law.py`, 930 / 943 discs, seeds 0 / 1,
+#   4 mm), the largest k / k0 after 0.1 mm, linear -> hyperbolic: 51.6 -> 6.9 / 0.44 ->
+#   0.08 at 1.9 MPa, 34.4 -> 7.8 / 1.53 -> 0.21 at 5 MPa, 3.9 -> 0.89 / 2.0 -> 0.38 at
+#   10 MPa and 3.3 -> 1.5 / 1.9 -> 0.69 at 20 MPa.  Under the hyperbolic law the
+#   permeability only falls in 3 of the 4 runs at 10-20 MPa (the linear law: none), as in
+#   paper 3; at 1.9-5 MPa neither law gives the paper's rise then fall: k first falls 5-50
+#   times within 0.5 mm as the load moves onto fewer asperities, and rises late or not at
+#   all.  The hyperbolic law is an option, not the default: its `V_m = a_0` and `K_ni =
+#   k_n` are identifications, and the closure it reads is the discs' geometry, which
+#   parts from the joints' own spring closure once the discs slide.
+#
 #   Absolute values.  A flow test on a split core reports the core's permeability, Darcy's
 #   law over its whole section: `a_h^3 / (12 D)` (`fracnet.trace.core_permeability`, D =
 #   38 mm), not the fracture's own `a_h^2 / 12`, which is D / a_h (about 2e4) times
