@@ -143,6 +143,74 @@ def _llvm_lock_events_off():
         lock._cblist = callbacks
 
 
+#: Whether :func:`_load_cached` parses a loaded library's linking module only on demand
+#: (:func:`_linking_modules_on_demand`).
+LINKING_MODULES_ON_DEMAND = True
+
+
+@contextlib.contextmanager
+def _linking_modules_on_demand():
+    """While loading from the cache: a cached library's *linking module* is parsed
+    when a compilation first links the library, not when it loads.
+
+    Beside a kernel's machine code numba caches its LLVM bitcode, so that a later
+    compilation of a caller can inline it (``CPUCodeLibrary._get_module_for_linking``).
+    At load it parses that bitcode (``llvmlite.binding.parse_bitcode``) and lists the
+    symbols it defines, one LLVM call per function and global (``JitEngine
+    ._load_defined_symbols``), only so that the look-up of the entry point (``get_
+    pointer_to_function``, which refuses names not listed: an unknown name is a fatal
+    error in LLVM) finds it.  Calling the loaded machine code needs neither: here the
+    two entry points' names, read from the function descriptor cached with the code,
+    are listed instead, and the bitcode is parsed, and its symbols listed, the first
+    time a compilation asks for the library's linking module (a compiled caller of a
+    loaded kernel, which a solve never compiles).  Measured in the dense 1e6-edge DFN's
+    CLI solve (four kernels, CPU s, one thread, load 3.3): the loads 0.090 -> 0.048, of
+    which the bitcode's parse 0.027 and the listing of its symbols 0.016 are gone.
+    Checked with the rest of the quick load (:data:`CHECKED_NUMBA`)."""
+    from llvmlite import binding as ll
+    from numba.core import codegen, compiler
+
+    rebuild = compiler.CompileResult.__dict__["_rebuild"]
+    unserialize = codegen.CPUCodeLibrary.__dict__["_unserialize"]
+    entry_points = []  # the names of the compile result being rebuilt
+
+    def rebuild_naming_entry_points(cls, target_context, libdata, fndesc, *rest):
+        entry_points[:] = [fndesc.llvm_cpython_wrapper_name, fndesc.llvm_func_name]
+        try:
+            return rebuild.__func__(cls, target_context, libdata, fndesc, *rest)
+        finally:
+            entry_points.clear()
+
+    def unserialize_without_linking_module(cls, codegen_, state):
+        name, kind, data = state
+        if kind != "object" or not entry_points:
+            return unserialize.__func__(cls, codegen_, state)
+        object_code, shared_bitcode = data
+        library = codegen_.create_library(name)
+        library.enable_object_caching()
+        library._set_compiled_object(object_code)
+        engine = codegen_._engine
+        engine._defined_symbols.update(entry_points)
+
+        def module_for_linking():
+            if library._shared_module is None:
+                library._shared_module = ll.parse_bitcode(shared_bitcode)
+                engine._load_defined_symbols(library._shared_module)
+            return library._shared_module
+
+        library._get_module_for_linking = module_for_linking
+        library._finalize_final_module()
+        return library
+
+    compiler.CompileResult._rebuild = classmethod(rebuild_naming_entry_points)
+    codegen.CPUCodeLibrary._unserialize = classmethod(unserialize_without_linking_module)
+    try:
+        yield
+    finally:
+        compiler.CompileResult._rebuild = rebuild
+        codegen.CPUCodeLibrary._unserialize = unserialize
+
+
 def _load_cached(dispatcher, args) -> bool:
     """Put ``dispatcher``'s cached compilation for the types of ``args`` in place without
     refreshing numba's target context; whether it did.  It uses numba's private
@@ -158,7 +226,8 @@ def _load_cached(dispatcher, args) -> bool:
                 return True
             context = dispatcher.targetctx
             rtsys.initialize(context)  # the runtime: what compiled code allocates with
-            with _environments_without_imports():
+            lazy = _linking_modules_on_demand() if LINKING_MODULES_ON_DEMAND else contextlib.nullcontext()
+            with _environments_without_imports(), lazy:
                 result = dispatcher._cache._load_overload(signature, context)
             if result is None or result.objectmode:
                 return False

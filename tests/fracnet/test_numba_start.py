@@ -287,3 +287,65 @@ def test_llvm_lock_events_are_off_only_while_loading(monkeypatch):
         assert lock._cblist is before
     finally:
         before.remove(probe)
+
+
+# Run in a fresh process: load a cached kernel through the quick load, counting the
+# bitcode modules LLVM parses, then compile a new function that calls the loaded kernel
+# (numba links the kernel's module into it, inlining it).
+_LINKING_CHILD = """
+import json, sys
+import numpy as np
+sys.path.insert(0, {root!r})
+from llvmlite import binding
+parsed = []
+parse = binding.parse_bitcode
+def counted(data):
+    parsed.append(len(data))
+    return parse(data)
+binding.parse_bitcode = counted
+import numba
+from fracnet import numba_start, ordering_kernels
+{setup}
+codes = np.array([5, 3, 7, 3, 0, 9], dtype=np.uint64)
+loaded = numba_start.call(ordering_kernels._stable_order, codes, 8)
+at_load = len(parsed)
+@numba.njit
+def reversed_order(c, depth):
+    return ordering_kernels._stable_order(c, depth)[::-1].copy()
+linked = reversed_order(codes, 8)
+print(json.dumps(dict(at_load=at_load, after=len(parsed), loaded=loaded.tolist(), linked=linked.tolist(),
+                      checked=numba_start._quick_load_checked())))
+"""
+
+
+def test_a_quick_loaded_kernel_parses_its_linking_module_only_when_a_compilation_links_it():
+    """numba caches a kernel's LLVM bitcode beside its machine code, for later
+    compilations to inline, and parses it at every load (0.04 CPU s for the dense
+    DFN's four kernels).  The quick load defers that parse
+    (``numba_start._linking_modules_on_demand``): in a fresh process the cached
+    ``_stable_order`` is loaded and called with no bitcode parsed, and a function
+    compiled afterwards that calls it (numba links the kernel's module into it) still
+    compiles, the bitcode parsed then, and gives the same order.  With the deferral
+    off, the load itself parses the bitcode (what the first assertion would see if the
+    deferral did nothing)."""
+    codes = np.array([5, 3, 7, 3, 0, 9], dtype=np.uint64)
+    from fracnet import ordering_kernels
+
+    numba_start.call(ordering_kernels._stable_order, codes, 8)  # in the cache from here on
+    expected = np.argsort(codes, kind="stable")
+    reports = {}
+    for name, setup in (("deferred", ""), ("at load", "numba_start.LINKING_MODULES_ON_DEMAND = False")):
+        out = subprocess.run([sys.executable, "-c", _LINKING_CHILD.format(root=ROOT, setup=setup)], cwd=ROOT,
+                             capture_output=True, text=True, timeout=600)
+        assert out.returncode == 0, f"child {name!r} failed:\n{out.stderr}"
+        reports[name] = json.loads(out.stdout.strip().splitlines()[-1])
+    for name, report in reports.items():
+        assert report["loaded"] == expected.tolist(), name
+        assert report["linked"] == expected[::-1].tolist(), name
+    deferred, at_load = reports["deferred"], reports["at load"]
+    if not deferred["checked"]:  # an unchecked numba: the dispatcher's own path, which parses
+        assert deferred["at_load"] >= 1
+        return
+    assert deferred["at_load"] == 0, deferred
+    assert deferred["after"] > 0, deferred  # parsed when the compilation linked it
+    assert at_load["at_load"] >= 1, at_load
