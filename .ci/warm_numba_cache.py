@@ -76,8 +76,9 @@ def warm_fracnet():
 
     voronoi_joints(1.0, 1.0, blocks=50, seed=0)
     # The multifrontal backend with coordinates: its factorisation, back-solve and
-    # compiled ordering.  Any system compiles what every call loads: the backend casts
-    # indices to int64 and values to float64 before its compiled calls.
+    # compiled ordering.  Any system compiles what every call loads: the backend passes
+    # the kernels int32 indices (int64 only from 2**31 entries on, which no test
+    # reaches; fracnet.numba_start.kernel_indices) and float64 values.
     n = 30
     T = sp.diags([-np.ones(n - 1), 2.0 * np.ones(n), -np.ones(n - 1)], [-1, 0, 1])
     A = (sp.kron(sp.eye(n), T) + sp.kron(T, sp.eye(n))).tocsr()

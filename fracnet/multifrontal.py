@@ -79,7 +79,7 @@ from numba import njit, types
 from numba.extending import get_cython_function_address, intrinsic
 from threadpoolctl import threadpool_limits
 
-from .numba_start import call
+from .numba_start import call, kernel_indices
 
 __all__ = ["MultifrontalCholesky", "NotPositiveDefiniteError"]
 
@@ -774,12 +774,12 @@ class MultifrontalCholesky:
         if (perm.shape != (n,) or (n and (perm.min() < 0 or perm.max() >= n))
                 or not np.all(np.bincount(perm, minlength=n) == 1)):
             raise ValueError(f"perm must be a permutation of 0..{n - 1}")
-        # The kernel reads these and writes none of them: converted where their type
-        # differs (scipy's int32 index arrays), not copied where it does not (the
-        # float64 values: a copy of the dense DFN's 2.9e6 is 23 MB paged in afresh).
+        # The kernel reads these and writes none of them: not copied where their type
+        # is the kernel's (scipy's int32 indices, the float64 values: a copy of the
+        # dense DFN's 2.4e6 values is 19 MB paged in afresh), converted where it is not.
         # Copied where read-only or strided: numba would compile the kernel afresh for
         # such arrays (4 CPU s) instead of loading its cached form.
-        indptr, indices = _kernel_array(A.indptr, np.int64), _kernel_array(A.indices, np.int64)
+        indptr, indices = kernel_indices(n, A.indptr, A.indices)
         data = _kernel_array(A.data, np.float64)
         relax_cols = np.array([c for c, _ in RELAX], dtype=np.int64)
         relax_zeros = np.array([z for _, z in RELAX], dtype=np.float64)

@@ -49,7 +49,7 @@ import builtins
 import contextlib
 import sys
 
-__all__ = ["call"]
+__all__ = ["call", "kernel_indices"]
 
 #: The numba versions (major.minor) on which the quick load was checked
 #: (``tests/fracnet/test_numba_start.py``); on any other the dispatcher's own path runs.
@@ -236,6 +236,23 @@ def _load_cached(dispatcher, args) -> bool:
             return True
     except Exception:  # numba's internals not as expected: its own path instead
         return False
+
+
+def kernel_indices(n: int, indptr, indices):
+    """A CSR matrix's index arrays (``n`` rows; ``indptr``, ``indices``) as the compiled
+    kernels of the direct path take them: int32, scipy's own type, where the matrix has
+    fewer than 2**31 rows and entries (the values then fit), int64 beyond; writable and
+    contiguous, because numba compiles its cached forms for such arrays (a read-only or
+    strided one would make it compile another form, seconds).  An array that is so
+    already is passed as it is, not copied.  Why int32: the kernels were compiled for
+    int64 before, and each of the two that read the dense 1e6-edge DFN's matrix (the
+    ordering and the factorisation) converted its 2.4e6 indices first, 19 MB paged in
+    afresh each time."""
+    import numpy as np
+
+    entries = int(indptr[-1]) if len(indptr) else 0
+    itype = np.int32 if max(n, entries) < 2**31 else np.int64
+    return tuple(np.require(a, dtype=itype, requirements=["C", "W"]) for a in (indptr, indices))
 
 
 def call(dispatcher, *args):

@@ -294,8 +294,9 @@ def matrix_nested_dissection(xy, A) -> np.ndarray:
         return np.arange(n, dtype=np.int64)
     from .ordering_kernels import matrix_dissection_keys
 
-    perm = _compiled(xy, matrix_dissection_keys, np.require(A.indptr, np.int64, ["C", "W"]),
-                     np.require(A.indices, np.int64, ["C", "W"]))  # as cached: writable, contiguous
+    from .numba_start import kernel_indices
+
+    perm = _compiled(xy, matrix_dissection_keys, *kernel_indices(n, A.indptr, A.indices))
     if perm is None:  # too many cells for the kernel's tables: the numpy code
         from .direct import _upper_edges
 

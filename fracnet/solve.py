@@ -403,6 +403,16 @@ def _fill_dead_ends(p: np.ndarray, trees) -> None:
         p[child] = p[parent]
 
 
+def _node_rows(array: np.ndarray, index: np.ndarray) -> np.ndarray:
+    """``array[index]`` of an (n, k) array (the nodes' coordinates) and integer node
+    indices: the same rows, gathered by ``np.take``.  Why: numpy's fancy indexing of a
+    2-D array by a 1-D index runs through its general index iterator, several times
+    slower than ``take``'s copy of whole rows: measured on the dense 1e6-edge DFN's 4.9e5
+    free nodes (CPU ms, warm, min of 7, one thread, load 3.3) 9.3 against 1.6 in index
+    order, 36 against 5.5 in a random (Morton) order."""
+    return np.take(array, index, axis=0)
+
+
 def assemble(network: Network, fixed, value, source, conductance, active, spatial: bool = False,
              compiled: bool = False):
     """Reduced system ``A p_free = b`` for the active, non-Dirichlet nodes.
@@ -426,7 +436,7 @@ def assemble(network: Network, fixed, value, source, conductance, active, spatia
         if system is not None:
             return system
     if spatial:
-        free_nodes = free_nodes[_direct_module.spatial_order(network.nodes[free_nodes])]
+        free_nodes = free_nodes[_direct_module.spatial_order(_node_rows(network.nodes, free_nodes))]
     nf = len(free_nodes)
     e0, e1 = network.edges[:, 0], network.edges[:, 1]
     itype = np.int32 if network.n_nodes < 2**31 - 1 else np.int64
@@ -479,7 +489,7 @@ def _assemble_compiled(network, fixed, value, source, conductance, active, candi
     nf = len(candidates)
     spatial = bool(spatial and nf)
     # The Morton codes' arguments, or stand-ins of the same types (not read).
-    xy = network.nodes[candidates] if spatial else np.zeros((1, 2))
+    xy = _node_rows(network.nodes, candidates) if spatial else np.zeros((1, 2))
     morton, depth = compiled_morton_arguments(xy)
     free_nodes, indptr, indices, data, b = call(
         reduced_system, network.edges, np.ascontiguousarray(conductance, dtype=float), fixed, value, source,
@@ -935,7 +945,7 @@ def _plane_guess(network, fixed, value, free_nodes):
     xy = network.nodes[fixed]
     basis = np.column_stack([np.ones(len(xy)), xy - xy.mean(axis=0)])
     coefficients, *_ = np.linalg.lstsq(basis, value[fixed], rcond=None)
-    free_xy = network.nodes[free_nodes] - xy.mean(axis=0)
+    free_xy = _node_rows(network.nodes, free_nodes) - xy.mean(axis=0)
     return coefficients[0] + free_xy @ coefficients[1:]
 
 
@@ -1109,7 +1119,14 @@ def _solve(network, pressure, rate, fluid, solver, tol):
         network.aperture, network.length, fluid.viscosity, network.width
     )
     trees, in_system, degree = _system_nodes(network, fixed | (source != 0), with_degree=True)
-    spatial = _spatial_rows(network, in_system, fixed, degree, solver)
+    # "auto"'s choice, asked once on the nodes left once the dead ends are peeled: the
+    # numbering of the rows needs it before the assembly, and it holds after it unless
+    # the components test drops unknowns (the same nodes, the same degrees: 6 ms of
+    # gathers and counts on the dense 1e6-edge DFN).
+    expected = solver
+    if solver == "auto":
+        expected = _auto_choice(network, in_system, np.flatnonzero(in_system & ~fixed), degree)
+    spatial = _spatial_rows(network, in_system, fixed, degree, expected)
     boundary_edges = _boundary_edges(network, fixed)
     compiled = _compiled_assembly(network, in_system, fixed, degree, spatial, boundary_edges)
     A, b, free_nodes = assemble(network, fixed, value, source, conductance, in_system, spatial,
@@ -1121,6 +1138,7 @@ def _solve(network, pressure, rate, fluid, solver, tol):
                                    next_to_boundary)
     if kept is not free_nodes:
         free_nodes, next_to_boundary = kept, None
+        expected = _auto_choice(network, in_system, free_nodes, degree) if solver == "auto" else solver
     if len(free_nodes):
         # Conductances are ~1e-12 m^3/(Pa s): scale the system to order one so that no
         # absolute threshold inside the solvers bites.  The solution is unchanged.
@@ -1129,16 +1147,14 @@ def _solve(network, pressure, rate, fluid, solver, tol):
         b /= scale
     t_assembled = time.perf_counter()
 
-    chosen = solver
-    if solver == "auto":
-        chosen = _auto_choice(network, in_system, free_nodes, degree)
+    chosen = expected
     p = np.where(fixed, value, np.nan)
     iterations, setup_s, solve_s = 0, 0.0, 0.0
     correct = None  # solve(residual) -> correction, for iterative refinement
     if len(free_nodes) == 0:
         chosen = "none"
     elif chosen == "direct":
-        x, correct, setup_s, solve_s = _direct(A, b, network.nodes[free_nodes], spatial)
+        x, correct, setup_s, solve_s = _direct(A, b, _node_rows(network.nodes, free_nodes), spatial)
         p[free_nodes] = x
     else:
         t0 = time.perf_counter()

@@ -270,7 +270,8 @@ def test_multifrontal_shares_the_callers_arrays_and_leaves_them_as_they_were():
     """The factorisation reads the caller's float64 values in place (no copy, which
     pages in 23 MB afresh on the dense DFN) and writes none of
     the matrix's arrays: after factorising and solving, ``A``'s arrays hold what they
-    held; with int64 indices (shared too) likewise, and the same solution.  A kernel
+    held; with int64 indices (converted to the kernels' int32) likewise, and the same
+    solution to the bit.  A kernel
     that wrote into the shared values (its permuted copy of ``A`` taken in place, say)
     fails it."""
     A, b, xy = reduced_system(lognormal_lattice(30, 1.0, 2))
@@ -281,7 +282,7 @@ def test_multifrontal_shares_the_callers_arrays_and_leaves_them_as_they_were():
     x = factor.solve(b)
     for array, copy in zip((A.data, A.indices, A.indptr), before):
         np.testing.assert_array_equal(array, copy)
-    # Indices already int64: shared too, and still not written.
+    # Indices int64: the same factorisation, and still not written.
     A64 = A.copy()
     A64.indptr, A64.indices = A64.indptr.astype(np.int64), A64.indices.astype(np.int64)
     before = [a.copy() for a in (A64.indices, A64.indptr)]
@@ -305,6 +306,39 @@ def test_kernel_arrays_are_shared_only_where_writable_and_contiguous():
         assert out.flags.writeable and out.flags.c_contiguous and out.dtype == np.float64
         assert not np.shares_memory(out, given)
         np.testing.assert_array_equal(out, given)
+
+
+def test_kernel_indices_are_scipys_int32_arrays_themselves():
+    """The compiled kernels take a CSR matrix's index arrays as int32 where the matrix
+    has fewer than 2**31 rows and entries: scipy's int32 arrays are passed as they are
+    (no copy: the dense DFN's 2.4e6 indices were converted to int64 twice per solve),
+    int64 ones converted to int32 with the same values, read-only or strided ones
+    copied (writable and contiguous, as the cached forms are compiled for).  And the
+    ordering and the factorisation give the same permutation and the same factor, to
+    the bit, from int32 and from int64 index arrays."""
+    from fracnet.numba_start import kernel_indices
+    from fracnet.ordering import matrix_nested_dissection
+
+    A, b, xy = reduced_system(lognormal_lattice(30, 1.0, 2))
+    assert A.indices.dtype == A.indptr.dtype == np.int32
+    indptr, indices = kernel_indices(A.shape[0], A.indptr, A.indices)
+    assert indptr is A.indptr and indices is A.indices
+    wide = [a.astype(np.int64) for a in (A.indptr, A.indices)]
+    frozen = A.indices.copy()
+    frozen.flags.writeable = False
+    for given in (wide, [A.indptr, frozen], [A.indptr[::1], np.repeat(A.indices, 2)[::2]]):
+        out = kernel_indices(A.shape[0], *given)
+        for o, g in zip(out, given):
+            assert o.dtype == np.int32 and o.flags.writeable and o.flags.c_contiguous
+            np.testing.assert_array_equal(o, g)
+        assert not np.shares_memory(out[1], given[1])
+    A64 = A.copy()
+    A64.indptr, A64.indices = wide
+    perm = matrix_nested_dissection(xy, A)
+    np.testing.assert_array_equal(matrix_nested_dissection(xy, A64), perm)
+    L32, L64 = MultifrontalCholesky(A, perm), MultifrontalCholesky(A64, perm)
+    np.testing.assert_array_equal(L32._Lx, L64._Lx)
+    np.testing.assert_array_equal(L32.solve(b), L64.solve(b))
 
 
 def test_multifrontal_rejects_singular_and_indefinite_matrices():

@@ -702,3 +702,45 @@ def test_reuse_freed_memory_does_nothing_off_linux():
             monkeypatch.setattr(sys, "platform", platform)
             assert reuse_freed_memory() == 0
     assert calls == ["linux"]
+
+
+def test_node_rows_are_the_rows_fancy_indexing_gives():
+    """``_node_rows`` (``np.take`` along the rows, faster than fancy indexing of a 2-D
+    array) gives ``array[index]`` exactly: shuffled, sorted, repeated and no indices."""
+    rng = np.random.default_rng(3)
+    nodes = rng.random((50, 2))
+    for index in (rng.permutation(50), np.sort(rng.choice(50, 20, replace=False)), np.array([7, 7, 3]),
+                  np.zeros(0, dtype=np.int64)):
+        got = solve_module._node_rows(nodes, index)
+        assert got.shape == (len(index), 2)
+        np.testing.assert_array_equal(got, nodes[index])
+
+
+def test_auto_choice_is_asked_again_only_where_the_components_test_drops_unknowns(monkeypatch):
+    """"auto" asks ``_auto_choice`` once, on the nodes left once the dead ends are
+    peeled (the rows' numbering needs it before the assembly), and keeps it where the
+    components test keeps every unknown; where it drops an isolated component, the
+    choice is asked again on the unknowns kept.  A solve that never asked again, or
+    asked on the wrong nodes, fails the counts."""
+    asked = []
+    choose = solve_module._auto_choice
+
+    def recording(network, in_system, free_nodes, degree=None):
+        asked.append(len(free_nodes))
+        return choose(network, in_system, free_nodes, degree)
+
+    monkeypatch.setattr(solve_module, "_auto_choice", recording)
+    net = gallery.lattice(8, 8)
+    connected = fn.solve(net, {"left": 1.0, "right": 0.0})
+    assert connected.n_isolated == 0 and asked == [connected.n_unknowns]
+    # The same lattice and a square of 4 nodes inside it, joined to nothing else.
+    square = np.array([[0.031, 0.031], [0.039, 0.031], [0.039, 0.039], [0.031, 0.039]])
+    ring = np.array([[0, 1], [1, 2], [2, 3], [3, 0]]) + net.n_nodes
+    apart = Network(nodes=np.vstack([net.nodes, square]), edges=np.vstack([net.edges, ring]),
+                    aperture=1e-4).boundary_sets(tol=1e-9)
+    asked.clear()
+    dropped = fn.solve(apart, {"left": 1.0, "right": 0.0})
+    assert dropped.n_isolated == 4
+    assert asked == [dropped.n_unknowns + 4, dropped.n_unknowns]
+    np.testing.assert_allclose(dropped.pressure[: net.n_nodes], connected.pressure, rtol=1e-12, atol=1e-12)
+    assert dropped.solver == connected.solver == "direct"
