@@ -11,7 +11,9 @@ typing and lowering rules and installs their registries (``numba.core.base.BaseC
 cache needs only numba's runtime (the allocator of its arrays, ``rtsys.initialize``).
 
 :func:`call` therefore loads a dispatcher's cached machine code itself the first time
-(the same steps as ``Dispatcher.compile`` on a cache hit, minus the refresh) and then
+(the same steps as ``Dispatcher.compile`` on a cache hit, minus the refresh, and
+with the parse of its cached bitcode deferred until a compilation links it:
+:func:`_linking_modules_on_demand`) and then
 calls the dispatcher as usual.  Where anything is missing (no cache entry, a stale one,
 a numba whose internals differ, ``NUMBA_DISABLE_JIT``) it does nothing and the
 dispatcher's own path runs: the full start, and a compilation on a miss.  So the result
