@@ -159,13 +159,14 @@ def _linking_modules_on_demand():
     compilation of a caller can inline it (``CPUCodeLibrary._get_module_for_linking``).
     At load it parses that bitcode (``llvmlite.binding.parse_bitcode``) and lists the
     symbols it defines, one LLVM call per function and global (``JitEngine
-    ._load_defined_symbols``), only so that the look-up of the entry point (``get_
-    pointer_to_function``, which refuses names not listed: an unknown name is a fatal
-    error in LLVM) finds it.  Calling the loaded machine code needs neither: here the
-    two entry points' names, read from the function descriptor cached with the code,
-    are listed instead, and the bitcode is parsed, and its symbols listed, the first
-    time a compilation asks for the library's linking module (a compiled caller of a
-    loaded kernel, which a solve never compiles).  Measured in the dense 1e6-edge DFN's
+    ._load_defined_symbols``), only so that the look-up of an entry point (``get_
+    pointer_to_function``, which answers 0 for a name not listed, since an unknown name
+    is a fatal error in LLVM) finds it.  Calling the loaded machine code needs neither:
+    here the two entry points' names, read from the function descriptor cached with the
+    code, are listed instead, and the bitcode is parsed, and its symbols listed, the
+    first time a compilation asks for the library's linking module (a compiled caller of
+    a loaded kernel, which a solve never compiles) or a look-up asks for any other name
+    (the cfunc wrapper of a kernel passed as a first-class function).  Measured in the dense 1e6-edge DFN's
     CLI solve (four kernels, CPU s, one thread, load 3.3): the loads 0.090 -> 0.048, of
     which the bitcode's parse 0.027 and the listing of its symbols 0.016 are gone.
     Checked with the rest of the quick load (:data:`CHECKED_NUMBA`)."""
@@ -200,7 +201,16 @@ def _linking_modules_on_demand():
                 engine._load_defined_symbols(library._shared_module)
             return library._shared_module
 
+        def pointer_to_function(symbol, _look_up=library.get_pointer_to_function):
+            # Any other name defined only in the object code (the cfunc wrapper that a
+            # first-class function use asks for, say) is listed by the parse: numba
+            # answers 0, not an error, for a name it has not listed.
+            if not engine.is_symbol_defined(symbol):
+                module_for_linking()
+            return _look_up(symbol)
+
         library._get_module_for_linking = module_for_linking
+        library.get_pointer_to_function = pointer_to_function
         library._finalize_final_module()
         return library
 

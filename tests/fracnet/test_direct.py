@@ -313,9 +313,10 @@ def test_kernel_indices_are_scipys_int32_arrays_themselves():
     has fewer than 2**31 rows and entries: scipy's int32 arrays are passed as they are
     (no copy: the dense DFN's 2.4e6 indices were converted to int64 twice per solve),
     int64 ones converted to int32 with the same values, read-only or strided ones
-    copied (writable and contiguous, as the cached forms are compiled for).  And the
-    ordering and the factorisation give the same permutation and the same factor, to
-    the bit, from int32 and from int64 index arrays."""
+    copied (writable and contiguous, as the cached forms are compiled for); int64 kept
+    from 2**31 rows or entries on, where int32 would overflow.  And a solve from an
+    int64 matrix gives the int32 one's permutation and factor to the bit (both reach
+    the kernels as int32: this checks that the conversion loses nothing on the way)."""
     from fracnet.numba_start import kernel_indices
     from fracnet.ordering import matrix_nested_dissection
 
@@ -332,6 +333,11 @@ def test_kernel_indices_are_scipys_int32_arrays_themselves():
             assert o.dtype == np.int32 and o.flags.writeable and o.flags.c_contiguous
             np.testing.assert_array_equal(o, g)
         assert not np.shares_memory(out[1], given[1])
+    # The bound: the last entry's position and the row count decide (no real matrix
+    # this large is built: the arrays only carry the numbers).
+    assert all(a.dtype == np.int32 for a in kernel_indices(4, np.array([0, 1, 2, 3, 2**31 - 1]), np.arange(4)))
+    assert all(a.dtype == np.int64 for a in kernel_indices(4, np.array([0, 1, 2, 3, 2**31]), np.arange(4)))
+    assert all(a.dtype == np.int64 for a in kernel_indices(2**31, np.array([0, 1, 2, 3, 4]), np.arange(4)))
     A64 = A.copy()
     A64.indptr, A64.indices = wide
     perm = matrix_nested_dissection(xy, A)
@@ -616,8 +622,10 @@ def _postordered(A, perm):
     ``fracnet.multifrontal._cholesky`` does first: ``(n, indptr, indices, data, parent)``."""
     import fracnet.multifrontal as mf
 
+    from fracnet.numba_start import kernel_indices
+
     n = A.shape[0]
-    indptr, indices = A.indptr.astype(np.int64), A.indices.astype(np.int64)
+    indptr, indices = kernel_indices(n, A.indptr, A.indices)  # as _cholesky takes them (int32 here)
     parent = mf._permuted_etree(n, indptr, indices, perm)
     post = mf._postorder(parent)
     perm, parent = perm[post], mf._relabelled_tree(parent, post)

@@ -727,7 +727,9 @@ def test_auto_choice_is_asked_again_only_where_the_components_test_drops_unknown
 
     def recording(network, in_system, free_nodes, degree=None):
         asked.append(len(free_nodes))
-        return choose(network, in_system, free_nodes, degree)
+        # a second question answers "amg", so a solve that asked again but kept the
+        # first answer shows in the solver it used
+        return "amg" if len(asked) == 2 else choose(network, in_system, free_nodes, degree)
 
     monkeypatch.setattr(solve_module, "_auto_choice", recording)
     net = gallery.lattice(8, 8)
@@ -742,5 +744,5 @@ def test_auto_choice_is_asked_again_only_where_the_components_test_drops_unknown
     dropped = fn.solve(apart, {"left": 1.0, "right": 0.0})
     assert dropped.n_isolated == 4
     assert asked == [dropped.n_unknowns + 4, dropped.n_unknowns]
-    np.testing.assert_allclose(dropped.pressure[: net.n_nodes], connected.pressure, rtol=1e-12, atol=1e-12)
-    assert dropped.solver == connected.solver == "direct"
+    np.testing.assert_allclose(dropped.pressure[: net.n_nodes], connected.pressure, rtol=1e-8, atol=1e-8)
+    assert connected.solver == "direct" and dropped.solver == "amg"

@@ -309,11 +309,15 @@ from fracnet import numba_start, ordering_kernels
 codes = np.array([5, 3, 7, 3, 0, 9], dtype=np.uint64)
 loaded = numba_start.call(ordering_kernels._stable_order, codes, 8)
 at_load = len(parsed)
+# the cfunc wrapper (what a first-class function use of the kernel asks for): a name
+# only the deferred parse lists, so the look-up must trigger it, not answer 0
+cres = next(iter(ordering_kernels._stable_order.overloads.values()))
+wrapper = cres.library.get_pointer_to_function(cres.fndesc.llvm_cfunc_wrapper_name)
 @numba.njit
 def reversed_order(c, depth):
     return ordering_kernels._stable_order(c, depth)[::-1].copy()
 linked = reversed_order(codes, 8)
-print(json.dumps(dict(at_load=at_load, after=len(parsed), loaded=loaded.tolist(), linked=linked.tolist(),
+print(json.dumps(dict(at_load=at_load, after=len(parsed), wrapper=wrapper, loaded=loaded.tolist(), linked=linked.tolist(),
                       checked=numba_start._quick_load_checked())))
 """
 
@@ -342,6 +346,7 @@ def test_a_quick_loaded_kernel_parses_its_linking_module_only_when_a_compilation
     for name, report in reports.items():
         assert report["loaded"] == expected.tolist(), name
         assert report["linked"] == expected[::-1].tolist(), name
+        assert report["wrapper"] != 0, name  # every symbol of the object code is found
     deferred, at_load = reports["deferred"], reports["at load"]
     if not deferred["checked"]:  # an unchecked numba: the dispatcher's own path, which parses
         assert deferred["at_load"] >= 1
