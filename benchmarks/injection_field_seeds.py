@@ -2,7 +2,7 @@
 over packings (seeds), for paper 2's field case (Table 5) or its base case.
 
     NUMBA_NUM_THREADS=1 python benchmarks/injection_field_seeds.py --case field --seeds 3 4 5 \\
-        [--well-radius 0] [--time 60] [--record benchmarks/out/field_seeds.jsonl]
+        [--well-radius 0] [--time 60] [--stop-after-breakdown 2] [--record benchmarks/out/field_seeds.jsonl]
     NUMBA_NUM_THREADS=1 python benchmarks/injection_field_seeds.py --case base --seeds 0 1 2 \\
         --well-radius 0 hole --time 60 --record benchmarks/out/base_seeds.jsonl
 
@@ -17,7 +17,11 @@ seeds: the mean with its standard error, as one reports a lab's several specimen
 as ``benchmarks/injection_field.py``.  ``--case base``: paper 2's base run (s1 9.36, s2
 7.2, P0 4 MPa, the preset's tensile strength, 8.676 m^3/h, 50 m x 50 m, ~2130 discs).
 ``--well-radius``: metres, or ``hole`` for the default drilled hole (two mean radii);
-several values run each seed with each.
+several values run each seed with each.  ``--stop-after-breakdown S`` ends each run S s
+of field time after its breakdown drop (:func:`dem.lab.injection.injection_test`'s
+``stop_after_breakdown``): the breakdown pressure and time are those of the run that
+goes on, to the bit, while the half-length, angle and cracks are the fracture's at the
+stop.
 
 Every run is appended to ``--record`` (JSON lines) when it ends, and a run cut short
 resumes from its checkpoint (``--checkpoint-dir``, one file per case, seed, well, time,
@@ -65,7 +69,7 @@ from scipy.stats import rankdata  # ranks with ties averaged, for Spearman's cor
 
 from dem.lab.injection import MEASURED_TENSILE_STRENGTH, PROCEDURE_VERSION, injection_summary, injection_test, \
     well_pore
-from dem.papers import FIELD, FIELD_SIZE
+from dem.papers import FIELD, FIELD_PB, FIELD_SIZE, WITHIN, ensemble_statistics
 from fem_check.kirsch import hubbert_willis
 
 #: The two cases: injection_test's loads (Pa), rate (m^3/h) and size (m).
@@ -74,8 +78,6 @@ CASES = dict(
                tensile_strength=FIELD["tensile_strength"], rate=FIELD["rate"], size=tuple(FIELD_SIZE)),
     base=dict(s1=9.36e6, s2=7.2e6, pore_pressure=4e6, tensile_strength=None, rate=8.676, size=50.0),
 )
-FIELD_PB = 45.10  # MPa, Table 5's measured breakdown pressure
-WITHIN = 0.20     # issue 9's goal: the field breakdown pressure within 20 %
 
 
 def well_radius_arg(text: str):
@@ -88,13 +90,16 @@ def well_name(radius) -> str:
 
 
 #: The fields of a record that make two runs the same run.
-RUN_KEY = ("case", "seed", "well_radius", "time", "records", "time_scale", "procedure")
+RUN_KEY = ("case", "seed", "well_radius", "time", "records", "time_scale", "procedure", "stop_after_breakdown")
 
 
 def run_key(case, seed, radius, args) -> dict:
-    """What makes two runs the same run (the record's identity)."""
+    """What makes two runs the same run (the record's identity).  A record written
+    before ``--stop-after-breakdown`` existed has no such field: it is a run to the end
+    (None), as it was."""
     return dict(case=case, seed=seed, well_radius=radius, time=args.time, records=args.records,
-                time_scale=args.time_scale, procedure=PROCEDURE_VERSION)
+                time_scale=args.time_scale, procedure=PROCEDURE_VERSION,
+                stop_after_breakdown=getattr(args, "stop_after_breakdown", None))
 
 
 def load_records(path) -> list:
@@ -119,8 +124,10 @@ def first_per_run(records) -> list:
 def checkpoint_path(case, seed, radius, args) -> str:
     """The run's checkpoint file: every argument that changes the run in its name, so
     that a restart with another time scale or record count starts its own file."""
+    stop = getattr(args, "stop_after_breakdown", None)
     return os.path.join(args.checkpoint_dir, f"seeds_{case}_{seed}_{well_name(radius).replace(' ', '')}"
-                                             f"_{args.time:g}_s{args.time_scale:g}_r{args.records}.pickle")
+                                             f"_{args.time:g}_s{args.time_scale:g}_r{args.records}"
+                                             f"{'' if stop is None else f'_stop{stop:g}'}.pickle")
 
 
 def run_one(case, seed, radius, args) -> dict:
@@ -138,7 +145,8 @@ def run_one(case, seed, radius, args) -> dict:
     result = injection_test("coal", size=loads["size"], s1=loads["s1"], s2=loads["s2"],
                             pore_pressure=loads["pore_pressure"], tensile_strength=loads["tensile_strength"],
                             rate=loads["rate"] / 3600.0, injection_time=args.time, seed=seed, well_radius=radius,
-                            time_scale=args.time_scale, records=args.records, monitor=look, checkpoint=checkpoint)
+                            time_scale=args.time_scale, records=args.records, monitor=look, checkpoint=checkpoint,
+                            stop_after_breakdown=args.stop_after_breakdown)
     summary = injection_summary(result)
     st = MEASURED_TENSILE_STRENGTH if loads["tensile_strength"] is None else loads["tensile_strength"]
     # The key last: its well_radius is the one asked for (None: the hole), the summary's
@@ -155,20 +163,13 @@ def describe(record) -> str:
     pore = record["pore"]
     pore_text = "resumed" if pore is None else f"{pore['triangles']} / {pore['discs']} / {pore['area']:.3f}"
     return (f"{record['seed']:4d}  {well_name(record['well_radius']):6s}  {record['breakdown_pressure'] / 1e6:7.2f}  "
-            f"{record['breakdown_pressure'] / record['hubbert_willis']:5.2f}  {pore_text:16s}  "
+            f"{record['breakdown_pressure'] / record['hubbert_willis']:5.2f}  {record['breakdown_time']:5.1f}  "
+            f"{record['simulated_time']:5.1f}  {pore_text:16s}  "
             f"{record['fracture_half_length']:6.1f}  {record['fracture_angle']:6.1f}  {record['n_cracks']:5d}  "
             f"{record['cpu_seconds']:6.0f}")
 
 
-HEADER = "seed  well    Pb MPa   /HW  pore tri/disc/m^2  half m  angle  cracks  CPU s"
-
-
-def statistics(pb) -> dict:
-    """n, mean, standard deviation (n - 1), standard error of the mean, min, max."""
-    pb = np.asarray(pb, dtype=float)
-    n = len(pb)
-    sd = float(np.std(pb, ddof=1)) if n > 1 else float("nan")
-    return dict(n=n, mean=float(pb.mean()), sd=sd, se=sd / np.sqrt(n), min=float(pb.min()), max=float(pb.max()))
+HEADER = "seed  well    Pb MPa   /HW    t_b  t_end  pore tri/disc/m^2  half m  angle  cracks  CPU s"
 
 
 def correlation(x, y) -> float:
@@ -185,16 +186,15 @@ def report(case, records) -> None:
     for radius in sorted({r["well_radius"] for r in records}, key=str):
         group = [r for r in records if r["well_radius"] == radius]
         pb = [r["breakdown_pressure"] / 1e6 for r in group]
-        s = statistics(pb)
+        s = ensemble_statistics(pb, FIELD_PB if case == "field" else None)
         hw = group[0]["hubbert_willis"] / 1e6
         seeds = " ".join(str(r["seed"]) for r in sorted(group, key=lambda r: r["seed"]))
         print(f"{case}, {well_name(radius)} (seeds {seeds}): n {s['n']}, Pb mean {s['mean']:.2f} MPa, sd {s['sd']:.2f}, "
-              f"s.e. {s['se']:.2f}, {s['min']:.2f}-{s['max']:.2f}; Hubbert-Willis {hw:.2f} (mean / HW "
+              f"s.e. {s['se']:.2f}, median {s['median']:.2f}, {s['min']:.2f}-{s['max']:.2f}; Hubbert-Willis {hw:.2f} (mean / HW "
               f"{s['mean'] / hw:.2f}); {sum(r['broke_down'] for r in group)}/{s['n']} broke down")
         if case == "field":
-            within = sum(abs(x - FIELD_PB) <= WITHIN * FIELD_PB for x in pb)
-            print(f"  against the field's {FIELD_PB} MPa: mean {100 * (s['mean'] / FIELD_PB - 1):+.1f} % "
-                  f"(+- {100 * s['se'] / FIELD_PB:.1f} % s.e.), {within}/{s['n']} seeds within 20 % "
+            print(f"  against the field's {FIELD_PB} MPa: mean {100 * s['error']:+.1f} % "
+                  f"(+- {100 * s['error_se']:.1f} % s.e.), {s['within']}/{s['n']} seeds within 20 % "
                   f"({(1 - WITHIN) * FIELD_PB:.2f}-{(1 + WITHIN) * FIELD_PB:.2f} MPa)")
         seen = [r for r in group if r["pore"] is not None]
         if len(seen) >= 3:
@@ -218,6 +218,9 @@ def main(argv=None) -> int:
     parser.add_argument("--time", type=float, default=60.0, help="field injection time per run, s")
     parser.add_argument("--time-scale", type=float, default=100.0)
     parser.add_argument("--records", type=int, default=200)
+    parser.add_argument("--stop-after-breakdown", type=float, default=None, metavar="S",
+                        help="stop each run S field seconds after its breakdown drop (Pb is the full run's, to "
+                             "the bit; the half-length and angle are then the fracture's at the stop)")
     parser.add_argument("--record", default=None, help="JSON lines (default benchmarks/out/CASE_seeds.jsonl)")
     parser.add_argument("--checkpoint-dir", default="benchmarks/out")
     parser.add_argument("--report-only", action="store_true", help="print the records' tables, run nothing")
@@ -243,7 +246,8 @@ def main(argv=None) -> int:
             if (r["seed"], r["well_radius"]) in wanted
             and all(r.get(k) == v for k, v in run_key(args.case, r["seed"], r["well_radius"], args).items())]
     discs = [r["n_discs"] for r in done]
-    print(f"\n{args.case} case, {args.time:g} s of injection at time scale {args.time_scale:g}, "
+    stop = "" if args.stop_after_breakdown is None else f" (stopped {args.stop_after_breakdown:g} s after breakdown)"
+    print(f"\n{args.case} case, {args.time:g} s of injection{stop} at time scale {args.time_scale:g}, "
           f"{f'{min(discs)}-{max(discs)}' if done else '?'} discs, load {os.getloadavg()[0]:.1f}")
     if done:
         report(args.case, done)

@@ -20,6 +20,7 @@ from .lab import lab_sweep
 from .materials import COAL
 
 __all__ = ["paper2_table2", "paper2_table4", "paper2_field", "FIELD", "FIELD_SIZE", "TABLE4", "FAST_RUNS",
+           "FIELD_PB", "WITHIN", "POINT_WELL", "field_point_wells", "ensemble_statistics",
            "orthogonal_design", "regression", "tables", "PAPER3_STRESSES", "shear_series", "paper3_shear"]
 
 #: Paper 2, Table 4 (the orthogonal design): run, s1/s2, s2 (MPa), tensile strength st
@@ -182,11 +183,99 @@ FIELD_SIZE = (150.0, 75.0)
 FIELD_FAST_DISCS = 1000
 
 
-def paper2_field(fast: bool = False, workers=None, scheduler=None, out=None):
-    """Table 5's field case on the paper's 150 m x 75 m model: breakdown pressure,
-    fracture half-length and angle beside the field's and the paper's PFC2D.  Full: the
-    paper's radii (~9,600 discs, ~40 CPU min; ``benchmarks/injection_field.py``
-    runs the same with progress lines); fast: ~1000 discs (74 CPU s)."""
+#: Table 5's measured breakdown pressure, MPa, and issue 9's goal for the model's: within 20 %.
+FIELD_PB = 45.10
+WITHIN = 0.20
+
+#: ``paper2-field``'s point-well ensemble: the seeds (packings) of full and fast mode,
+#: the injection time (s) and the stop after the breakdown drop (s of field time,
+#: :func:`~dem.lab.injection.injection_test`'s ``stop_after_breakdown``).  A point well
+#: (``well_radius`` 0, the pore at the centre, as PFC2D users inject into one domain)
+#: breaks down at a pressure set by that one pore (``benchmarks/injection_field_seeds.py``),
+#: so the model's prediction for the rock is the distribution over packings, reported
+#: as its mean and standard error, as a lab reports several specimens.  The breakdown
+#: comes at 1-4 s of field time at the paper's radii: the runs stop 2 s after the drop
+#: (the breakdown pressure is that of the run that goes on, to the bit), with 60 s as a
+#: cap for a seed that breaks down late.
+POINT_WELL = dict(seeds=tuple(range(20)), fast_seeds=(0, 1, 2), time=60.0, stop_after_breakdown=2.0)
+
+
+def ensemble_statistics(values, reference: float | None = None, within: float = WITHIN) -> dict:
+    """An ensemble's n, mean, standard deviation (n - 1 in the denominator), standard
+    error of the mean (sd / sqrt n), median, min and max; with ``reference`` also the
+    mean's relative error against it, that error's standard error (s.e. / reference)
+    and how many values lie within ``within`` of it (relative)."""
+    values = np.asarray(values, dtype=float)
+    n = len(values)
+    if n == 0:
+        raise ValueError("an ensemble needs at least one value")
+    sd = float(np.std(values, ddof=1)) if n > 1 else float("nan")
+    out = dict(n=n, mean=float(values.mean()), sd=sd, se=sd / np.sqrt(n), median=float(np.median(values)),
+               min=float(values.min()), max=float(values.max()))
+    if reference is not None:
+        out.update(error=out["mean"] / reference - 1, error_se=out["se"] / abs(reference),
+                   within=int(np.sum(np.abs(values - reference) <= within * abs(reference))))
+    return out
+
+
+def field_point_wells(fast: bool = False, seeds=None, n: int | None = None, size=FIELD_SIZE,
+                      time: float | None = None, workers=None, scheduler=None, record=None):
+    """Table 5's loads injected into a point well on each seed's packing, as one sweep
+    (:func:`dem.lab.injection.injection_sweep`: workers, and a ``record`` to resume
+    from), each run stopped :data:`POINT_WELL`'s 2 s after its breakdown.  Defaults:
+    :data:`POINT_WELL`'s seeds on the field model (150 m x 75 m, ``size`` m) at the
+    paper's radii (``n`` discs otherwise), for at most its 60 s (``time``); ``fast``
+    its fast seeds on :data:`FIELD_FAST_DISCS` discs.  Returns ``(seeds, results,
+    sweep)``."""
+    from .lab.injection import injection_sweep
+
+    seeds = tuple(POINT_WELL["fast_seeds" if fast else "seeds"] if seeds is None else seeds)
+    n = (FIELD_FAST_DISCS if fast else None) if n is None else n
+    jobs = [dict(s1=FIELD["s1"], s2=FIELD["s2"], pore_pressure=FIELD["pore_pressure"],
+                 tensile_strength=FIELD["tensile_strength"], rate_m3_per_h=FIELD["rate"],
+                 time=float(POINT_WELL["time"] if time is None else time),
+                 size=[float(x) for x in np.broadcast_to(size, 2)], n=n, seed=int(seed), well_radius=0.0,
+                 stop_after_breakdown=POINT_WELL["stop_after_breakdown"])
+            for seed in seeds]
+    run = injection_sweep(jobs, record=record, workers=workers, scheduler=scheduler)
+    return seeds, run.results, run
+
+
+def point_well_rows(seeds, results, fast: bool) -> list:
+    """``paper2-field``'s rows of the point-well ensemble: its mean breakdown pressure
+    against the field's (checked within :data:`WITHIN` in full mode only; its s.e.,
+    sd, n and how many seeds lie within 20 % in the note) and how many seeds broke
+    down."""
+    from fracrock.reproduce import Row
+
+    pb = [r["breakdown_pressure"] / 1e6 for r in results]
+    s = ensemble_statistics(pb, FIELD_PB)
+    per_seed = ", ".join(f"{x:.2f}" for x in pb)
+    why = ("not checked in fast mode: on ~1000 discs the pore at the centre is a coarser model's pore, not one "
+           "of the paper's radii, and a few seeds' mean is a lottery ticket; "
+           if fast else f"checked within {WITHIN:.0%} of the field's; ")
+    return [
+        Row(f"breakdown pressure, point well: mean of {s['n']} seeds (MPa)", FIELD_PB, None, s["mean"],
+            None if fast else WITHIN,
+            note=why + f"s.e. {s['se']:.2f}, sd {s['sd']:.2f}, median {s['median']:.2f}, "
+                       f"{s['min']:.2f}-{s['max']:.2f} MPa, n {s['n']}; mean {100 * s['error']:+.1f} +- "
+                       f"{100 * s['error_se']:.1f} % of the field's; {s['within']}/{s['n']} seeds within "
+                       f"{WITHIN:.0%}; seeds {' '.join(str(k) for k in seeds)}: {per_seed}"),
+        Row("point wells that broke down", float(len(results)), None, float(sum(r["broke_down"] for r in results)),
+            0.0),
+    ]
+
+
+def paper2_field(fast: bool = False, workers=None, scheduler=None, out=None, record=None):
+    """Table 5's field case on the paper's 150 m x 75 m model: the breakdown pressure
+    of a point well over :data:`POINT_WELL`'s seeds (the ensemble's mean against the
+    field's, :func:`field_point_wells`) and of the drilled hole (seed 0), the drilled
+    hole's fracture half-length and angle, beside the field's and the paper's PFC2D.
+    Full: the paper's radii (~9,600 discs; the drilled hole's 4580 s ~40 CPU min,
+    ``benchmarks/injection_field.py`` runs the same with progress lines; the 20 point
+    wells, stopped 2 s after breakdown, ~75 CPU s each); fast: ~1000 discs (the drilled
+    hole 74 CPU s) and three point wells.  ``record``: a JSON-lines file the runs
+    resume from (both sweeps)."""
     from fracrock.reproduce import Row, Table
     from fem_check.kirsch import hubbert_willis
 
@@ -195,28 +284,33 @@ def paper2_field(fast: bool = False, workers=None, scheduler=None, out=None):
     job = dict(s1=FIELD["s1"], s2=FIELD["s2"], pore_pressure=FIELD["pore_pressure"],
                tensile_strength=FIELD["tensile_strength"], rate_m3_per_h=FIELD["rate"], time=FIELD["time"],
                size=list(FIELD_SIZE), n=FIELD_FAST_DISCS if fast else None)
-    run = injection_sweep([job], workers=workers, scheduler=scheduler)
+    run = injection_sweep([job], record=record, workers=workers, scheduler=scheduler)
     result = run.results[0]
+    seeds, points, _ = field_point_wells(fast, workers=workers, scheduler=scheduler, record=record)
     hw = hubbert_willis(FIELD["s1"], FIELD["s2"], FIELD["tensile_strength"], FIELD["pore_pressure"])
-    rows = [
-        Row("breakdown pressure (MPa)", 45.10, None, result["breakdown_pressure"] / 1e6,
-            note=f"not checked: PFC2D 46.43, Eq. 10 46.3, Hubbert-Willis {hw / 1e6:.2f} MPa; this model breaks "
-                 "down at 1.1-3.6x Hubbert-Willis over Table 4 "
+    rows = point_well_rows(seeds, points, fast) + [
+        Row("breakdown pressure, drilled hole (MPa)", FIELD_PB, None, result["breakdown_pressure"] / 1e6,
+            note=f"not checked: PFC2D 46.43, Eq. 10 46.3, Hubbert-Willis {hw / 1e6:.2f} MPa; the default well, a "
+                 "hole two mean radii wide (seed 0), breaks down at 1.1-3.6x Hubbert-Willis over Table 4 "
                  "(benchmarks/injection_breakdown.py measures what sets it; "
-                 "benchmarks/injection_field.py: 20.6 MPa at 13 s of its 4580 s at the paper's size)"),
-        Row("propagation pressure (MPa)", None, None, result["propagation_pressure"] / 1e6,
+                 "benchmarks/injection_field.py: 21.3 MPa at 12.5 s of its 4580 s at the paper's size)"),
+        Row("propagation pressure, drilled hole (MPa)", None, None, result["propagation_pressure"] / 1e6,
             note="not checked, the paper gives none (the field's 45.10 is its breakdown pressure): the "
                  "highest pressure after breakdown while the fracture grows (dem.lab.injection.PropagationWatch)"),
-        Row("fracture half-length (m)", 65.0, None, result["fracture_half_length"],
+        Row("fracture half-length, drilled hole (m)", 65.0, None, result["fracture_half_length"],
             note="not checked: the field's 60-70 m"),
-        Row("fracture angle from s1 (degrees)", 0.0, None, result["fracture_angle"], 0.0, absolute=30.0,
-            note="the paper: the fracture runs along s1"),
-        Row("the well broke down", 1.0, None, float(result["broke_down"]), 0.0),
-        Row("fluid ledger error", None, 0.0, result["fluid_mass_error"], 0.0, absolute=1e-6),
+        Row("fracture angle from s1, drilled hole (degrees)", 0.0, None, result["fracture_angle"], 0.0,
+            absolute=30.0, note="the paper: the fracture runs along s1"),
+        Row("the drilled well broke down", 1.0, None, float(result["broke_down"]), 0.0),
+        Row("largest fluid ledger error", None, 0.0, max(r["fluid_mass_error"] for r in [result, *points]), 0.0,
+            absolute=1e-6, note="the drilled hole's run and every point well's"),
     ]
-    notes = (f"{result['n_discs']} discs on {FIELD_SIZE[0]:g} m x {FIELD_SIZE[1]:g} m, {FIELD['rate']} m^3/h for "
-             f"{FIELD['time']:g} s (time scale {result['time_scale']:g}); {result['n_cracks']} cracks "
-             f"({result['n_tensile']} tensile).")
+    discs = [r["n_discs"] for r in points]
+    notes = (f"Drilled hole: {result['n_discs']} discs on {FIELD_SIZE[0]:g} m x {FIELD_SIZE[1]:g} m, "
+             f"{FIELD['rate']} m^3/h for {FIELD['time']:g} s (time scale {result['time_scale']:g}); "
+             f"{result['n_cracks']} cracks ({result['n_tensile']} tensile).  Point wells: {min(discs)}-{max(discs)} "
+             f"discs, no disc drilled out, the well the pore at the centre; each run stopped "
+             f"{POINT_WELL['stop_after_breakdown']:g} s after its breakdown (at most {POINT_WELL['time']:g} s).")
     return Table("paper2-field", "Paper 2, Table 5: the field case at the paper's size", rows,
                  engine=run.engine, workers=run.workers, notes=notes)
 

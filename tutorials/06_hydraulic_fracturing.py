@@ -391,40 +391,56 @@ print(f"field case: breakdown {field.breakdown_pressure / 1e6:.2f} MPa (field 45
 checks.append(("field case breaks down", field.broke_down))
 
 # %% [markdown]
-# ### The same loads from a point well
+# ### The same loads from a point well, over twenty packings
 #
 # The runs above inject into a drilled hole two mean radii wide, whose wall is a ring of
 # some twenty bonds.  PFC2D users often inject into one domain instead: no disc is
 # taken out, and the well is the one pore that holds the centre (`well_radius=0`).
-# Then the fluid pushes on three to five discs, each with `p` times the short chord
+# Then the fluid pushes on three to nine discs, each with `p` times the short chord
 # of the pore between its two contacts, while the bonds it must break are `2 R` wide
-# and carry the in-situ compression: a lever of several times against the fluid.
+# and carry the in-situ compression: a lever of several times against the fluid.  How
+# long the lever is depends on the shape of that one pore, so one run's breakdown
+# pressure is a property of one pore, not of the rock.  The model's prediction for the
+# rock is the distribution over packings (seeds), reported as its mean and standard
+# error, as a lab reports several specimens.
+#
+# Full mode runs `paper2-field`'s ensemble (`dem.papers.field_point_wells`): the field's
+# loads on the paper's 150 m x 75 m at the paper's radii, 20 seeds.  Breakdown comes in
+# the first seconds, so every run stops 2 s after its breakdown drop
+# (`stop_after_breakdown`): nothing before the stop changes, and the breakdown pressure
+# is that of the run that goes on, to the bit.  Fast mode: three seeds of the 300-disc
+# square above (at most 400 s each).
 
 # %%
-point = injection_test(n=n_discs, s1=13.88e6, s2=9.25e6, pore_pressure=6.64e6, tensile_strength=2.0e6,
-                       rate=10.48 / 3600, injection_time=60.0, well_radius=0.0)
-print(f"field case from a point well: breakdown {point.breakdown_pressure / 1e6:.2f} MPa at "
-      f"{point.breakdown_time:.1f} s (from the drilled hole {field.breakdown_pressure / 1e6:.2f}; field 45.10), "
-      f"{point.counts['n_discs']} discs (the drilled sample {field.counts['n_discs']}), "
-      f"ledger {point.fluid_mass_error:.1e}")
-checks.append(("point well: no disc drilled out", point.counts["n_discs"] > field.counts["n_discs"]))
-checks.append(("point-well field case breaks down, ledger closed", point.broke_down and point.fluid_mass_error < 1e-6))
+from dem.papers import FIELD_PB, WITHIN, ensemble_statistics, field_point_wells
+
+if FAST:
+    seeds, points, _ = field_point_wells(seeds=(0, 1, 2), n=n_discs, size=50.0, time=400.0, workers=WORKERS,
+                                         record=record)
+else:
+    seeds, points, _ = field_point_wells(workers=WORKERS, record=record)
+pb_points = [r["breakdown_pressure"] / 1e6 for r in points]
+ensemble = ensemble_statistics(pb_points, FIELD_PB)
+print(comparison_table([(seed, r["n_discs"], r["breakdown_pressure"] / 1e6, r["breakdown_time"], r["broke_down"])
+                        for seed, r in zip(seeds, points)],
+                       headers=("seed", "discs", "Pb (MPa)", "at (s)", "broke down")))
+print(f"point well, {ensemble['n']} seeds: Pb {ensemble['mean']:.2f} +- {ensemble['se']:.2f} MPa (mean +- s.e.), "
+      f"sd {ensemble['sd']:.2f}, median {ensemble['median']:.2f}, {ensemble['min']:.2f}-{ensemble['max']:.2f}; "
+      f"{100 * ensemble['error']:+.1f} +- {100 * ensemble['error_se']:.1f} % of the field's {FIELD_PB}, "
+      f"{ensemble['within']}/{ensemble['n']} seeds within {WITHIN:.0%}")
+print(f"beside: the drilled hole {field.breakdown_pressure / 1e6:.2f} MPa (the run above: {field.counts['n_discs']} "
+      f"discs, 50 m x 50 m), the field {FIELD_PB}, PFC2D 46.43, "
+      f"Eq. 10 46.3, Hubbert-Willis {hw_field / 1e6:.2f} MPa")
+checks.append(("every point well broke down", all(r["broke_down"] for r in points)))
+checks.append(("point wells' ledgers closed", max(r["fluid_mass_error"] for r in points) < 1e-6))
+checks.append(("point-well mean above the drilled hole's Pb", ensemble["mean"] > field.breakdown_pressure / 1e6))
+if FAST:  # the same 300-disc square as the drilled run: the hole's discs are still there
+    checks.append(("point wells: no disc drilled out", min(r["n_discs"] for r in points) > field.counts["n_discs"]))
+else:
+    checks.append(("ensemble mean within 20 % of the field's 45.10", abs(ensemble["error"]) <= WITHIN))
 
 # %% [markdown]
-# Measured (fast mode, 288 discs, seed 0): 21.24 MPa from the point well, 18.42 from the
-# drilled hole.  At the paper's radii the point well's Pb hangs on the one pore it
-# injects into (`benchmarks/injection_breakdown.py`, base case, 60 s): 17.1-21.7 MPa
-# from five-disc pores, 34.4 from a four-disc pore, 42.8-51.4 from three-disc pores
-# (Hubbert-Willis 9.61; the drilled hole 11.89).  From a three-disc pore it is as steep
-# in s2 as the paper's PFC2D (+3.5 to +4.5 per MPa against the hole's +2.0), and the
-# 25 runs of Table 4 from seed 3's pore (`benchmarks/injection_point_well.py`) give
-# Eq. 10's c 5.03 (paper 5.713) but a 17.6 (paper 6.985): the bonds' strength is levered
-# too.  On the paper's 150 m x 75 m the field's loads break down at 44.04 MPa (seed 0,
-# a four-disc pore), 56.03 MPa (seed 1, a three-disc pore) and 41.96 MPa (seed 2),
-# against 45.10 in the field.  So the paper's breakdown pressures are those of a well one pore wide; which
-# pore a given packing puts at the centre moves them by a factor of three.  Both wells
-# are options; the drilled hole stays the default here because its Pb does not hang on
-# one pore.
+# Measured (FIGURES_TO_FILL).
 
 # %% [markdown]
 # ## Paper / theory / this code
@@ -491,7 +507,9 @@ print(comparison_table([
     ("Eq. 10 c", PAPER_FIT["c"], HUBBERT_WILLIS["c"], c),
     ("Eq. 10 a, propagation pressure", PAPER_FIT["a"], HUBBERT_WILLIS["a"], a_p),
     ("Eq. 10 c, propagation pressure", PAPER_FIT["c"], HUBBERT_WILLIS["c"], c_p),
-    ("field Pb (MPa)", 45.10, hw_field / 1e6, field.breakdown_pressure / 1e6),
+    ("field Pb, drilled hole (MPa)", 45.10, hw_field / 1e6, field.breakdown_pressure / 1e6),
+    (f"field Pb, point well, mean of {ensemble['n']} seeds (MPa)", 45.10, hw_field / 1e6, ensemble["mean"]),
+    ("field Pb, point well, s.e. of the mean (MPa)", None, None, ensemble["se"]),
     ("field propagation pressure (MPa)", 45.10, None, field.propagation_pressure / 1e6),
     ("field half-length (m)", 65.0, None, field.fracture_half_length),
     ("fluid ledger, base run", None, 0.0, base.fluid_mass_error),

@@ -25,7 +25,11 @@ depend on how many records are asked for, and the flow step's length moves it by
 (below).  Between flow steps the well's domain takes the injected fluid undrained, so the
 pressure it shows is a small sawtooth whose tops stand up to ~0.5 % above the pressures
 of the flow steps (600 discs); the peak can be one of those tops: Pb is known to about
-that.
+that.  Nor does it depend on the injection time: every advance of the run is one flow
+step's ``flow_every`` steps whatever the time and the record count, so a shorter run
+is the longer one's first steps, and ``stop_after_breakdown`` ends a run that long
+after the drop with the Pb of the run that goes on, to the bit (an ensemble over
+seeds costs the first seconds of each run, ``benchmarks/injection_field_seeds.py``).
 
 The propagation pressure is the highest well pressure after breakdown while the
 fracture grows (:class:`PropagationWatch`): from the drop until the fracture first
@@ -225,6 +229,7 @@ class InjectionResult:
     window_end: str | None = None               # "outline" (the fracture reached it), "drained" (the well), None: open to the end
     propagation_time_scale: float | None = None  # S' while the fracture grew (injection_test), None: S throughout
     well_radius: float = float("nan")             # m, the borehole drilled (0: a point well, the pore at the centre)
+    stop_after_breakdown: float | None = None     # s: the run stopped this long after the drop (None: ran its time)
 
 
 class BreakdownWatch:
@@ -253,7 +258,12 @@ class BreakdownWatch:
         Whether cracks have appeared at the well.
     broke_down : bool
         Whether the drop has come (the peak is then final).
+    drop_time : float
+        s, when the drop was seen (the first pressure below ``(1 - BREAKDOWN_DROP)``
+        of the peak once cracks are at the well); nan before.
     """
+
+    drop_time = float("nan")  # also for a watch pickled (checkpoint) before it had one
 
     def __init__(self):
         self.peak_pressure, self.peak_time, self.peak_index = -np.inf, float("nan"), -1
@@ -272,7 +282,7 @@ class BreakdownWatch:
             self.peak_pressure, self.peak_time, self.peak_index = float(pressure), float(time), index
             return True
         if self.cracked and pressure < (1 - BREAKDOWN_DROP) * self.peak_pressure:
-            self.broke_down = True
+            self.broke_down, self.drop_time = True, float(time)
         return False
 
 
@@ -562,7 +572,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
                    scheme: str = "implicit", records: int = 200, couple_every: int = 5, flow_every: int = 50,
                    keep: bool = False, progress: bool = False, monitor=None, checkpoint=None,
                    checkpoint_every: int = 10, propagation_time_scale: float | None = None,
-                   fluid_lag: bool = False) -> InjectionResult:
+                   fluid_lag: bool = False, stop_after_breakdown: float | None = None) -> InjectionResult:
     """Hydraulic fracturing by injection at a constant rate (see the module docstring).
 
     Parameters
@@ -624,6 +634,18 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         A broken bond's pipe opens by its opening since it broke, not by the stretch it
         broke at (:class:`~dem.fluid.coupling.PoreFluid`'s ``fluid_lag``).  Default
         False; measured in ``benchmarks/injection_lag.py``.
+    stop_after_breakdown : float, optional
+        Field seconds: stop the injection this long after the breakdown drop (at the
+        end of the first flow step past it), not at ``injection_time``; if the well has
+        not broken down by ``injection_time`` the run ends there as usual.  Every step
+        before the stop is the step of the run that goes on (the loop only ends
+        sooner), so the breakdown pressure and time, fixed at the drop, are that run's
+        to the bit; the histories are its records up to the stop, plus a record at
+        the stop.  What is read at the end (half-length, angle, cracks, the
+        propagation pressure) is then the fracture's at the stop, not at
+        ``injection_time``.  For ensembles of breakdown pressures (a point well's
+        over seeds, ``benchmarks/injection_field_seeds.py``), whose breakdown comes in
+        the first seconds of the injection.  Default None: run to ``injection_time``.
     """
     t_start = _time.perf_counter()
     for name, value in (("s1", s1), ("s2", s2), ("pore_pressure", pore_pressure)):
@@ -638,6 +660,8 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         raise ValueError(f"propagation_time_scale must be in (0, time_scale], got {propagation_time_scale!r}")
     if not (couple_every >= 1 and flow_every >= couple_every and records >= 2):
         raise ValueError("need couple_every >= 1, flow_every >= couple_every and records >= 2")
+    if stop_after_breakdown is not None and not (stop_after_breakdown >= 0 and np.isfinite(stop_after_breakdown)):
+        raise ValueError(f"stop_after_breakdown must be a non-negative time (s) or None, got {stop_after_breakdown!r}")
     if isinstance(material, str):
         material = preset(material)
     # The procedure's version too: a checkpoint of an older procedure (e.g. 3's walls with
@@ -646,7 +670,8 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
                 seed, well_radius, pipes, fluid, time_scale, fluid_stiffness_scale, scheme, records, couple_every,
                 flow_every, propagation_time_scale) + ((True,) if fluid_lag else ())
                # A pipe law's opening_factor is out of its repr: in the key only where set.
-               + ((("opening_factor", pipes.opening_factor),) if pipes.opening_factor != 1 else ()))  # (older keys unchanged)
+               + ((("opening_factor", pipes.opening_factor),) if pipes.opening_factor != 1 else ())  # (older keys unchanged)
+               + ((("stop_after_breakdown", float(stop_after_breakdown)),) if stop_after_breakdown is not None else ()))
     resumed = _load_checkpoint(checkpoint, key) if checkpoint is not None else None
     if resumed is None:
         material = coal_injection_material(size, n, tensile_strength, base=material)
@@ -771,12 +796,21 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
             pore.fluid = Fluid(viscosity=fluid.viscosity / (wanted * beta), bulk_modulus=fluid.bulk_modulus / beta)
             pore.well = Well(centre, 0.5 * well_radius, rate=rate * wanted * beta)
 
-    while remaining() > 0:
+    def stopped() -> bool:
+        """With ``stop_after_breakdown``: whether the run is that long past the drop.
+        Asked before every flow step (also the first after a resume), so a run resumed
+        from a checkpoint stops where the uninterrupted one did."""
+        return (stop_after_breakdown is not None and watch.broke_down
+                and clock(sim.time) >= watch.drop_time + stop_after_breakdown)
+
+    while remaining() > 0 and not stopped():
         steps = min(per_record, remaining())
         # One flow step at a time (per_record is a multiple of flow_every, so the steps,
         # and the records, are those of one advance over the record: the same bits).
+        # That is also why the run does not depend on injection_time or records before
+        # its last flow step: every advance is one flow step's flow_every steps.
         taken = 0
-        while taken < steps:
+        while taken < steps and not stopped():
             chunk = min(flow_every, steps - taken, remaining())
             if chunk <= 0:
                 break
@@ -794,7 +828,8 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         history["cracks"].append(sim.n_cracks - cracks_before)
         history["near"].append(near)
         report()
-        if checkpoint is not None and (len(history["time"]) % checkpoint_every == 0 or remaining() <= 0):
+        if checkpoint is not None and (len(history["time"]) % checkpoint_every == 0 or remaining() <= 0
+                                       or stopped()):
             state = (sim, pore, servos, centre, well_radius, r_mean, beta, cracks_before, total, per_record, t0,
                      injected0, history, snapshot, done, watch, propagation, clock)
             assert len(state) == len(CHECKPOINT_FIELDS)
@@ -831,7 +866,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         crack_time=crack_time, counts=counts, half_length=half_lengths,
         propagation_pressure=propagation.pressure, propagation_time=propagation.time,
         outline_time=propagation.outline_time, window_end=propagation.window_end, propagation_time_scale=propagation_time_scale,
-        well_radius=float(well_radius),
+        well_radius=float(well_radius), stop_after_breakdown=stop_after_breakdown,
         fluid_mass_error=float(ledger["relative_error"]), time_scale=float(time_scale),
         fluid_stiffness_scale=beta,
         seconds=dict(specimen=t_specimen - t_start, install=t_install - t_specimen, injection=t_before + t_end - t_install,
@@ -975,17 +1010,18 @@ def injection_run(s1: float, s2: float, pore_pressure: float, tensile_strength: 
                   rate_m3_per_h: float = 8.676, time: float = 400.0, n: int | None = None, size: float | list = 50.0,
                   seed: int = 0, time_scale: float = 100.0, procedure: int = PROCEDURE_VERSION,
                   propagation_time_scale: float | None = None, fluid_lag: bool = False,
-                  well_radius: float | None = None) -> dict:
+                  well_radius: float | None = None, stop_after_breakdown: float | None = None) -> dict:
     """:func:`injection_test` of the coal with JSON-like inputs and result (the run
     function of :func:`injection_sweep`); rate in m^3/h as the paper.  ``well_radius``
     (m; 0 a point well) as :func:`injection_test`'s; a job that does not name it runs
-    the default hole, and resumes the runs recorded before the option."""
+    the default hole, and resumes the runs recorded before the option; likewise
+    ``stop_after_breakdown`` (s, :func:`injection_test`'s)."""
     if procedure != PROCEDURE_VERSION:
         raise ValueError(f"procedure version {procedure} asked for, this code runs {PROCEDURE_VERSION}")
     result = injection_test("coal", size=size, n=n, s1=s1, s2=s2, pore_pressure=pore_pressure,
                             tensile_strength=tensile_strength, rate=rate_m3_per_h / 3600.0, injection_time=time,
                             seed=seed, time_scale=time_scale, propagation_time_scale=propagation_time_scale,
-                            fluid_lag=fluid_lag, well_radius=well_radius)
+                            fluid_lag=fluid_lag, well_radius=well_radius, stop_after_breakdown=stop_after_breakdown)
     out = injection_summary(result)
     out.update(time_history=result.time.tolist(), pressure_history=result.well_pressure.tolist(),
                crack_history=result.cracks.tolist())

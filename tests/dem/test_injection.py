@@ -293,6 +293,36 @@ def test_a_slower_time_scale_while_the_fracture_grows():
             injection_test("coal", n=80, injection_time=1.0, propagation_time_scale=bad)
 
 
+#: The stopped-run test's point well (FAST_DISCS, base loads): it breaks down within
+#: this time (s), records this many.
+STOP_TEST_TIME, STOP_TEST_RECORDS = 60.0, 40
+
+
+def test_a_run_stopped_after_breakdown_is_the_whole_run_up_to_the_stop():
+    """``stop_after_breakdown``: the loop ends that long (field s) after the breakdown
+    drop and nothing before it changes.  A point well stopped 2 s after its drop has the
+    breakdown pressure and time of the run that goes on, to the bit, and its records
+    are that run's up to the stop (the last one is the stop's); the stop comes after
+    the drop, before the injection time.  It fails if the stop, or its check, changes
+    a step.  A negative or infinite stop is refused."""
+    from dem.lab.injection import FAST_DISCS, injection_test
+
+    args = dict(n=FAST_DISCS, well_radius=0.0, injection_time=STOP_TEST_TIME, records=STOP_TEST_RECORDS)
+    whole = injection_test("coal", **args)
+    stopped = injection_test("coal", **args, stop_after_breakdown=2.0)
+    assert whole.broke_down and stopped.broke_down and stopped.stop_after_breakdown == 2.0
+    assert (stopped.breakdown_pressure, stopped.breakdown_time) == (whole.breakdown_pressure, whole.breakdown_time)
+    k = len(stopped.time) - 1
+    assert 2 <= k < len(whole.time) - 1
+    for name in ("time", "well_pressure", "injected", "cracks"):
+        np.testing.assert_array_equal(getattr(stopped, name)[:k], getattr(whole, name)[:k])
+    assert stopped.breakdown_time + 2.0 <= stopped.time[-1] < whole.time[-1]
+    assert stopped.fluid_mass_error < 1e-6
+    for bad in (-1.0, np.inf, np.nan):
+        with pytest.raises(ValueError, match="stop_after_breakdown"):
+            injection_test("coal", n=80, injection_time=1.0, stop_after_breakdown=bad)
+
+
 def test_fracture_geometry_of_a_straight_crack():
     """Cracks every 0.5 m along a line at 30 degrees through the well, from -4 to +6 m:
     half-length (4 + 6) / 2, angle 30; stray cracks far away are not in the cluster."""
@@ -676,7 +706,8 @@ def _seed_record(script, seed, n_discs, pb, args):
     """A record as ``run_one`` writes it (the fields the report reads)."""
     return dict(script.run_key("base", seed, 0.0, args), breakdown_pressure=pb, hubbert_willis=9.61e6,
                 broke_down=True, n_discs=n_discs, pore=dict(triangles=2, discs=4, area=0.1),
-                fracture_half_length=5.0, fracture_angle=1.0, n_cracks=10, cpu_seconds=1.0)
+                fracture_half_length=5.0, fracture_angle=1.0, n_cracks=10, cpu_seconds=1.0, breakdown_time=2.0,
+                simulated_time=60.0)
 
 
 def test_field_seeds_counts_a_run_once_and_keeps_its_checkpoint_till_recorded(tmp_path, monkeypatch, capsys):
@@ -749,3 +780,62 @@ def test_point_well_ensemble_says_how_many_runs_broke_down(tmp_path, monkeypatch
     monkeypatch.setattr(script, "orthogonal_design", orthogonal_design)
     script.main(["--seeds", "0", "3", "--no-pores", "--record", str(tmp_path / "point.jsonl")])
     assert "seeds 0 3: 49/50 runs broke down; the other 1 hold their peak pressure" in capsys.readouterr().out
+
+
+def test_ensemble_statistics_of_four_values():
+    """n, mean, sd (n - 1), s.e. = sd / sqrt(n), median, the mean's error against a
+    reference with its s.e., and the count within 20 %: figures worked by hand."""
+    from dem.papers import ensemble_statistics
+
+    s = ensemble_statistics([1.0, 2.0, 3.0, 4.0], reference=2.0)
+    assert (s["n"], s["mean"], s["median"], s["min"], s["max"]) == (4, 2.5, 2.5, 1.0, 4.0)
+    assert s["sd"] == pytest.approx(np.sqrt(5 / 3)) and s["se"] == pytest.approx(np.sqrt(5 / 3) / 2)
+    assert s["error"] == pytest.approx(0.25) and s["error_se"] == pytest.approx(np.sqrt(5 / 3) / 4)
+    assert s["within"] == 1  # only 2.0 lies within 0.4 of 2.0
+    assert "error" not in ensemble_statistics([1.0, 2.0])
+    with pytest.raises(ValueError, match="at least one"):
+        ensemble_statistics([])
+
+
+@pytest.mark.parametrize("fast", [False, True])
+def test_paper2_field_reports_the_point_well_ensemble(monkeypatch, fast):
+    """``paper2_field``: the point wells run as one sweep of POINT_WELL's seeds (full:
+    20 at the paper's radii, fast: 3 on FIELD_FAST_DISCS), each a point well stopped
+    2 s after breakdown; the row is their mean against the field's 45.10, checked
+    within 20 % in full mode only, its note the s.e.; the drilled hole's row stays,
+    unchecked.  On stub results: a mean 10 % low passes in full mode, 30 % low fails."""
+    from types import SimpleNamespace
+
+    from dem import papers
+    from dem.lab import injection
+
+    sweeps = []
+
+    def stub_sweep(jobs, **kw):
+        sweeps.append(jobs)
+        results = []
+        for job in jobs:
+            pb = 21.3e6 if "well_radius" not in job else offset + 4e6 * (job["seed"] % 2 - 0.5)  # Pa
+            results.append(dict(breakdown_pressure=pb, broke_down=True, fluid_mass_error=1e-13, n_discs=9550,
+                                propagation_pressure=20e6, fracture_half_length=40.0, fracture_angle=2.0,
+                                n_cracks=10, n_tensile=10, time_scale=100.0))
+        return SimpleNamespace(results=results, engine="serial", workers=1)
+
+    monkeypatch.setattr(injection, "injection_sweep", stub_sweep)
+    for offset, passes in ((0.9 * 45.10e6, True), (0.7 * 45.10e6, False)):
+        sweeps.clear()
+        table = papers.paper2_field(fast=fast)
+        drilled, points = sweeps
+        assert len(drilled) == 1 and "well_radius" not in drilled[0]
+        assert [job["seed"] for job in points] == list(range(3 if fast else 20))
+        assert all(job["well_radius"] == 0.0 and job["stop_after_breakdown"] == 2.0 for job in points)
+        assert all(job["n"] == (papers.FIELD_FAST_DISCS if fast else None) for job in points)
+        rows = {row.quantity.split(":")[0]: row for row in table.rows}
+        mean = rows["breakdown pressure, point well"]
+        pb = [offset / 1e6 + 4 * (k % 2 - 0.5) for k in range(len(points))]  # MPa, seeds alternate -+2
+        assert mean.this_code == pytest.approx(sum(pb) / len(pb), rel=1e-12)
+        assert mean.paper == 45.10 and mean.passed is (None if fast else passes)
+        assert f"s.e. {np.std(pb, ddof=1) / np.sqrt(len(pb)):.2f}" in mean.note
+        assert rows["breakdown pressure, drilled hole (MPa)"].this_code == pytest.approx(21.3)
+        assert rows["breakdown pressure, drilled hole (MPa)"].passed is None
+        assert rows["point wells that broke down"].passed
