@@ -37,22 +37,31 @@ min-max, Hubbert-Willis, and (field) the mean's error against the field's 45.10 
 and how many seeds lie within 20 % of it; (with several seeds) the correlation of Pb
 with the pore's disc count, triangle count, area and log area.
 
-Measured (procedure 7, 60 s of injection a run, time scale 100, one thread; load 5-10
-on two cores while it ran; CPU s per run as printed):
+Measured (procedure 7, time scale 100, one thread; CPU s per run as printed):
 
-* field case, point well, seeds 3-9 (9517-9581 discs, 182-266 CPU s a run): Pb 39.66,
-  25.51, 26.56, 23.46, 55.79, 28.84, 37.11 MPa from pores of 4, 5, 7, 9, 3, 7, 4 discs
-  (0.054-1.244 m^2); n 7, mean 33.85, sd 11.41, s.e. 4.31 MPa (-24.9 +- 9.6 % of the
-  field's 45.10), 2 of 7 within 20 %; with seeds 0-2's 44.04, 56.03, 41.96 MPa, from
-  ``python -m dem injection --well-radius 0 ...`` runs of an earlier session, not this
-  script (combined by hand; this script reruns them with ``--seeds 0 1 2``): n 10,
-  mean 37.90, sd 11.92, s.e. 3.77 (-16.0 +- 8.4 %), 4 of 10 within 20 %.  Pb against
-  the pore's discs: Pearson r -0.81, its log area -0.93 (seeds 3-9).  Every run broke down, the fracture
-  within 5.2 degrees of s1, ledger below 8e-13.
-* base case, seeds 0-9 (2104-2140 discs, 19-38 CPU s a run): point well 21.72, 17.11,
-  34.38, 51.42, 42.82, 21.46, 13.20, 19.11, 21.56, 22.67 MPa, mean 26.55, sd 12.28, s.e.
-  3.88 (2.76x Hubbert-Willis 9.61); 3-disc pores 47.1 (2 seeds), 4-disc 28.5 (2), 5-disc
-  18.5 (5), 6-disc 21.6 (1); Pb against the pore's discs r -0.85.  The drilled hole 11.89,
+* field case, point well, seeds 0-19 in one record (``--seeds 0 2 ... 18`` and ``--seeds
+  1 3 ... 19``, two processes, ``--well-radius 0 --time 60 --stop-after-breakdown 2``;
+  load 2.6-3.7 on two cores; 9503-9610 discs; 87-127 CPU s a run, 193 for the first run
+  of a fresh numba cache; 2179 CPU s for the 20): Pb 44.04, 56.03, 41.96, 39.66, 25.51,
+  26.56, 23.46, 55.79, 28.84, 37.11, 59.14, 35.04, 29.86, 37.73, 26.63, 25.10, 26.56,
+  36.52, 37.34, 35.55 MPa (seeds 0-19) from pores of 4, 3, 4, 4, 5, 7, 9, 3, 7, 4, 3, 4,
+  5, 5, 5, 4, 5, 4, 4, 4 discs (0.052-1.244 m^2); breakdown at 0.36-3.93 s, each run
+  stopped by 2.8-7.9 s.  **n 20, mean 36.42, sd 10.73, s.e. 2.40 MPa, median 36.03,
+  23.46-59.14; -19.2 +- 5.3 % of the field's 45.10** (the 20 % line, 36.08 MPa, lies
+  0.14 s.e. below the mean); 7 of 20 seeds within 20 %; 20/20 broke down, ledgers below
+  3e-12.  By the pore: three-disc pores 57.0 MPa (3 seeds), four-disc 36.9 (9), five-disc
+  29.3 (5), seven-disc 27.7 (2), nine-disc 23.5 (1); Pb against the pore's discs Pearson
+  r -0.70 (Spearman -0.77), its log area -0.78 (-0.65).  Seeds 0-9 give the 60 s runs'
+  Pb of an earlier session (procedure 7, 182-266 CPU s a run, load 5-10; seeds 0-2 from
+  ``python -m dem injection --well-radius 0``) to the last printed digit, as the stop
+  must: a run's steps do not depend on its injection time or records before its last
+  flow step, and the stop only ends the loop.  The half-lengths (0.6-3.8 m) and angles
+  of these records are those of the 2-11 cracks at the stop, not a fracture's.
+* base case, seeds 0-9 (60 s a run, load 5-10; 2104-2140 discs, 19-38 CPU s a run):
+  point well 21.72, 17.11, 34.38, 51.42, 42.82, 21.46, 13.20, 19.11, 21.56, 22.67 MPa,
+  mean 26.55, sd 12.28, s.e. 3.88 (2.76x Hubbert-Willis 9.61); 3-disc pores 47.1 (2
+  seeds), 4-disc 28.5 (2), 5-disc 18.5 (5), 6-disc 21.6 (1); Pb against the pore's
+  discs r -0.85.  The drilled hole 11.89,
   13.83, 14.12, 14.72, 15.82, 19.95, 14.87, 14.64, 13.94, 17.62 MPa, mean 15.14, sd 2.24,
   s.e. 0.71 (1.58x Hubbert-Willis): a fifth of the point well's spread.
 """
@@ -190,7 +199,8 @@ def report(case, records) -> None:
         hw = group[0]["hubbert_willis"] / 1e6
         seeds = " ".join(str(r["seed"]) for r in sorted(group, key=lambda r: r["seed"]))
         print(f"{case}, {well_name(radius)} (seeds {seeds}): n {s['n']}, Pb mean {s['mean']:.2f} MPa, sd {s['sd']:.2f}, "
-              f"s.e. {s['se']:.2f}, median {s['median']:.2f}, {s['min']:.2f}-{s['max']:.2f}; Hubbert-Willis {hw:.2f} (mean / HW "
+              f"s.e. {s['se']:.2f}, median {s['median']:.2f}, {s['min']:.2f}-{s['max']:.2f}; "
+              f"Hubbert-Willis {hw:.2f} (mean / HW "
               f"{s['mean'] / hw:.2f}); {sum(r['broke_down'] for r in group)}/{s['n']} broke down")
         if case == "field":
             print(f"  against the field's {FIELD_PB} MPa: mean {100 * s['error']:+.1f} % "

@@ -194,9 +194,11 @@ WITHIN = 0.20
 #: breaks down at a pressure set by that one pore (``benchmarks/injection_field_seeds.py``),
 #: so the model's prediction for the rock is the distribution over packings, reported
 #: as its mean and standard error, as a lab reports several specimens.  The breakdown
-#: comes at 1-4 s of field time at the paper's radii: the runs stop 2 s after the drop
-#: (the breakdown pressure is that of the run that goes on, to the bit), with 60 s as a
-#: cap for a seed that breaks down late.
+#: comes at 0.4-3.9 s of field time at the paper's radii (seeds 0-19): the runs stop 2 s
+#: after the drop (the breakdown pressure is that of the run that goes on, to the bit),
+#: with 60 s as a cap for a seed that breaks down late.  Measured
+#: (``benchmarks/injection_field_seeds.py``, seeds 0-19): mean 36.42 +- 2.40 MPa (s.e.;
+#: sd 10.73), -19.2 +- 5.3 % of the field's 45.10, 7 of 20 seeds within 20 %.
 POINT_WELL = dict(seeds=tuple(range(20)), fast_seeds=(0, 1, 2), time=60.0, stop_after_breakdown=2.0)
 
 
@@ -210,10 +212,10 @@ def ensemble_statistics(values, reference: float | None = None, within: float = 
     if n == 0:
         raise ValueError("an ensemble needs at least one value")
     sd = float(np.std(values, ddof=1)) if n > 1 else float("nan")
-    out = dict(n=n, mean=float(values.mean()), sd=sd, se=sd / np.sqrt(n), median=float(np.median(values)),
+    out = dict(n=n, mean=float(values.mean()), sd=sd, se=float(sd / np.sqrt(n)), median=float(np.median(values)),
                min=float(values.min()), max=float(values.max()))
     if reference is not None:
-        out.update(error=out["mean"] / reference - 1, error_se=out["se"] / abs(reference),
+        out.update(error=out["mean"] / reference - 1, error_se=float(out["se"] / abs(reference)),
                    within=int(np.sum(np.abs(values - reference) <= within * abs(reference))))
     return out
 
@@ -273,9 +275,9 @@ def paper2_field(fast: bool = False, workers=None, scheduler=None, out=None, rec
     hole's fracture half-length and angle, beside the field's and the paper's PFC2D.
     Full: the paper's radii (~9,600 discs; the drilled hole's 4580 s ~40 CPU min,
     ``benchmarks/injection_field.py`` runs the same with progress lines; the 20 point
-    wells, stopped 2 s after breakdown, ~75 CPU s each); fast: ~1000 discs (the drilled
-    hole 74 CPU s) and three point wells.  ``record``: a JSON-lines file the runs
-    resume from (both sweeps)."""
+    wells, stopped 2 s after breakdown, 87-127 CPU s each, 2179 CPU s for the 20, one
+    thread); fast: ~1000 discs (the drilled hole 74 CPU s) and three point wells.
+    ``record``: a JSON-lines file the runs resume from (both sweeps)."""
     from fracrock.reproduce import Row, Table
     from fem_check.kirsch import hubbert_willis
 
