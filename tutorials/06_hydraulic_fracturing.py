@@ -440,7 +440,23 @@ else:
     checks.append(("ensemble mean within 20 % of the field's 45.10", abs(ensemble["error"]) <= WITHIN))
 
 # %% [markdown]
-# Measured (FIGURES_TO_FILL).
+# Measured in full mode's set-up (`benchmarks/injection_field_seeds.py --case field
+# --seeds 0 ... 19 --well-radius 0 --time 60 --stop-after-breakdown 2`, 9503-9610 discs,
+# 87-127 CPU s a run): Pb 23.46-59.14 MPa, **mean 36.42 +- 2.40 MPa** (s.e.; sd 10.73,
+# median 36.03), -19.2 +- 5.3 % of the field's 45.10: inside the 20 % goal, but by
+# 0.14 s.e. (the line is 36.08 MPa), so another twenty seeds could as well put it
+# outside.  Only 7 of the 20 seeds lie within 20 % themselves.  The pore decides: three
+# seeds whose well is a three-disc pore break down at 55.8-59.1 MPa, the nine four-disc
+# pores at 25.1-44.0 (mean 36.9), the five-disc ones at 29.3 on average and the one
+# nine-disc pore at 23.5 (Pb against the pore's log area: r -0.78).  Breakdown comes at
+# 0.4-3.9 s.  The drilled hole on the same model breaks down at 21.3 MPa
+# (`benchmarks/injection_field.py`, seed 0), 0.47 of the field's: a ring of some twenty
+# bonds spreads the fluid's push that the point well's three to nine discs lever.  On
+# fast mode's coarse 300 discs (r ~ 1.5 m) the pores are other pores, so its three
+# seeds (21.24, 38.15 and 59.05 MPa, 288-305 discs, at 19.8, 7.6 and 2.7 s; mean 39.5 +-
+# 10.9 against the drilled hole's 18.42; 0.9-1.5 CPU s a run) are a check of the
+# machinery, not of the 20 % goal.  Seed 0's 21.24 MPa at 19.8 s is what the same point
+# well gave run for 60 s, before the stop existed.
 
 # %% [markdown]
 # ## Paper / theory / this code
@@ -461,12 +477,15 @@ else:
 #   The verification case of a drilled block under in-situ stresses shows why: the
 #   first bond breaks at 1.58-1.66x Hubbert-Willis and moves little with s2 (+0.63 MPa
 #   per MPa against Kirsch's 3), because the fluid in the one-disc wall's pores pries
-#   the bonds behind it open.  The field goal (45 MPa within 20 %) is not reached; on
-#   the paper's 150 m x 75 m (`benchmarks/injection_field.py`, 9560 discs, 600 s,
-#   procedure 6) Pb is 21.3 MPa at 12.5 s (procedure 4: 20.6), 0.47 of the field's.
-#   From a point well (section 5) the same field model breaks down at 44.04, 56.03 and
-#   41.96 MPa (seeds 0, 1, 2: -2.4 %, +24 % and -7.0 % of the field's), the pore at the
-#   centre deciding which.
+#   the bonds behind it open.  From the drilled hole the field goal (45 MPa within 20 %)
+#   is not reached: on the paper's 150 m x 75 m (`benchmarks/injection_field.py`, 9560
+#   discs, 600 s, procedure 6) Pb is 21.3 MPa at 12.5 s (procedure 4: 20.6), 0.47 of the
+#   field's.  From a point well, as PFC2D users inject (section 5), the same field model
+#   over 20 packings breaks down at 36.42 +- 2.40 MPa (mean +- s.e.; sd 10.73, 23.5-59.1),
+#   -19.2 +- 5.3 % of the field's: inside 20 % by a fraction of its standard error, and
+#   only 7 of the 20 seeds are themselves within 20 %.  The pore at the centre decides
+#   each one (three-disc pores 57 MPa, nine-disc 23), so one run is one pore's figure:
+#   the paper's 46.43 MPa is one PFC2D run's.
 # * **The regression.**  Both coefficients come out positive, as in the paper (Pb rises
 #   with tensile strength and with the least stress): a 5.51 (paper 6.985), c 2.59 (paper
 #   5.713), R 0.82, on the 25 runs of full mode (procedure 6; fast mode's 5 on 284 discs,
@@ -489,7 +508,12 @@ else:
 #   of 44.3 m at -1.4 degrees from s1 (a wing not grown yet counting 0: 9.2 m at 20 s,
 #   18.9 m at 31 s, 23.1 m at 40 s, 28.0 m at 51 s, 42.4 m from 76 s, 44.3 m from 251 s
 #   to 600 s, `benchmarks/injection_propagation.py field`; 162 cracks, the last at 331 s), short of the field's
-#   60-70 m; procedure 4 gave the same 44.3 m and 162 cracks.  With procedure 3's walls,
+#   60-70 m; procedure 4 gave the same 44.3 m and 162 cracks.  The model's sample caps
+#   it: one wing reaches the drained outline and the well drains through it (at 73.8 s),
+#   so the other wing stops growing, where the field's rock has no drained edge 75 m from
+#   the well.  The point wells' fractures reached 7.8-38.8 m in 60 s of injection (seeds
+#   0-9); the ensemble's runs stop 2 s after breakdown and measure no fracture length.
+#   With procedure 3's walls,
 #   whose friction kept ~0.27 of s - P0 from the rock, it had reached 63.8 m by 138 s
 #   (168 cracks; 42.6 m with the stretched bonds open).
 # * **What is assumed**: the pipe aperture law's a0, F0 and a_max
