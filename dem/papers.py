@@ -254,7 +254,7 @@ def point_well_rows(seeds, results, fast: bool) -> list:
     s = ensemble_statistics(pb, FIELD_PB)
     per_seed = ", ".join(f"{x:.2f}" for x in pb)
     why = ("not checked in fast mode: on ~1000 discs the pore at the centre is a coarser model's pore, not one "
-           "of the paper's radii, and a few seeds' mean is a lottery ticket; "
+           "of the paper's radii, and three seeds leave the mean to the packings drawn; "
            if fast else f"checked within {WITHIN:.0%} of the field's; ")
     return [
         Row(f"breakdown pressure, point well: mean of {s['n']} seeds (MPa)", FIELD_PB, None, s["mean"],
