@@ -275,8 +275,8 @@ def paper2_field(fast: bool = False, workers=None, scheduler=None, out=None, rec
     hole's fracture half-length and angle, beside the field's and the paper's PFC2D.
     Full: the paper's radii (~9,600 discs; the drilled hole's 4580 s ~40 CPU min,
     ``benchmarks/injection_field.py`` runs the same with progress lines; the 20 point
-    wells, stopped 2 s after breakdown, 87-127 CPU s each, 2179 CPU s for the 20, one
-    thread); fast: ~1000 discs (the drilled hole 74 CPU s) and three point wells.
+    wells, stopped 2 s after breakdown, 87-127 CPU s each (193 for the first run on a
+    fresh numba cache), 2179 CPU s for the 20, one thread); fast: ~1000 discs (the drilled hole 74 CPU s) and three point wells.
     ``record``: a JSON-lines file the runs resume from (both sweeps)."""
     from fracrock.reproduce import Row, Table
     from fem_check.kirsch import hubbert_willis

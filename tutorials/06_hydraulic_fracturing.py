@@ -434,8 +434,8 @@ print(f"beside: the drilled hole {field.breakdown_pressure / 1e6:.2f} MPa (the r
 checks.append(("every point well broke down", all(r["broke_down"] for r in points)))
 checks.append(("point wells' ledgers closed", max(r["fluid_mass_error"] for r in points) < 1e-6))
 checks.append(("point-well mean above the drilled hole's Pb", ensemble["mean"] > field.breakdown_pressure / 1e6))
-if FAST:  # the same 300-disc square as the drilled run: the hole's discs are still there
-    checks.append(("point wells: no disc drilled out", min(r["n_discs"] for r in points) > field.counts["n_discs"]))
+if FAST:  # seed 0's packing is the drilled run's (the same 300-disc square): the hole's discs are still there
+    checks.append(("point well: no disc drilled out", points[list(seeds).index(0)]["n_discs"] > field.counts["n_discs"]))
 else:
     checks.append(("ensemble mean within 20 % of the field's 45.10", abs(ensemble["error"]) <= WITHIN))
 
@@ -512,7 +512,8 @@ else:
 #   it: one wing reaches the drained outline and the well drains through it (at 73.8 s),
 #   so the other wing stops growing, where the field's rock has no drained edge 75 m from
 #   the well.  The point wells' fractures reached 7.8-38.8 m in 60 s of injection (seeds
-#   0-9); the ensemble's runs stop 2 s after breakdown and measure no fracture length.
+#   3-9, 60 s runs of `benchmarks/injection_field_seeds.py` in an earlier session); the
+#   ensemble's runs stop 2 s after breakdown and measure no fracture length.
 #   With procedure 3's walls,
 #   whose friction kept ~0.27 of s - P0 from the rock, it had reached 63.8 m by 138 s
 #   (168 cracks; 42.6 m with the stretched bonds open).

@@ -226,10 +226,11 @@ class InjectionResult:
     propagation_pressure: float = float("nan")  # Pa, the highest well pressure after breakdown (PropagationWatch)
     propagation_time: float = float("nan")      # s, when it was seen
     outline_time: float = float("nan")          # s, when the watch closed (window_end says why); nan if never
-    window_end: str | None = None               # "outline" (the fracture reached it), "drained" (the well), None: open to the end
+    window_end: str | None = None               # "outline" (the fracture reached it), "drained" (the well), None: open to the end (or to the stop, with stop_after_breakdown)
     propagation_time_scale: float | None = None  # S' while the fracture grew (injection_test), None: S throughout
     well_radius: float = float("nan")             # m, the borehole drilled (0: a point well, the pore at the centre)
-    stop_after_breakdown: float | None = None     # s: the run stopped this long after the drop (None: ran its time)
+    stop_after_breakdown: float | None = None     # s, the stop asked for: the run ended this long after the drop if it broke down (None: no stop)
+    breakdown_drop_time: float = float("nan")     # s, when the well pressure dropped after its peak (BreakdownWatch.drop_time); nan if it never broke down
 
 
 class BreakdownWatch:
@@ -867,6 +868,7 @@ def injection_test(material: Material | str = "coal", size: float | tuple = 50.0
         propagation_pressure=propagation.pressure, propagation_time=propagation.time,
         outline_time=propagation.outline_time, window_end=propagation.window_end, propagation_time_scale=propagation_time_scale,
         well_radius=float(well_radius), stop_after_breakdown=stop_after_breakdown,
+        breakdown_drop_time=watch.drop_time if watch.broke_down else float("nan"),
         fluid_mass_error=float(ledger["relative_error"]), time_scale=float(time_scale),
         fluid_stiffness_scale=beta,
         seconds=dict(specimen=t_specimen - t_start, install=t_install - t_specimen, injection=t_before + t_end - t_install,
@@ -983,7 +985,10 @@ def injection_summary(result: InjectionResult) -> dict:
     or the well drained; NaN if never), ``window_end`` (which: ``"outline"``,
     ``"drained"``, None if neither), ``time_scale``, ``propagation_time_scale`` (S'
     while the fracture grew, None: S throughout), ``fluid_stiffness_scale``,
-    ``well_radius`` (m; 0: a point well)."""
+    ``well_radius`` (m; 0: a point well), ``stop_after_breakdown`` (s, None if the run
+    was not to stop) and ``breakdown_drop_time`` (s).  Where a run stopped after its
+    breakdown, the half-length, angle, cracks, propagation pressure and simulated time
+    are those at the stop, not at the end of injection."""
     return dict(breakdown_pressure=result.breakdown_pressure, broke_down=result.broke_down,
                 breakdown_time=result.breakdown_time, propagation_pressure=result.propagation_pressure,
                 propagation_time=result.propagation_time, outline_time=result.outline_time,
@@ -992,7 +997,8 @@ def injection_summary(result: InjectionResult) -> dict:
                 n_shear=result.n_shear, **result.counts, fluid_mass_error=result.fluid_mass_error,
                 simulated_time=float(result.time[-1]), time_scale=result.time_scale,
                 propagation_time_scale=result.propagation_time_scale, fluid_stiffness_scale=result.fluid_stiffness_scale,
-                well_radius=result.well_radius, seconds=result.seconds["total"])
+                well_radius=result.well_radius, stop_after_breakdown=result.stop_after_breakdown,
+                breakdown_drop_time=result.breakdown_drop_time, seconds=result.seconds["total"])
 
 
 #: Version of the injection procedure; part of every sweep run's parameters, so that a

@@ -298,13 +298,14 @@ def test_a_slower_time_scale_while_the_fracture_grows():
 STOP_TEST_TIME, STOP_TEST_RECORDS = 60.0, 40
 
 
-def test_a_run_stopped_after_breakdown_is_the_whole_run_up_to_the_stop():
+def test_a_run_stopped_after_breakdown_is_the_whole_run_up_to_the_stop(tmp_path):
     """``stop_after_breakdown``: the loop ends that long (field s) after the breakdown
     drop and nothing before it changes.  A point well stopped 2 s after its drop has the
     breakdown pressure and time of the run that goes on, to the bit, and its records
     are that run's up to the stop (the last one is the stop's); the stop comes after
     the drop, before the injection time.  It fails if the stop, or its check, changes
-    a step.  A negative or infinite stop is refused."""
+    a step.  A run cut short past the drop resumes to the same stop; a negative or
+    infinite stop is refused."""
     from dem.lab.injection import FAST_DISCS, injection_test
 
     args = dict(n=FAST_DISCS, well_radius=0.0, injection_time=STOP_TEST_TIME, records=STOP_TEST_RECORDS)
@@ -316,8 +317,35 @@ def test_a_run_stopped_after_breakdown_is_the_whole_run_up_to_the_stop():
     assert 2 <= k < len(whole.time) - 1
     for name in ("time", "well_pressure", "injected", "cracks"):
         np.testing.assert_array_equal(getattr(stopped, name)[:k], getattr(whole, name)[:k])
-    assert stopped.breakdown_time + 2.0 <= stopped.time[-1] < whole.time[-1]
+    # The stop is counted from the drop (after the peak, the same in both runs), and it
+    # comes at the first flow step from drop + 2 s on: within one record's interval,
+    # of which a flow step is a part.
+    drop = stopped.breakdown_drop_time
+    assert drop == whole.breakdown_drop_time and drop > stopped.breakdown_time
+    assert 0.0 <= stopped.time[-1] - (drop + 2.0) <= np.diff(whole.time).max()
+    assert stopped.time[-1] < whole.time[-1]
     assert stopped.fluid_mass_error < 1e-6
+    # Cut short after the drop, before the stop, and resumed from its checkpoint: the
+    # stopped run's records to the bit; resumed once more from the checkpoint written at
+    # the stop, nothing is run again.
+    path = tmp_path / "stopped.pickle"
+
+    class Cut(Exception):
+        pass
+
+    def cut_after_the_drop(state):
+        if state["time"] > drop + 0.5:
+            raise Cut
+
+    with pytest.raises(Cut):
+        injection_test("coal", **args, stop_after_breakdown=2.0, checkpoint=path, checkpoint_every=1,
+                       monitor=cut_after_the_drop)
+    for _ in range(2):
+        resumed = injection_test("coal", **args, stop_after_breakdown=2.0, checkpoint=path, checkpoint_every=1)
+        assert resumed.seconds["specimen"] == 0.0
+        for name in ("time", "well_pressure", "injected", "cracks"):
+            np.testing.assert_array_equal(getattr(resumed, name), getattr(stopped, name))
+        assert (resumed.breakdown_pressure, resumed.breakdown_drop_time) == (stopped.breakdown_pressure, drop)
     for bad in (-1.0, np.inf, np.nan):
         with pytest.raises(ValueError, match="stop_after_breakdown"):
             injection_test("coal", n=80, injection_time=1.0, stop_after_breakdown=bad)
