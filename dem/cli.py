@@ -66,6 +66,10 @@ def build_parser():
     inj.add_argument("--well-radius", type=float, default=None, metavar="M",
                      help="radius of the borehole drilled at the centre, m (default two mean disc radii); 0: a point "
                           "well, the pore that holds the centre, no disc taken out")
+    inj.add_argument("--stop-after-breakdown", type=float, default=None, metavar="S",
+                     help="end the run S field seconds after the breakdown drop (the breakdown pressure and time "
+                          "are the full run's to the bit; the half-length, angle and cracks are then the stop's); "
+                          "default: run the whole --time")
     inj.add_argument("--seed", type=seed, default=0)
     inj.add_argument("--fast", action="store_true", help="a small model (300 discs), under 30 s")
     inj.add_argument("--save", help="write the domain network at breakdown (.npz) and VTU files beside it")
@@ -170,7 +174,8 @@ def main(argv=None) -> int:
                                     tensile_strength=args.tensile_strength, rate=args.rate / 3600.0,
                                     injection_time=args.time, seed=args.seed, time_scale=args.time_scale,
                                     propagation_time_scale=args.propagation_time_scale,
-                                    well_radius=args.well_radius, keep=args.save is not None)
+                                    well_radius=args.well_radius, stop_after_breakdown=args.stop_after_breakdown,
+                                    keep=args.save is not None)
             summary = injection_summary(result)
             if args.save:
                 summary["saved"] = save_injection(result, args.save)

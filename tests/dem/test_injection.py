@@ -49,6 +49,7 @@ def test_fast_injection_command(tmp_path, capsys):
     (["--propagation-time-scale", "200"], "propagation_time_scale"),
     (["--well-radius", "-1"], "well_radius"),
     (["--well-radius", "20"], "well_radius"),
+    (["--stop-after-breakdown", "-1"], "stop_after_breakdown"),
 ])
 def test_injection_bad_input(args, message, capsys):
     base = {"--s1": "9e6", "--s2": "7e6", "--pore-pressure": "4e6", "--rate": "8.676", "--time": "400"}
@@ -445,7 +446,8 @@ def test_rectangular_sample():
 def test_a_point_well_injects_into_the_pore_at_the_centre(capsys):
     """``--well-radius 0``: no disc is taken out (the drilled default takes the hole's
     discs out), the well breaks down with cracks at it, the domains keep Euler's count
-    and the ledger closes; the JSON says which well ran."""
+    and the ledger closes; the JSON says which well ran.  With ``--stop-after-breakdown
+    2`` the run ends 2 s after the drop, with the same breakdown pressure."""
     from dem.lab.injection import FAST_DISCS, _drilled_specimen
 
     material = coal_injection_material(50.0, FAST_DISCS)
@@ -460,6 +462,13 @@ def test_a_point_well_injects_into_the_pore_at_the_centre(capsys):
     assert out["broke_down"] and out["n_cracks"] > 0 and 4e6 < out["breakdown_pressure"]
     assert out["n_domains"] == out["n_contacts"] - out["n_discs"] + out["n_components"]
     assert out["fluid_mass_error"] < 1e-6
+    assert out["stop_after_breakdown"] is None and out["simulated_time"] >= 60.0  # ran its whole time
+    assert main(["injection", "--fast", "--s1", "9.36e6", "--s2", "7.2e6", "--pore-pressure", "4e6",
+                 "--rate", "8.676", "--time", "60", "--well-radius", "0", "--stop-after-breakdown", "2",
+                 "--json"]) == 0
+    stopped = json.loads(capsys.readouterr().out)
+    assert stopped["stop_after_breakdown"] == 2.0 and stopped["breakdown_pressure"] == out["breakdown_pressure"]
+    assert out["breakdown_drop_time"] + 2.0 <= stopped["simulated_time"] < out["simulated_time"]
 
 
 def test_injection_command_passes_the_propagation_time_scale(capsys):
